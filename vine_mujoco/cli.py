@@ -1,0 +1,169 @@
+"""The ``vine-mujoco`` command line.
+
+Subcommands: ``shape`` (one equilibrium), ``fidelity`` (MuJoCo against the analytic
+models), ``export-model`` (standalone MJCF for MuJoCo's viewer). Bad input is a
+one-line error with exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery, VineConfig
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _vine_args(p: argparse.ArgumentParser) -> None:
+    d = VineConfig()
+    p.add_argument("--gamma1", type=_finite, default=d.gamma1, help="bending weight gamma1 (J m)")
+    p.add_argument(
+        "--gamma2", type=_finite, default=d.gamma2, help="smoothness weight gamma2 (J m^3)"
+    )
+    p.add_argument(
+        "--robot-radius", type=_finite, default=d.robot_radius, help="robot radius r_r (m)"
+    )
+
+
+def _vine_from(args: argparse.Namespace, **extra: float) -> VineConfig:
+    return VineConfig(
+        gamma1=args.gamma1, gamma2=args.gamma2, robot_radius=args.robot_radius, **extra
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``vine-mujoco``."""
+    parser = argparse.ArgumentParser(
+        prog="vine-mujoco",
+        description="Soft growing (vine) robots in MuJoCo, validated against the paper's models.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    shape = sub.add_parser(
+        "shape",
+        help="equilibrium shape of one configuration",
+        description="Straight vine of --length, target curvature ramped 0 -> --kappa at fixed "
+        "length, settled after each increment; prints the final equilibrium.",
+    )
+    shape.add_argument("--length", type=_finite, required=True, help="vine length L (m)")
+    shape.add_argument("--kappa", type=_finite, required=True, help="final curvature K (1/m)")
+    shape.add_argument(
+        "--obstacle",
+        type=_finite,
+        nargs=3,
+        action="append",
+        default=[],
+        metavar=("X", "Y", "R"),
+        help="circular obstacle (m); repeat for several",
+    )
+    shape.add_argument("--segments", type=int, default=None, help="sub-segment count N")
+    shape.add_argument("--ramp-steps", type=int, default=20, help="curvature increments")
+    shape.add_argument("--backend", choices=("mujoco", "reference"), default="mujoco")
+    shape.add_argument(
+        "--contact",
+        choices=("ends", "chords"),
+        default="ends",
+        help="constraint form: segment ends (paper Eq. 4) or closest points of chords",
+    )
+    shape.add_argument("--json", action="store_true", help="print JSON (default: a summary)")
+    _vine_args(shape)
+
+    fid = sub.add_parser(
+        "fidelity",
+        help="MuJoCo against the closed-form arc and the interaction optimiser",
+        description="Free-vine sweep, segment convergence and contact sweep; writes JSON and "
+        "media/fidelity.png.",
+    )
+    fid.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
+    fid.add_argument("--figure", type=Path, default=Path("media/fidelity.png"), metavar="PNG")
+    fid.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    exp = sub.add_parser(
+        "export-model",
+        help="write standalone MJCF files for MuJoCo's viewer",
+        description="Writes vine_free.xml (3 m, kappa 0.5 1/m) and vine_obstacle.xml (3 m, "
+        "kappa 1.0 1/m against the paper's obstacle (1, 2, 0.5)), each at its settled "
+        "equilibrium (keyframe 'current').",
+    )
+    exp.add_argument("--out-dir", type=Path, default=Path("models"), help="output folder")
+    return parser
+
+
+def _cmd_shape(args: argparse.Namespace) -> int:
+    from vine_mujoco.shape import solve_shape
+
+    query = ShapeQuery(
+        length=args.length,
+        kappa=args.kappa,
+        obstacles=tuple(tuple(o) for o in args.obstacle),
+        segments=args.segments,
+        vine=_vine_from(args),
+        ramp_steps=args.ramp_steps,
+    )
+    result = solve_shape(query, backend=args.backend, contact=args.contact)
+    doc = result.to_json()
+    if args.json:
+        print(json.dumps(doc))
+    else:
+        x, y = doc["tip"]
+        print(
+            f"{doc['backend']}: tip ({x:.4f}, {y:.4f}) m, {len(doc['points']) - 1} segments, "
+            f"{len(doc['contacts'])} contacts, {result.seconds * 1e3:.1f} ms"
+        )
+    return 0
+
+
+def _cmd_fidelity(args: argparse.Namespace) -> int:
+    from vine_mujoco.fidelity import run_fidelity
+
+    report = run_fidelity(args.json, args.figure, show_progress=not args.no_progress)
+    summary = {
+        "free": {k: report["free"][k] for k in ("cases", "tip_error_m", "tip_error_3m_m")},
+        "convergence": report["convergence"],
+        "contact": {k: v for k, v in report["contact"].items() if k != "rows"},
+        "step": report["step"],
+    }
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from vine_mujoco.sim import VineSim
+
+    out = args.out_dir
+    free = VineSim(length=3.0, kappa=0.0)
+    free.ramp_target_curvature(0.5)
+    print(free.export(str(out / "vine_free.xml")))
+    obst = VineSim(obstacles=[PAPER_OBSTACLE], length=3.0, kappa=0.0)
+    obst.ramp_target_curvature(1.0)
+    print(obst.export(str(out / "vine_obstacle.xml")))
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``vine-mujoco``; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    handlers = {"shape": _cmd_shape, "fidelity": _cmd_fidelity, "export-model": _cmd_export}
+    try:
+        return handlers[args.command](args)
+    except ValueError as exc:
+        print(f"vine-mujoco {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

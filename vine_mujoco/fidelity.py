@@ -1,0 +1,284 @@
+"""Physics fidelity: the MuJoCo vine against the paper's analytic models.
+
+Three studies, all with the same quasi-static protocol on both sides
+(:func:`vine_mujoco.shape.solve_shape`):
+
+* ``free`` -- no obstacle: MuJoCo's tip against the closed-form arc of Eq. 2 over a
+  sweep of lengths and curvatures at the default segment length;
+* ``convergence`` -- the same error as the segment count grows (3 m vine);
+* ``step`` -- the wall time of one warm control step of a 50-segment vine in contact;
+* ``contact`` -- MuJoCo against the interaction optimiser (Eq. 3-4) on one- and
+  two-obstacle cases, both bending directions, light and heavy contact, with the
+  paper's constraint form (``"ends"``: every segment end keeps ``r_o + r_r``), which
+  MuJoCo implements with a sphere of radius ``r_r`` at each segment end.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig, segments_for_length
+from vine_mujoco.kinematics import planar_tip
+from vine_mujoco.shape import ShapeResult, solve_shape
+
+FREE_LENGTHS = (1.0, 2.0, 3.0, 4.0, 5.0)
+FREE_CURVATURES = (-2.0, -1.3, -0.7, -0.3, 0.0, 0.3, 0.7, 1.3, 2.0)
+CONVERGENCE_SEGMENTS = (10, 15, 20, 30, 40, 60, 80, 120)
+CONVERGENCE_CASE = (3.0, 1.3)  # (length m, curvature 1/m): the worst case of the sweep
+
+
+@dataclass(frozen=True)
+class ContactCase:
+    """One contact comparison: the protocol inputs."""
+
+    name: str
+    length: float
+    kappa: float
+    obstacles: tuple[Obstacle, ...]
+
+
+def contact_cases() -> list[ContactCase]:
+    """The contact sweep: 24 cases, mirrored for both bending directions.
+
+    "Light" cases end shortly after first contact, "heavy" ones far past it; the
+    two-obstacle cases press the vine on one or both obstacles.
+    """
+    one = (Obstacle(1.0, 2.0, 0.5),)
+    two = (Obstacle(2.0, 2.0, 0.4), Obstacle(3.5, 1.0, 0.3))
+    base = [
+        ("paper light", 3.0, 0.9, one),
+        ("paper medium", 3.0, 1.2, one),
+        ("paper heavy", 3.0, 1.4, one),
+        ("paper 4 m light", 4.0, 0.75, one),
+        ("paper 4 m heavy", 4.0, 1.0, one),
+        ("paper 5 m", 5.0, 0.8, one),
+        ("paper 5 m heavy", 5.0, 1.0, one),
+        ("two light", 4.5, 0.45, two),
+        ("two medium", 4.5, 0.6, two),
+        ("two heavy", 4.5, 0.75, two),
+        ("two 5 m", 5.0, 0.5, two),
+        ("two 5 m heavy", 5.0, 0.65, two),
+    ]
+    cases = []
+    for name, length, kappa, obstacles in base:
+        cases.append(ContactCase(f"{name} (+y)", length, kappa, obstacles))
+        mirrored = tuple(Obstacle(o.x, -o.y, o.radius) for o in obstacles)
+        cases.append(ContactCase(f"{name} (-y)", length, -kappa, mirrored))
+    return cases
+
+
+def _stats(values: list[float]) -> dict:
+    arr = np.asarray(values, dtype=float)
+    return {"median": float(np.median(arr)), "max": float(np.max(arr))}
+
+
+def free_study(vine: VineConfig, progress: Callable[[], None] | None = None) -> dict:
+    """MuJoCo against the closed-form arc over :data:`FREE_LENGTHS` x :data:`FREE_CURVATURES`."""
+    errors, rows = [], []
+    for length in FREE_LENGTHS:
+        for kappa in FREE_CURVATURES:
+            res = solve_shape(ShapeQuery(length, kappa, (), vine=vine), "mujoco")
+            err = float(np.linalg.norm(res.tip - planar_tip(length, kappa)))
+            errors.append(err)
+            rows.append({"length_m": length, "kappa": kappa, "tip_error_m": err})
+            if progress:
+                progress()
+    at3 = [r["tip_error_m"] for r in rows if r["length_m"] == 3.0]
+    return {
+        "cases": len(rows),
+        "segment_length_m": vine.segment_length,
+        "tip_error_m": _stats(errors),
+        "tip_error_3m_m": _stats(at3),
+        "rows": rows,
+    }
+
+
+def convergence_study(vine: VineConfig, progress: Callable[[], None] | None = None) -> list[dict]:
+    """Free-tip error of the 3 m vine at kappa = 1.3 1/m as the segment count grows."""
+    length, kappa = CONVERGENCE_CASE
+    out = []
+    for n in CONVERGENCE_SEGMENTS:
+        res = solve_shape(ShapeQuery(length, kappa, (), segments=n, vine=vine), "mujoco")
+        err = float(np.linalg.norm(res.tip - planar_tip(length, kappa)))
+        out.append({"segments": n, "tip_error_m": err})
+        if progress:
+            progress()
+    return out
+
+
+def contact_study(
+    vine: VineConfig, progress: Callable[[], None] | None = None
+) -> tuple[dict, list[tuple[ContactCase, ShapeResult, ShapeResult]]]:
+    """MuJoCo against the optimiser on :func:`contact_cases`, same parameters and N."""
+    tips, shapes, t_mj, t_ref, t_build, rows, pairs = [], [], [], [], [], [], []
+    for case in contact_cases():
+        n = segments_for_length(case.length, vine.segment_length)
+        query = ShapeQuery(case.length, case.kappa, case.obstacles, segments=n, vine=vine)
+        ref = solve_shape(query, "reference")
+        mj = solve_shape(query, "mujoco")
+        tip_err = float(np.linalg.norm(mj.tip - ref.tip))
+        shape_err = float(np.max(np.linalg.norm(mj.points - ref.points, axis=1)))
+        tips.append(tip_err)
+        shapes.append(shape_err)
+        t_mj.append(mj.seconds)
+        t_ref.append(ref.seconds)
+        t_build.append(mj.build_seconds)
+        rows.append(
+            {
+                "name": case.name,
+                "length_m": case.length,
+                "kappa": case.kappa,
+                "obstacles": [[o.x, o.y, o.radius] for o in case.obstacles],
+                "segments": n,
+                "contacts_mujoco": len(mj.contacts),
+                "contacts_reference": len(ref.contacts),
+                "tip_error_m": tip_err,
+                "shape_error_m": shape_err,
+            }
+        )
+        pairs.append((case, mj, ref))
+        if progress:
+            progress()
+    s_mj, s_ref = float(np.mean(t_mj)), float(np.mean(t_ref))
+    summary = {
+        "cases": len(rows),
+        "constraint": "ends",
+        "tip_error_m": _stats(tips),
+        "shape_error_m": _stats(shapes),
+        "seconds_per_solve": {"mujoco": s_mj, "reference": s_ref},
+        "speedup": s_ref / s_mj,
+        "mujoco_build_seconds": float(np.mean(t_build)),
+        "rows": rows,
+    }
+    return summary, pairs
+
+
+def step_study(vine: VineConfig, steps: int = 300, seed: int = 0) -> dict:
+    """Wall time of warm quasi-static control steps of a 50-segment vine in contact.
+
+    A vine of 50 default segments is bent onto the paper's obstacle, then steered by
+    +-0.02 1/m (the size of one control step) at random, kept inside the curvature
+    band where it stays in contact; only steps that end in contact are timed.
+    """
+    from vine_mujoco.sim import VineSim
+
+    n = 50
+    length = n * vine.segment_length
+    sim = VineSim(replace(vine, max_length=length), [Obstacle(1.0, 2.0, 0.5)], length=length)
+    k_lo, k_hi = 0.75, 1.0
+    sim.ramp_target_curvature(0.5 * (k_lo + k_hi))
+    rng = np.random.default_rng(seed)
+    times, substeps = [], []
+    for _ in range(steps):
+        dk = float(rng.choice([-0.02, 0.02]))
+        if not k_lo <= sim.target_curvature + dk <= k_hi:
+            dk = -dk
+        t0 = time.perf_counter()
+        sim.steer(dk)
+        info = sim.settle()
+        elapsed = time.perf_counter() - t0
+        if sim.contacts():
+            times.append(elapsed)
+            substeps.append(info.substeps)
+    arr = np.asarray(times) * 1e3
+    return {
+        "segments": sim.n_segments,
+        "steps_in_contact": len(times),
+        "ms": {
+            "median": float(np.median(arr)),
+            "p90": float(np.percentile(arr, 90)),
+            "mean": float(np.mean(arr)),
+        },
+        "substeps_median": float(np.median(substeps)),
+        "warnings": sim.warnings(),
+    }
+
+
+def run_fidelity(
+    json_path: str | Path | None = None,
+    figure_path: str | Path | None = "media/fidelity.png",
+    vine: VineConfig | None = None,
+    show_progress: bool = True,
+) -> dict:
+    """Run the three studies, write the JSON and the figure, and return the report."""
+    vine = vine if vine is not None else VineConfig()
+    total = len(FREE_LENGTHS) * len(FREE_CURVATURES) + len(CONVERGENCE_SEGMENTS)
+    total += len(contact_cases()) + 1
+    bar = None
+    if show_progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, desc="fidelity", unit="case", leave=False)
+    tick = bar.update if bar is not None else None
+    free = free_study(vine, tick)
+    conv = convergence_study(vine, tick)
+    contact, pairs = contact_study(vine, tick)
+    step = step_study(vine)
+    if bar is not None:
+        bar.update(1)
+        bar.close()
+    report = {"free": free, "convergence": conv, "contact": contact, "step": step}
+    if json_path is not None:
+        path = Path(json_path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(report, indent=2))
+    if figure_path is not None:
+        plot_fidelity(report, pairs, figure_path)
+    return report
+
+
+def plot_fidelity(
+    report: dict,
+    pairs: list[tuple[ContactCase, ShapeResult, ShapeResult]],
+    path: str | Path,
+) -> Path:
+    """Shapes of a few contact cases overlaid (left) and the convergence curve (right)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 5), gridspec_kw={"width_ratios": [1.2, 1]})
+    shown = [p for p in pairs if p[0].name.endswith("(+y)")][::3][:4]
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    drawn: set[tuple[float, float, float]] = set()
+    for (case, mj, ref), color in zip(shown, colors, strict=False):
+        for o in case.obstacles:
+            key = (o.x, o.y, o.radius)
+            if key not in drawn:
+                ax.add_patch(plt.Circle((o.x, o.y), o.radius, color="0.75", zorder=0))
+                drawn.add(key)
+        ax.plot(*ref.points.T, "--", color=color, lw=2.5, alpha=0.6)
+        ax.plot(*mj.points.T, "-", color=color, lw=1.2, label=f"{case.name[:-5]}")
+    ax.plot([], [], "k--", alpha=0.6, label="optimiser (Eq. 3-4)")
+    ax.plot([], [], "k-", label="MuJoCo")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    c = report["contact"]
+    ax.set_title(
+        f"contact: tip error median {c['tip_error_m']['median'] * 1e3:.2f} mm, "
+        f"max {c['tip_error_m']['max'] * 1e3:.2f} mm",
+        fontsize=10,
+    )
+    ax.legend(fontsize=8, loc="lower left")
+    segs = np.array([r["segments"] for r in report["convergence"]])
+    errs = np.array([r["tip_error_m"] for r in report["convergence"]])
+    bx.loglog(segs, errs * 1e3, "o-", label="MuJoCo free tip vs Eq. 2")
+    bx.loglog(segs, errs[0] * 1e3 * (segs[0] / segs) ** 2, "k:", label="O(N^-2)")
+    bx.set_xlabel("segments N (3 m vine, kappa = 1.3 1/m)")
+    bx.set_ylabel("tip error (mm)")
+    bx.grid(True, which="both", alpha=0.3)
+    bx.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

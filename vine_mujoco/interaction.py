@@ -1,0 +1,376 @@
+"""The paper's strain-energy interaction model (Eq. 3-4), solved with scipy.
+
+The vine of length ``s`` is split into ``N`` sub-segments of length ``delta = s / N``,
+each an arc of constant curvature ``kappa_i`` (so with no obstacle every segment end
+lies exactly on the constant-curvature arc of :mod:`vine_mujoco.kinematics`). Its
+shape minimises (Eq. 3)::
+
+    g1 * sum_i (kappa_i - kappa_t)^2 + g2 * sum_i (kappa_{i+1} - kappa_i)^2
+
+with ``g1 = gamma1 * delta`` and ``g2 = gamma2 / delta``
+(:meth:`vine_mujoco.config.VineConfig.paper_weights`), subject to (Eq. 4)
+``d_io >= r_o + r_r`` for every segment end ``i`` and every obstacle ``o``.
+
+Two constraint forms are offered:
+
+* ``"ends"`` -- the paper's: the segment ends keep the safe distance. A straight chord
+  between two constrained ends can still cut up to about ``delta^2 / (8 r_o)`` into
+  the obstacle (millimetres at 30 segments).
+* ``"chords"`` -- the closest point of each chord between consecutive segment ends
+  keeps the safe distance, as MuJoCo's capsules do. The fidelity comparison uses
+  this form.
+
+The problem is non-convex (the vine can rest on either side of an obstacle), so
+its answer depends on the path. :func:`quasi_static_shape` implements the paper's
+obstacle figure protocol: a straight vine of fixed length whose target curvature is
+ramped from 0 to ``kappa_t``, each solve warm-started from the previous equilibrium.
+It follows the local minimum that the gradually bending vine reaches first: the vine
+stays on the side of the obstacle it first touched.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import minimize
+
+from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig, check_finite, check_positive
+
+CONSTRAINT_FORMS = ("ends", "chords")
+
+# Below this |u| = |kappa delta| the closed forms of the arc derivatives lose digits;
+# their Taylor series (to u^4, error below u^6 / 5000) are used instead.
+_SERIES_U = 1e-2
+
+
+@dataclass(frozen=True)
+class InteractionResult:
+    """The solution of one interaction problem."""
+
+    kappas: NDArray[np.float64]
+    """Sub-segment curvatures kappa_i (1/m), base first."""
+    points: NDArray[np.float64]
+    """Segment ends (N + 1, 2), base first, tip last (m)."""
+    kappa_target: float
+    """Target curvature kappa_t (1/m)."""
+    energy: float
+    """The objective of Eq. 3 at the solution (J)."""
+    contacts: list[dict] = field(default_factory=list)
+    """Active constraints: ``{"segment", "obstacle", "gap_m"}`` for each constraint
+    within 1e-6 m of its bound (``segment`` i is the element ending at end i + 1)."""
+    iterations: int = 0
+    """SLSQP iterations spent (0 when the free arc is feasible)."""
+    success: bool = True
+    """Whether the optimiser reported convergence."""
+
+    @property
+    def tip(self) -> NDArray[np.float64]:
+        """The tip position (x, y) in metres."""
+        return self.points[-1]
+
+
+def segment_ends(kappas: NDArray[np.float64], delta: float) -> tuple[NDArray, NDArray]:
+    """Segment ends and start headings of a chain of constant-curvature arcs.
+
+    Args:
+        kappas: Curvatures of the N arcs (1/m).
+        delta: Arc length of each sub-segment (m).
+
+    Returns:
+        ``(points, headings)``: points of shape (N + 1, 2) with the base at the
+        origin, and the heading at the start of each arc, shape (N,).
+    """
+    kappas = np.asarray(kappas, dtype=float)
+    u = kappas * delta
+    headings = np.concatenate([[0.0], np.cumsum(u)[:-1]])
+    # Local displacement of each arc: delta * (sinc(u), sin(u/2) sinc(u/2)) (Eq. 2, phi = 0).
+    vx = delta * np.sinc(u / np.pi)
+    vy = delta * np.sin(0.5 * u) * np.sinc(0.5 * u / np.pi)
+    c, s = np.cos(headings), np.sin(headings)
+    steps = np.stack([c * vx - s * vy, s * vx + c * vy], axis=1)
+    points = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+    return points, headings
+
+
+def _arc_step_derivative(kappas: NDArray, delta: float) -> NDArray:
+    """d/dkappa of each arc's local displacement, shape (N, 2)."""
+    u = kappas * delta
+    small = np.abs(u) < _SERIES_U
+    us = np.where(small, 1.0, u)  # avoid 0/0 in the branch that is discarded
+    dsx = np.where(
+        small,
+        -u / 3.0 + u**3 / 30.0,
+        (us * np.cos(us) - np.sin(us)) / us**2,
+    )
+    dsy = np.where(
+        small,
+        0.5 - u**2 / 8.0 + u**4 / 144.0,
+        (us * np.sin(us) - (1.0 - np.cos(us))) / us**2,
+    )
+    return delta**2 * np.stack([dsx, dsy], axis=1)
+
+
+def segment_ends_jacobian(kappas: NDArray[np.float64], delta: float) -> tuple[NDArray, NDArray]:
+    """Segment ends and their Jacobian with respect to the curvatures.
+
+    ``dp_j / dkappa_i = R(theta_i) v'(kappa_i) + delta * J (p_j - p_{i+1})`` for
+    ``i < j`` (J the +90 degree rotation), zero otherwise.
+
+    Returns:
+        ``(points, jac)`` with points (N + 1, 2) and jac (N + 1, 2, N).
+    """
+    kappas = np.asarray(kappas, dtype=float)
+    n = kappas.size
+    points, headings = segment_ends(kappas, delta)
+    dv = _arc_step_derivative(kappas, delta)
+    c, s = np.cos(headings), np.sin(headings)
+    own = np.stack([c * dv[:, 0] - s * dv[:, 1], s * dv[:, 0] + c * dv[:, 1]], axis=1)  # (N, 2)
+    rel = points[:, None, :] - points[None, 1:, :]  # p_j - p_{i+1}: (N+1, N, 2)
+    rot = delta * np.stack([-rel[..., 1], rel[..., 0]], axis=-1)
+    jac = own[None, :, :] + rot
+    mask = np.arange(n + 1)[:, None] > np.arange(n)[None, :]
+    jac = jac * mask[..., None]
+    return points, np.transpose(jac, (0, 2, 1))
+
+
+def strain_energy(kappas: NDArray, kappa_target: float, g1: float, g2: float) -> float:
+    """The objective of Eq. 3."""
+    kappas = np.asarray(kappas, dtype=float)
+    return float(g1 * np.sum((kappas - kappa_target) ** 2) + g2 * np.sum(np.diff(kappas) ** 2))
+
+
+class InteractionModel:
+    """Solver of the paper's interaction problem for a fixed length and segment count.
+
+    Args:
+        length: Vine length s (m).
+        n_segments: Sub-segment count N.
+        obstacles: Circular obstacles (any number).
+        vine: Physical parameters (gamma1, gamma2, robot radius).
+        constraint: ``"ends"`` (the paper's Eq. 4) or ``"chords"`` (closest point of
+            each chord, as MuJoCo capsules).
+    """
+
+    def __init__(
+        self,
+        length: float,
+        n_segments: int,
+        obstacles: Sequence[Obstacle] = (),
+        vine: VineConfig | None = None,
+        constraint: str = "chords",
+    ) -> None:
+        self.vine = vine if vine is not None else VineConfig()
+        self.length = check_positive("length", length)
+        if int(n_segments) != n_segments or n_segments < 1:
+            raise ValueError(f"n_segments must be an integer >= 1, got {n_segments!r}")
+        if constraint not in CONSTRAINT_FORMS:
+            raise ValueError(f"constraint must be one of {CONSTRAINT_FORMS}, got {constraint!r}")
+        self.n = int(n_segments)
+        self.delta = self.length / self.n
+        self.obstacles = tuple(obstacles)
+        self.constraint = constraint
+        self.g1, self.g2 = self.vine.paper_weights(self.delta)
+        self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
+        self._safe = np.array(
+            [o.radius + self.vine.robot_radius for o in self.obstacles], dtype=float
+        )
+
+    # --- constraint values ---------------------------------------------------------
+    def _clearance(self, points: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+        """Closest points to each obstacle of each constrained element.
+
+        Returns ``(q, t, index)`` where ``q`` (n_obs, m, 2) are the closest points,
+        ``t`` their chord parameters (ends: 1) and ``index`` the first segment-end
+        index of each element.
+        """
+        if self.constraint == "ends":
+            q = np.broadcast_to(points[1:], (len(self.obstacles),) + points[1:].shape)
+            t = np.ones(q.shape[:2])
+            return q, t, np.arange(self.n)
+        a, b = points[:-1], points[1:]
+        ab = b - a
+        denom = np.maximum(np.sum(ab * ab, axis=1), 1e-300)
+        t = np.sum((self._centers[:, None, :] - a[None]) * ab[None], axis=2) / denom[None]
+        t = np.clip(t, 0.0, 1.0)
+        q = a[None] + t[..., None] * ab[None]
+        return q, t, np.arange(self.n)
+
+    def constraint_values(self, kappas: NDArray) -> NDArray:
+        """Scaled constraint values ``(|q - c|^2 - rho^2) / (2 rho)`` (>= 0 feasible), metres."""
+        points, _ = segment_ends(kappas, self.delta)
+        return self._values(points).ravel()
+
+    def _values(self, points: NDArray) -> NDArray:
+        q, _, _ = self._clearance(points)
+        diff = q - self._centers[:, None, :]
+        return (np.sum(diff * diff, axis=2) - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
+
+    def _values_and_jacobian(self, kappas: NDArray) -> tuple[NDArray, NDArray]:
+        points, jp = segment_ends_jacobian(kappas, self.delta)
+        q, t, _ = self._clearance(points)
+        diff = q - self._centers[:, None, :]
+        vals = (np.sum(diff * diff, axis=2) - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
+        grad_dir = diff / self._safe[:, None, None]  # d val / d q
+        if self.constraint == "ends":
+            dq = jp[1:]  # (n, 2, N)
+            jac = np.einsum("omk,mkn->omn", grad_dir, dq)
+        else:
+            # Envelope theorem: the clamped chord parameter is optimal, so
+            # d|q-c|^2/da = 2(1-t)(q-c), d|q-c|^2/db = 2t(q-c).
+            ja = np.einsum("omk,mkn->omn", grad_dir * (1.0 - t)[..., None], jp[:-1])
+            jb = np.einsum("omk,mkn->omn", grad_dir * t[..., None], jp[1:])
+            jac = ja + jb
+        return vals.ravel(), jac.reshape(-1, self.n)
+
+    # --- solving ---------------------------------------------------------------------
+    def free_feasible(self, kappa_target: float) -> bool:
+        """Whether the unconstrained minimiser (all kappa_i = kappa_t) is feasible."""
+        if not self.obstacles:
+            return True
+        points, _ = segment_ends(np.full(self.n, kappa_target), self.delta)
+        return bool(np.all(self._values(points) >= 0.0))
+
+    def solve(
+        self,
+        kappa_target: float,
+        x0: NDArray | None = None,
+        maxiter: int = 500,
+        ftol: float = 1e-10,
+    ) -> InteractionResult:
+        """Minimise Eq. 3 subject to Eq. 4 for one target curvature.
+
+        Args:
+            kappa_target: Target curvature kappa_t (1/m).
+            x0: Warm start (the previous equilibrium); default the free arc. If the
+                warm start is itself free of contact and the free arc is feasible,
+                the free arc is returned exactly, without iterating.
+            maxiter: SLSQP iteration limit.
+            ftol: SLSQP tolerance on the (normalised) objective.
+
+        Returns:
+            The equilibrium shape.
+        """
+        kt = check_finite("kappa_target", kappa_target)
+        free = np.full(self.n, kt)
+        warm_free = (
+            x0 is None or not self.obstacles or bool(np.all(self.constraint_values(x0) > 1e-9))
+        )
+        if warm_free and self.free_feasible(kt):
+            return self._result(free, kt, iterations=0, success=True)
+        x0 = free if x0 is None else np.asarray(x0, dtype=float)
+        # The objective is divided by g1 (same minimiser, better scaled for SLSQP).
+        ratio = self.g2 / self.g1
+
+        def fun(k: NDArray) -> tuple[float, NDArray]:
+            d = k - kt
+            dk = np.diff(k)
+            f = float(np.dot(d, d) + ratio * np.dot(dk, dk))
+            grad = 2.0 * d
+            grad[:-1] -= 2.0 * ratio * dk
+            grad[1:] += 2.0 * ratio * dk
+            return f, grad
+
+        cache: dict[str, tuple[NDArray, NDArray, NDArray]] = {}
+
+        def cons_pair(k: NDArray) -> tuple[NDArray, NDArray]:
+            hit = cache.get("last")
+            if hit is None or not np.array_equal(hit[0], k):
+                v, j = self._values_and_jacobian(k)
+                cache["last"] = (k.copy(), v, j)
+                hit = cache["last"]
+            return hit[1], hit[2]
+
+        res = minimize(
+            fun,
+            x0,
+            jac=True,
+            method="SLSQP",
+            constraints=[
+                {
+                    "type": "ineq",
+                    "fun": lambda k: cons_pair(k)[0],
+                    "jac": lambda k: cons_pair(k)[1],
+                }
+            ],
+            options={"maxiter": maxiter, "ftol": ftol},
+        )
+        # SLSQP's status 8 ("positive directional derivative in line search") is its
+        # precision floor near the optimum: accepted when the result is feasible.
+        feasible = bool(np.all(self.constraint_values(res.x) >= -1e-6))
+        success = bool(res.success) or (res.status == 8 and feasible)
+        return self._result(res.x, kt, iterations=int(res.nit), success=success)
+
+    def _result(
+        self, kappas: NDArray, kt: float, iterations: int, success: bool
+    ) -> InteractionResult:
+        points, _ = segment_ends(kappas, self.delta)
+        contacts = []
+        if self.obstacles:
+            vals = self._values(points)
+            for o, i in zip(*np.nonzero(vals < 1e-6), strict=False):
+                contacts.append({"segment": int(i), "obstacle": int(o), "gap_m": float(vals[o, i])})
+        return InteractionResult(
+            kappas=np.asarray(kappas, dtype=float).copy(),
+            points=points,
+            kappa_target=kt,
+            energy=strain_energy(kappas, kt, self.g1, self.g2),
+            contacts=contacts,
+            iterations=iterations,
+            success=success,
+        )
+
+
+def quasi_static_shape(
+    query: ShapeQuery, constraint: str = "chords"
+) -> tuple[InteractionResult, list[InteractionResult]]:
+    """The paper's quasi-static protocol on the reference model.
+
+    A straight vine of length ``query.length`` has its target curvature ramped
+    0 -> ``query.kappa`` in ``query.ramp_steps`` equal increments at fixed length;
+    each equilibrium is warm-started from the previous one.
+
+    Returns:
+        ``(final, path)``: the final equilibrium and every intermediate one.
+
+    Raises:
+        ValueError: If the straight starting vine intersects an obstacle.
+    """
+    model = InteractionModel(
+        query.length, query.n_segments, query.obstacles, query.vine, constraint=constraint
+    )
+    straight = np.zeros(model.n)
+    if query.obstacles and np.any(model.constraint_values(straight) < 0.0):
+        raise ValueError(
+            "obstacles: the straight starting vine of the quasi-static protocol intersects an "
+            "obstacle; move the obstacle off the x axis segment [0, length]"
+        )
+    x = straight
+    path = []
+    for k in range(1, query.ramp_steps + 1):
+        kt = query.kappa * k / query.ramp_steps
+        res = model.solve(kt, x0=x)
+        path.append(res)
+        x = res.kappas
+    return path[-1], path
+
+
+def free_arc_points(length: float, kappa: float, n_segments: int) -> NDArray[np.float64]:
+    """Segment ends of the free (obstacle-free) vine: points on the constant-curvature arc."""
+    delta = length / n_segments
+    pts, _ = segment_ends(np.full(n_segments, kappa), delta)
+    return pts
+
+
+__all__ = [
+    "CONSTRAINT_FORMS",
+    "InteractionModel",
+    "InteractionResult",
+    "free_arc_points",
+    "quasi_static_shape",
+    "segment_ends",
+    "segment_ends_jacobian",
+    "strain_energy",
+]

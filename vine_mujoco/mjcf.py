@@ -1,0 +1,310 @@
+"""The vine as MJCF, generated with ``mujoco.MjSpec`` on the hand-written base scene.
+
+The vine is a serial chain of capsule segments on z-hinges (``segment_i`` bodies and
+geoms, ``joint_i`` hinges, ``i = 0`` at the base), with a fixed tendon ``bend_i``
+between neighbouring joints, a ``tip`` body/site at the free end and obstacles
+``obstacle_k`` (collision capsule) with ``obstacle_k_visual`` (cylinder).
+
+Discretisation (per-segment constants from the continuum ones and segment lengths).
+Segment ``i`` has length ``e_i`` (all ``delta`` but the tip's, which may be shorter).
+Joint ``i`` sits at the start of segment ``i`` and owns the Voronoi length
+``w_0 = e_0 / 2`` (the clamped base) and ``w_i = (e_{i-1} + e_i) / 2``. Its discrete
+curvature is ``kappa_i = q_i / w_i``, so the strain energy (paper Eq. 3 in the
+continuum form of :class:`vine_mujoco.config.VineConfig`) is
+
+    sum_i gamma1 w_i (kappa_i - kappa_t)^2  +  sum_i gamma2 / e_i (kappa_{i+1} - kappa_i)^2
+
+i.e. joint springs ``K_i = 2 gamma1 / w_i`` with ``springref = kappa_t w_i`` and fixed
+tendons ``q_{i+1} / w_{i+1} - q_i / w_i`` with stiffness ``2 gamma2 / e_i`` and
+``springlength 0``. With no obstacle every joint sits at its rest angle: the base
+chord leaves at half a rest angle (the chord-tangent angle) and every segment end lies
+on the constant-curvature arc, up to the O(delta^2) chord sagitta.
+
+Growth uses a preallocated pool of ``VineConfig.max_segments`` segments (see
+:class:`vine_mujoco.sim.VineSim` for the measurement behind that choice): inactive
+segments have zero length, sit at the tip, carry no spring energy and do not collide.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.config import Obstacle, SimConfig, VineConfig, check_positive, segments_for_length
+
+# Stiffness that holds an inactive (zero-length) joint at 0; it does no work on the shape.
+_LOCK_STIFFNESS_FACTOR = 1.0
+_OBSTACLE_HALF_HEIGHT = 0.3
+CONTACT_FORMS = ("chords", "ends")
+"""Collision geometry of the segments; the names match the reference's constraint forms."""
+# MuJoCo rejects zero-size capsules; an exported inactive segment is this short.
+_MIN_HALF_LENGTH = 1e-6
+
+
+def base_xml() -> str:
+    """The hand-written base scene (``vine_mujoco/assets/base.xml``)."""
+    return resources.files("vine_mujoco").joinpath("assets/base.xml").read_text()
+
+
+@dataclass(frozen=True)
+class ChainParameters:
+    """Per-segment model constants of the whole pool for one length and target curvature.
+
+    All arrays have one entry per pool segment (tendon arrays one less).
+    """
+
+    active: NDArray[np.bool_]
+    """Whether each pool segment is part of the vine."""
+    edges: NDArray[np.float64]
+    """Segment length e_i (m); 0 for inactive segments."""
+    offsets: NDArray[np.float64]
+    """x offset of segment i's origin in its parent's frame (m)."""
+    tip_offset: float
+    """x offset of the ``tip`` body in the last pool segment's frame (m)."""
+    weights: NDArray[np.float64]
+    """Voronoi length w_i of joint i (m); 0 for inactive joints."""
+    joint_stiffness: NDArray[np.float64]
+    """Joint spring stiffness K_i = 2 gamma1 / w_i (N m / rad)."""
+    joint_springref: NDArray[np.float64]
+    """Joint rest angle kappa_t w_i (rad)."""
+    tendon_stiffness: NDArray[np.float64]
+    """Bending tendon stiffness 2 gamma2 / e_i; 0 where either joint is inactive."""
+    tendon_coef: NDArray[np.float64]
+    """Tendon coefficients (on joint i, on joint i+1): (-1/w_i, 1/w_{i+1})."""
+
+
+def edge_lengths(length: float, segment_length: float) -> NDArray[np.float64]:
+    """Lengths of the segments that make a vine of ``length``: whole segments, shorter tip."""
+    length = check_positive("length", length)
+    n = segments_for_length(length, segment_length)
+    edges = np.full(n, segment_length)
+    edges[-1] = length - (n - 1) * segment_length
+    return edges
+
+
+def chain_parameters(
+    length: float, kappa_target: float, vine: VineConfig, n_pool: int | None = None
+) -> ChainParameters:
+    """The per-segment constants of a vine of ``length`` with target curvature ``kappa_target``.
+
+    Args:
+        length: Vine length (m), at most ``vine.max_length`` (to 1e-9).
+        kappa_target: Target curvature kappa_t (1/m).
+        vine: Physical parameters.
+        n_pool: Pool size; default ``vine.max_segments``.
+
+    Raises:
+        ValueError: If the length does not fit in the pool.
+    """
+    n_pool = vine.max_segments if n_pool is None else n_pool
+    edges_active = edge_lengths(length, vine.segment_length)
+    n = edges_active.size
+    if n > n_pool:
+        raise ValueError(f"length must be <= max_length = {vine.max_length} m, got {length} m")
+    edges = np.zeros(n_pool)
+    edges[:n] = edges_active
+    active = np.arange(n_pool) < n
+    offsets = np.zeros(n_pool)
+    offsets[1:] = edges[:-1]  # inactive segment n sits at the tip, later ones collapse onto it
+    tip_offset = float(edges[-1]) if n == n_pool else 0.0
+    weights = np.zeros(n_pool)
+    weights[0] = 0.5 * edges[0]
+    weights[1:n] = 0.5 * (edges[: n - 1] + edges[1:n])
+    lock = _LOCK_STIFFNESS_FACTOR * 2.0 * vine.gamma1 / vine.segment_length
+    joint_stiffness = np.full(n_pool, lock)
+    joint_stiffness[:n] = 2.0 * vine.gamma1 / weights[:n]
+    joint_springref = np.where(active, kappa_target * weights, 0.0)
+    tendon_stiffness = np.zeros(n_pool - 1)
+    tendon_coef = np.zeros((n_pool - 1, 2))
+    if n >= 2:
+        tendon_stiffness[: n - 1] = 2.0 * vine.gamma2 / edges[: n - 1]
+        tendon_coef[: n - 1, 0] = -1.0 / weights[: n - 1]
+        tendon_coef[: n - 1, 1] = 1.0 / weights[1:n]
+    return ChainParameters(
+        active=active,
+        edges=edges,
+        offsets=offsets,
+        tip_offset=tip_offset,
+        weights=weights,
+        joint_stiffness=joint_stiffness,
+        joint_springref=joint_springref,
+        tendon_stiffness=tendon_stiffness,
+        tendon_coef=tendon_coef,
+    )
+
+
+def rest_angles(params: ChainParameters) -> NDArray[np.float64]:
+    """Joint angles of the free vine: every joint at its rest angle."""
+    return params.joint_springref.copy()
+
+
+def _capsule_quat() -> list[float]:
+    """Quaternion turning a capsule's z axis onto the segment's x axis."""
+    return [np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0]
+
+
+def build_spec(
+    vine: VineConfig,
+    obstacles: tuple[Obstacle, ...] = (),
+    length: float = 1.0,
+    kappa_target: float = 0.0,
+    sim: SimConfig | None = None,
+    qpos: NDArray | None = None,
+    for_export: bool = False,
+    contact: str = "ends",
+) -> mujoco.MjSpec:
+    """Build the MjSpec of a vine of ``length`` with target curvature ``kappa_target``.
+
+    Args:
+        vine: Physical parameters; the pool holds ``vine.max_segments`` segments.
+        obstacles: Circular obstacles.
+        length: Current vine length (m).
+        kappa_target: Target curvature (1/m).
+        sim: Numerical settings (timestep, segment mass).
+        qpos: Joint angles for a ``current`` keyframe (exported models only).
+        contact: ``"chords"``: the segment capsules collide (MuJoCo's natural vine);
+            ``"ends"``: a sphere of the robot radius at every segment end collides and
+            the capsules are visual only (exactly the paper's Eq. 4 constraint).
+        for_export: Make inactive segments non-colliding in the file itself (a
+            compiled model keeps them collidable so that they can be activated).
+
+    Returns:
+        The spec; compile it with ``spec.compile()``.
+    """
+    sim = sim if sim is not None else SimConfig()
+    if contact not in CONTACT_FORMS:
+        raise ValueError(f"contact must be one of {CONTACT_FORMS}, got {contact!r}")
+    spec = mujoco.MjSpec.from_string(base_xml())
+    spec.compiler.degree = False
+    spec.option.timestep = sim.timestep
+    n_pool = vine.max_segments
+    if for_export:
+        params = chain_parameters(length, kappa_target, vine, n_pool)
+    else:
+        # Compile with every pool segment active: MuJoCo fixes at compile time which
+        # springs enter the discrete integrator's implicit metric (a tendon compiled
+        # with zero stiffness stays explicit, and a massless chain then diverges).
+        params = chain_parameters(vine.segment_length * n_pool, kappa_target, vine, n_pool)
+
+    seg_default = spec.find_default("segment")
+    seg_default.geom.size = [vine.robot_radius, 0.5 * vine.segment_length, 0.0]
+    seg_default.joint.armature = sim.segment_mass
+
+    if for_export:
+        offsets, halves, tip_offset = params.offsets, 0.5 * params.edges, params.tip_offset
+        halves = np.maximum(halves, _MIN_HALF_LENGTH)
+    else:
+        # Compile every pool segment at full length, so that the compiled bounding
+        # volumes hold any length the vine grows to; VineSim then writes the lengths.
+        offsets = np.full(n_pool, vine.segment_length)
+        offsets[0] = 0.0
+        halves = np.full(n_pool, 0.5 * vine.segment_length)
+        tip_offset = vine.segment_length
+
+    parent = spec.worldbody
+    for i in range(n_pool):
+        body = parent.add_body(name=f"segment_{i}", pos=[offsets[i], 0.0, 0.0])
+        body.explicitinertial = True
+        body.mass = sim.segment_mass
+        body.ipos = [0.0, 0.0, 0.0]
+        body.inertia = [sim.segment_mass] * 3
+        body.add_joint(
+            name=f"joint_{i}",
+            default=seg_default,
+            stiffness=[params.joint_stiffness[i], 0.0, 0.0],
+            springref=params.joint_springref[i],
+        )
+        half = halves[i]
+        capsule = body.add_geom(
+            name=f"segment_{i}",
+            default=seg_default,
+            pos=[half, 0.0, 0.0],
+            quat=_capsule_quat(),
+            size=[vine.robot_radius, half, 0.0],
+        )
+        collider = capsule
+        if contact == "ends":
+            capsule.contype = 0
+            capsule.conaffinity = 0
+            collider = body.add_geom(
+                name=f"contact_{i}",
+                default=seg_default,
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                pos=[2.0 * half, 0.0, 0.0],
+                size=[vine.robot_radius, 0.0, 0.0],
+                group=3,
+            )
+        if not params.active[i] and for_export:
+            # An inactive segment is a zero-length capsule hidden inside the tip's cap;
+            # in a file meant for the viewer it must not collide either.
+            collider.contype = 0
+            collider.conaffinity = 0
+        parent = body
+    tip = parent.add_body(name="tip", pos=[tip_offset, 0.0, 0.0])
+    tip.add_site(name="tip", size=[0.5 * vine.robot_radius, 0, 0], rgba=[1, 1, 0, 1])
+    tip.add_camera(
+        name="track",
+        mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACK,
+        pos=[0.0, 0.0, 4.0],
+        xyaxes=[1, 0, 0, 0, 1, 0],
+        fovy=45.0,
+    )
+
+    for i in range(n_pool - 1):
+        tendon = spec.add_tendon(
+            name=f"bend_{i}",
+            stiffness=[params.tendon_stiffness[i], 0.0, 0.0],
+            springlength=[0.0, 0.0],
+        )
+        tendon.wrap_joint(f"joint_{i}", params.tendon_coef[i, 0])
+        tendon.wrap_joint(f"joint_{i + 1}", params.tendon_coef[i, 1])
+
+    obs_default = spec.find_default("obstacle")
+    vis_default = spec.find_default("obstacle_visual")
+    for k, ob in enumerate(obstacles):
+        body = spec.worldbody.add_body(name=f"obstacle_{k}", pos=[ob.x, ob.y, 0.0])
+        body.add_geom(
+            name=f"obstacle_{k}",
+            default=obs_default,
+            size=[ob.radius, _OBSTACLE_HALF_HEIGHT, 0.0],
+        )
+        body.add_geom(
+            name=f"obstacle_{k}_visual",
+            default=vis_default,
+            size=[ob.radius, 0.5 * _OBSTACLE_HALF_HEIGHT, 0.0],
+        )
+
+    if qpos is not None:
+        spec.add_key(name="current", qpos=list(np.asarray(qpos, dtype=float)))
+    return spec
+
+
+def export_model(
+    path: str | Path,
+    vine: VineConfig,
+    obstacles: tuple[Obstacle, ...],
+    length: float,
+    kappa_target: float,
+    qpos: NDArray | None = None,
+    sim: SimConfig | None = None,
+    contact: str = "ends",
+) -> Path:
+    """Write a standalone MJCF file for MuJoCo's viewer and return its path.
+
+    The file holds the pool sized for ``vine.max_length``; inactive segments are
+    hidden and non-colliding. ``qpos`` (e.g. a settled equilibrium) is stored as the
+    keyframe ``current``.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    spec = build_spec(
+        vine, obstacles, length, kappa_target, sim, qpos=qpos, for_export=True, contact=contact
+    )
+    spec.compile()
+    path.write_text(spec.to_xml())
+    return path

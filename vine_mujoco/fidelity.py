@@ -246,36 +246,40 @@ def plot_fidelity(
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 5), gridspec_kw={"width_ratios": [1.2, 1]})
-    shown = [p for p in pairs if p[0].name.endswith("(+y)")][::3][:4]
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    drawn: set[tuple[float, float, float]] = set()
-    for (case, mj, ref), color in zip(shown, colors, strict=False):
+    fig = plt.figure(figsize=(12, 5.6))
+    grid = fig.add_gridspec(2, 4)
+    names = ("paper medium (+y)", "paper 5 m heavy (+y)", "two medium (+y)", "two heavy (-y)")
+    shown = [p for p in pairs if p[0].name in names]
+    for k, (case, mj, ref) in enumerate(shown):
+        ax = fig.add_subplot(grid[k // 2, k % 2])
         for o in case.obstacles:
-            key = (o.x, o.y, o.radius)
-            if key not in drawn:
-                ax.add_patch(plt.Circle((o.x, o.y), o.radius, color="0.75", zorder=0))
-                drawn.add(key)
-        ax.plot(*ref.points.T, "--", color=color, lw=2.5, alpha=0.6)
-        ax.plot(*mj.points.T, "-", color=color, lw=1.2, label=f"{case.name[:-5]}")
-    ax.plot([], [], "k--", alpha=0.6, label="optimiser (Eq. 3-4)")
-    ax.plot([], [], "k-", label="MuJoCo")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
+            ax.add_patch(plt.Circle((o.x, o.y), o.radius, color="0.7", zorder=0))
+            ax.add_patch(
+                plt.Circle((o.x, o.y), o.radius + 0.05, fill=False, ls=":", color="0.4", lw=0.8)
+            )
+        ax.plot(*ref.points.T, "-", color="tab:blue", lw=4, alpha=0.35, label="optimiser")
+        ax.plot(*mj.points.T, ".-", color="tab:red", lw=1, ms=2.5, label="MuJoCo")
+        err = float(np.linalg.norm(mj.tip - ref.tip)) * 1e3
+        ax.set_title(
+            f"{case.name}: L={case.length:g} m, K={case.kappa:g}\ntip gap {err:.2f} mm", fontsize=8
+        )
+        ax.set_aspect("equal")
+        ax.tick_params(labelsize=7)
+        if k == 0:
+            ax.legend(fontsize=7, loc="lower left")
+    bx = fig.add_subplot(grid[:, 2:])
     c = report["contact"]
-    ax.set_title(
-        f"contact: tip error median {c['tip_error_m']['median'] * 1e3:.2f} mm, "
-        f"max {c['tip_error_m']['max'] * 1e3:.2f} mm",
-        fontsize=10,
-    )
-    ax.legend(fontsize=8, loc="lower left")
     segs = np.array([r["segments"] for r in report["convergence"]])
     errs = np.array([r["tip_error_m"] for r in report["convergence"]])
-    bx.loglog(segs, errs * 1e3, "o-", label="MuJoCo free tip vs Eq. 2")
+    bx.loglog(segs, errs * 1e3, "o-", label="MuJoCo free tip vs closed-form arc (Eq. 2)")
     bx.loglog(segs, errs[0] * 1e3 * (segs[0] / segs) ** 2, "k:", label="O(N^-2)")
     bx.set_xlabel("segments N (3 m vine, kappa = 1.3 1/m)")
     bx.set_ylabel("tip error (mm)")
+    bx.set_title(
+        f"{c['cases']} contact cases: tip gap to the optimiser median "
+        f"{c['tip_error_m']['median'] * 1e3:.2f} mm, max {c['tip_error_m']['max'] * 1e3:.2f} mm",
+        fontsize=9,
+    )
     bx.grid(True, which="both", alpha=0.3)
     bx.legend(fontsize=8)
     fig.tight_layout()

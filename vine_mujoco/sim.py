@@ -1,13 +1,13 @@
 """The growing vine in MuJoCo: ``VineSim`` owns the ``MjModel`` / ``MjData`` pair.
 
 Growth: preallocated pool, not recompilation. Both were measured on this project's
-2-core machines (``python scripts/measure_growth.py``, MuJoCo 4.0.1):
+2-core machines (``python scripts/measure_growth.py``, MuJoCo 4.0.1, mean of repeats):
 
 ===========================  ==========  ==========  ===========
 growth by one segment        10 segs     30 segs     50 segs
 ===========================  ==========  ==========  ===========
-``spec.recompile``           0.70 ms     1.31 ms     2.06 ms
-pool activation (this code)  0.010 ms    0.011 ms    0.012 ms
+``spec.recompile``           1.63 ms     2.22 ms     3.40 ms
+pool activation (this code)  0.041 ms    0.042 ms    0.044 ms
 ===========================  ==========  ==========  ===========
 
 ``spec.recompile`` also returns new model/data objects (a renderer must be rebuilt),

@@ -1,0 +1,170 @@
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, ShapeQuery, SimConfig, VineConfig
+from vine_mujoco.kinematics import planar_tip
+from vine_mujoco.shape import solve_shape
+from vine_mujoco.sim import VineSim
+
+SHORT = VineConfig(segment_length=0.1, max_length=3.0)
+
+
+def test_default_model_has_golden_counts_and_named_elements():
+    sim = VineSim(obstacles=[PAPER_OBSTACLE])
+    m = sim.model
+    assert sim.n_pool == 63  # ceil(5 m / 0.08 m)
+    assert (m.nbody, m.njnt, m.ntendon) == (67, 63, 62)  # world, base, 63 segments, tip, obstacle
+    assert m.ngeom == 2 + 2 * 63 + 2  # floor, base, capsule + end sphere per segment, obstacle x2
+    for name in ("segment_0", "segment_62", "tip", "obstacle_0"):
+        assert m.body(name).id >= 0
+    for name in ("joint_0", "joint_62"):
+        assert m.joint(name).id >= 0
+    assert m.tendon("bend_61").id >= 0
+    assert m.site("tip").id >= 0
+    assert {m.camera(i).name for i in range(m.ncam)} == {"top", "track"}
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_DISCRETE
+    np.testing.assert_array_equal(m.opt.gravity, 0.0)
+    assert sim.n_segments == 13  # 1 m at 0.08 m: 12 whole segments and a 0.04 m tip
+
+
+def test_free_vine_settles_onto_the_arc_with_a_half_angle_base_clamp():
+    sim = VineSim(SHORT, length=3.0, kappa=0.0)
+    infos = sim.ramp_target_curvature(1.0, 10)
+    assert all(i.converged for i in infos)
+    delta, kappa = 0.1, 1.0
+    q = sim.joint_angles()
+    assert q[0] == pytest.approx(kappa * delta / 2, rel=1e-5)
+    np.testing.assert_allclose(q[1:], kappa * delta, rtol=1e-5)
+    # Chords of length delta turning by kappa*delta, the first by half: every segment end
+    # lies on the circle of radius R' = delta / (2 sin(kappa delta / 2)) tangent to +x at the
+    # base, R' - 1/kappa = O(delta^2); a full first hinge would put the tip centimetres off.
+    r_poly = delta / (2 * math.sin(kappa * delta / 2))
+    radius = np.linalg.norm(sim.points() - [0.0, r_poly], axis=1)
+    np.testing.assert_allclose(radius, r_poly, atol=2e-5)
+    assert r_poly - 1 / kappa < kappa * delta**2 / 24 * 1.01
+    tip_error = np.linalg.norm(sim.tip() - planar_tip(3.0, kappa))
+    assert tip_error <= 2 * (r_poly - 1 / kappa) * math.sin(1.5) + 2e-5
+    np.testing.assert_allclose(sim.curvatures(), kappa, rtol=1e-5)
+
+
+def test_free_tip_error_falls_as_the_segment_count_grows():
+    errs = []
+    for n in (10, 20, 40):
+        res = solve_shape(ShapeQuery(3.0, 1.3, (), segments=n), "mujoco")
+        errs.append(np.linalg.norm(res.tip - planar_tip(3.0, 1.3)))
+    assert errs[0] > errs[1] > errs[2]
+    # Second order: halving the segment length quarters the error.
+    assert 3.5 < errs[0] / errs[1] < 4.5 and 3.5 < errs[1] / errs[2] < 4.5
+
+
+def test_growth_extends_only_the_tip_and_leaves_the_laid_body_in_place():
+    sim = VineSim(length=2.0, kappa=0.5)
+    before = sim.points()
+    n_before = sim.n_segments
+    sim.grow(0.25)
+    assert sim.length == pytest.approx(2.25)
+    assert sim.n_segments == math.ceil(2.25 / 0.08)
+    mujoco.mj_kinematics(sim.model, sim.data)
+    np.testing.assert_array_equal(sim.points()[:n_before], before[:n_before])
+    sim.settle()
+    # Settling moves the old tip segment at most (its rest angle now has a full neighbour);
+    # every joint laid before the growth is where it was.
+    np.testing.assert_allclose(sim.points()[:n_before], before[:n_before], atol=1e-9)
+    np.testing.assert_allclose(sim.tip(), planar_tip(2.25, 0.5), atol=2e-4)
+
+
+def test_random_steering_and_growth_stay_clean_and_settled():
+    rng = np.random.default_rng(7)
+    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.01)
+    touched = 0
+    for _ in range(120):
+        ds = float(rng.choice([0.0, 0.1])) if sim.length + 0.1 <= 5.0 else 0.0
+        dk = float(rng.choice([-0.02, 0.0, 0.03, 0.03]))
+        info = sim.step(ds=ds, dkappa=dk)
+        assert info.converged
+        contacts = sim.contacts()
+        touched += bool(contacts)
+        for c in contacts:
+            assert c["distance_m"] >= -sim.sim_config.max_penetration
+            assert c["normal_force_N"] >= 0.0
+    assert sim.warnings() == {}
+    assert touched > 0, "the walk should have met the obstacle"
+
+
+@pytest.mark.parametrize(
+    "length, kappa, obstacles",
+    [
+        (3.0, 1.2, [PAPER_OBSTACLE]),
+        (4.0, -1.0, [Obstacle(1.0, -2.0, 0.5)]),
+        (4.5, 0.6, [Obstacle(2.0, 2.0, 0.4), Obstacle(3.5, 1.0, 0.3)]),
+    ],
+)
+def test_equilibrium_in_contact_matches_the_optimiser(length, kappa, obstacles):
+    q = ShapeQuery(length, kappa, obstacles)
+    mj = solve_shape(q, "mujoco")
+    ref = solve_shape(q, "reference")
+    assert mj.contacts and ref.contacts
+    assert np.max(np.linalg.norm(mj.points - ref.points, axis=1)) < 3e-3
+    assert all(c["normal_force_N"] > 0 for c in mj.contacts)
+
+
+def test_capsule_contact_form_matches_the_chord_constrained_optimiser():
+    q = ShapeQuery(3.0, 1.2, [PAPER_OBSTACLE], segments=30)
+    mj = solve_shape(q, "mujoco", contact="chords")
+    ref = solve_shape(q, "reference", contact="chords")
+    assert np.linalg.norm(mj.tip - ref.tip) < 3e-3
+
+
+def test_state_round_trip_restores_the_same_shape():
+    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=3.0)
+    sim.ramp_target_curvature(1.0, 10)
+    state = sim.get_state()
+    tip = sim.tip()
+    sim.step(ds=0.5, dkappa=-0.3)
+    assert not np.allclose(sim.tip(), tip)
+    sim.set_state(state)
+    np.testing.assert_array_equal(sim.tip(), tip)
+    assert sim.length == 3.0 and sim.target_curvature == pytest.approx(1.0)
+
+
+def test_exported_model_loads_in_mujoco_at_its_equilibrium(tmp_path):
+    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=3.0)
+    sim.ramp_target_curvature(1.0, 10)
+    path = sim.export(str(tmp_path / "vine.xml"))
+    m = mujoco.MjModel.from_xml_path(path)
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("current").id)
+    mujoco.mj_forward(m, d)
+    # The XML keeps about nine significant digits of each joint angle.
+    np.testing.assert_allclose(d.site_xpos[m.site("tip").id][:2], sim.tip(), atol=2e-6)
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda s: s.grow(-0.1), "ds"),
+        (lambda s: s.grow(float("nan")), "ds"),
+        (lambda s: s.grow(10.0), "max_length"),
+        (lambda s: s.steer(float("nan")), "dkappa"),
+        (lambda s: s.reset(0.0), "length"),
+        (lambda s: s.ramp_target_curvature(1.0, 0), "steps"),
+    ],
+)
+def test_bad_actions_raise_value_errors(call, match):
+    sim = VineSim(length=1.0)
+    with pytest.raises(ValueError, match=match):
+        call(sim)
+
+
+def test_bad_scenes_raise_value_errors():
+    with pytest.raises(ValueError, match="covers the base"):
+        VineSim(obstacles=[(0.3, 0.0, 0.4)])
+    with pytest.raises(ValueError, match="intersects"):
+        VineSim(obstacles=[(0.8, 0.0, 0.2)], length=1.0)
+    with pytest.raises(ValueError, match="contact"):
+        VineSim(contact="spheres")
+    with pytest.raises(ValueError, match="max_substeps"):
+        SimConfig(max_substeps=0)

@@ -26,7 +26,7 @@ test: lint
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/python -m pytest
 
 demo: $(STAMP)
-	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco fidelity --json runs/fidelity.json
+	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco fidelity --json runs/fidelity.json
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache .ruff_cache

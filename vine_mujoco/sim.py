@@ -22,7 +22,13 @@ batched stepping open.
 Quasi-static settling. Segments are nearly massless (``SimConfig.segment_mass``), so
 a step of the ``discrete`` integrator, whose implicit metric is ``M + h^2 K``, is close
 to a Newton step on the strain energy; each control step zeroes the velocities and
-steps until no joint moves by more than ``SimConfig.tolerance`` in a substep.
+steps until no joint moves by more than ``SimConfig.tolerance`` in a substep. Two
+measured pitfalls shape the model: the bending tendons only enter the implicit metric
+if they are compiled with nonzero stiffness (so the pool is compiled fully active),
+and the PGS solver does not solve in that metric (the chain diverges): the base scene
+uses the Newton solver. Contacts use ``solref = (2 h, 1)``, which cancels the contact
+velocity term, and a stiff impedance (``solimp`` 0.999) so the resting penetration stays
+below about 0.1 mm.
 """
 
 from __future__ import annotations

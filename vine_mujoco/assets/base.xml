@@ -6,7 +6,8 @@
 
   <!-- A vine on a table: no gravity. Quasi-static settling uses the discrete
        integrator, whose implicit metric M + h D + h^2 K holds the joint and
-       tendon springs (the strain energy of paper Eq. 3). -->
+       tendon springs (the strain energy of paper Eq. 3). Keep the Newton solver:
+       with PGS the springs are not solved in that metric and the light chain diverges. -->
   <option timestep="0.1" integrator="discrete" gravity="0 0 0" cone="pyramidal"/>
 
   <visual>

@@ -53,6 +53,7 @@ from vine_mujoco.config import (
 from vine_mujoco.mjcf import ChainParameters, build_spec, chain_parameters, export_model
 
 _LENGTH_EPS = 1e-9
+_CUT_BACK_WINDOW = 0.05
 
 
 @dataclass(frozen=True)
@@ -124,6 +125,7 @@ class VineSim:
         self._length = 0.0
         self._kappa = 0.0
         self._params: ChainParameters | None = None
+        self._contacts_current = False
         self.reset(length, kappa)
 
     # --- construction ----------------------------------------------------------------
@@ -222,6 +224,7 @@ class VineSim:
         self.data.qpos[self._qadr] = state.qpos
         self.data.qvel[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
+        self._contacts_current = True
 
     # --- actions ---------------------------------------------------------------------
     def grow(self, ds: float) -> None:
@@ -295,7 +298,10 @@ class VineSim:
             if np.max(np.abs(d.qvel)) < tol:
                 converged = True
                 break
-        mujoco.mj_forward(m, d)
+        # Positions of the final state; contacts and their forces stay those of the last
+        # substep (it moved no joint by more than the tolerance) unless it was cut back.
+        mujoco.mj_kinematics(m, d)
+        self._contacts_current = converged
         return SettleInfo(k, converged)
 
     def _collision_points(self) -> NDArray:
@@ -312,32 +318,41 @@ class VineSim:
 
     def _clearance(self, pts: NDArray) -> float:
         """Least distance (m) from ``pts`` to any obstacle's safe circle."""
-        diff = pts[None, :, :] - self._centers[:, None, :]
-        return float((np.sqrt(np.sum(diff * diff, axis=2)) - self._reach[:, None]).min())
+        dx = pts[:, 0] - self._centers[:, :1]
+        dy = pts[:, 1] - self._centers[:, 1:]
+        return float((np.sqrt(dx * dx + dy * dy) - self._reach[:, None]).min())
 
     def _swept_clearance(self, p_start: NDArray) -> float:
-        """Least clearance (m) of the straight paths from ``p_start`` to the points at ``qpos``."""
+        """Least new clearance (m) of the straight paths from ``p_start`` to the points at ``qpos``.
+
+        Per point, the closest approach of its path to each obstacle's safe circle,
+        measured from the point's own starting depth when it already rests in contact
+        (its soft-contact penetration is not new).
+        """
         mujoco.mj_kinematics(self.model, self.data)
         p_end = self._collision_points()
         if p_end.shape != p_start.shape:
             return np.inf
-        seg = p_end - p_start
-        rel = self._centers[:, None, :] - p_start[None]
-        t = np.clip(
-            np.sum(rel * seg[None], axis=2) / np.maximum(np.sum(seg * seg, 1), 1e-300), 0, 1
-        )
-        closest = p_start[None] + t[..., None] * seg[None]
-        dist = np.linalg.norm(closest - self._centers[:, None, :], axis=2) - self._reach[:, None]
-        return float(dist.min())
+        sx, sy = (p_end - p_start).T
+        rx = self._centers[:, :1] - p_start[:, 0]
+        ry = self._centers[:, 1:] - p_start[:, 1]
+        reach = self._reach[:, None]
+        t = np.clip((rx * sx + ry * sy) / (sx * sx + sy * sy + 1e-300), 0.0, 1.0)
+        dx, dy = rx - t * sx, ry - t * sy
+        swept = np.sqrt(dx * dx + dy * dy) - reach
+        start = np.sqrt(rx * rx + ry * ry) - reach
+        return float((swept - np.minimum(start, 0.0)).min())
 
     def _cut_back(self, p_start: NDArray, q_from: NDArray, q_to: NDArray) -> None:
         """Move along ``q_from -> q_to`` to where the swept vine just touches an obstacle.
 
-        Deeper than ``max_penetration`` is too far; clear of every obstacle is not far
-        enough (the next substep would jump in again); in between is accepted.
+        Bisection on the fraction of the substep for a new depth within a twentieth of
+        ``max_penetration``: the contact then starts almost exactly at the surface and
+        the soft constraint has little left to push out. Deeper is too far; clear of
+        every obstacle is not far enough (the next substep would jump in again).
         """
         d = self.data
-        limit = -self.sim_config.max_penetration
+        limit = -_CUT_BACK_WINDOW * self.sim_config.max_penetration
         lo, hi = 0.0, 1.0
         for _ in range(40):
             mid = 0.5 * (lo + hi)
@@ -418,8 +433,14 @@ class VineSim:
         return float(np.sum(self.joint_angles()))
 
     def contacts(self) -> list[dict]:
-        """Active contacts: ``{"segment", "obstacle", "normal_force_N", "distance_m", "point"}``."""
+        """Active contacts: ``{"segment", "obstacle", "normal_force_N", "distance_m", "point"}``.
+
+        ``segment`` i touches with its end (``contact="ends"``) or its capsule.
+        """
         m, d = self.model, self.data
+        if not self._contacts_current:
+            mujoco.mj_forward(m, d)
+            self._contacts_current = True
         out = []
         for i in range(d.ncon):
             c = d.contact[i]

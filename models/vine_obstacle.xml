@@ -36,6 +36,9 @@
     <geom name="floor" size="7 7 0.1" pos="2 0 -0.3" type="plane" contype="0" conaffinity="0" material="grid"/>
     <camera name="top" pos="2 0 11.5"/>
     <light name="sun" pos="2 0 8" diffuse="0.5 0.5 0.5" type="directional"/>
+    <body name="goal" pos="2 0 0" mocap="true">
+      <geom name="goal" size="0.1" contype="0" conaffinity="0" group="2" rgba="0.1 0.65 0.2 0.6"/>
+    </body>
     <body name="base">
       <geom name="base" size="0.1 0.15 0.08" pos="-0.1 0 0" type="box" contype="0" conaffinity="0" material="base"/>
     </body>

@@ -16,9 +16,10 @@ def test_default_model_has_golden_counts_and_named_elements():
     sim = VineSim(obstacles=[PAPER_OBSTACLE])
     m = sim.model
     assert sim.n_pool == 63  # ceil(5 m / 0.08 m)
-    assert (m.nbody, m.njnt, m.ntendon) == (67, 63, 62)  # world, base, 63 segments, tip, obstacle
-    assert m.ngeom == 2 + 2 * 63 + 2  # floor, base, capsule + end sphere per segment, obstacle x2
-    for name in ("segment_0", "segment_62", "tip", "obstacle_0"):
+    # world, goal, base, 63 segments, tip, obstacle
+    assert (m.nbody, m.njnt, m.ntendon) == (68, 63, 62)
+    assert m.ngeom == 3 + 2 * 63 + 2  # floor, goal, base; capsule + end sphere each; obstacle x2
+    for name in ("segment_0", "segment_62", "tip", "obstacle_0", "goal"):
         assert m.body(name).id >= 0
     for name in ("joint_0", "joint_62"):
         assert m.joint(name).id >= 0

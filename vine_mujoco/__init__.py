@@ -7,8 +7,15 @@ Layers, lowest first: :mod:`~vine_mujoco.config`; the analytic reference
 :mod:`~vine_mujoco.cli`. Importing the package registers ``vine_mujoco/VineNav-v0``.
 """
 
-from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, ShapeQuery, SimConfig, VineConfig
-from vine_mujoco.envs import ENV_ID, register_envs
+import os
+
+# MuJoCo reads MUJOCO_GL when it is imported: render offscreen through EGL when the
+# user chose nothing and there is no display.
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
+
+from vine_mujoco.config import PAPER_OBSTACLE  # noqa: E402, Obstacle, ShapeQuery, SimConfig, VineConfig
+from vine_mujoco.envs import ENV_ID, register_envs  # noqa: E402
 
 register_envs()
 

@@ -1,7 +1,9 @@
 """The ``vine-mujoco`` command line.
 
 Subcommands: ``shape`` (one equilibrium), ``fidelity`` (MuJoCo against the analytic
-models), ``export-model`` (standalone MJCF for MuJoCo's viewer). Bad input is a
+models), ``render`` (rollout videos), ``bench`` (environment throughput),
+``export-model`` (standalone MJCF for MuJoCo's
+viewer). Bad input is a
 one-line error with exit code 2.
 """
 
@@ -91,6 +93,45 @@ def build_parser() -> argparse.ArgumentParser:
     fid.add_argument("--figure", type=Path, default=Path("media/fidelity.png"), metavar="PNG")
     fid.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
+    ren = sub.add_parser(
+        "render",
+        help="record rollouts of a policy as a video",
+        description="Runs --episodes rollouts of the policy in VineNav and writes one video.",
+    )
+    ren.add_argument(
+        "--policy", default="greedy", help="random, greedy (one-step look-ahead) or PATH.zip"
+    )
+    ren.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
+    ren.add_argument(
+        "--obstacle",
+        type=_finite,
+        nargs=3,
+        action="append",
+        default=[],
+        metavar=("X", "Y", "R"),
+        help="circular obstacle (m); repeat for several",
+    )
+    ren.add_argument("--episodes", type=int, default=1)
+    ren.add_argument("--max-steps", type=int, default=200)
+    ren.add_argument("--seed", type=int, default=0)
+    ren.add_argument("--backend", choices=("mujoco", "analytic"), default="mujoco")
+    ren.add_argument("--fps", type=int, default=10)
+    ren.add_argument("--width", type=int, default=640)
+    ren.add_argument("--height", type=int, default=480)
+    ren.add_argument("--out", type=Path, default=Path("runs/rollout.mp4"), help=".mp4 or .gif")
+    ren.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    bench = sub.add_parser(
+        "bench",
+        help="environment throughput (steps/s) on both backends",
+        description="Steps VineNav on both backends, with and without the paper's obstacle "
+        "(in contact), and compares the MuJoCo env step with bare mj_step.",
+    )
+    bench.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
+    bench.add_argument("--steps", type=int, default=2000, help="steps per configuration")
+    bench.add_argument("--seed", type=int, default=0)
+    bench.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
     exp = sub.add_parser(
         "export-model",
         help="write standalone MJCF files for MuJoCo's viewer",
@@ -140,6 +181,43 @@ def _cmd_fidelity(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_render(args: argparse.Namespace) -> int:
+    from vine_mujoco.policies import make_policy
+    from vine_mujoco.render import record_rollouts
+
+    policy = make_policy(args.policy, seed=args.seed)
+    summary = record_rollouts(
+        policy,
+        args.out,
+        episodes=args.episodes,
+        seed=args.seed,
+        max_steps=args.max_steps,
+        fps=args.fps,
+        width=args.width,
+        height=args.height,
+        progress=not args.no_progress,
+        backend=args.backend,
+        goal=tuple(args.goal) if args.goal else None,
+        obstacles=tuple(tuple(o) for o in args.obstacle),
+    )
+    print(json.dumps(summary))
+    return 0
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from vine_mujoco.bench import run_bench
+
+    if args.steps < 10:
+        raise ValueError(f"steps must be an integer >= 10, got {args.steps}")
+    report = run_bench(args.steps, args.seed, progress=not args.no_progress)
+    text = json.dumps(report, indent=2)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(text)
+    print(text)
+    return 0
+
+
 def _cmd_export(args: argparse.Namespace) -> int:
     from vine_mujoco.sim import VineSim
 
@@ -157,7 +235,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``vine-mujoco``; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    handlers = {"shape": _cmd_shape, "fidelity": _cmd_fidelity, "export-model": _cmd_export}
+    handlers = {
+        "shape": _cmd_shape,
+        "fidelity": _cmd_fidelity,
+        "render": _cmd_render,
+        "bench": _cmd_bench,
+        "export-model": _cmd_export,
+    }
     try:
         return handlers[args.command](args)
     except ValueError as exc:

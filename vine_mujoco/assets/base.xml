@@ -22,7 +22,7 @@
              width="512" height="512"/>
     <material name="grid" texture="grid" texrepeat="12 12"/>
     <material name="vine" rgba="0.85 0.22 0.15 1"/>
-    <material name="obstacle" rgba="0.2 0.4 0.85 1"/>
+    <material name="obstacle" rgba="0.15 0.3 0.75 1" specular="0" shininess="0"/>
     <material name="base" rgba="0.25 0.25 0.25 1"/>
   </asset>
 
@@ -53,6 +53,11 @@
           contype="0" conaffinity="0"/>
     <!-- Looks straight down on the workspace x in [-1, 5], y in [-4.5, 4.5]. -->
     <camera name="top" pos="2 0 11.5" xyaxes="1 0 0 0 1 0" fovy="45"/>
+    <!-- The navigation goal (a mocap body the environments move); never collides. -->
+    <body name="goal" mocap="true" pos="2 0 0">
+      <geom name="goal" type="sphere" size="0.1" rgba="0.05 0.6 0.15 1" contype="0"
+            conaffinity="0" group="2"/>
+    </body>
     <body name="base">
       <geom name="base" type="box" pos="-0.1 0 0" size="0.1 0.15 0.08" material="base"
             contype="0" conaffinity="0"/>

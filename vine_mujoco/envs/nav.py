@@ -166,6 +166,15 @@ class _AnalyticBackend:
     def contact_list(self) -> list[dict]:
         return list(self.contacts)
 
+    def snapshot(self) -> tuple:
+        kappas = None if self.kappas is None else self.kappas.copy()
+        return (self.s, self.kappa, kappas, self.tip.copy(), list(self.contacts))
+
+    def restore(self, snap: tuple) -> None:
+        self.s, self.kappa, kappas, tip, contacts = snap
+        self.kappas = None if kappas is None else kappas.copy()
+        self.tip, self.contacts = tip.copy(), list(contacts)
+
 
 class _MujocoBackend:
     """The MuJoCo vine (:class:`VineSim`)."""
@@ -178,11 +187,18 @@ class _MujocoBackend:
         self.tip = self.sim.tip()
 
     def step(self, ds: float, dkappa: float) -> None:
-        self.sim.step(ds=ds, dkappa=dkappa)
+        self.last_settle = self.sim.step(ds=ds, dkappa=dkappa)
         self.tip = self.sim.tip()
 
     def contact_list(self) -> list[dict]:
         return self.sim.contacts()
+
+    def snapshot(self) -> tuple:
+        return (self.sim.get_state(), self.tip.copy())
+
+    def restore(self, snap: tuple) -> None:
+        self.sim.set_state(snap[0])
+        self.tip = snap[1].copy()
 
 
 class VineNavEnv(gym.Env):
@@ -239,16 +255,33 @@ class VineNavEnv(gym.Env):
     sets them for one episode. Registered as ``vine_mujoco/VineNav-v0`` with 100 steps.
 
     Args:
-        render_mode: ``None`` (rendering is not part of this environment yet).
+        render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both
+            backends draw the same MJCF from its ``top`` camera).
+        width: Frame width in pixels (16..1280).
+        height: Frame height in pixels (16..960).
         **config: Fields of :class:`NavConfig`.
     """
 
-    metadata = {"render_modes": [], "render_fps": 10}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def __init__(self, render_mode: str | None = None, **config: Any) -> None:
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        width: int = 640,
+        height: int = 480,
+        **config: Any,
+    ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
+        for name, value in (("width", width), ("height", height)):
+            if isinstance(value, bool) or not isinstance(value, int) or not 16 <= value <= 1280:
+                raise ValueError(f"{name} must be an integer in [16, 1280], got {value!r}")
+        if height > 960:
+            raise ValueError(f"height must be an integer in [16, 960], got {height}")
         self.render_mode = render_mode
+        self._size = (width, height)
+        self._renderer = None
+        self._trail: list[NDArray] = []
         known = {f.name for f in fields(NavConfig)}
         unknown = set(config) - known
         if unknown:
@@ -301,6 +334,7 @@ class VineNavEnv(gym.Env):
         if obstacles != self._obstacles:
             self._obstacles = obstacles
             self._backend = self._make_backend(obstacles)
+            self._close_renderer()
         goal = options.get("goal", c.goal)
         self._goal = np.array(
             check_goal(goal) if goal is not None else self._sample_goal(), dtype=float
@@ -308,6 +342,7 @@ class VineNavEnv(gym.Env):
         self._s, self._kappa = c.s0, c.kappa0
         self._rates = (0.0, 0.0)
         self._backend.reset(self._s, self._kappa)
+        self._trail = [self._backend.tip.copy()]
         return self._observation(), self._info(0.0, 0.0, False)
 
     def step(self, action):
@@ -322,6 +357,7 @@ class VineNavEnv(gym.Env):
         self._s += ds
         self._kappa = new_kappa
         self._rates = (ds / c.dt, dk / c.dt)
+        self._trail.append(self._backend.tip.copy())
         changed = False
         if c.goal_change_prob > 0.0 and self.np_random.random() < c.goal_change_prob:
             self._goal = np.array(self._sample_goal(), dtype=float)
@@ -333,7 +369,49 @@ class VineNavEnv(gym.Env):
         obs = self._observation()
         return obs, r_goal + r_dist, success, False, self._info(r_goal, r_dist, changed)
 
+    def render(self) -> NDArray[np.uint8] | None:
+        """An RGB frame from the ``top`` camera: vine, obstacles, goal, tip trail."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        from vine_mujoco.envs.rendering import SceneRenderer
+
+        if self._renderer is None:
+            if isinstance(self._backend, _MujocoBackend):
+                sim = self._backend.sim
+            else:
+                sim = VineSim(self.config.vine, self._obstacles, length=self.config.s0)
+            self._renderer = SceneRenderer(sim, *self._size)
+        if isinstance(self._backend, _AnalyticBackend):
+            self._renderer.pose_analytic(self._s, self._kappa, self._backend.kappas)
+        return self._renderer.render(self._goal, self._trail)
+
+    def close(self) -> None:
+        """Release the renderer."""
+        self._close_renderer()
+
+    def peek_distance(self, action: int) -> float:
+        """Tip-goal distance after ``action`` from the current state; the state is kept.
+
+        A one-step look-ahead for baselines and planners (goal changes not sampled).
+        """
+        a = self._check_action(action)
+        c = self.config
+        dk_rate, grow = self._actions[a]
+        ds = min(grow * c.growth_rate * c.dt, c.s_max - self._s)
+        new_kappa = float(np.clip(self._kappa + dk_rate * c.dt, -c.kappa_max, c.kappa_max))
+        snap = self._backend.snapshot()
+        self._backend.step(ds, new_kappa - self._kappa)
+        d = self._distance()
+        self._backend.restore(snap)
+        return d
+
     # --- helpers -------------------------------------------------------------------------
+    def _close_renderer(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
     def _check_action(self, action: Any) -> int:
         arr = np.asarray(action)
         if arr.shape not in ((), (1,)) or not np.issubdtype(arr.dtype, np.integer):
@@ -389,4 +467,5 @@ class VineNavEnv(gym.Env):
             "tip": self._backend.tip.copy(),
             "goal": self._goal.copy(),
             "goal_changed": changed,
+            "substeps": getattr(getattr(self._backend, "last_settle", None), "substeps", 0),
         }

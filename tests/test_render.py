@@ -1,0 +1,162 @@
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import imageio.v2 as imageio
+import numpy as np
+import pytest
+
+from vine_mujoco.config import PAPER_OBSTACLE
+from vine_mujoco.envs import VineNavEnv
+from vine_mujoco.policies import greedy_policy, make_policy
+
+SCRIPT = Path(sys.executable).parent / "vine-mujoco"
+
+
+def red_pixels(frame):
+    r, g, b = (frame[..., i].astype(int) for i in range(3))
+    return int(np.sum((r > 150) & (g < 110) & (b < 110)))
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "analytic"])
+def test_rgb_frames_have_the_requested_size_and_show_the_vine(backend):
+    env = VineNavEnv(
+        render_mode="rgb_array",
+        width=320,
+        height=240,
+        backend=backend,
+        obstacles=(PAPER_OBSTACLE,),
+        goal=(2.0, 2.5),
+    )
+    env.reset(seed=0)
+    first = env.render()
+    assert first.shape == (240, 320, 3) and first.dtype == np.uint8
+    for _ in range(15):
+        env.step(1)
+    frame = env.render()
+    env.close()
+    # The vine is red: a 2.5 m vine is clearly visible, and longer than the 1 m one.
+    assert red_pixels(first) > 30
+    assert red_pixels(frame) > 1.5 * red_pixels(first)
+
+
+def test_both_backends_draw_the_same_free_vine():
+    frames = []
+    for backend in ("mujoco", "analytic"):
+        env = VineNavEnv(
+            render_mode="rgb_array", width=320, height=240, backend=backend, goal=(3.0, 1.0)
+        )
+        env.reset(seed=0)
+        for a in [1, 1, 3, 3, 1, 5]:
+            env.step(a)
+        frames.append(env.render().astype(int))
+        env.close()
+    assert np.mean(np.abs(frames[0] - frames[1])) < 1.0
+
+
+def test_peek_distance_looks_ahead_without_changing_the_state():
+    env = VineNavEnv(backend="mujoco", obstacles=(PAPER_OBSTACLE,), goal=(1.5, 2.2))
+    env.reset(seed=0)
+    for _ in range(20):
+        env.step(1)
+    before = env._backend.tip.copy()
+    peeks = [env.peek_distance(a) for a in range(6)]
+    np.testing.assert_array_equal(env._backend.tip, before)
+    a = greedy_policy()(None, env)
+    assert a == int(np.argmin(peeks))
+    _, _, _, _, info = env.step(a)
+    assert info["distance"] == pytest.approx(peeks[a], abs=1e-9)
+
+
+def test_bad_policies_are_clear_errors(tmp_path):
+    with pytest.raises(ValueError, match="policy must be"):
+        make_policy("smart")
+    with pytest.raises(ValueError, match="does not exist"):
+        make_policy(str(tmp_path / "missing.zip"))
+    (tmp_path / "bad.zip").write_text("not a model")
+    with pytest.raises(ValueError, match="not a loadable"):
+        make_policy(str(tmp_path / "bad.zip"))
+
+
+@pytest.mark.parametrize("suffix", [".mp4", ".gif"])
+def test_render_cli_writes_a_readable_video(tmp_path, suffix):
+    out = tmp_path / f"v{suffix}"
+    res = subprocess.run(
+        [
+            str(SCRIPT),
+            "render",
+            "--policy",
+            "greedy",
+            "--goal",
+            "2",
+            "1",
+            "--obstacle",
+            "1",
+            "2",
+            "0.5",
+            "--max-steps",
+            "6",
+            "--width",
+            "160",
+            "--height",
+            "128",
+            "--out",
+            str(out),
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout)
+    assert summary["episodes"][0]["steps"] == 6
+    frames = (
+        imageio.mimread(out)
+        if suffix == ".gif"
+        else [f for f in imageio.get_reader(out, format="FFMPEG")]
+    )
+    assert len(frames) >= 7
+    assert frames[0].shape[:2] == (128, 160)
+
+
+def test_render_cli_rejects_bad_input_with_exit_code_2(tmp_path):
+    for args in (
+        ["--policy", str(tmp_path / "none.zip")],
+        ["--out", "x.avi"],
+        ["--obstacle", "0.1", "0", "0.5"],
+        ["--episodes", "0"],
+    ):
+        res = subprocess.run(
+            [str(SCRIPT), "render", "--no-progress", *args],
+            capture_output=True,
+            text=True,
+            timeout=60,
+            check=False,
+        )
+        assert res.returncode == 2, args
+        assert "Traceback" not in res.stderr
+
+
+def test_bench_cli_reports_every_field(tmp_path):
+    out = tmp_path / "b.json"
+    res = subprocess.run(
+        [str(SCRIPT), "bench", "--steps", "60", "--json", str(out), "--no-progress"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert res.returncode == 0, res.stderr
+    doc = json.loads(out.read_text())
+    assert set(doc["env_steps_per_s"]) == {
+        "analytic_free",
+        "analytic_obstacle",
+        "mujoco_free",
+        "mujoco_obstacle",
+    }
+    assert all(v > 0 for v in doc["env_steps_per_s"].values())
+    assert doc["mj_step_us"] > 0 and doc["substeps_per_env_step"] >= 1
+    assert doc["overhead_ratio"] > 0

@@ -1,0 +1,95 @@
+"""Offscreen rendering of the vine scene with ``mujoco.Renderer``.
+
+Both backends draw the same MJCF: the MuJoCo backend its own simulator, the analytic
+backend a :class:`~vine_mujoco.sim.VineSim` whose joints are posed onto the analytic
+backbone. The goal is the ``goal`` mocap body; the tip's trail is drawn as small
+spheres added to the scene.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.interaction import segment_ends
+from vine_mujoco.kinematics import planar_tip
+from vine_mujoco.mjcf import chain_parameters
+from vine_mujoco.sim import VineSim, VineState
+
+TRAIL_RGBA = np.array([0.95, 0.6, 0.05, 1.0], dtype=np.float32)
+
+
+def backbone_at(
+    arc_lengths: NDArray, kappa: float, kappas: NDArray | None, length: float
+) -> NDArray:
+    """Points at ``arc_lengths`` along the analytic vine.
+
+    ``kappas`` is the optimiser's piecewise-constant curvature (N equal arcs over
+    ``length``), or None for the free constant-curvature arc.
+    """
+    if kappas is None:
+        return planar_tip(arc_lengths, kappa)
+    n = kappas.size
+    delta = length / n
+    ends, headings = segment_ends(kappas, delta)
+    i = np.minimum((arc_lengths / delta).astype(int), n - 1)
+    t = arc_lengths - i * delta
+    k = kappas[i]
+    local = planar_tip(t, k)
+    c, s = np.cos(headings[i]), np.sin(headings[i])
+    return ends[i] + np.stack(
+        [c * local[:, 0] - s * local[:, 1], s * local[:, 0] + c * local[:, 1]], 1
+    )
+
+
+def joint_angles_through(points: NDArray) -> NDArray:
+    """Hinge angles of a chain whose joints sit at ``points`` (base first, tip last)."""
+    d = np.diff(points, axis=0)
+    psi = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    return np.diff(np.concatenate([[0.0], psi]))
+
+
+class SceneRenderer:
+    """Renders a :class:`VineSim` scene from its ``top`` camera, with goal and trail."""
+
+    def __init__(self, sim: VineSim, width: int = 640, height: int = 480) -> None:
+        self.sim = sim
+        self.width, self.height = width, height
+        self._renderer = mujoco.Renderer(sim.model, height=height, width=width)
+        self._goal_mocap = sim.model.body_mocapid[sim.model.body("goal").id]
+        self._camera = sim.model.camera("top").id
+
+    def close(self) -> None:
+        """Free the OpenGL context."""
+        self._renderer.close()
+
+    def pose_analytic(self, length: float, kappa: float, kappas: NDArray | None = None) -> None:
+        """Pose the simulator's joints onto the analytic vine (no physics)."""
+        params = chain_parameters(length, kappa, self.sim.vine, self.sim.n_pool)
+        n = int(np.count_nonzero(params.active))
+        arc = np.concatenate([[0.0], np.cumsum(params.edges[:n])])
+        q = np.zeros(self.sim.n_pool)
+        q[:n] = joint_angles_through(backbone_at(arc, kappa, kappas, length))
+        self.sim.set_state(VineState(length, kappa, q))
+
+    def render(self, goal: NDArray, trail: list[NDArray]) -> NDArray[np.uint8]:
+        """An RGB frame (height, width, 3) of the current scene."""
+        d = self.sim.data
+        d.mocap_pos[self._goal_mocap, :2] = goal
+        mujoco.mj_kinematics(self.sim.model, d)
+        self._renderer.update_scene(d, camera=self._camera)
+        scene = self._renderer.scene
+        radius = 0.5 * self.sim.vine.robot_radius
+        room = scene.maxgeom - scene.ngeom
+        for p in trail[max(0, len(trail) - room) :] if room > 0 else []:
+            mujoco.mjv_initGeom(
+                scene.geoms[scene.ngeom],
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=np.array([radius, 0.0, 0.0]),
+                pos=np.array([p[0], p[1], 0.0]),
+                mat=np.eye(3).ravel(),
+                rgba=TRAIL_RGBA,
+            )
+            scene.ngeom += 1
+        return self._renderer.render()

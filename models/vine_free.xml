@@ -28,7 +28,7 @@
     <texture type="2d" colorspace="auto" name="grid" builtin="checker" rgb1="0.93 0.93 0.91" rgb2="0.86 0.86 0.84" width="512" height="512"/>
     <material name="grid" texture="grid" texrepeat="12 12"/>
     <material name="vine" rgba="0.85 0.22 0.15 1"/>
-    <material name="obstacle" rgba="0.2 0.4 0.85 1"/>
+    <material name="obstacle" specular="0" shininess="0" rgba="0.15 0.3 0.75 1"/>
     <material name="base" rgba="0.25 0.25 0.25 1"/>
   </asset>
 
@@ -37,7 +37,7 @@
     <camera name="top" pos="2 0 11.5"/>
     <light name="sun" pos="2 0 8" diffuse="0.5 0.5 0.5" type="directional"/>
     <body name="goal" pos="2 0 0" mocap="true">
-      <geom name="goal" size="0.1" contype="0" conaffinity="0" group="2" rgba="0.1 0.65 0.2 0.6"/>
+      <geom name="goal" size="0.1" contype="0" conaffinity="0" group="2" rgba="0.05 0.6 0.15 1"/>
     </body>
     <body name="base">
       <geom name="base" size="0.1 0.15 0.08" pos="-0.1 0 0" type="box" contype="0" conaffinity="0" material="base"/>

@@ -40,6 +40,18 @@ def _vine_args(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _obstacle_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--obstacle",
+        type=_finite,
+        nargs=3,
+        action="append",
+        default=[],
+        metavar=("X", "Y", "R"),
+        help="circular obstacle (m); repeat for several",
+    )
+
+
 def _vine_from(args: argparse.Namespace, **extra: float) -> VineConfig:
     return VineConfig(
         gamma1=args.gamma1, gamma2=args.gamma2, robot_radius=args.robot_radius, **extra
@@ -62,15 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     shape.add_argument("--length", type=_finite, required=True, help="vine length L (m)")
     shape.add_argument("--kappa", type=_finite, required=True, help="final curvature K (1/m)")
-    shape.add_argument(
-        "--obstacle",
-        type=_finite,
-        nargs=3,
-        action="append",
-        default=[],
-        metavar=("X", "Y", "R"),
-        help="circular obstacle (m); repeat for several",
-    )
+    _obstacle_arg(shape)
     shape.add_argument("--segments", type=int, default=None, help="sub-segment count N")
     shape.add_argument("--ramp-steps", type=int, default=20, help="curvature increments")
     shape.add_argument("--backend", choices=("mujoco", "reference"), default="mujoco")
@@ -102,15 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--policy", default="greedy", help="random, greedy (one-step look-ahead) or PATH.zip"
     )
     ren.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
-    ren.add_argument(
-        "--obstacle",
-        type=_finite,
-        nargs=3,
-        action="append",
-        default=[],
-        metavar=("X", "Y", "R"),
-        help="circular obstacle (m); repeat for several",
-    )
+    _obstacle_arg(ren)
     ren.add_argument("--episodes", type=int, default=1)
     ren.add_argument("--max-steps", type=int, default=200)
     ren.add_argument("--seed", type=int, default=0)

@@ -137,6 +137,7 @@ class _AnalyticBackend:
     def __init__(self, cfg: NavConfig, obstacles: tuple[Obstacle, ...]) -> None:
         self.cfg, self.obstacles = cfg, obstacles
         self.kappas: NDArray | None = None  # last constrained solution, None when free
+        self.substeps = 0  # no physics substeps: closed form or one optimisation
 
     def reset(self, s: float, kappa: float) -> None:
         self.s, self.kappa, self.kappas = s, kappa, None
@@ -181,13 +182,14 @@ class _MujocoBackend:
 
     def __init__(self, cfg: NavConfig, obstacles: tuple[Obstacle, ...]) -> None:
         self.sim = VineSim(cfg.vine, obstacles, length=cfg.s0, kappa=cfg.kappa0, sim=SimConfig())
+        self.substeps = 0  # MuJoCo substeps of the last settle
 
     def reset(self, s: float, kappa: float) -> None:
         self.sim.reset(s, kappa)
         self.tip = self.sim.tip()
 
     def step(self, ds: float, dkappa: float) -> None:
-        self.last_settle = self.sim.step(ds=ds, dkappa=dkappa)
+        self.substeps = self.sim.step(ds=ds, dkappa=dkappa).substeps
         self.tip = self.sim.tip()
 
     def contact_list(self) -> list[dict]:
@@ -347,12 +349,9 @@ class VineNavEnv(gym.Env):
 
     def step(self, action):
         """Apply one of the six actions for ``dt`` and settle."""
-        a = self._check_action(action)
         c = self.config
-        dk_rate, grow = self._actions[a]
-        ds = min(grow * c.growth_rate * c.dt, c.s_max - self._s)
-        new_kappa = float(np.clip(self._kappa + dk_rate * c.dt, -c.kappa_max, c.kappa_max))
-        dk = new_kappa - self._kappa
+        ds, dk = self._action_deltas(self._check_action(action))
+        new_kappa = self._kappa + dk
         self._backend.step(ds, dk)
         self._s += ds
         self._kappa = new_kappa
@@ -395,13 +394,9 @@ class VineNavEnv(gym.Env):
 
         A one-step look-ahead for baselines and planners (goal changes not sampled).
         """
-        a = self._check_action(action)
-        c = self.config
-        dk_rate, grow = self._actions[a]
-        ds = min(grow * c.growth_rate * c.dt, c.s_max - self._s)
-        new_kappa = float(np.clip(self._kappa + dk_rate * c.dt, -c.kappa_max, c.kappa_max))
+        ds, dk = self._action_deltas(self._check_action(action))
         snap = self._backend.snapshot()
-        self._backend.step(ds, new_kappa - self._kappa)
+        self._backend.step(ds, dk)
         d = self._distance()
         self._backend.restore(snap)
         return d
@@ -411,6 +406,14 @@ class VineNavEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+    def _action_deltas(self, a: int) -> tuple[float, float]:
+        """(ds, dkappa) of action ``a`` over one step, within the physical limits."""
+        c = self.config
+        dk_rate, grow = self._actions[a]
+        ds = min(grow * c.growth_rate * c.dt, c.s_max - self._s)
+        new_kappa = float(np.clip(self._kappa + dk_rate * c.dt, -c.kappa_max, c.kappa_max))
+        return ds, new_kappa - self._kappa
 
     def _check_action(self, action: Any) -> int:
         arr = np.asarray(action)
@@ -467,5 +470,5 @@ class VineNavEnv(gym.Env):
             "tip": self._backend.tip.copy(),
             "goal": self._goal.copy(),
             "goal_changed": changed,
-            "substeps": getattr(getattr(self._backend, "last_settle", None), "substeps", 0),
+            "substeps": self._backend.substeps,
         }

@@ -113,4 +113,6 @@ def test_fidelity_writes_json_and_figure_and_meets_its_targets(tmp_path):
     assert c["tip_error_m"]["median"] < 2e-3 and c["tip_error_m"]["max"] < 1e-2
     assert c["shape_error_m"]["max"] < 1e-2
     assert all(r["contacts_mujoco"] > 0 and r["contacts_reference"] > 0 for r in c["rows"])
+    both = [r for r in c["rows"] if r["obstacles_touched_reference"] == 2]
+    assert len(both) >= 4 and all(r["obstacles_touched_mujoco"] == 2 for r in both)
     assert png.stat().st_size > 10_000

@@ -44,13 +44,14 @@ class ContactCase:
 
 
 def contact_cases() -> list[ContactCase]:
-    """The contact sweep: 24 cases, mirrored for both bending directions.
+    """The contact sweep: 30 cases, mirrored for both bending directions.
 
-    "Light" cases end shortly after first contact, "heavy" ones far past it; the
-    two-obstacle cases press the vine on one or both obstacles.
+    "Light" cases end shortly after first contact, "heavy" ones far past it; in the
+    "two" scenes the vine rests on one of two obstacles, in the "both" scenes on both.
     """
     one = (Obstacle(1.0, 2.0, 0.5),)
     two = (Obstacle(2.0, 2.0, 0.4), Obstacle(3.5, 1.0, 0.3))
+    pinch = (Obstacle(1.8, 0.9, 0.3), Obstacle(1.6, 2.4, 0.4))  # the vine rests on both
     base = [
         ("paper light", 3.0, 0.9, one),
         ("paper medium", 3.0, 1.2, one),
@@ -64,6 +65,9 @@ def contact_cases() -> list[ContactCase]:
         ("two heavy", 4.5, 0.75, two),
         ("two 5 m", 5.0, 0.5, two),
         ("two 5 m heavy", 5.0, 0.65, two),
+        ("both light", 4.0, 0.8, pinch),
+        ("both medium", 4.5, 1.0, pinch),
+        ("both heavy", 5.0, 1.2, pinch),
     ]
     cases = []
     for name, length, kappa, obstacles in base:
@@ -138,6 +142,8 @@ def contact_study(
                 "segments": n,
                 "contacts_mujoco": len(mj.contacts),
                 "contacts_reference": len(ref.contacts),
+                "obstacles_touched_mujoco": len({c["obstacle"] for c in mj.contacts}),
+                "obstacles_touched_reference": len({c["obstacle"] for c in ref.contacts}),
                 "tip_error_m": tip_err,
                 "shape_error_m": shape_err,
             }
@@ -248,7 +254,7 @@ def plot_fidelity(
     path.parent.mkdir(parents=True, exist_ok=True)
     fig = plt.figure(figsize=(12, 5.6))
     grid = fig.add_gridspec(2, 4)
-    names = ("paper medium (+y)", "paper 5 m heavy (+y)", "two medium (+y)", "two heavy (-y)")
+    names = ("paper medium (+y)", "paper 5 m heavy (+y)", "two heavy (-y)", "both medium (+y)")
     shown = [p for p in pairs if p[0].name in names]
     for k, (case, mj, ref) in enumerate(shown):
         ax = fig.add_subplot(grid[k // 2, k % 2])

@@ -160,3 +160,42 @@ def test_bench_cli_reports_every_field(tmp_path):
     assert all(v > 0 for v in doc["env_steps_per_s"].values())
     assert doc["mj_step_us"] > 0 and doc["substeps_per_env_step"] >= 1
     assert doc["overhead_ratio"] > 0
+
+
+def test_render_cli_runs_a_saved_sb3_model(tmp_path):
+    from stable_baselines3 import DQN
+
+    env = VineNavEnv(backend="analytic", goal=(2.0, 1.0))
+    model = DQN("MlpPolicy", env, learning_starts=0, seed=0, device="cpu")
+    zip_path = tmp_path / "dqn.zip"
+    model.save(zip_path)
+    out = tmp_path / "dqn.gif"
+    res = subprocess.run(
+        [
+            str(SCRIPT),
+            "render",
+            "--policy",
+            str(zip_path),
+            "--backend",
+            "analytic",
+            "--goal",
+            "2",
+            "1",
+            "--max-steps",
+            "4",
+            "--width",
+            "96",
+            "--height",
+            "64",
+            "--out",
+            str(out),
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["episodes"][0]["steps"] == 4
+    assert len(imageio.mimread(out)) >= 5

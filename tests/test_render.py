@@ -14,6 +14,16 @@ from vine_mujoco.policies import greedy_policy, make_policy
 SCRIPT = Path(sys.executable).parent / "vine-mujoco"
 
 
+def run_cli(*args, timeout=120):
+    return subprocess.run(
+        [str(SCRIPT), *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+
+
 def red_pixels(frame):
     r, g, b = (frame[..., i].astype(int) for i in range(3))
     return int(np.sum((r > 150) & (g < 110) & (b < 110)))
@@ -82,33 +92,26 @@ def test_bad_policies_are_clear_errors(tmp_path):
 @pytest.mark.parametrize("suffix", [".mp4", ".gif"])
 def test_render_cli_writes_a_readable_video(tmp_path, suffix):
     out = tmp_path / f"v{suffix}"
-    res = subprocess.run(
-        [
-            str(SCRIPT),
-            "render",
-            "--policy",
-            "greedy",
-            "--goal",
-            "2",
-            "1",
-            "--obstacle",
-            "1",
-            "2",
-            "0.5",
-            "--max-steps",
-            "6",
-            "--width",
-            "160",
-            "--height",
-            "128",
-            "--out",
-            str(out),
-            "--no-progress",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
+    res = run_cli(
+        "render",
+        "--policy",
+        "greedy",
+        "--goal",
+        2,
+        1,
+        "--obstacle",
+        1,
+        2,
+        0.5,
+        "--max-steps",
+        6,
+        "--width",
+        160,
+        "--height",
+        128,
+        "--out",
+        out,
+        "--no-progress",
     )
     assert res.returncode == 0, res.stderr
     summary = json.loads(res.stdout)
@@ -129,26 +132,14 @@ def test_render_cli_rejects_bad_input_with_exit_code_2(tmp_path):
         ["--obstacle", "0.1", "0", "0.5"],
         ["--episodes", "0"],
     ):
-        res = subprocess.run(
-            [str(SCRIPT), "render", "--no-progress", *args],
-            capture_output=True,
-            text=True,
-            timeout=60,
-            check=False,
-        )
+        res = run_cli("render", "--no-progress", *args, timeout=60)
         assert res.returncode == 2, args
         assert "Traceback" not in res.stderr
 
 
 def test_bench_cli_reports_every_field(tmp_path):
     out = tmp_path / "b.json"
-    res = subprocess.run(
-        [str(SCRIPT), "bench", "--steps", "60", "--json", str(out), "--no-progress"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
+    res = run_cli("bench", "--steps", "60", "--json", str(out), "--no-progress", timeout=300)
     assert res.returncode == 0, res.stderr
     doc = json.loads(out.read_text())
     assert set(doc["env_steps_per_s"]) == {
@@ -170,31 +161,25 @@ def test_render_cli_runs_a_saved_sb3_model(tmp_path):
     zip_path = tmp_path / "dqn.zip"
     model.save(zip_path)
     out = tmp_path / "dqn.gif"
-    res = subprocess.run(
-        [
-            str(SCRIPT),
-            "render",
-            "--policy",
-            str(zip_path),
-            "--backend",
-            "analytic",
-            "--goal",
-            "2",
-            "1",
-            "--max-steps",
-            "4",
-            "--width",
-            "96",
-            "--height",
-            "64",
-            "--out",
-            str(out),
-            "--no-progress",
-        ],
-        capture_output=True,
-        text=True,
+    res = run_cli(
+        "render",
+        "--policy",
+        str(zip_path),
+        "--backend",
+        "analytic",
+        "--goal",
+        "2",
+        "1",
+        "--max-steps",
+        "4",
+        "--width",
+        "96",
+        "--height",
+        "64",
+        "--out",
+        str(out),
+        "--no-progress",
         timeout=120,
-        check=False,
     )
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["episodes"][0]["steps"] == 4

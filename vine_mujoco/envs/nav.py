@@ -275,11 +275,10 @@ class VineNavEnv(gym.Env):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
-        for name, value in (("width", width), ("height", height)):
-            if isinstance(value, bool) or not isinstance(value, int) or not 16 <= value <= 1280:
-                raise ValueError(f"{name} must be an integer in [16, 1280], got {value!r}")
-        if height > 960:
-            raise ValueError(f"height must be an integer in [16, 960], got {height}")
+        # The base scene's offscreen buffer is 1280 x 960.
+        for name, value, top in (("width", width, 1280), ("height", height, 960)):
+            if isinstance(value, bool) or not isinstance(value, int) or not 16 <= value <= top:
+                raise ValueError(f"{name} must be an integer in [16, {top}], got {value!r}")
         self.render_mode = render_mode
         self._size = (width, height)
         self._renderer = None
@@ -345,16 +344,16 @@ class VineNavEnv(gym.Env):
         self._rates = (0.0, 0.0)
         self._backend.reset(self._s, self._kappa)
         self._trail = [self._backend.tip.copy()]
-        return self._observation(), self._info(0.0, 0.0, False)
+        d = self._distance()
+        return self._observation(d), self._info(d, 0.0, 0.0, False)
 
     def step(self, action):
         """Apply one of the six actions for ``dt`` and settle."""
         c = self.config
         ds, dk = self._action_deltas(self._check_action(action))
-        new_kappa = self._kappa + dk
         self._backend.step(ds, dk)
         self._s += ds
-        self._kappa = new_kappa
+        self._kappa += dk
         self._rates = (ds / c.dt, dk / c.dt)
         self._trail.append(self._backend.tip.copy())
         changed = False
@@ -365,8 +364,8 @@ class VineNavEnv(gym.Env):
         success = d < c.d_max
         r_goal = c.success_reward if success else 0.0
         r_dist = 0.0 if success else 1.0 - math.log1p(d) / self._ln_dmax
-        obs = self._observation()
-        return obs, r_goal + r_dist, success, False, self._info(r_goal, r_dist, changed)
+        obs = self._observation(d)
+        return obs, r_goal + r_dist, success, False, self._info(d, r_goal, r_dist, changed)
 
     def render(self) -> NDArray[np.uint8] | None:
         """An RGB frame from the ``top`` camera: vine, obstacles, goal, tip trail."""
@@ -454,13 +453,12 @@ class VineNavEnv(gym.Env):
         o = min(self._obstacles, key=lambda o: math.hypot(tip[0] - o.x, tip[1] - o.y) - o.radius)
         return (o.x, o.y)
 
-    def _observation(self) -> NDArray[np.float32]:
+    def _observation(self, d: float) -> NDArray[np.float32]:
         xo, yo = self._nearest_obstacle()
-        obs = [self._s, self._kappa, *self._rates, *self._goal, xo, yo, self._distance()]
+        obs = [self._s, self._kappa, *self._rates, *self._goal, xo, yo, d]
         return np.array(obs, dtype=np.float32)
 
-    def _info(self, r_goal: float, r_dist: float, changed: bool) -> dict:
-        d = self._distance()
+    def _info(self, d: float, r_goal: float, r_dist: float, changed: bool) -> dict:
         return {
             "distance": d,
             "is_success": bool(d < self.config.d_max),

@@ -13,9 +13,9 @@ SHORT = VineConfig(segment_length=0.1, max_length=3.0)
 
 
 def test_default_model_has_golden_counts_and_named_elements():
-    sim = VineSim(obstacles=[PAPER_OBSTACLE])
+    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=4.99)
     m = sim.model
-    assert sim.n_pool == 63  # ceil(5 m / 0.08 m)
+    assert sim.n_pool == 63  # ceil(5 m / 0.08 m): the last pool stage
     # world, goal, base, 63 segments, tip, obstacle
     assert (m.nbody, m.njnt, m.ntendon) == (68, 63, 62)
     assert m.ngeom == 3 + 2 * 63 + 2  # floor, goal, base; capsule + end sphere each; obstacle x2
@@ -28,7 +28,32 @@ def test_default_model_has_golden_counts_and_named_elements():
     assert {m.camera(i).name for i in range(m.ncam)} == {"top", "track"}
     assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_DISCRETE
     np.testing.assert_array_equal(m.opt.gravity, 0.0)
+    sim.reset(1.0)
     assert sim.n_segments == 13  # 1 m at 0.08 m: 12 whole segments and a 0.04 m tip
+    assert sim.n_pool == 16 and sim.model.njnt == 16  # the smallest stage that holds it
+
+
+def test_growth_across_pool_stages_matches_a_single_pool():
+    staged = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.01)
+    single = VineSim(
+        obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.01, sim=SimConfig(pool_stage=63)
+    )
+    assert single.n_pool == 63
+    pools = set()
+    for _ in range(30):
+        for sim in (staged, single):
+            sim.step(ds=0.1, dkappa=0.04)
+        pools.add(staged.n_pool)
+        # the same equilibria to within the settling tolerance and cut-back window
+        np.testing.assert_allclose(staged.tip(), single.tip(), atol=2e-4)
+        np.testing.assert_allclose(staged.joint_angles(), single.joint_angles(), atol=2e-4)
+    assert staged.contacts() and pools == {16, 24, 32, 40, 48, 56}
+    # a state saved in a large stage restores into a small one and back
+    state = staged.get_state()
+    staged.reset(1.0)
+    assert staged.n_pool == 16
+    staged.set_state(state)
+    np.testing.assert_allclose(staged.tip(), single.tip(), atol=2e-4)
 
 
 def test_free_vine_settles_onto_the_arc_with_a_half_angle_base_clamp():

@@ -187,6 +187,10 @@ class SimConfig:
     max_penetration: float = 3e-4
     """A settling substep that would end deeper than this in an obstacle (m) is cut
     back, so that no segment jumps into or through an obstacle it was not touching."""
+    pool_stage: int = 8
+    """Segments per pool stage: the simulator holds models of 8, 16, ... segments (up to
+    ``VineConfig.max_segments``) and steps the smallest that fits the vine, because a
+    MuJoCo step costs the whole pool, active or not."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "timestep", check_positive("timestep", self.timestep))
@@ -198,6 +202,7 @@ class SimConfig:
         object.__setattr__(
             self, "max_substeps", check_int_at_least("max_substeps", self.max_substeps, 1)
         )
+        object.__setattr__(self, "pool_stage", check_int_at_least("pool_stage", self.pool_stage, 1))
 
 
 @dataclass(frozen=True)

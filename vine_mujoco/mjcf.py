@@ -157,6 +157,7 @@ def build_spec(
     qpos: NDArray | None = None,
     for_export: bool = False,
     contact: str = "ends",
+    n_pool: int | None = None,
 ) -> mujoco.MjSpec:
     """Build the MjSpec of a vine of ``length`` with target curvature ``kappa_target``.
 
@@ -172,6 +173,7 @@ def build_spec(
             the capsules are visual only (exactly the paper's Eq. 4 constraint).
         for_export: Make inactive segments non-colliding in the file itself (a
             compiled model keeps them collidable so that they can be activated).
+        n_pool: Pool size (segments); default ``vine.max_segments``.
 
     Returns:
         The spec; compile it with ``spec.compile()``.
@@ -182,7 +184,9 @@ def build_spec(
     spec = mujoco.MjSpec.from_string(base_xml())
     spec.compiler.degree = False
     spec.option.timestep = sim.timestep
-    n_pool = vine.max_segments
+    n_pool = vine.max_segments if n_pool is None else int(n_pool)
+    if not 1 <= n_pool <= vine.max_segments:
+        raise ValueError(f"n_pool must be in [1, {vine.max_segments}], got {n_pool}")
     if for_export:
         params = chain_parameters(length, kappa_target, vine, n_pool)
     else:

@@ -49,6 +49,7 @@ from vine_mujoco.config import (
     check_nonnegative,
     check_obstacles_clear_of_base,
     check_positive,
+    segments_for_length,
 )
 from vine_mujoco.mjcf import ChainParameters, build_spec, chain_parameters, export_model
 
@@ -111,17 +112,9 @@ class VineSim:
         self.sim_config = sim if sim is not None else SimConfig()
         self.obstacles = as_obstacles(obstacles)
         check_obstacles_clear_of_base(self.obstacles, self.vine.robot_radius)
-        self._mjspec = build_spec(
-            self.vine,
-            self.obstacles,
-            self.vine.segment_length,
-            0.0,
-            self.sim_config,
-            contact=contact,
-        )
-        self.model = self._mjspec.compile()
-        self.data = mujoco.MjData(self.model)
-        self._lookup_ids()
+        self._stages: dict[int, dict] = {}
+        self.n_pool = 0
+        self._use_stage(self._stage_for(1))
         self._length = 0.0
         self._kappa = 0.0
         self._params: ChainParameters | None = None
@@ -129,38 +122,71 @@ class VineSim:
         self.reset(length, kappa)
 
     # --- construction ----------------------------------------------------------------
-    def _lookup_ids(self) -> None:
-        m = self.model
-        n_pool = self.vine.max_segments
-        self.n_pool = n_pool
-        self._body = np.array([m.body(f"segment_{i}").id for i in range(n_pool)])
-        self._geom = np.array([m.geom(f"segment_{i}").id for i in range(n_pool)])
-        self._sphere = None
+    def _stage_for(self, n_segments: int) -> int:
+        """Pool size of the smallest stage that holds ``n_segments``."""
+        step = self.sim_config.pool_stage
+        return min(self.vine.max_segments, -(-n_segments // step) * step)
+
+    def _use_stage(self, n_pool: int) -> None:
+        """Make the ``n_pool``-segment model current (compiled on first use, then kept).
+
+        Its ``model``, ``data`` and name lookups replace the current ones; the caller
+        puts the vine into it.
+        """
+        if n_pool == self.n_pool:
+            return
+        if n_pool not in self._stages:
+            spec = build_spec(
+                self.vine,
+                self.obstacles,
+                self.vine.segment_length,
+                0.0,
+                self.sim_config,
+                contact=self.contact,
+                n_pool=n_pool,
+            )
+            model = spec.compile()
+            self._stages[n_pool] = self._lookup_ids(model, mujoco.MjData(model), n_pool)
+        self.__dict__.update(self._stages[n_pool])
+        mujoco.mj_resetData(self.model, self.data)
+
+    def _lookup_ids(self, m: mujoco.MjModel, data: mujoco.MjData, n_pool: int) -> dict:
+        """The model, its data, and the ids of every named element, by name."""
+        ids: dict = {"model": m, "data": data, "n_pool": n_pool}
+        ids["_body"] = np.array([m.body(f"segment_{i}").id for i in range(n_pool)])
+        ids["_geom"] = np.array([m.geom(f"segment_{i}").id for i in range(n_pool)])
+        sphere = None
         if self.contact == "ends":
-            self._sphere = np.array([m.geom(f"contact_{i}").id for i in range(n_pool)])
-        self._collider = self._geom if self._sphere is None else self._sphere
+            sphere = np.array([m.geom(f"contact_{i}").id for i in range(n_pool)])
+        ids["_sphere"] = sphere
+        collider = ids["_geom"] if sphere is None else sphere
+        ids["_collider"] = collider
         jnt = np.array([m.joint(f"joint_{i}").id for i in range(n_pool)])
-        self._jnt = jnt
-        self._qadr = m.jnt_qposadr[jnt]
-        self._dadr = m.jnt_dofadr[jnt]
+        ids["_jnt"] = jnt
+        ids["_qadr"] = m.jnt_qposadr[jnt]
+        ids["_dadr"] = m.jnt_dofadr[jnt]
         tendons = np.array([m.tendon(f"bend_{i}").id for i in range(n_pool - 1)], dtype=int)
-        self._tendon = tendons
+        ids["_tendon"] = tendons
         adr = m.tendon_adr[tendons] if tendons.size else np.zeros(0, dtype=int)
         # Each bend_i wraps joint_i then joint_{i+1} (see mjcf.build_spec).
-        self._wrap_a = adr
-        self._wrap_b = adr + 1
-        self._tip_body = m.body("tip").id
-        self._end_bodies = np.append(self._body[1:], self._tip_body)
-        self._tip_site = m.site("tip").id
-        self._seg_of_geom = {int(g): i for i, g in enumerate(self._collider)}
-        self._obstacle_of_geom = {m.geom(f"obstacle_{k}").id: k for k in range(len(self.obstacles))}
-        self._contype = int(m.geom_contype[self._collider[0]])
-        self._conaffinity = int(m.geom_conaffinity[self._collider[0]])
-        self._force = np.zeros(6)
-        self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
-        self._reach = np.array(
+        ids["_wrap_a"] = adr
+        ids["_wrap_b"] = adr + 1
+        tip_body = m.body("tip").id
+        ids["_tip_body"] = tip_body
+        ids["_end_bodies"] = np.append(ids["_body"][1:], tip_body)
+        ids["_tip_site"] = m.site("tip").id
+        ids["_seg_of_geom"] = {int(g): i for i, g in enumerate(collider)}
+        ids["_obstacle_of_geom"] = {
+            m.geom(f"obstacle_{k}").id: k for k in range(len(self.obstacles))
+        }
+        ids["_contype"] = int(m.geom_contype[collider[0]])
+        ids["_conaffinity"] = int(m.geom_conaffinity[collider[0]])
+        ids["_force"] = np.zeros(6)
+        ids["_centers"] = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
+        ids["_reach"] = np.array(
             [o.radius + self.vine.robot_radius for o in self.obstacles], dtype=float
         )
+        return ids
 
     def _apply(self, params: ChainParameters) -> None:
         """Write the per-segment constants of ``params`` into the compiled model."""
@@ -188,6 +214,7 @@ class VineSim:
         length = self._check_length("length", length)
         kappa = check_finite("kappa", kappa)
         self._length, self._kappa = length, kappa
+        self._use_stage(self._stage_for(segments_for_length(length, self.vine.segment_length)))
         params = chain_parameters(length, kappa, self.vine, self.n_pool)
         self._apply(params)
         mujoco.mj_resetData(self.model, self.data)
@@ -215,13 +242,21 @@ class VineSim:
 
     def get_state(self) -> VineState:
         """A snapshot to restore with :meth:`set_state`."""
-        return VineState(self._length, self._kappa, self.data.qpos[self._qadr].copy())
+        return VineState(self._length, self._kappa, self.joint_angles())
 
     def set_state(self, state: VineState) -> None:
-        """Restore a snapshot taken by :meth:`get_state` (velocities are zero)."""
+        """Restore a snapshot taken by :meth:`get_state` (velocities are zero).
+
+        ``state.qpos`` holds at least the active joints' angles, base first.
+        """
+        n = segments_for_length(state.length, self.vine.segment_length)
+        if np.size(state.qpos) < n:
+            raise ValueError(f"state.qpos must hold {n} joint angles, got {np.size(state.qpos)}")
+        self._use_stage(self._stage_for(n))
         self._length, self._kappa = state.length, state.kappa_target
         self._apply(chain_parameters(state.length, state.kappa_target, self.vine, self.n_pool))
-        self.data.qpos[self._qadr] = state.qpos
+        self.data.qpos[:] = 0.0
+        self.data.qpos[self._qadr[:n]] = np.asarray(state.qpos)[:n]
         self.data.qvel[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
         self._contacts_current = True
@@ -242,6 +277,12 @@ class VineSim:
             return
         new_length = self._check_length("length + ds", self._length + ds)
         old_n = self.n_segments
+        need = segments_for_length(new_length, self.vine.segment_length)
+        if need > self.n_pool:  # move the vine into a larger stage
+            q = self.joint_angles()
+            self._use_stage(self._stage_for(need))
+            self._apply(chain_parameters(self._length, self._kappa, self.vine, self.n_pool))
+            self.data.qpos[self._qadr[:old_n]] = q
         params = chain_parameters(new_length, self._kappa, self.vine, self.n_pool)
         new_n = int(np.count_nonzero(params.active))
         if new_n > old_n:
@@ -478,7 +519,7 @@ class VineSim:
                 self.obstacles,
                 self._length,
                 self._kappa,
-                qpos=self.data.qpos.copy(),
+                qpos=np.pad(self.joint_angles(), (0, self.vine.max_segments - self.n_segments)),
                 sim=self.sim_config,
                 contact=self.contact,
             )

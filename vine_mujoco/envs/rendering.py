@@ -56,30 +56,34 @@ class SceneRenderer:
     def __init__(self, sim: VineSim, width: int = 640, height: int = 480) -> None:
         self.sim = sim
         self.width, self.height = width, height
-        self._renderer = mujoco.Renderer(sim.model, height=height, width=width)
-        self._goal_mocap = sim.model.body_mocapid[sim.model.body("goal").id]
-        self._camera = sim.model.camera("top").id
+        # One mujoco.Renderer per pool stage the simulator has used (see VineSim).
+        self._renderers: dict[int, mujoco.Renderer] = {}
 
     def close(self) -> None:
-        """Free the OpenGL context."""
-        self._renderer.close()
+        """Free the OpenGL contexts."""
+        for r in self._renderers.values():
+            r.close()
+        self._renderers.clear()
 
     def pose_analytic(self, length: float, kappa: float, kappas: NDArray | None = None) -> None:
         """Pose the simulator's joints onto the analytic vine (no physics)."""
-        params = chain_parameters(length, kappa, self.sim.vine, self.sim.n_pool)
+        params = chain_parameters(length, kappa, self.sim.vine)
         n = int(np.count_nonzero(params.active))
         arc = np.concatenate([[0.0], np.cumsum(params.edges[:n])])
-        q = np.zeros(self.sim.n_pool)
-        q[:n] = joint_angles_through(backbone_at(arc, kappa, kappas, length))
+        q = joint_angles_through(backbone_at(arc, kappa, kappas, length))
         self.sim.set_state(VineState(length, kappa, q))
 
     def render(self, goal: NDArray, trail: list[NDArray]) -> NDArray[np.uint8]:
         """An RGB frame (height, width, 3) of the current scene."""
-        d = self.sim.data
-        d.mocap_pos[self._goal_mocap, :2] = goal
-        mujoco.mj_kinematics(self.sim.model, d)
-        self._renderer.update_scene(d, camera=self._camera)
-        scene = self._renderer.scene
+        m, d = self.sim.model, self.sim.data
+        renderer = self._renderers.get(self.sim.n_pool)
+        if renderer is None or renderer.model is not m:
+            renderer = mujoco.Renderer(m, height=self.height, width=self.width)
+            self._renderers[self.sim.n_pool] = renderer
+        d.mocap_pos[m.body_mocapid[m.body("goal").id], :2] = goal
+        mujoco.mj_kinematics(m, d)
+        renderer.update_scene(d, camera=m.camera("top").id)
+        scene = renderer.scene
         radius = 0.5 * self.sim.vine.robot_radius
         room = scene.maxgeom - scene.ngeom
         for p in trail[max(0, len(trail) - room) :] if room > 0 else []:
@@ -92,4 +96,4 @@ class SceneRenderer:
                 rgba=TRAIL_RGBA,
             )
             scene.ngeom += 1
-        return self._renderer.render()
+        return renderer.render()

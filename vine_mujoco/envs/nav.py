@@ -400,6 +400,34 @@ class VineNavEnv(gym.Env):
         self._backend.restore(snap)
         return d
 
+    @property
+    def length(self) -> float:
+        """Current length s (m)."""
+        return self._s
+
+    @property
+    def target_curvature(self) -> float:
+        """Current target curvature kappa (1/m)."""
+        return self._kappa
+
+    @property
+    def goal(self) -> NDArray[np.float64]:
+        """The current goal (x, y) in metres (a copy)."""
+        return self._goal.copy()
+
+    def save_state(self) -> tuple:
+        """A snapshot of the vine (shape, s, kappa, rates) for :meth:`load_state`.
+
+        The goal, the tip trail and the random generator are not part of it: planners
+        branch from a state without disturbing the episode's goal sequence.
+        """
+        return (self._backend.snapshot(), self._s, self._kappa, self._rates)
+
+    def load_state(self, state: tuple) -> None:
+        """Return the vine to a snapshot taken by :meth:`save_state` of this env."""
+        snap, self._s, self._kappa, self._rates = state
+        self._backend.restore(snap)
+
     # --- helpers -------------------------------------------------------------------------
     def _close_renderer(self) -> None:
         if self._renderer is not None:

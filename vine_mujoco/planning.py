@@ -1,0 +1,250 @@
+"""An optimal planner for :class:`~vine_mujoco.envs.VineNavEnv`: breadth-first search.
+
+The dynamics are deterministic and the six actions move (s, kappa) on a lattice
+(steps of ``growth_rate * dt`` and ``curvature_rate * dt``), so a breadth-first search
+from the start state, stepping the same simulator the agent uses (saving and restoring
+its state), finds the fewest steps to every lattice node, and with them to every goal
+at once: the fewest steps to a goal is the smallest depth of a node whose tip lies
+within ``d_max`` of it (no shallower node on that node's path is, or it would be
+shallower itself).
+
+Exact without obstacles: the tip is a function of (s, kappa). With obstacles the shape
+also depends on the contact history (two paths to the same (s, kappa) can leave the
+vine on different sides of an obstacle); the search keeps the first path to reach each
+node, so it is exact for the paths it keeps and may miss goals only another history
+reaches. Every plan it returns replays to the same tip, because it is that path.
+
+Searches are cached on disk by a hash of the task configuration.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.envs.nav import NavConfig, VineNavEnv
+
+HOLD = 2
+"""The action that changes nothing (dkappa = 0, ds = 0)."""
+_MOVES = (0, 1, 3, 4, 5)
+CACHE_VERSION = 1
+"""Bump when the simulator changes so that cached searches are recomputed."""
+
+
+@dataclass(frozen=True)
+class PlanTable:
+    """The search tree: one row per lattice node reached, in breadth-first order."""
+
+    s: NDArray[np.float64]
+    """Length of each node (m)."""
+    kappa: NDArray[np.float64]
+    """Target curvature of each node (1/m)."""
+    depth: NDArray[np.int64]
+    """Fewest steps from the start state."""
+    parent: NDArray[np.int64]
+    """Index of the node it was first reached from (-1 for the start)."""
+    action: NDArray[np.int64]
+    """Action taken from the parent (-1 for the start)."""
+    tip: NDArray[np.float64]
+    """Tip position (x, y) of each node (m), shape (n, 2)."""
+    d_max: float
+    """Success radius of the task (m)."""
+    max_steps: int
+    """Depth limit of the search."""
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes reached."""
+        return int(self.s.size)
+
+    def _distances(self, goals: NDArray) -> NDArray:
+        goals = np.atleast_2d(np.asarray(goals, dtype=float))
+        return np.linalg.norm(self.tip[None, :, :] - goals[:, None, :], axis=2)
+
+    def goal_nodes(self, goals: NDArray, max_steps: int | None = None) -> NDArray[np.int64]:
+        """Per goal, the shallowest node within ``d_max`` of it (-1 if none within the limit)."""
+        limit = self.max_steps if max_steps is None else max_steps
+        out = []
+        for chunk in np.array_split(np.atleast_2d(goals), max(1, len(np.atleast_2d(goals)) // 64)):
+            dist = self._distances(chunk)
+            ok = (dist < self.d_max) & (self.depth[None, :] <= limit)
+            # Nodes are in breadth-first order: the first hit is the shallowest.
+            first = np.argmax(ok, axis=1)
+            out.append(np.where(ok.any(axis=1), first, -1))
+        return np.concatenate(out).astype(np.int64)
+
+    def nearest_nodes(self, goals: NDArray, max_steps: int | None = None) -> NDArray[np.int64]:
+        """Per goal, the node nearest to it within the step limit (shallowest among ties)."""
+        limit = self.max_steps if max_steps is None else max_steps
+        out = []
+        for chunk in np.array_split(np.atleast_2d(goals), max(1, len(np.atleast_2d(goals)) // 64)):
+            dist = np.where(self.depth[None, :] <= limit, self._distances(chunk), np.inf)
+            out.append(np.argmin(dist, axis=1))
+        return np.concatenate(out).astype(np.int64)
+
+    def fewest_steps(self, goal: tuple[float, float], max_steps: int | None = None) -> int | None:
+        """Fewest steps to within ``d_max`` of ``goal``, or None if unreachable."""
+        node = int(self.goal_nodes(np.array([goal]), max_steps)[0])
+        return None if node < 0 else int(self.depth[node])
+
+    def actions_to(self, node: int) -> list[int]:
+        """The action sequence from the start state to ``node``."""
+        actions = []
+        while self.parent[node] >= 0:
+            actions.append(int(self.action[node]))
+            node = int(self.parent[node])
+        return actions[::-1]
+
+    def path(self, node: int) -> list[int]:
+        """Node indices from the start to ``node``."""
+        nodes = [node]
+        while self.parent[nodes[-1]] >= 0:
+            nodes.append(int(self.parent[nodes[-1]]))
+        return nodes[::-1]
+
+    def plan(self, goal: tuple[float, float], max_steps: int | None = None) -> list[int]:
+        """Actions to ``goal``: the fewest-step plan, or the way to the nearest node."""
+        node = int(self.goal_nodes(np.array([goal]), max_steps)[0])
+        if node < 0:
+            node = int(self.nearest_nodes(np.array([goal]), max_steps)[0])
+        return self.actions_to(node)
+
+    def save(self, path: str | Path) -> None:
+        """Write the table as ``.npz``."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(path, **{k: np.asarray(v) for k, v in asdict(self).items()})
+
+    @classmethod
+    def load(cls, path: str | Path) -> PlanTable:
+        """Read a table written by :meth:`save`."""
+        with np.load(path) as z:
+            return cls(
+                s=z["s"],
+                kappa=z["kappa"],
+                depth=z["depth"],
+                parent=z["parent"],
+                action=z["action"],
+                tip=z["tip"],
+                d_max=float(z["d_max"]),
+                max_steps=int(z["max_steps"]),
+            )
+
+
+def planner_config(config: NavConfig) -> NavConfig:
+    """The task's dynamics with a fixed goal and no goal changes (the goal is irrelevant)."""
+    return replace(config, goal=(0.0, 0.0), goal_change_prob=0.0, reachable_goals_only=False)
+
+
+def config_key(config: NavConfig, max_steps: int) -> str:
+    """A hash of everything the search depends on."""
+    c = planner_config(config)
+    payload = json.dumps(
+        {"config": repr(c), "max_steps": max_steps, "version": CACHE_VERSION}, sort_keys=True
+    )
+    return hashlib.sha256(payload.encode()).hexdigest()[:16]
+
+
+def _key(s: float, kappa: float) -> tuple[int, int]:
+    return (round(s * 1e6), round(kappa * 1e6))
+
+
+def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> PlanTable:
+    """Breadth-first search over (s, kappa) from the start state, up to ``max_steps``.
+
+    Args:
+        config: The task (its goal and goal changes are ignored).
+        max_steps: Depth limit (the evaluation's episode length).
+        progress: Show a progress bar over depths.
+    """
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+        raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
+    c = planner_config(config)
+    env = VineNavEnv(**{f: getattr(c, f) for f in c.__dataclass_fields__})
+    env.reset(seed=0)
+    s, kappa, depth, parent, action, tip = [env.length], [env.target_curvature], [0], [-1], [-1], []
+    tip.append(env._backend.tip.copy())
+    seen = {_key(env.length, env.target_curvature)}
+    frontier = [(0, env.save_state())]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=max_steps, desc="planner", unit="depth", leave=False)
+    for level in range(1, max_steps + 1):
+        nxt = []
+        for node, state in frontier:
+            for a in _MOVES:
+                env.load_state(state)
+                _, _, _, _, info = env.step(a)
+                key = _key(env.length, env.target_curvature)
+                if key in seen:
+                    continue
+                seen.add(key)
+                s.append(env.length)
+                kappa.append(env.target_curvature)
+                depth.append(level)
+                parent.append(node)
+                action.append(a)
+                tip.append(info["tip"])
+                nxt.append((len(s) - 1, env.save_state()))
+        frontier = nxt
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(nodes=len(s))
+        if not frontier:
+            break
+    if bar is not None:
+        bar.close()
+    env.close()
+    return PlanTable(
+        s=np.array(s),
+        kappa=np.array(kappa),
+        depth=np.array(depth, dtype=np.int64),
+        parent=np.array(parent, dtype=np.int64),
+        action=np.array(action, dtype=np.int64),
+        tip=np.array(tip, dtype=float).reshape(-1, 2),
+        d_max=c.d_max,
+        max_steps=max_steps,
+    )
+
+
+def cached_search(
+    config: NavConfig,
+    max_steps: int = 200,
+    cache_dir: str | Path = "runs/cache",
+    progress: bool = False,
+) -> PlanTable:
+    """:func:`search`, read from ``cache_dir`` when this configuration was searched before."""
+    path = Path(cache_dir) / f"planner-{config_key(config, max_steps)}.npz"
+    if path.is_file():
+        return PlanTable.load(path)
+    table = search(config, max_steps, progress=progress)
+    table.save(path)
+    return table
+
+
+class PlannerPolicy:
+    """Follow the planner's fewest-step plan to the episode's goal, then hold.
+
+    The plan is made at the start state; a goal that moves mid-episode keeps the
+    current plan (the table only knows paths from the start).
+    """
+
+    def __init__(self, table: PlanTable) -> None:
+        self.table = table
+        self._queue: list[int] = []
+
+    def __call__(self, obs: NDArray, env: VineNavEnv) -> int:
+        """The next planned action (``HOLD`` once the plan is done)."""
+        base = env.unwrapped if hasattr(env, "unwrapped") else env
+        c = base.config
+        if base.length == c.s0 and base.target_curvature == c.kappa0:
+            goal = base.goal
+            self._queue = self.table.plan((float(goal[0]), float(goal[1])))
+        return self._queue.pop(0) if self._queue else HOLD

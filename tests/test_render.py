@@ -1,27 +1,13 @@
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import imageio.v2 as imageio
 import numpy as np
 import pytest
+from helpers import run_cli
 
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.policies import greedy_policy, make_policy
-
-SCRIPT = Path(sys.executable).parent / "vine-mujoco"
-
-
-def run_cli(*args, timeout=120):
-    return subprocess.run(
-        [str(SCRIPT), *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        check=False,
-    )
 
 
 def red_pixels(frame):

@@ -1,10 +1,10 @@
 """The ``vine-mujoco`` command line.
 
 Subcommands: ``shape`` (one equilibrium), ``fidelity`` (MuJoCo against the analytic
-models), ``render`` (rollout videos), ``bench`` (environment throughput),
-``export-model`` (standalone MJCF for MuJoCo's
-viewer). Bad input is a
-one-line error with exit code 2.
+models), ``train`` (DQN from a preset), ``evaluate`` (a policy beside the optimal
+planner), ``report`` (the paper's figures), ``render`` (rollout videos), ``bench``
+(environment throughput), ``export-model`` (standalone MJCF for MuJoCo's viewer).
+Bad input is a one-line error with exit code 2.
 """
 
 from __future__ import annotations
@@ -103,7 +103,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Runs --episodes rollouts of the policy in VineNav and writes one video.",
     )
     ren.add_argument(
-        "--policy", default="greedy", help="random, greedy (one-step look-ahead) or PATH.zip"
+        "--policy",
+        default="greedy",
+        help="random, greedy (one-step look-ahead), planner (optimal search) or PATH.zip",
     )
     ren.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
     _obstacle_arg(ren)
@@ -127,6 +129,61 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--steps", type=int, default=2000, help="steps per configuration")
     bench.add_argument("--seed", type=int, default=0)
     bench.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    tr = sub.add_parser(
+        "train",
+        help="train a DQN agent from a preset",
+        description="Trains SB3 DQN on VineNav from a YAML preset (paper-fixed-goal, "
+        "paper-varying-goal, paper-obstacle: the paper's settings; fixed-goal, varying-goal, "
+        "obstacle: ours). Writes monitor.csv, progress.csv, TensorBoard events, eval.csv, "
+        "best_model.zip, final_model.zip and checkpoints/ under --out.",
+    )
+    tr.add_argument("--preset", required=True, help="preset name or a YAML file")
+    tr.add_argument("--backend", choices=("mujoco", "analytic"), default=None)
+    tr.add_argument("--timesteps", type=int, default=None, help="environment steps")
+    tr.add_argument("--n-envs", type=int, default=None, help="parallel environments")
+    tr.add_argument("--seed", type=int, default=None)
+    tr.add_argument("--learning-rate", type=_finite, default=None)
+    tr.add_argument("--out", type=Path, default=None, help="output folder (runs/PRESET)")
+    tr.add_argument("--resume", action="store_true", help="continue from --out/checkpoints")
+    tr.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    ev = sub.add_parser(
+        "evaluate",
+        help="evaluate a policy beside the optimal planner",
+        description="Runs deterministic episodes (goals held, 200-step limit) on the MuJoCo "
+        "backend and prints JSON: for the policy and for the planner on the same goals, "
+        "success_rate, success_rate_reachable, steps (median, p90), return (median), "
+        "final_distance_m (median) and step_ratio_to_planner.",
+    )
+    src = ev.add_mutually_exclusive_group(required=True)
+    src.add_argument("--model", type=Path, default=None, help="an SB3 DQN .zip")
+    src.add_argument("--policy", choices=("planner", "greedy", "random"), default=None)
+    ev.add_argument("--scenario", choices=("fixed-goal", "varying-goal", "obstacle"), default=None)
+    ev.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
+    _obstacle_arg(ev)
+    ev.add_argument("--goals", type=Path, default=None, help="CSV, one x,y per line")
+    ev.add_argument("--episodes", type=int, default=100)
+    ev.add_argument("--max-steps", type=int, default=200)
+    ev.add_argument("--seed", type=int, default=0)
+    ev.add_argument("--backend", choices=("mujoco", "analytic"), default="mujoco")
+    ev.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
+    ev.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    rep = sub.add_parser(
+        "report",
+        help="the paper's figures from training runs and evaluations",
+        description="Writes PNGs to --out-dir: learning curves (steps and return per "
+        "episode), fixed-goal distance decay and actions, final-error heatmap, histograms "
+        "of steps and returns, and trajectory snapshots with the obstacle.",
+    )
+    rep.add_argument("--runs", type=Path, nargs="*", default=[], help="training run folders")
+    rep.add_argument("--fixed-goal", type=Path, default=None, help="evaluate JSON, fixed goal")
+    rep.add_argument("--heatmap", type=Path, default=None, help="evaluate JSON over a grid")
+    rep.add_argument("--histogram", type=Path, default=None, help="evaluate JSON, 100 trials")
+    rep.add_argument("--snapshots", type=Path, default=None, help="a model .zip (obstacle)")
+    rep.add_argument("--snapshot-goal", type=_finite, nargs=2, default=(0.5, 3.0))
+    rep.add_argument("--out-dir", type=Path, default=Path("media"))
 
     exp = sub.add_parser(
         "export-model",
@@ -178,10 +235,13 @@ def _cmd_fidelity(args: argparse.Namespace) -> int:
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
-    from vine_mujoco.policies import make_policy
+    from vine_mujoco.evaluate import resolve_policy
     from vine_mujoco.render import record_rollouts
 
-    policy = make_policy(args.policy, seed=args.seed)
+    obstacles = tuple(tuple(o) for o in args.obstacle)
+    policy = resolve_policy(
+        args.policy, args.seed, obstacles=obstacles, max_steps=args.max_steps, backend=args.backend
+    )
     summary = record_rollouts(
         policy,
         args.out,
@@ -194,9 +254,81 @@ def _cmd_render(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         backend=args.backend,
         goal=tuple(args.goal) if args.goal else None,
-        obstacles=tuple(tuple(o) for o in args.obstacle),
+        obstacles=obstacles,
     )
     print(json.dumps(summary))
+    return 0
+
+
+def _write_json(doc: dict, path: Path | None) -> str:
+    text = json.dumps(doc, indent=2)
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    return text
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from vine_mujoco.train import train
+
+    summary = train(
+        args.preset,
+        out=args.out,
+        timesteps=args.timesteps,
+        n_envs=args.n_envs,
+        seed=args.seed,
+        backend=args.backend,
+        learning_rate=args.learning_rate,
+        resume=args.resume,
+        progress=not args.no_progress,
+    )
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from vine_mujoco.evaluate import evaluate, read_goals
+
+    if args.model is not None:
+        if not args.model.is_file():
+            raise ValueError(f"model: file {str(args.model)!r} does not exist")
+        policy = str(args.model)
+    else:
+        policy = args.policy
+    scenario = args.scenario
+    if scenario is None and args.goal is None and args.goals is None:
+        scenario = "varying-goal"
+    result = evaluate(
+        policy,
+        scenario=scenario,
+        goal=tuple(args.goal) if args.goal else None,
+        obstacles=[tuple(o) for o in args.obstacle] if args.obstacle else None,
+        goals=read_goals(args.goals) if args.goals is not None else None,
+        episodes=args.episodes,
+        max_steps=args.max_steps,
+        seed=args.seed,
+        backend=args.backend,
+        progress=not args.no_progress,
+    )
+    _write_json(result, args.json)
+    short = {k: v for k, v in result.items() if k not in ("episodes", "planner_episodes")}
+    print(json.dumps(short, indent=2))
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from vine_mujoco.report import make_report
+
+    written = make_report(
+        runs=args.runs,
+        fixed_goal=args.fixed_goal,
+        heatmap=args.heatmap,
+        histogram=args.histogram,
+        snapshots=args.snapshots,
+        snapshot_goal=tuple(args.snapshot_goal),
+        out_dir=args.out_dir,
+    )
+    print(json.dumps({"figures": [str(p) for p in written]}, indent=2))
     return 0
 
 
@@ -206,11 +338,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     if args.steps < 10:
         raise ValueError(f"steps must be an integer >= 10, got {args.steps}")
     report = run_bench(args.steps, args.seed, progress=not args.no_progress)
-    text = json.dumps(report, indent=2)
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(text)
-    print(text)
+    print(_write_json(report, args.json))
     return 0
 
 
@@ -234,6 +362,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     handlers = {
         "shape": _cmd_shape,
         "fidelity": _cmd_fidelity,
+        "train": _cmd_train,
+        "evaluate": _cmd_evaluate,
+        "report": _cmd_report,
         "render": _cmd_render,
         "bench": _cmd_bench,
         "export-model": _cmd_export,

@@ -1,0 +1,18 @@
+"""Helpers shared by the tests."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+SCRIPT = Path(sys.executable).parent / "vine-mujoco"
+
+
+def run_cli(*args, timeout=120):
+    """Run the installed ``vine-mujoco`` script; returns the CompletedProcess."""
+    return subprocess.run(
+        [str(SCRIPT), *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )

@@ -1,0 +1,217 @@
+import json
+
+import numpy as np
+import pytest
+import yaml
+from helpers import run_cli
+from stable_baselines3 import DQN
+
+from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.evaluate import evaluate, read_goals
+from vine_mujoco.report import make_report
+from vine_mujoco.train import list_presets, load_preset, train
+
+FIELDS = (
+    "success_rate",
+    "success_rate_reachable",
+    "steps",
+    "return",
+    "final_distance_m",
+    "step_ratio_to_planner",
+)
+
+
+def tiny_preset(tmp_path, base="varying-goal", **over):
+    p = load_preset(base)
+    p.pop("name")
+    p.update({"timesteps": 400, "eval": {"freq": 200, "episodes": 2, "max_steps": 20}})
+    p["env"]["backend"] = "analytic"
+    p["dqn"]["buffer_size"] = 1000
+    p.update(over)
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump(p))
+    return path
+
+
+def test_shipped_presets_include_the_papers_three_and_ours():
+    names = list_presets()
+    for n in (
+        "paper-fixed-goal",
+        "paper-varying-goal",
+        "paper-obstacle",
+        "fixed-goal",
+        "varying-goal",
+        "obstacle",
+    ):
+        assert n in names
+    paper = load_preset("paper-obstacle")
+    assert paper["dqn"]["buffer_size"] == 20000 and paper["dqn"]["batch_size"] == 64
+    assert paper["dqn"]["gamma"] == 0.5 and paper["learning_starts_episodes"] == 20
+    assert paper["exploration"] == {"initial": 1.0, "per_episode": 0.05, "final": 0.0}
+    assert load_preset("paper-fixed-goal")["dqn"]["learning_rate"] == 0.1
+
+
+def test_smoke_training_in_a_subprocess_writes_logs_and_models(tmp_path):
+    out = tmp_path / "run"
+    res = run_cli(
+        "train",
+        "--preset",
+        tiny_preset(tmp_path),
+        "--out",
+        out,
+        "--seed",
+        "3",
+        "--no-progress",
+        timeout=300,
+    )
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout)
+    assert summary["timesteps"] == 400 and summary["backend"] == "analytic"
+    for f in (
+        "monitor.csv",
+        "progress.csv",
+        "eval.csv",
+        "best_model.zip",
+        "final_model.zip",
+        "config.json",
+        "checkpoints/latest.zip",
+        "checkpoints/latest_replay.pkl",
+    ):
+        assert (out / f).is_file(), f
+    assert list(out.glob("events.out.tfevents.*"))
+    # resume continues from the checkpoint to a larger budget
+    res = run_cli(
+        "train",
+        "--preset",
+        tiny_preset(tmp_path),
+        "--out",
+        out,
+        "--resume",
+        "--timesteps",
+        "600",
+        "--no-progress",
+        timeout=300,
+    )
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["timesteps"] == 600
+
+
+def test_paper_schedule_decays_epsilon_per_episode_and_learns_after_20_episodes(tmp_path):
+    path = tiny_preset(tmp_path, base="paper-varying-goal", timesteps=2500)
+    summary = train(str(path), out=tmp_path / "p", progress=False)
+    model = DQN.load(tmp_path / "p" / "final_model.zip", device="cpu")
+    assert summary["episodes"] >= 21  # 100-step episodes (or shorter on success)
+    assert model.exploration_rate == 0.0  # 1.0 - 0.05 x 20 episodes
+    lines = (tmp_path / "p" / "monitor.csv").read_text().splitlines()[2:]
+    steps_before_learning = sum(int(float(r.split(",")[1])) for r in lines[:20])
+    assert model.learning_starts == steps_before_learning
+    assert model._n_updates == summary["timesteps"] - steps_before_learning  # train_freq 1
+
+
+def test_saved_model_round_trip_gives_identical_actions(tmp_path):
+    summary = train(str(tiny_preset(tmp_path)), out=tmp_path / "r", progress=False)
+    a = DQN.load(summary["best_model"], device="cpu")
+    a.save(tmp_path / "copy.zip")
+    b = DQN.load(tmp_path / "copy.zip", device="cpu")
+    env = VineNavEnv(backend="analytic")
+    obs = np.array([env.reset(seed=s)[0] for s in range(50)])
+    np.testing.assert_array_equal(
+        a.predict(obs, deterministic=True)[0], b.predict(obs, deterministic=True)[0]
+    )
+
+
+def test_evaluation_json_has_every_field_and_the_same_seed_gives_the_same_json(tmp_path):
+    kw = dict(
+        scenario="varying-goal",
+        episodes=6,
+        seed=5,
+        backend="analytic",
+        cache_dir=tmp_path,
+        progress=False,
+        max_steps=60,
+    )
+    a = evaluate("greedy", **kw)
+    b = evaluate("greedy", **kw)
+    assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+    for who in ("policy", "planner"):
+        for f in FIELDS:
+            assert f in a[who], (who, f)
+        assert set(a[who]["steps"]) >= {"median", "p90"}
+    assert a["planner"]["success_rate_reachable"] == 1.0
+    # the greedy policy never beats the optimal planner
+    for p, q in zip(a["episodes"], a["planner_episodes"], strict=True):
+        if p["success"]:
+            assert q["success"] and q["steps"] <= p["steps"]
+
+
+def test_planner_policy_evaluates_exactly_as_its_table_predicts(tmp_path):
+    res = evaluate(
+        "planner",
+        scenario="varying-goal",
+        episodes=8,
+        seed=1,
+        backend="analytic",
+        cache_dir=tmp_path,
+        progress=False,
+    )
+    assert res["policy"] == res["planner"]
+
+
+def test_read_goals_accepts_a_header_and_rejects_malformed_lines(tmp_path):
+    f = tmp_path / "g.csv"
+    f.write_text("x,y\n1,3\n2.5,-1\n")
+    np.testing.assert_array_equal(read_goals(f), [[1, 3], [2.5, -1]])
+    f.write_text("1,3\n2\n")
+    with pytest.raises(ValueError, match="expected 'x,y'"):
+        read_goals(f)
+    f.write_text("1,3\nfoo,2\n")
+    with pytest.raises(ValueError, match="expected numbers"):
+        read_goals(f)
+
+
+def test_report_writes_the_papers_figures(tmp_path):
+    summary = train(str(tiny_preset(tmp_path)), out=tmp_path / "r", progress=False)
+    ev = evaluate(
+        summary["best_model"],
+        scenario="fixed-goal",
+        episodes=2,
+        backend="analytic",
+        cache_dir=tmp_path,
+        progress=False,
+        max_steps=40,
+    )
+    (tmp_path / "ev.json").write_text(json.dumps(ev))
+    written = make_report(
+        runs=[tmp_path / "r"],
+        fixed_goal=tmp_path / "ev.json",
+        heatmap=tmp_path / "ev.json",
+        histogram=tmp_path / "ev.json",
+        out_dir=tmp_path / "media",
+    )
+    assert {p.name for p in written} == {
+        "learning_curves.png",
+        "fixed_goal.png",
+        "heatmap.png",
+        "histograms.png",
+    }
+    assert all(p.stat().st_size > 10_000 for p in written)
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["train", "--preset", "nope"], "preset must be one of"),
+        (["evaluate", "--model", "missing.zip"], "does not exist"),
+        (["evaluate", "--policy", "greedy", "--goals", "BAD"], "expected 'x,y'"),
+        (["evaluate", "--policy", "greedy", "--episodes", "0"], "episodes must be"),
+        (["train", "--preset", "fixed-goal", "--timesteps", "0"], "timesteps must be"),
+    ],
+)
+def test_bad_training_and_evaluation_input_is_a_one_line_error(tmp_path, args, message):
+    if "BAD" in args:
+        bad = tmp_path / "bad.csv"
+        bad.write_text("1,2,3\n")
+        args = [str(bad) if a == "BAD" else a for a in args]
+    res = run_cli(*args)
+    assert res.returncode == 2
+    assert message in res.stderr and len(res.stderr.strip().splitlines()) == 1

@@ -1,0 +1,268 @@
+"""Evaluate a policy on the paper's scenarios, side by side with the optimal planner.
+
+Evaluation always uses deterministic policies, goals fixed for the whole episode
+(``goal_change_prob = 0``: the planner's plans are made from the start state) and a
+200-step limit. Goals come from ``--goals FILE.csv``, a fixed goal, or a seeded uniform
+sample over x in [0, 4], y in [-4, 4]; the same seed gives the same JSON.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.config import PAPER_OBSTACLE, Obstacle
+from vine_mujoco.envs.nav import NavConfig, VineNavEnv, check_goal
+from vine_mujoco.planning import HOLD, PlannerPolicy, PlanTable, cached_search
+from vine_mujoco.policies import Policy, make_policy
+
+SCENARIOS: dict[str, dict[str, Any]] = {
+    "fixed-goal": {"goal": (1.0, 3.0), "obstacles": ()},
+    "varying-goal": {"goal": None, "obstacles": ()},
+    "obstacle": {"goal": None, "obstacles": (PAPER_OBSTACLE,)},
+}
+"""The paper's three experiments: goal (None = sampled) and obstacles."""
+
+
+def read_goals(path: str | Path) -> NDArray[np.float64]:
+    """Goals from a CSV file with one ``x,y`` per line (a header line is allowed).
+
+    Raises:
+        ValueError: If the file is missing, empty or has a malformed line.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"goals: file {str(path)!r} does not exist")
+    goals = []
+    with path.open(newline="") as f:
+        for n, row in enumerate(csv.reader(f), start=1):
+            if not row or all(not cell.strip() for cell in row):
+                continue
+            if len(row) != 2:
+                raise ValueError(f"goals: {path}:{n}: expected 'x,y', got {','.join(row)!r}")
+            try:
+                x, y = float(row[0]), float(row[1])
+            except ValueError:
+                if n == 1 and not goals:
+                    continue  # header
+                raise ValueError(f"goals: {path}:{n}: expected numbers, got {row!r}") from None
+            try:
+                goals.append(check_goal((x, y)))
+            except ValueError as exc:
+                raise ValueError(f"goals: {path}:{n}: {exc}") from None
+    if not goals:
+        raise ValueError(f"goals: {str(path)!r} holds no goals")
+    return np.array(goals, dtype=float)
+
+
+def sample_goals(config: NavConfig, n: int, seed: int) -> NDArray[np.float64]:
+    """``n`` goals uniform over the config's sampling ranges, from ``seed``."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(*config.goal_x_range, size=n)
+    y = rng.uniform(*config.goal_y_range, size=n)
+    return np.column_stack([x, y])
+
+
+def resolve_policy(
+    name: str,
+    seed: int = 0,
+    obstacles: tuple = (),
+    max_steps: int = 200,
+    backend: str = "mujoco",
+    cache_dir: str | Path = "runs/cache",
+) -> Policy:
+    """``random``, ``greedy``, ``planner`` (searched for these obstacles) or an SB3 ``.zip``."""
+    if name != "planner":
+        return make_policy(name, seed)
+    config = NavConfig(backend=backend, obstacles=tuple(obstacles))
+    return PlannerPolicy(cached_search(config, max_steps, cache_dir, progress=True))
+
+
+def _reward(d: float, config: NavConfig) -> float:
+    if d < config.d_max:
+        return config.success_reward
+    return 1.0 - math.log1p(d) / math.log1p(config.d_max)
+
+
+def run_episode(
+    env: VineNavEnv, policy: Policy, goal: NDArray, seed: int, max_steps: int
+) -> dict[str, Any]:
+    """One episode to ``goal``; returns steps, success, return, final distance, actions."""
+    obs, info = env.reset(seed=seed, options={"goal": (float(goal[0]), float(goal[1]))})
+    ret, steps, actions, distances = 0.0, 0, [], [info["distance"]]
+    terminated = False
+    while steps < max_steps and not terminated:
+        a = int(policy(obs, env))
+        obs, r, terminated, _, info = env.step(a)
+        ret += float(r)
+        steps += 1
+        actions.append(a)
+        distances.append(info["distance"])
+    return {
+        "goal": [float(goal[0]), float(goal[1])],
+        "success": bool(info["is_success"]),
+        "steps": steps,
+        "return": ret,
+        "final_distance_m": float(info["distance"]),
+        "actions": actions,
+        "distances": [float(d) for d in distances],
+    }
+
+
+def planner_episode(
+    table: PlanTable, config: NavConfig, goal: NDArray, max_steps: int
+) -> dict[str, Any]:
+    """The planner's episode to ``goal`` from the search table (no simulation needed).
+
+    Unreachable goals: the planner goes to the node nearest the goal and holds there.
+    """
+    node = int(table.goal_nodes(goal[None, :], max_steps)[0])
+    success = node >= 0
+    if not success:
+        node = int(table.nearest_nodes(goal[None, :], max_steps)[0])
+    path = table.path(node)
+    d = np.linalg.norm(table.tip[path] - goal, axis=1)
+    ret = sum(_reward(float(x), config) for x in d[1:])
+    steps = len(path) - 1
+    if not success:
+        ret += (max_steps - steps) * _reward(float(d[-1]), config)
+        steps = max_steps
+    actions = table.actions_to(node) + [HOLD] * (steps - (len(path) - 1))
+    return {
+        "goal": [float(goal[0]), float(goal[1])],
+        "success": success,
+        "steps": steps,
+        "return": float(ret),
+        "final_distance_m": float(d[-1]),
+        "actions": actions,
+        "distances": [float(x) for x in d] + [float(d[-1])] * (steps - (len(path) - 1)),
+    }
+
+
+def summarize(episodes: list[dict], reachable: NDArray[np.bool_]) -> dict[str, Any]:
+    """The JSON fields of one policy over its episodes."""
+    success = np.array([e["success"] for e in episodes], dtype=bool)
+    steps = np.array([e["steps"] for e in episodes], dtype=float)
+    ok_steps = steps[success]
+    n_reach = int(reachable.sum())
+    return {
+        "episodes": len(episodes),
+        "success_rate": float(success.mean()),
+        "success_rate_reachable": float(success[reachable].mean()) if n_reach else None,
+        "steps": {
+            "median": float(np.median(ok_steps)) if ok_steps.size else None,
+            "p90": float(np.percentile(ok_steps, 90)) if ok_steps.size else None,
+            "over": "successful episodes",
+        },
+        "return": {"median": float(np.median([e["return"] for e in episodes]))},
+        "final_distance_m": {"median": float(np.median([e["final_distance_m"] for e in episodes]))},
+    }
+
+
+def evaluate(
+    policy: str = "greedy",
+    scenario: str | None = "varying-goal",
+    goal: tuple[float, float] | None = None,
+    obstacles: tuple[Obstacle, ...] | list | None = None,
+    goals: NDArray | None = None,
+    episodes: int = 100,
+    max_steps: int = 200,
+    seed: int = 0,
+    backend: str = "mujoco",
+    cache_dir: str | Path = "runs/cache",
+    progress: bool = True,
+    keep_trajectories: bool = True,
+) -> dict[str, Any]:
+    """Evaluate ``policy`` (``random``, ``greedy``, ``planner`` or an SB3 ``.zip``).
+
+    Args:
+        policy: The policy to evaluate.
+        scenario: One of :data:`SCENARIOS`, or None with explicit goal/obstacles.
+        goal: A fixed goal (overrides the scenario's).
+        obstacles: Obstacles (override the scenario's).
+        goals: Explicit goals, one episode each (overrides ``episodes``).
+        episodes: Number of episodes (goals sampled from ``seed`` unless fixed).
+        max_steps: Episode limit (200 in the paper's evaluations).
+        seed: Seeds the goal sample and each episode's reset (``seed + i``).
+        backend: Simulator backend (``mujoco`` for every reported number).
+        cache_dir: Where planner searches are cached.
+        progress: Show a progress bar.
+        keep_trajectories: Keep per-episode actions and distances in the result.
+
+    Returns:
+        ``{"policy": {...}, "planner": {...}, ...}``; each of the two holds
+        ``success_rate``, ``success_rate_reachable``, ``steps`` (median, p90 over
+        successful episodes), ``return`` (median), ``final_distance_m`` (median) and
+        ``step_ratio_to_planner`` (median over goals both reach).
+    """
+    if scenario is not None and scenario not in SCENARIOS:
+        raise ValueError(f"scenario must be one of {sorted(SCENARIOS)}, got {scenario!r}")
+    for name, value in (("episodes", episodes), ("max_steps", max_steps)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    spec = dict(SCENARIOS[scenario]) if scenario else {"goal": None, "obstacles": ()}
+    if goal is not None:
+        spec["goal"] = check_goal(goal)
+    if obstacles is not None:
+        spec["obstacles"] = tuple(obstacles)
+    config = NavConfig(
+        backend=backend, goal=spec["goal"], obstacles=spec["obstacles"], goal_change_prob=0.0
+    )
+    if goals is not None:
+        goal_list = np.atleast_2d(np.asarray(goals, dtype=float))
+    elif config.goal is not None:
+        goal_list = np.tile(np.array(config.goal), (episodes, 1))
+    else:
+        goal_list = sample_goals(config, episodes, seed)
+    table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=progress)
+    act: Policy = PlannerPolicy(table) if policy == "planner" else make_policy(policy, seed)
+    # (the table above is the one resolve_policy would build for these obstacles)
+    env = VineNavEnv(**{f: getattr(config, f) for f in config.__dataclass_fields__})
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(goal_list), desc=f"evaluate {Path(policy).name}", unit="episode")
+    runs, plans = [], []
+    try:
+        for i, g in enumerate(goal_list):
+            runs.append(run_episode(env, act, g, seed + i, max_steps))
+            plans.append(planner_episode(table, config, g, max_steps))
+            if bar is not None:
+                bar.update(1)
+    finally:
+        env.close()
+        if bar is not None:
+            bar.close()
+    reachable = np.array([p["success"] for p in plans], dtype=bool)
+    both = [
+        r["steps"] / p["steps"]
+        for r, p in zip(runs, plans, strict=True)
+        if r["success"] and p["success"] and p["steps"] > 0
+    ]
+    if not keep_trajectories:
+        for e in runs + plans:
+            e.pop("actions")
+            e.pop("distances")
+    ratio = float(np.median(both)) if both else None
+    return {
+        "policy_name": policy,
+        "scenario": scenario,
+        "backend": backend,
+        "seed": seed,
+        "max_steps": max_steps,
+        "obstacles": [[o.x, o.y, o.radius] for o in config.obstacles],
+        "fixed_goal": list(config.goal) if config.goal else None,
+        "reachable_goals": int(reachable.sum()),
+        "policy": {**summarize(runs, reachable), "step_ratio_to_planner": ratio},
+        "planner": {**summarize(plans, reachable), "step_ratio_to_planner": 1.0},
+        "planner_nodes": table.n_nodes,
+        "episodes": runs,
+        "planner_episodes": plans,
+    }

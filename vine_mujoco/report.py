@@ -1,0 +1,198 @@
+"""The paper's figures, from training runs (``monitor.csv``) and evaluation JSONs.
+
+| figure | paper | input |
+|---|---|---|
+| ``learning_curves.png`` | Fig. 4/6/8: steps and accumulated reward per episode | run folders |
+| ``fixed_goal.png`` | Fig. 5: distance decay and action sequence, goal (1, 3) | evaluate JSON |
+| ``heatmap.png`` | Fig. 7: normalised final error over x in [0, 4], y in [-4, 4] | evaluate JSON |
+| ``histograms.png`` | Fig. 9: steps and returns over 100 trials | evaluate JSON |
+| ``snapshots.png`` | Fig. 10: the vine at t = 0, 1.6, 3.2 s with the obstacle | a model |
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from vine_mujoco.config import PAPER_OBSTACLE  # noqa: E402
+from vine_mujoco.envs.nav import VineNavEnv  # noqa: E402
+from vine_mujoco.policies import make_policy  # noqa: E402
+
+ACTION_LABELS = ["+k", "+k, grow", "hold", "grow", "-k", "-k, grow"]
+
+
+def read_monitor(run: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Per-episode returns and lengths from a run's ``*monitor.csv`` files, in time order."""
+    files = sorted(Path(run).glob("*monitor.csv"))
+    if not files:
+        raise ValueError(f"runs: no monitor.csv in {str(run)!r}")
+    rows = []
+    for f in files:
+        with f.open() as fh:
+            next(fh)  # the JSON header line
+            rows += [(float(r["t"]), float(r["r"]), int(r["l"])) for r in csv.DictReader(fh)]
+    rows.sort()
+    return np.array([r[1] for r in rows]), np.array([r[2] for r in rows])
+
+
+def _smooth(x: np.ndarray, n: int) -> np.ndarray:
+    n = max(1, min(n, x.size))
+    return np.convolve(x, np.ones(n) / n, mode="valid")
+
+
+def _load(path: Path) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"report: evaluation file {str(path)!r} does not exist")
+    return json.loads(path.read_text())
+
+
+def learning_curves(runs: list[Path], out: Path) -> Path:
+    """Steps per episode and accumulated reward per episode (moving averages)."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for run in runs:
+        r, steps = read_monitor(run)
+        w = max(1, r.size // 100)
+        label = Path(run).name
+        axes[0].plot(np.arange(w, r.size + 1), _smooth(steps, w), label=label, lw=1)
+        axes[1].plot(np.arange(w, r.size + 1), _smooth(r, w), label=label, lw=1)
+    axes[0].set(xlabel="episode", ylabel="steps per episode", title="Steps (moving average)")
+    axes[1].set(xlabel="episode", ylabel="accumulated reward", title="Return (moving average)")
+    axes[1].set_yscale("symlog", linthresh=100)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def fixed_goal_figure(ev: dict, out: Path) -> Path:
+    """Distance to the goal over time and the action sequence (policy and planner)."""
+    pol, plan = ev["episodes"][0], ev["planner_episodes"][0]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for e, name in ((pol, ev["policy_name"]), (plan, "planner")):
+        t = 0.1 * np.arange(len(e["distances"]))
+        axes[0].plot(t, e["distances"], label=f"{Path(name).name} ({e['steps']} steps)")
+        axes[1].step(0.1 * np.arange(len(e["actions"])), e["actions"], where="post", label=name)
+    axes[0].axhline(0.1, color="k", ls=":", lw=1, label="d_max")
+    axes[0].set(xlabel="time (s)", ylabel="tip-goal distance (m)", title="Distance decay")
+    axes[1].set(xlabel="time (s)", ylabel="action", title="Action sequence")
+    axes[1].set_yticks(range(6), ACTION_LABELS)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"Fixed goal {tuple(ev['episodes'][0]['goal'])}")
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def heatmap_figure(ev: dict, out: Path) -> Path:
+    """Final distance / initial distance per goal, policy beside planner."""
+    fig, axes = plt.subplots(1, 2, figsize=(9, 6), sharey=True)
+    for ax, key, name in (
+        (axes[0], "episodes", Path(ev["policy_name"]).name),
+        (axes[1], "planner_episodes", "planner"),
+    ):
+        g = np.array([e["goal"] for e in ev[key]])
+        err = np.array([e["final_distance_m"] / max(e["distances"][0], 1e-9) for e in ev[key]])
+        sc = ax.scatter(
+            g[:, 0], g[:, 1], c=np.clip(err, 0, 1), cmap="viridis", marker="s", s=40, vmin=0, vmax=1
+        )
+        for o in ev["obstacles"]:
+            ax.add_patch(plt.Circle((o[0], o[1]), o[2], color="0.4", alpha=0.6))
+        ax.set(xlabel="goal x (m)", title=name, aspect="equal", xlim=(-0.2, 4.2), ylim=(-4.2, 4.2))
+    axes[0].set_ylabel("goal y (m)")
+    fig.colorbar(sc, ax=axes, label="normalised final error (final / initial distance)")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def histogram_figure(ev: dict, out: Path) -> Path:
+    """Histograms of steps and returns over the evaluation's trials."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for key, name in (("episodes", Path(ev["policy_name"]).name), ("planner_episodes", "planner")):
+        steps = [e["steps"] for e in ev[key]]
+        rets = [e["return"] for e in ev[key]]
+        axes[0].hist(steps, bins=20, range=(0, ev["max_steps"]), alpha=0.6, label=name)
+        axes[1].hist(rets, bins=20, alpha=0.6, label=name)
+    axes[0].set(xlabel="steps", ylabel="trials", title=f"Steps ({len(ev['episodes'])} trials)")
+    axes[1].set(xlabel="return", ylabel="trials", title="Accumulated reward")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def snapshots_figure(
+    model: Path, goal: tuple[float, float], out: Path, times: tuple[float, ...] = (0.0, 1.6, 3.2)
+) -> Path:
+    """The vine at ``times`` (s) on its way to ``goal`` past the paper's obstacle."""
+    policy = make_policy(str(model))
+    env = VineNavEnv(render_mode="rgb_array", width=480, height=480, obstacles=[PAPER_OBSTACLE])
+    obs, _ = env.reset(seed=0, options={"goal": goal})
+    frames, steps = {}, {round(t / env.config.dt) for t in times}
+    k, done = 0, False
+    while k <= max(steps):
+        if k in steps:
+            frames[k] = env.render()
+        if done:
+            frames.setdefault(k, env.render())
+            k += 1
+            continue
+        obs, _, done, _, _ = env.step(policy(obs, env))
+        k += 1
+    env.close()
+    fig, axes = plt.subplots(1, len(times), figsize=(4 * len(times), 4))
+    for ax, t in zip(np.atleast_1d(axes), times, strict=True):
+        ax.imshow(frames[round(t / 0.1)])
+        ax.set_title(f"t = {t:.1f} s")
+        ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
+
+
+def make_report(
+    runs: list[Path] = (),
+    fixed_goal: Path | None = None,
+    heatmap: Path | None = None,
+    histogram: Path | None = None,
+    snapshots: Path | None = None,
+    snapshot_goal: tuple[float, float] = (0.5, 3.0),
+    out_dir: Path = Path("media"),
+) -> list[Path]:
+    """Write every figure whose input is given; returns the paths written."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    if runs:
+        written.append(learning_curves([Path(r) for r in runs], out_dir / "learning_curves.png"))
+    if fixed_goal is not None:
+        written.append(fixed_goal_figure(_load(fixed_goal), out_dir / "fixed_goal.png"))
+    if heatmap is not None:
+        written.append(heatmap_figure(_load(heatmap), out_dir / "heatmap.png"))
+    if histogram is not None:
+        written.append(histogram_figure(_load(histogram), out_dir / "histograms.png"))
+    if snapshots is not None:
+        written.append(snapshots_figure(Path(snapshots), snapshot_goal, out_dir / "snapshots.png"))
+    if not written:
+        raise ValueError(
+            "report: give at least one of --runs, --fixed-goal, --heatmap, --histogram, --snapshots"
+        )
+    return written

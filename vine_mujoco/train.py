@@ -1,0 +1,599 @@
+"""Train SB3 DQN agents on :class:`~vine_mujoco.envs.VineNavEnv` from YAML presets.
+
+A preset (``vine_mujoco/presets/NAME.yaml``) names the scenario, the environment
+options, the DQN hyperparameters, the exploration schedule and the budget. The
+``paper-*`` presets are the paper's settings (Section 3.3: replay 20,000 FIFO, batch
+64, learning after 20 episodes, epsilon from 1.0 down by 0.05 per episode to 0,
+gamma 0.5, Adam, learning rate 0.1, or 0.01 / 0.001 with the obstacle); the others are
+ours, tuned to reach the README's targets.
+
+Episode-based schedules (epsilon per episode, learning after N episodes) run in
+:class:`EpisodeSchedule`, a callback. Outputs go to ``--out`` (default ``runs/NAME``):
+``monitor.csv`` (one line per training episode: return ``r``, steps ``l``), SB3's
+``progress.csv`` and TensorBoard events, ``eval.csv`` (periodic evaluation on a fixed
+goal set), ``best_model.zip``, ``final_model.zip``, ``checkpoints/`` (model and replay
+buffer, for ``--resume``) and ``config.json`` (the resolved preset and command).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from dataclasses import fields, replace
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+import yaml
+from gymnasium.wrappers import TimeLimit
+from stable_baselines3 import DQN
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from stable_baselines3.common.utils import set_random_seed
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+from vine_mujoco.envs.nav import NavConfig, VineNavEnv
+from vine_mujoco.evaluate import SCENARIOS, run_episode, sample_goals
+
+PRESET_DIR = Path(__file__).parent / "presets"
+_TOP_KEYS = {
+    "description",
+    "scenario",
+    "env",
+    "max_episode_steps",
+    "timesteps",
+    "n_envs",
+    "seed",
+    "reward_scale",
+    "features",
+    "net_arch",
+    "dqn",
+    "exploration",
+    "learning_starts_episodes",
+    "eval",
+    "demos",
+}
+_DQN_KEYS = {
+    "learning_rate",
+    "buffer_size",
+    "batch_size",
+    "gamma",
+    "tau",
+    "train_freq",
+    "gradient_steps",
+    "target_update_interval",
+    "max_grad_norm",
+}
+FEATURES = ("raw", "arc")
+
+
+def list_presets() -> list[str]:
+    """Names of the shipped presets."""
+    return sorted(p.stem for p in PRESET_DIR.glob("*.yaml"))
+
+
+def load_preset(name: str) -> dict[str, Any]:
+    """Read and validate preset ``name`` (a shipped name or a path to a YAML file).
+
+    Raises:
+        ValueError: For an unknown preset or an invalid field.
+    """
+    path = Path(name)
+    if not (path.suffix in (".yaml", ".yml") and path.is_file()):
+        path = PRESET_DIR / f"{name}.yaml"
+    if not path.is_file():
+        raise ValueError(f"preset must be one of {list_presets()} or a YAML file, got {name!r}")
+    with path.open() as f:
+        preset = yaml.safe_load(f)
+    if not isinstance(preset, dict):
+        raise ValueError(f"preset {name!r}: expected a mapping")
+    preset["name"] = path.stem
+    return check_preset(preset)
+
+
+def check_preset(p: dict[str, Any]) -> dict[str, Any]:
+    """Validate a preset mapping; returns it with defaults filled in."""
+    unknown = set(p) - _TOP_KEYS - {"name"}
+    if unknown:
+        raise ValueError(f"preset: unknown keys {sorted(unknown)}; known: {sorted(_TOP_KEYS)}")
+    if p.get("scenario") not in SCENARIOS:
+        raise ValueError(f"preset scenario must be one of {sorted(SCENARIOS)}")
+    p.setdefault("env", {})
+    known_env = {f.name for f in fields(NavConfig)} - {"goal", "obstacles", "vine"}
+    bad = set(p["env"]) - known_env
+    if bad:
+        raise ValueError(f"preset env: unknown keys {sorted(bad)}; known: {sorted(known_env)}")
+    for key, default in (("max_episode_steps", 100), ("timesteps", 100_000), ("n_envs", 1)):
+        v = p.setdefault(key, default)
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise ValueError(f"preset {key} must be an integer >= 1, got {v!r}")
+    p.setdefault("seed", 0)
+    p.setdefault("reward_scale", 1.0)
+    if not (isinstance(p["reward_scale"], (int, float)) and p["reward_scale"] > 0):
+        raise ValueError(f"preset reward_scale must be > 0, got {p['reward_scale']!r}")
+    p.setdefault("features", "raw")
+    if p["features"] not in FEATURES:
+        raise ValueError(f"preset features must be one of {FEATURES}, got {p['features']!r}")
+    p.setdefault("net_arch", [64, 64])
+    p.setdefault("dqn", {})
+    bad = set(p["dqn"]) - _DQN_KEYS
+    if bad:
+        raise ValueError(f"preset dqn: unknown keys {sorted(bad)}; known: {sorted(_DQN_KEYS)}")
+    ex = p.setdefault("exploration", {"per_episode": 0.05, "initial": 1.0, "final": 0.0})
+    if ("per_episode" in ex) == ("fraction" in ex):
+        raise ValueError("preset exploration needs exactly one of per_episode, fraction")
+    for k in ("initial", "final"):
+        if not 0.0 <= float(ex.get(k, -1)) <= 1.0:
+            raise ValueError(f"preset exploration.{k} must be in [0, 1]")
+    n = p.setdefault("learning_starts_episodes", 20)
+    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+        raise ValueError(f"preset learning_starts_episodes must be an integer >= 0, got {n!r}")
+    demos = p.setdefault("demos", 0.0)
+    if not (isinstance(demos, (int, float)) and 0.0 <= demos <= 1.0):
+        raise ValueError(f"preset demos must be in [0, 1], got {demos!r}")
+    if demos and p["env"].get("goal_change_prob", 0.0):
+        raise ValueError("preset demos need goal_change_prob 0 (plans start at the start state)")
+    ev = p.setdefault("eval", {})
+    ev.setdefault("freq", 10_000)
+    ev.setdefault("episodes", 50)
+    ev.setdefault("max_steps", 200)
+    return p
+
+
+# --- the network's input ---------------------------------------------------------------
+class ObservationFeatures(BaseFeaturesExtractor):
+    """Scale the paper's 9-D observation by its bounds; optionally add arc features.
+
+    ``features="arc"`` appends, computed from the observation by the constant-curvature
+    model (Eq. 1-2, planar): the free tip of (s, kappa), the goal relative to it, and
+    the arc that passes through the goal (its length and curvature) relative to (s,
+    kappa). The observation itself stays the paper's.
+    """
+
+    def __init__(self, observation_space: gym.spaces.Box, features: str = "raw") -> None:
+        if features not in FEATURES:
+            raise ValueError(f"features must be one of {FEATURES}, got {features!r}")
+        n = 9 if features == "raw" else 15
+        super().__init__(observation_space, features_dim=n)
+        scale = np.maximum(np.abs(observation_space.low), np.abs(observation_space.high))
+        self.register_buffer("scale", torch.as_tensor(scale, dtype=torch.float32))
+        self.features = features
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """Features of a batch of observations."""
+        x = obs / self.scale
+        if self.features == "raw":
+            return x
+        s, k, xg, yg = obs[:, 0], obs[:, 1], obs[:, 4], obs[:, 5]
+        a = k * s
+        small = a.abs() < 1e-4
+        safe = torch.where(small, torch.ones_like(a), a)
+        sinc = torch.where(small, 1 - a * a / 6, torch.sin(safe) / safe)
+        cosc = torch.where(small, a / 2, (1 - torch.cos(safe)) / safe)
+        tx, ty = s * sinc, s * cosc  # Eq. 1-2, planar: tip of the free arc
+        r = torch.sqrt(xg * xg + yg * yg).clamp_min(1e-6)
+        phi = torch.atan2(yg, xg)  # the arc through the goal turns by 2 phi
+        sin_phi = torch.sin(phi)
+        ratio = torch.where(
+            phi.abs() < 1e-4,
+            torch.ones_like(phi),
+            phi / torch.where(phi.abs() < 1e-4, torch.ones_like(phi), sin_phi),
+        )
+        s_goal = (r * ratio).clamp(0, 10)
+        k_goal = 2 * sin_phi / r
+        extra = torch.stack(
+            [
+                tx / 5,
+                ty / 5,
+                (xg - tx) / 5,
+                (yg - ty) / 5,
+                (s_goal - s) / 5,
+                (k_goal - k).clamp(-4, 4) / 2,
+            ],
+            dim=1,
+        )
+        return torch.cat([x, extra], dim=1)
+
+
+class ScaleReward(gym.RewardWrapper):
+    """Multiply rewards by a constant (training only; evaluation uses the paper's)."""
+
+    def __init__(self, env: gym.Env, scale: float) -> None:
+        super().__init__(env)
+        self.scale = float(scale)
+
+    def reward(self, reward: float) -> float:
+        """The scaled reward."""
+        return reward * self.scale
+
+
+# --- schedules -------------------------------------------------------------------------
+class EpisodeEpsilon:
+    """A picklable exploration schedule whose value the callback sets."""
+
+    def __init__(self, value: float) -> None:
+        self.value = value
+
+    def __call__(self, progress_remaining: float) -> float:
+        """The current epsilon (SB3 schedule signature)."""
+        return self.value
+
+
+class EpisodeSchedule(BaseCallback):
+    """Episode-based schedules: epsilon per episode, learning after N episodes.
+
+    Args:
+        learning_starts_episodes: Gradient updates begin after this many episodes.
+        initial, final: Epsilon bounds.
+        per_episode: Epsilon decrement per finished episode (the paper: 0.05), or None.
+        fraction: Linear decay over this fraction of ``total`` steps instead, or None.
+        total: Total timesteps (for ``fraction``).
+    """
+
+    def __init__(
+        self,
+        learning_starts_episodes: int,
+        initial: float,
+        final: float,
+        per_episode: float | None = None,
+        fraction: float | None = None,
+        total: int = 1,
+    ) -> None:
+        super().__init__()
+        self.n_start = learning_starts_episodes
+        self.initial, self.final = initial, final
+        self.per_episode, self.fraction, self.total = per_episode, fraction, total
+        self.episodes = 0
+        self._start_steps = 0
+
+    def _on_training_start(self) -> None:
+        self.schedule = EpisodeEpsilon(self.initial)
+        self.model.exploration_schedule = self.schedule
+        self._start_steps = self.model.num_timesteps
+        if self.episodes < self.n_start:
+            self.model.learning_starts = 2**62  # set when enough episodes are in
+        self._update()
+
+    def _update(self) -> None:
+        if self.per_episode is not None:
+            eps = self.initial - self.per_episode * self.episodes
+        else:
+            done = self.model.num_timesteps / max(1.0, self.fraction * self.total)
+            eps = self.initial + (self.final - self.initial) * min(1.0, done)
+        self.schedule.value = max(self.final, eps)
+        self.model.exploration_rate = self.schedule.value
+
+    def _on_step(self) -> bool:
+        finished = int(np.sum(self.locals["dones"]))
+        if finished:
+            self.episodes += finished
+            if self.episodes >= self.n_start and self.model.learning_starts > 2**61:
+                self.model.learning_starts = self.model.num_timesteps
+        self._update()
+        self.logger.record("rollout/episodes", self.episodes)
+        return True
+
+
+class GoalSetEval(BaseCallback):
+    """Every ``freq`` steps, run the greedy policy on a fixed goal set; keep the best model.
+
+    Best = highest success rate, then fewest mean steps. Rows go to ``eval.csv``.
+    """
+
+    def __init__(
+        self, config: NavConfig, goals: np.ndarray, freq: int, max_steps: int, out: Path, seed: int
+    ) -> None:
+        super().__init__()
+        self.config, self.goals, self.freq, self.max_steps = config, goals, freq, max_steps
+        self.out, self.seed = out, seed
+        self.best: tuple[float, float] = (-1.0, 0.0)
+        self._next = freq
+
+    def _on_training_start(self) -> None:
+        self.env = VineNavEnv(**{f.name: getattr(self.config, f.name) for f in fields(NavConfig)})
+        self._next = (self.model.num_timesteps // self.freq + 1) * self.freq
+
+    def _on_step(self) -> bool:
+        if self.model.num_timesteps < self._next:
+            return True
+        self._next += self.freq
+        self.evaluate()
+        return True
+
+    def evaluate(self) -> dict[str, float]:
+        """Evaluate the current model; save it if it is the best so far."""
+        model = self.model
+
+        def act(obs: np.ndarray, env: VineNavEnv) -> int:
+            return int(model.predict(obs, deterministic=True)[0])
+
+        eps = [
+            run_episode(self.env, act, g, self.seed + i, self.max_steps)
+            for i, g in enumerate(self.goals)
+        ]
+        rate = float(np.mean([e["success"] for e in eps]))
+        steps = float(np.mean([e["steps"] for e in eps]))
+        row = {
+            "timesteps": model.num_timesteps,
+            "success_rate": rate,
+            "mean_steps": steps,
+            "mean_return": float(np.mean([e["return"] for e in eps])),
+        }
+        self.logger.record("eval/success_rate", rate)
+        self.logger.record("eval/mean_steps", steps)
+        path = self.out / "eval.csv"
+        new = not path.exists()
+        with path.open("a", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(row))
+            if new:
+                w.writeheader()
+            w.writerow(row)
+        if (rate, -steps) > self.best:
+            self.best = (rate, -steps)
+            model.save(self.out / "best_model.zip")
+        return row
+
+
+class PlannerDemos(BaseCallback):
+    """Add the optimal planner's episodes to the replay buffer (demonstrations).
+
+    Keeps (demonstration transitions) / (agent transitions) at ``ratio``. Each one is
+    a real episode on the training backend: a goal the planner reaches within the
+    episode limit, its fewest-step plan, the paper's reward (times ``reward_scale``).
+    The agent still learns by DQN from the whole buffer; it sees good paths early.
+    """
+
+    def __init__(
+        self,
+        config: NavConfig,
+        ratio: float,
+        max_steps: int,
+        reward_scale: float,
+        seed: int,
+        cache_dir: str | Path = "runs/cache",
+    ) -> None:
+        super().__init__()
+        self.config, self.ratio, self.max_steps = config, ratio, max_steps
+        self.reward_scale, self.cache_dir = reward_scale, cache_dir
+        self.rng = np.random.default_rng(seed)
+        self.added = 0
+
+    def _on_training_start(self) -> None:
+        from vine_mujoco.planning import cached_search
+
+        if self.model.n_envs != 1:
+            raise ValueError("demos need n_envs 1")
+        self.table = cached_search(replace(self.config, goal=None), 200, self.cache_dir)
+        self.env = VineNavEnv(**{f.name: getattr(self.config, f.name) for f in fields(NavConfig)})
+        # a resumed run's replay buffer already holds its demonstrations
+        self.added = max(self.added, int(self.ratio * self.model.num_timesteps))
+
+    def _goal(self) -> tuple[tuple[float, float], list[int]]:
+        c = self.config
+        for _ in range(1000):
+            if c.goal is not None:
+                g = c.goal
+            else:
+                g = (
+                    float(self.rng.uniform(*c.goal_x_range)),
+                    float(self.rng.uniform(*c.goal_y_range)),
+                )
+            if self.table.fewest_steps(g, self.max_steps) is not None:
+                return g, self.table.plan(g, self.max_steps)
+        raise ValueError("demos: the planner reaches none of the sampled goals")
+
+    def _on_step(self) -> bool:
+        while self.added < self.ratio * self.model.num_timesteps:
+            goal, plan = self._goal()
+            obs, _ = self.env.reset(seed=int(self.rng.integers(2**31)), options={"goal": goal})
+            for k, a in enumerate(plan):
+                nxt, r, terminated, _, info = self.env.step(a)
+                truncated = k + 1 >= self.max_steps and not terminated
+                self.model.replay_buffer.add(
+                    obs[None],
+                    nxt[None],
+                    np.array([[a]]),
+                    np.array([r * self.reward_scale]),
+                    np.array([terminated or truncated]),
+                    [{"TimeLimit.truncated": truncated}],
+                )
+                obs = nxt
+                self.added += 1
+                if terminated:
+                    break
+        self.logger.record("rollout/demo_transitions", self.added)
+        return True
+
+
+class Checkpoints(BaseCallback):
+    """Save the model and its replay buffer every ``freq`` steps (``--resume`` reads them)."""
+
+    def __init__(self, out: Path, freq: int) -> None:
+        super().__init__()
+        self.dir, self.freq = out / "checkpoints", freq
+        self._next = freq
+
+    def _on_training_start(self) -> None:
+        self._next = (self.model.num_timesteps // self.freq + 1) * self.freq
+
+    def _on_step(self) -> bool:
+        if self.model.num_timesteps >= self._next:
+            self._next += self.freq
+            self.save()
+        return True
+
+    def save(self) -> None:
+        """Write ``latest.zip`` and ``latest_replay.pkl``."""
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.model.save(self.dir / "latest.zip")
+        self.model.save_replay_buffer(self.dir / "latest_replay.pkl")
+
+
+# --- training --------------------------------------------------------------------------
+def env_config(preset: dict[str, Any], backend: str | None = None) -> NavConfig:
+    """The training task of a preset."""
+    spec = SCENARIOS[preset["scenario"]]
+    env = dict(preset["env"])
+    if backend is not None:
+        env["backend"] = backend
+    return NavConfig(goal=spec["goal"], obstacles=spec["obstacles"], **env)
+
+
+def _make_env(
+    config: NavConfig, max_steps: int, reward_scale: float, seed: int, monitor: str | None
+):
+    def thunk() -> gym.Env:
+        env = VineNavEnv(**{f.name: getattr(config, f.name) for f in fields(NavConfig)})
+        env = TimeLimit(env, max_episode_steps=max_steps)
+        env = Monitor(env, monitor, info_keywords=("is_success",))
+        if reward_scale != 1.0:
+            env = ScaleReward(env, reward_scale)
+        env.reset(seed=seed)
+        env.action_space.seed(seed)
+        return env
+
+    return thunk
+
+
+def train(
+    preset: str | dict[str, Any],
+    out: str | Path | None = None,
+    timesteps: int | None = None,
+    n_envs: int | None = None,
+    seed: int | None = None,
+    backend: str | None = None,
+    learning_rate: float | None = None,
+    resume: bool = False,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Train a DQN agent from a preset; returns a summary (paths, steps, seconds).
+
+    Args:
+        preset: Preset name, YAML path, or a preset mapping.
+        out: Output directory (default ``runs/<preset name>``).
+        timesteps: Override the preset's budget (environment steps).
+        n_envs: Override the number of parallel environments.
+        seed: Override the preset's seed (reaches numpy, torch and the envs).
+        backend: Override the training backend (``mujoco`` or ``analytic``).
+        learning_rate: Override the learning rate.
+        resume: Continue from ``out/checkpoints/latest.zip`` and its replay buffer.
+        progress: Show SB3's progress bar.
+    """
+    p = load_preset(preset) if isinstance(preset, str) else check_preset(dict(preset))
+    p = json.loads(json.dumps(p))  # a private copy
+    for key, value in (("timesteps", timesteps), ("n_envs", n_envs), ("seed", seed)):
+        if value is not None:
+            if isinstance(value, bool) or not isinstance(value, int) or value < (key != "seed"):
+                raise ValueError(f"{key} must be an integer >= {int(key != 'seed')}, got {value!r}")
+            p[key] = value
+    if learning_rate is not None:
+        if not (isinstance(learning_rate, (int, float)) and 0 < learning_rate < 10):
+            raise ValueError(f"learning_rate must be in (0, 10), got {learning_rate!r}")
+        p["dqn"]["learning_rate"] = float(learning_rate)
+    config = env_config(p, backend)
+    p["env"]["backend"] = config.backend
+    out = Path(out) if out is not None else Path("runs") / p.get("name", "run")
+    out.mkdir(parents=True, exist_ok=True)
+    ckpt = out / "checkpoints" / "latest.zip"
+    if resume and not ckpt.is_file():
+        raise ValueError(f"resume: no checkpoint at {str(ckpt)!r}")
+    if not resume:
+        for stale in ["eval.csv", "progress.csv", *out.glob("*monitor.csv")]:
+            (out / stale).unlink(missing_ok=True)
+    s = int(p["seed"])
+    set_random_seed(s)
+    torch.manual_seed(s)
+    n = int(p["n_envs"])
+    thunks = [
+        _make_env(
+            config,
+            p["max_episode_steps"],
+            p["reward_scale"],
+            s + 1000 * k,
+            str(out / (f"env{k}.monitor.csv" if n > 1 else "monitor.csv")),
+        )
+        for k in range(n)
+    ]
+    venv = DummyVecEnv(thunks) if n == 1 else SubprocVecEnv(thunks)
+    kwargs = dict(p["dqn"])
+    kwargs["learning_starts"] = 0
+    kwargs.setdefault("train_freq", 4)
+    if resume:
+        model = DQN.load(ckpt, env=venv, device="cpu")
+        model.load_replay_buffer(out / "checkpoints" / "latest_replay.pkl")
+    else:
+        model = DQN(
+            "MlpPolicy",
+            venv,
+            seed=s,
+            device="cpu",
+            policy_kwargs={
+                "net_arch": list(p["net_arch"]),
+                "features_extractor_class": ObservationFeatures,
+                "features_extractor_kwargs": {"features": p["features"]},
+            },
+            verbose=0,
+            **kwargs,
+        )
+    model.set_logger(configure(str(out), ["csv", "tensorboard"]))
+    ex = p["exploration"]
+    sched = EpisodeSchedule(
+        p["learning_starts_episodes"],
+        float(ex["initial"]),
+        float(ex["final"]),
+        per_episode=ex.get("per_episode"),
+        fraction=ex.get("fraction"),
+        total=int(p["timesteps"]),
+    )
+    eval_cfg = NavConfig(
+        **{**{f.name: getattr(config, f.name) for f in fields(NavConfig)}, "goal_change_prob": 0.0}
+    )
+    if eval_cfg.goal is not None:
+        goals = np.array([eval_cfg.goal])
+    else:
+        goals = sample_goals(eval_cfg, int(p["eval"]["episodes"]), 12345)
+    evalcb = GoalSetEval(
+        eval_cfg, goals, int(p["eval"]["freq"]), int(p["eval"]["max_steps"]), out, 12345
+    )
+    ckcb = Checkpoints(out, int(p["eval"]["freq"]))
+    callbacks = [sched, evalcb, ckcb]
+    if p["demos"]:
+        callbacks.insert(
+            0,
+            PlannerDemos(
+                config, float(p["demos"]), p["max_episode_steps"], float(p["reward_scale"]), s
+            ),
+        )
+    p["command"] = {"resume": resume, "out": str(out)}
+    (out / "config.json").write_text(json.dumps(p, indent=2))
+    start = time.perf_counter()
+    remaining = int(p["timesteps"]) - (model.num_timesteps if resume else 0)
+    model.learn(
+        total_timesteps=max(0, remaining),
+        callback=CallbackList(callbacks),
+        progress_bar=progress,
+        reset_num_timesteps=not resume,
+    )
+    seconds = time.perf_counter() - start
+    evalcb.evaluate()
+    model.save(out / "final_model.zip")
+    ckcb.save()
+    venv.close()
+    summary = {
+        "out": str(out),
+        "preset": p.get("name"),
+        "backend": config.backend,
+        "timesteps": int(model.num_timesteps),
+        "episodes": sched.episodes,
+        "train_seconds": seconds,
+        "steps_per_s": (model.num_timesteps if not resume else remaining) / max(seconds, 1e-9),
+        "best_eval": {"success_rate": evalcb.best[0], "mean_steps": -evalcb.best[1]},
+        "best_model": str(out / "best_model.zip"),
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary

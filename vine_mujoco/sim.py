@@ -34,7 +34,7 @@ below about 0.1 mm.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -207,6 +207,10 @@ class VineSim:
             m.wrap_prm[self._wrap_a] = params.tendon_coef[:, 0]
             m.wrap_prm[self._wrap_b] = params.tendon_coef[:, 1]
         self._params = params
+        self._n = int(np.count_nonzero(params.active))
+        # arc position of each active joint and segment end, for the motion bound
+        self._s_joint = np.concatenate([[0.0], np.cumsum(params.edges[: self._n - 1])])
+        self._s_end = np.cumsum(params.edges[: self._n])
 
     # --- state -----------------------------------------------------------------------
     def reset(self, length: float, kappa: float = 0.0) -> SettleInfo:
@@ -301,7 +305,7 @@ class VineSim:
         self._kappa = kappa
         springref = kappa * self._params.weights
         self.model.qpos_spring[self._qadr] = springref
-        self._params = replace(self._params, joint_springref=springref)
+        self._params.joint_springref[:] = springref
 
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest until the vine reaches its quasi-static equilibrium.
@@ -323,17 +327,13 @@ class VineSim:
         q_start = d.qpos.copy()
         converged = False
         k = 0
+        qadr = self._qadr[: self._n]
         for k in range(1, cfg.max_substeps + 1):  # noqa: B007
             q_start[:] = d.qpos
             mujoco.mj_step(m, d)  # leaves xpos at the start of the substep
-            if check:
+            if check and self._may_tunnel(np.abs(d.qpos[qadr] - q_start[qadr])):
                 p_start = self._collision_points()
-                # No point moves further than (sum of joint changes) x (vine length): skip
-                # the swept test when that cannot reach any obstacle.
-                reach = np.sum(np.abs(d.qpos - q_start)) * self._length
-                if self._clearance(p_start) < reach + cfg.max_penetration and (
-                    self._swept_clearance(p_start) < -cfg.max_penetration
-                ):
+                if self._swept_clearance(p_start) < -cfg.max_penetration:
                     self._cut_back(p_start, q_start, d.qpos.copy())
                     continue
             if np.max(np.abs(d.qvel)) < tol:
@@ -344,6 +344,23 @@ class VineSim:
         mujoco.mj_kinematics(m, d)
         self._contacts_current = converged
         return SettleInfo(k, converged)
+
+    def _may_tunnel(self, dq: NDArray) -> bool:
+        """Whether a segment end that starts clear of every obstacle may reach one.
+
+        Uses the current ``xpos`` (the substep's start) and a bound on each end's motion:
+        a hinge turning by dq_j moves a point s further along the body by at most
+        ``dq_j * s``. Ends already in contact are held by MuJoCo's contact constraint.
+        """
+        if self.contact != "ends":
+            return True  # chord midpoints: keep the plain swept test
+        pts = self.data.xpos[self._end_bodies[: self._n], :2]
+        dx = pts[:, 0] - self._centers[:, :1]
+        dy = pts[:, 1] - self._centers[:, 1:]
+        clear = np.sqrt(dx * dx + dy * dy) - self._reach[:, None]  # (obstacle, end)
+        # bound_i = sum_{j <= i} dq_j (s_end_i - s_joint_j)
+        bound = self._s_end * np.cumsum(dq) - np.cumsum(dq * self._s_joint)
+        return bool(np.any((clear > 0.0) & (clear < bound + self.sim_config.max_penetration)))
 
     def _collision_points(self) -> NDArray:
         """Points whose paths are checked for tunnelling, from the current ``xpos``.
@@ -444,8 +461,7 @@ class VineSim:
     @property
     def n_segments(self) -> int:
         """Number of active segments."""
-        assert self._params is not None
-        return int(np.count_nonzero(self._params.active))
+        return self._n
 
     def joint_angles(self) -> NDArray[np.float64]:
         """Angles q_i of the active joints (rad), base first."""

@@ -1,5 +1,5 @@
 # make test: create .venv if missing, install CPU torch then the package (dev extras), lint, test.
-# make demo: same install, then run the main job.
+# make demo: same install, then train, evaluate and render (see the target).
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -25,8 +25,15 @@ lint: $(STAMP)
 test: lint
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/python -m pytest
 
+# make demo: a short training run, the shipped obstacle agent evaluated beside the planner,
+# and a rollout video (a few minutes on 2 cores).
 demo: $(STAMP)
-	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco fidelity --json runs/fidelity.json
+	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco train --preset fixed-goal \
+		--timesteps 20000 --out runs/demo-fixed-goal
+	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco evaluate \
+		--model models/agents/obstacle.zip --scenario obstacle --episodes 20 --json runs/demo-obstacle.json
+	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco render \
+		--policy models/agents/obstacle.zip --obstacle 1 2 0.5 --episodes 3 --seed 0 --out runs/demo-obstacle.mp4
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache .ruff_cache

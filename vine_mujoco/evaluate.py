@@ -17,17 +17,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config import PAPER_OBSTACLE, Obstacle
+from vine_mujoco.config import Obstacle
 from vine_mujoco.envs.nav import NavConfig, VineNavEnv, check_goal
+from vine_mujoco.envs.scenarios import SCENARIOS, run_episode, sample_goals
 from vine_mujoco.planning import HOLD, PlannerPolicy, PlanTable, cached_search
 from vine_mujoco.policies import Policy, make_policy
-
-SCENARIOS: dict[str, dict[str, Any]] = {
-    "fixed-goal": {"goal": (1.0, 3.0), "obstacles": ()},
-    "varying-goal": {"goal": None, "obstacles": ()},
-    "obstacle": {"goal": None, "obstacles": (PAPER_OBSTACLE,)},
-}
-"""The paper's three experiments: goal (None = sampled) and obstacles."""
 
 
 def read_goals(path: str | Path) -> NDArray[np.float64]:
@@ -61,14 +55,6 @@ def read_goals(path: str | Path) -> NDArray[np.float64]:
     return np.array(goals, dtype=float)
 
 
-def sample_goals(config: NavConfig, n: int, seed: int) -> NDArray[np.float64]:
-    """``n`` goals uniform over the config's sampling ranges, from ``seed``."""
-    rng = np.random.default_rng(seed)
-    x = rng.uniform(*config.goal_x_range, size=n)
-    y = rng.uniform(*config.goal_y_range, size=n)
-    return np.column_stack([x, y])
-
-
 def resolve_policy(
     name: str,
     seed: int = 0,
@@ -88,31 +74,6 @@ def _reward(d: float, config: NavConfig) -> float:
     if d < config.d_max:
         return config.success_reward
     return 1.0 - math.log1p(d) / math.log1p(config.d_max)
-
-
-def run_episode(
-    env: VineNavEnv, policy: Policy, goal: NDArray, seed: int, max_steps: int
-) -> dict[str, Any]:
-    """One episode to ``goal``; returns steps, success, return, final distance, actions."""
-    obs, info = env.reset(seed=seed, options={"goal": (float(goal[0]), float(goal[1]))})
-    ret, steps, actions, distances = 0.0, 0, [], [info["distance"]]
-    terminated = False
-    while steps < max_steps and not terminated:
-        a = int(policy(obs, env))
-        obs, r, terminated, _, info = env.step(a)
-        ret += float(r)
-        steps += 1
-        actions.append(a)
-        distances.append(info["distance"])
-    return {
-        "goal": [float(goal[0]), float(goal[1])],
-        "success": bool(info["is_success"]),
-        "steps": steps,
-        "return": ret,
-        "final_distance_m": float(info["distance"]),
-        "actions": actions,
-        "distances": [float(d) for d in distances],
-    }
 
 
 def planner_episode(

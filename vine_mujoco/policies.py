@@ -5,15 +5,15 @@ A policy is a callable ``policy(obs, env) -> action``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.envs.scenarios import Policy
 
-Policy = Callable[[NDArray, VineNavEnv], int]
+__all__ = ["Policy", "greedy_policy", "make_policy", "random_policy", "sb3_policy"]
 
 
 def random_policy(seed: int | None = None) -> Policy:

@@ -34,11 +34,11 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
-from stable_baselines3.common.utils import set_random_seed
+from stable_baselines3.common.utils import get_linear_fn, set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from vine_mujoco.envs.nav import NavConfig, VineNavEnv
-from vine_mujoco.evaluate import SCENARIOS, run_episode, sample_goals
+from vine_mujoco.envs.scenarios import SCENARIOS, run_episode, sample_goals
 
 PRESET_DIR = Path(__file__).parent / "presets"
 _TOP_KEYS = {
@@ -68,6 +68,7 @@ _DQN_KEYS = {
     "gradient_steps",
     "target_update_interval",
     "max_grad_norm",
+    "n_steps",
 }
 FEATURES = ("raw", "arc")
 
@@ -124,6 +125,10 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
     bad = set(p["dqn"]) - _DQN_KEYS
     if bad:
         raise ValueError(f"preset dqn: unknown keys {sorted(bad)}; known: {sorted(_DQN_KEYS)}")
+    lr = p["dqn"].get("learning_rate", 1e-4)
+    rates = lr if isinstance(lr, list) else [lr]
+    if not (1 <= len(rates) <= 2 and all(isinstance(r, (int, float)) and r > 0 for r in rates)):
+        raise ValueError(f"preset dqn.learning_rate must be > 0 or [initial, final], got {lr!r}")
     ex = p.setdefault("exploration", {"per_episode": 0.05, "initial": 1.0, "final": 0.0})
     if ("per_episode" in ex) == ("fraction" in ex):
         raise ValueError("preset exploration needs exactly one of per_episode, fraction")
@@ -136,6 +141,8 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
     demos = p.setdefault("demos", 0.0)
     if not (isinstance(demos, (int, float)) and 0.0 <= demos <= 1.0):
         raise ValueError(f"preset demos must be in [0, 1], got {demos!r}")
+    if demos and p["dqn"].get("n_steps", 1) != 1:
+        raise ValueError("preset demos need dqn.n_steps 1 (demo episodes interleave the agent's)")
     if demos and p["env"].get("goal_change_prob", 0.0):
         raise ValueError("preset demos need goal_change_prob 0 (plans start at the start state)")
     ev = p.setdefault("eval", {})
@@ -521,6 +528,9 @@ def train(
     ]
     venv = DummyVecEnv(thunks) if n == 1 else SubprocVecEnv(thunks)
     kwargs = dict(p["dqn"])
+    lr = kwargs.get("learning_rate", 1e-4)
+    if isinstance(lr, list):  # [initial, final]: linear over the run
+        kwargs["learning_rate"] = get_linear_fn(float(lr[0]), float(lr[1]), 1.0)
     kwargs["learning_starts"] = 0
     kwargs.setdefault("train_freq", 4)
     if resume:

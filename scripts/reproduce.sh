@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Reproduce the README's results: train the shipped agents and the paper's baselines,
+# evaluate every policy beside the planner (MuJoCo backend), draw the figures.
+# About 2 hours on a 2-core machine; run from the repository root after `make install`.
+set -euo pipefail
+export OMP_NUM_THREADS=1 MUJOCO_GL=${MUJOCO_GL:-egl}
+V=.venv/bin/vine-mujoco
+mkdir -p runs/eval
+
+# Our agents (seed 0; see each preset's description) and the paper's settings.
+$V train --preset fixed-goal --out runs/fixed-goal --no-progress
+$V train --preset varying-goal --out runs/varying-goal --no-progress
+$V train --preset obstacle --out runs/obstacle --no-progress
+$V train --preset paper-fixed-goal --out runs/paper-fixed-goal --no-progress
+$V train --preset paper-varying-goal --out runs/paper-varying-goal --no-progress
+$V train --preset paper-obstacle --out runs/paper-obstacle-lr0.001 --no-progress
+$V train --preset paper-obstacle --learning-rate 0.01 --out runs/paper-obstacle-lr0.01 --no-progress
+mkdir -p models/agents
+for s in fixed-goal varying-goal obstacle; do cp runs/$s/best_model.zip models/agents/$s.zip; done
+
+# Evaluations: 100 goals from seed 0 (fixed goal: one deterministic episode), 200 steps.
+$V evaluate --model models/agents/fixed-goal.zip --scenario fixed-goal --episodes 1 --json runs/eval/fixed-goal.json --no-progress
+$V evaluate --model models/agents/varying-goal.zip --scenario varying-goal --json runs/eval/varying-goal.json --no-progress
+$V evaluate --model models/agents/obstacle.zip --scenario obstacle --json runs/eval/obstacle.json --no-progress
+for s in fixed-goal varying-goal obstacle; do
+  n=100; [ $s = fixed-goal ] && n=1
+  $V evaluate --policy greedy --scenario $s --episodes $n --json runs/eval/greedy-$s.json --no-progress
+  $V evaluate --model runs/paper-$s*/best_model.zip --scenario $s --episodes $n --json runs/eval/paper-$s.json --no-progress 2>/dev/null || true
+done
+$V evaluate --model runs/paper-obstacle-lr0.001/best_model.zip --scenario obstacle --json runs/eval/paper-obstacle.json --no-progress
+python scripts/goal_grid.py --out runs/goal_grid.csv
+$V evaluate --model models/agents/varying-goal.zip --goals runs/goal_grid.csv --json runs/eval/grid.json --no-progress
+
+# Figures.
+$V report --runs runs/paper-obstacle-lr0.01 runs/paper-obstacle-lr0.001 runs/obstacle \
+  --fixed-goal runs/eval/fixed-goal.json --heatmap runs/eval/grid.json \
+  --histogram runs/eval/obstacle.json --snapshots models/agents/obstacle.zip --out-dir media

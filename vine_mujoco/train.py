@@ -20,7 +20,7 @@ from __future__ import annotations
 import csv
 import json
 import time
-from dataclasses import fields, replace
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -56,7 +56,6 @@ _TOP_KEYS = {
     "exploration",
     "learning_starts_episodes",
     "eval",
-    "demos",
 }
 _DQN_KEYS = {
     "learning_rate",
@@ -138,13 +137,6 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
     n = p.setdefault("learning_starts_episodes", 20)
     if isinstance(n, bool) or not isinstance(n, int) or n < 0:
         raise ValueError(f"preset learning_starts_episodes must be an integer >= 0, got {n!r}")
-    demos = p.setdefault("demos", 0.0)
-    if not (isinstance(demos, (int, float)) and 0.0 <= demos <= 1.0):
-        raise ValueError(f"preset demos must be in [0, 1], got {demos!r}")
-    if demos and p["dqn"].get("n_steps", 1) != 1:
-        raise ValueError("preset demos need dqn.n_steps 1 (demo episodes interleave the agent's)")
-    if demos and p["env"].get("goal_change_prob", 0.0):
-        raise ValueError("preset demos need goal_change_prob 0 (plans start at the start state)")
     ev = p.setdefault("eval", {})
     ev.setdefault("freq", 10_000)
     ev.setdefault("episodes", 50)
@@ -346,77 +338,6 @@ class GoalSetEval(BaseCallback):
         return row
 
 
-class PlannerDemos(BaseCallback):
-    """Add the optimal planner's episodes to the replay buffer (demonstrations).
-
-    Keeps (demonstration transitions) / (agent transitions) at ``ratio``. Each one is
-    a real episode on the training backend: a goal the planner reaches within the
-    episode limit, its fewest-step plan, the paper's reward (times ``reward_scale``).
-    The agent still learns by DQN from the whole buffer; it sees good paths early.
-    """
-
-    def __init__(
-        self,
-        config: NavConfig,
-        ratio: float,
-        max_steps: int,
-        reward_scale: float,
-        seed: int,
-        cache_dir: str | Path = "runs/cache",
-    ) -> None:
-        super().__init__()
-        self.config, self.ratio, self.max_steps = config, ratio, max_steps
-        self.reward_scale, self.cache_dir = reward_scale, cache_dir
-        self.rng = np.random.default_rng(seed)
-        self.added = 0
-
-    def _on_training_start(self) -> None:
-        from vine_mujoco.planning import cached_search
-
-        if self.model.n_envs != 1:
-            raise ValueError("demos need n_envs 1")
-        self.table = cached_search(replace(self.config, goal=None), 200, self.cache_dir)
-        self.env = VineNavEnv(**{f.name: getattr(self.config, f.name) for f in fields(NavConfig)})
-        # a resumed run's replay buffer already holds its demonstrations
-        self.added = max(self.added, int(self.ratio * self.model.num_timesteps))
-
-    def _goal(self) -> tuple[tuple[float, float], list[int]]:
-        c = self.config
-        for _ in range(1000):
-            if c.goal is not None:
-                g = c.goal
-            else:
-                g = (
-                    float(self.rng.uniform(*c.goal_x_range)),
-                    float(self.rng.uniform(*c.goal_y_range)),
-                )
-            if self.table.fewest_steps(g, self.max_steps) is not None:
-                return g, self.table.plan(g, self.max_steps)
-        raise ValueError("demos: the planner reaches none of the sampled goals")
-
-    def _on_step(self) -> bool:
-        while self.added < self.ratio * self.model.num_timesteps:
-            goal, plan = self._goal()
-            obs, _ = self.env.reset(seed=int(self.rng.integers(2**31)), options={"goal": goal})
-            for k, a in enumerate(plan):
-                nxt, r, terminated, _, info = self.env.step(a)
-                truncated = k + 1 >= self.max_steps and not terminated
-                self.model.replay_buffer.add(
-                    obs[None],
-                    nxt[None],
-                    np.array([[a]]),
-                    np.array([r * self.reward_scale]),
-                    np.array([terminated or truncated]),
-                    [{"TimeLimit.truncated": truncated}],
-                )
-                obs = nxt
-                self.added += 1
-                if terminated:
-                    break
-        self.logger.record("rollout/demo_transitions", self.added)
-        return True
-
-
 class Checkpoints(BaseCallback):
     """Save the model and its replay buffer every ``freq`` steps (``--resume`` reads them)."""
 
@@ -572,13 +493,6 @@ def train(
     )
     ckcb = Checkpoints(out, int(p["eval"]["freq"]))
     callbacks = [sched, evalcb, ckcb]
-    if p["demos"]:
-        callbacks.insert(
-            0,
-            PlannerDemos(
-                config, float(p["demos"]), p["max_episode_steps"], float(p["reward_scale"]), s
-            ),
-        )
     p["command"] = {"resume": resume, "out": str(out)}
     (out / "config.json").write_text(json.dumps(p, indent=2))
     start = time.perf_counter()

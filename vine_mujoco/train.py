@@ -34,7 +34,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
-from stable_baselines3.common.utils import get_linear_fn, set_random_seed
+from stable_baselines3.common.utils import LinearSchedule, set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from vine_mujoco.envs.nav import NavConfig, VineNavEnv
@@ -56,6 +56,7 @@ _TOP_KEYS = {
     "exploration",
     "learning_starts_episodes",
     "eval",
+    "near_base_goals",
 }
 _DQN_KEYS = {
     "learning_rate",
@@ -69,7 +70,7 @@ _DQN_KEYS = {
     "max_grad_norm",
     "n_steps",
 }
-FEATURES = ("raw", "arc")
+FEATURES = ("raw", "arc", "loop")
 
 
 def list_presets() -> list[str]:
@@ -137,6 +138,9 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
     n = p.setdefault("learning_starts_episodes", 20)
     if isinstance(n, bool) or not isinstance(n, int) or n < 0:
         raise ValueError(f"preset learning_starts_episodes must be an integer >= 0, got {n!r}")
+    nb = p.setdefault("near_base_goals", 0.0)
+    if not (isinstance(nb, (int, float)) and 0.0 <= nb <= 1.0):
+        raise ValueError(f"preset near_base_goals must be in [0, 1], got {nb!r}")
     ev = p.setdefault("eval", {})
     ev.setdefault("freq", 10_000)
     ev.setdefault("episodes", 50)
@@ -151,14 +155,19 @@ class ObservationFeatures(BaseFeaturesExtractor):
     ``features="arc"`` appends, computed from the observation by the constant-curvature
     model (Eq. 1-2, planar): the free tip of (s, kappa), the goal relative to it, and
     the arc that passes through the goal (its length and curvature) relative to (s,
-    kappa). The observation itself stays the paper's.
+    kappa). ``features="loop"`` adds, for each extreme curvature +-kappa_max, the
+    distance from the goal to that free circle and the length at which the tip next
+    passes its point nearest the goal, relative to s: goals near the base are reached
+    by such loops. The
+    observation itself stays the paper's.
     """
 
     def __init__(self, observation_space: gym.spaces.Box, features: str = "raw") -> None:
         if features not in FEATURES:
             raise ValueError(f"features must be one of {FEATURES}, got {features!r}")
-        n = 9 if features == "raw" else 15
+        n = {"raw": 9, "arc": 15, "loop": 19}[features]
         super().__init__(observation_space, features_dim=n)
+        self.kappa_max = float(observation_space.high[1])
         scale = np.maximum(np.abs(observation_space.low), np.abs(observation_space.high))
         self.register_buffer("scale", torch.as_tensor(scale, dtype=torch.float32))
         self.features = features
@@ -196,7 +205,40 @@ class ObservationFeatures(BaseFeaturesExtractor):
             ],
             dim=1,
         )
-        return torch.cat([x, extra], dim=1)
+        if self.features == "arc":
+            return torch.cat([x, extra], dim=1)
+        loops = []
+        radius = 1.0 / self.kappa_max
+        for sign in (1.0, -1.0):  # circle of curvature sign * kappa_max, centre (0, sign R)
+            cy = sign * radius
+            dist = torch.sqrt(xg * xg + (yg - cy) ** 2)
+            alpha = torch.atan2(yg - cy, xg)
+            # arc length from the base, moving counter-clockwise (sign +) or clockwise
+            arc = radius * torch.remainder(sign * alpha + torch.pi / 2, 2 * torch.pi)
+            arc = torch.where(arc < s, arc + 2 * torch.pi * radius, arc)  # the tip's next pass
+            loops += [(dist - radius) / 5, (arc - s) / 5]
+        return torch.cat([x, extra, torch.stack(loops, dim=1)], dim=1)
+
+
+class NearBaseGoals(gym.Wrapper):
+    """Training only: sometimes a goal near the base.
+
+    With probability ``p`` per episode the goal is uniform in x in [0, 1], y in [-1, 1]
+    (such goals need long loops and are rare under the uniform sampling); otherwise it
+    is the environment's own.
+    """
+
+    def __init__(self, env: gym.Env, p: float, seed: int) -> None:
+        super().__init__(env)
+        self.p = float(p)
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Reset, sometimes with a near-base goal."""
+        options = dict(options or {})
+        if "goal" not in options and self.rng.random() < self.p:
+            options["goal"] = (float(self.rng.uniform(0, 1)), float(self.rng.uniform(-1, 1)))
+        return self.env.reset(seed=seed, options=options)
 
 
 class ScaleReward(gym.RewardWrapper):
@@ -373,10 +415,17 @@ def env_config(preset: dict[str, Any], backend: str | None = None) -> NavConfig:
 
 
 def _make_env(
-    config: NavConfig, max_steps: int, reward_scale: float, seed: int, monitor: str | None
+    config: NavConfig,
+    max_steps: int,
+    reward_scale: float,
+    seed: int,
+    monitor: str | None,
+    near_base: float = 0.0,
 ):
     def thunk() -> gym.Env:
         env = VineNavEnv(**{f.name: getattr(config, f.name) for f in fields(NavConfig)})
+        if near_base > 0.0 and config.goal is None:
+            env = NearBaseGoals(env, near_base, seed)
         env = TimeLimit(env, max_episode_steps=max_steps)
         env = Monitor(env, monitor, info_keywords=("is_success",))
         if reward_scale != 1.0:
@@ -444,6 +493,7 @@ def train(
             p["reward_scale"],
             s + 1000 * k,
             str(out / (f"env{k}.monitor.csv" if n > 1 else "monitor.csv")),
+            float(p["near_base_goals"]),
         )
         for k in range(n)
     ]
@@ -451,7 +501,7 @@ def train(
     kwargs = dict(p["dqn"])
     lr = kwargs.get("learning_rate", 1e-4)
     if isinstance(lr, list):  # [initial, final]: linear over the run
-        kwargs["learning_rate"] = get_linear_fn(float(lr[0]), float(lr[1]), 1.0)
+        kwargs["learning_rate"] = LinearSchedule(float(lr[0]), float(lr[1]), 1.0)
     kwargs["learning_starts"] = 0
     kwargs.setdefault("train_freq", 4)
     if resume:

@@ -215,3 +215,40 @@ def test_bad_training_and_evaluation_input_is_a_one_line_error(tmp_path, args, m
     res = run_cli(*args)
     assert res.returncode == 2
     assert message in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_arc_and_loop_features_match_the_closed_form_geometry():
+    import torch
+
+    from vine_mujoco.kinematics import planar_tip
+    from vine_mujoco.train import ObservationFeatures
+
+    env = VineNavEnv(backend="analytic")
+    f = ObservationFeatures(env.observation_space, "loop")
+    # goal on the free arc s = 2 m, kappa = 0.5; vine at s = 1.5 m, kappa = 0.3
+    gx, gy = planar_tip(2.0, 0.5)
+    # and a goal a quarter of the way round the kappa = +2 circle (centre (0, 0.5))
+    obs = torch.tensor(
+        [[1.5, 0.3, 0, 0, gx, gy, 0, 0, 1.0], [1.5, 0.3, 0, 0, 0.5, 0.5, 0, 0, 1.0]],
+        dtype=torch.float32,
+    )
+    x = f(obs).double().numpy()
+    tip = planar_tip(1.5, 0.3)
+    np.testing.assert_allclose(x[0, 9:11] * 5, tip, atol=1e-5)
+    np.testing.assert_allclose(x[0, 13] * 5, 2.0 - 1.5, atol=1e-5)  # s_goal - s
+    np.testing.assert_allclose(x[0, 14] * 2, 0.5 - 0.3, atol=1e-5)  # kappa_goal - kappa
+    # quarter circle = 0.25 x 2 pi x 0.5 m < s, so the next pass comes one loop later
+    np.testing.assert_allclose(x[1, 15] * 5, 0.0, atol=1e-6)
+    np.testing.assert_allclose(x[1, 16] * 5, np.pi / 4 + np.pi - 1.5, atol=1e-5)
+
+
+def test_near_base_goal_oversampling_draws_goals_in_the_box():
+    from vine_mujoco.train import NearBaseGoals
+
+    env = NearBaseGoals(VineNavEnv(backend="analytic"), 1.0, seed=0)
+    goals = np.array([env.reset(seed=i)[0][4:6] for i in range(30)])
+    assert goals[:, 0].min() >= 0 and goals[:, 0].max() <= 1
+    assert np.abs(goals[:, 1]).max() <= 1
+    env = NearBaseGoals(VineNavEnv(backend="analytic"), 0.0, seed=0)
+    goals = np.array([env.reset(seed=i)[0][4:6] for i in range(30)])
+    assert np.abs(goals[:, 1]).max() > 1  # the env's own uniform goals

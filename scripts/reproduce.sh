@@ -25,13 +25,19 @@ $V evaluate --model models/agents/obstacle.zip --scenario obstacle --json runs/e
 for s in fixed-goal varying-goal obstacle; do
   n=100; [ $s = fixed-goal ] && n=1
   $V evaluate --policy greedy --scenario $s --episodes $n --json runs/eval/greedy-$s.json --no-progress
-  $V evaluate --model runs/paper-$s*/best_model.zip --scenario $s --episodes $n --json runs/eval/paper-$s.json --no-progress 2>/dev/null || true
 done
-$V evaluate --model runs/paper-obstacle-lr0.001/best_model.zip --scenario obstacle --json runs/eval/paper-obstacle.json --no-progress
-python scripts/goal_grid.py --out runs/goal_grid.csv
+$V evaluate --model runs/paper-fixed-goal/best_model.zip --scenario fixed-goal --episodes 1 --json runs/eval/paper-fixed-goal.json --no-progress
+$V evaluate --model runs/paper-varying-goal/best_model.zip --scenario varying-goal --json runs/eval/paper-varying-goal.json --no-progress
+for lr in 0.001 0.01; do
+  $V evaluate --model runs/paper-obstacle-lr$lr/best_model.zip --scenario obstacle --json runs/eval/paper-obstacle-lr$lr.json --no-progress
+done
+python3 scripts/goal_grid.py --out runs/goal_grid.csv
 $V evaluate --model models/agents/varying-goal.zip --goals runs/goal_grid.csv --json runs/eval/grid.json --no-progress
 
 # Figures.
 $V report --runs runs/paper-obstacle-lr0.01 runs/paper-obstacle-lr0.001 runs/obstacle \
   --fixed-goal runs/eval/fixed-goal.json --heatmap runs/eval/grid.json \
   --histogram runs/eval/obstacle.json --snapshots models/agents/obstacle.zip --out-dir media
+$V render --policy models/agents/obstacle.zip --obstacle 1 2 0.5 --episodes 3 --seed 3 \
+  --width 400 --height 300 --max-steps 80 --out media/agent_obstacle.gif --no-progress
+python3 scripts/results_table.py runs/eval

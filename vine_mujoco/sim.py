@@ -12,7 +12,9 @@ pool activation (this code)  0.041 ms    0.042 ms    0.044 ms
 
 ``spec.recompile`` also returns new model/data objects (a renderer must be rebuilt),
 and its cost alone would exceed the 1 ms budget of a control step at 50 segments.
-The pool is sized for ``VineConfig.max_length`` once; growing writes the new segment
+The pool is sized for ``VineConfig.max_length``, in stages of ``SimConfig.pool_stage``
+segments (each stage a model compiled on first use and kept, the smallest that holds
+the vine is stepped: an ``mj_step`` costs the whole pool); growing writes the new segment
 lengths (``body_pos``, ``geom_size``, ``geom_pos``), joint stiffness/rest angles and
 tendon coefficients into the compiled model, and switches the new segments'
 collisions on. No ``mj_setConst`` is needed: segment masses sit at the hinges and

@@ -289,12 +289,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from vine_mujoco.evaluate import evaluate, read_goals
 
-    if args.model is not None:
-        if not args.model.is_file():
-            raise ValueError(f"model: file {str(args.model)!r} does not exist")
-        policy = str(args.model)
-    else:
-        policy = args.policy
+    policy = str(args.model) if args.model is not None else args.policy
     scenario = args.scenario
     if scenario is None and args.goal is None and args.goals is None:
         scenario = "varying-goal"

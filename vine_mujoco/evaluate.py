@@ -9,7 +9,6 @@ sample over x in [0, 4], y in [-4, 4]; the same seed gives the same JSON.
 from __future__ import annotations
 
 import csv
-import math
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -18,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import Obstacle
-from vine_mujoco.envs.nav import NavConfig, VineNavEnv, check_goal
+from vine_mujoco.envs.nav import NavConfig, VineNavEnv, check_goal, reward_terms
 from vine_mujoco.envs.scenarios import SCENARIOS, run_episode, sample_goals
 from vine_mujoco.planning import HOLD, PlannerPolicy, PlanTable, cached_search
 from vine_mujoco.policies import Policy, make_policy
@@ -70,12 +69,6 @@ def resolve_policy(
     return PlannerPolicy(cached_search(config, max_steps, cache_dir, progress=True))
 
 
-def _reward(d: float, config: NavConfig) -> float:
-    if d < config.d_max:
-        return config.success_reward
-    return 1.0 - math.log1p(d) / math.log1p(config.d_max)
-
-
 def planner_episode(
     table: PlanTable, config: NavConfig, goal: NDArray, max_steps: int
 ) -> dict[str, Any]:
@@ -89,10 +82,10 @@ def planner_episode(
         node = int(table.nearest_nodes(goal[None, :], max_steps)[0])
     path = table.path(node)
     d = np.linalg.norm(table.tip[path] - goal, axis=1)
-    ret = sum(_reward(float(x), config) for x in d[1:])
+    ret = sum(sum(reward_terms(float(x), config)) for x in d[1:])
     steps = len(path) - 1
     if not success:
-        ret += (max_steps - steps) * _reward(float(d[-1]), config)
+        ret += (max_steps - steps) * sum(reward_terms(float(d[-1]), config))
         steps = max_steps
     actions = table.actions_to(node) + [HOLD] * (steps - (len(path) - 1))
     return {
@@ -181,10 +174,12 @@ def evaluate(
         goal_list = np.tile(np.array(config.goal), (episodes, 1))
     else:
         goal_list = sample_goals(config, episodes, seed)
+    # A bad model path fails here, before the (cached) planner search.
+    act: Policy | None = None if policy == "planner" else make_policy(policy, seed)
     table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=progress)
-    act: Policy = PlannerPolicy(table) if policy == "planner" else make_policy(policy, seed)
-    # (the table above is the one resolve_policy would build for these obstacles)
-    env = VineNavEnv(**{f: getattr(config, f) for f in config.__dataclass_fields__})
+    if act is None:
+        act = PlannerPolicy(table)
+    env = VineNavEnv.from_config(config)
     bar = None
     if progress:
         from tqdm import tqdm

@@ -62,16 +62,17 @@ class PlanTable:
         """Number of nodes reached."""
         return int(self.s.size)
 
-    def _distances(self, goals: NDArray) -> NDArray:
+    def _distance_chunks(self, goals: NDArray):
+        """Goal-by-node distance matrices for chunks of 64 goals (bounded memory)."""
         goals = np.atleast_2d(np.asarray(goals, dtype=float))
-        return np.linalg.norm(self.tip[None, :, :] - goals[:, None, :], axis=2)
+        for chunk in np.array_split(goals, max(1, len(goals) // 64)):
+            yield np.linalg.norm(self.tip[None, :, :] - chunk[:, None, :], axis=2)
 
     def goal_nodes(self, goals: NDArray, max_steps: int | None = None) -> NDArray[np.int64]:
         """Per goal, the shallowest node within ``d_max`` of it (-1 if none within the limit)."""
         limit = self.max_steps if max_steps is None else max_steps
         out = []
-        for chunk in np.array_split(np.atleast_2d(goals), max(1, len(np.atleast_2d(goals)) // 64)):
-            dist = self._distances(chunk)
+        for dist in self._distance_chunks(goals):
             ok = (dist < self.d_max) & (self.depth[None, :] <= limit)
             # Nodes are in breadth-first order: the first hit is the shallowest.
             first = np.argmax(ok, axis=1)
@@ -82,8 +83,8 @@ class PlanTable:
         """Per goal, the node nearest to it within the step limit (shallowest among ties)."""
         limit = self.max_steps if max_steps is None else max_steps
         out = []
-        for chunk in np.array_split(np.atleast_2d(goals), max(1, len(np.atleast_2d(goals)) // 64)):
-            dist = np.where(self.depth[None, :] <= limit, self._distances(chunk), np.inf)
+        for dist in self._distance_chunks(goals):
+            dist = np.where(self.depth[None, :] <= limit, dist, np.inf)
             out.append(np.argmin(dist, axis=1))
         return np.concatenate(out).astype(np.int64)
 
@@ -165,10 +166,10 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
     if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
         raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
     c = planner_config(config)
-    env = VineNavEnv(**{f: getattr(c, f) for f in c.__dataclass_fields__})
-    env.reset(seed=0)
-    s, kappa, depth, parent, action, tip = [env.length], [env.target_curvature], [0], [-1], [-1], []
-    tip.append(env._backend.tip.copy())
+    env = VineNavEnv.from_config(c)
+    _, info = env.reset(seed=0)
+    s, kappa, depth, parent, action = [env.length], [env.target_curvature], [0], [-1], [-1]
+    tip = [info["tip"]]
     seen = {_key(env.length, env.target_curvature)}
     frontier = [(0, env.save_state())]
     bar = None

@@ -47,6 +47,17 @@ def _smooth(x: np.ndarray, n: int) -> np.ndarray:
     return np.convolve(x, np.ones(n) / n, mode="valid")
 
 
+def _save(fig: plt.Figure, axes, out: Path) -> Path:
+    """Grid and legend on every panel, then write the PNG."""
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
 def _load(path: Path) -> dict:
     path = Path(path)
     if not path.is_file():
@@ -66,13 +77,7 @@ def learning_curves(runs: list[Path], out: Path) -> Path:
     axes[0].set(xlabel="episode", ylabel="steps per episode", title="Steps (moving average)")
     axes[1].set(xlabel="episode", ylabel="accumulated reward", title="Return (moving average)")
     axes[1].set_yscale("symlog", linthresh=100)
-    for ax in axes:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return _save(fig, axes, out)
 
 
 def fixed_goal_figure(ev: dict, out: Path) -> Path:
@@ -87,14 +92,8 @@ def fixed_goal_figure(ev: dict, out: Path) -> Path:
     axes[0].set(xlabel="time (s)", ylabel="tip-goal distance (m)", title="Distance decay")
     axes[1].set(xlabel="time (s)", ylabel="action", title="Action sequence")
     axes[1].set_yticks(range(6), ACTION_LABELS)
-    for ax in axes:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
     fig.suptitle(f"Fixed goal {tuple(ev['episodes'][0]['goal'])}")
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return _save(fig, axes, out)
 
 
 def heatmap_figure(ev: dict, out: Path) -> Path:
@@ -129,13 +128,7 @@ def histogram_figure(ev: dict, out: Path) -> Path:
         axes[1].hist(rets, bins=20, alpha=0.6, label=name)
     axes[0].set(xlabel="steps", ylabel="trials", title=f"Steps ({len(ev['episodes'])} trials)")
     axes[1].set(xlabel="return", ylabel="trials", title="Accumulated reward")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return _save(fig, axes, out)
 
 
 def snapshots_figure(
@@ -145,21 +138,17 @@ def snapshots_figure(
     policy = make_policy(str(model))
     env = VineNavEnv(render_mode="rgb_array", width=480, height=480, obstacles=[PAPER_OBSTACLE])
     obs, _ = env.reset(seed=0, options={"goal": goal})
-    frames, steps = {}, {round(t / env.config.dt) for t in times}
-    k, done = 0, False
-    while k <= max(steps):
-        if k in steps:
-            frames[k] = env.render()
-        if done:
-            frames.setdefault(k, env.render())
-            k += 1
-            continue
-        obs, _, done, _, _ = env.step(policy(obs, env))
-        k += 1
+    at = [round(t / env.config.dt) for t in times]
+    frames, done = {}, False
+    for k in range(max(at) + 1):
+        if k in at:
+            frames[k] = env.render()  # after the goal is reached the vine stays put
+        if not done:
+            obs, _, done, _, _ = env.step(policy(obs, env))
     env.close()
     fig, axes = plt.subplots(1, len(times), figsize=(4 * len(times), 4))
-    for ax, t in zip(np.atleast_1d(axes), times, strict=True):
-        ax.imshow(frames[round(t / 0.1)])
+    for ax, t, k in zip(np.atleast_1d(axes), times, at, strict=True):
+        ax.imshow(frames[k])
         ax.set_title(f"t = {t:.1f} s")
         ax.axis("off")
     fig.tight_layout()

@@ -20,7 +20,7 @@ from __future__ import annotations
 import csv
 import json
 import time
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -336,7 +336,7 @@ class GoalSetEval(BaseCallback):
         self._next = freq
 
     def _on_training_start(self) -> None:
-        self.env = VineNavEnv(**{f.name: getattr(self.config, f.name) for f in fields(NavConfig)})
+        self.env = VineNavEnv.from_config(self.config)
         self._next = (self.model.num_timesteps // self.freq + 1) * self.freq
 
     def _on_step(self) -> bool:
@@ -423,7 +423,7 @@ def _make_env(
     near_base: float = 0.0,
 ):
     def thunk() -> gym.Env:
-        env = VineNavEnv(**{f.name: getattr(config, f.name) for f in fields(NavConfig)})
+        env = VineNavEnv.from_config(config)
         if near_base > 0.0 and config.goal is None:
             env = NearBaseGoals(env, near_base, seed)
         env = TimeLimit(env, max_episode_steps=max_steps)
@@ -480,8 +480,8 @@ def train(
     if resume and not ckpt.is_file():
         raise ValueError(f"resume: no checkpoint at {str(ckpt)!r}")
     if not resume:
-        for stale in ["eval.csv", "progress.csv", *out.glob("*monitor.csv")]:
-            (out / stale).unlink(missing_ok=True)
+        for stale in [out / "eval.csv", out / "progress.csv", *out.glob("*monitor.csv")]:
+            stale.unlink(missing_ok=True)
     s = int(p["seed"])
     set_random_seed(s)
     torch.manual_seed(s)
@@ -531,9 +531,7 @@ def train(
         fraction=ex.get("fraction"),
         total=int(p["timesteps"]),
     )
-    eval_cfg = NavConfig(
-        **{**{f.name: getattr(config, f.name) for f in fields(NavConfig)}, "goal_change_prob": 0.0}
-    )
+    eval_cfg = replace(config, goal_change_prob=0.0)
     if eval_cfg.goal is not None:
         goals = np.array([eval_cfg.goal])
     else:

@@ -131,6 +131,17 @@ def check_obstacles(obstacles: Any, robot_radius: float) -> tuple[Obstacle, ...]
     return obs
 
 
+def reward_terms(d: float, config: NavConfig) -> tuple[float, float]:
+    """The paper's reward at tip-goal distance ``d``: ``(r_goal, r_distance)``.
+
+    ``r_goal = success_reward`` when ``d < d_max`` (the episode ends), else
+    ``r_distance = 1 - ln(1 + d) / ln(1 + d_max)``; the reward is their sum.
+    """
+    if d < config.d_max:
+        return config.success_reward, 0.0
+    return 0.0, 1.0 - math.log1p(d) / math.log1p(config.d_max)
+
+
 class _AnalyticBackend:
     """Closed-form constant-curvature vine; the interaction optimiser in contact."""
 
@@ -311,7 +322,11 @@ class VineNavEnv(gym.Env):
         ]
         self._obstacles = c.obstacles
         self._backend = self._make_backend(self._obstacles)
-        self._ln_dmax = math.log1p(c.d_max)
+
+    @classmethod
+    def from_config(cls, config: NavConfig, **kwargs: Any) -> VineNavEnv:
+        """An env for ``config``; ``kwargs`` are the rendering arguments."""
+        return cls(**kwargs, **{f.name: getattr(config, f.name) for f in fields(NavConfig)})
 
     def _make_backend(self, obstacles: tuple[Obstacle, ...]) -> _MujocoBackend | _AnalyticBackend:
         if self.config.backend == "mujoco":
@@ -361,11 +376,9 @@ class VineNavEnv(gym.Env):
             self._goal = np.array(self._sample_goal(), dtype=float)
             changed = True
         d = self._distance()
-        success = d < c.d_max
-        r_goal = c.success_reward if success else 0.0
-        r_dist = 0.0 if success else 1.0 - math.log1p(d) / self._ln_dmax
+        r_goal, r_dist = reward_terms(d, c)
         obs = self._observation(d)
-        return obs, r_goal + r_dist, success, False, self._info(d, r_goal, r_dist, changed)
+        return obs, r_goal + r_dist, d < c.d_max, False, self._info(d, r_goal, r_dist, changed)
 
     def render(self) -> NDArray[np.uint8] | None:
         """An RGB frame from the ``top`` camera: vine, obstacles, goal, tip trail."""

@@ -26,8 +26,19 @@ def test_default_model_has_golden_counts_and_named_elements():
     assert m.tendon("bend_61").id >= 0
     assert m.site("tip").id >= 0
     assert {m.camera(i).name for i in range(m.ncam)} == {"top", "track"}
-    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_DISCRETE
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
     np.testing.assert_array_equal(m.opt.gravity, 0.0)
+    # settling metric M + h^2 K: every active joint and tendon carries armature h^2 x stiffness
+    h2 = m.opt.timestep**2
+    n = sim.n_segments
+    jnt = [m.joint(f"joint_{i}").id for i in range(n)]
+    np.testing.assert_allclose(
+        m.dof_armature[m.jnt_dofadr[jnt]], 1e-8 + h2 * m.jnt_stiffness[jnt], rtol=1e-12
+    )
+    ten = [m.tendon(f"bend_{i}").id for i in range(n - 1)]
+    np.testing.assert_allclose(m.tendon_armature[ten], h2 * m.tendon_stiffness[ten], rtol=1e-12)
+    assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_REFSAFE
+    np.testing.assert_allclose(m.geom_solref[m.geom("contact_0").id], [m.opt.timestep, 1.0])
     sim.reset(1.0)
     assert sim.n_segments == 13  # 1 m at 0.08 m: 12 whole segments and a 0.04 m tip
     assert sim.n_pool == 16 and sim.model.njnt == 16  # the smallest stage that holds it

@@ -168,9 +168,9 @@ def segments_for_length(length: float, segment_length: float) -> int:
 class SimConfig:
     """Numerical settings of the MuJoCo quasi-static solver.
 
-    The vine is modelled as quasi-static (light, slow): segments carry a tiny mass,
-    so one step of MuJoCo's ``discrete`` integrator (``M + h^2 K`` metric) is close
-    to a Newton step on the strain energy, and a control step settles to the
+    The vine is modelled as quasi-static (light, slow): segments carry a tiny mass and
+    every spring an armature ``h^2 K``, so one Euler step from rest (metric ``M + h^2 K``)
+    is a Newton step on the strain energy, and a control step settles to the
     equilibrium in a few substeps.
     """
 

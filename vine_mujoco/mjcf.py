@@ -190,14 +190,36 @@ def build_spec(
     if for_export:
         params = chain_parameters(length, kappa_target, vine, n_pool)
     else:
-        # Compile with every pool segment active: MuJoCo fixes at compile time which
-        # springs enter the discrete integrator's implicit metric (a tendon compiled
-        # with zero stiffness stays explicit, and a massless chain then diverges).
+        # Compile with every pool segment active, so that the constants MuJoCo derives at
+        # compile time from the mass matrix (the contacts' regularisation) see the
+        # armature of a working chain; VineSim then writes the actual segments.
         params = chain_parameters(vine.segment_length * n_pool, kappa_target, vine, n_pool)
 
+    # Settling metric: armature h^2 K on every joint and tendon turns an Euler step from
+    # rest into a Newton step on the strain energy (paper Eq. 3; see vine_mujoco.sim).
+    h = sim.timestep
+    joint_armature = sim.segment_mass + h * h * params.joint_stiffness
+    tendon_armature = h * h * params.tendon_stiffness
     seg_default = spec.find_default("segment")
+    obs_default = spec.find_default("obstacle")
     seg_default.geom.size = [vine.robot_radius, 0.5 * vine.segment_length, 0.0]
     seg_default.joint.armature = sim.segment_mass
+    if for_export:
+        # A file for the viewer: MuJoCo keeps the velocities between steps there, so the
+        # joints and tendons get damping h K (the chain comes to rest after a push) and the
+        # contacts MuJoCo's safe time constant 2 h.
+        joint_damping, tendon_damping = h * params.joint_stiffness, h * params.tendon_stiffness
+        contact_solref = [2.0 * h, 1.0]
+    else:
+        # VineSim zeroes the velocities before every substep; a contact time constant of h
+        # (below MuJoCo's "refsafe" floor of 2 h, hence the flag) then removes a contact's
+        # penetration in one substep.
+        joint_damping = np.zeros(n_pool)
+        tendon_damping = np.zeros(max(n_pool - 1, 0))
+        contact_solref = [h, 1.0]
+        spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_REFSAFE
+    seg_default.geom.solref = contact_solref
+    obs_default.geom.solref = contact_solref
 
     if for_export:
         offsets, halves, tip_offset = params.offsets, 0.5 * params.edges, params.tip_offset
@@ -222,6 +244,8 @@ def build_spec(
             default=seg_default,
             stiffness=[params.joint_stiffness[i], 0.0, 0.0],
             springref=params.joint_springref[i],
+            armature=joint_armature[i],
+            damping=[joint_damping[i], 0.0, 0.0],
         )
         half = halves[i]
         capsule = body.add_geom(
@@ -264,11 +288,12 @@ def build_spec(
             name=f"bend_{i}",
             stiffness=[params.tendon_stiffness[i], 0.0, 0.0],
             springlength=[0.0, 0.0],
+            armature=tendon_armature[i],
+            damping=[tendon_damping[i], 0.0, 0.0],
         )
         tendon.wrap_joint(f"joint_{i}", params.tendon_coef[i, 0])
         tendon.wrap_joint(f"joint_{i + 1}", params.tendon_coef[i, 1])
 
-    obs_default = spec.find_default("obstacle")
     vis_default = spec.find_default("obstacle_visual")
     for k, ob in enumerate(obstacles):
         body = spec.worldbody.add_body(name=f"obstacle_{k}", pos=[ob.x, ob.y, 0.0])

@@ -21,16 +21,22 @@ collisions on. No ``mj_setConst`` is needed: segment masses sit at the hinges an
 do not change with length. A fixed-size model also keeps ``mujoco.rollout`` /
 batched stepping open.
 
-Quasi-static settling. Segments are nearly massless (``SimConfig.segment_mass``), so
-a step of the ``discrete`` integrator, whose implicit metric is ``M + h^2 K``, is close
-to a Newton step on the strain energy; each control step zeroes the velocities and
-steps until no joint moves by more than ``SimConfig.tolerance`` in a substep. Two
-measured pitfalls shape the model: the bending tendons only enter the implicit metric
-if they are compiled with nonzero stiffness (so the pool is compiled fully active),
-and the PGS solver does not solve in that metric (the chain diverges): the base scene
-uses the Newton solver. Contacts use ``solref = (2 h, 1)``, which cancels the contact
-velocity term, and a stiff impedance (``solimp`` 0.999) so the resting penetration stays
-below about 0.1 mm.
+Quasi-static settling. Segments are nearly massless (``SimConfig.segment_mass``), and
+every joint and bending tendon carries the armature ``h^2 K`` (its stiffness times the
+squared timestep), so the mass matrix is ``M + h^2 K``; an Euler step from rest then
+moves the joints by ``(K + M / h^2)^-1 f``, a Newton step on the strain energy. Each
+substep starts from rest (velocities zeroed) and the control step is settled when no
+joint moves by more than ``SimConfig.tolerance`` in a substep. Contacts use
+``solref = (h, 1)`` (below MuJoCo's ``refsafe`` floor of ``2 h``, so the flag is off):
+from rest, that removes a contact's penetration in one substep; a stiff impedance
+(``solimp`` 0.999) keeps the resting penetration below about 0.1 mm. Measured on this
+project's machines (``vine-mujoco bench``): this replaced MuJoCo's ``discrete``
+integrator (metric ``M + h D + h^2 K`` rebuilt and factorised every step, 80 us of a
+220 us step at 50 segments) and cut the substeps per control step in contact from 3.5
+to 2.6. The armature must be in the model when it is compiled: the contacts'
+regularisation comes from the compile-time mass matrix (compiled with the 1e-8 mass
+alone, contacts were too soft to hold the vine). The PGS solver diverges on this
+chain; the base scene uses Newton.
 """
 
 from __future__ import annotations
@@ -56,7 +62,7 @@ from vine_mujoco.config import (
 from vine_mujoco.mjcf import ChainParameters, build_spec, chain_parameters, export_model
 
 _LENGTH_EPS = 1e-9
-_CUT_BACK_WINDOW = 0.05
+_CHAIN_CACHE_SIZE = 1024
 
 
 @dataclass(frozen=True)
@@ -67,6 +73,38 @@ class SettleInfo:
     """MuJoCo steps taken."""
     converged: bool
     """Whether the tolerance was met within ``SimConfig.max_substeps``."""
+
+
+@dataclass(frozen=True)
+class _Chain:
+    """Model constants of one vine length in one pool stage (see ``VineSim._chain``)."""
+
+    params: ChainParameters
+    n: int
+    half: NDArray
+    contype: NDArray
+    conaffinity: NDArray
+    joint_armature: NDArray
+    tendon_armature: NDArray
+    s_joint: NDArray
+    s_end: NDArray
+
+
+class _Sweep:
+    """The start of one substep's collision-point paths, against every obstacle.
+
+    Arrays are (obstacle, point): ``rx, ry`` from each point to each centre, ``start``
+    the starting clearance (m) to each safe circle of radius ``reach``.
+    """
+
+    def __init__(self, p_start: NDArray, centers: NDArray, reach: NDArray) -> None:
+        self.x, self.y = p_start[:, 0].copy(), p_start[:, 1].copy()
+        self.rx = centers[:, :1] - self.x
+        self.ry = centers[:, 1:] - self.y
+        self.reach = reach[:, None]
+        self.start = np.hypot(self.rx, self.ry) - self.reach
+        self.touching = self.start < 0.0
+        self.any_touching = bool(self.touching.any())
 
 
 @dataclass(frozen=True)
@@ -115,12 +153,16 @@ class VineSim:
         self.obstacles = as_obstacles(obstacles)
         check_obstacles_clear_of_base(self.obstacles, self.vine.robot_radius)
         self._stages: dict[int, dict] = {}
+        self._chains: dict[tuple[int, float], _Chain] = {}
         self.n_pool = 0
         self._use_stage(self._stage_for(1))
         self._length = 0.0
         self._kappa = 0.0
         self._params: ChainParameters | None = None
         self._contacts_current = False
+        self.substep_log: list[tuple[float, float, NDArray]] | None = None
+        """For benchmarks: when a list, :meth:`settle` appends (length, kappa_t, qpos) at
+        the start of every substep."""
         self.reset(length, kappa)
 
     # --- construction ----------------------------------------------------------------
@@ -175,7 +217,14 @@ class VineSim:
         ids["_wrap_b"] = adr + 1
         tip_body = m.body("tip").id
         ids["_tip_body"] = tip_body
-        ids["_end_bodies"] = np.append(ids["_body"][1:], tip_body)
+        ends = np.append(ids["_body"][1:], tip_body)
+        qadr = ids["_qadr"]
+        # The chain is built in order, so the segment ends and joint angles are contiguous
+        # (read as slices on the hot path).
+        if np.any(np.diff(ends) != 1) or np.any(np.diff(qadr) != 1):
+            raise RuntimeError("vine bodies or joints are not contiguous in the compiled model")
+        ids["_e0"] = int(ends[0])
+        ids["_q0"] = int(qadr[0])
         ids["_tip_site"] = m.site("tip").id
         ids["_seg_of_geom"] = {int(g): i for i, g in enumerate(collider)}
         ids["_obstacle_of_geom"] = {
@@ -185,34 +234,68 @@ class VineSim:
         ids["_conaffinity"] = int(m.geom_conaffinity[collider[0]])
         ids["_force"] = np.zeros(6)
         ids["_centers"] = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
+        ids["_cx"], ids["_cy"] = ids["_centers"][:, :1].copy(), ids["_centers"][:, 1:].copy()
         ids["_reach"] = np.array(
             [o.radius + self.vine.robot_radius for o in self.obstacles], dtype=float
         )
+        ids["_reach_col"] = ids["_reach"][:, None]
         return ids
 
-    def _apply(self, params: ChainParameters) -> None:
-        """Write the per-segment constants of ``params`` into the compiled model."""
-        m = self.model
-        m.body_pos[self._body, 0] = params.offsets
-        m.body_pos[self._tip_body, 0] = params.tip_offset
-        half = 0.5 * params.edges
-        m.geom_size[self._geom, 1] = half
-        m.geom_pos[self._geom, 0] = half
+    def _chain(self, length: float) -> _Chain:
+        """The model constants of a vine of ``length`` in the current stage (cached).
+
+        Lengths repeat (a vine grows in equal steps, planners revisit states), so the
+        per-segment arrays are computed once per stage and length.
+        """
+        key = (self.n_pool, round(length, 9))
+        chain = self._chains.get(key)
+        if chain is None:
+            if len(self._chains) >= _CHAIN_CACHE_SIZE:
+                self._chains.clear()
+            p = chain_parameters(length, 0.0, self.vine, self.n_pool)
+            n = int(np.count_nonzero(p.active))
+            h2 = self.sim_config.timestep**2  # settling metric M + h^2 K (module docstring)
+            chain = _Chain(
+                params=p,
+                n=n,
+                half=0.5 * p.edges,
+                contype=np.where(p.active, self._contype, 0),
+                conaffinity=np.where(p.active, self._conaffinity, 0),
+                joint_armature=self.sim_config.segment_mass + h2 * p.joint_stiffness,
+                tendon_armature=h2 * p.tendon_stiffness,
+                s_joint=np.concatenate([[0.0], np.cumsum(p.edges[: n - 1])]),
+                s_end=np.cumsum(p.edges[:n]),
+            )
+            self._chains[key] = chain
+        return chain
+
+    def _apply(self, chain: _Chain) -> None:
+        """Write the per-segment constants of ``chain`` into the compiled model.
+
+        The rest angles follow the current target curvature (``kappa_t w_i``).
+        """
+        m, p = self.model, chain.params
+        m.body_pos[self._body, 0] = p.offsets
+        m.body_pos[self._tip_body, 0] = p.tip_offset
+        m.geom_size[self._geom, 1] = chain.half
+        m.geom_pos[self._geom, 0] = chain.half
         if self._sphere is not None:
-            m.geom_pos[self._sphere, 0] = params.edges
-        m.geom_contype[self._collider] = np.where(params.active, self._contype, 0)
-        m.geom_conaffinity[self._collider] = np.where(params.active, self._conaffinity, 0)
-        m.jnt_stiffness[self._jnt] = params.joint_stiffness
-        m.qpos_spring[self._qadr] = params.joint_springref
+            m.geom_pos[self._sphere, 0] = p.edges
+        m.geom_contype[self._collider] = chain.contype
+        m.geom_conaffinity[self._collider] = chain.conaffinity
+        m.jnt_stiffness[self._jnt] = p.joint_stiffness
+        m.dof_armature[self._dadr] = chain.joint_armature
+        m.qpos_spring[self._qadr] = self._kappa * p.weights
         if self._tendon.size:
-            m.tendon_stiffness[self._tendon] = params.tendon_stiffness
-            m.wrap_prm[self._wrap_a] = params.tendon_coef[:, 0]
-            m.wrap_prm[self._wrap_b] = params.tendon_coef[:, 1]
-        self._params = params
-        self._n = int(np.count_nonzero(params.active))
+            m.tendon_stiffness[self._tendon] = p.tendon_stiffness
+            m.tendon_armature[self._tendon] = chain.tendon_armature
+            m.wrap_prm[self._wrap_a] = p.tendon_coef[:, 0]
+            m.wrap_prm[self._wrap_b] = p.tendon_coef[:, 1]
+        self._params = p
+        self._n = chain.n
         # arc position of each active joint and segment end, for the motion bound
-        self._s_joint = np.concatenate([[0.0], np.cumsum(params.edges[: self._n - 1])])
-        self._s_end = np.cumsum(params.edges[: self._n])
+        self._s_joint = chain.s_joint
+        self._s_end = chain.s_end
 
     # --- state -----------------------------------------------------------------------
     def reset(self, length: float, kappa: float = 0.0) -> SettleInfo:
@@ -221,10 +304,9 @@ class VineSim:
         kappa = check_finite("kappa", kappa)
         self._length, self._kappa = length, kappa
         self._use_stage(self._stage_for(segments_for_length(length, self.vine.segment_length)))
-        params = chain_parameters(length, kappa, self.vine, self.n_pool)
-        self._apply(params)
+        self._apply(self._chain(length))
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[self._qadr] = params.joint_springref
+        self.data.qpos[self._qadr] = kappa * self._params.weights
         mujoco.mj_kinematics(self.model, self.data)
         self._check_start_clear()
         return self.settle()
@@ -260,7 +342,7 @@ class VineSim:
             raise ValueError(f"state.qpos must hold {n} joint angles, got {np.size(state.qpos)}")
         self._use_stage(self._stage_for(n))
         self._length, self._kappa = state.length, state.kappa_target
-        self._apply(chain_parameters(state.length, state.kappa_target, self.vine, self.n_pool))
+        self._apply(self._chain(state.length))
         self.data.qpos[:] = 0.0
         self.data.qpos[self._qadr[:n]] = np.asarray(state.qpos)[:n]
         self.data.qvel[:] = 0.0
@@ -287,13 +369,14 @@ class VineSim:
         if need > self.n_pool:  # move the vine into a larger stage
             q = self.joint_angles()
             self._use_stage(self._stage_for(need))
-            self._apply(chain_parameters(self._length, self._kappa, self.vine, self.n_pool))
+            self._apply(self._chain(self._length))
             self.data.qpos[self._qadr[:old_n]] = q
-        params = chain_parameters(new_length, self._kappa, self.vine, self.n_pool)
-        new_n = int(np.count_nonzero(params.active))
-        if new_n > old_n:
-            self.data.qpos[self._qadr[old_n:new_n]] = params.joint_springref[old_n:new_n]
-        self._apply(params)
+        chain = self._chain(new_length)
+        if chain.n > old_n:
+            self.data.qpos[self._qadr[old_n : chain.n]] = (
+                self._kappa * chain.params.weights[old_n : chain.n]
+            )
+        self._apply(chain)
         self._length = new_length
 
     def steer(self, dkappa: float) -> None:
@@ -305,14 +388,12 @@ class VineSim:
         kappa = check_finite("kappa", kappa)
         assert self._params is not None
         self._kappa = kappa
-        springref = kappa * self._params.weights
-        self.model.qpos_spring[self._qadr] = springref
-        self._params.joint_springref[:] = springref
+        self.model.qpos_spring[self._qadr] = kappa * self._params.weights
 
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest until the vine reaches its quasi-static equilibrium.
 
-        Each substep is close to a Newton step on the strain energy, and MuJoCo only
+        Each substep starts from rest and is a Newton step on the strain energy; MuJoCo only
         constrains contacts that exist at the start of a step: a long step could carry
         the vine into, or clean through, an obstacle it was not yet touching. So each
         substep is checked by conservative advancement: if the straight path of any
@@ -322,23 +403,28 @@ class VineSim:
         where the vine just touches, and the next substep then respects that contact.
         """
         m, d = self.model, self.data
-        d.qvel[:] = 0.0
+        qpos, qvel = d.qpos, d.qvel
         cfg = self.sim_config
         tol = cfg.tolerance / m.opt.timestep
         check = bool(self.obstacles)
-        q_start = d.qpos.copy()
+        q_start = qpos.copy()
         converged = False
         k = 0
-        qadr = self._qadr[: self._n]
+        active = slice(self._q0, self._q0 + self._n)  # active joints (contiguous qpos)
+        log = self.substep_log
         for k in range(1, cfg.max_substeps + 1):  # noqa: B007
-            q_start[:] = d.qpos
+            q_start[:] = qpos
+            if log is not None:
+                log.append((self._length, self._kappa, q_start.copy()))
+            qvel[:] = 0.0
             mujoco.mj_step(m, d)  # leaves xpos at the start of the substep
-            if check and self._may_tunnel(np.abs(d.qpos[qadr] - q_start[qadr])):
-                p_start = self._collision_points()
-                if self._swept_clearance(p_start) < -cfg.max_penetration:
-                    self._cut_back(p_start, q_start, d.qpos.copy())
+            if check and self._may_tunnel(np.abs(qpos[active] - q_start[active])):
+                sweep = _Sweep(self._collision_points(), self._centers, self._reach)
+                new, end = self._new_depths(sweep)
+                if new.min() < -cfg.max_penetration:
+                    self._cut_back(sweep, q_start, qpos.copy(), new, end)
                     continue
-            if np.max(np.abs(d.qvel)) < tol:
+            if np.abs(qvel).max() < tol:
                 converged = True
                 break
         # Positions of the final state; contacts and their forces stay those of the last
@@ -356,13 +442,12 @@ class VineSim:
         """
         if self.contact != "ends":
             return True  # chord midpoints: keep the plain swept test
-        pts = self.data.xpos[self._end_bodies[: self._n], :2]
-        dx = pts[:, 0] - self._centers[:, :1]
-        dy = pts[:, 1] - self._centers[:, 1:]
-        clear = np.sqrt(dx * dx + dy * dy) - self._reach[:, None]  # (obstacle, end)
+        pts = self.data.xpos[self._e0 : self._e0 + self._n]
+        clear = np.hypot(pts[:, 0] - self._cx, pts[:, 1] - self._cy) - self._reach_col
         # bound_i = sum_{j <= i} dq_j (s_end_i - s_joint_j)
         bound = self._s_end * np.cumsum(dq) - np.cumsum(dq * self._s_joint)
-        return bool(np.any((clear > 0.0) & (clear < bound + self.sim_config.max_penetration)))
+        pen = self.sim_config.max_penetration
+        return bool(((clear > 0.0) & (clear < bound + pen)).any())
 
     def _collision_points(self) -> NDArray:
         """Points whose paths are checked for tunnelling, from the current ``xpos``.
@@ -370,58 +455,78 @@ class VineSim:
         Segment ends 1..n: an inactive segment's body sits at the tip, so the ends are
         the origins of bodies ``segment_1 .. segment_n`` (``tip`` for a full pool).
         """
-        pts = self.data.xpos[self._end_bodies[: self.n_segments], :2]
+        pts = self.data.xpos[self._e0 : self._e0 + self._n, :2]
         if self.contact == "chords":
             ends = np.vstack([np.zeros((1, 2)), pts])
             pts = np.vstack([pts, 0.5 * (ends[:-1] + ends[1:])])
         return pts
 
-    def _clearance(self, pts: NDArray) -> float:
-        """Least distance (m) from ``pts`` to any obstacle's safe circle."""
-        dx = pts[:, 0] - self._centers[:, :1]
-        dy = pts[:, 1] - self._centers[:, 1:]
-        return float((np.sqrt(dx * dx + dy * dy) - self._reach[:, None]).min())
+    def _new_depths(self, sweep: _Sweep) -> tuple[NDArray, NDArray]:
+        """New depth of every collision point's path from the sweep's start to ``qpos``.
 
-    def _swept_clearance(self, p_start: NDArray) -> float:
-        """Least new clearance (m) of the straight paths from ``p_start`` to the points at ``qpos``.
-
-        Per point, the closest approach of its path to each obstacle's safe circle,
-        measured from the point's own starting depth when it already rests in contact
+        Returns ``(new, end)``, per point and least over the obstacles (m; negative
+        inside an obstacle's safe circle). ``end`` is the clearance of the point where
+        it ends. ``new`` is the closest approach of its straight path to the safe
+        circle; a point that starts in contact is held on the surface by MuJoCo's
+        contact and slides along it, so the chord of its path (which cuts into the
+        circle) does not apply: its ``new`` is its end depth less its starting depth
         (its soft-contact penetration is not new).
         """
         mujoco.mj_kinematics(self.model, self.data)
         p_end = self._collision_points()
-        if p_end.shape != p_start.shape:
-            return np.inf
-        sx, sy = (p_end - p_start).T
-        rx = self._centers[:, :1] - p_start[:, 0]
-        ry = self._centers[:, 1:] - p_start[:, 1]
-        reach = self._reach[:, None]
+        sx = p_end[:, 0] - sweep.x
+        sy = p_end[:, 1] - sweep.y
+        rx, ry = sweep.rx, sweep.ry
         t = np.clip((rx * sx + ry * sy) / (sx * sx + sy * sy + 1e-300), 0.0, 1.0)
-        dx, dy = rx - t * sx, ry - t * sy
-        swept = np.sqrt(dx * dx + dy * dy) - reach
-        start = np.sqrt(rx * rx + ry * ry) - reach
-        return float((swept - np.minimum(start, 0.0)).min())
+        new = np.hypot(rx - t * sx, ry - t * sy) - sweep.reach
+        end = np.hypot(rx - sx, ry - sy) - sweep.reach
+        if sweep.any_touching:
+            new = np.where(sweep.touching, end - sweep.start, new)
+        return new.min(axis=0), end.min(axis=0)
 
-    def _cut_back(self, p_start: NDArray, q_from: NDArray, q_to: NDArray) -> None:
-        """Move along ``q_from -> q_to`` to where the swept vine just touches an obstacle.
+    def _cut_back(
+        self, sweep: _Sweep, q_from: NDArray, q_to: NDArray, new: NDArray, end: NDArray
+    ) -> None:
+        """Move along ``q_from -> q_to`` to where the vine just touches an obstacle.
 
-        Bisection on the fraction of the substep for a new depth within a twentieth of
-        ``max_penetration``: the contact then starts almost exactly at the surface and
-        the soft constraint has little left to push out. Deeper is too far; clear of
-        every obstacle is not far enough (the next substep would jump in again).
+        ``new`` and ``end`` are :meth:`_new_depths` at ``q_to``. The point that goes
+        deepest is brought to an end depth within ``[-max_penetration, 0]`` (aiming at
+        the middle) by regula falsi (Illinois) on the fraction of the substep (hinge
+        angles interpolate linearly), with no other point's path deeper than
+        ``max_penetration``; if another is, it becomes the point to land. Landing just
+        inside matters: MuJoCo constrains the contact from the next substep on, while a
+        point left clear would jump in again.
         """
         d = self.data
-        limit = -_CUT_BACK_WINDOW * self.sim_config.max_penetration
+        pen = self.sim_config.max_penetration
+        target = -0.5 * pen
+        i = int(np.argmin(new))
         lo, hi = 0.0, 1.0
+        end_lo = sweep.start.min(axis=0)  # end clearances at the fraction lo
+        f_lo, f_hi = end_lo[i] - target, end[i] - target
+        side = 0
         for _ in range(40):
-            mid = 0.5 * (lo + hi)
+            mid = lo + (hi - lo) * f_lo / (f_lo - f_hi)
+            if not lo < mid < hi:
+                mid = 0.5 * (lo + hi)
             d.qpos[:] = q_from + mid * (q_to - q_from)
-            clearance = self._swept_clearance(p_start)
-            if clearance < limit:
-                hi = mid
-            elif clearance > 0.0:
-                lo = mid
+            new, end = self._new_depths(sweep)
+            worst = int(np.argmin(new))
+            if new[worst] < -pen and worst != i:
+                i = worst  # another point goes too deep first: land that one
+                hi, f_hi = mid, end[i] - target
+                f_lo = end_lo[i] - target
+                side = 0
+            elif new[i] < -pen or end[i] < -pen:
+                hi, f_hi = mid, end[i] - target
+                if side == -1:
+                    f_lo *= 0.5  # Illinois: the bracket end kept twice is weighted down
+                side = -1
+            elif end[i] > 0.0:
+                lo, f_lo, end_lo = mid, end[i] - target, end
+                if side == 1:
+                    f_hi *= 0.5
+                side = 1
             else:
                 break
         else:

@@ -4,11 +4,13 @@
 <mujoco model="vine">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- A vine on a table: no gravity. Quasi-static settling uses the discrete
-       integrator, whose implicit metric M + h D + h^2 K holds the joint and
-       tendon springs (the strain energy of paper Eq. 3). Keep the Newton solver:
-       with PGS the springs are not solved in that metric and the light chain diverges. -->
-  <option timestep="0.1" integrator="discrete" gravity="0 0 0" cone="pyramidal"/>
+  <!-- A vine on a table: no gravity. Quasi-static settling: Euler steps from rest in
+       the metric M + h^2 K, where M + h^2 K is the mass matrix once every joint and bending
+       tendon carries the armature h^2 x its stiffness (set by vine_mujoco.mjcf, with the
+       contact solref and the refsafe flag, from the timestep): one step from rest is then
+       a Newton step on the strain energy of paper Eq. 3. Keep the Newton solver: PGS
+       diverges on this light, stiff chain. -->
+  <option timestep="0.1" integrator="Euler" gravity="0 0 0" cone="pyramidal"/>
 
   <visual>
     <global offwidth="1280" offheight="960" azimuth="90" elevation="-90"/>
@@ -34,13 +36,13 @@
     <default class="segment">
       <joint type="hinge" axis="0 0 1" damping="0" armature="1e-8"/>
       <geom type="capsule" material="vine" contype="1" conaffinity="2" condim="1"
-            solref="0.2 1" solimp="0.999 0.9999 0.001 0.5 2" size="0.05 0.05"/>
+            solimp="0.9999 0.9999 0.001 0.5 2" size="0.05 0.05"/>
     </default>
     <!-- Obstacles: a vertical capsule for contact (exact capsule-capsule collider; in the
          vine's plane it is the disc of radius r_o) and a cylinder to look at. -->
     <default class="obstacle">
       <geom type="capsule" contype="2" conaffinity="1" condim="1" group="3"
-            solref="0.2 1" solimp="0.999 0.9999 0.001 0.5 2" rgba="0.2 0.4 0.85 0.3"/>
+            solimp="0.9999 0.9999 0.001 0.5 2" rgba="0.2 0.4 0.85 0.3"/>
       <default class="obstacle_visual">
         <geom type="cylinder" contype="0" conaffinity="0" group="1" material="obstacle"/>
       </default>

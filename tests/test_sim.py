@@ -6,8 +6,9 @@ import pytest
 
 from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, ShapeQuery, SimConfig, VineConfig
 from vine_mujoco.kinematics import planar_tip
+from vine_mujoco.mjcf import chain_parameters
 from vine_mujoco.shape import solve_shape
-from vine_mujoco.sim import VineSim
+from vine_mujoco.sim import VineSim, _as_slice
 
 SHORT = VineConfig(segment_length=0.1, max_length=3.0)
 
@@ -116,12 +117,13 @@ def test_growth_extends_only_the_tip_and_leaves_the_laid_body_in_place():
 def test_random_steering_and_growth_stay_clean_and_settled():
     rng = np.random.default_rng(7)
     sim = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.01)
-    touched = 0
+    touched, substeps = 0, []
     for _ in range(120):
         ds = float(rng.choice([0.0, 0.1])) if sim.length + 0.1 <= 5.0 else 0.0
         dk = float(rng.choice([-0.02, 0.0, 0.03, 0.03]))
         info = sim.step(ds=ds, dkappa=dk)
         assert info.converged
+        substeps.append(info.substeps)
         contacts = sim.contacts()
         touched += bool(contacts)
         for c in contacts:
@@ -129,6 +131,53 @@ def test_random_steering_and_growth_stay_clean_and_settled():
             assert c["normal_force_N"] >= 0.0
     assert sim.warnings() == {}
     assert touched > 0, "the walk should have met the obstacle"
+    # Newton substeps from rest and one-substep contacts: a control step takes a few
+    # substeps, also when segment ends land on the obstacle (cut back into contact).
+    assert np.mean(substeps) < 4.0 and max(substeps) <= 20
+
+
+def test_cut_back_lands_a_segment_end_in_contact_instead_of_creeping():
+    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.7)
+    while not sim.contacts():
+        sim.step(ds=0.1)
+    assert sim.length == pytest.approx(2.5)
+    # The next steps bend the vine further onto the obstacle: new ends touch.
+    for _ in range(10):
+        sim.substep_log = []
+        info = sim.step(ds=0.1, dkappa=0.02)
+        assert info.converged and len(sim.substep_log) == info.substeps
+        assert info.substeps <= 8
+    sim.substep_log = None
+    assert len(sim.contacts()) >= 2
+
+
+def test_cached_chain_constants_equal_freshly_computed_ones():
+    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.3)
+    for _ in range(25):
+        sim.step(ds=0.1, dkappa=0.02)
+    state = sim.get_state()
+    sim.reset(2.0, 0.1)
+    sim.set_state(state)  # back to a length whose constants come from the cache
+    p = chain_parameters(sim.length, sim.target_curvature, sim.vine, sim.n_pool)
+    m, n = sim.model, sim.n_pool
+    jnt = [m.joint(f"joint_{i}").id for i in range(n)]
+    np.testing.assert_allclose(m.jnt_stiffness[jnt], p.joint_stiffness, rtol=1e-15)
+    np.testing.assert_allclose(m.qpos_spring[m.jnt_qposadr[jnt]], p.joint_springref, atol=1e-15)
+    geoms = [m.geom(f"segment_{i}").id for i in range(n)]
+    np.testing.assert_allclose(m.geom_size[geoms, 1], 0.5 * p.edges, rtol=1e-15)
+    bodies = [m.body(f"segment_{i}").id for i in range(n)]
+    np.testing.assert_allclose(m.body_pos[bodies, 0], p.offsets, rtol=1e-15)
+    ten = [m.tendon(f"bend_{i}").id for i in range(n - 1)]
+    np.testing.assert_allclose(m.tendon_stiffness[ten], p.tendon_stiffness, rtol=1e-15)
+
+
+def test_as_slice_turns_only_evenly_spaced_ids_into_slices():
+    ids = np.array([3, 5, 7, 9])
+    assert _as_slice(ids) == slice(3, 10, 2)
+    np.testing.assert_array_equal(np.arange(12)[_as_slice(ids)], ids)
+    assert _as_slice(np.array([4])) == slice(4, 5)
+    uneven = np.array([1, 2, 4])
+    assert _as_slice(uneven) is uneven
 
 
 @pytest.mark.parametrize(

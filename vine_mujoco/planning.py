@@ -32,7 +32,7 @@ from vine_mujoco.envs.nav import NavConfig, VineNavEnv
 HOLD = 2
 """The action that changes nothing (dkappa = 0, ds = 0)."""
 _MOVES = (0, 1, 3, 4, 5)
-CACHE_VERSION = 2
+CACHE_VERSION = 3
 """Bump when the simulator changes so that cached searches are recomputed."""
 
 

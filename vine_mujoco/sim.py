@@ -62,6 +62,7 @@ from vine_mujoco.config import (
 from vine_mujoco.mjcf import ChainParameters, build_spec, chain_parameters, export_model
 
 _LENGTH_EPS = 1e-9
+_cumsum = np.add.accumulate  # np.cumsum without its Python wrapper (hot path)
 _CHAIN_CACHE_SIZE = 1024
 
 
@@ -88,6 +89,17 @@ class _Chain:
     tendon_armature: NDArray
     s_joint: NDArray
     s_end: NDArray
+
+
+def _as_slice(ids: NDArray) -> slice | NDArray:
+    """``ids`` as a slice when they are evenly spaced and increasing, else unchanged."""
+    if ids.size >= 2:
+        step = int(ids[1] - ids[0])
+        if step > 0 and np.all(np.diff(ids) == step):
+            return slice(int(ids[0]), int(ids[-1]) + 1, step)
+    elif ids.size == 1:
+        return slice(int(ids[0]), int(ids[0]) + 1)
+    return ids
 
 
 class _Sweep:
@@ -226,6 +238,14 @@ class VineSim:
         ids["_e0"] = int(ends[0])
         ids["_q0"] = int(qadr[0])
         ids["_tip_site"] = m.site("tip").id
+        # evenly spaced ids as slices: the model writes of growth are then basic indexing
+        ids["_w"] = {
+            name: _as_slice(ids[name])
+            for name in ("_body", "_geom", "_collider", "_jnt", "_qadr", "_dadr", "_tendon")
+        }
+        ids["_w"]["_sphere"] = None if sphere is None else _as_slice(sphere)
+        ids["_w"]["_wrap_a"] = _as_slice(adr)
+        ids["_w"]["_wrap_b"] = _as_slice(adr + 1)
         ids["_seg_of_geom"] = {int(g): i for i, g in enumerate(collider)}
         ids["_obstacle_of_geom"] = {
             m.geom(f"obstacle_{k}").id: k for k in range(len(self.obstacles))
@@ -274,23 +294,23 @@ class VineSim:
 
         The rest angles follow the current target curvature (``kappa_t w_i``).
         """
-        m, p = self.model, chain.params
-        m.body_pos[self._body, 0] = p.offsets
+        m, p, w = self.model, chain.params, self._w
+        m.body_pos[w["_body"], 0] = p.offsets
         m.body_pos[self._tip_body, 0] = p.tip_offset
-        m.geom_size[self._geom, 1] = chain.half
-        m.geom_pos[self._geom, 0] = chain.half
-        if self._sphere is not None:
-            m.geom_pos[self._sphere, 0] = p.edges
-        m.geom_contype[self._collider] = chain.contype
-        m.geom_conaffinity[self._collider] = chain.conaffinity
-        m.jnt_stiffness[self._jnt] = p.joint_stiffness
-        m.dof_armature[self._dadr] = chain.joint_armature
-        m.qpos_spring[self._qadr] = self._kappa * p.weights
+        m.geom_size[w["_geom"], 1] = chain.half
+        m.geom_pos[w["_geom"], 0] = chain.half
+        if w["_sphere"] is not None:
+            m.geom_pos[w["_sphere"], 0] = p.edges
+        m.geom_contype[w["_collider"]] = chain.contype
+        m.geom_conaffinity[w["_collider"]] = chain.conaffinity
+        m.jnt_stiffness[w["_jnt"]] = p.joint_stiffness
+        m.dof_armature[w["_dadr"]] = chain.joint_armature
+        m.qpos_spring[w["_qadr"]] = self._kappa * p.weights
         if self._tendon.size:
-            m.tendon_stiffness[self._tendon] = p.tendon_stiffness
-            m.tendon_armature[self._tendon] = chain.tendon_armature
-            m.wrap_prm[self._wrap_a] = p.tendon_coef[:, 0]
-            m.wrap_prm[self._wrap_b] = p.tendon_coef[:, 1]
+            m.tendon_stiffness[w["_tendon"]] = p.tendon_stiffness
+            m.tendon_armature[w["_tendon"]] = chain.tendon_armature
+            m.wrap_prm[w["_wrap_a"]] = p.tendon_coef[:, 0]
+            m.wrap_prm[w["_wrap_b"]] = p.tendon_coef[:, 1]
         self._params = p
         self._n = chain.n
         # arc position of each active joint and segment end, for the motion bound
@@ -388,7 +408,7 @@ class VineSim:
         kappa = check_finite("kappa", kappa)
         assert self._params is not None
         self._kappa = kappa
-        self.model.qpos_spring[self._qadr] = kappa * self._params.weights
+        self.model.qpos_spring[self._w["_qadr"]] = kappa * self._params.weights
 
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest until the vine reaches its quasi-static equilibrium.
@@ -424,7 +444,7 @@ class VineSim:
                 if new.min() < -cfg.max_penetration:
                     self._cut_back(sweep, q_start, qpos.copy(), new, end)
                     continue
-            if np.abs(qvel).max() < tol:
+            if np.maximum.reduce(np.abs(qvel)) < tol:
                 converged = True
                 break
         # Positions of the final state; contacts and their forces stay those of the last
@@ -445,9 +465,9 @@ class VineSim:
         pts = self.data.xpos[self._e0 : self._e0 + self._n]
         clear = np.hypot(pts[:, 0] - self._cx, pts[:, 1] - self._cy) - self._reach_col
         # bound_i = sum_{j <= i} dq_j (s_end_i - s_joint_j)
-        bound = self._s_end * np.cumsum(dq) - np.cumsum(dq * self._s_joint)
-        pen = self.sim_config.max_penetration
-        return bool(((clear > 0.0) & (clear < bound + pen)).any())
+        bound = self._s_end * _cumsum(dq) - _cumsum(dq * self._s_joint)
+        bound += self.sim_config.max_penetration
+        return bool(((clear > 0.0) & (clear < bound)).any())
 
     def _collision_points(self) -> NDArray:
         """Points whose paths are checked for tunnelling, from the current ``xpos``.
@@ -477,12 +497,12 @@ class VineSim:
         sx = p_end[:, 0] - sweep.x
         sy = p_end[:, 1] - sweep.y
         rx, ry = sweep.rx, sweep.ry
-        t = np.clip((rx * sx + ry * sy) / (sx * sx + sy * sy + 1e-300), 0.0, 1.0)
+        t = np.minimum(np.maximum((rx * sx + ry * sy) / (sx * sx + sy * sy + 1e-300), 0.0), 1.0)
         new = np.hypot(rx - t * sx, ry - t * sy) - sweep.reach
         end = np.hypot(rx - sx, ry - sy) - sweep.reach
         if sweep.any_touching:
             new = np.where(sweep.touching, end - sweep.start, new)
-        return new.min(axis=0), end.min(axis=0)
+        return np.minimum.reduce(new), np.minimum.reduce(end)
 
     def _cut_back(
         self, sweep: _Sweep, q_from: NDArray, q_to: NDArray, new: NDArray, end: NDArray
@@ -605,10 +625,12 @@ class VineSim:
         if not self._contacts_current:
             mujoco.mj_forward(m, d)
             self._contacts_current = True
-        out = []
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom[0]), int(c.geom[1])
+        out: list[dict] = []
+        if d.ncon == 0:
+            return out
+        con = d.contact
+        geoms, dists, points = con.geom.tolist(), con.dist.tolist(), con.pos[:, :2].tolist()
+        for i, (g1, g2) in enumerate(geoms):
             seg = self._seg_of_geom.get(g1, self._seg_of_geom.get(g2))
             ob = self._obstacle_of_geom.get(g1, self._obstacle_of_geom.get(g2))
             if seg is None or ob is None:
@@ -616,11 +638,11 @@ class VineSim:
             mujoco.mj_contactForce(m, d, i, self._force)
             out.append(
                 {
-                    "segment": int(seg),
-                    "obstacle": int(ob),
+                    "segment": seg,
+                    "obstacle": ob,
                     "normal_force_N": float(self._force[0]),
-                    "distance_m": float(c.dist),
-                    "point": [float(c.pos[0]), float(c.pos[1])],
+                    "distance_m": dists[i],
+                    "point": points[i],
                 }
             )
         return out

@@ -452,10 +452,14 @@ class VineNavEnv(gym.Env):
         c = self.config
         dk_rate, grow = self._actions[a]
         ds = min(grow * c.growth_rate * c.dt, c.s_max - self._s)
-        new_kappa = float(np.clip(self._kappa + dk_rate * c.dt, -c.kappa_max, c.kappa_max))
+        new_kappa = min(max(self._kappa + dk_rate * c.dt, -c.kappa_max), c.kappa_max)
         return ds, new_kappa - self._kappa
 
     def _check_action(self, action: Any) -> int:
+        if type(action) is int or type(action) is np.int64:  # the common case, checked fast
+            if 0 <= action <= 5:
+                return int(action)
+            raise ValueError(f"action must be an integer in 0..5, got {action}")
         arr = np.asarray(action)
         if arr.shape not in ((), (1,)) or not np.issubdtype(arr.dtype, np.integer):
             raise ValueError(f"action must be an integer in 0..5, got {action!r}")
@@ -485,7 +489,8 @@ class VineNavEnv(gym.Env):
         return all(math.hypot(x - o.x, y - o.y) > o.radius + margin for o in self._obstacles)
 
     def _distance(self) -> float:
-        return float(np.linalg.norm(self._backend.tip - self._goal))
+        tip, goal = self._backend.tip, self._goal
+        return math.hypot(tip[0] - goal[0], tip[1] - goal[1])
 
     def _nearest_obstacle(self) -> tuple[float, float]:
         if not self._obstacles:

@@ -135,8 +135,28 @@ def test_reachable_goal_sampling_avoids_obstacles_and_unreachable_goals():
     for seed in range(50):
         obs, _ = env.reset(seed=seed)
         x, y = obs[4:6]
-        assert np.hypot(x - 1.0, y - 2.0) > 0.5 + 0.05 + 0.1
+        assert np.hypot(x - 1.0, y - 2.0) > 0.5 + 0.05  # outside the safe circle
         assert env._goal_reachable(float(x), float(y))
+
+
+def test_reachable_goals_are_those_an_arc_tip_gets_within_d_max_of():
+    from scipy.spatial import cKDTree
+
+    env = VineNavEnv(backend="analytic")
+    c = env.config
+    # every arc tip on a fine (s, kappa) grid (Eq. 1-2), loops included
+    s, k = np.meshgrid(np.linspace(c.s0, c.s_max, 1601), np.linspace(-2.0, 2.0, 1601))
+    s, k = s.ravel(), k.ravel()
+    kk = np.where(np.abs(k) < 1e-12, 1e-12, k)
+    tips = np.column_stack([np.sin(kk * s) / kk, (1.0 - np.cos(kk * s)) / kk])
+    goals = np.random.default_rng(3).uniform((0.0, -4.0), (4.0, 4.0), size=(400, 2))
+    nearest, _ = cKDTree(tips).query(goals)
+    decided = np.abs(nearest - c.d_max) > 0.005  # leave out goals on the boundary
+    labels = np.array([env._goal_reachable(float(x), float(y)) for x, y in goals])
+    np.testing.assert_array_equal(labels[decided], (nearest < c.d_max)[decided])
+    assert decided.mean() > 0.95
+    # goals near the base need a loop: the first pass is shorter than s0 = 1 m
+    assert env._goal_reachable(0.46, 0.49) and env._goal_reachable(0.50, -0.56)
 
 
 @pytest.mark.parametrize("action", [6, -1, 1.5, "a", np.array([1, 2])])

@@ -65,8 +65,9 @@ class NavConfig:
     goal_change_prob: float = 0.0
     """Probability, each step, that the goal is relocated (the paper trains with 0.1)."""
     reachable_goals_only: bool = False
-    """Sample only goals on some arc with s in [s0, s_max], |kappa| <= kappa_max, and
-    clear of every obstacle by r_o + r_r + d_max."""
+    """Sample only goals within d_max of the tip of some arc with s in [s0, s_max],
+    |kappa| <= kappa_max (looping passes included), and outside every obstacle's safe
+    circle (radius r_o + r_r, which no tip enters)."""
     obstacles: tuple[Obstacle, ...] = ()
     """Circular obstacles; the paper's is ``PAPER_OBSTACLE``."""
     backend: str = "mujoco"
@@ -140,6 +141,35 @@ def reward_terms(d: float, config: NavConfig) -> tuple[float, float]:
     if d < config.d_max:
         return config.success_reward, 0.0
     return 0.0, 1.0 - math.log1p(d) / math.log1p(config.d_max)
+
+
+# Unit offsets probed around a goal by VineNavEnv._goal_reachable: the goal and rings
+# of 0.5 and 0.95 (times d_max) in 16 directions.
+_PROBE_OFFSETS = [(0.0, 0.0)] + [
+    (r * math.cos(a), r * math.sin(a))
+    for r in (0.5, 0.95)
+    for a in np.linspace(0.0, 2.0 * math.pi, 16, endpoint=False)
+]
+
+
+def _arc_reaches(x: float, y: float, c: NavConfig) -> bool:
+    """Whether the tip of an arc with s in [s0, s_max], |kappa| <= kappa_max is at (x, y).
+
+    The circle through the base tangent to +x and through (x, y) fixes kappa (Eq. 1-2,
+    inverted by :func:`planar_inverse`); its first pass has length s, and each further
+    loop adds ``2 pi / |kappa|``.
+    """
+    try:
+        s, k = planar_inverse(x, y)
+    except ValueError:
+        return False
+    if abs(k) > c.kappa_max:
+        return False
+    if s >= c.s0 or k == 0.0:
+        return c.s0 <= s <= c.s_max
+    loop = 2.0 * math.pi / abs(k)
+    s += math.ceil((c.s0 - s) / loop) * loop  # the first pass at least s0 long
+    return s <= c.s_max
 
 
 class _AnalyticBackend:
@@ -262,8 +292,8 @@ class VineNavEnv(gym.Env):
     ## Episodes
 
     Start at ``s0 = 1 m``, ``kappa0 = 0.01 1/m``. The goal is ``goal`` or sampled
-    uniformly in x in [0, 4], y in [-4, 4] (``reachable_goals_only`` keeps goals an arc
-    can reach, clear of obstacles); each step it is relocated with probability
+    uniformly in x in [0, 4], y in [-4, 4] (``reachable_goals_only`` keeps goals that an
+    arc's tip gets within d_max of, clear of obstacles); each step it is relocated with probability
     ``goal_change_prob``. ``reset(options={"goal": (x, y), "obstacles": [(x, y, r)]})``
     sets them for one episode. Registered as ``vine_mujoco/VineNav-v0`` with 100 steps.
 
@@ -478,15 +508,17 @@ class VineNavEnv(gym.Env):
         raise ValueError("reachable_goals_only: no reachable goal found in the sampling ranges")
 
     def _goal_reachable(self, x: float, y: float) -> bool:
+        """Whether an arc ends within ``d_max`` of (x, y), outside every obstacle's safe circle.
+
+        Arcs have s in [s0, s_max] and |kappa| <= kappa_max, looping passes included
+        (goals near the base are reached by going once around a circle). "Within d_max"
+        is checked at the goal and on rings of 0.5 and 0.95 d_max around it.
+        """
         c = self.config
-        try:
-            s, k = planar_inverse(x, y)
-        except ValueError:
+        reach = c.vine.robot_radius  # no tip enters an obstacle's safe circle r_o + r_r
+        if not all(math.hypot(x - o.x, y - o.y) > o.radius + reach for o in self._obstacles):
             return False
-        if not (c.s0 <= s <= c.s_max and abs(k) <= c.kappa_max):
-            return False
-        margin = c.vine.robot_radius + c.d_max
-        return all(math.hypot(x - o.x, y - o.y) > o.radius + margin for o in self._obstacles)
+        return any(_arc_reaches(x + c.d_max * u, y + c.d_max * v, c) for u, v in _PROBE_OFFSETS)
 
     def _distance(self) -> float:
         tip, goal = self._backend.tip, self._goal

@@ -413,7 +413,9 @@ class VineSim:
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest until the vine reaches its quasi-static equilibrium.
 
-        Each substep starts from rest and is a Newton step on the strain energy; MuJoCo only
+        Each substep starts from rest and is a Newton step on the strain energy, exact
+        when no contact is active or reachable (the energy is quadratic in the joint
+        angles: the settle then ends after that substep). MuJoCo only
         constrains contacts that exist at the start of a step: a long step could carry
         the vine into, or clean through, an obstacle it was not yet touching. So each
         substep is checked by conservative advancement: if the straight path of any
@@ -437,13 +439,19 @@ class VineSim:
             if log is not None:
                 log.append((self._length, self._kappa, q_start.copy()))
             qvel[:] = 0.0
-            mujoco.mj_step(m, d)  # leaves xpos at the start of the substep
-            if check and self._may_tunnel(np.abs(qpos[active] - q_start[active])):
+            mujoco.mj_step(m, d)  # leaves xpos (and ncon) at the start of the substep
+            near = check and self._may_tunnel(np.abs(qpos[active] - q_start[active]))
+            if near:
                 sweep = _Sweep(self._collision_points(), self._centers, self._reach)
                 new, end = self._new_depths(sweep)
                 if new.min() < -cfg.max_penetration:
                     self._cut_back(sweep, q_start, qpos.copy(), new, end)
                     continue
+            elif d.ncon == 0:
+                # No contact and none reachable: the energy is quadratic in the joint
+                # angles, so this Newton step landed on the equilibrium (to M / h^2 K).
+                converged = True
+                break
             if np.maximum.reduce(np.abs(qvel)) < tol:
                 converged = True
                 break

@@ -252,3 +252,26 @@ def test_near_base_goal_oversampling_draws_goals_in_the_box():
     env = NearBaseGoals(VineNavEnv(backend="analytic"), 0.0, seed=0)
     goals = np.array([env.reset(seed=i)[0][4:6] for i in range(30)])
     assert np.abs(goals[:, 1]).max() > 1  # the env's own uniform goals
+
+
+def test_reachable_evaluation_goals_are_reachable_and_seeded():
+    from vine_mujoco.envs.nav import NavConfig, goal_reachable
+    from vine_mujoco.envs.scenarios import sample_goals
+
+    cfg = NavConfig(obstacles=((1.0, 2.0, 0.5),))
+    goals = sample_goals(cfg, 40, 12345, reachable_only=True)
+    assert goals.shape == (40, 2)
+    assert all(goal_reachable(x, y, cfg) for x, y in goals)
+    np.testing.assert_array_equal(goals, sample_goals(cfg, 40, 12345, reachable_only=True))
+    uniform = sample_goals(cfg, 400, 12345)
+    share = np.mean([goal_reachable(x, y, cfg) for x, y in uniform])
+    assert 0.6 < share < 0.85  # about 72% of uniform goals are reachable
+
+
+def test_preset_eval_reachable_goals_must_be_a_boolean(tmp_path):
+    path = tiny_preset(tmp_path)
+    p = yaml.safe_load(path.read_text())
+    p["eval"]["reachable_goals"] = "yes"
+    path.write_text(yaml.safe_dump(p))
+    with pytest.raises(ValueError, match="eval.reachable_goals"):
+        load_preset(str(path))

@@ -145,6 +145,11 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
     ev.setdefault("freq", 10_000)
     ev.setdefault("episodes", 50)
     ev.setdefault("max_steps", 200)
+    ev.setdefault("reachable_goals", False)
+    if not isinstance(ev["reachable_goals"], bool):
+        raise ValueError(
+            f"preset eval.reachable_goals must be true or false, got {ev['reachable_goals']!r}"
+        )
     return p
 
 
@@ -535,7 +540,9 @@ def train(
     if eval_cfg.goal is not None:
         goals = np.array([eval_cfg.goal])
     else:
-        goals = sample_goals(eval_cfg, int(p["eval"]["episodes"]), 12345)
+        goals = sample_goals(
+            eval_cfg, int(p["eval"]["episodes"]), 12345, p["eval"]["reachable_goals"]
+        )
     evalcb = GoalSetEval(
         eval_cfg, goals, int(p["eval"]["freq"]), int(p["eval"]["max_steps"]), out, 12345
     )

@@ -172,6 +172,31 @@ def _arc_reaches(x: float, y: float, c: NavConfig) -> bool:
     return s <= c.s_max
 
 
+def goal_reachable(
+    x: float, y: float, config: NavConfig, obstacles: tuple[Obstacle, ...] | None = None
+) -> bool:
+    """Whether an arc's tip gets within ``d_max`` of (x, y), outside every obstacle's safe circle.
+
+    Arcs have s in [s0, s_max] and |kappa| <= kappa_max, looping passes included
+    (goals near the base are reached by going once around a circle); "within d_max" is
+    checked at the goal and on rings of 0.5 and 0.95 d_max around it. This is what
+    ``reachable_goals_only`` samples; on the evaluation goal sets it agrees with the
+    planner's "reachable" (tested).
+
+    Args:
+        x: Goal x (m).
+        y: Goal y (m).
+        config: The task (s0, s_max, kappa_max, d_max, robot radius).
+        obstacles: Obstacles to keep clear of; default ``config.obstacles``.
+    """
+    obstacles = config.obstacles if obstacles is None else obstacles
+    reach = config.vine.robot_radius  # no tip enters an obstacle's safe circle r_o + r_r
+    if not all(math.hypot(x - o.x, y - o.y) > o.radius + reach for o in obstacles):
+        return False
+    d = config.d_max
+    return any(_arc_reaches(x + d * u, y + d * v, config) for u, v in _PROBE_OFFSETS)
+
+
 class _AnalyticBackend:
     """Closed-form constant-curvature vine; the interaction optimiser in contact."""
 
@@ -508,17 +533,7 @@ class VineNavEnv(gym.Env):
         raise ValueError("reachable_goals_only: no reachable goal found in the sampling ranges")
 
     def _goal_reachable(self, x: float, y: float) -> bool:
-        """Whether an arc ends within ``d_max`` of (x, y), outside every obstacle's safe circle.
-
-        Arcs have s in [s0, s_max] and |kappa| <= kappa_max, looping passes included
-        (goals near the base are reached by going once around a circle). "Within d_max"
-        is checked at the goal and on rings of 0.5 and 0.95 d_max around it.
-        """
-        c = self.config
-        reach = c.vine.robot_radius  # no tip enters an obstacle's safe circle r_o + r_r
-        if not all(math.hypot(x - o.x, y - o.y) > o.radius + reach for o in self._obstacles):
-            return False
-        return any(_arc_reaches(x + c.d_max * u, y + c.d_max * v, c) for u, v in _PROBE_OFFSETS)
+        return goal_reachable(x, y, self.config, self._obstacles)
 
     def _distance(self) -> float:
         tip, goal = self._backend.tip, self._goal

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import PAPER_OBSTACLE
-from vine_mujoco.envs.nav import NavConfig, VineNavEnv
+from vine_mujoco.envs.nav import NavConfig, VineNavEnv, goal_reachable
 
 Policy = Callable[[NDArray, VineNavEnv], int]
 """A policy maps (observation, env) to an action."""
@@ -22,12 +22,25 @@ SCENARIOS: dict[str, dict[str, Any]] = {
 """The paper's three experiments: goal (None = sampled) and obstacles."""
 
 
-def sample_goals(config: NavConfig, n: int, seed: int) -> NDArray[np.float64]:
-    """``n`` goals uniform over the config's sampling ranges, from ``seed``."""
+def sample_goals(
+    config: NavConfig, n: int, seed: int, reachable_only: bool = False
+) -> NDArray[np.float64]:
+    """``n`` goals uniform over the config's sampling ranges, from ``seed``.
+
+    With ``reachable_only``, uniform goals that fail :func:`goal_reachable` are skipped.
+    """
     rng = np.random.default_rng(seed)
-    x = rng.uniform(*config.goal_x_range, size=n)
-    y = rng.uniform(*config.goal_y_range, size=n)
-    return np.column_stack([x, y])
+    if not reachable_only:
+        x = rng.uniform(*config.goal_x_range, size=n)
+        y = rng.uniform(*config.goal_y_range, size=n)
+        return np.column_stack([x, y])
+    goals: list[tuple[float, float]] = []
+    while len(goals) < n:
+        x = float(rng.uniform(*config.goal_x_range))
+        y = float(rng.uniform(*config.goal_y_range))
+        if goal_reachable(x, y, config):
+            goals.append((x, y))
+    return np.array(goals, dtype=float).reshape(-1, 2)
 
 
 def run_episode(

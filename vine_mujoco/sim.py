@@ -26,14 +26,17 @@ every joint and bending tendon carries the armature ``h^2 K`` (its stiffness tim
 squared timestep), so the mass matrix is ``M + h^2 K``; an Euler step from rest then
 moves the joints by ``(K + M / h^2)^-1 f``, a Newton step on the strain energy. Each
 substep starts from rest (velocities zeroed) and the control step is settled when no
-joint moves by more than ``SimConfig.tolerance`` in a substep. Contacts use
+joint moves by more than ``SimConfig.tolerance`` in a substep, or after one substep when
+no contact is active or reachable (the energy is then quadratic: the step is exact).
+Contacts use
 ``solref = (h, 1)`` (below MuJoCo's ``refsafe`` floor of ``2 h``, so the flag is off):
-from rest, that removes a contact's penetration in one substep; a stiff impedance
-(``solimp`` 0.999) keeps the resting penetration below about 0.1 mm. Measured on this
+from rest, that removes a contact's penetration in one substep; MuJoCo's stiffest
+impedance (``solimp`` 0.9999) keeps the resting penetration below about 0.2 mm (median
+0.06 mm over a random walk in contact; 0.999 let contacts creep). Measured on this
 project's machines (``vine-mujoco bench``): this replaced MuJoCo's ``discrete``
 integrator (metric ``M + h D + h^2 K`` rebuilt and factorised every step, 80 us of a
-220 us step at 50 segments) and cut the substeps per control step in contact from 3.5
-to 2.6. The armature must be in the model when it is compiled: the contacts'
+220 us step at 50 segments); a control step in contact takes 3.3 substeps (3.5
+before). The armature must be in the model when it is compiled: the contacts'
 regularisation comes from the compile-time mass matrix (compiled with the 1e-8 mass
 alone, contacts were too soft to hold the vine). The PGS solver diverges on this
 chain; the base scene uses Newton.
@@ -421,8 +424,9 @@ class VineSim:
         substep is checked by conservative advancement: if the straight path of any
         collision point (segment ends; chord midpoints too for ``contact="chords"``)
         passes deeper than ``SimConfig.max_penetration`` into an obstacle, the substep
-        is cut back (bisection on its fraction; hinge angles interpolate linearly) to
-        where the vine just touches, and the next substep then respects that contact.
+        is cut back (regula falsi on its fraction; hinge angles interpolate linearly)
+        to where the first new point lands just inside, and the next substep then
+        respects that contact.
         """
         m, d = self.model, self.data
         qpos, qvel = d.qpos, d.qvel

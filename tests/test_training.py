@@ -252,6 +252,12 @@ def test_near_base_goal_oversampling_draws_goals_in_the_box():
     env = NearBaseGoals(VineNavEnv(backend="analytic"), 0.0, seed=0)
     goals = np.array([env.reset(seed=i)[0][4:6] for i in range(30)])
     assert np.abs(goals[:, 1]).max() > 1  # the env's own uniform goals
+    # with reachable_goals_only the near-base goals are reachable ones too
+    from vine_mujoco.envs.nav import goal_reachable
+
+    env = NearBaseGoals(VineNavEnv(backend="analytic", reachable_goals_only=True), 1.0, seed=0)
+    goals = [env.reset(seed=i)[0][4:6] for i in range(30)]
+    assert all(goal_reachable(float(x), float(y), env.unwrapped.config) for x, y in goals)
 
 
 def test_reachable_evaluation_goals_are_reachable_and_seeded():

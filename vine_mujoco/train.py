@@ -37,7 +37,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.utils import LinearSchedule, set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-from vine_mujoco.envs.nav import NavConfig, VineNavEnv
+from vine_mujoco.envs.nav import NavConfig, VineNavEnv, goal_reachable
 from vine_mujoco.envs.scenarios import SCENARIOS, run_episode, sample_goals
 
 PRESET_DIR = Path(__file__).parent / "presets"
@@ -229,8 +229,9 @@ class NearBaseGoals(gym.Wrapper):
     """Training only: sometimes a goal near the base.
 
     With probability ``p`` per episode the goal is uniform in x in [0, 1], y in [-1, 1]
-    (such goals need long loops and are rare under the uniform sampling); otherwise it
-    is the environment's own.
+    (such goals need long loops and are rare under the uniform sampling; when the
+    environment samples only reachable goals, so does this wrapper); otherwise it is the
+    environment's own.
     """
 
     def __init__(self, env: gym.Env, p: float, seed: int) -> None:
@@ -242,7 +243,12 @@ class NearBaseGoals(gym.Wrapper):
         """Reset, sometimes with a near-base goal."""
         options = dict(options or {})
         if "goal" not in options and self.rng.random() < self.p:
-            options["goal"] = (float(self.rng.uniform(0, 1)), float(self.rng.uniform(-1, 1)))
+            config = self.env.unwrapped.config
+            while True:
+                goal = (float(self.rng.uniform(0, 1)), float(self.rng.uniform(-1, 1)))
+                if not config.reachable_goals_only or goal_reachable(*goal, config):
+                    break
+            options["goal"] = goal
         return self.env.reset(seed=seed, options=options)
 
 

@@ -281,3 +281,19 @@ def test_preset_eval_reachable_goals_must_be_a_boolean(tmp_path):
     path.write_text(yaml.safe_dump(p))
     with pytest.raises(ValueError, match="eval.reachable_goals"):
         load_preset(str(path))
+
+
+def test_training_reward_scales_the_papers_two_terms_separately():
+    from vine_mujoco.train import ScaleReward
+
+    plain, scaled = (
+        VineNavEnv(backend="analytic"),
+        ScaleReward(VineNavEnv(backend="analytic"), 0.01, 0.005),
+    )
+    plain.reset(seed=2, options={"goal": (1.0, 1.2)})
+    scaled.reset(seed=2, options={"goal": (1.0, 1.2)})
+    for action in [1, 1, 1, 1, 5, 5, 5]:
+        _, r, *_, info = plain.step(action)
+        _, r_s, *_ = scaled.step(action)
+        assert r == info["reward_goal"] + info["reward_distance"]
+        assert r_s == pytest.approx(0.01 * info["reward_goal"] + 0.005 * info["reward_distance"])

@@ -50,6 +50,7 @@ _TOP_KEYS = {
     "n_envs",
     "seed",
     "reward_scale",
+    "distance_reward_scale",
     "features",
     "net_arch",
     "dqn",
@@ -117,6 +118,10 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
     p.setdefault("reward_scale", 1.0)
     if not (isinstance(p["reward_scale"], (int, float)) and p["reward_scale"] > 0):
         raise ValueError(f"preset reward_scale must be > 0, got {p['reward_scale']!r}")
+    p.setdefault("distance_reward_scale", p["reward_scale"])
+    drs = p["distance_reward_scale"]
+    if not (isinstance(drs, (int, float)) and drs > 0):
+        raise ValueError(f"preset distance_reward_scale must be > 0, got {drs!r}")
     p.setdefault("features", "raw")
     if p["features"] not in FEATURES:
         raise ValueError(f"preset features must be one of {FEATURES}, got {p['features']!r}")
@@ -252,16 +257,24 @@ class NearBaseGoals(gym.Wrapper):
         return self.env.reset(seed=seed, options=options)
 
 
-class ScaleReward(gym.RewardWrapper):
-    """Multiply rewards by a constant (training only; evaluation uses the paper's)."""
+class ScaleReward(gym.Wrapper):
+    """Training only: the reward as ``scale * r_goal + distance_scale * r_distance``.
 
-    def __init__(self, env: gym.Env, scale: float) -> None:
+    The terms are the env's ``info["reward_goal"]`` and ``info["reward_distance"]``
+    (they sum to the paper's reward); with equal scales this is the paper's reward times
+    ``scale``. Evaluation always uses the paper's reward.
+    """
+
+    def __init__(self, env: gym.Env, scale: float, distance_scale: float | None = None) -> None:
         super().__init__(env)
         self.scale = float(scale)
+        self.distance_scale = self.scale if distance_scale is None else float(distance_scale)
 
-    def reward(self, reward: float) -> float:
-        """The scaled reward."""
-        return reward * self.scale
+    def step(self, action):
+        """Step, rescaling the reward terms."""
+        obs, _, terminated, truncated, info = self.env.step(action)
+        reward = self.scale * info["reward_goal"] + self.distance_scale * info["reward_distance"]
+        return obs, reward, terminated, truncated, info
 
 
 # --- schedules -------------------------------------------------------------------------
@@ -432,6 +445,7 @@ def _make_env(
     seed: int,
     monitor: str | None,
     near_base: float = 0.0,
+    distance_reward_scale: float | None = None,
 ):
     def thunk() -> gym.Env:
         env = VineNavEnv.from_config(config)
@@ -439,8 +453,9 @@ def _make_env(
             env = NearBaseGoals(env, near_base, seed)
         env = TimeLimit(env, max_episode_steps=max_steps)
         env = Monitor(env, monitor, info_keywords=("is_success",))
-        if reward_scale != 1.0:
-            env = ScaleReward(env, reward_scale)
+        drs = reward_scale if distance_reward_scale is None else distance_reward_scale
+        if reward_scale != 1.0 or drs != reward_scale:
+            env = ScaleReward(env, reward_scale, drs)
         env.reset(seed=seed)
         env.action_space.seed(seed)
         return env
@@ -505,6 +520,7 @@ def train(
             s + 1000 * k,
             str(out / (f"env{k}.monitor.csv" if n > 1 else "monitor.csv")),
             float(p["near_base_goals"]),
+            float(p["distance_reward_scale"]),
         )
         for k in range(n)
     ]

@@ -2,11 +2,14 @@
 # Reproduce the README's results: train the shipped agents and the paper's baselines,
 # evaluate every policy beside the planner (MuJoCo backend), draw the figures.
 # About 2 hours on a 2-core machine; run from the repository root after `make install`.
+# `scripts/reproduce.sh --eval-only` skips the training (evaluates the shipped agents and
+# the runs already in runs/).
 set -euo pipefail
 export OMP_NUM_THREADS=1 MUJOCO_GL=${MUJOCO_GL:-egl}
 V=.venv/bin/vine-mujoco
 mkdir -p runs/eval
 
+if [ "${1:-}" != "--eval-only" ]; then
 # Our agents (seed 0; see each preset's description) and the paper's settings.
 $V train --preset fixed-goal --out runs/fixed-goal --no-progress
 $V train --preset varying-goal --out runs/varying-goal --no-progress
@@ -17,6 +20,7 @@ $V train --preset paper-obstacle --out runs/paper-obstacle-lr0.001 --no-progress
 $V train --preset paper-obstacle --learning-rate 0.01 --out runs/paper-obstacle-lr0.01 --no-progress
 mkdir -p models/agents
 for s in fixed-goal varying-goal obstacle; do cp runs/$s/best_model.zip models/agents/$s.zip; done
+fi
 
 # Evaluations: 100 goals from seed 0 (fixed goal: one deterministic episode), 200 steps.
 $V evaluate --model models/agents/fixed-goal.zip --scenario fixed-goal --episodes 1 --json runs/eval/fixed-goal.json --no-progress

@@ -138,6 +138,18 @@ def chain_parameters(
     )
 
 
+def settling_armature(
+    params: ChainParameters, sim: SimConfig
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Armature of every joint and bending tendon: ``segment_mass + h^2 K`` and ``h^2 K``.
+
+    It makes the mass matrix the settling metric ``M + h^2 K``, which turns an Euler step
+    from rest into a Newton step on the strain energy (paper Eq. 3; see vine_mujoco.sim).
+    """
+    h2 = sim.timestep**2
+    return sim.segment_mass + h2 * params.joint_stiffness, h2 * params.tendon_stiffness
+
+
 def rest_angles(params: ChainParameters) -> NDArray[np.float64]:
     """Joint angles of the free vine: every joint at its rest angle."""
     return params.joint_springref.copy()
@@ -195,11 +207,8 @@ def build_spec(
         # armature of a working chain; VineSim then writes the actual segments.
         params = chain_parameters(vine.segment_length * n_pool, kappa_target, vine, n_pool)
 
-    # Settling metric: armature h^2 K on every joint and tendon turns an Euler step from
-    # rest into a Newton step on the strain energy (paper Eq. 3; see vine_mujoco.sim).
     h = sim.timestep
-    joint_armature = sim.segment_mass + h * h * params.joint_stiffness
-    tendon_armature = h * h * params.tendon_stiffness
+    joint_armature, tendon_armature = settling_armature(params, sim)
     seg_default = spec.find_default("segment")
     obs_default = spec.find_default("obstacle")
     seg_default.geom.size = [vine.robot_radius, 0.5 * vine.segment_length, 0.0]

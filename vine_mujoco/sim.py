@@ -62,7 +62,13 @@ from vine_mujoco.config import (
     check_positive,
     segments_for_length,
 )
-from vine_mujoco.mjcf import ChainParameters, build_spec, chain_parameters, export_model
+from vine_mujoco.mjcf import (
+    ChainParameters,
+    build_spec,
+    chain_parameters,
+    export_model,
+    settling_armature,
+)
 
 _LENGTH_EPS = 1e-9
 _cumsum = np.add.accumulate  # np.cumsum without its Python wrapper (hot path)
@@ -108,15 +114,16 @@ def _as_slice(ids: NDArray) -> slice | NDArray:
 class _Sweep:
     """The start of one substep's collision-point paths, against every obstacle.
 
-    Arrays are (obstacle, point): ``rx, ry`` from each point to each centre, ``start``
-    the starting clearance (m) to each safe circle of radius ``reach``.
+    Arrays are (obstacle, point): ``rx, ry`` from each point to each centre (``cx, cy``,
+    columns), ``start`` the starting clearance (m) to each safe circle (radii ``reach``,
+    a column).
     """
 
-    def __init__(self, p_start: NDArray, centers: NDArray, reach: NDArray) -> None:
+    def __init__(self, p_start: NDArray, cx: NDArray, cy: NDArray, reach: NDArray) -> None:
         self.x, self.y = p_start[:, 0].copy(), p_start[:, 1].copy()
-        self.rx = centers[:, :1] - self.x
-        self.ry = centers[:, 1:] - self.y
-        self.reach = reach[:, None]
+        self.rx = cx - self.x
+        self.ry = cy - self.y
+        self.reach = reach
         self.start = np.hypot(self.rx, self.ry) - self.reach
         self.touching = self.start < 0.0
         self.any_touching = bool(self.touching.any())
@@ -241,14 +248,20 @@ class VineSim:
         ids["_e0"] = int(ends[0])
         ids["_q0"] = int(qadr[0])
         ids["_tip_site"] = m.site("tip").id
-        # evenly spaced ids as slices: the model writes of growth are then basic indexing
-        ids["_w"] = {
-            name: _as_slice(ids[name])
-            for name in ("_body", "_geom", "_collider", "_jnt", "_qadr", "_dadr", "_tendon")
-        }
-        ids["_w"]["_sphere"] = None if sphere is None else _as_slice(sphere)
-        ids["_w"]["_wrap_a"] = _as_slice(adr)
-        ids["_w"]["_wrap_b"] = _as_slice(adr + 1)
+        # ids only written by _apply (growth): evenly spaced, so kept as slices
+        written = (
+            "_geom",
+            "_sphere",
+            "_collider",
+            "_jnt",
+            "_dadr",
+            "_tendon",
+            "_wrap_a",
+            "_wrap_b",
+        )
+        for name in written:
+            if ids[name] is not None:
+                ids[name] = _as_slice(ids[name])
         ids["_seg_of_geom"] = {int(g): i for i, g in enumerate(collider)}
         ids["_obstacle_of_geom"] = {
             m.geom(f"obstacle_{k}").id: k for k in range(len(self.obstacles))
@@ -256,12 +269,11 @@ class VineSim:
         ids["_contype"] = int(m.geom_contype[collider[0]])
         ids["_conaffinity"] = int(m.geom_conaffinity[collider[0]])
         ids["_force"] = np.zeros(6)
-        ids["_centers"] = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
-        ids["_cx"], ids["_cy"] = ids["_centers"][:, :1].copy(), ids["_centers"][:, 1:].copy()
-        ids["_reach"] = np.array(
-            [o.radius + self.vine.robot_radius for o in self.obstacles], dtype=float
-        )
-        ids["_reach_col"] = ids["_reach"][:, None]
+        # obstacle centres and safe radii as (obstacle, 1) columns, against (point,) rows
+        centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
+        ids["_cx"], ids["_cy"] = centers[:, :1].copy(), centers[:, 1:].copy()
+        reach = [o.radius + self.vine.robot_radius for o in self.obstacles]
+        ids["_reach_col"] = np.array(reach, dtype=float).reshape(-1, 1)
         return ids
 
     def _chain(self, length: float) -> _Chain:
@@ -277,15 +289,15 @@ class VineSim:
                 self._chains.clear()
             p = chain_parameters(length, 0.0, self.vine, self.n_pool)
             n = int(np.count_nonzero(p.active))
-            h2 = self.sim_config.timestep**2  # settling metric M + h^2 K (module docstring)
+            joint_armature, tendon_armature = settling_armature(p, self.sim_config)
             chain = _Chain(
                 params=p,
                 n=n,
                 half=0.5 * p.edges,
                 contype=np.where(p.active, self._contype, 0),
                 conaffinity=np.where(p.active, self._conaffinity, 0),
-                joint_armature=self.sim_config.segment_mass + h2 * p.joint_stiffness,
-                tendon_armature=h2 * p.tendon_stiffness,
+                joint_armature=joint_armature,
+                tendon_armature=tendon_armature,
                 s_joint=np.concatenate([[0.0], np.cumsum(p.edges[: n - 1])]),
                 s_end=np.cumsum(p.edges[:n]),
             )
@@ -297,23 +309,23 @@ class VineSim:
 
         The rest angles follow the current target curvature (``kappa_t w_i``).
         """
-        m, p, w = self.model, chain.params, self._w
-        m.body_pos[w["_body"], 0] = p.offsets
+        m, p = self.model, chain.params
+        m.body_pos[self._body, 0] = p.offsets
         m.body_pos[self._tip_body, 0] = p.tip_offset
-        m.geom_size[w["_geom"], 1] = chain.half
-        m.geom_pos[w["_geom"], 0] = chain.half
-        if w["_sphere"] is not None:
-            m.geom_pos[w["_sphere"], 0] = p.edges
-        m.geom_contype[w["_collider"]] = chain.contype
-        m.geom_conaffinity[w["_collider"]] = chain.conaffinity
-        m.jnt_stiffness[w["_jnt"]] = p.joint_stiffness
-        m.dof_armature[w["_dadr"]] = chain.joint_armature
-        m.qpos_spring[w["_qadr"]] = self._kappa * p.weights
-        if self._tendon.size:
-            m.tendon_stiffness[w["_tendon"]] = p.tendon_stiffness
-            m.tendon_armature[w["_tendon"]] = chain.tendon_armature
-            m.wrap_prm[w["_wrap_a"]] = p.tendon_coef[:, 0]
-            m.wrap_prm[w["_wrap_b"]] = p.tendon_coef[:, 1]
+        m.geom_size[self._geom, 1] = chain.half
+        m.geom_pos[self._geom, 0] = chain.half
+        if self._sphere is not None:
+            m.geom_pos[self._sphere, 0] = p.edges
+        m.geom_contype[self._collider] = chain.contype
+        m.geom_conaffinity[self._collider] = chain.conaffinity
+        m.jnt_stiffness[self._jnt] = p.joint_stiffness
+        m.dof_armature[self._dadr] = chain.joint_armature
+        m.qpos_spring[self._qadr] = self._kappa * p.weights
+        if self.n_pool > 1:
+            m.tendon_stiffness[self._tendon] = p.tendon_stiffness
+            m.tendon_armature[self._tendon] = chain.tendon_armature
+            m.wrap_prm[self._wrap_a] = p.tendon_coef[:, 0]
+            m.wrap_prm[self._wrap_b] = p.tendon_coef[:, 1]
         self._params = p
         self._n = chain.n
         # arc position of each active joint and segment end, for the motion bound
@@ -411,7 +423,7 @@ class VineSim:
         kappa = check_finite("kappa", kappa)
         assert self._params is not None
         self._kappa = kappa
-        self.model.qpos_spring[self._w["_qadr"]] = kappa * self._params.weights
+        self.model.qpos_spring[self._qadr] = kappa * self._params.weights
 
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest until the vine reaches its quasi-static equilibrium.
@@ -446,7 +458,7 @@ class VineSim:
             mujoco.mj_step(m, d)  # leaves xpos (and ncon) at the start of the substep
             near = check and self._may_tunnel(np.abs(qpos[active] - q_start[active]))
             if near:
-                sweep = _Sweep(self._collision_points(), self._centers, self._reach)
+                sweep = _Sweep(self._collision_points(), self._cx, self._cy, self._reach_col)
                 new, end = self._new_depths(sweep)
                 if new.min() < -cfg.max_penetration:
                     self._cut_back(sweep, q_start, qpos.copy(), new, end)

@@ -444,8 +444,8 @@ def _make_env(
     reward_scale: float,
     seed: int,
     monitor: str | None,
-    near_base: float = 0.0,
-    distance_reward_scale: float | None = None,
+    near_base: float,
+    distance_reward_scale: float,
 ):
     def thunk() -> gym.Env:
         env = VineNavEnv.from_config(config)
@@ -453,9 +453,8 @@ def _make_env(
             env = NearBaseGoals(env, near_base, seed)
         env = TimeLimit(env, max_episode_steps=max_steps)
         env = Monitor(env, monitor, info_keywords=("is_success",))
-        drs = reward_scale if distance_reward_scale is None else distance_reward_scale
-        if reward_scale != 1.0 or drs != reward_scale:
-            env = ScaleReward(env, reward_scale, drs)
+        if reward_scale != 1.0 or distance_reward_scale != reward_scale:
+            env = ScaleReward(env, reward_scale, distance_reward_scale)
         env.reset(seed=seed)
         env.action_space.seed(seed)
         return env

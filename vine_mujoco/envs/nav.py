@@ -143,7 +143,7 @@ def reward_terms(d: float, config: NavConfig) -> tuple[float, float]:
     return 0.0, 1.0 - math.log1p(d) / math.log1p(config.d_max)
 
 
-# Unit offsets probed around a goal by VineNavEnv._goal_reachable: the goal and rings
+# Unit offsets probed around a goal by goal_reachable: the goal and rings
 # of 0.5 and 0.95 (times d_max) in 16 directions.
 _PROBE_OFFSETS = [(0.0, 0.0)] + [
     (r * math.cos(a), r * math.sin(a))

@@ -151,6 +151,28 @@ def test_cut_back_lands_a_segment_end_in_contact_instead_of_creeping():
     assert len(sim.contacts()) >= 2
 
 
+def test_a_logged_substep_start_reproduces_that_substep_to_rounding():
+    """What ``vine-mujoco bench`` relies on to time the env's substeps bare."""
+    from vine_mujoco.sim import VineState
+
+    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=2.0, kappa=0.7)
+    for _ in range(8):
+        sim.step(ds=0.1, dkappa=0.02)
+    assert sim.contacts()
+    for _ in range(5):
+        sim.substep_log = []
+        info = sim.step(ds=0.1, dkappa=0.02)
+        assert info.converged  # the last substep's end is the final state, unmodified
+        final = sim.data.qpos.copy()
+        length, kappa, qpos, warmstart = sim.substep_log[-1]
+        sim.substep_log = None
+        sim.set_state(VineState(length, kappa, qpos))
+        sim.data.qvel[:] = 0.0
+        sim.data.qacc_warmstart[:] = warmstart
+        mujoco.mj_step(sim.model, sim.data)
+        np.testing.assert_allclose(sim.data.qpos, final, rtol=0, atol=1e-15)
+
+
 def test_cached_chain_constants_equal_freshly_computed_ones():
     sim = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.3)
     for _ in range(25):
@@ -169,6 +191,25 @@ def test_cached_chain_constants_equal_freshly_computed_ones():
     np.testing.assert_allclose(m.body_pos[bodies, 0], p.offsets, rtol=1e-15)
     ten = [m.tendon(f"bend_{i}").id for i in range(n - 1)]
     np.testing.assert_allclose(m.tendon_stiffness[ten], p.tendon_stiffness, rtol=1e-15)
+
+
+@pytest.mark.parametrize("contact", ["ends", "chords"])
+def test_compiled_collision_points_are_mujocos_segment_ends_and_midpoints(contact):
+    from vine_mujoco.sweep import chain_points
+
+    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=3.37, kappa=0.4, contact=contact)
+    m, d = sim.model, sim.data
+    n = sim.n_segments
+    d.qpos[:] += np.random.default_rng(0).normal(0.0, 0.05, d.qpos.size)
+    mujoco.mj_kinematics(m, d)
+    ends = np.array([d.xpos[m.body(f"segment_{i}").id, :2] for i in range(1, n)])
+    ends = np.vstack([ends, d.site_xpos[m.site("tip").id, :2]])
+    out = np.empty((2 * n if contact == "chords" else n, 2))
+    chain_points(d.qpos, sim._q0, sim._edges, contact == "chords", out)
+    np.testing.assert_allclose(out[:n], ends, atol=1e-12)
+    if contact == "chords":
+        starts = np.vstack([[0.0, 0.0], ends[:-1]])
+        np.testing.assert_allclose(out[n:], 0.5 * (starts + ends), atol=1e-12)
 
 
 def test_as_slice_turns_only_evenly_spaced_ids_into_slices():

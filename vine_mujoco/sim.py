@@ -39,7 +39,9 @@ integrator (metric ``M + h D + h^2 K`` rebuilt and factorised every step, 80 us 
 before). The armature must be in the model when it is compiled: the contacts'
 regularisation comes from the compile-time mass matrix (compiled with the 1e-8 mass
 alone, contacts were too soft to hold the vine). The PGS solver diverges on this
-chain; the base scene uses Newton.
+chain; the base scene uses Newton. Between substeps, the tunnelling check, the cut-back
+and the convergence test are one call to compiled code (:mod:`vine_mujoco.sweep`,
+numba): in numpy they cost more than the physics.
 """
 
 from __future__ import annotations
@@ -69,9 +71,9 @@ from vine_mujoco.mjcf import (
     export_model,
     settling_armature,
 )
+from vine_mujoco.sweep import SETTLED, after_substep
 
 _LENGTH_EPS = 1e-9
-_cumsum = np.add.accumulate  # np.cumsum without its Python wrapper (hot path)
 _CHAIN_CACHE_SIZE = 1024
 
 
@@ -96,6 +98,7 @@ class _Chain:
     conaffinity: NDArray
     joint_armature: NDArray
     tendon_armature: NDArray
+    edges: NDArray
     s_joint: NDArray
     s_end: NDArray
 
@@ -109,24 +112,6 @@ def _as_slice(ids: NDArray) -> slice | NDArray:
     elif ids.size == 1:
         return slice(int(ids[0]), int(ids[0]) + 1)
     return ids
-
-
-class _Sweep:
-    """The start of one substep's collision-point paths, against every obstacle.
-
-    Arrays are (obstacle, point): ``rx, ry`` from each point to each centre (``cx, cy``,
-    columns), ``start`` the starting clearance (m) to each safe circle (radii ``reach``,
-    a column).
-    """
-
-    def __init__(self, p_start: NDArray, cx: NDArray, cy: NDArray, reach: NDArray) -> None:
-        self.x, self.y = p_start[:, 0].copy(), p_start[:, 1].copy()
-        self.rx = cx - self.x
-        self.ry = cy - self.y
-        self.reach = reach
-        self.start = np.hypot(self.rx, self.ry) - self.reach
-        self.touching = self.start < 0.0
-        self.any_touching = bool(self.touching.any())
 
 
 @dataclass(frozen=True)
@@ -182,9 +167,10 @@ class VineSim:
         self._kappa = 0.0
         self._params: ChainParameters | None = None
         self._contacts_current = False
-        self.substep_log: list[tuple[float, float, NDArray]] | None = None
-        """For benchmarks: when a list, :meth:`settle` appends (length, kappa_t, qpos) at
-        the start of every substep."""
+        self.substep_log: list[tuple[float, float, NDArray, NDArray]] | None = None
+        """For benchmarks: when a list, :meth:`settle` appends (length, kappa_t, qpos,
+        qacc_warmstart) at the start of every substep (the warm start is the solver's
+        starting point: a step is reproduced only with it)."""
         self.reset(length, kappa)
 
     # --- construction ----------------------------------------------------------------
@@ -247,6 +233,8 @@ class VineSim:
             raise RuntimeError("vine bodies or joints are not contiguous in the compiled model")
         ids["_e0"] = int(ends[0])
         ids["_q0"] = int(qadr[0])
+        ids["_body_w"] = _as_slice(ids["_body"])  # for writes; _body stays for reads
+        ids["_qadr_w"] = _as_slice(qadr)
         ids["_tip_site"] = m.site("tip").id
         # ids only written by _apply (growth): evenly spaced, so kept as slices
         written = (
@@ -269,11 +257,11 @@ class VineSim:
         ids["_contype"] = int(m.geom_contype[collider[0]])
         ids["_conaffinity"] = int(m.geom_conaffinity[collider[0]])
         ids["_force"] = np.zeros(6)
-        # obstacle centres and safe radii as (obstacle, 1) columns, against (point,) rows
+        # obstacle centres and safe radii (m), for vine_mujoco.sweep
         centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
-        ids["_cx"], ids["_cy"] = centers[:, :1].copy(), centers[:, 1:].copy()
         reach = [o.radius + self.vine.robot_radius for o in self.obstacles]
-        ids["_reach_col"] = np.array(reach, dtype=float).reshape(-1, 1)
+        ids["_ox"], ids["_oy"] = centers[:, 0].copy(), centers[:, 1].copy()
+        ids["_oreach"] = np.array(reach, dtype=float)
         return ids
 
     def _chain(self, length: float) -> _Chain:
@@ -298,6 +286,7 @@ class VineSim:
                 conaffinity=np.where(p.active, self._conaffinity, 0),
                 joint_armature=joint_armature,
                 tendon_armature=tendon_armature,
+                edges=p.edges[:n].copy(),
                 s_joint=np.concatenate([[0.0], np.cumsum(p.edges[: n - 1])]),
                 s_end=np.cumsum(p.edges[:n]),
             )
@@ -310,7 +299,7 @@ class VineSim:
         The rest angles follow the current target curvature (``kappa_t w_i``).
         """
         m, p = self.model, chain.params
-        m.body_pos[self._body, 0] = p.offsets
+        m.body_pos[self._body_w, 0] = p.offsets
         m.body_pos[self._tip_body, 0] = p.tip_offset
         m.geom_size[self._geom, 1] = chain.half
         m.geom_pos[self._geom, 0] = chain.half
@@ -320,7 +309,7 @@ class VineSim:
         m.geom_conaffinity[self._collider] = chain.conaffinity
         m.jnt_stiffness[self._jnt] = p.joint_stiffness
         m.dof_armature[self._dadr] = chain.joint_armature
-        m.qpos_spring[self._qadr] = self._kappa * p.weights
+        m.qpos_spring[self._qadr_w] = self._kappa * p.weights
         if self.n_pool > 1:
             m.tendon_stiffness[self._tendon] = p.tendon_stiffness
             m.tendon_armature[self._tendon] = chain.tendon_armature
@@ -328,7 +317,8 @@ class VineSim:
             m.wrap_prm[self._wrap_b] = p.tendon_coef[:, 1]
         self._params = p
         self._n = chain.n
-        # arc position of each active joint and segment end, for the motion bound
+        # active segment lengths, arc position of each active joint and segment end
+        self._edges = chain.edges
         self._s_joint = chain.s_joint
         self._s_end = chain.s_end
 
@@ -408,7 +398,7 @@ class VineSim:
             self.data.qpos[self._qadr[:old_n]] = q
         chain = self._chain(new_length)
         if chain.n > old_n:
-            self.data.qpos[self._qadr[old_n : chain.n]] = (
+            self.data.qpos[self._q0 + old_n : self._q0 + chain.n] = (
                 self._kappa * chain.params.weights[old_n : chain.n]
             )
         self._apply(chain)
@@ -423,7 +413,7 @@ class VineSim:
         kappa = check_finite("kappa", kappa)
         assert self._params is not None
         self._kappa = kappa
-        self.model.qpos_spring[self._qadr] = kappa * self._params.weights
+        self.model.qpos_spring[self._qadr_w] = kappa * self._params.weights
 
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest until the vine reaches its quasi-static equilibrium.
@@ -444,31 +434,36 @@ class VineSim:
         qpos, qvel = d.qpos, d.qvel
         cfg = self.sim_config
         tol = cfg.tolerance / m.opt.timestep
-        check = bool(self.obstacles)
         q_start = qpos.copy()
+        qvel[:] = 0.0
         converged = False
         k = 0
-        active = slice(self._q0, self._q0 + self._n)  # active joints (contiguous qpos)
         log = self.substep_log
+        q0, edges, s_joint, s_end = self._q0, self._edges, self._s_joint, self._s_end
+        cx, cy, reach, pen = self._ox, self._oy, self._oreach, cfg.max_penetration
+        chords = self.contact == "chords"
         for k in range(1, cfg.max_substeps + 1):  # noqa: B007
-            q_start[:] = qpos
             if log is not None:
-                log.append((self._length, self._kappa, q_start.copy()))
-            qvel[:] = 0.0
+                log.append((self._length, self._kappa, qpos.copy(), d.qacc_warmstart.copy()))
             mujoco.mj_step(m, d)  # leaves xpos (and ncon) at the start of the substep
-            near = check and self._may_tunnel(np.abs(qpos[active] - q_start[active]))
-            if near:
-                sweep = _Sweep(self._collision_points(), self._cx, self._cy, self._reach_col)
-                new, end = self._new_depths(sweep)
-                if new.min() < -cfg.max_penetration:
-                    self._cut_back(sweep, q_start, qpos.copy(), new, end)
-                    continue
-            elif d.ncon == 0:
-                # No contact and none reachable: the energy is quadratic in the joint
-                # angles, so this Newton step landed on the equilibrium (to M / h^2 K).
-                converged = True
-                break
-            if np.maximum.reduce(np.abs(qvel)) < tol:
+            # tunnelling check / cut-back, convergence, next substep from rest
+            status = after_substep(
+                q_start,
+                qpos,
+                qvel,
+                d.ncon,
+                tol,
+                q0,
+                edges,
+                s_joint,
+                s_end,
+                cx,
+                cy,
+                reach,
+                pen,
+                chords,
+            )
+            if status == SETTLED:
                 converged = True
                 break
         # Positions of the final state; contacts and their forces stay those of the last
@@ -476,106 +471,6 @@ class VineSim:
         mujoco.mj_kinematics(m, d)
         self._contacts_current = converged
         return SettleInfo(k, converged)
-
-    def _may_tunnel(self, dq: NDArray) -> bool:
-        """Whether a segment end that starts clear of every obstacle may reach one.
-
-        Uses the current ``xpos`` (the substep's start) and a bound on each end's motion:
-        a hinge turning by dq_j moves a point s further along the body by at most
-        ``dq_j * s``. Ends already in contact are held by MuJoCo's contact constraint.
-        """
-        if self.contact != "ends":
-            return True  # chord midpoints: keep the plain swept test
-        pts = self.data.xpos[self._e0 : self._e0 + self._n]
-        clear = np.hypot(pts[:, 0] - self._cx, pts[:, 1] - self._cy) - self._reach_col
-        # bound_i = sum_{j <= i} dq_j (s_end_i - s_joint_j)
-        bound = self._s_end * _cumsum(dq) - _cumsum(dq * self._s_joint)
-        bound += self.sim_config.max_penetration
-        return bool(((clear > 0.0) & (clear < bound)).any())
-
-    def _collision_points(self) -> NDArray:
-        """Points whose paths are checked for tunnelling, from the current ``xpos``.
-
-        Segment ends 1..n: an inactive segment's body sits at the tip, so the ends are
-        the origins of bodies ``segment_1 .. segment_n`` (``tip`` for a full pool).
-        """
-        pts = self.data.xpos[self._e0 : self._e0 + self._n, :2]
-        if self.contact == "chords":
-            ends = np.vstack([np.zeros((1, 2)), pts])
-            pts = np.vstack([pts, 0.5 * (ends[:-1] + ends[1:])])
-        return pts
-
-    def _new_depths(self, sweep: _Sweep) -> tuple[NDArray, NDArray]:
-        """New depth of every collision point's path from the sweep's start to ``qpos``.
-
-        Returns ``(new, end)``, per point and least over the obstacles (m; negative
-        inside an obstacle's safe circle). ``end`` is the clearance of the point where
-        it ends. ``new`` is the closest approach of its straight path to the safe
-        circle; a point that starts in contact is held on the surface by MuJoCo's
-        contact and slides along it, so the chord of its path (which cuts into the
-        circle) does not apply: its ``new`` is its end depth less its starting depth
-        (its soft-contact penetration is not new).
-        """
-        mujoco.mj_kinematics(self.model, self.data)
-        p_end = self._collision_points()
-        sx = p_end[:, 0] - sweep.x
-        sy = p_end[:, 1] - sweep.y
-        rx, ry = sweep.rx, sweep.ry
-        t = np.minimum(np.maximum((rx * sx + ry * sy) / (sx * sx + sy * sy + 1e-300), 0.0), 1.0)
-        new = np.hypot(rx - t * sx, ry - t * sy) - sweep.reach
-        end = np.hypot(rx - sx, ry - sy) - sweep.reach
-        if sweep.any_touching:
-            new = np.where(sweep.touching, end - sweep.start, new)
-        return np.minimum.reduce(new), np.minimum.reduce(end)
-
-    def _cut_back(
-        self, sweep: _Sweep, q_from: NDArray, q_to: NDArray, new: NDArray, end: NDArray
-    ) -> None:
-        """Move along ``q_from -> q_to`` to where the vine just touches an obstacle.
-
-        ``new`` and ``end`` are :meth:`_new_depths` at ``q_to``. The point that goes
-        deepest is brought to an end depth within ``[-max_penetration, 0]`` (aiming at
-        the middle) by regula falsi (Illinois) on the fraction of the substep (hinge
-        angles interpolate linearly), with no other point's path deeper than
-        ``max_penetration``; if another is, it becomes the point to land. Landing just
-        inside matters: MuJoCo constrains the contact from the next substep on, while a
-        point left clear would jump in again.
-        """
-        d = self.data
-        pen = self.sim_config.max_penetration
-        target = -0.5 * pen
-        i = int(np.argmin(new))
-        lo, hi = 0.0, 1.0
-        end_lo = sweep.start.min(axis=0)  # end clearances at the fraction lo
-        f_lo, f_hi = end_lo[i] - target, end[i] - target
-        side = 0
-        for _ in range(40):
-            mid = lo + (hi - lo) * f_lo / (f_lo - f_hi)
-            if not lo < mid < hi:
-                mid = 0.5 * (lo + hi)
-            d.qpos[:] = q_from + mid * (q_to - q_from)
-            new, end = self._new_depths(sweep)
-            worst = int(np.argmin(new))
-            if new[worst] < -pen and worst != i:
-                i = worst  # another point goes too deep first: land that one
-                hi, f_hi = mid, end[i] - target
-                f_lo = end_lo[i] - target
-                side = 0
-            elif new[i] < -pen or end[i] < -pen:
-                hi, f_hi = mid, end[i] - target
-                if side == -1:
-                    f_lo *= 0.5  # Illinois: the bracket end kept twice is weighted down
-                side = -1
-            elif end[i] > 0.0:
-                lo, f_lo, end_lo = mid, end[i] - target, end
-                if side == 1:
-                    f_hi *= 0.5
-                side = 1
-            else:
-                break
-        else:
-            d.qpos[:] = q_from + lo * (q_to - q_from)
-        d.qvel[:] = 0.0
 
     def ramp_target_curvature(self, kappa: float, steps: int = 20) -> list[SettleInfo]:
         """Quasi-static continuation: ramp kappa_t to ``kappa`` in ``steps`` equal increments.
@@ -616,7 +511,7 @@ class VineSim:
 
     def joint_angles(self) -> NDArray[np.float64]:
         """Angles q_i of the active joints (rad), base first."""
-        return self.data.qpos[self._qadr[: self.n_segments]].copy()
+        return self.data.qpos[self._q0 : self._q0 + self.n_segments].copy()
 
     def curvatures(self) -> NDArray[np.float64]:
         """Discrete curvature ``q_i / w_i`` at each active joint (1/m), base first."""

@@ -1,0 +1,282 @@
+"""Conservative advancement of one settling substep, compiled with numba.
+
+MuJoCo only constrains contacts that exist at the start of a step, so after every
+substep :class:`vine_mujoco.sim.VineSim` asks :func:`check_substep` whether the straight
+path of a collision point (segment ends; chord midpoints too) from the substep's start
+to its end went deeper than ``max_penetration`` into an obstacle's safe circle
+(radius ``r_o + r_r``, paper Eq. 4), and if so cuts the substep back to where the first
+such point lands just inside. It runs once per substep: in numpy it was about 20
+array calls per substep and per cut-back iteration, more Python than the physics, so
+it is one compiled call. The collision points come from the joint angles by the planar
+forward kinematics of the chain (the positions MuJoCo's ``mj_kinematics`` gives, to
+rounding; a test checks it), so trial configurations need no MuJoCo call.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+NOT_NEAR = 0
+"""No point that starts clear of every obstacle can have reached one: nothing to do."""
+CLEAR = 1
+"""A point could reach an obstacle, but no path went deeper than ``max_penetration``."""
+CUT_BACK = 2
+"""The substep was cut back: ``qpos`` and ``qvel`` were rewritten (velocities zero)."""
+
+
+@njit(cache=True)
+def chain_points(q: NDArray, q0: int, edges: NDArray, chords: bool, out: NDArray) -> None:
+    """Collision points of the planar chain with joint angles ``q[q0 : q0 + n]``.
+
+    Row ``i < n`` is the end of segment ``i`` (the origin of body ``segment_{i+1}``,
+    or ``tip``); with ``chords`` rows ``n + i`` are the segments' chord midpoints.
+    ``edges`` are the ``n`` active segment lengths; the base sits at the origin along x.
+    """
+    n = edges.size
+    phi = 0.0
+    x = 0.0
+    y = 0.0
+    for i in range(n):
+        phi += q[q0 + i]
+        nx = x + edges[i] * math.cos(phi)
+        ny = y + edges[i] * math.sin(phi)
+        out[i, 0] = nx
+        out[i, 1] = ny
+        if chords:
+            out[n + i, 0] = 0.5 * (x + nx)
+            out[n + i, 1] = 0.5 * (y + ny)
+        x = nx
+        y = ny
+
+
+@njit(cache=True)
+def _depths(
+    p0: NDArray,
+    p1: NDArray,
+    start: NDArray,
+    cx: NDArray,
+    cy: NDArray,
+    reach: NDArray,
+    new: NDArray,
+    end: NDArray,
+) -> None:
+    """Per point, least over the obstacles: ``new`` depth of its path and ``end`` clearance.
+
+    ``new`` is the closest approach of the straight path ``p0 -> p1`` to the safe circle;
+    a point that starts inside (``start < 0``: held on the surface by MuJoCo's contact,
+    sliding along it) is judged by its end depth less its starting depth instead, since
+    the chord of its path cuts into the circle and its soft-contact penetration is not new.
+    """
+    n_pts = p0.shape[0]
+    for i in range(n_pts):
+        sx = p1[i, 0] - p0[i, 0]
+        sy = p1[i, 1] - p0[i, 1]
+        ss = sx * sx + sy * sy + 1e-300
+        best_new = math.inf
+        best_end = math.inf
+        for k in range(cx.size):
+            rx = cx[k] - p0[i, 0]
+            ry = cy[k] - p0[i, 1]
+            e = math.hypot(rx - sx, ry - sy) - reach[k]
+            if start[k, i] < 0.0:
+                d = e - start[k, i]
+            else:
+                t = min(max((rx * sx + ry * sy) / ss, 0.0), 1.0)
+                d = math.hypot(rx - t * sx, ry - t * sy) - reach[k]
+            best_new = min(best_new, d)
+            best_end = min(best_end, e)
+        new[i] = best_new
+        end[i] = best_end
+
+
+@njit(cache=True)
+def check_substep(
+    q_start: NDArray,
+    qpos: NDArray,
+    qvel: NDArray,
+    q0: int,
+    edges: NDArray,
+    s_joint: NDArray,
+    s_end: NDArray,
+    cx: NDArray,
+    cy: NDArray,
+    reach: NDArray,
+    max_penetration: float,
+    chords: bool,
+) -> int:
+    """Check the substep ``q_start -> qpos`` for tunnelling; cut it back if needed.
+
+    Args:
+        q_start: Joint angles at the substep's start (the whole ``qpos``).
+        qpos: Joint angles at its end (MuJoCo's ``qpos``; rewritten on a cut-back).
+        qvel: MuJoCo's ``qvel`` (zeroed on a cut-back).
+        q0: Address of the first vine joint in ``qpos``.
+        edges: Lengths of the ``n`` active segments (m).
+        s_joint: Arc position of each active joint (m).
+        s_end: Arc position of each segment end (m).
+        cx: Obstacle centres, x (m).
+        cy: Obstacle centres, y (m).
+        reach: Safe radii ``r_o + r_r`` (m).
+        max_penetration: Deepest new penetration a substep may make (m).
+        chords: Whether chord midpoints are collision points too.
+
+    Returns:
+        :data:`NOT_NEAR`, :data:`CLEAR` or :data:`CUT_BACK`.
+
+    Segment ends only (``chords`` false): a point that starts clear is checked only if
+    its motion bound could carry it to an obstacle; a hinge turning by dq_j moves a
+    point at arc position s further along the body by at most ``dq_j (s - s_j)``.
+    The cut-back brings the point that goes deepest to an end depth within
+    ``[-max_penetration, 0]`` (aiming at the middle) by regula falsi (Illinois) on the
+    fraction of the substep, hinge angles interpolating linearly, with no other
+    point's path deeper than ``max_penetration`` (if one is, it becomes the point to
+    land). Landing just inside matters: MuJoCo constrains the contact from the next
+    substep on, while a point left clear would jump in again.
+    """
+    n = edges.size
+    n_obs = cx.size
+    n_pts = 2 * n if chords else n
+    p0 = np.empty((n_pts, 2))
+    chain_points(q_start, q0, edges, chords, p0)
+    start = np.empty((n_obs, n_pts))
+    for k in range(n_obs):
+        for i in range(n_pts):
+            start[k, i] = math.hypot(p0[i, 0] - cx[k], p0[i, 1] - cy[k]) - reach[k]
+    if not chords:
+        near = False
+        c1 = 0.0  # sum_{j <= i} dq_j
+        c2 = 0.0  # sum_{j <= i} dq_j s_j
+        for i in range(n):
+            dq = abs(qpos[q0 + i] - q_start[q0 + i])
+            c1 += dq
+            c2 += dq * s_joint[i]
+            bound = s_end[i] * c1 - c2 + max_penetration
+            for k in range(n_obs):
+                if 0.0 < start[k, i] < bound:
+                    near = True
+        if not near:
+            return NOT_NEAR
+    p1 = np.empty((n_pts, 2))
+    new = np.empty(n_pts)
+    end = np.empty(n_pts)
+    chain_points(qpos, q0, edges, chords, p1)
+    _depths(p0, p1, start, cx, cy, reach, new, end)
+    i = int(np.argmin(new))
+    if new[i] >= -max_penetration:
+        return CLEAR
+    q_to = qpos.copy()
+    pen = max_penetration
+    target = -0.5 * pen
+    end_lo = np.empty(n_pts)  # end clearances at the fraction lo
+    for j in range(n_pts):
+        end_lo[j] = start[0, j]
+        for k in range(1, n_obs):
+            end_lo[j] = min(end_lo[j], start[k, j])
+    lo, hi = 0.0, 1.0
+    f_lo, f_hi = end_lo[i] - target, end[i] - target
+    side = 0
+    done = False
+    for _ in range(40):
+        mid = lo + (hi - lo) * f_lo / (f_lo - f_hi)
+        if not lo < mid < hi:
+            mid = 0.5 * (lo + hi)
+        for j in range(qpos.size):
+            qpos[j] = q_start[j] + mid * (q_to[j] - q_start[j])
+        chain_points(qpos, q0, edges, chords, p1)
+        _depths(p0, p1, start, cx, cy, reach, new, end)
+        worst = int(np.argmin(new))
+        if new[worst] < -pen and worst != i:
+            i = worst  # another point goes too deep first: land that one
+            hi, f_hi = mid, end[i] - target
+            f_lo = end_lo[i] - target
+            side = 0
+        elif new[i] < -pen or end[i] < -pen:
+            hi, f_hi = mid, end[i] - target
+            if side == -1:
+                f_lo *= 0.5  # Illinois: the bracket end kept twice is weighted down
+            side = -1
+        elif end[i] > 0.0:
+            lo, f_lo = mid, end[i] - target
+            end_lo[:] = end
+            if side == 1:
+                f_hi *= 0.5
+            side = 1
+        else:
+            done = True
+            break
+    if not done:
+        for j in range(qpos.size):
+            qpos[j] = q_start[j] + lo * (q_to[j] - q_start[j])
+    qvel[:] = 0.0
+    return CUT_BACK
+
+
+CONTINUE = 0
+"""The settle goes on: ``q_start`` now holds the next substep's start, ``qvel`` is zero."""
+SETTLED = 1
+"""The vine is at equilibrium (to the tolerance)."""
+
+
+@njit(cache=True)
+def after_substep(
+    q_start: NDArray,
+    qpos: NDArray,
+    qvel: NDArray,
+    ncon: int,
+    tol_velocity: float,
+    q0: int,
+    edges: NDArray,
+    s_joint: NDArray,
+    s_end: NDArray,
+    cx: NDArray,
+    cy: NDArray,
+    reach: NDArray,
+    max_penetration: float,
+    chords: bool,
+) -> int:
+    """Everything between two settling substeps, in one call.
+
+    Checks the substep for tunnelling (:func:`check_substep`, cutting it back if
+    needed; no obstacles: nothing to check), then whether the settle is done: after one
+    substep when no contact is active (``ncon`` 0) or reachable (the energy is then
+    quadratic in the joint angles and the Newton step exact), or when no joint moved
+    faster than ``tol_velocity``. Otherwise prepares the next substep: ``q_start``
+    takes ``qpos`` and ``qvel`` is zeroed (each substep starts from rest).
+
+    Returns:
+        :data:`CONTINUE` or :data:`SETTLED`.
+    """
+    near = False
+    if cx.size > 0:
+        status = check_substep(
+            q_start,
+            qpos,
+            qvel,
+            q0,
+            edges,
+            s_joint,
+            s_end,
+            cx,
+            cy,
+            reach,
+            max_penetration,
+            chords,
+        )
+        if status == CUT_BACK:
+            q_start[:] = qpos
+            return CONTINUE
+        near = status != NOT_NEAR
+    if not near and ncon == 0:
+        return SETTLED
+    fastest = 0.0
+    for j in range(qvel.size):
+        fastest = max(fastest, abs(qvel[j]))
+    if fastest < tol_velocity:
+        return SETTLED
+    q_start[:] = qpos
+    qvel[:] = 0.0
+    return CONTINUE

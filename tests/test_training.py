@@ -297,3 +297,44 @@ def test_training_reward_scales_the_papers_two_terms_separately():
         _, r_s, *_ = scaled.step(action)
         assert r == info["reward_goal"] + info["reward_distance"]
         assert r_s == pytest.approx(0.01 * info["reward_goal"] + 0.005 * info["reward_distance"])
+
+
+def test_failed_goal_replay_replays_missed_goals_until_they_succeed():
+    from gymnasium.wrappers import TimeLimit
+
+    from vine_mujoco.train import FailedGoalReplay
+
+    env = FailedGoalReplay(TimeLimit(VineNavEnv(backend="analytic"), 3), p=1.0, seed=0)
+    env.reset(seed=0, options={"goal": (3.0, -2.0)})  # out of reach in 3 steps
+    for _ in range(3):
+        *_, terminated, truncated, info = env.step(2)
+    assert truncated and not info["is_success"]
+    assert env.failed == [(3.0, -2.0)]
+    _, info = env.reset()
+    assert tuple(info["goal"]) == (3.0, -2.0)  # p = 1: the failed goal comes back
+    env.failed = [(1.05, 0.0)]  # next to the start tip (1, 0.005): reached at once
+    env.reset()
+    *_, terminated, truncated, info = env.step(2)
+    assert terminated and info["is_success"] and env.failed == []
+    env.reset()  # an empty list: the env's own goal
+    assert env.failed == []
+
+
+def test_init_model_starts_training_from_the_given_agents_weights(tmp_path):
+    import torch
+
+    first = train(str(tiny_preset(tmp_path)), out=tmp_path / "a", progress=False)
+    source = DQN.load(first["best_model"], device="cpu")
+    # 300 steps: fewer than the 20 episodes before learning starts, so no update
+    path = tiny_preset(tmp_path, timesteps=300, seed=1, init_model=first["best_model"])
+    train(str(path), out=tmp_path / "b", progress=False)
+    tuned = DQN.load(tmp_path / "b" / "final_model.zip", device="cpu").policy.state_dict()
+    for name, value in source.policy.state_dict().items():
+        assert torch.equal(value, tuned[name]), name
+    fresh = tiny_preset(tmp_path, timesteps=300, seed=1)  # the same run without init_model
+    train(str(fresh), out=tmp_path / "c", progress=False)
+    other = DQN.load(tmp_path / "c" / "final_model.zip", device="cpu").policy.state_dict()
+    assert not torch.equal(other["q_net.q_net.0.weight"], tuned["q_net.q_net.0.weight"])
+    bad = tiny_preset(tmp_path, init_model=str(tmp_path / "missing.zip"))
+    with pytest.raises(ValueError, match="init_model"):
+        load_preset(str(bad))

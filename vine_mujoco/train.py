@@ -58,6 +58,8 @@ _TOP_KEYS = {
     "learning_starts_episodes",
     "eval",
     "near_base_goals",
+    "failed_goal_replay",
+    "init_model",
 }
 _DQN_KEYS = {
     "learning_rate",
@@ -146,6 +148,12 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
     nb = p.setdefault("near_base_goals", 0.0)
     if not (isinstance(nb, (int, float)) and 0.0 <= nb <= 1.0):
         raise ValueError(f"preset near_base_goals must be in [0, 1], got {nb!r}")
+    fg = p.setdefault("failed_goal_replay", 0.0)
+    if isinstance(fg, bool) or not (isinstance(fg, (int, float)) and 0.0 <= fg <= 1.0):
+        raise ValueError(f"preset failed_goal_replay must be in [0, 1], got {fg!r}")
+    init = p.setdefault("init_model", None)
+    if init is not None and not (isinstance(init, str) and Path(init).is_file()):
+        raise ValueError(f"preset init_model must be the path of a saved agent, got {init!r}")
     ev = p.setdefault("eval", {})
     ev.setdefault("freq", 10_000)
     ev.setdefault("episodes", 50)
@@ -159,6 +167,16 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
 
 
 # --- the network's input ---------------------------------------------------------------
+def _arc_tip(s: torch.Tensor, k: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Tip of the free constant-curvature arc of length ``s``, curvature ``k`` (Eq. 1-2)."""
+    a = k * s
+    small = a.abs() < 1e-4
+    safe = torch.where(small, torch.ones_like(a), a)
+    sinc = torch.where(small, 1 - a * a / 6, torch.sin(safe) / safe)
+    cosc = torch.where(small, a / 2, (1 - torch.cos(safe)) / safe)
+    return s * sinc, s * cosc
+
+
 class ObservationFeatures(BaseFeaturesExtractor):
     """Scale the paper's 9-D observation by its bounds; optionally add arc features.
 
@@ -168,8 +186,11 @@ class ObservationFeatures(BaseFeaturesExtractor):
     kappa). ``features="loop"`` adds, for each extreme curvature +-kappa_max, the
     distance from the goal to that free circle and the length at which the tip next
     passes its point nearest the goal, relative to s: goals near the base are reached
-    by such loops. The
-    observation itself stays the paper's.
+    by such loops. The observation itself stays the paper's.
+
+    Args:
+        observation_space: The env's observation space (bounds scale the inputs).
+        features: One of :data:`FEATURES`.
     """
 
     def __init__(self, observation_space: gym.spaces.Box, features: str = "raw") -> None:
@@ -188,12 +209,7 @@ class ObservationFeatures(BaseFeaturesExtractor):
         if self.features == "raw":
             return x
         s, k, xg, yg = obs[:, 0], obs[:, 1], obs[:, 4], obs[:, 5]
-        a = k * s
-        small = a.abs() < 1e-4
-        safe = torch.where(small, torch.ones_like(a), a)
-        sinc = torch.where(small, 1 - a * a / 6, torch.sin(safe) / safe)
-        cosc = torch.where(small, a / 2, (1 - torch.cos(safe)) / safe)
-        tx, ty = s * sinc, s * cosc  # Eq. 1-2, planar: tip of the free arc
+        tx, ty = _arc_tip(s, k)  # Eq. 1-2, planar: tip of the free arc
         r = torch.sqrt(xg * xg + yg * yg).clamp_min(1e-6)
         phi = torch.atan2(yg, xg)  # the arc through the goal turns by 2 phi
         sin_phi = torch.sin(phi)
@@ -255,6 +271,45 @@ class NearBaseGoals(gym.Wrapper):
                     break
             options["goal"] = goal
         return self.env.reset(seed=seed, options=options)
+
+
+class FailedGoalReplay(gym.Wrapper):
+    """Training only: sometimes replay a goal the agent failed on (wraps the time limit).
+
+    A goal whose episode ends without success (truncated) joins a list of at most
+    ``capacity`` goals (oldest dropped); it leaves the list once an episode on it
+    succeeds. With probability ``p`` per episode (and a non-empty list) the goal is
+    drawn from the list. Training then dwells on the goals the agent misses (near-base
+    loops, goals behind the obstacle) without a hand-made curriculum.
+    """
+
+    def __init__(self, env: gym.Env, p: float, seed: int, capacity: int = 500) -> None:
+        super().__init__(env)
+        self.p = float(p)
+        self.capacity = int(capacity)
+        self.rng = np.random.default_rng(seed)
+        self.failed: list[tuple[float, float]] = []
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Reset, sometimes with a goal failed before."""
+        options = dict(options or {})
+        if "goal" not in options and self.failed and self.rng.random() < self.p:
+            options["goal"] = self.failed[int(self.rng.integers(len(self.failed)))]
+        return self.env.reset(seed=seed, options=options)
+
+    def step(self, action):
+        """Step; at an episode's end, update the list of failed goals."""
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if terminated or truncated:
+            goal = (float(info["goal"][0]), float(info["goal"][1]))
+            if info["is_success"]:
+                if goal in self.failed:
+                    self.failed.remove(goal)
+            elif goal not in self.failed:
+                self.failed.append(goal)
+                if len(self.failed) > self.capacity:
+                    self.failed.pop(0)
+        return obs, reward, terminated, truncated, info
 
 
 class ScaleReward(gym.Wrapper):
@@ -446,12 +501,15 @@ def _make_env(
     monitor: str | None,
     near_base: float,
     distance_reward_scale: float,
+    failed_goals: float = 0.0,
 ):
     def thunk() -> gym.Env:
         env = VineNavEnv.from_config(config)
         if near_base > 0.0 and config.goal is None:
             env = NearBaseGoals(env, near_base, seed)
         env = TimeLimit(env, max_episode_steps=max_steps)
+        if failed_goals > 0.0 and config.goal is None:
+            env = FailedGoalReplay(env, failed_goals, seed + 1)
         env = Monitor(env, monitor, info_keywords=("is_success",))
         if reward_scale != 1.0 or distance_reward_scale != reward_scale:
             env = ScaleReward(env, reward_scale, distance_reward_scale)
@@ -520,6 +578,7 @@ def train(
             str(out / (f"env{k}.monitor.csv" if n > 1 else "monitor.csv")),
             float(p["near_base_goals"]),
             float(p["distance_reward_scale"]),
+            float(p["failed_goal_replay"]),
         )
         for k in range(n)
     ]
@@ -547,6 +606,9 @@ def train(
             verbose=0,
             **kwargs,
         )
+        if p["init_model"] is not None:  # fine-tuning: start from a trained agent's weights
+            source = DQN.load(p["init_model"], device="cpu")
+            model.policy.load_state_dict(source.policy.state_dict())
     model.set_logger(configure(str(out), ["csv", "tensorboard"]))
     ex = p["exploration"]
     sched = EpisodeSchedule(

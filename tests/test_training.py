@@ -9,7 +9,7 @@ from stable_baselines3 import DQN
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.evaluate import evaluate, read_goals
 from vine_mujoco.report import make_report
-from vine_mujoco.train import list_presets, load_preset, train
+from vine_mujoco.train import check_preset, list_presets, load_preset, train
 
 FIELDS = (
     "success_rate",
@@ -338,3 +338,21 @@ def test_init_model_starts_training_from_the_given_agents_weights(tmp_path):
     bad = tiny_preset(tmp_path, init_model=str(tmp_path / "missing.zip"))
     with pytest.raises(ValueError, match="init_model"):
         load_preset(str(bad))
+
+
+def test_potential_shaping_pays_the_drop_in_distance_and_keeps_the_success_reward():
+    from vine_mujoco.train import ScaleReward
+
+    env = ScaleReward(VineNavEnv(backend="analytic"), 0.01, 2.0, potential=True, gamma=0.9)
+    _, info = env.reset(seed=0, options={"goal": (1.25, 0.0)})
+    d_prev = info["distance"]
+    for action in [2, 3, 3, 3]:  # hold, then grow towards the goal until it is reached
+        _, r, terminated, _, info = env.step(action)
+        d_next = 0.0 if terminated else info["distance"]
+        assert r == pytest.approx(0.01 * info["reward_goal"] + 2.0 * (d_prev - 0.9 * d_next))
+        d_prev = info["distance"]
+        if terminated:
+            break
+    assert terminated and info["reward_goal"] == 1000.0
+    with pytest.raises(ValueError, match="distance_reward"):
+        check_preset({**load_preset("varying-goal"), "distance_reward": "linear"})

@@ -51,6 +51,7 @@ _TOP_KEYS = {
     "seed",
     "reward_scale",
     "distance_reward_scale",
+    "distance_reward",
     "features",
     "net_arch",
     "dqn",
@@ -124,6 +125,10 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
     drs = p["distance_reward_scale"]
     if not (isinstance(drs, (int, float)) and drs > 0):
         raise ValueError(f"preset distance_reward_scale must be > 0, got {drs!r}")
+    if p.setdefault("distance_reward", "paper") not in ("paper", "potential"):
+        raise ValueError(
+            f"preset distance_reward must be 'paper' or 'potential', got {p['distance_reward']!r}"
+        )
     p.setdefault("features", "raw")
     if p["features"] not in FEATURES:
         raise ValueError(f"preset features must be one of {FEATURES}, got {p['features']!r}")
@@ -317,18 +322,47 @@ class ScaleReward(gym.Wrapper):
 
     The terms are the env's ``info["reward_goal"]`` and ``info["reward_distance"]``
     (they sum to the paper's reward); with equal scales this is the paper's reward times
-    ``scale``. Evaluation always uses the paper's reward.
+    ``scale``. With ``potential=True`` the distance term is replaced by potential-based
+    shaping on the tip-goal distance d (Ng, Harada and Russell 1999): ``distance_scale *
+    (d - gamma * d')`` per step, with ``d' = 0`` once the goal is reached. It sums along
+    any path to the difference of the potentials, so it does not change which policy is
+    optimal for the success reward, which is then the fewest steps (the planner's); the
+    paper's term instead charges every step by its distance, so a loop that swings away
+    from the goal before it comes back costs more than stalling near it. Evaluation
+    always uses the paper's reward.
     """
 
-    def __init__(self, env: gym.Env, scale: float, distance_scale: float | None = None) -> None:
+    def __init__(
+        self,
+        env: gym.Env,
+        scale: float,
+        distance_scale: float | None = None,
+        potential: bool = False,
+        gamma: float = 0.99,
+    ) -> None:
         super().__init__(env)
         self.scale = float(scale)
         self.distance_scale = self.scale if distance_scale is None else float(distance_scale)
+        self.potential = bool(potential)
+        self.gamma = float(gamma)
+        self._d = 0.0
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Reset; remember the starting distance for the potential."""
+        obs, info = self.env.reset(seed=seed, options=options)
+        self._d = float(info["distance"])
+        return obs, info
 
     def step(self, action):
         """Step, rescaling the reward terms."""
         obs, _, terminated, truncated, info = self.env.step(action)
-        reward = self.scale * info["reward_goal"] + self.distance_scale * info["reward_distance"]
+        if self.potential:
+            d = 0.0 if terminated else float(info["distance"])
+            shaping = self._d - self.gamma * d
+            self._d = float(info["distance"])
+        else:
+            shaping = info["reward_distance"]
+        reward = self.scale * info["reward_goal"] + self.distance_scale * shaping
         return obs, reward, terminated, truncated, info
 
 
@@ -502,6 +536,8 @@ def _make_env(
     near_base: float,
     distance_reward_scale: float,
     failed_goals: float = 0.0,
+    potential: bool = False,
+    gamma: float = 0.99,
 ):
     def thunk() -> gym.Env:
         env = VineNavEnv.from_config(config)
@@ -511,8 +547,8 @@ def _make_env(
         if failed_goals > 0.0 and config.goal is None:
             env = FailedGoalReplay(env, failed_goals, seed + 1)
         env = Monitor(env, monitor, info_keywords=("is_success",))
-        if reward_scale != 1.0 or distance_reward_scale != reward_scale:
-            env = ScaleReward(env, reward_scale, distance_reward_scale)
+        if reward_scale != 1.0 or distance_reward_scale != reward_scale or potential:
+            env = ScaleReward(env, reward_scale, distance_reward_scale, potential, gamma)
         env.reset(seed=seed)
         env.action_space.seed(seed)
         return env
@@ -579,6 +615,8 @@ def train(
             float(p["near_base_goals"]),
             float(p["distance_reward_scale"]),
             float(p["failed_goal_replay"]),
+            p["distance_reward"] == "potential",
+            float(p["dqn"].get("gamma", 0.99)),
         )
         for k in range(n)
     ]

@@ -200,7 +200,13 @@ class VineSim:
             model = spec.compile()
             self._stages[n_pool] = self._lookup_ids(model, mujoco.MjData(model), n_pool)
         self.__dict__.update(self._stages[n_pool])
-        mujoco.mj_resetData(self.model, self.data)
+        # The state mj_step reads (this model has no actuators, mocap or applied forces):
+        # what mj_resetData would leave, without clearing the whole arena (37 us).
+        d = self.data
+        d.qpos[:] = 0.0
+        d.qvel[:] = 0.0
+        d.qacc_warmstart[:] = 0.0
+        d.time = 0.0
 
     def _lookup_ids(self, m: mujoco.MjModel, data: mujoco.MjData, n_pool: int) -> dict:
         """The model, its data, and the ids of every named element, by name."""

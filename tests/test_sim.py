@@ -173,6 +173,19 @@ def test_a_logged_substep_start_reproduces_that_substep_to_rounding():
         np.testing.assert_allclose(sim.data.qpos, final, rtol=0, atol=1e-15)
 
 
+@pytest.mark.parametrize("contact", ["ends", "chords"])
+def test_contact_normal_forces_are_mujocos_contact_forces(contact):
+    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=2.0, kappa=0.7, contact=contact)
+    for _ in range(12):
+        sim.step(ds=0.1, dkappa=0.02)
+    contacts = sim.contacts()
+    assert contacts
+    force = np.zeros(6)
+    for i, c in enumerate(contacts):
+        mujoco.mj_contactForce(sim.model, sim.data, i, force)
+        assert c["normal_force_N"] == pytest.approx(force[0], rel=1e-12, abs=1e-15)
+
+
 def test_cached_chain_constants_equal_freshly_computed_ones():
     sim = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.3)
     for _ in range(25):

@@ -262,7 +262,6 @@ class VineSim:
         }
         ids["_contype"] = int(m.geom_contype[collider[0]])
         ids["_conaffinity"] = int(m.geom_conaffinity[collider[0]])
-        ids["_force"] = np.zeros(6)
         # obstacle centres and safe radii (m), for vine_mujoco.sweep
         centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
         reach = [o.radius + self.vine.robot_radius for o in self.obstacles]
@@ -555,17 +554,20 @@ class VineSim:
             return out
         con = d.contact
         geoms, dists, points = con.geom.tolist(), con.dist.tolist(), con.pos[:, :2].tolist()
+        # Frictionless contacts (condim 1): one constraint row each, whose force is the
+        # normal force (what mj_contactForce returns as its first component; tested).
+        adr = con.efc_address
+        forces = np.where(adr >= 0, d.efc_force[np.maximum(adr, 0)], 0.0).tolist()
         for i, (g1, g2) in enumerate(geoms):
             seg = self._seg_of_geom.get(g1, self._seg_of_geom.get(g2))
             ob = self._obstacle_of_geom.get(g1, self._obstacle_of_geom.get(g2))
             if seg is None or ob is None:
                 continue
-            mujoco.mj_contactForce(m, d, i, self._force)
             out.append(
                 {
                     "segment": seg,
                     "obstacle": ob,
-                    "normal_force_N": float(self._force[0]),
+                    "normal_force_N": forces[i],
                     "distance_m": dists[i],
                     "point": points[i],
                 }

@@ -356,3 +356,31 @@ def test_potential_shaping_pays_the_drop_in_distance_and_keeps_the_success_rewar
     assert terminated and info["reward_goal"] == 1000.0
     with pytest.raises(ValueError, match="distance_reward"):
         check_preset({**load_preset("varying-goal"), "distance_reward": "linear"})
+
+
+def test_mirrored_transitions_are_the_env_run_on_the_mirrored_goal():
+    """What the mirrored buffer stores is what the env does with goal and turns mirrored."""
+    import gymnasium as gym
+
+    from vine_mujoco.train import MirroredReplayBuffer
+
+    env = VineNavEnv(backend="analytic")
+    twin = VineNavEnv(backend="analytic", kappa0=-env.config.kappa0)  # the mirrored start
+    obs, _ = env.reset(seed=0, options={"goal": (0.8, 1.1)})
+    twin_obs, _ = twin.reset(seed=0, options={"goal": (0.8, -1.1)})
+    buf = MirroredReplayBuffer(
+        100, env.observation_space, gym.spaces.Discrete(6), device="cpu", n_envs=1
+    )
+    for action in [1, 1, 3, 0, 5, 4, 2]:
+        nxt, r, done, _, info = env.step(action)
+        buf.add(obs[None], nxt[None], np.array([action]), np.array([r]), np.array([done]), [{}])
+        twin_nxt, twin_r, *_ = twin.step(int(MirroredReplayBuffer.ACTION[action]))
+        i = buf.pos - 1  # the mirrored copy, next to the original
+        assert int(buf.actions[i, 0, 0]) == int(MirroredReplayBuffer.ACTION[action])
+        np.testing.assert_allclose(buf.next_observations[i, 0], twin_nxt, atol=1e-6)
+        np.testing.assert_allclose(buf.observations[i - 1, 0], obs, rtol=0, atol=0)
+        assert buf.rewards[i, 0] == buf.rewards[i - 1, 0]
+        obs = nxt
+    bad = {**load_preset("varying-goal"), "mirror_transitions": "yes"}
+    with pytest.raises(ValueError, match="mirror_transitions"):
+        check_preset(bad)

@@ -30,6 +30,7 @@ import torch
 import yaml
 from gymnasium.wrappers import TimeLimit
 from stable_baselines3 import DQN
+from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.monitor import Monitor
@@ -61,6 +62,7 @@ _TOP_KEYS = {
     "near_base_goals",
     "failed_goal_replay",
     "init_model",
+    "mirror_transitions",
 }
 _DQN_KEYS = {
     "learning_rate",
@@ -156,6 +158,11 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
     fg = p.setdefault("failed_goal_replay", 0.0)
     if isinstance(fg, bool) or not (isinstance(fg, (int, float)) and 0.0 <= fg <= 1.0):
         raise ValueError(f"preset failed_goal_replay must be in [0, 1], got {fg!r}")
+    mirror = p.setdefault("mirror_transitions", False)
+    if not isinstance(mirror, bool):
+        raise ValueError(f"preset mirror_transitions must be true or false, got {mirror!r}")
+    if mirror and int(p["dqn"].get("n_steps", 1)) > 1:
+        raise ValueError("preset mirror_transitions does not combine with dqn.n_steps > 1")
     init = p.setdefault("init_model", None)
     if init is not None and not (isinstance(init, str) and Path(init).is_file()):
         raise ValueError(f"preset init_model must be the path of a saved agent, got {init!r}")
@@ -315,6 +322,44 @@ class FailedGoalReplay(gym.Wrapper):
                 if len(self.failed) > self.capacity:
                     self.failed.pop(0)
         return obs, reward, terminated, truncated, info
+
+
+class MirroredReplayBuffer(ReplayBuffer):
+    """Replay buffer that also stores every transition mirrored in the x axis.
+
+    Without obstacles (or with obstacles symmetric about the x axis) the task is
+    symmetric under y -> -y: curvatures, curvature rates and the goal's and obstacle's
+    y change sign, left and right turns swap (actions 0 <-> 4, 1 <-> 5), and distances,
+    rewards and episode ends stay. Each transition then teaches both sides, and the
+    rare goals (loops near the base) are seen twice as often. ``buffer_size`` counts
+    both copies.
+    """
+
+    OBS_SIGN = np.array([1, -1, 1, -1, 1, -1, 1, -1, 1], dtype=np.float32)
+    """[s, kappa, ds, dkappa, x_g, y_g, x_o, y_o, d] under y -> -y."""
+    ACTION = np.array([4, 5, 2, 3, 0, 1])
+    """The mirror of each action of the paper's table."""
+
+    def add(self, obs, next_obs, action, reward, done, infos) -> None:  # noqa: D102
+        super().add(obs, next_obs, action, reward, done, infos)
+        super().add(
+            obs * self.OBS_SIGN,
+            next_obs * self.OBS_SIGN,
+            self.ACTION[np.asarray(action)],
+            reward,
+            done,
+            infos,
+        )
+
+
+def _check_mirror_symmetric(config: NavConfig) -> None:
+    """Raise unless the scene is symmetric about the x axis (for mirrored transitions)."""
+    obs = {(o.x, o.y, o.radius) for o in config.obstacles}
+    if obs != {(x, -y, r) for x, y, r in obs}:
+        raise ValueError(
+            "preset mirror_transitions needs obstacles symmetric about the x axis, "
+            f"got {sorted(obs)}"
+        )
 
 
 class ScaleReward(gym.Wrapper):
@@ -626,6 +671,9 @@ def train(
     if isinstance(lr, list):  # [initial, final]: linear over the run
         kwargs["learning_rate"] = LinearSchedule(float(lr[0]), float(lr[1]), 1.0)
     kwargs["learning_starts"] = 0
+    if p["mirror_transitions"]:
+        _check_mirror_symmetric(config)
+        kwargs["replay_buffer_class"] = MirroredReplayBuffer
     kwargs.setdefault("train_freq", 4)
     if resume:
         model = DQN.load(ckpt, env=venv, device="cpu")

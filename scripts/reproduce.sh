@@ -10,7 +10,7 @@ V=.venv/bin/vine-mujoco
 mkdir -p runs/eval
 
 if [ "${1:-}" != "--eval-only" ]; then
-# Our agents (seed 0; see each preset's description) and the paper's settings.
+# Our agents (the seed in each preset; see its description) and the paper's settings.
 $V train --preset fixed-goal --out runs/fixed-goal --no-progress
 $V train --preset varying-goal --out runs/varying-goal --no-progress
 $V train --preset obstacle --out runs/obstacle --no-progress

@@ -327,12 +327,13 @@ class FailedGoalReplay(gym.Wrapper):
 class MirroredReplayBuffer(ReplayBuffer):
     """Replay buffer that also stores every transition mirrored in the x axis.
 
-    Without obstacles (or with obstacles symmetric about the x axis) the task is
-    symmetric under y -> -y: curvatures, curvature rates and the goal's and obstacle's
-    y change sign, left and right turns swap (actions 0 <-> 4, 1 <-> 5), and distances,
-    rewards and episode ends stay. Each transition then teaches both sides, and the
-    rare goals (loops near the base) are seen twice as often. ``buffer_size`` counts
-    both copies.
+    The physics is symmetric under y -> -y: curvatures, curvature rates and the goal's
+    and obstacle's y change sign, left and right turns swap (actions 0 <-> 4, 1 <-> 5),
+    and distances, rewards and episode ends stay. Without obstacles a mirrored
+    transition is one of the same task, so each transition teaches both sides and the
+    rare goals (loops near the base) are seen twice as often. With obstacles it is a
+    true transition of the mirrored scene, which the agent tells apart by the obstacle
+    centre in its observation (x_o, y_o). ``buffer_size`` counts both copies.
     """
 
     OBS_SIGN = np.array([1, -1, 1, -1, 1, -1, 1, -1, 1], dtype=np.float32)
@@ -349,16 +350,6 @@ class MirroredReplayBuffer(ReplayBuffer):
             reward,
             done,
             infos,
-        )
-
-
-def _check_mirror_symmetric(config: NavConfig) -> None:
-    """Raise unless the scene is symmetric about the x axis (for mirrored transitions)."""
-    obs = {(o.x, o.y, o.radius) for o in config.obstacles}
-    if obs != {(x, -y, r) for x, y, r in obs}:
-        raise ValueError(
-            "preset mirror_transitions needs obstacles symmetric about the x axis, "
-            f"got {sorted(obs)}"
         )
 
 
@@ -672,7 +663,6 @@ def train(
         kwargs["learning_rate"] = LinearSchedule(float(lr[0]), float(lr[1]), 1.0)
     kwargs["learning_starts"] = 0
     if p["mirror_transitions"]:
-        _check_mirror_symmetric(config)
         kwargs["replay_buffer_class"] = MirroredReplayBuffer
     kwargs.setdefault("train_freq", 4)
     if resume:

@@ -13,7 +13,7 @@ solver's warm start), and a bare ``mj_step`` is timed from each start (it reprod
 env's substep to rounding, 1e-15), so that both are timed in the same moments of a
 machine whose speed drifts. Both are timed in CPU time of the thread
 (``time.thread_time``): on these shared 2-core machines a step is now and then
-descheduled for a time slice (about 4 ms, 20 times the step), which wall time would
+descheduled for a time slice (a few ms, ten or more steps), which wall time would
 charge to whatever ran (``overhead_ratio_wall`` in ``details`` is the wall-time
 ratio). ``mj_step_us`` is their mean CPU time (a vine of 2-5 m in contact: the cost
 grows with the pool stage and the solver's work). Steps per second are wall time.

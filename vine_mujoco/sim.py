@@ -231,13 +231,11 @@ class VineSim:
         ids["_wrap_b"] = adr + 1
         tip_body = m.body("tip").id
         ids["_tip_body"] = tip_body
-        ends = np.append(ids["_body"][1:], tip_body)
         qadr = ids["_qadr"]
-        # The chain is built in order, so the segment ends and joint angles are contiguous
-        # (read as slices on the hot path).
-        if np.any(np.diff(ends) != 1) or np.any(np.diff(qadr) != 1):
-            raise RuntimeError("vine bodies or joints are not contiguous in the compiled model")
-        ids["_e0"] = int(ends[0])
+        # The chain is built in order, so the joint angles are contiguous (read as a slice
+        # on the hot path and by vine_mujoco.sweep from ``_q0``).
+        if np.any(np.diff(qadr) != 1):
+            raise RuntimeError("vine joints are not contiguous in the compiled model")
         ids["_q0"] = int(qadr[0])
         ids["_body_w"] = _as_slice(ids["_body"])  # for writes; _body stays for reads
         ids["_qadr_w"] = _as_slice(qadr)

@@ -225,6 +225,44 @@ def test_compiled_collision_points_are_mujocos_segment_ends_and_midpoints(contac
         np.testing.assert_allclose(out[n:], 0.5 * (starts + ends), atol=1e-12)
 
 
+def test_libmujoco_direct_calls_are_available_and_the_ncon_view_follows_ncon():
+    """The compiled settle is what runs here: its entry points and ncon field were found."""
+    from vine_mujoco.libmujoco import direct
+
+    lib = direct()
+    assert lib is not None
+    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.7)
+    seen = set()
+    for _ in range(25):
+        sim.step(ds=0.1, dkappa=0.02)
+        mujoco.mj_forward(sim.model, sim.data)
+        assert int(sim._direct[4][0]) == sim.data.ncon  # the current stage's view
+        seen.add(sim.data.ncon)
+    assert len(seen) >= 3  # free, then one and more contacts
+
+
+@pytest.mark.parametrize("contact", ["ends", "chords"])
+def test_compiled_settle_reproduces_the_python_substep_loop_exactly(contact, monkeypatch):
+    import vine_mujoco.sim as sim_module
+
+    fast = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.4, contact=contact)
+    monkeypatch.setattr(sim_module, "direct", lambda: None)
+    slow = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.4, contact=contact)
+    assert fast._direct is not None and slow._direct is None
+    rng = np.random.default_rng(3)
+    touched = 0
+    for _ in range(60):
+        ds = float(rng.choice([0.0, 0.1])) if fast.length + 0.1 <= 5.0 else 0.0
+        dk = float(rng.choice([-0.02, 0.0, 0.04]))
+        a, b = fast.step(ds=ds, dkappa=dk), slow.step(ds=ds, dkappa=dk)
+        assert a == b
+        np.testing.assert_array_equal(fast.data.qpos, slow.data.qpos)
+        np.testing.assert_array_equal(fast.points(), slow.points())
+        assert fast.contacts() == slow.contacts()
+        touched += bool(fast.contacts())
+    assert touched > 10
+
+
 def test_as_slice_turns_only_evenly_spaced_ids_into_slices():
     ids = np.array([3, 5, 7, 9])
     assert _as_slice(ids) == slice(3, 10, 2)

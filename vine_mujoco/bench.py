@@ -11,7 +11,9 @@ bare ``mj_step`` calls (substeps x bare ``mj_step``): right after each timed env
 step is redone untimed logging every substep's starting state (joint angles and the
 solver's warm start), and a bare ``mj_step`` is timed from each start (it reproduces the
 env's substep to rounding, 1e-15), so that both are timed in the same moments of a
-machine whose speed drifts. Both are timed in CPU time of the thread
+machine whose speed drifts. (The timed env step settles in one compiled loop,
+``details.compiled_settle``; the untimed redo runs the Python loop, which logs, and
+takes the same substeps: tested.) Both are timed in CPU time of the thread
 (``time.thread_time``): on these shared 2-core machines a step is now and then
 descheduled for a time slice (a few ms, ten or more steps), which wall time would
 charge to whatever ran (``overhead_ratio_wall`` in ``details`` is the wall-time
@@ -28,6 +30,7 @@ import numpy as np
 
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.libmujoco import direct
 from vine_mujoco.sim import VineSim, VineState
 
 CONFIGS = {
@@ -57,6 +60,11 @@ def _trajectory(
     records = _steps(env, obstacles, steps, seed, env._backend.sim if bare else None)
     env.close()
     return records
+
+
+def compiled_settle() -> bool:
+    """Whether MuJoCo settles run as one compiled loop here (see vine_mujoco.libmujoco)."""
+    return direct() is not None
 
 
 def _steps(
@@ -178,5 +186,5 @@ def run_bench(steps: int = 2000, seed: int = 0, progress: bool = True) -> dict:
         "mj_step_us": mj.get("mj_step_us"),
         "substeps_per_env_step": mj["substeps_mean"],
         "overhead_ratio": mj.get("overhead_ratio"),
-        "details": results,
+        "details": {**results, "compiled_settle": compiled_settle()},
     }

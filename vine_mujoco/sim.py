@@ -40,8 +40,11 @@ before). The armature must be in the model when it is compiled: the contacts'
 regularisation comes from the compile-time mass matrix (compiled with the 1e-8 mass
 alone, contacts were too soft to hold the vine). The PGS solver diverges on this
 chain; the base scene uses Newton. Between substeps, the tunnelling check, the cut-back
-and the convergence test are one call to compiled code (:mod:`vine_mujoco.sweep`,
-numba): in numpy they cost more than the physics.
+and the convergence test are compiled code (:mod:`vine_mujoco.sweep`, numba): in numpy
+they cost more than the physics. The substep loop itself is compiled too, calling
+libmujoco's ``mj_step`` directly (:mod:`vine_mujoco.libmujoco`): a settle is one call
+from Python, with the same trajectory as the Python loop (tested), which stays for
+benchmarks that log substeps and for MuJoCo builds where the direct calls are not found.
 """
 
 from __future__ import annotations
@@ -64,6 +67,7 @@ from vine_mujoco.config import (
     check_positive,
     segments_for_length,
 )
+from vine_mujoco.libmujoco import direct
 from vine_mujoco.mjcf import (
     ChainParameters,
     build_spec,
@@ -71,7 +75,7 @@ from vine_mujoco.mjcf import (
     export_model,
     settling_armature,
 )
-from vine_mujoco.sweep import SETTLED, after_substep
+from vine_mujoco.sweep import SETTLED, after_substep, settle_substeps
 
 _LENGTH_EPS = 1e-9
 _CHAIN_CACHE_SIZE = 1024
@@ -265,6 +269,17 @@ class VineSim:
         reach = [o.radius + self.vine.robot_radius for o in self.obstacles]
         ids["_ox"], ids["_oy"] = centers[:, 0].copy(), centers[:, 1].copy()
         ids["_oreach"] = np.array(reach, dtype=float)
+        # for the compiled settle (None: the substep loop stays in Python)
+        lib = direct()
+        ids["_direct"] = None
+        if lib is not None:
+            ids["_direct"] = (
+                lib.mj_step,
+                lib.mj_kinematics,
+                m._address,
+                data._address,
+                lib.ncon_view(data),
+            )
         return ids
 
     def _chain(self, length: float) -> _Chain:
@@ -437,14 +452,39 @@ class VineSim:
         qpos, qvel = d.qpos, d.qvel
         cfg = self.sim_config
         tol = cfg.tolerance / m.opt.timestep
-        q_start = qpos.copy()
-        qvel[:] = 0.0
-        converged = False
-        k = 0
         log = self.substep_log
         q0, edges, s_joint, s_end = self._q0, self._edges, self._s_joint, self._s_end
         cx, cy, reach, pen = self._ox, self._oy, self._oreach, cfg.max_penetration
         chords = self.contact == "chords"
+        if self._direct is not None and log is None:
+            step, kinematics, model, data, ncon = self._direct
+            k, converged = settle_substeps(
+                step,
+                kinematics,
+                model,
+                data,
+                ncon,
+                qpos,
+                qvel,
+                tol,
+                cfg.max_substeps,
+                q0,
+                edges,
+                s_joint,
+                s_end,
+                cx,
+                cy,
+                reach,
+                pen,
+                chords,
+            )
+            self._contacts_current = converged
+            return SettleInfo(k, converged)
+        # The same loop in Python (a bench logging substeps, or no direct libmujoco).
+        q_start = qpos.copy()
+        qvel[:] = 0.0
+        converged = False
+        k = 0
         for k in range(1, cfg.max_substeps + 1):  # noqa: B007
             if log is not None:
                 log.append((self._length, self._kappa, qpos.copy(), d.qacc_warmstart.copy()))
@@ -551,23 +591,28 @@ class VineSim:
         if d.ncon == 0:
             return out
         con = d.contact
-        geoms, dists, points = con.geom.tolist(), con.dist.tolist(), con.pos[:, :2].tolist()
-        # Frictionless contacts (condim 1): one constraint row each, whose force is the
-        # normal force (what mj_contactForce returns as its first component; tested).
-        adr = con.efc_address
-        forces = np.where(adr >= 0, d.efc_force[np.maximum(adr, 0)], 0.0).tolist()
-        for i, (g1, g2) in enumerate(geoms):
-            seg = self._seg_of_geom.get(g1, self._seg_of_geom.get(g2))
-            ob = self._obstacle_of_geom.get(g1, self._obstacle_of_geom.get(g2))
+        seg_of, ob_of, efc_force = self._seg_of_geom, self._obstacle_of_geom, d.efc_force
+        rows = zip(
+            con.geom.tolist(),
+            con.dist.tolist(),
+            con.pos.tolist(),
+            con.efc_address.tolist(),
+            strict=True,
+        )
+        for (g1, g2), dist, point, adr in rows:
+            seg = seg_of.get(g1, seg_of.get(g2))
+            ob = ob_of.get(g1, ob_of.get(g2))
             if seg is None or ob is None:
                 continue
+            # Frictionless contacts (condim 1): one constraint row each, whose force is
+            # the normal force (what mj_contactForce returns first; tested).
             out.append(
                 {
                     "segment": seg,
                     "obstacle": ob,
-                    "normal_force_N": forces[i],
-                    "distance_m": dists[i],
-                    "point": points[i],
+                    "normal_force_N": float(efc_force[adr]) if adr >= 0 else 0.0,
+                    "distance_m": dist,
+                    "point": point[:2],
                 }
             )
         return out

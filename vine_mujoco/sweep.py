@@ -280,3 +280,84 @@ def after_substep(
     q_start[:] = qpos
     qvel[:] = 0.0
     return CONTINUE
+
+
+@njit(cache=True)
+def settle_substeps(
+    mj_step,
+    mj_kinematics,
+    model: int,
+    data: int,
+    ncon: NDArray,
+    qpos: NDArray,
+    qvel: NDArray,
+    tol_velocity: float,
+    max_substeps: int,
+    q0: int,
+    edges: NDArray,
+    s_joint: NDArray,
+    s_end: NDArray,
+    cx: NDArray,
+    cy: NDArray,
+    reach: NDArray,
+    max_penetration: float,
+    chords: bool,
+) -> tuple[int, bool]:
+    """The whole settle of :meth:`vine_mujoco.sim.VineSim.settle` in compiled code.
+
+    Steps MuJoCo from rest (``mj_step`` of libmujoco, see :mod:`vine_mujoco.libmujoco`),
+    with :func:`after_substep` between substeps, until it returns :data:`SETTLED` or
+    ``max_substeps`` were taken, then computes the positions of the final state
+    (``mj_kinematics``). The loop of the Python path, without a Python call per substep.
+
+    Args:
+        mj_step: libmujoco's ``mj_step`` (a ctypes function).
+        mj_kinematics: libmujoco's ``mj_kinematics``.
+        model: Address of the ``mjModel``.
+        data: Address of the ``mjData``.
+        ncon: One-element view of ``mjData.ncon``.
+        qpos: The data's ``qpos``.
+        qvel: The data's ``qvel``.
+        tol_velocity: Convergence tolerance on joint velocities (rad/s).
+        max_substeps: Most substeps to take.
+        q0: Address of the first vine joint in ``qpos``.
+        edges: Lengths of the ``n`` active segments (m).
+        s_joint: Arc position of each active joint (m).
+        s_end: Arc position of each segment end (m).
+        cx: Obstacle centres, x (m).
+        cy: Obstacle centres, y (m).
+        reach: Safe radii ``r_o + r_r`` (m).
+        max_penetration: Deepest new penetration a substep may make (m).
+        chords: Whether chord midpoints are collision points too.
+
+    Returns:
+        ``(substeps, converged)``.
+    """
+    q_start = qpos.copy()
+    qvel[:] = 0.0
+    k = 0
+    converged = False
+    while k < max_substeps:
+        k += 1
+        mj_step(model, data)  # leaves xpos (and ncon) at the start of the substep
+        status = after_substep(
+            q_start,
+            qpos,
+            qvel,
+            int(ncon[0]),
+            tol_velocity,
+            q0,
+            edges,
+            s_joint,
+            s_end,
+            cx,
+            cy,
+            reach,
+            max_penetration,
+            chords,
+        )
+        if status == SETTLED:
+            converged = True
+            break
+    mj_kinematics(model, data)
+    return k, converged

@@ -542,6 +542,8 @@ class VineNavEnv(gym.Env):
     def _nearest_obstacle(self) -> tuple[float, float]:
         if not self._obstacles:
             return (0.0, 0.0)
+        if len(self._obstacles) == 1:
+            return (self._obstacles[0].x, self._obstacles[0].y)
         tip = self._backend.tip
         o = min(self._obstacles, key=lambda o: math.hypot(tip[0] - o.x, tip[1] - o.y) - o.radius)
         return (o.x, o.y)

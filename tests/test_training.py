@@ -384,3 +384,25 @@ def test_mirrored_transitions_are_the_env_run_on_the_mirrored_goal():
     bad = {**load_preset("varying-goal"), "mirror_transitions": "yes"}
     with pytest.raises(ValueError, match="mirror_transitions"):
         check_preset(bad)
+
+
+def test_hard_goals_are_the_goals_the_planner_needs_many_steps_for(tmp_path):
+    from vine_mujoco.envs.nav import NavConfig
+    from vine_mujoco.planning import cached_search
+    from vine_mujoco.train import HardGoals, hard_goal_pool
+
+    config = NavConfig(backend="analytic")
+    pool = hard_goal_pool(config, 30, max_steps=40, n_candidates=400, cache_dir=tmp_path)
+    table = cached_search(config, 40, tmp_path)
+    steps = [table.fewest_steps((float(x), float(y))) for x, y in pool]
+    assert 0 < len(pool) < 400 and all(s is not None and 30 <= s <= 40 for s in steps)
+    with pytest.raises(ValueError, match="hard_goal_steps"):
+        hard_goal_pool(config, 41, max_steps=40, n_candidates=50, cache_dir=tmp_path)
+    env = HardGoals(VineNavEnv(backend="analytic"), 1.0, pool, seed=0)
+    goals = np.array([env.reset(seed=i)[0][4:6] for i in range(20)], dtype=float)
+    assert all(np.min(np.abs(pool - g).max(axis=1)) < 1e-6 for g in goals)
+    env = HardGoals(VineNavEnv(backend="analytic"), 0.0, pool, seed=0)
+    goals = np.array([env.reset(seed=i)[0][4:6] for i in range(20)], dtype=float)
+    assert not any(np.min(np.abs(pool - g).max(axis=1)) < 1e-6 for g in goals)
+    with pytest.raises(ValueError, match="hard_goals must be in"):
+        check_preset({**load_preset("obstacle"), "hard_goals": 1.5})

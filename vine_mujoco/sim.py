@@ -241,6 +241,12 @@ class VineSim:
         if np.any(np.diff(qadr) != 1):
             raise RuntimeError("vine joints are not contiguous in the compiled model")
         ids["_q0"] = int(qadr[0])
+        # Likewise the bodies, tip last: body _b1 + i is the end of segment i (read by
+        # vine_mujoco.sweep for the substep's start points).
+        chain_bodies = np.append(ids["_body"], tip_body)
+        if np.any(np.diff(chain_bodies) != 1):
+            raise RuntimeError("vine bodies are not numbered along the chain")
+        ids["_b1"] = int(chain_bodies[1])
         ids["_body_w"] = _as_slice(ids["_body"])  # for writes; _body stays for reads
         ids["_qadr_w"] = _as_slice(qadr)
         ids["_tip_site"] = m.site("tip").id
@@ -424,7 +430,9 @@ class VineSim:
 
     def steer(self, dkappa: float) -> None:
         """Change the target curvature of the whole body by ``dkappa`` (1/m; does not settle)."""
-        self.set_target_curvature(self._kappa + check_finite("dkappa", dkappa))
+        dkappa = check_finite("dkappa", dkappa)
+        if dkappa != 0.0:  # the rest angles already follow kappa_t
+            self.set_target_curvature(self._kappa + dkappa)
 
     def set_target_curvature(self, kappa: float) -> None:
         """Set the target curvature kappa_t of the whole body (1/m; does not settle)."""
@@ -466,6 +474,8 @@ class VineSim:
                 ncon,
                 qpos,
                 qvel,
+                d.xpos,
+                self._b1,
                 tol,
                 cfg.max_substeps,
                 q0,
@@ -494,6 +504,8 @@ class VineSim:
                 q_start,
                 qpos,
                 qvel,
+                d.xpos,
+                self._b1,
                 d.ncon,
                 tol,
                 q0,

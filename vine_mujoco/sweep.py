@@ -7,9 +7,11 @@ to its end went deeper than ``max_penetration`` into an obstacle's safe circle
 (radius ``r_o + r_r``, paper Eq. 4), and if so cuts the substep back to where the first
 such point lands just inside. It runs once per substep: in numpy it was about 20
 array calls per substep and per cut-back iteration, more Python than the physics, so
-it is one compiled call. The collision points come from the joint angles by the planar
-forward kinematics of the chain (the positions MuJoCo's ``mj_kinematics`` gives, to
-rounding; a test checks it), so trial configurations need no MuJoCo call.
+it is compiled. The points at the substep's start are MuJoCo's body positions
+(``mj_step`` computes them first and leaves them); the points at its end and at trial
+fractions come from the joint angles by the planar forward kinematics of the chain (the
+positions MuJoCo's ``mj_kinematics`` gives, to rounding; a test checks it), so they need
+no MuJoCo call.
 """
 
 from __future__ import annotations
@@ -98,6 +100,8 @@ def check_substep(
     q_start: NDArray,
     qpos: NDArray,
     qvel: NDArray,
+    xpos: NDArray,
+    b1: int,
     q0: int,
     edges: NDArray,
     s_joint: NDArray,
@@ -114,6 +118,10 @@ def check_substep(
         q_start: Joint angles at the substep's start (the whole ``qpos``).
         qpos: Joint angles at its end (MuJoCo's ``qpos``; rewritten on a cut-back).
         qvel: MuJoCo's ``qvel`` (zeroed on a cut-back).
+        xpos: MuJoCo's body positions at the substep's start (``mj_step`` leaves them
+            there): the start points are read, not recomputed.
+        b1: Id of body ``segment_1``; body ``b1 + i`` is the end of segment ``i`` (the
+            bodies are numbered along the chain, ``tip`` last).
         q0: Address of the first vine joint in ``qpos``.
         edges: Lengths of the ``n`` active segments (m).
         s_joint: Arc position of each active joint (m).
@@ -141,7 +149,17 @@ def check_substep(
     n_obs = cx.size
     n_pts = 2 * n if chords else n
     p0 = np.empty((n_pts, 2))
-    chain_points(q_start, q0, edges, chords, p0)
+    for i in range(n):
+        p0[i, 0] = xpos[b1 + i, 0]
+        p0[i, 1] = xpos[b1 + i, 1]
+    if chords:
+        x = 0.0
+        y = 0.0
+        for i in range(n):
+            p0[n + i, 0] = 0.5 * (x + p0[i, 0])
+            p0[n + i, 1] = 0.5 * (y + p0[i, 1])
+            x = p0[i, 0]
+            y = p0[i, 1]
     start = np.empty((n_obs, n_pts))
     for k in range(n_obs):
         for i in range(n_pts):
@@ -226,6 +244,8 @@ def after_substep(
     q_start: NDArray,
     qpos: NDArray,
     qvel: NDArray,
+    xpos: NDArray,
+    b1: int,
     ncon: int,
     tol_velocity: float,
     q0: int,
@@ -256,6 +276,8 @@ def after_substep(
             q_start,
             qpos,
             qvel,
+            xpos,
+            b1,
             q0,
             edges,
             s_joint,
@@ -291,6 +313,8 @@ def settle_substeps(
     ncon: NDArray,
     qpos: NDArray,
     qvel: NDArray,
+    xpos: NDArray,
+    b1: int,
     tol_velocity: float,
     max_substeps: int,
     q0: int,
@@ -318,6 +342,8 @@ def settle_substeps(
         ncon: One-element view of ``mjData.ncon``.
         qpos: The data's ``qpos``.
         qvel: The data's ``qvel``.
+        xpos: The data's ``xpos``.
+        b1: Id of body ``segment_1`` (see :func:`check_substep`).
         tol_velocity: Convergence tolerance on joint velocities (rad/s).
         max_substeps: Most substeps to take.
         q0: Address of the first vine joint in ``qpos``.
@@ -344,6 +370,8 @@ def settle_substeps(
             q_start,
             qpos,
             qvel,
+            xpos,
+            b1,
             int(ncon[0]),
             tol_velocity,
             q0,

@@ -29,6 +29,7 @@ import numpy as np
 import torch
 import yaml
 from gymnasium.wrappers import TimeLimit
+from numpy.typing import NDArray
 from stable_baselines3 import DQN
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
@@ -63,6 +64,8 @@ _TOP_KEYS = {
     "failed_goal_replay",
     "init_model",
     "mirror_transitions",
+    "hard_goals",
+    "hard_goal_steps",
 }
 _DQN_KEYS = {
     "learning_rate",
@@ -158,6 +161,12 @@ def check_preset(p: dict[str, Any]) -> dict[str, Any]:
     fg = p.setdefault("failed_goal_replay", 0.0)
     if isinstance(fg, bool) or not (isinstance(fg, (int, float)) and 0.0 <= fg <= 1.0):
         raise ValueError(f"preset failed_goal_replay must be in [0, 1], got {fg!r}")
+    hg = p.setdefault("hard_goals", 0.0)
+    if isinstance(hg, bool) or not (isinstance(hg, (int, float)) and 0.0 <= hg <= 1.0):
+        raise ValueError(f"preset hard_goals must be in [0, 1], got {hg!r}")
+    hs = p.setdefault("hard_goal_steps", 45)
+    if isinstance(hs, bool) or not isinstance(hs, int) or not 1 <= hs <= 200:
+        raise ValueError(f"preset hard_goal_steps must be an integer in [1, 200], got {hs!r}")
     mirror = p.setdefault("mirror_transitions", False)
     if not isinstance(mirror, bool):
         raise ValueError(f"preset mirror_transitions must be true or false, got {mirror!r}")
@@ -282,6 +291,59 @@ class NearBaseGoals(gym.Wrapper):
                 if not config.reachable_goals_only or goal_reachable(*goal, config):
                     break
             options["goal"] = goal
+        return self.env.reset(seed=seed, options=options)
+
+
+def hard_goal_pool(
+    config: NavConfig,
+    min_steps: int,
+    max_steps: int = 200,
+    n_candidates: int = 20_000,
+    seed: int = 0,
+    cache_dir: str | Path = "runs/cache",
+) -> NDArray[np.float64]:
+    """Goals of the config's distribution that the optimal planner needs >= ``min_steps`` for.
+
+    ``n_candidates`` goals are drawn as the environment draws them (reachable only when it
+    samples reachable goals) and kept when the planner (:mod:`vine_mujoco.planning`,
+    searched once and cached) reaches them within ``max_steps`` but in no fewer than
+    ``min_steps``: the long loops near the base and the goals behind an obstacle.
+
+    Raises:
+        ValueError: If no candidate is that hard.
+    """
+    from vine_mujoco.planning import cached_search
+
+    table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=True)
+    goals = sample_goals(config, n_candidates, seed, reachable_only=config.reachable_goals_only)
+    nodes = table.goal_nodes(goals, max_steps)
+    steps = np.where(nodes >= 0, table.depth[np.maximum(nodes, 0)], -1)
+    pool = goals[steps >= min_steps]
+    if not len(pool):
+        raise ValueError(f"hard_goal_steps: no goal needs {min_steps} or more planner steps")
+    return pool
+
+
+class HardGoals(gym.Wrapper):
+    """Training only: sometimes a goal from a pool of hard goals (:func:`hard_goal_pool`).
+
+    With probability ``p`` per episode the goal is drawn uniformly from ``pool``;
+    otherwise it is the environment's own. Uniform sampling rarely gives the goals that
+    need long manoeuvres, which the agents miss most.
+    """
+
+    def __init__(self, env: gym.Env, p: float, pool: NDArray, seed: int) -> None:
+        super().__init__(env)
+        self.p = float(p)
+        self.pool = np.asarray(pool, dtype=float)
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Reset, sometimes with a hard goal."""
+        options = dict(options or {})
+        if "goal" not in options and self.rng.random() < self.p:
+            x, y = self.pool[self.rng.integers(len(self.pool))]
+            options["goal"] = (float(x), float(y))
         return self.env.reset(seed=seed, options=options)
 
 
@@ -574,11 +636,14 @@ def _make_env(
     failed_goals: float = 0.0,
     potential: bool = False,
     gamma: float = 0.99,
+    hard_goals: tuple[float, NDArray] | None = None,
 ):
     def thunk() -> gym.Env:
         env = VineNavEnv.from_config(config)
         if near_base > 0.0 and config.goal is None:
             env = NearBaseGoals(env, near_base, seed)
+        if hard_goals is not None and config.goal is None:
+            env = HardGoals(env, hard_goals[0], hard_goals[1], seed + 2)
         env = TimeLimit(env, max_episode_steps=max_steps)
         if failed_goals > 0.0 and config.goal is None:
             env = FailedGoalReplay(env, failed_goals, seed + 1)
@@ -641,6 +706,10 @@ def train(
     set_random_seed(s)
     torch.manual_seed(s)
     n = int(p["n_envs"])
+    hard = None
+    if p["hard_goals"] > 0.0 and config.goal is None:
+        pool = hard_goal_pool(config, int(p["hard_goal_steps"]), seed=s)
+        hard = (float(p["hard_goals"]), pool)
     thunks = [
         _make_env(
             config,
@@ -653,6 +722,7 @@ def train(
             float(p["failed_goal_replay"]),
             p["distance_reward"] == "potential",
             float(p["dqn"].get("gamma", 0.99)),
+            hard,
         )
         for k in range(n)
     ]

@@ -550,8 +550,8 @@ class VineNavEnv(gym.Env):
 
     def _observation(self, d: float) -> NDArray[np.float32]:
         xo, yo = self._nearest_obstacle()
-        obs = [self._s, self._kappa, *self._rates, *self._goal, xo, yo, d]
-        return np.array(obs, dtype=np.float32)
+        (ds, dk), (xg, yg) = self._rates, self._goal.tolist()
+        return np.array((self._s, self._kappa, ds, dk, xg, yg, xo, yo, d), dtype=np.float32)
 
     def _info(self, d: float, r_goal: float, r_dist: float, changed: bool) -> dict:
         return {

@@ -13,6 +13,8 @@ if [ "${1:-}" != "--eval-only" ]; then
 # Our agents (the seed in each preset; see its description) and the paper's settings.
 $V train --preset fixed-goal --out runs/fixed-goal --no-progress
 $V train --preset varying-goal --out runs/varying-goal --no-progress
+# the obstacle preset starts from the varying-goal agent (init_model)
+mkdir -p models/agents && cp runs/varying-goal/best_model.zip models/agents/varying-goal.zip
 $V train --preset obstacle --out runs/obstacle --no-progress
 $V train --preset paper-fixed-goal --out runs/paper-fixed-goal --no-progress
 $V train --preset paper-varying-goal --out runs/paper-varying-goal --no-progress

@@ -137,6 +137,9 @@ def test_bench_cli_reports_every_field(tmp_path):
     assert all(v > 0 for v in doc["env_steps_per_s"].values())
     assert doc["mj_step_us"] > 0 and doc["substeps_per_env_step"] >= 1
     assert doc["overhead_ratio"] > 0
+    mj = doc["details"]["mujoco_obstacle"]
+    assert mj["overhead_ratio_trimmed"] > 0 and mj["steps_stalled"] >= 0
+    assert doc["details"]["compiled_settle"] is True  # the settle this bench times
 
 
 def test_render_cli_runs_a_saved_sb3_model(tmp_path):

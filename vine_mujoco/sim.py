@@ -241,12 +241,6 @@ class VineSim:
         if np.any(np.diff(qadr) != 1):
             raise RuntimeError("vine joints are not contiguous in the compiled model")
         ids["_q0"] = int(qadr[0])
-        # Likewise the bodies, tip last: body _b1 + i is the end of segment i (read by
-        # vine_mujoco.sweep for the substep's start points).
-        chain_bodies = np.append(ids["_body"], tip_body)
-        if np.any(np.diff(chain_bodies) != 1):
-            raise RuntimeError("vine bodies are not numbered along the chain")
-        ids["_b1"] = int(chain_bodies[1])
         ids["_body_w"] = _as_slice(ids["_body"])  # for writes; _body stays for reads
         ids["_qadr_w"] = _as_slice(qadr)
         ids["_tip_site"] = m.site("tip").id
@@ -275,6 +269,8 @@ class VineSim:
         reach = [o.radius + self.vine.robot_radius for o in self.obstacles]
         ids["_ox"], ids["_oy"] = centers[:, 0].copy(), centers[:, 1].copy()
         ids["_oreach"] = np.array(reach, dtype=float)
+        # workspace of vine_mujoco.sweep: collision points at two configurations, a flag
+        ids["_work"] = (np.zeros((2 * n_pool, 2)), np.zeros((2 * n_pool, 2)), np.zeros(1, np.int64))
         # for the compiled settle (None: the substep loop stays in Python)
         lib = direct()
         ids["_direct"] = None
@@ -464,6 +460,7 @@ class VineSim:
         q0, edges, s_joint, s_end = self._q0, self._edges, self._s_joint, self._s_end
         cx, cy, reach, pen = self._ox, self._oy, self._oreach, cfg.max_penetration
         chords = self.contact == "chords"
+        w0, w1, valid = self._work
         if self._direct is not None and log is None:
             step, kinematics, model, data, ncon = self._direct
             k, converged = settle_substeps(
@@ -474,8 +471,6 @@ class VineSim:
                 ncon,
                 qpos,
                 qvel,
-                d.xpos,
-                self._b1,
                 tol,
                 cfg.max_substeps,
                 q0,
@@ -487,12 +482,16 @@ class VineSim:
                 reach,
                 pen,
                 chords,
+                w0,
+                w1,
+                valid,
             )
             self._contacts_current = converged
             return SettleInfo(k, converged)
         # The same loop in Python (a bench logging substeps, or no direct libmujoco).
         q_start = qpos.copy()
         qvel[:] = 0.0
+        valid[0] = 0
         converged = False
         k = 0
         for k in range(1, cfg.max_substeps + 1):  # noqa: B007
@@ -504,8 +503,6 @@ class VineSim:
                 q_start,
                 qpos,
                 qvel,
-                d.xpos,
-                self._b1,
                 d.ncon,
                 tol,
                 q0,
@@ -517,6 +514,9 @@ class VineSim:
                 reach,
                 pen,
                 chords,
+                w0,
+                w1,
+                valid,
             )
             if status == SETTLED:
                 converged = True

@@ -7,11 +7,11 @@ to its end went deeper than ``max_penetration`` into an obstacle's safe circle
 (radius ``r_o + r_r``, paper Eq. 4), and if so cuts the substep back to where the first
 such point lands just inside. It runs once per substep: in numpy it was about 20
 array calls per substep and per cut-back iteration, more Python than the physics, so
-it is compiled. The points at the substep's start are MuJoCo's body positions
-(``mj_step`` computes them first and leaves them); the points at its end and at trial
-fractions come from the joint angles by the planar forward kinematics of the chain (the
-positions MuJoCo's ``mj_kinematics`` gives, to rounding; a test checks it), so they need
-no MuJoCo call.
+it is one compiled call. The collision points come from the joint angles by the planar
+forward kinematics of the chain (the positions MuJoCo's ``mj_kinematics`` gives, to
+rounding; a test checks it), so trial configurations need no MuJoCo call. A substep
+that ends clear hands its end points on to the next one, which starts there (the same
+numbers, one forward kinematics less).
 """
 
 from __future__ import annotations
@@ -100,8 +100,6 @@ def check_substep(
     q_start: NDArray,
     qpos: NDArray,
     qvel: NDArray,
-    xpos: NDArray,
-    b1: int,
     q0: int,
     edges: NDArray,
     s_joint: NDArray,
@@ -111,6 +109,9 @@ def check_substep(
     reach: NDArray,
     max_penetration: float,
     chords: bool,
+    w0: NDArray,
+    w1: NDArray,
+    valid: NDArray,
 ) -> int:
     """Check the substep ``q_start -> qpos`` for tunnelling; cut it back if needed.
 
@@ -118,10 +119,6 @@ def check_substep(
         q_start: Joint angles at the substep's start (the whole ``qpos``).
         qpos: Joint angles at its end (MuJoCo's ``qpos``; rewritten on a cut-back).
         qvel: MuJoCo's ``qvel`` (zeroed on a cut-back).
-        xpos: MuJoCo's body positions at the substep's start (``mj_step`` leaves them
-            there): the start points are read, not recomputed.
-        b1: Id of body ``segment_1``; body ``b1 + i`` is the end of segment ``i`` (the
-            bodies are numbered along the chain, ``tip`` last).
         q0: Address of the first vine joint in ``qpos``.
         edges: Lengths of the ``n`` active segments (m).
         s_joint: Arc position of each active joint (m).
@@ -131,6 +128,13 @@ def check_substep(
         reach: Safe radii ``r_o + r_r`` (m).
         max_penetration: Deepest new penetration a substep may make (m).
         chords: Whether chord midpoints are collision points too.
+        w0: Workspace, at least ``(2 n, 2)``: the collision points at ``q_start`` when
+            ``valid[0]`` is 1 (then not recomputed); on return, those at ``qpos`` when
+            ``valid[0]`` is 1 again.
+        w1: Workspace of the same shape.
+        valid: One-element int array, the flag above. A substep that ends clear hands
+            its end points on to the next (which starts there): the same numbers as
+            recomputing them, one forward kinematics less.
 
     Returns:
         :data:`NOT_NEAR`, :data:`CLEAR` or :data:`CUT_BACK`.
@@ -148,18 +152,10 @@ def check_substep(
     n = edges.size
     n_obs = cx.size
     n_pts = 2 * n if chords else n
-    p0 = np.empty((n_pts, 2))
-    for i in range(n):
-        p0[i, 0] = xpos[b1 + i, 0]
-        p0[i, 1] = xpos[b1 + i, 1]
-    if chords:
-        x = 0.0
-        y = 0.0
-        for i in range(n):
-            p0[n + i, 0] = 0.5 * (x + p0[i, 0])
-            p0[n + i, 1] = 0.5 * (y + p0[i, 1])
-            x = p0[i, 0]
-            y = p0[i, 1]
+    p0 = w0[:n_pts]
+    if valid[0] == 0:
+        chain_points(q_start, q0, edges, chords, p0)
+    valid[0] = 0
     start = np.empty((n_obs, n_pts))
     for k in range(n_obs):
         for i in range(n_pts):
@@ -178,13 +174,15 @@ def check_substep(
                     near = True
         if not near:
             return NOT_NEAR
-    p1 = np.empty((n_pts, 2))
+    p1 = w1[:n_pts]
     new = np.empty(n_pts)
     end = np.empty(n_pts)
     chain_points(qpos, q0, edges, chords, p1)
     _depths(p0, p1, start, cx, cy, reach, new, end)
     i = int(np.argmin(new))
     if new[i] >= -max_penetration:
+        p0[:] = p1  # the points at qpos, where the next substep starts
+        valid[0] = 1
         return CLEAR
     q_to = qpos.copy()
     pen = max_penetration
@@ -244,8 +242,6 @@ def after_substep(
     q_start: NDArray,
     qpos: NDArray,
     qvel: NDArray,
-    xpos: NDArray,
-    b1: int,
     ncon: int,
     tol_velocity: float,
     q0: int,
@@ -257,6 +253,9 @@ def after_substep(
     reach: NDArray,
     max_penetration: float,
     chords: bool,
+    w0: NDArray,
+    w1: NDArray,
+    valid: NDArray,
 ) -> int:
     """Everything between two settling substeps, in one call.
 
@@ -265,7 +264,9 @@ def after_substep(
     substep when no contact is active (``ncon`` 0) or reachable (the energy is then
     quadratic in the joint angles and the Newton step exact), or when no joint moved
     faster than ``tol_velocity``. Otherwise prepares the next substep: ``q_start``
-    takes ``qpos`` and ``qvel`` is zeroed (each substep starts from rest).
+    takes ``qpos`` and ``qvel`` is zeroed (each substep starts from rest). ``w0``,
+    ``w1``, ``valid``: see :func:`check_substep` (``valid[0]`` must be 0 at the first
+    substep of a settle).
 
     Returns:
         :data:`CONTINUE` or :data:`SETTLED`.
@@ -276,8 +277,6 @@ def after_substep(
             q_start,
             qpos,
             qvel,
-            xpos,
-            b1,
             q0,
             edges,
             s_joint,
@@ -287,6 +286,9 @@ def after_substep(
             reach,
             max_penetration,
             chords,
+            w0,
+            w1,
+            valid,
         )
         if status == CUT_BACK:
             q_start[:] = qpos
@@ -313,8 +315,6 @@ def settle_substeps(
     ncon: NDArray,
     qpos: NDArray,
     qvel: NDArray,
-    xpos: NDArray,
-    b1: int,
     tol_velocity: float,
     max_substeps: int,
     q0: int,
@@ -326,6 +326,9 @@ def settle_substeps(
     reach: NDArray,
     max_penetration: float,
     chords: bool,
+    w0: NDArray,
+    w1: NDArray,
+    valid: NDArray,
 ) -> tuple[int, bool]:
     """The whole settle of :meth:`vine_mujoco.sim.VineSim.settle` in compiled code.
 
@@ -342,8 +345,6 @@ def settle_substeps(
         ncon: One-element view of ``mjData.ncon``.
         qpos: The data's ``qpos``.
         qvel: The data's ``qvel``.
-        xpos: The data's ``xpos``.
-        b1: Id of body ``segment_1`` (see :func:`check_substep`).
         tol_velocity: Convergence tolerance on joint velocities (rad/s).
         max_substeps: Most substeps to take.
         q0: Address of the first vine joint in ``qpos``.
@@ -355,12 +356,16 @@ def settle_substeps(
         reach: Safe radii ``r_o + r_r`` (m).
         max_penetration: Deepest new penetration a substep may make (m).
         chords: Whether chord midpoints are collision points too.
+        w0: Workspace of :func:`check_substep`.
+        w1: Workspace of :func:`check_substep`.
+        valid: Its one-element flag (reset here).
 
     Returns:
         ``(substeps, converged)``.
     """
     q_start = qpos.copy()
     qvel[:] = 0.0
+    valid[0] = 0
     k = 0
     converged = False
     while k < max_substeps:
@@ -370,8 +375,6 @@ def settle_substeps(
             q_start,
             qpos,
             qvel,
-            xpos,
-            b1,
             int(ncon[0]),
             tol_velocity,
             q0,
@@ -383,6 +386,9 @@ def settle_substeps(
             reach,
             max_penetration,
             chords,
+            w0,
+            w1,
+            valid,
         )
         if status == SETTLED:
             converged = True

@@ -138,7 +138,8 @@ def test_bench_cli_reports_every_field(tmp_path):
     assert doc["mj_step_us"] > 0 and doc["substeps_per_env_step"] >= 1
     assert doc["overhead_ratio"] > 0
     mj = doc["details"]["mujoco_obstacle"]
-    assert mj["overhead_ratio_trimmed"] > 0 and mj["steps_stalled"] >= 0
+    assert mj["overhead_ratio_all_steps"] >= mj["overhead_ratio"] * (1 - 1e-12)
+    assert mj["steps_stalled"] >= 0
     assert doc["details"]["compiled_settle"] is True  # the settle this bench times
 
 

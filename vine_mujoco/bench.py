@@ -17,11 +17,11 @@ takes the same substeps: tested.) Both are timed in CPU time of the thread
 (``time.thread_time``): on these shared 2-core machines a step is now and then
 descheduled for a time slice (a few ms, ten or more steps), which wall time would
 charge to whatever ran (``overhead_ratio_wall`` in ``details`` is the wall-time
-ratio); stalls of the virtual CPU still land in thread time, so ``details`` also gives
-the ratio without the steps that carried one (``overhead_ratio_trimmed``, see
-:data:`STALL_S`). ``mj_step_us`` is their mean CPU time (a vine of 2-5 m in contact:
-the cost grows with the pool stage and the solver's work). Steps per second are wall
-time.
+ratio, every step); stalls of the virtual CPU still land in thread time, so
+``overhead_ratio`` leaves out the few steps that carried one (see :data:`STALL_S`;
+``overhead_ratio_all_steps`` in ``details`` keeps them). ``mj_step_us`` is their mean
+CPU time (a vine of 2-5 m in contact: the cost grows with the pool stage and the
+solver's work). Steps per second are wall time.
 """
 
 from __future__ import annotations
@@ -43,8 +43,8 @@ The Python around one env step costs about 0.1 ms (99th percentile about 0.35 ms
 now and then a step shows 2-60 ms of thread CPU time on these virtual machines, with no
 page fault or context switch in it and also with Python's garbage collector off: a
 stall of the virtual CPU that the guest counts as the thread's time.
-``overhead_ratio`` keeps every step; ``details.overhead_ratio_trimmed`` leaves out the
-steps over this bound.
+``overhead_ratio`` leaves out the steps over this bound (``details.steps_stalled`` counts
+them); ``details.overhead_ratio_all_steps`` keeps them.
 """
 
 CONFIGS = {
@@ -169,13 +169,13 @@ def _run(backend: str, obstacles: tuple, steps: int, seed: int) -> dict:
         bare_s = float(sum(r[3] for r in timed))
         repeated_s = float(sum(r[4] for r in timed))
         # Steps whose CPU time exceeds their bare physics by more than STALL_S carried a
-        # stall of the machine, not Python (see STALL_S); the trimmed ratio leaves them out.
+        # stall of the machine, not Python (see STALL_S): the ratio leaves them out.
         kept = [r for r in timed if r[5] - r[3] <= STALL_S]
         out.update(
             {
                 "mj_step_us": bare_s / substeps.sum() * 1e6,
-                "overhead_ratio": cpu_s / bare_s,
-                "overhead_ratio_trimmed": sum(r[5] for r in kept) / sum(r[3] for r in kept),
+                "overhead_ratio": sum(r[5] for r in kept) / sum(r[3] for r in kept),
+                "overhead_ratio_all_steps": cpu_s / bare_s,
                 "steps_stalled": len(timed) - len(kept),
                 "overhead_ratio_wall": env_s / bare_s,
                 "mj_step_us_repeated": repeated_s / substeps.sum() * 1e6,

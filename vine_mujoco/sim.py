@@ -457,41 +457,27 @@ class VineSim:
         cfg = self.sim_config
         tol = cfg.tolerance / m.opt.timestep
         log = self.substep_log
-        q0, edges, s_joint, s_end = self._q0, self._edges, self._s_joint, self._s_end
-        cx, cy, reach, pen = self._ox, self._oy, self._oreach, cfg.max_penetration
-        chords = self.contact == "chords"
-        w0, w1, valid = self._work
+        # what vine_mujoco.sweep.check_substep needs besides the state (both paths)
+        check = (
+            self._q0,
+            self._edges,
+            self._s_joint,
+            self._s_end,
+            self._ox,
+            self._oy,
+            self._oreach,
+            cfg.max_penetration,
+            self.contact == "chords",
+            *self._work,
+        )
         if self._direct is not None and log is None:
-            step, kinematics, model, data, ncon = self._direct
-            k, converged = settle_substeps(
-                step,
-                kinematics,
-                model,
-                data,
-                ncon,
-                qpos,
-                qvel,
-                tol,
-                cfg.max_substeps,
-                q0,
-                edges,
-                s_joint,
-                s_end,
-                cx,
-                cy,
-                reach,
-                pen,
-                chords,
-                w0,
-                w1,
-                valid,
-            )
+            k, converged = settle_substeps(*self._direct, qpos, qvel, tol, cfg.max_substeps, *check)
             self._contacts_current = converged
             return SettleInfo(k, converged)
         # The same loop in Python (a bench logging substeps, or no direct libmujoco).
         q_start = qpos.copy()
         qvel[:] = 0.0
-        valid[0] = 0
+        self._work[2][0] = 0  # no points handed on into the first substep
         converged = False
         k = 0
         for k in range(1, cfg.max_substeps + 1):  # noqa: B007
@@ -499,25 +485,7 @@ class VineSim:
                 log.append((self._length, self._kappa, qpos.copy(), d.qacc_warmstart.copy()))
             mujoco.mj_step(m, d)  # leaves xpos (and ncon) at the start of the substep
             # tunnelling check / cut-back, convergence, next substep from rest
-            status = after_substep(
-                q_start,
-                qpos,
-                qvel,
-                d.ncon,
-                tol,
-                q0,
-                edges,
-                s_joint,
-                s_end,
-                cx,
-                cy,
-                reach,
-                pen,
-                chords,
-                w0,
-                w1,
-                valid,
-            )
+            status = after_substep(q_start, qpos, qvel, d.ncon, tol, *check)
             if status == SETTLED:
                 converged = True
                 break

@@ -41,6 +41,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from vine_mujoco.envs.nav import NavConfig, VineNavEnv, goal_reachable
 from vine_mujoco.envs.scenarios import SCENARIOS, run_episode, sample_goals
+from vine_mujoco.planning import cached_search
 
 PRESET_DIR = Path(__file__).parent / "presets"
 _TOP_KEYS = {
@@ -312,8 +313,6 @@ def hard_goal_pool(
     Raises:
         ValueError: If no candidate is that hard.
     """
-    from vine_mujoco.planning import cached_search
-
     table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=True)
     goals = sample_goals(config, n_candidates, seed, reachable_only=config.reachable_goals_only)
     nodes = table.goal_nodes(goals, max_steps)
@@ -642,7 +641,7 @@ def _make_env(
         env = VineNavEnv.from_config(config)
         if near_base > 0.0 and config.goal is None:
             env = NearBaseGoals(env, near_base, seed)
-        if hard_goals is not None and config.goal is None:
+        if hard_goals is not None:  # only passed for sampled goals
             env = HardGoals(env, hard_goals[0], hard_goals[1], seed + 2)
         env = TimeLimit(env, max_episode_steps=max_steps)
         if failed_goals > 0.0 and config.goal is None:

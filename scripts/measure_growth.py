@@ -3,7 +3,7 @@
 Prints JSON: for 10, 30 and 50 segments, the mean wall time (ms) of
 ``spec.recompile`` after adding one segment body (capsule, hinge, bending tendon) to
 the spec, and of ``VineSim.grow`` by one segment length on the preallocated pool.
-The numbers are quoted in ``vine_mujoco/sim.py``.
+The numbers are quoted in ``vine_mujoco/physics/sim.py``.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ import mujoco
 import numpy as np
 
 from vine_mujoco.config import VineConfig
-from vine_mujoco.mjcf import build_spec
-from vine_mujoco.sim import VineSim
+from vine_mujoco.physics.mjcf import build_spec
+from vine_mujoco.physics.sim import VineSim
 
 
 def recompile_ms(n: int, repeats: int = 20) -> float:

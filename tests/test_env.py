@@ -7,7 +7,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import vine_mujoco  # noqa: F401  (registers the environment)
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.envs import ENV_ID, VineNavEnv
-from vine_mujoco.kinematics import planar_tip
+from vine_mujoco.reference.kinematics import planar_tip
 
 BACKENDS = ["mujoco", "analytic"]
 

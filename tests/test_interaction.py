@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, ShapeQuery, VineConfig
-from vine_mujoco.interaction import (
+from vine_mujoco.reference.interaction import (
     InteractionModel,
     free_arc_points,
     quasi_static_shape,
@@ -10,7 +10,7 @@ from vine_mujoco.interaction import (
     segment_ends_jacobian,
     strain_energy,
 )
-from vine_mujoco.kinematics import planar_tip
+from vine_mujoco.reference.kinematics import planar_tip
 
 
 def test_segment_ends_of_equal_curvatures_lie_exactly_on_the_arc():

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from vine_mujoco.kinematics import (
+from vine_mujoco.reference.kinematics import (
     arc_cos_term,
     arc_sin_term,
     planar_backbone,

@@ -5,8 +5,8 @@ import pytest
 
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.envs.nav import NavConfig, VineNavEnv
-from vine_mujoco.kinematics import planar_tip
-from vine_mujoco.planning import PlannerPolicy, PlanTable, cached_search, search
+from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.rl.planning import PlannerPolicy, PlanTable, cached_search, search
 
 RATES = [(0.02, 0.0), (0.02, 0.1), (0.0, 0.1), (-0.02, 0.0), (-0.02, 0.1)]
 

@@ -7,7 +7,7 @@ from helpers import run_cli
 
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.envs import VineNavEnv
-from vine_mujoco.policies import greedy_policy, make_policy
+from vine_mujoco.rl.policies import greedy_policy, make_policy
 
 
 def red_pixels(frame):

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, ShapeQuery, SimConfig, VineConfig
-from vine_mujoco.kinematics import planar_tip
-from vine_mujoco.mjcf import chain_parameters
-from vine_mujoco.shape import solve_shape
-from vine_mujoco.sim import VineSim, _as_slice
+from vine_mujoco.physics.mjcf import chain_parameters
+from vine_mujoco.physics.sim import VineSim, _as_slice
+from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.validation.shape import solve_shape
 
 SHORT = VineConfig(segment_length=0.1, max_length=3.0)
 
@@ -153,7 +153,7 @@ def test_cut_back_lands_a_segment_end_in_contact_instead_of_creeping():
 
 def test_a_logged_substep_start_reproduces_that_substep_to_rounding():
     """What ``vine-mujoco bench`` relies on to time the env's substeps bare."""
-    from vine_mujoco.sim import VineState
+    from vine_mujoco.physics.sim import VineState
 
     sim = VineSim(obstacles=[PAPER_OBSTACLE], length=2.0, kappa=0.7)
     for _ in range(8):
@@ -208,7 +208,7 @@ def test_cached_chain_constants_equal_freshly_computed_ones():
 
 @pytest.mark.parametrize("contact", ["ends", "chords"])
 def test_compiled_collision_points_are_mujocos_segment_ends_and_midpoints(contact):
-    from vine_mujoco.sweep import chain_points
+    from vine_mujoco.physics.sweep import chain_points
 
     sim = VineSim(obstacles=[PAPER_OBSTACLE], length=3.37, kappa=0.4, contact=contact)
     m, d = sim.model, sim.data
@@ -227,7 +227,7 @@ def test_compiled_collision_points_are_mujocos_segment_ends_and_midpoints(contac
 
 def test_libmujoco_direct_calls_are_available_and_the_ncon_view_follows_ncon():
     """The compiled settle is what runs here: its entry points and ncon field were found."""
-    from vine_mujoco.libmujoco import direct
+    from vine_mujoco.physics.libmujoco import direct
 
     lib = direct()
     assert lib is not None
@@ -243,7 +243,7 @@ def test_libmujoco_direct_calls_are_available_and_the_ncon_view_follows_ncon():
 
 @pytest.mark.parametrize("contact", ["ends", "chords"])
 def test_compiled_settle_reproduces_the_python_substep_loop_exactly(contact, monkeypatch):
-    import vine_mujoco.sim as sim_module
+    import vine_mujoco.physics.sim as sim_module
 
     fast = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.4, contact=contact)
     monkeypatch.setattr(sim_module, "direct", lambda: None)

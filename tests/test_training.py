@@ -7,9 +7,10 @@ from helpers import run_cli
 from stable_baselines3 import DQN
 
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.evaluate import evaluate, read_goals
 from vine_mujoco.report import make_report
-from vine_mujoco.train import check_preset, list_presets, load_preset, train
+from vine_mujoco.rl.evaluate import evaluate, read_goals
+from vine_mujoco.rl.presets import check_preset, list_presets, load_preset
+from vine_mujoco.rl.train import train
 
 FIELDS = (
     "success_rate",
@@ -220,8 +221,8 @@ def test_bad_training_and_evaluation_input_is_a_one_line_error(tmp_path, args, m
 def test_arc_and_loop_features_match_the_closed_form_geometry():
     import torch
 
-    from vine_mujoco.kinematics import planar_tip
-    from vine_mujoco.train import ObservationFeatures
+    from vine_mujoco.reference.kinematics import planar_tip
+    from vine_mujoco.rl.features import ObservationFeatures
 
     env = VineNavEnv(backend="analytic")
     f = ObservationFeatures(env.observation_space, "loop")
@@ -243,7 +244,7 @@ def test_arc_and_loop_features_match_the_closed_form_geometry():
 
 
 def test_near_base_goal_oversampling_draws_goals_in_the_box():
-    from vine_mujoco.train import NearBaseGoals
+    from vine_mujoco.rl.curricula import NearBaseGoals
 
     env = NearBaseGoals(VineNavEnv(backend="analytic"), 1.0, seed=0)
     goals = np.array([env.reset(seed=i)[0][4:6] for i in range(30)])
@@ -284,7 +285,7 @@ def test_preset_eval_reachable_goals_must_be_a_boolean(tmp_path):
 
 
 def test_training_reward_scales_the_papers_two_terms_separately():
-    from vine_mujoco.train import ScaleReward
+    from vine_mujoco.rl.curricula import ScaleReward
 
     plain, scaled = (
         VineNavEnv(backend="analytic"),
@@ -302,7 +303,7 @@ def test_training_reward_scales_the_papers_two_terms_separately():
 def test_failed_goal_replay_replays_missed_goals_until_they_succeed():
     from gymnasium.wrappers import TimeLimit
 
-    from vine_mujoco.train import FailedGoalReplay
+    from vine_mujoco.rl.curricula import FailedGoalReplay
 
     env = FailedGoalReplay(TimeLimit(VineNavEnv(backend="analytic"), 3), p=1.0, seed=0)
     env.reset(seed=0, options={"goal": (3.0, -2.0)})  # out of reach in 3 steps
@@ -341,7 +342,7 @@ def test_init_model_starts_training_from_the_given_agents_weights(tmp_path):
 
 
 def test_potential_shaping_pays_the_drop_in_distance_and_keeps_the_success_reward():
-    from vine_mujoco.train import ScaleReward
+    from vine_mujoco.rl.curricula import ScaleReward
 
     env = ScaleReward(VineNavEnv(backend="analytic"), 0.01, 2.0, potential=True, gamma=0.9)
     _, info = env.reset(seed=0, options={"goal": (1.25, 0.0)})
@@ -362,7 +363,7 @@ def test_mirrored_transitions_are_the_env_run_on_the_mirrored_goal():
     """What the mirrored buffer stores is what the env does with goal and turns mirrored."""
     import gymnasium as gym
 
-    from vine_mujoco.train import MirroredReplayBuffer
+    from vine_mujoco.rl.buffers import MirroredReplayBuffer
 
     env = VineNavEnv(backend="analytic")
     twin = VineNavEnv(backend="analytic", kappa0=-env.config.kappa0)  # the mirrored start
@@ -388,8 +389,8 @@ def test_mirrored_transitions_are_the_env_run_on_the_mirrored_goal():
 
 def test_hard_goals_are_the_goals_the_planner_needs_many_steps_for(tmp_path):
     from vine_mujoco.envs.nav import NavConfig
-    from vine_mujoco.planning import cached_search
-    from vine_mujoco.train import HardGoals, hard_goal_pool
+    from vine_mujoco.rl.curricula import HardGoals, hard_goal_pool
+    from vine_mujoco.rl.planning import cached_search
 
     config = NavConfig(backend="analytic")
     pool = hard_goal_pool(config, 30, max_steps=40, n_candidates=400, cache_dir=tmp_path)

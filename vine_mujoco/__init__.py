@@ -1,10 +1,18 @@
 """vine_mujoco: soft growing (vine) robots in MuJoCo, validated against the paper's models.
 
-Layers, lowest first: :mod:`~vine_mujoco.config`; the analytic reference
-(:mod:`~vine_mujoco.kinematics`, :mod:`~vine_mujoco.interaction`); the MuJoCo model
-(:mod:`~vine_mujoco.mjcf`, :mod:`~vine_mujoco.sim`); where they meet
-(:mod:`~vine_mujoco.shape`, :mod:`~vine_mujoco.fidelity`, :mod:`~vine_mujoco.envs`);
-:mod:`~vine_mujoco.cli`. Importing the package registers ``vine_mujoco/VineNav-v0``.
+One folder per layer, lowest first; a module imports only from its layer or below
+(``tests/test_layers.py``):
+
+0. :mod:`~vine_mujoco.config`: frozen, validated configuration;
+1. :mod:`~vine_mujoco.reference` (the paper's analytic models) and
+   :mod:`~vine_mujoco.physics` (the MuJoCo model), which never import each other;
+2. :mod:`~vine_mujoco.envs`: the Gymnasium environments, where the two models meet;
+3. :mod:`~vine_mujoco.rl`: presets, training, evaluation, the planner, policies;
+4. :mod:`~vine_mujoco.validation`: shape, fidelity and bench;
+5. :mod:`~vine_mujoco.render` and :mod:`~vine_mujoco.report`;
+6. :mod:`~vine_mujoco.cli`.
+
+Importing the package registers ``vine_mujoco/VineNav-v0``.
 """
 
 import os

@@ -197,7 +197,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_shape(args: argparse.Namespace) -> int:
-    from vine_mujoco.shape import solve_shape
+    from vine_mujoco.validation.shape import solve_shape
 
     query = ShapeQuery(
         length=args.length,
@@ -221,7 +221,7 @@ def _cmd_shape(args: argparse.Namespace) -> int:
 
 
 def _cmd_fidelity(args: argparse.Namespace) -> int:
-    from vine_mujoco.fidelity import run_fidelity
+    from vine_mujoco.validation.fidelity import run_fidelity
 
     report = run_fidelity(args.json, args.figure, show_progress=not args.no_progress)
     summary = {
@@ -235,8 +235,8 @@ def _cmd_fidelity(args: argparse.Namespace) -> int:
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
-    from vine_mujoco.evaluate import resolve_policy
     from vine_mujoco.render import record_rollouts
+    from vine_mujoco.rl.evaluate import resolve_policy
 
     obstacles = tuple(tuple(o) for o in args.obstacle)
     policy = resolve_policy(
@@ -269,7 +269,7 @@ def _write_json(doc: dict, path: Path | None) -> str:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from vine_mujoco.train import train
+    from vine_mujoco.rl.train import train
 
     summary = train(
         args.preset,
@@ -287,7 +287,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from vine_mujoco.evaluate import evaluate, read_goals
+    from vine_mujoco.rl.evaluate import evaluate, read_goals
 
     policy = str(args.model) if args.model is not None else args.policy
     scenario = args.scenario
@@ -328,7 +328,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from vine_mujoco.bench import run_bench
+    from vine_mujoco.validation.bench import run_bench
 
     if args.steps < 10:
         raise ValueError(f"steps must be an integer >= 10, got {args.steps}")
@@ -338,7 +338,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from vine_mujoco.sim import VineSim
+    from vine_mujoco.physics.sim import VineSim
 
     out = args.out_dir
     free = VineSim(length=3.0, kappa=0.0)

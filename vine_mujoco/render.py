@@ -8,7 +8,7 @@ import imageio.v2 as imageio
 import numpy as np
 
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.policies import Policy
+from vine_mujoco.rl.policies import Policy
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
 

@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 
 from vine_mujoco.config import PAPER_OBSTACLE  # noqa: E402
 from vine_mujoco.envs.nav import VineNavEnv  # noqa: E402
-from vine_mujoco.policies import make_policy  # noqa: E402
+from vine_mujoco.rl.policies import make_policy  # noqa: E402
 
 ACTION_LABELS = ["+k", "+k, grow", "hold", "grow", "-k", "-k, grow"]
 

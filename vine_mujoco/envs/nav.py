@@ -21,9 +21,9 @@ from vine_mujoco.config import (
     check_positive,
     segments_for_length,
 )
-from vine_mujoco.interaction import InteractionModel
-from vine_mujoco.kinematics import planar_inverse, planar_tip
-from vine_mujoco.sim import VineSim
+from vine_mujoco.physics.sim import VineSim
+from vine_mujoco.reference.interaction import InteractionModel
+from vine_mujoco.reference.kinematics import planar_inverse, planar_tip
 
 BACKENDS = ("mujoco", "analytic")
 WORLD_BOUND = 10.0

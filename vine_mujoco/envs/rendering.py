@@ -1,7 +1,7 @@
 """Offscreen rendering of the vine scene with ``mujoco.Renderer``.
 
 Both backends draw the same MJCF: the MuJoCo backend its own simulator, the analytic
-backend a :class:`~vine_mujoco.sim.VineSim` whose joints are posed onto the analytic
+backend a :class:`~vine_mujoco.physics.sim.VineSim` whose joints are posed onto the analytic
 backbone. The goal is the ``goal`` mocap body; the tip's trail is drawn as small
 spheres added to the scene.
 """
@@ -12,10 +12,10 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.interaction import segment_ends
-from vine_mujoco.kinematics import planar_tip
-from vine_mujoco.mjcf import chain_parameters
-from vine_mujoco.sim import VineSim, VineState
+from vine_mujoco.physics.mjcf import chain_parameters
+from vine_mujoco.physics.sim import VineSim, VineState
+from vine_mujoco.reference.interaction import segment_ends
+from vine_mujoco.reference.kinematics import planar_tip
 
 TRAIL_RGBA = np.array([0.95, 0.6, 0.05, 1.0], dtype=np.float32)
 

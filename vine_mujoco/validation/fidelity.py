@@ -1,7 +1,7 @@
 """Physics fidelity: the MuJoCo vine against the paper's analytic models.
 
 Three studies, all with the same quasi-static protocol on both sides
-(:func:`vine_mujoco.shape.solve_shape`):
+(:func:`vine_mujoco.validation.shape.solve_shape`):
 
 * ``free`` -- no obstacle: MuJoCo's tip against the closed-form arc of Eq. 2 over a
   sweep of lengths and curvatures at the default segment length;
@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig, segments_for_length
-from vine_mujoco.kinematics import planar_tip
-from vine_mujoco.shape import ShapeResult, solve_shape
+from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.validation.shape import ShapeResult, solve_shape
 
 FREE_LENGTHS = (1.0, 2.0, 3.0, 4.0, 5.0)
 FREE_CURVATURES = (-2.0, -1.3, -0.7, -0.3, 0.0, 0.3, 0.7, 1.3, 2.0)
@@ -172,7 +172,7 @@ def step_study(vine: VineConfig, steps: int = 300, seed: int = 0) -> dict:
     +-0.02 1/m (the size of one control step) at random, kept inside the curvature
     band where it stays in contact; only steps that end in contact are timed.
     """
-    from vine_mujoco.sim import VineSim
+    from vine_mujoco.physics.sim import VineSim
 
     n = 50
     length = n * vine.segment_length

@@ -19,8 +19,8 @@ from numpy.typing import NDArray
 from vine_mujoco.config import Obstacle
 from vine_mujoco.envs.nav import NavConfig, VineNavEnv, check_goal, reward_terms
 from vine_mujoco.envs.scenarios import SCENARIOS, run_episode, sample_goals
-from vine_mujoco.planning import HOLD, PlannerPolicy, PlanTable, cached_search
-from vine_mujoco.policies import Policy, make_policy
+from vine_mujoco.rl.planning import HOLD, PlannerPolicy, PlanTable, cached_search
+from vine_mujoco.rl.policies import Policy, make_policy
 
 
 def read_goals(path: str | Path) -> NDArray[np.float64]:

@@ -5,7 +5,7 @@ Every physical quantity is in SI units (m, 1/m, rad, s). Invalid values raise
 
 Conventions used throughout the package: the vine is planar in the x-y plane,
 its base at the origin and its initial heading +x; a positive curvature bends
-toward +y. See :mod:`vine_mujoco.kinematics` for the mapping onto the paper's
+toward +y. See :mod:`vine_mujoco.reference.kinematics` for the mapping onto the paper's
 frame.
 """
 

@@ -2,9 +2,9 @@
 
 Both backends start from a straight vine of length L and ramp the target curvature
 0 -> K in ``ShapeQuery.ramp_steps`` equal increments at fixed length, settling after
-each: MuJoCo by stepping its physics to equilibrium (:class:`vine_mujoco.sim.VineSim`),
+each: MuJoCo by stepping its physics to equilibrium (:class:`vine_mujoco.physics.sim.VineSim`),
 the reference by solving the paper's Eq. 3-4 warm-started from the previous solution
-(:func:`vine_mujoco.interaction.quasi_static_shape`). Both use the same sub-segment
+(:func:`vine_mujoco.reference.interaction.quasi_static_shape`). Both use the same sub-segment
 count and the same constraint form. This module is where the two models meet.
 """
 
@@ -17,8 +17,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import ShapeQuery, SimConfig
-from vine_mujoco.interaction import CONSTRAINT_FORMS, quasi_static_shape
-from vine_mujoco.sim import VineSim
+from vine_mujoco.physics.sim import VineSim
+from vine_mujoco.reference.interaction import CONSTRAINT_FORMS, quasi_static_shape
 
 BACKENDS = ("mujoco", "reference")
 

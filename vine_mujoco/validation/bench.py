@@ -33,8 +33,8 @@ import numpy as np
 
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.libmujoco import direct
-from vine_mujoco.sim import VineSim, VineState
+from vine_mujoco.physics.libmujoco import direct
+from vine_mujoco.physics.sim import VineSim, VineState
 
 STALL_S = 1e-3
 """Overhead (env step CPU time less its bare substeps) above which a step counts as stalled.
@@ -77,7 +77,7 @@ def _trajectory(
 
 
 def compiled_settle() -> bool:
-    """Whether MuJoCo settles run as one compiled loop here (see vine_mujoco.libmujoco)."""
+    """Whether MuJoCo settles run as one compiled loop here (see vine_mujoco.physics.libmujoco)."""
     return direct() is not None
 
 

@@ -2,7 +2,7 @@
 
 The vine of length ``s`` is split into ``N`` sub-segments of length ``delta = s / N``,
 each an arc of constant curvature ``kappa_i`` (so with no obstacle every segment end
-lies exactly on the constant-curvature arc of :mod:`vine_mujoco.kinematics`). Its
+lies exactly on the constant-curvature arc of :mod:`vine_mujoco.reference.kinematics`). Its
 shape minimises (Eq. 3)::
 
     g1 * sum_i (kappa_i - kappa_t)^2 + g2 * sum_i (kappa_{i+1} - kappa_i)^2

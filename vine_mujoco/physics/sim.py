@@ -40,9 +40,9 @@ before). The armature must be in the model when it is compiled: the contacts'
 regularisation comes from the compile-time mass matrix (compiled with the 1e-8 mass
 alone, contacts were too soft to hold the vine). The PGS solver diverges on this
 chain; the base scene uses Newton. Between substeps, the tunnelling check, the cut-back
-and the convergence test are compiled code (:mod:`vine_mujoco.sweep`, numba): in numpy
+and the convergence test are compiled code (:mod:`vine_mujoco.physics.sweep`, numba): in numpy
 they cost more than the physics. The substep loop itself is compiled too, calling
-libmujoco's ``mj_step`` directly (:mod:`vine_mujoco.libmujoco`): a settle is one call
+libmujoco's ``mj_step`` directly (:mod:`vine_mujoco.physics.libmujoco`): a settle is one call
 from Python, with the same trajectory as the Python loop (tested), which stays for
 benchmarks that log substeps and for MuJoCo builds where the direct calls are not found.
 """
@@ -67,15 +67,15 @@ from vine_mujoco.config import (
     check_positive,
     segments_for_length,
 )
-from vine_mujoco.libmujoco import direct
-from vine_mujoco.mjcf import (
+from vine_mujoco.physics.libmujoco import direct
+from vine_mujoco.physics.mjcf import (
     ChainParameters,
     build_spec,
     chain_parameters,
     export_model,
     settling_armature,
 )
-from vine_mujoco.sweep import SETTLED, after_substep, settle_substeps
+from vine_mujoco.physics.sweep import SETTLED, after_substep, settle_substeps
 
 _LENGTH_EPS = 1e-9
 _CHAIN_CACHE_SIZE = 1024
@@ -237,7 +237,7 @@ class VineSim:
         ids["_tip_body"] = tip_body
         qadr = ids["_qadr"]
         # The chain is built in order, so the joint angles are contiguous (read as a slice
-        # on the hot path and by vine_mujoco.sweep from ``_q0``).
+        # on the hot path and by vine_mujoco.physics.sweep from ``_q0``).
         if np.any(np.diff(qadr) != 1):
             raise RuntimeError("vine joints are not contiguous in the compiled model")
         ids["_q0"] = int(qadr[0])
@@ -264,12 +264,12 @@ class VineSim:
         }
         ids["_contype"] = int(m.geom_contype[collider[0]])
         ids["_conaffinity"] = int(m.geom_conaffinity[collider[0]])
-        # obstacle centres and safe radii (m), for vine_mujoco.sweep
+        # obstacle centres and safe radii (m), for vine_mujoco.physics.sweep
         centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
         reach = [o.radius + self.vine.robot_radius for o in self.obstacles]
         ids["_ox"], ids["_oy"] = centers[:, 0].copy(), centers[:, 1].copy()
         ids["_oreach"] = np.array(reach, dtype=float)
-        # workspace of vine_mujoco.sweep: collision points at two configurations, a flag
+        # workspace of vine_mujoco.physics.sweep: collision points at two configurations, a flag
         ids["_work"] = (np.zeros((2 * n_pool, 2)), np.zeros((2 * n_pool, 2)), np.zeros(1, np.int64))
         # for the compiled settle (None: the substep loop stays in Python)
         lib = direct()
@@ -457,7 +457,7 @@ class VineSim:
         cfg = self.sim_config
         tol = cfg.tolerance / m.opt.timestep
         log = self.substep_log
-        # what vine_mujoco.sweep.check_substep needs besides the state (both paths)
+        # what vine_mujoco.physics.sweep.check_substep needs besides the state (both paths)
         check = (
             self._q0,
             self._edges,

@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.envs.scenarios import Policy
+from vine_mujoco.rl.agents import load_agent
 
 __all__ = ["Policy", "greedy_policy", "make_policy", "random_policy", "sb3_policy"]
 
@@ -32,21 +33,24 @@ def greedy_policy() -> Policy:
     return act
 
 
-def sb3_policy(path: str | Path) -> Policy:
+def sb3_policy(path: str | Path, env: VineNavEnv | None = None) -> Policy:
     """A saved Stable-Baselines3 model (``.zip``), acting deterministically.
 
-    Raises:
-        ValueError: If the file does not exist or is not a model SB3 can load.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"policy: model file {str(path)!r} does not exist")
-    from stable_baselines3 import DQN
+    Args:
+        path: The model zip.
+        env: When given, the model's action and observation spaces must fit it.
 
+    Raises:
+        ValueError: If the file does not exist, is not a model SB3 can load, or does
+            not fit ``env``.
+    """
+    spaces = {}
+    if env is not None:
+        spaces = {"action_space": env.action_space, "observation_space": env.observation_space}
     try:
-        model = DQN.load(str(path), device="cpu")
-    except Exception as exc:  # noqa: BLE001 - SB3 raises many types for bad files
-        raise ValueError(f"policy: {str(path)!r} is not a loadable SB3 DQN model ({exc})") from None
+        model = load_agent(path, **spaces)
+    except ValueError as exc:
+        raise ValueError(f"policy: {exc}") from None
     return lambda obs, env: int(model.predict(obs, deterministic=True)[0])
 
 

@@ -2,8 +2,8 @@
 
 A settle takes about 3 substeps in contact, and between two ``mj_step`` calls the
 Python bindings and the loop cost more than the check done there
-(:mod:`vine_mujoco.sweep`). So the whole substep loop runs compiled
-(:func:`vine_mujoco.sweep.settle_substeps`): it calls ``mj_step`` and
+(:mod:`vine_mujoco.physics.sweep`). So the whole substep loop runs compiled
+(:func:`vine_mujoco.physics.sweep.settle_substeps`): it calls ``mj_step`` and
 ``mj_kinematics`` of the ``libmujoco`` that the ``mujoco`` package ships and has
 loaded (the same library, hence the same code and results as ``mujoco.mj_step``; a
 test checks the trajectories are identical) on the ``mjModel`` / ``mjData`` pointers
@@ -13,7 +13,7 @@ MuJoCo versions, so it is found once per process on a probe model: the one int32
 the struct's header that follows ``ncon`` through a sequence of distinct contact counts.
 
 When the library or the field cannot be found, :func:`direct` returns ``None`` and
-:class:`vine_mujoco.sim.VineSim` keeps the substep loop in Python (same results, slower).
+:class:`vine_mujoco.physics.sim.VineSim` keeps the substep loop in Python (same results, slower).
 An error raised inside ``mj_step`` (MuJoCo raises none for this model) would not reach
 Python from the compiled loop.
 """
@@ -63,7 +63,9 @@ class Direct:
         field = (ctypes.c_int32 * 1).from_address(data._address + self.ncon_offset)
         view = np.frombuffer(field, dtype=np.int32)
         if int(view[0]) != data.ncon:
-            raise RuntimeError("vine_mujoco.libmujoco: the ncon view does not read data.ncon")
+            raise RuntimeError(
+                "vine_mujoco.physics.libmujoco: the ncon view does not read data.ncon"
+            )
         return view
 
 

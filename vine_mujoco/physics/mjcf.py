@@ -21,7 +21,7 @@ chord leaves at half a rest angle (the chord-tangent angle) and every segment en
 on the constant-curvature arc, up to the O(delta^2) chord sagitta.
 
 Growth uses a preallocated pool of ``VineConfig.max_segments`` segments (see
-:class:`vine_mujoco.sim.VineSim` for the measurement behind that choice): inactive
+:class:`vine_mujoco.physics.sim.VineSim` for the measurement behind that choice): inactive
 segments have zero length, sit at the tip, carry no spring energy and do not collide.
 """
 
@@ -47,8 +47,8 @@ _MIN_HALF_LENGTH = 1e-6
 
 
 def base_xml() -> str:
-    """The hand-written base scene (``vine_mujoco/assets/base.xml``)."""
-    return resources.files("vine_mujoco").joinpath("assets/base.xml").read_text()
+    """The hand-written base scene (``vine_mujoco/physics/assets/base.xml``)."""
+    return resources.files("vine_mujoco.physics").joinpath("assets/base.xml").read_text()
 
 
 @dataclass(frozen=True)
@@ -144,7 +144,7 @@ def settling_armature(
     """Armature of every joint and bending tendon: ``segment_mass + h^2 K`` and ``h^2 K``.
 
     It makes the mass matrix the settling metric ``M + h^2 K``, which turns an Euler step
-    from rest into a Newton step on the strain energy (paper Eq. 3; see vine_mujoco.sim).
+    from rest into a Newton step on the strain energy (paper Eq. 3; see vine_mujoco.physics.sim).
     """
     h2 = sim.timestep**2
     return sim.segment_mass + h2 * params.joint_stiffness, h2 * params.tendon_stiffness

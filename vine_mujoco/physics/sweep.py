@@ -1,7 +1,7 @@
 """Conservative advancement of one settling substep, compiled with numba.
 
 MuJoCo only constrains contacts that exist at the start of a step, so after every
-substep :class:`vine_mujoco.sim.VineSim` asks :func:`check_substep` whether the straight
+substep :class:`vine_mujoco.physics.sim.VineSim` asks :func:`check_substep` whether the straight
 path of a collision point (segment ends; chord midpoints too) from the substep's start
 to its end went deeper than ``max_penetration`` into an obstacle's safe circle
 (radius ``r_o + r_r``, paper Eq. 4), and if so cuts the substep back to where the first
@@ -330,9 +330,9 @@ def settle_substeps(
     w1: NDArray,
     valid: NDArray,
 ) -> tuple[int, bool]:
-    """The whole settle of :meth:`vine_mujoco.sim.VineSim.settle` in compiled code.
+    """The whole settle of :meth:`vine_mujoco.physics.sim.VineSim.settle` in compiled code.
 
-    Steps MuJoCo from rest (``mj_step`` of libmujoco, see :mod:`vine_mujoco.libmujoco`),
+    Steps MuJoCo from rest (``mj_step`` of libmujoco, see :mod:`vine_mujoco.physics.libmujoco`),
     with :func:`after_substep` between substeps, until it returns :data:`SETTLED` or
     ``max_substeps`` were taken, then computes the positions of the final state
     (``mj_kinematics``). The loop of the Python path, without a Python call per substep.

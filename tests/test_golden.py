@@ -1,0 +1,60 @@
+"""The paper's envs, the simulator and the shipped agents behave exactly as recorded.
+
+``tests/golden/trajectories.json`` was recorded by ``tests/golden/make_golden.py`` on
+the code the shipped agents were trained and evaluated on (commit c14d6e3); any change
+that alters a trajectory fails here and must say why.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vine_mujoco.envs import VineNavEnv
+from vine_mujoco.physics.sim import VineSim
+from vine_mujoco.rl.policies import make_policy
+
+GOLDEN_DIR = Path(__file__).parent / "golden"
+GOLDEN = json.loads((GOLDEN_DIR / "trajectories.json").read_text())
+
+
+def _make_golden():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("make_golden", GOLDEN_DIR / "make_golden.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+MAKE = _make_golden()
+
+
+@pytest.mark.parametrize("name", sorted(MAKE.CASES))
+def test_env_trajectories_match_the_recorded_ones(name):
+    golden = GOLDEN[name]
+    now = MAKE.record(VineNavEnv, *MAKE.CASES[name])
+    assert len(now["rows"]) == len(golden["rows"])
+    for k, (a, b) in enumerate(zip(now["rows"], golden["rows"], strict=True)):
+        assert a["contacts"] == b["contacts"], f"step {k}"
+        assert a["terminated"] == b["terminated"], f"step {k}"
+        np.testing.assert_allclose(a["tip"], b["tip"], rtol=0, atol=1e-12, err_msg=f"step {k}")
+        np.testing.assert_allclose(a["obs"], b["obs"], rtol=0, atol=1e-6, err_msg=f"step {k}")
+        assert a["reward"] == pytest.approx(b["reward"], abs=1e-9), f"step {k}"
+    assert sum(r["contacts"] > 0 for r in golden["rows"]) > 0 or "free" in name
+
+
+def test_ramp_protocol_matches_the_recorded_equilibria_in_both_contact_forms():
+    now = MAKE.record_sim_ramps(VineSim)
+    for contact, golden in GOLDEN["sim_ramps"].items():
+        assert now[contact]["substeps"] == golden["substeps"], contact
+        np.testing.assert_allclose(now[contact]["points"], golden["points"], rtol=0, atol=1e-12)
+
+
+def test_shipped_agents_take_the_recorded_actions():
+    now = MAKE.record_agents(VineNavEnv, make_policy)
+    for name, rows in GOLDEN["agents"].items():
+        for a, b in zip(now[name], rows, strict=True):
+            assert a["actions"] == b["actions"], (name, b["goal"])
+            assert a["success"] == b["success"]

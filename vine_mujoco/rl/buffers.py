@@ -1,0 +1,35 @@
+"""Replay buffers: transitions stored with their mirror image."""
+
+from __future__ import annotations
+
+import numpy as np
+from stable_baselines3.common.buffers import ReplayBuffer
+
+
+class MirroredReplayBuffer(ReplayBuffer):
+    """Replay buffer that also stores every transition mirrored in the x axis.
+
+    The physics is symmetric under y -> -y: curvatures, curvature rates and the goal's
+    and obstacle's y change sign, left and right turns swap (actions 0 <-> 4, 1 <-> 5),
+    and distances, rewards and episode ends stay. Without obstacles a mirrored
+    transition is one of the same task, so each transition teaches both sides and the
+    rare goals (loops near the base) are seen twice as often. With obstacles it is a
+    true transition of the mirrored scene, which the agent tells apart by the obstacle
+    centre in its observation (x_o, y_o). ``buffer_size`` counts both copies.
+    """
+
+    OBS_SIGN = np.array([1, -1, 1, -1, 1, -1, 1, -1, 1], dtype=np.float32)
+    """[s, kappa, ds, dkappa, x_g, y_g, x_o, y_o, d] under y -> -y."""
+    ACTION = np.array([4, 5, 2, 3, 0, 1])
+    """The mirror of each action of the paper's table."""
+
+    def add(self, obs, next_obs, action, reward, done, infos) -> None:  # noqa: D102
+        super().add(obs, next_obs, action, reward, done, infos)
+        super().add(
+            obs * self.OBS_SIGN,
+            next_obs * self.OBS_SIGN,
+            self.ACTION[np.asarray(action)],
+            reward,
+            done,
+            infos,
+        )

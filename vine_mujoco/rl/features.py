@@ -1,0 +1,89 @@
+"""The network's input: the observation scaled, with optional features (Eq. 1-2)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+from vine_mujoco.rl.presets import FEATURES
+
+
+def _arc_tip(s: torch.Tensor, k: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Tip of the free constant-curvature arc of length ``s``, curvature ``k`` (Eq. 1-2)."""
+    a = k * s
+    small = a.abs() < 1e-4
+    safe = torch.where(small, torch.ones_like(a), a)
+    sinc = torch.where(small, 1 - a * a / 6, torch.sin(safe) / safe)
+    cosc = torch.where(small, a / 2, (1 - torch.cos(safe)) / safe)
+    return s * sinc, s * cosc
+
+
+class ObservationFeatures(BaseFeaturesExtractor):
+    """Scale the paper's 9-D observation by its bounds; optionally add arc features.
+
+    ``features="arc"`` appends, computed from the observation by the constant-curvature
+    model (Eq. 1-2, planar): the free tip of (s, kappa), the goal relative to it, and
+    the arc that passes through the goal (its length and curvature) relative to (s,
+    kappa). ``features="loop"`` adds, for each extreme curvature +-kappa_max, the
+    distance from the goal to that free circle and the length at which the tip next
+    passes its point nearest the goal, relative to s: goals near the base are reached
+    by such loops. The observation itself stays the paper's.
+
+    Args:
+        observation_space: The env's observation space (bounds scale the inputs).
+        features: One of :data:`FEATURES`.
+    """
+
+    def __init__(self, observation_space: gym.spaces.Box, features: str = "raw") -> None:
+        if features not in FEATURES:
+            raise ValueError(f"features must be one of {FEATURES}, got {features!r}")
+        n = {"raw": 9, "arc": 15, "loop": 19}[features]
+        super().__init__(observation_space, features_dim=n)
+        self.kappa_max = float(observation_space.high[1])
+        scale = np.maximum(np.abs(observation_space.low), np.abs(observation_space.high))
+        self.register_buffer("scale", torch.as_tensor(scale, dtype=torch.float32))
+        self.features = features
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """Features of a batch of observations."""
+        x = obs / self.scale
+        if self.features == "raw":
+            return x
+        s, k, xg, yg = obs[:, 0], obs[:, 1], obs[:, 4], obs[:, 5]
+        tx, ty = _arc_tip(s, k)  # Eq. 1-2, planar: tip of the free arc
+        r = torch.sqrt(xg * xg + yg * yg).clamp_min(1e-6)
+        phi = torch.atan2(yg, xg)  # the arc through the goal turns by 2 phi
+        sin_phi = torch.sin(phi)
+        ratio = torch.where(
+            phi.abs() < 1e-4,
+            torch.ones_like(phi),
+            phi / torch.where(phi.abs() < 1e-4, torch.ones_like(phi), sin_phi),
+        )
+        s_goal = (r * ratio).clamp(0, 10)
+        k_goal = 2 * sin_phi / r
+        extra = torch.stack(
+            [
+                tx / 5,
+                ty / 5,
+                (xg - tx) / 5,
+                (yg - ty) / 5,
+                (s_goal - s) / 5,
+                (k_goal - k).clamp(-4, 4) / 2,
+            ],
+            dim=1,
+        )
+        if self.features == "arc":
+            return torch.cat([x, extra], dim=1)
+        loops = []
+        radius = 1.0 / self.kappa_max
+        for sign in (1.0, -1.0):  # circle of curvature sign * kappa_max, centre (0, sign R)
+            cy = sign * radius
+            dist = torch.sqrt(xg * xg + (yg - cy) ** 2)
+            alpha = torch.atan2(yg - cy, xg)
+            # arc length from the base, moving counter-clockwise (sign +) or clockwise
+            arc = radius * torch.remainder(sign * alpha + torch.pi / 2, 2 * torch.pi)
+            arc = torch.where(arc < s, arc + 2 * torch.pi * radius, arc)  # the tip's next pass
+            loops += [(dist - radius) / 5, (arc - s) / 5]
+        return torch.cat([x, extra, torch.stack(loops, dim=1)], dim=1)

@@ -25,7 +25,7 @@ def test_every_subcommand_has_help(sub):
     assert "usage: vine-mujoco" in out.stdout
 
 
-@pytest.mark.parametrize("backend", ["mujoco", "reference"])
+@pytest.mark.parametrize("backend", ["mujoco", "analytic", "reference"])
 def test_shape_json_has_the_documented_fields(backend, capsys):
     code = main(
         [
@@ -48,7 +48,7 @@ def test_shape_json_has_the_documented_fields(backend, capsys):
     assert code == 0
     doc = json.loads(capsys.readouterr().out)
     assert set(doc) == {"backend", "tip", "points", "curvatures", "contacts"}
-    assert doc["backend"] == backend
+    assert doc["backend"] == {"reference": "analytic"}.get(backend, backend)  # one vocabulary
     assert len(doc["points"]) == 31 and len(doc["curvatures"]) == 30
     assert doc["tip"] == doc["points"][-1]
     np.testing.assert_allclose(doc["tip"], [1.5485, 1.9591], atol=2e-3)
@@ -85,6 +85,15 @@ def test_export_model_writes_loadable_models(tmp_path):
         assert m.key("current").id == 0
     m = mujoco.MjModel.from_xml_path(str(tmp_path / "vine_obstacle.xml"))
     assert m.body("obstacle_0").id >= 0
+
+
+def test_shipped_models_equal_what_export_model_writes_now(tmp_path):
+    root = Path(__file__).resolve().parents[1] / "models"
+    assert main(["export-model", "--out-dir", str(tmp_path)]) == 0
+    for name in ("vine_free.xml", "vine_obstacle.xml"):
+        assert (root / name).read_text() == (tmp_path / name).read_text(), (
+            f"models/{name} is stale: run vine-mujoco export-model"
+        )
 
 
 def test_shipped_models_are_current_and_loadable():

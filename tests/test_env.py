@@ -7,6 +7,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import vine_mujoco  # noqa: F401  (registers the environment)
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.envs import ENV_ID, VineNavEnv
+from vine_mujoco.envs.goals import goal_reachable
 from vine_mujoco.reference.kinematics import planar_tip
 
 BACKENDS = ["mujoco", "analytic"]
@@ -136,7 +137,7 @@ def test_reachable_goal_sampling_avoids_obstacles_and_unreachable_goals():
         obs, _ = env.reset(seed=seed)
         x, y = obs[4:6]
         assert np.hypot(x - 1.0, y - 2.0) > 0.5 + 0.05  # outside the safe circle
-        assert env._goal_reachable(float(x), float(y))
+        assert goal_reachable(float(x), float(y), env.config)
 
 
 def test_reachable_goals_are_those_an_arc_tip_gets_within_d_max_of():
@@ -152,11 +153,11 @@ def test_reachable_goals_are_those_an_arc_tip_gets_within_d_max_of():
     goals = np.random.default_rng(3).uniform((0.0, -4.0), (4.0, 4.0), size=(400, 2))
     nearest, _ = cKDTree(tips).query(goals)
     decided = np.abs(nearest - c.d_max) > 0.005  # leave out goals on the boundary
-    labels = np.array([env._goal_reachable(float(x), float(y)) for x, y in goals])
+    labels = np.array([goal_reachable(float(x), float(y), c) for x, y in goals])
     np.testing.assert_array_equal(labels[decided], (nearest < c.d_max)[decided])
     assert decided.mean() > 0.95
     # goals near the base need a loop: the first pass is shorter than s0 = 1 m
-    assert env._goal_reachable(0.46, 0.49) and env._goal_reachable(0.50, -0.56)
+    assert goal_reachable(0.46, 0.49, c) and goal_reachable(0.50, -0.56, c)
 
 
 @pytest.mark.parametrize("action", [6, -1, 1.5, "a", np.array([1, 2])])
@@ -191,3 +192,19 @@ def test_bad_reset_options_raise():
         env.reset(options={"goal": (1.0, float("inf"))})
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(options={"goals": (1.0, 1.0)})
+
+
+def test_both_backends_report_contacts_with_the_same_keys():
+    keys = {}
+    for backend in BACKENDS:
+        env = VineNavEnv(backend=backend, obstacles=(PAPER_OBSTACLE,), goal=(4.0, 4.0))
+        env.reset(seed=0)
+        for _ in range(40):  # bend left and grow into the paper's obstacle
+            *_, info = env.step(1)
+            if info["contacts"]:
+                break
+        assert info["contacts"], backend
+        keys[backend] = {frozenset(c) for c in info["contacts"]}
+        for c in info["contacts"]:
+            assert c["obstacle"] == 0 and abs(c["distance_m"]) < 2e-3
+    assert keys["mujoco"] == keys["analytic"]

@@ -36,10 +36,14 @@ def test_env_trajectories_match_the_recorded_ones(name):
     golden = GOLDEN[name]
     now = MAKE.record(VineNavEnv, *MAKE.CASES[name])
     assert len(now["rows"]) == len(golden["rows"])
+    # MuJoCo and the closed form: the same to rounding; the optimiser (analytic backend in
+    # contact): to 1e-9 m, within its tolerance (its BLAS now runs on one thread, which
+    # moved its answers by up to 4e-12 m)
+    atol = 1e-9 if name == "analytic_obstacle" else 1e-12
     for k, (a, b) in enumerate(zip(now["rows"], golden["rows"], strict=True)):
         assert a["contacts"] == b["contacts"], f"step {k}"
         assert a["terminated"] == b["terminated"], f"step {k}"
-        np.testing.assert_allclose(a["tip"], b["tip"], rtol=0, atol=1e-12, err_msg=f"step {k}")
+        np.testing.assert_allclose(a["tip"], b["tip"], rtol=0, atol=atol, err_msg=f"step {k}")
         np.testing.assert_allclose(a["obs"], b["obs"], rtol=0, atol=1e-6, err_msg=f"step {k}")
         assert a["reward"] == pytest.approx(b["reward"], abs=1e-9), f"step {k}"
     assert sum(r["contacts"] > 0 for r in golden["rows"]) > 0 or "free" in name

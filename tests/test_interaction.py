@@ -35,7 +35,7 @@ def test_jacobian_matches_finite_differences_including_near_zero_curvature():
 
 @pytest.mark.parametrize("form", ["ends", "chords"])
 def test_constraint_jacobian_matches_finite_differences(form):
-    model = InteractionModel(3.0, 30, [Obstacle(1, 2, 0.5), Obstacle(2, 0.6, 0.3)], constraint=form)
+    model = InteractionModel(3.0, 30, [Obstacle(1, 2, 0.5), Obstacle(2, 0.6, 0.3)], contact=form)
     k = np.random.default_rng(1).normal(0.5, 0.5, 30)
     _, jac = model._values_and_jacobian(k)
     eps = 1e-6
@@ -67,9 +67,9 @@ def test_obstacle_out_of_reach_leaves_the_free_arc():
 def test_contact_solution_satisfies_every_constraint(form, kappa):
     ob = PAPER_OBSTACLE if kappa > 0 else Obstacle(1.0, -2.0, 0.5)
     q = ShapeQuery(3.0, kappa, [ob], segments=30)
-    final, path = quasi_static_shape(q, constraint=form)
+    final, path = quasi_static_shape(q, contact=form)
     assert all(r.success for r in path)
-    model = InteractionModel(3.0, 30, [ob], constraint=form)
+    model = InteractionModel(3.0, 30, [ob], contact=form)
     assert model.constraint_values(final.kappas).min() >= -1e-6
     assert final.contacts, "the vine should be pressed on the obstacle"
     # Pressed on the obstacle, the vine holds strain energy (the free arc has none).
@@ -128,3 +128,23 @@ def test_nonpositive_physical_parameters_raise(field):
 def test_straight_start_through_an_obstacle_is_rejected():
     with pytest.raises(ValueError, match="straight starting vine"):
         quasi_static_shape(ShapeQuery(3.0, 1.0, [Obstacle(2.0, 0.2, 0.3)], segments=30))
+
+
+def test_the_optimiser_runs_its_blas_on_one_thread(monkeypatch):
+    import threadpoolctl
+
+    from vine_mujoco.reference import interaction
+
+    seen = []
+    real = interaction.minimize
+
+    def spy(*args, **kwargs):
+        info = threadpoolctl.threadpool_info()
+        seen.extend(i["num_threads"] for i in info if i["user_api"] == "blas")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(interaction, "minimize", spy)
+    final, _ = quasi_static_shape(ShapeQuery(3.0, 1.2, (PAPER_OBSTACLE,), segments=30))
+    assert final.contacts and final.iterations > 0
+    assert seen and set(seen) == {1}
+    assert {i["num_threads"] for i in threadpoolctl.threadpool_info()} != {0}  # restored

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from vine_mujoco.config import PAPER_OBSTACLE
-from vine_mujoco.envs.nav import NavConfig, VineNavEnv
+from vine_mujoco.config.task import NavConfig
+from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
 from vine_mujoco.rl.planning import PlannerPolicy, PlanTable, cached_search, search
 

@@ -52,7 +52,7 @@ def test_both_backends_draw_the_same_free_vine():
 
 
 def test_peek_distance_looks_ahead_without_changing_the_state():
-    env = VineNavEnv(backend="mujoco", obstacles=(PAPER_OBSTACLE,), goal=(1.5, 2.2))
+    env = VineNavEnv(backend="mujoco", obstacles=(PAPER_OBSTACLE,), goal=(1.6, 2.3))
     env.reset(seed=0)
     for _ in range(20):
         env.step(1)

@@ -236,30 +236,39 @@ def test_libmujoco_direct_calls_are_available_and_the_ncon_view_follows_ncon():
     for _ in range(25):
         sim.step(ds=0.1, dkappa=0.02)
         mujoco.mj_forward(sim.model, sim.data)
-        assert int(sim._direct[4][0]) == sim.data.ncon  # the current stage's view
+        assert int(sim._direct[5][0]) == sim.data.ncon  # the current stage's view
         seen.add(sim.data.ncon)
     assert len(seen) >= 3  # free, then one and more contacts
 
 
 @pytest.mark.parametrize("contact", ["ends", "chords"])
 def test_compiled_settle_reproduces_the_python_substep_loop_exactly(contact, monkeypatch):
-    import vine_mujoco.physics.sim as sim_module
+    """``VINE_MUJOCO_DIRECT=0`` runs the Python loop: the same trajectory, bit for bit."""
+    import warnings
+
+    from vine_mujoco.physics import libmujoco
 
     fast = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.4, contact=contact)
-    monkeypatch.setattr(sim_module, "direct", lambda: None)
-    slow = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.4, contact=contact)
+    monkeypatch.setenv("VINE_MUJOCO_DIRECT", "0")
+    monkeypatch.setattr(libmujoco, "_warned", False)
+    with pytest.warns(libmujoco.PythonSettleWarning, match="VINE_MUJOCO_DIRECT=0"):
+        slow = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.4, contact=contact)
     assert fast._direct is not None and slow._direct is None
+    assert fast.settle_loop[0] == "compiled" and slow.settle_loop[0] == "python"
     rng = np.random.default_rng(3)
     touched = 0
-    for _ in range(60):
-        ds = float(rng.choice([0.0, 0.1])) if fast.length + 0.1 <= 5.0 else 0.0
-        dk = float(rng.choice([-0.02, 0.0, 0.04]))
-        a, b = fast.step(ds=ds, dkappa=dk), slow.step(ds=ds, dkappa=dk)
-        assert a == b
-        np.testing.assert_array_equal(fast.data.qpos, slow.data.qpos)
-        np.testing.assert_array_equal(fast.points(), slow.points())
-        assert fast.contacts() == slow.contacts()
-        touched += bool(fast.contacts())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", libmujoco.PythonSettleWarning)  # warned once only
+        for _ in range(100):
+            ds = float(rng.choice([0.0, 0.1])) if fast.length + 0.1 <= 5.0 else 0.0
+            dk = float(rng.choice([-0.02, 0.0, 0.04]))
+            a, b = fast.step(ds=ds, dkappa=dk), slow.step(ds=ds, dkappa=dk)
+            assert a == b
+            np.testing.assert_array_equal(fast.data.qpos, slow.data.qpos)
+            np.testing.assert_array_equal(fast.data.qacc_warmstart, slow.data.qacc_warmstart)
+            np.testing.assert_array_equal(fast.points(), slow.points())
+            assert fast.contacts() == slow.contacts()
+            touched += bool(fast.contacts())
     assert touched > 10
 
 

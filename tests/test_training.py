@@ -1,4 +1,5 @@
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -6,10 +7,11 @@ import yaml
 from helpers import run_cli
 from stable_baselines3 import DQN
 
+from vine_mujoco.config.task import GoalCurriculum
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.report import make_report
 from vine_mujoco.rl.evaluate import evaluate, read_goals
-from vine_mujoco.rl.presets import check_preset, list_presets, load_preset
+from vine_mujoco.rl.presets import PRESET_DIR, list_presets, load_preset, preset_from_mapping
 from vine_mujoco.rl.train import train
 
 FIELDS = (
@@ -22,14 +24,24 @@ FIELDS = (
 )
 
 
-def tiny_preset(tmp_path, base="varying-goal", **over):
-    p = load_preset(base)
-    p.pop("name")
-    p.update({"timesteps": 400, "eval": {"freq": 200, "episodes": 2, "max_steps": 20}})
+def preset_mapping(base="varying-goal"):
+    """The raw YAML mapping of a shipped preset."""
+    return yaml.safe_load((PRESET_DIR / f"{base}.yaml").read_text())
+
+
+def tiny_preset(tmp_path, base="varying-goal", name="tiny", **over):
+    """A small, fast preset written to tmp_path; ``over`` keys replace top-level sections,
+    ``algorithm__KEY`` sets a key of the algorithm section."""
+    p = preset_mapping(base)
+    p.update({"timesteps": 400, "eval": {"frequency": 200, "episodes": 2, "max_steps": 20}})
     p["env"]["backend"] = "analytic"
-    p["dqn"]["buffer_size"] = 1000
-    p.update(over)
-    path = tmp_path / "tiny.yaml"
+    p["algorithm"]["kwargs"]["buffer_size"] = 1000
+    for key, value in over.items():
+        if key.startswith("algorithm__"):
+            p["algorithm"][key.removeprefix("algorithm__")] = value
+        else:
+            p[key] = value
+    path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(p))
     return path
 
@@ -46,10 +58,13 @@ def test_shipped_presets_include_the_papers_three_and_ours():
     ):
         assert n in names
     paper = load_preset("paper-obstacle")
-    assert paper["dqn"]["buffer_size"] == 20000 and paper["dqn"]["batch_size"] == 64
-    assert paper["dqn"]["gamma"] == 0.5 and paper["learning_starts_episodes"] == 20
-    assert paper["exploration"] == {"initial": 1.0, "per_episode": 0.05, "final": 0.0}
-    assert load_preset("paper-fixed-goal")["dqn"]["learning_rate"] == 0.1
+    kw = paper.algorithm.kwargs
+    assert kw["buffer_size"] == 20000 and kw["batch_size"] == 64 and kw["gamma"] == 0.5
+    ex = paper.exploration
+    assert (ex.initial, ex.per_episode, ex.final, ex.fraction) == (1.0, 0.05, 0.0, None)
+    assert ex.learning_starts_episodes == 20
+    assert load_preset("paper-fixed-goal").algorithm.kwargs["learning_rate"] == 0.1
+    assert paper.env.goal_weight == paper.env.distance_weight == 1.0  # the paper's reward
 
 
 def test_smoke_training_in_a_subprocess_writes_logs_and_models(tmp_path):
@@ -88,6 +103,8 @@ def test_smoke_training_in_a_subprocess_writes_logs_and_models(tmp_path):
         "--out",
         out,
         "--resume",
+        "--seed",
+        "3",
         "--timesteps",
         "600",
         "--no-progress",
@@ -198,24 +215,150 @@ def test_report_writes_the_papers_figures(tmp_path):
     assert all(p.stat().st_size > 10_000 for p in written)
 
 
+def cli(args, capsys):
+    """Run ``vine-mujoco ARGS`` in this process: (exit code, stderr)."""
+    from vine_mujoco.cli import main
+
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as exc:  # argparse's errors
+        code = exc.code
+    return code, capsys.readouterr().err
+
+
+def bad_preset(tmp_path, edit):
+    """A copy of the tiny preset with ``edit(mapping)`` applied."""
+    p = yaml.safe_load(tiny_preset(tmp_path).read_text())
+    edit(p)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(p))
+    return path
+
+
+def _set(*keys_value):
+    *keys, value = keys_value
+
+    def edit(p):
+        node = p
+        for k in keys[:-1]:
+            node = node.setdefault(k, {})
+        node[keys[-1]] = value
+
+    return edit
+
+
+BAD_PRESETS = [
+    (_set("eval", "frequency", 0), "eval.frequency must be an integer >= 1, got 0"),
+    (_set("eval", "freq", 5000), "eval.freq: unknown key"),
+    (_set("algorithm", "net_arch", [-4]), "algorithm.net_arch[0] must be an integer in [1, 65536]"),
+    (_set("env", "goal_x_range", 5), "env.goal_x_range must be a list"),
+    (_set("env", "goal_weight", float("inf")), "env.goal_weight must be a finite number"),
+    (
+        _set("algorithm", "kwargs", "learning_rate", float("inf")),
+        "algorithm.kwargs.learning_rate must be a finite number",
+    ),
+    (_set("algorithm", "kwargs", "gamma", 7), "algorithm.kwargs.gamma must be in (0, 1]"),
+    (_set("algorithm", "kwargs", "foo", 1), "algorithm.kwargs.foo: DQN takes no keyword 'foo'"),
+    (_set("algorithm", "name", "PPO"), "algorithm.name must be one of ['DQN']"),
+    (_set("algorithm", "kwargs", "learning_starts", 5), "algorithm.kwargs.learning_starts: set by"),
+    (_set("timesteps", "many"), "timesteps must be an integer"),
+    (_set("env", "backend", "bullet"), "env.backend must be one of"),
+    (_set("scenario", "maze"), "scenario must be one of"),
+]
+
+
+@pytest.mark.parametrize("edit, message", BAD_PRESETS)
+def test_bad_preset_values_are_one_line_errors_naming_the_key_path(tmp_path, capsys, edit, message):
+    path = bad_preset(tmp_path, edit)
+    code, err = cli(["train", "--preset", path, "--out", tmp_path / "run"], capsys)
+    assert code == 2 and message in err, err
+    assert len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "run").exists()  # refused before any work
+
+
+def test_malformed_yaml_preset_is_a_one_line_error(tmp_path, capsys):
+    path = tmp_path / "broken.yaml"
+    path.write_text("scenario: fixed-goal\nenv: {backend: analytic\n")
+    code, err = cli(["train", "--preset", path], capsys)
+    assert code == 2 and "malformed YAML" in err and len(err.strip().splitlines()) == 1
+
+
+def _three_action_model(path):
+    import gymnasium as gym
+
+    class Three(gym.Env):
+        observation_space = gym.spaces.Box(-10, 10, (9,), np.float32)
+        action_space = gym.spaces.Discrete(3)
+
+        def reset(self, *, seed=None, options=None):
+            return np.zeros(9, np.float32), {}
+
+        def step(self, action):
+            return np.zeros(9, np.float32), 0.0, True, False, {}
+
+    DQN("MlpPolicy", Three(), device="cpu").save(path)
+
+
 @pytest.mark.parametrize(
     "args, message",
     [
         (["train", "--preset", "nope"], "preset must be one of"),
+        (["train", "--preset", "fixed-goal", "--timesteps", "0"], "--timesteps"),
         (["evaluate", "--model", "missing.zip"], "does not exist"),
         (["evaluate", "--policy", "greedy", "--goals", "BAD"], "expected 'x,y'"),
-        (["evaluate", "--policy", "greedy", "--episodes", "0"], "episodes must be"),
-        (["train", "--preset", "fixed-goal", "--timesteps", "0"], "timesteps must be"),
+        (["evaluate", "--policy", "greedy", "--episodes", "0"], "--episodes"),
+        (["evaluate", "--policy", "greedy", "--seed", "-1"], "--seed: expected an integer >= 0"),
+        (["render", "--policy", "greedy", "--seed", "-1"], "--seed: expected an integer >= 0"),
+        (["evaluate", "--policy", "greedy", "--goal", "1", "3", "--goals", "BAD"], "not allowed"),
+        (
+            ["evaluate", "--policy", "greedy", "--scenario", "obstacle", "--goal", "1", "2.2"],
+            "inside obstacles[0]",
+        ),
+        (["evaluate", "--model", "THREE"], "acts in Discrete(3)"),
+        (["evaluate", "--policy", "greedy", "--json", "FILE/out.json"], "is a file"),
+        (["render", "--policy", "greedy", "--out", "FILE/v.mp4"], "is a file"),
+        (["report", "--fixed-goal", "OTHER"], "is not an evaluate JSON"),
+        (["shape", "--length", "3", "--kappa", "1e308"], "kappa must be in"),
     ],
 )
-def test_bad_training_and_evaluation_input_is_a_one_line_error(tmp_path, args, message):
-    if "BAD" in args:
-        bad = tmp_path / "bad.csv"
-        bad.write_text("1,2,3\n")
-        args = [str(bad) if a == "BAD" else a for a in args]
-    res = run_cli(*args)
-    assert res.returncode == 2
-    assert message in res.stderr and len(res.stderr.strip().splitlines()) == 1
+def test_bad_training_and_evaluation_input_is_a_one_line_error(tmp_path, capsys, args, message):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("1,2,3\n")
+    (tmp_path / "FILE").write_text("a regular file\n")
+    (tmp_path / "other.json").write_text(json.dumps({"env_steps_per_s": {}}))
+    if "THREE" in args:
+        _three_action_model(tmp_path / "three.zip")
+    subst = {
+        "BAD": bad,
+        "FILE/out.json": tmp_path / "FILE" / "out.json",
+        "FILE/v.mp4": tmp_path / "FILE" / "v.mp4",
+        "OTHER": tmp_path / "other.json",
+        "THREE": tmp_path / "three.zip",
+    }
+    code, err = cli([subst.get(a, a) for a in args], capsys)
+    assert code == 2, err
+    assert message in err and len(err.strip().splitlines()) == 1, err
+    assert "WARNING" not in err
+
+
+def test_the_installed_script_prints_one_line_and_exits_2():
+    res = run_cli("evaluate", "--policy", "greedy", "--seed", "-1")
+    assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
+    assert res.stderr.startswith("vine-mujoco evaluate: error:")
+
+
+def test_a_bare_env_before_reset_raises_reset_needed():
+    import gymnasium as gym
+
+    env = VineNavEnv(backend="analytic")
+    for call in (lambda: env.step(0), lambda: env.peek_distance(0), lambda: env.goal):
+        with pytest.raises(gym.error.ResetNeeded, match="reset"):
+            call()
+
+
+def test_a_fixed_goal_inside_an_obstacle_is_refused():
+    with pytest.raises(ValueError, match="inside obstacles"):
+        VineNavEnv(goal=(1.0, 2.3), obstacles=[(1.0, 2.0, 0.5)])
 
 
 def test_arc_and_loop_features_match_the_closed_form_geometry():
@@ -244,26 +387,74 @@ def test_arc_and_loop_features_match_the_closed_form_geometry():
 
 
 def test_near_base_goal_oversampling_draws_goals_in_the_box():
-    from vine_mujoco.rl.curricula import NearBaseGoals
+    from vine_mujoco.envs.goals import goal_reachable
 
-    env = NearBaseGoals(VineNavEnv(backend="analytic"), 1.0, seed=0)
-    goals = np.array([env.reset(seed=i)[0][4:6] for i in range(30)])
+    def env(p, **kw):
+        cur = GoalCurriculum(near_base_goals=p, seed=0)
+        return VineNavEnv(backend="analytic", curriculum=cur, **kw)
+
+    near = env(1.0)
+    goals = np.array([near.reset(seed=i)[0][4:6] for i in range(30)])
     assert goals[:, 0].min() >= 0 and goals[:, 0].max() <= 1
     assert np.abs(goals[:, 1]).max() <= 1
-    env = NearBaseGoals(VineNavEnv(backend="analytic"), 0.0, seed=0)
-    goals = np.array([env.reset(seed=i)[0][4:6] for i in range(30)])
+    plain = env(0.0)
+    goals = np.array([plain.reset(seed=i)[0][4:6] for i in range(30)])
     assert np.abs(goals[:, 1]).max() > 1  # the env's own uniform goals
     # with reachable_goals_only the near-base goals are reachable ones too
-    from vine_mujoco.envs.nav import goal_reachable
+    near = env(1.0, reachable_goals_only=True)
+    goals = [near.reset(seed=i)[0][4:6] for i in range(30)]
+    assert all(goal_reachable(float(x), float(y), near.config) for x, y in goals)
 
-    env = NearBaseGoals(VineNavEnv(backend="analytic", reachable_goals_only=True), 1.0, seed=0)
-    goals = [env.reset(seed=i)[0][4:6] for i in range(30)]
-    assert all(goal_reachable(float(x), float(y), env.unwrapped.config) for x, y in goals)
+
+def test_curriculum_and_reward_weights_reproduce_the_01_training_wrappers():
+    """Goals and returns of the env's curriculum and weights are those of vine_mujoco 0.1's
+    wrapper stack (NearBaseGoals, HardGoals, TimeLimit, FailedGoalReplay, ScaleReward),
+    recorded on c14d6e3 in tests/golden/curriculum.json: the shipped agents' training
+    streams are unchanged."""
+    from gymnasium.wrappers import TimeLimit
+
+    golden = json.loads((Path(__file__).parent / "golden" / "curriculum.json").read_text())
+    pool = [(0.3, 0.6), (0.5, -0.7), (3.5, 3.0), (0.2, -0.4)]
+    for key, want in golden.items():
+        seed, potential = int(key.split("-")[0]), key.endswith("True")
+        cur = GoalCurriculum(
+            near_base_goals=0.15,
+            failed_goal_replay=0.3,
+            hard_goals=0.2,
+            hard_goal_pool=pool,
+            seed=seed,
+        )
+        env = VineNavEnv(
+            backend="analytic",
+            obstacles=((1.0, 2.0, 0.5),),
+            reachable_goals_only=True,
+            curriculum=cur,
+            goal_weight=0.01,
+            distance_weight=0.005,
+            distance_reward="potential" if potential else "paper",
+            potential_discount=0.9,
+        )
+        env = TimeLimit(env, max_episode_steps=12)
+        env.reset(seed=seed)
+        rng = np.random.default_rng(seed + 7)
+        goals, returns = [], []
+        for _ in range(len(want["goals"])):
+            _, info = env.reset()
+            goals.append([float(v) for v in info["goal"]])
+            done, total = False, 0.0
+            while not done:
+                _, r, term, trunc, info = env.step(int(rng.integers(6)))
+                total += r
+                assert r == info["reward_goal"] + info["reward_distance"]
+                done = term or trunc
+            returns.append(total)
+        assert goals == want["goals"], key
+        assert returns == want["returns"], key
 
 
 def test_reachable_evaluation_goals_are_reachable_and_seeded():
-    from vine_mujoco.envs.nav import NavConfig, goal_reachable
-    from vine_mujoco.envs.scenarios import sample_goals
+    from vine_mujoco.config.task import NavConfig
+    from vine_mujoco.envs.goals import goal_reachable, sample_goals
 
     cfg = NavConfig(obstacles=((1.0, 2.0, 0.5),))
     goals = sample_goals(cfg, 40, 12345, reachable_only=True)
@@ -280,45 +471,43 @@ def test_preset_eval_reachable_goals_must_be_a_boolean(tmp_path):
     p = yaml.safe_load(path.read_text())
     p["eval"]["reachable_goals"] = "yes"
     path.write_text(yaml.safe_dump(p))
-    with pytest.raises(ValueError, match="eval.reachable_goals"):
+    with pytest.raises(ValueError, match="eval.reachable_goals must be true or false"):
         load_preset(str(path))
 
 
-def test_training_reward_scales_the_papers_two_terms_separately():
-    from vine_mujoco.rl.curricula import ScaleReward
-
-    plain, scaled = (
-        VineNavEnv(backend="analytic"),
-        ScaleReward(VineNavEnv(backend="analytic"), 0.01, 0.005),
-    )
+def test_reward_weights_scale_the_papers_two_terms_separately():
+    plain = VineNavEnv(backend="analytic")
+    weighted = VineNavEnv(backend="analytic", goal_weight=0.01, distance_weight=0.005)
     plain.reset(seed=2, options={"goal": (1.0, 1.2)})
-    scaled.reset(seed=2, options={"goal": (1.0, 1.2)})
+    weighted.reset(seed=2, options={"goal": (1.0, 1.2)})
     for action in [1, 1, 1, 1, 5, 5, 5]:
         _, r, *_, info = plain.step(action)
-        _, r_s, *_ = scaled.step(action)
+        _, r_w, *_, info_w = weighted.step(action)
         assert r == info["reward_goal"] + info["reward_distance"]
-        assert r_s == pytest.approx(0.01 * info["reward_goal"] + 0.005 * info["reward_distance"])
+        assert r_w == info_w["reward_goal"] + info_w["reward_distance"]
+        assert info_w["reward_distance"] == 0.005 * info["reward_distance"]
+        assert info_w["reward_goal"] == 0.01 * info["reward_goal"]
 
 
 def test_failed_goal_replay_replays_missed_goals_until_they_succeed():
     from gymnasium.wrappers import TimeLimit
 
-    from vine_mujoco.rl.curricula import FailedGoalReplay
-
-    env = FailedGoalReplay(TimeLimit(VineNavEnv(backend="analytic"), 3), p=1.0, seed=0)
+    cur = GoalCurriculum(failed_goal_replay=1.0, seed=0)
+    env = TimeLimit(VineNavEnv(backend="analytic", curriculum=cur), 3)
+    sampler = env.unwrapped._goals
     env.reset(seed=0, options={"goal": (3.0, -2.0)})  # out of reach in 3 steps
     for _ in range(3):
         *_, terminated, truncated, info = env.step(2)
     assert truncated and not info["is_success"]
-    assert env.failed == [(3.0, -2.0)]
     _, info = env.reset()
+    assert sampler.failed == [(3.0, -2.0)]
     assert tuple(info["goal"]) == (3.0, -2.0)  # p = 1: the failed goal comes back
-    env.failed = [(1.05, 0.0)]  # next to the start tip (1, 0.005): reached at once
+    sampler.failed[:] = [(1.05, 0.0)]  # next to the start tip (1, 0.005): reached at once
     env.reset()
     *_, terminated, truncated, info = env.step(2)
-    assert terminated and info["is_success"] and env.failed == []
-    env.reset()  # an empty list: the env's own goal
-    assert env.failed == []
+    assert terminated and info["is_success"]
+    env.reset()  # the success removes it; an empty list gives the env's own goal
+    assert sampler.failed == []
 
 
 def test_init_model_starts_training_from_the_given_agents_weights(tmp_path):
@@ -327,7 +516,7 @@ def test_init_model_starts_training_from_the_given_agents_weights(tmp_path):
     first = train(str(tiny_preset(tmp_path)), out=tmp_path / "a", progress=False)
     source = DQN.load(first["best_model"], device="cpu")
     # 300 steps: fewer than the 20 episodes before learning starts, so no update
-    path = tiny_preset(tmp_path, timesteps=300, seed=1, init_model=first["best_model"])
+    path = tiny_preset(tmp_path, timesteps=300, seed=1, algorithm__init_model=first["best_model"])
     train(str(path), out=tmp_path / "b", progress=False)
     tuned = DQN.load(tmp_path / "b" / "final_model.zip", device="cpu").policy.state_dict()
     for name, value in source.policy.state_dict().items():
@@ -336,27 +525,33 @@ def test_init_model_starts_training_from_the_given_agents_weights(tmp_path):
     train(str(fresh), out=tmp_path / "c", progress=False)
     other = DQN.load(tmp_path / "c" / "final_model.zip", device="cpu").policy.state_dict()
     assert not torch.equal(other["q_net.q_net.0.weight"], tuned["q_net.q_net.0.weight"])
-    bad = tiny_preset(tmp_path, init_model=str(tmp_path / "missing.zip"))
-    with pytest.raises(ValueError, match="init_model"):
-        load_preset(str(bad))
+    bad = tiny_preset(tmp_path, algorithm__init_model=str(tmp_path / "missing.zip"))
+    with pytest.raises(ValueError, match="missing.zip' does not exist"):
+        train(str(bad), out=tmp_path / "d", progress=False)
+    assert not (tmp_path / "d").exists()  # refused before any work
 
 
 def test_potential_shaping_pays_the_drop_in_distance_and_keeps_the_success_reward():
-    from vine_mujoco.rl.curricula import ScaleReward
-
-    env = ScaleReward(VineNavEnv(backend="analytic"), 0.01, 2.0, potential=True, gamma=0.9)
+    env = VineNavEnv(
+        backend="analytic",
+        goal_weight=0.01,
+        distance_weight=2.0,
+        distance_reward="potential",
+        potential_discount=0.9,
+    )
     _, info = env.reset(seed=0, options={"goal": (1.25, 0.0)})
     d_prev = info["distance"]
     for action in [2, 3, 3, 3]:  # hold, then grow towards the goal until it is reached
         _, r, terminated, _, info = env.step(action)
         d_next = 0.0 if terminated else info["distance"]
-        assert r == pytest.approx(0.01 * info["reward_goal"] + 2.0 * (d_prev - 0.9 * d_next))
+        assert r == pytest.approx(0.01 * 1000.0 * terminated + 2.0 * (d_prev - 0.9 * d_next))
+        assert r == info["reward_goal"] + info["reward_distance"]
         d_prev = info["distance"]
         if terminated:
             break
-    assert terminated and info["reward_goal"] == 1000.0
+    assert terminated and info["reward_goal"] == 0.01 * 1000.0
     with pytest.raises(ValueError, match="distance_reward"):
-        check_preset({**load_preset("varying-goal"), "distance_reward": "linear"})
+        VineNavEnv(distance_reward="linear")
 
 
 def test_mirrored_transitions_are_the_env_run_on_the_mirrored_goal():
@@ -382,15 +577,15 @@ def test_mirrored_transitions_are_the_env_run_on_the_mirrored_goal():
         np.testing.assert_allclose(buf.observations[i - 1, 0], obs, rtol=0, atol=0)
         assert buf.rewards[i, 0] == buf.rewards[i - 1, 0]
         obs = nxt
-    bad = {**load_preset("varying-goal"), "mirror_transitions": "yes"}
-    with pytest.raises(ValueError, match="mirror_transitions"):
-        check_preset(bad)
+    bad = preset_mapping("varying-goal")
+    bad["algorithm"]["mirror_transitions"] = "yes"
+    with pytest.raises(ValueError, match="algorithm.mirror_transitions must be true or false"):
+        preset_from_mapping(bad)
 
 
 def test_hard_goals_are_the_goals_the_planner_needs_many_steps_for(tmp_path):
-    from vine_mujoco.envs.nav import NavConfig
-    from vine_mujoco.rl.curricula import HardGoals, hard_goal_pool
-    from vine_mujoco.rl.planning import cached_search
+    from vine_mujoco.config.task import NavConfig
+    from vine_mujoco.rl.planning import cached_search, hard_goal_pool
 
     config = NavConfig(backend="analytic")
     pool = hard_goal_pool(config, 30, max_steps=40, n_candidates=400, cache_dir=tmp_path)
@@ -399,11 +594,19 @@ def test_hard_goals_are_the_goals_the_planner_needs_many_steps_for(tmp_path):
     assert 0 < len(pool) < 400 and all(s is not None and 30 <= s <= 40 for s in steps)
     with pytest.raises(ValueError, match="hard_goal_steps"):
         hard_goal_pool(config, 41, max_steps=40, n_candidates=50, cache_dir=tmp_path)
-    env = HardGoals(VineNavEnv(backend="analytic"), 1.0, pool, seed=0)
-    goals = np.array([env.reset(seed=i)[0][4:6] for i in range(20)], dtype=float)
+    pool_t = tuple(map(tuple, pool))
+
+    def env(p):
+        cur = GoalCurriculum(hard_goals=p, hard_goal_pool=pool_t, seed=0)
+        return VineNavEnv(backend="analytic", curriculum=cur)
+
+    hard = env(1.0)
+    goals = np.array([hard.reset(seed=i)[0][4:6] for i in range(20)], dtype=float)
     assert all(np.min(np.abs(pool - g).max(axis=1)) < 1e-6 for g in goals)
-    env = HardGoals(VineNavEnv(backend="analytic"), 0.0, pool, seed=0)
-    goals = np.array([env.reset(seed=i)[0][4:6] for i in range(20)], dtype=float)
+    plain = env(0.0)
+    goals = np.array([plain.reset(seed=i)[0][4:6] for i in range(20)], dtype=float)
     assert not any(np.min(np.abs(pool - g).max(axis=1)) < 1e-6 for g in goals)
-    with pytest.raises(ValueError, match="hard_goals must be in"):
-        check_preset({**load_preset("obstacle"), "hard_goals": 1.5})
+    bad = preset_mapping("obstacle")
+    bad["curriculum"]["hard_goals"] = 1.5
+    with pytest.raises(ValueError, match=r"curriculum.hard_goals must be in \[0, 1\]"):
+        preset_from_mapping(bad)

@@ -17,6 +17,39 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery, VineConfig
+from vine_mujoco.config.outputs import check_output_dir, check_output_file, write_text
+from vine_mujoco.config.physical import BACKEND_ALIASES, BACKENDS, CONTACT_FORMS
+from vine_mujoco.config.task import POLICIES, SCENARIOS
+
+INTERRUPTED = 130
+"""Exit code of a command stopped by SIGINT (training: after its last checkpoint)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``vine-mujoco CMD: error: ...`` and exit code 2."""
+
+    def error(self, message: str) -> None:  # noqa: D102
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
 
 
 def _finite(text: str) -> float:
@@ -60,11 +93,12 @@ def _vine_from(args: argparse.Namespace, **extra: float) -> VineConfig:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``vine-mujoco``."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="vine-mujoco",
         description="Soft growing (vine) robots in MuJoCo, validated against the paper's models.",
     )
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    backends = (*BACKENDS, *BACKEND_ALIASES)
 
     shape = sub.add_parser(
         "shape",
@@ -77,10 +111,15 @@ def build_parser() -> argparse.ArgumentParser:
     _obstacle_arg(shape)
     shape.add_argument("--segments", type=int, default=None, help="sub-segment count N")
     shape.add_argument("--ramp-steps", type=int, default=20, help="curvature increments")
-    shape.add_argument("--backend", choices=("mujoco", "reference"), default="mujoco")
+    shape.add_argument(
+        "--backend",
+        choices=backends,
+        default="mujoco",
+        help="mujoco, or analytic (the reference optimiser; 'reference' is read as it)",
+    )
     shape.add_argument(
         "--contact",
-        choices=("ends", "chords"),
+        choices=CONTACT_FORMS,
         default="ends",
         help="constraint form: segment ends (paper Eq. 4) or closest points of chords",
     )
@@ -105,15 +144,15 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument(
         "--policy",
         default="greedy",
-        help="random, greedy (one-step look-ahead), planner (optimal search) or PATH.zip",
+        help=f"{', '.join(POLICIES)} (optimal search, one-step look-ahead, uniform) or PATH.zip",
     )
     ren.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
     _obstacle_arg(ren)
-    ren.add_argument("--episodes", type=int, default=1)
-    ren.add_argument("--max-steps", type=int, default=200)
-    ren.add_argument("--seed", type=int, default=0)
-    ren.add_argument("--backend", choices=("mujoco", "analytic"), default="mujoco")
-    ren.add_argument("--fps", type=int, default=10)
+    ren.add_argument("--episodes", type=_count, default=1)
+    ren.add_argument("--max-steps", type=_count, default=200)
+    ren.add_argument("--seed", type=_seed, default=0, help="episode k resets with seed + k")
+    ren.add_argument("--backend", choices=backends, default="mujoco")
+    ren.add_argument("--fps", type=_count, default=10)
     ren.add_argument("--width", type=int, default=640)
     ren.add_argument("--height", type=int, default=480)
     ren.add_argument("--out", type=Path, default=Path("runs/rollout.mp4"), help=".mp4 or .gif")
@@ -127,7 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
     bench.add_argument("--steps", type=int, default=2000, help="steps per configuration")
-    bench.add_argument("--seed", type=int, default=0)
+    bench.add_argument("--seed", type=_seed, default=0)
     bench.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
     tr = sub.add_parser(
@@ -136,16 +175,24 @@ def build_parser() -> argparse.ArgumentParser:
         description="Trains SB3 DQN on VineNav from a YAML preset (paper-fixed-goal, "
         "paper-varying-goal, paper-obstacle: the paper's settings; fixed-goal, varying-goal, "
         "obstacle: ours). Writes monitor.csv, progress.csv, TensorBoard events, eval.csv, "
-        "best_model.zip, final_model.zip and checkpoints/ under --out.",
+        "best_model.zip, final_model.zip, checkpoints/ and summary.json under --out. An --out "
+        "that holds a run is refused unless --resume (continue it) or --overwrite (replace "
+        "it); Ctrl-C stops after a checkpoint (exit code 130), --resume continues.",
     )
     tr.add_argument("--preset", required=True, help="preset name or a YAML file")
-    tr.add_argument("--backend", choices=("mujoco", "analytic"), default=None)
-    tr.add_argument("--timesteps", type=int, default=None, help="environment steps")
-    tr.add_argument("--n-envs", type=int, default=None, help="parallel environments")
-    tr.add_argument("--seed", type=int, default=None)
+    tr.add_argument("--backend", choices=backends, default=None)
+    tr.add_argument(
+        "--timesteps", type=_count, default=None, help="environment steps of the whole run"
+    )
+    tr.add_argument("--n-envs", type=_count, default=None, help="parallel environments")
+    tr.add_argument("--seed", type=_seed, default=None)
     tr.add_argument("--learning-rate", type=_finite, default=None)
     tr.add_argument("--out", type=Path, default=None, help="output folder (runs/PRESET)")
-    tr.add_argument("--resume", action="store_true", help="continue from --out/checkpoints")
+    again = tr.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true", help="continue the run in --out")
+    again.add_argument(
+        "--overwrite", action="store_true", help="replace the run in --out (its files removed)"
+    )
     tr.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
     ev = sub.add_parser(
@@ -158,15 +205,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     src = ev.add_mutually_exclusive_group(required=True)
     src.add_argument("--model", type=Path, default=None, help="an SB3 DQN .zip")
-    src.add_argument("--policy", choices=("planner", "greedy", "random"), default=None)
-    ev.add_argument("--scenario", choices=("fixed-goal", "varying-goal", "obstacle"), default=None)
-    ev.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
+    src.add_argument("--policy", choices=POLICIES, default=None)
+    ev.add_argument("--scenario", choices=tuple(SCENARIOS), default=None)
+    goals = ev.add_mutually_exclusive_group()
+    goals.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
+    goals.add_argument("--goals", type=Path, default=None, help="CSV, one x,y per line")
     _obstacle_arg(ev)
-    ev.add_argument("--goals", type=Path, default=None, help="CSV, one x,y per line")
-    ev.add_argument("--episodes", type=int, default=100)
-    ev.add_argument("--max-steps", type=int, default=200)
-    ev.add_argument("--seed", type=int, default=0)
-    ev.add_argument("--backend", choices=("mujoco", "analytic"), default="mujoco")
+    ev.add_argument("--episodes", type=_count, default=100)
+    ev.add_argument("--max-steps", type=_count, default=200)
+    ev.add_argument(
+        "--seed", type=_seed, default=0, help="goal sample and resets (episode i: seed + i)"
+    )
+    ev.add_argument("--backend", choices=backends, default="mujoco")
     ev.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
     ev.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
@@ -223,6 +273,9 @@ def _cmd_shape(args: argparse.Namespace) -> int:
 def _cmd_fidelity(args: argparse.Namespace) -> int:
     from vine_mujoco.validation.fidelity import run_fidelity
 
+    if args.json is not None:
+        check_output_file(args.json, "--json")
+    check_output_file(args.figure, "--figure", (".png", ".pdf", ".svg"))
     report = run_fidelity(args.json, args.figure, show_progress=not args.no_progress)
     summary = {
         "free": {k: report["free"][k] for k in ("cases", "tip_error_m", "tip_error_3m_m")},
@@ -238,6 +291,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from vine_mujoco.render import record_rollouts
     from vine_mujoco.rl.evaluate import resolve_policy
 
+    check_output_file(args.out, "--out", (".mp4", ".gif"))
     obstacles = tuple(tuple(o) for o in args.obstacle)
     policy = resolve_policy(
         args.policy, args.seed, obstacles=obstacles, max_steps=args.max_steps, backend=args.backend
@@ -263,8 +317,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
 def _write_json(doc: dict, path: Path | None) -> str:
     text = json.dumps(doc, indent=2)
     if path is not None:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
+        write_text(path, text + "\n", name="--json")
     return text
 
 
@@ -280,15 +333,25 @@ def _cmd_train(args: argparse.Namespace) -> int:
         backend=args.backend,
         learning_rate=args.learning_rate,
         resume=args.resume,
+        overwrite=args.overwrite,
         progress=not args.no_progress,
     )
     print(json.dumps(summary, indent=2))
+    if summary["interrupted"]:
+        print(
+            f"vine-mujoco train: interrupted at {summary['timesteps']} timesteps; checkpoint in "
+            f"{summary['out']}/checkpoints, continue with --resume",
+            file=sys.stderr,
+        )
+        return INTERRUPTED
     return 0
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from vine_mujoco.rl.evaluate import evaluate, read_goals
 
+    if args.json is not None:
+        check_output_file(args.json, "--json")
     policy = str(args.model) if args.model is not None else args.policy
     scenario = args.scenario
     if scenario is None and args.goal is None and args.goals is None:
@@ -314,6 +377,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from vine_mujoco.report import make_report
 
+    check_output_dir(args.out_dir, "--out-dir")
     written = make_report(
         runs=args.runs,
         fixed_goal=args.fixed_goal,
@@ -332,6 +396,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
     if args.steps < 10:
         raise ValueError(f"steps must be an integer >= 10, got {args.steps}")
+    if args.json is not None:
+        check_output_file(args.json, "--json")
     report = run_bench(args.steps, args.seed, progress=not args.no_progress)
     print(_write_json(report, args.json))
     return 0
@@ -340,7 +406,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _cmd_export(args: argparse.Namespace) -> int:
     from vine_mujoco.physics.sim import VineSim
 
-    out = args.out_dir
+    out = check_output_dir(args.out_dir, "--out-dir")
     free = VineSim(length=3.0, kappa=0.0)
     free.ramp_target_curvature(0.5)
     print(free.export(str(out / "vine_free.xml")))
@@ -367,8 +433,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return handlers[args.command](args)
     except ValueError as exc:
-        print(f"vine-mujoco {args.command}: error: {exc}", file=sys.stderr)
+        message = " ".join(str(exc).split())  # one line
+        print(f"vine-mujoco {args.command}: error: {message}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"vine-mujoco {args.command}: interrupted", file=sys.stderr)
+        return INTERRUPTED
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -7,8 +7,10 @@ from pathlib import Path
 import imageio.v2 as imageio
 import numpy as np
 
+from vine_mujoco.config.checks import check_int_at_least
+from vine_mujoco.config.outputs import atomic_path, check_output_file
+from vine_mujoco.envs.episodes import Policy, run_episode
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.rl.policies import Policy
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
 
@@ -27,16 +29,17 @@ def record_rollouts(
 ) -> dict:
     """Record ``episodes`` rollouts of ``policy`` into one video (``.mp4`` or ``.gif``).
 
+    Episode ``k`` resets with ``seed + k`` (the env's own goal: fixed, or sampled). The
+    output path is checked before the rollouts and the video written atomically.
+
     Returns:
         A summary: per episode ``steps``, ``success`` and ``final_distance_m``, and the
         video path.
     """
-    out = Path(out)
-    if out.suffix not in VIDEO_SUFFIXES:
-        raise ValueError(f"out must end in one of {VIDEO_SUFFIXES}, got {str(out)!r}")
+    out = check_output_file(out, "out", VIDEO_SUFFIXES)
     for name, value in (("episodes", episodes), ("max_steps", max_steps), ("fps", fps)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        check_int_at_least(name, value, 1)
+    check_int_at_least("seed", seed, 0)
     env = VineNavEnv(render_mode="rgb_array", width=width, height=height, **env_kwargs)
     frames, summary = [], []
     bar = None
@@ -46,19 +49,20 @@ def record_rollouts(
         bar = tqdm(total=episodes, desc="render", unit="episode", leave=False)
     try:
         for ep in range(episodes):
-            obs, info = env.reset(seed=seed + ep)
-            frames.append(env.render())
-            steps, terminated = 0, False
-            while steps < max_steps and not terminated:
-                obs, _, terminated, _, info = env.step(policy(obs, env))
-                steps += 1
-                frames.append(env.render())
+            e = run_episode(
+                env,
+                policy,
+                None,
+                seed + ep,
+                max_steps,
+                on_step=lambda e, i: frames.append(e.render()),
+            )
             frames.extend([frames[-1]] * max(1, fps // 2))  # hold the last frame
             summary.append(
                 {
-                    "steps": steps,
-                    "success": bool(info["is_success"]),
-                    "final_distance_m": float(info["distance"]),
+                    "steps": e["steps"],
+                    "success": e["success"],
+                    "final_distance_m": e["final_distance_m"],
                 }
             )
             if bar is not None:
@@ -67,9 +71,9 @@ def record_rollouts(
         env.close()
         if bar is not None:
             bar.close()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if out.suffix == ".mp4":
-        imageio.mimsave(out, np.asarray(frames), fps=fps, macro_block_size=16)
-    else:
-        imageio.mimsave(out, np.asarray(frames), duration=1000 / fps, loop=0)
+    with atomic_path(out, name="out") as tmp:
+        if out.suffix == ".mp4":
+            imageio.mimsave(tmp, np.asarray(frames), fps=fps, macro_block_size=16)
+        else:
+            imageio.mimsave(tmp, np.asarray(frames), duration=1000 / fps, loop=0)
     return {"video": str(out), "episodes": summary}

@@ -22,7 +22,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from vine_mujoco.config import PAPER_OBSTACLE  # noqa: E402
+from vine_mujoco.config.outputs import atomic_path, check_output_dir  # noqa: E402
 from vine_mujoco.envs.nav import VineNavEnv  # noqa: E402
+from vine_mujoco.rl.agents import check_agent_file  # noqa: E402
 from vine_mujoco.rl.policies import make_policy  # noqa: E402
 
 ACTION_LABELS = ["+k", "+k, grow", "hold", "grow", "-k", "-k, grow"]
@@ -47,22 +49,62 @@ def _smooth(x: np.ndarray, n: int) -> np.ndarray:
     return np.convolve(x, np.ones(n) / n, mode="valid")
 
 
+def save_figure(fig: plt.Figure, out: Path, dpi: int = 120) -> Path:
+    """Write ``fig`` to ``out`` atomically and close it."""
+    try:
+        with atomic_path(out, name="out-dir") as tmp:
+            fig.savefig(tmp, dpi=dpi)
+    finally:
+        plt.close(fig)
+    return out
+
+
 def _save(fig: plt.Figure, axes, out: Path) -> Path:
     """Grid and legend on every panel, then write the PNG."""
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out)
 
 
-def _load(path: Path) -> dict:
+EVALUATE_KEYS = ("policy_name", "max_steps", "obstacles", "episodes", "planner_episodes")
+"""Top-level keys of a ``vine-mujoco evaluate --json`` document."""
+EPISODE_KEYS = ("goal", "success", "steps", "return", "final_distance_m", "actions", "distances")
+"""Keys of each episode in it (trajectories kept)."""
+
+
+def load_evaluation(path: Path) -> dict:
+    """Read a ``vine-mujoco evaluate --json`` document, checking its schema.
+
+    Raises:
+        ValueError: If the file is missing, not JSON, or not an evaluation with
+            trajectories (naming the first missing key).
+    """
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"report: evaluation file {str(path)!r} does not exist")
-    return json.loads(path.read_text())
+    try:
+        doc = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise ValueError(f"report: {str(path)!r} is not JSON ({exc})") from None
+    if not isinstance(doc, dict):
+        raise ValueError(f"report: {str(path)!r} is not an evaluate JSON (not a mapping)")
+    for key in EVALUATE_KEYS:
+        if key not in doc:
+            raise ValueError(f"report: {str(path)!r} is not an evaluate JSON (no {key!r})")
+    for which in ("episodes", "planner_episodes"):
+        eps = doc[which]
+        if not isinstance(eps, list) or not eps:
+            raise ValueError(f"report: {str(path)!r}: {which!r} must be a non-empty list")
+        for i, e in enumerate(eps):
+            missing = [k for k in EPISODE_KEYS if not isinstance(e, dict) or k not in e]
+            if missing:
+                raise ValueError(
+                    f"report: {str(path)!r}: {which}[{i}] has no {missing[0]!r} (evaluate "
+                    "keeps trajectories by default)"
+                )
+    return doc
 
 
 def learning_curves(runs: list[Path], out: Path) -> Path:
@@ -113,9 +155,7 @@ def heatmap_figure(ev: dict, out: Path) -> Path:
         ax.set(xlabel="goal x (m)", title=name, aspect="equal", xlim=(-0.2, 4.2), ylim=(-4.2, 4.2))
     axes[0].set_ylabel("goal y (m)")
     fig.colorbar(sc, ax=axes, label="normalised final error (final / initial distance)")
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out)
 
 
 def histogram_figure(ev: dict, out: Path) -> Path:
@@ -135,8 +175,8 @@ def snapshots_figure(
     model: Path, goal: tuple[float, float], out: Path, times: tuple[float, ...] = (0.0, 1.6, 3.2)
 ) -> Path:
     """The vine at ``times`` (s) on its way to ``goal`` past the paper's obstacle."""
-    policy = make_policy(str(model))
     env = VineNavEnv(render_mode="rgb_array", width=480, height=480, obstacles=[PAPER_OBSTACLE])
+    policy = make_policy(str(model), env=env)
     obs, _ = env.reset(seed=0, options={"goal": goal})
     at = [round(t / env.config.dt) for t in times]
     frames, done = {}, False
@@ -152,9 +192,7 @@ def snapshots_figure(
         ax.set_title(f"t = {t:.1f} s")
         ax.axis("off")
     fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out, dpi=100)
 
 
 def make_report(
@@ -167,21 +205,37 @@ def make_report(
     out_dir: Path = Path("media"),
 ) -> list[Path]:
     """Write every figure whose input is given; returns the paths written."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = check_output_dir(out_dir, "out-dir")
+    if not (runs or fixed_goal or heatmap or histogram or snapshots):
+        raise ValueError(
+            "report: give at least one of --runs, --fixed-goal, --heatmap, --histogram, --snapshots"
+        )
+    # every input is read and checked before any figure is drawn
+    docs = {
+        name: load_evaluation(path)
+        for name, path in (
+            ("fixed_goal", fixed_goal),
+            ("heatmap", heatmap),
+            ("histogram", histogram),
+        )
+        if path is not None
+    }
+    for run in runs:
+        read_monitor(Path(run))
+    if snapshots is not None:
+        try:
+            check_agent_file(snapshots)
+        except ValueError as exc:
+            raise ValueError(f"report: snapshots: {exc}") from None
     written = []
     if runs:
         written.append(learning_curves([Path(r) for r in runs], out_dir / "learning_curves.png"))
     if fixed_goal is not None:
-        written.append(fixed_goal_figure(_load(fixed_goal), out_dir / "fixed_goal.png"))
+        written.append(fixed_goal_figure(docs["fixed_goal"], out_dir / "fixed_goal.png"))
     if heatmap is not None:
-        written.append(heatmap_figure(_load(heatmap), out_dir / "heatmap.png"))
+        written.append(heatmap_figure(docs["heatmap"], out_dir / "heatmap.png"))
     if histogram is not None:
-        written.append(histogram_figure(_load(histogram), out_dir / "histograms.png"))
+        written.append(histogram_figure(docs["histogram"], out_dir / "histograms.png"))
     if snapshots is not None:
         written.append(snapshots_figure(Path(snapshots), snapshot_goal, out_dir / "snapshots.png"))
-    if not written:
-        raise ValueError(
-            "report: give at least one of --runs, --fixed-goal, --heatmap, --histogram, --snapshots"
-        )
     return written

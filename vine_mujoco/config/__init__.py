@@ -1,255 +1,47 @@
-"""Configuration: frozen dataclasses that validate themselves at the boundary.
+"""Configuration: frozen dataclasses that validate themselves, parsed once and passed down.
 
-Every physical quantity is in SI units (m, 1/m, rad, s). Invalid values raise
-``ValueError`` naming the field and the allowed range; nothing is clamped.
+* :mod:`~vine_mujoco.config.checks`: the validators (``ValueError`` naming the value);
+* :mod:`~vine_mujoco.config.physical`: the vine (:class:`VineConfig`), the MuJoCo
+  solver (:class:`SimConfig`), obstacles and shape queries;
+* :mod:`~vine_mujoco.config.task`: the navigation task (:class:`NavConfig`) and its
+  goal curriculum;
+* :mod:`~vine_mujoco.config.training`: training presets (:class:`TrainingConfig`);
+* :mod:`~vine_mujoco.config.schema`: typed parsing of YAML mappings into these
+  dataclasses, with errors naming the key path (``eval.frequency``);
+* :mod:`~vine_mujoco.config.outputs`: output paths checked before the work, files
+  written atomically.
 
-Conventions used throughout the package: the vine is planar in the x-y plane,
-its base at the origin and its initial heading +x; a positive curvature bends
-toward +y. See :mod:`vine_mujoco.reference.kinematics` for the mapping onto the paper's
-frame.
+Every physical quantity is in SI units (m, 1/m, rad, s). Nothing is clamped.
 """
 
-from __future__ import annotations
+from vine_mujoco.config.checks import (
+    check_finite,
+    check_int_at_least,
+    check_nonnegative,
+    check_positive,
+)
+from vine_mujoco.config.physical import (
+    PAPER_OBSTACLE,
+    Obstacle,
+    ShapeQuery,
+    SimConfig,
+    VineConfig,
+    as_obstacles,
+    check_obstacles_clear_of_base,
+    segments_for_length,
+)
 
-import math
-import numbers
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
-
-
-def check_finite(name: str, value: float) -> float:
-    """Return ``value`` as float, or raise if it is not a finite number.
-
-    Args:
-        name: Parameter name used in the error message.
-        value: The value to check.
-
-    Raises:
-        ValueError: If ``value`` is NaN, infinite or not a number.
-    """
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return v
-
-
-def check_positive(name: str, value: float) -> float:
-    """Return ``value`` as float, or raise unless it is finite and > 0."""
-    v = check_finite(name, value)
-    if v <= 0.0:
-        raise ValueError(f"{name} must be > 0, got {value!r}")
-    return v
-
-
-def check_nonnegative(name: str, value: float) -> float:
-    """Return ``value`` as float, or raise unless it is finite and >= 0."""
-    v = check_finite(name, value)
-    if v < 0.0:
-        raise ValueError(f"{name} must be >= 0, got {value!r}")
-    return v
-
-
-def check_int_at_least(name: str, value: int, minimum: int) -> int:
-    """Return ``value`` as int, or raise unless it is an integer >= ``minimum``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    v = int(value)
-    if v < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return v
-
-
-@dataclass(frozen=True)
-class Obstacle:
-    """A circular obstacle in the plane (a vertical cylinder in MuJoCo)."""
-
-    x: float
-    """Centre x coordinate (m)."""
-    y: float
-    """Centre y coordinate (m)."""
-    radius: float
-    """Radius r_o (m), > 0."""
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "x", check_finite("obstacle x", self.x))
-        object.__setattr__(self, "y", check_finite("obstacle y", self.y))
-        object.__setattr__(self, "radius", check_positive("obstacle radius", self.radius))
-
-    @property
-    def center(self) -> tuple[float, float]:
-        """The centre (x, y) in metres."""
-        return (self.x, self.y)
-
-
-PAPER_OBSTACLE = Obstacle(1.0, 2.0, 0.5)
-"""The obstacle of the paper's third experiment: centre (1, 2), radius 0.5 m."""
-
-
-def as_obstacles(obstacles: Iterable[Obstacle | Sequence[float]] | None) -> tuple[Obstacle, ...]:
-    """Normalise ``(x, y, r)`` triples or :class:`Obstacle` objects to a tuple of obstacles.
-
-    Raises:
-        ValueError: If an entry is not three finite numbers with r > 0.
-    """
-    if obstacles is None:
-        return ()
-    out = []
-    for k, ob in enumerate(obstacles):
-        if isinstance(ob, Obstacle):
-            out.append(ob)
-            continue
-        try:
-            x, y, r = ob
-        except (TypeError, ValueError):
-            raise ValueError(f"obstacles[{k}] must be (x, y, radius), got {ob!r}") from None
-        out.append(Obstacle(x, y, r))
-    return tuple(out)
-
-
-@dataclass(frozen=True)
-class VineConfig:
-    """Physical parameters of the vine, shared by the reference model and MuJoCo.
-
-    The strain energy of the paper's Eq. 3 is the discretisation of the continuum
-    energy ``E = ∫ gamma1 (kappa - kappa_t)^2 ds + ∫ gamma2 (dkappa/ds)^2 ds``.
-    With N sub-segments of length ``delta`` the paper's weights are
-    ``g1 = gamma1 * delta`` and ``g2 = gamma2 / delta`` (see :meth:`paper_weights`),
-    so results converge as the segment count grows. At 0.1 m segments the paper's
-    two weights are equal (g1 = g2 = 0.1 J).
-    """
-
-    segment_length: float = 0.08
-    """Nominal sub-segment length delta (m). The MuJoCo vine grows by adding segments
-    of this length at the tip (the tip segment may be shorter). The default keeps a
-    3 m free vine's tip within 1 mm of the closed-form arc (the error is O(delta^2))."""
-    gamma1: float = 1.0
-    """Bending weight gamma1 (J m): penalises kappa - kappa_t along the body."""
-    gamma2: float = 0.01
-    """Smoothness weight gamma2 (J m^3): penalises the curvature gradient."""
-    robot_radius: float = 0.05
-    """Robot (capsule) radius r_r (m): the safe distance of the paper's Eq. 4."""
-    max_length: float = 5.0
-    """Longest length the vine can grow to (m); sizes the MuJoCo segment pool."""
-
-    def __post_init__(self) -> None:
-        for name in ("segment_length", "gamma1", "gamma2", "robot_radius", "max_length"):
-            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
-        if self.segment_length > self.max_length:
-            raise ValueError(
-                f"segment_length must be <= max_length ({self.max_length}), "
-                f"got {self.segment_length}"
-            )
-
-    @property
-    def max_segments(self) -> int:
-        """Number of segments needed to reach :attr:`max_length`."""
-        return segments_for_length(self.max_length, self.segment_length)
-
-    def paper_weights(self, delta: float) -> tuple[float, float]:
-        """Return the paper's (g1, g2) of Eq. 3 for sub-segments of length ``delta``."""
-        delta = check_positive("delta", delta)
-        return self.gamma1 * delta, self.gamma2 / delta
-
-
-def segments_for_length(length: float, segment_length: float) -> int:
-    """Number of segments of nominal length ``segment_length`` that make ``length``.
-
-    The last segment may be shorter; a length that is a whole multiple (to 1e-9)
-    uses whole segments only.
-    """
-    n = math.ceil(length / segment_length - 1e-9)
-    return max(1, n)
-
-
-@dataclass(frozen=True)
-class SimConfig:
-    """Numerical settings of the MuJoCo quasi-static solver.
-
-    The vine is modelled as quasi-static (light, slow): segments carry a tiny mass and
-    every spring an armature ``h^2 K``, so one Euler step from rest (metric ``M + h^2 K``)
-    is a Newton step on the strain energy, and a control step settles to the
-    equilibrium in a few substeps.
-    """
-
-    timestep: float = 0.1
-    """MuJoCo timestep h of one settling substep (s). Only the ratio of mass to
-    h^2 K matters for a quasi-static vine; the control step is always dt."""
-    segment_mass: float = 1e-8
-    """Mass of one segment (kg), concentrated at its hinge. Tiny on purpose."""
-    max_substeps: int = 400
-    """Most MuJoCo substeps spent settling one control step."""
-    tolerance: float = 3e-6
-    """Settled when no joint angle changes by more than this in one substep (rad)."""
-
-    max_penetration: float = 3e-4
-    """A settling substep that would end deeper than this in an obstacle (m) is cut
-    back, so that no segment jumps into or through an obstacle it was not touching."""
-    pool_stage: int = 8
-    """Segments per pool stage: the simulator holds models of 8, 16, ... segments (up to
-    ``VineConfig.max_segments``) and steps the smallest that fits the vine, because a
-    MuJoCo step costs the whole pool, active or not."""
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "timestep", check_positive("timestep", self.timestep))
-        object.__setattr__(
-            self, "max_penetration", check_positive("max_penetration", self.max_penetration)
-        )
-        object.__setattr__(self, "segment_mass", check_positive("segment_mass", self.segment_mass))
-        object.__setattr__(self, "tolerance", check_positive("tolerance", self.tolerance))
-        object.__setattr__(
-            self, "max_substeps", check_int_at_least("max_substeps", self.max_substeps, 1)
-        )
-        object.__setattr__(self, "pool_stage", check_int_at_least("pool_stage", self.pool_stage, 1))
-
-
-@dataclass(frozen=True)
-class ShapeQuery:
-    """One equilibrium-shape problem: the quasi-static protocol's inputs."""
-
-    length: float
-    """Vine length L (m), > 0."""
-    kappa: float
-    """Final target curvature K (1/m)."""
-    obstacles: tuple[Obstacle, ...] = ()
-    """Circular obstacles."""
-    segments: int | None = None
-    """Sub-segment count N; default ``ceil(L / VineConfig.segment_length)``."""
-    vine: VineConfig = field(default_factory=VineConfig)
-    """Physical parameters."""
-    ramp_steps: int = 20
-    """Target curvature is ramped 0 -> K in this many equal increments."""
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "length", check_positive("length", self.length))
-        object.__setattr__(self, "kappa", check_finite("kappa", self.kappa))
-        object.__setattr__(self, "obstacles", as_obstacles(self.obstacles))
-        if self.segments is not None:
-            object.__setattr__(self, "segments", check_int_at_least("segments", self.segments, 1))
-        object.__setattr__(self, "ramp_steps", check_int_at_least("ramp_steps", self.ramp_steps, 1))
-        check_obstacles_clear_of_base(self.obstacles, self.vine.robot_radius)
-
-    @property
-    def n_segments(self) -> int:
-        """The sub-segment count actually used."""
-        if self.segments is not None:
-            return self.segments
-        return segments_for_length(self.length, self.vine.segment_length)
-
-
-def check_obstacles_clear_of_base(obstacles: Sequence[Obstacle], robot_radius: float) -> None:
-    """Raise if an obstacle covers the vine's base (the origin).
-
-    The base is clamped at the origin, so an obstacle closer than
-    ``radius + robot_radius`` to it leaves no feasible shape.
-    """
-    for k, ob in enumerate(obstacles):
-        reach = ob.radius + robot_radius
-        if math.hypot(ob.x, ob.y) < reach:
-            raise ValueError(
-                f"obstacles[{k}] covers the base: its centre must be at least "
-                f"radius + robot_radius = {reach:.4g} m from the origin, got "
-                f"{math.hypot(ob.x, ob.y):.4g} m"
-            )
+__all__ = [
+    "PAPER_OBSTACLE",
+    "Obstacle",
+    "ShapeQuery",
+    "SimConfig",
+    "VineConfig",
+    "as_obstacles",
+    "check_finite",
+    "check_int_at_least",
+    "check_nonnegative",
+    "check_obstacles_clear_of_base",
+    "check_positive",
+    "segments_for_length",
+]

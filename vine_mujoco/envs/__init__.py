@@ -1,6 +1,7 @@
 """Gymnasium environments; ``import vine_mujoco`` registers ``vine_mujoco/VineNav-v0``."""
 
-from vine_mujoco.envs.nav import NavConfig, VineNavEnv
+from vine_mujoco.config.task import NavConfig
+from vine_mujoco.envs.nav import VineNavEnv
 
 ENV_ID = "vine_mujoco/VineNav-v0"
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import fields
 from typing import Any
 
 import gymnasium as gym
@@ -11,190 +11,28 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from vine_mujoco.config import (
-    Obstacle,
-    SimConfig,
-    VineConfig,
-    as_obstacles,
-    check_finite,
-    check_obstacles_clear_of_base,
-    check_positive,
-    segments_for_length,
+from vine_mujoco.config.physical import Obstacle, SimConfig, segments_for_length
+from vine_mujoco.config.task import (
+    WORLD_BOUND,
+    NavConfig,
+    check_goal,
+    check_obstacles,
 )
+from vine_mujoco.envs.goals import GoalSampler
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.interaction import InteractionModel
-from vine_mujoco.reference.kinematics import planar_inverse, planar_tip
-
-BACKENDS = ("mujoco", "analytic")
-WORLD_BOUND = 10.0
-"""Goals and obstacle centres must lie within |x|, |y| <= WORLD_BOUND (m)."""
-
-
-@dataclass(frozen=True)
-class NavConfig:
-    """Parameters of the navigation task.
-
-    The paper gives s0, kappa0, dt, d_max and the reward; the rates and limits are
-    ours (see :class:`VineNavEnv`).
-    """
-
-    s0: float = 1.0
-    """Initial length (m)."""
-    kappa0: float = 0.01
-    """Initial curvature (1/m)."""
-    s_max: float = 5.0
-    """Longest length (m): the vine's material runs out there."""
-    kappa_max: float = 2.0
-    """Largest |curvature| the actuators reach (1/m)."""
-    growth_rate: float = 1.0
-    """s_m: growth speed of the growing actions (m/s)."""
-    curvature_rate: float = 0.2
-    """kappa_l = +rate (bend left, toward +y) and kappa_r = -rate (1/m/s)."""
-    dt: float = 0.1
-    """Control step (s)."""
-    d_max: float = 0.1
-    """Success radius (m)."""
-    success_reward: float = 1000.0
-    """Reward on reaching the goal."""
-    goal: tuple[float, float] | None = None
-    """Fixed goal (x, y) in metres, or None to sample one per episode."""
-    goal_x_range: tuple[float, float] = (0.0, 4.0)
-    """Uniform goal sampling range in x (m)."""
-    goal_y_range: tuple[float, float] = (-4.0, 4.0)
-    """Uniform goal sampling range in y (m)."""
-    goal_change_prob: float = 0.0
-    """Probability, each step, that the goal is relocated (the paper trains with 0.1)."""
-    reachable_goals_only: bool = False
-    """Sample only goals within d_max of the tip of some arc with s in [s0, s_max],
-    |kappa| <= kappa_max (looping passes included), and outside every obstacle's safe
-    circle (radius r_o + r_r, which no tip enters)."""
-    obstacles: tuple[Obstacle, ...] = ()
-    """Circular obstacles; the paper's is ``PAPER_OBSTACLE``."""
-    backend: str = "mujoco"
-    """``"mujoco"`` (VineSim) or ``"analytic"`` (closed form; the interaction optimiser
-    while the vine touches an obstacle)."""
-    vine: VineConfig = field(default_factory=VineConfig)
-    """Physical parameters; ``vine.max_length`` is set to ``s_max``."""
-
-    def __post_init__(self) -> None:
-        for name in ("s_max", "kappa_max", "growth_rate", "curvature_rate", "dt", "d_max"):
-            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
-        s0 = check_positive("s0", self.s0)
-        if s0 > self.s_max:
-            raise ValueError(f"s0 must be <= s_max = {self.s_max} m, got {s0}")
-        object.__setattr__(self, "s0", s0)
-        k0 = check_finite("kappa0", self.kappa0)
-        if abs(k0) > self.kappa_max:
-            raise ValueError(f"kappa0 must be in [-{self.kappa_max}, {self.kappa_max}], got {k0}")
-        object.__setattr__(self, "kappa0", k0)
-        object.__setattr__(
-            self, "success_reward", check_finite("success_reward", self.success_reward)
-        )
-        p = check_finite("goal_change_prob", self.goal_change_prob)
-        if not 0.0 <= p <= 1.0:
-            raise ValueError(f"goal_change_prob must be in [0, 1], got {p}")
-        object.__setattr__(self, "goal_change_prob", p)
-        for name in ("goal_x_range", "goal_y_range"):
-            lo, hi = (check_finite(name, v) for v in getattr(self, name))
-            if not -WORLD_BOUND <= lo <= hi <= WORLD_BOUND:
-                raise ValueError(
-                    f"{name} must be (lo, hi) with -{WORLD_BOUND} <= lo <= hi <= {WORLD_BOUND}"
-                )
-            object.__setattr__(self, name, (lo, hi))
-        if self.goal is not None:
-            object.__setattr__(self, "goal", check_goal(self.goal))
-        obstacles = check_obstacles(self.obstacles, self.vine.robot_radius)
-        object.__setattr__(self, "obstacles", obstacles)
-        if self.backend not in BACKENDS:
-            raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
-        object.__setattr__(self, "vine", replace(self.vine, max_length=self.s_max))
-
-
-def check_goal(goal: Any) -> tuple[float, float]:
-    """Validate a goal ``(x, y)`` (finite, within the world bounds)."""
-    try:
-        x, y = goal
-    except (TypeError, ValueError):
-        raise ValueError(f"goal must be (x, y), got {goal!r}") from None
-    x, y = check_finite("goal x", x), check_finite("goal y", y)
-    if max(abs(x), abs(y)) > WORLD_BOUND:
-        raise ValueError(f"goal must lie within |x|, |y| <= {WORLD_BOUND} m, got ({x}, {y})")
-    return (x, y)
-
-
-def check_obstacles(obstacles: Any, robot_radius: float) -> tuple[Obstacle, ...]:
-    """Validate obstacles (finite, positive radii, within bounds, clear of the base)."""
-    obs = as_obstacles(obstacles)
-    for k, o in enumerate(obs):
-        if max(abs(o.x), abs(o.y)) > WORLD_BOUND:
-            raise ValueError(f"obstacles[{k}] centre must lie within |x|, |y| <= {WORLD_BOUND} m")
-    check_obstacles_clear_of_base(obs, robot_radius)
-    return obs
+from vine_mujoco.reference.kinematics import planar_tip
 
 
 def reward_terms(d: float, config: NavConfig) -> tuple[float, float]:
-    """The paper's reward at tip-goal distance ``d``: ``(r_goal, r_distance)``.
+    """The paper's reward at tip-goal distance ``d``: ``(r_goal, r_distance)``, unweighted.
 
     ``r_goal = success_reward`` when ``d < d_max`` (the episode ends), else
-    ``r_distance = 1 - ln(1 + d) / ln(1 + d_max)``; the reward is their sum.
+    ``r_distance = 1 - ln(1 + d) / ln(1 + d_max)``; the paper's reward is their sum.
     """
     if d < config.d_max:
         return config.success_reward, 0.0
     return 0.0, 1.0 - math.log1p(d) / math.log1p(config.d_max)
-
-
-# Unit offsets probed around a goal by goal_reachable: the goal and rings
-# of 0.5 and 0.95 (times d_max) in 16 directions.
-_PROBE_OFFSETS = [(0.0, 0.0)] + [
-    (r * math.cos(a), r * math.sin(a))
-    for r in (0.5, 0.95)
-    for a in np.linspace(0.0, 2.0 * math.pi, 16, endpoint=False)
-]
-
-
-def _arc_reaches(x: float, y: float, c: NavConfig) -> bool:
-    """Whether the tip of an arc with s in [s0, s_max], |kappa| <= kappa_max is at (x, y).
-
-    The circle through the base tangent to +x and through (x, y) fixes kappa (Eq. 1-2,
-    inverted by :func:`planar_inverse`); its first pass has length s, and each further
-    loop adds ``2 pi / |kappa|``.
-    """
-    try:
-        s, k = planar_inverse(x, y)
-    except ValueError:
-        return False
-    if abs(k) > c.kappa_max:
-        return False
-    if s >= c.s0 or k == 0.0:
-        return c.s0 <= s <= c.s_max
-    loop = 2.0 * math.pi / abs(k)
-    s += math.ceil((c.s0 - s) / loop) * loop  # the first pass at least s0 long
-    return s <= c.s_max
-
-
-def goal_reachable(
-    x: float, y: float, config: NavConfig, obstacles: tuple[Obstacle, ...] | None = None
-) -> bool:
-    """Whether an arc's tip gets within ``d_max`` of (x, y), outside every obstacle's safe circle.
-
-    Arcs have s in [s0, s_max] and |kappa| <= kappa_max, looping passes included
-    (goals near the base are reached by going once around a circle); "within d_max" is
-    checked at the goal and on rings of 0.5 and 0.95 d_max around it. This is what
-    ``reachable_goals_only`` samples; on the evaluation goal sets it agrees with the
-    planner's "reachable" (tested).
-
-    Args:
-        x: Goal x (m).
-        y: Goal y (m).
-        config: The task (s0, s_max, kappa_max, d_max, robot radius).
-        obstacles: Obstacles to keep clear of; default ``config.obstacles``.
-    """
-    obstacles = config.obstacles if obstacles is None else obstacles
-    reach = config.vine.robot_radius  # no tip enters an obstacle's safe circle r_o + r_r
-    if not all(math.hypot(x - o.x, y - o.y) > o.radius + reach for o in obstacles):
-        return False
-    d = config.d_max
-    return any(_arc_reaches(x + d * u, y + d * v, config) for u, v in _PROBE_OFFSETS)
 
 
 class _AnalyticBackend:
@@ -220,7 +58,7 @@ class _AnalyticBackend:
             self.tip = planar_tip(self.s, self.kappa)
             return
         n = segments_for_length(self.s, self.cfg.vine.segment_length)
-        model = InteractionModel(self.s, n, self.obstacles, self.cfg.vine, constraint="ends")
+        model = InteractionModel(self.s, n, self.obstacles, self.cfg.vine, contact="ends")
         x0 = None
         if self.kappas is not None:  # warm start: previous shape resampled along the body
             old = np.linspace(0.0, 1.0, self.kappas.size)
@@ -309,18 +147,37 @@ class VineNavEnv(gym.Env):
 
     ## Reward
 
-    ``r = success_reward`` (1000) when ``d < d_max`` (0.1 m), which terminates the
-    episode; otherwise ``r = 1 - ln(1 + d) / ln(1 + d_max)``. ``info`` carries
-    ``distance``, ``is_success``, ``reward_goal`` and ``reward_distance`` (which sum
-    exactly to the reward), ``contacts``, ``tip`` and ``goal_changed``.
+    Two terms, both in ``info`` (they sum exactly to the reward), weighted by the env
+    parameters ``goal_weight`` and ``distance_weight`` (1 and 1: the paper's reward):
+
+    | term | value |
+    |---|---|
+    | ``reward_goal`` | ``goal_weight * success_reward`` (1000) when ``d < d_max`` |
+    |  | (0.1 m), which terminates the episode; else 0 |
+    | ``reward_distance`` | ``distance_reward="paper"``: ``distance_weight * (1 - ln(1 + d) |
+    |  | / ln(1 + d_max))``, 0 on the success step; ``"potential"`` (potential-based |
+    |  | shaping): ``distance_weight * (d_prev - potential_discount * d)``, ``d = 0`` |
+    |  | at the goal |
+
+    ``info`` also carries ``distance``, ``is_success``, ``contacts``, ``tip``, ``goal``,
+    ``goal_changed`` and ``substeps``.
 
     ## Episodes
 
-    Start at ``s0 = 1 m``, ``kappa0 = 0.01 1/m``. The goal is ``goal`` or sampled
-    uniformly in x in [0, 4], y in [-4, 4] (``reachable_goals_only`` keeps goals that an
-    arc's tip gets within d_max of, clear of obstacles); each step it is relocated with probability
-    ``goal_change_prob``. ``reset(options={"goal": (x, y), "obstacles": [(x, y, r)]})``
-    sets them for one episode. Registered as ``vine_mujoco/VineNav-v0`` with 100 steps.
+    Start at ``s0 = 1 m``, ``kappa0 = 0.01 1/m``. The goal is ``goal`` or drawn by the
+    task's :class:`~vine_mujoco.envs.goals.GoalSampler`: uniform in x in [0, 4], y in
+    [-4, 4] (``reachable_goals_only`` keeps goals that an arc's tip gets within d_max of,
+    clear of obstacles), or from the training ``curriculum`` (off by default); each step
+    it is relocated with probability ``goal_change_prob``. ``reset(options={"goal": (x,
+    y), "obstacles": [(x, y, r)]})`` sets them for one episode. ``step`` before the first
+    ``reset`` raises Gymnasium's ``ResetNeeded``. Registered as ``vine_mujoco/VineNav-v0``
+    with 100 steps.
+
+    ## Version history
+
+    * v0 (vine_mujoco 0.1): the paper's task; 0.2 added the reward weights, the
+      potential-based distance term and the goal curriculum as env parameters (the
+      defaults give the same trajectories and rewards as 0.1).
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both
@@ -377,6 +234,11 @@ class VineNavEnv(gym.Env):
         ]
         self._obstacles = c.obstacles
         self._backend = self._make_backend(self._obstacles)
+        self._goals = GoalSampler(c)
+        self._goal: NDArray[np.float64] | None = None  # None until the first reset
+        self._episode_steps = 0
+        self._success = False
+        self._last_d = 0.0
 
     @classmethod
     def from_config(cls, config: NavConfig, **kwargs: Any) -> VineNavEnv:
@@ -399,6 +261,11 @@ class VineNavEnv(gym.Env):
                 f"unknown reset options {sorted(unknown)}; known: ['goal', 'obstacles']"
             )
         c = self.config
+        if self._goal is not None and self._episode_steps > 0:
+            self._goals.episode_end((float(self._goal[0]), float(self._goal[1])), self._success)
+        if seed is not None and c.curriculum.seed is None and not self._goals.seeded:
+            if c.curriculum.active:
+                self._goals.seed(seed)
         obstacles = c.obstacles
         if "obstacles" in options:
             obstacles = check_obstacles(options["obstacles"], c.vine.robot_radius)
@@ -406,19 +273,25 @@ class VineNavEnv(gym.Env):
             self._obstacles = obstacles
             self._backend = self._make_backend(obstacles)
             self._close_renderer()
-        goal = options.get("goal", c.goal)
-        self._goal = np.array(
-            check_goal(goal) if goal is not None else self._sample_goal(), dtype=float
-        )
+        if "goal" in options:
+            goal = check_goal(options["goal"])
+        elif c.goal is not None:
+            goal = c.goal
+        else:
+            goal = self._goals.episode_goal(self.np_random, self._obstacles)
+        self._goal = np.array(goal, dtype=float)
         self._s, self._kappa = c.s0, c.kappa0
         self._rates = (0.0, 0.0)
+        self._episode_steps, self._success = 0, False
         self._backend.reset(self._s, self._kappa)
         self._trail = [self._backend.tip.copy()]
         d = self._distance()
+        self._last_d = d
         return self._observation(d), self._info(d, 0.0, 0.0, False)
 
     def step(self, action):
         """Apply one of the six actions for ``dt`` and settle."""
+        self._require_reset("step")
         c = self.config
         ds, dk = self._action_deltas(self._check_action(action))
         self._backend.step(ds, dk)
@@ -428,18 +301,36 @@ class VineNavEnv(gym.Env):
         self._trail.append(self._backend.tip.copy())
         changed = False
         if c.goal_change_prob > 0.0 and self.np_random.random() < c.goal_change_prob:
-            self._goal = np.array(self._sample_goal(), dtype=float)
+            self._goal = np.array(self._goals.relocated_goal(self.np_random, self._obstacles))
             changed = True
         d = self._distance()
-        r_goal, r_dist = reward_terms(d, c)
+        terminated = d < c.d_max
+        r_goal, r_dist = self._reward_terms(d, terminated)
         obs = self._observation(d)
-        return obs, r_goal + r_dist, d < c.d_max, False, self._info(d, r_goal, r_dist, changed)
+        self._episode_steps += 1
+        self._success = terminated
+        info = self._info(d, r_goal, r_dist, changed)
+        return obs, r_goal + r_dist, terminated, False, info
+
+    def _reward_terms(self, d: float, terminated: bool) -> tuple[float, float]:
+        """The weighted terms ``(reward_goal, reward_distance)`` of a step ending at ``d``."""
+        c = self.config
+        r_goal, r_dist = reward_terms(d, c)
+        if c.distance_reward == "potential":
+            r_dist = self._last_d - c.potential_discount * (0.0 if terminated else d)
+        self._last_d = d
+        if c.goal_weight != 1.0:
+            r_goal = c.goal_weight * r_goal
+        if c.distance_weight != 1.0:
+            r_dist = c.distance_weight * r_dist
+        return r_goal, r_dist
 
     def render(self) -> NDArray[np.uint8] | None:
         """An RGB frame from the ``top`` camera: vine, obstacles, goal, tip trail."""
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
             return None
+        self._require_reset("render")
         from vine_mujoco.envs.rendering import SceneRenderer
 
         if self._renderer is None:
@@ -461,6 +352,7 @@ class VineNavEnv(gym.Env):
 
         A one-step look-ahead for baselines and planners (goal changes not sampled).
         """
+        self._require_reset("peek_distance")
         ds, dk = self._action_deltas(self._check_action(action))
         snap = self._backend.snapshot()
         self._backend.step(ds, dk)
@@ -481,6 +373,7 @@ class VineNavEnv(gym.Env):
     @property
     def goal(self) -> NDArray[np.float64]:
         """The current goal (x, y) in metres (a copy)."""
+        self._require_reset("goal")
         return self._goal.copy()
 
     def save_state(self) -> tuple:
@@ -497,6 +390,10 @@ class VineNavEnv(gym.Env):
         self._backend.restore(snap)
 
     # --- helpers -------------------------------------------------------------------------
+    def _require_reset(self, what: str) -> None:
+        if self._goal is None:
+            raise gym.error.ResetNeeded(f"VineNavEnv: call reset() before {what}()")
+
     def _close_renderer(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
@@ -522,18 +419,6 @@ class VineNavEnv(gym.Env):
         if not 0 <= a <= 5:
             raise ValueError(f"action must be an integer in 0..5, got {a}")
         return a
-
-    def _sample_goal(self) -> tuple[float, float]:
-        c = self.config
-        for _ in range(10_000):
-            x = float(self.np_random.uniform(*c.goal_x_range))
-            y = float(self.np_random.uniform(*c.goal_y_range))
-            if not c.reachable_goals_only or self._goal_reachable(x, y):
-                return (x, y)
-        raise ValueError("reachable_goals_only: no reachable goal found in the sampling ranges")
-
-    def _goal_reachable(self, x: float, y: float) -> bool:
-        return goal_reachable(x, y, self.config, self._obstacles)
 
     def _distance(self) -> float:
         tip, goal = self._backend.tip, self._goal

@@ -4,31 +4,64 @@ A settle takes about 3 substeps in contact, and between two ``mj_step`` calls th
 Python bindings and the loop cost more than the check done there
 (:mod:`vine_mujoco.physics.sweep`). So the whole substep loop runs compiled
 (:func:`vine_mujoco.physics.sweep.settle_substeps`): it calls ``mj_step`` and
-``mj_kinematics`` of the ``libmujoco`` that the ``mujoco`` package ships and has
-loaded (the same library, hence the same code and results as ``mujoco.mj_step``; a
-test checks the trajectories are identical) on the ``mjModel`` / ``mjData`` pointers
-of the bindings' objects, and reads ``mjData.ncon`` through an int32 view of that
-field. Its offset in ``mjData`` is not exposed by the bindings and changes between
-MuJoCo versions, so it is found once per process on a probe model: the one int32 of
-the struct's header that follows ``ncon`` through a sequence of distinct contact counts.
+``mj_kinematics`` on the ``mjModel`` / ``mjData`` pointers of the bindings' objects and
+reads ``mjData.ncon`` through an int32 view of that field. It does so only where it can
+be trusted (:func:`status` says why not, elsewhere; design notes and measurements in
+``docs/physics-direct-calls.md``):
 
-When the library or the field cannot be found, :func:`direct` returns ``None`` and
-:class:`vine_mujoco.physics.sim.VineSim` keeps the substep loop in Python (same results, slower).
-An error raised inside ``mj_step`` (MuJoCo raises none for this model) would not reach
-Python from the compiled loop.
+* MuJoCo is a tested version (:data:`TESTED_MUJOCO`; ``pyproject.toml`` pins the range),
+  and ``VINE_MUJOCO_DIRECT`` is not ``0`` (which forces the Python loop).
+* The library is the one the bindings loaded: the versioned file the bindings link to
+  (``libmujoco.so.<version>`` in the package), opened only if it is already mapped into
+  the process (``RTLD_NOLOAD``, and ``/proc/self/maps`` on Linux), reporting the same
+  version: the same code and results as ``mujoco.mj_step`` (a test checks the
+  trajectories are identical).
+* ``ncon``'s offset in ``mjData`` comes from MuJoCo's own description of the struct
+  (``mujoco.introspect.structs``, generated from its headers): a ``ctypes.Structure`` of
+  ``mjData`` and its nested statistics structs gives every field's offset, and reading
+  ``narena``, ``time``, the ``qpos`` / ``qvel`` pointers and ``ncon`` (over a sequence of
+  distinct contact counts on a probe model) at their offsets must give the bindings'
+  values. Nothing is searched for.
+* A MuJoCo error inside the compiled loop becomes a Python exception: each call goes
+  through ``vine_guarded_call`` of the small C library ``vine_mujoco/physics/_guard.c``
+  (an optional extension, built on install), which catches ``mju_error`` as the Python
+  bindings do (a thread-local log handler that longjmps back to a ``setjmp``); the loop
+  returns and :class:`~vine_mujoco.physics.sim.VineSim` raises ``mujoco.FatalError``
+  with MuJoCo's message. Its copy of ``mjLogMessage`` is checked against MuJoCo's.
+
+Otherwise :func:`direct` returns ``None`` and :class:`~vine_mujoco.physics.sim.VineSim`
+runs the same loop in Python (same trajectory, tested; slower), warning once per process
+(:class:`PythonSettleWarning`).
 """
 
 from __future__ import annotations
 
 import ctypes
-import glob
+import importlib.util
 import os
+import sys
+import warnings
 from dataclasses import dataclass
 from functools import cache
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
+
+TESTED_MUJOCO = ("4.0.1",)
+"""MuJoCo versions the direct path was tested on (struct layouts, the private log-handler
+hook the error guard uses, bit-identical trajectories); on any other the loop runs in Python."""
+
+ENV_VAR = "VINE_MUJOCO_DIRECT"
+"""``VINE_MUJOCO_DIRECT=0`` forces the Python settle loop (read whenever a model is built)."""
+
+COMPILED = "compiled"
+PYTHON = "python"
+
+
+class PythonSettleWarning(RuntimeWarning):
+    """The settle loop runs in Python instead of compiled code (same results, slower)."""
+
 
 _PROBE_XML = """
 <mujoco>
@@ -40,23 +73,39 @@ _PROBE_XML = """
 </mujoco>
 """
 # (box in the floor, ball in the floor) -> ncon: a flat box touches at its 4 corners.
-# The sequence of counts is not monotone (maxuse_con, the running maximum, is); the
-# islands (1 per body in contact), constraint rows (4 per contact, pyramidal cones)
-# and dofs differ from it: only ncon follows it.
+# Not monotone, so a field that only grows (maxuse_con) cannot pass for ncon.
 _PROBE_STATES = ((True, False), (False, False), (True, True), (False, True), (False, False))
 _PROBE_COUNTS = (4, 0, 5, 1, 0)
+
+# C types of the scalar type names in mujoco.introspect's structs (mjtNum: checked).
+_SCALARS = {
+    "char": ctypes.c_char,
+    "int": ctypes.c_int,
+    "mjtNum": ctypes.c_double,
+    "mjtBool": ctypes.c_bool,
+    "mjtByte": ctypes.c_ubyte,
+    "mjtSize": ctypes.c_int64,
+    "size_t": ctypes.c_size_t,
+    "uintptr_t": ctypes.c_size_t,
+    "uint64_t": ctypes.c_uint64,
+}
 
 
 @dataclass(frozen=True)
 class Direct:
     """The C entry points a compiled loop calls, and where ``ncon`` sits in ``mjData``."""
 
-    mj_step: ctypes._CFuncPtr
-    """``void mj_step(const mjModel*, mjData*)``."""
-    mj_kinematics: ctypes._CFuncPtr
-    """``void mj_kinematics(const mjModel*, mjData*)``."""
+    guard: ctypes._CFuncPtr
+    """``int vine_guarded_call(void* fn, const mjModel*, mjData*)``: ``fn(m, d)``; 0, or
+    1 after a MuJoCo error (see :meth:`error`)."""
+    mj_step: int
+    """Address of ``void mj_step(const mjModel*, mjData*)`` (for :attr:`guard`)."""
+    mj_kinematics: int
+    """Address of ``void mj_kinematics(const mjModel*, mjData*)``."""
     ncon_offset: int
     """Byte offset of ``int ncon`` in ``mjData``."""
+    message: ctypes._CFuncPtr
+    """``const char* vine_guard_message(void)``: this thread's last MuJoCo error."""
 
     def ncon_view(self, data: mujoco.MjData) -> NDArray[np.int32]:
         """A one-element int32 array aliasing ``data.ncon`` (valid while ``data`` lives)."""
@@ -68,78 +117,237 @@ class Direct:
             )
         return view
 
+    def error(self) -> mujoco.FatalError:
+        """The exception for the MuJoCo error the guard caught last on this thread."""
+        return mujoco.FatalError(self.message().decode(errors="replace"))
 
-def _library() -> ctypes.CDLL | None:
-    """The ``libmujoco`` shipped in the ``mujoco`` package (already loaded by it)."""
+
+@dataclass(frozen=True)
+class DirectStatus:
+    """Whether the settle loop runs compiled here, and why (or why not)."""
+
+    direct: Direct | None
+    """The entry points, or ``None``: the loop runs in Python."""
+    reason: str
+    """One line: what was checked, or what failed."""
+
+    @property
+    def loop(self) -> str:
+        """:data:`COMPILED` or :data:`PYTHON`."""
+        return PYTHON if self.direct is None else COMPILED
+
+
+class _Unavailable(Exception):
+    """A check of the direct path failed (the message says which)."""
+
+
+def status() -> DirectStatus:
+    """The settle loop this process uses for models built now (see the module docstring)."""
+    if os.environ.get(ENV_VAR, "").strip().lower() in ("0", "false", "no", "off"):
+        return DirectStatus(None, f"{ENV_VAR}={os.environ[ENV_VAR]} forces the Python loop")
+    return _probe()
+
+
+def direct() -> Direct | None:
+    """The direct entry points, or ``None`` where they are not to be used (see :func:`status`)."""
+    return status().direct
+
+
+_warned = False
+
+
+def warn_python_loop(reason: str) -> None:
+    """Warn, once per process, that a settle runs in Python instead of compiled code."""
+    global _warned
+    if _warned:
+        return
+    _warned = True
+    # point at the first caller outside the package
+    package = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + os.sep
+    frame, level = sys._getframe(0), 1
+    while frame.f_back is not None and frame.f_code.co_filename.startswith(package):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(
+        f"vine_mujoco: the settle loop runs in Python, not compiled: {reason}. "
+        "Same results, slower.",
+        PythonSettleWarning,
+        stacklevel=level,
+    )
+
+
+@cache
+def _probe() -> DirectStatus:
+    """Run every check of the direct path once per process."""
+    try:
+        version = _check_version()
+        lib = _library(version)
+        guard, message = _guard(lib)
+        offset = _ncon_offset()
+    except _Unavailable as exc:
+        return DirectStatus(None, str(exc))
+    step, kinematics = (_address(lib, name) for name in _CALLS)
+    reason = (
+        f"MuJoCo {version} (tested), {os.path.basename(lib._name)} as loaded by the bindings, "
+        f"mjData.ncon at byte {offset} (mujoco.introspect, verified), error guard built"
+    )
+    return DirectStatus(Direct(guard, step, kinematics, offset, message), reason)
+
+
+_CALLS = ("mj_step", "mj_kinematics")
+
+
+def _check_version() -> str:
+    version = mujoco.__version__
+    if version not in TESTED_MUJOCO:
+        raise _Unavailable(f"MuJoCo {version} is untested (tested: {', '.join(TESTED_MUJOCO)})")
+    if mujoco.mj_versionString() != version:
+        raise _Unavailable(
+            f"the mujoco package {version} runs libmujoco {mujoco.mj_versionString()}"
+        )
+    return version
+
+
+def _library(version: str) -> ctypes.CDLL:
+    """The ``libmujoco`` the bindings loaded: their versioned file, already mapped."""
     folder = os.path.dirname(mujoco.__file__)
-    names = ("libmujoco.so*", "libmujoco*.dylib", "mujoco.dll")
-    paths = sorted(p for name in names for p in glob.glob(os.path.join(folder, name)))
-    for path in paths:
-        try:
-            return ctypes.CDLL(path)
+    if sys.platform.startswith("linux"):
+        name = f"libmujoco.so.{version}"
+    elif sys.platform == "darwin":
+        name = f"libmujoco.{version}.dylib"
+    elif sys.platform == "win32":
+        name = "mujoco.dll"
+    else:
+        raise _Unavailable(f"no direct calls on {sys.platform}")
+    path = os.path.join(folder, name)
+    if not os.path.isfile(path):
+        raise _Unavailable(f"{name} is not in the mujoco package ({folder})")
+    if sys.platform == "win32":
+        kernel32 = ctypes.WinDLL("kernel32", use_last_error=True)
+        kernel32.GetModuleHandleW.restype = ctypes.c_void_p
+        if not kernel32.GetModuleHandleW(ctypes.c_wchar_p(path)):
+            raise _Unavailable(f"{name} is not the library the bindings loaded")
+        lib = ctypes.CDLL(path)
+    else:
+        try:  # RTLD_NOLOAD: only a library already in the process opens
+            lib = ctypes.CDLL(path, mode=os.RTLD_NOLOAD | os.RTLD_LOCAL)
         except OSError:
-            continue
-    return None
+            raise _Unavailable(f"{name} is not the library the bindings loaded") from None
+        if sys.platform.startswith("linux") and os.path.realpath(path) not in _mapped_files():
+            raise _Unavailable(f"{name} is not mapped into this process")
+    try:
+        lib.mj_versionString.restype = ctypes.c_char_p
+        loaded = lib.mj_versionString().decode()
+        for name in (*_CALLS, "_mjPRIVATE_setTlsLogHandler", "_mjPRIVATE_getGlobalLogHandler"):
+            getattr(lib, name)
+    except AttributeError as exc:
+        raise _Unavailable(f"libmujoco lacks a function: {exc}") from None
+    if loaded != version:
+        raise _Unavailable(f"{path} reports version {loaded}")
+    return lib
 
 
-def _function(lib: ctypes.CDLL, name: str) -> ctypes._CFuncPtr:
-    fn = getattr(lib, name)
-    fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
-    fn.restype = None
-    return fn
+def _address(lib: ctypes.CDLL, name: str) -> int:
+    """Address of the function ``name`` of ``lib``."""
+    return ctypes.cast(getattr(lib, name), ctypes.c_void_p).value
 
 
-def _header_words(data: mujoco.MjData) -> NDArray[np.int32]:
-    """The int32 words of ``mjData`` before its ``qpos`` pointer (the info header).
-
-    Read in 1 KiB chunks up to the chunk holding the pointer: the struct continues well
-    beyond it (hundreds of array pointers), so nothing past the struct is read.
-    """
-    target = data.qpos.ctypes.data
-    chunk, limit = 1024, 1 << 24
-    parts: list[bytes] = []
-    for start in range(0, limit, chunk):
-        block = ctypes.string_at(data._address + start, chunk)
-        parts.append(block)
-        hits = np.flatnonzero(np.frombuffer(block, dtype=np.uint64) == target)
-        if hits.size:
-            end = start + 8 * int(hits[0])
-            return np.frombuffer(b"".join(parts), dtype=np.int32)[: end // 4].copy()
-    raise RuntimeError("qpos pointer not found in mjData")
+def _mapped_files() -> set[str]:
+    """Files mapped into this process (Linux)."""
+    with open("/proc/self/maps") as maps:
+        rows = [line.split(maxsplit=5) for line in maps]
+    return {row[5].strip() for row in rows if len(row) == 6}
 
 
-def _find_ncon_offset() -> int | None:
-    """Byte offset of ``ncon`` in ``mjData``, from a probe model (see the module docstring)."""
+def _guard(lib: ctypes.CDLL) -> tuple[ctypes._CFuncPtr, ctypes._CFuncPtr]:
+    """``vine_guarded_call`` and ``vine_guard_message``, initialised for ``lib``."""
+    spec = importlib.util.find_spec("vine_mujoco.physics._guard")
+    if spec is None or spec.origin is None:
+        raise _Unavailable(
+            "the error guard vine_mujoco.physics._guard is not built; "
+            "reinstall with a C compiler to build it"
+        )
+    try:
+        helper = ctypes.CDLL(spec.origin)
+        init, layout = helper.vine_guard_init, helper.vine_guard_layout
+        call, message = helper.vine_guarded_call, helper.vine_guard_message
+    except (OSError, AttributeError) as exc:
+        raise _Unavailable(f"the error guard does not load: {exc}") from None
+    words = (ctypes.c_longlong * 4)()
+    layout.argtypes, layout.restype = [ctypes.c_void_p], None
+    layout(words)
+    msg = _struct("mjLogMessage", {})
+    expected = (msg.level.offset, msg.subject.offset, msg.func.offset, ctypes.sizeof(msg))
+    if tuple(words) != expected or int(mujoco.mjtLogLevel.mjLOG_ERROR) != 3:
+        raise _Unavailable("the error guard's mjLogMessage is not this MuJoCo's")
+    init.argtypes, init.restype = [ctypes.c_void_p, ctypes.c_void_p], None
+    init(
+        _address(lib, "_mjPRIVATE_setTlsLogHandler"),
+        _address(lib, "_mjPRIVATE_getGlobalLogHandler"),
+    )
+    call.argtypes, call.restype = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p], ctypes.c_int
+    message.argtypes, message.restype = [], ctypes.c_char_p
+    return call, message
+
+
+def _ctype(t, built: dict) -> type:
+    """The ctypes type of a type of ``mujoco.introspect`` (``KeyError``: unknown)."""
+    from mujoco.introspect import ast_nodes
+
+    if isinstance(t, ast_nodes.PointerType):
+        return ctypes.c_void_p
+    if isinstance(t, ast_nodes.ArrayType):
+        out = _ctype(t.inner_type, built)
+        for extent in reversed(t.extents):
+            out = out * int(extent)
+        return out
+    if isinstance(t, ast_nodes.ValueType):
+        if t.name in _SCALARS:
+            return _SCALARS[t.name]
+        return _struct(t.name, built)
+    raise KeyError(repr(t))
+
+
+def _struct(name: str, built: dict) -> type[ctypes.Structure]:
+    """A ``ctypes.Structure`` with the fields of MuJoCo's struct ``name``, nested ones too."""
+    from mujoco.introspect import structs
+
+    if name not in built:
+        try:
+            fields = [(f.name, _ctype(f.type, built)) for f in structs.STRUCTS[name].fields]
+        except KeyError as exc:
+            raise _Unavailable(f"mujoco.introspect: unknown type in {name}: {exc}") from None
+        built[name] = type(name, (ctypes.Structure,), {"_fields_": fields})
+    return built[name]
+
+
+def _ncon_offset() -> int:
+    """Byte offset of ``ncon`` in ``mjData``, from MuJoCo's struct description, verified."""
+    layout = _struct("mjData", {})
     model = mujoco.MjModel.from_xml_string(_PROBE_XML)
     data = mujoco.MjData(model)
+    if data.qpos.dtype != np.float64:
+        raise _Unavailable("mjtNum is not double")
+    base = data._address
+
+    def read(field: str, ctype: type):
+        return ctype.from_address(base + getattr(layout, field).offset).value
+
+    data.time = 1234.5
+    checks = [
+        read("narena", ctypes.c_int64) == data.narena,
+        read("time", ctypes.c_double) == 1234.5,
+        read("qpos", ctypes.c_void_p) == data.qpos.ctypes.data,
+        read("qvel", ctypes.c_void_p) == data.qvel.ctypes.data,
+    ]
     bodies = (model.body("box").id, model.body("ball").id)
-    match: NDArray[np.bool_] | None = None
     for state, count in zip(_PROBE_STATES, _PROBE_COUNTS, strict=True):
-        # no mj_resetData between states: it would reset maxuse_con as well
         for body, in_floor in zip(bodies, state, strict=True):
             adr = model.jnt_qposadr[model.body_jntadr[body]]
             data.qpos[adr + 2] = 0.05 if in_floor else 1.0
         mujoco.mj_forward(model, data)
-        if data.ncon != count:
-            return None
-        hit = _header_words(data) == count
-        match = hit if match is None else match[: hit.size] & hit[: match.size]
-    assert match is not None
-    found = np.flatnonzero(match)
-    return 4 * int(found[0]) if found.size == 1 else None
-
-
-@cache
-def direct() -> Direct | None:
-    """The direct entry points, or ``None`` where this MuJoCo build does not allow them."""
-    lib = _library()
-    if lib is None:
-        return None
-    try:
-        step, kinematics = _function(lib, "mj_step"), _function(lib, "mj_kinematics")
-        offset = _find_ncon_offset()
-    except (AttributeError, RuntimeError):
-        return None
-    if offset is None:
-        return None
-    return Direct(step, kinematics, offset)
+        checks.append(data.ncon == count and read("ncon", ctypes.c_int32) == count)
+    if not all(checks):
+        raise _Unavailable(
+            "mjData's layout from mujoco.introspect does not read the probe's fields"
+        )
+    return layout.ncon.offset

@@ -36,11 +36,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import Obstacle, SimConfig, VineConfig, check_positive, segments_for_length
+from vine_mujoco.config.outputs import write_text
+from vine_mujoco.config.physical import check_contact
 
 # Stiffness that holds an inactive (zero-length) joint at 0; it does no work on the shape.
 _LOCK_STIFFNESS_FACTOR = 1.0
 _OBSTACLE_HALF_HEIGHT = 0.3
-CONTACT_FORMS = ("chords", "ends")
 """Collision geometry of the segments; the names match the reference's constraint forms."""
 # MuJoCo rejects zero-size capsules; an exported inactive segment is this short.
 _MIN_HALF_LENGTH = 1e-6
@@ -191,8 +192,7 @@ def build_spec(
         The spec; compile it with ``spec.compile()``.
     """
     sim = sim if sim is not None else SimConfig()
-    if contact not in CONTACT_FORMS:
-        raise ValueError(f"contact must be one of {CONTACT_FORMS}, got {contact!r}")
+    check_contact(contact)
     spec = mujoco.MjSpec.from_string(base_xml())
     spec.compiler.degree = False
     spec.option.timestep = sim.timestep
@@ -338,11 +338,8 @@ def export_model(
     hidden and non-colliding. ``qpos`` (e.g. a settled equilibrium) is stored as the
     keyframe ``current``.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     spec = build_spec(
         vine, obstacles, length, kappa_target, sim, qpos=qpos, for_export=True, contact=contact
     )
     spec.compile()
-    path.write_text(spec.to_xml())
-    return path
+    return write_text(path, spec.to_xml(), name="export-model")

@@ -44,7 +44,9 @@ and the convergence test are compiled code (:mod:`vine_mujoco.physics.sweep`, nu
 they cost more than the physics. The substep loop itself is compiled too, calling
 libmujoco's ``mj_step`` directly (:mod:`vine_mujoco.physics.libmujoco`): a settle is one call
 from Python, with the same trajectory as the Python loop (tested), which stays for
-benchmarks that log substeps and for MuJoCo builds where the direct calls are not found.
+benchmarks that log substeps and wherever the direct calls are not to be trusted
+(untested MuJoCo, error guard not built, ``VINE_MUJOCO_DIRECT=0``; a warning says so,
+once per process). A MuJoCo error raises ``mujoco.FatalError`` on both paths.
 """
 
 from __future__ import annotations
@@ -67,7 +69,9 @@ from vine_mujoco.config import (
     check_positive,
     segments_for_length,
 )
-from vine_mujoco.physics.libmujoco import direct
+from vine_mujoco.config.physical import contact_record
+from vine_mujoco.physics.libmujoco import status as direct_status
+from vine_mujoco.physics.libmujoco import warn_python_loop
 from vine_mujoco.physics.mjcf import (
     ChainParameters,
     build_spec,
@@ -272,10 +276,13 @@ class VineSim:
         # workspace of vine_mujoco.physics.sweep: collision points at two configurations, a flag
         ids["_work"] = (np.zeros((2 * n_pool, 2)), np.zeros((2 * n_pool, 2)), np.zeros(1, np.int64))
         # for the compiled settle (None: the substep loop stays in Python)
-        lib = direct()
+        loop = direct_status()
+        lib = loop.direct
+        ids["_settle_loop"] = loop
         ids["_direct"] = None
         if lib is not None:
             ids["_direct"] = (
+                lib.guard,
                 lib.mj_step,
                 lib.mj_kinematics,
                 m._address,
@@ -451,6 +458,10 @@ class VineSim:
         is cut back (regula falsi on its fraction; hinge angles interpolate linearly)
         to where the first new point lands just inside, and the next substep then
         respects that contact.
+
+        Raises:
+            mujoco.FatalError: MuJoCo failed in a step (e.g. out of stack memory), on
+                the compiled loop as on the Python one.
         """
         m, d = self.model, self.data
         qpos, qvel = d.qpos, d.qvel
@@ -471,10 +482,16 @@ class VineSim:
             *self._work,
         )
         if self._direct is not None and log is None:
-            k, converged = settle_substeps(*self._direct, qpos, qvel, tol, cfg.max_substeps, *check)
+            k, converged, failed = settle_substeps(
+                *self._direct, qpos, qvel, tol, cfg.max_substeps, *check
+            )
             self._contacts_current = converged
+            if failed:
+                raise self._settle_loop.direct.error()
             return SettleInfo(k, converged)
-        # The same loop in Python (a bench logging substeps, or no direct libmujoco).
+        # The same loop in Python (a bench logging substeps, or no trusted direct calls).
+        if log is None:
+            warn_python_loop(self._settle_loop.reason)
         q_start = qpos.copy()
         qvel[:] = 0.0
         self._work[2][0] = 0  # no points handed on into the first substep
@@ -494,6 +511,14 @@ class VineSim:
         mujoco.mj_kinematics(m, d)
         self._contacts_current = converged
         return SettleInfo(k, converged)
+
+    @property
+    def settle_loop(self) -> tuple[str, str]:
+        """Which loop :meth:`settle` runs, ``"compiled"`` or ``"python"``, and why.
+
+        A settle that logs substeps (:attr:`substep_log`) always runs the Python loop.
+        """
+        return self._settle_loop.loop, self._settle_loop.reason
 
     def ramp_target_curvature(self, kappa: float, steps: int = 20) -> list[SettleInfo]:
         """Quasi-static continuation: ramp kappa_t to ``kappa`` in ``steps`` equal increments.
@@ -559,8 +584,9 @@ class VineSim:
         return float(np.sum(self.joint_angles()))
 
     def contacts(self) -> list[dict]:
-        """Active contacts: ``{"segment", "obstacle", "normal_force_N", "distance_m", "point"}``.
+        """Active contacts, with the analytic model's keys (``contact_record``).
 
+        Keys: ``segment``, ``obstacle``, ``distance_m``, ``point``, ``normal_force_N``;
         ``segment`` i touches with its end (``contact="ends"``) or its capsule.
         """
         m, d = self.model, self.data
@@ -587,13 +613,7 @@ class VineSim:
             # Frictionless contacts (condim 1): one constraint row each, whose force is
             # the normal force (what mj_contactForce returns first; tested).
             out.append(
-                {
-                    "segment": seg,
-                    "obstacle": ob,
-                    "normal_force_N": float(efc_force[adr]) if adr >= 0 else 0.0,
-                    "distance_m": dist,
-                    "point": point[:2],
-                }
+                contact_record(seg, ob, dist, point, float(efc_force[adr]) if adr >= 0 else 0.0)
             )
         return out
 

@@ -308,8 +308,9 @@ def after_substep(
 
 @njit(cache=True)
 def settle_substeps(
-    mj_step,
-    mj_kinematics,
+    guard,
+    mj_step: int,
+    mj_kinematics: int,
     model: int,
     data: int,
     ncon: NDArray,
@@ -329,17 +330,21 @@ def settle_substeps(
     w0: NDArray,
     w1: NDArray,
     valid: NDArray,
-) -> tuple[int, bool]:
+) -> tuple[int, bool, bool]:
     """The whole settle of :meth:`vine_mujoco.physics.sim.VineSim.settle` in compiled code.
 
     Steps MuJoCo from rest (``mj_step`` of libmujoco, see :mod:`vine_mujoco.physics.libmujoco`),
     with :func:`after_substep` between substeps, until it returns :data:`SETTLED` or
     ``max_substeps`` were taken, then computes the positions of the final state
     (``mj_kinematics``). The loop of the Python path, without a Python call per substep.
+    Each MuJoCo call goes through ``guard``, which catches a MuJoCo error: the loop then
+    stops there and says so (the caller raises it).
 
     Args:
-        mj_step: libmujoco's ``mj_step`` (a ctypes function).
-        mj_kinematics: libmujoco's ``mj_kinematics``.
+        guard: ``vine_guarded_call`` of the error guard (a ctypes function): calls
+            ``fn(model, data)``, returns 0, or nonzero after a MuJoCo error.
+        mj_step: Address of libmujoco's ``mj_step``.
+        mj_kinematics: Address of libmujoco's ``mj_kinematics``.
         model: Address of the ``mjModel``.
         data: Address of the ``mjData``.
         ncon: One-element view of ``mjData.ncon``.
@@ -361,7 +366,8 @@ def settle_substeps(
         valid: Its one-element flag (reset here).
 
     Returns:
-        ``(substeps, converged)``.
+        ``(substeps, converged, failed)``: ``failed`` after a MuJoCo error (the state is
+        then that of the failed call).
     """
     q_start = qpos.copy()
     qvel[:] = 0.0
@@ -370,7 +376,9 @@ def settle_substeps(
     converged = False
     while k < max_substeps:
         k += 1
-        mj_step(model, data)  # leaves xpos (and ncon) at the start of the substep
+        # leaves xpos (and ncon) at the start of the substep
+        if guard(mj_step, model, data) != 0:
+            return k, False, True
         status = after_substep(
             q_start,
             qpos,
@@ -393,5 +401,6 @@ def settle_substeps(
         if status == SETTLED:
             converged = True
             break
-    mj_kinematics(model, data)
-    return k, converged
+    if guard(mj_kinematics, model, data) != 0:
+        return k, False, True
+    return k, converged, False

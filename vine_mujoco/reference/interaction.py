@@ -36,10 +36,26 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize
+from threadpoolctl import ThreadpoolController
 
 from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig, check_finite, check_positive
+from vine_mujoco.config.physical import CONTACT_FORMS, check_contact, contact_record
 
-CONSTRAINT_FORMS = ("ends", "chords")
+_BLAS: list[ThreadpoolController] = []
+
+
+def _one_blas_thread():
+    """A context limiting the BLAS libraries numpy and scipy loaded to one thread.
+
+    SLSQP's small dense solves gain nothing from threads, and on a busy machine a BLAS
+    waiting for a second core made a solve 10x slower (0.29 s against 3.0 s per
+    ``vine-mujoco fidelity`` contact solve before this limit). The controller is made
+    once, after numpy and scipy loaded their BLAS; entering the limit costs about 10 us.
+    """
+    if not _BLAS:
+        _BLAS.append(ThreadpoolController())
+    return _BLAS[0].limit(limits=1, user_api="blas")
+
 
 # Below this |u| = |kappa delta| the closed forms of the arc derivatives lose digits;
 # their Taylor series (to u^4, error below u^6 / 5000) are used instead.
@@ -59,8 +75,10 @@ class InteractionResult:
     energy: float
     """The objective of Eq. 3 at the solution (J)."""
     contacts: list[dict] = field(default_factory=list)
-    """Active constraints: ``{"segment", "obstacle", "gap_m"}`` for each constraint
-    within 1e-6 m of its bound (``segment`` i is the element ending at end i + 1)."""
+    """Active constraints within 1e-6 m of their bound, as
+    :func:`~vine_mujoco.config.physical.contact_record` (the keys of MuJoCo's contacts;
+    ``segment`` i is the element ending at end i + 1, ``point`` on the obstacle's
+    surface, ``normal_force_N`` None)."""
     iterations: int = 0
     """SLSQP iterations spent (0 when the free arc is feasible)."""
     success: bool = True
@@ -150,7 +168,7 @@ class InteractionModel:
         n_segments: Sub-segment count N.
         obstacles: Circular obstacles (any number).
         vine: Physical parameters (gamma1, gamma2, robot radius).
-        constraint: ``"ends"`` (the paper's Eq. 4) or ``"chords"`` (closest point of
+        contact: ``"ends"`` (the paper's Eq. 4) or ``"chords"`` (closest point of
             each chord, as MuJoCo capsules).
     """
 
@@ -160,18 +178,17 @@ class InteractionModel:
         n_segments: int,
         obstacles: Sequence[Obstacle] = (),
         vine: VineConfig | None = None,
-        constraint: str = "chords",
+        contact: str = "chords",
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
         self.length = check_positive("length", length)
         if int(n_segments) != n_segments or n_segments < 1:
             raise ValueError(f"n_segments must be an integer >= 1, got {n_segments!r}")
-        if constraint not in CONSTRAINT_FORMS:
-            raise ValueError(f"constraint must be one of {CONSTRAINT_FORMS}, got {constraint!r}")
+        check_contact(contact)
         self.n = int(n_segments)
         self.delta = self.length / self.n
         self.obstacles = tuple(obstacles)
-        self.constraint = constraint
+        self.contact = contact
         self.g1, self.g2 = self.vine.paper_weights(self.delta)
         self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
         self._safe = np.array(
@@ -186,7 +203,7 @@ class InteractionModel:
         ``t`` their chord parameters (ends: 1) and ``index`` the first segment-end
         index of each element.
         """
-        if self.constraint == "ends":
+        if self.contact == "ends":
             q = np.broadcast_to(points[1:], (len(self.obstacles),) + points[1:].shape)
             t = np.ones(q.shape[:2])
             return q, t, np.arange(self.n)
@@ -214,7 +231,7 @@ class InteractionModel:
         diff = q - self._centers[:, None, :]
         vals = (np.sum(diff * diff, axis=2) - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
         grad_dir = diff / self._safe[:, None, None]  # d val / d q
-        if self.constraint == "ends":
+        if self.contact == "ends":
             dq = jp[1:]  # (n, 2, N)
             jac = np.einsum("omk,mkn->omn", grad_dir, dq)
         else:
@@ -283,20 +300,21 @@ class InteractionModel:
                 hit = cache["last"]
             return hit[1], hit[2]
 
-        res = minimize(
-            fun,
-            x0,
-            jac=True,
-            method="SLSQP",
-            constraints=[
-                {
-                    "type": "ineq",
-                    "fun": lambda k: cons_pair(k)[0],
-                    "jac": lambda k: cons_pair(k)[1],
-                }
-            ],
-            options={"maxiter": maxiter, "ftol": ftol},
-        )
+        with _one_blas_thread():
+            res = minimize(
+                fun,
+                x0,
+                jac=True,
+                method="SLSQP",
+                constraints=[
+                    {
+                        "type": "ineq",
+                        "fun": lambda k: cons_pair(k)[0],
+                        "jac": lambda k: cons_pair(k)[1],
+                    }
+                ],
+                options={"maxiter": maxiter, "ftol": ftol},
+            )
         # SLSQP's status 8 ("positive directional derivative in line search") is its
         # precision floor near the optimum: accepted when the result is feasible.
         feasible = bool(np.all(self.constraint_values(res.x) >= -1e-6))
@@ -309,9 +327,21 @@ class InteractionModel:
         points, _ = segment_ends(kappas, self.delta)
         contacts = []
         if self.obstacles:
-            vals = self._values(points)
+            q, _, _ = self._clearance(points)
+            diff = q - self._centers[:, None, :]
+            dist = np.sqrt(np.sum(diff * diff, axis=2))
+            vals = (dist**2 - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
             for o, i in zip(*np.nonzero(vals < 1e-6), strict=False):
-                contacts.append({"segment": int(i), "obstacle": int(o), "gap_m": float(vals[o, i])})
+                ob = self.obstacles[o]
+                unit = diff[o, i] / max(dist[o, i], 1e-300)
+                contacts.append(
+                    contact_record(
+                        segment=i,
+                        obstacle=o,
+                        distance_m=dist[o, i] - self._safe[o],
+                        point=(ob.x + ob.radius * unit[0], ob.y + ob.radius * unit[1]),
+                    )
+                )
         return InteractionResult(
             kappas=np.asarray(kappas, dtype=float).copy(),
             points=points,
@@ -324,7 +354,7 @@ class InteractionModel:
 
 
 def quasi_static_shape(
-    query: ShapeQuery, constraint: str = "chords"
+    query: ShapeQuery, contact: str = "chords"
 ) -> tuple[InteractionResult, list[InteractionResult]]:
     """The paper's quasi-static protocol on the reference model.
 
@@ -339,7 +369,7 @@ def quasi_static_shape(
         ValueError: If the straight starting vine intersects an obstacle.
     """
     model = InteractionModel(
-        query.length, query.n_segments, query.obstacles, query.vine, constraint=constraint
+        query.length, query.n_segments, query.obstacles, query.vine, contact=contact
     )
     straight = np.zeros(model.n)
     if query.obstacles and np.any(model.constraint_values(straight) < 0.0):
@@ -365,7 +395,7 @@ def free_arc_points(length: float, kappa: float, n_segments: int) -> NDArray[np.
 
 
 __all__ = [
-    "CONSTRAINT_FORMS",
+    "CONTACT_FORMS",
     "InteractionModel",
     "InteractionResult",
     "free_arc_points",

@@ -18,6 +18,7 @@ from typing import Any
 from gymnasium import spaces
 from stable_baselines3 import DQN
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.save_util import load_from_zip_file
 
 from vine_mujoco.rl.buffers import MirroredReplayBuffer
 from vine_mujoco.rl.callbacks import EpisodeEpsilon
@@ -50,6 +51,52 @@ def legacy_module_paths() -> Iterator[None]:
             sys.modules.pop(name, None)
 
 
+def _check_spaces(
+    path: Path,
+    model_action: spaces.Space,
+    model_observation: spaces.Space,
+    action_space: spaces.Space | None,
+    observation_space: spaces.Space | None,
+) -> None:
+    if action_space is not None and model_action != action_space:
+        raise ValueError(
+            f"model {str(path)!r} acts in {model_action}, but the env's action space "
+            f"is {action_space}"
+        )
+    if observation_space is not None and model_observation.shape != observation_space.shape:
+        raise ValueError(
+            f"model {str(path)!r} observes shape {model_observation.shape}, but the "
+            f"env's observation has shape {observation_space.shape}"
+        )
+
+
+def _existing(path: str | Path) -> Path:
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"model file {str(path)!r} does not exist")
+    return path
+
+
+def check_agent_file(
+    path: str | Path,
+    action_space: spaces.Space | None = None,
+    observation_space: spaces.Space | None = None,
+) -> None:
+    """Check that ``path`` is a saved SB3 agent for these spaces, without building it.
+
+    Raises:
+        ValueError: As :func:`load_agent`.
+    """
+    path = _existing(path)
+    try:
+        with legacy_module_paths():
+            data, _, _ = load_from_zip_file(str(path), device="cpu")
+        model_action, model_observation = data["action_space"], data["observation_space"]
+    except Exception as exc:  # noqa: BLE001 - SB3 raises many types for bad files
+        raise ValueError(f"{str(path)!r} is not a loadable SB3 model ({exc})") from None
+    _check_spaces(path, model_action, model_observation, action_space, observation_space)
+
+
 def load_agent(
     path: str | Path,
     action_space: spaces.Space | None = None,
@@ -69,23 +116,14 @@ def load_agent(
         ValueError: If the file does not exist, is not a loadable model, or was trained
             for other spaces.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"model file {str(path)!r} does not exist")
+    path = _existing(path)
     kwargs.setdefault("device", "cpu")
     try:
         with legacy_module_paths():
             model = DQN.load(str(path), **kwargs)
     except Exception as exc:  # noqa: BLE001 - SB3 raises many types for bad files
         raise ValueError(f"{str(path)!r} is not a loadable SB3 DQN model ({exc})") from None
-    if action_space is not None and model.action_space != action_space:
-        raise ValueError(
-            f"model {str(path)!r} acts in {model.action_space}, but the env's action space "
-            f"is {action_space}"
-        )
-    if observation_space is not None and model.observation_space.shape != observation_space.shape:
-        raise ValueError(
-            f"model {str(path)!r} observes shape {model.observation_space.shape}, but the "
-            f"env's observation has shape {observation_space.shape}"
-        )
+    _check_spaces(
+        path, model.action_space, model.observation_space, action_space, observation_space
+    )
     return model

@@ -1,15 +1,27 @@
-"""Training callbacks: episode schedules, periodic evaluation, checkpoints."""
+"""Training callbacks: the exploration schedule, periodic evaluation, checkpoints, SIGINT.
+
+Their state (episodes done, the best evaluation so far) is part of a checkpoint
+(:class:`Checkpoints`), so ``--resume`` continues the schedule and keeps the best model
+where an uninterrupted run would.
+"""
 
 from __future__ import annotations
 
 import csv
+import io
+import json
+import signal
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from vine_mujoco.envs.nav import NavConfig, VineNavEnv
-from vine_mujoco.envs.scenarios import run_episode
+from vine_mujoco.config.outputs import atomic_path, write_json, write_text
+from vine_mujoco.config.task import NavConfig
+from vine_mujoco.config.training import ExplorationConfig
+from vine_mujoco.envs.episodes import run_episode
+from vine_mujoco.envs.nav import VineNavEnv
 
 
 # --- schedules -------------------------------------------------------------------------
@@ -28,51 +40,46 @@ class EpisodeSchedule(BaseCallback):
     """Episode-based schedules: epsilon per episode, learning after N episodes.
 
     Args:
-        learning_starts_episodes: Gradient updates begin after this many episodes.
-        initial, final: Epsilon bounds.
-        per_episode: Epsilon decrement per finished episode (the paper: 0.05), or None.
-        fraction: Linear decay over this fraction of ``total`` steps instead, or None.
-        total: Total timesteps (for ``fraction``).
+        exploration: The preset's exploration section (epsilon per episode, or a linear
+            decay over a fraction of ``total`` steps; learning after N episodes).
+        total: Total timesteps of the run (for ``fraction``).
+        episodes: Episodes already done (a resumed run continues its schedule).
     """
 
-    def __init__(
-        self,
-        learning_starts_episodes: int,
-        initial: float,
-        final: float,
-        per_episode: float | None = None,
-        fraction: float | None = None,
-        total: int = 1,
-    ) -> None:
+    def __init__(self, exploration: ExplorationConfig, total: int, episodes: int = 0) -> None:
         super().__init__()
-        self.n_start = learning_starts_episodes
-        self.initial, self.final = initial, final
-        self.per_episode, self.fraction, self.total = per_episode, fraction, total
-        self.episodes = 0
-        self._start_steps = 0
+        self.config = exploration
+        self.total = total
+        self.episodes = episodes
 
     def _on_training_start(self) -> None:
-        self.schedule = EpisodeEpsilon(self.initial)
+        self.schedule = EpisodeEpsilon(self.config.initial)
         self.model.exploration_schedule = self.schedule
-        self._start_steps = self.model.num_timesteps
-        if self.episodes < self.n_start:
+        if self.episodes < self.config.learning_starts_episodes:
             self.model.learning_starts = 2**62  # set when enough episodes are in
         self._update()
 
-    def _update(self) -> None:
-        if self.per_episode is not None:
-            eps = self.initial - self.per_episode * self.episodes
+    @property
+    def epsilon(self) -> float:
+        """The exploration rate for the current episode count and step."""
+        ex = self.config
+        if ex.per_episode is not None:
+            eps = ex.initial - ex.per_episode * self.episodes
         else:
-            done = self.model.num_timesteps / max(1.0, self.fraction * self.total)
-            eps = self.initial + (self.final - self.initial) * min(1.0, done)
-        self.schedule.value = max(self.final, eps)
+            done = self.model.num_timesteps / max(1.0, ex.fraction * self.total)
+            eps = ex.initial + (ex.final - ex.initial) * min(1.0, done)
+        return max(ex.final, eps)
+
+    def _update(self) -> None:
+        self.schedule.value = self.epsilon
         self.model.exploration_rate = self.schedule.value
 
     def _on_step(self) -> bool:
         finished = int(np.sum(self.locals["dones"]))
         if finished:
             self.episodes += finished
-            if self.episodes >= self.n_start and self.model.learning_starts > 2**61:
+            starts = self.config.learning_starts_episodes
+            if self.episodes >= starts and self.model.learning_starts > 2**61:
                 self.model.learning_starts = self.model.num_timesteps
         self._update()
         self.logger.record("rollout/episodes", self.episodes)
@@ -82,16 +89,33 @@ class EpisodeSchedule(BaseCallback):
 class GoalSetEval(BaseCallback):
     """Every ``freq`` steps, run the greedy policy on a fixed goal set; keep the best model.
 
-    Best = highest success rate, then fewest mean steps. Rows go to ``eval.csv``.
+    Best = highest success rate, then fewest mean steps. Rows are appended to
+    ``eval.csv`` (the file rewritten atomically each time).
+
+    Args:
+        config: The evaluation task (the paper's reward, no curriculum).
+        goals: The goal set, one episode each.
+        freq: Environment steps between evaluations.
+        max_steps: Episode limit.
+        out: The run folder.
+        seed: Episode ``i`` resets with ``seed + i``.
+        best: The best (success rate, -mean steps) so far (a resumed run's).
     """
 
     def __init__(
-        self, config: NavConfig, goals: np.ndarray, freq: int, max_steps: int, out: Path, seed: int
+        self,
+        config: NavConfig,
+        goals: np.ndarray,
+        freq: int,
+        max_steps: int,
+        out: Path,
+        seed: int,
+        best: tuple[float, float] = (-1.0, 0.0),
     ) -> None:
         super().__init__()
         self.config, self.goals, self.freq, self.max_steps = config, goals, freq, max_steps
         self.out, self.seed = out, seed
-        self.best: tuple[float, float] = (-1.0, 0.0)
+        self.best = tuple(best)
         self._next = freq
 
     def _on_training_start(self) -> None:
@@ -126,25 +150,52 @@ class GoalSetEval(BaseCallback):
         }
         self.logger.record("eval/success_rate", rate)
         self.logger.record("eval/mean_steps", steps)
-        path = self.out / "eval.csv"
-        new = not path.exists()
-        with path.open("a", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(row))
-            if new:
-                w.writeheader()
-            w.writerow(row)
+        append_csv_row(self.out / "eval.csv", row)
         if (rate, -steps) > self.best:
             self.best = (rate, -steps)
-            model.save(self.out / "best_model.zip")
+            save_model(model, self.out / "best_model.zip")
         return row
 
 
-class Checkpoints(BaseCallback):
-    """Save the model and its replay buffer every ``freq`` steps (``--resume`` reads them)."""
+def append_csv_row(path: Path, row: dict[str, Any]) -> None:
+    """Append ``row`` to the CSV at ``path`` (header first when new), rewriting it atomically."""
+    old = path.read_text() if path.is_file() else ""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(row), lineterminator="\n")
+    if not old:
+        w.writeheader()
+    w.writerow(row)
+    write_text(path, old + buf.getvalue(), name="eval.csv")
 
-    def __init__(self, out: Path, freq: int) -> None:
+
+def save_model(model: Any, path: Path) -> None:
+    """``model.save`` to a temporary zip renamed over ``path`` (never a truncated model)."""
+    with atomic_path(path, name=path.name) as tmp:
+        model.save(tmp)
+
+
+# --- checkpoints and interrupts --------------------------------------------------------
+STATE_FILE = "latest_state.json"
+"""The training state beside ``latest.zip`` and ``latest_replay.pkl``."""
+
+
+class Checkpoints(BaseCallback):
+    """Save model, replay buffer and training state every ``freq`` steps (``--resume``).
+
+    Files in ``out/checkpoints/``: ``latest.zip``, ``latest_replay.pkl`` and
+    ``latest_state.json`` (timesteps, episodes, best evaluation, training seconds),
+    each written atomically, the state last: a resume checks that the state and the
+    model agree on the timesteps.
+
+    Args:
+        out: The run folder.
+        freq: Environment steps between checkpoints.
+        state: A callable returning the training state to store (a dict).
+    """
+
+    def __init__(self, out: Path, freq: int, state: Any) -> None:
         super().__init__()
-        self.dir, self.freq = out / "checkpoints", freq
+        self.dir, self.freq, self.state = out / "checkpoints", freq, state
         self._next = freq
 
     def _on_training_start(self) -> None:
@@ -157,7 +208,60 @@ class Checkpoints(BaseCallback):
         return True
 
     def save(self) -> None:
-        """Write ``latest.zip`` and ``latest_replay.pkl``."""
+        """Write ``latest.zip``, ``latest_replay.pkl`` and ``latest_state.json``."""
         self.dir.mkdir(parents=True, exist_ok=True)
-        self.model.save(self.dir / "latest.zip")
-        self.model.save_replay_buffer(self.dir / "latest_replay.pkl")
+        save_model(self.model, self.dir / "latest.zip")
+        with atomic_path(self.dir / "latest_replay.pkl", name="latest_replay.pkl") as tmp:
+            self.model.save_replay_buffer(tmp)
+        write_json(self.dir / STATE_FILE, self.state(), name=STATE_FILE)
+
+
+def read_state(out: Path) -> dict[str, Any]:
+    """The training state of the run in ``out`` (:class:`Checkpoints`), or a ValueError."""
+    path = Path(out) / "checkpoints" / STATE_FILE
+    try:
+        state = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ValueError(
+            f"resume: cannot read the checkpoint state {str(path)!r} ({exc})"
+        ) from None
+    for key in ("timesteps", "episodes", "best", "train_seconds"):
+        if key not in state:
+            raise ValueError(f"resume: checkpoint state {str(path)!r} lacks {key!r}")
+    return state
+
+
+class StopOnSignal(BaseCallback):
+    """Stop training cleanly at the next step after SIGINT (Ctrl-C) or SIGTERM.
+
+    While training runs, the first signal sets a flag that ends ``learn`` after the
+    current step (training then saves a checkpoint); a second SIGINT interrupts at once.
+    The previous handlers are restored when training ends.
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.received: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def _handler(self, signum: int, frame: Any) -> None:
+        if self.received is not None and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        self.received = signum
+
+    def _on_training_start(self) -> None:
+        for sig in self.SIGNALS:
+            try:
+                self._old[sig] = signal.signal(sig, self._handler)
+            except ValueError:  # not the main thread: no handler, the default stays
+                pass
+
+    def _on_training_end(self) -> None:
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+        self._old.clear()
+
+    def _on_step(self) -> bool:
+        return self.received is None

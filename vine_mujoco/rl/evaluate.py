@@ -17,8 +17,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import Obstacle
-from vine_mujoco.envs.nav import NavConfig, VineNavEnv, check_goal, reward_terms
-from vine_mujoco.envs.scenarios import SCENARIOS, run_episode, sample_goals
+from vine_mujoco.config.checks import check_int_at_least
+from vine_mujoco.config.task import NavConfig, check_goal
+from vine_mujoco.config.task import scenario as get_scenario
+from vine_mujoco.envs.episodes import run_episode
+from vine_mujoco.envs.goals import sample_goals
+from vine_mujoco.envs.nav import VineNavEnv, reward_terms
 from vine_mujoco.rl.planning import HOLD, PlannerPolicy, PlanTable, cached_search
 from vine_mujoco.rl.policies import Policy, make_policy
 
@@ -62,10 +66,14 @@ def resolve_policy(
     backend: str = "mujoco",
     cache_dir: str | Path = "runs/cache",
 ) -> Policy:
-    """``random``, ``greedy``, ``planner`` (searched for these obstacles) or an SB3 ``.zip``."""
-    if name != "planner":
-        return make_policy(name, seed)
+    """``random``, ``greedy``, ``planner`` (searched for these obstacles) or an SB3 ``.zip``.
+
+    A model is checked against the env's spaces (a zip trained for other actions is a
+    ``ValueError``).
+    """
     config = NavConfig(backend=backend, obstacles=tuple(obstacles))
+    if name != "planner":
+        return make_policy(name, seed, env=VineNavEnv.from_config(config))
     return PlannerPolicy(cached_search(config, max_steps, cache_dir, progress=True))
 
 
@@ -155,18 +163,22 @@ def evaluate(
         successful episodes), ``return`` (median), ``final_distance_m`` (median) and
         ``step_ratio_to_planner`` (median over goals both reach).
     """
-    if scenario is not None and scenario not in SCENARIOS:
-        raise ValueError(f"scenario must be one of {sorted(SCENARIOS)}, got {scenario!r}")
     for name, value in (("episodes", episodes), ("max_steps", max_steps)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-    spec = dict(SCENARIOS[scenario]) if scenario else {"goal": None, "obstacles": ()}
+        check_int_at_least(name, value, 1)
+    check_int_at_least("seed", seed, 0)
+    if goal is not None and goals is not None:
+        raise ValueError("goal and goals: give at most one (a fixed goal, or a goal set)")
+    sc = get_scenario(scenario) if scenario is not None else None
+    fixed = sc.goal if sc else None
     if goal is not None:
-        spec["goal"] = check_goal(goal)
-    if obstacles is not None:
-        spec["obstacles"] = tuple(obstacles)
+        fixed = check_goal(goal)
+    if goals is not None:
+        fixed = None  # the goal set replaces the scenario's fixed goal
     config = NavConfig(
-        backend=backend, goal=spec["goal"], obstacles=spec["obstacles"], goal_change_prob=0.0
+        backend=backend,
+        goal=fixed,
+        obstacles=tuple(obstacles) if obstacles is not None else (sc.obstacles if sc else ()),
+        goal_change_prob=0.0,
     )
     if goals is not None:
         goal_list = np.atleast_2d(np.asarray(goals, dtype=float))
@@ -175,11 +187,11 @@ def evaluate(
     else:
         goal_list = sample_goals(config, episodes, seed)
     # A bad model path fails here, before the (cached) planner search.
-    act: Policy | None = None if policy == "planner" else make_policy(policy, seed)
+    env = VineNavEnv.from_config(config)
+    act: Policy | None = None if policy == "planner" else make_policy(policy, seed, env=env)
     table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=progress)
     if act is None:
         act = PlannerPolicy(table)
-    env = VineNavEnv.from_config(config)
     bar = None
     if progress:
         from tqdm import tqdm

@@ -7,7 +7,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from vine_mujoco.rl.presets import FEATURES
+from vine_mujoco.config.training import FEATURES
 
 
 def _arc_tip(s: torch.Tensor, k: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

@@ -14,25 +14,34 @@ vine on different sides of an obstacle); the search keeps the first path to reac
 node, so it is exact for the paths it keeps and may miss goals only another history
 reaches. Every plan it returns replays to the same tip, because it is that path.
 
-Searches are cached on disk by a hash of the task configuration.
+Searches are cached on disk (``runs/cache``) by a hash of the task's dynamics, the
+package's and MuJoCo's versions; a cache file that cannot be read (truncated, corrupt)
+is searched again and replaced, and every cache file is written atomically.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import warnings
+import zipfile
 from dataclasses import asdict, dataclass, replace
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.envs.nav import NavConfig, VineNavEnv
+from vine_mujoco.config.outputs import atomic_path
+from vine_mujoco.config.task import GoalCurriculum, NavConfig
+from vine_mujoco.envs.goals import sample_goals
+from vine_mujoco.envs.nav import VineNavEnv
 
 HOLD = 2
 """The action that changes nothing (dkappa = 0, ds = 0)."""
 _MOVES = (0, 1, 3, 4, 5)
-CACHE_VERSION = 3
+CACHE_VERSION = 4
 """Bump when the simulator changes so that cached searches are recomputed."""
 
 
@@ -116,10 +125,9 @@ class PlanTable:
         return self.actions_to(node)
 
     def save(self, path: str | Path) -> None:
-        """Write the table as ``.npz``."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(path, **{k: np.asarray(v) for k, v in asdict(self).items()})
+        """Write the table as ``.npz`` (atomically: never a truncated file)."""
+        with atomic_path(path, name="planner cache") as tmp:
+            np.savez_compressed(tmp, **{k: np.asarray(v) for k, v in asdict(self).items()})
 
     @classmethod
     def load(cls, path: str | Path) -> PlanTable:
@@ -138,15 +146,43 @@ class PlanTable:
 
 
 def planner_config(config: NavConfig) -> NavConfig:
-    """The task's dynamics with a fixed goal and no goal changes (the goal is irrelevant)."""
-    return replace(config, goal=(0.0, 0.0), goal_change_prob=0.0, reachable_goals_only=False)
+    """The task's dynamics: no goal, no goal changes, no curriculum, the paper's reward.
+
+    The goal, the reward and the goal sampling do not change which states the actions
+    reach; with the goal fixed at the base (outside every obstacle) the env never
+    samples one.
+    """
+    return replace(
+        config,
+        goal=(0.0, 0.0),
+        goal_change_prob=0.0,
+        reachable_goals_only=False,
+        goal_weight=1.0,
+        distance_weight=1.0,
+        distance_reward="paper",
+        curriculum=GoalCurriculum(),
+    )
+
+
+def _package_version() -> str:
+    try:
+        return version("vine_mujoco")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "unknown"
 
 
 def config_key(config: NavConfig, max_steps: int) -> str:
-    """A hash of everything the search depends on."""
+    """A hash of everything the search depends on, the package's and MuJoCo's versions too."""
     c = planner_config(config)
     payload = json.dumps(
-        {"config": repr(c), "max_steps": max_steps, "version": CACHE_VERSION}, sort_keys=True
+        {
+            "config": repr(c),
+            "max_steps": max_steps,
+            "version": CACHE_VERSION,
+            "vine_mujoco": _package_version(),
+            "mujoco": mujoco.__version__,
+        },
+        sort_keys=True,
     )
     return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
@@ -224,7 +260,14 @@ def cached_search(
     """:func:`search`, read from ``cache_dir`` when this configuration was searched before."""
     path = Path(cache_dir) / f"planner-{config_key(config, max_steps)}.npz"
     if path.is_file():
-        return PlanTable.load(path)
+        try:
+            return PlanTable.load(path)
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+            warnings.warn(
+                f"planner cache {str(path)!r} is unreadable ({type(exc).__name__}: {exc}); "
+                "searching again",
+                stacklevel=2,
+            )
     table = search(config, max_steps, progress=progress)
     table.save(path)
     return table
@@ -249,3 +292,31 @@ class PlannerPolicy:
             goal = base.goal
             self._queue = self.table.plan((float(goal[0]), float(goal[1])))
         return self._queue.pop(0) if self._queue else HOLD
+
+
+def hard_goal_pool(
+    config: NavConfig,
+    min_steps: int,
+    max_steps: int = 200,
+    n_candidates: int = 20_000,
+    seed: int = 0,
+    cache_dir: str | Path = "runs/cache",
+) -> NDArray[np.float64]:
+    """Goals of the config's distribution that the optimal planner needs >= ``min_steps`` for.
+
+    ``n_candidates`` goals are drawn as the environment draws them (reachable only when it
+    samples reachable goals) and kept when the planner (:mod:`vine_mujoco.rl.planning`,
+    searched once and cached) reaches them within ``max_steps`` but in no fewer than
+    ``min_steps``: the long loops near the base and the goals behind an obstacle.
+
+    Raises:
+        ValueError: If no candidate is that hard.
+    """
+    table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=True)
+    goals = sample_goals(config, n_candidates, seed, reachable_only=config.reachable_goals_only)
+    nodes = table.goal_nodes(goals, max_steps)
+    steps = np.where(nodes >= 0, table.depth[np.maximum(nodes, 0)], -1)
+    pool = goals[steps >= min_steps]
+    if not len(pool):
+        raise ValueError(f"hard_goal_steps: no goal needs {min_steps} or more planner steps")
+    return pool

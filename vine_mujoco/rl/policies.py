@@ -10,11 +10,12 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from vine_mujoco.config.task import POLICIES
+from vine_mujoco.envs.episodes import Policy
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.envs.scenarios import Policy
 from vine_mujoco.rl.agents import load_agent
 
-__all__ = ["Policy", "greedy_policy", "make_policy", "random_policy", "sb3_policy"]
+__all__ = ["POLICIES", "Policy", "greedy_policy", "make_policy", "random_policy", "sb3_policy"]
 
 
 def random_policy(seed: int | None = None) -> Policy:
@@ -54,12 +55,12 @@ def sb3_policy(path: str | Path, env: VineNavEnv | None = None) -> Policy:
     return lambda obs, env: int(model.predict(obs, deterministic=True)[0])
 
 
-def make_policy(name: str, seed: int | None = None) -> Policy:
-    """``"random"``, ``"greedy"`` or a path to an SB3 ``.zip``."""
+def make_policy(name: str, seed: int | None = None, env: VineNavEnv | None = None) -> Policy:
+    """``"random"``, ``"greedy"`` or a path to an SB3 ``.zip`` (checked against ``env``)."""
     if name == "random":
         return random_policy(seed)
     if name == "greedy":
         return greedy_policy()
     if name.endswith(".zip"):
-        return sb3_policy(name)
+        return sb3_policy(name, env)
     raise ValueError(f"policy must be 'random', 'greedy' or a path to an SB3 .zip, got {name!r}")

@@ -1,23 +1,31 @@
-"""Train SB3 DQN agents on :class:`~vine_mujoco.envs.VineNavEnv` from YAML presets.
+"""Train SB3 agents on :class:`~vine_mujoco.envs.VineNavEnv` from YAML presets.
 
-A preset (``vine_mujoco/rl/presets/NAME.yaml``) names the scenario, the environment
-options, the DQN hyperparameters, the exploration schedule and the budget. The
-``paper-*`` presets are the paper's settings (Section 3.3: replay 20,000 FIFO, batch
-64, learning after 20 episodes, epsilon from 1.0 down by 0.05 per episode to 0,
-gamma 0.5, Adam, learning rate 0.1, or 0.01 / 0.001 with the obstacle); the others are
-ours, tuned to reach the README's targets.
+A preset (``vine_mujoco/rl/presets/NAME.yaml``, schema in
+:mod:`vine_mujoco.config.training`) names the scenario, the environment's parameters
+(reward weights among them), the curriculum, the algorithm with its SB3 keyword
+arguments, the exploration schedule, the evaluation and the budget. It is parsed once
+into a :class:`~vine_mujoco.config.training.TrainingConfig`, the command line's
+overrides applied, and everything below takes that.
 
-Episode-based schedules (epsilon per episode, learning after N episodes) run in
-:class:`EpisodeSchedule`, a callback. Outputs go to ``--out`` (default ``runs/NAME``):
-``monitor.csv`` (one line per training episode: return ``r``, steps ``l``), SB3's
+Outputs go to ``--out`` (default ``runs/NAME``): ``monitor.csv`` (one line per
+training episode: return ``r`` in the training reward's units, steps ``l``), SB3's
 ``progress.csv`` and TensorBoard events, ``eval.csv`` (periodic evaluation on a fixed
-goal set), ``best_model.zip``, ``final_model.zip``, ``checkpoints/`` (model and replay
-buffer, for ``--resume``) and ``config.json`` (the resolved preset and command).
+goal set, the paper's reward), ``best_model.zip``, ``final_model.zip``,
+``checkpoints/`` (model, replay buffer and training state, for ``--resume``),
+``config.json`` (the resolved preset and command) and ``summary.json``.
+
+A folder that holds a run is never overwritten unless told (``overwrite=True``);
+``resume=True`` continues it: the model, its replay buffer, the exploration schedule
+and the counters come back, ``monitor.csv``, ``progress.csv`` and ``eval.csv`` are
+appended to, and ``summary.json`` covers the whole run. SIGINT (Ctrl-C) or SIGTERM
+stops training after the current step with a checkpoint.
 """
 
 from __future__ import annotations
 
+import inspect
 import json
+import shutil
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -27,65 +35,169 @@ import gymnasium as gym
 import numpy as np
 import torch
 from gymnasium.wrappers import TimeLimit
-from numpy.typing import NDArray
 from stable_baselines3 import DQN
 from stable_baselines3.common.callbacks import CallbackList
-from stable_baselines3.common.logger import configure
+from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import LinearSchedule, set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-from vine_mujoco.envs.nav import NavConfig, VineNavEnv
-from vine_mujoco.envs.scenarios import SCENARIOS, sample_goals
-from vine_mujoco.rl.agents import load_agent
+from vine_mujoco.config.outputs import check_output_dir, write_json
+from vine_mujoco.config.task import GoalCurriculum, NavConfig, scenario
+from vine_mujoco.config.training import TrainingConfig
+from vine_mujoco.envs.goals import sample_goals
+from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.rl.agents import check_agent_file, load_agent
 from vine_mujoco.rl.buffers import MirroredReplayBuffer
-from vine_mujoco.rl.callbacks import Checkpoints, EpisodeSchedule, GoalSetEval
-from vine_mujoco.rl.curricula import (
-    FailedGoalReplay,
-    HardGoals,
-    NearBaseGoals,
-    ScaleReward,
-    hard_goal_pool,
+from vine_mujoco.rl.callbacks import (
+    Checkpoints,
+    EpisodeSchedule,
+    GoalSetEval,
+    StopOnSignal,
+    read_state,
+    save_model,
 )
 from vine_mujoco.rl.features import ObservationFeatures
-from vine_mujoco.rl.presets import check_preset, load_preset
+from vine_mujoco.rl.planning import hard_goal_pool
+from vine_mujoco.rl.presets import load_preset, preset_from_mapping, preset_to_mapping
+
+ALGORITHM_CLASSES = {"DQN": DQN}
+"""The SB3 classes of :data:`vine_mujoco.config.training.ALGORITHMS`."""
+RUN_FILES = (
+    "config.json",
+    "summary.json",
+    "eval.csv",
+    "progress.csv",
+    "best_model.zip",
+    "final_model.zip",
+    "checkpoints",
+    "*monitor.csv",
+    "events.out.tfevents.*",
+)
+"""What a run writes into its folder (``overwrite`` removes exactly these)."""
 
 
-# --- training --------------------------------------------------------------------------
-def env_config(preset: dict[str, Any], backend: str | None = None) -> NavConfig:
-    """The training task of a preset."""
-    spec = SCENARIOS[preset["scenario"]]
-    env = dict(preset["env"])
+def resolve_preset(
+    preset: str | Path | dict[str, Any] | TrainingConfig,
+    timesteps: int | None = None,
+    n_envs: int | None = None,
+    seed: int | None = None,
+    backend: str | None = None,
+    learning_rate: float | None = None,
+) -> TrainingConfig:
+    """The preset with the command line's overrides applied, validated.
+
+    Raises:
+        ValueError: For an invalid preset or override (naming it).
+    """
+    if isinstance(preset, TrainingConfig):
+        cfg = preset
+    elif isinstance(preset, dict):
+        cfg = preset_from_mapping(dict(preset))
+    else:
+        cfg = load_preset(preset)
+    changes: dict[str, Any] = {}
+    for key, value, low in (("timesteps", timesteps, 1), ("n_envs", n_envs, 1), ("seed", seed, 0)):
+        if value is not None:
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f"{key} must be an integer >= {low}, got {value!r}")
+            changes[key] = value
     if backend is not None:
-        env["backend"] = backend
-    return NavConfig(goal=spec["goal"], obstacles=spec["obstacles"], **env)
+        changes["env"] = replace(cfg.env, backend=backend)
+    if learning_rate is not None:
+        kwargs = {**cfg.algorithm.kwargs, "learning_rate": learning_rate}
+        try:
+            changes["algorithm"] = replace(cfg.algorithm, kwargs=kwargs)
+        except ValueError as exc:
+            raise ValueError(str(exc).replace("kwargs.learning_rate", "learning_rate")) from None
+    return replace(cfg, **changes) if changes else cfg
 
 
-def _make_env(
-    config: NavConfig,
-    max_steps: int,
-    reward_scale: float,
-    seed: int,
-    monitor: str | None,
-    near_base: float,
-    distance_reward_scale: float,
-    failed_goals: float = 0.0,
-    potential: bool = False,
-    gamma: float = 0.99,
-    hard_goals: tuple[float, NDArray] | None = None,
-):
+def task_config(cfg: TrainingConfig) -> NavConfig:
+    """The training task of a preset: its env section in its scenario."""
+    sc = scenario(cfg.scenario)
+    return replace(cfg.env, goal=sc.goal, obstacles=sc.obstacles)
+
+
+def eval_config(task: NavConfig) -> NavConfig:
+    """The evaluation task: the paper's reward, goals held, no curriculum."""
+    return replace(
+        task,
+        goal_change_prob=0.0,
+        goal_weight=1.0,
+        distance_weight=1.0,
+        distance_reward="paper",
+        curriculum=GoalCurriculum(),
+    )
+
+
+def algorithm_kwargs(cfg: TrainingConfig) -> dict[str, Any]:
+    """The SB3 keyword arguments of the preset's algorithm, checked against its signature.
+
+    Raises:
+        ValueError: ``algorithm.kwargs.KEY`` for a keyword the algorithm does not take.
+    """
+    algo = ALGORITHM_CLASSES[cfg.algorithm.name]
+    accepted = set(inspect.signature(algo.__init__).parameters) - {"self"}
+    for key in cfg.algorithm.kwargs:
+        if key not in accepted:
+            raise ValueError(
+                f"algorithm.kwargs.{key}: {cfg.algorithm.name} takes no keyword {key!r}"
+            )
+    kwargs = dict(cfg.algorithm.kwargs)
+    lr = kwargs.get("learning_rate", 1e-4)
+    if isinstance(lr, dict):  # {initial, final}: linear over the run
+        kwargs["learning_rate"] = LinearSchedule(float(lr["initial"]), float(lr["final"]), 1.0)
+    kwargs["learning_starts"] = 0  # EpisodeSchedule sets it once enough episodes are in
+    if cfg.algorithm.mirror_transitions:
+        kwargs["replay_buffer_class"] = MirroredReplayBuffer
+    kwargs.setdefault("train_freq", 4)
+    return kwargs
+
+
+def run_files(out: Path) -> list[Path]:
+    """The files of a run in ``out`` (:data:`RUN_FILES`)."""
+    if not out.is_dir():
+        return []
+    return sorted({p for pattern in RUN_FILES for p in out.glob(pattern)})
+
+
+class _AppendingCSV(CSVOutputFormat):
+    """SB3's CSV log, continuing an existing file (its header read back) instead of truncating."""
+
+    def __init__(self, filename: str) -> None:
+        path = Path(filename)
+        if not path.is_file() or path.stat().st_size == 0:
+            super().__init__(filename)
+            return
+        self.file = open(filename, "r+")  # noqa: SIM115 - closed by the logger
+        header = self.file.readline().rstrip("\n")
+        self.keys = header.split(",") if header else []
+        self.separator, self.quotechar = ",", '"'
+        self.file.seek(0, 2)
+
+
+def _monitor(env: gym.Env, path: Path, resume: bool) -> Monitor:
+    """SB3's Monitor; resuming, it appends and keeps the run's start time (``t`` goes on)."""
+    if not (resume and path.is_file()):
+        return Monitor(env, str(path), info_keywords=("is_success",))
+    monitor = Monitor(env, str(path), info_keywords=("is_success",), override_existing=False)
+    with path.open() as f:
+        first = f.readline()
+    if first.startswith("#"):
+        monitor.t_start = float(json.loads(first[1:]).get("t_start", monitor.t_start))
+    return monitor
+
+
+def _make_env(task: NavConfig, max_steps: int, seed: int, monitor: Path, resume: bool):
     def thunk() -> gym.Env:
+        if task.curriculum.active:
+            config = replace(task, curriculum=replace(task.curriculum, seed=seed))
+        else:
+            config = task
         env = VineNavEnv.from_config(config)
-        if near_base > 0.0 and config.goal is None:
-            env = NearBaseGoals(env, near_base, seed)
-        if hard_goals is not None:  # only passed for sampled goals
-            env = HardGoals(env, hard_goals[0], hard_goals[1], seed + 2)
         env = TimeLimit(env, max_episode_steps=max_steps)
-        if failed_goals > 0.0 and config.goal is None:
-            env = FailedGoalReplay(env, failed_goals, seed + 1)
-        env = Monitor(env, monitor, info_keywords=("is_success",))
-        if reward_scale != 1.0 or distance_reward_scale != reward_scale or potential:
-            env = ScaleReward(env, reward_scale, distance_reward_scale, potential, gamma)
+        env = _monitor(env, monitor, resume)
         env.reset(seed=seed)
         env.action_space.seed(seed)
         return env
@@ -93,8 +205,34 @@ def _make_env(
     return thunk
 
 
+def _check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
+    """The checkpoint state of the run in ``out``, after checking it fits ``cfg``."""
+    ckpt = out / "checkpoints" / "latest.zip"
+    if not ckpt.is_file():
+        raise ValueError(f"resume: no checkpoint at {str(ckpt)!r}")
+    state = read_state(out)
+    saved_path = out / "config.json"
+    if saved_path.is_file():
+        saved = json.loads(saved_path.read_text()).get("preset", {})
+        now = json.loads(json.dumps(preset_to_mapping(cfg)))  # tuples as JSON lists
+        for key in sorted(set(saved) | set(now)):
+            if key in ("timesteps", "n_envs") or saved.get(key) == now.get(key):
+                continue
+            hint = {"seed": f"--seed {saved.get(key)}"}.get(key, "the run's preset and options")
+            raise ValueError(
+                f"resume: the preset's {key!r} differs from the run's config.json "
+                f"({saved.get(key)!r} there, {now.get(key)!r} now); resume with {hint}"
+            )
+    if state["timesteps"] >= cfg.timesteps:
+        raise ValueError(
+            f"resume: the run already has {state['timesteps']} of {cfg.timesteps} timesteps; "
+            "pass --timesteps to extend it"
+        )
+    return state
+
+
 def train(
-    preset: str | dict[str, Any],
+    preset: str | Path | dict[str, Any] | TrainingConfig,
     out: str | Path | None = None,
     timesteps: int | None = None,
     n_envs: int | None = None,
@@ -102,142 +240,173 @@ def train(
     backend: str | None = None,
     learning_rate: float | None = None,
     resume: bool = False,
+    overwrite: bool = False,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Train a DQN agent from a preset; returns a summary (paths, steps, seconds).
+    """Train an agent from a preset; returns a summary (paths, steps, seconds).
 
     Args:
-        preset: Preset name, YAML path, or a preset mapping.
+        preset: Preset name, YAML path, mapping, or a resolved :class:`TrainingConfig`.
         out: Output directory (default ``runs/<preset name>``).
-        timesteps: Override the preset's budget (environment steps).
+        timesteps: Override the preset's budget (environment steps of the whole run).
         n_envs: Override the number of parallel environments.
         seed: Override the preset's seed (reaches numpy, torch and the envs).
         backend: Override the training backend (``mujoco`` or ``analytic``).
         learning_rate: Override the learning rate.
-        resume: Continue from ``out/checkpoints/latest.zip`` and its replay buffer.
+        resume: Continue the run in ``out`` from its checkpoint.
+        overwrite: Replace the run in ``out`` (its files are removed first).
         progress: Show SB3's progress bar.
+
+    Raises:
+        ValueError: For an invalid preset or override, an ``out`` that holds a run
+            (without ``resume`` or ``overwrite``) or cannot be written, or a run that
+            cannot be resumed; all before any training.
     """
-    p = load_preset(preset) if isinstance(preset, str) else check_preset(dict(preset))
-    p = json.loads(json.dumps(p))  # a private copy
-    for key, value in (("timesteps", timesteps), ("n_envs", n_envs), ("seed", seed)):
-        if value is not None:
-            if isinstance(value, bool) or not isinstance(value, int) or value < (key != "seed"):
-                raise ValueError(f"{key} must be an integer >= {int(key != 'seed')}, got {value!r}")
-            p[key] = value
-    if learning_rate is not None:
-        if not (isinstance(learning_rate, (int, float)) and 0 < learning_rate < 10):
-            raise ValueError(f"learning_rate must be in (0, 10), got {learning_rate!r}")
-        p["dqn"]["learning_rate"] = float(learning_rate)
-    config = env_config(p, backend)
-    p["env"]["backend"] = config.backend
-    out = Path(out) if out is not None else Path("runs") / p.get("name", "run")
+    cfg = resolve_preset(preset, timesteps, n_envs, seed, backend, learning_rate)
+    if resume and overwrite:
+        raise ValueError("resume and overwrite: give at most one")
+    out = Path(out) if out is not None else Path("runs") / cfg.name
+    check_output_dir(out, "out")
+    existing = run_files(out)
+    state = {"timesteps": 0, "episodes": 0, "best": [-1.0, 0.0], "train_seconds": 0.0}
+    if resume:
+        state = _check_resume(cfg, out)
+    elif existing and not overwrite:
+        names = ", ".join(p.name for p in existing[:3])
+        raise ValueError(
+            f"out: {str(out)!r} holds a run ({names}); pass --resume to continue it or "
+            "--overwrite to replace it"
+        )
+    task = task_config(cfg)
+    kwargs = algorithm_kwargs(cfg)
+    probe = VineNavEnv.from_config(task)
+    spaces = {"action_space": probe.action_space, "observation_space": probe.observation_space}
+    probe.close()
+    if cfg.algorithm.init_model is not None and not resume:
+        check_agent_file(cfg.algorithm.init_model, **spaces)
+    pool: tuple = ()
+    c = cfg.curriculum
+    if c.hard_goals > 0.0 and task.goal is None:
+        pool = tuple(map(tuple, hard_goal_pool(task, c.hard_goal_steps, seed=cfg.seed)))
+    if task.goal is None:
+        task = replace(
+            task,
+            curriculum=GoalCurriculum(
+                near_base_goals=c.near_base_goals,
+                failed_goal_replay=c.failed_goal_replay,
+                hard_goals=c.hard_goals if pool else 0.0,
+                hard_goal_pool=pool,
+            ),
+        )
+    if overwrite:
+        for path in existing:
+            shutil.rmtree(path) if path.is_dir() else path.unlink()
     out.mkdir(parents=True, exist_ok=True)
-    ckpt = out / "checkpoints" / "latest.zip"
-    if resume and not ckpt.is_file():
-        raise ValueError(f"resume: no checkpoint at {str(ckpt)!r}")
-    if not resume:
-        for stale in [out / "eval.csv", out / "progress.csv", *out.glob("*monitor.csv")]:
-            stale.unlink(missing_ok=True)
-    s = int(p["seed"])
+
+    s = cfg.seed
     set_random_seed(s)
     torch.manual_seed(s)
-    n = int(p["n_envs"])
-    hard = None
-    if p["hard_goals"] > 0.0 and config.goal is None:
-        pool = hard_goal_pool(config, int(p["hard_goal_steps"]), seed=s)
-        hard = (float(p["hard_goals"]), pool)
+    n = cfg.n_envs
     thunks = [
         _make_env(
-            config,
-            p["max_episode_steps"],
-            p["reward_scale"],
+            task,
+            cfg.max_episode_steps,
             s + 1000 * k,
-            str(out / (f"env{k}.monitor.csv" if n > 1 else "monitor.csv")),
-            float(p["near_base_goals"]),
-            float(p["distance_reward_scale"]),
-            float(p["failed_goal_replay"]),
-            p["distance_reward"] == "potential",
-            float(p["dqn"].get("gamma", 0.99)),
-            hard,
+            out / (f"env{k}.monitor.csv" if n > 1 else "monitor.csv"),
+            resume,
         )
         for k in range(n)
     ]
     venv = DummyVecEnv(thunks) if n == 1 else SubprocVecEnv(thunks)
-    kwargs = dict(p["dqn"])
-    lr = kwargs.get("learning_rate", 1e-4)
-    if isinstance(lr, list):  # [initial, final]: linear over the run
-        kwargs["learning_rate"] = LinearSchedule(float(lr[0]), float(lr[1]), 1.0)
-    kwargs["learning_starts"] = 0
-    if p["mirror_transitions"]:
-        kwargs["replay_buffer_class"] = MirroredReplayBuffer
-    kwargs.setdefault("train_freq", 4)
+    algo = ALGORITHM_CLASSES[cfg.algorithm.name]
     if resume:
-        model = load_agent(ckpt, env=venv)
+        model = load_agent(out / "checkpoints" / "latest.zip", env=venv, **spaces)
+        if model.num_timesteps != state["timesteps"]:
+            raise ValueError(
+                f"resume: the checkpoint's model has {model.num_timesteps} timesteps, its "
+                f"state {state['timesteps']}: the checkpoint is incomplete"
+            )
         model.load_replay_buffer(out / "checkpoints" / "latest_replay.pkl")
     else:
-        model = DQN(
-            "MlpPolicy",
+        model = algo(
+            cfg.algorithm.policy,
             venv,
             seed=s,
             device="cpu",
             policy_kwargs={
-                "net_arch": list(p["net_arch"]),
+                "net_arch": list(cfg.algorithm.net_arch),
                 "features_extractor_class": ObservationFeatures,
-                "features_extractor_kwargs": {"features": p["features"]},
+                "features_extractor_kwargs": {"features": cfg.algorithm.features},
             },
             verbose=0,
             **kwargs,
         )
-        if p["init_model"] is not None:  # fine-tuning: start from a trained agent's weights
-            source = load_agent(p["init_model"])
-            model.policy.load_state_dict(source.policy.state_dict())
-    model.set_logger(configure(str(out), ["csv", "tensorboard"]))
-    ex = p["exploration"]
-    sched = EpisodeSchedule(
-        p["learning_starts_episodes"],
-        float(ex["initial"]),
-        float(ex["final"]),
-        per_episode=ex.get("per_episode"),
-        fraction=ex.get("fraction"),
-        total=int(p["timesteps"]),
-    )
-    eval_cfg = replace(config, goal_change_prob=0.0)
-    if eval_cfg.goal is not None:
-        goals = np.array([eval_cfg.goal])
-    else:
-        goals = sample_goals(
-            eval_cfg, int(p["eval"]["episodes"]), 12345, p["eval"]["reachable_goals"]
+        if cfg.algorithm.init_model is not None:  # fine-tuning: a trained agent's weights
+            init = load_agent(cfg.algorithm.init_model, **spaces)
+            model.policy.load_state_dict(init.policy.state_dict())
+    model.set_logger(
+        Logger(
+            folder=str(out),
+            output_formats=[
+                _AppendingCSV(str(out / "progress.csv")),
+                TensorBoardOutputFormat(str(out)),
+            ],
         )
+    )
+    sched = EpisodeSchedule(cfg.exploration, cfg.timesteps, episodes=int(state["episodes"]))
+    ev = cfg.eval
+    eval_task = eval_config(task)
+    if eval_task.goal is not None:
+        goals = np.array([eval_task.goal])
+    else:
+        goals = sample_goals(eval_task, ev.episodes, ev.seed, ev.reachable_goals)
     evalcb = GoalSetEval(
-        eval_cfg, goals, int(p["eval"]["freq"]), int(p["eval"]["max_steps"]), out, 12345
+        eval_task, goals, ev.frequency, ev.max_steps, out, ev.seed, best=tuple(state["best"])
     )
-    ckcb = Checkpoints(out, int(p["eval"]["freq"]))
-    callbacks = [sched, evalcb, ckcb]
-    p["command"] = {"resume": resume, "out": str(out)}
-    (out / "config.json").write_text(json.dumps(p, indent=2))
     start = time.perf_counter()
-    remaining = int(p["timesteps"]) - (model.num_timesteps if resume else 0)
-    model.learn(
-        total_timesteps=max(0, remaining),
-        callback=CallbackList(callbacks),
-        progress_bar=progress,
-        reset_num_timesteps=not resume,
-    )
-    seconds = time.perf_counter() - start
-    evalcb.evaluate()
-    model.save(out / "final_model.zip")
+
+    def training_state() -> dict[str, Any]:
+        return {
+            "timesteps": int(model.num_timesteps),
+            "episodes": sched.episodes,
+            "best": list(evalcb.best),
+            "train_seconds": float(state["train_seconds"]) + time.perf_counter() - start,
+        }
+
+    ckcb = Checkpoints(out, cfg.checkpoint_frequency, training_state)
+    stop = StopOnSignal()
+    doc = {
+        "preset": preset_to_mapping(cfg),
+        "command": {"resume": resume, "overwrite": overwrite, "out": str(out)},
+    }
+    write_json(out / "config.json", doc, name="config.json")
+    try:
+        model.learn(
+            total_timesteps=cfg.timesteps - model.num_timesteps,
+            callback=CallbackList([sched, evalcb, ckcb, stop]),
+            progress_bar=progress,
+            reset_num_timesteps=not resume,
+        )
+    finally:
+        stop._on_training_end()
+    interrupted = stop.received is not None
+    if not interrupted:
+        evalcb.evaluate()
+        save_model(model, out / "final_model.zip")
     ckcb.save()
     venv.close()
+    final = training_state()
     summary = {
         "out": str(out),
-        "preset": p.get("name"),
-        "backend": config.backend,
-        "timesteps": int(model.num_timesteps),
-        "episodes": sched.episodes,
-        "train_seconds": seconds,
-        "steps_per_s": (model.num_timesteps if not resume else remaining) / max(seconds, 1e-9),
+        "preset": cfg.name,
+        "backend": task.backend,
+        "timesteps": final["timesteps"],
+        "episodes": final["episodes"],
+        "train_seconds": final["train_seconds"],
+        "steps_per_s": final["timesteps"] / max(final["train_seconds"], 1e-9),
         "best_eval": {"success_rate": evalcb.best[0], "mean_steps": -evalcb.best[1]},
         "best_model": str(out / "best_model.zip"),
+        "interrupted": interrupted,
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    write_json(out / "summary.json", summary, name="summary.json")
     return summary

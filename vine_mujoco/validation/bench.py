@@ -11,13 +11,15 @@ bare ``mj_step`` calls (substeps x bare ``mj_step``): right after each timed env
 step is redone untimed logging every substep's starting state (joint angles and the
 solver's warm start), and a bare ``mj_step`` is timed from each start (it reproduces the
 env's substep to rounding, 1e-15), so that both are timed in the same moments of a
-machine whose speed drifts. (The timed env step settles in one compiled loop,
-``details.compiled_settle``; the untimed redo runs the Python loop, which logs, and
-takes the same substeps: tested.) Both are timed in CPU time of the thread
-(``time.thread_time``): on these shared 2-core machines a step is now and then
-descheduled for a time slice (a few ms, ten or more steps), which wall time would
-charge to whatever ran (``overhead_ratio_wall`` in ``details`` is the wall-time
-ratio, every step); stalls of the virtual CPU still land in thread time, so
+machine whose speed drifts. (The timed env step settles in one compiled loop where the
+direct calls can be trusted: ``details.settle_loop`` says which loop ran, ``"compiled"``
+or ``"python"``, and ``details.settle_loop_reason`` why, ``details.compiled_settle``
+whether it was the compiled one; see :mod:`vine_mujoco.physics.libmujoco`. The untimed
+redo runs the Python loop, which logs, and takes the same substeps: tested.) Both are
+timed in CPU time of the thread (``time.thread_time``): on these shared 2-core machines
+a step is now and then descheduled for a time slice (a few ms, ten or more steps), which
+wall time would charge to whatever ran (``overhead_ratio_wall`` in ``details`` is the
+wall-time ratio, every step); stalls of the virtual CPU still land in thread time, so
 ``overhead_ratio`` leaves out the few steps that carried one (see :data:`STALL_S`;
 ``overhead_ratio_all_steps`` in ``details`` keeps them). ``mj_step_us`` is their mean
 CPU time (a vine of 2-5 m in contact: the cost grows with the pool stage and the
@@ -33,7 +35,7 @@ import numpy as np
 
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.physics.libmujoco import direct
+from vine_mujoco.physics.libmujoco import COMPILED, direct
 from vine_mujoco.physics.sim import VineSim, VineState
 
 STALL_S = 1e-3
@@ -57,8 +59,11 @@ CONFIGS = {
 
 def _trajectory(
     backend: str, obstacles: tuple, steps: int, seed: int, bare: bool = False
-) -> list[tuple]:
-    """Per step of the bench trajectory ``(timed, seconds, substeps, bare, repeated, cpu)``.
+) -> tuple[list[tuple], tuple[str, str] | None]:
+    """The bench trajectory, and the settle loop it ran (MuJoCo; ``None`` otherwise).
+
+    Per step: ``(timed, seconds, substeps, bare, repeated, cpu)``; the loop is
+    :attr:`VineSim.settle_loop` (which loop, why).
 
     Obstacle runs bend left and grow until the vine touches, then act at random; only
     the steps that end in contact are timed there. On MuJoCo the trajectory is first
@@ -72,8 +77,9 @@ def _trajectory(
     if backend == "mujoco":
         _steps(env, obstacles, steps, seed, None)
     records = _steps(env, obstacles, steps, seed, env._backend.sim if bare else None)
+    loop = env._backend.sim.settle_loop if backend == "mujoco" else None
     env.close()
-    return records
+    return records, loop
 
 
 def compiled_settle() -> bool:
@@ -154,9 +160,15 @@ def _time_bare(
     return bare, repeated
 
 
-def _run(backend: str, obstacles: tuple, steps: int, seed: int) -> dict:
+def _run(name: str, backend: str, obstacles: tuple, steps: int, seed: int) -> dict:
     bare = backend == "mujoco" and bool(obstacles)
-    timed = [r for r in _trajectory(backend, obstacles, steps, seed, bare) if r[0]]
+    records, loop = _trajectory(backend, obstacles, steps, seed, bare)
+    timed = [r for r in records if r[0]]
+    if not timed:
+        raise ValueError(
+            f"none of the {steps} steps of {name} ended in contact, so none was "
+            "timed (the vine reaches the obstacle after about 30 steps); take more steps"
+        )
     env_s = float(sum(r[1] for r in timed))
     substeps = np.array([r[2] for r in timed])
     out = {
@@ -164,6 +176,8 @@ def _run(backend: str, obstacles: tuple, steps: int, seed: int) -> dict:
         "steps_per_s": len(timed) / env_s,
         "substeps_mean": float(substeps.mean()),
     }
+    if loop is not None:
+        out["settle_loop"], out["settle_loop_reason"] = loop
     if bare:
         cpu_s = float(sum(r[5] for r in timed))
         bare_s = float(sum(r[3] for r in timed))
@@ -186,24 +200,36 @@ def _run(backend: str, obstacles: tuple, steps: int, seed: int) -> dict:
 
 
 def run_bench(steps: int = 2000, seed: int = 0, progress: bool = True) -> dict:
-    """Run every configuration and return the report of ``vine-mujoco bench``."""
+    """Run every configuration and return the report of ``vine-mujoco bench``.
+
+    Raises:
+        ValueError: If a configuration times no step (too few ``steps`` to reach the
+            obstacle).
+    """
     results = {}
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(CONFIGS), desc="bench", unit="config", leave=False)
-    for name, (backend, obstacles) in CONFIGS.items():
-        results[name] = _run(backend, obstacles, steps, seed)
+    try:
+        for name, (backend, obstacles) in CONFIGS.items():
+            results[name] = _run(name, backend, obstacles, steps, seed)
+            if bar is not None:
+                bar.update(1)
+    finally:
         if bar is not None:
-            bar.update(1)
-    if bar is not None:
-        bar.close()
+            bar.close()
     mj = results["mujoco_obstacle"]
     return {
         "env_steps_per_s": {k: v["steps_per_s"] for k, v in results.items()},
         "mj_step_us": mj.get("mj_step_us"),
         "substeps_per_env_step": mj["substeps_mean"],
         "overhead_ratio": mj.get("overhead_ratio"),
-        "details": {**results, "compiled_settle": compiled_settle()},
+        "details": {
+            **results,
+            "settle_loop": mj["settle_loop"],
+            "settle_loop_reason": mj["settle_loop_reason"],
+            "compiled_settle": mj["settle_loop"] == COMPILED,
+        },
     }

@@ -15,7 +15,6 @@ Three studies, all with the same quasi-static protocol on both sides
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -24,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig, segments_for_length
+from vine_mujoco.config.outputs import atomic_path, write_json
 from vine_mujoco.reference.kinematics import planar_tip
 from vine_mujoco.validation.shape import ShapeResult, solve_shape
 
@@ -231,9 +231,7 @@ def run_fidelity(
         bar.close()
     report = {"free": free, "convergence": conv, "contact": contact, "step": step}
     if json_path is not None:
-        path = Path(json_path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(report, indent=2))
+        write_json(json_path, report, name="--json")
     if figure_path is not None:
         plot_fidelity(report, pairs, figure_path)
     return report
@@ -251,7 +249,6 @@ def plot_fidelity(
     import matplotlib.pyplot as plt
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig = plt.figure(figsize=(12, 5.6))
     grid = fig.add_gridspec(2, 4)
     names = ("paper medium (+y)", "paper 5 m heavy (+y)", "two heavy (-y)", "both medium (+y)")
@@ -289,6 +286,9 @@ def plot_fidelity(
     bx.grid(True, which="both", alpha=0.3)
     bx.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        with atomic_path(path, name="--figure") as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
     return path

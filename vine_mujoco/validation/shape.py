@@ -17,10 +17,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import ShapeQuery, SimConfig
+from vine_mujoco.config.physical import check_backend, check_contact
 from vine_mujoco.physics.sim import VineSim
-from vine_mujoco.reference.interaction import CONSTRAINT_FORMS, quasi_static_shape
-
-BACKENDS = ("mujoco", "reference")
+from vine_mujoco.reference.interaction import quasi_static_shape
 
 
 @dataclass(frozen=True)
@@ -28,7 +27,7 @@ class ShapeResult:
     """An equilibrium shape from either backend."""
 
     backend: str
-    """``"mujoco"`` or ``"reference"``."""
+    """``"mujoco"`` or ``"analytic"`` (the reference optimiser)."""
     points: NDArray[np.float64]
     """Segment ends (N + 1, 2), base first (m)."""
     curvatures: NDArray[np.float64]
@@ -68,7 +67,7 @@ def solve_shape(
 
     Args:
         query: Length, final curvature, obstacles, segment count, parameters.
-        backend: ``"mujoco"`` or ``"reference"``.
+        backend: ``"mujoco"`` or ``"analytic"`` (``"reference"`` is read as it).
         contact: Constraint form on both backends: ``"ends"`` (the paper's Eq. 4) or
             ``"chords"``.
         sim: MuJoCo numerical settings.
@@ -77,15 +76,13 @@ def solve_shape(
         ValueError: For an unknown backend or contact form, or a start that
             intersects an obstacle.
     """
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    if contact not in CONSTRAINT_FORMS:
-        raise ValueError(f"contact must be one of {CONSTRAINT_FORMS}, got {contact!r}")
+    backend = check_backend(backend)
+    check_contact(contact)
     t0 = time.perf_counter()
-    if backend == "reference":
-        final, _ = quasi_static_shape(query, constraint=contact)
+    if backend == "analytic":
+        final, _ = quasi_static_shape(query, contact=contact)
         return ShapeResult(
-            "reference", final.points, final.kappas, final.contacts, time.perf_counter() - t0
+            "analytic", final.points, final.kappas, final.contacts, time.perf_counter() - t0
         )
     n = query.n_segments
     vine = replace(query.vine, segment_length=query.length / n, max_length=query.length)

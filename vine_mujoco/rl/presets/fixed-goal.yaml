@@ -1,14 +1,23 @@
-description: "Ours, fixed goal (1, 3): gamma 0.99, rewards x 0.01, a 256x256 MLP on the scaled observation plus arc features computed from it (Eq. 1-2), learning rate 5e-4 decaying linearly to 1e-5, epsilon 1 -> 0.05 over the first 20% of steps, 200-step episodes (goals near the base need loops of up to ~90 steps). Trained on the analytic backend (it matches the MuJoCo backend within millimetres without obstacles)."
+description: 'Ours, fixed goal (1, 3): gamma 0.99, rewards x 0.01, a 256x256 MLP on the scaled observation
+  plus arc features computed from it (Eq. 1-2), learning rate 5e-4 decaying linearly to 1e-5, epsilon
+  1 -> 0.05 over the first 20% of steps, 200-step episodes (goals near the base need loops of up to ~90
+  steps). Trained on the analytic backend (it matches the MuJoCo backend within millimetres without obstacles).'
 scenario: fixed-goal
-env: {backend: analytic, goal_change_prob: 0.0}
-timesteps: 60000
-max_episode_steps: 200
-n_envs: 1
 seed: 0
-reward_scale: 0.01
-features: arc
-net_arch: [256, 256]
-learning_starts_episodes: 20
-dqn: {learning_rate: [0.0005, 0.00001], buffer_size: 200000, batch_size: 128, gamma: 0.99, train_freq: 4, target_update_interval: 2000}
-exploration: {initial: 1.0, fraction: 0.2, final: 0.05}
-eval: {freq: 5000, episodes: 1, max_steps: 200}
+timesteps: 60000
+n_envs: 1
+max_episode_steps: 200
+env: {backend: analytic, goal_change_prob: 0.0, goal_weight: 0.01, distance_weight: 0.01}
+algorithm:
+  name: DQN
+  features: arc
+  net_arch: [256, 256]
+  kwargs:
+    learning_rate: {initial: 0.0005, final: 1.0e-05}
+    buffer_size: 200000
+    batch_size: 128
+    gamma: 0.99
+    train_freq: 4
+    target_update_interval: 2000
+exploration: {initial: 1.0, fraction: 0.2, final: 0.05, learning_starts_episodes: 20}
+eval: {episodes: 1, max_steps: 200, frequency: 5000}

@@ -1,0 +1,188 @@
+"""A workflow that never loses a run: refused outputs, overwrite, Ctrl-C, resume, caches."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from stable_baselines3 import DQN
+
+from vine_mujoco.config.outputs import atomic_path, check_output_file, write_text
+from vine_mujoco.rl.presets import PRESET_DIR
+from vine_mujoco.rl.train import train
+
+SCRIPT = Path(sys.executable).parent / "vine-mujoco"
+
+
+def paper_preset(tmp_path, timesteps=3000, per_episode=0.01):
+    """The paper's varying-goal preset, small: 100-step episodes on the analytic backend."""
+    p = yaml.safe_load((PRESET_DIR / "paper-varying-goal.yaml").read_text())
+    p["timesteps"] = timesteps
+    p["exploration"]["per_episode"] = per_episode
+    p["eval"] = {"frequency": 1000, "episodes": 2, "max_steps": 20}
+    path = tmp_path / "small.yaml"
+    path.write_text(yaml.safe_dump(p))
+    return path
+
+
+def test_train_refuses_an_out_that_holds_a_run_unless_resume_or_overwrite(tmp_path, monkeypatch):
+    preset = paper_preset(tmp_path, timesteps=300)
+    out = tmp_path / "run"
+    train(str(preset), out=out, progress=False)
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    with pytest.raises(ValueError, match="holds a run .* --resume .* --overwrite"):
+        train(str(preset), out=out, progress=False)
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before  # untouched
+    # the default --out, runs/PRESET, is guarded the same way
+    monkeypatch.chdir(tmp_path)
+    train(str(preset), progress=False)
+    with pytest.raises(ValueError, match="holds a run"):
+        train(str(preset), progress=False)
+    # --overwrite replaces the run's own files and keeps anything else
+    (out / "notes.txt").write_text("mine")
+    train(str(preset), out=out, overwrite=True, progress=False)
+    assert (out / "notes.txt").read_text() == "mine"
+    lines = (out / "monitor.csv").read_text().splitlines()
+    assert lines[1] == "r,l,t,is_success" and len(lines) == 2 + 3  # 3 episodes, not 6
+    with pytest.raises(ValueError, match="at most one"):
+        train(str(preset), out=out, overwrite=True, resume=True, progress=False)
+
+
+def _rows(path):
+    return path.read_text().splitlines()
+
+
+def _csv(path):
+    import csv
+
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_sigint_stops_with_a_checkpoint_and_resume_continues_the_whole_run(tmp_path):
+    preset = paper_preset(tmp_path, timesteps=4000)
+    out = tmp_path / "run"
+    cmd = [str(SCRIPT), "train", "--preset", str(preset), "--out", str(out), "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    monitor = out / "monitor.csv"
+    deadline = time.time() + 120
+    while time.time() < deadline:  # wait for a few episodes (and a first checkpoint)
+        if monitor.is_file() and len(_rows(monitor)) >= 2 + 12:
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and "--resume" in stderr
+    first = json.loads(stdout)
+    assert first["interrupted"] and first["timesteps"] < 4000
+    state = json.loads((out / "checkpoints" / "latest_state.json").read_text())
+    assert state["timesteps"] == first["timesteps"]
+    assert state["episodes"] == len(_rows(monitor)) - 2  # every finished episode counted
+    monitor_before, progress_before = _rows(monitor), _csv(out / "progress.csv")
+    assert progress_before
+
+    res = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout)
+    assert summary["timesteps"] == 4000 and not summary["interrupted"]
+    monitor_after = _rows(monitor)
+    assert monitor_after[: len(monitor_before)] == monitor_before  # history kept, appended
+    assert summary["episodes"] == len(monitor_after) - 2  # the summary covers the whole run
+    t = [float(r.split(",")[2]) for r in monitor_after[2:]]
+    assert t == sorted(t)  # the monitor's clock goes on across the resume
+    assert sum(int(r.split(",")[1]) for r in monitor_after[2:]) <= 4000
+    progress_after = _csv(out / "progress.csv")
+    assert len(progress_after) > len(progress_before)
+    for old, new in zip(progress_before, progress_after, strict=False):  # rows kept, appended
+        assert {k: v for k, v in new.items() if k in old} == old
+    assert summary["train_seconds"] >= first["train_seconds"]
+    # the exploration schedule went on from the checkpoint's episode count
+    model = DQN.load(out / "final_model.zip", device="cpu")
+    assert model.exploration_rate == pytest.approx(max(0.0, 1.0 - 0.01 * summary["episodes"]))
+
+
+def test_resume_refuses_a_run_without_a_checkpoint_or_with_another_preset(tmp_path):
+    preset = paper_preset(tmp_path, timesteps=300)
+    with pytest.raises(ValueError, match="no checkpoint"):
+        train(str(preset), out=tmp_path / "none", resume=True, progress=False)
+    train(str(preset), out=tmp_path / "r", progress=False)
+    with pytest.raises(ValueError, match="already has 300 of 300"):
+        train(str(preset), out=tmp_path / "r", resume=True, progress=False)
+    with pytest.raises(ValueError, match="'seed' differs .* --seed 0"):
+        train(str(preset), out=tmp_path / "r", resume=True, seed=4, timesteps=400, progress=False)
+
+
+def test_a_truncated_planner_cache_is_searched_again(tmp_path):
+    from vine_mujoco.config.task import NavConfig
+    from vine_mujoco.rl.planning import cached_search, config_key
+
+    config = NavConfig(backend="analytic")
+    table = cached_search(config, 12, tmp_path)
+    path = tmp_path / f"planner-{config_key(config, 12)}.npz"
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])  # a crash mid-write of an older version
+    with pytest.raises(zipfile.BadZipFile):
+        np.load(path)["s"]
+    with pytest.warns(UserWarning, match="unreadable"):
+        again = cached_search(config, 12, tmp_path)
+    np.testing.assert_array_equal(again.tip, table.tip)
+    assert path.read_bytes() == data or np.load(path)["s"].size == table.n_nodes
+
+
+def test_the_planner_cache_key_names_the_package_and_mujoco_versions(monkeypatch):
+    import mujoco
+
+    from vine_mujoco.config.task import NavConfig
+    from vine_mujoco.rl import planning
+
+    config = NavConfig(backend="analytic")
+    key = planning.config_key(config, 20)
+    monkeypatch.setattr(mujoco, "__version__", "9.9.9")
+    assert planning.config_key(config, 20) != key
+    monkeypatch.undo()
+    monkeypatch.setattr(planning, "_package_version", lambda: "0.0.0")
+    assert planning.config_key(config, 20) != key
+
+
+def test_atomic_writes_leave_the_old_file_when_writing_fails(tmp_path):
+    path = tmp_path / "doc.json"
+    write_text(path, "old")
+    with pytest.raises(RuntimeError):
+        with atomic_path(path) as tmp:
+            tmp.write_text("half")
+            raise RuntimeError("crash mid-write")
+    assert path.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["doc.json"]  # no temp file left
+
+
+def test_output_paths_are_checked_before_the_work(tmp_path):
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(ValueError, match="is a file"):
+        check_output_file(tmp_path / "file" / "out.json", "--json")
+    with pytest.raises(ValueError, match="is a directory"):
+        check_output_file(tmp_path, "--json")
+    with pytest.raises(ValueError, match=r"must end in one of \('.mp4', '.gif'\)"):
+        check_output_file(tmp_path / "v.avi", "--out", (".mp4", ".gif"))
+    assert check_output_file(tmp_path / "new" / "deeper" / "out.json") == (
+        tmp_path / "new" / "deeper" / "out.json"
+    )
+
+
+def test_evaluate_with_an_unwritable_json_fails_before_the_work(tmp_path):
+    (tmp_path / "file").write_text("x")
+    start = time.perf_counter()
+    res = subprocess.run(
+        [str(SCRIPT), "evaluate", "--policy", "planner", "--scenario", "obstacle",
+         "--json", str(tmp_path / "file" / "e.json"), "--no-progress"],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    )  # fmt: skip
+    assert res.returncode == 2 and "is a file" in res.stderr
+    assert not (tmp_path / "runs").exists()  # no planner search was run
+    assert time.perf_counter() - start < 60

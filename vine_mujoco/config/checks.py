@@ -1,0 +1,96 @@
+"""Validators shared by every configuration: a ``ValueError`` naming the value, never a clamp."""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+
+def check_finite(name: str, value: float) -> float:
+    """Return ``value`` as float, or raise if it is not a finite number.
+
+    Args:
+        name: Parameter name used in the error message.
+        value: The value to check.
+
+    Raises:
+        ValueError: If ``value`` is NaN, infinite or not a number.
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    return v
+
+
+def check_positive(name: str, value: float) -> float:
+    """Return ``value`` as float, or raise unless it is finite and > 0."""
+    v = check_finite(name, value)
+    if v <= 0.0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    return v
+
+
+def check_nonnegative(name: str, value: float) -> float:
+    """Return ``value`` as float, or raise unless it is finite and >= 0."""
+    v = check_finite(name, value)
+    if v < 0.0:
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
+    return v
+
+
+def check_int_at_least(name: str, value: int, minimum: int) -> int:
+    """Return ``value`` as int, or raise unless it is an integer >= ``minimum``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    v = int(value)
+    if v < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return v
+
+
+def check_in_range(
+    name: str,
+    value: float,
+    low: float,
+    high: float,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> float:
+    """Return ``value`` as float, or raise unless it is finite and within the interval.
+
+    Args:
+        name: Parameter name used in the error message.
+        value: The value to check.
+        low: Lower bound.
+        high: Upper bound.
+        low_open: Exclude ``low`` itself.
+        high_open: Exclude ``high`` itself.
+    """
+    v = check_finite(name, value)
+    below = v <= low if low_open else v < low
+    above = v >= high if high_open else v > high
+    if below or above:
+        interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+        raise ValueError(f"{name} must be in {interval}, got {value!r}")
+    return v
+
+
+def check_probability(name: str, value: float) -> float:
+    """Return ``value`` as float, or raise unless it is a probability in [0, 1]."""
+    if isinstance(value, bool):
+        raise ValueError(f"{name} must be a number in [0, 1], got {value!r}")
+    return check_in_range(name, value, 0.0, 1.0)
+
+
+def check_int_in(name: str, value: int, low: int, high: int) -> int:
+    """Return ``value`` as int, or raise unless it is an integer in ``[low, high]``."""
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, numbers.Integral)
+        or not low <= value <= high
+    ):
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+    return int(value)

@@ -1,0 +1,120 @@
+"""Output paths: checked before the work, written atomically.
+
+Every command checks where it will write before it starts (:func:`check_output_file`,
+:func:`check_output_dir`): a path under a regular file, an existing directory where a
+file goes, or a folder that cannot be written is a ``ValueError`` at once, not a
+traceback after the work. Files are written to a temporary file in the same folder and
+renamed over the target (:func:`atomic_path`), so a crash, a full disk or an interrupt
+never leaves a truncated file where a complete one was; an ``OSError`` then is a
+``ValueError`` naming the path.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+
+def _first_existing(path: Path) -> Path:
+    p = path
+    while not p.exists():
+        if p.parent == p:
+            break
+        p = p.parent
+    return p
+
+
+def check_output_dir(path: str | Path, name: str = "out") -> Path:
+    """Check that ``path`` is, or can be created as, a writable directory.
+
+    Raises:
+        ValueError: If ``path`` or an ancestor is a regular file, or the nearest
+            existing ancestor is not writable.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{name}: {str(path)!r} is a file, not a folder")
+    base = _first_existing(path)
+    if not base.is_dir():
+        raise ValueError(f"{name}: cannot create {str(path)!r}: {str(base)!r} is a file")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise ValueError(f"{name}: {str(base)!r} is not writable")
+    return path
+
+
+def check_output_file(
+    path: str | Path, name: str = "output", suffixes: Sequence[str] | None = None
+) -> Path:
+    """Check that a file can be written at ``path`` (its folder may not exist yet).
+
+    Args:
+        path: The file to write.
+        name: The parameter's name in error messages (``--json``).
+        suffixes: Allowed file suffixes, or None for any.
+
+    Raises:
+        ValueError: For a wrong suffix, a directory at ``path``, or a folder that
+            cannot be created or written.
+    """
+    path = Path(path)
+    if suffixes is not None and path.suffix not in suffixes:
+        raise ValueError(f"{name} must end in one of {tuple(suffixes)}, got {str(path)!r}")
+    if path.is_dir():
+        raise ValueError(f"{name}: {str(path)!r} is a directory")
+    check_output_dir(path.parent, name)
+    if path.exists() and not os.access(path, os.W_OK):
+        raise ValueError(f"{name}: {str(path)!r} is not writable")
+    return path
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path, name: str = "output") -> Iterator[Path]:
+    """A temporary path beside ``path`` (same suffix) that replaces it on success.
+
+    Write the file at the yielded path; when the block ends without an exception the
+    file is renamed over ``path`` (atomic on POSIX), else it is removed.
+
+    Raises:
+        ValueError: If the folder cannot be created or the file cannot be written or
+            renamed (a full disk, permissions), naming ``path``.
+    """
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(
+            prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent
+        )
+        os.close(fd)
+    except OSError as exc:
+        raise ValueError(f"{name}: cannot write {str(path)!r} ({exc.strerror or exc})") from None
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, path)
+    except OSError as exc:
+        tmp_path.unlink(missing_ok=True)
+        raise ValueError(f"{name}: cannot write {str(path)!r} ({exc.strerror or exc})") from None
+    except BaseException:
+        tmp_path.unlink(missing_ok=True)
+        raise
+
+
+def write_text(path: str | Path, text: str, name: str = "output") -> Path:
+    """Write ``text`` to ``path`` atomically (see :func:`atomic_path`)."""
+    path = Path(path)
+    with atomic_path(path, name) as tmp:
+        with open(tmp, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+    return path
+
+
+def write_json(path: str | Path, doc: Any, name: str = "output") -> Path:
+    """Write ``doc`` as indented JSON to ``path`` atomically."""
+    return write_text(path, json.dumps(doc, indent=2) + "\n", name)

@@ -1,0 +1,261 @@
+"""The navigation task of the paper (Section 3): :class:`NavConfig` and its goal curriculum.
+
+The paper gives s0, kappa0, dt, d_max and the reward; the rates, the limits, the reward
+weights and the curriculum are ours (see :class:`vine_mujoco.envs.VineNavEnv`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal
+
+from vine_mujoco.config.checks import (
+    check_finite,
+    check_int_at_least,
+    check_positive,
+    check_probability,
+)
+from vine_mujoco.config.physical import (
+    PAPER_OBSTACLE,
+    Obstacle,
+    VineConfig,
+    as_obstacles,
+    check_backend,
+    check_obstacles_clear_of_base,
+)
+
+DISTANCE_REWARDS = ("paper", "potential")
+"""The distance term of the reward: the paper's log-distance or potential-based shaping."""
+POLICIES = ("planner", "greedy", "random")
+"""The built-in policies: the optimal planner, the one-step greedy rule, uniform random."""
+WORLD_BOUND = 10.0
+"""Goals and obstacle centres must lie within |x|, |y| <= WORLD_BOUND (m)."""
+
+
+def check_goal(goal: Any, name: str = "goal") -> tuple[float, float]:
+    """Validate a goal ``(x, y)`` (finite, within the world bounds)."""
+    try:
+        x, y = goal
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be (x, y), got {goal!r}") from None
+    x, y = check_finite(f"{name} x", x), check_finite(f"{name} y", y)
+    if max(abs(x), abs(y)) > WORLD_BOUND:
+        raise ValueError(f"{name} must lie within |x|, |y| <= {WORLD_BOUND} m, got ({x}, {y})")
+    return (x, y)
+
+
+def check_obstacles(obstacles: Any, robot_radius: float) -> tuple[Obstacle, ...]:
+    """Validate obstacles (finite, positive radii, within bounds, clear of the base)."""
+    obs = as_obstacles(obstacles)
+    for k, o in enumerate(obs):
+        if max(abs(o.x), abs(o.y)) > WORLD_BOUND:
+            raise ValueError(f"obstacles[{k}] centre must lie within |x|, |y| <= {WORLD_BOUND} m")
+    check_obstacles_clear_of_base(obs, robot_radius)
+    return obs
+
+
+def check_goal_clear(
+    goal: tuple[float, float], obstacles: tuple[Obstacle, ...], robot_radius: float
+) -> tuple[float, float]:
+    """Raise if ``goal`` lies inside an obstacle's safe circle (no tip can get there)."""
+    for k, o in enumerate(obstacles):
+        reach = o.radius + robot_radius
+        if math.hypot(goal[0] - o.x, goal[1] - o.y) <= reach:
+            raise ValueError(
+                f"goal {goal} lies inside obstacles[{k}]'s safe circle (radius r_o + r_r = "
+                f"{reach:g} m around ({o.x:g}, {o.y:g})): no tip can reach it"
+            )
+    return goal
+
+
+def _check_range(name: str, value: Any) -> tuple[float, float]:
+    try:
+        lo, hi = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be (lo, hi), got {value!r}") from None
+    lo, hi = check_finite(name, lo), check_finite(name, hi)
+    if not -WORLD_BOUND <= lo <= hi <= WORLD_BOUND:
+        raise ValueError(
+            f"{name} must be (lo, hi) with -{WORLD_BOUND} <= lo <= hi <= {WORLD_BOUND}, "
+            f"got {value!r}"
+        )
+    return (lo, hi)
+
+
+@dataclass(frozen=True)
+class GoalCurriculum:
+    """Where training episodes' goals come from besides the task's own sampling.
+
+    Each episode's goal is drawn in this order, the first that applies wins: a goal the
+    agent failed on (``failed_goal_replay``), a hard goal (``hard_goals``), a goal near
+    the base (``near_base_goals``), else the task's own (uniform, or reachable only).
+    Each source has its own random generator, seeded from ``seed`` (the first seeded
+    ``reset`` when None). Evaluation uses none of them.
+    """
+
+    near_base_goals: float = 0.0
+    """Probability per episode of a goal uniform in x in [0, 1], y in [-1, 1] (such goals
+    need long loops and are rare under uniform sampling); reachable only when the task
+    samples reachable goals."""
+    failed_goal_replay: float = 0.0
+    """Probability per episode of replaying a goal whose episode ended without success,
+    until an episode on it succeeds."""
+    failed_goal_capacity: int = 500
+    """Most failed goals kept (oldest dropped)."""
+    hard_goals: float = 0.0
+    """Probability per episode of a goal from ``hard_goal_pool``."""
+    hard_goal_pool: tuple[tuple[float, float], ...] = ()
+    """Goals the optimal planner needs many steps for (built by training from the
+    preset's ``curriculum.hard_goal_steps``)."""
+    seed: int | None = None
+    """Seed of the curriculum's own draws (near-base: ``seed``, failed goals: ``seed + 1``,
+    hard goals: ``seed + 2``); None: the env's first seeded reset."""
+
+    def __post_init__(self) -> None:
+        for name in ("near_base_goals", "failed_goal_replay", "hard_goals"):
+            object.__setattr__(self, name, check_probability(name, getattr(self, name)))
+        object.__setattr__(
+            self,
+            "failed_goal_capacity",
+            check_int_at_least("failed_goal_capacity", self.failed_goal_capacity, 1),
+        )
+        pool = tuple(check_goal(g, "hard_goal_pool entry") for g in self.hard_goal_pool)
+        object.__setattr__(self, "hard_goal_pool", pool)
+        if self.hard_goals > 0.0 and not pool:
+            raise ValueError("hard_goals > 0 needs a non-empty hard_goal_pool")
+        if self.seed is not None:
+            object.__setattr__(self, "seed", check_int_at_least("seed", self.seed, 0))
+
+    @property
+    def active(self) -> bool:
+        """Whether any source besides the task's own sampling is on."""
+        return self.near_base_goals > 0 or self.failed_goal_replay > 0 or self.hard_goals > 0
+
+
+@dataclass(frozen=True)
+class NavConfig:
+    """Parameters of the navigation task (the env's keyword arguments)."""
+
+    s0: float = 1.0
+    """Initial length (m)."""
+    kappa0: float = 0.01
+    """Initial curvature (1/m)."""
+    s_max: float = 5.0
+    """Longest length (m): the vine's material runs out there."""
+    kappa_max: float = 2.0
+    """Largest |curvature| the actuators reach (1/m)."""
+    growth_rate: float = 1.0
+    """s_m: growth speed of the growing actions (m/s)."""
+    curvature_rate: float = 0.2
+    """kappa_l = +rate (bend left, toward +y) and kappa_r = -rate (1/m/s)."""
+    dt: float = 0.1
+    """Control step (s)."""
+    d_max: float = 0.1
+    """Success radius (m)."""
+    success_reward: float = 1000.0
+    """Reward on reaching the goal (the paper's)."""
+    goal_weight: float = 1.0
+    """Weight of the success term in the reward (``info["reward_goal"]``), > 0."""
+    distance_weight: float = 1.0
+    """Weight of the distance term in the reward (``info["reward_distance"]``), > 0."""
+    distance_reward: Literal["paper", "potential"] = "paper"
+    """``"paper"``: ``1 - ln(1 + d) / ln(1 + d_max)`` per step; ``"potential"``:
+    potential-based shaping ``d - potential_discount * d'`` (``d' = 0`` at the goal)."""
+    potential_discount: float = 0.99
+    """The discount of the potential-based shaping, in (0, 1] (use the agent's gamma)."""
+    goal: tuple[float, float] | None = None
+    """Fixed goal (x, y) in metres, or None to sample one per episode."""
+    goal_x_range: tuple[float, float] = (0.0, 4.0)
+    """Uniform goal sampling range in x (m)."""
+    goal_y_range: tuple[float, float] = (-4.0, 4.0)
+    """Uniform goal sampling range in y (m)."""
+    goal_change_prob: float = 0.0
+    """Probability, each step, that the goal is relocated (the paper trains with 0.1)."""
+    reachable_goals_only: bool = False
+    """Sample only goals within d_max of the tip of some arc with s in [s0, s_max],
+    |kappa| <= kappa_max (looping passes included), and outside every obstacle's safe
+    circle (radius r_o + r_r, which no tip enters)."""
+    curriculum: GoalCurriculum = field(default_factory=GoalCurriculum)
+    """Training goal sources besides the task's own sampling (off by default)."""
+    obstacles: tuple[Obstacle, ...] = ()
+    """Circular obstacles; the paper's is ``PAPER_OBSTACLE``."""
+    backend: Literal["mujoco", "analytic", "reference"] = "mujoco"
+    """``"mujoco"`` (VineSim) or ``"analytic"`` (closed form; the interaction optimiser
+    while the vine touches an obstacle); ``"reference"`` is read as ``"analytic"``."""
+    vine: VineConfig = field(default_factory=VineConfig)
+    """Physical parameters; ``vine.max_length`` is set to ``s_max``."""
+
+    def __post_init__(self) -> None:
+        for name in ("s_max", "kappa_max", "growth_rate", "curvature_rate", "dt", "d_max"):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        for name in ("goal_weight", "distance_weight"):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        s0 = check_positive("s0", self.s0)
+        if s0 > self.s_max:
+            raise ValueError(f"s0 must be <= s_max = {self.s_max} m, got {s0}")
+        object.__setattr__(self, "s0", s0)
+        k0 = check_finite("kappa0", self.kappa0)
+        if abs(k0) > self.kappa_max:
+            raise ValueError(f"kappa0 must be in [-{self.kappa_max}, {self.kappa_max}], got {k0}")
+        object.__setattr__(self, "kappa0", k0)
+        object.__setattr__(
+            self, "success_reward", check_finite("success_reward", self.success_reward)
+        )
+        if self.distance_reward not in DISTANCE_REWARDS:
+            raise ValueError(
+                f"distance_reward must be one of {DISTANCE_REWARDS}, got {self.distance_reward!r}"
+            )
+        g = check_finite("potential_discount", self.potential_discount)
+        if not 0.0 < g <= 1.0:
+            raise ValueError(f"potential_discount must be in (0, 1], got {g}")
+        object.__setattr__(self, "potential_discount", g)
+        p = check_probability("goal_change_prob", self.goal_change_prob)
+        object.__setattr__(self, "goal_change_prob", p)
+        if not isinstance(self.reachable_goals_only, bool):
+            raise ValueError(
+                f"reachable_goals_only must be true or false, got {self.reachable_goals_only!r}"
+            )
+        for name in ("goal_x_range", "goal_y_range"):
+            object.__setattr__(self, name, _check_range(name, getattr(self, name)))
+        if not isinstance(self.curriculum, GoalCurriculum):
+            raise ValueError(f"curriculum must be a GoalCurriculum, got {self.curriculum!r}")
+        if not isinstance(self.vine, VineConfig):
+            raise ValueError(f"vine must be a VineConfig, got {self.vine!r}")
+        obstacles = check_obstacles(self.obstacles, self.vine.robot_radius)
+        object.__setattr__(self, "obstacles", obstacles)
+        if self.goal is not None:
+            goal = check_goal_clear(check_goal(self.goal), obstacles, self.vine.robot_radius)
+            object.__setattr__(self, "goal", goal)
+        object.__setattr__(self, "backend", check_backend(self.backend))
+        object.__setattr__(self, "vine", replace(self.vine, max_length=self.s_max))
+        if self.kappa_max > self.vine.max_curvature:
+            raise ValueError(
+                f"kappa_max must be <= {self.vine.max_curvature:.4g} 1/m (a segment of "
+                f"{self.vine.segment_length:g} m turns by at most pi), got {self.kappa_max}"
+            )
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One of the paper's experiments: its goal and obstacles."""
+
+    goal: tuple[float, float] | None
+    """The fixed goal (x, y) in metres, or None: sampled per episode."""
+    obstacles: tuple[Obstacle, ...]
+    """The circular obstacles."""
+
+
+SCENARIOS: dict[str, Scenario] = {
+    "fixed-goal": Scenario((1.0, 3.0), ()),
+    "varying-goal": Scenario(None, ()),
+    "obstacle": Scenario(None, (PAPER_OBSTACLE,)),
+}
+"""The paper's three experiments (Section 4.1-4.3)."""
+
+
+def scenario(name: str) -> Scenario:
+    """The scenario ``name``, or a ``ValueError`` naming the known ones."""
+    if name not in SCENARIOS:
+        raise ValueError(f"scenario must be one of {sorted(SCENARIOS)}, got {name!r}")
+    return SCENARIOS[name]

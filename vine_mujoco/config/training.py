@@ -1,0 +1,280 @@
+"""Training presets as typed configuration: :class:`TrainingConfig` and its sections.
+
+A preset YAML file (``vine_mujoco/rl/presets/NAME.yaml`` or your own) is parsed once
+into these frozen dataclasses (:func:`vine_mujoco.config.schema.parse`), resolved with
+the command line's overrides and passed down to training. Its sections::
+
+    description: ...          # free text
+    scenario: obstacle        # fixed-goal | varying-goal | obstacle (goal and obstacles)
+    seed: 0                   # reaches numpy, torch and the envs
+    timesteps: 600000
+    n_envs: 1
+    max_episode_steps: 200
+    env: {...}                # NavConfig fields (backend, reward weights, ...)
+    curriculum: {...}         # CurriculumConfig
+    algorithm: {...}          # AlgorithmConfig: SB3 algorithm, network, kwargs
+    exploration: {...}        # ExplorationConfig: epsilon schedule
+    eval: {...}               # EvalConfig
+    checkpoints: {...}        # CheckpointConfig
+
+Every key is checked: an unknown key, a wrong type, a non-finite number or a value out
+of range is a ``ValueError`` whose message starts with its key path.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from vine_mujoco.config.checks import (
+    check_in_range,
+    check_int_at_least,
+    check_int_in,
+    check_probability,
+)
+from vine_mujoco.config.task import SCENARIOS, NavConfig
+
+ALGORITHMS = ("DQN",)
+"""The SB3 algorithms a preset can name (discrete actions)."""
+FEATURES = ("raw", "arc", "loop")
+"""The network inputs of :class:`vine_mujoco.rl.features.ObservationFeatures`."""
+MANAGED_KWARGS = {
+    "policy": "algorithm.policy",
+    "env": "the scenario and env sections",
+    "seed": "seed",
+    "device": "(always cpu)",
+    "verbose": "(always 0)",
+    "policy_kwargs": "algorithm.net_arch and algorithm.features",
+    "learning_starts": "exploration.learning_starts_episodes",
+    "exploration_fraction": "exploration",
+    "exploration_initial_eps": "exploration",
+    "exploration_final_eps": "exploration",
+    "replay_buffer_class": "algorithm.mirror_transitions",
+    "tensorboard_log": "(the run folder)",
+}
+"""SB3 keywords a preset sets elsewhere, and where."""
+
+
+def _positive_number(path: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{path} must be a finite number, got {value!r}")
+    if value <= 0:
+        raise ValueError(f"{path} must be > 0, got {value!r}")
+    return float(value)
+
+
+def check_algorithm_kwargs(kwargs: dict[str, Any]) -> None:
+    """Check the ranges of the common SB3 hyperparameters in ``kwargs`` (named ``kwargs.*``).
+
+    ``learning_rate`` is a number > 0 or ``{initial: a, final: b}`` (linear over the
+    run); ``gamma`` and ``tau`` are in (0, 1]; sizes, frequencies and step counts are
+    integers >= 1 (``train_freq`` also ``[n, "step" | "episode"]``); ``max_grad_norm``
+    is > 0. Keywords set elsewhere in the preset (:data:`MANAGED_KWARGS`) are refused.
+    Whether the algorithm takes a keyword at all is checked by training, which knows it.
+    """
+    for key, where in MANAGED_KWARGS.items():
+        if key in kwargs:
+            raise ValueError(f"kwargs.{key}: set by the preset's {where}, not here")
+    lr = kwargs.get("learning_rate")
+    if isinstance(lr, dict):
+        if set(lr) != {"initial", "final"}:
+            raise ValueError(
+                f"kwargs.learning_rate must be a number or {{initial, final}}, got {lr!r}"
+            )
+        for k in ("initial", "final"):
+            _positive_number(f"kwargs.learning_rate.{k}", lr[k])
+    elif lr is not None:
+        _positive_number("kwargs.learning_rate", lr)
+    for key in ("gamma", "tau"):
+        if key in kwargs:
+            v = kwargs[key]
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ValueError(f"kwargs.{key} must be a number in (0, 1], got {v!r}")
+            check_in_range(f"kwargs.{key}", v, 0.0, 1.0, low_open=True)
+    for key in ("buffer_size", "batch_size", "gradient_steps", "target_update_interval"):
+        if key in kwargs:
+            check_int_at_least(f"kwargs.{key}", kwargs[key], 1)
+    if "n_steps" in kwargs:
+        check_int_at_least("kwargs.n_steps", kwargs["n_steps"], 1)
+    if "train_freq" in kwargs:
+        tf = kwargs["train_freq"]
+        if isinstance(tf, (list, tuple)):
+            if len(tf) != 2 or tf[1] not in ("step", "episode"):
+                raise ValueError(
+                    f'kwargs.train_freq must be n or [n, "step"|"episode"], got {tf!r}'
+                )
+            check_int_at_least("kwargs.train_freq[0]", tf[0], 1)
+        else:
+            check_int_at_least("kwargs.train_freq", tf, 1)
+    if "max_grad_norm" in kwargs:
+        _positive_number("kwargs.max_grad_norm", kwargs["max_grad_norm"])
+
+
+@dataclass(frozen=True)
+class AlgorithmConfig:
+    """The learner: an SB3 algorithm, its network and its keyword arguments."""
+
+    name: Literal["DQN"] = "DQN"
+    """The Stable-Baselines3 algorithm (one of :data:`ALGORITHMS`)."""
+    policy: str = "MlpPolicy"
+    """SB3's policy name."""
+    net_arch: tuple[int, ...] = (64, 64)
+    """Hidden layer sizes of the network (SB3's ``policy_kwargs.net_arch``)."""
+    features: Literal["raw", "arc", "loop"] = "raw"
+    """Network input: the scaled observation (``raw``), plus free-arc features computed
+    from it (``arc``, Eq. 1-2), plus loop features (``loop``)."""
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    """Keyword arguments passed to the SB3 algorithm as they are (see
+    :func:`check_algorithm_kwargs`); ``learning_rate: {initial, final}`` is a linear
+    schedule over the run."""
+    mirror_transitions: bool = False
+    """Also store every transition mirrored in the x axis (scenes must be symmetric
+    under y -> -y, or told apart by the observation)."""
+    init_model: str | None = None
+    """Start from the weights of this saved agent (fine-tuning), or None."""
+
+    def __post_init__(self) -> None:
+        if self.name not in ALGORITHMS:
+            raise ValueError(f"name must be one of {ALGORITHMS}, got {self.name!r}")
+        if self.features not in FEATURES:
+            raise ValueError(f"features must be one of {FEATURES}, got {self.features!r}")
+        if not self.net_arch:
+            raise ValueError("net_arch must list at least one layer size")
+        for i, width in enumerate(self.net_arch):
+            check_int_in(f"net_arch[{i}]", width, 1, 65536)
+        check_algorithm_kwargs(self.kwargs)
+        if self.mirror_transitions and int(self.kwargs.get("n_steps", 1)) > 1:
+            raise ValueError("mirror_transitions does not combine with kwargs.n_steps > 1")
+
+
+@dataclass(frozen=True)
+class ExplorationConfig:
+    """Epsilon-greedy exploration and when learning starts (the paper's is per episode)."""
+
+    initial: float = 1.0
+    """Epsilon at the start, in [0, 1]."""
+    final: float = 0.0
+    """Epsilon at the end, in [0, 1]."""
+    per_episode: float | None = None
+    """Epsilon decrement per finished episode (the paper: 0.05); or ``fraction``."""
+    fraction: float | None = None
+    """Linear decay over this fraction of the run's steps instead, in (0, 1]."""
+    learning_starts_episodes: int = 20
+    """Gradient updates begin after this many episodes (the paper: 20)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "initial", check_probability("initial", self.initial))
+        object.__setattr__(self, "final", check_probability("final", self.final))
+        if (self.per_episode is None) == (self.fraction is None):
+            raise ValueError("per_episode or fraction: give exactly one")
+        if self.per_episode is not None:
+            check_in_range("per_episode", self.per_episode, 0.0, 1.0, low_open=True)
+        if self.fraction is not None:
+            check_in_range("fraction", self.fraction, 0.0, 1.0, low_open=True)
+        check_int_at_least("learning_starts_episodes", self.learning_starts_episodes, 0)
+
+
+@dataclass(frozen=True)
+class CurriculumConfig:
+    """Training goal sources besides the task's own sampling (see ``GoalCurriculum``)."""
+
+    near_base_goals: float = 0.0
+    """Probability per episode of a goal near the base (x in [0, 1], |y| <= 1)."""
+    failed_goal_replay: float = 0.0
+    """Probability per episode of replaying a goal the agent failed on."""
+    hard_goals: float = 0.0
+    """Probability per episode of a goal the optimal planner needs at least
+    ``hard_goal_steps`` steps for (drawn once from 20,000 candidates)."""
+    hard_goal_steps: int = 45
+    """Fewest planner steps of a hard goal, in [1, 200]."""
+
+    def __post_init__(self) -> None:
+        for name in ("near_base_goals", "failed_goal_replay", "hard_goals"):
+            object.__setattr__(self, name, check_probability(name, getattr(self, name)))
+        check_int_in("hard_goal_steps", self.hard_goal_steps, 1, 200)
+
+
+@dataclass(frozen=True)
+class EvalConfig:
+    """The periodic evaluation on a fixed goal set that chooses ``best_model.zip``."""
+
+    frequency: int = 10_000
+    """Environment steps between evaluations (>= 1)."""
+    episodes: int = 50
+    """Goals in the set (one episode each; the fixed goal once)."""
+    max_steps: int = 200
+    """Episode limit of the evaluation."""
+    reachable_goals: bool = False
+    """Draw the goal set from reachable goals only."""
+    seed: int = 12345
+    """Seed of the goal set and of the episodes' resets."""
+
+    def __post_init__(self) -> None:
+        check_int_at_least("frequency", self.frequency, 1)
+        check_int_at_least("episodes", self.episodes, 1)
+        check_int_at_least("max_steps", self.max_steps, 1)
+        check_int_at_least("seed", self.seed, 0)
+
+
+@dataclass(frozen=True)
+class CheckpointConfig:
+    """Checkpoints (model, replay buffer, training state) that ``--resume`` continues from."""
+
+    frequency: int | None = None
+    """Environment steps between checkpoints; None: ``eval.frequency``."""
+
+    def __post_init__(self) -> None:
+        if self.frequency is not None:
+            check_int_at_least("frequency", self.frequency, 1)
+
+
+@dataclass(frozen=True)
+class TrainingConfig:
+    """A training preset, resolved: everything ``vine-mujoco train`` needs."""
+
+    scenario: Literal["fixed-goal", "varying-goal", "obstacle"]
+    """The paper's experiment: its goal and obstacles."""
+    name: str = "run"
+    """The preset's name (the YAML file's stem); the default output is ``runs/NAME``."""
+    description: str = ""
+    """Free text."""
+    seed: int = 0
+    """Seeds numpy, torch, the envs (env k: ``seed + 1000 k``) and the curriculum."""
+    timesteps: int = 100_000
+    """Environment steps of the whole run."""
+    n_envs: int = 1
+    """Parallel training environments (subprocesses above 1)."""
+    max_episode_steps: int = 100
+    """Episode limit of training (the registered env's is 100)."""
+    env: NavConfig = field(default_factory=NavConfig)
+    """The training task's parameters (the scenario sets its goal and obstacles)."""
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+    """Training goal sources."""
+    algorithm: AlgorithmConfig = field(default_factory=AlgorithmConfig)
+    """The learner."""
+    exploration: ExplorationConfig = field(
+        default_factory=lambda: ExplorationConfig(per_episode=0.05)
+    )
+    """Epsilon schedule."""
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    """Periodic evaluation."""
+    checkpoints: CheckpointConfig = field(default_factory=CheckpointConfig)
+    """Checkpoints."""
+
+    def __post_init__(self) -> None:
+        if self.scenario not in SCENARIOS:
+            raise ValueError(f"scenario must be one of {sorted(SCENARIOS)}, got {self.scenario!r}")
+        check_int_at_least("seed", self.seed, 0)
+        check_int_at_least("timesteps", self.timesteps, 1)
+        check_int_in("n_envs", self.n_envs, 1, 64)
+        check_int_at_least("max_episode_steps", self.max_episode_steps, 1)
+        if self.env.goal is not None or self.env.obstacles:
+            raise ValueError("env: goal and obstacles come from the scenario, not env")
+        if self.env.curriculum.active:
+            raise ValueError("env.curriculum: set the preset's curriculum section instead")
+
+    @property
+    def checkpoint_frequency(self) -> int:
+        """Steps between checkpoints."""
+        return self.checkpoints.frequency or self.eval.frequency

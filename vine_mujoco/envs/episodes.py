@@ -1,0 +1,65 @@
+"""The one episode loop: evaluation, rendering and training's evaluation all use it."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from numpy.typing import NDArray
+
+from vine_mujoco.envs.nav import VineNavEnv
+
+Policy = Callable[[NDArray, VineNavEnv], int]
+"""A policy maps (observation, env) to an action."""
+
+StepHook = Callable[[VineNavEnv, dict], None]
+"""Called after the reset and after every step with the env and that step's ``info``."""
+
+
+def run_episode(
+    env: VineNavEnv,
+    policy: Policy,
+    goal: NDArray | tuple[float, float] | None,
+    seed: int | None,
+    max_steps: int,
+    on_step: StepHook | None = None,
+) -> dict[str, Any]:
+    """One episode of ``policy`` to ``goal``, at most ``max_steps`` steps.
+
+    Args:
+        env: The env (reset here).
+        policy: Maps (observation, env) to an action.
+        goal: The episode's goal, or None for the env's own (fixed or sampled).
+        seed: The reset's seed (None: not reseeded).
+        max_steps: Step limit (the episode also ends when the goal is reached).
+        on_step: Called after the reset and after every step (e.g. to render a frame).
+
+    Returns:
+        ``goal``, ``success``, ``steps``, ``return``, ``final_distance_m``, ``actions``
+        and ``distances`` (the tip-goal distance after the reset and each step).
+    """
+    options = None if goal is None else {"goal": (float(goal[0]), float(goal[1]))}
+    obs, info = env.reset(seed=seed, options=options)
+    if on_step is not None:
+        on_step(env, info)
+    start_goal = info["goal"]
+    ret, steps, actions, distances = 0.0, 0, [], [info["distance"]]
+    terminated = False
+    while steps < max_steps and not terminated:
+        a = int(policy(obs, env))
+        obs, r, terminated, _, info = env.step(a)
+        ret += float(r)
+        steps += 1
+        actions.append(a)
+        distances.append(info["distance"])
+        if on_step is not None:
+            on_step(env, info)
+    return {
+        "goal": [float(start_goal[0]), float(start_goal[1])],
+        "success": bool(info["is_success"]),
+        "steps": steps,
+        "return": ret,
+        "final_distance_m": float(info["distance"]),
+        "actions": actions,
+        "distances": [float(d) for d in distances],
+    }

@@ -84,7 +84,7 @@ def test_an_untested_mujoco_runs_the_python_loop_and_warns_once(fresh_probe, mon
     monkeypatch.setattr(mujoco, "__version__", "4.1.0")
     with pytest.warns(libmujoco.PythonSettleWarning, match="MuJoCo 4.1.0 is untested"):
         sim = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.7)
-    assert sim.settle_loop[0] == libmujoco.PYTHON and sim._direct is None
+    assert sim.settle_loop[0] == libmujoco.PYTHON and sim._stage.direct is None
     with warnings.catch_warnings():
         warnings.simplefilter("error", libmujoco.PythonSettleWarning)
         for _ in range(3):
@@ -155,10 +155,11 @@ _PROVOKE = """
 import ctypes, json, os, sys
 import mujoco
 import vine_mujoco.physics.sim as sim_module
+import vine_mujoco.physics.stage as stage_module
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.physics import libmujoco
 
-build_spec = sim_module.build_spec
+build_spec = stage_module.build_spec
 
 
 def small_stack(*args, **kwargs):  # compiles, but mj_step's stack allocation fails
@@ -168,7 +169,7 @@ def small_stack(*args, **kwargs):  # compiles, but mj_step's stack allocation fa
 
 
 out = {}
-sim_module.build_spec = small_stack
+stage_module.build_spec = small_stack
 for loop in ("compiled", "python"):
     if loop == "python":
         os.environ[libmujoco.ENV_VAR] = "0"
@@ -178,7 +179,7 @@ for loop in ("compiled", "python"):
     except mujoco.FatalError as exc:
         out[loop] = str(exc)
 del os.environ[libmujoco.ENV_VAR]
-sim_module.build_spec = build_spec
+stage_module.build_spec = build_spec
 # the guard put the thread's log handler back (none: the bindings set theirs per call)
 lib = libmujoco._library(mujoco.__version__)
 set_tls = lib._mjPRIVATE_setTlsLogHandler

@@ -6,7 +6,8 @@ import pytest
 
 from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, ShapeQuery, SimConfig, VineConfig
 from vine_mujoco.physics.mjcf import chain_parameters
-from vine_mujoco.physics.sim import VineSim, _as_slice
+from vine_mujoco.physics.sim import VineSim
+from vine_mujoco.physics.stage import as_slice as _as_slice
 from vine_mujoco.reference.kinematics import planar_tip
 from vine_mujoco.validation.shape import solve_shape
 
@@ -218,7 +219,7 @@ def test_compiled_collision_points_are_mujocos_segment_ends_and_midpoints(contac
     ends = np.array([d.xpos[m.body(f"segment_{i}").id, :2] for i in range(1, n)])
     ends = np.vstack([ends, d.site_xpos[m.site("tip").id, :2]])
     out = np.empty((2 * n if contact == "chords" else n, 2))
-    chain_points(d.qpos, sim._q0, sim._edges, contact == "chords", out)
+    chain_points(d.qpos, sim._stage.q0, sim._chain_now.edges, contact == "chords", out)
     np.testing.assert_allclose(out[:n], ends, atol=1e-12)
     if contact == "chords":
         starts = np.vstack([[0.0, 0.0], ends[:-1]])
@@ -236,7 +237,7 @@ def test_libmujoco_direct_calls_are_available_and_the_ncon_view_follows_ncon():
     for _ in range(25):
         sim.step(ds=0.1, dkappa=0.02)
         mujoco.mj_forward(sim.model, sim.data)
-        assert int(sim._direct[5][0]) == sim.data.ncon  # the current stage's view
+        assert int(sim._stage.direct[5][0]) == sim.data.ncon  # the current stage's view
         seen.add(sim.data.ncon)
     assert len(seen) >= 3  # free, then one and more contacts
 
@@ -253,7 +254,7 @@ def test_compiled_settle_reproduces_the_python_substep_loop_exactly(contact, mon
     monkeypatch.setattr(libmujoco, "_warned", False)
     with pytest.warns(libmujoco.PythonSettleWarning, match="VINE_MUJOCO_DIRECT=0"):
         slow = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.4, contact=contact)
-    assert fast._direct is not None and slow._direct is None
+    assert fast._stage.direct is not None and slow._stage.direct is None
     assert fast.settle_loop[0] == "compiled" and slow.settle_loop[0] == "python"
     rng = np.random.default_rng(3)
     touched = 0

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from vine_mujoco.config.checks import (
     check_finite,
@@ -21,6 +22,8 @@ from vine_mujoco.config.checks import (
     check_positive,
 )
 
+WORLD_BOUND = 10.0
+"""Goals and obstacle centres must lie within |x|, |y| <= WORLD_BOUND (m)."""
 BACKENDS = ("mujoco", "analytic")
 """The two models of the vine, one vocabulary everywhere: ``"mujoco"`` (the MJCF chain,
 :mod:`vine_mujoco.physics`) and ``"analytic"`` (the paper's models, closed form and the
@@ -243,7 +246,9 @@ class ShapeQuery:
     def __post_init__(self) -> None:
         object.__setattr__(self, "length", check_positive("length", self.length))
         object.__setattr__(self, "kappa", check_finite("kappa", self.kappa))
-        object.__setattr__(self, "obstacles", as_obstacles(self.obstacles))
+        object.__setattr__(
+            self, "obstacles", check_obstacles(self.obstacles, self.vine.robot_radius)
+        )
         if self.segments is not None:
             object.__setattr__(self, "segments", check_int_at_least("segments", self.segments, 1))
         object.__setattr__(self, "ramp_steps", check_int_at_least("ramp_steps", self.ramp_steps, 1))
@@ -254,7 +259,6 @@ class ShapeQuery:
                 f"segments over {self.length:g} m (a segment turns by at most pi), "
                 f"got {self.kappa!r}"
             )
-        check_obstacles_clear_of_base(self.obstacles, self.vine.robot_radius)
 
     @property
     def n_segments(self) -> int:
@@ -278,3 +282,19 @@ def check_obstacles_clear_of_base(obstacles: Sequence[Obstacle], robot_radius: f
                 f"radius + robot_radius = {reach:.4g} m from the origin, got "
                 f"{math.hypot(ob.x, ob.y):.4g} m"
             )
+
+
+def check_obstacles(obstacles: Any, robot_radius: float) -> tuple[Obstacle, ...]:
+    """The one validation of obstacles: ``(x, y, r)`` triples or :class:`Obstacle`.
+
+    Raises:
+        ValueError: Naming the entry (``obstacles[2]``) for one that is not three finite
+            numbers with ``r > 0``, whose centre lies beyond :data:`WORLD_BOUND`, or that
+            covers the vine's base.
+    """
+    obs = as_obstacles(obstacles)
+    for k, o in enumerate(obs):
+        if max(abs(o.x), abs(o.y)) > WORLD_BOUND:
+            raise ValueError(f"obstacles[{k}] centre must lie within |x|, |y| <= {WORLD_BOUND} m")
+    check_obstacles_clear_of_base(obs, robot_radius)
+    return obs

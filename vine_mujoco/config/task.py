@@ -18,19 +18,17 @@ from vine_mujoco.config.checks import (
 )
 from vine_mujoco.config.physical import (
     PAPER_OBSTACLE,
+    WORLD_BOUND,
     Obstacle,
     VineConfig,
-    as_obstacles,
     check_backend,
-    check_obstacles_clear_of_base,
+    check_obstacles,
 )
 
 DISTANCE_REWARDS = ("paper", "potential")
 """The distance term of the reward: the paper's log-distance or potential-based shaping."""
 POLICIES = ("planner", "greedy", "random")
 """The built-in policies: the optimal planner, the one-step greedy rule, uniform random."""
-WORLD_BOUND = 10.0
-"""Goals and obstacle centres must lie within |x|, |y| <= WORLD_BOUND (m)."""
 
 
 def check_goal(goal: Any, name: str = "goal") -> tuple[float, float]:
@@ -43,16 +41,6 @@ def check_goal(goal: Any, name: str = "goal") -> tuple[float, float]:
     if max(abs(x), abs(y)) > WORLD_BOUND:
         raise ValueError(f"{name} must lie within |x|, |y| <= {WORLD_BOUND} m, got ({x}, {y})")
     return (x, y)
-
-
-def check_obstacles(obstacles: Any, robot_radius: float) -> tuple[Obstacle, ...]:
-    """Validate obstacles (finite, positive radii, within bounds, clear of the base)."""
-    obs = as_obstacles(obstacles)
-    for k, o in enumerate(obs):
-        if max(abs(o.x), abs(o.y)) > WORLD_BOUND:
-            raise ValueError(f"obstacles[{k}] centre must lie within |x|, |y| <= {WORLD_BOUND} m")
-    check_obstacles_clear_of_base(obs, robot_radius)
-    return obs
 
 
 def check_goal_clear(

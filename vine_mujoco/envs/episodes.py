@@ -15,6 +15,9 @@ Policy = Callable[[NDArray, VineNavEnv], int]
 StepHook = Callable[[VineNavEnv, dict], None]
 """Called after the reset and after every step with the env and that step's ``info``."""
 
+Stepper = Callable[[VineNavEnv, int], tuple]
+"""Steps the env with an action (``env.step`` unless a caller times or logs it)."""
+
 
 def run_episode(
     env: VineNavEnv,
@@ -23,6 +26,8 @@ def run_episode(
     seed: int | None,
     max_steps: int,
     on_step: StepHook | None = None,
+    step: Stepper | None = None,
+    stop: Callable[[VineNavEnv, dict], bool] | None = None,
 ) -> dict[str, Any]:
     """One episode of ``policy`` to ``goal``, at most ``max_steps`` steps.
 
@@ -33,6 +38,8 @@ def run_episode(
         seed: The reset's seed (None: not reseeded).
         max_steps: Step limit (the episode also ends when the goal is reached).
         on_step: Called after the reset and after every step (e.g. to render a frame).
+        step: Called instead of ``env.step(action)`` (e.g. to time it), returning the same.
+        stop: Ends the episode early after a step when it returns True.
 
     Returns:
         ``goal``, ``success``, ``steps``, ``return``, ``final_distance_m``, ``actions``
@@ -47,13 +54,15 @@ def run_episode(
     terminated = False
     while steps < max_steps and not terminated:
         a = int(policy(obs, env))
-        obs, r, terminated, _, info = env.step(a)
+        obs, r, terminated, _, info = env.step(a) if step is None else step(env, a)
         ret += float(r)
         steps += 1
         actions.append(a)
         distances.append(info["distance"])
         if on_step is not None:
             on_step(env, info)
+        if stop is not None and stop(env, info):
+            break
     return {
         "goal": [float(start_goal[0]), float(start_goal[1])],
         "success": bool(info["is_success"]),

@@ -14,33 +14,9 @@ from numpy.typing import NDArray
 
 from vine_mujoco.physics.mjcf import chain_parameters
 from vine_mujoco.physics.sim import VineSim, VineState
-from vine_mujoco.reference.interaction import segment_ends
-from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.reference.interaction import backbone_at
 
 TRAIL_RGBA = np.array([0.95, 0.6, 0.05, 1.0], dtype=np.float32)
-
-
-def backbone_at(
-    arc_lengths: NDArray, kappa: float, kappas: NDArray | None, length: float
-) -> NDArray:
-    """Points at ``arc_lengths`` along the analytic vine.
-
-    ``kappas`` is the optimiser's piecewise-constant curvature (N equal arcs over
-    ``length``), or None for the free constant-curvature arc.
-    """
-    if kappas is None:
-        return planar_tip(arc_lengths, kappa)
-    n = kappas.size
-    delta = length / n
-    ends, headings = segment_ends(kappas, delta)
-    i = np.minimum((arc_lengths / delta).astype(int), n - 1)
-    t = arc_lengths - i * delta
-    k = kappas[i]
-    local = planar_tip(t, k)
-    c, s = np.cos(headings[i]), np.sin(headings[i])
-    return ends[i] + np.stack(
-        [c * local[:, 0] - s * local[:, 1], s * local[:, 0] + c * local[:, 1]], 1
-    )
 
 
 def joint_angles_through(points: NDArray) -> NDArray:

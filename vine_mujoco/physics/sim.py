@@ -62,23 +62,15 @@ from vine_mujoco.config import (
     Obstacle,
     SimConfig,
     VineConfig,
-    as_obstacles,
     check_finite,
     check_nonnegative,
-    check_obstacles_clear_of_base,
     check_positive,
     segments_for_length,
 )
-from vine_mujoco.config.physical import contact_record
-from vine_mujoco.physics.libmujoco import status as direct_status
+from vine_mujoco.config.physical import check_contact, check_obstacles, contact_record
 from vine_mujoco.physics.libmujoco import warn_python_loop
-from vine_mujoco.physics.mjcf import (
-    ChainParameters,
-    build_spec,
-    chain_parameters,
-    export_model,
-    settling_armature,
-)
+from vine_mujoco.physics.mjcf import export_model
+from vine_mujoco.physics.stage import Chain, Stage, chain_constants, compile_stage
 from vine_mujoco.physics.sweep import SETTLED, after_substep, settle_substeps
 
 _LENGTH_EPS = 1e-9
@@ -93,33 +85,6 @@ class SettleInfo:
     """MuJoCo steps taken."""
     converged: bool
     """Whether the tolerance was met within ``SimConfig.max_substeps``."""
-
-
-@dataclass(frozen=True)
-class _Chain:
-    """Model constants of one vine length in one pool stage (see ``VineSim._chain``)."""
-
-    params: ChainParameters
-    n: int
-    half: NDArray
-    contype: NDArray
-    conaffinity: NDArray
-    joint_armature: NDArray
-    tendon_armature: NDArray
-    edges: NDArray
-    s_joint: NDArray
-    s_end: NDArray
-
-
-def _as_slice(ids: NDArray) -> slice | NDArray:
-    """``ids`` as a slice when they are evenly spaced and increasing, else unchanged."""
-    if ids.size >= 2:
-        step = int(ids[1] - ids[0])
-        if step > 0 and np.all(np.diff(ids) == step):
-            return slice(int(ids[0]), int(ids[-1]) + 1, step)
-    elif ids.size == 1:
-        return slice(int(ids[0]), int(ids[0]) + 1)
-    return ids
 
 
 @dataclass(frozen=True)
@@ -153,6 +118,33 @@ class VineSim:
         >>> sim.step(ds=0.1, dkappa=0.02)
     """
 
+    vine: VineConfig
+    """Physical parameters."""
+    contact: str
+    """Collision geometry, ``"ends"`` or ``"chords"``."""
+    sim_config: SimConfig
+    """Numerical settings."""
+    obstacles: tuple[Obstacle, ...]
+    """The obstacles."""
+    substep_log: list[tuple[float, float, NDArray, NDArray]] | None
+    """For benchmarks: when a list, :meth:`settle` appends (length, kappa_t, qpos,
+    qacc_warmstart) at the start of every substep (the warm start is the solver's
+    starting point: a step is reproduced only with it)."""
+    _stages: dict[int, Stage]
+    """The compiled pool stages by size (see :mod:`vine_mujoco.physics.stage`)."""
+    _stage: Stage
+    """The stage the vine is in."""
+    _chains: dict[tuple[int, float], Chain]
+    """Chain constants by (stage size, length), a bounded cache."""
+    _chain_now: Chain | None
+    """The constants written into the current stage (None before the first reset)."""
+    _length: float
+    """Current length (m)."""
+    _kappa: float
+    """Current target curvature (1/m)."""
+    _contacts_current: bool
+    """Whether ``data``'s contacts belong to the current state."""
+
     def __init__(
         self,
         vine: VineConfig | None = None,
@@ -163,22 +155,17 @@ class VineSim:
         contact: str = "ends",
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
-        self.contact = contact
+        self.contact = check_contact(contact)
         self.sim_config = sim if sim is not None else SimConfig()
-        self.obstacles = as_obstacles(obstacles)
-        check_obstacles_clear_of_base(self.obstacles, self.vine.robot_radius)
-        self._stages: dict[int, dict] = {}
-        self._chains: dict[tuple[int, float], _Chain] = {}
-        self.n_pool = 0
-        self._use_stage(self._stage_for(1))
+        self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
+        self.substep_log = None
+        self._stages = {}
+        self._chains = {}
+        self._stage = self._use_stage(self._stage_for(1))
+        self._chain_now = None
         self._length = 0.0
         self._kappa = 0.0
-        self._params: ChainParameters | None = None
         self._contacts_current = False
-        self.substep_log: list[tuple[float, float, NDArray, NDArray]] | None = None
-        """For benchmarks: when a list, :meth:`settle` appends (length, kappa_t, qpos,
-        qacc_warmstart) at the start of every substep (the warm start is the solver's
-        starting point: a step is reproduced only with it)."""
         self.reset(length, kappa)
 
     # --- construction ----------------------------------------------------------------
@@ -187,167 +174,61 @@ class VineSim:
         step = self.sim_config.pool_stage
         return min(self.vine.max_segments, -(-n_segments // step) * step)
 
-    def _use_stage(self, n_pool: int) -> None:
-        """Make the ``n_pool``-segment model current (compiled on first use, then kept).
+    def _use_stage(self, n_pool: int) -> Stage:
+        """Make the ``n_pool``-segment stage current (compiled on first use, then kept).
 
-        Its ``model``, ``data`` and name lookups replace the current ones; the caller
-        puts the vine into it.
+        Its state is cleared; the caller puts the vine into it.
         """
-        if n_pool == self.n_pool:
-            return
-        if n_pool not in self._stages:
-            spec = build_spec(
-                self.vine,
-                self.obstacles,
-                self.vine.segment_length,
-                0.0,
-                self.sim_config,
-                contact=self.contact,
-                n_pool=n_pool,
-            )
-            model = spec.compile()
-            self._stages[n_pool] = self._lookup_ids(model, mujoco.MjData(model), n_pool)
-        self.__dict__.update(self._stages[n_pool])
-        # The state mj_step reads (this model has no actuators, mocap or applied forces):
-        # what mj_resetData would leave, without clearing the whole arena (37 us).
-        d = self.data
-        d.qpos[:] = 0.0
-        d.qvel[:] = 0.0
-        d.qacc_warmstart[:] = 0.0
-        d.time = 0.0
+        current = getattr(self, "_stage", None)
+        if current is not None and current.n_pool == n_pool:
+            return current
+        stage = self._stages.get(n_pool)
+        if stage is None:
+            stage = compile_stage(self.vine, self.obstacles, self.sim_config, self.contact, n_pool)
+            self._stages[n_pool] = stage
+        self._stage = stage
+        stage.clear()
+        return stage
 
-    def _lookup_ids(self, m: mujoco.MjModel, data: mujoco.MjData, n_pool: int) -> dict:
-        """The model, its data, and the ids of every named element, by name."""
-        ids: dict = {"model": m, "data": data, "n_pool": n_pool}
-        ids["_body"] = np.array([m.body(f"segment_{i}").id for i in range(n_pool)])
-        ids["_geom"] = np.array([m.geom(f"segment_{i}").id for i in range(n_pool)])
-        sphere = None
-        if self.contact == "ends":
-            sphere = np.array([m.geom(f"contact_{i}").id for i in range(n_pool)])
-        ids["_sphere"] = sphere
-        collider = ids["_geom"] if sphere is None else sphere
-        ids["_collider"] = collider
-        jnt = np.array([m.joint(f"joint_{i}").id for i in range(n_pool)])
-        ids["_jnt"] = jnt
-        ids["_qadr"] = m.jnt_qposadr[jnt]
-        ids["_dadr"] = m.jnt_dofadr[jnt]
-        tendons = np.array([m.tendon(f"bend_{i}").id for i in range(n_pool - 1)], dtype=int)
-        ids["_tendon"] = tendons
-        adr = m.tendon_adr[tendons] if tendons.size else np.zeros(0, dtype=int)
-        # Each bend_i wraps joint_i then joint_{i+1} (see mjcf.build_spec).
-        ids["_wrap_a"] = adr
-        ids["_wrap_b"] = adr + 1
-        tip_body = m.body("tip").id
-        ids["_tip_body"] = tip_body
-        qadr = ids["_qadr"]
-        # The chain is built in order, so the joint angles are contiguous (read as a slice
-        # on the hot path and by vine_mujoco.physics.sweep from ``_q0``).
-        if np.any(np.diff(qadr) != 1):
-            raise RuntimeError("vine joints are not contiguous in the compiled model")
-        ids["_q0"] = int(qadr[0])
-        ids["_body_w"] = _as_slice(ids["_body"])  # for writes; _body stays for reads
-        ids["_qadr_w"] = _as_slice(qadr)
-        ids["_tip_site"] = m.site("tip").id
-        # ids only written by _apply (growth): evenly spaced, so kept as slices
-        written = (
-            "_geom",
-            "_sphere",
-            "_collider",
-            "_jnt",
-            "_dadr",
-            "_tendon",
-            "_wrap_a",
-            "_wrap_b",
-        )
-        for name in written:
-            if ids[name] is not None:
-                ids[name] = _as_slice(ids[name])
-        ids["_seg_of_geom"] = {int(g): i for i, g in enumerate(collider)}
-        ids["_obstacle_of_geom"] = {
-            m.geom(f"obstacle_{k}").id: k for k in range(len(self.obstacles))
-        }
-        ids["_contype"] = int(m.geom_contype[collider[0]])
-        ids["_conaffinity"] = int(m.geom_conaffinity[collider[0]])
-        # obstacle centres and safe radii (m), for vine_mujoco.physics.sweep
-        centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
-        reach = [o.radius + self.vine.robot_radius for o in self.obstacles]
-        ids["_ox"], ids["_oy"] = centers[:, 0].copy(), centers[:, 1].copy()
-        ids["_oreach"] = np.array(reach, dtype=float)
-        # workspace of vine_mujoco.physics.sweep: collision points at two configurations, a flag
-        ids["_work"] = (np.zeros((2 * n_pool, 2)), np.zeros((2 * n_pool, 2)), np.zeros(1, np.int64))
-        # for the compiled settle (None: the substep loop stays in Python)
-        loop = direct_status()
-        lib = loop.direct
-        ids["_settle_loop"] = loop
-        ids["_direct"] = None
-        if lib is not None:
-            ids["_direct"] = (
-                lib.guard,
-                lib.mj_step,
-                lib.mj_kinematics,
-                m._address,
-                data._address,
-                lib.ncon_view(data),
-            )
-        return ids
-
-    def _chain(self, length: float) -> _Chain:
+    def _chain(self, length: float) -> Chain:
         """The model constants of a vine of ``length`` in the current stage (cached).
 
         Lengths repeat (a vine grows in equal steps, planners revisit states), so the
         per-segment arrays are computed once per stage and length.
         """
-        key = (self.n_pool, round(length, 9))
+        key = (self._stage.n_pool, round(length, 9))
         chain = self._chains.get(key)
         if chain is None:
             if len(self._chains) >= _CHAIN_CACHE_SIZE:
                 self._chains.clear()
-            p = chain_parameters(length, 0.0, self.vine, self.n_pool)
-            n = int(np.count_nonzero(p.active))
-            joint_armature, tendon_armature = settling_armature(p, self.sim_config)
-            chain = _Chain(
-                params=p,
-                n=n,
-                half=0.5 * p.edges,
-                contype=np.where(p.active, self._contype, 0),
-                conaffinity=np.where(p.active, self._conaffinity, 0),
-                joint_armature=joint_armature,
-                tendon_armature=tendon_armature,
-                edges=p.edges[:n].copy(),
-                s_joint=np.concatenate([[0.0], np.cumsum(p.edges[: n - 1])]),
-                s_end=np.cumsum(p.edges[:n]),
-            )
+            chain = chain_constants(self._stage, length, self.vine, self.sim_config)
             self._chains[key] = chain
         return chain
 
-    def _apply(self, chain: _Chain) -> None:
+    def _apply(self, chain: Chain) -> None:
         """Write the per-segment constants of ``chain`` into the compiled model.
 
         The rest angles follow the current target curvature (``kappa_t w_i``).
         """
-        m, p = self.model, chain.params
-        m.body_pos[self._body_w, 0] = p.offsets
-        m.body_pos[self._tip_body, 0] = p.tip_offset
-        m.geom_size[self._geom, 1] = chain.half
-        m.geom_pos[self._geom, 0] = chain.half
-        if self._sphere is not None:
-            m.geom_pos[self._sphere, 0] = p.edges
-        m.geom_contype[self._collider] = chain.contype
-        m.geom_conaffinity[self._collider] = chain.conaffinity
-        m.jnt_stiffness[self._jnt] = p.joint_stiffness
-        m.dof_armature[self._dadr] = chain.joint_armature
-        m.qpos_spring[self._qadr_w] = self._kappa * p.weights
-        if self.n_pool > 1:
-            m.tendon_stiffness[self._tendon] = p.tendon_stiffness
-            m.tendon_armature[self._tendon] = chain.tendon_armature
-            m.wrap_prm[self._wrap_a] = p.tendon_coef[:, 0]
-            m.wrap_prm[self._wrap_b] = p.tendon_coef[:, 1]
-        self._params = p
-        self._n = chain.n
-        # active segment lengths, arc position of each active joint and segment end
-        self._edges = chain.edges
-        self._s_joint = chain.s_joint
-        self._s_end = chain.s_end
+        st, p = self._stage, chain.params
+        m = st.model
+        m.body_pos[st.body_w, 0] = p.offsets
+        m.body_pos[st.tip_body, 0] = p.tip_offset
+        m.geom_size[st.geom, 1] = chain.half
+        m.geom_pos[st.geom, 0] = chain.half
+        if st.sphere is not None:
+            m.geom_pos[st.sphere, 0] = p.edges
+        m.geom_contype[st.collider] = chain.contype
+        m.geom_conaffinity[st.collider] = chain.conaffinity
+        m.jnt_stiffness[st.jnt] = p.joint_stiffness
+        m.dof_armature[st.dadr] = chain.joint_armature
+        m.qpos_spring[st.qadr_w] = self._kappa * p.weights
+        if st.n_pool > 1:
+            m.tendon_stiffness[st.tendon] = p.tendon_stiffness
+            m.tendon_armature[st.tendon] = chain.tendon_armature
+            m.wrap_prm[st.wrap_a] = p.tendon_coef[:, 0]
+            m.wrap_prm[st.wrap_b] = p.tendon_coef[:, 1]
+        self._chain_now = chain
 
     # --- state -----------------------------------------------------------------------
     def reset(self, length: float, kappa: float = 0.0) -> SettleInfo:
@@ -358,7 +239,7 @@ class VineSim:
         self._use_stage(self._stage_for(segments_for_length(length, self.vine.segment_length)))
         self._apply(self._chain(length))
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[self._qadr] = kappa * self._params.weights
+        self.data.qpos[self._stage.qadr] = kappa * self._chain_now.params.weights
         mujoco.mj_kinematics(self.model, self.data)
         self._check_start_clear()
         return self.settle()
@@ -396,7 +277,7 @@ class VineSim:
         self._length, self._kappa = state.length, state.kappa_target
         self._apply(self._chain(state.length))
         self.data.qpos[:] = 0.0
-        self.data.qpos[self._qadr[:n]] = np.asarray(state.qpos)[:n]
+        self.data.qpos[self._stage.qadr[:n]] = np.asarray(state.qpos)[:n]
         self.data.qvel[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
         self._contacts_current = True
@@ -422,10 +303,11 @@ class VineSim:
             q = self.joint_angles()
             self._use_stage(self._stage_for(need))
             self._apply(self._chain(self._length))
-            self.data.qpos[self._qadr[:old_n]] = q
+            self.data.qpos[self._stage.qadr[:old_n]] = q
         chain = self._chain(new_length)
         if chain.n > old_n:
-            self.data.qpos[self._q0 + old_n : self._q0 + chain.n] = (
+            q0 = self._stage.q0
+            self.data.qpos[q0 + old_n : q0 + chain.n] = (
                 self._kappa * chain.params.weights[old_n : chain.n]
             )
         self._apply(chain)
@@ -440,9 +322,14 @@ class VineSim:
     def set_target_curvature(self, kappa: float) -> None:
         """Set the target curvature kappa_t of the whole body (1/m; does not settle)."""
         kappa = check_finite("kappa", kappa)
-        assert self._params is not None
+        if abs(kappa) > self.vine.max_curvature:
+            limit = self.vine.max_curvature
+            raise ValueError(
+                f"kappa must be in [-{limit:.4g}, {limit:.4g}] 1/m (a segment of "
+                f"{self.vine.segment_length:g} m turns by at most pi), got {kappa!r}"
+            )
         self._kappa = kappa
-        self.model.qpos_spring[self._qadr_w] = kappa * self._params.weights
+        self._stage.model.qpos_spring[self._stage.qadr_w] = kappa * self._chain_now.params.weights
 
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest until the vine reaches its quasi-static equilibrium.
@@ -469,32 +356,33 @@ class VineSim:
         tol = cfg.tolerance / m.opt.timestep
         log = self.substep_log
         # what vine_mujoco.physics.sweep.check_substep needs besides the state (both paths)
+        st, ch = self._stage, self._chain_now
         check = (
-            self._q0,
-            self._edges,
-            self._s_joint,
-            self._s_end,
-            self._ox,
-            self._oy,
-            self._oreach,
+            st.q0,
+            ch.edges,
+            ch.s_joint,
+            ch.s_end,
+            st.ox,
+            st.oy,
+            st.oreach,
             cfg.max_penetration,
             self.contact == "chords",
-            *self._work,
+            *st.work,
         )
-        if self._direct is not None and log is None:
+        if st.direct is not None and log is None:
             k, converged, failed = settle_substeps(
-                *self._direct, qpos, qvel, tol, cfg.max_substeps, *check
+                *st.direct, qpos, qvel, tol, cfg.max_substeps, *check
             )
             self._contacts_current = converged
             if failed:
-                raise self._settle_loop.direct.error()
+                raise st.settle_loop.direct.error()
             return SettleInfo(k, converged)
         # The same loop in Python (a bench logging substeps, or no trusted direct calls).
         if log is None:
-            warn_python_loop(self._settle_loop.reason)
+            warn_python_loop(st.settle_loop.reason)
         q_start = qpos.copy()
         qvel[:] = 0.0
-        self._work[2][0] = 0  # no points handed on into the first substep
+        st.work[2][0] = 0  # no points handed on into the first substep
         converged = False
         k = 0
         for k in range(1, cfg.max_substeps + 1):  # noqa: B007
@@ -518,7 +406,7 @@ class VineSim:
 
         A settle that logs substeps (:attr:`substep_log`) always runs the Python loop.
         """
-        return self._settle_loop.loop, self._settle_loop.reason
+        return self._stage.settle_loop.loop, self._stage.settle_loop.reason
 
     def ramp_target_curvature(self, kappa: float, steps: int = 20) -> list[SettleInfo]:
         """Quasi-static continuation: ramp kappa_t to ``kappa`` in ``steps`` equal increments.
@@ -543,6 +431,21 @@ class VineSim:
 
     # --- queries ---------------------------------------------------------------------
     @property
+    def model(self) -> mujoco.MjModel:
+        """The compiled model of the current pool stage."""
+        return self._stage.model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """Its data."""
+        return self._stage.data
+
+    @property
+    def n_pool(self) -> int:
+        """Segments in the current pool stage."""
+        return self._stage.n_pool
+
+    @property
     def length(self) -> float:
         """Current length s (m)."""
         return self._length
@@ -555,29 +458,29 @@ class VineSim:
     @property
     def n_segments(self) -> int:
         """Number of active segments."""
-        return self._n
+        return self._chain_now.n
 
     def joint_angles(self) -> NDArray[np.float64]:
         """Angles q_i of the active joints (rad), base first."""
-        return self.data.qpos[self._q0 : self._q0 + self.n_segments].copy()
+        q0 = self._stage.q0
+        return self.data.qpos[q0 : q0 + self.n_segments].copy()
 
     def curvatures(self) -> NDArray[np.float64]:
         """Discrete curvature ``q_i / w_i`` at each active joint (1/m), base first."""
-        assert self._params is not None
         n = self.n_segments
-        return self.data.qpos[self._qadr[:n]] / self._params.weights[:n]
+        return self.data.qpos[self._stage.qadr[:n]] / self._chain_now.params.weights[:n]
 
     def points(self) -> NDArray[np.float64]:
         """Backbone points: each active segment's start, then the tip; shape (n + 1, 2)."""
         n = self.n_segments
         pts = np.empty((n + 1, 2))
-        pts[:n] = self.data.xpos[self._body[:n], :2]
-        pts[n] = self.data.site_xpos[self._tip_site, :2]
+        pts[:n] = self.data.xpos[self._stage.body[:n], :2]
+        pts[n] = self.data.site_xpos[self._stage.tip_site, :2]
         return pts
 
     def tip(self) -> NDArray[np.float64]:
         """Tip position (x, y) in metres."""
-        return self.data.site_xpos[self._tip_site, :2].copy()
+        return self.data.site_xpos[self._stage.tip_site, :2].copy()
 
     def tip_heading(self) -> float:
         """Heading of the tip segment (rad from +x toward +y)."""
@@ -597,7 +500,11 @@ class VineSim:
         if d.ncon == 0:
             return out
         con = d.contact
-        seg_of, ob_of, efc_force = self._seg_of_geom, self._obstacle_of_geom, d.efc_force
+        seg_of, ob_of, efc_force = (
+            self._stage.seg_of_geom,
+            self._stage.obstacle_of_geom,
+            d.efc_force,
+        )
         rows = zip(
             con.geom.tolist(),
             con.dist.tolist(),

@@ -40,6 +40,7 @@ from threadpoolctl import ThreadpoolController
 
 from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig, check_finite, check_positive
 from vine_mujoco.config.physical import CONTACT_FORMS, check_contact, contact_record
+from vine_mujoco.reference.kinematics import planar_tip
 
 _BLAS: list[ThreadpoolController] = []
 
@@ -129,6 +130,30 @@ def _arc_step_derivative(kappas: NDArray, delta: float) -> NDArray:
         (us * np.sin(us) - (1.0 - np.cos(us))) / us**2,
     )
     return delta**2 * np.stack([dsx, dsy], axis=1)
+
+
+def backbone_at(
+    arc_lengths: NDArray, kappa: float, kappas: NDArray | None, length: float
+) -> NDArray:
+    """Points at ``arc_lengths`` along the analytic vine (its forward kinematics).
+
+    ``kappas`` is the optimiser's piecewise-constant curvature (N equal arcs over
+    ``length``, whose ends :func:`segment_ends` gives), or None for the free
+    constant-curvature arc (Eq. 2).
+    """
+    if kappas is None:
+        return planar_tip(arc_lengths, kappa)
+    n = kappas.size
+    delta = length / n
+    ends, headings = segment_ends(kappas, delta)
+    i = np.minimum((arc_lengths / delta).astype(int), n - 1)
+    t = arc_lengths - i * delta
+    k = kappas[i]
+    local = planar_tip(t, k)
+    c, s = np.cos(headings[i]), np.sin(headings[i])
+    return ends[i] + np.stack(
+        [c * local[:, 0] - s * local[:, 1], s * local[:, 0] + c * local[:, 1]], 1
+    )
 
 
 def segment_ends_jacobian(kappas: NDArray[np.float64], delta: float) -> tuple[NDArray, NDArray]:

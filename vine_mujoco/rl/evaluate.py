@@ -22,8 +22,8 @@ from vine_mujoco.config.task import NavConfig, check_goal
 from vine_mujoco.config.task import scenario as get_scenario
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.goals import sample_goals
-from vine_mujoco.envs.nav import VineNavEnv, reward_terms
-from vine_mujoco.rl.planning import HOLD, PlannerPolicy, PlanTable, cached_search
+from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.rl.planning import PlannerPolicy, cached_search
 from vine_mujoco.rl.policies import Policy, make_policy
 
 
@@ -75,36 +75,6 @@ def resolve_policy(
     if name != "planner":
         return make_policy(name, seed, env=VineNavEnv.from_config(config))
     return PlannerPolicy(cached_search(config, max_steps, cache_dir, progress=True))
-
-
-def planner_episode(
-    table: PlanTable, config: NavConfig, goal: NDArray, max_steps: int
-) -> dict[str, Any]:
-    """The planner's episode to ``goal`` from the search table (no simulation needed).
-
-    Unreachable goals: the planner goes to the node nearest the goal and holds there.
-    """
-    node = int(table.goal_nodes(goal[None, :], max_steps)[0])
-    success = node >= 0
-    if not success:
-        node = int(table.nearest_nodes(goal[None, :], max_steps)[0])
-    path = table.path(node)
-    d = np.linalg.norm(table.tip[path] - goal, axis=1)
-    ret = sum(sum(reward_terms(float(x), config)) for x in d[1:])
-    steps = len(path) - 1
-    if not success:
-        ret += (max_steps - steps) * sum(reward_terms(float(d[-1]), config))
-        steps = max_steps
-    actions = table.actions_to(node) + [HOLD] * (steps - (len(path) - 1))
-    return {
-        "goal": [float(goal[0]), float(goal[1])],
-        "success": success,
-        "steps": steps,
-        "return": float(ret),
-        "final_distance_m": float(d[-1]),
-        "actions": actions,
-        "distances": [float(x) for x in d] + [float(d[-1])] * (steps - (len(path) - 1)),
-    }
 
 
 def summarize(episodes: list[dict], reachable: NDArray[np.bool_]) -> dict[str, Any]:
@@ -190,8 +160,7 @@ def evaluate(
     env = VineNavEnv.from_config(config)
     act: Policy | None = None if policy == "planner" else make_policy(policy, seed, env=env)
     table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=progress)
-    if act is None:
-        act = PlannerPolicy(table)
+    planner = PlannerPolicy(table)
     bar = None
     if progress:
         from tqdm import tqdm
@@ -200,8 +169,10 @@ def evaluate(
     runs, plans = [], []
     try:
         for i, g in enumerate(goal_list):
-            runs.append(run_episode(env, act, g, seed + i, max_steps))
-            plans.append(planner_episode(table, config, g, max_steps))
+            # the planner's plan replayed through the same episode loop (a plan from the
+            # start state; an unreachable goal: to the nearest node, then hold)
+            plans.append(run_episode(env, planner, g, seed + i, max_steps))
+            runs.append(plans[-1] if act is None else run_episode(env, act, g, seed + i, max_steps))
             if bar is not None:
                 bar.update(1)
     finally:

@@ -34,6 +34,7 @@ import mujoco
 import numpy as np
 
 from vine_mujoco.config import PAPER_OBSTACLE
+from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.physics.libmujoco import COMPILED, direct
 from vine_mujoco.physics.sim import VineSim, VineState
@@ -90,27 +91,48 @@ def compiled_settle() -> bool:
 def _steps(
     env: VineNavEnv, obstacles: tuple, steps: int, seed: int, sim: VineSim | None
 ) -> list[tuple]:
-    """The bench trajectory on ``env`` (see :func:`_trajectory`); ``sim``: time bare steps."""
+    """The bench trajectory on ``env`` (see :func:`_trajectory`); ``sim``: time bare steps.
+
+    Episodes of at most 100 steps through the package's one episode loop
+    (:func:`~vine_mujoco.envs.episodes.run_episode`), the first reset seeded, each ending
+    at the goal or at ``s_max``; a policy bends left and grows until the vine touches an
+    obstacle, then acts at random, and each env step is timed where it is taken.
+    """
     rng = np.random.default_rng(seed)
-    env.reset(seed=seed)
-    records, in_contact, n_episode = [], False, 0
-    for _ in range(steps):
-        action = 1 if obstacles and not in_contact else int(rng.integers(6))
+    records: list[tuple] = []
+    touched = [False]
+
+    def policy(obs: np.ndarray, env: VineNavEnv) -> int:
+        return 1 if obstacles and not touched[0] else int(rng.integers(6))
+
+    def timed_step(env: VineNavEnv, action: int) -> tuple:
         if sim is not None:
             before = (sim.get_state(), sim.data.qacc_warmstart.copy())
         t0, c0 = time.perf_counter(), time.thread_time()
-        _, _, terminated, _, info = env.step(action)
+        out = env.step(action)
         elapsed, cpu = time.perf_counter() - t0, time.thread_time() - c0
-        in_contact = bool(info["contacts"])
-        timed = not obstacles or in_contact
+        info = out[4]
+        touched[0] = bool(info["contacts"])
+        timed = not obstacles or touched[0]
         bare = repeated = 0.0
         if sim is not None and timed:
             bare, repeated = _time_bare(sim, before, info["substeps"])
         records.append((timed, elapsed, info["substeps"], bare, repeated, cpu))
-        n_episode += 1
-        if terminated or n_episode >= 100 or env._s >= env.config.s_max:
-            env.reset()
-            n_episode, in_contact = 0, False
+        return out
+
+    first = True
+    while len(records) < steps:
+        touched[0] = False
+        run_episode(
+            env,
+            policy,
+            None,
+            seed if first else None,
+            min(100, steps - len(records)),
+            step=timed_step,
+            stop=lambda e, info: e.length >= e.config.s_max,
+        )
+        first = False
     return records
 
 

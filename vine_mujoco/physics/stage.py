@@ -1,0 +1,229 @@
+"""Pool stages of the MuJoCo vine: compiled models and the per-length chain constants.
+
+A MuJoCo step costs the whole segment pool, active or not, so
+:class:`~vine_mujoco.physics.sim.VineSim` holds models of 8, 16, ... segments (up to
+``VineConfig.max_segments``; ``SimConfig.pool_stage``), each a :class:`Stage` compiled on
+first use and kept, and steps the smallest that holds the vine. A :class:`Stage` is the
+model, its data and the ids of its named elements (``segment_i``, ``joint_i``,
+``bend_i``, ``contact_i``, ``obstacle_k``, ``tip``), found by name once. A
+:class:`Chain` is what growth writes into a stage for one vine length (segment lengths,
+stiffnesses, armatures, tendon coefficients), computed once per stage and length.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.config import Obstacle, SimConfig, VineConfig
+from vine_mujoco.physics.libmujoco import DirectStatus
+from vine_mujoco.physics.libmujoco import status as direct_status
+from vine_mujoco.physics.mjcf import (
+    ChainParameters,
+    build_spec,
+    chain_parameters,
+    settling_armature,
+)
+
+Ids = slice | NDArray[np.int64]
+"""Element ids: a slice when evenly spaced (cheaper writes), else an array."""
+
+
+def as_slice(ids: NDArray) -> slice | NDArray:
+    """``ids`` as a slice when they are evenly spaced and increasing, else unchanged."""
+    if ids.size >= 2:
+        step = int(ids[1] - ids[0])
+        if step > 0 and np.all(np.diff(ids) == step):
+            return slice(int(ids[0]), int(ids[-1]) + 1, step)
+    elif ids.size == 1:
+        return slice(int(ids[0]), int(ids[0]) + 1)
+    return ids
+
+
+@dataclass(frozen=True, eq=False)
+class Stage:
+    """One compiled pool stage: the model, its data and its elements' ids, by name."""
+
+    model: mujoco.MjModel
+    """The compiled model of ``n_pool`` segments."""
+    data: mujoco.MjData
+    """Its data."""
+    n_pool: int
+    """Segments in the pool."""
+    body: NDArray[np.int64]
+    """Body ids of ``segment_i`` (for reads)."""
+    body_w: Ids
+    """The same, for writes."""
+    geom: Ids
+    """Capsule geom ids ``segment_i``."""
+    sphere: Ids | None
+    """Contact sphere ids ``contact_i`` (``contact="ends"``), else None."""
+    collider: Ids
+    """The geoms that collide: the spheres, or the capsules."""
+    jnt: Ids
+    """Hinge ids ``joint_i``."""
+    qadr: NDArray[np.int64]
+    """Their ``qpos`` addresses (contiguous)."""
+    qadr_w: Ids
+    """The same, for writes."""
+    q0: int
+    """Address of the first vine joint in ``qpos``."""
+    dadr: Ids
+    """Their dof addresses."""
+    tendon: Ids
+    """Bending tendon ids ``bend_i``."""
+    wrap_a: Ids
+    """Wrap addresses of each ``bend_i``'s first joint (``joint_i``)."""
+    wrap_b: Ids
+    """... and of its second (``joint_{i+1}``)."""
+    tip_body: int
+    """Body id of ``tip``."""
+    tip_site: int
+    """Site id of ``tip``."""
+    seg_of_geom: dict[int, int]
+    """Segment index of each colliding geom id."""
+    obstacle_of_geom: dict[int, int]
+    """Obstacle index of each obstacle geom id."""
+    contype: int
+    """``contype`` of an active collider."""
+    conaffinity: int
+    """``conaffinity`` of an active collider."""
+    ox: NDArray[np.float64]
+    """Obstacle centres, x (m), for :mod:`vine_mujoco.physics.sweep`."""
+    oy: NDArray[np.float64]
+    """Obstacle centres, y (m)."""
+    oreach: NDArray[np.float64]
+    """Safe radii ``r_o + r_r`` (m)."""
+    work: tuple[NDArray, NDArray, NDArray]
+    """Workspace of :func:`vine_mujoco.physics.sweep.check_substep`."""
+    settle_loop: DirectStatus
+    """Which settle loop runs, and why (:mod:`vine_mujoco.physics.libmujoco`)."""
+    direct: tuple | None
+    """Arguments of the compiled settle (guard, functions, pointers, ncon view), or None."""
+
+    def clear(self) -> None:
+        """Zero the state ``mj_step`` reads (what ``mj_resetData`` leaves, without its 37 us).
+
+        The model has no actuators, mocap (but the goal, not stepped) or applied forces.
+        """
+        d = self.data
+        d.qpos[:] = 0.0
+        d.qvel[:] = 0.0
+        d.qacc_warmstart[:] = 0.0
+        d.time = 0.0
+
+
+def compile_stage(
+    vine: VineConfig,
+    obstacles: tuple[Obstacle, ...],
+    sim: SimConfig,
+    contact: str,
+    n_pool: int,
+) -> Stage:
+    """Build and compile the ``n_pool``-segment model and look up its elements by name."""
+    spec = build_spec(
+        vine, obstacles, vine.segment_length, 0.0, sim, contact=contact, n_pool=n_pool
+    )
+    m = spec.compile()
+    data = mujoco.MjData(m)
+    body = np.array([m.body(f"segment_{i}").id for i in range(n_pool)])
+    geom = np.array([m.geom(f"segment_{i}").id for i in range(n_pool)])
+    sphere = None
+    if contact == "ends":
+        sphere = np.array([m.geom(f"contact_{i}").id for i in range(n_pool)])
+    collider = geom if sphere is None else sphere
+    jnt = np.array([m.joint(f"joint_{i}").id for i in range(n_pool)])
+    qadr = m.jnt_qposadr[jnt]
+    # The chain is built in order, so the joint angles are contiguous (read as a slice
+    # on the hot path and by vine_mujoco.physics.sweep from ``q0``).
+    if np.any(np.diff(qadr) != 1):
+        raise RuntimeError("vine joints are not contiguous in the compiled model")
+    tendons = np.array([m.tendon(f"bend_{i}").id for i in range(n_pool - 1)], dtype=int)
+    adr = m.tendon_adr[tendons] if tendons.size else np.zeros(0, dtype=int)
+    centers = np.array([o.center for o in obstacles], dtype=float).reshape(-1, 2)
+    loop = direct_status()
+    lib = loop.direct
+    direct = None
+    if lib is not None:
+        direct = (lib.guard, lib.mj_step, lib.mj_kinematics, m._address, data._address)
+        direct += (lib.ncon_view(data),)
+    return Stage(
+        model=m,
+        data=data,
+        n_pool=n_pool,
+        body=body,
+        body_w=as_slice(body),
+        geom=as_slice(geom),
+        sphere=None if sphere is None else as_slice(sphere),
+        collider=as_slice(collider),
+        jnt=as_slice(jnt),
+        qadr=qadr,
+        qadr_w=as_slice(qadr),
+        q0=int(qadr[0]),
+        dadr=as_slice(m.jnt_dofadr[jnt]),
+        tendon=as_slice(tendons),
+        # each bend_i wraps joint_i then joint_{i+1} (see mjcf.build_spec)
+        wrap_a=as_slice(adr),
+        wrap_b=as_slice(adr + 1),
+        tip_body=m.body("tip").id,
+        tip_site=m.site("tip").id,
+        seg_of_geom={int(g): i for i, g in enumerate(collider)},
+        obstacle_of_geom={m.geom(f"obstacle_{k}").id: k for k in range(len(obstacles))},
+        contype=int(m.geom_contype[collider[0]]),
+        conaffinity=int(m.geom_conaffinity[collider[0]]),
+        ox=centers[:, 0].copy(),
+        oy=centers[:, 1].copy(),
+        oreach=np.array([o.radius + vine.robot_radius for o in obstacles], dtype=float),
+        # collision points at two configurations, and a flag
+        work=(np.zeros((2 * n_pool, 2)), np.zeros((2 * n_pool, 2)), np.zeros(1, np.int64)),
+        settle_loop=loop,
+        direct=direct,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Chain:
+    """The model constants of one vine length in one stage (what growth writes)."""
+
+    params: ChainParameters
+    """Per-segment constants (:func:`vine_mujoco.physics.mjcf.chain_parameters`)."""
+    n: int
+    """Active segments."""
+    half: NDArray[np.float64]
+    """Half lengths of every pool segment (m)."""
+    contype: NDArray[np.int64]
+    """Collider ``contype`` (0 for inactive segments)."""
+    conaffinity: NDArray[np.int64]
+    """Collider ``conaffinity`` (0 for inactive segments)."""
+    joint_armature: NDArray[np.float64]
+    """Joint armature ``segment_mass + h^2 K``."""
+    tendon_armature: NDArray[np.float64]
+    """Tendon armature ``h^2 K``."""
+    edges: NDArray[np.float64]
+    """Lengths of the active segments (m)."""
+    s_joint: NDArray[np.float64]
+    """Arc position of each active joint (m)."""
+    s_end: NDArray[np.float64]
+    """Arc position of each active segment end (m)."""
+
+
+def chain_constants(stage: Stage, length: float, vine: VineConfig, sim: SimConfig) -> Chain:
+    """The :class:`Chain` of a vine of ``length`` in ``stage``."""
+    p = chain_parameters(length, 0.0, vine, stage.n_pool)
+    n = int(np.count_nonzero(p.active))
+    joint_armature, tendon_armature = settling_armature(p, sim)
+    return Chain(
+        params=p,
+        n=n,
+        half=0.5 * p.edges,
+        contype=np.where(p.active, stage.contype, 0),
+        conaffinity=np.where(p.active, stage.conaffinity, 0),
+        joint_armature=joint_armature,
+        tendon_armature=tendon_armature,
+        edges=p.edges[:n].copy(),
+        s_joint=np.concatenate([[0.0], np.cumsum(p.edges[: n - 1])]),
+        s_end=np.cumsum(p.edges[:n]),
+    )

@@ -29,7 +29,7 @@ test: lint
 # and a rollout video (a few minutes on 2 cores).
 demo: $(STAMP)
 	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco train --preset fixed-goal \
-		--timesteps 20000 --out runs/demo-fixed-goal
+		--timesteps 20000 --out runs/demo-fixed-goal --overwrite
 	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco evaluate \
 		--model models/agents/obstacle.zip --scenario obstacle --episodes 20 --json runs/demo-obstacle.json
 	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco render \

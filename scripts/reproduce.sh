@@ -3,23 +3,26 @@
 # evaluate every policy beside the planner (MuJoCo backend), draw the figures.
 # About 2 hours on a 2-core machine; run from the repository root after `make install`.
 # `scripts/reproduce.sh --eval-only` skips the training (evaluates the shipped agents and
-# the runs already in runs/).
+# the runs already in runs/). Training refuses run folders that already hold a run;
+# `scripts/reproduce.sh --overwrite` replaces them.
 set -euo pipefail
 export OMP_NUM_THREADS=1 MUJOCO_GL=${MUJOCO_GL:-egl}
 V=.venv/bin/vine-mujoco
 mkdir -p runs/eval
+OVERWRITE=""
+[ "${1:-}" = "--overwrite" ] && OVERWRITE="--overwrite"
 
 if [ "${1:-}" != "--eval-only" ]; then
 # Our agents (the seed in each preset; see its description) and the paper's settings.
-$V train --preset fixed-goal --out runs/fixed-goal --no-progress
-$V train --preset varying-goal --out runs/varying-goal --no-progress
+$V train --preset fixed-goal --out runs/fixed-goal --no-progress $OVERWRITE
+$V train --preset varying-goal --out runs/varying-goal --no-progress $OVERWRITE
 # the obstacle preset starts from the varying-goal agent (init_model)
 mkdir -p models/agents && cp runs/varying-goal/best_model.zip models/agents/varying-goal.zip
-$V train --preset obstacle --out runs/obstacle --no-progress
-$V train --preset paper-fixed-goal --out runs/paper-fixed-goal --no-progress
-$V train --preset paper-varying-goal --out runs/paper-varying-goal --no-progress
-$V train --preset paper-obstacle --out runs/paper-obstacle-lr0.001 --no-progress
-$V train --preset paper-obstacle --learning-rate 0.01 --out runs/paper-obstacle-lr0.01 --no-progress
+$V train --preset obstacle --out runs/obstacle --no-progress $OVERWRITE
+$V train --preset paper-fixed-goal --out runs/paper-fixed-goal --no-progress $OVERWRITE
+$V train --preset paper-varying-goal --out runs/paper-varying-goal --no-progress $OVERWRITE
+$V train --preset paper-obstacle --out runs/paper-obstacle-lr0.001 --no-progress $OVERWRITE
+$V train --preset paper-obstacle --learning-rate 0.01 --out runs/paper-obstacle-lr0.01 --no-progress $OVERWRITE
 mkdir -p models/agents
 for s in fixed-goal varying-goal obstacle; do cp runs/$s/best_model.zip models/agents/$s.zip; done
 fi

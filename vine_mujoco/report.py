@@ -23,6 +23,7 @@ import numpy as np  # noqa: E402
 
 from vine_mujoco.config import PAPER_OBSTACLE  # noqa: E402
 from vine_mujoco.config.outputs import atomic_path, check_output_dir  # noqa: E402
+from vine_mujoco.envs.episodes import run_episode  # noqa: E402
 from vine_mujoco.envs.nav import VineNavEnv  # noqa: E402
 from vine_mujoco.rl.agents import check_agent_file  # noqa: E402
 from vine_mujoco.rl.policies import make_policy  # noqa: E402
@@ -177,14 +178,18 @@ def snapshots_figure(
     """The vine at ``times`` (s) on its way to ``goal`` past the paper's obstacle."""
     env = VineNavEnv(render_mode="rgb_array", width=480, height=480, obstacles=[PAPER_OBSTACLE])
     policy = make_policy(str(model), env=env)
-    obs, _ = env.reset(seed=0, options={"goal": goal})
     at = [round(t / env.config.dt) for t in times]
-    frames, done = {}, False
-    for k in range(max(at) + 1):
-        if k in at:
-            frames[k] = env.render()  # after the goal is reached the vine stays put
-        if not done:
-            obs, _, done, _, _ = env.step(policy(obs, env))
+    frames: dict[int, np.ndarray] = {}
+    step = [0]
+
+    def snap(env: VineNavEnv, info: dict) -> None:
+        if step[0] in at:
+            frames[step[0]] = env.render()
+        step[0] += 1
+
+    run_episode(env, policy, goal, 0, max(at), on_step=snap)
+    last = env.render()  # after the goal is reached the vine stays put
+    frames = {k: frames.get(k, last) for k in at}
     env.close()
     fig, axes = plt.subplots(1, len(times), figsize=(4 * len(times), 4))
     for ax, t, k in zip(np.atleast_1d(axes), times, at, strict=True):

@@ -185,6 +185,8 @@ def _probe() -> DirectStatus:
         offset = _ncon_offset()
     except _Unavailable as exc:
         return DirectStatus(None, str(exc))
+    except AttributeError as exc:  # e.g. the bindings' struct address (_address) is gone
+        return DirectStatus(None, f"the bindings lack what the direct path reads ({exc})")
     step, kinematics = (_address(lib, name) for name in _CALLS)
     reason = (
         f"MuJoCo {version} (tested), {os.path.basename(lib._name)} as loaded by the bindings, "

@@ -20,6 +20,7 @@ from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery, VineConfig
 from vine_mujoco.config.outputs import check_output_dir, check_output_file, write_text
 from vine_mujoco.config.physical import BACKEND_ALIASES, BACKENDS, CONTACT_FORMS
 from vine_mujoco.config.task import POLICIES, SCENARIOS
+from vine_mujoco.rl.presets import list_presets
 
 INTERRUPTED = 130
 """Exit code of a command stopped by SIGINT (training: after its last checkpoint)."""
@@ -178,7 +179,11 @@ def build_parser() -> argparse.ArgumentParser:
         "that holds a run is refused unless --resume (continue it) or --overwrite (replace "
         "it); Ctrl-C stops after a checkpoint (exit code 130), --resume continues.",
     )
-    tr.add_argument("--preset", required=True, help="preset name or a YAML file")
+    tr.add_argument(
+        "--preset",
+        required=True,
+        help=f"a shipped preset ({', '.join(list_presets())}) or a YAML file of your own",
+    )
     tr.add_argument("--backend", choices=backends, default=None)
     tr.add_argument(
         "--timesteps", type=_count, default=None, help="environment steps of the whole run"

@@ -185,7 +185,10 @@ class Checkpoints(BaseCallback):
     Files in ``out/checkpoints/``: ``latest.zip``, ``latest_replay.pkl`` and
     ``latest_state.json`` (timesteps, episodes, best evaluation, training seconds),
     each written atomically, the state last: a resume checks that the state and the
-    model agree on the timesteps.
+    model agree on the timesteps. Not SB3's ``CheckpointCallback``: that one keeps every
+    checkpoint under a new name (with the replay buffer, about 30 MB each at 200,000
+    transitions) and knows nothing of the episode schedule or the best evaluation; a
+    resume needs the latest of all three, together.
 
     Args:
         out: The run folder.

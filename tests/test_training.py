@@ -264,6 +264,12 @@ BAD_PRESETS = [
     (_set("timesteps", "many"), "timesteps must be an integer"),
     (_set("env", "backend", "bullet"), "env.backend must be one of"),
     (_set("scenario", "maze"), "scenario must be one of"),
+    (_set("exploration", "initial", 0.01), "exploration.final must be <= initial"),
+    (_set("algorithm", "policy", "CnnPolicy"), "algorithm.policy must be one of ['MlpPolicy']"),
+    (_set("env", "success_reward", -5), "env.success_reward must be > 0"),
+    (_set("env", "vine", {"segment_length": 0.001}), "env.vine.segment_length must be >="),
+    (_set("eval", "max_steps", 100000), "eval.max_steps must be an integer in [1, 10000]"),
+    (_set("algorithm", "kwargs", "buffer_size", 10**11), "algorithm.kwargs.buffer_size: a replay"),
 ]
 
 
@@ -281,6 +287,9 @@ def test_malformed_yaml_preset_is_a_one_line_error(tmp_path, capsys):
     path.write_text("scenario: fixed-goal\nenv: {backend: analytic\n")
     code, err = cli(["train", "--preset", path], capsys)
     assert code == 2 and "malformed YAML" in err and len(err.strip().splitlines()) == 1
+    path.write_text("scenario: fixed-goal\nseed: 3\nseed: 4\n")  # YAML would keep the last
+    code, err = cli(["train", "--preset", path], capsys)
+    assert code == 2 and "key 'seed' given twice" in err
 
 
 def _three_action_model(path):
@@ -319,11 +328,25 @@ def _three_action_model(path):
         (["render", "--policy", "greedy", "--out", "FILE/v.mp4"], "is a file"),
         (["report", "--fixed-goal", "OTHER"], "is not an evaluate JSON"),
         (["shape", "--length", "3", "--kappa", "1e308"], "kappa must be in"),
+        (["shape", "--length", "50", "--kappa", "0.1"], "length must be <= 120 segments"),
+        (["shape", "--length", "3", "--kappa", "1", "--segments", "1023"], "segments must be"),
+        (["bench", "--steps", "10"], "--steps must be an integer >= 50"),
+        (
+            ["evaluate", "--policy", "greedy", "--goals", "INSIDE", "--episodes", "2"],
+            "episodes and",
+        ),
+        (
+            ["evaluate", "--policy", "greedy", "--scenario", "obstacle", "--goals", "INSIDE"],
+            "goals[1]: goal (1.0, 2.0) lies inside obstacles[0]",
+        ),
+        (["evaluate", "--policy", "greedy", "--goals", "FILE/.."], "is a folder"),
+        (["render", "--policy", "plannr"], "policy must be one of ['planner', 'greedy', 'random']"),
     ],
 )
 def test_bad_training_and_evaluation_input_is_a_one_line_error(tmp_path, capsys, args, message):
     bad = tmp_path / "bad.csv"
     bad.write_text("1,2,3\n")
+    (tmp_path / "inside.csv").write_text("x,y\n3,-1\n1,2\n")
     (tmp_path / "FILE").write_text("a regular file\n")
     (tmp_path / "other.json").write_text(json.dumps({"env_steps_per_s": {}}))
     if "THREE" in args:
@@ -334,6 +357,8 @@ def test_bad_training_and_evaluation_input_is_a_one_line_error(tmp_path, capsys,
         "FILE/v.mp4": tmp_path / "FILE" / "v.mp4",
         "OTHER": tmp_path / "other.json",
         "THREE": tmp_path / "three.zip",
+        "INSIDE": tmp_path / "inside.csv",
+        "FILE/..": tmp_path,
     }
     code, err = cli([subst.get(a, a) for a in args], capsys)
     assert code == 2, err
@@ -359,6 +384,18 @@ def test_a_bare_env_before_reset_raises_reset_needed():
 def test_a_fixed_goal_inside_an_obstacle_is_refused():
     with pytest.raises(ValueError, match="inside obstacles"):
         VineNavEnv(goal=(1.0, 2.3), obstacles=[(1.0, 2.0, 0.5)])
+
+
+def test_env_parameters_are_numbers_not_strings():
+    with pytest.raises(ValueError, match="goal_weight must be a finite number, got '1'"):
+        VineNavEnv(goal_weight="1")
+
+
+def test_a_fixed_goal_is_evaluated_once_by_default(tmp_path):
+    res = evaluate(
+        "greedy", scenario="fixed-goal", backend="analytic", cache_dir=tmp_path, progress=False
+    )
+    assert res["policy"]["episodes"] == 1 and res["fixed_goal"] == [1.0, 3.0]
 
 
 def test_arc_and_loop_features_match_the_closed_form_geometry():

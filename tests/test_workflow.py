@@ -46,8 +46,12 @@ def test_train_refuses_an_out_that_holds_a_run_unless_resume_or_overwrite(tmp_pa
         train(str(preset), progress=False)
     # --overwrite replaces the run's own files and keeps anything else
     (out / "notes.txt").write_text("mine")
+    (out / "checkpoints" / "mine.txt").write_text("mine too")
     train(str(preset), out=out, overwrite=True, progress=False)
     assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "checkpoints" / "mine.txt").read_text() == "mine too"
+    rows = [r.split(",")[0] for r in _rows(out / "eval.csv")[1:]]
+    assert len(rows) == len(set(rows))  # one evaluation per timestep
     lines = (out / "monitor.csv").read_text().splitlines()
     assert lines[1] == "r,l,t,is_success" and len(lines) == 2 + 3  # 3 episodes, not 6
     with pytest.raises(ValueError, match="at most one"):
@@ -113,10 +117,24 @@ def test_resume_refuses_a_run_without_a_checkpoint_or_with_another_preset(tmp_pa
     with pytest.raises(ValueError, match="no checkpoint"):
         train(str(preset), out=tmp_path / "none", resume=True, progress=False)
     train(str(preset), out=tmp_path / "r", progress=False)
-    with pytest.raises(ValueError, match="already has 300 of 300"):
+    with pytest.raises(ValueError, match="already has 300 timesteps, the budget is 300"):
         train(str(preset), out=tmp_path / "r", resume=True, progress=False)
-    with pytest.raises(ValueError, match="'seed' differs .* --seed 0"):
+    with pytest.raises(ValueError, match="seed differs .* --seed 0"):
         train(str(preset), out=tmp_path / "r", resume=True, seed=4, timesteps=400, progress=False)
+    with pytest.raises(ValueError, match="n_envs differs .* --n-envs 1"):
+        train(str(preset), out=tmp_path / "r", resume=True, n_envs=2, timesteps=400, progress=False)
+    with pytest.raises(
+        ValueError, match=r"algorithm.kwargs.learning_rate differs .* \(0.1 there, 0.5 now\)"
+    ):
+        train(
+            str(preset),
+            out=tmp_path / "r",
+            resume=True,
+            learning_rate=0.5,
+            timesteps=400,
+            progress=False,
+        )
+    assert not list((tmp_path / "r").glob("env*.monitor.csv"))  # refused before any work
 
 
 def test_a_truncated_planner_cache_is_searched_again(tmp_path):
@@ -186,3 +204,16 @@ def test_evaluate_with_an_unwritable_json_fails_before_the_work(tmp_path):
     assert res.returncode == 2 and "is a file" in res.stderr
     assert not (tmp_path / "runs").exists()  # no planner search was run
     assert time.perf_counter() - start < 60
+
+
+def test_atomic_writes_keep_the_usual_file_permissions(tmp_path):
+    import os
+    import stat
+
+    path = write_text(tmp_path / "new.txt", "x")
+    mask = os.umask(0o022)
+    os.umask(mask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask
+    path.chmod(0o640)
+    write_text(path, "y")
+    assert stat.S_IMODE(path.stat().st_mode) == 0o640  # an existing file keeps its mode

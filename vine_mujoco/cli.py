@@ -22,6 +22,8 @@ from vine_mujoco.config.physical import BACKEND_ALIASES, BACKENDS, CONTACT_FORMS
 from vine_mujoco.config.task import POLICIES, SCENARIOS
 from vine_mujoco.rl.presets import list_presets
 
+BENCH_MIN_STEPS = 50
+"""Fewest ``bench --steps``: each obstacle run must time some steps in contact."""
 INTERRUPTED = 130
 """Exit code of a command stopped by SIGINT (training: after its last checkpoint)."""
 
@@ -130,10 +132,16 @@ def build_parser() -> argparse.ArgumentParser:
         "fidelity",
         help="MuJoCo against the closed-form arc and the interaction optimiser",
         description="Free-vine sweep, segment convergence and contact sweep; writes JSON and "
-        "media/fidelity.png.",
+        "the fidelity figure.",
     )
     fid.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
-    fid.add_argument("--figure", type=Path, default=Path("media/fidelity.png"), metavar="PNG")
+    fid.add_argument(
+        "--figure",
+        type=Path,
+        default=Path("runs/fidelity.png"),
+        metavar="PNG",
+        help="the figure (default runs/fidelity.png; media/fidelity.png is the README's)",
+    )
     fid.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
     ren = sub.add_parser(
@@ -165,7 +173,12 @@ def build_parser() -> argparse.ArgumentParser:
         "(in contact), and compares the MuJoCo env step with bare mj_step.",
     )
     bench.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
-    bench.add_argument("--steps", type=int, default=2000, help="steps per configuration")
+    bench.add_argument(
+        "--steps",
+        type=int,
+        default=2000,
+        help=f"steps per configuration (>= {BENCH_MIN_STEPS})",
+    )
     bench.add_argument("--seed", type=_seed, default=0)
     bench.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
@@ -215,7 +228,12 @@ def build_parser() -> argparse.ArgumentParser:
     goals.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
     goals.add_argument("--goals", type=Path, default=None, help="CSV, one x,y per line")
     _obstacle_arg(ev)
-    ev.add_argument("--episodes", type=_count, default=100)
+    ev.add_argument(
+        "--episodes",
+        type=_count,
+        default=None,
+        help="episodes: uniform goals from --seed (default 100), or the fixed goal (default 1)",
+    )
     ev.add_argument("--max-steps", type=_count, default=200)
     ev.add_argument(
         "--seed", type=_seed, default=0, help="goal sample and resets (episode i: seed + i)"
@@ -398,8 +416,11 @@ def _cmd_report(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from vine_mujoco.validation.bench import run_bench
 
-    if args.steps < 10:
-        raise ValueError(f"steps must be an integer >= 10, got {args.steps}")
+    if args.steps < BENCH_MIN_STEPS:
+        raise ValueError(
+            f"--steps must be an integer >= {BENCH_MIN_STEPS} (the obstacle runs reach the "
+            f"obstacle after about 30 steps), got {args.steps}"
+        )
     if args.json is not None:
         check_output_file(args.json, "--json")
     report = run_bench(args.steps, args.seed, progress=not args.no_progress)
@@ -439,6 +460,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as exc:
         message = " ".join(str(exc).split())  # one line
         print(f"vine-mujoco {args.command}: error: {message}", file=sys.stderr)
+        return 2
+    except MemoryError as exc:  # e.g. a replay buffer larger than the machine
+        detail = " ".join(str(exc).split()) or "out of memory"
+        print(
+            f"vine-mujoco {args.command}: error: not enough memory ({detail}); "
+            "ask for less (e.g. a smaller algorithm.kwargs.buffer_size)",
+            file=sys.stderr,
+        )
         return 2
     except KeyboardInterrupt:
         print(f"vine-mujoco {args.command}: interrupted", file=sys.stderr)

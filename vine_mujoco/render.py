@@ -72,7 +72,7 @@ def record_rollouts(
         if bar is not None:
             bar.close()
     with atomic_path(out, name="out") as tmp:
-        if out.suffix == ".mp4":
+        if out.suffix.lower() == ".mp4":
             imageio.mimsave(tmp, np.asarray(frames), fps=fps, macro_block_size=16)
         else:
             imageio.mimsave(tmp, np.asarray(frames), duration=1000 / fps, loop=0)

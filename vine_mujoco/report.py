@@ -21,8 +21,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from vine_mujoco.config import PAPER_OBSTACLE  # noqa: E402
+from vine_mujoco.config import PAPER_OBSTACLE, VineConfig  # noqa: E402
 from vine_mujoco.config.outputs import atomic_path, check_output_dir  # noqa: E402
+from vine_mujoco.config.task import check_goal, check_goal_clear  # noqa: E402
 from vine_mujoco.envs.episodes import run_episode  # noqa: E402
 from vine_mujoco.envs.nav import VineNavEnv  # noqa: E402
 from vine_mujoco.rl.agents import check_agent_file  # noqa: E402
@@ -135,7 +136,8 @@ def fixed_goal_figure(ev: dict, out: Path) -> Path:
     axes[0].set(xlabel="time (s)", ylabel="tip-goal distance (m)", title="Distance decay")
     axes[1].set(xlabel="time (s)", ylabel="action", title="Action sequence")
     axes[1].set_yticks(range(6), ACTION_LABELS)
-    fig.suptitle(f"Fixed goal {tuple(ev['episodes'][0]['goal'])}")
+    gx, gy = ev["episodes"][0]["goal"]
+    fig.suptitle(f"Fixed goal ({gx:.2f}, {gy:.2f})")
     return _save(fig, axes, out)
 
 
@@ -230,6 +232,9 @@ def make_report(
     if snapshots is not None:
         try:
             check_agent_file(snapshots)
+            check_goal_clear(
+                check_goal(snapshot_goal), (PAPER_OBSTACLE,), VineConfig().robot_radius
+            )
         except ValueError as exc:
             raise ValueError(f"report: snapshots: {exc}") from None
     written = []

@@ -20,6 +20,16 @@ from pathlib import Path
 from typing import Any
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _umask()
+"""The process's umask when the package was imported (new files get 0o666 & ~umask)."""
+
+
 def _first_existing(path: Path) -> Path:
     p = path
     while not p.exists():
@@ -62,7 +72,7 @@ def check_output_file(
             cannot be created or written.
     """
     path = Path(path)
-    if suffixes is not None and path.suffix not in suffixes:
+    if suffixes is not None and path.suffix.lower() not in suffixes:
         raise ValueError(f"{name} must end in one of {tuple(suffixes)}, got {str(path)!r}")
     if path.is_dir():
         raise ValueError(f"{name}: {str(path)!r} is a directory")
@@ -77,7 +87,8 @@ def atomic_path(path: str | Path, name: str = "output") -> Iterator[Path]:
     """A temporary path beside ``path`` (same suffix) that replaces it on success.
 
     Write the file at the yielded path; when the block ends without an exception the
-    file is renamed over ``path`` (atomic on POSIX), else it is removed.
+    file is renamed over ``path`` (atomic on POSIX) with the target's permissions (a new
+    file: 0666 less the umask), else it is removed.
 
     Raises:
         ValueError: If the folder cannot be created or the file cannot be written or
@@ -95,6 +106,10 @@ def atomic_path(path: str | Path, name: str = "output") -> Iterator[Path]:
     tmp_path = Path(tmp)
     try:
         yield tmp_path
+        # mkstemp makes the file private (0600); give it the target's mode, or a new
+        # file's (0666 less the umask), as a plain open() would
+        mode = path.stat().st_mode & 0o777 if path.exists() else 0o666 & ~_UMASK
+        os.chmod(tmp_path, mode)
         os.replace(tmp_path, path)
     except OSError as exc:
         tmp_path.unlink(missing_ok=True)

@@ -19,9 +19,16 @@ from typing import Any
 from vine_mujoco.config.checks import (
     check_finite,
     check_int_at_least,
+    check_int_in,
     check_positive,
 )
 
+MAX_SEGMENTS = 120
+"""Most segments of a vine: the largest count the fidelity study validates (``vine-mujoco
+fidelity``'s convergence). Beyond it the MuJoCo chain's settling, one Newton step
+without contact, drifts from the exact equilibrium (``vine-mujoco shape --kappa 0.1``:
+0.3 mm at 100 segments over 8 m, 11 mm at 188 over 15 m), and MuJoCo's MJCF nesting
+ends at 1,023 bodies."""
 WORLD_BOUND = 10.0
 """Goals and obstacle centres must lie within |x|, |y| <= WORLD_BOUND (m)."""
 BACKENDS = ("mujoco", "analytic")
@@ -158,6 +165,12 @@ class VineConfig:
                 f"segment_length must be <= max_length ({self.max_length}), "
                 f"got {self.segment_length}"
             )
+        if self.max_segments > MAX_SEGMENTS:
+            raise ValueError(
+                f"segment_length must be >= max_length / {MAX_SEGMENTS} = "
+                f"{self.max_length / MAX_SEGMENTS:.4g} m (at most {MAX_SEGMENTS} segments), "
+                f"got {self.segment_length}"
+            )
 
     @property
     def max_segments(self) -> int:
@@ -250,7 +263,15 @@ class ShapeQuery:
             self, "obstacles", check_obstacles(self.obstacles, self.vine.robot_radius)
         )
         if self.segments is not None:
-            object.__setattr__(self, "segments", check_int_at_least("segments", self.segments, 1))
+            object.__setattr__(
+                self, "segments", check_int_in("segments", self.segments, 1, MAX_SEGMENTS)
+            )
+        if self.n_segments > MAX_SEGMENTS:
+            raise ValueError(
+                f"length must be <= {MAX_SEGMENTS} segments of {self.vine.segment_length:g} m "
+                f"= {MAX_SEGMENTS * self.vine.segment_length:g} m (or give fewer --segments), "
+                f"got {self.length}"
+            )
         object.__setattr__(self, "ramp_steps", check_int_at_least("ramp_steps", self.ramp_steps, 1))
         limit = math.pi * self.n_segments / self.length  # a segment turns by at most pi
         if abs(self.kappa) > limit:

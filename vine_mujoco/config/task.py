@@ -188,7 +188,7 @@ class NavConfig:
             raise ValueError(f"kappa0 must be in [-{self.kappa_max}, {self.kappa_max}], got {k0}")
         object.__setattr__(self, "kappa0", k0)
         object.__setattr__(
-            self, "success_reward", check_finite("success_reward", self.success_reward)
+            self, "success_reward", check_positive("success_reward", self.success_reward)
         )
         if self.distance_reward not in DISTANCE_REWARDS:
             raise ValueError(

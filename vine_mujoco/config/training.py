@@ -117,8 +117,8 @@ class AlgorithmConfig:
 
     name: Literal["DQN"] = "DQN"
     """The Stable-Baselines3 algorithm (one of :data:`ALGORITHMS`)."""
-    policy: str = "MlpPolicy"
-    """SB3's policy name."""
+    policy: Literal["MlpPolicy"] = "MlpPolicy"
+    """SB3's policy name (the observation is a vector: ``MlpPolicy``)."""
     net_arch: tuple[int, ...] = (64, 64)
     """Hidden layer sizes of the network (SB3's ``policy_kwargs.net_arch``)."""
     features: Literal["raw", "arc", "loop"] = "raw"
@@ -137,6 +137,8 @@ class AlgorithmConfig:
     def __post_init__(self) -> None:
         if self.name not in ALGORITHMS:
             raise ValueError(f"name must be one of {ALGORITHMS}, got {self.name!r}")
+        if self.policy != "MlpPolicy":
+            raise ValueError(f"policy must be 'MlpPolicy', got {self.policy!r}")
         if self.features not in FEATURES:
             raise ValueError(f"features must be one of {FEATURES}, got {self.features!r}")
         if not self.net_arch:
@@ -166,6 +168,8 @@ class ExplorationConfig:
     def __post_init__(self) -> None:
         object.__setattr__(self, "initial", check_probability("initial", self.initial))
         object.__setattr__(self, "final", check_probability("final", self.final))
+        if self.final > self.initial:
+            raise ValueError(f"final must be <= initial ({self.initial}), got {self.final}")
         if (self.per_episode is None) == (self.fraction is None):
             raise ValueError("per_episode or fraction: give exactly one")
         if self.per_episode is not None:
@@ -213,7 +217,7 @@ class EvalConfig:
     def __post_init__(self) -> None:
         check_int_at_least("frequency", self.frequency, 1)
         check_int_at_least("episodes", self.episodes, 1)
-        check_int_at_least("max_steps", self.max_steps, 1)
+        check_int_in("max_steps", self.max_steps, 1, 10_000)
         check_int_at_least("seed", self.seed, 0)
 
 

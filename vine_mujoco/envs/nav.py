@@ -169,7 +169,9 @@ class VineNavEnv(gym.Env):
     [-4, 4] (``reachable_goals_only`` keeps goals that an arc's tip gets within d_max of,
     clear of obstacles), or from the training ``curriculum`` (off by default); each step
     it is relocated with probability ``goal_change_prob``. ``reset(options={"goal": (x,
-    y), "obstacles": [(x, y, r)]})`` sets them for one episode. ``step`` before the first
+    y), "obstacles": [(x, y, r)]})`` sets them for one episode (a goal inside an
+    obstacle's safe circle is accepted there and simply unreachable, as in the uniform
+    evaluation sets; a fixed ``goal`` there is refused). ``step`` before the first
     ``reset`` raises Gymnasium's ``ResetNeeded``. Registered as ``vine_mujoco/VineNav-v0``
     with 100 steps.
 

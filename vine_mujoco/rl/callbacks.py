@@ -116,6 +116,10 @@ class GoalSetEval(BaseCallback):
         self.config, self.goals, self.freq, self.max_steps = config, goals, freq, max_steps
         self.out, self.seed = out, seed
         self.best = tuple(best)
+        self.last_timesteps = -1
+        """Timesteps of the last completed evaluation (-1: none yet)."""
+        self.should_stop = lambda: False
+        """Checked between episodes: True abandons the evaluation (e.g. after SIGTERM)."""
         self._next = freq
 
     def _on_training_start(self) -> None:
@@ -129,17 +133,22 @@ class GoalSetEval(BaseCallback):
         self.evaluate()
         return True
 
-    def evaluate(self) -> dict[str, float]:
-        """Evaluate the current model; save it if it is the best so far."""
+    def evaluate(self) -> dict[str, float] | None:
+        """Evaluate the current model; save it if it is the best so far.
+
+        Returns:
+            The ``eval.csv`` row, or None when :attr:`should_stop` abandoned it.
+        """
         model = self.model
 
         def act(obs: np.ndarray, env: VineNavEnv) -> int:
             return int(model.predict(obs, deterministic=True)[0])
 
-        eps = [
-            run_episode(self.env, act, g, self.seed + i, self.max_steps)
-            for i, g in enumerate(self.goals)
-        ]
+        eps = []
+        for i, g in enumerate(self.goals):
+            if self.should_stop():
+                return None
+            eps.append(run_episode(self.env, act, g, self.seed + i, self.max_steps))
         rate = float(np.mean([e["success"] for e in eps]))
         steps = float(np.mean([e["steps"] for e in eps]))
         row = {
@@ -151,6 +160,7 @@ class GoalSetEval(BaseCallback):
         self.logger.record("eval/success_rate", rate)
         self.logger.record("eval/mean_steps", steps)
         append_csv_row(self.out / "eval.csv", row)
+        self.last_timesteps = model.num_timesteps
         if (rate, -steps) > self.best:
             self.best = (rate, -steps)
             save_model(model, self.out / "best_model.zip")

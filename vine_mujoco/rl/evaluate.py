@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import Obstacle
 from vine_mujoco.config.checks import check_int_at_least
-from vine_mujoco.config.task import NavConfig, check_goal
+from vine_mujoco.config.task import NavConfig, check_goal, check_goal_clear
 from vine_mujoco.config.task import scenario as get_scenario
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.goals import sample_goals
@@ -34,6 +34,8 @@ def read_goals(path: str | Path) -> NDArray[np.float64]:
         ValueError: If the file is missing, empty or has a malformed line.
     """
     path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"goals: {str(path)!r} is a folder, not a CSV file")
     if not path.is_file():
         raise ValueError(f"goals: file {str(path)!r} does not exist")
     goals = []
@@ -103,7 +105,7 @@ def evaluate(
     goal: tuple[float, float] | None = None,
     obstacles: tuple[Obstacle, ...] | list | None = None,
     goals: NDArray | None = None,
-    episodes: int = 100,
+    episodes: int | None = None,
     max_steps: int = 200,
     seed: int = 0,
     backend: str = "mujoco",
@@ -118,8 +120,10 @@ def evaluate(
         scenario: One of :data:`SCENARIOS`, or None with explicit goal/obstacles.
         goal: A fixed goal (overrides the scenario's).
         obstacles: Obstacles (override the scenario's).
-        goals: Explicit goals, one episode each (overrides ``episodes``).
-        episodes: Number of episodes (goals sampled from ``seed`` unless fixed).
+        goals: Explicit goals, one episode each (then ``episodes`` must be None); a goal
+            inside an obstacle's safe circle is refused.
+        episodes: Number of episodes: goals sampled from ``seed`` (default 100), or the
+            fixed goal repeated (default 1: its episode is deterministic).
         max_steps: Episode limit (200 in the paper's evaluations).
         seed: Seeds the goal sample and each episode's reset (``seed + i``).
         backend: Simulator backend (``mujoco`` for every reported number).
@@ -133,11 +137,14 @@ def evaluate(
         successful episodes), ``return`` (median), ``final_distance_m`` (median) and
         ``step_ratio_to_planner`` (median over goals both reach).
     """
-    for name, value in (("episodes", episodes), ("max_steps", max_steps)):
-        check_int_at_least(name, value, 1)
+    check_int_at_least("max_steps", max_steps, 1)
+    if episodes is not None:
+        check_int_at_least("episodes", episodes, 1)
     check_int_at_least("seed", seed, 0)
     if goal is not None and goals is not None:
         raise ValueError("goal and goals: give at most one (a fixed goal, or a goal set)")
+    if goals is not None and episodes is not None:
+        raise ValueError("episodes and goals: the goal set gives one episode per goal")
     sc = get_scenario(scenario) if scenario is not None else None
     fixed = sc.goal if sc else None
     if goal is not None:
@@ -152,10 +159,17 @@ def evaluate(
     )
     if goals is not None:
         goal_list = np.atleast_2d(np.asarray(goals, dtype=float))
+        for i, g in enumerate(goal_list):
+            try:
+                check_goal_clear(
+                    (float(g[0]), float(g[1])), config.obstacles, config.vine.robot_radius
+                )
+            except ValueError as exc:
+                raise ValueError(f"goals[{i}]: {exc}") from None
     elif config.goal is not None:
-        goal_list = np.tile(np.array(config.goal), (episodes, 1))
+        goal_list = np.tile(np.array(config.goal), (episodes or 1, 1))
     else:
-        goal_list = sample_goals(config, episodes, seed)
+        goal_list = sample_goals(config, episodes or 100, seed)
     # A bad model path fails here, before the (cached) planner search.
     env = VineNavEnv.from_config(config)
     act: Policy | None = None if policy == "planner" else make_policy(policy, seed, env=env)

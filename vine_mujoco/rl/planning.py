@@ -301,6 +301,7 @@ def hard_goal_pool(
     n_candidates: int = 20_000,
     seed: int = 0,
     cache_dir: str | Path = "runs/cache",
+    progress: bool = True,
 ) -> NDArray[np.float64]:
     """Goals of the config's distribution that the optimal planner needs >= ``min_steps`` for.
 
@@ -312,7 +313,7 @@ def hard_goal_pool(
     Raises:
         ValueError: If no candidate is that hard.
     """
-    table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=True)
+    table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=progress)
     goals = sample_goals(config, n_candidates, seed, reachable_only=config.reachable_goals_only)
     nodes = table.goal_nodes(goals, max_steps)
     steps = np.where(nodes >= 0, table.depth[np.maximum(nodes, 0)], -1)

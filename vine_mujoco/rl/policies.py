@@ -63,4 +63,6 @@ def make_policy(name: str, seed: int | None = None, env: VineNavEnv | None = Non
         return greedy_policy()
     if name.endswith(".zip"):
         return sb3_policy(name, env)
-    raise ValueError(f"policy must be 'random', 'greedy' or a path to an SB3 .zip, got {name!r}")
+    raise ValueError(
+        f"policy must be one of {list(POLICIES)} or a path to an SB3 .zip, got {name!r}"
+    )

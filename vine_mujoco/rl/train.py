@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import inspect
 import json
-import shutil
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -70,11 +69,14 @@ RUN_FILES = (
     "progress.csv",
     "best_model.zip",
     "final_model.zip",
-    "checkpoints",
+    "checkpoints/latest.zip",
+    "checkpoints/latest_replay.pkl",
+    "checkpoints/latest_state.json",
     "*monitor.csv",
     "events.out.tfevents.*",
 )
-"""What a run writes into its folder (``overwrite`` removes exactly these)."""
+"""What a run writes into its folder (``overwrite`` removes exactly these, and
+``checkpoints/`` if that leaves it empty; other files stay)."""
 
 
 def resolve_preset(
@@ -155,6 +157,24 @@ def algorithm_kwargs(cfg: TrainingConfig) -> dict[str, Any]:
     return kwargs
 
 
+def _check_buffer_memory(kwargs: dict[str, Any], obs_dim: int, n_envs: int) -> None:
+    """Refuse, before any work, a replay buffer larger than the memory available.
+
+    Per transition SB3 stores the observation and the next one (float32), the action
+    (int64), the reward, the done and the timeout flags (float32).
+    """
+    import psutil
+
+    size = int(kwargs.get("buffer_size", 1_000_000))
+    need = size * (2 * 4 * obs_dim + 8 + 3 * 4)
+    have = psutil.virtual_memory().available
+    if need > have:
+        raise ValueError(
+            f"algorithm.kwargs.buffer_size: a replay buffer of {size} transitions needs about "
+            f"{need / 2**30:.3g} GiB, more than the {have / 2**30:.3g} GiB available"
+        )
+
+
 def run_files(out: Path) -> list[Path]:
     """The files of a run in ``out`` (:data:`RUN_FILES`)."""
     if not out.is_dir():
@@ -205,6 +225,30 @@ def _make_env(task: NavConfig, max_steps: int, seed: int, monitor: Path, resume:
     return thunk
 
 
+_MISSING = object()
+
+
+def _lookup(doc: Any, path: str) -> Any:
+    """The value at a dotted key path of nested mappings (``algorithm.kwargs.gamma``)."""
+    for key in path.split("."):
+        doc = doc.get(key, _MISSING) if isinstance(doc, dict) else _MISSING
+    return None if doc is _MISSING else doc
+
+
+def _first_difference(a: Any, b: Any, path: str = "") -> str | None:
+    """The first key path at which two nested mappings differ, or None."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for key in sorted(set(a) | set(b)):
+            sub = f"{path}.{key}" if path else key
+            if key not in a or key not in b:
+                return sub
+            found = _first_difference(a[key], b[key], sub)
+            if found is not None:
+                return found
+        return None
+    return None if a == b else path
+
+
 def _check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
     """The checkpoint state of the run in ``out``, after checking it fits ``cfg``."""
     ckpt = out / "checkpoints" / "latest.zip"
@@ -215,18 +259,22 @@ def _check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
     if saved_path.is_file():
         saved = json.loads(saved_path.read_text()).get("preset", {})
         now = json.loads(json.dumps(preset_to_mapping(cfg)))  # tuples as JSON lists
-        for key in sorted(set(saved) | set(now)):
-            if key in ("timesteps", "n_envs") or saved.get(key) == now.get(key):
-                continue
-            hint = {"seed": f"--seed {saved.get(key)}"}.get(key, "the run's preset and options")
+        saved.pop("timesteps", None)
+        now.pop("timesteps", None)
+        path = _first_difference(saved, now)
+        if path is not None:
+            there, here = _lookup(saved, path), _lookup(now, path)
+            hint = {"seed": f"--seed {there}", "n_envs": f"--n-envs {there}"}.get(
+                path, "the run's preset and options"
+            )
             raise ValueError(
-                f"resume: the preset's {key!r} differs from the run's config.json "
-                f"({saved.get(key)!r} there, {now.get(key)!r} now); resume with {hint}"
+                f"resume: the preset's {path} differs from the run's config.json "
+                f"({there!r} there, {here!r} now); resume with {hint}"
             )
     if state["timesteps"] >= cfg.timesteps:
         raise ValueError(
-            f"resume: the run already has {state['timesteps']} of {cfg.timesteps} timesteps; "
-            "pass --timesteps to extend it"
+            f"resume: the run already has {state['timesteps']} timesteps, the budget is "
+            f"{cfg.timesteps}; pass a larger --timesteps to extend it"
         )
     return state
 
@@ -282,12 +330,14 @@ def train(
     probe = VineNavEnv.from_config(task)
     spaces = {"action_space": probe.action_space, "observation_space": probe.observation_space}
     probe.close()
+    _check_buffer_memory(kwargs, probe.observation_space.shape[0], cfg.n_envs)
     if cfg.algorithm.init_model is not None and not resume:
         check_agent_file(cfg.algorithm.init_model, **spaces)
     pool: tuple = ()
     c = cfg.curriculum
     if c.hard_goals > 0.0 and task.goal is None:
-        pool = tuple(map(tuple, hard_goal_pool(task, c.hard_goal_steps, seed=cfg.seed)))
+        pool = hard_goal_pool(task, c.hard_goal_steps, seed=cfg.seed, progress=progress)
+        pool = tuple(map(tuple, pool))
     if task.goal is None:
         task = replace(
             task,
@@ -300,7 +350,9 @@ def train(
         )
     if overwrite:
         for path in existing:
-            shutil.rmtree(path) if path.is_dir() else path.unlink()
+            path.unlink()
+        if (out / "checkpoints").is_dir() and not any((out / "checkpoints").iterdir()):
+            (out / "checkpoints").rmdir()
     out.mkdir(parents=True, exist_ok=True)
 
     s = cfg.seed
@@ -375,6 +427,7 @@ def train(
 
     ckcb = Checkpoints(out, cfg.checkpoint_frequency, training_state)
     stop = StopOnSignal()
+    evalcb.should_stop = lambda: stop.received is not None
     doc = {
         "preset": preset_to_mapping(cfg),
         "command": {"resume": resume, "overwrite": overwrite, "out": str(out)},
@@ -391,7 +444,8 @@ def train(
         stop._on_training_end()
     interrupted = stop.received is not None
     if not interrupted:
-        evalcb.evaluate()
+        if evalcb.last_timesteps != model.num_timesteps:  # not evaluated at this step yet
+            evalcb.evaluate()
         save_model(model, out / "final_model.zip")
     ckcb.save()
     venv.close()

@@ -16,8 +16,10 @@ def check_finite(name: str, value: float) -> float:
     Raises:
         ValueError: If ``value`` is NaN, infinite or not a number.
     """
-    if isinstance(value, (bool, str, bytes)) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    kind = type(value)
+    if kind is not float and kind is not int:  # the common cases first: this runs per step
+        if kind is bool or not isinstance(value, numbers.Real):
+            raise ValueError(f"{name} must be a finite number, got {value!r}")
     v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be a finite number, got {value!r}")

@@ -337,7 +337,7 @@ def _three_action_model(path):
         ),
         (
             ["evaluate", "--policy", "greedy", "--scenario", "obstacle", "--goals", "INSIDE"],
-            "goals[1]: goal (1.0, 2.0) lies inside obstacles[0]",
+            "inside.csv:3: goal (1.0, 2.0) lies inside obstacles[0]",
         ),
         (["evaluate", "--policy", "greedy", "--goals", "FILE/.."], "is a folder"),
         (["render", "--policy", "plannr"], "policy must be one of ['planner', 'greedy', 'random']"),

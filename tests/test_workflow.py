@@ -217,3 +217,45 @@ def test_atomic_writes_keep_the_usual_file_permissions(tmp_path):
     path.chmod(0o640)
     write_text(path, "y")
     assert stat.S_IMODE(path.stat().st_mode) == 0o640  # an existing file keeps its mode
+
+
+@pytest.mark.parametrize("gap_s", [0.02, 0.3])
+def test_a_second_ctrl_c_never_breaks_the_checkpoint(tmp_path, gap_s):
+    preset = paper_preset(tmp_path, timesteps=4000)
+    out = tmp_path / "run"
+    cmd = [str(SCRIPT), "train", "--preset", str(preset), "--out", str(out), "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline:  # past the first checkpoint (1,000 steps)
+        state = out / "checkpoints" / "latest_state.json"
+        if state.is_file():
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    time.sleep(gap_s)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    res = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr  # the checkpoint left is whole
+    assert json.loads(res.stdout)["timesteps"] >= 4000
+
+
+def test_a_run_stopped_before_its_first_evaluation_names_no_best_model(tmp_path):
+    preset = paper_preset(tmp_path, timesteps=4000)
+    p = yaml.safe_load(preset.read_text())
+    p["eval"]["frequency"] = 100_000
+    preset.write_text(yaml.safe_dump(p))
+    out = tmp_path / "run"
+    cmd = [str(SCRIPT), "train", "--preset", str(preset), "--out", str(out), "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    monitor = out / "monitor.csv"
+    while time.time() < deadline and not (monitor.is_file() and len(_rows(monitor)) >= 3):
+        time.sleep(0.05)  # training has started: an episode is done
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] and summary["best_eval"] is None and summary["best_model"] is None

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -365,16 +366,19 @@ def _cmd_train(args: argparse.Namespace) -> int:
             f"{summary['out']}/checkpoints, continue with --resume",
             file=sys.stderr,
         )
+        # everything is saved: a further Ctrl-C while Python shuts down changes nothing
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         return INTERRUPTED
     return 0
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from vine_mujoco.rl.evaluate import evaluate, read_goals
+    from vine_mujoco.rl.evaluate import evaluate, read_goal_lines
 
     if args.json is not None:
         check_output_file(args.json, "--json")
     policy = str(args.model) if args.model is not None else args.policy
+    goal_set = read_goal_lines(args.goals) if args.goals is not None else None
     scenario = args.scenario
     if scenario is None and args.goal is None and args.goals is None:
         scenario = "varying-goal"
@@ -383,7 +387,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         scenario=scenario,
         goal=tuple(args.goal) if args.goal else None,
         obstacles=[tuple(o) for o in args.obstacle] if args.obstacle else None,
-        goals=read_goals(args.goals) if args.goals is not None else None,
+        goals=goal_set[0] if goal_set else None,
+        goal_labels=goal_set[1] if goal_set else None,
         episodes=args.episodes,
         max_steps=args.max_steps,
         seed=args.seed,
@@ -470,6 +475,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         return 2
     except KeyboardInterrupt:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         print(f"vine-mujoco {args.command}: interrupted", file=sys.stderr)
         return INTERRUPTED
 

@@ -269,7 +269,7 @@ class ShapeQuery:
         if self.n_segments > MAX_SEGMENTS:
             raise ValueError(
                 f"length must be <= {MAX_SEGMENTS} segments of {self.vine.segment_length:g} m "
-                f"= {MAX_SEGMENTS * self.vine.segment_length:g} m (or give fewer --segments), "
+                f"= {MAX_SEGMENTS * self.vine.segment_length:g} m (or ask for fewer segments), "
                 f"got {self.length}"
             )
         object.__setattr__(self, "ramp_steps", check_int_at_least("ramp_steps", self.ramp_steps, 1))

@@ -209,6 +209,8 @@ class Checkpoints(BaseCallback):
     def __init__(self, out: Path, freq: int, state: Any) -> None:
         super().__init__()
         self.dir, self.freq, self.state = out / "checkpoints", freq, state
+        self.guard: StopOnSignal | None = None
+        """The signal handler that must not interrupt a checkpoint being written."""
         self._next = freq
 
     def _on_training_start(self) -> None:
@@ -221,12 +223,22 @@ class Checkpoints(BaseCallback):
         return True
 
     def save(self) -> None:
-        """Write ``latest.zip``, ``latest_replay.pkl`` and ``latest_state.json``."""
-        self.dir.mkdir(parents=True, exist_ok=True)
-        save_model(self.model, self.dir / "latest.zip")
-        with atomic_path(self.dir / "latest_replay.pkl", name="latest_replay.pkl") as tmp:
-            self.model.save_replay_buffer(tmp)
-        write_json(self.dir / STATE_FILE, self.state(), name=STATE_FILE)
+        """Write ``latest.zip``, ``latest_replay.pkl`` and ``latest_state.json``.
+
+        While it writes, a second Ctrl-C does not interrupt it (:attr:`StopOnSignal.saving`).
+        """
+        guard = self.guard
+        if guard is not None:
+            guard.saving = True
+        try:
+            self.dir.mkdir(parents=True, exist_ok=True)
+            save_model(self.model, self.dir / "latest.zip")
+            with atomic_path(self.dir / "latest_replay.pkl", name="latest_replay.pkl") as tmp:
+                self.model.save_replay_buffer(tmp)
+            write_json(self.dir / STATE_FILE, self.state(), name=STATE_FILE)
+        finally:
+            if guard is not None:
+                guard.saving = False
 
 
 def read_state(out: Path) -> dict[str, Any]:
@@ -248,8 +260,10 @@ class StopOnSignal(BaseCallback):
     """Stop training cleanly at the next step after SIGINT (Ctrl-C) or SIGTERM.
 
     While training runs, the first signal sets a flag that ends ``learn`` after the
-    current step (training then saves a checkpoint); a second SIGINT interrupts at once.
-    The previous handlers are restored when training ends.
+    current step (training then saves a checkpoint); a second SIGINT interrupts at once,
+    but never while a checkpoint is written (:attr:`saving`). Once ``learn`` has ended
+    (:attr:`finishing`) further signals are noted and ignored while training writes its
+    last files; :meth:`restore` puts the previous handlers back.
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -257,21 +271,29 @@ class StopOnSignal(BaseCallback):
     def __init__(self) -> None:
         super().__init__()
         self.received: int | None = None
+        self.finishing = False
+        self.saving = False
         self._old: dict[int, Any] = {}
 
     def _handler(self, signum: int, frame: Any) -> None:
-        if self.received is not None and signum == signal.SIGINT:
+        insist = self.received is not None and signum == signal.SIGINT
+        if insist and not (self.finishing or self.saving):
             raise KeyboardInterrupt
-        self.received = signum
+        if self.received is None:
+            self.received = signum
 
     def _on_training_start(self) -> None:
         for sig in self.SIGNALS:
             try:
-                self._old[sig] = signal.signal(sig, self._handler)
+                self._old.setdefault(sig, signal.signal(sig, self._handler))
             except ValueError:  # not the main thread: no handler, the default stays
                 pass
 
     def _on_training_end(self) -> None:
+        self.finishing = True
+
+    def restore(self) -> None:
+        """Put back the handlers there were before training."""
         for sig, old in self._old.items():
             signal.signal(sig, old)
         self._old.clear()

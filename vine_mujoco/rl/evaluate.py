@@ -27,8 +27,10 @@ from vine_mujoco.rl.planning import PlannerPolicy, cached_search
 from vine_mujoco.rl.policies import Policy, make_policy
 
 
-def read_goals(path: str | Path) -> NDArray[np.float64]:
-    """Goals from a CSV file with one ``x,y`` per line (a header line is allowed).
+def read_goal_lines(path: str | Path) -> tuple[NDArray[np.float64], list[str]]:
+    """Goals from a CSV file with one ``x,y`` per line, and where each stands (``file:line``).
+
+    A header line and blank lines are allowed.
 
     Raises:
         ValueError: If the file is missing, empty or has a malformed line.
@@ -38,7 +40,7 @@ def read_goals(path: str | Path) -> NDArray[np.float64]:
         raise ValueError(f"goals: {str(path)!r} is a folder, not a CSV file")
     if not path.is_file():
         raise ValueError(f"goals: file {str(path)!r} does not exist")
-    goals = []
+    goals, where = [], []
     with path.open(newline="") as f:
         for n, row in enumerate(csv.reader(f), start=1):
             if not row or all(not cell.strip() for cell in row):
@@ -55,9 +57,15 @@ def read_goals(path: str | Path) -> NDArray[np.float64]:
                 goals.append(check_goal((x, y)))
             except ValueError as exc:
                 raise ValueError(f"goals: {path}:{n}: {exc}") from None
+            where.append(f"{path}:{n}")
     if not goals:
         raise ValueError(f"goals: {str(path)!r} holds no goals")
-    return np.array(goals, dtype=float)
+    return np.array(goals, dtype=float), where
+
+
+def read_goals(path: str | Path) -> NDArray[np.float64]:
+    """Goals from a CSV file with one ``x,y`` per line (see :func:`read_goal_lines`)."""
+    return read_goal_lines(path)[0]
 
 
 def resolve_policy(
@@ -105,6 +113,7 @@ def evaluate(
     goal: tuple[float, float] | None = None,
     obstacles: tuple[Obstacle, ...] | list | None = None,
     goals: NDArray | None = None,
+    goal_labels: list[str] | None = None,
     episodes: int | None = None,
     max_steps: int = 200,
     seed: int = 0,
@@ -122,6 +131,7 @@ def evaluate(
         obstacles: Obstacles (override the scenario's).
         goals: Explicit goals, one episode each (then ``episodes`` must be None); a goal
             inside an obstacle's safe circle is refused.
+        goal_labels: Where each of ``goals`` came from (``file:line``), for errors.
         episodes: Number of episodes: goals sampled from ``seed`` (default 100), or the
             fixed goal repeated (default 1: its episode is deterministic).
         max_steps: Episode limit (200 in the paper's evaluations).
@@ -165,7 +175,8 @@ def evaluate(
                     (float(g[0]), float(g[1])), config.obstacles, config.vine.robot_radius
                 )
             except ValueError as exc:
-                raise ValueError(f"goals[{i}]: {exc}") from None
+                where = goal_labels[i] if goal_labels else f"goals[{i}]"
+                raise ValueError(f"{where}: {exc}") from None
     elif config.goal is not None:
         goal_list = np.tile(np.array(config.goal), (episodes or 1, 1))
     else:

@@ -332,7 +332,12 @@ def train(
     probe.close()
     _check_buffer_memory(kwargs, probe.observation_space.shape[0], cfg.n_envs)
     if cfg.algorithm.init_model is not None and not resume:
-        check_agent_file(cfg.algorithm.init_model, **spaces)
+        try:
+            check_agent_file(cfg.algorithm.init_model, **spaces)
+        except ValueError as exc:
+            raise ValueError(
+                f"algorithm.init_model: {exc} (a path relative to the current folder)"
+            ) from None
     pool: tuple = ()
     c = cfg.curriculum
     if c.hard_goals > 0.0 and task.goal is None:
@@ -427,6 +432,7 @@ def train(
 
     ckcb = Checkpoints(out, cfg.checkpoint_frequency, training_state)
     stop = StopOnSignal()
+    ckcb.guard = stop
     evalcb.should_stop = lambda: stop.received is not None
     doc = {
         "preset": preset_to_mapping(cfg),
@@ -440,27 +446,33 @@ def train(
             progress_bar=progress,
             reset_num_timesteps=not resume,
         )
+        stop.finishing = True  # further signals are noted, not acted on, until the end
+        interrupted = stop.received is not None
+        if not interrupted:
+            if evalcb.last_timesteps != model.num_timesteps:  # not evaluated at this step
+                evalcb.evaluate()
+            save_model(model, out / "final_model.zip")
+        ckcb.save()
+        venv.close()
+        final = training_state()
+        evaluated = evalcb.best[0] >= 0.0
+        summary = {
+            "out": str(out),
+            "preset": cfg.name,
+            "backend": task.backend,
+            "timesteps": final["timesteps"],
+            "episodes": final["episodes"],
+            "train_seconds": final["train_seconds"],
+            "steps_per_s": final["timesteps"] / max(final["train_seconds"], 1e-9),
+            "best_eval": (
+                {"success_rate": evalcb.best[0], "mean_steps": -evalcb.best[1]}
+                if evaluated
+                else None
+            ),
+            "best_model": str(out / "best_model.zip") if evaluated else None,
+            "interrupted": interrupted,
+        }
+        write_json(out / "summary.json", summary, name="summary.json")
     finally:
-        stop._on_training_end()
-    interrupted = stop.received is not None
-    if not interrupted:
-        if evalcb.last_timesteps != model.num_timesteps:  # not evaluated at this step yet
-            evalcb.evaluate()
-        save_model(model, out / "final_model.zip")
-    ckcb.save()
-    venv.close()
-    final = training_state()
-    summary = {
-        "out": str(out),
-        "preset": cfg.name,
-        "backend": task.backend,
-        "timesteps": final["timesteps"],
-        "episodes": final["episodes"],
-        "train_seconds": final["train_seconds"],
-        "steps_per_s": final["timesteps"] / max(final["train_seconds"], 1e-9),
-        "best_eval": {"success_rate": evalcb.best[0], "mean_steps": -evalcb.best[1]},
-        "best_model": str(out / "best_model.zip"),
-        "interrupted": interrupted,
-    }
-    write_json(out / "summary.json", summary, name="summary.json")
+        stop.restore()
     return summary

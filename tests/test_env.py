@@ -208,3 +208,19 @@ def test_both_backends_report_contacts_with_the_same_keys():
         for c in info["contacts"]:
             assert c["obstacle"] == 0 and abs(c["distance_m"]) < 2e-3
     assert keys["mujoco"] == keys["analytic"]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_backbone_gives_the_segment_ends_base_first_on_both_backends(backend):
+    env = VineNavEnv(backend=backend, obstacles=(PAPER_OBSTACLE,), goal=(4.0, 4.0))
+    env.reset(seed=0)
+    for _ in range(25):  # into contact with the paper's obstacle
+        *_, info = env.step(1)
+    pts = env.backbone()
+    n = int(np.ceil(env.length / env.config.vine.segment_length - 1e-9))
+    assert pts.shape == (n + 1, 2)
+    np.testing.assert_allclose(pts[0], [0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(pts[-1], info["tip"], atol=1e-9)
+    assert info["settled"] is True
+    steps = np.hypot(*np.diff(pts, axis=0).T)
+    assert np.all(steps <= env.config.vine.segment_length + 1e-9)

@@ -183,6 +183,22 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--seed", type=_seed, default=0)
     bench.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
+    st = sub.add_parser(
+        "stress",
+        help="the physics' invariants under random actions among random obstacles",
+        description="Random-action episodes among K random circles, the same actions on "
+        "both backends; prints JSON: per backend worst_penetration_m, unconverged_settles, "
+        "nonfinite_steps, mujoco_warnings, jumps, and tip_disagreement_m (p50, p99, max).",
+    )
+    st.add_argument("--episodes", type=_count, default=100)
+    st.add_argument("--obstacles", type=int, default=3, help="random circles per episode")
+    st.add_argument("--seed", type=_seed, default=0)
+    st.add_argument(
+        "--backend", choices=backends, default=None, help="one backend only (default: both)"
+    )
+    st.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
+    st.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
     tr = sub.add_parser(
         "train",
         help="train a DQN agent from a preset",
@@ -433,6 +449,19 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_stress(args: argparse.Namespace) -> int:
+    from vine_mujoco.validation.stress import run_stress
+
+    if args.json is not None:
+        check_output_file(args.json, "--json")
+    backends = (args.backend,) if args.backend else BACKENDS
+    report = run_stress(
+        args.episodes, args.obstacles, args.seed, backends, progress=not args.no_progress
+    )
+    print(_write_json(report, args.json))
+    return 0
+
+
 def _cmd_export(args: argparse.Namespace) -> int:
     from vine_mujoco.physics.sim import VineSim
 
@@ -458,6 +487,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "report": _cmd_report,
         "render": _cmd_render,
         "bench": _cmd_bench,
+        "stress": _cmd_stress,
         "export-model": _cmd_export,
     }
     try:

@@ -20,6 +20,7 @@ from vine_mujoco.config.physical import (
     PAPER_OBSTACLE,
     WORLD_BOUND,
     Obstacle,
+    SimConfig,
     VineConfig,
     check_backend,
     check_obstacles,
@@ -173,6 +174,8 @@ class NavConfig:
     while the vine touches an obstacle); ``"reference"`` is read as ``"analytic"``."""
     vine: VineConfig = field(default_factory=VineConfig)
     """Physical parameters; ``vine.max_length`` is set to ``s_max``."""
+    sim: SimConfig = field(default_factory=SimConfig)
+    """Numerical settings of the MuJoCo backend's quasi-static solver."""
 
     def __post_init__(self) -> None:
         for name in ("s_max", "kappa_max", "growth_rate", "curvature_rate", "dt", "d_max"):
@@ -210,6 +213,8 @@ class NavConfig:
             raise ValueError(f"curriculum must be a GoalCurriculum, got {self.curriculum!r}")
         if not isinstance(self.vine, VineConfig):
             raise ValueError(f"vine must be a VineConfig, got {self.vine!r}")
+        if not isinstance(self.sim, SimConfig):
+            raise ValueError(f"sim must be a SimConfig, got {self.sim!r}")
         obstacles = check_obstacles(self.obstacles, self.vine.robot_radius)
         object.__setattr__(self, "obstacles", obstacles)
         if self.goal is not None:

@@ -11,7 +11,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from vine_mujoco.config.physical import Obstacle, SimConfig, segments_for_length
+from vine_mujoco.config.physical import Obstacle, segments_for_length
 from vine_mujoco.config.task import (
     WORLD_BOUND,
     NavConfig,
@@ -20,7 +20,7 @@ from vine_mujoco.config.task import (
 )
 from vine_mujoco.envs.goals import GoalSampler
 from vine_mujoco.physics.sim import VineSim
-from vine_mujoco.reference.interaction import InteractionModel
+from vine_mujoco.reference.interaction import InteractionModel, free_arc_points, segment_ends
 from vine_mujoco.reference.kinematics import planar_tip
 
 
@@ -42,6 +42,7 @@ class _AnalyticBackend:
         self.cfg, self.obstacles = cfg, obstacles
         self.kappas: NDArray | None = None  # last constrained solution, None when free
         self.substeps = 0  # no physics substeps: closed form or one optimisation
+        self.settled = True  # whether the last solve converged
 
     def reset(self, s: float, kappa: float) -> None:
         self.s, self.kappa, self.kappas = s, kappa, None
@@ -54,6 +55,7 @@ class _AnalyticBackend:
 
     def _solve(self) -> None:
         self.contacts: list[dict] = []
+        self.settled = True
         if not self.obstacles:
             self.tip = planar_tip(self.s, self.kappa)
             return
@@ -67,6 +69,13 @@ class _AnalyticBackend:
         self.kappas = None if not res.contacts and res.iterations == 0 else res.kappas
         self.tip = res.tip
         self.contacts = res.contacts
+        self.settled = res.success
+
+    def backbone(self) -> NDArray:
+        n = segments_for_length(self.s, self.cfg.vine.segment_length)
+        if self.kappas is None:
+            return free_arc_points(self.s, self.kappa, n)
+        return segment_ends(self.kappas, self.s / self.kappas.size)[0]
 
     def contact_list(self) -> list[dict]:
         return list(self.contacts)
@@ -85,16 +94,21 @@ class _MujocoBackend:
     """The MuJoCo vine (:class:`VineSim`)."""
 
     def __init__(self, cfg: NavConfig, obstacles: tuple[Obstacle, ...]) -> None:
-        self.sim = VineSim(cfg.vine, obstacles, length=cfg.s0, kappa=cfg.kappa0, sim=SimConfig())
+        self.sim = VineSim(cfg.vine, obstacles, length=cfg.s0, kappa=cfg.kappa0, sim=cfg.sim)
         self.substeps = 0  # MuJoCo substeps of the last settle
+        self.settled = True  # whether it converged within SimConfig.max_substeps
 
     def reset(self, s: float, kappa: float) -> None:
-        self.sim.reset(s, kappa)
+        self.settled = self.sim.reset(s, kappa).converged
         self.tip = self.sim.tip()
 
     def step(self, ds: float, dkappa: float) -> None:
-        self.substeps = self.sim.step(ds=ds, dkappa=dkappa).substeps
+        info = self.sim.step(ds=ds, dkappa=dkappa)
+        self.substeps, self.settled = info.substeps, info.converged
         self.tip = self.sim.tip()
+
+    def backbone(self) -> NDArray:
+        return self.sim.points()
 
     def contact_list(self) -> list[dict]:
         return self.sim.contacts()
@@ -160,7 +174,9 @@ class VineNavEnv(gym.Env):
     |  | at the goal |
 
     ``info`` also carries ``distance``, ``is_success``, ``contacts``, ``tip``, ``goal``,
-    ``goal_changed`` and ``substeps``.
+    ``goal_changed``, ``substeps`` (MuJoCo substeps of the settle) and ``settled``
+    (whether the settle converged within ``SimConfig.max_substeps``, or the optimiser
+    reported convergence). :meth:`backbone` gives the segment ends on both backends.
 
     ## Episodes
 
@@ -362,6 +378,11 @@ class VineNavEnv(gym.Env):
         self._backend.restore(snap)
         return d
 
+    def backbone(self) -> NDArray[np.float64]:
+        """The segment ends, base first, tip last: shape (N + 1, 2), on both backends (m)."""
+        self._require_reset("backbone")
+        return self._backend.backbone()
+
     @property
     def length(self) -> float:
         """Current length s (m)."""
@@ -451,4 +472,5 @@ class VineNavEnv(gym.Env):
             "goal": self._goal.copy(),
             "goal_changed": changed,
             "substeps": self._backend.substeps,
+            "settled": self._backend.settled,
         }

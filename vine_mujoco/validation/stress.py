@@ -1,0 +1,160 @@
+"""The physics under random actions among random obstacles: ``vine-mujoco stress``.
+
+Random-action episodes among ``K`` random circles, the same action sequence on both
+backends; after every control step the checks of the physics' invariants are recorded:
+
+* ``worst_penetration_m``: the deepest any segment end lies inside an obstacle's safe
+  circle (radius ``r_o + r_r``, the paper's Eq. 4), over every step (0 when none does);
+* ``unconverged_settles``: steps whose settle did not converge (``info["settled"]``);
+* ``nonfinite_steps``: steps with a NaN or infinite observation or segment end;
+* ``mujoco_warnings``: MuJoCo warnings raised (MuJoCo backend);
+* ``jumps``: steps whose tip moved more than the step allows: the growth ``ds`` plus the
+  swing of a curvature change over the body, ``|dkappa| s^2 / 2``, plus 1 cm;
+
+and across the backends ``tip_disagreement_m`` (``p50``, ``p99``, ``max`` over the steps
+both ran). Obstacles are drawn with radii in [0.2, 0.5] m, centres in x in [0.6, 4],
+y in [-3.5, 3.5], clear of the base and of the start vine (the straight first metre
+plus the robot radius). Measured only: what the invariants should be is the physics
+issue's; this command reports where the package stands.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from vine_mujoco.config.checks import check_int_at_least, check_int_in
+from vine_mujoco.config.physical import BACKENDS, Obstacle, SimConfig, check_backend
+from vine_mujoco.envs.nav import VineNavEnv
+
+RADIUS = (0.2, 0.5)
+"""Obstacle radii (m)."""
+CENTRE_X = (0.6, 4.0)
+"""Obstacle centres, x (m)."""
+CENTRE_Y = (-3.5, 3.5)
+"""Obstacle centres, y (m)."""
+EPISODE_STEPS = 100
+"""Steps per episode (the registered env's limit)."""
+
+
+def random_obstacles(rng: np.random.Generator, k: int, s0: float, robot_radius: float) -> list:
+    """``k`` circles clear of the base and of the straight start vine of length ``s0``."""
+    out: list[Obstacle] = []
+    while len(out) < k:
+        r = float(rng.uniform(*RADIUS))
+        x, y = float(rng.uniform(*CENTRE_X)), float(rng.uniform(*CENTRE_Y))
+        # distance from the centre to the start vine (the segment from the base to s0)
+        gap = math.hypot(x - min(max(x, 0.0), s0), y) - r - robot_radius
+        if gap > 0.05:
+            out.append(Obstacle(x, y, r))
+    return out
+
+
+def _penetration(points: np.ndarray, obstacles: list, robot_radius: float) -> float:
+    worst = 0.0
+    for o in obstacles:
+        d = np.hypot(points[:, 0] - o.x, points[:, 1] - o.y) - (o.radius + robot_radius)
+        worst = max(worst, float(-d.min()))
+    return worst
+
+
+def _empty() -> dict[str, Any]:
+    return {
+        "steps": 0,
+        "worst_penetration_m": 0.0,
+        "unconverged_settles": 0,
+        "nonfinite_steps": 0,
+        "mujoco_warnings": 0,
+        "jumps": 0,
+    }
+
+
+def run_stress(
+    episodes: int = 10,
+    obstacles: int = 3,
+    seed: int = 0,
+    backends: tuple[str, ...] = BACKENDS,
+    progress: bool = True,
+    sim: SimConfig | None = None,
+) -> dict[str, Any]:
+    """The ``vine-mujoco stress`` report (see the module docstring).
+
+    Args:
+        episodes: Random-action episodes (>= 1), of at most 100 steps each (an episode
+            ends early at ``s_max`` or at the goal).
+        obstacles: Random circles per episode, in [0, 12].
+        seed: Seeds the obstacles, the goals and the actions.
+        backends: Which backends run (both for ``tip_disagreement_m``).
+        progress: Show a progress bar.
+        sim: The MuJoCo backend's numerical settings (default ``SimConfig()``; a tiny
+            ``max_substeps`` makes settles fail, to see the counters count).
+
+    Returns:
+        ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None}``.
+    """
+    check_int_at_least("episodes", episodes, 1)
+    check_int_in("obstacles", obstacles, 0, 12)
+    check_int_at_least("seed", seed, 0)
+    backends = tuple(dict.fromkeys(check_backend(b) for b in backends))
+    rng = np.random.default_rng(seed)
+    report: dict[str, Any] = {b: _empty() for b in backends}
+    gaps: list[float] = []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=episodes, desc="stress", unit="episode", leave=False)
+    for ep in range(episodes):
+        env0 = VineNavEnv(backend=backends[0])
+        rr = env0.config.vine.robot_radius
+        obs_list = random_obstacles(rng, obstacles, env0.config.s0, rr)
+        actions = [int(a) for a in rng.integers(6, size=EPISODE_STEPS)]
+        tips: dict[str, list] = {}
+        for b in backends:
+            env = VineNavEnv(backend=b, obstacles=obs_list, goal=(9.0, 9.0), sim=sim or SimConfig())
+            env.reset(seed=seed + ep)
+            rec, prev = report[b], env.backbone()
+            tips[b] = []
+            for a in actions:
+                s_before = env.length
+                obs, _, term, _, info = env.step(a)
+                pts = env.backbone()
+                rec["steps"] += 1
+                if not (np.all(np.isfinite(pts)) and np.all(np.isfinite(obs))):
+                    rec["nonfinite_steps"] += 1
+                    break
+                rec["worst_penetration_m"] = max(
+                    rec["worst_penetration_m"], _penetration(pts, obs_list, rr)
+                )
+                rec["unconverged_settles"] += not info["settled"]
+                ds = env.length - s_before
+                dk = abs(float(obs[3])) * env.config.dt  # the curvature change achieved
+                allowed = ds + 0.5 * dk * env.length**2 + 0.01
+                rec["jumps"] += float(np.hypot(*(pts[-1] - prev[-1]))) > allowed
+                prev = pts
+                tips[b].append(pts[-1].copy())
+                if term or env.length >= env.config.s_max:
+                    break
+            if b == "mujoco":
+                rec["mujoco_warnings"] += sum(env._backend.sim.warnings().values())
+            env.close()
+        if len(backends) == 2:
+            a_tips, b_tips = tips[backends[0]], tips[backends[1]]
+            gaps += [float(np.hypot(*(p - q))) for p, q in zip(a_tips, b_tips, strict=False)]
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    report["tip_disagreement_m"] = (
+        {
+            "p50": float(np.percentile(gaps, 50)),
+            "p99": float(np.percentile(gaps, 99)),
+            "max": float(np.max(gaps)),
+        }
+        if gaps
+        else None
+    )
+    report["episodes"], report["obstacles"], report["seed"] = episodes, obstacles, seed
+    return report

@@ -281,8 +281,8 @@ class VineNavEnv(gym.Env):
         c = self.config
         if self._goal is not None and self._episode_steps > 0:
             self._goals.episode_end((float(self._goal[0]), float(self._goal[1])), self._success)
-        if seed is not None and c.curriculum.seed is None and not self._goals.seeded:
-            if c.curriculum.active:
+        if seed is not None and c.curriculum.active and c.curriculum.seed is None:
+            if not self._goals.seeded:  # the first seeded reset seeds the curriculum
                 self._goals.seed(seed)
         obstacles = c.obstacles
         if "obstacles" in options:

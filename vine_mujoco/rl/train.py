@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import inspect
 import json
+import os
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -157,18 +158,25 @@ def algorithm_kwargs(cfg: TrainingConfig) -> dict[str, Any]:
     return kwargs
 
 
-def _check_buffer_memory(kwargs: dict[str, Any], obs_dim: int, n_envs: int) -> None:
+def _available_memory() -> int | None:
+    """Bytes of memory available now (Linux), or None where the OS does not say."""
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _check_buffer_memory(kwargs: dict[str, Any], obs_dim: int) -> None:
     """Refuse, before any work, a replay buffer larger than the memory available.
 
     Per transition SB3 stores the observation and the next one (float32), the action
-    (int64), the reward, the done and the timeout flags (float32).
+    (int64), the reward, the done and the timeout flags (float32). Where the OS gives no
+    figure, a ``MemoryError`` later is still a one-line error at the CLI.
     """
-    import psutil
-
     size = int(kwargs.get("buffer_size", 1_000_000))
     need = size * (2 * 4 * obs_dim + 8 + 3 * 4)
-    have = psutil.virtual_memory().available
-    if need > have:
+    have = _available_memory()
+    if have is not None and need > have:
         raise ValueError(
             f"algorithm.kwargs.buffer_size: a replay buffer of {size} transitions needs about "
             f"{need / 2**30:.3g} GiB, more than the {have / 2**30:.3g} GiB available"
@@ -330,7 +338,7 @@ def train(
     probe = VineNavEnv.from_config(task)
     spaces = {"action_space": probe.action_space, "observation_space": probe.observation_space}
     probe.close()
-    _check_buffer_memory(kwargs, probe.observation_space.shape[0], cfg.n_envs)
+    _check_buffer_memory(kwargs, probe.observation_space.shape[0])
     if cfg.algorithm.init_model is not None and not resume:
         try:
             check_agent_file(cfg.algorithm.init_model, **spaces)

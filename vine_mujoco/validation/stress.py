@@ -21,12 +21,15 @@ issue's; this command reports where the package stands.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from vine_mujoco.config.checks import check_int_at_least, check_int_in
 from vine_mujoco.config.physical import BACKENDS, Obstacle, SimConfig, check_backend
+from vine_mujoco.config.task import NavConfig
+from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
 
 RADIUS = (0.2, 0.5)
@@ -58,6 +61,51 @@ def _penetration(points: np.ndarray, obstacles: list, robot_radius: float) -> fl
         d = np.hypot(points[:, 0] - o.x, points[:, 1] - o.y) - (o.radius + robot_radius)
         worst = max(worst, float(-d.min()))
     return worst
+
+
+def _episode(
+    env: VineNavEnv, actions: list[int], seed: int, obstacles: list, rr: float, rec: dict
+) -> list:
+    """Run ``actions`` through the episode loop, counting into ``rec``; the tips, per step."""
+    queue = iter(actions)
+    tips: list = []
+    last: list = []  # (segment ends, length, target curvature) after the previous step
+    broken = [False]
+
+    def check(env: VineNavEnv, info: dict) -> None:
+        pts = env.backbone()
+        now = (pts, env.length, env.target_curvature)
+        if not last:  # the reset
+            last.append(now)
+            return
+        rec["steps"] += 1
+        if not (np.all(np.isfinite(pts)) and np.isfinite(info["distance"])):
+            rec["nonfinite_steps"] += 1
+            broken[0] = True
+            return
+        rec["worst_penetration_m"] = max(
+            rec["worst_penetration_m"], _penetration(pts, obstacles, rr)
+        )
+        rec["unconverged_settles"] += not info["settled"]
+        prev_pts, prev_s, prev_k = last[0]
+        ds, dk = env.length - prev_s, abs(env.target_curvature - prev_k)
+        allowed = ds + 0.5 * dk * env.length**2 + 0.01
+        rec["jumps"] += float(np.hypot(*(pts[-1] - prev_pts[-1]))) > allowed
+        last[0] = now
+        tips.append(pts[-1].copy())
+
+    run_episode(
+        env,
+        lambda obs, env: next(queue),
+        None,
+        seed,
+        len(actions),
+        on_step=check,
+        stop=lambda env, info: broken[0] or env.length >= env.config.s_max,
+    )
+    if env.config.backend == "mujoco":
+        rec["mujoco_warnings"] += sum(env._backend.sim.warnings().values())
+    return tips
 
 
 def _empty() -> dict[str, Any]:
@@ -106,39 +154,15 @@ def run_stress(
         from tqdm import tqdm
 
         bar = tqdm(total=episodes, desc="stress", unit="episode", leave=False)
+    task = NavConfig(goal=(9.0, 9.0), sim=sim or SimConfig())  # a goal no episode reaches
+    rr = task.vine.robot_radius
     for ep in range(episodes):
-        env0 = VineNavEnv(backend=backends[0])
-        rr = env0.config.vine.robot_radius
-        obs_list = random_obstacles(rng, obstacles, env0.config.s0, rr)
+        obs_list = random_obstacles(rng, obstacles, task.s0, rr)
         actions = [int(a) for a in rng.integers(6, size=EPISODE_STEPS)]
         tips: dict[str, list] = {}
         for b in backends:
-            env = VineNavEnv(backend=b, obstacles=obs_list, goal=(9.0, 9.0), sim=sim or SimConfig())
-            env.reset(seed=seed + ep)
-            rec, prev = report[b], env.backbone()
-            tips[b] = []
-            for a in actions:
-                s_before = env.length
-                obs, _, term, _, info = env.step(a)
-                pts = env.backbone()
-                rec["steps"] += 1
-                if not (np.all(np.isfinite(pts)) and np.all(np.isfinite(obs))):
-                    rec["nonfinite_steps"] += 1
-                    break
-                rec["worst_penetration_m"] = max(
-                    rec["worst_penetration_m"], _penetration(pts, obs_list, rr)
-                )
-                rec["unconverged_settles"] += not info["settled"]
-                ds = env.length - s_before
-                dk = abs(float(obs[3])) * env.config.dt  # the curvature change achieved
-                allowed = ds + 0.5 * dk * env.length**2 + 0.01
-                rec["jumps"] += float(np.hypot(*(pts[-1] - prev[-1]))) > allowed
-                prev = pts
-                tips[b].append(pts[-1].copy())
-                if term or env.length >= env.config.s_max:
-                    break
-            if b == "mujoco":
-                rec["mujoco_warnings"] += sum(env._backend.sim.warnings().values())
+            env = VineNavEnv.from_config(replace(task, backend=b, obstacles=tuple(obs_list)))
+            tips[b] = _episode(env, actions, seed + ep, obs_list, rr, report[b])
             env.close()
         if len(backends) == 2:
             a_tips, b_tips = tips[backends[0]], tips[backends[1]]

@@ -147,7 +147,7 @@ def test_cut_back_lands_a_segment_end_in_contact_instead_of_creeping():
         sim.substep_log = []
         info = sim.step(ds=0.1, dkappa=0.02)
         assert info.converged and len(sim.substep_log) == info.substeps
-        assert info.substeps <= 8
+        assert info.substeps <= 8 * info.settles  # the tip touching splits the growth
     sim.substep_log = None
     assert len(sim.contacts()) >= 2
 
@@ -234,8 +234,8 @@ def test_libmujoco_direct_calls_are_available_and_the_ncon_view_follows_ncon():
     assert lib is not None
     sim = VineSim(obstacles=[PAPER_OBSTACLE], length=1.0, kappa=0.7)
     seen = set()
-    for _ in range(25):
-        sim.step(ds=0.1, dkappa=0.02)
+    for k in range(25):  # grow onto the obstacle, then bend around it
+        sim.step(ds=0.1, dkappa=0.0 if k < 15 else 0.02)
         mujoco.mj_forward(sim.model, sim.data)
         assert int(sim._stage.direct[5][0]) == sim.data.ncon  # the current stage's view
         seen.add(sim.data.ncon)

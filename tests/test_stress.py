@@ -15,6 +15,8 @@ KEYS = {
     "nonfinite_steps",
     "mujoco_warnings",
     "jumps",
+    "pass_throughs",
+    "blocked_steps",
 }
 
 
@@ -44,7 +46,8 @@ def test_the_counters_count_on_a_case_made_to_fail():
         sim=SimConfig(max_substeps=1, max_penetration=1.0),
     )
     assert bad["mujoco"]["unconverged_settles"] > ok["mujoco"]["unconverged_settles"]
-    assert bad["mujoco"]["worst_penetration_m"] > 0.01
+    # growth that does not settle is undone: the tip stalls instead of entering
+    assert bad["mujoco"]["blocked_steps"] > ok["mujoco"]["blocked_steps"]
     assert bad["tip_disagreement_m"] is None  # one backend only
 
 

@@ -20,6 +20,7 @@ from vine_mujoco.config.checks import (
     check_finite,
     check_int_at_least,
     check_int_in,
+    check_nonnegative,
     check_positive,
 )
 
@@ -156,10 +157,28 @@ class VineConfig:
     """Robot (capsule) radius r_r (m): the safe distance of the paper's Eq. 4."""
     max_length: float = 5.0
     """Longest length the vine can grow to (m); sizes the MuJoCo segment pool."""
+    tip_friction: float = 0.3
+    """Friction coefficient mu of the growing tip on an obstacle (>= 0): the tip stalls
+    when its heading lies within the friction cone of the contact (``tan(theta) <= mu``,
+    theta from the inward normal) and slides otherwise (:mod:`vine_mujoco.config.growth`).
+    The paper's model has no growth into contact; this is ours."""
+    growth_increment: float = 0.05
+    """Most length grown between two settles while the tip slides on an obstacle (m;
+    at most a quarter of the smallest safe radius is used)."""
 
     def __post_init__(self) -> None:
-        for name in ("segment_length", "gamma1", "gamma2", "robot_radius", "max_length"):
+        for name in (
+            "segment_length",
+            "gamma1",
+            "gamma2",
+            "robot_radius",
+            "max_length",
+            "growth_increment",
+        ):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        object.__setattr__(
+            self, "tip_friction", check_nonnegative("tip_friction", self.tip_friction)
+        )
         if self.segment_length > self.max_length:
             raise ValueError(
                 f"segment_length must be <= max_length ({self.max_length}), "

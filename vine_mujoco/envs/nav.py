@@ -11,7 +11,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from vine_mujoco.config.physical import Obstacle, segments_for_length
+from vine_mujoco.config.physical import Obstacle
 from vine_mujoco.config.task import (
     WORLD_BOUND,
     NavConfig,
@@ -20,8 +20,7 @@ from vine_mujoco.config.task import (
 )
 from vine_mujoco.envs.goals import GoalSampler
 from vine_mujoco.physics.sim import VineSim
-from vine_mujoco.reference.interaction import InteractionModel, free_arc_points, segment_ends
-from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.reference.vine import AnalyticVine
 
 
 def reward_terms(d: float, config: NavConfig) -> tuple[float, float]:
@@ -36,58 +35,41 @@ def reward_terms(d: float, config: NavConfig) -> tuple[float, float]:
 
 
 class _AnalyticBackend:
-    """Closed-form constant-curvature vine; the interaction optimiser in contact."""
+    """The paper's models (:class:`AnalyticVine`): closed form, the optimiser in contact."""
 
     def __init__(self, cfg: NavConfig, obstacles: tuple[Obstacle, ...]) -> None:
-        self.cfg, self.obstacles = cfg, obstacles
-        self.kappas: NDArray | None = None  # last constrained solution, None when free
-        self.substeps = 0  # no physics substeps: closed form or one optimisation
-        self.settled = True  # whether the last solve converged
+        self.vine = AnalyticVine(cfg.vine, obstacles, length=cfg.s0, kappa=cfg.kappa0)
+        self.substeps = 0  # no physics substeps: closed form or optimisations
+        self.settled = True  # whether the last step's solves converged
+        self.blocked = False  # whether the last step's growth was cut short
+
+    @property
+    def kappas(self) -> NDArray | None:
+        return self.vine.kappas
 
     def reset(self, s: float, kappa: float) -> None:
-        self.s, self.kappa, self.kappas = s, kappa, None
-        self._solve()
+        self.settled = self.vine.reset(s, kappa).converged
+        self.blocked = False
+        self.tip = self.vine.tip()
 
-    def step(self, ds: float, dkappa: float) -> None:
-        self.s += ds
-        self.kappa += dkappa
-        self._solve()
-
-    def _solve(self) -> None:
-        self.contacts: list[dict] = []
-        self.settled = True
-        if not self.obstacles:
-            self.tip = planar_tip(self.s, self.kappa)
-            return
-        n = segments_for_length(self.s, self.cfg.vine.segment_length)
-        model = InteractionModel(self.s, n, self.obstacles, self.cfg.vine, contact="ends")
-        x0 = None
-        if self.kappas is not None:  # warm start: previous shape resampled along the body
-            old = np.linspace(0.0, 1.0, self.kappas.size)
-            x0 = np.interp(np.linspace(0.0, 1.0, n), old, self.kappas)
-        res = model.solve(self.kappa, x0=x0)
-        self.kappas = None if not res.contacts and res.iterations == 0 else res.kappas
-        self.tip = res.tip
-        self.contacts = res.contacts
-        self.settled = res.success
+    def step(self, ds: float, dkappa: float) -> float:
+        info = self.vine.step(ds, dkappa)
+        self.settled, self.blocked = info.converged, info.blocked
+        self.tip = self.vine.tip()
+        return info.grown
 
     def backbone(self) -> NDArray:
-        n = segments_for_length(self.s, self.cfg.vine.segment_length)
-        if self.kappas is None:
-            return free_arc_points(self.s, self.kappa, n)
-        return segment_ends(self.kappas, self.s / self.kappas.size)[0]
+        return self.vine.points()
 
     def contact_list(self) -> list[dict]:
-        return list(self.contacts)
+        return list(self.vine.contacts)
 
     def snapshot(self) -> tuple:
-        kappas = None if self.kappas is None else self.kappas.copy()
-        return (self.s, self.kappa, kappas, self.tip.copy(), list(self.contacts))
+        return (self.vine.snapshot(), self.tip.copy())
 
     def restore(self, snap: tuple) -> None:
-        self.s, self.kappa, kappas, tip, contacts = snap
-        self.kappas = None if kappas is None else kappas.copy()
-        self.tip, self.contacts = tip.copy(), list(contacts)
+        self.vine.restore(snap[0])
+        self.tip = snap[1].copy()
 
 
 class _MujocoBackend:
@@ -95,17 +77,21 @@ class _MujocoBackend:
 
     def __init__(self, cfg: NavConfig, obstacles: tuple[Obstacle, ...]) -> None:
         self.sim = VineSim(cfg.vine, obstacles, length=cfg.s0, kappa=cfg.kappa0, sim=cfg.sim)
-        self.substeps = 0  # MuJoCo substeps of the last settle
-        self.settled = True  # whether it converged within SimConfig.max_substeps
+        self.substeps = 0  # MuJoCo substeps of the last step's settles
+        self.settled = True  # whether they converged within SimConfig.max_substeps
+        self.blocked = False  # whether the last step's growth was cut short
 
     def reset(self, s: float, kappa: float) -> None:
         self.settled = self.sim.reset(s, kappa).converged
+        self.blocked = False
         self.tip = self.sim.tip()
 
-    def step(self, ds: float, dkappa: float) -> None:
+    def step(self, ds: float, dkappa: float) -> float:
         info = self.sim.step(ds=ds, dkappa=dkappa)
         self.substeps, self.settled = info.substeps, info.converged
+        self.blocked = info.blocked
         self.tip = self.sim.tip()
+        return info.grown
 
     def backbone(self) -> NDArray:
         return self.sim.points()
@@ -312,7 +298,7 @@ class VineNavEnv(gym.Env):
         self._require_reset("step")
         c = self.config
         ds, dk = self._action_deltas(self._check_action(action))
-        self._backend.step(ds, dk)
+        ds = self._backend.step(ds, dk)  # the length actually grown
         self._s += ds
         self._kappa += dk
         self._rates = (ds / c.dt, dk / c.dt)
@@ -372,9 +358,11 @@ class VineNavEnv(gym.Env):
         """
         self._require_reset("peek_distance")
         ds, dk = self._action_deltas(self._check_action(action))
-        snap = self._backend.snapshot()
-        self._backend.step(ds, dk)
+        b = self._backend
+        snap, last = b.snapshot(), (b.substeps, b.settled, b.blocked)
+        b.step(ds, dk)
         d = self._distance()
+        b.substeps, b.settled, b.blocked = last
         self._backend.restore(snap)
         return d
 
@@ -473,4 +461,5 @@ class VineNavEnv(gym.Env):
             "goal_changed": changed,
             "substeps": self._backend.substeps,
             "settled": self._backend.settled,
+            "blocked": self._backend.blocked,
         }

@@ -67,24 +67,15 @@ from vine_mujoco.config import (
     check_positive,
     segments_for_length,
 )
+from vine_mujoco.config.growth import GrowthStep, SettleInfo, deepest, grow_step
 from vine_mujoco.config.physical import check_contact, check_obstacles, contact_record
 from vine_mujoco.physics.libmujoco import warn_python_loop
-from vine_mujoco.physics.mjcf import export_model
+from vine_mujoco.physics.mjcf import chain_parameters, export_model
 from vine_mujoco.physics.stage import Chain, Stage, chain_constants, compile_stage
-from vine_mujoco.physics.sweep import SETTLED, after_substep, settle_substeps
+from vine_mujoco.physics.sweep import SETTLED, STUCK, after_substep, settle_substeps
 
 _LENGTH_EPS = 1e-9
 _CHAIN_CACHE_SIZE = 1024
-
-
-@dataclass(frozen=True)
-class SettleInfo:
-    """What one quasi-static settle did."""
-
-    substeps: int
-    """MuJoCo steps taken."""
-    converged: bool
-    """Whether the tolerance was met within ``SimConfig.max_substeps``."""
 
 
 @dataclass(frozen=True)
@@ -158,6 +149,10 @@ class VineSim:
         self.contact = check_contact(contact)
         self.sim_config = sim if sim is not None else SimConfig()
         self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
+        self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
+        self._reach = np.array(
+            [o.radius + self.vine.robot_radius for o in self.obstacles], dtype=float
+        )
         self.substep_log = None
         self._stages = {}
         self._chains = {}
@@ -264,6 +259,14 @@ class VineSim:
     def get_state(self) -> VineState:
         """A snapshot to restore with :meth:`set_state`."""
         return VineState(self._length, self._kappa, self.joint_angles())
+
+    def snapshot(self) -> VineState:
+        """:meth:`get_state` (the growth rule's name for it)."""
+        return self.get_state()
+
+    def restore(self, state: VineState) -> None:
+        """:meth:`set_state` (the growth rule's name for it)."""
+        self.set_state(state)
 
     def set_state(self, state: VineState) -> None:
         """Restore a snapshot taken by :meth:`get_state` (velocities are zero).
@@ -382,7 +385,7 @@ class VineSim:
             warn_python_loop(st.settle_loop.reason)
         q_start = qpos.copy()
         qvel[:] = 0.0
-        st.work[2][0] = 0  # no points handed on into the first substep
+        st.work[2][:] = 0  # no points handed on into the first substep, no stuck substep
         converged = False
         k = 0
         for k in range(1, cfg.max_substeps + 1):  # noqa: B007
@@ -393,6 +396,8 @@ class VineSim:
             status = after_substep(q_start, qpos, qvel, d.ncon, tol, *check)
             if status == SETTLED:
                 converged = True
+                break
+            if status == STUCK:
                 break
         # Positions of the final state; contacts and their forces stay those of the last
         # substep (it moved no joint by more than the tolerance) unless it was cut back.
@@ -423,11 +428,49 @@ class VineSim:
             infos.append(self.settle())
         return infos
 
-    def step(self, ds: float = 0.0, dkappa: float = 0.0) -> SettleInfo:
-        """One control step: grow by ``ds``, steer by ``dkappa``, settle."""
-        self.grow(ds)
-        self.steer(dkappa)
-        return self.settle()
+    def step(self, ds: float = 0.0, dkappa: float = 0.0) -> GrowthStep:
+        """One control step: grow by up to ``ds``, steer by ``dkappa``, settle.
+
+        Growth follows the tip-growth rule of :mod:`vine_mujoco.config.growth`: free
+        growth up to the first touch of an obstacle, then sliding in increments with a
+        settle after each, or a stall (``blocked``) when the tip cannot advance without
+        entering an obstacle. With nothing touched it is one grow, steer and settle.
+        """
+        ds = check_nonnegative("ds", ds)
+        self._check_length("length + ds", self._length + ds)
+        return grow_step(
+            self,
+            ds,
+            check_finite("dkappa", dkappa),
+            self.vine.tip_friction,
+            self.vine.growth_increment,
+        )
+
+    def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The obstacles' centres and safe radii (``GrowthModel.circles``)."""
+        return self._centers, self._reach
+
+    def penetration(self) -> float:
+        """The deepest a segment end lies in an obstacle (``GrowthModel.penetration``, m)."""
+        return deepest(self.points()[1:], self._centers, self._reach)
+
+    def growth_path(self, ds: float) -> NDArray[np.float64]:
+        """The points the tip passes growing by ``ds`` with the body as it is (from the tip).
+
+        The tip segment lengthens along its heading; the new segments leave at the
+        target curvature (their joints' rest angles), as :meth:`grow` lays them.
+        """
+        ds = check_nonnegative("ds", ds)
+        new_length = min(self._length + ds, self.vine.max_length)
+        p = chain_parameters(new_length, self._kappa, self.vine)
+        n_old, n_new = self.n_segments, int(np.count_nonzero(p.active))
+        q = np.empty(n_new)
+        q[:n_old] = self.joint_angles()
+        q[n_old:] = p.joint_springref[n_old:n_new]
+        heading = np.cumsum(q)
+        steps = p.edges[:n_new, None] * np.column_stack([np.cos(heading), np.sin(heading)])
+        ends = np.cumsum(steps, axis=0)
+        return np.vstack([self.tip()[None, :], ends[n_old - 1 :]])
 
     # --- queries ---------------------------------------------------------------------
     @property

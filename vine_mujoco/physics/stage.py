@@ -177,8 +177,8 @@ def compile_stage(
         ox=centers[:, 0].copy(),
         oy=centers[:, 1].copy(),
         oreach=np.array([o.radius + vine.robot_radius for o in obstacles], dtype=float),
-        # collision points at two configurations, and a flag
-        work=(np.zeros((2 * n_pool, 2)), np.zeros((2 * n_pool, 2)), np.zeros(1, np.int64)),
+        # collision points at two configurations, a flag and a counter
+        work=(np.zeros((2 * n_pool, 2)), np.zeros((2 * n_pool, 2)), np.zeros(2, np.int64)),
         settle_loop=loop,
         direct=direct,
     )

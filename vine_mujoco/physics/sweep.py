@@ -132,7 +132,8 @@ def check_substep(
             ``valid[0]`` is 1 (then not recomputed); on return, those at ``qpos`` when
             ``valid[0]`` is 1 again.
         w1: Workspace of the same shape.
-        valid: One-element int array, the flag above. A substep that ends clear hands
+        valid: Two-element int array: the flag above (and the stuck count of
+            :func:`after_substep`). A substep that ends clear hands
             its end points on to the next (which starts there): the same numbers as
             recomputing them, one forward kinematics less.
 
@@ -235,6 +236,10 @@ CONTINUE = 0
 """The settle goes on: ``q_start`` now holds the next substep's start, ``qvel`` is zero."""
 SETTLED = 1
 """The vine is at equilibrium (to the tolerance)."""
+STUCK = 2
+"""Two substeps in a row were cut back to their start: the contacts cannot all be
+resolved (the vine is wedged, e.g. a point inside one obstacle whose way out is
+another): the settle stops there, unconverged, instead of repeating the same step."""
 
 
 @njit(cache=True)
@@ -268,8 +273,11 @@ def after_substep(
     ``w1``, ``valid``: see :func:`check_substep` (``valid[0]`` must be 0 at the first
     substep of a settle).
 
+    ``valid[1]`` counts the substeps in a row cut back to their start (0 at the first
+    substep of a settle).
+
     Returns:
-        :data:`CONTINUE` or :data:`SETTLED`.
+        :data:`CONTINUE`, :data:`SETTLED` or :data:`STUCK`.
     """
     near = False
     if cx.size > 0:
@@ -291,8 +299,15 @@ def after_substep(
             valid,
         )
         if status == CUT_BACK:
+            moved = 0.0
+            for j in range(qpos.size):
+                moved = max(moved, abs(qpos[j] - q_start[j]))
+            valid[1] = valid[1] + 1 if moved == 0.0 else 0
+            if valid[1] >= 2:
+                return STUCK
             q_start[:] = qpos
             return CONTINUE
+        valid[1] = 0
         near = status != NOT_NEAR
     if not near and ncon == 0:
         return SETTLED
@@ -335,8 +350,9 @@ def settle_substeps(
 
     Steps MuJoCo from rest (``mj_step`` of libmujoco, see :mod:`vine_mujoco.physics.libmujoco`),
     with :func:`after_substep` between substeps, until it returns :data:`SETTLED` or
-    ``max_substeps`` were taken, then computes the positions of the final state
-    (``mj_kinematics``). The loop of the Python path, without a Python call per substep.
+    ``max_substeps`` were taken or it returns :data:`STUCK`, then computes the positions
+    of the final state (``mj_kinematics``). The loop of the Python path, without a
+    Python call per substep.
     Each MuJoCo call goes through ``guard``, which catches a MuJoCo error: the loop then
     stops there and says so (the caller raises it).
 
@@ -363,7 +379,7 @@ def settle_substeps(
         chords: Whether chord midpoints are collision points too.
         w0: Workspace of :func:`check_substep`.
         w1: Workspace of :func:`check_substep`.
-        valid: Its one-element flag (reset here).
+        valid: Its flag and stuck count (reset here).
 
     Returns:
         ``(substeps, converged, failed)``: ``failed`` after a MuJoCo error (the state is
@@ -372,6 +388,7 @@ def settle_substeps(
     q_start = qpos.copy()
     qvel[:] = 0.0
     valid[0] = 0
+    valid[1] = 0
     k = 0
     converged = False
     while k < max_substeps:
@@ -400,6 +417,8 @@ def settle_substeps(
         )
         if status == SETTLED:
             converged = True
+            break
+        if status == STUCK:
             break
     if guard(mj_kinematics, model, data) != 0:
         return k, False, True

@@ -10,12 +10,15 @@ backends; after every control step the checks of the physics' invariants are rec
 * ``mujoco_warnings``: MuJoCo warnings raised (MuJoCo backend);
 * ``jumps``: steps whose tip moved more than the step allows: the growth ``ds`` plus the
   swing of a curvature change over the body, ``|dkappa| s^2 / 2``, plus 1 cm;
+* ``pass_throughs``: steps in which a segment end's straight path from the previous
+  step passed through an obstacle (:func:`vine_mujoco.config.growth.swept_depth` over
+  1 mm; ends compared at the same arc positions of the shorter vine);
+* ``blocked_steps``: steps whose growth was cut short (``info["blocked"]``);
 
 and across the backends ``tip_disagreement_m`` (``p50``, ``p99``, ``max`` over the steps
 both ran). Obstacles are drawn with radii in [0.2, 0.5] m, centres in x in [0.6, 4],
 y in [-3.5, 3.5], clear of the base and of the start vine (the straight first metre
-plus the robot radius). Measured only: what the invariants should be is the physics
-issue's; this command reports where the package stands.
+plus the robot radius). The targets are in ``docs/physics.md`` (invariants).
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from vine_mujoco.config.checks import check_int_at_least, check_int_in
+from vine_mujoco.config.growth import swept_depth
 from vine_mujoco.config.physical import BACKENDS, Obstacle, SimConfig, check_backend
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.episodes import run_episode
@@ -63,11 +67,39 @@ def _penetration(points: np.ndarray, obstacles: list, robot_radius: float) -> fl
     return worst
 
 
+def _at(points: np.ndarray, length: float, arcs: np.ndarray) -> np.ndarray:
+    """Points of the polyline of segment ends ``points`` at the arc positions ``arcs``."""
+    seg = np.hypot(*np.diff(points, axis=0).T)
+    along = np.concatenate([[0.0], np.cumsum(seg)]) * (length / max(float(np.sum(seg)), 1e-300))
+    x = np.interp(arcs, along, points[:, 0])
+    return np.column_stack([x, np.interp(arcs, along, points[:, 1])])
+
+
+def _passed_through(p0: np.ndarray, s0: float, p1: np.ndarray, s1: float, circles: tuple) -> bool:
+    """Whether a segment end's path from ``p0`` (length ``s0``) to ``p1`` crossed an obstacle."""
+    centers, reach, rr = circles
+    if centers.shape[0] == 0:
+        return False
+    if p0.shape == p1.shape and s0 == s1:  # the same ends
+        a, b = p0[1:], p1[1:]
+    else:  # compare at the ends of the shorter vine
+        short, length = (p0, s0) if s0 <= s1 else (p1, s1)
+        seg = np.hypot(*np.diff(short, axis=0).T)
+        arcs = np.cumsum(seg) * (length / max(float(np.sum(seg)), 1e-300))
+        a, b = _at(p0, s0, arcs), _at(p1, s1, arcs)
+    return swept_depth(a, b, centers, reach, rr) > 1e-3
+
+
 def _episode(
     env: VineNavEnv, actions: list[int], seed: int, obstacles: list, rr: float, rec: dict
 ) -> list:
     """Run ``actions`` through the episode loop, counting into ``rec``; the tips, per step."""
     queue = iter(actions)
+    circles = (
+        np.array([o.center for o in obstacles], dtype=float).reshape(-1, 2),
+        np.array([o.radius + rr for o in obstacles], dtype=float),
+        rr,
+    )
     tips: list = []
     last: list = []  # (segment ends, length, target curvature) after the previous step
     broken = [False]
@@ -87,10 +119,12 @@ def _episode(
             rec["worst_penetration_m"], _penetration(pts, obstacles, rr)
         )
         rec["unconverged_settles"] += not info["settled"]
+        rec["blocked_steps"] += bool(info["blocked"])
         prev_pts, prev_s, prev_k = last[0]
         ds, dk = env.length - prev_s, abs(env.target_curvature - prev_k)
         allowed = ds + 0.5 * dk * env.length**2 + 0.01
         rec["jumps"] += float(np.hypot(*(pts[-1] - prev_pts[-1]))) > allowed
+        rec["pass_throughs"] += _passed_through(prev_pts, prev_s, pts, env.length, circles)
         last[0] = now
         tips.append(pts[-1].copy())
 
@@ -116,6 +150,8 @@ def _empty() -> dict[str, Any]:
         "nonfinite_steps": 0,
         "mujoco_warnings": 0,
         "jumps": 0,
+        "pass_throughs": 0,
+        "blocked_steps": 0,
     }
 
 

@@ -1,0 +1,145 @@
+"""Nothing passes through anything: blocked growth, sliding, no jumps, on both backends."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vine_mujoco.config.growth import first_touch, slide, stalled, swept_depth
+from vine_mujoco.envs import VineNavEnv
+from vine_mujoco.physics.sim import VineSim
+from vine_mujoco.validation.stress import random_obstacles
+
+GAP = [(2.5, 0.52, 0.5), (2.5, -0.52, 0.5)]
+"""Two obstacles leaving a 4 cm gap; the vine is 10 cm wide."""
+BACKENDS = ("mujoco", "analytic")
+
+
+def _deepest(points, obstacles, rr=0.05):
+    return max(float(np.max(r + rr - np.hypot(*(points - (x, y)).T))) for x, y, r in obstacles)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_vine_stalls_before_a_gap_narrower_than_itself(backend):
+    env = VineNavEnv(backend=backend, obstacles=GAP, goal=(9.0, 9.0))
+    env.reset(seed=0)
+    for _ in range(40):  # "grow straight"
+        obs, _, _, _, info = env.step(3)
+        assert _deepest(env.backbone(), GAP) <= 1e-3
+        assert info["settled"]
+    assert info["blocked"] and info["tip"][0] < 2.5
+    # the wedge where the two safe circles meet: x = 2.5 - sqrt(0.55^2 - 0.52^2)
+    assert info["tip"][0] == pytest.approx(2.5 - math.sqrt(0.55**2 - 0.52**2), abs=2e-3)
+    # the observation holds the length actually grown, and no growth rate
+    assert obs[0] == pytest.approx(env.length) and obs[0] < 2.4
+    assert obs[2] == 0.0
+
+
+def test_both_backends_stall_at_the_same_place_before_the_gap():
+    tips = []
+    for backend in BACKENDS:
+        env = VineNavEnv(backend=backend, obstacles=GAP, goal=(9.0, 9.0))
+        env.reset(seed=0)
+        for _ in range(20):
+            info = env.step(3)[4]
+        tips.append(info["tip"])
+    assert np.hypot(*(tips[0] - tips[1])) < 1e-3
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_head_on_obstacle_stops_the_tip_where_it_touches(backend):
+    obstacles = [(3.0, 0.0, 0.3)]
+    env = VineNavEnv(backend=backend, obstacles=obstacles, goal=(9.0, 9.0), kappa0=0.0)
+    env.reset(seed=0)
+    for _ in range(30):
+        info = env.step(3)[4]
+    assert info["blocked"]
+    assert info["tip"][0] == pytest.approx(3.0 - 0.35, abs=1e-3)  # touching, not inside
+    assert abs(info["tip"][1]) < 1e-6 and env.length == pytest.approx(2.65, abs=1e-3)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_an_oblique_contact_slides_along_the_surface(backend):
+    obstacles = [(2.0, 0.3, 0.3)]  # the straight tip meets it 50 degrees off its normal
+    env = VineNavEnv(backend=backend, obstacles=obstacles, goal=(9.0, 9.0), kappa0=0.0)
+    env.reset(seed=0)
+    touched = False
+    for _ in range(25):
+        info = env.step(3)[4]
+        touched = touched or bool(info["contacts"])
+        assert not info["blocked"]
+        assert _deepest(env.backbone(), obstacles) <= 1e-3
+    assert touched and env.length == pytest.approx(3.5)
+    assert info["tip"][1] < -0.05  # deflected away from the obstacle, past it
+    assert info["tip"][0] > 2.3
+
+
+def test_the_backends_agree_while_sliding():
+    tips = []
+    for backend in BACKENDS:
+        env = VineNavEnv(backend=backend, obstacles=[(2.0, 0.3, 0.3)], goal=(9, 9), kappa0=0.0)
+        env.reset(seed=0)
+        for _ in range(25):
+            info = env.step(3)[4]
+        tips.append(info["tip"])
+    assert np.hypot(*(tips[0] - tips[1])) < 5e-3
+
+
+def test_the_analytic_vine_does_not_jump_across_obstacles_when_growth_meets_one():
+    # The stress test's first episode (seed 1): at step 18 the optimiser, warm-started
+    # with the tip inside an obstacle, used to put the tip 0.57 m away, across a channel
+    # between two obstacles; now both backends stall at its mouth.
+    rng = np.random.default_rng(1)
+    obstacles = random_obstacles(rng, 3, 1.0, 0.05)
+    actions = [int(a) for a in rng.integers(6, size=100)][:19]
+    tips = {}
+    for backend in BACKENDS:
+        env = VineNavEnv(backend=backend, obstacles=obstacles, goal=(9.0, 9.0))
+        env.reset(seed=1)
+        last = env.backbone()[-1]
+        for a in actions:
+            info = env.step(a)[4]
+            tip = env.backbone()[-1]
+            assert np.hypot(*(tip - last)) < 0.1 + 0.02 * env.length**2 / 2 + 0.01
+            last = tip
+        tips[backend] = (last, info["blocked"])
+    assert tips["mujoco"][1] and tips["analytic"][1]
+    assert np.hypot(*(tips["mujoco"][0] - tips["analytic"][0])) < 1e-3
+
+
+def test_a_wedged_settle_stops_at_once_instead_of_at_the_substep_limit():
+    sim = VineSim(obstacles=GAP, length=1.0, kappa=0.01)
+    for _ in range(13):
+        sim.step(0.1, 0.0)
+    sim.grow(0.0222)  # straight into the wedge: no configuration resolves both contacts
+    info = sim.settle()
+    assert not info.converged and info.substeps < 10
+
+
+def test_first_touch_along_a_path():
+    centers, reach = np.array([[1.0, 0.0]]), np.array([0.25])
+    path = np.array([[0.0, 0.0], [0.5, 0.0], [2.0, 0.0]])
+    assert first_touch(path, centers, reach) == pytest.approx(0.75)
+    assert first_touch(path, centers, reach, skip=(0,)) == math.inf
+    away = np.array([[0.75, 0.0], [0.0, 0.0]])  # starting on the circle, heading out
+    assert first_touch(away, centers, reach) == math.inf
+    assert first_touch(away[::-1], centers, reach) == pytest.approx(0.75)
+
+
+def test_the_tip_slides_outside_its_friction_cone_and_stalls_inside_it():
+    n = np.array([[-1.0, 0.0]])  # the surface faces -x
+    assert np.allclose(slide(np.array([1.0, 0.0]), n), 0.0)
+    assert np.allclose(slide(np.array([0.6, 0.8]), n), [0.0, 0.8])
+    tip, centers = np.array([0.0, 0.0]), np.array([[1.0, 0.0]])
+    for degrees, expect in ((10.0, True), (20.0, False), (60.0, False)):  # mu = 0.3: 16.7 deg
+        assert stalled(tip, math.radians(degrees), centers, 0.3, (0,)) is expect
+    wedge = np.array([[-0.6, 0.8], [-0.6, -0.8]])  # two surfaces meeting ahead of the tip
+    assert np.allclose(slide(np.array([1.0, 0.0]), wedge), 0.0)
+
+
+def test_the_swept_check_tells_a_slide_from_a_pass_through():
+    centers, reach = np.array([[0.0, 0.0]]), np.array([0.5])
+    a = np.array([[0.5 * math.cos(0.2), 0.5 * math.sin(0.2)]])
+    b = np.array([[0.5 * math.cos(-0.2), 0.5 * math.sin(-0.2)]])
+    assert swept_depth(a, b, centers, reach, 0.05) <= 1e-12  # along the surface
+    assert swept_depth(np.array([[-0.6, 0.0]]), np.array([[0.6, 0.0]]), centers, reach, 0.05) > 0.4

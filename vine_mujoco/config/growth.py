@@ -1,0 +1,394 @@
+"""Growth that can be blocked: the tip-growth rule both models follow.
+
+The paper's interaction model (Eq. 3-4) gives the vine's shape at a given length; it has
+no answer for growth into a blocked space. A tip-everting vine grows at its tip only: the
+tip advances along its heading, and the laid body does not move with it. When the
+growing tip meets an obstacle it either slides along the surface (the body deflects as
+the equilibrium dictates) or stalls (it cannot advance; the body does not pass through
+and does not buckle). This module is that rule, in one place, for both models
+(:class:`vine_mujoco.physics.sim.VineSim` and :class:`vine_mujoco.reference.vine.AnalyticVine`
+implement :class:`GrowthModel`):
+
+1. **Free growth to first touch.** The tip's growth path (the tip segment lengthened
+   along its heading, new segments at the target curvature) is followed until it would
+   first touch a safe circle (radius ``r_o + r_r``, Eq. 4); the vine grows that far
+   exactly, then steers and settles (the whole step, when nothing is touched).
+2. **Sliding or stalling.** With the tip in contact (within :data:`CONTACT_TOL` of one or
+   more safe circles), the growth direction is projected onto the cone of directions
+   that do not enter any of them (frictionless unilateral contacts). The tip stalls when
+   that projection is no longer than ``sin(atan(mu))``, ``mu`` =
+   :attr:`VineConfig.tip_friction`: for one contact, when the heading lies within the
+   friction cone (``tan(theta) <= mu``, theta the angle between the heading and the
+   inward normal); a gap narrower than the vine always stalls it, since no direction
+   that advances along the heading enters neither circle. Otherwise it slides: the
+   vine grows by at most :func:`increment` more and settles, and this repeats.
+3. The length actually grown is the state; ``blocked`` says that growth was cut short.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+CONTACT_TOL = 1e-3
+"""A tip within this distance (m) of a safe circle touches it (resting contacts sit
+within about 0.2 mm of the surface on MuJoCo, at it on the analytic model)."""
+LENGTH_EPS = 1e-9
+"""Growth shorter than this (m) is none."""
+
+
+class GrowthModel(Protocol):
+    """What the growth rule needs of a model (both backends provide it)."""
+
+    @property
+    def length(self) -> float:
+        """Current length (m)."""
+
+    def tip(self) -> NDArray[np.float64]:
+        """Tip position (x, y), m."""
+
+    def tip_heading(self) -> float:
+        """Heading of the tip (rad from +x)."""
+
+    def growth_path(self, ds: float) -> NDArray[np.float64]:
+        """Points the tip passes growing ``ds`` with the body as it is (a polyline).
+
+        From the tip on, of arc length ``ds``.
+        """
+
+    def grow(self, ds: float) -> None:
+        """Lengthen by ``ds`` at the tip (no settle)."""
+
+    def steer(self, dkappa: float) -> None:
+        """Change the target curvature (no settle)."""
+
+    def settle(self) -> SettleInfo:
+        """Reach the equilibrium."""
+
+    def points(self) -> NDArray[np.float64]:
+        """Segment ends, base first (m)."""
+
+    def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """What the tip must not grow into: centres (K, 2) and safe radii (K,)."""
+
+    def penetration(self) -> float:
+        """The deepest a segment end lies inside what it must not enter (m; <= 0: none)."""
+
+    def snapshot(self) -> object:
+        """A state to :meth:`restore`."""
+
+    def restore(self, state: object) -> None:
+        """Return to a :meth:`snapshot`."""
+
+
+@dataclass(frozen=True)
+class SettleInfo:
+    """What one quasi-static settle did."""
+
+    substeps: int
+    """Settling substeps taken (MuJoCo steps; 0 on the analytic model)."""
+    converged: bool
+    """Whether it converged: MuJoCo within ``SimConfig.max_substeps``, the optimiser by
+    its own test."""
+
+
+@dataclass(frozen=True)
+class GrowthStep:
+    """What one control step's growth did."""
+
+    grown: float
+    """Length actually grown (m), at most the requested ``ds``."""
+    blocked: bool
+    """Whether growth was cut short (the tip stalled against an obstacle)."""
+    substeps: int
+    """Settling substeps spent, over every settle of the step (MuJoCo; 0 analytic)."""
+    converged: bool
+    """Whether every settle of the step converged."""
+    settles: int
+    """Settles the step took (1 when the tip touched nothing)."""
+
+
+def increment(growth_increment: float, reach: NDArray[np.float64]) -> float:
+    """Most length grown between two settles while the tip slides on an obstacle (m).
+
+    ``growth_increment``, and at most a quarter of the smallest safe radius: the tip then
+    never goes past the near half of a circle it slides on before the settle.
+    """
+    if reach.size == 0:
+        return growth_increment
+    return min(growth_increment, 0.25 * float(np.min(reach)))
+
+
+def first_touch(
+    path: NDArray[np.float64],
+    centers: NDArray[np.float64],
+    reach: NDArray[np.float64],
+    skip: tuple[int, ...] = (),
+) -> float:
+    """Arc length along the polyline ``path`` at which it first enters a safe circle.
+
+    A path starting inside or on a circle enters it at 0 if it heads inward, and never
+    if it heads outward (a straight piece leaves a circle once). Circles in ``skip`` are
+    ignored. Returns ``inf`` when the path enters none.
+    """
+    best = math.inf
+    done = 0.0
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        ab = b - a
+        seg = math.hypot(ab[0], ab[1])
+        if seg <= 0.0:
+            continue
+        u = ab / seg
+        for k in range(centers.shape[0]):
+            if k in skip:
+                continue
+            rel = a - centers[k]
+            proj = float(rel @ u)  # d|p - c|^2 / dt / 2 at t = 0
+            c = float(rel @ rel) - reach[k] ** 2
+            if c <= 0.0:
+                t = 0.0 if proj < 0.0 else math.inf
+            else:
+                disc = proj * proj - c
+                t = -proj - math.sqrt(disc) if disc >= 0.0 and proj < 0.0 else math.inf
+            if t <= seg:
+                best = min(best, done + max(t, 0.0))
+        if best < math.inf:
+            return best
+        done += seg
+    return best
+
+
+def tip_contacts(
+    tip: NDArray[np.float64], centers: NDArray[np.float64], reach: NDArray[np.float64]
+) -> tuple[int, ...]:
+    """Indices of the safe circles the tip touches (within :data:`CONTACT_TOL`)."""
+    if centers.shape[0] == 0:
+        return ()
+    d = np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach
+    return tuple(int(k) for k in np.nonzero(d <= CONTACT_TOL)[0])
+
+
+def slide(heading: NDArray[np.float64], normals: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Projection of the unit ``heading`` onto ``{d : d . n_i >= 0}`` (outward ``normals``).
+
+    The direction a frictionless tip pushed along ``heading`` can move in, scaled by how
+    much of the push it keeps (the closest point of the cone, found exactly in 2-D).
+    """
+    h = np.asarray(heading, dtype=float)
+    if normals.shape[0] == 0 or np.all(normals @ h >= 0.0):
+        return h
+    best = np.zeros(2)  # the cone's apex: always feasible
+    best_gap = float(h @ h)
+    for n in normals:
+        cand = h - (h @ n) * n
+        if np.all(normals @ cand >= -1e-12):
+            gap = float((cand - h) @ (cand - h))
+            if gap < best_gap:
+                best, best_gap = cand, gap
+    return best
+
+
+def _normals(tip: NDArray, centers: NDArray, touching: tuple[int, ...]) -> NDArray:
+    rel = tip[None, :] - centers[list(touching)]
+    return rel / np.maximum(np.hypot(rel[:, 0], rel[:, 1]), 1e-300)[:, None]
+
+
+def _heading(heading: float) -> NDArray[np.float64]:
+    return np.array([math.cos(heading), math.sin(heading)])
+
+
+def stalled(
+    tip: NDArray[np.float64],
+    heading: float,
+    centers: NDArray[np.float64],
+    friction: float,
+    touching: tuple[int, ...],
+) -> bool:
+    """Whether the tip touching the circles ``touching`` stalls (see the module docstring)."""
+    if not touching:
+        return False
+    moved = slide(_heading(heading), _normals(tip, centers, touching))
+    return float(np.hypot(moved[0], moved[1])) <= friction / math.sqrt(1.0 + friction**2)
+
+
+def slide_path(
+    tip: NDArray[np.float64],
+    heading: float,
+    centers: NDArray[np.float64],
+    reach: NDArray[np.float64],
+    touching: tuple[int, ...],
+    length: float,
+) -> NDArray[np.float64] | None:
+    """Where the tip sliding on the circles ``touching`` goes over ``length`` (m).
+
+    The arc along the surface of the circle that constrains the slide (:func:`slide`),
+    from the tip's foot on it, as chords of at most 5 mm; ``None`` when no circle
+    constrains it (the tip then moves along its own growth path).
+    """
+    normals = _normals(tip, centers, touching)
+    d = slide(_heading(heading), normals)
+    on = [k for k, n in zip(touching, normals, strict=True) if abs(float(d @ n)) < 1e-9]
+    if not on or float(d @ d) == 0.0:
+        return None
+    k = on[0]
+    n = normals[touching.index(k)]
+    sign = 1.0 if n[0] * d[1] - n[1] * d[0] > 0.0 else -1.0  # counterclockwise or not
+    a0 = math.atan2(n[1], n[0])
+    pieces = max(1, math.ceil(length / 0.005))
+    angles = a0 + sign * np.linspace(0.0, length / reach[k], pieces + 1)
+    return centers[k] + reach[k] * np.column_stack([np.cos(angles), np.sin(angles)])
+
+
+def deepest(points: NDArray, centers: NDArray, reach: NDArray) -> float:
+    """The deepest any of ``points`` lies inside a safe circle (m; <= 0 when none does)."""
+    if centers.shape[0] == 0 or points.shape[0] == 0:
+        return -math.inf
+    d = np.hypot(points[:, None, 0] - centers[None, :, 0], points[:, None, 1] - centers[None, :, 1])
+    return float(np.max(reach[None, :] - d))
+
+
+def swept_depth(
+    p0: NDArray[np.float64],
+    p1: NDArray[np.float64],
+    centers: NDArray[np.float64],
+    reach: NDArray[np.float64],
+    robot_radius: float,
+) -> float:
+    """How far the straight paths ``p0[i] -> p1[i]`` pass through obstacles (m; <= 0: none).
+
+    The swept check between two states: a point sliding along a safe circle (radius R)
+    from ``p0`` to ``p1`` has a chord that dips into it by the sagitta
+    ``R - sqrt(R^2 - c^2 / 4)`` (chord length c), so each path's deepest entry is
+    measured beyond that, and beyond at most ``robot_radius``: a path that enters the
+    obstacle itself (radius ``R - r_r``) passed through it whatever its length. A path
+    whose ends already lie inside (a resting contact's penetration, or a point between
+    the paper's constrained segment ends, whose chords dip in) is measured beyond the
+    deeper of them.
+    """
+    if centers.shape[0] == 0 or p0.shape[0] == 0:
+        return 0.0
+    d = p1 - p0
+    dd = np.maximum(np.sum(d * d, axis=1), 1e-300)
+    chord = np.sqrt(dd)
+    worst = -math.inf
+    for k in range(centers.shape[0]):
+        rel = centers[k][None, :] - p0
+        t = np.clip(np.sum(rel * d, axis=1) / dd, 0.0, 1.0)
+        closest = np.hypot(rel[:, 0] - t * d[:, 0], rel[:, 1] - t * d[:, 1])
+        depth = reach[k] - closest
+        r = reach[k]
+        sag = np.minimum(r - np.sqrt(np.maximum(r * r - 0.25 * chord * chord, 0.0)), robot_radius)
+        at0 = r - np.hypot(rel[:, 0], rel[:, 1])
+        at1 = r - np.hypot(rel[:, 0] - d[:, 0], rel[:, 1] - d[:, 1])
+        worst = max(worst, float(np.max(depth - np.maximum(sag, np.maximum(at0, at1)))))
+    return worst
+
+
+ACCEPT_DEPTH = 5e-4
+"""A sliding increment whose settle leaves a segment end deeper than this inside an
+obstacle (m), or does not converge, is undone and tried at half the length."""
+SLIDE_TRIES = 4
+"""Tries of a sliding increment (each half the last) before the tip counts as stalled."""
+
+
+def grow_step(
+    model: GrowthModel,
+    ds: float,
+    dkappa: float,
+    friction: float,
+    growth_increment: float,
+) -> GrowthStep:
+    """One control step of ``model``: grow by up to ``ds``, steer by ``dkappa``, settle.
+
+    Implements the rule of the module docstring: what the tip must not grow into is
+    :meth:`GrowthModel.circles`, asked again after every settle; ``friction`` is the
+    tip's friction coefficient; ``growth_increment`` the most length grown between
+    settles while the tip slides (capped by :func:`increment`).
+    """
+    start = model.length
+    target = start + ds
+    centers, reach = model.circles()
+    have_obstacles = centers.shape[0] > 0
+    step_max = increment(growth_increment, reach)
+    substeps, converged, settles, blocked = 0, True, 0, False
+    limit = 8 + 4 * math.ceil(ds / step_max)
+    for rounds in range(limit + 1):
+        first = rounds == 0
+        left = target - model.length
+        if not first and (blocked or left <= LENGTH_EPS):
+            break
+        u, state = left, None
+        if left > LENGTH_EPS and have_obstacles:
+            if not first:
+                centers, reach = model.circles()
+            tip, heading = model.tip(), model.tip_heading()
+            touching = tip_contacts(tip, centers, reach)
+            if stalled(tip, heading, centers, friction, touching) or rounds == limit:
+                u, blocked = 0.0, True
+            else:
+                u = min(left, first_touch(model.growth_path(left), centers, reach, touching))
+                if touching:  # sliding: a bounded increment, stopping where it meets another
+                    u = min(u, step_max)
+                    arc = slide_path(tip, heading, centers, reach, touching, u)
+                    if arc is not None:
+                        u = min(u, first_touch(arc, centers, reach, touching))
+                if u <= LENGTH_EPS:
+                    u, blocked = 0.0, True
+                else:
+                    state = model.snapshot()
+            if blocked and not first:
+                break
+        if state is None:  # no growth, or no obstacle: one settle
+            if u > LENGTH_EPS:
+                model.grow(u)
+            if first:
+                model.steer(dkappa)
+            info = model.settle()
+            settles += 1
+            substeps += info.substeps
+            converged = converged and info.converged
+            continue
+        # Growth among obstacles: accepted only if the settle resolves it (converged, no
+        # segment end inside an obstacle); else undone and tried at half the length.
+        for _ in range(SLIDE_TRIES):
+            model.grow(u)
+            if first:
+                model.steer(dkappa)
+            info = model.settle()
+            settles += 1
+            substeps += info.substeps
+            if info.converged and model.penetration() <= ACCEPT_DEPTH:
+                break
+            model.restore(state)
+            u *= 0.5
+        else:  # the tip stalls where it was; the step's steering still happens
+            blocked = True
+            if first:
+                model.steer(dkappa)
+                info = model.settle()
+                settles += 1
+                substeps += info.substeps
+                converged = converged and info.converged
+    grown = model.length - start if blocked else ds  # ds itself when all of it grew
+    return GrowthStep(grown, blocked, substeps, converged, settles)
+
+
+__all__ = [
+    "CONTACT_TOL",
+    "GrowthModel",
+    "GrowthStep",
+    "SettleInfo",
+    "deepest",
+    "first_touch",
+    "grow_step",
+    "increment",
+    "slide",
+    "slide_path",
+    "stalled",
+    "swept_depth",
+    "tip_contacts",
+]

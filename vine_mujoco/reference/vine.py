@@ -1,0 +1,262 @@
+"""The analytic vine as a growing, steered body: ``AnalyticVine``.
+
+The paper's models give a shape for a length and a target curvature: the closed-form
+arc (Eq. 1-2) when it is clear of every obstacle, else the interaction optimiser (Eq.
+3-4, :class:`~vine_mujoco.reference.interaction.InteractionModel`, the paper's
+``"ends"`` form). ``AnalyticVine`` follows them along a control sequence with the same
+tip-growth rule as the MuJoCo vine (:func:`vine_mujoco.config.growth.grow_step`) and
+with continuation, so that it never lands on the far side of an obstacle:
+
+* **Growth at the tip.** A grown vine's warm start keeps the laid body's curvature
+  along its arc length and lays the new length at the target curvature (the paper's
+  equal sub-segments are resampled by arc length, not stretched).
+* **Warm starts.** Each solve starts from the previous equilibrium.
+* **Swept check and sub-steps.** A solve is accepted only if no segment end's straight
+  path from the previous equilibrium passes through an obstacle
+  (:func:`~vine_mujoco.config.growth.swept_depth`); otherwise the change of target
+  curvature is split in two and each half solved in turn (up to
+  :data:`MAX_HALVINGS` times), as MuJoCo's settle cuts back a substep that would
+  tunnel.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.config import Obstacle, VineConfig, check_finite, segments_for_length
+from vine_mujoco.config.growth import GrowthStep, SettleInfo, deepest, grow_step, swept_depth
+from vine_mujoco.config.physical import check_obstacles
+from vine_mujoco.reference.interaction import InteractionModel, backbone_at, segment_ends
+from vine_mujoco.reference.kinematics import planar_tip
+
+MAX_HALVINGS = 6
+"""Most times a solve's curvature change is halved when its result fails the swept check."""
+SWEPT_TOL = 1e-3
+"""A path may enter an obstacle by this much beyond a slide's sagitta (m)."""
+JUMP_TOL = 0.03
+"""A solve may move a segment end by this much (m) more than a free vine's swing under
+the same change of target curvature (``|dkappa| s^2 / 2``) plus the length grown; more
+is a jump to another local minimum: the change is halved, or the solve reported
+unconverged (a growth increment is then retried shorter, see
+:func:`vine_mujoco.config.growth.grow_step`)."""
+
+
+@dataclass(frozen=True)
+class AnalyticState:
+    """A restorable snapshot of :class:`AnalyticVine`."""
+
+    length: float
+    kappa_target: float
+    kappas: NDArray[np.float64] | None
+    contacts: tuple
+
+
+class AnalyticVine:
+    """The paper's vine, grown and steered step by step (see the module docstring).
+
+    Args:
+        vine: Physical parameters.
+        obstacles: Circular obstacles as :class:`Obstacle` or ``(x, y, r)`` triples.
+        length: Initial length (m).
+        kappa: Initial target curvature (1/m).
+    """
+
+    def __init__(
+        self,
+        vine: VineConfig | None = None,
+        obstacles: Sequence[Obstacle | Sequence[float]] = (),
+        length: float = 1.0,
+        kappa: float = 0.0,
+    ) -> None:
+        self.vine = vine if vine is not None else VineConfig()
+        self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
+        self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
+        self._reach = np.array(
+            [o.radius + self.vine.robot_radius for o in self.obstacles], dtype=float
+        )
+        self.reset(length, kappa)
+
+    # --- state -------------------------------------------------------------------------
+    def reset(self, length: float, kappa: float = 0.0) -> SettleInfo:
+        """Place the vine on its free arc (``length``, target ``kappa``), then settle."""
+        self._s, self._kt = float(length), check_finite("kappa", kappa)
+        self._kappas: NDArray | None = None  # None: the free arc
+        self._warm: NDArray | None = None  # the grown / steered start of the next solve
+        self._solved = (self._s, self._kt, None)  # the last equilibrium
+        self.contacts: list[dict] = []
+        return self.settle()
+
+    def snapshot(self) -> AnalyticState:
+        """A state to :meth:`restore`."""
+        k = None if self._kappas is None else self._kappas.copy()
+        return AnalyticState(self._s, self._kt, k, tuple(self.contacts))
+
+    def restore(self, state: AnalyticState) -> None:
+        """Return to a :meth:`snapshot` (an equilibrium)."""
+        self._s, self._kt = state.length, state.kappa_target
+        self._kappas = None if state.kappas is None else state.kappas.copy()
+        self._warm = None
+        self._solved = (self._s, self._kt, self._kappas)
+        self.contacts = list(state.contacts)
+
+    @property
+    def length(self) -> float:
+        """Current length s (m)."""
+        return self._s
+
+    @property
+    def target_curvature(self) -> float:
+        """Current target curvature kappa_t (1/m)."""
+        return self._kt
+
+    @property
+    def kappas(self) -> NDArray[np.float64] | None:
+        """The optimiser's sub-segment curvatures (1/m), or None on the free arc."""
+        return self._kappas
+
+    def _n(self, length: float) -> int:
+        return segments_for_length(length, self.vine.segment_length)
+
+    def _field(self) -> NDArray[np.float64]:
+        """Sub-segment curvatures of the current (possibly unsolved) shape."""
+        if self._warm is not None:
+            return self._warm
+        if self._kappas is not None:
+            return self._kappas
+        return np.full(self._n(self._s), self._kt)
+
+    def points(self) -> NDArray[np.float64]:
+        """Segment ends, base first, tip last: shape (N + 1, 2) (m)."""
+        k = self._field()
+        return segment_ends(k, self._s / k.size)[0]
+
+    def tip(self) -> NDArray[np.float64]:
+        """Tip position (x, y) in metres."""
+        if not self.obstacles:  # the closed form (Eq. 2)
+            return planar_tip(self._s, self._kt)
+        return self.points()[-1]  # the optimiser's shape: its segment ends (Eq. 3-4)
+
+    def tip_heading(self) -> float:
+        """Heading of the tip (rad from +x toward +y)."""
+        k = self._field()
+        return float(np.sum(k) * self._s / k.size)
+
+    # --- actions -----------------------------------------------------------------------
+    def growth_path(self, ds: float) -> NDArray[np.float64]:
+        """The points the tip passes growing ``ds`` with the body as it is.
+
+        The arc of the target curvature from the tip, as chords of at most 1 cm.
+        """
+        pieces = max(1, int(np.ceil(ds / 0.01)))
+        local = planar_tip(np.linspace(0.0, ds, pieces + 1), self._kt)
+        h = self.tip_heading()
+        c, s = np.cos(h), np.sin(h)
+        rot = np.array([[c, -s], [s, c]])
+        return self.tip()[None, :] + local @ rot.T
+
+    def grow(self, ds: float) -> None:
+        """Lengthen by ``ds`` at the tip (no solve).
+
+        The laid body keeps its curvature along its arc length; the new length is laid
+        at the target curvature.
+        """
+        if ds <= 0.0:
+            return
+        old = self._field()
+        s_old, s_new = self._s, self._s + ds
+        n_new = self._n(s_new)
+        if self._warm is None and self._kappas is None:
+            self._s = s_new  # the free arc stays the free arc
+            return
+        mid = (np.arange(n_new) + 0.5) * s_new / n_new
+        idx = np.minimum((mid / (s_old / old.size)).astype(int), old.size - 1)
+        self._warm = np.where(mid < s_old, old[idx], self._kt)
+        self._s = s_new
+
+    def steer(self, dkappa: float) -> None:
+        """Change the target curvature by ``dkappa`` (no solve)."""
+        self._kt += dkappa
+
+    def step(self, ds: float = 0.0, dkappa: float = 0.0) -> GrowthStep:
+        """One control step: grow by up to ``ds``, steer by ``dkappa``, solve.
+
+        The tip-growth rule of :mod:`vine_mujoco.config.growth`.
+        """
+        return grow_step(self, ds, dkappa, self.vine.tip_friction, self.vine.growth_increment)
+
+    def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The obstacles' centres and safe radii (``GrowthModel.circles``)."""
+        return self._centers, self._reach
+
+    def penetration(self) -> float:
+        """The deepest a segment end lies in an obstacle (``GrowthModel.penetration``, m)."""
+        return deepest(self.points()[1:], self._centers, self._reach)
+
+    def settle(self) -> SettleInfo:
+        """Solve for the equilibrium at the current length and target curvature."""
+        s, kt = self._s, self._kt
+        warm = self._warm
+        self._warm = None
+        if not self.obstacles:
+            self._kappas, self.contacts = None, []
+            self._solved = (s, kt, None)
+            return SettleInfo(0, True)
+        s0, kt0, k0 = self._solved
+        x0 = warm if warm is not None else self._kappas
+        if x0 is None:  # from the free arc
+            x0 = np.full(self._n(s), kt0)
+        before = self._ends_at(s0, kt0, k0, s)
+        ok = self._solve_to(s, kt0, kt, x0, before, MAX_HALVINGS, s - s0)
+        self._solved = (s, kt, self._kappas)
+        return SettleInfo(0, ok)
+
+    # --- helpers -----------------------------------------------------------------------
+    def _ends_at(
+        self, length: float, kt: float, kappas: NDArray | None, new_length: float
+    ) -> NDArray:
+        """Points of the equilibrium ``(length, kt, kappas)`` at new segment ends.
+
+        The arc positions of the segment ends of a vine of ``new_length``, those within
+        ``length``.
+        """
+        n = self._n(new_length)
+        arcs = np.arange(1, n + 1) * new_length / n
+        arcs = arcs[arcs <= length + 1e-12]
+        return backbone_at(arcs, kt, kappas, length)
+
+    def _solve_to(
+        self,
+        s: float,
+        kt_from: float,
+        kt: float,
+        x0: NDArray,
+        before: NDArray,
+        halvings: int,
+        grown: float,
+    ) -> bool:
+        """Solve at ``(s, kt)`` from ``x0``, leaving the result in ``_kappas``.
+
+        On a failed swept check or a jump, go through the midpoint curvature first.
+        ``grown``: length grown since ``before``.
+        """
+        n = x0.size
+        model = InteractionModel(s, n, self.obstacles, self.vine, contact="ends")
+        res = model.solve(kt, x0=x0)
+        free = not res.contacts and res.iterations == 0
+        after = res.points[1 : before.shape[0] + 1]
+        depth = swept_depth(before, after, self._centers, self._reach, self.vine.robot_radius)
+        moved = float(np.max(np.hypot(*(after - before).T))) if before.shape[0] else 0.0
+        jumped = moved > 0.5 * abs(kt - kt_from) * s * s + grown + JUMP_TOL
+        if (depth > SWEPT_TOL or jumped) and halvings > 0 and kt != kt_from:
+            mid = 0.5 * (kt_from + kt)
+            ok = self._solve_to(s, kt_from, mid, x0, before, halvings - 1, grown)
+            k_mid = self._kappas if self._kappas is not None else np.full(n, mid)
+            mid_ends = segment_ends(k_mid, s / n)[0][1 : before.shape[0] + 1]
+            return self._solve_to(s, mid, kt, k_mid, mid_ends, halvings - 1, 0.0) and ok
+        self._kappas = None if free else res.kappas
+        self.contacts = res.contacts
+        return res.success and depth <= SWEPT_TOL and not jumped

@@ -321,12 +321,16 @@ def grow_step(
         left = target - model.length
         if not first and (blocked or left <= LENGTH_EPS):
             break
-        u, state = left, None
+        u, state, far = left, None, True
         if left > LENGTH_EPS and have_obstacles:
             if not first:
                 centers, reach = model.circles()
-            tip, heading = model.tip(), model.tip_heading()
-            touching = tip_contacts(tip, centers, reach)
+            tip = model.tip()
+            clear = np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach
+            far = float(np.min(clear)) > left + CONTACT_TOL
+        if left > LENGTH_EPS and have_obstacles and not far:  # the growth may meet one
+            heading = model.tip_heading()
+            touching = tuple(int(k) for k in np.nonzero(clear <= CONTACT_TOL)[0])
             if stalled(tip, heading, centers, friction, touching) or rounds == limit:
                 u, blocked = 0.0, True
             else:

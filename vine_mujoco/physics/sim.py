@@ -70,7 +70,7 @@ from vine_mujoco.config import (
 from vine_mujoco.config.growth import GrowthStep, SettleInfo, deepest, grow_step
 from vine_mujoco.config.physical import check_contact, check_obstacles, contact_record
 from vine_mujoco.physics.libmujoco import warn_python_loop
-from vine_mujoco.physics.mjcf import chain_parameters, export_model
+from vine_mujoco.physics.mjcf import export_model
 from vine_mujoco.physics.stage import Chain, Stage, chain_constants, compile_stage
 from vine_mujoco.physics.sweep import SETTLED, STUCK, after_substep, settle_substeps
 
@@ -461,16 +461,23 @@ class VineSim:
         target curvature (their joints' rest angles), as :meth:`grow` lays them.
         """
         ds = check_nonnegative("ds", ds)
+        seg = self.vine.segment_length
+        chain = self._chain_now
+        n_old = chain.n
         new_length = min(self._length + ds, self.vine.max_length)
-        p = chain_parameters(new_length, self._kappa, self.vine)
-        n_old, n_new = self.n_segments, int(np.count_nonzero(p.active))
-        q = np.empty(n_new)
-        q[:n_old] = self.joint_angles()
-        q[n_old:] = p.joint_springref[n_old:n_new]
-        heading = np.cumsum(q)
-        steps = p.edges[:n_new, None] * np.column_stack([np.cos(heading), np.sin(heading)])
-        ends = np.cumsum(steps, axis=0)
-        return np.vstack([self.tip()[None, :], ends[n_old - 1 :]])
+        n_new = segments_for_length(new_length, seg)
+        # the tip segment fills up to a whole segment, then new ones join (the last partial)
+        edges = np.full(n_new - n_old + 1, seg)
+        edges[-1] = new_length - seg * (n_new - 1)
+        if n_new == n_old:
+            edges[0] = new_length - seg * (n_old - 1)
+        # joints laid by growth rest at kappa_t w (Voronoi lengths w, paper Eq. 3)
+        w = 0.5 * (edges[:-1] + edges[1:])
+        heading = self.tip_heading() + np.concatenate([[0.0], np.cumsum(self._kappa * w)])
+        steps = edges[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
+        start = self.points()[-2] if n_old > 1 else np.zeros(2)
+        ends = start + np.cumsum(steps, axis=0)
+        return np.vstack([self.tip()[None, :], ends])
 
     # --- queries ---------------------------------------------------------------------
     @property

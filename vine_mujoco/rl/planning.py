@@ -12,7 +12,9 @@ Exact without obstacles: the tip is a function of (s, kappa). With obstacles the
 also depends on the contact history (two paths to the same (s, kappa) can leave the
 vine on different sides of an obstacle); the search keeps the first path to reach each
 node, so it is exact for the paths it keeps and may miss goals only another history
-reaches. Every plan it returns replays to the same tip, because it is that path.
+reaches. A step whose growth is blocked (the tip stalled against an obstacle) would leave
+the lattice and is not expanded: the search keeps to paths whose growth is never cut
+short. Every plan it returns replays to the same tip, because it is that path.
 
 Searches are cached on disk (``runs/cache``) by a hash of the task's dynamics, the
 package's and MuJoCo's versions; a cache file that cannot be read (truncated, corrupt)
@@ -219,6 +221,8 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
             for a in _MOVES:
                 env.load_state(state)
                 _, _, _, _, info = env.step(a)
+                if info["blocked"]:
+                    continue  # off the lattice: a stalled tip is not expanded
                 key = _key(env.length, env.target_curvature)
                 if key in seen:
                     continue

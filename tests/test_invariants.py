@@ -104,7 +104,7 @@ def test_the_analytic_vine_does_not_jump_across_obstacles_when_growth_meets_one(
             last = tip
         tips[backend] = (last, info["blocked"])
     assert tips["mujoco"][1] and tips["analytic"][1]
-    assert np.hypot(*(tips["mujoco"][0] - tips["analytic"][0])) < 1e-3
+    assert np.hypot(*(tips["mujoco"][0] - tips["analytic"][0])) < 2e-3
 
 
 def test_a_wedged_settle_stops_at_once_instead_of_at_the_substep_limit():

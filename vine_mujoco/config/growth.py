@@ -313,6 +313,16 @@ def grow_step(
     target = start + ds
     centers, reach = model.circles()
     have_obstacles = centers.shape[0] > 0
+    if have_obstacles and ds > LENGTH_EPS:
+        tip = model.tip()
+        near = (np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach).min()
+    if not have_obstacles or ds <= LENGTH_EPS or near > ds + CONTACT_TOL:
+        # the growth cannot meet an obstacle: one grow, steer and settle
+        if ds > LENGTH_EPS:
+            model.grow(ds)
+        model.steer(dkappa)
+        info = model.settle()
+        return GrowthStep(ds, False, info.substeps, info.converged, 1)
     step_max = increment(growth_increment, reach)
     substeps, converged, settles, blocked = 0, True, 0, False
     limit = 8 + 4 * math.ceil(ds / step_max)

@@ -127,7 +127,9 @@ class VineNavEnv(gym.Env):
     | 5 | kappa_r = -0.2 | s_m = 1.0 |
 
     Rates are ``NavConfig.curvature_rate`` and ``NavConfig.growth_rate``. Growth is
-    irreversible and stops at ``s_max`` (5 m: no material left); the curvature stays
+    irreversible, stops at ``s_max`` (5 m: no material left) and stalls where the tip
+    cannot advance without entering an obstacle (head-on, or a gap narrower than the
+    vine; it slides along an oblique contact); the curvature stays
     within ``+-kappa_max`` (2 1/m: the actuators' limit). These are physical limits
     reported in the observation's rates, not clamps of the configuration.
 
@@ -135,7 +137,7 @@ class VineNavEnv(gym.Env):
 
     | index | quantity | unit | bounds |
     |---|---|---|---|
-    | 0 | s, length | m | [0, s_max] |
+    | 0 | s, length actually grown | m | [0, s_max] |
     | 1 | kappa, target curvature | 1/m | [-kappa_max, kappa_max] |
     | 2 | ds/dt achieved in the last step | m/s | [0, s_m] |
     | 3 | dkappa/dt achieved in the last step | 1/m/s | [-rate, rate] |
@@ -160,9 +162,11 @@ class VineNavEnv(gym.Env):
     |  | at the goal |
 
     ``info`` also carries ``distance``, ``is_success``, ``contacts``, ``tip``, ``goal``,
-    ``goal_changed``, ``substeps`` (MuJoCo substeps of the settle) and ``settled``
-    (whether the settle converged within ``SimConfig.max_substeps``, or the optimiser
-    reported convergence). :meth:`backbone` gives the segment ends on both backends.
+    ``goal_changed``, ``substeps`` (MuJoCo substeps of the step's settles), ``settled``
+    (whether they converged within ``SimConfig.max_substeps``, or the optimiser's solves
+    converged without a jump) and ``blocked`` (whether the step's growth was cut short:
+    the tip stalled against an obstacle, see :mod:`vine_mujoco.config.growth`).
+    :meth:`backbone` gives the segment ends on both backends.
 
     ## Episodes
 
@@ -181,7 +185,10 @@ class VineNavEnv(gym.Env):
 
     * v0 (vine_mujoco 0.1): the paper's task; 0.2 added the reward weights, the
       potential-based distance term and the goal curriculum as env parameters (the
-      defaults give the same trajectories and rewards as 0.1).
+      defaults give the same trajectories and rewards as 0.1); 0.3 made growth
+      blockable (``info["blocked"]``; ``s`` and ``ds/dt`` are what grew) and the analytic
+      backend a continuation without jumps; the paper's scenes and the shipped agents'
+      episodes are unchanged (tested).
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both

@@ -281,6 +281,7 @@ class InteractionModel:
         x0: NDArray | None = None,
         maxiter: int = 500,
         ftol: float = 1e-10,
+        free_shortcut: bool = True,
     ) -> InteractionResult:
         """Minimise Eq. 3 subject to Eq. 4 for one target curvature.
 
@@ -291,6 +292,9 @@ class InteractionModel:
                 the free arc is returned exactly, without iterating.
             maxiter: SLSQP iteration limit.
             ftol: SLSQP tolerance on the (normalised) objective.
+            free_shortcut: Return the free arc when the warm start is clear and the free
+                arc feasible (else always iterate from the warm start: the free arc may
+                lie across an obstacle from it).
 
         Returns:
             The equilibrium shape.
@@ -300,7 +304,7 @@ class InteractionModel:
         warm_free = (
             x0 is None or not self.obstacles or bool(np.all(self.constraint_values(x0) > 1e-9))
         )
-        if warm_free and self.free_feasible(kt):
+        if free_shortcut and warm_free and self.free_feasible(kt):
             return self._result(free, kt, iterations=0, success=True)
         x0 = free if x0 is None else np.asarray(x0, dtype=float)
         # The objective is divided by g1 (same minimiser, better scaled for SLSQP).

@@ -33,6 +33,8 @@ from vine_mujoco.config.physical import check_obstacles
 from vine_mujoco.reference.interaction import InteractionModel, backbone_at, segment_ends
 from vine_mujoco.reference.kinematics import planar_tip
 
+MAX_SPLITS = 3
+"""Most times a failed step's growth and steering are split in two halves."""
 MAX_HALVINGS = 6
 """Most times a solve's curvature change is halved when its result fails the swept check."""
 SWEPT_TOL = 1e-3
@@ -166,12 +168,12 @@ class AnalyticVine:
         """
         if ds <= 0.0:
             return
+        if self._warm is None and self._kappas is None:
+            self._s += ds  # the free arc stays the free arc
+            return
         old = self._field()
         s_old, s_new = self._s, self._s + ds
         n_new = self._n(s_new)
-        if self._warm is None and self._kappas is None:
-            self._s = s_new  # the free arc stays the free arc
-            return
         mid = (np.arange(n_new) + 0.5) * s_new / n_new
         idx = np.minimum((mid / (s_old / old.size)).astype(int), old.size - 1)
         self._warm = np.where(mid < s_old, old[idx], self._kt)
@@ -197,22 +199,40 @@ class AnalyticVine:
         return deepest(self.points()[1:], self._centers, self._reach)
 
     def settle(self) -> SettleInfo:
-        """Solve for the equilibrium at the current length and target curvature."""
+        """Solve for the equilibrium at the current length and target curvature.
+
+        If the solve fails (a jump, a pass-through or no convergence) after growth, the
+        step is redone in two halves of growth and steering, each solved in turn (up to
+        :data:`MAX_SPLITS` times): continuation along the vine's path in length too.
+        """
+        return SettleInfo(0, self._settle(MAX_SPLITS))
+
+    def _settle(self, splits: int) -> bool:
         s, kt = self._s, self._kt
         warm = self._warm
         self._warm = None
         if not self.obstacles:
             self._kappas, self.contacts = None, []
             self._solved = (s, kt, None)
-            return SettleInfo(0, True)
+            return True
         s0, kt0, k0 = self._solved
         x0 = warm if warm is not None else self._kappas
         if x0 is None:  # from the free arc
             x0 = np.full(self._n(s), kt0)
         before = self._ends_at(s0, kt0, k0, s)
         ok = self._solve_to(s, kt0, kt, x0, before, MAX_HALVINGS, s - s0)
+        if not ok and splits > 0 and s - s0 > 1e-9:
+            self._s, self._kt, self._kappas, self._warm = s0, kt0, k0, None
+            ok = True
+            for frac in (0.5, 1.0):
+                self.grow(s0 + frac * (s - s0) - self._s)
+                self._kt = kt0 + frac * (kt - kt0)
+                if frac == 1.0:
+                    self._s, self._kt = s, kt  # exactly the step's end
+                ok = self._settle(splits - 1) and ok
+            return ok
         self._solved = (s, kt, self._kappas)
-        return SettleInfo(0, ok)
+        return ok
 
     # --- helpers -----------------------------------------------------------------------
     def _ends_at(
@@ -245,12 +265,16 @@ class AnalyticVine:
         """
         n = x0.size
         model = InteractionModel(s, n, self.obstacles, self.vine, contact="ends")
-        res = model.solve(kt, x0=x0)
-        free = not res.contacts and res.iterations == 0
-        after = res.points[1 : before.shape[0] + 1]
-        depth = swept_depth(before, after, self._centers, self._reach, self.vine.robot_radius)
-        moved = float(np.max(np.hypot(*(after - before).T))) if before.shape[0] else 0.0
-        jumped = moved > 0.5 * abs(kt - kt_from) * s * s + grown + JUMP_TOL
+        allowed = 0.5 * abs(kt - kt_from) * s * s + grown + JUMP_TOL
+        for shortcut in (True, False):
+            res = model.solve(kt, x0=x0, free_shortcut=shortcut)
+            free = not res.contacts and res.iterations == 0
+            after = res.points[1 : before.shape[0] + 1]
+            depth = swept_depth(before, after, self._centers, self._reach, self.vine.robot_radius)
+            moved = float(np.max(np.hypot(*(after - before).T))) if before.shape[0] else 0.0
+            jumped = moved > allowed
+            if not (free and (jumped or depth > SWEPT_TOL)):
+                break  # a free arc across an obstacle from the warm start: iterate instead
         if (depth > SWEPT_TOL or jumped) and halvings > 0 and kt != kt_from:
             mid = 0.5 * (kt_from + kt)
             ok = self._solve_to(s, kt_from, mid, x0, before, halvings - 1, grown)

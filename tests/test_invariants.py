@@ -143,3 +143,20 @@ def test_the_swept_check_tells_a_slide_from_a_pass_through():
     b = np.array([[0.5 * math.cos(-0.2), 0.5 * math.sin(-0.2)]])
     assert swept_depth(a, b, centers, reach, 0.05) <= 1e-12  # along the surface
     assert swept_depth(np.array([[-0.6, 0.0]]), np.array([[0.6, 0.0]]), centers, reach, 0.05) > 0.4
+
+
+def test_a_contact_that_flickers_on_and_off_ends_the_settle_instead_of_cycling():
+    # From the stress test (1-6 circles, seed 11, episode 692): the tip rests on an
+    # obstacle; a substep with the contact pushes it just clear, the next without it
+    # moves it back in (cut back to land), and so on. It used to run to the substep limit.
+    obstacles = [
+        (2.940710401438301, 2.3151297958749026, 0.35217539242077534),
+        (1.9832759447702584, -0.02091611803536564, 0.268427193701259),
+        (1.4553094087441054, -0.03765114875018982, 0.28476846587968463),
+    ]
+    env = VineNavEnv(backend="mujoco", obstacles=obstacles, goal=(9.0, 9.0))
+    env.reset(seed=703)
+    for a in [4, 1, 5, 5, 3, 0, 0, 4]:
+        info = env.step(a)[4]
+        assert info["settled"] and info["substeps"] < 50
+        assert _deepest(env.backbone(), obstacles) <= 1e-3

@@ -97,8 +97,8 @@ class Stage:
     """Obstacle centres, y (m)."""
     oreach: NDArray[np.float64]
     """Safe radii ``r_o + r_r`` (m)."""
-    work: tuple[NDArray, NDArray, NDArray]
-    """Workspace of :func:`vine_mujoco.physics.sweep.check_substep`."""
+    work: tuple[NDArray, NDArray, NDArray, NDArray]
+    """Workspace of :func:`vine_mujoco.physics.sweep.after_substep` (points, flags, q)."""
     settle_loop: DirectStatus
     """Which settle loop runs, and why (:mod:`vine_mujoco.physics.libmujoco`)."""
     direct: tuple | None
@@ -177,8 +177,13 @@ def compile_stage(
         ox=centers[:, 0].copy(),
         oy=centers[:, 1].copy(),
         oreach=np.array([o.radius + vine.robot_radius for o in obstacles], dtype=float),
-        # collision points at two configurations, a flag and a counter
-        work=(np.zeros((2 * n_pool, 2)), np.zeros((2 * n_pool, 2)), np.zeros(2, np.int64)),
+        # collision points at two configurations, flags and counters, a cut-back start
+        work=(
+            np.zeros((2 * n_pool, 2)),
+            np.zeros((2 * n_pool, 2)),
+            np.zeros(3, np.int64),
+            np.zeros(m.nq),
+        ),
         settle_loop=loop,
         direct=direct,
     )

@@ -261,6 +261,7 @@ def after_substep(
     w0: NDArray,
     w1: NDArray,
     valid: NDArray,
+    q_prev: NDArray,
 ) -> int:
     """Everything between two settling substeps, in one call.
 
@@ -274,7 +275,12 @@ def after_substep(
     substep of a settle).
 
     ``valid[1]`` counts the substeps in a row cut back to their start (0 at the first
-    substep of a settle).
+    substep of a settle). ``valid[2]`` is 1 once ``q_prev`` holds the last substep's
+    start: a substep that ends back there (within 1e-3 of its own motion) is a two-cycle
+    about a contact, and the settle ends. MuJoCo's substep with the contact active
+    pushes its point out to just clear of the surface; the next, without it, moves the
+    point back in, within ``max_penetration`` (or is cut back to land there), and so on:
+    both states hold the point within ``max_penetration`` of the surface.
 
     Returns:
         :data:`CONTINUE`, :data:`SETTLED` or :data:`STUCK`.
@@ -305,9 +311,19 @@ def after_substep(
             valid[1] = valid[1] + 1 if moved == 0.0 else 0
             if valid[1] >= 2:
                 return STUCK
+            q_prev[:] = q_start
+            valid[2] = 1
             q_start[:] = qpos
             return CONTINUE
         valid[1] = 0
+        if valid[2] == 1:  # back where the last substep started: a two-cycle
+            step = 0.0
+            back = 0.0
+            for j in range(qpos.size):
+                step = max(step, abs(qpos[j] - q_start[j]))
+                back = max(back, abs(qpos[j] - q_prev[j]))
+            if back <= 1e-3 * step:
+                return SETTLED
         near = status != NOT_NEAR
     if not near and ncon == 0:
         return SETTLED
@@ -316,6 +332,8 @@ def after_substep(
         fastest = max(fastest, abs(qvel[j]))
     if fastest < tol_velocity:
         return SETTLED
+    q_prev[:] = q_start
+    valid[2] = 1
     q_start[:] = qpos
     qvel[:] = 0.0
     return CONTINUE
@@ -345,6 +363,7 @@ def settle_substeps(
     w0: NDArray,
     w1: NDArray,
     valid: NDArray,
+    q_prev: NDArray,
 ) -> tuple[int, bool, bool]:
     """The whole settle of :meth:`vine_mujoco.physics.sim.VineSim.settle` in compiled code.
 
@@ -379,7 +398,8 @@ def settle_substeps(
         chords: Whether chord midpoints are collision points too.
         w0: Workspace of :func:`check_substep`.
         w1: Workspace of :func:`check_substep`.
-        valid: Its flag and stuck count (reset here).
+        valid: Its flag, stuck count and cut-back flag (reset here).
+        q_prev: The start of the last cut-back substep (see :func:`after_substep`).
 
     Returns:
         ``(substeps, converged, failed)``: ``failed`` after a MuJoCo error (the state is
@@ -387,8 +407,7 @@ def settle_substeps(
     """
     q_start = qpos.copy()
     qvel[:] = 0.0
-    valid[0] = 0
-    valid[1] = 0
+    valid[:] = 0
     k = 0
     converged = False
     while k < max_substeps:
@@ -414,6 +433,7 @@ def settle_substeps(
             w0,
             w1,
             valid,
+            q_prev,
         )
         if status == SETTLED:
             converged = True

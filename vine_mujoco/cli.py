@@ -188,7 +188,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="the physics' invariants under random actions among random obstacles",
         description="Random-action episodes among K random circles, the same actions on "
         "both backends; prints JSON: per backend worst_penetration_m, unconverged_settles, "
-        "nonfinite_steps, mujoco_warnings, jumps, and tip_disagreement_m (p50, p99, max).",
+        "nonfinite_steps, mujoco_warnings, jumps, pass_throughs, blocked_steps, and "
+        "tip_disagreement_m (p50, p99, max).",
     )
     st.add_argument("--episodes", type=_count, default=100)
     st.add_argument("--obstacles", type=int, default=3, help="random circles per episode")

@@ -62,3 +62,13 @@ def test_random_obstacles_are_clear_of_the_base_and_the_start_vine():
             assert 0.2 <= o.radius <= 0.5 and 0.6 <= o.x <= 4.0 and abs(o.y) <= 3.5
     env = VineNavEnv(backend="mujoco", obstacles=random_obstacles(rng, 6, 1.0, 0.05))
     env.reset(seed=0)  # MuJoCo refuses a start vine through an obstacle
+
+
+def test_a_range_of_obstacle_counts_is_drawn_per_episode_and_bad_ranges_are_refused(tmp_path):
+    doc = run_stress(episodes=2, obstacles=(1, 2), seed=3, backends=("mujoco",), progress=False)
+    assert doc["obstacles"] == [1, 2] and doc["mujoco"]["steps"] > 0
+    for bad in ("7-3", "1-13", "x", "1-2-3"):
+        res = run_cli("stress", "--obstacles", bad, "--json", tmp_path / "s.json")
+        assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, bad
+        assert "--obstacles" in res.stderr
+    assert not (tmp_path / "s.json").exists()

@@ -192,7 +192,13 @@ def build_parser() -> argparse.ArgumentParser:
         "tip_disagreement_m (p50, p99, max).",
     )
     st.add_argument("--episodes", type=_count, default=100)
-    st.add_argument("--obstacles", type=int, default=3, help="random circles per episode")
+    st.add_argument(
+        "--obstacles",
+        type=_obstacle_count,
+        default=3,
+        metavar="K|LO-HI",
+        help="random circles per episode, or a range drawn per episode (e.g. 1-6)",
+    )
     st.add_argument("--seed", type=_seed, default=0)
     st.add_argument(
         "--backend", choices=backends, default=None, help="one backend only (default: both)"
@@ -448,6 +454,24 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     report = run_bench(args.steps, args.seed, progress=not args.no_progress)
     print(_write_json(report, args.json))
     return 0
+
+
+def _obstacle_count(text: str) -> int | tuple[int, int]:
+    """``K`` or ``LO-HI`` (0 <= LO <= HI <= 12) for ``stress --obstacles``."""
+    parts = text.split("-")
+    try:
+        values = [int(p) for p in parts]
+    except ValueError:
+        values = []
+    if (
+        len(values) not in (1, 2)
+        or not all(0 <= v <= 12 for v in values)
+        or values != sorted(values)
+    ):
+        raise argparse.ArgumentTypeError(
+            f"must be an integer K or a range LO-HI with 0 <= LO <= HI <= 12, got {text!r}"
+        )
+    return values[0] if len(values) == 1 else (values[0], values[1])
 
 
 def _cmd_stress(args: argparse.Namespace) -> int:

@@ -157,7 +157,7 @@ def _empty() -> dict[str, Any]:
 
 def run_stress(
     episodes: int = 10,
-    obstacles: int = 3,
+    obstacles: int | tuple[int, int] = 3,
     seed: int = 0,
     backends: tuple[str, ...] = BACKENDS,
     progress: bool = True,
@@ -168,7 +168,8 @@ def run_stress(
     Args:
         episodes: Random-action episodes (>= 1), of at most 100 steps each (an episode
             ends early at ``s_max`` or at the goal).
-        obstacles: Random circles per episode, in [0, 12].
+        obstacles: Random circles per episode, in [0, 12], or ``(lo, hi)``: each episode
+            draws its count uniformly in [lo, hi] first.
         seed: Seeds the obstacles, the goals and the actions.
         backends: Which backends run (both for ``tip_disagreement_m``).
         progress: Show a progress bar.
@@ -179,7 +180,11 @@ def run_stress(
         ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None}``.
     """
     check_int_at_least("episodes", episodes, 1)
-    check_int_in("obstacles", obstacles, 0, 12)
+    if isinstance(obstacles, tuple):
+        lo = check_int_in("obstacles (low)", obstacles[0], 0, 12)
+        hi = check_int_in("obstacles (high)", obstacles[1], lo, 12)
+    else:
+        lo = hi = check_int_in("obstacles", obstacles, 0, 12)
     check_int_at_least("seed", seed, 0)
     backends = tuple(dict.fromkeys(check_backend(b) for b in backends))
     rng = np.random.default_rng(seed)
@@ -193,7 +198,8 @@ def run_stress(
     task = NavConfig(goal=(9.0, 9.0), sim=sim or SimConfig())  # a goal no episode reaches
     rr = task.vine.robot_radius
     for ep in range(episodes):
-        obs_list = random_obstacles(rng, obstacles, task.s0, rr)
+        k = lo if lo == hi else int(rng.integers(lo, hi + 1))
+        obs_list = random_obstacles(rng, k, task.s0, rr)
         actions = [int(a) for a in rng.integers(6, size=EPISODE_STEPS)]
         tips: dict[str, list] = {}
         for b in backends:
@@ -216,5 +222,6 @@ def run_stress(
         if gaps
         else None
     )
-    report["episodes"], report["obstacles"], report["seed"] = episodes, obstacles, seed
+    report["episodes"], report["seed"] = episodes, seed
+    report["obstacles"] = lo if lo == hi else [lo, hi]
     return report

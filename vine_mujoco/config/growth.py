@@ -78,11 +78,11 @@ class GrowthModel(Protocol):
     def penetration(self) -> float:
         """The deepest a segment end lies inside what it must not enter (m; <= 0: none)."""
 
-    def snapshot(self) -> object:
-        """A state to :meth:`restore`."""
+    def get_state(self) -> object:
+        """A state to :meth:`set_state`."""
 
-    def restore(self, state: object) -> None:
-        """Return to a :meth:`snapshot`."""
+    def set_state(self, state: object) -> None:
+        """Return to a :meth:`get_state`."""
 
 
 @dataclass(frozen=True)
@@ -162,14 +162,11 @@ def first_touch(
     return best
 
 
-def tip_contacts(
+def _clearance(
     tip: NDArray[np.float64], centers: NDArray[np.float64], reach: NDArray[np.float64]
-) -> tuple[int, ...]:
-    """Indices of the safe circles the tip touches (within :data:`CONTACT_TOL`)."""
-    if centers.shape[0] == 0:
-        return ()
-    d = np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach
-    return tuple(int(k) for k in np.nonzero(d <= CONTACT_TOL)[0])
+) -> NDArray[np.float64]:
+    """The tip's distance to each safe circle (m; negative inside)."""
+    return np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach
 
 
 def slide(heading: NDArray[np.float64], normals: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -312,81 +309,76 @@ def grow_step(
     start = model.length
     target = start + ds
     centers, reach = model.circles()
-    have_obstacles = centers.shape[0] > 0
-    if have_obstacles and ds > LENGTH_EPS:
-        tip = model.tip()
-        near = (np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach).min()
-    if not have_obstacles or ds <= LENGTH_EPS or near > ds + CONTACT_TOL:
-        # the growth cannot meet an obstacle: one grow, steer and settle
+    if (
+        centers.shape[0] == 0
+        or ds <= LENGTH_EPS
+        or _clearance(model.tip(), centers, reach).min() > ds + CONTACT_TOL
+    ):  # the growth cannot meet an obstacle: one grow, steer and settle
         if ds > LENGTH_EPS:
             model.grow(ds)
         model.steer(dkappa)
         info = model.settle()
         return GrowthStep(ds, False, info.substeps, info.converged, 1)
     step_max = increment(growth_increment, reach)
-    substeps, converged, settles, blocked = 0, True, 0, False
     limit = 8 + 4 * math.ceil(ds / step_max)
+    substeps, converged, settles, blocked = 0, True, 0, False
+
+    def run(u: float, steer: bool) -> SettleInfo:
+        """Grow by ``u``, steer (the step's first settle only), settle; count it."""
+        nonlocal substeps, settles
+        if u > LENGTH_EPS:
+            model.grow(u)
+        if steer:
+            model.steer(dkappa)
+        info = model.settle()
+        settles += 1
+        substeps += info.substeps
+        return info
+
     for rounds in range(limit + 1):
         first = rounds == 0
         left = target - model.length
         if not first and (blocked or left <= LENGTH_EPS):
             break
-        u, state, far = left, None, True
-        if left > LENGTH_EPS and have_obstacles:
+        u, state = left, None
+        if left > LENGTH_EPS:
             if not first:
                 centers, reach = model.circles()
             tip = model.tip()
-            clear = np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach
-            far = float(np.min(clear)) > left + CONTACT_TOL
-        if left > LENGTH_EPS and have_obstacles and not far:  # the growth may meet one
-            heading = model.tip_heading()
-            touching = tuple(int(k) for k in np.nonzero(clear <= CONTACT_TOL)[0])
-            if stalled(tip, heading, centers, friction, touching) or rounds == limit:
-                u, blocked = 0.0, True
-            else:
-                u = min(left, first_touch(model.growth_path(left), centers, reach, touching))
-                if touching:  # sliding: a bounded increment, stopping where it meets another
-                    u = min(u, step_max)
-                    arc = slide_path(tip, heading, centers, reach, touching, u)
-                    if arc is not None:
-                        u = min(u, first_touch(arc, centers, reach, touching))
-                if u <= LENGTH_EPS:
+            clear = _clearance(tip, centers, reach)
+            if clear.min() <= left + CONTACT_TOL:  # the growth may meet one
+                heading = model.tip_heading()
+                touching = tuple(int(k) for k in np.nonzero(clear <= CONTACT_TOL)[0])
+                if stalled(tip, heading, centers, friction, touching) or rounds == limit:
                     u, blocked = 0.0, True
                 else:
-                    state = model.snapshot()
-            if blocked and not first:
-                break
-        if state is None:  # no growth, or no obstacle: one settle
-            if u > LENGTH_EPS:
-                model.grow(u)
-            if first:
-                model.steer(dkappa)
-            info = model.settle()
-            settles += 1
-            substeps += info.substeps
-            converged = converged and info.converged
+                    u = min(left, first_touch(model.growth_path(left), centers, reach, touching))
+                    if touching:  # sliding: a bounded increment, to where it meets another
+                        u = min(u, step_max)
+                        arc = slide_path(tip, heading, centers, reach, touching, u)
+                        if arc is not None:
+                            u = min(u, first_touch(arc, centers, reach, touching))
+                    if u <= LENGTH_EPS:
+                        u, blocked = 0.0, True
+                    else:
+                        state = model.get_state()
+                if blocked and not first:
+                    break
+        if state is None:  # no growth, or none that can meet an obstacle: one settle
+            converged = run(u, first).converged and converged
             continue
         # Growth among obstacles: accepted only if the settle resolves it (converged, no
         # segment end inside an obstacle); else undone and tried at half the length.
         for _ in range(SLIDE_TRIES):
-            model.grow(u)
-            if first:
-                model.steer(dkappa)
-            info = model.settle()
-            settles += 1
-            substeps += info.substeps
+            info = run(u, first)
             if info.converged and model.penetration() <= ACCEPT_DEPTH:
                 break
-            model.restore(state)
+            model.set_state(state)
             u *= 0.5
         else:  # the tip stalls where it was; the step's steering still happens
             blocked = True
             if first:
-                model.steer(dkappa)
-                info = model.settle()
-                settles += 1
-                substeps += info.substeps
-                converged = converged and info.converged
+                converged = run(0.0, True).converged and converged
     grown = model.length - start if blocked else ds  # ds itself when all of it grew
     return GrowthStep(grown, blocked, substeps, converged, settles)
 
@@ -404,5 +396,4 @@ __all__ = [
     "slide_path",
     "stalled",
     "swept_depth",
-    "tip_contacts",
 ]

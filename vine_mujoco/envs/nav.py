@@ -65,10 +65,10 @@ class _AnalyticBackend:
         return list(self.vine.contacts)
 
     def snapshot(self) -> tuple:
-        return (self.vine.snapshot(), self.tip.copy())
+        return (self.vine.get_state(), self.tip.copy())
 
     def restore(self, snap: tuple) -> None:
-        self.vine.restore(snap[0])
+        self.vine.set_state(snap[0])
         self.tip = snap[1].copy()
 
 

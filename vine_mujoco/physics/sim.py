@@ -260,14 +260,6 @@ class VineSim:
         """A snapshot to restore with :meth:`set_state`."""
         return VineState(self._length, self._kappa, self.joint_angles())
 
-    def snapshot(self) -> VineState:
-        """:meth:`get_state` (the growth rule's name for it)."""
-        return self.get_state()
-
-    def restore(self, state: VineState) -> None:
-        """:meth:`set_state` (the growth rule's name for it)."""
-        self.set_state(state)
-
     def set_state(self, state: VineState) -> None:
         """Restore a snapshot taken by :meth:`get_state` (velocities are zero).
 

@@ -49,7 +49,7 @@ unconverged (a growth increment is then retried shorter, see
 
 @dataclass(frozen=True)
 class AnalyticState:
-    """A restorable snapshot of :class:`AnalyticVine`."""
+    """A restorable state of :class:`AnalyticVine`."""
 
     length: float
     kappa_target: float
@@ -88,21 +88,21 @@ class AnalyticVine:
         self._s, self._kt = float(length), check_finite("kappa", kappa)
         self._kappas: NDArray | None = None  # None: the free arc
         self._warm: NDArray | None = None  # the grown / steered start of the next solve
-        self._solved = (self._s, self._kt, None)  # the last equilibrium
+        self._solved = (self._s, self._kt)  # where _kappas is the equilibrium
         self.contacts: list[dict] = []
         return self.settle()
 
-    def snapshot(self) -> AnalyticState:
-        """A state to :meth:`restore`."""
+    def get_state(self) -> AnalyticState:
+        """A state to :meth:`set_state`."""
         k = None if self._kappas is None else self._kappas.copy()
         return AnalyticState(self._s, self._kt, k, tuple(self.contacts))
 
-    def restore(self, state: AnalyticState) -> None:
-        """Return to a :meth:`snapshot` (an equilibrium)."""
+    def set_state(self, state: AnalyticState) -> None:
+        """Return to a :meth:`get_state` (an equilibrium)."""
         self._s, self._kt = state.length, state.kappa_target
         self._kappas = None if state.kappas is None else state.kappas.copy()
         self._warm = None
-        self._solved = (self._s, self._kt, self._kappas)
+        self._solved = (self._s, self._kt)
         self.contacts = list(state.contacts)
 
     @property
@@ -213,9 +213,9 @@ class AnalyticVine:
         self._warm = None
         if not self.obstacles:
             self._kappas, self.contacts = None, []
-            self._solved = (s, kt, None)
+            self._solved = (s, kt)
             return True
-        s0, kt0, k0 = self._solved
+        (s0, kt0), k0 = self._solved, self._kappas
         x0 = warm if warm is not None else self._kappas
         if x0 is None:  # from the free arc
             x0 = np.full(self._n(s), kt0)
@@ -231,7 +231,7 @@ class AnalyticVine:
                     self._s, self._kt = s, kt  # exactly the step's end
                 ok = self._settle(splits - 1) and ok
             return ok
-        self._solved = (s, kt, self._kappas)
+        self._solved = (s, kt)
         return ok
 
     # --- helpers -----------------------------------------------------------------------

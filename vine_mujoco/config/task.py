@@ -28,6 +28,8 @@ from vine_mujoco.config.physical import (
 
 DISTANCE_REWARDS = ("paper", "potential")
 """The distance term of the reward: the paper's log-distance or potential-based shaping."""
+ACTION_SPACES = ("discrete", "continuous")
+"""The env's action spaces: the paper's six actions, or a box of the two rates."""
 POLICIES = ("planner", "greedy", "random")
 """The built-in policies: the optimal planner, the one-step greedy rule, uniform random."""
 
@@ -153,6 +155,10 @@ class NavConfig:
     potential-based shaping ``d - potential_discount * d'`` (``d' = 0`` at the goal)."""
     potential_discount: float = 0.99
     """The discount of the potential-based shaping, in (0, 1] (use the agent's gamma)."""
+    action_space: Literal["discrete", "continuous"] = "discrete"
+    """``"discrete"``: the paper's six actions (``Discrete(6)``); ``"continuous"``: the two
+    rates as a ``Box(-1, 1, (2,))`` (curvature rate ``a[0] * curvature_rate``, growth
+    rate ``(a[1] + 1) / 2 * growth_rate``)."""
     goal: tuple[float, float] | None = None
     """Fixed goal (x, y) in metres, or None to sample one per episode."""
     goal_x_range: tuple[float, float] = (0.0, 4.0)
@@ -203,6 +209,10 @@ class NavConfig:
         object.__setattr__(self, "potential_discount", g)
         p = check_probability("goal_change_prob", self.goal_change_prob)
         object.__setattr__(self, "goal_change_prob", p)
+        if self.action_space not in ACTION_SPACES:
+            raise ValueError(
+                f"action_space must be one of {ACTION_SPACES}, got {self.action_space!r}"
+            )
         if not isinstance(self.reachable_goals_only, bool):
             raise ValueError(
                 f"reachable_goals_only must be true or false, got {self.reachable_goals_only!r}"

@@ -5,17 +5,19 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.envs.nav import VineNavEnv
 
-Policy = Callable[[NDArray, VineNavEnv], int]
-"""A policy maps (observation, env) to an action."""
+Policy = Callable[[NDArray, VineNavEnv], "int | NDArray"]
+"""A policy maps (observation, env) to an action: an index (discrete) or an array
+(``action_space="continuous"``)."""
 
 StepHook = Callable[[VineNavEnv, dict], None]
 """Called after the reset and after every step with the env and that step's ``info``."""
 
-Stepper = Callable[[VineNavEnv, int], tuple]
+Stepper = Callable[[VineNavEnv, "int | NDArray"], tuple]
 """Steps the env with an action (``env.step`` unless a caller times or logs it)."""
 
 
@@ -43,7 +45,8 @@ def run_episode(
 
     Returns:
         ``goal``, ``success``, ``steps``, ``return``, ``final_distance_m``, ``actions``
-        and ``distances`` (the tip-goal distance after the reset and each step).
+        (indices, or ``[steer, grow]`` pairs of a continuous env) and ``distances``
+        (the tip-goal distance after the reset and each step).
     """
     options = None if goal is None else {"goal": (float(goal[0]), float(goal[1]))}
     obs, info = env.reset(seed=seed, options=options)
@@ -53,11 +56,13 @@ def run_episode(
     ret, steps, actions, distances = 0.0, 0, [], [info["distance"]]
     terminated = False
     while steps < max_steps and not terminated:
-        a = int(policy(obs, env))
+        a = policy(obs, env)
+        if np.ndim(a) == 0:
+            a = int(a)
         obs, r, terminated, _, info = env.step(a) if step is None else step(env, a)
         ret += float(r)
         steps += 1
-        actions.append(a)
+        actions.append(a if type(a) is int else [float(v) for v in np.ravel(a)])
         distances.append(info["distance"])
         if on_step is not None:
             on_step(env, info)

@@ -126,7 +126,20 @@ class VineNavEnv(gym.Env):
     | 4 | kappa_r = -0.2 (right) | 0 |
     | 5 | kappa_r = -0.2 | s_m = 1.0 |
 
-    Rates are ``NavConfig.curvature_rate`` and ``NavConfig.growth_rate``. Growth is
+    Rates are ``NavConfig.curvature_rate`` and ``NavConfig.growth_rate``.
+
+    ## Action space with ``action_space="continuous"``: ``Box(-1, 1, (2,))`` float32
+
+    | index | quantity | maps to |
+    |---|---|---|
+    | 0 | steering | dkappa/dt = ``a[0] * curvature_rate`` (1/m/s), in [-0.2, 0.2] |
+    | 1 | growth | ds/dt = ``(a[1] + 1) / 2 * growth_rate`` (m/s), in [0, 1.0] |
+
+    The same limits as the discrete actions: the box's corners (+-1, +-1) and the
+    points (0, -1), (0, 1) give the six discrete actions' rates exactly (action 0 is
+    (1, -1), 1 is (1, 1), 2 is (0, -1), 3 is (0, 1), 4 is (-1, -1), 5 is (-1, 1)). An
+    action outside the box or not finite is a ``ValueError`` (SB3's algorithms clip
+    theirs to the box). Growth is
     irreversible, stops at ``s_max`` (5 m: no material left) and stalls where the tip
     cannot advance without entering an obstacle (head-on, or a gap narrower than the
     vine; it slides along an oblique contact); the curvature stays
@@ -188,7 +201,8 @@ class VineNavEnv(gym.Env):
       defaults give the same trajectories and rewards as 0.1); 0.3 made growth
       blockable (``info["blocked"]``; ``s`` and ``ds/dt`` are what grew) and the analytic
       backend a continuation without jumps; the paper's scenes and the shipped agents'
-      episodes are unchanged (tested).
+      episodes are unchanged (tested); 0.4 added ``action_space="continuous"`` (the
+      discrete default unchanged).
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both
@@ -225,7 +239,11 @@ class VineNavEnv(gym.Env):
             )
         self.config = NavConfig(**config)
         c = self.config
-        self.action_space = spaces.Discrete(6)
+        self._continuous = c.action_space == "continuous"
+        if self._continuous:
+            self.action_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
+        else:
+            self.action_space = spaces.Discrete(6)
         low = np.array(
             [0, -c.kappa_max, 0, -c.curvature_rate] + [-WORLD_BOUND] * 4 + [0], dtype=np.float32
         )
@@ -301,7 +319,7 @@ class VineNavEnv(gym.Env):
         return self._observation(d), self._info(d, 0.0, 0.0, False)
 
     def step(self, action):
-        """Apply one of the six actions for ``dt`` and settle."""
+        """Apply ``action`` (discrete or continuous) for ``dt`` and settle."""
         self._require_reset("step")
         c = self.config
         ds, dk = self._action_deltas(self._check_action(action))
@@ -358,7 +376,7 @@ class VineNavEnv(gym.Env):
         """Release the renderer."""
         self._close_renderer()
 
-    def peek_distance(self, action: int) -> float:
+    def peek_distance(self, action: Any) -> float:
         """Tip-goal distance after ``action`` from the current state; the state is kept.
 
         A one-step look-ahead for baselines and planners (goal changes not sampled).
@@ -417,15 +435,23 @@ class VineNavEnv(gym.Env):
             self._renderer.close()
             self._renderer = None
 
-    def _action_deltas(self, a: int) -> tuple[float, float]:
-        """(ds, dkappa) of action ``a`` over one step, within the physical limits."""
+    def _action_deltas(self, a: int | tuple[float, float]) -> tuple[float, float]:
+        """(ds, dkappa) of action ``a`` over one step, within the physical limits.
+
+        ``a`` is a discrete action's index, or a continuous action's (steer, grow).
+        """
         c = self.config
-        dk_rate, grow = self._actions[a]
+        if self._continuous:
+            dk_rate, grow = a[0] * c.curvature_rate, 0.5 * (a[1] + 1.0)
+        else:
+            dk_rate, grow = self._actions[a]
         ds = min(grow * c.growth_rate * c.dt, c.s_max - self._s)
         new_kappa = min(max(self._kappa + dk_rate * c.dt, -c.kappa_max), c.kappa_max)
         return ds, new_kappa - self._kappa
 
-    def _check_action(self, action: Any) -> int:
+    def _check_action(self, action: Any) -> int | tuple[float, float]:
+        if self._continuous:
+            return self._check_box_action(action)
         if type(action) is int or type(action) is np.int64:  # the common case, checked fast
             if 0 <= action <= 5:
                 return int(action)
@@ -437,6 +463,19 @@ class VineNavEnv(gym.Env):
         if not 0 <= a <= 5:
             raise ValueError(f"action must be an integer in 0..5, got {a}")
         return a
+
+    def _check_box_action(self, action: Any) -> tuple[float, float]:
+        try:
+            arr = np.asarray(action, dtype=float)
+        except (TypeError, ValueError):
+            arr = None
+        if arr is None or arr.shape != (2,):
+            raise ValueError(f"action must be 2 numbers (steer, grow) in [-1, 1], got {action!r}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"action must be finite, got {arr.tolist()}")
+        if np.any(np.abs(arr) > 1.0):
+            raise ValueError(f"action must lie in [-1, 1] x [-1, 1], got {arr.tolist()}")
+        return (float(arr[0]), float(arr[1]))
 
     def _distance(self) -> float:
         tip, goal = self._backend.tip, self._goal

@@ -259,7 +259,10 @@ BAD_PRESETS = [
     ),
     (_set("algorithm", "kwargs", "gamma", 7), "algorithm.kwargs.gamma must be in (0, 1]"),
     (_set("algorithm", "kwargs", "foo", 1), "algorithm.kwargs.foo: DQN takes no keyword 'foo'"),
-    (_set("algorithm", "name", "PPO"), "algorithm.name must be one of ['DQN']"),
+    (
+        _set("algorithm", "name", "PPO"),
+        "algorithm.name must be one of ['DQN', 'SAC', 'TD3', 'DDPG', 'TQC'], got 'PPO'",
+    ),
     (_set("algorithm", "kwargs", "learning_starts", 5), "algorithm.kwargs.learning_starts: set by"),
     (_set("timesteps", "many"), "timesteps must be an integer"),
     (_set("env", "backend", "bullet"), "env.backend must be one of"),

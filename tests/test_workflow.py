@@ -259,3 +259,20 @@ def test_a_run_stopped_before_its_first_evaluation_names_no_best_model(tmp_path)
     assert proc.returncode == 130, stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["interrupted"] and summary["best_eval"] is None and summary["best_model"] is None
+
+
+def test_a_run_saved_before_a_preset_key_existed_resumes(tmp_path):
+    preset = paper_preset(tmp_path, timesteps=300)
+    out = tmp_path / "run"
+    train(str(preset), out=out, progress=False)
+    doc = json.loads((out / "config.json").read_text())
+    del doc["preset"]["env"]["action_space"]  # a 0.3 run: no action_space yet
+    del doc["preset"]["algorithm"]["action_noise"]
+    (out / "config.json").write_text(json.dumps(doc))
+    summary = train(str(preset), out=out, timesteps=500, resume=True, progress=False)
+    assert summary["timesteps"] >= 500
+    # a key that differs from the default is still a mismatch
+    doc["preset"]["env"]["action_space"] = "continuous"
+    (out / "config.json").write_text(json.dumps(doc))
+    with pytest.raises(ValueError, match="env.action_space differs"):
+        train(str(preset), out=out, timesteps=700, resume=True, progress=False)

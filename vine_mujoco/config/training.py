@@ -35,8 +35,11 @@ from vine_mujoco.config.checks import (
 )
 from vine_mujoco.config.task import SCENARIOS, NavConfig
 
-ALGORITHMS = ("DQN",)
-"""The SB3 algorithms a preset can name (discrete actions)."""
+ALGORITHMS = ("DQN", "SAC", "TD3", "DDPG", "TQC")
+"""The algorithms a preset can name: DQN on the discrete actions; SAC, TD3, DDPG
+(Stable-Baselines3) and TQC (sb3-contrib) on ``env.action_space: continuous``."""
+CONTINUOUS_ALGORITHMS = ("SAC", "TD3", "DDPG", "TQC")
+"""The algorithms of :data:`ALGORITHMS` that act in the continuous action space."""
 FEATURES = ("raw", "arc", "loop")
 """The network inputs of :class:`vine_mujoco.rl.features.ObservationFeatures`."""
 MANAGED_KWARGS = {
@@ -51,6 +54,7 @@ MANAGED_KWARGS = {
     "exploration_initial_eps": "exploration",
     "exploration_final_eps": "exploration",
     "replay_buffer_class": "algorithm.mirror_transitions",
+    "action_noise": "algorithm.action_noise",
     "tensorboard_log": "(the run folder)",
 }
 """SB3 keywords a preset sets elsewhere, and where."""
@@ -115,8 +119,9 @@ def check_algorithm_kwargs(kwargs: dict[str, Any]) -> None:
 class AlgorithmConfig:
     """The learner: an SB3 algorithm, its network and its keyword arguments."""
 
-    name: Literal["DQN"] = "DQN"
-    """The Stable-Baselines3 algorithm (one of :data:`ALGORITHMS`)."""
+    name: Literal["DQN", "SAC", "TD3", "DDPG", "TQC"] = "DQN"
+    """The algorithm (one of :data:`ALGORITHMS`); all but DQN need
+    ``env.action_space: continuous``."""
     policy: Literal["MlpPolicy"] = "MlpPolicy"
     """SB3's policy name (the observation is a vector: ``MlpPolicy``)."""
     net_arch: tuple[int, ...] = (64, 64)
@@ -133,10 +138,21 @@ class AlgorithmConfig:
     under y -> -y, or told apart by the observation)."""
     init_model: str | None = None
     """Start from the weights of this saved agent (fine-tuning), or None."""
+    action_noise: float | None = None
+    """Standard deviation of Gaussian noise added to the continuous actions while
+    training (SB3's ``NormalActionNoise``, in units of the box's half-width, > 0), the
+    exploration of TD3 and DDPG; None: none (SB3's default). Not for DQN."""
 
     def __post_init__(self) -> None:
         if self.name not in ALGORITHMS:
             raise ValueError(f"name must be one of {ALGORITHMS}, got {self.name!r}")
+        if self.action_noise is not None:
+            if self.name not in CONTINUOUS_ALGORITHMS:
+                raise ValueError(
+                    f"action_noise: {self.name} explores by epsilon-greedy (the exploration "
+                    "section), not by action noise"
+                )
+            _positive_number("action_noise", self.action_noise)
         if self.policy != "MlpPolicy":
             raise ValueError(f"policy must be 'MlpPolicy', got {self.policy!r}")
         if self.features not in FEATURES:
@@ -159,7 +175,9 @@ class ExplorationConfig:
     final: float = 0.0
     """Epsilon at the end, in [0, 1]."""
     per_episode: float | None = None
-    """Epsilon decrement per finished episode (the paper: 0.05); or ``fraction``."""
+    """Epsilon decrement per finished episode (the paper: 0.05); or ``fraction``. DQN
+    takes one of the two (neither: the paper's 0.05 per episode); the continuous
+    algorithms explore through their own policies and take neither."""
     fraction: float | None = None
     """Linear decay over this fraction of the run's steps instead, in (0, 1]."""
     learning_starts_episodes: int = 20
@@ -170,8 +188,8 @@ class ExplorationConfig:
         object.__setattr__(self, "final", check_probability("final", self.final))
         if self.final > self.initial:
             raise ValueError(f"final must be <= initial ({self.initial}), got {self.final}")
-        if (self.per_episode is None) == (self.fraction is None):
-            raise ValueError("per_episode or fraction: give exactly one")
+        if self.per_episode is not None and self.fraction is not None:
+            raise ValueError("per_episode or fraction: give at most one")
         if self.per_episode is not None:
             check_in_range("per_episode", self.per_episode, 0.0, 1.0, low_open=True)
         if self.fraction is not None:
@@ -257,10 +275,8 @@ class TrainingConfig:
     """Training goal sources."""
     algorithm: AlgorithmConfig = field(default_factory=AlgorithmConfig)
     """The learner."""
-    exploration: ExplorationConfig = field(
-        default_factory=lambda: ExplorationConfig(per_episode=0.05)
-    )
-    """Epsilon schedule."""
+    exploration: ExplorationConfig = field(default_factory=ExplorationConfig)
+    """Epsilon schedule (DQN) and when learning starts (every algorithm)."""
     eval: EvalConfig = field(default_factory=EvalConfig)
     """Periodic evaluation."""
     checkpoints: CheckpointConfig = field(default_factory=CheckpointConfig)
@@ -277,6 +293,37 @@ class TrainingConfig:
             raise ValueError("env: goal and obstacles come from the scenario, not env")
         if self.env.curriculum.active:
             raise ValueError("env.curriculum: set the preset's curriculum section instead")
+        name, ex = self.algorithm.name, self.exploration
+        continuous = name in CONTINUOUS_ALGORITHMS
+        if continuous != (self.env.action_space == "continuous"):
+            want = "continuous" if continuous else "discrete"
+            raise ValueError(
+                f"env.action_space: {name} acts in the {want} action space; set "
+                f"env.action_space: {want}, got {self.env.action_space!r}"
+            )
+        if continuous:
+            for key, default in (
+                ("per_episode", None),
+                ("fraction", None),
+                ("initial", 1.0),
+                ("final", 0.0),
+            ):
+                if getattr(ex, key) != default:
+                    raise ValueError(
+                        f"exploration.{key}: epsilon-greedy exploration is DQN's; {name} "
+                        "explores through its policy (TD3, DDPG: algorithm.action_noise)"
+                    )
+        elif ex.per_episode is None and ex.fraction is None:  # the paper's schedule
+            object.__setattr__(
+                self,
+                "exploration",
+                ExplorationConfig(
+                    initial=ex.initial,
+                    final=ex.final,
+                    per_episode=0.05,
+                    learning_starts_episodes=ex.learning_starts_episodes,
+                ),
+            )
 
     @property
     def checkpoint_frequency(self) -> int:

@@ -1,4 +1,10 @@
-"""Saved agents: load an SB3 model zip, checked against the env it will act in.
+"""Saved agents: load an SB3 model zip of any supported algorithm, checked against the env.
+
+:data:`ALGORITHM_CLASSES` are the algorithms a preset can train (DQN on the discrete
+actions; SAC, TD3, DDPG and sb3-contrib's TQC on ``action_space="continuous"``). A zip
+says which one it holds by its policy class (TD3 and DDPG share one: DDPG is TD3 with
+``policy_delay = 1`` and no target smoothing), so ``load_agent`` needs no algorithm
+name.
 
 Agents saved by vine_mujoco 0.1 pickled their observation features, replay buffer
 and exploration schedule under the module ``vine_mujoco.train``, which is now
@@ -15,8 +21,11 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from gymnasium import spaces
-from stable_baselines3 import DQN
+from numpy.typing import NDArray
+from sb3_contrib import TQC
+from stable_baselines3 import DDPG, DQN, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.save_util import load_from_zip_file
 
@@ -32,6 +41,36 @@ LEGACY_MODULES = {
     }
 }
 """Module paths of vine_mujoco 0.1 and the classes they held."""
+
+ALGORITHM_CLASSES: dict[str, type[BaseAlgorithm]] = {
+    "DQN": DQN,
+    "SAC": SAC,
+    "TD3": TD3,
+    "DDPG": DDPG,
+    "TQC": TQC,
+}
+"""The SB3 classes of :data:`vine_mujoco.config.training.ALGORITHMS`."""
+_POLICY_MODULES = {
+    "stable_baselines3.dqn.": "DQN",
+    "stable_baselines3.sac.": "SAC",
+    "stable_baselines3.td3.": "TD3",
+    "sb3_contrib.tqc.": "TQC",
+}
+
+
+def algorithm_of(data: dict[str, Any]) -> str | None:
+    """The algorithm (a key of :data:`ALGORITHM_CLASSES`) of a saved model's data, or None."""
+    module = getattr(data.get("policy_class"), "__module__", "") + "."
+    for prefix, name in _POLICY_MODULES.items():
+        if module.startswith(prefix):
+            if (
+                name == "TD3"
+                and data.get("policy_delay") == 1
+                and not data.get("target_noise_clip")
+            ):
+                return "DDPG"
+            return name
+    return None
 
 
 @contextmanager
@@ -77,24 +116,54 @@ def _existing(path: str | Path) -> Path:
     return path
 
 
+def _read(path: Path) -> tuple[dict[str, Any], str]:
+    """The saved data of a model zip and its algorithm."""
+    try:
+        with legacy_module_paths():
+            data, _, _ = load_from_zip_file(str(path), device="cpu")
+        missing = {"action_space", "observation_space"} - set(data)
+        if missing:
+            raise KeyError(f"no {sorted(missing)}")
+    except Exception as exc:  # noqa: BLE001 - SB3 raises many types for bad files
+        raise ValueError(f"{str(path)!r} is not a loadable SB3 model ({exc})") from None
+    name = algorithm_of(data)
+    if name is None:
+        policy = getattr(data.get("policy_class"), "__name__", data.get("policy_class"))
+        raise ValueError(
+            f"{str(path)!r} holds a {policy} model; supported: {sorted(ALGORITHM_CLASSES)}"
+        )
+    return data, name
+
+
 def check_agent_file(
     path: str | Path,
     action_space: spaces.Space | None = None,
     observation_space: spaces.Space | None = None,
-) -> None:
-    """Check that ``path`` is a saved SB3 agent for these spaces, without building it.
+) -> str:
+    """Check that ``path`` is a saved agent for these spaces, without building it.
+
+    Returns:
+        Its algorithm (a key of :data:`ALGORITHM_CLASSES`).
 
     Raises:
         ValueError: As :func:`load_agent`.
     """
     path = _existing(path)
-    try:
-        with legacy_module_paths():
-            data, _, _ = load_from_zip_file(str(path), device="cpu")
-        model_action, model_observation = data["action_space"], data["observation_space"]
-    except Exception as exc:  # noqa: BLE001 - SB3 raises many types for bad files
-        raise ValueError(f"{str(path)!r} is not a loadable SB3 model ({exc})") from None
-    _check_spaces(path, model_action, model_observation, action_space, observation_space)
+    data, name = _read(path)
+    _check_spaces(
+        path, data["action_space"], data["observation_space"], action_space, observation_space
+    )
+    return name
+
+
+def agent_action_space(path: str | Path) -> str:
+    """``"discrete"`` or ``"continuous"``: the env action space a saved agent acts in.
+
+    Raises:
+        ValueError: As :func:`load_agent`.
+    """
+    data, _ = _read(_existing(path))
+    return "continuous" if isinstance(data["action_space"], spaces.Box) else "discrete"
 
 
 def load_agent(
@@ -103,7 +172,7 @@ def load_agent(
     observation_space: spaces.Space | None = None,
     **kwargs: Any,
 ) -> BaseAlgorithm:
-    """Load a saved SB3 DQN agent; check its spaces against the env's.
+    """Load a saved agent (DQN, SAC, TD3, DDPG or TQC); check its spaces against the env's.
 
     Args:
         path: The model ``.zip``.
@@ -113,17 +182,29 @@ def load_agent(
             defaults to ``"cpu"``.
 
     Raises:
-        ValueError: If the file does not exist, is not a loadable model, or was trained
-            for other spaces.
+        ValueError: If the file does not exist, is not a loadable model of a supported
+            algorithm, or was trained for other spaces.
     """
     path = _existing(path)
+    data, name = _read(path)
+    _check_spaces(
+        path, data["action_space"], data["observation_space"], action_space, observation_space
+    )
     kwargs.setdefault("device", "cpu")
     try:
         with legacy_module_paths():
-            model = DQN.load(str(path), **kwargs)
+            model = ALGORITHM_CLASSES[name].load(str(path), **kwargs)
     except Exception as exc:  # noqa: BLE001 - SB3 raises many types for bad files
-        raise ValueError(f"{str(path)!r} is not a loadable SB3 DQN model ({exc})") from None
-    _check_spaces(
-        path, model.action_space, model.observation_space, action_space, observation_space
-    )
+        raise ValueError(f"{str(path)!r} is not a loadable SB3 {name} model ({exc})") from None
     return model
+
+
+def model_actor(model: BaseAlgorithm):
+    """The model as a deterministic policy ``(obs, env) -> action`` (an index or an array)."""
+    if isinstance(model.action_space, spaces.Discrete):
+        return lambda obs, env: int(model.predict(obs, deterministic=True)[0])
+
+    def act(obs: NDArray, env: Any) -> NDArray[np.float32]:
+        return np.asarray(model.predict(obs, deterministic=True)[0], dtype=np.float32)
+
+    return act

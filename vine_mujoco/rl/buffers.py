@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 
 
@@ -11,7 +12,8 @@ class MirroredReplayBuffer(ReplayBuffer):
 
     The physics is symmetric under y -> -y: curvatures, curvature rates and the goal's
     and obstacle's y change sign, left and right turns swap (actions 0 <-> 4, 1 <-> 5),
-    and distances, rewards and episode ends stay. Without obstacles a mirrored
+    and distances, rewards and episode ends stay; a continuous action's steering
+    changes sign. Without obstacles a mirrored
     transition is one of the same task, so each transition teaches both sides and the
     rare goals (loops near the base) are seen twice as often. With obstacles it is a
     true transition of the mirrored scene, which the agent tells apart by the obstacle
@@ -23,12 +25,19 @@ class MirroredReplayBuffer(ReplayBuffer):
     ACTION = np.array([4, 5, 2, 3, 0, 1])
     """The mirror of each action of the paper's table."""
 
+    ACTION_SIGN = np.array([-1.0, 1.0], dtype=np.float32)
+    """The mirror of a continuous action (steer, grow): the steering changes sign."""
+
     def add(self, obs, next_obs, action, reward, done, infos) -> None:  # noqa: D102
         super().add(obs, next_obs, action, reward, done, infos)
+        if isinstance(self.action_space, spaces.Box):
+            mirrored = np.asarray(action) * self.ACTION_SIGN
+        else:
+            mirrored = self.ACTION[np.asarray(action)]
         super().add(
             obs * self.OBS_SIGN,
             next_obs * self.OBS_SIGN,
-            self.ACTION[np.asarray(action)],
+            mirrored,
             reward,
             done,
             infos,

@@ -37,7 +37,7 @@ class EpisodeEpsilon:
 
 
 class EpisodeSchedule(BaseCallback):
-    """Episode-based schedules: epsilon per episode, learning after N episodes.
+    """Episode-based schedules: epsilon per episode (DQN), learning after N episodes (all).
 
     Args:
         exploration: The preset's exploration section (epsilon per episode, or a linear
@@ -53,8 +53,11 @@ class EpisodeSchedule(BaseCallback):
         self.episodes = episodes
 
     def _on_training_start(self) -> None:
+        # epsilon-greedy is DQN's; the continuous algorithms explore through their policies
+        self.greedy = hasattr(self.model, "exploration_schedule")
         self.schedule = EpisodeEpsilon(self.config.initial)
-        self.model.exploration_schedule = self.schedule
+        if self.greedy:
+            self.model.exploration_schedule = self.schedule
         if self.episodes < self.config.learning_starts_episodes:
             self.model.learning_starts = 2**62  # set when enough episodes are in
         self._update()
@@ -71,6 +74,8 @@ class EpisodeSchedule(BaseCallback):
         return max(ex.final, eps)
 
     def _update(self) -> None:
+        if not self.greedy:
+            return
         self.schedule.value = self.epsilon
         self.model.exploration_rate = self.schedule.value
 
@@ -120,6 +125,10 @@ class GoalSetEval(BaseCallback):
         """Timesteps of the last completed evaluation (-1: none yet)."""
         self.should_stop = lambda: False
         """Checked between episodes: True abandons the evaluation (e.g. after SIGTERM)."""
+        self.on_eval: Any = None
+        """Called with each ``eval.csv`` row; True ends training (e.g. a pruned trial)."""
+        self.stopped = False
+        """Whether :attr:`on_eval` ended training."""
         self._next = freq
 
     def _on_training_start(self) -> None:
@@ -130,7 +139,10 @@ class GoalSetEval(BaseCallback):
         if self.model.num_timesteps < self._next:
             return True
         self._next += self.freq
-        self.evaluate()
+        row = self.evaluate()
+        if row is not None and self.on_eval is not None and self.on_eval(row):
+            self.stopped = True
+            return False
         return True
 
     def evaluate(self) -> dict[str, float] | None:
@@ -139,10 +151,10 @@ class GoalSetEval(BaseCallback):
         Returns:
             The ``eval.csv`` row, or None when :attr:`should_stop` abandoned it.
         """
-        model = self.model
+        from vine_mujoco.rl.agents import model_actor  # agents imports this module
 
-        def act(obs: np.ndarray, env: VineNavEnv) -> int:
-            return int(model.predict(obs, deterministic=True)[0])
+        model = self.model
+        act = model_actor(model)
 
         eps = []
         for i, g in enumerate(self.goals):

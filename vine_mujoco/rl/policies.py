@@ -13,9 +13,17 @@ from numpy.typing import NDArray
 from vine_mujoco.config.task import POLICIES
 from vine_mujoco.envs.episodes import Policy
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.rl.agents import load_agent
+from vine_mujoco.rl.agents import agent_action_space, load_agent, model_actor
 
-__all__ = ["POLICIES", "Policy", "greedy_policy", "make_policy", "random_policy", "sb3_policy"]
+__all__ = [
+    "POLICIES",
+    "Policy",
+    "greedy_policy",
+    "make_policy",
+    "policy_action_space",
+    "random_policy",
+    "sb3_policy",
+]
 
 
 def random_policy(seed: int | None = None) -> Policy:
@@ -52,7 +60,21 @@ def sb3_policy(path: str | Path, env: VineNavEnv | None = None) -> Policy:
         model = load_agent(path, **spaces)
     except ValueError as exc:
         raise ValueError(f"policy: {exc}") from None
-    return lambda obs, env: int(model.predict(obs, deterministic=True)[0])
+    return model_actor(model)
+
+
+def policy_action_space(name: str) -> str:
+    """The env action space policy ``name`` acts in: a model zip's own, else discrete.
+
+    Raises:
+        ValueError: ``policy: ...`` for a model file that is missing or not a model.
+    """
+    if not name.endswith(".zip"):
+        return "discrete"
+    try:
+        return agent_action_space(name)
+    except ValueError as exc:
+        raise ValueError(f"policy: {exc}") from None
 
 
 def make_policy(name: str, seed: int | None = None, env: VineNavEnv | None = None) -> Policy:

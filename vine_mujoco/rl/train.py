@@ -27,6 +27,7 @@ import inspect
 import json
 import os
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -35,10 +36,10 @@ import gymnasium as gym
 import numpy as np
 import torch
 from gymnasium.wrappers import TimeLimit
-from stable_baselines3 import DQN
 from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat
 from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.utils import LinearSchedule, set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
@@ -47,7 +48,7 @@ from vine_mujoco.config.task import GoalCurriculum, NavConfig, scenario
 from vine_mujoco.config.training import TrainingConfig
 from vine_mujoco.envs.goals import sample_goals
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.rl.agents import check_agent_file, load_agent
+from vine_mujoco.rl.agents import ALGORITHM_CLASSES, check_agent_file, load_agent
 from vine_mujoco.rl.buffers import MirroredReplayBuffer
 from vine_mujoco.rl.callbacks import (
     Checkpoints,
@@ -61,8 +62,6 @@ from vine_mujoco.rl.features import ObservationFeatures
 from vine_mujoco.rl.planning import hard_goal_pool
 from vine_mujoco.rl.presets import load_preset, preset_from_mapping, preset_to_mapping
 
-ALGORITHM_CLASSES = {"DQN": DQN}
-"""The SB3 classes of :data:`vine_mujoco.config.training.ALGORITHMS`."""
 RUN_FILES = (
     "config.json",
     "summary.json",
@@ -154,7 +153,11 @@ def algorithm_kwargs(cfg: TrainingConfig) -> dict[str, Any]:
     kwargs["learning_starts"] = 0  # EpisodeSchedule sets it once enough episodes are in
     if cfg.algorithm.mirror_transitions:
         kwargs["replay_buffer_class"] = MirroredReplayBuffer
-    kwargs.setdefault("train_freq", 4)
+    if cfg.algorithm.name == "DQN":
+        kwargs.setdefault("train_freq", 4)  # SB3's DQN default, kept explicit
+    if cfg.algorithm.action_noise is not None:
+        sigma = cfg.algorithm.action_noise
+        kwargs["action_noise"] = NormalActionNoise(np.zeros(2), np.full(2, sigma))
     return kwargs
 
 
@@ -257,6 +260,19 @@ def _first_difference(a: Any, b: Any, path: str = "") -> str | None:
     return None if a == b else path
 
 
+def _with_defaults(saved: Any, defaults: Any) -> Any:
+    """``saved`` with the keys it lacks taken from ``defaults`` (nested mappings).
+
+    A run saved by an older version has the defaults of the keys it did not know.
+    """
+    if not (isinstance(saved, dict) and isinstance(defaults, dict)):
+        return saved
+    out = {k: _with_defaults(v, defaults.get(k)) for k, v in saved.items()}
+    for key, value in defaults.items():
+        out.setdefault(key, value)
+    return out
+
+
 def _check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
     """The checkpoint state of the run in ``out``, after checking it fits ``cfg``."""
     ckpt = out / "checkpoints" / "latest.zip"
@@ -267,6 +283,8 @@ def _check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
     if saved_path.is_file():
         saved = json.loads(saved_path.read_text()).get("preset", {})
         now = json.loads(json.dumps(preset_to_mapping(cfg)))  # tuples as JSON lists
+        defaults = json.loads(json.dumps(preset_to_mapping(TrainingConfig(cfg.scenario))))
+        saved = _with_defaults(saved, defaults)
         saved.pop("timesteps", None)
         now.pop("timesteps", None)
         path = _first_difference(saved, now)
@@ -298,6 +316,7 @@ def train(
     resume: bool = False,
     overwrite: bool = False,
     progress: bool = True,
+    on_eval: Callable[[dict[str, Any]], bool] | None = None,
 ) -> dict[str, Any]:
     """Train an agent from a preset; returns a summary (paths, steps, seconds).
 
@@ -312,6 +331,8 @@ def train(
         resume: Continue the run in ``out`` from its checkpoint.
         overwrite: Replace the run in ``out`` (its files are removed first).
         progress: Show SB3's progress bar.
+        on_eval: Called with each periodic evaluation's ``eval.csv`` row; returning True
+            ends training there (``summary["stopped"]``; a sweep's pruned trial).
 
     Raises:
         ValueError: For an invalid preset or override, an ``out`` that holds a run
@@ -442,6 +463,7 @@ def train(
     stop = StopOnSignal()
     ckcb.guard = stop
     evalcb.should_stop = lambda: stop.received is not None
+    evalcb.on_eval = on_eval
     doc = {
         "preset": preset_to_mapping(cfg),
         "command": {"resume": resume, "overwrite": overwrite, "out": str(out)},
@@ -457,7 +479,7 @@ def train(
         stop.finishing = True  # further signals are noted, not acted on, until the end
         interrupted = stop.received is not None
         if not interrupted:
-            if evalcb.last_timesteps != model.num_timesteps:  # not evaluated at this step
+            if evalcb.last_timesteps != model.num_timesteps and not evalcb.stopped:
                 evalcb.evaluate()
             save_model(model, out / "final_model.zip")
         ckcb.save()
@@ -479,6 +501,7 @@ def train(
             ),
             "best_model": str(out / "best_model.zip") if evaluated else None,
             "interrupted": interrupted,
+            "stopped": evalcb.stopped,
         }
         write_json(out / "summary.json", summary, name="summary.json")
     finally:

@@ -1,0 +1,29 @@
+description: 'Ours, for the continuous-steering comparison: DDPG on the continuous actions (env.action_space:
+  continuous, Box(-1, 1, (2,)): steering and growth rates within the discrete actions'' limits), varying
+  goal without obstacles, otherwise as the varying-goal DQN preset: rewards x 0.01, a 256x256 MLP on the
+  scaled observation plus arc features (Eq. 1-2), gamma 0.99, 200-step episodes, reachable goals only (15%
+  near the base), transitions also stored mirrored in the x axis, learning after 20 episodes of uniform
+  random actions, the best of periodic evaluations on 200 reachable goals kept. One gradient step every 4
+  environment steps (train_freq 4) keeps it within an hour on 2 cores. Trained on the analytic backend.'
+scenario: varying-goal
+seed: 0
+timesteps: 300000
+n_envs: 1
+max_episode_steps: 200
+env: {backend: analytic, action_space: continuous, reachable_goals_only: true, goal_weight: 0.01, distance_weight: 0.01}
+curriculum: {near_base_goals: 0.15}
+algorithm:
+  name: DDPG
+  features: arc
+  net_arch: [256, 256]
+  mirror_transitions: true
+  action_noise: 0.1
+  kwargs:
+    learning_rate: 0.0003
+    buffer_size: 300000
+    batch_size: 256
+    gamma: 0.99
+    train_freq: 4
+    gradient_steps: 1
+exploration: {learning_starts_episodes: 20}
+eval: {episodes: 200, max_steps: 200, reachable_goals: true, frequency: 25000}

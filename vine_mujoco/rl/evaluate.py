@@ -23,8 +23,8 @@ from vine_mujoco.config.task import scenario as get_scenario
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.goals import sample_goals
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.rl.planning import PlannerPolicy, cached_search
-from vine_mujoco.rl.policies import Policy, make_policy
+from vine_mujoco.rl.planning import PlannerPolicy, cached_search, lower_bound_steps
+from vine_mujoco.rl.policies import Policy, make_policy, policy_action_space
 
 
 def read_goal_lines(path: str | Path) -> tuple[NDArray[np.float64], list[str]]:
@@ -81,14 +81,16 @@ def resolve_policy(
     A model is checked against the env's spaces (a zip trained for other actions is a
     ``ValueError``).
     """
-    config = NavConfig(backend=backend, obstacles=tuple(obstacles))
+    config = NavConfig(
+        backend=backend, obstacles=tuple(obstacles), action_space=policy_action_space(name)
+    )
     if name != "planner":
         return make_policy(name, seed, env=VineNavEnv.from_config(config))
     return PlannerPolicy(cached_search(config, max_steps, cache_dir, progress=True))
 
 
 def summarize(episodes: list[dict], reachable: NDArray[np.bool_]) -> dict[str, Any]:
-    """The JSON fields of one policy over its episodes."""
+    """The JSON fields of one policy over its episodes (and its step ratio to the bound)."""
     success = np.array([e["success"] for e in episodes], dtype=bool)
     steps = np.array([e["steps"] for e in episodes], dtype=float)
     ok_steps = steps[success]
@@ -104,7 +106,25 @@ def summarize(episodes: list[dict], reachable: NDArray[np.bool_]) -> dict[str, A
         },
         "return": {"median": float(np.median([e["return"] for e in episodes]))},
         "final_distance_m": {"median": float(np.median([e["final_distance_m"] for e in episodes]))},
+        "step_ratio_to_lower_bound": _ratio_to_bound(episodes),
+        "success_rate_arc_reachable": _arc_success(episodes),
     }
+
+
+def _arc_success(episodes: list[dict]) -> float | None:
+    """Success over the goals some state reaches in time (a lower bound within the limit)."""
+    ok = [e["success"] for e in episodes if e.get("lower_bound_steps") is not None]
+    return float(np.mean(ok)) if ok else None
+
+
+def _ratio_to_bound(episodes: list[dict]) -> float | None:
+    """Median of steps / ``lower_bound_steps`` over successful episodes with a bound > 0."""
+    ratios = [
+        e["steps"] / e["lower_bound_steps"]
+        for e in episodes
+        if e["success"] and e.get("lower_bound_steps")
+    ]
+    return float(np.median(ratios)) if ratios else None
 
 
 def evaluate(
@@ -118,6 +138,7 @@ def evaluate(
     max_steps: int = 200,
     seed: int = 0,
     backend: str = "mujoco",
+    success_radius: float | None = None,
     cache_dir: str | Path = "runs/cache",
     progress: bool = True,
     keep_trajectories: bool = True,
@@ -137,6 +158,8 @@ def evaluate(
         max_steps: Episode limit (200 in the paper's evaluations).
         seed: Seeds the goal sample and each episode's reset (``seed + i``).
         backend: Simulator backend (``mujoco`` for every reported number).
+        success_radius: The success radius R (the env's ``d_max``, default 0.1 m) of the
+            policy and the planner alike.
         cache_dir: Where planner searches are cached.
         progress: Show a progress bar.
         keep_trajectories: Keep per-episode actions and distances in the result.
@@ -145,7 +168,12 @@ def evaluate(
         ``{"policy": {...}, "planner": {...}, ...}``; each of the two holds
         ``success_rate``, ``success_rate_reachable``, ``steps`` (median, p90 over
         successful episodes), ``return`` (median), ``final_distance_m`` (median) and
-        ``step_ratio_to_planner`` (median over goals both reach).
+        ``step_ratio_to_planner`` (median over goals both reach). Without obstacles each
+        episode also has ``lower_bound_steps`` (:func:`lower_bound_steps`: the fewest
+        steps any policy within the rate limits needs; None where no state reaches the
+        goal within ``max_steps``) and each summary ``step_ratio_to_lower_bound`` (median
+        over its successful episodes) and ``success_rate_arc_reachable`` (success over the
+        goals with a bound: the goals some arc reaches in time).
     """
     check_int_at_least("max_steps", max_steps, 1)
     if episodes is not None:
@@ -161,12 +189,18 @@ def evaluate(
         fixed = check_goal(goal)
     if goals is not None:
         fixed = None  # the goal set replaces the scenario's fixed goal
-    config = NavConfig(
-        backend=backend,
-        goal=fixed,
-        obstacles=tuple(obstacles) if obstacles is not None else (sc.obstacles if sc else ()),
-        goal_change_prob=0.0,
-    )
+    radius = {} if success_radius is None else {"d_max": success_radius}
+    try:
+        config = NavConfig(
+            backend=backend,
+            goal=fixed,
+            obstacles=tuple(obstacles) if obstacles is not None else (sc.obstacles if sc else ()),
+            goal_change_prob=0.0,
+            action_space=policy_action_space(policy),
+            **radius,
+        )
+    except ValueError as exc:
+        raise ValueError(str(exc).replace("d_max", "success_radius", 1)) from None
     if goals is not None:
         goal_list = np.atleast_2d(np.asarray(goals, dtype=float))
         for i, g in enumerate(goal_list):
@@ -186,6 +220,9 @@ def evaluate(
     act: Policy | None = None if policy == "planner" else make_policy(policy, seed, env=env)
     table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=progress)
     planner = PlannerPolicy(table)
+    plan_env = env  # the planner steps the six actions (a continuous env's box corners)
+    if config.action_space != "discrete":
+        plan_env = VineNavEnv.from_config(replace(config, action_space="discrete"))
     bar = None
     if progress:
         from tqdm import tqdm
@@ -196,14 +233,21 @@ def evaluate(
         for i, g in enumerate(goal_list):
             # the planner's plan replayed through the same episode loop (a plan from the
             # start state; an unreachable goal: to the nearest node, then hold)
-            plans.append(run_episode(env, planner, g, seed + i, max_steps))
+            plans.append(run_episode(plan_env, planner, g, seed + i, max_steps))
             runs.append(plans[-1] if act is None else run_episode(env, act, g, seed + i, max_steps))
             if bar is not None:
                 bar.update(1)
     finally:
         env.close()
+        plan_env.close()
         if bar is not None:
             bar.close()
+    if not config.obstacles:
+        for r, p in zip(runs, plans, strict=True):
+            bound = lower_bound_steps(config, tuple(p["goal"]))
+            if bound is not None and bound > max_steps:
+                bound = None  # no policy reaches it within the episode limit
+            r["lower_bound_steps"] = p["lower_bound_steps"] = bound
     reachable = np.array([p["success"] for p in plans], dtype=bool)
     both = [
         r["steps"] / p["steps"]
@@ -221,6 +265,8 @@ def evaluate(
         "backend": backend,
         "seed": seed,
         "max_steps": max_steps,
+        "success_radius": config.d_max,
+        "action_space": config.action_space,
         "obstacles": [[o.x, o.y, o.radius] for o in config.obstacles],
         "fixed_goal": list(config.goal) if config.goal else None,
         "reachable_goals": int(reachable.sum()),

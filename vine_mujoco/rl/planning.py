@@ -150,12 +150,19 @@ class PlanTable:
 def planner_config(config: NavConfig) -> NavConfig:
     """The task's dynamics: no goal, no goal changes, no curriculum, the paper's reward.
 
+    The search steps the six discrete actions (a continuous env's box corners give the
+    same steps), so a continuous task shares the discrete task's search; the success
+    radius ``d_max`` does not change which states are reached either, so searches at
+    every radius share one (the table is given the caller's radius).
+
     The goal, the reward and the goal sampling do not change which states the actions
     reach; with the goal fixed at the base (outside every obstacle) the env never
     samples one.
     """
     return replace(
         config,
+        action_space="discrete",  # the lattice is the six actions' (a continuous env's corners)
+        d_max=NavConfig.d_max,  # the table carries the caller's success radius
         goal=(0.0, 0.0),
         goal_change_prob=0.0,
         reachable_goals_only=False,
@@ -250,7 +257,7 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
         parent=np.array(parent, dtype=np.int64),
         action=np.array(action, dtype=np.int64),
         tip=np.array(tip, dtype=float).reshape(-1, 2),
-        d_max=c.d_max,
+        d_max=config.d_max,
         max_steps=max_steps,
     )
 
@@ -265,7 +272,7 @@ def cached_search(
     path = Path(cache_dir) / f"planner-{config_key(config, max_steps)}.npz"
     if path.is_file():
         try:
-            return PlanTable.load(path)
+            return replace(PlanTable.load(path), d_max=config.d_max)
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             warnings.warn(
                 f"planner cache {str(path)!r} is unreadable ({type(exc).__name__}: {exc}); "
@@ -325,3 +332,88 @@ def hard_goal_pool(
     if not len(pool):
         raise ValueError(f"hard_goal_steps: no goal needs {min_steps} or more planner steps")
     return pool
+
+
+def lower_bound_steps(
+    config: NavConfig, goal: tuple[float, float], radius: float | None = None
+) -> int | None:
+    """The fewest steps any policy within the rate limits needs to put the tip within R.
+
+    A continuous bound for goals without obstacles: each step changes the curvature by
+    at most ``curvature_rate * dt`` and grows by 0 to ``growth_rate * dt`` (up to
+    ``s_max``, ``|kappa| <= kappa_max``), and the free tip is a function of (s, kappa)
+    (Eq. 1-2), so after n steps the states within reach are exactly the box
+    ``s in [s0, s0 + n ds]``, ``kappa in [kappa0 - n dk, kappa0 + n dk]`` (clipped to the
+    limits), and the bound is the smallest n whose box holds a tip within ``radius``
+    (strictly, as the env's success) of ``goal``. The boxes grow with n, so n is found by
+    bisection; each box's nearest tip by a grid of starts, the goal's own arcs among
+    them, refined by L-BFGS-B.
+
+    Args:
+        config: The task (its rates, limits, start and ``d_max``).
+        goal: The goal (x, y) in metres.
+        radius: The success radius R (default ``config.d_max``).
+
+    Returns:
+        The bound, or None when no state reaches it.
+    """
+    from scipy.optimize import minimize
+
+    from vine_mujoco.reference.kinematics import planar_tip
+
+    c = config
+    r = c.d_max if radius is None else float(radius)
+    g = np.asarray(goal, dtype=float)
+    ds, dk = c.growth_rate * c.dt, c.curvature_rate * c.dt
+
+    def box(n: int) -> tuple[tuple[float, float], tuple[float, float]]:
+        s_hi = min(c.s_max, c.s0 + n * ds)
+        return (c.s0, s_hi), (
+            max(-c.kappa_max, c.kappa0 - n * dk),
+            min(c.kappa_max, c.kappa0 + n * dk),
+        )
+
+    # the goal's own arcs: kappa = 2 y / (x^2 + y^2), at every pass of the circle
+    r2 = float(g @ g)
+    k_star = 2.0 * g[1] / r2 if r2 > 0 else 0.0
+    exact = []
+    if abs(k_star) > 1e-9:
+        period = 2 * np.pi / abs(k_star)
+        first = 2.0 * np.arctan2(abs(g[1]), g[0]) / abs(k_star)  # the arc turns by 2 phi
+        exact = [(first + k * period, k_star) for k in range(int(c.s_max / period) + 2)]
+    elif g[1] == 0.0:
+        exact = [(g[0], 0.0)]
+
+    def nearest(n: int) -> float:
+        (s_lo, s_hi), (k_lo, k_hi) = box(n)
+        ss, kk = np.meshgrid(np.linspace(s_lo, s_hi, 48), np.linspace(k_lo, k_hi, 48))
+        starts = np.stack([ss.ravel(), kk.ravel()], axis=1)
+        if exact:
+            clipped = np.clip(np.array(exact), [s_lo, k_lo], [s_hi, k_hi])
+            starts = np.concatenate([starts, clipped])
+        d2 = np.sum((planar_tip(starts[:, 0], starts[:, 1]) - g) ** 2, axis=1)
+        best = float(d2.min())
+        if s_hi - s_lo < 1e-12 and k_hi - k_lo < 1e-12:
+            return float(np.sqrt(best))
+        for x0 in starts[np.argsort(d2)[:6]]:
+            res = minimize(
+                lambda p: float(np.sum((planar_tip(p[0], p[1]) - g) ** 2)),
+                x0,
+                method="L-BFGS-B",
+                bounds=[(s_lo, s_hi), (k_lo, k_hi)],
+            )
+            best = min(best, float(res.fun))
+        return float(np.sqrt(best))
+
+    # the box stops growing once both ranges reach their limits
+    full = int(np.ceil(max((c.s_max - c.s0) / ds, (c.kappa_max + abs(c.kappa0)) / dk))) + 1
+    if nearest(full) >= r:
+        return None
+    lo, hi = -1, full  # nearest(lo) >= r (lo = -1: nothing), nearest(hi) < r
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if nearest(mid) < r:
+            hi = mid
+        else:
+            lo = mid
+    return hi

@@ -1,0 +1,253 @@
+"""Continuous steering: the action box, the algorithms, the success radius, the lower bound."""
+
+import functools
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+from vine_mujoco.config.physical import PAPER_OBSTACLE
+from vine_mujoco.config.task import NavConfig
+from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.rl.agents import agent_action_space, check_agent_file, load_agent
+from vine_mujoco.rl.buffers import MirroredReplayBuffer
+from vine_mujoco.rl.evaluate import evaluate
+from vine_mujoco.rl.planning import lower_bound_steps
+from vine_mujoco.rl.presets import PRESET_DIR
+from vine_mujoco.rl.train import train
+
+# the discrete actions' rates as points of the box: (steer, grow)
+CORNERS = {0: (1, -1), 1: (1, 1), 2: (0, -1), 3: (0, 1), 4: (-1, -1), 5: (-1, 1)}
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "analytic"])
+def test_box_corners_give_the_discrete_actions_trajectories_exactly(backend):
+    kw = {"backend": backend, "obstacles": [PAPER_OBSTACLE]}
+    box = gym.make("vine_mujoco/VineNav-v0", action_space="continuous", **kw)
+    six = gym.make("vine_mujoco/VineNav-v0", **kw)
+    assert box.action_space == gym.spaces.Box(-1, 1, (2,), np.float32)
+    box.reset(seed=3, options={"goal": (2.0, 2.0)})
+    six.reset(seed=3, options={"goal": (2.0, 2.0)})
+    # bend into the paper's obstacle (s = 3 m, kappa = 1 1/m), then random actions
+    actions = [1] * 20 + [0] * 30 + list(np.random.default_rng(0).integers(6, size=15))
+    touched = False
+    for a in actions:
+        o1, r1, t1, _, i1 = box.step(np.array(CORNERS[int(a)], dtype=np.float32))
+        o2, r2, t2, _, i2 = six.step(int(a))
+        assert np.array_equal(o1, o2) and r1 == r2 and t1 == t2
+        assert np.array_equal(i1["tip"], i2["tip"]) and i1["blocked"] == i2["blocked"]
+        touched = touched or bool(i1["contacts"])
+    assert touched  # the sequence reached the obstacle
+
+
+def test_intermediate_actions_map_linearly_to_the_rates():
+    env = VineNavEnv(backend="analytic", action_space="continuous")
+    env.reset(seed=0)
+    obs, *_ = env.step(np.array([0.5, 0.0], dtype=np.float32))
+    # steer 0.5 -> 0.5 * 0.2 1/m/s; grow 0 -> half of 1.0 m/s
+    assert obs[3] == pytest.approx(0.1, abs=1e-6) and obs[2] == pytest.approx(0.5, abs=1e-6)
+    assert obs[0] == pytest.approx(1.05, abs=1e-6)
+    assert obs[1] == pytest.approx(0.01 + 0.01, abs=1e-6)
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "analytic"])
+def test_continuous_env_passes_both_checkers(backend):
+    env = gym.make(
+        "vine_mujoco/VineNav-v0",
+        backend=backend,
+        action_space="continuous",
+        obstacles=[PAPER_OBSTACLE],
+    )
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(env.unwrapped)
+
+
+@pytest.mark.parametrize(
+    "action, message",
+    [
+        ([np.nan, 0.0], "action must be finite"),
+        ([0.0, np.inf], "action must be finite"),
+        ([0.0, 1.5], "action must lie in [-1, 1]"),
+        ([1.0, 0.0, 0.0], "action must be 2 numbers"),
+        (3, "action must be 2 numbers"),
+    ],
+)
+def test_bad_continuous_actions_are_refused(action, message):
+    env = VineNavEnv(backend="analytic", action_space="continuous")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=message.replace("[", r"\[")):
+        env.step(action)
+
+
+def test_unknown_action_space_is_refused():
+    with pytest.raises(ValueError, match="action_space must be one of"):
+        VineNavEnv(action_space="box")
+
+
+def test_mirrored_buffer_flips_the_steering_of_continuous_actions():
+    env = VineNavEnv(action_space="continuous")
+    buf = MirroredReplayBuffer(10, env.observation_space, env.action_space)
+    obs = np.arange(9, dtype=np.float32)[None]
+    buf.add(
+        obs,
+        obs,
+        np.array([[0.3, -0.4]], dtype=np.float32),
+        np.array([1.0]),
+        np.array([False]),
+        [{}],
+    )
+    assert np.allclose(buf.actions[:2, 0], [[0.3, -0.4], [-0.3, -0.4]])
+    assert np.allclose(buf.observations[1, 0], obs[0] * MirroredReplayBuffer.OBS_SIGN)
+
+
+# --- the lower bound -----------------------------------------------------------------
+@functools.cache
+def fine_grid():
+    """Tips and step counts of a fine (s, kappa) grid over the task's limits (2.5 mm, 1.25e-3)."""
+    c = NavConfig()
+    ds, dk = c.growth_rate * c.dt, c.curvature_rate * c.dt
+    S, K = np.meshgrid(
+        np.linspace(c.s0, c.s_max, 1601), np.linspace(-c.kappa_max, c.kappa_max, 3201)
+    )
+    n = np.maximum(np.ceil((S - c.s0) / ds - 1e-9), np.ceil(np.abs(K - c.kappa0) / dk - 1e-9))
+    return planar_tip(S, K).reshape(-1, 2), n.ravel()
+
+
+def brute_force_bound(goal, radius):
+    """Fewest steps over the fine grid whose tip is within ``radius`` of ``goal``."""
+    tip, n = fine_grid()
+    ok = np.hypot(tip[:, 0] - goal[0], tip[:, 1] - goal[1]) < radius
+    return int(n[ok].min()) if ok.any() else None
+
+
+@pytest.mark.parametrize("radius", [0.1, 0.02])
+def test_lower_bound_matches_brute_force_on_a_fine_grid(radius):
+    c = NavConfig()
+    rng = np.random.default_rng(7)
+    goals = [(rng.uniform(0, 4), rng.uniform(-4, 4)) for _ in range(6)] + [(1.0, 3.0), (0.3, 0.9)]
+    for g in goals:
+        assert lower_bound_steps(c, g, radius) == brute_force_bound(g, radius), g
+
+
+def test_lower_bound_golden_values():
+    c = NavConfig()
+    assert lower_bound_steps(c, (1.0, 0.0)) == 0  # the start tip is there
+    assert lower_bound_steps(c, (4.0, 0.0)) == 29  # straight growth: 2.9 m of 0.1 m steps
+    assert lower_bound_steps(c, (1.0, 3.0)) == 31  # the planner's 31 (lattice facts)
+    assert lower_bound_steps(c, (-3.0, 0.0)) is None  # behind the base: no arc
+
+
+# --- the algorithms ------------------------------------------------------------------
+def tiny(tmp_path, algo, **env):
+    """A few hundred steps of ``algo`` on the continuous varying-goal task."""
+    p = yaml.safe_load((PRESET_DIR / "sac-varying-goal.yaml").read_text())
+    p["algorithm"]["name"] = algo
+    p["algorithm"]["kwargs"] = {"buffer_size": 1000, "batch_size": 32, "train_freq": 4}
+    p["algorithm"]["net_arch"] = [32, 32]
+    p["algorithm"].pop("action_noise", None)
+    if algo in ("TD3", "DDPG"):
+        p["algorithm"]["action_noise"] = 0.1
+    p.update(
+        timesteps=300,
+        max_episode_steps=50,
+        exploration={"learning_starts_episodes": 1},
+        eval={"frequency": 300, "episodes": 2, "max_steps": 20},
+    )
+    p["env"].update(env)
+    path = tmp_path / f"{algo}.yaml"
+    path.write_text(yaml.safe_dump(p))
+    return path
+
+
+@pytest.mark.parametrize("algo", ["SAC", "TD3", "DDPG", "TQC"])
+def test_each_algorithm_trains_saves_loads_and_evaluates_deterministically(tmp_path, algo):
+    summary = train(tiny(tmp_path, algo), out=tmp_path / "run", progress=False)
+    model = tmp_path / "run" / "final_model.zip"
+    assert summary["timesteps"] == 300 and model.is_file()
+    assert check_agent_file(model) == algo and agent_action_space(model) == "continuous"
+    assert type(load_agent(model)).__name__ == algo
+    kw = dict(
+        scenario="varying-goal",
+        episodes=2,
+        max_steps=15,
+        seed=4,
+        backend="analytic",
+        cache_dir=tmp_path / "cache",
+        progress=False,
+    )
+    a, b = evaluate(str(model), **kw), evaluate(str(model), **kw)
+    assert json.dumps(a) == json.dumps(b)
+    assert a["action_space"] == "continuous"
+    assert all(len(act) == 2 for e in a["episodes"] for act in e["actions"])
+    assert "lower_bound_steps" in a["episodes"][0]
+
+
+def test_evaluate_runs_planner_and_policy_at_the_success_radius(tmp_path):
+    kw = dict(
+        scenario="varying-goal",
+        max_steps=60,
+        seed=1,
+        backend="analytic",
+        cache_dir=tmp_path / "cache",
+        progress=False,
+        goals=np.array([[3.0, 1.0]]),
+    )
+    wide = evaluate("planner", **kw)
+    fine = evaluate("planner", success_radius=0.02, **kw)
+    assert wide["success_radius"] == 0.1 and fine["success_radius"] == 0.02
+    assert (
+        fine["planner_episodes"][0]["final_distance_m"] <= 0.02
+        or not fine["planner_episodes"][0]["success"]
+    )
+    ep = wide["planner_episodes"][0]
+    assert ep["success"] and ep["final_distance_m"] < 0.1
+    bound = ep["lower_bound_steps"]
+    assert bound == lower_bound_steps(NavConfig(), (3.0, 1.0)) and bound <= ep["steps"]
+    assert wide["planner"]["step_ratio_to_lower_bound"] == pytest.approx(ep["steps"] / bound)
+    with pytest.raises(ValueError, match="success_radius must be"):
+        evaluate("planner", success_radius=-1.0, **kw)
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        ({"env": {"action_space": "discrete"}}, "env.action_space: SAC acts in the continuous"),
+        ({"algorithm": {"name": "DQN"}}, "env.action_space: DQN acts in the discrete"),
+        ({"exploration": {"fraction": 0.2}}, "exploration.fraction: epsilon-greedy"),
+        ({"algorithm": {"kwargs": {"policy_delay": 2}}}, "SAC takes no keyword 'policy_delay'"),
+        ({"algorithm": {"kwargs": {"action_noise": 0.1}}}, "kwargs.action_noise: set by"),
+        ({"algorithm": {"action_noise": -0.1}}, "action_noise must be > 0"),
+    ],
+)
+def test_bad_continuous_presets_are_one_line_errors(tmp_path, capsys, edit, message):
+    from vine_mujoco.cli import main
+
+    p = yaml.safe_load(tiny(tmp_path, "SAC").read_text())
+    for section, values in edit.items():
+        p[section].update(values)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(p))
+    code = main(["train", "--preset", str(path), "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "run").exists()
+
+
+def test_a_model_of_the_other_action_space_is_refused(tmp_path, capsys):
+    from vine_mujoco.cli import main
+    from vine_mujoco.rl.policies import sb3_policy
+
+    with pytest.raises(ValueError, match="acts in Discrete"):
+        sb3_policy("models/agents/varying-goal.zip", VineNavEnv(action_space="continuous"))
+    path = tiny(tmp_path, "SAC")
+    p = yaml.safe_load(path.read_text())
+    p["algorithm"]["init_model"] = "models/agents/varying-goal.zip"
+    path.write_text(yaml.safe_dump(p))
+    code = main(["train", "--preset", str(path), "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert code == 2 and "algorithm.init_model" in err and "acts in Discrete(6)" in err, err

@@ -1,9 +1,11 @@
 """The ``vine-mujoco`` command line.
 
 Subcommands: ``shape`` (one equilibrium), ``fidelity`` (MuJoCo against the analytic
-models), ``train`` (DQN from a preset), ``evaluate`` (a policy beside the optimal
-planner), ``report`` (the paper's figures), ``render`` (rollout videos), ``bench``
-(environment throughput), ``export-model`` (standalone MJCF for MuJoCo's viewer).
+models), ``train`` (DQN, SAC, TD3, DDPG or TQC from a preset), ``evaluate`` (a policy
+beside the optimal planner), ``report`` (the paper's figures), ``render`` (rollout
+videos), ``bench`` (environment throughput), ``stress`` (random episodes against the
+physics invariants), ``sweep`` (Optuna studies and seed studies), ``export-model``
+(standalone MJCF for MuJoCo's viewer).
 Bad input is a one-line error with exit code 2.
 """
 
@@ -208,10 +210,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     tr = sub.add_parser(
         "train",
-        help="train a DQN agent from a preset",
-        description="Trains SB3 DQN on VineNav from a YAML preset (paper-fixed-goal, "
-        "paper-varying-goal, paper-obstacle: the paper's settings; fixed-goal, varying-goal, "
-        "obstacle: ours). Writes monitor.csv, progress.csv, TensorBoard events, eval.csv, "
+        help="train an agent (DQN, SAC, TD3, DDPG, TQC) from a preset",
+        description="Trains an SB3 agent on VineNav from a YAML preset (paper-fixed-goal, "
+        "paper-varying-goal, paper-obstacle: the paper's DQN settings; fixed-goal, "
+        "varying-goal, obstacle: our DQN; continuous-*: SAC, TD3, DDPG and TQC on the "
+        "continuous actions). Writes monitor.csv, progress.csv, TensorBoard events, eval.csv, "
         "best_model.zip, final_model.zip, checkpoints/ and summary.json under --out. An --out "
         "that holds a run is refused unless --resume (continue it) or --overwrite (replace "
         "it); Ctrl-C stops after a checkpoint (exit code 130), --resume continues.",
@@ -245,7 +248,9 @@ def build_parser() -> argparse.ArgumentParser:
         "final_distance_m (median) and step_ratio_to_planner.",
     )
     src = ev.add_mutually_exclusive_group(required=True)
-    src.add_argument("--model", type=Path, default=None, help="an SB3 DQN .zip")
+    src.add_argument(
+        "--model", type=Path, default=None, help="a saved agent .zip (DQN, SAC, TD3, DDPG, TQC)"
+    )
     src.add_argument("--policy", choices=POLICIES, default=None)
     ev.add_argument("--scenario", choices=tuple(SCENARIOS), default=None)
     goals = ev.add_mutually_exclusive_group()
@@ -260,11 +265,47 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ev.add_argument("--max-steps", type=_count, default=200)
     ev.add_argument(
+        "--success-radius",
+        type=_finite,
+        default=None,
+        metavar="R",
+        help="success radius (the env's d_max, default 0.1 m), for the planner too",
+    )
+    ev.add_argument(
         "--seed", type=_seed, default=0, help="goal sample and resets (episode i: seed + i)"
     )
     ev.add_argument("--backend", choices=backends, default="mujoco")
     ev.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
     ev.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    sw = sub.add_parser(
+        "sweep",
+        help="an Optuna study over a preset (or a seed study), shareable by many workers",
+        description="Runs --n-trials trials of a preset: each samples its search space "
+        "(TPE; presets/spaces/ALGO.yaml or --space), trains with train's outputs under "
+        "OUT/trial_NNNN and reports its periodic evaluations (median pruning); the value is "
+        "the best evaluation's success rate. --seeds K reruns the preset unchanged with seeds "
+        "0..K-1 and reports mean, min and max. The study lives in --storage (default "
+        "OUT/optuna.log, a journal file): an RDB URL (postgresql://, mysql://, sqlite:///) "
+        "or a path ending in .log; workers on several machines join one study by pointing at "
+        "one storage. Writes OUT/best.yaml (the best trial as a preset) and OUT/sweep.json. "
+        "Ctrl-C ends the running trial after a checkpoint (exit code 130); the next sweep of "
+        "the study resumes it.",
+    )
+    sw.add_argument(
+        "--preset",
+        required=True,
+        help=f"a shipped preset ({', '.join(list_presets())}) or a YAML file of your own",
+    )
+    sw.add_argument("--study", required=True, help="the study's name (joined if it exists)")
+    sw.add_argument("--storage", default=None, help="RDB URL or PATH.log (OUT/optuna.log)")
+    trials = sw.add_mutually_exclusive_group(required=True)
+    trials.add_argument("--n-trials", type=_count, default=None, help="trials this worker runs")
+    trials.add_argument("--seeds", type=_count, default=None, help="a seed study: seeds 0..K-1")
+    sw.add_argument("--timesteps", type=_count, default=None, help="each trial's budget")
+    sw.add_argument("--space", type=Path, default=None, help="a search-space YAML file")
+    sw.add_argument("--out", type=Path, default=None, help="output folder (runs/sweeps/STUDY)")
+    sw.add_argument("--no-progress", action="store_true", help="hide the progress bars")
 
     rep = sub.add_parser(
         "report",
@@ -336,6 +377,7 @@ def _cmd_fidelity(args: argparse.Namespace) -> int:
 def _cmd_render(args: argparse.Namespace) -> int:
     from vine_mujoco.render import record_rollouts
     from vine_mujoco.rl.evaluate import resolve_policy
+    from vine_mujoco.rl.policies import policy_action_space
 
     check_output_file(args.out, "--out", (".mp4", ".gif"))
     obstacles = tuple(tuple(o) for o in args.obstacle)
@@ -355,6 +397,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         backend=args.backend,
         goal=tuple(args.goal) if args.goal else None,
         obstacles=obstacles,
+        action_space=policy_action_space(args.policy),
     )
     print(json.dumps(summary))
     return 0
@@ -416,11 +459,39 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         max_steps=args.max_steps,
         seed=args.seed,
         backend=args.backend,
+        success_radius=args.success_radius,
         progress=not args.no_progress,
     )
     _write_json(result, args.json)
     short = {k: v for k, v in result.items() if k not in ("episodes", "planner_episodes")}
     print(json.dumps(short, indent=2))
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from vine_mujoco.rl.sweep import sweep
+
+    doc = sweep(
+        args.preset,
+        args.study,
+        storage=args.storage,
+        n_trials=args.n_trials,
+        timesteps=args.timesteps,
+        out=args.out,
+        seeds=args.seeds,
+        space=args.space,
+        progress=not args.no_progress,
+    )
+    short = {k: v for k, v in doc.items() if k != "trials"}
+    print(json.dumps(short, indent=2))
+    if doc["interrupted"]:
+        print(
+            "vine-mujoco sweep: interrupted; the trial's run is kept and queued again: "
+            "continue with the same --study and --storage",
+            file=sys.stderr,
+        )
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        return INTERRUPTED
     return 0
 
 
@@ -513,6 +584,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "render": _cmd_render,
         "bench": _cmd_bench,
         "stress": _cmd_stress,
+        "sweep": _cmd_sweep,
         "export-model": _cmd_export,
     }
     try:

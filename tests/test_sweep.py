@@ -1,0 +1,230 @@
+"""Sweeps on Optuna: shared journal storage, interruption and resumption, bad input."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+
+import optuna
+import pytest
+import yaml
+from helpers import SCRIPT
+from optuna.storages.journal import JournalFileBackend, JournalStorage
+
+import vine_mujoco.rl.sweep as sweep_module
+from vine_mujoco.rl.presets import PRESET_DIR
+from vine_mujoco.rl.sweep import fail_stale_trials, load_space, open_storage, sweep
+from vine_mujoco.rl.train import resolve_preset
+
+
+def load(path, name):
+    return optuna.load_study(study_name=name, storage=JournalStorage(JournalFileBackend(str(path))))
+
+
+def small_preset(tmp_path, **eval_):
+    """The fixed-goal preset with a small buffer, evaluated every 100 steps."""
+    p = yaml.safe_load((PRESET_DIR / "fixed-goal.yaml").read_text())
+    p["algorithm"]["kwargs"]["buffer_size"] = 2000
+    p["exploration"]["learning_starts_episodes"] = 1
+    p["eval"] = {"episodes": 1, "max_steps": 30, "frequency": 100, **eval_}
+    p["max_episode_steps"] = 50
+    path = tmp_path / "small.yaml"
+    path.write_text(yaml.safe_dump(p))
+    return path
+
+
+def test_two_workers_at_once_on_one_journal_file_share_one_study(tmp_path):
+    log = tmp_path / "study.log"
+    args = [
+        str(SCRIPT),
+        "sweep",
+        "--preset",
+        "fixed-goal",
+        "--study",
+        "shared",
+        "--storage",
+        str(log),
+        "--n-trials",
+        "2",
+        "--timesteps",
+        "300",
+        "--no-progress",
+    ]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    workers = [
+        subprocess.Popen(
+            [*args, "--out", str(tmp_path / f"w{k}")],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+        )
+        for k in range(2)
+    ]
+    for w in workers:
+        _, err = w.communicate(timeout=300)
+        assert w.returncode == 0, err
+    study = load(log, "shared")
+    states = [t.state.name for t in study.trials]
+    assert states == ["COMPLETE"] * 4
+    runs = sorted(p.name for k in range(2) for p in (tmp_path / f"w{k}").glob("trial_*"))
+    assert runs == [f"trial_{n:04d}" for n in range(4)]  # one run per trial, none twice
+    best = yaml.safe_load((tmp_path / "w0" / "best.yaml").read_text())
+    assert best["algorithm"]["name"] == "DQN" and best["timesteps"] == 300
+
+
+def test_an_interrupted_sweep_resumes_its_trial_and_loses_none(tmp_path, monkeypatch):
+    preset = small_preset(tmp_path)
+    real_train = sweep_module.train
+    calls = []
+
+    def interrupted_train(*args, on_eval=None, **kwargs):
+        def hook(row):  # Ctrl-C at the first periodic evaluation of the first trial
+            if not calls:
+                calls.append(row["timesteps"])
+                os.kill(os.getpid(), signal.SIGINT)
+            return on_eval(row)
+
+        return real_train(*args, on_eval=hook, **kwargs)
+
+    monkeypatch.setattr(sweep_module, "train", interrupted_train)
+    first = sweep(preset, "s", n_trials=2, timesteps=400, out=tmp_path / "out", progress=False)
+    assert first["interrupted"] and [r["state"] for r in first["this_worker"]] == ["FAIL"]
+    run = tmp_path / "out" / "trial_0000"
+    state = json.loads((run / "checkpoints" / "latest_state.json").read_text())
+    assert 100 <= state["timesteps"] < 400
+    monkeypatch.setattr(sweep_module, "train", real_train)
+    second = sweep(preset, "s", n_trials=2, timesteps=400, out=tmp_path / "out", progress=False)
+    study = load(tmp_path / "out" / "optuna.log", "s")
+    assert [t.state.name for t in study.trials] == ["FAIL", "COMPLETE", "COMPLETE"]
+    retry = study.trials[1]
+    assert retry.params == study.trials[0].params and retry.user_attrs["run"] == str(run)
+    # the interrupted run went on from its checkpoint to the budget
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["timesteps"] >= 400 and summary["episodes"] > state["episodes"]
+    assert not (tmp_path / "out" / "trial_0001").exists()
+    assert second["best"]["number"] in (1, 2)
+
+
+def test_a_trial_whose_worker_died_is_failed_and_queued_again(tmp_path):
+    storage, _ = open_storage(None, tmp_path)
+    study = optuna.create_study(study_name="x", storage=storage, direction="maximize")
+    trial = study.ask()
+    trial.suggest_float("algorithm.kwargs.learning_rate", 1e-5, 1e-3, log=True)
+    trial.set_user_attr("heartbeat", 1000.0)
+    assert fail_stale_trials(study, now=1000.0 + sweep_module.STALE_SECONDS / 2) == []
+    assert fail_stale_trials(study, now=1000.0 + 2 * sweep_module.STALE_SECONDS) == [0]
+    states = [t.state.name for t in study.get_trials()]
+    assert states == ["FAIL", "WAITING"]
+    queued = study.get_trials()[1]
+    assert queued.system_attrs["fixed_params"] == trial.params
+
+
+def test_a_seed_study_reports_mean_min_and_max(tmp_path):
+    doc = sweep(
+        small_preset(tmp_path), "seeds", seeds=2, timesteps=200, out=tmp_path / "o", progress=False
+    )
+    seeds = sorted(t["params"]["seed"] for t in doc["trials"])
+    assert seeds == [0, 1] and doc["seeds"]["n"] == 2
+    values = [t["value"] for t in doc["trials"]]
+    assert doc["seeds"]["min"] == min(values) and doc["seeds"]["max"] == max(values)
+    again = sweep(
+        small_preset(tmp_path), "seeds", seeds=2, timesteps=200, out=tmp_path / "o", progress=False
+    )
+    assert again["this_worker"] == []  # every seed is done: none runs twice
+
+
+def test_shipped_search_spaces_fit_their_presets():
+    for name in (
+        "fixed-goal",
+        "varying-goal",
+        "obstacle",
+        "sac-varying-goal",
+        "td3-varying-goal",
+        "ddpg-varying-goal",
+        "tqc-varying-goal",
+    ):
+        assert load_space(resolve_preset(name))
+
+
+def cli(args, capsys):
+    """Run ``vine-mujoco ARGS`` in this process: (exit code, stderr)."""
+    from vine_mujoco.cli import main
+
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as exc:  # argparse's errors
+        code = exc.code
+    return code, capsys.readouterr().err
+
+
+def bad_space(tmp_path, text):
+    path = tmp_path / "space.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(
+    "space, message",
+    [
+        ("algorithm.kwargs.bogus: {low: 1, high: 2}", "DQN takes no keyword 'bogus'"),
+        ("nonsense.key: {choices: [1, 2]}", "nonsense"),
+        ("algorithm.kwargs.gamma: {low: 0.99, high: 0.99}", "empty range"),
+        ("algorithm.kwargs.gamma: {choices: []}", "non-empty list"),
+        ("algorithm.kwargs.gamma: {low: 0.5, high: 1.5}", "gamma must be in (0, 1]"),
+        ("algorithm.kwargs.learning_rate: {low: 0, high: 1, log: true}", "needs low > 0"),
+    ],
+)
+def test_bad_search_spaces_are_one_line_errors(tmp_path, capsys, space, message):
+    space_file = bad_space(tmp_path, space)
+    code, err = cli(
+        [
+            "sweep",
+            "--preset",
+            "fixed-goal",
+            "--study",
+            "b",
+            "--n-trials",
+            "1",
+            "--space",
+            space_file,
+            "--out",
+            tmp_path / "o",
+        ],
+        capsys,
+    )
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "o" / "optuna.log").exists()
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--n-trials", "0"], "--n-trials: expected an integer >= 1"),
+        (
+            ["--n-trials", "1", "--storage", "sqlite:////nonexistent/dir/x.db"],
+            "storage: cannot open",
+        ),
+        (["--n-trials", "1", "--storage", "postgresql://u@127.0.0.1:1/db"], "storage: cannot open"),
+        (["--n-trials", "1", "--storage", "study.db"], "storage must be an Optuna RDB URL"),
+        (["--n-trials", "1", "--preset", "nope"], "preset must be one of"),
+        (["--n-trials", "1", "--seeds", "2"], "not allowed with argument"),
+    ],
+)
+def test_bad_sweep_arguments_are_one_line_errors(tmp_path, capsys, args, message):
+    base = ["sweep", "--study", "b", "--out", tmp_path / "o"]
+    if "--preset" not in args:
+        base += ["--preset", "fixed-goal"]
+    code, err = cli([*base, *args], capsys)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_sweep_help_names_the_storage_forms():
+    out = subprocess.run(
+        [sys.executable, "-m", "vine_mujoco.cli", "sweep", "--help"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert out.returncode == 0 and ".log" in out.stdout and "postgresql://" in out.stdout

@@ -14,7 +14,7 @@ from vine_mujoco.config.physical import PAPER_OBSTACLE
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
-from vine_mujoco.rl.agents import agent_action_space, check_agent_file, load_agent
+from vine_mujoco.rl.agents import agent_env_options, check_agent_file, load_agent
 from vine_mujoco.rl.buffers import MirroredReplayBuffer
 from vine_mujoco.rl.evaluate import evaluate
 from vine_mujoco.rl.planning import lower_bound_steps
@@ -169,7 +169,9 @@ def test_each_algorithm_trains_saves_loads_and_evaluates_deterministically(tmp_p
     summary = train(tiny(tmp_path, algo), out=tmp_path / "run", progress=False)
     model = tmp_path / "run" / "final_model.zip"
     assert summary["timesteps"] == 300 and model.is_file()
-    assert check_agent_file(model) == algo and agent_action_space(model) == "continuous"
+    assert (
+        check_agent_file(model) == algo and agent_env_options(model)["action_space"] == "continuous"
+    )
     assert type(load_agent(model)).__name__ == algo
     kw = dict(
         scenario="varying-goal",
@@ -251,3 +253,96 @@ def test_a_model_of_the_other_action_space_is_refused(tmp_path, capsys):
     code = main(["train", "--preset", str(path), "--out", str(tmp_path / "run")])
     err = capsys.readouterr().err
     assert code == 2 and "algorithm.init_model" in err and "acts in Discrete(6)" in err, err
+
+
+# --- the goal-conditioned env and HER --------------------------------------------------
+@pytest.mark.parametrize("backend", ["mujoco", "analytic"])
+def test_goal_env_rewards_are_compute_reward_and_it_passes_both_checkers(backend):
+    env = gym.make(
+        "vine_mujoco/VineNavGoal-v0",
+        backend=backend,
+        action_space="continuous",
+        obstacles=[PAPER_OBSTACLE],
+        goal_weight=0.01,
+        distance_weight=0.01,
+    )
+    base = env.unwrapped
+    check_env(base, skip_render_check=True)
+    sb3_check_env(base)
+    obs, _ = env.reset(seed=2, options={"goal": (1.0, 3.0)})
+    paper = VineNavEnv(
+        backend=backend, obstacles=[PAPER_OBSTACLE], goal_weight=0.01, distance_weight=0.01
+    )
+    ref, _ = paper.reset(seed=2, options={"goal": (1.0, 3.0)})
+    for k in range(31):  # the paper's 31 steps to (1, 3): 30 x bend left and grow, grow
+        a = CORNERS[1] if k < 30 else CORNERS[3]
+        obs, r, term, _, info = env.step(np.array(a, dtype=np.float32))
+        ref, r_ref, term_ref, _, _ = paper.step(1 if k < 30 else 3)
+        assert r == base.compute_reward(obs["achieved_goal"], obs["desired_goal"], info)
+        assert r == info["reward_goal"] + info["reward_distance"]
+        assert r == pytest.approx(r_ref, rel=1e-5) and term == term_ref
+        assert np.array_equal(obs["observation"], ref[[0, 1, 2, 3, 6, 7]])
+    assert term and info["is_success"]
+    # vectorised over a batch of relabelled goals
+    tips = np.array([[1.0, 3.0], [1.0, 2.0], [0.0, 0.0]], dtype=np.float32)
+    goals = np.tile(np.array([1.0, 3.0], dtype=np.float32), (3, 1))
+    rewards = base.compute_reward(tips, goals, [{}] * 3)
+    assert (
+        rewards.shape == (3,) and rewards[0] == 10.0 and rewards[1] < 0 and rewards[2] < rewards[1]
+    )
+
+
+def test_goal_observation_is_refused_where_it_cannot_work():
+    with pytest.raises(ValueError, match="use vine_mujoco.envs.GoalVineNavEnv"):
+        VineNavEnv(observation="goal")
+    with pytest.raises(ValueError, match="needs distance_reward 'paper'"):
+        gym.make("vine_mujoco/VineNavGoal-v0", distance_reward="potential")
+
+
+def test_sac_with_her_trains_saves_loads_and_evaluates(tmp_path):
+    path = tiny(tmp_path, "SAC", observation="goal")
+    p = yaml.safe_load(path.read_text())
+    p["algorithm"].update(policy="MultiInputPolicy", her_goals=4, mirror_transitions=False)
+    path.write_text(yaml.safe_dump(p))
+    train(path, out=tmp_path / "run", progress=False)
+    model = tmp_path / "run" / "final_model.zip"
+    assert agent_env_options(model) == {"action_space": "continuous", "observation": "goal"}
+    assert type(load_agent(model).replay_buffer).__name__ == "DictReplayBuffer"  # acting only
+    kw = dict(
+        scenario="varying-goal",
+        episodes=2,
+        max_steps=15,
+        seed=4,
+        backend="analytic",
+        cache_dir=tmp_path / "cache",
+        progress=False,
+    )
+    a, b = evaluate(str(model), **kw), evaluate(str(model), **kw)
+    assert json.dumps(a) == json.dumps(b) and a["observation"] == "goal"
+    # resuming keeps the HER buffer (it needs the env)
+    summary = train(path, out=tmp_path / "run", timesteps=400, resume=True, progress=False)
+    assert summary["timesteps"] >= 400
+
+
+@pytest.mark.parametrize(
+    "algorithm, env, message",
+    [
+        ({"her_goals": 4, "mirror_transitions": False}, {}, "her_goals: needs env.observation"),
+        ({"policy": "MultiInputPolicy"}, {}, "algorithm.policy: env.observation 'paper' needs"),
+        ({}, {"observation": "goal"}, "algorithm.policy: env.observation 'goal' needs"),
+        (
+            {"policy": "MultiInputPolicy", "her_goals": 2, "mirror_transitions": True},
+            {"observation": "goal"},
+            "her_goals does not combine with mirror_transitions",
+        ),
+    ],
+)
+def test_bad_her_presets_are_refused(tmp_path, algorithm, env, message):
+    from vine_mujoco.rl.presets import load_preset
+
+    path = tiny(tmp_path, "SAC", **env)
+    p = yaml.safe_load(path.read_text())
+    p["algorithm"].update(algorithm)
+    path.write_text(yaml.safe_dump(p))
+    with pytest.raises(ValueError, match=message):
+        load_preset(path)

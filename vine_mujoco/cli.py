@@ -377,7 +377,7 @@ def _cmd_fidelity(args: argparse.Namespace) -> int:
 def _cmd_render(args: argparse.Namespace) -> int:
     from vine_mujoco.render import record_rollouts
     from vine_mujoco.rl.evaluate import resolve_policy
-    from vine_mujoco.rl.policies import policy_action_space
+    from vine_mujoco.rl.policies import policy_env_options
 
     check_output_file(args.out, "--out", (".mp4", ".gif"))
     obstacles = tuple(tuple(o) for o in args.obstacle)
@@ -397,7 +397,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         backend=args.backend,
         goal=tuple(args.goal) if args.goal else None,
         obstacles=obstacles,
-        action_space=policy_action_space(args.policy),
+        **policy_env_options(args.policy),
     )
     print(json.dumps(summary))
     return 0

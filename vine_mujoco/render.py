@@ -10,6 +10,7 @@ import numpy as np
 from vine_mujoco.config.checks import check_int_at_least
 from vine_mujoco.config.outputs import atomic_path, check_output_file
 from vine_mujoco.envs.episodes import Policy, run_episode
+from vine_mujoco.envs.goal_env import GoalVineNavEnv
 from vine_mujoco.envs.nav import VineNavEnv
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
@@ -40,7 +41,8 @@ def record_rollouts(
     for name, value in (("episodes", episodes), ("max_steps", max_steps), ("fps", fps)):
         check_int_at_least(name, value, 1)
     check_int_at_least("seed", seed, 0)
-    env = VineNavEnv(render_mode="rgb_array", width=width, height=height, **env_kwargs)
+    cls = GoalVineNavEnv if env_kwargs.get("observation") == "goal" else VineNavEnv
+    env = cls(render_mode="rgb_array", width=width, height=height, **env_kwargs)
     frames, summary = [], []
     bar = None
     if progress:

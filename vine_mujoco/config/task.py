@@ -28,6 +28,8 @@ from vine_mujoco.config.physical import (
 
 DISTANCE_REWARDS = ("paper", "potential")
 """The distance term of the reward: the paper's log-distance or potential-based shaping."""
+OBSERVATIONS = ("paper", "goal")
+"""The env's observations: the paper's 9-D vector, or a goal-conditioned mapping (HER)."""
 ACTION_SPACES = ("discrete", "continuous")
 """The env's action spaces: the paper's six actions, or a box of the two rates."""
 POLICIES = ("planner", "greedy", "random")
@@ -159,6 +161,10 @@ class NavConfig:
     """``"discrete"``: the paper's six actions (``Discrete(6)``); ``"continuous"``: the two
     rates as a ``Box(-1, 1, (2,))`` (curvature rate ``a[0] * curvature_rate``, growth
     rate ``(a[1] + 1) / 2 * growth_rate``)."""
+    observation: Literal["paper", "goal"] = "paper"
+    """``"paper"``: the paper's 9-D vector; ``"goal"``: Gymnasium's goal-conditioned
+    mapping (``observation``, ``achieved_goal`` = the tip, ``desired_goal``) with a
+    vectorised ``compute_reward``, for SB3's ``HerReplayBuffer``."""
     goal: tuple[float, float] | None = None
     """Fixed goal (x, y) in metres, or None to sample one per episode."""
     goal_x_range: tuple[float, float] = (0.0, 4.0)
@@ -212,6 +218,13 @@ class NavConfig:
         if self.action_space not in ACTION_SPACES:
             raise ValueError(
                 f"action_space must be one of {ACTION_SPACES}, got {self.action_space!r}"
+            )
+        if self.observation not in OBSERVATIONS:
+            raise ValueError(f"observation must be one of {OBSERVATIONS}, got {self.observation!r}")
+        if self.observation == "goal" and self.distance_reward != "paper":
+            raise ValueError(
+                "observation 'goal' needs distance_reward 'paper' (a relabelled goal's "
+                "reward must follow from the tip and the goal alone)"
             )
         if not isinstance(self.reachable_goals_only, bool):
             raise ValueError(

@@ -53,7 +53,8 @@ MANAGED_KWARGS = {
     "exploration_fraction": "exploration",
     "exploration_initial_eps": "exploration",
     "exploration_final_eps": "exploration",
-    "replay_buffer_class": "algorithm.mirror_transitions",
+    "replay_buffer_class": "algorithm.mirror_transitions and algorithm.her_goals",
+    "replay_buffer_kwargs": "algorithm.her_goals",
     "action_noise": "algorithm.action_noise",
     "tensorboard_log": "(the run folder)",
 }
@@ -122,8 +123,9 @@ class AlgorithmConfig:
     name: Literal["DQN", "SAC", "TD3", "DDPG", "TQC"] = "DQN"
     """The algorithm (one of :data:`ALGORITHMS`); all but DQN need
     ``env.action_space: continuous``."""
-    policy: Literal["MlpPolicy"] = "MlpPolicy"
-    """SB3's policy name (the observation is a vector: ``MlpPolicy``)."""
+    policy: Literal["MlpPolicy", "MultiInputPolicy"] = "MlpPolicy"
+    """SB3's policy name: ``MlpPolicy`` for the paper's vector observation,
+    ``MultiInputPolicy`` for ``env.observation: goal`` (a mapping)."""
     net_arch: tuple[int, ...] = (64, 64)
     """Hidden layer sizes of the network (SB3's ``policy_kwargs.net_arch``)."""
     features: Literal["raw", "arc", "loop"] = "raw"
@@ -138,6 +140,10 @@ class AlgorithmConfig:
     under y -> -y, or told apart by the observation)."""
     init_model: str | None = None
     """Start from the weights of this saved agent (fine-tuning), or None."""
+    her_goals: int = 0
+    """Hindsight experience replay: goals relabelled per stored transition (SB3's
+    ``HerReplayBuffer``, ``n_sampled_goal``, strategy ``future``); 0: off. Needs
+    ``env.observation: goal`` (``GoalVineNavEnv``)."""
     action_noise: float | None = None
     """Standard deviation of Gaussian noise added to the continuous actions while
     training (SB3's ``NormalActionNoise``, in units of the box's half-width, > 0), the
@@ -153,8 +159,13 @@ class AlgorithmConfig:
                     "section), not by action noise"
                 )
             _positive_number("action_noise", self.action_noise)
-        if self.policy != "MlpPolicy":
-            raise ValueError(f"policy must be 'MlpPolicy', got {self.policy!r}")
+        if self.policy not in ("MlpPolicy", "MultiInputPolicy"):
+            raise ValueError(
+                f"policy must be 'MlpPolicy' or 'MultiInputPolicy', got {self.policy!r}"
+            )
+        check_int_in("her_goals", self.her_goals, 0, 64)
+        if self.her_goals and self.mirror_transitions:
+            raise ValueError("her_goals does not combine with mirror_transitions")
         if self.features not in FEATURES:
             raise ValueError(f"features must be one of {FEATURES}, got {self.features!r}")
         if not self.net_arch:
@@ -293,6 +304,15 @@ class TrainingConfig:
             raise ValueError("env: goal and obstacles come from the scenario, not env")
         if self.env.curriculum.active:
             raise ValueError("env.curriculum: set the preset's curriculum section instead")
+        goal_obs = self.env.observation == "goal"
+        if goal_obs != (self.algorithm.policy == "MultiInputPolicy"):
+            want = "MultiInputPolicy" if goal_obs else "MlpPolicy"
+            raise ValueError(
+                f"algorithm.policy: env.observation {self.env.observation!r} needs {want}, "
+                f"got {self.algorithm.policy!r}"
+            )
+        if self.algorithm.her_goals and not goal_obs:
+            raise ValueError("algorithm.her_goals: needs env.observation: goal")
         name, ex = self.algorithm.name, self.exploration
         continuous = name in CONTINUOUS_ALGORITHMS
         if continuous != (self.env.action_space == "continuous"):

@@ -22,6 +22,10 @@ from vine_mujoco.envs.goals import GoalSampler
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.vine import AnalyticVine
 
+GOAL_FREE = np.array([0, 1, 2, 3, 6, 7])
+"""Entries of the paper's observation that do not depend on the goal (``observation="goal"``:
+s, kappa, ds/dt, dkappa/dt, x_o, y_o)."""
+
 
 def reward_terms(d: float, config: NavConfig) -> tuple[float, float]:
     """The paper's reward at tip-goal distance ``d``: ``(r_goal, r_distance)``, unweighted.
@@ -160,6 +164,14 @@ class VineNavEnv(gym.Env):
 
     Note 1: (0, 0) when there is no obstacle; no obstacle can sit on the base.
 
+    ## Observation with ``observation="goal"``: ``Dict``, goal-conditioned
+
+    ``observation``: indices 0-3, 6, 7 of the table above (float32, 6-D);
+    ``achieved_goal``: the tip (x, y) in m; ``desired_goal``: the goal (x, y) in m.
+    Only :class:`~vine_mujoco.envs.GoalVineNavEnv` (``vine_mujoco/VineNavGoal-v0``) takes
+    it: its ``compute_reward`` recomputes the reward for any tip and goal, vectorised, as
+    SB3's ``HerReplayBuffer`` needs (the paper's distance term only).
+
     ## Reward
 
     Two terms, both in ``info`` (they sum exactly to the reward), weighted by the env
@@ -202,7 +214,8 @@ class VineNavEnv(gym.Env):
       blockable (``info["blocked"]``; ``s`` and ``ds/dt`` are what grew) and the analytic
       backend a continuation without jumps; the paper's scenes and the shipped agents'
       episodes are unchanged (tested); 0.4 added ``action_space="continuous"`` (the
-      discrete default unchanged).
+      discrete default unchanged) and ``observation="goal"`` (a goal-conditioned
+      mapping with ``compute_reward``, for HER).
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both
@@ -239,6 +252,11 @@ class VineNavEnv(gym.Env):
             )
         self.config = NavConfig(**config)
         c = self.config
+        if c.observation == "goal" and not getattr(self, "goal_conditioned", False):
+            raise ValueError(
+                "observation 'goal': use vine_mujoco.envs.GoalVineNavEnv (registered as "
+                "vine_mujoco/VineNavGoal-v0), which adds compute_reward"
+            )
         self._continuous = c.action_space == "continuous"
         if self._continuous:
             self.action_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
@@ -252,6 +270,15 @@ class VineNavEnv(gym.Env):
             dtype=np.float32,
         )
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        if c.observation == "goal":
+            world = np.full(2, WORLD_BOUND, dtype=np.float32)
+            self.observation_space = spaces.Dict(
+                {
+                    "observation": spaces.Box(low[GOAL_FREE], high[GOAL_FREE], dtype=np.float32),
+                    "achieved_goal": spaces.Box(-world, world, dtype=np.float32),
+                    "desired_goal": spaces.Box(-world, world, dtype=np.float32),
+                }
+            )
         rate = c.curvature_rate
         self._actions = [
             (rate, 0.0),
@@ -271,7 +298,14 @@ class VineNavEnv(gym.Env):
 
     @classmethod
     def from_config(cls, config: NavConfig, **kwargs: Any) -> VineNavEnv:
-        """An env for ``config``; ``kwargs`` are the rendering arguments."""
+        """An env for ``config``; ``kwargs`` are the rendering arguments.
+
+        ``observation="goal"`` gives a :class:`~vine_mujoco.envs.GoalVineNavEnv`.
+        """
+        if config.observation == "goal" and not getattr(cls, "goal_conditioned", False):
+            from vine_mujoco.envs.goal_env import GoalVineNavEnv
+
+            cls = GoalVineNavEnv
         return cls(**kwargs, **{f.name: getattr(config, f.name) for f in fields(NavConfig)})
 
     def _make_backend(self, obstacles: tuple[Obstacle, ...]) -> _MujocoBackend | _AnalyticBackend:
@@ -490,10 +524,17 @@ class VineNavEnv(gym.Env):
         o = min(self._obstacles, key=lambda o: math.hypot(tip[0] - o.x, tip[1] - o.y) - o.radius)
         return (o.x, o.y)
 
-    def _observation(self, d: float) -> NDArray[np.float32]:
+    def _observation(self, d: float) -> NDArray[np.float32] | dict[str, NDArray[np.float32]]:
         xo, yo = self._nearest_obstacle()
         (ds, dk), (xg, yg) = self._rates, self._goal.tolist()
-        return np.array((self._s, self._kappa, ds, dk, xg, yg, xo, yo, d), dtype=np.float32)
+        obs = np.array((self._s, self._kappa, ds, dk, xg, yg, xo, yo, d), dtype=np.float32)
+        if self.config.observation == "paper":
+            return obs
+        return {
+            "observation": obs[GOAL_FREE],
+            "achieved_goal": self._backend.tip.astype(np.float32),
+            "desired_goal": obs[4:6].copy(),
+        }
 
     def _info(self, d: float, r_goal: float, r_dist: float, changed: bool) -> dict:
         return {

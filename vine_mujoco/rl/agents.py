@@ -102,11 +102,20 @@ def _check_spaces(
             f"model {str(path)!r} acts in {model_action}, but the env's action space "
             f"is {action_space}"
         )
-    if observation_space is not None and model_observation.shape != observation_space.shape:
+    if observation_space is not None and (
+        type(model_observation) is not type(observation_space)
+        or model_observation.shape != observation_space.shape
+    ):
         raise ValueError(
-            f"model {str(path)!r} observes shape {model_observation.shape}, but the "
-            f"env's observation has shape {observation_space.shape}"
+            f"model {str(path)!r} observes {_describe(model_observation)}, but the "
+            f"env's observation is {_describe(observation_space)}"
         )
+
+
+def _describe(space: spaces.Space) -> str:
+    if isinstance(space, spaces.Dict):
+        return f"a mapping of {sorted(space.spaces)}"
+    return f"shape {space.shape}"
 
 
 def _existing(path: str | Path) -> Path:
@@ -156,14 +165,22 @@ def check_agent_file(
     return name
 
 
-def agent_action_space(path: str | Path) -> str:
-    """``"discrete"`` or ``"continuous"``: the env action space a saved agent acts in.
+def agent_env_options(path: str | Path) -> dict[str, str]:
+    """The env options a saved agent acts in: ``action_space`` and ``observation``.
+
+    A ``Box`` action space is ``"continuous"``, a mapping observation is ``"goal"``
+    (:class:`~vine_mujoco.envs.GoalVineNavEnv`).
 
     Raises:
         ValueError: As :func:`load_agent`.
     """
     data, _ = _read(_existing(path))
-    return "continuous" if isinstance(data["action_space"], spaces.Box) else "discrete"
+    return {
+        "action_space": "continuous"
+        if isinstance(data["action_space"], spaces.Box)
+        else "discrete",
+        "observation": "goal" if isinstance(data["observation_space"], spaces.Dict) else "paper",
+    }
 
 
 def load_agent(
@@ -191,6 +208,12 @@ def load_agent(
         path, data["action_space"], data["observation_space"], action_space, observation_space
     )
     kwargs.setdefault("device", "cpu")
+    if "env" not in kwargs and getattr(data.get("replay_buffer_class"), "__name__", "") == (
+        "HerReplayBuffer"
+    ):
+        # HER's buffer needs the env; acting needs no buffer (SB3 picks the plain one)
+        objects = {"replay_buffer_class": None, "replay_buffer_kwargs": {}, "buffer_size": 1}
+        kwargs["custom_objects"] = {**objects, **kwargs.get("custom_objects", {})}
     try:
         with legacy_module_paths():
             model = ALGORITHM_CLASSES[name].load(str(path), **kwargs)

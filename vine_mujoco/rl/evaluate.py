@@ -24,7 +24,7 @@ from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.goals import sample_goals
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.rl.planning import PlannerPolicy, cached_search, lower_bound_steps
-from vine_mujoco.rl.policies import Policy, make_policy, policy_action_space
+from vine_mujoco.rl.policies import Policy, make_policy, policy_env_options
 
 
 def read_goal_lines(path: str | Path) -> tuple[NDArray[np.float64], list[str]]:
@@ -81,9 +81,7 @@ def resolve_policy(
     A model is checked against the env's spaces (a zip trained for other actions is a
     ``ValueError``).
     """
-    config = NavConfig(
-        backend=backend, obstacles=tuple(obstacles), action_space=policy_action_space(name)
-    )
+    config = NavConfig(backend=backend, obstacles=tuple(obstacles), **policy_env_options(name))
     if name != "planner":
         return make_policy(name, seed, env=VineNavEnv.from_config(config))
     return PlannerPolicy(cached_search(config, max_steps, cache_dir, progress=True))
@@ -196,7 +194,7 @@ def evaluate(
             goal=fixed,
             obstacles=tuple(obstacles) if obstacles is not None else (sc.obstacles if sc else ()),
             goal_change_prob=0.0,
-            action_space=policy_action_space(policy),
+            **policy_env_options(policy),
             **radius,
         )
     except ValueError as exc:
@@ -221,8 +219,10 @@ def evaluate(
     table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=progress)
     planner = PlannerPolicy(table)
     plan_env = env  # the planner steps the six actions (a continuous env's box corners)
-    if config.action_space != "discrete":
-        plan_env = VineNavEnv.from_config(replace(config, action_space="discrete"))
+    if (config.action_space, config.observation) != ("discrete", "paper"):
+        plan_env = VineNavEnv.from_config(
+            replace(config, action_space="discrete", observation="paper")
+        )
     bar = None
     if progress:
         from tqdm import tqdm
@@ -267,6 +267,7 @@ def evaluate(
         "max_steps": max_steps,
         "success_radius": config.d_max,
         "action_space": config.action_space,
+        "observation": config.observation,
         "obstacles": [[o.x, o.y, o.radius] for o in config.obstacles],
         "fixed_goal": list(config.goal) if config.goal else None,
         "reachable_goals": int(reachable.sum()),

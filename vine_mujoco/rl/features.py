@@ -20,6 +20,23 @@ def _arc_tip(s: torch.Tensor, k: torch.Tensor) -> tuple[torch.Tensor, torch.Tens
     return s * sinc, s * cosc
 
 
+def paper_observation(obs: dict[str, torch.Tensor]) -> torch.Tensor:
+    """The paper's 9-D observation from a goal-conditioned one (``GoalVineNavEnv``)."""
+    o, tip, goal = obs["observation"], obs["achieved_goal"], obs["desired_goal"]
+    d = torch.linalg.vector_norm(goal - tip, dim=1, keepdim=True)
+    return torch.cat([o[:, :4], goal, o[:, 4:6], d], dim=1)
+
+
+def _paper_bounds(space: gym.spaces.Space) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the paper's 9-D observation (from a goal-conditioned space's parts)."""
+    if not isinstance(space, gym.spaces.Dict):
+        return space.low, space.high
+    o, g = space["observation"], space["desired_goal"]
+    low = np.concatenate([o.low[:4], g.low, o.low[4:6], [0.0]])
+    high = np.concatenate([o.high[:4], g.high, o.high[4:6], [30.0]])  # VineNavEnv's d bound
+    return low.astype(np.float32), high.astype(np.float32)
+
+
 class ObservationFeatures(BaseFeaturesExtractor):
     """Scale the paper's 9-D observation by its bounds; optionally add arc features.
 
@@ -29,25 +46,30 @@ class ObservationFeatures(BaseFeaturesExtractor):
     kappa). ``features="loop"`` adds, for each extreme curvature +-kappa_max, the
     distance from the goal to that free circle and the length at which the tip next
     passes its point nearest the goal, relative to s: goals near the base are reached
-    by such loops. The observation itself stays the paper's.
+    by such loops. The observation itself stays the paper's. A goal-conditioned
+    observation (``GoalVineNavEnv``, for HER) is turned back into the paper's first.
 
     Args:
         observation_space: The env's observation space (bounds scale the inputs).
         features: One of :data:`FEATURES`.
     """
 
-    def __init__(self, observation_space: gym.spaces.Box, features: str = "raw") -> None:
+    def __init__(self, observation_space: gym.spaces.Space, features: str = "raw") -> None:
         if features not in FEATURES:
             raise ValueError(f"features must be one of {FEATURES}, got {features!r}")
         n = {"raw": 9, "arc": 15, "loop": 19}[features]
         super().__init__(observation_space, features_dim=n)
-        self.kappa_max = float(observation_space.high[1])
-        scale = np.maximum(np.abs(observation_space.low), np.abs(observation_space.high))
+        self.goal_conditioned = isinstance(observation_space, gym.spaces.Dict)
+        low, high = _paper_bounds(observation_space)
+        self.kappa_max = float(high[1])
+        scale = np.maximum(np.abs(low), np.abs(high))
         self.register_buffer("scale", torch.as_tensor(scale, dtype=torch.float32))
         self.features = features
 
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        """Features of a batch of observations."""
+    def forward(self, obs: torch.Tensor | dict[str, torch.Tensor]) -> torch.Tensor:
+        """Features of a batch of observations (vectors, or goal-conditioned mappings)."""
+        if self.goal_conditioned:
+            obs = paper_observation(obs)
         x = obs / self.scale
         if self.features == "raw":
             return x

@@ -162,6 +162,7 @@ def planner_config(config: NavConfig) -> NavConfig:
     return replace(
         config,
         action_space="discrete",  # the lattice is the six actions' (a continuous env's corners)
+        observation="paper",
         d_max=NavConfig.d_max,  # the table carries the caller's success radius
         goal=(0.0, 0.0),
         goal_change_prob=0.0,

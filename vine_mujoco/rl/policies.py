@@ -13,14 +13,14 @@ from numpy.typing import NDArray
 from vine_mujoco.config.task import POLICIES
 from vine_mujoco.envs.episodes import Policy
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.rl.agents import agent_action_space, load_agent, model_actor
+from vine_mujoco.rl.agents import agent_env_options, load_agent, model_actor
 
 __all__ = [
     "POLICIES",
     "Policy",
     "greedy_policy",
     "make_policy",
-    "policy_action_space",
+    "policy_env_options",
     "random_policy",
     "sb3_policy",
 ]
@@ -63,16 +63,19 @@ def sb3_policy(path: str | Path, env: VineNavEnv | None = None) -> Policy:
     return model_actor(model)
 
 
-def policy_action_space(name: str) -> str:
-    """The env action space policy ``name`` acts in: a model zip's own, else discrete.
+def policy_env_options(name: str) -> dict[str, str]:
+    """The env options policy ``name`` acts in: a model zip's own, else the paper's.
+
+    Returns:
+        ``{"action_space": ..., "observation": ...}`` (NavConfig fields).
 
     Raises:
         ValueError: ``policy: ...`` for a model file that is missing or not a model.
     """
     if not name.endswith(".zip"):
-        return "discrete"
+        return {"action_space": "discrete", "observation": "paper"}
     try:
-        return agent_action_space(name)
+        return agent_env_options(name)
     except ValueError as exc:
         raise ValueError(f"policy: {exc}") from None
 

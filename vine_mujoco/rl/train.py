@@ -36,6 +36,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from gymnasium.wrappers import TimeLimit
+from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat
 from stable_baselines3.common.monitor import Monitor
@@ -153,6 +154,12 @@ def algorithm_kwargs(cfg: TrainingConfig) -> dict[str, Any]:
     kwargs["learning_starts"] = 0  # EpisodeSchedule sets it once enough episodes are in
     if cfg.algorithm.mirror_transitions:
         kwargs["replay_buffer_class"] = MirroredReplayBuffer
+    if cfg.algorithm.her_goals:
+        kwargs["replay_buffer_class"] = HerReplayBuffer
+        kwargs["replay_buffer_kwargs"] = {
+            "n_sampled_goal": cfg.algorithm.her_goals,
+            "goal_selection_strategy": "future",
+        }
     if cfg.algorithm.name == "DQN":
         kwargs.setdefault("train_freq", 4)  # SB3's DQN default, kept explicit
     if cfg.algorithm.action_noise is not None:
@@ -359,7 +366,7 @@ def train(
     probe = VineNavEnv.from_config(task)
     spaces = {"action_space": probe.action_space, "observation_space": probe.observation_space}
     probe.close()
-    _check_buffer_memory(kwargs, probe.observation_space.shape[0])
+    _check_buffer_memory(kwargs, gym.spaces.flatdim(probe.observation_space))
     if cfg.algorithm.init_model is not None and not resume:
         try:
             check_agent_file(cfg.algorithm.init_model, **spaces)

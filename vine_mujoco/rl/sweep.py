@@ -62,6 +62,8 @@ SPACE_DIR = PRESET_DIR / "spaces"
 """The shipped search spaces (``ALGORITHM.yaml`` in lower case, or ``PRESET.yaml``)."""
 STALE_SECONDS = 600.0
 """A running trial whose heartbeat is older than this is taken as abandoned."""
+RDB_ATTEMPTS = 5
+"""Tries at opening an RDB storage (workers starting together race to create its tables)."""
 HEARTBEAT_SECONDS = 30.0
 """How often a worker refreshes its running trial's ``heartbeat`` user attribute."""
 
@@ -98,13 +100,32 @@ def open_storage(storage: str | Path | None, out: Path) -> tuple[Any, str]:
             return JournalStorage(JournalFileBackend(str(path))), str(path)
         except Exception as exc:  # noqa: BLE001 - a corrupt or unreadable journal
             raise ValueError(f"storage: cannot open the journal {text!r} ({exc})") from None
-    try:
-        return optuna.storages.RDBStorage(text), text
-    except Exception as exc:  # noqa: BLE001 - drivers raise many types
-        detail = " ".join(str(exc).split())[:200]
-        raise ValueError(
-            f"storage: cannot open {text!r} ({type(exc).__name__}: {detail})"
-        ) from None
+    for attempt in range(RDB_ATTEMPTS):
+        try:
+            return optuna.storages.RDBStorage(text), text
+        except ImportError:
+            raise ValueError(
+                f"storage: no database driver for {text!r}; install it on this machine "
+                "(PostgreSQL: pip install 'psycopg[binary]'; MySQL: pip install pymysql "
+                "and a mysql+pymysql:// URL)"
+            ) from None
+        except Exception as exc:  # noqa: BLE001 - drivers raise many types
+            # Workers that start together on a new database race to create its tables:
+            # the loser meets a duplicate, and the tables are there when it tries again.
+            if attempt == RDB_ATTEMPTS - 1 or _unreachable(exc):
+                detail = " ".join(str(exc).split())[:200]
+                raise ValueError(
+                    f"storage: cannot open {text!r} ({type(exc).__name__}: {detail})"
+                ) from None
+            time.sleep(0.5 + attempt)
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def _unreachable(exc: Exception) -> bool:
+    """Whether opening a database failed for a reason that trying again does not mend."""
+    text = str(exc).lower()
+    reasons = ("connection refused", "unable to open", "could not translate", "password")
+    return any(r in text for r in reasons)
 
 
 # --- search spaces -------------------------------------------------------------------

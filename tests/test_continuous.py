@@ -346,3 +346,21 @@ def test_bad_her_presets_are_refused(tmp_path, algorithm, env, message):
     path.write_text(yaml.safe_dump(p))
     with pytest.raises(ValueError, match=message):
         load_preset(path)
+
+
+def test_success_terminates_false_goes_on_paying_the_success_term():
+    kw = dict(backend="analytic", goal=(1.0, 3.0), goal_weight=0.01, distance_weight=0.01)
+    ends, goes_on = VineNavEnv(**kw), VineNavEnv(success_terminates=False, **kw)
+    for env in (ends, goes_on):
+        env.reset(seed=0)
+    plan = [1] * 30 + [3]  # the paper's 31 steps to (1, 3)
+    for a in plan:
+        _, r1, t1, _, i1 = ends.step(a)
+        _, r2, t2, _, i2 = goes_on.step(a)
+        assert r1 == r2 and i1["is_success"] == i2["is_success"]
+    assert t1 and not t2 and i2["is_success"] and r2 == 10.0
+    _, r3, t3, _, i3 = goes_on.step(2)  # hold: still within d_max, paid again
+    assert r3 == 10.0 and not t3 and i3["is_success"]
+    from vine_mujoco.rl.train import eval_config
+
+    assert eval_config(goes_on.config).success_terminates  # evaluation always ends

@@ -148,6 +148,10 @@ class NavConfig:
     """Success radius (m)."""
     success_reward: float = 1000.0
     """Reward on reaching the goal (the paper's)."""
+    success_terminates: bool = True
+    """End the episode when the tip comes within d_max (the paper's); False goes on to
+    the step limit, paying the success term on every step within d_max (the
+    goal-conditioned setting hindsight relabelling assumes). Evaluation always ends."""
     goal_weight: float = 1.0
     """Weight of the success term in the reward (``info["reward_goal"]``), > 0."""
     distance_weight: float = 1.0
@@ -225,6 +229,10 @@ class NavConfig:
             raise ValueError(
                 "observation 'goal' needs distance_reward 'paper' (a relabelled goal's "
                 "reward must follow from the tip and the goal alone)"
+            )
+        if not isinstance(self.success_terminates, bool):
+            raise ValueError(
+                f"success_terminates must be true or false, got {self.success_terminates!r}"
             )
         if not isinstance(self.reachable_goals_only, bool):
             raise ValueError(

@@ -186,6 +186,9 @@ class VineNavEnv(gym.Env):
     |  | shaping): ``distance_weight * (d_prev - potential_discount * d)``, ``d = 0`` |
     |  | at the goal |
 
+    With ``success_terminates=False`` an episode goes on past a success to its step limit,
+    the success term paid on every step within ``d_max`` (for hindsight relabelling).
+
     ``info`` also carries ``distance``, ``is_success``, ``contacts``, ``tip``, ``goal``,
     ``goal_changed``, ``substeps`` (MuJoCo substeps of the step's settles), ``settled``
     (whether they converged within ``SimConfig.max_substeps``, or the optimiser's solves
@@ -214,8 +217,8 @@ class VineNavEnv(gym.Env):
       blockable (``info["blocked"]``; ``s`` and ``ds/dt`` are what grew) and the analytic
       backend a continuation without jumps; the paper's scenes and the shipped agents'
       episodes are unchanged (tested); 0.4 added ``action_space="continuous"`` (the
-      discrete default unchanged) and ``observation="goal"`` (a goal-conditioned
-      mapping with ``compute_reward``, for HER).
+      discrete default unchanged), ``observation="goal"`` (a goal-conditioned
+      mapping with ``compute_reward``, for HER) and ``success_terminates``.
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both
@@ -367,11 +370,12 @@ class VineNavEnv(gym.Env):
             self._goal = np.array(self._goals.relocated_goal(self.np_random, self._obstacles))
             changed = True
         d = self._distance()
-        terminated = d < c.d_max
-        r_goal, r_dist = self._reward_terms(d, terminated)
+        success = d < c.d_max
+        terminated = success and c.success_terminates
+        r_goal, r_dist = self._reward_terms(d, success)
         obs = self._observation(d)
         self._episode_steps += 1
-        self._success = terminated
+        self._success = success
         info = self._info(d, r_goal, r_dist, changed)
         return obs, r_goal + r_dist, terminated, False, info
 

@@ -123,9 +123,10 @@ def task_config(cfg: TrainingConfig) -> NavConfig:
 
 
 def eval_config(task: NavConfig) -> NavConfig:
-    """The evaluation task: the paper's reward, goals held, no curriculum."""
+    """The evaluation task: the paper's reward, goals held, ended on success, no curriculum."""
     return replace(
         task,
+        success_terminates=True,
         goal_change_prob=0.0,
         goal_weight=1.0,
         distance_weight=1.0,

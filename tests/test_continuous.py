@@ -2,6 +2,7 @@
 
 import functools
 import json
+import re
 
 import gymnasium as gym
 import numpy as np
@@ -122,7 +123,7 @@ def brute_force_bound(goal, radius):
     """Fewest steps over the fine grid whose tip is within ``radius`` of ``goal``."""
     tip, n = fine_grid()
     ok = np.hypot(tip[:, 0] - goal[0], tip[:, 1] - goal[1]) < radius
-    return int(n[ok].min()) if ok.any() else None
+    return max(1, int(n[ok].min())) if ok.any() else None  # success is judged after a step
 
 
 @pytest.mark.parametrize("radius", [0.1, 0.02])
@@ -136,7 +137,7 @@ def test_lower_bound_matches_brute_force_on_a_fine_grid(radius):
 
 def test_lower_bound_golden_values():
     c = NavConfig()
-    assert lower_bound_steps(c, (1.0, 0.0)) == 0  # the start tip is there
+    assert lower_bound_steps(c, (1.0, 0.0)) == 1  # the start tip is there: one step (hold)
     assert lower_bound_steps(c, (4.0, 0.0)) == 29  # straight growth: 2.9 m of 0.1 m steps
     assert lower_bound_steps(c, (1.0, 3.0)) == 31  # the planner's 31 (lattice facts)
     assert lower_bound_steps(c, (-3.0, 0.0)) is None  # behind the base: no arc
@@ -364,3 +365,80 @@ def test_success_terminates_false_goes_on_paying_the_success_term():
     from vine_mujoco.rl.train import eval_config
 
     assert eval_config(goes_on.config).success_terminates  # evaluation always ends
+
+
+def test_init_models_that_do_not_fit_are_one_line_errors_leaving_no_run(tmp_path, capsys):
+    from vine_mujoco.cli import main
+
+    base = tiny(tmp_path, "TD3")
+    train(base, out=tmp_path / "td3", progress=False)
+    cases = {
+        "SAC": ("is a TD3 agent, the preset trains SAC", {}),
+        "TD3": ("does not fit the preset's", {"net_arch": [16, 16]}),
+    }
+    for algo, (message, algorithm) in cases.items():
+        p = yaml.safe_load(tiny(tmp_path, algo).read_text())
+        p["algorithm"].update(init_model=str(tmp_path / "td3" / "final_model.zip"), **algorithm)
+        path = tmp_path / f"init-{algo}.yaml"
+        path.write_text(yaml.safe_dump(p))
+        out = tmp_path / f"run-{algo}"
+        code = main(["train", "--preset", str(path), "--out", str(out), "--no-progress"])
+        err = capsys.readouterr().err
+        assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+        assert not out.exists()  # a failed start leaves nothing to block the next one
+
+
+def test_keywords_the_algorithm_refuses_when_built_leave_no_run(tmp_path, capsys):
+    from vine_mujoco.cli import main
+
+    p = yaml.safe_load(tiny(tmp_path, "SAC").read_text())
+    p["algorithm"]["kwargs"]["target_entropy"] = "lots"
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(p))
+    code = main(["train", "--preset", str(path), "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert code == 2 and "algorithm.kwargs: SAC refused them" in err, err
+    assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"policy_delay": 0}, "kwargs.policy_delay must be an integer >= 1"),
+        ({"ent_coef": "banana"}, "kwargs.ent_coef must be a number > 0, 'auto' or 'auto_X'"),
+        ({"ent_coef": -5}, "kwargs.ent_coef must be > 0"),
+        ({"top_quantiles_to_drop_per_net": 100}, "top_quantiles_to_drop_per_net must be"),
+        ({"target_policy_noise": -0.1}, "kwargs.target_policy_noise must be >= 0"),
+    ],
+)
+def test_continuous_keywords_out_of_range_are_refused(tmp_path, kwargs, message):
+    from vine_mujoco.rl.presets import load_preset
+
+    p = yaml.safe_load(tiny(tmp_path, "SAC").read_text())
+    p["algorithm"]["kwargs"].update(kwargs)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(p))
+    with pytest.raises(ValueError, match=re.escape(message)):
+        load_preset(path)
+
+
+def test_train_freq_per_episode_from_yaml_trains(tmp_path):
+    p = yaml.safe_load(tiny(tmp_path, "SAC").read_text())
+    p["algorithm"]["kwargs"]["train_freq"] = [1, "episode"]
+    path = tmp_path / "episode.yaml"
+    path.write_text(yaml.safe_dump(p))
+    assert train(path, out=tmp_path / "run", progress=False)["timesteps"] >= 300
+
+
+def test_a_planner_that_reaches_nothing_has_no_step_ratio(tmp_path):
+    res = evaluate(
+        "planner",
+        scenario="varying-goal",
+        max_steps=3,
+        seed=0,
+        backend="analytic",
+        goals=np.array([[3.0, 3.0]]),
+        cache_dir=tmp_path,
+        progress=False,
+    )
+    assert res["reachable_goals"] == 0 and res["planner"]["step_ratio_to_planner"] is None

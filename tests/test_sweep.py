@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -228,3 +229,83 @@ def test_sweep_help_names_the_storage_forms():
         timeout=60,
     )
     assert out.returncode == 0 and ".log" in out.stdout and "postgresql://" in out.stdout
+
+
+def test_a_trial_that_crashes_is_failed_and_the_sweep_goes_on(tmp_path, monkeypatch):
+    real_train = sweep_module.train
+    calls = []
+
+    def crashing_train(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 1:
+            raise ZeroDivisionError("integer modulo by zero")
+        return real_train(*args, **kwargs)
+
+    monkeypatch.setattr(sweep_module, "train", crashing_train)
+    doc = sweep(
+        small_preset(tmp_path), "c", n_trials=2, timesteps=150, out=tmp_path / "o", progress=False
+    )
+    assert [r["state"] for r in doc["this_worker"]] == ["FAIL", "COMPLETE"]
+    assert "ZeroDivisionError" in doc["trials"][0]["error"]
+    study = load(tmp_path / "o" / "optuna.log", "c")
+    assert [t.state.name for t in study.trials] == ["FAIL", "COMPLETE"]  # none left running
+
+
+def test_ctrl_c_before_training_starts_queues_the_trial_again(tmp_path, monkeypatch):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweep_module, "train", interrupted)
+    doc = sweep(
+        small_preset(tmp_path), "k", n_trials=1, timesteps=150, out=tmp_path / "o", progress=False
+    )
+    assert doc["interrupted"]
+    study = load(tmp_path / "o" / "optuna.log", "k")
+    assert [t.state.name for t in study.trials] == ["FAIL", "WAITING"]
+    assert "resume_from" not in study.trials[1].user_attrs  # nothing to resume: starts afresh
+
+
+@pytest.mark.parametrize(
+    "second, message",
+    [
+        ({"timesteps": 200}, "its trials train for 150 timesteps, this sweep's for 200"),
+        ({"seeds": 2, "n_trials": None}, "it is a search study, this sweep is a seeds"),
+        ({"preset": "varying-goal"}, "it runs preset 'small', this sweep 'varying-goal'"),
+    ],
+)
+def test_a_sweep_that_would_run_something_else_in_a_study_is_refused(tmp_path, second, message):
+    kw = dict(n_trials=1, timesteps=150, out=tmp_path / "o", progress=False)
+    sweep(small_preset(tmp_path), "same", **kw)
+    preset = second.pop("preset", small_preset(tmp_path))
+    with pytest.raises(ValueError, match=re.escape(message)):
+        sweep(preset, "same", **{**kw, **second})
+    assert len(load(tmp_path / "o" / "optuna.log", "same").trials) == 1  # nothing added
+
+
+def test_two_storages_in_one_out_are_refused_without_a_running_trial(tmp_path):
+    kw = dict(n_trials=1, timesteps=150, out=tmp_path / "o", progress=False)
+    sweep(small_preset(tmp_path), "one", **kw)
+    other = tmp_path / "other.log"
+    with pytest.raises(ValueError, match="holds a run of another study or storage"):
+        sweep(small_preset(tmp_path), "one", storage=other, **kw)
+    states = [t.state.name for t in load(other, "one").trials]
+    assert states == ["FAIL"]
+
+
+@pytest.mark.parametrize(
+    "space, message",
+    [
+        ("algorithm.kwargs.batch_size: {low: 16, high: 64, log: true, step: 2}", "step is 1"),
+        ("algorithm.kwargs.batch_size: {low: 16, high: 64, step: 0}", "step > 0"),
+        ("timesteps: {low: 100, high: 1000}", "budget is --timesteps"),
+        ("seed: {choices: [0, 1]}", "seeds are studied with --seeds"),
+    ],
+)
+def test_spaces_optuna_or_the_budget_refuse_are_refused_up_front(tmp_path, space, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        load_space(resolve_preset("fixed-goal"), bad_space(tmp_path, space))
+
+
+def test_a_storage_in_a_missing_folder_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="does not exist .* unmounted"):
+        open_storage(tmp_path / "missing" / "s.log", tmp_path)

@@ -163,6 +163,13 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument("--max-steps", type=_count, default=200)
     ren.add_argument("--seed", type=_seed, default=0, help="episode k resets with seed + k")
     ren.add_argument("--backend", choices=backends, default="mujoco")
+    ren.add_argument(
+        "--success-radius",
+        type=_finite,
+        default=None,
+        metavar="R",
+        help="success radius (the env's d_max, default 0.1 m): episodes end within R",
+    )
     ren.add_argument("--fps", type=_count, default=10)
     ren.add_argument("--width", type=int, default=640)
     ren.add_argument("--height", type=int, default=480)
@@ -214,7 +221,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Trains an SB3 agent on VineNav from a YAML preset (paper-fixed-goal, "
         "paper-varying-goal, paper-obstacle: the paper's DQN settings; fixed-goal, "
         "varying-goal, obstacle: our DQN; sac-, td3-, ddpg-, tqc-varying-goal: the "
-        "continuous algorithms on the continuous actions). Writes monitor.csv, progress.csv, "
+        "continuous algorithms on the continuous actions; algorithm.her_goals adds hindsight "
+        "relabelling). Writes monitor.csv, progress.csv, "
         "TensorBoard events, eval.csv, best_model.zip, final_model.zip, checkpoints/ and "
         "summary.json under --out. An --out "
         "that holds a run is refused unless --resume (continue it) or --overwrite (replace "
@@ -243,10 +251,13 @@ def build_parser() -> argparse.ArgumentParser:
     ev = sub.add_parser(
         "evaluate",
         help="evaluate a policy beside the optimal planner",
-        description="Runs deterministic episodes (goals held, 200-step limit) on the MuJoCo "
-        "backend and prints JSON: for the policy and for the planner on the same goals, "
-        "success_rate, success_rate_reachable, steps (median, p90), return (median), "
-        "final_distance_m (median) and step_ratio_to_planner.",
+        description="Runs deterministic episodes (goals held, 200-step limit; --backend, "
+        "default mujoco) and prints JSON: for the policy and for the planner on the same "
+        "goals at the same --success-radius, success_rate, success_rate_reachable, steps "
+        "(median, p90), return (median), final_distance_m (median) and "
+        "step_ratio_to_planner; without obstacles also each episode's lower_bound_steps (the "
+        "fewest steps any policy within the rate limits needs), step_ratio_to_lower_bound "
+        "and success_rate_arc_reachable.",
     )
     src = ev.add_mutually_exclusive_group(required=True)
     src.add_argument(
@@ -399,6 +410,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         goal=tuple(args.goal) if args.goal else None,
         obstacles=obstacles,
         **policy_env_options(args.policy),
+        **({} if args.success_radius is None else {"d_max": args.success_radius}),
     )
     print(json.dumps(summary))
     return 0

@@ -114,6 +114,33 @@ def check_algorithm_kwargs(kwargs: dict[str, Any]) -> None:
             check_int_at_least("kwargs.train_freq", tf, 1)
     if "max_grad_norm" in kwargs:
         _positive_number("kwargs.max_grad_norm", kwargs["max_grad_norm"])
+    if "policy_delay" in kwargs:
+        check_int_at_least("kwargs.policy_delay", kwargs["policy_delay"], 1)
+    for key in ("target_policy_noise", "target_noise_clip"):
+        if key in kwargs:
+            v = kwargs[key]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"kwargs.{key} must be a finite number >= 0, got {v!r}")
+            if v < 0:
+                raise ValueError(f"kwargs.{key} must be >= 0, got {v!r}")
+    if "ent_coef" in kwargs:  # SAC, TQC: a number > 0, "auto" or "auto_X" (X > 0 the start)
+        v = kwargs["ent_coef"]
+        if isinstance(v, str):
+            start = v[5:] if v.startswith("auto_") else ("1" if v == "auto" else None)
+            try:
+                ok = start is not None and float(start) > 0
+            except ValueError:
+                ok = False
+            if not ok:
+                raise ValueError(
+                    f"kwargs.ent_coef must be a number > 0, 'auto' or 'auto_X', got {v!r}"
+                )
+        else:
+            _positive_number("kwargs.ent_coef", v)
+    if "top_quantiles_to_drop_per_net" in kwargs:  # TQC: of its 25 quantiles per critic
+        check_int_in(
+            "kwargs.top_quantiles_to_drop_per_net", kwargs["top_quantiles_to_drop_per_net"], 0, 24
+        )
 
 
 @dataclass(frozen=True)
@@ -146,8 +173,9 @@ class AlgorithmConfig:
     ``env.observation: goal`` (``GoalVineNavEnv``)."""
     action_noise: float | None = None
     """Standard deviation of Gaussian noise added to the continuous actions while
-    training (SB3's ``NormalActionNoise``, in units of the box's half-width, > 0), the
-    exploration of TD3 and DDPG; None: none (SB3's default). Not for DQN."""
+    training (SB3's ``NormalActionNoise``, in units of the box's half-width, > 0): the
+    exploration of TD3 and DDPG (SB3 takes it for SAC and TQC too, on top of their own);
+    None: none (SB3's default). Not for DQN."""
 
     def __post_init__(self) -> None:
         if self.name not in ALGORITHMS:

@@ -272,7 +272,10 @@ def evaluate(
         "fixed_goal": list(config.goal) if config.goal else None,
         "reachable_goals": int(reachable.sum()),
         "policy": {**summarize(runs, reachable), "step_ratio_to_planner": ratio},
-        "planner": {**summarize(plans, reachable), "step_ratio_to_planner": 1.0},
+        "planner": {
+            **summarize(plans, reachable),
+            "step_ratio_to_planner": 1.0 if reachable.any() else None,
+        },
         "planner_nodes": table.n_nodes,
         "episodes": runs,
         "planner_episodes": plans,

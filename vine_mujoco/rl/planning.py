@@ -356,7 +356,8 @@ def lower_bound_steps(
         radius: The success radius R (default ``config.d_max``).
 
     Returns:
-        The bound, or None when no state reaches it.
+        The bound, at least 1 (success is judged after a step, so a goal the start tip
+        already reaches takes one), or None when no state reaches it.
     """
     from scipy.optimize import minimize
 
@@ -410,7 +411,7 @@ def lower_bound_steps(
     full = int(np.ceil(max((c.s_max - c.s0) / ds, (c.kappa_max + abs(c.kappa0)) / dk))) + 1
     if nearest(full) >= r:
         return None
-    lo, hi = -1, full  # nearest(lo) >= r (lo = -1: nothing), nearest(hi) < r
+    lo, hi = 0, full  # nearest(lo) >= r or lo = 0 (the reset: no success there), nearest(hi) < r
     while hi - lo > 1:
         mid = (lo + hi) // 2
         if nearest(mid) < r:

@@ -38,6 +38,7 @@ statistics).
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import threading
@@ -56,7 +57,7 @@ from vine_mujoco.rl.presets import (
     preset_path,
     preset_to_mapping,
 )
-from vine_mujoco.rl.train import algorithm_kwargs, resolve_preset, train
+from vine_mujoco.rl.train import algorithm_kwargs, resolve_preset, run_files, train
 
 SPACE_DIR = PRESET_DIR / "spaces"
 """The shipped search spaces (``ALGORITHM.yaml`` in lower case, or ``PRESET.yaml``)."""
@@ -64,6 +65,12 @@ STALE_SECONDS = 600.0
 """A running trial whose heartbeat is older than this is taken as abandoned."""
 RDB_ATTEMPTS = 5
 """Tries at opening an RDB storage (workers starting together race to create its tables)."""
+FIXED_KEYS = {
+    "timesteps": "the trials' budget is --timesteps (or the preset's)",
+    "seed": "seeds are studied with --seeds",
+    "name": "the preset's name",
+}
+"""Preset keys a search space may not sample, and why."""
 HEARTBEAT_SECONDS = 30.0
 """How often a worker refreshes its running trial's ``heartbeat`` user attribute."""
 
@@ -94,6 +101,11 @@ def open_storage(storage: str | Path | None, out: Path) -> tuple[Any, str]:
                 f"or a path ending in .log, got {text!r}"
             )
         path = Path(text)
+        if storage is not None and not path.parent.is_dir():
+            raise ValueError(
+                f"storage: folder {str(path.parent)!r} does not exist (a mistyped or unmounted "
+                "shared path?); create it first"
+            )
         check_output_dir(path.parent, "storage")
         path.parent.mkdir(parents=True, exist_ok=True)
         try:
@@ -205,6 +217,8 @@ def load_space(cfg: TrainingConfig, space: str | Path | None = None) -> dict[str
     out = {}
     for key, dist in doc.items():
         where = f"space {str(path)!r}: {key}"
+        if key in FIXED_KEYS:
+            raise ValueError(f"{where}: {FIXED_KEYS[key]}, not a search parameter")
         if not isinstance(dist, dict):
             raise ValueError(f"{where}: expected {{low, high[, log, step]}} or {{choices}}")
         if "choices" in dist:
@@ -232,6 +246,10 @@ def load_space(cfg: TrainingConfig, space: str | Path | None = None) -> dict[str
             if dist.get("log") and low <= 0:
                 raise ValueError(f"{where}: a log range needs low > 0, got {low}")
             values = [low, high]
+            try:
+                _distribution(dist)
+            except ValueError as exc:
+                raise ValueError(f"{where}: {exc}") from None
         for value in values:
             try:
                 with_params(cfg, {key: value})
@@ -239,6 +257,21 @@ def load_space(cfg: TrainingConfig, space: str | Path | None = None) -> dict[str
                 raise ValueError(f"{where}: {exc}") from None
         out[str(key)] = dict(dist)
     return out
+
+
+def _distribution(dist: dict[str, Any]) -> Any:
+    """The Optuna distribution of a ``{low, high[, log, step]}`` entry (Optuna checks it)."""
+    optuna = _optuna()
+    log, step = bool(dist.get("log", False)), dist.get("step")
+    if isinstance(dist["low"], int) and isinstance(dist["high"], int):
+        if step is not None and (isinstance(step, bool) or not isinstance(step, int)):
+            raise ValueError(f"step of an integer range must be an integer, got {step!r}")
+        return optuna.distributions.IntDistribution(
+            dist["low"], dist["high"], log=log, step=1 if step is None else step
+        )
+    return optuna.distributions.FloatDistribution(
+        float(dist["low"]), float(dist["high"]), log=log, step=step
+    )
 
 
 def suggest(trial: Any, space: dict[str, dict]) -> dict[str, Any]:
@@ -338,9 +371,25 @@ def _run_trial(
         trial.report(float(row["success_rate"]), int(row["timesteps"]))
         return prune and trial.should_prune()
 
-    with _Heartbeat(trial):
-        summary = train(cfg, out=run, resume=resume, progress=progress, on_eval=on_eval)
     record = {"number": trial.number, "params": dict(trial.params), "run": str(run)}
+    if not resume and run_files(run):
+        study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
+        raise ValueError(
+            f"out: {str(run)!r} holds a run of another study or storage; give this sweep "
+            "its own --out"
+        )
+    try:
+        with _Heartbeat(trial):
+            summary = train(cfg, out=run, resume=resume, progress=progress, on_eval=on_eval)
+    except KeyboardInterrupt:  # before training took over Ctrl-C, or a second one
+        has_run = (run / "checkpoints" / "latest.zip").is_file()
+        _retry(study, trial, run if has_run else None)
+        return {**record, "state": "FAIL", "interrupted": True}
+    except Exception as exc:  # noqa: BLE001 - a trial's own failure: record it, go on
+        message = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
+        trial.set_user_attr("error", message)
+        study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
+        return {**record, "state": "FAIL", "error": message}
     if summary["interrupted"]:
         _retry(study, trial, run)
         return {**record, "state": "FAIL", "interrupted": True}
@@ -353,6 +402,45 @@ def _run_trial(
     return {**record, "state": "COMPLETE", "value": best["success_rate"]}
 
 
+def _digest(doc: Any) -> str:
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _claim(study: Any, name: str, cfg: TrainingConfig, space: dict[str, dict] | None) -> None:
+    """Record what the study runs; refuse a worker that would run something else in it.
+
+    A study holds one preset (its every key, the budget included) and one search space,
+    or the preset's seed study: trials of different runs would not compare.
+
+    Raises:
+        ValueError: ``study: ...`` naming what differs.
+    """
+    mine = {
+        "kind": "seeds" if space is None else "search",
+        "preset": cfg.name,
+        "preset_digest": _digest(_plain(cfg)),
+        "timesteps": cfg.timesteps,
+        "space_digest": None if space is None else _digest(space),
+    }
+    theirs = study.user_attrs.get("vine_mujoco")
+    if theirs is None:
+        study.set_user_attr("vine_mujoco", mine)
+        return
+    what = {
+        "kind": "it is a {} study, this sweep is a {}",
+        "preset": "it runs preset {!r}, this sweep {!r}",
+        "timesteps": "its trials train for {} timesteps, this sweep's for {}",
+        "preset_digest": "its preset's settings differ from this sweep's ({} != {})",
+        "space_digest": "its search space differs from this sweep's ({} != {})",
+    }
+    for key, text in what.items():
+        if theirs.get(key) != mine[key]:
+            raise ValueError(
+                f"study {name!r}: {text.format(theirs.get(key), mine[key])}; give this sweep "
+                "another --study, or the study's own preset, --timesteps and space"
+            )
+
+
 def _trial_summary(study: Any) -> list[dict[str, Any]]:
     return [
         {
@@ -361,6 +449,7 @@ def _trial_summary(study: Any) -> list[dict[str, Any]]:
             "value": t.value,
             "params": t.params,
             "mean_steps": t.user_attrs.get("mean_steps"),
+            "error": t.user_attrs.get("error"),
         }
         for t in study.get_trials(deepcopy=False)
     ]
@@ -421,7 +510,7 @@ def sweep(
         pruner=optuna.pruners.MedianPruner(n_startup_trials=3),
         load_if_exists=True,
     )
-    optuna_study.set_user_attr("preset", cfg.name)
+    _claim(optuna_study, study, cfg, dist)
     fail_stale_trials(optuna_study)
     records = []
     if seeds is not None:

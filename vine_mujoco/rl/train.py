@@ -149,6 +149,8 @@ def algorithm_kwargs(cfg: TrainingConfig) -> dict[str, Any]:
                 f"algorithm.kwargs.{key}: {cfg.algorithm.name} takes no keyword {key!r}"
             )
     kwargs = dict(cfg.algorithm.kwargs)
+    if isinstance(kwargs.get("train_freq"), list):  # YAML's [n, "step"]: SB3 takes a tuple
+        kwargs["train_freq"] = tuple(kwargs["train_freq"])
     lr = kwargs.get("learning_rate", 1e-4)
     if isinstance(lr, dict):  # {initial, final}: linear over the run
         kwargs["learning_rate"] = LinearSchedule(float(lr["initial"]), float(lr["final"]), 1.0)
@@ -313,6 +315,72 @@ def _check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
     return state
 
 
+def _start(
+    cfg: TrainingConfig,
+    task: NavConfig,
+    out: Path,
+    resume: bool,
+    state: dict[str, Any],
+    kwargs: dict[str, Any],
+    spaces: dict[str, Any],
+) -> tuple[Any, Any]:
+    """The training envs and the model: new, fine-tuned from ``init_model``, or resumed.
+
+    Raises:
+        ValueError: For keywords the algorithm refuses when it is built, an
+            ``init_model`` whose network does not fit, or an incomplete checkpoint.
+    """
+    n = cfg.n_envs
+    thunks = [
+        _make_env(
+            task,
+            cfg.max_episode_steps,
+            cfg.seed + 1000 * k,
+            out / (f"env{k}.monitor.csv" if n > 1 else "monitor.csv"),
+            resume,
+        )
+        for k in range(n)
+    ]
+    venv = DummyVecEnv(thunks) if n == 1 else SubprocVecEnv(thunks)
+    name = cfg.algorithm.name
+    if resume:
+        model = load_agent(out / "checkpoints" / "latest.zip", env=venv, **spaces)
+        if model.num_timesteps != state["timesteps"]:
+            raise ValueError(
+                f"resume: the checkpoint's model has {model.num_timesteps} timesteps, its "
+                f"state {state['timesteps']}: the checkpoint is incomplete"
+            )
+        model.load_replay_buffer(out / "checkpoints" / "latest_replay.pkl")
+        return venv, model
+    try:
+        model = ALGORITHM_CLASSES[name](
+            cfg.algorithm.policy,
+            venv,
+            seed=cfg.seed,
+            device="cpu",
+            policy_kwargs={
+                "net_arch": list(cfg.algorithm.net_arch),
+                "features_extractor_class": ObservationFeatures,
+                "features_extractor_kwargs": {"features": cfg.algorithm.features},
+            },
+            verbose=0,
+            **kwargs,
+        )
+    except (ValueError, TypeError, AssertionError, KeyError) as exc:
+        raise ValueError(f"algorithm.kwargs: {name} refused them ({exc})") from None
+    if cfg.algorithm.init_model is not None:  # fine-tuning: a trained agent's weights
+        init = load_agent(cfg.algorithm.init_model, **spaces)
+        try:
+            model.policy.load_state_dict(init.policy.state_dict())
+        except RuntimeError:
+            raise ValueError(
+                f"algorithm.init_model: the network of {cfg.algorithm.init_model!r} does not "
+                "fit the preset's (algorithm.net_arch and algorithm.features must be the "
+                "agent's own)"
+            ) from None
+    return venv, model
+
+
 def train(
     preset: str | Path | dict[str, Any] | TrainingConfig,
     out: str | Path | None = None,
@@ -370,11 +438,16 @@ def train(
     _check_buffer_memory(kwargs, gym.spaces.flatdim(probe.observation_space))
     if cfg.algorithm.init_model is not None and not resume:
         try:
-            check_agent_file(cfg.algorithm.init_model, **spaces)
+            init_algorithm = check_agent_file(cfg.algorithm.init_model, **spaces)
         except ValueError as exc:
             raise ValueError(
                 f"algorithm.init_model: {exc} (a path relative to the current folder)"
             ) from None
+        if init_algorithm != cfg.algorithm.name:
+            raise ValueError(
+                f"algorithm.init_model: {cfg.algorithm.init_model!r} is a {init_algorithm} "
+                f"agent, the preset trains {cfg.algorithm.name}"
+            )
     pool: tuple = ()
     c = cfg.curriculum
     if c.hard_goals > 0.0 and task.goal is None:
@@ -395,49 +468,24 @@ def train(
             path.unlink()
         if (out / "checkpoints").is_dir() and not any((out / "checkpoints").iterdir()):
             (out / "checkpoints").rmdir()
+    created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
-
     s = cfg.seed
     set_random_seed(s)
     torch.manual_seed(s)
-    n = cfg.n_envs
-    thunks = [
-        _make_env(
-            task,
-            cfg.max_episode_steps,
-            s + 1000 * k,
-            out / (f"env{k}.monitor.csv" if n > 1 else "monitor.csv"),
-            resume,
-        )
-        for k in range(n)
-    ]
-    venv = DummyVecEnv(thunks) if n == 1 else SubprocVecEnv(thunks)
-    algo = ALGORITHM_CLASSES[cfg.algorithm.name]
-    if resume:
-        model = load_agent(out / "checkpoints" / "latest.zip", env=venv, **spaces)
-        if model.num_timesteps != state["timesteps"]:
-            raise ValueError(
-                f"resume: the checkpoint's model has {model.num_timesteps} timesteps, its "
-                f"state {state['timesteps']}: the checkpoint is incomplete"
-            )
-        model.load_replay_buffer(out / "checkpoints" / "latest_replay.pkl")
-    else:
-        model = algo(
-            cfg.algorithm.policy,
-            venv,
-            seed=s,
-            device="cpu",
-            policy_kwargs={
-                "net_arch": list(cfg.algorithm.net_arch),
-                "features_extractor_class": ObservationFeatures,
-                "features_extractor_kwargs": {"features": cfg.algorithm.features},
-            },
-            verbose=0,
-            **kwargs,
-        )
-        if cfg.algorithm.init_model is not None:  # fine-tuning: a trained agent's weights
-            init = load_agent(cfg.algorithm.init_model, **spaces)
-            model.policy.load_state_dict(init.policy.state_dict())
+    try:
+        venv, model = _start(cfg, task, out, resume, state, kwargs, spaces)
+    except BaseException:
+        if not resume:  # a start that failed leaves no run behind (the folder can be reused)
+            for path in run_files(out):
+                path.unlink()
+            if created:
+                for folder in sorted((p for p in out.rglob("*") if p.is_dir()), reverse=True):
+                    if not any(folder.iterdir()):
+                        folder.rmdir()
+                if not any(out.iterdir()):
+                    out.rmdir()
+        raise
     model.set_logger(
         Logger(
             folder=str(out),
@@ -488,7 +536,9 @@ def train(
         interrupted = stop.received is not None
         if not interrupted:
             if evalcb.last_timesteps != model.num_timesteps and not evalcb.stopped:
-                evalcb.evaluate()
+                row = evalcb.evaluate()  # the final evaluation, reported like the others
+                if row is not None and on_eval is not None:
+                    on_eval(row)
             save_model(model, out / "final_model.zip")
         ckcb.save()
         venv.close()

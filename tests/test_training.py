@@ -268,7 +268,10 @@ BAD_PRESETS = [
     (_set("env", "backend", "bullet"), "env.backend must be one of"),
     (_set("scenario", "maze"), "scenario must be one of"),
     (_set("exploration", "initial", 0.01), "exploration.final must be <= initial"),
-    (_set("algorithm", "policy", "CnnPolicy"), "algorithm.policy must be one of ['MlpPolicy', 'MultiInputPolicy']"),
+    (
+        _set("algorithm", "policy", "CnnPolicy"),
+        "algorithm.policy must be one of ['MlpPolicy', 'MultiInputPolicy']",
+    ),
     (_set("env", "success_reward", -5), "env.success_reward must be > 0"),
     (_set("env", "vine", {"segment_length": 0.001}), "env.vine.segment_length must be >="),
     (_set("eval", "max_steps", 100000), "eval.max_steps must be an integer in [1, 10000]"),

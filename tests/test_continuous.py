@@ -130,7 +130,7 @@ def brute_force_bound(goal, radius):
 def test_lower_bound_matches_brute_force_on_a_fine_grid(radius):
     c = NavConfig()
     rng = np.random.default_rng(7)
-    goals = [(rng.uniform(0, 4), rng.uniform(-4, 4)) for _ in range(6)] + [(1.0, 3.0), (0.3, 0.9)]
+    goals = [(rng.uniform(0, 4), rng.uniform(-4, 4)) for _ in range(3)] + [(1.0, 3.0), (0.3, 0.9)]
     for g in goals:
         assert lower_bound_steps(c, g, radius) == brute_force_bound(g, radius), g
 

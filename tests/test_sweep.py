@@ -207,7 +207,8 @@ def test_bad_search_spaces_are_one_line_errors(tmp_path, capsys, space, message)
             ["--n-trials", "1", "--storage", "sqlite:////nonexistent/dir/x.db"],
             "storage: cannot open",
         ),
-        (["--n-trials", "1", "--storage", "postgresql://u@127.0.0.1:1/db"], "storage: cannot open"),
+        # no server there (or, where psycopg is not installed, no driver): one line either way
+        (["--n-trials", "1", "--storage", "postgresql://u@127.0.0.1:1/db"], "storage: "),
         (["--n-trials", "1", "--storage", "study.db"], "storage must be an Optuna RDB URL"),
         (["--n-trials", "1", "--preset", "nope"], "preset must be one of"),
         (["--n-trials", "1", "--seeds", "2"], "not allowed with argument"),

@@ -70,7 +70,7 @@ def _csv(path):
 
 
 def test_sigint_stops_with_a_checkpoint_and_resume_continues_the_whole_run(tmp_path):
-    preset = paper_preset(tmp_path, timesteps=4000)
+    preset = paper_preset(tmp_path, timesteps=2500)
     out = tmp_path / "run"
     cmd = [str(SCRIPT), "train", "--preset", str(preset), "--out", str(out), "--no-progress"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -85,7 +85,7 @@ def test_sigint_stops_with_a_checkpoint_and_resume_continues_the_whole_run(tmp_p
     assert proc.returncode == 130, stderr
     assert "Traceback" not in stderr and "--resume" in stderr
     first = json.loads(stdout)
-    assert first["interrupted"] and first["timesteps"] < 4000
+    assert first["interrupted"] and first["timesteps"] < 2500
     state = json.loads((out / "checkpoints" / "latest_state.json").read_text())
     assert state["timesteps"] == first["timesteps"]
     assert state["episodes"] == len(_rows(monitor)) - 2  # every finished episode counted
@@ -95,13 +95,13 @@ def test_sigint_stops_with_a_checkpoint_and_resume_continues_the_whole_run(tmp_p
     res = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     summary = json.loads(res.stdout)
-    assert summary["timesteps"] == 4000 and not summary["interrupted"]
+    assert summary["timesteps"] == 2500 and not summary["interrupted"]
     monitor_after = _rows(monitor)
     assert monitor_after[: len(monitor_before)] == monitor_before  # history kept, appended
     assert summary["episodes"] == len(monitor_after) - 2  # the summary covers the whole run
     t = [float(r.split(",")[2]) for r in monitor_after[2:]]
     assert t == sorted(t)  # the monitor's clock goes on across the resume
-    assert sum(int(r.split(",")[1]) for r in monitor_after[2:]) <= 4000
+    assert sum(int(r.split(",")[1]) for r in monitor_after[2:]) <= 2500
     progress_after = _csv(out / "progress.csv")
     assert len(progress_after) > len(progress_before)
     for old, new in zip(progress_before, progress_after, strict=False):  # rows kept, appended
@@ -221,7 +221,7 @@ def test_atomic_writes_keep_the_usual_file_permissions(tmp_path):
 
 @pytest.mark.parametrize("gap_s", [0.02, 0.3])
 def test_a_second_ctrl_c_never_breaks_the_checkpoint(tmp_path, gap_s):
-    preset = paper_preset(tmp_path, timesteps=4000)
+    preset = paper_preset(tmp_path, timesteps=2500)
     out = tmp_path / "run"
     cmd = [str(SCRIPT), "train", "--preset", str(preset), "--out", str(out), "--no-progress"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -239,7 +239,7 @@ def test_a_second_ctrl_c_never_breaks_the_checkpoint(tmp_path, gap_s):
     assert "Traceback" not in stderr
     res = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr  # the checkpoint left is whole
-    assert json.loads(res.stdout)["timesteps"] >= 4000
+    assert json.loads(res.stdout)["timesteps"] >= 2500
 
 
 def test_a_run_stopped_before_its_first_evaluation_names_no_best_model(tmp_path):

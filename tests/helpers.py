@@ -16,3 +16,14 @@ def run_cli(*args, timeout=120):
         timeout=timeout,
         check=False,
     )
+
+
+def cli(args, capsys):
+    """Run ``vine-mujoco ARGS`` in this process: (exit code, stderr)."""
+    from vine_mujoco.cli import main
+
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as exc:  # argparse's errors
+        code = exc.code
+    return code, capsys.readouterr().err

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import yaml
 from gymnasium.utils.env_checker import check_env
+from helpers import cli
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from vine_mujoco.config.physical import PAPER_OBSTACLE
@@ -165,15 +166,8 @@ def tiny(tmp_path, algo, **env):
     return path
 
 
-@pytest.mark.parametrize("algo", ["SAC", "TD3", "DDPG", "TQC"])
-def test_each_algorithm_trains_saves_loads_and_evaluates_deterministically(tmp_path, algo):
-    summary = train(tiny(tmp_path, algo), out=tmp_path / "run", progress=False)
-    model = tmp_path / "run" / "final_model.zip"
-    assert summary["timesteps"] == 300 and model.is_file()
-    assert (
-        check_agent_file(model) == algo and agent_env_options(model)["action_space"] == "continuous"
-    )
-    assert type(load_agent(model)).__name__ == algo
+def evaluate_twice(model, tmp_path):
+    """Two evaluations of ``model`` on the same short goal set (they must agree)."""
     kw = dict(
         scenario="varying-goal",
         episodes=2,
@@ -183,7 +177,19 @@ def test_each_algorithm_trains_saves_loads_and_evaluates_deterministically(tmp_p
         cache_dir=tmp_path / "cache",
         progress=False,
     )
-    a, b = evaluate(str(model), **kw), evaluate(str(model), **kw)
+    return evaluate(str(model), **kw), evaluate(str(model), **kw)
+
+
+@pytest.mark.parametrize("algo", ["SAC", "TD3", "DDPG", "TQC"])
+def test_each_algorithm_trains_saves_loads_and_evaluates_deterministically(tmp_path, algo):
+    summary = train(tiny(tmp_path, algo), out=tmp_path / "run", progress=False)
+    model = tmp_path / "run" / "final_model.zip"
+    assert summary["timesteps"] == 300 and model.is_file()
+    assert (
+        check_agent_file(model) == algo and agent_env_options(model)["action_space"] == "continuous"
+    )
+    assert type(load_agent(model)).__name__ == algo
+    a, b = evaluate_twice(model, tmp_path)
     assert json.dumps(a) == json.dumps(b)
     assert a["action_space"] == "continuous"
     assert all(len(act) == 2 for e in a["episodes"] for act in e["actions"])
@@ -228,21 +234,17 @@ def test_evaluate_runs_planner_and_policy_at_the_success_radius(tmp_path):
     ],
 )
 def test_bad_continuous_presets_are_one_line_errors(tmp_path, capsys, edit, message):
-    from vine_mujoco.cli import main
-
     p = yaml.safe_load(tiny(tmp_path, "SAC").read_text())
     for section, values in edit.items():
         p[section].update(values)
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(p))
-    code = main(["train", "--preset", str(path), "--out", str(tmp_path / "run")])
-    err = capsys.readouterr().err
+    code, err = cli(["train", "--preset", str(path), "--out", str(tmp_path / "run")], capsys)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "run").exists()
 
 
 def test_a_model_of_the_other_action_space_is_refused(tmp_path, capsys):
-    from vine_mujoco.cli import main
     from vine_mujoco.rl.policies import sb3_policy
 
     with pytest.raises(ValueError, match="acts in Discrete"):
@@ -251,8 +253,7 @@ def test_a_model_of_the_other_action_space_is_refused(tmp_path, capsys):
     p = yaml.safe_load(path.read_text())
     p["algorithm"]["init_model"] = "models/agents/varying-goal.zip"
     path.write_text(yaml.safe_dump(p))
-    code = main(["train", "--preset", str(path), "--out", str(tmp_path / "run")])
-    err = capsys.readouterr().err
+    code, err = cli(["train", "--preset", str(path), "--out", str(tmp_path / "run")], capsys)
     assert code == 2 and "algorithm.init_model" in err and "acts in Discrete(6)" in err, err
 
 
@@ -309,16 +310,7 @@ def test_sac_with_her_trains_saves_loads_and_evaluates(tmp_path):
     model = tmp_path / "run" / "final_model.zip"
     assert agent_env_options(model) == {"action_space": "continuous", "observation": "goal"}
     assert type(load_agent(model).replay_buffer).__name__ == "DictReplayBuffer"  # acting only
-    kw = dict(
-        scenario="varying-goal",
-        episodes=2,
-        max_steps=15,
-        seed=4,
-        backend="analytic",
-        cache_dir=tmp_path / "cache",
-        progress=False,
-    )
-    a, b = evaluate(str(model), **kw), evaluate(str(model), **kw)
+    a, b = evaluate_twice(model, tmp_path)
     assert json.dumps(a) == json.dumps(b) and a["observation"] == "goal"
     # resuming keeps the HER buffer (it needs the env)
     summary = train(path, out=tmp_path / "run", timesteps=400, resume=True, progress=False)
@@ -368,8 +360,6 @@ def test_success_terminates_false_goes_on_paying_the_success_term():
 
 
 def test_init_models_that_do_not_fit_are_one_line_errors_leaving_no_run(tmp_path, capsys):
-    from vine_mujoco.cli import main
-
     base = tiny(tmp_path, "TD3")
     train(base, out=tmp_path / "td3", progress=False)
     cases = {
@@ -382,21 +372,19 @@ def test_init_models_that_do_not_fit_are_one_line_errors_leaving_no_run(tmp_path
         path = tmp_path / f"init-{algo}.yaml"
         path.write_text(yaml.safe_dump(p))
         out = tmp_path / f"run-{algo}"
-        code = main(["train", "--preset", str(path), "--out", str(out), "--no-progress"])
-        err = capsys.readouterr().err
+        code, err = cli(
+            ["train", "--preset", str(path), "--out", str(out), "--no-progress"], capsys
+        )
         assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
         assert not out.exists()  # a failed start leaves nothing to block the next one
 
 
 def test_keywords_the_algorithm_refuses_when_built_leave_no_run(tmp_path, capsys):
-    from vine_mujoco.cli import main
-
     p = yaml.safe_load(tiny(tmp_path, "SAC").read_text())
     p["algorithm"]["kwargs"]["target_entropy"] = "lots"
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(p))
-    code = main(["train", "--preset", str(path), "--out", str(tmp_path / "run")])
-    err = capsys.readouterr().err
+    code, err = cli(["train", "--preset", str(path), "--out", str(tmp_path / "run")], capsys)
     assert code == 2 and "algorithm.kwargs: SAC refused them" in err, err
     assert not (tmp_path / "run").exists()
 

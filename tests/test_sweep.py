@@ -10,7 +10,7 @@ import sys
 import optuna
 import pytest
 import yaml
-from helpers import SCRIPT
+from helpers import SCRIPT, cli
 from optuna.storages.journal import JournalFileBackend, JournalStorage
 
 import vine_mujoco.rl.sweep as sweep_module
@@ -147,17 +147,6 @@ def test_shipped_search_spaces_fit_their_presets():
         "tqc-varying-goal",
     ):
         assert load_space(resolve_preset(name))
-
-
-def cli(args, capsys):
-    """Run ``vine-mujoco ARGS`` in this process: (exit code, stderr)."""
-    from vine_mujoco.cli import main
-
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as exc:  # argparse's errors
-        code = exc.code
-    return code, capsys.readouterr().err
 
 
 def bad_space(tmp_path, text):

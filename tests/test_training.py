@@ -4,7 +4,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from helpers import run_cli
+from helpers import cli, run_cli
 from stable_baselines3 import DQN
 
 from vine_mujoco.config.task import GoalCurriculum
@@ -213,17 +213,6 @@ def test_report_writes_the_papers_figures(tmp_path):
         "histograms.png",
     }
     assert all(p.stat().st_size > 10_000 for p in written)
-
-
-def cli(args, capsys):
-    """Run ``vine-mujoco ARGS`` in this process: (exit code, stderr)."""
-    from vine_mujoco.cli import main
-
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as exc:  # argparse's errors
-        code = exc.code
-    return code, capsys.readouterr().err
 
 
 def bad_preset(tmp_path, edit):

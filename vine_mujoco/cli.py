@@ -423,6 +423,14 @@ def _write_json(doc: dict, path: Path | None) -> str:
     return text
 
 
+def _interrupted(message: str) -> int:
+    """Say how to continue after Ctrl-C; the exit code :data:`INTERRUPTED`."""
+    print(message, file=sys.stderr)
+    # everything is saved: a further Ctrl-C while Python shuts down changes nothing
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return INTERRUPTED
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
     from vine_mujoco.rl.train import train
 
@@ -440,14 +448,10 @@ def _cmd_train(args: argparse.Namespace) -> int:
     )
     print(json.dumps(summary, indent=2))
     if summary["interrupted"]:
-        print(
+        return _interrupted(
             f"vine-mujoco train: interrupted at {summary['timesteps']} timesteps; checkpoint in "
-            f"{summary['out']}/checkpoints, continue with --resume",
-            file=sys.stderr,
+            f"{summary['out']}/checkpoints, continue with --resume"
         )
-        # everything is saved: a further Ctrl-C while Python shuts down changes nothing
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        return INTERRUPTED
     return 0
 
 
@@ -498,13 +502,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     short = {k: v for k, v in doc.items() if k != "trials"}
     print(json.dumps(short, indent=2))
     if doc["interrupted"]:
-        print(
+        return _interrupted(
             "vine-mujoco sweep: interrupted; the trial's run is kept and queued again: "
-            "continue with the same --study and --storage",
-            file=sys.stderr,
+            "continue with the same --study and --storage"
         )
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        return INTERRUPTED
     return 0
 
 

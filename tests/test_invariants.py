@@ -8,6 +8,7 @@ import pytest
 from vine_mujoco.config.growth import first_touch, slide, stalled, swept_depth
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.physics.sim import VineSim
+from vine_mujoco.reference.vine import AnalyticVine
 from vine_mujoco.validation.stress import random_obstacles
 
 GAP = [(2.5, 0.52, 0.5), (2.5, -0.52, 0.5)]
@@ -160,3 +161,26 @@ def test_a_contact_that_flickers_on_and_off_ends_the_settle_instead_of_cycling()
         info = env.step(a)[4]
         assert info["settled"] and info["substeps"] < 50
         assert _deepest(env.backbone(), obstacles) <= 1e-3
+
+
+@pytest.mark.parametrize("angle_deg, stalls", [(16.0, True), (17.4, False)])
+def test_both_backends_judge_the_friction_cone_by_the_tangent_at_the_tip(angle_deg, stalls):
+    # A curved vine whose tip touches a circle met at angle_deg from the inward normal,
+    # on the side where the tip chord of the MuJoCo chain (it lags the tangent by
+    # kappa e / 2 = 1.1 degrees) lies inside the cone (atan 0.3 = 16.7 degrees) at 17.4.
+    s, kappa, rr, r_o = 2.0, 0.5, 0.05, 0.3
+    tangent = kappa * s  # Eq. 1: the free arc's heading at the tip
+    grown = []
+    for sim_cls in (VineSim, AnalyticVine):
+        probe = sim_cls(length=s, kappa=kappa)
+        assert probe.push_heading() == pytest.approx(tangent, abs=1e-9)
+        a = tangent - math.radians(angle_deg)
+        centre = probe.tip() + (r_o + rr + 5e-4) * np.array([math.cos(a), math.sin(a)])
+        vine = sim_cls(obstacles=[(*centre, r_o)], length=s, kappa=kappa)
+        step = vine.step(ds=0.1)
+        assert step.blocked  # sliding turns the tip into the cone within 0.1 m
+        grown.append(step.grown)
+    if stalls:
+        assert grown == [0.0, 0.0]
+    else:  # the tip slid before it stalled, the same length on both
+        assert min(grown) > 0.02 and abs(grown[0] - grown[1]) < 1e-9

@@ -2,11 +2,19 @@
 
 import json
 
+import numpy as np
+import pytest
 from helpers import run_cli
 
 from vine_mujoco.config import SimConfig
 from vine_mujoco.envs import VineNavEnv
-from vine_mujoco.validation.stress import random_obstacles, run_stress
+from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.validation.stress import (
+    allowed_tip_move,
+    random_obstacles,
+    released,
+    run_stress,
+)
 
 KEYS = {
     "steps",
@@ -15,6 +23,7 @@ KEYS = {
     "nonfinite_steps",
     "mujoco_warnings",
     "jumps",
+    "releases",
     "pass_throughs",
     "blocked_steps",
 }
@@ -52,8 +61,6 @@ def test_the_counters_count_on_a_case_made_to_fail():
 
 
 def test_random_obstacles_are_clear_of_the_base_and_the_start_vine():
-    import numpy as np
-
     rng = np.random.default_rng(0)
     for _ in range(200):
         for o in random_obstacles(rng, 6, 1.0, 0.05):
@@ -72,3 +79,51 @@ def test_a_range_of_obstacle_counts_is_drawn_per_episode_and_bad_ranges_are_refu
         assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, bad
         assert "--obstacles" in res.stderr
     assert not (tmp_path / "s.json").exists()
+
+
+# Episode 90 of `stress --episodes 150 --obstacles 1-6 --seed 11`: the tip stalls head-on
+# against the last circle, and steering then slides it along until it slips off, a snap
+# off a fold of the equilibrium path onto the free arc.
+SNAP_OBSTACLES = (
+    (2.2397403082984346, -0.4454854026951218, 0.22008166463864087),
+    (2.8783450057073567, 1.7015971097038403, 0.44341524129569737),
+    (1.1373063151010772, 1.8251801391262958, 0.3821608701401439),
+    (3.086328828636726, -0.2815171389533635, 0.41592035098918967),
+)
+SNAP_ACTIONS = [5, 0, 2, 1, 0, 1, 4, 5, 2, 5, 5, 4, 1, 3, 2, 5, 2, 4, 3, 5, 5, 3, 1, 5, 2, 3, 1]
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "analytic"])
+def test_a_snap_off_an_obstacle_is_a_converged_release_onto_the_free_arc(backend):
+    env = VineNavEnv(backend=backend, obstacles=SNAP_OBSTACLES, goal=(9.0, 9.0))
+    env.reset(seed=101)
+    for a in SNAP_ACTIONS:
+        env.step(a)
+    circles = (
+        np.array([o[:2] for o in SNAP_OBSTACLES]),
+        np.array([o[2] + 0.05 for o in SNAP_OBSTACLES]),
+        0.05,
+    )
+    before = env.backbone()
+    assert not released(before, env.length, env.target_curvature, circles)  # held on it
+    snaps = 0
+    for _ in range(4):  # steer toward +kappa (action 0) without growing
+        p0, k0 = env.backbone(), env.target_curvature
+        _, _, _, _, info = env.step(0)
+        assert info["settled"]  # the analytic continuation accepts the release
+        p1 = env.backbone()
+        move = float(np.hypot(*(p1[-1] - p0[-1])))
+        bound = allowed_tip_move(0.0, abs(env.target_curvature - k0), env.length, True, 0.3)
+        if move > bound:
+            snaps += 1
+            assert released(p1, env.length, env.target_curvature, circles)
+            assert np.allclose(p1[-1], planar_tip(env.length, env.target_curvature), atol=1e-3)
+    assert snaps == 1  # one snap: then the vine is free and follows its arc
+
+
+def test_the_jump_bound_allows_a_slide_its_friction_cone_permits():
+    free = allowed_tip_move(0.1, 0.02, 3.0, False, 0.3)
+    assert free == pytest.approx(0.1 + 0.5 * 0.02 * 9.0 + 0.01)
+    slid = allowed_tip_move(0.1, 0.02, 3.0, True, 0.3)  # ds / sin(atan(0.3)) = 0.348 m
+    assert slid - free == pytest.approx(0.1 * (np.sqrt(1.09) / 0.3 - 1.0))
+    assert allowed_tip_move(0.1, 0.0, 3.0, True, 0.0) == float("inf")  # frictionless

@@ -54,6 +54,12 @@ class GrowthModel(Protocol):
     def tip_heading(self) -> float:
         """Heading of the tip (rad from +x)."""
 
+    def push_heading(self) -> float:
+        """Heading the growing tip pushes along, for the stall and the slide (rad from +x).
+
+        The continuum's tangent at the tip, on both models.
+        """
+
     def growth_path(self, ds: float) -> NDArray[np.float64]:
         """Points the tip passes growing ``ds`` with the body as it is (a polyline).
 
@@ -347,7 +353,7 @@ def grow_step(
             tip = model.tip()
             clear = _clearance(tip, centers, reach)
             if clear.min() <= left + CONTACT_TOL:  # the growth may meet one
-                heading = model.tip_heading()
+                heading = model.push_heading()
                 touching = tuple(int(k) for k in np.nonzero(clear <= CONTACT_TOL)[0])
                 if stalled(tip, heading, centers, friction, touching) or rounds == limit:
                     u, blocked = 0.0, True

@@ -528,6 +528,19 @@ class VineSim:
         """Heading of the tip segment (rad from +x toward +y)."""
         return float(np.sum(self.joint_angles()))
 
+    def push_heading(self) -> float:
+        """Heading the growing tip pushes along (``GrowthModel.push_heading``, rad).
+
+        The tangent at the tip of the arc the chain discretises: the tip chord's heading
+        plus half its turn, ``q_n e_n / (2 w_n)`` (the chord of an arc lags its end
+        tangent by half the arc's turn). On the free arc it is ``kappa_t s``, the
+        analytic model's tip heading, so both backends judge a stall alike.
+        """
+        q = self.joint_angles()
+        p = self._chain_now.params
+        n = q.size
+        return float(np.sum(q) + 0.5 * q[n - 1] * p.edges[n - 1] / p.weights[n - 1])
+
     def contacts(self) -> list[dict]:
         """Active contacts, with the analytic model's keys (``contact_record``).
 

@@ -147,6 +147,10 @@ class AnalyticVine:
         k = self._field()
         return float(np.sum(k) * self._s / k.size)
 
+    def push_heading(self) -> float:
+        """Heading the growing tip pushes along (``GrowthModel.push_heading``): the tip's."""
+        return self.tip_heading()
+
     # --- actions -----------------------------------------------------------------------
     def growth_path(self, ds: float) -> NDArray[np.float64]:
         """The points the tip passes growing ``ds`` with the body as it is.
@@ -275,6 +279,10 @@ class AnalyticVine:
             jumped = moved > allowed
             if not (free and (jumped or depth > SWEPT_TOL)):
                 break  # a free arc across an obstacle from the warm start: iterate instead
+        # A release: iterated from the warm start, the vine left every contact (a snap off
+        # a fold of the equilibrium path). Its free arc is the global minimum, and the
+        # swept check has cleared the way there: a snap, not a jump.
+        jumped = jumped and not (not res.contacts and res.iterations > 0)
         if (depth > SWEPT_TOL or jumped) and halvings > 0 and kt != kt_from:
             mid = 0.5 * (kt_from + kt)
             ok = self._solve_to(s, kt_from, mid, x0, before, halvings - 1, grown)

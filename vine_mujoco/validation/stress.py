@@ -8,8 +8,12 @@ backends; after every control step the checks of the physics' invariants are rec
 * ``unconverged_settles``: steps whose settle did not converge (``info["settled"]``);
 * ``nonfinite_steps``: steps with a NaN or infinite observation or segment end;
 * ``mujoco_warnings``: MuJoCo warnings raised (MuJoCo backend);
-* ``jumps``: steps whose tip moved more than the step allows: the growth ``ds`` plus the
-  swing of a curvature change over the body, ``|dkappa| s^2 / 2``, plus 1 cm;
+* ``jumps``: steps whose tip moved more than the step allows (:func:`allowed_tip_move`):
+  the growth ``ds`` (``ds / sin(atan(mu))`` when the tip slid on an obstacle) plus the
+  swing of a curvature change over the body, ``|dkappa| s^2 / 2``, plus 1 cm; unless
+  the step ends on the vine's free arc, clear of every obstacle (:func:`released`);
+* ``releases``: the steps beyond that bound that end on the free arc (a snap off an
+  obstacle at a fold of the equilibrium path, the stored bending let go);
 * ``pass_throughs``: steps in which a segment end's straight path from the previous
   step passed through an obstacle (:func:`vine_mujoco.config.growth.swept_depth` over
   1 mm; ends compared at the same arc positions of the shorter vine);
@@ -30,11 +34,12 @@ from typing import Any
 import numpy as np
 
 from vine_mujoco.config.checks import check_int_at_least, check_int_in
-from vine_mujoco.config.growth import swept_depth
+from vine_mujoco.config.growth import CONTACT_TOL, swept_depth
 from vine_mujoco.config.physical import BACKENDS, Obstacle, SimConfig, check_backend
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.reference.kinematics import planar_tip
 
 RADIUS = (0.2, 0.5)
 """Obstacle radii (m)."""
@@ -44,6 +49,9 @@ CENTRE_Y = (-3.5, 3.5)
 """Obstacle centres, y (m)."""
 EPISODE_STEPS = 100
 """Steps per episode (the registered env's limit)."""
+RELEASE_TOL = 2e-3
+"""A vine whose tip lies within this of its free arc's tip (m) rests on its free arc
+(MuJoCo's free tip is within about 1 mm of Eq. 2, ``vine-mujoco fidelity``)."""
 
 
 def random_obstacles(rng: np.random.Generator, k: int, s0: float, robot_radius: float) -> list:
@@ -57,6 +65,50 @@ def random_obstacles(rng: np.random.Generator, k: int, s0: float, robot_radius: 
         if gap > 0.05:
             out.append(Obstacle(x, y, r))
     return out
+
+
+def allowed_tip_move(ds: float, dkappa: float, length: float, touched: bool, mu: float) -> float:
+    """The most a control step may move the tip (m) before it counts as a jump.
+
+    The free arc's bound, the growth ``ds`` plus the swing of a curvature change over
+    the body ``|dkappa| s^2 / 2``, plus 1 cm. A tip sliding on an obstacle it meets at
+    theta from the normal moves about ``ds / sin(theta)`` along the surface, and the
+    growth rule stalls it at ``sin(theta) <= sin(atan(mu))``
+    (:func:`vine_mujoco.config.growth.stalled`): on a step whose tip touched an obstacle
+    (before or after it, or blocked) the growth term is ``ds / sin(atan(mu))``
+    (``mu`` = ``VineConfig.tip_friction``).
+    """
+    if touched:  # mu = 0: a frictionless tip slides at any angle, unbounded
+        grown = ds * math.sqrt(1.0 + mu * mu) / mu if mu > 0.0 else math.inf
+    else:
+        grown = ds
+    return grown + 0.5 * dkappa * length**2 + 0.01
+
+
+def released(points: np.ndarray, length: float, kappa: float, circles: tuple) -> bool:
+    """Whether the vine ``points`` rests on its free arc, clear of every obstacle.
+
+    A step that ends so after a large tip move is a release (a snap off a fold of the
+    equilibrium path: the stored bending lets go), not a jump: the free arc is the
+    global minimum of the strain energy, and the swept check (``pass_throughs``) judges
+    the way there. Free: every segment end farther than ``CONTACT_TOL`` from every safe
+    circle, the tip within :data:`RELEASE_TOL` of the free arc's (Eq. 2).
+    """
+    centers, reach, _ = circles
+    if centers.shape[0]:
+        gap = np.hypot(points[:, None, 0] - centers[:, 0], points[:, None, 1] - centers[:, 1])
+        if float(np.min(gap - reach)) <= CONTACT_TOL:
+            return False
+    return float(np.hypot(*(points[-1] - planar_tip(length, kappa)))) <= RELEASE_TOL
+
+
+def _touching(tip: np.ndarray, circles: tuple) -> bool:
+    """Whether ``tip`` lies within ``CONTACT_TOL`` of a safe circle (or inside one)."""
+    centers, reach, _ = circles
+    if centers.shape[0] == 0:
+        return False
+    gap = np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach
+    return bool(gap.min() <= CONTACT_TOL)
 
 
 def _penetration(points: np.ndarray, obstacles: list, robot_radius: float) -> float:
@@ -122,8 +174,14 @@ def _episode(
         rec["blocked_steps"] += bool(info["blocked"])
         prev_pts, prev_s, prev_k = last[0]
         ds, dk = env.length - prev_s, abs(env.target_curvature - prev_k)
-        allowed = ds + 0.5 * dk * env.length**2 + 0.01
-        rec["jumps"] += float(np.hypot(*(pts[-1] - prev_pts[-1]))) > allowed
+        touched = info["blocked"] or _touching(prev_pts[-1], circles) or _touching(pts[-1], circles)
+        if float(np.hypot(*(pts[-1] - prev_pts[-1]))) > allowed_tip_move(
+            ds, dk, env.length, touched, env.config.vine.tip_friction
+        ):
+            key = (
+                "releases" if released(pts, env.length, env.target_curvature, circles) else "jumps"
+            )
+            rec[key] += 1
         rec["pass_throughs"] += _passed_through(prev_pts, prev_s, pts, env.length, circles)
         last[0] = now
         tips.append(pts[-1].copy())
@@ -150,6 +208,7 @@ def _empty() -> dict[str, Any]:
         "nonfinite_steps": 0,
         "mujoco_warnings": 0,
         "jumps": 0,
+        "releases": 0,
         "pass_throughs": 0,
         "blocked_steps": 0,
     }

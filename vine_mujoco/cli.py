@@ -197,8 +197,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="the physics' invariants under random actions among random obstacles",
         description="Random-action episodes among K random circles, the same actions on "
         "both backends; prints JSON: per backend worst_penetration_m, unconverged_settles, "
-        "nonfinite_steps, mujoco_warnings, jumps, pass_throughs, blocked_steps, and "
-        "tip_disagreement_m (p50, p99, max).",
+        "nonfinite_steps, mujoco_warnings, jumps, releases, pass_throughs, blocked_steps, "
+        "and tip_disagreement_m (p50, p99, max).",
     )
     st.add_argument("--episodes", type=_count, default=100)
     st.add_argument(
@@ -211,6 +211,12 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--seed", type=_seed, default=0)
     st.add_argument(
         "--backend", choices=backends, default=None, help="one backend only (default: both)"
+    )
+    st.add_argument(
+        "--self-contact",
+        action="store_true",
+        help="the vine collides with itself too (NavConfig.self_contact); its own overlap "
+        "counts as penetration and its passes through itself as pass-throughs",
     )
     st.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
     st.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -566,7 +572,12 @@ def _cmd_stress(args: argparse.Namespace) -> int:
         check_output_file(args.json, "--json")
     backends = (args.backend,) if args.backend else BACKENDS
     report = run_stress(
-        args.episodes, args.obstacles, args.seed, backends, progress=not args.no_progress
+        args.episodes,
+        args.obstacles,
+        args.seed,
+        backends,
+        progress=not args.no_progress,
+        self_contact=args.self_contact,
     )
     print(_write_json(report, args.json))
     return 0

@@ -291,6 +291,70 @@ def swept_depth(
     return worst
 
 
+SELF_SKIP = 3
+"""Self-contact: segment ends this many segments apart or more along the chain keep
+``2 r_r`` between them (the vine's own body is an obstacle for the rest of it). Ends one
+or two segments apart are at most two segment lengths apart along the body, and the
+tip's end one full segment and a partial one from the end two before it: on a straight
+vine they lie closer than ``2 r_r`` without any contact."""
+
+
+def _pairs(n: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Index pairs ``(i, j)``, ``j - i >= SELF_SKIP``, of ``n`` points."""
+    i, j = np.triu_indices(n, SELF_SKIP)
+    return i, j
+
+
+def self_depth(points: NDArray[np.float64], robot_radius: float) -> float:
+    """How far two segment ends overlap at most (self-contact; m, <= 0 when none do).
+
+    ``2 r_r - |p_i - p_j|`` over the ends ``points[1:]`` at least :data:`SELF_SKIP`
+    segments apart (the base, ``points[0]``, carries no contact sphere).
+    """
+    ends = points[1:]
+    i, j = _pairs(ends.shape[0])
+    if i.size == 0:
+        return -math.inf
+    d = np.hypot(ends[i, 0] - ends[j, 0], ends[i, 1] - ends[j, 1])
+    return float(2.0 * robot_radius - d.min())
+
+
+def self_swept_depth(
+    p0: NDArray[np.float64], p1: NDArray[np.float64], robot_radius: float
+) -> float:
+    """:func:`swept_depth` of the vine through itself between two states (m; <= 0: none).
+
+    The relative straight path of every pair of segment ends ``SELF_SKIP`` or more apart
+    (``p0[1:]``, ``p1[1:]``, the same ends), against the safe distance ``2 r_r``.
+    """
+    a, b = p0[1:], p1[1:]
+    i, j = _pairs(min(a.shape[0], b.shape[0]))
+    if i.size == 0:
+        return 0.0
+    return swept_depth(
+        a[i] - a[j], b[i] - b[j], np.zeros((1, 2)), np.array([2.0 * robot_radius]), robot_radius
+    )
+
+
+def body_circles(
+    points: NDArray[np.float64], heading: float, robot_radius: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The vine's own body as circles its tip must not grow into (self-contact).
+
+    The segment ends :data:`SELF_SKIP` or more segments behind the tip (``points[-1]``),
+    each with the safe radius ``2 r_r``, but those wholly behind the tip (farther behind
+    its ``heading`` than ``2 r_r``): a growth step turns the tip by far less than a
+    right angle, so its path never enters them.
+    """
+    body = points[1 : points.shape[0] - SELF_SKIP]
+    if body.shape[0] == 0:
+        return np.zeros((0, 2)), np.zeros(0)
+    reach = 2.0 * robot_radius
+    h = np.array([math.cos(heading), math.sin(heading)])
+    ahead = (body - points[-1]) @ h > -reach
+    return body[ahead], np.full(int(np.count_nonzero(ahead)), reach)
+
+
 ACCEPT_DEPTH = 5e-4
 """A sliding increment whose settle leaves a segment end deeper than this inside an
 obstacle (m), or does not converge, is undone and tried at half the length."""
@@ -391,6 +455,10 @@ def grow_step(
 
 __all__ = [
     "CONTACT_TOL",
+    "SELF_SKIP",
+    "body_circles",
+    "self_depth",
+    "self_swept_depth",
     "GrowthModel",
     "GrowthStep",
     "SettleInfo",

@@ -24,6 +24,7 @@ from vine_mujoco.config.physical import (
     VineConfig,
     check_backend,
     check_obstacles,
+    check_self_contact,
 )
 
 DISTANCE_REWARDS = ("paper", "potential")
@@ -192,8 +193,13 @@ class NavConfig:
     """Physical parameters; ``vine.max_length`` is set to ``s_max``."""
     sim: SimConfig = field(default_factory=SimConfig)
     """Numerical settings of the MuJoCo backend's quasi-static solver."""
+    self_contact: bool = False
+    """The vine's own laid body is an obstacle for the rest of it (both backends; see
+    :mod:`vine_mujoco.config.growth`). Off, as in the paper's model: the vine then passes
+    through itself (a loop at kappa = 2 1/m closes at s = pi m)."""
 
     def __post_init__(self) -> None:
+        check_self_contact(self.self_contact, "ends")
         for name in ("s_max", "kappa_max", "growth_rate", "curvature_rate", "dt", "d_max"):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         for name in ("goal_weight", "distance_weight"):

@@ -14,9 +14,10 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from vine_mujoco.config.growth import self_depth
 from vine_mujoco.config.physical import Obstacle
 from vine_mujoco.config.task import NavConfig
-from vine_mujoco.reference.kinematics import planar_inverse
+from vine_mujoco.reference.kinematics import planar_inverse, planar_tip
 
 NEAR_BASE_X = (0.0, 1.0)
 """x range of near-base goals (m)."""
@@ -33,12 +34,23 @@ _PROBE_OFFSETS = [(0.0, 0.0)] + [
 ]
 
 
+def _arc_clear_of_itself(s: float, kappa: float, c: NavConfig) -> bool:
+    """Whether the free arc (s, kappa) keeps its segment ends ``2 r_r`` apart (Eq. 2)."""
+    e = c.vine.segment_length
+    arcs = np.append(np.arange(1, math.ceil(s / e - 1e-9)) * e, s)
+    ends = np.vstack([np.zeros((1, 2)), planar_tip(arcs, kappa)])
+    return self_depth(ends, c.vine.robot_radius) <= 1e-9
+
+
 def _arc_reaches(x: float, y: float, c: NavConfig) -> bool:
     """Whether the tip of an arc with s in [s0, s_max], |kappa| <= kappa_max is at (x, y).
 
     The circle through the base tangent to +x and through (x, y) fixes kappa (Eq. 1-2,
     inverted by :func:`planar_inverse`); its first pass has length s, and each further
-    loop adds ``2 pi / |kappa|``.
+    loop adds ``2 pi / |kappa|``. With ``self_contact`` a loop closes on the vine's own
+    body: only first passes whose segment ends keep ``2 r_r`` apart count (coiled
+    shapes, which steering a grown vine into its own body makes, are not arcs: the
+    planner's "reachable" finds them, this sampler does not).
     """
     try:
         s, k = planar_inverse(x, y)
@@ -46,6 +58,8 @@ def _arc_reaches(x: float, y: float, c: NavConfig) -> bool:
         return False
     if abs(k) > c.kappa_max:
         return False
+    if c.self_contact:
+        return c.s0 <= s <= c.s_max and _arc_clear_of_itself(s, k, c)
     if s >= c.s0 or k == 0.0:
         return c.s0 <= s <= c.s_max
     loop = 2.0 * math.pi / abs(k)

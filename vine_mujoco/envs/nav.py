@@ -42,7 +42,9 @@ class _AnalyticBackend:
     """The paper's models (:class:`AnalyticVine`): closed form, the optimiser in contact."""
 
     def __init__(self, cfg: NavConfig, obstacles: tuple[Obstacle, ...]) -> None:
-        self.vine = AnalyticVine(cfg.vine, obstacles, length=cfg.s0, kappa=cfg.kappa0)
+        self.vine = AnalyticVine(
+            cfg.vine, obstacles, length=cfg.s0, kappa=cfg.kappa0, self_contact=cfg.self_contact
+        )
         self.substeps = 0  # no physics substeps: closed form or optimisations
         self.settled = True  # whether the last step's solves converged
         self.blocked = False  # whether the last step's growth was cut short
@@ -80,7 +82,14 @@ class _MujocoBackend:
     """The MuJoCo vine (:class:`VineSim`)."""
 
     def __init__(self, cfg: NavConfig, obstacles: tuple[Obstacle, ...]) -> None:
-        self.sim = VineSim(cfg.vine, obstacles, length=cfg.s0, kappa=cfg.kappa0, sim=cfg.sim)
+        self.sim = VineSim(
+            cfg.vine,
+            obstacles,
+            length=cfg.s0,
+            kappa=cfg.kappa0,
+            sim=cfg.sim,
+            self_contact=cfg.self_contact,
+        )
         self.substeps = 0  # MuJoCo substeps of the last step's settles
         self.settled = True  # whether they converged within SimConfig.max_substeps
         self.blocked = False  # whether the last step's growth was cut short
@@ -218,7 +227,10 @@ class VineNavEnv(gym.Env):
       backend a continuation without jumps; the paper's scenes and the shipped agents'
       episodes are unchanged (tested); 0.4 added ``action_space="continuous"`` (the
       discrete default unchanged), ``observation="goal"`` (a goal-conditioned
-      mapping with ``compute_reward``, for HER) and ``success_terminates``.
+      mapping with ``compute_reward``, for HER) and ``success_terminates``; 0.5 added
+      ``self_contact`` (off by default), judged the friction cone by the tip's tangent
+      on MuJoCo as on the analytic model, and let the analytic backend snap off an
+      obstacle onto its free arc.
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both

@@ -36,12 +36,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import Obstacle, SimConfig, VineConfig, check_positive, segments_for_length
+from vine_mujoco.config.growth import SELF_SKIP
 from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.physical import check_contact
 
 # Stiffness that holds an inactive (zero-length) joint at 0; it does no work on the shape.
 _LOCK_STIFFNESS_FACTOR = 1.0
 _OBSTACLE_HALF_HEIGHT = 0.3
+SELF_BIT = 4
+"""Collision bit of the contact spheres' self-contact (segments: 1 / 2, obstacles: 2 / 1)."""
 """Collision geometry of the segments; the names match the reference's constraint forms."""
 # MuJoCo rejects zero-size capsules; an exported inactive segment is this short.
 _MIN_HALF_LENGTH = 1e-6
@@ -171,6 +174,7 @@ def build_spec(
     for_export: bool = False,
     contact: str = "ends",
     n_pool: int | None = None,
+    self_contact: bool = False,
 ) -> mujoco.MjSpec:
     """Build the MjSpec of a vine of ``length`` with target curvature ``kappa_target``.
 
@@ -187,12 +191,18 @@ def build_spec(
         for_export: Make inactive segments non-colliding in the file itself (a
             compiled model keeps them collidable so that they can be activated).
         n_pool: Pool size (segments); default ``vine.max_segments``.
+        self_contact: The contact spheres collide with each other too (collision bit
+            :data:`SELF_BIT`), except those of segments fewer than
+            :data:`~vine_mujoco.config.growth.SELF_SKIP` apart (parent and child are
+            MuJoCo's own filter; ``exclude`` pairs the rest). ``contact="ends"`` only.
 
     Returns:
         The spec; compile it with ``spec.compile()``.
     """
     sim = sim if sim is not None else SimConfig()
     check_contact(contact)
+    if self_contact and contact != "ends":
+        raise ValueError(f"self_contact needs contact='ends', got contact={contact!r}")
     spec = mujoco.MjSpec.from_string(base_xml())
     spec.compiler.degree = False
     spec.option.timestep = sim.timestep
@@ -276,12 +286,19 @@ def build_spec(
                 size=[vine.robot_radius, 0.0, 0.0],
                 group=3,
             )
+            if self_contact:
+                collider.contype = collider.contype | SELF_BIT
+                collider.conaffinity = collider.conaffinity | SELF_BIT
         if not params.active[i] and for_export:
             # An inactive segment is a zero-length capsule hidden inside the tip's cap;
             # in a file meant for the viewer it must not collide either.
             collider.contype = 0
             collider.conaffinity = 0
         parent = body
+    if self_contact:  # ends fewer than SELF_SKIP segments apart never meet
+        for i in range(n_pool):
+            for j in range(i + 2, min(i + SELF_SKIP, n_pool)):
+                spec.add_exclude(bodyname1=f"segment_{i}", bodyname2=f"segment_{j}")
     tip = parent.add_body(name="tip", pos=[tip_offset, 0.0, 0.0])
     tip.add_site(name="tip", size=[0.5 * vine.robot_radius, 0, 0], rgba=[1, 1, 0, 1])
     tip.add_camera(
@@ -331,6 +348,7 @@ def export_model(
     qpos: NDArray | None = None,
     sim: SimConfig | None = None,
     contact: str = "ends",
+    self_contact: bool = False,
 ) -> Path:
     """Write a standalone MJCF file for MuJoCo's viewer and return its path.
 
@@ -339,7 +357,15 @@ def export_model(
     keyframe ``current``.
     """
     spec = build_spec(
-        vine, obstacles, length, kappa_target, sim, qpos=qpos, for_export=True, contact=contact
+        vine,
+        obstacles,
+        length,
+        kappa_target,
+        sim,
+        qpos=qpos,
+        for_export=True,
+        contact=contact,
+        self_contact=self_contact,
     )
     spec.compile()
     return write_text(path, spec.to_xml(), name="export-model")

@@ -67,8 +67,21 @@ from vine_mujoco.config import (
     check_positive,
     segments_for_length,
 )
-from vine_mujoco.config.growth import GrowthStep, SettleInfo, deepest, grow_step
-from vine_mujoco.config.physical import check_contact, check_obstacles, contact_record
+from vine_mujoco.config.growth import (
+    SELF_SKIP,
+    GrowthStep,
+    SettleInfo,
+    body_circles,
+    deepest,
+    grow_step,
+    self_depth,
+)
+from vine_mujoco.config.physical import (
+    check_contact,
+    check_obstacles,
+    check_self_contact,
+    contact_record,
+)
 from vine_mujoco.physics.libmujoco import warn_python_loop
 from vine_mujoco.physics.mjcf import export_model
 from vine_mujoco.physics.stage import Chain, Stage, chain_constants, compile_stage
@@ -103,6 +116,11 @@ class VineSim:
             obstacle hand the contact from one capsule to the next across the shared
             joint, which makes settling chatter (about 10x more substeps), so the
             paper's form is the default.
+        self_contact: The vine's own laid body is an obstacle for the rest of it:
+            segment ends :data:`~vine_mujoco.config.growth.SELF_SKIP` or more segments
+            apart keep ``2 r_r`` between them (MuJoCo contacts between the spheres, the
+            settle's conservative advancement, and the tip-growth rule's circles).
+            Off by default, as in the paper's model. Needs ``contact="ends"``.
 
     Example:
         >>> sim = VineSim(length=1.0, kappa=0.0)
@@ -113,6 +131,8 @@ class VineSim:
     """Physical parameters."""
     contact: str
     """Collision geometry, ``"ends"`` or ``"chords"``."""
+    self_contact: bool
+    """Whether the vine collides with itself."""
     sim_config: SimConfig
     """Numerical settings."""
     obstacles: tuple[Obstacle, ...]
@@ -144,9 +164,11 @@ class VineSim:
         kappa: float = 0.0,
         sim: SimConfig | None = None,
         contact: str = "ends",
+        self_contact: bool = False,
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
         self.contact = check_contact(contact)
+        self.self_contact = check_self_contact(self_contact, self.contact)
         self.sim_config = sim if sim is not None else SimConfig()
         self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
         self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
@@ -179,7 +201,9 @@ class VineSim:
             return current
         stage = self._stages.get(n_pool)
         if stage is None:
-            stage = compile_stage(self.vine, self.obstacles, self.sim_config, self.contact, n_pool)
+            stage = compile_stage(
+                self.vine, self.obstacles, self.sim_config, self.contact, n_pool, self.self_contact
+            )
             self._stages[n_pool] = stage
         self._stage = stage
         stage.clear()
@@ -240,10 +264,15 @@ class VineSim:
         return self.settle()
 
     def _check_start_clear(self) -> None:
-        """Raise if the free arc the vine starts on cuts into an obstacle."""
+        """Raise if the free arc the vine starts on cuts into an obstacle (or itself)."""
+        pts = self.points()
+        if self.self_contact and self_depth(pts, self.vine.robot_radius) > 1e-9:
+            raise ValueError(
+                f"the initial vine (length {self._length} m, kappa {self._kappa} 1/m) "
+                "intersects itself (self_contact); start shorter or straighter"
+            )
         if not self.obstacles:
             return
-        pts = self.points()
         a, b = pts[:-1], pts[1:]
         ab = b - a
         for k, ob in enumerate(self.obstacles):
@@ -362,6 +391,8 @@ class VineSim:
             st.oreach,
             cfg.max_penetration,
             self.contact == "chords",
+            2.0 * self.vine.robot_radius if self.self_contact else 0.0,
+            SELF_SKIP,
             *st.work,
         )
         if st.direct is not None and log is None:
@@ -439,12 +470,25 @@ class VineSim:
         )
 
     def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """The obstacles' centres and safe radii (``GrowthModel.circles``)."""
-        return self._centers, self._reach
+        """The obstacles' centres and safe radii (``GrowthModel.circles``).
+
+        With self-contact, the body's own circles too (:func:`body_circles`).
+        """
+        if not self.self_contact:
+            return self._centers, self._reach
+        c, r = body_circles(self.points(), self.push_heading(), self.vine.robot_radius)
+        return np.vstack([self._centers, c]), np.concatenate([self._reach, r])
 
     def penetration(self) -> float:
-        """The deepest a segment end lies in an obstacle (``GrowthModel.penetration``, m)."""
-        return deepest(self.points()[1:], self._centers, self._reach)
+        """The deepest a segment end lies in an obstacle (``GrowthModel.penetration``, m).
+
+        With self-contact, or in another segment end's sphere (:func:`self_depth`).
+        """
+        pts = self.points()
+        depth = deepest(pts[1:], self._centers, self._reach)
+        if self.self_contact:
+            depth = max(depth, self_depth(pts, self.vine.robot_radius))
+        return depth
 
     def growth_path(self, ds: float) -> NDArray[np.float64]:
         """The points the tip passes growing by ``ds`` with the body as it is (from the tip).
@@ -544,8 +588,9 @@ class VineSim:
     def contacts(self) -> list[dict]:
         """Active contacts, with the analytic model's keys (``contact_record``).
 
-        Keys: ``segment``, ``obstacle``, ``distance_m``, ``point``, ``normal_force_N``;
-        ``segment`` i touches with its end (``contact="ends"``) or its capsule.
+        Keys: ``segment``, ``obstacle``, ``with_segment``, ``distance_m``, ``point``,
+        ``normal_force_N``; ``segment`` i touches with its end (``contact="ends"``) or
+        its capsule; a self-contact has ``obstacle`` None and ``with_segment`` j.
         """
         m, d = self.model, self.data
         if not self._contacts_current:
@@ -568,15 +613,16 @@ class VineSim:
             strict=True,
         )
         for (g1, g2), dist, point, adr in rows:
-            seg = seg_of.get(g1, seg_of.get(g2))
-            ob = ob_of.get(g1, ob_of.get(g2))
-            if seg is None or ob is None:
-                continue
             # Frictionless contacts (condim 1): one constraint row each, whose force is
             # the normal force (what mj_contactForce returns first; tested).
-            out.append(
-                contact_record(seg, ob, dist, point, float(efc_force[adr]) if adr >= 0 else 0.0)
-            )
+            force = float(efc_force[adr]) if adr >= 0 else 0.0
+            seg = seg_of.get(g1, seg_of.get(g2))
+            ob = ob_of.get(g1, ob_of.get(g2))
+            if seg is not None and ob is not None:
+                out.append(contact_record(seg, ob, dist, point, force))
+            elif g1 in seg_of and g2 in seg_of:  # self-contact, between two spheres
+                a, b = sorted((seg_of[g1], seg_of[g2]))
+                out.append(contact_record(a, None, dist, point, force, with_segment=b))
         return out
 
     def warnings(self) -> dict[str, int]:
@@ -599,6 +645,7 @@ class VineSim:
                 qpos=np.pad(self.joint_angles(), (0, self.vine.max_segments - self.n_segments)),
                 sim=self.sim_config,
                 contact=self.contact,
+                self_contact=self.self_contact,
             )
         )
 

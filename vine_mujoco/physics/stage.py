@@ -122,10 +122,18 @@ def compile_stage(
     sim: SimConfig,
     contact: str,
     n_pool: int,
+    self_contact: bool = False,
 ) -> Stage:
     """Build and compile the ``n_pool``-segment model and look up its elements by name."""
     spec = build_spec(
-        vine, obstacles, vine.segment_length, 0.0, sim, contact=contact, n_pool=n_pool
+        vine,
+        obstacles,
+        vine.segment_length,
+        0.0,
+        sim,
+        contact=contact,
+        n_pool=n_pool,
+        self_contact=self_contact,
     )
     m = spec.compile()
     data = mujoco.MjData(m)

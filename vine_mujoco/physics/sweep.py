@@ -96,6 +96,50 @@ def _depths(
 
 
 @njit(cache=True)
+def _pair_depths(
+    p0: NDArray,
+    p1: NDArray,
+    n: int,
+    start: NDArray,
+    self_reach: float,
+    self_skip: int,
+    new: NDArray,
+    end: NDArray,
+) -> None:
+    """Merge the vine's own pairs into ``new`` and ``end`` (self-contact, segment ends).
+
+    For each pair of segment ends ``self_skip`` or more apart along the chain, as
+    :func:`_depths` does for an obstacle: the closest approach of their relative straight
+    path to the safe distance ``self_reach`` (``2 r_r``), or, for a pair that starts
+    closer (``start < 0``, held by MuJoCo's contact), its end depth less its start depth,
+    in ``end`` too: a tight coil presses pairs deeper than ``max_penetration`` at rest,
+    and a pair that stays where it started must not make every cut-back fail.
+    """
+    for i in range(n):
+        for j in range(i + self_skip, n):
+            rx = p0[i, 0] - p0[j, 0]
+            ry = p0[i, 1] - p0[j, 1]
+            dx = (p1[i, 0] - p1[j, 0]) - rx
+            dy = (p1[i, 1] - p1[j, 1]) - ry
+            e = math.hypot(rx + dx, ry + dy) - self_reach
+            if start[i, j] < 0.0:
+                d = e - start[i, j]
+                e = d  # judged against where it started: the cut-back lands it within pen
+            else:
+                dd = dx * dx + dy * dy + 1e-300
+                t = min(max(-(rx * dx + ry * dy) / dd, 0.0), 1.0)
+                d = math.hypot(rx + t * dx, ry + t * dy) - self_reach
+            if d < new[i]:
+                new[i] = d
+            if d < new[j]:
+                new[j] = d
+            if e < end[i]:
+                end[i] = e
+            if e < end[j]:
+                end[j] = e
+
+
+@njit(cache=True)
 def check_substep(
     q_start: NDArray,
     qpos: NDArray,
@@ -109,6 +153,8 @@ def check_substep(
     reach: NDArray,
     max_penetration: float,
     chords: bool,
+    self_reach: float,
+    self_skip: int,
     w0: NDArray,
     w1: NDArray,
     valid: NDArray,
@@ -128,6 +174,10 @@ def check_substep(
         reach: Safe radii ``r_o + r_r`` (m).
         max_penetration: Deepest new penetration a substep may make (m).
         chords: Whether chord midpoints are collision points too.
+        self_reach: Self-contact: the distance ``2 r_r`` that segment ends ``self_skip``
+            or more apart along the chain keep (:func:`_pair_depths`); 0: off. Segment
+            ends only (``chords`` false).
+        self_skip: See ``self_reach``.
         w0: Workspace, at least ``(2 n, 2)``: the collision points at ``q_start`` when
             ``valid[0]`` is 1 (then not recomputed); on return, those at ``qpos`` when
             ``valid[0]`` is 1 again.
@@ -161,18 +211,31 @@ def check_substep(
     for k in range(n_obs):
         for i in range(n_pts):
             start[k, i] = math.hypot(p0[i, 0] - cx[k], p0[i, 1] - cy[k]) - reach[k]
+    selfc = self_reach > 0.0
+    pair0 = np.empty((n, n) if selfc else (0, 0))
+    if selfc:
+        for i in range(n):
+            for j in range(i + self_skip, n):
+                pair0[i, j] = math.hypot(p0[i, 0] - p0[j, 0], p0[i, 1] - p0[j, 1]) - self_reach
     if not chords:
         near = False
         c1 = 0.0  # sum_{j <= i} dq_j
         c2 = 0.0  # sum_{j <= i} dq_j s_j
+        bounds = np.empty(n)
         for i in range(n):
             dq = abs(qpos[q0 + i] - q_start[q0 + i])
             c1 += dq
             c2 += dq * s_joint[i]
             bound = s_end[i] * c1 - c2 + max_penetration
+            bounds[i] = bound
             for k in range(n_obs):
                 if 0.0 < start[k, i] < bound:
                     near = True
+        if selfc and not near:  # two ends approach by at most the sum of their bounds
+            for i in range(n):
+                for j in range(i + self_skip, n):
+                    if 0.0 < pair0[i, j] < bounds[i] + bounds[j]:
+                        near = True
         if not near:
             return NOT_NEAR
     p1 = w1[:n_pts]
@@ -180,6 +243,8 @@ def check_substep(
     end = np.empty(n_pts)
     chain_points(qpos, q0, edges, chords, p1)
     _depths(p0, p1, start, cx, cy, reach, new, end)
+    if selfc:
+        _pair_depths(p0, p1, n, pair0, self_reach, self_skip, new, end)
     i = int(np.argmin(new))
     if new[i] >= -max_penetration:
         p0[:] = p1  # the points at qpos, where the next substep starts
@@ -190,9 +255,15 @@ def check_substep(
     target = -0.5 * pen
     end_lo = np.empty(n_pts)  # end clearances at the fraction lo
     for j in range(n_pts):
-        end_lo[j] = start[0, j]
-        for k in range(1, n_obs):
+        end_lo[j] = math.inf
+        for k in range(n_obs):
             end_lo[j] = min(end_lo[j], start[k, j])
+    if selfc:
+        for i in range(n):
+            for j in range(i + self_skip, n):
+                at0 = max(pair0[i, j], 0.0)  # a pair starting inside: 0 (see _pair_depths)
+                end_lo[i] = min(end_lo[i], at0)
+                end_lo[j] = min(end_lo[j], at0)
     lo, hi = 0.0, 1.0
     f_lo, f_hi = end_lo[i] - target, end[i] - target
     side = 0
@@ -205,6 +276,8 @@ def check_substep(
             qpos[j] = q_start[j] + mid * (q_to[j] - q_start[j])
         chain_points(qpos, q0, edges, chords, p1)
         _depths(p0, p1, start, cx, cy, reach, new, end)
+        if selfc:
+            _pair_depths(p0, p1, n, pair0, self_reach, self_skip, new, end)
         worst = int(np.argmin(new))
         if new[worst] < -pen and worst != i:
             i = worst  # another point goes too deep first: land that one
@@ -258,6 +331,8 @@ def after_substep(
     reach: NDArray,
     max_penetration: float,
     chords: bool,
+    self_reach: float,
+    self_skip: int,
     w0: NDArray,
     w1: NDArray,
     valid: NDArray,
@@ -286,7 +361,7 @@ def after_substep(
         :data:`CONTINUE`, :data:`SETTLED` or :data:`STUCK`.
     """
     near = False
-    if cx.size > 0:
+    if cx.size > 0 or self_reach > 0.0:
         status = check_substep(
             q_start,
             qpos,
@@ -300,6 +375,8 @@ def after_substep(
             reach,
             max_penetration,
             chords,
+            self_reach,
+            self_skip,
             w0,
             w1,
             valid,
@@ -360,6 +437,8 @@ def settle_substeps(
     reach: NDArray,
     max_penetration: float,
     chords: bool,
+    self_reach: float,
+    self_skip: int,
     w0: NDArray,
     w1: NDArray,
     valid: NDArray,
@@ -396,6 +475,8 @@ def settle_substeps(
         reach: Safe radii ``r_o + r_r`` (m).
         max_penetration: Deepest new penetration a substep may make (m).
         chords: Whether chord midpoints are collision points too.
+        self_reach: Self-contact distance ``2 r_r`` (0: off; :func:`check_substep`).
+        self_skip: Segment ends this many apart or more keep it.
         w0: Workspace of :func:`check_substep`.
         w1: Workspace of :func:`check_substep`.
         valid: Its flag, stuck count and cut-back flag (reset here).
@@ -430,6 +511,8 @@ def settle_substeps(
             reach,
             max_penetration,
             chords,
+            self_reach,
+            self_skip,
             w0,
             w1,
             valid,

@@ -39,7 +39,13 @@ from scipy.optimize import minimize
 from threadpoolctl import ThreadpoolController
 
 from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig, check_finite, check_positive
-from vine_mujoco.config.physical import CONTACT_FORMS, check_contact, contact_record
+from vine_mujoco.config.growth import SELF_SKIP
+from vine_mujoco.config.physical import (
+    CONTACT_FORMS,
+    check_contact,
+    check_self_contact,
+    contact_record,
+)
 from vine_mujoco.reference.kinematics import planar_tip
 
 _BLAS: list[ThreadpoolController] = []
@@ -57,6 +63,12 @@ def _one_blas_thread():
         _BLAS.append(ThreadpoolController())
     return _BLAS[0].limit(limits=1, user_api="blas")
 
+
+SELF_MARGIN = 0.2
+"""Self-contact: pairs of segment ends closer than ``2 r_r`` plus this (m, about) at the
+warm start or on the free arc are constraints of the solve from the start."""
+SELF_ROUNDS = 4
+"""Most solves of one self-contact problem (each adds the pairs the last one violated)."""
 
 # Below this |u| = |kappa delta| the closed forms of the arc derivatives lose digits;
 # their Taylor series (to u^4, error below u^6 / 5000) are used instead.
@@ -195,6 +207,12 @@ class InteractionModel:
         vine: Physical parameters (gamma1, gamma2, robot radius).
         contact: ``"ends"`` (the paper's Eq. 4) or ``"chords"`` (closest point of
             each chord, as MuJoCo capsules).
+        self_contact: Also keep segment ends
+            :data:`~vine_mujoco.config.growth.SELF_SKIP` or more apart ``2 r_r`` apart
+            (the vine's own body as an obstacle; ``contact="ends"`` only). Of their
+            N^2 / 2 pairs SLSQP sees those within :data:`SELF_MARGIN` of touching at the
+            warm start or on the free arc, and any pair its answer violates is added
+            and the solve repeated (up to :data:`SELF_ROUNDS` times).
     """
 
     def __init__(
@@ -204,8 +222,10 @@ class InteractionModel:
         obstacles: Sequence[Obstacle] = (),
         vine: VineConfig | None = None,
         contact: str = "chords",
+        self_contact: bool = False,
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
+        self.self_contact = check_self_contact(self_contact, contact)
         self.length = check_positive("length", length)
         if int(n_segments) != n_segments or n_segments < 1:
             raise ValueError(f"n_segments must be an integer >= 1, got {n_segments!r}")
@@ -219,6 +239,10 @@ class InteractionModel:
         self._safe = np.array(
             [o.radius + self.vine.robot_radius for o in self.obstacles], dtype=float
         )
+        # self-contact: every pair of segment ends (point indices) SELF_SKIP or more apart
+        i, j = np.triu_indices(self.n, SELF_SKIP) if self.self_contact else ([], [])
+        self._all_pairs = (np.asarray(i, dtype=int) + 1, np.asarray(j, dtype=int) + 1)
+        self._pairs = (self._all_pairs[0][:0], self._all_pairs[1][:0])  # those SLSQP sees
 
     # --- constraint values ---------------------------------------------------------
     def _clearance(self, points: NDArray) -> tuple[NDArray, NDArray, NDArray]:
@@ -241,9 +265,37 @@ class InteractionModel:
         return q, t, np.arange(self.n)
 
     def constraint_values(self, kappas: NDArray) -> NDArray:
-        """Scaled constraint values ``(|q - c|^2 - rho^2) / (2 rho)`` (>= 0 feasible), metres."""
+        """Scaled constraint values ``(|q - c|^2 - rho^2) / (2 rho)`` (>= 0 feasible), metres.
+
+        With self-contact, every pair's ``(|p_i - p_j|^2 - (2 r_r)^2) / (4 r_r)`` follows.
+        """
         points, _ = segment_ends(kappas, self.delta)
-        return self._values(points).ravel()
+        vals = self._values(points).ravel()
+        if self.self_contact:
+            vals = np.concatenate([vals, self._pair_values(points, self._all_pairs)])
+        return vals
+
+    def _pair_values(self, points: NDArray, pairs: tuple[NDArray, NDArray]) -> NDArray:
+        d = points[pairs[0]] - points[pairs[1]]
+        rho = 2.0 * self.vine.robot_radius
+        return (np.sum(d * d, axis=1) - rho * rho) / (2.0 * rho)
+
+    def _near_pairs(self, kappas: NDArray) -> tuple[NDArray, NDArray]:
+        """The pairs within :data:`SELF_MARGIN` of touching for the curvatures ``kappas``."""
+        points, _ = segment_ends(kappas, self.delta)
+        near = self._pair_values(points, self._all_pairs) < SELF_MARGIN
+        return self._all_pairs[0][near], self._all_pairs[1][near]
+
+    def _add_pairs(self, more: tuple[NDArray, NDArray]) -> bool:
+        """Add pairs to those SLSQP sees; whether any was new."""
+        n1 = self.n + 1
+        old = set((self._pairs[0] * n1 + self._pairs[1]).tolist())
+        new = sorted(old | set((more[0] * n1 + more[1]).tolist()))
+        if len(new) == len(old):
+            return False
+        codes = np.array(new, dtype=int)
+        self._pairs = (codes // n1, codes % n1)
+        return True
 
     def _values(self, points: NDArray) -> NDArray:
         q, _, _ = self._clearance(points)
@@ -265,15 +317,23 @@ class InteractionModel:
             ja = np.einsum("omk,mkn->omn", grad_dir * (1.0 - t)[..., None], jp[:-1])
             jb = np.einsum("omk,mkn->omn", grad_dir * t[..., None], jp[1:])
             jac = ja + jb
-        return vals.ravel(), jac.reshape(-1, self.n)
+        vals, jac = vals.ravel(), jac.reshape(-1, self.n)
+        if self.self_contact and self._pairs[0].size:
+            i, j = self._pairs
+            d = points[i] - points[j]
+            rho = 2.0 * self.vine.robot_radius
+            pair_vals = (np.sum(d * d, axis=1) - rho * rho) / (2.0 * rho)
+            pair_jac = np.einsum("pk,pkn->pn", d / rho, jp[i] - jp[j])
+            vals = np.concatenate([vals, pair_vals])
+            jac = np.vstack([jac, pair_jac])
+        return vals, jac
 
     # --- solving ---------------------------------------------------------------------
     def free_feasible(self, kappa_target: float) -> bool:
         """Whether the unconstrained minimiser (all kappa_i = kappa_t) is feasible."""
-        if not self.obstacles:
+        if not self.obstacles and not self.self_contact:
             return True
-        points, _ = segment_ends(np.full(self.n, kappa_target), self.delta)
-        return bool(np.all(self._values(points) >= 0.0))
+        return bool(np.all(self.constraint_values(np.full(self.n, kappa_target)) >= 0.0))
 
     def solve(
         self,
@@ -302,7 +362,9 @@ class InteractionModel:
         kt = check_finite("kappa_target", kappa_target)
         free = np.full(self.n, kt)
         warm_free = (
-            x0 is None or not self.obstacles or bool(np.all(self.constraint_values(x0) > 1e-9))
+            x0 is None
+            or not (self.obstacles or self.self_contact)
+            or bool(np.all(self.constraint_values(x0) > 1e-9))
         )
         if free_shortcut and warm_free and self.free_feasible(kt):
             return self._result(free, kt, iterations=0, success=True)
@@ -329,21 +391,35 @@ class InteractionModel:
                 hit = cache["last"]
             return hit[1], hit[2]
 
-        with _one_blas_thread():
-            res = minimize(
-                fun,
-                x0,
-                jac=True,
-                method="SLSQP",
-                constraints=[
-                    {
-                        "type": "ineq",
-                        "fun": lambda k: cons_pair(k)[0],
-                        "jac": lambda k: cons_pair(k)[1],
-                    }
-                ],
-                options={"maxiter": maxiter, "ftol": ftol},
-            )
+        constraints = [
+            {
+                "type": "ineq",
+                "fun": lambda k: cons_pair(k)[0],
+                "jac": lambda k: cons_pair(k)[1],
+            }
+        ]
+        if self.self_contact:  # the pairs near touching at the start or on the free arc
+            self._pairs = (self._all_pairs[0][:0], self._all_pairs[1][:0])
+            self._add_pairs(self._near_pairs(x0))
+            self._add_pairs(self._near_pairs(free))
+        for _ in range(SELF_ROUNDS if self.self_contact else 1):
+            cache.clear()
+            has = bool(self.obstacles) or (self.self_contact and self._pairs[0].size > 0)
+            with _one_blas_thread():
+                res = minimize(
+                    fun,
+                    x0,
+                    jac=True,
+                    method="SLSQP",
+                    constraints=constraints if has else [],
+                    options={"maxiter": maxiter, "ftol": ftol},
+                )
+            # a pair SLSQP did not see but its answer violates: add it (and its near ones)
+            if not (self.self_contact and np.any(self.constraint_values(res.x) < -1e-6)):
+                break
+            if not self._add_pairs(self._near_pairs(res.x)):
+                break
+            x0 = res.x
         # SLSQP's status 8 ("positive directional derivative in line search") is its
         # precision floor near the optimum: accepted when the result is feasible.
         feasible = bool(np.all(self.constraint_values(res.x) >= -1e-6))
@@ -355,6 +431,15 @@ class InteractionModel:
     ) -> InteractionResult:
         points, _ = segment_ends(kappas, self.delta)
         contacts = []
+        if self.self_contact:
+            i, j = self._all_pairs
+            vals = self._pair_values(points, self._all_pairs)
+            for a, b in zip(i[vals < 1e-6], j[vals < 1e-6], strict=True):
+                gap = float(np.hypot(*(points[a] - points[b]))) - 2.0 * self.vine.robot_radius
+                mid = 0.5 * (points[a] + points[b])
+                contacts.append(
+                    contact_record(a - 1, None, gap, (mid[0], mid[1]), with_segment=b - 1)
+                )
         if self.obstacles:
             q, _, _ = self._clearance(points)
             diff = q - self._centers[:, None, :]

@@ -28,8 +28,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import Obstacle, VineConfig, check_finite, segments_for_length
-from vine_mujoco.config.growth import GrowthStep, SettleInfo, deepest, grow_step, swept_depth
-from vine_mujoco.config.physical import check_obstacles
+from vine_mujoco.config.growth import (
+    GrowthStep,
+    SettleInfo,
+    body_circles,
+    deepest,
+    grow_step,
+    self_depth,
+    self_swept_depth,
+    swept_depth,
+)
+from vine_mujoco.config.physical import check_obstacles, check_self_contact
 from vine_mujoco.reference.interaction import InteractionModel, backbone_at, segment_ends
 from vine_mujoco.reference.kinematics import planar_tip
 
@@ -65,6 +74,10 @@ class AnalyticVine:
         obstacles: Circular obstacles as :class:`Obstacle` or ``(x, y, r)`` triples.
         length: Initial length (m).
         kappa: Initial target curvature (1/m).
+        self_contact: The vine's own body is an obstacle for the rest of it (segment
+            ends :data:`~vine_mujoco.config.growth.SELF_SKIP` or more apart keep
+            ``2 r_r``; :class:`InteractionModel`'s ``self_contact``). Off by default, as
+            in the paper's model.
     """
 
     def __init__(
@@ -73,8 +86,10 @@ class AnalyticVine:
         obstacles: Sequence[Obstacle | Sequence[float]] = (),
         length: float = 1.0,
         kappa: float = 0.0,
+        self_contact: bool = False,
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
+        self.self_contact = check_self_contact(self_contact, "ends")
         self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
         self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
         self._reach = np.array(
@@ -90,6 +105,11 @@ class AnalyticVine:
         self._warm: NDArray | None = None  # the grown / steered start of the next solve
         self._solved = (self._s, self._kt)  # where _kappas is the equilibrium
         self.contacts: list[dict] = []
+        if self.self_contact and self_depth(self.points(), self.vine.robot_radius) > 1e-9:
+            raise ValueError(
+                f"the initial vine (length {self._s} m, kappa {self._kt} 1/m) intersects "
+                "itself (self_contact); start shorter or straighter"
+            )
         return self.settle()
 
     def get_state(self) -> AnalyticState:
@@ -138,7 +158,7 @@ class AnalyticVine:
 
     def tip(self) -> NDArray[np.float64]:
         """Tip position (x, y) in metres."""
-        if not self.obstacles:  # the closed form (Eq. 2)
+        if not self.obstacles and not self.self_contact:  # the closed form (Eq. 2)
             return planar_tip(self._s, self._kt)
         return self.points()[-1]  # the optimiser's shape: its segment ends (Eq. 3-4)
 
@@ -195,12 +215,25 @@ class AnalyticVine:
         return grow_step(self, ds, dkappa, self.vine.tip_friction, self.vine.growth_increment)
 
     def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """The obstacles' centres and safe radii (``GrowthModel.circles``)."""
-        return self._centers, self._reach
+        """The obstacles' centres and safe radii (``GrowthModel.circles``).
+
+        With self-contact, the body's own circles too (:func:`body_circles`).
+        """
+        if not self.self_contact:
+            return self._centers, self._reach
+        c, r = body_circles(self.points(), self.push_heading(), self.vine.robot_radius)
+        return np.vstack([self._centers, c]), np.concatenate([self._reach, r])
 
     def penetration(self) -> float:
-        """The deepest a segment end lies in an obstacle (``GrowthModel.penetration``, m)."""
-        return deepest(self.points()[1:], self._centers, self._reach)
+        """The deepest a segment end lies in an obstacle (``GrowthModel.penetration``, m).
+
+        With self-contact, or in another segment end's sphere (:func:`self_depth`).
+        """
+        pts = self.points()
+        depth = deepest(pts[1:], self._centers, self._reach)
+        if self.self_contact:
+            depth = max(depth, self_depth(pts, self.vine.robot_radius))
+        return depth
 
     def settle(self) -> SettleInfo:
         """Solve for the equilibrium at the current length and target curvature.
@@ -215,7 +248,7 @@ class AnalyticVine:
         s, kt = self._s, self._kt
         warm = self._warm
         self._warm = None
-        if not self.obstacles:
+        if not self.obstacles and not self.self_contact:
             self._kappas, self.contacts = None, []
             self._solved = (s, kt)
             return True
@@ -268,13 +301,23 @@ class AnalyticVine:
         ``grown``: length grown since ``before``.
         """
         n = x0.size
-        model = InteractionModel(s, n, self.obstacles, self.vine, contact="ends")
+        model = InteractionModel(
+            s, n, self.obstacles, self.vine, contact="ends", self_contact=self.self_contact
+        )
         allowed = 0.5 * abs(kt - kt_from) * s * s + grown + JUMP_TOL
         for shortcut in (True, False):
             res = model.solve(kt, x0=x0, free_shortcut=shortcut)
             free = not res.contacts and res.iterations == 0
             after = res.points[1 : before.shape[0] + 1]
             depth = swept_depth(before, after, self._centers, self._reach, self.vine.robot_radius)
+            if self.self_contact:  # the body through itself (the base row is not compared)
+                base = np.zeros((1, 2))
+                depth = max(
+                    depth,
+                    self_swept_depth(
+                        np.vstack([base, before]), np.vstack([base, after]), self.vine.robot_radius
+                    ),
+                )
             moved = float(np.max(np.hypot(*(after - before).T))) if before.shape[0] else 0.0
             jumped = moved > allowed
             if not (free and (jumped or depth > SWEPT_TOL)):

@@ -43,7 +43,7 @@ from vine_mujoco.envs.nav import VineNavEnv
 HOLD = 2
 """The action that changes nothing (dkappa = 0, ds = 0)."""
 _MOVES = (0, 1, 3, 4, 5)
-CACHE_VERSION = 5
+CACHE_VERSION = 6
 """Bump when the simulator changes so that cached searches are recomputed."""
 
 

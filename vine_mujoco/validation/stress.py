@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from vine_mujoco.config.checks import check_int_at_least, check_int_in
-from vine_mujoco.config.growth import CONTACT_TOL, swept_depth
+from vine_mujoco.config.growth import CONTACT_TOL, SELF_SKIP, self_depth, swept_depth
 from vine_mujoco.config.physical import BACKENDS, Obstacle, SimConfig, check_backend
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.episodes import run_episode
@@ -102,17 +102,27 @@ def released(points: np.ndarray, length: float, kappa: float, circles: tuple) ->
     return float(np.hypot(*(points[-1] - planar_tip(length, kappa)))) <= RELEASE_TOL
 
 
-def _touching(tip: np.ndarray, circles: tuple) -> bool:
-    """Whether ``tip`` lies within ``CONTACT_TOL`` of a safe circle (or inside one)."""
-    centers, reach, _ = circles
+def _touching(points: np.ndarray, circles: tuple, self_contact: bool = False) -> bool:
+    """Whether the tip (``points[-1]``) lies within ``CONTACT_TOL`` of a safe circle.
+
+    With ``self_contact``, or of its own body's (ends ``SELF_SKIP`` or more back, ``2 r_r``).
+    """
+    centers, reach, rr = circles
+    tip = points[-1]
+    if self_contact and points.shape[0] > SELF_SKIP + 1:
+        body = points[1 : points.shape[0] - SELF_SKIP]
+        if float(np.min(np.hypot(*(body - tip).T))) - 2.0 * rr <= CONTACT_TOL:
+            return True
     if centers.shape[0] == 0:
         return False
     gap = np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach
     return bool(gap.min() <= CONTACT_TOL)
 
 
-def _penetration(points: np.ndarray, obstacles: list, robot_radius: float) -> float:
-    worst = 0.0
+def _penetration(
+    points: np.ndarray, obstacles: list, robot_radius: float, self_contact: bool = False
+) -> float:
+    worst = max(0.0, self_depth(points, robot_radius)) if self_contact else 0.0
     for o in obstacles:
         d = np.hypot(points[:, 0] - o.x, points[:, 1] - o.y) - (o.radius + robot_radius)
         worst = max(worst, float(-d.min()))
@@ -127,10 +137,16 @@ def _at(points: np.ndarray, length: float, arcs: np.ndarray) -> np.ndarray:
     return np.column_stack([x, np.interp(arcs, along, points[:, 1])])
 
 
-def _passed_through(p0: np.ndarray, s0: float, p1: np.ndarray, s1: float, circles: tuple) -> bool:
-    """Whether a segment end's path from ``p0`` (length ``s0``) to ``p1`` crossed an obstacle."""
+def _passed_through(
+    p0: np.ndarray, s0: float, p1: np.ndarray, s1: float, circles: tuple, self_contact: bool
+) -> bool:
+    """Whether a segment end's path from ``p0`` (length ``s0``) to ``p1`` crossed an obstacle.
+
+    With ``self_contact``, or its own body (:func:`self_crossed`; a step that grew is
+    compared on the shorter vine's ends).
+    """
     centers, reach, rr = circles
-    if centers.shape[0] == 0:
+    if centers.shape[0] == 0 and not self_contact:
         return False
     if p0.shape == p1.shape and s0 == s1:  # the same ends
         a, b = p0[1:], p1[1:]
@@ -139,7 +155,48 @@ def _passed_through(p0: np.ndarray, s0: float, p1: np.ndarray, s1: float, circle
         seg = np.hypot(*np.diff(short, axis=0).T)
         arcs = np.cumsum(seg) * (length / max(float(np.sum(seg)), 1e-300))
         a, b = _at(p0, s0, arcs), _at(p1, s1, arcs)
-    return swept_depth(a, b, centers, reach, rr) > 1e-3
+    if self_contact and self_crossed(
+        np.vstack([np.zeros((1, 2)), a]), np.vstack([np.zeros((1, 2)), b]), rr
+    ):
+        return True
+    return centers.shape[0] > 0 and swept_depth(a, b, centers, reach, rr) > 1e-3
+
+
+def _sides(points: np.ndarray, rr: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each segment end's signed distance to each far segment of its own vine, and validity.
+
+    Row j, column k: the distance from end ``j`` (``points[1:]``) to segment ``k``
+    (``points[k] -> points[k + 1]``), signed by the side it lies on; valid where the
+    segment is :data:`SELF_SKIP` or more segments from the end along the body and the
+    end's foot lies inside the segment (a side is defined) within ``3 r_r``.
+    """
+    ends = points[1:]
+    a, d = points[:-1], np.diff(points, axis=0)
+    rel = ends[:, None, :] - a[None, :, :]
+    dd = np.maximum(np.sum(d * d, axis=1), 1e-300)
+    t = np.sum(rel * d[None], axis=2) / dd[None]
+    foot = rel - t[..., None] * d[None]
+    cross = d[None, :, 0] * rel[..., 1] - d[None, :, 1] * rel[..., 0]
+    dist = np.hypot(foot[..., 0], foot[..., 1]) * np.sign(cross)
+    j = np.arange(1, points.shape[0])[:, None]
+    k = np.arange(points.shape[0] - 1)[None, :]
+    far = (k >= j + SELF_SKIP) | (k + 1 <= j - SELF_SKIP)
+    return dist, far & (t > 0.0) & (t < 1.0) & (np.abs(dist) < 3.0 * rr)
+
+
+def self_crossed(p0: np.ndarray, p1: np.ndarray, rr: float) -> bool:
+    """Whether a segment end crossed its own vine's body between two states (same ends).
+
+    Topological: an end near a far part of its body (within ``3 r_r`` of one of its
+    segments, its foot inside it) that lies on the other side of the same segment in
+    the other state passed through it. Tracking pairs of ends instead fails on a coil:
+    its turns slide along each other, so a pair in contact turns about itself by a large
+    angle in one step, and the chord of that relative path cuts between them.
+    """
+    n = min(p0.shape[0], p1.shape[0])
+    d0, v0 = _sides(p0[:n], rr)
+    d1, v1 = _sides(p1[:n], rr)
+    return bool(np.any(v0 & v1 & (d0 * d1 < 0.0)))
 
 
 def _episode(
@@ -167,14 +224,17 @@ def _episode(
             rec["nonfinite_steps"] += 1
             broken[0] = True
             return
+        selfc = env.config.self_contact
         rec["worst_penetration_m"] = max(
-            rec["worst_penetration_m"], _penetration(pts, obstacles, rr)
+            rec["worst_penetration_m"], _penetration(pts, obstacles, rr, selfc)
         )
         rec["unconverged_settles"] += not info["settled"]
         rec["blocked_steps"] += bool(info["blocked"])
         prev_pts, prev_s, prev_k = last[0]
         ds, dk = env.length - prev_s, abs(env.target_curvature - prev_k)
-        touched = info["blocked"] or _touching(prev_pts[-1], circles) or _touching(pts[-1], circles)
+        touched = (
+            info["blocked"] or _touching(prev_pts, circles, selfc) or _touching(pts, circles, selfc)
+        )
         if float(np.hypot(*(pts[-1] - prev_pts[-1]))) > allowed_tip_move(
             ds, dk, env.length, touched, env.config.vine.tip_friction
         ):
@@ -182,7 +242,7 @@ def _episode(
                 "releases" if released(pts, env.length, env.target_curvature, circles) else "jumps"
             )
             rec[key] += 1
-        rec["pass_throughs"] += _passed_through(prev_pts, prev_s, pts, env.length, circles)
+        rec["pass_throughs"] += _passed_through(prev_pts, prev_s, pts, env.length, circles, selfc)
         last[0] = now
         tips.append(pts[-1].copy())
 
@@ -221,6 +281,7 @@ def run_stress(
     backends: tuple[str, ...] = BACKENDS,
     progress: bool = True,
     sim: SimConfig | None = None,
+    self_contact: bool = False,
 ) -> dict[str, Any]:
     """The ``vine-mujoco stress`` report (see the module docstring).
 
@@ -234,6 +295,10 @@ def run_stress(
         progress: Show a progress bar.
         sim: The MuJoCo backend's numerical settings (default ``SimConfig()``; a tiny
             ``max_substeps`` makes settles fail, to see the counters count).
+        self_contact: The vine collides with itself (``NavConfig.self_contact``); its
+            ends' overlap (``2 r_r`` less their distance, ends ``SELF_SKIP`` or more
+            segments apart) counts in ``worst_penetration_m`` and its paths through
+            itself in ``pass_throughs``.
 
     Returns:
         ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None}``.
@@ -254,7 +319,8 @@ def run_stress(
         from tqdm import tqdm
 
         bar = tqdm(total=episodes, desc="stress", unit="episode", leave=False)
-    task = NavConfig(goal=(9.0, 9.0), sim=sim or SimConfig())  # a goal no episode reaches
+    # a goal no episode reaches
+    task = NavConfig(goal=(9.0, 9.0), sim=sim or SimConfig(), self_contact=self_contact)
     rr = task.vine.robot_radius
     for ep in range(episodes):
         k = lo if lo == hi else int(rng.integers(lo, hi + 1))
@@ -283,4 +349,5 @@ def run_stress(
     )
     report["episodes"], report["seed"] = episodes, seed
     report["obstacles"] = lo if lo == hi else [lo, hi]
+    report["self_contact"] = self_contact
     return report

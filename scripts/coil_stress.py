@@ -1,0 +1,85 @@
+"""Self-contact under random actions on vines that coil: the invariants on both backends.
+
+Usage: python scripts/coil_stress.py [--episodes 20] [--seed 5] [--kappa0 1.3]
+
+`vine-mujoco stress --self-contact` rarely coils a vine (random steering seldom reaches
+kappa s > 2 pi), so this starts every episode at ``kappa0`` (no obstacles; uniform random
+actions, 100 steps or s_max) and prints JSON per backend: steps, the worst overlap of two
+segment ends SELF_SKIP or more apart (``2 r_r`` less their distance, m), unconverged
+steps, crossings of the vine through itself between steps
+(:func:`vine_mujoco.validation.stress.self_crossed`), blocked steps, and the tip
+disagreement between the backends (p50, p99, max, m).
+"""
+
+import argparse
+import json
+
+import numpy as np
+
+from vine_mujoco.config.growth import self_depth
+from vine_mujoco.envs.episodes import run_episode
+from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.validation.stress import EPISODE_STEPS, self_crossed
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--episodes", type=int, default=20)
+    p.add_argument("--seed", type=int, default=5)
+    p.add_argument("--kappa0", type=float, default=1.3)
+    args = p.parse_args()
+    rng = np.random.default_rng(args.seed)
+    out = {
+        b: {"steps": 0, "worst_overlap_m": 0.0, "unconverged": 0, "crossings": 0, "blocked": 0}
+        for b in ("mujoco", "analytic")
+    }
+    gaps: list[float] = []
+    for ep in range(args.episodes):
+        actions = [int(a) for a in rng.integers(6, size=EPISODE_STEPS)]
+        tips: dict[str, list] = {}
+        for backend, rec in out.items():
+            env = VineNavEnv(
+                backend=backend, self_contact=True, kappa0=args.kappa0, goal=(9.0, 9.0)
+            )
+            last: list = []
+            tips[backend] = []
+
+            def on_step(
+                env: VineNavEnv, info: dict, rec: dict = rec, last: list = last, tips: dict = tips
+            ) -> None:
+                pts = env.backbone()
+                if last:
+                    rec["steps"] += 1
+                    rec["worst_overlap_m"] = max(rec["worst_overlap_m"], self_depth(pts, 0.05))
+                    rec["unconverged"] += not info["settled"]
+                    rec["blocked"] += bool(info["blocked"])
+                    prev = last[-1]
+                    if prev.shape == pts.shape:  # a step that grew is not compared
+                        rec["crossings"] += self_crossed(prev, pts, 0.05)
+                    tips[env.config.backend].append(pts[-1].copy())
+                last.append(pts)
+
+            queue = iter(actions)
+            run_episode(
+                env,
+                lambda obs, env, queue=queue: next(queue),
+                None,
+                args.seed + ep,
+                len(actions),
+                on_step=on_step,
+                stop=lambda env, info: env.length >= env.config.s_max,
+            )
+            env.close()
+        pairs = zip(tips["mujoco"], tips["analytic"], strict=False)
+        gaps += [float(np.hypot(*(a - b))) for a, b in pairs]
+    out["tip_disagreement_m"] = {
+        "p50": float(np.percentile(gaps, 50)),
+        "p99": float(np.percentile(gaps, 99)),
+        "max": float(np.max(gaps)),
+    }
+    out.update(episodes=args.episodes, seed=args.seed, kappa0=args.kappa0)
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()

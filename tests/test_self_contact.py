@@ -1,0 +1,121 @@
+"""Self-contact (``self_contact=True``): the vine's own body is an obstacle for the rest of it."""
+
+import json
+
+import numpy as np
+import pytest
+from helpers import run_cli
+
+from vine_mujoco.config.growth import SELF_SKIP, self_depth
+from vine_mujoco.config.task import NavConfig
+from vine_mujoco.envs import VineNavEnv
+from vine_mujoco.envs.goals import goal_reachable
+from vine_mujoco.physics.sim import VineSim
+from vine_mujoco.reference.vine import AnalyticVine
+from vine_mujoco.rl.planning import config_key, planner_config
+from vine_mujoco.validation.stress import run_stress
+
+RR = 0.05
+SIMS = (VineSim, AnalyticVine)
+
+
+def _closest_pair(points, skip=2):
+    """The least distance between segment ends ``skip`` or more segments apart (m)."""
+    ends = points[1:]
+    i, j = np.triu_indices(len(ends), skip)
+    return float(np.min(np.hypot(*(ends[i] - ends[j]).T)))
+
+
+@pytest.mark.parametrize("sim_cls", SIMS)
+def test_a_vine_steered_into_a_coil_keeps_its_ends_apart(sim_cls):
+    # The issue's case: s = 5 m, kappa = 2 1/m (1.6 turns). Without self-contact its ends
+    # overlap; with it, grown straight and steered there, it coils onto itself.
+    free = sim_cls(length=5.0, kappa=0.0)
+    for k in range(1, 41):
+        free.set_target_curvature(0.05 * k) if sim_cls is VineSim else free.steer(0.05)
+        free.settle()
+    assert _closest_pair(free.points()) < 0.05  # passes through itself (by half its width)
+    vine = sim_cls(length=5.0, kappa=0.0, self_contact=True)
+    unsettled = 0
+    for k in range(1, 41):  # kappa 0 -> 2 in 40 increments, each settled
+        vine.set_target_curvature(0.05 * k) if sim_cls is VineSim else vine.steer(0.05)
+        unsettled += not vine.settle().converged
+        # no two non-adjacent segment ends closer than twice the radius less 1 mm
+        assert _closest_pair(vine.points()) >= 2 * RR - 1e-3, k
+    assert vine.target_curvature == pytest.approx(2.0) and vine.length == 5.0
+    assert unsettled <= (0 if sim_cls is VineSim else 1)  # the optimiser's snap (see docs)
+    selfs = [c for c in (vine.contacts() if sim_cls is VineSim else vine.contacts)]
+    assert len(selfs) >= 3 and all(c["obstacle"] is None for c in selfs)
+    assert all(c["with_segment"] - c["segment"] >= SELF_SKIP for c in selfs)
+
+
+def test_a_vine_grown_round_a_loop_stalls_at_its_own_base_on_both_backends():
+    tips = []
+    for sim_cls in SIMS:
+        vine = sim_cls(length=1.0, kappa=0.0, self_contact=True)
+        vine.steer(2.0)
+        vine.settle()
+        for _ in range(40):
+            step = vine.step(ds=0.1)
+            assert self_depth(vine.points(), RR) <= 1e-3
+        assert step.blocked and step.grown == 0.0
+        # the loop of radius 0.5 m closes at pi; its tip meets the first segment's end
+        assert 3.10 < vine.length < 3.13
+        tips.append(vine.tip())
+    assert np.hypot(*(tips[0] - tips[1])) < 3e-3
+    off = VineSim(length=1.0, kappa=0.0)
+    off.steer(2.0)
+    for _ in range(40):
+        off.step(ds=0.1)
+    assert off.length == pytest.approx(5.0) and self_depth(off.points(), RR) > 0.05
+
+
+def test_a_start_vine_through_itself_and_chord_contact_are_refused():
+    for sim_cls in SIMS:
+        with pytest.raises(ValueError, match="intersects itself"):
+            sim_cls(length=5.0, kappa=2.0, self_contact=True)
+    with pytest.raises(ValueError, match="self_contact needs contact='ends'"):
+        VineSim(contact="chords", self_contact=True)
+    with pytest.raises(ValueError, match="self_contact must be true or false"):
+        VineNavEnv(self_contact="yes")
+    assert NavConfig().self_contact is False  # off by default, as in the paper's model
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "analytic"])
+def test_the_env_passes_self_contact_to_its_backend(backend):
+    env = VineNavEnv(backend=backend, self_contact=True, goal=(9.0, 9.0), kappa0=1.9)
+    env.reset(seed=0)
+    for _ in range(35):
+        _, _, _, _, info = env.step(3)  # grow along the loop
+        assert self_depth(env.backbone(), RR) <= 1e-3
+    assert info["blocked"] and env.length < 3.5
+
+
+def test_the_reachable_goal_labels_and_the_planner_follow_the_option():
+    off, on = NavConfig(), NavConfig(self_contact=True)
+    # near the base, reached only by going once round a loop: not with self-contact
+    assert goal_reachable(0.3, 0.2, off) and not goal_reachable(0.3, 0.2, on)
+    assert goal_reachable(2.0, 1.0, off) and goal_reachable(2.0, 1.0, on)
+    assert planner_config(on).self_contact
+    assert config_key(on, 100) != config_key(off, 100)  # a search of its own
+
+
+def test_the_stress_test_counts_self_overlap(tmp_path):
+    out = tmp_path / "stress.json"
+    res = run_cli(
+        "stress", "--episodes", "2", "--obstacles", "1", "--seed", "0", "--self-contact",
+        "--json", out, "--no-progress", timeout=300,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    doc = json.loads(out.read_text())
+    assert doc["self_contact"] is True and doc["mujoco"]["steps"] > 0
+    # the counters count: overlap of a vine passing through itself is penetration
+    from vine_mujoco.validation.stress import _penetration
+
+    off = VineSim(length=1.0, kappa=0.0)
+    off.steer(2.0)
+    for _ in range(40):
+        off.step(ds=0.1)
+    assert _penetration(off.points(), [], RR, True) > 0.05
+    assert _penetration(off.points(), [], RR, False) == 0.0
+    assert run_stress(episodes=1, obstacles=0, seed=0, progress=False)["self_contact"] is False

@@ -339,7 +339,7 @@ class InteractionModel:
         self,
         kappa_target: float,
         x0: NDArray | None = None,
-        maxiter: int = 500,
+        maxiter: int = 3000,
         ftol: float = 1e-10,
         free_shortcut: bool = True,
     ) -> InteractionResult:
@@ -350,7 +350,10 @@ class InteractionModel:
             x0: Warm start (the previous equilibrium); default the free arc. If the
                 warm start is itself free of contact and the free arc is feasible,
                 the free arc is returned exactly, without iterating.
-            maxiter: SLSQP iteration limit.
+            maxiter: SLSQP iteration limit. A converging solve stops long before it; at
+                500 (the limit before 0.5), 5 of 82,815 stress steps stopped short, ill
+                conditioned with 40-60 sub-segments and one contact (one needed 824
+                iterations, and moved by 7e-10 m past 500).
             ftol: SLSQP tolerance on the (normalised) objective.
             free_shortcut: Return the free arc when the warm start is clear and the free
                 arc feasible (else always iterate from the warm start: the free arc may

@@ -184,3 +184,22 @@ def test_both_backends_judge_the_friction_cone_by_the_tangent_at_the_tip(angle_d
         assert grown == [0.0, 0.0]
     else:  # the tip slid before it stalled, the same length on both
         assert min(grown) > 0.02 and abs(grown[0] - grown[1]) < 1e-9
+
+
+@pytest.mark.parametrize("sim_cls", [VineSim, AnalyticVine])
+def test_both_backends_refuse_a_start_through_an_obstacle_and_bad_lengths(sim_cls):
+    with pytest.raises(ValueError, match=r"obstacles\[0\]: the initial vine .* intersects it"):
+        sim_cls(obstacles=[(0.5, 0.5, 0.1)], length=1.0, kappa=2.0)
+    for length, match in ((-1.0, "length must be > 0"), (10.0, "max_length")):
+        with pytest.raises(ValueError, match=match):
+            sim_cls(length=length)
+    vine = sim_cls(length=1.0)
+    for ds, match in (
+        (-0.1, "ds must be >= 0"),
+        (float("nan"), "ds must be"),
+        (10.0, "max_length"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            vine.step(ds=ds)
+    with pytest.raises(ValueError, match="dkappa"):
+        vine.step(ds=0.1, dkappa=float("inf"))

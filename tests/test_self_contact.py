@@ -119,3 +119,15 @@ def test_the_stress_test_counts_self_overlap(tmp_path):
     assert _penetration(off.points(), [], RR, True) > 0.05
     assert _penetration(off.points(), [], RR, False) == 0.0
     assert run_stress(episodes=1, obstacles=0, seed=0, progress=False)["self_contact"] is False
+
+
+def test_self_contact_needs_segments_no_shorter_than_the_radius():
+    from vine_mujoco.config import VineConfig
+
+    wide = VineConfig(robot_radius=0.1)  # ends three segments apart: 0.16 m < 0.2 m
+    for sim_cls in SIMS:
+        with pytest.raises(ValueError, match="segment_length >= robot_radius"):
+            sim_cls(vine=wide, self_contact=True)
+    with pytest.raises(ValueError, match="segment_length >= robot_radius"):
+        NavConfig(vine=wide, self_contact=True)
+    assert VineSim(vine=wide).step(ds=0.1).grown == pytest.approx(0.1)  # off: as before

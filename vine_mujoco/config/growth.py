@@ -246,6 +246,23 @@ def slide_path(
     return centers[k] + reach[k] * np.column_stack([np.cos(angles), np.sin(angles)])
 
 
+def polyline_clash(points: NDArray, centers: NDArray, reach: NDArray) -> int | None:
+    """The first safe circle the polyline ``points`` cuts into (its index), or None.
+
+    Each chord's closest point to the centre is checked (to 1e-9 m): the test both models
+    apply to the free arc a vine starts on.
+    """
+    a, b = points[:-1], points[1:]
+    ab = b - a
+    denom = np.maximum(np.sum(ab * ab, axis=1), 1e-300)
+    for k in range(centers.shape[0]):
+        t = np.clip(np.sum((centers[k] - a) * ab, axis=1) / denom, 0.0, 1.0)
+        dist = np.hypot(*(a + t[:, None] * ab - centers[k]).T)
+        if np.any(dist < reach[k] - 1e-9):
+            return k
+    return None
+
+
 def deepest(points: NDArray, centers: NDArray, reach: NDArray) -> float:
     """The deepest any of ``points`` lies inside a safe circle (m; <= 0 when none does)."""
     if centers.shape[0] == 0 or points.shape[0] == 0:
@@ -416,7 +433,7 @@ def grow_step(
                 centers, reach = model.circles()
             tip = model.tip()
             clear = _clearance(tip, centers, reach)
-            if clear.min() <= left + CONTACT_TOL:  # the growth may meet one
+            if clear.size and clear.min() <= left + CONTACT_TOL:  # the growth may meet one
                 heading = model.push_heading()
                 touching = tuple(int(k) for k in np.nonzero(clear <= CONTACT_TOL)[0])
                 if stalled(tip, heading, centers, friction, touching) or rounds == limit:
@@ -463,6 +480,7 @@ __all__ = [
     "GrowthStep",
     "SettleInfo",
     "deepest",
+    "polyline_clash",
     "first_touch",
     "grow_step",
     "increment",

@@ -59,12 +59,23 @@ def check_contact(contact: str) -> str:
     return contact
 
 
-def check_self_contact(self_contact: object, contact: str) -> bool:
-    """Validate the ``self_contact`` switch: a bool, and only with ``contact="ends"``."""
+def check_self_contact(self_contact: object, contact: str, vine: VineConfig | None = None) -> bool:
+    """Validate the ``self_contact`` switch: a bool, only with ``contact="ends"``.
+
+    With ``vine``, also ``segment_length >= robot_radius``: segment ends three segments
+    apart (``vine_mujoco.config.growth.SELF_SKIP``) lie at least two segment lengths apart
+    along the body, which must hold ``2 r_r`` on a straight vine.
+    """
     if not isinstance(self_contact, bool):
         raise ValueError(f"self_contact must be true or false, got {self_contact!r}")
     if self_contact and contact != "ends":
         raise ValueError(f"self_contact needs contact='ends', got contact={contact!r}")
+    if self_contact and vine is not None and vine.segment_length < vine.robot_radius:
+        raise ValueError(
+            f"self_contact needs segment_length >= robot_radius (ends three segments apart "
+            f"must keep 2 robot radii on a straight vine), got segment_length "
+            f"{vine.segment_length} m < robot_radius {vine.robot_radius} m"
+        )
     return self_contact
 
 

@@ -74,6 +74,7 @@ from vine_mujoco.config.growth import (
     body_circles,
     deepest,
     grow_step,
+    polyline_clash,
     self_depth,
 )
 from vine_mujoco.config.physical import (
@@ -168,7 +169,7 @@ class VineSim:
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
         self.contact = check_contact(contact)
-        self.self_contact = check_self_contact(self_contact, self.contact)
+        self.self_contact = check_self_contact(self_contact, self.contact, self.vine)
         self.sim_config = sim if sim is not None else SimConfig()
         self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
         self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
@@ -271,19 +272,12 @@ class VineSim:
                 f"the initial vine (length {self._length} m, kappa {self._kappa} 1/m) "
                 "intersects itself (self_contact); start shorter or straighter"
             )
-        if not self.obstacles:
-            return
-        a, b = pts[:-1], pts[1:]
-        ab = b - a
-        for k, ob in enumerate(self.obstacles):
-            c = np.array(ob.center)
-            t = np.clip(np.sum((c - a) * ab, 1) / np.maximum(np.sum(ab * ab, 1), 1e-300), 0, 1)
-            dist = np.linalg.norm(a + t[:, None] * ab - c, axis=1)
-            if np.any(dist < ob.radius + self.vine.robot_radius - 1e-9):
-                raise ValueError(
-                    f"obstacles[{k}]: the initial vine (length {self._length} m, kappa "
-                    f"{self._kappa} 1/m) intersects it; start shorter or move the obstacle"
-                )
+        k = polyline_clash(pts, self._centers, self._reach)
+        if k is not None:
+            raise ValueError(
+                f"obstacles[{k}]: the initial vine (length {self._length} m, kappa "
+                f"{self._kappa} 1/m) intersects it; start shorter or move the obstacle"
+            )
 
     def get_state(self) -> VineState:
         """A snapshot to restore with :meth:`set_state`."""

@@ -27,13 +27,21 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config import Obstacle, VineConfig, check_finite, segments_for_length
+from vine_mujoco.config import (
+    Obstacle,
+    VineConfig,
+    check_finite,
+    check_nonnegative,
+    check_positive,
+    segments_for_length,
+)
 from vine_mujoco.config.growth import (
     GrowthStep,
     SettleInfo,
     body_circles,
     deepest,
     grow_step,
+    polyline_clash,
     self_depth,
     self_swept_depth,
     swept_depth,
@@ -89,7 +97,7 @@ class AnalyticVine:
         self_contact: bool = False,
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
-        self.self_contact = check_self_contact(self_contact, "ends")
+        self.self_contact = check_self_contact(self_contact, "ends", self.vine)
         self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
         self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
         self._reach = np.array(
@@ -100,11 +108,17 @@ class AnalyticVine:
     # --- state -------------------------------------------------------------------------
     def reset(self, length: float, kappa: float = 0.0) -> SettleInfo:
         """Place the vine on its free arc (``length``, target ``kappa``), then settle."""
-        self._s, self._kt = float(length), check_finite("kappa", kappa)
+        self._s, self._kt = self._check_length("length", length), check_finite("kappa", kappa)
         self._kappas: NDArray | None = None  # None: the free arc
         self._warm: NDArray | None = None  # the grown / steered start of the next solve
         self._solved = (self._s, self._kt)  # where _kappas is the equilibrium
         self.contacts: list[dict] = []
+        k = polyline_clash(self.points(), self._centers, self._reach)
+        if k is not None:  # as VineSim: a start through an obstacle is refused
+            raise ValueError(
+                f"obstacles[{k}]: the initial vine (length {self._s} m, kappa {self._kt} "
+                "1/m) intersects it; start shorter or move the obstacle"
+            )
         if self.self_contact and self_depth(self.points(), self.vine.robot_radius) > 1e-9:
             raise ValueError(
                 f"the initial vine (length {self._s} m, kappa {self._kt} 1/m) intersects "
@@ -211,8 +225,23 @@ class AnalyticVine:
         """One control step: grow by up to ``ds``, steer by ``dkappa``, solve.
 
         The tip-growth rule of :mod:`vine_mujoco.config.growth`.
+
+        Raises:
+            ValueError: If ``ds`` is negative or not finite, the vine would exceed
+                ``max_length``, or ``dkappa`` is not finite.
         """
+        ds = check_nonnegative("ds", ds)
+        self._check_length("length + ds", self._s + ds)
+        dkappa = check_finite("dkappa", dkappa)
         return grow_step(self, ds, dkappa, self.vine.tip_friction, self.vine.growth_increment)
+
+    def _check_length(self, name: str, length: float) -> float:
+        length = check_positive(name, length)
+        if length > self.vine.max_length + 1e-9:
+            raise ValueError(
+                f"{name} must be <= max_length = {self.vine.max_length} m, got {length} m"
+            )
+        return min(length, self.vine.max_length)
 
     def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The obstacles' centres and safe radii (``GrowthModel.circles``).

@@ -131,3 +131,20 @@ def test_self_contact_needs_segments_no_shorter_than_the_radius():
     with pytest.raises(ValueError, match="segment_length >= robot_radius"):
         NavConfig(vine=wide, self_contact=True)
     assert VineSim(vine=wide).step(ds=0.1).grown == pytest.approx(0.1)  # off: as before
+
+
+def test_evaluate_runs_the_policy_and_the_planner_with_self_contact(tmp_path, monkeypatch, capsys):
+    from helpers import cli
+
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "eval.json"
+    args = ["evaluate", "--policy", "planner", "--goal", "2.0", "0.5", "--max-steps", "30"]
+    code, err = cli([*args, "--self-contact", "--json", out, "--no-progress"], capsys)
+    assert code == 0, err
+    doc = json.loads(out.read_text())
+    assert doc["self_contact"] is True and doc["planner"]["success_rate"] == 1.0
+    assert "lower_bound_steps" not in doc["episodes"][0]  # coiled shapes are not arcs
+    code, err = cli([*args, "--json", tmp_path / "off.json", "--no-progress"], capsys)
+    assert code == 0, err
+    assert json.loads((tmp_path / "off.json").read_text())["self_contact"] is False
+    assert len(list((tmp_path / "runs" / "cache").glob("planner-*.npz"))) == 2  # own searches

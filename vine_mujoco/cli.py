@@ -290,6 +290,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="success radius (the env's d_max, default 0.1 m), for the planner too",
     )
     ev.add_argument(
+        "--self-contact",
+        action="store_true",
+        help="the vine collides with itself (NavConfig.self_contact), for the planner too",
+    )
+    ev.add_argument(
         "--seed", type=_seed, default=0, help="goal sample and resets (episode i: seed + i)"
     )
     ev.add_argument("--backend", choices=backends, default="mujoco")
@@ -484,6 +489,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         backend=args.backend,
         success_radius=args.success_radius,
         progress=not args.no_progress,
+        self_contact=args.self_contact,
     )
     _write_json(result, args.json)
     short = {k: v for k, v in result.items() if k not in ("episodes", "planner_episodes")}

@@ -140,6 +140,7 @@ def evaluate(
     cache_dir: str | Path = "runs/cache",
     progress: bool = True,
     keep_trajectories: bool = True,
+    self_contact: bool = False,
 ) -> dict[str, Any]:
     """Evaluate ``policy`` (``random``, ``greedy``, ``planner`` or an SB3 ``.zip``).
 
@@ -161,6 +162,9 @@ def evaluate(
         cache_dir: Where planner searches are cached.
         progress: Show a progress bar.
         keep_trajectories: Keep per-episode actions and distances in the result.
+        self_contact: The vine collides with itself (``NavConfig.self_contact``), for the
+            policy and the planner alike (the planner's search has its own cache entry;
+            the arc lower bound is then not given: coiled shapes are not arcs).
 
     Returns:
         ``{"policy": {...}, "planner": {...}, ...}``; each of the two holds
@@ -194,6 +198,7 @@ def evaluate(
             goal=fixed,
             obstacles=tuple(obstacles) if obstacles is not None else (sc.obstacles if sc else ()),
             goal_change_prob=0.0,
+            self_contact=self_contact,
             **policy_env_options(policy),
             **radius,
         )
@@ -242,7 +247,7 @@ def evaluate(
         plan_env.close()
         if bar is not None:
             bar.close()
-    if not config.obstacles:
+    if not config.obstacles and not config.self_contact:
         for r, p in zip(runs, plans, strict=True):
             bound = lower_bound_steps(config, tuple(p["goal"]))
             if bound is not None and bound > max_steps:
@@ -268,6 +273,7 @@ def evaluate(
         "success_radius": config.d_max,
         "action_space": config.action_space,
         "observation": config.observation,
+        "self_contact": config.self_contact,
         "obstacles": [[o.x, o.y, o.radius] for o in config.obstacles],
         "fixed_goal": list(config.goal) if config.goal else None,
         "reachable_goals": int(reachable.sum()),

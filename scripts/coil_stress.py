@@ -1,12 +1,13 @@
 """Self-contact under random actions on vines that coil: the invariants on both backends.
 
-Usage: python scripts/coil_stress.py [--episodes 20] [--seed 5] [--kappa0 1.3]
+Usage: python scripts/coil_stress.py [--episodes 20] [--seed 5] [--kappa0 1.3] [--obstacles 0]
 
 `vine-mujoco stress --self-contact` rarely coils a vine (random steering seldom reaches
-kappa s > 2 pi), so this starts every episode at ``kappa0`` (no obstacles; uniform random
-actions, 100 steps or s_max) and prints JSON per backend: steps, the worst overlap of two
-segment ends SELF_SKIP or more apart (``2 r_r`` less their distance, m), unconverged
-steps, crossings of the vine through itself between steps
+kappa s > 2 pi), so this starts every episode at ``kappa0`` (uniform random actions, 100
+steps or s_max; ``--obstacles K`` random circles as the stress test's, also clear of the
+start arc) and prints JSON per backend: steps, the worst overlap of two segment ends
+SELF_SKIP or more apart (``2 r_r`` less their distance, m), the worst depth in an
+obstacle's safe circle (m), unconverged steps, crossings of the vine through itself between steps
 (:func:`vine_mujoco.validation.stress.self_crossed`), blocked steps, and the tip
 disagreement between the backends (p50, p99, max, m).
 """
@@ -16,10 +17,11 @@ import json
 
 import numpy as np
 
-from vine_mujoco.config.growth import self_depth
+from vine_mujoco.config.growth import deepest, polyline_clash, self_depth
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.validation.stress import EPISODE_STEPS, self_crossed
+from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.validation.stress import EPISODE_STEPS, random_obstacles, self_crossed
 
 
 def main() -> None:
@@ -27,30 +29,57 @@ def main() -> None:
     p.add_argument("--episodes", type=int, default=20)
     p.add_argument("--seed", type=int, default=5)
     p.add_argument("--kappa0", type=float, default=1.3)
+    p.add_argument("--obstacles", type=int, default=0)
     args = p.parse_args()
     rng = np.random.default_rng(args.seed)
     out = {
-        b: {"steps": 0, "worst_overlap_m": 0.0, "unconverged": 0, "crossings": 0, "blocked": 0}
+        b: {
+            "steps": 0,
+            "worst_overlap_m": 0.0,
+            "worst_obstacle_depth_m": 0.0,
+            "unconverged": 0,
+            "crossings": 0,
+            "blocked": 0,
+        }
         for b in ("mujoco", "analytic")
     }
     gaps: list[float] = []
     for ep in range(args.episodes):
+        start = planar_tip(np.linspace(0.0, 1.0, 21), args.kappa0)
+        obstacles: list = []
+        while len(obstacles) < args.obstacles:  # clear of the start arc by 5 cm
+            (o,) = random_obstacles(rng, 1, 1.0, 0.05)
+            if polyline_clash(start, np.array([o.center]), np.array([o.radius + 0.1])) is None:
+                obstacles.append(o)
+        centers = np.array([o.center for o in obstacles]).reshape(-1, 2)
+        reach = np.array([o.radius + 0.05 for o in obstacles])
         actions = [int(a) for a in rng.integers(6, size=EPISODE_STEPS)]
         tips: dict[str, list] = {}
         for backend, rec in out.items():
             env = VineNavEnv(
-                backend=backend, self_contact=True, kappa0=args.kappa0, goal=(9.0, 9.0)
+                backend=backend,
+                self_contact=True,
+                kappa0=args.kappa0,
+                goal=(9.0, 9.0),
+                obstacles=obstacles,
             )
             last: list = []
             tips[backend] = []
 
             def on_step(
-                env: VineNavEnv, info: dict, rec: dict = rec, last: list = last, tips: dict = tips
+                env: VineNavEnv,
+                info: dict,
+                rec: dict = rec,
+                last: list = last,
+                tips: dict = tips,
+                circles: tuple = (centers, reach),
             ) -> None:
                 pts = env.backbone()
                 if last:
                     rec["steps"] += 1
                     rec["worst_overlap_m"] = max(rec["worst_overlap_m"], self_depth(pts, 0.05))
+                    depth = max(deepest(pts[1:], *circles), 0.0) if circles[1].size else 0.0
+                    rec["worst_obstacle_depth_m"] = max(rec["worst_obstacle_depth_m"], depth)
                     rec["unconverged"] += not info["settled"]
                     rec["blocked"] += bool(info["blocked"])
                     prev = last[-1]
@@ -77,7 +106,7 @@ def main() -> None:
         "p99": float(np.percentile(gaps, 99)),
         "max": float(np.max(gaps)),
     }
-    out.update(episodes=args.episodes, seed=args.seed, kappa0=args.kappa0)
+    out.update(episodes=args.episodes, seed=args.seed, kappa0=args.kappa0, obstacles=args.obstacles)
     print(json.dumps(out, indent=2))
 
 

@@ -17,6 +17,7 @@ Every physical quantity is in SI units (m, 1/m, rad, s). Nothing is clamped.
 from vine_mujoco.config.checks import (
     check_finite,
     check_int_at_least,
+    check_length,
     check_nonnegative,
     check_positive,
 )
@@ -42,6 +43,7 @@ __all__ = [
     "check_int_at_least",
     "check_nonnegative",
     "check_obstacles_clear_of_base",
+    "check_length",
     "check_positive",
     "segments_for_length",
 ]

@@ -34,6 +34,14 @@ def check_positive(name: str, value: float) -> float:
     return v
 
 
+def check_length(name: str, value: float, max_length: float) -> float:
+    """A vine length: finite, > 0 and <= ``max_length`` (to 1e-9 m; returned clipped to it)."""
+    v = check_positive(name, value)
+    if v > max_length + 1e-9:
+        raise ValueError(f"{name} must be <= max_length = {max_length} m, got {v} m")
+    return min(v, max_length)
+
+
 def check_nonnegative(name: str, value: float) -> float:
     """Return ``value`` as float, or raise unless it is finite and >= 0."""
     v = check_finite(name, value)

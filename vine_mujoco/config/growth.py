@@ -263,6 +263,30 @@ def polyline_clash(points: NDArray, centers: NDArray, reach: NDArray) -> int | N
     return None
 
 
+def check_start_clear(
+    points: NDArray,
+    centers: NDArray,
+    reach: NDArray,
+    robot_radius: float,
+    self_contact: bool,
+    length: float,
+    kappa: float,
+) -> None:
+    """Refuse a start vine through itself or an obstacle (both models).
+
+    Raises ``ValueError`` if the free arc ``points`` cuts into itself (with
+    ``self_contact``) or into an obstacle (:func:`polyline_clash`).
+    """
+    start = f"the initial vine (length {length} m, kappa {kappa} 1/m)"
+    if self_contact and self_depth(points, robot_radius) > 1e-9:
+        raise ValueError(f"{start} intersects itself (self_contact); start shorter or straighter")
+    k = polyline_clash(points, centers, reach)
+    if k is not None:
+        raise ValueError(
+            f"obstacles[{k}]: {start} intersects it; start shorter or move the obstacle"
+        )
+
+
 def deepest(points: NDArray, centers: NDArray, reach: NDArray) -> float:
     """The deepest any of ``points`` lies inside a safe circle (m; <= 0 when none does)."""
     if centers.shape[0] == 0 or points.shape[0] == 0:
@@ -372,6 +396,43 @@ def body_circles(
     return body[ahead], np.full(int(np.count_nonzero(ahead)), reach)
 
 
+def circles_with_body(
+    points: NDArray[np.float64],
+    heading: float,
+    centers: NDArray[np.float64],
+    reach: NDArray[np.float64],
+    robot_radius: float,
+    self_contact: bool,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``GrowthModel.circles`` of either model.
+
+    The obstacles, and with ``self_contact`` the body's own circles after them
+    (:func:`body_circles`).
+    """
+    if not self_contact:
+        return centers, reach
+    c, r = body_circles(points, heading, robot_radius)
+    return np.vstack([centers, c]), np.concatenate([reach, r])
+
+
+def penetration_with_body(
+    points: NDArray[np.float64],
+    centers: NDArray[np.float64],
+    reach: NDArray[np.float64],
+    robot_radius: float,
+    self_contact: bool,
+) -> float:
+    """``GrowthModel.penetration`` of either model (m).
+
+    The deepest a segment end lies in an obstacle, or with ``self_contact`` in another
+    end's sphere (:func:`self_depth`).
+    """
+    depth = deepest(points[1:], centers, reach)
+    if self_contact:
+        depth = max(depth, self_depth(points, robot_radius))
+    return depth
+
+
 ACCEPT_DEPTH = 5e-4
 """A sliding increment whose settle leaves a segment end deeper than this inside an
 obstacle (m), or does not converge, is undone and tried at half the length."""
@@ -474,6 +535,9 @@ __all__ = [
     "CONTACT_TOL",
     "SELF_SKIP",
     "body_circles",
+    "check_start_clear",
+    "circles_with_body",
+    "penetration_with_body",
     "self_depth",
     "self_swept_depth",
     "GrowthModel",

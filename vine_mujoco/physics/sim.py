@@ -63,19 +63,18 @@ from vine_mujoco.config import (
     SimConfig,
     VineConfig,
     check_finite,
+    check_length,
     check_nonnegative,
-    check_positive,
     segments_for_length,
 )
 from vine_mujoco.config.growth import (
     SELF_SKIP,
     GrowthStep,
     SettleInfo,
-    body_circles,
-    deepest,
+    check_start_clear,
+    circles_with_body,
     grow_step,
-    polyline_clash,
-    self_depth,
+    penetration_with_body,
 )
 from vine_mujoco.config.physical import (
     check_contact,
@@ -88,7 +87,6 @@ from vine_mujoco.physics.mjcf import export_model
 from vine_mujoco.physics.stage import Chain, Stage, chain_constants, compile_stage
 from vine_mujoco.physics.sweep import SETTLED, STUCK, after_substep, settle_substeps
 
-_LENGTH_EPS = 1e-9
 _CHAIN_CACHE_SIZE = 1024
 
 
@@ -266,18 +264,15 @@ class VineSim:
 
     def _check_start_clear(self) -> None:
         """Raise if the free arc the vine starts on cuts into an obstacle (or itself)."""
-        pts = self.points()
-        if self.self_contact and self_depth(pts, self.vine.robot_radius) > 1e-9:
-            raise ValueError(
-                f"the initial vine (length {self._length} m, kappa {self._kappa} 1/m) "
-                "intersects itself (self_contact); start shorter or straighter"
-            )
-        k = polyline_clash(pts, self._centers, self._reach)
-        if k is not None:
-            raise ValueError(
-                f"obstacles[{k}]: the initial vine (length {self._length} m, kappa "
-                f"{self._kappa} 1/m) intersects it; start shorter or move the obstacle"
-            )
+        check_start_clear(
+            self.points(),
+            self._centers,
+            self._reach,
+            self.vine.robot_radius,
+            self.self_contact,
+            self._length,
+            self._kappa,
+        )
 
     def get_state(self) -> VineState:
         """A snapshot to restore with :meth:`set_state`."""
@@ -468,21 +463,23 @@ class VineSim:
 
         With self-contact, the body's own circles too (:func:`body_circles`).
         """
-        if not self.self_contact:
-            return self._centers, self._reach
-        c, r = body_circles(self.points(), self.push_heading(), self.vine.robot_radius)
-        return np.vstack([self._centers, c]), np.concatenate([self._reach, r])
+        return circles_with_body(
+            self.points(),
+            self.push_heading(),
+            self._centers,
+            self._reach,
+            self.vine.robot_radius,
+            self.self_contact,
+        )
 
     def penetration(self) -> float:
         """The deepest a segment end lies in an obstacle (``GrowthModel.penetration``, m).
 
         With self-contact, or in another segment end's sphere (:func:`self_depth`).
         """
-        pts = self.points()
-        depth = deepest(pts[1:], self._centers, self._reach)
-        if self.self_contact:
-            depth = max(depth, self_depth(pts, self.vine.robot_radius))
-        return depth
+        return penetration_with_body(
+            self.points(), self._centers, self._reach, self.vine.robot_radius, self.self_contact
+        )
 
     def growth_path(self, ds: float) -> NDArray[np.float64]:
         """The points the tip passes growing by ``ds`` with the body as it is (from the tip).
@@ -645,9 +642,4 @@ class VineSim:
 
     # --- helpers ---------------------------------------------------------------------
     def _check_length(self, name: str, length: float) -> float:
-        length = check_positive(name, length)
-        if length > self.vine.max_length + _LENGTH_EPS:
-            raise ValueError(
-                f"{name} must be <= max_length = {self.vine.max_length} m, got {length} m"
-            )
-        return min(length, self.vine.max_length)
+        return check_length(name, length, self.vine.max_length)

@@ -221,13 +221,14 @@ def check_substep(
         near = False
         c1 = 0.0  # sum_{j <= i} dq_j
         c2 = 0.0  # sum_{j <= i} dq_j s_j
-        bounds = np.empty(n)
+        bounds = np.empty(n if selfc else 0)  # each end's motion bound, for the pairs
         for i in range(n):
             dq = abs(qpos[q0 + i] - q_start[q0 + i])
             c1 += dq
             c2 += dq * s_joint[i]
             bound = s_end[i] * c1 - c2 + max_penetration
-            bounds[i] = bound
+            if selfc:
+                bounds[i] = bound
             for k in range(n_obs):
                 if 0.0 < start[k, i] < bound:
                     near = True

@@ -31,18 +31,17 @@ from vine_mujoco.config import (
     Obstacle,
     VineConfig,
     check_finite,
+    check_length,
     check_nonnegative,
-    check_positive,
     segments_for_length,
 )
 from vine_mujoco.config.growth import (
     GrowthStep,
     SettleInfo,
-    body_circles,
-    deepest,
+    check_start_clear,
+    circles_with_body,
     grow_step,
-    polyline_clash,
-    self_depth,
+    penetration_with_body,
     self_swept_depth,
     swept_depth,
 )
@@ -113,17 +112,15 @@ class AnalyticVine:
         self._warm: NDArray | None = None  # the grown / steered start of the next solve
         self._solved = (self._s, self._kt)  # where _kappas is the equilibrium
         self.contacts: list[dict] = []
-        k = polyline_clash(self.points(), self._centers, self._reach)
-        if k is not None:  # as VineSim: a start through an obstacle is refused
-            raise ValueError(
-                f"obstacles[{k}]: the initial vine (length {self._s} m, kappa {self._kt} "
-                "1/m) intersects it; start shorter or move the obstacle"
-            )
-        if self.self_contact and self_depth(self.points(), self.vine.robot_radius) > 1e-9:
-            raise ValueError(
-                f"the initial vine (length {self._s} m, kappa {self._kt} 1/m) intersects "
-                "itself (self_contact); start shorter or straighter"
-            )
+        check_start_clear(  # as VineSim
+            self.points(),
+            self._centers,
+            self._reach,
+            self.vine.robot_radius,
+            self.self_contact,
+            self._s,
+            self._kt,
+        )
         return self.settle()
 
     def get_state(self) -> AnalyticState:
@@ -236,33 +233,30 @@ class AnalyticVine:
         return grow_step(self, ds, dkappa, self.vine.tip_friction, self.vine.growth_increment)
 
     def _check_length(self, name: str, length: float) -> float:
-        length = check_positive(name, length)
-        if length > self.vine.max_length + 1e-9:
-            raise ValueError(
-                f"{name} must be <= max_length = {self.vine.max_length} m, got {length} m"
-            )
-        return min(length, self.vine.max_length)
+        return check_length(name, length, self.vine.max_length)
 
     def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The obstacles' centres and safe radii (``GrowthModel.circles``).
 
         With self-contact, the body's own circles too (:func:`body_circles`).
         """
-        if not self.self_contact:
-            return self._centers, self._reach
-        c, r = body_circles(self.points(), self.push_heading(), self.vine.robot_radius)
-        return np.vstack([self._centers, c]), np.concatenate([self._reach, r])
+        return circles_with_body(
+            self.points(),
+            self.push_heading(),
+            self._centers,
+            self._reach,
+            self.vine.robot_radius,
+            self.self_contact,
+        )
 
     def penetration(self) -> float:
         """The deepest a segment end lies in an obstacle (``GrowthModel.penetration``, m).
 
         With self-contact, or in another segment end's sphere (:func:`self_depth`).
         """
-        pts = self.points()
-        depth = deepest(pts[1:], self._centers, self._reach)
-        if self.self_contact:
-            depth = max(depth, self_depth(pts, self.vine.robot_radius))
-        return depth
+        return penetration_with_body(
+            self.points(), self._centers, self._reach, self.vine.robot_radius, self.self_contact
+        )
 
     def settle(self) -> SettleInfo:
         """Solve for the equilibrium at the current length and target curvature.

@@ -3,6 +3,8 @@
 * :mod:`~vine_mujoco.config.checks`: the validators (``ValueError`` naming the value);
 * :mod:`~vine_mujoco.config.physical`: the vine (:class:`VineConfig`), the MuJoCo
   solver (:class:`SimConfig`), obstacles and shape queries;
+* :mod:`~vine_mujoco.config.scene`: scenes of circles and walls (:class:`Scene`), read
+  from and written to YAML, and the shipped ones (``paper``);
 * :mod:`~vine_mujoco.config.task`: the navigation task (:class:`NavConfig`) and its
   goal curriculum;
 * :mod:`~vine_mujoco.config.training`: training presets (:class:`TrainingConfig`);
@@ -24,26 +26,34 @@ from vine_mujoco.config.checks import (
 from vine_mujoco.config.physical import (
     PAPER_OBSTACLE,
     Obstacle,
+    SceneObstacle,
     ShapeQuery,
     SimConfig,
     VineConfig,
+    Wall,
     as_obstacles,
     check_obstacles_clear_of_base,
     segments_for_length,
 )
+from vine_mujoco.config.scene import Scene, as_scene, load_scene
 
 __all__ = [
     "PAPER_OBSTACLE",
     "Obstacle",
+    "Scene",
+    "SceneObstacle",
     "ShapeQuery",
     "SimConfig",
     "VineConfig",
+    "Wall",
     "as_obstacles",
+    "as_scene",
     "check_finite",
     "check_int_at_least",
     "check_nonnegative",
     "check_obstacles_clear_of_base",
     "check_length",
     "check_positive",
+    "load_scene",
     "segments_for_length",
 ]

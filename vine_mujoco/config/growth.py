@@ -23,6 +23,12 @@ implement :class:`GrowthModel`):
    that advances along the heading enters neither circle. Otherwise it slides: the
    vine grows by at most :func:`increment` more and settles, and this repeats.
 3. The length actually grown is the state; ``blocked`` says that growth was cut short.
+
+What the tip must not grow into are *safe zones*: capsules given by a centre line
+``(x1, y1, x2, y2)`` and a safe radius (``axes`` (K, 4) and ``reach`` (K,), see
+:func:`vine_mujoco.config.physical.safe_zones`). A circle's centre line is its centre
+twice (a zone of zero length, handled by the circle's exact formulas); a wall's is its
+centre line. Distances are to the centre line, less the safe radius.
 """
 
 from __future__ import annotations
@@ -39,6 +45,70 @@ CONTACT_TOL = 1e-3
 within about 0.2 mm of the surface on MuJoCo, at it on the analytic model)."""
 LENGTH_EPS = 1e-9
 """Growth shorter than this (m) is none."""
+
+
+def as_axes(zones: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Safe zones' centre lines (K, 4) from ``zones``.
+
+    (K, 4) centre lines as they are; (K, 2) circle centres, each twice.
+    """
+    z = np.asarray(zones, dtype=float)
+    if z.ndim == 2 and z.shape[1] == 2:
+        return np.hstack([z, z])
+    if z.ndim != 2 or z.shape[1] != 4:
+        raise ValueError(f"safe zones must be (K, 4) centre lines or (K, 2) centres, got {z.shape}")
+    return z
+
+
+def axis_points(points: NDArray[np.float64], axes: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Closest points of the zones' centre lines ``axes`` (K, 4) to ``points`` (M, 2).
+
+    Returns (M, K, 2); a circle's is its centre exactly.
+    """
+    a = axes[None, :, :2]
+    d = axes[None, :, 2:] - a
+    dd = np.maximum(np.sum(d * d, axis=2), 1e-300)
+    t = np.clip(np.sum((points[:, None, :] - a) * d, axis=2) / dd, 0.0, 1.0)
+    return a + t[..., None] * d
+
+
+def axis_distance(points: NDArray[np.float64], axes: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Distance (M, K) of ``points`` (M, 2) to the zones' centre lines ``axes`` (K, 4)."""
+    rel = points[:, None, :] - axis_points(points, axes)
+    return np.hypot(rel[..., 0], rel[..., 1])
+
+
+def _cross(u: NDArray, v: NDArray) -> NDArray:
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def _point_segment(p: NDArray, a: NDArray, b: NDArray) -> NDArray:
+    """Distance of each ``p[i]`` to the segment ``a[i] -> b[i]`` (broadcasting)."""
+    d = b - a
+    t = np.clip(np.sum((p - a) * d, axis=-1) / np.maximum(np.sum(d * d, axis=-1), 1e-300), 0, 1)
+    rel = p - a - t[..., None] * d
+    return np.hypot(rel[..., 0], rel[..., 1])
+
+
+def segment_distance(
+    a: NDArray[np.float64], b: NDArray[np.float64], axis: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Least distance between each segment ``a[i] -> b[i]`` (M, 2) and the centre line ``axis``.
+
+    Zero where they cross; else the least of the four end-to-segment distances.
+    """
+    c, d = axis[None, :2], axis[None, 2:]
+    dist = np.minimum(_point_segment(a, c, d), _point_segment(b, c, d))
+    dist = np.minimum(dist, np.minimum(_point_segment(c, a, b), _point_segment(d, a, b)))
+    o1, o2 = _cross(b - a, c - a), _cross(b - a, d - a)
+    o3, o4 = _cross(d - c, a - c), _cross(d - c, b - c)
+    crossing = (o1 * o2 < 0.0) & (o3 * o4 < 0.0)
+    return np.where(crossing, 0.0, dist)
+
+
+def _round(axis: NDArray[np.float64]) -> bool:
+    """Whether a zone is a circle (its centre line of zero length)."""
+    return bool(axis[0] == axis[2] and axis[1] == axis[3])
 
 
 class GrowthModel(Protocol):
@@ -79,7 +149,7 @@ class GrowthModel(Protocol):
         """Segment ends, base first (m)."""
 
     def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """What the tip must not grow into: centres (K, 2) and safe radii (K,)."""
+        """What the tip must not grow into: safe zones' centre lines (K, 4), safe radii (K,)."""
 
     def penetration(self) -> float:
         """The deepest a segment end lies inside what it must not enter (m; <= 0: none)."""
@@ -129,37 +199,74 @@ def increment(growth_increment: float, reach: NDArray[np.float64]) -> float:
     return min(growth_increment, 0.25 * float(np.min(reach)))
 
 
+def _circle_entry(rel: NDArray, u: NDArray, r: float) -> float:
+    """First ``t >= 0`` at which ``rel + t u`` (relative to a centre) enters radius ``r``."""
+    proj = float(rel @ u)  # d|p - c|^2 / dt / 2 at t = 0
+    c = float(rel @ rel) - r**2
+    if c <= 0.0:
+        return 0.0 if proj < 0.0 else math.inf
+    disc = proj * proj - c
+    return -proj - math.sqrt(disc) if disc >= 0.0 and proj < 0.0 else math.inf
+
+
+def _capsule_entry(a: NDArray, u: NDArray, axis: NDArray, r: float) -> float:
+    """First ``t >= 0`` at which ``a + t u`` enters the capsule ``axis``, ``r`` (a wall).
+
+    The capsule is convex, so a start inside enters at 0 if it heads inward and never if
+    it heads outward; from outside, the first entry into its two end circles or its
+    rectangle (Liang-Barsky clipping in the wall's frame).
+    """
+    c0, c1 = axis[:2], axis[2:]
+    closest = axis_points(a[None, :], axis[None, :])[0, 0]
+    rel = a - closest
+    if float(rel @ rel) <= r * r:
+        return 0.0 if float(rel @ u) <= 0.0 else math.inf
+    best = min(_circle_entry(a - c0, u, r), _circle_entry(a - c1, u, r))
+    length = math.hypot(*(c1 - c0))
+    e = (c1 - c0) / length
+    n = np.array([-e[1], e[0]])
+    x0, y0 = float((a - c0) @ e), float((a - c0) @ n)
+    dx, dy = float(u @ e), float(u @ n)
+    lo, hi = 0.0, math.inf
+    for p0, dp, low, high in ((x0, dx, 0.0, length), (y0, dy, -r, r)):
+        if dp == 0.0:
+            if not low <= p0 <= high:
+                return best
+            continue
+        t1, t2 = (low - p0) / dp, (high - p0) / dp
+        lo, hi = max(lo, min(t1, t2)), min(hi, max(t1, t2))
+    return min(best, lo) if lo <= hi else best
+
+
 def first_touch(
     path: NDArray[np.float64],
-    centers: NDArray[np.float64],
+    axes: NDArray[np.float64],
     reach: NDArray[np.float64],
     skip: tuple[int, ...] = (),
 ) -> float:
-    """Arc length along the polyline ``path`` at which it first enters a safe circle.
+    """Arc length along the polyline ``path`` at which it first enters a safe zone.
 
-    A path starting inside or on a circle enters it at 0 if it heads inward, and never
-    if it heads outward (a straight piece leaves a circle once). Circles in ``skip`` are
-    ignored. Returns ``inf`` when the path enters none.
+    A path starting inside or on a zone enters it at 0 if it heads inward, and never
+    if it heads outward (a straight piece leaves a convex zone once). Zones in ``skip``
+    are ignored. Returns ``inf`` when the path enters none.
     """
+    axes = as_axes(axes)
     best = math.inf
     done = 0.0
+    round_ = [_round(axes[k]) for k in range(axes.shape[0])]
     for a, b in zip(path[:-1], path[1:], strict=True):
         ab = b - a
         seg = math.hypot(ab[0], ab[1])
         if seg <= 0.0:
             continue
         u = ab / seg
-        for k in range(centers.shape[0]):
+        for k in range(axes.shape[0]):
             if k in skip:
                 continue
-            rel = a - centers[k]
-            proj = float(rel @ u)  # d|p - c|^2 / dt / 2 at t = 0
-            c = float(rel @ rel) - reach[k] ** 2
-            if c <= 0.0:
-                t = 0.0 if proj < 0.0 else math.inf
+            if round_[k]:
+                t = _circle_entry(a - axes[k, :2], u, reach[k])
             else:
-                disc = proj * proj - c
-                t = -proj - math.sqrt(disc) if disc >= 0.0 and proj < 0.0 else math.inf
+                t = _capsule_entry(a, u, axes[k], reach[k])
             if t <= seg:
                 best = min(best, done + max(t, 0.0))
         if best < math.inf:
@@ -169,10 +276,11 @@ def first_touch(
 
 
 def _clearance(
-    tip: NDArray[np.float64], centers: NDArray[np.float64], reach: NDArray[np.float64]
+    tip: NDArray[np.float64], axes: NDArray[np.float64], reach: NDArray[np.float64]
 ) -> NDArray[np.float64]:
-    """The tip's distance to each safe circle (m; negative inside)."""
-    return np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach
+    """The tip's distance to each safe zone (m; negative inside)."""
+    axes = as_axes(axes)
+    return axis_distance(np.asarray(tip, dtype=float)[None, :], axes)[0] - reach
 
 
 def slide(heading: NDArray[np.float64], normals: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -195,8 +303,10 @@ def slide(heading: NDArray[np.float64], normals: NDArray[np.float64]) -> NDArray
     return best
 
 
-def _normals(tip: NDArray, centers: NDArray, touching: tuple[int, ...]) -> NDArray:
-    rel = tip[None, :] - centers[list(touching)]
+def _normals(tip: NDArray, axes: NDArray, touching: tuple[int, ...]) -> NDArray:
+    """Outward unit normals at the tip of the zones ``touching``."""
+    tip, axes = np.asarray(tip, dtype=float), as_axes(axes)
+    rel = tip[None, :] - axis_points(tip[None, :], axes[list(touching)])[0]
     return rel / np.maximum(np.hypot(rel[:, 0], rel[:, 1]), 1e-300)[:, None]
 
 
@@ -207,32 +317,81 @@ def _heading(heading: float) -> NDArray[np.float64]:
 def stalled(
     tip: NDArray[np.float64],
     heading: float,
-    centers: NDArray[np.float64],
+    axes: NDArray[np.float64],
     friction: float,
     touching: tuple[int, ...],
 ) -> bool:
-    """Whether the tip touching the circles ``touching`` stalls (see the module docstring)."""
+    """Whether the tip touching the zones ``touching`` stalls (see the module docstring)."""
     if not touching:
         return False
-    moved = slide(_heading(heading), _normals(tip, centers, touching))
+    moved = slide(_heading(heading), _normals(tip, axes, touching))
     return float(np.hypot(moved[0], moved[1])) <= friction / math.sqrt(1.0 + friction**2)
+
+
+def _boundary(axis: NDArray, r: float, sigma: NDArray) -> NDArray:
+    """Points at arc positions ``sigma`` counterclockwise round a wall's capsule.
+
+    From ``c0 - r n`` (``n`` the wall's left normal): along the right side to ``c1``,
+    round the cap at ``c1``, back along the left side, round the cap at ``c0``.
+    """
+    c0, c1 = axis[:2], axis[2:]
+    length = math.hypot(*(c1 - c0))
+    e = (c1 - c0) / length
+    n = np.array([-e[1], e[0]])
+    cap = math.pi * r
+    sigma = np.mod(sigma, 2.0 * (length + cap))
+    out = np.empty((sigma.size, 2))
+    a_right, a_left = math.atan2(-n[1], -n[0]), math.atan2(n[1], n[0])
+    for i, sg in enumerate(sigma):
+        if sg < length:
+            out[i] = c0 - r * n + sg * e
+        elif sg < length + cap:
+            th = a_right + (sg - length) / r
+            out[i] = c1 + r * np.array([math.cos(th), math.sin(th)])
+        elif sg < 2.0 * length + cap:
+            out[i] = c1 + r * n - (sg - length - cap) * e
+        else:
+            th = a_left + (sg - 2.0 * length - cap) / r
+            out[i] = c0 + r * np.array([math.cos(th), math.sin(th)])
+    return out
+
+
+def _boundary_position(axis: NDArray, r: float, point: NDArray) -> float:
+    """Arc position (:func:`_boundary`) of the foot of ``point`` on a wall's capsule."""
+    c0, c1 = axis[:2], axis[2:]
+    length = math.hypot(*(c1 - c0))
+    e = (c1 - c0) / length
+    n = np.array([-e[1], e[0]])
+    t = float(np.clip((point - c0) @ e / length, 0.0, 1.0))
+    rel = point - (c0 + t * length * e)
+    cap = math.pi * r
+    if 0.0 < t < 1.0:
+        return t * length if float(rel @ n) < 0.0 else length + cap + (1.0 - t) * length
+    th = math.atan2(rel[1], rel[0])
+    if t >= 1.0:
+        turn = (th - math.atan2(-n[1], -n[0])) % (2.0 * math.pi)
+        return length + r * min(turn, math.pi)
+    turn = (th - math.atan2(n[1], n[0])) % (2.0 * math.pi)
+    return 2.0 * length + cap + r * min(turn, math.pi)
 
 
 def slide_path(
     tip: NDArray[np.float64],
     heading: float,
-    centers: NDArray[np.float64],
+    axes: NDArray[np.float64],
     reach: NDArray[np.float64],
     touching: tuple[int, ...],
     length: float,
 ) -> NDArray[np.float64] | None:
-    """Where the tip sliding on the circles ``touching`` goes over ``length`` (m).
+    """Where the tip sliding on the zones ``touching`` goes over ``length`` (m).
 
-    The arc along the surface of the circle that constrains the slide (:func:`slide`),
-    from the tip's foot on it, as chords of at most 5 mm; ``None`` when no circle
-    constrains it (the tip then moves along its own growth path).
+    Along the surface of the zone that constrains the slide (:func:`slide`), from the
+    tip's foot on it, as chords of at most 5 mm (a circle's arc; a wall's sides and
+    round ends); ``None`` when no zone constrains it (the tip then moves along its own
+    growth path).
     """
-    normals = _normals(tip, centers, touching)
+    axes = as_axes(axes)
+    normals = _normals(tip, axes, touching)
     d = slide(_heading(heading), normals)
     on = [k for k, n in zip(touching, normals, strict=True) if abs(float(d @ n)) < 1e-9]
     if not on or float(d @ d) == 0.0:
@@ -240,24 +399,32 @@ def slide_path(
     k = on[0]
     n = normals[touching.index(k)]
     sign = 1.0 if n[0] * d[1] - n[1] * d[0] > 0.0 else -1.0  # counterclockwise or not
-    a0 = math.atan2(n[1], n[0])
     pieces = max(1, math.ceil(length / 0.005))
+    if not _round(axes[k]):
+        s0 = _boundary_position(axes[k], reach[k], np.asarray(tip, dtype=float))
+        return _boundary(axes[k], reach[k], s0 + sign * np.linspace(0.0, length, pieces + 1))
+    a0 = math.atan2(n[1], n[0])
     angles = a0 + sign * np.linspace(0.0, length / reach[k], pieces + 1)
-    return centers[k] + reach[k] * np.column_stack([np.cos(angles), np.sin(angles)])
+    return axes[k, :2] + reach[k] * np.column_stack([np.cos(angles), np.sin(angles)])
 
 
-def polyline_clash(points: NDArray, centers: NDArray, reach: NDArray) -> int | None:
-    """The first safe circle the polyline ``points`` cuts into (its index), or None.
+def polyline_clash(points: NDArray, axes: NDArray, reach: NDArray) -> int | None:
+    """The first safe zone the polyline ``points`` cuts into (its index), or None.
 
-    Each chord's closest point to the centre is checked (to 1e-9 m): the test both models
-    apply to the free arc a vine starts on.
+    Each chord's least distance to the zone's centre line is checked (to 1e-9 m): the
+    test both models apply to the free arc a vine starts on.
     """
+    axes = as_axes(axes)
     a, b = points[:-1], points[1:]
     ab = b - a
     denom = np.maximum(np.sum(ab * ab, axis=1), 1e-300)
-    for k in range(centers.shape[0]):
-        t = np.clip(np.sum((centers[k] - a) * ab, axis=1) / denom, 0.0, 1.0)
-        dist = np.hypot(*(a + t[:, None] * ab - centers[k]).T)
+    for k in range(axes.shape[0]):
+        if _round(axes[k]):
+            c = axes[k, :2]
+            t = np.clip(np.sum((c - a) * ab, axis=1) / denom, 0.0, 1.0)
+            dist = np.hypot(*(a + t[:, None] * ab - c).T)
+        else:
+            dist = segment_distance(a, b, axes[k])
         if np.any(dist < reach[k] - 1e-9):
             return k
     return None
@@ -265,7 +432,7 @@ def polyline_clash(points: NDArray, centers: NDArray, reach: NDArray) -> int | N
 
 def check_start_clear(
     points: NDArray,
-    centers: NDArray,
+    axes: NDArray,
     reach: NDArray,
     robot_radius: float,
     self_contact: bool,
@@ -280,25 +447,25 @@ def check_start_clear(
     start = f"the initial vine (length {length} m, kappa {kappa} 1/m)"
     if self_contact and self_depth(points, robot_radius) > 1e-9:
         raise ValueError(f"{start} intersects itself (self_contact); start shorter or straighter")
-    k = polyline_clash(points, centers, reach)
+    k = polyline_clash(points, axes, reach)
     if k is not None:
         raise ValueError(
             f"obstacles[{k}]: {start} intersects it; start shorter or move the obstacle"
         )
 
 
-def deepest(points: NDArray, centers: NDArray, reach: NDArray) -> float:
-    """The deepest any of ``points`` lies inside a safe circle (m; <= 0 when none does)."""
-    if centers.shape[0] == 0 or points.shape[0] == 0:
+def deepest(points: NDArray, axes: NDArray, reach: NDArray) -> float:
+    """The deepest any of ``points`` lies inside a safe zone (m; <= 0 when none does)."""
+    axes = as_axes(axes)
+    if axes.shape[0] == 0 or points.shape[0] == 0:
         return -math.inf
-    d = np.hypot(points[:, None, 0] - centers[None, :, 0], points[:, None, 1] - centers[None, :, 1])
-    return float(np.max(reach[None, :] - d))
+    return float(np.max(reach[None, :] - axis_distance(points, axes)))
 
 
 def swept_depth(
     p0: NDArray[np.float64],
     p1: NDArray[np.float64],
-    centers: NDArray[np.float64],
+    axes: NDArray[np.float64],
     reach: NDArray[np.float64],
     robot_radius: float,
 ) -> float:
@@ -311,23 +478,30 @@ def swept_depth(
     obstacle itself (radius ``R - r_r``) passed through it whatever its length. A path
     whose ends already lie inside (a resting contact's penetration, or a point between
     the paper's constrained segment ends, whose chords dip in) is measured beyond the
-    deeper of them.
+    deeper of them. A wall is a zone of centre line ``axes[k]``: the closest approach
+    is the path's least distance to that line, and the sagitta that of its round ends.
     """
-    if centers.shape[0] == 0 or p0.shape[0] == 0:
+    axes = as_axes(axes)
+    if axes.shape[0] == 0 or p0.shape[0] == 0:
         return 0.0
     d = p1 - p0
     dd = np.maximum(np.sum(d * d, axis=1), 1e-300)
     chord = np.sqrt(dd)
     worst = -math.inf
-    for k in range(centers.shape[0]):
-        rel = centers[k][None, :] - p0
-        t = np.clip(np.sum(rel * d, axis=1) / dd, 0.0, 1.0)
-        closest = np.hypot(rel[:, 0] - t * d[:, 0], rel[:, 1] - t * d[:, 1])
-        depth = reach[k] - closest
+    for k in range(axes.shape[0]):
         r = reach[k]
+        if _round(axes[k]):
+            rel = axes[k, :2][None, :] - p0
+            t = np.clip(np.sum(rel * d, axis=1) / dd, 0.0, 1.0)
+            closest = np.hypot(rel[:, 0] - t * d[:, 0], rel[:, 1] - t * d[:, 1])
+            at0 = r - np.hypot(rel[:, 0], rel[:, 1])
+            at1 = r - np.hypot(rel[:, 0] - d[:, 0], rel[:, 1] - d[:, 1])
+        else:
+            closest = segment_distance(p0, p1, axes[k])
+            at0 = r - axis_distance(p0, axes[k : k + 1])[:, 0]
+            at1 = r - axis_distance(p1, axes[k : k + 1])[:, 0]
+        depth = r - closest
         sag = np.minimum(r - np.sqrt(np.maximum(r * r - 0.25 * chord * chord, 0.0)), robot_radius)
-        at0 = r - np.hypot(rel[:, 0], rel[:, 1])
-        at1 = r - np.hypot(rel[:, 0] - d[:, 0], rel[:, 1] - d[:, 1])
         worst = max(worst, float(np.max(depth - np.maximum(sag, np.maximum(at0, at1)))))
     return worst
 
@@ -373,7 +547,7 @@ def self_swept_depth(
     if i.size == 0:
         return 0.0
     return swept_depth(
-        a[i] - a[j], b[i] - b[j], np.zeros((1, 2)), np.array([2.0 * robot_radius]), robot_radius
+        a[i] - a[j], b[i] - b[j], np.zeros((1, 4)), np.array([2.0 * robot_radius]), robot_radius
     )
 
 
@@ -382,6 +556,8 @@ def body_circles(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The vine's own body as circles its tip must not grow into (self-contact).
 
+    Returned as safe zones (``axes`` (M, 4), each end's centre twice, and ``reach``).
+
     The segment ends :data:`SELF_SKIP` or more segments behind the tip (``points[-1]``),
     each with the safe radius ``2 r_r``, but those wholly behind the tip (farther behind
     its ``heading`` than ``2 r_r``): a growth step turns the tip by far less than a
@@ -389,17 +565,17 @@ def body_circles(
     """
     body = points[1 : points.shape[0] - SELF_SKIP]
     if body.shape[0] == 0:
-        return np.zeros((0, 2)), np.zeros(0)
+        return np.zeros((0, 4)), np.zeros(0)
     reach = 2.0 * robot_radius
     h = np.array([math.cos(heading), math.sin(heading)])
-    ahead = (body - points[-1]) @ h > -reach
-    return body[ahead], np.full(int(np.count_nonzero(ahead)), reach)
+    ahead = body[(body - points[-1]) @ h > -reach]
+    return np.hstack([ahead, ahead]), np.full(ahead.shape[0], reach)
 
 
 def circles_with_body(
     points: NDArray[np.float64],
     heading: float,
-    centers: NDArray[np.float64],
+    axes: NDArray[np.float64],
     reach: NDArray[np.float64],
     robot_radius: float,
     self_contact: bool,
@@ -409,15 +585,16 @@ def circles_with_body(
     The obstacles, and with ``self_contact`` the body's own circles after them
     (:func:`body_circles`).
     """
+    axes = as_axes(axes)
     if not self_contact:
-        return centers, reach
+        return axes, reach
     c, r = body_circles(points, heading, robot_radius)
-    return np.vstack([centers, c]), np.concatenate([reach, r])
+    return np.vstack([axes, c]), np.concatenate([reach, r])
 
 
 def penetration_with_body(
     points: NDArray[np.float64],
-    centers: NDArray[np.float64],
+    axes: NDArray[np.float64],
     reach: NDArray[np.float64],
     robot_radius: float,
     self_contact: bool,
@@ -427,7 +604,7 @@ def penetration_with_body(
     The deepest a segment end lies in an obstacle, or with ``self_contact`` in another
     end's sphere (:func:`self_depth`).
     """
-    depth = deepest(points[1:], centers, reach)
+    depth = deepest(points[1:], axes, reach)
     if self_contact:
         depth = max(depth, self_depth(points, robot_radius))
     return depth
@@ -456,11 +633,11 @@ def grow_step(
     """
     start = model.length
     target = start + ds
-    centers, reach = model.circles()
+    axes, reach = model.circles()
     if (
-        centers.shape[0] == 0
+        axes.shape[0] == 0
         or ds <= LENGTH_EPS
-        or _clearance(model.tip(), centers, reach).min() > ds + CONTACT_TOL
+        or _clearance(model.tip(), axes, reach).min() > ds + CONTACT_TOL
     ):  # the growth cannot meet an obstacle: one grow, steer and settle
         if ds > LENGTH_EPS:
             model.grow(ds)
@@ -491,21 +668,21 @@ def grow_step(
         u, state = left, None
         if left > LENGTH_EPS:
             if not first:
-                centers, reach = model.circles()
+                axes, reach = model.circles()
             tip = model.tip()
-            clear = _clearance(tip, centers, reach)
+            clear = _clearance(tip, axes, reach)
             if clear.size and clear.min() <= left + CONTACT_TOL:  # the growth may meet one
                 heading = model.push_heading()
                 touching = tuple(int(k) for k in np.nonzero(clear <= CONTACT_TOL)[0])
-                if stalled(tip, heading, centers, friction, touching) or rounds == limit:
+                if stalled(tip, heading, axes, friction, touching) or rounds == limit:
                     u, blocked = 0.0, True
                 else:
-                    u = min(left, first_touch(model.growth_path(left), centers, reach, touching))
+                    u = min(left, first_touch(model.growth_path(left), axes, reach, touching))
                     if touching:  # sliding: a bounded increment, to where it meets another
                         u = min(u, step_max)
-                        arc = slide_path(tip, heading, centers, reach, touching, u)
+                        arc = slide_path(tip, heading, axes, reach, touching, u)
                         if arc is not None:
-                            u = min(u, first_touch(arc, centers, reach, touching))
+                            u = min(u, first_touch(arc, axes, reach, touching))
                     if u <= LENGTH_EPS:
                         u, blocked = 0.0, True
                     else:
@@ -534,6 +711,9 @@ def grow_step(
 __all__ = [
     "CONTACT_TOL",
     "SELF_SKIP",
+    "as_axes",
+    "axis_distance",
+    "axis_points",
     "body_circles",
     "check_start_clear",
     "circles_with_body",
@@ -545,6 +725,7 @@ __all__ = [
     "SettleInfo",
     "deepest",
     "polyline_clash",
+    "segment_distance",
     "first_touch",
     "grow_step",
     "increment",

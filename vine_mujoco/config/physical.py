@@ -12,9 +12,12 @@ frame.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
 
 from vine_mujoco.config.checks import (
     check_finite,
@@ -131,29 +134,118 @@ class Obstacle:
         """The centre (x, y) in metres."""
         return (self.x, self.y)
 
+    @property
+    def axis(self) -> tuple[float, float, float, float]:
+        """The obstacle as a capsule's axis ``(x1, y1, x2, y2)``: its centre, twice (m)."""
+        return (self.x, self.y, self.x, self.y)
+
+
+@dataclass(frozen=True)
+class Wall:
+    """A straight wall in the plane: a capsule from (x1, y1) to (x2, y2), half-thickness h.
+
+    In the vine's plane it is every point within ``half_thickness`` of the segment from
+    (x1, y1) to (x2, y2) (a rectangle with round ends); MuJoCo holds it as a capsule
+    lying in that plane. The vine keeps ``h + r_r`` from its centre line (the paper's
+    Eq. 4 form, with the distance to a segment in place of the distance to a centre).
+    """
+
+    x1: float
+    """First end, x (m)."""
+    y1: float
+    """First end, y (m)."""
+    x2: float
+    """Second end, x (m)."""
+    y2: float
+    """Second end, y (m)."""
+    half_thickness: float
+    """Half its thickness h (m), > 0."""
+
+    def __post_init__(self) -> None:
+        for name in ("x1", "y1", "x2", "y2"):
+            object.__setattr__(self, name, check_finite(f"wall {name}", getattr(self, name)))
+        object.__setattr__(
+            self, "half_thickness", check_positive("wall half_thickness", self.half_thickness)
+        )
+
+    @property
+    def radius(self) -> float:
+        """Distance from the centre line to the surface, ``half_thickness`` (m)."""
+        return self.half_thickness
+
+    @property
+    def axis(self) -> tuple[float, float, float, float]:
+        """Its centre line ``(x1, y1, x2, y2)`` (m)."""
+        return (self.x1, self.y1, self.x2, self.y2)
+
+    @property
+    def length(self) -> float:
+        """Length of its centre line (m)."""
+        return math.hypot(self.x2 - self.x1, self.y2 - self.y1)
+
+
+def obstacle_values(ob: Obstacle | Wall) -> list[float]:
+    """``ob`` as the numbers :func:`as_obstacles` reads: ``[x, y, r]``, ``[x1, y1, x2, y2, h]``."""
+    if isinstance(ob, Wall):
+        return [ob.x1, ob.y1, ob.x2, ob.y2, ob.half_thickness]
+    return [ob.x, ob.y, ob.radius]
+
+
+SceneObstacle = Obstacle | Wall
+"""One obstacle of a scene: a circle or a wall. Both give ``axis`` (a capsule's centre
+line; a circle's is its centre twice) and ``radius`` (its distance to the surface)."""
+
 
 PAPER_OBSTACLE = Obstacle(1.0, 2.0, 0.5)
 """The obstacle of the paper's third experiment: centre (1, 2), radius 0.5 m."""
 
 
-def as_obstacles(obstacles: Iterable[Obstacle | Sequence[float]] | None) -> tuple[Obstacle, ...]:
-    """Normalise ``(x, y, r)`` triples or :class:`Obstacle` objects to a tuple of obstacles.
+def as_obstacles(obstacles: Iterable[Any] | None) -> tuple[SceneObstacle, ...]:
+    """Normalise obstacles to a tuple of :class:`Obstacle` and :class:`Wall`.
+
+    Each entry is an :class:`Obstacle` or a :class:`Wall`, a circle ``(x, y, r)``, a wall
+    ``(x1, y1, x2, y2, h)``, or one-key mappings ``{"circle": [x, y, r]}`` and
+    ``{"wall": [x1, y1, x2, y2, h]}`` (the scene file's form).
 
     Raises:
-        ValueError: If an entry is not three finite numbers with r > 0.
+        ValueError: Naming the entry (``obstacles[2]``) if it is none of those, or a
+            number is not finite, or a radius or half-thickness is not > 0.
     """
     if obstacles is None:
         return ()
-    out = []
+    if isinstance(obstacles, (str, bytes)) or not isinstance(obstacles, Iterable):
+        raise ValueError(f"obstacles must be a list of obstacles, got {obstacles!r}")
+    out: list[SceneObstacle] = []
     for k, ob in enumerate(obstacles):
-        if isinstance(ob, Obstacle):
+        if isinstance(ob, (Obstacle, Wall)):
             out.append(ob)
             continue
+        kind, values = None, ob
+        if isinstance(ob, Mapping):
+            if len(ob) != 1 or next(iter(ob)) not in ("circle", "wall"):
+                raise ValueError(
+                    f"obstacles[{k}] must have one key, 'circle' or 'wall', got {dict(ob)!r}"
+                )
+            kind, values = next(iter(ob.items()))
         try:
-            x, y, r = ob
+            nums = [float(v) for v in values]
         except (TypeError, ValueError):
-            raise ValueError(f"obstacles[{k}] must be (x, y, radius), got {ob!r}") from None
-        out.append(Obstacle(x, y, r))
+            nums = []
+        if kind in (None, "circle") and len(nums) == 3:
+            make = Obstacle
+        elif kind in (None, "wall") and len(nums) == 5:
+            make = Wall
+        else:
+            want = {
+                None: "(x, y, radius) or (x1, y1, x2, y2, half_thickness)",
+                "circle": "circle: [x, y, radius]",
+                "wall": "wall: [x1, y1, x2, y2, half_thickness]",
+            }[kind]
+            raise ValueError(f"obstacles[{k}] must be {want}, got {ob!r}")
+        try:
+            out.append(make(*nums))
+        except ValueError as err:
+            raise ValueError(f"obstacles[{k}]: {err}") from None
     return tuple(out)
 
 
@@ -290,7 +382,7 @@ class ShapeQuery:
     """Vine length L (m), > 0."""
     kappa: float
     """Final target curvature K (1/m)."""
-    obstacles: tuple[Obstacle, ...] = ()
+    obstacles: tuple[SceneObstacle, ...] = ()
     """Circular obstacles."""
     segments: int | None = None
     """Sub-segment count N; default ``ceil(L / VineConfig.segment_length)``."""
@@ -332,33 +424,57 @@ class ShapeQuery:
         return segments_for_length(self.length, self.vine.segment_length)
 
 
-def check_obstacles_clear_of_base(obstacles: Sequence[Obstacle], robot_radius: float) -> None:
+def point_axis_distance(x: float, y: float, ob: SceneObstacle) -> float:
+    """Distance (m) from the point (x, y) to the centre line of ``ob`` (a circle's: its centre)."""
+    x1, y1, x2, y2 = ob.axis
+    dx, dy = x2 - x1, y2 - y1
+    dd = dx * dx + dy * dy
+    t = 0.0 if dd == 0.0 else min(max(((x - x1) * dx + (y - y1) * dy) / dd, 0.0), 1.0)
+    return math.hypot(x - x1 - t * dx, y - y1 - t * dy)
+
+
+def check_obstacles_clear_of_base(obstacles: Sequence[SceneObstacle], robot_radius: float) -> None:
     """Raise if an obstacle covers the vine's base (the origin).
 
-    The base is clamped at the origin, so an obstacle closer than
+    The base is clamped at the origin, so an obstacle whose centre line is closer than
     ``radius + robot_radius`` to it leaves no feasible shape.
     """
     for k, ob in enumerate(obstacles):
         reach = ob.radius + robot_radius
-        if math.hypot(ob.x, ob.y) < reach:
+        d = point_axis_distance(0.0, 0.0, ob)
+        if d < reach:
+            what = "centre" if isinstance(ob, Obstacle) else "centre line"
             raise ValueError(
-                f"obstacles[{k}] covers the base: its centre must be at least "
-                f"radius + robot_radius = {reach:.4g} m from the origin, got "
-                f"{math.hypot(ob.x, ob.y):.4g} m"
+                f"obstacles[{k}] covers the base: its {what} must be at least "
+                f"radius + robot_radius = {reach:.4g} m from the origin, got {d:.4g} m"
             )
 
 
-def check_obstacles(obstacles: Any, robot_radius: float) -> tuple[Obstacle, ...]:
-    """The one validation of obstacles: ``(x, y, r)`` triples or :class:`Obstacle`.
+def check_obstacles(obstacles: Any, robot_radius: float) -> tuple[SceneObstacle, ...]:
+    """The one validation of obstacles (circles and walls; :func:`as_obstacles`'s forms).
 
     Raises:
-        ValueError: Naming the entry (``obstacles[2]``) for one that is not three finite
-            numbers with ``r > 0``, whose centre lies beyond :data:`WORLD_BOUND`, or that
-            covers the vine's base.
+        ValueError: Naming the entry (``obstacles[2]``) for one that is malformed, whose
+            centre (a wall's ends) lies beyond :data:`WORLD_BOUND`, or that covers the
+            vine's base.
     """
     obs = as_obstacles(obstacles)
     for k, o in enumerate(obs):
-        if max(abs(o.x), abs(o.y)) > WORLD_BOUND:
-            raise ValueError(f"obstacles[{k}] centre must lie within |x|, |y| <= {WORLD_BOUND} m")
+        if max(abs(v) for v in o.axis) > WORLD_BOUND:
+            what = "centre" if isinstance(o, Obstacle) else "ends"
+            raise ValueError(f"obstacles[{k}] {what} must lie within |x|, |y| <= {WORLD_BOUND} m")
     check_obstacles_clear_of_base(obs, robot_radius)
     return obs
+
+
+def safe_zones(
+    obstacles: Sequence[SceneObstacle], robot_radius: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The obstacles as the capsules the vine's segment ends keep out of (paper Eq. 4).
+
+    Returns ``(axes, reach)``: ``axes`` (K, 4) the centre lines ``(x1, y1, x2, y2)`` (a
+    circle's centre twice), ``reach`` (K,) the safe radii ``radius + r_r`` (m).
+    """
+    axes = np.array([o.axis for o in obstacles], dtype=float).reshape(-1, 4)
+    reach = np.array([o.radius + robot_radius for o in obstacles], dtype=float)
+    return axes, reach

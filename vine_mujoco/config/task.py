@@ -6,7 +6,6 @@ weights and the curriculum are ours (see :class:`vine_mujoco.envs.VineNavEnv`).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
@@ -20,11 +19,13 @@ from vine_mujoco.config.physical import (
     PAPER_OBSTACLE,
     WORLD_BOUND,
     Obstacle,
+    SceneObstacle,
     SimConfig,
     VineConfig,
     check_backend,
     check_obstacles,
     check_self_contact,
+    point_axis_distance,
 )
 
 DISTANCE_REWARDS = ("paper", "potential")
@@ -50,15 +51,20 @@ def check_goal(goal: Any, name: str = "goal") -> tuple[float, float]:
 
 
 def check_goal_clear(
-    goal: tuple[float, float], obstacles: tuple[Obstacle, ...], robot_radius: float
+    goal: tuple[float, float], obstacles: tuple[SceneObstacle, ...], robot_radius: float
 ) -> tuple[float, float]:
-    """Raise if ``goal`` lies inside an obstacle's safe circle (no tip can get there)."""
+    """Raise if ``goal`` lies inside an obstacle's safe zone (no tip can get there)."""
     for k, o in enumerate(obstacles):
         reach = o.radius + robot_radius
-        if math.hypot(goal[0] - o.x, goal[1] - o.y) <= reach:
+        if point_axis_distance(goal[0], goal[1], o) <= reach:
+            where = (
+                f"around ({o.x:g}, {o.y:g})"
+                if isinstance(o, Obstacle)
+                else "of the wall's centre line"
+            )
             raise ValueError(
-                f"goal {goal} lies inside obstacles[{k}]'s safe circle (radius r_o + r_r = "
-                f"{reach:g} m around ({o.x:g}, {o.y:g})): no tip can reach it"
+                f"goal {goal} lies inside obstacles[{k}]'s safe zone (within r_o + r_r = "
+                f"{reach:g} m {where}): no tip can reach it"
             )
     return goal
 
@@ -184,8 +190,10 @@ class NavConfig:
     circle (radius r_o + r_r, which no tip enters)."""
     curriculum: GoalCurriculum = field(default_factory=GoalCurriculum)
     """Training goal sources besides the task's own sampling (off by default)."""
-    obstacles: tuple[Obstacle, ...] = ()
-    """Circular obstacles; the paper's is ``PAPER_OBSTACLE``."""
+    obstacles: tuple[SceneObstacle, ...] = ()
+    """Obstacles: circles (:class:`Obstacle`, the paper's is ``PAPER_OBSTACLE``) and walls
+    (:class:`~vine_mujoco.config.physical.Wall`), in any of
+    :func:`~vine_mujoco.config.physical.as_obstacles`'s forms."""
     backend: Literal["mujoco", "analytic", "reference"] = "mujoco"
     """``"mujoco"`` (VineSim) or ``"analytic"`` (closed form; the interaction optimiser
     while the vine touches an obstacle); ``"reference"`` is read as ``"analytic"``."""
@@ -272,7 +280,7 @@ class Scenario:
 
     goal: tuple[float, float] | None
     """The fixed goal (x, y) in metres, or None: sampled per episode."""
-    obstacles: tuple[Obstacle, ...]
+    obstacles: tuple[SceneObstacle, ...]
     """The circular obstacles."""
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config.growth import self_depth
-from vine_mujoco.config.physical import Obstacle
+from vine_mujoco.config.physical import SceneObstacle, point_axis_distance
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.reference.kinematics import planar_inverse, planar_tip
 
@@ -68,7 +68,7 @@ def _arc_reaches(x: float, y: float, c: NavConfig) -> bool:
 
 
 def goal_reachable(
-    x: float, y: float, config: NavConfig, obstacles: tuple[Obstacle, ...] | None = None
+    x: float, y: float, config: NavConfig, obstacles: tuple[SceneObstacle, ...] | None = None
 ) -> bool:
     """Whether an arc's tip gets within ``d_max`` of (x, y), outside every obstacle's safe circle.
 
@@ -86,7 +86,7 @@ def goal_reachable(
     """
     obstacles = config.obstacles if obstacles is None else obstacles
     reach = config.vine.robot_radius  # no tip enters an obstacle's safe circle r_o + r_r
-    if not all(math.hypot(x - o.x, y - o.y) > o.radius + reach for o in obstacles):
+    if not all(point_axis_distance(x, y, o) > o.radius + reach for o in obstacles):
         return False
     d = config.d_max
     return any(_arc_reaches(x + d * u, y + d * v, config) for u, v in _PROBE_OFFSETS)
@@ -95,7 +95,7 @@ def goal_reachable(
 def draw_goal(
     rng: np.random.Generator,
     config: NavConfig,
-    obstacles: tuple[Obstacle, ...],
+    obstacles: tuple[SceneObstacle, ...],
     x_range: tuple[float, float] | None = None,
     y_range: tuple[float, float] | None = None,
     reachable_only: bool | None = None,
@@ -181,7 +181,7 @@ class GoalSampler:
         self._hard_rng = np.random.default_rng(seed + 2)
 
     def episode_goal(
-        self, np_random: np.random.Generator, obstacles: tuple[Obstacle, ...]
+        self, np_random: np.random.Generator, obstacles: tuple[SceneObstacle, ...]
     ) -> tuple[float, float]:
         """The goal of a new episode among ``obstacles`` (the env's own draws use ``np_random``)."""
         cur, c = self.curriculum, self.config
@@ -204,7 +204,7 @@ class GoalSampler:
         return draw_goal(np_random, c, obstacles)
 
     def relocated_goal(
-        self, np_random: np.random.Generator, obstacles: tuple[Obstacle, ...]
+        self, np_random: np.random.Generator, obstacles: tuple[SceneObstacle, ...]
     ) -> tuple[float, float]:
         """A goal relocated mid-episode (``goal_change_prob``): the task's own draw."""
         return draw_goal(np_random, self.config, obstacles)

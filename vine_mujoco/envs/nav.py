@@ -11,7 +11,9 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from vine_mujoco.config.physical import Obstacle
+from vine_mujoco.config.growth import as_axes, axis_distance, axis_points
+from vine_mujoco.config.physical import Obstacle, SceneObstacle
+from vine_mujoco.config.scene import as_scene
 from vine_mujoco.config.task import (
     WORLD_BOUND,
     NavConfig,
@@ -41,7 +43,7 @@ def reward_terms(d: float, config: NavConfig) -> tuple[float, float]:
 class _AnalyticBackend:
     """The paper's models (:class:`AnalyticVine`): closed form, the optimiser in contact."""
 
-    def __init__(self, cfg: NavConfig, obstacles: tuple[Obstacle, ...]) -> None:
+    def __init__(self, cfg: NavConfig, obstacles: tuple[SceneObstacle, ...]) -> None:
         self.vine = AnalyticVine(
             cfg.vine, obstacles, length=cfg.s0, kappa=cfg.kappa0, self_contact=cfg.self_contact
         )
@@ -81,7 +83,7 @@ class _AnalyticBackend:
 class _MujocoBackend:
     """The MuJoCo vine (:class:`VineSim`)."""
 
-    def __init__(self, cfg: NavConfig, obstacles: tuple[Obstacle, ...]) -> None:
+    def __init__(self, cfg: NavConfig, obstacles: tuple[SceneObstacle, ...]) -> None:
         self.sim = VineSim(
             cfg.vine,
             obstacles,
@@ -168,10 +170,12 @@ class VineNavEnv(gym.Env):
     | 2 | ds/dt achieved in the last step | m/s | [0, s_m] |
     | 3 | dkappa/dt achieved in the last step | 1/m/s | [-rate, rate] |
     | 4, 5 | x_g, y_g, goal | m | [-10, 10] |
-    | 6, 7 | x_o, y_o, centre of the obstacle nearest the tip (note 1) | m | [-10, 10] |
+    | 6, 7 | x_o, y_o, centre of the obstacle nearest the tip (notes 1, 2) | m | [-10, 10] |
     | 8 | d, tip-goal distance | m | [0, 30] |
 
     Note 1: (0, 0) when there is no obstacle; no obstacle can sit on the base.
+    Note 2: "nearest" by the distance from the tip to its surface; for a wall, the
+    nearest point of its centre line.
 
     ## Observation with ``observation="goal"``: ``Dict``, goal-conditioned
 
@@ -230,13 +234,18 @@ class VineNavEnv(gym.Env):
       mapping with ``compute_reward``, for HER) and ``success_terminates``; 0.5 added
       ``self_contact`` (off by default), judged the friction cone by the tip's tangent
       on MuJoCo as on the analytic model, and let the analytic backend snap off an
-      obstacle onto its free arc.
+      obstacle onto its free arc; 0.6 added walls among the obstacles and ``scene``
+      (circles-only scenes step exactly as before).
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both
             backends draw the same MJCF from its ``top`` camera).
         width: Frame width in pixels (16..1280).
         height: Frame height in pixels (16..960).
+        scene: The obstacles as a scene: a YAML file's path, a shipped scene's name
+            (``"paper"``), a :class:`~vine_mujoco.config.scene.Scene` or the file's
+            mapping (:func:`~vine_mujoco.config.scene.as_scene`); sets ``obstacles``
+            (give one of the two).
         **config: Fields of :class:`NavConfig`.
     """
 
@@ -247,6 +256,7 @@ class VineNavEnv(gym.Env):
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
+        scene: Any = None,
         **config: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -265,6 +275,10 @@ class VineNavEnv(gym.Env):
             raise ValueError(
                 f"unknown VineNavEnv options {sorted(unknown)}; known: {sorted(known)}"
             )
+        if scene is not None:
+            if config.get("obstacles"):
+                raise ValueError("give scene or obstacles, not both")
+            config["obstacles"] = as_scene(scene).obstacles
         self.config = NavConfig(**config)
         c = self.config
         if c.observation == "goal" and not getattr(self, "goal_conditioned", False):
@@ -304,6 +318,7 @@ class VineNavEnv(gym.Env):
             (-rate, 1.0),
         ]
         self._obstacles = c.obstacles
+        self._axes = as_axes(np.array([o.axis for o in self._obstacles]).reshape(-1, 4))
         self._backend = self._make_backend(self._obstacles)
         self._goals = GoalSampler(c)
         self._goal: NDArray[np.float64] | None = None  # None until the first reset
@@ -323,7 +338,9 @@ class VineNavEnv(gym.Env):
             cls = GoalVineNavEnv
         return cls(**kwargs, **{f.name: getattr(config, f.name) for f in fields(NavConfig)})
 
-    def _make_backend(self, obstacles: tuple[Obstacle, ...]) -> _MujocoBackend | _AnalyticBackend:
+    def _make_backend(
+        self, obstacles: tuple[SceneObstacle, ...]
+    ) -> _MujocoBackend | _AnalyticBackend:
         if self.config.backend == "mujoco":
             return _MujocoBackend(self.config, obstacles)
         return _AnalyticBackend(self.config, obstacles)
@@ -349,6 +366,7 @@ class VineNavEnv(gym.Env):
             obstacles = check_obstacles(options["obstacles"], c.vine.robot_radius)
         if obstacles != self._obstacles:
             self._obstacles = obstacles
+            self._axes = as_axes(np.array([o.axis for o in obstacles]).reshape(-1, 4))
             self._backend = self._make_backend(obstacles)
             self._close_renderer()
         if "goal" in options:
@@ -532,13 +550,20 @@ class VineNavEnv(gym.Env):
         return math.hypot(tip[0] - goal[0], tip[1] - goal[1])
 
     def _nearest_obstacle(self) -> tuple[float, float]:
+        """The centre of the obstacle whose surface is nearest the tip.
+
+        A wall's is the nearest point of its centre line.
+        """
         if not self._obstacles:
             return (0.0, 0.0)
-        if len(self._obstacles) == 1:
+        if len(self._obstacles) == 1 and isinstance(self._obstacles[0], Obstacle):
             return (self._obstacles[0].x, self._obstacles[0].y)
-        tip = self._backend.tip
-        o = min(self._obstacles, key=lambda o: math.hypot(tip[0] - o.x, tip[1] - o.y) - o.radius)
-        return (o.x, o.y)
+        tip = np.asarray(self._backend.tip, dtype=float)[None, :]
+        axes = self._axes
+        gap = axis_distance(tip, axes)[0] - np.array([o.radius for o in self._obstacles])
+        k = int(np.argmin(gap))
+        p = axis_points(tip, axes[k : k + 1])[0, 0]
+        return (float(p[0]), float(p[1]))
 
     def _observation(self, d: float) -> NDArray[np.float32] | dict[str, NDArray[np.float32]]:
         xo, yo = self._nearest_obstacle()

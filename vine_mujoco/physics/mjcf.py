@@ -3,7 +3,9 @@
 The vine is a serial chain of capsule segments on z-hinges (``segment_i`` bodies and
 geoms, ``joint_i`` hinges, ``i = 0`` at the base), with a fixed tendon ``bend_i``
 between neighbouring joints, a ``tip`` body/site at the free end and obstacles
-``obstacle_k`` (collision capsule) with ``obstacle_k_visual`` (cylinder).
+``obstacle_k`` (collision capsule) with ``obstacle_k_visual`` (cylinder), and walls
+``wall_k`` (a capsule lying in the vine's plane, with ``wall_k_visual``); k is the
+entry's index in the scene's obstacle list.
 
 Discretisation (per-segment constants from the continuum ones and segment lengths).
 Segment ``i`` has length ``e_i`` (all ``delta`` but the tip's, which may be shorter).
@@ -35,10 +37,16 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config import Obstacle, SimConfig, VineConfig, check_positive, segments_for_length
+from vine_mujoco.config import (
+    SceneObstacle,
+    SimConfig,
+    VineConfig,
+    check_positive,
+    segments_for_length,
+)
 from vine_mujoco.config.growth import SELF_SKIP
 from vine_mujoco.config.outputs import write_text
-from vine_mujoco.config.physical import check_contact
+from vine_mujoco.config.physical import Wall, check_contact
 
 # Stiffness that holds an inactive (zero-length) joint at 0; it does no work on the shape.
 _LOCK_STIFFNESS_FACTOR = 1.0
@@ -164,9 +172,39 @@ def _capsule_quat() -> list[float]:
     return [np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0]
 
 
+def obstacle_name(ob: SceneObstacle, k: int) -> str:
+    """Name of the body and collision geom of the scene's ``k``-th obstacle ``ob``."""
+    return f"wall_{k}" if isinstance(ob, Wall) else f"obstacle_{k}"
+
+
+def _add_wall(
+    spec: mujoco.MjSpec,
+    obs_default: mujoco.MjsDefault,
+    vis_default: mujoco.MjsDefault,
+    wall: Wall,
+    k: int,
+) -> None:
+    """Add ``wall_k``: a capsule of radius h along its centre line, in the vine's plane.
+
+    The contact spheres (and capsules) lie in the plane z = 0, where the capsule's
+    section is exactly the wall (every point within h of the centre line); MuJoCo's
+    sphere-capsule and capsule-capsule colliders are exact.
+    """
+    body = spec.worldbody.add_body(name=f"wall_{k}")
+    ends = [wall.x1, wall.y1, 0.0, wall.x2, wall.y2, 0.0]
+    body.add_geom(name=f"wall_{k}", default=obs_default, fromto=ends, size=[wall.radius, 0, 0])
+    body.add_geom(
+        name=f"wall_{k}_visual",
+        default=vis_default,
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        fromto=ends,
+        size=[wall.radius, 0, 0],
+    )
+
+
 def build_spec(
     vine: VineConfig,
-    obstacles: tuple[Obstacle, ...] = (),
+    obstacles: tuple[SceneObstacle, ...] = (),
     length: float = 1.0,
     kappa_target: float = 0.0,
     sim: SimConfig | None = None,
@@ -180,7 +218,7 @@ def build_spec(
 
     Args:
         vine: Physical parameters; the pool holds ``vine.max_segments`` segments.
-        obstacles: Circular obstacles.
+        obstacles: The scene's obstacles: circles and walls.
         length: Current vine length (m).
         kappa_target: Target curvature (1/m).
         sim: Numerical settings (timestep, segment mass).
@@ -322,6 +360,9 @@ def build_spec(
 
     vis_default = spec.find_default("obstacle_visual")
     for k, ob in enumerate(obstacles):
+        if isinstance(ob, Wall):
+            _add_wall(spec, obs_default, vis_default, ob, k)
+            continue
         body = spec.worldbody.add_body(name=f"obstacle_{k}", pos=[ob.x, ob.y, 0.0])
         body.add_geom(
             name=f"obstacle_{k}",
@@ -342,7 +383,7 @@ def build_spec(
 def export_model(
     path: str | Path,
     vine: VineConfig,
-    obstacles: tuple[Obstacle, ...],
+    obstacles: tuple[SceneObstacle, ...],
     length: float,
     kappa_target: float,
     qpos: NDArray | None = None,

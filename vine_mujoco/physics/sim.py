@@ -60,6 +60,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import (
     Obstacle,
+    SceneObstacle,
     SimConfig,
     VineConfig,
     check_finite,
@@ -81,6 +82,7 @@ from vine_mujoco.config.physical import (
     check_obstacles,
     check_self_contact,
     contact_record,
+    safe_zones,
 )
 from vine_mujoco.physics.libmujoco import warn_python_loop
 from vine_mujoco.physics.mjcf import export_model
@@ -134,7 +136,7 @@ class VineSim:
     """Whether the vine collides with itself."""
     sim_config: SimConfig
     """Numerical settings."""
-    obstacles: tuple[Obstacle, ...]
+    obstacles: tuple[SceneObstacle, ...]
     """The obstacles."""
     substep_log: list[tuple[float, float, NDArray, NDArray]] | None
     """For benchmarks: when a list, :meth:`settle` appends (length, kappa_t, qpos,
@@ -170,10 +172,7 @@ class VineSim:
         self.self_contact = check_self_contact(self_contact, self.contact, self.vine)
         self.sim_config = sim if sim is not None else SimConfig()
         self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
-        self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
-        self._reach = np.array(
-            [o.radius + self.vine.robot_radius for o in self.obstacles], dtype=float
-        )
+        self._axes, self._reach = safe_zones(self.obstacles, self.vine.robot_radius)
         self.substep_log = None
         self._stages = {}
         self._chains = {}
@@ -266,7 +265,7 @@ class VineSim:
         """Raise if the free arc the vine starts on cuts into an obstacle (or itself)."""
         check_start_clear(
             self.points(),
-            self._centers,
+            self._axes,
             self._reach,
             self.vine.robot_radius,
             self.self_contact,
@@ -375,8 +374,7 @@ class VineSim:
             ch.edges,
             ch.s_joint,
             ch.s_end,
-            st.ox,
-            st.oy,
+            st.oaxes,
             st.oreach,
             cfg.max_penetration,
             self.contact == "chords",
@@ -459,14 +457,14 @@ class VineSim:
         )
 
     def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """The obstacles' centres and safe radii (``GrowthModel.circles``).
+        """The obstacles' safe zones: centre lines and safe radii (``GrowthModel.circles``).
 
         With self-contact, the body's own circles too (:func:`body_circles`).
         """
         return circles_with_body(
             self.points(),
             self.push_heading(),
-            self._centers,
+            self._axes,
             self._reach,
             self.vine.robot_radius,
             self.self_contact,
@@ -478,7 +476,7 @@ class VineSim:
         With self-contact, or in another segment end's sphere (:func:`self_depth`).
         """
         return penetration_with_body(
-            self.points(), self._centers, self._reach, self.vine.robot_radius, self.self_contact
+            self.points(), self._axes, self._reach, self.vine.robot_radius, self.self_contact
         )
 
     def growth_path(self, ds: float) -> NDArray[np.float64]:

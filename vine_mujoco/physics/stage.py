@@ -5,7 +5,7 @@ A MuJoCo step costs the whole segment pool, active or not, so
 ``VineConfig.max_segments``; ``SimConfig.pool_stage``), each a :class:`Stage` compiled on
 first use and kept, and steps the smallest that holds the vine. A :class:`Stage` is the
 model, its data and the ids of its named elements (``segment_i``, ``joint_i``,
-``bend_i``, ``contact_i``, ``obstacle_k``, ``tip``), found by name once. A
+``bend_i``, ``contact_i``, ``obstacle_k`` or ``wall_k``, ``tip``), found by name once. A
 :class:`Chain` is what growth writes into a stage for one vine length (segment lengths,
 stiffnesses, armatures, tendon coefficients), computed once per stage and length.
 """
@@ -18,13 +18,15 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config import Obstacle, SimConfig, VineConfig
+from vine_mujoco.config import SceneObstacle, SimConfig, VineConfig
+from vine_mujoco.config.physical import safe_zones
 from vine_mujoco.physics.libmujoco import DirectStatus
 from vine_mujoco.physics.libmujoco import status as direct_status
 from vine_mujoco.physics.mjcf import (
     ChainParameters,
     build_spec,
     chain_parameters,
+    obstacle_name,
     settling_armature,
 )
 
@@ -91,10 +93,9 @@ class Stage:
     """``contype`` of an active collider."""
     conaffinity: int
     """``conaffinity`` of an active collider."""
-    ox: NDArray[np.float64]
-    """Obstacle centres, x (m), for :mod:`vine_mujoco.physics.sweep`."""
-    oy: NDArray[np.float64]
-    """Obstacle centres, y (m)."""
+    oaxes: NDArray[np.float64]
+    """Obstacles' centre lines (K, 4), for :mod:`vine_mujoco.physics.sweep` (m; see
+    :func:`vine_mujoco.config.physical.safe_zones`)."""
     oreach: NDArray[np.float64]
     """Safe radii ``r_o + r_r`` (m)."""
     work: tuple[NDArray, NDArray, NDArray, NDArray]
@@ -118,7 +119,7 @@ class Stage:
 
 def compile_stage(
     vine: VineConfig,
-    obstacles: tuple[Obstacle, ...],
+    obstacles: tuple[SceneObstacle, ...],
     sim: SimConfig,
     contact: str,
     n_pool: int,
@@ -151,7 +152,7 @@ def compile_stage(
         raise RuntimeError("vine joints are not contiguous in the compiled model")
     tendons = np.array([m.tendon(f"bend_{i}").id for i in range(n_pool - 1)], dtype=int)
     adr = m.tendon_adr[tendons] if tendons.size else np.zeros(0, dtype=int)
-    centers = np.array([o.center for o in obstacles], dtype=float).reshape(-1, 2)
+    axes, reach = safe_zones(obstacles, vine.robot_radius)
     loop = direct_status()
     lib = loop.direct
     direct = None
@@ -179,12 +180,11 @@ def compile_stage(
         tip_body=m.body("tip").id,
         tip_site=m.site("tip").id,
         seg_of_geom={int(g): i for i, g in enumerate(collider)},
-        obstacle_of_geom={m.geom(f"obstacle_{k}").id: k for k in range(len(obstacles))},
+        obstacle_of_geom={m.geom(obstacle_name(o, k)).id: k for k, o in enumerate(obstacles)},
         contype=int(m.geom_contype[collider[0]]),
         conaffinity=int(m.geom_conaffinity[collider[0]]),
-        ox=centers[:, 0].copy(),
-        oy=centers[:, 1].copy(),
-        oreach=np.array([o.radius + vine.robot_radius for o in obstacles], dtype=float),
+        oaxes=np.ascontiguousarray(axes),
+        oreach=reach,
         # collision points at two configurations, flags and counters, a cut-back start
         work=(
             np.zeros((2 * n_pool, 2)),

@@ -3,8 +3,9 @@
 MuJoCo only constrains contacts that exist at the start of a step, so after every
 substep :class:`vine_mujoco.physics.sim.VineSim` asks :func:`check_substep` whether the straight
 path of a collision point (segment ends; chord midpoints too) from the substep's start
-to its end went deeper than ``max_penetration`` into an obstacle's safe circle
-(radius ``r_o + r_r``, paper Eq. 4), and if so cuts the substep back to where the first
+to its end went deeper than ``max_penetration`` into an obstacle's safe zone
+(radius ``r_o + r_r`` about its centre line, paper Eq. 4: a circle's centre, a
+wall's segment), and if so cuts the substep back to where the first
 such point lands just inside. It runs once per substep: in numpy it was about 20
 array calls per substep and per cut-back iteration, more Python than the physics, so
 it is one compiled call. The collision points come from the joint angles by the planar
@@ -56,22 +57,62 @@ def chain_points(q: NDArray, q0: int, edges: NDArray, chords: bool, out: NDArray
 
 
 @njit(cache=True)
+def _point_axis(px: float, py: float, axes: NDArray, k: int) -> float:
+    """Distance of the point (px, py) to the centre line ``axes[k]`` (x1, y1, x2, y2)."""
+    ax, ay = axes[k, 0], axes[k, 1]
+    dx, dy = axes[k, 2] - ax, axes[k, 3] - ay
+    dd = dx * dx + dy * dy
+    t = 0.0
+    if dd > 0.0:
+        t = min(max(((px - ax) * dx + (py - ay) * dy) / dd, 0.0), 1.0)
+    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+
+
+@njit(cache=True)
+def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    dx, dy = bx - ax, by - ay
+    dd = dx * dx + dy * dy
+    t = 0.0
+    if dd > 0.0:
+        t = min(max(((px - ax) * dx + (py - ay) * dy) / dd, 0.0), 1.0)
+    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+
+
+@njit(cache=True)
+def _path_axis(x0: float, y0: float, x1: float, y1: float, axes: NDArray, k: int) -> float:
+    """Least distance of the straight path (x0, y0) -> (x1, y1) to the centre line ``axes[k]``."""
+    ax, ay, bx, by = axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]
+    ux, uy = x1 - x0, y1 - y0
+    vx, vy = bx - ax, by - ay
+    o1 = ux * (ay - y0) - uy * (ax - x0)
+    o2 = ux * (by - y0) - uy * (bx - x0)
+    o3 = vx * (y0 - ay) - vy * (x0 - ax)
+    o4 = vx * (y1 - ay) - vy * (x1 - ax)
+    if o1 * o2 < 0.0 and o3 * o4 < 0.0:
+        return 0.0
+    d = min(_point_segment(x0, y0, ax, ay, bx, by), _point_segment(x1, y1, ax, ay, bx, by))
+    d = min(d, _point_segment(ax, ay, x0, y0, x1, y1))
+    return min(d, _point_segment(bx, by, x0, y0, x1, y1))
+
+
+@njit(cache=True)
 def _depths(
     p0: NDArray,
     p1: NDArray,
     start: NDArray,
-    cx: NDArray,
-    cy: NDArray,
+    axes: NDArray,
     reach: NDArray,
     new: NDArray,
     end: NDArray,
 ) -> None:
     """Per point, least over the obstacles: ``new`` depth of its path and ``end`` clearance.
 
-    ``new`` is the closest approach of the straight path ``p0 -> p1`` to the safe circle;
+    ``new`` is the closest approach of the straight path ``p0 -> p1`` to the safe zone;
     a point that starts inside (``start < 0``: held on the surface by MuJoCo's contact,
     sliding along it) is judged by its end depth less its starting depth instead, since
-    the chord of its path cuts into the circle and its soft-contact penetration is not new.
+    the chord of its path cuts into the zone and its soft-contact penetration is not new.
+    A circle (``axes[k]`` its centre twice) has the closed form; a wall the least
+    distance between the path and its centre line.
     """
     n_pts = p0.shape[0]
     for i in range(n_pts):
@@ -80,15 +121,22 @@ def _depths(
         ss = sx * sx + sy * sy + 1e-300
         best_new = math.inf
         best_end = math.inf
-        for k in range(cx.size):
-            rx = cx[k] - p0[i, 0]
-            ry = cy[k] - p0[i, 1]
-            e = math.hypot(rx - sx, ry - sy) - reach[k]
-            if start[k, i] < 0.0:
-                d = e - start[k, i]
+        for k in range(reach.size):
+            if axes[k, 0] == axes[k, 2] and axes[k, 1] == axes[k, 3]:
+                rx = axes[k, 0] - p0[i, 0]
+                ry = axes[k, 1] - p0[i, 1]
+                e = math.hypot(rx - sx, ry - sy) - reach[k]
+                if start[k, i] < 0.0:
+                    d = e - start[k, i]
+                else:
+                    t = min(max((rx * sx + ry * sy) / ss, 0.0), 1.0)
+                    d = math.hypot(rx - t * sx, ry - t * sy) - reach[k]
             else:
-                t = min(max((rx * sx + ry * sy) / ss, 0.0), 1.0)
-                d = math.hypot(rx - t * sx, ry - t * sy) - reach[k]
+                e = _point_axis(p1[i, 0], p1[i, 1], axes, k) - reach[k]
+                if start[k, i] < 0.0:
+                    d = e - start[k, i]
+                else:
+                    d = _path_axis(p0[i, 0], p0[i, 1], p1[i, 0], p1[i, 1], axes, k) - reach[k]
             best_new = min(best_new, d)
             best_end = min(best_end, e)
         new[i] = best_new
@@ -148,8 +196,7 @@ def check_substep(
     edges: NDArray,
     s_joint: NDArray,
     s_end: NDArray,
-    cx: NDArray,
-    cy: NDArray,
+    axes: NDArray,
     reach: NDArray,
     max_penetration: float,
     chords: bool,
@@ -169,8 +216,8 @@ def check_substep(
         edges: Lengths of the ``n`` active segments (m).
         s_joint: Arc position of each active joint (m).
         s_end: Arc position of each segment end (m).
-        cx: Obstacle centres, x (m).
-        cy: Obstacle centres, y (m).
+        axes: Obstacles' centre lines (K, 4): ``(x1, y1, x2, y2)``, a circle's centre
+            twice (m).
         reach: Safe radii ``r_o + r_r`` (m).
         max_penetration: Deepest new penetration a substep may make (m).
         chords: Whether chord midpoints are collision points too.
@@ -201,7 +248,7 @@ def check_substep(
     substep on, while a point left clear would jump in again.
     """
     n = edges.size
-    n_obs = cx.size
+    n_obs = reach.size
     n_pts = 2 * n if chords else n
     p0 = w0[:n_pts]
     if valid[0] == 0:
@@ -210,7 +257,7 @@ def check_substep(
     start = np.empty((n_obs, n_pts))
     for k in range(n_obs):
         for i in range(n_pts):
-            start[k, i] = math.hypot(p0[i, 0] - cx[k], p0[i, 1] - cy[k]) - reach[k]
+            start[k, i] = _point_axis(p0[i, 0], p0[i, 1], axes, k) - reach[k]
     selfc = self_reach > 0.0
     pair0 = np.empty((n, n) if selfc else (0, 0))
     if selfc:
@@ -243,7 +290,7 @@ def check_substep(
     new = np.empty(n_pts)
     end = np.empty(n_pts)
     chain_points(qpos, q0, edges, chords, p1)
-    _depths(p0, p1, start, cx, cy, reach, new, end)
+    _depths(p0, p1, start, axes, reach, new, end)
     if selfc:
         _pair_depths(p0, p1, n, pair0, self_reach, self_skip, new, end)
     i = int(np.argmin(new))
@@ -276,7 +323,7 @@ def check_substep(
         for j in range(qpos.size):
             qpos[j] = q_start[j] + mid * (q_to[j] - q_start[j])
         chain_points(qpos, q0, edges, chords, p1)
-        _depths(p0, p1, start, cx, cy, reach, new, end)
+        _depths(p0, p1, start, axes, reach, new, end)
         if selfc:
             _pair_depths(p0, p1, n, pair0, self_reach, self_skip, new, end)
         worst = int(np.argmin(new))
@@ -327,8 +374,7 @@ def after_substep(
     edges: NDArray,
     s_joint: NDArray,
     s_end: NDArray,
-    cx: NDArray,
-    cy: NDArray,
+    axes: NDArray,
     reach: NDArray,
     max_penetration: float,
     chords: bool,
@@ -362,7 +408,7 @@ def after_substep(
         :data:`CONTINUE`, :data:`SETTLED` or :data:`STUCK`.
     """
     near = False
-    if cx.size > 0 or self_reach > 0.0:
+    if reach.size > 0 or self_reach > 0.0:
         status = check_substep(
             q_start,
             qpos,
@@ -371,8 +417,7 @@ def after_substep(
             edges,
             s_joint,
             s_end,
-            cx,
-            cy,
+            axes,
             reach,
             max_penetration,
             chords,
@@ -433,8 +478,7 @@ def settle_substeps(
     edges: NDArray,
     s_joint: NDArray,
     s_end: NDArray,
-    cx: NDArray,
-    cy: NDArray,
+    axes: NDArray,
     reach: NDArray,
     max_penetration: float,
     chords: bool,
@@ -471,8 +515,8 @@ def settle_substeps(
         edges: Lengths of the ``n`` active segments (m).
         s_joint: Arc position of each active joint (m).
         s_end: Arc position of each segment end (m).
-        cx: Obstacle centres, x (m).
-        cy: Obstacle centres, y (m).
+        axes: Obstacles' centre lines (K, 4): ``(x1, y1, x2, y2)``, a circle's centre
+            twice (m).
         reach: Safe radii ``r_o + r_r`` (m).
         max_penetration: Deepest new penetration a substep may make (m).
         chords: Whether chord midpoints are collision points too.
@@ -507,8 +551,7 @@ def settle_substeps(
             edges,
             s_joint,
             s_end,
-            cx,
-            cy,
+            axes,
             reach,
             max_penetration,
             chords,

@@ -39,12 +39,13 @@ from scipy.optimize import minimize
 from threadpoolctl import ThreadpoolController
 
 from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig, check_finite, check_positive
-from vine_mujoco.config.growth import SELF_SKIP
+from vine_mujoco.config.growth import SELF_SKIP, axis_points
 from vine_mujoco.config.physical import (
     CONTACT_FORMS,
     check_contact,
     check_self_contact,
     contact_record,
+    safe_zones,
 )
 from vine_mujoco.reference.kinematics import planar_tip
 
@@ -144,6 +145,32 @@ def _arc_step_derivative(kappas: NDArray, delta: float) -> NDArray:
     return delta**2 * np.stack([dsx, dsy], axis=1)
 
 
+def _closest_on_segments(a: NDArray, b: NDArray, axis: NDArray) -> tuple[NDArray, NDArray]:
+    """Closest points of the chords ``a[i] -> b[i]`` and the segment ``axis`` (a wall).
+
+    Returns the chord parameters ``t`` (m,) and the points on ``axis`` (m, 2): the
+    closest pair of two segments (Ericson, *Real-Time Collision Detection*, 5.1.9).
+    """
+    c0, c1 = axis[:2], axis[2:]
+    d1, d2 = b - a, c1 - c0
+    r = a - c0
+    aa = np.sum(d1 * d1, axis=1)
+    ee = float(d2 @ d2)
+    f = r @ d2
+    cc = np.sum(d1 * r, axis=1)
+    bb = d1 @ d2
+    aa_safe = np.maximum(aa, 1e-300)
+    denom = aa * ee - bb * bb
+    s = np.where(denom > 1e-18 * np.maximum(aa * ee, 1e-300), (bb * f - cc * ee), 0.0)
+    s = np.clip(s / np.where(denom > 1e-18 * np.maximum(aa * ee, 1e-300), denom, 1.0), 0.0, 1.0)
+    u = (bb * s + f) / ee
+    low, high = u < 0.0, u > 1.0
+    s = np.where(low, np.clip(-cc / aa_safe, 0.0, 1.0), s)
+    s = np.where(high, np.clip((bb - cc) / aa_safe, 0.0, 1.0), s)
+    u = np.clip(u, 0.0, 1.0)
+    return s, c0[None, :] + u[:, None] * d2[None, :]
+
+
 def backbone_at(
     arc_lengths: NDArray, kappa: float, kappas: NDArray | None, length: float
 ) -> NDArray:
@@ -235,10 +262,9 @@ class InteractionModel:
         self.obstacles = tuple(obstacles)
         self.contact = contact
         self.g1, self.g2 = self.vine.paper_weights(self.delta)
-        self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
-        self._safe = np.array(
-            [o.radius + self.vine.robot_radius for o in self.obstacles], dtype=float
-        )
+        self._axes, self._safe = safe_zones(self.obstacles, self.vine.robot_radius)
+        self._centers = self._axes[:, :2]  # a circle's centre (a wall's first end)
+        self._walls = np.array([not isinstance(o, Obstacle) for o in self.obstacles], dtype=bool)
         # self-contact: every pair of segment ends (point indices) SELF_SKIP or more apart
         i, j = np.triu_indices(self.n, SELF_SKIP) if self.self_contact else ([], [])
         self._all_pairs = (np.asarray(i, dtype=int) + 1, np.asarray(j, dtype=int) + 1)
@@ -246,23 +272,30 @@ class InteractionModel:
 
     # --- constraint values ---------------------------------------------------------
     def _clearance(self, points: NDArray) -> tuple[NDArray, NDArray, NDArray]:
-        """Closest points to each obstacle of each constrained element.
+        """Closest points to each obstacle of each constrained element, and on it.
 
-        Returns ``(q, t, index)`` where ``q`` (n_obs, m, 2) are the closest points,
-        ``t`` their chord parameters (ends: 1) and ``index`` the first segment-end
-        index of each element.
+        Returns ``(q, t, c)`` where ``q`` (n_obs, m, 2) are the closest points of the
+        elements (segment ends, or chords), ``t`` their chord parameters (ends: 1) and
+        ``c`` the closest points of the obstacles' centre lines (a circle's centre; a
+        wall's nearest point).
         """
+        n_obs = len(self.obstacles)
+        c = np.broadcast_to(self._centers[:, None, :], (n_obs, self.n, 2)).copy()
         if self.contact == "ends":
-            q = np.broadcast_to(points[1:], (len(self.obstacles),) + points[1:].shape)
+            q = np.broadcast_to(points[1:], (n_obs,) + points[1:].shape)
             t = np.ones(q.shape[:2])
-            return q, t, np.arange(self.n)
+            if self._walls.any():
+                c[self._walls] = np.swapaxes(axis_points(points[1:], self._axes[self._walls]), 0, 1)
+            return q, t, c
         a, b = points[:-1], points[1:]
         ab = b - a
         denom = np.maximum(np.sum(ab * ab, axis=1), 1e-300)
         t = np.sum((self._centers[:, None, :] - a[None]) * ab[None], axis=2) / denom[None]
         t = np.clip(t, 0.0, 1.0)
+        for k in np.nonzero(self._walls)[0]:
+            t[k], c[k] = _closest_on_segments(a, b, self._axes[k])
         q = a[None] + t[..., None] * ab[None]
-        return q, t, np.arange(self.n)
+        return q, t, c
 
     def constraint_values(self, kappas: NDArray) -> NDArray:
         """Scaled constraint values ``(|q - c|^2 - rho^2) / (2 rho)`` (>= 0 feasible), metres.
@@ -298,14 +331,14 @@ class InteractionModel:
         return True
 
     def _values(self, points: NDArray) -> NDArray:
-        q, _, _ = self._clearance(points)
-        diff = q - self._centers[:, None, :]
+        q, _, c = self._clearance(points)
+        diff = q - c
         return (np.sum(diff * diff, axis=2) - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
 
     def _values_and_jacobian(self, kappas: NDArray) -> tuple[NDArray, NDArray]:
         points, jp = segment_ends_jacobian(kappas, self.delta)
-        q, t, _ = self._clearance(points)
-        diff = q - self._centers[:, None, :]
+        q, t, c = self._clearance(points)
+        diff = q - c  # the obstacle's closest point is optimal: d/dq only (envelope)
         vals = (np.sum(diff * diff, axis=2) - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
         grad_dir = diff / self._safe[:, None, None]  # d val / d q
         if self.contact == "ends":
@@ -444,8 +477,8 @@ class InteractionModel:
                     contact_record(a - 1, None, gap, (mid[0], mid[1]), with_segment=b - 1)
                 )
         if self.obstacles:
-            q, _, _ = self._clearance(points)
-            diff = q - self._centers[:, None, :]
+            q, _, c = self._clearance(points)
+            diff = q - c
             dist = np.sqrt(np.sum(diff * diff, axis=2))
             vals = (dist**2 - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
             for o, i in zip(*np.nonzero(vals < 1e-6), strict=False):
@@ -456,7 +489,10 @@ class InteractionModel:
                         segment=i,
                         obstacle=o,
                         distance_m=dist[o, i] - self._safe[o],
-                        point=(ob.x + ob.radius * unit[0], ob.y + ob.radius * unit[1]),
+                        point=(
+                            c[o, i, 0] + ob.radius * unit[0],
+                            c[o, i, 1] + ob.radius * unit[1],
+                        ),
                     )
                 )
         return InteractionResult(

@@ -45,7 +45,7 @@ from vine_mujoco.config.growth import (
     self_swept_depth,
     swept_depth,
 )
-from vine_mujoco.config.physical import check_obstacles, check_self_contact
+from vine_mujoco.config.physical import check_obstacles, check_self_contact, safe_zones
 from vine_mujoco.reference.interaction import InteractionModel, backbone_at, segment_ends
 from vine_mujoco.reference.kinematics import planar_tip
 
@@ -98,10 +98,7 @@ class AnalyticVine:
         self.vine = vine if vine is not None else VineConfig()
         self.self_contact = check_self_contact(self_contact, "ends", self.vine)
         self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
-        self._centers = np.array([o.center for o in self.obstacles], dtype=float).reshape(-1, 2)
-        self._reach = np.array(
-            [o.radius + self.vine.robot_radius for o in self.obstacles], dtype=float
-        )
+        self._axes, self._reach = safe_zones(self.obstacles, self.vine.robot_radius)
         self.reset(length, kappa)
 
     # --- state -------------------------------------------------------------------------
@@ -114,7 +111,7 @@ class AnalyticVine:
         self.contacts: list[dict] = []
         check_start_clear(  # as VineSim
             self.points(),
-            self._centers,
+            self._axes,
             self._reach,
             self.vine.robot_radius,
             self.self_contact,
@@ -236,14 +233,14 @@ class AnalyticVine:
         return check_length(name, length, self.vine.max_length)
 
     def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """The obstacles' centres and safe radii (``GrowthModel.circles``).
+        """The obstacles' safe zones: centre lines and safe radii (``GrowthModel.circles``).
 
         With self-contact, the body's own circles too (:func:`body_circles`).
         """
         return circles_with_body(
             self.points(),
             self.push_heading(),
-            self._centers,
+            self._axes,
             self._reach,
             self.vine.robot_radius,
             self.self_contact,
@@ -255,7 +252,7 @@ class AnalyticVine:
         With self-contact, or in another segment end's sphere (:func:`self_depth`).
         """
         return penetration_with_body(
-            self.points(), self._centers, self._reach, self.vine.robot_radius, self.self_contact
+            self.points(), self._axes, self._reach, self.vine.robot_radius, self.self_contact
         )
 
     def settle(self) -> SettleInfo:
@@ -332,7 +329,7 @@ class AnalyticVine:
             res = model.solve(kt, x0=x0, free_shortcut=shortcut)
             free = not res.contacts and res.iterations == 0
             after = res.points[1 : before.shape[0] + 1]
-            depth = swept_depth(before, after, self._centers, self._reach, self.vine.robot_radius)
+            depth = swept_depth(before, after, self._axes, self._reach, self.vine.robot_radius)
             if self.self_contact:  # the body through itself (the base row is not compared)
                 base = np.zeros((1, 2))
                 depth = max(

@@ -16,8 +16,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config import Obstacle
+from vine_mujoco.config import SceneObstacle
 from vine_mujoco.config.checks import check_int_at_least
+from vine_mujoco.config.physical import obstacle_values
 from vine_mujoco.config.task import NavConfig, check_goal, check_goal_clear
 from vine_mujoco.config.task import scenario as get_scenario
 from vine_mujoco.envs.episodes import run_episode
@@ -129,7 +130,7 @@ def evaluate(
     policy: str = "greedy",
     scenario: str | None = "varying-goal",
     goal: tuple[float, float] | None = None,
-    obstacles: tuple[Obstacle, ...] | list | None = None,
+    obstacles: tuple[SceneObstacle, ...] | list | None = None,
     goals: NDArray | None = None,
     goal_labels: list[str] | None = None,
     episodes: int | None = None,
@@ -274,7 +275,7 @@ def evaluate(
         "action_space": config.action_space,
         "observation": config.observation,
         "self_contact": config.self_contact,
-        "obstacles": [[o.x, o.y, o.radius] for o in config.obstacles],
+        "obstacles": [obstacle_values(o) for o in config.obstacles],
         "fixed_goal": list(config.goal) if config.goal else None,
         "reachable_goals": int(reachable.sum()),
         "policy": {**summarize(runs, reachable), "step_ratio_to_planner": ratio},

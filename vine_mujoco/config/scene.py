@@ -1,0 +1,219 @@
+"""Scenes: the obstacles of a run (circles and walls), read from and written to YAML.
+
+A scene file holds one top-level key, ``obstacles``, a list of one-key mappings (SI
+units, metres)::
+
+    obstacles:
+      - circle: [1.0, 2.0, 0.5]             # centre x, y and radius
+      - wall: [2.0, -1.0, 3.0, 1.0, 0.05]   # from (x1, y1) to (x2, y2), half-thickness
+
+The index of an entry in :attr:`Scene.obstacles` is its identity everywhere (contact
+records say ``obstacle: k``). Errors are one ``ValueError`` whose message starts with
+the source (the file's path) and names the key path, e.g. ``scene.yaml: obstacles[1]:
+wall must be [x1, y1, x2, y2, half_thickness], got [1.0, 2.0]``. The world bound and the
+base check need the robot's radius and are :func:`~vine_mujoco.config.physical.check_obstacles`'s.
+
+The shipped scenes (:data:`SHIPPED_SCENES`) are the YAML files in ``vine_mujoco/scenes``;
+``paper`` is the obstacle of the paper's third experiment.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from vine_mujoco.config.outputs import write_text
+from vine_mujoco.config.physical import Obstacle, SceneObstacle, Wall, as_obstacles
+
+_FIELDS = {
+    "circle": ("x", "y", "radius"),
+    "wall": ("x1", "y1", "x2", "y2", "half_thickness"),
+}
+"""The entry kinds of a scene file and the names of their numbers, in order."""
+_SUFFIXES = (".yaml", ".yml")
+
+
+def _scene_dir() -> Path:
+    return Path(str(resources.files("vine_mujoco").joinpath("scenes")))
+
+
+SHIPPED_SCENES: tuple[str, ...] = tuple(sorted(p.stem for p in _scene_dir().glob("*.yaml")))
+"""Names of the scenes shipped with the package (``vine_mujoco/scenes/NAME.yaml``)."""
+
+
+def _number(value: Any, path: str) -> float:
+    """``value`` as a finite float (a bool or a string is not a number), or a ``ValueError``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{path} must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _entry(entry: Any, path: str) -> SceneObstacle:
+    """One ``{circle: [...]}`` or ``{wall: [...]}`` entry at key path ``path``."""
+    if not isinstance(entry, Mapping) or len(entry) != 1 or next(iter(entry)) not in _FIELDS:
+        raise ValueError(
+            f"{path} must be a mapping with one key, 'circle' or 'wall', got {entry!r}"
+        )
+    kind, values = next(iter(entry.items()))
+    names = _FIELDS[kind]
+    if not isinstance(values, (list, tuple)) or len(values) != len(names):
+        raise ValueError(f"{path}: {kind} must be [{', '.join(names)}], got {values!r}")
+    nums = [_number(v, f"{path}.{kind}[{i}]") for i, v in enumerate(values)]
+    if nums[-1] <= 0.0:
+        last = f"{path}.{kind}[{len(nums) - 1}]"
+        raise ValueError(f"{last}: {names[-1]} must be > 0, got {values[-1]!r}")
+    try:
+        return Obstacle(*nums) if kind == "circle" else Wall(*nums)
+    except ValueError as exc:
+        raise ValueError(f"{path}.{kind}: {exc}") from None
+
+
+@dataclass(frozen=True)
+class Scene:
+    """The obstacles of a run: circles (:class:`Obstacle`) and walls (:class:`Wall`)."""
+
+    obstacles: tuple[SceneObstacle, ...] = ()
+    """The obstacles, in order: an entry's index is its identity (``obstacle: k`` in
+    contact records). Any form :func:`~vine_mujoco.config.physical.as_obstacles` takes
+    (a list becomes a tuple)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "obstacles", as_obstacles(self.obstacles))
+
+    @property
+    def circles(self) -> tuple[Obstacle, ...]:
+        """The circular obstacles, in scene order."""
+        return tuple(o for o in self.obstacles if isinstance(o, Obstacle))
+
+    @property
+    def walls(self) -> tuple[Wall, ...]:
+        """The walls, in scene order."""
+        return tuple(o for o in self.obstacles if isinstance(o, Wall))
+
+    @classmethod
+    def from_mapping(cls, data: Any, source: str = "scene") -> Scene:
+        """Parse a scene mapping (as read from YAML, see the module docstring).
+
+        Args:
+            data: A mapping whose only key is ``obstacles`` (a list, may be missing,
+                empty or null for no obstacles).
+            source: Where ``data`` came from (a file's path), the start of error messages.
+
+        Raises:
+            ValueError: ``"{source}: {key path} ..."`` for a non-mapping, an unknown key,
+                a non-list ``obstacles`` or a malformed entry.
+        """
+        if not isinstance(data, Mapping):
+            raise ValueError(f"{source}: must be a mapping with the key 'obstacles', got {data!r}")
+        unknown = [k for k in data if k != "obstacles"]
+        if unknown:
+            raise ValueError(f"{source}: {unknown[0]}: unknown key; known keys: ['obstacles']")
+        entries = data.get("obstacles")
+        if entries is None:
+            entries = []
+        if not isinstance(entries, (list, tuple)):
+            raise ValueError(f"{source}: obstacles must be a list, got {entries!r}")
+        try:
+            return cls(tuple(_entry(e, f"obstacles[{k}]") for k, e in enumerate(entries)))
+        except ValueError as exc:
+            raise ValueError(f"{source}: {exc}") from None
+
+    def to_mapping(self) -> dict[str, Any]:
+        """The scene file's form (floats): ``Scene.from_mapping(s.to_mapping()) == s``."""
+        out = []
+        for o in self.obstacles:
+            kind = "circle" if isinstance(o, Obstacle) else "wall"
+            out.append({kind: [float(getattr(o, name)) for name in _FIELDS[kind]]})
+        return {"obstacles": out}
+
+
+def load_scene(path: str | os.PathLike[str]) -> Scene:
+    """Read and validate the scene file ``path`` (YAML).
+
+    Raises:
+        ValueError: One line naming ``path``, for a missing or unreadable file, invalid
+            YAML, or an invalid key or value (with its key path). An empty file is an
+            empty scene.
+    """
+    source = os.fspath(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise ValueError(f"{source}: cannot read the scene file ({reason})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ValueError(f"{source}: invalid YAML{where}: {problem}") from None
+    return Scene.from_mapping({} if data is None else data, source)
+
+
+def write_scene(path: str | os.PathLike[str], scene: Scene) -> Path:
+    """Write ``scene`` to ``path`` as a scene file, atomically (an existing file is replaced).
+
+    Returns:
+        The path written.
+
+    Raises:
+        ValueError: If the file cannot be written, naming ``path``.
+    """
+    text = yaml.safe_dump(scene.to_mapping(), default_flow_style=None, sort_keys=False)
+    return write_text(Path(path), text, "scene")
+
+
+def scene_file(name: str) -> Path:
+    """The YAML file of the shipped scene ``name`` (one of :data:`SHIPPED_SCENES`).
+
+    Raises:
+        ValueError: For a name that is not shipped, listing the shipped names.
+    """
+    if name not in SHIPPED_SCENES:
+        raise ValueError(
+            f"scene must be one of {list(SHIPPED_SCENES)} or a YAML file, got {name!r}"
+        )
+    return _scene_dir() / f"{name}.yaml"
+
+
+def _is_bare_name(text: str) -> bool:
+    seps = [os.sep, "/"] + ([os.altsep] if os.altsep else [])
+    return not any(s in text for s in seps) and not text.lower().endswith(_SUFFIXES)
+
+
+def as_scene(value: Scene | Mapping[str, Any] | str | os.PathLike[str] | None) -> Scene:
+    """A :class:`Scene` from any of the forms a caller may hold.
+
+    Args:
+        value: A :class:`Scene` (returned as is); a mapping (:meth:`Scene.from_mapping`);
+            a bare name without a path separator or ``.yaml``/``.yml`` suffix (a shipped
+            scene, e.g. ``"paper"``); another string or path (a file, :func:`load_scene`);
+            or None (no obstacles).
+
+    Raises:
+        ValueError: For an unknown shipped name (listing the shipped ones), an invalid
+            file or mapping, or a value of another type.
+    """
+    if isinstance(value, Scene):
+        return value
+    if value is None:
+        return Scene()
+    if isinstance(value, Mapping):
+        return Scene.from_mapping(value)
+    if isinstance(value, (str, os.PathLike)):
+        text = os.fspath(value)
+        if isinstance(text, str) and _is_bare_name(text):
+            return load_scene(scene_file(text))
+        return load_scene(text)
+    raise ValueError(
+        "scene must be a Scene, a mapping, a shipped scene's name or a YAML file's path, "
+        f"got {type(value).__name__} {value!r}"
+    )

@@ -124,4 +124,11 @@ def test_fidelity_writes_json_and_figure_and_meets_its_targets(tmp_path):
     assert all(r["contacts_mujoco"] > 0 and r["contacts_reference"] > 0 for r in c["rows"])
     both = [r for r in c["rows"] if r["obstacles_touched_reference"] == 2]
     assert len(both) >= 4 and all(r["obstacles_touched_mujoco"] == 2 for r in both)
+    w = doc["walls"]  # walls alone and with circles, both directions, light and heavy
+    assert w["cases"] >= 20
+    on_two = [r for r in w["rows"] if r["obstacles_touched_reference"] == 2]
+    assert len(on_two) >= 6 and all(r["obstacles_touched_mujoco"] == 2 for r in on_two)
+    assert w["tip_error_m"]["median"] < 2e-3 and w["tip_error_m"]["max"] < 1e-2
+    assert all(r["contacts_mujoco"] > 0 and r["contacts_reference"] > 0 for r in w["rows"])
+    assert {r["kappa"] > 0 for r in w["rows"]} == {True, False}
     assert png.stat().st_size > 10_000

@@ -125,7 +125,17 @@ def test_render_cli_rejects_bad_input_with_exit_code_2(tmp_path):
 
 def test_bench_cli_reports_every_field(tmp_path):
     out = tmp_path / "b.json"
-    res = run_cli("bench", "--steps", "60", "--json", str(out), "--no-progress", timeout=300)
+    res = run_cli(
+        "bench",
+        "--steps",
+        "60",
+        "--scene",
+        "clutter",
+        "--json",
+        str(out),
+        "--no-progress",
+        timeout=300,
+    )
     assert res.returncode == 0, res.stderr
     doc = json.loads(out.read_text())
     assert set(doc["env_steps_per_s"]) == {
@@ -133,7 +143,11 @@ def test_bench_cli_reports_every_field(tmp_path):
         "analytic_obstacle",
         "mujoco_free",
         "mujoco_obstacle",
+        "mujoco_scene",
     }
+    scene = doc["details"]["mujoco_scene"]  # every step timed, most of them in contact
+    assert scene["steps_timed"] == 60 and scene["contact_fraction"] >= 0.5
+    assert scene["overhead_ratio"] > 1.0 and scene["steps_per_s_in_contact"] > 0
     assert all(v > 0 for v in doc["env_steps_per_s"].values())
     assert doc["mj_step_us"] > 0 and doc["substeps_per_env_step"] >= 1
     assert doc["overhead_ratio"] > 0

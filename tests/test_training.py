@@ -265,6 +265,9 @@ BAD_PRESETS = [
     (_set("env", "vine", {"segment_length": 0.001}), "env.vine.segment_length must be >="),
     (_set("eval", "max_steps", 100000), "eval.max_steps must be an integer in [1, 10000]"),
     (_set("algorithm", "kwargs", "buffer_size", 10**11), "algorithm.kwargs.buffer_size: a replay"),
+    (_set("scene", "maze"), "scene: scene must be one of ['clutter', 'paper'] or a YAML file"),
+    (_set("scene", "nowhere.yaml"), "scene: nowhere.yaml: cannot read the scene file"),
+    (_set("scene", 3), "scene must be a string"),
 ]
 
 

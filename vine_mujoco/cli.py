@@ -88,6 +88,21 @@ def _obstacle_arg(p: argparse.ArgumentParser) -> None:
         metavar=("X", "Y", "R"),
         help="circular obstacle (m); repeat for several",
     )
+    p.add_argument(
+        "--scene",
+        default=None,
+        metavar="FILE",
+        help="obstacles from a scene file (YAML: circles and walls) or a shipped scene's "
+        "name (paper); --obstacle circles are added after them",
+    )
+
+
+def _obstacles_from(args: argparse.Namespace) -> tuple:
+    """The obstacles of ``--scene`` (first) and ``--obstacle`` (refused: ``ValueError``)."""
+    from vine_mujoco.config.scene import as_scene
+
+    scene = as_scene(args.scene).obstacles if args.scene is not None else ()
+    return (*scene, *(tuple(o) for o in args.obstacle))
 
 
 def _vine_from(args: argparse.Namespace, **extra: float) -> VineConfig:
@@ -190,12 +205,20 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"steps per configuration (>= {BENCH_MIN_STEPS})",
     )
     bench.add_argument("--seed", type=_seed, default=0)
+    bench.add_argument(
+        "--scene",
+        default=None,
+        metavar="FILE",
+        help="also step the MuJoCo env in this scene (YAML or a shipped name), seeking "
+        "contact: env_steps_per_s.mujoco_scene, details.mujoco_scene",
+    )
     bench.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
     st = sub.add_parser(
         "stress",
         help="the physics' invariants under random actions among random obstacles",
-        description="Random-action episodes among K random circles, the same actions on "
+        description="Random-action episodes among K random circles (and W walls), the same "
+        "actions on "
         "both backends; prints JSON: per backend worst_penetration_m, unconverged_settles, "
         "nonfinite_steps, mujoco_warnings, jumps, releases, pass_throughs, blocked_steps, "
         "and tip_disagreement_m (p50, p99, max).",
@@ -207,6 +230,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=3,
         metavar="K|LO-HI",
         help="random circles per episode, or a range drawn per episode (e.g. 1-6)",
+    )
+    st.add_argument(
+        "--walls",
+        type=_obstacle_count,
+        default=0,
+        metavar="K|LO-HI",
+        help="random walls per episode, or a range drawn per episode (default 0)",
     )
     st.add_argument("--seed", type=_seed, default=0)
     st.add_argument(
@@ -246,6 +276,13 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--n-envs", type=_count, default=None, help="parallel environments")
     tr.add_argument("--seed", type=_seed, default=None)
     tr.add_argument("--learning-rate", type=_finite, default=None)
+    tr.add_argument(
+        "--scene",
+        default=None,
+        metavar="FILE",
+        help="obstacles from a scene file (YAML) or a shipped scene's name, replacing the "
+        "scenario's (the preset key scene:)",
+    )
     tr.add_argument("--out", type=Path, default=None, help="output folder (runs/PRESET)")
     again = tr.add_mutually_exclusive_group()
     again.add_argument("--resume", action="store_true", help="continue the run in --out")
@@ -362,7 +399,7 @@ def _cmd_shape(args: argparse.Namespace) -> int:
     query = ShapeQuery(
         length=args.length,
         kappa=args.kappa,
-        obstacles=tuple(tuple(o) for o in args.obstacle),
+        obstacles=_obstacles_from(args),
         segments=args.segments,
         vine=_vine_from(args),
         ramp_steps=args.ramp_steps,
@@ -403,7 +440,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from vine_mujoco.rl.policies import policy_env_options
 
     check_output_file(args.out, "--out", (".mp4", ".gif"))
-    obstacles = tuple(tuple(o) for o in args.obstacle)
+    obstacles = _obstacles_from(args)
     policy = resolve_policy(
         args.policy, args.seed, obstacles=obstacles, max_steps=args.max_steps, backend=args.backend
     )
@@ -453,6 +490,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         seed=args.seed,
         backend=args.backend,
         learning_rate=args.learning_rate,
+        scene=args.scene,
         resume=args.resume,
         overwrite=args.overwrite,
         progress=not args.no_progress,
@@ -480,7 +518,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         policy,
         scenario=scenario,
         goal=tuple(args.goal) if args.goal else None,
-        obstacles=[tuple(o) for o in args.obstacle] if args.obstacle else None,
+        obstacles=_obstacles_from(args) if args.obstacle or args.scene else None,
         goals=goal_set[0] if goal_set else None,
         goal_labels=goal_set[1] if goal_set else None,
         episodes=args.episodes,
@@ -548,13 +586,21 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         )
     if args.json is not None:
         check_output_file(args.json, "--json")
-    report = run_bench(args.steps, args.seed, progress=not args.no_progress)
+    scene = ()
+    if args.scene is not None:
+        from vine_mujoco.config.physical import VineConfig, check_obstacles
+        from vine_mujoco.config.scene import as_scene
+
+        scene = check_obstacles(as_scene(args.scene).obstacles, VineConfig().robot_radius)
+        if not scene:
+            raise ValueError(f"--scene {args.scene}: the scene has no obstacles")
+    report = run_bench(args.steps, args.seed, progress=not args.no_progress, scene=scene)
     print(_write_json(report, args.json))
     return 0
 
 
 def _obstacle_count(text: str) -> int | tuple[int, int]:
-    """``K`` or ``LO-HI`` (0 <= LO <= HI <= 12) for ``stress --obstacles``."""
+    """``K`` or ``LO-HI`` (0 <= LO <= HI <= 12) for ``stress --obstacles`` and ``--walls``."""
     parts = text.split("-")
     try:
         values = [int(p) for p in parts]
@@ -584,6 +630,7 @@ def _cmd_stress(args: argparse.Namespace) -> int:
         backends,
         progress=not args.no_progress,
         self_contact=args.self_contact,
+        walls=args.walls,
     )
     print(_write_json(report, args.json))
     return 0

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 CONTACT_TOL = 1e-3
@@ -60,22 +61,53 @@ def as_axes(zones: NDArray[np.float64]) -> NDArray[np.float64]:
     return z
 
 
+@njit(cache=True)
+def _distances(points: NDArray, axes: NDArray, out: NDArray) -> None:
+    """``out[i, k]``: distance of ``points[i]`` to the centre line ``axes[k]`` (compiled)."""
+    for k in range(axes.shape[0]):
+        ax, ay = axes[k, 0], axes[k, 1]
+        dx, dy = axes[k, 2] - ax, axes[k, 3] - ay
+        dd = dx * dx + dy * dy
+        for i in range(points.shape[0]):
+            rx, ry = points[i, 0] - ax, points[i, 1] - ay
+            if dd == 0.0:  # a circle: to its centre
+                out[i, k] = math.hypot(rx, ry)
+            else:
+                t = min(max((rx * dx + ry * dy) / dd, 0.0), 1.0)
+                out[i, k] = math.hypot(rx - t * dx, ry - t * dy)
+
+
+@njit(cache=True)
+def _feet(points: NDArray, axes: NDArray, out: NDArray) -> None:
+    """``out[i, k]``: the point of the centre line ``axes[k]`` nearest ``points[i]``."""
+    for k in range(axes.shape[0]):
+        ax, ay = axes[k, 0], axes[k, 1]
+        dx, dy = axes[k, 2] - ax, axes[k, 3] - ay
+        dd = dx * dx + dy * dy
+        for i in range(points.shape[0]):
+            t = 0.0
+            if dd > 0.0:
+                t = ((points[i, 0] - ax) * dx + (points[i, 1] - ay) * dy) / dd
+                t = min(max(t, 0.0), 1.0)
+            out[i, k, 0] = ax + t * dx
+            out[i, k, 1] = ay + t * dy
+
+
 def axis_points(points: NDArray[np.float64], axes: NDArray[np.float64]) -> NDArray[np.float64]:
     """Closest points of the zones' centre lines ``axes`` (K, 4) to ``points`` (M, 2).
 
     Returns (M, K, 2); a circle's is its centre exactly.
     """
-    a = axes[None, :, :2]
-    d = axes[None, :, 2:] - a
-    dd = np.maximum(np.sum(d * d, axis=2), 1e-300)
-    t = np.clip(np.sum((points[:, None, :] - a) * d, axis=2) / dd, 0.0, 1.0)
-    return a + t[..., None] * d
+    out = np.empty((points.shape[0], axes.shape[0], 2))
+    _feet(np.asarray(points, dtype=float), np.asarray(axes, dtype=float), out)
+    return out
 
 
 def axis_distance(points: NDArray[np.float64], axes: NDArray[np.float64]) -> NDArray[np.float64]:
     """Distance (M, K) of ``points`` (M, 2) to the zones' centre lines ``axes`` (K, 4)."""
-    rel = points[:, None, :] - axis_points(points, axes)
-    return np.hypot(rel[..., 0], rel[..., 1])
+    out = np.empty((points.shape[0], axes.shape[0]))
+    _distances(np.asarray(points, dtype=float), np.asarray(axes, dtype=float), out)
+    return out
 
 
 def _cross(u: NDArray, v: NDArray) -> NDArray:
@@ -191,44 +223,50 @@ class GrowthStep:
 def increment(growth_increment: float, reach: NDArray[np.float64]) -> float:
     """Most length grown between two settles while the tip slides on an obstacle (m).
 
-    ``growth_increment``, and at most a quarter of the smallest safe radius: the tip then
-    never goes past the near half of a circle it slides on before the settle.
+    ``growth_increment``, and at most a quarter of the smallest safe radius ``reach`` of
+    the zones the tip slides on: the tip then never goes past the near half of a circle
+    (or of a wall's round end) it slides on before the settle; the zones it does not
+    touch bound the increment by its first touch of them instead.
     """
     if reach.size == 0:
         return growth_increment
     return min(growth_increment, 0.25 * float(np.min(reach)))
 
 
-def _circle_entry(rel: NDArray, u: NDArray, r: float) -> float:
-    """First ``t >= 0`` at which ``rel + t u`` (relative to a centre) enters radius ``r``."""
-    proj = float(rel @ u)  # d|p - c|^2 / dt / 2 at t = 0
-    c = float(rel @ rel) - r**2
+@njit(cache=True)
+def _circle_entry(rx: float, ry: float, ux: float, uy: float, r: float) -> float:
+    """First ``t >= 0`` at which ``(rx, ry) + t u`` (relative to a centre) enters radius ``r``."""
+    proj = rx * ux + ry * uy  # d|p - c|^2 / dt / 2 at t = 0
+    c = rx * rx + ry * ry - r * r
     if c <= 0.0:
         return 0.0 if proj < 0.0 else math.inf
     disc = proj * proj - c
     return -proj - math.sqrt(disc) if disc >= 0.0 and proj < 0.0 else math.inf
 
 
-def _capsule_entry(a: NDArray, u: NDArray, axis: NDArray, r: float) -> float:
-    """First ``t >= 0`` at which ``a + t u`` enters the capsule ``axis``, ``r`` (a wall).
+@njit(cache=True)
+def _capsule_entry(x: float, y: float, ux: float, uy: float, axis: NDArray, r: float) -> float:
+    """First ``t >= 0`` at which ``(x, y) + t u`` enters the capsule ``axis``, ``r`` (a wall).
 
     The capsule is convex, so a start inside enters at 0 if it heads inward and never if
     it heads outward; from outside, the first entry into its two end circles or its
     rectangle (Liang-Barsky clipping in the wall's frame).
     """
-    c0, c1 = axis[:2], axis[2:]
-    closest = axis_points(a[None, :], axis[None, :])[0, 0]
-    rel = a - closest
-    if float(rel @ rel) <= r * r:
-        return 0.0 if float(rel @ u) <= 0.0 else math.inf
-    best = min(_circle_entry(a - c0, u, r), _circle_entry(a - c1, u, r))
-    length = math.hypot(*(c1 - c0))
-    e = (c1 - c0) / length
-    n = np.array([-e[1], e[0]])
-    x0, y0 = float((a - c0) @ e), float((a - c0) @ n)
-    dx, dy = float(u @ e), float(u @ n)
+    c0x, c0y, c1x, c1y = axis[0], axis[1], axis[2], axis[3]
+    length = math.hypot(c1x - c0x, c1y - c0y)
+    ex, ey = (c1x - c0x) / length, (c1y - c0y) / length
+    x0 = (x - c0x) * ex + (y - c0y) * ey  # the start in the wall's frame
+    y0 = (y - c0y) * ex - (x - c0x) * ey
+    dx, dy = ux * ex + uy * ey, uy * ex - ux * ey
+    along = min(max(x0, 0.0), length)
+    if (x0 - along) ** 2 + y0 * y0 <= r * r:  # inside: in if heading in
+        return 0.0 if (x0 - along) * dx + y0 * dy <= 0.0 else math.inf
+    best = min(
+        _circle_entry(x - c0x, y - c0y, ux, uy, r), _circle_entry(x - c1x, y - c1y, ux, uy, r)
+    )
     lo, hi = 0.0, math.inf
-    for p0, dp, low, high in ((x0, dx, 0.0, length), (y0, dy, -r, r)):
+    for j in range(2):
+        p0, dp, low, high = (x0, dx, 0.0, length) if j == 0 else (y0, dy, -r, r)
         if dp == 0.0:
             if not low <= p0 <= high:
                 return best
@@ -236,6 +274,41 @@ def _capsule_entry(a: NDArray, u: NDArray, axis: NDArray, r: float) -> float:
         t1, t2 = (low - p0) / dp, (high - p0) / dp
         lo, hi = max(lo, min(t1, t2)), min(hi, max(t1, t2))
     return min(best, lo) if lo <= hi else best
+
+
+@njit(cache=True)
+def _first_touch(path: NDArray, axes: NDArray, reach: NDArray, use: NDArray) -> float:
+    """:func:`first_touch` over the zones with ``use`` set (compiled)."""
+    total = 0.0
+    for j in range(path.shape[0] - 1):
+        total += math.hypot(path[j + 1, 0] - path[j, 0], path[j + 1, 1] - path[j, 1])
+    near = np.zeros(axes.shape[0], dtype=np.bool_)
+    start = np.empty((1, axes.shape[0]))
+    _distances(path[:1], axes, start)
+    for k in range(axes.shape[0]):  # only zones within the path's length of its start
+        near[k] = use[k] and start[0, k] - reach[k] <= total
+    done = 0.0
+    for j in range(path.shape[0] - 1):
+        x, y = path[j, 0], path[j, 1]
+        sx, sy = path[j + 1, 0] - x, path[j + 1, 1] - y
+        seg = math.hypot(sx, sy)
+        if seg <= 0.0:
+            continue
+        ux, uy = sx / seg, sy / seg
+        best = math.inf
+        for k in range(axes.shape[0]):
+            if not near[k]:
+                continue
+            if axes[k, 0] == axes[k, 2] and axes[k, 1] == axes[k, 3]:
+                t = _circle_entry(x - axes[k, 0], y - axes[k, 1], ux, uy, reach[k])
+            else:
+                t = _capsule_entry(x, y, ux, uy, axes[k], reach[k])
+            if t <= seg:
+                best = min(best, done + max(t, 0.0))
+        if best < math.inf:
+            return best
+        done += seg
+    return math.inf
 
 
 def first_touch(
@@ -251,28 +324,13 @@ def first_touch(
     are ignored. Returns ``inf`` when the path enters none.
     """
     axes = as_axes(axes)
-    best = math.inf
-    done = 0.0
-    round_ = [_round(axes[k]) for k in range(axes.shape[0])]
-    for a, b in zip(path[:-1], path[1:], strict=True):
-        ab = b - a
-        seg = math.hypot(ab[0], ab[1])
-        if seg <= 0.0:
-            continue
-        u = ab / seg
-        for k in range(axes.shape[0]):
-            if k in skip:
-                continue
-            if round_[k]:
-                t = _circle_entry(a - axes[k, :2], u, reach[k])
-            else:
-                t = _capsule_entry(a, u, axes[k], reach[k])
-            if t <= seg:
-                best = min(best, done + max(t, 0.0))
-        if best < math.inf:
-            return best
-        done += seg
-    return best
+    if axes.shape[0] == 0 or path.shape[0] < 2:
+        return math.inf
+    use = np.ones(axes.shape[0], dtype=bool)
+    use[list(skip)] = False
+    return float(
+        _first_touch(np.asarray(path, dtype=float), axes, np.asarray(reach, dtype=float), use)
+    )
 
 
 def _clearance(
@@ -314,6 +372,18 @@ def _heading(heading: float) -> NDArray[np.float64]:
     return np.array([math.cos(heading), math.sin(heading)])
 
 
+def _push(
+    tip: NDArray, heading: float, axes: NDArray, touching: tuple[int, ...]
+) -> tuple[NDArray, NDArray]:
+    """The normals of the zones ``touching`` at the tip and the slide direction of the push."""
+    normals = _normals(tip, axes, touching)
+    return normals, slide(_heading(heading), normals)
+
+
+def _stalls(moved: NDArray, friction: float) -> bool:
+    return float(np.hypot(moved[0], moved[1])) <= friction / math.sqrt(1.0 + friction**2)
+
+
 def stalled(
     tip: NDArray[np.float64],
     heading: float,
@@ -324,35 +394,37 @@ def stalled(
     """Whether the tip touching the zones ``touching`` stalls (see the module docstring)."""
     if not touching:
         return False
-    moved = slide(_heading(heading), _normals(tip, axes, touching))
-    return float(np.hypot(moved[0], moved[1])) <= friction / math.sqrt(1.0 + friction**2)
+    return _stalls(_push(tip, heading, axes, touching)[1], friction)
 
 
+@njit(cache=True)
 def _boundary(axis: NDArray, r: float, sigma: NDArray) -> NDArray:
     """Points at arc positions ``sigma`` counterclockwise round a wall's capsule.
 
     From ``c0 - r n`` (``n`` the wall's left normal): along the right side to ``c1``,
     round the cap at ``c1``, back along the left side, round the cap at ``c0``.
     """
-    c0, c1 = axis[:2], axis[2:]
-    length = math.hypot(*(c1 - c0))
-    e = (c1 - c0) / length
-    n = np.array([-e[1], e[0]])
+    c0x, c0y, c1x, c1y = axis[0], axis[1], axis[2], axis[3]
+    length = math.hypot(c1x - c0x, c1y - c0y)
+    ex, ey = (c1x - c0x) / length, (c1y - c0y) / length
+    nx, ny = -ey, ex
     cap = math.pi * r
-    sigma = np.mod(sigma, 2.0 * (length + cap))
+    perimeter = 2.0 * (length + cap)
     out = np.empty((sigma.size, 2))
-    a_right, a_left = math.atan2(-n[1], -n[0]), math.atan2(n[1], n[0])
-    for i, sg in enumerate(sigma):
+    a_right, a_left = math.atan2(-ny, -nx), math.atan2(ny, nx)
+    for i in range(sigma.size):
+        sg = sigma[i] % perimeter
         if sg < length:
-            out[i] = c0 - r * n + sg * e
+            out[i, 0], out[i, 1] = c0x - r * nx + sg * ex, c0y - r * ny + sg * ey
         elif sg < length + cap:
             th = a_right + (sg - length) / r
-            out[i] = c1 + r * np.array([math.cos(th), math.sin(th)])
+            out[i, 0], out[i, 1] = c1x + r * math.cos(th), c1y + r * math.sin(th)
         elif sg < 2.0 * length + cap:
-            out[i] = c1 + r * n - (sg - length - cap) * e
+            along = sg - length - cap
+            out[i, 0], out[i, 1] = c1x + r * nx - along * ex, c1y + r * ny - along * ey
         else:
             th = a_left + (sg - 2.0 * length - cap) / r
-            out[i] = c0 + r * np.array([math.cos(th), math.sin(th)])
+            out[i, 0], out[i, 1] = c0x + r * math.cos(th), c0y + r * math.sin(th)
     return out
 
 
@@ -382,17 +454,17 @@ def slide_path(
     reach: NDArray[np.float64],
     touching: tuple[int, ...],
     length: float,
+    push: tuple[NDArray, NDArray] | None = None,
 ) -> NDArray[np.float64] | None:
     """Where the tip sliding on the zones ``touching`` goes over ``length`` (m).
 
     Along the surface of the zone that constrains the slide (:func:`slide`), from the
     tip's foot on it, as chords of at most 5 mm (a circle's arc; a wall's sides and
     round ends); ``None`` when no zone constrains it (the tip then moves along its own
-    growth path).
+    growth path). ``push``: the normals and slide direction, if already computed.
     """
     axes = as_axes(axes)
-    normals = _normals(tip, axes, touching)
-    d = slide(_heading(heading), normals)
+    normals, d = _push(tip, heading, axes, touching) if push is None else push
     on = [k for k, n in zip(touching, normals, strict=True) if abs(float(d @ n)) < 1e-9]
     if not on or float(d @ d) == 0.0:
         return None
@@ -644,8 +716,7 @@ def grow_step(
         model.steer(dkappa)
         info = model.settle()
         return GrowthStep(ds, False, info.substeps, info.converged, 1)
-    step_max = increment(growth_increment, reach)
-    limit = 8 + 4 * math.ceil(ds / step_max)
+    limit = 8 + 4 * math.ceil(ds / increment(growth_increment, reach))
     substeps, converged, settles, blocked = 0, True, 0, False
 
     def run(u: float, steer: bool) -> SettleInfo:
@@ -674,13 +745,14 @@ def grow_step(
             if clear.size and clear.min() <= left + CONTACT_TOL:  # the growth may meet one
                 heading = model.push_heading()
                 touching = tuple(int(k) for k in np.nonzero(clear <= CONTACT_TOL)[0])
-                if stalled(tip, heading, axes, friction, touching) or rounds == limit:
+                push = _push(tip, heading, axes, touching) if touching else None
+                if (push is not None and _stalls(push[1], friction)) or rounds == limit:
                     u, blocked = 0.0, True
                 else:
                     u = min(left, first_touch(model.growth_path(left), axes, reach, touching))
                     if touching:  # sliding: a bounded increment, to where it meets another
-                        u = min(u, step_max)
-                        arc = slide_path(tip, heading, axes, reach, touching, u)
+                        u = min(u, increment(growth_increment, reach[list(touching)]))
+                        arc = slide_path(tip, heading, axes, reach, touching, u, push)
                         if arc is not None:
                             u = min(u, first_touch(arc, axes, reach, touching))
                     if u <= LENGTH_EPS:

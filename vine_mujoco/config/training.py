@@ -6,6 +6,7 @@ the command line's overrides and passed down to training. Its sections::
 
     description: ...          # free text
     scenario: obstacle        # fixed-goal | varying-goal | obstacle (goal and obstacles)
+    scene: FILE               # optional: obstacles from a scene file (replace the scenario's)
     seed: 0                   # reaches numpy, torch and the envs
     timesteps: 600000
     n_envs: 1
@@ -33,7 +34,9 @@ from vine_mujoco.config.checks import (
     check_int_in,
     check_probability,
 )
-from vine_mujoco.config.task import SCENARIOS, NavConfig
+from vine_mujoco.config.physical import SceneObstacle, check_obstacles
+from vine_mujoco.config.scene import as_scene
+from vine_mujoco.config.task import SCENARIOS, NavConfig, check_goal_clear
 
 ALGORITHMS = ("DQN", "SAC", "TD3", "DDPG", "TQC")
 """The algorithms a preset can name: DQN on the discrete actions; SAC, TD3, DDPG
@@ -296,6 +299,10 @@ class TrainingConfig:
 
     scenario: Literal["fixed-goal", "varying-goal", "obstacle"]
     """The paper's experiment: its goal and obstacles."""
+    scene: str | None = None
+    """Obstacles from a scene: a scene file's path (YAML, relative to the working
+    directory) or a shipped scene's name (``paper``); they replace the scenario's
+    obstacles (its goal stays). None: the scenario's."""
     name: str = "run"
     """The preset's name (the YAML file's stem); the default output is ``runs/NAME``."""
     description: str = ""
@@ -330,6 +337,16 @@ class TrainingConfig:
         check_int_at_least("max_episode_steps", self.max_episode_steps, 1)
         if self.env.goal is not None or self.env.obstacles:
             raise ValueError("env: goal and obstacles come from the scenario, not env")
+        if self.scene is not None:
+            try:
+                obstacles = check_obstacles(
+                    as_scene(self.scene).obstacles, self.env.vine.robot_radius
+                )
+                goal = SCENARIOS[self.scenario].goal
+                if goal is not None:
+                    check_goal_clear(goal, obstacles, self.env.vine.robot_radius)
+            except ValueError as exc:
+                raise ValueError(f"scene: {exc}") from None
         if self.env.curriculum.active:
             raise ValueError("env.curriculum: set the preset's curriculum section instead")
         goal_obs = self.env.observation == "goal"
@@ -372,6 +389,13 @@ class TrainingConfig:
                     learning_starts_episodes=ex.learning_starts_episodes,
                 ),
             )
+
+    @property
+    def obstacles(self) -> tuple[SceneObstacle, ...]:
+        """The training task's obstacles: the scene's, else the scenario's."""
+        if self.scene is not None:
+            return as_scene(self.scene).obstacles
+        return SCENARIOS[self.scenario].obstacles
 
     @property
     def checkpoint_frequency(self) -> int:

@@ -317,8 +317,7 @@ class VineNavEnv(gym.Env):
             (-rate, 0.0),
             (-rate, 1.0),
         ]
-        self._obstacles = c.obstacles
-        self._axes = as_axes(np.array([o.axis for o in self._obstacles]).reshape(-1, 4))
+        self._set_obstacles(c.obstacles)
         self._backend = self._make_backend(self._obstacles)
         self._goals = GoalSampler(c)
         self._goal: NDArray[np.float64] | None = None  # None until the first reset
@@ -337,6 +336,12 @@ class VineNavEnv(gym.Env):
 
             cls = GoalVineNavEnv
         return cls(**kwargs, **{f.name: getattr(config, f.name) for f in fields(NavConfig)})
+
+    def _set_obstacles(self, obstacles: tuple[SceneObstacle, ...]) -> None:
+        """The episode's obstacles, and their centre lines and radii for the observation."""
+        self._obstacles = obstacles
+        self._axes = as_axes(np.array([o.axis for o in obstacles]).reshape(-1, 4))
+        self._radii = np.array([o.radius for o in obstacles], dtype=float)
 
     def _make_backend(
         self, obstacles: tuple[SceneObstacle, ...]
@@ -365,8 +370,7 @@ class VineNavEnv(gym.Env):
         if "obstacles" in options:
             obstacles = check_obstacles(options["obstacles"], c.vine.robot_radius)
         if obstacles != self._obstacles:
-            self._obstacles = obstacles
-            self._axes = as_axes(np.array([o.axis for o in obstacles]).reshape(-1, 4))
+            self._set_obstacles(obstacles)
             self._backend = self._make_backend(obstacles)
             self._close_renderer()
         if "goal" in options:
@@ -560,8 +564,7 @@ class VineNavEnv(gym.Env):
             return (self._obstacles[0].x, self._obstacles[0].y)
         tip = np.asarray(self._backend.tip, dtype=float)[None, :]
         axes = self._axes
-        gap = axis_distance(tip, axes)[0] - np.array([o.radius for o in self._obstacles])
-        k = int(np.argmin(gap))
+        k = int(np.argmin(axis_distance(tip, axes)[0] - self._radii))
         p = axis_points(tip, axes[k : k + 1])[0, 0]
         return (float(p[0]), float(p[1]))
 

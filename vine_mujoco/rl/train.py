@@ -87,6 +87,7 @@ def resolve_preset(
     seed: int | None = None,
     backend: str | None = None,
     learning_rate: float | None = None,
+    scene: str | None = None,
 ) -> TrainingConfig:
     """The preset with the command line's overrides applied, validated.
 
@@ -107,6 +108,8 @@ def resolve_preset(
             changes[key] = value
     if backend is not None:
         changes["env"] = replace(cfg.env, backend=backend)
+    if scene is not None:
+        changes["scene"] = scene
     if learning_rate is not None:
         kwargs = {**cfg.algorithm.kwargs, "learning_rate": learning_rate}
         try:
@@ -117,9 +120,8 @@ def resolve_preset(
 
 
 def task_config(cfg: TrainingConfig) -> NavConfig:
-    """The training task of a preset: its env section in its scenario."""
-    sc = scenario(cfg.scenario)
-    return replace(cfg.env, goal=sc.goal, obstacles=sc.obstacles)
+    """The training task of a preset: its env section in its scenario (and scene)."""
+    return replace(cfg.env, goal=scenario(cfg.scenario).goal, obstacles=cfg.obstacles)
 
 
 def eval_config(task: NavConfig) -> NavConfig:
@@ -393,6 +395,7 @@ def train(
     overwrite: bool = False,
     progress: bool = True,
     on_eval: Callable[[dict[str, Any]], bool] | None = None,
+    scene: str | None = None,
 ) -> dict[str, Any]:
     """Train an agent from a preset; returns a summary (paths, steps, seconds).
 
@@ -409,13 +412,14 @@ def train(
         progress: Show SB3's progress bar.
         on_eval: Called with each periodic evaluation's ``eval.csv`` row; returning True
             ends training there (``summary["stopped"]``; a sweep's pruned trial).
+        scene: Override the preset's ``scene`` (a scene file or a shipped scene's name).
 
     Raises:
         ValueError: For an invalid preset or override, an ``out`` that holds a run
             (without ``resume`` or ``overwrite``) or cannot be written, or a run that
             cannot be resumed; all before any training.
     """
-    cfg = resolve_preset(preset, timesteps, n_envs, seed, backend, learning_rate)
+    cfg = resolve_preset(preset, timesteps, n_envs, seed, backend, learning_rate, scene)
     if resume and overwrite:
         raise ValueError("resume and overwrite: give at most one")
     out = Path(out) if out is not None else Path("runs") / cfg.name

@@ -24,16 +24,25 @@ wall-time ratio, every step); stalls of the virtual CPU still land in thread tim
 ``overhead_ratio_all_steps`` in ``details`` keeps them). ``mj_step_us`` is their mean
 CPU time (a vine of 2-5 m in contact: the cost grows with the pool stage and the
 solver's work). Steps per second are wall time.
+
+With a scene (``--scene``), ``mujoco_scene`` steps the MuJoCo env among its obstacles
+(circles and walls) with a policy that seeks contact: while the vine touches nothing it
+bends towards the obstacle surface nearest its tip and grows, in contact it acts at
+random. Every step is timed there; ``contact_fraction`` is the share of them that end
+in contact, and ``steps_per_s_in_contact`` the rate of those alone.
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 import mujoco
 import numpy as np
 
 from vine_mujoco.config import PAPER_OBSTACLE
+from vine_mujoco.config.growth import axis_distance, axis_points
+from vine_mujoco.config.physical import safe_zones
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.physics.libmujoco import COMPILED, direct
@@ -59,12 +68,18 @@ CONFIGS = {
 
 
 def _trajectory(
-    backend: str, obstacles: tuple, steps: int, seed: int, bare: bool = False
+    backend: str,
+    obstacles: tuple,
+    steps: int,
+    seed: int,
+    bare: bool = False,
+    seek: bool = False,
 ) -> tuple[list[tuple], tuple[str, str] | None]:
     """The bench trajectory, and the settle loop it ran (MuJoCo; ``None`` otherwise).
 
-    Per step: ``(timed, seconds, substeps, bare, repeated, cpu)``; the loop is
-    :attr:`VineSim.settle_loop` (which loop, why).
+    Per step: ``(timed, seconds, substeps, bare, repeated, cpu, in_contact)``; the loop
+    is :attr:`VineSim.settle_loop` (which loop, why). With ``seek`` (a scene) the policy
+    seeks contact (:func:`_seek`) and every step is timed.
 
     Obstacle runs bend left and grow until the vine touches, then act at random; only
     the steps that end in contact are timed there. On MuJoCo the trajectory is first
@@ -76,8 +91,8 @@ def _trajectory(
     """
     env = VineNavEnv(backend=backend, obstacles=obstacles, goal=(4.0, 4.0))
     if backend == "mujoco":
-        _steps(env, obstacles, steps, seed, None)
-    records = _steps(env, obstacles, steps, seed, env._backend.sim if bare else None)
+        _steps(env, obstacles, steps, seed, None, seek)
+    records = _steps(env, obstacles, steps, seed, env._backend.sim if bare else None, seek)
     loop = env._backend.sim.settle_loop if backend == "mujoco" else None
     env.close()
     return records, loop
@@ -88,8 +103,25 @@ def compiled_settle() -> bool:
     return direct() is not None
 
 
+def _seek(env: VineNavEnv) -> int:
+    """Bend towards the obstacle surface nearest the tip, and grow (actions 1, 3, 5)."""
+    pts = env.backbone()
+    tip, heading = pts[-1], math.atan2(*(pts[-1] - pts[-2])[::-1])
+    axes, reach = safe_zones(env.config.obstacles, env.config.vine.robot_radius)
+    gap = axis_distance(tip[None, :], axes)[0] - reach
+    k = int(np.argmin(gap))
+    target = axis_points(tip[None, :], axes[k : k + 1])[0, 0] - tip
+    turn = (math.atan2(target[1], target[0]) - heading + math.pi) % (2.0 * math.pi) - math.pi
+    return 1 if turn > 0.1 else 5 if turn < -0.1 else 3
+
+
 def _steps(
-    env: VineNavEnv, obstacles: tuple, steps: int, seed: int, sim: VineSim | None
+    env: VineNavEnv,
+    obstacles: tuple,
+    steps: int,
+    seed: int,
+    sim: VineSim | None,
+    seek: bool = False,
 ) -> list[tuple]:
     """The bench trajectory on ``env`` (see :func:`_trajectory`); ``sim``: time bare steps.
 
@@ -103,6 +135,8 @@ def _steps(
     touched = [False]
 
     def policy(obs: np.ndarray, env: VineNavEnv) -> int:
+        if seek and not touched[0]:
+            return _seek(env)
         return 1 if obstacles and not touched[0] else int(rng.integers(6))
 
     def timed_step(env: VineNavEnv, action: int) -> tuple:
@@ -113,11 +147,11 @@ def _steps(
         elapsed, cpu = time.perf_counter() - t0, time.thread_time() - c0
         info = out[4]
         touched[0] = bool(info["contacts"])
-        timed = not obstacles or touched[0]
+        timed = seek or not obstacles or touched[0]
         bare = repeated = 0.0
         if sim is not None and timed:
             bare, repeated = _time_bare(sim, before, info["substeps"])
-        records.append((timed, elapsed, info["substeps"], bare, repeated, cpu))
+        records.append((timed, elapsed, info["substeps"], bare, repeated, cpu, touched[0]))
         return out
 
     first = True
@@ -182,9 +216,11 @@ def _time_bare(
     return bare, repeated
 
 
-def _run(name: str, backend: str, obstacles: tuple, steps: int, seed: int) -> dict:
+def _run(
+    name: str, backend: str, obstacles: tuple, steps: int, seed: int, seek: bool = False
+) -> dict:
     bare = backend == "mujoco" and bool(obstacles)
-    records, loop = _trajectory(backend, obstacles, steps, seed, bare)
+    records, loop = _trajectory(backend, obstacles, steps, seed, bare, seek)
     timed = [r for r in records if r[0]]
     if not timed:
         raise ValueError(
@@ -198,6 +234,12 @@ def _run(name: str, backend: str, obstacles: tuple, steps: int, seed: int) -> di
         "steps_per_s": len(timed) / env_s,
         "substeps_mean": float(substeps.mean()),
     }
+    if seek:
+        touching = [r for r in timed if r[6]]
+        out["contact_fraction"] = len(touching) / len(timed)
+        out["steps_per_s_in_contact"] = (
+            len(touching) / float(sum(r[1] for r in touching)) if touching else None
+        )
     if loop is not None:
         out["settle_loop"], out["settle_loop_reason"] = loop
     if bare:
@@ -221,8 +263,11 @@ def _run(name: str, backend: str, obstacles: tuple, steps: int, seed: int) -> di
     return out
 
 
-def run_bench(steps: int = 2000, seed: int = 0, progress: bool = True) -> dict:
+def run_bench(steps: int = 2000, seed: int = 0, progress: bool = True, scene: tuple = ()) -> dict:
     """Run every configuration and return the report of ``vine-mujoco bench``.
+
+    ``scene``: obstacles (circles and walls) of an extra configuration ``mujoco_scene``
+    (see the module docstring); none: only the paper's configurations.
 
     Raises:
         ValueError: If a configuration times no step (too few ``steps`` to reach the
@@ -233,10 +278,13 @@ def run_bench(steps: int = 2000, seed: int = 0, progress: bool = True) -> dict:
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(CONFIGS), desc="bench", unit="config", leave=False)
+        bar = tqdm(total=len(CONFIGS) + bool(scene), desc="bench", unit="config", leave=False)
+    configs = dict(CONFIGS)
+    if scene:
+        configs["mujoco_scene"] = ("mujoco", tuple(scene))
     try:
-        for name, (backend, obstacles) in CONFIGS.items():
-            results[name] = _run(name, backend, obstacles, steps, seed)
+        for name, (backend, obstacles) in configs.items():
+            results[name] = _run(name, backend, obstacles, steps, seed, name == "mujoco_scene")
             if bar is not None:
                 bar.update(1)
     finally:

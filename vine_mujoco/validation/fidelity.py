@@ -1,6 +1,6 @@
 """Physics fidelity: the MuJoCo vine against the paper's analytic models.
 
-Three studies, all with the same quasi-static protocol on both sides
+The studies, all with the same quasi-static protocol on both sides
 (:func:`vine_mujoco.validation.shape.solve_shape`):
 
 * ``free`` -- no obstacle: MuJoCo's tip against the closed-form arc of Eq. 2 over a
@@ -10,20 +10,32 @@ Three studies, all with the same quasi-static protocol on both sides
 * ``contact`` -- MuJoCo against the interaction optimiser (Eq. 3-4) on one- and
   two-obstacle cases, both bending directions, light and heavy contact, with the
   paper's constraint form (``"ends"``: every segment end keeps ``r_o + r_r``), which
-  MuJoCo implements with a sphere of radius ``r_r`` at each segment end.
+  MuJoCo implements with a sphere of radius ``r_r`` at each segment end;
+* ``walls`` -- the same against walls (:func:`wall_cases`): walls alone and with
+  circles, both bending directions, light and heavy.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
-from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig, segments_for_length
+from vine_mujoco.config import (
+    Obstacle,
+    SceneObstacle,
+    ShapeQuery,
+    VineConfig,
+    Wall,
+    segments_for_length,
+)
 from vine_mujoco.config.outputs import atomic_path, write_json
+from vine_mujoco.config.physical import obstacle_values
 from vine_mujoco.reference.kinematics import planar_tip
 from vine_mujoco.validation.shape import ShapeResult, solve_shape
 
@@ -40,7 +52,7 @@ class ContactCase:
     name: str
     length: float
     kappa: float
-    obstacles: tuple[Obstacle, ...]
+    obstacles: tuple[SceneObstacle, ...]
 
 
 def contact_cases() -> list[ContactCase]:
@@ -72,9 +84,49 @@ def contact_cases() -> list[ContactCase]:
     cases = []
     for name, length, kappa, obstacles in base:
         cases.append(ContactCase(f"{name} (+y)", length, kappa, obstacles))
-        mirrored = tuple(Obstacle(o.x, -o.y, o.radius) for o in obstacles)
-        cases.append(ContactCase(f"{name} (-y)", length, -kappa, mirrored))
+        cases.append(ContactCase(f"{name} (-y)", length, -kappa, _mirrored(obstacles)))
     return cases
+
+
+def wall_cases() -> list[ContactCase]:
+    """The wall sweep: 24 cases, mirrored for both bending directions.
+
+    Walls alone (along the vine's path, slanted, thick, the vine resting on a wall's
+    round end), and resting on two (walls with circles, two walls), light and heavy, both
+    bending directions.
+    """
+    above = (Wall(0.5, 1.0, 3.5, 1.0, 0.05),)
+    slanted = (Wall(1.5, 0.6, 3.5, 2.2, 0.05),)
+    with_circle = (Wall(1.0, 0.45, 2.2, 0.75, 0.05), Obstacle(2.0, 2.3, 0.35))
+    base = [
+        ("wall light", 3.0, 0.9, above),
+        ("wall heavy", 3.0, 1.4, above),
+        ("wall 4 m", 4.0, 1.0, (Wall(0.5, 1.2, 4.0, 1.2, 0.05),)),
+        ("slanted wall light", 4.0, 0.6, slanted),
+        ("slanted wall heavy", 4.0, 0.9, slanted),
+        ("thick wall", 3.5, 1.0, (Wall(0.8, 1.3, 3.5, 1.3, 0.2),)),
+        ("wall end", 3.0, 1.2, (Wall(2.0, 0.3, 2.0, 3.0, 0.05),)),
+        ("thick wall end", 3.0, 1.2, (Wall(2.0, 0.45, 2.0, 3.0, 0.2),)),
+        ("wall and circle", 4.5, 0.8, with_circle),
+        ("circle and wall", 5.0, 1.2, (Obstacle(1.8, 0.9, 0.3), Wall(0.8, 2.4, 1.8, 2.8, 0.05))),
+        ("two walls", 4.5, 0.9, (Wall(1.2, 0.55, 2.2, 0.85, 0.05), Wall(1.2, 2.0, 2.0, 2.6, 0.05))),
+        ("wall pinch", 4.5, 1.0, (Wall(1.4, 0.75, 2.4, 0.95, 0.05), Obstacle(1.6, 2.4, 0.4))),
+    ]
+    cases = []
+    for name, length, kappa, obstacles in base:
+        cases.append(ContactCase(f"{name} (+y)", length, kappa, obstacles))
+        cases.append(ContactCase(f"{name} (-y)", length, -kappa, _mirrored(obstacles)))
+    return cases
+
+
+def _mirrored(obstacles: tuple[SceneObstacle, ...]) -> tuple[SceneObstacle, ...]:
+    """``obstacles`` mirrored in the x axis."""
+    return tuple(
+        Wall(o.x1, -o.y1, o.x2, -o.y2, o.half_thickness)
+        if isinstance(o, Wall)
+        else Obstacle(o.x, -o.y, o.radius)
+        for o in obstacles
+    )
 
 
 def _stats(values: list[float]) -> dict:
@@ -117,11 +169,13 @@ def convergence_study(vine: VineConfig, progress: Callable[[], None] | None = No
 
 
 def contact_study(
-    vine: VineConfig, progress: Callable[[], None] | None = None
+    vine: VineConfig,
+    progress: Callable[[], None] | None = None,
+    cases: list[ContactCase] | None = None,
 ) -> tuple[dict, list[tuple[ContactCase, ShapeResult, ShapeResult]]]:
-    """MuJoCo against the optimiser on :func:`contact_cases`, same parameters and N."""
+    """MuJoCo against the optimiser on ``cases`` (:func:`contact_cases`), same parameters and N."""
     tips, shapes, t_mj, t_ref, t_build, rows, pairs = [], [], [], [], [], [], []
-    for case in contact_cases():
+    for case in contact_cases() if cases is None else cases:
         n = segments_for_length(case.length, vine.segment_length)
         query = ShapeQuery(case.length, case.kappa, case.obstacles, segments=n, vine=vine)
         ref = solve_shape(query, "reference")
@@ -138,7 +192,7 @@ def contact_study(
                 "name": case.name,
                 "length_m": case.length,
                 "kappa": case.kappa,
-                "obstacles": [[o.x, o.y, o.radius] for o in case.obstacles],
+                "obstacles": [obstacle_values(o) for o in case.obstacles],
                 "segments": n,
                 "contacts_mujoco": len(mj.contacts),
                 "contacts_reference": len(ref.contacts),
@@ -215,7 +269,7 @@ def run_fidelity(
     """Run the three studies, write the JSON and the figure, and return the report."""
     vine = vine if vine is not None else VineConfig()
     total = len(FREE_LENGTHS) * len(FREE_CURVATURES) + len(CONVERGENCE_SEGMENTS)
-    total += len(contact_cases()) + 1
+    total += len(contact_cases()) + len(wall_cases()) + 1
     bar = None
     if show_progress:
         from tqdm import tqdm
@@ -225,16 +279,29 @@ def run_fidelity(
     free = free_study(vine, tick)
     conv = convergence_study(vine, tick)
     contact, pairs = contact_study(vine, tick)
+    walls, wall_pairs = contact_study(vine, tick, wall_cases())
     step = step_study(vine)
     if bar is not None:
         bar.update(1)
         bar.close()
-    report = {"free": free, "convergence": conv, "contact": contact, "step": step}
+    report = {"free": free, "convergence": conv, "contact": contact, "walls": walls}
+    report["step"] = step
     if json_path is not None:
         write_json(json_path, report, name="--json")
     if figure_path is not None:
-        plot_fidelity(report, pairs, figure_path)
+        plot_fidelity(report, pairs + wall_pairs, figure_path)
     return report
+
+
+def outline(ob: SceneObstacle, extra: float = 0.0, pieces: int = 64) -> NDArray[np.float64]:
+    """Closed outline (M, 2) of a circle or a wall grown by ``extra`` (m), for figures."""
+    r = ob.radius + extra
+    x1, y1, x2, y2 = ob.axis
+    a = math.atan2(y2 - y1, x2 - x1) if isinstance(ob, Wall) else 0.0
+    t = np.linspace(-0.5 * np.pi, 0.5 * np.pi, pieces // 2)
+    end2 = np.column_stack([x2 + r * np.cos(a + t), y2 + r * np.sin(a + t)])
+    end1 = np.column_stack([x1 + r * np.cos(a + np.pi + t), y1 + r * np.sin(a + np.pi + t)])
+    return np.vstack([end2, end1, end2[:1]])
 
 
 def plot_fidelity(
@@ -249,17 +316,22 @@ def plot_fidelity(
     import matplotlib.pyplot as plt
 
     path = Path(path)
-    fig = plt.figure(figsize=(12, 5.6))
-    grid = fig.add_gridspec(2, 4)
-    names = ("paper medium (+y)", "paper 5 m heavy (+y)", "two heavy (-y)", "both medium (+y)")
-    shown = [p for p in pairs if p[0].name in names]
+    fig = plt.figure(figsize=(15, 5.6))
+    grid = fig.add_gridspec(2, 5)
+    names = (
+        "paper medium (+y)",
+        "paper 5 m heavy (+y)",
+        "wall heavy (+y)",
+        "two heavy (-y)",
+        "both medium (+y)",
+        "two walls (-y)",
+    )
+    shown = sorted((p for p in pairs if p[0].name in names), key=lambda p: names.index(p[0].name))
     for k, (case, mj, ref) in enumerate(shown):
-        ax = fig.add_subplot(grid[k // 2, k % 2])
+        ax = fig.add_subplot(grid[k // 3, k % 3])
         for o in case.obstacles:
-            ax.add_patch(plt.Circle((o.x, o.y), o.radius, color="0.7", zorder=0))
-            ax.add_patch(
-                plt.Circle((o.x, o.y), o.radius + 0.05, fill=False, ls=":", color="0.4", lw=0.8)
-            )
+            ax.fill(*outline(o).T, color="0.7", zorder=0, lw=0)
+            ax.plot(*outline(o, 0.05).T, ls=":", color="0.4", lw=0.8)
         ax.plot(*ref.points.T, "-", color="tab:blue", lw=4, alpha=0.35, label="optimiser")
         ax.plot(*mj.points.T, ".-", color="tab:red", lw=1, ms=2.5, label="MuJoCo")
         err = float(np.linalg.norm(mj.tip - ref.tip)) * 1e3
@@ -270,8 +342,8 @@ def plot_fidelity(
         ax.tick_params(labelsize=7)
         if k == 0:
             ax.legend(fontsize=7, loc="lower left")
-    bx = fig.add_subplot(grid[:, 2:])
-    c = report["contact"]
+    bx = fig.add_subplot(grid[:, 3:])
+    c, w = report["contact"], report["walls"]
     segs = np.array([r["segments"] for r in report["convergence"]])
     errs = np.array([r["tip_error_m"] for r in report["convergence"]])
     bx.loglog(segs, errs * 1e3, "o-", label="MuJoCo free tip vs closed-form arc (Eq. 2)")
@@ -279,8 +351,10 @@ def plot_fidelity(
     bx.set_xlabel("segments N (3 m vine, kappa = 1.3 1/m)")
     bx.set_ylabel("tip error (mm)")
     bx.set_title(
-        f"{c['cases']} contact cases: tip gap to the optimiser median "
-        f"{c['tip_error_m']['median'] * 1e3:.2f} mm, max {c['tip_error_m']['max'] * 1e3:.2f} mm",
+        f"tip gap to the optimiser: {c['cases']} circle cases median "
+        f"{c['tip_error_m']['median'] * 1e3:.2f} mm, max {c['tip_error_m']['max'] * 1e3:.2f} mm;"
+        f"\n{w['cases']} wall cases median {w['tip_error_m']['median'] * 1e3:.2f} mm, "
+        f"max {w['tip_error_m']['max'] * 1e3:.2f} mm",
         fontsize=9,
     )
     bx.grid(True, which="both", alpha=0.3)

@@ -1,6 +1,7 @@
 """The physics under random actions among random obstacles: ``vine-mujoco stress``.
 
-Random-action episodes among ``K`` random circles, the same action sequence on both
+Random-action episodes among ``K`` random circles (and ``W`` random walls), the same
+action sequence on both
 backends; after every control step the checks of the physics' invariants are recorded:
 
 * ``worst_penetration_m``: the deepest any segment end lies inside an obstacle's safe
@@ -22,7 +23,9 @@ backends; after every control step the checks of the physics' invariants are rec
 and across the backends ``tip_disagreement_m`` (``p50``, ``p99``, ``max`` over the steps
 both ran). Obstacles are drawn with radii in [0.2, 0.5] m, centres in x in [0.6, 4],
 y in [-3.5, 3.5], clear of the base and of the start vine (the straight first metre
-plus the robot radius). The targets are in ``docs/physics.md`` (invariants).
+plus the robot radius); walls with lengths in [0.5, 2] m, half-thicknesses in
+[0.03, 0.1] m, centres in the same region and any direction, clear of the same. The
+targets are in ``docs/physics.md`` (invariants).
 """
 
 from __future__ import annotations
@@ -34,8 +37,23 @@ from typing import Any
 import numpy as np
 
 from vine_mujoco.config.checks import check_int_at_least, check_int_in
-from vine_mujoco.config.growth import CONTACT_TOL, SELF_SKIP, self_depth, swept_depth
-from vine_mujoco.config.physical import BACKENDS, Obstacle, SimConfig, check_backend
+from vine_mujoco.config.growth import (
+    CONTACT_TOL,
+    SELF_SKIP,
+    axis_distance,
+    deepest,
+    segment_distance,
+    self_depth,
+    swept_depth,
+)
+from vine_mujoco.config.physical import (
+    BACKENDS,
+    Obstacle,
+    SimConfig,
+    Wall,
+    check_backend,
+    safe_zones,
+)
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
@@ -47,6 +65,10 @@ CENTRE_X = (0.6, 4.0)
 """Obstacle centres, x (m)."""
 CENTRE_Y = (-3.5, 3.5)
 """Obstacle centres, y (m)."""
+WALL_LENGTH = (0.5, 2.0)
+"""Wall lengths (m); centres as the circles', directions uniform."""
+WALL_HALF_THICKNESS = (0.03, 0.1)
+"""Wall half-thicknesses (m)."""
 EPISODE_STEPS = 100
 """Steps per episode (the registered env's limit)."""
 RELEASE_TOL = 2e-3
@@ -64,6 +86,21 @@ def random_obstacles(rng: np.random.Generator, k: int, s0: float, robot_radius: 
         gap = math.hypot(x - min(max(x, 0.0), s0), y) - r - robot_radius
         if gap > 0.05:
             out.append(Obstacle(x, y, r))
+    return out
+
+
+def random_walls(rng: np.random.Generator, k: int, s0: float, robot_radius: float) -> list:
+    """``k`` walls clear of the base and of the straight start vine of length ``s0``."""
+    out: list[Wall] = []
+    start = (np.zeros((1, 2)), np.array([[s0, 0.0]]))
+    while len(out) < k:
+        length, h = float(rng.uniform(*WALL_LENGTH)), float(rng.uniform(*WALL_HALF_THICKNESS))
+        x, y = float(rng.uniform(*CENTRE_X)), float(rng.uniform(*CENTRE_Y))
+        a = float(rng.uniform(0.0, math.pi))
+        dx, dy = 0.5 * length * math.cos(a), 0.5 * length * math.sin(a)
+        wall = Wall(x - dx, y - dy, x + dx, y + dy, h)
+        if float(segment_distance(*start, np.array(wall.axis))[0]) - h - robot_radius > 0.05:
+            out.append(wall)
     return out
 
 
@@ -94,11 +131,9 @@ def released(points: np.ndarray, length: float, kappa: float, circles: tuple) ->
     the way there. Free: every segment end farther than ``CONTACT_TOL`` from every safe
     circle, the tip within :data:`RELEASE_TOL` of the free arc's (Eq. 2).
     """
-    centers, reach, _ = circles
-    if centers.shape[0]:
-        gap = np.hypot(points[:, None, 0] - centers[:, 0], points[:, None, 1] - centers[:, 1])
-        if float(np.min(gap - reach)) <= CONTACT_TOL:
-            return False
+    axes, reach, _ = circles
+    if axes.shape[0] and -deepest(points, axes, reach) <= CONTACT_TOL:
+        return False
     return float(np.hypot(*(points[-1] - planar_tip(length, kappa)))) <= RELEASE_TOL
 
 
@@ -107,15 +142,15 @@ def _touching(points: np.ndarray, circles: tuple, self_contact: bool = False) ->
 
     With ``self_contact``, or of its own body's (ends ``SELF_SKIP`` or more back, ``2 r_r``).
     """
-    centers, reach, rr = circles
+    axes, reach, rr = circles
     tip = points[-1]
     if self_contact and points.shape[0] > SELF_SKIP + 1:
         body = points[1 : points.shape[0] - SELF_SKIP]
         if float(np.min(np.hypot(*(body - tip).T))) - 2.0 * rr <= CONTACT_TOL:
             return True
-    if centers.shape[0] == 0:
+    if axes.shape[0] == 0:
         return False
-    gap = np.hypot(tip[0] - centers[:, 0], tip[1] - centers[:, 1]) - reach
+    gap = axis_distance(tip[None, :], axes)[0] - reach
     return bool(gap.min() <= CONTACT_TOL)
 
 
@@ -123,9 +158,8 @@ def _penetration(
     points: np.ndarray, obstacles: list, robot_radius: float, self_contact: bool = False
 ) -> float:
     worst = max(0.0, self_depth(points, robot_radius)) if self_contact else 0.0
-    for o in obstacles:
-        d = np.hypot(points[:, 0] - o.x, points[:, 1] - o.y) - (o.radius + robot_radius)
-        worst = max(worst, float(-d.min()))
+    if obstacles:
+        worst = max(worst, deepest(points, *safe_zones(obstacles, robot_radius)))
     return worst
 
 
@@ -145,8 +179,8 @@ def _passed_through(
     With ``self_contact``, or its own body (:func:`self_crossed`; a step that grew is
     compared on the shorter vine's ends).
     """
-    centers, reach, rr = circles
-    if centers.shape[0] == 0 and not self_contact:
+    axes, reach, rr = circles
+    if axes.shape[0] == 0 and not self_contact:
         return False
     if p0.shape == p1.shape and s0 == s1:  # the same ends
         a, b = p0[1:], p1[1:]
@@ -159,7 +193,7 @@ def _passed_through(
         np.vstack([np.zeros((1, 2)), a]), np.vstack([np.zeros((1, 2)), b]), rr
     ):
         return True
-    return centers.shape[0] > 0 and swept_depth(a, b, centers, reach, rr) > 1e-3
+    return axes.shape[0] > 0 and swept_depth(a, b, axes, reach, rr) > 1e-3
 
 
 def _sides(points: np.ndarray, rr: float) -> tuple[np.ndarray, np.ndarray]:
@@ -204,11 +238,7 @@ def _episode(
 ) -> list:
     """Run ``actions`` through the episode loop, counting into ``rec``; the tips, per step."""
     queue = iter(actions)
-    circles = (
-        np.array([o.center for o in obstacles], dtype=float).reshape(-1, 2),
-        np.array([o.radius + rr for o in obstacles], dtype=float),
-        rr,
-    )
+    circles = (*safe_zones(obstacles, rr), rr)
     tips: list = []
     last: list = []  # (segment ends, length, target curvature) after the previous step
     broken = [False]
@@ -282,6 +312,7 @@ def run_stress(
     progress: bool = True,
     sim: SimConfig | None = None,
     self_contact: bool = False,
+    walls: int | tuple[int, int] = 0,
 ) -> dict[str, Any]:
     """The ``vine-mujoco stress`` report (see the module docstring).
 
@@ -299,6 +330,8 @@ def run_stress(
             ends' overlap (``2 r_r`` less their distance, ends ``SELF_SKIP`` or more
             segments apart) counts in ``worst_penetration_m`` and its paths through
             itself in ``pass_throughs``.
+        walls: Random walls per episode, in [0, 12], or ``(lo, hi)`` (drawn after the
+            episode's actions, so that ``walls=0`` leaves every other draw as it was).
 
     Returns:
         ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None}``.
@@ -309,6 +342,11 @@ def run_stress(
         hi = check_int_in("obstacles (high)", obstacles[1], lo, 12)
     else:
         lo = hi = check_int_in("obstacles", obstacles, 0, 12)
+    if isinstance(walls, tuple):
+        w_lo = check_int_in("walls (low)", walls[0], 0, 12)
+        w_hi = check_int_in("walls (high)", walls[1], w_lo, 12)
+    else:
+        w_lo = w_hi = check_int_in("walls", walls, 0, 12)
     check_int_at_least("seed", seed, 0)
     backends = tuple(dict.fromkeys(check_backend(b) for b in backends))
     rng = np.random.default_rng(seed)
@@ -326,6 +364,9 @@ def run_stress(
         k = lo if lo == hi else int(rng.integers(lo, hi + 1))
         obs_list = random_obstacles(rng, k, task.s0, rr)
         actions = [int(a) for a in rng.integers(6, size=EPISODE_STEPS)]
+        if w_hi > 0:
+            w = w_lo if w_lo == w_hi else int(rng.integers(w_lo, w_hi + 1))
+            obs_list += random_walls(rng, w, task.s0, rr)
         tips: dict[str, list] = {}
         for b in backends:
             env = VineNavEnv.from_config(replace(task, backend=b, obstacles=tuple(obs_list)))
@@ -349,5 +390,6 @@ def run_stress(
     )
     report["episodes"], report["seed"] = episodes, seed
     report["obstacles"] = lo if lo == hi else [lo, hi]
+    report["walls"] = w_lo if w_lo == w_hi else [w_lo, w_hi]
     report["self_contact"] = self_contact
     return report

@@ -7,8 +7,8 @@ import yaml
 
 from tests.helpers import cli
 from tests.test_training import tiny_preset
-from vine_mujoco.config import Wall
 from vine_mujoco.cli import main
+from vine_mujoco.config import Wall
 from vine_mujoco.config.scene import Scene, write_scene
 from vine_mujoco.rl.train import train
 

@@ -311,6 +311,54 @@ def _first_touch(path: NDArray, axes: NDArray, reach: NDArray, use: NDArray) -> 
     return math.inf
 
 
+@njit(cache=True)
+def _rays(
+    x: float, y: float, heading: float, n: int, far: float, axes: NDArray, reach: NDArray
+) -> NDArray:
+    """:func:`ray_ranges` (compiled)."""
+    out = np.empty(n)
+    for j in range(n):
+        a = heading - math.pi + 2.0 * math.pi * (j + 0.5) / n
+        ux, uy = math.cos(a), math.sin(a)
+        best = far
+        for k in range(axes.shape[0]):
+            if axes[k, 0] == axes[k, 2] and axes[k, 1] == axes[k, 3]:
+                t = _circle_entry(x - axes[k, 0], y - axes[k, 1], ux, uy, reach[k])
+            else:
+                t = _capsule_entry(x, y, ux, uy, axes[k], reach[k])
+            best = min(best, t)
+        out[j] = best
+    return out
+
+
+def ray_ranges(
+    tip: NDArray[np.float64],
+    heading: float,
+    n: int,
+    far: float,
+    axes: NDArray[np.float64],
+    reach: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Range readings from the tip: how far (m) it could move along each of ``n`` rays.
+
+    Ray ``j`` leaves the tip at ``heading - pi + 2 pi (j + 1/2) / n`` (from behind the
+    tip, counterclockwise; the middle two straddle the heading); its reading is the
+    distance to the first safe zone it enters (radius ``r_o + r_r``: where the tip would
+    touch), at most ``far``; 0 for a ray heading into a zone the tip lies in.
+    """
+    axes = as_axes(axes)
+    tip = np.asarray(tip, dtype=float)
+    return _rays(
+        float(tip[0]),
+        float(tip[1]),
+        float(heading),
+        int(n),
+        float(far),
+        axes,
+        np.asarray(reach, dtype=float),
+    )
+
+
 def first_touch(
     path: NDArray[np.float64],
     axes: NDArray[np.float64],
@@ -797,6 +845,7 @@ __all__ = [
     "SettleInfo",
     "deepest",
     "polyline_clash",
+    "ray_ranges",
     "segment_distance",
     "first_touch",
     "grow_step",

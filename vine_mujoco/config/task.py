@@ -12,6 +12,7 @@ from typing import Any, Literal
 from vine_mujoco.config.checks import (
     check_finite,
     check_int_at_least,
+    check_int_in,
     check_positive,
     check_probability,
 )
@@ -27,11 +28,13 @@ from vine_mujoco.config.physical import (
     check_self_contact,
     point_axis_distance,
 )
+from vine_mujoco.config.scene import RandomScene
 
 DISTANCE_REWARDS = ("paper", "potential")
 """The distance term of the reward: the paper's log-distance or potential-based shaping."""
-OBSERVATIONS = ("paper", "goal")
-"""The env's observations: the paper's 9-D vector, or a goal-conditioned mapping (HER)."""
+OBSERVATIONS = ("paper", "goal", "scene")
+"""The env's observations: the paper's 9-D vector, a goal-conditioned mapping (HER), or
+the paper's vector with range readings of the scene around the tip."""
 ACTION_SPACES = ("discrete", "continuous")
 """The env's action spaces: the paper's six actions, or a box of the two rates."""
 POLICIES = ("planner", "greedy", "random")
@@ -172,10 +175,17 @@ class NavConfig:
     """``"discrete"``: the paper's six actions (``Discrete(6)``); ``"continuous"``: the two
     rates as a ``Box(-1, 1, (2,))`` (curvature rate ``a[0] * curvature_rate``, growth
     rate ``(a[1] + 1) / 2 * growth_rate``)."""
-    observation: Literal["paper", "goal"] = "paper"
+    observation: Literal["paper", "goal", "scene"] = "paper"
     """``"paper"``: the paper's 9-D vector; ``"goal"``: Gymnasium's goal-conditioned
     mapping (``observation``, ``achieved_goal`` = the tip, ``desired_goal``) with a
-    vectorised ``compute_reward``, for SB3's ``HerReplayBuffer``."""
+    vectorised ``compute_reward``, for SB3's ``HerReplayBuffer``; ``"scene"``: the
+    paper's vector followed by ``rays`` range readings from the tip (any number of
+    circles and walls; :func:`vine_mujoco.config.growth.ray_ranges`)."""
+    rays: int = 16
+    """Rays of ``observation="scene"``, evenly spread round the tip (4..64)."""
+    ray_range: float = 2.0
+    """Longest range reading of ``observation="scene"`` (m, > 0): a ray that meets
+    nothing reads this."""
     goal: tuple[float, float] | None = None
     """Fixed goal (x, y) in metres, or None to sample one per episode."""
     goal_x_range: tuple[float, float] = (0.0, 4.0)
@@ -194,6 +204,10 @@ class NavConfig:
     """Obstacles: circles (:class:`Obstacle`, the paper's is ``PAPER_OBSTACLE``) and walls
     (:class:`~vine_mujoco.config.physical.Wall`), in any of
     :func:`~vine_mujoco.config.physical.as_obstacles`'s forms."""
+    random_scene: RandomScene | None = None
+    """Draw the obstacles at random every ``random_scene.every`` episodes (from the env's
+    seeded generator; ``obstacles`` must then be empty). A fixed ``goal`` is kept clear
+    of every drawn obstacle; None: the obstacles are ``obstacles``."""
     backend: Literal["mujoco", "analytic", "reference"] = "mujoco"
     """``"mujoco"`` (VineSim) or ``"analytic"`` (closed form; the interaction optimiser
     while the vine touches an obstacle); ``"reference"`` is read as ``"analytic"``."""
@@ -239,6 +253,8 @@ class NavConfig:
             )
         if self.observation not in OBSERVATIONS:
             raise ValueError(f"observation must be one of {OBSERVATIONS}, got {self.observation!r}")
+        object.__setattr__(self, "rays", check_int_in("rays", self.rays, 4, 64))
+        object.__setattr__(self, "ray_range", check_positive("ray_range", self.ray_range))
         if self.observation == "goal" and self.distance_reward != "paper":
             raise ValueError(
                 "observation 'goal' needs distance_reward 'paper' (a relabelled goal's "
@@ -262,6 +278,17 @@ class NavConfig:
             raise ValueError(f"sim must be a SimConfig, got {self.sim!r}")
         obstacles = check_obstacles(self.obstacles, self.vine.robot_radius)
         object.__setattr__(self, "obstacles", obstacles)
+        if self.random_scene is not None:
+            if not isinstance(self.random_scene, RandomScene):
+                raise ValueError(f"random_scene must be a RandomScene, got {self.random_scene!r}")
+            if obstacles:
+                raise ValueError("random_scene: give random_scene or obstacles, not both")
+            cur = self.curriculum
+            if cur.hard_goals > 0 or cur.failed_goal_replay > 0:
+                raise ValueError(
+                    "random_scene: the curriculum's hard_goals and failed_goal_replay hold "
+                    "goals of one scene; set them to 0"
+                )
         if self.goal is not None:
             goal = check_goal_clear(check_goal(self.goal), obstacles, self.vine.robot_radius)
             object.__setattr__(self, "goal", goal)

@@ -6,7 +6,9 @@ the command line's overrides and passed down to training. Its sections::
 
     description: ...          # free text
     scenario: obstacle        # fixed-goal | varying-goal | obstacle (goal and obstacles)
-    scene: FILE               # optional: obstacles from a scene file (replace the scenario's)
+    scene: FILE               # optional: obstacles from a scene file (replace the scenario's),
+                              # or random: a new random scene every random_scene.every episodes
+    random_scene: {...}       # RandomScene: the random scenes' parameters (scene: random)
     seed: 0                   # reaches numpy, torch and the envs
     timesteps: 600000
     n_envs: 1
@@ -35,7 +37,7 @@ from vine_mujoco.config.checks import (
     check_probability,
 )
 from vine_mujoco.config.physical import SceneObstacle, check_obstacles
-from vine_mujoco.config.scene import as_scene
+from vine_mujoco.config.scene import RandomScene, as_scene
 from vine_mujoco.config.task import SCENARIOS, NavConfig, check_goal_clear
 
 ALGORITHMS = ("DQN", "SAC", "TD3", "DDPG", "TQC")
@@ -302,7 +304,11 @@ class TrainingConfig:
     scene: str | None = None
     """Obstacles from a scene: a scene file's path (YAML, relative to the working
     directory) or a shipped scene's name (``paper``); they replace the scenario's
-    obstacles (its goal stays). None: the scenario's."""
+    obstacles (its goal stays). ``random``: a random scene of ``random_scene`` every
+    ``random_scene.every`` episodes, in training and in the periodic evaluation. None:
+    the scenario's."""
+    random_scene: RandomScene = field(default_factory=RandomScene)
+    """The random scenes' parameters (used with ``scene: random`` only)."""
     name: str = "run"
     """The preset's name (the YAML file's stem); the default output is ``runs/NAME``."""
     description: str = ""
@@ -335,9 +341,11 @@ class TrainingConfig:
         check_int_at_least("timesteps", self.timesteps, 1)
         check_int_in("n_envs", self.n_envs, 1, 64)
         check_int_at_least("max_episode_steps", self.max_episode_steps, 1)
-        if self.env.goal is not None or self.env.obstacles:
-            raise ValueError("env: goal and obstacles come from the scenario, not env")
-        if self.scene is not None:
+        if self.env.goal is not None or self.env.obstacles or self.env.random_scene:
+            raise ValueError("env: goal and obstacles come from the scenario and scene, not env")
+        if self.random_scene != RandomScene() and self.scene != "random":
+            raise ValueError("random_scene: set scene: random to use it")
+        if self.scene is not None and self.scene != "random":
             try:
                 obstacles = check_obstacles(
                     as_scene(self.scene).obstacles, self.env.vine.robot_radius
@@ -392,7 +400,9 @@ class TrainingConfig:
 
     @property
     def obstacles(self) -> tuple[SceneObstacle, ...]:
-        """The training task's obstacles: the scene's, else the scenario's."""
+        """The training task's obstacles: the scene's, else the scenario's (none: random)."""
+        if self.scene == "random":
+            return ()
         if self.scene is not None:
             return as_scene(self.scene).obstacles
         return SCENARIOS[self.scenario].obstacles

@@ -199,7 +199,7 @@ class GoalSampler:
                     float(self._near_rng.uniform(*NEAR_BASE_X)),
                     float(self._near_rng.uniform(*NEAR_BASE_Y)),
                 )
-                if not c.reachable_goals_only or goal_reachable(*goal, c):
+                if not c.reachable_goals_only or goal_reachable(*goal, c, obstacles):
                     return goal
         return draw_goal(np_random, c, obstacles)
 

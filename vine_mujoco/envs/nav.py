@@ -11,7 +11,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from vine_mujoco.config.growth import as_axes, axis_distance, axis_points
+from vine_mujoco.config.growth import as_axes, axis_distance, axis_points, ray_ranges
 from vine_mujoco.config.physical import Obstacle, SceneObstacle
 from vine_mujoco.config.scene import as_scene
 from vine_mujoco.config.task import (
@@ -22,6 +22,7 @@ from vine_mujoco.config.task import (
 )
 from vine_mujoco.envs.goals import GoalSampler
 from vine_mujoco.physics.sim import VineSim
+from vine_mujoco.reference.interaction import free_arc_points
 from vine_mujoco.reference.vine import AnalyticVine
 
 GOAL_FREE = np.array([0, 1, 2, 3, 6, 7])
@@ -69,6 +70,9 @@ class _AnalyticBackend:
     def backbone(self) -> NDArray:
         return self.vine.points()
 
+    def heading(self) -> float:
+        return self.vine.push_heading()
+
     def contact_list(self) -> list[dict]:
         return list(self.vine.contacts)
 
@@ -110,6 +114,9 @@ class _MujocoBackend:
 
     def backbone(self) -> NDArray:
         return self.sim.points()
+
+    def heading(self) -> float:
+        return self.sim.push_heading()
 
     def contact_list(self) -> list[dict]:
         return self.sim.contacts()
@@ -177,6 +184,15 @@ class VineNavEnv(gym.Env):
     Note 2: "nearest" by the distance from the tip to its surface; for a wall, the
     nearest point of its centre line.
 
+    ## Observation with ``observation="scene"``: ``Box(9 + rays,)`` float32
+
+    The paper's state above, then ``rays`` (16) range readings from the tip (m, in
+    [0, ``ray_range``] = [0, 2]): ray ``j`` leaves the tip at ``heading - pi + 2 pi (j +
+    1/2) / rays`` (the heading is the tangent at the tip; the rays go counterclockwise
+    from behind the tip), and reads the distance to the first obstacle's safe zone it
+    enters (where the tip would touch, circles and walls alike), ``ray_range`` when it
+    meets none. The same on both backends (closed-form ray casts).
+
     ## Observation with ``observation="goal"``: ``Dict``, goal-conditioned
 
     ``observation``: indices 0-3, 6, 7 of the table above (float32, 6-D);
@@ -235,7 +251,8 @@ class VineNavEnv(gym.Env):
       ``self_contact`` (off by default), judged the friction cone by the tip's tangent
       on MuJoCo as on the analytic model, and let the analytic backend snap off an
       obstacle onto its free arc; 0.6 added walls among the obstacles and ``scene``
-      (circles-only scenes step exactly as before).
+      (circles-only scenes step exactly as before), ``random_scene`` (a random scene
+      every k episodes) and ``observation="scene"``.
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both
@@ -298,6 +315,9 @@ class VineNavEnv(gym.Env):
             [c.s_max, c.kappa_max, c.growth_rate, c.curvature_rate] + [WORLD_BOUND] * 4 + [30],
             dtype=np.float32,
         )
+        if c.observation == "scene":
+            low = np.concatenate([low, np.zeros(c.rays, dtype=np.float32)])
+            high = np.concatenate([high, np.full(c.rays, c.ray_range, dtype=np.float32)])
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
         if c.observation == "goal":
             world = np.full(2, WORLD_BOUND, dtype=np.float32)
@@ -318,6 +338,7 @@ class VineNavEnv(gym.Env):
             (-rate, 1.0),
         ]
         self._set_obstacles(c.obstacles)
+        self._scene_resets = 0
         self._backend = self._make_backend(self._obstacles)
         self._goals = GoalSampler(c)
         self._goal: NDArray[np.float64] | None = None  # None until the first reset
@@ -337,11 +358,23 @@ class VineNavEnv(gym.Env):
             cls = GoalVineNavEnv
         return cls(**kwargs, **{f.name: getattr(config, f.name) for f in fields(NavConfig)})
 
+    def _random_obstacles(self) -> tuple[SceneObstacle, ...]:
+        """A scene of :attr:`NavConfig.random_scene`, drawn from the env's generator.
+
+        Clear of the start vine (the free arc of ``s0``, ``kappa0``) and of a fixed goal.
+        """
+        c = self.config
+        start = free_arc_points(c.s0, c.kappa0, max(2, math.ceil(c.s0 / 0.05)))
+        clear = () if c.goal is None else (c.goal,)
+        scene = c.random_scene.sample(self.np_random, start, c.vine.robot_radius, keep_clear=clear)
+        return check_obstacles(scene.obstacles, c.vine.robot_radius)
+
     def _set_obstacles(self, obstacles: tuple[SceneObstacle, ...]) -> None:
         """The episode's obstacles, and their centre lines and radii for the observation."""
         self._obstacles = obstacles
         self._axes = as_axes(np.array([o.axis for o in obstacles]).reshape(-1, 4))
         self._radii = np.array([o.radius for o in obstacles], dtype=float)
+        self._zones = (self._axes, self._radii + self.config.vine.robot_radius)
 
     def _make_backend(
         self, obstacles: tuple[SceneObstacle, ...]
@@ -369,6 +402,14 @@ class VineNavEnv(gym.Env):
         obstacles = c.obstacles
         if "obstacles" in options:
             obstacles = check_obstacles(options["obstacles"], c.vine.robot_radius)
+        elif c.random_scene is not None:
+            if seed is not None:
+                self._scene_resets = 0
+            if self._scene_resets % c.random_scene.every == 0:
+                obstacles = self._random_obstacles()
+            else:
+                obstacles = self._obstacles
+            self._scene_resets += 1
         if obstacles != self._obstacles:
             self._set_obstacles(obstacles)
             self._backend = self._make_backend(obstacles)
@@ -572,8 +613,14 @@ class VineNavEnv(gym.Env):
         xo, yo = self._nearest_obstacle()
         (ds, dk), (xg, yg) = self._rates, self._goal.tolist()
         obs = np.array((self._s, self._kappa, ds, dk, xg, yg, xo, yo, d), dtype=np.float32)
-        if self.config.observation == "paper":
+        c = self.config
+        if c.observation == "paper":
             return obs
+        if c.observation == "scene":
+            rays = ray_ranges(
+                self._backend.tip, self._backend.heading(), c.rays, c.ray_range, *self._zones
+            )
+            return np.concatenate([obs, rays.astype(np.float32)])
         return {
             "observation": obs[GOAL_FREE],
             "achieved_goal": self._backend.tip.astype(np.float32),

@@ -165,22 +165,27 @@ def check_agent_file(
     return name
 
 
-def agent_env_options(path: str | Path) -> dict[str, str]:
+def agent_env_options(path: str | Path) -> dict[str, Any]:
     """The env options a saved agent acts in: ``action_space`` and ``observation``.
 
     A ``Box`` action space is ``"continuous"``, a mapping observation is ``"goal"``
-    (:class:`~vine_mujoco.envs.GoalVineNavEnv`).
+    (:class:`~vine_mujoco.envs.GoalVineNavEnv`), a vector longer than the paper's 9 is
+    ``"scene"`` with that many rays beyond the 9 (``rays``, and ``ray_range`` its bound).
 
     Raises:
         ValueError: As :func:`load_agent`.
     """
     data, _ = _read(_existing(path))
-    return {
+    obs = data["observation_space"]
+    out: dict[str, Any] = {
         "action_space": "continuous"
         if isinstance(data["action_space"], spaces.Box)
         else "discrete",
-        "observation": "goal" if isinstance(data["observation_space"], spaces.Dict) else "paper",
+        "observation": "goal" if isinstance(obs, spaces.Dict) else "paper",
     }
+    if isinstance(obs, spaces.Box) and obs.shape[0] > 9:
+        out.update(observation="scene", rays=obs.shape[0] - 9, ray_range=float(obs.high[-1]))
+    return out
 
 
 def load_agent(

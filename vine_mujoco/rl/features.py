@@ -38,7 +38,7 @@ def _paper_bounds(space: gym.spaces.Space) -> tuple[np.ndarray, np.ndarray]:
 
 
 class ObservationFeatures(BaseFeaturesExtractor):
-    """Scale the paper's 9-D observation by its bounds; optionally add arc features.
+    """Scale the observation by its bounds (9-D, or with the scene's rays); add arc features.
 
     ``features="arc"`` appends, computed from the observation by the constant-curvature
     model (Eq. 1-2, planar): the free tip of (s, kappa), the goal relative to it, and
@@ -57,10 +57,10 @@ class ObservationFeatures(BaseFeaturesExtractor):
     def __init__(self, observation_space: gym.spaces.Space, features: str = "raw") -> None:
         if features not in FEATURES:
             raise ValueError(f"features must be one of {FEATURES}, got {features!r}")
-        n = {"raw": 9, "arc": 15, "loop": 19}[features]
+        low, high = _paper_bounds(observation_space)
+        n = low.size + {"raw": 0, "arc": 6, "loop": 10}[features]  # the scene's rays pass
         super().__init__(observation_space, features_dim=n)
         self.goal_conditioned = isinstance(observation_space, gym.spaces.Dict)
-        low, high = _paper_bounds(observation_space)
         self.kappa_max = float(high[1])
         scale = np.maximum(np.abs(low), np.abs(high))
         self.register_buffer("scale", torch.as_tensor(scale, dtype=torch.float32))

@@ -6,6 +6,7 @@ A policy is a callable ``policy(obs, env) -> action``.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -63,7 +64,7 @@ def sb3_policy(path: str | Path, env: VineNavEnv | None = None) -> Policy:
     return model_actor(model)
 
 
-def policy_env_options(name: str) -> dict[str, str]:
+def policy_env_options(name: str) -> dict[str, Any]:
     """The env options policy ``name`` acts in: a model zip's own, else the paper's.
 
     Returns:

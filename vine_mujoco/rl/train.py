@@ -121,7 +121,9 @@ def resolve_preset(
 
 def task_config(cfg: TrainingConfig) -> NavConfig:
     """The training task of a preset: its env section in its scenario (and scene)."""
-    return replace(cfg.env, goal=scenario(cfg.scenario).goal, obstacles=cfg.obstacles)
+    random = cfg.random_scene if cfg.scene == "random" else None
+    goal = scenario(cfg.scenario).goal
+    return replace(cfg.env, goal=goal, obstacles=cfg.obstacles, random_scene=random)
 
 
 def eval_config(task: NavConfig) -> NavConfig:
@@ -502,7 +504,12 @@ def train(
     sched = EpisodeSchedule(cfg.exploration, cfg.timesteps, episodes=int(state["episodes"]))
     ev = cfg.eval
     eval_task = eval_config(task)
-    if eval_task.goal is not None:
+    if eval_task.random_scene is not None:
+        # episode i: the scene and a goal of its own, drawn from the reset's seed (seed + i)
+        # (a fixed goal stays fixed: the env's own goal)
+        eval_task = replace(eval_task, reachable_goals_only=ev.reachable_goals)
+        goals = [None] * ev.episodes
+    elif eval_task.goal is not None:
         goals = np.array([eval_task.goal])
     else:
         goals = sample_goals(eval_task, ev.episodes, ev.seed, ev.reachable_goals)

@@ -42,18 +42,11 @@ from vine_mujoco.config.growth import (
     SELF_SKIP,
     axis_distance,
     deepest,
-    segment_distance,
     self_depth,
     swept_depth,
 )
-from vine_mujoco.config.physical import (
-    BACKENDS,
-    Obstacle,
-    SimConfig,
-    Wall,
-    check_backend,
-    safe_zones,
-)
+from vine_mujoco.config.physical import BACKENDS, SimConfig, check_backend, safe_zones
+from vine_mujoco.config.scene import RandomScene
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
@@ -76,32 +69,28 @@ RELEASE_TOL = 2e-3
 (MuJoCo's free tip is within about 1 mm of Eq. 2, ``vine-mujoco fidelity``)."""
 
 
+STRESS_SCENE = RandomScene(
+    radius=RADIUS,
+    wall_length=WALL_LENGTH,
+    half_thickness=WALL_HALF_THICKNESS,
+    x_range=CENTRE_X,
+    y_range=CENTRE_Y,
+    start_clearance=0.05,
+    passage=0.0,
+)
+"""The stress test's scenes: obstacles may overlap and leave gaps narrower than the vine."""
+
+
 def random_obstacles(rng: np.random.Generator, k: int, s0: float, robot_radius: float) -> list:
     """``k`` circles clear of the base and of the straight start vine of length ``s0``."""
-    out: list[Obstacle] = []
-    while len(out) < k:
-        r = float(rng.uniform(*RADIUS))
-        x, y = float(rng.uniform(*CENTRE_X)), float(rng.uniform(*CENTRE_Y))
-        # distance from the centre to the start vine (the segment from the base to s0)
-        gap = math.hypot(x - min(max(x, 0.0), s0), y) - r - robot_radius
-        if gap > 0.05:
-            out.append(Obstacle(x, y, r))
-    return out
+    start = np.array([[0.0, 0.0], [s0, 0.0]])
+    return list(STRESS_SCENE.sample(rng, start, robot_radius, circles=k, walls=0).obstacles)
 
 
 def random_walls(rng: np.random.Generator, k: int, s0: float, robot_radius: float) -> list:
     """``k`` walls clear of the base and of the straight start vine of length ``s0``."""
-    out: list[Wall] = []
-    start = (np.zeros((1, 2)), np.array([[s0, 0.0]]))
-    while len(out) < k:
-        length, h = float(rng.uniform(*WALL_LENGTH)), float(rng.uniform(*WALL_HALF_THICKNESS))
-        x, y = float(rng.uniform(*CENTRE_X)), float(rng.uniform(*CENTRE_Y))
-        a = float(rng.uniform(0.0, math.pi))
-        dx, dy = 0.5 * length * math.cos(a), 0.5 * length * math.sin(a)
-        wall = Wall(x - dx, y - dy, x + dx, y + dy, h)
-        if float(segment_distance(*start, np.array(wall.axis))[0]) - h - robot_radius > 0.05:
-            out.append(wall)
-    return out
+    start = np.array([[0.0, 0.0], [s0, 0.0]])
+    return list(STRESS_SCENE.sample(rng, start, robot_radius, circles=0, walls=k).obstacles)
 
 
 def allowed_tip_move(ds: float, dkappa: float, length: float, touched: bool, mu: float) -> float:

@@ -1,0 +1,152 @@
+"""Random scenes: the seeded generator, the env drawing a scene per episode, presets."""
+
+import json
+
+import numpy as np
+import pytest
+
+from tests.test_training import tiny_preset
+from vine_mujoco.config import Obstacle, Wall
+from vine_mujoco.config.growth import segment_distance
+from vine_mujoco.config.physical import point_axis_distance
+from vine_mujoco.config.scene import RandomScene
+from vine_mujoco.envs import VineNavEnv
+from vine_mujoco.rl.train import train
+
+START = np.array([[0.0, 0.0], [1.0, 0.0]])
+PARAMS = RandomScene(circles=(2, 5), walls=(1, 3), passage=0.2)
+
+
+def _gap(a, b):
+    """Least distance between the surfaces of two obstacles (m)."""
+    d = segment_distance(np.array([a.axis[:2]]), np.array([a.axis[2:]]), np.array(b.axis))[0]
+    return d - a.radius - b.radius
+
+
+def test_a_random_scene_is_reproducible_and_keeps_its_clearances():
+    for seed in range(20):
+        scene = PARAMS.sample(np.random.default_rng(seed), START, 0.05)
+        again = PARAMS.sample(np.random.default_rng(seed), START, 0.05)
+        assert scene == again
+        assert 2 <= len(scene.circles) <= 5 and 1 <= len(scene.walls) <= 3
+        obs = scene.obstacles
+        for k, o in enumerate(obs):
+            start = float(np.min(segment_distance(START[:-1], START[1:], np.array(o.axis))))
+            assert start - o.radius - 0.05 > 0.05  # clear of the base and the start vine
+            assert all(_gap(o, p) >= 0.2 - 1e-12 for p in obs[k + 1 :])  # wide passages
+            assert all(0.2 <= o.radius <= 0.5 for o in scene.circles)
+            assert all(0.5 <= w.length <= 2.0 + 1e-12 for w in scene.walls)
+    scenes = {PARAMS.sample(np.random.default_rng(s), START, 0.05) for s in range(20)}
+    assert len(scenes) == 20
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"circles": (3, 1)}, "circles must be"),
+        ({"walls": (0, 13)}, "walls must be"),
+        ({"radius": (0.0, 0.5)}, "radius must be"),
+        ({"wall_length": (1.0, float("nan"))}, r"wall_length\[1\] must be a finite number"),
+        ({"passage": -0.1}, "passage must be a finite number >= 0"),
+        ({"every": 0}, "every must be an integer >= 1"),
+        ({"x_range": (0.0, 12.0)}, "x_range must be"),
+    ],
+)
+def test_bad_random_scene_parameters_are_refused_by_name(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        RandomScene(**kwargs)
+
+
+def test_a_scene_that_cannot_be_placed_is_a_clear_error():
+    crowded = RandomScene(circles=(12, 12), radius=(0.5, 0.5), x_range=(1.0, 2.0), y_range=(0, 1))
+    with pytest.raises(ValueError, match="cannot place circle"):
+        crowded.sample(np.random.default_rng(0), START, 0.05)
+
+
+def test_the_env_draws_a_scene_every_k_episodes_from_its_seed():
+    env = VineNavEnv(random_scene=RandomScene(every=2), reachable_goals_only=True)
+    env.reset(seed=5)
+    scenes, goals = [env.unwrapped._obstacles], []
+    for _ in range(5):
+        obs, info = env.reset()
+        scenes.append(env._obstacles)
+        goals.append((info["goal"], env._obstacles))
+    assert scenes[0] == scenes[1] and scenes[2] == scenes[3] and scenes[1] != scenes[2]
+    for goal, obstacles in goals:  # reachable goals lie outside every safe zone
+        assert all(point_axis_distance(*goal, o) > o.radius + 0.05 for o in obstacles)
+    again = VineNavEnv(random_scene=RandomScene(every=2), reachable_goals_only=True)
+    again.reset(seed=5)
+    assert again._obstacles == scenes[0]
+    # a fixed goal is kept clear of every drawn obstacle
+    fixed = VineNavEnv(random_scene=RandomScene(circles=(6, 6)), goal=(2.0, 1.0))
+    for seed in range(5):
+        fixed.reset(seed=seed)
+        assert all(point_axis_distance(2.0, 1.0, o) > o.radius + 0.05 for o in fixed._obstacles)
+    with pytest.raises(ValueError, match="random_scene or obstacles"):
+        VineNavEnv(random_scene=RandomScene(), obstacles=[Obstacle(1.0, 2.0, 0.5)])
+
+
+def test_a_random_scene_episode_steps_on_both_backends_alike():
+    tips = []
+    for backend in ("mujoco", "analytic"):
+        env = VineNavEnv(backend=backend, random_scene=RandomScene(circles=(3, 3), walls=(2, 2)))
+        env.reset(seed=2)
+        assert sum(isinstance(o, Wall) for o in env._obstacles) == 2
+        for a in [3] * 10 + [1] * 10:
+            info = env.step(a)[4]
+            assert info["settled"]
+        tips.append(info["tip"])
+    assert np.hypot(*(tips[0] - tips[1])) < 5e-3
+
+
+def test_a_preset_trains_on_random_scenes(tmp_path):
+    path = tiny_preset(
+        tmp_path, scene="random", random_scene={"circles": [1, 3], "walls": [0, 1]}, timesteps=300
+    )
+    summary = train(str(path), out=tmp_path / "run", progress=False)
+    assert summary["timesteps"] == 300
+    preset = json.loads((tmp_path / "run" / "config.json").read_text())["preset"]
+    assert preset["scene"] == "random" and preset["random_scene"]["circles"] == [1, 3]
+    with pytest.raises(ValueError, match="random_scene: set scene: random"):
+        train(str(tiny_preset(tmp_path, name="bad", random_scene={"every": 3})), progress=False)
+
+
+def test_the_scene_observation_reads_ranges_to_walls_and_circles_on_both_backends():
+    scene = [Wall(2.5, -1.0, 2.5, 1.0, 0.05), Obstacle(1.0, -1.5, 0.3)]
+    views = []
+    for backend in ("mujoco", "analytic"):
+        env = VineNavEnv(backend=backend, obstacles=scene, observation="scene", kappa0=0.0)
+        obs = env.reset(seed=0)[0]
+        assert env.observation_space.shape == (25,) and env.observation_space.contains(obs)
+        views.append(obs)
+    np.testing.assert_allclose(views[0], views[1], atol=1e-4)
+    rays = views[0][9:]
+    # the two rays straddling the heading (+-11.25 degrees) meet the wall's safe zone
+    assert rays[7] == pytest.approx(1.4 / np.cos(np.pi / 16), abs=1e-4)
+    assert rays[8] == pytest.approx(1.4 / np.cos(np.pi / 16), abs=1e-4)
+    # ray 4 (-78.75 degrees) from (1, 0) enters the circle's safe zone (radius 0.35)
+    u = np.array([np.cos(-0.4375 * np.pi), np.sin(-0.4375 * np.pi)])
+    proj, c = np.array([0.0, 1.5]) @ u, 1.5**2 - 0.35**2
+    assert rays[4] == pytest.approx(-proj - np.sqrt(proj * proj - c), abs=1e-4)
+    assert rays[12] == pytest.approx(2.0)  # up (+78.75 degrees): nothing within range
+
+
+def test_the_scene_observation_passes_both_checkers_and_round_trips_an_agent(tmp_path):
+    from gymnasium.utils.env_checker import check_env as gym_check
+    from stable_baselines3 import DQN
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    from vine_mujoco.rl.agents import agent_env_options
+
+    env = VineNavEnv(random_scene=RandomScene(), observation="scene", rays=8, ray_range=3.0)
+    gym_check(env, skip_render_check=True)
+    sb3_check(VineNavEnv(random_scene=RandomScene(), observation="scene", rays=8, ray_range=3.0))
+    model = DQN("MlpPolicy", env, learning_starts=0, seed=0, device="cpu")
+    model.save(tmp_path / "m.zip")
+    options = agent_env_options(tmp_path / "m.zip")
+    assert options == {
+        "action_space": "discrete",
+        "observation": "scene",
+        "rays": 8,
+        "ray_range": 3.0,
+    }

@@ -548,19 +548,34 @@ class VineNavEnv(gym.Env):
             self._renderer.close()
             self._renderer = None
 
-    def _action_deltas(self, a: int | tuple[float, float]) -> tuple[float, float]:
+    def _action_deltas(
+        self, a: int | tuple[float, float], s: float | None = None, kappa: float | None = None
+    ) -> tuple[float, float]:
         """(ds, dkappa) of action ``a`` over one step, within the physical limits.
 
-        ``a`` is a discrete action's index, or a continuous action's (steer, grow).
+        ``a`` is a discrete action's index, or a continuous action's (steer, grow);
+        ``s`` and ``kappa``: the state it acts from (default the current one).
         """
         c = self.config
+        s = self._s if s is None else s
+        kappa = self._kappa if kappa is None else kappa
         if self._continuous:
             dk_rate, grow = a[0] * c.curvature_rate, 0.5 * (a[1] + 1.0)
         else:
             dk_rate, grow = self._actions[a]
-        ds = min(grow * c.growth_rate * c.dt, c.s_max - self._s)
-        new_kappa = min(max(self._kappa + dk_rate * c.dt, -c.kappa_max), c.kappa_max)
-        return ds, new_kappa - self._kappa
+        ds = min(grow * c.growth_rate * c.dt, c.s_max - s)
+        new_kappa = min(max(kappa + dk_rate * c.dt, -c.kappa_max), c.kappa_max)
+        return ds, new_kappa - kappa
+
+    def successor(self, state: tuple, action: int) -> tuple[float, float]:
+        """The (s, kappa) that ``action`` leads to from the :meth:`save_state` ``state``.
+
+        Exactly what :meth:`step` gives unless its growth is blocked (then s is less);
+        nothing is simulated.
+        """
+        _, s, kappa, _ = state
+        ds, dk = self._action_deltas(self._check_action(action), s, kappa)
+        return s + ds, kappa + dk
 
     def _check_action(self, action: Any) -> int | tuple[float, float]:
         if self._continuous:

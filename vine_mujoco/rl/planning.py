@@ -227,6 +227,10 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
         nxt = []
         for node, state in frontier:
             for a in _MOVES:
+                # a step to a state already seen is dropped, and so is a blocked one:
+                # where the unblocked successor is seen, nothing is simulated
+                if _key(*env.successor(state, a)) in seen:
+                    continue
                 env.load_state(state)
                 _, _, _, _, info = env.step(a)
                 if info["blocked"]:

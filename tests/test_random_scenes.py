@@ -150,3 +150,22 @@ def test_the_scene_observation_passes_both_checkers_and_round_trips_an_agent(tmp
         "rays": 8,
         "ray_range": 3.0,
     }
+
+
+def test_a_mirrored_scene_observation_is_the_observation_of_the_mirrored_scene():
+    from gymnasium import spaces
+
+    from vine_mujoco.rl.buffers import MirroredReplayBuffer
+
+    scene = [Wall(2.0, 0.3, 3.0, 1.5, 0.05), Obstacle(1.5, -1.0, 0.3)]
+    mirrored = [Wall(2.0, -0.3, 3.0, -1.5, 0.05), Obstacle(1.5, 1.0, 0.3)]
+    views = []
+    for obstacles, goal, steer in ((scene, (3.0, 1.0), 1), (mirrored, (3.0, -1.0), 5)):
+        env = VineNavEnv(obstacles=obstacles, observation="scene", kappa0=0.0, goal=goal)
+        env.reset(seed=0)
+        for _ in range(5):
+            obs = env.step(steer)[0]  # bend towards +y (towards -y in the mirror) and grow
+        views.append(obs)
+    space = VineNavEnv(observation="scene").observation_space
+    buffer = MirroredReplayBuffer(10, space, spaces.Discrete(6), device="cpu")
+    np.testing.assert_allclose(buffer.mirror_observation(views[0]), views[1], atol=1e-4)

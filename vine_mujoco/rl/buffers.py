@@ -17,7 +17,10 @@ class MirroredReplayBuffer(ReplayBuffer):
     transition is one of the same task, so each transition teaches both sides and the
     rare goals (loops near the base) are seen twice as often. With obstacles it is a
     true transition of the mirrored scene, which the agent tells apart by the obstacle
-    centre in its observation (x_o, y_o). ``buffer_size`` counts both copies.
+    centre in its observation (x_o, y_o). The range readings of ``observation="scene"``
+    (after the 9) are mirrored by reversing their order: ray ``j`` leaves the tip at
+    ``heading - pi + 2 pi (j + 1/2) / n``, the mirror of ray ``n - 1 - j``.
+    ``buffer_size`` counts both copies.
     """
 
     OBS_SIGN = np.array([1, -1, 1, -1, 1, -1, 1, -1, 1], dtype=np.float32)
@@ -28,6 +31,13 @@ class MirroredReplayBuffer(ReplayBuffer):
     ACTION_SIGN = np.array([-1.0, 1.0], dtype=np.float32)
     """The mirror of a continuous action (steer, grow): the steering changes sign."""
 
+    def mirror_observation(self, obs: np.ndarray) -> np.ndarray:
+        """``obs`` (a batch, the last axis the observation) mirrored in the x axis."""
+        out = np.asarray(obs, dtype=np.float32).copy()
+        out[..., :9] *= self.OBS_SIGN
+        out[..., 9:] = out[..., 9:][..., ::-1]
+        return out
+
     def add(self, obs, next_obs, action, reward, done, infos) -> None:  # noqa: D102
         super().add(obs, next_obs, action, reward, done, infos)
         if isinstance(self.action_space, spaces.Box):
@@ -35,8 +45,8 @@ class MirroredReplayBuffer(ReplayBuffer):
         else:
             mirrored = self.ACTION[np.asarray(action)]
         super().add(
-            obs * self.OBS_SIGN,
-            next_obs * self.OBS_SIGN,
+            self.mirror_observation(obs),
+            self.mirror_observation(next_obs),
             mirrored,
             reward,
             done,

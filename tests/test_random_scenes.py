@@ -169,3 +169,32 @@ def test_a_mirrored_scene_observation_is_the_observation_of_the_mirrored_scene()
     space = VineNavEnv(observation="scene").observation_space
     buffer = MirroredReplayBuffer(10, space, spaces.Discrete(6), device="cpu")
     np.testing.assert_allclose(buffer.mirror_observation(views[0]), views[1], atol=1e-4)
+
+
+def test_a_scene_agent_fine_tuned_from_a_paper_agent_starts_acting_as_it(tmp_path):
+    import torch
+
+    from vine_mujoco.rl.agents import load_agent
+
+    path = tiny_preset(
+        tmp_path,
+        scene="random",
+        timesteps=50,
+        env={"backend": "analytic", "observation": "scene", "reachable_goals_only": True},
+        algorithm__init_model="models/agents/varying-goal.zip",
+        algorithm__net_arch=[256, 256],
+        algorithm__features="arc",
+        exploration={"learning_starts_episodes": 20},
+    )
+    train(str(path), out=tmp_path / "run", progress=False)
+    new = load_agent(tmp_path / "run" / "final_model.zip")
+    old = load_agent("models/agents/varying-goal.zip")
+    rng = np.random.default_rng(0)
+    paper = rng.uniform(-1, 1, (32, 9)).astype(np.float32) * np.array(
+        [5, 2, 1, 0.2, 4, 4, 0, 0, 5], dtype=np.float32
+    )
+    rays = rng.uniform(0, 2, (32, 16)).astype(np.float32)
+    with torch.no_grad():
+        q_old = old.q_net(torch.as_tensor(paper))
+        q_new = new.q_net(torch.as_tensor(np.concatenate([paper, rays], axis=1)))
+    np.testing.assert_allclose(q_new.numpy(), q_old.numpy(), rtol=1e-5, atol=1e-5)

@@ -732,7 +732,8 @@ def penetration_with_body(
 
 ACCEPT_DEPTH = 5e-4
 """A sliding increment whose settle leaves a segment end deeper than this inside an
-obstacle (m), or does not converge, is undone and tried at half the length."""
+obstacle (m), and deeper than the vine rested before it (a soft contact squeezed in a
+wedge rests deeper), or does not converge, is undone and tried at half the length."""
 SLIDE_TRIES = 4
 """Tries of a sliding increment (each half the last) before the tip counts as stalled."""
 
@@ -813,10 +814,12 @@ def grow_step(
             converged = run(u, first).converged and converged
             continue
         # Growth among obstacles: accepted only if the settle resolves it (converged, no
-        # segment end inside an obstacle); else undone and tried at half the length.
+        # segment end deeper inside an obstacle than ACCEPT_DEPTH or than the vine rested
+        # before it); else undone and tried at half the length.
+        accept = max(ACCEPT_DEPTH, model.penetration())
         for _ in range(SLIDE_TRIES):
             info = run(u, first)
-            if info.converged and model.penetration() <= ACCEPT_DEPTH:
+            if info.converged and model.penetration() <= accept:
                 break
             model.set_state(state)
             u *= 0.5

@@ -49,7 +49,12 @@ from vine_mujoco.config.task import GoalCurriculum, NavConfig, scenario
 from vine_mujoco.config.training import TrainingConfig
 from vine_mujoco.envs.goals import sample_goals
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.rl.agents import ALGORITHM_CLASSES, check_agent_file, load_agent
+from vine_mujoco.rl.agents import (
+    ALGORITHM_CLASSES,
+    agent_env_options,
+    check_agent_file,
+    load_agent,
+)
 from vine_mujoco.rl.buffers import MirroredReplayBuffer
 from vine_mujoco.rl.callbacks import (
     Checkpoints,
@@ -373,9 +378,15 @@ def _start(
     except (ValueError, TypeError, AssertionError, KeyError) as exc:
         raise ValueError(f"algorithm.kwargs: {name} refused them ({exc})") from None
     if cfg.algorithm.init_model is not None:  # fine-tuning: a trained agent's weights
-        init = load_agent(cfg.algorithm.init_model, **spaces)
+        widen = _widened(cfg.algorithm.init_model, spaces["observation_space"])
+        init = load_agent(
+            cfg.algorithm.init_model, **{**spaces, "observation_space": None} if widen else spaces
+        )
         try:
-            model.policy.load_state_dict(init.policy.state_dict())
+            state = init.policy.state_dict()
+            if widen:
+                state = widen_state(state, model.policy.state_dict())
+            model.policy.load_state_dict(state)
         except RuntimeError:
             raise ValueError(
                 f"algorithm.init_model: the network of {cfg.algorithm.init_model!r} does not "
@@ -383,6 +394,48 @@ def _start(
                 "agent's own)"
             ) from None
     return venv, model
+
+
+def _widened(path: str | Path, observation_space: gym.spaces.Space) -> bool:
+    """Whether ``path`` observes the paper's 9-D vector and the env its scene observation.
+
+    Then fine-tuning starts from its weights with the range readings' inputs at zero
+    (:func:`widen_state`): the agent first acts exactly as the paper-observation agent.
+    """
+    if not (isinstance(observation_space, gym.spaces.Box) and observation_space.shape[0] > 9):
+        return False
+    try:
+        return agent_env_options(path)["observation"] == "paper"
+    except ValueError:
+        return False  # reported by the checks that follow
+
+
+def widen_state(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
+    """The policy weights ``old`` (paper observation) laid into the shapes of ``new`` (scene).
+
+    The observation's scale keeps the new one (the readings' bounds) with the old nine in
+    front; a first layer's columns go to the same inputs (the nine, then the features
+    after the readings), the readings' columns are zero. Other tensors are copied.
+    """
+    out = {}
+    for key, value in old.items():
+        target = new[key]
+        if value.shape == target.shape:
+            out[key] = value
+        elif key.endswith("scale"):
+            widened = target.clone()
+            widened[: value.shape[0]] = value
+            out[key] = widened
+        elif value.dim() == 2 and value.shape[0] == target.shape[0]:
+            extra = value.shape[1] - 9  # the features after the observation
+            widened = torch.zeros_like(target)
+            widened[:, :9] = value[:, :9]
+            if extra:
+                widened[:, -extra:] = value[:, 9:]
+            out[key] = widened
+        else:
+            out[key] = value  # load_state_dict reports the mismatch
+    return out
 
 
 def train(
@@ -443,8 +496,12 @@ def train(
     probe.close()
     _check_buffer_memory(kwargs, gym.spaces.flatdim(probe.observation_space))
     if cfg.algorithm.init_model is not None and not resume:
+        widen = _widened(cfg.algorithm.init_model, spaces["observation_space"])
         try:
-            init_algorithm = check_agent_file(cfg.algorithm.init_model, **spaces)
+            init_algorithm = check_agent_file(
+                cfg.algorithm.init_model,
+                **{**spaces, "observation_space": None} if widen else spaces,
+            )
         except ValueError as exc:
             raise ValueError(
                 f"algorithm.init_model: {exc} (a path relative to the current folder)"

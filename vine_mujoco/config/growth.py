@@ -732,8 +732,10 @@ def penetration_with_body(
 
 ACCEPT_DEPTH = 5e-4
 """A sliding increment whose settle leaves a segment end deeper than this inside an
-obstacle (m), and deeper than the vine rested before it (a soft contact squeezed in a
-wedge rests deeper), or does not converge, is undone and tried at half the length."""
+obstacle (m), or does not converge, is undone and tried at half the length. (Accepting
+instead any increment no deeper than the vine rested before it, for soft contacts
+squeezed in a wedge, left the same 1,414 blocked steps and the same tip disagreement in
+the 1,000-episode stress run, and one end 1.04 mm deep: not taken.)"""
 SLIDE_TRIES = 4
 """Tries of a sliding increment (each half the last) before the tip counts as stalled."""
 
@@ -814,12 +816,10 @@ def grow_step(
             converged = run(u, first).converged and converged
             continue
         # Growth among obstacles: accepted only if the settle resolves it (converged, no
-        # segment end deeper inside an obstacle than ACCEPT_DEPTH or than the vine rested
-        # before it); else undone and tried at half the length.
-        accept = max(ACCEPT_DEPTH, model.penetration())
+        # segment end inside an obstacle); else undone and tried at half the length.
         for _ in range(SLIDE_TRIES):
             info = run(u, first)
-            if info.converged and model.penetration() <= accept:
+            if info.converged and model.penetration() <= ACCEPT_DEPTH:
                 break
             model.set_state(state)
             u *= 0.5

@@ -62,35 +62,44 @@ def as_axes(zones: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 @njit(cache=True)
+def foot_parameter(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Where on the segment (ax, ay) -> (bx, by) the point (px, py) has its foot, in [0, 1].
+
+    0 for a segment of zero length (a circle's centre line).
+    """
+    dx, dy = bx - ax, by - ay
+    dd = dx * dx + dy * dy
+    if dd == 0.0:
+        return 0.0
+    return min(max(((px - ax) * dx + (py - ay) * dy) / dd, 0.0), 1.0)
+
+
+@njit(cache=True)
+def point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Distance of the point (px, py) to the segment (ax, ay) -> (bx, by) (compiled)."""
+    t = foot_parameter(px, py, ax, ay, bx, by)
+    return math.hypot(px - ax - t * (bx - ax), py - ay - t * (by - ay))
+
+
+@njit(cache=True)
 def _distances(points: NDArray, axes: NDArray, out: NDArray) -> None:
     """``out[i, k]``: distance of ``points[i]`` to the centre line ``axes[k]`` (compiled)."""
     for k in range(axes.shape[0]):
-        ax, ay = axes[k, 0], axes[k, 1]
-        dx, dy = axes[k, 2] - ax, axes[k, 3] - ay
-        dd = dx * dx + dy * dy
         for i in range(points.shape[0]):
-            rx, ry = points[i, 0] - ax, points[i, 1] - ay
-            if dd == 0.0:  # a circle: to its centre
-                out[i, k] = math.hypot(rx, ry)
-            else:
-                t = min(max((rx * dx + ry * dy) / dd, 0.0), 1.0)
-                out[i, k] = math.hypot(rx - t * dx, ry - t * dy)
+            out[i, k] = point_segment(
+                points[i, 0], points[i, 1], axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]
+            )
 
 
 @njit(cache=True)
 def _feet(points: NDArray, axes: NDArray, out: NDArray) -> None:
     """``out[i, k]``: the point of the centre line ``axes[k]`` nearest ``points[i]``."""
     for k in range(axes.shape[0]):
-        ax, ay = axes[k, 0], axes[k, 1]
-        dx, dy = axes[k, 2] - ax, axes[k, 3] - ay
-        dd = dx * dx + dy * dy
+        ax, ay, bx, by = axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]
         for i in range(points.shape[0]):
-            t = 0.0
-            if dd > 0.0:
-                t = ((points[i, 0] - ax) * dx + (points[i, 1] - ay) * dy) / dd
-                t = min(max(t, 0.0), 1.0)
-            out[i, k, 0] = ax + t * dx
-            out[i, k, 1] = ay + t * dy
+            t = foot_parameter(points[i, 0], points[i, 1], ax, ay, bx, by)
+            out[i, k, 0] = ax + t * (bx - ax)
+            out[i, k, 1] = ay + t * (by - ay)
 
 
 def axis_points(points: NDArray[np.float64], axes: NDArray[np.float64]) -> NDArray[np.float64]:

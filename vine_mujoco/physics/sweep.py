@@ -23,6 +23,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from vine_mujoco.config.growth import point_segment
+
 NOT_NEAR = 0
 """No point that starts clear of every obstacle can have reached one: nothing to do."""
 CLEAR = 1
@@ -59,23 +61,7 @@ def chain_points(q: NDArray, q0: int, edges: NDArray, chords: bool, out: NDArray
 @njit(cache=True)
 def _point_axis(px: float, py: float, axes: NDArray, k: int) -> float:
     """Distance of the point (px, py) to the centre line ``axes[k]`` (x1, y1, x2, y2)."""
-    ax, ay = axes[k, 0], axes[k, 1]
-    dx, dy = axes[k, 2] - ax, axes[k, 3] - ay
-    dd = dx * dx + dy * dy
-    t = 0.0
-    if dd > 0.0:
-        t = min(max(((px - ax) * dx + (py - ay) * dy) / dd, 0.0), 1.0)
-    return math.hypot(px - ax - t * dx, py - ay - t * dy)
-
-
-@njit(cache=True)
-def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
-    dx, dy = bx - ax, by - ay
-    dd = dx * dx + dy * dy
-    t = 0.0
-    if dd > 0.0:
-        t = min(max(((px - ax) * dx + (py - ay) * dy) / dd, 0.0), 1.0)
-    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+    return point_segment(px, py, axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3])
 
 
 @njit(cache=True)
@@ -90,9 +76,9 @@ def _path_axis(x0: float, y0: float, x1: float, y1: float, axes: NDArray, k: int
     o4 = vx * (y1 - ay) - vy * (x1 - ax)
     if o1 * o2 < 0.0 and o3 * o4 < 0.0:
         return 0.0
-    d = min(_point_segment(x0, y0, ax, ay, bx, by), _point_segment(x1, y1, ax, ay, bx, by))
-    d = min(d, _point_segment(ax, ay, x0, y0, x1, y1))
-    return min(d, _point_segment(bx, by, x0, y0, x1, y1))
+    d = min(point_segment(x0, y0, ax, ay, bx, by), point_segment(x1, y1, ax, ay, bx, by))
+    d = min(d, point_segment(ax, ay, x0, y0, x1, y1))
+    return min(d, point_segment(bx, by, x0, y0, x1, y1))
 
 
 @njit(cache=True)

@@ -185,6 +185,11 @@ def test_read_goals_accepts_a_header_and_rejects_malformed_lines(tmp_path):
     f.write_text("1,3\nfoo,2\n")
     with pytest.raises(ValueError, match="expected numbers"):
         read_goals(f)
+    f.write_text("y,x\n0.3,2.5\n")  # a header in another order would swap the columns
+    with pytest.raises(ValueError, match="the header must be 'x,y'"):
+        read_goals(f)
+    f.write_text(" X , Y \n1,3\n")
+    np.testing.assert_array_equal(read_goals(f), [[1, 3]])
 
 
 def test_report_writes_the_papers_figures(tmp_path):

@@ -136,7 +136,9 @@ def test_walls_are_validated_where_they_enter():
         as_obstacles([(0.5, 1.0, 3.5, 1.0, 0.0)])
     with pytest.raises(ValueError, match=r"obstacles\[1\] must be"):
         as_obstacles([(1.0, 2.0, 0.5), (1.0, 2.0, 3.0, 0.5)])
-    with pytest.raises(ValueError, match=r"obstacles\[0\] covers the base"):
+    with pytest.raises(ValueError, match="ends must differ"):
+        Wall(1.0, 1.0, 1.0, 1.0, 0.05)
+    with pytest.raises(ValueError, match=r"obstacles\[0\] covers the base.*half_thickness"):
         check_obstacles([Wall(-1.0, 0.05, 1.0, 0.05, 0.02)], 0.05)
     with pytest.raises(ValueError, match=r"obstacles\[0\] ends must lie within"):
         check_obstacles([Wall(1.0, 1.0, 11.0, 1.0, 0.05)], 0.05)
@@ -157,7 +159,7 @@ def test_the_env_takes_a_scene_and_steps_it_as_the_same_obstacles(tmp_path):
     env = gym.make("vine_mujoco/VineNav-v0", scene=str(path), kappa0=0.0)
     obs = env.reset(seed=0)[0]
     assert obs[6:8] == pytest.approx([1.0, 1.0])  # the centre line's point nearest the tip
-    with pytest.raises(ValueError, match="scene or obstacles"):
+    with pytest.raises(ValueError, match="scene, obstacles or random_scene"):
         VineNavEnv(scene="paper", obstacles=[(1.0, 2.0, 0.5)])
 
 

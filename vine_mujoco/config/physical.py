@@ -167,6 +167,11 @@ class Wall:
         object.__setattr__(
             self, "half_thickness", check_positive("wall half_thickness", self.half_thickness)
         )
+        if self.x1 == self.x2 and self.y1 == self.y2:
+            raise ValueError(
+                f"wall ends must differ (a wall of length 0 is a circle: use circle), "
+                f"got ({self.x1}, {self.y1}) twice"
+            )
 
     @property
     def radius(self) -> float:
@@ -443,10 +448,17 @@ def check_obstacles_clear_of_base(obstacles: Sequence[SceneObstacle], robot_radi
         reach = ob.radius + robot_radius
         d = point_axis_distance(0.0, 0.0, ob)
         if d < reach:
-            what = "centre" if isinstance(ob, Obstacle) else "centre line"
+            what, size = (
+                ("centre", "radius")
+                if isinstance(ob, Obstacle)
+                else (
+                    "centre line",
+                    "half_thickness",
+                )
+            )
             raise ValueError(
                 f"obstacles[{k}] covers the base: its {what} must be at least "
-                f"radius + robot_radius = {reach:.4g} m from the origin, got {d:.4g} m"
+                f"{size} + robot_radius = {reach:.4g} m from the origin, got {d:.4g} m"
             )
 
 

@@ -60,14 +60,13 @@ def check_goal_clear(
     for k, o in enumerate(obstacles):
         reach = o.radius + robot_radius
         if point_axis_distance(goal[0], goal[1], o) <= reach:
-            where = (
-                f"around ({o.x:g}, {o.y:g})"
-                if isinstance(o, Obstacle)
-                else "of the wall's centre line"
-            )
+            if isinstance(o, Obstacle):
+                where = f"r_o + r_r = {reach:g} m around ({o.x:g}, {o.y:g})"
+            else:
+                where = f"half_thickness + r_r = {reach:g} m of the wall's centre line"
             raise ValueError(
-                f"goal {goal} lies inside obstacles[{k}]'s safe zone (within r_o + r_r = "
-                f"{reach:g} m {where}): no tip can reach it"
+                f"goal {goal} lies inside obstacles[{k}]'s safe zone (within {where}), "
+                "where no tip can be; move the goal out of it"
             )
     return goal
 
@@ -282,7 +281,9 @@ class NavConfig:
             if not isinstance(self.random_scene, RandomScene):
                 raise ValueError(f"random_scene must be a RandomScene, got {self.random_scene!r}")
             if obstacles:
-                raise ValueError("random_scene: give random_scene or obstacles, not both")
+                raise ValueError(
+                    "random_scene: give random_scene or obstacles (or a scene), not both"
+                )
             cur = self.curriculum
             if cur.hard_goals > 0 or cur.failed_goal_replay > 0:
                 raise ValueError(

@@ -293,8 +293,8 @@ class VineNavEnv(gym.Env):
                 f"unknown VineNavEnv options {sorted(unknown)}; known: {sorted(known)}"
             )
         if scene is not None:
-            if config.get("obstacles"):
-                raise ValueError("give scene or obstacles, not both")
+            if config.get("obstacles") or config.get("random_scene") is not None:
+                raise ValueError("give scene, obstacles or random_scene, not two of them")
             config["obstacles"] = as_scene(scene).obstacles
         self.config = NavConfig(**config)
         c = self.config

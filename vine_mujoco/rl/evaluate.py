@@ -31,7 +31,8 @@ from vine_mujoco.rl.policies import Policy, make_policy, policy_env_options
 def read_goal_lines(path: str | Path) -> tuple[NDArray[np.float64], list[str]]:
     """Goals from a CSV file with one ``x,y`` per line, and where each stands (``file:line``).
 
-    A header line and blank lines are allowed.
+    A header line ``x,y`` and blank lines are allowed (another header is refused: its
+    columns would be read as x, y all the same).
 
     Raises:
         ValueError: If the file is missing, empty or has a malformed line.
@@ -51,8 +52,14 @@ def read_goal_lines(path: str | Path) -> tuple[NDArray[np.float64], list[str]]:
             try:
                 x, y = float(row[0]), float(row[1])
             except ValueError:
+                header = [cell.strip().lower() for cell in row]
+                if n == 1 and not goals and header == ["x", "y"]:
+                    continue
                 if n == 1 and not goals:
-                    continue  # header
+                    raise ValueError(
+                        f"goals: {path}:1: the header must be 'x,y' (goals are x, then y), "
+                        f"got {','.join(row)!r}"
+                    ) from None
                 raise ValueError(f"goals: {path}:{n}: expected numbers, got {row!r}") from None
             try:
                 goals.append(check_goal((x, y)))

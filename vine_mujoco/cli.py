@@ -93,7 +93,7 @@ def _obstacle_arg(p: argparse.ArgumentParser) -> None:
         default=None,
         metavar="FILE",
         help="obstacles from a scene file (YAML: circles and walls) or a shipped scene's "
-        "name (paper); --obstacle circles are added after them",
+        "name (paper, clutter); --obstacle circles are added after them",
     )
 
 

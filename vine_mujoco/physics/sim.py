@@ -51,6 +51,7 @@ once per process). A MuJoCo error raises ``mujoco.FatalError`` on both paths.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -492,17 +493,25 @@ class VineSim:
         new_length = min(self._length + ds, self.vine.max_length)
         n_new = segments_for_length(new_length, seg)
         # the tip segment fills up to a whole segment, then new ones join (the last partial)
-        edges = np.full(n_new - n_old + 1, seg)
+        edges = [seg] * (n_new - n_old + 1)
         edges[-1] = new_length - seg * (n_new - 1)
         if n_new == n_old:
             edges[0] = new_length - seg * (n_old - 1)
-        # joints laid by growth rest at kappa_t w (Voronoi lengths w, paper Eq. 3)
-        w = 0.5 * (edges[:-1] + edges[1:])
-        heading = self.tip_heading() + np.concatenate([[0.0], np.cumsum(self._kappa * w)])
-        steps = edges[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
-        start = self.points()[-2] if n_old > 1 else np.zeros(2)
-        ends = start + np.cumsum(steps, axis=0)
-        return np.vstack([self.tip()[None, :], ends])
+        # joints laid by growth rest at kappa_t w (Voronoi lengths w, paper Eq. 3); a few
+        # points, in floats (this runs in every round of the growth rule)
+        heading = self.tip_heading()
+        n = self.n_segments
+        x, y = self.data.xpos[self._stage.body[n - 1], :2] if n_old > 1 else (0.0, 0.0)
+        x, y = float(x), float(y)
+        out = np.empty((len(edges) + 1, 2))
+        out[0] = self.data.site_xpos[self._stage.tip_site, :2]
+        for i, e in enumerate(edges):
+            if i:
+                heading += self._kappa * (0.5 * (edges[i - 1] + e))
+            x += e * math.cos(heading)
+            y += e * math.sin(heading)
+            out[i + 1] = (x, y)
+        return out
 
     # --- queries ---------------------------------------------------------------------
     @property

@@ -119,16 +119,34 @@ def axis_distance(points: NDArray[np.float64], axes: NDArray[np.float64]) -> NDA
     return out
 
 
-def _cross(u: NDArray, v: NDArray) -> NDArray:
-    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+@njit(cache=True)
+def segment_segment(
+    x0: float, y0: float, x1: float, y1: float, ax: float, ay: float, bx: float, by: float
+) -> float:
+    """Least distance between the segments (x0, y0) -> (x1, y1) and (ax, ay) -> (bx, by).
+
+    Zero where they cross; else the least of the four end-to-segment distances
+    (compiled; the settle's tunnelling check uses it too).
+    """
+    ux, uy = x1 - x0, y1 - y0
+    vx, vy = bx - ax, by - ay
+    o1 = ux * (ay - y0) - uy * (ax - x0)
+    o2 = ux * (by - y0) - uy * (bx - x0)
+    o3 = vx * (y0 - ay) - vy * (x0 - ax)
+    o4 = vx * (y1 - ay) - vy * (x1 - ax)
+    if o1 * o2 < 0.0 and o3 * o4 < 0.0:
+        return 0.0
+    d = min(point_segment(x0, y0, ax, ay, bx, by), point_segment(x1, y1, ax, ay, bx, by))
+    d = min(d, point_segment(ax, ay, x0, y0, x1, y1))
+    return min(d, point_segment(bx, by, x0, y0, x1, y1))
 
 
-def _point_segment(p: NDArray, a: NDArray, b: NDArray) -> NDArray:
-    """Distance of each ``p[i]`` to the segment ``a[i] -> b[i]`` (broadcasting)."""
-    d = b - a
-    t = np.clip(np.sum((p - a) * d, axis=-1) / np.maximum(np.sum(d * d, axis=-1), 1e-300), 0, 1)
-    rel = p - a - t[..., None] * d
-    return np.hypot(rel[..., 0], rel[..., 1])
+@njit(cache=True)
+def _segment_distances(a: NDArray, b: NDArray, axis: NDArray, out: NDArray) -> None:
+    for i in range(a.shape[0]):
+        out[i] = segment_segment(
+            a[i, 0], a[i, 1], b[i, 0], b[i, 1], axis[0], axis[1], axis[2], axis[3]
+        )
 
 
 def segment_distance(
@@ -136,15 +154,13 @@ def segment_distance(
 ) -> NDArray[np.float64]:
     """Least distance between each segment ``a[i] -> b[i]`` (M, 2) and the centre line ``axis``.
 
-    Zero where they cross; else the least of the four end-to-segment distances.
+    Zero where they cross; else the least of the four end-to-segment distances
+    (:func:`segment_segment`).
     """
-    c, d = axis[None, :2], axis[None, 2:]
-    dist = np.minimum(_point_segment(a, c, d), _point_segment(b, c, d))
-    dist = np.minimum(dist, np.minimum(_point_segment(c, a, b), _point_segment(d, a, b)))
-    o1, o2 = _cross(b - a, c - a), _cross(b - a, d - a)
-    o3, o4 = _cross(d - c, a - c), _cross(d - c, b - c)
-    crossing = (o1 * o2 < 0.0) & (o3 * o4 < 0.0)
-    return np.where(crossing, 0.0, dist)
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    out = np.empty(a.shape[0])
+    _segment_distances(a, b, np.asarray(axis, dtype=float), out)
+    return out
 
 
 def _round(axis: NDArray[np.float64]) -> bool:
@@ -701,42 +717,38 @@ def body_circles(
     return np.hstack([ahead, ahead]), np.full(ahead.shape[0], reach)
 
 
-def circles_with_body(
-    points: NDArray[np.float64],
-    heading: float,
-    axes: NDArray[np.float64],
-    reach: NDArray[np.float64],
-    robot_radius: float,
-    self_contact: bool,
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """``GrowthModel.circles`` of either model.
+class SafeZones:
+    """``GrowthModel.circles`` and ``GrowthModel.penetration``, once for both models.
 
-    The obstacles, and with ``self_contact`` the body's own circles after them
-    (:func:`body_circles`).
+    A model using it holds ``_axes`` and ``_reach`` (its obstacles' safe zones,
+    :func:`vine_mujoco.config.physical.safe_zones`), ``vine`` (its ``VineConfig``) and
+    ``self_contact``, and provides ``points()`` and ``push_heading()``.
     """
-    axes = as_axes(axes)
-    if not self_contact:
-        return axes, reach
-    c, r = body_circles(points, heading, robot_radius)
-    return np.vstack([axes, c]), np.concatenate([reach, r])
 
+    _axes: NDArray[np.float64]
+    _reach: NDArray[np.float64]
 
-def penetration_with_body(
-    points: NDArray[np.float64],
-    axes: NDArray[np.float64],
-    reach: NDArray[np.float64],
-    robot_radius: float,
-    self_contact: bool,
-) -> float:
-    """``GrowthModel.penetration`` of either model (m).
+    def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """What the tip must not grow into: centre lines (K, 4) and safe radii (K,).
 
-    The deepest a segment end lies in an obstacle, or with ``self_contact`` in another
-    end's sphere (:func:`self_depth`).
-    """
-    depth = deepest(points[1:], axes, reach)
-    if self_contact:
-        depth = max(depth, self_depth(points, robot_radius))
-    return depth
+        The obstacles' safe zones, and with self-contact the body's own circles after
+        them (:func:`body_circles`).
+        """
+        if not self.self_contact:
+            return self._axes, self._reach
+        c, r = body_circles(self.points(), self.push_heading(), self.vine.robot_radius)
+        return np.vstack([self._axes, c]), np.concatenate([self._reach, r])
+
+    def penetration(self) -> float:
+        """The deepest a segment end lies in an obstacle (m; <= 0: none).
+
+        With self-contact, or in another segment end's sphere (:func:`self_depth`).
+        """
+        points = self.points()
+        depth = deepest(points[1:], self._axes, self._reach)
+        if self.self_contact:
+            depth = max(depth, self_depth(points, self.vine.robot_radius))
+        return depth
 
 
 ACCEPT_DEPTH = 5e-4
@@ -848,17 +860,17 @@ __all__ = [
     "axis_points",
     "body_circles",
     "check_start_clear",
-    "circles_with_body",
-    "penetration_with_body",
     "self_depth",
     "self_swept_depth",
     "GrowthModel",
     "GrowthStep",
+    "SafeZones",
     "SettleInfo",
     "deepest",
     "polyline_clash",
     "ray_ranges",
     "segment_distance",
+    "segment_segment",
     "first_touch",
     "grow_step",
     "increment",

@@ -11,8 +11,8 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from vine_mujoco.config.growth import as_axes, axis_distance, axis_points, ray_ranges
-from vine_mujoco.config.physical import Obstacle, SceneObstacle
+from vine_mujoco.config.growth import axis_distance, axis_points, ray_ranges
+from vine_mujoco.config.physical import Obstacle, SceneObstacle, safe_zones
 from vine_mujoco.config.scene import as_scene
 from vine_mujoco.config.task import (
     WORLD_BOUND,
@@ -370,11 +370,9 @@ class VineNavEnv(gym.Env):
         return check_obstacles(scene.obstacles, c.vine.robot_radius)
 
     def _set_obstacles(self, obstacles: tuple[SceneObstacle, ...]) -> None:
-        """The episode's obstacles, and their centre lines and radii for the observation."""
+        """The episode's obstacles, and their safe zones for the observation."""
         self._obstacles = obstacles
-        self._axes = as_axes(np.array([o.axis for o in obstacles]).reshape(-1, 4))
-        self._radii = np.array([o.radius for o in obstacles], dtype=float)
-        self._zones = (self._axes, self._radii + self.config.vine.robot_radius)
+        self._zones = safe_zones(obstacles, self.config.vine.robot_radius)
 
     def _make_backend(
         self, obstacles: tuple[SceneObstacle, ...]
@@ -619,8 +617,8 @@ class VineNavEnv(gym.Env):
         if len(self._obstacles) == 1 and isinstance(self._obstacles[0], Obstacle):
             return (self._obstacles[0].x, self._obstacles[0].y)
         tip = np.asarray(self._backend.tip, dtype=float)[None, :]
-        axes = self._axes
-        k = int(np.argmin(axis_distance(tip, axes)[0] - self._radii))
+        axes, reach = self._zones  # nearest surface: least distance less the safe radius
+        k = int(np.argmin(axis_distance(tip, axes)[0] - reach))
         p = axis_points(tip, axes[k : k + 1])[0, 0]
         return (float(p[0]), float(p[1]))
 

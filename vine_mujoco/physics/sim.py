@@ -72,11 +72,10 @@ from vine_mujoco.config import (
 from vine_mujoco.config.growth import (
     SELF_SKIP,
     GrowthStep,
+    SafeZones,
     SettleInfo,
     check_start_clear,
-    circles_with_body,
     grow_step,
-    penetration_with_body,
 )
 from vine_mujoco.config.physical import (
     check_contact,
@@ -102,7 +101,7 @@ class VineState:
     qpos: NDArray[np.float64]
 
 
-class VineSim:
+class VineSim(SafeZones):
     """A planar growing vine robot simulated in MuJoCo.
 
     Args:
@@ -455,29 +454,6 @@ class VineSim:
             check_finite("dkappa", dkappa),
             self.vine.tip_friction,
             self.vine.growth_increment,
-        )
-
-    def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """The obstacles' safe zones: centre lines and safe radii (``GrowthModel.circles``).
-
-        With self-contact, the body's own circles too (:func:`body_circles`).
-        """
-        return circles_with_body(
-            self.points(),
-            self.push_heading(),
-            self._axes,
-            self._reach,
-            self.vine.robot_radius,
-            self.self_contact,
-        )
-
-    def penetration(self) -> float:
-        """The deepest a segment end lies in an obstacle (``GrowthModel.penetration``, m).
-
-        With self-contact, or in another segment end's sphere (:func:`self_depth`).
-        """
-        return penetration_with_body(
-            self.points(), self._axes, self._reach, self.vine.robot_radius, self.self_contact
         )
 
     def growth_path(self, ds: float) -> NDArray[np.float64]:

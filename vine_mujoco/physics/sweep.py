@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from vine_mujoco.config.growth import point_segment
+from vine_mujoco.config.growth import point_segment, segment_segment
 
 NOT_NEAR = 0
 """No point that starts clear of every obstacle can have reached one: nothing to do."""
@@ -62,23 +62,6 @@ def chain_points(q: NDArray, q0: int, edges: NDArray, chords: bool, out: NDArray
 def _point_axis(px: float, py: float, axes: NDArray, k: int) -> float:
     """Distance of the point (px, py) to the centre line ``axes[k]`` (x1, y1, x2, y2)."""
     return point_segment(px, py, axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3])
-
-
-@njit(cache=True)
-def _path_axis(x0: float, y0: float, x1: float, y1: float, axes: NDArray, k: int) -> float:
-    """Least distance of the straight path (x0, y0) -> (x1, y1) to the centre line ``axes[k]``."""
-    ax, ay, bx, by = axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]
-    ux, uy = x1 - x0, y1 - y0
-    vx, vy = bx - ax, by - ay
-    o1 = ux * (ay - y0) - uy * (ax - x0)
-    o2 = ux * (by - y0) - uy * (bx - x0)
-    o3 = vx * (y0 - ay) - vy * (x0 - ax)
-    o4 = vx * (y1 - ay) - vy * (x1 - ax)
-    if o1 * o2 < 0.0 and o3 * o4 < 0.0:
-        return 0.0
-    d = min(point_segment(x0, y0, ax, ay, bx, by), point_segment(x1, y1, ax, ay, bx, by))
-    d = min(d, point_segment(ax, ay, x0, y0, x1, y1))
-    return min(d, point_segment(bx, by, x0, y0, x1, y1))
 
 
 @njit(cache=True)
@@ -122,7 +105,9 @@ def _depths(
                 if start[k, i] < 0.0:
                     d = e - start[k, i]
                 else:
-                    d = _path_axis(p0[i, 0], p0[i, 1], p1[i, 0], p1[i, 1], axes, k) - reach[k]
+                    x0, y0, x1, y1 = p0[i, 0], p0[i, 1], p1[i, 0], p1[i, 1]
+                    a0, a1, a2, a3 = axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]
+                    d = segment_segment(x0, y0, x1, y1, a0, a1, a2, a3) - reach[k]
             best_new = min(best_new, d)
             best_end = min(best_end, e)
         new[i] = best_new

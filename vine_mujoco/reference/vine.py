@@ -37,11 +37,10 @@ from vine_mujoco.config import (
 )
 from vine_mujoco.config.growth import (
     GrowthStep,
+    SafeZones,
     SettleInfo,
     check_start_clear,
-    circles_with_body,
     grow_step,
-    penetration_with_body,
     self_swept_depth,
     swept_depth,
 )
@@ -73,7 +72,7 @@ class AnalyticState:
     contacts: tuple
 
 
-class AnalyticVine:
+class AnalyticVine(SafeZones):
     """The paper's vine, grown and steered step by step (see the module docstring).
 
     Args:
@@ -231,29 +230,6 @@ class AnalyticVine:
 
     def _check_length(self, name: str, length: float) -> float:
         return check_length(name, length, self.vine.max_length)
-
-    def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """The obstacles' safe zones: centre lines and safe radii (``GrowthModel.circles``).
-
-        With self-contact, the body's own circles too (:func:`body_circles`).
-        """
-        return circles_with_body(
-            self.points(),
-            self.push_heading(),
-            self._axes,
-            self._reach,
-            self.vine.robot_radius,
-            self.self_contact,
-        )
-
-    def penetration(self) -> float:
-        """The deepest a segment end lies in an obstacle (``GrowthModel.penetration``, m).
-
-        With self-contact, or in another segment end's sphere (:func:`self_depth`).
-        """
-        return penetration_with_body(
-            self.points(), self._axes, self._reach, self.vine.robot_radius, self.self_contact
-        )
 
     def settle(self) -> SettleInfo:
         """Solve for the equilibrium at the current length and target curvature.

@@ -198,3 +198,69 @@ def test_a_scene_agent_fine_tuned_from_a_paper_agent_starts_acting_as_it(tmp_pat
         q_old = old.q_net(torch.as_tensor(paper))
         q_new = new.q_net(torch.as_tensor(np.concatenate([paper, rays], axis=1)))
     np.testing.assert_allclose(q_new.numpy(), q_old.numpy(), rtol=1e-5, atol=1e-5)
+
+
+def test_the_surfaces_observation_reads_the_nearest_surfaces_on_both_backends():
+    scene = [Wall(2.5, -1.0, 2.5, 1.0, 0.05), Obstacle(1.0, -1.5, 0.3)]
+    views = []
+    for backend in ("mujoco", "analytic"):
+        env = VineNavEnv(backend=backend, obstacles=scene, observation="surfaces", kappa0=0.0)
+        obs = env.reset(seed=0)[0]
+        assert env.observation_space.shape == (21,) and env.observation_space.contains(obs)
+        views.append(obs)
+    np.testing.assert_allclose(views[0], views[1], atol=1e-4)
+    near = views[0][9:].reshape(4, 3)
+    # the tip at (1, 0) heading +x: nearest, the circle's safe zone (radius 0.35) 1.5 -
+    # 0.35 below it (bearing -90 degrees), then the wall's 1.5 - 0.1 ahead, straight on
+    np.testing.assert_allclose(near[0], [1.15, 0.0, -1.0], atol=1e-4)
+    np.testing.assert_allclose(near[1], [1.4, 1.0, 0.0], atol=1e-4)
+    np.testing.assert_allclose(near[2:], [[2.0, 0.0, 0.0]] * 2)  # no more obstacles
+    far = VineNavEnv(obstacles=scene, observation="surfaces", kappa0=0.0, ray_range=1.2)
+    seen = far.reset(seed=0)[0][9:15]  # the wall lies beyond the range
+    np.testing.assert_allclose(seen, [1.15, 0.0, -1.0, 1.2, 0.0, 0.0], atol=1e-4)
+    with pytest.raises(ValueError, match="surfaces"):
+        VineNavEnv(observation="surfaces", surfaces=0)
+
+
+def test_the_surfaces_observation_passes_both_checkers_and_round_trips_an_agent(tmp_path):
+    from gymnasium.utils.env_checker import check_env as gym_check
+    from stable_baselines3 import DQN
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    from vine_mujoco.rl.agents import agent_env_options
+
+    def make():
+        return VineNavEnv(
+            random_scene=RandomScene(), observation="surfaces", surfaces=3, ray_range=3.0
+        )
+
+    gym_check(make(), skip_render_check=True)
+    sb3_check(make())
+    model = DQN("MlpPolicy", make(), learning_starts=0, seed=0, device="cpu")
+    model.save(tmp_path / "m.zip")
+    assert agent_env_options(tmp_path / "m.zip") == {
+        "action_space": "discrete",
+        "observation": "surfaces",
+        "surfaces": 3,
+        "ray_range": 3.0,
+    }
+
+
+def test_a_mirrored_surfaces_observation_is_the_observation_of_the_mirrored_scene():
+    from gymnasium import spaces
+
+    from vine_mujoco.rl.buffers import MirroredReplayBuffer
+
+    scene = [Wall(2.0, 0.3, 3.0, 1.5, 0.05), Obstacle(1.5, -1.0, 0.3)]
+    mirrored = [Wall(2.0, -0.3, 3.0, -1.5, 0.05), Obstacle(1.5, 1.0, 0.3)]
+    views = []
+    for obstacles, goal, steer in ((scene, (3.0, 1.0), 1), (mirrored, (3.0, -1.0), 5)):
+        env = VineNavEnv(obstacles=obstacles, observation="surfaces", kappa0=0.0, goal=goal)
+        env.reset(seed=0)
+        for _ in range(5):
+            obs = env.step(steer)[0]
+        views.append(obs)
+    assert np.all(np.abs(views[0][11::3][:2]) > 0.1)  # both bearings off the heading
+    space = VineNavEnv(observation="surfaces").observation_space
+    buffer = MirroredReplayBuffer(10, space, spaces.Discrete(6), device="cpu")
+    np.testing.assert_allclose(buffer.mirror_observation(views[0]), views[1], atol=1e-4)

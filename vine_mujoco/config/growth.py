@@ -384,6 +384,39 @@ def ray_ranges(
     )
 
 
+def nearest_surfaces(
+    tip: NDArray[np.float64],
+    heading: float,
+    n: int,
+    far: float,
+    axes: NDArray[np.float64],
+    reach: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The ``n`` safe-zone surfaces nearest the tip, nearest first: (n, 3).
+
+    Each row is ``(gap, cos b, sin b)``: the tip's distance to the zone's surface
+    (radius ``r_o + r_r``: where the tip would touch; 0 in contact, at most ``far``)
+    and the bearing ``b`` of the zone's nearest centre-line point seen from the tip,
+    relative to ``heading`` (counterclockwise). A zone farther than ``far``, or none,
+    reads ``(far, 0, 0)``.
+    """
+    out = np.zeros((n, 3))
+    out[:, 0] = far
+    axes = as_axes(axes)
+    if axes.shape[0] == 0:
+        return out
+    tip = np.asarray(tip, dtype=float)[None, :]
+    gap = axis_distance(tip, axes)[0] - reach
+    order = np.argsort(gap, kind="stable")[:n]
+    order = order[gap[order] < far]
+    rel = axis_points(tip, axes[order])[0] - tip
+    b = np.arctan2(rel[:, 1], rel[:, 0]) - heading
+    m = order.size
+    out[:m, 0] = np.maximum(gap[order], 0.0)
+    out[:m, 1], out[:m, 2] = np.cos(b), np.sin(b)
+    return out
+
+
 def first_touch(
     path: NDArray[np.float64],
     axes: NDArray[np.float64],
@@ -868,6 +901,7 @@ __all__ = [
     "SettleInfo",
     "deepest",
     "polyline_clash",
+    "nearest_surfaces",
     "ray_ranges",
     "segment_distance",
     "segment_segment",

@@ -32,9 +32,10 @@ from vine_mujoco.config.scene import RandomScene
 
 DISTANCE_REWARDS = ("paper", "potential")
 """The distance term of the reward: the paper's log-distance or potential-based shaping."""
-OBSERVATIONS = ("paper", "goal", "scene")
-"""The env's observations: the paper's 9-D vector, a goal-conditioned mapping (HER), or
-the paper's vector with range readings of the scene around the tip."""
+OBSERVATIONS = ("paper", "goal", "scene", "surfaces")
+"""The env's observations: the paper's 9-D vector, a goal-conditioned mapping (HER), the
+paper's vector with range readings of the scene around the tip, or the paper's vector
+with the obstacle surfaces nearest the tip."""
 ACTION_SPACES = ("discrete", "continuous")
 """The env's action spaces: the paper's six actions, or a box of the two rates."""
 POLICIES = ("planner", "greedy", "random")
@@ -174,17 +175,21 @@ class NavConfig:
     """``"discrete"``: the paper's six actions (``Discrete(6)``); ``"continuous"``: the two
     rates as a ``Box(-1, 1, (2,))`` (curvature rate ``a[0] * curvature_rate``, growth
     rate ``(a[1] + 1) / 2 * growth_rate``)."""
-    observation: Literal["paper", "goal", "scene"] = "paper"
+    observation: Literal["paper", "goal", "scene", "surfaces"] = "paper"
     """``"paper"``: the paper's 9-D vector; ``"goal"``: Gymnasium's goal-conditioned
     mapping (``observation``, ``achieved_goal`` = the tip, ``desired_goal``) with a
     vectorised ``compute_reward``, for SB3's ``HerReplayBuffer``; ``"scene"``: the
     paper's vector followed by ``rays`` range readings from the tip (any number of
-    circles and walls; :func:`vine_mujoco.config.growth.ray_ranges`)."""
+    circles and walls; :func:`vine_mujoco.config.growth.ray_ranges`); ``"surfaces"``: the
+    paper's vector followed by the ``surfaces`` obstacle surfaces nearest the tip, three
+    numbers each (:func:`vine_mujoco.config.growth.nearest_surfaces`)."""
     rays: int = 16
     """Rays of ``observation="scene"``, evenly spread round the tip (4..64)."""
     ray_range: float = 2.0
     """Longest range reading of ``observation="scene"`` (m, > 0): a ray that meets
-    nothing reads this."""
+    nothing reads this; with ``observation="surfaces"`` the farthest surface seen."""
+    surfaces: int = 4
+    """Obstacle surfaces of ``observation="surfaces"``, nearest the tip first (1..16)."""
     goal: tuple[float, float] | None = None
     """Fixed goal (x, y) in metres, or None to sample one per episode."""
     goal_x_range: tuple[float, float] = (0.0, 4.0)
@@ -254,6 +259,7 @@ class NavConfig:
             raise ValueError(f"observation must be one of {OBSERVATIONS}, got {self.observation!r}")
         object.__setattr__(self, "rays", check_int_in("rays", self.rays, 4, 64))
         object.__setattr__(self, "ray_range", check_positive("ray_range", self.ray_range))
+        object.__setattr__(self, "surfaces", check_int_in("surfaces", self.surfaces, 1, 16))
         if self.observation == "goal" and self.distance_reward != "paper":
             raise ValueError(
                 "observation 'goal' needs distance_reward 'paper' (a relabelled goal's "

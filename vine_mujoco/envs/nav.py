@@ -11,7 +11,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from vine_mujoco.config.growth import axis_distance, axis_points, ray_ranges
+from vine_mujoco.config.growth import axis_distance, axis_points, nearest_surfaces, ray_ranges
 from vine_mujoco.config.physical import Obstacle, SceneObstacle, safe_zones
 from vine_mujoco.config.scene import as_scene
 from vine_mujoco.config.task import (
@@ -193,6 +193,19 @@ class VineNavEnv(gym.Env):
     enters (where the tip would touch, circles and walls alike), ``ray_range`` when it
     meets none. The same on both backends (closed-form ray casts).
 
+    ## Observation with ``observation="surfaces"``: ``Box(9 + 3 surfaces,)`` float32
+
+    The paper's state above, then for each of the ``surfaces`` (4) obstacles whose safe
+    zone lies nearest the tip, nearest first:
+
+    | entry | quantity | unit | bounds |
+    |---|---|---|---|
+    | 9 + 3i | gap from the tip to the safe zone (0 in contact) | m | [0, ``ray_range``] |
+    | 10 + 3i, 11 + 3i | cos b, sin b: bearing of its nearest centre-line point | - | [-1, 1] |
+
+    ``b`` is measured from the tip's heading, counterclockwise; an obstacle beyond
+    ``ray_range``, or none, reads ``(ray_range, 0, 0)``.
+
     ## Observation with ``observation="goal"``: ``Dict``, goal-conditioned
 
     ``observation``: indices 0-3, 6, 7 of the table above (float32, 6-D);
@@ -252,7 +265,7 @@ class VineNavEnv(gym.Env):
       on MuJoCo as on the analytic model, and let the analytic backend snap off an
       obstacle onto its free arc; 0.6 added walls among the obstacles and ``scene``
       (circles-only scenes step exactly as before), ``random_scene`` (a random scene
-      every k episodes) and ``observation="scene"``.
+      every k episodes), ``observation="scene"`` and ``observation="surfaces"``.
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both
@@ -318,6 +331,9 @@ class VineNavEnv(gym.Env):
         if c.observation == "scene":
             low = np.concatenate([low, np.zeros(c.rays, dtype=np.float32)])
             high = np.concatenate([high, np.full(c.rays, c.ray_range, dtype=np.float32)])
+        if c.observation == "surfaces":
+            low = np.concatenate([low, np.tile(np.float32([0, -1, -1]), c.surfaces)])
+            high = np.concatenate([high, np.tile(np.float32([c.ray_range, 1, 1]), c.surfaces)])
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
         if c.observation == "goal":
             world = np.full(2, WORLD_BOUND, dtype=np.float32)
@@ -634,6 +650,11 @@ class VineNavEnv(gym.Env):
                 self._backend.tip, self._backend.heading(), c.rays, c.ray_range, *self._zones
             )
             return np.concatenate([obs, rays.astype(np.float32)])
+        if c.observation == "surfaces":
+            near = nearest_surfaces(
+                self._backend.tip, self._backend.heading(), c.surfaces, c.ray_range, *self._zones
+            )
+            return np.concatenate([obs, near.ravel().astype(np.float32)])
         return {
             "observation": obs[GOAL_FREE],
             "achieved_goal": self._backend.tip.astype(np.float32),

@@ -170,7 +170,9 @@ def agent_env_options(path: str | Path) -> dict[str, Any]:
 
     A ``Box`` action space is ``"continuous"``, a mapping observation is ``"goal"``
     (:class:`~vine_mujoco.envs.GoalVineNavEnv`), a vector longer than the paper's 9 is
-    ``"scene"`` with that many rays beyond the 9 (``rays``, and ``ray_range`` its bound).
+    ``"scene"`` with that many rays beyond the 9 (``rays``, and ``ray_range`` its bound),
+    or ``"surfaces"`` when the entries after the 9 are triples whose second has the
+    lower bound -1 (``surfaces``, and ``ray_range`` the gaps' bound).
 
     Raises:
         ValueError: As :func:`load_agent`.
@@ -183,7 +185,11 @@ def agent_env_options(path: str | Path) -> dict[str, Any]:
         else "discrete",
         "observation": "goal" if isinstance(obs, spaces.Dict) else "paper",
     }
-    if isinstance(obs, spaces.Box) and obs.shape[0] > 9:
+    if isinstance(obs, spaces.Box) and obs.shape[0] > 10 and obs.low[10] < 0.0:
+        out.update(
+            observation="surfaces", surfaces=(obs.shape[0] - 9) // 3, ray_range=float(obs.high[9])
+        )
+    elif isinstance(obs, spaces.Box) and obs.shape[0] > 9:
         out.update(observation="scene", rays=obs.shape[0] - 9, ray_range=float(obs.high[-1]))
     return out
 

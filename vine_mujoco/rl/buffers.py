@@ -19,7 +19,10 @@ class MirroredReplayBuffer(ReplayBuffer):
     true transition of the mirrored scene, which the agent tells apart by the obstacle
     centre in its observation (x_o, y_o). The range readings of ``observation="scene"``
     (after the 9) are mirrored by reversing their order: ray ``j`` leaves the tip at
-    ``heading - pi + 2 pi (j + 1/2) / n``, the mirror of ray ``n - 1 - j``.
+    ``heading - pi + 2 pi (j + 1/2) / n``, the mirror of ray ``n - 1 - j``. The nearest
+    surfaces of ``observation="surfaces"`` (triples ``gap, cos b, sin b``, told from
+    rays by their bounds: a bearing's lower bound is -1) keep their order and change
+    the sign of ``sin b``.
     ``buffer_size`` counts both copies.
     """
 
@@ -35,8 +38,17 @@ class MirroredReplayBuffer(ReplayBuffer):
         """``obs`` (a batch, the last axis the observation) mirrored in the x axis."""
         out = np.asarray(obs, dtype=np.float32).copy()
         out[..., :9] *= self.OBS_SIGN
-        out[..., 9:] = out[..., 9:][..., ::-1]
+        if self._surfaces:
+            out[..., 11::3] *= -1.0
+        else:
+            out[..., 9:] = out[..., 9:][..., ::-1]
         return out
+
+    @property
+    def _surfaces(self) -> bool:
+        """Whether the entries after the 9 are nearest surfaces (not range readings)."""
+        low = getattr(self.observation_space, "low", None)
+        return low is not None and low.shape[0] > 10 and bool(low[10] < 0.0)
 
     def add(self, obs, next_obs, action, reward, done, infos) -> None:  # noqa: D102
         super().add(obs, next_obs, action, reward, done, infos)

@@ -439,12 +439,31 @@ def first_touch(
     )
 
 
-def _clearance(
-    tip: NDArray[np.float64], axes: NDArray[np.float64], reach: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """The tip's distance to each safe zone (m; negative inside)."""
-    axes = as_axes(axes)
-    return axis_distance(np.asarray(tip, dtype=float)[None, :], axes)[0] - reach
+@njit(cache=True)
+def _slide(hx: float, hy: float, normals: NDArray) -> tuple[float, float]:
+    """:func:`slide` of the heading ``(hx, hy)`` (compiled)."""
+    m = normals.shape[0]
+    inside = True
+    for i in range(m):
+        if normals[i, 0] * hx + normals[i, 1] * hy < 0.0:
+            inside = False
+    if inside:
+        return hx, hy
+    bx, by = 0.0, 0.0  # the cone's apex: always feasible
+    best_gap = hx * hx + hy * hy
+    for i in range(m):
+        nx, ny = normals[i, 0], normals[i, 1]
+        along = hx * nx + hy * ny
+        cx, cy = hx - along * nx, hy - along * ny
+        ok = True
+        for j in range(m):
+            if normals[j, 0] * cx + normals[j, 1] * cy < -1e-12:
+                ok = False
+        if ok:
+            gap = (cx - hx) * (cx - hx) + (cy - hy) * (cy - hy)
+            if gap < best_gap:
+                bx, by, best_gap = cx, cy, gap
+    return bx, by
 
 
 def slide(heading: NDArray[np.float64], normals: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -454,24 +473,29 @@ def slide(heading: NDArray[np.float64], normals: NDArray[np.float64]) -> NDArray
     much of the push it keeps (the closest point of the cone, found exactly in 2-D).
     """
     h = np.asarray(heading, dtype=float)
-    if normals.shape[0] == 0 or np.all(normals @ h >= 0.0):
-        return h
-    best = np.zeros(2)  # the cone's apex: always feasible
-    best_gap = float(h @ h)
-    for n in normals:
-        cand = h - (h @ n) * n
-        if np.all(normals @ cand >= -1e-12):
-            gap = float((cand - h) @ (cand - h))
-            if gap < best_gap:
-                best, best_gap = cand, gap
-    return best
+    n = np.asarray(normals, dtype=float).reshape(-1, 2)
+    return np.array(_slide(float(h[0]), float(h[1]), n))
+
+
+@njit(cache=True)
+def _normals_at(x: float, y: float, axes: NDArray, touching: NDArray) -> NDArray:
+    """Outward unit normals at the tip ``(x, y)`` of the zones ``touching`` (indices)."""
+    out = np.empty((touching.size, 2))
+    for i in range(touching.size):
+        k = touching[i]
+        t = foot_parameter(x, y, axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3])
+        rx = x - (axes[k, 0] + t * (axes[k, 2] - axes[k, 0]))
+        ry = y - (axes[k, 1] + t * (axes[k, 3] - axes[k, 1]))
+        norm = max(math.hypot(rx, ry), 1e-300)
+        out[i, 0], out[i, 1] = rx / norm, ry / norm
+    return out
 
 
 def _normals(tip: NDArray, axes: NDArray, touching: tuple[int, ...]) -> NDArray:
     """Outward unit normals at the tip of the zones ``touching``."""
-    tip, axes = np.asarray(tip, dtype=float), as_axes(axes)
-    rel = tip[None, :] - axis_points(tip[None, :], axes[list(touching)])[0]
-    return rel / np.maximum(np.hypot(rel[:, 0], rel[:, 1]), 1e-300)[:, None]
+    tip = np.asarray(tip, dtype=float)
+    idx = np.asarray(touching, dtype=np.int64).reshape(-1)
+    return _normals_at(float(tip[0]), float(tip[1]), as_axes(axes), idx)
 
 
 def _heading(heading: float) -> NDArray[np.float64]:
@@ -483,11 +507,17 @@ def _push(
 ) -> tuple[NDArray, NDArray]:
     """The normals of the zones ``touching`` at the tip and the slide direction of the push."""
     normals = _normals(tip, axes, touching)
-    return normals, slide(_heading(heading), normals)
+    return normals, np.array(_slide(math.cos(heading), math.sin(heading), normals))
+
+
+@njit(cache=True)
+def _stall_bound(friction: float) -> float:
+    """The longest slide direction that still stalls: ``sin(atan(mu))``."""
+    return friction / math.sqrt(1.0 + friction**2)
 
 
 def _stalls(moved: NDArray, friction: float) -> bool:
-    return float(np.hypot(moved[0], moved[1])) <= friction / math.sqrt(1.0 + friction**2)
+    return float(np.hypot(moved[0], moved[1])) <= _stall_bound(friction)
 
 
 def stalled(
@@ -534,23 +564,67 @@ def _boundary(axis: NDArray, r: float, sigma: NDArray) -> NDArray:
     return out
 
 
-def _boundary_position(axis: NDArray, r: float, point: NDArray) -> float:
-    """Arc position (:func:`_boundary`) of the foot of ``point`` on a wall's capsule."""
-    c0, c1 = axis[:2], axis[2:]
-    length = math.hypot(*(c1 - c0))
-    e = (c1 - c0) / length
-    n = np.array([-e[1], e[0]])
-    t = float(np.clip((point - c0) @ e / length, 0.0, 1.0))
-    rel = point - (c0 + t * length * e)
+@njit(cache=True)
+def _boundary_position(axis: NDArray, r: float, px: float, py: float) -> float:
+    """Arc position (:func:`_boundary`) of the foot of ``(px, py)`` on a wall's capsule."""
+    c0x, c0y, c1x, c1y = axis[0], axis[1], axis[2], axis[3]
+    length = math.hypot(c1x - c0x, c1y - c0y)
+    ex, ey = (c1x - c0x) / length, (c1y - c0y) / length
+    nx, ny = -ey, ex
+    t = min(max(((px - c0x) * ex + (py - c0y) * ey) / length, 0.0), 1.0)
+    rx, ry = px - (c0x + t * length * ex), py - (c0y + t * length * ey)
     cap = math.pi * r
     if 0.0 < t < 1.0:
-        return t * length if float(rel @ n) < 0.0 else length + cap + (1.0 - t) * length
-    th = math.atan2(rel[1], rel[0])
+        return t * length if rx * nx + ry * ny < 0.0 else length + cap + (1.0 - t) * length
+    th = math.atan2(ry, rx)
     if t >= 1.0:
-        turn = (th - math.atan2(-n[1], -n[0])) % (2.0 * math.pi)
+        turn = (th - math.atan2(-ny, -nx)) % (2.0 * math.pi)
         return length + r * min(turn, math.pi)
-    turn = (th - math.atan2(n[1], n[0])) % (2.0 * math.pi)
+    turn = (th - math.atan2(ny, nx)) % (2.0 * math.pi)
     return 2.0 * length + cap + r * min(turn, math.pi)
+
+
+@njit(cache=True)
+def _spaced(length: float, pieces: int) -> NDArray:
+    """``np.linspace(0, length, pieces + 1)``, as numpy computes it."""
+    out = np.arange(pieces + 1) * (length / pieces)
+    out[pieces] = length
+    return out
+
+
+@njit(cache=True)
+def _slide_arc(
+    x: float,
+    y: float,
+    axes: NDArray,
+    reach: NDArray,
+    touching: NDArray,
+    normals: NDArray,
+    dx: float,
+    dy: float,
+    length: float,
+) -> NDArray:
+    """:func:`slide_path` (compiled): an empty (0, 2) array where it is ``None``."""
+    i = -1
+    for j in range(touching.size):
+        if abs(dx * normals[j, 0] + dy * normals[j, 1]) < 1e-9:
+            i = j
+            break
+    if i < 0 or dx * dx + dy * dy == 0.0:
+        return np.empty((0, 2))
+    k = touching[i]
+    nx, ny = normals[i, 0], normals[i, 1]
+    sign = 1.0 if nx * dy - ny * dx > 0.0 else -1.0  # counterclockwise or not
+    pieces = max(1, math.ceil(length / 0.005))
+    if not (axes[k, 0] == axes[k, 2] and axes[k, 1] == axes[k, 3]):
+        s0 = _boundary_position(axes[k], reach[k], x, y)
+        return _boundary(axes[k], reach[k], s0 + sign * _spaced(length, pieces))
+    angles = math.atan2(ny, nx) + sign * _spaced(length / reach[k], pieces)
+    out = np.empty((pieces + 1, 2))
+    for j in range(pieces + 1):
+        out[j, 0] = axes[k, 0] + reach[k] * math.cos(angles[j])
+        out[j, 1] = axes[k, 1] + reach[k] * math.sin(angles[j])
+    return out
 
 
 def slide_path(
@@ -571,19 +645,118 @@ def slide_path(
     """
     axes = as_axes(axes)
     normals, d = _push(tip, heading, axes, touching) if push is None else push
-    on = [k for k, n in zip(touching, normals, strict=True) if abs(float(d @ n)) < 1e-9]
-    if not on or float(d @ d) == 0.0:
-        return None
-    k = on[0]
-    n = normals[touching.index(k)]
-    sign = 1.0 if n[0] * d[1] - n[1] * d[0] > 0.0 else -1.0  # counterclockwise or not
-    pieces = max(1, math.ceil(length / 0.005))
-    if not _round(axes[k]):
-        s0 = _boundary_position(axes[k], reach[k], np.asarray(tip, dtype=float))
-        return _boundary(axes[k], reach[k], s0 + sign * np.linspace(0.0, length, pieces + 1))
-    a0 = math.atan2(n[1], n[0])
-    angles = a0 + sign * np.linspace(0.0, length / reach[k], pieces + 1)
-    return axes[k, :2] + reach[k] * np.column_stack([np.cos(angles), np.sin(angles)])
+    tip = np.asarray(tip, dtype=float)
+    arc = _slide_arc(
+        float(tip[0]),
+        float(tip[1]),
+        axes,
+        np.asarray(reach, dtype=float),
+        np.asarray(touching, dtype=np.int64).reshape(-1),
+        np.asarray(normals, dtype=float).reshape(-1, 2),
+        float(d[0]),
+        float(d[1]),
+        float(length),
+    )
+    return None if arc.shape[0] == 0 else arc
+
+
+@njit(cache=True)
+def nearest_gap(x: float, y: float, axes: NDArray, reach: NDArray) -> float:
+    """The least distance from ``(x, y)`` to a safe zone's surface (m; ``inf``: none)."""
+    best = math.inf
+    for k in range(axes.shape[0]):
+        d = point_segment(x, y, axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]) - reach[k]
+        best = min(best, d)
+    return best
+
+
+@njit(cache=True)
+def nearest_foot(x: float, y: float, axes: NDArray, reach: NDArray) -> tuple[float, float]:
+    """The centre-line point of the zone whose surface lies nearest ``(x, y)``.
+
+    The first such zone on ties; a circle's is its centre exactly. ``axes`` must not be
+    empty.
+    """
+    best, kb = math.inf, 0
+    for k in range(axes.shape[0]):
+        d = point_segment(x, y, axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]) - reach[k]
+        if d < best:
+            best, kb = d, k
+    ax, ay, bx, by = axes[kb, 0], axes[kb, 1], axes[kb, 2], axes[kb, 3]
+    t = foot_parameter(x, y, ax, ay, bx, by)
+    return ax + t * (bx - ax), ay + t * (by - ay)
+
+
+@njit(cache=True)
+def _deepest(points: NDArray, axes: NDArray, reach: NDArray) -> float:
+    """:func:`deepest` (compiled)."""
+    worst = -math.inf
+    for k in range(axes.shape[0]):
+        for i in range(points.shape[0]):
+            d = point_segment(
+                points[i, 0], points[i, 1], axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]
+            )
+            worst = max(worst, reach[k] - d)
+    return worst
+
+
+@njit(cache=True)
+def _plan_round(
+    x: float,
+    y: float,
+    heading: float,
+    path: NDArray,
+    axes: NDArray,
+    reach: NDArray,
+    left: float,
+    friction: float,
+    growth_increment: float,
+    last: bool,
+) -> tuple[float, bool, bool]:
+    """One round of :func:`grow_step` with the tip at ``(x, y)`` near a zone (compiled).
+
+    ``path``: the tip's growth path over ``left``; ``last``: the round limit is reached.
+    Returns ``(u, blocked, touching)``: the length to grow (0 when blocked), whether the
+    tip stalls, whether it touches a zone (a slide: its settle is checked and may be
+    undone).
+    """
+    n = axes.shape[0]
+    use = np.ones(n, dtype=np.bool_)
+    count = 0
+    for k in range(n):
+        gap = point_segment(x, y, axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]) - reach[k]
+        if gap <= CONTACT_TOL:
+            use[k] = False
+            count += 1
+    touching = np.empty(count, dtype=np.int64)
+    j = 0
+    for k in range(n):
+        if not use[k]:
+            touching[j] = k
+            j += 1
+    dx = dy = 0.0
+    normals = np.empty((0, 2))
+    if count:
+        normals = _normals_at(x, y, axes, touching)
+        dx, dy = _slide(math.cos(heading), math.sin(heading), normals)
+        if math.hypot(dx, dy) <= _stall_bound(friction):
+            return 0.0, True, True
+    if last:
+        return 0.0, True, count > 0
+    u = left
+    if path.shape[0] >= 2:
+        u = min(u, _first_touch(path, axes, reach, use))
+    if count:  # sliding: a bounded increment, to where it meets another
+        smallest = math.inf
+        for k in touching:
+            smallest = min(smallest, reach[k])
+        u = min(u, min(growth_increment, 0.25 * smallest))
+        arc = _slide_arc(x, y, axes, reach, touching, normals, dx, dy, u)
+        if arc.shape[0] >= 2:
+            u = min(u, _first_touch(arc, axes, reach, use))
+    if u <= LENGTH_EPS:
+        return 0.0, True, count > 0
+    return u, False, count > 0
 
 
 def polyline_clash(points: NDArray, axes: NDArray, reach: NDArray) -> int | None:
@@ -637,7 +810,7 @@ def deepest(points: NDArray, axes: NDArray, reach: NDArray) -> float:
     axes = as_axes(axes)
     if axes.shape[0] == 0 or points.shape[0] == 0:
         return -math.inf
-    return float(np.max(reach[None, :] - axis_distance(points, axes)))
+    return float(_deepest(np.asarray(points, dtype=float), axes, np.asarray(reach, dtype=float)))
 
 
 def swept_depth(
@@ -778,7 +951,7 @@ class SafeZones:
         With self-contact, or in another segment end's sphere (:func:`self_depth`).
         """
         points = self.points()
-        depth = deepest(points[1:], self._axes, self._reach)
+        depth = _deepest(points[1:], self._axes, self._reach) if self._reach.size else -math.inf
         if self.self_contact:
             depth = max(depth, self_depth(points, self.vine.robot_radius))
         return depth
@@ -811,10 +984,10 @@ def grow_step(
     start = model.length
     target = start + ds
     axes, reach = model.circles()
+    tip = model.tip()
     if (
-        axes.shape[0] == 0
-        or ds <= LENGTH_EPS
-        or _clearance(model.tip(), axes, reach).min() > ds + CONTACT_TOL
+        ds <= LENGTH_EPS
+        or nearest_gap(float(tip[0]), float(tip[1]), axes, reach) > ds + CONTACT_TOL
     ):  # the growth cannot meet an obstacle: one grow, steer and settle
         if ds > LENGTH_EPS:
             model.grow(ds)
@@ -846,24 +1019,22 @@ def grow_step(
             if not first:
                 axes, reach = model.circles()
             tip = model.tip()
-            clear = _clearance(tip, axes, reach)
-            if clear.size and clear.min() <= left + CONTACT_TOL:  # the growth may meet one
-                heading = model.push_heading()
-                touching = tuple(int(k) for k in np.nonzero(clear <= CONTACT_TOL)[0])
-                push = _push(tip, heading, axes, touching) if touching else None
-                if (push is not None and _stalls(push[1], friction)) or rounds == limit:
-                    u, blocked = 0.0, True
-                else:
-                    u = min(left, first_touch(model.growth_path(left), axes, reach, touching))
-                    if touching:  # sliding: a bounded increment, to where it meets another
-                        u = min(u, increment(growth_increment, reach[list(touching)]))
-                        arc = slide_path(tip, heading, axes, reach, touching, u, push)
-                        if arc is not None:
-                            u = min(u, first_touch(arc, axes, reach, touching))
-                    if u <= LENGTH_EPS:
-                        u, blocked = 0.0, True
-                    else:
-                        state = model.get_state()
+            x, y = float(tip[0]), float(tip[1])
+            if nearest_gap(x, y, axes, reach) <= left + CONTACT_TOL:  # the growth may meet one
+                u, blocked, _ = _plan_round(
+                    x,
+                    y,
+                    model.push_heading(),
+                    model.growth_path(left),
+                    axes,
+                    reach,
+                    left,
+                    friction,
+                    growth_increment,
+                    rounds == limit,
+                )
+                if not blocked:
+                    state = model.get_state()
                 if blocked and not first:
                     break
         if state is None:  # no growth, or none that can meet an obstacle: one settle
@@ -906,6 +1077,8 @@ __all__ = [
     "segment_distance",
     "segment_segment",
     "first_touch",
+    "nearest_foot",
+    "nearest_gap",
     "grow_step",
     "increment",
     "slide",

@@ -11,7 +11,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from vine_mujoco.config.growth import axis_distance, axis_points, nearest_surfaces, ray_ranges
+from vine_mujoco.config.growth import nearest_foot, nearest_surfaces, ray_ranges
 from vine_mujoco.config.physical import Obstacle, SceneObstacle, safe_zones
 from vine_mujoco.config.scene import as_scene
 from vine_mujoco.config.task import (
@@ -632,11 +632,8 @@ class VineNavEnv(gym.Env):
             return (0.0, 0.0)
         if len(self._obstacles) == 1 and isinstance(self._obstacles[0], Obstacle):
             return (self._obstacles[0].x, self._obstacles[0].y)
-        tip = np.asarray(self._backend.tip, dtype=float)[None, :]
-        axes, reach = self._zones  # nearest surface: least distance less the safe radius
-        k = int(np.argmin(axis_distance(tip, axes)[0] - reach))
-        p = axis_points(tip, axes[k : k + 1])[0, 0]
-        return (float(p[0]), float(p[1]))
+        tip = self._backend.tip  # nearest surface: least distance less the safe radius
+        return nearest_foot(float(tip[0]), float(tip[1]), *self._zones)
 
     def _observation(self, d: float) -> NDArray[np.float32] | dict[str, NDArray[np.float32]]:
         xo, yo = self._nearest_obstacle()

@@ -52,11 +52,12 @@ once per process). A MuJoCo error raises ``mujoco.FatalError`` on both paths.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from vine_mujoco.config import (
@@ -90,6 +91,89 @@ from vine_mujoco.physics.stage import Chain, Stage, chain_constants, compile_sta
 from vine_mujoco.physics.sweep import SETTLED, STUCK, after_substep, settle_substeps
 
 _CHAIN_CACHE_SIZE = 1024
+_ORIGIN = np.zeros(2)
+
+
+@njit(cache=True)
+def _growth_points(
+    x: float,
+    y: float,
+    tip_x: float,
+    tip_y: float,
+    heading: float,
+    kappa: float,
+    new_length: float,
+    seg: float,
+    n_old: int,
+    n_new: int,
+) -> NDArray:
+    """:meth:`VineSim.growth_path` from the tip segment's start ``(x, y)`` (compiled).
+
+    The tip segment fills up to a whole segment, then new ones join (the last
+    partial); joints laid by growth rest at ``kappa w`` (Voronoi lengths w, paper Eq. 3).
+    """
+    m = n_new - n_old + 1
+    edges = np.full(m, seg)
+    edges[m - 1] = new_length - seg * (n_new - 1)
+    if n_new == n_old:
+        edges[0] = new_length - seg * (n_old - 1)
+    out = np.empty((m + 1, 2))
+    out[0, 0], out[0, 1] = tip_x, tip_y
+    for i in range(m):
+        if i:
+            heading += kappa * (0.5 * (edges[i - 1] + edges[i]))
+        x += edges[i] * math.cos(heading)
+        y += edges[i] * math.sin(heading)
+        out[i + 1, 0], out[i + 1, 1] = x, y
+    return out
+
+
+def _writer(array: NDArray, index: object) -> Callable[[object], None]:
+    """A function writing into ``array[index]``: into a view where ``index`` allows one."""
+    view = array[index]
+    if isinstance(view, np.ndarray) and np.shares_memory(view, array):
+
+        def write(value: object) -> None:
+            view[...] = value
+
+        return write
+
+    def write_items(value: object) -> None:
+        array[index] = value
+
+    return write_items
+
+
+def _write_views(st: Stage) -> tuple[Callable[[object], None], ...]:
+    """The writes of :meth:`VineSim._apply` into ``st``'s model, in its order.
+
+    Views of the model's arrays where the ids are slices (they stay valid while the
+    model lives), so a write costs no attribute lookup and no index array.
+    """
+    m = st.model
+    out = [
+        _writer(m.body_pos, (st.body_w, 0)),
+        _writer(m.body_pos, (st.tip_body, slice(0, 1))),
+        _writer(m.geom_size, (st.geom, 1)),
+        _writer(m.geom_pos, (st.geom, 0)),
+    ]
+    if st.sphere is not None:
+        out.append(_writer(m.geom_pos, (st.sphere, 0)))
+    out += [
+        _writer(m.geom_contype, st.collider),
+        _writer(m.geom_conaffinity, st.collider),
+        _writer(m.jnt_stiffness, st.jnt),
+        _writer(m.dof_armature, st.dadr),
+        _writer(m.qpos_spring, st.qadr_w),
+    ]
+    if st.n_pool > 1:
+        out += [
+            _writer(m.tendon_stiffness, st.tendon),
+            _writer(m.tendon_armature, st.tendon),
+            _writer(m.wrap_prm, st.wrap_a),
+            _writer(m.wrap_prm, st.wrap_b),
+        ]
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -178,6 +262,8 @@ class VineSim(SafeZones):
         self._chains = {}
         self._stage = self._use_stage(self._stage_for(1))
         self._chain_now = None
+        self._check_args: tuple | None = None
+        self._views: dict[int, tuple] = {}
         self._length = 0.0
         self._kappa = 0.0
         self._contacts_current = False
@@ -228,23 +314,19 @@ class VineSim(SafeZones):
         The rest angles follow the current target curvature (``kappa_t w_i``).
         """
         st, p = self._stage, chain.params
-        m = st.model
-        m.body_pos[st.body_w, 0] = p.offsets
-        m.body_pos[st.tip_body, 0] = p.tip_offset
-        m.geom_size[st.geom, 1] = chain.half
-        m.geom_pos[st.geom, 0] = chain.half
+        views = self._views.get(st.n_pool)
+        if views is None:
+            views = self._views[st.n_pool] = _write_views(st)
+        values = [p.offsets, p.tip_offset, chain.half, chain.half]
         if st.sphere is not None:
-            m.geom_pos[st.sphere, 0] = p.edges
-        m.geom_contype[st.collider] = chain.contype
-        m.geom_conaffinity[st.collider] = chain.conaffinity
-        m.jnt_stiffness[st.jnt] = p.joint_stiffness
-        m.dof_armature[st.dadr] = chain.joint_armature
-        m.qpos_spring[st.qadr_w] = self._kappa * p.weights
+            values.append(p.edges)
+        values += [chain.contype, chain.conaffinity, p.joint_stiffness, chain.joint_armature]
+        values.append(self._kappa * p.weights)
         if st.n_pool > 1:
-            m.tendon_stiffness[st.tendon] = p.tendon_stiffness
-            m.tendon_armature[st.tendon] = chain.tendon_armature
-            m.wrap_prm[st.wrap_a] = p.tendon_coef[:, 0]
-            m.wrap_prm[st.wrap_b] = p.tendon_coef[:, 1]
+            values += [p.tendon_stiffness, chain.tendon_armature]
+            values += [p.tendon_coef[:, 0], p.tendon_coef[:, 1]]
+        for write, value in zip(views, values, strict=True):
+            write(value)
         self._chain_now = chain
 
     # --- state -----------------------------------------------------------------------
@@ -367,21 +449,26 @@ class VineSim(SafeZones):
         cfg = self.sim_config
         tol = cfg.tolerance / m.opt.timestep
         log = self.substep_log
-        # what vine_mujoco.physics.sweep.check_substep needs besides the state (both paths)
         st, ch = self._stage, self._chain_now
-        check = (
-            st.q0,
-            ch.edges,
-            ch.s_joint,
-            ch.s_end,
-            st.oaxes,
-            st.oreach,
-            cfg.max_penetration,
-            self.contact == "chords",
-            2.0 * self.vine.robot_radius if self.self_contact else 0.0,
-            SELF_SKIP,
-            *st.work,
-        )
+        check = self._check_args
+        if check is None or check[0] is not st or check[1] is not ch:
+            # what vine_mujoco.physics.sweep.check_substep needs besides the state (both
+            # paths), kept while the stage and the length stay
+            args = (
+                st.q0,
+                ch.edges,
+                ch.s_joint,
+                ch.s_end,
+                st.oaxes,
+                st.oreach,
+                cfg.max_penetration,
+                self.contact == "chords",
+                2.0 * self.vine.robot_radius if self.self_contact else 0.0,
+                SELF_SKIP,
+                *st.work,
+            )
+            check = self._check_args = (st, ch, args)
+        check = check[2]
         if st.direct is not None and log is None:
             k, converged, failed = settle_substeps(
                 *st.direct, qpos, qvel, tol, cfg.max_substeps, *check
@@ -463,31 +550,23 @@ class VineSim(SafeZones):
         target curvature (their joints' rest angles), as :meth:`grow` lays them.
         """
         ds = check_nonnegative("ds", ds)
+        st, n = self._stage, self._chain_now.n
+        start = self.data.xpos[st.body[n - 1], :2] if n > 1 else _ORIGIN
+        tip = self.data.site_xpos[st.tip_site, :2]
         seg = self.vine.segment_length
-        chain = self._chain_now
-        n_old = chain.n
         new_length = min(self._length + ds, self.vine.max_length)
-        n_new = segments_for_length(new_length, seg)
-        # the tip segment fills up to a whole segment, then new ones join (the last partial)
-        edges = [seg] * (n_new - n_old + 1)
-        edges[-1] = new_length - seg * (n_new - 1)
-        if n_new == n_old:
-            edges[0] = new_length - seg * (n_old - 1)
-        # joints laid by growth rest at kappa_t w (Voronoi lengths w, paper Eq. 3); a few
-        # points, in floats (this runs in every round of the growth rule)
-        heading = self.tip_heading()
-        n = self.n_segments
-        x, y = self.data.xpos[self._stage.body[n - 1], :2] if n_old > 1 else (0.0, 0.0)
-        x, y = float(x), float(y)
-        out = np.empty((len(edges) + 1, 2))
-        out[0] = self.data.site_xpos[self._stage.tip_site, :2]
-        for i, e in enumerate(edges):
-            if i:
-                heading += self._kappa * (0.5 * (edges[i - 1] + e))
-            x += e * math.cos(heading)
-            y += e * math.sin(heading)
-            out[i + 1] = (x, y)
-        return out
+        return _growth_points(
+            float(start[0]),
+            float(start[1]),
+            float(tip[0]),
+            float(tip[1]),
+            self.tip_heading(),
+            self._kappa,
+            new_length,
+            seg,
+            n,
+            segments_for_length(new_length, seg),
+        )
 
     # --- queries ---------------------------------------------------------------------
     @property
@@ -522,8 +601,8 @@ class VineSim(SafeZones):
 
     def joint_angles(self) -> NDArray[np.float64]:
         """Angles q_i of the active joints (rad), base first."""
-        q0 = self._stage.q0
-        return self.data.qpos[q0 : q0 + self.n_segments].copy()
+        st = self._stage
+        return st.data.qpos[st.q0 : st.q0 + self._chain_now.n].copy()
 
     def curvatures(self) -> NDArray[np.float64]:
         """Discrete curvature ``q_i / w_i`` at each active joint (1/m), base first."""
@@ -532,15 +611,17 @@ class VineSim(SafeZones):
 
     def points(self) -> NDArray[np.float64]:
         """Backbone points: each active segment's start, then the tip; shape (n + 1, 2)."""
-        n = self.n_segments
+        st, n = self._stage, self._chain_now.n
+        d = st.data
         pts = np.empty((n + 1, 2))
-        pts[:n] = self.data.xpos[self._stage.body[:n], :2]
-        pts[n] = self.data.site_xpos[self._stage.tip_site, :2]
+        pts[:n] = d.xpos[st.body_w][:n, :2]  # a view where the ids are a slice
+        pts[n] = d.site_xpos[st.tip_site, :2]
         return pts
 
     def tip(self) -> NDArray[np.float64]:
         """Tip position (x, y) in metres."""
-        return self.data.site_xpos[self._stage.tip_site, :2].copy()
+        st = self._stage
+        return st.data.site_xpos[st.tip_site, :2].copy()
 
     def tip_heading(self) -> float:
         """Heading of the tip segment (rad from +x toward +y)."""

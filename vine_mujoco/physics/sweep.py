@@ -84,13 +84,25 @@ def _depths(
     distance between the path and its centre line.
     """
     n_pts = p0.shape[0]
+    n_obs = reach.size
     for i in range(n_pts):
         sx = p1[i, 0] - p0[i, 0]
         sy = p1[i, 1] - p0[i, 1]
         ss = sx * sx + sy * sy + 1e-300
+        moved = math.sqrt(ss) + 1e-9  # how far the point went, with room for rounding
         best_new = math.inf
         best_end = math.inf
-        for k in range(reach.size):
+        first = 0  # the zone nearest the point's start first: it bounds the others
+        for k in range(1, n_obs):
+            if start[k, i] < start[first, i]:
+                first = k
+        for j in range(n_obs):
+            k = first if j == 0 else j - 1 if j <= first else j
+            # A zone whose surface starts farther than the point moves can bring neither
+            # its path nor its end nearer than start - moved: skip it if that cannot
+            # lower what is already found (the same minima, fewer distances).
+            if start[k, i] >= 0.0 and start[k, i] - moved >= max(best_new, best_end):
+                continue
             if axes[k, 0] == axes[k, 2] and axes[k, 1] == axes[k, 3]:
                 rx = axes[k, 0] - p0[i, 0]
                 ry = axes[k, 1] - p0[i, 1]

@@ -268,9 +268,9 @@ def evaluate(
         if r["success"] and p["success"] and p["steps"] > 0
     ]
     if not keep_trajectories:
-        for e in runs + plans:
-            e.pop("actions")
-            e.pop("distances")
+        for e in runs + plans:  # the planner's own runs are its plans: each once
+            e.pop("actions", None)
+            e.pop("distances", None)
     ratio = float(np.median(both)) if both else None
     return {
         "policy_name": policy,

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduce the README's results: train the shipped agents and the paper's baselines,
 # evaluate every policy beside the planner (MuJoCo backend), draw the figures.
-# About 2 hours on a 2-core machine; run from the repository root after `make install`.
+# About 2.5 hours on a 2-core machine; run from the repository root after `make install`.
 # `scripts/reproduce.sh --eval-only` skips the training (evaluates the shipped agents and
 # the runs already in runs/). Training refuses run folders that already hold a run;
 # `scripts/reproduce.sh --overwrite` replaces them.
@@ -19,12 +19,14 @@ $V train --preset varying-goal --out runs/varying-goal --no-progress $OVERWRITE
 # the obstacle preset starts from the varying-goal agent (init_model)
 mkdir -p models/agents && cp runs/varying-goal/best_model.zip models/agents/varying-goal.zip
 $V train --preset obstacle --out runs/obstacle --no-progress $OVERWRITE
+# the generalist of random cluttered scenes starts from the varying-goal agent too
+$V train --preset clutter --out runs/clutter --no-progress $OVERWRITE
 $V train --preset paper-fixed-goal --out runs/paper-fixed-goal --no-progress $OVERWRITE
 $V train --preset paper-varying-goal --out runs/paper-varying-goal --no-progress $OVERWRITE
 $V train --preset paper-obstacle --out runs/paper-obstacle-lr0.001 --no-progress $OVERWRITE
 $V train --preset paper-obstacle --learning-rate 0.01 --out runs/paper-obstacle-lr0.01 --no-progress $OVERWRITE
 mkdir -p models/agents
-for s in fixed-goal varying-goal obstacle; do cp runs/$s/best_model.zip models/agents/$s.zip; done
+for s in fixed-goal varying-goal obstacle clutter; do cp runs/$s/best_model.zip models/agents/$s.zip; done
 fi
 
 # Evaluations: 100 goals from seed 0 (fixed goal: one deterministic episode), 200 steps.
@@ -50,3 +52,10 @@ $V report --runs runs/paper-obstacle-lr0.01 runs/paper-obstacle-lr0.001 runs/obs
 $V render --policy models/agents/obstacle.zip --obstacle 1 2 0.5 --episodes 3 --seed 3 \
   --width 400 --height 300 --max-steps 80 --out media/agent_obstacle.gif --no-progress
 python3 scripts/results_table.py runs/eval
+# The generalist on 20 random scenes it never saw (validation scenes: --seed 5000), the
+# greedy rule and the varying-goal agent beside it, and its GIF in three of them.
+.venv/bin/python scripts/clutter_eval.py --policy models/agents/clutter.zip --policy greedy \
+  --policy models/agents/varying-goal.zip --scenes 20 --goals 20 --seed 9000 \
+  --json runs/eval/clutter-test.json
+.venv/bin/python scripts/clutter_gif.py --policy models/agents/clutter.zip --scenes 3 \
+  --seed 9000 --out media/agent_clutter.gif

@@ -264,3 +264,26 @@ def test_a_mirrored_surfaces_observation_is_the_observation_of_the_mirrored_scen
     space = VineNavEnv(observation="surfaces").observation_space
     buffer = MirroredReplayBuffer(10, space, spaces.Discrete(6), device="cpu")
     np.testing.assert_allclose(buffer.mirror_observation(views[0]), views[1], atol=1e-4)
+
+
+# The shipped generalist's deterministic episodes in the shipped clutter scene (recorded
+# when it shipped, vine_mujoco 0.7): any change to the physics, the scene observation or
+# the agent that alters them fails here and must say why.
+CLUTTER_AGENT_EPISODES = {
+    (3.0, 1.5): [1] * 11 + [3, 3, 1, 1, 1, 3, 3, 3, 1, 3, 5, 5, 3],
+    (2.5, -2.0): [5] * 5 + [4, 5, 5, 5, 4] + [5] * 13 + [1, 1, 0, 5],
+}
+
+
+def test_the_shipped_clutter_agent_takes_the_recorded_actions_in_the_clutter_scene():
+    from vine_mujoco.envs.episodes import run_episode
+    from vine_mujoco.rl.policies import make_policy, policy_env_options
+
+    options = policy_env_options("models/agents/clutter.zip")
+    assert options["observation"] == "scene" and options["rays"] == 16
+    for goal, actions in CLUTTER_AGENT_EPISODES.items():
+        env = VineNavEnv(scene="clutter", goal=goal, **options)
+        episode = run_episode(env, make_policy("models/agents/clutter.zip", env=env), None, 0, 60)
+        assert episode["actions"] == actions, goal
+        assert episode["success"]
+        assert any(c for c in env.unwrapped.config.obstacles if isinstance(c, Wall))

@@ -256,9 +256,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="train an agent (DQN, SAC, TD3, DDPG, TQC) from a preset",
         description="Trains an SB3 agent on VineNav from a YAML preset (paper-fixed-goal, "
         "paper-varying-goal, paper-obstacle: the paper's DQN settings; fixed-goal, "
-        "varying-goal, obstacle: our DQN; sac-, td3-, ddpg-, tqc-varying-goal: the "
-        "continuous algorithms on the continuous actions; algorithm.her_goals adds hindsight "
-        "relabelling). Writes monitor.csv, progress.csv, "
+        "varying-goal, obstacle: our DQN; clutter: our DQN on random cluttered scenes with "
+        "the scene observation, clutter-surfaces the same with the nearest surfaces; sac-, "
+        "td3-, ddpg-, tqc-varying-goal: the continuous algorithms on the continuous actions; "
+        "algorithm.her_goals adds hindsight relabelling). Writes monitor.csv, progress.csv, "
         "TensorBoard events, eval.csv, best_model.zip, final_model.zip, checkpoints/ and "
         "summary.json under --out. An --out "
         "that holds a run is refused unless --resume (continue it) or --overwrite (replace "

@@ -131,28 +131,33 @@ def test_the_scene_observation_reads_ranges_to_walls_and_circles_on_both_backend
     assert rays[12] == pytest.approx(2.0)  # up (+78.75 degrees): nothing within range
 
 
-def test_the_scene_observation_passes_both_checkers_and_round_trips_an_agent(tmp_path):
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"observation": "scene", "rays": 8, "ray_range": 3.0},
+        {"observation": "surfaces", "surfaces": 3, "ray_range": 3.0},
+    ],
+    ids=["scene", "surfaces"],
+)
+def test_a_scene_observation_passes_both_checkers_and_round_trips_an_agent(tmp_path, kwargs):
     from gymnasium.utils.env_checker import check_env as gym_check
     from stable_baselines3 import DQN
     from stable_baselines3.common.env_checker import check_env as sb3_check
 
     from vine_mujoco.rl.agents import agent_env_options
 
-    env = VineNavEnv(random_scene=RandomScene(), observation="scene", rays=8, ray_range=3.0)
-    gym_check(env, skip_render_check=True)
-    sb3_check(VineNavEnv(random_scene=RandomScene(), observation="scene", rays=8, ray_range=3.0))
-    model = DQN("MlpPolicy", env, learning_starts=0, seed=0, device="cpu")
+    def make():
+        return VineNavEnv(random_scene=RandomScene(), **kwargs)
+
+    gym_check(make(), skip_render_check=True)
+    sb3_check(make())
+    model = DQN("MlpPolicy", make(), learning_starts=0, seed=0, device="cpu")
     model.save(tmp_path / "m.zip")
-    options = agent_env_options(tmp_path / "m.zip")
-    assert options == {
-        "action_space": "discrete",
-        "observation": "scene",
-        "rays": 8,
-        "ray_range": 3.0,
-    }
+    assert agent_env_options(tmp_path / "m.zip") == {"action_space": "discrete", **kwargs}
 
 
-def test_a_mirrored_scene_observation_is_the_observation_of_the_mirrored_scene():
+@pytest.mark.parametrize("observation", ["scene", "surfaces"])
+def test_a_mirrored_scene_observation_is_the_observation_of_the_mirrored_scene(observation):
     from gymnasium import spaces
 
     from vine_mujoco.rl.buffers import MirroredReplayBuffer
@@ -161,12 +166,14 @@ def test_a_mirrored_scene_observation_is_the_observation_of_the_mirrored_scene()
     mirrored = [Wall(2.0, -0.3, 3.0, -1.5, 0.05), Obstacle(1.5, 1.0, 0.3)]
     views = []
     for obstacles, goal, steer in ((scene, (3.0, 1.0), 1), (mirrored, (3.0, -1.0), 5)):
-        env = VineNavEnv(obstacles=obstacles, observation="scene", kappa0=0.0, goal=goal)
+        env = VineNavEnv(obstacles=obstacles, observation=observation, kappa0=0.0, goal=goal)
         env.reset(seed=0)
         for _ in range(5):
             obs = env.step(steer)[0]  # bend towards +y (towards -y in the mirror) and grow
         views.append(obs)
-    space = VineNavEnv(observation="scene").observation_space
+    if observation == "surfaces":
+        assert np.all(np.abs(views[0][11::3][:2]) > 0.1)  # both bearings off the heading
+    space = VineNavEnv(observation=observation).observation_space
     buffer = MirroredReplayBuffer(10, space, spaces.Discrete(6), device="cpu")
     np.testing.assert_allclose(buffer.mirror_observation(views[0]), views[1], atol=1e-4)
 
@@ -220,50 +227,6 @@ def test_the_surfaces_observation_reads_the_nearest_surfaces_on_both_backends():
     np.testing.assert_allclose(seen, [1.15, 0.0, -1.0, 1.2, 0.0, 0.0], atol=1e-4)
     with pytest.raises(ValueError, match="surfaces"):
         VineNavEnv(observation="surfaces", surfaces=0)
-
-
-def test_the_surfaces_observation_passes_both_checkers_and_round_trips_an_agent(tmp_path):
-    from gymnasium.utils.env_checker import check_env as gym_check
-    from stable_baselines3 import DQN
-    from stable_baselines3.common.env_checker import check_env as sb3_check
-
-    from vine_mujoco.rl.agents import agent_env_options
-
-    def make():
-        return VineNavEnv(
-            random_scene=RandomScene(), observation="surfaces", surfaces=3, ray_range=3.0
-        )
-
-    gym_check(make(), skip_render_check=True)
-    sb3_check(make())
-    model = DQN("MlpPolicy", make(), learning_starts=0, seed=0, device="cpu")
-    model.save(tmp_path / "m.zip")
-    assert agent_env_options(tmp_path / "m.zip") == {
-        "action_space": "discrete",
-        "observation": "surfaces",
-        "surfaces": 3,
-        "ray_range": 3.0,
-    }
-
-
-def test_a_mirrored_surfaces_observation_is_the_observation_of_the_mirrored_scene():
-    from gymnasium import spaces
-
-    from vine_mujoco.rl.buffers import MirroredReplayBuffer
-
-    scene = [Wall(2.0, 0.3, 3.0, 1.5, 0.05), Obstacle(1.5, -1.0, 0.3)]
-    mirrored = [Wall(2.0, -0.3, 3.0, -1.5, 0.05), Obstacle(1.5, 1.0, 0.3)]
-    views = []
-    for obstacles, goal, steer in ((scene, (3.0, 1.0), 1), (mirrored, (3.0, -1.0), 5)):
-        env = VineNavEnv(obstacles=obstacles, observation="surfaces", kappa0=0.0, goal=goal)
-        env.reset(seed=0)
-        for _ in range(5):
-            obs = env.step(steer)[0]
-        views.append(obs)
-    assert np.all(np.abs(views[0][11::3][:2]) > 0.1)  # both bearings off the heading
-    space = VineNavEnv(observation="surfaces").observation_space
-    buffer = MirroredReplayBuffer(10, space, spaces.Discrete(6), device="cpu")
-    np.testing.assert_allclose(buffer.mirror_observation(views[0]), views[1], atol=1e-4)
 
 
 # The shipped generalist's deterministic episodes in the shipped clutter scene (recorded

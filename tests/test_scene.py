@@ -41,12 +41,16 @@ def test_integers_are_numbers_and_become_floats():
     assert type(scene.obstacles[0].x) is float
 
 
-def test_missing_empty_or_null_obstacles_is_an_empty_scene(tmp_path):
-    assert Scene.from_mapping({}) == Scene()
+def test_an_empty_list_is_an_empty_scene_and_a_missing_one_is_refused(tmp_path):
     assert Scene.from_mapping({"obstacles": []}) == Scene()
-    assert Scene.from_mapping({"obstacles": None}) == Scene()
-    assert load_scene(_write(tmp_path, "")) == Scene()
+    assert load_scene(_write(tmp_path, "obstacles: []\n")) == Scene()
     assert Scene().circles == () and Scene().walls == ()
+    for data in ({}, {"obstacles": None}):
+        with pytest.raises(ValueError, match=r"no obstacles list \(write 'obstacles: \[\]'"):
+            Scene.from_mapping(data)
+    for text in ("", "# only a comment\n", "obstacles:\n", "{}\n"):
+        with pytest.raises(ValueError, match="obstacles: \\[\\]"):
+            load_scene(_write(tmp_path, text))
 
 
 def test_a_list_of_obstacles_becomes_a_tuple():

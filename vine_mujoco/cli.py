@@ -93,7 +93,9 @@ def _obstacle_arg(p: argparse.ArgumentParser) -> None:
         default=None,
         metavar="FILE",
         help="obstacles from a scene file (YAML: circles and walls) or a shipped scene's "
-        "name (paper, clutter); --obstacle circles are added after them",
+        "name (paper, clutter); --obstacle circles are added after them (with neither, "
+        "and no --scenario obstacle, there are no obstacles: a scene agent too acts in an "
+        "empty plane)",
     )
 
 

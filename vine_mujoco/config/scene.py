@@ -111,22 +111,25 @@ class Scene:
         """Parse a scene mapping (as read from YAML, see the module docstring).
 
         Args:
-            data: A mapping whose only key is ``obstacles`` (a list, may be missing,
-                empty or null for no obstacles).
+            data: A mapping whose only key is ``obstacles``, a list (``[]`` for a scene
+                without obstacles).
             source: Where ``data`` came from (a file's path), the start of error messages.
 
         Raises:
             ValueError: ``"{source}: {key path} ..."`` for a non-mapping, an unknown key,
-                a non-list ``obstacles`` or a malformed entry.
+                a missing or non-list ``obstacles`` or a malformed entry (a missing or
+                null list is refused: an empty scene is written ``obstacles: []``).
         """
         if not isinstance(data, Mapping):
             raise ValueError(f"{source}: must be a mapping with the key 'obstacles', got {data!r}")
         unknown = [k for k in data if k != "obstacles"]
         if unknown:
             raise ValueError(f"{source}: {unknown[0]}: unknown key; known keys: ['obstacles']")
-        entries = data.get("obstacles")
-        if entries is None:
-            entries = []
+        if data.get("obstacles") is None:
+            raise ValueError(
+                f"{source}: no obstacles list (write 'obstacles: []' for a scene without obstacles)"
+            )
+        entries = data["obstacles"]
         if not isinstance(entries, (list, tuple)):
             raise ValueError(f"{source}: obstacles must be a list, got {entries!r}")
         try:
@@ -148,8 +151,8 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
 
     Raises:
         ValueError: One line naming ``path``, for a missing or unreadable file, invalid
-            YAML, or an invalid key or value (with its key path). An empty file is an
-            empty scene.
+            YAML, or an invalid key or value (with its key path); an empty file too (a
+            scene without obstacles is ``obstacles: []``).
     """
     source = os.fspath(path)
     try:
@@ -164,7 +167,12 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ValueError(f"{source}: invalid YAML{where}: {problem}") from None
-    return Scene.from_mapping({} if data is None else data, source)
+    if data is None:
+        raise ValueError(
+            f"{source}: the scene file is empty (write 'obstacles: []' for a scene without "
+            "obstacles)"
+        )
+    return Scene.from_mapping(data, source)
 
 
 def write_scene(path: str | os.PathLike[str], scene: Scene) -> Path:
@@ -230,7 +238,10 @@ def as_scene(value: Scene | Mapping[str, Any] | str | os.PathLike[str] | None) -
 
 @dataclass(frozen=True)
 class RandomScene:
-    """A seeded generator of scenes: random circles and walls in a region.
+    """A seeded generator of scenes: random circles and walls centred in a region.
+
+    The region bounds the centres (a circle's, a wall's midpoint): circles and walls
+    reach out of it by their size.
 
     Circles are placed first, then walls, each by rejection: a candidate is drawn
     (circle: radius, x, y; wall: length, half-thickness, centre x, y, direction) and kept
@@ -265,7 +276,9 @@ class RandomScene:
         for name in ("circles", "walls"):
             lo, hi = _range(name, getattr(self, name))
             if lo != int(lo) or hi != int(hi) or not 0 <= lo <= hi <= 12:
-                raise ValueError(f"{name} must be integers [lo, hi], 0 <= lo <= hi <= 12")
+                raise ValueError(
+                    f"{name} must be integers [lo, hi], 0 <= lo <= hi <= 12, got {[lo, hi]}"
+                )
             object.__setattr__(self, name, (int(lo), int(hi)))
         for name in ("radius", "wall_length", "half_thickness"):
             lo, hi = _range(name, getattr(self, name))

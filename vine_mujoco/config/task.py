@@ -184,7 +184,8 @@ class NavConfig:
     paper's vector followed by the ``surfaces`` obstacle surfaces nearest the tip, three
     numbers each (:func:`vine_mujoco.config.growth.nearest_surfaces`)."""
     rays: int = 16
-    """Rays of ``observation="scene"``, evenly spread round the tip (4..64)."""
+    """Rays of ``observation="scene"``, evenly spread round the tip (4..64; set with
+    another observation it is refused)."""
     ray_range: float = 2.0
     """Longest range reading of ``observation="scene"`` (m, > 0): a ray that meets
     nothing reads this; with ``observation="surfaces"`` the farthest surface seen."""
@@ -260,6 +261,17 @@ class NavConfig:
         object.__setattr__(self, "rays", check_int_in("rays", self.rays, 4, 64))
         object.__setattr__(self, "ray_range", check_positive("ray_range", self.ray_range))
         object.__setattr__(self, "surfaces", check_int_in("surfaces", self.surfaces, 1, 16))
+        # a scene observation's parameter set for another observation does nothing: refused
+        for name, default, uses in (
+            ("rays", 16, ("scene",)),
+            ("surfaces", 4, ("surfaces",)),
+            ("ray_range", 2.0, ("scene", "surfaces")),
+        ):
+            if getattr(self, name) != default and self.observation not in uses:
+                raise ValueError(
+                    f"{name} is a parameter of observation {' or '.join(map(repr, uses))}, "
+                    f"not of observation {self.observation!r} (got {name}={getattr(self, name)!r})"
+                )
         if self.observation == "goal" and self.distance_reward != "paper":
             raise ValueError(
                 "observation 'goal' needs distance_reward 'paper' (a relabelled goal's "

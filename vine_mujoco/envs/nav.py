@@ -186,7 +186,7 @@ class VineNavEnv(gym.Env):
 
     ## Observation with ``observation="scene"``: ``Box(9 + rays,)`` float32
 
-    The paper's state above, then ``rays`` (16) range readings from the tip (m, in
+    The paper's state above, then ``rays`` (16; 4..64) range readings from the tip (m, in
     [0, ``ray_range``] = [0, 2]): ray ``j`` leaves the tip at ``heading - pi + 2 pi (j +
     1/2) / rays`` (the heading is the tangent at the tip; the rays go counterclockwise
     from behind the tip), and reads the distance to the first obstacle's safe zone it
@@ -195,8 +195,8 @@ class VineNavEnv(gym.Env):
 
     ## Observation with ``observation="surfaces"``: ``Box(9 + 3 surfaces,)`` float32
 
-    The paper's state above, then for each of the ``surfaces`` (4) obstacles whose safe
-    zone lies nearest the tip, nearest first:
+    The paper's state above, then for each of the ``surfaces`` (4; 1..16) obstacles whose
+    safe zone lies nearest the tip, nearest first:
 
     | entry | quantity | unit | bounds |
     |---|---|---|---|
@@ -273,7 +273,7 @@ class VineNavEnv(gym.Env):
         width: Frame width in pixels (16..1280).
         height: Frame height in pixels (16..960).
         scene: The obstacles as a scene: a YAML file's path, a shipped scene's name
-            (``"paper"``), a :class:`~vine_mujoco.config.scene.Scene` or the file's
+            (``"paper"``, ``"clutter"``), a :class:`~vine_mujoco.config.scene.Scene` or the file's
             mapping (:func:`~vine_mujoco.config.scene.as_scene`); sets ``obstacles``
             (give one of the two).
         **config: Fields of :class:`NavConfig`.

@@ -53,3 +53,19 @@ def test_a_preset_scene_replaces_the_scenarios_obstacles(tmp_path):
     assert over["timesteps"] == 200
     assert json.loads((tmp_path / "run2" / "config.json").read_text())["preset"]["scene"] == "paper"
     assert yaml.safe_load(path.read_text())["scene"] == str(scene)
+
+
+def test_evaluate_in_a_scene_file_writes_todays_json_and_names_the_scene(tmp_path, capsys):
+    scene = write_scene(tmp_path / "wall.yaml", WALL_SCENE)
+    goals = tmp_path / "goals.csv"
+    goals.write_text("x,y\n2.0,-1.5\n1.5,1.5\n")
+    out = tmp_path / "e.json"
+    args = ["evaluate", "--model", "models/agents/clutter.zip", "--scene", scene]
+    args += ["--goals", goals, "--max-steps", 60, "--seed", 3, "--json", out, "--no-progress"]
+    assert main([str(a) for a in args]) == 0
+    capsys.readouterr()
+    doc = json.loads(out.read_text())
+    assert {"policy", "planner", "episodes", "planner_episodes"} <= set(doc)
+    assert doc["scene"] == str(scene) and doc["obstacles"] == [[0.5, 1.0, 3.5, 1.0, 0.05]]
+    assert doc["observation"] == "scene" and len(doc["episodes"]) == 2
+    assert doc["planner_episodes"][0]["success"]  # below the wall, in the open

@@ -532,6 +532,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         self_contact=args.self_contact,
     )
+    result["scene"] = args.scene  # the scene's file or name as given (its obstacles listed)
     _write_json(result, args.json)
     short = {k: v for k, v in result.items() if k not in ("episodes", "planner_episodes")}
     print(json.dumps(short, indent=2))

@@ -245,6 +245,7 @@ class GrowthStep:
     """Settles the step took (1 when the tip touched nothing)."""
 
 
+@njit(cache=True)
 def increment(growth_increment: float, reach: NDArray[np.float64]) -> float:
     """Most length grown between two settles while the tip slides on an obstacle (m).
 
@@ -255,7 +256,7 @@ def increment(growth_increment: float, reach: NDArray[np.float64]) -> float:
     """
     if reach.size == 0:
         return growth_increment
-    return min(growth_increment, 0.25 * float(np.min(reach)))
+    return min(growth_increment, 0.25 * np.min(reach))
 
 
 @njit(cache=True)
@@ -498,10 +499,6 @@ def _normals(tip: NDArray, axes: NDArray, touching: tuple[int, ...]) -> NDArray:
     return _normals_at(float(tip[0]), float(tip[1]), as_axes(axes), idx)
 
 
-def _heading(heading: float) -> NDArray[np.float64]:
-    return np.array([math.cos(heading), math.sin(heading)])
-
-
 def _push(
     tip: NDArray, heading: float, axes: NDArray, touching: tuple[int, ...]
 ) -> tuple[NDArray, NDArray]:
@@ -712,13 +709,12 @@ def _plan_round(
     friction: float,
     growth_increment: float,
     last: bool,
-) -> tuple[float, bool, bool]:
+) -> tuple[float, bool]:
     """One round of :func:`grow_step` with the tip at ``(x, y)`` near a zone (compiled).
 
     ``path``: the tip's growth path over ``left``; ``last``: the round limit is reached.
-    Returns ``(u, blocked, touching)``: the length to grow (0 when blocked), whether the
-    tip stalls, whether it touches a zone (a slide: its settle is checked and may be
-    undone).
+    Returns ``(u, blocked)``: the length to grow (0 when blocked) and whether the tip
+    stalls.
     """
     n = axes.shape[0]
     use = np.ones(n, dtype=np.bool_)
@@ -740,23 +736,20 @@ def _plan_round(
         normals = _normals_at(x, y, axes, touching)
         dx, dy = _slide(math.cos(heading), math.sin(heading), normals)
         if math.hypot(dx, dy) <= _stall_bound(friction):
-            return 0.0, True, True
+            return 0.0, True
     if last:
-        return 0.0, True, count > 0
+        return 0.0, True
     u = left
     if path.shape[0] >= 2:
         u = min(u, _first_touch(path, axes, reach, use))
     if count:  # sliding: a bounded increment, to where it meets another
-        smallest = math.inf
-        for k in touching:
-            smallest = min(smallest, reach[k])
-        u = min(u, min(growth_increment, 0.25 * smallest))
+        u = min(u, increment(growth_increment, reach[touching]))
         arc = _slide_arc(x, y, axes, reach, touching, normals, dx, dy, u)
         if arc.shape[0] >= 2:
             u = min(u, _first_touch(arc, axes, reach, use))
     if u <= LENGTH_EPS:
-        return 0.0, True, count > 0
-    return u, False, count > 0
+        return 0.0, True
+    return u, False
 
 
 def polyline_clash(points: NDArray, axes: NDArray, reach: NDArray) -> int | None:
@@ -1021,7 +1014,7 @@ def grow_step(
             tip = model.tip()
             x, y = float(tip[0]), float(tip[1])
             if nearest_gap(x, y, axes, reach) <= left + CONTACT_TOL:  # the growth may meet one
-                u, blocked, _ = _plan_round(
+                u, blocked = _plan_round(
                     x,
                     y,
                     model.push_heading(),

@@ -262,12 +262,12 @@ class NavConfig:
         object.__setattr__(self, "ray_range", check_positive("ray_range", self.ray_range))
         object.__setattr__(self, "surfaces", check_int_in("surfaces", self.surfaces, 1, 16))
         # a scene observation's parameter set for another observation does nothing: refused
-        for name, default, uses in (
-            ("rays", 16, ("scene",)),
-            ("surfaces", 4, ("surfaces",)),
-            ("ray_range", 2.0, ("scene", "surfaces")),
+        for name, uses in (
+            ("rays", ("scene",)),
+            ("surfaces", ("surfaces",)),
+            ("ray_range", ("scene", "surfaces")),
         ):
-            if getattr(self, name) != default and self.observation not in uses:
+            if getattr(self, name) != getattr(NavConfig, name) and self.observation not in uses:
                 raise ValueError(
                     f"{name} is a parameter of observation {' or '.join(map(repr, uses))}, "
                     f"not of observation {self.observation!r} (got {name}={getattr(self, name)!r})"

@@ -41,6 +41,20 @@ def reward_terms(d: float, config: NavConfig) -> tuple[float, float]:
     return 0.0, 1.0 - math.log1p(d) / math.log1p(config.d_max)
 
 
+def observation_kind(space: spaces.Space) -> str:
+    """Which ``NavConfig.observation`` the env's observation space ``space`` is.
+
+    A mapping is ``"goal"``; a vector of the paper's 9 ``"paper"``; longer, ``"surfaces"``
+    when the entries after the 9 are triples whose second (a bearing's cosine) has the
+    lower bound -1, else ``"scene"`` (range readings, bounded below by 0).
+    """
+    if isinstance(space, spaces.Dict):
+        return "goal"
+    if space.shape[0] <= 9:
+        return "paper"
+    return "surfaces" if space.shape[0] > 10 and space.low[10] < 0.0 else "scene"
+
+
 class _AnalyticBackend:
     """The paper's models (:class:`AnalyticVine`): closed form, the optimiser in contact."""
 

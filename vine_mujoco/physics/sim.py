@@ -144,34 +144,38 @@ def _writer(array: NDArray, index: object) -> Callable[[object], None]:
     return write_items
 
 
-def _write_views(st: Stage) -> tuple[Callable[[object], None], ...]:
-    """The writes of :meth:`VineSim._apply` into ``st``'s model, in its order.
+_ChainValue = Callable[[Chain, float], object]
+"""What :meth:`VineSim._apply` writes, from the chain and the target curvature."""
+
+
+def _chain_writes(st: Stage) -> tuple[tuple[Callable[[object], None], _ChainValue], ...]:
+    """The writes of :meth:`VineSim._apply` into ``st``'s model: (write, value) pairs.
 
     Views of the model's arrays where the ids are slices (they stay valid while the
     model lives), so a write costs no attribute lookup and no index array.
     """
     m = st.model
-    out = [
-        _writer(m.body_pos, (st.body_w, 0)),
-        _writer(m.body_pos, (st.tip_body, slice(0, 1))),
-        _writer(m.geom_size, (st.geom, 1)),
-        _writer(m.geom_pos, (st.geom, 0)),
+    out: list[tuple[Callable[[object], None], _ChainValue]] = [
+        (_writer(m.body_pos, (st.body_w, 0)), lambda c, k: c.params.offsets),
+        (_writer(m.body_pos, (st.tip_body, slice(0, 1))), lambda c, k: c.params.tip_offset),
+        (_writer(m.geom_size, (st.geom, 1)), lambda c, k: c.half),
+        (_writer(m.geom_pos, (st.geom, 0)), lambda c, k: c.half),
     ]
     if st.sphere is not None:
-        out.append(_writer(m.geom_pos, (st.sphere, 0)))
+        out.append((_writer(m.geom_pos, (st.sphere, 0)), lambda c, k: c.params.edges))
     out += [
-        _writer(m.geom_contype, st.collider),
-        _writer(m.geom_conaffinity, st.collider),
-        _writer(m.jnt_stiffness, st.jnt),
-        _writer(m.dof_armature, st.dadr),
-        _writer(m.qpos_spring, st.qadr_w),
+        (_writer(m.geom_contype, st.collider), lambda c, k: c.contype),
+        (_writer(m.geom_conaffinity, st.collider), lambda c, k: c.conaffinity),
+        (_writer(m.jnt_stiffness, st.jnt), lambda c, k: c.params.joint_stiffness),
+        (_writer(m.dof_armature, st.dadr), lambda c, k: c.joint_armature),
+        (_writer(m.qpos_spring, st.qadr_w), lambda c, k: k * c.params.weights),
     ]
     if st.n_pool > 1:
         out += [
-            _writer(m.tendon_stiffness, st.tendon),
-            _writer(m.tendon_armature, st.tendon),
-            _writer(m.wrap_prm, st.wrap_a),
-            _writer(m.wrap_prm, st.wrap_b),
+            (_writer(m.tendon_stiffness, st.tendon), lambda c, k: c.params.tendon_stiffness),
+            (_writer(m.tendon_armature, st.tendon), lambda c, k: c.tendon_armature),
+            (_writer(m.wrap_prm, st.wrap_a), lambda c, k: c.params.tendon_coef[:, 0]),
+            (_writer(m.wrap_prm, st.wrap_b), lambda c, k: c.params.tendon_coef[:, 1]),
         ]
     return tuple(out)
 
@@ -263,7 +267,7 @@ class VineSim(SafeZones):
         self._stage = self._use_stage(self._stage_for(1))
         self._chain_now = None
         self._check_args: tuple | None = None
-        self._views: dict[int, tuple] = {}
+        self._writes: dict[int, tuple] = {}
         self._length = 0.0
         self._kappa = 0.0
         self._contacts_current = False
@@ -313,20 +317,12 @@ class VineSim(SafeZones):
 
         The rest angles follow the current target curvature (``kappa_t w_i``).
         """
-        st, p = self._stage, chain.params
-        views = self._views.get(st.n_pool)
-        if views is None:
-            views = self._views[st.n_pool] = _write_views(st)
-        values = [p.offsets, p.tip_offset, chain.half, chain.half]
-        if st.sphere is not None:
-            values.append(p.edges)
-        values += [chain.contype, chain.conaffinity, p.joint_stiffness, chain.joint_armature]
-        values.append(self._kappa * p.weights)
-        if st.n_pool > 1:
-            values += [p.tendon_stiffness, chain.tendon_armature]
-            values += [p.tendon_coef[:, 0], p.tendon_coef[:, 1]]
-        for write, value in zip(views, values, strict=True):
-            write(value)
+        st = self._stage
+        writes = self._writes.get(st.n_pool)
+        if writes is None:
+            writes = self._writes[st.n_pool] = _chain_writes(st)
+        for write, value in writes:
+            write(value(chain, self._kappa))
         self._chain_now = chain
 
     # --- state -----------------------------------------------------------------------

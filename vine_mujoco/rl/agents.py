@@ -29,6 +29,7 @@ from stable_baselines3 import DDPG, DQN, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.save_util import load_from_zip_file
 
+from vine_mujoco.envs.nav import observation_kind
 from vine_mujoco.rl.buffers import MirroredReplayBuffer
 from vine_mujoco.rl.callbacks import EpisodeEpsilon
 from vine_mujoco.rl.features import ObservationFeatures
@@ -170,9 +171,9 @@ def agent_env_options(path: str | Path) -> dict[str, Any]:
 
     A ``Box`` action space is ``"continuous"``, a mapping observation is ``"goal"``
     (:class:`~vine_mujoco.envs.GoalVineNavEnv`), a vector longer than the paper's 9 is
-    ``"scene"`` with that many rays beyond the 9 (``rays``, and ``ray_range`` its bound),
-    or ``"surfaces"`` when the entries after the 9 are triples whose second has the
-    lower bound -1 (``surfaces``, and ``ray_range`` the gaps' bound).
+    ``"scene"`` with that many rays beyond the 9 (``rays``, and ``ray_range`` its bound)
+    or ``"surfaces"`` with that many triples (``surfaces``, and ``ray_range`` the gaps'
+    bound), as :func:`vine_mujoco.envs.nav.observation_kind` tells them apart.
 
     Raises:
         ValueError: As :func:`load_agent`.
@@ -183,14 +184,12 @@ def agent_env_options(path: str | Path) -> dict[str, Any]:
         "action_space": "continuous"
         if isinstance(data["action_space"], spaces.Box)
         else "discrete",
-        "observation": "goal" if isinstance(obs, spaces.Dict) else "paper",
+        "observation": observation_kind(obs),
     }
-    if isinstance(obs, spaces.Box) and obs.shape[0] > 10 and obs.low[10] < 0.0:
-        out.update(
-            observation="surfaces", surfaces=(obs.shape[0] - 9) // 3, ray_range=float(obs.high[9])
-        )
-    elif isinstance(obs, spaces.Box) and obs.shape[0] > 9:
-        out.update(observation="scene", rays=obs.shape[0] - 9, ray_range=float(obs.high[-1]))
+    if out["observation"] == "surfaces":
+        out.update(surfaces=(obs.shape[0] - 9) // 3, ray_range=float(obs.high[9]))
+    elif out["observation"] == "scene":
+        out.update(rays=obs.shape[0] - 9, ray_range=float(obs.high[-1]))
     return out
 
 

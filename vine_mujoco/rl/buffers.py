@@ -6,6 +6,8 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 
+from vine_mujoco.envs.nav import observation_kind
+
 
 class MirroredReplayBuffer(ReplayBuffer):
     """Replay buffer that also stores every transition mirrored in the x axis.
@@ -21,7 +23,7 @@ class MirroredReplayBuffer(ReplayBuffer):
     (after the 9) are mirrored by reversing their order: ray ``j`` leaves the tip at
     ``heading - pi + 2 pi (j + 1/2) / n``, the mirror of ray ``n - 1 - j``. The nearest
     surfaces of ``observation="surfaces"`` (triples ``gap, cos b, sin b``, told from
-    rays by their bounds: a bearing's lower bound is -1) keep their order and change
+    rays by :func:`~vine_mujoco.envs.nav.observation_kind`) keep their order and change
     the sign of ``sin b``.
     ``buffer_size`` counts both copies.
     """
@@ -47,8 +49,7 @@ class MirroredReplayBuffer(ReplayBuffer):
     @property
     def _surfaces(self) -> bool:
         """Whether the entries after the 9 are nearest surfaces (not range readings)."""
-        low = getattr(self.observation_space, "low", None)
-        return low is not None and low.shape[0] > 10 and bool(low[10] < 0.0)
+        return observation_kind(self.observation_space) == "surfaces"
 
     def add(self, obs, next_obs, action, reward, done, infos) -> None:  # noqa: D102
         super().add(obs, next_obs, action, reward, done, infos)

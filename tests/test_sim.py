@@ -226,6 +226,64 @@ def test_compiled_collision_points_are_mujocos_segment_ends_and_midpoints(contac
         np.testing.assert_allclose(out[n:], 0.5 * (starts + ends), atol=1e-12)
 
 
+def test_the_near_test_by_blocks_decides_as_checking_every_end_against_every_zone():
+    """check_substep skips blocks of ends far from a zone; it must decide as the full rule.
+
+    The rule: a substep needs checking (not NOT_NEAR) iff some end starting clear of a
+    zone lies closer to it than its motion bound ``sum_j dq_j (s_end_i - s_j) + pen``.
+    Random substeps of a vine among eight circles and walls, small and large, some
+    near and some far.
+    """
+    from vine_mujoco.config.growth import as_axes, axis_distance
+    from vine_mujoco.config.physical import safe_zones
+    from vine_mujoco.config.scene import as_scene
+    from vine_mujoco.physics.sweep import NOT_NEAR, chain_points, check_substep
+
+    scene = as_scene("clutter").obstacles
+    sim = VineSim(obstacles=scene, length=3.6, kappa=0.3)
+    st, ch = sim._stage, sim._chain_now
+    n, q0 = ch.n, st.q0
+    axes, reach = safe_zones(scene, sim.vine.robot_radius)
+    rng = np.random.default_rng(3)
+    decided = {True: 0, False: 0}
+    for trial in range(400):
+        q_start = sim.data.qpos.copy()
+        q_start[q0 : q0 + n] = rng.normal(0.0, 0.06, n) + 0.3 * ch.edges
+        qpos = q_start.copy()
+        qpos[q0 : q0 + n] += rng.normal(0.0, 10.0 ** rng.uniform(-5, -2), n)
+        p0 = np.empty((n, 2))
+        chain_points(q_start, q0, ch.edges, False, p0)
+        start = axis_distance(p0, as_axes(axes)) - reach
+        dq = np.abs(qpos[q0 : q0 + n] - q_start[q0 : q0 + n])
+        bound = np.array(
+            [np.sum(dq[: i + 1] * (ch.s_end[i] - ch.s_joint[: i + 1])) for i in range(n)]
+        )
+        expect = bool(np.any((start > 0.0) & (start < bound[:, None] + 5e-4)))
+        w0, w1 = np.empty((2 * n, 2)), np.empty((2 * n, 2))
+        valid = np.zeros(3, dtype=np.int64)
+        status = check_substep(
+            q_start,
+            qpos.copy(),
+            sim.data.qvel.copy(),
+            q0,
+            ch.edges,
+            ch.s_joint,
+            ch.s_end,
+            axes,
+            reach,
+            5e-4,
+            False,
+            0.0,
+            3,
+            w0,
+            w1,
+            valid,
+        )
+        assert (status != NOT_NEAR) == expect, trial
+        decided[expect] += 1
+    assert min(decided.values()) > 50  # both outcomes were tried
+
+
 def test_libmujoco_direct_calls_are_available_and_the_ncon_view_follows_ncon():
     """The compiled settle is what runs here: its entry points and ncon field were found."""
     from vine_mujoco.physics.libmujoco import direct

@@ -64,6 +64,18 @@ def _point_axis(px: float, py: float, axes: NDArray, k: int) -> float:
     return point_segment(px, py, axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3])
 
 
+_BLOCK = 8
+"""Segment ends per block of :func:`check_substep`'s near test."""
+
+
+@njit(cache=True)
+def _start_rows(p: NDArray, axes: NDArray, reach: NDArray, col: int, start: NDArray) -> None:
+    """``start[k, col + i]``: clearance of the point ``p[i]`` from the safe zone ``k``."""
+    for k in range(reach.size):
+        for i in range(p.shape[0]):
+            start[k, col + i] = _point_axis(p[i, 0], p[i, 1], axes, k) - reach[k]
+
+
 @njit(cache=True)
 def _depths(
     p0: NDArray,
@@ -238,30 +250,47 @@ def check_substep(
         chain_points(q_start, q0, edges, chords, p0)
     valid[0] = 0
     start = np.empty((n_obs, n_pts))
-    for k in range(n_obs):
-        for i in range(n_pts):
-            start[k, i] = _point_axis(p0[i, 0], p0[i, 1], axes, k) - reach[k]
     selfc = self_reach > 0.0
     pair0 = np.empty((n, n) if selfc else (0, 0))
     if selfc:
         for i in range(n):
             for j in range(i + self_skip, n):
                 pair0[i, j] = math.hypot(p0[i, 0] - p0[j, 0], p0[i, 1] - p0[j, 1]) - self_reach
-    if not chords:
+    if chords:
+        _start_rows(p0, axes, reach, 0, start)
+    else:
         near = False
         c1 = 0.0  # sum_{j <= i} dq_j
         c2 = 0.0  # sum_{j <= i} dq_j s_j
-        bounds = np.empty(n if selfc else 0)  # each end's motion bound, for the pairs
+        bounds = np.empty(n)  # each end's motion bound
         for i in range(n):
             dq = abs(qpos[q0 + i] - q_start[q0 + i])
             c1 += dq
             c2 += dq * s_joint[i]
-            bound = s_end[i] * c1 - c2 + max_penetration
-            if selfc:
-                bounds[i] = bound
+            bounds[i] = s_end[i] * c1 - c2 + max_penetration
+        # The near test by blocks of ends: a block whose bounding box lies farther from a
+        # zone than its ends can move cannot bring one of them near it, and its distances
+        # are left until they are needed (the same numbers, computed only then).
+        n_blocks = (n + _BLOCK - 1) // _BLOCK
+        todo = np.zeros((n_obs, n_blocks), dtype=np.bool_)
+        for b in range(n_blocks):
+            lo, hi = b * _BLOCK, min(n, (b + 1) * _BLOCK)
+            x0, x1, y0, y1 = p0[lo, 0], p0[lo, 0], p0[lo, 1], p0[lo, 1]
+            most = 0.0
+            for i in range(lo, hi):
+                x0, x1 = min(x0, p0[i, 0]), max(x1, p0[i, 0])
+                y0, y1 = min(y0, p0[i, 1]), max(y1, p0[i, 1])
+                most = max(most, bounds[i])
             for k in range(n_obs):
-                if 0.0 < start[k, i] < bound:
-                    near = True
+                gx = max(0.0, min(axes[k, 0], axes[k, 2]) - x1, x0 - max(axes[k, 0], axes[k, 2]))
+                gy = max(0.0, min(axes[k, 1], axes[k, 3]) - y1, y0 - max(axes[k, 1], axes[k, 3]))
+                if math.hypot(gx, gy) - reach[k] > most + 1e-9:
+                    todo[k, b] = True
+                    continue
+                for i in range(lo, hi):
+                    start[k, i] = _point_axis(p0[i, 0], p0[i, 1], axes, k) - reach[k]
+                    if 0.0 < start[k, i] < bounds[i]:
+                        near = True
         if selfc and not near:  # two ends approach by at most the sum of their bounds
             for i in range(n):
                 for j in range(i + self_skip, n):
@@ -269,6 +298,13 @@ def check_substep(
                         near = True
         if not near:
             return NOT_NEAR
+        for k in range(n_obs):
+            for b in range(n_blocks):
+                if todo[k, b]:
+                    block = p0[b * _BLOCK : min(n, (b + 1) * _BLOCK)]
+                    _start_rows(
+                        block, axes[k : k + 1], reach[k : k + 1], b * _BLOCK, start[k : k + 1]
+                    )
     p1 = w1[:n_pts]
     new = np.empty(n_pts)
     end = np.empty(n_pts)

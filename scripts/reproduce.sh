@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduce the README's results: train the shipped agents and the paper's baselines,
 # evaluate every policy beside the planner (MuJoCo backend), draw the figures.
-# About 2.5 hours on a 2-core machine; run from the repository root after `make install`.
+# About 3.5 hours on a 2-core machine; run from the repository root after `make install`.
 # `scripts/reproduce.sh --eval-only` skips the training (evaluates the shipped agents and
 # the runs already in runs/). Training refuses run folders that already hold a run;
 # `scripts/reproduce.sh --overwrite` replaces them.
@@ -19,7 +19,13 @@ $V train --preset varying-goal --out runs/varying-goal --no-progress $OVERWRITE
 # the obstacle preset starts from the varying-goal agent (init_model)
 mkdir -p models/agents && cp runs/varying-goal/best_model.zip models/agents/varying-goal.zip
 $V train --preset obstacle --out runs/obstacle --no-progress $OVERWRITE
-# the generalist of random cluttered scenes starts from the varying-goal agent too
+# the generalist of random cluttered scenes: three stages, each starting from the last
+# one's best model (init_model: models/agents/stages/), the first from the varying-goal agent
+mkdir -p models/agents/stages
+$V train --preset clutter-1 --out runs/clutter-1 --no-progress $OVERWRITE
+cp runs/clutter-1/best_model.zip models/agents/stages/clutter-1.zip
+$V train --preset clutter-2 --out runs/clutter-2 --no-progress $OVERWRITE
+cp runs/clutter-2/best_model.zip models/agents/stages/clutter-2.zip
 $V train --preset clutter --out runs/clutter --no-progress $OVERWRITE
 $V train --preset paper-fixed-goal --out runs/paper-fixed-goal --no-progress $OVERWRITE
 $V train --preset paper-varying-goal --out runs/paper-varying-goal --no-progress $OVERWRITE

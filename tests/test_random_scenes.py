@@ -230,11 +230,11 @@ def test_the_surfaces_observation_reads_the_nearest_surfaces_on_both_backends():
 
 
 # The shipped generalist's deterministic episodes in the shipped clutter scene (recorded
-# when it shipped, vine_mujoco 0.7): any change to the physics, the scene observation or
-# the agent that alters them fails here and must say why.
+# when it shipped, vine_mujoco 0.8, the three-stage agent): any change to the physics, the
+# scene observation or the agent that alters them fails here and must say why.
 CLUTTER_AGENT_EPISODES = {
-    (3.0, 1.5): [1] * 11 + [3, 3, 1, 1, 1, 3, 3, 3, 1, 3, 5, 5, 3],
-    (2.5, -2.0): [5] * 5 + [4, 5, 5, 5, 4] + [5] * 13 + [1, 1, 0, 5],
+    (3.0, 1.5): [1] * 10 + [5, 1, 1, 1, 1, 1, 4, 5, 5, 3, 1, 1, 1, 3, 3, 4],
+    (2.5, -2.0): [5] * 4 + [4, 4] + [5] * 6 + [4] + [5] * 12 + [3, 0, 1, 0, 0],
 }
 
 

@@ -258,8 +258,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="train an agent (DQN, SAC, TD3, DDPG, TQC) from a preset",
         description="Trains an SB3 agent on VineNav from a YAML preset (paper-fixed-goal, "
         "paper-varying-goal, paper-obstacle: the paper's DQN settings; fixed-goal, "
-        "varying-goal, obstacle: our DQN; clutter: our DQN on random cluttered scenes with "
-        "the scene observation, clutter-surfaces the same with the nearest surfaces; sac-, "
+        "varying-goal, obstacle: our DQN; clutter-1, clutter-2, clutter: the three stages of "
+        "our DQN on random cluttered scenes with the scene observation, each from the last "
+        "one's model, clutter-surfaces clutter-1 with the nearest surfaces; sac-, "
         "td3-, ddpg-, tqc-varying-goal: the continuous algorithms on the continuous actions; "
         "algorithm.her_goals adds hindsight relabelling). Writes monitor.csv, progress.csv, "
         "TensorBoard events, eval.csv, best_model.zip, final_model.zip, checkpoints/ and "

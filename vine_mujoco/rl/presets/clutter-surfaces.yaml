@@ -1,6 +1,6 @@
-description: 'The clutter preset with the other scene observation, for the measured choice between
+description: 'The clutter-1 preset with the other scene observation, for the measured choice between
   them: the paper''s 9-D state and the 4 obstacle surfaces nearest the tip (gap and bearing each, up to 2
-  m) instead of 16 range readings; everything else as in clutter.'
+  m) instead of 16 range readings; everything else as in clutter-1.'
 scenario: varying-goal
 scene: random
 random_scene: {circles: [1, 4], walls: [0, 2], passage: 0.2, every: 1}

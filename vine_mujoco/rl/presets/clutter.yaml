@@ -1,32 +1,30 @@
-description: 'Ours, varying goal in random cluttered scenes (1-4 circles and 0-2 walls, a new scene every
-  episode, passages at least 0.2 m wide), fine-tuned from the shipped varying-goal agent (init_model; the
-  inputs of the range readings start at zero weight, so it starts acting as that agent): the scene
-  observation (the paper''s 9-D state and 16 range readings from the tip, up to 2 m), gamma 0.99, rewards
-  x 0.01, a 256x256 MLP on the scaled observation plus arc features (Eq. 1-2), learning rate 3e-4
-  decaying linearly to 1e-5, epsilon 0.3 -> 0.05 over the first 10% of steps, 200-step episodes. Trained on reachable goals only, 15% of episodes near the base,
-  every transition also stored mirrored in the x axis (the scenes are drawn symmetrically), the best of
-  periodic evaluations on 100 episodes of their own scenes kept. Trained on the MuJoCo backend.'
+description: 'Ours, the shipped generalist of random cluttered scenes (models/agents/clutter.zip), stage
+  3 of 3: clutter-2 continued (init_model, its shipped best model) at a learning rate of 5e-5 decaying
+  linearly to 1e-5 with epsilon 0.05, seed 3, 400,000 steps; clutter-2 otherwise (potential-based shaping,
+  the scene observation: the paper''s 9-D state and 16 range readings from the tip, a new random scene of
+  1-4 circles and 0-2 walls every episode, reachable goals only, mirrored transitions, the MuJoCo backend).
+  The stages: clutter-1 (from varying-goal.zip), clutter-2, clutter.'
 scenario: varying-goal
 scene: random
 random_scene: {circles: [1, 4], walls: [0, 2], passage: 0.2, every: 1}
-seed: 0
-timesteps: 600000
+seed: 3
+timesteps: 400000
 n_envs: 1
 max_episode_steps: 200
-env: {backend: mujoco, observation: scene, goal_change_prob: 0.0, reachable_goals_only: true, goal_weight: 0.01, distance_weight: 0.01}
+env: {backend: mujoco, observation: scene, goal_change_prob: 0.0, reachable_goals_only: true, goal_weight: 0.01, distance_weight: 1.0, distance_reward: potential, potential_discount: 0.99}
 curriculum: {near_base_goals: 0.15}
 algorithm:
   name: DQN
   features: arc
   net_arch: [256, 256]
   kwargs:
-    learning_rate: {initial: 0.0003, final: 1.0e-05}
+    learning_rate: {initial: 5.0e-05, final: 1.0e-05}
     buffer_size: 200000
     batch_size: 128
     gamma: 0.99
     train_freq: 4
     target_update_interval: 2000
   mirror_transitions: true
-  init_model: models/agents/varying-goal.zip
-exploration: {initial: 0.3, fraction: 0.1, final: 0.05, learning_starts_episodes: 20}
-eval: {episodes: 100, max_steps: 200, reachable_goals: true, frequency: 25000}
+  init_model: models/agents/stages/clutter-2.zip
+exploration: {initial: 0.05, fraction: 0.1, final: 0.05, learning_starts_episodes: 20}
+eval: {episodes: 150, max_steps: 200, reachable_goals: true, frequency: 25000}

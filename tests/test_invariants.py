@@ -203,3 +203,18 @@ def test_both_backends_refuse_a_start_through_an_obstacle_and_bad_lengths(sim_cl
             vine.step(ds=ds)
     with pytest.raises(ValueError, match="dkappa"):
         vine.step(ds=0.1, dkappa=float("inf"))
+
+
+def test_the_deepest_point_by_blocks_equals_every_point_against_every_zone():
+    """deepest() skips blocks of points far from a zone; the maximum must be the same."""
+    from vine_mujoco.config.growth import as_axes, axis_distance, deepest
+
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        n, k = int(rng.integers(1, 70)), int(rng.integers(1, 10))
+        points = np.cumsum(rng.normal(0.0, 0.08, (n, 2)), axis=0) + rng.uniform(-1, 1, 2)
+        ends = rng.uniform(-3.0, 3.0, (k, 2))
+        axes = np.hstack([ends, ends + rng.normal(0.0, 0.5, (k, 2)) * (rng.random((k, 1)) < 0.4)])
+        reach = rng.uniform(0.1, 0.8, k)
+        brute = float(np.max(reach[None, :] - axis_distance(points, as_axes(axes))))
+        assert deepest(points, axes, reach) == brute

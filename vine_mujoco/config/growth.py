@@ -686,10 +686,39 @@ def nearest_foot(x: float, y: float, axes: NDArray, reach: NDArray) -> tuple[flo
 
 @njit(cache=True)
 def _deepest(points: NDArray, axes: NDArray, reach: NDArray) -> float:
-    """:func:`deepest` (compiled)."""
+    """:func:`deepest` (compiled).
+
+    By blocks of 8 points: a zone farther from a block's bounding box than its depth
+    could exceed the deepest found so far is skipped there (the same maximum), the pair
+    of block and zone with the least such bound first.
+    """
+    n, m = points.shape[0], axes.shape[0]
+    if n == 0 or m == 0:
+        return -math.inf
+    nb = (n + 7) // 8
+    bound = np.empty((nb, m))  # the most any point of block b can lie inside zone k
+    best, bb, bk = -math.inf, 0, 0
+    for b in range(nb):
+        lo, hi = 8 * b, min(n, 8 * b + 8)
+        x0, x1, y0, y1 = points[lo, 0], points[lo, 0], points[lo, 1], points[lo, 1]
+        for i in range(lo, hi):
+            x0, x1 = min(x0, points[i, 0]), max(x1, points[i, 0])
+            y0, y1 = min(y0, points[i, 1]), max(y1, points[i, 1])
+        for k in range(m):
+            gx = max(0.0, min(axes[k, 0], axes[k, 2]) - x1, x0 - max(axes[k, 0], axes[k, 2]))
+            gy = max(0.0, min(axes[k, 1], axes[k, 3]) - y1, y0 - max(axes[k, 1], axes[k, 3]))
+            bound[b, k] = reach[k] - math.hypot(gx, gy)
+            if bound[b, k] > best:
+                best, bb, bk = bound[b, k], b, k
     worst = -math.inf
-    for k in range(axes.shape[0]):
-        for i in range(points.shape[0]):
+    for j in range(nb * m + 1):
+        if j == 0:
+            b, k = bb, bk
+        else:
+            b, k = (j - 1) // m, (j - 1) % m
+            if (b == bb and k == bk) or bound[b, k] < worst - 1e-12:
+                continue
+        for i in range(8 * b, min(n, 8 * b + 8)):
             d = point_segment(
                 points[i, 0], points[i, 1], axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]
             )

@@ -107,6 +107,11 @@ class Direct:
     message: ctypes._CFuncPtr
     """``const char* vine_guard_message(void)``: this thread's last MuJoCo error."""
 
+    @property
+    def guard_address(self) -> int:
+        """Address of :attr:`guard`, as the compiled loop calls it."""
+        return int(ctypes.cast(self.guard, ctypes.c_void_p).value)
+
     def ncon_view(self, data: mujoco.MjData) -> NDArray[np.int32]:
         """A one-element int32 array aliasing ``data.ncon`` (valid while ``data`` lives)."""
         field = (ctypes.c_int32 * 1).from_address(data._address + self.ncon_offset)

@@ -52,7 +52,7 @@ once per process). A MuJoCo error raises ``mujoco.FatalError`` on both paths.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -88,10 +88,9 @@ from vine_mujoco.config.physical import (
 from vine_mujoco.physics.libmujoco import warn_python_loop
 from vine_mujoco.physics.mjcf import export_model
 from vine_mujoco.physics.stage import Chain, Stage, chain_constants, compile_stage
-from vine_mujoco.physics.sweep import SETTLED, STUCK, after_substep, settle_substeps
+from vine_mujoco.physics.sweep import SETTLED, STUCK, after_substep, settle_substeps, write_chain
 
 _CHAIN_CACHE_SIZE = 1024
-_ORIGIN = np.zeros(2)
 
 
 @njit(cache=True)
@@ -126,58 +125,6 @@ def _growth_points(
         y += edges[i] * math.sin(heading)
         out[i + 1, 0], out[i + 1, 1] = x, y
     return out
-
-
-def _writer(array: NDArray, index: object) -> Callable[[object], None]:
-    """A function writing into ``array[index]``: into a view where ``index`` allows one."""
-    view = array[index]
-    if isinstance(view, np.ndarray) and np.shares_memory(view, array):
-
-        def write(value: object) -> None:
-            view[...] = value
-
-        return write
-
-    def write_items(value: object) -> None:
-        array[index] = value
-
-    return write_items
-
-
-_ChainValue = Callable[[Chain, float], object]
-"""What :meth:`VineSim._apply` writes, from the chain and the target curvature."""
-
-
-def _chain_writes(st: Stage) -> tuple[tuple[Callable[[object], None], _ChainValue], ...]:
-    """The writes of :meth:`VineSim._apply` into ``st``'s model: (write, value) pairs.
-
-    Views of the model's arrays where the ids are slices (they stay valid while the
-    model lives), so a write costs no attribute lookup and no index array.
-    """
-    m = st.model
-    out: list[tuple[Callable[[object], None], _ChainValue]] = [
-        (_writer(m.body_pos, (st.body_w, 0)), lambda c, k: c.params.offsets),
-        (_writer(m.body_pos, (st.tip_body, slice(0, 1))), lambda c, k: c.params.tip_offset),
-        (_writer(m.geom_size, (st.geom, 1)), lambda c, k: c.half),
-        (_writer(m.geom_pos, (st.geom, 0)), lambda c, k: c.half),
-    ]
-    if st.sphere is not None:
-        out.append((_writer(m.geom_pos, (st.sphere, 0)), lambda c, k: c.params.edges))
-    out += [
-        (_writer(m.geom_contype, st.collider), lambda c, k: c.contype),
-        (_writer(m.geom_conaffinity, st.collider), lambda c, k: c.conaffinity),
-        (_writer(m.jnt_stiffness, st.jnt), lambda c, k: c.params.joint_stiffness),
-        (_writer(m.dof_armature, st.dadr), lambda c, k: c.joint_armature),
-        (_writer(m.qpos_spring, st.qadr_w), lambda c, k: k * c.params.weights),
-    ]
-    if st.n_pool > 1:
-        out += [
-            (_writer(m.tendon_stiffness, st.tendon), lambda c, k: c.params.tendon_stiffness),
-            (_writer(m.tendon_armature, st.tendon), lambda c, k: c.tendon_armature),
-            (_writer(m.wrap_prm, st.wrap_a), lambda c, k: c.params.tendon_coef[:, 0]),
-            (_writer(m.wrap_prm, st.wrap_b), lambda c, k: c.params.tendon_coef[:, 1]),
-        ]
-    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -266,8 +213,7 @@ class VineSim(SafeZones):
         self._chains = {}
         self._stage = self._use_stage(self._stage_for(1))
         self._chain_now = None
-        self._check_args: tuple | None = None
-        self._writes: dict[int, tuple] = {}
+        self._settle_args: tuple | None = None
         self._length = 0.0
         self._kappa = 0.0
         self._contacts_current = False
@@ -317,12 +263,7 @@ class VineSim(SafeZones):
 
         The rest angles follow the current target curvature (``kappa_t w_i``).
         """
-        st = self._stage
-        writes = self._writes.get(st.n_pool)
-        if writes is None:
-            writes = self._writes[st.n_pool] = _chain_writes(st)
-        for write, value in writes:
-            write(value(chain, self._kappa))
+        write_chain(chain.writes, self._stage.spring, chain.params.weights, self._kappa)
         self._chain_now = chain
 
     # --- state -----------------------------------------------------------------------
@@ -419,7 +360,7 @@ class VineSim(SafeZones):
                 f"{self.vine.segment_length:g} m turns by at most pi), got {kappa!r}"
             )
         self._kappa = kappa
-        self._stage.model.qpos_spring[self._stage.qadr_w] = kappa * self._chain_now.params.weights
+        self._stage.spring[:] = kappa * self._chain_now.params.weights
 
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest until the vine reaches its quasi-static equilibrium.
@@ -440,17 +381,16 @@ class VineSim(SafeZones):
             mujoco.FatalError: MuJoCo failed in a step (e.g. out of stack memory), on
                 the compiled loop as on the Python one.
         """
-        m, d = self.model, self.data
-        qpos, qvel = d.qpos, d.qvel
-        cfg = self.sim_config
-        tol = cfg.tolerance / m.opt.timestep
-        log = self.substep_log
         st, ch = self._stage, self._chain_now
-        check = self._check_args
-        if check is None or check[0] is not st or check[1] is not ch:
+        log = self.substep_log
+        cached = self._settle_args
+        if cached is None or cached[0] is not st or cached[1] is not ch:
             # what vine_mujoco.physics.sweep.check_substep needs besides the state (both
-            # paths), kept while the stage and the length stay
-            args = (
+            # paths), and the compiled loop's arguments, kept while the stage and the
+            # length stay
+            cfg = self.sim_config
+            tol = cfg.tolerance / st.model.opt.timestep
+            check = (
                 st.q0,
                 ch.edges,
                 ch.s_joint,
@@ -463,16 +403,20 @@ class VineSim(SafeZones):
                 SELF_SKIP,
                 *st.work,
             )
-            check = self._check_args = (st, ch, args)
-        check = check[2]
-        if st.direct is not None and log is None:
-            k, converged, failed = settle_substeps(
-                *st.direct, qpos, qvel, tol, cfg.max_substeps, *check
-            )
+            loop = None
+            if st.direct is not None:
+                loop = (*st.direct, st.qpos, st.qvel, tol, cfg.max_substeps, *check)
+            cached = self._settle_args = (st, ch, check, loop, tol)
+        if cached[3] is not None and log is None:
+            k, converged, failed = settle_substeps(*cached[3])
             self._contacts_current = converged
             if failed:
                 raise st.settle_loop.direct.error()
             return SettleInfo(k, converged)
+        check, tol = cached[2], cached[4]
+        m, d = st.model, st.data
+        qpos, qvel = st.qpos, st.qvel
+        cfg = self.sim_config
         # The same loop in Python (a bench logging substeps, or no trusted direct calls).
         if log is None:
             warn_python_loop(st.settle_loop.reason)
@@ -547,16 +491,16 @@ class VineSim(SafeZones):
         """
         ds = check_nonnegative("ds", ds)
         st, n = self._stage, self._chain_now.n
-        start = self.data.xpos[st.body[n - 1], :2] if n > 1 else _ORIGIN
-        tip = self.data.site_xpos[st.tip_site, :2]
+        x0, y0 = st.ends[n - 1].tolist() if n > 1 else (0.0, 0.0)
+        x1, y1 = st.tip_xy.tolist()
         seg = self.vine.segment_length
         new_length = min(self._length + ds, self.vine.max_length)
         return _growth_points(
-            float(start[0]),
-            float(start[1]),
-            float(tip[0]),
-            float(tip[1]),
-            self.tip_heading(),
+            x0,
+            y0,
+            x1,
+            y1,
+            float(st.joints[:n].sum()),  # the tip heading
             self._kappa,
             new_length,
             seg,
@@ -597,8 +541,7 @@ class VineSim(SafeZones):
 
     def joint_angles(self) -> NDArray[np.float64]:
         """Angles q_i of the active joints (rad), base first."""
-        st = self._stage
-        return st.data.qpos[st.q0 : st.q0 + self._chain_now.n].copy()
+        return self._stage.joints[: self._chain_now.n].copy()
 
     def curvatures(self) -> NDArray[np.float64]:
         """Discrete curvature ``q_i / w_i`` at each active joint (1/m), base first."""
@@ -608,20 +551,18 @@ class VineSim(SafeZones):
     def points(self) -> NDArray[np.float64]:
         """Backbone points: each active segment's start, then the tip; shape (n + 1, 2)."""
         st, n = self._stage, self._chain_now.n
-        d = st.data
         pts = np.empty((n + 1, 2))
-        pts[:n] = d.xpos[st.body_w][:n, :2]  # a view where the ids are a slice
-        pts[n] = d.site_xpos[st.tip_site, :2]
+        pts[:n] = st.ends[:n]
+        pts[n] = st.tip_xy
         return pts
 
     def tip(self) -> NDArray[np.float64]:
         """Tip position (x, y) in metres."""
-        st = self._stage
-        return st.data.site_xpos[st.tip_site, :2].copy()
+        return self._stage.tip_xy.copy()
 
     def tip_heading(self) -> float:
         """Heading of the tip segment (rad from +x toward +y)."""
-        return float(np.sum(self.joint_angles()))
+        return float(self._stage.joints[: self._chain_now.n].sum())
 
     def push_heading(self) -> float:
         """Heading the growing tip pushes along (``GrowthModel.push_heading``, rad).
@@ -631,10 +572,13 @@ class VineSim(SafeZones):
         tangent by half the arc's turn). On the free arc it is ``kappa_t s``, the
         analytic model's tip heading, so both backends judge a stall alike.
         """
-        q = self.joint_angles()
-        p = self._chain_now.params
-        n = q.size
-        return float(np.sum(q) + 0.5 * q[n - 1] * p.edges[n - 1] / p.weights[n - 1])
+        ch = self._chain_now
+        n = ch.n
+        q = self._stage.joints[:n]
+        p = ch.params
+        return float(q.sum()) + 0.5 * float(q[n - 1]) * float(p.edges[n - 1]) / float(
+            p.weights[n - 1]
+        )
 
     def contacts(self) -> list[dict]:
         """Active contacts, with the analytic model's keys (``contact_record``).

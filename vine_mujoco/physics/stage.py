@@ -100,6 +100,22 @@ class Stage:
     """Safe radii ``r_o + r_r`` (m)."""
     work: tuple[NDArray, NDArray, NDArray, NDArray]
     """Workspace of :func:`vine_mujoco.physics.sweep.after_substep` (points, flags, q)."""
+    targets: tuple[NDArray, ...]
+    """Views of the model's arrays that growth writes, in the order of :func:`chain_values`
+    (:attr:`Chain.writes`)."""
+    spring: NDArray[np.float64]
+    """View of the joints' rest angles (``qpos_spring``), which follow kappa_t."""
+    qpos: NDArray[np.float64]
+    """``data.qpos`` (a view; kept: each attribute access of the bindings makes a new
+    array object, about 0.5 us)."""
+    qvel: NDArray[np.float64]
+    """``data.qvel`` (a view)."""
+    joints: NDArray[np.float64]
+    """View of the vine joints' angles in ``qpos``, all the pool's, base first."""
+    ends: NDArray[np.float64]
+    """View of the ``segment_i`` bodies' origins in ``xpos`` (x, y): the segments' starts."""
+    tip_xy: NDArray[np.float64]
+    """View of the tip site's position in ``site_xpos`` (x, y)."""
     settle_loop: DirectStatus
     """Which settle loop runs, and why (:mod:`vine_mujoco.physics.libmujoco`)."""
     direct: tuple | None
@@ -153,31 +169,56 @@ def compile_stage(
     tendons = np.array([m.tendon(f"bend_{i}").id for i in range(n_pool - 1)], dtype=int)
     adr = m.tendon_adr[tendons] if tendons.size else np.zeros(0, dtype=int)
     axes, reach = safe_zones(obstacles, vine.robot_radius)
+    ids = {
+        "body_w": as_slice(body),
+        "geom": as_slice(geom),
+        "sphere": None if sphere is None else as_slice(sphere),
+        "collider": as_slice(collider),
+        "jnt": as_slice(jnt),
+        "qadr_w": as_slice(qadr),
+        "dadr": as_slice(m.jnt_dofadr[jnt]),
+        "tendon": as_slice(tendons),
+        # each bend_i wraps joint_i then joint_{i+1} (see mjcf.build_spec)
+        "wrap_a": as_slice(adr),
+        "wrap_b": as_slice(adr + 1),
+    }
+    tip_body = m.body("tip").id
+    targets = [
+        _view(m.body_pos, (ids["body_w"], 0)),
+        _view(m.body_pos, (tip_body, slice(0, 1))),
+        _view(m.geom_size, (ids["geom"], 1)),
+        _view(m.geom_pos, (ids["geom"], 0)),
+    ]
+    if sphere is not None:
+        targets.append(_view(m.geom_pos, (ids["sphere"], 0)))
+    targets += [
+        _view(m.geom_contype, ids["collider"]),
+        _view(m.geom_conaffinity, ids["collider"]),
+        _view(m.jnt_stiffness, ids["jnt"]),
+        _view(m.dof_armature, ids["dadr"]),
+    ]
+    if n_pool > 1:
+        targets += [
+            _view(m.tendon_stiffness, ids["tendon"]),
+            _view(m.tendon_armature, ids["tendon"]),
+            _view(m.wrap_prm, ids["wrap_a"]),
+            _view(m.wrap_prm, ids["wrap_b"]),
+        ]
     loop = direct_status()
     lib = loop.direct
     direct = None
     if lib is not None:
-        direct = (lib.guard, lib.mj_step, lib.mj_kinematics, m._address, data._address)
+        direct = (lib.guard_address, lib.mj_step, lib.mj_kinematics, m._address, data._address)
         direct += (lib.ncon_view(data),)
     return Stage(
         model=m,
         data=data,
         n_pool=n_pool,
         body=body,
-        body_w=as_slice(body),
-        geom=as_slice(geom),
-        sphere=None if sphere is None else as_slice(sphere),
-        collider=as_slice(collider),
-        jnt=as_slice(jnt),
         qadr=qadr,
-        qadr_w=as_slice(qadr),
         q0=int(qadr[0]),
-        dadr=as_slice(m.jnt_dofadr[jnt]),
-        tendon=as_slice(tendons),
-        # each bend_i wraps joint_i then joint_{i+1} (see mjcf.build_spec)
-        wrap_a=as_slice(adr),
-        wrap_b=as_slice(adr + 1),
-        tip_body=m.body("tip").id,
+        **ids,
+        tip_body=tip_body,
         tip_site=m.site("tip").id,
         seg_of_geom={int(g): i for i, g in enumerate(collider)},
         obstacle_of_geom={m.geom(obstacle_name(o, k)).id: k for k, o in enumerate(obstacles)},
@@ -192,9 +233,27 @@ def compile_stage(
             np.zeros(3, np.int64),
             np.zeros(m.nq),
         ),
+        targets=tuple(targets),
+        spring=_view(m.qpos_spring, ids["qadr_w"]),
+        qpos=data.qpos,
+        qvel=data.qvel,
+        joints=_view(data.qpos, ids["qadr_w"]),
+        ends=_view(data.xpos, (ids["body_w"], slice(0, 2))),
+        tip_xy=_view(data.site_xpos, (m.site("tip").id, slice(0, 2))),
         settle_loop=loop,
         direct=direct,
     )
+
+
+def _view(array: NDArray, index: object) -> NDArray:
+    """``array[index]`` as a view, which a write through it changes in the model.
+
+    The chain is built in order, so every element's ids are evenly spaced (slices).
+    """
+    view = array[index]
+    if not (isinstance(view, np.ndarray) and np.shares_memory(view, array)):
+        raise RuntimeError("vine chain element ids are not evenly spaced in the compiled model")
+    return view
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,6 +280,9 @@ class Chain:
     """Arc position of each active joint (m)."""
     s_end: NDArray[np.float64]
     """Arc position of each active segment end (m)."""
+    writes: tuple[tuple[NDArray, NDArray], ...]
+    """(view of the stage's model, values) pairs growth writes
+    (:func:`vine_mujoco.physics.sweep.write_chain`), all but the rest angles."""
 
 
 def chain_constants(stage: Stage, length: float, vine: VineConfig, sim: SimConfig) -> Chain:
@@ -228,15 +290,33 @@ def chain_constants(stage: Stage, length: float, vine: VineConfig, sim: SimConfi
     p = chain_parameters(length, 0.0, vine, stage.n_pool)
     n = int(np.count_nonzero(p.active))
     joint_armature, tendon_armature = settling_armature(p, sim)
+    half = 0.5 * p.edges
+    contype = np.where(p.active, stage.contype, 0)
+    conaffinity = np.where(p.active, stage.conaffinity, 0)
+    values = [p.offsets, np.array([p.tip_offset]), half, half]  # Stage.targets' order
+    if stage.sphere is not None:
+        values.append(p.edges)
+    values += [contype, conaffinity, p.joint_stiffness, joint_armature]
+    if stage.n_pool > 1:
+        values += [
+            p.tendon_stiffness,
+            tendon_armature,
+            np.ascontiguousarray(p.tendon_coef[:, 0]),
+            np.ascontiguousarray(p.tendon_coef[:, 1]),
+        ]
+    for target, value in zip(stage.targets, values, strict=True):
+        if np.shape(value) != target.shape:
+            raise RuntimeError("vine chain constants do not fit the stage's model")
     return Chain(
         params=p,
         n=n,
-        half=0.5 * p.edges,
-        contype=np.where(p.active, stage.contype, 0),
-        conaffinity=np.where(p.active, stage.conaffinity, 0),
+        half=half,
+        contype=contype,
+        conaffinity=conaffinity,
         joint_armature=joint_armature,
         tendon_armature=tendon_armature,
         edges=p.edges[:n].copy(),
         s_joint=np.concatenate([[0.0], np.cumsum(p.edges[: n - 1])]),
         s_end=np.cumsum(p.edges[:n]),
+        writes=tuple(zip(stage.targets, values, strict=True)),
     )

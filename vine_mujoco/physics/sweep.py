@@ -20,7 +20,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import literal_unroll, njit, types
+from numba.extending import intrinsic
 from numpy.typing import NDArray
 
 from vine_mujoco.config.growth import point_segment, segment_segment
@@ -481,9 +483,44 @@ def after_substep(
     return CONTINUE
 
 
+@intrinsic
+def _guarded(typingctx, guard, fn, model, data):  # noqa: ARG001 (numba's signature)
+    """``guard(fn, model, data)`` through the addresses (ints) of a C function and its args.
+
+    ``guard`` is the address of ``int vine_guarded_call(void* fn, const mjModel*,
+    mjData*)``; an address, not a ctypes object, so that a call costs no conversion of a
+    Python object (about 1.3 us a settle) and the compiled code caches across processes.
+    """
+    sig = types.int32(types.intp, types.intp, types.intp, types.intp)
+
+    def codegen(context, builder, signature, args):  # noqa: ARG001
+        ptr = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.IntType(32), [ptr, ptr, ptr])
+        callee = builder.inttoptr(args[0], fnty.as_pointer())
+        return builder.call(callee, [builder.inttoptr(a, ptr) for a in args[1:]])
+
+    return sig, codegen
+
+
+@njit(cache=True)
+def write_chain(writes: tuple, spring: NDArray, weights: NDArray, kappa: float) -> None:
+    """Write a chain's constants into its stage's model, in one call.
+
+    ``writes``: (view of a model array, values) pairs (see
+    :class:`vine_mujoco.physics.stage.Chain`); then the rest angles ``spring`` (a view of
+    ``qpos_spring``) take ``kappa * weights`` (paper Eq. 3: ``kappa_t w_i``).
+    """
+    for pair in literal_unroll(writes):
+        dst, src = pair
+        for i in range(dst.size):
+            dst[i] = src[i]
+    for i in range(spring.size):
+        spring[i] = kappa * weights[i]
+
+
 @njit(cache=True)
 def settle_substeps(
-    guard,
+    guard: int,
     mj_step: int,
     mj_kinematics: int,
     model: int,
@@ -519,7 +556,7 @@ def settle_substeps(
     stops there and says so (the caller raises it).
 
     Args:
-        guard: ``vine_guarded_call`` of the error guard (a ctypes function): calls
+        guard: Address of ``vine_guarded_call`` of the error guard: calls
             ``fn(model, data)``, returns 0, or nonzero after a MuJoCo error.
         mj_step: Address of libmujoco's ``mj_step``.
         mj_kinematics: Address of libmujoco's ``mj_kinematics``.
@@ -558,7 +595,7 @@ def settle_substeps(
     while k < max_substeps:
         k += 1
         # leaves xpos (and ncon) at the start of the substep
-        if guard(mj_step, model, data) != 0:
+        if _guarded(guard, mj_step, model, data) != 0:
             return k, False, True
         status = after_substep(
             q_start,
@@ -586,6 +623,6 @@ def settle_substeps(
             break
         if status == STUCK:
             break
-    if guard(mj_kinematics, model, data) != 0:
+    if _guarded(guard, mj_kinematics, model, data) != 0:
         return k, False, True
     return k, converged, False

@@ -337,8 +337,7 @@ class VineSim(SafeZones):
             self.data.qpos[self._stage.qadr[:old_n]] = q
         chain = self._chain(new_length)
         if chain.n > old_n:
-            q0 = self._stage.q0
-            self.data.qpos[q0 + old_n : q0 + chain.n] = (
+            self._stage.joints[old_n : chain.n] = (
                 self._kappa * chain.params.weights[old_n : chain.n]
             )
         self._apply(chain)

@@ -1,0 +1,86 @@
+"""Where a MuJoCo env step's time goes beyond its bare ``mj_step`` calls.
+
+Usage: python scripts/overhead_split.py [--scene clutter] [--steps 2000] [--seed 0]
+
+Runs ``vine-mujoco bench``'s trajectory of a scene (its contact-seeking policy; without
+``--scene``, the paper's obstacle with the obstacle policy) and times, on the same steps,
+the env step (thread CPU time), the compiled settles inside it
+(:func:`vine_mujoco.physics.sweep.settle_substeps`, wrapped here with a timer) and the
+bare ``mj_step`` calls of the same substeps (the bench's ``overhead_ratio`` measure).
+Prints JSON: ``overhead_ratio`` (env step over bare), ``settle_ratio`` (the compiled
+settles over bare: the tunnelling checks, the final kinematics and the calls) and
+``python_ratio`` (the rest: the env, the growth rule, the model writes, over bare), and
+their difference in microseconds a step. The wrapper adds well under a microsecond a
+settle.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import vine_mujoco.physics.sim as sim_module
+from vine_mujoco.config import PAPER_OBSTACLE
+from vine_mujoco.config.scene import as_scene
+from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.validation import bench
+
+
+def main() -> None:
+    """The command line (see the module docstring)."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--scene", default=None, help="a scene file or name (default: paper obstacle)")
+    p.add_argument("--steps", type=int, default=2000)
+    p.add_argument("--seed", type=int, default=0)
+    args = p.parse_args()
+    seek = args.scene is not None
+    obstacles = tuple(as_scene(args.scene).obstacles) if seek else (PAPER_OBSTACLE,)
+    env = VineNavEnv(backend="mujoco", obstacles=obstacles, goal=(4.0, 4.0))
+    bench._steps(env, obstacles, args.steps, args.seed, None, seek)  # steady state first
+    compiled = sim_module.settle_substeps
+    settle = [0.0]
+
+    def timed(*a):
+        t0 = time.thread_time()
+        out = compiled(*a)
+        settle[0] += time.thread_time() - t0
+        return out
+
+    per_step: list[float] = []
+    step = env.step
+
+    def counted(action):
+        settle[0] = 0.0
+        out = step(action)
+        per_step.append(settle[0])
+        return out
+
+    sim_module.settle_substeps, env.step = timed, counted
+    try:
+        records = bench._steps(env, obstacles, args.steps, args.seed, env._backend.sim, seek)
+    finally:
+        sim_module.settle_substeps = compiled
+    rows = [(r, s) for r, s in zip(records, per_step, strict=True) if r[0]]
+    cpu, bare = sum(r[5] for r, _ in rows), sum(r[3] for r, _ in rows)
+    settles = sum(s for _, s in rows)
+    n = len(rows)
+    print(
+        json.dumps(
+            {
+                "scene": args.scene or "paper obstacle",
+                "steps_timed": n,
+                "bare_us_per_step": bare / n * 1e6,
+                "overhead_ratio": cpu / bare,
+                "settle_ratio": settles / bare,
+                "python_ratio": (cpu - settles) / bare,
+                "settle_overhead_us_per_step": (settles - bare) / n * 1e6,
+                "python_us_per_step": (cpu - settles) / n * 1e6,
+            },
+            indent=2,
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,222 @@
+"""The algorithm comparison's table and learning-curve figure, from run folders.
+
+    python scripts/compare_algorithms.py \\
+        --runs DQN runs/dqn-s0 runs/dqn-s1 runs/dqn-s2 \\
+        --runs SAC runs/sac-s0 runs/sac-s1 runs/sac-s2 \\
+        --scenario varying-goal --radius 0.1 --radius 0.02 \\
+        --table runs/compare.md --figure media/compare.png --json runs/compare.json
+
+Each ``--runs`` names an algorithm and its run folders, one per seed (``vine-mujoco train
+--seed K``, or the trial folders of ``vine-mujoco sweep --seeds K``). Per folder:
+
+* from ``eval.csv``, the learning curve on the run's validation goals (its periodic
+  evaluation) and the first environment step at which it reached ``--target`` (90%);
+* from ``summary.json``, the training wall time;
+* with ``--radius`` (repeatable), its ``best_model.zip`` evaluated by
+  :func:`vine_mujoco.rl.evaluate.evaluate` at each radius R (the env's ``d_max``): the
+  scenario's test goals (``--episodes`` from ``--seed``), MuJoCo, the planner run at the
+  same R; the share of the planner's goals reached and the median steps against the
+  planner and (without obstacles) against the continuous lower bound.
+
+The table gives, per algorithm, the mean over seeds with the minimum and maximum; the
+figure the mean learning curve with the band between the worst and best seed. A seed
+that never reached the target counts as not reaching it (``-``), not as a number.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from vine_mujoco.config.outputs import atomic_path, check_output_file, write_json, write_text
+
+
+def learning_curve(run: Path) -> tuple[np.ndarray, np.ndarray]:
+    """``(timesteps, success_rate)`` of a run's periodic evaluations (``eval.csv``)."""
+    path = run / "eval.csv"
+    if not path.is_file():
+        raise ValueError(f"{run}: no eval.csv (not a training run folder?)")
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise ValueError(f"{path}: no periodic evaluation yet")
+    steps = np.array([int(r["timesteps"]) for r in rows])
+    rate = np.array([float(r["success_rate"]) for r in rows])
+    return steps, rate
+
+
+def steps_to(steps: np.ndarray, rate: np.ndarray, target: float) -> int | None:
+    """The first evaluated step whose success rate is at least ``target`` (None: never)."""
+    hit = np.nonzero(rate >= target)[0]
+    return int(steps[hit[0]]) if hit.size else None
+
+
+def train_minutes(run: Path) -> float:
+    """Training wall time of a run (``summary.json``), in minutes."""
+    summary = json.loads((run / "summary.json").read_text())
+    return float(summary["train_seconds"]) / 60.0
+
+
+def spread(values: list[float | None]) -> dict:
+    """Mean, min and max of the values that exist, and how many are missing."""
+    have = [v for v in values if v is not None and not math.isnan(v)]
+    if not have:
+        return {"mean": None, "min": None, "max": None, "missing": len(values)}
+    return {
+        "mean": float(np.mean(have)),
+        "min": float(np.min(have)),
+        "max": float(np.max(have)),
+        "missing": len(values) - len(have),
+    }
+
+
+def evaluate_run(run: Path, scenario: str, radius: float, episodes: int, seed: int) -> dict:
+    """The best model of ``run`` at success radius ``radius``: reached, step ratios."""
+    from vine_mujoco.rl.evaluate import evaluate
+
+    out = evaluate(
+        str(run / "best_model.zip"),
+        scenario=scenario,
+        episodes=episodes,
+        seed=seed,
+        success_radius=radius,
+        progress=False,
+        keep_trajectories=False,
+    )
+    p = out["policy"]
+    return {
+        "success_rate_reachable": p["success_rate_reachable"],
+        "step_ratio_to_planner": p["step_ratio_to_planner"],
+        "step_ratio_to_lower_bound": p["step_ratio_to_lower_bound"],
+    }
+
+
+def compare(
+    groups: dict[str, list[Path]],
+    radii: list[float],
+    scenario: str,
+    episodes: int,
+    seed: int,
+    target: float,
+) -> dict:
+    """The comparison's numbers per algorithm (see the module docstring)."""
+    out = {}
+    for name, runs in groups.items():
+        curves = [learning_curve(r) for r in runs]
+        row: dict = {
+            "runs": [str(r) for r in runs],
+            "steps_to_target": spread([steps_to(s, v, target) for s, v in curves]),
+            "best_validation": spread([float(v.max()) for _, v in curves]),
+            "train_minutes": spread([train_minutes(r) for r in runs]),
+            "curves": [{"timesteps": s.tolist(), "success_rate": v.tolist()} for s, v in curves],
+        }
+        for radius in radii:
+            ev = [evaluate_run(r, scenario, radius, episodes, seed) for r in runs]
+            row[f"R={radius:g}"] = {k: spread([e[k] for e in ev]) for k in ev[0]}
+        out[name] = row
+    return out
+
+
+def _cell(s: dict, scale: float = 1.0, fmt: str = "{:.0f}") -> str:
+    if s["mean"] is None:
+        return "-"
+    text = f"{fmt.format(scale * s['mean'])} ({fmt.format(scale * s['min'])}-"
+    text += f"{fmt.format(scale * s['max'])})"
+    return text + (f", {s['missing']} never" if s["missing"] else "")
+
+
+def table(result: dict, radii: list[float], target: float) -> str:
+    """A markdown table of :func:`compare`'s result: mean (min-max) over seeds."""
+    head = ["algorithm", "seeds"]
+    for r in radii:
+        head += [f"reachable goals reached, R = {r:g} m (%)", f"steps / planner, R = {r:g}"]
+        head += [f"steps / lower bound, R = {r:g}"]
+    head += [f"steps to {100 * target:.0f}% (validation)", "best validation (%)", "minutes"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for name, row in result.items():
+        cells = [name, str(len(row["runs"]))]
+        for r in radii:
+            ev = row[f"R={r:g}"]
+            cells += [
+                _cell(ev["success_rate_reachable"], 100.0),
+                _cell(ev["step_ratio_to_planner"], fmt="{:.2f}"),
+                _cell(ev["step_ratio_to_lower_bound"], fmt="{:.2f}"),
+            ]
+        cells += [
+            _cell(row["steps_to_target"], fmt="{:,.0f}"),
+            _cell(row["best_validation"], 100.0),
+            _cell(row["train_minutes"]),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def figure(result: dict, path: Path) -> None:
+    """Learning curves: per algorithm the mean over seeds and the min-max band."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=120)
+    for name, row in result.items():
+        curves = row["curves"]
+        n = min(len(c["timesteps"]) for c in curves)  # the steps all seeds evaluated
+        steps = np.array(curves[0]["timesteps"][:n])
+        rates = np.array([c["success_rate"][:n] for c in curves]) * 100.0
+        (line,) = ax.plot(steps, rates.mean(axis=0), label=f"{name} ({len(curves)} seeds)")
+        ax.fill_between(
+            steps, rates.min(axis=0), rates.max(axis=0), alpha=0.2, color=line.get_color()
+        )
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("validation goals reached (%)")
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    with atomic_path(path, "--figure") as tmp:
+        fig.savefig(tmp)
+    plt.close(fig)
+
+
+def main() -> None:
+    """The command line (see the module docstring)."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--runs", nargs="+", action="append", required=True, metavar="NAME DIR")
+    p.add_argument("--scenario", default="varying-goal")
+    p.add_argument("--radius", type=float, action="append", default=[])
+    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--target", type=float, default=0.9)
+    p.add_argument("--table", type=Path)
+    p.add_argument("--figure", type=Path)
+    p.add_argument("--json", type=Path)
+    args = p.parse_args()
+    groups: dict[str, list[Path]] = {}
+    for name, *dirs in args.runs:
+        if not dirs:
+            p.error(f"--runs {name}: give its run folders after the name")
+        groups[name] = [Path(d) for d in dirs]
+    if any(r <= 0 for r in args.radius):
+        p.error("--radius must be > 0 (m)")
+    for path, flag in ((args.table, "--table"), (args.figure, "--figure"), (args.json, "--json")):
+        if path is not None:
+            check_output_file(path, flag)
+    result = compare(groups, args.radius, args.scenario, args.episodes, args.seed, args.target)
+    text = table(result, args.radius, args.target)
+    print(text, end="")
+    if args.table is not None:
+        write_text(args.table, text)
+    if args.figure is not None:
+        figure(result, args.figure)
+    if args.json is not None:
+        write_json(args.json, result)
+
+
+if __name__ == "__main__":
+    main()

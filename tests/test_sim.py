@@ -414,3 +414,53 @@ def test_bad_scenes_raise_value_errors():
         VineSim(contact="spheres")
     with pytest.raises(ValueError, match="max_substeps"):
         SimConfig(max_substeps=0)
+
+
+def test_the_compiled_pairwise_sum_is_numpys_to_the_bit():
+    from vine_mujoco.physics.sim import PAIRWISE_BLOCK, _pairwise_sum
+
+    rng = np.random.default_rng(11)
+    for n in range(1, PAIRWISE_BLOCK + 1):
+        a = rng.normal(0.0, 1.0, n + 3) * 10.0 ** rng.uniform(-3, 3, n + 3)
+        assert _pairwise_sum(a, 2, n) == a[2 : 2 + n].sum(), n
+
+
+def test_the_compiled_round_plan_is_the_generic_one_to_the_bit():
+    """VineSim.plan_round (one compiled call) against SafeZones.plan_round's composition.
+
+    Its push heading and growth path are checked against the methods' own too: the push
+    heading decides only rare stalls, which the plans alone would seldom show.
+    """
+    from vine_mujoco.config.growth import SafeZones
+    from vine_mujoco.config.scene import as_scene
+    from vine_mujoco.physics.sim import _growth_path, _push_heading
+
+    sim = VineSim(obstacles=as_scene("clutter").obstacles, length=1.0, kappa=0.2)
+    rng = np.random.default_rng(2)
+    axes, reach = sim.circles()
+    near = 0
+    for i in range(160):
+        sim.step(ds=float(rng.choice([0.0, 0.1])), dkappa=float(rng.choice([-0.02, 0.0, 0.02])))
+        if sim.length > 4.8:
+            sim.reset(1.0, float(rng.uniform(-0.5, 0.5)))
+        st, ch = sim._stage, sim._chain_now
+        e, w = float(ch.params.edges[ch.n - 1]), float(ch.params.weights[ch.n - 1])
+        assert _push_heading(st.joints, ch.n, e, w) == sim.push_heading()
+        for left in (0.02, 0.1):
+            path = _growth_path(
+                st.joints,
+                st.ends,
+                st.tip_xy,
+                ch.n,
+                sim.target_curvature,
+                sim.length,
+                sim.vine.max_length,
+                sim.vine.segment_length,
+                left,
+            )
+            np.testing.assert_array_equal(path, sim.growth_path(left))
+            last = i % 7 == 0
+            fast = sim.plan_round(left, axes, reach, 0.3, 0.05, last)
+            assert fast == SafeZones.plan_round(sim, left, axes, reach, 0.3, 0.05, last)
+            near += fast[0]
+    assert near > 10  # rounds that plan near obstacles were compared

@@ -211,6 +211,17 @@ class GrowthModel(Protocol):
     def penetration(self) -> float:
         """The deepest a segment end lies inside what it must not enter (m; <= 0: none)."""
 
+    def plan_round(
+        self,
+        left: float,
+        axes: NDArray[np.float64],
+        reach: NDArray[np.float64],
+        friction: float,
+        growth_increment: float,
+        last: bool,
+    ) -> tuple[bool, float, bool]:
+        """One round's plan of the growth rule: ``(near, u, blocked)`` (:class:`SafeZones`)."""
+
     def get_state(self) -> object:
         """A state to :meth:`set_state`."""
 
@@ -978,6 +989,31 @@ class SafeZones:
             depth = max(depth, self_depth(points, self.vine.robot_radius))
         return depth
 
+    def plan_round(
+        self,
+        left: float,
+        axes: NDArray[np.float64],
+        reach: NDArray[np.float64],
+        friction: float,
+        growth_increment: float,
+        last: bool,
+    ) -> tuple[bool, float, bool]:
+        """One round's plan of :func:`grow_step` for growing by ``left`` among ``axes``.
+
+        ``near`` is whether the growth may meet a zone (the tip lies within ``left`` of
+        one, to :data:`CONTACT_TOL`); then ``(u, blocked)`` are those of
+        :func:`_plan_round` on the tip, its push heading and its growth path, else
+        ``(left, False)``. (The MuJoCo model runs the same in one compiled call.)
+        """
+        x, y = self.tip().tolist()
+        if nearest_gap(x, y, axes, reach) > left + CONTACT_TOL:
+            return False, left, False
+        heading, path = self.push_heading(), self.growth_path(left)
+        u, blocked = _plan_round(
+            x, y, heading, path, axes, reach, left, friction, growth_increment, last
+        )
+        return True, u, blocked
+
 
 ACCEPT_DEPTH = 5e-4
 """A sliding increment whose settle leaves a segment end deeper than this inside an
@@ -1043,21 +1079,10 @@ def grow_step(
         if left > LENGTH_EPS:
             if not first:
                 axes, reach = model.circles()
-            tip = model.tip()
-            x, y = float(tip[0]), float(tip[1])
-            if nearest_gap(x, y, axes, reach) <= left + CONTACT_TOL:  # the growth may meet one
-                u, blocked = _plan_round(
-                    x,
-                    y,
-                    model.push_heading(),
-                    model.growth_path(left),
-                    axes,
-                    reach,
-                    left,
-                    friction,
-                    growth_increment,
-                    rounds == limit,
-                )
+            near, u, blocked = model.plan_round(
+                left, axes, reach, friction, growth_increment, rounds == limit
+            )
+            if near:  # the growth may meet a zone
                 if not blocked:
                     state = model.get_state()
                 if blocked and not first:

@@ -71,12 +71,15 @@ from vine_mujoco.config import (
     segments_for_length,
 )
 from vine_mujoco.config.growth import (
+    CONTACT_TOL,
     SELF_SKIP,
     GrowthStep,
     SafeZones,
     SettleInfo,
+    _plan_round,
     check_start_clear,
     grow_step,
+    nearest_gap,
 )
 from vine_mujoco.config.physical import (
     check_contact,
@@ -125,6 +128,99 @@ def _growth_points(
         y += edges[i] * math.sin(heading)
         out[i + 1, 0], out[i + 1, 1] = x, y
     return out
+
+
+PAIRWISE_BLOCK = 128
+"""Longest run numpy sums in one block (its ``PW_BLOCKSIZE``); :func:`_pairwise_sum`'s limit."""
+
+
+@njit(cache=True)
+def _pairwise_sum(a: NDArray, lo: int, n: int) -> float:
+    """``a[lo : lo + n].sum()`` as numpy computes it, for ``n`` <= :data:`PAIRWISE_BLOCK`.
+
+    numpy's pairwise summation within one block: eight running sums, combined pairwise,
+    then the remainder (below 8 numbers, one running sum); to the bit (a test checks it
+    against ``ndarray.sum`` for every length to the limit).
+    """
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[lo + i]
+        return res
+    r = np.empty(8)
+    for j in range(8):
+        r[j] = a[lo + j]
+    i = 8
+    whole = n - n % 8
+    while i < whole:
+        for j in range(8):
+            r[j] += a[lo + i + j]
+        i += 8
+    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+@njit(cache=True)
+def _plan(
+    joints: NDArray,
+    ends: NDArray,
+    tip: NDArray,
+    n: int,
+    edge: float,
+    weight: float,
+    kappa: float,
+    length: float,
+    max_length: float,
+    seg: float,
+    left: float,
+    axes: NDArray,
+    reach: NDArray,
+    friction: float,
+    growth_increment: float,
+    last: bool,
+) -> tuple[bool, float, bool]:
+    """:meth:`VineSim.plan_round` in one compiled call (the generic one's arithmetic).
+
+    ``joints``, ``ends``, ``tip``: the stage's views of the joint angles, the segments'
+    starts and the tip; ``edge`` and ``weight``: the tip segment's length and Voronoi
+    length.
+    """
+    x, y = tip[0], tip[1]
+    if nearest_gap(x, y, axes, reach) > left + CONTACT_TOL:
+        return False, left, False
+    push = _push_heading(joints, n, edge, weight)
+    path = _growth_path(joints, ends, tip, n, kappa, length, max_length, seg, left)
+    u, blocked = _plan_round(x, y, push, path, axes, reach, left, friction, growth_increment, last)
+    return True, u, blocked
+
+
+@njit(cache=True)
+def _push_heading(joints: NDArray, n: int, edge: float, weight: float) -> float:
+    """:meth:`VineSim.push_heading` from the joint angles (compiled, the same numbers)."""
+    return _pairwise_sum(joints, 0, n) + 0.5 * joints[n - 1] * edge / weight
+
+
+@njit(cache=True)
+def _growth_path(
+    joints: NDArray,
+    ends: NDArray,
+    tip: NDArray,
+    n: int,
+    kappa: float,
+    length: float,
+    max_length: float,
+    seg: float,
+    ds: float,
+) -> NDArray:
+    """:meth:`VineSim.growth_path` from the stage's views (compiled, the same numbers)."""
+    new_length = min(length + ds, max_length)
+    x0, y0 = (ends[n - 1, 0], ends[n - 1, 1]) if n > 1 else (0.0, 0.0)
+    need = max(1, math.ceil(new_length / seg - 1e-9))  # segments_for_length
+    heading = _pairwise_sum(joints, 0, n)  # tip_heading
+    return _growth_points(x0, y0, tip[0], tip[1], heading, kappa, new_length, seg, n, need)
 
 
 @dataclass(frozen=True)
@@ -505,6 +601,43 @@ class VineSim(SafeZones):
             seg,
             n,
             segments_for_length(new_length, seg),
+        )
+
+    def plan_round(
+        self,
+        left: float,
+        axes: NDArray[np.float64],
+        reach: NDArray[np.float64],
+        friction: float,
+        growth_increment: float,
+        last: bool,
+    ) -> tuple[bool, float, bool]:
+        """:meth:`SafeZones.plan_round <vine_mujoco.config.growth.SafeZones.plan_round>`.
+
+        The same numbers in one compiled call on the stage's views (tip, push heading,
+        growth path, the round's plan): a test checks it against the generic one.
+        """
+        st, ch = self._stage, self._chain_now
+        p, n = ch.params, ch.n
+        if n > PAIRWISE_BLOCK:  # numpy sums the heading in halves: the generic path
+            return SafeZones.plan_round(self, left, axes, reach, friction, growth_increment, last)
+        return _plan(
+            st.joints,
+            st.ends,
+            st.tip_xy,
+            n,
+            float(p.edges[n - 1]),
+            float(p.weights[n - 1]),
+            self._kappa,
+            self._length,
+            self.vine.max_length,
+            self.vine.segment_length,
+            left,
+            axes,
+            reach,
+            friction,
+            growth_increment,
+            last,
         )
 
     # --- queries ---------------------------------------------------------------------

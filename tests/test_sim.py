@@ -464,3 +464,39 @@ def test_the_compiled_round_plan_is_the_generic_one_to_the_bit():
             assert fast == SafeZones.plan_round(sim, left, axes, reach, 0.3, 0.05, last)
             near += fast[0]
     assert near > 10  # rounds that plan near obstacles were compared
+
+
+def test_the_compiled_advance_leaves_the_states_of_the_generic_one_to_the_bit():
+    """VineSim.advance (writes, steering, settle and depth in one call) against the
+    generic grow, steer, settle and penetration, step by step among the clutter scene."""
+    from vine_mujoco.config.growth import SafeZones
+    from vine_mujoco.config.scene import as_scene
+
+    scene = as_scene("clutter").obstacles
+    fast = VineSim(obstacles=scene, length=1.0, kappa=0.1)
+    slow = VineSim(obstacles=scene, length=1.0, kappa=0.1)
+    calls = {"fast": 0, "slow": 0}
+
+    def generic(u, dkappa, steer, measure):
+        calls["slow"] += 1
+        return SafeZones.advance(slow, u, dkappa, steer, measure)
+
+    slow.advance = generic
+    rng = np.random.default_rng(4)
+    blocked = 0
+    for _ in range(250):
+        ds, dk = float(rng.choice([0.0, 0.1])), float(rng.choice([-0.02, 0.0, 0.02]))
+        if fast.length + ds > 4.9:
+            kappa = float(rng.uniform(-0.4, 0.4))
+            fast.reset(1.0, kappa), slow.reset(1.0, kappa)
+            continue
+        a, b = fast.step(ds=ds, dkappa=dk), slow.step(ds=ds, dkappa=dk)
+        assert a == b
+        blocked += a.blocked
+        np.testing.assert_array_equal(fast.joint_angles(), slow.joint_angles())
+        np.testing.assert_array_equal(fast.points(), slow.points())
+        assert (fast.length, fast.target_curvature) == (slow.length, slow.target_curvature)
+        assert fast.contacts() == slow.contacts()
+        info, depth = fast.advance(0.0, 0.0, False, True)  # a measured settle, both ways
+        assert (info, depth) == SafeZones.advance(slow, 0.0, 0.0, False, True)
+    assert calls["slow"] > 200 and blocked > 5

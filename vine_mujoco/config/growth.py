@@ -222,6 +222,11 @@ class GrowthModel(Protocol):
     ) -> tuple[bool, float, bool]:
         """One round's plan of the growth rule: ``(near, u, blocked)`` (:class:`SafeZones`)."""
 
+    def advance(
+        self, u: float, dkappa: float, steer: bool, measure: bool
+    ) -> tuple[SettleInfo, float]:
+        """Grow by ``u``, steer, settle; and the depth reached (:class:`SafeZones`)."""
+
     def get_state(self) -> object:
         """A state to :meth:`set_state`."""
 
@@ -1014,6 +1019,23 @@ class SafeZones:
         )
         return True, u, blocked
 
+    def advance(
+        self, u: float, dkappa: float, steer: bool, measure: bool
+    ) -> tuple[SettleInfo, float]:
+        """One settle of :func:`grow_step`: grow by ``u``, steer by ``dkappa``, settle.
+
+        Grows only when ``u`` is above :data:`LENGTH_EPS`, steers only when ``steer``.
+        Returns the settle's :class:`SettleInfo` and, when ``measure`` and the settle
+        converged, :meth:`penetration` (else NaN). (The MuJoCo model runs the same in one
+        compiled call.)
+        """
+        if u > LENGTH_EPS:
+            self.grow(u)
+        if steer:
+            self.steer(dkappa)
+        info = self.settle()
+        return info, self.penetration() if measure and info.converged else math.nan
+
 
 ACCEPT_DEPTH = 5e-4
 """A sliding increment whose settle leaves a segment end deeper than this inside an
@@ -1050,25 +1072,18 @@ def grow_step(
         ds <= LENGTH_EPS
         or nearest_gap(float(tip[0]), float(tip[1]), axes, reach) > ds + CONTACT_TOL
     ):  # the growth cannot meet an obstacle: one grow, steer and settle
-        if ds > LENGTH_EPS:
-            model.grow(ds)
-        model.steer(dkappa)
-        info = model.settle()
+        info = model.advance(ds, dkappa, True, False)[0]
         return GrowthStep(ds, False, info.substeps, info.converged, 1)
     limit = 8 + 4 * math.ceil(ds / increment(growth_increment, reach))
     substeps, converged, settles, blocked = 0, True, 0, False
 
-    def run(u: float, steer: bool) -> SettleInfo:
+    def run(u: float, steer: bool, measure: bool = False) -> tuple[SettleInfo, float]:
         """Grow by ``u``, steer (the step's first settle only), settle; count it."""
         nonlocal substeps, settles
-        if u > LENGTH_EPS:
-            model.grow(u)
-        if steer:
-            model.steer(dkappa)
-        info = model.settle()
+        info, depth = model.advance(u, dkappa, steer, measure)
         settles += 1
         substeps += info.substeps
-        return info
+        return info, depth
 
     for rounds in range(limit + 1):
         first = rounds == 0
@@ -1088,20 +1103,20 @@ def grow_step(
                 if blocked and not first:
                     break
         if state is None:  # no growth, or none that can meet an obstacle: one settle
-            converged = run(u, first).converged and converged
+            converged = run(u, first)[0].converged and converged
             continue
         # Growth among obstacles: accepted only if the settle resolves it (converged, no
         # segment end inside an obstacle); else undone and tried at half the length.
         for _ in range(SLIDE_TRIES):
-            info = run(u, first)
-            if info.converged and model.penetration() <= ACCEPT_DEPTH:
+            info, depth = run(u, first, True)
+            if info.converged and depth <= ACCEPT_DEPTH:
                 break
             model.set_state(state)
             u *= 0.5
         else:  # the tip stalls where it was; the step's steering still happens
             blocked = True
             if first:
-                converged = run(0.0, True).converged and converged
+                converged = run(0.0, True)[0].converged and converged
     grown = model.length - start if blocked else ds  # ds itself when all of it grew
     return GrowthStep(grown, blocked, substeps, converged, settles)
 

@@ -72,10 +72,12 @@ from vine_mujoco.config import (
 )
 from vine_mujoco.config.growth import (
     CONTACT_TOL,
+    LENGTH_EPS,
     SELF_SKIP,
     GrowthStep,
     SafeZones,
     SettleInfo,
+    _deepest,
     _plan_round,
     check_start_clear,
     grow_step,
@@ -221,6 +223,58 @@ def _growth_path(
     need = max(1, math.ceil(new_length / seg - 1e-9))  # segments_for_length
     heading = _pairwise_sum(joints, 0, n)  # tip_heading
     return _growth_points(x0, y0, tip[0], tip[1], heading, kappa, new_length, seg, n, need)
+
+
+@njit(cache=True)
+def _advance(
+    writes: tuple,
+    spring: NDArray,
+    weights: NDArray,
+    joints: NDArray,
+    old_n: int,
+    new_n: int,
+    kappa: float,
+    new_kappa: float,
+    grow: bool,
+    steer: bool,
+    measure: bool,
+    ends: NDArray,
+    tip: NDArray,
+    axes: NDArray,
+    reach: NDArray,
+    loop: tuple,
+) -> tuple[int, bool, bool, float]:
+    """:meth:`VineSim.advance` in one compiled call: grow, steer, settle, depth.
+
+    With ``grow``, the new joints take their rest angles ``kappa w_i`` and the chain's
+    constants are written (:meth:`VineSim.grow`); with ``steer`` the rest angles follow
+    ``new_kappa`` (:meth:`VineSim.set_target_curvature`); then the compiled settle
+    (``loop``: its arguments) and, with ``measure`` after a converged settle, the
+    deepest segment end (:meth:`VineSim.penetration` without self-contact).
+
+    Returns:
+        ``(substeps, converged, failed, depth)``; ``depth`` NaN when not measured.
+    """
+    if grow:
+        for i in range(old_n, new_n):
+            joints[i] = kappa * weights[i]
+        write_chain(writes, spring, weights, kappa)
+    if steer:
+        for i in range(spring.size):
+            spring[i] = new_kappa * weights[i]
+    k, converged, failed = settle_substeps(*loop)
+    depth = math.nan
+    if measure and converged and not failed:
+        depth = -math.inf
+        if reach.size:
+            points = np.empty((new_n, 2))  # the segment ends past the base, tip last
+            for i in range(new_n - 1):
+                points[i, 0] = ends[i + 1, 0]
+                points[i, 1] = ends[i + 1, 1]
+            points[new_n - 1, 0] = tip[0]
+            points[new_n - 1, 1] = tip[1]
+            depth = _deepest(points, axes, reach)
+    return k, converged, failed, depth
 
 
 @dataclass(frozen=True)
@@ -447,6 +501,11 @@ class VineSim(SafeZones):
 
     def set_target_curvature(self, kappa: float) -> None:
         """Set the target curvature kappa_t of the whole body (1/m; does not settle)."""
+        kappa = self._check_kappa(kappa)
+        self._kappa = kappa
+        self._stage.spring[:] = kappa * self._chain_now.params.weights
+
+    def _check_kappa(self, kappa: float) -> float:
         kappa = check_finite("kappa", kappa)
         if abs(kappa) > self.vine.max_curvature:
             limit = self.vine.max_curvature
@@ -454,8 +513,89 @@ class VineSim(SafeZones):
                 f"kappa must be in [-{limit:.4g}, {limit:.4g}] 1/m (a segment of "
                 f"{self.vine.segment_length:g} m turns by at most pi), got {kappa!r}"
             )
-        self._kappa = kappa
-        self._stage.spring[:] = kappa * self._chain_now.params.weights
+        return kappa
+
+    def advance(
+        self, u: float, dkappa: float, steer: bool, measure: bool
+    ) -> tuple[SettleInfo, float]:
+        """:meth:`SafeZones.advance <vine_mujoco.config.growth.SafeZones.advance>`.
+
+        The same in one compiled call (:func:`_advance`) on the compiled settle, but
+        for growth into a larger pool stage, self-contact, and settles that run in
+        Python (a bench logging substeps, or no trusted direct calls), which take the
+        generic path. The argument checks of :meth:`grow` and :meth:`steer` come
+        first. A test checks both paths give the same states.
+        """
+        st = self._stage
+        if st.direct is None or self.substep_log is not None or self.self_contact:
+            return SafeZones.advance(self, u, dkappa, steer, measure)
+        old, length = self._chain_now, self._length
+        chain, grow = old, u > LENGTH_EPS
+        if grow:
+            length = self._check_length("length + ds", length + check_nonnegative("ds", u))
+            if segments_for_length(length, self.vine.segment_length) > st.n_pool:
+                return SafeZones.advance(self, u, dkappa, steer, measure)
+            chain = self._chain(length)
+        kappa = new_kappa = self._kappa
+        if steer:
+            steer = check_finite("dkappa", dkappa) != 0.0  # steer(0) writes nothing
+            if steer:
+                new_kappa = self._check_kappa(kappa + dkappa)
+        k, converged, failed, depth = _advance(
+            chain.writes,
+            st.spring,
+            chain.params.weights,
+            st.joints,
+            old.n,
+            chain.n,
+            kappa,
+            new_kappa,
+            grow,
+            steer,
+            measure,
+            st.ends,
+            st.tip_xy,
+            self._axes,
+            self._reach,
+            self._settle_arguments(chain)[3],
+        )
+        self._length, self._kappa, self._chain_now = length, new_kappa, chain
+        self._contacts_current = converged
+        if failed:
+            raise st.settle_loop.direct.error()
+        return SettleInfo(k, converged), depth
+
+    def _settle_arguments(self, ch: Chain) -> tuple:
+        """``(stage, chain, check, loop, tol)`` of a settle of the chain ``ch`` (cached).
+
+        ``check``: what :func:`vine_mujoco.physics.sweep.check_substep` needs besides
+        the state (both loops); ``loop``: the compiled loop's arguments (None without
+        trusted direct calls); ``tol``: the velocity tolerance. Kept while the stage and
+        the length stay.
+        """
+        st = self._stage
+        cached = self._settle_args
+        if cached is None or cached[0] is not st or cached[1] is not ch:
+            cfg = self.sim_config
+            tol = cfg.tolerance / st.model.opt.timestep
+            check = (
+                st.q0,
+                ch.edges,
+                ch.s_joint,
+                ch.s_end,
+                st.oaxes,
+                st.oreach,
+                cfg.max_penetration,
+                self.contact == "chords",
+                2.0 * self.vine.robot_radius if self.self_contact else 0.0,
+                SELF_SKIP,
+                *st.work,
+            )
+            loop = None
+            if st.direct is not None:
+                loop = (*st.direct, st.qpos, st.qvel, tol, cfg.max_substeps, *check)
+            cached = self._settle_args = (st, ch, check, loop, tol)
+        return cached
 
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest until the vine reaches its quasi-static equilibrium.
@@ -476,32 +616,9 @@ class VineSim(SafeZones):
             mujoco.FatalError: MuJoCo failed in a step (e.g. out of stack memory), on
                 the compiled loop as on the Python one.
         """
-        st, ch = self._stage, self._chain_now
+        st = self._stage
         log = self.substep_log
-        cached = self._settle_args
-        if cached is None or cached[0] is not st or cached[1] is not ch:
-            # what vine_mujoco.physics.sweep.check_substep needs besides the state (both
-            # paths), and the compiled loop's arguments, kept while the stage and the
-            # length stay
-            cfg = self.sim_config
-            tol = cfg.tolerance / st.model.opt.timestep
-            check = (
-                st.q0,
-                ch.edges,
-                ch.s_joint,
-                ch.s_end,
-                st.oaxes,
-                st.oreach,
-                cfg.max_penetration,
-                self.contact == "chords",
-                2.0 * self.vine.robot_radius if self.self_contact else 0.0,
-                SELF_SKIP,
-                *st.work,
-            )
-            loop = None
-            if st.direct is not None:
-                loop = (*st.direct, st.qpos, st.qvel, tol, cfg.max_substeps, *check)
-            cached = self._settle_args = (st, ch, check, loop, tol)
+        cached = self._settle_arguments(self._chain_now)
         if cached[3] is not None and log is None:
             k, converged, failed = settle_substeps(*cached[3])
             self._contacts_current = converged

@@ -363,7 +363,7 @@ class VineSim(SafeZones):
         self._chains = {}
         self._stage = self._use_stage(self._stage_for(1))
         self._chain_now = None
-        self._settle_args: tuple | None = None
+        self._settle_args: dict[Chain, tuple] = {}
         self._length = 0.0
         self._kappa = 0.0
         self._contacts_current = False
@@ -404,6 +404,7 @@ class VineSim(SafeZones):
         if chain is None:
             if len(self._chains) >= _CHAIN_CACHE_SIZE:
                 self._chains.clear()
+                self._settle_args.clear()
             chain = chain_constants(self._stage, length, self.vine, self.sim_config)
             self._chains[key] = chain
         return chain
@@ -570,12 +571,12 @@ class VineSim(SafeZones):
 
         ``check``: what :func:`vine_mujoco.physics.sweep.check_substep` needs besides
         the state (both loops); ``loop``: the compiled loop's arguments (None without
-        trusted direct calls); ``tol``: the velocity tolerance. Kept while the stage and
-        the length stay.
+        trusted direct calls); ``tol``: the velocity tolerance. Kept per chain, as the
+        chains are (a chain belongs to one stage).
         """
         st = self._stage
-        cached = self._settle_args
-        if cached is None or cached[0] is not st or cached[1] is not ch:
+        cached = self._settle_args.get(ch)
+        if cached is None or cached[0] is not st:
             cfg = self.sim_config
             tol = cfg.tolerance / st.model.opt.timestep
             check = (
@@ -594,7 +595,7 @@ class VineSim(SafeZones):
             loop = None
             if st.direct is not None:
                 loop = (*st.direct, st.qpos, st.qvel, tol, cfg.max_substeps, *check)
-            cached = self._settle_args = (st, ch, check, loop, tol)
+            cached = self._settle_args[ch] = (st, ch, check, loop, tol)
         return cached
 
     def settle(self) -> SettleInfo:

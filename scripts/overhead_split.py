@@ -4,14 +4,20 @@ Usage: python scripts/overhead_split.py [--scene clutter] [--steps 2000] [--seed
 
 Runs ``vine-mujoco bench``'s trajectory of a scene (its contact-seeking policy; without
 ``--scene``, the paper's obstacle with the obstacle policy) and times, on the same steps,
-the env step (thread CPU time), the compiled settles inside it
-(:func:`vine_mujoco.physics.sweep.settle_substeps`, wrapped here with a timer) and the
-bare ``mj_step`` calls of the same substeps (the bench's ``overhead_ratio`` measure).
-Prints JSON: ``overhead_ratio`` (env step over bare), ``settle_ratio`` (the compiled
-settles over bare: the tunnelling checks, the final kinematics and the calls) and
-``python_ratio`` (the rest: the env, the growth rule, the model writes, over bare), and
-their difference in microseconds a step. The wrapper adds well under a microsecond a
-settle.
+the env step (thread CPU time), the compiled settles inside it (the calls of
+``vine_mujoco.physics.sim._advance``, a settle with its growth writes and depth check,
+and of :func:`vine_mujoco.physics.sweep.settle_substeps`, each wrapped here with a
+timer) and the bare ``mj_step`` calls of the same substeps (the bench's
+``overhead_ratio`` measure). Prints JSON: ``overhead_ratio`` (env step over bare, every
+step), ``settle_ratio`` (the compiled settles over bare: the tunnelling checks, the
+final kinematics, the growth writes and the calls) and ``python_ratio`` (the rest: the
+env, the growth rule's Python, over bare), and the same in microseconds a step. The
+wrappers add well under a microsecond a settle.
+
+With ``--scene`` the trajectory is the bench's ``mujoco_scene`` one (its contact-seeking
+policy, every step timed); without, its ``mujoco_obstacle`` one (the paper's obstacle,
+only the steps that end in contact timed): ``--scene paper`` is therefore not the
+default's trajectory.
 """
 
 from __future__ import annotations
@@ -35,17 +41,25 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args()
     seek = args.scene is not None
-    obstacles = tuple(as_scene(args.scene).obstacles) if seek else (PAPER_OBSTACLE,)
+    try:
+        obstacles = tuple(as_scene(args.scene).obstacles) if seek else (PAPER_OBSTACLE,)
+    except ValueError as exc:
+        p.error(str(exc))
+    if not obstacles:
+        p.error(f"--scene {args.scene}: the scene has no obstacles")
     env = VineNavEnv(backend="mujoco", obstacles=obstacles, goal=(4.0, 4.0))
     bench._steps(env, obstacles, args.steps, args.seed, None, seek)  # steady state first
-    compiled = sim_module.settle_substeps
+    compiled = {"_advance": sim_module._advance, "settle_substeps": sim_module.settle_substeps}
     settle = [0.0]
 
-    def timed(*a):
-        t0 = time.thread_time()
-        out = compiled(*a)
-        settle[0] += time.thread_time() - t0
-        return out
+    def timer(fn):
+        def timed(*a):
+            t0 = time.thread_time()
+            out = fn(*a)
+            settle[0] += time.thread_time() - t0
+            return out
+
+        return timed
 
     per_step: list[float] = []
     step = env.step
@@ -56,11 +70,14 @@ def main() -> None:
         per_step.append(settle[0])
         return out
 
-    sim_module.settle_substeps, env.step = timed, counted
+    for name, fn in compiled.items():
+        setattr(sim_module, name, timer(fn))
+    env.step = counted
     try:
         records = bench._steps(env, obstacles, args.steps, args.seed, env._backend.sim, seek)
     finally:
-        sim_module.settle_substeps = compiled
+        for name, fn in compiled.items():
+            setattr(sim_module, name, fn)
     rows = [(r, s) for r, s in zip(records, per_step, strict=True) if r[0]]
     cpu, bare = sum(r[5] for r, _ in rows), sum(r[3] for r, _ in rows)
     settles = sum(s for _, s in rows)

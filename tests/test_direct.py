@@ -262,3 +262,24 @@ def test_a_bench_too_short_to_time_a_step_in_contact_is_a_value_error():
 
     with pytest.raises(ValueError, match="none of the 10 steps of analytic_obstacle"):
         run_bench(steps=10, progress=False)
+
+
+def test_the_bench_times_steps_whose_growth_is_blocked():
+    """A circle straight ahead stalls the tip head-on: the bench redoes such a step with
+    the growth it asked for (not the less it grew) and times it like any other."""
+    from vine_mujoco.config import Obstacle
+    from vine_mujoco.envs import VineNavEnv
+    from vine_mujoco.validation import bench
+
+    circle = (Obstacle(2.0, 0.0, 0.3),)
+    env = VineNavEnv(backend="mujoco", obstacles=circle, goal=(4.0, 4.0))
+    blocked, step = [], env.step
+
+    def noting(action):
+        out = step(action)
+        blocked.append(out[4]["blocked"])
+        return out
+
+    env.step = noting
+    records = bench._steps(env, circle, 60, 0, env._backend.sim, seek=True)
+    assert sum(blocked) >= 5 and all(r[3] > 0.0 for r in records)  # every step timed bare

@@ -650,3 +650,18 @@ def test_hard_goals_are_the_goals_the_planner_needs_many_steps_for(tmp_path):
     bad["curriculum"]["hard_goals"] = 1.5
     with pytest.raises(ValueError, match=r"curriculum.hard_goals must be in \[0, 1\]"):
         preset_from_mapping(bad)
+
+
+def test_shipped_presets_find_their_starting_models_from_any_folder(tmp_path, monkeypatch):
+    from vine_mujoco.rl.train import REPOSITORY, init_model_path, resolve_preset
+
+    monkeypatch.chdir(tmp_path)
+    for name in ("clutter", "clutter-2", "clutter-1", "obstacle"):
+        given = resolve_preset(name).algorithm.init_model
+        assert Path(init_model_path(given)) == REPOSITORY / given and (REPOSITORY / given).is_file()
+    (tmp_path / "models" / "agents").mkdir(parents=True)
+    (tmp_path / "models" / "agents" / "obstacle.zip").write_bytes(b"mine")
+    assert (
+        init_model_path("models/agents/obstacle.zip") == "models/agents/obstacle.zip"
+    )  # here first
+    assert init_model_path("nowhere.zip") == "nowhere.zip"  # reported as it was given

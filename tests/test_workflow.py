@@ -13,7 +13,7 @@ import pytest
 import yaml
 from stable_baselines3 import DQN
 
-from vine_mujoco.config.outputs import atomic_path, check_output_file, write_text
+from vine_mujoco.config.outputs import atomic_path, check_output_dir, check_output_file, write_text
 from vine_mujoco.rl.presets import PRESET_DIR
 from vine_mujoco.rl.train import train
 
@@ -191,6 +191,23 @@ def test_output_paths_are_checked_before_the_work(tmp_path):
     assert check_output_file(tmp_path / "new" / "deeper" / "out.json") == (
         tmp_path / "new" / "deeper" / "out.json"
     )
+    assert not (tmp_path / "new").exists() and list(tmp_path.iterdir()) == [tmp_path / "file"]
+    with pytest.raises(ValueError, match="must name a folder"):
+        check_output_dir("", "out")
+    if Path("/proc/self").is_dir():  # a folder where nothing can be created, root or not
+        with pytest.raises(ValueError, match="cannot create '/proc/nope/run'"):
+            check_output_dir("/proc/nope/run", "--out")
+        with pytest.raises(ValueError, match="cannot create '/proc/nope'"):
+            check_output_file("/proc/nope/e.json", "--json")
+
+
+def test_an_empty_path_argument_is_a_one_line_error(tmp_path):
+    res = subprocess.run(
+        [str(SCRIPT), "train", "--preset", "fixed-goal", "--timesteps", "100", "--out", ""],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    )  # fmt: skip
+    assert res.returncode == 2 and "argument --out: must name a file or folder" in res.stderr
+    assert list(tmp_path.iterdir()) == []  # nothing trained into the current folder
 
 
 def test_evaluate_with_an_unwritable_json_fails_before_the_work(tmp_path):

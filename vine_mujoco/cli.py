@@ -57,6 +57,13 @@ _seed = _int_at_least(0)
 _count = _int_at_least(1)
 
 
+def _path(text: str) -> Path:
+    """A path argument; an empty one is refused (``Path("")`` would be the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"must name a file or folder, got {text!r}")
+    return Path(text)
+
+
 def _finite(text: str) -> float:
     try:
         value = float(text)
@@ -93,9 +100,9 @@ def _obstacle_arg(p: argparse.ArgumentParser) -> None:
         default=None,
         metavar="FILE",
         help="obstacles from a scene file (YAML: circles and walls) or a shipped scene's "
-        "name (paper, clutter); --obstacle circles are added after them (with neither, "
-        "and no --scenario obstacle, there are no obstacles: a scene agent too acts in an "
-        "empty plane)",
+        "name (paper, clutter); --obstacle circles are added after them (with neither "
+        "there are no obstacles, but for --scenario obstacle where a command takes it: a "
+        "scene agent too acts in an empty plane)",
     )
 
 
@@ -154,10 +161,10 @@ def build_parser() -> argparse.ArgumentParser:
         description="Free-vine sweep, segment convergence and contact sweep; writes JSON and "
         "the fidelity figure.",
     )
-    fid.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
+    fid.add_argument("--json", type=_path, default=None, metavar="PATH", help="write JSON here")
     fid.add_argument(
         "--figure",
-        type=Path,
+        type=_path,
         default=Path("runs/fidelity.png"),
         metavar="PNG",
         help="the figure (default runs/fidelity.png; media/fidelity.png is the README's)",
@@ -190,16 +197,19 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument("--fps", type=_count, default=10)
     ren.add_argument("--width", type=int, default=640)
     ren.add_argument("--height", type=int, default=480)
-    ren.add_argument("--out", type=Path, default=Path("runs/rollout.mp4"), help=".mp4 or .gif")
+    ren.add_argument("--out", type=_path, default=Path("runs/rollout.mp4"), help=".mp4 or .gif")
     ren.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
     bench = sub.add_parser(
         "bench",
         help="environment throughput (steps/s) on both backends",
         description="Steps VineNav on both backends, with and without the paper's obstacle "
-        "(in contact), and compares the MuJoCo env step with bare mj_step.",
+        "(in contact), and compares the MuJoCo env step with bare mj_step. The top-level "
+        "mj_step_us and overhead_ratio are the paper obstacle's; with --scene, the scene's "
+        "are in details.mujoco_scene (steps_per_s_in_contact, contact_fraction, "
+        "overhead_ratio).",
     )
-    bench.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
+    bench.add_argument("--json", type=_path, default=None, metavar="PATH", help="write JSON here")
     bench.add_argument(
         "--steps",
         type=int,
@@ -250,7 +260,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="the vine collides with itself too (NavConfig.self_contact); its own overlap "
         "counts as penetration and its passes through itself as pass-throughs",
     )
-    st.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
+    st.add_argument("--json", type=_path, default=None, metavar="PATH", help="write JSON here")
     st.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
     tr = sub.add_parser(
@@ -287,7 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="obstacles from a scene file (YAML) or a shipped scene's name, replacing the "
         "scenario's (the preset key scene:)",
     )
-    tr.add_argument("--out", type=Path, default=None, help="output folder (runs/PRESET)")
+    tr.add_argument("--out", type=_path, default=None, help="output folder (runs/PRESET)")
     again = tr.add_mutually_exclusive_group()
     again.add_argument("--resume", action="store_true", help="continue the run in --out")
     again.add_argument(
@@ -308,13 +318,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     src = ev.add_mutually_exclusive_group(required=True)
     src.add_argument(
-        "--model", type=Path, default=None, help="a saved agent .zip (DQN, SAC, TD3, DDPG, TQC)"
+        "--model", type=_path, default=None, help="a saved agent .zip (DQN, SAC, TD3, DDPG, TQC)"
     )
     src.add_argument("--policy", choices=POLICIES, default=None)
     ev.add_argument("--scenario", choices=tuple(SCENARIOS), default=None)
     goals = ev.add_mutually_exclusive_group()
     goals.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
-    goals.add_argument("--goals", type=Path, default=None, help="CSV, one x,y per line")
+    goals.add_argument("--goals", type=_path, default=None, help="CSV, one x,y per line")
     _obstacle_arg(ev)
     ev.add_argument(
         "--episodes",
@@ -339,7 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--seed", type=_seed, default=0, help="goal sample and resets (episode i: seed + i)"
     )
     ev.add_argument("--backend", choices=backends, default="mujoco")
-    ev.add_argument("--json", type=Path, default=None, metavar="PATH", help="write JSON here")
+    ev.add_argument("--json", type=_path, default=None, metavar="PATH", help="write JSON here")
     ev.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
     sw = sub.add_parser(
@@ -367,8 +377,8 @@ def build_parser() -> argparse.ArgumentParser:
     trials.add_argument("--n-trials", type=_count, default=None, help="trials this worker runs")
     trials.add_argument("--seeds", type=_count, default=None, help="a seed study: seeds 0..K-1")
     sw.add_argument("--timesteps", type=_count, default=None, help="each trial's budget")
-    sw.add_argument("--space", type=Path, default=None, help="a search-space YAML file")
-    sw.add_argument("--out", type=Path, default=None, help="output folder (runs/sweeps/STUDY)")
+    sw.add_argument("--space", type=_path, default=None, help="a search-space YAML file")
+    sw.add_argument("--out", type=_path, default=None, help="output folder (runs/sweeps/STUDY)")
     sw.add_argument("--no-progress", action="store_true", help="hide the progress bars")
 
     rep = sub.add_parser(
@@ -378,13 +388,13 @@ def build_parser() -> argparse.ArgumentParser:
         "episode), fixed-goal distance decay and actions, final-error heatmap, histograms "
         "of steps and returns, and trajectory snapshots with the obstacle.",
     )
-    rep.add_argument("--runs", type=Path, nargs="*", default=[], help="training run folders")
-    rep.add_argument("--fixed-goal", type=Path, default=None, help="evaluate JSON, fixed goal")
-    rep.add_argument("--heatmap", type=Path, default=None, help="evaluate JSON over a grid")
-    rep.add_argument("--histogram", type=Path, default=None, help="evaluate JSON, 100 trials")
-    rep.add_argument("--snapshots", type=Path, default=None, help="a model .zip (obstacle)")
+    rep.add_argument("--runs", type=_path, nargs="*", default=[], help="training run folders")
+    rep.add_argument("--fixed-goal", type=_path, default=None, help="evaluate JSON, fixed goal")
+    rep.add_argument("--heatmap", type=_path, default=None, help="evaluate JSON over a grid")
+    rep.add_argument("--histogram", type=_path, default=None, help="evaluate JSON, 100 trials")
+    rep.add_argument("--snapshots", type=_path, default=None, help="a model .zip (obstacle)")
     rep.add_argument("--snapshot-goal", type=_finite, nargs=2, default=(0.5, 3.0))
-    rep.add_argument("--out-dir", type=Path, default=Path("media"))
+    rep.add_argument("--out-dir", type=_path, default=Path("media"))
 
     exp = sub.add_parser(
         "export-model",
@@ -393,7 +403,7 @@ def build_parser() -> argparse.ArgumentParser:
         "kappa 1.0 1/m against the paper's obstacle (1, 2, 0.5)), each at its settled "
         "equilibrium (keyframe 'current').",
     )
-    exp.add_argument("--out-dir", type=Path, default=Path("models"), help="output folder")
+    exp.add_argument("--out-dir", type=_path, default=Path("models"), help="output folder")
     return parser
 
 
@@ -484,21 +494,33 @@ def _interrupted(message: str) -> int:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
+    import warnings
+
     from vine_mujoco.rl.train import train
 
-    summary = train(
-        args.preset,
-        out=args.out,
-        timesteps=args.timesteps,
-        n_envs=args.n_envs,
-        seed=args.seed,
-        backend=args.backend,
-        learning_rate=args.learning_rate,
-        scene=args.scene,
-        resume=args.resume,
-        overwrite=args.overwrite,
-        progress=not args.no_progress,
-    )
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.filterwarnings("always", message="train: no gradient step")
+        summary = train(
+            args.preset,
+            out=args.out,
+            timesteps=args.timesteps,
+            n_envs=args.n_envs,
+            seed=args.seed,
+            backend=args.backend,
+            learning_rate=args.learning_rate,
+            scene=args.scene,
+            resume=args.resume,
+            overwrite=args.overwrite,
+            progress=not args.no_progress,
+        )
+    for w in caught:  # the run's own warnings as one line each; others as they came
+        if str(w.message).startswith("train: "):
+            print(
+                f"vine-mujoco {w.message}".replace("train: ", "train: warning: ", 1),
+                file=sys.stderr,
+            )
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     print(json.dumps(summary, indent=2))
     if summary["interrupted"]:
         return _interrupted(
@@ -601,6 +623,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             raise ValueError(f"--scene {args.scene}: the scene has no obstacles")
     report = run_bench(args.steps, args.seed, progress=not args.no_progress, scene=scene)
     print(_write_json(report, args.json))
+    if scene and report["details"]["mujoco_scene"]["contact_fraction"] == 0.0:
+        print(
+            f"vine-mujoco bench: warning: the vine touched no obstacle of --scene "
+            f"{args.scene} in {args.steps} steps, so nothing was timed in contact "
+            "(steps_per_s_in_contact is null)",
+            file=sys.stderr,
+        )
     return 0
 
 

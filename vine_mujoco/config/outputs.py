@@ -43,9 +43,13 @@ def check_output_dir(path: str | Path, name: str = "out") -> Path:
     """Check that ``path`` is, or can be created as, a writable directory.
 
     Raises:
-        ValueError: If ``path`` or an ancestor is a regular file, or the nearest
-            existing ancestor is not writable.
+        ValueError: If ``path`` is empty, ``path`` or an ancestor is a regular file, or
+            nothing can be created in the nearest existing ancestor (tried: a
+            temporary folder is made and removed there, which also catches file
+            systems that refuse what the permission bits allow, such as ``/proc``).
     """
+    if not str(path).strip():
+        raise ValueError(f"{name} must name a folder, got {str(path)!r}")
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ValueError(f"{name}: {str(path)!r} is a file, not a folder")
@@ -54,6 +58,10 @@ def check_output_dir(path: str | Path, name: str = "out") -> Path:
         raise ValueError(f"{name}: cannot create {str(path)!r}: {str(base)!r} is a file")
     if not os.access(base, os.W_OK | os.X_OK):
         raise ValueError(f"{name}: {str(base)!r} is not writable")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".vine-check-", dir=base))
+    except OSError as exc:
+        raise ValueError(f"{name}: cannot create {str(path)!r} ({exc.strerror or exc})") from None
     return path
 
 
@@ -71,6 +79,8 @@ def check_output_file(
         ValueError: For a wrong suffix, a directory at ``path``, or a folder that
             cannot be created or written.
     """
+    if not str(path).strip():
+        raise ValueError(f"{name} must name a file, got {str(path)!r}")
     path = Path(path)
     if suffixes is not None and path.suffix.lower() not in suffixes:
         raise ValueError(f"{name} must end in one of {tuple(suffixes)}, got {str(path)!r}")

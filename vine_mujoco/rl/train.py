@@ -27,6 +27,7 @@ import inspect
 import json
 import os
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -378,10 +379,9 @@ def _start(
     except (ValueError, TypeError, AssertionError, KeyError) as exc:
         raise ValueError(f"algorithm.kwargs: {name} refused them ({exc})") from None
     if cfg.algorithm.init_model is not None:  # fine-tuning: a trained agent's weights
-        widen = _widened(cfg.algorithm.init_model, spaces["observation_space"])
-        init = load_agent(
-            cfg.algorithm.init_model, **{**spaces, "observation_space": None} if widen else spaces
-        )
+        path = init_model_path(cfg.algorithm.init_model)
+        widen = _widened(path, spaces["observation_space"])
+        init = load_agent(path, **{**spaces, "observation_space": None} if widen else spaces)
         try:
             state = init.policy.state_dict()
             if widen:
@@ -394,6 +394,24 @@ def _start(
                 "agent's own)"
             ) from None
     return venv, model
+
+
+REPOSITORY = Path(__file__).resolve().parents[2]
+"""The folder above the package: a clone's root, where ``models/agents`` lies."""
+
+
+def init_model_path(path: str) -> str:
+    """Where ``algorithm.init_model`` is read from: ``path``, relative to the current folder.
+
+    A relative path that names nothing there but a file under :data:`REPOSITORY` is read
+    from there: the shipped presets name their starting models as
+    ``models/agents/...``, so they train from any folder of a clone.
+    """
+    p = Path(path)
+    if p.is_absolute() or p.exists():
+        return path
+    shipped = REPOSITORY / p
+    return str(shipped) if shipped.is_file() else path
 
 
 def _widened(path: str | Path, observation_space: gym.spaces.Space) -> bool:
@@ -454,6 +472,10 @@ def train(
 ) -> dict[str, Any]:
     """Train an agent from a preset; returns a summary (paths, steps, seconds).
 
+    The summary's ``gradient_steps`` counts the learner's updates: 0 when the run ended
+    before learning started (``exploration.learning_starts_episodes``), which also
+    warns (the saved models are then the starting one).
+
     Args:
         preset: Preset name, YAML path, mapping, or a resolved :class:`TrainingConfig`.
         out: Output directory (default ``runs/<preset name>``).
@@ -496,15 +518,16 @@ def train(
     probe.close()
     _check_buffer_memory(kwargs, gym.spaces.flatdim(probe.observation_space))
     if cfg.algorithm.init_model is not None and not resume:
-        widen = _widened(cfg.algorithm.init_model, spaces["observation_space"])
+        path = init_model_path(cfg.algorithm.init_model)
+        widen = _widened(path, spaces["observation_space"])
         try:
             init_algorithm = check_agent_file(
-                cfg.algorithm.init_model,
-                **{**spaces, "observation_space": None} if widen else spaces,
+                path, **{**spaces, "observation_space": None} if widen else spaces
             )
         except ValueError as exc:
             raise ValueError(
-                f"algorithm.init_model: {exc} (a path relative to the current folder)"
+                f"algorithm.init_model: {exc} (a path relative to the current folder, or "
+                "to the repository for the shipped models)"
             ) from None
         if init_algorithm != cfg.algorithm.name:
             raise ValueError(
@@ -628,8 +651,19 @@ def train(
             "best_model": str(out / "best_model.zip") if evaluated else None,
             "interrupted": interrupted,
             "stopped": evalcb.stopped,
+            "gradient_steps": int(getattr(model, "_n_updates", 0)),
         }
         write_json(out / "summary.json", summary, name="summary.json")
+        if summary["gradient_steps"] == 0 and not interrupted:
+            warnings.warn(
+                f"train: no gradient step was taken in {final['timesteps']} steps "
+                f"({final['episodes']} episodes): learning starts after "
+                f"{cfg.exploration.learning_starts_episodes} episodes "
+                "(exploration.learning_starts_episodes), so the saved models are the "
+                "starting one",
+                UserWarning,
+                stacklevel=2,
+            )
     finally:
         stop.restore()
     return summary

@@ -142,6 +142,7 @@ def _steps(
     def timed_step(env: VineNavEnv, action: int) -> tuple:
         if sim is not None:
             before = (sim.get_state(), sim.data.qacc_warmstart.copy())
+            asked = env._action_deltas(action)  # (ds, dkappa) asked of the sim
         t0, c0 = time.perf_counter(), time.thread_time()
         out = env.step(action)
         elapsed, cpu = time.perf_counter() - t0, time.thread_time() - c0
@@ -150,7 +151,7 @@ def _steps(
         timed = seek or not obstacles or touched[0]
         bare = repeated = 0.0
         if sim is not None and timed:
-            bare, repeated = _time_bare(sim, before, info["substeps"])
+            bare, repeated = _time_bare(sim, before, info["substeps"], asked)
         records.append((timed, elapsed, info["substeps"], bare, repeated, cpu, touched[0]))
         return out
 
@@ -171,12 +172,17 @@ def _steps(
 
 
 def _time_bare(
-    sim: VineSim, before: tuple[VineState, np.ndarray], substeps: int
+    sim: VineSim,
+    before: tuple[VineState, np.ndarray],
+    substeps: int,
+    asked: tuple[float, float],
 ) -> tuple[float, float]:
     """CPU seconds of the last control step's substeps run as bare ``mj_step`` calls.
 
     The step is redone untimed from ``before`` (its starting state and warm start; the
-    dynamics are deterministic) with every substep's start logged
+    dynamics are deterministic), asking the sim for the same ``(ds, dkappa)`` as the env
+    did (a blocked step grows less than it asked: asking for what it grew would take
+    other rounds of the growth rule), with every substep's start logged
     (``VineSim.substep_log``), then each substep is set up from its start (joint
     angles, rest velocities, the solver's warm start: the bare step then reproduces the
     env's substep to rounding, tested) and stepped 5 times; the mean counts. The sim is
@@ -189,7 +195,7 @@ def _time_bare(
     sim.set_state(state)  # the stage the step started in (a step may grow into the next)
     sim.data.qacc_warmstart[:] = warm
     sim.substep_log = []
-    sim.step(ds=after[0].length - state.length, dkappa=after[0].kappa_target - state.kappa_target)
+    sim.step(ds=asked[0], dkappa=asked[1])
     starts, sim.substep_log = sim.substep_log, None
     if len(starts) != substeps:
         raise RuntimeError("bench: the redone step took other substeps than the env step")

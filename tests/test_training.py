@@ -555,9 +555,10 @@ def test_init_model_starts_training_from_the_given_agents_weights(tmp_path):
 
     first = train(str(tiny_preset(tmp_path)), out=tmp_path / "a", progress=False)
     source = DQN.load(first["best_model"], device="cpu")
-    # 300 steps: fewer than the 20 episodes before learning starts, so no update
+    # 300 steps: fewer than the 20 episodes before learning starts, so no update (said)
     path = tiny_preset(tmp_path, timesteps=300, seed=1, algorithm__init_model=first["best_model"])
-    train(str(path), out=tmp_path / "b", progress=False)
+    with pytest.warns(UserWarning, match="no gradient step was taken in 300 steps"):
+        assert train(str(path), out=tmp_path / "b", progress=False)["gradient_steps"] == 0
     tuned = DQN.load(tmp_path / "b" / "final_model.zip", device="cpu").policy.state_dict()
     for name, value in source.policy.state_dict().items():
         assert torch.equal(value, tuned[name]), name

@@ -430,3 +430,27 @@ def test_a_planner_that_reaches_nothing_has_no_step_ratio(tmp_path):
         progress=False,
     )
     assert res["reachable_goals"] == 0 and res["planner"]["step_ratio_to_planner"] is None
+
+
+# The shipped continuous agent's deterministic episodes on MuJoCo (recorded when it
+# shipped, vine_mujoco 0.8): steps and final tip. Any change to the physics, the env or
+# the agent that alters them fails here and must say why.
+CONTINUOUS_AGENT_EPISODES = {
+    (1.0, 3.0): (32, (1.0483624532428328, 2.998927110514872)),
+    (3.0, -1.0): (22, (2.945793364035107, -1.002686316292418)),
+    (2.0, 1.0): (22, (1.978454886947496, 0.9311080282107397)),
+}
+
+
+def test_the_shipped_continuous_agent_reaches_its_recorded_goals_in_the_recorded_steps():
+    from vine_mujoco.envs.episodes import run_episode
+    from vine_mujoco.rl.policies import make_policy, policy_env_options
+
+    zip_path = "models/agents/continuous-varying-goal.zip"
+    options = policy_env_options(zip_path)
+    assert options == {"action_space": "continuous", "observation": "paper"}
+    for goal, (steps, tip) in CONTINUOUS_AGENT_EPISODES.items():
+        env = VineNavEnv(goal=goal, **options)
+        episode = run_episode(env, make_policy(zip_path, env=env), None, 0, 200)
+        assert episode["success"] and len(episode["actions"]) == steps, goal
+        np.testing.assert_allclose(env.unwrapped.backbone()[-1], tip, atol=1e-6)

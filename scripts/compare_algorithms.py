@@ -143,13 +143,13 @@ def table(result: dict, radii: list[float], target: float) -> str:
         for r in radii:
             ev = row[f"R={r:g}"]
             cells += [
-                _cell(ev["success_rate_reachable"], 100.0),
+                _cell(ev["success_rate_reachable"], 100.0, "{:.1f}"),
                 _cell(ev["step_ratio_to_planner"], fmt="{:.2f}"),
                 _cell(ev["step_ratio_to_lower_bound"], fmt="{:.2f}"),
             ]
         cells += [
             _cell(row["steps_to_target"], fmt="{:,.0f}"),
-            _cell(row["best_validation"], 100.0),
+            _cell(row["best_validation"], 100.0, "{:.1f}"),
             _cell(row["train_minutes"]),
         ]
         lines.append("| " + " | ".join(cells) + " |")
@@ -169,7 +169,8 @@ def figure(result: dict, path: Path) -> None:
         n = min(len(c["timesteps"]) for c in curves)  # the steps all seeds evaluated
         steps = np.array(curves[0]["timesteps"][:n])
         rates = np.array([c["success_rate"][:n] for c in curves]) * 100.0
-        (line,) = ax.plot(steps, rates.mean(axis=0), label=f"{name} ({len(curves)} seeds)")
+        seeds = f"{len(curves)} seed" + ("s" if len(curves) != 1 else "")
+        (line,) = ax.plot(steps, rates.mean(axis=0), label=f"{name} ({seeds})")
         ax.fill_between(
             steps, rates.min(axis=0), rates.max(axis=0), alpha=0.2, color=line.get_color()
         )

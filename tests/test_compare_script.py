@@ -44,7 +44,7 @@ def test_seeds_are_summarised_by_mean_min_and_max_and_the_first_step_at_the_targ
     assert result["best_validation"]["min"] == 0.7 and result["best_validation"]["max"] == 0.95
     assert result["train_minutes"] == {"mean": 20.0, "min": 10.0, "max": 30.0, "missing": 0}
     text = compare.table({"SAC": result}, [], 0.9)
-    assert "| SAC | 3 | 62,500 (50,000-75,000), 1 never | 85 (70-95) | 20 (10-30) |" in text
+    assert "| SAC | 3 | 62,500 (50,000-75,000), 1 never | 85.3 (70.0-95.0) | 20 (10-30) |" in text
     out = tmp_path / "curves.png"
     compare.figure({"SAC": result}, out)
     assert out.stat().st_size > 10_000 and out.read_bytes()[:4] == b"\x89PNG"

@@ -47,6 +47,14 @@ from Python, with the same trajectory as the Python loop (tested), which stays f
 benchmarks that log substeps and wherever the direct calls are not to be trusted
 (untested MuJoCo, error guard not built, ``VINE_MUJOCO_DIRECT=0``; a warning says so,
 once per process). A MuJoCo error raises ``mujoco.FatalError`` on both paths.
+
+The growth rule (:func:`vine_mujoco.config.growth.grow_step`, shared with the analytic
+model) asks a model for two things per round: its plan (:meth:`VineSim.plan_round`) and
+a settle after growing and steering (:meth:`VineSim.advance`). Here each is one compiled
+call on views of the stage's model and data kept on the :class:`~.stage.Stage` (the
+bindings make a new array object on every attribute access): the same numbers as the
+generic composition of the model's own methods, which the analytic model runs (tests
+compare them state by state).
 """
 
 from __future__ import annotations

@@ -442,15 +442,37 @@ CONTINUOUS_AGENT_EPISODES = {
 }
 
 
-def test_the_shipped_continuous_agent_reaches_its_recorded_goals_in_the_recorded_steps():
+CONTINUOUS_OBSTACLE_EPISODES = {  # with the paper's obstacle
+    (1.0, 3.0): (38, (0.919018762564123, 2.961440330394972)),
+    (0.5, 3.5): (41, (0.5070809122356396, 3.436023454465937)),
+    (3.0, 1.0): (23, (2.987717028048127, 1.02938083971288)),
+}
+CONTINUOUS_PRECISE_EPISODES = {  # at d_max 0.02 m
+    (1.0, 3.0): (35, (0.9975378459309044, 2.9939836141540845)),
+    (3.0, -1.0): (26, (2.9831484166021367, -0.9917195715703574)),
+    (2.0, 1.0): (24, (1.9915338130143192, 0.9861586572360987)),
+}
+
+
+@pytest.mark.parametrize(
+    "name, episodes, env_options",
+    [
+        ("continuous-varying-goal", CONTINUOUS_AGENT_EPISODES, {}),
+        ("continuous-obstacle", CONTINUOUS_OBSTACLE_EPISODES, {"obstacles": [PAPER_OBSTACLE]}),
+        ("continuous-precise", CONTINUOUS_PRECISE_EPISODES, {"d_max": 0.02}),
+    ],
+)
+def test_the_shipped_continuous_agents_reach_their_recorded_goals_in_the_recorded_steps(
+    name, episodes, env_options
+):
     from vine_mujoco.envs.episodes import run_episode
     from vine_mujoco.rl.policies import make_policy, policy_env_options
 
-    zip_path = "models/agents/continuous-varying-goal.zip"
+    zip_path = f"models/agents/{name}.zip"
     options = policy_env_options(zip_path)
     assert options == {"action_space": "continuous", "observation": "paper"}
-    for goal, (steps, tip) in CONTINUOUS_AGENT_EPISODES.items():
-        env = VineNavEnv(goal=goal, **options)
+    for goal, (steps, tip) in episodes.items():
+        env = VineNavEnv(goal=goal, **options, **env_options)
         episode = run_episode(env, make_policy(zip_path, env=env), None, 0, 200)
         assert episode["success"] and len(episode["actions"]) == steps, goal
         np.testing.assert_allclose(env.unwrapped.backbone()[-1], tip, atol=1e-6)

@@ -701,6 +701,28 @@ def nearest_foot(x: float, y: float, axes: NDArray, reach: NDArray) -> tuple[flo
 
 
 @njit(cache=True)
+def block_box(points: NDArray, lo: int, hi: int) -> tuple[float, float, float, float]:
+    """Bounding box ``(x0, x1, y0, y1)`` of ``points[lo:hi]`` (compiled)."""
+    x0, x1, y0, y1 = points[lo, 0], points[lo, 0], points[lo, 1], points[lo, 1]
+    for i in range(lo, hi):
+        x0, x1 = min(x0, points[i, 0]), max(x1, points[i, 0])
+        y0, y1 = min(y0, points[i, 1]), max(y1, points[i, 1])
+    return x0, x1, y0, y1
+
+
+@njit(cache=True)
+def box_gap(box: tuple[float, float, float, float], axes: NDArray, k: int) -> float:
+    """Distance between a :func:`block_box` and the bounding box of centre line ``axes[k]``.
+
+    No point of the box lies nearer the centre line (the bound the block tests use).
+    """
+    x0, x1, y0, y1 = box
+    gx = max(0.0, min(axes[k, 0], axes[k, 2]) - x1, x0 - max(axes[k, 0], axes[k, 2]))
+    gy = max(0.0, min(axes[k, 1], axes[k, 3]) - y1, y0 - max(axes[k, 1], axes[k, 3]))
+    return math.hypot(gx, gy)
+
+
+@njit(cache=True)
 def _deepest(points: NDArray, axes: NDArray, reach: NDArray) -> float:
     """:func:`deepest` (compiled).
 
@@ -715,15 +737,9 @@ def _deepest(points: NDArray, axes: NDArray, reach: NDArray) -> float:
     bound = np.empty((nb, m))  # the most any point of block b can lie inside zone k
     best, bb, bk = -math.inf, 0, 0
     for b in range(nb):
-        lo, hi = 8 * b, min(n, 8 * b + 8)
-        x0, x1, y0, y1 = points[lo, 0], points[lo, 0], points[lo, 1], points[lo, 1]
-        for i in range(lo, hi):
-            x0, x1 = min(x0, points[i, 0]), max(x1, points[i, 0])
-            y0, y1 = min(y0, points[i, 1]), max(y1, points[i, 1])
+        box = block_box(points, 8 * b, min(n, 8 * b + 8))
         for k in range(m):
-            gx = max(0.0, min(axes[k, 0], axes[k, 2]) - x1, x0 - max(axes[k, 0], axes[k, 2]))
-            gy = max(0.0, min(axes[k, 1], axes[k, 3]) - y1, y0 - max(axes[k, 1], axes[k, 3]))
-            bound[b, k] = reach[k] - math.hypot(gx, gy)
+            bound[b, k] = reach[k] - box_gap(box, axes, k)
             if bound[b, k] > best:
                 best, bb, bk = bound[b, k], b, k
     worst = -math.inf

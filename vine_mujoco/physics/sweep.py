@@ -25,7 +25,7 @@ from numba import literal_unroll, njit, types
 from numba.extending import intrinsic
 from numpy.typing import NDArray
 
-from vine_mujoco.config.growth import point_segment, segment_segment
+from vine_mujoco.config.growth import block_box, box_gap, point_segment, segment_segment
 
 NOT_NEAR = 0
 """No point that starts clear of every obstacle can have reached one: nothing to do."""
@@ -277,16 +277,12 @@ def check_substep(
         todo = np.zeros((n_obs, n_blocks), dtype=np.bool_)
         for b in range(n_blocks):
             lo, hi = b * _BLOCK, min(n, (b + 1) * _BLOCK)
-            x0, x1, y0, y1 = p0[lo, 0], p0[lo, 0], p0[lo, 1], p0[lo, 1]
+            box = block_box(p0, lo, hi)
             most = 0.0
             for i in range(lo, hi):
-                x0, x1 = min(x0, p0[i, 0]), max(x1, p0[i, 0])
-                y0, y1 = min(y0, p0[i, 1]), max(y1, p0[i, 1])
                 most = max(most, bounds[i])
             for k in range(n_obs):
-                gx = max(0.0, min(axes[k, 0], axes[k, 2]) - x1, x0 - max(axes[k, 0], axes[k, 2]))
-                gy = max(0.0, min(axes[k, 1], axes[k, 3]) - y1, y0 - max(axes[k, 1], axes[k, 3]))
-                if math.hypot(gx, gy) - reach[k] > most + 1e-9:
+                if box_gap(box, axes, k) - reach[k] > most + 1e-9:
                     todo[k, b] = True
                     continue
                 for i in range(lo, hi):

@@ -5,7 +5,7 @@ Usage: python scripts/overhead_split.py [--scene clutter] [--steps 2000] [--seed
 Runs ``vine-mujoco bench``'s trajectory of a scene (its contact-seeking policy; without
 ``--scene``, the paper's obstacle with the obstacle policy) and times, on the same steps,
 the env step (thread CPU time), the compiled settles inside it (the calls of
-``vine_mujoco.physics.sim._advance``, a settle with its growth writes and depth check,
+``vine_mujoco.physics.sim._advance`` through its entry point, a settle with its growth writes and depth check,
 and of :func:`vine_mujoco.physics.sweep.settle_substeps`, each wrapped here with a
 timer) and the bare ``mj_step`` calls of the same substeps (the bench's
 ``overhead_ratio`` measure). Prints JSON: ``overhead_ratio`` (env step over bare, every
@@ -70,14 +70,19 @@ def main() -> None:
         per_step.append(settle[0])
         return out
 
+    sim = env._backend.sim
+    entries = sim._advance_entries  # the growth round calls _advance's entry point
+    entry = entries.entry
     for name, fn in compiled.items():
         setattr(sim_module, name, timer(fn))
+    entries.entry = lambda key, a: timer(entry(key, a))
     env.step = counted
     try:
-        records = bench._steps(env, obstacles, args.steps, args.seed, env._backend.sim, seek)
+        records = bench._steps(env, obstacles, args.steps, args.seed, sim, seek)
     finally:
         for name, fn in compiled.items():
             setattr(sim_module, name, fn)
+        del entries.entry
     rows = [(r, s) for r, s in zip(records, per_step, strict=True) if r[0]]
     cpu, bare = sum(r[5] for r, _ in rows), sum(r[3] for r, _ in rows)
     settles = sum(s for _, s in rows)

@@ -11,6 +11,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from vine_mujoco.config.compiled import EntryPoints
 from vine_mujoco.config.growth import nearest_foot, nearest_surfaces, ray_ranges
 from vine_mujoco.config.physical import Obstacle, SceneObstacle, safe_zones
 from vine_mujoco.config.scene import as_scene
@@ -53,6 +54,10 @@ def observation_kind(space: spaces.Space) -> str:
     if space.shape[0] <= 9:
         return "paper"
     return "surfaces" if space.shape[0] > 10 and space.low[10] < 0.0 else "scene"
+
+
+_NEAREST_FOOT = EntryPoints(nearest_foot)
+"""The observation's nearest-obstacle call, without numba's dispatcher (floats, zones)."""
 
 
 class _AnalyticBackend:
@@ -647,7 +652,8 @@ class VineNavEnv(gym.Env):
         if len(self._obstacles) == 1 and isinstance(self._obstacles[0], Obstacle):
             return (self._obstacles[0].x, self._obstacles[0].y)
         tip = self._backend.tip  # nearest surface: least distance less the safe radius
-        return nearest_foot(float(tip[0]), float(tip[1]), *self._zones)
+        args = (float(tip[0]), float(tip[1]), *self._zones)
+        return _NEAREST_FOOT.entry(None, args)(*args)  # safe_zones fixes the types
 
     def _observation(self, d: float) -> NDArray[np.float32] | dict[str, NDArray[np.float32]]:
         xo, yo = self._nearest_obstacle()

@@ -78,6 +78,7 @@ from vine_mujoco.config import (
     check_nonnegative,
     segments_for_length,
 )
+from vine_mujoco.config.compiled import EntryPoints
 from vine_mujoco.config.growth import (
     CONTACT_TOL,
     LENGTH_EPS,
@@ -372,6 +373,8 @@ class VineSim(SafeZones):
         self._stage = self._use_stage(self._stage_for(1))
         self._chain_now = None
         self._settle_args: dict[Chain, tuple] = {}
+        self._advance_entries = EntryPoints(_advance)
+        self._plan_entries = EntryPoints(_plan)
         self._length = 0.0
         self._kappa = 0.0
         self._contacts_current = False
@@ -550,15 +553,15 @@ class VineSim(SafeZones):
             steer = check_finite("dkappa", dkappa) != 0.0  # steer(0) writes nothing
             if steer:
                 new_kappa = self._check_kappa(kappa + dkappa)
-        k, converged, failed, depth = _advance(
+        args = (
             chain.writes,
             st.spring,
             chain.params.weights,
             st.joints,
             old.n,
             chain.n,
-            kappa,
-            new_kappa,
+            float(kappa),
+            float(new_kappa),
             grow,
             steer,
             measure,
@@ -568,6 +571,8 @@ class VineSim(SafeZones):
             self._reach,
             self._settle_arguments(chain)[3],
         )
+        # the stage fixes every argument's type (see EntryPoints)
+        k, converged, failed, depth = self._advance_entries.entry(st.n_pool, args)(*args)
         self._length, self._kappa, self._chain_now = length, new_kappa, chain
         self._contacts_current = converged
         if failed:
@@ -747,24 +752,27 @@ class VineSim(SafeZones):
         p, n = ch.params, ch.n
         if n > PAIRWISE_BLOCK:  # numpy sums the heading in halves: the generic path
             return SafeZones.plan_round(self, left, axes, reach, friction, growth_increment, last)
-        return _plan(
+        args = (
             st.joints,
             st.ends,
             st.tip_xy,
             n,
             float(p.edges[n - 1]),
             float(p.weights[n - 1]),
-            self._kappa,
-            self._length,
-            self.vine.max_length,
-            self.vine.segment_length,
-            left,
+            float(self._kappa),
+            float(self._length),
+            float(self.vine.max_length),
+            float(self.vine.segment_length),
+            float(left),
             axes,
             reach,
-            friction,
-            growth_increment,
-            last,
+            float(friction),
+            float(growth_increment),
+            bool(last),
         )
+        if axes is not self._axes or reach is not self._reach:  # the body's circles too
+            return _plan(*args)
+        return self._plan_entries.entry(st.n_pool, args)(*args)  # the stage fixes the types
 
     # --- queries ---------------------------------------------------------------------
     @property
@@ -845,37 +853,39 @@ class VineSim(SafeZones):
         ``normal_force_N``; ``segment`` i touches with its end (``contact="ends"``) or
         its capsule; a self-contact has ``obstacle`` None and ``with_segment`` j.
         """
-        m, d = self.model, self.data
+        st = self._stage
+        d = st.data
         if not self._contacts_current:
-            mujoco.mj_forward(m, d)
+            mujoco.mj_forward(st.model, d)
             self._contacts_current = True
-        out: list[dict] = []
         if d.ncon == 0:
-            return out
+            return []
         con = d.contact
-        seg_of, ob_of, efc_force = (
-            self._stage.seg_of_geom,
-            self._stage.obstacle_of_geom,
-            d.efc_force,
-        )
-        rows = zip(
+        seg_of, ob_of, efc_force = st.seg_of_geom, st.obstacle_of_geom, d.efc_force
+        out: list[dict] = []
+        for (g1, g2), dist, point, adr in zip(
             con.geom.tolist(),
             con.dist.tolist(),
             con.pos.tolist(),
             con.efc_address.tolist(),
             strict=True,
-        )
-        for (g1, g2), dist, point, adr in rows:
+        ):
             # Frictionless contacts (condim 1): one constraint row each, whose force is
             # the normal force (what mj_contactForce returns first; tested).
-            force = float(efc_force[adr]) if adr >= 0 else 0.0
-            seg = seg_of.get(g1, seg_of.get(g2))
-            ob = ob_of.get(g1, ob_of.get(g2))
-            if seg is not None and ob is not None:
-                out.append(contact_record(seg, ob, dist, point, force))
-            elif g1 in seg_of and g2 in seg_of:  # self-contact, between two spheres
-                a, b = sorted((seg_of[g1], seg_of[g2]))
-                out.append(contact_record(a, None, dist, point, force, with_segment=b))
+            force = efc_force[adr] if adr >= 0 else 0.0
+            if g1 in seg_of:
+                seg, ob = seg_of[g1], ob_of.get(g2)
+                if ob is None:
+                    if g2 not in seg_of:
+                        continue
+                    a, b = sorted((seg, seg_of[g2]))  # self-contact, between two spheres
+                    out.append(contact_record(a, None, dist, point, force, with_segment=b))
+                    continue
+            elif g2 in seg_of and g1 in ob_of:
+                seg, ob = seg_of[g2], ob_of[g1]
+            else:
+                continue
+            out.append(contact_record(seg, ob, dist, point, force))
         return out
 
     def warnings(self) -> dict[str, int]:

@@ -65,7 +65,8 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.experimental import structref
 from numpy.typing import NDArray
 
 from vine_mujoco.config import (
@@ -234,12 +235,41 @@ def _growth_path(
     return _growth_points(x0, y0, tip[0], tip[1], heading, kappa, new_length, seg, n, need)
 
 
+@structref.register
+class _RoundType(types.StructRef):
+    """numba's type of :class:`Round` (its fields' types, literals made plain)."""
+
+    def preprocess_fields(self, fields: tuple) -> tuple:
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class Round(structref.StructRefProxy):
+    """What :func:`_advance` reads of one chain in one stage, as one compiled struct.
+
+    Built once per chain (with its settle's arguments), so that a growth round passes
+    one argument instead of forty arrays, each of which numba would otherwise convert
+    on every call (about 10 us a round in an env step). Fields: the chain's ``writes``
+    and ``weights``; the stage's views ``spring``, ``joints``, ``ends``, ``tip_xy``;
+    the safe zones ``axes`` and ``reach``; and ``loop``, the arguments of
+    :func:`~vine_mujoco.physics.sweep.settle_substeps`.
+    """
+
+    def __new__(cls, writes, weights, spring, joints, ends, tip_xy, axes, reach, loop):  # noqa: D102
+        return structref.StructRefProxy.__new__(
+            cls, writes, weights, spring, joints, ends, tip_xy, axes, reach, loop
+        )
+
+
+structref.define_proxy(
+    Round,
+    _RoundType,
+    ["writes", "weights", "spring", "joints", "ends", "tip_xy", "axes", "reach", "loop"],
+)
+
+
 @njit(cache=True)
 def _advance(
-    writes: tuple,
-    spring: NDArray,
-    weights: NDArray,
-    joints: NDArray,
+    r: Round,
     old_n: int,
     new_n: int,
     kappa: float,
@@ -247,35 +277,34 @@ def _advance(
     grow: bool,
     steer: bool,
     measure: bool,
-    ends: NDArray,
-    tip: NDArray,
-    axes: NDArray,
-    reach: NDArray,
-    loop: tuple,
 ) -> tuple[int, bool, bool, float]:
     """:meth:`VineSim.advance` in one compiled call: grow, steer, settle, depth.
 
-    With ``grow``, the new joints take their rest angles ``kappa w_i`` and the chain's
-    constants are written (:meth:`VineSim.grow`); with ``steer`` the rest angles follow
-    ``new_kappa`` (:meth:`VineSim.set_target_curvature`); then the compiled settle
-    (``loop``: its arguments) and, with ``measure`` after a converged settle, the
-    deepest segment end (:meth:`VineSim.penetration` without self-contact).
+    ``r``: the chain's :class:`Round`. With ``grow``, the new joints take their rest
+    angles ``kappa w_i`` and the chain's constants are written (:meth:`VineSim.grow`);
+    with ``steer`` the rest angles follow ``new_kappa``
+    (:meth:`VineSim.set_target_curvature`); then the compiled settle and, with
+    ``measure`` after a converged settle, the deepest segment end
+    (:meth:`VineSim.penetration` without self-contact).
 
     Returns:
         ``(substeps, converged, failed, depth)``; ``depth`` NaN when not measured.
     """
+    spring, weights, joints = r.spring, r.weights, r.joints
     if grow:
         for i in range(old_n, new_n):
             joints[i] = kappa * weights[i]
-        write_chain(writes, spring, weights, kappa)
+        write_chain(r.writes, spring, weights, kappa)
     if steer:
         for i in range(spring.size):
             spring[i] = new_kappa * weights[i]
-    k, converged, failed = settle_substeps(*loop)
+    k, converged, failed = settle_substeps(*r.loop)
     depth = math.nan
+    axes, reach = r.axes, r.reach
     if measure and converged and not failed:
         depth = -math.inf
         if reach.size:
+            ends, tip = r.ends, r.tip_xy
             points = np.empty((new_n, 2))  # the segment ends past the base, tip last
             for i in range(new_n - 1):
                 points[i, 0] = ends[i + 1, 0]
@@ -554,10 +583,7 @@ class VineSim(SafeZones):
             if steer:
                 new_kappa = self._check_kappa(kappa + dkappa)
         args = (
-            chain.writes,
-            st.spring,
-            chain.params.weights,
-            st.joints,
+            self._settle_arguments(chain)[5],
             old.n,
             chain.n,
             float(kappa),
@@ -565,13 +591,8 @@ class VineSim(SafeZones):
             grow,
             steer,
             measure,
-            st.ends,
-            st.tip_xy,
-            self._axes,
-            self._reach,
-            self._settle_arguments(chain)[3],
         )
-        # the stage fixes every argument's type (see EntryPoints)
+        # one Round type per stage (see EntryPoints)
         k, converged, failed, depth = self._advance_entries.entry(st.n_pool, args)(*args)
         self._length, self._kappa, self._chain_now = length, new_kappa, chain
         self._contacts_current = converged
@@ -580,12 +601,13 @@ class VineSim(SafeZones):
         return SettleInfo(k, converged), depth
 
     def _settle_arguments(self, ch: Chain) -> tuple:
-        """``(stage, chain, check, loop, tol)`` of a settle of the chain ``ch`` (cached).
+        """``(stage, chain, check, loop, tol, round)`` of a settle of the chain ``ch`` (cached).
 
         ``check``: what :func:`vine_mujoco.physics.sweep.check_substep` needs besides
-        the state (both loops); ``loop``: the compiled loop's arguments (None without
-        trusted direct calls); ``tol``: the velocity tolerance. Kept per chain, as the
-        chains are (a chain belongs to one stage).
+        the state (both loops); ``loop``: the compiled loop's arguments and ``round``
+        the chain's :class:`Round` (both None without trusted direct calls); ``tol``:
+        the velocity tolerance. Kept per chain, as the chains are (a chain belongs to
+        one stage).
         """
         st = self._stage
         cached = self._settle_args.get(ch)
@@ -605,10 +627,21 @@ class VineSim(SafeZones):
                 SELF_SKIP,
                 *st.work,
             )
-            loop = None
+            loop = round_ = None
             if st.direct is not None:
                 loop = (*st.direct, st.qpos, st.qvel, tol, cfg.max_substeps, *check)
-            cached = self._settle_args[ch] = (st, ch, check, loop, tol)
+                round_ = Round(
+                    ch.writes,
+                    ch.params.weights,
+                    st.spring,
+                    st.joints,
+                    st.ends,
+                    st.tip_xy,
+                    self._axes,
+                    self._reach,
+                    loop,
+                )
+            cached = self._settle_args[ch] = (st, ch, check, loop, tol, round_)
         return cached
 
     def settle(self) -> SettleInfo:

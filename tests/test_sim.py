@@ -426,7 +426,7 @@ def test_the_compiled_pairwise_sum_is_numpys_to_the_bit():
 
 
 def test_the_compiled_round_plan_is_the_generic_one_to_the_bit():
-    """VineSim.plan_round (one compiled call) against SafeZones.plan_round's composition.
+    """VineSim.plan_round and tip_gap (compiled calls) against SafeZones' composition.
 
     Its push heading and growth path are checked against the methods' own too: the push
     heading decides only rare stalls, which the plans alone would seldom show.
@@ -446,6 +446,7 @@ def test_the_compiled_round_plan_is_the_generic_one_to_the_bit():
         st, ch = sim._stage, sim._chain_now
         e, w = float(ch.params.edges[ch.n - 1]), float(ch.params.weights[ch.n - 1])
         assert _push_heading(st.joints, ch.n, e, w) == sim.push_heading()
+        assert sim.tip_gap(axes, reach) == SafeZones.tip_gap(sim, axes, reach)
         for left in (0.02, 0.1):
             path = _growth_path(
                 st.joints,

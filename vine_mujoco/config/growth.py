@@ -208,6 +208,9 @@ class GrowthModel(Protocol):
     def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """What the tip must not grow into: safe zones' centre lines (K, 4), safe radii (K,)."""
 
+    def tip_gap(self, axes: NDArray[np.float64], reach: NDArray[np.float64]) -> float:
+        """The least distance from the tip to a zone's surface (m; ``inf``: none)."""
+
     def penetration(self) -> float:
         """The deepest a segment end lies inside what it must not enter (m; <= 0: none)."""
 
@@ -999,6 +1002,11 @@ class SafeZones:
         c, r = body_circles(self.points(), self.push_heading(), self.vine.robot_radius)
         return np.vstack([self._axes, c]), np.concatenate([self._reach, r])
 
+    def tip_gap(self, axes: NDArray[np.float64], reach: NDArray[np.float64]) -> float:
+        """The least distance from the tip to a zone's surface (:func:`nearest_gap`)."""
+        x, y = self.tip().tolist()
+        return nearest_gap(x, y, axes, reach)
+
     def penetration(self) -> float:
         """The deepest a segment end lies in an obstacle (m; <= 0: none).
 
@@ -1083,11 +1091,8 @@ def grow_step(
     start = model.length
     target = start + ds
     axes, reach = model.circles()
-    tip = model.tip()
-    if (
-        ds <= LENGTH_EPS
-        or nearest_gap(float(tip[0]), float(tip[1]), axes, reach) > ds + CONTACT_TOL
-    ):  # the growth cannot meet an obstacle: one grow, steer and settle
+    if ds <= LENGTH_EPS or model.tip_gap(axes, reach) > ds + CONTACT_TOL:
+        # the growth cannot meet an obstacle: one grow, steer and settle
         info = model.advance(ds, dkappa, True, False)[0]
         return GrowthStep(ds, False, info.substeps, info.converged, 1)
     limit = 8 + 4 * math.ceil(ds / increment(growth_increment, reach))

@@ -639,8 +639,8 @@ class VineNavEnv(gym.Env):
         return (float(arr[0]), float(arr[1]))
 
     def _distance(self) -> float:
-        tip, goal = self._backend.tip, self._goal
-        return math.hypot(tip[0] - goal[0], tip[1] - goal[1])
+        (x, y), (gx, gy) = self._backend.tip.tolist(), self._goal.tolist()
+        return math.hypot(x - gx, y - gy)
 
     def _nearest_obstacle(self) -> tuple[float, float]:
         """The centre of the obstacle whose surface is nearest the tip.

@@ -250,21 +250,67 @@ class Round(structref.StructRefProxy):
     one argument instead of forty arrays, each of which numba would otherwise convert
     on every call (about 10 us a round in an env step). Fields: the chain's ``writes``
     and ``weights``; the stage's views ``spring``, ``joints``, ``ends``, ``tip_xy``;
-    the safe zones ``axes`` and ``reach``; and ``loop``, the arguments of
-    :func:`~vine_mujoco.physics.sweep.settle_substeps`.
+    the safe zones ``axes`` and ``reach``; ``loop``, the arguments of
+    :func:`~vine_mujoco.physics.sweep.settle_substeps`; and for :func:`_plan`, the
+    chain's segments ``n``, its tip segment's length ``edge`` and Voronoi length
+    ``weight``, and the vine's ``max_length``, segment length ``seg``, tip
+    ``friction`` and ``growth_increment``.
     """
 
-    def __new__(cls, writes, weights, spring, joints, ends, tip_xy, axes, reach, loop):  # noqa: D102
-        return structref.StructRefProxy.__new__(
-            cls, writes, weights, spring, joints, ends, tip_xy, axes, reach, loop
-        )
+    def __new__(cls, *fields):  # noqa: D102
+        return structref.StructRefProxy.__new__(cls, *fields)
 
 
-structref.define_proxy(
-    Round,
-    _RoundType,
-    ["writes", "weights", "spring", "joints", "ends", "tip_xy", "axes", "reach", "loop"],
-)
+_ROUND_FIELDS = [
+    "writes",
+    "weights",
+    "spring",
+    "joints",
+    "ends",
+    "tip_xy",
+    "axes",
+    "reach",
+    "loop",
+    "n",
+    "edge",
+    "weight",
+    "max_length",
+    "seg",
+    "friction",
+    "growth_increment",
+]
+structref.define_proxy(Round, _RoundType, _ROUND_FIELDS)
+
+
+@njit(cache=True)
+def _tip_gap_on(r: Round) -> float:
+    """:meth:`VineSim.tip_gap` on the chain's :class:`Round` (its tip view and zones)."""
+    return nearest_gap(r.tip_xy[0], r.tip_xy[1], r.axes, r.reach)
+
+
+@njit(cache=True)
+def _plan_on(
+    r: Round, kappa: float, length: float, left: float, last: bool
+) -> tuple[bool, float, bool]:
+    """:func:`_plan` on the chain's :class:`Round` (its views, zones and constants)."""
+    return _plan(
+        r.joints,
+        r.ends,
+        r.tip_xy,
+        r.n,
+        r.edge,
+        r.weight,
+        kappa,
+        length,
+        r.max_length,
+        r.seg,
+        left,
+        r.axes,
+        r.reach,
+        r.friction,
+        r.growth_increment,
+        last,
+    )
 
 
 @njit(cache=True)
@@ -403,7 +449,8 @@ class VineSim(SafeZones):
         self._chain_now = None
         self._settle_args: dict[Chain, tuple] = {}
         self._advance_entries = EntryPoints(_advance)
-        self._plan_entries = EntryPoints(_plan)
+        self._plan_entries = EntryPoints(_plan_on)
+        self._gap_entries = EntryPoints(_tip_gap_on)
         self._length = 0.0
         self._kappa = 0.0
         self._contacts_current = False
@@ -521,11 +568,8 @@ class VineSim(SafeZones):
         new_length = self._check_length("length + ds", self._length + ds)
         old_n = self.n_segments
         need = segments_for_length(new_length, self.vine.segment_length)
-        if need > self.n_pool:  # move the vine into a larger stage
-            q = self.joint_angles()
-            self._use_stage(self._stage_for(need))
-            self._apply(self._chain(self._length))
-            self.data.qpos[self._stage.qadr[:old_n]] = q
+        if need > self.n_pool:
+            self._move_to_stage(need)
         chain = self._chain(new_length)
         if chain.n > old_n:
             self._stage.joints[old_n : chain.n] = (
@@ -533,6 +577,14 @@ class VineSim(SafeZones):
             )
         self._apply(chain)
         self._length = new_length
+
+    def _move_to_stage(self, need: int) -> None:
+        """Move the vine as it is into the smallest stage of ``need`` segments or more."""
+        old_n = self.n_segments
+        q = self.joint_angles()
+        self._use_stage(self._stage_for(need))
+        self._apply(self._chain(self._length))
+        self.data.qpos[self._stage.qadr[:old_n]] = q
 
     def steer(self, dkappa: float) -> None:
         """Change the target curvature of the whole body by ``dkappa`` (1/m; does not settle)."""
@@ -561,11 +613,12 @@ class VineSim(SafeZones):
     ) -> tuple[SettleInfo, float]:
         """:meth:`SafeZones.advance <vine_mujoco.config.growth.SafeZones.advance>`.
 
-        The same in one compiled call (:func:`_advance`) on the compiled settle, but
-        for growth into a larger pool stage, self-contact, and settles that run in
-        Python (a bench logging substeps, or no trusted direct calls), which take the
-        generic path. The argument checks of :meth:`grow` and :meth:`steer` come
-        first. A test checks both paths give the same states.
+        The same in one compiled call (:func:`_advance`) on the compiled settle (growth
+        into a larger pool stage moves the vine there first, as :meth:`grow` does), but
+        for self-contact and settles that run in Python (a bench logging substeps, or no
+        trusted direct calls), which take the generic path. The argument checks of
+        :meth:`grow` and :meth:`steer` come first. A test checks both paths give the same
+        states.
         """
         st = self._stage
         if st.direct is None or self.substep_log is not None or self.self_contact:
@@ -574,8 +627,12 @@ class VineSim(SafeZones):
         chain, grow = old, u > LENGTH_EPS
         if grow:
             length = self._check_length("length + ds", length + check_nonnegative("ds", u))
-            if segments_for_length(length, self.vine.segment_length) > st.n_pool:
-                return SafeZones.advance(self, u, dkappa, steer, measure)
+            need = segments_for_length(length, self.vine.segment_length)
+            if need > st.n_pool:  # into a larger stage first, then as in grow()
+                self._move_to_stage(need)
+                st, old = self._stage, self._chain_now
+                if st.direct is None:  # a stage built where direct calls are off
+                    return SafeZones.advance(self, u, dkappa, steer, measure)
             chain = self._chain(length)
         kappa = new_kappa = self._kappa
         if steer:
@@ -630,6 +687,7 @@ class VineSim(SafeZones):
             loop = round_ = None
             if st.direct is not None:
                 loop = (*st.direct, st.qpos, st.qvel, tol, cfg.max_substeps, *check)
+                v, n = self.vine, ch.n
                 round_ = Round(
                     ch.writes,
                     ch.params.weights,
@@ -640,6 +698,13 @@ class VineSim(SafeZones):
                     self._axes,
                     self._reach,
                     loop,
+                    n,
+                    float(ch.params.edges[n - 1]),
+                    float(ch.params.weights[n - 1]),
+                    float(v.max_length),
+                    float(v.segment_length),
+                    float(v.tip_friction),
+                    float(v.growth_increment),
                 )
             cached = self._settle_args[ch] = (st, ch, check, loop, tol, round_)
         return cached
@@ -785,6 +850,17 @@ class VineSim(SafeZones):
         p, n = ch.params, ch.n
         if n > PAIRWISE_BLOCK:  # numpy sums the heading in halves: the generic path
             return SafeZones.plan_round(self, left, axes, reach, friction, growth_increment, last)
+        v = self.vine
+        if (
+            axes is self._axes
+            and reach is self._reach
+            and friction == v.tip_friction
+            and growth_increment == v.growth_increment
+        ):
+            r = self._settle_arguments(ch)[5]
+            if r is not None:  # the chain's Round holds all but these (one Round type a stage)
+                args = (r, float(self._kappa), float(self._length), float(left), bool(last))
+                return self._plan_entries.entry(st.n_pool, args)(*args)
         args = (
             st.joints,
             st.ends,
@@ -803,9 +879,18 @@ class VineSim(SafeZones):
             float(growth_increment),
             bool(last),
         )
-        if axes is not self._axes or reach is not self._reach:  # the body's circles too
-            return _plan(*args)
-        return self._plan_entries.entry(st.n_pool, args)(*args)  # the stage fixes the types
+        return _plan(*args)
+
+    def tip_gap(self, axes: NDArray[np.float64], reach: NDArray[np.float64]) -> float:
+        """:meth:`SafeZones.tip_gap <vine_mujoco.config.growth.SafeZones.tip_gap>`.
+
+        One compiled call on the chain's :class:`Round` for the sim's own zones.
+        """
+        if axes is self._axes and reach is self._reach:
+            r = self._settle_arguments(self._chain_now)[5]
+            if r is not None:
+                return self._gap_entries.entry(self._stage.n_pool, (r,))(r)
+        return SafeZones.tip_gap(self, axes, reach)
 
     # --- queries ---------------------------------------------------------------------
     @property

@@ -626,7 +626,11 @@ class VineSim(SafeZones):
         old, length = self._chain_now, self._length
         chain, grow = old, u > LENGTH_EPS
         if grow:
-            length = self._check_length("length + ds", length + check_nonnegative("ds", u))
+            max_length = self.vine.max_length
+            if type(u) is float and length + u <= max_length + 1e-9:  # valid: no checks
+                length = min(length + u, max_length)  # as check_length returns it
+            else:
+                length = self._check_length("length + ds", length + check_nonnegative("ds", u))
             need = segments_for_length(length, self.vine.segment_length)
             if need > st.n_pool:  # into a larger stage first, then as in grow()
                 self._move_to_stage(need)
@@ -636,9 +640,13 @@ class VineSim(SafeZones):
             chain = self._chain(length)
         kappa = new_kappa = self._kappa
         if steer:
-            steer = check_finite("dkappa", dkappa) != 0.0  # steer(0) writes nothing
+            if type(dkappa) is not float or not math.isfinite(dkappa):  # else valid as it is
+                dkappa = check_finite("dkappa", dkappa)
+            steer = dkappa != 0.0  # steer(0) writes nothing
             if steer:
-                new_kappa = self._check_kappa(kappa + dkappa)
+                new_kappa = kappa + dkappa
+                if not abs(new_kappa) <= self.vine.max_curvature:
+                    self._check_kappa(new_kappa)
         args = (
             self._settle_arguments(chain)[5],
             old.n,
@@ -797,15 +805,13 @@ class VineSim(SafeZones):
         settle after each, or a stall (``blocked``) when the tip cannot advance without
         entering an obstacle. With nothing touched it is one grow, steer and settle.
         """
-        ds = check_nonnegative("ds", ds)
-        self._check_length("length + ds", self._length + ds)
-        return grow_step(
-            self,
-            ds,
-            check_finite("dkappa", dkappa),
-            self.vine.tip_friction,
-            self.vine.growth_increment,
-        )
+        v = self.vine
+        if type(ds) is not float or not (0.0 <= ds and self._length + ds <= v.max_length + 1e-9):
+            ds = check_nonnegative("ds", ds)  # raise unless valid (the common case skips it)
+            self._check_length("length + ds", self._length + ds)
+        if type(dkappa) is not float or not math.isfinite(dkappa):
+            dkappa = check_finite("dkappa", dkappa)
+        return grow_step(self, ds, dkappa, v.tip_friction, v.growth_increment)
 
     def growth_path(self, ds: float) -> NDArray[np.float64]:
         """The points the tip passes growing by ``ds`` with the body as it is (from the tip).

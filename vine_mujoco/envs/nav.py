@@ -61,7 +61,11 @@ _NEAREST_FOOT = EntryPoints(nearest_foot)
 
 
 class _AnalyticBackend:
-    """The paper's models (:class:`AnalyticVine`): closed form, the optimiser in contact."""
+    """The paper's models (:class:`AnalyticVine`): closed form, the optimiser in contact.
+
+    ``tip``, on both backends: the tip after the last reset, step or restore, a new
+    array each time and never written to (the env keeps them as its trail).
+    """
 
     def __init__(self, cfg: NavConfig, obstacles: tuple[SceneObstacle, ...]) -> None:
         self.vine = AnalyticVine(
@@ -104,7 +108,7 @@ class _AnalyticBackend:
 
 
 class _MujocoBackend:
-    """The MuJoCo vine (:class:`VineSim`)."""
+    """The MuJoCo vine (:class:`VineSim`); ``tip`` as in :class:`_AnalyticBackend`."""
 
     def __init__(self, cfg: NavConfig, obstacles: tuple[SceneObstacle, ...]) -> None:
         self.sim = VineSim(
@@ -472,7 +476,7 @@ class VineNavEnv(gym.Env):
         self._s += ds
         self._kappa += dk
         self._rates = (ds / c.dt, dk / c.dt)
-        self._trail.append(self._backend.tip.copy())
+        self._trail.append(self._backend.tip)  # a new array each step, never written
         changed = False
         if c.goal_change_prob > 0.0 and self.np_random.random() < c.goal_change_prob:
             self._goal = np.array(self._goals.relocated_goal(self.np_random, self._obstacles))

@@ -447,6 +447,7 @@ class VineSim(SafeZones):
         self._chains = {}
         self._stage = self._use_stage(self._stage_for(1))
         self._chain_now = None
+        self._round_now: Round | None = None  # the Round of _chain_now (None: no direct calls)
         self._settle_args: dict[Chain, tuple] = {}
         self._advance_entries = EntryPoints(_advance)
         self._plan_entries = EntryPoints(_plan_on)
@@ -503,6 +504,7 @@ class VineSim(SafeZones):
         """
         write_chain(chain.writes, self._stage.spring, chain.params.weights, self._kappa)
         self._chain_now = chain
+        self._round_now = self._settle_arguments(chain)[5]
 
     # --- state -----------------------------------------------------------------------
     def reset(self, length: float, kappa: float = 0.0) -> SettleInfo:
@@ -647,8 +649,9 @@ class VineSim(SafeZones):
                 new_kappa = kappa + dkappa
                 if not abs(new_kappa) <= self.vine.max_curvature:
                     self._check_kappa(new_kappa)
+        r = self._round_now if chain is old else self._settle_arguments(chain)[5]
         args = (
-            self._settle_arguments(chain)[5],
+            r,
             old.n,
             chain.n,
             float(kappa),
@@ -659,7 +662,7 @@ class VineSim(SafeZones):
         )
         # one Round type per stage (see EntryPoints)
         k, converged, failed, depth = self._advance_entries.entry(st.n_pool, args)(*args)
-        self._length, self._kappa, self._chain_now = length, new_kappa, chain
+        self._length, self._kappa, self._chain_now, self._round_now = length, new_kappa, chain, r
         self._contacts_current = converged
         if failed:
             raise st.settle_loop.direct.error()
@@ -863,7 +866,7 @@ class VineSim(SafeZones):
             and friction == v.tip_friction
             and growth_increment == v.growth_increment
         ):
-            r = self._settle_arguments(ch)[5]
+            r = self._round_now
             if r is not None:  # the chain's Round holds all but these (one Round type a stage)
                 args = (r, float(self._kappa), float(self._length), float(left), bool(last))
                 return self._plan_entries.entry(st.n_pool, args)(*args)
@@ -893,7 +896,7 @@ class VineSim(SafeZones):
         One compiled call on the chain's :class:`Round` for the sim's own zones.
         """
         if axes is self._axes and reach is self._reach:
-            r = self._settle_arguments(self._chain_now)[5]
+            r = self._round_now
             if r is not None:
                 return self._gap_entries.entry(self._stage.n_pool, (r,))(r)
         return SafeZones.tip_gap(self, axes, reach)

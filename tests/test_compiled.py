@@ -24,8 +24,21 @@ def test_an_entry_point_gives_the_dispatchers_numbers_and_is_kept_per_key():
     assert other is not call and other(b, b, 1.0) == _weighted(b, b, 1.0)
 
 
-def test_the_observations_nearest_obstacle_call_matches_numba_dispatch():
-    axes = np.array([[1.0, 2.0, 1.0, 2.0], [2.0, -1.0, 3.0, 1.0]])
-    reach = np.array([0.55, 0.1])
-    args = (0.3, -0.2, axes, reach)
-    assert EntryPoints(nearest_foot).entry(None, args)(*args) == nearest_foot(*args)
+def test_the_compiled_paper_observation_is_numpys_float32_of_its_values():
+    """The env's observation in one call: the same float32s as numpy's cast, the nearest
+    zone's foot (a circle's centre exactly), and (0, 0) without obstacles."""
+    from vine_mujoco.config.physical import Obstacle, safe_zones
+    from vine_mujoco.envs.nav import _paper_observation
+
+    obstacles = (Obstacle(1.0, 2.0, 0.5),)
+    rng = np.random.default_rng(1)
+    for zones, pick in ((safe_zones(obstacles, 0.05), 1), (safe_zones((), 0.05), 0)):
+        for _ in range(50):
+            s, kappa, ds, dk, xg, yg, x, y, d = rng.normal(size=9).tolist()
+            got = _paper_observation(s, kappa, ds, dk, xg, yg, x, y, *zones, d)
+            xo, yo = (1.0, 2.0) if pick else (0.0, 0.0)
+            want = np.array((s, kappa, ds, dk, xg, yg, xo, yo, d), dtype=np.float32)
+            assert got.dtype == np.float32 and got.tobytes() == want.tobytes()
+    axes, reach = np.array([[1.0, 2.0, 1.0, 2.0], [2.0, -1.0, 3.0, 1.0]]), np.array([0.55, 0.1])
+    got = _paper_observation(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.9, -0.2, axes, reach, 0.0)
+    assert got[6:8].tolist() == np.float32(nearest_foot(2.9, -0.2, axes, reach)).tolist()

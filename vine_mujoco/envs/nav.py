@@ -9,11 +9,12 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from numba import njit
 from numpy.typing import NDArray
 
 from vine_mujoco.config.compiled import EntryPoints
 from vine_mujoco.config.growth import nearest_foot, nearest_surfaces, ray_ranges
-from vine_mujoco.config.physical import Obstacle, SceneObstacle, safe_zones
+from vine_mujoco.config.physical import SceneObstacle, safe_zones
 from vine_mujoco.config.scene import as_scene
 from vine_mujoco.config.task import (
     WORLD_BOUND,
@@ -56,8 +57,36 @@ def observation_kind(space: spaces.Space) -> str:
     return "surfaces" if space.shape[0] > 10 and space.low[10] < 0.0 else "scene"
 
 
-_NEAREST_FOOT = EntryPoints(nearest_foot)
-"""The observation's nearest-obstacle call, without numba's dispatcher (floats, zones)."""
+@njit(cache=True)
+def _paper_observation(
+    s: float,
+    kappa: float,
+    ds_rate: float,
+    dk_rate: float,
+    xg: float,
+    yg: float,
+    x: float,
+    y: float,
+    axes: NDArray,
+    reach: NDArray,
+    d: float,
+) -> NDArray[np.float32]:
+    """The paper's observation (float32): the obstacle is the zone nearest the tip ``(x, y)``.
+
+    Its centre, a wall's nearest centre-line point (:func:`nearest_foot`); (0, 0)
+    without obstacles. One compiled call for what the env would do in several.
+    """
+    xo = yo = 0.0
+    if reach.size:
+        xo, yo = nearest_foot(x, y, axes, reach)
+    obs = np.empty(9, np.float32)
+    obs[0], obs[1], obs[2], obs[3], obs[4] = s, kappa, ds_rate, dk_rate, xg
+    obs[5], obs[6], obs[7], obs[8] = yg, xo, yo, d
+    return obs
+
+
+_PAPER_OBSERVATION = EntryPoints(_paper_observation)
+"""Its entry point: floats and the safe zones (the same types on every call)."""
 
 
 class _AnalyticBackend:
@@ -646,23 +675,11 @@ class VineNavEnv(gym.Env):
         (x, y), (gx, gy) = self._backend.tip.tolist(), self._goal.tolist()
         return math.hypot(x - gx, y - gy)
 
-    def _nearest_obstacle(self) -> tuple[float, float]:
-        """The centre of the obstacle whose surface is nearest the tip.
-
-        A wall's is the nearest point of its centre line.
-        """
-        if not self._obstacles:
-            return (0.0, 0.0)
-        if len(self._obstacles) == 1 and isinstance(self._obstacles[0], Obstacle):
-            return (self._obstacles[0].x, self._obstacles[0].y)
-        tip = self._backend.tip  # nearest surface: least distance less the safe radius
-        args = (float(tip[0]), float(tip[1]), *self._zones)
-        return _NEAREST_FOOT.entry(None, args)(*args)  # safe_zones fixes the types
-
     def _observation(self, d: float) -> NDArray[np.float32] | dict[str, NDArray[np.float32]]:
-        xo, yo = self._nearest_obstacle()
-        (ds, dk), (xg, yg) = self._rates, self._goal.tolist()
-        obs = np.array((self._s, self._kappa, ds, dk, xg, yg, xo, yo, d), dtype=np.float32)
+        (ds, dk), (xg, yg), (x, y) = self._rates, self._goal.tolist(), self._backend.tip.tolist()
+        args = (float(self._s), float(self._kappa), float(ds), float(dk), xg, yg, x, y)
+        args += (*self._zones, float(d))
+        obs = _PAPER_OBSERVATION.entry(None, args)(*args)
         c = self.config
         if c.observation == "paper":
             return obs

@@ -283,3 +283,39 @@ def test_the_bench_times_steps_whose_growth_is_blocked():
     env.step = noting
     records = bench._steps(env, circle, 60, 0, env._backend.sim, seek=True)
     assert sum(blocked) >= 5 and all(r[3] > 0.0 for r in records)  # every step timed bare
+
+
+@pytest.mark.parametrize("self_contact", [False, True])
+def test_contacts_read_from_the_datas_memory_are_the_bindings_records(self_contact):
+    """VineSim.contacts (one compiled read of mjData's contacts) against d.contact."""
+    from vine_mujoco.config.physical import contact_record
+    from vine_mujoco.config.scene import as_scene
+
+    scene = as_scene("clutter").obstacles
+    sim = VineSim(obstacles=scene, length=1.0, kappa=0.3, self_contact=self_contact)
+    assert sim._stage.contact_args is not None
+    rng = np.random.default_rng(7)
+    seen = 0
+    for _ in range(150):
+        if sim.length > 4.8:
+            sim.reset(1.0, float(rng.uniform(-0.5, 0.5)))
+        dkappa = 0.2 if self_contact else float(rng.choice([-0.04, 0.0, 0.04]))  # coils
+        sim.step(ds=float(rng.choice([0.05, 0.1])), dkappa=dkappa)
+        got = sim.contacts()
+        st, d = sim._stage, sim.data
+        want = []
+        for (g1, g2), dist, pos, adr in zip(
+            d.contact.geom, d.contact.dist, d.contact.pos, d.contact.efc_address, strict=True
+        ):
+            force = d.efc_force[adr] if adr >= 0 else 0.0
+            seg, ob = st.seg_of_geom, st.obstacle_of_geom
+            if g1 in seg and g2 in ob:
+                want.append(contact_record(seg[g1], ob[g2], dist, pos, force))
+            elif g2 in seg and g1 in ob:
+                want.append(contact_record(seg[g2], ob[g1], dist, pos, force))
+            elif g1 in seg and g2 in seg:
+                a, b = sorted((seg[g1], seg[g2]))
+                want.append(contact_record(a, None, dist, pos, force, with_segment=b))
+        assert got == want
+        seen += len(got)
+    assert seen > 30

@@ -21,7 +21,10 @@ be trusted (:func:`status` says why not, elsewhere; design notes and measurement
   ``mjData`` and its nested statistics structs gives every field's offset, and reading
   ``narena``, ``time``, the ``qpos`` / ``qvel`` pointers and ``ncon`` (over a sequence of
   distinct contact counts on a probe model) at their offsets must give the bindings'
-  values. Nothing is searched for.
+  values. Nothing is searched for. The contacts are read the same way
+  (:func:`vine_mujoco.physics.sweep.contact_rows`, one call per step instead of the
+  bindings' six array views): ``mjData.contact`` and ``efc_force`` and the fields of
+  ``mjContact`` at their offsets must give the bindings' contacts on the probe.
 * A MuJoCo error inside the compiled loop becomes a Python exception: each call goes
   through ``vine_guarded_call`` of the small C library ``vine_mujoco/physics/_guard.c``
   (an optional extension, built on install), which catches ``mju_error`` as the Python
@@ -106,6 +109,10 @@ class Direct:
     """Byte offset of ``int ncon`` in ``mjData``."""
     message: ctypes._CFuncPtr
     """``const char* vine_guard_message(void)``: this thread's last MuJoCo error."""
+    contacts: tuple[int, ...]
+    """Where the contacts are (:func:`_contact_layout`): the byte offsets of the pointers
+    ``contact`` and ``efc_force`` in ``mjData``, then ``sizeof(mjContact)`` and the offsets
+    of its ``dist``, ``pos``, ``geom`` and ``efc_address``."""
 
     @property
     def guard_address(self) -> int:
@@ -188,6 +195,7 @@ def _probe() -> DirectStatus:
         lib = _library(version)
         guard, message = _guard(lib)
         offset = _ncon_offset()
+        contacts = _contact_layout()
     except _Unavailable as exc:
         return DirectStatus(None, str(exc))
     except AttributeError as exc:  # e.g. the bindings' struct address (_address) is gone
@@ -197,7 +205,7 @@ def _probe() -> DirectStatus:
         f"MuJoCo {version} (tested), {os.path.basename(lib._name)} as loaded by the bindings, "
         f"mjData.ncon at byte {offset} (mujoco.introspect, verified), error guard built"
     )
-    return DirectStatus(Direct(guard, step, kinematics, offset, message), reason)
+    return DirectStatus(Direct(guard, step, kinematics, offset, message, contacts), reason)
 
 
 _CALLS = ("mj_step", "mj_kinematics")
@@ -358,3 +366,51 @@ def _ncon_offset() -> int:
             "mjData's layout from mujoco.introspect does not read the probe's fields"
         )
     return layout.ncon.offset
+
+
+def _contact_layout() -> tuple[int, ...]:
+    """:attr:`Direct.contacts`, from MuJoCo's struct description, verified on the probe.
+
+    Reading each contact of the probe (the box's four corners and the ball in the floor)
+    at these offsets must give the bindings' ``dist``, ``pos``, ``geom``, ``efc_address``
+    and the normal force ``efc_force[efc_address]``.
+    """
+    data_layout, contact = _struct("mjData", {}), _struct("mjContact", {})
+    offsets = (
+        data_layout.contact.offset,
+        data_layout.efc_force.offset,
+        ctypes.sizeof(contact),
+        contact.dist.offset,
+        contact.pos.offset,
+        contact.geom.offset,
+        contact.efc_address.offset,
+    )
+    model = mujoco.MjModel.from_xml_string(_PROBE_XML)
+    data = mujoco.MjData(model)
+    for body in (model.body("box").id, model.body("ball").id):
+        data.qpos[model.jnt_qposadr[model.body_jntadr[body]] + 2] = 0.05
+    mujoco.mj_forward(model, data)
+    base, efc, size, dist, pos, geom, adr = offsets
+    first = ctypes.c_void_p.from_address(data._address + base).value or 0
+    forces = ctypes.c_void_p.from_address(data._address + efc).value or 0
+    con = data.contact
+    rows = []
+    for i in range(data.ncon):
+        at = first + i * size
+        a = ctypes.c_int.from_address(at + adr).value
+        rows.append(
+            (
+                ctypes.c_double.from_address(at + dist).value,
+                tuple((ctypes.c_double * 3).from_address(at + pos)),
+                tuple((ctypes.c_int * 2).from_address(at + geom)),
+                a,
+                ctypes.c_double.from_address(forces + 8 * a).value,
+            )
+        )
+    bindings = [
+        (float(d), tuple(p), tuple(g), int(a), float(data.efc_force[a]))
+        for d, p, g, a in zip(con.dist, con.pos, con.geom, con.efc_address, strict=True)
+    ]
+    if data.ncon != 5 or rows != bindings:
+        raise _Unavailable("mjContact's layout from mujoco.introspect does not read the probe's")
+    return offsets

@@ -103,7 +103,14 @@ from vine_mujoco.config.physical import (
 from vine_mujoco.physics.libmujoco import warn_python_loop
 from vine_mujoco.physics.mjcf import export_model
 from vine_mujoco.physics.stage import Chain, Stage, chain_constants, compile_stage
-from vine_mujoco.physics.sweep import SETTLED, STUCK, after_substep, settle_substeps, write_chain
+from vine_mujoco.physics.sweep import (
+    SETTLED,
+    STUCK,
+    after_substep,
+    contact_rows,
+    settle_substeps,
+    write_chain,
+)
 
 _CHAIN_CACHE_SIZE = 1024
 
@@ -452,6 +459,7 @@ class VineSim(SafeZones):
         self._advance_entries = EntryPoints(_advance)
         self._plan_entries = EntryPoints(_plan_on)
         self._gap_entries = EntryPoints(_tip_gap_on)
+        self._contact_entries = EntryPoints(contact_rows)
         self._length = 0.0
         self._kappa = 0.0
         self._contacts_current = False
@@ -985,6 +993,20 @@ class VineSim(SafeZones):
         if not self._contacts_current:
             mujoco.mj_forward(st.model, d)
             self._contacts_current = True
+        args = st.contact_args
+        if args is not None:  # read from the data's memory in one call (the same numbers)
+            rows = self._contact_entries.entry(st.n_pool, args)(*args).tolist()
+            return [
+                contact_record(
+                    int(seg),
+                    None if ob < 0 else int(ob),
+                    dist,
+                    (x, y),
+                    force,
+                    with_segment=None if other < 0 else int(other),
+                )
+                for seg, ob, other, dist, x, y, force in rows
+            ]
         if d.ncon == 0:
             return []
         con = d.contact

@@ -120,6 +120,9 @@ class Stage:
     """Which settle loop runs, and why (:mod:`vine_mujoco.physics.libmujoco`)."""
     direct: tuple | None
     """Arguments of the compiled settle (guard, functions, pointers, ncon view), or None."""
+    contact_args: tuple | None
+    """Arguments of :func:`vine_mujoco.physics.sweep.contact_rows` (the data's address,
+    the contacts' layout, each geom's segment and obstacle index or -1), or None."""
 
     def clear(self) -> None:
         """Zero the state ``mj_step`` reads (what ``mj_resetData`` leaves, without its 37 us).
@@ -206,10 +209,17 @@ def compile_stage(
         ]
     loop = direct_status()
     lib = loop.direct
-    direct = None
+    direct = contact_args = None
+    seg_of_geom = {int(g): i for i, g in enumerate(collider)}
+    obstacle_of_geom = {m.geom(obstacle_name(o, k)).id: k for k, o in enumerate(obstacles)}
     if lib is not None:
         direct = (lib.guard_address, lib.mj_step, lib.mj_kinematics, m._address, data._address)
         direct += (lib.ncon_view(data),)
+        seg_lut, obstacle_lut = np.full(m.ngeom, -1), np.full(m.ngeom, -1)
+        seg_lut[list(seg_of_geom)] = list(seg_of_geom.values())
+        obstacle_lut[list(obstacle_of_geom)] = list(obstacle_of_geom.values())
+        layout = (lib.ncon_offset, *lib.contacts)
+        contact_args = (data._address, layout, seg_lut, obstacle_lut)
     return Stage(
         model=m,
         data=data,
@@ -220,8 +230,8 @@ def compile_stage(
         **ids,
         tip_body=tip_body,
         tip_site=m.site("tip").id,
-        seg_of_geom={int(g): i for i, g in enumerate(collider)},
-        obstacle_of_geom={m.geom(obstacle_name(o, k)).id: k for k, o in enumerate(obstacles)},
+        seg_of_geom=seg_of_geom,
+        obstacle_of_geom=obstacle_of_geom,
         contype=int(m.geom_contype[collider[0]]),
         conaffinity=int(m.geom_conaffinity[collider[0]]),
         oaxes=np.ascontiguousarray(axes),
@@ -242,6 +252,7 @@ def compile_stage(
         tip_xy=_view(data.site_xpos, (m.site("tip").id, slice(0, 2))),
         settle_loop=loop,
         direct=direct,
+        contact_args=contact_args,
     )
 
 

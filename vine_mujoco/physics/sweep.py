@@ -498,6 +498,59 @@ def _guarded(typingctx, guard, fn, model, data):  # noqa: ARG001 (numba's signat
     return sig, codegen
 
 
+@intrinsic
+def _load(typingctx, address, like):  # noqa: ARG001 (numba's signature)
+    """The value of ``like``'s type (float64, int32 or intp) stored at ``address`` (an int)."""
+    sig = like(types.intp, like)
+
+    def codegen(context, builder, signature, args):  # noqa: ARG001
+        ptr = builder.inttoptr(args[0], context.get_value_type(signature.return_type).as_pointer())
+        return builder.load(ptr)
+
+    return sig, codegen
+
+
+@njit(cache=True)
+def contact_rows(data: int, layout: tuple, seg_of: NDArray, obstacle_of: NDArray) -> NDArray:
+    """The contacts of ``mjData`` at address ``data``, read from its memory in one call.
+
+    ``layout``: the offset of ``ncon`` in ``mjData``, then
+    :attr:`vine_mujoco.physics.libmujoco.Direct.contacts`; ``seg_of`` and
+    ``obstacle_of``: each geom id's segment or obstacle index, -1 for none. Returns one
+    row per contact between a segment and an obstacle or between two segments:
+    ``(segment, obstacle, with_segment, distance, x, y, normal force)`` (-1: none), in
+    MuJoCo's order; the caller makes the records.
+    """
+    at_ncon, base, efc, size, dist, pos, geom, adr = layout
+    ncon = _load(data + at_ncon, np.int32(0))
+    first = _load(data + base, 0)
+    forces = _load(data + efc, 0)
+    out = np.empty((ncon, 7))
+    n = 0
+    for i in range(ncon):
+        at = first + i * size
+        g1, g2 = _load(at + geom, np.int32(0)), _load(at + geom + 4, np.int32(0))
+        s1, s2 = seg_of[g1], seg_of[g2]
+        o1, o2 = obstacle_of[g1], obstacle_of[g2]
+        if s1 >= 0 and o2 >= 0:
+            seg, ob, other = s1, o2, -1
+        elif s2 >= 0 and o1 >= 0:
+            seg, ob, other = s2, o1, -1
+        elif s1 >= 0 and s2 >= 0:  # self-contact, between two spheres
+            seg, ob, other = min(s1, s2), -1, max(s1, s2)
+        else:
+            continue
+        a = _load(at + adr, np.int32(0))
+        # frictionless (condim 1): one constraint row each, its force the normal force
+        force = _load(forces + 8 * a, 0.0) if a >= 0 else 0.0
+        out[n, 0], out[n, 1], out[n, 2] = seg, ob, other
+        out[n, 3] = _load(at + dist, 0.0)
+        out[n, 4], out[n, 5] = _load(at + pos, 0.0), _load(at + pos + 8, 0.0)
+        out[n, 6] = force
+        n += 1
+    return out[:n]
+
+
 @njit(cache=True)
 def write_chain(writes: tuple, spring: NDArray, weights: NDArray, kappa: float) -> None:
     """Write a chain's constants into its stage's model, in one call.

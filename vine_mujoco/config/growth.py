@@ -726,6 +726,20 @@ def box_gap(box: tuple[float, float, float, float], axes: NDArray, k: int) -> fl
 
 
 @njit(cache=True)
+def box_beyond(box: tuple[float, float, float, float], axes: NDArray, k: int, gap: float) -> bool:
+    """Whether :func:`box_gap` of ``box`` and zone ``k`` certainly exceeds ``gap`` (>= 0).
+
+    By squared distances, with a relative margin of 1e-12 for the rounding of both: true
+    only where ``box_gap(box, axes, k) > gap`` (no hypot: the near tests' common case).
+    """
+    x0, x1, y0, y1 = box
+    gx = max(0.0, min(axes[k, 0], axes[k, 2]) - x1, x0 - max(axes[k, 0], axes[k, 2]))
+    gy = max(0.0, min(axes[k, 1], axes[k, 3]) - y1, y0 - max(axes[k, 1], axes[k, 3]))
+    limit = gap * (1.0 + 1e-12)
+    return gx * gx + gy * gy > limit * limit
+
+
+@njit(cache=True)
 def _deepest(points: NDArray, axes: NDArray, reach: NDArray) -> float:
     """:func:`deepest` (compiled).
 

@@ -452,6 +452,7 @@ class VineSim(SafeZones):
         self.substep_log = None
         self._stages = {}
         self._chains = {}
+        self._exact_chains: dict[tuple[int, float], Chain] = {}  # the same, by exact length
         self._stage = self._use_stage(self._stage_for(1))
         self._chain_now = None
         self._round_now: Round | None = None  # the Round of _chain_now (None: no direct calls)
@@ -495,14 +496,21 @@ class VineSim(SafeZones):
         Lengths repeat (a vine grows in equal steps, planners revisit states), so the
         per-segment arrays are computed once per stage and length.
         """
-        key = (self._stage.n_pool, round(length, 9))
-        chain = self._chains.get(key)
+        exact = (self._stage.n_pool, length)
+        chain = self._exact_chains.get(exact)  # a length seen before: no rounding (1 us)
         if chain is None:
-            if len(self._chains) >= _CHAIN_CACHE_SIZE:
-                self._chains.clear()
-                self._settle_args.clear()
-            chain = chain_constants(self._stage, length, self.vine, self.sim_config)
-            self._chains[key] = chain
+            key = (self._stage.n_pool, round(length, 9))
+            chain = self._chains.get(key)
+            if chain is None:
+                if len(self._chains) >= _CHAIN_CACHE_SIZE:
+                    self._chains.clear()
+                    self._exact_chains.clear()
+                    self._settle_args.clear()
+                chain = chain_constants(self._stage, length, self.vine, self.sim_config)
+                self._chains[key] = chain
+            if len(self._exact_chains) >= 4 * _CHAIN_CACHE_SIZE:  # many lengths a key
+                self._exact_chains.clear()
+            self._exact_chains[exact] = chain  # the chain its rounded length maps to
         return chain
 
     def _apply(self, chain: Chain) -> None:

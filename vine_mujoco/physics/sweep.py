@@ -25,7 +25,7 @@ from numba import literal_unroll, njit, types
 from numba.extending import intrinsic
 from numpy.typing import NDArray
 
-from vine_mujoco.config.growth import block_box, box_gap, point_segment, segment_segment
+from vine_mujoco.config.growth import block_box, box_beyond, point_segment, segment_segment
 
 NOT_NEAR = 0
 """No point that starts clear of every obstacle can have reached one: nothing to do."""
@@ -282,7 +282,7 @@ def check_substep(
             for i in range(lo, hi):
                 most = max(most, bounds[i])
             for k in range(n_obs):
-                if box_gap(box, axes, k) - reach[k] > most + 1e-9:
+                if box_beyond(box, axes, k, most + 1e-9 + reach[k]):  # box_gap - reach > most
                     todo[k, b] = True
                     continue
                 for i in range(lo, hi):

@@ -5,9 +5,9 @@ Usage: python scripts/overhead_split.py [--scene clutter] [--steps 2000] [--seed
 Runs ``vine-mujoco bench``'s trajectory of a scene (its contact-seeking policy; without
 ``--scene``, the paper's obstacle with the obstacle policy) and times, on the same steps,
 the env step (thread CPU time), the compiled settles inside it (the calls of
-``vine_mujoco.physics.sim._advance`` through its entry point, a settle with its growth writes and depth check,
-and of :func:`vine_mujoco.physics.sweep.settle_substeps`, each wrapped here with a
-timer) and the bare ``mj_step`` calls of the same substeps (the bench's
+``vine_mujoco.physics.sim._advance`` through its entry point, a settle with its growth
+writes and depth check, and of :func:`vine_mujoco.physics.sweep.settle_substeps`, each
+wrapped here with a timer) and the bare ``mj_step`` calls of the same substeps (the bench's
 ``overhead_ratio`` measure). Prints JSON: ``overhead_ratio`` (env step over bare, every
 step), ``settle_ratio`` (the compiled settles over bare: the tunnelling checks, the
 final kinematics, the growth writes and the calls) and ``python_ratio`` (the rest: the

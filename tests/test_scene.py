@@ -237,3 +237,26 @@ def test_write_scene_to_a_directory_is_a_value_error_naming_it(tmp_path):
 def test_scene_construction_refuses_malformed_entries_naming_the_index():
     with pytest.raises(ValueError, match=r"obstacles\[1\]"):
         Scene((PAPER_OBSTACLE, (1.0, 2.0)))
+
+
+def test_exponent_numbers_without_a_dot_are_numbers_and_duplicate_keys_are_refused(tmp_path):
+    """YAML 1.1 reads 1e-3 as a string and keeps the last of two equal keys: not here."""
+    path = _write(tmp_path, "obstacles:\n  - circle: [1e0, 2E0, 5e-1]\n")
+    assert load_scene(path) == Scene((Obstacle(1.0, 2.0, 0.5),))
+    twice = _write(tmp_path, "obstacles: []\nobstacles:\n  - circle: [1, 2, 0.5]\n", "two.yaml")
+    with pytest.raises(ValueError, match="key 'obstacles' given twice"):
+        load_scene(twice)
+    assert yaml.safe_load("a: 1e-3") == {"a": "1e-3"}  # PyYAML's own loader is left alone
+
+
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        ({"circle": [1.0, 2.0, 1e-5]}, "obstacle radius must be >= 0.0001 m"),
+        ({"wall": [2.0, -1.0, 3.0, 1.0, 1e-7]}, "wall half_thickness must be >= 0.0001 m"),
+    ],
+)
+def test_obstacles_too_small_for_mujoco_are_refused_before_any_model(entry, message):
+    with pytest.raises(ValueError, match=message):
+        Scene.from_mapping({"obstacles": [entry]})
+    Scene.from_mapping({"obstacles": [{k: [*v[:-1], 1e-4] for k, v in entry.items()}]})

@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 import yaml
 
 from tests.helpers import cli
@@ -69,3 +70,16 @@ def test_evaluate_in_a_scene_file_writes_todays_json_and_names_the_scene(tmp_pat
     assert doc["scene"] == str(scene) and doc["obstacles"] == [[0.5, 1.0, 3.5, 1.0, 0.05]]
     assert doc["observation"] == "scene" and len(doc["episodes"]) == 2
     assert doc["planner_episodes"][0]["success"]  # below the wall, in the open
+
+
+def test_scene_overrides_a_random_scene_preset_and_resume_sees_a_changed_scene_file(tmp_path):
+    random = {"circles": [2, 3], "walls": [1, 1], "every": 2}
+    path = tiny_preset(tmp_path, base="obstacle", scene="random", random_scene=random)
+    scene = write_scene(tmp_path / "wall.yaml", WALL_SCENE)
+    summary = train(str(path), out=tmp_path / "run", progress=False, scene=str(scene))
+    config = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert summary["timesteps"] == 400 and config["preset"]["scene"] == str(scene)
+    assert config["obstacles"] == [{"wall": [0.5, 1.0, 3.5, 1.0, 0.05]}]
+    write_scene(scene, Scene((Wall(0.5, 1.5, 3.5, 1.5, 0.05),)))  # the file changes
+    with pytest.raises(ValueError, match="scene's obstacles differ from the run's config"):
+        train(str(path), out=tmp_path / "run", progress=False, scene=str(scene), resume=True)

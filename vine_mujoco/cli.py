@@ -456,7 +456,12 @@ def _cmd_render(args: argparse.Namespace) -> int:
     check_output_file(args.out, "--out", (".mp4", ".gif"))
     obstacles = _obstacles_from(args)
     policy = resolve_policy(
-        args.policy, args.seed, obstacles=obstacles, max_steps=args.max_steps, backend=args.backend
+        args.policy,
+        args.seed,
+        obstacles=obstacles,
+        max_steps=args.max_steps,
+        backend=args.backend,
+        progress=not args.no_progress,
     )
     summary = record_rollouts(
         policy,

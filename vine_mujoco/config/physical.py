@@ -113,6 +113,17 @@ def contact_record(
     }
 
 
+MIN_OBSTACLE_SIZE = 1e-4
+"""Smallest obstacle radius or wall half-thickness (m): MuJoCo refuses to compile a body
+whose geoms give it no inertia it can resolve (below about 1e-5 m), and a vine 10 cm
+wide meets nothing smaller as an obstacle."""
+
+
+def _check_size(name: str, value: float) -> None:
+    if value < MIN_OBSTACLE_SIZE:
+        raise ValueError(f"{name} must be >= {MIN_OBSTACLE_SIZE:g} m, got {value!r}")
+
+
 @dataclass(frozen=True)
 class Obstacle:
     """A circular obstacle in the plane (a vertical cylinder in MuJoCo)."""
@@ -128,6 +139,7 @@ class Obstacle:
         object.__setattr__(self, "x", check_finite("obstacle x", self.x))
         object.__setattr__(self, "y", check_finite("obstacle y", self.y))
         object.__setattr__(self, "radius", check_positive("obstacle radius", self.radius))
+        _check_size("obstacle radius", self.radius)
 
     @property
     def center(self) -> tuple[float, float]:
@@ -167,6 +179,7 @@ class Wall:
         object.__setattr__(
             self, "half_thickness", check_positive("wall half_thickness", self.half_thickness)
         )
+        _check_size("wall half_thickness", self.half_thickness)
         if self.x1 == self.x2 and self.y1 == self.y2:
             raise ValueError(
                 f"wall ends must differ (a wall of length 0 is a circle: use circle), "

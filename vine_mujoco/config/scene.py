@@ -34,12 +34,14 @@ from numpy.typing import NDArray
 from vine_mujoco.config.growth import segment_distance
 from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.physical import (
+    MIN_OBSTACLE_SIZE,
     Obstacle,
     SceneObstacle,
     Wall,
     as_obstacles,
     point_axis_distance,
 )
+from vine_mujoco.config.yamlload import load_yaml
 
 _FIELDS = {
     "circle": ("x", "y", "radius"),
@@ -161,7 +163,7 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
         raise ValueError(f"{source}: cannot read the scene file ({reason})") from None
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
@@ -255,11 +257,11 @@ class RandomScene:
     walls: tuple[int, int] = (0, 2)
     """Walls per scene: a count drawn uniformly in [lo, hi] (0 <= lo <= hi <= 12)."""
     radius: tuple[float, float] = (0.2, 0.5)
-    """Circle radii (m), uniform in [lo, hi], 0 < lo <= hi."""
+    """Circle radii (m), uniform in [lo, hi], 1e-4 <= lo <= hi (:data:`MIN_OBSTACLE_SIZE`)."""
     wall_length: tuple[float, float] = (0.5, 2.0)
     """Wall lengths (m, of the centre line), uniform in [lo, hi], 0 < lo <= hi."""
     half_thickness: tuple[float, float] = (0.03, 0.1)
-    """Wall half-thicknesses (m), uniform in [lo, hi], 0 < lo <= hi."""
+    """Wall half-thicknesses (m), uniform in [lo, hi], 1e-4 <= lo <= hi."""
     x_range: tuple[float, float] = (0.6, 4.0)
     """Centres (a wall's midpoint), x (m), uniform in [lo, hi]."""
     y_range: tuple[float, float] = (-3.5, 3.5)
@@ -284,6 +286,10 @@ class RandomScene:
             lo, hi = _range(name, getattr(self, name))
             if not 0.0 < lo <= hi:
                 raise ValueError(f"{name} must be [lo, hi] with 0 < lo <= hi, got {[lo, hi]}")
+            if name != "wall_length" and lo < MIN_OBSTACLE_SIZE:
+                raise ValueError(
+                    f"{name} must be [lo, hi] with lo >= {MIN_OBSTACLE_SIZE:g} m, got {[lo, hi]}"
+                )
             object.__setattr__(self, name, (lo, hi))
         for name in ("x_range", "y_range"):
             lo, hi = _range(name, getattr(self, name))

@@ -83,16 +83,17 @@ def resolve_policy(
     max_steps: int = 200,
     backend: str = "mujoco",
     cache_dir: str | Path = "runs/cache",
+    progress: bool = True,
 ) -> Policy:
     """``random``, ``greedy``, ``planner`` (searched for these obstacles) or an SB3 ``.zip``.
 
     A model is checked against the env's spaces (a zip trained for other actions is a
-    ``ValueError``).
+    ``ValueError``). ``progress``: the planner's search shows a progress bar.
     """
     config = NavConfig(backend=backend, obstacles=tuple(obstacles), **policy_env_options(name))
     if name != "planner":
         return make_policy(name, seed, env=VineNavEnv.from_config(config))
-    return PlannerPolicy(cached_search(config, max_steps, cache_dir, progress=True))
+    return PlannerPolicy(cached_search(config, max_steps, cache_dir, progress=progress))
 
 
 def summarize(episodes: list[dict], reachable: NDArray[np.bool_]) -> dict[str, Any]:

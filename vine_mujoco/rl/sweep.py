@@ -51,6 +51,7 @@ import yaml
 
 from vine_mujoco.config.outputs import check_output_dir, write_json, write_text
 from vine_mujoco.config.training import TrainingConfig
+from vine_mujoco.config.yamlload import load_yaml
 from vine_mujoco.rl.presets import (
     PRESET_DIR,
     preset_from_mapping,
@@ -164,7 +165,7 @@ def _raw_preset(
     elif isinstance(preset, dict):
         doc = json.loads(json.dumps(preset))
     else:
-        doc = yaml.safe_load(preset_path(preset).read_text())
+        doc = load_yaml(preset_path(preset).read_text())
     doc.pop("name", None)
     if timesteps is not None:
         doc["timesteps"] = timesteps
@@ -209,7 +210,7 @@ def load_space(cfg: TrainingConfig, space: str | Path | None = None) -> dict[str
     """
     path = space_path(cfg, space)
     try:
-        doc = yaml.safe_load(path.read_text())
+        doc = load_yaml(path.read_text())
     except (OSError, yaml.YAMLError) as exc:
         raise ValueError(f"space {str(path)!r}: cannot read it ({exc})") from None
     if not isinstance(doc, dict) or not doc:

@@ -46,6 +46,7 @@ from stable_baselines3.common.utils import LinearSchedule, set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from vine_mujoco.config.outputs import check_output_dir, write_json
+from vine_mujoco.config.scene import RandomScene, Scene
 from vine_mujoco.config.task import GoalCurriculum, NavConfig, scenario
 from vine_mujoco.config.training import TrainingConfig
 from vine_mujoco.envs.goals import sample_goals
@@ -116,6 +117,8 @@ def resolve_preset(
         changes["env"] = replace(cfg.env, backend=backend)
     if scene is not None:
         changes["scene"] = scene
+        if scene != "random":  # a fixed scene replaces the preset's generator too
+            changes["random_scene"] = RandomScene()
     if learning_rate is not None:
         kwargs = {**cfg.algorithm.kwargs, "learning_rate": learning_rate}
         try:
@@ -293,6 +296,15 @@ def _with_defaults(saved: Any, defaults: Any) -> Any:
     return out
 
 
+def _obstacles_doc(cfg: TrainingConfig) -> list:
+    """The training task's obstacles as they are now, in the scene file's form (JSON).
+
+    Kept in ``config.json``: a run names its scene by file or name, and a resume checks
+    that the file still holds the same obstacles. Empty for random scenes.
+    """
+    return json.loads(json.dumps(Scene(cfg.obstacles).to_mapping()["obstacles"]))
+
+
 def _check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
     """The checkpoint state of the run in ``out``, after checking it fits ``cfg``."""
     ckpt = out / "checkpoints" / "latest.zip"
@@ -301,7 +313,15 @@ def _check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
     state = read_state(out)
     saved_path = out / "config.json"
     if saved_path.is_file():
-        saved = json.loads(saved_path.read_text()).get("preset", {})
+        saved_doc = json.loads(saved_path.read_text())
+        saved = saved_doc.get("preset", {})
+        obstacles = saved_doc.get("obstacles")  # absent in runs of 0.8 and before
+        if obstacles is not None and obstacles != _obstacles_doc(cfg):
+            raise ValueError(
+                f"resume: the training scene's obstacles differ from the run's config.json "
+                f"(scene {cfg.scene!r}: its file changed?); restore the scene the run "
+                "trained in, or train a new run"
+            )
         now = json.loads(json.dumps(preset_to_mapping(cfg)))  # tuples as JSON lists
         defaults = json.loads(json.dumps(preset_to_mapping(TrainingConfig(cfg.scenario))))
         saved = _with_defaults(saved, defaults)
@@ -614,6 +634,7 @@ def train(
     doc = {
         "preset": preset_to_mapping(cfg),
         "command": {"resume": resume, "overwrite": overwrite, "out": str(out)},
+        "obstacles": _obstacles_doc(cfg),
     }
     write_json(out / "config.json", doc, name="config.json")
     try:

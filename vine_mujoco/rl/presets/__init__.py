@@ -16,24 +16,9 @@ import yaml
 
 from vine_mujoco.config.schema import parse
 from vine_mujoco.config.training import TrainingConfig
+from vine_mujoco.config.yamlload import load_yaml
 
 PRESET_DIR = Path(__file__).parent
-
-
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """YAML's safe loader, refusing a key given twice in one mapping (YAML keeps the last)."""
-
-    def construct_mapping(self, node, deep=False):  # noqa: D102
-        seen = set()
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=deep)
-            if key in seen:
-                mark = key_node.start_mark
-                raise yaml.constructor.ConstructorError(
-                    None, None, f"key {key!r} given twice", mark
-                )
-            seen.add(key)
-        return super().construct_mapping(node, deep=deep)
 
 
 def list_presets() -> list[str]:
@@ -63,7 +48,7 @@ def load_preset(name: str | Path) -> TrainingConfig:
     """
     path = preset_path(name)
     try:
-        data = yaml.load(path.read_text(), Loader=_UniqueKeyLoader)  # noqa: S506 - a safe loader
+        data = load_yaml(path.read_text())
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""

@@ -714,14 +714,21 @@ def block_box(points: NDArray, lo: int, hi: int) -> tuple[float, float, float, f
 
 
 @njit(cache=True)
+def _box_offsets(box: tuple[float, float, float, float], axes: NDArray, k: int) -> tuple:
+    """The x and y gaps (>= 0) between a :func:`block_box` and centre line ``axes[k]``'s box."""
+    x0, x1, y0, y1 = box
+    gx = max(0.0, min(axes[k, 0], axes[k, 2]) - x1, x0 - max(axes[k, 0], axes[k, 2]))
+    gy = max(0.0, min(axes[k, 1], axes[k, 3]) - y1, y0 - max(axes[k, 1], axes[k, 3]))
+    return gx, gy
+
+
+@njit(cache=True)
 def box_gap(box: tuple[float, float, float, float], axes: NDArray, k: int) -> float:
     """Distance between a :func:`block_box` and the bounding box of centre line ``axes[k]``.
 
     No point of the box lies nearer the centre line (the bound the block tests use).
     """
-    x0, x1, y0, y1 = box
-    gx = max(0.0, min(axes[k, 0], axes[k, 2]) - x1, x0 - max(axes[k, 0], axes[k, 2]))
-    gy = max(0.0, min(axes[k, 1], axes[k, 3]) - y1, y0 - max(axes[k, 1], axes[k, 3]))
+    gx, gy = _box_offsets(box, axes, k)
     return math.hypot(gx, gy)
 
 
@@ -732,9 +739,7 @@ def box_beyond(box: tuple[float, float, float, float], axes: NDArray, k: int, ga
     By squared distances, with a relative margin of 1e-12 for the rounding of both: true
     only where ``box_gap(box, axes, k) > gap`` (no hypot: the near tests' common case).
     """
-    x0, x1, y0, y1 = box
-    gx = max(0.0, min(axes[k, 0], axes[k, 2]) - x1, x0 - max(axes[k, 0], axes[k, 2]))
-    gy = max(0.0, min(axes[k, 1], axes[k, 3]) - y1, y0 - max(axes[k, 1], axes[k, 3]))
+    gx, gy = _box_offsets(box, axes, k)
     limit = gap * (1.0 + 1e-12)
     return gx * gx + gy * gy > limit * limit
 

@@ -1020,29 +1020,24 @@ class VineSim(SafeZones):
         con = d.contact
         seg_of, ob_of, efc_force = st.seg_of_geom, st.obstacle_of_geom, d.efc_force
         out: list[dict] = []
-        for (g1, g2), dist, point, adr in zip(
+        rows = zip(
             con.geom.tolist(),
             con.dist.tolist(),
             con.pos.tolist(),
             con.efc_address.tolist(),
             strict=True,
-        ):
+        )
+        for (g1, g2), dist, point, adr in rows:
             # Frictionless contacts (condim 1): one constraint row each, whose force is
             # the normal force (what mj_contactForce returns first; tested).
-            force = efc_force[adr] if adr >= 0 else 0.0
-            if g1 in seg_of:
-                seg, ob = seg_of[g1], ob_of.get(g2)
-                if ob is None:
-                    if g2 not in seg_of:
-                        continue
-                    a, b = sorted((seg, seg_of[g2]))  # self-contact, between two spheres
-                    out.append(contact_record(a, None, dist, point, force, with_segment=b))
-                    continue
-            elif g2 in seg_of and g1 in ob_of:
-                seg, ob = seg_of[g2], ob_of[g1]
-            else:
-                continue
-            out.append(contact_record(seg, ob, dist, point, force))
+            force = float(efc_force[adr]) if adr >= 0 else 0.0
+            seg = seg_of.get(g1, seg_of.get(g2))
+            ob = ob_of.get(g1, ob_of.get(g2))
+            if seg is not None and ob is not None:
+                out.append(contact_record(seg, ob, dist, point, force))
+            elif g1 in seg_of and g2 in seg_of:  # self-contact, between two spheres
+                a, b = sorted((seg_of[g1], seg_of[g2]))
+                out.append(contact_record(a, None, dist, point, force, with_segment=b))
         return out
 
     def warnings(self) -> dict[str, int]:

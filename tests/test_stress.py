@@ -7,13 +7,17 @@ import pytest
 from helpers import run_cli
 
 from vine_mujoco.config import SimConfig
+from vine_mujoco.config.physical import safe_zones
+from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
 from vine_mujoco.validation.stress import (
     allowed_tip_move,
+    fold_snap,
     random_obstacles,
     released,
     run_stress,
+    sub_stepped,
 )
 
 KEYS = {
@@ -24,6 +28,7 @@ KEYS = {
     "mujoco_warnings",
     "jumps",
     "releases",
+    "snaps",
     "pass_throughs",
     "blocked_steps",
 }
@@ -119,6 +124,49 @@ def test_a_snap_off_an_obstacle_is_a_converged_release_onto_the_free_arc(backend
             assert released(p1, env.length, env.target_curvature, circles)
             assert np.allclose(p1[-1], planar_tip(env.length, env.target_curvature), atol=1e-3)
     assert snaps == 1  # one snap: then the vine is free and follows its arc
+
+
+# Episode 495 of `stress --episodes 1000 --obstacles 1-6 --seed 11` (reset seed 506): at
+# step 65 the stalled tip, steered by -0.02 1/m without growing, snaps 0.38 m along the
+# third circle into another contact configuration, on both backends alike.
+FOLD_OBSTACLES = (
+    (1.7228758650886475, -0.4885783427958086, 0.20110330278768426),
+    (3.313590510748873, 2.596863602296467, 0.2943117992148243),
+    (3.9739980493323235, -0.926635352138212, 0.4828431005521869),
+    (3.2672791190013886, -3.0941651440608684, 0.2189303956918393),
+    (1.6173418439126848, -1.6058959784948696, 0.47678136133028204),
+    (1.2977027848112597, 2.4937038630873936, 0.29739770149722056),
+)
+FOLD_ACTIONS = [
+    5, 1, 3, 0, 2, 0, 0, 3, 4, 0, 4, 4, 1, 4, 3, 0, 2, 2, 4, 2, 3, 3, 2, 3, 4, 1, 4, 5, 1, 5,
+    5, 1, 2, 0, 4, 1, 4, 1, 4, 2, 4, 2, 4, 4, 5, 0, 3, 2, 4, 0, 3, 5, 2, 1, 5, 4, 1, 3, 5, 4,
+    0, 5, 5, 5, 3, 5,
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "analytic"])
+def test_a_snap_at_a_fold_survives_64_sub_steps_and_is_told_from_a_jump(backend):
+    config = NavConfig(goal=(9.0, 9.0), backend=backend, obstacles=FOLD_OBSTACLES)
+    circles = (*safe_zones(config.obstacles, 0.05), 0.05)
+    env = VineNavEnv.from_config(config)
+    env.reset(seed=506)
+    for a in FOLD_ACTIONS[:-1]:
+        env.step(a)
+    p0 = env.backbone()
+    _, _, _, _, info = env.step(FOLD_ACTIONS[-1])
+    p1 = env.backbone()
+    assert info["settled"] and info["blocked"]  # the optimiser accepts the snap
+    move = float(np.hypot(*(p1[-1] - p0[-1])))
+    assert move == pytest.approx(0.377, abs=2e-3)  # both backends, within 0.2 mm
+    assert move > allowed_tip_move(0.0, 0.02, env.length, True, 0.3) + 0.2
+    jumped, passed, start, end = sub_stepped(config, FOLD_ACTIONS, 506, 65, circles)
+    assert jumped and not passed  # one sub-step of 1/64 the steering still snaps
+    assert np.array_equal(start, p0[-1])  # the replay reproduces the episode
+    # past the fold the sub-steps follow the quasi-static path: 2.5 cm from the step's end
+    assert float(np.hypot(*(end - p1[-1]))) == pytest.approx(0.024, abs=3e-3)
+    assert fold_snap(config, FOLD_ACTIONS, 506, 65, p1[-1], circles)
+    # the step before moves continuously: no sub-step of it jumps, so no snap
+    assert not sub_stepped(config, FOLD_ACTIONS, 506, 64, circles)[0]
 
 
 def test_the_jump_bound_allows_a_slide_its_friction_cone_permits():

@@ -232,7 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Random-action episodes among K random circles (and W walls), the same "
         "actions on "
         "both backends; prints JSON: per backend worst_penetration_m, unconverged_settles, "
-        "nonfinite_steps, mujoco_warnings, jumps, releases, pass_throughs, blocked_steps, "
+        "nonfinite_steps, mujoco_warnings, jumps, releases, snaps, pass_throughs, blocked_steps, "
         "and tip_disagreement_m (p50, p99, max).",
     )
     st.add_argument("--episodes", type=_count, default=100)

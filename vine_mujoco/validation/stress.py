@@ -12,9 +12,14 @@ backends; after every control step the checks of the physics' invariants are rec
 * ``jumps``: steps whose tip moved more than the step allows (:func:`allowed_tip_move`):
   the growth ``ds`` (``ds / sin(atan(mu))`` when the tip slid on an obstacle) plus the
   swing of a curvature change over the body, ``|dkappa| s^2 / 2``, plus 1 cm; unless
-  the step ends on the vine's free arc, clear of every obstacle (:func:`released`);
+  the step ends on the vine's free arc, clear of every obstacle (:func:`released`), or
+  is a snap at a fold of the equilibrium path (:func:`fold_snap`);
 * ``releases``: the steps beyond that bound that end on the free arc (a snap off an
   obstacle at a fold of the equilibrium path, the stored bending let go);
+* ``snaps``: the other steps beyond that bound whose move survives being re-run in
+  :data:`SNAP_PIECES` sub-steps (:func:`fold_snap`): the vine snaps from one contact
+  configuration to another at a fold, the same move in one sub-step as in the whole
+  step, through no obstacle;
 * ``pass_throughs``: steps in which a segment end's straight path from the previous
   step passed through an obstacle (:func:`vine_mujoco.config.growth.swept_depth` over
   1 mm; ends compared at the same arc positions of the shorter vine);
@@ -64,6 +69,8 @@ WALL_HALF_THICKNESS = (0.03, 0.1)
 """Wall half-thicknesses (m)."""
 EPISODE_STEPS = 100
 """Steps per episode (the registered env's limit)."""
+SNAP_PIECES = 64
+"""Sub-steps a step beyond the jump bound is re-run in (:func:`fold_snap`)."""
 RELEASE_TOL = 2e-3
 """A vine whose tip lies within this of its free arc's tip (m) rests on its free arc
 (MuJoCo's free tip is within about 1 mm of Eq. 2, ``vine-mujoco fidelity``)."""
@@ -124,6 +131,67 @@ def released(points: np.ndarray, length: float, kappa: float, circles: tuple) ->
     if axes.shape[0] and -deepest(points, axes, reach) <= CONTACT_TOL:
         return False
     return float(np.hypot(*(points[-1] - planar_tip(length, kappa)))) <= RELEASE_TOL
+
+
+def sub_stepped(
+    config: NavConfig, actions: list[int], seed: int, t: int, circles: tuple
+) -> tuple[bool, bool, np.ndarray, np.ndarray]:
+    """Step ``t`` of an episode re-run in :data:`SNAP_PIECES` equal sub-steps.
+
+    The episode is replayed (the same config, reset seed and actions) to just before the
+    step; its growth and steering are then applied in equal sub-steps.
+
+    Returns:
+        ``(jumped, passed, start, end)``: whether a sub-step moved the tip beyond its
+        own bound (:func:`allowed_tip_move`), whether one passed through an obstacle
+        (the swept check of ``pass_throughs``; the run stops there), and the tip before
+        the step and after the sub-steps.
+    """
+    env = VineNavEnv.from_config(config)
+    try:
+        env.reset(seed=seed)
+        for a in actions[:t]:
+            env.step(a)
+        ds, dk = env._action_deltas(env._check_action(actions[t]))
+        ds, dk = ds / SNAP_PIECES, dk / SNAP_PIECES
+        backend, length, start = env._backend, env.length, env.backbone()[-1]
+        selfc, mu = config.self_contact, config.vine.tip_friction
+        jumped, p1 = False, env.backbone()
+        for _ in range(SNAP_PIECES):
+            p0, s0 = p1, length
+            length += backend.step(ds, dk)
+            p1 = env.backbone()
+            if _passed_through(p0, s0, p1, length, circles, selfc):
+                return jumped, True, start, p1[-1]
+            touched = (
+                backend.blocked or _touching(p0, circles, selfc) or _touching(p1, circles, selfc)
+            )
+            move = float(np.hypot(*(p1[-1] - p0[-1])))
+            jumped |= move > allowed_tip_move(length - s0, abs(dk), length, touched, mu)
+        return jumped, False, start, p1[-1]
+    finally:
+        env.close()
+
+
+def fold_snap(
+    config: NavConfig, actions: list[int], seed: int, t: int, tip: np.ndarray, circles: tuple
+) -> bool:
+    """Whether step ``t`` of an episode, beyond the jump bound, is a snap at a fold.
+
+    Where the equilibrium path is continuous, the step's move spreads over the
+    :data:`SNAP_PIECES` sub-steps of :func:`sub_stepped` (a numerical jump to another
+    local minimum, across an obstacle or not, does not survive steps 64 times shorter).
+    At a fold it does not: the vine snaps from one contact configuration to another
+    within one sub-step. A snap: a sub-step beyond its own bound, none through an
+    obstacle, and the end nearer ``tip``, where the step itself ended, than where it
+    started (the same snap). (The two ends are not the same: past a fold the
+    equilibrium depends on the path, and the sub-steps follow the quasi-static one; 2.5
+    and 5 cm apart, on both backends alike, for the 0.38 and 0.29 m snaps of ``vine-mujoco
+    stress --episodes 1000 --obstacles 1-6 --seed 11``.)
+    """
+    jumped, passed, start, end = sub_stepped(config, actions, seed, t, circles)
+    gap = float(np.hypot(*(end - tip)))
+    return jumped and not passed and gap < float(np.hypot(*(end - start)))
 
 
 def _touching(points: np.ndarray, circles: tuple, self_contact: bool = False) -> bool:
@@ -230,7 +298,9 @@ def _episode(
     circles = (*safe_zones(obstacles, rr), rr)
     tips: list = []
     last: list = []  # (segment ends, length, target curvature) after the previous step
+    beyond: list = []  # (step index, tip) of the steps beyond the jump bound, not releases
     broken = [False]
+    rec_steps = [-1]  # the index of the step just taken
 
     def check(env: VineNavEnv, info: dict) -> None:
         pts = env.backbone()
@@ -239,6 +309,7 @@ def _episode(
             last.append(now)
             return
         rec["steps"] += 1
+        rec_steps[0] += 1
         if not (np.all(np.isfinite(pts)) and np.isfinite(info["distance"])):
             rec["nonfinite_steps"] += 1
             broken[0] = True
@@ -257,10 +328,10 @@ def _episode(
         if float(np.hypot(*(pts[-1] - prev_pts[-1]))) > allowed_tip_move(
             ds, dk, env.length, touched, env.config.vine.tip_friction
         ):
-            key = (
-                "releases" if released(pts, env.length, env.target_curvature, circles) else "jumps"
-            )
-            rec[key] += 1
+            if released(pts, env.length, env.target_curvature, circles):
+                rec["releases"] += 1
+            else:
+                beyond.append((rec_steps[0], pts[-1].copy()))
         rec["pass_throughs"] += _passed_through(prev_pts, prev_s, pts, env.length, circles, selfc)
         last[0] = now
         tips.append(pts[-1].copy())
@@ -274,6 +345,8 @@ def _episode(
         on_step=check,
         stop=lambda env, info: broken[0] or env.length >= env.config.s_max,
     )
+    for t, tip in beyond:
+        rec["snaps" if fold_snap(env.config, actions, seed, t, tip, circles) else "jumps"] += 1
     if env.config.backend == "mujoco":
         rec["mujoco_warnings"] += sum(env._backend.sim.warnings().values())
     return tips
@@ -288,6 +361,7 @@ def _empty() -> dict[str, Any]:
         "mujoco_warnings": 0,
         "jumps": 0,
         "releases": 0,
+        "snaps": 0,
         "pass_throughs": 0,
         "blocked_steps": 0,
     }

@@ -108,6 +108,36 @@ def test_the_analytic_vine_does_not_jump_across_obstacles_when_growth_meets_one(
     assert np.hypot(*(tips["mujoco"][0] - tips["analytic"][0])) < 2e-3
 
 
+# Episode 422 of `stress --episodes 1000 --obstacles 1-6 --seed 11` (reset seed 433): at
+# step 49 SLSQP stopped with status 8 after 38 iterations, a segment end 0.06 mm inside
+# an obstacle, and the step was reported unconverged.
+RESTART_OBSTACLES = (
+    (2.36218840598239, 0.07604770303833686, 0.2334839878734971),
+    (1.690608885720243, -0.15775506528579397, 0.3010735394244607),
+    (2.9066656820569134, -0.006006641568657489, 0.4266478159243191),
+    (1.8495503588483029, 3.420988483727206, 0.38844027364548384),
+    (2.492012288335756, 1.7373154417603347, 0.31210699167243783),
+    (1.1171751516067374, 0.8315819636091097, 0.3192094618375544),
+)
+RESTART_ACTIONS = [
+    1, 2, 0, 0, 5, 4, 5, 5, 4, 3, 2, 5, 4, 2, 1, 3, 4, 0, 4, 5, 2, 2, 2, 3, 0, 4, 2, 0, 4, 3,
+    5, 3, 2, 1, 3, 2, 0, 5, 3, 1, 0, 2, 1, 2, 5, 3, 3, 2, 1, 0,
+]  # fmt: skip
+
+
+def test_an_optimiser_stopped_short_inside_an_obstacle_restarts_and_converges():
+    env = VineNavEnv(backend="analytic", obstacles=RESTART_OBSTACLES, goal=(9.0, 9.0))
+    env.reset(seed=433)
+    for a in RESTART_ACTIONS:
+        info = env.step(a)[4]
+        assert info["settled"]
+    zones = [(x, y, r + 0.05) for x, y, r in RESTART_OBSTACLES]
+    pts = env.backbone()
+    depth = max(r - float(np.min(np.hypot(*(pts - (x, y)).T))) for x, y, r in zones)
+    assert depth < 1e-6  # on the surface at most, not 0.06 mm inside
+    assert np.allclose(pts[-1], (3.2449, 0.5619), atol=1e-3)
+
+
 def test_a_wedged_settle_stops_at_once_instead_of_at_the_substep_limit():
     sim = VineSim(obstacles=GAP, length=1.0, kappa=0.01)
     for _ in range(13):

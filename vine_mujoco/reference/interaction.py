@@ -458,9 +458,32 @@ class InteractionModel:
             x0 = res.x
         # SLSQP's status 8 ("positive directional derivative in line search") is its
         # precision floor near the optimum: accepted when the result is feasible.
-        feasible = bool(np.all(self.constraint_values(res.x) >= -1e-6))
-        success = bool(res.success) or (res.status == 8 and feasible)
-        return self._result(res.x, kt, iterations=int(res.nit), success=success)
+        success, iterations = self._succeeded(res), int(res.nit)
+        if not success:
+            # Stopped short (status 8 while still infeasible, or another failure): once
+            # more from where it stopped, with a fresh quasi-Newton matrix. (Episode 422,
+            # step 49 of the seed-11 stress run: status 8 after 38 iterations, a segment
+            # end 0.06 mm inside an obstacle; the restart converges in 35, 0.1 mm away.)
+            cache.clear()
+            with _one_blas_thread():
+                again = minimize(
+                    fun,
+                    res.x,
+                    jac=True,
+                    method="SLSQP",
+                    constraints=constraints if has else [],
+                    options={"maxiter": maxiter, "ftol": ftol},
+                )
+            iterations += int(again.nit)
+            if self._succeeded(again):
+                res, success = again, True
+        return self._result(res.x, kt, iterations=iterations, success=success)
+
+    def _succeeded(self, res: object) -> bool:
+        """Whether an SLSQP result is an equilibrium (converged, or status 8 and feasible)."""
+        if res.success:
+            return True
+        return res.status == 8 and bool(np.all(self.constraint_values(res.x) >= -1e-6))
 
     def _result(
         self, kappas: NDArray, kt: float, iterations: int, success: bool

@@ -59,9 +59,9 @@ JUMP_TOL = 0.03
 the same change of target curvature (``|dkappa| s^2 / 2``) plus the length grown; more
 is a jump to another local minimum: the change is halved, or the solve reported
 unconverged (a growth increment is then retried shorter, see
-:func:`vine_mujoco.config.growth.grow_step`), unless it is a snap (a move that survives
-:data:`MAX_HALVINGS` halvings of a change of target curvature: a fold of the
-equilibrium path)."""
+:func:`vine_mujoco.config.growth.grow_step`), unless it is a snap (without growth, a move
+that survives :data:`MAX_HALVINGS` halvings of a change of target curvature: a fold of
+the equilibrium path)."""
 
 
 @dataclass(frozen=True)
@@ -332,9 +332,11 @@ class AnalyticVine(SafeZones):
             return self._solve_to(s, mid, kt, k_mid, mid_ends, halvings - 1, 0.0) and ok
         self._kappas = None if free else res.kappas
         self.contacts = res.contacts
-        # A snap: a move beyond the bound that survives halving the change of target
-        # curvature MAX_HALVINGS times is a fold of the equilibrium path, where the vine
-        # snaps to another contact configuration (MuJoCo's settle makes the same move);
-        # the swept check has cleared the way there.
-        snap = jumped and halvings == 0 and kt != kt_from
+        # A snap: without growth, a move beyond the bound that survives halving the
+        # change of target curvature MAX_HALVINGS times is a fold of the equilibrium
+        # path, where the vine snaps to another contact configuration (MuJoCo's settle
+        # makes the same move); the swept check has cleared the way there. (With growth
+        # the halvings do not shrink the step: growth into an obstacle from a warm start
+        # can land across a channel, with a clear swept check, and is retried shorter.)
+        snap = jumped and halvings == 0 and kt != kt_from and grown == 0.0
         return res.success and depth <= SWEPT_TOL and (snap or not jumped)

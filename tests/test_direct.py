@@ -154,12 +154,15 @@ def test_mujoco_warnings_inside_the_guard_still_reach_mujocos_handler():
 _PROVOKE = """
 import ctypes, json, os, sys
 import mujoco
+import vine_mujoco.physics.mjcf as mjcf_module
 import vine_mujoco.physics.sim as sim_module
 import vine_mujoco.physics.stage as stage_module
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.physics import libmujoco
 
 build_spec = stage_module.build_spec
+# MuJoCo's broadphase, not explicit pairs: its stack need in mj_step exceeds the compile's
+mjcf_module.pairs_for = lambda *args: False
 
 
 def small_stack(*args, **kwargs):  # compiles, but mj_step's stack allocation fails

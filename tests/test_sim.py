@@ -331,6 +331,37 @@ def test_compiled_settle_reproduces_the_python_substep_loop_exactly(contact, mon
     assert touched > 10
 
 
+@pytest.mark.parametrize("contact", ["ends", "chords"])
+def test_explicit_contact_pairs_give_the_broadphase_trajectory_bit_for_bit(contact, monkeypatch):
+    """The pool lists its contacts as pairs (no broadphase): the same contacts, in order."""
+    from vine_mujoco.config.scene import as_scene
+    from vine_mujoco.physics import mjcf
+
+    scene = as_scene("clutter").obstacles  # 6 circles and 2 walls
+
+    def broadphase(call):  # pool stages compiled on growth: only broad's without pairs
+        with monkeypatch.context() as mp:
+            mp.setattr(mjcf, "pairs_for", lambda *args: False)
+            return call()
+
+    pairs = VineSim(obstacles=scene, length=1.0, kappa=0.3, contact=contact)
+    broad = broadphase(lambda: VineSim(obstacles=scene, length=1.0, kappa=0.3, contact=contact))
+    rng = np.random.default_rng(5)
+    touched = 0
+    for _ in range(120):
+        ds = float(rng.choice([0.0, 0.1])) if pairs.length + 0.1 <= 5.0 else 0.0
+        dk = float(rng.choice([-0.04, 0.0, 0.04]))
+        step = pairs.step(ds=ds, dkappa=dk)
+        assert step == broadphase(lambda: broad.step(ds=ds, dkappa=dk))  # noqa: B023
+        assert pairs.model.npair == pairs.n_pool * len(scene) and broad.model.npair == 0
+        np.testing.assert_array_equal(pairs.data.qpos, broad.data.qpos)
+        assert pairs.contacts() == broad.contacts()
+        assert pairs.data.ncon == broad.data.ncon  # no contact of an inactive segment
+        touched += bool(pairs.contacts())
+    assert touched > 10
+    assert pairs.n_pool > 16  # grown through pool stages, each with its own pairs
+
+
 def test_as_slice_turns_only_evenly_spaced_ids_into_slices():
     ids = np.array([3, 5, 7, 9])
     assert _as_slice(ids) == slice(3, 10, 2)

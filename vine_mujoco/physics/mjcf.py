@@ -375,9 +375,45 @@ def build_spec(
             size=[ob.radius, 0.5 * _OBSTACLE_HALF_HEIGHT, 0.0],
         )
 
+    if pairs_for(obstacles, for_export, self_contact):
+        # Explicit contact pairs, every collider with every obstacle (collider-major, the
+        # order of MuJoCo's broadphase here): MuJoCo skips its broadphase, which costs
+        # more than the contacts (17 us of a 104 us step at 5 m, one obstacle, 63 bodies).
+        # The pairs carry the colliders' parameters; growth switches a segment's pairs on
+        # and off through ``pair_margin`` (Stage.targets).
+        colliders = [
+            spec.geom(f"contact_{i}" if contact == "ends" else f"segment_{i}")
+            for i in range(n_pool)
+        ]
+        solids = [spec.geom(obstacle_name(ob, k)) for k, ob in enumerate(obstacles)]
+        for collider in colliders:
+            for solid in solids:
+                spec.add_pair(
+                    geomname1=collider.name,
+                    geomname2=solid.name,
+                    condim=1,
+                    solref=list(collider.solref),
+                    solimp=list(collider.solimp),
+                    margin=0.0,
+                    gap=0.0,
+                )
+        for geom in colliders + solids:
+            geom.contype = 0
+            geom.conaffinity = 0
+
     if qpos is not None:
         spec.add_key(name="current", qpos=list(np.asarray(qpos, dtype=float)))
     return spec
+
+
+def pairs_for(obstacles: tuple[SceneObstacle, ...], for_export: bool, self_contact: bool) -> bool:
+    """Whether :func:`build_spec` lists the vine's contacts as explicit pairs.
+
+    A compiled pool with obstacles and without self-contact (which needs MuJoCo's
+    broadphase among the vine's own spheres); an exported file keeps MuJoCo's collision
+    bits, which a viewer's user expects.
+    """
+    return bool(obstacles) and not for_export and not self_contact
 
 
 def export_model(

@@ -123,6 +123,12 @@ class Stage:
     contact_args: tuple | None
     """Arguments of :func:`vine_mujoco.physics.sweep.contact_rows` (the data's address,
     the contacts' layout, each geom's segment and obstacle index or -1), or None."""
+    pair_off: NDArray[np.float64] | None
+    """``pair_margin`` that switches each explicit contact pair off (None: no pairs): minus
+    the sum of its two geoms' bounding radii. MuJoCo's bounding-sphere test then passes
+    only for coincident centres, and its collider only for a penetration of that sum. (A
+    huge negative margin does not work: the test compares squares, and a sphere 0.45 m
+    from a capsule still made a contact at -1e9.) Active pairs have margin 0, the geoms'."""
 
     def clear(self) -> None:
         """Zero the state ``mj_step`` reads (what ``mj_resetData`` leaves, without its 37 us).
@@ -207,6 +213,12 @@ def compile_stage(
             _view(m.wrap_prm, ids["wrap_a"]),
             _view(m.wrap_prm, ids["wrap_b"]),
         ]
+    pair_off = None
+    if m.npair:  # explicit contact pairs, collider-major (mjcf.build_spec)
+        if m.npair != n_pool * len(obstacles):
+            raise RuntimeError("the vine's contact pairs do not match the compiled model")
+        targets.append(_view(m.pair_margin, slice(None)))
+        pair_off = -(m.geom_rbound[m.pair_geom1] + m.geom_rbound[m.pair_geom2])
     loop = direct_status()
     lib = loop.direct
     direct = contact_args = None
@@ -253,6 +265,7 @@ def compile_stage(
         settle_loop=loop,
         direct=direct,
         contact_args=contact_args,
+        pair_off=pair_off,
     )
 
 
@@ -315,6 +328,9 @@ def chain_constants(stage: Stage, length: float, vine: VineConfig, sim: SimConfi
             np.ascontiguousarray(p.tendon_coef[:, 0]),
             np.ascontiguousarray(p.tendon_coef[:, 1]),
         ]
+    if stage.pair_off is not None:  # an inactive segment's pairs report no contact
+        per = stage.pair_off.size // stage.n_pool
+        values.append(np.where(np.repeat(p.active, per), 0.0, stage.pair_off))
     for target, value in zip(stage.targets, values, strict=True):
         if np.shape(value) != target.shape:
             raise RuntimeError("vine chain constants do not fit the stage's model")

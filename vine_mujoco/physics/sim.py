@@ -17,7 +17,8 @@ segments (each stage a model compiled on first use and kept, the smallest that h
 the vine is stepped: an ``mj_step`` costs the whole pool); growing writes the new segment
 lengths (``body_pos``, ``geom_size``, ``geom_pos``), joint stiffness/rest angles and
 tendon coefficients into the compiled model, and switches the new segments'
-collisions on. No ``mj_setConst`` is needed: segment masses sit at the hinges and
+collisions on (their contact pairs' ``pair_margin``; with self-contact, their collision
+bits). No ``mj_setConst`` is needed: segment masses sit at the hinges and
 do not change with length. A fixed-size model also keeps ``mujoco.rollout`` /
 batched stepping open.
 

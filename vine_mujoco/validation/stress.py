@@ -300,7 +300,6 @@ def _episode(
     last: list = []  # (segment ends, length, target curvature) after the previous step
     beyond: list = []  # (step index, tip) of the steps beyond the jump bound, not releases
     broken = [False]
-    rec_steps = [-1]  # the index of the step just taken
 
     def check(env: VineNavEnv, info: dict) -> None:
         pts = env.backbone()
@@ -309,7 +308,6 @@ def _episode(
             last.append(now)
             return
         rec["steps"] += 1
-        rec_steps[0] += 1
         if not (np.all(np.isfinite(pts)) and np.isfinite(info["distance"])):
             rec["nonfinite_steps"] += 1
             broken[0] = True
@@ -331,7 +329,7 @@ def _episode(
             if released(pts, env.length, env.target_curvature, circles):
                 rec["releases"] += 1
             else:
-                beyond.append((rec_steps[0], pts[-1].copy()))
+                beyond.append((len(tips), pts[-1].copy()))  # this step's index
         rec["pass_throughs"] += _passed_through(prev_pts, prev_s, pts, env.length, circles, selfc)
         last[0] = now
         tips.append(pts[-1].copy())

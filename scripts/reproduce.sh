@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduce the README's results: train the shipped agents and the paper's baselines,
 # evaluate every policy beside the planner (MuJoCo backend), draw the figures.
-# About 3.5 hours on a 2-core machine; run from the repository root after `make install`.
+# About 5 hours on a 2-core machine; run from the repository root after `make install`.
 # `scripts/reproduce.sh --eval-only` skips the training (evaluates the shipped agents and
 # the runs already in runs/). Training refuses run folders that already hold a run;
 # `scripts/reproduce.sh --overwrite` replaces them.
@@ -31,14 +31,27 @@ $V train --preset paper-fixed-goal --out runs/paper-fixed-goal --no-progress $OV
 $V train --preset paper-varying-goal --out runs/paper-varying-goal --no-progress $OVERWRITE
 $V train --preset paper-obstacle --out runs/paper-obstacle-lr0.001 --no-progress $OVERWRITE
 $V train --preset paper-obstacle --learning-rate 0.01 --out runs/paper-obstacle-lr0.01 --no-progress $OVERWRITE
+# the continuous (TD3) agents: varying goal in two stages, the obstacle agent from the
+# first, the precise agent on its own
+$V train --preset continuous-varying-goal-1 --out runs/continuous-varying-goal-1 --no-progress $OVERWRITE
+cp runs/continuous-varying-goal-1/best_model.zip models/agents/stages/continuous-varying-goal-1.zip
+$V train --preset continuous-varying-goal --out runs/continuous-varying-goal --no-progress $OVERWRITE
+$V train --preset continuous-obstacle --out runs/continuous-obstacle --no-progress $OVERWRITE
+$V train --preset continuous-precise --out runs/continuous-precise --no-progress $OVERWRITE
 mkdir -p models/agents
-for s in fixed-goal varying-goal obstacle clutter; do cp runs/$s/best_model.zip models/agents/$s.zip; done
+for s in fixed-goal varying-goal obstacle clutter continuous-varying-goal continuous-obstacle \
+    continuous-precise; do
+  cp runs/$s/best_model.zip models/agents/$s.zip
+done
 fi
 
 # Evaluations: 100 goals from seed 0 (fixed goal: one deterministic episode), 200 steps.
 $V evaluate --model models/agents/fixed-goal.zip --scenario fixed-goal --episodes 1 --json runs/eval/fixed-goal.json --no-progress
 $V evaluate --model models/agents/varying-goal.zip --scenario varying-goal --json runs/eval/varying-goal.json --no-progress
 $V evaluate --model models/agents/obstacle.zip --scenario obstacle --json runs/eval/obstacle.json --no-progress
+$V evaluate --model models/agents/continuous-varying-goal.zip --scenario varying-goal --json runs/eval/continuous-varying-goal.json --no-progress
+$V evaluate --model models/agents/continuous-obstacle.zip --scenario obstacle --json runs/eval/continuous-obstacle.json --no-progress
+$V evaluate --model models/agents/continuous-precise.zip --scenario varying-goal --success-radius 0.02 --json runs/eval/continuous-precise.json --no-progress
 for s in fixed-goal varying-goal obstacle; do
   n=100; [ $s = fixed-goal ] && n=1
   $V evaluate --policy greedy --scenario $s --episodes $n --json runs/eval/greedy-$s.json --no-progress

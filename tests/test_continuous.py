@@ -433,12 +433,12 @@ def test_a_planner_that_reaches_nothing_has_no_step_ratio(tmp_path):
 
 
 # The shipped continuous agent's deterministic episodes on MuJoCo (recorded when it
-# shipped, vine_mujoco 0.8): steps and final tip. Any change to the physics, the env or
-# the agent that alters them fails here and must say why.
+# shipped, vine_mujoco 0.10: the fine-tuned second stage): steps and final tip. Any
+# change to the physics, the env or the agent that alters them fails here and must say why.
 CONTINUOUS_AGENT_EPISODES = {
-    (1.0, 3.0): (32, (1.0483624532428328, 2.998927110514872)),
-    (3.0, -1.0): (22, (2.945793364035107, -1.002686316292418)),
-    (2.0, 1.0): (22, (1.978454886947496, 0.9311080282107397)),
+    (1.0, 3.0): (32, (0.9382631123901465, 2.9438305723936358)),
+    (3.0, -1.0): (22, (2.9570078200229335, -0.9806123334175992)),
+    (2.0, 1.0): (20, (1.976333208873794, 0.9361865527008322)),
 }
 
 

@@ -1,6 +1,7 @@
 description: 'Ours, the shipped continuous obstacle agent (models/agents/continuous-obstacle.zip): TD3 on
   the continuous actions, varying goal with the obstacle (1, 2, 0.5), fine-tuned from the shipped continuous
-  varying-goal agent (init_model: models/agents/continuous-varying-goal.zip) at a learning rate of 1e-4,
+  varying-goal agent''s first stage (init_model: models/agents/stages/continuous-varying-goal-1.zip)
+  at a learning rate of 1e-4,
   Gaussian action noise 0.1, one gradient step every 4 environment steps, 300,000 steps (22 minutes on 2
   cores; 53 with the agent it starts from), seed 0; as the obstacle DQN preset otherwise: reachable goals
   only, 15% near the base, 30% replaying missed goals, mirrored transitions, the best of periodic
@@ -18,7 +19,7 @@ algorithm:
   net_arch: [256, 256]
   mirror_transitions: true
   action_noise: 0.1
-  init_model: models/agents/continuous-varying-goal.zip
+  init_model: models/agents/stages/continuous-varying-goal-1.zip
   kwargs:
     learning_rate: 0.0001
     buffer_size: 300000

@@ -1,29 +1,28 @@
-description: 'Ours, the shipped continuous agent (models/agents/continuous-varying-goal.zip): TD3 on the
-  continuous actions (env.action_space: continuous, Box(-1, 1, (2,)): steering and growth rates within the
-  discrete actions'' limits), varying goal without obstacles; the td3-varying-goal comparison preset as it
-  is (Gaussian action noise 0.1, one gradient step every 4 environment steps, 300,000 steps: 31 minutes on
-  2 cores), seed 0, the best of periodic evaluations on 200 reachable goals kept. Trained on the analytic
-  backend. Chosen as the one continuous algorithm trained to the full budget so far, the fastest learner of
-  the first measurements; not yet by the five-algorithm comparison.'
+description: 'Ours, the shipped continuous agent (models/agents/continuous-varying-goal.zip), stage 2 of
+  2: continuous-varying-goal-1 continued (init_model, its shipped best model) at a learning rate of 5e-5
+  for 150,000 steps (13 minutes on 2 cores; 44 with the first stage), 30% of episodes replaying missed
+  goals besides 15% near the base, evaluated every 10,000 steps on 200 reachable goals and the best kept;
+  seed 0, TD3 and the analytic backend as stage 1.'
 scenario: varying-goal
 seed: 0
-timesteps: 300000
+timesteps: 150000
 n_envs: 1
 max_episode_steps: 200
 env: {backend: analytic, action_space: continuous, reachable_goals_only: true, goal_weight: 0.01, distance_weight: 0.01}
-curriculum: {near_base_goals: 0.15}
+curriculum: {near_base_goals: 0.15, failed_goal_replay: 0.3}
 algorithm:
   name: TD3
   features: arc
   net_arch: [256, 256]
   mirror_transitions: true
   action_noise: 0.1
+  init_model: models/agents/stages/continuous-varying-goal-1.zip
   kwargs:
-    learning_rate: 0.0003
+    learning_rate: 0.00005
     buffer_size: 300000
     batch_size: 256
     gamma: 0.99
     train_freq: 4
     gradient_steps: 1
 exploration: {learning_starts_episodes: 20}
-eval: {episodes: 200, max_steps: 200, reachable_goals: true, frequency: 25000}
+eval: {episodes: 200, max_steps: 200, reachable_goals: true, frequency: 10000}

@@ -41,7 +41,7 @@ from vine_mujoco.config.physical import (
     as_obstacles,
     point_axis_distance,
 )
-from vine_mujoco.config.yamlload import load_yaml
+from vine_mujoco.config.yamlload import load_yaml, yaml_problem
 
 _FIELDS = {
     "circle": ("x", "y", "radius"),
@@ -165,10 +165,7 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
     try:
         data = load_yaml(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ValueError(f"{source}: invalid YAML{where}: {problem}") from None
+        raise ValueError(f"{source}: invalid YAML{yaml_problem(exc)}") from None
     if data is None:
         raise ValueError(
             f"{source}: the scene file is empty (write 'obstacles: []' for a scene without "

@@ -50,4 +50,12 @@ def load_yaml(text: str) -> Any:
     return yaml.load(text, Loader=StrictLoader)  # noqa: S506 - a safe loader
 
 
-__all__ = ["StrictLoader", "load_yaml"]
+def yaml_problem(exc: yaml.YAMLError) -> str:
+    """A one-line account of ``exc`` for an error message: ``" (line L, column C): what"``."""
+    mark = getattr(exc, "problem_mark", None)
+    where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    return f"{where}: {problem}"
+
+
+__all__ = ["StrictLoader", "load_yaml", "yaml_problem"]

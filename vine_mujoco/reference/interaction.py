@@ -434,22 +434,27 @@ class InteractionModel:
                 "jac": lambda k: cons_pair(k)[1],
             }
         ]
-        if self.self_contact:  # the pairs near touching at the start or on the free arc
-            self._pairs = (self._all_pairs[0][:0], self._all_pairs[1][:0])
-            self._add_pairs(self._near_pairs(x0))
-            self._add_pairs(self._near_pairs(free))
-        for _ in range(SELF_ROUNDS if self.self_contact else 1):
+
+        def slsqp(start: NDArray) -> object:
+            """SLSQP from ``start`` on the current constraints (a fresh constraint cache)."""
             cache.clear()
             has = bool(self.obstacles) or (self.self_contact and self._pairs[0].size > 0)
             with _one_blas_thread():
-                res = minimize(
+                return minimize(
                     fun,
-                    x0,
+                    start,
                     jac=True,
                     method="SLSQP",
                     constraints=constraints if has else [],
                     options={"maxiter": maxiter, "ftol": ftol},
                 )
+
+        if self.self_contact:  # the pairs near touching at the start or on the free arc
+            self._pairs = (self._all_pairs[0][:0], self._all_pairs[1][:0])
+            self._add_pairs(self._near_pairs(x0))
+            self._add_pairs(self._near_pairs(free))
+        for _ in range(SELF_ROUNDS if self.self_contact else 1):
+            res = slsqp(x0)
             # a pair SLSQP did not see but its answer violates: add it (and its near ones)
             if not (self.self_contact and np.any(self.constraint_values(res.x) < -1e-6)):
                 break
@@ -464,16 +469,7 @@ class InteractionModel:
             # more from where it stopped, with a fresh quasi-Newton matrix. (Episode 422,
             # step 49 of the seed-11 stress run: status 8 after 38 iterations, a segment
             # end 0.06 mm inside an obstacle; the restart converges in 35, 0.1 mm away.)
-            cache.clear()
-            with _one_blas_thread():
-                again = minimize(
-                    fun,
-                    res.x,
-                    jac=True,
-                    method="SLSQP",
-                    constraints=constraints if has else [],
-                    options={"maxiter": maxiter, "ftol": ftol},
-                )
+            again = slsqp(res.x)
             iterations += int(again.nit)
             if self._succeeded(again):
                 res, success = again, True

@@ -155,7 +155,7 @@ def sub_stepped(
         ds, dk = env._action_deltas(env._check_action(actions[t]))
         ds, dk = ds / SNAP_PIECES, dk / SNAP_PIECES
         backend, length, start = env._backend, env.length, env.backbone()[-1]
-        selfc, mu = config.self_contact, config.vine.tip_friction
+        selfc = config.self_contact
         jumped, p1 = False, env.backbone()
         for _ in range(SNAP_PIECES):
             p0, s0 = p1, length
@@ -163,11 +163,9 @@ def sub_stepped(
             p1 = env.backbone()
             if _passed_through(p0, s0, p1, length, circles, selfc):
                 return jumped, True, start, p1[-1]
-            touched = (
-                backend.blocked or _touching(p0, circles, selfc) or _touching(p1, circles, selfc)
+            jumped |= _beyond_bound(
+                p0, p1, length - s0, dk, length, backend.blocked, config, circles
             )
-            move = float(np.hypot(*(p1[-1] - p0[-1])))
-            jumped |= move > allowed_tip_move(length - s0, abs(dk), length, touched, mu)
         return jumped, False, start, p1[-1]
     finally:
         env.close()
@@ -192,6 +190,27 @@ def fold_snap(
     jumped, passed, start, end = sub_stepped(config, actions, seed, t, circles)
     gap = float(np.hypot(*(end - tip)))
     return jumped and not passed and gap < float(np.hypot(*(end - start)))
+
+
+def _beyond_bound(
+    p0: np.ndarray,
+    p1: np.ndarray,
+    grown: float,
+    dkappa: float,
+    length: float,
+    blocked: bool,
+    config: NavConfig,
+    circles: tuple,
+) -> bool:
+    """Whether the tip's move from ``p0`` to ``p1`` exceeds :func:`allowed_tip_move`.
+
+    The slide's allowance applies when the growth was ``blocked`` or the tip touched an
+    obstacle (or, with self-contact, its own body) before or after the step.
+    """
+    selfc = config.self_contact
+    touched = blocked or _touching(p0, circles, selfc) or _touching(p1, circles, selfc)
+    bound = allowed_tip_move(grown, abs(dkappa), length, touched, config.vine.tip_friction)
+    return float(np.hypot(*(p1[-1] - p0[-1]))) > bound
 
 
 def _touching(points: np.ndarray, circles: tuple, self_contact: bool = False) -> bool:
@@ -319,12 +338,9 @@ def _episode(
         rec["unconverged_settles"] += not info["settled"]
         rec["blocked_steps"] += bool(info["blocked"])
         prev_pts, prev_s, prev_k = last[0]
-        ds, dk = env.length - prev_s, abs(env.target_curvature - prev_k)
-        touched = (
-            info["blocked"] or _touching(prev_pts, circles, selfc) or _touching(pts, circles, selfc)
-        )
-        if float(np.hypot(*(pts[-1] - prev_pts[-1]))) > allowed_tip_move(
-            ds, dk, env.length, touched, env.config.vine.tip_friction
+        dk = env.target_curvature - prev_k
+        if _beyond_bound(
+            prev_pts, pts, env.length - prev_s, dk, env.length, info["blocked"], env.config, circles
         ):
             if released(pts, env.length, env.target_curvature, circles):
                 rec["releases"] += 1

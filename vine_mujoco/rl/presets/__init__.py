@@ -16,7 +16,7 @@ import yaml
 
 from vine_mujoco.config.schema import parse
 from vine_mujoco.config.training import TrainingConfig
-from vine_mujoco.config.yamlload import load_yaml
+from vine_mujoco.config.yamlload import load_yaml, yaml_problem
 
 PRESET_DIR = Path(__file__).parent
 
@@ -50,10 +50,7 @@ def load_preset(name: str | Path) -> TrainingConfig:
     try:
         data = load_yaml(path.read_text())
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ValueError(f"preset {str(path)!r}: malformed YAML{where}: {problem}") from None
+        raise ValueError(f"preset {str(path)!r}: malformed YAML{yaml_problem(exc)}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ValueError(f"preset {str(path)!r}: cannot read it ({exc})") from None
     if not isinstance(data, dict):

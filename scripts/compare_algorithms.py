@@ -21,6 +21,14 @@ Each ``--runs`` names an algorithm and its run folders, one per seed (``vine-muj
 The table gives, per algorithm, the mean over seeds with the minimum and maximum; the
 figure the mean learning curve with the band between the worst and best seed. A seed
 that never reached the target counts as not reaching it (``-``), not as a number.
+
+Run folders live under the git-ignored ``runs/``, so a fresh clone has none. ``--records
+DIR`` writes what the comparison takes from each run folder (its learning curve, its
+training minutes and its evaluations at each ``--radius``) to ``DIR/<folder name>.json``,
+small enough to commit (the shipped ones are under ``docs/results/compare/``); a
+``--runs`` entry may name such a record instead of a folder::
+
+    python scripts/compare_algorithms.py --runs TD3 docs/results/compare/cmp-td3-s*.json ...
 """
 
 from __future__ import annotations
@@ -75,6 +83,43 @@ def spread(values: list[float | None]) -> dict:
     }
 
 
+RECORD_VERSION = 1
+"""Version of a run record's keys (:func:`run_record`)."""
+
+
+def run_record(run: Path, radii: list[float], scenario: str, episodes: int, seed: int) -> dict:
+    """What the comparison takes from a run folder, as a JSON-ready mapping.
+
+    A path ending in ``.json`` is read as a record instead (written by ``--records``);
+    it must hold the same scenario, episodes and seed and an evaluation at each radius.
+    """
+    if run.suffix == ".json":
+        if not run.is_file():
+            raise ValueError(f"{run}: no such record")
+        rec = json.loads(run.read_text())
+        if rec.get("version") != RECORD_VERSION:
+            raise ValueError(f"{run}: not a run record of version {RECORD_VERSION}")
+        asked = {"scenario": scenario, "episodes": episodes, "seed": seed}
+        for key, value in asked.items():
+            if rec[key] != value:
+                raise ValueError(f"{run}: recorded with {key} {rec[key]!r}, asked {value!r}")
+        for radius in radii:
+            if f"R={radius:g}" not in rec["evaluations"]:
+                raise ValueError(f"{run}: no evaluation at --radius {radius:g}")
+        return rec
+    steps, rate = learning_curve(run)
+    return {
+        "version": RECORD_VERSION,
+        "run": run.name,
+        "scenario": scenario,
+        "episodes": episodes,
+        "seed": seed,
+        "curve": {"timesteps": steps.tolist(), "success_rate": rate.tolist()},
+        "train_minutes": train_minutes(run),
+        "evaluations": {f"R={r:g}": evaluate_run(run, scenario, r, episodes, seed) for r in radii},
+    }
+
+
 def evaluate_run(run: Path, scenario: str, radius: float, episodes: int, seed: int) -> dict:
     """The best model of ``run`` at success radius ``radius``: reached, step ratios."""
     from vine_mujoco.rl.evaluate import evaluate
@@ -103,20 +148,31 @@ def compare(
     episodes: int,
     seed: int,
     target: float,
+    records: dict | None = None,
 ) -> dict:
-    """The comparison's numbers per algorithm (see the module docstring)."""
+    """The comparison's numbers per algorithm (see the module docstring).
+
+    ``groups`` maps a name to run folders or run records; ``records`` (optional) collects
+    the record of every run, by folder name.
+    """
     out = {}
     for name, runs in groups.items():
-        curves = [learning_curve(r) for r in runs]
+        recs = [run_record(r, radii, scenario, episodes, seed) for r in runs]
+        if records is not None:
+            records.update({rec["run"]: rec for rec in recs})
+        curves = [
+            (np.array(rec["curve"]["timesteps"]), np.array(rec["curve"]["success_rate"]))
+            for rec in recs
+        ]
         row: dict = {
             "runs": [str(r) for r in runs],
             "steps_to_target": spread([steps_to(s, v, target) for s, v in curves]),
             "best_validation": spread([float(v.max()) for _, v in curves]),
-            "train_minutes": spread([train_minutes(r) for r in runs]),
-            "curves": [{"timesteps": s.tolist(), "success_rate": v.tolist()} for s, v in curves],
+            "train_minutes": spread([rec["train_minutes"] for rec in recs]),
+            "curves": [rec["curve"] for rec in recs],
         }
         for radius in radii:
-            ev = [evaluate_run(r, scenario, radius, episodes, seed) for r in runs]
+            ev = [rec["evaluations"][f"R={radius:g}"] for rec in recs]
             row[f"R={radius:g}"] = {k: spread([e[k] for e in ev]) for k in ev[0]}
         out[name] = row
     return out
@@ -197,6 +253,7 @@ def main() -> None:
     p.add_argument("--table", type=Path)
     p.add_argument("--figure", type=Path)
     p.add_argument("--json", type=Path)
+    p.add_argument("--records", type=Path, help="write each run's record here (DIR/RUN.json)")
     args = p.parse_args()
     groups: dict[str, list[Path]] = {}
     for name, *dirs in args.runs:
@@ -208,7 +265,16 @@ def main() -> None:
     for path, flag in ((args.table, "--table"), (args.figure, "--figure"), (args.json, "--json")):
         if path is not None:
             check_output_file(path, flag)
-    result = compare(groups, args.radius, args.scenario, args.episodes, args.seed, args.target)
+    if args.records is not None and args.records.exists() and not args.records.is_dir():
+        p.error(f"--records {args.records}: not a folder")
+    records: dict = {}
+    result = compare(
+        groups, args.radius, args.scenario, args.episodes, args.seed, args.target, records
+    )
+    if args.records is not None:
+        args.records.mkdir(parents=True, exist_ok=True)
+        for run, rec in records.items():
+            write_json(args.records / f"{run}.json", rec)
     text = table(result, args.radius, args.target)
     print(text, end="")
     if args.table is not None:

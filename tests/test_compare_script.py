@@ -54,3 +54,25 @@ def test_a_folder_without_evaluations_is_refused_by_name(compare, tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(ValueError, match="empty: no eval.csv"):
         compare.learning_curve(tmp_path / "empty")
+
+
+def test_a_run_record_gives_the_same_comparison_as_its_folder(compare, tmp_path):
+    runs = [
+        _run(tmp_path / "s0", [0.5, 0.92, 0.95], 600.0),
+        _run(tmp_path / "s1", [0.3, 0.85, 0.91], 1200.0),
+    ]
+    records: dict = {}
+    direct = compare.compare({"SAC": runs}, [], "varying-goal", 10, 0, 0.9, records)
+    assert sorted(records) == ["s0", "s1"]
+    paths = []
+    for name, rec in records.items():
+        paths.append(tmp_path / f"{name}.json")
+        paths[-1].write_text(json.dumps(rec))
+    again = compare.compare({"SAC": paths}, [], "varying-goal", 10, 0, 0.9)
+    assert {k: v for k, v in again["SAC"].items() if k != "runs"} == {
+        k: v for k, v in direct["SAC"].items() if k != "runs"
+    }
+    with pytest.raises(ValueError, match="s0.json: recorded with episodes 10, asked 100"):
+        compare.compare({"SAC": paths}, [], "varying-goal", 100, 0, 0.9)
+    with pytest.raises(ValueError, match="s0.json: no evaluation at --radius 0.1"):
+        compare.compare({"SAC": paths}, [0.1], "varying-goal", 10, 0, 0.9)

@@ -148,3 +148,42 @@ def test_the_optimiser_runs_its_blas_on_one_thread(monkeypatch):
     assert final.contacts and final.iterations > 0
     assert seen and set(seen) == {1}
     assert {i["num_threads"] for i in threadpoolctl.threadpool_info()} != {0}  # restored
+
+
+def test_the_jacobian_of_arcs_of_unequal_lengths_matches_finite_differences():
+    rng = np.random.default_rng(3)
+    k = rng.normal(0, 1, 12)
+    deltas = np.full(12, 0.08)
+    deltas[-1] = 0.013  # the laid layout's short tip arc
+    pts, jac = segment_ends_jacobian(k, deltas)
+    assert np.isclose(np.sum(np.hypot(*np.diff(pts, axis=0).T)), 0.893, atol=0.01)
+    eps = 1e-6
+    for i in range(k.size):
+        kp, km = k.copy(), k.copy()
+        kp[i] += eps
+        km[i] -= eps
+        fd = (segment_ends(kp, deltas)[0] - segment_ends(km, deltas)[0]) / (2 * eps)
+        np.testing.assert_allclose(jac[:, :, i], fd, atol=1e-8)
+
+
+def test_the_laid_layout_is_the_equal_one_at_a_whole_number_of_segments():
+    obstacles = [PAPER_OBSTACLE]
+    equal = InteractionModel(3.2, 40, obstacles, contact="ends")
+    laid = InteractionModel(3.2, 40, obstacles, contact="ends", layout="laid")
+    a, b = equal.solve(1.0), laid.solve(1.0)
+    np.testing.assert_allclose(b.points, a.points, rtol=0, atol=1e-7)
+    assert b.energy == pytest.approx(a.energy, rel=1e-6)
+
+
+def test_the_laid_layout_puts_the_ends_where_mujocos_segments_end():
+    # 3.05 m: 38 arcs of 0.08 m and a tip arc of 0.01 m, MuJoCo's segments
+    laid = InteractionModel(3.05, 39, [PAPER_OBSTACLE], contact="ends", layout="laid")
+    res = laid.solve(1.0)
+    assert res.contacts and res.success
+    free = InteractionModel(3.05, 39, layout="laid").solve(0.3)
+    arcs = np.concatenate([[0.0], 0.08 * np.arange(1, 39), [3.05]])
+    np.testing.assert_allclose(free.points, planar_tip(arcs, 0.3), atol=1e-13)
+    with pytest.raises(ValueError, match="n_segments must be 39 for the laid layout"):
+        InteractionModel(3.05, 38, layout="laid")
+    with pytest.raises(ValueError, match="layout must be one of"):
+        InteractionModel(3.05, 39, layout="even")

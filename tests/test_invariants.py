@@ -5,9 +5,11 @@ import math
 import numpy as np
 import pytest
 
+from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.config.growth import first_touch, slide, stalled, swept_depth
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.physics.sim import VineSim
+from vine_mujoco.reference.interaction import InteractionModel
 from vine_mujoco.reference.vine import AnalyticVine
 from vine_mujoco.validation.stress import random_obstacles
 
@@ -108,34 +110,22 @@ def test_the_analytic_vine_does_not_jump_across_obstacles_when_growth_meets_one(
     assert np.hypot(*(tips["mujoco"][0] - tips["analytic"][0])) < 2e-3
 
 
-# Episode 422 of `stress --episodes 1000 --obstacles 1-6 --seed 11` (reset seed 433): at
-# step 49 SLSQP stopped with status 8 after 38 iterations, a segment end 0.06 mm inside
-# an obstacle, and the step was reported unconverged.
-RESTART_OBSTACLES = (
-    (2.36218840598239, 0.07604770303833686, 0.2334839878734971),
-    (1.690608885720243, -0.15775506528579397, 0.3010735394244607),
-    (2.9066656820569134, -0.006006641568657489, 0.4266478159243191),
-    (1.8495503588483029, 3.420988483727206, 0.38844027364548384),
-    (2.492012288335756, 1.7373154417603347, 0.31210699167243783),
-    (1.1171751516067374, 0.8315819636091097, 0.3192094618375544),
-)
-RESTART_ACTIONS = [
-    1, 2, 0, 0, 5, 4, 5, 5, 4, 3, 2, 5, 4, 2, 1, 3, 4, 0, 4, 5, 2, 2, 2, 3, 0, 4, 2, 0, 4, 3,
-    5, 3, 2, 1, 3, 2, 0, 5, 3, 1, 0, 2, 1, 2, 5, 3, 3, 2, 1, 0,
-]  # fmt: skip
-
-
-def test_an_optimiser_stopped_short_inside_an_obstacle_restarts_and_converges():
-    env = VineNavEnv(backend="analytic", obstacles=RESTART_OBSTACLES, goal=(9.0, 9.0))
-    env.reset(seed=433)
-    for a in RESTART_ACTIONS:
-        info = env.step(a)[4]
-        assert info["settled"]
-    zones = [(x, y, r + 0.05) for x, y, r in RESTART_OBSTACLES]
-    pts = env.backbone()
-    depth = max(r - float(np.min(np.hypot(*(pts - (x, y)).T))) for x, y, r in zones)
-    assert depth < 1e-6  # on the surface at most, not 0.06 mm inside
-    assert np.allclose(pts[-1], (3.2449, 0.5619), atol=1e-3)
+def test_an_optimiser_stopped_short_restarts_from_where_it_stopped_and_converges():
+    # SLSQP stopped short once in the seed-11 stress run of 0.10 (episode 422, step 49:
+    # status 8 after 38 iterations, a segment end 0.06 mm inside an obstacle); with the
+    # laid arcs of 0.11 that step converges at once, so the restart is provoked here: the
+    # paper's obstacle needs 48 iterations from the straight vine, and a limit of 30 stops
+    # the first run short.
+    model = InteractionModel(3.0, 38, [PAPER_OBSTACLE], contact="ends")
+    straight = np.zeros(38)
+    full = model.solve(1.0, x0=straight, free_shortcut=False)
+    assert full.success and full.iterations == 48
+    short = model.solve(1.0, x0=straight, maxiter=30, free_shortcut=False)
+    assert short.success and 30 < short.iterations <= 60
+    np.testing.assert_allclose(short.points, full.points, rtol=0, atol=1e-6)
+    assert model.constraint_values(short.kappas).min() >= -1e-6
+    never = model.solve(1.0, x0=straight, maxiter=10, free_shortcut=False)  # twice 10: short
+    assert not never.success
 
 
 def test_a_wedged_settle_stops_at_once_instead_of_at_the_substep_limit():
@@ -248,3 +238,28 @@ def test_the_deepest_point_by_blocks_equals_every_point_against_every_zone():
         reach = rng.uniform(0.1, 0.8, k)
         brute = float(np.max(reach[None, :] - axis_distance(points, as_axes(axes))))
         assert deepest(points, axes, reach) == brute
+
+
+def test_the_backends_agree_within_a_millimetre_along_the_golden_obstacle_trajectory():
+    # the action rule of tests/golden/make_golden.py: bend left and grow until the vine
+    # touches the paper's obstacle, then random actions mostly bending left (the golden
+    # analytic trajectory's 80 steps, 18 of them in contact)
+    tips, contact_steps = {}, {}
+    for backend in BACKENDS:
+        env = VineNavEnv(backend=backend, obstacles=[(1.0, 2.0, 0.5)], goal=(0.5, 3.0))
+        env.reset(seed=0)
+        rng = np.random.default_rng(7)
+        touched, rows = False, []
+        for _ in range(80):
+            p = [0.35, 0.25, 0.1, 0.1, 0.1, 0.1]
+            obs, _, term, _, info = env.step(int(rng.choice(6, p=p)) if touched else 1)
+            touched = touched or bool(info["contacts"])
+            rows.append((info["tip"].copy(), bool(info["contacts"])))
+            if term or obs[0] >= 5.0 - 1e-6:
+                env.reset(seed=len(rows))
+                touched = False
+        tips[backend] = np.array([t for t, _ in rows])
+        contact_steps[backend] = sum(c for _, c in rows)
+    assert contact_steps["mujoco"] == contact_steps["analytic"] == 18
+    gap = np.hypot(*(tips["mujoco"] - tips["analytic"]).T)
+    assert gap.max() < 1e-3  # 0.64 mm (7.6 mm with the paper's equal arcs, 0.10)

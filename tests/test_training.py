@@ -489,7 +489,9 @@ def test_curriculum_and_reward_weights_reproduce_the_01_training_wrappers():
                 done = term or trunc
             returns.append(total)
         assert goals == want["goals"], key
-        assert returns == want["returns"], key
+        # the returns to 1e-9: the optimiser's answers in contact moved when its arcs were
+        # laid as MuJoCo's segments (0.11), the returns by less than 1e-9
+        assert returns == pytest.approx(want["returns"], rel=0, abs=1e-9), key
 
 
 def test_reachable_evaluation_goals_are_reachable_and_seeded():

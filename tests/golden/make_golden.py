@@ -6,8 +6,13 @@ code the shipped agents were trained and evaluated on), except ``analytic_obstac
 re-recorded with the tip-growth rule of 0.3 (``vine_mujoco.config.growth``): the
 analytic vine's warm start after growth keeps the laid body by arc length instead of
 stretching it, which moved that trajectory's optimiser answers by up to 1.5e-6 m (18
-of its 80 steps by more than 1e-9 m; the same contacts at every step). The MuJoCo
-trajectories, the ramps and the shipped agents' actions are unchanged.
+of its 80 steps by more than 1e-9 m; the same contacts at every step), and again in 0.11:
+the optimiser's sub-segments are laid as MuJoCo's segments (the ``"laid"`` layout of
+``vine_mujoco.reference.interaction``), which moved 17 of its steps by up to 7.9 mm (the
+same 18 steps in contact; one step's contact count changes). Against the MuJoCo
+trajectory's first 80 steps (the same actions) its tips are now at most 0.64 mm away
+(7.6 mm before). The MuJoCo trajectories, the ramps and the shipped agents' actions are
+unchanged.
 """
 
 import json

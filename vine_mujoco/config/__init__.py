@@ -33,6 +33,7 @@ from vine_mujoco.config.physical import (
     Wall,
     as_obstacles,
     check_obstacles_clear_of_base,
+    edge_lengths,
     segments_for_length,
 )
 from vine_mujoco.config.scene import Scene, as_scene, load_scene
@@ -54,6 +55,7 @@ __all__ = [
     "check_obstacles_clear_of_base",
     "check_length",
     "check_positive",
+    "edge_lengths",
     "load_scene",
     "segments_for_length",
 ]

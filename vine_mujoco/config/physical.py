@@ -351,6 +351,19 @@ def segments_for_length(length: float, segment_length: float) -> int:
     return max(1, n)
 
 
+def edge_lengths(length: float, segment_length: float) -> NDArray[np.float64]:
+    """Lengths of the segments that make a vine of ``length``: whole segments, shorter tip.
+
+    The vine's layout on both backends: the body is laid at the tip, so a segment keeps
+    its place along the body as the vine grows (:func:`segments_for_length` of them).
+    """
+    length = check_positive("length", length)
+    n = segments_for_length(length, segment_length)
+    edges = np.full(n, segment_length)
+    edges[-1] = length - (n - 1) * segment_length
+    return edges
+
+
 @dataclass(frozen=True)
 class SimConfig:
     """Numerical settings of the MuJoCo quasi-static solver.

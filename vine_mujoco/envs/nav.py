@@ -317,7 +317,9 @@ class VineNavEnv(gym.Env):
       on MuJoCo as on the analytic model, and let the analytic backend snap off an
       obstacle onto its free arc; 0.6 added walls among the obstacles and ``scene``
       (circles-only scenes step exactly as before), ``random_scene`` (a random scene
-      every k episodes) and ``observation="scene"``; 0.7 added ``observation="surfaces"``.
+      every k episodes) and ``observation="scene"``; 0.7 added ``observation="surfaces"``;
+      0.11 lays the analytic backend's arcs as MuJoCo's segments (its trajectories in
+      contact move by up to millimetres, toward MuJoCo's; the MuJoCo backend is unchanged).
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both

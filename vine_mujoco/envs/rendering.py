@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from vine_mujoco.config import edge_lengths
 from vine_mujoco.physics.mjcf import chain_parameters
 from vine_mujoco.physics.sim import VineSim, VineState
 from vine_mujoco.reference.interaction import backbone_at
@@ -46,7 +47,9 @@ class SceneRenderer:
         params = chain_parameters(length, kappa, self.sim.vine)
         n = int(np.count_nonzero(params.active))
         arc = np.concatenate([[0.0], np.cumsum(params.edges[:n])])
-        q = joint_angles_through(backbone_at(arc, kappa, kappas, length))
+        # the analytic vine's arcs are laid as the chain's segments (AnalyticVine)
+        deltas = None if kappas is None else edge_lengths(length, self.sim.vine.segment_length)
+        q = joint_angles_through(backbone_at(arc, kappa, kappas, length, deltas))
         self.sim.set_state(VineState(length, kappa, q))
 
     def render(self, goal: NDArray, trail: list[NDArray]) -> NDArray[np.uint8]:

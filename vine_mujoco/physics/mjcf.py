@@ -41,8 +41,7 @@ from vine_mujoco.config import (
     SceneObstacle,
     SimConfig,
     VineConfig,
-    check_positive,
-    segments_for_length,
+    edge_lengths,
 )
 from vine_mujoco.config.growth import SELF_SKIP
 from vine_mujoco.config.outputs import write_text
@@ -88,15 +87,6 @@ class ChainParameters:
     """Bending tendon stiffness 2 gamma2 / e_i; 0 where either joint is inactive."""
     tendon_coef: NDArray[np.float64]
     """Tendon coefficients (on joint i, on joint i+1): (-1/w_i, 1/w_{i+1})."""
-
-
-def edge_lengths(length: float, segment_length: float) -> NDArray[np.float64]:
-    """Lengths of the segments that make a vine of ``length``: whole segments, shorter tip."""
-    length = check_positive("length", length)
-    n = segments_for_length(length, segment_length)
-    edges = np.full(n, segment_length)
-    edges[-1] = length - (n - 1) * segment_length
-    return edges
 
 
 def chain_parameters(

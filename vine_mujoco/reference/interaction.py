@@ -11,6 +11,14 @@ with ``g1 = gamma1 * delta`` and ``g2 = gamma2 / delta``
 (:meth:`vine_mujoco.config.VineConfig.paper_weights`), subject to (Eq. 4)
 ``d_io >= r_o + r_r`` for every segment end ``i`` and every obstacle ``o``.
 
+Two layouts of the sub-segments (:data:`LAYOUTS`): ``"equal"``, the paper's N equal
+arcs, and ``"laid"``, the growing vine's (:func:`vine_mujoco.config.edge_lengths`:
+``N - 1`` arcs of ``VineConfig.segment_length`` from the base and a shorter tip arc, the
+MuJoCo chain's segments), so that a segment keeps its place along the body as the vine
+grows. With arc lengths ``e_i`` the weights are the same discretisation of the continuum
+energy: ``gamma1 e_i`` on arc i and ``gamma2 / h_i`` between arcs i and i + 1, ``h_i =
+(e_i + e_{i+1}) / 2`` the distance of their midpoints.
+
 Two constraint forms are offered:
 
 * ``"ends"`` -- the paper's: the segment ends keep the safe distance. A straight chord
@@ -38,7 +46,14 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize
 from threadpoolctl import ThreadpoolController
 
-from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig, check_finite, check_positive
+from vine_mujoco.config import (
+    Obstacle,
+    ShapeQuery,
+    VineConfig,
+    check_finite,
+    check_positive,
+    edge_lengths,
+)
 from vine_mujoco.config.growth import SELF_SKIP, axis_points
 from vine_mujoco.config.physical import (
     CONTACT_FORMS,
@@ -50,6 +65,9 @@ from vine_mujoco.config.physical import (
 from vine_mujoco.reference.kinematics import planar_tip
 
 _BLAS: list[ThreadpoolController] = []
+
+LAYOUTS = ("equal", "laid")
+"""Sub-segment layouts: the paper's equal arcs, or the growing vine's laid segments."""
 
 
 def _one_blas_thread():
@@ -104,12 +122,14 @@ class InteractionResult:
         return self.points[-1]
 
 
-def segment_ends(kappas: NDArray[np.float64], delta: float) -> tuple[NDArray, NDArray]:
+def segment_ends(
+    kappas: NDArray[np.float64], delta: float | NDArray[np.float64]
+) -> tuple[NDArray, NDArray]:
     """Segment ends and start headings of a chain of constant-curvature arcs.
 
     Args:
         kappas: Curvatures of the N arcs (1/m).
-        delta: Arc length of each sub-segment (m).
+        delta: Arc length of each sub-segment (m), or the N arc lengths.
 
     Returns:
         ``(points, headings)``: points of shape (N + 1, 2) with the base at the
@@ -127,9 +147,10 @@ def segment_ends(kappas: NDArray[np.float64], delta: float) -> tuple[NDArray, ND
     return points, headings
 
 
-def _arc_step_derivative(kappas: NDArray, delta: float) -> NDArray:
+def _arc_step_derivative(kappas: NDArray, delta: float | NDArray) -> NDArray:
     """d/dkappa of each arc's local displacement, shape (N, 2)."""
     u = kappas * delta
+    delta = np.broadcast_to(delta, u.shape)[:, None]
     small = np.abs(u) < _SERIES_U
     us = np.where(small, 1.0, u)  # avoid 0/0 in the branch that is discarded
     dsx = np.where(
@@ -172,21 +193,31 @@ def _closest_on_segments(a: NDArray, b: NDArray, axis: NDArray) -> tuple[NDArray
 
 
 def backbone_at(
-    arc_lengths: NDArray, kappa: float, kappas: NDArray | None, length: float
+    arc_lengths: NDArray,
+    kappa: float,
+    kappas: NDArray | None,
+    length: float,
+    deltas: NDArray | None = None,
 ) -> NDArray:
     """Points at ``arc_lengths`` along the analytic vine (its forward kinematics).
 
     ``kappas`` is the optimiser's piecewise-constant curvature (N equal arcs over
-    ``length``, whose ends :func:`segment_ends` gives), or None for the free
-    constant-curvature arc (Eq. 2).
+    ``length``, or arcs of the lengths ``deltas``, whose ends :func:`segment_ends` gives),
+    or None for the free constant-curvature arc (Eq. 2).
     """
     if kappas is None:
         return planar_tip(arc_lengths, kappa)
     n = kappas.size
-    delta = length / n
-    ends, headings = segment_ends(kappas, delta)
-    i = np.minimum((arc_lengths / delta).astype(int), n - 1)
-    t = arc_lengths - i * delta
+    if deltas is None:
+        delta = length / n
+        ends, headings = segment_ends(kappas, delta)
+        i = np.minimum((arc_lengths / delta).astype(int), n - 1)
+        t = arc_lengths - i * delta
+    else:
+        ends, headings = segment_ends(kappas, deltas)
+        starts = np.concatenate([[0.0], np.cumsum(deltas)[:-1]])
+        i = np.clip(np.searchsorted(starts, arc_lengths, side="right") - 1, 0, n - 1)
+        t = arc_lengths - starts[i]
     k = kappas[i]
     local = planar_tip(t, k)
     c, s = np.cos(headings[i]), np.sin(headings[i])
@@ -195,11 +226,13 @@ def backbone_at(
     )
 
 
-def segment_ends_jacobian(kappas: NDArray[np.float64], delta: float) -> tuple[NDArray, NDArray]:
+def segment_ends_jacobian(
+    kappas: NDArray[np.float64], delta: float | NDArray[np.float64]
+) -> tuple[NDArray, NDArray]:
     """Segment ends and their Jacobian with respect to the curvatures.
 
-    ``dp_j / dkappa_i = R(theta_i) v'(kappa_i) + delta * J (p_j - p_{i+1})`` for
-    ``i < j`` (J the +90 degree rotation), zero otherwise.
+    ``dp_j / dkappa_i = R(theta_i) v'(kappa_i) + delta_i * J (p_j - p_{i+1})`` for
+    ``i < j`` (J the +90 degree rotation), zero otherwise; ``delta`` one arc length or N.
 
     Returns:
         ``(points, jac)`` with points (N + 1, 2) and jac (N + 1, 2, N).
@@ -211,17 +244,21 @@ def segment_ends_jacobian(kappas: NDArray[np.float64], delta: float) -> tuple[ND
     c, s = np.cos(headings), np.sin(headings)
     own = np.stack([c * dv[:, 0] - s * dv[:, 1], s * dv[:, 0] + c * dv[:, 1]], axis=1)  # (N, 2)
     rel = points[:, None, :] - points[None, 1:, :]  # p_j - p_{i+1}: (N+1, N, 2)
-    rot = delta * np.stack([-rel[..., 1], rel[..., 0]], axis=-1)
+    rot = np.broadcast_to(delta, (n,))[None, :, None] * np.stack([-rel[..., 1], rel[..., 0]], -1)
     jac = own[None, :, :] + rot
     mask = np.arange(n + 1)[:, None] > np.arange(n)[None, :]
     jac = jac * mask[..., None]
     return points, np.transpose(jac, (0, 2, 1))
 
 
-def strain_energy(kappas: NDArray, kappa_target: float, g1: float, g2: float) -> float:
-    """The objective of Eq. 3."""
+def strain_energy(
+    kappas: NDArray, kappa_target: float, g1: float | NDArray, g2: float | NDArray
+) -> float:
+    """The objective of Eq. 3 (``g1`` per arc and ``g2`` per joint where they vary)."""
     kappas = np.asarray(kappas, dtype=float)
-    return float(g1 * np.sum((kappas - kappa_target) ** 2) + g2 * np.sum(np.diff(kappas) ** 2))
+    if np.isscalar(g1) and np.isscalar(g2):
+        return float(g1 * np.sum((kappas - kappa_target) ** 2) + g2 * np.sum(np.diff(kappas) ** 2))
+    return float(np.sum(g1 * (kappas - kappa_target) ** 2) + np.sum(g2 * np.diff(kappas) ** 2))
 
 
 class InteractionModel:
@@ -240,6 +277,9 @@ class InteractionModel:
             N^2 / 2 pairs SLSQP sees those within :data:`SELF_MARGIN` of touching at the
             warm start or on the free arc, and any pair its answer violates is added
             and the solve repeated (up to :data:`SELF_ROUNDS` times).
+        layout: ``"equal"`` (the paper's N equal arcs) or ``"laid"`` (the growing vine's
+            segments, :func:`~vine_mujoco.config.edge_lengths`; ``n_segments`` must be
+            their count); see the module docstring.
     """
 
     def __init__(
@@ -250,6 +290,7 @@ class InteractionModel:
         vine: VineConfig | None = None,
         contact: str = "chords",
         self_contact: bool = False,
+        layout: str = "equal",
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
         self.self_contact = check_self_contact(self_contact, contact)
@@ -257,11 +298,24 @@ class InteractionModel:
         if int(n_segments) != n_segments or n_segments < 1:
             raise ValueError(f"n_segments must be an integer >= 1, got {n_segments!r}")
         check_contact(contact)
+        if layout not in LAYOUTS:
+            raise ValueError(f"layout must be one of {LAYOUTS}, got {layout!r}")
         self.n = int(n_segments)
-        self.delta = self.length / self.n
+        self.layout = layout
         self.obstacles = tuple(obstacles)
         self.contact = contact
-        self.g1, self.g2 = self.vine.paper_weights(self.delta)
+        if layout == "equal":
+            self.deltas: float | NDArray = self.length / self.n
+            self.g1, self.g2 = self.vine.paper_weights(self.deltas)
+        else:
+            self.deltas = edge_lengths(self.length, self.vine.segment_length)
+            if self.deltas.size != self.n:
+                raise ValueError(
+                    f"n_segments must be {self.deltas.size} for the laid layout of "
+                    f"{self.length} m, got {n_segments}"
+                )
+            self.g1 = self.vine.gamma1 * self.deltas
+            self.g2 = self.vine.gamma2 / (0.5 * (self.deltas[:-1] + self.deltas[1:]))
         self._axes, self._safe = safe_zones(self.obstacles, self.vine.robot_radius)
         self._centers = self._axes[:, :2]  # a circle's centre (a wall's first end)
         self._walls = np.array([not isinstance(o, Obstacle) for o in self.obstacles], dtype=bool)
@@ -302,7 +356,7 @@ class InteractionModel:
 
         With self-contact, every pair's ``(|p_i - p_j|^2 - (2 r_r)^2) / (4 r_r)`` follows.
         """
-        points, _ = segment_ends(kappas, self.delta)
+        points, _ = segment_ends(kappas, self.deltas)
         vals = self._values(points).ravel()
         if self.self_contact:
             vals = np.concatenate([vals, self._pair_values(points, self._all_pairs)])
@@ -315,7 +369,7 @@ class InteractionModel:
 
     def _near_pairs(self, kappas: NDArray) -> tuple[NDArray, NDArray]:
         """The pairs within :data:`SELF_MARGIN` of touching for the curvatures ``kappas``."""
-        points, _ = segment_ends(kappas, self.delta)
+        points, _ = segment_ends(kappas, self.deltas)
         near = self._pair_values(points, self._all_pairs) < SELF_MARGIN
         return self._all_pairs[0][near], self._all_pairs[1][near]
 
@@ -336,7 +390,7 @@ class InteractionModel:
         return (np.sum(diff * diff, axis=2) - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
 
     def _values_and_jacobian(self, kappas: NDArray) -> tuple[NDArray, NDArray]:
-        points, jp = segment_ends_jacobian(kappas, self.delta)
+        points, jp = segment_ends_jacobian(kappas, self.deltas)
         q, t, c = self._clearance(points)
         diff = q - c  # the obstacle's closest point is optimal: d/dq only (envelope)
         vals = (np.sum(diff * diff, axis=2) - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
@@ -405,16 +459,21 @@ class InteractionModel:
         if free_shortcut and warm_free and self.free_feasible(kt):
             return self._result(free, kt, iterations=0, success=True)
         x0 = free if x0 is None else np.asarray(x0, dtype=float)
-        # The objective is divided by g1 (same minimiser, better scaled for SLSQP).
-        ratio = self.g2 / self.g1
+        # The objective is divided by g1 (the base arc's: same minimiser, better scaled for
+        # SLSQP); a and b are the arcs' and joints' weights relative to it (scalars when equal).
+        base = self.g1 if np.isscalar(self.g1) else float(self.g1[0])
+        a, b = self.g1 / base, self.g2 / base
+
+        def sq(x: NDArray, w: float | NDArray) -> float:
+            return w * np.dot(x, x) if np.isscalar(w) else np.dot(w * x, x)
 
         def fun(k: NDArray) -> tuple[float, NDArray]:
             d = k - kt
             dk = np.diff(k)
-            f = float(np.dot(d, d) + ratio * np.dot(dk, dk))
-            grad = 2.0 * d
-            grad[:-1] -= 2.0 * ratio * dk
-            grad[1:] += 2.0 * ratio * dk
+            f = float(sq(d, a) + sq(dk, b))
+            grad = 2.0 * a * d
+            grad[:-1] -= 2.0 * b * dk
+            grad[1:] += 2.0 * b * dk
             return f, grad
 
         cache: dict[str, tuple[NDArray, NDArray, NDArray]] = {}
@@ -484,7 +543,7 @@ class InteractionModel:
     def _result(
         self, kappas: NDArray, kt: float, iterations: int, success: bool
     ) -> InteractionResult:
-        points, _ = segment_ends(kappas, self.delta)
+        points, _ = segment_ends(kappas, self.deltas)
         contacts = []
         if self.self_contact:
             i, j = self._all_pairs

@@ -7,9 +7,13 @@ arc (Eq. 1-2) when it is clear of every obstacle, else the interaction optimiser
 tip-growth rule as the MuJoCo vine (:func:`vine_mujoco.config.growth.grow_step`) and
 with continuation, so that it never lands on the far side of an obstacle:
 
-* **Growth at the tip.** A grown vine's warm start keeps the laid body's curvature
-  along its arc length and lays the new length at the target curvature (the paper's
-  equal sub-segments are resampled by arc length, not stretched).
+* **Growth at the tip.** The optimiser's sub-segments are laid as the MuJoCo chain's
+  segments (the ``"laid"`` layout of
+  :class:`~vine_mujoco.reference.interaction.InteractionModel`: arcs of
+  ``VineConfig.segment_length`` from the base and a shorter tip arc), so a grown vine's
+  warm start keeps every laid arc's curvature, the tip arc lengthening with its own, and
+  lays the new arcs at the target curvature. Both backends thus constrain the same
+  points of the body (Eq. 4 at the segment ends).
 * **Warm starts.** Each solve starts from the previous equilibrium.
 * **Swept check and sub-steps.** A solve is accepted only if no segment end's straight
   path from the previous equilibrium passes through an obstacle
@@ -33,6 +37,7 @@ from vine_mujoco.config import (
     check_finite,
     check_length,
     check_nonnegative,
+    edge_lengths,
     segments_for_length,
 )
 from vine_mujoco.config.growth import (
@@ -152,6 +157,10 @@ class AnalyticVine(SafeZones):
     def _n(self, length: float) -> int:
         return segments_for_length(length, self.vine.segment_length)
 
+    def _deltas(self, length: float) -> NDArray[np.float64]:
+        """The arc lengths of the laid layout at ``length``."""
+        return edge_lengths(length, self.vine.segment_length)
+
     def _field(self) -> NDArray[np.float64]:
         """Sub-segment curvatures of the current (possibly unsolved) shape."""
         if self._warm is not None:
@@ -162,8 +171,7 @@ class AnalyticVine(SafeZones):
 
     def points(self) -> NDArray[np.float64]:
         """Segment ends, base first, tip last: shape (N + 1, 2) (m)."""
-        k = self._field()
-        return segment_ends(k, self._s / k.size)[0]
+        return segment_ends(self._field(), self._deltas(self._s))[0]
 
     def tip(self) -> NDArray[np.float64]:
         """Tip position (x, y) in metres."""
@@ -173,8 +181,7 @@ class AnalyticVine(SafeZones):
 
     def tip_heading(self) -> float:
         """Heading of the tip (rad from +x toward +y)."""
-        k = self._field()
-        return float(np.sum(k) * self._s / k.size)
+        return float(np.dot(self._field(), self._deltas(self._s)))
 
     def push_heading(self) -> float:
         """Heading the growing tip pushes along (``GrowthModel.push_heading``): the tip's."""
@@ -196,8 +203,8 @@ class AnalyticVine(SafeZones):
     def grow(self, ds: float) -> None:
         """Lengthen by ``ds`` at the tip (no solve).
 
-        The laid body keeps its curvature along its arc length; the new length is laid
-        at the target curvature.
+        The laid arcs keep their curvatures (the tip arc lengthens with its own); the
+        new arcs are laid at the target curvature.
         """
         if ds <= 0.0:
             return
@@ -205,12 +212,9 @@ class AnalyticVine(SafeZones):
             self._s += ds  # the free arc stays the free arc
             return
         old = self._field()
-        s_old, s_new = self._s, self._s + ds
-        n_new = self._n(s_new)
-        mid = (np.arange(n_new) + 0.5) * s_new / n_new
-        idx = np.minimum((mid / (s_old / old.size)).astype(int), old.size - 1)
-        self._warm = np.where(mid < s_old, old[idx], self._kt)
-        self._s = s_new
+        self._s += ds
+        self._warm = np.full(self._n(self._s), self._kt)
+        self._warm[: old.size] = old
 
     def steer(self, dkappa: float) -> None:
         """Change the target curvature by ``dkappa`` (no solve)."""
@@ -278,10 +282,9 @@ class AnalyticVine(SafeZones):
         The arc positions of the segment ends of a vine of ``new_length``, those within
         ``length``.
         """
-        n = self._n(new_length)
-        arcs = np.arange(1, n + 1) * new_length / n
+        arcs = np.cumsum(self._deltas(new_length))
         arcs = arcs[arcs <= length + 1e-12]
-        return backbone_at(arcs, kt, kappas, length)
+        return backbone_at(arcs, kt, kappas, length, self._deltas(length))
 
     def _solve_to(
         self,
@@ -300,7 +303,13 @@ class AnalyticVine(SafeZones):
         """
         n = x0.size
         model = InteractionModel(
-            s, n, self.obstacles, self.vine, contact="ends", self_contact=self.self_contact
+            s,
+            n,
+            self.obstacles,
+            self.vine,
+            contact="ends",
+            self_contact=self.self_contact,
+            layout="laid",
         )
         allowed = 0.5 * abs(kt - kt_from) * s * s + grown + JUMP_TOL
         for shortcut in (True, False):
@@ -328,7 +337,7 @@ class AnalyticVine(SafeZones):
             mid = 0.5 * (kt_from + kt)
             ok = self._solve_to(s, kt_from, mid, x0, before, halvings - 1, grown)
             k_mid = self._kappas if self._kappas is not None else np.full(n, mid)
-            mid_ends = segment_ends(k_mid, s / n)[0][1 : before.shape[0] + 1]
+            mid_ends = segment_ends(k_mid, model.deltas)[0][1 : before.shape[0] + 1]
             return self._solve_to(s, mid, kt, k_mid, mid_ends, halvings - 1, 0.0) and ok
         self._kappas = None if free else res.kappas
         self.contacts = res.contacts

@@ -143,9 +143,13 @@ def _steps(
         if sim is not None:
             before = (sim.get_state(), sim.data.qacc_warmstart.copy())
             asked = env._action_deltas(action)  # (ds, dkappa) asked of the sim
-        t0, c0 = time.perf_counter(), time.thread_time()
+        # the wall clock inside the CPU clock's reads: each read of the thread's CPU time
+        # is a system call here (about 2.4 us, 0.7% of a step in contact), not the env's
+        c0 = time.thread_time()
+        t0 = time.perf_counter()
         out = env.step(action)
-        elapsed, cpu = time.perf_counter() - t0, time.thread_time() - c0
+        elapsed = time.perf_counter() - t0
+        cpu = time.thread_time() - c0
         info = out[4]
         touched[0] = bool(info["contacts"])
         timed = seek or not obstacles or touched[0]

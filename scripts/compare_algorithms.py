@@ -108,9 +108,19 @@ def run_record(run: Path, radii: list[float], scenario: str, episodes: int, seed
                 raise ValueError(f"{run}: no evaluation at --radius {radius:g}")
         return rec
     steps, rate = learning_curve(run)
+    trained = {}
+    if (run / "config.json").is_file():  # what was trained: preset, seed, algorithm
+        preset = json.loads((run / "config.json").read_text()).get("preset", {})
+        trained = {
+            "preset": preset.get("name"),
+            "seed": preset.get("seed"),
+            "algorithm": preset.get("algorithm", {}).get("name"),
+            "timesteps": preset.get("timesteps"),
+        }
     return {
         "version": RECORD_VERSION,
         "run": run.name,
+        "trained": trained,
         "scenario": scenario,
         "episodes": episodes,
         "seed": seed,

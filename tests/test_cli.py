@@ -132,3 +132,17 @@ def test_fidelity_writes_json_and_figure_and_meets_its_targets(tmp_path):
     assert all(r["contacts_mujoco"] > 0 and r["contacts_reference"] > 0 for r in w["rows"])
     assert {r["kappa"] > 0 for r in w["rows"]} == {True, False}
     assert png.stat().st_size > 10_000
+
+
+def test_a_reader_that_leaves_ends_the_command_quietly():
+    # `vine-mujoco ... | head`: the pipe's reader is gone before the output is written
+    proc = subprocess.Popen(
+        [str(SCRIPT), "shape", "--length", "1", "--kappa", "0.5", "--json"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    proc.stdout.close()
+    err = proc.stderr.read()
+    assert proc.wait(timeout=120) == 141  # 128 + SIGPIPE, as a shell reports it
+    assert "Traceback" not in err and "BrokenPipe" not in err

@@ -126,8 +126,9 @@ def test_nonpositive_physical_parameters_raise(field):
 
 
 def test_straight_start_through_an_obstacle_is_rejected():
-    with pytest.raises(ValueError, match="straight starting vine"):
-        quasi_static_shape(ShapeQuery(3.0, 1.0, [Obstacle(2.0, 0.2, 0.3)], segments=30))
+    with pytest.raises(ValueError, match=r"obstacles\[1\]: the straight starting vine"):
+        clear = Obstacle(1.0, 2.0, 0.5)
+        quasi_static_shape(ShapeQuery(3.0, 1.0, [clear, Obstacle(2.0, 0.2, 0.3)], segments=30))
 
 
 def test_the_optimiser_runs_its_blas_on_one_thread(monkeypatch):

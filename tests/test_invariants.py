@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from vine_mujoco.config import PAPER_OBSTACLE
+from vine_mujoco.config import PAPER_OBSTACLE, as_obstacles
 from vine_mujoco.config.growth import first_touch, slide, stalled, swept_depth
+from vine_mujoco.config.physical import safe_zones
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.interaction import InteractionModel
@@ -263,3 +264,32 @@ def test_the_backends_agree_within_a_millimetre_along_the_golden_obstacle_trajec
     assert contact_steps["mujoco"] == contact_steps["analytic"] == 18
     gap = np.hypot(*(tips["mujoco"] - tips["analytic"]).T)
     assert gap.max() < 1e-3  # 0.64 mm (7.6 mm with the paper's equal arcs, 0.10)
+
+
+@pytest.mark.parametrize(
+    "obstacle",
+    [
+        (4.2, 0.26, 0.02),
+        (4.3, 0.25, 0.002),
+        (4.25, 0.3, 0.01),
+        (4.2, 0.24, 4.2, 0.30, 0.005),  # a short thin wall
+    ],
+)
+def test_a_swinging_body_does_not_sweep_over_a_small_post(obstacle):
+    # Found in a new user's trial of 0.11: a 4.5 m vine steered by 0.02 1/m a step swings
+    # its end segments about 0.2 m, further than a small post's safe circle is wide, and
+    # the optimiser's answer lay across the post with a swept check that took the path
+    # for a slide. MuJoCo stops against the post; so must the optimiser.
+    tips = {}
+    for cls in (AnalyticVine, VineSim):
+        vine = cls(obstacles=[obstacle], length=4.5, kappa=0.0)
+        before = vine.points().copy()
+        for _ in range(6):
+            vine.step(0.0, 0.02)
+            after = vine.points()
+            zones = safe_zones(as_obstacles([obstacle]), 0.05)
+            assert swept_depth(before, after, *zones, 0.05) < 1e-3, cls.__name__
+            before = after.copy()
+        tips[cls.__name__] = vine.points()[-1]
+    assert np.hypot(*(tips["AnalyticVine"] - tips["VineSim"])) < 1e-3
+    assert tips["VineSim"][1] < 0.5  # held by the post (the free tip swings on to y = 1.2 m)

@@ -903,6 +903,9 @@ def swept_depth(
     ``R - sqrt(R^2 - c^2 / 4)`` (chord length c), so each path's deepest entry is
     measured beyond that, and beyond at most ``robot_radius``: a path that enters the
     obstacle itself (radius ``R - r_r``) passed through it whatever its length. A path
+    longer than the safe circle's diameter (``c > 2 R``) is no chord of it, so no slide
+    along it: such a path gets no sagitta, and one that crosses the zone passed through
+    it (a small post that a swinging body would sweep over in one step). A path
     whose ends already lie inside (a resting contact's penetration, or a point between
     the paper's constrained segment ends, whose chords dip in) is measured beyond the
     deeper of them. A wall is a zone of centre line ``axes[k]``: the closest approach
@@ -928,7 +931,12 @@ def swept_depth(
             at0 = r - axis_distance(p0, axes[k : k + 1])[:, 0]
             at1 = r - axis_distance(p1, axes[k : k + 1])[:, 0]
         depth = r - closest
-        sag = np.minimum(r - np.sqrt(np.maximum(r * r - 0.25 * chord * chord, 0.0)), robot_radius)
+        half = 0.5 * chord
+        sag = np.where(
+            half <= r,
+            np.minimum(r - np.sqrt(np.maximum(r * r - half * half, 0.0)), robot_radius),
+            0.0,
+        )
         worst = max(worst, float(np.max(depth - np.maximum(sag, np.maximum(at0, at1)))))
     return worst
 

@@ -603,11 +603,15 @@ def quasi_static_shape(
         query.length, query.n_segments, query.obstacles, query.vine, contact=contact
     )
     straight = np.zeros(model.n)
-    if query.obstacles and np.any(model.constraint_values(straight) < 0.0):
-        raise ValueError(
-            "obstacles: the straight starting vine of the quasi-static protocol intersects an "
-            "obstacle; move the obstacle off the x axis segment [0, length]"
-        )
+    if query.obstacles:
+        vals = model.constraint_values(straight)[: len(query.obstacles) * model.n]
+        hit = np.nonzero(np.any(vals.reshape(len(query.obstacles), -1) < 0.0, axis=1))[0]
+        if hit.size:
+            raise ValueError(
+                f"obstacles[{hit[0]}]: the straight starting vine of the quasi-static protocol "
+                f"(length {query.length} m) intersects it; move the obstacle off the x axis "
+                "segment [0, length]"
+            )
     x = straight
     path = []
     for k in range(1, query.ramp_steps + 1):

@@ -288,7 +288,7 @@ def test_a_swinging_body_does_not_sweep_over_a_small_post(obstacle):
             vine.step(0.0, 0.02)
             after = vine.points()
             zones = safe_zones(as_obstacles([obstacle]), 0.05)
-            assert swept_depth(before, after, *zones, 0.05) < 1e-3, cls.__name__
+            assert swept_depth(before, after, *zones, 0.05, strict=True) < 1e-3, cls.__name__
             before = after.copy()
         tips[cls.__name__] = vine.points()[-1]
     assert np.hypot(*(tips["AnalyticVine"] - tips["VineSim"])) < 1e-3

@@ -67,8 +67,12 @@ def test_the_tip_slides_along_a_wall_and_round_its_end():
 def test_the_swept_check_sees_a_path_through_a_wall():
     through = swept_depth(np.array([[1.5, 0.3]]), np.array([[1.5, -0.3]]), ZONE, REACH, 0.05)
     along = swept_depth(np.array([[1.2, 0.1]]), np.array([[1.8, 0.1]]), ZONE, REACH, 0.05)
-    # a path longer than the zone is wide is no slide: its whole depth counts (0.11)
-    assert through == pytest.approx(REACH[0]) and along <= 1e-12
+    assert through == pytest.approx(0.05) and along <= 1e-12
+    # strict: a path longer than the zone is wide is no slide, its whole depth counts
+    strict = swept_depth(
+        np.array([[1.5, 0.3]]), np.array([[1.5, -0.3]]), ZONE, REACH, 0.05, strict=True
+    )
+    assert strict == pytest.approx(REACH[0])
 
 
 @pytest.mark.parametrize("sim_cls", [VineSim, AnalyticVine])

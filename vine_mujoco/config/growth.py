@@ -895,6 +895,7 @@ def swept_depth(
     axes: NDArray[np.float64],
     reach: NDArray[np.float64],
     robot_radius: float,
+    strict: bool = False,
 ) -> float:
     """How far the straight paths ``p0[i] -> p1[i]`` pass through obstacles (m; <= 0: none).
 
@@ -902,10 +903,12 @@ def swept_depth(
     from ``p0`` to ``p1`` has a chord that dips into it by the sagitta
     ``R - sqrt(R^2 - c^2 / 4)`` (chord length c), so each path's deepest entry is
     measured beyond that, and beyond at most ``robot_radius``: a path that enters the
-    obstacle itself (radius ``R - r_r``) passed through it whatever its length. A path
-    longer than the safe circle's diameter (``c > 2 R``) is no chord of it, so no slide
-    along it: such a path gets no sagitta, and one that crosses the zone passed through
-    it (a small post that a swinging body would sweep over in one step). A path
+    obstacle itself (radius ``R - r_r``) passed through it whatever its length. With
+    ``strict``, a path longer than the safe circle's diameter (``c > 2 R``), no chord of
+    it, gets no sagitta: a body swinging over a post narrower than its path in one step
+    (the analytic continuation sub-steps such a step). Not a verdict: a point that slides
+    round a wall's round end and leaves it can cut the zone's edge so too (a MuJoCo step
+    of the walls stress run by 1.4 mm), so the stress test counts without it. A path
     whose ends already lie inside (a resting contact's penetration, or a point between
     the paper's constrained segment ends, whose chords dip in) is measured beyond the
     deeper of them. A wall is a zone of centre line ``axes[k]``: the closest approach
@@ -932,11 +935,9 @@ def swept_depth(
             at1 = r - axis_distance(p1, axes[k : k + 1])[:, 0]
         depth = r - closest
         half = 0.5 * chord
-        sag = np.where(
-            half <= r,
-            np.minimum(r - np.sqrt(np.maximum(r * r - half * half, 0.0)), robot_radius),
-            0.0,
-        )
+        sag = np.minimum(r - np.sqrt(np.maximum(r * r - half * half, 0.0)), robot_radius)
+        if strict:
+            sag = np.where(half <= r, sag, 0.0)
         worst = max(worst, float(np.max(depth - np.maximum(sag, np.maximum(at0, at1)))))
     return worst
 

@@ -316,7 +316,9 @@ class AnalyticVine(SafeZones):
             res = model.solve(kt, x0=x0, free_shortcut=shortcut)
             free = not res.contacts and res.iterations == 0
             after = res.points[1 : before.shape[0] + 1]
-            depth = swept_depth(before, after, self._axes, self._reach, self.vine.robot_radius)
+            depth = swept_depth(  # strict: a swing over a small post is sub-stepped
+                before, after, self._axes, self._reach, self.vine.robot_radius, strict=True
+            )
             if self.self_contact:  # the body through itself (the base row is not compared)
                 base = np.zeros((1, 2))
                 depth = max(

@@ -40,10 +40,8 @@ def main() -> None:
     task = NavConfig(goal=(9.0, 9.0), sim=SimConfig())  # as run_stress: a goal never reached
     rr = task.vine.robot_radius
     gaps: list[float] = []
-    for ep in range(args.episodes):
-        k = lo if lo == hi else int(rng.integers(lo, hi + 1))  # the draws of run_stress
-        obstacles = stress.random_obstacles(rng, k, task.s0, rr)
-        actions = [int(a) for a in rng.integers(6, size=stress.EPISODE_STEPS)]
+    draws = stress.episode_draws(rng, args.episodes, (lo, hi), (0, 0), task.s0, rr)
+    for ep, (obstacles, actions) in enumerate(draws):
         tips = []
         for backend in ("mujoco", "analytic"):
             env = VineNavEnv.from_config(replace(task, backend=backend, obstacles=tuple(obstacles)))

@@ -208,16 +208,11 @@ def backbone_at(
     if kappas is None:
         return planar_tip(arc_lengths, kappa)
     n = kappas.size
-    if deltas is None:
-        delta = length / n
-        ends, headings = segment_ends(kappas, delta)
-        i = np.minimum((arc_lengths / delta).astype(int), n - 1)
-        t = arc_lengths - i * delta
-    else:
-        ends, headings = segment_ends(kappas, deltas)
-        starts = np.concatenate([[0.0], np.cumsum(deltas)[:-1]])
-        i = np.clip(np.searchsorted(starts, arc_lengths, side="right") - 1, 0, n - 1)
-        t = arc_lengths - starts[i]
+    deltas = np.full(n, length / n) if deltas is None else deltas
+    ends, headings = segment_ends(kappas, deltas)
+    starts = np.concatenate([[0.0], np.cumsum(deltas)[:-1]])
+    i = np.clip(np.searchsorted(starts, arc_lengths, side="right") - 1, 0, n - 1)
+    t = arc_lengths - starts[i]
     k = kappas[i]
     local = planar_tip(t, k)
     c, s = np.cos(headings[i]), np.sin(headings[i])

@@ -366,6 +366,32 @@ def _episode(
     return tips
 
 
+def episode_draws(
+    rng: np.random.Generator,
+    episodes: int,
+    obstacles: tuple[int, int],
+    walls: tuple[int, int],
+    s0: float,
+    robot_radius: float,
+):
+    """The stress episodes' scenes and actions, in :func:`run_stress`'s order of draws.
+
+    Yields ``(obstacles, actions)`` per episode: ``obstacles[0]..obstacles[1]`` random
+    circles (a count drawn first unless the two are equal), :data:`EPISODE_STEPS` random
+    actions, then ``walls[0]..walls[1]`` random walls (drawn last, so that no walls leave
+    every other draw as it was).
+    """
+    (lo, hi), (w_lo, w_hi) = obstacles, walls
+    for _ in range(episodes):
+        k = lo if lo == hi else int(rng.integers(lo, hi + 1))
+        scene = random_obstacles(rng, k, s0, robot_radius)
+        actions = [int(a) for a in rng.integers(6, size=EPISODE_STEPS)]
+        if w_hi > 0:
+            w = w_lo if w_lo == w_hi else int(rng.integers(w_lo, w_hi + 1))
+            scene += random_walls(rng, w, s0, robot_radius)
+        yield scene, actions
+
+
 def _empty() -> dict[str, Any]:
     return {
         "steps": 0,
@@ -437,13 +463,8 @@ def run_stress(
     # a goal no episode reaches
     task = NavConfig(goal=(9.0, 9.0), sim=sim or SimConfig(), self_contact=self_contact)
     rr = task.vine.robot_radius
-    for ep in range(episodes):
-        k = lo if lo == hi else int(rng.integers(lo, hi + 1))
-        obs_list = random_obstacles(rng, k, task.s0, rr)
-        actions = [int(a) for a in rng.integers(6, size=EPISODE_STEPS)]
-        if w_hi > 0:
-            w = w_lo if w_lo == w_hi else int(rng.integers(w_lo, w_hi + 1))
-            obs_list += random_walls(rng, w, task.s0, rr)
+    draws = episode_draws(rng, episodes, (lo, hi), (w_lo, w_hi), task.s0, rr)
+    for ep, (obs_list, actions) in enumerate(draws):
         tips: dict[str, list] = {}
         for b in backends:
             env = VineNavEnv.from_config(replace(task, backend=b, obstacles=tuple(obs_list)))

@@ -20,10 +20,10 @@ SIMS = (VineSim, AnalyticVine)
 
 
 def _closest_pair(points, skip=2):
-    """The least distance between segment ends ``skip`` or more segments apart (m)."""
-    ends = points[1:]
-    i, j = np.triu_indices(len(ends), skip)
-    return float(np.min(np.hypot(*(ends[i] - ends[j]).T)))
+    """The least distance between points (the base and the segment ends) ``skip`` or
+    more segments apart (m)."""
+    i, j = np.triu_indices(len(points), skip)
+    return float(np.min(np.hypot(*(points[i] - points[j]).T)))
 
 
 @pytest.mark.parametrize("sim_cls", SIMS)
@@ -40,13 +40,17 @@ def test_a_vine_steered_into_a_coil_keeps_its_ends_apart(sim_cls):
     for k in range(1, 41):  # kappa 0 -> 2 in 40 increments, each settled
         vine.set_target_curvature(0.05 * k) if sim_cls is VineSim else vine.steer(0.05)
         unsettled += not vine.settle().converged
-        # no two non-adjacent segment ends closer than twice the radius less 1 mm
+        # no two non-adjacent segment ends (the base among them) closer than twice the
+        # radius less 1 mm
         assert _closest_pair(vine.points()) >= 2 * RR - 1e-3, k
     assert vine.target_curvature == pytest.approx(2.0) and vine.length == 5.0
     assert unsettled <= (0 if sim_cls is VineSim else 1)  # the optimiser's snap (see docs)
     selfs = [c for c in (vine.contacts() if sim_cls is VineSim else vine.contacts)]
     assert len(selfs) >= 3 and all(c["obstacle"] is None for c in selfs)
     assert all(c["with_segment"] - c["segment"] >= SELF_SKIP for c in selfs)
+    # the coil's inner turn rests on the base (segment -1: point 0)
+    assert any(c["segment"] == -1 for c in selfs)
+    assert np.min(np.hypot(*vine.points()[SELF_SKIP:].T)) >= 2 * RR - 1e-3
 
 
 def test_a_vine_grown_round_a_loop_stalls_at_its_own_base_on_both_backends():
@@ -59,8 +63,10 @@ def test_a_vine_grown_round_a_loop_stalls_at_its_own_base_on_both_backends():
             step = vine.step(ds=0.1)
             assert self_depth(vine.points(), RR) <= 1e-3
         assert step.blocked and step.grown == 0.0
-        # the loop of radius 0.5 m closes at pi; its tip meets the first segment's end
-        assert 3.10 < vine.length < 3.13
+        # the loop of radius 0.5 m comes back to the base at pi; its tip meets the base's
+        # sphere where its chord sin(s) is 2 r_r: s = pi - asin(0.1) = 3.0414 m
+        assert vine.length == pytest.approx(np.pi - np.arcsin(2 * RR), abs=2e-3)
+        assert np.hypot(*vine.tip()) == pytest.approx(2 * RR, abs=1e-3)
         tips.append(vine.tip())
     assert np.hypot(*(tips[0] - tips[1])) < 3e-3
     off = VineSim(length=1.0, kappa=0.0)
@@ -148,3 +154,18 @@ def test_evaluate_runs_the_policy_and_the_planner_with_self_contact(tmp_path, mo
     assert code == 0, err
     assert json.loads((tmp_path / "off.json").read_text())["self_contact"] is False
     assert len(list((tmp_path / "runs" / "cache").glob("planner-*.npz"))) == 2  # own searches
+
+
+def test_a_far_segment_swept_across_the_base_is_a_crossing():
+    from vine_mujoco.validation.stress import self_crossed
+
+    # segment 3 (points 3 -> 4) passes 6 cm above the base, then 6 cm below it; no end
+    # crosses a far segment: only the base, a point of the chain, tells the crossing
+    def chain(y):
+        return np.array([[0, 0], [0.5, 0], [0.5, 0.3], [0.2, y], [-0.2, y]], dtype=float)
+
+    assert self_crossed(chain(0.06), chain(-0.06), RR)
+    assert not self_crossed(chain(0.06), chain(0.02), RR)
+    on_base = chain(0.06)
+    on_base[4] = (0.03, 0.04)  # end 4 5 cm from the base: 5 cm of overlap, the base's
+    assert self_depth(chain(0.06), RR) < 0 and self_depth(on_base, RR) == pytest.approx(0.05)

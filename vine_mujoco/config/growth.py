@@ -943,11 +943,12 @@ def swept_depth(
 
 
 SELF_SKIP = 3
-"""Self-contact: segment ends this many segments apart or more along the chain keep
-``2 r_r`` between them (the vine's own body is an obstacle for the rest of it). Ends one
-or two segments apart are at most two segment lengths apart along the body, and the
-tip's end one full segment and a partial one from the end two before it: on a straight
-vine they lie closer than ``2 r_r`` without any contact."""
+"""Self-contact: points of the chain this many segments apart or more keep ``2 r_r``
+between them (the vine's own body is an obstacle for the rest of it). The points are the
+segment ends and the base (``points[0]``, fixed, a sphere of the robot radius like the
+ends). Points one or two segments apart are at most two segment lengths apart along the
+body, and the tip's end one full segment and a partial one from the end two before it:
+on a straight vine they lie closer than ``2 r_r`` without any contact."""
 
 
 def _pairs(n: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
@@ -957,16 +958,15 @@ def _pairs(n: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
 
 
 def self_depth(points: NDArray[np.float64], robot_radius: float) -> float:
-    """How far two segment ends overlap at most (self-contact; m, <= 0 when none do).
+    """How far two points of the chain overlap at most (self-contact; m, <= 0 when none do).
 
-    ``2 r_r - |p_i - p_j|`` over the ends ``points[1:]`` at least :data:`SELF_SKIP`
-    segments apart (the base, ``points[0]``, carries no contact sphere).
+    ``2 r_r - |p_i - p_j|`` over the points (the base ``points[0]`` and the segment ends)
+    at least :data:`SELF_SKIP` segments apart.
     """
-    ends = points[1:]
-    i, j = _pairs(ends.shape[0])
+    i, j = _pairs(points.shape[0])
     if i.size == 0:
         return -math.inf
-    d = np.hypot(ends[i, 0] - ends[j, 0], ends[i, 1] - ends[j, 1])
+    d = np.hypot(points[i, 0] - points[j, 0], points[i, 1] - points[j, 1])
     return float(2.0 * robot_radius - d.min())
 
 
@@ -975,10 +975,11 @@ def self_swept_depth(
 ) -> float:
     """:func:`swept_depth` of the vine through itself between two states (m; <= 0: none).
 
-    The relative straight path of every pair of segment ends ``SELF_SKIP`` or more apart
-    (``p0[1:]``, ``p1[1:]``, the same ends), against the safe distance ``2 r_r``.
+    The relative straight path of every pair of points ``SELF_SKIP`` or more apart (the
+    base and the segment ends of ``p0`` and ``p1``, the same points), against the safe
+    distance ``2 r_r``.
     """
-    a, b = p0[1:], p1[1:]
+    a, b = p0, p1
     i, j = _pairs(min(a.shape[0], b.shape[0]))
     if i.size == 0:
         return 0.0
@@ -994,12 +995,12 @@ def body_circles(
 
     Returned as safe zones (``axes`` (M, 4), each end's centre twice, and ``reach``).
 
-    The segment ends :data:`SELF_SKIP` or more segments behind the tip (``points[-1]``),
-    each with the safe radius ``2 r_r``, but those wholly behind the tip (farther behind
-    its ``heading`` than ``2 r_r``): a growth step turns the tip by far less than a
-    right angle, so its path never enters them.
+    The points (the base and the segment ends) :data:`SELF_SKIP` or more segments behind
+    the tip (``points[-1]``), each with the safe radius ``2 r_r``, but those wholly
+    behind the tip (farther behind its ``heading`` than ``2 r_r``): a growth step turns
+    the tip by far less than a right angle, so its path never enters them.
     """
-    body = points[1 : points.shape[0] - SELF_SKIP]
+    body = points[: points.shape[0] - SELF_SKIP]
     if body.shape[0] == 0:
         return np.zeros((0, 4)), np.zeros(0)
     reach = 2.0 * robot_radius
@@ -1038,7 +1039,8 @@ class SafeZones:
     def penetration(self) -> float:
         """The deepest a segment end lies in an obstacle (m; <= 0: none).
 
-        With self-contact, or in another segment end's sphere (:func:`self_depth`).
+        With self-contact, or in the sphere of another point of the chain (the base's
+        included; :func:`self_depth`).
         """
         points = self.points()
         depth = _deepest(points[1:], self._axes, self._reach) if self._reach.size else -math.inf

@@ -93,7 +93,8 @@ def contact_record(
     """One contact, the same keys on both backends.
 
     Args:
-        segment: Segment ``i`` touches with its end ``i + 1`` (``"ends"``) or its chord.
+        segment: Segment ``i`` touches with its end ``i + 1`` (``"ends"``) or its chord;
+            -1 is the base (point 0, with self-contact only).
         obstacle: Index of the obstacle touched; None for a self-contact.
         distance_m: Signed distance between the surfaces (m; negative: penetration);
             the analytic model's active constraints sit at 0 (to 1e-6).

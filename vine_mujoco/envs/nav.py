@@ -319,7 +319,9 @@ class VineNavEnv(gym.Env):
       (circles-only scenes step exactly as before), ``random_scene`` (a random scene
       every k episodes) and ``observation="scene"``; 0.7 added ``observation="surfaces"``;
       0.11 lays the analytic backend's arcs as MuJoCo's segments (its trajectories in
-      contact move by up to millimetres, toward MuJoCo's; the MuJoCo backend is unchanged).
+      contact move by up to millimetres, toward MuJoCo's; the MuJoCo backend is unchanged);
+      0.12 makes the base a point of the chain with ``self_contact`` (a coil rests on it
+      instead of passing through it; without self-contact nothing changed).
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both

@@ -220,9 +220,10 @@ def build_spec(
             compiled model keeps them collidable so that they can be activated).
         n_pool: Pool size (segments); default ``vine.max_segments``.
         self_contact: The contact spheres collide with each other too (collision bit
-            :data:`SELF_BIT`), except those of segments fewer than
-            :data:`~vine_mujoco.config.growth.SELF_SKIP` apart (parent and child are
-            MuJoCo's own filter; ``exclude`` pairs the rest). ``contact="ends"`` only.
+            :data:`SELF_BIT`), and with a sphere ``contact_base`` at the fixed base,
+            except those of points fewer than
+            :data:`~vine_mujoco.config.growth.SELF_SKIP` segments apart (parent and child
+            are MuJoCo's own filter; ``exclude`` pairs the rest). ``contact="ends"`` only.
 
     Returns:
         The spec; compile it with ``spec.compile()``.
@@ -323,10 +324,24 @@ def build_spec(
             collider.contype = 0
             collider.conaffinity = 0
         parent = body
-    if self_contact:  # ends fewer than SELF_SKIP segments apart never meet
+    if self_contact:  # points fewer than SELF_SKIP segments apart never meet
         for i in range(n_pool):
             for j in range(i + 2, min(i + SELF_SKIP, n_pool)):
                 spec.add_exclude(bodyname1=f"segment_{i}", bodyname2=f"segment_{j}")
+        # The fixed base is a point of the chain too: a sphere at the origin that only
+        # the far segment ends touch (the world's other bodies are static, never tested).
+        spec.body("base").add_geom(
+            name="contact_base",
+            default=seg_default,
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            pos=[0.0, 0.0, 0.0],
+            size=[vine.robot_radius, 0.0, 0.0],
+            contype=SELF_BIT,
+            conaffinity=SELF_BIT,
+            group=3,
+        )
+        for i in range(min(SELF_SKIP - 1, n_pool)):
+            spec.add_exclude(bodyname1="base", bodyname2=f"segment_{i}")
     tip = parent.add_body(name="tip", pos=[tip_offset, 0.0, 0.0])
     tip.add_site(name="tip", size=[0.5 * vine.robot_radius, 0, 0], rgba=[1, 1, 0, 1])
     tip.add_camera(

@@ -29,6 +29,7 @@ from vine_mujoco.physics.mjcf import (
     obstacle_name,
     settling_armature,
 )
+from vine_mujoco.physics.sweep import NO_SEGMENT
 
 Ids = slice | NDArray[np.int64]
 """Element ids: a slice when evenly spaced (cheaper writes), else an array."""
@@ -122,7 +123,8 @@ class Stage:
     """Arguments of the compiled settle (guard, functions, pointers, ncon view), or None."""
     contact_args: tuple | None
     """Arguments of :func:`vine_mujoco.physics.sweep.contact_rows` (the data's address,
-    the contacts' layout, each geom's segment and obstacle index or -1), or None."""
+    the contacts' layout, each geom's segment index (-1: the base; ``NO_SEGMENT``: none)
+    and obstacle index (-1: none)), or None."""
     pair_off: NDArray[np.float64] | None
     """``pair_margin`` that switches each explicit contact pair off (None: no pairs): minus
     the sum of its two geoms' bounding radii. MuJoCo's bounding-sphere test then passes
@@ -223,11 +225,14 @@ def compile_stage(
     lib = loop.direct
     direct = contact_args = None
     seg_of_geom = {int(g): i for i, g in enumerate(collider)}
+    base = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "contact_base")
+    if base >= 0:  # self-contact: the base's sphere, point 0, "segment -1" (contact_record)
+        seg_of_geom[base] = -1
     obstacle_of_geom = {m.geom(obstacle_name(o, k)).id: k for k, o in enumerate(obstacles)}
     if lib is not None:
         direct = (lib.guard_address, lib.mj_step, lib.mj_kinematics, m._address, data._address)
         direct += (lib.ncon_view(data),)
-        seg_lut, obstacle_lut = np.full(m.ngeom, -1), np.full(m.ngeom, -1)
+        seg_lut, obstacle_lut = np.full(m.ngeom, NO_SEGMENT), np.full(m.ngeom, -1)
         seg_lut[list(seg_of_geom)] = list(seg_of_geom.values())
         obstacle_lut[list(obstacle_of_geom)] = list(obstacle_of_geom.values())
         layout = (lib.ncon_offset, *lib.contacts)

@@ -33,6 +33,8 @@ CLEAR = 1
 """A point could reach an obstacle, but no path went deeper than ``max_penetration``."""
 CUT_BACK = 2
 """The substep was cut back: ``qpos`` and ``qvel`` were rewritten (velocities zero)."""
+NO_SEGMENT = -2
+"""A geom that is no point of the chain (:func:`contact_rows`; -1 is the base's sphere)."""
 
 
 @njit(cache=True)
@@ -146,6 +148,7 @@ def _pair_depths(
     p1: NDArray,
     n: int,
     start: NDArray,
+    base0: NDArray,
     self_reach: float,
     self_skip: int,
     new: NDArray,
@@ -153,7 +156,9 @@ def _pair_depths(
 ) -> None:
     """Merge the vine's own pairs into ``new`` and ``end`` (self-contact, segment ends).
 
-    For each pair of segment ends ``self_skip`` or more apart along the chain, as
+    ``start[i, j]``: the clearance of ends ``i < j`` at the start; ``base0[j]``: that of
+    end ``j`` from the base (at the origin, a point of the chain as the ends are).
+    For each pair of points ``self_skip`` or more apart along the chain, as
     :func:`_depths` does for an obstacle: the closest approach of their relative straight
     path to the safe distance ``self_reach`` (``2 r_r``), or, for a pair that starts
     closer (``start < 0``, held by MuJoCo's contact), its end depth less its start depth,
@@ -162,18 +167,14 @@ def _pair_depths(
     """
     for i in range(n):
         for j in range(i + self_skip, n):
-            rx = p0[i, 0] - p0[j, 0]
-            ry = p0[i, 1] - p0[j, 1]
-            dx = (p1[i, 0] - p1[j, 0]) - rx
-            dy = (p1[i, 1] - p1[j, 1]) - ry
-            e = math.hypot(rx + dx, ry + dy) - self_reach
-            if start[i, j] < 0.0:
-                d = e - start[i, j]
-                e = d  # judged against where it started: the cut-back lands it within pen
-            else:
-                dd = dx * dx + dy * dy + 1e-300
-                t = min(max(-(rx * dx + ry * dy) / dd, 0.0), 1.0)
-                d = math.hypot(rx + t * dx, ry + t * dy) - self_reach
+            d, e = _pair_path(
+                p0[i, 0] - p0[j, 0],
+                p0[i, 1] - p0[j, 1],
+                p1[i, 0] - p1[j, 0],
+                p1[i, 1] - p1[j, 1],
+                start[i, j],
+                self_reach,
+            )
             if d < new[i]:
                 new[i] = d
             if d < new[j]:
@@ -182,6 +183,31 @@ def _pair_depths(
                 end[i] = e
             if e < end[j]:
                 end[j] = e
+    # the base, fixed at the origin: a pair with the ends self_skip - 1 or more along
+    for j in range(self_skip - 1, n):
+        d, e = _pair_path(p0[j, 0], p0[j, 1], p1[j, 0], p1[j, 1], base0[j], self_reach)
+        if d < new[j]:
+            new[j] = d
+        if e < end[j]:
+            end[j] = e
+
+
+@njit(cache=True)
+def _pair_path(
+    rx: float, ry: float, ux: float, uy: float, start: float, self_reach: float
+) -> tuple[float, float]:
+    """``(path depth, end depth)`` of a pair whose offset moves from (rx, ry) to (ux, uy).
+
+    See :func:`_pair_depths`; ``start`` is the pair's clearance at the start.
+    """
+    dx, dy = ux - rx, uy - ry
+    e = math.hypot(ux, uy) - self_reach
+    if start < 0.0:
+        d = e - start
+        return d, d  # judged against where it started: the cut-back lands it within pen
+    dd = dx * dx + dy * dy + 1e-300
+    t = min(max(-(rx * dx + ry * dy) / dd, 0.0), 1.0)
+    return math.hypot(rx + t * dx, ry + t * dy) - self_reach, e
 
 
 @njit(cache=True)
@@ -218,9 +244,9 @@ def check_substep(
         reach: Safe radii ``r_o + r_r`` (m).
         max_penetration: Deepest new penetration a substep may make (m).
         chords: Whether chord midpoints are collision points too.
-        self_reach: Self-contact: the distance ``2 r_r`` that segment ends ``self_skip``
-            or more apart along the chain keep (:func:`_pair_depths`); 0: off. Segment
-            ends only (``chords`` false).
+        self_reach: Self-contact: the distance ``2 r_r`` that points of the chain (the
+            segment ends and the base at the origin) ``self_skip`` or more apart along it
+            keep (:func:`_pair_depths`); 0: off. Segment ends only (``chords`` false).
         self_skip: See ``self_reach``.
         w0: Workspace, at least ``(2 n, 2)``: the collision points at ``q_start`` when
             ``valid[0]`` is 1 (then not recomputed); on return, those at ``qpos`` when
@@ -254,10 +280,13 @@ def check_substep(
     start = np.empty((n_obs, n_pts))
     selfc = self_reach > 0.0
     pair0 = np.empty((n, n) if selfc else (0, 0))
+    base0 = np.full(n if selfc else 0, math.inf)  # each end's clearance from the base
     if selfc:
         for i in range(n):
             for j in range(i + self_skip, n):
                 pair0[i, j] = math.hypot(p0[i, 0] - p0[j, 0], p0[i, 1] - p0[j, 1]) - self_reach
+        for j in range(self_skip - 1, n):
+            base0[j] = math.hypot(p0[j, 0], p0[j, 1]) - self_reach
     if chords:
         _start_rows(p0, axes, reach, 0, start)
     else:
@@ -294,6 +323,8 @@ def check_substep(
                 for j in range(i + self_skip, n):
                     if 0.0 < pair0[i, j] < bounds[i] + bounds[j]:
                         near = True
+                if 0.0 < base0[i] < bounds[i]:
+                    near = True
         if not near:
             return NOT_NEAR
         for k in range(n_obs):
@@ -309,7 +340,7 @@ def check_substep(
     chain_points(qpos, q0, edges, chords, p1)
     _depths(p0, p1, start, axes, reach, new, end)
     if selfc:
-        _pair_depths(p0, p1, n, pair0, self_reach, self_skip, new, end)
+        _pair_depths(p0, p1, n, pair0, base0, self_reach, self_skip, new, end)
     i = int(np.argmin(new))
     if new[i] >= -max_penetration:
         p0[:] = p1  # the points at qpos, where the next substep starts
@@ -329,6 +360,7 @@ def check_substep(
                 at0 = max(pair0[i, j], 0.0)  # a pair starting inside: 0 (see _pair_depths)
                 end_lo[i] = min(end_lo[i], at0)
                 end_lo[j] = min(end_lo[j], at0)
+            end_lo[i] = min(end_lo[i], max(base0[i], 0.0))
     lo, hi = 0.0, 1.0
     f_lo, f_hi = end_lo[i] - target, end[i] - target
     side = 0
@@ -342,7 +374,7 @@ def check_substep(
         chain_points(qpos, q0, edges, chords, p1)
         _depths(p0, p1, start, axes, reach, new, end)
         if selfc:
-            _pair_depths(p0, p1, n, pair0, self_reach, self_skip, new, end)
+            _pair_depths(p0, p1, n, pair0, base0, self_reach, self_skip, new, end)
         worst = int(np.argmin(new))
         if new[worst] < -pen and worst != i:
             i = worst  # another point goes too deep first: land that one
@@ -515,9 +547,10 @@ def contact_rows(data: int, layout: tuple, seg_of: NDArray, obstacle_of: NDArray
     """The contacts of ``mjData`` at address ``data``, read from its memory in one call.
 
     ``layout``: the offset of ``ncon`` in ``mjData``, then
-    :attr:`vine_mujoco.physics.libmujoco.Direct.contacts`; ``seg_of`` and
-    ``obstacle_of``: each geom id's segment or obstacle index, -1 for none. Returns one
-    row per contact between a segment and an obstacle or between two segments:
+    :attr:`vine_mujoco.physics.libmujoco.Direct.contacts`; ``seg_of``: each geom id's
+    segment index (-1: the base's sphere, :data:`NO_SEGMENT`: none); ``obstacle_of``: its
+    obstacle index (-1: none). Returns one row per contact between a segment and an
+    obstacle or between two points of the chain (self-contact, the base's as segment -1):
     ``(segment, obstacle, with_segment, distance, x, y, normal force)`` (-1: none), in
     MuJoCo's order; the caller makes the records.
     """
@@ -536,7 +569,7 @@ def contact_rows(data: int, layout: tuple, seg_of: NDArray, obstacle_of: NDArray
             seg, ob, other = s1, o2, -1
         elif s2 >= 0 and o1 >= 0:
             seg, ob, other = s2, o1, -1
-        elif s1 >= 0 and s2 >= 0:  # self-contact, between two spheres
+        elif s1 > NO_SEGMENT and s2 > NO_SEGMENT:  # self-contact, between two spheres
             seg, ob, other = min(s1, s2), -1, max(s1, s2)
         else:
             continue

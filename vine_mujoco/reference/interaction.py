@@ -266,7 +266,7 @@ class InteractionModel:
         vine: Physical parameters (gamma1, gamma2, robot radius).
         contact: ``"ends"`` (the paper's Eq. 4) or ``"chords"`` (closest point of
             each chord, as MuJoCo capsules).
-        self_contact: Also keep segment ends
+        self_contact: Also keep points of the chain (the base and the segment ends)
             :data:`~vine_mujoco.config.growth.SELF_SKIP` or more apart ``2 r_r`` apart
             (the vine's own body as an obstacle; ``contact="ends"`` only). Of their
             N^2 / 2 pairs SLSQP sees those within :data:`SELF_MARGIN` of touching at the
@@ -314,9 +314,10 @@ class InteractionModel:
         self._axes, self._safe = safe_zones(self.obstacles, self.vine.robot_radius)
         self._centers = self._axes[:, :2]  # a circle's centre (a wall's first end)
         self._walls = np.array([not isinstance(o, Obstacle) for o in self.obstacles], dtype=bool)
-        # self-contact: every pair of segment ends (point indices) SELF_SKIP or more apart
-        i, j = np.triu_indices(self.n, SELF_SKIP) if self.self_contact else ([], [])
-        self._all_pairs = (np.asarray(i, dtype=int) + 1, np.asarray(j, dtype=int) + 1)
+        # self-contact: every pair of points (the base, 0, and the segment ends) SELF_SKIP
+        # or more apart
+        i, j = np.triu_indices(self.n + 1, SELF_SKIP) if self.self_contact else ([], [])
+        self._all_pairs = (np.asarray(i, dtype=int), np.asarray(j, dtype=int))
         self._pairs = (self._all_pairs[0][:0], self._all_pairs[1][:0])  # those SLSQP sees
 
     # --- constraint values ---------------------------------------------------------

@@ -216,12 +216,13 @@ def _beyond_bound(
 def _touching(points: np.ndarray, circles: tuple, self_contact: bool = False) -> bool:
     """Whether the tip (``points[-1]``) lies within ``CONTACT_TOL`` of a safe circle.
 
-    With ``self_contact``, or of its own body's (ends ``SELF_SKIP`` or more back, ``2 r_r``).
+    With ``self_contact``, or of its own body's (the base and the ends ``SELF_SKIP`` or
+    more back, ``2 r_r``).
     """
     axes, reach, rr = circles
     tip = points[-1]
-    if self_contact and points.shape[0] > SELF_SKIP + 1:
-        body = points[1 : points.shape[0] - SELF_SKIP]
+    if self_contact and points.shape[0] > SELF_SKIP:
+        body = points[: points.shape[0] - SELF_SKIP]
         if float(np.min(np.hypot(*(body - tip).T))) - 2.0 * rr <= CONTACT_TOL:
             return True
     if axes.shape[0] == 0:
@@ -275,12 +276,12 @@ def _passed_through(
 def _sides(points: np.ndarray, rr: float) -> tuple[np.ndarray, np.ndarray]:
     """Each segment end's signed distance to each far segment of its own vine, and validity.
 
-    Row j, column k: the distance from end ``j`` (``points[1:]``) to segment ``k``
-    (``points[k] -> points[k + 1]``), signed by the side it lies on; valid where the
-    segment is :data:`SELF_SKIP` or more segments from the end along the body and the
-    end's foot lies inside the segment (a side is defined) within ``3 r_r``.
+    Row j, column k: the distance from point ``j`` (the base, 0, or a segment end) to
+    segment ``k`` (``points[k] -> points[k + 1]``), signed by the side it lies on; valid
+    where the segment is :data:`SELF_SKIP` or more segments from the point along the body
+    and the point's foot lies inside the segment (a side is defined) within ``3 r_r``.
     """
-    ends = points[1:]
+    ends = points
     a, d = points[:-1], np.diff(points, axis=0)
     rel = ends[:, None, :] - a[None, :, :]
     dd = np.maximum(np.sum(d * d, axis=1), 1e-300)
@@ -288,18 +289,19 @@ def _sides(points: np.ndarray, rr: float) -> tuple[np.ndarray, np.ndarray]:
     foot = rel - t[..., None] * d[None]
     cross = d[None, :, 0] * rel[..., 1] - d[None, :, 1] * rel[..., 0]
     dist = np.hypot(foot[..., 0], foot[..., 1]) * np.sign(cross)
-    j = np.arange(1, points.shape[0])[:, None]
+    j = np.arange(points.shape[0])[:, None]
     k = np.arange(points.shape[0] - 1)[None, :]
     far = (k >= j + SELF_SKIP) | (k + 1 <= j - SELF_SKIP)
     return dist, far & (t > 0.0) & (t < 1.0) & (np.abs(dist) < 3.0 * rr)
 
 
 def self_crossed(p0: np.ndarray, p1: np.ndarray, rr: float) -> bool:
-    """Whether a segment end crossed its own vine's body between two states (same ends).
+    """Whether a point crossed its own vine's body between two states (same points).
 
-    Topological: an end near a far part of its body (within ``3 r_r`` of one of its
-    segments, its foot inside it) that lies on the other side of the same segment in
-    the other state passed through it. Tracking pairs of ends instead fails on a coil:
+    The points are the segment ends and the base (a far segment swept across the fixed
+    base crosses it). Topological: a point near a far part of its body (within ``3 r_r``
+    of one of its segments, its foot inside it) that lies on the other side of the same
+    segment in the other state passed through it. Tracking pairs of ends instead fails on a coil:
     its turns slide along each other, so a pair in contact turns about itself by a large
     angle in one step, and the chord of that relative path cuts between them.
     """

@@ -169,3 +169,24 @@ def test_a_far_segment_swept_across_the_base_is_a_crossing():
     on_base = chain(0.06)
     on_base[4] = (0.03, 0.04)  # end 4 5 cm from the base: 5 cm of overlap, the base's
     assert self_depth(chain(0.06), RR) < 0 and self_depth(on_base, RR) == pytest.approx(0.05)
+
+
+def test_a_cut_back_lands_the_deepest_point_among_walls_with_self_contact():
+    # A new user's stress case (seed 3, walls, episode 11): a substep near the wall was
+    # cut back, and the cut-back landed the tip instead of the point that went too deep
+    # (a loop variable reused); its secant then had no slope and the settle raised
+    # ZeroDivisionError. Now every step settles clear of the wall and of itself.
+    from vine_mujoco.config import Wall
+    from vine_mujoco.validation.stress import _penetration
+
+    wall = (3.2108234014677612, 0.00109548987676137, 1.4858358642391472, 0.044804054259317404)
+    half = 0.0753527934779614
+    env = VineNavEnv(
+        backend="mujoco", self_contact=True, goal=(9.0, 9.0), obstacles=[(*wall, half)]
+    )
+    env.reset(seed=14)
+    actions = "4530510555531143045522444405510405201535113240512410323554332212413203101"
+    for a in actions:
+        _, _, _, _, info = env.step(int(a))
+        assert info["settled"]
+        assert _penetration(env.backbone(), [Wall(*wall, half)], RR, True) <= 1e-3

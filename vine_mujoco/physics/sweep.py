@@ -354,19 +354,20 @@ def check_substep(
         end_lo[j] = math.inf
         for k in range(n_obs):
             end_lo[j] = min(end_lo[j], start[k, j])
-    if selfc:
-        for i in range(n):
-            for j in range(i + self_skip, n):
-                at0 = max(pair0[i, j], 0.0)  # a pair starting inside: 0 (see _pair_depths)
-                end_lo[i] = min(end_lo[i], at0)
-                end_lo[j] = min(end_lo[j], at0)
-            end_lo[i] = min(end_lo[i], max(base0[i], 0.0))
+    if selfc:  # (a and b, not i: i is the point to land)
+        for a in range(n):
+            for b in range(a + self_skip, n):
+                at0 = max(pair0[a, b], 0.0)  # a pair starting inside: 0 (see _pair_depths)
+                end_lo[a] = min(end_lo[a], at0)
+                end_lo[b] = min(end_lo[b], at0)
+            end_lo[a] = min(end_lo[a], max(base0[a], 0.0))
     lo, hi = 0.0, 1.0
     f_lo, f_hi = end_lo[i] - target, end[i] - target
     side = 0
     done = False
     for _ in range(40):
-        mid = lo + (hi - lo) * f_lo / (f_lo - f_hi)
+        # regula falsi, or halving where it has no secant (or leaves the bracket)
+        mid = lo + (hi - lo) * f_lo / (f_lo - f_hi) if f_lo != f_hi else lo
         if not lo < mid < hi:
             mid = 0.5 * (lo + hi)
         for j in range(qpos.size):

@@ -40,14 +40,24 @@ def test_the_vine_stalls_before_a_gap_narrower_than_itself(backend):
 
 
 def test_both_backends_stall_at_the_same_place_before_the_gap():
-    tips = []
+    tips, lengths, bodies = [], [], []
     for backend in BACKENDS:
         env = VineNavEnv(backend=backend, obstacles=GAP, goal=(9.0, 9.0))
         env.reset(seed=0)
         for _ in range(20):
             info = env.step(3)[4]
         tips.append(info["tip"])
+        lengths.append(env.length)
+        bodies.append(env.backbone())
     assert np.hypot(*(tips[0] - tips[1])) < 1e-3
+    # Wedged, the vine grows only as far as the tip first jams (grow_step's halving):
+    # no length beyond it for the body to bow with. Before 0.12 the optimiser's last
+    # increment went 1.4 mm past, and its body bowed 35 mm sideways (MuJoCo's 2 mm).
+    wedge = 2.5 - math.sqrt(0.55**2 - 0.52**2)
+    assert lengths == pytest.approx([wedge, wedge], abs=1e-4)
+    assert bodies[0].shape == bodies[1].shape
+    assert np.max(np.hypot(*(bodies[0] - bodies[1]).T)) < 1e-4
+    assert np.max(np.abs(bodies[1][:, 1])) < 3e-3
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

@@ -85,6 +85,7 @@ def test_a_start_vine_through_itself_and_chord_contact_are_refused():
     with pytest.raises(ValueError, match="self_contact must be true or false"):
         VineNavEnv(self_contact="yes")
     assert NavConfig().self_contact is False  # off by default, as in the paper's model
+    assert NavConfig(self_contact=np.True_).self_contact is True  # numpy's bool, a bool
 
 
 @pytest.mark.parametrize("backend", ["mujoco", "analytic"])

@@ -22,7 +22,10 @@ implement :class:`GrowthModel`):
    inward normal); a gap narrower than the vine always stalls it, since no direction
    that advances along the heading enters neither circle. Otherwise it slides: the
    vine grows by at most :func:`increment` more and settles, and this repeats.
-3. The length actually grown is the state; ``blocked`` says that growth was cut short.
+3. **No growth past a jam.** A sliding increment that leaves the tip wedged (touching
+   two or more zones and stalled there, :func:`jammed`) is cut to the least growth that
+   jams it: past that the tip cannot advance, and the growth would go into the body.
+4. The length actually grown is the state; ``blocked`` says that growth was cut short.
 
 What the tip must not grow into are *safe zones*: capsules given by a centre line
 ``(x1, y1, x2, y2)`` and a safe radius (``axes`` (K, 4) and ``reach`` (K,), see
@@ -1102,6 +1105,31 @@ the 1,000-episode stress run, and one end 1.04 mm deep: not taken. Raising this 
 taken either.)"""
 SLIDE_TRIES = 4
 """Tries of a sliding increment (each half the last) before the tip counts as stalled."""
+JAM_TOL = 1e-5
+"""A tip this close to two or more zones (m; or inside them) that stalls there is jammed
+(:func:`jammed`)."""
+JAM_LENGTH = 2e-6
+"""How closely (m) :func:`grow_step` finds the least growth that jams the tip."""
+
+
+def jammed(model: GrowthModel, friction: float) -> bool:
+    """Whether the tip is wedged: touching two or more zones (to :data:`JAM_TOL`), stalled.
+
+    In a wedge (a gap narrower than the vine, a circle against a wall) the tip cannot
+    advance whatever the length grown: growth past the point where it first jams would
+    go into the body (the analytic model, whose constraints are exact, bows it; MuJoCo's
+    soft contacts squeeze it into the zones).
+    """
+    axes, reach = model.circles()
+    x, y = model.tip().tolist()
+    touching = tuple(
+        k
+        for k in range(reach.size)
+        if point_segment(x, y, axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]) - reach[k] <= JAM_TOL
+    )
+    if len(touching) < 2:
+        return False
+    return stalled(model.tip(), model.push_heading(), axes, friction, touching)
 
 
 def grow_step(
@@ -1168,6 +1196,20 @@ def grow_step(
             blocked = True
             if first:
                 converged = run(0.0, True)[0].converged and converged
+            continue
+        if u > JAM_LENGTH and jammed(model, friction):
+            # wedged: grow only as far as the tip first jams (halving to JAM_LENGTH)
+            lo, hi = 0.0, u
+            while hi - lo > JAM_LENGTH:
+                mid = 0.5 * (lo + hi)
+                model.set_state(state)
+                info, depth = run(mid, first, True)
+                if info.converged and depth <= ACCEPT_DEPTH and jammed(model, friction):
+                    hi = mid
+                else:
+                    lo = mid
+            model.set_state(state)
+            run(hi, first, True)
     grown = model.length - start if blocked else ds  # ds itself when all of it grew
     return GrowthStep(grown, blocked, substeps, converged, settles)
 
@@ -1176,6 +1218,7 @@ __all__ = [
     "CONTACT_TOL",
     "SELF_SKIP",
     "as_axes",
+    "jammed",
     "axis_distance",
     "axis_points",
     "body_circles",

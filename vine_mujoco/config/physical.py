@@ -69,8 +69,9 @@ def check_self_contact(self_contact: object, contact: str, vine: VineConfig | No
     apart (``vine_mujoco.config.growth.SELF_SKIP``) lie at least two segment lengths apart
     along the body, which must hold ``2 r_r`` on a straight vine.
     """
-    if not isinstance(self_contact, bool):
+    if not isinstance(self_contact, bool | np.bool_):
         raise ValueError(f"self_contact must be true or false, got {self_contact!r}")
+    self_contact = bool(self_contact)  # numpy's bool too
     if self_contact and contact != "ends":
         raise ValueError(f"self_contact needs contact='ends', got contact={contact!r}")
     if self_contact and vine is not None and vine.segment_length < vine.robot_radius:

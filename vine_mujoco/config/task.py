@@ -226,7 +226,9 @@ class NavConfig:
     through itself (a loop at kappa = 2 1/m closes at s = pi m)."""
 
     def __post_init__(self) -> None:
-        check_self_contact(self.self_contact, "ends", self.vine)
+        object.__setattr__(
+            self, "self_contact", check_self_contact(self.self_contact, "ends", self.vine)
+        )
         for name in ("s_max", "kappa_max", "growth_rate", "curvature_rate", "dt", "d_max"):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         for name in ("goal_weight", "distance_weight"):

@@ -270,6 +270,9 @@ def main() -> None:
         if not dirs:
             p.error(f"--runs {name}: give its run folders after the name")
         groups[name] = [Path(d) for d in dirs]
+        for d in groups[name]:  # before any evaluation: a record, or a finished run
+            if not (d.is_file() if d.suffix == ".json" else (d / "summary.json").is_file()):
+                p.error(f"--runs {name} {d}: neither a record (.json) nor a finished run")
     if any(r <= 0 for r in args.radius):
         p.error("--radius must be > 0 (m)")
     for path, flag in ((args.table, "--table"), (args.figure, "--figure"), (args.json, "--json")):

@@ -1121,6 +1121,8 @@ def jammed(model: GrowthModel, friction: float) -> bool:
     soft contacts squeeze it into the zones).
     """
     axes, reach = model.circles()
+    if reach.size < 2:  # one zone never jams the tip (the paper's scenes: no cost)
+        return False
     x, y = model.tip().tolist()
     touching = tuple(
         k

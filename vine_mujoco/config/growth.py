@@ -982,12 +982,11 @@ def self_swept_depth(
     base and the segment ends of ``p0`` and ``p1``, the same points), against the safe
     distance ``2 r_r``.
     """
-    a, b = p0, p1
-    i, j = _pairs(min(a.shape[0], b.shape[0]))
+    i, j = _pairs(min(p0.shape[0], p1.shape[0]))
     if i.size == 0:
         return 0.0
     return swept_depth(
-        a[i] - a[j], b[i] - b[j], np.zeros((1, 4)), np.array([2.0 * robot_radius]), robot_radius
+        p0[i] - p0[j], p1[i] - p1[j], np.zeros((1, 4)), np.array([2.0 * robot_radius]), robot_radius
     )
 
 
@@ -1123,15 +1122,11 @@ def jammed(model: GrowthModel, friction: float) -> bool:
     axes, reach = model.circles()
     if reach.size < 2:  # one zone never jams the tip (the paper's scenes: no cost)
         return False
-    x, y = model.tip().tolist()
-    touching = tuple(
-        k
-        for k in range(reach.size)
-        if point_segment(x, y, axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]) - reach[k] <= JAM_TOL
-    )
+    tip = model.tip()
+    touching = tuple(np.flatnonzero(axis_distance(tip[None], axes)[0] - reach <= JAM_TOL).tolist())
     if len(touching) < 2:
         return False
-    return stalled(model.tip(), model.push_heading(), axes, friction, touching)
+    return stalled(tip, model.push_heading(), axes, friction, touching)
 
 
 def grow_step(

@@ -659,7 +659,14 @@ def test_shipped_presets_find_their_starting_models_from_any_folder(tmp_path, mo
     from vine_mujoco.rl.train import REPOSITORY, init_model_path, resolve_preset
 
     monkeypatch.chdir(tmp_path)
-    for name in ("clutter", "clutter-2", "clutter-1", "obstacle"):
+    for name in (
+        "clutter",
+        "clutter-2",
+        "clutter-1",
+        "obstacle",
+        "continuous-obstacle",
+        "sac-obstacle",
+    ):
         given = resolve_preset(name).algorithm.init_model
         assert Path(init_model_path(given)) == REPOSITORY / given and (REPOSITORY / given).is_file()
     (tmp_path / "models" / "agents").mkdir(parents=True)
@@ -668,3 +675,23 @@ def test_shipped_presets_find_their_starting_models_from_any_folder(tmp_path, mo
         init_model_path("models/agents/obstacle.zip") == "models/agents/obstacle.zip"
     )  # here first
     assert init_model_path("nowhere.zip") == "nowhere.zip"  # reported as it was given
+
+
+def test_sac_obstacle_starts_from_its_stage_agent_with_its_entropy_coefficient(tmp_path):
+    import torch
+    from stable_baselines3 import SAC
+
+    from vine_mujoco.rl.train import REPOSITORY
+
+    with pytest.warns(UserWarning, match="no gradient step was taken"):
+        preset = yaml.safe_load((PRESET_DIR / "sac-obstacle.yaml").read_text())
+        preset["eval"]["episodes"] = 2  # the run's closing evaluation: kept short
+        summary = train(preset, out=tmp_path / "run", timesteps=50, progress=False)
+    assert summary["gradient_steps"] == 0
+    stage = SAC.load(REPOSITORY / "models/agents/stages/sac-varying-goal.zip", device="cpu")
+    run = SAC.load(tmp_path / "run" / "final_model.zip", device="cpu")
+    for a, b in zip(
+        stage.policy.state_dict().values(), run.policy.state_dict().values(), strict=True
+    ):
+        assert torch.equal(a, b)
+    assert float(run.log_ent_coef.exp().detach()) == pytest.approx(0.014, rel=1e-6)

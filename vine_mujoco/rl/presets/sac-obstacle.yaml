@@ -1,0 +1,32 @@
+description: 'Ours, for the continuous-steering comparison (the obstacle runs): SAC on the continuous
+  actions, varying goal with the obstacle (1, 2, 0.5), fine-tuned from the comparison''s SAC varying-goal
+  agent (init_model: models/agents/stages/sac-varying-goal.zip, seed 0 of sac-varying-goal: its three
+  seeds tie at 99.5% of their validation goals, the lowest seed taken) at a learning rate of 1e-4, the
+  entropy coefficient tuned from the 0.014 that agent ended at (ent_coef auto_0.014; SAC''s default would
+  restart it at 1), one gradient step every 4 environment steps, 300,000 steps; otherwise as
+  continuous-obstacle (the TD3 recipe): reachable goals only, 15% near the base, 30% replaying missed
+  goals, mirrored transitions, the best of periodic evaluations on 200 reachable goals kept. Trained on
+  the MuJoCo backend.'
+scenario: obstacle
+seed: 0
+timesteps: 300000
+n_envs: 1
+max_episode_steps: 200
+env: {backend: mujoco, action_space: continuous, goal_change_prob: 0.0, reachable_goals_only: true, goal_weight: 0.01, distance_weight: 0.01}
+curriculum: {near_base_goals: 0.15, failed_goal_replay: 0.3}
+algorithm:
+  name: SAC
+  features: arc
+  net_arch: [256, 256]
+  mirror_transitions: true
+  init_model: models/agents/stages/sac-varying-goal.zip
+  kwargs:
+    learning_rate: 0.0001
+    buffer_size: 300000
+    batch_size: 256
+    gamma: 0.99
+    train_freq: 4
+    gradient_steps: 1
+    ent_coef: auto_0.014
+exploration: {learning_starts_episodes: 20}
+eval: {episodes: 200, max_steps: 200, reachable_goals: true, frequency: 25000}

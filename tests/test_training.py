@@ -683,9 +683,9 @@ def test_sac_obstacle_starts_from_its_stage_agent_with_its_entropy_coefficient(t
 
     from vine_mujoco.rl.train import REPOSITORY
 
+    preset = yaml.safe_load((PRESET_DIR / "sac-obstacle.yaml").read_text())
+    preset["eval"]["episodes"] = 2  # the run's closing evaluation: kept short
     with pytest.warns(UserWarning, match="no gradient step was taken"):
-        preset = yaml.safe_load((PRESET_DIR / "sac-obstacle.yaml").read_text())
-        preset["eval"]["episodes"] = 2  # the run's closing evaluation: kept short
         summary = train(preset, out=tmp_path / "run", timesteps=50, progress=False)
     assert summary["gradient_steps"] == 0
     stage = SAC.load(REPOSITORY / "models/agents/stages/sac-varying-goal.zip", device="cpu")

@@ -127,7 +127,7 @@ def test_a_seed_study_reports_mean_min_and_max(tmp_path):
         small_preset(tmp_path), "seeds", seeds=2, timesteps=200, out=tmp_path / "o", progress=False
     )
     seeds = sorted(t["params"]["seed"] for t in doc["trials"])
-    assert seeds == [0, 1] and doc["seeds"]["n"] == 2
+    assert seeds == [0, 1] and doc["seeds"]["n"] == 2 and doc["seeds"]["unfinished"] == []
     values = [t["value"] for t in doc["trials"]]
     assert doc["seeds"]["min"] == min(values) and doc["seeds"]["max"] == max(values)
     again = sweep(
@@ -185,6 +185,7 @@ def test_bad_search_spaces_are_one_line_errors(tmp_path, capsys, space, message)
         capsys,
     )
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert err.count(space.split(":")[0] + ":") == 1, err  # the key named once
     assert not (tmp_path / "o" / "optuna.log").exists()
 
 
@@ -201,6 +202,7 @@ def test_bad_search_spaces_are_one_line_errors(tmp_path, capsys, space, message)
         (["--n-trials", "1", "--storage", "study.db"], "storage must be an Optuna RDB URL"),
         (["--n-trials", "1", "--preset", "nope"], "preset must be one of"),
         (["--n-trials", "1", "--seeds", "2"], "not allowed with argument"),
+        (["--seeds", "2", "--space", "s.yaml"], "space: a seed study reruns the preset"),
     ],
 )
 def test_bad_sweep_arguments_are_one_line_errors(tmp_path, capsys, args, message):
@@ -253,6 +255,7 @@ def test_ctrl_c_before_training_starts_queues_the_trial_again(tmp_path, monkeypa
     study = load(tmp_path / "o" / "optuna.log", "k")
     assert [t.state.name for t in study.trials] == ["FAIL", "WAITING"]
     assert "resume_from" not in study.trials[1].user_attrs  # nothing to resume: starts afresh
+    assert doc["this_worker"][0]["kept"] is False  # and the CLI says so
 
 
 @pytest.mark.parametrize(

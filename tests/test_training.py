@@ -574,6 +574,21 @@ def test_init_model_starts_training_from_the_given_agents_weights(tmp_path):
     assert not (tmp_path / "d").exists()  # refused before any work
 
 
+def test_a_run_past_its_last_evaluation_without_a_gradient_step_is_not_evaluated_again(
+    tmp_path,
+):
+    # train_freq 4: SB3 ends on a whole rollout, at 304 for 302 steps; the evaluation at
+    # 301 saw the final model (no update yet), so eval.csv holds it once
+    path = tiny_preset(
+        tmp_path, timesteps=302, eval={"frequency": 301, "episodes": 2, "max_steps": 20}
+    )
+    with pytest.warns(UserWarning, match="no gradient step"):
+        summary = train(str(path), out=tmp_path / "run", progress=False)
+    assert summary["timesteps"] == 304
+    rows = (tmp_path / "run" / "eval.csv").read_text().splitlines()
+    assert len(rows) == 2 and rows[1].startswith("301,"), rows
+
+
 def test_potential_shaping_pays_the_drop_in_distance_and_keeps_the_success_reward():
     env = VineNavEnv(
         backend="analytic",

@@ -17,13 +17,14 @@ import math
 import os
 import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery, VineConfig
 from vine_mujoco.config.outputs import check_output_dir, check_output_file, write_text
 from vine_mujoco.config.physical import BACKEND_ALIASES, BACKENDS, CONTACT_FORMS
-from vine_mujoco.config.task import POLICIES, SCENARIOS
+from vine_mujoco.config.task import POLICIES, SCENARIOS, NavConfig
 from vine_mujoco.rl.presets import list_presets
 
 BENCH_MIN_STEPS = 50
@@ -86,7 +87,7 @@ def _vine_args(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _obstacle_arg(p: argparse.ArgumentParser) -> None:
+def _obstacle_arg(p: argparse.ArgumentParser, scenario: bool = True) -> None:
     p.add_argument(
         "--obstacle",
         type=_finite,
@@ -102,8 +103,12 @@ def _obstacle_arg(p: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="obstacles from a scene file (YAML: circles and walls) or a shipped scene's "
         "name (paper, clutter); --obstacle circles are added after them (with neither "
-        "there are no obstacles, but for --scenario obstacle where a command takes it: a "
-        "scene agent too acts in an empty plane)",
+        + (
+            "there are no obstacles, but for --scenario obstacle: a scene agent too acts in "
+            "an empty plane)"
+            if scenario
+            else "there are no obstacles: a scene agent too acts in an empty plane)"
+        ),
     )
 
 
@@ -183,7 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"{', '.join(POLICIES)} (optimal search, one-step look-ahead, uniform) or PATH.zip",
     )
     ren.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
-    _obstacle_arg(ren)
+    _obstacle_arg(ren, scenario=False)
     ren.add_argument("--episodes", type=_count, default=1)
     ren.add_argument("--max-steps", type=_count, default=200)
     ren.add_argument("--seed", type=_seed, default=0, help="episode k resets with seed + k")
@@ -286,7 +291,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     tr.add_argument("--backend", choices=backends, default=None)
     tr.add_argument(
-        "--timesteps", type=_count, default=None, help="environment steps of the whole run"
+        "--timesteps",
+        type=_count,
+        default=None,
+        help="environment steps of the whole run (SB3 ends on a whole rollout of train_freq "
+        "x n_envs steps, so up to that many - 1 more)",
     )
     tr.add_argument("--n-envs", type=_count, default=None, help="parallel environments")
     tr.add_argument("--seed", type=_seed, default=None)
@@ -363,7 +372,9 @@ def build_parser() -> argparse.ArgumentParser:
         "0..K-1 and reports mean, min and max. The study lives in --storage (default "
         "OUT/optuna.log, a journal file): an RDB URL (postgresql://, mysql://, sqlite:///) "
         "or a path ending in .log; workers on several machines join one study by pointing at "
-        "one storage. Writes OUT/best.yaml (the best trial as a preset) and OUT/sweep.json. "
+        "one storage. Writes OUT/sweep.json and, for a search, OUT/best.yaml (the best trial "
+        "as a preset, with the trials' --timesteps). An interrupted trial stays in the study "
+        "as FAIL and its parameters are queued again as a new trial. "
         "Ctrl-C ends the running trial after a checkpoint (exit code 130); the next sweep of "
         "the study resumes it.",
     )
@@ -455,6 +466,11 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from vine_mujoco.rl.policies import policy_env_options
 
     check_output_file(args.out, "--out", (".mp4", ".gif"))
+    if args.success_radius is not None:  # checked before the policy loads
+        try:
+            NavConfig(d_max=args.success_radius)
+        except ValueError as exc:
+            raise ValueError(str(exc).replace("d_max", "success_radius", 1)) from None
     obstacles = _obstacles_from(args)
     policy = resolve_policy(
         args.policy,
@@ -499,14 +515,28 @@ def _interrupted(message: str) -> int:
     return INTERRUPTED
 
 
-def _cmd_train(args: argparse.Namespace) -> int:
+def _with_run_warnings(command: str, call: Callable[[], Any]) -> Any:
+    """``call()``, its runs' own warnings printed as one line each, others as they came."""
     import warnings
-
-    from vine_mujoco.rl.train import train
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.filterwarnings("always", message="train: no gradient step")
-        summary = train(
+        result = call()
+    for w in caught:
+        if str(w.message).startswith("train: "):
+            text = str(w.message).replace("train: ", "", 1)
+            print(f"vine-mujoco {command}: warning: {text}", file=sys.stderr)
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    return result
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from vine_mujoco.rl.train import train
+
+    summary = _with_run_warnings(
+        "train",
+        lambda: train(
             args.preset,
             out=args.out,
             timesteps=args.timesteps,
@@ -518,15 +548,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
             resume=args.resume,
             overwrite=args.overwrite,
             progress=not args.no_progress,
-        )
-    for w in caught:  # the run's own warnings as one line each; others as they came
-        if str(w.message).startswith("train: "):
-            print(
-                f"vine-mujoco {w.message}".replace("train: ", "train: warning: ", 1),
-                file=sys.stderr,
-            )
-        else:
-            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        ),
+    )
     print(json.dumps(summary, indent=2))
     if summary["interrupted"]:
         return _interrupted(
@@ -571,23 +594,31 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from vine_mujoco.rl.sweep import sweep
 
-    doc = sweep(
-        args.preset,
-        args.study,
-        storage=args.storage,
-        n_trials=args.n_trials,
-        timesteps=args.timesteps,
-        out=args.out,
-        seeds=args.seeds,
-        space=args.space,
-        progress=not args.no_progress,
+    doc = _with_run_warnings(
+        "sweep",
+        lambda: sweep(
+            args.preset,
+            args.study,
+            storage=args.storage,
+            n_trials=args.n_trials,
+            timesteps=args.timesteps,
+            out=args.out,
+            seeds=args.seeds,
+            space=args.space,
+            progress=not args.no_progress,
+        ),
     )
     short = {k: v for k, v in doc.items() if k != "trials"}
     print(json.dumps(short, indent=2))
     if doc["interrupted"]:
+        kept = any(r.get("kept") for r in doc["this_worker"] if r.get("interrupted"))
+        what = (
+            "the trial's run is kept and queued again"
+            if kept
+            else "the trial had no checkpoint yet and is queued again (it starts afresh)"
+        )
         return _interrupted(
-            "vine-mujoco sweep: interrupted; the trial's run is kept and queued again: "
-            "continue with the same --study and --storage"
+            f"vine-mujoco sweep: interrupted; {what}: continue with the same --study and --storage"
         )
     return 0
 

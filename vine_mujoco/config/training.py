@@ -384,7 +384,7 @@ class TrainingConfig:
                 if getattr(ex, key) != default:
                     raise ValueError(
                         f"exploration.{key}: epsilon-greedy exploration is DQN's; {name} "
-                        "explores through its policy (TD3, DDPG: algorithm.action_noise)"
+                        "explores through its policy (Gaussian noise: algorithm.action_noise)"
                     )
         elif ex.per_episode is None and ex.fraction is None:  # the paper's schedule
             object.__setattr__(

@@ -123,6 +123,8 @@ class GoalSetEval(BaseCallback):
         self.best = tuple(best)
         self.last_timesteps = -1
         """Timesteps of the last completed evaluation (-1: none yet)."""
+        self.last_updates = -1
+        """The model's gradient steps at the last completed evaluation (-1: none yet)."""
         self.should_stop = lambda: False
         """Checked between episodes: True abandons the evaluation (e.g. after SIGTERM)."""
         self.on_eval: Any = None
@@ -173,6 +175,7 @@ class GoalSetEval(BaseCallback):
         self.logger.record("eval/mean_steps", steps)
         append_csv_row(self.out / "eval.csv", row)
         self.last_timesteps = model.num_timesteps
+        self.last_updates = int(getattr(model, "_n_updates", 0))
         if (rate, -steps) > self.best:
             self.best = (rate, -steps)
             save_model(model, self.out / "best_model.zip")

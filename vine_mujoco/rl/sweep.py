@@ -126,7 +126,7 @@ def open_storage(storage: str | Path | None, out: Path) -> tuple[Any, str]:
             # Workers that start together on a new database race to create its tables:
             # the loser meets a duplicate, and the tables are there when it tries again.
             if attempt == RDB_ATTEMPTS - 1 or _unreachable(exc):
-                detail = " ".join(str(exc).split())[:200]
+                detail = " ".join(str(exc).split("(Background on")[0].split())[:300]
                 raise ValueError(
                     f"storage: cannot open {text!r} ({type(exc).__name__}: {detail})"
                 ) from None
@@ -255,7 +255,9 @@ def load_space(cfg: TrainingConfig, space: str | Path | None = None) -> dict[str
             try:
                 with_params(cfg, {key: value})
             except ValueError as exc:
-                raise ValueError(f"{where}: {exc}") from None
+                text = str(exc)  # without the key path when the error starts with it
+                text = text[len(f"{key}: ") :] if text.startswith(f"{key}: ") else text
+                raise ValueError(f"{where}: {text}") from None
         out[str(key)] = dict(dist)
     return out
 
@@ -385,7 +387,7 @@ def _run_trial(
     except KeyboardInterrupt:  # before training took over Ctrl-C, or a second one
         has_run = (run / "checkpoints" / "latest.zip").is_file()
         _retry(study, trial, run if has_run else None)
-        return {**record, "state": "FAIL", "interrupted": True}
+        return {**record, "state": "FAIL", "interrupted": True, "kept": has_run}
     except Exception as exc:  # noqa: BLE001 - a trial's own failure: record it, go on
         message = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
         trial.set_user_attr("error", message)
@@ -393,7 +395,7 @@ def _run_trial(
         return {**record, "state": "FAIL", "error": message}
     if summary["interrupted"]:
         _retry(study, trial, run)
-        return {**record, "state": "FAIL", "interrupted": True}
+        return {**record, "state": "FAIL", "interrupted": True, "kept": True}
     best = summary["best_eval"] or {"success_rate": 0.0, "mean_steps": float("nan")}
     trial.set_user_attr("mean_steps", best["mean_steps"])
     if summary["stopped"]:
@@ -497,6 +499,11 @@ def sweep(
             isinstance(value, bool) or not isinstance(value, int) or value < 1
         ):
             raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    if seeds is not None and space is not None:
+        raise ValueError(
+            "space: a seed study reruns the preset unchanged; a search space is for a "
+            "search (n_trials)"
+        )
     cfg = resolve_preset(preset, timesteps=timesteps)
     out = Path(out) if out is not None else Path("runs") / "sweeps" / study
     check_output_dir(out, "out")
@@ -553,8 +560,17 @@ def sweep(
     complete = [t for t in optuna_study.get_trials(deepcopy=False) if t.state.name == "COMPLETE"]
     if seeds is not None:
         values = [t.value for t in complete if "seed" in t.params]
+        unfinished = sorted(
+            {
+                t.params.get("seed", t.system_attrs.get("fixed_params", {}).get("seed"))
+                for t in optuna_study.get_trials(deepcopy=False)
+                if t.state.name in ("RUNNING", "WAITING")
+            }
+            - {None}
+        )
         doc["seeds"] = {
             "n": len(values),
+            "unfinished": unfinished,  # seeds other workers still run (or queued)
             "mean": sum(values) / len(values) if values else None,
             "min": min(values) if values else None,
             "max": max(values) if values else None,
@@ -568,7 +584,8 @@ def sweep(
         preset_from_mapping(dict(preset_doc), "best.yaml")  # it is a valid preset
         preset_doc["description"] = (
             f"Best trial ({best.number}, success rate {best.value:.3f}) of study {study!r} "
-            f"over preset {cfg.name!r}: {best.params}"
+            f"over preset {cfg.name!r}: {best.params}; timesteps is the trials' budget "
+            "(set it for a full run)"
         )
         write_text(out / "best.yaml", yaml.safe_dump(preset_doc, sort_keys=False), "best.yaml")
         doc["best"] = {

@@ -647,8 +647,11 @@ def train(
         stop.finishing = True  # further signals are noted, not acted on, until the end
         interrupted = stop.received is not None
         if not interrupted:
-            if evalcb.last_timesteps != model.num_timesteps and not evalcb.stopped:
-                row = evalcb.evaluate()  # the final evaluation, reported like the others
+            # the final evaluation, reported like the others: unless the last one saw
+            # this model (SB3 ends on a whole rollout, possibly steps after it)
+            unseen = evalcb.last_updates != int(getattr(model, "_n_updates", 0))
+            if evalcb.last_timesteps != model.num_timesteps and unseen and not evalcb.stopped:
+                row = evalcb.evaluate()
                 if row is not None and on_eval is not None:
                     on_eval(row)
             save_model(model, out / "final_model.zip")

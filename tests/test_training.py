@@ -681,6 +681,7 @@ def test_shipped_presets_find_their_starting_models_from_any_folder(tmp_path, mo
         "obstacle",
         "continuous-obstacle",
         "sac-obstacle",
+        "ddpg-obstacle",
     ):
         given = resolve_preset(name).algorithm.init_model
         assert Path(init_model_path(given)) == REPOSITORY / given and (REPOSITORY / given).is_file()

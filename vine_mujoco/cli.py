@@ -366,11 +366,12 @@ def build_parser() -> argparse.ArgumentParser:
         "sweep",
         help="an Optuna study over a preset (or a seed study), shareable by many workers",
         description="Runs --n-trials trials of a preset: each samples its search space "
-        "(TPE; presets/spaces/ALGO.yaml or --space), trains with train's outputs under "
+        "(TPE; presets/spaces/ALGO.yaml, the algorithm in lower case, or --space), trains "
+        "with train's outputs under "
         "OUT/trial_NNNN and reports its periodic evaluations (median pruning); the value is "
         "the best evaluation's success rate. --seeds K reruns the preset unchanged with seeds "
         "0..K-1 and reports mean, min and max. The study lives in --storage (default "
-        "OUT/optuna.log, a journal file): an RDB URL (postgresql://, mysql://, sqlite:///) "
+        "OUT/optuna.log, a journal file): an RDB URL (postgresql://, mysql+pymysql://, sqlite:///) "
         "or a path ending in .log; workers on several machines join one study by pointing at "
         "one storage. Writes OUT/sweep.json and, for a search, OUT/best.yaml (the best trial "
         "as a preset, with the trials' --timesteps). An interrupted trial stays in the study "

@@ -8,7 +8,7 @@ A trial's value is the best periodic evaluation's success rate (``best_model.zip
 reports the mean, min and max of that value.
 
 Storage. By default an Optuna journal file, ``OUT/optuna.log``. ``storage`` takes any
-Optuna RDB URL (``postgresql://...``, ``mysql://...``, ``sqlite:///...``) or a path
+Optuna RDB URL (``postgresql://...``, ``mysql+pymysql://...``, ``sqlite:///...``) or a path
 ending in ``.log`` (a journal file): workers started on several machines with the same
 study name and storage share one study (each runs its own ``n_trials``).
 
@@ -98,7 +98,7 @@ def open_storage(storage: str | Path | None, out: Path) -> tuple[Any, str]:
     if "://" not in text:
         if not text.endswith(".log"):
             raise ValueError(
-                f"storage must be an Optuna RDB URL (postgresql://, mysql://, sqlite:///) "
+                f"storage must be an Optuna RDB URL (postgresql://, mysql+pymysql://, sqlite:///) "
                 f"or a path ending in .log, got {text!r}"
             )
         path = Path(text)

@@ -22,9 +22,10 @@ from pathlib import Path
 from typing import Any
 
 from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery, VineConfig
+from vine_mujoco.config.checks import check_positive
 from vine_mujoco.config.outputs import check_output_dir, check_output_file, write_text
 from vine_mujoco.config.physical import BACKEND_ALIASES, BACKENDS, CONTACT_FORMS
-from vine_mujoco.config.task import POLICIES, SCENARIOS, NavConfig
+from vine_mujoco.config.task import POLICIES, SCENARIOS
 from vine_mujoco.rl.presets import list_presets
 
 BENCH_MIN_STEPS = 50
@@ -467,11 +468,8 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from vine_mujoco.rl.policies import policy_env_options
 
     check_output_file(args.out, "--out", (".mp4", ".gif"))
-    if args.success_radius is not None:  # checked before the policy loads
-        try:
-            NavConfig(d_max=args.success_radius)
-        except ValueError as exc:
-            raise ValueError(str(exc).replace("d_max", "success_radius", 1)) from None
+    if args.success_radius is not None:  # NavConfig's check of d_max, before the policy loads
+        check_positive("success_radius", args.success_radius)
     obstacles = _obstacles_from(args)
     policy = resolve_policy(
         args.policy,
@@ -612,10 +610,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     short = {k: v for k, v in doc.items() if k != "trials"}
     print(json.dumps(short, indent=2))
     if doc["interrupted"]:
-        kept = any(r.get("kept") for r in doc["this_worker"] if r.get("interrupted"))
-        what = (
+        what = (  # the interrupted trial is this worker's last
             "the trial's run is kept and queued again"
-            if kept
+            if doc["this_worker"][-1]["kept"]
             else "the trial had no checkpoint yet and is queued again (it starts afresh)"
         )
         return _interrupted(

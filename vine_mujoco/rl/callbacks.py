@@ -175,11 +175,16 @@ class GoalSetEval(BaseCallback):
         self.logger.record("eval/mean_steps", steps)
         append_csv_row(self.out / "eval.csv", row)
         self.last_timesteps = model.num_timesteps
-        self.last_updates = int(getattr(model, "_n_updates", 0))
+        self.last_updates = gradient_steps(model)
         if (rate, -steps) > self.best:
             self.best = (rate, -steps)
             save_model(model, self.out / "best_model.zip")
         return row
+
+
+def gradient_steps(model: Any) -> int:
+    """The gradient steps ``model`` has taken (SB3's ``_n_updates``; 0 before any)."""
+    return int(getattr(model, "_n_updates", 0))
 
 
 def append_csv_row(path: Path, row: dict[str, Any]) -> None:

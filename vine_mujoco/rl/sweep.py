@@ -255,8 +255,7 @@ def load_space(cfg: TrainingConfig, space: str | Path | None = None) -> dict[str
             try:
                 with_params(cfg, {key: value})
             except ValueError as exc:
-                text = str(exc)  # without the key path when the error starts with it
-                text = text[len(f"{key}: ") :] if text.startswith(f"{key}: ") else text
+                text = str(exc).removeprefix(f"{key}: ")  # the key path named once
                 raise ValueError(f"{where}: {text}") from None
         out[str(key)] = dict(dist)
     return out
@@ -444,6 +443,11 @@ def _claim(study: Any, name: str, cfg: TrainingConfig, space: dict[str, dict] | 
             )
 
 
+def _trial_seed(trial: Any) -> int | None:
+    """The seed of a seed study's trial (queued ones hold it as a fixed parameter)."""
+    return trial.system_attrs.get("fixed_params", trial.params).get("seed")
+
+
 def _trial_summary(study: Any) -> list[dict[str, Any]]:
     return [
         {
@@ -523,7 +527,7 @@ def sweep(
     records = []
     if seeds is not None:
         done = {  # seeds finished, running or queued (a failed one is queued again)
-            t.system_attrs.get("fixed_params", t.params).get("seed")
+            _trial_seed(t)
             for t in optuna_study.get_trials(deepcopy=False)
             if t.state.name in ("COMPLETE", "RUNNING", "WAITING")
         }
@@ -562,7 +566,7 @@ def sweep(
         values = [t.value for t in complete if "seed" in t.params]
         unfinished = sorted(
             {
-                t.params.get("seed", t.system_attrs.get("fixed_params", {}).get("seed"))
+                _trial_seed(t)
                 for t in optuna_study.get_trials(deepcopy=False)
                 if t.state.name in ("RUNNING", "WAITING")
             }

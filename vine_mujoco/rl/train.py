@@ -63,6 +63,7 @@ from vine_mujoco.rl.callbacks import (
     EpisodeSchedule,
     GoalSetEval,
     StopOnSignal,
+    gradient_steps,
     read_state,
     save_model,
 )
@@ -649,7 +650,7 @@ def train(
         if not interrupted:
             # the final evaluation, reported like the others: unless the last one saw
             # this model (SB3 ends on a whole rollout, possibly steps after it)
-            unseen = evalcb.last_updates != int(getattr(model, "_n_updates", 0))
+            unseen = evalcb.last_updates != gradient_steps(model)
             if evalcb.last_timesteps != model.num_timesteps and unseen and not evalcb.stopped:
                 row = evalcb.evaluate()
                 if row is not None and on_eval is not None:
@@ -675,7 +676,7 @@ def train(
             "best_model": str(out / "best_model.zip") if evaluated else None,
             "interrupted": interrupted,
             "stopped": evalcb.stopped,
-            "gradient_steps": int(getattr(model, "_n_updates", 0)),
+            "gradient_steps": gradient_steps(model),
         }
         write_json(out / "summary.json", summary, name="summary.json")
         if summary["gradient_steps"] == 0 and not interrupted:

@@ -1,11 +1,12 @@
 description: 'Ours, for the continuous-steering comparison (the obstacle runs of the second-best
   algorithm): DDPG on the continuous actions, varying goal with the obstacle (1, 2, 0.5), fine-tuned
-  from the comparison''s DDPG varying-goal agent (init_model: models/agents/stages/ddpg-varying-goal.zip,
-  seed 0 of ddpg-varying-goal: seeds 0 and 1 tie at 99.5% of their
-  validation goals, the lowest seed taken) at a learning rate of 1e-4, Gaussian action noise 0.1, one gradient step every 4
-  environment steps, 300,000 steps; otherwise as continuous-obstacle (the TD3 recipe): reachable goals
-  only, 15% near the base, 30% replaying missed goals, mirrored transitions, the best of periodic
-  evaluations on 200 reachable goals kept. Trained on the MuJoCo backend.'
+  from the comparison''s DDPG varying-goal agent (init_model:
+  models/agents/stages/ddpg-varying-goal.zip, seed 0 of ddpg-varying-goal: seeds 0 and 1 tie at
+  99.5% of their validation goals, the lowest seed taken) at a learning rate of 1e-4, Gaussian
+  action noise 0.1, one gradient step every 4 environment steps, 300,000 steps; otherwise as
+  continuous-obstacle (the TD3 recipe): reachable goals only, 15% near the base, 30% replaying
+  missed goals, mirrored transitions, the best of periodic evaluations on 200 reachable goals kept.
+  Trained on the MuJoCo backend.'
 scenario: obstacle
 seed: 0
 timesteps: 300000

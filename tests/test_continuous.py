@@ -7,6 +7,7 @@ import re
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 import yaml
 from gymnasium.utils.env_checker import check_env
 from helpers import cli
@@ -231,6 +232,8 @@ def test_evaluate_runs_planner_and_policy_at_the_success_radius(tmp_path):
         ({"algorithm": {"kwargs": {"policy_delay": 2}}}, "SAC takes no keyword 'policy_delay'"),
         ({"algorithm": {"kwargs": {"action_noise": 0.1}}}, "kwargs.action_noise: set by"),
         ({"algorithm": {"action_noise": -0.1}}, "action_noise must be > 0"),
+        ({"algorithm": {"actor_average": 1.0}}, "actor_average must be in (0, 1)"),
+        ({"algorithm": {"actor_average": 0}}, "actor_average must be in (0, 1)"),
     ],
 )
 def test_bad_continuous_presets_are_one_line_errors(tmp_path, capsys, edit, message):
@@ -242,6 +245,99 @@ def test_bad_continuous_presets_are_one_line_errors(tmp_path, capsys, edit, mess
     code, err = cli(["train", "--preset", str(path), "--out", str(tmp_path / "run")], capsys)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "run").exists()
+
+
+def test_dqn_has_no_actor_to_average():
+    from vine_mujoco.config.training import AlgorithmConfig
+
+    with pytest.raises(ValueError, match="actor_average: DQN has no actor"):
+        AlgorithmConfig(name="DQN", actor_average=0.001)
+
+
+def _actor(path):
+    return {k: v.clone() for k, v in load_agent(path).actor.state_dict().items()}
+
+
+def _close(a, b, tol):
+    return all(torch.allclose(a[k], b[k], atol=tol, rtol=0) for k in a)
+
+
+def test_actor_average_moves_by_its_rate_per_gradient_step_and_swaps_back():
+    from stable_baselines3 import DDPG
+
+    from vine_mujoco.rl.callbacks import ActorAverage
+
+    env = VineNavEnv(action_space="continuous", backend="analytic")
+    model = DDPG("MlpPolicy", env, policy_kwargs={"net_arch": [8]}, device="cpu", seed=0)
+    avg = ActorAverage(0.1)
+    avg.init_callback(model)
+    avg.on_training_start({}, {})
+    start = {k: v.clone() for k, v in model.actor.state_dict().items()}
+    with torch.no_grad():
+        for p in model.actor.parameters():
+            p.add_(0.05)
+    model._n_updates = 1
+    avg.update()
+    assert _close(avg.average, {k: v + 0.1 * 0.05 for k, v in start.items()}, 1e-6)
+    with torch.no_grad():
+        for p in model.actor.parameters():
+            p.add_(0.05)
+    model._n_updates = 4  # three steps seen at once: 1 - 0.9**3 of the way
+    avg.update()
+    moved = 0.1 + (1 - 0.9**3) * (2.0 - 0.1)
+    assert _close(avg.average, {k: v + 0.05 * moved for k, v in start.items()}, 1e-6)
+    obs, _ = env.reset(seed=3)
+    live_action = model.predict(obs, deterministic=True)[0]
+    live = {k: v.clone() for k, v in model.actor.state_dict().items()}
+    with avg.swapped():
+        assert _close(model.actor.state_dict(), avg.average, 0.0)
+        assert not np.array_equal(model.predict(obs, deterministic=True)[0], live_action)
+    assert _close(model.actor.state_dict(), live, 0.0)  # the live weights back, exactly
+
+
+def test_best_model_holds_the_actor_average_and_resume_continues_it(tmp_path):
+    p = yaml.safe_load(tiny(tmp_path, "DDPG").read_text())
+    # a rate so small that the average stays at the starting actor while training moves it
+    p["algorithm"]["actor_average"] = 1e-6
+    p.update(timesteps=600, eval={"frequency": 200, "episodes": 2, "max_steps": 20})
+    path = tmp_path / "avg.yaml"
+    path.write_text(yaml.safe_dump(p))
+    out = tmp_path / "run"
+    first = train(path, out=out, timesteps=300, progress=False)
+    saved = torch.load(out / "checkpoints" / "latest_average.pt", weights_only=True)
+    assert saved["gradient_steps"] == first["gradient_steps"] > 0
+    live = _actor(out / "checkpoints" / "latest.zip")
+    assert not _close(saved["weights"], live, 1e-4)  # training moved the actor, not the average
+    summary = train(path, out=out, resume=True, progress=False)
+    assert summary["timesteps"] == 600
+    after = torch.load(out / "checkpoints" / "latest_average.pt", weights_only=True)
+    assert after["gradient_steps"] == summary["gradient_steps"] > first["gradient_steps"]
+    # resumed from the saved average, not restarted from the resumed actor
+    assert _close(after["weights"], saved["weights"], 1e-5)
+    assert _close(_actor(out / "best_model.zip"), after["weights"], 1e-5)
+    assert not _close(_actor(out / "final_model.zip"), after["weights"], 1e-4)
+    (out / "checkpoints" / "latest_average.pt").unlink()
+    with pytest.raises(ValueError, match="resume: cannot read the actor's average"):
+        train(path, out=out, resume=True, timesteps=700, progress=False)
+
+
+def test_eval_at_start_scores_the_starting_model_and_keeps_it_until_beaten(tmp_path):
+    start = tmp_path / "start"
+    train(tiny(tmp_path, "DDPG"), out=start, progress=False)
+    p = yaml.safe_load(tiny(tmp_path, "DDPG").read_text())
+    p["algorithm"]["init_model"] = str(start / "final_model.zip")
+    p["exploration"] = {"learning_starts_episodes": 1000}  # no gradient step: nothing beats it
+    p.update(
+        timesteps=50, eval={"frequency": 1000, "episodes": 2, "max_steps": 20, "at_start": True}
+    )
+    path = tmp_path / "tune.yaml"
+    path.write_text(yaml.safe_dump(p))
+    with pytest.warns(UserWarning, match="no gradient step"):
+        summary = train(path, out=tmp_path / "run", progress=False)
+    rows = (tmp_path / "run" / "eval.csv").read_text().splitlines()[1:]
+    assert [r.split(",")[0] for r in rows] == ["0"]  # the start, and no later one (unchanged)
+    assert summary["best_eval"]["success_rate"] == float(rows[0].split(",")[1])
+    assert _close(_actor(tmp_path / "run" / "best_model.zip"), _actor(start / "final_model.zip"), 0)
 
 
 def test_a_model_of_the_other_action_space_is_refused(tmp_path, capsys):

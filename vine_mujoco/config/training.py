@@ -181,10 +181,25 @@ class AlgorithmConfig:
     training (SB3's ``NormalActionNoise``, in units of the box's half-width, > 0): the
     exploration of TD3 and DDPG (SB3 takes it for SAC and TQC too, on top of their own);
     None: none (SB3's default). Not for DQN."""
+    actor_average: float | None = None
+    """Evaluate, and keep as ``best_model.zip``, an exponential moving average of the
+    actor's weights instead of the live actor: after every gradient step the average
+    moves toward the actor by this rate, in (0, 1) (0.001: an average over about the
+    last 1,000 steps). Training itself is unchanged; ``final_model.zip`` is the live
+    model. None: the live actor. Not for DQN."""
 
     def __post_init__(self) -> None:
         if self.name not in ALGORITHMS:
             raise ValueError(f"name must be one of {ALGORITHMS}, got {self.name!r}")
+        if self.actor_average is not None:
+            if self.name not in CONTINUOUS_ALGORITHMS:
+                raise ValueError(
+                    f"actor_average: {self.name} has no actor to average (SAC, TD3, DDPG "
+                    "and TQC have)"
+                )
+            check_in_range(
+                "actor_average", self.actor_average, 0.0, 1.0, low_open=True, high_open=True
+            )
         if self.action_noise is not None:
             if self.name not in CONTINUOUS_ALGORITHMS:
                 raise ValueError(
@@ -275,8 +290,14 @@ class EvalConfig:
     """Draw the goal set from reachable goals only."""
     seed: int = 12345
     """Seed of the goal set and of the episodes' resets."""
+    at_start: bool = False
+    """Also evaluate the model before its first step (timesteps 0 in ``eval.csv``): a
+    fine-tuned run (``algorithm.init_model``) then keeps its starting model as
+    ``best_model.zip`` unless a later evaluation beats it."""
 
     def __post_init__(self) -> None:
+        if not isinstance(self.at_start, bool):
+            raise ValueError(f"at_start must be true or false, got {self.at_start!r}")
         check_int_at_least("frequency", self.frequency, 1)
         check_int_at_least("episodes", self.episodes, 1)
         check_int_in("max_steps", self.max_steps, 1, 10_000)

@@ -7,14 +7,17 @@ where an uninterrupted run would.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import signal
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
 from vine_mujoco.config.outputs import atomic_path, write_json, write_text
@@ -105,6 +108,7 @@ class GoalSetEval(BaseCallback):
         out: The run folder.
         seed: Episode ``i`` resets with ``seed + i``.
         best: The best (success rate, -mean steps) so far (a resumed run's).
+        at_start: Also evaluate when training starts from timestep 0.
     """
 
     def __init__(
@@ -116,9 +120,11 @@ class GoalSetEval(BaseCallback):
         out: Path,
         seed: int,
         best: tuple[float, float] = (-1.0, 0.0),
+        at_start: bool = False,
     ) -> None:
         super().__init__()
         self.config, self.goals, self.freq, self.max_steps = config, goals, freq, max_steps
+        self.at_start = at_start
         self.out, self.seed = out, seed
         self.best = tuple(best)
         self.last_timesteps = -1
@@ -131,13 +137,22 @@ class GoalSetEval(BaseCallback):
         """Called with each ``eval.csv`` row; True ends training (e.g. a pruned trial)."""
         self.stopped = False
         """Whether :attr:`on_eval` ended training."""
+        self.weights: Any = contextlib.nullcontext
+        """A context manager factory: the weights evaluated and saved as the best model
+        are the model's while it is open (:meth:`ActorAverage.swapped`)."""
         self._next = freq
 
     def _on_training_start(self) -> None:
         self.env = VineNavEnv.from_config(self.config)
         self._next = (self.model.num_timesteps // self.freq + 1) * self.freq
+        if self.at_start and self.model.num_timesteps == 0:
+            row = self.evaluate()
+            if row is not None and self.on_eval is not None and self.on_eval(row):
+                self.stopped = True  # SB3 has no stop here: the first step ends training
 
     def _on_step(self) -> bool:
+        if self.stopped:
+            return False
         if self.model.num_timesteps < self._next:
             return True
         self._next += self.freq
@@ -156,8 +171,11 @@ class GoalSetEval(BaseCallback):
         from vine_mujoco.rl.agents import model_actor  # agents imports this module
 
         model = self.model
-        act = model_actor(model)
+        with self.weights():
+            return self._evaluate(model_actor(model))
 
+    def _evaluate(self, act: Any) -> dict[str, float] | None:
+        model = self.model
         eps = []
         for i, g in enumerate(self.goals):
             if self.should_stop():
@@ -180,6 +198,75 @@ class GoalSetEval(BaseCallback):
             self.best = (rate, -steps)
             save_model(model, self.out / "best_model.zip")
         return row
+
+
+class ActorAverage(BaseCallback):
+    """An exponential moving average of the actor's weights (Polyak averaging of the policy).
+
+    After every gradient step the average moves toward the live actor by ``rate``,
+    ``average <- average + rate * (actor - average)``; ``n`` steps seen at once move it
+    by ``1 - (1 - rate) ** n``. Training never sees the average: :meth:`swapped` lays it
+    into the actor for an evaluation or a save, and puts the live weights back after.
+    The actor of SAC, TD3, DDPG and TQC (SB3's ``model.actor``); the critics and the
+    target networks are left alone. Weight averaging flattens the narrow peaks an
+    off-policy learner's policy passes through (Nikishin et al. 2018, "Improving
+    stability in deep reinforcement learning with weight averaging").
+
+    Args:
+        rate: The average's step toward the actor per gradient step, in (0, 1).
+        average: A saved average (:meth:`state`, a resumed run's), or None: it starts
+            as the actor's weights when training starts.
+    """
+
+    def __init__(self, rate: float, average: dict[str, Any] | None = None) -> None:
+        super().__init__()
+        self.rate = rate
+        self.average: dict[str, torch.Tensor] | None = None
+        self._seen = 0
+        if average is not None:
+            self.average = average["weights"]
+            self._seen = int(average["gradient_steps"])
+
+    def _on_training_start(self) -> None:
+        self.actor = self.model.actor
+        if self.average is None:
+            self.average = {k: v.detach().clone() for k, v in self.actor.state_dict().items()}
+            self._seen = gradient_steps(self.model)
+
+    def _on_step(self) -> bool:
+        self.update()
+        return True
+
+    def update(self) -> None:
+        """Move the average over the gradient steps taken since the last update."""
+        n = gradient_steps(self.model) - self._seen
+        if n <= 0:
+            return
+        weight = 1.0 - (1.0 - self.rate) ** n
+        with torch.no_grad():
+            for key, value in self.actor.state_dict().items():
+                avg = self.average[key]
+                if avg.is_floating_point():
+                    avg.lerp_(value, weight)
+                else:
+                    avg.copy_(value)
+        self._seen += n
+
+    def state(self) -> dict[str, Any]:
+        """The average and the gradient steps it has seen (``torch.save``-able)."""
+        self.update()
+        return {"weights": self.average, "gradient_steps": self._seen}
+
+    @contextlib.contextmanager
+    def swapped(self) -> Iterator[None]:
+        """The averaged weights in the actor while the block runs."""
+        self.update()
+        live = {k: v.detach().clone() for k, v in self.actor.state_dict().items()}
+        self.actor.load_state_dict(self.average)
+        try:
+            yield
+        finally:
+            self.actor.load_state_dict(live)
 
 
 def gradient_steps(model: Any) -> int:
@@ -207,18 +294,21 @@ def save_model(model: Any, path: Path) -> None:
 # --- checkpoints and interrupts --------------------------------------------------------
 STATE_FILE = "latest_state.json"
 """The training state beside ``latest.zip`` and ``latest_replay.pkl``."""
+AVERAGE_FILE = "latest_average.pt"
+"""The actor's average (:class:`ActorAverage`) beside them, for ``algorithm.actor_average``."""
 
 
 class Checkpoints(BaseCallback):
     """Save model, replay buffer and training state every ``freq`` steps (``--resume``).
 
-    Files in ``out/checkpoints/``: ``latest.zip``, ``latest_replay.pkl`` and
-    ``latest_state.json`` (timesteps, episodes, best evaluation, training seconds),
-    each written atomically, the state last: a resume checks that the state and the
-    model agree on the timesteps. Not SB3's ``CheckpointCallback``: that one keeps every
-    checkpoint under a new name (with the replay buffer, about 30 MB each at 200,000
-    transitions) and knows nothing of the episode schedule or the best evaluation; a
-    resume needs the latest of all three, together.
+    Files in ``out/checkpoints/``: ``latest.zip``, ``latest_replay.pkl``,
+    ``latest_average.pt`` (with ``algorithm.actor_average``) and ``latest_state.json``
+    (timesteps, episodes, best evaluation, training seconds), each written atomically,
+    the state last: a resume checks that the state and the model agree on the timesteps.
+    Not SB3's ``CheckpointCallback``: that one keeps every checkpoint under a new name
+    (with the replay buffer, about 30 MB each at 200,000 transitions) and knows nothing
+    of the episode schedule or the best evaluation; a resume needs the latest of all
+    three, together.
 
     Args:
         out: The run folder.
@@ -231,6 +321,8 @@ class Checkpoints(BaseCallback):
         self.dir, self.freq, self.state = out / "checkpoints", freq, state
         self.guard: StopOnSignal | None = None
         """The signal handler that must not interrupt a checkpoint being written."""
+        self.average: ActorAverage | None = None
+        """The actor's average, saved with the checkpoint (``latest_average.pt``)."""
         self._next = freq
 
     def _on_training_start(self) -> None:
@@ -243,7 +335,9 @@ class Checkpoints(BaseCallback):
         return True
 
     def save(self) -> None:
-        """Write ``latest.zip``, ``latest_replay.pkl`` and ``latest_state.json``.
+        """Write ``latest.zip``, ``latest_replay.pkl``, ``latest_average.pt``, the state last.
+
+        The average only when training keeps one (``algorithm.actor_average``).
 
         While it writes, a second Ctrl-C does not interrupt it (:attr:`StopOnSignal.saving`).
         """
@@ -255,6 +349,9 @@ class Checkpoints(BaseCallback):
             save_model(self.model, self.dir / "latest.zip")
             with atomic_path(self.dir / "latest_replay.pkl", name="latest_replay.pkl") as tmp:
                 self.model.save_replay_buffer(tmp)
+            if self.average is not None:
+                with atomic_path(self.dir / AVERAGE_FILE, name=AVERAGE_FILE) as tmp:
+                    torch.save(self.average.state(), tmp)
             write_json(self.dir / STATE_FILE, self.state(), name=STATE_FILE)
         finally:
             if guard is not None:
@@ -274,6 +371,21 @@ def read_state(out: Path) -> dict[str, Any]:
         if key not in state:
             raise ValueError(f"resume: checkpoint state {str(path)!r} lacks {key!r}")
     return state
+
+
+def read_average(out: Path) -> dict[str, Any]:
+    """The actor's average saved with the checkpoint of the run in ``out``, or a ValueError."""
+    path = Path(out) / "checkpoints" / AVERAGE_FILE
+    try:
+        saved = torch.load(path, weights_only=True)
+    except Exception as exc:  # a missing, truncated or foreign file
+        raise ValueError(
+            f"resume: cannot read the actor's average {str(path)!r} ({exc}); the run trains "
+            "with algorithm.actor_average, its checkpoint must hold it"
+        ) from None
+    if not isinstance(saved, dict) or not {"weights", "gradient_steps"} <= set(saved):
+        raise ValueError(f"resume: {str(path)!r} is not an actor's average")
+    return saved
 
 
 class StopOnSignal(BaseCallback):

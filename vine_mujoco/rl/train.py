@@ -59,11 +59,14 @@ from vine_mujoco.rl.agents import (
 )
 from vine_mujoco.rl.buffers import MirroredReplayBuffer
 from vine_mujoco.rl.callbacks import (
+    AVERAGE_FILE,
+    ActorAverage,
     Checkpoints,
     EpisodeSchedule,
     GoalSetEval,
     StopOnSignal,
     gradient_steps,
+    read_average,
     read_state,
     save_model,
 )
@@ -80,6 +83,7 @@ RUN_FILES = (
     "final_model.zip",
     "checkpoints/latest.zip",
     "checkpoints/latest_replay.pkl",
+    f"checkpoints/{AVERAGE_FILE}",
     "checkpoints/latest_state.json",
     "*monitor.csv",
     "events.out.tfevents.*",
@@ -524,8 +528,11 @@ def train(
     check_output_dir(out, "out")
     existing = run_files(out)
     state = {"timesteps": 0, "episodes": 0, "best": [-1.0, 0.0], "train_seconds": 0.0}
+    saved_average = None
     if resume:
         state = _check_resume(cfg, out)
+        if cfg.algorithm.actor_average is not None:
+            saved_average = read_average(out)
     elif existing and not overwrite:
         names = ", ".join(p.name for p in existing[:3])
         raise ValueError(
@@ -615,7 +622,14 @@ def train(
     else:
         goals = sample_goals(eval_task, ev.episodes, ev.seed, ev.reachable_goals)
     evalcb = GoalSetEval(
-        eval_task, goals, ev.frequency, ev.max_steps, out, ev.seed, best=tuple(state["best"])
+        eval_task,
+        goals,
+        ev.frequency,
+        ev.max_steps,
+        out,
+        ev.seed,
+        best=tuple(state["best"]),
+        at_start=ev.at_start,
     )
     start = time.perf_counter()
 
@@ -628,6 +642,12 @@ def train(
         }
 
     ckcb = Checkpoints(out, cfg.checkpoint_frequency, training_state)
+    callbacks = [sched, evalcb, ckcb]
+    if cfg.algorithm.actor_average is not None:
+        average = ActorAverage(cfg.algorithm.actor_average, saved_average)
+        evalcb.weights = average.swapped
+        ckcb.average = average
+        callbacks.insert(0, average)
     stop = StopOnSignal()
     ckcb.guard = stop
     evalcb.should_stop = lambda: stop.received is not None
@@ -641,7 +661,7 @@ def train(
     try:
         model.learn(
             total_timesteps=cfg.timesteps - model.num_timesteps,
-            callback=CallbackList([sched, evalcb, ckcb, stop]),
+            callback=CallbackList([*callbacks, stop]),
             progress_bar=progress,
             reset_num_timesteps=not resume,
         )

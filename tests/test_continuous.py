@@ -316,6 +316,10 @@ def test_best_model_holds_the_actor_average_and_resume_continues_it(tmp_path):
     assert _close(after["weights"], saved["weights"], 1e-5)
     assert _close(_actor(out / "best_model.zip"), after["weights"], 1e-5)
     assert not _close(_actor(out / "final_model.zip"), after["weights"], 1e-4)
+    bad = {k: v[:1] for k, v in after["weights"].items()}
+    torch.save({**after, "weights": bad}, out / "checkpoints" / "latest_average.pt")
+    with pytest.raises(ValueError, match="latest_average.pt' does not fit the model's actor"):
+        train(path, out=out, resume=True, timesteps=700, progress=False)
     (out / "checkpoints" / "latest_average.pt").unlink()
     with pytest.raises(ValueError, match="resume: cannot read the actor's average"):
         train(path, out=out, resume=True, timesteps=700, progress=False)

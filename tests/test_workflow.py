@@ -112,6 +112,30 @@ def test_sigint_stops_with_a_checkpoint_and_resume_continues_the_whole_run(tmp_p
     assert model.exploration_rate == pytest.approx(max(0.0, 1.0 - 0.01 * summary["episodes"]))
 
 
+def test_sigint_during_the_start_evaluation_saves_a_checkpoint_and_resume_redoes_it(tmp_path):
+    p = yaml.safe_load(paper_preset(tmp_path, timesteps=300).read_text())
+    p["eval"] = {"frequency": 1000, "episodes": 400, "max_steps": 100, "at_start": True}
+    preset = tmp_path / "start.yaml"
+    preset.write_text(yaml.safe_dump(p))
+    out = tmp_path / "run"
+    cmd = [str(SCRIPT), "train", "--preset", str(preset), "--out", str(out), "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not (out / "config.json").is_file():
+        time.sleep(0.05)
+    time.sleep(1.0)  # inside the start's 400 episodes (several seconds)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and "--resume" in stderr
+    assert (out / "checkpoints" / "latest.zip").is_file() and not (out / "eval.csv").exists()
+    res = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    rows = _csv(out / "eval.csv")
+    assert int(rows[0]["timesteps"]) < 100  # the start's weights scored (no gradient step yet)
+    assert len(rows) == 1 and json.loads(res.stdout)["timesteps"] == 300  # no step learnt
+
+
 def test_resume_refuses_a_run_without_a_checkpoint_or_with_another_preset(tmp_path):
     preset = paper_preset(tmp_path, timesteps=300)
     with pytest.raises(ValueError, match="no checkpoint"):

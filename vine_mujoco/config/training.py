@@ -186,7 +186,8 @@ class AlgorithmConfig:
     actor's weights instead of the live actor: after every gradient step the average
     moves toward the actor by this rate, in (0, 1) (0.001: an average over about the
     last 1,000 steps). Training itself is unchanged; ``final_model.zip`` is the live
-    model. None: the live actor. Not for DQN."""
+    model (the best model's critic and target networks are the live ones of its
+    evaluation: only its actor is averaged). None: the live actor. Not for DQN."""
 
     def __post_init__(self) -> None:
         if self.name not in ALGORITHMS:

@@ -108,7 +108,8 @@ class GoalSetEval(BaseCallback):
         out: The run folder.
         seed: Episode ``i`` resets with ``seed + i``.
         best: The best (success rate, -mean steps) so far (a resumed run's).
-        at_start: Also evaluate when training starts from timestep 0.
+        at_start: Also evaluate when training starts, while the weights are the
+            starting model's and no evaluation has scored them (``eval.csv`` absent).
     """
 
     def __init__(
@@ -145,7 +146,10 @@ class GoalSetEval(BaseCallback):
     def _on_training_start(self) -> None:
         self.env = VineNavEnv.from_config(self.config)
         self._next = (self.model.num_timesteps // self.freq + 1) * self.freq
-        if self.at_start and self.model.num_timesteps == 0:
+        # the starting weights, not yet scored: a new run, or one resumed after an
+        # interrupt cut the start's evaluation short (before any gradient step)
+        fresh = gradient_steps(self.model) == 0 and not (self.out / "eval.csv").is_file()
+        if self.at_start and fresh:
             row = self.evaluate()
             if row is not None and self.on_eval is not None and self.on_eval(row):
                 self.stopped = True  # SB3 has no stop here: the first step ends training
@@ -386,6 +390,17 @@ def read_average(out: Path) -> dict[str, Any]:
     if not isinstance(saved, dict) or not {"weights", "gradient_steps"} <= set(saved):
         raise ValueError(f"resume: {str(path)!r} is not an actor's average")
     return saved
+
+
+def check_average(saved: dict[str, Any], actor: torch.nn.Module, out: Path) -> None:
+    """Raise a ValueError unless ``saved`` (:func:`read_average`) fits ``actor``'s weights."""
+    have = {k: tuple(v.shape) for k, v in saved["weights"].items()}
+    want = {k: tuple(v.shape) for k, v in actor.state_dict().items()}
+    if have != want:
+        path = Path(out) / "checkpoints" / AVERAGE_FILE
+        raise ValueError(
+            f"resume: {str(path)!r} does not fit the model's actor (its weights differ)"
+        )
 
 
 class StopOnSignal(BaseCallback):

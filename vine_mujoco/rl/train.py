@@ -65,6 +65,7 @@ from vine_mujoco.rl.callbacks import (
     EpisodeSchedule,
     GoalSetEval,
     StopOnSignal,
+    check_average,
     gradient_steps,
     read_average,
     read_state,
@@ -534,7 +535,8 @@ def train(
         if cfg.algorithm.actor_average is not None:
             saved_average = read_average(out)
     elif existing and not overwrite:
-        names = ", ".join(p.name for p in existing[:3])
+        names = ", ".join(str(p.relative_to(out)) for p in existing[:3])
+        names += ", ..." if len(existing) > 3 else ""
         raise ValueError(
             f"out: {str(out)!r} holds a run ({names}); pass --resume to continue it or "
             "--overwrite to replace it"
@@ -600,6 +602,8 @@ def train(
                 if not any(out.iterdir()):
                     out.rmdir()
         raise
+    if saved_average is not None:
+        check_average(saved_average, model.actor, out)
     model.set_logger(
         Logger(
             folder=str(out),
@@ -661,7 +665,7 @@ def train(
     try:
         model.learn(
             total_timesteps=cfg.timesteps - model.num_timesteps,
-            callback=CallbackList([*callbacks, stop]),
+            callback=CallbackList([stop, *callbacks]),  # the handlers first: at_start evaluates
             progress_bar=progress,
             reset_num_timesteps=not resume,
         )

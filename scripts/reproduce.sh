@@ -31,11 +31,13 @@ $V train --preset paper-fixed-goal --out runs/paper-fixed-goal --no-progress $OV
 $V train --preset paper-varying-goal --out runs/paper-varying-goal --no-progress $OVERWRITE
 $V train --preset paper-obstacle --out runs/paper-obstacle-lr0.001 --no-progress $OVERWRITE
 $V train --preset paper-obstacle --learning-rate 0.01 --out runs/paper-obstacle-lr0.01 --no-progress $OVERWRITE
-# the continuous (TD3) agents: varying goal in two stages, the obstacle agent from the
-# first, the precise agent on its own
+# the continuous agents: TD3's varying goal in two stages and its precise agent; DDPG's
+# obstacle agent from DDPG's varying-goal agent
 $V train --preset continuous-varying-goal-1 --out runs/continuous-varying-goal-1 --no-progress $OVERWRITE
 cp runs/continuous-varying-goal-1/best_model.zip models/agents/stages/continuous-varying-goal-1.zip
 $V train --preset continuous-varying-goal --out runs/continuous-varying-goal --no-progress $OVERWRITE
+$V train --preset ddpg-varying-goal --out runs/ddpg-varying-goal --no-progress $OVERWRITE
+cp runs/ddpg-varying-goal/best_model.zip models/agents/stages/ddpg-varying-goal.zip
 $V train --preset continuous-obstacle --out runs/continuous-obstacle --no-progress $OVERWRITE
 $V train --preset continuous-precise --out runs/continuous-precise --no-progress $OVERWRITE
 mkdir -p models/agents

@@ -680,6 +680,7 @@ def test_shipped_presets_find_their_starting_models_from_any_folder(tmp_path, mo
         "clutter-1",
         "obstacle",
         "continuous-obstacle",
+        "td3-obstacle",
         "sac-obstacle",
         "ddpg-obstacle",
     ):

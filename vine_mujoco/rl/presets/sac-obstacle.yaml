@@ -4,7 +4,7 @@ description: 'Ours, for the continuous-steering comparison (the obstacle runs): 
   seeds tie at 99.5% of their validation goals, the lowest seed taken) at a learning rate of 1e-4, the
   entropy coefficient tuned from the 0.014 that agent ended at (ent_coef auto_0.014; SAC''s default would
   restart it at 1), one gradient step every 4 environment steps, 300,000 steps; otherwise as
-  continuous-obstacle (the TD3 recipe): reachable goals only, 15% near the base, 30% replaying missed
+  td3-obstacle (the TD3 recipe): reachable goals only, 15% near the base, 30% replaying missed
   goals, mirrored transitions, the best of periodic evaluations on 200 reachable goals kept. Trained on
   the MuJoCo backend.'
 scenario: obstacle

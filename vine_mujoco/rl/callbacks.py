@@ -387,15 +387,20 @@ def read_average(out: Path) -> dict[str, Any]:
             f"resume: cannot read the actor's average {str(path)!r} ({exc}); the run trains "
             "with algorithm.actor_average, its checkpoint must hold it"
         ) from None
-    if not isinstance(saved, dict) or not {"weights", "gradient_steps"} <= set(saved):
+    ok = isinstance(saved, dict) and {"weights", "gradient_steps"} <= set(saved)
+    ok = ok and isinstance(saved["weights"], dict) and type(saved["gradient_steps"]) is int
+    if not ok or not all(isinstance(v, torch.Tensor) for v in saved["weights"].values()):
         raise ValueError(f"resume: {str(path)!r} is not an actor's average")
     return saved
 
 
 def check_average(saved: dict[str, Any], actor: torch.nn.Module, out: Path) -> None:
     """Raise a ValueError unless ``saved`` (:func:`read_average`) fits ``actor``'s weights."""
-    have = {k: tuple(v.shape) for k, v in saved["weights"].items()}
-    want = {k: tuple(v.shape) for k, v in actor.state_dict().items()}
+
+    def layout(weights: dict[str, Any]) -> dict[str, Any]:
+        return {k: (tuple(v.shape), v.dtype) for k, v in weights.items()}
+
+    have, want = layout(saved["weights"]), layout(actor.state_dict())
     if have != want:
         path = Path(out) / "checkpoints" / AVERAGE_FILE
         raise ValueError(

@@ -150,21 +150,18 @@ class GoalSetEval(BaseCallback):
         # interrupt cut the start's evaluation short (before any gradient step)
         fresh = gradient_steps(self.model) == 0 and not (self.out / "eval.csv").is_file()
         if self.at_start and fresh:
-            row = self.evaluate()
-            if row is not None and self.on_eval is not None and self.on_eval(row):
-                self.stopped = True  # SB3 has no stop here: the first step ends training
+            self._evaluate_and_report()  # SB3 cannot stop here: a stop ends the first step
 
     def _on_step(self) -> bool:
-        if self.stopped:
-            return False
-        if self.model.num_timesteps < self._next:
-            return True
-        self._next += self.freq
+        if not self.stopped and self.model.num_timesteps >= self._next:
+            self._next += self.freq
+            self._evaluate_and_report()
+        return not self.stopped
+
+    def _evaluate_and_report(self) -> None:
         row = self.evaluate()
         if row is not None and self.on_eval is not None and self.on_eval(row):
             self.stopped = True
-            return False
-        return True
 
     def evaluate(self) -> dict[str, float] | None:
         """Evaluate the current model; save it if it is the best so far.
@@ -175,33 +172,30 @@ class GoalSetEval(BaseCallback):
         from vine_mujoco.rl.agents import model_actor  # agents imports this module
 
         model = self.model
-        with self.weights():
-            return self._evaluate(model_actor(model))
-
-    def _evaluate(self, act: Any) -> dict[str, float] | None:
-        model = self.model
-        eps = []
-        for i, g in enumerate(self.goals):
-            if self.should_stop():
-                return None
-            eps.append(run_episode(self.env, act, g, self.seed + i, self.max_steps))
-        rate = float(np.mean([e["success"] for e in eps]))
-        steps = float(np.mean([e["steps"] for e in eps]))
-        row = {
-            "timesteps": model.num_timesteps,
-            "success_rate": rate,
-            "mean_steps": steps,
-            "mean_return": float(np.mean([e["return"] for e in eps])),
-        }
-        self.logger.record("eval/success_rate", rate)
-        self.logger.record("eval/mean_steps", steps)
-        append_csv_row(self.out / "eval.csv", row)
-        self.last_timesteps = model.num_timesteps
-        self.last_updates = gradient_steps(model)
-        if (rate, -steps) > self.best:
-            self.best = (rate, -steps)
-            save_model(model, self.out / "best_model.zip")
-        return row
+        with self.weights():  # the weights scored are the ones saved as the best
+            act = model_actor(model)
+            eps = []
+            for i, g in enumerate(self.goals):
+                if self.should_stop():
+                    return None
+                eps.append(run_episode(self.env, act, g, self.seed + i, self.max_steps))
+            rate = float(np.mean([e["success"] for e in eps]))
+            steps = float(np.mean([e["steps"] for e in eps]))
+            row = {
+                "timesteps": model.num_timesteps,
+                "success_rate": rate,
+                "mean_steps": steps,
+                "mean_return": float(np.mean([e["return"] for e in eps])),
+            }
+            self.logger.record("eval/success_rate", rate)
+            self.logger.record("eval/mean_steps", steps)
+            append_csv_row(self.out / "eval.csv", row)
+            self.last_timesteps = model.num_timesteps
+            self.last_updates = gradient_steps(model)
+            if (rate, -steps) > self.best:
+                self.best = (rate, -steps)
+                save_model(model, self.out / "best_model.zip")
+            return row
 
 
 class ActorAverage(BaseCallback):

@@ -24,6 +24,7 @@ import numpy as np
 from vine_mujoco.config.outputs import check_output_file, write_json
 from vine_mujoco.config.physical import point_axis_distance
 from vine_mujoco.config.task import NavConfig
+from vine_mujoco.core.scenes import sample_scene
 from vine_mujoco.reference.interaction import free_arc_points
 from vine_mujoco.rl.evaluate import evaluate
 from vine_mujoco.rl.presets import load_preset
@@ -36,7 +37,7 @@ def scenes(preset: str, n: int, seed: int) -> list[tuple]:
     start = free_arc_points(task.s0, task.kappa0, max(2, math.ceil(task.s0 / 0.05)))
     rr = task.vine.robot_radius
     return [
-        cfg.random_scene.sample(np.random.default_rng(seed + i), start, rr).obstacles
+        sample_scene(cfg.random_scene, np.random.default_rng(seed + i), start, rr).obstacles
         for i in range(n)
     ]
 

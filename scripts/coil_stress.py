@@ -17,7 +17,8 @@ import json
 
 import numpy as np
 
-from vine_mujoco.config.growth import deepest, polyline_clash, self_depth
+from vine_mujoco.core.geometry import deepest, polyline_clash
+from vine_mujoco.core.zones import self_depth
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip

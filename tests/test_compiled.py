@@ -1,10 +1,10 @@
-"""Calling numba functions through their entry points (vine_mujoco.config.compiled)."""
+"""Calling numba functions through their entry points (vine_mujoco.core.compiled)."""
 
 import numpy as np
 from numba import njit
 
-from vine_mujoco.config.compiled import EntryPoints
-from vine_mujoco.config.growth import nearest_foot
+from vine_mujoco.core.compiled import EntryPoints
+from vine_mujoco.core.geometry import nearest_foot
 
 
 @njit(cache=False)
@@ -27,7 +27,8 @@ def test_an_entry_point_gives_the_dispatchers_numbers_and_is_kept_per_key():
 def test_the_compiled_paper_observation_is_numpys_float32_of_its_values():
     """The env's observation in one call: the same float32s as numpy's cast, the nearest
     zone's foot (a circle's centre exactly), and (0, 0) without obstacles."""
-    from vine_mujoco.config.physical import Obstacle, safe_zones
+    from vine_mujoco.config.physical import Obstacle
+    from vine_mujoco.core.zones import safe_zones
     from vine_mujoco.envs.nav import _paper_observation
 
     obstacles = (Obstacle(1.0, 2.0, 0.5),)

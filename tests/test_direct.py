@@ -291,8 +291,8 @@ def test_the_bench_times_steps_whose_growth_is_blocked():
 @pytest.mark.parametrize("self_contact", [False, True])
 def test_contacts_read_from_the_datas_memory_are_the_bindings_records(self_contact):
     """VineSim.contacts (one compiled read of mjData's contacts) against d.contact."""
-    from vine_mujoco.config.physical import contact_record
     from vine_mujoco.config.scene import as_scene
+    from vine_mujoco.core.contacts import contact_record
 
     scene = as_scene("clutter").obstacles
     sim = VineSim(obstacles=scene, length=1.0, kappa=0.3, self_contact=self_contact)

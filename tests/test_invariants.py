@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from vine_mujoco.config import PAPER_OBSTACLE, as_obstacles
-from vine_mujoco.config.growth import first_touch, slide, stalled, swept_depth
-from vine_mujoco.config.physical import safe_zones
+from vine_mujoco.core.sliding import slide, stalled
+from vine_mujoco.core.zones import first_touch, safe_zones, swept_depth
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.interaction import InteractionModel
@@ -238,7 +238,7 @@ def test_both_backends_refuse_a_start_through_an_obstacle_and_bad_lengths(sim_cl
 
 def test_the_deepest_point_by_blocks_equals_every_point_against_every_zone():
     """deepest() skips blocks of points far from a zone; the maximum must be the same."""
-    from vine_mujoco.config.growth import as_axes, axis_distance, deepest
+    from vine_mujoco.core.geometry import as_axes, axis_distance, deepest
 
     rng = np.random.default_rng(5)
     for _ in range(300):

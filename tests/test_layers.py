@@ -6,6 +6,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[1] / "vine_mujoco"
 LAYERS = [
     {"config"},
+    {"core"},
     {"reference", "physics"},
     {"envs"},
     {"rl"},
@@ -51,7 +52,7 @@ def _package_imports(path: Path) -> set[str]:
 def test_every_module_lives_in_a_layer_folder_or_is_a_top_module():
     units = {_unit(p) for p in PACKAGE.rglob("*.py")} - {"__init__"}
     assert units == set().union(*LAYERS)
-    for folder in ("config", "reference", "physics", "envs", "rl", "validation"):
+    for folder in ("config", "core", "reference", "physics", "envs", "rl", "validation"):
         assert (PACKAGE / folder / "__init__.py").is_file(), folder
 
 

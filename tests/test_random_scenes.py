@@ -7,9 +7,10 @@ import pytest
 
 from tests.test_training import tiny_preset
 from vine_mujoco.config import Obstacle, Wall
-from vine_mujoco.config.growth import segment_distance
 from vine_mujoco.config.physical import point_axis_distance
 from vine_mujoco.config.scene import RandomScene
+from vine_mujoco.core.geometry import segment_distance
+from vine_mujoco.core.scenes import sample_scene
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.rl.train import train
 
@@ -25,8 +26,8 @@ def _gap(a, b):
 
 def test_a_random_scene_is_reproducible_and_keeps_its_clearances():
     for seed in range(20):
-        scene = PARAMS.sample(np.random.default_rng(seed), START, 0.05)
-        again = PARAMS.sample(np.random.default_rng(seed), START, 0.05)
+        scene = sample_scene(PARAMS, np.random.default_rng(seed), START, 0.05)
+        again = sample_scene(PARAMS, np.random.default_rng(seed), START, 0.05)
         assert scene == again
         assert 2 <= len(scene.circles) <= 5 and 1 <= len(scene.walls) <= 3
         obs = scene.obstacles
@@ -36,7 +37,7 @@ def test_a_random_scene_is_reproducible_and_keeps_its_clearances():
             assert all(_gap(o, p) >= 0.2 - 1e-12 for p in obs[k + 1 :])  # wide passages
             assert all(0.2 <= o.radius <= 0.5 for o in scene.circles)
             assert all(0.5 <= w.length <= 2.0 + 1e-12 for w in scene.walls)
-    scenes = {PARAMS.sample(np.random.default_rng(s), START, 0.05) for s in range(20)}
+    scenes = {sample_scene(PARAMS, np.random.default_rng(s), START, 0.05) for s in range(20)}
     assert len(scenes) == 20
 
 
@@ -60,7 +61,7 @@ def test_bad_random_scene_parameters_are_refused_by_name(kwargs, message):
 def test_a_scene_that_cannot_be_placed_is_a_clear_error():
     crowded = RandomScene(circles=(12, 12), radius=(0.5, 0.5), x_range=(1.0, 2.0), y_range=(0, 1))
     with pytest.raises(ValueError, match="cannot place circle"):
-        crowded.sample(np.random.default_rng(0), START, 0.05)
+        sample_scene(crowded, np.random.default_rng(0), START, 0.05)
 
 
 def test_the_env_draws_a_scene_every_k_episodes_from_its_seed():

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from helpers import run_cli
 
-from vine_mujoco.config.growth import SELF_SKIP, self_depth
 from vine_mujoco.config.task import NavConfig
+from vine_mujoco.core.zones import SELF_SKIP, self_depth
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.envs.goals import goal_reachable
 from vine_mujoco.physics.sim import VineSim

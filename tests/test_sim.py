@@ -234,9 +234,9 @@ def test_the_near_test_by_blocks_decides_as_checking_every_end_against_every_zon
     Random substeps of a vine among eight circles and walls, small and large, some
     near and some far.
     """
-    from vine_mujoco.config.growth import as_axes, axis_distance
-    from vine_mujoco.config.physical import safe_zones
     from vine_mujoco.config.scene import as_scene
+    from vine_mujoco.core.geometry import as_axes, axis_distance
+    from vine_mujoco.core.zones import safe_zones
     from vine_mujoco.physics.sweep import NOT_NEAR, chain_points, check_substep
 
     scene = as_scene("clutter").obstacles
@@ -462,8 +462,8 @@ def test_the_compiled_round_plan_is_the_generic_one_to_the_bit():
     Its push heading and growth path are checked against the methods' own too: the push
     heading decides only rare stalls, which the plans alone would seldom show.
     """
-    from vine_mujoco.config.growth import SafeZones
     from vine_mujoco.config.scene import as_scene
+    from vine_mujoco.core.growth import SafeZones
     from vine_mujoco.physics.sim import _growth_path, _push_heading
 
     sim = VineSim(obstacles=as_scene("clutter").obstacles, length=1.0, kappa=0.2)
@@ -501,8 +501,8 @@ def test_the_compiled_round_plan_is_the_generic_one_to_the_bit():
 def test_the_compiled_advance_leaves_the_states_of_the_generic_one_to_the_bit():
     """VineSim.advance (writes, steering, settle and depth in one call) against the
     generic grow, steer, settle and penetration, step by step among the clutter scene."""
-    from vine_mujoco.config.growth import SafeZones
     from vine_mujoco.config.scene import as_scene
+    from vine_mujoco.core.growth import SafeZones
 
     scene = as_scene("clutter").obstacles
     fast = VineSim(obstacles=scene, length=1.0, kappa=0.1)

@@ -7,8 +7,8 @@ import pytest
 from helpers import run_cli
 
 from vine_mujoco.config import SimConfig
-from vine_mujoco.config.physical import safe_zones
 from vine_mujoco.config.task import NavConfig
+from vine_mujoco.core.zones import safe_zones
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
 from vine_mujoco.validation.stress import (

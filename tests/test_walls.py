@@ -7,16 +7,12 @@ import numpy as np
 import pytest
 
 from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, Wall, as_obstacles
-from vine_mujoco.config.growth import (
-    axis_distance,
-    first_touch,
-    segment_distance,
-    slide_path,
-    swept_depth,
-)
-from vine_mujoco.config.physical import check_obstacles, safe_zones
+from vine_mujoco.config.physical import check_obstacles
 from vine_mujoco.config.scene import Scene, write_scene
 from vine_mujoco.config.task import NavConfig
+from vine_mujoco.core.geometry import axis_distance, segment_distance
+from vine_mujoco.core.sliding import slide_path
+from vine_mujoco.core.zones import first_touch, safe_zones, swept_depth
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.vine import AnalyticVine

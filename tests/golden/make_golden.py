@@ -3,7 +3,7 @@
 Run once on a reference commit (``python tests/golden/make_golden.py``); the test then
 checks that later code gives the same trajectories. Recorded on commit c14d6e3 (the
 code the shipped agents were trained and evaluated on), except ``analytic_obstacle``,
-re-recorded with the tip-growth rule of 0.3 (``vine_mujoco.config.growth``): the
+re-recorded with the tip-growth rule of 0.3 (``vine_mujoco.core.growth``): the
 analytic vine's warm start after growth keeps the laid body by arc length instead of
 stretching it, which moved that trajectory's optimiser answers by up to 1.5e-6 m (18
 of its 80 steps by more than 1e-9 m; the same contacts at every step), and again in 0.11:

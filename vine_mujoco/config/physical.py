@@ -66,7 +66,7 @@ def check_self_contact(self_contact: object, contact: str, vine: VineConfig | No
     """Validate the ``self_contact`` switch: a bool, only with ``contact="ends"``.
 
     With ``vine``, also ``segment_length >= robot_radius``: segment ends three segments
-    apart (``vine_mujoco.config.growth.SELF_SKIP``) lie at least two segment lengths apart
+    apart (``vine_mujoco.core.zones.SELF_SKIP``) lie at least two segment lengths apart
     along the body, which must hold ``2 r_r`` on a straight vine.
     """
     if not isinstance(self_contact, bool | np.bool_):
@@ -81,38 +81,6 @@ def check_self_contact(self_contact: object, contact: str, vine: VineConfig | No
             f"{vine.segment_length} m < robot_radius {vine.robot_radius} m"
         )
     return self_contact
-
-
-def contact_record(
-    segment: int,
-    obstacle: int | None,
-    distance_m: float,
-    point: tuple[float, float],
-    normal_force_N: float | None = None,  # noqa: N803 - the unit in the key
-    with_segment: int | None = None,
-) -> dict:
-    """One contact, the same keys on both backends.
-
-    Args:
-        segment: Segment ``i`` touches with its end ``i + 1`` (``"ends"``) or its chord;
-            -1 is the base (point 0, with self-contact only).
-        obstacle: Index of the obstacle touched; None for a self-contact.
-        distance_m: Signed distance between the surfaces (m; negative: penetration);
-            the analytic model's active constraints sit at 0 (to 1e-6).
-        point: The contact point (x, y) in metres.
-        normal_force_N: The contact's normal force (N) on MuJoCo; None on the analytic
-            backend (its optimiser does not report multipliers).
-        with_segment: Self-contact: the other segment, whose end touches segment
-            ``segment``'s end (``segment < with_segment``); None for an obstacle.
-    """
-    return {
-        "segment": int(segment),
-        "obstacle": None if obstacle is None else int(obstacle),
-        "with_segment": None if with_segment is None else int(with_segment),
-        "distance_m": float(distance_m),
-        "point": [float(point[0]), float(point[1])],
-        "normal_force_N": None if normal_force_N is None else float(normal_force_N),
-    }
 
 
 MIN_OBSTACLE_SIZE = 1e-4
@@ -296,7 +264,7 @@ class VineConfig:
     tip_friction: float = 0.3
     """Friction coefficient mu of the growing tip on an obstacle (>= 0): the tip stalls
     when its heading lies within the friction cone of the contact (``tan(theta) <= mu``,
-    theta from the inward normal) and slides otherwise (:mod:`vine_mujoco.config.growth`).
+    theta from the inward normal) and slides otherwise (:mod:`vine_mujoco.core.growth`).
     The paper's model has no growth into contact; this is ours."""
     growth_increment: float = 0.05
     """Most length grown between two settles while the tip slides on an obstacle (m;
@@ -505,16 +473,3 @@ def check_obstacles(obstacles: Any, robot_radius: float) -> tuple[SceneObstacle,
             raise ValueError(f"obstacles[{k}] {what} must lie within |x|, |y| <= {WORLD_BOUND} m")
     check_obstacles_clear_of_base(obs, robot_radius)
     return obs
-
-
-def safe_zones(
-    obstacles: Sequence[SceneObstacle], robot_radius: float
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The obstacles as the capsules the vine's segment ends keep out of (paper Eq. 4).
-
-    Returns ``(axes, reach)``: ``axes`` (K, 4) the centre lines ``(x1, y1, x2, y2)`` (a
-    circle's centre twice), ``reach`` (K,) the safe radii ``radius + r_r`` (m).
-    """
-    axes = np.array([o.axis for o in obstacles], dtype=float).reshape(-1, 4)
-    reach = np.array([o.radius + robot_radius for o in obstacles], dtype=float)
-    return axes, reach

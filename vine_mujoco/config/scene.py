@@ -27,11 +27,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import yaml
-from numpy.typing import NDArray
 
-from vine_mujoco.config.growth import segment_distance
 from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.physical import (
     MIN_OBSTACLE_SIZE,
@@ -39,7 +36,6 @@ from vine_mujoco.config.physical import (
     SceneObstacle,
     Wall,
     as_obstacles,
-    point_axis_distance,
 )
 from vine_mujoco.config.yamlload import load_yaml, yaml_problem
 
@@ -242,11 +238,8 @@ class RandomScene:
     The region bounds the centres (a circle's, a wall's midpoint): circles and walls
     reach out of it by their size.
 
-    Circles are placed first, then walls, each by rejection: a candidate is drawn
-    (circle: radius, x, y; wall: length, half-thickness, centre x, y, direction) and kept
-    if its safe zone (radius + r_r) keeps ``start_clearance`` from the base and the
-    straight start vine, and its surface keeps ``passage`` from every obstacle placed
-    before it. Reproducible: the same generator state gives the same scene.
+    The ranges and counts only; :func:`vine_mujoco.core.scenes.sample_scene` draws a scene
+    from them (by rejection, reproducibly from a generator's state).
     """
 
     circles: tuple[int, int] = (1, 4)
@@ -305,81 +298,6 @@ class RandomScene:
         if isinstance(self.every, bool) or not isinstance(self.every, int) or self.every < 1:
             raise ValueError(f"every must be an integer >= 1, got {self.every!r}")
 
-    def sample(
-        self,
-        rng: np.random.Generator,
-        start: NDArray[np.float64],
-        robot_radius: float,
-        circles: int | None = None,
-        walls: int | None = None,
-        placed: tuple[SceneObstacle, ...] = (),
-        keep_clear: tuple[tuple[float, float], ...] = (),
-    ) -> Scene:
-        """Draw one scene (see the class docstring).
-
-        Args:
-            rng: The generator drawn from (counts first, then each candidate).
-            start: The start vine, a polyline from the base (P, 2), m.
-            robot_radius: r_r (m).
-            circles: Circles to place instead of a drawn count.
-            walls: Walls to place instead of a drawn count.
-            placed: Obstacles already in the scene, kept clear of (not returned).
-            keep_clear: Points no safe zone may cover (a fixed goal).
-
-        Raises:
-            ValueError: If an obstacle cannot be placed in 10,000 tries (a region too
-                small for the count, the sizes and ``passage``).
-        """
-        n_c = circles if circles is not None else _count(rng, self.circles)
-        n_w = walls if walls is not None else _count(rng, self.walls)
-        out: list[SceneObstacle] = []
-        for kind, n in (("circle", n_c), ("wall", n_w)):
-            for _ in range(n):
-                for _ in range(10_000):
-                    ob = self._candidate(rng, kind)
-                    if self._fits(ob, (*placed, *out), start, robot_radius, keep_clear):
-                        out.append(ob)
-                        break
-                else:
-                    raise ValueError(
-                        f"random scene: cannot place {kind} {len(out) + 1} in 10000 tries; "
-                        "fewer obstacles, smaller ones, a larger region or a smaller passage"
-                    )
-        return Scene(tuple(out))
-
-    def _candidate(self, rng: np.random.Generator, kind: str) -> SceneObstacle:
-        if kind == "circle":
-            r = float(rng.uniform(*self.radius))
-            return Obstacle(float(rng.uniform(*self.x_range)), float(rng.uniform(*self.y_range)), r)
-        length = float(rng.uniform(*self.wall_length))
-        h = float(rng.uniform(*self.half_thickness))
-        x, y = float(rng.uniform(*self.x_range)), float(rng.uniform(*self.y_range))
-        a = float(rng.uniform(0.0, math.pi))
-        dx, dy = 0.5 * length * math.cos(a), 0.5 * length * math.sin(a)
-        return Wall(x - dx, y - dy, x + dx, y + dy, h)
-
-    def _fits(
-        self,
-        ob: SceneObstacle,
-        others: tuple[SceneObstacle, ...],
-        start: NDArray,
-        rr: float,
-        keep_clear: tuple[tuple[float, float], ...],
-    ) -> bool:
-        axis = np.array(ob.axis)
-        gap = float(np.min(segment_distance(start[:-1], start[1:], axis)))
-        if gap - ob.radius - rr <= self.start_clearance:
-            return False
-        if any(point_axis_distance(x, y, ob) <= ob.radius + rr for x, y in keep_clear):
-            return False
-        if self.passage <= 0.0:
-            return True
-        for o in others:
-            gap = segment_distance(axis[None, :2], axis[None, 2:], np.array(o.axis))[0]
-            if gap - ob.radius - o.radius < self.passage:
-                return False
-        return True
-
 
 def _range(name: str, value: Any) -> tuple[float, float]:
     """``value`` as ``(lo, hi)`` finite numbers, or a ``ValueError`` naming ``name``."""
@@ -389,8 +307,3 @@ def _range(name: str, value: Any) -> tuple[float, float]:
     if lo > hi:
         raise ValueError(f"{name} must be [lo, hi] with lo <= hi, got {list(value)!r}")
     return lo, hi
-
-
-def _count(rng: np.random.Generator, bounds: tuple[int, int]) -> int:
-    lo, hi = bounds
-    return lo if lo == hi else int(rng.integers(lo, hi + 1))

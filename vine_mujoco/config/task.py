@@ -180,9 +180,9 @@ class NavConfig:
     mapping (``observation``, ``achieved_goal`` = the tip, ``desired_goal``) with a
     vectorised ``compute_reward``, for SB3's ``HerReplayBuffer``; ``"scene"``: the
     paper's vector followed by ``rays`` range readings from the tip (any number of
-    circles and walls; :func:`vine_mujoco.config.growth.ray_ranges`); ``"surfaces"``: the
+    circles and walls; :func:`vine_mujoco.core.zones.ray_ranges`); ``"surfaces"``: the
     paper's vector followed by the ``surfaces`` obstacle surfaces nearest the tip, three
-    numbers each (:func:`vine_mujoco.config.growth.nearest_surfaces`)."""
+    numbers each (:func:`vine_mujoco.core.zones.nearest_surfaces`)."""
     rays: int = 16
     """Rays of ``observation="scene"``, evenly spread round the tip (4..64; set with
     another observation it is refused)."""
@@ -222,7 +222,7 @@ class NavConfig:
     """Numerical settings of the MuJoCo backend's quasi-static solver."""
     self_contact: bool = False
     """The vine's own laid body is an obstacle for the rest of it (both backends; see
-    :mod:`vine_mujoco.config.growth`). Off, as in the paper's model: the vine then passes
+    :mod:`vine_mujoco.core.growth`). Off, as in the paper's model: the vine then passes
     through itself (a loop at kappa = 2 1/m closes at s = pi m)."""
 
     def __post_init__(self) -> None:

@@ -12,9 +12,7 @@ from gymnasium import spaces
 from numba import njit
 from numpy.typing import NDArray
 
-from vine_mujoco.config.compiled import EntryPoints
-from vine_mujoco.config.growth import nearest_foot, nearest_surfaces, ray_ranges
-from vine_mujoco.config.physical import SceneObstacle, safe_zones
+from vine_mujoco.config.physical import SceneObstacle
 from vine_mujoco.config.scene import as_scene
 from vine_mujoco.config.task import (
     WORLD_BOUND,
@@ -22,6 +20,10 @@ from vine_mujoco.config.task import (
     check_goal,
     check_obstacles,
 )
+from vine_mujoco.core.compiled import EntryPoints
+from vine_mujoco.core.geometry import nearest_foot
+from vine_mujoco.core.scenes import sample_scene
+from vine_mujoco.core.zones import nearest_surfaces, ray_ranges, safe_zones
 from vine_mujoco.envs.goals import GoalSampler
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.interaction import free_arc_points
@@ -287,7 +289,7 @@ class VineNavEnv(gym.Env):
     ``goal_changed``, ``substeps`` (MuJoCo substeps of the step's settles), ``settled``
     (whether they converged within ``SimConfig.max_substeps``, or the optimiser's solves
     converged without a jump) and ``blocked`` (whether the step's growth was cut short:
-    the tip stalled against an obstacle, see :mod:`vine_mujoco.config.growth`).
+    the tip stalled against an obstacle, see :mod:`vine_mujoco.core.growth`).
     :meth:`backbone` gives the segment ends on both backends.
 
     ## Episodes
@@ -438,7 +440,9 @@ class VineNavEnv(gym.Env):
         c = self.config
         start = free_arc_points(c.s0, c.kappa0, max(2, math.ceil(c.s0 / 0.05)))
         clear = () if c.goal is None else (c.goal,)
-        scene = c.random_scene.sample(self.np_random, start, c.vine.robot_radius, keep_clear=clear)
+        scene = sample_scene(
+            c.random_scene, self.np_random, start, c.vine.robot_radius, keep_clear=clear
+        )
         return check_obstacles(scene.obstacles, c.vine.robot_radius)
 
     def _set_obstacles(self, obstacles: tuple[SceneObstacle, ...]) -> None:

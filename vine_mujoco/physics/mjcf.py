@@ -43,9 +43,9 @@ from vine_mujoco.config import (
     VineConfig,
     edge_lengths,
 )
-from vine_mujoco.config.growth import SELF_SKIP
 from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.physical import Wall, check_contact
+from vine_mujoco.core.zones import SELF_SKIP
 
 # Stiffness that holds an inactive (zero-length) joint at 0; it does no work on the shape.
 _LOCK_STIFFNESS_FACTOR = 1.0
@@ -222,7 +222,7 @@ def build_spec(
         self_contact: The contact spheres collide with each other too (collision bit
             :data:`SELF_BIT`), and with a sphere ``contact_base`` at the fixed base,
             except those of points fewer than
-            :data:`~vine_mujoco.config.growth.SELF_SKIP` segments apart (parent and child
+            :data:`~vine_mujoco.core.zones.SELF_SKIP` segments apart (parent and child
             are MuJoCo's own filter; ``exclude`` pairs the rest). ``contact="ends"`` only.
 
     Returns:

@@ -49,7 +49,7 @@ benchmarks that log substeps and wherever the direct calls are not to be trusted
 (untested MuJoCo, error guard not built, ``VINE_MUJOCO_DIRECT=0``; a warning says so,
 once per process). A MuJoCo error raises ``mujoco.FatalError`` on both paths.
 
-The growth rule (:func:`vine_mujoco.config.growth.grow_step`, shared with the analytic
+The growth rule (:func:`vine_mujoco.core.growth.grow_step`, shared with the analytic
 model) asks a model for two things per round: its plan (:meth:`VineSim.plan_round`) and
 a settle after growing and steering (:meth:`VineSim.advance`). Here each is one compiled
 call on views of the stage's model and data kept on the :class:`~.stage.Stage` (the
@@ -80,27 +80,20 @@ from vine_mujoco.config import (
     check_nonnegative,
     segments_for_length,
 )
-from vine_mujoco.config.compiled import EntryPoints
-from vine_mujoco.config.growth import (
+from vine_mujoco.config.physical import check_contact, check_obstacles, check_self_contact
+from vine_mujoco.core.compiled import EntryPoints
+from vine_mujoco.core.contacts import contact_record
+from vine_mujoco.core.geometry import deepest_kernel, nearest_gap
+from vine_mujoco.core.growth import (
     CONTACT_TOL,
     LENGTH_EPS,
-    SELF_SKIP,
     GrowthStep,
     SafeZones,
     SettleInfo,
-    _deepest,
-    _plan_round,
-    check_start_clear,
     grow_step,
-    nearest_gap,
+    plan_round_kernel,
 )
-from vine_mujoco.config.physical import (
-    check_contact,
-    check_obstacles,
-    check_self_contact,
-    contact_record,
-    safe_zones,
-)
+from vine_mujoco.core.zones import SELF_SKIP, check_start_clear, safe_zones
 from vine_mujoco.physics.libmujoco import warn_python_loop
 from vine_mujoco.physics.mjcf import export_model
 from vine_mujoco.physics.stage import Chain, Stage, chain_constants, compile_stage
@@ -213,7 +206,9 @@ def _plan(
         return False, left, False
     push = _push_heading(joints, n, edge, weight)
     path = _growth_path(joints, ends, tip, n, kappa, length, max_length, seg, left)
-    u, blocked = _plan_round(x, y, push, path, axes, reach, left, friction, growth_increment, last)
+    u, blocked = plan_round_kernel(
+        x, y, push, path, axes, reach, left, friction, growth_increment, last
+    )
     return True, u, blocked
 
 
@@ -365,7 +360,7 @@ def _advance(
                 points[i, 1] = ends[i + 1, 1]
             points[new_n - 1, 0] = tip[0]
             points[new_n - 1, 1] = tip[1]
-            depth = _deepest(points, axes, reach)
+            depth = deepest_kernel(points, axes, reach)
     return k, converged, failed, depth
 
 
@@ -395,7 +390,7 @@ class VineSim(SafeZones):
             joint, which makes settling chatter (about 10x more substeps), so the
             paper's form is the default.
         self_contact: The vine's own laid body is an obstacle for the rest of it:
-            segment ends :data:`~vine_mujoco.config.growth.SELF_SKIP` or more segments
+            segment ends :data:`~vine_mujoco.core.zones.SELF_SKIP` or more segments
             apart keep ``2 r_r`` between them (MuJoCo contacts between the spheres, the
             settle's conservative advancement, and the tip-growth rule's circles).
             Off by default, as in the paper's model. Needs ``contact="ends"``.
@@ -630,7 +625,7 @@ class VineSim(SafeZones):
     def advance(
         self, u: float, dkappa: float, steer: bool, measure: bool
     ) -> tuple[SettleInfo, float]:
-        """:meth:`SafeZones.advance <vine_mujoco.config.growth.SafeZones.advance>`.
+        """:meth:`SafeZones.advance <vine_mujoco.core.growth.SafeZones.advance>`.
 
         The same in one compiled call (:func:`_advance`) on the compiled settle (growth
         into a larger pool stage moves the vine there first, as :meth:`grow` does), but
@@ -820,7 +815,7 @@ class VineSim(SafeZones):
     def step(self, ds: float = 0.0, dkappa: float = 0.0) -> GrowthStep:
         """One control step: grow by up to ``ds``, steer by ``dkappa``, settle.
 
-        Growth follows the tip-growth rule of :mod:`vine_mujoco.config.growth`: free
+        Growth follows the tip-growth rule of :mod:`vine_mujoco.core.growth`: free
         growth up to the first touch of an obstacle, then sliding in increments with a
         settle after each, or a stall (``blocked``) when the tip cannot advance without
         entering an obstacle. With nothing touched it is one grow, steer and settle.
@@ -867,7 +862,7 @@ class VineSim(SafeZones):
         growth_increment: float,
         last: bool,
     ) -> tuple[bool, float, bool]:
-        """:meth:`SafeZones.plan_round <vine_mujoco.config.growth.SafeZones.plan_round>`.
+        """:meth:`SafeZones.plan_round <vine_mujoco.core.growth.SafeZones.plan_round>`.
 
         The same numbers in one compiled call on the stage's views (tip, push heading,
         growth path, the round's plan): a test checks it against the generic one.
@@ -908,7 +903,7 @@ class VineSim(SafeZones):
         return _plan(*args)
 
     def tip_gap(self, axes: NDArray[np.float64], reach: NDArray[np.float64]) -> float:
-        """:meth:`SafeZones.tip_gap <vine_mujoco.config.growth.SafeZones.tip_gap>`.
+        """:meth:`SafeZones.tip_gap <vine_mujoco.core.growth.SafeZones.tip_gap>`.
 
         One compiled call on the chain's :class:`Round` for the sim's own zones.
         """

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import SceneObstacle, SimConfig, VineConfig
-from vine_mujoco.config.physical import safe_zones
+from vine_mujoco.core.zones import safe_zones
 from vine_mujoco.physics.libmujoco import DirectStatus
 from vine_mujoco.physics.libmujoco import status as direct_status
 from vine_mujoco.physics.mjcf import (
@@ -96,7 +96,7 @@ class Stage:
     """``conaffinity`` of an active collider."""
     oaxes: NDArray[np.float64]
     """Obstacles' centre lines (K, 4), for :mod:`vine_mujoco.physics.sweep` (m; see
-    :func:`vine_mujoco.config.physical.safe_zones`)."""
+    :func:`vine_mujoco.core.zones.safe_zones`)."""
     oreach: NDArray[np.float64]
     """Safe radii ``r_o + r_r`` (m)."""
     work: tuple[NDArray, NDArray, NDArray, NDArray]

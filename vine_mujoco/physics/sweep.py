@@ -25,7 +25,7 @@ from numba import literal_unroll, njit, types
 from numba.extending import intrinsic
 from numpy.typing import NDArray
 
-from vine_mujoco.config.growth import block_box, box_beyond, point_segment, segment_segment
+from vine_mujoco.core.geometry import block_box, box_beyond, point_segment, segment_segment
 
 NOT_NEAR = 0
 """No point that starts clear of every obstacle can have reached one: nothing to do."""

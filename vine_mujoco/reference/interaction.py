@@ -54,14 +54,10 @@ from vine_mujoco.config import (
     check_positive,
     edge_lengths,
 )
-from vine_mujoco.config.growth import SELF_SKIP, axis_points
-from vine_mujoco.config.physical import (
-    CONTACT_FORMS,
-    check_contact,
-    check_self_contact,
-    contact_record,
-    safe_zones,
-)
+from vine_mujoco.config.physical import CONTACT_FORMS, check_contact, check_self_contact
+from vine_mujoco.core.contacts import contact_record
+from vine_mujoco.core.geometry import axis_points
+from vine_mujoco.core.zones import SELF_SKIP, safe_zones
 from vine_mujoco.reference.kinematics import planar_tip
 
 _BLAS: list[ThreadpoolController] = []
@@ -108,7 +104,7 @@ class InteractionResult:
     """The objective of Eq. 3 at the solution (J)."""
     contacts: list[dict] = field(default_factory=list)
     """Active constraints within 1e-6 m of their bound, as
-    :func:`~vine_mujoco.config.physical.contact_record` (the keys of MuJoCo's contacts;
+    :func:`~vine_mujoco.core.contacts.contact_record` (the keys of MuJoCo's contacts;
     ``segment`` i is the element ending at end i + 1, ``point`` on the obstacle's
     surface, ``normal_force_N`` None)."""
     iterations: int = 0
@@ -267,7 +263,7 @@ class InteractionModel:
         contact: ``"ends"`` (the paper's Eq. 4) or ``"chords"`` (closest point of
             each chord, as MuJoCo capsules).
         self_contact: Also keep points of the chain (the base and the segment ends)
-            :data:`~vine_mujoco.config.growth.SELF_SKIP` or more apart ``2 r_r`` apart
+            :data:`~vine_mujoco.core.zones.SELF_SKIP` or more apart ``2 r_r`` apart
             (the vine's own body as an obstacle; ``contact="ends"`` only). Of their
             N^2 / 2 pairs SLSQP sees those within :data:`SELF_MARGIN` of touching at the
             warm start or on the free arc, and any pair its answer violates is added

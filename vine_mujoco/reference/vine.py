@@ -4,7 +4,7 @@ The paper's models give a shape for a length and a target curvature: the closed-
 arc (Eq. 1-2) when it is clear of every obstacle, else the interaction optimiser (Eq.
 3-4, :class:`~vine_mujoco.reference.interaction.InteractionModel`, the paper's
 ``"ends"`` form). ``AnalyticVine`` follows them along a control sequence with the same
-tip-growth rule as the MuJoCo vine (:func:`vine_mujoco.config.growth.grow_step`) and
+tip-growth rule as the MuJoCo vine (:func:`vine_mujoco.core.growth.grow_step`) and
 with continuation, so that it never lands on the far side of an obstacle:
 
 * **Growth at the tip.** The optimiser's sub-segments are laid as the MuJoCo chain's
@@ -17,7 +17,7 @@ with continuation, so that it never lands on the far side of an obstacle:
 * **Warm starts.** Each solve starts from the previous equilibrium.
 * **Swept check and sub-steps.** A solve is accepted only if no segment end's straight
   path from the previous equilibrium passes through an obstacle
-  (:func:`~vine_mujoco.config.growth.swept_depth`); otherwise the change of target
+  (:func:`~vine_mujoco.core.zones.swept_depth`); otherwise the change of target
   curvature is split in two and each half solved in turn (up to
   :data:`MAX_HALVINGS` times), as MuJoCo's settle cuts back a substep that would
   tunnel.
@@ -40,16 +40,9 @@ from vine_mujoco.config import (
     edge_lengths,
     segments_for_length,
 )
-from vine_mujoco.config.growth import (
-    GrowthStep,
-    SafeZones,
-    SettleInfo,
-    check_start_clear,
-    grow_step,
-    self_swept_depth,
-    swept_depth,
-)
-from vine_mujoco.config.physical import check_obstacles, check_self_contact, safe_zones
+from vine_mujoco.config.physical import check_obstacles, check_self_contact
+from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
+from vine_mujoco.core.zones import check_start_clear, safe_zones, self_swept_depth, swept_depth
 from vine_mujoco.reference.interaction import InteractionModel, backbone_at, segment_ends
 from vine_mujoco.reference.kinematics import planar_tip
 
@@ -64,7 +57,7 @@ JUMP_TOL = 0.03
 the same change of target curvature (``|dkappa| s^2 / 2``) plus the length grown; more
 is a jump to another local minimum: the change is halved, or the solve reported
 unconverged (a growth increment is then retried shorter, see
-:func:`vine_mujoco.config.growth.grow_step`), unless it is a snap (without growth, a move
+:func:`vine_mujoco.core.growth.grow_step`), unless it is a snap (without growth, a move
 that survives :data:`MAX_HALVINGS` halvings of a change of target curvature: a fold of
 the equilibrium path)."""
 
@@ -88,7 +81,7 @@ class AnalyticVine(SafeZones):
         length: Initial length (m).
         kappa: Initial target curvature (1/m).
         self_contact: The vine's own body is an obstacle for the rest of it (segment
-            ends :data:`~vine_mujoco.config.growth.SELF_SKIP` or more apart keep
+            ends :data:`~vine_mujoco.core.zones.SELF_SKIP` or more apart keep
             ``2 r_r``; :class:`InteractionModel`'s ``self_contact``). Off by default, as
             in the paper's model.
     """
@@ -223,7 +216,7 @@ class AnalyticVine(SafeZones):
     def step(self, ds: float = 0.0, dkappa: float = 0.0) -> GrowthStep:
         """One control step: grow by up to ``ds``, steer by ``dkappa``, solve.
 
-        The tip-growth rule of :mod:`vine_mujoco.config.growth`.
+        The tip-growth rule of :mod:`vine_mujoco.core.growth`.
 
         Raises:
             ValueError: If ``ds`` is negative or not finite, the vine would exceed

@@ -41,8 +41,8 @@ import mujoco
 import numpy as np
 
 from vine_mujoco.config import PAPER_OBSTACLE
-from vine_mujoco.config.growth import axis_distance, axis_points
-from vine_mujoco.config.physical import safe_zones
+from vine_mujoco.core.geometry import axis_distance, axis_points
+from vine_mujoco.core.zones import safe_zones
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.physics.libmujoco import COMPILED, direct

@@ -21,7 +21,7 @@ backends; after every control step the checks of the physics' invariants are rec
   configuration to another at a fold, the same move in one sub-step as in the whole
   step, through no obstacle;
 * ``pass_throughs``: steps in which a segment end's straight path from the previous
-  step passed through an obstacle (:func:`vine_mujoco.config.growth.swept_depth` over
+  step passed through an obstacle (:func:`vine_mujoco.core.zones.swept_depth` over
   1 mm; ends compared at the same arc positions of the shorter vine);
 * ``blocked_steps``: steps whose growth was cut short (``info["blocked"]``);
 
@@ -42,17 +42,13 @@ from typing import Any
 import numpy as np
 
 from vine_mujoco.config.checks import check_int_at_least, check_int_in
-from vine_mujoco.config.growth import (
-    CONTACT_TOL,
-    SELF_SKIP,
-    axis_distance,
-    deepest,
-    self_depth,
-    swept_depth,
-)
-from vine_mujoco.config.physical import BACKENDS, SimConfig, check_backend, safe_zones
+from vine_mujoco.config.physical import BACKENDS, SimConfig, check_backend
 from vine_mujoco.config.scene import RandomScene
 from vine_mujoco.config.task import NavConfig
+from vine_mujoco.core.geometry import axis_distance, deepest
+from vine_mujoco.core.growth import CONTACT_TOL
+from vine_mujoco.core.scenes import sample_scene
+from vine_mujoco.core.zones import SELF_SKIP, safe_zones, self_depth, swept_depth
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
@@ -91,13 +87,13 @@ STRESS_SCENE = RandomScene(
 def random_obstacles(rng: np.random.Generator, k: int, s0: float, robot_radius: float) -> list:
     """``k`` circles clear of the base and of the straight start vine of length ``s0``."""
     start = np.array([[0.0, 0.0], [s0, 0.0]])
-    return list(STRESS_SCENE.sample(rng, start, robot_radius, circles=k, walls=0).obstacles)
+    return list(sample_scene(STRESS_SCENE, rng, start, robot_radius, circles=k, walls=0).obstacles)
 
 
 def random_walls(rng: np.random.Generator, k: int, s0: float, robot_radius: float) -> list:
     """``k`` walls clear of the base and of the straight start vine of length ``s0``."""
     start = np.array([[0.0, 0.0], [s0, 0.0]])
-    return list(STRESS_SCENE.sample(rng, start, robot_radius, circles=0, walls=k).obstacles)
+    return list(sample_scene(STRESS_SCENE, rng, start, robot_radius, circles=0, walls=k).obstacles)
 
 
 def allowed_tip_move(ds: float, dkappa: float, length: float, touched: bool, mu: float) -> float:
@@ -107,7 +103,7 @@ def allowed_tip_move(ds: float, dkappa: float, length: float, touched: bool, mu:
     the body ``|dkappa| s^2 / 2``, plus 1 cm. A tip sliding on an obstacle it meets at
     theta from the normal moves about ``ds / sin(theta)`` along the surface, and the
     growth rule stalls it at ``sin(theta) <= sin(atan(mu))``
-    (:func:`vine_mujoco.config.growth.stalled`): on a step whose tip touched an obstacle
+    (:func:`vine_mujoco.core.sliding.stalled`): on a step whose tip touched an obstacle
     (before or after it, or blocked) the growth term is ``ds / sin(atan(mu))``
     (``mu`` = ``VineConfig.tip_friction``).
     """

@@ -31,9 +31,9 @@ demo: $(STAMP)
 	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco train --preset fixed-goal \
 		--timesteps 20000 --out runs/demo-fixed-goal --overwrite
 	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco evaluate \
-		--model models/agents/obstacle.zip --scenario obstacle --episodes 20 --json runs/demo-obstacle.json
+		--model obstacle --scenario obstacle --episodes 20 --json runs/demo-obstacle.json
 	OMP_NUM_THREADS=1 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/vine-mujoco render \
-		--policy models/agents/obstacle.zip --obstacle 1 2 0.5 --episodes 3 --seed 0 --out runs/demo-obstacle.mp4
+		--policy obstacle --obstacle 1 2 0.5 --episodes 3 --seed 0 --out runs/demo-obstacle.mp4
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache .ruff_cache

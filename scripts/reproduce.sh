@@ -17,15 +17,15 @@ if [ "${1:-}" != "--eval-only" ]; then
 $V train --preset fixed-goal --out runs/fixed-goal --no-progress $OVERWRITE
 $V train --preset varying-goal --out runs/varying-goal --no-progress $OVERWRITE
 # the obstacle preset starts from the varying-goal agent (init_model)
-mkdir -p models/agents && cp runs/varying-goal/best_model.zip models/agents/varying-goal.zip
+mkdir -p vine_mujoco/agents && cp runs/varying-goal/best_model.zip vine_mujoco/agents/varying-goal.zip
 $V train --preset obstacle --out runs/obstacle --no-progress $OVERWRITE
 # the generalist of random cluttered scenes: three stages, each starting from the last
-# one's best model (init_model: models/agents/stages/), the first from the varying-goal agent
-mkdir -p models/agents/stages
+# one's best model (init_model: vine_mujoco/agents/stages/), the first from the varying-goal agent
+mkdir -p vine_mujoco/agents/stages
 $V train --preset clutter-1 --out runs/clutter-1 --no-progress $OVERWRITE
-cp runs/clutter-1/best_model.zip models/agents/stages/clutter-1.zip
+cp runs/clutter-1/best_model.zip vine_mujoco/agents/stages/clutter-1.zip
 $V train --preset clutter-2 --out runs/clutter-2 --no-progress $OVERWRITE
-cp runs/clutter-2/best_model.zip models/agents/stages/clutter-2.zip
+cp runs/clutter-2/best_model.zip vine_mujoco/agents/stages/clutter-2.zip
 $V train --preset clutter --out runs/clutter --no-progress $OVERWRITE
 $V train --preset paper-fixed-goal --out runs/paper-fixed-goal --no-progress $OVERWRITE
 $V train --preset paper-varying-goal --out runs/paper-varying-goal --no-progress $OVERWRITE
@@ -34,26 +34,26 @@ $V train --preset paper-obstacle --learning-rate 0.01 --out runs/paper-obstacle-
 # the continuous agents: TD3's varying goal in two stages and its precise agent; DDPG's
 # obstacle agent from DDPG's varying-goal agent
 $V train --preset continuous-varying-goal-1 --out runs/continuous-varying-goal-1 --no-progress $OVERWRITE
-cp runs/continuous-varying-goal-1/best_model.zip models/agents/stages/continuous-varying-goal-1.zip
+cp runs/continuous-varying-goal-1/best_model.zip vine_mujoco/agents/stages/continuous-varying-goal-1.zip
 $V train --preset continuous-varying-goal --out runs/continuous-varying-goal --no-progress $OVERWRITE
 $V train --preset ddpg-varying-goal --out runs/ddpg-varying-goal --no-progress $OVERWRITE
-cp runs/ddpg-varying-goal/best_model.zip models/agents/stages/ddpg-varying-goal.zip
+cp runs/ddpg-varying-goal/best_model.zip vine_mujoco/agents/stages/ddpg-varying-goal.zip
 $V train --preset continuous-obstacle --out runs/continuous-obstacle --no-progress $OVERWRITE
 $V train --preset continuous-precise --out runs/continuous-precise --no-progress $OVERWRITE
-mkdir -p models/agents
+mkdir -p vine_mujoco/agents
 for s in fixed-goal varying-goal obstacle clutter continuous-varying-goal continuous-obstacle \
     continuous-precise; do
-  cp runs/$s/best_model.zip models/agents/$s.zip
+  cp runs/$s/best_model.zip vine_mujoco/agents/$s.zip
 done
 fi
 
 # Evaluations: 100 goals from seed 0 (fixed goal: one deterministic episode), 200 steps.
-$V evaluate --model models/agents/fixed-goal.zip --scenario fixed-goal --episodes 1 --json runs/eval/fixed-goal.json --no-progress
-$V evaluate --model models/agents/varying-goal.zip --scenario varying-goal --json runs/eval/varying-goal.json --no-progress
-$V evaluate --model models/agents/obstacle.zip --scenario obstacle --json runs/eval/obstacle.json --no-progress
-$V evaluate --model models/agents/continuous-varying-goal.zip --scenario varying-goal --json runs/eval/continuous-varying-goal.json --no-progress
-$V evaluate --model models/agents/continuous-obstacle.zip --scenario obstacle --json runs/eval/continuous-obstacle.json --no-progress
-$V evaluate --model models/agents/continuous-precise.zip --scenario varying-goal --success-radius 0.02 --json runs/eval/continuous-precise.json --no-progress
+$V evaluate --model vine_mujoco/agents/fixed-goal.zip --scenario fixed-goal --episodes 1 --json runs/eval/fixed-goal.json --no-progress
+$V evaluate --model vine_mujoco/agents/varying-goal.zip --scenario varying-goal --json runs/eval/varying-goal.json --no-progress
+$V evaluate --model vine_mujoco/agents/obstacle.zip --scenario obstacle --json runs/eval/obstacle.json --no-progress
+$V evaluate --model vine_mujoco/agents/continuous-varying-goal.zip --scenario varying-goal --json runs/eval/continuous-varying-goal.json --no-progress
+$V evaluate --model vine_mujoco/agents/continuous-obstacle.zip --scenario obstacle --json runs/eval/continuous-obstacle.json --no-progress
+$V evaluate --model vine_mujoco/agents/continuous-precise.zip --scenario varying-goal --success-radius 0.02 --json runs/eval/continuous-precise.json --no-progress
 for s in fixed-goal varying-goal obstacle; do
   n=100; [ $s = fixed-goal ] && n=1
   $V evaluate --policy greedy --scenario $s --episodes $n --json runs/eval/greedy-$s.json --no-progress
@@ -64,19 +64,19 @@ for lr in 0.001 0.01; do
   $V evaluate --model runs/paper-obstacle-lr$lr/best_model.zip --scenario obstacle --json runs/eval/paper-obstacle-lr$lr.json --no-progress
 done
 python3 scripts/goal_grid.py --out runs/goal_grid.csv
-$V evaluate --model models/agents/varying-goal.zip --goals runs/goal_grid.csv --json runs/eval/grid.json --no-progress
+$V evaluate --model vine_mujoco/agents/varying-goal.zip --goals runs/goal_grid.csv --json runs/eval/grid.json --no-progress
 
 # Figures.
 $V report --runs runs/paper-obstacle-lr0.01 runs/paper-obstacle-lr0.001 runs/obstacle \
   --fixed-goal runs/eval/fixed-goal.json --heatmap runs/eval/grid.json \
-  --histogram runs/eval/obstacle.json --snapshots models/agents/obstacle.zip --out-dir media
-$V render --policy models/agents/obstacle.zip --obstacle 1 2 0.5 --episodes 3 --seed 3 \
+  --histogram runs/eval/obstacle.json --snapshots vine_mujoco/agents/obstacle.zip --out-dir media
+$V render --policy vine_mujoco/agents/obstacle.zip --obstacle 1 2 0.5 --episodes 3 --seed 3 \
   --width 400 --height 300 --max-steps 80 --out media/agent_obstacle.gif --no-progress
 python3 scripts/results_table.py runs/eval
 # The generalist on 20 random scenes it never saw (validation scenes: --seed 5000), the
 # greedy rule and the varying-goal agent beside it, and its GIF in three of them.
-.venv/bin/python scripts/clutter_eval.py --policy models/agents/clutter.zip --policy greedy \
-  --policy models/agents/varying-goal.zip --scenes 20 --goals 20 --seed 9000 \
+.venv/bin/python scripts/clutter_eval.py --policy vine_mujoco/agents/clutter.zip --policy greedy \
+  --policy vine_mujoco/agents/varying-goal.zip --scenes 20 --goals 20 --seed 9000 \
   --json runs/eval/clutter-test.json
-.venv/bin/python scripts/clutter_gif.py --policy models/agents/clutter.zip --scenes 3 \
+.venv/bin/python scripts/clutter_gif.py --policy vine_mujoco/agents/clutter.zip --scenes 3 \
   --seed 9000 --out media/agent_clutter.gif

@@ -7,6 +7,7 @@ import yaml
 from helpers import cli, run_cli
 from stable_baselines3 import DQN
 
+import vine_mujoco
 from vine_mujoco.config.task import GoalCurriculum
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.report import make_report
@@ -671,8 +672,10 @@ def test_hard_goals_are_the_goals_the_planner_needs_many_steps_for(tmp_path):
 
 
 def test_shipped_presets_find_their_starting_models_from_any_folder(tmp_path, monkeypatch):
-    from vine_mujoco.rl.train import REPOSITORY, init_model_path, resolve_preset
+    from vine_mujoco.rl.agents import shipped_agents
+    from vine_mujoco.rl.train import init_model_path, resolve_preset
 
+    shipped = Path(vine_mujoco.__file__).parent / "agents"
     monkeypatch.chdir(tmp_path)
     for name in (
         "clutter",
@@ -685,7 +688,11 @@ def test_shipped_presets_find_their_starting_models_from_any_folder(tmp_path, mo
         "ddpg-obstacle",
     ):
         given = resolve_preset(name).algorithm.init_model
-        assert Path(init_model_path(given)) == REPOSITORY / given and (REPOSITORY / given).is_file()
+        assert given in shipped_agents()
+        assert Path(init_model_path(given)) == shipped / f"{given}.zip"
+        assert (shipped / f"{given}.zip").is_file()
+    # the 0.13 repository path still names the shipped agent
+    assert Path(init_model_path("models/agents/obstacle.zip")) == shipped / "obstacle.zip"
     (tmp_path / "models" / "agents").mkdir(parents=True)
     (tmp_path / "models" / "agents" / "obstacle.zip").write_bytes(b"mine")
     assert (
@@ -698,14 +705,14 @@ def test_sac_obstacle_starts_from_its_stage_agent_with_its_entropy_coefficient(t
     import torch
     from stable_baselines3 import SAC
 
-    from vine_mujoco.rl.train import REPOSITORY
+    from vine_mujoco.rl.agents import agent_path
 
     preset = yaml.safe_load((PRESET_DIR / "sac-obstacle.yaml").read_text())
     preset["eval"]["episodes"] = 2  # the run's closing evaluation: kept short
     with pytest.warns(UserWarning, match="no gradient step was taken"):
         summary = train(preset, out=tmp_path / "run", timesteps=50, progress=False)
     assert summary["gradient_steps"] == 0
-    stage = SAC.load(REPOSITORY / "models/agents/stages/sac-varying-goal.zip", device="cpu")
+    stage = SAC.load(agent_path("stages/sac-varying-goal"), device="cpu")
     run = SAC.load(tmp_path / "run" / "final_model.zip", device="cpu")
     for a, b in zip(
         stage.policy.state_dict().values(), run.policy.state_dict().values(), strict=True

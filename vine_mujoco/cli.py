@@ -186,7 +186,8 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument(
         "--policy",
         default="greedy",
-        help=f"{', '.join(POLICIES)} (optimal search, one-step look-ahead, uniform) or PATH.zip",
+        help=f"{', '.join(POLICIES)} (optimal search, one-step look-ahead, uniform), a shipped "
+        "agent's name (obstacle, clutter, ...) or PATH.zip",
     )
     ren.add_argument("--goal", type=_finite, nargs=2, metavar=("X", "Y"), default=None)
     _obstacle_arg(ren, scenario=False)
@@ -332,7 +333,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     src = ev.add_mutually_exclusive_group(required=True)
     src.add_argument(
-        "--model", type=_path, default=None, help="a saved agent .zip (DQN, SAC, TD3, DDPG, TQC)"
+        "--model",
+        type=_path,
+        default=None,
+        help="a saved agent .zip (DQN, SAC, TD3, DDPG, TQC) or a shipped agent's name "
+        "(obstacle, varying-goal, clutter, continuous-obstacle, ...)",
     )
     src.add_argument("--policy", choices=POLICIES, default=None)
     ev.add_argument("--scenario", choices=tuple(SCENARIOS), default=None)

@@ -143,3 +143,19 @@ def write_text(path: str | Path, text: str, name: str = "output") -> Path:
 def write_json(path: str | Path, doc: Any, name: str = "output") -> Path:
     """Write ``doc`` as indented JSON to ``path`` atomically."""
     return write_text(path, json.dumps(doc, indent=2) + "\n", name)
+
+
+CACHE_ENV = "VINE_MUJOCO_CACHE"
+"""The environment variable that names the cache folder (:func:`user_cache_dir`)."""
+
+
+def user_cache_dir() -> Path:
+    """The folder where vine_mujoco keeps what it can recompute (planner searches).
+
+    ``$VINE_MUJOCO_CACHE`` if set, else ``$XDG_CACHE_HOME/vine_mujoco``, else
+    ``~/.cache/vine_mujoco``. Not created here: the writer creates it.
+    """
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV]).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base).expanduser() / "vine_mujoco"

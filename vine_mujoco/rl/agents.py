@@ -18,6 +18,7 @@ import sys
 import types
 from collections.abc import Iterator
 from contextlib import contextmanager
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -119,11 +120,50 @@ def _describe(space: spaces.Space) -> str:
     return f"shape {space.shape}"
 
 
-def _existing(path: str | Path) -> Path:
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"model file {str(path)!r} does not exist")
-    return path
+SHIPPED_PREFIX = "models/agents/"
+"""The folder of the shipped agents in a clone of 0.13 and before: a path under it names a
+shipped agent wherever the command runs."""
+
+
+def _shipped_dir() -> Path:
+    return Path(str(resources.files("vine_mujoco") / "agents"))
+
+
+def shipped_agents() -> list[str]:
+    """The names of the agents that ship with the package (``obstacle``, ``stages/clutter-1``)."""
+    root = _shipped_dir()
+    return sorted(p.relative_to(root).with_suffix("").as_posix() for p in root.rglob("*.zip"))
+
+
+def shipped_agent_name(text: str | Path) -> str | None:
+    """The shipped agent that ``text`` names, or None.
+
+    A shipped agent is named by its name (``obstacle``, ``stages/clutter-1``), with or
+    without ``.zip``, or by its 0.13 repository path (``models/agents/obstacle.zip``).
+    """
+    name = str(text).removeprefix(SHIPPED_PREFIX).removesuffix(".zip")
+    return name if (_shipped_dir() / f"{name}.zip").is_file() else None
+
+
+def agent_path(path: str | Path) -> Path:
+    """The model zip that ``path`` names: a file, else a shipped agent's file.
+
+    An existing file is used as it is; otherwise ``path`` may name a shipped agent
+    (:func:`shipped_agent_name`), read from the installed package.
+
+    Raises:
+        ValueError: If it is neither, listing the shipped agents.
+    """
+    p = Path(path)
+    if p.is_file():
+        return p
+    name = shipped_agent_name(path)
+    if name is not None:
+        return _shipped_dir() / f"{name}.zip"
+    raise ValueError(
+        f"model file {str(path)!r} does not exist and names no shipped agent "
+        f"(shipped: {', '.join(shipped_agents())})"
+    )
 
 
 def _read(path: Path) -> tuple[dict[str, Any], str]:
@@ -158,7 +198,7 @@ def check_agent_file(
     Raises:
         ValueError: As :func:`load_agent`.
     """
-    path = _existing(path)
+    path = agent_path(path)
     data, name = _read(path)
     _check_spaces(
         path, data["action_space"], data["observation_space"], action_space, observation_space
@@ -178,7 +218,7 @@ def agent_env_options(path: str | Path) -> dict[str, Any]:
     Raises:
         ValueError: As :func:`load_agent`.
     """
-    data, _ = _read(_existing(path))
+    data, _ = _read(agent_path(path))
     obs = data["observation_space"]
     out: dict[str, Any] = {
         "action_space": "continuous"
@@ -212,7 +252,7 @@ def load_agent(
         ValueError: If the file does not exist, is not a loadable model of a supported
             algorithm, or was trained for other spaces.
     """
-    path = _existing(path)
+    path = agent_path(path)
     data, name = _read(path)
     _check_spaces(
         path, data["action_space"], data["observation_space"], action_space, observation_space

@@ -82,7 +82,7 @@ def resolve_policy(
     obstacles: tuple = (),
     max_steps: int = 200,
     backend: str = "mujoco",
-    cache_dir: str | Path = "runs/cache",
+    cache_dir: str | Path | None = None,
     progress: bool = True,
 ) -> Policy:
     """``random``, ``greedy``, ``planner`` (searched for these obstacles) or an SB3 ``.zip``.
@@ -146,7 +146,7 @@ def evaluate(
     seed: int = 0,
     backend: str = "mujoco",
     success_radius: float | None = None,
-    cache_dir: str | Path = "runs/cache",
+    cache_dir: str | Path | None = None,
     progress: bool = True,
     keep_trajectories: bool = True,
     self_contact: bool = False,

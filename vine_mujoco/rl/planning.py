@@ -16,8 +16,9 @@ reaches. A step whose growth is blocked (the tip stalled against an obstacle) wo
 the lattice and is not expanded: the search keeps to paths whose growth is never cut
 short. Every plan it returns replays to the same tip, because it is that path.
 
-Searches are cached on disk (``runs/cache``) by a hash of the task's dynamics, the
-package's and MuJoCo's versions; a cache file that cannot be read (truncated, corrupt)
+Searches are cached on disk, in the user's cache folder
+(:func:`~vine_mujoco.config.outputs.user_cache_dir`), by a hash of the task's dynamics,
+the package's and MuJoCo's versions; a cache file that cannot be read (truncated, corrupt)
 is searched again and replaced, and every cache file is written atomically.
 """
 
@@ -35,7 +36,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config.outputs import atomic_path
+from vine_mujoco.config.outputs import atomic_path, user_cache_dir
 from vine_mujoco.config.task import GoalCurriculum, NavConfig
 from vine_mujoco.envs.goals import sample_goals
 from vine_mujoco.envs.nav import VineNavEnv
@@ -270,11 +271,15 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
 def cached_search(
     config: NavConfig,
     max_steps: int = 200,
-    cache_dir: str | Path = "runs/cache",
+    cache_dir: str | Path | None = None,
     progress: bool = False,
 ) -> PlanTable:
-    """:func:`search`, read from ``cache_dir`` when this configuration was searched before."""
-    path = Path(cache_dir) / f"planner-{config_key(config, max_steps)}.npz"
+    """:func:`search`, read from ``cache_dir`` when this configuration was searched before.
+
+    ``cache_dir`` defaults to ``planner/`` in :func:`~vine_mujoco.config.outputs.user_cache_dir`.
+    """
+    folder = Path(cache_dir) if cache_dir is not None else user_cache_dir() / "planner"
+    path = folder / f"planner-{config_key(config, max_steps)}.npz"
     if path.is_file():
         try:
             return replace(PlanTable.load(path), d_max=config.d_max)
@@ -316,7 +321,7 @@ def hard_goal_pool(
     max_steps: int = 200,
     n_candidates: int = 20_000,
     seed: int = 0,
-    cache_dir: str | Path = "runs/cache",
+    cache_dir: str | Path | None = None,
     progress: bool = True,
 ) -> NDArray[np.float64]:
     """Goals of the config's distribution that the optimal planner needs >= ``min_steps`` for.

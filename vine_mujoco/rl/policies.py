@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config.task import POLICIES
 from vine_mujoco.envs.episodes import Policy
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.rl.agents import agent_env_options, load_agent, model_actor
+from vine_mujoco.rl.agents import agent_env_options, load_agent, model_actor, shipped_agent_name
 
 __all__ = [
     "POLICIES",
@@ -73,8 +73,9 @@ def policy_env_options(name: str) -> dict[str, Any]:
     Raises:
         ValueError: ``policy: ...`` for a model file that is missing or not a model.
     """
-    if not name.endswith(".zip"):
+    if name in POLICIES:
         return {"action_space": "discrete", "observation": "paper"}
+    _check_agent_name(name)
     try:
         return agent_env_options(name)
     except ValueError as exc:
@@ -82,13 +83,22 @@ def policy_env_options(name: str) -> dict[str, Any]:
 
 
 def make_policy(name: str, seed: int | None = None, env: VineNavEnv | None = None) -> Policy:
-    """``"random"``, ``"greedy"`` or a path to an SB3 ``.zip`` (checked against ``env``)."""
+    """``"random"``, ``"greedy"``, a shipped agent's name or a path to an SB3 ``.zip``.
+
+    An agent is checked against ``env`` when given.
+    """
     if name == "random":
         return random_policy(seed)
     if name == "greedy":
         return greedy_policy()
-    if name.endswith(".zip"):
-        return sb3_policy(name, env)
-    raise ValueError(
-        f"policy must be one of {list(POLICIES)} or a path to an SB3 .zip, got {name!r}"
-    )
+    _check_agent_name(name)
+    return sb3_policy(name, env)
+
+
+def _check_agent_name(name: str) -> None:
+    """Refuse a policy name that is no built-in, no ``.zip`` and no shipped agent."""
+    if not name.endswith(".zip") and shipped_agent_name(name) is None:
+        raise ValueError(
+            f"policy must be one of {list(POLICIES)}, a shipped agent's name or a path to an "
+            f"SB3 .zip, got {name!r}"
+        )

@@ -54,6 +54,7 @@ from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.rl.agents import (
     ALGORITHM_CLASSES,
     agent_env_options,
+    agent_path,
     check_agent_file,
     load_agent,
 )
@@ -422,22 +423,19 @@ def _start(
     return venv, model
 
 
-REPOSITORY = Path(__file__).resolve().parents[2]
-"""The folder above the package: a clone's root, where ``models/agents`` lies."""
-
-
 def init_model_path(path: str) -> str:
-    """Where ``algorithm.init_model`` is read from: ``path``, relative to the current folder.
+    """Where ``algorithm.init_model`` is read from: a file, else a shipped agent.
 
-    A relative path that names nothing there but a file under :data:`REPOSITORY` is read
-    from there: the shipped presets name their starting models as
-    ``models/agents/...``, so they train from any folder of a clone.
+    ``path`` is read relative to the current folder; one that names no file there but a
+    shipped agent (``stages/clutter-1``, or its 0.13 path ``models/agents/...``) is read
+    from the installed package (:func:`~vine_mujoco.rl.agents.agent_path`), so the shipped
+    presets train from any folder, installed or cloned. Anything else is returned as it
+    is, for the checks that report it.
     """
-    p = Path(path)
-    if p.is_absolute() or p.exists():
+    try:
+        return str(agent_path(path))
+    except ValueError:
         return path
-    shipped = REPOSITORY / p
-    return str(shipped) if shipped.is_file() else path
 
 
 def _widened(path: str | Path, observation_space: gym.spaces.Space) -> bool:

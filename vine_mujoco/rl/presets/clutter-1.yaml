@@ -7,7 +7,7 @@ description: 'Stage 1 of 3 of the shipped clutter agent (then clutter-2, then cl
   0.05 over the first 10% of steps, 200-step episodes. Trained on reachable goals only, 15% of episodes
   near the base, every transition also stored mirrored in the x axis (the scenes are drawn
   symmetrically), the best of periodic evaluations on 100 episodes of their own scenes kept. Trained on
-  the MuJoCo backend. Its best model ships as models/agents/stages/clutter-1.zip (0.7''s clutter.zip).'
+  the MuJoCo backend. Its best model ships as stages/clutter-1.zip (0.7''s clutter.zip).'
 scenario: varying-goal
 scene: random
 random_scene: {circles: [1, 4], walls: [0, 2], passage: 0.2, every: 1}
@@ -29,6 +29,6 @@ algorithm:
     train_freq: 4
     target_update_interval: 2000
   mirror_transitions: true
-  init_model: models/agents/varying-goal.zip
+  init_model: varying-goal
 exploration: {initial: 0.3, fraction: 0.1, final: 0.05, learning_starts_episodes: 20}
 eval: {episodes: 100, max_steps: 200, reachable_goals: true, frequency: 25000}

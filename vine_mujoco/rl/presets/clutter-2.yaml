@@ -3,7 +3,7 @@ description: 'Stage 2 of 3 of the shipped clutter agent: clutter-1 continued (in
   decrease of the tip-goal distance, discounted by 0.99, weight 1 per metre; the goal reward x 0.01),
   learning rate 1e-4 decaying linearly to 1e-5, epsilon 0.2 -> 0.05 over the first 10% of 400,000 steps,
   seed 2, the best of periodic evaluations on 150 episodes kept; clutter-1 otherwise. Its best model ships
-  as models/agents/stages/clutter-2.zip.'
+  as stages/clutter-2.zip.'
 scenario: varying-goal
 scene: random
 random_scene: {circles: [1, 4], walls: [0, 2], passage: 0.2, every: 1}
@@ -25,6 +25,6 @@ algorithm:
     train_freq: 4
     target_update_interval: 2000
   mirror_transitions: true
-  init_model: models/agents/stages/clutter-1.zip
+  init_model: stages/clutter-1
 exploration: {initial: 0.2, fraction: 0.1, final: 0.05, learning_starts_episodes: 20}
 eval: {episodes: 150, max_steps: 200, reachable_goals: true, frequency: 25000}

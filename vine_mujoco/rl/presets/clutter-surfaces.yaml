@@ -22,6 +22,6 @@ algorithm:
     train_freq: 4
     target_update_interval: 2000
   mirror_transitions: true
-  init_model: models/agents/varying-goal.zip
+  init_model: varying-goal
 exploration: {initial: 0.3, fraction: 0.1, final: 0.05, learning_starts_episodes: 20}
 eval: {episodes: 100, max_steps: 200, reachable_goals: true, frequency: 25000}

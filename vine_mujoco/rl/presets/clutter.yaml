@@ -1,4 +1,4 @@
-description: 'Ours, the shipped generalist of random cluttered scenes (models/agents/clutter.zip), stage
+description: 'Ours, the shipped generalist of random cluttered scenes (clutter.zip), stage
   3 of 3: clutter-2 continued (init_model, its shipped best model) at a learning rate of 5e-5 decaying
   linearly to 1e-5 with epsilon 0.05, seed 3, 400,000 steps; clutter-2 otherwise (potential-based shaping,
   the scene observation: the paper''s 9-D state and 16 range readings from the tip, a new random scene of
@@ -25,6 +25,6 @@ algorithm:
     train_freq: 4
     target_update_interval: 2000
   mirror_transitions: true
-  init_model: models/agents/stages/clutter-2.zip
+  init_model: stages/clutter-2
 exploration: {initial: 0.05, fraction: 0.1, final: 0.05, learning_starts_episodes: 20}
 eval: {episodes: 150, max_steps: 200, reachable_goals: true, frequency: 25000}

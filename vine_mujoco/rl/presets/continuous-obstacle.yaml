@@ -1,6 +1,6 @@
-description: 'Ours, the shipped continuous obstacle agent (models/agents/continuous-obstacle.zip):
+description: 'Ours, the shipped continuous obstacle agent (continuous-obstacle.zip):
   ddpg-obstacle (DDPG on the continuous actions, varying goal with the obstacle (1, 2, 0.5),
-  fine-tuned from models/agents/stages/ddpg-varying-goal.zip at a learning rate of 1e-4,
+  fine-tuned from stages/ddpg-varying-goal.zip at a learning rate of 1e-4,
   Gaussian action noise 0.1, one gradient step every 4 environment steps, 300,000 steps;
   reachable goals only, 15% near the base, 30% replaying missed goals, mirrored transitions)
   with the best model chosen from evaluations on 300 reachable goals every 10,000 steps, the
@@ -21,7 +21,7 @@ algorithm:
   net_arch: [256, 256]
   mirror_transitions: true
   action_noise: 0.1
-  init_model: models/agents/stages/ddpg-varying-goal.zip
+  init_model: stages/ddpg-varying-goal
   kwargs:
     learning_rate: 0.0001
     buffer_size: 300000

@@ -1,4 +1,4 @@
-description: 'Ours, the shipped precise continuous agent (models/agents/continuous-precise.zip): the
+description: 'Ours, the shipped precise continuous agent (continuous-precise.zip): the
   continuous-varying-goal preset trained for precision, its success radius d_max 0.02 m in training (the
   success reward only within 2 cm of the goal): TD3, Gaussian action noise 0.1, one gradient step every 4
   environment steps, 300,000 steps (22 minutes on 2 cores), seed 0, the best of periodic evaluations on 200

@@ -3,7 +3,7 @@ description: 'Stage 1 of 2 of the shipped continuous varying-goal agent: TD3 on 
   limits), varying goal without obstacles; the td3-varying-goal comparison preset as it is (Gaussian action
   noise 0.1, one gradient step every 4 environment steps, 300,000 steps: 31 minutes on 2 cores), seed 0,
   the best of periodic evaluations on 200 reachable goals kept. Trained on the analytic backend. Its best
-  model ships as models/agents/stages/continuous-varying-goal-1.zip (until 0.10 the shipped agent).'
+  model ships as stages/continuous-varying-goal-1.zip (until 0.10 the shipped agent).'
 scenario: varying-goal
 seed: 0
 timesteps: 300000

@@ -1,4 +1,4 @@
-description: 'Ours, the shipped continuous agent (models/agents/continuous-varying-goal.zip), stage 2 of
+description: 'Ours, the shipped continuous agent (continuous-varying-goal.zip), stage 2 of
   2: continuous-varying-goal-1 continued (init_model, its shipped best model) at a learning rate of 5e-5
   for 150,000 steps (13 minutes on 2 cores; 44 with the first stage), 30% of episodes replaying missed
   goals besides 15% near the base, evaluated every 10,000 steps on 200 reachable goals and the best kept;
@@ -16,7 +16,7 @@ algorithm:
   net_arch: [256, 256]
   mirror_transitions: true
   action_noise: 0.1
-  init_model: models/agents/stages/continuous-varying-goal-1.zip
+  init_model: stages/continuous-varying-goal-1
   kwargs:
     learning_rate: 0.00005
     buffer_size: 300000

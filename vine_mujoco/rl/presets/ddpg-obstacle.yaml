@@ -1,7 +1,7 @@
 description: 'Ours, for the continuous-steering comparison (the obstacle runs of the second-best
   algorithm): DDPG on the continuous actions, varying goal with the obstacle (1, 2, 0.5), fine-tuned
   from the comparison''s DDPG varying-goal agent (init_model:
-  models/agents/stages/ddpg-varying-goal.zip, seed 0 of ddpg-varying-goal: seeds 0 and 1 tie at
+  stages/ddpg-varying-goal.zip, seed 0 of ddpg-varying-goal: seeds 0 and 1 tie at
   99.5% of their validation goals, the lowest seed taken) at a learning rate of 1e-4, Gaussian
   action noise 0.1, one gradient step every 4 environment steps, 300,000 steps; otherwise as
   td3-obstacle (the TD3 recipe): reachable goals only, 15% near the base, 30% replaying
@@ -20,7 +20,7 @@ algorithm:
   net_arch: [256, 256]
   mirror_transitions: true
   action_noise: 0.1
-  init_model: models/agents/stages/ddpg-varying-goal.zip
+  init_model: stages/ddpg-varying-goal
   kwargs:
     learning_rate: 0.0001
     buffer_size: 300000

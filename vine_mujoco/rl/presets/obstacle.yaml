@@ -1,5 +1,5 @@
 description: 'Ours, varying goal with the obstacle (1, 2, 0.5), fine-tuned from the shipped varying-goal
-  agent (init_model: models/agents/varying-goal.zip, whose loops near the base it keeps): gamma 0.99,
+  agent (init_model: varying-goal, whose loops near the base it keeps): gamma 0.99,
   rewards x 0.01, a 256x256 MLP on the scaled observation plus arc features computed from it (Eq. 1-2),
   learning rate 3e-4 decaying linearly to 1e-5, epsilon 0.3 -> 0.05 over the first 10% of steps, 200-step
   episodes. Trained on reachable goals only, 15% of episodes near the base, 30% replaying goals it missed
@@ -26,6 +26,6 @@ algorithm:
     target_update_interval: 2000
     train_freq: 4
   mirror_transitions: true
-  init_model: models/agents/varying-goal.zip
+  init_model: varying-goal
 exploration: {final: 0.05, fraction: 0.1, initial: 0.3, learning_starts_episodes: 20}
 eval: {episodes: 200, max_steps: 200, reachable_goals: true, frequency: 25000}

@@ -1,6 +1,6 @@
 description: 'Ours, for the continuous-steering comparison (the obstacle runs): SAC on the continuous
   actions, varying goal with the obstacle (1, 2, 0.5), fine-tuned from the comparison''s SAC varying-goal
-  agent (init_model: models/agents/stages/sac-varying-goal.zip, seed 0 of sac-varying-goal: its three
+  agent (init_model: stages/sac-varying-goal, seed 0 of sac-varying-goal: its three
   seeds tie at 99.5% of their validation goals, the lowest seed taken) at a learning rate of 1e-4, the
   entropy coefficient tuned from the 0.014 that agent ended at (ent_coef auto_0.014; SAC''s default would
   restart it at 1), one gradient step every 4 environment steps, 300,000 steps; otherwise as
@@ -19,7 +19,7 @@ algorithm:
   features: arc
   net_arch: [256, 256]
   mirror_transitions: true
-  init_model: models/agents/stages/sac-varying-goal.zip
+  init_model: stages/sac-varying-goal
   kwargs:
     learning_rate: 0.0001
     buffer_size: 300000

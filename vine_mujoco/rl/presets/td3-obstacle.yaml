@@ -1,6 +1,6 @@
 description: 'Ours, the continuous obstacle agent shipped in 0.10-0.12 (as continuous-obstacle): TD3 on
   the continuous actions, varying goal with the obstacle (1, 2, 0.5), fine-tuned from the shipped continuous
-  varying-goal agent''s first stage (init_model: models/agents/stages/continuous-varying-goal-1.zip)
+  varying-goal agent''s first stage (init_model: stages/continuous-varying-goal-1)
   at a learning rate of 1e-4,
   Gaussian action noise 0.1, one gradient step every 4 environment steps, 300,000 steps (22 minutes on 2
   cores; 53 with the agent it starts from), seed 0; as the obstacle DQN preset otherwise: reachable goals
@@ -19,7 +19,7 @@ algorithm:
   net_arch: [256, 256]
   mirror_transitions: true
   action_noise: 0.1
-  init_model: models/agents/stages/continuous-varying-goal-1.zip
+  init_model: stages/continuous-varying-goal-1
   kwargs:
     learning_rate: 0.0001
     buffer_size: 300000

@@ -46,7 +46,8 @@ def test_env_trajectories_match_the_recorded_ones(name):
         np.testing.assert_allclose(a["tip"], b["tip"], rtol=0, atol=atol, err_msg=f"step {k}")
         np.testing.assert_allclose(a["obs"], b["obs"], rtol=0, atol=1e-6, err_msg=f"step {k}")
         assert a["reward"] == pytest.approx(b["reward"], abs=1e-9), f"step {k}"
-    assert sum(r["contacts"] > 0 for r in golden["rows"]) > 0 or "free" in name
+    # the new run itself touches obstacles wherever the case has any
+    assert ("free" in name) == (not any(r["contacts"] > 0 for r in now["rows"]))
 
 
 def test_ramp_protocol_matches_the_recorded_equilibria_in_both_contact_forms():

@@ -4,13 +4,15 @@ One folder per layer, lowest first; a module imports only from its layer or belo
 (``tests/test_layers.py``):
 
 0. :mod:`~vine_mujoco.config`: frozen, validated configuration;
-1. :mod:`~vine_mujoco.reference` (the paper's analytic models) and
+1. :mod:`~vine_mujoco.core`: what both models share (geometry, safe zones, the growth
+   rule, the contact record);
+2. :mod:`~vine_mujoco.reference` (the paper's analytic models) and
    :mod:`~vine_mujoco.physics` (the MuJoCo model), which never import each other;
-2. :mod:`~vine_mujoco.envs`: the Gymnasium environments, where the two models meet;
-3. :mod:`~vine_mujoco.rl`: presets, training, evaluation, the planner, policies;
-4. :mod:`~vine_mujoco.validation`: shape, fidelity and bench;
-5. :mod:`~vine_mujoco.render` and :mod:`~vine_mujoco.report`;
-6. :mod:`~vine_mujoco.cli`.
+3. :mod:`~vine_mujoco.envs`: the Gymnasium environments, where the two models meet;
+4. :mod:`~vine_mujoco.rl`: presets, training, evaluation, the planner, policies;
+5. :mod:`~vine_mujoco.validation`: shape, fidelity, stress and bench;
+6. :mod:`~vine_mujoco.render` and :mod:`~vine_mujoco.report`;
+7. :mod:`~vine_mujoco.cli`.
 
 Importing the package registers ``vine_mujoco/VineNav-v0``.
 """
@@ -22,8 +24,16 @@ import os
 if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
     os.environ["MUJOCO_GL"] = "egl"
 
-from vine_mujoco.config import PAPER_OBSTACLE  # noqa: E402, Obstacle, ShapeQuery, SimConfig, VineConfig
-from vine_mujoco.envs import ENV_ID, register_envs  # noqa: E402
+from vine_mujoco.config import (  # noqa: E402
+    PAPER_OBSTACLE,
+    Obstacle,
+    Scene,
+    ShapeQuery,
+    SimConfig,
+    VineConfig,
+    Wall,
+)
+from vine_mujoco.envs import ENV_ID, VineNavEnv, register_envs  # noqa: E402
 
 register_envs()
 
@@ -33,8 +43,11 @@ __all__ = [
     "ENV_ID",
     "PAPER_OBSTACLE",
     "Obstacle",
+    "Scene",
     "ShapeQuery",
     "SimConfig",
     "VineConfig",
+    "VineNavEnv",
+    "Wall",
     "__version__",
 ]

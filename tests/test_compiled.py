@@ -29,7 +29,7 @@ def test_the_compiled_paper_observation_is_numpys_float32_of_its_values():
     zone's foot (a circle's centre exactly), and (0, 0) without obstacles."""
     from vine_mujoco.config.physical import Obstacle
     from vine_mujoco.core.zones import safe_zones
-    from vine_mujoco.envs.nav import _paper_observation
+    from vine_mujoco.envs.observations import _paper_observation
 
     obstacles = (Obstacle(1.0, 2.0, 0.5),)
     rng = np.random.default_rng(1)

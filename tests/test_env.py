@@ -1,3 +1,6 @@
+import ast
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -224,3 +227,22 @@ def test_backbone_gives_the_segment_ends_base_first_on_both_backends(backend):
     assert info["settled"] is True
     steps = np.hypot(*np.diff(pts, axis=0).T)
     assert np.all(steps <= env.config.vine.segment_length + 1e-9)
+
+
+def test_the_env_modules_import_the_package_at_their_tops_only():
+    """No import of vine_mujoco inside a function of vine_mujoco/envs/ (none hides a cycle)."""
+    folder = Path(vine_mujoco.__file__).parent / "envs"
+    deferred = []
+    for path in sorted(folder.glob("*.py")):
+        for fn in ast.walk(ast.parse(path.read_text())):
+            if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                for node in ast.walk(fn):
+                    if isinstance(node, ast.ImportFrom) and (node.module or "").startswith(
+                        "vine_mujoco"
+                    ):
+                        deferred.append(f"{path.name}:{node.lineno}")
+                    elif isinstance(node, ast.Import) and any(
+                        a.name.startswith("vine_mujoco") for a in node.names
+                    ):
+                        deferred.append(f"{path.name}:{node.lineno}")
+    assert deferred == []

@@ -1,189 +1,40 @@
-"""``VineNavEnv``: the paper's navigation task (Section 3) as a Gymnasium environment."""
+"""``VineNavEnv``: the paper's navigation task (Section 3) as a Gymnasium environment.
+
+The env holds the episode (goal, obstacles, trail), the reward's weighting and ``info``;
+its parts are in :mod:`~vine_mujoco.envs.backends`, :mod:`~vine_mujoco.envs.observations`,
+:mod:`~vine_mujoco.envs.actions`, :mod:`~vine_mujoco.envs.rewards` and the planner hooks
+:mod:`~vine_mujoco.envs.hooks`.
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import fields
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
-from numba import njit
 from numpy.typing import NDArray
 
 from vine_mujoco.config.physical import SceneObstacle
 from vine_mujoco.config.scene import as_scene
-from vine_mujoco.config.task import (
-    WORLD_BOUND,
-    NavConfig,
-    check_goal,
-    check_obstacles,
-)
-from vine_mujoco.core.compiled import EntryPoints
-from vine_mujoco.core.geometry import nearest_foot
+from vine_mujoco.config.task import NavConfig, check_goal, check_obstacles
 from vine_mujoco.core.scenes import sample_scene
-from vine_mujoco.core.zones import nearest_surfaces, ray_ranges, safe_zones
+from vine_mujoco.core.zones import safe_zones
+from vine_mujoco.envs.actions import Action, action_deltas, action_rates, action_space, check_action
+from vine_mujoco.envs.backends import AnalyticBackend, Backend, MujocoBackend, make_backend
 from vine_mujoco.envs.goals import GoalSampler
+from vine_mujoco.envs.hooks import PlannerHooks
+from vine_mujoco.envs.observations import observation_kind, observation_space, observe
+from vine_mujoco.envs.rendering import SceneRenderer
+from vine_mujoco.envs.rewards import step_reward_terms
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.interaction import free_arc_points
-from vine_mujoco.reference.vine import AnalyticVine
 
-GOAL_FREE = np.array([0, 1, 2, 3, 6, 7])
-"""Entries of the paper's observation that do not depend on the goal (``observation="goal"``:
-s, kappa, ds/dt, dkappa/dt, x_o, y_o)."""
+__all__ = ["VineNavEnv", "observation_kind"]  # observation_kind: vine_mujoco.rl imports it here
 
 
-def reward_terms(d: float, config: NavConfig) -> tuple[float, float]:
-    """The paper's reward at tip-goal distance ``d``: ``(r_goal, r_distance)``, unweighted.
-
-    ``r_goal = success_reward`` when ``d < d_max`` (the episode ends), else
-    ``r_distance = 1 - ln(1 + d) / ln(1 + d_max)``; the paper's reward is their sum.
-    """
-    if d < config.d_max:
-        return config.success_reward, 0.0
-    return 0.0, 1.0 - math.log1p(d) / math.log1p(config.d_max)
-
-
-def observation_kind(space: spaces.Space) -> str:
-    """Which ``NavConfig.observation`` the env's observation space ``space`` is.
-
-    A mapping is ``"goal"``; a vector of the paper's 9 ``"paper"``; longer, ``"surfaces"``
-    when the entries after the 9 are triples whose second (a bearing's cosine) has the
-    lower bound -1, else ``"scene"`` (range readings, bounded below by 0).
-    """
-    if isinstance(space, spaces.Dict):
-        return "goal"
-    if space.shape[0] <= 9:
-        return "paper"
-    return "surfaces" if space.shape[0] > 10 and space.low[10] < 0.0 else "scene"
-
-
-@njit(cache=True)
-def _paper_observation(
-    s: float,
-    kappa: float,
-    ds_rate: float,
-    dk_rate: float,
-    xg: float,
-    yg: float,
-    x: float,
-    y: float,
-    axes: NDArray,
-    reach: NDArray,
-    d: float,
-) -> NDArray[np.float32]:
-    """The paper's observation (float32): the obstacle is the zone nearest the tip ``(x, y)``.
-
-    Its centre, a wall's nearest centre-line point (:func:`nearest_foot`); (0, 0)
-    without obstacles. One compiled call for what the env would do in several.
-    """
-    xo = yo = 0.0
-    if reach.size:
-        xo, yo = nearest_foot(x, y, axes, reach)
-    obs = np.empty(9, np.float32)
-    obs[0], obs[1], obs[2], obs[3], obs[4] = s, kappa, ds_rate, dk_rate, xg
-    obs[5], obs[6], obs[7], obs[8] = yg, xo, yo, d
-    return obs
-
-
-_PAPER_OBSERVATION = EntryPoints(_paper_observation)
-"""Its entry point: floats and the safe zones (the same types on every call)."""
-
-
-class _AnalyticBackend:
-    """The paper's models (:class:`AnalyticVine`): closed form, the optimiser in contact.
-
-    ``tip``, on both backends: the tip after the last reset, step or restore, a new
-    array each time and never written to (the env keeps them as its trail).
-    """
-
-    def __init__(self, cfg: NavConfig, obstacles: tuple[SceneObstacle, ...]) -> None:
-        self.vine = AnalyticVine(
-            cfg.vine, obstacles, length=cfg.s0, kappa=cfg.kappa0, self_contact=cfg.self_contact
-        )
-        self.substeps = 0  # no physics substeps: closed form or optimisations
-        self.settled = True  # whether the last step's solves converged
-        self.blocked = False  # whether the last step's growth was cut short
-
-    @property
-    def kappas(self) -> NDArray | None:
-        return self.vine.kappas
-
-    def reset(self, s: float, kappa: float) -> None:
-        self.settled = self.vine.reset(s, kappa).converged
-        self.blocked = False
-        self.tip = self.vine.tip()
-
-    def step(self, ds: float, dkappa: float) -> float:
-        info = self.vine.step(ds, dkappa)
-        self.settled, self.blocked = info.converged, info.blocked
-        self.tip = self.vine.tip()
-        return info.grown
-
-    def backbone(self) -> NDArray:
-        return self.vine.points()
-
-    def heading(self) -> float:
-        return self.vine.push_heading()
-
-    def contact_list(self) -> list[dict]:
-        return list(self.vine.contacts)
-
-    def snapshot(self) -> tuple:
-        return (self.vine.get_state(), self.tip.copy())
-
-    def restore(self, snap: tuple) -> None:
-        self.vine.set_state(snap[0])
-        self.tip = snap[1].copy()
-
-
-class _MujocoBackend:
-    """The MuJoCo vine (:class:`VineSim`); ``tip`` as in :class:`_AnalyticBackend`."""
-
-    def __init__(self, cfg: NavConfig, obstacles: tuple[SceneObstacle, ...]) -> None:
-        self.sim = VineSim(
-            cfg.vine,
-            obstacles,
-            length=cfg.s0,
-            kappa=cfg.kappa0,
-            sim=cfg.sim,
-            self_contact=cfg.self_contact,
-        )
-        self.substeps = 0  # MuJoCo substeps of the last step's settles
-        self.settled = True  # whether they converged within SimConfig.max_substeps
-        self.blocked = False  # whether the last step's growth was cut short
-
-    def reset(self, s: float, kappa: float) -> None:
-        self.settled = self.sim.reset(s, kappa).converged
-        self.blocked = False
-        self.tip = self.sim.tip()
-
-    def step(self, ds: float, dkappa: float) -> float:
-        info = self.sim.step(ds=ds, dkappa=dkappa)
-        self.substeps, self.settled = info.substeps, info.converged
-        self.blocked = info.blocked
-        self.tip = self.sim.tip()
-        return info.grown
-
-    def backbone(self) -> NDArray:
-        return self.sim.points()
-
-    def heading(self) -> float:
-        return self.sim.push_heading()
-
-    def contact_list(self) -> list[dict]:
-        return self.sim.contacts()
-
-    def snapshot(self) -> tuple:
-        return (self.sim.get_state(), self.tip.copy())
-
-    def restore(self, snap: tuple) -> None:
-        self.sim.set_state(snap[0])
-        self.tip = snap[1].copy()
-
-
-class VineNavEnv(gym.Env):
+class VineNavEnv(PlannerHooks, gym.Env):
     """Steer a growing vine robot's tip to a goal (the paper's DQN task).
 
     The vine grows from the origin along +x in the x-y plane; a positive curvature
@@ -339,6 +190,17 @@ class VineNavEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
+    goal_conditioned: ClassVar[bool] = False
+    """Whether the class takes ``observation="goal"`` (``GoalVineNavEnv``)."""
+    _goal_form: ClassVar[type[VineNavEnv] | None] = None
+    """The first subclass that sets ``goal_conditioned`` (``GoalVineNavEnv``, defined when
+    :mod:`vine_mujoco.envs` is imported): what :meth:`from_config` builds for a goal task."""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.goal_conditioned and VineNavEnv._goal_form is None:
+            VineNavEnv._goal_form = cls
+
     def __init__(
         self,
         render_mode: str | None = None,
@@ -355,7 +217,7 @@ class VineNavEnv(gym.Env):
                 raise ValueError(f"{name} must be an integer in [16, {top}], got {value!r}")
         self.render_mode = render_mode
         self._size = (width, height)
-        self._renderer = None
+        self._renderer: SceneRenderer | None = None
         self._trail: list[NDArray] = []
         known = {f.name for f in fields(NavConfig)}
         unknown = set(config) - known
@@ -369,51 +231,18 @@ class VineNavEnv(gym.Env):
             config["obstacles"] = as_scene(scene).obstacles
         self.config = NavConfig(**config)
         c = self.config
-        if c.observation == "goal" and not getattr(self, "goal_conditioned", False):
+        if c.observation == "goal" and not self.goal_conditioned:
             raise ValueError(
                 "observation 'goal': use vine_mujoco.envs.GoalVineNavEnv (registered as "
                 "vine_mujoco/VineNavGoal-v0), which adds compute_reward"
             )
         self._continuous = c.action_space == "continuous"
-        if self._continuous:
-            self.action_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
-        else:
-            self.action_space = spaces.Discrete(6)
-        low = np.array(
-            [0, -c.kappa_max, 0, -c.curvature_rate] + [-WORLD_BOUND] * 4 + [0], dtype=np.float32
-        )
-        high = np.array(
-            [c.s_max, c.kappa_max, c.growth_rate, c.curvature_rate] + [WORLD_BOUND] * 4 + [30],
-            dtype=np.float32,
-        )
-        if c.observation == "scene":
-            low = np.concatenate([low, np.zeros(c.rays, dtype=np.float32)])
-            high = np.concatenate([high, np.full(c.rays, c.ray_range, dtype=np.float32)])
-        if c.observation == "surfaces":
-            low = np.concatenate([low, np.tile(np.float32([0, -1, -1]), c.surfaces)])
-            high = np.concatenate([high, np.tile(np.float32([c.ray_range, 1, 1]), c.surfaces)])
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
-        if c.observation == "goal":
-            world = np.full(2, WORLD_BOUND, dtype=np.float32)
-            self.observation_space = spaces.Dict(
-                {
-                    "observation": spaces.Box(low[GOAL_FREE], high[GOAL_FREE], dtype=np.float32),
-                    "achieved_goal": spaces.Box(-world, world, dtype=np.float32),
-                    "desired_goal": spaces.Box(-world, world, dtype=np.float32),
-                }
-            )
-        rate = c.curvature_rate
-        self._actions = [
-            (rate, 0.0),
-            (rate, 1.0),
-            (0.0, 0.0),
-            (0.0, 1.0),
-            (-rate, 0.0),
-            (-rate, 1.0),
-        ]
+        self._action_rates = None if self._continuous else action_rates(c)
+        self.action_space = action_space(c)
+        self.observation_space = observation_space(c)
         self._set_obstacles(c.obstacles)
         self._scene_resets = 0
-        self._backend = self._make_backend(self._obstacles)
+        self._backend: Backend = make_backend(c, self._obstacles)
         self._goals = GoalSampler(c)
         self._goal: NDArray[np.float64] | None = None  # None until the first reset
         self._episode_steps = 0
@@ -426,10 +255,8 @@ class VineNavEnv(gym.Env):
 
         ``observation="goal"`` gives a :class:`~vine_mujoco.envs.GoalVineNavEnv`.
         """
-        if config.observation == "goal" and not getattr(cls, "goal_conditioned", False):
-            from vine_mujoco.envs.goal_env import GoalVineNavEnv
-
-            cls = GoalVineNavEnv
+        if config.observation == "goal" and not cls.goal_conditioned:
+            cls = VineNavEnv._goal_form or cls
         return cls(**kwargs, **{f.name: getattr(config, f.name) for f in fields(NavConfig)})
 
     def _random_obstacles(self) -> tuple[SceneObstacle, ...]:
@@ -449,13 +276,6 @@ class VineNavEnv(gym.Env):
         """The episode's obstacles, and their safe zones for the observation."""
         self._obstacles = obstacles
         self._zones = safe_zones(obstacles, self.config.vine.robot_radius)
-
-    def _make_backend(
-        self, obstacles: tuple[SceneObstacle, ...]
-    ) -> _MujocoBackend | _AnalyticBackend:
-        if self.config.backend == "mujoco":
-            return _MujocoBackend(self.config, obstacles)
-        return _AnalyticBackend(self.config, obstacles)
 
     # --- Gymnasium API -------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -486,7 +306,7 @@ class VineNavEnv(gym.Env):
             self._scene_resets += 1
         if obstacles != self._obstacles:
             self._set_obstacles(obstacles)
-            self._backend = self._make_backend(obstacles)
+            self._backend = make_backend(c, obstacles)
             self._close_renderer()
         if "goal" in options:
             goal = check_goal(options["goal"])
@@ -530,16 +350,9 @@ class VineNavEnv(gym.Env):
 
     def _reward_terms(self, d: float, terminated: bool) -> tuple[float, float]:
         """The weighted terms ``(reward_goal, reward_distance)`` of a step ending at ``d``."""
-        c = self.config
-        r_goal, r_dist = reward_terms(d, c)
-        if c.distance_reward == "potential":
-            r_dist = self._last_d - c.potential_discount * (0.0 if terminated else d)
+        terms = step_reward_terms(self.config, d, self._last_d, terminated)
         self._last_d = d
-        if c.goal_weight != 1.0:
-            r_goal = c.goal_weight * r_goal
-        if c.distance_weight != 1.0:
-            r_dist = c.distance_weight * r_dist
-        return r_goal, r_dist
+        return terms
 
     def render(self) -> NDArray[np.uint8] | None:
         """An RGB frame from the ``top`` camera: vine, obstacles, goal, tip trail."""
@@ -547,70 +360,19 @@ class VineNavEnv(gym.Env):
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
             return None
         self._require_reset("render")
-        from vine_mujoco.envs.rendering import SceneRenderer
-
         if self._renderer is None:
-            if isinstance(self._backend, _MujocoBackend):
+            if isinstance(self._backend, MujocoBackend):
                 sim = self._backend.sim
             else:
                 sim = VineSim(self.config.vine, self._obstacles, length=self.config.s0)
             self._renderer = SceneRenderer(sim, *self._size)
-        if isinstance(self._backend, _AnalyticBackend):
+        if isinstance(self._backend, AnalyticBackend):
             self._renderer.pose_analytic(self._s, self._kappa, self._backend.kappas)
         return self._renderer.render(self._goal, self._trail)
 
     def close(self) -> None:
         """Release the renderer."""
         self._close_renderer()
-
-    def peek_distance(self, action: Any) -> float:
-        """Tip-goal distance after ``action`` from the current state; the state is kept.
-
-        A one-step look-ahead for baselines and planners (goal changes not sampled).
-        """
-        self._require_reset("peek_distance")
-        ds, dk = self._action_deltas(self._check_action(action))
-        b = self._backend
-        snap, last = b.snapshot(), (b.substeps, b.settled, b.blocked)
-        b.step(ds, dk)
-        d = self._distance()
-        b.substeps, b.settled, b.blocked = last
-        self._backend.restore(snap)
-        return d
-
-    def backbone(self) -> NDArray[np.float64]:
-        """The segment ends, base first, tip last: shape (N + 1, 2), on both backends (m)."""
-        self._require_reset("backbone")
-        return self._backend.backbone()
-
-    @property
-    def length(self) -> float:
-        """Current length s (m)."""
-        return self._s
-
-    @property
-    def target_curvature(self) -> float:
-        """Current target curvature kappa (1/m)."""
-        return self._kappa
-
-    @property
-    def goal(self) -> NDArray[np.float64]:
-        """The current goal (x, y) in metres (a copy)."""
-        self._require_reset("goal")
-        return self._goal.copy()
-
-    def save_state(self) -> tuple:
-        """A snapshot of the vine (shape, s, kappa, rates) for :meth:`load_state`.
-
-        The goal, the tip trail and the random generator are not part of it: planners
-        branch from a state without disturbing the episode's goal sequence.
-        """
-        return (self._backend.snapshot(), self._s, self._kappa, self._rates)
-
-    def load_state(self, state: tuple) -> None:
-        """Return the vine to a snapshot taken by :meth:`save_state` of this env."""
-        snap, self._s, self._kappa, self._rates = state
-        self._backend.restore(snap)
 
     # --- helpers -------------------------------------------------------------------------
     def _require_reset(self, what: str) -> None:
@@ -622,90 +384,28 @@ class VineNavEnv(gym.Env):
             self._renderer.close()
             self._renderer = None
 
-    def _action_deltas(
-        self, a: int | tuple[float, float], s: float | None = None, kappa: float | None = None
-    ) -> tuple[float, float]:
-        """(ds, dkappa) of action ``a`` over one step, within the physical limits.
+    def _check_action(self, action: Any) -> Action:
+        """``action`` checked against the action space (``ValueError`` if outside it)."""
+        return check_action(action, self._continuous)
 
-        ``a`` is a discrete action's index, or a continuous action's (steer, grow);
+    def _action_deltas(
+        self, a: Action, s: float | None = None, kappa: float | None = None
+    ) -> tuple[float, float]:
+        """(ds, dkappa) of the checked action ``a`` over one step, within the physical limits.
+
         ``s`` and ``kappa``: the state it acts from (default the current one).
         """
-        c = self.config
         s = self._s if s is None else s
         kappa = self._kappa if kappa is None else kappa
-        if self._continuous:
-            dk_rate, grow = a[0] * c.curvature_rate, 0.5 * (a[1] + 1.0)
-        else:
-            dk_rate, grow = self._actions[a]
-        ds = min(grow * c.growth_rate * c.dt, c.s_max - s)
-        new_kappa = min(max(kappa + dk_rate * c.dt, -c.kappa_max), c.kappa_max)
-        return ds, new_kappa - kappa
-
-    def successor(self, state: tuple, action: int) -> tuple[float, float]:
-        """The (s, kappa) that ``action`` leads to from the :meth:`save_state` ``state``.
-
-        Exactly what :meth:`step` gives unless its growth is blocked (then s is less);
-        nothing is simulated.
-        """
-        _, s, kappa, _ = state
-        ds, dk = self._action_deltas(self._check_action(action), s, kappa)
-        return s + ds, kappa + dk
-
-    def _check_action(self, action: Any) -> int | tuple[float, float]:
-        if self._continuous:
-            return self._check_box_action(action)
-        if type(action) is int or type(action) is np.int64:  # the common case, checked fast
-            if 0 <= action <= 5:
-                return int(action)
-            raise ValueError(f"action must be an integer in 0..5, got {action}")
-        arr = np.asarray(action)
-        if arr.shape not in ((), (1,)) or not np.issubdtype(arr.dtype, np.integer):
-            raise ValueError(f"action must be an integer in 0..5, got {action!r}")
-        a = int(arr.reshape(()))
-        if not 0 <= a <= 5:
-            raise ValueError(f"action must be an integer in 0..5, got {a}")
-        return a
-
-    def _check_box_action(self, action: Any) -> tuple[float, float]:
-        try:
-            arr = np.asarray(action, dtype=float)
-        except (TypeError, ValueError):
-            arr = None
-        if arr is None or arr.shape != (2,):
-            raise ValueError(f"action must be 2 numbers (steer, grow) in [-1, 1], got {action!r}")
-        if not np.all(np.isfinite(arr)):
-            raise ValueError(f"action must be finite, got {arr.tolist()}")
-        if np.any(np.abs(arr) > 1.0):
-            raise ValueError(f"action must lie in [-1, 1] x [-1, 1], got {arr.tolist()}")
-        return (float(arr[0]), float(arr[1]))
+        return action_deltas(self.config, self._action_rates, a, s, kappa)
 
     def _distance(self) -> float:
         (x, y), (gx, gy) = self._backend.tip.tolist(), self._goal.tolist()
         return math.hypot(x - gx, y - gy)
 
     def _observation(self, d: float) -> NDArray[np.float32] | dict[str, NDArray[np.float32]]:
-        (ds, dk), (xg, yg), (x, y) = self._rates, self._goal.tolist(), self._backend.tip.tolist()
-        args = (float(self._s), float(self._kappa), float(ds), float(dk), xg, yg, x, y)
-        args += (*self._zones, float(d))
-        obs = _PAPER_OBSERVATION.entry(None, args)(*args)
-        c = self.config
-        if c.observation == "paper":
-            return obs
-        if c.observation == "scene":
-            rays = ray_ranges(
-                self._backend.tip, self._backend.heading(), c.rays, c.ray_range, *self._zones
-            )
-            return np.concatenate([obs, rays.astype(np.float32)])
-        if c.observation == "surfaces":
-            near = nearest_surfaces(
-                self._backend.tip, self._backend.heading(), c.surfaces, c.ray_range, *self._zones
-            )
-            return np.concatenate([obs, near.ravel().astype(np.float32)])
-        return {
-            "observation": obs[GOAL_FREE],
-            "achieved_goal": self._backend.tip.astype(np.float32),
-            "desired_goal": obs[4:6].copy(),
-        }
+        c, b = self.config, self._backend
+        return observe(c, b, self._zones, self._s, self._kappa, self._rates, self._goal, d)
 
     def _info(self, d: float, r_goal: float, r_dist: float, changed: bool) -> dict:
         return {

@@ -9,7 +9,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import vine_mujoco  # noqa: F401  (registers the environment)
 from vine_mujoco.config import PAPER_OBSTACLE
-from vine_mujoco.envs import ENV_ID, VineNavEnv
+from vine_mujoco.envs import ENV_ID, GOAL_ENV_ID, VineNavEnv
 from vine_mujoco.envs.goals import goal_reachable
 from vine_mujoco.reference.kinematics import planar_tip
 
@@ -31,6 +31,27 @@ def test_registered_env_truncates_after_100_steps():
         _, _, terminated, truncated, _ = env.step(2)
         assert not terminated
         assert truncated == (k == 99)
+
+
+@pytest.mark.parametrize("env_id", [ENV_ID, GOAL_ENV_ID])
+def test_the_registered_v1_ids_make_envs_that_pass_both_checkers(env_id):
+    assert env_id.endswith("-v1")
+    env = gym.make(env_id, backend="analytic")
+    assert env.spec.max_episode_steps == 100
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(gym.make(env_id, backend="analytic").unwrapped)
+
+
+@pytest.mark.filterwarnings("ignore:.*out of date:DeprecationWarning")  # Gymnasium's own hint
+@pytest.mark.parametrize(
+    "old, new", [("vine_mujoco/VineNav-v0", ENV_ID), ("vine_mujoco/VineNavGoal-v0", GOAL_ENV_ID)]
+)
+def test_the_v0_ids_refuse_in_one_line_naming_v1(old, new):
+    with pytest.raises(gym.error.DeprecatedEnv) as err:
+        gym.make(old, backend="analytic", goal=(1.0, 1.0))
+    message = str(err.value)
+    assert "\n" not in message and message.startswith(f"{old} named the dynamics of")
+    assert f"use {new} (the dynamics of 0.13)" in message
 
 
 def rollout(env, seed, steps=60):

@@ -12,7 +12,7 @@ One folder per layer, lowest first; a module imports only from its layer or belo
 5. :mod:`~vine_mujoco.render` and :mod:`~vine_mujoco.report`;
 6. :mod:`~vine_mujoco.cli`.
 
-Importing the package registers ``vine_mujoco/VineNav-v0``.
+Importing the package registers ``vine_mujoco/VineNav-v1`` and ``vine_mujoco/VineNavGoal-v1``.
 """
 
 import os

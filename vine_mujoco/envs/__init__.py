@@ -1,26 +1,20 @@
 """Gymnasium environments, registered by ``import vine_mujoco``.
 
-``vine_mujoco/VineNav-v0`` is the paper's task; ``vine_mujoco/VineNavGoal-v0`` its
-goal-conditioned form (for HER).
+``vine_mujoco/VineNav-v1`` is the paper's task (:class:`VineNavEnv`);
+``vine_mujoco/VineNavGoal-v1`` its goal-conditioned form (:class:`GoalVineNavEnv`, for
+HER). The v0 ids are registered to refuse (:mod:`~vine_mujoco.envs.versions`).
+
+Modules: :mod:`~vine_mujoco.envs.nav` (the env), :mod:`~vine_mujoco.envs.goal_env`,
+:mod:`~vine_mujoco.envs.backends`, :mod:`~vine_mujoco.envs.observations`,
+:mod:`~vine_mujoco.envs.actions`, :mod:`~vine_mujoco.envs.rewards`,
+:mod:`~vine_mujoco.envs.hooks` (planner hooks), :mod:`~vine_mujoco.envs.goals` (goal
+sampling), :mod:`~vine_mujoco.envs.episodes` (the episode loop),
+:mod:`~vine_mujoco.envs.rendering` and :mod:`~vine_mujoco.envs.versions` (the ids).
 """
 
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.goal_env import GoalVineNavEnv
 from vine_mujoco.envs.nav import VineNavEnv
-
-ENV_ID = "vine_mujoco/VineNav-v0"
-GOAL_ENV_ID = "vine_mujoco/VineNavGoal-v0"
+from vine_mujoco.envs.versions import ENV_ID, GOAL_ENV_ID, register_envs
 
 __all__ = ["ENV_ID", "GOAL_ENV_ID", "GoalVineNavEnv", "NavConfig", "VineNavEnv", "register_envs"]
-
-
-def register_envs() -> None:
-    """Register ``vine_mujoco/VineNav-v0`` and ``VineNavGoal-v0`` (100 steps each) once."""
-    import gymnasium as gym
-
-    for env_id, entry in (
-        (ENV_ID, "vine_mujoco.envs.nav:VineNavEnv"),
-        (GOAL_ENV_ID, "vine_mujoco.envs.goal_env:GoalVineNavEnv"),
-    ):
-        if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry, max_episode_steps=100)

@@ -115,7 +115,7 @@ class VineNavEnv(PlannerHooks, gym.Env):
 
     ``observation``: indices 0-3, 6, 7 of the table above (float32, 6-D);
     ``achieved_goal``: the tip (x, y) in m; ``desired_goal``: the goal (x, y) in m.
-    Only :class:`~vine_mujoco.envs.GoalVineNavEnv` (``vine_mujoco/VineNavGoal-v0``) takes
+    Only :class:`~vine_mujoco.envs.GoalVineNavEnv` (``vine_mujoco/VineNavGoal-v1``) takes
     it: its ``compute_reward`` recomputes the reward for any tip and goal, vectorised, as
     SB3's ``HerReplayBuffer`` needs (the paper's distance term only).
 
@@ -153,28 +153,45 @@ class VineNavEnv(PlannerHooks, gym.Env):
     y), "obstacles": [(x, y, r)]})`` sets them for one episode (a goal inside an
     obstacle's safe circle is accepted there and simply unreachable, as in the uniform
     evaluation sets; a fixed ``goal`` there is refused). ``step`` before the first
-    ``reset`` raises Gymnasium's ``ResetNeeded``. Registered as ``vine_mujoco/VineNav-v0``
+    ``reset`` raises Gymnasium's ``ResetNeeded``. Registered as ``vine_mujoco/VineNav-v1``
     with 100 steps.
 
-    ## Version history
+    ## Versions
 
-    * v0 (vine_mujoco 0.1): the paper's task; 0.2 added the reward weights, the
-      potential-based distance term and the goal curriculum as env parameters (the
-      defaults give the same trajectories and rewards as 0.1); 0.3 made growth
-      blockable (``info["blocked"]``; ``s`` and ``ds/dt`` are what grew) and the analytic
-      backend a continuation without jumps; the paper's scenes and the shipped agents'
-      episodes are unchanged (tested); 0.4 added ``action_space="continuous"`` (the
-      discrete default unchanged), ``observation="goal"`` (a goal-conditioned
-      mapping with ``compute_reward``, for HER) and ``success_terminates``; 0.5 added
-      ``self_contact`` (off by default), judged the friction cone by the tip's tangent
-      on MuJoCo as on the analytic model, and let the analytic backend snap off an
-      obstacle onto its free arc; 0.6 added walls among the obstacles and ``scene``
-      (circles-only scenes step exactly as before), ``random_scene`` (a random scene
-      every k episodes) and ``observation="scene"``; 0.7 added ``observation="surfaces"``;
-      0.11 lays the analytic backend's arcs as MuJoCo's segments (its trajectories in
-      contact move by up to millimetres, toward MuJoCo's; the MuJoCo backend is unchanged);
-      0.12 makes the base a point of the chain with ``self_contact`` (a coil rests on it
-      instead of passing through it; without self-contact nothing changed).
+    An id names one set of dynamics. From v1 on, a change that alters any trajectory (of
+    either backend, with any options, in any scene) registers the next version, and the
+    old id stays registered only to refuse with a one-line ``gymnasium.error.DeprecatedEnv``
+    naming its successor; an option added whose default keeps every trajectory keeps the
+    id. ``vine_mujoco/VineNavGoal-vN`` follows ``vine_mujoco/VineNav-vN``.
+
+    | id | vine_mujoco | what changed in the dynamics |
+    |---|---|---|
+    | v0 | 0.1 | the paper's task, on both backends |
+    | v0 | 0.2 | nothing (added the reward weights, the potential-based distance term and the |
+    |  |  | goal curriculum, whose defaults keep 0.1's trajectories and rewards) |
+    | v0 | 0.3 | growth can be blocked: the tip stalls or slides at an obstacle (the friction |
+    |  |  | cone), ``s`` and ``ds/dt`` are what grew, ``info["blocked"]``; the analytic |
+    |  |  | backend is a continuation without jumps; a MuJoCo settle that cycles about a |
+    |  |  | contact ends (released as 0.4.0: no package version read 0.3) |
+    | v0 | 0.4 | nothing (added ``action_space="continuous"`` and ``observation="goal"`` with |
+    |  |  | ``vine_mujoco/VineNavGoal-v0``) |
+    | v0 | 0.5 | MuJoCo judges the friction cone by the tangent at the tip, as the analytic |
+    |  |  | model does; the analytic backend may snap off an obstacle onto its free arc |
+    |  |  | (added ``self_contact``, off by default, and ``success_terminates``) |
+    | v0 | 0.6 | the optimiser's iteration limit 500 -> 3000 (analytic steps that stopped |
+    |  |  | short); added walls and ``scene`` (circles-only scenes step as before) |
+    | v0 | 0.7-0.9 | nothing (added ``random_scene``, ``observation="scene"`` and |
+    |  |  | ``observation="surfaces"``) |
+    | v0 | 0.10 | analytic: a snap at a fold of the equilibrium path is accepted (was |
+    |  |  | unconverged), only without growth; the optimiser restarts once where SLSQP |
+    |  |  | stops short |
+    | v0 | 0.11 | analytic: the arcs are laid as MuJoCo's segments (trajectories in contact |
+    |  |  | move by up to millimetres, toward MuJoCo's; MuJoCo unchanged) |
+    | v0 | 0.12 | analytic: no swing across a thin obstacle in one step (the strict swept |
+    |  |  | check); with ``self_contact`` the base is a point of the chain |
+    | v0 | 0.13 | no growth past a jam (a tip wedged between two obstacles, both backends); |
+    |  |  | with ``self_contact`` a cut-back lands the point that went too deep |
+    | v1 | 0.13 on | none: 0.13's dynamics under a new id; the v0 ids refuse, naming v1 |
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both
@@ -234,7 +251,7 @@ class VineNavEnv(PlannerHooks, gym.Env):
         if c.observation == "goal" and not self.goal_conditioned:
             raise ValueError(
                 "observation 'goal': use vine_mujoco.envs.GoalVineNavEnv (registered as "
-                "vine_mujoco/VineNavGoal-v0), which adds compute_reward"
+                "vine_mujoco/VineNavGoal-v1), which adds compute_reward"
             )
         self._continuous = c.action_space == "continuous"
         self._action_rates = None if self._continuous else action_rates(c)

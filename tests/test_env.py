@@ -1,4 +1,5 @@
 import ast
+import re
 from pathlib import Path
 
 import gymnasium as gym
@@ -52,6 +53,22 @@ def test_the_v0_ids_refuse_in_one_line_naming_v1(old, new):
     message = str(err.value)
     assert "\n" not in message and message.startswith(f"{old} named the dynamics of")
     assert f"use {new} (the dynamics of 0.13)" in message
+
+
+def test_a_scene_files_obstacle_across_the_start_vine_is_refused_naming_the_file(tmp_path):
+    path = tmp_path / "my.yaml"
+    path.write_text("obstacles:\n  - circle: [0.5, 0.0, 0.1]\n")
+    clash = r"obstacles\[0\]: the initial vine \(length 1.0 m, kappa 0.01 1/m\) intersects it"
+    named = f"^scene '{re.escape(str(path))}': {clash}"
+    for backend in BACKENDS:
+        for scene in (str(path), path):
+            with pytest.raises(ValueError, match=named) as err:
+                VineNavEnv(backend=backend, scene=scene)
+            assert "\n" not in str(err.value)
+    with pytest.raises(ValueError, match=r"^scene 'paper': obstacles\[0\]: the initial vine"):
+        VineNavEnv(scene="paper", s0=3.0, kappa0=0.8)  # a shipped scene, by name
+    with pytest.raises(ValueError, match=f"^{clash}"):  # no file to name
+        VineNavEnv(obstacles=[(0.5, 0.0, 0.1)])
 
 
 def rollout(env, seed, steps=60):

@@ -9,6 +9,7 @@ its parts are in :mod:`~vine_mujoco.envs.backends`, :mod:`~vine_mujoco.envs.obse
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import fields
 from typing import Any, ClassVar
 
@@ -203,6 +204,11 @@ class VineNavEnv(PlannerHooks, gym.Env):
             mapping (:func:`~vine_mujoco.config.scene.as_scene`); sets ``obstacles``
             (give one of the two).
         **config: Fields of :class:`NavConfig`.
+
+    Raises:
+        ValueError: One line, for an unknown or invalid option or scene; for a start vine
+            through an obstacle of a scene given by path or name it begins
+            ``scene 'NAME': obstacles[k]: ...``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -259,7 +265,12 @@ class VineNavEnv(PlannerHooks, gym.Env):
         self.observation_space = observation_space(c)
         self._set_obstacles(c.obstacles)
         self._scene_resets = 0
-        self._backend: Backend = make_backend(c, self._obstacles)
+        try:
+            self._backend: Backend = make_backend(c, self._obstacles)
+        except ValueError as exc:  # e.g. the start vine crosses an obstacle: name the file
+            if not isinstance(scene, (str, os.PathLike)):
+                raise
+            raise ValueError(f"scene {os.fspath(scene)!r}: {exc}") from None
         self._goals = GoalSampler(c)
         self._goal: NDArray[np.float64] | None = None  # None until the first reset
         self._episode_steps = 0

@@ -1,3 +1,7 @@
+import ast
+import re
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -6,7 +10,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import vine_mujoco  # noqa: F401  (registers the environment)
 from vine_mujoco.config import PAPER_OBSTACLE
-from vine_mujoco.envs import ENV_ID, VineNavEnv
+from vine_mujoco.envs import ENV_ID, GOAL_ENV_ID, VineNavEnv
 from vine_mujoco.envs.goals import goal_reachable
 from vine_mujoco.reference.kinematics import planar_tip
 
@@ -28,6 +32,43 @@ def test_registered_env_truncates_after_100_steps():
         _, _, terminated, truncated, _ = env.step(2)
         assert not terminated
         assert truncated == (k == 99)
+
+
+@pytest.mark.parametrize("env_id", [ENV_ID, GOAL_ENV_ID])
+def test_the_registered_v1_ids_make_envs_that_pass_both_checkers(env_id):
+    assert env_id.endswith("-v1")
+    env = gym.make(env_id, backend="analytic")
+    assert env.spec.max_episode_steps == 100
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(gym.make(env_id, backend="analytic").unwrapped)
+
+
+@pytest.mark.filterwarnings("ignore:.*out of date:DeprecationWarning")  # Gymnasium's own hint
+@pytest.mark.parametrize(
+    "old, new", [("vine_mujoco/VineNav-v0", ENV_ID), ("vine_mujoco/VineNavGoal-v0", GOAL_ENV_ID)]
+)
+def test_the_v0_ids_refuse_in_one_line_naming_v1(old, new):
+    with pytest.raises(gym.error.DeprecatedEnv) as err:
+        gym.make(old, backend="analytic", goal=(1.0, 1.0))
+    message = str(err.value)
+    assert "\n" not in message and message.startswith(f"{old} named the dynamics of")
+    assert f"use {new} (the dynamics of 0.13)" in message
+
+
+def test_a_scene_files_obstacle_across_the_start_vine_is_refused_naming_the_file(tmp_path):
+    path = tmp_path / "my.yaml"
+    path.write_text("obstacles:\n  - circle: [0.5, 0.0, 0.1]\n")
+    clash = r"obstacles\[0\]: the initial vine \(length 1.0 m, kappa 0.01 1/m\) intersects it"
+    named = f"^scene '{re.escape(str(path))}': {clash}"
+    for backend in BACKENDS:
+        for scene in (str(path), path):
+            with pytest.raises(ValueError, match=named) as err:
+                VineNavEnv(backend=backend, scene=scene)
+            assert "\n" not in str(err.value)
+    with pytest.raises(ValueError, match=r"^scene 'paper': obstacles\[0\]: the initial vine"):
+        VineNavEnv(scene="paper", s0=3.0, kappa0=0.8)  # a shipped scene, by name
+    with pytest.raises(ValueError, match=f"^{clash}"):  # no file to name
+        VineNavEnv(obstacles=[(0.5, 0.0, 0.1)])
 
 
 def rollout(env, seed, steps=60):
@@ -224,3 +265,22 @@ def test_backbone_gives_the_segment_ends_base_first_on_both_backends(backend):
     assert info["settled"] is True
     steps = np.hypot(*np.diff(pts, axis=0).T)
     assert np.all(steps <= env.config.vine.segment_length + 1e-9)
+
+
+def test_the_env_modules_import_the_package_at_their_tops_only():
+    """No import of vine_mujoco inside a function of vine_mujoco/envs/ (none hides a cycle)."""
+    folder = Path(vine_mujoco.__file__).parent / "envs"
+    deferred = []
+    for path in sorted(folder.glob("*.py")):
+        for fn in ast.walk(ast.parse(path.read_text())):
+            if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                for node in ast.walk(fn):
+                    if isinstance(node, ast.ImportFrom) and (node.module or "").startswith(
+                        "vine_mujoco"
+                    ):
+                        deferred.append(f"{path.name}:{node.lineno}")
+                    elif isinstance(node, ast.Import) and any(
+                        a.name.startswith("vine_mujoco") for a in node.names
+                    ):
+                        deferred.append(f"{path.name}:{node.lineno}")
+    assert deferred == []

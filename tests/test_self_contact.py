@@ -144,6 +144,7 @@ def test_evaluate_runs_the_policy_and_the_planner_with_self_contact(tmp_path, mo
     from helpers import cli
 
     monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("VINE_MUJOCO_CACHE", str(tmp_path / "cache"))
     out = tmp_path / "eval.json"
     args = ["evaluate", "--policy", "planner", "--goal", "2.0", "0.5", "--max-steps", "30"]
     code, err = cli([*args, "--self-contact", "--json", out, "--no-progress"], capsys)
@@ -154,7 +155,9 @@ def test_evaluate_runs_the_policy_and_the_planner_with_self_contact(tmp_path, mo
     code, err = cli([*args, "--json", tmp_path / "off.json", "--no-progress"], capsys)
     assert code == 0, err
     assert json.loads((tmp_path / "off.json").read_text())["self_contact"] is False
-    assert len(list((tmp_path / "runs" / "cache").glob("planner-*.npz"))) == 2  # own searches
+    # own searches, in the user's cache folder, not under the working folder
+    assert len(list((tmp_path / "cache" / "planner").glob("planner-*.npz"))) == 2
+    assert not (tmp_path / "runs").exists()
 
 
 def test_a_far_segment_swept_across_the_base_is_a_crossing():

@@ -2,15 +2,10 @@ import numpy as np
 import pytest
 
 from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, ShapeQuery, VineConfig
-from vine_mujoco.reference.interaction import (
-    InteractionModel,
-    free_arc_points,
-    quasi_static_shape,
-    segment_ends,
-    segment_ends_jacobian,
-    strain_energy,
-)
+from vine_mujoco.reference.arcs import free_arc_points, segment_ends, segment_ends_jacobian
+from vine_mujoco.reference.interaction import InteractionModel, quasi_static_shape
 from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.reference.problem import strain_energy
 
 
 def test_segment_ends_of_equal_curvatures_lie_exactly_on_the_arc():

@@ -26,7 +26,7 @@ from vine_mujoco.core.scenes import sample_scene
 from vine_mujoco.core.zones import nearest_surfaces, ray_ranges, safe_zones
 from vine_mujoco.envs.goals import GoalSampler
 from vine_mujoco.physics.sim import VineSim
-from vine_mujoco.reference.interaction import free_arc_points
+from vine_mujoco.reference.arcs import free_arc_points
 from vine_mujoco.reference.vine import AnalyticVine
 
 GOAL_FREE = np.array([0, 1, 2, 3, 6, 7])

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config import edge_lengths
 from vine_mujoco.physics.mjcf import chain_parameters
 from vine_mujoco.physics.sim import VineSim, VineState
-from vine_mujoco.reference.interaction import backbone_at
+from vine_mujoco.reference.arcs import backbone_at
 
 TRAIL_RGBA = np.array([0.95, 0.6, 0.05, 1.0], dtype=np.float32)
 

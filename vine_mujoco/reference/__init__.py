@@ -1,8 +1,11 @@
 """The paper's analytic models, the validation reference.
 
-:mod:`~vine_mujoco.reference.kinematics` is the constant-curvature kinematics (Eq. 1-2),
-:mod:`~vine_mujoco.reference.interaction` the strain-energy interaction model with
-circular obstacles (Eq. 3-4) solved with SLSQP. Nothing here imports MuJoCo or the
-MuJoCo model (:mod:`vine_mujoco.physics`): the two meet in the envs, the validation
-and the tests.
+:mod:`~vine_mujoco.reference.kinematics` is the constant-curvature kinematics (Eq. 1-2)
+and :mod:`~vine_mujoco.reference.arcs` that of chains of such arcs (segment ends and
+their Jacobian). :mod:`~vine_mujoco.reference.problem` is the strain-energy interaction
+problem with obstacles (Eq. 3-4: objective and constraints with analytic gradients),
+:mod:`~vine_mujoco.reference.interaction` solves it with SLSQP (and the paper's
+quasi-static protocol), and :mod:`~vine_mujoco.reference.vine` grows and steers it step
+by step. Nothing here imports MuJoCo or the MuJoCo model (:mod:`vine_mujoco.physics`):
+the two meet in the envs, the validation and the tests.
 """

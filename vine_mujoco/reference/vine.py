@@ -43,7 +43,8 @@ from vine_mujoco.config import (
 from vine_mujoco.config.physical import check_obstacles, check_self_contact
 from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
 from vine_mujoco.core.zones import check_start_clear, safe_zones, self_swept_depth, swept_depth
-from vine_mujoco.reference.interaction import InteractionModel, backbone_at, segment_ends
+from vine_mujoco.reference.arcs import backbone_at, segment_ends
+from vine_mujoco.reference.interaction import InteractionModel
 from vine_mujoco.reference.kinematics import planar_tip
 
 MAX_SPLITS = 3

@@ -209,7 +209,7 @@ def test_cached_chain_constants_equal_freshly_computed_ones():
 
 @pytest.mark.parametrize("contact", ["ends", "chords"])
 def test_compiled_collision_points_are_mujocos_segment_ends_and_midpoints(contact):
-    from vine_mujoco.physics.sweep import chain_points
+    from vine_mujoco.physics.depths import chain_points
 
     sim = VineSim(obstacles=[PAPER_OBSTACLE], length=3.37, kappa=0.4, contact=contact)
     m, d = sim.model, sim.data
@@ -237,7 +237,8 @@ def test_the_near_test_by_blocks_decides_as_checking_every_end_against_every_zon
     from vine_mujoco.config.scene import as_scene
     from vine_mujoco.core.geometry import as_axes, axis_distance
     from vine_mujoco.core.zones import safe_zones
-    from vine_mujoco.physics.sweep import NOT_NEAR, chain_points, check_substep
+    from vine_mujoco.physics.depths import chain_points
+    from vine_mujoco.physics.substep import NOT_NEAR, check_substep
 
     scene = as_scene("clutter").obstacles
     sim = VineSim(obstacles=scene, length=3.6, kappa=0.3)
@@ -448,7 +449,8 @@ def test_bad_scenes_raise_value_errors():
 
 
 def test_the_compiled_pairwise_sum_is_numpys_to_the_bit():
-    from vine_mujoco.physics.sim import PAIRWISE_BLOCK, _pairwise_sum
+    from vine_mujoco.physics.rounds import PAIRWISE_BLOCK
+    from vine_mujoco.physics.rounds import pairwise_sum as _pairwise_sum
 
     rng = np.random.default_rng(11)
     for n in range(1, PAIRWISE_BLOCK + 1):
@@ -464,7 +466,8 @@ def test_the_compiled_round_plan_is_the_generic_one_to_the_bit():
     """
     from vine_mujoco.config.scene import as_scene
     from vine_mujoco.core.growth import SafeZones
-    from vine_mujoco.physics.sim import _growth_path, _push_heading
+    from vine_mujoco.physics.rounds import growth_path as _growth_path
+    from vine_mujoco.physics.rounds import push_heading as _push_heading
 
     sim = VineSim(obstacles=as_scene("clutter").obstacles, length=1.0, kappa=0.2)
     rng = np.random.default_rng(2)

@@ -2,8 +2,8 @@
 
 A settle takes about 3 substeps in contact, and between two ``mj_step`` calls the
 Python bindings and the loop cost more than the check done there
-(:mod:`vine_mujoco.physics.sweep`). So the whole substep loop runs compiled
-(:func:`vine_mujoco.physics.sweep.settle_substeps`): it calls ``mj_step`` and
+(:mod:`vine_mujoco.physics.substep`). So the whole substep loop runs compiled
+(:func:`vine_mujoco.physics.settle_loop.settle_substeps`): it calls ``mj_step`` and
 ``mj_kinematics`` on the ``mjModel`` / ``mjData`` pointers of the bindings' objects and
 reads ``mjData.ncon`` through an int32 view of that field. It does so only where it can
 be trusted (:func:`status` says why not, elsewhere; design notes and measurements in
@@ -22,7 +22,7 @@ be trusted (:func:`status` says why not, elsewhere; design notes and measurement
   ``narena``, ``time``, the ``qpos`` / ``qvel`` pointers and ``ncon`` (over a sequence of
   distinct contact counts on a probe model) at their offsets must give the bindings'
   values. Nothing is searched for. The contacts are read the same way
-  (:func:`vine_mujoco.physics.sweep.contact_rows`, one call per step instead of the
+  (:func:`vine_mujoco.physics.contacts.contact_rows`, one call per step instead of the
   bindings' six array views): ``mjData.contact`` and ``efc_force`` and the fields of
   ``mjContact`` at their offsets must give the bindings' contacts on the probe.
 * A MuJoCo error inside the compiled loop becomes a Python exception: each call goes

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from numba import literal_unroll, njit
 from numpy.typing import NDArray
 
 from vine_mujoco.config import SceneObstacle, SimConfig, VineConfig
@@ -29,7 +30,10 @@ from vine_mujoco.physics.mjcf import (
     obstacle_name,
     settling_armature,
 )
-from vine_mujoco.physics.sweep import NO_SEGMENT
+
+NO_SEGMENT = -2
+"""In a stage's geom-to-segment table, a geom that is no point of the chain (-1 is the
+base's sphere; :func:`vine_mujoco.physics.contacts.contact_rows`)."""
 
 Ids = slice | NDArray[np.int64]
 """Element ids: a slice when evenly spaced (cheaper writes), else an array."""
@@ -95,12 +99,12 @@ class Stage:
     conaffinity: int
     """``conaffinity`` of an active collider."""
     oaxes: NDArray[np.float64]
-    """Obstacles' centre lines (K, 4), for :mod:`vine_mujoco.physics.sweep` (m; see
+    """Obstacles' centre lines (K, 4), for :mod:`vine_mujoco.physics.substep` (m; see
     :func:`vine_mujoco.core.zones.safe_zones`)."""
     oreach: NDArray[np.float64]
     """Safe radii ``r_o + r_r`` (m)."""
     work: tuple[NDArray, NDArray, NDArray, NDArray]
-    """Workspace of :func:`vine_mujoco.physics.sweep.after_substep` (points, flags, q)."""
+    """Workspace of :func:`vine_mujoco.physics.substep.after_substep` (points, flags, q)."""
     targets: tuple[NDArray, ...]
     """Views of the model's arrays that growth writes, in the order of :func:`chain_values`
     (:attr:`Chain.writes`)."""
@@ -122,7 +126,7 @@ class Stage:
     direct: tuple | None
     """Arguments of the compiled settle (guard, functions, pointers, ncon view), or None."""
     contact_args: tuple | None
-    """Arguments of :func:`vine_mujoco.physics.sweep.contact_rows` (the data's address,
+    """Arguments of :func:`vine_mujoco.physics.contacts.contact_rows` (the data's address,
     the contacts' layout, each geom's segment index (-1: the base; ``NO_SEGMENT``: none)
     and obstacle index (-1: none)), or None."""
     pair_off: NDArray[np.float64] | None
@@ -174,7 +178,7 @@ def compile_stage(
     jnt = np.array([m.joint(f"joint_{i}").id for i in range(n_pool)])
     qadr = m.jnt_qposadr[jnt]
     # The chain is built in order, so the joint angles are contiguous (read as a slice
-    # on the hot path and by vine_mujoco.physics.sweep from ``q0``).
+    # on the hot path and by vine_mujoco.physics.substep from ``q0``).
     if np.any(np.diff(qadr) != 1):
         raise RuntimeError("vine joints are not contiguous in the compiled model")
     tendons = np.array([m.tendon(f"bend_{i}").id for i in range(n_pool - 1)], dtype=int)
@@ -311,7 +315,7 @@ class Chain:
     """Arc position of each active segment end (m)."""
     writes: tuple[tuple[NDArray, NDArray], ...]
     """(view of the stage's model, values) pairs growth writes
-    (:func:`vine_mujoco.physics.sweep.write_chain`), all but the rest angles."""
+    (:func:`write_chain`), all but the rest angles."""
 
 
 def chain_constants(stage: Stage, length: float, vine: VineConfig, sim: SimConfig) -> Chain:
@@ -352,3 +356,19 @@ def chain_constants(stage: Stage, length: float, vine: VineConfig, sim: SimConfi
         s_end=np.cumsum(p.edges[:n]),
         writes=tuple(zip(stage.targets, values, strict=True)),
     )
+
+
+@njit(cache=True)
+def write_chain(writes: tuple, spring: NDArray, weights: NDArray, kappa: float) -> None:
+    """Write a chain's constants into its stage's model, in one call.
+
+    ``writes``: (view of a model array, values) pairs (:attr:`Chain.writes`); then the
+    rest angles ``spring`` (a view of ``qpos_spring``) take ``kappa * weights`` (paper
+    Eq. 3: ``kappa_t w_i``; rad).
+    """
+    for pair in literal_unroll(writes):
+        dst, src = pair
+        for i in range(dst.size):
+            dst[i] = src[i]
+    for i in range(spring.size):
+        spring[i] = kappa * weights[i]

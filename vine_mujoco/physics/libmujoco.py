@@ -1,11 +1,9 @@
 """Direct calls into MuJoCo's C library, for loops compiled with numba.
 
-A settle takes about 3 substeps in contact, and between two ``mj_step`` calls the
-Python bindings and the loop cost more than the check done there
-(:mod:`vine_mujoco.physics.substep`). So the whole substep loop runs compiled
-(:func:`vine_mujoco.physics.settle_loop.settle_substeps`): it calls ``mj_step`` and
-``mj_kinematics`` on the ``mjModel`` / ``mjData`` pointers of the bindings' objects and
-reads ``mjData.ncon`` through an int32 view of that field. It does so only where it can
+The compiled settle loop (:func:`vine_mujoco.physics.settle_loop.settle_substeps`) calls
+``mj_step`` and ``mj_kinematics`` on the ``mjModel`` / ``mjData`` pointers of the
+bindings' objects and reads ``mjData.ncon`` through an int32 view of that field. This
+module finds those entry points and offsets, and the loop uses them only where they can
 be trusted (:func:`status` says why not, elsewhere; design notes and measurements in
 ``docs/physics-direct-calls.md``):
 

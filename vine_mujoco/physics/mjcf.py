@@ -22,9 +22,10 @@ tendons ``q_{i+1} / w_{i+1} - q_i / w_i`` with stiffness ``2 gamma2 / e_i`` and
 chord leaves at half a rest angle (the chord-tangent angle) and every segment end lies
 on the constant-curvature arc, up to the O(delta^2) chord sagitta.
 
-Growth uses a preallocated pool of ``VineConfig.max_segments`` segments (see
-:class:`vine_mujoco.physics.sim.VineSim` for the measurement behind that choice): inactive
-segments have zero length, sit at the tip, carry no spring energy and do not collide.
+Growth uses a preallocated pool of up to ``VineConfig.max_segments`` segments
+(:mod:`vine_mujoco.physics.stage`; growth writes into the compiled model, it never
+recompiles): inactive segments have zero length, sit at the tip, carry no spring energy
+and do not collide.
 """
 
 from __future__ import annotations
@@ -146,7 +147,9 @@ def settling_armature(
     """Armature of every joint and bending tendon: ``segment_mass + h^2 K`` and ``h^2 K``.
 
     It makes the mass matrix the settling metric ``M + h^2 K``, which turns an Euler step
-    from rest into a Newton step on the strain energy (paper Eq. 3; see vine_mujoco.physics.sim).
+    from rest into a Newton step on the strain energy (paper Eq. 3; see
+    :mod:`vine_mujoco.physics.settling`). It must be in the model when it is compiled: the
+    contacts' regularisation comes from the compile-time mass matrix.
     """
     h2 = sim.timestep**2
     return sim.segment_mass + h2 * params.joint_stiffness, h2 * params.tendon_stiffness

@@ -111,8 +111,8 @@ class Stage:
     spring: NDArray[np.float64]
     """View of the joints' rest angles (``qpos_spring``), which follow kappa_t."""
     qpos: NDArray[np.float64]
-    """``data.qpos`` (a view; kept: each attribute access of the bindings makes a new
-    array object, about 0.5 us)."""
+    """``data.qpos`` (a view, kept: each attribute access of the bindings makes a new
+    array object)."""
     qvel: NDArray[np.float64]
     """``data.qvel`` (a view)."""
     joints: NDArray[np.float64]
@@ -131,13 +131,12 @@ class Stage:
     and obstacle index (-1: none)), or None."""
     pair_off: NDArray[np.float64] | None
     """``pair_margin`` that switches each explicit contact pair off (None: no pairs): minus
-    the sum of its two geoms' bounding radii. MuJoCo's bounding-sphere test then passes
-    only for coincident centres, and its collider only for a penetration of that sum. (A
-    huge negative margin does not work: the test compares squares, and a sphere 0.45 m
-    from a capsule still made a contact at -1e9.) Active pairs have margin 0, the geoms'."""
+    the sum of its two geoms' bounding radii (m). MuJoCo's bounding-sphere test then
+    passes only for coincident centres, and its collider only for a penetration of that
+    sum. Active pairs have margin 0, the geoms'."""
 
     def clear(self) -> None:
-        """Zero the state ``mj_step`` reads (what ``mj_resetData`` leaves, without its 37 us).
+        """Zero the state ``mj_step`` reads (what ``mj_resetData`` leaves, at less cost).
 
         The model has no actuators, mocap (but the goal, not stepped) or applied forces.
         """

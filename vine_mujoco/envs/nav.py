@@ -30,7 +30,7 @@ from vine_mujoco.envs.observations import observation_kind, observation_space, o
 from vine_mujoco.envs.rendering import SceneRenderer
 from vine_mujoco.envs.rewards import step_reward_terms
 from vine_mujoco.physics.sim import VineSim
-from vine_mujoco.reference.interaction import free_arc_points
+from vine_mujoco.reference.arcs import free_arc_points
 
 __all__ = ["VineNavEnv", "observation_kind"]  # observation_kind: vine_mujoco.rl imports it here
 

@@ -188,3 +188,93 @@ def test_render_cli_runs_a_saved_sb3_model(tmp_path):
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["episodes"][0]["steps"] == 4
     assert len(imageio.mimread(out)) >= 5
+
+
+def _monitor(folder, returns):
+    folder.mkdir()
+    rows = ['#{"t_start": 0}', "r,l,t"] + [f"{r},{50 + i % 5},{i}" for i, r in enumerate(returns)]
+    (folder / "monitor.csv").write_text("\n".join(rows) + "\n")
+    return folder
+
+
+@pytest.mark.parametrize("spread", [1e-5, 2000.0])
+def test_learning_curves_label_returns_with_plain_numbers(tmp_path, spread):
+    from vine_mujoco.report.figures import learning_curves_figure
+
+    returns = 9.11696 + spread * (np.arange(300) % 7) / 7 - (spread > 1) * 1500
+    fig = learning_curves_figure([_monitor(tmp_path / "run", returns)])
+    fig.canvas.draw()
+    for ax in fig.axes:
+        labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+        assert labels and not any("times" in t or "e+" in t for t in labels), labels
+        assert ax.yaxis.get_offset_text().get_text() == ""
+    if spread > 1:  # returns over decades keep the symmetric log scale
+        assert fig.axes[1].get_yscale() == "symlog"
+
+
+def test_the_fidelity_legend_covers_no_panel():
+    from types import SimpleNamespace
+
+    from vine_mujoco.reference.interaction import free_arc_points
+    from vine_mujoco.validation.fidelity import contact_cases, fidelity_figure, wall_cases
+
+    pairs = []
+    for case in contact_cases() + wall_cases():
+        pts = free_arc_points(case.length, case.kappa, 30)
+        shape = SimpleNamespace(points=pts, tip=pts[-1])
+        pairs.append((case, shape, shape))
+    stats = {"cases": 30, "tip_error_m": {"median": 1e-3, "max": 2e-3}}
+    conv = [{"segments": n, "tip_error_m": 1.0 / n**2} for n in (10, 20, 40)]
+    fig = fidelity_figure({"contact": stats, "walls": stats, "convergence": conv}, pairs)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    (legend,) = fig.legends
+    box = legend.get_window_extent(renderer)
+    assert [t.get_text() for t in legend.get_texts()] == ["optimiser", "MuJoCo"]
+    assert len(fig.axes) == 7 and all(ax.get_legend() is None for ax in fig.axes[:6])
+    assert not any(ax.get_tightbbox(renderer).overlaps(box) for ax in fig.axes)
+
+
+def _summary(rate, ratio):
+    return {
+        "episodes": 4,
+        "success_rate": rate,
+        "success_rate_reachable": None if rate is None else min(1.0, rate * 1.25),
+        "steps": {"median": 30.0, "p90": 41.0},
+        "return": {"median": 612.4},
+        "final_distance_m": {"median": 0.0931},
+        "step_ratio_to_planner": ratio,
+    }
+
+
+def _evaluation(path, policy_name, rate, ratio):
+    doc = {"policy_name": policy_name, "reachable_goals": 3, "policy": _summary(rate, ratio)}
+    doc["planner"] = _summary(0.75, 1.0)
+    path.write_text(json.dumps(doc))
+
+
+def test_report_table_prints_and_writes_the_results_table(tmp_path):
+    from vine_mujoco.report.tables import HEADER
+
+    folder = tmp_path / "eval"
+    folder.mkdir()
+    for sc in ("fixed-goal", "varying-goal", "obstacle"):
+        _evaluation(folder / f"{sc}.json", f"vine_mujoco/agents/{sc}.zip", 0.5, 1.04)
+    _evaluation(folder / "greedy-obstacle.json", "greedy", 0.25, None)
+    _evaluation(folder / "paper-obstacle-lr0.01.json", "runs/paper-lr0.01/best.zip", 0.0, None)
+    out = tmp_path / "t.md"
+    res = run_cli("report", "--table", folder, "--table-out", out)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout == out.read_text() and res.stdout.startswith(HEADER)
+    lines = res.stdout.splitlines()
+    assert lines[2] == "| **fixed-goal** (4 goals, 3 reachable) | | | | | | |"
+    assert lines[3] == "| ours | 50% | 62% | 30 / 41 | 1.04 | 612 | 0.093 |"
+    assert lines[4] == "| planner | 75% | 94% | 30 / 41 | 1.00 | 612 | 0.093 |"
+    assert lines[-3:] == [
+        "| paper's settings (`paper-lr0.01`) | 0% | 0% | 30 / 41 | - | 612 | 0.093 |",
+        "| greedy | 25% | 31% | 30 / 41 | - | 612 | 0.093 |",
+        "| planner | 75% | 94% | 30 / 41 | 1.00 | 612 | 0.093 |",
+    ]
+    (folder / "obstacle.json").unlink()
+    res = run_cli("report", "--table", folder)
+    assert res.returncode == 2 and "holds no obstacle.json" in res.stderr

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import SceneObstacle
 from vine_mujoco.config.checks import check_int_at_least
-from vine_mujoco.config.physical import obstacle_values
+from vine_mujoco.config.physical import obstacle_values, point_axis_distance
 from vine_mujoco.config.task import NavConfig, check_goal, check_goal_clear
 from vine_mujoco.config.task import scenario as get_scenario
 from vine_mujoco.envs.episodes import run_episode
@@ -74,6 +74,42 @@ def read_goal_lines(path: str | Path) -> tuple[NDArray[np.float64], list[str]]:
 def read_goals(path: str | Path) -> NDArray[np.float64]:
     """Goals from a CSV file with one ``x,y`` per line (see :func:`read_goal_lines`)."""
     return read_goal_lines(path)[0]
+
+
+GRID_STEP_RANGE = (0.01, 4.0)
+"""Allowed spacing of :func:`goal_grid` (m)."""
+
+
+def goal_grid(step: float, obstacles: tuple[SceneObstacle, ...] = ()) -> NDArray[np.float64]:
+    """Goals on a square grid over the paper's workspace, x in [0, 4], y in [-4, 4] (m).
+
+    Goals go x-major (x = 0, 0, ..., then x = step, ...), each coordinate rounded to
+    0.1 mm (as a CSV of ``%.4f`` values reads back). Goals inside an obstacle's safe zone
+    (where no tip can be) are left out.
+
+    Args:
+        step: Grid spacing (m), in :data:`GRID_STEP_RANGE`.
+        obstacles: Obstacles whose safe zones hold no goal.
+
+    Returns:
+        (N, 2) goals.
+
+    Raises:
+        ValueError: ``goal_grid must be in [0.01, 4] m`` for another ``step``.
+    """
+    low, high = GRID_STEP_RANGE
+    if not (isinstance(step, (int, float)) and low <= step <= high):
+        raise ValueError(f"goal_grid must be in [{low:g}, {high:g}] m, got {step!r}")
+    rr = NavConfig().vine.robot_radius
+    xs = np.arange(0.0, 4.0 + 1e-9, step)
+    ys = np.arange(-4.0, 4.0 + 1e-9, step)
+    out = []
+    for x in xs:
+        for y in ys:
+            g = (float(f"{x:.4f}"), float(f"{y:.4f}"))
+            if all(point_axis_distance(*g, o) > o.radius + rr for o in obstacles):
+                out.append(g)
+    return np.array(out, dtype=float).reshape(-1, 2)
 
 
 def resolve_policy(

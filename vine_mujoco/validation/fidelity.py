@@ -309,13 +309,30 @@ def plot_fidelity(
     pairs: list[tuple[ContactCase, ShapeResult, ShapeResult]],
     path: str | Path,
 ) -> Path:
-    """Shapes of a few contact cases overlaid (left) and the convergence curve (right)."""
+    """Write :func:`fidelity_figure` to ``path`` atomically; returns the path."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    fig = fidelity_figure(report, pairs)
+    try:
+        with atomic_path(path, name="--figure") as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
+    return path
+
+
+def fidelity_figure(report: dict, pairs: list[tuple[ContactCase, ShapeResult, ShapeResult]]):
+    """Shapes of a few contact cases overlaid (left) and the convergence curve (right).
+
+    The shapes' legend sits below their panels, outside every axes, so that it hides no
+    vine and no obstacle. Returns the matplotlib figure.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    path = Path(path)
     fig = plt.figure(figsize=(15, 5.6))
     grid = fig.add_gridspec(2, 5)
     names = (
@@ -341,7 +358,7 @@ def plot_fidelity(
         ax.set_aspect("equal")
         ax.tick_params(labelsize=7)
         if k == 0:
-            ax.legend(fontsize=7, loc="lower left")
+            handles, labels = ax.get_legend_handles_labels()
     bx = fig.add_subplot(grid[:, 3:])
     c, w = report["contact"], report["walls"]
     segs = np.array([r["segments"] for r in report["convergence"]])
@@ -359,10 +376,9 @@ def plot_fidelity(
     )
     bx.grid(True, which="both", alpha=0.3)
     bx.legend(fontsize=8)
-    fig.tight_layout()
-    try:
-        with atomic_path(path, name="--figure") as tmp:
-            fig.savefig(tmp, dpi=110)
-    finally:
-        plt.close(fig)
-    return path
+    fig.tight_layout(rect=(0.0, 0.06, 1.0, 1.0))  # room for the shapes' legend below them
+    if shown:
+        fig.legend(
+            handles, labels, loc="lower center", bbox_to_anchor=(0.3, 0.0), ncol=2, fontsize=8
+        )
+    return fig

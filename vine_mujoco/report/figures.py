@@ -54,7 +54,7 @@ def _smooth(x: np.ndarray, n: int) -> np.ndarray:
 def save_figure(fig: plt.Figure, out: Path, dpi: int = 120) -> Path:
     """Write ``fig`` to ``out`` atomically and close it."""
     try:
-        with atomic_path(out, name="out-dir") as tmp:
+        with atomic_path(out, name="out_dir") as tmp:
             fig.savefig(tmp, dpi=dpi)
     finally:
         plt.close(fig)
@@ -76,8 +76,12 @@ EPISODE_KEYS = ("goal", "success", "steps", "return", "final_distance_m", "actio
 """Keys of each episode in it (trajectories kept)."""
 
 
-def load_evaluation(path: Path) -> dict:
+def load_evaluation(path: Path, name: str = "evaluation") -> dict:
     """Read a ``vine-mujoco evaluate --json`` document, checking its schema.
+
+    Args:
+        path: The JSON file.
+        name: The parameter that named it, the start of error messages (``heatmap``).
 
     Raises:
         ValueError: If the file is missing, not JSON, or not an evaluation with
@@ -85,32 +89,41 @@ def load_evaluation(path: Path) -> dict:
     """
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"report: evaluation file {str(path)!r} does not exist")
+        raise ValueError(f"{name}: evaluation file {str(path)!r} does not exist")
     try:
         doc = json.loads(path.read_text())
     except (ValueError, UnicodeDecodeError) as exc:
-        raise ValueError(f"report: {str(path)!r} is not JSON ({exc})") from None
+        raise ValueError(f"{name}: {str(path)!r} is not JSON ({exc})") from None
     if not isinstance(doc, dict):
-        raise ValueError(f"report: {str(path)!r} is not an evaluate JSON (not a mapping)")
+        raise ValueError(f"{name}: {str(path)!r} is not an evaluate JSON (not a mapping)")
     for key in EVALUATE_KEYS:
         if key not in doc:
-            raise ValueError(f"report: {str(path)!r} is not an evaluate JSON (no {key!r})")
+            raise ValueError(f"{name}: {str(path)!r} is not an evaluate JSON (no {key!r})")
     for which in ("episodes", "planner_episodes"):
         eps = doc[which]
         if not isinstance(eps, list) or not eps:
-            raise ValueError(f"report: {str(path)!r}: {which!r} must be a non-empty list")
+            raise ValueError(f"{name}: {str(path)!r}: {which!r} must be a non-empty list")
         for i, e in enumerate(eps):
             missing = [k for k in EPISODE_KEYS if not isinstance(e, dict) or k not in e]
             if missing:
                 raise ValueError(
-                    f"report: {str(path)!r}: {which}[{i}] has no {missing[0]!r} (evaluate "
+                    f"{name}: {str(path)!r}: {which}[{i}] has no {missing[0]!r} (evaluate "
                     "keeps trajectories by default)"
                 )
     return doc
 
 
 def learning_curves(runs: list[Path], out: Path) -> Path:
-    """Steps per episode and accumulated reward per episode (moving averages)."""
+    """Write :func:`learning_curves_figure` of ``runs`` to ``out``."""
+    fig = learning_curves_figure(runs)
+    return _save(fig, fig.axes, out)
+
+
+def learning_curves_figure(runs: list[Path]) -> plt.Figure:
+    """Steps per episode and accumulated reward per episode (moving averages).
+
+    Tick labels are plain numbers: no offset, no ``x 10^k`` on a narrow range.
+    """
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     for run in runs:
         r, steps = read_monitor(run)
@@ -120,8 +133,28 @@ def learning_curves(runs: list[Path], out: Path) -> Path:
         axes[1].plot(np.arange(w, r.size + 1), _smooth(r, w), label=label, lw=1)
     axes[0].set(xlabel="episode", ylabel="steps per episode", title="Steps (moving average)")
     axes[1].set(xlabel="episode", ylabel="accumulated reward", title="Return (moving average)")
-    axes[1].set_yscale("symlog", linthresh=100)
-    return _save(fig, axes, out)
+    axes[0].ticklabel_format(axis="y", style="plain", useOffset=False)
+    _return_scale(axes[1])
+    return fig
+
+
+def _is_decade(value: float) -> bool:
+    exponent = np.log10(value)
+    return bool(np.isclose(exponent, np.round(exponent)))
+
+
+def _return_scale(ax: plt.Axes, linthresh: float = 100.0) -> None:
+    """Symlog for returns over decades (early failures beside late successes), else linear.
+
+    A view with fewer than two symlog decades would label its ticks as ``9.117 x 10^0``;
+    there the axis is linear with plain numbers (no offset, no scientific notation).
+    """
+    ax.set_yscale("symlog", linthresh=linthresh)
+    lo, hi = ax.get_ylim()
+    decades = [t for t in ax.get_yticks() if lo <= t <= hi and (t == 0 or _is_decade(abs(t)))]
+    if len(decades) < 2:
+        ax.set_yscale("linear")
+        ax.ticklabel_format(axis="y", style="plain", useOffset=False)
 
 
 def fixed_goal_figure(ev: dict, out: Path) -> Path:
@@ -211,15 +244,21 @@ def make_report(
     snapshot_goal: tuple[float, float] = (0.5, 3.0),
     out_dir: Path = Path("media"),
 ) -> list[Path]:
-    """Write every figure whose input is given; returns the paths written."""
-    out_dir = check_output_dir(out_dir, "out-dir")
+    """Write every figure whose input is given; returns the paths written.
+
+    Every input is read and checked before any figure is drawn.
+
+    Raises:
+        ValueError: Naming the parameter (``heatmap: ...``) for an input that is missing
+            or malformed, or ``out_dir`` that cannot be written; for no input at all.
+    """
+    out_dir = check_output_dir(out_dir, "out_dir")
     if not (runs or fixed_goal or heatmap or histogram or snapshots):
         raise ValueError(
-            "report: give at least one of --runs, --fixed-goal, --heatmap, --histogram, --snapshots"
+            "report: give at least one of runs, fixed_goal, heatmap, histogram, snapshots"
         )
-    # every input is read and checked before any figure is drawn
     docs = {
-        name: load_evaluation(path)
+        name: load_evaluation(path, name)
         for name, path in (
             ("fixed_goal", fixed_goal),
             ("heatmap", heatmap),
@@ -236,7 +275,7 @@ def make_report(
                 check_goal(snapshot_goal), (PAPER_OBSTACLE,), VineConfig().robot_radius
             )
         except ValueError as exc:
-            raise ValueError(f"report: snapshots: {exc}") from None
+            raise ValueError(f"snapshots: {exc}") from None
     written = []
     if runs:
         written.append(learning_curves([Path(r) for r in runs], out_dir / "learning_curves.png"))

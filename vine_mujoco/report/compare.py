@@ -1,39 +1,32 @@
-"""The algorithm comparison's table and learning-curve figure, from run folders.
+"""The algorithm comparison: its table, learning-curve figure and run records.
 
-    python scripts/compare_algorithms.py \\
-        --runs DQN runs/dqn-s0 runs/dqn-s1 runs/dqn-s2 \\
-        --runs SAC runs/sac-s0 runs/sac-s1 runs/sac-s2 \\
-        --scenario varying-goal --radius 0.1 --radius 0.02 \\
-        --table runs/compare.md --figure media/compare.png --json runs/compare.json
-
-Each ``--runs`` names an algorithm and its run folders, one per seed (``vine-mujoco train
---seed K``, or the trial folders of ``vine-mujoco sweep --seeds K``). Per folder:
+Each algorithm is a name and its runs, one per seed: training run folders (``vine-mujoco
+train --seed K``, or the trial folders of ``vine-mujoco sweep --seeds K``) or run
+records. Per run (:func:`run_record`):
 
 * from ``eval.csv``, the learning curve on the run's validation goals (its periodic
-  evaluation) and the first environment step at which it reached ``--target`` (90%);
+  evaluation) and the first environment step at which it reached ``target``;
 * from ``summary.json``, the training wall time;
-* with ``--radius`` (repeatable), its ``best_model.zip`` evaluated by
-  :func:`vine_mujoco.rl.evaluate.evaluate` at each radius R (the env's ``d_max``): the
-  scenario's test goals (``--episodes`` from ``--seed``), MuJoCo, the planner run at the
-  same R; the share of the planner's goals reached and the median steps against the
-  planner and (without obstacles) against the continuous lower bound.
+* at each success radius R of ``radii`` (the env's ``d_max``), its ``best_model.zip``
+  evaluated by :func:`vine_mujoco.rl.evaluate.evaluate`: the scenario's test goals
+  (``episodes`` from ``seed``), MuJoCo, the planner run at the same R; the share of the
+  planner's goals reached and the median steps against the planner and (without
+  obstacles) against the continuous lower bound.
 
-The table gives, per algorithm, the mean over seeds with the minimum and maximum; the
-figure the mean learning curve with the band between the worst and best seed. A seed
-that never reached the target counts as not reaching it (``-``), not as a number.
+:func:`comparison_table` gives, per algorithm, the mean over seeds with the minimum and
+maximum; :func:`comparison_figure` the mean learning curve with the band between the worst
+and best seed. A seed that never reached the target counts as not reaching it (``-``),
+not as a number.
 
-Run folders live under the git-ignored ``runs/``, so a fresh clone has none. ``--records
-DIR`` writes what the comparison takes from each run folder (its learning curve, its
-training minutes and its evaluations at each ``--radius``) to ``DIR/<folder name>.json``,
-small enough to commit (the shipped ones are under ``docs/results/compare/``); a
-``--runs`` entry may name such a record instead of a folder::
-
-    python scripts/compare_algorithms.py --runs TD3 docs/results/compare/cmp-td3-s*.json ...
+A run record (``RUN.json``, :data:`RECORD_VERSION`) holds what the comparison takes from
+a run folder: its learning curve, training minutes and evaluations at each radius, small
+enough to commit (the shipped ones are under ``docs/results/compare/`` and
+``docs/results/obstacle-trials/``). Read back, it gives the same comparison as its
+folder; written again (:func:`write_records`), the same bytes.
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import math
@@ -41,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vine_mujoco.config.outputs import atomic_path, check_output_file, write_json, write_text
+from vine_mujoco.config.outputs import atomic_path, check_output_dir, write_json
 
 
 def learning_curve(run: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -66,8 +59,11 @@ def steps_to(steps: np.ndarray, rate: np.ndarray, target: float) -> int | None:
 
 def train_minutes(run: Path) -> float:
     """Training wall time of a run (``summary.json``), in minutes."""
-    summary = json.loads((run / "summary.json").read_text())
-    return float(summary["train_seconds"]) / 60.0
+    try:
+        summary = json.loads((run / "summary.json").read_text())
+        return float(summary["train_seconds"]) / 60.0
+    except (OSError, ValueError, KeyError, TypeError):
+        raise ValueError(f"{run}: summary.json holds no train_seconds") from None
 
 
 def spread(values: list[float | None]) -> dict:
@@ -151,7 +147,24 @@ def evaluate_run(run: Path, scenario: str, radius: float, episodes: int, seed: i
     }
 
 
-def compare(
+def check_runs(groups: dict[str, list[Path]]) -> None:
+    """Check, before any evaluation, that every run is a record or a finished run folder.
+
+    Raises:
+        ValueError: ``runs: NAME DIR: ...`` for an algorithm without runs or a run that is
+            neither a ``.json`` record nor a folder with ``summary.json``.
+    """
+    if not groups:
+        raise ValueError("runs: give at least one algorithm: NAME DIR [DIR ...]")
+    for name, runs in groups.items():
+        if not runs:
+            raise ValueError(f"runs: {name}: give its run folders after the name")
+        for run in runs:
+            if not (run.is_file() if run.suffix == ".json" else (run / "summary.json").is_file()):
+                raise ValueError(f"runs: {name} {run}: neither a record (.json) nor a finished run")
+
+
+def compare_runs(
     groups: dict[str, list[Path]],
     radii: list[float],
     scenario: str,
@@ -159,33 +172,78 @@ def compare(
     seed: int,
     target: float,
     records: dict | None = None,
+    progress: bool = False,
 ) -> dict:
     """The comparison's numbers per algorithm (see the module docstring).
 
-    ``groups`` maps a name to run folders or run records; ``records`` (optional) collects
-    the record of every run, by folder name.
+    Args:
+        groups: Algorithm name to its run folders or run records (one per seed).
+        radii: Success radii R (m, > 0) the best models are evaluated at.
+        scenario: The test goals' scenario (a key of ``SCENARIOS``).
+        episodes: Test goals (>= 1), drawn from ``seed``.
+        seed: Seed of the test goals (>= 0).
+        target: The validation success rate (0-1] whose first step is reported.
+        records: When given, collects every run's record by folder name.
+        progress: Show a progress bar over the runs.
+
+    Returns:
+        Per algorithm: ``runs``, ``steps_to_target``, ``best_validation`` and
+        ``train_minutes`` (each ``{mean, min, max, missing}``), ``curves``, and per
+        radius ``R=<r>`` the spreads of ``success_rate_reachable``,
+        ``step_ratio_to_planner`` and ``step_ratio_to_lower_bound``.
+
+    Raises:
+        ValueError: For a run that is no run folder or a record that does not match.
     """
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=sum(map(len, groups.values())), desc="compare", unit="run")
     out = {}
-    for name, runs in groups.items():
-        recs = [run_record(r, radii, scenario, episodes, seed) for r in runs]
-        if records is not None:
-            records.update({rec["run"]: rec for rec in recs})
-        curves = [
-            (np.array(rec["curve"]["timesteps"]), np.array(rec["curve"]["success_rate"]))
-            for rec in recs
-        ]
-        row: dict = {
-            "runs": [str(r) for r in runs],
-            "steps_to_target": spread([steps_to(s, v, target) for s, v in curves]),
-            "best_validation": spread([float(v.max()) for _, v in curves]),
-            "train_minutes": spread([rec["train_minutes"] for rec in recs]),
-            "curves": [rec["curve"] for rec in recs],
-        }
-        for radius in radii:
-            ev = [rec["evaluations"][f"R={radius:g}"] for rec in recs]
-            row[f"R={radius:g}"] = {k: spread([e[k] for e in ev]) for k in ev[0]}
-        out[name] = row
+    try:
+        for name, runs in groups.items():
+            recs = []
+            for run in runs:
+                recs.append(run_record(run, radii, scenario, episodes, seed))
+                if bar is not None:
+                    bar.update(1)
+            if records is not None:
+                records.update({rec["run"]: rec for rec in recs})
+            out[name] = _summary(runs, recs, radii, target)
+    finally:
+        if bar is not None:
+            bar.close()
     return out
+
+
+def _summary(runs: list[Path], recs: list[dict], radii: list[float], target: float) -> dict:
+    """One algorithm's row of :func:`compare_runs` from its runs' records."""
+    curves = [
+        (np.array(rec["curve"]["timesteps"]), np.array(rec["curve"]["success_rate"]))
+        for rec in recs
+    ]
+    row: dict = {
+        "runs": [str(r) for r in runs],
+        "steps_to_target": spread([steps_to(s, v, target) for s, v in curves]),
+        "best_validation": spread([float(v.max()) for _, v in curves]),
+        "train_minutes": spread([rec["train_minutes"] for rec in recs]),
+        "curves": [rec["curve"] for rec in recs],
+    }
+    for radius in radii:
+        ev = [rec["evaluations"][f"R={radius:g}"] for rec in recs]
+        row[f"R={radius:g}"] = {k: spread([e[k] for e in ev]) for k in ev[0]}
+    return row
+
+
+def write_records(records: dict[str, dict], folder: str | Path) -> list[Path]:
+    """Write each record to ``folder/<run>.json`` (atomically; an existing one replaced).
+
+    Raises:
+        ValueError: ``records: ...`` if ``folder`` cannot be a folder or written.
+    """
+    folder = check_output_dir(folder, "records")
+    return [write_json(folder / f"{run}.json", rec, name="records") for run, rec in records.items()]
 
 
 def _cell(s: dict, scale: float = 1.0, fmt: str = "{:.0f}") -> str:
@@ -196,8 +254,8 @@ def _cell(s: dict, scale: float = 1.0, fmt: str = "{:.0f}") -> str:
     return text + (f", {s['missing']} never" if s["missing"] else "")
 
 
-def table(result: dict, radii: list[float], target: float) -> str:
-    """A markdown table of :func:`compare`'s result: mean (min-max) over seeds."""
+def comparison_table(result: dict, radii: list[float], target: float) -> str:
+    """A markdown table of :func:`compare_runs`' result: mean (min-max) over seeds."""
     head = ["algorithm", "seeds"]
     for r in radii:
         head += [f"reachable goals reached, R = {r:g} m (%)", f"steps / planner, R = {r:g}"]
@@ -222,8 +280,11 @@ def table(result: dict, radii: list[float], target: float) -> str:
     return "\n".join(lines) + "\n"
 
 
-def figure(result: dict, path: Path) -> None:
-    """Learning curves: per algorithm the mean over seeds and the min-max band."""
+def comparison_figure(result: dict, path: str | Path) -> Path:
+    """Learning curves: per algorithm the mean over seeds and the min-max band (PNG etc.).
+
+    Written atomically to ``path``; returns it.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -246,57 +307,9 @@ def figure(result: dict, path: Path) -> None:
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right")
     fig.tight_layout()
-    with atomic_path(path, "--figure") as tmp:
-        fig.savefig(tmp)
-    plt.close(fig)
-
-
-def main() -> None:
-    """The command line (see the module docstring)."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--runs", nargs="+", action="append", required=True, metavar="NAME DIR")
-    p.add_argument("--scenario", default="varying-goal")
-    p.add_argument("--radius", type=float, action="append", default=[])
-    p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--target", type=float, default=0.9)
-    p.add_argument("--table", type=Path)
-    p.add_argument("--figure", type=Path)
-    p.add_argument("--json", type=Path)
-    p.add_argument("--records", type=Path, help="write each run's record here (DIR/RUN.json)")
-    args = p.parse_args()
-    groups: dict[str, list[Path]] = {}
-    for name, *dirs in args.runs:
-        if not dirs:
-            p.error(f"--runs {name}: give its run folders after the name")
-        groups[name] = [Path(d) for d in dirs]
-        for d in groups[name]:  # before any evaluation: a record, or a finished run
-            if not (d.is_file() if d.suffix == ".json" else (d / "summary.json").is_file()):
-                p.error(f"--runs {name} {d}: neither a record (.json) nor a finished run")
-    if any(r <= 0 for r in args.radius):
-        p.error("--radius must be > 0 (m)")
-    for path, flag in ((args.table, "--table"), (args.figure, "--figure"), (args.json, "--json")):
-        if path is not None:
-            check_output_file(path, flag)
-    if args.records is not None and args.records.exists() and not args.records.is_dir():
-        p.error(f"--records {args.records}: not a folder")
-    records: dict = {}
-    result = compare(
-        groups, args.radius, args.scenario, args.episodes, args.seed, args.target, records
-    )
-    if args.records is not None:
-        args.records.mkdir(parents=True, exist_ok=True)
-        for run, rec in records.items():
-            write_json(args.records / f"{run}.json", rec)
-    text = table(result, args.radius, args.target)
-    print(text, end="")
-    if args.table is not None:
-        write_text(args.table, text)
-    if args.figure is not None:
-        figure(result, args.figure)
-    if args.json is not None:
-        write_json(args.json, result)
-
-
-if __name__ == "__main__":
-    main()
+    try:
+        with atomic_path(path, "figure") as tmp:
+            fig.savefig(tmp)
+    finally:
+        plt.close(fig)
+    return Path(path)

@@ -1,0 +1,11 @@
+"""What the paper and the README show, drawn from runs, records and evaluations.
+
+:mod:`~vine_mujoco.report.figures` draws the paper's figures (``vine-mujoco report``),
+:mod:`~vine_mujoco.report.tables` the README's results table (``report --table``) and
+:mod:`~vine_mujoco.report.compare` the algorithm comparison's table, figure and run
+records (``vine-mujoco compare``).
+"""
+
+from vine_mujoco.report.figures import load_evaluation, make_report, read_monitor
+
+__all__ = ["load_evaluation", "make_report", "read_monitor"]

@@ -19,8 +19,8 @@ $(STAMP): $(BIN)/python pyproject.toml setup.py vine_mujoco/physics/_guard.c
 install: $(STAMP)
 
 lint: $(STAMP)
-	$(BIN)/ruff check vine_mujoco tests scripts
-	$(BIN)/ruff format --check vine_mujoco tests scripts
+	$(BIN)/ruff check vine_mujoco tests benchmarks
+	$(BIN)/ruff format --check vine_mujoco tests benchmarks
 
 test: lint
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/python -m pytest

@@ -63,8 +63,8 @@ $V evaluate --model runs/paper-varying-goal/best_model.zip --scenario varying-go
 for lr in 0.001 0.01; do
   $V evaluate --model runs/paper-obstacle-lr$lr/best_model.zip --scenario obstacle --json runs/eval/paper-obstacle-lr$lr.json --no-progress
 done
-python3 scripts/goal_grid.py --out runs/goal_grid.csv
-$V evaluate --model vine_mujoco/agents/varying-goal.zip --goals runs/goal_grid.csv --json runs/eval/grid.json --no-progress
+# the heatmap's goals: a 0.25 m grid over x in [0, 4], y in [-4, 4]
+$V evaluate --model vine_mujoco/agents/varying-goal.zip --goal-grid 0.25 --json runs/eval/grid.json --no-progress
 
 # Figures.
 $V report --runs runs/paper-obstacle-lr0.01 runs/paper-obstacle-lr0.001 runs/obstacle \
@@ -72,11 +72,15 @@ $V report --runs runs/paper-obstacle-lr0.01 runs/paper-obstacle-lr0.001 runs/obs
   --histogram runs/eval/obstacle.json --snapshots vine_mujoco/agents/obstacle.zip --out-dir media
 $V render --policy vine_mujoco/agents/obstacle.zip --obstacle 1 2 0.5 --episodes 3 --seed 3 \
   --width 400 --height 300 --max-steps 80 --out media/agent_obstacle.gif --no-progress
-python3 scripts/results_table.py runs/eval
-# The generalist on 20 random scenes it never saw (validation scenes: --seed 5000), the
-# greedy rule and the varying-goal agent beside it, and its GIF in three of them.
-.venv/bin/python scripts/clutter_eval.py --policy vine_mujoco/agents/clutter.zip --policy greedy \
-  --policy vine_mujoco/agents/varying-goal.zip --scenes 20 --goals 20 --seed 9000 \
-  --json runs/eval/clutter-test.json
-.venv/bin/python scripts/clutter_gif.py --policy vine_mujoco/agents/clutter.zip --scenes 3 \
-  --seed 9000 --out media/agent_clutter.gif
+$V report --table runs/eval --table-out runs/results.md
+# The generalist on 20 random scenes it never saw (test scenes: --seed 9000; the
+# validation scenes are --seed 5000's), the greedy rule and the varying-goal agent beside
+# it, and its GIF in the first three of them that hold a wall.
+$V evaluate --model vine_mujoco/agents/clutter.zip --scenes 20 --goals-per-scene 20 --seed 9000 \
+  --json runs/eval/clutter-test.json --no-progress
+$V evaluate --policy greedy --scenes 20 --goals-per-scene 20 --seed 9000 \
+  --json runs/eval/clutter-test-greedy.json --no-progress
+$V evaluate --model vine_mujoco/agents/varying-goal.zip --scenes 20 --goals-per-scene 20 \
+  --seed 9000 --json runs/eval/clutter-test-varying-goal.json --no-progress
+$V render --policy vine_mujoco/agents/clutter.zip --scenes 3 --walled --seed 9000 \
+  --max-steps 120 --width 400 --height 300 --out media/agent_clutter.gif --no-progress

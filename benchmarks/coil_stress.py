@@ -1,16 +1,22 @@
-"""Self-contact under random actions on vines that coil: the invariants on both backends.
+"""Measures self-contact on vines that coil under random actions, on both backends.
 
-Usage: python scripts/coil_stress.py [--episodes 20] [--seed 5] [--kappa0 1.3] [--obstacles 0]
+Quoted in docs/physics.md (self-contact: the table of coiled random-action episodes and
+the ``--obstacles 2`` run).
+
+    .venv/bin/python benchmarks/coil_stress.py --episodes 20 --seed 5 --kappa0 1.3
+    .venv/bin/python benchmarks/coil_stress.py --episodes 20 --seed 5 --kappa0 1.3 --obstacles 2
 
 `vine-mujoco stress --self-contact` rarely coils a vine (random steering seldom reaches
 kappa s > 2 pi), so this starts every episode at ``kappa0`` (uniform random actions, 100
 steps or s_max; ``--obstacles K`` random circles as the stress test's, also clear of the
 start arc) and prints JSON per backend: steps, the worst overlap of two segment ends
 SELF_SKIP or more apart (``2 r_r`` less their distance, m), the worst depth in an
-obstacle's safe circle (m), unconverged steps, crossings of the vine through itself between steps
-(:func:`vine_mujoco.validation.stress.self_crossed`), blocked steps, and the tip
-disagreement between the backends (p50, p99, max, m).
+obstacle's safe circle (m), unconverged steps, crossings of the vine through itself
+between steps (:func:`vine_mujoco.validation.stress.self_crossed`), blocked steps, and the tip
+disagreement between the backends (p50, p99, max, m). Public APIs only.
 """
+
+from __future__ import annotations
 
 import argparse
 import json
@@ -19,19 +25,22 @@ import numpy as np
 
 from vine_mujoco.core.geometry import deepest, polyline_clash
 from vine_mujoco.core.zones import self_depth
+from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.envs.episodes import run_episode
-from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
 from vine_mujoco.validation.stress import EPISODE_STEPS, random_obstacles, self_crossed
 
 
 def main() -> None:
+    """Run the episodes and print the JSON (see the module docstring)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--episodes", type=int, default=20)
-    p.add_argument("--seed", type=int, default=5)
-    p.add_argument("--kappa0", type=float, default=1.3)
-    p.add_argument("--obstacles", type=int, default=0)
+    p.add_argument("--episodes", type=int, default=20, help="episodes (>= 1)")
+    p.add_argument("--seed", type=int, default=5, help="seed of obstacles and actions (>= 0)")
+    p.add_argument("--kappa0", type=float, default=1.3, help="start curvature (1/m)")
+    p.add_argument("--obstacles", type=int, default=0, help="random circles (0-12)")
     args = p.parse_args()
+    if args.episodes < 1 or args.seed < 0 or not 0 <= args.obstacles <= 12:
+        p.error("--episodes must be >= 1, --seed >= 0 and --obstacles within 0..12")
     rng = np.random.default_rng(args.seed)
     out = {
         b: {

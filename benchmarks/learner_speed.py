@@ -1,10 +1,12 @@
-"""Environment steps per second of an SB3 learner on VineNav (the learner caps training).
+"""Measures the environment steps per second of an SB3 learner on VineNav.
 
-Usage: python scripts/learner_speed.py [--algo SAC] [--steps 1200] [--threads 1]
+Quoted in docs/training.md (the continuous algorithms: "The learner caps the speed").
+
+    .venv/bin/python benchmarks/learner_speed.py [--algo SAC] [--steps 1200] [--threads 1]
 
 Prints JSON: steps/s of the algorithm (256x256 network, batch 256, learning from step
 200) with one gradient step per environment step and one per four, on the analytic
-backend's continuous (or, for DQN, discrete) task without obstacles.
+backend's continuous (or, for DQN, discrete) task without obstacles. Public APIs only.
 """
 
 import argparse
@@ -14,16 +16,19 @@ import time
 import torch
 from gymnasium.wrappers import TimeLimit
 
-from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.rl.agents import ALGORITHM_CLASSES
 
 
 def main() -> None:
+    """Time the learner (see the module docstring)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--algo", default="SAC", choices=sorted(ALGORITHM_CLASSES))
-    p.add_argument("--steps", type=int, default=1200)
-    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--algo", default="SAC", choices=sorted(ALGORITHM_CLASSES), help="algorithm")
+    p.add_argument("--steps", type=int, default=1200, help="environment steps timed (>= 201)")
+    p.add_argument("--threads", type=int, default=1, help="torch threads (>= 1)")
     args = p.parse_args()
+    if args.steps <= 200 or args.threads < 1:
+        p.error("--steps must be > 200 (learning starts at step 200) and --threads >= 1")
     torch.set_num_threads(args.threads)
     space = "discrete" if args.algo == "DQN" else "continuous"
     out = {"algo": args.algo, "threads": args.threads, "steps": args.steps}

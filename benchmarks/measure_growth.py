@@ -1,9 +1,14 @@
-"""Growth by one segment: MjSpec recompilation against the preallocated pool.
+"""Measures growth by one segment: MjSpec recompilation against the preallocated pool.
 
-Prints JSON: for 10, 30 and 50 segments, the mean wall time (ms) of
-``spec.recompile`` after adding one segment body (capsule, hinge, bending tendon) to
-the spec, and of ``VineSim.grow`` by one segment length on the preallocated pool.
-The numbers are quoted in ``vine_mujoco/physics/sim.py``.
+Quoted in docs/physics.md ("Growth and steering": the pool against ``spec.recompile``)
+and in the ``vine_mujoco.physics.sim`` docstring's table.
+
+    .venv/bin/python benchmarks/measure_growth.py
+
+Prints JSON: for 10, 30 and 50 segments, the mean wall time (ms) of ``spec.recompile``
+after adding one segment body (capsule, hinge, bending tendon) to the spec, and of
+``VineSim.grow`` by one segment length on the preallocated pool. Public APIs only
+(``build_spec``, ``VineSim``).
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from vine_mujoco.physics.sim import VineSim
 
 
 def recompile_ms(n: int, repeats: int = 20) -> float:
+    """Mean ``spec.recompile`` time (ms) after adding a segment to an ``n``-segment spec."""
     vine = VineConfig(segment_length=0.1, max_length=0.1 * n)
     spec = build_spec(vine, (), length=0.1 * n)
     model = spec.compile()
@@ -40,6 +46,7 @@ def recompile_ms(n: int, repeats: int = 20) -> float:
 
 
 def pool_grow_ms(n: int, repeats: int = 200) -> float:
+    """Mean ``VineSim.grow`` time (ms) of one segment on an ``n``-segment pooled vine."""
     vine = VineConfig(segment_length=0.1, max_length=0.1 * (n + 1))
     sim = VineSim(vine, length=0.1 * n - 0.05)
     state = sim.get_state()
@@ -53,6 +60,7 @@ def pool_grow_ms(n: int, repeats: int = 200) -> float:
 
 
 def main() -> None:
+    """Print the JSON (see the module docstring)."""
     out = {}
     for n in (10, 30, 50):
         out[str(n)] = {"recompile_ms": recompile_ms(n), "pool_grow_ms": pool_grow_ms(n)}

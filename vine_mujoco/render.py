@@ -154,6 +154,8 @@ def record_scene_rollouts(
     if count is not None:
         check_int_at_least("count", count, 1)
     options = policy_env_options(policy)
+    if policy != "planner" and scenes:  # a model that does not fit fails before any search
+        resolve_policy(policy, seed, scenes[0][1], max_steps, backend=backend, progress=False)
     wanted = len(scenes) if count is None else count
     frames: list = []
     rows = []

@@ -151,11 +151,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
     if args.goal_grid is not None:
         if args.episodes is not None:
             raise ValueError("--episodes and --goal-grid: the grid gives one episode per goal")
-        if obstacles is not None:
-            walls = obstacles
-        else:
-            walls = SCENARIOS[args.scenario].obstacles if args.scenario else ()
-        goal_set = (goal_grid(args.goal_grid, walls), None)
+        scenario_obstacles = SCENARIOS[args.scenario].obstacles if args.scenario else ()
+        keep_out = obstacles if obstacles is not None else scenario_obstacles
+        goal_set = (goal_grid(args.goal_grid, keep_out), None)
     custom = args.goal is not None or goal_set is not None or obstacles is not None
     scenario = args.scenario
     if scenario is None and not custom:

@@ -73,7 +73,12 @@ def register_render(sub: argparse._SubParsersAction) -> None:
         help="with --scenes: pass over the scenes without a wall (the README's GIF)",
     )
     ren.add_argument("--max-steps", type=count, default=200, help="episode limit (steps)")
-    ren.add_argument("--seed", type=seed, default=0, help="episode k resets with seed + k")
+    ren.add_argument(
+        "--seed",
+        type=seed,
+        default=0,
+        help="episode k resets with seed + k (with --scenes, scene i's episode: seed + i)",
+    )
     ren.add_argument(
         "--backend", choices=BACKEND_CHOICES, default="mujoco", help="simulator backend"
     )

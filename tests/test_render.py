@@ -215,7 +215,7 @@ def test_learning_curves_label_returns_with_plain_numbers(tmp_path, spread):
 def test_the_fidelity_legend_covers_no_panel():
     from types import SimpleNamespace
 
-    from vine_mujoco.reference.interaction import free_arc_points
+    from vine_mujoco.reference.arcs import free_arc_points
     from vine_mujoco.validation.fidelity import contact_cases, fidelity_figure, wall_cases
 
     pairs = []

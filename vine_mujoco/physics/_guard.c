@@ -4,7 +4,7 @@
  * default one prints the message and calls exit(). The Python bindings wrap every call
  * in a setjmp and install, for the calling thread only, a handler that longjmps back to
  * it (MuJoCo's private _mjPRIVATE_setTlsLogHandler), then raise mujoco.FatalError. The
- * settle loop of vine_mujoco.physics.sweep is compiled with numba, which cannot setjmp,
+ * settle loop of vine_mujoco.physics.settle_loop is compiled with numba, which cannot setjmp,
  * so it calls mj_step and mj_kinematics through vine_guarded_call below, which does the
  * same: it returns 0, or 1 after an error (the message is vine_guard_message()).
  *

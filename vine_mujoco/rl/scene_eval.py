@@ -39,7 +39,7 @@ from vine_mujoco.config.scene import Scene, as_scene
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.yamlload import load_yaml, yaml_problem
 from vine_mujoco.core.scenes import sample_scene
-from vine_mujoco.reference.interaction import free_arc_points
+from vine_mujoco.reference.arcs import free_arc_points
 from vine_mujoco.rl.evaluate import evaluate
 from vine_mujoco.rl.presets import load_preset
 

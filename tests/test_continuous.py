@@ -454,7 +454,7 @@ def test_success_terminates_false_goes_on_paying_the_success_term():
     assert t1 and not t2 and i2["is_success"] and r2 == 10.0
     _, r3, t3, _, i3 = goes_on.step(2)  # hold: still within d_max, paid again
     assert r3 == 10.0 and not t3 and i3["is_success"]
-    from vine_mujoco.rl.train import eval_config
+    from vine_mujoco.rl.resolve import eval_config
 
     assert eval_config(goes_on.config).success_terminates  # evaluation always ends
 

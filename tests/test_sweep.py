@@ -15,8 +15,8 @@ from optuna.storages.journal import JournalFileBackend, JournalStorage
 
 import vine_mujoco.rl.sweep as sweep_module
 from vine_mujoco.rl.presets import PRESET_DIR
+from vine_mujoco.rl.resolve import resolve_preset
 from vine_mujoco.rl.sweep import fail_stale_trials, load_space, open_storage, sweep
-from vine_mujoco.rl.train import resolve_preset
 
 
 def load(path, name):

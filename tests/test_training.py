@@ -1,4 +1,6 @@
 import json
+import os
+import signal
 from pathlib import Path
 
 import numpy as np
@@ -673,7 +675,8 @@ def test_hard_goals_are_the_goals_the_planner_needs_many_steps_for(tmp_path):
 
 def test_shipped_presets_find_their_starting_models_from_any_folder(tmp_path, monkeypatch):
     from vine_mujoco.rl.agents import shipped_agents
-    from vine_mujoco.rl.train import init_model_path, resolve_preset
+    from vine_mujoco.rl.build import init_model_path
+    from vine_mujoco.rl.resolve import resolve_preset
 
     shipped = Path(vine_mujoco.__file__).parent / "agents"
     monkeypatch.chdir(tmp_path)
@@ -719,3 +722,95 @@ def test_sac_obstacle_starts_from_its_stage_agent_with_its_entropy_coefficient(t
     ):
         assert torch.equal(a, b)
     assert float(run.log_ent_coef.exp().detach()) == pytest.approx(0.014, rel=1e-6)
+
+
+LEARNING = {"initial": 1.0, "final": 0.05, "fraction": 0.2, "learning_starts_episodes": 1}
+"""An exploration section under which a tiny run takes gradient steps."""
+
+
+def _eval_timesteps(out):
+    return [r.split(",")[0] for r in (out / "eval.csv").read_text().splitlines()[1:]]
+
+
+def test_a_run_interrupted_at_its_budget_is_completed_by_resume_without_evaluating_twice(
+    tmp_path,
+):
+    # Ctrl-C during the evaluation at the budget: every step is taken, the run interrupted;
+    # a resume with the same budget finishes it, takes no step and adds no eval.csv row
+    path = tiny_preset(
+        tmp_path,
+        timesteps=300,
+        max_episode_steps=50,
+        exploration=LEARNING,
+        eval={"frequency": 100, "episodes": 2, "max_steps": 20},
+    )
+    out = tmp_path / "run"
+
+    def ctrl_c_at_the_last_evaluation(row):
+        if row["timesteps"] == 300:
+            os.kill(os.getpid(), signal.SIGINT)
+        return False
+
+    first = train(str(path), out=out, progress=False, on_eval=ctrl_c_at_the_last_evaluation)
+    assert first["interrupted"] and first["timesteps"] == 300 and first["gradient_steps"] > 0
+    assert not (out / "final_model.zip").exists()
+    monitor = (out / "monitor.csv").read_text()
+    summary = train(str(path), out=out, resume=True, progress=False)
+    assert not summary["interrupted"] and summary["timesteps"] == 300
+    assert summary["gradient_steps"] == first["gradient_steps"]  # no step taken
+    assert (out / "monitor.csv").read_text() == monitor and (out / "final_model.zip").is_file()
+    assert _eval_timesteps(out) == ["100", "200", "300"]
+    with pytest.raises(ValueError, match="already has 300 timesteps"):  # now it is finished
+        train(str(path), out=out, resume=True, progress=False)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_while_the_final_model_is_saved_interrupts_the_run(tmp_path, monkeypatch, signum):
+    import vine_mujoco.rl.train as train_module
+
+    real_save = train_module.save_model
+
+    def save_model(model, path):
+        if path.name == "final_model.zip":  # after training and its final evaluation
+            os.kill(os.getpid(), signum)
+        real_save(model, path)
+
+    monkeypatch.setattr(train_module, "save_model", save_model)
+    path = tiny_preset(
+        tmp_path,
+        timesteps=250,
+        max_episode_steps=50,
+        exploration=LEARNING,
+        eval={"frequency": 100, "episodes": 2, "max_steps": 20},
+    )
+    out = tmp_path / "run"
+    first = train(str(path), out=out, progress=False)
+    assert first["interrupted"] and first["timesteps"] == 252  # SB3 ends on a whole rollout
+    assert _eval_timesteps(out) == ["100", "200", "252"]  # the final evaluation was done
+    monkeypatch.setattr(train_module, "save_model", real_save)
+    summary = train(str(path), out=out, resume=True, progress=False)
+    assert not summary["interrupted"] and summary["timesteps"] == 252
+    assert _eval_timesteps(out) == ["100", "200", "252"]  # this model is not scored again
+
+
+def test_a_signal_after_the_run_settled_is_passed_on_to_the_previous_handler():
+    from vine_mujoco.rl.checkpoints import StopOnSignal
+
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    seen = []
+    before_term = signal.signal(signal.SIGTERM, lambda signum, frame: seen.append(signum))
+    try:
+        stop = StopOnSignal()
+        with pytest.raises(KeyboardInterrupt):
+            with stop.handling():
+                assert stop.settle() is False  # the run's summary says "not interrupted"
+                os.kill(os.getpid(), signal.SIGINT)  # held until the handlers are back
+                assert not stop.requested()
+        stop = StopOnSignal()
+        with stop.handling():
+            os.kill(os.getpid(), signal.SIGTERM)
+            assert stop.requested() and stop.settle() is True  # acted on: not passed on
+        assert seen == []
+    finally:
+        signal.signal(signal.SIGINT, before)
+        signal.signal(signal.SIGTERM, before_term)

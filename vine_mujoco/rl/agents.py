@@ -6,10 +6,13 @@ says which one it holds by its policy class (TD3 and DDPG share one: DDPG is TD3
 ``policy_delay = 1`` and no target smoothing), so ``load_agent`` needs no algorithm
 name.
 
-Agents saved by vine_mujoco 0.1 pickled their observation features, replay buffer
-and exploration schedule under the module ``vine_mujoco.train``, which is now
-:mod:`vine_mujoco.rl.train` and its neighbours; :func:`load_agent` maps that old path
-while it unpickles, so older zips (the shipped agents among them) load unchanged.
+A zip pickles the classes of its observation features, replay buffer and (DQN)
+exploration schedule by module path: :mod:`~vine_mujoco.rl.features`,
+:mod:`~vine_mujoco.rl.buffers` and :mod:`~vine_mujoco.rl.schedules`. Zips that name them
+under ``vine_mujoco.train`` (vine_mujoco 0.1's path; the shipped fixed-goal, varying-goal
+and obstacle agents) load through :data:`LEGACY_MODULES`, and zips that name
+``vine_mujoco.rl.callbacks.EpisodeEpsilon`` (the shipped clutter agents) through that
+module's name for it.
 """
 
 from __future__ import annotations
@@ -32,8 +35,8 @@ from stable_baselines3.common.save_util import load_from_zip_file
 
 from vine_mujoco.envs.nav import observation_kind
 from vine_mujoco.rl.buffers import MirroredReplayBuffer
-from vine_mujoco.rl.callbacks import EpisodeEpsilon
 from vine_mujoco.rl.features import ObservationFeatures
+from vine_mujoco.rl.schedules import EpisodeEpsilon
 
 LEGACY_MODULES = {
     "vine_mujoco.train": {
@@ -270,6 +273,11 @@ def load_agent(
     except Exception as exc:  # noqa: BLE001 - SB3 raises many types for bad files
         raise ValueError(f"{str(path)!r} is not a loadable SB3 {name} model ({exc})") from None
     return model
+
+
+def gradient_steps(model: BaseAlgorithm) -> int:
+    """The gradient steps ``model`` has taken (SB3's ``_n_updates``; 0 before any)."""
+    return int(getattr(model, "_n_updates", 0))
 
 
 def model_actor(model: BaseAlgorithm):

@@ -1,8 +1,16 @@
-"""Training callbacks: the exploration schedule, periodic evaluation, checkpoints, SIGINT.
+"""Training callbacks: periodic evaluation on a goal set, and the actor's weight average.
 
-Their state (episodes done, the best evaluation so far) is part of a checkpoint
-(:class:`Checkpoints`), so ``--resume`` continues the schedule and keeps the best model
-where an uninterrupted run would.
+Each receives its collaborators when it is constructed. Their state (the best
+evaluation so far, the last evaluation, the average) is part of a checkpoint
+(:mod:`~vine_mujoco.rl.checkpoints`), so ``--resume`` keeps the best model where an
+uninterrupted run would. The exploration schedule is
+:class:`~vine_mujoco.rl.schedules.EpisodeSchedule`; the checkpoints and the signal
+handling are :class:`~vine_mujoco.rl.checkpoints.Checkpoints` and
+:class:`~vine_mujoco.rl.checkpoints.StopOnSignal`.
+
+``EpisodeEpsilon`` is importable from here as well: DQN zips that name it as
+``vine_mujoco.rl.callbacks.EpisodeEpsilon`` (the shipped clutter agents) unpickle
+through this name.
 """
 
 from __future__ import annotations
@@ -10,9 +18,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
-import json
-import signal
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -20,78 +26,22 @@ import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
-from vine_mujoco.config.outputs import atomic_path, write_json, write_text
+from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.task import NavConfig
-from vine_mujoco.config.training import ExplorationConfig
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.rl.agents import gradient_steps, model_actor
+from vine_mujoco.rl.checkpoints import save_model
+from vine_mujoco.rl.schedules import EpisodeEpsilon
+
+__all__ = ["ActorAverage", "EpisodeEpsilon", "GoalSetEval", "append_csv_row"]
+
+EvalHook = Callable[[dict[str, Any]], bool]
+"""Called with each ``eval.csv`` row; returning True ends training (a pruned trial)."""
 
 
-# --- schedules -------------------------------------------------------------------------
-class EpisodeEpsilon:
-    """A picklable exploration schedule whose value the callback sets."""
-
-    def __init__(self, value: float) -> None:
-        self.value = value
-
-    def __call__(self, progress_remaining: float) -> float:
-        """The current epsilon (SB3 schedule signature)."""
-        return self.value
-
-
-class EpisodeSchedule(BaseCallback):
-    """Episode-based schedules: epsilon per episode (DQN), learning after N episodes (all).
-
-    Args:
-        exploration: The preset's exploration section (epsilon per episode, or a linear
-            decay over a fraction of ``total`` steps; learning after N episodes).
-        total: Total timesteps of the run (for ``fraction``).
-        episodes: Episodes already done (a resumed run continues its schedule).
-    """
-
-    def __init__(self, exploration: ExplorationConfig, total: int, episodes: int = 0) -> None:
-        super().__init__()
-        self.config = exploration
-        self.total = total
-        self.episodes = episodes
-
-    def _on_training_start(self) -> None:
-        # epsilon-greedy is DQN's; the continuous algorithms explore through their policies
-        self.greedy = hasattr(self.model, "exploration_schedule")
-        self.schedule = EpisodeEpsilon(self.config.initial)
-        if self.greedy:
-            self.model.exploration_schedule = self.schedule
-        if self.episodes < self.config.learning_starts_episodes:
-            self.model.learning_starts = 2**62  # set when enough episodes are in
-        self._update()
-
-    @property
-    def epsilon(self) -> float:
-        """The exploration rate for the current episode count and step."""
-        ex = self.config
-        if ex.per_episode is not None:
-            eps = ex.initial - ex.per_episode * self.episodes
-        else:
-            done = self.model.num_timesteps / max(1.0, ex.fraction * self.total)
-            eps = ex.initial + (ex.final - ex.initial) * min(1.0, done)
-        return max(ex.final, eps)
-
-    def _update(self) -> None:
-        if not self.greedy:
-            return
-        self.schedule.value = self.epsilon
-        self.model.exploration_rate = self.schedule.value
-
-    def _on_step(self) -> bool:
-        finished = int(np.sum(self.locals["dones"]))
-        if finished:
-            self.episodes += finished
-            starts = self.config.learning_starts_episodes
-            if self.episodes >= starts and self.model.learning_starts > 2**61:
-                self.model.learning_starts = self.model.num_timesteps
-        self._update()
-        self.logger.record("rollout/episodes", self.episodes)
-        return True
+def _never() -> bool:
+    return False
 
 
 class GoalSetEval(BaseCallback):
@@ -110,37 +60,40 @@ class GoalSetEval(BaseCallback):
         best: The best (success rate, -mean steps) so far (a resumed run's).
         at_start: Also evaluate when training starts, while the weights are the
             starting model's and no evaluation has scored them (``eval.csv`` absent).
+        last: Timesteps and gradient steps of the last completed evaluation (a resumed
+            run's), ``(-1, -1)`` for none.
+        weights: A context manager factory: the weights evaluated and saved as the best
+            model are the model's while it is open (:meth:`ActorAverage.swapped`).
+        should_stop: Checked between episodes: True abandons the evaluation (a signal).
+        on_eval: Called with each periodic evaluation's row; True ends training
+            (:attr:`stopped`).
     """
 
     def __init__(
         self,
         config: NavConfig,
-        goals: np.ndarray,
+        goals: np.ndarray | list,
         freq: int,
         max_steps: int,
         out: Path,
         seed: int,
         best: tuple[float, float] = (-1.0, 0.0),
         at_start: bool = False,
+        last: tuple[int, int] = (-1, -1),
+        weights: Callable[[], contextlib.AbstractContextManager] = contextlib.nullcontext,
+        should_stop: Callable[[], bool] = _never,
+        on_eval: EvalHook | None = None,
     ) -> None:
         super().__init__()
         self.config, self.goals, self.freq, self.max_steps = config, goals, freq, max_steps
         self.at_start = at_start
         self.out, self.seed = out, seed
         self.best = tuple(best)
-        self.last_timesteps = -1
-        """Timesteps of the last completed evaluation (-1: none yet)."""
-        self.last_updates = -1
-        """The model's gradient steps at the last completed evaluation (-1: none yet)."""
-        self.should_stop = lambda: False
-        """Checked between episodes: True abandons the evaluation (e.g. after SIGTERM)."""
-        self.on_eval: Any = None
-        """Called with each ``eval.csv`` row; True ends training (e.g. a pruned trial)."""
+        # timesteps and gradient steps of the last completed evaluation (-1: none)
+        self.last_timesteps, self.last_updates = (int(v) for v in last)
+        self.weights, self.should_stop, self.on_eval = weights, should_stop, on_eval
         self.stopped = False
         """Whether :attr:`on_eval` ended training."""
-        self.weights: Any = contextlib.nullcontext
-        """A context manager factory: the weights evaluated and saved as the best model
-        are the model's while it is open (:meth:`ActorAverage.swapped`)."""
         self._next = freq
 
     def _on_training_start(self) -> None:
@@ -163,14 +116,41 @@ class GoalSetEval(BaseCallback):
         if row is not None and self.on_eval is not None and self.on_eval(row):
             self.stopped = True
 
+    @property
+    def last(self) -> list[int]:
+        """``[timesteps, gradient steps]`` of the last completed evaluation (for the state)."""
+        return [self.last_timesteps, self.last_updates]
+
+    def final_due(self) -> bool:
+        """Whether the model is one no evaluation has scored, so a final one is due.
+
+        Not after :attr:`stopped`, nor when the last evaluation saw these timesteps or
+        these gradient steps (SB3 ends on a whole rollout, possibly steps after it).
+        """
+        model = self.model
+        same_steps = self.last_timesteps == model.num_timesteps
+        same_updates = self.last_updates == gradient_steps(model)
+        return not (self.stopped or same_steps or same_updates)
+
+    def evaluate_final(self) -> dict[str, float] | None:
+        """The final evaluation, reported to :attr:`on_eval` (which cannot stop anything now).
+
+        Returns:
+            Its row, or None when it was not due (:meth:`final_due`) or was abandoned.
+        """
+        if not self.final_due():
+            return None
+        row = self.evaluate()
+        if row is not None and self.on_eval is not None:
+            self.on_eval(row)
+        return row
+
     def evaluate(self) -> dict[str, float] | None:
         """Evaluate the current model; save it if it is the best so far.
 
         Returns:
             The ``eval.csv`` row, or None when :attr:`should_stop` abandoned it.
         """
-        from vine_mujoco.rl.agents import model_actor  # agents imports this module
-
         model = self.model
         with self.weights():  # the weights scored are the ones saved as the best
             act = model_actor(model)
@@ -267,11 +247,6 @@ class ActorAverage(BaseCallback):
             self.actor.load_state_dict(live)
 
 
-def gradient_steps(model: Any) -> int:
-    """The gradient steps ``model`` has taken (SB3's ``_n_updates``; 0 before any)."""
-    return int(getattr(model, "_n_updates", 0))
-
-
 def append_csv_row(path: Path, row: dict[str, Any]) -> None:
     """Append ``row`` to the CSV at ``path`` (header first when new), rewriting it atomically."""
     old = path.read_text() if path.is_file() else ""
@@ -281,168 +256,3 @@ def append_csv_row(path: Path, row: dict[str, Any]) -> None:
         w.writeheader()
     w.writerow(row)
     write_text(path, old + buf.getvalue(), name="eval.csv")
-
-
-def save_model(model: Any, path: Path) -> None:
-    """``model.save`` to a temporary zip renamed over ``path`` (never a truncated model)."""
-    with atomic_path(path, name=path.name) as tmp:
-        model.save(tmp)
-
-
-# --- checkpoints and interrupts --------------------------------------------------------
-STATE_FILE = "latest_state.json"
-"""The training state beside ``latest.zip`` and ``latest_replay.pkl``."""
-AVERAGE_FILE = "latest_average.pt"
-"""The actor's average (:class:`ActorAverage`) beside them, for ``algorithm.actor_average``."""
-
-
-class Checkpoints(BaseCallback):
-    """Save model, replay buffer and training state every ``freq`` steps (``--resume``).
-
-    Files in ``out/checkpoints/``: ``latest.zip``, ``latest_replay.pkl``,
-    ``latest_average.pt`` (with ``algorithm.actor_average``) and ``latest_state.json``
-    (timesteps, episodes, best evaluation, training seconds), each written atomically,
-    the state last: a resume checks that the state and the model agree on the timesteps.
-    Not SB3's ``CheckpointCallback``: that one keeps every checkpoint under a new name
-    (with the replay buffer, about 30 MB each at 200,000 transitions) and knows nothing
-    of the episode schedule or the best evaluation; a resume needs the latest of all
-    three, together.
-
-    Args:
-        out: The run folder.
-        freq: Environment steps between checkpoints.
-        state: A callable returning the training state to store (a dict).
-    """
-
-    def __init__(self, out: Path, freq: int, state: Any) -> None:
-        super().__init__()
-        self.dir, self.freq, self.state = out / "checkpoints", freq, state
-        self.guard: StopOnSignal | None = None
-        """The signal handler that must not interrupt a checkpoint being written."""
-        self.average: ActorAverage | None = None
-        """The actor's average, saved with the checkpoint (``latest_average.pt``)."""
-        self._next = freq
-
-    def _on_training_start(self) -> None:
-        self._next = (self.model.num_timesteps // self.freq + 1) * self.freq
-
-    def _on_step(self) -> bool:
-        if self.model.num_timesteps >= self._next:
-            self._next += self.freq
-            self.save()
-        return True
-
-    def save(self) -> None:
-        """Write ``latest.zip``, ``latest_replay.pkl``, ``latest_average.pt``, the state last.
-
-        The average only when training keeps one (``algorithm.actor_average``).
-
-        While it writes, a second Ctrl-C does not interrupt it (:attr:`StopOnSignal.saving`).
-        """
-        guard = self.guard
-        if guard is not None:
-            guard.saving = True
-        try:
-            self.dir.mkdir(parents=True, exist_ok=True)
-            save_model(self.model, self.dir / "latest.zip")
-            with atomic_path(self.dir / "latest_replay.pkl", name="latest_replay.pkl") as tmp:
-                self.model.save_replay_buffer(tmp)
-            if self.average is not None:
-                with atomic_path(self.dir / AVERAGE_FILE, name=AVERAGE_FILE) as tmp:
-                    torch.save(self.average.state(), tmp)
-            write_json(self.dir / STATE_FILE, self.state(), name=STATE_FILE)
-        finally:
-            if guard is not None:
-                guard.saving = False
-
-
-def read_state(out: Path) -> dict[str, Any]:
-    """The training state of the run in ``out`` (:class:`Checkpoints`), or a ValueError."""
-    path = Path(out) / "checkpoints" / STATE_FILE
-    try:
-        state = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise ValueError(
-            f"resume: cannot read the checkpoint state {str(path)!r} ({exc})"
-        ) from None
-    for key in ("timesteps", "episodes", "best", "train_seconds"):
-        if key not in state:
-            raise ValueError(f"resume: checkpoint state {str(path)!r} lacks {key!r}")
-    return state
-
-
-def read_average(out: Path) -> dict[str, Any]:
-    """The actor's average saved with the checkpoint of the run in ``out``, or a ValueError."""
-    path = Path(out) / "checkpoints" / AVERAGE_FILE
-    try:
-        saved = torch.load(path, weights_only=True)
-    except Exception as exc:  # a missing, truncated or foreign file
-        raise ValueError(
-            f"resume: cannot read the actor's average {str(path)!r} ({exc}); the run trains "
-            "with algorithm.actor_average, its checkpoint must hold it"
-        ) from None
-    ok = isinstance(saved, dict) and {"weights", "gradient_steps"} <= set(saved)
-    ok = ok and isinstance(saved["weights"], dict) and type(saved["gradient_steps"]) is int
-    if not ok or not all(isinstance(v, torch.Tensor) for v in saved["weights"].values()):
-        raise ValueError(f"resume: {str(path)!r} is not an actor's average")
-    return saved
-
-
-def check_average(saved: dict[str, Any], actor: torch.nn.Module, out: Path) -> None:
-    """Raise a ValueError unless ``saved`` (:func:`read_average`) fits ``actor``'s weights."""
-
-    def layout(weights: dict[str, Any]) -> dict[str, Any]:
-        return {k: (tuple(v.shape), v.dtype) for k, v in weights.items()}
-
-    have, want = layout(saved["weights"]), layout(actor.state_dict())
-    if have != want:
-        path = Path(out) / "checkpoints" / AVERAGE_FILE
-        raise ValueError(
-            f"resume: {str(path)!r} does not fit the model's actor (its weights differ)"
-        )
-
-
-class StopOnSignal(BaseCallback):
-    """Stop training cleanly at the next step after SIGINT (Ctrl-C) or SIGTERM.
-
-    While training runs, the first signal sets a flag that ends ``learn`` after the
-    current step (training then saves a checkpoint); a second SIGINT interrupts at once,
-    but never while a checkpoint is written (:attr:`saving`). Once ``learn`` has ended
-    (:attr:`finishing`) further signals are noted and ignored while training writes its
-    last files; :meth:`restore` puts the previous handlers back.
-    """
-
-    SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.received: int | None = None
-        self.finishing = False
-        self.saving = False
-        self._old: dict[int, Any] = {}
-
-    def _handler(self, signum: int, frame: Any) -> None:
-        insist = self.received is not None and signum == signal.SIGINT
-        if insist and not (self.finishing or self.saving):
-            raise KeyboardInterrupt
-        if self.received is None:
-            self.received = signum
-
-    def _on_training_start(self) -> None:
-        for sig in self.SIGNALS:
-            try:
-                self._old.setdefault(sig, signal.signal(sig, self._handler))
-            except ValueError:  # not the main thread: no handler, the default stays
-                pass
-
-    def _on_training_end(self) -> None:
-        self.finishing = True
-
-    def restore(self) -> None:
-        """Put back the handlers there were before training."""
-        for sig, old in self._old.items():
-            signal.signal(sig, old)
-        self._old.clear()
-
-    def _on_step(self) -> bool:
-        return self.received is None

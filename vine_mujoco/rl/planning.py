@@ -40,6 +40,7 @@ from vine_mujoco.config.outputs import atomic_path, user_cache_dir
 from vine_mujoco.config.task import GoalCurriculum, NavConfig
 from vine_mujoco.envs.goals import sample_goals
 from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.reference.kinematics import planar_tip
 
 HOLD = 2
 """The action that changes nothing (dkappa = 0, ds = 0)."""
@@ -369,8 +370,6 @@ def lower_bound_steps(
         already reaches takes one), or None when no state reaches it.
     """
     from scipy.optimize import minimize
-
-    from vine_mujoco.reference.kinematics import planar_tip
 
     c = config
     r = c.d_max if radius is None else float(radius)

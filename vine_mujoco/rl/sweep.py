@@ -58,7 +58,9 @@ from vine_mujoco.rl.presets import (
     preset_path,
     preset_to_mapping,
 )
-from vine_mujoco.rl.train import algorithm_kwargs, resolve_preset, run_files, train
+from vine_mujoco.rl.resolve import algorithm_kwargs, resolve_preset
+from vine_mujoco.rl.rundir import run_files
+from vine_mujoco.rl.train import train
 
 SPACE_DIR = PRESET_DIR / "spaces"
 """The shipped search spaces (``ALGORITHM.yaml`` in lower case, or ``PRESET.yaml``)."""

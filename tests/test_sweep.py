@@ -1,11 +1,13 @@
 """Sweeps on Optuna: shared journal storage, interruption and resumption, bad input."""
 
+import importlib.util
 import json
 import os
 import re
 import signal
 import subprocess
 import sys
+import uuid
 
 import optuna
 import pytest
@@ -13,10 +15,13 @@ import yaml
 from helpers import SCRIPT, cli
 from optuna.storages.journal import JournalFileBackend, JournalStorage
 
-import vine_mujoco.rl.sweep as sweep_module
+import vine_mujoco.rl.storage as storage_module
+import vine_mujoco.rl.tuning as sweep_module
 from vine_mujoco.rl.presets import PRESET_DIR
 from vine_mujoco.rl.resolve import resolve_preset
-from vine_mujoco.rl.sweep import fail_stale_trials, load_space, open_storage, sweep
+from vine_mujoco.rl.spaces import load_space
+from vine_mujoco.rl.storage import masked_url, open_storage
+from vine_mujoco.rl.tuning import fail_stale_trials, sweep
 
 
 def load(path, name):
@@ -220,7 +225,7 @@ def test_sweep_help_names_the_storage_forms():
         text=True,
         timeout=60,
     )
-    assert out.returncode == 0 and ".log" in out.stdout and "postgresql://" in out.stdout
+    assert out.returncode == 0 and ".log" in out.stdout and "postgresql+psycopg://" in out.stdout
 
 
 def test_a_trial_that_crashes_is_failed_and_the_sweep_goes_on(tmp_path, monkeypatch):
@@ -302,3 +307,167 @@ def test_spaces_optuna_or_the_budget_refuse_are_refused_up_front(tmp_path, space
 def test_a_storage_in_a_missing_folder_is_refused(tmp_path):
     with pytest.raises(ValueError, match="does not exist .* unmounted"):
         open_storage(tmp_path / "missing" / "s.log", tmp_path)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_during_a_trials_final_evaluation_stops_the_worker(
+    tmp_path, monkeypatch, capsys, signum
+):
+    preset = small_preset(tmp_path)  # evaluations at 100 and the final one (150 or past it)
+    real_train = sweep_module.train
+
+    def late_signal_train(*args, on_eval=None, **kwargs):
+        def hook(row):
+            if row["timesteps"] >= 150:  # the final evaluation: training has ended
+                os.kill(os.getpid(), signum)
+            return on_eval(row)
+
+        return real_train(*args, on_eval=hook, **kwargs)
+
+    args = ["sweep", "--preset", preset, "--study", "late", "--n-trials", "2"]
+    args += ["--timesteps", "150", "--out", tmp_path / "o", "--no-progress"]
+    monkeypatch.setattr(sweep_module, "train", late_signal_train)
+    before = signal.getsignal(signal.SIGINT)
+    try:
+        code, err = cli(args, capsys)
+    finally:
+        signal.signal(signal.SIGINT, before)  # the CLI ignores SIGINT after an interrupt
+    assert code == 130 and "interrupted" in err, err
+    study = load(tmp_path / "o" / "optuna.log", "late")
+    assert [t.state.name for t in study.trials] == ["FAIL", "WAITING"]  # one run, queued again
+    monkeypatch.setattr(sweep_module, "train", real_train)
+    code, err = cli(args, capsys)
+    assert code == 0, err
+    study = load(tmp_path / "o" / "optuna.log", "late")
+    assert [t.state.name for t in study.trials] == ["FAIL", "COMPLETE", "COMPLETE"]
+    run = tmp_path / "o" / "trial_0000"
+    assert study.trials[1].user_attrs["run"] == str(run)  # the interrupted run completed
+    rows = [r.split(",")[0] for r in (run / "eval.csv").read_text().splitlines()[1:]]
+    assert rows[0] == "100" and len(rows) == 2 and int(rows[1]) >= 150  # not repeated
+    assert not (tmp_path / "o" / "trial_0001").exists()
+
+
+URL = "postgresql+psycopg://vine:s3cret@db.example:5432/sweeps"
+MASKED = "postgresql+psycopg://vine:***@db.example:5432/sweeps"
+
+
+@pytest.mark.parametrize("sqlalchemy", [True, False])
+@pytest.mark.parametrize(
+    "text, shown",
+    [
+        (URL, MASKED),
+        ("postgresql+psycopg://vine@db/sweeps", "postgresql+psycopg://vine@db/sweeps"),
+        (
+            "postgresql+psycopg://vine@db/s?password=s3cret&sslmode=require",
+            "postgresql+psycopg://vine@db/s?password=***&sslmode=require",
+        ),
+        ("mysql+pymysql://u:p%40ss@h/db", "mysql+pymysql://u:***@h/db"),
+        ("sqlite:////tmp/x.db", "sqlite:////tmp/x.db"),
+        ("runs/sweeps/x/optuna.log", "runs/sweeps/x/optuna.log"),
+    ],
+)
+def test_a_storage_url_is_shown_with_its_password_masked(monkeypatch, sqlalchemy, text, shown):
+    if not sqlalchemy:  # the parse by hand, where SQLAlchemy is not there
+        monkeypatch.setattr(storage_module, "make_url", None)
+    assert masked_url(text) == shown
+
+
+def test_a_database_password_is_written_and_shown_masked(tmp_path, monkeypatch, capsys):
+    journal = JournalStorage(JournalFileBackend(str(tmp_path / "db.log")))
+    opened = []
+
+    def rdb_storage(url):  # a database that answers: the sweep gets the real URL
+        opened.append(url)
+        return journal
+
+    monkeypatch.setattr(storage_module, "RDBStorage", rdb_storage)
+    out = tmp_path / "o"
+    kw = dict(storage=URL, n_trials=1, timesteps=150, out=out, progress=False)
+    doc = sweep(small_preset(tmp_path), "m", **kw)
+    assert opened == [URL] and doc["storage"] == MASKED
+    assert json.loads((out / "sweep.json").read_text())["storage"] == MASKED
+    assert not [p for p in out.rglob("*") if p.is_file() and b"s3cret" in p.read_bytes()]
+
+    def refusing(url):
+        raise RuntimeError(f"connection to {url} failed: password authentication failed")
+
+    monkeypatch.setattr(storage_module, "RDBStorage", refusing)
+    with pytest.raises(ValueError, match=re.escape(f"storage: cannot open '{MASKED}'")) as exc:
+        open_storage(URL, tmp_path)
+    assert "s3cret" not in str(exc.value)
+
+
+def test_an_unreachable_database_is_one_line_with_the_password_masked(tmp_path, capsys):
+    # no server there (or, where psycopg is not installed, no driver): masked either way
+    url = "postgresql+psycopg://vine:s3cret@127.0.0.1:1/sweeps"
+    args = ["sweep", "--preset", "fixed-goal", "--study", "b", "--n-trials", "1"]
+    code, err = cli([*args, "--storage", url, "--out", tmp_path / "o"], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert "'postgresql+psycopg://vine:***@127.0.0.1:1/sweeps'" in err and "s3cret" not in err
+
+
+@pytest.mark.parametrize(
+    "url, driver, names",
+    [
+        ("postgresql+pg8000://u:s3cret@127.0.0.1:1/db", "pg8000", ["postgresql+psycopg://"]),
+        (
+            "postgresql+psycopg2://u:s3cret@127.0.0.1:1/db",
+            "psycopg2",
+            ["postgresql+psycopg://", "pip install psycopg2-binary"],
+        ),
+        ("mysql://u:s3cret@127.0.0.1:1/db", "MySQLdb", ["mysql+pymysql://", "mysql+mysqldb://"]),
+    ],
+)
+def test_a_missing_database_driver_names_the_url_form_and_the_package(tmp_path, url, driver, names):
+    if importlib.util.find_spec(driver) is not None:
+        pytest.skip(f"{driver} is installed")
+    with pytest.raises(ValueError, match="storage: no database driver for") as exc:
+        open_storage(url, tmp_path)
+    message = str(exc.value)
+    assert f"{driver} is not installed" in message and "s3cret" not in message
+    assert all(name in message for name in names), message
+    if importlib.util.find_spec("psycopg") is None and "postgresql" in url:
+        assert "pip install 'psycopg[binary]'" in message
+
+
+POSTGRES = os.environ.get("VINE_MUJOCO_TEST_POSTGRES")
+"""A PostgreSQL database URL with its password (postgresql+psycopg://USER:PASSWORD@HOST/DB)
+for the test against a real server; without it that test is skipped."""
+
+
+@pytest.mark.skipif(
+    not POSTGRES or importlib.util.find_spec("psycopg") is None,
+    reason="set VINE_MUJOCO_TEST_POSTGRES to a postgresql+psycopg:// URL (psycopg installed)",
+)
+def test_two_workers_on_postgresql_share_one_study_and_show_no_password(tmp_path):
+    from sqlalchemy.engine import make_url
+
+    password = make_url(POSTGRES).password
+    study_name = f"test-{uuid.uuid4().hex[:8]}"
+    args = [str(SCRIPT), "sweep", "--preset", "fixed-goal", "--study", study_name]
+    args += ["--storage", POSTGRES, "--n-trials", "1", "--timesteps", "150", "--no-progress"]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    workers = [
+        subprocess.Popen(
+            [*args, "--out", str(tmp_path / f"w{k}")],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+        )
+        for k in range(2)
+    ]
+    try:
+        for w in workers:
+            out, err = w.communicate(timeout=300)
+            assert w.returncode == 0, err
+            assert not password or (password not in out and password not in err)
+        study = optuna.load_study(study_name=study_name, storage=POSTGRES)
+        assert [t.state.name for t in study.trials] == ["COMPLETE"] * 2
+        for k in range(2):
+            doc = json.loads((tmp_path / f"w{k}" / "sweep.json").read_text())
+            assert doc["storage"] == masked_url(POSTGRES)
+            files = [p for p in (tmp_path / f"w{k}").rglob("*") if p.is_file()]
+            assert not password or not [p for p in files if password.encode() in p.read_bytes()]
+    finally:
+        optuna.delete_study(study_name=study_name, storage=POSTGRES)

@@ -380,8 +380,8 @@ def build_parser() -> argparse.ArgumentParser:
         "OUT/trial_NNNN and reports its periodic evaluations (median pruning); the value is "
         "the best evaluation's success rate. --seeds K reruns the preset unchanged with seeds "
         "0..K-1 and reports mean, min and max. The study lives in --storage (default "
-        "OUT/optuna.log, a journal file): an RDB URL (postgresql://, mysql+pymysql://, sqlite:///) "
-        "or a path ending in .log; workers on several machines join one study by pointing at "
+        "OUT/optuna.log, a journal file): an RDB URL (postgresql+psycopg://, mysql+pymysql://, "
+        "sqlite:///) or a path ending in .log; workers on several machines join one study through "
         "one storage. Writes OUT/sweep.json and, for a search, OUT/best.yaml (the best trial "
         "as a preset, with the trials' --timesteps). An interrupted trial stays in the study "
         "as FAIL and its parameters are queued again as a new trial. "
@@ -599,7 +599,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from vine_mujoco.rl.sweep import sweep
+    from vine_mujoco.rl.tuning import sweep
 
     doc = _with_run_warnings(
         "sweep",

@@ -77,7 +77,10 @@ def masked_url(text: str) -> str:
 
 
 def _secrets(text: str) -> list[str]:
-    """The password of URL ``text`` as written and as decoded (for scrubbing messages)."""
+    """The password of URL ``text`` as written and as decoded (for scrubbing messages).
+
+    Passwords under 4 characters are left out: replacing them would garble the message.
+    """
     found = [m.group(0).split("=", 1)[1] for m in _SECRET_QUERY.finditer(text)]
     rest = text.split("://", 1)[-1].split("/", 1)[0]
     if "@" in rest and ":" in rest.rsplit("@", 1)[0]:
@@ -89,7 +92,7 @@ def _secrets(text: str) -> list[str]:
             password = None
         if password:
             found.append(str(password))
-    return sorted({s for s in found if s and s != "***"}, key=len, reverse=True)
+    return sorted({s for s in found if len(s) >= 4 and s != "***"}, key=len, reverse=True)
 
 
 def _scrub(message: str, url: str) -> str:
@@ -127,7 +130,8 @@ def _driver_hint(url: str, exc: BaseException) -> str:
         return f"({what}); {todo}"
     recommended, module, package = form
     if driver == module:
-        return f"({what}); pip install {package}"
+        same = "" if "+" in scheme else f" and give a {recommended} URL (any SQLAlchemy)"
+        return f"({what}); pip install {package}{same}"
     have = importlib.util.find_spec(module) is not None
     todo = f"give a {recommended} URL" + (f" ({module} is installed)" if have else "")
     if not have:

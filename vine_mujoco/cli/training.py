@@ -103,8 +103,8 @@ def register_sweep(sub: argparse._SubParsersAction) -> None:
         "OUT/trial_NNNN and reports its periodic evaluations (median pruning); the value is "
         "the best evaluation's success rate. --seeds K reruns the preset unchanged with seeds "
         "0..K-1 and reports mean, min and max. The study lives in --storage (default "
-        "OUT/optuna.log, a journal file): an RDB URL (postgresql://, mysql+pymysql://, sqlite:///) "
-        "or a path ending in .log; workers on several machines join one study by pointing at "
+        "OUT/optuna.log, a journal file): an RDB URL (postgresql+psycopg://, mysql+pymysql://, "
+        "sqlite:///) or a path ending in .log; workers on several machines join one study through "
         "one storage. Writes OUT/sweep.json and, for a search, OUT/best.yaml (the best trial "
         "as a preset, with the trials' --timesteps). An interrupted trial stays in the study "
         "as FAIL and its parameters are queued again as a new trial. "
@@ -154,7 +154,7 @@ def run_train(args: argparse.Namespace) -> int:
 
 def run_sweep(args: argparse.Namespace) -> int:
     """Run this worker's trials; print the study (exit code 130 after Ctrl-C)."""
-    from vine_mujoco.rl.sweep import sweep
+    from vine_mujoco.rl.tuning import sweep
 
     doc = with_run_warnings(
         "sweep",

@@ -95,3 +95,67 @@ def test_the_layer_check_reports_made_up_violations(tmp_path):
         "core/bad.py imports envs (a higher layer)",
         "physics/bad.py imports reference (reference and MuJoCo model meet only above)",
     ]
+
+
+def _module_name(path: Path, root: Path) -> str:
+    parts = ("vine_mujoco", *path.relative_to(root).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imported_modules(path: Path, known: set[str]) -> set[str]:
+    """The package's modules that the file imports, wherever in the file (deferred too).
+
+    ``from A import B`` counts as importing ``A.B`` when that is a module, else ``A``.
+    """
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            for a in node.names:
+                sub = f"{node.module}.{a.name}"
+                out.add(sub if sub in known else node.module)
+        elif isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+    return out & known
+
+
+def import_cycles(root: Path) -> list[list[str]]:
+    """Cycles among the package's modules, counting every import (deferred ones too).
+
+    A package's ``__init__`` re-exporting its own submodules is not a cycle: edges from a
+    module to the ``__init__`` of a package that contains it are left out.
+    """
+    paths = {_module_name(p, root): p for p in root.rglob("*.py")}
+    known = set(paths)
+    graph = {
+        m: {d for d in _imported_modules(p, known) if d != m and not m.startswith(d + ".")}
+        for m, p in paths.items()
+    }
+    cycles, state = [], {}
+
+    def visit(m: str, stack: list[str]) -> None:
+        state[m] = "open"
+        for d in sorted(graph[m]):
+            if state.get(d) == "open":
+                cycles.append(stack[stack.index(d) :] + [d])
+            elif d not in state:
+                visit(d, [*stack, d])
+        state[m] = "done"
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m, [m])
+    return cycles
+
+
+def test_no_import_cycles_deferred_or_not():
+    assert import_cycles(PACKAGE) == []
+
+
+def test_the_cycle_check_reports_a_deferred_cycle(tmp_path):
+    (tmp_path / "envs").mkdir()
+    (tmp_path / "envs" / "__init__.py").write_text("from vine_mujoco.envs.a import A\n")
+    (tmp_path / "envs" / "a.py").write_text("from vine_mujoco.envs import b\nA = 1\n")
+    (tmp_path / "envs" / "b.py").write_text("def f():\n    from vine_mujoco.envs.a import A\n")
+    assert import_cycles(tmp_path) == [
+        ["vine_mujoco.envs.a", "vine_mujoco.envs.b", "vine_mujoco.envs.a"]
+    ]

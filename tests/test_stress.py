@@ -10,6 +10,7 @@ from vine_mujoco.config import SimConfig
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.zones import safe_zones
 from vine_mujoco.envs import VineNavEnv
+from vine_mujoco.envs.make import make_env
 from vine_mujoco.reference.kinematics import planar_tip
 from vine_mujoco.validation.stress import (
     allowed_tip_move,
@@ -148,7 +149,7 @@ FOLD_ACTIONS = [
 def test_a_snap_at_a_fold_survives_64_sub_steps_and_is_told_from_a_jump(backend):
     config = NavConfig(goal=(9.0, 9.0), backend=backend, obstacles=FOLD_OBSTACLES)
     circles = (*safe_zones(config.obstacles, 0.05), 0.05)
-    env = VineNavEnv.from_config(config)
+    env = make_env(config)
     env.reset(seed=506)
     for a in FOLD_ACTIONS[:-1]:
         env.step(a)

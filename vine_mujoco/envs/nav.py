@@ -215,14 +215,6 @@ class VineNavEnv(PlannerHooks, gym.Env):
 
     goal_conditioned: ClassVar[bool] = False
     """Whether the class takes ``observation="goal"`` (``GoalVineNavEnv``)."""
-    _goal_form: ClassVar[type[VineNavEnv] | None] = None
-    """The first subclass that sets ``goal_conditioned`` (``GoalVineNavEnv``, defined when
-    :mod:`vine_mujoco.envs` is imported): what :meth:`from_config` builds for a goal task."""
-
-    def __init_subclass__(cls, **kwargs: Any) -> None:
-        super().__init_subclass__(**kwargs)
-        if cls.goal_conditioned and VineNavEnv._goal_form is None:
-            VineNavEnv._goal_form = cls
 
     def __init__(
         self,
@@ -276,16 +268,6 @@ class VineNavEnv(PlannerHooks, gym.Env):
         self._episode_steps = 0
         self._success = False
         self._last_d = 0.0
-
-    @classmethod
-    def from_config(cls, config: NavConfig, **kwargs: Any) -> VineNavEnv:
-        """An env for ``config``; ``kwargs`` are the rendering arguments.
-
-        ``observation="goal"`` gives a :class:`~vine_mujoco.envs.GoalVineNavEnv`.
-        """
-        if config.observation == "goal" and not cls.goal_conditioned:
-            cls = VineNavEnv._goal_form or cls
-        return cls(**kwargs, **{f.name: getattr(config, f.name) for f in fields(NavConfig)})
 
     def _random_obstacles(self) -> tuple[SceneObstacle, ...]:
         """A scene of :attr:`NavConfig.random_scene`, drawn from the env's generator.

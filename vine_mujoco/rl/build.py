@@ -25,7 +25,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.training import TrainingConfig
-from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.envs.make import make_env
 from vine_mujoco.rl.agents import (
     ALGORITHM_CLASSES,
     agent_env_options,
@@ -80,7 +80,7 @@ def _make_env(task: NavConfig, max_steps: int, seed: int, monitor: Path, resume:
             config = replace(task, curriculum=replace(task.curriculum, seed=seed))
         else:
             config = task
-        env = VineNavEnv.from_config(config)
+        env = make_env(config)
         env = TimeLimit(env, max_episode_steps=max_steps)
         env = _monitor(env, monitor, resume)
         env.reset(seed=seed)
@@ -108,7 +108,7 @@ def make_envs(cfg: TrainingConfig, task: NavConfig, out: Path, resume: bool) -> 
 
 def env_spaces(task: NavConfig) -> dict[str, gym.spaces.Space]:
     """The action and observation spaces of ``task``'s env (``load_agent``'s keywords)."""
-    probe = VineNavEnv.from_config(task)
+    probe = make_env(task)
     spaces = {"action_space": probe.action_space, "observation_space": probe.observation_space}
     probe.close()
     return spaces

@@ -29,7 +29,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.episodes import run_episode
-from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.envs.make import make_env
 from vine_mujoco.rl.agents import gradient_steps, model_actor
 from vine_mujoco.rl.checkpoints import save_model
 from vine_mujoco.rl.schedules import EpisodeEpsilon
@@ -97,7 +97,7 @@ class GoalSetEval(BaseCallback):
         self._next = freq
 
     def _on_training_start(self) -> None:
-        self.env = VineNavEnv.from_config(self.config)
+        self.env = make_env(self.config)
         self._next = (self.model.num_timesteps // self.freq + 1) * self.freq
         # the starting weights, not yet scored: a new run, or one resumed after an
         # interrupt cut the start's evaluation short (before any gradient step)

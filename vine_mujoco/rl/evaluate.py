@@ -23,7 +23,7 @@ from vine_mujoco.config.task import NavConfig, check_goal, check_goal_clear
 from vine_mujoco.config.task import scenario as get_scenario
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.goals import sample_goals
-from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.envs.make import make_env
 from vine_mujoco.rl.planning import PlannerPolicy, cached_search, lower_bound_steps
 from vine_mujoco.rl.policies import Policy, make_policy, policy_env_options
 
@@ -128,7 +128,7 @@ def resolve_policy(
     """
     config = NavConfig(backend=backend, obstacles=tuple(obstacles), **policy_env_options(name))
     if name != "planner":
-        return make_policy(name, seed, env=VineNavEnv.from_config(config))
+        return make_policy(name, seed, env=make_env(config))
     return PlannerPolicy(cached_search(config, max_steps, cache_dir, progress=progress))
 
 
@@ -264,15 +264,13 @@ def evaluate(
     else:
         goal_list = sample_goals(config, episodes or 100, seed)
     # A bad model path fails here, before the (cached) planner search.
-    env = VineNavEnv.from_config(config)
+    env = make_env(config)
     act: Policy | None = None if policy == "planner" else make_policy(policy, seed, env=env)
     table = cached_search(replace(config, goal=None), max_steps, cache_dir, progress=progress)
     planner = PlannerPolicy(table)
     plan_env = env  # the planner steps the six actions (a continuous env's box corners)
     if (config.action_space, config.observation) != ("discrete", "paper"):
-        plan_env = VineNavEnv.from_config(
-            replace(config, action_space="discrete", observation="paper")
-        )
+        plan_env = make_env(replace(config, action_space="discrete", observation="paper"))
     bar = None
     if progress:
         from tqdm import tqdm

@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config.outputs import atomic_path, user_cache_dir
 from vine_mujoco.config.task import GoalCurriculum, NavConfig
 from vine_mujoco.envs.goals import sample_goals
+from vine_mujoco.envs.make import make_env
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
 
@@ -214,7 +215,7 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
     if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
         raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
     c = planner_config(config)
-    env = VineNavEnv.from_config(c)
+    env = make_env(c)
     _, info = env.reset(seed=0)
     s, kappa, depth, parent, action = [env.length], [env.target_curvature], [0], [-1], [-1]
     tip = [info["tip"]]

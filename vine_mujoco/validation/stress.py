@@ -50,6 +50,7 @@ from vine_mujoco.core.growth import CONTACT_TOL
 from vine_mujoco.core.scenes import sample_scene
 from vine_mujoco.core.zones import SELF_SKIP, safe_zones, self_depth, swept_depth
 from vine_mujoco.envs.episodes import run_episode
+from vine_mujoco.envs.make import make_env
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
 
@@ -143,7 +144,7 @@ def sub_stepped(
         (the swept check of ``pass_throughs``; the run stops there), and the tip before
         the step and after the sub-steps.
     """
-    env = VineNavEnv.from_config(config)
+    env = make_env(config)
     try:
         env.reset(seed=seed)
         for a in actions[:t]:
@@ -465,7 +466,7 @@ def run_stress(
     for ep, (obs_list, actions) in enumerate(draws):
         tips: dict[str, list] = {}
         for b in backends:
-            env = VineNavEnv.from_config(replace(task, backend=b, obstacles=tuple(obs_list)))
+            env = make_env(replace(task, backend=b, obstacles=tuple(obs_list)))
             tips[b] = _episode(env, actions, seed + ep, obs_list, rr, report[b])
             env.close()
         if len(backends) == 2:

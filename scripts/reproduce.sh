@@ -48,12 +48,12 @@ done
 fi
 
 # Evaluations: 100 goals from seed 0 (fixed goal: one deterministic episode), 200 steps.
-$V evaluate --model vine_mujoco/agents/fixed-goal.zip --scenario fixed-goal --episodes 1 --json runs/eval/fixed-goal.json --no-progress
-$V evaluate --model vine_mujoco/agents/varying-goal.zip --scenario varying-goal --json runs/eval/varying-goal.json --no-progress
-$V evaluate --model vine_mujoco/agents/obstacle.zip --scenario obstacle --json runs/eval/obstacle.json --no-progress
-$V evaluate --model vine_mujoco/agents/continuous-varying-goal.zip --scenario varying-goal --json runs/eval/continuous-varying-goal.json --no-progress
-$V evaluate --model vine_mujoco/agents/continuous-obstacle.zip --scenario obstacle --json runs/eval/continuous-obstacle.json --no-progress
-$V evaluate --model vine_mujoco/agents/continuous-precise.zip --scenario varying-goal --success-radius 0.02 --json runs/eval/continuous-precise.json --no-progress
+$V evaluate --model fixed-goal --scenario fixed-goal --episodes 1 --json runs/eval/fixed-goal.json --no-progress
+$V evaluate --model varying-goal --scenario varying-goal --json runs/eval/varying-goal.json --no-progress
+$V evaluate --model obstacle --scenario obstacle --json runs/eval/obstacle.json --no-progress
+$V evaluate --model continuous-varying-goal --scenario varying-goal --json runs/eval/continuous-varying-goal.json --no-progress
+$V evaluate --model continuous-obstacle --scenario obstacle --json runs/eval/continuous-obstacle.json --no-progress
+$V evaluate --model continuous-precise --scenario varying-goal --success-radius 0.02 --json runs/eval/continuous-precise.json --no-progress
 for s in fixed-goal varying-goal obstacle; do
   n=100; [ $s = fixed-goal ] && n=1
   $V evaluate --policy greedy --scenario $s --episodes $n --json runs/eval/greedy-$s.json --no-progress
@@ -64,23 +64,23 @@ for lr in 0.001 0.01; do
   $V evaluate --model runs/paper-obstacle-lr$lr/best_model.zip --scenario obstacle --json runs/eval/paper-obstacle-lr$lr.json --no-progress
 done
 # the heatmap's goals: a 0.25 m grid over x in [0, 4], y in [-4, 4]
-$V evaluate --model vine_mujoco/agents/varying-goal.zip --goal-grid 0.25 --json runs/eval/grid.json --no-progress
+$V evaluate --model varying-goal --goal-grid 0.25 --json runs/eval/grid.json --no-progress
 
 # Figures.
 $V report --runs runs/paper-obstacle-lr0.01 runs/paper-obstacle-lr0.001 runs/obstacle \
   --fixed-goal runs/eval/fixed-goal.json --heatmap runs/eval/grid.json \
-  --histogram runs/eval/obstacle.json --snapshots vine_mujoco/agents/obstacle.zip --out-dir media
-$V render --policy vine_mujoco/agents/obstacle.zip --obstacle 1 2 0.5 --episodes 3 --seed 3 \
+  --histogram runs/eval/obstacle.json --snapshots obstacle --out-dir media
+$V render --policy obstacle --obstacle 1 2 0.5 --episodes 3 --seed 3 \
   --width 400 --height 300 --max-steps 80 --out media/agent_obstacle.gif --no-progress
 $V report --table runs/eval --table-out runs/results.md
 # The generalist on 20 random scenes it never saw (test scenes: --seed 9000; the
 # validation scenes are --seed 5000's), the greedy rule and the varying-goal agent beside
 # it, and its GIF in the first three of them that hold a wall.
-$V evaluate --model vine_mujoco/agents/clutter.zip --scenes 20 --goals-per-scene 20 --seed 9000 \
+$V evaluate --model clutter --scenes 20 --goals-per-scene 20 --seed 9000 \
   --json runs/eval/clutter-test.json --no-progress
 $V evaluate --policy greedy --scenes 20 --goals-per-scene 20 --seed 9000 \
   --json runs/eval/clutter-test-greedy.json --no-progress
-$V evaluate --model vine_mujoco/agents/varying-goal.zip --scenes 20 --goals-per-scene 20 \
+$V evaluate --model varying-goal --scenes 20 --goals-per-scene 20 \
   --seed 9000 --json runs/eval/clutter-test-varying-goal.json --no-progress
-$V render --policy vine_mujoco/agents/clutter.zip --scenes 3 --walled --seed 9000 \
+$V render --policy clutter --scenes 3 --walled --seed 9000 \
   --max-steps 120 --width 400 --height 300 --out media/agent_clutter.gif --no-progress

@@ -142,7 +142,7 @@ def test_shipped_models_equal_what_export_model_writes_now(tmp_path):
     assert main(["export-model", "--out-dir", str(tmp_path)]) == 0
     for name in ("vine_free.xml", "vine_obstacle.xml"):
         assert (root / name).read_text() == (tmp_path / name).read_text(), (
-            f"models/{name} is stale: run vine-mujoco export-model"
+            f"models/{name} is stale: run vine-mujoco export-model --out-dir models"
         )
 
 

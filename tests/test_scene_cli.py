@@ -226,3 +226,36 @@ def test_render_over_random_scenes_shows_evaluates_scenes_towards_a_reachable_go
     frames = [f for f in imageio.get_reader(out, format="FFMPEG")]  # its len() is inf
     assert len(frames) == 1 + 4 + 5  # the reset, the steps, the last frame held
     assert frames[0].shape == (64, 96, 3)
+
+
+def test_a_scene_file_that_crosses_the_start_vine_is_named_in_the_error(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("obstacles:\n  - circle: [0.8, 0.0, 0.2]\n")
+    for args in (
+        ["shape", "--length", "3", "--kappa", "0", "--scene", bad],
+        ["evaluate", "--policy", "greedy", "--goal", "1", "3", "--scene", bad, "--no-progress"],
+    ):
+        code, err = cli(args, capsys)
+        assert code == 2 and err.count("\n") == 1, err
+        assert f"--scene {str(bad)!r}: obstacles[0]: the initial vine" in err
+    # an --obstacle after the scene is not the file's
+    args = [
+        "shape",
+        "--length",
+        "3",
+        "--kappa",
+        "0",
+        "--scene",
+        "paper",
+        "--obstacle",
+        "0.8",
+        "0",
+        "0.2",
+    ]
+    code, err = cli(args, capsys)
+    assert code == 2 and err.startswith("vine-mujoco shape: error: obstacles[1]:"), err
+    preset = tmp_path / "p.yaml"
+    preset.write_text(f"scenario: varying-goal\nscene: {bad}\ntimesteps: 100\n")
+    code, err = cli(["train", "--preset", preset, "--out", tmp_path / "run"], capsys)
+    assert code == 2 and f"scene {str(bad)!r}: obstacles[0]: the initial vine" in err, err
+    assert not (tmp_path / "run").exists()

@@ -37,7 +37,7 @@ from vine_mujoco.envs import ENV_ID, VineNavEnv, register_envs  # noqa: E402
 
 register_envs()
 
-__version__ = "0.13.0"
+__version__ = "0.14.0"
 
 __all__ = [
     "ENV_ID",

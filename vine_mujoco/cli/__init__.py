@@ -21,7 +21,13 @@ import signal
 import sys
 from collections.abc import Callable, Sequence
 
-from vine_mujoco.cli.common import INTERRUPTED, CliParser, name_options, option_names
+from vine_mujoco.cli.common import (
+    INTERRUPTED,
+    CliParser,
+    name_options,
+    name_scene,
+    option_names,
+)
 from vine_mujoco.cli.evaluate import register_evaluate
 from vine_mujoco.cli.render import register_render
 from vine_mujoco.cli.report import register_compare, register_report
@@ -66,6 +72,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return args.handler(args)
     except ValueError as exc:
         message = name_options(" ".join(str(exc).split()), option_names(args))  # one line
+        message = name_scene(message, args)
         print(f"vine-mujoco {args.command}: error: {message}", file=sys.stderr)
         return 2
     except MemoryError as exc:  # e.g. a replay buffer larger than the machine

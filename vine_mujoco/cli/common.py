@@ -318,3 +318,22 @@ def name_options(message: str, names: Mapping[str, str]) -> str:
         return message
     subject = re.sub(_NAME, lambda m: names.get(m.group(0), m.group(0)), head.group(0))
     return subject + message[head.end() :]
+
+
+def name_scene(message: str, args: argparse.Namespace) -> str:
+    """``message`` prefixed with ``--scene 'FILE': `` when it is about one of its obstacles.
+
+    ``--scene``'s obstacles come first in the command's list (then ``--obstacle``'s), so
+    ``obstacles[k]`` with ``k`` below the scene's count names an entry of the file.
+    """
+    scene = getattr(args, "scene", None)
+    head = re.match(r"obstacles\[(\d+)\]", message)
+    if scene is None or head is None:
+        return message
+    from vine_mujoco.config.scene import as_scene
+
+    try:
+        count = len(as_scene(scene).obstacles)
+    except ValueError:
+        return message
+    return f"--scene {str(scene)!r}: {message}" if int(head.group(1)) < count else message

@@ -56,7 +56,10 @@ def register_report(sub: argparse._SubParsersAction) -> None:
         help="the snapshots' goal (m; default 0.5 3)",
     )
     rep.add_argument(
-        "--out-dir", type=path, default=Path("media"), help="the figures' folder (default media)"
+        "--out-dir",
+        type=path,
+        default=Path("runs/figures"),
+        help="the figures' folder (default runs/figures)",
     )
     rep.add_argument(
         "--table",

@@ -63,7 +63,12 @@ def register_export(sub: argparse._SubParsersAction) -> None:
         "kappa 1.0 1/m against the paper's obstacle (1, 2, 0.5)), each at its settled "
         "equilibrium (keyframe 'current').",
     )
-    exp.add_argument("--out-dir", type=path, default=Path("models"), help="output folder")
+    exp.add_argument(
+        "--out-dir",
+        type=path,
+        default=Path("runs/models"),
+        help="output folder (default runs/models)",
+    )
 
 
 def run_shape(args: argparse.Namespace) -> int:

@@ -106,9 +106,19 @@ def make_envs(cfg: TrainingConfig, task: NavConfig, out: Path, resume: bool) -> 
     return DummyVecEnv(thunks) if n == 1 else SubprocVecEnv(thunks)
 
 
-def env_spaces(task: NavConfig) -> dict[str, gym.spaces.Space]:
-    """The action and observation spaces of ``task``'s env (``load_agent``'s keywords)."""
-    probe = make_env(task)
+def env_spaces(task: NavConfig, scene: str | None = None) -> dict[str, gym.spaces.Space]:
+    """The action and observation spaces of ``task``'s env (``load_agent``'s keywords).
+
+    Raises:
+        ValueError: As the env; one about ``task``'s obstacles begins ``scene 'FILE': ``
+            when they came from the preset's ``scene`` file or name.
+    """
+    try:
+        probe = make_env(task)
+    except ValueError as exc:
+        if scene is None or scene == "random" or not str(exc).startswith("obstacles["):
+            raise
+        raise ValueError(f"scene {scene!r}: {exc}") from None
     spaces = {"action_space": probe.action_space, "observation_space": probe.observation_space}
     probe.close()
     return spaces

@@ -140,7 +140,7 @@ class TrainingRun:
             refuse_existing_run(out, existing)
         task = task_config(cfg)
         kwargs = algorithm_kwargs(cfg)
-        spaces = env_spaces(task)
+        spaces = env_spaces(task, cfg.scene)
         check_buffer_memory(kwargs, gym.spaces.flatdim(spaces["observation_space"]))
         if not self.resume:
             check_init_model(cfg, spaces)

@@ -18,6 +18,9 @@ from vine_mujoco.config.outputs import atomic_path, check_output_file
 from vine_mujoco.envs.episodes import Policy, run_episode
 from vine_mujoco.envs.goal_env import GoalVineNavEnv
 from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.rl.evaluate import resolve_policy
+from vine_mujoco.rl.policies import policy_env_options
+from vine_mujoco.rl.scene_eval import clear_goals, first_reachable_goal
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
 
@@ -145,10 +148,6 @@ def record_scene_rollouts(
     Raises:
         ValueError: For a bad argument, or when no scene qualifies.
     """
-    from vine_mujoco.rl.evaluate import resolve_policy
-    from vine_mujoco.rl.policies import policy_env_options
-    from vine_mujoco.rl.scene_eval import clear_goals, first_reachable_goal
-
     out = check_output_file(out, "out", VIDEO_SUFFIXES)
     _check_counts(goals_per_scene=goals_per_scene, max_steps=max_steps, fps=fps, seed=seed)
     if count is not None:

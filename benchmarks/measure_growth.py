@@ -1,7 +1,7 @@
 """Measures growth by one segment: MjSpec recompilation against the preallocated pool.
 
 Quoted in docs/physics.md ("Growth and steering": the pool against ``spec.recompile``)
-and in the ``vine_mujoco.physics.sim`` docstring's table.
+and in docs/results.md ("Growth and settling").
 
     .venv/bin/python benchmarks/measure_growth.py
 

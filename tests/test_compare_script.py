@@ -70,9 +70,10 @@ def test_a_run_record_gives_the_same_comparison_as_its_folder(tmp_path):
         compare.compare_runs({"SAC": paths}, [0.1], "varying-goal", 10, 0, 0.9)
 
 
-def _readme_table(heading_line: str) -> str:
-    """The markdown table that follows ``heading_line``'s code block in the README."""
-    text = (ROOT / "README.md").read_text()
+def _results_table(heading_line: str) -> str:
+    """The markdown table that follows ``heading_line``'s code block in docs/results.md."""
+    text = (ROOT / "docs" / "results.md").read_text()
+    assert text.count(heading_line) == 1, heading_line
     start = text.index(heading_line)
     block = text[start:].split("\n\n")[1]  # the table after the command's code block
     assert block.startswith("| algorithm"), block[:80]
@@ -80,7 +81,7 @@ def _readme_table(heading_line: str) -> str:
 
 
 @pytest.mark.parametrize(
-    "args, readme",
+    "args, command",
     [
         (
             ["--runs", "DQN", "cmp-dqn-s*", "--runs", "TD3", "cmp-td3-s*", "--runs", "SAC",
@@ -95,8 +96,8 @@ def _readme_table(heading_line: str) -> str:
         ),
     ],
 )  # fmt: skip
-def test_compare_redraws_the_readmes_tables_from_the_committed_records(
-    args, readme, tmp_path, capsys
+def test_compare_redraws_the_results_tables_from_the_committed_records(
+    args, command, tmp_path, capsys
 ):
     argv = []
     for a in args:
@@ -105,7 +106,7 @@ def test_compare_redraws_the_readmes_tables_from_the_committed_records(
     code, err = cli(["compare", *argv, "--table", table, "--json", tmp_path / "c.json",
                      "--figure", tmp_path / "c.png", "--no-progress"], capsys)  # fmt: skip
     assert code == 0, err
-    assert table.read_text() == _readme_table(readme)
+    assert table.read_text() == _results_table(command)
     assert (tmp_path / "c.png").read_bytes()[:4] == b"\x89PNG"
     doc = json.loads((tmp_path / "c.json").read_text())
     assert list(doc) == [argv[i + 1] for i, a in enumerate(argv) if a == "--runs"]

@@ -471,3 +471,14 @@ def test_two_workers_on_postgresql_share_one_study_and_show_no_password(tmp_path
             assert not password or not [p for p in files if password.encode() in p.read_bytes()]
     finally:
         optuna.delete_study(study_name=study_name, storage=POSTGRES)
+
+
+@pytest.mark.parametrize("study", ["../../etc", "/tmp/abs", "a/b", " ", ".hidden"])
+def test_a_study_name_that_is_a_path_is_refused_before_any_file(
+    tmp_path, capsys, study, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    args = ["sweep", "--study", study, "--preset", "fixed-goal", "--seeds", "1"]
+    code, err = cli(args, capsys)
+    assert code == 2 and "--study must be" in err and len(err.strip().splitlines()) == 1, err
+    assert list(tmp_path.iterdir()) == []

@@ -814,3 +814,37 @@ def test_a_signal_after_the_run_settled_is_passed_on_to_the_previous_handler():
     finally:
         signal.signal(signal.SIGINT, before)
         signal.signal(signal.SIGTERM, before_term)
+
+
+def test_train_prints_only_its_json_summary_on_stdout_with_the_progress_bar_on(tmp_path, capsys):
+    from vine_mujoco.cli import main
+
+    preset = tiny_preset(tmp_path, timesteps=200)
+    assert main(["train", "--preset", str(preset), "--out", str(tmp_path / "run")]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["timesteps"] == 200  # the bar went to stderr
+    assert "200/200" in err
+
+
+def test_a_resumed_run_ending_a_step_past_its_budget_does_not_score_its_model_twice(tmp_path):
+    # interrupted one step after an evaluation, the resumed run's rollouts end a step past
+    # each multiple of train_freq: its last evaluation (at the budget) is its last row
+    path = tiny_preset(
+        tmp_path,
+        timesteps=400,
+        max_episode_steps=50,
+        exploration=LEARNING,
+        eval={"frequency": 100, "episodes": 2, "max_steps": 20},
+    )
+    out = tmp_path / "run"
+
+    def ctrl_c_at_the_first_evaluation(row):
+        if row["timesteps"] == 100:
+            os.kill(os.getpid(), signal.SIGINT)
+        return False
+
+    first = train(str(path), out=out, progress=False, on_eval=ctrl_c_at_the_first_evaluation)
+    assert first["interrupted"] and first["timesteps"] % 4 != 0
+    summary = train(str(path), out=out, resume=True, progress=False)
+    assert summary["timesteps"] > 400 and not summary["interrupted"]
+    assert _eval_timesteps(out) == ["100", "200", "300", "400"]

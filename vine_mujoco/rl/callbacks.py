@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
+from tqdm import tqdm
 
 from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.task import NavConfig
@@ -124,13 +125,20 @@ class GoalSetEval(BaseCallback):
     def final_due(self) -> bool:
         """Whether the model is one no evaluation has scored, so a final one is due.
 
-        Not after :attr:`stopped`, nor when the last evaluation saw these timesteps or
-        these gradient steps (SB3 ends on a whole rollout, possibly steps after it).
+        Not after :attr:`stopped`, nor when the last evaluation saw these gradient steps
+        or lies within the last rollout: SB3 ends on a whole rollout (``train_freq``
+        steps of every env), so a run whose budget fell inside one (a resumed run, or a
+        budget that is no whole number of rollouts) ends a few steps after the
+        evaluation at its budget, which is the run's last.
         """
         model = self.model
-        same_steps = self.last_timesteps == model.num_timesteps
+        rollout = 1
+        freq = getattr(model, "train_freq", None)
+        if freq is not None and getattr(freq.unit, "value", None) == "step":
+            rollout = freq.frequency * model.n_envs
+        within = self.last_timesteps >= 0 and model.num_timesteps - self.last_timesteps < rollout
         same_updates = self.last_updates == gradient_steps(model)
-        return not (self.stopped or same_steps or same_updates)
+        return not (self.stopped or within or same_updates)
 
     def evaluate_final(self) -> dict[str, float] | None:
         """The final evaluation, reported to :attr:`on_eval` (which cannot stop anything now).
@@ -256,3 +264,27 @@ def append_csv_row(path: Path, row: dict[str, Any]) -> None:
         w.writeheader()
     w.writerow(row)
     write_text(path, old + buf.getvalue(), name="eval.csv")
+
+
+class TrainingProgress(BaseCallback):
+    """A progress bar over the environment steps left, on stderr (stdout is for JSON).
+
+    SB3's own bar (``progress_bar=True``) draws through rich on stdout, where
+    ``vine-mujoco train`` prints its summary.
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._bar: tqdm | None = None
+
+    def _on_training_start(self) -> None:
+        left = self.locals["total_timesteps"] - self.model.num_timesteps
+        self._bar = tqdm(total=max(0, left), desc="train", unit="step", leave=False)
+
+    def _on_step(self) -> bool:
+        self._bar.update(self.training_env.num_envs)
+        return True
+
+    def _on_training_end(self) -> None:
+        if self._bar is not None:
+            self._bar.close()

@@ -51,7 +51,7 @@ from vine_mujoco.rl.build import (
     resume_model,
     run_logger,
 )
-from vine_mujoco.rl.callbacks import ActorAverage, EvalHook, GoalSetEval
+from vine_mujoco.rl.callbacks import ActorAverage, EvalHook, GoalSetEval, TrainingProgress
 from vine_mujoco.rl.checkpoints import (
     Checkpoints,
     StopOnSignal,
@@ -225,12 +225,13 @@ class TrainingRun:
         takes no step.
         """
         callbacks = self._callbacks()
+        if self.progress:
+            callbacks.append(TrainingProgress())
         self._started = time.perf_counter()
         write_config(self.out, self.cfg, self.resume, self.overwrite)
         self.model.learn(
             total_timesteps=max(0, self.cfg.timesteps - self.model.num_timesteps),
             callback=CallbackList(callbacks),
-            progress_bar=self.progress,
             reset_num_timesteps=not self.resume,
         )
 

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import threading
 import time
 from dataclasses import replace
@@ -252,6 +253,11 @@ def _check_counts(study: str, n_trials: int | None, seeds: int | None, space: An
     """Refuse a bad study name, trial count or seed count (one line each)."""
     if not isinstance(study, str) or not study.strip():
         raise ValueError(f"study must be a non-empty name, got {study!r}")
+    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", study):
+        raise ValueError(
+            "study must be a name of letters, digits, '.', '_' and '-' (it names the folder "
+            f"runs/sweeps/STUDY; give --out for another folder), got {study!r}"
+        )
     if (n_trials is None) == (seeds is None):
         raise ValueError("n_trials or seeds: give exactly one (a search, or a seed study)")
     for name, value in (("n_trials", n_trials), ("seeds", seeds)):

@@ -4,7 +4,9 @@
 # About 5 hours on a 2-core machine; run from the repository root after `make install`.
 # `scripts/reproduce.sh --eval-only` skips the training (evaluates the shipped agents and
 # the runs already in runs/). Training refuses run folders that already hold a run;
-# `scripts/reproduce.sh --overwrite` replaces them.
+# `scripts/reproduce.sh --overwrite` replaces them. It copies the agents it trains over the
+# shipped ones in vine_mujoco/agents/ (the next stages start from them); `git restore
+# vine_mujoco/agents` brings the shipped ones back.
 set -euo pipefail
 export OMP_NUM_THREADS=1 MUJOCO_GL=${MUJOCO_GL:-egl}
 V=.venv/bin/vine-mujoco

@@ -286,3 +286,15 @@ def test_a_presets_own_bad_key_is_not_named_as_an_option(tmp_path, capsys):
     path.write_text(yaml.safe_dump(preset))
     code, err = cli(["train", "--preset", path, "--out", tmp_path / "run"], capsys)
     assert code == 2 and "timesteps must be an integer" in err and "--timesteps" not in err, err
+
+
+def test_an_unknown_option_is_told_by_its_subcommand_and_python_m_runs_the_cli(capsys):
+    code, err = cli(["evaluate", "--policy", "greedy", "--sucess-radius", "0.1"], capsys)
+    assert code == 2 and err.strip() == (
+        "vine-mujoco evaluate: error: unrecognized arguments: --sucess-radius 0.1 "
+        "(see vine-mujoco evaluate --help)"
+    )
+    res = subprocess.run(
+        [sys.executable, "-m", "vine_mujoco", "shape", "--help"], capture_output=True, text=True
+    )
+    assert res.returncode == 0 and "--length" in res.stdout

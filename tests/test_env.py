@@ -51,8 +51,8 @@ def test_the_v0_ids_refuse_in_one_line_naming_v1(old, new):
     with pytest.raises(gym.error.DeprecatedEnv) as err:
         gym.make(old, backend="analytic", goal=(1.0, 1.0))
     message = str(err.value)
-    assert "\n" not in message and message.startswith(f"{old} named the dynamics of")
-    assert f"use {new} (the dynamics of 0.13)" in message
+    assert "\n" not in message and message.startswith(f"{old} is retired: its dynamics changed")
+    assert f"use {new}, which names the dynamics of 0.13 on" in message
 
 
 def test_a_scene_files_obstacle_across_the_start_vine_is_refused_naming_the_file(tmp_path):

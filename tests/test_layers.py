@@ -12,7 +12,7 @@ LAYERS = [
     {"rl"},
     {"validation"},
     {"render", "report"},
-    {"cli"},
+    {"cli", "__main__"},
 ]
 """Lowest first. ``reference`` (the analytic models) and ``physics`` (the MuJoCo model)
 share a layer and never import each other: they meet in the envs, validation and tests."""

@@ -228,7 +228,7 @@ def test_render_over_random_scenes_shows_evaluates_scenes_towards_a_reachable_go
     assert frames[0].shape == (64, 96, 3)
 
 
-def test_a_scene_file_that_crosses_the_start_vine_is_named_in_the_error(tmp_path, capsys):
+def test_an_obstacle_error_names_the_scene_file_or_the_obstacle_option(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("obstacles:\n  - circle: [0.8, 0.0, 0.2]\n")
     for args in (
@@ -253,7 +253,11 @@ def test_a_scene_file_that_crosses_the_start_vine_is_named_in_the_error(tmp_path
         "0.2",
     ]
     code, err = cli(args, capsys)
-    assert code == 2 and err.startswith("vine-mujoco shape: error: obstacles[1]:"), err
+    assert code == 2 and err.startswith("vine-mujoco shape: error: --obstacle 0.8 0 0.2: the"), err
+    code, err = cli(
+        ["shape", "--length", "3", "--kappa", "1", "--obstacle", "0", "0", "0.3"], capsys
+    )
+    assert code == 2 and "error: --obstacle 0 0 0.3 covers the base" in err, err
     preset = tmp_path / "p.yaml"
     preset.write_text(f"scenario: varying-goal\nscene: {bad}\ntimesteps: 100\n")
     code, err = cli(["train", "--preset", preset, "--out", tmp_path / "run"], capsys)

@@ -130,7 +130,7 @@ def obstacle_count(text: str) -> int | tuple[int, int]:
 
 def scene_set(text: str) -> int | Path:
     """An argparse type for ``--scenes``: a count N >= 1 or a scene list file."""
-    if text.strip().isdigit():
+    if re.fullmatch(r"\s*[-+]?\d+\s*", text):
         value = int(text)
         if value < 1:
             raise argparse.ArgumentTypeError(
@@ -321,19 +321,28 @@ def name_options(message: str, names: Mapping[str, str]) -> str:
 
 
 def name_scene(message: str, args: argparse.Namespace) -> str:
-    """``message`` prefixed with ``--scene 'FILE': `` when it is about one of its obstacles.
+    """``message`` about ``obstacles[k]`` told in the command's own terms.
 
-    ``--scene``'s obstacles come first in the command's list (then ``--obstacle``'s), so
-    ``obstacles[k]`` with ``k`` below the scene's count names an entry of the file.
+    ``--scene``'s obstacles come first in the command's list, then ``--obstacle``'s: an
+    entry of the file gets the prefix ``--scene 'FILE': ``, an ``--obstacle`` is named by
+    its numbers (``--obstacle 0 0 0.3 covers the base``).
     """
-    scene = getattr(args, "scene", None)
     head = re.match(r"obstacles\[(\d+)\]", message)
-    if scene is None or head is None:
+    if head is None:
         return message
-    from vine_mujoco.config.scene import as_scene
+    k, count = int(head.group(1)), 0
+    scene = getattr(args, "scene", None)
+    if scene is not None:
+        from vine_mujoco.config.scene import as_scene
 
-    try:
-        count = len(as_scene(scene).obstacles)
-    except ValueError:
-        return message
-    return f"--scene {str(scene)!r}: {message}" if int(head.group(1)) < count else message
+        try:
+            count = len(as_scene(scene).obstacles)
+        except ValueError:
+            return message
+        if k < count:
+            return f"--scene {str(scene)!r}: {message}"
+    given = getattr(args, "obstacle", None) or []
+    if k - count < len(given):
+        numbers = " ".join(f"{v:g}" for v in given[k - count])
+        return f"--obstacle {numbers}{message[head.end() :]}"
+    return message

@@ -33,7 +33,7 @@ def register_shape(sub: argparse._SubParsersAction) -> None:
     )
     shape.add_argument("--length", type=finite, required=True, help="vine length L (m)")
     shape.add_argument("--kappa", type=finite, required=True, help="final curvature K (1/m)")
-    add_obstacle_args(shape)
+    add_obstacle_args(shape, without="the vine grows in an empty plane)")
     shape.add_argument("--segments", type=int, default=None, help="sub-segment count N")
     shape.add_argument("--ramp-steps", type=int, default=20, help="curvature increments")
     shape.add_argument(
@@ -91,7 +91,7 @@ def run_shape(args: argparse.Namespace) -> int:
         x, y = doc["tip"]
         print(
             f"{doc['backend']}: tip ({x:.4f}, {y:.4f}) m, {len(doc['points']) - 1} segments, "
-            f"{len(doc['contacts'])} contacts, {result.seconds * 1e3:.1f} ms"
+            f"{len(doc['contacts'])} contacts, solved in {result.seconds * 1e3:.1f} ms"
         )
     return 0
 

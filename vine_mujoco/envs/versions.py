@@ -30,9 +30,9 @@ RETIRED = {
 def retired_message(old_id: str) -> str:
     """The one-line refusal of the retired ``old_id`` (a key of :data:`RETIRED`)."""
     return (
-        f"{old_id} named the dynamics of vine_mujoco 0.1-0.13, which changed in 0.3, 0.5, "
-        "0.6, 0.10, 0.11, 0.12 and 0.13 (VineNavEnv's version table); use "
-        f"{RETIRED[old_id]} (the dynamics of 0.13)"
+        f"{old_id} is retired: its dynamics changed under the same id in vine_mujoco 0.3, "
+        "0.5, 0.6, 0.10, 0.11, 0.12 and 0.13 (VineNavEnv's version table); use "
+        f"{RETIRED[old_id]}, which names the dynamics of 0.13 on"
     )
 
 

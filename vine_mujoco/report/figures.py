@@ -122,6 +122,8 @@ def learning_curves(runs: list[Path], out: Path) -> Path:
 def learning_curves_figure(runs: list[Path]) -> plt.Figure:
     """Steps per episode and accumulated reward per episode (moving averages).
 
+    Each run is smoothed over a window of 1% of its episodes (at least one episode).
+
     Tick labels are plain numbers: no offset, no ``x 10^k`` on a narrow range.
     """
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
@@ -131,8 +133,14 @@ def learning_curves_figure(runs: list[Path]) -> plt.Figure:
         label = Path(run).name
         axes[0].plot(np.arange(w, r.size + 1), _smooth(steps, w), label=label, lw=1)
         axes[1].plot(np.arange(w, r.size + 1), _smooth(r, w), label=label, lw=1)
-    axes[0].set(xlabel="episode", ylabel="steps per episode", title="Steps (moving average)")
-    axes[1].set(xlabel="episode", ylabel="accumulated reward", title="Return (moving average)")
+    axes[0].set(
+        xlabel="episode", ylabel="steps per episode", title="Steps (moving average, 1% of episodes)"
+    )
+    axes[1].set(
+        xlabel="episode",
+        ylabel="accumulated reward",
+        title="Return (moving average, 1% of episodes)",
+    )
     axes[0].ticklabel_format(axis="y", style="plain", useOffset=False)
     _return_scale(axes[1])
     return fig

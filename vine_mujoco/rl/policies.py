@@ -5,6 +5,7 @@ A policy is a callable ``policy(obs, env) -> action``.
 
 from __future__ import annotations
 
+import difflib
 from pathlib import Path
 from typing import Any
 
@@ -14,7 +15,13 @@ from numpy.typing import NDArray
 from vine_mujoco.config.task import POLICIES
 from vine_mujoco.envs.episodes import Policy
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.rl.agents import agent_env_options, load_agent, model_actor, shipped_agent_name
+from vine_mujoco.rl.agents import (
+    agent_env_options,
+    load_agent,
+    model_actor,
+    shipped_agent_name,
+    shipped_agents,
+)
 
 __all__ = [
     "POLICIES",
@@ -96,9 +103,17 @@ def make_policy(name: str, seed: int | None = None, env: VineNavEnv | None = Non
 
 
 def _check_agent_name(name: str) -> None:
-    """Refuse a policy name that is no built-in, no ``.zip`` and no shipped agent."""
-    if not name.endswith(".zip") and shipped_agent_name(name) is None:
-        raise ValueError(
-            f"policy must be one of {list(POLICIES)}, a shipped agent's name or a path to an "
-            f"SB3 .zip, got {name!r}"
-        )
+    """Refuse a policy name that is no built-in, no ``.zip`` and no shipped agent.
+
+    The message lists the shipped agents and, for a near miss, the likely one.
+    """
+    if name.endswith(".zip") or shipped_agent_name(name) is not None:
+        return
+    shipped = shipped_agents()
+    close = difflib.get_close_matches(name.lower(), [*POLICIES, *shipped], n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    what = f"{name!r}, a file that is not a .zip" if Path(name).is_file() else repr(name)
+    raise ValueError(
+        f"policy must be one of {list(POLICIES)}, a shipped agent ({', '.join(shipped)}) or "
+        f"a path to an SB3 .zip, got {what}{hint}"
+    )

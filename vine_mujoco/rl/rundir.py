@@ -168,13 +168,6 @@ def check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
     if saved_path.is_file():
         saved_doc = json.loads(saved_path.read_text())
         saved = saved_doc.get("preset", {})
-        obstacles = saved_doc.get("obstacles")  # absent in runs of 0.8 and before
-        if obstacles is not None and obstacles != obstacles_doc(cfg):
-            raise ValueError(
-                f"resume: the training scene's obstacles differ from the run's config.json "
-                f"(scene {cfg.scene!r}: its file changed?); restore the scene the run "
-                "trained in, or train a new run"
-            )
         now = json.loads(json.dumps(preset_to_mapping(cfg)))  # tuples as JSON lists
         defaults = json.loads(json.dumps(preset_to_mapping(TrainingConfig(cfg.scenario))))
         saved = _with_defaults(saved, defaults)
@@ -189,6 +182,13 @@ def check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
             raise ValueError(
                 f"resume: the preset's {path} differs from the run's config.json "
                 f"({there!r} there, {here!r} now); resume with {hint}"
+            )
+        obstacles = saved_doc.get("obstacles")  # absent in runs of 0.8 and before
+        if obstacles is not None and obstacles != obstacles_doc(cfg):
+            where = f"scene {cfg.scene!r}: its file changed?" if cfg.scene else "the scenario's"
+            raise ValueError(
+                f"resume: the training scene's obstacles differ from the run's config.json "
+                f"({where}); restore the scene the run trained in, or train a new run"
             )
     if state["timesteps"] >= cfg.timesteps and finished_summary(out) is not None:
         raise ValueError(

@@ -169,6 +169,8 @@ def open_storage(storage: str | Path | None, out: Path) -> tuple[Any, str]:
             )
         path = Path(text)
         if storage is not None and not path.parent.is_dir():
+            if path.parent.exists():
+                raise ValueError(f"storage: {str(path.parent)!r} is not a folder")
             raise ValueError(
                 f"storage: folder {str(path.parent)!r} does not exist (a mistyped or unmounted "
                 "shared path?); create it first"

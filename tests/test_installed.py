@@ -3,7 +3,8 @@
 The wheel is built from this checkout (no dependencies, no build isolation) and unpacked
 into a folder that comes first on ``PYTHONPATH``; the commands then run in another empty
 folder, so nothing can come from the clone: shipped agents, presets and scenes must be
-package data.
+package data. (The analytic backend keeps it short: a fresh install compiles its numba
+kernels on first use, the MuJoCo settle's alone in about 25 s.)
 """
 
 import json
@@ -29,7 +30,8 @@ codes = [
     main(["evaluate", "--model", "varying-goal", "--goal", "1", "3", "--episodes", "1",
           "--backend", "analytic", "--json", "runs/eval.json", "--no-progress"]),
     main(["train", "--preset", sys.argv[2], "--out", "runs/stage", "--no-progress"]),
-    main(["shape", "--length", "2", "--kappa", "0.5", "--scene", "paper", "--json"]),
+    main(["shape", "--length", "2", "--kappa", "0.5", "--scene", "paper", "--backend",
+          "analytic", "--json"]),
 ]
 print(json.dumps(codes))
 """

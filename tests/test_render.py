@@ -3,8 +3,9 @@ import json
 import imageio.v2 as imageio
 import numpy as np
 import pytest
-from helpers import run_cli
+from helpers import cli, run_cli
 
+from vine_mujoco.cli import main
 from vine_mujoco.config import PAPER_OBSTACLE
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.rl.policies import greedy_policy, make_policy
@@ -111,16 +112,15 @@ def test_render_cli_writes_a_readable_video(tmp_path, suffix):
     assert frames[0].shape[:2] == (128, 160)
 
 
-def test_render_cli_rejects_bad_input_with_exit_code_2(tmp_path):
+def test_render_cli_rejects_bad_input_with_exit_code_2(tmp_path, capsys):
     for args in (
         ["--policy", str(tmp_path / "none.zip")],
         ["--out", "x.avi"],
         ["--obstacle", "0.1", "0", "0.5"],
         ["--episodes", "0"],
     ):
-        res = run_cli("render", "--no-progress", *args, timeout=60)
-        assert res.returncode == 2, args
-        assert "Traceback" not in res.stderr
+        code, err = cli(["render", "--no-progress", *args], capsys)
+        assert code == 2 and len(err.strip().splitlines()) == 1, (args, err)
 
 
 def test_bench_cli_reports_every_field(tmp_path):
@@ -253,7 +253,7 @@ def _evaluation(path, policy_name, rate, ratio):
     path.write_text(json.dumps(doc))
 
 
-def test_report_table_prints_and_writes_the_results_table(tmp_path):
+def test_report_table_prints_and_writes_the_results_table(tmp_path, capsys):
     from vine_mujoco.report.tables import HEADER
 
     folder = tmp_path / "eval"
@@ -263,10 +263,10 @@ def test_report_table_prints_and_writes_the_results_table(tmp_path):
     _evaluation(folder / "greedy-obstacle.json", "greedy", 0.25, None)
     _evaluation(folder / "paper-obstacle-lr0.01.json", "runs/paper-lr0.01/best.zip", 0.0, None)
     out = tmp_path / "t.md"
-    res = run_cli("report", "--table", folder, "--table-out", out)
-    assert res.returncode == 0, res.stderr
-    assert res.stdout == out.read_text() and res.stdout.startswith(HEADER)
-    lines = res.stdout.splitlines()
+    assert main(["report", "--table", str(folder), "--table-out", str(out)]) == 0
+    stdout = capsys.readouterr().out
+    assert stdout == out.read_text() and stdout.startswith(HEADER)
+    lines = stdout.splitlines()
     assert lines[2] == "| **fixed-goal** (4 goals, 3 reachable) | | | | | | |"
     assert lines[3] == "| ours | 50% | 62% | 30 / 41 | 1.04 | 612 | 0.093 |"
     assert lines[4] == "| planner | 75% | 94% | 30 / 41 | 1.00 | 612 | 0.093 |"
@@ -276,5 +276,5 @@ def test_report_table_prints_and_writes_the_results_table(tmp_path):
         "| planner | 75% | 94% | 30 / 41 | 1.00 | 612 | 0.093 |",
     ]
     (folder / "obstacle.json").unlink()
-    res = run_cli("report", "--table", folder)
-    assert res.returncode == 2 and "holds no obstacle.json" in res.stderr
+    code, err = cli(["report", "--table", folder], capsys)
+    assert code == 2 and "holds no obstacle.json" in err

@@ -823,7 +823,7 @@ def test_train_prints_only_its_json_summary_on_stdout_with_the_progress_bar_on(t
     assert main(["train", "--preset", str(preset), "--out", str(tmp_path / "run")]) == 0
     out, err = capsys.readouterr()
     assert json.loads(out)["timesteps"] == 200  # the bar went to stderr
-    assert "200/200" in err
+    assert "train:" in err and "/200 " in err and "train:" not in out
 
 
 def test_a_resumed_run_ending_a_step_past_its_budget_does_not_score_its_model_twice(tmp_path):

@@ -308,13 +308,7 @@ class SafeZones:
 
 ACCEPT_DEPTH = 5e-4
 """A sliding increment whose settle leaves a segment end deeper than this inside an
-obstacle (m), or does not converge, is undone and tried at half the length. (Accepting
-instead any increment no deeper than the vine rested before it, for soft contacts
-squeezed in a wedge, left the same 1,414 blocked steps and the same tip disagreement in
-the 1,000-episode stress run, and one end 1.04 mm deep: not taken. Raising this bound to
-0.8 mm left the 99th-percentile disagreement of ``vine-mujoco stress --episodes 150
---obstacles 1-6 --seed 11`` at 7.1 mm, as at this bound, with one end 0.96 mm deep: not
-taken either.)"""
+obstacle (m), or does not converge, is undone and tried at half the length."""
 
 
 SLIDE_TRIES = 4

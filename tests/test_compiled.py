@@ -27,7 +27,7 @@ def test_an_entry_point_gives_the_dispatchers_numbers_and_is_kept_per_key():
 def test_the_compiled_paper_observation_is_numpys_float32_of_its_values():
     """The env's observation in one call: the same float32s as numpy's cast, the nearest
     zone's foot (a circle's centre exactly), and (0, 0) without obstacles."""
-    from vine_mujoco.config.physical import Obstacle
+    from vine_mujoco.config.obstacles import Obstacle
     from vine_mujoco.core.zones import safe_zones
     from vine_mujoco.envs.observations import _paper_observation
 

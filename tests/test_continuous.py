@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env
 from helpers import cli
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from vine_mujoco.config.physical import PAPER_OBSTACLE
+from vine_mujoco.config.obstacles import PAPER_OBSTACLE
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip

@@ -7,7 +7,7 @@ import pytest
 
 from tests.test_training import tiny_preset
 from vine_mujoco.config import Obstacle, Wall
-from vine_mujoco.config.physical import point_axis_distance
+from vine_mujoco.config.obstacles import point_axis_distance
 from vine_mujoco.config.scene import RandomScene
 from vine_mujoco.core.geometry import segment_distance
 from vine_mujoco.core.scenes import sample_scene

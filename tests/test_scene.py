@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from vine_mujoco.config import Scene, as_scene, load_scene
-from vine_mujoco.config.physical import PAPER_OBSTACLE, Obstacle, Wall
+from vine_mujoco.config.obstacles import PAPER_OBSTACLE, Obstacle, Wall
 from vine_mujoco.config.scene import SHIPPED_SCENES, scene_file, write_scene
 
 DOC = """\
@@ -132,7 +132,7 @@ def test_as_scene_refuses_another_type_naming_it():
 @pytest.mark.parametrize(
     ("data", "message"),
     [
-        ({"obstacle": []}, "scene.yaml: obstacle: unknown key; known keys: ['obstacles']"),
+        ({"obstacle": []}, "scene.yaml: obstacle: unknown key; known keys: ['obstacles', 'base']"),
         ([{"circle": [1, 2, 0.5]}], "scene.yaml: must be a mapping"),
         ({"obstacles": 3}, "scene.yaml: obstacles must be a list, got 3"),
         ({"obstacles": {"circle": [1, 2, 3]}}, "scene.yaml: obstacles must be a list"),

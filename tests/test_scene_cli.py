@@ -107,7 +107,7 @@ def test_evaluate_among_custom_obstacles_labels_no_scenario_and_keeps_the_number
 
 
 def test_evaluate_over_random_scenes_is_the_preset_scenes_beside_their_planners(tmp_path):
-    from vine_mujoco.config.physical import obstacle_values
+    from vine_mujoco.config.obstacles import obstacle_values
     from vine_mujoco.rl.evaluate import evaluate
     from vine_mujoco.rl.scene_eval import clear_goals, preset_scenes
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, Wall, as_obstacles
-from vine_mujoco.config.physical import check_obstacles
+from vine_mujoco.config.obstacles import check_obstacles
 from vine_mujoco.config.scene import Scene, write_scene
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.geometry import axis_distance, segment_distance

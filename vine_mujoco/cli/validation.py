@@ -154,7 +154,8 @@ def run_bench(args: argparse.Namespace) -> int:
         check_output_file(args.json, "--json")
     scene = ()
     if args.scene is not None:
-        from vine_mujoco.config.physical import VineConfig, check_obstacles
+        from vine_mujoco.config.obstacles import check_obstacles
+        from vine_mujoco.config.physical import VineConfig
         from vine_mujoco.config.scene import as_scene
 
         scene = check_obstacles(as_scene(args.scene).obstacles, VineConfig().robot_radius)

@@ -2,7 +2,9 @@
 
 * :mod:`~vine_mujoco.config.checks`: the validators (``ValueError`` naming the value);
 * :mod:`~vine_mujoco.config.physical`: the vine (:class:`VineConfig`), the MuJoCo
-  solver (:class:`SimConfig`), obstacles and shape queries;
+  solver (:class:`SimConfig`) and shape queries;
+* :mod:`~vine_mujoco.config.obstacles`: circles and walls, the base pose
+  (:class:`BasePose`) and their checks;
 * :mod:`~vine_mujoco.config.scene`: scenes of circles and walls (:class:`Scene`), read
   from and written to YAML, and the shipped ones (``paper``);
 * :mod:`~vine_mujoco.config.task`: the navigation task (:class:`NavConfig`) and its
@@ -23,16 +25,19 @@ from vine_mujoco.config.checks import (
     check_nonnegative,
     check_positive,
 )
-from vine_mujoco.config.physical import (
+from vine_mujoco.config.obstacles import (
     PAPER_OBSTACLE,
+    BasePose,
     Obstacle,
     SceneObstacle,
-    ShapeQuery,
-    SimConfig,
-    VineConfig,
     Wall,
     as_obstacles,
     check_obstacles_clear_of_base,
+)
+from vine_mujoco.config.physical import (
+    ShapeQuery,
+    SimConfig,
+    VineConfig,
     edge_lengths,
     segments_for_length,
 )
@@ -40,6 +45,7 @@ from vine_mujoco.config.scene import Scene, as_scene, load_scene
 
 __all__ = [
     "PAPER_OBSTACLE",
+    "BasePose",
     "Obstacle",
     "Scene",
     "SceneObstacle",

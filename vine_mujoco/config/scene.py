@@ -1,17 +1,19 @@
 """Scenes: the obstacles of a run (circles and walls), read from and written to YAML.
 
-A scene file holds one top-level key, ``obstacles``, a list of one-key mappings (SI
-units, metres)::
+A scene file holds the top-level key ``obstacles``, a list of one-key mappings (SI
+units, metres), and optionally ``base``, where the vine's base stands and heads::
 
     obstacles:
       - circle: [1.0, 2.0, 0.5]             # centre x, y and radius
       - wall: [2.0, -1.0, 3.0, 1.0, 0.05]   # from (x1, y1) to (x2, y2), half-thickness
+    base: [0.0, 0.0, 0.0]                   # x, y (m) and heading (rad); the default
 
 The index of an entry in :attr:`Scene.obstacles` is its identity everywhere (contact
 records say ``obstacle: k``). Errors are one ``ValueError`` whose message starts with
 the source (the file's path) and names the key path, e.g. ``scene.yaml: obstacles[1]:
 wall must be [x1, y1, x2, y2, half_thickness], got [1.0, 2.0]``. The world bound and the
-base check need the robot's radius and are :func:`~vine_mujoco.config.physical.check_obstacles`'s.
+base check need the robot's radius and are
+:func:`~vine_mujoco.config.obstacles.check_obstacles`'s.
 
 The shipped scenes (:data:`SHIPPED_SCENES`) are the YAML files in ``vine_mujoco/scenes``;
 ``paper`` is the obstacle of the paper's third experiment.
@@ -29,14 +31,16 @@ from typing import Any
 
 import yaml
 
-from vine_mujoco.config.outputs import write_text
-from vine_mujoco.config.physical import (
+from vine_mujoco.config.obstacles import (
     MIN_OBSTACLE_SIZE,
+    BasePose,
     Obstacle,
     SceneObstacle,
     Wall,
+    as_base,
     as_obstacles,
 )
+from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.yamlload import load_yaml, yaml_problem
 
 _FIELDS = {
@@ -88,11 +92,15 @@ class Scene:
 
     obstacles: tuple[SceneObstacle, ...] = ()
     """The obstacles, in order: an entry's index is its identity (``obstacle: k`` in
-    contact records). Any form :func:`~vine_mujoco.config.physical.as_obstacles` takes
+    contact records). Any form :func:`~vine_mujoco.config.obstacles.as_obstacles` takes
     (a list becomes a tuple)."""
+    base: BasePose = BasePose()
+    """Where the vine's base stands and heads (default the origin, heading +x); the
+    obstacles are in the world frame (:class:`~vine_mujoco.config.obstacles.BasePose`)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "obstacles", as_obstacles(self.obstacles))
+        object.__setattr__(self, "base", as_base(self.base))
 
     @property
     def circles(self) -> tuple[Obstacle, ...]:
@@ -109,8 +117,8 @@ class Scene:
         """Parse a scene mapping (as read from YAML, see the module docstring).
 
         Args:
-            data: A mapping whose only key is ``obstacles``, a list (``[]`` for a scene
-                without obstacles).
+            data: A mapping with the key ``obstacles``, a list (``[]`` for a scene
+                without obstacles), and optionally ``base: [x, y, heading]`` (m, m, rad).
             source: Where ``data`` came from (a file's path), the start of error messages.
 
         Raises:
@@ -120,9 +128,11 @@ class Scene:
         """
         if not isinstance(data, Mapping):
             raise ValueError(f"{source}: must be a mapping with the key 'obstacles', got {data!r}")
-        unknown = [k for k in data if k != "obstacles"]
+        unknown = [k for k in data if k not in ("obstacles", "base")]
         if unknown:
-            raise ValueError(f"{source}: {unknown[0]}: unknown key; known keys: ['obstacles']")
+            raise ValueError(
+                f"{source}: {unknown[0]}: unknown key; known keys: ['obstacles', 'base']"
+            )
         if data.get("obstacles") is None:
             raise ValueError(
                 f"{source}: no obstacles list (write 'obstacles: []' for a scene without obstacles)"
@@ -131,7 +141,13 @@ class Scene:
         if not isinstance(entries, (list, tuple)):
             raise ValueError(f"{source}: obstacles must be a list, got {entries!r}")
         try:
-            return cls(tuple(_entry(e, f"obstacles[{k}]") for k, e in enumerate(entries)))
+            obstacles = tuple(_entry(e, f"obstacles[{k}]") for k, e in enumerate(entries))
+            base = data.get("base")
+            if base is not None:
+                if not isinstance(base, (list, tuple)) or len(base) != 3:
+                    raise ValueError(f"base must be [x, y, heading], got {base!r}")
+                base = BasePose(*(_number(v, f"base[{i}]") for i, v in enumerate(base)))
+            return cls(obstacles, as_base(base))
         except ValueError as exc:
             raise ValueError(f"{source}: {exc}") from None
 
@@ -141,7 +157,9 @@ class Scene:
         for o in self.obstacles:
             kind = "circle" if isinstance(o, Obstacle) else "wall"
             out.append({kind: [float(getattr(o, name)) for name in _FIELDS[kind]]})
-        return {"obstacles": out}
+        if self.base.identity:
+            return {"obstacles": out}
+        return {"obstacles": out, "base": [self.base.x, self.base.y, self.base.heading]}
 
 
 def load_scene(path: str | os.PathLike[str]) -> Scene:

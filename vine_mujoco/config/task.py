@@ -16,18 +16,15 @@ from vine_mujoco.config.checks import (
     check_positive,
     check_probability,
 )
-from vine_mujoco.config.physical import (
+from vine_mujoco.config.obstacles import (
     PAPER_OBSTACLE,
     WORLD_BOUND,
     Obstacle,
     SceneObstacle,
-    SimConfig,
-    VineConfig,
-    check_backend,
     check_obstacles,
-    check_self_contact,
     point_axis_distance,
 )
+from vine_mujoco.config.physical import SimConfig, VineConfig, check_backend, check_self_contact
 from vine_mujoco.config.scene import RandomScene
 
 DISTANCE_REWARDS = ("paper", "potential")
@@ -207,7 +204,7 @@ class NavConfig:
     """Training goal sources besides the task's own sampling (off by default)."""
     obstacles: tuple[SceneObstacle, ...] = ()
     """Obstacles: circles (:class:`Obstacle`, the paper's is ``PAPER_OBSTACLE``) and walls
-    (:class:`~vine_mujoco.config.physical.Wall`), in any of
+    (:class:`~vine_mujoco.config.obstacles.Wall`), in any of
     :func:`~vine_mujoco.config.physical.as_obstacles`'s forms."""
     random_scene: RandomScene | None = None
     """Draw the obstacles at random every ``random_scene.every`` episodes (from the env's

@@ -36,7 +36,7 @@ from vine_mujoco.config.checks import (
     check_int_in,
     check_probability,
 )
-from vine_mujoco.config.physical import SceneObstacle, check_obstacles
+from vine_mujoco.config.obstacles import SceneObstacle, check_obstacles
 from vine_mujoco.config.scene import RandomScene, as_scene
 from vine_mujoco.config.task import SCENARIOS, NavConfig, check_goal_clear
 

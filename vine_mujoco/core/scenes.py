@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config.physical import Obstacle, SceneObstacle, Wall, point_axis_distance
+from vine_mujoco.config.obstacles import Obstacle, SceneObstacle, Wall, point_axis_distance
 from vine_mujoco.config.scene import RandomScene, Scene
 from vine_mujoco.core.geometry import segment_distance
 

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from vine_mujoco.config.physical import SceneObstacle
+from vine_mujoco.config.obstacles import SceneObstacle
 from vine_mujoco.core.geometry import (
     as_axes,
     axis_distance,

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from numpy.typing import NDArray
 
-from vine_mujoco.config.physical import SceneObstacle
+from vine_mujoco.config.obstacles import SceneObstacle
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.vine import AnalyticVine

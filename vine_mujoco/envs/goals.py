@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config.physical import SceneObstacle, point_axis_distance
+from vine_mujoco.config.obstacles import SceneObstacle, point_axis_distance
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.zones import self_depth
 from vine_mujoco.reference.kinematics import planar_inverse, planar_tip

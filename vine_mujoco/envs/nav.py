@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config.physical import SceneObstacle
+from vine_mujoco.config.obstacles import SceneObstacle
 from vine_mujoco.config.scene import as_scene
 from vine_mujoco.config.task import NavConfig, check_goal, check_obstacles
 from vine_mujoco.core.scenes import sample_scene

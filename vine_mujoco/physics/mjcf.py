@@ -44,8 +44,9 @@ from vine_mujoco.config import (
     VineConfig,
     edge_lengths,
 )
+from vine_mujoco.config.obstacles import Wall
 from vine_mujoco.config.outputs import write_text
-from vine_mujoco.config.physical import Wall, check_contact
+from vine_mujoco.config.physical import check_contact
 from vine_mujoco.core.zones import SELF_SKIP
 
 # Stiffness that holds an inactive (zero-length) joint at 0; it does no work on the shape.

@@ -35,8 +35,10 @@ from vine_mujoco.config import (
     check_nonnegative,
     segments_for_length,
 )
-from vine_mujoco.config.physical import check_contact, check_obstacles, check_self_contact
+from vine_mujoco.config.obstacles import BasePose, as_base, check_obstacles
+from vine_mujoco.config.physical import check_contact, check_self_contact
 from vine_mujoco.core.compiled import EntryPoints
+from vine_mujoco.core.frames import Posed, obstacles_to_vine
 from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
 from vine_mujoco.core.zones import check_start_clear, safe_zones
 from vine_mujoco.physics.contacts import contact_rows
@@ -61,7 +63,7 @@ class VineState:
     qpos: NDArray[np.float64]
 
 
-class VineSim(Queries, Settling, SafeZones):
+class VineSim(Queries, Settling, SafeZones, Posed):
     """A planar growing vine robot simulated in MuJoCo.
 
     Args:
@@ -81,6 +83,11 @@ class VineSim(Queries, Settling, SafeZones):
             apart keep ``2 r_r`` between them (MuJoCo contacts between the spheres, the
             settle's conservative advancement, and the tip-growth rule's circles).
             Off by default, as in the paper's model. Needs ``contact="ends"``.
+        base: Where the base stands in the world (:class:`BasePose` or ``(x, y,
+            heading)``; default the origin, heading +x). ``obstacles`` are given in the
+            world and mapped into the vine's frame, where every position and heading this
+            sim reports lies (:attr:`obstacles` too); ``world_points()``, ``world_tip()``
+            and ``world_tip_heading()`` map them back.
 
     Example:
         >>> sim = VineSim(length=1.0, kappa=0.0)
@@ -101,12 +108,15 @@ class VineSim(Queries, Settling, SafeZones):
         sim: SimConfig | None = None,
         contact: str = "ends",
         self_contact: bool = False,
+        base: BasePose | tuple[float, float, float] | None = None,
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
         self.contact = check_contact(contact)
         self.self_contact = check_self_contact(self_contact, self.contact, self.vine)
         self.sim_config = sim if sim is not None else SimConfig()
-        self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
+        self.base = as_base(base)
+        world = check_obstacles(obstacles, self.vine.robot_radius, self.base)
+        self.obstacles = obstacles_to_vine(world, self.base)  # the physics' frame
         self._axes, self._reach = safe_zones(self.obstacles, self.vine.robot_radius)
         self.substep_log = None
         self._stages = {}

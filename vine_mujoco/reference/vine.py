@@ -40,7 +40,9 @@ from vine_mujoco.config import (
     edge_lengths,
     segments_for_length,
 )
-from vine_mujoco.config.physical import check_obstacles, check_self_contact
+from vine_mujoco.config.obstacles import BasePose, as_base, check_obstacles
+from vine_mujoco.config.physical import check_self_contact
+from vine_mujoco.core.frames import Posed, obstacles_to_vine
 from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
 from vine_mujoco.core.zones import check_start_clear, safe_zones, self_swept_depth, swept_depth
 from vine_mujoco.reference.arcs import backbone_at, segment_ends
@@ -73,7 +75,7 @@ class AnalyticState:
     contacts: tuple
 
 
-class AnalyticVine(SafeZones):
+class AnalyticVine(SafeZones, Posed):
     """The paper's vine, grown and steered step by step (see the module docstring).
 
     Args:
@@ -85,6 +87,11 @@ class AnalyticVine(SafeZones):
             ends :data:`~vine_mujoco.core.zones.SELF_SKIP` or more apart keep
             ``2 r_r``; :class:`InteractionModel`'s ``self_contact``). Off by default, as
             in the paper's model.
+        base: Where the base stands in the world (:class:`BasePose` or ``(x, y,
+            heading)``; default the origin, heading +x). ``obstacles`` are given in the
+            world and mapped into the vine's frame, where every position and heading this
+            model reports lies (:attr:`obstacles` too); ``world_points()``,
+            ``world_tip()`` and ``world_tip_heading()`` map them back.
     """
 
     def __init__(
@@ -94,10 +101,13 @@ class AnalyticVine(SafeZones):
         length: float = 1.0,
         kappa: float = 0.0,
         self_contact: bool = False,
+        base: BasePose | tuple[float, float, float] | None = None,
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
         self.self_contact = check_self_contact(self_contact, "ends", self.vine)
-        self.obstacles = check_obstacles(obstacles, self.vine.robot_radius)
+        self.base = as_base(base)
+        world = check_obstacles(obstacles, self.vine.robot_radius, self.base)
+        self.obstacles = obstacles_to_vine(world, self.base)  # the physics' frame
         self._axes, self._reach = safe_zones(self.obstacles, self.vine.robot_radius)
         self.reset(length, kappa)
 

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import SceneObstacle
 from vine_mujoco.config.checks import check_int_at_least
-from vine_mujoco.config.physical import obstacle_values, point_axis_distance
+from vine_mujoco.config.obstacles import obstacle_values, point_axis_distance
 from vine_mujoco.config.task import NavConfig, check_goal, check_goal_clear
 from vine_mujoco.config.task import scenario as get_scenario
 from vine_mujoco.envs.episodes import run_episode

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import SceneObstacle, VineConfig
 from vine_mujoco.config.checks import check_int_at_least
-from vine_mujoco.config.physical import check_obstacles, obstacle_values, point_axis_distance
+from vine_mujoco.config.obstacles import check_obstacles, obstacle_values, point_axis_distance
 from vine_mujoco.config.scene import Scene, as_scene
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.yamlload import load_yaml, yaml_problem

@@ -34,8 +34,8 @@ from vine_mujoco.config import (
     Wall,
     segments_for_length,
 )
+from vine_mujoco.config.obstacles import obstacle_values
 from vine_mujoco.config.outputs import atomic_path, write_json
-from vine_mujoco.config.physical import obstacle_values
 from vine_mujoco.reference.kinematics import planar_tip
 from vine_mujoco.validation.shape import ShapeResult, solve_shape
 

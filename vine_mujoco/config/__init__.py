@@ -10,6 +10,9 @@
 * :mod:`~vine_mujoco.config.task`: the navigation task (:class:`NavConfig`) and its
   goal curriculum;
 * :mod:`~vine_mujoco.config.training`: training presets (:class:`TrainingConfig`);
+* :mod:`~vine_mujoco.config.trial`: recorded trials of a vine (:class:`Trial`), and
+  :mod:`~vine_mujoco.config.trial_files` their files (the public DiffVine format, an npz
+  format of ours);
 * :mod:`~vine_mujoco.config.schema`: typed parsing of YAML mappings into these
   dataclasses, with errors naming the key path (``eval.frequency``);
 * :mod:`~vine_mujoco.config.outputs`: output paths checked before the work, files

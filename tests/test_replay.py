@@ -1,0 +1,172 @@
+"""Replaying recorded trials: the parameter file and the replay protocol."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from vine_mujoco.config import VineConfig
+from vine_mujoco.config.replay_params import (
+    DEFAULT_SCALE,
+    ReplayParams,
+    load_params,
+    params_path,
+    parse_scale,
+    shipped_params,
+    write_params,
+)
+from vine_mujoco.config.trial_files import read_diffvine, write_diffvine
+from vine_mujoco.validation.backbone import chord_crossings, polyline_distances
+from vine_mujoco.validation.replay import replay_trials, set_up
+from vine_mujoco.validation.trials import synthetic_trial
+
+BASE = (12.0, -7.0, 0.4)
+"""The synthetic trials' base pose in their frame (units, rad)."""
+SYNTHETIC_PARAMS = ReplayParams(scale=1 / 150, vine=VineConfig(), wall_half_thickness=0.02)
+"""The parameters synthetic_trial records with (the package's default vine)."""
+TOLERANCE = 5e-4
+"""A synthetic trial replays within 0.05% of its length."""
+
+
+@pytest.fixture(scope="module")
+def synthetic():
+    """150 frames, 0.2 -> 1.67 m, into a slanted wall it slides along, written as DiffVine."""
+    return synthetic_trial(base=BASE)
+
+
+# --- the parameter file -------------------------------------------------------------------
+
+
+def test_parameter_files_round_trip_and_the_shipped_default_is_the_defaults(tmp_path):
+    params = dataclasses.replace(
+        SYNTHETIC_PARAMS,
+        contact="chords",
+        description="fitted on nothing",
+        vine=dataclasses.replace(SYNTHETIC_PARAMS.vine, tip_friction=0.2),
+    )
+    path = write_params(tmp_path / "p.yaml", params)
+    assert load_params(path) == params
+    assert "default" in shipped_params()
+    assert load_params("default") == ReplayParams(description=load_params("default").description)
+    assert params_path("models/calibration/default.yaml") == params_path("default")
+    d = ReplayParams()
+    assert d.scale == DEFAULT_SCALE and d.clearance / d.scale == pytest.approx(6.0)
+    assert d.vine.max_length == 120 * d.vine.segment_length  # set, not a parameter
+    assert parse_scale("1/150") == 1 / 150 and parse_scale(0.01) == 0.01
+
+
+def test_parameters_at_another_scale_keep_every_length_in_units():
+    p = ReplayParams()
+    q = p.at_scale(2 * p.scale)
+    assert q.vine.robot_radius == pytest.approx(2 * p.vine.robot_radius)
+    assert q.vine.segment_length == pytest.approx(2 * p.vine.segment_length)
+    assert q.vine.growth_increment == pytest.approx(2 * p.vine.growth_increment)
+    assert q.wall_half_thickness == pytest.approx(2 * p.wall_half_thickness)
+    assert q.sim.max_penetration == pytest.approx(2 * p.sim.max_penetration)
+    # the strain energy of a joint configuration is unchanged: gamma1 * f, gamma2 * f^3
+    assert q.vine.gamma1 == pytest.approx(2 * p.vine.gamma1)
+    assert q.vine.gamma2 == pytest.approx(8 * p.vine.gamma2)
+    assert q.vine.tip_friction == p.vine.tip_friction and q.sim.tolerance == p.sim.tolerance
+    assert p.at_scale(p.scale) is p
+
+
+def test_bad_parameter_files_are_one_line_errors_naming_the_key(tmp_path):
+    cases = {
+        "vine:\n  robot_radius: -1\n": "vine.robot_radius must be > 0",
+        "vine:\n  max_length: 3\n": "vine.max_length: not a parameter",
+        "vine:\n  radius: 1\n": "vine.radius: unknown key",
+        "walls: 1\n": "walls: unknown key",
+        "sim:\n  max_substeps: 0.5\n": "sim.max_substeps must be an integer",
+        "scale: 1/0\n": "scale must be a number > 0",
+        "contact: capsules\n": "contact must be one of ['ends', 'chords']",
+        "wall_half_thickness: 0\n": "wall_half_thickness must be > 0",
+        "vine: [1, 2]\n": "vine must be a mapping",
+        "": "the parameter file is empty",
+        "vine: {robot_radius: 1\n": "invalid YAML",
+    }
+    for i, (text, message) in enumerate(cases.items()):
+        path = tmp_path / f"p{i}.yaml"
+        path.write_text(text)
+        with pytest.raises(ValueError) as exc:
+            load_params(path)
+        line = str(exc.value)
+        assert "\n" not in line and line.startswith(str(path)) and message in line, line
+    with pytest.raises(ValueError, match="names no shipped parameter file"):
+        load_params(tmp_path / "none.yaml")
+
+
+# --- geometry -----------------------------------------------------------------------------
+
+
+def test_backbone_distances_and_chord_crossings():
+    line = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]])
+    d = polyline_distances(np.array([[5.0, 2.0], [12.0, 5.0], [-3.0, 4.0]]), line)
+    assert d.tolist() == [2.0, 2.0, 5.0]
+    assert chord_crossings(line, walls=[(5.0, -1.0, 5.0, 1.0)]) == 1
+    assert chord_crossings(line, walls=[(5.0, 0.5, 5.0, 1.0)]) == 0  # ends short of the chord
+    assert chord_crossings(line, walls=[(9.0, 5.0, 11.0, 5.0), (0, -1, 12, 11)]) == 2
+    assert chord_crossings(line, circles=[(5.0, 1.0, 1.5), (20.0, 0.0, 1.0)]) == 1
+
+
+# --- the replay ---------------------------------------------------------------------------
+
+
+def test_a_synthetic_trial_replays_within_0_05_percent_of_its_length(tmp_path, synthetic):
+    trial = read_diffvine(write_diffvine(tmp_path / "syn", synthetic))
+    doc = replay_trials([trial], SYNTHETIC_PARAMS, file_format="diffvine")
+    rec = doc["trials"][0]
+    s = rec["summary"]
+    assert s["frames"] == 150 and s["stalled_frames"] == 0 and s["unconverged"] == 0
+    assert s["crossing_frames"] == 0 and s["blocked_frames"] == 0
+    assert s["mean_error_share"] < TOLERANCE and s["max_error_share"] < TOLERANCE
+    assert s["final_tip_error_share"] < TOLERANCE
+    assert s["final_length"] == pytest.approx(1.67 * 150, rel=TOLERANCE)
+    # the base pose is fitted on the straight first frames: the recorded one
+    assert rec["base"]["fitted"] and rec["base"]["offset"] < 1e-9
+    assert math.isclose(rec["base"]["heading_deg"], math.degrees(0.4), abs_tol=1e-9)
+    # the vine touched the wall: the replay had contact to follow
+    final = rec["frames"][-1]
+    raw = np.load(tmp_path / "syn" / "points.npy")
+    n = int(raw[-1, 0, 0])
+    # sim_points overlay the file's points as they are (y negated back)
+    assert np.hypot(*(np.array(final["sim_points"][-1]) - raw[-1, n])) < TOLERANCE * 250
+    straight_tip = np.array(BASE[:2]) + 250.5 * np.array([math.cos(0.4), math.sin(0.4)])
+    assert np.hypot(*(synthetic.frames[-1][-1] - straight_tip)) > 30.0
+
+
+def test_a_replay_at_another_scale_rescales_the_parameters(synthetic):
+    for scale in (1 / 75, 1 / 300):
+        doc = replay_trials([synthetic], SYNTHETIC_PARAMS, scale=scale)
+        s = doc["summary"]
+        assert doc["scale"] == scale and s["stalled_frames"] == 0
+        assert s["mean_error_share"] < TOLERANCE and s["final_tip_error_share"] < TOLERANCE
+
+
+def test_a_wall_the_recorded_vine_passed_stalls_the_replay():
+    free = synthetic_trial(walls=(), final_length=1.0, frames=40, base=(0.0, 0.0, 0.0))
+    # head-on across the straight vine's path at 120 units: the tip stalls against it
+    blocked = dataclasses.replace(free, walls=((120.0, -40.0, 120.0, 40.0),))
+    doc = replay_trials([blocked], SYNTHETIC_PARAMS, fit=False)
+    frames = doc["trials"][0]["frames"]
+    reach = 120.0 - (0.05 + 0.02) * 150  # the wall's centre line less the clearance, units
+    assert frames[-1]["sim_length"] == pytest.approx(reach, abs=0.2)
+    assert frames[-1]["stalled"] and frames[-1]["length"] == pytest.approx(150.0, rel=1e-3)
+    stalled = [f["stalled"] for f in frames]
+    first = stalled.index(True)
+    assert all(stalled[first:]) and frames[first]["length"] > reach / 0.98
+    assert doc["summary"]["trials_stalled"] == 1
+
+
+def test_set_up_refuses_a_trial_the_simulator_cannot_hold(synthetic):
+    over_base = dataclasses.replace(synthetic, walls=((10.0, -10.0, 14.0, -4.0),))
+    with pytest.raises(ValueError, match=r"^trial synthetic: obstacles\[0\] covers the base"):
+        set_up(over_base, SYNTHETIC_PARAMS)
+    short = dataclasses.replace(
+        SYNTHETIC_PARAMS, vine=VineConfig(segment_length=0.01, max_length=1.2)
+    )
+    with pytest.raises(ValueError, match="needs more than 120 segments of 0.01 m"):
+        set_up(synthetic, short)
+    # the parameters scale with the scale, but the world (10 m about the base) does not
+    with pytest.raises(ValueError, match=r"obstacles\[0\] ends must lie within \|x\|"):
+        set_up(synthetic, SYNTHETIC_PARAMS, scale=1 / 10)

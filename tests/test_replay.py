@@ -1,10 +1,12 @@
-"""Replaying recorded trials: the parameter file and the replay protocol."""
+"""Replaying recorded trials: the parameter file, the replay protocol, ``vine-mujoco replay``."""
 
 import dataclasses
+import json
 import math
 
 import numpy as np
 import pytest
+from helpers import cli
 
 from vine_mujoco.config import VineConfig
 from vine_mujoco.config.replay_params import (
@@ -16,7 +18,7 @@ from vine_mujoco.config.replay_params import (
     shipped_params,
     write_params,
 )
-from vine_mujoco.config.trial_files import read_diffvine, write_diffvine
+from vine_mujoco.config.trial_files import read_diffvine, write_diffvine, write_trial
 from vine_mujoco.validation.backbone import chord_crossings, polyline_distances
 from vine_mujoco.validation.replay import replay_trials, set_up
 from vine_mujoco.validation.trials import synthetic_trial
@@ -170,3 +172,88 @@ def test_set_up_refuses_a_trial_the_simulator_cannot_hold(synthetic):
     # the parameters scale with the scale, but the world (10 m about the base) does not
     with pytest.raises(ValueError, match=r"obstacles\[0\] ends must lie within \|x\|"):
         set_up(synthetic, SYNTHETIC_PARAMS, scale=1 / 10)
+
+
+# --- the command --------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory, synthetic):
+    """The synthetic trial as a DiffVine folder, and the parameters it was recorded with."""
+    root = tmp_path_factory.mktemp("trials")
+    write_diffvine(root / "trials" / "syn", synthetic)
+    write_params(root / "params.yaml", SYNTHETIC_PARAMS)
+    return root
+
+
+def test_replay_command_reads_diffvine_trials_and_writes_json_table_and_figure(written, capsys):
+    out = written / "out"
+    code, err = cli(
+        [
+            "replay", "--trials", written / "trials", "--params", written / "params.yaml",
+            "--json", out / "r.json", "--table", out / "r.md", "--figure", out / "r.png",
+            "--no-progress",
+        ],
+        capsys,
+    )  # fmt: skip
+    assert code == 0, err
+    doc = json.loads((out / "r.json").read_text())
+    assert doc["format"] == "diffvine" and doc["scale"] == 1 / 150
+    assert doc["summary"]["mean_error_share"] < TOLERANCE
+    frame = doc["trials"][0]["frames"][-1]
+    assert set(frame) >= {
+        "t", "length", "sim_length", "sim_points", "mean_error", "max_error", "tip_error",
+        "mean_error_share", "max_error_share", "tip_error_share", "chord_crossings",
+        "stalled", "unconverged",
+    }  # fmt: skip
+    table = (out / "r.md").read_text().splitlines()
+    assert table[2].startswith("| syn | 150 | 250.5 | 0.00% |") and table[3].startswith("| all (1)")
+    assert (out / "r.png").stat().st_size > 10_000
+
+
+def test_replay_writes_the_overlay_video_of_npz_trials_with_progress_on_stderr(tmp_path, capsys):
+    trial = synthetic_trial(name="short", final_length=0.4, frames=8)
+    write_trial(tmp_path / "trials" / "short.npz", trial)
+    write_params(tmp_path / "p.yaml", SYNTHETIC_PARAMS)
+    code, err = cli(
+        [
+            "replay", "--trials", tmp_path / "trials", "--format", "npz", "--params",
+            tmp_path / "p.yaml", "--json", tmp_path / "r.json", "--video", tmp_path / "r.mp4",
+        ],
+        capsys,
+    )  # fmt: skip
+    assert code == 0, err
+    assert "replay: " in err and "video: " in err  # the progress bars, on stderr
+    import imageio.v2 as imageio
+
+    frames = imageio.mimread(tmp_path / "r.mp4")
+    assert len(frames) == 8 + 10 and frames[0].shape == (480, 640, 3)  # last held 0.5 s
+
+
+def test_replay_command_bad_input_is_one_line_with_exit_code_2(written, tmp_path, capsys):
+    trials, params = written / "trials", written / "params.yaml"
+    old = tmp_path / "old.json"
+    old.write_text("{}")
+    bad_params = tmp_path / "bad.yaml"
+    bad_params.write_text("vine:\n  gamma3: 1\n")
+    cases = [
+        (["--trials", tmp_path / "none"], "none: no such folder"),
+        (["--trials", trials, "--format", "npz"], "no npz trial"),
+        (["--trials", trials, "--scale", "-1"], "--scale: must be a number > 0"),
+        (["--trials", trials, "--params", bad_params], "vine.gamma3: unknown key"),
+        (["--trials", trials, "--params", "nonesuch"], "names no shipped parameter file"),
+        (["--trials", trials, "--table", old], "--table must end in one of ('.md',)"),
+        (["--trials", trials, "--figure", tmp_path / "f.jpg"], "--figure must end in one of"),
+        (["--trials", trials, "--table", tmp_path / "t.md", "--video", tmp_path], "--video"),
+        (["--trials", trials, "--scale", "1/10"], "ends must lie within |x|, |y| <= 10.0 m"),
+    ]
+    for extra, message in cases:
+        code, err = cli(["replay", "--json", old, "--params", params, *extra], capsys)
+        assert code == 2 and err.count("\n") == 1 and message in err, (extra, err)
+        assert old.read_text() == "{}"  # a failed replay leaves its --json as it was
+    code, err = cli(["replay", "--trials", trials, "--json", tmp_path / "x.txt"], capsys)
+    assert code == 2 and "--json must end in one of ('.json',)" in err
+    code, err = cli(["replay", "--trials", trials, "--json", old, "--table", old], capsys)
+    assert code == 2 and err.count("\n") == 1
+    code, _ = cli(["replay", "--trials", trials, "--json", old, "--params", params], capsys)
+    assert code == 0 and json.loads(old.read_text())["summary"]["trials"] == 1  # replaced

@@ -2,7 +2,8 @@
 
 Subcommands: ``shape`` (one equilibrium), ``fidelity`` (MuJoCo against the analytic
 models), ``render`` (rollout videos), ``bench`` (environment throughput), ``stress``
-(random episodes against the physics invariants), ``train`` (DQN, SAC, TD3, DDPG or TQC
+(random episodes against the physics invariants), ``replay`` (recorded vine trials
+replayed in the simulator), ``train`` (DQN, SAC, TD3, DDPG or TQC
 from a preset), ``evaluate`` (a policy beside the optimal planner, in one scene or many),
 ``sweep`` (Optuna studies and seed studies), ``report`` (the paper's figures, the
 results table), ``compare`` (the algorithm comparison), ``export-model`` (standalone
@@ -30,6 +31,7 @@ from vine_mujoco.cli.common import (
 )
 from vine_mujoco.cli.evaluate import register_evaluate
 from vine_mujoco.cli.render import register_render
+from vine_mujoco.cli.replay import register_replay
 from vine_mujoco.cli.report import register_compare, register_report
 from vine_mujoco.cli.shape import register_export, register_shape
 from vine_mujoco.cli.training import register_sweep, register_train
@@ -43,6 +45,7 @@ COMMANDS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (
     register_render,
     register_bench,
     register_stress,
+    register_replay,
     register_train,
     register_evaluate,
     register_sweep,

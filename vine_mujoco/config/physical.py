@@ -39,6 +39,8 @@ BACKENDS = ("mujoco", "analytic")
 interaction optimiser, :mod:`vine_mujoco.reference`)."""
 BACKEND_ALIASES = {"reference": "analytic"}
 """Other names accepted for a backend (the analytic model is the validation reference)."""
+DEFAULT_ROBOT_RADIUS = 0.05
+"""The default vine's robot radius (m): the unit of :attr:`VineConfig.length_scale`."""
 CONTACT_FORMS = ("ends", "chords")
 """Where the vine collides, on both models: spheres of the robot radius at its segment
 ends (the paper's Eq. 4) or the closest points of its chords (capsules)."""
@@ -101,8 +103,9 @@ class VineConfig:
     """Bending weight gamma1 (J m): penalises kappa - kappa_t along the body."""
     gamma2: float = 0.01
     """Smoothness weight gamma2 (J m^3): penalises the curvature gradient."""
-    robot_radius: float = 0.05
-    """Robot (capsule) radius r_r (m): the safe distance of the paper's Eq. 4."""
+    robot_radius: float = DEFAULT_ROBOT_RADIUS
+    """Robot (capsule) radius r_r (m): the safe distance of the paper's Eq. 4. It is the
+    vine's declared length scale too (:attr:`length_scale`)."""
     max_length: float = 5.0
     """Longest length the vine can grow to (m); sizes the MuJoCo segment pool."""
     tip_friction: float = 0.3
@@ -138,6 +141,40 @@ class VineConfig:
                 f"{self.max_length / MAX_SEGMENTS:.4g} m (at most {MAX_SEGMENTS} segments), "
                 f"got {self.segment_length}"
             )
+
+    @property
+    def length_scale(self) -> float:
+        """The vine's size relative to the default vine: ``robot_radius / 0.05 m``.
+
+        Every length tolerance of growth, settling and contact (the growth rule's, the
+        settle's ``SimConfig.max_penetration``, the analytic model's) is its value for the
+        default vine times this factor, so that a scene scaled by any factor, with
+        :meth:`scaled`, gives the same shape scaled. Exactly 1.0 at the default radius.
+        """
+        return self.robot_radius / DEFAULT_ROBOT_RADIUS
+
+    def scaled(self, factor: float) -> VineConfig:
+        """This vine at ``factor`` times its size: the same shapes, every length times ``factor``.
+
+        Every length (segment, radius, maximum length, growth increment) is multiplied by
+        ``factor`` and ``gamma2`` by ``factor ** 2``: an equilibrium depends on the
+        weights only through ``gamma2 / gamma1``, an area (Eq. 3), so the strain energy of
+        the scaled shape is that of the shape divided by ``factor``. Curvatures scale by
+        ``1 / factor``; ``gamma1`` and the tip friction are unchanged.
+
+        Raises:
+            ValueError: If ``factor`` is not a finite number > 0.
+        """
+        f = check_positive("factor", factor)
+        return VineConfig(
+            segment_length=self.segment_length * f,
+            gamma1=self.gamma1,
+            gamma2=self.gamma2 * f * f,
+            robot_radius=self.robot_radius * f,
+            max_length=self.max_length * f,
+            tip_friction=self.tip_friction,
+            growth_increment=self.growth_increment * f,
+        )
 
     @property
     def max_segments(self) -> int:
@@ -199,8 +236,11 @@ class SimConfig:
     """Settled when no joint angle changes by more than this in one substep (rad)."""
 
     max_penetration: float = 3e-4
-    """A settling substep that would end deeper than this in an obstacle (m) is cut
-    back, so that no segment jumps into or through an obstacle it was not touching."""
+    """A settling substep that would end deeper than this in an obstacle is cut back, so
+    that no segment jumps into or through an obstacle it was not touching. In metres for
+    a vine of the default robot radius (0.05 m): the settle uses it times
+    :attr:`VineConfig.length_scale` (:meth:`penetration_for`), a given value as the
+    default, so that it stays the same share of the vine's size."""
     pool_stage: int = 8
     """Segments per pool stage: the simulator holds models of 8, 16, ... segments (up to
     ``VineConfig.max_segments``) and steps the smallest that fits the vine, because a
@@ -217,6 +257,10 @@ class SimConfig:
             self, "max_substeps", check_int_at_least("max_substeps", self.max_substeps, 1)
         )
         object.__setattr__(self, "pool_stage", check_int_at_least("pool_stage", self.pool_stage, 1))
+
+    def penetration_for(self, vine: VineConfig) -> float:
+        """The settle's :attr:`max_penetration` for ``vine`` (m): times its length scale."""
+        return self.max_penetration * vine.length_scale
 
 
 @dataclass(frozen=True)

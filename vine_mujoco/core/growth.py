@@ -13,7 +13,7 @@ implement :class:`GrowthModel`):
    along its heading, new segments at the target curvature) is followed until it would
    first touch a safe circle (radius ``r_o + r_r``, Eq. 4); the vine grows that far
    exactly, then steers and settles (the whole step, when nothing is touched).
-2. **Sliding or stalling.** With the tip in contact (within :data:`CONTACT_TOL` of one or
+2. **Sliding or stalling.** With the tip in contact (within ``Tolerances.contact`` of one or
    more safe circles), the growth direction is projected onto the cone of directions
    that do not enter any of them (frictionless unilateral contacts). The tip stalls when
    that projection is no longer than ``sin(atan(mu))``, ``mu`` =
@@ -44,21 +44,26 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from vine_mujoco.config.physical import VineConfig
 from vine_mujoco.core.geometry import axis_distance, deepest_kernel, nearest_gap, point_segment
 from vine_mujoco.core.sliding import normals_at, slide_arc, slide_kernel, stall_bound, stalled
 from vine_mujoco.core.zones import body_circles, first_touch_kernel, self_depth
 
 CONTACT_TOL = 1e-3
-"""A tip within this distance (m) of a safe circle touches it (resting contacts sit
-within about 0.2 mm of the surface on MuJoCo, at it on the analytic model)."""
+"""A tip within this distance (m, for the default vine; :class:`Tolerances`) of a safe
+circle touches it (resting contacts sit within about 0.2 mm of the surface on MuJoCo, at
+it on the analytic model)."""
 
 
 LENGTH_EPS = 1e-9
-"""Growth shorter than this (m) is none."""
+"""Growth shorter than this (m, for the default vine; :class:`Tolerances`) is none."""
 
 
 class GrowthModel(Protocol):
     """What the growth rule needs of a model (both backends provide it)."""
+
+    tol: Tolerances
+    """The growth rule's length tolerances for the model's vine (``Tolerances.of``)."""
 
     @property
     def length(self) -> float:
@@ -179,19 +184,22 @@ def plan_round_kernel(
     friction: float,
     growth_increment: float,
     last: bool,
+    contact_tol: float,
+    length_eps: float,
 ) -> tuple[float, bool]:
     """One round of :func:`grow_step` with the tip at ``(x, y)`` near a zone (compiled).
 
-    ``path``: the tip's growth path over ``left``; ``last``: the round limit is reached.
-    Returns ``(u, blocked)``: the length to grow (0 when blocked) and whether the tip
-    stalls.
+    ``path``: the tip's growth path over ``left``; ``last``: the round limit is reached;
+    ``contact_tol`` and ``length_eps``: :attr:`Tolerances.contact` and
+    :attr:`Tolerances.length_eps`. Returns ``(u, blocked)``: the length to grow (0 when
+    blocked) and whether the tip stalls.
     """
     n = axes.shape[0]
     use = np.ones(n, dtype=np.bool_)
     count = 0
     for k in range(n):
         gap = point_segment(x, y, axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3]) - reach[k]
-        if gap <= CONTACT_TOL:
+        if gap <= contact_tol:
             use[k] = False
             count += 1
     touching = np.empty(count, dtype=np.int64)
@@ -217,7 +225,7 @@ def plan_round_kernel(
         arc = slide_arc(x, y, axes, reach, touching, normals, dx, dy, u)
         if arc.shape[0] >= 2:
             u = min(u, first_touch_kernel(arc, axes, reach, use))
-    if u <= LENGTH_EPS:
+    if u <= length_eps:
         return 0.0, True
     return u, False
 
@@ -226,12 +234,14 @@ class SafeZones:
     """``GrowthModel.circles`` and ``GrowthModel.penetration``, once for both models.
 
     A model using it holds ``_axes`` and ``_reach`` (its obstacles' safe zones,
-    :func:`vine_mujoco.core.zones.safe_zones`), ``vine`` (its ``VineConfig``) and
-    ``self_contact``, and provides ``points()`` and ``push_heading()``.
+    :func:`vine_mujoco.core.zones.safe_zones`), ``vine`` (its ``VineConfig``), ``tol``
+    (``Tolerances.of(vine)``) and ``self_contact``, and provides ``points()`` and
+    ``push_heading()``.
     """
 
     _axes: NDArray[np.float64]
     _reach: NDArray[np.float64]
+    tol: Tolerances
 
     def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """What the tip must not grow into: centre lines (K, 4) and safe radii (K,).
@@ -275,16 +285,28 @@ class SafeZones:
         """One round's plan of :func:`grow_step` for growing by ``left`` among ``axes``.
 
         ``near`` is whether the growth may meet a zone (the tip lies within ``left`` of
-        one, to :data:`CONTACT_TOL`); then ``(u, blocked)`` are those of
+        one, to ``tol.contact``); then ``(u, blocked)`` are those of
         :func:`plan_round_kernel` on the tip, its push heading and its growth path, else
         ``(left, False)``. (The MuJoCo model runs the same in one compiled call.)
         """
         x, y = self.tip().tolist()
-        if nearest_gap(x, y, axes, reach) > left + CONTACT_TOL:
+        tol = self.tol
+        if nearest_gap(x, y, axes, reach) > left + tol.contact:
             return False, left, False
         heading, path = self.push_heading(), self.growth_path(left)
         u, blocked = plan_round_kernel(
-            x, y, heading, path, axes, reach, left, friction, growth_increment, last
+            x,
+            y,
+            heading,
+            path,
+            axes,
+            reach,
+            left,
+            friction,
+            growth_increment,
+            last,
+            tol.contact,
+            tol.length_eps,
         )
         return True, u, blocked
 
@@ -293,12 +315,12 @@ class SafeZones:
     ) -> tuple[SettleInfo, float]:
         """One settle of :func:`grow_step`: grow by ``u``, steer by ``dkappa``, settle.
 
-        Grows only when ``u`` is above :data:`LENGTH_EPS`, steers only when ``steer``.
+        Grows only when ``u`` is above ``tol.length_eps``, steers only when ``steer``.
         Returns the settle's :class:`SettleInfo` and, when ``measure`` and the settle
         converged, :meth:`penetration` (else NaN). (The MuJoCo model runs the same in one
         compiled call.)
         """
-        if u > LENGTH_EPS:
+        if u > self.tol.length_eps:
             self.grow(u)
         if steer:
             self.steer(dkappa)
@@ -308,7 +330,8 @@ class SafeZones:
 
 ACCEPT_DEPTH = 5e-4
 """A sliding increment whose settle leaves a segment end deeper than this inside an
-obstacle (m), or does not converge, is undone and tried at half the length."""
+obstacle (m, for the default vine; :class:`Tolerances`), or does not converge, is undone
+and tried at half the length."""
 
 
 SLIDE_TRIES = 4
@@ -316,16 +339,44 @@ SLIDE_TRIES = 4
 
 
 JAM_TOL = 1e-5
-"""A tip this close to two or more zones (m; or inside them) that stalls there is jammed
-(:func:`jammed`)."""
+"""A tip this close to two or more zones (m, for the default vine; or inside them) that
+stalls there is jammed (:func:`jammed`)."""
 
 
 JAM_LENGTH = 2e-6
-"""How closely (m) :func:`grow_step` finds the least growth that jams the tip."""
+"""How closely (m, for the default vine) :func:`grow_step` finds the least growth that jams
+the tip."""
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """The growth rule's length tolerances for one vine (m): :meth:`of`.
+
+    Each is the module constant of the same name (its value for the default vine, robot
+    radius 0.05 m) times :attr:`VineConfig.length_scale`, so that a scene scaled by any
+    factor follows the same rule, scaled (the factor is exactly 1.0 at the default).
+    """
+
+    contact: float = CONTACT_TOL
+    """:data:`CONTACT_TOL`: a tip this near a safe zone touches it."""
+    accept_depth: float = ACCEPT_DEPTH
+    """:data:`ACCEPT_DEPTH`: the deepest a settle may leave a segment end."""
+    jam: float = JAM_TOL
+    """:data:`JAM_TOL`: a tip this near two zones that stalls is jammed."""
+    jam_length: float = JAM_LENGTH
+    """:data:`JAM_LENGTH`: the resolution of the least jamming growth."""
+    length_eps: float = LENGTH_EPS
+    """:data:`LENGTH_EPS`: growth shorter than this is none."""
+
+    @classmethod
+    def of(cls, vine: VineConfig) -> Tolerances:
+        """The tolerances of ``vine``: the default vine's times its length scale."""
+        s = vine.length_scale
+        return cls(CONTACT_TOL * s, ACCEPT_DEPTH * s, JAM_TOL * s, JAM_LENGTH * s, LENGTH_EPS * s)
 
 
 def jammed(model: GrowthModel, friction: float) -> bool:
-    """Whether the tip is wedged: touching two or more zones (to :data:`JAM_TOL`), stalled.
+    """Whether the tip is wedged: touching two or more zones (to ``model.tol.jam``), stalled.
 
     In a wedge (a gap narrower than the vine, a circle against a wall) the tip cannot
     advance whatever the length grown: growth past the point where it first jams would
@@ -336,7 +387,8 @@ def jammed(model: GrowthModel, friction: float) -> bool:
     if reach.size < 2:  # one zone never jams the tip (the paper's scenes: no cost)
         return False
     tip = model.tip()
-    touching = tuple(np.flatnonzero(axis_distance(tip[None], axes)[0] - reach <= JAM_TOL).tolist())
+    jam = model.tol.jam
+    touching = tuple(np.flatnonzero(axis_distance(tip[None], axes)[0] - reach <= jam).tolist())
     if len(touching) < 2:
         return False
     return stalled(tip, model.push_heading(), axes, friction, touching)
@@ -354,12 +406,15 @@ def grow_step(
     Implements the rule of the module docstring: what the tip must not grow into is
     :meth:`GrowthModel.circles`, asked again after every settle; ``friction`` is the
     tip's friction coefficient; ``growth_increment`` the most length grown between
-    settles while the tip slides (capped by :func:`increment`).
+    settles while the tip slides (capped by :func:`increment`). Its length tolerances
+    are ``model.tol`` (:class:`Tolerances`).
     """
+    tol = model.tol
+    eps, accept = tol.length_eps, tol.accept_depth
     start = model.length
     target = start + ds
     axes, reach = model.circles()
-    if ds <= LENGTH_EPS or model.tip_gap(axes, reach) > ds + CONTACT_TOL:
+    if ds <= eps or model.tip_gap(axes, reach) > ds + tol.contact:
         # the growth cannot meet an obstacle: one grow, steer and settle
         info = model.advance(ds, dkappa, True, False)[0]
         return GrowthStep(ds, False, info.substeps, info.converged, 1)
@@ -377,10 +432,10 @@ def grow_step(
     for rounds in range(limit + 1):
         first = rounds == 0
         left = target - model.length
-        if not first and (blocked or left <= LENGTH_EPS):
+        if not first and (blocked or left <= eps):
             break
         u, state = left, None
-        if left > LENGTH_EPS:
+        if left > eps:
             if not first:
                 axes, reach = model.circles()
             near, u, blocked = model.plan_round(
@@ -398,7 +453,7 @@ def grow_step(
         # segment end inside an obstacle); else undone and tried at half the length.
         for _ in range(SLIDE_TRIES):
             info, depth = run(u, first, True)
-            if info.converged and depth <= ACCEPT_DEPTH:
+            if info.converged and depth <= accept:
                 break
             model.set_state(state)
             u *= 0.5
@@ -407,14 +462,14 @@ def grow_step(
             if first:
                 converged = run(0.0, True)[0].converged and converged
             continue
-        if u > JAM_LENGTH and jammed(model, friction):
-            # wedged: grow only as far as the tip first jams (halving to JAM_LENGTH)
+        if u > tol.jam_length and jammed(model, friction):
+            # wedged: grow only as far as the tip first jams (halving to jam_length)
             lo, hi = 0.0, u
-            while hi - lo > JAM_LENGTH:
+            while hi - lo > tol.jam_length:
                 mid = 0.5 * (lo + hi)
                 model.set_state(state)
                 info, depth = run(mid, first, True)
-                if info.converged and depth <= ACCEPT_DEPTH and jammed(model, friction):
+                if info.converged and depth <= accept and jammed(model, friction):
                     hi = mid
                 else:
                     lo = mid

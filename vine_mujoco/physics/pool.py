@@ -131,7 +131,9 @@ class StagePool:
         cached = self._settle_args.get(ch)
         if cached is None or cached[0].stage is not st:
             self_reach = 2.0 * self.vine.robot_radius if self.self_contact else 0.0
-            args = settle_arguments(st, ch, self.sim_config, self.contact == "chords", self_reach)
+            pen = self.sim_config.penetration_for(self.vine)
+            chords = self.contact == "chords"
+            args = settle_arguments(st, ch, self.sim_config, chords, self_reach, pen)
             round_ = None
             if args.loop is not None:
                 round_ = make_round(st, ch, self._axes, self._reach, args.loop, self.vine)

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import VineConfig
 from vine_mujoco.core.geometry import deepest_kernel, nearest_gap
-from vine_mujoco.core.growth import CONTACT_TOL, plan_round_kernel
+from vine_mujoco.core.growth import Tolerances, plan_round_kernel
 from vine_mujoco.physics.settle_loop import settle_substeps
 from vine_mujoco.physics.stage import Chain, Stage, write_chain
 
@@ -115,20 +115,34 @@ def plan(
     friction: float,
     growth_increment: float,
     last: bool,
+    contact_tol: float,
+    length_eps: float,
 ) -> tuple[bool, float, bool]:
     """``VineSim.plan_round`` in one compiled call (the generic one's arithmetic).
 
     ``joints``, ``ends``, ``tip``: the stage's views of the joint angles, the segments'
     starts and the tip; ``edge`` and ``weight``: the tip segment's length and Voronoi
-    length.
+    length; ``contact_tol`` and ``length_eps``: the vine's
+    :class:`~vine_mujoco.core.growth.Tolerances`.
     """
     x, y = tip[0], tip[1]
-    if nearest_gap(x, y, axes, reach) > left + CONTACT_TOL:
+    if nearest_gap(x, y, axes, reach) > left + contact_tol:
         return False, left, False
     push = push_heading(joints, n, edge, weight)
     path = growth_path(joints, ends, tip, n, kappa, length, max_length, seg, left)
     u, blocked = plan_round_kernel(
-        x, y, push, path, axes, reach, left, friction, growth_increment, last
+        x,
+        y,
+        push,
+        path,
+        axes,
+        reach,
+        left,
+        friction,
+        growth_increment,
+        last,
+        contact_tol,
+        length_eps,
     )
     return True, u, blocked
 
@@ -179,7 +193,8 @@ class Round(structref.StructRefProxy):
     :func:`~vine_mujoco.physics.settle_loop.settle_substeps`; and for :func:`plan`, the
     chain's segments ``n``, its tip segment's length ``edge`` and Voronoi length
     ``weight``, and the vine's ``max_length``, segment length ``seg``, tip
-    ``friction`` and ``growth_increment``.
+    ``friction``, ``growth_increment`` and tolerances ``contact_tol`` and ``length_eps``
+    (:class:`~vine_mujoco.core.growth.Tolerances`).
     """
 
     def __new__(cls, *fields):  # noqa: D102
@@ -203,6 +218,8 @@ _ROUND_FIELDS = [
     "seg",
     "friction",
     "growth_increment",
+    "contact_tol",
+    "length_eps",
 ]
 structref.define_proxy(Round, _RoundType, _ROUND_FIELDS)
 
@@ -235,6 +252,8 @@ def plan_on(
         r.friction,
         r.growth_increment,
         last,
+        r.contact_tol,
+        r.length_eps,
     )
 
 
@@ -305,6 +324,7 @@ def make_round(
         vine: The vine's parameters.
     """
     n = chain.n
+    tol = Tolerances.of(vine)
     return Round(
         chain.writes,
         chain.params.weights,
@@ -322,4 +342,6 @@ def make_round(
         float(vine.segment_length),
         float(vine.tip_friction),
         float(vine.growth_increment),
+        float(tol.contact),
+        float(tol.length_eps),
     )

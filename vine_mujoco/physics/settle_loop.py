@@ -51,16 +51,23 @@ _VALID = 12
 
 
 def settle_arguments(
-    stage: Stage, chain: Chain, sim: SimConfig, chords: bool, self_reach: float
+    stage: Stage,
+    chain: Chain,
+    sim: SimConfig,
+    chords: bool,
+    self_reach: float,
+    max_penetration: float,
 ) -> SettleArguments:
     """The arguments of a settle of ``chain`` in ``stage``, for both loops.
 
     Args:
         stage: The pool stage the chain is written into.
         chain: The chain's constants.
-        sim: Numerical settings (``tolerance``, ``max_substeps``, ``max_penetration``).
+        sim: Numerical settings (``tolerance``, ``max_substeps``).
         chords: Whether chord midpoints are collision points too (``contact="chords"``).
         self_reach: Self-contact distance ``2 r_r`` (m), 0 without self-contact.
+        max_penetration: The deepest new penetration a substep may make (m; the vine's
+            ``SimConfig.penetration_for``).
     """
     tol = sim.tolerance / stage.model.opt.timestep
     check = (
@@ -70,7 +77,7 @@ def settle_arguments(
         chain.s_end,
         stage.oaxes,
         stage.oreach,
-        sim.max_penetration,
+        max_penetration,
         chords,
         self_reach,
         SELF_SKIP,

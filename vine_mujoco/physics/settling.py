@@ -15,7 +15,7 @@ import math
 
 from vine_mujoco.config import check_finite, check_nonnegative, segments_for_length
 from vine_mujoco.core.compiled import EntryPoints
-from vine_mujoco.core.growth import LENGTH_EPS, SafeZones, SettleInfo
+from vine_mujoco.core.growth import SafeZones, SettleInfo
 from vine_mujoco.physics.libmujoco import warn_python_loop
 from vine_mujoco.physics.pool import StagePool
 from vine_mujoco.physics.settle_loop import python_settle, settle_substeps
@@ -104,7 +104,7 @@ class Settling(StagePool):
         if st.direct is None or self.substep_log is not None or self.self_contact:
             return SafeZones.advance(self, u, dkappa, steer, measure)
         old, length = self._chain_now, self._length
-        chain, grow = old, u > LENGTH_EPS
+        chain, grow = old, u > self.tol.length_eps
         if grow:
             max_length = self.vine.max_length
             if type(u) is float and length + u <= max_length + 1e-9:  # valid: no checks

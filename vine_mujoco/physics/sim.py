@@ -39,7 +39,7 @@ from vine_mujoco.config.obstacles import BasePose, as_base, check_obstacles
 from vine_mujoco.config.physical import check_contact, check_self_contact
 from vine_mujoco.core.compiled import EntryPoints
 from vine_mujoco.core.frames import Posed, obstacles_to_vine
-from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
+from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, Tolerances, grow_step
 from vine_mujoco.core.zones import check_start_clear, safe_zones
 from vine_mujoco.physics.contacts import contact_rows
 from vine_mujoco.physics.queries import Queries
@@ -118,6 +118,7 @@ class VineSim(Queries, Settling, SafeZones, Posed):
         world = check_obstacles(obstacles, self.vine.robot_radius, self.base)
         self.obstacles = obstacles_to_vine(world, self.base)  # the physics' frame
         self._axes, self._reach = safe_zones(self.obstacles, self.vine.robot_radius)
+        self.tol = Tolerances.of(self.vine)
         self.substep_log = None
         self._stages = {}
         self._chains = {}
@@ -276,6 +277,8 @@ class VineSim(Queries, Settling, SafeZones, Posed):
             float(friction),
             float(growth_increment),
             bool(last),
+            float(self.tol.contact),
+            float(self.tol.length_eps),
         )
         return plan(*args)
 

@@ -57,7 +57,7 @@ class InteractionResult:
     energy: float
     """The objective of Eq. 3 at the solution (J)."""
     contacts: list[dict] = field(default_factory=list)
-    """Active constraints within 1e-6 m of their bound, as
+    """Active constraints within 1e-6 m (times ``VineConfig.length_scale``) of their bound, as
     :func:`~vine_mujoco.core.contacts.contact_record` (the keys of MuJoCo's contacts;
     ``segment`` i is the element ending at end i + 1, ``point`` on the obstacle's
     surface, ``normal_force_N`` None)."""
@@ -103,24 +103,32 @@ class InteractionModel(InteractionProblem):
             The equilibrium shape.
         """
         kt = check_finite("kappa_target", kappa_target)
+        sc = self.vine.length_scale  # lengths in units of sc m, curvatures of 1 / (sc m)
         free = np.full(self.n, kt)
         warm_free = (
             x0 is None
             or not (self.obstacles or self.self_contact)
-            or bool(np.all(self.constraint_values(x0) > 1e-9))
+            or bool(np.all(self.constraint_values(x0) > 1e-9 * sc))
         )
         if free_shortcut and warm_free and self.free_feasible(kt):
             return self._result(free, kt, iterations=0, success=True)
         x0 = free if x0 is None else np.asarray(x0, dtype=float)
-        fun = self.scaled_objective(kt)  # Eq. 3, scaled, with its gradient
+        objective = self.scaled_objective(kt)  # Eq. 3, scaled, with its gradient
+
+        # SLSQP works on the curvatures times the length scale, u = sc kappa, with the
+        # objective times sc^2 and the constraints (m) over sc: the same numbers for a
+        # scene scaled by any factor, so that its tolerances act alike (sc = 1: as is).
+        def fun(u: NDArray) -> tuple[float, NDArray]:
+            f, g = objective(u / sc)
+            return f * sc * sc, g * sc
 
         cache: dict[str, tuple[NDArray, NDArray, NDArray]] = {}
 
-        def cons_pair(k: NDArray) -> tuple[NDArray, NDArray]:
+        def cons_pair(u: NDArray) -> tuple[NDArray, NDArray]:
             hit = cache.get("last")
-            if hit is None or not np.array_equal(hit[0], k):
-                v, j = self._values_and_jacobian(k)
-                cache["last"] = (k.copy(), v, j)
+            if hit is None or not np.array_equal(hit[0], u):
+                v, j = self._values_and_jacobian(u / sc)
+                cache["last"] = (u.copy(), v / sc, j / sc / sc)
                 hit = cache["last"]
             return hit[1], hit[2]
 
@@ -137,14 +145,16 @@ class InteractionModel(InteractionProblem):
             cache.clear()
             has = bool(self.obstacles) or (self.self_contact and self._pairs[0].size > 0)
             with _one_blas_thread():
-                return minimize(
+                res = minimize(
                     fun,
-                    start,
+                    start * sc,
                     jac=True,
                     method="SLSQP",
                     constraints=constraints if has else [],
                     options={"maxiter": maxiter, "ftol": ftol},
                 )
+            res.x = res.x / sc
+            return res
 
         if self.self_contact:  # the pairs near touching at the start or on the free arc
             self._pairs = (self._all_pairs[0][:0], self._all_pairs[1][:0])
@@ -153,7 +163,7 @@ class InteractionModel(InteractionProblem):
         for _ in range(SELF_ROUNDS if self.self_contact else 1):
             res = slsqp(x0)
             # a pair SLSQP did not see but its answer violates: add it (and its near ones)
-            if not (self.self_contact and np.any(self.constraint_values(res.x) < -1e-6)):
+            if not (self.self_contact and np.any(self.constraint_values(res.x) < -1e-6 * sc)):
                 break
             if not self._add_pairs(self._near_pairs(res.x)):
                 break
@@ -174,17 +184,19 @@ class InteractionModel(InteractionProblem):
         """Whether an SLSQP result is an equilibrium (converged, or status 8 and feasible)."""
         if res.success:
             return True
-        return res.status == 8 and bool(np.all(self.constraint_values(res.x) >= -1e-6))
+        tol = 1e-6 * self.vine.length_scale
+        return res.status == 8 and bool(np.all(self.constraint_values(res.x) >= -tol))
 
     def _result(
         self, kappas: NDArray, kt: float, iterations: int, success: bool
     ) -> InteractionResult:
         points, _ = segment_ends(kappas, self.deltas)
+        active = 1e-6 * self.vine.length_scale  # within this of its bound (m), active
         contacts = []
         if self.self_contact:
             i, j = self._all_pairs
             vals = self._pair_values(points, self._all_pairs)
-            for a, b in zip(i[vals < 1e-6], j[vals < 1e-6], strict=True):
+            for a, b in zip(i[vals < active], j[vals < active], strict=True):
                 gap = float(np.hypot(*(points[a] - points[b]))) - 2.0 * self.vine.robot_radius
                 mid = 0.5 * (points[a] + points[b])
                 contacts.append(
@@ -195,7 +207,7 @@ class InteractionModel(InteractionProblem):
             diff = q - c
             dist = np.sqrt(np.sum(diff * diff, axis=2))
             vals = (dist**2 - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
-            for o, i in zip(*np.nonzero(vals < 1e-6), strict=False):
+            for o, i in zip(*np.nonzero(vals < active), strict=False):
                 ob = self.obstacles[o]
                 unit = diff[o, i] / max(dist[o, i], 1e-300)
                 contacts.append(

@@ -51,7 +51,8 @@ LAYOUTS = ("equal", "laid")
 """Sub-segment layouts: the paper's equal arcs, or the growing vine's laid segments."""
 
 SELF_MARGIN = 0.2
-"""Self-contact: pairs of segment ends closer than ``2 r_r`` plus this (m, about) at the
+"""Self-contact: pairs of segment ends closer than ``2 r_r`` plus this (m, about; for the
+default vine, times ``VineConfig.length_scale``) at the
 warm start or on the free arc are constraints of the solve from the start."""
 
 
@@ -237,7 +238,7 @@ class InteractionProblem:
     def _near_pairs(self, kappas: NDArray) -> tuple[NDArray, NDArray]:
         """The pairs within :data:`SELF_MARGIN` of touching for the curvatures ``kappas``."""
         points, _ = segment_ends(kappas, self.deltas)
-        near = self._pair_values(points, self._all_pairs) < SELF_MARGIN
+        near = self._pair_values(points, self._all_pairs) < SELF_MARGIN * self.vine.length_scale
         return self._all_pairs[0][near], self._all_pairs[1][near]
 
     def _add_pairs(self, more: tuple[NDArray, NDArray]) -> bool:

@@ -43,7 +43,7 @@ from vine_mujoco.config import (
 from vine_mujoco.config.obstacles import BasePose, as_base, check_obstacles
 from vine_mujoco.config.physical import check_self_contact
 from vine_mujoco.core.frames import Posed, obstacles_to_vine
-from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
+from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, Tolerances, grow_step
 from vine_mujoco.core.zones import check_start_clear, safe_zones, self_swept_depth, swept_depth
 from vine_mujoco.reference.arcs import backbone_at, segment_ends
 from vine_mujoco.reference.interaction import InteractionModel
@@ -54,9 +54,14 @@ MAX_SPLITS = 3
 MAX_HALVINGS = 6
 """Most times a solve's curvature change is halved when its result fails the swept check."""
 SWEPT_TOL = 1e-3
-"""A path may enter an obstacle by this much beyond a slide's sagitta (m)."""
+"""A path may enter an obstacle by this much beyond a slide's sagitta (m, for the default
+vine: times ``VineConfig.length_scale``)."""
+PATH_STEP = 0.01
+"""Longest chord of :meth:`AnalyticVine.growth_path` (m, for the default vine: times
+``VineConfig.length_scale``)."""
 JUMP_TOL = 0.03
-"""A solve may move a segment end by this much (m) more than a free vine's swing under
+"""A solve may move a segment end by this much (m, for the default vine: times
+``VineConfig.length_scale``) more than a free vine's swing under
 the same change of target curvature (``|dkappa| s^2 / 2``) plus the length grown; more
 is a jump to another local minimum: the change is halved, or the solve reported
 unconverged (a growth increment is then retried shorter, see
@@ -109,6 +114,10 @@ class AnalyticVine(SafeZones, Posed):
         world = check_obstacles(obstacles, self.vine.robot_radius, self.base)
         self.obstacles = obstacles_to_vine(world, self.base)  # the physics' frame
         self._axes, self._reach = safe_zones(self.obstacles, self.vine.robot_radius)
+        self.tol = Tolerances.of(self.vine)
+        scale = self.vine.length_scale
+        self._swept_tol, self._jump_tol = SWEPT_TOL * scale, JUMP_TOL * scale
+        self._path_step = PATH_STEP * scale
         self.reset(length, kappa)
 
     # --- state -------------------------------------------------------------------------
@@ -195,9 +204,10 @@ class AnalyticVine(SafeZones, Posed):
     def growth_path(self, ds: float) -> NDArray[np.float64]:
         """The points the tip passes growing ``ds`` with the body as it is.
 
-        The arc of the target curvature from the tip, as chords of at most 1 cm.
+        The arc of the target curvature from the tip, as chords of at most
+        :data:`PATH_STEP` (1 cm for the default vine).
         """
-        pieces = max(1, int(np.ceil(ds / 0.01)))
+        pieces = max(1, int(np.ceil(ds / self._path_step)))
         local = planar_tip(np.linspace(0.0, ds, pieces + 1), self._kt)
         h = self.tip_heading()
         c, s = np.cos(h), np.sin(h)
@@ -264,7 +274,7 @@ class AnalyticVine(SafeZones, Posed):
             x0 = np.full(self._n(s), kt0)
         before = self._ends_at(s0, kt0, k0, s)
         ok = self._solve_to(s, kt0, kt, x0, before, MAX_HALVINGS, s - s0)
-        if not ok and splits > 0 and s - s0 > 1e-9:
+        if not ok and splits > 0 and s - s0 > self.tol.length_eps:
             self._s, self._kt, self._kappas, self._warm = s0, kt0, k0, None
             ok = True
             for frac in (0.5, 1.0):
@@ -315,7 +325,7 @@ class AnalyticVine(SafeZones, Posed):
             self_contact=self.self_contact,
             layout="laid",
         )
-        allowed = 0.5 * abs(kt - kt_from) * s * s + grown + JUMP_TOL
+        allowed = 0.5 * abs(kt - kt_from) * s * s + grown + self._jump_tol
         for shortcut in (True, False):
             res = model.solve(kt, x0=x0, free_shortcut=shortcut)
             free = not res.contacts and res.iterations == 0
@@ -333,13 +343,13 @@ class AnalyticVine(SafeZones, Posed):
                 )
             moved = float(np.max(np.hypot(*(after - before).T))) if before.shape[0] else 0.0
             jumped = moved > allowed
-            if not (free and (jumped or depth > SWEPT_TOL)):
+            if not (free and (jumped or depth > self._swept_tol)):
                 break  # a free arc across an obstacle from the warm start: iterate instead
         # A release: iterated from the warm start, the vine left every contact (a snap off
         # a fold of the equilibrium path). Its free arc is the global minimum, and the
         # swept check has cleared the way there: a snap, not a jump.
         jumped = jumped and not (not res.contacts and res.iterations > 0)
-        if (depth > SWEPT_TOL or jumped) and halvings > 0 and kt != kt_from:
+        if (depth > self._swept_tol or jumped) and halvings > 0 and kt != kt_from:
             mid = 0.5 * (kt_from + kt)
             ok = self._solve_to(s, kt_from, mid, x0, before, halvings - 1, grown)
             k_mid = self._kappas if self._kappas is not None else np.full(n, mid)
@@ -354,4 +364,4 @@ class AnalyticVine(SafeZones, Posed):
         # the halvings do not shrink the step: growth into an obstacle from a warm start
         # can land across a channel, with a clear swept check, and is retried shorter.)
         snap = jumped and halvings == 0 and kt != kt_from and grown == 0.0
-        return res.success and depth <= SWEPT_TOL and (snap or not jumped)
+        return res.success and depth <= self._swept_tol and (snap or not jumped)

@@ -42,7 +42,12 @@ from typing import Any
 import numpy as np
 
 from vine_mujoco.config.checks import check_int_at_least, check_int_in
-from vine_mujoco.config.physical import BACKENDS, SimConfig, check_backend
+from vine_mujoco.config.physical import (
+    BACKENDS,
+    DEFAULT_ROBOT_RADIUS,
+    SimConfig,
+    check_backend,
+)
 from vine_mujoco.config.scene import RandomScene
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.geometry import axis_distance, deepest
@@ -97,11 +102,14 @@ def random_walls(rng: np.random.Generator, k: int, s0: float, robot_radius: floa
     return list(sample_scene(STRESS_SCENE, rng, start, robot_radius, circles=0, walls=k).obstacles)
 
 
-def allowed_tip_move(ds: float, dkappa: float, length: float, touched: bool, mu: float) -> float:
+def allowed_tip_move(
+    ds: float, dkappa: float, length: float, touched: bool, mu: float, scale: float = 1.0
+) -> float:
     """The most a control step may move the tip (m) before it counts as a jump.
 
     The free arc's bound, the growth ``ds`` plus the swing of a curvature change over
-    the body ``|dkappa| s^2 / 2``, plus 1 cm. A tip sliding on an obstacle it meets at
+    the body ``|dkappa| s^2 / 2``, plus 1 cm times ``scale`` (the vine's
+    ``VineConfig.length_scale``). A tip sliding on an obstacle it meets at
     theta from the normal moves about ``ds / sin(theta)`` along the surface, and the
     growth rule stalls it at ``sin(theta) <= sin(atan(mu))``
     (:func:`vine_mujoco.core.sliding.stalled`): on a step whose tip touched an obstacle
@@ -112,7 +120,7 @@ def allowed_tip_move(ds: float, dkappa: float, length: float, touched: bool, mu:
         grown = ds * math.sqrt(1.0 + mu * mu) / mu if mu > 0.0 else math.inf
     else:
         grown = ds
-    return grown + 0.5 * dkappa * length**2 + 0.01
+    return grown + 0.5 * dkappa * length**2 + 0.01 * scale
 
 
 def released(points: np.ndarray, length: float, kappa: float, circles: tuple) -> bool:
@@ -122,12 +130,14 @@ def released(points: np.ndarray, length: float, kappa: float, circles: tuple) ->
     equilibrium path: the stored bending lets go), not a jump: the free arc is the
     global minimum of the strain energy, and the swept check (``pass_throughs``) judges
     the way there. Free: every segment end farther than ``CONTACT_TOL`` from every safe
-    circle, the tip within :data:`RELEASE_TOL` of the free arc's (Eq. 2).
+    circle, the tip within :data:`RELEASE_TOL` of the free arc's (Eq. 2); both times the
+    vine's length scale (``circles``' robot radius over the default's).
     """
-    axes, reach, _ = circles
-    if axes.shape[0] and -deepest(points, axes, reach) <= CONTACT_TOL:
+    axes, reach, rr = circles
+    scale = rr / DEFAULT_ROBOT_RADIUS
+    if axes.shape[0] and -deepest(points, axes, reach) <= CONTACT_TOL * scale:
         return False
-    return float(np.hypot(*(points[-1] - planar_tip(length, kappa)))) <= RELEASE_TOL
+    return float(np.hypot(*(points[-1] - planar_tip(length, kappa)))) <= RELEASE_TOL * scale
 
 
 def sub_stepped(
@@ -204,9 +214,11 @@ def _beyond_bound(
     The slide's allowance applies when the growth was ``blocked`` or the tip touched an
     obstacle (or, with self-contact, its own body) before or after the step.
     """
-    selfc = config.self_contact
+    selfc, vine = config.self_contact, config.vine
     touched = blocked or _touching(p0, circles, selfc) or _touching(p1, circles, selfc)
-    bound = allowed_tip_move(grown, abs(dkappa), length, touched, config.vine.tip_friction)
+    bound = allowed_tip_move(
+        grown, abs(dkappa), length, touched, vine.tip_friction, vine.length_scale
+    )
     return float(np.hypot(*(p1[-1] - p0[-1]))) > bound
 
 
@@ -214,18 +226,19 @@ def _touching(points: np.ndarray, circles: tuple, self_contact: bool = False) ->
     """Whether the tip (``points[-1]``) lies within ``CONTACT_TOL`` of a safe circle.
 
     With ``self_contact``, or of its own body's (the base and the ends ``SELF_SKIP`` or
-    more back, ``2 r_r``).
+    more back, ``2 r_r``). ``CONTACT_TOL`` times the vine's length scale.
     """
     axes, reach, rr = circles
+    tol = CONTACT_TOL * (rr / DEFAULT_ROBOT_RADIUS)
     tip = points[-1]
     if self_contact and points.shape[0] > SELF_SKIP:
         body = points[: points.shape[0] - SELF_SKIP]
-        if float(np.min(np.hypot(*(body - tip).T))) - 2.0 * rr <= CONTACT_TOL:
+        if float(np.min(np.hypot(*(body - tip).T))) - 2.0 * rr <= tol:
             return True
     if axes.shape[0] == 0:
         return False
     gap = axis_distance(tip[None, :], axes)[0] - reach
-    return bool(gap.min() <= CONTACT_TOL)
+    return bool(gap.min() <= tol)
 
 
 def _penetration(
@@ -267,7 +280,8 @@ def _passed_through(
         np.vstack([np.zeros((1, 2)), a]), np.vstack([np.zeros((1, 2)), b]), rr
     ):
         return True
-    return axes.shape[0] > 0 and swept_depth(a, b, axes, reach, rr) > 1e-3
+    tol = 1e-3 * (rr / DEFAULT_ROBOT_RADIUS)  # 1 mm for the default vine
+    return axes.shape[0] > 0 and swept_depth(a, b, axes, reach, rr) > tol
 
 
 def _sides(points: np.ndarray, rr: float) -> tuple[np.ndarray, np.ndarray]:

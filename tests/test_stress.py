@@ -31,6 +31,7 @@ KEYS = {
     "releases",
     "snaps",
     "pass_throughs",
+    "chord_crossings",
     "blocked_steps",
 }
 

@@ -6,13 +6,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, Wall, as_obstacles
+from vine_mujoco.config import PAPER_OBSTACLE, Obstacle, VineConfig, Wall, as_obstacles
 from vine_mujoco.config.obstacles import check_obstacles
 from vine_mujoco.config.scene import Scene, write_scene
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.geometry import axis_distance, segment_distance
 from vine_mujoco.core.sliding import slide_path
-from vine_mujoco.core.zones import first_touch, safe_zones, swept_depth
+from vine_mujoco.core.zones import chord_crossings, first_touch, safe_zones, swept_depth
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.vine import AnalyticVine
@@ -173,3 +173,32 @@ def test_stress_among_circles_and_walls_keeps_the_invariants():
         assert rec["worst_penetration_m"] <= 1e-3
         assert rec["unconverged_settles"] == 0 and rec["nonfinite_steps"] == 0
         assert rec["pass_throughs"] == 0 and rec["mujoco_warnings"] == 0
+
+
+def test_a_chord_across_a_wall_end_counts_as_a_crossing_and_one_beside_it_not():
+    # a thin wall ending 1 cm below the x axis: a chord along the axis passes 1 cm from
+    # its end, inside its 2 cm half-thickness, with both its ends 0.15 m from the wall
+    wall = np.array([[0.625, -1.0, 0.625, -0.01]])
+    across = np.array([[0.0, 0.0], [0.475, 0.0], [0.775, 0.0]])
+    assert chord_crossings(across, wall, np.array([0.02])) == 1
+    assert chord_crossings(across + [0.0, 0.05], wall, np.array([0.02])) == 0
+    # a circle's disc: the chord through it, not the one beside it
+    circle = np.array([[0.3, 0.1, 0.3, 0.1]])
+    assert chord_crossings(across, circle, np.array([0.11])) == 1
+    assert chord_crossings(across, circle, np.array([0.09])) == 0
+
+
+def test_segments_at_most_two_radii_long_keep_every_chord_out_of_the_bodies():
+    # Ends at least r_o + r_r from a centre line bring a chord of length e no nearer than
+    # sqrt((r_o + r_r)^2 - e^2 / 4), which is >= r_o when e <= 2 sqrt(r_r (r_r + 2 r_o)):
+    # the default vine's 8 cm segments (r_r = 5 cm) can never cross a body.
+    rr, e = VineConfig().robot_radius, VineConfig().segment_length
+    for r_o in (1e-4, 0.03, 0.5):
+        worst = math.sqrt((r_o + rr) ** 2 - 0.25 * e * e)  # both ends on the safe circle
+        assert worst >= r_o
+        ends = np.array([[-0.5 * e, worst], [0.5 * e, worst]])
+        assert chord_crossings(ends, np.array([[0.0, 0.0, 0.0, 0.0]]), np.array([r_o])) == 0
+    # a chord longer than 2 sqrt(r_r (r_r + 2 r_o)) can: a 0.3 m segment, r_r = 2 cm
+    ends = np.array([[-0.15, 0.0], [0.15, 0.0]])
+    assert math.hypot(0.15, 0.01) > 0.02 + 0.01  # both ends clear of the safe zone
+    assert chord_crossings(ends, np.array([[0.0, -1.0, 0.0, -0.005]]), np.array([0.01])) == 1

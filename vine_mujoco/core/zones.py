@@ -328,6 +328,31 @@ def body_circles(
     return np.hstack([ahead, ahead]), np.full(ahead.shape[0], reach)
 
 
+def chord_crossings(
+    points: NDArray[np.float64], axes: NDArray[np.float64], radius: NDArray[np.float64]
+) -> int:
+    """How many segment chords of the backbone ``points`` enter an obstacle's body.
+
+    A chord ``points[i] -> points[i + 1]`` (base first) crosses obstacle ``k`` when its
+    least distance to the centre line ``axes[k]`` (a circle's centre twice, a wall's
+    segment) is below ``radius[k]``, the body's own radius (a circle's radius, a wall's
+    half-thickness; not the safe radius ``r_o + r_r``): the backbone passes through the
+    obstacle itself. With segment ends at least ``r_o + r_r`` from the centre line (the
+    ends form of Eq. 4) a chord can do so only where it is longer than
+    ``2 sqrt(r_r (r_r + 2 r_o))``: never where segments are at most ``2 r_r`` long.
+    Returns the count of chords that cross one or more obstacles (0 without any).
+    """
+    axes = as_axes(axes)
+    points = np.asarray(points, dtype=float)
+    if axes.shape[0] == 0 or points.shape[0] < 2:
+        return 0
+    a, b = points[:-1], points[1:]
+    crossed = np.zeros(a.shape[0], dtype=bool)
+    for k in range(axes.shape[0]):
+        crossed |= segment_distance(a, b, axes[k]) < radius[k]
+    return int(np.count_nonzero(crossed))
+
+
 def check_start_clear(
     points: NDArray,
     axes: NDArray,

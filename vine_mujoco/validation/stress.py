@@ -23,6 +23,11 @@ backends; after every control step the checks of the physics' invariants are rec
 * ``pass_throughs``: steps in which a segment end's straight path from the previous
   step passed through an obstacle (:func:`vine_mujoco.core.zones.swept_depth` over
   1 mm; ends compared at the same arc positions of the shorter vine);
+* ``chord_crossings``: steps after which a segment chord (from one segment end to the
+  next, the base first) enters an obstacle's body: comes nearer its centre line than its
+  radius or half-thickness (:func:`vine_mujoco.core.zones.chord_crossings`; the ends
+  form of Eq. 4 keeps only the segment ends out of the safe zones, which holds every
+  chord out of the bodies when segments are no longer than ``2 r_r``, as by default);
 * ``blocked_steps``: steps whose growth was cut short (``info["blocked"]``);
 
 and across the backends ``tip_disagreement_m`` (``p50``, ``p99``, ``max`` over the steps
@@ -53,11 +58,13 @@ from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.geometry import axis_distance, deepest
 from vine_mujoco.core.growth import CONTACT_TOL
 from vine_mujoco.core.scenes import sample_scene
-from vine_mujoco.core.zones import SELF_SKIP, safe_zones, self_depth, swept_depth
+from vine_mujoco.core.zones import SELF_SKIP, chord_crossings, safe_zones, self_depth
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.make import make_env
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.validation.passes import passed_through
+from vine_mujoco.validation.passes import self_crossed as self_crossed  # its old home
 
 RADIUS = (0.2, 0.5)
 """Obstacle radii (m)."""
@@ -168,7 +175,7 @@ def sub_stepped(
             p0, s0 = p1, length
             length += backend.step(ds, dk)
             p1 = env.backbone()
-            if _passed_through(p0, s0, p1, length, circles, selfc):
+            if passed_through(p0, s0, p1, length, circles, selfc):
                 return jumped, True, start, p1[-1]
             jumped |= _beyond_bound(
                 p0, p1, length - s0, dk, length, backend.blocked, config, circles
@@ -250,84 +257,13 @@ def _penetration(
     return worst
 
 
-def _at(points: np.ndarray, length: float, arcs: np.ndarray) -> np.ndarray:
-    """Points of the polyline of segment ends ``points`` at the arc positions ``arcs``."""
-    seg = np.hypot(*np.diff(points, axis=0).T)
-    along = np.concatenate([[0.0], np.cumsum(seg)]) * (length / max(float(np.sum(seg)), 1e-300))
-    x = np.interp(arcs, along, points[:, 0])
-    return np.column_stack([x, np.interp(arcs, along, points[:, 1])])
-
-
-def _passed_through(
-    p0: np.ndarray, s0: float, p1: np.ndarray, s1: float, circles: tuple, self_contact: bool
-) -> bool:
-    """Whether a segment end's path from ``p0`` (length ``s0``) to ``p1`` crossed an obstacle.
-
-    With ``self_contact``, or its own body (:func:`self_crossed`; a step that grew is
-    compared on the shorter vine's ends).
-    """
-    axes, reach, rr = circles
-    if axes.shape[0] == 0 and not self_contact:
-        return False
-    if p0.shape == p1.shape and s0 == s1:  # the same ends
-        a, b = p0[1:], p1[1:]
-    else:  # compare at the ends of the shorter vine
-        short, length = (p0, s0) if s0 <= s1 else (p1, s1)
-        seg = np.hypot(*np.diff(short, axis=0).T)
-        arcs = np.cumsum(seg) * (length / max(float(np.sum(seg)), 1e-300))
-        a, b = _at(p0, s0, arcs), _at(p1, s1, arcs)
-    if self_contact and self_crossed(
-        np.vstack([np.zeros((1, 2)), a]), np.vstack([np.zeros((1, 2)), b]), rr
-    ):
-        return True
-    tol = 1e-3 * (rr / DEFAULT_ROBOT_RADIUS)  # 1 mm for the default vine
-    return axes.shape[0] > 0 and swept_depth(a, b, axes, reach, rr) > tol
-
-
-def _sides(points: np.ndarray, rr: float) -> tuple[np.ndarray, np.ndarray]:
-    """Each segment end's signed distance to each far segment of its own vine, and validity.
-
-    Row j, column k: the distance from point ``j`` (the base, 0, or a segment end) to
-    segment ``k`` (``points[k] -> points[k + 1]``), signed by the side it lies on; valid
-    where the segment is :data:`SELF_SKIP` or more segments from the point along the body
-    and the point's foot lies inside the segment (a side is defined) within ``3 r_r``.
-    """
-    ends = points
-    a, d = points[:-1], np.diff(points, axis=0)
-    rel = ends[:, None, :] - a[None, :, :]
-    dd = np.maximum(np.sum(d * d, axis=1), 1e-300)
-    t = np.sum(rel * d[None], axis=2) / dd[None]
-    foot = rel - t[..., None] * d[None]
-    cross = d[None, :, 0] * rel[..., 1] - d[None, :, 1] * rel[..., 0]
-    dist = np.hypot(foot[..., 0], foot[..., 1]) * np.sign(cross)
-    j = np.arange(points.shape[0])[:, None]
-    k = np.arange(points.shape[0] - 1)[None, :]
-    far = (k >= j + SELF_SKIP) | (k + 1 <= j - SELF_SKIP)
-    return dist, far & (t > 0.0) & (t < 1.0) & (np.abs(dist) < 3.0 * rr)
-
-
-def self_crossed(p0: np.ndarray, p1: np.ndarray, rr: float) -> bool:
-    """Whether a point crossed its own vine's body between two states (same points).
-
-    The points are the segment ends and the base (a far segment swept across the fixed
-    base crosses it). Topological: a point near a far part of its body (within ``3 r_r``
-    of one of its segments, its foot inside it) that lies on the other side of the same
-    segment in the other state passed through it. Tracking pairs of ends instead fails on a coil:
-    its turns slide along each other, so a pair in contact turns about itself by a large
-    angle in one step, and the chord of that relative path cuts between them.
-    """
-    n = min(p0.shape[0], p1.shape[0])
-    d0, v0 = _sides(p0[:n], rr)
-    d1, v1 = _sides(p1[:n], rr)
-    return bool(np.any(v0 & v1 & (d0 * d1 < 0.0)))
-
-
 def _episode(
     env: VineNavEnv, actions: list[int], seed: int, obstacles: list, rr: float, rec: dict
 ) -> list:
     """Run ``actions`` through the episode loop, counting into ``rec``; the tips, per step."""
     queue = iter(actions)
     circles = (*safe_zones(obstacles, rr), rr)
+    bodies = np.array([o.radius for o in obstacles], dtype=float)  # the bodies' radii
     tips: list = []
     last: list = []  # (segment ends, length, target curvature) after the previous step
     beyond: list = []  # (step index, tip) of the steps beyond the jump bound, not releases
@@ -359,7 +295,8 @@ def _episode(
                 rec["releases"] += 1
             else:
                 beyond.append((len(tips), pts[-1].copy()))  # this step's index
-        rec["pass_throughs"] += _passed_through(prev_pts, prev_s, pts, env.length, circles, selfc)
+        rec["pass_throughs"] += passed_through(prev_pts, prev_s, pts, env.length, circles, selfc)
+        rec["chord_crossings"] += chord_crossings(pts, circles[0], bodies) > 0
         last[0] = now
         tips.append(pts[-1].copy())
 
@@ -416,6 +353,7 @@ def _empty() -> dict[str, Any]:
         "releases": 0,
         "snaps": 0,
         "pass_throughs": 0,
+        "chord_crossings": 0,
         "blocked_steps": 0,
     }
 

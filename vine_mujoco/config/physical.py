@@ -113,6 +113,15 @@ class VineConfig:
     growth_increment: float = 0.05
     """Most length grown between two settles while the tip slides on an obstacle (m;
     at most a quarter of the smallest safe radius is used)."""
+    tension_length: float | None = None
+    """Body tension, MuJoCo only; None (the default): none, the paper's model. A length
+    ``l`` (m, > 0) pulls the tip along its heading with the follower force
+    ``T = 2 gamma1 / l^2`` (N; ``2 gamma1`` is the bending stiffness EI of the continuum
+    energy above, so ``l = sqrt(EI / T)``): the body is then taut between contacts, its
+    bending confined to about ``l`` from each. A free straight vine stays straight; a
+    steered free vine bends more, its tip turning by ``kappa_t l sinh(L / l)`` (small
+    angles) instead of ``kappa_t L``. The analytic model refuses it
+    (:func:`check_no_tension`)."""
 
     def __post_init__(self) -> None:
         for name in (
@@ -127,6 +136,10 @@ class VineConfig:
         object.__setattr__(
             self, "tip_friction", check_nonnegative("tip_friction", self.tip_friction)
         )
+        if self.tension_length is not None:
+            object.__setattr__(
+                self, "tension_length", check_positive("tension_length", self.tension_length)
+            )
         if self.segment_length > self.max_length:
             raise ValueError(
                 f"segment_length must be <= max_length ({self.max_length}), "
@@ -149,10 +162,31 @@ class VineConfig:
         """Largest |curvature| a segment can hold (1/m): a segment turns by at most pi."""
         return math.pi / self.segment_length
 
+    @property
+    def tip_tension(self) -> float:
+        """The tip's follower force ``2 gamma1 / tension_length^2`` (N); 0 without tension."""
+        if self.tension_length is None:
+            return 0.0
+        return 2.0 * self.gamma1 / self.tension_length**2
+
     def paper_weights(self, delta: float) -> tuple[float, float]:
         """Return the paper's (g1, g2) of Eq. 3 for sub-segments of length ``delta``."""
         delta = check_positive("delta", delta)
         return self.gamma1 * delta, self.gamma2 / delta
+
+
+def check_no_tension(vine: VineConfig) -> VineConfig:
+    """``vine`` if it has no body tension (``tension_length`` None), else a ``ValueError``.
+
+    The analytic model (the paper's Eq. 3-4) has no body tension; only the MuJoCo chain
+    models it.
+    """
+    if vine.tension_length is not None:
+        raise ValueError(
+            "tension_length must be None on the analytic backend (body tension is MuJoCo "
+            f"only), got {vine.tension_length!r}"
+        )
+    return vine
 
 
 def segments_for_length(length: float, segment_length: float) -> int:

@@ -26,11 +26,11 @@ final length.
 
 **Scales.** The lengths hold at ``scale`` metres per trial unit. At another scale S a
 replay uses :meth:`ReplayParams.at_scale`: every length is multiplied by ``f = S /
-scale`` (segment length, robot radius, growth increment, the walls' half-thickness,
-``sim.max_penetration``), ``gamma1`` (J m) by f and ``gamma2`` (J m^3) by f^3. The strain
-energy (the paper's Eq. 3) of a joint configuration is then the same, so the equilibria
-are the same shapes in trial units; the vine's robot radius, for example, stays the same
-number of units.
+scale`` (segment length, robot radius, growth increment, ``tension_length``, the walls'
+half-thickness, ``sim.max_penetration``), ``gamma1`` (J m) by f and ``gamma2`` (J m^3)
+by f^3. The strain energy (the paper's Eq. 3) of a joint configuration is then the same,
+so the equilibria are the same shapes in trial units; the vine's robot radius, for
+example, stays the same number of units.
 
 **Shipped files** are package data in ``vine_mujoco/calibration/`` and are named by name
 (``default``) or by the path ``models/calibration/NAME.yaml`` (:func:`params_path`).
@@ -171,6 +171,7 @@ class ReplayParams:
             gamma1=v.gamma1 * f,
             gamma2=v.gamma2 * f**3,
             max_length=MAX_SEGMENTS * segment,
+            tension_length=None if v.tension_length is None else v.tension_length * f,
         )
         sim = dataclasses.replace(self.sim, max_penetration=self.sim.max_penetration * f)
         return dataclasses.replace(

@@ -2,7 +2,9 @@
 
 The vine is a serial chain of capsule segments on z-hinges (``segment_i`` bodies and
 geoms, ``joint_i`` hinges, ``i = 0`` at the base), with a fixed tendon ``bend_i``
-between neighbouring joints, a ``tip`` body/site at the free end and obstacles
+between neighbouring joints, a ``tip`` body/site at the free end (with body tension,
+``VineConfig.tension_length``, also heading tendons ``head_i`` and an actuator
+``tension`` on the tip site: :func:`_add_tension`) and obstacles
 ``obstacle_k`` (collision capsule) with ``obstacle_k_visual`` (cylinder), and walls
 ``wall_k`` (a capsule lying in the vine's plane, with ``wall_k_visual``); k is the
 entry's index in the scene's obstacle list.
@@ -196,6 +198,47 @@ def _add_wall(
     )
 
 
+def _add_tension(
+    spec: mujoco.MjSpec,
+    vine: VineConfig,
+    params: ChainParameters,
+    sim: SimConfig,
+    n_pool: int,
+) -> None:
+    """Add body tension (``VineConfig.tension_length``): the force, and its settling metric.
+
+    ``tension``: an actuator on the ``tip`` site, its force the constant bias
+    ``T = VineConfig.tip_tension`` along the site's x axis, the tip segment's heading (a
+    follower force). ``head_i``: fixed tendons of segment i's heading ``q_0 + ... + q_i``,
+    no stiffness and armature ``h^2 T e_i``: the tension's stiffness about a straight
+    chain it pulls along (``T e_i`` on each heading), so that a substep from rest stays
+    a Newton step (:func:`tension_armature`; VineSim writes them per length).
+    """
+    tension = vine.tip_tension
+    armature = tension_armature(params, sim, tension)
+    for i in range(n_pool):
+        head = spec.add_tendon(
+            name=f"head_{i}",
+            stiffness=[0.0, 0.0, 0.0],
+            springlength=[0.0, 0.0],
+            armature=armature[i],
+        )
+        for j in range(i + 1):
+            head.wrap_joint(f"joint_{j}", 1.0)
+    act = spec.add_actuator(
+        name="tension", target="tip", trntype=mujoco.mjtTrn.mjTRN_SITE, gear=[1, 0, 0, 0, 0, 0]
+    )
+    act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+    act.gainprm[0] = 0.0
+    act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+    act.biasprm[0] = tension
+
+
+def tension_armature(params: ChainParameters, sim: SimConfig, tension: float) -> NDArray:
+    """Armature of the heading tendons ``head_i``: ``h^2 T e_i`` (0 for inactive segments)."""
+    return sim.timestep**2 * tension * params.edges
+
+
 def build_spec(
     vine: VineConfig,
     obstacles: tuple[SceneObstacle, ...] = (),
@@ -366,6 +409,9 @@ def build_spec(
         )
         tendon.wrap_joint(f"joint_{i}", params.tendon_coef[i, 0])
         tendon.wrap_joint(f"joint_{i + 1}", params.tendon_coef[i, 1])
+
+    if vine.tension_length is not None:
+        _add_tension(spec, vine, params, sim, n_pool)
 
     vis_default = spec.find_default("obstacle_visual")
     for k, ob in enumerate(obstacles):

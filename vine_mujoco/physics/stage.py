@@ -29,6 +29,7 @@ from vine_mujoco.physics.mjcf import (
     chain_parameters,
     obstacle_name,
     settling_armature,
+    tension_armature,
 )
 
 NO_SEGMENT = -2
@@ -134,11 +135,15 @@ class Stage:
     the sum of its two geoms' bounding radii (m). MuJoCo's bounding-sphere test then
     passes only for coincident centres, and its collider only for a penetration of that
     sum. Active pairs have margin 0, the geoms'."""
+    head: Ids | None = None
+    """Heading tendon ids ``head_i`` (body tension, ``VineConfig.tension_length``), else
+    None."""
 
     def clear(self) -> None:
         """Zero the state ``mj_step`` reads (what ``mj_resetData`` leaves, at less cost).
 
-        The model has no actuators, mocap (but the goal, not stepped) or applied forces.
+        The model has no applied forces, no mocap (but the goal, not stepped) and no
+        actuator but body tension's, a constant bias with no state.
         """
         d = self.data
         d.qpos[:] = 0.0
@@ -224,6 +229,10 @@ def compile_stage(
             raise RuntimeError("the vine's contact pairs do not match the compiled model")
         targets.append(_view(m.pair_margin, slice(None)))
         pair_off = -(m.geom_rbound[m.pair_geom1] + m.geom_rbound[m.pair_geom2])
+    head = None
+    if vine.tension_length is not None:  # body tension: its heading tendons' armature
+        head = as_slice(np.array([m.tendon(f"head_{i}").id for i in range(n_pool)]))
+        targets.append(_view(m.tendon_armature, head))
     loop = direct_status()
     lib = loop.direct
     direct = contact_args = None
@@ -274,6 +283,7 @@ def compile_stage(
         direct=direct,
         contact_args=contact_args,
         pair_off=pair_off,
+        head=head,
     )
 
 
@@ -339,6 +349,8 @@ def chain_constants(stage: Stage, length: float, vine: VineConfig, sim: SimConfi
     if stage.pair_off is not None:  # an inactive segment's pairs report no contact
         per = stage.pair_off.size // stage.n_pool
         values.append(np.where(np.repeat(p.active, per), 0.0, stage.pair_off))
+    if stage.head is not None:
+        values.append(tension_armature(p, sim, vine.tip_tension))
     for target, value in zip(stage.targets, values, strict=True):
         if np.shape(value) != target.shape:
             raise RuntimeError("vine chain constants do not fit the stage's model")

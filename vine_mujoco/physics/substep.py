@@ -267,13 +267,15 @@ def after_substep(
     w1: NDArray,
     valid: NDArray,
     q_prev: NDArray,
+    quadratic: bool = True,
 ) -> int:
     """Everything between two settling substeps, in one call.
 
     Checks the substep for tunnelling (:func:`check_substep`, cutting it back if
     needed; no obstacles: nothing to check), then whether the settle is done: after one
-    substep when no contact is active (``ncon`` 0) or reachable (the energy is then
-    quadratic in the joint angles and the Newton step exact), or when no joint moved
+    substep when no contact is active (``ncon`` 0) or reachable and ``quadratic`` (the
+    energy is then quadratic in the joint angles and the Newton step exact; False with
+    body tension, whose follower force is not), or when no joint moved
     faster than ``tol_velocity``. Otherwise prepares the next substep: ``q_start``
     takes ``qpos`` and ``qvel`` is zeroed (each substep starts from rest). ``w0``,
     ``w1``, ``valid``: see :func:`check_substep` (``valid[0]`` must be 0 at the first
@@ -331,7 +333,7 @@ def after_substep(
             if back <= 1e-3 * step:
                 return SETTLED
         near = status != NOT_NEAR
-    if not near and ncon == 0:
+    if quadratic and not near and ncon == 0:
         return SETTLED
     fastest = 0.0
     for j in range(qvel.size):

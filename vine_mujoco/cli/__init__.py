@@ -3,7 +3,8 @@
 Subcommands: ``shape`` (one equilibrium), ``fidelity`` (MuJoCo against the analytic
 models), ``render`` (rollout videos), ``bench`` (environment throughput), ``stress``
 (random episodes against the physics invariants), ``replay`` (recorded vine trials
-replayed in the simulator), ``train`` (DQN, SAC, TD3, DDPG or TQC
+replayed in the simulator), ``calibrate`` (the replay's shared physical parameters
+fitted to recorded trials), ``train`` (DQN, SAC, TD3, DDPG or TQC
 from a preset), ``evaluate`` (a policy beside the optimal planner, in one scene or many),
 ``sweep`` (Optuna studies and seed studies), ``report`` (the paper's figures, the
 results table), ``compare`` (the algorithm comparison), ``export-model`` (standalone
@@ -22,6 +23,7 @@ import signal
 import sys
 from collections.abc import Callable, Sequence
 
+from vine_mujoco.cli.calibrate import register_calibrate
 from vine_mujoco.cli.common import (
     INTERRUPTED,
     CliParser,
@@ -46,6 +48,7 @@ COMMANDS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (
     register_bench,
     register_stress,
     register_replay,
+    register_calibrate,
     register_train,
     register_evaluate,
     register_sweep,

@@ -14,9 +14,9 @@ from vine_mujoco.cli.common import (
     finite,
     obstacles_from,
     path,
-    vine_from,
+    refuse_with,
 )
-from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery
+from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery, SimConfig, VineConfig
 from vine_mujoco.config.outputs import check_output_dir
 from vine_mujoco.config.physical import CONTACT_FORMS
 
@@ -50,6 +50,17 @@ def register_shape(sub: argparse._SubParsersAction) -> None:
     )
     shape.add_argument("--json", action="store_true", help="print JSON (default: a summary)")
     add_vine_args(shape)
+    shape.add_argument(
+        "--params",
+        default=None,
+        metavar="FILE",
+        help="the vine (its segment length, bending weights, robot radius, tip friction), "
+        "the solver's settings and the contact form from a parameter file, as replay "
+        "--params reads (a file, or a shipped one's name: default, diffvine), in metres as "
+        "written; not with --gamma1, --gamma2, --robot-radius or --contact",
+    )
+    # None: not typed (the defaults apply unless --params gives the values)
+    shape.set_defaults(gamma1=None, gamma2=None, robot_radius=None, contact=None)
 
 
 def register_export(sub: argparse._SubParsersAction) -> None:
@@ -71,19 +82,39 @@ def register_export(sub: argparse._SubParsersAction) -> None:
     )
 
 
+def _physical(args: argparse.Namespace) -> tuple[VineConfig, SimConfig | None, str]:
+    """The vine, solver settings and contact form of ``--params`` or the options."""
+    if args.params is None:
+        d = VineConfig()
+        vine = VineConfig(
+            gamma1=d.gamma1 if args.gamma1 is None else args.gamma1,
+            gamma2=d.gamma2 if args.gamma2 is None else args.gamma2,
+            robot_radius=d.robot_radius if args.robot_radius is None else args.robot_radius,
+        )
+        return vine, None, args.contact or "ends"
+    from vine_mujoco.config.replay_params import load_params
+
+    typed = {"--gamma1": args.gamma1, "--gamma2": args.gamma2}
+    typed |= {"--robot-radius": args.robot_radius, "--contact": args.contact}
+    refuse_with(args, "--params", typed)
+    params = load_params(args.params)
+    return params.vine, params.sim, params.contact
+
+
 def run_shape(args: argparse.Namespace) -> int:
     """Solve one equilibrium; print it as JSON or a one-line summary."""
     from vine_mujoco.validation.shape import solve_shape
 
+    vine, sim, contact = _physical(args)
     query = ShapeQuery(
         length=args.length,
         kappa=args.kappa,
         obstacles=obstacles_from(args),
         segments=args.segments,
-        vine=vine_from(args),
+        vine=vine,
         ramp_steps=args.ramp_steps,
     )
-    result = solve_shape(query, backend=args.backend, contact=args.contact)
+    result = solve_shape(query, backend=args.backend, contact=contact, sim=sim)
     doc = result.to_json()
     if args.json:
         print(json.dumps(doc))

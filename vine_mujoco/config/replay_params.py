@@ -181,6 +181,18 @@ class ReplayParams:
             wall_half_thickness=self.wall_half_thickness * f,
         )
 
+    def env_mapping(self) -> dict[str, Any]:
+        """The env's physical configuration from these parameters, as a preset's ``env`` keys.
+
+        ``{"vine": {...}, "sim": {...}}``: the vine (m, as written; its ``max_length`` left
+        out, the env sets it to ``s_max``) and the solver's settings. The walls'
+        half-thickness and the contact form are a replay's: an env's walls carry their own
+        thickness and it collides at segment ends.
+        """
+        vine = dataclasses.asdict(self.vine)
+        vine.pop("max_length")
+        return {"vine": vine, "sim": dataclasses.asdict(self.sim)}
+
     def to_mapping(self) -> dict[str, Any]:
         """The parameters as the mapping a file holds (every key; ``max_length`` left out)."""
         vine = dataclasses.asdict(self.vine)

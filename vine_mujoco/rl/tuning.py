@@ -90,15 +90,21 @@ def _retry(study: Any, trial: Any, run: Path | None) -> None:
     study.enqueue_trial(dict(trial.params), user_attrs=attrs)
 
 
-def fail_stale_trials(study: Any, now: float | None = None) -> list[int]:
-    """Fail and re-enqueue the running trials whose heartbeat stopped (their workers died)."""
+def fail_stale_trials(
+    study: Any, now: float | None = None, stale_seconds: float = STALE_SECONDS
+) -> list[int]:
+    """Fail and re-enqueue the running trials whose heartbeat stopped (their workers died).
+
+    A running trial is stale when its ``heartbeat`` user attribute (else its start) is
+    more than ``stale_seconds`` old. Returns the stale trials' numbers.
+    """
     now = time.time() if now is None else now
     stale = []
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
         beat = t.user_attrs.get("heartbeat")
         if beat is None and t.datetime_start is not None:
             beat = t.datetime_start.timestamp()
-        if beat is not None and now - float(beat) > STALE_SECONDS:
+        if beat is not None and now - float(beat) > stale_seconds:
             run = t.user_attrs.get("run")
             _retry(study, t, Path(run) if run else None)
             stale.append(t.number)

@@ -197,7 +197,7 @@ def _sim(setup: ReplaySetup) -> VineSim:
 
 
 def _frame_record(
-    setup: ReplaySetup, t: int, sim: VineSim, converged: bool, blocked: bool
+    setup: ReplaySetup, t: int, sim: VineSim, converged: bool, blocked: bool, points: bool
 ) -> dict[str, Any]:
     s, (bx, by, _) = setup.scale, setup.base.base
     trial, length = setup.trial, float(setup.lengths[t])
@@ -206,7 +206,7 @@ def _frame_record(
     dist = polyline_distances(real, body)
     tip = float(np.hypot(*(real[-1] - body[-1])))
     sim_length = sim.length / s
-    return {
+    record = {
         "t": float(trial.times[t]),
         "length": length,
         "sim_length": sim_length,
@@ -220,16 +220,26 @@ def _frame_record(
         "stalled": bool(sim_length < (1.0 - STALL_SHARE) * length),
         "blocked": bool(blocked),
         "unconverged": not converged,
-        "sim_points": np.round(to_file_frame(body, setup.file_format), POINT_DECIMALS).tolist(),
     }
+    if points:
+        body = to_file_frame(body, setup.file_format)
+        record["sim_points"] = np.round(body, POINT_DECIMALS).tolist()
+    return record
 
 
-def run(setup: ReplaySetup, on_frame: Callable[[int], None] | None = None) -> dict[str, Any]:
+def run(
+    setup: ReplaySetup,
+    on_frame: Callable[[int], None] | None = None,
+    *,
+    points: bool = True,
+) -> dict[str, Any]:
     """Replay one trial (the module docstring's steps 3 and 4).
 
     Args:
         setup: From :func:`set_up`.
         on_frame: Called with each frame's index once it is recorded (a progress bar).
+        points: Record each frame's ``sim_points`` (False: the records hold every other
+            key; a calibration's objective needs no points).
 
     Returns:
         ``{"name", "frames": [per-frame records], "base": {...}, "summary": {...}}``
@@ -239,7 +249,7 @@ def run(setup: ReplaySetup, on_frame: Callable[[int], None] | None = None) -> di
     sim = _sim(setup)
     s = setup.scale
     info = sim.reset(float(setup.lengths[0]) * s, 0.0)  # the settle's report of frame 0
-    frames = [_frame_record(setup, 0, sim, info.converged, False)]
+    frames = [_frame_record(setup, 0, sim, info.converged, False, points)]
     if on_frame is not None:
         on_frame(0)
     for t in range(1, setup.trial.n_frames):
@@ -248,7 +258,7 @@ def run(setup: ReplaySetup, on_frame: Callable[[int], None] | None = None) -> di
         if ds > 0.0:
             g = sim.step(ds=ds, dkappa=0.0)
             converged, blocked = g.converged, g.blocked
-        frames.append(_frame_record(setup, t, sim, converged, blocked))
+        frames.append(_frame_record(setup, t, sim, converged, blocked, points))
         if on_frame is not None:
             on_frame(t)
     seconds = time.perf_counter() - start

@@ -14,6 +14,7 @@ from typing import Any
 
 import yaml
 
+from vine_mujoco.config.replay_params import load_params
 from vine_mujoco.config.schema import parse
 from vine_mujoco.config.training import TrainingConfig
 from vine_mujoco.config.yamlload import load_yaml, yaml_problem
@@ -59,14 +60,48 @@ def load_preset(name: str | Path) -> TrainingConfig:
     return preset_from_mapping(data, str(path))
 
 
+def _with_params(data: dict[str, Any]) -> dict[str, Any]:
+    """``data`` with ``env.params`` (a parameter file) expanded into ``env.vine`` and ``env.sim``.
+
+    Raises:
+        ValueError: ``env.params: ...`` for a file :func:`load_params` refuses, one with
+            ``contact: chords`` (the env collides at segment ends), or ``env.vine`` or
+            ``env.sim`` given beside it.
+    """
+    env = data.get("env")
+    if not isinstance(env, dict) or "params" not in env:
+        return data
+    env = dict(env)
+    name = env.pop("params")
+    for key in ("vine", "sim"):
+        if key in env:
+            raise ValueError(f"env.params: env.{key} is not allowed with it (the file sets it)")
+    if not isinstance(name, str):
+        raise ValueError(f"env.params must name a parameter file, got {name!r}")
+    try:
+        params = load_params(name)
+    except ValueError as exc:
+        raise ValueError(f"env.params: {exc}") from None
+    if params.contact != "ends":
+        raise ValueError(
+            f"env.params: the env collides at segment ends; {name!r} has contact "
+            f"{params.contact!r}"
+        )
+    return {**data, "env": {**env, **params.env_mapping()}}
+
+
 def preset_from_mapping(data: dict[str, Any], source: str = "preset") -> TrainingConfig:
     """Parse a preset mapping (as read from YAML) into a :class:`TrainingConfig`.
+
+    ``env.params: FILE`` (a parameter file of ``vine-mujoco replay --params``, or a
+    shipped one's name, e.g. ``diffvine``) sets ``env.vine`` and ``env.sim`` from it
+    (:meth:`~vine_mujoco.config.replay_params.ReplayParams.env_mapping`).
 
     Raises:
         ValueError: ``"{source}: {key path} ..."`` for an invalid key or value.
     """
     try:
-        return parse(TrainingConfig, data)
+        return parse(TrainingConfig, _with_params(data))
     except ValueError as exc:
         raise ValueError(f"preset {source}: {exc}") from None
 

@@ -1,6 +1,7 @@
 """Calibration: recovering a synthetic trial's parameters, the study's resumption, bad input."""
 
 import dataclasses
+import importlib.util
 import json
 import math
 
@@ -132,6 +133,17 @@ def test_two_worker_processes_share_one_study_to_its_budget(tmp_path, trials):
     rows = _numbers(study)
     assert [r[1] for r in rows].count("COMPLETE") in (5, 6)  # the last two may race
     assert len({json.dumps(r[2], sort_keys=True) for r in rows}) == len(rows)  # no trial twice
+
+
+def test_the_cmaes_sampler_runs_or_names_its_missing_package(tmp_path, trials):
+    c, store = _setup(trials), str(tmp_path / "s.log")
+    if importlib.util.find_spec("cmaes") is None:
+        with pytest.raises(ValueError, match=r"cmaes needs the cmaes package \(pip install"):
+            calibrate(c, study="s", storage=store, trials_count=3, sampler="cmaes")
+        return
+    doc, params = calibrate(c, study="s", storage=store, trials_count=3, sampler="cmaes")
+    assert doc["sampler"] == "cmaes" and params is not None
+    assert sum(t["state"] == "COMPLETE" for t in doc["split"]["trials"]) == 3
 
 
 def test_a_study_with_other_settings_is_refused_naming_the_key(tmp_path, trials):
@@ -270,3 +282,9 @@ def test_a_presets_env_params_key_sets_the_envs_vine_and_solver(tmp_path):
     write_params(path, dataclasses.replace(FILE_PARAMS, contact="chords"))
     with pytest.raises(ValueError, match="the env collides at segment ends"):
         preset_from_mapping(preset)
+
+
+def test_the_shipped_diffvine_parameters_are_found_by_name_and_path():
+    p = load_params("diffvine")
+    assert load_params("models/calibration/diffvine.yaml") == p
+    assert "on trials vid1, vid2, vid3" in p.description  # fitted on trials 1-3 only

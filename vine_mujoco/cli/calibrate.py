@@ -139,7 +139,6 @@ def run_calibrate(args: argparse.Namespace) -> int:
     from vine_mujoco.validation.calibrate_study import check_sampler
 
     _check_outputs(args)
-    open_storage(args.storage, Path("."))  # a bad storage is told before any work
     check_study_args(args.study, args.trials_count, args.workers, args.seed)
     check_sampler(args.sampler)
     base = ReplayParams() if args.params is None else load_params(args.params)
@@ -155,6 +154,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
         file_format=args.format,
         tip_weight=args.tip_weight,
     )
+    open_storage(args.storage, Path("."))  # a bad storage is told before the first trial
     bar = None
     if not args.no_progress:
         from tqdm import tqdm

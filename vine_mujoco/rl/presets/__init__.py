@@ -84,8 +84,7 @@ def _with_params(data: dict[str, Any]) -> dict[str, Any]:
         raise ValueError(f"env.params: {exc}") from None
     if params.contact != "ends":
         raise ValueError(
-            f"env.params: the env collides at segment ends; {name!r} has contact "
-            f"{params.contact!r}"
+            f"env.params: the env collides at segment ends; {name!r} has contact {params.contact!r}"
         )
     return {**data, "env": {**env, **params.env_mapping()}}
 

@@ -1,7 +1,6 @@
 """Calibration: recovering a synthetic trial's parameters, the study's resumption, bad input."""
 
 import dataclasses
-import importlib.util
 import json
 import math
 
@@ -135,12 +134,8 @@ def test_two_worker_processes_share_one_study_to_its_budget(tmp_path, trials):
     assert len({json.dumps(r[2], sort_keys=True) for r in rows}) == len(rows)  # no trial twice
 
 
-def test_the_cmaes_sampler_runs_or_names_its_missing_package(tmp_path, trials):
+def test_the_cmaes_sampler_runs_a_study(tmp_path, trials):
     c, store = _setup(trials), str(tmp_path / "s.log")
-    if importlib.util.find_spec("cmaes") is None:
-        with pytest.raises(ValueError, match=r"cmaes needs the cmaes package \(pip install"):
-            calibrate(c, study="s", storage=store, trials_count=3, sampler="cmaes")
-        return
     doc, params = calibrate(c, study="s", storage=store, trials_count=3, sampler="cmaes")
     assert doc["sampler"] == "cmaes" and params is not None
     assert sum(t["state"] == "COMPLETE" for t in doc["split"]["trials"]) == 3

@@ -15,6 +15,7 @@ from vine_mujoco.reference.kinematics import planar_tip
 from vine_mujoco.validation.stress import (
     allowed_tip_move,
     fold_snap,
+    parting,
     random_obstacles,
     released,
     run_stress,
@@ -47,6 +48,14 @@ def test_a_small_stress_run_writes_the_documented_json(tmp_path):
         assert KEYS <= set(doc[backend]) and doc[backend]["steps"] > 0
     assert set(doc["tip_disagreement_m"]) == {"p50", "p99", "max"}
     assert doc["tip_disagreement_m"]["p50"] < 1e-3  # the same actions, the same vine
+    assert doc["episodes_parted"] == 0.0 and doc["parted"] == []  # 5 cm apart at no step
+
+
+def test_an_episode_parts_at_its_first_step_more_than_5_cm_apart():
+    assert parting([0.0, 0.01, 0.049, 0.05]) is None  # 5 cm is not more than 5 cm
+    assert parting([0.0, 0.06, 0.02, 0.58, 0.3]) == (1, 0.58)
+    assert parting([]) is None
+    assert parting([0.002, 0.004], limit=0.003) == (1, 0.004)
 
 
 def test_the_counters_count_on_a_case_made_to_fail():
@@ -64,6 +73,7 @@ def test_the_counters_count_on_a_case_made_to_fail():
     # growth that does not settle is undone: the tip stalls instead of entering
     assert bad["mujoco"]["blocked_steps"] > ok["mujoco"]["blocked_steps"]
     assert bad["tip_disagreement_m"] is None  # one backend only
+    assert bad["episodes_parted"] is None and bad["parted"] is None
 
 
 def test_random_obstacles_are_clear_of_the_base_and_the_start_vine():

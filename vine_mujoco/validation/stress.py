@@ -26,11 +26,13 @@ backends; after every control step the checks of the physics' invariants are rec
 * ``blocked_steps``: steps whose growth was cut short (``info["blocked"]``);
 
 and across the backends ``tip_disagreement_m`` (``p50``, ``p99``, ``max`` over the steps
-both ran). Obstacles are drawn with radii in [0.2, 0.5] m, centres in x in [0.6, 4],
-y in [-3.5, 3.5], clear of the base and of the start vine (the straight first metre
-plus the robot radius); walls with lengths in [0.5, 2] m, half-thicknesses in
-[0.03, 0.1] m, centres in the same region and any direction, clear of the same. The
-targets are in ``docs/physics.md`` (invariants).
+both ran) and ``episodes_parted``: the share of episodes whose tips are more than
+:data:`PARTED_GAP` (5 cm) apart at any step both ran, with ``parted`` listing them
+(``episode``, the first such ``step``, the largest ``gap_m``). Obstacles are drawn
+with radii in [0.2, 0.5] m, centres in x in [0.6, 4], y in [-3.5, 3.5], clear of the
+base and of the start vine (the straight first metre plus the robot radius); walls
+with lengths in [0.5, 2] m, half-thicknesses in [0.03, 0.1] m, centres in the same
+region and any direction, clear of the same. The targets are in ``docs/physics.md`` (invariants).
 """
 
 from __future__ import annotations
@@ -68,6 +70,8 @@ EPISODE_STEPS = 100
 """Steps per episode (the registered env's limit)."""
 SNAP_PIECES = 64
 """Sub-steps a step beyond the jump bound is re-run in (:func:`fold_snap`)."""
+PARTED_GAP = 0.05
+"""Tips more than this apart (m) at any step part an episode (``episodes_parted``)."""
 RELEASE_TOL = 2e-3
 """A vine whose tip lies within this of its free arc's tip (m) rests on its free arc
 (MuJoCo's free tip is within about 1 mm of Eq. 2, ``vine-mujoco fidelity``)."""
@@ -391,6 +395,22 @@ def episode_draws(
         yield scene, actions
 
 
+def parting(gaps: list[float], limit: float = PARTED_GAP) -> tuple[int, float] | None:
+    """Where an episode's tips part: ``(first step more than limit apart, largest gap)``.
+
+    Args:
+        gaps: The tip gap (m) after each step both backends ran, step 0 first.
+        limit: The gap (m) beyond which the tips have parted.
+
+    Returns:
+        None if no gap exceeds ``limit``.
+    """
+    for t, g in enumerate(gaps):
+        if g > limit:
+            return t, max(gaps)
+    return None
+
+
 def _empty() -> dict[str, Any]:
     return {
         "steps": 0,
@@ -436,7 +456,10 @@ def run_stress(
             episode's actions, so that ``walls=0`` leaves every other draw as it was).
 
     Returns:
-        ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None}``.
+        ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None,
+        "episodes_parted": share in [0, 1] or None, "parted": [{"episode", "step",
+        "gap_m"}] or None, ...}`` (None: one backend ran). ``episode`` counts from 0
+        (its reset seed is ``seed + episode``), ``step`` from 0 (the first control step).
     """
     check_int_at_least("episodes", episodes, 1)
     if isinstance(obstacles, tuple):
@@ -454,6 +477,7 @@ def run_stress(
     rng = np.random.default_rng(seed)
     report: dict[str, Any] = {b: _empty() for b in backends}
     gaps: list[float] = []
+    parted: list[dict[str, Any]] = []
     bar = None
     if progress:
         from tqdm import tqdm
@@ -471,7 +495,11 @@ def run_stress(
             env.close()
         if len(backends) == 2:
             a_tips, b_tips = tips[backends[0]], tips[backends[1]]
-            gaps += [float(np.hypot(*(p - q))) for p, q in zip(a_tips, b_tips, strict=False)]
+            ep_gaps = [float(np.hypot(*(p - q))) for p, q in zip(a_tips, b_tips, strict=False)]
+            gaps += ep_gaps
+            apart = parting(ep_gaps)
+            if apart is not None:
+                parted.append({"episode": ep, "step": apart[0], "gap_m": apart[1]})
         if bar is not None:
             bar.update(1)
     if bar is not None:
@@ -485,6 +513,9 @@ def run_stress(
         if gaps
         else None
     )
+    both = len(backends) == 2
+    report["episodes_parted"] = len(parted) / episodes if both else None
+    report["parted"] = parted if both else None
     report["episodes"], report["seed"] = episodes, seed
     report["obstacles"] = lo if lo == hi else [lo, hi]
     report["walls"] = w_lo if w_lo == w_hi else [w_lo, w_hi]

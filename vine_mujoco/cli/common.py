@@ -223,6 +223,30 @@ def obstacles_from(args: argparse.Namespace) -> tuple:
     return (*scene, *(tuple(o) for o in args.obstacle))
 
 
+def base_from(args: argparse.Namespace) -> tuple[float, float, float] | None:
+    """The base pose ``(x, y, heading)`` of ``--scene``'s file (None: none, or the default)."""
+    from vine_mujoco.config.scene import as_scene
+
+    if args.scene is None:
+        return None
+    base = as_scene(args.scene).base
+    return None if base.identity else (base.x, base.y, base.heading)
+
+
+def refuse_base(args: argparse.Namespace, command: str) -> None:
+    """Refuse a ``--scene`` with a base pose in a command that does not take one.
+
+    Raises:
+        ValueError: ``--scene 'FILE': COMMAND takes no base pose ...``.
+    """
+    base = base_from(args)
+    if base is not None:
+        raise ValueError(
+            f"--scene {str(args.scene)!r}: {command} takes no base pose (the scene's base is "
+            f"{list(base)}); use a scene without base"
+        )
+
+
 def refuse_with(args: argparse.Namespace, option: str, others: Mapping[str, Any]) -> None:
     """Refuse each of ``others`` (option: parsed value) that is set beside ``option``.
 

@@ -14,6 +14,7 @@ from vine_mujoco.cli.common import (
     add_no_progress,
     add_obstacle_args,
     add_scene_set_args,
+    base_from,
     count,
     finite,
     need,
@@ -148,12 +149,13 @@ def run_evaluate(args: argparse.Namespace) -> int:
     policy = str(args.model) if args.model is not None else args.policy
     goal_set = read_goal_lines(args.goals) if args.goals is not None else None
     obstacles = obstacles_from(args) if args.obstacle or args.scene else None
+    base = base_from(args)
     if args.goal_grid is not None:
         if args.episodes is not None:
             raise ValueError("--episodes and --goal-grid: the grid gives one episode per goal")
         scenario_obstacles = SCENARIOS[args.scenario].obstacles if args.scenario else ()
         keep_out = obstacles if obstacles is not None else scenario_obstacles
-        goal_set = (goal_grid(args.goal_grid, keep_out), None)
+        goal_set = (goal_grid(args.goal_grid, keep_out, base), None)
     custom = args.goal is not None or goal_set is not None or obstacles is not None
     scenario = args.scenario
     if scenario is None and not custom:
@@ -172,6 +174,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
         success_radius=args.success_radius,
         progress=not args.no_progress,
         self_contact=args.self_contact,
+        base=base,
     )
     result["scene"] = args.scene  # the scene's file or name as given (its obstacles listed)
     if args.goal_grid is not None:

@@ -13,6 +13,7 @@ from vine_mujoco.cli.common import (
     add_no_progress,
     add_obstacle_args,
     add_scene_set_args,
+    base_from,
     count,
     finite,
     need,
@@ -115,11 +116,12 @@ def run_render(args: argparse.Namespace) -> int:
     check_output_file(args.out, "--out", (".mp4", ".gif"))
     if args.success_radius is not None:  # NavConfig's check of d_max, before the policy loads
         check_positive("success_radius", args.success_radius)
-    obstacles = obstacles_from(args)
+    obstacles, base = obstacles_from(args), base_from(args)
     policy = resolve_policy(
         args.policy,
         args.seed,
         obstacles=obstacles,
+        base=base,
         max_steps=args.max_steps,
         backend=args.backend,
         progress=not args.no_progress,
@@ -137,6 +139,7 @@ def run_render(args: argparse.Namespace) -> int:
         backend=args.backend,
         goal=tuple(args.goal) if args.goal else None,
         obstacles=obstacles,
+        **({} if base is None else {"base": base}),
         **policy_env_options(args.policy),
         **({} if args.success_radius is None else {"d_max": args.success_radius}),
     )

@@ -14,6 +14,7 @@ from vine_mujoco.cli.common import (
     finite,
     obstacles_from,
     path,
+    refuse_base,
     vine_from,
 )
 from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery
@@ -75,6 +76,7 @@ def run_shape(args: argparse.Namespace) -> int:
     """Solve one equilibrium; print it as JSON or a one-line summary."""
     from vine_mujoco.validation.shape import solve_shape
 
+    refuse_base(args, "shape")
     query = ShapeQuery(
         length=args.length,
         kappa=args.kappa,

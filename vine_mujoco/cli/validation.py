@@ -15,6 +15,7 @@ from vine_mujoco.cli.common import (
     count,
     obstacle_count,
     path,
+    refuse_base,
     seed,
     write_json_doc,
 )
@@ -158,6 +159,7 @@ def run_bench(args: argparse.Namespace) -> int:
         from vine_mujoco.config.physical import VineConfig
         from vine_mujoco.config.scene import as_scene
 
+        refuse_base(args, "bench")
         scene = check_obstacles(as_scene(args.scene).obstacles, VineConfig().robot_radius)
         if not scene:
             raise ValueError(f"--scene {args.scene}: the scene has no obstacles")

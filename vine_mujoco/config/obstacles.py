@@ -153,6 +153,11 @@ class BasePose:
         """Whether this is the default pose (the origin, heading +x)."""
         return self.x == 0.0 and self.y == 0.0 and self.heading == 0.0
 
+    @classmethod
+    def from_value(cls, value: Any) -> BasePose:
+        """:func:`as_base` (a preset's ``base: [x, y, heading]``)."""
+        return as_base(value)
+
 
 def as_base(value: Any) -> BasePose:
     """A :class:`BasePose` from itself, ``None`` (the default) or ``(x, y, heading)``.

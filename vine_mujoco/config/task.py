@@ -19,8 +19,10 @@ from vine_mujoco.config.checks import (
 from vine_mujoco.config.obstacles import (
     PAPER_OBSTACLE,
     WORLD_BOUND,
+    BasePose,
     Obstacle,
     SceneObstacle,
+    as_base,
     check_obstacles,
     point_axis_distance,
 )
@@ -95,7 +97,8 @@ class GoalCurriculum:
     """
 
     near_base_goals: float = 0.0
-    """Probability per episode of a goal uniform in x in [0, 1], y in [-1, 1] (such goals
+    """Probability per episode of a goal uniform in x in [0, 1], y in [-1, 1] of the
+    vine's frame (relative to the task's ``base``; such goals
     need long loops and are rare under uniform sampling); reachable only when the task
     samples reachable goals."""
     failed_goal_replay: float = 0.0
@@ -106,8 +109,8 @@ class GoalCurriculum:
     hard_goals: float = 0.0
     """Probability per episode of a goal from ``hard_goal_pool``."""
     hard_goal_pool: tuple[tuple[float, float], ...] = ()
-    """Goals the optimal planner needs many steps for (built by training from the
-    preset's ``curriculum.hard_goal_steps``)."""
+    """Goals the optimal planner needs many steps for, in the world frame (built by
+    training from the preset's ``curriculum.hard_goal_steps``)."""
     seed: int | None = None
     """Seed of the curriculum's own draws (near-base: ``seed``, failed goals: ``seed + 1``,
     hard goals: ``seed + 2``); None: the env's first seeded reset."""
@@ -189,11 +192,11 @@ class NavConfig:
     surfaces: int = 4
     """Obstacle surfaces of ``observation="surfaces"``, nearest the tip first (1..16)."""
     goal: tuple[float, float] | None = None
-    """Fixed goal (x, y) in metres, or None to sample one per episode."""
+    """Fixed goal (x, y) in metres, in the world frame, or None to sample one per episode."""
     goal_x_range: tuple[float, float] = (0.0, 4.0)
-    """Uniform goal sampling range in x (m)."""
+    """Uniform goal sampling range in x (m), in the vine's frame (relative to ``base``)."""
     goal_y_range: tuple[float, float] = (-4.0, 4.0)
-    """Uniform goal sampling range in y (m)."""
+    """Uniform goal sampling range in y (m), in the vine's frame (relative to ``base``)."""
     goal_change_prob: float = 0.0
     """Probability, each step, that the goal is relocated (the paper trains with 0.1)."""
     reachable_goals_only: bool = False
@@ -203,13 +206,17 @@ class NavConfig:
     curriculum: GoalCurriculum = field(default_factory=GoalCurriculum)
     """Training goal sources besides the task's own sampling (off by default)."""
     obstacles: tuple[SceneObstacle, ...] = ()
-    """Obstacles: circles (:class:`Obstacle`, the paper's is ``PAPER_OBSTACLE``) and walls
-    (:class:`~vine_mujoco.config.obstacles.Wall`), in any of
-    :func:`~vine_mujoco.config.physical.as_obstacles`'s forms."""
+    """Obstacles, in the world frame: circles (:class:`Obstacle`, the paper's is
+    ``PAPER_OBSTACLE``) and walls (:class:`~vine_mujoco.config.obstacles.Wall`), in any of
+    :func:`~vine_mujoco.config.obstacles.as_obstacles`'s forms."""
     random_scene: RandomScene | None = None
     """Draw the obstacles at random every ``random_scene.every`` episodes (from the env's
-    seeded generator; ``obstacles`` must then be empty). A fixed ``goal`` is kept clear
-    of every drawn obstacle; None: the obstacles are ``obstacles``."""
+    seeded generator, in the vine's frame; ``obstacles`` must then be empty). A fixed
+    ``goal`` is kept clear of every drawn obstacle; None: the obstacles are ``obstacles``."""
+    base: BasePose = BasePose()
+    """Where the vine's base stands in the world and where its body heads: a
+    :class:`~vine_mujoco.config.obstacles.BasePose` or ``(x, y, heading)`` (m, m, rad);
+    default the origin, heading +x, under which the world is the vine's frame."""
     backend: Literal["mujoco", "analytic", "reference"] = "mujoco"
     """``"mujoco"`` (VineSim) or ``"analytic"`` (closed form; the interaction optimiser
     while the vine touches an obstacle); ``"reference"`` is read as ``"analytic"``."""
@@ -292,7 +299,9 @@ class NavConfig:
             raise ValueError(f"vine must be a VineConfig, got {self.vine!r}")
         if not isinstance(self.sim, SimConfig):
             raise ValueError(f"sim must be a SimConfig, got {self.sim!r}")
-        obstacles = check_obstacles(self.obstacles, self.vine.robot_radius)
+        base = as_base(self.base)
+        object.__setattr__(self, "base", base)
+        obstacles = check_obstacles(self.obstacles, self.vine.robot_radius, base)
         object.__setattr__(self, "obstacles", obstacles)
         if self.random_scene is not None:
             if not isinstance(self.random_scene, RandomScene):

@@ -36,7 +36,7 @@ from vine_mujoco.config.checks import (
     check_int_in,
     check_probability,
 )
-from vine_mujoco.config.obstacles import SceneObstacle, check_obstacles
+from vine_mujoco.config.obstacles import BasePose, SceneObstacle, check_obstacles
 from vine_mujoco.config.scene import RandomScene, as_scene
 from vine_mujoco.config.task import SCENARIOS, NavConfig, check_goal_clear
 
@@ -368,10 +368,14 @@ class TrainingConfig:
         if self.random_scene != RandomScene() and self.scene != "random":
             raise ValueError("random_scene: set scene: random to use it")
         if self.scene is not None and self.scene != "random":
-            try:
-                obstacles = check_obstacles(
-                    as_scene(self.scene).obstacles, self.env.vine.robot_radius
+            sc = as_scene(self.scene)
+            if not sc.base.identity and not self.env.base.identity and sc.base != self.env.base:
+                raise ValueError(
+                    f"env.base: the scene {self.scene!r} sets the base {sc.base}; give the "
+                    "base in the scene or in env, not both"
                 )
+            try:
+                obstacles = check_obstacles(sc.obstacles, self.env.vine.robot_radius, self.base)
                 goal = SCENARIOS[self.scenario].goal
                 if goal is not None:
                     check_goal_clear(goal, obstacles, self.env.vine.robot_radius)
@@ -428,6 +432,15 @@ class TrainingConfig:
         if self.scene is not None:
             return as_scene(self.scene).obstacles
         return SCENARIOS[self.scenario].obstacles
+
+    @property
+    def base(self) -> BasePose:
+        """The training task's base pose: the scene file's, else ``env.base``."""
+        if self.scene is not None and self.scene != "random":
+            sc = as_scene(self.scene)
+            if not sc.base.identity:
+                return sc.base
+        return self.env.base
 
     @property
     def checkpoint_frequency(self) -> int:

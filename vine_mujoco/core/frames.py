@@ -52,21 +52,34 @@ def heading_to_world(heading: float, base: BasePose) -> float:
     return heading if base.identity else heading + base.heading
 
 
+def _moved(obstacles: tuple[SceneObstacle, ...], move) -> tuple[SceneObstacle, ...]:
+    out: list[SceneObstacle] = []
+    for ob in obstacles:
+        if isinstance(ob, Wall):
+            (x1, y1), (x2, y2) = move(np.array([ob.axis[:2], ob.axis[2:]])).tolist()
+            out.append(Wall(x1, y1, x2, y2, ob.half_thickness))
+        else:
+            ((x, y),) = move(np.array([ob.center])).tolist()
+            out.append(Obstacle(x, y, ob.radius))
+    return tuple(out)
+
+
 def obstacles_to_vine(
     obstacles: tuple[SceneObstacle, ...], base: BasePose
 ) -> tuple[SceneObstacle, ...]:
     """``obstacles`` (world frame) in the vine's frame: the same sizes, moved."""
     if base.identity:
         return obstacles
-    out: list[SceneObstacle] = []
-    for ob in obstacles:
-        if isinstance(ob, Wall):
-            (x1, y1), (x2, y2) = to_vine(np.array([ob.axis[:2], ob.axis[2:]]), base).tolist()
-            out.append(Wall(x1, y1, x2, y2, ob.half_thickness))
-        else:
-            ((x, y),) = to_vine(np.array([ob.center]), base).tolist()
-            out.append(Obstacle(x, y, ob.radius))
-    return tuple(out)
+    return _moved(obstacles, lambda p: to_vine(p, base))
+
+
+def obstacles_to_world(
+    obstacles: tuple[SceneObstacle, ...], base: BasePose
+) -> tuple[SceneObstacle, ...]:
+    """``obstacles`` (vine frame) in the world frame: the same sizes, moved."""
+    if base.identity:
+        return obstacles
+    return _moved(obstacles, lambda p: to_world(p, base))
 
 
 class Posed:

@@ -47,7 +47,7 @@ class GoalVineNavEnv(VineNavEnv):
 
     # --- VineNavEnv hooks ----------------------------------------------------------------
     def _distance(self) -> float:
-        return float(self._goal_distance(self._backend.tip, self._goal))
+        return float(self._goal_distance(self._backend.tip, self._goal_v))
 
     def _reward_terms(self, d: float, terminated: bool) -> tuple[float, float]:
         self._last_d = d

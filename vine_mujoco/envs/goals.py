@@ -5,6 +5,12 @@ curriculum (:class:`~vine_mujoco.config.task.GoalCurriculum`: a failed goal repl
 hard goal, a goal near the base) when one of its sources fires, else the task's own
 (uniform over the sampling ranges, or reachable goals only). The evaluation goal sets
 (:func:`sample_goals`) draw from the same uniform distribution.
+
+Frames: the sampling ranges, the near-base region and the arcs of the reachability check
+are the vine's (relative to ``NavConfig.base``): :class:`GoalSampler`, :func:`draw_goal`
+and :func:`goal_reachable` take and give vine-frame positions and obstacles. The goals a
+caller hands to the env (:func:`sample_goals`, the curriculum's ``hard_goal_pool``) are in
+the world frame, as the env's ``goal`` and ``info["goal"]`` are.
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config.obstacles import SceneObstacle, point_axis_distance
 from vine_mujoco.config.task import NavConfig
+from vine_mujoco.core.frames import obstacles_to_vine, to_vine, to_world
 from vine_mujoco.core.zones import self_depth
 from vine_mujoco.reference.kinematics import planar_inverse, planar_tip
 
@@ -79,12 +86,14 @@ def goal_reachable(
     planner's "reachable" (tested).
 
     Args:
-        x: Goal x (m).
-        y: Goal y (m).
+        x: Goal x (m), in the vine's frame.
+        y: Goal y (m), in the vine's frame.
         config: The task (s0, s_max, kappa_max, d_max, robot radius).
-        obstacles: Obstacles to keep clear of; default ``config.obstacles``.
+        obstacles: Obstacles to keep clear of, in the vine's frame; default
+            ``config.obstacles`` mapped into it (``config.base``).
     """
-    obstacles = config.obstacles if obstacles is None else obstacles
+    if obstacles is None:
+        obstacles = obstacles_to_vine(config.obstacles, config.base)
     reach = config.vine.robot_radius  # no tip enters an obstacle's safe circle r_o + r_r
     if not all(point_axis_distance(x, y, o) > o.radius + reach for o in obstacles):
         return False
@@ -102,10 +111,12 @@ def draw_goal(
 ) -> tuple[float, float]:
     """One goal uniform over the ranges (x drawn before y), reachable only if asked.
 
+    In the vine's frame, as the ranges are.
+
     Args:
         rng: The generator drawn from.
         config: The task (ranges, reachability).
-        obstacles: The episode's obstacles.
+        obstacles: The episode's obstacles, in the vine's frame.
         x_range: Default ``config.goal_x_range``.
         y_range: Default ``config.goal_y_range``.
         reachable_only: Default ``config.reachable_goals_only``.
@@ -130,19 +141,21 @@ def draw_goal(
 def sample_goals(
     config: NavConfig, n: int, seed: int, reachable_only: bool = False
 ) -> NDArray[np.float64]:
-    """``n`` goals uniform over the config's sampling ranges, from ``seed``.
+    """``n`` goals uniform over the config's sampling ranges, from ``seed``: shape (n, 2).
 
     Without ``reachable_only`` all x are drawn, then all y (the evaluation goal sets of
     the README); with it, goals one by one (x, then y) as the env draws them, skipping
-    those that fail :func:`goal_reachable`.
+    those that fail :func:`goal_reachable`. Drawn in the vine's frame (the ranges are
+    relative to ``config.base``), returned in the world frame (the env's ``goal``).
     """
     rng = np.random.default_rng(seed)
     if not reachable_only:
         x = rng.uniform(*config.goal_x_range, size=n)
         y = rng.uniform(*config.goal_y_range, size=n)
-        return np.column_stack([x, y])
-    goals = [draw_goal(rng, config, config.obstacles, reachable_only=True) for _ in range(n)]
-    return np.array(goals, dtype=float).reshape(-1, 2)
+        return to_world(np.column_stack([x, y]), config.base)
+    obstacles = obstacles_to_vine(config.obstacles, config.base)
+    goals = [draw_goal(rng, config, obstacles, reachable_only=True) for _ in range(n)]
+    return to_world(np.array(goals, dtype=float).reshape(-1, 2), config.base)
 
 
 class GoalSampler:
@@ -151,7 +164,9 @@ class GoalSampler:
     Sources, in order (the first that fires wins; see
     :class:`~vine_mujoco.config.task.GoalCurriculum`): a replayed failed goal, a hard goal,
     a near-base goal, the task's own goal (uniform, or reachable only, from the env's
-    ``np_random``). A source with probability 0 draws nothing from its generator.
+    ``np_random``). A source with probability 0 draws nothing from its generator. Goals
+    and obstacles are in the vine's frame (the hard goal pool, given in the world, is
+    mapped into it).
 
     Args:
         config: The task; its ``curriculum`` configures the sources.
@@ -162,7 +177,8 @@ class GoalSampler:
         self.curriculum = config.curriculum
         self.failed: list[tuple[float, float]] = []
         """Goals of episodes that ended without success, oldest first."""
-        self._pool = np.asarray(self.curriculum.hard_goal_pool, dtype=float).reshape(-1, 2)
+        pool = np.asarray(self.curriculum.hard_goal_pool, dtype=float).reshape(-1, 2)
+        self._pool = to_vine(pool, config.base)
         self._near_rng: np.random.Generator | None = None
         self._failed_rng: np.random.Generator | None = None
         self._hard_rng: np.random.Generator | None = None

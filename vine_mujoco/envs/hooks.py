@@ -14,6 +14,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from vine_mujoco.config.obstacles import BasePose
+from vine_mujoco.core.frames import to_world
 from vine_mujoco.envs.actions import Action
 from vine_mujoco.envs.backends import Backend
 
@@ -29,15 +31,19 @@ class PlannerHooks:
     """
 
     _backend: Backend
+    _base: BasePose
     _s: float
     _kappa: float
     _rates: tuple[float, float]
     _goal: NDArray[np.float64] | None
 
     def backbone(self) -> NDArray[np.float64]:
-        """The segment ends, base first, tip last: shape (N + 1, 2), on both backends (m)."""
+        """The segment ends, base first, tip last: shape (N + 1, 2), on both backends (m).
+
+        In the world frame (the base at ``NavConfig.base``).
+        """
         self._require_reset("backbone")
-        return self._backend.backbone()
+        return to_world(self._backend.backbone(), self._base)
 
     @property
     def length(self) -> float:
@@ -51,7 +57,7 @@ class PlannerHooks:
 
     @property
     def goal(self) -> NDArray[np.float64]:
-        """The current goal (x, y) in metres (a copy)."""
+        """The current goal (x, y) in metres, in the world frame (a copy)."""
         self._require_reset("goal")
         return self._goal.copy()
 

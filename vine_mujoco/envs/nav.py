@@ -17,9 +17,10 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config.obstacles import SceneObstacle
+from vine_mujoco.config.obstacles import WORLD_BOUND, Obstacle, SceneObstacle, as_base
 from vine_mujoco.config.scene import as_scene
 from vine_mujoco.config.task import NavConfig, check_goal, check_obstacles
+from vine_mujoco.core.frames import obstacles_to_vine, obstacles_to_world, to_vine, to_world
 from vine_mujoco.core.scenes import sample_scene
 from vine_mujoco.core.zones import safe_zones
 from vine_mujoco.envs.actions import Action, action_deltas, action_rates, action_space, check_action
@@ -38,10 +39,34 @@ __all__ = ["VineNavEnv", "observation_kind"]  # observation_kind: vine_mujoco.rl
 class VineNavEnv(PlannerHooks, gym.Env):
     """Steer a growing vine robot's tip to a goal (the paper's DQN task).
 
-    The vine grows from the origin along +x in the x-y plane; a positive curvature
-    bends toward +y. Each step lasts ``dt = 0.1 s``: the chosen action changes the
-    growth and the target curvature, then the vine settles to its quasi-static
-    equilibrium (MuJoCo backend) or is recomputed (analytic backend).
+    The vine grows from its base (the origin by default) along its heading (+x) in the
+    x-y plane; a positive curvature bends toward its left (+y). Each step lasts ``dt =
+    0.1 s``: the chosen action changes the growth and the target curvature, then the
+    vine settles to its quasi-static equilibrium (MuJoCo backend) or is recomputed
+    (analytic backend).
+
+    ## Base pose: the world frame and the vine's
+
+    ``base = (x, y, heading)`` (:class:`~vine_mujoco.config.obstacles.BasePose`; a scene
+    file's ``base`` sets it) places the vine's frame (base at the origin, heading +x)
+    in the world: a vine-frame point ``v`` is the world point ``R(heading) v + (x, y)``.
+
+    | frame | what is given or reported in it |
+    |---|---|
+    | world | ``obstacles``, a fixed ``goal``, ``reset(options=...)``'s goal and |
+    |  | obstacles, the curriculum's hard goals, ``info["tip"]``, ``info["goal"]``, |
+    |  | :meth:`backbone`, :attr:`goal`, the rendered frame |
+    | vine's | the observation (every entry), ``goal_x_range``, ``goal_y_range``, |
+    |  | ``random_scene``'s draws, the near-base goals |
+
+    So an env at any pose, with its obstacles and goal moved by the pose, observes,
+    steps and rewards as the default env does (to float rounding: tested), and the
+    shipped agents act the same there. Both models compute in the vine's frame. The
+    default pose transforms nothing (every trajectory as before). The world bounds
+    (``|x|, |y| <= 10 m``) hold for given positions in the world, and in the vine's
+    frame too (the observation's bounds): a goal or obstacle beyond them there is a
+    ``ValueError``. A frame at a pose is drawn with the world's axes (x right, y up),
+    centred on the vine's workspace (:mod:`~vine_mujoco.envs.rendering`).
 
     ## Action space: ``Discrete(6)``, the paper's table in its order
 
@@ -202,7 +227,8 @@ class VineNavEnv(PlannerHooks, gym.Env):
         scene: The obstacles as a scene: a YAML file's path, a shipped scene's name
             (``"paper"``, ``"clutter"``), a :class:`~vine_mujoco.config.scene.Scene` or the file's
             mapping (:func:`~vine_mujoco.config.scene.as_scene`); sets ``obstacles``
-            (give one of the two).
+            (give one of the two) and, where the scene has one, ``base`` (then give no
+            other ``base``).
         **config: Fields of :class:`NavConfig`.
 
     Raises:
@@ -243,9 +269,15 @@ class VineNavEnv(PlannerHooks, gym.Env):
         if scene is not None:
             if config.get("obstacles") or config.get("random_scene") is not None:
                 raise ValueError("give scene, obstacles or random_scene, not two of them")
-            config["obstacles"] = as_scene(scene).obstacles
+            sc = as_scene(scene)
+            config["obstacles"] = sc.obstacles
+            if not sc.base.identity:
+                if as_base(config.get("base")) not in (sc.base, as_base(None)):
+                    raise ValueError("give base or a scene with a base, not both")
+                config["base"] = sc.base
         self.config = NavConfig(**config)
         c = self.config
+        self._base = c.base
         if c.observation == "goal" and not self.goal_conditioned:
             raise ValueError(
                 "observation 'goal': use vine_mujoco.envs.GoalVineNavEnv (registered as "
@@ -257,8 +289,11 @@ class VineNavEnv(PlannerHooks, gym.Env):
         self.observation_space = observation_space(c)
         self._set_obstacles(c.obstacles)
         self._scene_resets = 0
+        self._goal_v: NDArray[np.float64] | None = None  # the goal in the vine's frame
+        if c.goal is not None:
+            self._goal_in_vine(np.array(c.goal, dtype=float), "goal")
         try:
-            self._backend: Backend = make_backend(c, self._obstacles)
+            self._backend: Backend = make_backend(c, self._vine_obstacles)
         except ValueError as exc:  # e.g. the start vine crosses an obstacle: name the file
             if not isinstance(scene, (str, os.PathLike)):
                 raise
@@ -272,20 +307,53 @@ class VineNavEnv(PlannerHooks, gym.Env):
     def _random_obstacles(self) -> tuple[SceneObstacle, ...]:
         """A scene of :attr:`NavConfig.random_scene`, drawn from the env's generator.
 
-        Clear of the start vine (the free arc of ``s0``, ``kappa0``) and of a fixed goal.
+        Drawn in the vine's frame, clear of the start vine (the free arc of ``s0``,
+        ``kappa0``) and of a fixed goal; returned in the world frame.
         """
         c = self.config
         start = free_arc_points(c.s0, c.kappa0, max(2, math.ceil(c.s0 / 0.05)))
-        clear = () if c.goal is None else (c.goal,)
+        clear = () if c.goal is None else (tuple(self._goal_in_vine(np.array(c.goal))),)
         scene = sample_scene(
             c.random_scene, self.np_random, start, c.vine.robot_radius, keep_clear=clear
         )
-        return check_obstacles(scene.obstacles, c.vine.robot_radius)
+        vine = check_obstacles(scene.obstacles, c.vine.robot_radius)
+        return obstacles_to_world(vine, self._base)
 
     def _set_obstacles(self, obstacles: tuple[SceneObstacle, ...]) -> None:
-        """The episode's obstacles, and their safe zones for the observation."""
-        self._obstacles = obstacles
-        self._zones = safe_zones(obstacles, self.config.vine.robot_radius)
+        """The episode's obstacles (world frame), in the vine's frame, and their safe zones.
+
+        Raises:
+            ValueError: If an obstacle's centre (a wall's ends) lies beyond
+                ``WORLD_BOUND`` in the vine's frame, where the observation bounds it.
+        """
+        vine = obstacles_to_vine(obstacles, self._base)
+        for k, ob in enumerate(vine):
+            if max(abs(v) for v in ob.axis) > WORLD_BOUND:
+                what = "centre" if isinstance(ob, Obstacle) else "ends"
+                raise ValueError(
+                    f"obstacles[{k}] {what} must lie within |x|, |y| <= {WORLD_BOUND} m "
+                    "of the base in the vine's frame (the observation's bounds)"
+                )
+        self._obstacles, self._vine_obstacles = obstacles, vine
+        self._zones = safe_zones(vine, self.config.vine.robot_radius)
+
+    def _goal_in_vine(self, goal: NDArray[np.float64], name: str = "goal") -> NDArray:
+        """The world ``goal`` in the vine's frame, refused beyond the observation's bounds."""
+        v = to_vine(goal, self._base)
+        if float(np.max(np.abs(v))) > WORLD_BOUND:
+            raise ValueError(
+                f"{name} must lie within |x|, |y| <= {WORLD_BOUND} m of the base in the "
+                f"vine's frame (the observation's bounds), got {tuple(goal.tolist())}"
+            )
+        return v
+
+    def _set_goal(self, world: NDArray[np.float64] | None = None, vine=None) -> None:
+        """The goal, given in the world frame or in the vine's (the other follows)."""
+        if world is not None:
+            self._goal, self._goal_v = world, self._goal_in_vine(world)
+        else:
+            v = np.array(vine, dtype=float)
+            self._goal, self._goal_v = to_world(v, self._base), v
 
     # --- Gymnasium API -------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -298,8 +366,9 @@ class VineNavEnv(PlannerHooks, gym.Env):
                 f"unknown reset options {sorted(unknown)}; known: ['goal', 'obstacles']"
             )
         c = self.config
-        if self._goal is not None and self._episode_steps > 0:
-            self._goals.episode_end((float(self._goal[0]), float(self._goal[1])), self._success)
+        if self._goal is not None and self._episode_steps > 0:  # the sampler's frame: the vine's
+            gv = self._goal_v
+            self._goals.episode_end((float(gv[0]), float(gv[1])), self._success)
         if seed is not None and c.curriculum.active and c.curriculum.seed is None:
             if not self._goals.seeded:  # the first seeded reset seeds the curriculum
                 self._goals.seed(seed)
@@ -316,15 +385,14 @@ class VineNavEnv(PlannerHooks, gym.Env):
             self._scene_resets += 1
         if obstacles != self._obstacles:
             self._set_obstacles(obstacles)
-            self._backend = make_backend(c, obstacles)
+            self._backend = make_backend(c, self._vine_obstacles)
             self._close_renderer()
         if "goal" in options:
-            goal = check_goal(options["goal"])
+            self._set_goal(np.array(check_goal(options["goal"]), dtype=float))
         elif c.goal is not None:
-            goal = c.goal
+            self._set_goal(np.array(c.goal, dtype=float))
         else:
-            goal = self._goals.episode_goal(self.np_random, self._obstacles)
-        self._goal = np.array(goal, dtype=float)
+            self._set_goal(vine=self._goals.episode_goal(self.np_random, self._vine_obstacles))
         self._s, self._kappa = c.s0, c.kappa0
         self._rates = (0.0, 0.0)
         self._episode_steps, self._success = 0, False
@@ -346,7 +414,7 @@ class VineNavEnv(PlannerHooks, gym.Env):
         self._trail.append(self._backend.tip)  # a new array each step, never written
         changed = False
         if c.goal_change_prob > 0.0 and self.np_random.random() < c.goal_change_prob:
-            self._goal = np.array(self._goals.relocated_goal(self.np_random, self._obstacles))
+            self._set_goal(vine=self._goals.relocated_goal(self.np_random, self._vine_obstacles))
             changed = True
         d = self._distance()
         success = d < c.d_max
@@ -374,11 +442,11 @@ class VineNavEnv(PlannerHooks, gym.Env):
             if isinstance(self._backend, MujocoBackend):
                 sim = self._backend.sim
             else:
-                sim = VineSim(self.config.vine, self._obstacles, length=self.config.s0)
-            self._renderer = SceneRenderer(sim, *self._size)
+                sim = VineSim(self.config.vine, self._vine_obstacles, length=self.config.s0)
+            self._renderer = SceneRenderer(sim, *self._size, base=self._base)
         if isinstance(self._backend, AnalyticBackend):
             self._renderer.pose_analytic(self._s, self._kappa, self._backend.kappas)
-        return self._renderer.render(self._goal, self._trail)
+        return self._renderer.render(self._goal_v, self._trail)
 
     def close(self) -> None:
         """Release the renderer."""
@@ -410,12 +478,12 @@ class VineNavEnv(PlannerHooks, gym.Env):
         return action_deltas(self.config, self._action_rates, a, s, kappa)
 
     def _distance(self) -> float:
-        (x, y), (gx, gy) = self._backend.tip.tolist(), self._goal.tolist()
+        (x, y), (gx, gy) = self._backend.tip.tolist(), self._goal_v.tolist()
         return math.hypot(x - gx, y - gy)
 
     def _observation(self, d: float) -> NDArray[np.float32] | dict[str, NDArray[np.float32]]:
         c, b = self.config, self._backend
-        return observe(c, b, self._zones, self._s, self._kappa, self._rates, self._goal, d)
+        return observe(c, b, self._zones, self._s, self._kappa, self._rates, self._goal_v, d)
 
     def _info(self, d: float, r_goal: float, r_dist: float, changed: bool) -> dict:
         return {
@@ -424,7 +492,7 @@ class VineNavEnv(PlannerHooks, gym.Env):
             "reward_goal": r_goal,
             "reward_distance": r_dist,
             "contacts": self._backend.contact_list(),
-            "tip": self._backend.tip.copy(),
+            "tip": to_world(self._backend.tip.copy(), self._base),
             "goal": self._goal.copy(),
             "goal_changed": changed,
             "substeps": self._backend.substeps,

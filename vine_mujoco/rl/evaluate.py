@@ -18,9 +18,10 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import SceneObstacle
 from vine_mujoco.config.checks import check_int_at_least
-from vine_mujoco.config.obstacles import obstacle_values, point_axis_distance
+from vine_mujoco.config.obstacles import BasePose, as_base, obstacle_values, point_axis_distance
 from vine_mujoco.config.task import NavConfig, check_goal, check_goal_clear
 from vine_mujoco.config.task import scenario as get_scenario
+from vine_mujoco.core.frames import to_world
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.goals import sample_goals
 from vine_mujoco.envs.make import make_env
@@ -80,8 +81,13 @@ GRID_STEP_RANGE = (0.01, 4.0)
 """Allowed spacing of :func:`goal_grid` (m)."""
 
 
-def goal_grid(step: float, obstacles: tuple[SceneObstacle, ...] = ()) -> NDArray[np.float64]:
+def goal_grid(
+    step: float, obstacles: tuple[SceneObstacle, ...] = (), base: Any = None
+) -> NDArray[np.float64]:
     """Goals on a square grid over the paper's workspace, x in [0, 4], y in [-4, 4] (m).
+
+    The grid lies in the vine's frame: at a ``base`` pose (``(x, y, heading)``, default
+    the origin) its goals are placed into the world by the pose (and rounded there).
 
     Goals go x-major (x = 0, 0, ..., then x = step, ...), each coordinate rounded to
     0.1 mm (as a CSV of ``%.4f`` values reads back). Goals inside an obstacle's safe zone
@@ -89,7 +95,8 @@ def goal_grid(step: float, obstacles: tuple[SceneObstacle, ...] = ()) -> NDArray
 
     Args:
         step: Grid spacing (m), in :data:`GRID_STEP_RANGE`.
-        obstacles: Obstacles whose safe zones hold no goal.
+        obstacles: Obstacles (world frame) whose safe zones hold no goal.
+        base: The base pose (:func:`~vine_mujoco.config.obstacles.as_base`'s forms).
 
     Returns:
         (N, 2) goals.
@@ -101,12 +108,14 @@ def goal_grid(step: float, obstacles: tuple[SceneObstacle, ...] = ()) -> NDArray
     if not (isinstance(step, (int, float)) and low <= step <= high):
         raise ValueError(f"goal_grid must be in [{low:g}, {high:g}] m, got {step!r}")
     rr = NavConfig().vine.robot_radius
+    pose = as_base(base)
     xs = np.arange(0.0, 4.0 + 1e-9, step)
     ys = np.arange(-4.0, 4.0 + 1e-9, step)
     out = []
     for x in xs:
         for y in ys:
-            g = (float(f"{x:.4f}"), float(f"{y:.4f}"))
+            wx, wy = to_world(np.array([x, y]), pose).tolist()
+            g = (float(f"{wx:.4f}"), float(f"{wy:.4f}"))
             if all(point_axis_distance(*g, o) > o.radius + rr for o in obstacles):
                 out.append(g)
     return np.array(out, dtype=float).reshape(-1, 2)
@@ -120,13 +129,20 @@ def resolve_policy(
     backend: str = "mujoco",
     cache_dir: str | Path | None = None,
     progress: bool = True,
+    base: BasePose | tuple[float, float, float] | None = None,
 ) -> Policy:
     """``random``, ``greedy``, ``planner`` (searched for these obstacles) or an SB3 ``.zip``.
 
     A model is checked against the env's spaces (a zip trained for other actions is a
-    ``ValueError``). ``progress``: the planner's search shows a progress bar.
+    ``ValueError``). ``progress``: the planner's search shows a progress bar. ``base``:
+    the base pose the planner searches from (``NavConfig.base``; obstacles in the world).
     """
-    config = NavConfig(backend=backend, obstacles=tuple(obstacles), **policy_env_options(name))
+    config = NavConfig(
+        backend=backend,
+        obstacles=tuple(obstacles),
+        base=as_base(base),
+        **policy_env_options(name),
+    )
     if name != "planner":
         return make_policy(name, seed, env=make_env(config))
     return PlannerPolicy(cached_search(config, max_steps, cache_dir, progress=progress))
@@ -186,6 +202,7 @@ def evaluate(
     progress: bool = True,
     keep_trajectories: bool = True,
     self_contact: bool = False,
+    base: BasePose | tuple[float, float, float] | None = None,
 ) -> dict[str, Any]:
     """Evaluate ``policy`` (``random``, ``greedy``, ``planner`` or an SB3 ``.zip``).
 
@@ -210,6 +227,10 @@ def evaluate(
         self_contact: The vine collides with itself (``NavConfig.self_contact``), for the
             policy and the planner alike (the planner's search has its own cache entry;
             the arc lower bound is then not given: coiled shapes are not arcs).
+        base: The base pose (``NavConfig.base``; default the origin, heading +x), for
+            the policy and the planner alike: ``goal``, ``goals`` and ``obstacles`` are
+            in the world frame, sampled goals relative to the base, and the result's
+            goals and tips are in the world frame.
 
     Returns:
         ``{"policy": {...}, "planner": {...}, ...}``; each of the two holds
@@ -244,6 +265,7 @@ def evaluate(
             obstacles=tuple(obstacles) if obstacles is not None else (sc.obstacles if sc else ()),
             goal_change_prob=0.0,
             self_contact=self_contact,
+            base=as_base(base),
             **policy_env_options(policy),
             **radius,
         )
@@ -318,6 +340,11 @@ def evaluate(
         "observation": config.observation,
         "self_contact": config.self_contact,
         "obstacles": [obstacle_values(o) for o in config.obstacles],
+        **(
+            {}
+            if config.base.identity
+            else {"base": [config.base.x, config.base.y, config.base.heading]}
+        ),
         "fixed_goal": list(config.goal) if config.goal else None,
         "reachable_goals": int(reachable.sum()),
         "policy": {**summarize(runs, reachable), "step_ratio_to_planner": ratio},

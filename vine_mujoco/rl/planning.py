@@ -28,7 +28,7 @@ import hashlib
 import json
 import warnings
 import zipfile
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, fields, replace
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
@@ -38,6 +38,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config.outputs import atomic_path, user_cache_dir
 from vine_mujoco.config.task import GoalCurriculum, NavConfig
+from vine_mujoco.core.frames import to_vine
 from vine_mujoco.envs.goals import sample_goals
 from vine_mujoco.envs.make import make_env
 from vine_mujoco.envs.nav import VineNavEnv
@@ -159,15 +160,16 @@ def planner_config(config: NavConfig) -> NavConfig:
     every radius share one (the table is given the caller's radius).
 
     The goal, the reward and the goal sampling do not change which states the actions
-    reach; with the goal fixed at the base (outside every obstacle) the env never
-    samples one.
+    reach; with the goal fixed at the base (outside every obstacle; at ``config.base``,
+    in the world frame) the env never samples one. The base pose is part of the
+    dynamics' key: the table's tips are the env's ``info["tip"]``, in the world frame.
     """
     return replace(
         config,
         action_space="discrete",  # the lattice is the six actions' (a continuous env's corners)
         observation="paper",
         d_max=NavConfig.d_max,  # the table carries the caller's success radius
-        goal=(0.0, 0.0),
+        goal=(config.base.x, config.base.y),
         goal_change_prob=0.0,
         reachable_goals_only=False,
         goal_weight=1.0,
@@ -184,12 +186,26 @@ def _package_version() -> str:
         return "unknown"
 
 
+def _dynamics_text(c: NavConfig) -> str:
+    """``repr(c)``, without the base pose where it is the default (keys from before it)."""
+    items = [
+        f"{f.name}={getattr(c, f.name)!r}"
+        for f in fields(c)
+        if f.repr and not (f.name == "base" and c.base.identity)
+    ]
+    return f"{type(c).__qualname__}({', '.join(items)})"
+
+
 def config_key(config: NavConfig, max_steps: int) -> str:
-    """A hash of everything the search depends on, the package's and MuJoCo's versions too."""
+    """A hash of everything the search depends on, the package's and MuJoCo's versions too.
+
+    The base pose is part of it; at the default pose the key is the one before
+    :attr:`NavConfig.base` existed (cached searches stay valid).
+    """
     c = planner_config(config)
     payload = json.dumps(
         {
-            "config": repr(c),
+            "config": _dynamics_text(c),
             "max_steps": max_steps,
             "version": CACHE_VERSION,
             "vine_mujoco": _package_version(),
@@ -363,7 +379,8 @@ def lower_bound_steps(
 
     Args:
         config: The task (its rates, limits, start and ``d_max``).
-        goal: The goal (x, y) in metres.
+        goal: The goal (x, y) in metres, in the world frame (mapped into the vine's by
+            ``config.base``).
         radius: The success radius R (default ``config.d_max``).
 
     Returns:
@@ -374,7 +391,7 @@ def lower_bound_steps(
 
     c = config
     r = c.d_max if radius is None else float(radius)
-    g = np.asarray(goal, dtype=float)
+    g = to_vine(np.asarray(goal, dtype=float), c.base)
     ds, dk = c.growth_rate * c.dt, c.curvature_rate * c.dt
 
     def box(n: int) -> tuple[tuple[float, float], tuple[float, float]]:

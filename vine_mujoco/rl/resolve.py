@@ -73,10 +73,13 @@ def resolve_preset(
 
 
 def task_config(cfg: TrainingConfig) -> NavConfig:
-    """The training task of a preset: its env section in its scenario (and scene)."""
+    """The training task of a preset: its env section in its scenario (and scene).
+
+    The base pose is the scene file's, else the env section's (``TrainingConfig.base``).
+    """
     random = cfg.random_scene if cfg.scene == "random" else None
     goal = scenario(cfg.scenario).goal
-    return replace(cfg.env, goal=goal, obstacles=cfg.obstacles, random_scene=random)
+    return replace(cfg.env, goal=goal, obstacles=cfg.obstacles, random_scene=random, base=cfg.base)
 
 
 def with_curriculum(cfg: TrainingConfig, task: NavConfig, progress: bool) -> NavConfig:

@@ -89,12 +89,22 @@ def obstacles_doc(cfg: TrainingConfig) -> list:
     return json.loads(json.dumps(Scene(cfg.obstacles).to_mapping()["obstacles"]))
 
 
+def base_doc(cfg: TrainingConfig) -> list[float]:
+    """The training task's base pose ``[x, y, heading]`` (``TrainingConfig.base``).
+
+    Kept in ``config.json``: a resume checks that the scene's file still holds it.
+    """
+    b = cfg.base
+    return [b.x, b.y, b.heading]
+
+
 def write_config(out: Path, cfg: TrainingConfig, resume: bool, overwrite: bool) -> None:
     """Write ``config.json``: the resolved preset, the command and the scene's obstacles."""
     doc = {
         "preset": preset_to_mapping(cfg),
         "command": {"resume": resume, "overwrite": overwrite, "out": str(out)},
         "obstacles": obstacles_doc(cfg),
+        "base": base_doc(cfg),
     }
     write_json(out / "config.json", doc, name="config.json")
 
@@ -189,6 +199,13 @@ def check_resume(cfg: TrainingConfig, out: Path) -> dict[str, Any]:
             raise ValueError(
                 f"resume: the training scene's obstacles differ from the run's config.json "
                 f"({where}); restore the scene the run trained in, or train a new run"
+            )
+        base = saved_doc.get("base")  # absent in runs before the base pose
+        if base is not None and base != base_doc(cfg):
+            raise ValueError(
+                f"resume: the training task's base pose {base_doc(cfg)} differs from the "
+                f"run's config.json ({base} there); restore the scene the run trained in, "
+                "or train a new run"
             )
     if state["timesteps"] >= cfg.timesteps and finished_summary(out) is not None:
         raise ValueError(

@@ -122,6 +122,12 @@ def read_scene_list(path: str | os.PathLike[str]) -> SceneSet:
                 scene = as_scene(source)
             else:
                 raise ValueError("must be a shipped scene's name, a scene file or a mapping")
+            if not scene.base.identity:
+                raise ValueError(
+                    f"a scene list takes scenes without a base pose (this one's base is "
+                    f"{[scene.base.x, scene.base.y, scene.base.heading]}); evaluate it alone "
+                    "with --scene"
+                )
             out.append((source, check_obstacles(scene.obstacles, rr)))
         except ValueError as exc:
             raise ValueError(f"{where}: {exc}") from None

@@ -230,7 +230,8 @@ def test_the_near_test_by_blocks_decides_as_checking_every_end_against_every_zon
     """check_substep skips blocks of ends far from a zone; it must decide as the full rule.
 
     The rule: a substep needs checking (not NOT_NEAR) iff some end starting clear of a
-    zone lies closer to it than its motion bound ``sum_j dq_j (s_end_i - s_j) + pen``.
+    zone (or within SURFACE_TOL inside) lies closer to it than its motion bound
+    ``sum_j dq_j (s_end_i - s_j) + pen``.
     Random substeps of a vine among eight circles and walls, small and large, some
     near and some far.
     """
@@ -238,7 +239,7 @@ def test_the_near_test_by_blocks_decides_as_checking_every_end_against_every_zon
     from vine_mujoco.core.geometry import as_axes, axis_distance
     from vine_mujoco.core.zones import safe_zones
     from vine_mujoco.physics.depths import chain_points
-    from vine_mujoco.physics.substep import NOT_NEAR, check_substep
+    from vine_mujoco.physics.substep import NOT_NEAR, SURFACE_TOL, check_substep
 
     scene = as_scene("clutter").obstacles
     sim = VineSim(obstacles=scene, length=3.6, kappa=0.3)
@@ -259,7 +260,7 @@ def test_the_near_test_by_blocks_decides_as_checking_every_end_against_every_zon
         bound = np.array(
             [np.sum(dq[: i + 1] * (ch.s_end[i] - ch.s_joint[: i + 1])) for i in range(n)]
         )
-        expect = bool(np.any((start > 0.0) & (start < bound[:, None] + 5e-4)))
+        expect = bool(np.any((start > -SURFACE_TOL) & (start < bound[:, None] + 5e-4)))
         w0, w1 = np.empty((2 * n, 2)), np.empty((2 * n, 2))
         valid = np.zeros(3, dtype=np.int64)
         status = check_substep(

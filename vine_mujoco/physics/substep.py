@@ -48,6 +48,11 @@ STUCK = 2
 resolved (the vine is wedged, e.g. a point inside one obstacle whose way out is
 another): the settle stops there, unconverged, instead of repeating the same step."""
 
+SURFACE_TOL = 1e-9
+"""A point within this (m) of a safe zone's surface, inside or out, counts as clear for the
+near test: there MuJoCo's own distance may have the other sign, so its contact may not
+hold the point (a tip grown exactly to its first touch lands on the surface)."""
+
 _BLOCK = 8
 """Segment ends per block of :func:`check_substep`'s near test."""
 
@@ -103,8 +108,9 @@ def check_substep(
     Returns:
         :data:`NOT_NEAR`, :data:`CLEAR` or :data:`CUT_BACK`.
 
-    Segment ends only (``chords`` false): a point that starts clear is checked only if
-    its motion bound could carry it to an obstacle; a hinge turning by dq_j moves a
+    Segment ends only (``chords`` false): a point that starts clear (or within
+    :data:`SURFACE_TOL` inside) is checked only if its motion bound could carry it to
+    an obstacle; a hinge turning by dq_j moves a
     point at arc position s further along the body by at most ``dq_j (s - s_j)``.
     The cut-back brings the point that goes deepest to an end depth within
     ``[-max_penetration, 0]`` (aiming at the middle) by regula falsi (Illinois) on the
@@ -159,7 +165,7 @@ def check_substep(
                     continue
                 for i in range(lo, hi):
                     start[k, i] = point_axis(p0[i, 0], p0[i, 1], axes, k) - reach[k]
-                    if 0.0 < start[k, i] < bounds[i]:
+                    if -SURFACE_TOL < start[k, i] < bounds[i]:
                         near = True
         if selfc and not near:  # two ends approach by at most the sum of their bounds
             for i in range(n):

@@ -36,6 +36,20 @@ def test_a_tip_grown_onto_a_circle_while_steering_is_held_there_on_both_backends
     assert np.hypot(*(tm - ta)) < 1e-4
 
 
+def test_a_tip_resting_on_a_circle_stays_on_it_when_steered_on_both_backends():
+    # the last step steers a stalled tip (resting on the circle within the optimiser's
+    # 1e-6 m) by +0.02 1/m; the analytic model took the warm start as free of contact
+    # and returned the free arc, 6.4 mm off the circle and 106 mm from MuJoCo's tip,
+    # where continuation in 16 sub-steps stays on it (as MuJoCo does)
+    circle = Obstacle(3.916894538336862, 0.2540760890531102, 0.4402034488885319)
+    actions = [4, 4, 1, 1, 1, 3, 3, 4, 0, 2, 5, 2, 5, 1, 4, 0, 5, 2, 2, 0, 5, 3, 1, 1]
+    actions += [1, 1, 3, 3, 5, 0, 0, 2, 5, 5, 2, 2, 5, 0, 5, 0, 5, 2, 3, 4, 0, 3, 1]
+    out = tips(circle, actions)
+    (tm, _, cm), (ta, _, ca) = out["mujoco"], out["analytic"]
+    assert cm and ca  # both still touch it
+    assert np.hypot(*(tm - ta)) < 2e-3  # the two models' contact shapes, 1 mm apart
+
+
 def test_a_point_landed_exactly_on_a_surface_is_still_checked_for_tunnelling():
     # two segments along +x; the tip lies on the safe circle to the last bit (start 0),
     # where MuJoCo holds no contact; the substep swings it 10 mm into the circle

@@ -40,6 +40,11 @@ def _one_blas_thread():
     return _BLAS[0].limit(limits=1, user_api="blas")
 
 
+ACTIVE_TOL = 1e-6
+"""A constraint within this (m) of its bound is active: a contact of the result, and a
+warm start with one is in contact (it iterates; only a warm start clear of every
+obstacle by more than this may take the free arc without iterating)."""
+
 SELF_ROUNDS = 4
 """Most solves of one self-contact problem (each adds the pairs the last one violated)."""
 
@@ -91,8 +96,9 @@ class InteractionModel(InteractionProblem):
         Args:
             kappa_target: Target curvature kappa_t (1/m).
             x0: Warm start (the previous equilibrium); default the free arc. If the
-                warm start is itself free of contact and the free arc is feasible,
-                the free arc is returned exactly, without iterating.
+                warm start is itself free of contact (every constraint above
+                :data:`ACTIVE_TOL`) and the free arc is feasible, the free arc is
+                returned exactly, without iterating.
             maxiter: SLSQP iteration limit (a converging solve stops long before it).
             ftol: SLSQP tolerance on the (normalised) objective.
             free_shortcut: Return the free arc when the warm start is clear and the free
@@ -107,7 +113,7 @@ class InteractionModel(InteractionProblem):
         warm_free = (
             x0 is None
             or not (self.obstacles or self.self_contact)
-            or bool(np.all(self.constraint_values(x0) > 1e-9))
+            or bool(np.all(self.constraint_values(x0) > ACTIVE_TOL))
         )
         if free_shortcut and warm_free and self.free_feasible(kt):
             return self._result(free, kt, iterations=0, success=True)
@@ -184,7 +190,7 @@ class InteractionModel(InteractionProblem):
         if self.self_contact:
             i, j = self._all_pairs
             vals = self._pair_values(points, self._all_pairs)
-            for a, b in zip(i[vals < 1e-6], j[vals < 1e-6], strict=True):
+            for a, b in zip(i[vals < ACTIVE_TOL], j[vals < ACTIVE_TOL], strict=True):
                 gap = float(np.hypot(*(points[a] - points[b]))) - 2.0 * self.vine.robot_radius
                 mid = 0.5 * (points[a] + points[b])
                 contacts.append(
@@ -195,7 +201,7 @@ class InteractionModel(InteractionProblem):
             diff = q - c
             dist = np.sqrt(np.sum(diff * diff, axis=2))
             vals = (dist**2 - self._safe[:, None] ** 2) / (2 * self._safe[:, None])
-            for o, i in zip(*np.nonzero(vals < 1e-6), strict=False):
+            for o, i in zip(*np.nonzero(vals < ACTIVE_TOL), strict=False):
                 ob = self.obstacles[o]
                 unit = diff[o, i] / max(dist[o, i], 1e-300)
                 contacts.append(

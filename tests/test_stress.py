@@ -6,16 +6,16 @@ import numpy as np
 import pytest
 from helpers import run_cli
 
-from vine_mujoco.config import SimConfig
+from vine_mujoco.config import PAPER_OBSTACLE, SimConfig
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.zones import safe_zones
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.envs.make import make_env
 from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.validation.agreement import knife_edge, parting
 from vine_mujoco.validation.stress import (
     allowed_tip_move,
     fold_snap,
-    parting,
     random_obstacles,
     released,
     run_stress,
@@ -33,6 +33,7 @@ KEYS = {
     "snaps",
     "pass_throughs",
     "blocked_steps",
+    "knife_edges",
 }
 
 
@@ -56,6 +57,19 @@ def test_an_episode_parts_at_its_first_step_more_than_5_cm_apart():
     assert parting([0.0, 0.06, 0.02, 0.58, 0.3]) == (1, 0.58)
     assert parting([]) is None
     assert parting([0.002, 0.004], limit=0.003) == (1, 0.004)
+
+
+def test_a_knife_edge_is_a_tip_gap_near_the_touch_tolerance_or_a_push_near_the_cone():
+    circles = (*safe_zones([PAPER_OBSTACLE], 0.05), 0.05)
+    centre, reach = np.array([1.0, 2.0]), 0.55
+    cone = np.arctan(0.3)  # the friction cone's half-angle about the inward normal
+    below = centre + reach * np.array([0.0, -1.0])  # on the surface, normal -y
+    for offset, want in ((0.0, True), (0.4, True), (-0.4, True), (0.7, False), (-3.0, False)):
+        heading = np.pi / 2 + cone + np.radians(offset)  # from the inward normal +y
+        assert knife_edge(below, heading, circles, 0.3) == (False, want), offset
+    for gap, want in ((1.1e-3, True), (0.85e-3, True), (1.3e-3, False), (0.5e-3, False)):
+        tip = centre + (reach + gap) * np.array([0.0, -1.0])
+        assert knife_edge(tip, 0.0, circles, 0.3)[0] is want, gap
 
 
 def test_the_counters_count_on_a_case_made_to_fail():

@@ -24,15 +24,19 @@ backends; after every control step the checks of the physics' invariants are rec
   step passed through an obstacle (:func:`vine_mujoco.core.zones.swept_depth` over
   1 mm; ends compared at the same arc positions of the shorter vine);
 * ``blocked_steps``: steps whose growth was cut short (``info["blocked"]``);
+* ``knife_edges``: steps after which the tip sits on a knife edge of the growth rule's
+  next decision (:func:`~vine_mujoco.validation.agreement.knife_edge`): ``contact``, its
+  gap within 0.2 mm of ``CONTACT_TOL``; ``stall``, its push within 0.5 degrees of the
+  friction cone's boundary;
 
 and across the backends ``tip_disagreement_m`` (``p50``, ``p99``, ``max`` over the steps
 both ran) and ``episodes_parted``: the share of episodes whose tips are more than
-:data:`PARTED_GAP` (5 cm) apart at any step both ran, with ``parted`` listing them
+5 cm apart at any step both ran, with ``parted`` listing them
 (``episode``, the first such ``step``, the largest ``gap_m``). Obstacles are drawn
 with radii in [0.2, 0.5] m, centres in x in [0.6, 4], y in [-3.5, 3.5], clear of the
 base and of the start vine (the straight first metre plus the robot radius); walls
 with lengths in [0.5, 2] m, half-thicknesses in [0.03, 0.1] m, centres in the same
-region and any direction, clear of the same. The targets are in ``docs/physics.md`` (invariants).
+region and any direction, clear of the same. The targets are in ``docs/physics.md``.
 """
 
 from __future__ import annotations
@@ -55,6 +59,7 @@ from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.make import make_env
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.validation.agreement import knife_edge, parting
 
 RADIUS = (0.2, 0.5)
 """Obstacle radii (m)."""
@@ -70,8 +75,6 @@ EPISODE_STEPS = 100
 """Steps per episode (the registered env's limit)."""
 SNAP_PIECES = 64
 """Sub-steps a step beyond the jump bound is re-run in (:func:`fold_snap`)."""
-PARTED_GAP = 0.05
-"""Tips more than this apart (m) at any step part an episode (``episodes_parted``)."""
 RELEASE_TOL = 2e-3
 """A vine whose tip lies within this of its free arc's tip (m) rests on its free arc
 (MuJoCo's free tip is within about 1 mm of Eq. 2, ``vine-mujoco fidelity``)."""
@@ -340,6 +343,11 @@ def _episode(
         )
         rec["unconverged_settles"] += not info["settled"]
         rec["blocked_steps"] += bool(info["blocked"])
+        touch, stall = knife_edge(
+            pts[-1], env._backend.heading(), circles, env.config.vine.tip_friction
+        )
+        rec["knife_edges"]["contact"] += touch
+        rec["knife_edges"]["stall"] += stall
         prev_pts, prev_s, prev_k = last[0]
         dk = env.target_curvature - prev_k
         if _beyond_bound(
@@ -395,22 +403,6 @@ def episode_draws(
         yield scene, actions
 
 
-def parting(gaps: list[float], limit: float = PARTED_GAP) -> tuple[int, float] | None:
-    """Where an episode's tips part: ``(first step more than limit apart, largest gap)``.
-
-    Args:
-        gaps: The tip gap (m) after each step both backends ran, step 0 first.
-        limit: The gap (m) beyond which the tips have parted.
-
-    Returns:
-        None if no gap exceeds ``limit``.
-    """
-    for t, g in enumerate(gaps):
-        if g > limit:
-            return t, max(gaps)
-    return None
-
-
 def _empty() -> dict[str, Any]:
     return {
         "steps": 0,
@@ -423,6 +415,7 @@ def _empty() -> dict[str, Any]:
         "snaps": 0,
         "pass_throughs": 0,
         "blocked_steps": 0,
+        "knife_edges": {"contact": 0, "stall": 0},
     }
 
 

@@ -64,6 +64,8 @@ def test_a_posed_env_with_moved_obstacles_and_goal_steps_as_the_default_env(back
         np.testing.assert_allclose(ib["tip"], world(ia["tip"]), atol=1e-7)  # the world
         np.testing.assert_allclose(ib["goal"], world(ia["goal"]), atol=1e-9)
         assert [c["obstacle"] for c in ib["contacts"]] == [c["obstacle"] for c in ia["contacts"]]
+        for ca, cb in zip(ia["contacts"], ib["contacts"], strict=True):
+            np.testing.assert_allclose(cb["point"], world(ca["point"]), atol=1e-6)
     np.testing.assert_allclose(posed.backbone(), world(plain.backbone()), atol=1e-7)
     np.testing.assert_allclose(posed.backbone()[0], [POSE.x, POSE.y])
     np.testing.assert_allclose(posed.goal, world(GOAL))
@@ -94,15 +96,15 @@ def test_sampled_goals_and_random_scenes_are_drawn_relative_to_the_base():
     )
 
 
-@pytest.mark.parametrize("observation", ["paper", "scene", "surfaces"])
+@pytest.mark.parametrize("observation", ["paper", "scene", "surfaces", "goal"])
 def test_the_env_checker_passes_at_a_pose(observation):
-    env = VineNavEnv(
+    config = NavConfig(
         backend="analytic",
         observation=observation,
         obstacles=obstacles_to_world(SCENE, POSE),
         base=POSE,
     )
-    check_env(env, skip_render_check=True)
+    check_env(make_env(config), skip_render_check=True)
 
 
 def test_a_scene_files_base_reaches_the_env(tmp_path):

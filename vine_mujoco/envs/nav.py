@@ -2,8 +2,8 @@
 
 The env holds the episode (goal, obstacles, trail), the reward's weighting and ``info``;
 its parts are in :mod:`~vine_mujoco.envs.backends`, :mod:`~vine_mujoco.envs.observations`,
-:mod:`~vine_mujoco.envs.actions`, :mod:`~vine_mujoco.envs.rewards` and the planner hooks
-:mod:`~vine_mujoco.envs.hooks`.
+:mod:`~vine_mujoco.envs.actions`, :mod:`~vine_mujoco.envs.rewards`, the planner hooks
+:mod:`~vine_mujoco.envs.hooks` and the frames :mod:`~vine_mujoco.envs.posed`.
 """
 
 from __future__ import annotations
@@ -17,17 +17,17 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config.obstacles import WORLD_BOUND, Obstacle, SceneObstacle, as_base
+from vine_mujoco.config.obstacles import SceneObstacle, as_base
 from vine_mujoco.config.scene import as_scene
 from vine_mujoco.config.task import NavConfig, check_goal, check_obstacles
-from vine_mujoco.core.frames import obstacles_to_vine, obstacles_to_world, to_vine, to_world
+from vine_mujoco.core.frames import obstacles_to_world, to_world
 from vine_mujoco.core.scenes import sample_scene
-from vine_mujoco.core.zones import safe_zones
 from vine_mujoco.envs.actions import Action, action_deltas, action_rates, action_space, check_action
 from vine_mujoco.envs.backends import AnalyticBackend, Backend, MujocoBackend, make_backend
 from vine_mujoco.envs.goals import GoalSampler
 from vine_mujoco.envs.hooks import PlannerHooks
 from vine_mujoco.envs.observations import observation_kind, observation_space, observe
+from vine_mujoco.envs.posed import PosedEpisode
 from vine_mujoco.envs.rendering import SceneRenderer
 from vine_mujoco.envs.rewards import step_reward_terms
 from vine_mujoco.physics.sim import VineSim
@@ -36,7 +36,7 @@ from vine_mujoco.reference.arcs import free_arc_points
 __all__ = ["VineNavEnv", "observation_kind"]  # observation_kind: vine_mujoco.rl imports it here
 
 
-class VineNavEnv(PlannerHooks, gym.Env):
+class VineNavEnv(PlannerHooks, PosedEpisode, gym.Env):
     """Steer a growing vine robot's tip to a goal (the paper's DQN task).
 
     The vine grows from its base (the origin by default) along its heading (+x) in the
@@ -55,7 +55,7 @@ class VineNavEnv(PlannerHooks, gym.Env):
     |---|---|
     | world | ``obstacles``, a fixed ``goal``, ``reset(options=...)``'s goal and |
     |  | obstacles, the curriculum's hard goals, ``info["tip"]``, ``info["goal"]``, |
-    |  | :meth:`backbone`, :attr:`goal`, the rendered frame |
+    |  | the contacts' ``point``, :meth:`backbone`, :attr:`goal`, the rendered frame |
     | vine's | the observation (every entry), ``goal_x_range``, ``goal_y_range``, |
     |  | ``random_scene``'s draws, the near-base goals |
 
@@ -319,42 +319,6 @@ class VineNavEnv(PlannerHooks, gym.Env):
         vine = check_obstacles(scene.obstacles, c.vine.robot_radius)
         return obstacles_to_world(vine, self._base)
 
-    def _set_obstacles(self, obstacles: tuple[SceneObstacle, ...]) -> None:
-        """The episode's obstacles (world frame), in the vine's frame, and their safe zones.
-
-        Raises:
-            ValueError: If an obstacle's centre (a wall's ends) lies beyond
-                ``WORLD_BOUND`` in the vine's frame, where the observation bounds it.
-        """
-        vine = obstacles_to_vine(obstacles, self._base)
-        for k, ob in enumerate(vine):
-            if max(abs(v) for v in ob.axis) > WORLD_BOUND:
-                what = "centre" if isinstance(ob, Obstacle) else "ends"
-                raise ValueError(
-                    f"obstacles[{k}] {what} must lie within |x|, |y| <= {WORLD_BOUND} m "
-                    "of the base in the vine's frame (the observation's bounds)"
-                )
-        self._obstacles, self._vine_obstacles = obstacles, vine
-        self._zones = safe_zones(vine, self.config.vine.robot_radius)
-
-    def _goal_in_vine(self, goal: NDArray[np.float64], name: str = "goal") -> NDArray:
-        """The world ``goal`` in the vine's frame, refused beyond the observation's bounds."""
-        v = to_vine(goal, self._base)
-        if float(np.max(np.abs(v))) > WORLD_BOUND:
-            raise ValueError(
-                f"{name} must lie within |x|, |y| <= {WORLD_BOUND} m of the base in the "
-                f"vine's frame (the observation's bounds), got {tuple(goal.tolist())}"
-            )
-        return v
-
-    def _set_goal(self, world: NDArray[np.float64] | None = None, vine=None) -> None:
-        """The goal, given in the world frame or in the vine's (the other follows)."""
-        if world is not None:
-            self._goal, self._goal_v = world, self._goal_in_vine(world)
-        else:
-            v = np.array(vine, dtype=float)
-            self._goal, self._goal_v = to_world(v, self._base), v
-
     # --- Gymnasium API -------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode; ``options`` may set ``goal`` and ``obstacles`` for it."""
@@ -491,7 +455,7 @@ class VineNavEnv(PlannerHooks, gym.Env):
             "is_success": bool(d < self.config.d_max),
             "reward_goal": r_goal,
             "reward_distance": r_dist,
-            "contacts": self._backend.contact_list(),
+            "contacts": self._world_contacts(),
             "tip": to_world(self._backend.tip.copy(), self._base),
             "goal": self._goal.copy(),
             "goal_changed": changed,

@@ -14,6 +14,7 @@ from vine_mujoco.cli.common import (
     finite,
     obstacles_from,
     path,
+    refuse_base,
     refuse_with,
 )
 from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery, SimConfig, VineConfig
@@ -105,6 +106,7 @@ def run_shape(args: argparse.Namespace) -> int:
     """Solve one equilibrium; print it as JSON or a one-line summary."""
     from vine_mujoco.validation.shape import solve_shape
 
+    refuse_base(args, "shape")
     vine, sim, contact = _physical(args)
     query = ShapeQuery(
         length=args.length,

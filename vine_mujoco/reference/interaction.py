@@ -40,6 +40,11 @@ def _one_blas_thread():
     return _BLAS[0].limit(limits=1, user_api="blas")
 
 
+ACTIVE_TOL = 1e-6
+"""A constraint within this (m) of its bound is active: a contact of the result, and a
+warm start with one is in contact (it iterates; only a warm start clear of every
+obstacle by more than this may take the free arc without iterating)."""
+
 SELF_ROUNDS = 4
 """Most solves of one self-contact problem (each adds the pairs the last one violated)."""
 
@@ -91,8 +96,9 @@ class InteractionModel(InteractionProblem):
         Args:
             kappa_target: Target curvature kappa_t (1/m).
             x0: Warm start (the previous equilibrium); default the free arc. If the
-                warm start is itself free of contact and the free arc is feasible,
-                the free arc is returned exactly, without iterating.
+                warm start is itself free of contact (every constraint above
+                :data:`ACTIVE_TOL`) and the free arc is feasible, the free arc is
+                returned exactly, without iterating.
             maxiter: SLSQP iteration limit (a converging solve stops long before it).
             ftol: SLSQP tolerance on the (normalised) objective.
             free_shortcut: Return the free arc when the warm start is clear and the free
@@ -108,7 +114,7 @@ class InteractionModel(InteractionProblem):
         warm_free = (
             x0 is None
             or not (self.obstacles or self.self_contact)
-            or bool(np.all(self.constraint_values(x0) > 1e-9 * sc))
+            or bool(np.all(self.constraint_values(x0) > ACTIVE_TOL * sc))
         )
         if free_shortcut and warm_free and self.free_feasible(kt):
             return self._result(free, kt, iterations=0, success=True)
@@ -191,7 +197,7 @@ class InteractionModel(InteractionProblem):
         self, kappas: NDArray, kt: float, iterations: int, success: bool
     ) -> InteractionResult:
         points, _ = segment_ends(kappas, self.deltas)
-        active = 1e-6 * self.vine.length_scale  # within this of its bound (m), active
+        active = ACTIVE_TOL * self.vine.length_scale  # within this of its bound (m), active
         contacts = []
         if self.self_contact:
             i, j = self._all_pairs

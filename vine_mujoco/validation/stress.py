@@ -29,13 +29,19 @@ backends; after every control step the checks of the physics' invariants are rec
   form of Eq. 4 keeps only the segment ends out of the safe zones, which holds every
   chord out of the bodies when segments are no longer than ``2 r_r``, as by default);
 * ``blocked_steps``: steps whose growth was cut short (``info["blocked"]``);
+* ``knife_edges``: steps after which the tip sits on a knife edge of the growth rule's
+  next decision (:func:`~vine_mujoco.validation.agreement.knife_edge`): ``contact``, its
+  gap within 0.2 mm of ``CONTACT_TOL``; ``stall``, its push within 0.5 degrees of the
+  friction cone's boundary;
 
 and across the backends ``tip_disagreement_m`` (``p50``, ``p99``, ``max`` over the steps
-both ran). Obstacles are drawn with radii in [0.2, 0.5] m, centres in x in [0.6, 4],
-y in [-3.5, 3.5], clear of the base and of the start vine (the straight first metre
-plus the robot radius); walls with lengths in [0.5, 2] m, half-thicknesses in
-[0.03, 0.1] m, centres in the same region and any direction, clear of the same. The
-targets are in ``docs/physics.md`` (invariants).
+both ran) and ``episodes_parted``: the share of episodes whose tips are more than
+5 cm apart at any step both ran, with ``parted`` listing them
+(``episode``, the first such ``step``, the largest ``gap_m``). Obstacles are drawn
+with radii in [0.2, 0.5] m, centres in x in [0.6, 4], y in [-3.5, 3.5], clear of the
+base and of the start vine (the straight first metre plus the robot radius); walls
+with lengths in [0.5, 2] m, half-thicknesses in [0.03, 0.1] m, centres in the same
+region and any direction, clear of the same. The targets are in ``docs/physics.md``.
 """
 
 from __future__ import annotations
@@ -63,6 +69,7 @@ from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.make import make_env
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.validation.agreement import knife_edge, parting
 from vine_mujoco.validation.passes import passed_through
 from vine_mujoco.validation.passes import self_crossed as self_crossed  # its old home
 
@@ -286,6 +293,11 @@ def _episode(
         )
         rec["unconverged_settles"] += not info["settled"]
         rec["blocked_steps"] += bool(info["blocked"])
+        touch, stall = knife_edge(
+            pts[-1], env._backend.heading(), circles, env.config.vine.tip_friction
+        )
+        rec["knife_edges"]["contact"] += touch
+        rec["knife_edges"]["stall"] += stall
         prev_pts, prev_s, prev_k = last[0]
         dk = env.target_curvature - prev_k
         if _beyond_bound(
@@ -355,6 +367,7 @@ def _empty() -> dict[str, Any]:
         "pass_throughs": 0,
         "chord_crossings": 0,
         "blocked_steps": 0,
+        "knife_edges": {"contact": 0, "stall": 0},
     }
 
 
@@ -388,7 +401,10 @@ def run_stress(
             episode's actions, so that ``walls=0`` leaves every other draw as it was).
 
     Returns:
-        ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None}``.
+        ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None,
+        "episodes_parted": share in [0, 1] or None, "parted": [{"episode", "step",
+        "gap_m"}] or None, ...}`` (None: one backend ran). ``episode`` counts from 0
+        (its reset seed is ``seed + episode``), ``step`` from 0 (the first control step).
     """
     check_int_at_least("episodes", episodes, 1)
     if isinstance(obstacles, tuple):
@@ -406,6 +422,7 @@ def run_stress(
     rng = np.random.default_rng(seed)
     report: dict[str, Any] = {b: _empty() for b in backends}
     gaps: list[float] = []
+    parted: list[dict[str, Any]] = []
     bar = None
     if progress:
         from tqdm import tqdm
@@ -423,7 +440,11 @@ def run_stress(
             env.close()
         if len(backends) == 2:
             a_tips, b_tips = tips[backends[0]], tips[backends[1]]
-            gaps += [float(np.hypot(*(p - q))) for p, q in zip(a_tips, b_tips, strict=False)]
+            ep_gaps = [float(np.hypot(*(p - q))) for p, q in zip(a_tips, b_tips, strict=False)]
+            gaps += ep_gaps
+            apart = parting(ep_gaps)
+            if apart is not None:
+                parted.append({"episode": ep, "step": apart[0], "gap_m": apart[1]})
         if bar is not None:
             bar.update(1)
     if bar is not None:
@@ -437,6 +458,9 @@ def run_stress(
         if gaps
         else None
     )
+    both = len(backends) == 2
+    report["episodes_parted"] = len(parted) / episodes if both else None
+    report["parted"] = parted if both else None
     report["episodes"], report["seed"] = episodes, seed
     report["obstacles"] = lo if lo == hi else [lo, hi]
     report["walls"] = w_lo if w_lo == w_hi else [w_lo, w_hi]

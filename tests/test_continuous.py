@@ -31,8 +31,8 @@ CORNERS = {0: (1, -1), 1: (1, 1), 2: (0, -1), 3: (0, 1), 4: (-1, -1), 5: (-1, 1)
 @pytest.mark.parametrize("backend", ["mujoco", "analytic"])
 def test_box_corners_give_the_discrete_actions_trajectories_exactly(backend):
     kw = {"backend": backend, "obstacles": [PAPER_OBSTACLE]}
-    box = gym.make("vine_mujoco/VineNav-v1", action_space="continuous", **kw)
-    six = gym.make("vine_mujoco/VineNav-v1", **kw)
+    box = gym.make("vine_mujoco/VineNav-v2", action_space="continuous", **kw)
+    six = gym.make("vine_mujoco/VineNav-v2", **kw)
     assert box.action_space == gym.spaces.Box(-1, 1, (2,), np.float32)
     box.reset(seed=3, options={"goal": (2.0, 2.0)})
     six.reset(seed=3, options={"goal": (2.0, 2.0)})
@@ -61,7 +61,7 @@ def test_intermediate_actions_map_linearly_to_the_rates():
 @pytest.mark.parametrize("backend", ["mujoco", "analytic"])
 def test_continuous_env_passes_both_checkers(backend):
     env = gym.make(
-        "vine_mujoco/VineNav-v1",
+        "vine_mujoco/VineNav-v2",
         backend=backend,
         action_space="continuous",
         obstacles=[PAPER_OBSTACLE],
@@ -361,7 +361,7 @@ def test_a_model_of_the_other_action_space_is_refused(tmp_path, capsys):
 @pytest.mark.parametrize("backend", ["mujoco", "analytic"])
 def test_goal_env_rewards_are_compute_reward_and_it_passes_both_checkers(backend):
     env = gym.make(
-        "vine_mujoco/VineNavGoal-v1",
+        "vine_mujoco/VineNavGoal-v2",
         backend=backend,
         action_space="continuous",
         obstacles=[PAPER_OBSTACLE],
@@ -398,7 +398,7 @@ def test_goal_observation_is_refused_where_it_cannot_work():
     with pytest.raises(ValueError, match="use vine_mujoco.envs.GoalVineNavEnv"):
         VineNavEnv(observation="goal")
     with pytest.raises(ValueError, match="needs distance_reward 'paper'"):
-        gym.make("vine_mujoco/VineNavGoal-v1", distance_reward="potential")
+        gym.make("vine_mujoco/VineNavGoal-v2", distance_reward="potential")
 
 
 def test_sac_with_her_trains_saves_loads_and_evaluates(tmp_path):

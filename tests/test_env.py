@@ -35,8 +35,8 @@ def test_registered_env_truncates_after_100_steps():
 
 
 @pytest.mark.parametrize("env_id", [ENV_ID, GOAL_ENV_ID])
-def test_the_registered_v1_ids_make_envs_that_pass_both_checkers(env_id):
-    assert env_id.endswith("-v1")
+def test_the_registered_v2_ids_make_envs_that_pass_both_checkers(env_id):
+    assert env_id.endswith("-v2")
     env = gym.make(env_id, backend="analytic")
     assert env.spec.max_episode_steps == 100
     check_env(env.unwrapped, skip_render_check=True)
@@ -45,14 +45,20 @@ def test_the_registered_v1_ids_make_envs_that_pass_both_checkers(env_id):
 
 @pytest.mark.filterwarnings("ignore:.*out of date:DeprecationWarning")  # Gymnasium's own hint
 @pytest.mark.parametrize(
-    "old, new", [("vine_mujoco/VineNav-v0", ENV_ID), ("vine_mujoco/VineNavGoal-v0", GOAL_ENV_ID)]
+    "old, new",
+    [
+        ("vine_mujoco/VineNav-v0", ENV_ID),
+        ("vine_mujoco/VineNavGoal-v0", GOAL_ENV_ID),
+        ("vine_mujoco/VineNav-v1", ENV_ID),
+        ("vine_mujoco/VineNavGoal-v1", GOAL_ENV_ID),
+    ],
 )
-def test_the_v0_ids_refuse_in_one_line_naming_v1(old, new):
+def test_the_retired_ids_refuse_in_one_line_naming_v2(old, new):
     with pytest.raises(gym.error.DeprecatedEnv) as err:
         gym.make(old, backend="analytic", goal=(1.0, 1.0))
     message = str(err.value)
-    assert "\n" not in message and message.startswith(f"{old} is retired: its dynamics changed")
-    assert f"use {new}, which names the dynamics of 0.13 on" in message
+    assert "\n" not in message and message.startswith(f"{old} is retired: ")
+    assert new.endswith("-v2") and f"use {new}, which names the dynamics of 0.15 on" in message
 
 
 def test_a_scene_files_obstacle_across_the_start_vine_is_refused_naming_the_file(tmp_path):

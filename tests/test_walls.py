@@ -150,14 +150,14 @@ def test_walls_are_validated_where_they_enter():
 
 
 def test_the_env_takes_a_scene_and_steps_it_as_the_same_obstacles(tmp_path):
-    a = gym.make("vine_mujoco/VineNav-v1", scene="paper")
-    b = gym.make("vine_mujoco/VineNav-v1", obstacles=[PAPER_OBSTACLE])
+    a = gym.make("vine_mujoco/VineNav-v2", scene="paper")
+    b = gym.make("vine_mujoco/VineNav-v2", obstacles=[PAPER_OBSTACLE])
     oa, ob = a.reset(seed=3)[0], b.reset(seed=3)[0]
     for action in [3] * 10 + [1] * 25:
         assert np.array_equal(oa, ob)
         oa, ob = a.step(action)[0], b.step(action)[0]
     path = write_scene(tmp_path / "s.yaml", Scene((Wall(0.5, 1.0, 3.5, 1.0, 0.05),)))
-    env = gym.make("vine_mujoco/VineNav-v1", scene=str(path), kappa0=0.0)
+    env = gym.make("vine_mujoco/VineNav-v2", scene=str(path), kappa0=0.0)
     obs = env.reset(seed=0)[0]
     assert obs[6:8] == pytest.approx([1.0, 1.0])  # the centre line's point nearest the tip
     with pytest.raises(ValueError, match="scene, obstacles or random_scene"):

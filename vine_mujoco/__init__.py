@@ -14,7 +14,7 @@ One folder per layer, lowest first; a module imports only from its layer or belo
 6. :mod:`~vine_mujoco.render` and :mod:`~vine_mujoco.report`;
 7. :mod:`~vine_mujoco.cli`.
 
-Importing the package registers ``vine_mujoco/VineNav-v1`` and ``vine_mujoco/VineNavGoal-v1``.
+Importing the package registers ``vine_mujoco/VineNav-v2`` and ``vine_mujoco/VineNavGoal-v2``.
 """
 
 import os
@@ -37,7 +37,7 @@ from vine_mujoco.envs import ENV_ID, VineNavEnv, register_envs  # noqa: E402
 
 register_envs()
 
-__version__ = "0.14.0"
+__version__ = "0.15.0.dev0"
 
 __all__ = [
     "ENV_ID",

@@ -1,7 +1,7 @@
 """Gymnasium environments, registered by ``import vine_mujoco``.
 
-``vine_mujoco/VineNav-v1`` is the paper's task (:class:`VineNavEnv`);
-``vine_mujoco/VineNavGoal-v1`` its goal-conditioned form (:class:`GoalVineNavEnv`, for
+``vine_mujoco/VineNav-v2`` is the paper's task (:class:`VineNavEnv`);
+``vine_mujoco/VineNavGoal-v2`` its goal-conditioned form (:class:`GoalVineNavEnv`, for
 HER). The v0 ids are registered to refuse (:mod:`~vine_mujoco.envs.versions`).
 
 Modules: :mod:`~vine_mujoco.envs.nav` (the env), :mod:`~vine_mujoco.envs.goal_env`,

@@ -141,7 +141,7 @@ class VineNavEnv(PlannerHooks, PosedEpisode, gym.Env):
 
     ``observation``: indices 0-3, 6, 7 of the table above (float32, 6-D);
     ``achieved_goal``: the tip (x, y) in m; ``desired_goal``: the goal (x, y) in m.
-    Only :class:`~vine_mujoco.envs.GoalVineNavEnv` (``vine_mujoco/VineNavGoal-v1``) takes
+    Only :class:`~vine_mujoco.envs.GoalVineNavEnv` (``vine_mujoco/VineNavGoal-v2``) takes
     it: its ``compute_reward`` recomputes the reward for any tip and goal, vectorised, as
     SB3's ``HerReplayBuffer`` needs (the paper's distance term only).
 
@@ -179,7 +179,7 @@ class VineNavEnv(PlannerHooks, PosedEpisode, gym.Env):
     y), "obstacles": [(x, y, r)]})`` sets them for one episode (a goal inside an
     obstacle's safe circle is accepted there and simply unreachable, as in the uniform
     evaluation sets; a fixed ``goal`` there is refused). ``step`` before the first
-    ``reset`` raises Gymnasium's ``ResetNeeded``. Registered as ``vine_mujoco/VineNav-v1``
+    ``reset`` raises Gymnasium's ``ResetNeeded``. Registered as ``vine_mujoco/VineNav-v2``
     with 100 steps.
 
     ## Versions
@@ -217,7 +217,13 @@ class VineNavEnv(PlannerHooks, PosedEpisode, gym.Env):
     |  |  | check); with ``self_contact`` the base is a point of the chain |
     | v0 | 0.13 | no growth past a jam (a tip wedged between two obstacles, both backends); |
     |  |  | with ``self_contact`` a cut-back lands the point that went too deep |
-    | v1 | 0.13 on | none: 0.13's dynamics under a new id; the v0 ids refuse, naming v1 |
+    | v1 | 0.13-0.14 | none: 0.13's dynamics under a new id; the v0 ids refuse, naming v1 |
+    | v2 | 0.15 on | MuJoCo: a point starting on a safe zone's surface (to 1e-9 m) is |
+    |  |  | checked for tunnelling (a tip grown exactly to its first touch while steering |
+    |  |  | went 2.4 mm in); analytic: a warm start within 1e-6 m of a bound is in |
+    |  |  | contact (a steered resting tip stays on its obstacle, as on MuJoCo); added the |
+    |  |  | base pose, the declared length scale and body tension, whose defaults keep |
+    |  |  | every trajectory; v0 and v1 refuse, naming v2 |
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both
@@ -281,7 +287,7 @@ class VineNavEnv(PlannerHooks, PosedEpisode, gym.Env):
         if c.observation == "goal" and not self.goal_conditioned:
             raise ValueError(
                 "observation 'goal': use vine_mujoco.envs.GoalVineNavEnv (registered as "
-                "vine_mujoco/VineNavGoal-v1), which adds compute_reward"
+                "vine_mujoco/VineNavGoal-v2), which adds compute_reward"
             )
         self._continuous = c.action_space == "continuous"
         self._action_rates = None if self._continuous else action_rates(c)

@@ -13,45 +13,50 @@ from typing import Any, NoReturn
 
 import gymnasium as gym
 
-ENV_ID = "vine_mujoco/VineNav-v1"
-"""The paper's task: the dynamics of vine_mujoco 0.13."""
-GOAL_ENV_ID = "vine_mujoco/VineNavGoal-v1"
+ENV_ID = "vine_mujoco/VineNav-v2"
+"""The paper's task: the dynamics of vine_mujoco 0.15."""
+GOAL_ENV_ID = "vine_mujoco/VineNavGoal-v2"
 """Its goal-conditioned form (for HER), the same dynamics."""
 MAX_EPISODE_STEPS = 100
 """Steps per episode of the registered ids (Gymnasium's ``TimeLimit``)."""
 
+_V0_WHY = (
+    "its dynamics changed under the same id in vine_mujoco 0.3, 0.5, 0.6, 0.10, 0.11, 0.12 and 0.13"
+)
+_V1_WHY = (
+    "it named the dynamics of vine_mujoco 0.13-0.14, and 0.15 changed them in narrow "
+    "cases (a tip grown exactly to its first touch while steering; a steered tip resting "
+    "on an obstacle on the analytic backend)"
+)
 RETIRED = {
-    "vine_mujoco/VineNav-v0": ENV_ID,
-    "vine_mujoco/VineNavGoal-v0": GOAL_ENV_ID,
+    "vine_mujoco/VineNav-v0": (ENV_ID, _V0_WHY),
+    "vine_mujoco/VineNavGoal-v0": (GOAL_ENV_ID, _V0_WHY),
+    "vine_mujoco/VineNav-v1": (ENV_ID, _V1_WHY),
+    "vine_mujoco/VineNavGoal-v1": (GOAL_ENV_ID, _V1_WHY),
 }
-"""Retired id: the id that replaced it."""
+"""Retired id: the id that replaced it, and why it was retired."""
 
 
 def retired_message(old_id: str) -> str:
     """The one-line refusal of the retired ``old_id`` (a key of :data:`RETIRED`)."""
+    new_id, why = RETIRED[old_id]
     return (
-        f"{old_id} is retired: its dynamics changed under the same id in vine_mujoco 0.3, "
-        "0.5, 0.6, 0.10, 0.11, 0.12 and 0.13 (VineNavEnv's version table); use "
-        f"{RETIRED[old_id]}, which names the dynamics of 0.13 on"
+        f"{old_id} is retired: {why} (VineNavEnv's version table); use {new_id}, which "
+        "names the dynamics of 0.15 on"
     )
 
 
-def refuse_vine_nav_v0(**kwargs: Any) -> NoReturn:
-    """Entry point of ``vine_mujoco/VineNav-v0``: refuses (any keyword arguments).
+def refuse_retired(old_id: str) -> Any:
+    """The entry point of the retired ``old_id``: it refuses, whatever its arguments.
 
     Raises:
-        gymnasium.error.DeprecatedEnv: Always, naming ``vine_mujoco/VineNav-v1``.
+        gymnasium.error.DeprecatedEnv: When called, naming the id that replaced it.
     """
-    raise gym.error.DeprecatedEnv(retired_message("vine_mujoco/VineNav-v0"))
 
+    def refuse(**kwargs: Any) -> NoReturn:
+        raise gym.error.DeprecatedEnv(retired_message(old_id))
 
-def refuse_vine_nav_goal_v0(**kwargs: Any) -> NoReturn:
-    """Entry point of ``vine_mujoco/VineNavGoal-v0``: refuses (any keyword arguments).
-
-    Raises:
-        gymnasium.error.DeprecatedEnv: Always, naming ``vine_mujoco/VineNavGoal-v1``.
-    """
-    raise gym.error.DeprecatedEnv(retired_message("vine_mujoco/VineNavGoal-v0"))
+    return refuse
 
 
 def register_envs() -> None:
@@ -62,12 +67,9 @@ def register_envs() -> None:
     ):
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=entry, max_episode_steps=MAX_EPISODE_STEPS)
-    for env_id, entry in (
-        ("vine_mujoco/VineNav-v0", "vine_mujoco.envs.versions:refuse_vine_nav_v0"),
-        ("vine_mujoco/VineNavGoal-v0", "vine_mujoco.envs.versions:refuse_vine_nav_goal_v0"),
-    ):
+    for env_id in RETIRED:
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry)
+            gym.register(id=env_id, entry_point=refuse_retired(env_id))
 
 
 __all__ = [
@@ -75,7 +77,6 @@ __all__ = [
     "GOAL_ENV_ID",
     "MAX_EPISODE_STEPS",
     "RETIRED",
-    "refuse_vine_nav_goal_v0",
-    "refuse_vine_nav_v0",
+    "refuse_retired",
     "register_envs",
 ]

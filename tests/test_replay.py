@@ -65,7 +65,10 @@ def test_parameters_at_another_scale_keep_every_length_in_units():
     assert q.vine.segment_length == pytest.approx(2 * p.vine.segment_length)
     assert q.vine.growth_increment == pytest.approx(2 * p.vine.growth_increment)
     assert q.wall_half_thickness == pytest.approx(2 * p.wall_half_thickness)
-    assert q.sim.max_penetration == pytest.approx(2 * p.sim.max_penetration)
+    # the declared length scale follows, and with it every tolerance (max_penetration too)
+    assert p.vine.length_scale == 1.0 and q.vine.length_scale == pytest.approx(2.0)
+    assert q.sim.max_penetration == p.sim.max_penetration
+    assert q.sim.penetration_for(q.vine) == pytest.approx(2 * p.sim.penetration_for(p.vine))
     # the strain energy of a joint configuration is unchanged: gamma1 * f, gamma2 * f^3
     assert q.vine.gamma1 == pytest.approx(2 * p.vine.gamma1)
     assert q.vine.gamma2 == pytest.approx(8 * p.vine.gamma2)

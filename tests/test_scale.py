@@ -3,8 +3,9 @@
 A trial-like scene in units (a vine of radius 2 units, segments of 6.4 units, growing
 unsteered 2 units a step into a slanted wall it slides along, toward a corner that
 stalls it), simulated at 1/50 to 1/300 m per unit: ``VineConfig.scaled`` of the vine at
-1/80 (``gamma2 = 0.01 J m^3`` there), the walls scaled alike. Every length tolerance of
-growth, settling and contact follows ``VineConfig.length_scale``, so both backends give
+1/80 (``gamma2 = 0.01 J m^3`` there, a declared length scale of 0.5), the walls scaled
+alike. Every length tolerance of growth, settling and contact follows the declared
+``VineConfig.length_scale``, which ``scaled`` multiplies, so both backends give
 the same lengths, stalls and shapes in units at every scale (to 1e-6 of the length; the
 tolerances at a fixed millimetre stalled the tip at 176.75 units at 1/80 and below, at
 176.81 at 1/50).
@@ -22,9 +23,14 @@ from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.vine import AnalyticVine
 
 UNIT_VINE = VineConfig(
-    robot_radius=2.0 / 80, segment_length=6.4 / 80, max_length=260 / 80, growth_increment=0.05
+    robot_radius=2.0 / 80,
+    segment_length=6.4 / 80,
+    max_length=260 / 80,
+    growth_increment=0.05,
+    length_scale=0.5,
 )
-"""The trial-like vine at 1/80 m per unit (radius 2 units, segments 6.4 units)."""
+"""The trial-like vine at 1/80 m per unit (radius 2 units, segments 6.4 units; the
+tolerances of a scene half the default vine's)."""
 SLIDE = (80.0, -20.0, 180.0, 20.0, 1.0)
 """The wall the vine meets at x = 130 units and slides along (units)."""
 CORNER = (180.0, 20.0, 150.0, 60.0, 1.0)
@@ -49,15 +55,18 @@ def grow_scene(
     return sim.length / scale, blocked, sim.points() / scale
 
 
-def test_tolerances_are_the_constants_at_the_default_vine_and_scale_with_the_radius():
-    assert VineConfig().length_scale == 1.0
-    assert Tolerances.of(VineConfig()) == Tolerances()
-    assert Tolerances.of(VineConfig()).accept_depth == ACCEPT_DEPTH  # bit-equal
+def test_tolerances_are_the_constants_at_the_declared_scale_1_whatever_the_radius():
+    for vine in (VineConfig(), VineConfig(robot_radius=0.02, segment_length=0.2)):
+        assert vine.length_scale == 1.0
+        assert Tolerances.of(vine) == Tolerances()
+        assert Tolerances.of(vine).accept_depth == ACCEPT_DEPTH  # bit-equal
+        assert SimConfig().penetration_for(vine) == SimConfig().max_penetration
     tol = Tolerances.of(VineConfig().scaled(0.25))
     assert tol.contact == pytest.approx(0.25 * CONTACT_TOL, rel=1e-15)
     assert tol.accept_depth == pytest.approx(0.25 * ACCEPT_DEPTH, rel=1e-15)
-    assert SimConfig().penetration_for(VineConfig()) == SimConfig().max_penetration
-    assert SimConfig().penetration_for(VineConfig(robot_radius=0.1)) == pytest.approx(6e-4)
+    assert SimConfig().penetration_for(VineConfig(length_scale=2.0)) == pytest.approx(6e-4)
+    with pytest.raises(ValueError, match="length_scale must be > 0"):
+        VineConfig(length_scale=0.0)
 
 
 def test_scaled_vine_keeps_every_ratio():
@@ -65,6 +74,8 @@ def test_scaled_vine_keeps_every_ratio():
     assert v.robot_radius / v.segment_length == pytest.approx(0.05 / 0.08)
     assert v.gamma2 / v.gamma1 / v.segment_length**2 == pytest.approx(0.01 / 0.08**2)
     assert v.max_length == pytest.approx(0.1) and v.tip_friction == 0.3
+    assert v.length_scale == pytest.approx(0.02)
+    assert VineConfig(tension_length=0.5).scaled(0.1).tension_length == pytest.approx(0.05)
     with pytest.raises(ValueError, match="factor"):
         VineConfig().scaled(0.0)
 

@@ -110,6 +110,7 @@ def test_a_snap_off_an_obstacle_is_a_converged_release_onto_the_free_arc(backend
         np.array([o[:2] for o in SNAP_OBSTACLES]),
         np.array([o[2] + 0.05 for o in SNAP_OBSTACLES]),
         0.05,
+        1.0,
     )
     before = env.backbone()
     assert not released(before, env.length, env.target_curvature, circles)  # held on it
@@ -149,7 +150,7 @@ FOLD_ACTIONS = [
 @pytest.mark.parametrize("backend", ["mujoco", "analytic"])
 def test_a_snap_at_a_fold_survives_64_sub_steps_and_is_told_from_a_jump(backend):
     config = NavConfig(goal=(9.0, 9.0), backend=backend, obstacles=FOLD_OBSTACLES)
-    circles = (*safe_zones(config.obstacles, 0.05), 0.05)
+    circles = (*safe_zones(config.obstacles, 0.05), 0.05, 1.0)
     env = make_env(config)
     env.reset(seed=506)
     for a in FOLD_ACTIONS[:-1]:

@@ -40,7 +40,7 @@ interaction optimiser, :mod:`vine_mujoco.reference`)."""
 BACKEND_ALIASES = {"reference": "analytic"}
 """Other names accepted for a backend (the analytic model is the validation reference)."""
 DEFAULT_ROBOT_RADIUS = 0.05
-"""The default vine's robot radius (m): the unit of :attr:`VineConfig.length_scale`."""
+"""The default vine's robot radius (m)."""
 CONTACT_FORMS = ("ends", "chords")
 """Where the vine collides, on both models: spheres of the robot radius at its segment
 ends (the paper's Eq. 4) or the closest points of its chords (capsules)."""
@@ -104,8 +104,7 @@ class VineConfig:
     gamma2: float = 0.01
     """Smoothness weight gamma2 (J m^3): penalises the curvature gradient."""
     robot_radius: float = DEFAULT_ROBOT_RADIUS
-    """Robot (capsule) radius r_r (m): the safe distance of the paper's Eq. 4. It is the
-    vine's declared length scale too (:attr:`length_scale`)."""
+    """Robot (capsule) radius r_r (m): the safe distance of the paper's Eq. 4."""
     max_length: float = 5.0
     """Longest length the vine can grow to (m); sizes the MuJoCo segment pool."""
     tip_friction: float = 0.3
@@ -125,6 +124,15 @@ class VineConfig:
     steered free vine bends more, its tip turning by ``kappa_t l sinh(L / l)`` (small
     angles) instead of ``kappa_t L``. The analytic model refuses it
     (:func:`check_no_tension`)."""
+    length_scale: float = 1.0
+    """The scene's declared length relative to the default vine's (> 0; 1.0: the default
+    vine's scene, lengths of metres). Every length tolerance of growth, settling and
+    contact (the growth rule's :class:`~vine_mujoco.core.growth.Tolerances`, the settle's
+    :meth:`SimConfig.penetration_for`, the analytic model's, the stress counters') is its
+    value for the default vine times this factor; :meth:`scaled` multiplies it, so that a
+    scene scaled by any factor gives the same shape, scaled. It is declared, not derived
+    from the radius: MuJoCo's resting depth in contact follows the scene's lengths, so a
+    vine thin for its scene keeps the tolerances of that scene."""
 
     def __post_init__(self) -> None:
         for name in (
@@ -134,6 +142,7 @@ class VineConfig:
             "robot_radius",
             "max_length",
             "growth_increment",
+            "length_scale",
         ):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         object.__setattr__(
@@ -155,22 +164,12 @@ class VineConfig:
                 f"got {self.segment_length}"
             )
 
-    @property
-    def length_scale(self) -> float:
-        """The vine's size relative to the default vine: ``robot_radius / 0.05 m``.
-
-        Every length tolerance of growth, settling and contact (the growth rule's, the
-        settle's ``SimConfig.max_penetration``, the analytic model's) is its value for the
-        default vine times this factor, so that a scene scaled by any factor, with
-        :meth:`scaled`, gives the same shape scaled. Exactly 1.0 at the default radius.
-        """
-        return self.robot_radius / DEFAULT_ROBOT_RADIUS
-
     def scaled(self, factor: float) -> VineConfig:
         """This vine at ``factor`` times its size: the same shapes, every length times ``factor``.
 
-        Every length (segment, radius, maximum length, growth increment) is multiplied by
-        ``factor`` and ``gamma2`` by ``factor ** 2``: an equilibrium depends on the
+        Every length (segment, radius, maximum length, growth increment, tension length)
+        and the declared :attr:`length_scale` are multiplied by ``factor`` and ``gamma2``
+        by ``factor ** 2``: an equilibrium depends on the
         weights only through ``gamma2 / gamma1``, an area (Eq. 3), so the strain energy of
         the scaled shape is that of the shape divided by ``factor``. Curvatures scale by
         ``1 / factor``; ``gamma1`` and the tip friction are unchanged.
@@ -187,6 +186,8 @@ class VineConfig:
             max_length=self.max_length * f,
             tip_friction=self.tip_friction,
             growth_increment=self.growth_increment * f,
+            tension_length=None if self.tension_length is None else self.tension_length * f,
+            length_scale=self.length_scale * f,
         )
 
     @property
@@ -272,9 +273,9 @@ class SimConfig:
     max_penetration: float = 3e-4
     """A settling substep that would end deeper than this in an obstacle is cut back, so
     that no segment jumps into or through an obstacle it was not touching. In metres for
-    a vine of the default robot radius (0.05 m): the settle uses it times
+    the default vine's scene: the settle uses it times the vine's declared
     :attr:`VineConfig.length_scale` (:meth:`penetration_for`), a given value as the
-    default, so that it stays the same share of the vine's size."""
+    default, so that it stays the same share of the scene's size."""
     pool_stage: int = 8
     """Segments per pool stage: the simulator holds models of 8, 16, ... segments (up to
     ``VineConfig.max_segments``) and steps the smallest that fits the vine, because a

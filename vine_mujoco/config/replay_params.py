@@ -15,6 +15,7 @@ half-thickness, shared by every trial of a replay. A parameter file::
       gamma2: 0.01
       tip_friction: 0.3
       growth_increment: 0.01
+      length_scale: 1.0           # the tolerances' scale (VineConfig.length_scale)
     sim:                          # SimConfig fields, optional
       max_substeps: 400
 
@@ -27,10 +28,12 @@ final length.
 **Scales.** The lengths hold at ``scale`` metres per trial unit. At another scale S a
 replay uses :meth:`ReplayParams.at_scale`: every length is multiplied by ``f = S /
 scale`` (segment length, robot radius, growth increment, ``tension_length``, the walls'
-half-thickness, ``sim.max_penetration``), ``gamma1`` (J m) by f and ``gamma2`` (J m^3)
-by f^3. The strain energy (the paper's Eq. 3) of a joint configuration is then the same,
-so the equilibria are the same shapes in trial units; the vine's robot radius, for
-example, stays the same number of units.
+half-thickness, and the vine's declared ``length_scale``, which scales every length
+tolerance, ``sim.max_penetration`` included), ``gamma1`` (J m) by f and ``gamma2``
+(J m^3) by f^3. The strain energy (the paper's Eq. 3) of a joint configuration is then
+the same, so the equilibria are the same shapes in trial units, and every tolerance is
+the same number of units; the vine's robot radius, for example, stays the same number
+of units.
 
 **Shipped files** are package data in ``vine_mujoco/calibration/`` and are named by name
 (``default``) or by the path ``models/calibration/NAME.yaml`` (:func:`params_path`).
@@ -149,8 +152,10 @@ class ReplayParams:
     def at_scale(self, scale: float) -> ReplayParams:
         """These parameters at ``scale`` m per unit: lengths times ``scale / self.scale``.
 
-        ``gamma1`` is multiplied by the factor and ``gamma2`` by its cube (the strain
-        energy of a joint configuration is unchanged); the vine's ``max_length`` is the
+        The vine's declared ``length_scale`` is multiplied by the factor too (so every
+        length tolerance, ``sim.max_penetration`` included, is the same in units),
+        ``gamma1`` by the factor and ``gamma2`` by its cube (the strain energy of a joint
+        configuration is unchanged); the vine's ``max_length`` is the
         longest vine of :data:`MAX_SEGMENTS` segments. At ``self.scale`` itself the
         parameters are returned as they are.
 
@@ -172,14 +177,10 @@ class ReplayParams:
             gamma2=v.gamma2 * f**3,
             max_length=MAX_SEGMENTS * segment,
             tension_length=None if v.tension_length is None else v.tension_length * f,
+            length_scale=v.length_scale * f,
         )
-        sim = dataclasses.replace(self.sim, max_penetration=self.sim.max_penetration * f)
         return dataclasses.replace(
-            self,
-            scale=scale,
-            vine=vine,
-            sim=sim,
-            wall_half_thickness=self.wall_half_thickness * f,
+            self, scale=scale, vine=vine, wall_half_thickness=self.wall_half_thickness * f
         )
 
     def to_mapping(self) -> dict[str, Any]:

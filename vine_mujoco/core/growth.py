@@ -352,9 +352,9 @@ the tip."""
 class Tolerances:
     """The growth rule's length tolerances for one vine (m): :meth:`of`.
 
-    Each is the module constant of the same name (its value for the default vine, robot
-    radius 0.05 m) times :attr:`VineConfig.length_scale`, so that a scene scaled by any
-    factor follows the same rule, scaled (the factor is exactly 1.0 at the default).
+    Each is the module constant of the same name (its value for the default vine) times
+    the vine's declared :attr:`VineConfig.length_scale`, so that a scene scaled by any
+    factor follows the same rule, scaled (the factor is 1.0 by default).
     """
 
     contact: float = CONTACT_TOL

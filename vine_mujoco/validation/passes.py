@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from vine_mujoco.config.physical import DEFAULT_ROBOT_RADIUS
 from vine_mujoco.core.zones import SELF_SKIP, swept_depth
 
 
@@ -28,10 +27,12 @@ def passed_through(
 ) -> bool:
     """Whether a segment end's path from ``p0`` (length ``s0``) to ``p1`` crossed an obstacle.
 
-    With ``self_contact``, or its own body (:func:`self_crossed`; a step that grew is
+    ``circles``: ``(axes, reach, robot radius, length scale)``, the obstacles' safe
+    zones, the vine's radius and its declared ``VineConfig.length_scale``. With
+    ``self_contact``, or its own body (:func:`self_crossed`; a step that grew is
     compared on the shorter vine's ends).
     """
-    axes, reach, rr = circles
+    axes, reach, rr, scale = circles
     if axes.shape[0] == 0 and not self_contact:
         return False
     if p0.shape == p1.shape and s0 == s1:  # the same ends
@@ -45,7 +46,7 @@ def passed_through(
         np.vstack([np.zeros((1, 2)), a]), np.vstack([np.zeros((1, 2)), b]), rr
     ):
         return True
-    tol = 1e-3 * (rr / DEFAULT_ROBOT_RADIUS)  # 1 mm for the default vine
+    tol = 1e-3 * scale  # 1 mm for the default vine
     return axes.shape[0] > 0 and swept_depth(a, b, axes, reach, rr) > tol
 
 

@@ -49,7 +49,6 @@ import numpy as np
 from vine_mujoco.config.checks import check_int_at_least, check_int_in
 from vine_mujoco.config.physical import (
     BACKENDS,
-    DEFAULT_ROBOT_RADIUS,
     SimConfig,
     check_backend,
 )
@@ -138,10 +137,10 @@ def released(points: np.ndarray, length: float, kappa: float, circles: tuple) ->
     global minimum of the strain energy, and the swept check (``pass_throughs``) judges
     the way there. Free: every segment end farther than ``CONTACT_TOL`` from every safe
     circle, the tip within :data:`RELEASE_TOL` of the free arc's (Eq. 2); both times the
-    vine's length scale (``circles``' robot radius over the default's).
+    vine's declared length scale (``circles``: ``(axes, reach, robot radius, length
+    scale)``).
     """
-    axes, reach, rr = circles
-    scale = rr / DEFAULT_ROBOT_RADIUS
+    axes, reach, _, scale = circles
     if axes.shape[0] and -deepest(points, axes, reach) <= CONTACT_TOL * scale:
         return False
     return float(np.hypot(*(points[-1] - planar_tip(length, kappa)))) <= RELEASE_TOL * scale
@@ -233,10 +232,10 @@ def _touching(points: np.ndarray, circles: tuple, self_contact: bool = False) ->
     """Whether the tip (``points[-1]``) lies within ``CONTACT_TOL`` of a safe circle.
 
     With ``self_contact``, or of its own body's (the base and the ends ``SELF_SKIP`` or
-    more back, ``2 r_r``). ``CONTACT_TOL`` times the vine's length scale.
+    more back, ``2 r_r``). ``CONTACT_TOL`` times the vine's declared length scale.
     """
-    axes, reach, rr = circles
-    tol = CONTACT_TOL * (rr / DEFAULT_ROBOT_RADIUS)
+    axes, reach, rr, scale = circles
+    tol = CONTACT_TOL * scale
     tip = points[-1]
     if self_contact and points.shape[0] > SELF_SKIP:
         body = points[: points.shape[0] - SELF_SKIP]
@@ -262,7 +261,7 @@ def _episode(
 ) -> list:
     """Run ``actions`` through the episode loop, counting into ``rec``; the tips, per step."""
     queue = iter(actions)
-    circles = (*safe_zones(obstacles, rr), rr)
+    circles = (*safe_zones(obstacles, rr), rr, env.config.vine.length_scale)
     bodies = np.array([o.radius for o in obstacles], dtype=float)  # the bodies' radii
     tips: list = []
     last: list = []  # (segment ends, length, target curvature) after the previous step

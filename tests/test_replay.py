@@ -18,9 +18,11 @@ from vine_mujoco.config.replay_params import (
     shipped_params,
     write_params,
 )
+from vine_mujoco.config.trial import Trial
 from vine_mujoco.config.trial_files import read_diffvine, write_diffvine, write_trial
-from vine_mujoco.validation.backbone import chord_crossings, polyline_distances
-from vine_mujoco.validation.replay import replay_trials, set_up
+from vine_mujoco.core.zones import chord_crossings
+from vine_mujoco.validation.backbone import polyline_distances
+from vine_mujoco.validation.replay import bodies, replay_trials, set_up
 from vine_mujoco.validation.trials import synthetic_trial
 
 BASE = (12.0, -7.0, 0.4)
@@ -104,14 +106,20 @@ def test_bad_parameter_files_are_one_line_errors_naming_the_key(tmp_path):
 # --- geometry -----------------------------------------------------------------------------
 
 
-def test_backbone_distances_and_chord_crossings():
+def test_backbone_distances_and_chord_crossings_of_the_trial_bodies():
     line = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]])
     d = polyline_distances(np.array([[5.0, 2.0], [12.0, 5.0], [-3.0, 4.0]]), line)
     assert d.tolist() == [2.0, 2.0, 5.0]
-    assert chord_crossings(line, walls=[(5.0, -1.0, 5.0, 1.0)]) == 1
-    assert chord_crossings(line, walls=[(5.0, 0.5, 5.0, 1.0)]) == 0  # ends short of the chord
-    assert chord_crossings(line, walls=[(9.0, 5.0, 11.0, 5.0), (0, -1, 12, 11)]) == 2
-    assert chord_crossings(line, circles=[(5.0, 1.0, 1.5), (20.0, 0.0, 1.0)]) == 1
+
+    def crossings(walls=(), circles=(), h=0.25):
+        trial = Trial("t", (line, line), (0.0, 1.0), walls=tuple(walls), circles=tuple(circles))
+        return chord_crossings(line, *bodies(trial, h))  # the test a replay makes
+
+    assert crossings(walls=[(5.0, -1.0, 5.0, 1.0)]) == 1
+    assert crossings(walls=[(5.0, 0.5, 5.0, 1.0)]) == 0  # its end 0.5 from the chord
+    assert crossings(walls=[(5.0, 0.5, 5.0, 1.0)], h=0.6) == 1  # its body reaches it
+    assert crossings(walls=[(9.0, 5.0, 11.0, 5.0), (0, -1, 12, 11)]) == 2
+    assert crossings(circles=[(5.0, 1.0, 1.5), (20.0, 0.0, 1.0)]) == 1
 
 
 # --- the replay ---------------------------------------------------------------------------

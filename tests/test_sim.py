@@ -207,23 +207,31 @@ def test_cached_chain_constants_equal_freshly_computed_ones():
     np.testing.assert_allclose(m.tendon_stiffness[ten], p.tendon_stiffness, rtol=1e-15)
 
 
-@pytest.mark.parametrize("contact", ["ends", "chords"])
+@pytest.mark.parametrize("contact", ["ends", "chords", "long"])
 def test_compiled_collision_points_are_mujocos_segment_ends_and_midpoints(contact):
+    """``long``: the ends form with 20 cm segments, two chord points each (MuJoCo's spheres)."""
     from vine_mujoco.physics.depths import chain_points
 
-    sim = VineSim(obstacles=[PAPER_OBSTACLE], length=3.37, kappa=0.4, contact=contact)
+    vine = VineConfig(segment_length=0.2) if contact == "long" else VineConfig()
+    form = "chords" if contact == "chords" else "ends"
+    sim = VineSim(vine, obstacles=[PAPER_OBSTACLE], length=3.37, kappa=0.4, contact=form)
     m, d = sim.model, sim.data
     n = sim.n_segments
+    inner = {"ends": 0, "chords": 1, "long": 2}[contact]
+    assert sim.chord_points == (2 if contact == "long" else 0)
     d.qpos[:] += np.random.default_rng(0).normal(0.0, 0.05, d.qpos.size)
     mujoco.mj_kinematics(m, d)
     ends = np.array([d.xpos[m.body(f"segment_{i}").id, :2] for i in range(1, n)])
     ends = np.vstack([ends, d.site_xpos[m.site("tip").id, :2]])
-    out = np.empty((2 * n if contact == "chords" else n, 2))
-    chain_points(d.qpos, sim._stage.q0, sim._chain_now.edges, contact == "chords", out)
+    out = np.empty(((1 + inner) * n, 2))
+    chain_points(d.qpos, sim._stage.q0, sim._chain_now.edges, inner, out)
     np.testing.assert_allclose(out[:n], ends, atol=1e-12)
     if contact == "chords":
         starts = np.vstack([[0.0, 0.0], ends[:-1]])
         np.testing.assert_allclose(out[n:], 0.5 * (starts + ends), atol=1e-12)
+    if contact == "long":  # the spheres inside each chord, where chain_points has them
+        spheres = [d.geom_xpos[m.geom(f"contact_{i}_{j}").id, :2] for i in range(n) for j in (1, 2)]
+        np.testing.assert_allclose(out[n:], np.array(spheres), atol=1e-12)
 
 
 def test_the_near_test_by_blocks_decides_as_checking_every_end_against_every_zone():
@@ -253,7 +261,7 @@ def test_the_near_test_by_blocks_decides_as_checking_every_end_against_every_zon
         qpos = q_start.copy()
         qpos[q0 : q0 + n] += rng.normal(0.0, 10.0 ** rng.uniform(-5, -2), n)
         p0 = np.empty((n, 2))
-        chain_points(q_start, q0, ch.edges, False, p0)
+        chain_points(q_start, q0, ch.edges, 0, p0)
         start = axis_distance(p0, as_axes(axes)) - reach
         dq = np.abs(qpos[q0 : q0 + n] - q_start[q0 : q0 + n])
         bound = np.array(
@@ -274,6 +282,7 @@ def test_the_near_test_by_blocks_decides_as_checking_every_end_against_every_zon
             reach,
             5e-4,
             False,
+            0,
             0.0,
             3,
             w0,

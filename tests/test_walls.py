@@ -12,7 +12,14 @@ from vine_mujoco.config.scene import Scene, write_scene
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.geometry import axis_distance, segment_distance
 from vine_mujoco.core.sliding import slide_path
-from vine_mujoco.core.zones import chord_crossings, first_touch, safe_zones, swept_depth
+from vine_mujoco.core.zones import (
+    chord_crossings,
+    chord_points,
+    collision_points,
+    first_touch,
+    safe_zones,
+    swept_depth,
+)
 from vine_mujoco.envs import VineNavEnv
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.vine import AnalyticVine
@@ -202,3 +209,44 @@ def test_segments_at_most_two_radii_long_keep_every_chord_out_of_the_bodies():
     ends = np.array([[-0.15, 0.0], [0.15, 0.0]])
     assert math.hypot(0.15, 0.01) > 0.02 + 0.01  # both ends clear of the safe zone
     assert chord_crossings(ends, np.array([[0.0, -1.0, 0.0, -0.005]]), np.array([0.01])) == 1
+
+
+def test_chord_points_space_a_long_segment_so_no_chord_enters_a_body():
+    # none at the default (8 cm segments, r_r 5 cm: at most 1.8 r_r), none up to 9 cm
+    assert chord_points(0.08, 0.05) == 0 and chord_points(0.09, 0.05) == 0
+    assert chord_points(0.0901, 0.05) == 1 and chord_points(0.3, 0.05) == 3
+    # points e' = 2 (r_r - delta) apart, at R = r_o + r_r - delta (delta = 0.1 r_r) from a
+    # centre line, hold the chord between them r_o or more from it, whatever r_o
+    rr = 0.05
+    spacing = 0.3 / (chord_points(0.3, rr) + 1)
+    assert spacing <= 2.0 * (rr - 0.1 * rr)
+    for r_o in (1e-4, 0.01, 0.5):
+        lowest = math.sqrt((r_o + 0.9 * rr) ** 2 - 0.25 * spacing**2)
+        assert lowest >= r_o
+    pts = collision_points(np.array([[0.0, 0.0], [0.3, 0.0], [0.3, 0.2]]), 3)
+    assert pts[:2].tolist() == [[0.3, 0.0], [0.3, 0.2]]  # the ends, then the chords' points
+    np.testing.assert_allclose(pts[2:5, 0], [0.075, 0.15, 0.225])
+    np.testing.assert_allclose(pts[5:, 1], [0.05, 0.1, 0.15])
+
+
+@pytest.mark.parametrize("cls", [VineSim, AnalyticVine], ids=BACKENDS)
+def test_a_chord_that_would_cross_a_wall_end_is_kept_out(cls):
+    # A straight vine of 0.3 m segments (r_r 5 cm) beside a thin wall's end (h 1 cm), the
+    # end between two segment ends, 8 cm off the body; steered toward it. On the segment
+    # ends alone (Eq. 4) the chord sweeps across the wall end (and through the wall, its
+    # ends clear on either side: 18 of 30 steps crossed on both backends); the chord
+    # points hold it against the wall end instead.
+    wall = Wall(0.45, 0.08, 0.45, 1.0, 0.01)
+    vine = cls(vine=VineConfig(segment_length=0.3), obstacles=[wall], length=1.2)
+    assert vine.chord_points == 3
+    axes, radius = np.array([wall.axis]), np.array([wall.radius])
+    for _ in range(15):
+        step = vine.step(ds=0.0, dkappa=0.1)
+        assert step.converged
+        assert chord_crossings(vine.points(), axes, radius) == 0
+    p = vine.points()
+    least = segment_distance(p[:-1], p[1:], axes[0])
+    # resting on the wall end: the chord within the points' sagitta of the safe distance
+    assert 0.055 < least.min() < 0.0601 and least.argmin() == 1
+    assert vine.penetration() <= 5e-4
+    assert p[-1, 1] > 0.4  # bent round the wall end, well up its side

@@ -15,11 +15,12 @@ from vine_mujoco.cli.common import (
     count,
     obstacle_count,
     path,
+    positive,
     seed,
     write_json_doc,
 )
 from vine_mujoco.config.outputs import check_output_file
-from vine_mujoco.config.physical import BACKENDS
+from vine_mujoco.config.physical import BACKENDS, VineConfig
 
 BENCH_MIN_STEPS = 50
 """Fewest ``bench --steps``: each obstacle run must time some steps in contact."""
@@ -89,8 +90,8 @@ def register_stress(sub: argparse._SubParsersAction) -> None:
         description="Random-action episodes among K random circles (and W walls), the same "
         "actions on "
         "both backends; prints JSON: per backend worst_penetration_m, unconverged_settles, "
-        "nonfinite_steps, mujoco_warnings, jumps, releases, snaps, pass_throughs, blocked_steps, "
-        "and tip_disagreement_m (p50, p99, max).",
+        "nonfinite_steps, mujoco_warnings, jumps, releases, snaps, pass_throughs, chord_crossings, "
+        "blocked_steps, and tip_disagreement_m (p50, p99, max).",
     )
     st.add_argument("--episodes", type=count, default=100, help="random-action episodes")
     st.add_argument(
@@ -118,6 +119,21 @@ def register_stress(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="the vine collides with itself too (NavConfig.self_contact); its own overlap "
         "counts as penetration and its passes through itself as pass-throughs",
+    )
+    d = VineConfig()
+    st.add_argument(
+        "--segment-length",
+        type=positive,
+        default=d.segment_length,
+        metavar="M",
+        help=f"the vine's segment length (m, default {d.segment_length})",
+    )
+    st.add_argument(
+        "--robot-radius",
+        type=positive,
+        default=d.robot_radius,
+        metavar="M",
+        help=f"the vine's robot radius (m, default {d.robot_radius})",
     )
     add_json_out(st)
     add_no_progress(st)
@@ -180,6 +196,10 @@ def run_stress(args: argparse.Namespace) -> int:
     if args.json is not None:
         check_output_file(args.json, "--json")
     backends = (args.backend,) if args.backend else BACKENDS
+    d = VineConfig()
+    vine = None  # the default: the report as it was
+    if (args.segment_length, args.robot_radius) != (d.segment_length, d.robot_radius):
+        vine = VineConfig(segment_length=args.segment_length, robot_radius=args.robot_radius)
     report = stress(
         args.episodes,
         args.obstacles,
@@ -188,6 +208,7 @@ def run_stress(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         self_contact=args.self_contact,
         walls=args.walls,
+        vine=vine,
     )
     print(write_json_doc(report, args.json))
     return 0

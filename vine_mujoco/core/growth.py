@@ -47,7 +47,12 @@ from numpy.typing import NDArray
 from vine_mujoco.config.physical import VineConfig
 from vine_mujoco.core.geometry import axis_distance, deepest_kernel, nearest_gap, point_segment
 from vine_mujoco.core.sliding import normals_at, slide_arc, slide_kernel, stall_bound, stalled
-from vine_mujoco.core.zones import body_circles, first_touch_kernel, self_depth
+from vine_mujoco.core.zones import (
+    body_circles,
+    collision_points,
+    first_touch_kernel,
+    self_depth,
+)
 
 CONTACT_TOL = 1e-3
 """A tip within this distance (m, for the default vine; :class:`Tolerances`) of a safe
@@ -106,7 +111,11 @@ class GrowthModel(Protocol):
         """The least distance from the tip to a zone's surface (m; ``inf``: none)."""
 
     def penetration(self) -> float:
-        """The deepest a segment end lies inside what it must not enter (m; <= 0: none)."""
+        """The deepest a collision point lies inside what it must not enter (m; <= 0: none).
+
+        The segment ends; in the ``ends`` form with long segments, the points inside the
+        chords too.
+        """
 
     def plan_round(
         self,
@@ -235,13 +244,15 @@ class SafeZones:
 
     A model using it holds ``_axes`` and ``_reach`` (its obstacles' safe zones,
     :func:`vine_mujoco.core.zones.safe_zones`), ``vine`` (its ``VineConfig``), ``tol``
-    (``Tolerances.of(vine)``) and ``self_contact``, and provides ``points()`` and
-    ``push_heading()``.
+    (``Tolerances.of(vine)``), ``self_contact`` and ``chord_points`` (the collision points
+    inside each chord, :func:`vine_mujoco.core.zones.chord_points`; 0 but in the ``ends``
+    form with long segments), and provides ``points()`` and ``push_heading()``.
     """
 
     _axes: NDArray[np.float64]
     _reach: NDArray[np.float64]
     tol: Tolerances
+    chord_points: int
 
     def circles(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """What the tip must not grow into: centre lines (K, 4) and safe radii (K,).
@@ -262,13 +273,16 @@ class SafeZones:
     def penetration(self) -> float:
         """The deepest a segment end lies in an obstacle (m; <= 0: none).
 
-        With self-contact, or in the sphere of another point of the chain (the base's
-        included; :func:`self_depth`).
+        The points inside the chords too, where there are any (``chord_points``,
+        :func:`collision_points`). With self-contact, or in the sphere of another point
+        of the chain (the base's included; :func:`self_depth`).
         """
         points = self.points()
-        depth = (
-            deepest_kernel(points[1:], self._axes, self._reach) if self._reach.size else -math.inf
-        )
+        depth = -math.inf
+        if self._reach.size:
+            inner = self.chord_points
+            pts = points[1:] if inner == 0 else collision_points(points, inner)
+            depth = deepest_kernel(pts, self._axes, self._reach)
         if self.self_contact:
             depth = max(depth, self_depth(points, self.vine.robot_radius))
         return depth

@@ -328,6 +328,55 @@ def body_circles(
     return np.hstack([ahead, ahead]), np.full(ahead.shape[0], reach)
 
 
+CHORD_SPACING = 1.8
+"""Most distance between two neighbouring collision points on a chord (times ``r_r``) in
+the ``ends`` contact form: ``2 (r_r - delta)`` with ``delta = 0.1 r_r`` of room for a
+soft contact's resting depth. Points of a body's chords that keep ``r_o + r_r - delta``
+from an obstacle's centre line this far apart hold the whole chord out of its body (see
+:func:`chord_points`)."""
+
+
+def chord_points(segment_length: float, robot_radius: float) -> int:
+    """How many collision points the ``ends`` form adds inside each chord (0 by default).
+
+    Eq. 4 keeps the segment ends ``r_o + r_r`` from an obstacle's centre line; a chord of
+    length ``e`` between two such ends can still enter the obstacle's body (radius or
+    half-thickness ``r_o``) where ``e > 2 sqrt(r_r (r_r + 2 r_o))``, across a thin
+    wall's end or a small circle. So a segment longer than ``CHORD_SPACING * r_r`` gets
+    ``k = ceil(segment_length / (CHORD_SPACING r_r)) - 1`` more points at the fractions
+    ``j / (k + 1)`` of its chord, ``j = 1..k``, each held out of the safe zones as the
+    ends are (a finer sampling of Eq. 4): points at most ``e' = 2 (r_r - delta)`` apart
+    and at least ``R = r_o + r_r - delta`` from the centre line keep every chord point
+    at least ``sqrt(R^2 - e'^2 / 4) >= r_o`` from it, whatever ``r_o``. Segments of at
+    most ``1.8 r_r`` (the default: 8 cm at ``r_r`` = 5 cm) get none, and nothing changes.
+    """
+    ratio = segment_length / (CHORD_SPACING * robot_radius)
+    return max(0, math.ceil(ratio) - 1)
+
+
+@njit(cache=True)
+def collision_points(points: NDArray, inner: int) -> NDArray:
+    """The collision points of the backbone ``points`` (base first; the ``ends`` form).
+
+    Rows ``0 .. n - 1``: the segment ends past the base, ``points[1:]``; then, with
+    ``inner`` > 0 (:func:`chord_points`), ``inner`` points inside each chord ``points[i]
+    -> points[i + 1]`` at the fractions ``j / (inner + 1)``, ``j = 1..inner``, chord by
+    chord (row ``n + i * inner + j - 1``).
+    """
+    n = points.shape[0] - 1
+    out = np.empty((n * (1 + inner), 2))
+    for i in range(n):
+        out[i, 0], out[i, 1] = points[i + 1, 0], points[i + 1, 1]
+    for i in range(n):
+        ax, ay = points[i, 0], points[i, 1]
+        dx, dy = points[i + 1, 0] - ax, points[i + 1, 1] - ay
+        for j in range(inner):
+            f = (j + 1) / (inner + 1)
+            out[n + i * inner + j, 0] = ax + f * dx
+            out[n + i * inner + j, 1] = ay + f * dy
+    return out
+
+
 def chord_crossings(
     points: NDArray[np.float64], axes: NDArray[np.float64], radius: NDArray[np.float64]
 ) -> int:
@@ -337,10 +386,12 @@ def chord_crossings(
     least distance to the centre line ``axes[k]`` (a circle's centre twice, a wall's
     segment) is below ``radius[k]``, the body's own radius (a circle's radius, a wall's
     half-thickness; not the safe radius ``r_o + r_r``): the backbone passes through the
-    obstacle itself. With segment ends at least ``r_o + r_r`` from the centre line (the
-    ends form of Eq. 4) a chord can do so only where it is longer than
-    ``2 sqrt(r_r (r_r + 2 r_o))``: never where segments are at most ``2 r_r`` long.
-    Returns the count of chords that cross one or more obstacles (0 without any).
+    obstacle itself. (A wall measured as a line is a body of half-thickness 0 only in
+    the limit: give it the half-thickness the simulation used.) With segment ends at
+    least ``r_o + r_r`` from the centre line (the ends form of Eq. 4) a chord can do so
+    only where it is longer than ``2 sqrt(r_r (r_r + 2 r_o))``, which the ends form's
+    chord points (:func:`chord_points`) rule out. Returns the count of chords that cross
+    one or more obstacles (0 without any).
     """
     axes = as_axes(axes)
     points = np.asarray(points, dtype=float)

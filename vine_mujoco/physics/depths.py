@@ -22,12 +22,15 @@ from vine_mujoco.core.geometry import point_segment, segment_segment
 
 
 @njit(cache=True)
-def chain_points(q: NDArray, q0: int, edges: NDArray, chords: bool, out: NDArray) -> None:
+def chain_points(q: NDArray, q0: int, edges: NDArray, inner: int, out: NDArray) -> None:
     """Collision points of the planar chain with joint angles ``q[q0 : q0 + n]``.
 
     Row ``i < n`` is the end of segment ``i`` (the origin of body ``segment_{i+1}``,
-    or ``tip``); with ``chords`` rows ``n + i`` are the segments' chord midpoints.
-    ``edges`` are the ``n`` active segment lengths; the base sits at the origin along x.
+    or ``tip``); with ``inner`` > 0, rows ``n + i * inner + j`` are points inside segment
+    ``i``'s chord at the fractions ``(j + 1) / (inner + 1)`` (one: its midpoint, as
+    ``contact="chords"`` checks; more: the ``ends`` form's chord points,
+    :func:`vine_mujoco.core.zones.chord_points`). ``edges`` are the ``n`` active segment
+    lengths; the base sits at the origin along x.
     """
     n = edges.size
     phi = 0.0
@@ -39,9 +42,14 @@ def chain_points(q: NDArray, q0: int, edges: NDArray, chords: bool, out: NDArray
         ny = y + edges[i] * math.sin(phi)
         out[i, 0] = nx
         out[i, 1] = ny
-        if chords:
+        if inner == 1:
             out[n + i, 0] = 0.5 * (x + nx)
             out[n + i, 1] = 0.5 * (y + ny)
+        else:
+            for j in range(inner):
+                f = (j + 1) / (inner + 1)
+                out[n + i * inner + j, 0] = x + f * (nx - x)
+                out[n + i * inner + j, 1] = y + f * (ny - y)
         x = nx
         y = ny
 

@@ -32,7 +32,6 @@ and do not collide.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
@@ -40,19 +39,29 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config import (
-    SceneObstacle,
-    SimConfig,
-    VineConfig,
-    edge_lengths,
-)
+from vine_mujoco.config import SceneObstacle, SimConfig, VineConfig
 from vine_mujoco.config.obstacles import Wall
 from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.physical import check_contact
-from vine_mujoco.core.zones import SELF_SKIP
+from vine_mujoco.core.zones import SELF_SKIP, chord_points
+from vine_mujoco.physics.chain import (
+    ChainParameters,
+    chain_parameters,
+    rest_angles,
+    settling_armature,
+    tension_armature,
+)
 
-# Stiffness that holds an inactive (zero-length) joint at 0; it does no work on the shape.
-_LOCK_STIFFNESS_FACTOR = 1.0
+__all__ = [  # the chain's constants live in vine_mujoco.physics.chain; here too, as before
+    "ChainParameters",
+    "build_spec",
+    "chain_parameters",
+    "export_model",
+    "rest_angles",
+    "settling_armature",
+    "tension_armature",
+]
+
 _OBSTACLE_HALF_HEIGHT = 0.3
 SELF_BIT = 4
 """Collision bit of the contact spheres' self-contact (segments: 1 / 2, obstacles: 2 / 1)."""
@@ -64,103 +73,6 @@ _MIN_HALF_LENGTH = 1e-6
 def base_xml() -> str:
     """The hand-written base scene (``vine_mujoco/physics/assets/base.xml``)."""
     return resources.files("vine_mujoco.physics").joinpath("assets/base.xml").read_text()
-
-
-@dataclass(frozen=True)
-class ChainParameters:
-    """Per-segment model constants of the whole pool for one length and target curvature.
-
-    All arrays have one entry per pool segment (tendon arrays one less).
-    """
-
-    active: NDArray[np.bool_]
-    """Whether each pool segment is part of the vine."""
-    edges: NDArray[np.float64]
-    """Segment length e_i (m); 0 for inactive segments."""
-    offsets: NDArray[np.float64]
-    """x offset of segment i's origin in its parent's frame (m)."""
-    tip_offset: float
-    """x offset of the ``tip`` body in the last pool segment's frame (m)."""
-    weights: NDArray[np.float64]
-    """Voronoi length w_i of joint i (m); 0 for inactive joints."""
-    joint_stiffness: NDArray[np.float64]
-    """Joint spring stiffness K_i = 2 gamma1 / w_i (N m / rad)."""
-    joint_springref: NDArray[np.float64]
-    """Joint rest angle kappa_t w_i (rad)."""
-    tendon_stiffness: NDArray[np.float64]
-    """Bending tendon stiffness 2 gamma2 / e_i; 0 where either joint is inactive."""
-    tendon_coef: NDArray[np.float64]
-    """Tendon coefficients (on joint i, on joint i+1): (-1/w_i, 1/w_{i+1})."""
-
-
-def chain_parameters(
-    length: float, kappa_target: float, vine: VineConfig, n_pool: int | None = None
-) -> ChainParameters:
-    """The per-segment constants of a vine of ``length`` with target curvature ``kappa_target``.
-
-    Args:
-        length: Vine length (m), at most ``vine.max_length`` (to 1e-9).
-        kappa_target: Target curvature kappa_t (1/m).
-        vine: Physical parameters.
-        n_pool: Pool size; default ``vine.max_segments``.
-
-    Raises:
-        ValueError: If the length does not fit in the pool.
-    """
-    n_pool = vine.max_segments if n_pool is None else n_pool
-    edges_active = edge_lengths(length, vine.segment_length)
-    n = edges_active.size
-    if n > n_pool:
-        raise ValueError(f"length must be <= max_length = {vine.max_length} m, got {length} m")
-    edges = np.zeros(n_pool)
-    edges[:n] = edges_active
-    active = np.arange(n_pool) < n
-    offsets = np.zeros(n_pool)
-    offsets[1:] = edges[:-1]  # inactive segment n sits at the tip, later ones collapse onto it
-    tip_offset = float(edges[-1]) if n == n_pool else 0.0
-    weights = np.zeros(n_pool)
-    weights[0] = 0.5 * edges[0]
-    weights[1:n] = 0.5 * (edges[: n - 1] + edges[1:n])
-    lock = _LOCK_STIFFNESS_FACTOR * 2.0 * vine.gamma1 / vine.segment_length
-    joint_stiffness = np.full(n_pool, lock)
-    joint_stiffness[:n] = 2.0 * vine.gamma1 / weights[:n]
-    joint_springref = np.where(active, kappa_target * weights, 0.0)
-    tendon_stiffness = np.zeros(n_pool - 1)
-    tendon_coef = np.zeros((n_pool - 1, 2))
-    if n >= 2:
-        tendon_stiffness[: n - 1] = 2.0 * vine.gamma2 / edges[: n - 1]
-        tendon_coef[: n - 1, 0] = -1.0 / weights[: n - 1]
-        tendon_coef[: n - 1, 1] = 1.0 / weights[1:n]
-    return ChainParameters(
-        active=active,
-        edges=edges,
-        offsets=offsets,
-        tip_offset=tip_offset,
-        weights=weights,
-        joint_stiffness=joint_stiffness,
-        joint_springref=joint_springref,
-        tendon_stiffness=tendon_stiffness,
-        tendon_coef=tendon_coef,
-    )
-
-
-def settling_armature(
-    params: ChainParameters, sim: SimConfig
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Armature of every joint and bending tendon: ``segment_mass + h^2 K`` and ``h^2 K``.
-
-    It makes the mass matrix the settling metric ``M + h^2 K``, which turns an Euler step
-    from rest into a Newton step on the strain energy (paper Eq. 3; see
-    :mod:`vine_mujoco.physics.settling`). It must be in the model when it is compiled: the
-    contacts' regularisation comes from the compile-time mass matrix.
-    """
-    h2 = sim.timestep**2
-    return sim.segment_mass + h2 * params.joint_stiffness, h2 * params.tendon_stiffness
-
-
-def rest_angles(params: ChainParameters) -> NDArray[np.float64]:
-    """Joint angles of the free vine: every joint at its rest angle."""
-    return params.joint_springref.copy()
 
 
 def _capsule_quat() -> list[float]:
@@ -234,11 +146,6 @@ def _add_tension(
     act.biasprm[0] = tension
 
 
-def tension_armature(params: ChainParameters, sim: SimConfig, tension: float) -> NDArray:
-    """Armature of the heading tendons ``head_i``: ``h^2 T e_i`` (0 for inactive segments)."""
-    return sim.timestep**2 * tension * params.edges
-
-
 def build_spec(
     vine: VineConfig,
     obstacles: tuple[SceneObstacle, ...] = (),
@@ -262,7 +169,10 @@ def build_spec(
         qpos: Joint angles for a ``current`` keyframe (exported models only).
         contact: ``"chords"``: the segment capsules collide (MuJoCo's natural vine);
             ``"ends"``: a sphere of the robot radius at every segment end collides and
-            the capsules are visual only (exactly the paper's Eq. 4 constraint).
+            the capsules are visual only (exactly the paper's Eq. 4 constraint); with
+            segments longer than ``1.8 r_r``, also spheres ``contact_i_j`` inside each
+            chord (:func:`vine_mujoco.core.zones.chord_points`, ``j = 1..k`` at the
+            fraction ``j / (k + 1)`` of the segment), which keep it out of thin walls.
         for_export: Make inactive segments non-colliding in the file itself (a
             compiled model keeps them collidable so that they can be activated).
         n_pool: Pool size (segments); default ``vine.max_segments``.
@@ -315,6 +225,7 @@ def build_spec(
         spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_REFSAFE
     seg_default.geom.solref = contact_solref
     obs_default.geom.solref = contact_solref
+    inner = chord_points(vine.segment_length, vine.robot_radius) if contact == "ends" else 0
 
     if for_export:
         offsets, halves, tip_offset = params.offsets, 0.5 * params.edges, params.tip_offset
@@ -365,11 +276,23 @@ def build_spec(
             if self_contact:
                 collider.contype = collider.contype | SELF_BIT
                 collider.conaffinity = collider.conaffinity | SELF_BIT
+        extra = [  # the chord points (obstacles only: no self-contact bit)
+            body.add_geom(
+                name=f"contact_{i}_{j}",
+                default=seg_default,
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                pos=[2.0 * half * j / (inner + 1), 0.0, 0.0],
+                size=[vine.robot_radius, 0.0, 0.0],
+                group=3,
+            )
+            for j in range(1, inner + 1)
+        ]
         if not params.active[i] and for_export:
             # An inactive segment is a zero-length capsule hidden inside the tip's cap;
             # in a file meant for the viewer it must not collide either.
-            collider.contype = 0
-            collider.conaffinity = 0
+            for geom in [collider, *extra]:
+                geom.contype = 0
+                geom.conaffinity = 0
         parent = body
     if self_contact:  # points fewer than SELF_SKIP segments apart never meet
         for i in range(n_pool):
@@ -435,10 +358,16 @@ def build_spec(
         # order of MuJoCo's broadphase here): MuJoCo skips its broadphase, which costs
         # more than the contacts (17 us of a 104 us step at 5 m, one obstacle, 63 bodies).
         # The pairs carry the colliders' parameters; growth switches a segment's pairs on
-        # and off through ``pair_margin`` (Stage.targets).
+        # and off through ``pair_margin`` (Stage.targets). A segment's colliders are
+        # together: its end's, then its chord points'.
         colliders = [
-            spec.geom(f"contact_{i}" if contact == "ends" else f"segment_{i}")
+            spec.geom(name)
             for i in range(n_pool)
+            for name in (
+                [f"contact_{i}", *[f"contact_{i}_{j}" for j in range(1, inner + 1)]]
+                if contact == "ends"
+                else [f"segment_{i}"]
+            )
         ]
         solids = [spec.geom(obstacle_name(ob, k)) for k, ob in enumerate(obstacles)]
         for collider in colliders:

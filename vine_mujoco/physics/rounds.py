@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config import VineConfig
 from vine_mujoco.core.geometry import deepest_kernel, nearest_gap
 from vine_mujoco.core.growth import Tolerances, plan_round_kernel
+from vine_mujoco.core.zones import collision_points
 from vine_mujoco.physics.settle_loop import settle_substeps
 from vine_mujoco.physics.stage import Chain, Stage, write_chain
 
@@ -194,7 +195,8 @@ class Round(structref.StructRefProxy):
     chain's segments ``n``, its tip segment's length ``edge`` and Voronoi length
     ``weight``, and the vine's ``max_length``, segment length ``seg``, tip
     ``friction``, ``growth_increment`` and tolerances ``contact_tol`` and ``length_eps``
-    (:class:`~vine_mujoco.core.growth.Tolerances`).
+    (:class:`~vine_mujoco.core.growth.Tolerances`); and for the depth :func:`advance_on`
+    measures, ``inner``, the collision points inside each chord (``Stage.chord_points``).
     """
 
     def __new__(cls, *fields):  # noqa: D102
@@ -220,6 +222,7 @@ _ROUND_FIELDS = [
     "growth_increment",
     "contact_tol",
     "length_eps",
+    "inner",
 ]
 structref.define_proxy(Round, _RoundType, _ROUND_FIELDS)
 
@@ -274,8 +277,8 @@ def advance_on(
     ``old_n`` to ``new_n`` take their rest angles ``kappa w_i`` and the chain's
     constants are written (``VineSim.grow``); with ``steer`` the rest angles follow
     ``new_kappa`` (``VineSim.set_target_curvature``); then the compiled settle and, with
-    ``measure`` after a converged settle, the deepest segment end (m; ``penetration``
-    without self-contact).
+    ``measure`` after a converged settle, the deepest segment end or chord point (m;
+    ``penetration`` without self-contact).
 
     Returns:
         ``(substeps, converged, failed, depth)``; ``depth`` NaN when not measured.
@@ -301,6 +304,11 @@ def advance_on(
                 points[i, 1] = ends[i + 1, 1]
             points[new_n - 1, 0] = tip[0]
             points[new_n - 1, 1] = tip[1]
+            if r.inner:  # the chord points too: from the backbone, base first
+                backbone = np.empty((new_n + 1, 2))
+                backbone[0, 0], backbone[0, 1] = ends[0, 0], ends[0, 1]
+                backbone[1:] = points
+                points = collision_points(backbone, r.inner)
             depth = deepest_kernel(points, axes, reach)
     return k, converged, failed, depth
 
@@ -344,4 +352,5 @@ def make_round(
         float(vine.growth_increment),
         float(tol.contact),
         float(tol.length_eps),
+        int(stage.chord_points),
     )

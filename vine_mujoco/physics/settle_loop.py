@@ -41,13 +41,13 @@ class SettleArguments:
     check: tuple
     """:func:`~vine_mujoco.physics.substep.after_substep`'s arguments after the state
     (``q_start, qpos, qvel, ncon, tol_velocity``): ``q0, edges, s_joint, s_end, axes,
-    reach, max_penetration, chords, self_reach, self_skip, w0, w1, valid, q_prev``, and
+    reach, max_penetration, chords, inner, self_reach, self_skip, w0, w1, valid, q_prev``, and
     ``quadratic`` (False with body tension) only where it is not the default."""
     loop: tuple | None
     """:func:`settle_substeps`' arguments, or None without trusted direct calls."""
 
 
-_VALID = 12
+_VALID = 13
 """Where ``valid`` (the workspace's flags and counters) sits in :attr:`SettleArguments.check`."""
 
 
@@ -58,6 +58,7 @@ def settle_arguments(
     chords: bool,
     self_reach: float,
     max_penetration: float,
+    inner: int | None = None,
 ) -> SettleArguments:
     """The arguments of a settle of ``chain`` in ``stage``, for both loops.
 
@@ -69,7 +70,11 @@ def settle_arguments(
         self_reach: Self-contact distance ``2 r_r`` (m), 0 without self-contact.
         max_penetration: The deepest new penetration a substep may make (m; the vine's
             ``SimConfig.penetration_for``).
+        inner: Collision points inside each chord; default 1 with ``chords`` (the
+            midpoints), else the stage's chord points (``Stage.chord_points``).
     """
+    if inner is None:
+        inner = 1 if chords else stage.chord_points
     tol = sim.tolerance / stage.model.opt.timestep
     check = (
         stage.q0,
@@ -80,6 +85,7 @@ def settle_arguments(
         stage.oreach,
         max_penetration,
         chords,
+        inner,
         self_reach,
         SELF_SKIP,
         *stage.work,

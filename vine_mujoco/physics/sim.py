@@ -40,7 +40,7 @@ from vine_mujoco.config.physical import check_contact, check_self_contact
 from vine_mujoco.core.compiled import EntryPoints
 from vine_mujoco.core.frames import Posed, obstacles_to_vine
 from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, Tolerances, grow_step
-from vine_mujoco.core.zones import check_start_clear, safe_zones
+from vine_mujoco.core.zones import check_start_clear, chord_points, safe_zones
 from vine_mujoco.physics.contacts import contact_rows
 from vine_mujoco.physics.queries import Queries
 from vine_mujoco.physics.rounds import (
@@ -74,7 +74,9 @@ class VineSim(Queries, Settling, SafeZones, Posed):
             settles (a no-op unless the arc meets an obstacle).
         sim: Numerical settings.
         contact: Collision geometry: ``"ends"`` (default) puts a sphere of the robot
-            radius at every segment end, exactly the paper's Eq. 4 constraint;
+            radius at every segment end, exactly the paper's Eq. 4 constraint (with
+            segments longer than ``1.8 r_r``, spheres inside each chord too, which keep
+            it out of thin walls: :func:`~vine_mujoco.core.zones.chord_points`);
             ``"chords"`` makes the segment capsules collide (capsules sliding over an
             obstacle hand the contact on across the shared joint: settles take more
             substeps).
@@ -119,6 +121,9 @@ class VineSim(Queries, Settling, SafeZones, Posed):
         self.obstacles = obstacles_to_vine(world, self.base)  # the physics' frame
         self._axes, self._reach = safe_zones(self.obstacles, self.vine.robot_radius)
         self.tol = Tolerances.of(self.vine)
+        self.chord_points = 0
+        if self.contact == "ends":
+            self.chord_points = chord_points(self.vine.segment_length, self.vine.robot_radius)
         self.substep_log = None
         self._stages = {}
         self._chains = {}

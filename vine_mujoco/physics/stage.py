@@ -20,17 +20,16 @@ from numba import literal_unroll, njit
 from numpy.typing import NDArray
 
 from vine_mujoco.config import SceneObstacle, SimConfig, VineConfig
-from vine_mujoco.core.zones import safe_zones
-from vine_mujoco.physics.libmujoco import DirectStatus
-from vine_mujoco.physics.libmujoco import status as direct_status
-from vine_mujoco.physics.mjcf import (
+from vine_mujoco.core.zones import chord_points, safe_zones
+from vine_mujoco.physics.chain import (
     ChainParameters,
-    build_spec,
     chain_parameters,
-    obstacle_name,
     settling_armature,
     tension_armature,
 )
+from vine_mujoco.physics.libmujoco import DirectStatus
+from vine_mujoco.physics.libmujoco import status as direct_status
+from vine_mujoco.physics.mjcf import SELF_BIT, build_spec, obstacle_name
 
 NO_SEGMENT = -2
 """In a stage's geom-to-segment table, a geom that is no point of the chain (-1 is the
@@ -138,6 +137,11 @@ class Stage:
     head: Ids | None = None
     """Heading tendon ids ``head_i`` (body tension, ``VineConfig.tension_length``), else
     None."""
+    chord_points: int = 0
+    """Collision spheres inside each segment's chord (``contact="ends"`` with long
+    segments, :func:`vine_mujoco.core.zones.chord_points`; 0 by default)."""
+    extra: tuple[Ids, ...] = ()
+    """Their ids ``contact_i_j``, one entry per ``j = 1..chord_points``."""
 
     def clear(self) -> None:
         """Zero the state ``mj_step`` reads (what ``mj_resetData`` leaves, at less cost).
@@ -179,6 +183,11 @@ def compile_stage(
     if contact == "ends":
         sphere = np.array([m.geom(f"contact_{i}").id for i in range(n_pool)])
     collider = geom if sphere is None else sphere
+    inner = chord_points(vine.segment_length, vine.robot_radius) if sphere is not None else 0
+    extra = [
+        np.array([m.geom(f"contact_{i}_{j}").id for i in range(n_pool)])
+        for j in range(1, inner + 1)
+    ]
     jnt = np.array([m.joint(f"joint_{i}").id for i in range(n_pool)])
     qadr = m.jnt_qposadr[jnt]
     # The chain is built in order, so the joint angles are contiguous (read as a slice
@@ -225,7 +234,7 @@ def compile_stage(
         ]
     pair_off = None
     if m.npair:  # explicit contact pairs, collider-major (mjcf.build_spec)
-        if m.npair != n_pool * len(obstacles):
+        if m.npair != n_pool * (1 + inner) * len(obstacles):
             raise RuntimeError("the vine's contact pairs do not match the compiled model")
         targets.append(_view(m.pair_margin, slice(None)))
         pair_off = -(m.geom_rbound[m.pair_geom1] + m.geom_rbound[m.pair_geom2])
@@ -233,10 +242,19 @@ def compile_stage(
     if vine.tension_length is not None:  # body tension: its heading tendons' armature
         head = as_slice(np.array([m.tendon(f"head_{i}").id for i in range(n_pool)]))
         targets.append(_view(m.tendon_armature, head))
+    extra_ids = tuple(as_slice(e) for e in extra)
+    for ids_j in extra_ids:  # the chord points: their places, their collision switches
+        targets += [
+            _view(m.geom_pos, (ids_j, 0)),
+            _view(m.geom_contype, ids_j),
+            _view(m.geom_conaffinity, ids_j),
+        ]
     loop = direct_status()
     lib = loop.direct
     direct = contact_args = None
     seg_of_geom = {int(g): i for i, g in enumerate(collider)}
+    for e in extra:  # a chord point's contact is its segment's
+        seg_of_geom.update({int(g): i for i, g in enumerate(e)})
     base = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "contact_base")
     if base >= 0:  # self-contact: the base's sphere, point 0, "segment -1" (contact_record)
         seg_of_geom[base] = -1
@@ -267,8 +285,8 @@ def compile_stage(
         oreach=reach,
         # collision points at two configurations, flags and counters, a cut-back start
         work=(
-            np.zeros((2 * n_pool, 2)),
-            np.zeros((2 * n_pool, 2)),
+            np.zeros(((1 + max(1, inner)) * n_pool, 2)),
+            np.zeros(((1 + max(1, inner)) * n_pool, 2)),
             np.zeros(3, np.int64),
             np.zeros(m.nq),
         ),
@@ -284,6 +302,8 @@ def compile_stage(
         contact_args=contact_args,
         pair_off=pair_off,
         head=head,
+        chord_points=inner,
+        extra=extra_ids,
     )
 
 
@@ -303,7 +323,7 @@ class Chain:
     """The model constants of one vine length in one stage (what growth writes)."""
 
     params: ChainParameters
-    """Per-segment constants (:func:`vine_mujoco.physics.mjcf.chain_parameters`)."""
+    """Per-segment constants (:func:`vine_mujoco.physics.chain.chain_parameters`)."""
     n: int
     """Active segments."""
     half: NDArray[np.float64]
@@ -351,6 +371,11 @@ def chain_constants(stage: Stage, length: float, vine: VineConfig, sim: SimConfi
         values.append(np.where(np.repeat(p.active, per), 0.0, stage.pair_off))
     if stage.head is not None:
         values.append(tension_armature(p, sim, vine.tip_tension))
+    if stage.chord_points:  # the chord points, in Stage.targets' order (never self-contact)
+        ex_type = np.where(p.active, stage.contype & ~SELF_BIT, 0)
+        ex_affinity = np.where(p.active, stage.conaffinity & ~SELF_BIT, 0)
+        for j in range(1, stage.chord_points + 1):
+            values += [p.edges * (j / (stage.chord_points + 1)), ex_type, ex_affinity]
     for target, value in zip(stage.targets, values, strict=True):
         if np.shape(value) != target.shape:
             raise RuntimeError("vine chain constants do not fit the stage's model")

@@ -2,7 +2,8 @@
 
 MuJoCo only constrains contacts that exist at the start of a step, so after every
 substep the settle (:mod:`vine_mujoco.physics.settle_loop`) asks :func:`check_substep`
-whether the straight path of a collision point (segment ends; chord midpoints too) from
+whether the straight path of a collision point (segment ends; points inside the chords
+too: ``contact="chords"``'s midpoints, the ``ends`` form's chord points) from
 the substep's start to its end went deeper than ``max_penetration`` into a safe zone
 (radius ``r_o + r_r`` about an obstacle's centre line, paper Eq. 4: a circle's centre, a
 wall's segment), and if so cuts the substep back to where the first such point lands
@@ -65,6 +66,7 @@ def check_substep(
     reach: NDArray,
     max_penetration: float,
     chords: bool,
+    inner: int,
     self_reach: float,
     self_skip: int,
     w0: NDArray,
@@ -85,13 +87,16 @@ def check_substep(
             twice (m).
         reach: Safe radii ``r_o + r_r`` (m).
         max_penetration: Deepest new penetration a substep may make (m).
-        chords: Whether chord midpoints are collision points too.
+        chords: ``contact="chords"``: every point is checked (no near test).
+        inner: Collision points inside each chord (:func:`chain_points`): 1 with
+            ``chords`` (the midpoints), the ``ends`` form's chord points otherwise
+            (:func:`vine_mujoco.core.zones.chord_points`; 0 by default).
         self_reach: Self-contact: the distance ``2 r_r`` that points of the chain (the
             segment ends and the base at the origin) ``self_skip`` or more apart along it
             keep (:func:`~vine_mujoco.physics.depths.pair_depths`); 0: off. Segment ends
             only (``chords`` false).
         self_skip: See ``self_reach``.
-        w0: Workspace, at least ``(2 n, 2)``: the collision points at ``q_start`` when
+        w0: Workspace, at least ``((1 + inner) n, 2)``: the collision points at ``q_start`` when
             ``valid[0]`` is 1 (then not recomputed); on return, those at ``qpos`` when
             ``valid[0]`` is 1 again.
         w1: Workspace of the same shape.
@@ -103,9 +108,10 @@ def check_substep(
     Returns:
         :data:`NOT_NEAR`, :data:`CLEAR` or :data:`CUT_BACK`.
 
-    Segment ends only (``chords`` false): a point that starts clear is checked only if
-    its motion bound could carry it to an obstacle; a hinge turning by dq_j moves a
-    point at arc position s further along the body by at most ``dq_j (s - s_j)``.
+    Without ``chords``: a point that starts clear is checked only if its motion bound
+    could carry it to an obstacle; a hinge turning by dq_j moves a point at arc position
+    s further along the body by at most ``dq_j (s - s_j)`` (a point inside segment i's
+    chord at the fraction f: ``s = s_j[i] + f e_i``).
     The cut-back brings the point that goes deepest to an end depth within
     ``[-max_penetration, 0]`` (aiming at the middle) by regula falsi (Illinois) on the
     fraction of the substep, hinge angles interpolating linearly, with no other
@@ -115,10 +121,10 @@ def check_substep(
     """
     n = edges.size
     n_obs = reach.size
-    n_pts = 2 * n if chords else n
+    n_pts = (1 + inner) * n
     p0 = w0[:n_pts]
     if valid[0] == 0:
-        chain_points(q_start, q0, edges, chords, p0)
+        chain_points(q_start, q0, edges, inner, p0)
     valid[0] = 0
     start = np.empty((n_obs, n_pts))
     selfc = self_reach > 0.0
@@ -142,6 +148,14 @@ def check_substep(
             c1 += dq
             c2 += dq * s_joint[i]
             bounds[i] = s_end[i] * c1 - c2 + max_penetration
+            for j in range(inner):  # the chord points (the ends form's long segments)
+                r = n + i * inner + j
+                s = s_joint[i] + (j + 1) / (inner + 1) * edges[i]
+                bound = s * c1 - c2 + max_penetration
+                for k in range(n_obs):
+                    start[k, r] = point_axis(p0[r, 0], p0[r, 1], axes, k) - reach[k]
+                    if 0.0 < start[k, r] < bound:
+                        near = True
         # The near test by blocks of ends: a block whose bounding box lies farther from a
         # zone than its ends can move cannot bring one of them near it, and its distances
         # are left until they are needed (the same numbers, computed only then).
@@ -180,7 +194,7 @@ def check_substep(
     p1 = w1[:n_pts]
     new = np.empty(n_pts)
     end = np.empty(n_pts)
-    chain_points(qpos, q0, edges, chords, p1)
+    chain_points(qpos, q0, edges, inner, p1)
     path_depths(p0, p1, start, axes, reach, new, end)
     if selfc:
         pair_depths(p0, p1, n, pair0, base0, self_reach, self_skip, new, end)
@@ -215,7 +229,7 @@ def check_substep(
             mid = 0.5 * (lo + hi)
         for j in range(qpos.size):
             qpos[j] = q_start[j] + mid * (q_to[j] - q_start[j])
-        chain_points(qpos, q0, edges, chords, p1)
+        chain_points(qpos, q0, edges, inner, p1)
         path_depths(p0, p1, start, axes, reach, new, end)
         if selfc:
             pair_depths(p0, p1, n, pair0, base0, self_reach, self_skip, new, end)
@@ -261,6 +275,7 @@ def after_substep(
     reach: NDArray,
     max_penetration: float,
     chords: bool,
+    inner: int,
     self_reach: float,
     self_skip: int,
     w0: NDArray,
@@ -306,6 +321,7 @@ def after_substep(
             reach,
             max_penetration,
             chords,
+            inner,
             self_reach,
             self_skip,
             w0,

@@ -59,8 +59,8 @@ class InteractionResult:
     contacts: list[dict] = field(default_factory=list)
     """Active constraints within 1e-6 m (times ``VineConfig.length_scale``) of their bound, as
     :func:`~vine_mujoco.core.contacts.contact_record` (the keys of MuJoCo's contacts;
-    ``segment`` i is the element ending at end i + 1, ``point`` on the obstacle's
-    surface, ``normal_force_N`` None)."""
+    ``segment`` i is the element ending at end i + 1 (or a point inside its chord),
+    ``point`` on the obstacle's surface, ``normal_force_N`` None)."""
     iterations: int = 0
     """SLSQP iterations spent (0 when the free arc is feasible)."""
     success: bool = True
@@ -212,7 +212,7 @@ class InteractionModel(InteractionProblem):
                 unit = diff[o, i] / max(dist[o, i], 1e-300)
                 contacts.append(
                     contact_record(
-                        segment=i,
+                        segment=int(self.element_segment[i]),
                         obstacle=o,
                         distance_m=dist[o, i] - self._safe[o],
                         point=(
@@ -252,7 +252,9 @@ def quasi_static_shape(
     )
     straight = np.zeros(model.n)
     if query.obstacles:
-        vals = model.constraint_values(straight)[: len(query.obstacles) * model.n]
+        vals = model.constraint_values(straight)[
+            : len(query.obstacles) * model.element_segment.size
+        ]
         hit = np.nonzero(np.any(vals.reshape(len(query.obstacles), -1) < 0.0, axis=1))[0]
         if hit.size:
             raise ValueError(

@@ -23,7 +23,11 @@ Two constraint forms are offered:
 
 * ``"ends"`` -- the paper's: the segment ends keep the safe distance. A straight chord
   between two constrained ends can still cut up to about ``delta^2 / (8 r_o)`` into
-  the obstacle (millimetres at 30 segments).
+  the safe zone (millimetres at 30 segments). Sub-segments longer than ``1.8 r_r``
+  constrain evenly spaced points inside each chord too
+  (:func:`~vine_mujoco.core.zones.chord_points`), so that no chord enters an
+  obstacle's body (a thin wall's end); shorter ones (the default) constrain the ends
+  only.
 * ``"chords"`` -- the closest point of each chord between consecutive segment ends
   keeps the safe distance, as MuJoCo's capsules do. The fidelity comparison uses
   this form.
@@ -44,7 +48,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config import Obstacle, VineConfig, check_positive, edge_lengths
 from vine_mujoco.config.physical import check_contact, check_no_tension, check_self_contact
 from vine_mujoco.core.geometry import axis_points
-from vine_mujoco.core.zones import SELF_SKIP, safe_zones
+from vine_mujoco.core.zones import SELF_SKIP, chord_points, safe_zones
 from vine_mujoco.reference.arcs import segment_ends, segment_ends_jacobian
 
 LAYOUTS = ("equal", "laid")
@@ -154,6 +158,16 @@ class InteractionProblem:
             self.g1 = self.vine.gamma1 * self.deltas
             self.g2 = self.vine.gamma2 / (0.5 * (self.deltas[:-1] + self.deltas[1:]))
         self._axes, self._safe = safe_zones(self.obstacles, self.vine.robot_radius)
+        # Constrained points inside each chord ("ends" with long sub-segments; the laid
+        # layout counts them as the MuJoCo chain does, by segment_length).
+        longest = self.vine.segment_length if layout == "laid" else self.length / self.n
+        self.chord_points = (
+            chord_points(longest, self.vine.robot_radius) if contact == "ends" else 0
+        )
+        k = self.chord_points
+        self._fractions = (np.arange(k) + 1.0) / (k + 1.0)
+        # the segment of each constrained element: the ends, then the chord points
+        self.element_segment = np.concatenate([np.arange(self.n), np.repeat(np.arange(self.n), k)])
         self._centers = self._axes[:, :2]  # a circle's centre (a wall's first end)
         self._walls = np.array([not isinstance(o, Obstacle) for o in self.obstacles], dtype=bool)
         # self-contact: every pair of points (the base, 0, and the segment ends) SELF_SKIP
@@ -197,17 +211,22 @@ class InteractionProblem:
         """Closest points to each obstacle of each constrained element, and on it.
 
         Returns ``(q, t, c)`` where ``q`` (n_obs, m, 2) are the closest points of the
-        elements (segment ends, or chords), ``t`` their chord parameters (ends: 1) and
+        elements (segment ends, then the chord points; or chords; element ``e`` belongs
+        to segment ``element_segment[e]``), ``t`` their chord parameters (ends: 1) and
         ``c`` the closest points of the obstacles' centre lines (a circle's centre; a
         wall's nearest point).
         """
         n_obs = len(self.obstacles)
-        c = np.broadcast_to(self._centers[:, None, :], (n_obs, self.n, 2)).copy()
+        m = self.element_segment.size
+        c = np.broadcast_to(self._centers[:, None, :], (n_obs, m, 2)).copy()
         if self.contact == "ends":
-            q = np.broadcast_to(points[1:], (n_obs,) + points[1:].shape)
+            ends = points[1:]
+            if self.chord_points:  # the chord points after the ends (element_segment)
+                ends = np.vstack([ends, self._chord_points(points)])
+            q = np.broadcast_to(ends, (n_obs,) + ends.shape)
             t = np.ones(q.shape[:2])
             if self._walls.any():
-                c[self._walls] = np.swapaxes(axis_points(points[1:], self._axes[self._walls]), 0, 1)
+                c[self._walls] = np.swapaxes(axis_points(ends, self._axes[self._walls]), 0, 1)
             return q, t, c
         a, b = points[:-1], points[1:]
         ab = b - a
@@ -218,6 +237,12 @@ class InteractionProblem:
             t[k], c[k] = _closest_on_segments(a, b, self._axes[k])
         q = a[None] + t[..., None] * ab[None]
         return q, t, c
+
+    def _chord_points(self, points: NDArray) -> NDArray:
+        """The points inside each chord, chord by chord (``(n * chord_points, 2)``)."""
+        a, ab = points[:-1], np.diff(points, axis=0)
+        inner = a[:, None, :] + self._fractions[None, :, None] * ab[:, None, :]
+        return inner.reshape(-1, 2)
 
     def constraint_values(self, kappas: NDArray) -> NDArray:
         """Scaled constraint values ``(|q - c|^2 - rho^2) / (2 rho)`` (>= 0 feasible), metres.
@@ -265,6 +290,10 @@ class InteractionProblem:
         grad_dir = diff / self._safe[:, None, None]  # d val / d q
         if self.contact == "ends":
             dq = jp[1:]  # (n, 2, N)
+            if self.chord_points:  # a chord point a + f (b - a): (1 - f) J_a + f J_b
+                f = self._fractions[None, :, None, None]
+                inner = (1.0 - f) * jp[:-1, None] + f * jp[1:, None]
+                dq = np.concatenate([dq, inner.reshape(-1, *jp.shape[1:])])
             jac = np.einsum("omk,mkn->omn", grad_dir, dq)
         else:
             # Envelope theorem: the clamped chord parameter is optimal, so

@@ -16,7 +16,9 @@ with continuation, so that it never lands on the far side of an obstacle:
   points of the body (Eq. 4 at the segment ends).
 * **Warm starts.** Each solve starts from the previous equilibrium.
 * **Swept check and sub-steps.** A solve is accepted only if no segment end's straight
-  path from the previous equilibrium passes through an obstacle
+  path (nor a chord point's, with long segments:
+  :func:`~vine_mujoco.core.zones.chord_points`) from the previous equilibrium passes
+  through an obstacle
   (:func:`~vine_mujoco.core.zones.swept_depth`); otherwise the change of target
   curvature is split in two and each half solved in turn (up to
   :data:`MAX_HALVINGS` times), as MuJoCo's settle cuts back a substep that would
@@ -44,7 +46,14 @@ from vine_mujoco.config.obstacles import BasePose, as_base, check_obstacles
 from vine_mujoco.config.physical import check_no_tension, check_self_contact
 from vine_mujoco.core.frames import Posed, obstacles_to_vine
 from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, Tolerances, grow_step
-from vine_mujoco.core.zones import check_start_clear, safe_zones, self_swept_depth, swept_depth
+from vine_mujoco.core.zones import (
+    check_start_clear,
+    chord_points,
+    collision_points,
+    safe_zones,
+    self_swept_depth,
+    swept_depth,
+)
 from vine_mujoco.reference.arcs import backbone_at, segment_ends
 from vine_mujoco.reference.interaction import InteractionModel
 from vine_mujoco.reference.kinematics import planar_tip
@@ -115,6 +124,7 @@ class AnalyticVine(SafeZones, Posed):
         self.obstacles = obstacles_to_vine(world, self.base)  # the physics' frame
         self._axes, self._reach = safe_zones(self.obstacles, self.vine.robot_radius)
         self.tol = Tolerances.of(self.vine)
+        self.chord_points = chord_points(self.vine.segment_length, self.vine.robot_radius)
         scale = self.vine.length_scale
         self._swept_tol, self._jump_tol = SWEPT_TOL * scale, JUMP_TOL * scale
         self._path_step = PATH_STEP * scale
@@ -330,8 +340,13 @@ class AnalyticVine(SafeZones, Posed):
             res = model.solve(kt, x0=x0, free_shortcut=shortcut)
             free = not res.contacts and res.iterations == 0
             after = res.points[1 : before.shape[0] + 1]
+            p0, p1 = before, after
+            if self.chord_points:  # the chord points' paths too (ends form, long segments)
+                base = np.zeros((1, 2))
+                p0 = collision_points(np.vstack([base, before]), self.chord_points)
+                p1 = collision_points(np.vstack([base, after]), self.chord_points)
             depth = swept_depth(  # strict: a swing over a small post is sub-stepped
-                before, after, self._axes, self._reach, self.vine.robot_radius, strict=True
+                p0, p1, self._axes, self._reach, self.vine.robot_radius, strict=True
             )
             if self.self_contact:  # the body through itself (the base row is not compared)
                 base = np.zeros((1, 2))

@@ -22,8 +22,9 @@ The protocol (``vine-mujoco replay``), per trial:
 4. **Per frame** (trial units): ``mean_error`` and ``max_error``, the distances from the
    frame's points to the simulated backbone, and ``tip_error``, the last point's to the
    simulated tip, each also as a share of the frame's estimated length (``*_share``);
-   ``chord_crossings`` (:func:`~vine_mujoco.validation.backbone.chord_crossings`: chords
-   of the simulated backbone across a wall's centre line or into a circle); ``stalled``
+   ``chord_crossings`` (:func:`~vine_mujoco.core.zones.chord_crossings`: chords of the
+   simulated backbone that enter a wall, within ``params.wall_half_thickness`` of its
+   centre line, or a circle); ``stalled``
    (the simulated length more than :data:`STALL_SHARE` of the length short);
    ``unconverged`` (a settle that did not converge); and ``sim_points``, the simulated
    backbone in the frame of the trial's file (for DiffVine y negated back), so that it
@@ -49,8 +50,9 @@ from vine_mujoco.config.physical import MAX_SEGMENTS
 from vine_mujoco.config.replay_params import ReplayParams, parse_scale
 from vine_mujoco.config.trial import Trial
 from vine_mujoco.config.trial_files import TRIAL_FORMATS, to_file_frame
+from vine_mujoco.core.zones import chord_crossings
 from vine_mujoco.physics.sim import VineSim
-from vine_mujoco.validation.backbone import chord_crossings, polyline_distances
+from vine_mujoco.validation.backbone import polyline_distances
 from vine_mujoco.validation.trials import estimate_lengths
 
 STALL_SHARE = 0.02
@@ -196,6 +198,19 @@ def _sim(setup: ReplaySetup) -> VineSim:
         ) from None
 
 
+def bodies(trial: Trial, half_thickness: float) -> tuple[NDArray, NDArray]:
+    """The trial's obstacles as bodies in its units: centre lines (K, 4) and radii (K,).
+
+    The walls (of ``half_thickness``, trial units), then the circles (a centre twice);
+    for :func:`~vine_mujoco.core.zones.chord_crossings`.
+    """
+    walls = np.array(trial.walls, dtype=float).reshape(-1, 4)
+    circles = np.array(trial.circles, dtype=float).reshape(-1, 3)
+    axes = np.vstack([walls, np.hstack([circles[:, :2], circles[:, :2]])])
+    radius = np.concatenate([np.full(len(walls), half_thickness), circles[:, 2]])
+    return axes, radius
+
+
 def _frame_record(
     setup: ReplaySetup, t: int, sim: VineSim, converged: bool, blocked: bool
 ) -> dict[str, Any]:
@@ -216,7 +231,9 @@ def _frame_record(
         "mean_error_share": float(dist.mean()) / length,
         "max_error_share": float(dist.max()) / length,
         "tip_error_share": tip / length,
-        "chord_crossings": chord_crossings(body, trial.walls, trial.circles),
+        "chord_crossings": chord_crossings(
+            body, *bodies(trial, setup.params.wall_half_thickness / s)
+        ),
         "stalled": bool(sim_length < (1.0 - STALL_SHARE) * length),
         "blocked": bool(blocked),
         "unconverged": not converged,

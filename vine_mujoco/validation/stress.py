@@ -50,6 +50,7 @@ from vine_mujoco.config.checks import check_int_at_least, check_int_in
 from vine_mujoco.config.physical import (
     BACKENDS,
     SimConfig,
+    VineConfig,
     check_backend,
 )
 from vine_mujoco.config.scene import RandomScene
@@ -366,6 +367,7 @@ def run_stress(
     sim: SimConfig | None = None,
     self_contact: bool = False,
     walls: int | tuple[int, int] = 0,
+    vine: VineConfig | None = None,
 ) -> dict[str, Any]:
     """The ``vine-mujoco stress`` report (see the module docstring).
 
@@ -385,6 +387,9 @@ def run_stress(
             itself in ``pass_throughs``.
         walls: Random walls per episode, in [0, 12], or ``(lo, hi)`` (drawn after the
             episode's actions, so that ``walls=0`` leaves every other draw as it was).
+        vine: The vine (default ``VineConfig()``; its ``max_length`` is the task's
+            ``s_max``): longer segments than ``2 r_r``, for example, let chords of the
+            ``ends`` form reach past thin walls' ends but for its chord points.
 
     Returns:
         ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None}``.
@@ -411,7 +416,12 @@ def run_stress(
 
         bar = tqdm(total=episodes, desc="stress", unit="episode", leave=False)
     # a goal no episode reaches
-    task = NavConfig(goal=(9.0, 9.0), sim=sim or SimConfig(), self_contact=self_contact)
+    task = NavConfig(
+        goal=(9.0, 9.0),
+        sim=sim or SimConfig(),
+        self_contact=self_contact,
+        vine=vine if vine is not None else VineConfig(),
+    )
     rr = task.vine.robot_radius
     draws = episode_draws(rng, episodes, (lo, hi), (w_lo, w_hi), task.s0, rr)
     for ep, (obs_list, actions) in enumerate(draws):
@@ -440,4 +450,7 @@ def run_stress(
     report["obstacles"] = lo if lo == hi else [lo, hi]
     report["walls"] = w_lo if w_lo == w_hi else [w_lo, w_hi]
     report["self_contact"] = self_contact
+    if vine is not None:
+        report["segment_length"] = task.vine.segment_length
+        report["robot_radius"] = task.vine.robot_radius
     return report

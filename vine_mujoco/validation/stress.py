@@ -55,8 +55,8 @@ import numpy as np
 from vine_mujoco.config.checks import check_int_at_least, check_int_in
 from vine_mujoco.config.physical import (
     BACKENDS,
-    DEFAULT_ROBOT_RADIUS,
     SimConfig,
+    VineConfig,
     check_backend,
 )
 from vine_mujoco.config.scene import RandomScene
@@ -145,10 +145,10 @@ def released(points: np.ndarray, length: float, kappa: float, circles: tuple) ->
     global minimum of the strain energy, and the swept check (``pass_throughs``) judges
     the way there. Free: every segment end farther than ``CONTACT_TOL`` from every safe
     circle, the tip within :data:`RELEASE_TOL` of the free arc's (Eq. 2); both times the
-    vine's length scale (``circles``' robot radius over the default's).
+    vine's declared length scale (``circles``: ``(axes, reach, robot radius, length
+    scale)``).
     """
-    axes, reach, rr = circles
-    scale = rr / DEFAULT_ROBOT_RADIUS
+    axes, reach, _, scale = circles
     if axes.shape[0] and -deepest(points, axes, reach) <= CONTACT_TOL * scale:
         return False
     return float(np.hypot(*(points[-1] - planar_tip(length, kappa)))) <= RELEASE_TOL * scale
@@ -240,10 +240,10 @@ def _touching(points: np.ndarray, circles: tuple, self_contact: bool = False) ->
     """Whether the tip (``points[-1]``) lies within ``CONTACT_TOL`` of a safe circle.
 
     With ``self_contact``, or of its own body's (the base and the ends ``SELF_SKIP`` or
-    more back, ``2 r_r``). ``CONTACT_TOL`` times the vine's length scale.
+    more back, ``2 r_r``). ``CONTACT_TOL`` times the vine's declared length scale.
     """
-    axes, reach, rr = circles
-    tol = CONTACT_TOL * (rr / DEFAULT_ROBOT_RADIUS)
+    axes, reach, rr, scale = circles
+    tol = CONTACT_TOL * scale
     tip = points[-1]
     if self_contact and points.shape[0] > SELF_SKIP:
         body = points[: points.shape[0] - SELF_SKIP]
@@ -269,7 +269,7 @@ def _episode(
 ) -> list:
     """Run ``actions`` through the episode loop, counting into ``rec``; the tips, per step."""
     queue = iter(actions)
-    circles = (*safe_zones(obstacles, rr), rr)
+    circles = (*safe_zones(obstacles, rr), rr, env.config.vine.length_scale)
     bodies = np.array([o.radius for o in obstacles], dtype=float)  # the bodies' radii
     tips: list = []
     last: list = []  # (segment ends, length, target curvature) after the previous step
@@ -380,6 +380,7 @@ def run_stress(
     sim: SimConfig | None = None,
     self_contact: bool = False,
     walls: int | tuple[int, int] = 0,
+    vine: VineConfig | None = None,
 ) -> dict[str, Any]:
     """The ``vine-mujoco stress`` report (see the module docstring).
 
@@ -399,6 +400,9 @@ def run_stress(
             itself in ``pass_throughs``.
         walls: Random walls per episode, in [0, 12], or ``(lo, hi)`` (drawn after the
             episode's actions, so that ``walls=0`` leaves every other draw as it was).
+        vine: The vine (default ``VineConfig()``; its ``max_length`` is the task's
+            ``s_max``): longer segments than ``2 r_r``, for example, let chords of the
+            ``ends`` form reach past thin walls' ends but for its chord points.
 
     Returns:
         ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None,
@@ -429,7 +433,12 @@ def run_stress(
 
         bar = tqdm(total=episodes, desc="stress", unit="episode", leave=False)
     # a goal no episode reaches
-    task = NavConfig(goal=(9.0, 9.0), sim=sim or SimConfig(), self_contact=self_contact)
+    task = NavConfig(
+        goal=(9.0, 9.0),
+        sim=sim or SimConfig(),
+        self_contact=self_contact,
+        vine=vine if vine is not None else VineConfig(),
+    )
     rr = task.vine.robot_radius
     draws = episode_draws(rng, episodes, (lo, hi), (w_lo, w_hi), task.s0, rr)
     for ep, (obs_list, actions) in enumerate(draws):
@@ -465,4 +474,7 @@ def run_stress(
     report["obstacles"] = lo if lo == hi else [lo, hi]
     report["walls"] = w_lo if w_lo == w_hi else [w_lo, w_hi]
     report["self_contact"] = self_contact
+    if vine is not None:
+        report["segment_length"] = task.vine.segment_length
+        report["robot_radius"] = task.vine.robot_radius
     return report

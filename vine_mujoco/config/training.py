@@ -368,7 +368,10 @@ class TrainingConfig:
         if self.random_scene != RandomScene() and self.scene != "random":
             raise ValueError("random_scene: set scene: random to use it")
         if self.scene is not None and self.scene != "random":
-            sc = as_scene(self.scene)
+            try:
+                sc = as_scene(self.scene)
+            except ValueError as exc:
+                raise ValueError(f"scene: {exc}") from None
             if not sc.base.identity and not self.env.base.identity and sc.base != self.env.base:
                 raise ValueError(
                     f"env.base: the scene {self.scene!r} sets the base {sc.base}; give the "
@@ -437,7 +440,10 @@ class TrainingConfig:
     def base(self) -> BasePose:
         """The training task's base pose: the scene file's, else ``env.base``."""
         if self.scene is not None and self.scene != "random":
-            sc = as_scene(self.scene)
+            try:
+                sc = as_scene(self.scene)
+            except ValueError as exc:
+                raise ValueError(f"scene: {exc}") from None
             if not sc.base.identity:
                 return sc.base
         return self.env.base

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from helpers import run_cli
 
-from vine_mujoco.config import SimConfig
+from vine_mujoco.config import SimConfig, VineConfig
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.zones import safe_zones
 from vine_mujoco.envs import VineNavEnv
@@ -85,6 +85,21 @@ def test_a_range_of_obstacle_counts_is_drawn_per_episode_and_bad_ranges_are_refu
         res = run_cli("stress", "--obstacles", bad, "--json", tmp_path / "s.json")
         assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, bad
         assert "--obstacles" in res.stderr
+    assert not (tmp_path / "s.json").exists()
+
+
+def test_long_segments_among_walls_keep_their_chords_out_and_bad_sizes_are_refused(tmp_path):
+    # The first episode of `stress --seed 3 --walls 1-3 --obstacles 1-6 --segment-length
+    # 0.25`: on the segment ends alone 19 of its 67 steps had a chord through a wall
+    vine = VineConfig(segment_length=0.25)
+    doc = run_stress(1, (1, 6), 3, ("mujoco",), progress=False, walls=(1, 3), vine=vine)
+    assert doc["mujoco"]["steps"] == 67 and doc["mujoco"]["chord_crossings"] == 0
+    assert doc["segment_length"] == 0.25 and doc["robot_radius"] == 0.05
+    assert doc["mujoco"]["pass_throughs"] == 0 and doc["mujoco"]["unconverged_settles"] == 0
+    for option in ("--segment-length", "--robot-radius"):
+        res = run_cli("stress", option, "0", "--json", tmp_path / "s.json")
+        assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
+        assert option in res.stderr
     assert not (tmp_path / "s.json").exists()
 
 

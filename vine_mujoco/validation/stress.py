@@ -26,8 +26,9 @@ backends; after every control step the checks of the physics' invariants are rec
 * ``chord_crossings``: steps after which a segment chord (from one segment end to the
   next, the base first) enters an obstacle's body: comes nearer its centre line than its
   radius or half-thickness (:func:`vine_mujoco.core.zones.chord_crossings`; the ends
-  form of Eq. 4 keeps only the segment ends out of the safe zones, which holds every
-  chord out of the bodies when segments are no longer than ``2 r_r``, as by default);
+  form of Eq. 4 keeps the segment ends out of the safe zones, which holds every chord
+  out of the bodies when segments are no longer than ``2 r_r``, as by default, and adds
+  points inside longer chords, :func:`vine_mujoco.core.zones.chord_points`);
 * ``blocked_steps``: steps whose growth was cut short (``info["blocked"]``);
 
 and across the backends ``tip_disagreement_m`` (``p50``, ``p99``, ``max`` over the steps

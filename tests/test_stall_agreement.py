@@ -59,7 +59,7 @@ def test_a_point_landed_exactly_on_a_surface_is_still_checked_for_tunnelling():
     q_start = np.zeros(2)
     qpos = np.array([0.01, 0.0])
     p = np.empty((2, 2))
-    chain_points(q_start, 0, edges, False, p)
+    chain_points(q_start, 0, edges, 0, p)
     assert np.hypot(*(p[-1] - axes[0, :2])) - reach[0] == 0.0
     status = check_substep(
         q_start,
@@ -73,6 +73,7 @@ def test_a_point_landed_exactly_on_a_surface_is_still_checked_for_tunnelling():
         reach,
         3e-4,
         False,
+        0,
         0.0,
         3,
         np.empty((4, 2)),

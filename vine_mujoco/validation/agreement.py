@@ -37,7 +37,7 @@ def knife_edge(
     it touches (:func:`vine_mujoco.core.sliding.slide`) has length ``sin(a)`` with ``a``
     within :data:`EDGE_ANGLE` of ``atan(friction)``, the friction cone's boundary.
     """
-    axes, reach, _ = circles
+    axes, reach = circles[0], circles[1]
     if axes.shape[0] == 0:
         return False, False
     gaps = axis_distance(tip[None, :], axes)[0] - reach

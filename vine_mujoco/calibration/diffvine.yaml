@@ -1,16 +1,18 @@
 description: 'Fitted by vine-mujoco calibrate on trials vid1, vid2, vid3 (study ''diffvine'',
   300 trials, tpe seed 0; fitted clearance, tip_friction, segment_length, gamma_ratio,
-  growth_increment): objective 0.01299 on them, base 0.01343'
+  growth_increment): objective 0.01314 on them, base 0.01343'
 scale: 0.006666666666666667
-wall_half_thickness: 0.015554565533994178
+wall_half_thickness: 0.01548536460418298
 contact: ends
 vine:
-  segment_length: 0.06044892649116821
+  segment_length: 0.0462138415758354
   gamma1: 1.0
-  gamma2: 8.662556317154024e-05
-  robot_radius: 0.025924275889990297
-  tip_friction: 0.16409585298128315
-  growth_increment: 0.008577533600111074
+  gamma2: 0.0005234680521224358
+  robot_radius: 0.02580894100697163
+  tip_friction: 0.20072897239661808
+  growth_increment: 0.017645254559648885
+  tension_length: null
+  length_scale: 1.0
 sim:
   timestep: 0.1
   segment_mass: 1.0e-08

@@ -8,9 +8,17 @@ import signal
 import sys
 from pathlib import Path
 
-from vine_mujoco.cli.common import add_command, add_no_progress, count, interrupted, path, seed
+from vine_mujoco.cli.common import (
+    add_command,
+    add_no_progress,
+    check_output_files,
+    count,
+    interrupted,
+    path,
+    seed,
+)
 from vine_mujoco.cli.replay import scale_arg
-from vine_mujoco.config.outputs import check_output_file, write_text
+from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.replay_params import ReplayParams, load_params, write_params
 from vine_mujoco.config.trial_files import TRIAL_FORMATS
 
@@ -116,17 +124,8 @@ def _check_outputs(args: argparse.Namespace) -> None:
         "--json": (args.json, (".json",)),
         "--table": (args.table, (".md",)),
     }
-    seen: dict[Path, str] = {}
-    if "://" not in args.storage:
-        seen[Path(args.storage).resolve()] = "--storage"
-    for option, (value, suffixes) in outputs.items():
-        if value is None:
-            continue
-        check_output_file(value, option, suffixes)
-        key = value.resolve()
-        if key in seen:
-            raise ValueError(f"{option}: {str(value)!r} is also {seen[key]}'s file")
-        seen[key] = option
+    taken = {} if "://" in args.storage else {Path(args.storage).resolve(): "--storage"}
+    check_output_files(outputs, taken)
 
 
 def run_calibrate(args: argparse.Namespace) -> int:

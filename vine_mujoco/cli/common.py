@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from vine_mujoco.config import VineConfig
-from vine_mujoco.config.outputs import write_text
+from vine_mujoco.config.outputs import check_output_file, write_text
 from vine_mujoco.config.physical import BACKEND_ALIASES, BACKENDS
 
 BACKEND_CHOICES = (*BACKENDS, *BACKEND_ALIASES)
@@ -370,3 +370,28 @@ def name_scene(message: str, args: argparse.Namespace) -> str:
         numbers = " ".join(f"{v:g}" for v in given[k - count])
         return f"--obstacle {numbers}{message[head.end() :]}"
     return message
+
+
+def check_output_files(
+    outputs: Mapping[str, tuple[Path | None, tuple[str, ...]]],
+    taken: Mapping[Path, str] | None = None,
+) -> None:
+    """Check a command's named output files before any work, and that no two are one file.
+
+    Args:
+        outputs: Per option (``--json``), its path (None: not given) and allowed suffixes.
+        taken: Files some other option already uses (resolved path -> option).
+
+    Raises:
+        ValueError: Naming the option, for a path :func:`check_output_file` refuses or one
+            that another option also names.
+    """
+    seen = dict(taken or {})
+    for option, (value, suffixes) in outputs.items():
+        if value is None:
+            continue
+        check_output_file(value, option, suffixes)
+        key = value.resolve()
+        if key in seen:
+            raise ValueError(f"{option}: {str(value)!r} is also {seen[key]}'s file")
+        seen[key] = option

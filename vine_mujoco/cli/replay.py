@@ -5,10 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
-from vine_mujoco.cli.common import add_command, add_no_progress, path
-from vine_mujoco.config.outputs import check_output_file, write_text
+from vine_mujoco.cli.common import add_command, add_no_progress, check_output_files, path
+from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.replay_params import (
     DEFAULT_SCALE,
     ReplayParams,
@@ -113,15 +112,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
     outputs = {"--json": (args.json, (".json",)), "--table": (args.table, (".md",))}
     outputs["--video"] = (args.video, VIDEO_SUFFIXES)
     outputs["--figure"] = (args.figure, FIGURE_SUFFIXES)
-    seen: dict[Path, str] = {}
-    for option, (value, suffixes) in outputs.items():
-        if value is None:
-            continue
-        check_output_file(value, option, suffixes)
-        key = value.resolve()
-        if key in seen:
-            raise ValueError(f"{option}: {str(value)!r} is also {seen[key]}'s file")
-        seen[key] = option
+    check_output_files(outputs)
 
 
 def _bar(show: bool, total: int, desc: str):

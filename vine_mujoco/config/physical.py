@@ -123,7 +123,17 @@ class VineConfig:
     bending confined to about ``l`` from each. A free straight vine stays straight; a
     steered free vine bends more, its tip turning by ``kappa_t l sinh(L / l)`` (small
     angles) instead of ``kappa_t L``. The analytic model refuses it
-    (:func:`check_no_tension`)."""
+    (:func:`check_paper_model`)."""
+    kink_radius: float | None = None
+    """Wrinkling of the inflated body, MuJoCo only; None (the default): none, the paper's
+    linear bending. A length ``R`` (m, > 0): the smallest bending radius the body holds
+    elastically. Beyond it the body wrinkles and its bending moment stays at the
+    plateau ``M = 2 gamma1 / R`` (N m; ``2 gamma1`` is the bending stiffness EI of the
+    continuum energy above): the strain energy grows linearly, not quadratically, past
+    curvature ``1 / R``, so a loaded body kinks where the moment peaks (at a contact, at
+    the base) and stays straight between kinks, as an inflated beam does past its
+    wrinkling moment. Curvature toward the target ``kappa_t`` is measured from it. The
+    analytic model refuses it (:func:`check_paper_model`)."""
     length_scale: float = 1.0
     """The scene's declared length relative to the default vine's (> 0; 1.0: the default
     vine's scene, lengths of metres). Every length tolerance of growth, settling and
@@ -148,10 +158,9 @@ class VineConfig:
         object.__setattr__(
             self, "tip_friction", check_nonnegative("tip_friction", self.tip_friction)
         )
-        if self.tension_length is not None:
-            object.__setattr__(
-                self, "tension_length", check_positive("tension_length", self.tension_length)
-            )
+        for name in ("tension_length", "kink_radius"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         if self.segment_length > self.max_length:
             raise ValueError(
                 f"segment_length must be <= max_length ({self.max_length}), "
@@ -167,7 +176,8 @@ class VineConfig:
     def scaled(self, factor: float) -> VineConfig:
         """This vine at ``factor`` times its size: the same shapes, every length times ``factor``.
 
-        Every length (segment, radius, maximum length, growth increment, tension length)
+        Every length (segment, radius, maximum length, growth increment, tension length,
+        kink radius)
         and the declared :attr:`length_scale` are multiplied by ``factor`` and ``gamma2``
         by ``factor ** 2``: an equilibrium depends on the
         weights only through ``gamma2 / gamma1``, an area (Eq. 3), so the strain energy of
@@ -187,6 +197,7 @@ class VineConfig:
             tip_friction=self.tip_friction,
             growth_increment=self.growth_increment * f,
             tension_length=None if self.tension_length is None else self.tension_length * f,
+            kink_radius=None if self.kink_radius is None else self.kink_radius * f,
             length_scale=self.length_scale * f,
         )
 
@@ -207,23 +218,31 @@ class VineConfig:
             return 0.0
         return 2.0 * self.gamma1 / self.tension_length**2
 
+    @property
+    def kink_moment(self) -> float:
+        """The wrinkled body's bending moment ``2 gamma1 / kink_radius`` (N m); inf without."""
+        if self.kink_radius is None:
+            return math.inf
+        return 2.0 * self.gamma1 / self.kink_radius
+
     def paper_weights(self, delta: float) -> tuple[float, float]:
         """Return the paper's (g1, g2) of Eq. 3 for sub-segments of length ``delta``."""
         delta = check_positive("delta", delta)
         return self.gamma1 * delta, self.gamma2 / delta
 
 
-def check_no_tension(vine: VineConfig) -> VineConfig:
-    """``vine`` if it has no body tension (``tension_length`` None), else a ``ValueError``.
+def check_paper_model(vine: VineConfig) -> VineConfig:
+    """``vine`` if it holds the paper's model only, else a ``ValueError``.
 
-    The analytic model (the paper's Eq. 3-4) has no body tension; only the MuJoCo chain
-    models it.
+    The analytic model (the paper's Eq. 3-4) has no body tension (``tension_length``) and
+    no wrinkling (``kink_radius``); only the MuJoCo chain models them, so both must be None.
     """
-    if vine.tension_length is not None:
-        raise ValueError(
-            "tension_length must be None on the analytic backend (body tension is MuJoCo "
-            f"only), got {vine.tension_length!r}"
-        )
+    for name, what in (("tension_length", "body tension"), ("kink_radius", "wrinkling")):
+        if getattr(vine, name) is not None:
+            raise ValueError(
+                f"{name} must be None on the analytic backend ({what} is MuJoCo only), "
+                f"got {getattr(vine, name)!r}"
+            )
     return vine
 
 

@@ -27,9 +27,10 @@ final length.
 
 **Scales.** The lengths hold at ``scale`` metres per trial unit. At another scale S a
 replay uses :meth:`ReplayParams.at_scale`: every length is multiplied by ``f = S /
-scale`` (segment length, robot radius, growth increment, ``tension_length``, the walls'
-half-thickness, and the vine's declared ``length_scale``, which scales every length
-tolerance, ``sim.max_penetration`` included), ``gamma1`` (J m) by f and ``gamma2``
+scale`` (segment length, robot radius, growth increment, ``tension_length``,
+``kink_radius``, the walls' half-thickness, and the vine's declared ``length_scale``,
+which scales every length tolerance, ``sim.max_penetration`` included), ``gamma1`` (J m)
+by f and ``gamma2``
 (J m^3) by f^3. The strain energy (the paper's Eq. 3) of a joint configuration is then
 the same, so the equilibria are the same shapes in trial units, and every tolerance is
 the same number of units; the vine's robot radius, for example, stays the same number
@@ -177,6 +178,7 @@ class ReplayParams:
             gamma2=v.gamma2 * f**3,
             max_length=MAX_SEGMENTS * segment,
             tension_length=None if v.tension_length is None else v.tension_length * f,
+            kink_radius=None if v.kink_radius is None else v.kink_radius * f,
             length_scale=v.length_scale * f,
         )
         return dataclasses.replace(

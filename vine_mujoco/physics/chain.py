@@ -117,6 +117,17 @@ def rest_angles(params: ChainParameters) -> NDArray[np.float64]:
     return params.joint_springref.copy()
 
 
+def kink_split(params: ChainParameters) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """With wrinkling (``VineConfig.kink_radius``): the joints' and the actuators' stiffness.
+
+    An active joint's spring ``K_i`` moves to its actuator ``kink_i`` (which caps its
+    moment), so the joint keeps no stiffness; an inactive joint keeps its lock stiffness
+    and its actuator none. Returns ``(joint stiffness, actuator stiffness)``.
+    """
+    k = params.joint_stiffness
+    return np.where(params.active, 0.0, k), np.where(params.active, k, 0.0)
+
+
 def tension_armature(params: ChainParameters, sim: SimConfig, tension: float) -> NDArray:
     """Armature of the heading tendons ``head_i``: ``h^2 T e_i`` (0 for inactive segments)."""
     return sim.timestep**2 * tension * params.edges

@@ -4,7 +4,9 @@ The vine is a serial chain of capsule segments on z-hinges (``segment_i`` bodies
 geoms, ``joint_i`` hinges, ``i = 0`` at the base), with a fixed tendon ``bend_i``
 between neighbouring joints, a ``tip`` body/site at the free end (with body tension,
 ``VineConfig.tension_length``, also heading tendons ``head_i`` and an actuator
-``tension`` on the tip site: :func:`_add_tension`) and obstacles
+``tension`` on the tip site: :func:`_add_tension`; with wrinkling,
+``VineConfig.kink_radius``, an actuator ``kink_i`` on every joint: :func:`_add_kinks`)
+and obstacles
 ``obstacle_k`` (collision capsule) with ``obstacle_k_visual`` (cylinder), and walls
 ``wall_k`` (a capsule lying in the vine's plane, with ``wall_k_visual``); k is the
 entry's index in the scene's obstacle list.
@@ -47,6 +49,7 @@ from vine_mujoco.core.zones import SELF_SKIP, chord_points
 from vine_mujoco.physics.chain import (
     ChainParameters,
     chain_parameters,
+    kink_split,
     rest_angles,
     settling_armature,
     tension_armature,
@@ -146,6 +149,30 @@ def _add_tension(
     act.biasprm[0] = tension
 
 
+def _add_kinks(spec: mujoco.MjSpec, vine: VineConfig, params: ChainParameters) -> None:
+    """Add wrinkling (``VineConfig.kink_radius``): joint ``i``'s spring as actuator ``kink_i``.
+
+    The actuator's force is ``K_i (ctrl_i - q_i)`` (fixed gain ``K_i``, affine bias
+    ``-K_i q_i``) with ``ctrl_i`` the rest angle ``kappa_t w_i``, limited to the plateau
+    moment ``+-2 gamma1 / kink_radius`` (:attr:`VineConfig.kink_moment`): the joint spring
+    of the paper's Eq. 3 up to the wrinkling curvature, a constant moment past it. The
+    active joints then have no stiffness of their own (:func:`kink_split`); VineSim writes
+    the gains and rest angles per length and curvature.
+    """
+    moment = vine.kink_moment
+    _, gain = kink_split(params)
+    for i in range(params.active.size):
+        act = spec.add_actuator(
+            name=f"kink_{i}", target=f"joint_{i}", trntype=mujoco.mjtTrn.mjTRN_JOINT
+        )
+        act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+        act.gainprm[0] = gain[i]
+        act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        act.biasprm[1] = -gain[i]
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-moment, moment]
+
+
 def build_spec(
     vine: VineConfig,
     obstacles: tuple[SceneObstacle, ...] = (),
@@ -205,6 +232,9 @@ def build_spec(
 
     h = sim.timestep
     joint_armature, tendon_armature = settling_armature(params, sim)
+    joint_stiffness = params.joint_stiffness
+    if vine.kink_radius is not None:  # the active joints' springs are the kink actuators
+        joint_stiffness = kink_split(params)[0]
     seg_default = spec.find_default("segment")
     obs_default = spec.find_default("obstacle")
     seg_default.geom.size = [vine.robot_radius, 0.5 * vine.segment_length, 0.0]
@@ -248,7 +278,7 @@ def build_spec(
         body.add_joint(
             name=f"joint_{i}",
             default=seg_default,
-            stiffness=[params.joint_stiffness[i], 0.0, 0.0],
+            stiffness=[joint_stiffness[i], 0.0, 0.0],
             springref=params.joint_springref[i],
             armature=joint_armature[i],
             damping=[joint_damping[i], 0.0, 0.0],
@@ -333,6 +363,8 @@ def build_spec(
         tendon.wrap_joint(f"joint_{i}", params.tendon_coef[i, 0])
         tendon.wrap_joint(f"joint_{i + 1}", params.tendon_coef[i, 1])
 
+    if vine.kink_radius is not None:
+        _add_kinks(spec, vine, params)
     if vine.tension_length is not None:
         _add_tension(spec, vine, params, sim, n_pool)
 
@@ -386,7 +418,9 @@ def build_spec(
             geom.conaffinity = 0
 
     if qpos is not None:
-        spec.add_key(name="current", qpos=list(np.asarray(qpos, dtype=float)))
+        key = spec.add_key(name="current", qpos=list(np.asarray(qpos, dtype=float)))
+        if vine.kink_radius is not None:  # the kink actuators' rest angles
+            key.ctrl = [*params.joint_springref, *([0.0] if vine.tension_length else [])]
     return spec
 
 

@@ -42,7 +42,7 @@ class SettleArguments:
     """:func:`~vine_mujoco.physics.substep.after_substep`'s arguments after the state
     (``q_start, qpos, qvel, ncon, tol_velocity``): ``q0, edges, s_joint, s_end, axes,
     reach, max_penetration, chords, inner, self_reach, self_skip, w0, w1, valid, q_prev``, and
-    ``quadratic`` (False with body tension) only where it is not the default."""
+    ``quadratic`` (False with body tension or wrinkling) only where it is not the default."""
     loop: tuple | None
     """:func:`settle_substeps`' arguments, or None without trusted direct calls."""
 
@@ -90,7 +90,7 @@ def settle_arguments(
         SELF_SKIP,
         *stage.work,
     )
-    if stage.head is not None:  # body tension: no settle ends on the quadratic energy's rule
+    if not stage.quadratic:  # tension, wrinkling: no settle ends on the quadratic energy's rule
         check = (*check, False)
     loop = None
     if stage.direct is not None:

@@ -148,8 +148,8 @@ class VineSim(Queries, Settling, SafeZones, Posed):
         kappa = check_finite("kappa", kappa)
         self._length, self._kappa = length, kappa
         self._use_stage(self._stage_for(segments_for_length(length, self.vine.segment_length)))
-        self._apply(self._chain(length))
         mujoco.mj_resetData(self.model, self.data)
+        self._apply(self._chain(length))  # after the reset: the kink rest angles are ctrl
         self.data.qpos[self._stage.qadr] = kappa * self._chain_now.params.weights
         mujoco.mj_kinematics(self.model, self.data)
         self._check_start_clear()

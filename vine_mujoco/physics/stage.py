@@ -24,6 +24,7 @@ from vine_mujoco.core.zones import chord_points, safe_zones
 from vine_mujoco.physics.chain import (
     ChainParameters,
     chain_parameters,
+    kink_split,
     settling_armature,
     tension_armature,
 )
@@ -142,12 +143,26 @@ class Stage:
     segments, :func:`vine_mujoco.core.zones.chord_points`; 0 by default)."""
     extra: tuple[Ids, ...] = ()
     """Their ids ``contact_i_j``, one entry per ``j = 1..chord_points``."""
+    kink: Ids | None = None
+    """Actuator ids ``kink_i`` (wrinkling, ``VineConfig.kink_radius``), else None; then
+    :attr:`spring` is a view of their ``ctrl`` (the rest angles)."""
+
+    @property
+    def quadratic(self) -> bool:
+        """Whether the strain energy is quadratic in the joint angles.
+
+        True without body tension and wrinkling: a substep from rest is then an exact
+        Newton step where no contact is near
+        (:func:`vine_mujoco.physics.substep.after_substep`).
+        """
+        return self.head is None and self.kink is None
 
     def clear(self) -> None:
         """Zero the state ``mj_step`` reads (what ``mj_resetData`` leaves, at less cost).
 
         The model has no applied forces, no mocap (but the goal, not stepped) and no
-        actuator but body tension's, a constant bias with no state.
+        actuators but body tension's (a constant bias) and the kink actuators (their rest
+        angles in ``ctrl``, which growth writes), none with state.
         """
         d = self.data
         d.qpos[:] = 0.0
@@ -242,6 +257,12 @@ def compile_stage(
     if vine.tension_length is not None:  # body tension: its heading tendons' armature
         head = as_slice(np.array([m.tendon(f"head_{i}").id for i in range(n_pool)]))
         targets.append(_view(m.tendon_armature, head))
+    kink = None
+    spring = _view(m.qpos_spring, ids["qadr_w"])
+    if vine.kink_radius is not None:  # wrinkling: the springs are the kink actuators
+        kink = as_slice(np.array([m.actuator(f"kink_{i}").id for i in range(n_pool)]))
+        targets += [_view(m.actuator_gainprm, (kink, 0)), _view(m.actuator_biasprm, (kink, 1))]
+        spring = _view(data.ctrl, kink)
     extra_ids = tuple(as_slice(e) for e in extra)
     for ids_j in extra_ids:  # the chord points: their places, their collision switches
         targets += [
@@ -291,7 +312,7 @@ def compile_stage(
             np.zeros(m.nq),
         ),
         targets=tuple(targets),
-        spring=_view(m.qpos_spring, ids["qadr_w"]),
+        spring=spring,
         qpos=data.qpos,
         qvel=data.qvel,
         joints=_view(data.qpos, ids["qadr_w"]),
@@ -304,6 +325,7 @@ def compile_stage(
         head=head,
         chord_points=inner,
         extra=extra_ids,
+        kink=kink,
     )
 
 
@@ -358,7 +380,8 @@ def chain_constants(stage: Stage, length: float, vine: VineConfig, sim: SimConfi
     values = [p.offsets, np.array([p.tip_offset]), half, half]  # Stage.targets' order
     if stage.sphere is not None:
         values.append(p.edges)
-    values += [contype, conaffinity, p.joint_stiffness, joint_armature]
+    joint_stiffness, gain = kink_split(p) if stage.kink is not None else (p.joint_stiffness, None)
+    values += [contype, conaffinity, joint_stiffness, joint_armature]
     if stage.n_pool > 1:
         values += [
             p.tendon_stiffness,
@@ -371,6 +394,8 @@ def chain_constants(stage: Stage, length: float, vine: VineConfig, sim: SimConfi
         values.append(np.where(np.repeat(p.active, per), 0.0, stage.pair_off))
     if stage.head is not None:
         values.append(tension_armature(p, sim, vine.tip_tension))
+    if gain is not None:
+        values += [gain, -gain]
     if stage.chord_points:  # the chord points, in Stage.targets' order (never self-contact)
         ex_type = np.where(p.active, stage.contype & ~SELF_BIT, 0)
         ex_affinity = np.where(p.active, stage.conaffinity & ~SELF_BIT, 0)

@@ -46,7 +46,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import Obstacle, VineConfig, check_positive, edge_lengths
-from vine_mujoco.config.physical import check_contact, check_no_tension, check_self_contact
+from vine_mujoco.config.physical import check_contact, check_paper_model, check_self_contact
 from vine_mujoco.core.geometry import axis_points
 from vine_mujoco.core.zones import SELF_SKIP, chord_points, safe_zones
 from vine_mujoco.reference.arcs import segment_ends, segment_ends_jacobian
@@ -133,7 +133,7 @@ class InteractionProblem:
         self_contact: bool = False,
         layout: str = "equal",
     ) -> None:
-        self.vine = check_no_tension(vine if vine is not None else VineConfig())
+        self.vine = check_paper_model(vine if vine is not None else VineConfig())
         self.self_contact = check_self_contact(self_contact, contact)
         self.length = check_positive("length", length)
         if int(n_segments) != n_segments or n_segments < 1:

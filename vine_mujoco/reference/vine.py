@@ -43,7 +43,7 @@ from vine_mujoco.config import (
     segments_for_length,
 )
 from vine_mujoco.config.obstacles import BasePose, as_base, check_obstacles
-from vine_mujoco.config.physical import check_no_tension, check_self_contact
+from vine_mujoco.config.physical import check_paper_model, check_self_contact
 from vine_mujoco.core.frames import Posed, obstacles_to_vine
 from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, Tolerances, grow_step
 from vine_mujoco.core.zones import (
@@ -117,7 +117,7 @@ class AnalyticVine(SafeZones, Posed):
         self_contact: bool = False,
         base: BasePose | tuple[float, float, float] | None = None,
     ) -> None:
-        self.vine = check_no_tension(vine if vine is not None else VineConfig())
+        self.vine = check_paper_model(vine if vine is not None else VineConfig())
         self.self_contact = check_self_contact(self_contact, "ends", self.vine)
         self.base = as_base(base)
         world = check_obstacles(obstacles, self.vine.robot_radius, self.base)

@@ -17,6 +17,8 @@ segment_length     3 - 12 units  linear  ``vine.segment_length``
 gamma_ratio        1 - 1e4 u^2   log     ``vine.gamma2 = vine.gamma1 * ratio``
                                          (``gamma1`` kept; units^2 converted to m^2)
 growth_increment   0.5 - 4 units linear  ``vine.growth_increment``
+kink_curvature     0 - 0.02 1/u  linear  ``vine.kink_radius = 1 / value`` (0: None, no
+                                         wrinkling)
 ================== ============= ======= ==========================================
 
 ``clearance`` sets both lengths it is the sum of, so it is refused beside
@@ -76,6 +78,13 @@ FIT_PARAMS: dict[str, FitParam] = {
             doc="vine.gamma2 / vine.gamma1 (gamma1 kept)",
         ),
         FitParam("growth_increment", 0.5, 4.0, doc="vine.growth_increment"),
+        FitParam(
+            "kink_curvature",
+            0.0,
+            0.02,
+            unit="1/units",
+            doc="1 / vine.kink_radius (0: no wrinkling)",
+        ),
     )
 }
 """The parameters a calibration can fit, by name (the module docstring's table)."""
@@ -125,6 +134,7 @@ def base_values(params: ReplayParams) -> dict[str, float]:
         "segment_length": v.segment_length / s,
         "gamma_ratio": v.gamma2 / v.gamma1 / s**2,
         "growth_increment": v.growth_increment / s,
+        "kink_curvature": 0.0 if v.kink_radius is None else s / v.kink_radius,
     }
 
 
@@ -163,6 +173,9 @@ def with_values(params: ReplayParams, values: Mapping[str, float]) -> ReplayPara
         vine["gamma2"] = v.gamma1 * values["gamma_ratio"] * s**2
     if "growth_increment" in values:
         vine["growth_increment"] = values["growth_increment"] * s
+    if "kink_curvature" in values:
+        k = float(values["kink_curvature"])
+        vine["kink_radius"] = None if k == 0.0 else s / k
     return dataclasses.replace(
         params, vine=dataclasses.replace(v, **vine), wall_half_thickness=wall
     )

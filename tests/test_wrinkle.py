@@ -117,3 +117,16 @@ def test_replay_params_read_rescale_and_fit_kink_radius() -> None:
     with pytest.raises(ValueError, match=r"kink_curvature must be in \[0, 0.02\]"):
         with_values(ReplayParams(), {"kink_curvature": 0.5})
     assert dataclasses.asdict(p.vine)["kink_radius"] == 1.5
+
+
+def test_exported_model_keeps_the_kink_actuators_and_rest_angles(tmp_path) -> None:
+    import mujoco
+
+    sim = VineSim(vine=VineConfig(kink_radius=1.0, max_length=2.0), length=1.0)
+    sim.ramp_target_curvature(0.5, 3)
+    model = mujoco.MjModel.from_xml_path(sim.export(str(tmp_path / "vine.xml")))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    assert model.nu == sim.vine.max_segments
+    np.testing.assert_allclose(model.actuator_forcerange[0], [-2.0, 2.0])
+    np.testing.assert_allclose(data.ctrl[:3], [0.02, 0.04, 0.04])  # kappa_t w_i

@@ -222,8 +222,8 @@ class VineNavEnv(PlannerHooks, PosedEpisode, gym.Env):
     |  |  | checked for tunnelling (a tip grown exactly to its first touch while steering |
     |  |  | went 2.4 mm in); analytic: a warm start within 1e-6 m of a bound is in |
     |  |  | contact (a steered resting tip stays on its obstacle, as on MuJoCo); added the |
-    |  |  | base pose, the declared length scale and body tension, whose defaults keep |
-    |  |  | every trajectory; v0 and v1 refuse, naming v2 |
+    |  |  | base pose, the declared length scale, body tension and wrinkling, whose |
+    |  |  | defaults keep every trajectory; v0 and v1 refuse, naming v2 |
 
     Args:
         render_mode: ``None`` or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; both

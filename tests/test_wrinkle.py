@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -120,8 +121,6 @@ def test_replay_params_read_rescale_and_fit_kink_radius() -> None:
 
 
 def test_exported_model_keeps_the_kink_actuators_and_rest_angles(tmp_path) -> None:
-    import mujoco
-
     sim = VineSim(vine=VineConfig(kink_radius=1.0, max_length=2.0), length=1.0)
     sim.ramp_target_curvature(0.5, 3)
     model = mujoco.MjModel.from_xml_path(sim.export(str(tmp_path / "vine.xml")))

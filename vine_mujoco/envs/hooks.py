@@ -3,8 +3,9 @@
 :class:`PlannerHooks` is mixed into :class:`~vine_mujoco.envs.nav.VineNavEnv`: the
 breadth-first planner (:mod:`vine_mujoco.rl.planning`) branches with :meth:`save_state`,
 :meth:`load_state` and :meth:`successor` and reads :attr:`length`,
-:attr:`target_curvature` and :attr:`goal`; the greedy baseline looks one step ahead with
-:meth:`peek_distance`; the stress and bench checks read :meth:`backbone`.
+:attr:`target_curvature`, :attr:`tip` and :attr:`goal`; the greedy baseline looks one step
+ahead with :meth:`peek_distance`; datasets of visited states recompute observations with
+:meth:`observe`; the stress and bench checks read :meth:`backbone`.
 """
 
 from __future__ import annotations
@@ -54,6 +55,28 @@ class PlannerHooks:
     def target_curvature(self) -> float:
         """Current target curvature kappa (1/m)."""
         return self._kappa
+
+    @property
+    def tip(self) -> NDArray[np.float64]:
+        """The tip (x, y) in metres, in the world frame (a copy): ``info["tip"]`` of the state.
+
+        Raises:
+            gymnasium.error.ResetNeeded: Before the first ``reset``.
+        """
+        self._require_reset("tip")
+        return to_world(self._backend.tip.copy(), self._base)
+
+    def observe(self) -> Any:
+        """The observation of the current state and goal, as ``step`` would return it here.
+
+        After :meth:`load_state` it is the observation of the saved state (its rates
+        included) toward the current goal.
+
+        Raises:
+            gymnasium.error.ResetNeeded: Before the first ``reset``.
+        """
+        self._require_reset("observe")
+        return self._observation(self._distance())
 
     @property
     def goal(self) -> NDArray[np.float64]:
@@ -119,6 +142,9 @@ class PlannerHooks:
         raise NotImplementedError
 
     def _distance(self) -> float:
+        raise NotImplementedError
+
+    def _observation(self, d: float) -> Any:
         raise NotImplementedError
 
 

@@ -46,7 +46,8 @@ from vine_mujoco.reference.kinematics import planar_tip
 
 HOLD = 2
 """The action that changes nothing (dkappa = 0, ds = 0)."""
-_MOVES = (0, 1, 3, 4, 5)
+MOVES = (0, 1, 3, 4, 5)
+"""The actions the search expands, in its order (``HOLD`` changes no lattice node)."""
 CACHE_VERSION = 6
 """Bump when the simulator changes so that cached searches are recomputed."""
 
@@ -216,7 +217,8 @@ def config_key(config: NavConfig, max_steps: int) -> str:
     return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
 
-def _key(s: float, kappa: float) -> tuple[int, int]:
+def lattice_key(s: float, kappa: float) -> tuple[int, int]:
+    """The lattice node of (s, kappa): both rounded to 1e-6 (m, 1/m), as integers."""
     return (round(s * 1e6), round(kappa * 1e6))
 
 
@@ -235,7 +237,7 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
     _, info = env.reset(seed=0)
     s, kappa, depth, parent, action = [env.length], [env.target_curvature], [0], [-1], [-1]
     tip = [info["tip"]]
-    seen = {_key(env.length, env.target_curvature)}
+    seen = {lattice_key(env.length, env.target_curvature)}
     frontier = [(0, env.save_state())]
     bar = None
     if progress:
@@ -245,16 +247,16 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
     for level in range(1, max_steps + 1):
         nxt = []
         for node, state in frontier:
-            for a in _MOVES:
+            for a in MOVES:
                 # a step to a state already seen is dropped, and so is a blocked one:
                 # where the unblocked successor is seen, nothing is simulated
-                if _key(*env.successor(state, a)) in seen:
+                if lattice_key(*env.successor(state, a)) in seen:
                     continue
                 env.load_state(state)
                 _, _, _, _, info = env.step(a)
                 if info["blocked"]:
                     continue  # off the lattice: a stalled tip is not expanded
-                key = _key(env.length, env.target_curvature)
+                key = lattice_key(env.length, env.target_curvature)
                 if key in seen:
                     continue
                 seen.add(key)

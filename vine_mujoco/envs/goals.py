@@ -4,7 +4,8 @@ One component, :class:`GoalSampler`, draws every episode's goal: from the traini
 curriculum (:class:`~vine_mujoco.config.task.GoalCurriculum`: a failed goal replayed, a
 hard goal, a goal near the base) when one of its sources fires, else the task's own
 (uniform over the sampling ranges, or reachable goals only). The evaluation goal sets
-(:func:`sample_goals`) draw from the same uniform distribution.
+(:func:`sample_goals`) draw from the same uniform distribution; :func:`clear_goals` draws
+a scene's goals outside its safe zones (``evaluate --scenes``, ``distill``).
 
 Frames: the sampling ranges, the near-base region and the arcs of the reachability check
 are the vine's (relative to ``NavConfig.base``): :class:`GoalSampler`, :func:`draw_goal`
@@ -236,3 +237,19 @@ class GoalSampler:
             self.failed.append(goal)
             if len(self.failed) > self.curriculum.failed_goal_capacity:
                 self.failed.pop(0)
+
+
+def clear_goals(obstacles: tuple[SceneObstacle, ...], n: int, seed: int) -> NDArray[np.float64]:
+    """``n`` goals uniform over the task's ranges (x, then y), outside every safe zone.
+
+    A candidate inside an obstacle's safe zone (``radius + r_r`` of its axis) is drawn
+    again; the same obstacles and seed give the same goals.
+    """
+    task = NavConfig(obstacles=obstacles)
+    rng, out = np.random.default_rng(seed), []
+    rr = task.vine.robot_radius
+    while len(out) < n:
+        x, y = rng.uniform(*task.goal_x_range), rng.uniform(*task.goal_y_range)
+        if all(point_axis_distance(x, y, o) > o.radius + rr for o in obstacles):
+            out.append((x, y))
+    return np.array(out)

@@ -34,11 +34,11 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import SceneObstacle, VineConfig
 from vine_mujoco.config.checks import check_int_at_least
-from vine_mujoco.config.obstacles import check_obstacles, obstacle_values, point_axis_distance
+from vine_mujoco.config.obstacles import check_obstacles, obstacle_values
 from vine_mujoco.config.scene import Scene, as_scene
-from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.yamlload import load_yaml, yaml_problem
 from vine_mujoco.core.scenes import sample_scene
+from vine_mujoco.envs.goals import clear_goals
 from vine_mujoco.reference.arcs import free_arc_points
 from vine_mujoco.rl.evaluate import evaluate
 from vine_mujoco.rl.presets import load_preset
@@ -132,22 +132,6 @@ def read_scene_list(path: str | os.PathLike[str]) -> SceneSet:
         except ValueError as exc:
             raise ValueError(f"{where}: {exc}") from None
     return out
-
-
-def clear_goals(obstacles: tuple[SceneObstacle, ...], n: int, seed: int) -> NDArray[np.float64]:
-    """``n`` goals uniform over the task's ranges (x, then y), outside every safe zone.
-
-    A candidate inside an obstacle's safe zone (``radius + r_r`` of its axis) is drawn
-    again; the same obstacles and seed give the same goals.
-    """
-    task = NavConfig(obstacles=obstacles)
-    rng, out = np.random.default_rng(seed), []
-    rr = task.vine.robot_radius
-    while len(out) < n:
-        x, y = rng.uniform(*task.goal_x_range), rng.uniform(*task.goal_y_range)
-        if all(point_axis_distance(x, y, o) > o.radius + rr for o in obstacles):
-            out.append((x, y))
-    return np.array(out)
 
 
 def evaluate_scenes(

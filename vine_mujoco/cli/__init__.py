@@ -6,10 +6,11 @@ models), ``render`` (rollout videos), ``bench`` (environment throughput), ``stre
 replayed in the simulator), ``calibrate`` (the replay's shared physical parameters
 fitted to recorded trials), ``train`` (DQN, SAC, TD3, DDPG or TQC
 from a preset), ``evaluate`` (a policy beside the optimal planner, in one scene or many),
-``sweep`` (Optuna studies and seed studies), ``report`` (the paper's figures, the
-results table), ``compare`` (the algorithm comparison), ``export-model`` (standalone
-MJCF for MuJoCo's viewer). Each lives in a module of this package with its parser;
-:mod:`~vine_mujoco.cli.common` holds what they share.
+``distill`` (planner labels over random scenes), ``sweep`` (Optuna studies and seed
+studies), ``report`` (the paper's figures, the results table), ``compare`` (the
+algorithm comparison), ``export-model`` (standalone MJCF for MuJoCo's viewer). Each
+lives in a module of this package with its parser; :mod:`~vine_mujoco.cli.common` holds
+what they share.
 
 Bad input is a one-line error with exit code 2, naming options as typed
 (``--success-radius``), before any work.
@@ -31,6 +32,7 @@ from vine_mujoco.cli.common import (
     name_scene,
     option_names,
 )
+from vine_mujoco.cli.distill import register_distill
 from vine_mujoco.cli.evaluate import register_evaluate
 from vine_mujoco.cli.render import register_render
 from vine_mujoco.cli.replay import register_replay
@@ -51,6 +53,7 @@ COMMANDS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (
     register_calibrate,
     register_train,
     register_evaluate,
+    register_distill,
     register_sweep,
     register_report,
     register_compare,

@@ -9,7 +9,16 @@
   and what it asks of a model (:class:`~vine_mujoco.core.growth.GrowthModel`);
 * :mod:`~vine_mujoco.core.contacts`: the contact record, the same keys on both models;
 * :mod:`~vine_mujoco.core.scenes`: drawing random scenes;
-* :mod:`~vine_mujoco.core.compiled`: calling compiled kernels without their dispatcher.
+* :mod:`~vine_mujoco.core.compiled`: calling compiled kernels without their dispatcher;
+* :mod:`~vine_mujoco.core.kernel_cache`: numba's caches of the package's kernels, dropped
+  when a kernel source changes (checked here, on first import, before any kernel runs).
 
 It imports only :mod:`vine_mujoco.config`. Lengths in metres.
 """
+
+import os as _os
+from pathlib import Path as _Path
+
+from vine_mujoco.core.kernel_cache import refresh_stale_caches as _refresh
+
+_refresh(_Path(__file__).resolve().parent.parent, _os.environ.get("NUMBA_CACHE_DIR"))

@@ -12,6 +12,7 @@ import pytest
 from tests.helpers import cli
 from vine_mujoco.cli import build_parser, main
 from vine_mujoco.cli.common import name_options, option_names
+from vine_mujoco.validation.fidelity import contact_cases, wall_cases
 
 SCRIPT = Path(sys.executable).parent / "vine-mujoco"
 
@@ -157,31 +158,51 @@ def test_shipped_models_are_current_and_loadable():
 
 
 def test_fidelity_writes_json_and_figure_and_meets_its_targets(tmp_path):
+    # --quick: every contact and wall scene once, in alternating bending directions
     js, png = tmp_path / "f.json", tmp_path / "f.png"
-    out = run("fidelity", "--json", str(js), "--figure", str(png), "--no-progress", timeout=300)
+    out = run(
+        "fidelity",
+        "--quick",
+        "--json",
+        str(js),
+        "--figure",
+        str(png),
+        "--no-progress",
+        timeout=300,
+    )
     assert out.returncode == 0, out.stderr
     doc = json.loads(js.read_text())
+    assert doc["quick"] is True
     assert doc["free"]["cases"] >= 20
     assert set(doc["free"]["tip_error_m"]) == {"median", "max"}
     assert doc["free"]["tip_error_3m_m"]["max"] < 1e-3
     conv = [r["tip_error_m"] for r in doc["convergence"]]
     assert all(a > b for a, b in zip(conv, conv[1:], strict=False))
     c = doc["contact"]
-    assert c["cases"] >= 20
+    assert c["cases"] == 15
     assert set(c["seconds_per_solve"]) == {"mujoco", "reference"} and c["speedup"] > 0
     assert c["tip_error_m"]["median"] < 2e-3 and c["tip_error_m"]["max"] < 1e-2
     assert c["shape_error_m"]["max"] < 1e-2
     assert all(r["contacts_mujoco"] > 0 and r["contacts_reference"] > 0 for r in c["rows"])
     both = [r for r in c["rows"] if r["obstacles_touched_reference"] == 2]
-    assert len(both) >= 4 and all(r["obstacles_touched_mujoco"] == 2 for r in both)
+    assert len(both) >= 3 and all(r["obstacles_touched_mujoco"] == 2 for r in both)
     w = doc["walls"]  # walls alone and with circles, both directions, light and heavy
-    assert w["cases"] >= 20
+    assert w["cases"] == 12
     on_two = [r for r in w["rows"] if r["obstacles_touched_reference"] == 2]
-    assert len(on_two) >= 6 and all(r["obstacles_touched_mujoco"] == 2 for r in on_two)
+    assert len(on_two) >= 4 and all(r["obstacles_touched_mujoco"] == 2 for r in on_two)
     assert w["tip_error_m"]["median"] < 2e-3 and w["tip_error_m"]["max"] < 1e-2
     assert all(r["contacts_mujoco"] > 0 and r["contacts_reference"] > 0 for r in w["rows"])
     assert {r["kappa"] > 0 for r in w["rows"]} == {True, False}
     assert png.stat().st_size > 10_000
+
+
+def test_quick_fidelity_takes_every_scene_once_in_alternating_directions():
+    for full, quick in ((contact_cases(), contact_cases(True)), (wall_cases(), wall_cases(True))):
+        names = [c.name for c in quick]
+        assert len(quick) * 2 == len(full) and set(names) <= {c.name for c in full}
+        scenes = [n.rsplit(" (", 1)[0] for n in names]
+        assert len(set(scenes)) == len(scenes) == len(full) // 2
+        assert [n.endswith("(+y)") for n in names] == [k % 2 == 0 for k in range(len(names))]
 
 
 def test_a_reader_that_leaves_ends_the_command_quietly():

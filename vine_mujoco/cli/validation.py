@@ -45,6 +45,12 @@ def register_fidelity(sub: argparse._SubParsersAction) -> None:
         metavar="PNG",
         help="the figure (default runs/fidelity.png; media/fidelity.png is the README's)",
     )
+    fid.add_argument(
+        "--quick",
+        action="store_true",
+        help="each contact and wall scene in one bending direction, alternating (27 of the "
+        "54 cases, about half the time); the full sweep is the docs' reference",
+    )
     add_no_progress(fid)
 
 
@@ -147,8 +153,9 @@ def run_fidelity(args: argparse.Namespace) -> int:
     if args.json is not None:
         check_output_file(args.json, "--json")
     check_output_file(args.figure, "--figure", (".png", ".pdf", ".svg"))
-    report = fidelity(args.json, args.figure, show_progress=not args.no_progress)
+    report = fidelity(args.json, args.figure, show_progress=not args.no_progress, quick=args.quick)
     summary = {
+        "quick": report["quick"],
         "free": {k: report["free"][k] for k in ("cases", "tip_error_m", "tip_error_3m_m")},
         "convergence": report["convergence"],
         "contact": {k: v for k, v in report["contact"].items() if k != "rows"},

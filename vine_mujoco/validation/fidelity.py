@@ -55,11 +55,23 @@ class ContactCase:
     obstacles: tuple[SceneObstacle, ...]
 
 
-def contact_cases() -> list[ContactCase]:
+def _directions(base: list, quick: bool) -> list[ContactCase]:
+    """Each base case in both bending directions, or with ``quick`` in one, alternating."""
+    cases = []
+    for k, (name, length, kappa, obstacles) in enumerate(base):
+        if not quick or k % 2 == 0:
+            cases.append(ContactCase(f"{name} (+y)", length, kappa, obstacles))
+        if not quick or k % 2 == 1:
+            cases.append(ContactCase(f"{name} (-y)", length, -kappa, _mirrored(obstacles)))
+    return cases
+
+
+def contact_cases(quick: bool = False) -> list[ContactCase]:
     """The contact sweep: 30 cases, mirrored for both bending directions.
 
     "Light" cases end shortly after first contact, "heavy" ones far past it; in the
     "two" scenes the vine rests on one of two obstacles, in the "both" scenes on both.
+    With ``quick``, 15: each scene in one direction, alternating.
     """
     one = (Obstacle(1.0, 2.0, 0.5),)
     two = (Obstacle(2.0, 2.0, 0.4), Obstacle(3.5, 1.0, 0.3))
@@ -81,19 +93,15 @@ def contact_cases() -> list[ContactCase]:
         ("both medium", 4.5, 1.0, pinch),
         ("both heavy", 5.0, 1.2, pinch),
     ]
-    cases = []
-    for name, length, kappa, obstacles in base:
-        cases.append(ContactCase(f"{name} (+y)", length, kappa, obstacles))
-        cases.append(ContactCase(f"{name} (-y)", length, -kappa, _mirrored(obstacles)))
-    return cases
+    return _directions(base, quick)
 
 
-def wall_cases() -> list[ContactCase]:
+def wall_cases(quick: bool = False) -> list[ContactCase]:
     """The wall sweep: 24 cases, mirrored for both bending directions.
 
     Walls alone (along the vine's path, slanted, thick, the vine resting on a wall's
     round end), and resting on two (walls with circles, two walls), light and heavy, both
-    bending directions.
+    bending directions. With ``quick``, 12: each scene in one direction, alternating.
     """
     above = (Wall(0.5, 1.0, 3.5, 1.0, 0.05),)
     slanted = (Wall(1.5, 0.6, 3.5, 2.2, 0.05),)
@@ -112,11 +120,7 @@ def wall_cases() -> list[ContactCase]:
         ("two walls", 4.5, 0.9, (Wall(1.2, 0.55, 2.2, 0.85, 0.05), Wall(1.2, 2.0, 2.0, 2.6, 0.05))),
         ("wall pinch", 4.5, 1.0, (Wall(1.4, 0.75, 2.4, 0.95, 0.05), Obstacle(1.6, 2.4, 0.4))),
     ]
-    cases = []
-    for name, length, kappa, obstacles in base:
-        cases.append(ContactCase(f"{name} (+y)", length, kappa, obstacles))
-        cases.append(ContactCase(f"{name} (-y)", length, -kappa, _mirrored(obstacles)))
-    return cases
+    return _directions(base, quick)
 
 
 def _mirrored(obstacles: tuple[SceneObstacle, ...]) -> tuple[SceneObstacle, ...]:
@@ -265,11 +269,18 @@ def run_fidelity(
     figure_path: str | Path | None = "media/fidelity.png",
     vine: VineConfig | None = None,
     show_progress: bool = True,
+    quick: bool = False,
 ) -> dict:
-    """Run the three studies, write the JSON and the figure, and return the report."""
+    """Run the three studies, write the JSON and the figure, and return the report.
+
+    ``quick``: the contact and wall sweeps in one bending direction per scene,
+    alternating (:func:`contact_cases`), about half the time; the report says
+    ``"quick": true``. The full sweep is the reference the docs quote.
+    """
     vine = vine if vine is not None else VineConfig()
+    contacts, walls_cases = contact_cases(quick), wall_cases(quick)
     total = len(FREE_LENGTHS) * len(FREE_CURVATURES) + len(CONVERGENCE_SEGMENTS)
-    total += len(contact_cases()) + len(wall_cases()) + 1
+    total += len(contacts) + len(walls_cases) + 1
     bar = None
     if show_progress:
         from tqdm import tqdm
@@ -278,13 +289,14 @@ def run_fidelity(
     tick = bar.update if bar is not None else None
     free = free_study(vine, tick)
     conv = convergence_study(vine, tick)
-    contact, pairs = contact_study(vine, tick)
-    walls, wall_pairs = contact_study(vine, tick, wall_cases())
+    contact, pairs = contact_study(vine, tick, contacts)
+    walls, wall_pairs = contact_study(vine, tick, walls_cases)
     step = step_study(vine)
     if bar is not None:
         bar.update(1)
         bar.close()
-    report = {"free": free, "convergence": conv, "contact": contact, "walls": walls}
+    report = {"quick": quick, "free": free, "convergence": conv, "contact": contact}
+    report["walls"] = walls
     report["step"] = step
     if json_path is not None:
         write_json(json_path, report, name="--json")

@@ -28,6 +28,7 @@ import hashlib
 import json
 import warnings
 import zipfile
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, fields, replace
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -222,6 +223,55 @@ def lattice_key(s: float, kappa: float) -> tuple[int, int]:
     return (round(s * 1e6), round(kappa * 1e6))
 
 
+def expand_lattice(
+    env: VineNavEnv, state: tuple, max_steps: int, on_level: Callable[[], None] | None = None
+) -> Iterator[tuple[int, int, int, dict]]:
+    """Breadth-first expansion of the action lattice from ``state``, the planner's one rule.
+
+    Nodes are numbered in the order they are made, ``state`` 0. From each node of a
+    level, in order, each of :data:`MOVES` is stepped unless its unblocked successor's
+    :func:`lattice_key` was seen (nothing is simulated then); a blocked step (off the
+    lattice: a stalled tip is not expanded) and a step to a seen key are dropped.
+
+    Args:
+        env: An env of the task; it must hold ``state`` (``env.load_state(state)``).
+        state: The start, a ``save_state()`` of ``env``.
+        max_steps: Depth limit.
+        on_level: Called after each level.
+
+    Yields:
+        ``(level, parent, action, info)`` for each new node, ``env`` holding its state
+        (read it before resuming the generator); the node's number is one more than the
+        last one yielded.
+    """
+    seen = {lattice_key(env.length, env.target_curvature)}
+    frontier = [(0, state)]
+    made = 0
+    for level in range(1, max_steps + 1):
+        nxt = []
+        for node, st in frontier:
+            for a in MOVES:
+                if lattice_key(*env.successor(st, a)) in seen:
+                    continue
+                env.load_state(st)
+                _, _, _, _, info = env.step(a)
+                if info["blocked"]:
+                    continue
+                key = lattice_key(env.length, env.target_curvature)
+                if key in seen:
+                    continue
+                seen.add(key)
+                made += 1
+                saved = env.save_state()
+                yield level, node, a, info
+                nxt.append((made, saved))
+        frontier = nxt
+        if on_level is not None:
+            on_level()
+        if not frontier:
+            break
+
+
 def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> PlanTable:
     """Breadth-first search over (s, kappa) from the start state, up to ``max_steps``.
 
@@ -237,42 +287,24 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
     _, info = env.reset(seed=0)
     s, kappa, depth, parent, action = [env.length], [env.target_curvature], [0], [-1], [-1]
     tip = [info["tip"]]
-    seen = {lattice_key(env.length, env.target_curvature)}
-    frontier = [(0, env.save_state())]
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=max_steps, desc="planner", unit="depth", leave=False)
-    for level in range(1, max_steps + 1):
-        nxt = []
-        for node, state in frontier:
-            for a in MOVES:
-                # a step to a state already seen is dropped, and so is a blocked one:
-                # where the unblocked successor is seen, nothing is simulated
-                if lattice_key(*env.successor(state, a)) in seen:
-                    continue
-                env.load_state(state)
-                _, _, _, _, info = env.step(a)
-                if info["blocked"]:
-                    continue  # off the lattice: a stalled tip is not expanded
-                key = lattice_key(env.length, env.target_curvature)
-                if key in seen:
-                    continue
-                seen.add(key)
-                s.append(env.length)
-                kappa.append(env.target_curvature)
-                depth.append(level)
-                parent.append(node)
-                action.append(a)
-                tip.append(info["tip"])
-                nxt.append((len(s) - 1, env.save_state()))
-        frontier = nxt
+
+    def on_level() -> None:
         if bar is not None:
             bar.update(1)
             bar.set_postfix(nodes=len(s))
-        if not frontier:
-            break
+
+    for level, node, a, info in expand_lattice(env, env.save_state(), max_steps, on_level):
+        s.append(env.length)
+        kappa.append(env.target_curvature)
+        depth.append(level)
+        parent.append(node)
+        action.append(a)
+        tip.append(info["tip"])
     if bar is not None:
         bar.close()
     env.close()

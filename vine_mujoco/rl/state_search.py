@@ -28,7 +28,7 @@ import numpy as np
 from vine_mujoco.config.checks import check_finite, check_int_at_least
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.make import make_env
-from vine_mujoco.rl.planning import HOLD, MOVES, lattice_key, planner_config
+from vine_mujoco.rl.planning import HOLD, expand_lattice, planner_config
 
 
 @dataclass(frozen=True)
@@ -92,33 +92,14 @@ class StatePlanner:
         if best_d < d_max:
             return StatePlan((), True, best_d, 1)
         parent, action, best = [-1], [-1], 0
-        seen = {lattice_key(env.length, env.target_curvature)}
-        frontier = [(0, state)]
-        for _ in range(max_steps):
-            nxt = []
-            for node, st in frontier:
-                for a in MOVES:
-                    if lattice_key(*env.successor(st, a)) in seen:
-                        continue
-                    env.load_state(st)
-                    _, _, _, _, info = env.step(a)
-                    if info["blocked"]:
-                        continue  # off the lattice, as in search()
-                    key = lattice_key(env.length, env.target_curvature)
-                    if key in seen:
-                        continue
-                    seen.add(key)
-                    parent.append(node)
-                    action.append(a)
-                    d = float(np.linalg.norm(info["tip"] - g))
-                    if d < d_max:
-                        return StatePlan(_path(parent, action), True, d, len(parent))
-                    if d < best_d:
-                        best_d, best = d, len(parent) - 1
-                    nxt.append((len(parent) - 1, env.save_state()))
-            frontier = nxt
-            if not frontier:
-                break
+        for _, node, a, info in expand_lattice(env, state, max_steps):
+            parent.append(node)
+            action.append(a)
+            d = float(np.linalg.norm(info["tip"] - g))
+            if d < d_max:
+                return StatePlan(_path(parent, action), True, d, len(parent))
+            if d < best_d:
+                best_d, best = d, len(parent) - 1
         return StatePlan(_path(parent, action, best), False, best_d, len(parent))
 
     def close(self) -> None:

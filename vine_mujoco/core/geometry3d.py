@@ -1,0 +1,124 @@
+"""Spatial geometry of obstacles: signed distances of points and their gradients.
+
+The 3D counterpart of :mod:`vine_mujoco.core.geometry`, for the obstacles of
+:mod:`vine_mujoco.config.obstacles3d`. A sphere and a cylinder (a capsule: round ends)
+are a centre line (a segment; a sphere's of length 0) and a radius, so a point's nearest
+point on the obstacle lies along the line from its foot on that segment; a box (turned
+by its yaw about +z) is handled in its own frame. Points are arrays (M, 3), lengths in
+metres. Plain numpy: the optimiser calls these once per iterate on a few hundred points.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.config.obstacles3d import Box, SceneObstacle3D
+
+
+def segment_feet(points: NDArray, a: NDArray, b: NDArray) -> NDArray[np.float64]:
+    """The points of the segment ``a -> b`` nearest each of ``points`` (M, 3).
+
+    ``a == b`` (a sphere's centre line) gives ``a`` for every point.
+    """
+    points = np.asarray(points, dtype=float)
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    d = b - a
+    dd = float(d @ d)
+    if dd == 0.0:
+        return np.broadcast_to(a, points.shape).copy()
+    t = np.clip((points - a) @ d / dd, 0.0, 1.0)
+    return a + t[:, None] * d
+
+
+def _yaw_matrix(yaw: float) -> NDArray[np.float64]:
+    """The rotation by ``yaw`` about +z: box frame to world."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def box_distance(points: NDArray, box: Box) -> tuple[NDArray, NDArray]:
+    """Signed distances (M,) of ``points`` to the surface of ``box`` and unit normals (M, 3).
+
+    Outside, the normal is the unit vector from the nearest point of the box (the
+    gradient of the distance, continuous there); inside (distance < 0), the outward
+    normal of the nearest face (the first such face on ties).
+    """
+    rot = _yaw_matrix(box.yaw)
+    local = (np.asarray(points, dtype=float) - np.array(box.center)) @ rot
+    half = np.array(box.half)
+    excess = np.abs(local) - half
+    out = np.maximum(excess, 0.0) * np.sign(local)
+    outside = np.sqrt(np.sum(out * out, axis=1))
+    inside = np.minimum(np.max(excess, axis=1), 0.0)
+    dist = outside + inside
+    normal = np.zeros_like(local)
+    hit = outside > 0.0
+    normal[hit] = out[hit] / outside[hit, None]
+    face = np.argmax(excess[~hit], axis=1)
+    rows = np.nonzero(~hit)[0]
+    normal[rows, face] = np.where(local[rows, face] >= 0.0, 1.0, -1.0)
+    return dist, normal @ rot.T
+
+
+def surface_distances(
+    points: NDArray, obstacles: Sequence[SceneObstacle3D]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Signed distances (K, M) of ``points`` (M, 3) to each obstacle's surface, and normals.
+
+    Returns ``(dist, normal)``: ``dist[k, i]`` negative inside obstacle ``k``, ``normal``
+    (K, M, 3) the unit gradient of ``dist`` in ``points[i]`` (where a point lies on a
+    sphere's or cylinder's centre line, +x).
+    """
+    points = np.asarray(points, dtype=float)
+    dist = np.empty((len(obstacles), points.shape[0]))
+    normal = np.empty((len(obstacles), points.shape[0], 3))
+    for k, ob in enumerate(obstacles):
+        if isinstance(ob, Box):
+            dist[k], normal[k] = box_distance(points, ob)
+            continue
+        axis = np.array(ob.axis)
+        diff = points - segment_feet(points, axis[:3], axis[3:])
+        d = np.sqrt(np.sum(diff * diff, axis=1))
+        dist[k] = d - ob.radius
+        safe = np.where(d > 0.0, d, 1.0)
+        normal[k] = np.where((d > 0.0)[:, None], diff / safe[:, None], [1.0, 0.0, 0.0])
+    return dist, normal
+
+
+def clearance_constraints(
+    points: NDArray, obstacles: Sequence[SceneObstacle3D], robot_radius: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The contact constraints of paper Eq. 4 at ``points``, scaled, with their gradients.
+
+    For a sphere or cylinder ``(|q - c|^2 - rho^2) / (2 rho)`` with ``c`` the foot of ``q``
+    on the centre line and ``rho = r_o + r_r`` (the planar model's form); for a box
+    ``(d |d| - r_r^2) / (2 r_r)`` with ``d`` the signed distance to its surface. Both are
+    >= 0 exactly where the point keeps its safe distance and have a unit gradient on the
+    boundary (metres; the foot's motion does not enter the gradient, which is the
+    envelope theorem's ``(q - c) / rho``).
+
+    Returns:
+        ``(values, grads)``: values (K, M), their gradients in the points (K, M, 3).
+    """
+    points = np.asarray(points, dtype=float)
+    vals = np.empty((len(obstacles), points.shape[0]))
+    grads = np.empty((len(obstacles), points.shape[0], 3))
+    for k, ob in enumerate(obstacles):
+        if isinstance(ob, Box):
+            d, n = box_distance(points, ob)
+            r = robot_radius
+            vals[k] = (d * np.abs(d) - r * r) / (2.0 * r)
+            grads[k] = (np.abs(d) / r)[:, None] * n
+            continue
+        axis = np.array(ob.axis)
+        rho = ob.radius + robot_radius
+        diff = points - segment_feet(points, axis[:3], axis[3:])
+        vals[k] = (np.sum(diff * diff, axis=1) - rho * rho) / (2.0 * rho)
+        grads[k] = diff / rho
+    return vals, grads
+
+
+__all__ = ["box_distance", "clearance_constraints", "segment_feet", "surface_distances"]

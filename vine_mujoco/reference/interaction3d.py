@@ -1,0 +1,300 @@
+"""The spatial interaction model (Eq. 3-4) solved with SLSQP, and its quasi-static protocol.
+
+:class:`InteractionModel3D` minimises the energy of an
+:class:`~vine_mujoco.reference.problem3d.InteractionProblem3D` subject to its contact
+constraints with scipy's SLSQP (analytic gradients), from a warm start, exactly as the
+planar :class:`~vine_mujoco.reference.interaction.InteractionModel` does (the same
+scaling, tolerances, free-arc shortcut and retry). :func:`quasi_static_shape3d` is the
+paper's protocol: a straight vine of fixed length whose target curvature vector is ramped
+from 0 to ``kappa (cos phi, sin phi)`` at fixed ``phi``, each solve warm-started from the
+previous equilibrium. :meth:`InteractionModel3D.kkt_residual` measures how far a shape is
+from a stationary point. Lengths in m, curvatures in 1/m, energies in J.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import minimize, nnls
+
+from vine_mujoco.config import VineConfig, check_finite, check_int_at_least, check_positive
+from vine_mujoco.config.obstacles3d import BasePose3D, Box, SceneObstacle3D
+from vine_mujoco.core.contacts import contact_record
+from vine_mujoco.core.geometry3d import surface_distances
+from vine_mujoco.reference.interaction import ACTIVE_TOL, _one_blas_thread
+from vine_mujoco.reference.kinematics3d import curvature_vector
+from vine_mujoco.reference.problem3d import InteractionProblem3D
+
+KKT_TOL = 1e-7
+"""A feasible iterate whose KKT residual (:meth:`InteractionModel3D.kkt_residual`: the
+energy gradient less its best non-negative combination of the active constraints'
+gradients, over the straight vine's energy gradient) is at most this is an equilibrium:
+SLSQP stops there. Its own test (the change of the objective and the step below
+``ftol``) can take hundreds of iterations in the tail on 2N variables; at this residual
+the shape is within about 0.1 um of SLSQP's final one."""
+
+FEASIBLE_TOL = 1e-9
+"""Most violation (m, in SLSQP's scaled units) of an iterate that may stop as stationary."""
+
+
+@dataclass(frozen=True)
+class InteractionResult3D:
+    """The solution of one spatial interaction problem."""
+
+    kvecs: NDArray[np.float64]
+    """Curvature vectors (N, 2) of the arcs (1/m), base first (body-frame components)."""
+    points: NDArray[np.float64]
+    """Segment ends (N + 1, 3) in the world, base first, tip last (m)."""
+    k_target: NDArray[np.float64]
+    """Target curvature vector (2,) (1/m)."""
+    energy: float
+    """Eq. 3 at the solution (J)."""
+    contacts: list[dict] = field(default_factory=list)
+    """Active constraints (within 1e-6 m, times the length scale, of their bound), with the
+    keys of :func:`~vine_mujoco.core.contacts.contact_record` and a 3D ``point`` (the
+    nearest point of the obstacle's surface)."""
+    iterations: int = 0
+    """SLSQP iterations spent (0 when the free arc is feasible)."""
+    success: bool = True
+    """Whether the optimiser reported convergence."""
+
+    @property
+    def tip(self) -> NDArray[np.float64]:
+        """The tip position (3,) in metres."""
+        return self.points[-1]
+
+
+class InteractionModel3D(InteractionProblem3D):
+    """Solver of the spatial interaction problem; its arguments are the problem's."""
+
+    def solve(
+        self,
+        k_target: Sequence[float] | NDArray,
+        x0: NDArray | None = None,
+        maxiter: int = 3000,
+        ftol: float = 1e-10,
+        free_shortcut: bool = True,
+    ) -> InteractionResult3D:
+        """Minimise Eq. 3 subject to Eq. 4 for one target curvature vector.
+
+        Args:
+            k_target: Target curvature vector ``(k1, k2)`` (1/m), finite.
+            x0: Warm start, curvature vectors (N, 2) or flat (2N,); default the free arc.
+                A warm start clear of contact (every constraint above 1e-6 m) with the
+                free arc feasible returns the free arc without iterating.
+            maxiter: SLSQP iteration limit, >= 1.
+            ftol: SLSQP tolerance on the normalised objective, > 0.
+            free_shortcut: Whether to take that shortcut.
+
+        Raises:
+            ValueError: For a target that is not two finite numbers, a warm start of
+                another size, or a bad ``maxiter`` or ``ftol``.
+        """
+        kt = np.asarray(k_target, dtype=float).ravel()
+        if kt.size != 2:
+            raise ValueError(f"k_target must be (k1, k2), got {k_target!r}")
+        kt = np.array([check_finite(f"k_target[{i}]", float(v)) for i, v in enumerate(kt)])
+        check_int_at_least("maxiter", maxiter, 1)
+        check_positive("ftol", ftol)
+        sc = self.vine.length_scale
+        free = np.tile(kt, self.n)
+        if x0 is not None:
+            x0 = np.asarray(x0, dtype=float).ravel()
+            if x0.size != 2 * self.n:
+                raise ValueError(f"x0 must hold {2 * self.n} numbers, got {x0.size}")
+        warm_free = (
+            x0 is None
+            or not self.obstacles
+            or bool(np.all(self.constraint_values(x0) > ACTIVE_TOL * sc))
+        )
+        if free_shortcut and warm_free and self.free_feasible(kt):
+            return self._result(free, kt, iterations=0, success=True)
+        start = free if x0 is None else x0
+        objective = self.scaled_objective(kt)
+
+        # As in 2D: SLSQP sees u = sc k, the objective times sc^2, constraints over sc.
+        def fun(u: NDArray) -> tuple[float, NDArray]:
+            f, g = objective(u / sc)
+            return f * sc * sc, g * sc
+
+        cache: dict[str, tuple[NDArray, NDArray, NDArray]] = {}
+
+        def cons_pair(u: NDArray) -> tuple[NDArray, NDArray]:
+            hit = cache.get("last")
+            if hit is None or not np.array_equal(hit[0], u):
+                v, j = self.constraints_and_jacobian(u / sc)
+                cache["last"] = (u.copy(), v / sc, j / sc / sc)
+                hit = cache["last"]
+            return hit[1], hit[2]
+
+        constraints = [
+            {"type": "ineq", "fun": lambda u: cons_pair(u)[0], "jac": lambda u: cons_pair(u)[1]}
+        ]
+
+        def stationary(u: NDArray) -> bool:
+            """Whether the iterate ``u`` is feasible and a KKT point to :data:`KKT_TOL`."""
+            vals, jac = cons_pair(u)
+            if vals.size and vals.min() < -FEASIBLE_TOL:
+                return False
+            x = u / sc
+            grad = self.energy_gradient(x, kt)
+            active = vals < ACTIVE_TOL
+            if np.any(active):
+                lam, _ = nnls(jac[active].T * sc * sc, grad)
+                grad = grad - (jac[active].T * sc * sc) @ lam
+            return float(np.linalg.norm(grad)) <= KKT_TOL * pull
+
+        pull = float(np.linalg.norm(self.energy_gradient(np.zeros(2 * self.n), kt))) or 1.0
+        stopped: list[bool] = []
+
+        def callback(u: NDArray) -> None:
+            if self.obstacles and stationary(u):
+                stopped.append(True)
+                raise StopIteration
+
+        def slsqp(x: NDArray) -> object:
+            cache.clear()
+            stopped.clear()
+            with _one_blas_thread():
+                res = minimize(
+                    fun,
+                    x * sc,
+                    jac=True,
+                    method="SLSQP",
+                    constraints=constraints if self.obstacles else [],
+                    options={"maxiter": maxiter, "ftol": ftol},
+                    callback=callback,
+                )
+            res.x = res.x / sc
+            res.stationary = bool(stopped)
+            return res
+
+        res = slsqp(start)
+        success, iterations = self._succeeded(res), int(res.nit)
+        if not success:  # once more from where it stopped, with a fresh quasi-Newton matrix
+            again = slsqp(res.x)
+            iterations += int(again.nit)
+            if self._succeeded(again):
+                res, success = again, True
+        return self._result(res.x, kt, iterations=iterations, success=success)
+
+    def _succeeded(self, res: object) -> bool:
+        """Converged, stationary (the callback's test), or status 8 at a feasible point."""
+        if res.success or res.stationary:
+            return True
+        tol = 1e-6 * self.vine.length_scale
+        return res.status == 8 and bool(np.all(self.constraint_values(res.x) >= -tol))
+
+    def kkt_residual(self, x: NDArray, k_target: NDArray, active_tol: float = 1e-6) -> float:
+        """How far ``x`` is from a KKT point of Eq. 3-4 (dimensionless, >= 0).
+
+        ``|grad E - J_A^T lam|`` with ``lam >= 0`` the non-negative least-squares
+        multipliers of the constraints within ``active_tol`` (m) of their bound, over
+        the size of the actuation's pull, ``|grad E|`` at the straight vine (``2 |k_t|
+        sqrt(sum g1_i^2)``; 1 where ``k_t = 0``): 0 at a stationary point, whether in
+        contact or free, and about 1 at the straight vine.
+        """
+        x = np.asarray(x, dtype=float).ravel()
+        kt = np.asarray(k_target, dtype=float)
+        grad = self.energy_gradient(x, kt)
+        scale = float(np.linalg.norm(self.energy_gradient(np.zeros_like(x), kt))) or 1.0
+        if not self.obstacles:
+            return float(np.linalg.norm(grad)) / scale
+        vals, jac = self.constraints_and_jacobian(x)
+        active = vals < active_tol
+        if not np.any(active):
+            return float(np.linalg.norm(grad)) / scale
+        lam, _ = nnls(jac[active].T, grad)
+        return float(np.linalg.norm(grad - jac[active].T @ lam)) / scale
+
+    def _result(
+        self, x: NDArray, kt: NDArray, iterations: int, success: bool
+    ) -> InteractionResult3D:
+        points = self.points(x)
+        contacts = []
+        if self.obstacles:
+            active = ACTIVE_TOL * self.vine.length_scale
+            q = self.elements(points)
+            vals = self.constraint_values(x).reshape(len(self.obstacles), -1)
+            dist, normal = surface_distances(q, self.obstacles)
+            for o, i in zip(*np.nonzero(vals < active), strict=True):
+                ob = self.obstacles[o]
+                surface = q[i] - dist[o, i] * normal[o, i]
+                gap = dist[o, i] - self.vine.robot_radius
+                rec = contact_record(int(self.element_segment[i]), int(o), gap, surface[:2])
+                rec["point"] = [float(v) for v in surface]
+                rec["kind"] = type(ob).__name__.lower()
+                contacts.append(rec)
+        return InteractionResult3D(
+            kvecs=np.asarray(x, dtype=float).reshape(-1, 2).copy(),
+            points=points,
+            k_target=kt.copy(),
+            energy=self.energy(x, kt),
+            contacts=contacts,
+            iterations=iterations,
+            success=success,
+        )
+
+
+def quasi_static_shape3d(
+    length: float,
+    kappa: float,
+    phi: float,
+    obstacles: Sequence[SceneObstacle3D] = (),
+    vine: VineConfig | None = None,
+    n_segments: int | None = None,
+    ramp_steps: int = 20,
+    base: BasePose3D | None = None,
+) -> tuple[InteractionResult3D, list[InteractionResult3D]]:
+    """The paper's quasi-static protocol on the spatial reference model.
+
+    A straight vine of ``length`` (m) has its target curvature vector ramped from 0 to
+    ``kappa (cos phi, sin phi)`` in ``ramp_steps`` equal increments; each equilibrium is
+    warm-started from the previous one.
+
+    Args:
+        length: Vine length (m), > 0.
+        kappa: Final target curvature (1/m), finite (signed, as in 2D).
+        phi: Bending plane (rad), finite: 0 bends toward the base frame's n1 (+y).
+        obstacles: Spheres, cylinders and boxes (world frame).
+        vine: Physical parameters (default :class:`~vine_mujoco.config.VineConfig`).
+        n_segments: Equal arcs N; default ``ceil(length / vine.segment_length)``.
+        ramp_steps: Increments of the ramp, >= 1.
+        base: Base pose (default the origin, heading +x).
+
+    Returns:
+        ``(final, path)``: the final equilibrium and every intermediate one.
+
+    Raises:
+        ValueError: For an argument out of range, or obstacles the straight starting vine
+            meets (naming the first).
+    """
+    vine = vine if vine is not None else VineConfig()
+    length = check_positive("length", length)
+    kt = curvature_vector(check_finite("kappa", kappa), check_finite("phi", phi))
+    ramp_steps = check_int_at_least("ramp_steps", ramp_steps, 1)
+    if n_segments is None:
+        n_segments = int(np.ceil(length / vine.segment_length - 1e-9))
+    model = InteractionModel3D(length, n_segments, obstacles, vine, base=base)
+    straight = np.zeros(2 * model.n)
+    if model.obstacles:
+        vals = model.constraint_values(straight).reshape(len(model.obstacles), -1)
+        hit = np.nonzero(np.any(vals < 0.0, axis=1))[0]
+        if hit.size:
+            kind = "box" if isinstance(model.obstacles[hit[0]], Box) else "obstacle"
+            raise ValueError(
+                f"obstacles[{hit[0]}]: the straight starting vine of the quasi-static protocol "
+                f"(length {length} m) meets this {kind}; move it off the vine's initial line"
+            )
+    x, path = straight, []
+    for k in range(1, ramp_steps + 1):
+        res = model.solve(kt * (k / ramp_steps), x0=x)
+        path.append(res)
+        x = res.kvecs.ravel()
+    return path[-1], path
+
+
+__all__ = ["InteractionModel3D", "InteractionResult3D", "quasi_static_shape3d"]

@@ -18,27 +18,118 @@ k1_1, k2_1, ...)`` (2N). Lengths in metres.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
-from vine_mujoco.reference.kinematics3d import (
-    arc_coefficient_slopes,
-    arc_coefficients,
-    arc_points,
-    body_rate,
-    hat,
-)
+from vine_mujoco.reference.kinematics3d import arc_points, coefficients
 
 
 def _as_chain(kvecs: NDArray, deltas: float | NDArray) -> tuple[NDArray, NDArray]:
-    k = np.asarray(kvecs, dtype=float).reshape(-1, 2)
-    d = np.broadcast_to(np.asarray(deltas, dtype=float), (k.shape[0],)).astype(float)
-    return k, d
+    k = np.ascontiguousarray(np.asarray(kvecs, dtype=float).reshape(-1, 2))
+    d = np.ascontiguousarray(np.broadcast_to(np.asarray(deltas, dtype=float), (k.shape[0],)))
+    return k, d.astype(float)
 
 
 def _base(origin: NDArray | None, rotation: NDArray | None) -> tuple[NDArray, NDArray]:
     p0 = np.zeros(3) if origin is None else np.asarray(origin, dtype=float)
     r0 = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
+    p0, r0 = np.ascontiguousarray(p0), np.ascontiguousarray(r0)
     return p0, r0
+
+
+@njit(cache=True)
+def _chain_kernel(
+    k: NDArray,
+    d: NDArray,
+    p0: NDArray,
+    r0: NDArray,
+    points: NDArray,
+    frames: NDArray,
+    jac: NDArray,
+    want_jac: bool,
+) -> None:
+    """The chain ``k`` (N, 2), ``d`` (N,) into ``points``, ``frames`` and ``jac`` (compiled).
+
+    Fills ``points`` (N + 1, 3), ``frames`` (N + 1, 3, 3) and, with ``want_jac``, ``jac``
+    (N + 1, 3, 2N), which must hold zeros on entry.
+    """
+    n = k.shape[0]
+    points[0] = p0
+    frames[0] = r0
+    own = np.zeros((n, 2, 3))
+    axes = np.zeros((n, 2, 3))
+    th = np.zeros(3)
+    rot = np.empty((3, 3))
+    jl = np.empty((3, 3))
+    for i in range(n):
+        k1, k2, di = k[i, 0], k[i, 1], d[i]
+        t2 = di * di * (k1 * k1 + k2 * k2)
+        a, b, c, da, db = coefficients(t2)
+        th[0], th[1], th[2] = 0.0, -di * k2, di * k1
+        # E = I + a [th] + b (th th^T - t^2 I); J_l = I + b [th] + c (th th^T - t^2 I)
+        for r in range(3):
+            for q in range(3):
+                outer = th[r] * th[q] - (t2 if r == q else 0.0)
+                eye = 1.0 if r == q else 0.0
+                rot[r, q] = eye + b * outer
+                jl[r, q] = eye + c * outer
+        for coef, m in ((a, rot), (b, jl)):
+            m[0, 1] -= coef * th[2]
+            m[0, 2] += coef * th[1]
+            m[1, 0] += coef * th[2]
+            m[2, 0] -= coef * th[1]
+        v0, v1, v2 = di * a, di * di * b * k1, di * di * b * k2
+        for r in range(3):
+            f = frames[i, r]
+            points[i + 1, r] = points[i, r] + f[0] * v0 + f[1] * v1 + f[2] * v2
+            for q in range(3):
+                frames[i + 1, r, q] = f[0] * rot[0, q] + f[1] * rot[1, q] + f[2] * rot[2, q]
+        if want_jac:
+            for comp in range(2):
+                dt2 = 2.0 * di * di * (k1 if comp == 0 else k2)
+                dv0 = di * da * dt2
+                dv1 = di * di * db * dt2 * k1 + (di * di * b if comp == 0 else 0.0)
+                dv2 = di * di * db * dt2 * k2 + (di * di * b if comp == 1 else 0.0)
+                # d th / d k1 = (0, 0, d): about n2; d th / d k2 = (0, -d, 0): about -n1
+                col = 2 if comp == 0 else 1
+                sign = 1.0 if comp == 0 else -1.0
+                for r in range(3):
+                    f = frames[i, r]
+                    own[i, comp, r] = f[0] * dv0 + f[1] * dv1 + f[2] * dv2
+                    w = 0.0
+                    for q in range(3):
+                        w += f[q] * jl[q, col]
+                    axes[i, comp, r] = sign * di * w
+    if want_jac:
+        for j in range(1, n + 1):
+            for i in range(j):
+                rx = points[j, 0] - points[i + 1, 0]
+                ry = points[j, 1] - points[i + 1, 1]
+                rz = points[j, 2] - points[i + 1, 2]
+                for comp in range(2):
+                    ax, ay, az = axes[i, comp, 0], axes[i, comp, 1], axes[i, comp, 2]
+                    v = 2 * i + comp
+                    jac[j, 0, v] = own[i, comp, 0] + ay * rz - az * ry
+                    jac[j, 1, v] = own[i, comp, 1] + az * rx - ax * rz
+                    jac[j, 2, v] = own[i, comp, 2] + ax * ry - ay * rx
+
+
+def _run(
+    kvecs: NDArray,
+    deltas: float | NDArray,
+    origin: NDArray | None,
+    rotation: NDArray | None,
+    want_jac: bool,
+) -> tuple[NDArray, NDArray, NDArray]:
+    """Points, frames and (with ``want_jac``) the Jacobian of a chain (the kernel's)."""
+    k, d = _as_chain(kvecs, deltas)
+    p0, r0 = _base(origin, rotation)
+    n = k.shape[0]
+    points = np.empty((n + 1, 3))
+    frames = np.empty((n + 1, 3, 3))
+    jac = np.zeros((n + 1, 3, 2 * n) if want_jac else (1, 3, 1))
+    _chain_kernel(k, d, p0, r0, points, frames, jac, want_jac)
+    return points, frames, jac
 
 
 def chain_frames(
@@ -59,20 +150,7 @@ def chain_frames(
         ``(points, frames)``: points (N + 1, 3) base first; frames (N + 1, 3, 3),
         ``frames[i]`` the frame at the start of arc ``i`` (``frames[N]`` the tip's).
     """
-    k, d = _as_chain(kvecs, deltas)
-    p0, r0 = _base(origin, rotation)
-    n = k.shape[0]
-    th = d[:, None] * body_rate(k)  # (N, 3)
-    a, b, _ = arc_coefficients(np.sum(th * th, axis=1))
-    w = hat(th)
-    rot = np.eye(3) + a[:, None, None] * w + b[:, None, None] * (w @ w)  # E_i
-    local = np.stack([d * a, d * d * b * k[:, 0], d * d * b * k[:, 1]], axis=1)  # v_i
-    frames = np.empty((n + 1, 3, 3))
-    points = np.empty((n + 1, 3))
-    frames[0], points[0] = r0, p0
-    for i in range(n):
-        points[i + 1] = points[i] + frames[i] @ local[i]
-        frames[i + 1] = frames[i] @ rot[i]
+    points, frames, _ = _run(kvecs, deltas, origin, rotation, False)
     return points, frames
 
 
@@ -83,7 +161,7 @@ def chain_points(
     rotation: NDArray | None = None,
 ) -> NDArray[np.float64]:
     """The segment ends (N + 1, 3) of :func:`chain_frames`."""
-    return chain_frames(kvecs, deltas, origin, rotation)[0]
+    return _run(kvecs, deltas, origin, rotation, False)[0]
 
 
 def chain_jacobian(
@@ -103,34 +181,8 @@ def chain_jacobian(
     Returns:
         ``(points, jac)``: points (N + 1, 3), jac (N + 1, 3, 2N).
     """
-    k, d = _as_chain(kvecs, deltas)
-    n = k.shape[0]
-    points, frames = chain_frames(k, d, origin, rotation)
-    t2 = d * d * np.sum(k * k, axis=1)
-    a, b, c = arc_coefficients(t2)
-    da, db = arc_coefficient_slopes(t2)
-    # d v / d k_c: v = (d a, d^2 b k1, d^2 b k2) with a, b functions of t^2 = d^2 |k|^2
-    dv = np.empty((n, 2, 3))
-    for comp in range(2):
-        dt2 = 2.0 * d * d * k[:, comp]
-        dv[:, comp, 0] = d * da * dt2
-        dv[:, comp, 1] = d * d * db * dt2 * k[:, 0]
-        dv[:, comp, 2] = d * d * db * dt2 * k[:, 1]
-        dv[:, comp, 1 + comp] += d * d * b
-    # d th / d k: k1 turns about +n2 (th_z), k2 about -n1 (th_y)
-    dth = np.zeros((n, 2, 3))
-    dth[:, 0, 2] = d
-    dth[:, 1, 1] = -d
-    th = d[:, None] * body_rate(k)
-    w = hat(th)
-    jl = np.eye(3) + b[:, None, None] * w + c[:, None, None] * (w @ w)
-    axes = np.einsum("iab,ibc,ijc->ija", frames[:-1], jl, dth)  # world axes (N, 2, 3)
-    own = np.einsum("iab,ijb->ija", frames[:-1], dv)  # (N, 2, 3)
-    rel = points[:, None, :] - points[None, 1:, :]  # p_j - p_{i+1}: (N+1, N, 3)
-    jac = own[None, :, :, :] + np.cross(axes[None, :, :, :], rel[:, :, None, :])
-    mask = np.arange(n + 1)[:, None] > np.arange(n)[None, :]
-    jac = jac * mask[:, :, None, None]  # (N+1, N, 2, 3)
-    return points, jac.reshape(n + 1, 2 * n, 3).transpose(0, 2, 1)
+    points, _, jac = _run(kvecs, deltas, origin, rotation, True)
+    return points, jac
 
 
 def chain_backbone(

@@ -27,7 +27,10 @@ it is smooth and exact at and near ``k = 0``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 PAPER_TO_OURS = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
@@ -40,20 +43,52 @@ lose at most about 1e-14 relative to cancellation."""
 _SERIES_TERMS = 9
 
 
-def _series(u: NDArray, offset: int, slope: bool = False) -> NDArray:
-    """``sum_n (-u)^n / (2n + offset)!`` (``slope``: its derivative in ``u``)."""
-    out = np.zeros_like(u)
-    fact = 1.0
-    for m in range(1, offset):
-        fact *= m  # (offset - 1)!
-    for n in range(_SERIES_TERMS):
-        fact *= (2 * n + offset) if n == 0 else (2 * n + offset - 1) * (2 * n + offset)
-        if slope:
+@njit(cache=True)
+def coefficients(t2: float) -> tuple[float, float, float, float, float]:
+    """``(a, b, c, da, db)`` at ``t^2``: :func:`arc_coefficients` and their slopes (compiled).
+
+    Below :data:`_SERIES_T2` the series ``sum_n (-u)^n / (2n + o)!`` (o = 1, 2, 3) and
+    their derivatives in ``u = t^2``; above, the closed forms.
+    """
+    if t2 >= _SERIES_T2:
+        t = math.sqrt(t2)
+        sn, cs = math.sin(t), math.cos(t)
+        return (
+            sn / t,
+            (1.0 - cs) / t2,
+            (t - sn) / (t2 * t),
+            (t * cs - sn) / (2.0 * t2 * t),
+            (t * sn - 2.0 * (1.0 - cs)) / (2.0 * t2 * t2),
+        )
+    out = np.zeros(5)
+    for o in range(1, 4):
+        fact = 1.0
+        for m in range(1, o + 1):
+            fact *= m  # o!
+        power = 1.0  # (-u)^n
+        for n in range(_SERIES_TERMS):
             if n:
-                out = out + n * (-1.0) ** n * u ** (n - 1) / fact
-        else:
-            out = out + (-u) ** n / fact
-    return out
+                fact *= (2 * n + o - 1) * (2 * n + o)
+                if o < 3:  # the slope: n (-1)^n u^(n-1) / (2n + o)!
+                    out[2 + o] -= n * power / fact
+                power *= -t2
+            out[o - 1] += power / fact
+    return out[0], out[1], out[2], out[3], out[4]
+
+
+@njit(cache=True)
+def _coefficient_table(t2: NDArray, out: NDArray) -> None:
+    flat = t2.ravel()
+    for i in range(flat.size):
+        a, b, c, da, db = coefficients(flat[i])
+        out[0, i], out[1, i], out[2, i], out[3, i], out[4, i] = a, b, c, da, db
+
+
+def _table(t2: ArrayLike) -> NDArray:
+    u = np.asarray(t2, dtype=float)
+    out = np.empty((5, u.size))
+    _coefficient_table(np.ascontiguousarray(u), out)
+    return out.reshape((5, *u.shape))
 
 
 def curvature_vector(kappa: ArrayLike, phi: ArrayLike) -> NDArray[np.float64]:
@@ -82,25 +117,14 @@ def arc_coefficients(t2: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
     The rotation of an arc is ``I + a [th] + b [th]^2`` and ``∫_0^1 exp(u [th]) du = I +
     b [th] + c [th]^2`` for the rotation vector ``th`` of norm ``t`` (Rodrigues).
     """
-    u = np.asarray(t2, dtype=float)
-    small = u < _SERIES_T2
-    us = np.where(small, 1.0, u)
-    t = np.sqrt(us)
-    a = np.where(small, _series(u, 1), np.sin(t) / t)
-    b = np.where(small, _series(u, 2), (1 - np.cos(t)) / us)
-    c = np.where(small, _series(u, 3), (t - np.sin(t)) / (us * t))
-    return a, b, c
+    table = _table(t2)
+    return table[0], table[1], table[2]
 
 
 def arc_coefficient_slopes(t2: ArrayLike) -> tuple[NDArray, NDArray]:
     """``da / d(t^2)`` and ``db / d(t^2)`` of :func:`arc_coefficients`, regular at 0."""
-    u = np.asarray(t2, dtype=float)
-    small = u < _SERIES_T2
-    us = np.where(small, 1.0, u)
-    t = np.sqrt(us)
-    da = np.where(small, _series(u, 1, True), (t * np.cos(t) - np.sin(t)) / (2 * us * t))
-    db = np.where(small, _series(u, 2, True), (t * np.sin(t) - 2 * (1 - np.cos(t))) / (2 * us * us))
-    return da, db
+    table = _table(t2)
+    return table[3], table[4]
 
 
 def hat(w: ArrayLike) -> NDArray[np.float64]:

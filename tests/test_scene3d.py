@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
+from vine_mujoco.config import load_scene
 from vine_mujoco.config.obstacles import BasePose, Obstacle, Wall
 from vine_mujoco.config.obstacles3d import (
     BasePose3D,
@@ -214,3 +215,11 @@ def test_the_clearance_constraints_vanish_at_the_safe_distance_with_their_gradie
         num = clearance_constraints(pts + e, OBSTACLES, r_r)[0]
         num -= clearance_constraints(pts - e, OBSTACLES, r_r)[0]
         np.testing.assert_allclose(num / (2 * h), grads[..., axis], atol=1e-4)
+
+
+def test_the_planar_loader_sends_a_3d_file_to_the_3d_loader(tmp_path: Path):
+    path = tmp_path / "s3.yaml"
+    path.write_text(DOC)
+    with pytest.raises(ValueError, match=r"s3.yaml: dimension: a 3D scene file; read it with"):
+        load_scene(path)
+    assert load_scene3d(path).obstacles[0] == Sphere(1.0, 1.5, 0.5, 0.4)

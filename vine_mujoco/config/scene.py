@@ -129,6 +129,11 @@ class Scene:
         if not isinstance(data, Mapping):
             raise ValueError(f"{source}: must be a mapping with the key 'obstacles', got {data!r}")
         unknown = [k for k in data if k not in ("obstacles", "base")]
+        if "dimension" in unknown:
+            raise ValueError(
+                f"{source}: dimension: a 3D scene file; read it with "
+                "vine_mujoco.config.scene3d.load_scene3d (a planar one has no dimension key)"
+            )
         if unknown:
             raise ValueError(
                 f"{source}: {unknown[0]}: unknown key; known keys: ['obstacles', 'base']"

@@ -116,13 +116,25 @@ def _check_equilibrium(length, kappa, phi, obstacles, touched):
     return res
 
 
-def test_a_sphere_off_the_plane_holds_the_vine_and_the_answer_turns_with_the_scene():
+def test_a_sphere_beside_the_bending_plane_holds_the_vine_and_its_mirror_image_mirrors_it():
     a = math.pi / 3
-    tilted = _check_equilibrium(
-        3.0, 1.2, a, (Sphere(1.0, 2 * math.cos(a), 2 * math.sin(a), 0.5),), {0}
+    side = np.array([0.0, -math.sin(a), math.cos(a)])  # normal to the bending plane
+    on_arc = tip3d(2.0, 1.2, a)  # the free arc passes through the sphere's centre, nearly
+    near = _check_equilibrium(3.0, 1.2, a, (Sphere(*(on_arc + 0.1 * side), 0.4),), {0})
+    far, _ = quasi_static_shape3d(
+        3.0, 1.2, a, (Sphere(*(on_arc - 0.1 * side), 0.4),), ramp_steps=10
     )
-    flat, _ = quasi_static_shape3d(3.0, 1.2, 0.0, (Sphere(1.0, 2.0, 0.0, 0.5),), ramp_steps=10)
+    mirror = np.eye(3) - 2.0 * np.outer(side, side)
+    np.testing.assert_allclose(far.points, near.points @ mirror.T, atol=1e-6)
+    assert abs(near.tip @ side) > 0.1  # pushed out of its bending plane
+
+
+def test_the_answer_turns_with_the_scene_about_the_base_heading():
+    a = 1.0
     turn = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
+    flat = _check_equilibrium(3.0, 1.2, 0.0, (Cylinder(1.0, 2.0, -2.0, 1.0, 2.0, 2.0, 0.5),), {0})
+    ends = (turn @ [1.0, 2.0, -2.0], turn @ [1.0, 2.0, 2.0])
+    tilted = _check_equilibrium(3.0, 1.2, a, (Cylinder(*ends[0], *ends[1], 0.5),), {0})
     np.testing.assert_allclose(tilted.points, flat.points @ turn.T, atol=1e-6)
     # body-frame components: the base frame turned by a, so the curvature vectors turn by a
     np.testing.assert_allclose(tilted.kvecs, flat.kvecs @ turn[1:, 1:].T, atol=1e-5)

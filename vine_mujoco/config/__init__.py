@@ -7,6 +7,9 @@
   (:class:`BasePose`) and their checks;
 * :mod:`~vine_mujoco.config.scene`: scenes of circles and walls (:class:`Scene`), read
   from and written to YAML, and the shipped ones (``paper``);
+* :mod:`~vine_mujoco.config.obstacles3d` and :mod:`~vine_mujoco.config.scene3d`: spheres,
+  cylinders and boxes, the 3D base pose (:class:`~vine_mujoco.config.obstacles3d.BasePose3D`)
+  and 3D scene files (``dimension: 3``);
 * :mod:`~vine_mujoco.config.task`: the navigation task (:class:`NavConfig`) and its
   goal curriculum;
 * :mod:`~vine_mujoco.config.training`: training presets (:class:`TrainingConfig`);

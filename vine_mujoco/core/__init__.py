@@ -2,6 +2,8 @@
 
 * :mod:`~vine_mujoco.core.geometry`: distances between points, segments and the centre
   lines of safe zones (compiled kernels and their array wrappers);
+* :mod:`~vine_mujoco.core.geometry3d`: signed distances of points to 3D obstacles, their
+  normals, and the Eq. 4 constraints with their gradients;
 * :mod:`~vine_mujoco.core.zones`: obstacles as safe zones (paper Eq. 4), the entry of
   paths into them, range readings, the swept check, self-contact, the start check;
 * :mod:`~vine_mujoco.core.sliding`: the tip sliding on zones, the stall and the slide path;

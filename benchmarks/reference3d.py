@@ -30,6 +30,7 @@ import numpy as np
 
 from vine_mujoco.config import Obstacle, ShapeQuery
 from vine_mujoco.config.obstacles3d import Box, Cylinder, Sphere
+from vine_mujoco.config.shape3d import ShapeQuery3D
 from vine_mujoco.reference.interaction import quasi_static_shape
 from vine_mujoco.reference.interaction3d import InteractionModel3D, quasi_static_shape3d
 from vine_mujoco.reference.kinematics import pose
@@ -71,7 +72,7 @@ def reduction() -> dict:
         for walls in ("rod", "box") if has_wall else ("rod",):
             t0 = time.perf_counter()
             obstacles = tuple(_to_3d(o, walls) for o in case.obstacles)
-            spatial, _ = quasi_static_shape3d(case.length, case.kappa, 0.0, obstacles)
+            spatial, _ = quasi_static_shape3d(ShapeQuery3D(case.length, case.kappa, 0.0, obstacles))
             rows.append(
                 {
                     "case": case.name,
@@ -140,7 +141,7 @@ def contacts() -> list[dict]:
     out = []
     for name, length, kappa, phi, obstacles in CONTACT_CASES:
         t0 = time.perf_counter()
-        res, path = quasi_static_shape3d(length, kappa, phi, obstacles)
+        res, path = quasi_static_shape3d(ShapeQuery3D(length, kappa, phi, obstacles))
         seconds = time.perf_counter() - t0
         model = InteractionModel3D(length, res.kvecs.shape[0], obstacles)
         out.append(

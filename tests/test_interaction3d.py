@@ -7,6 +7,7 @@ import pytest
 
 from vine_mujoco.config import Obstacle, ShapeQuery, VineConfig
 from vine_mujoco.config.obstacles3d import BasePose3D, Box, Cylinder, Sphere
+from vine_mujoco.config.shape3d import ShapeQuery3D
 from vine_mujoco.reference.interaction import quasi_static_shape
 from vine_mujoco.reference.interaction3d import InteractionModel3D, quasi_static_shape3d
 from vine_mujoco.reference.kinematics3d import curvature_vector, tip3d
@@ -18,6 +19,11 @@ MIXED = (
     Cylinder(0.6, 2.0, -1.5, 1.6, 1.6, 1.5, 0.3),
     Box(2.0, -0.5, 0.4, 0.5, 0.3, 0.2, 0.6),
 )
+
+
+def _shape(*args, **kwargs):
+    """The 3D quasi-static protocol on ``ShapeQuery3D(*args, **kwargs)``."""
+    return quasi_static_shape3d(ShapeQuery3D(*args, **kwargs))
 
 
 def _fd_jacobian(fun, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
@@ -61,7 +67,7 @@ def test_the_constraint_jacobian_matches_finite_differences(segment_length):
 
 
 def test_a_free_vine_is_the_closed_form_arc_without_iterating():
-    res, path = quasi_static_shape3d(3.0, 1.1, 0.9, ramp_steps=3)
+    res, path = _shape(3.0, 1.1, 0.9, ramp_steps=3)
     assert res.iterations == 0 and len(path) == 3
     np.testing.assert_allclose(res.tip, tip3d(3.0, 1.1, 0.9), atol=1e-14)
     np.testing.assert_allclose(res.kvecs, np.tile(curvature_vector(1.1, 0.9), (38, 1)))
@@ -94,7 +100,7 @@ def test_phi_zero_among_obstacles_across_the_plane_gives_the_planar_shape(name, 
         ShapeQuery(case.length, case.kappa, case.obstacles), contact="ends"
     )
     obstacles = tuple(_to_3d(o, as_box) for o in case.obstacles)
-    spatial, _ = quasi_static_shape3d(case.length, case.kappa, 0.0, obstacles)  # 20 steps too
+    spatial, _ = _shape(case.length, case.kappa, 0.0, obstacles)  # 20 steps too
     assert planar.contacts and spatial.success
     assert np.max(np.abs(spatial.points[:, 2])) < 1e-12
     assert np.max(np.linalg.norm(spatial.points[:, :2] - planar.points, axis=1)) < 1e-4
@@ -102,7 +108,7 @@ def test_phi_zero_among_obstacles_across_the_plane_gives_the_planar_shape(name, 
 
 
 def _check_equilibrium(length, kappa, phi, obstacles, touched):
-    res, _ = quasi_static_shape3d(length, kappa, phi, obstacles, ramp_steps=10)
+    res, _ = _shape(length, kappa, phi, obstacles, ramp_steps=10)
     model = InteractionModel3D(length, res.kvecs.shape[0], obstacles)
     assert res.success
     assert model.constraint_values(res.kvecs).min() > -1e-7  # Eq. 4 holds, to 0.1 um
@@ -121,9 +127,7 @@ def test_a_sphere_beside_the_bending_plane_holds_the_vine_and_its_mirror_image_m
     side = np.array([0.0, -math.sin(a), math.cos(a)])  # normal to the bending plane
     on_arc = tip3d(2.0, 1.2, a)  # the free arc passes through the sphere's centre, nearly
     near = _check_equilibrium(3.0, 1.2, a, (Sphere(*(on_arc + 0.1 * side), 0.4),), {0})
-    far, _ = quasi_static_shape3d(
-        3.0, 1.2, a, (Sphere(*(on_arc - 0.1 * side), 0.4),), ramp_steps=10
-    )
+    far, _ = _shape(3.0, 1.2, a, (Sphere(*(on_arc - 0.1 * side), 0.4),), ramp_steps=10)
     mirror = np.eye(3) - 2.0 * np.outer(side, side)
     np.testing.assert_allclose(far.points, near.points @ mirror.T, atol=1e-6)
     assert abs(near.tip @ side) > 0.1  # pushed out of its bending plane
@@ -177,6 +181,25 @@ def test_bad_arguments_get_one_line_errors():
     with pytest.raises(ValueError, match=r"obstacles\[0\]: a circle is a planar entry"):
         InteractionProblem3D(2.0, 10, (Obstacle(1.0, 1.0, 0.3),))
     with pytest.raises(ValueError, match=r"obstacles\[1\]: the straight starting vine .* box"):
-        quasi_static_shape3d(3.0, 1.0, 0.0, (Sphere(1, 1, 1, 0.2), Box(2.0, 0.0, 0.0, 0.2, 1, 1)))
+        _shape(3.0, 1.0, 0.0, (Sphere(1, 1, 1, 0.2), Box(2.0, 0.0, 0.0, 0.2, 1, 1)))
     with pytest.raises(ValueError, match=r"ramp_steps must be an integer >= 1"):
-        quasi_static_shape3d(3.0, 1.0, 0.0, ramp_steps=0)
+        _shape(3.0, 1.0, 0.0, ramp_steps=0)
+    with pytest.raises(ValueError, match=r"query must be a ShapeQuery3D"):
+        quasi_static_shape3d(ShapeQuery(3.0, 1.0))
+
+
+def test_shape_queries_check_their_fields():
+    query = ShapeQuery3D(3.0, 1.0, 0.5)
+    assert query.n_segments == 38 and query.base == BasePose3D()
+    with pytest.raises(ValueError, match=r"phi must be a finite number"):
+        ShapeQuery3D(3.0, 1.0, float("nan"))
+    with pytest.raises(ValueError, match=r"segments must be an integer in \[1, 120\]"):
+        ShapeQuery3D(3.0, 1.0, segments=0)
+    with pytest.raises(ValueError, match=r"length must be <= 120 segments of 0.08 m"):
+        ShapeQuery3D(12.0, 1.0)
+    with pytest.raises(ValueError, match=r"kappa must be in \[-3.142, 3.142\] 1/m for 3 segments"):
+        ShapeQuery3D(3.0, 4.0, segments=3)
+    with pytest.raises(ValueError, match=r"obstacles\[0\] covers the base"):
+        ShapeQuery3D(3.0, 1.0, obstacles=(Sphere(0.0, 0.0, 0.3, 0.3),))
+    with pytest.raises(ValueError, match=r"base must be a BasePose3D"):
+        ShapeQuery3D(3.0, 1.0, base=(0.0, 0.0, 0.0))

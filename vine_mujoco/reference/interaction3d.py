@@ -20,8 +20,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize, nnls
 
-from vine_mujoco.config import VineConfig, check_finite, check_int_at_least, check_positive
-from vine_mujoco.config.obstacles3d import BasePose3D, Box, SceneObstacle3D
+from vine_mujoco.config import check_finite, check_int_at_least, check_positive
+from vine_mujoco.config.shape3d import ShapeQuery3D
 from vine_mujoco.core.contacts import contact_record
 from vine_mujoco.core.geometry3d import surface_distances
 from vine_mujoco.reference.interaction import ACTIVE_TOL, _one_blas_thread
@@ -221,12 +221,10 @@ class InteractionModel3D(InteractionProblem3D):
             vals = self.constraint_values(x).reshape(len(self.obstacles), -1)
             dist, normal = surface_distances(q, self.obstacles)
             for o, i in zip(*np.nonzero(vals < active), strict=True):
-                ob = self.obstacles[o]
                 surface = q[i] - dist[o, i] * normal[o, i]
                 gap = dist[o, i] - self.vine.robot_radius
                 rec = contact_record(int(self.element_segment[i]), int(o), gap, surface[:2])
                 rec["point"] = [float(v) for v in surface]
-                rec["kind"] = type(ob).__name__.lower()
                 contacts.append(rec)
         return InteractionResult3D(
             kvecs=np.asarray(x, dtype=float).reshape(-1, 2).copy(),
@@ -240,58 +238,42 @@ class InteractionModel3D(InteractionProblem3D):
 
 
 def quasi_static_shape3d(
-    length: float,
-    kappa: float,
-    phi: float,
-    obstacles: Sequence[SceneObstacle3D] = (),
-    vine: VineConfig | None = None,
-    n_segments: int | None = None,
-    ramp_steps: int = 20,
-    base: BasePose3D | None = None,
+    query: ShapeQuery3D,
 ) -> tuple[InteractionResult3D, list[InteractionResult3D]]:
     """The paper's quasi-static protocol on the spatial reference model.
 
-    A straight vine of ``length`` (m) has its target curvature vector ramped from 0 to
-    ``kappa (cos phi, sin phi)`` in ``ramp_steps`` equal increments; each equilibrium is
-    warm-started from the previous one.
-
-    Args:
-        length: Vine length (m), > 0.
-        kappa: Final target curvature (1/m), finite (signed, as in 2D).
-        phi: Bending plane (rad), finite: 0 bends toward the base frame's n1 (+y).
-        obstacles: Spheres, cylinders and boxes (world frame).
-        vine: Physical parameters (default :class:`~vine_mujoco.config.VineConfig`).
-        n_segments: Equal arcs N; default ``ceil(length / vine.segment_length)``.
-        ramp_steps: Increments of the ramp, >= 1.
-        base: Base pose (default the origin, heading +x).
+    A straight vine of ``query.length`` has its target curvature vector ramped from 0 to
+    ``query.kappa (cos phi, sin phi)`` in ``query.ramp_steps`` equal increments, at fixed
+    length; each equilibrium is warm-started from the previous one (the paper's ``"ends"``
+    form, ``query.n_segments`` equal arcs).
 
     Returns:
         ``(final, path)``: the final equilibrium and every intermediate one.
 
     Raises:
-        ValueError: For an argument out of range, or obstacles the straight starting vine
-            meets (naming the first).
+        ValueError: If ``query`` is not a :class:`~vine_mujoco.config.shape3d.ShapeQuery3D`,
+            or an obstacle meets the straight starting vine (naming the first).
     """
-    vine = vine if vine is not None else VineConfig()
-    length = check_positive("length", length)
-    kt = curvature_vector(check_finite("kappa", kappa), check_finite("phi", phi))
-    ramp_steps = check_int_at_least("ramp_steps", ramp_steps, 1)
-    if n_segments is None:
-        n_segments = int(np.ceil(length / vine.segment_length - 1e-9))
-    model = InteractionModel3D(length, n_segments, obstacles, vine, base=base)
+    if not isinstance(query, ShapeQuery3D):
+        raise ValueError(f"query must be a ShapeQuery3D, got {query!r}")
+    model = InteractionModel3D(
+        query.length, query.n_segments, query.obstacles, query.vine, base=query.base
+    )
+    kt = curvature_vector(query.kappa, query.phi)
     straight = np.zeros(2 * model.n)
     if model.obstacles:
         vals = model.constraint_values(straight).reshape(len(model.obstacles), -1)
         hit = np.nonzero(np.any(vals < 0.0, axis=1))[0]
         if hit.size:
-            kind = "box" if isinstance(model.obstacles[hit[0]], Box) else "obstacle"
+            kind = type(model.obstacles[hit[0]]).__name__.lower()
             raise ValueError(
                 f"obstacles[{hit[0]}]: the straight starting vine of the quasi-static protocol "
-                f"(length {length} m) meets this {kind}; move it off the vine's initial line"
+                f"(length {query.length} m) meets this {kind}; move it off the vine's "
+                "initial line"
             )
     x, path = straight, []
-    for k in range(1, ramp_steps + 1):
-        res = model.solve(kt * (k / ramp_steps), x0=x)
+    for k in range(1, query.ramp_steps + 1):
+        res = model.solve(kt * (k / query.ramp_steps), x0=x)
         path.append(res)
         x = res.kvecs.ravel()
     return path[-1], path

@@ -30,7 +30,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config import VineConfig, check_positive, edge_lengths
+from vine_mujoco.config import VineConfig, check_int_at_least, check_positive, edge_lengths
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D, check_obstacles3d
 from vine_mujoco.config.physical import check_paper_model
 from vine_mujoco.core.geometry3d import clearance_constraints
@@ -81,8 +81,7 @@ class InteractionProblem3D:
     ) -> None:
         self.vine = check_paper_model(vine if vine is not None else VineConfig())
         self.length = check_positive("length", length)
-        if isinstance(n_segments, bool) or int(n_segments) != n_segments or n_segments < 1:
-            raise ValueError(f"n_segments must be an integer >= 1, got {n_segments!r}")
+        n_segments = check_int_at_least("n_segments", n_segments, 1)
         if layout not in LAYOUTS3D:
             raise ValueError(f"layout must be one of {LAYOUTS3D}, got {layout!r}")
         if base is not None and not isinstance(base, BasePose3D):

@@ -203,3 +203,15 @@ def test_shape_queries_check_their_fields():
         ShapeQuery3D(3.0, 1.0, obstacles=(Sphere(0.0, 0.0, 0.3, 0.3),))
     with pytest.raises(ValueError, match=r"base must be a BasePose3D"):
         ShapeQuery3D(3.0, 1.0, base=(0.0, 0.0, 0.0))
+
+
+def test_a_base_pose_moves_and_turns_the_answer_with_the_scene():
+    base = BasePose3D(0.5, -1.0, 0.8, heading=(0.6, 0.3, 0.5))
+    rot, pos = base.rotation, base.position
+    ends = ((1.0, 2.0, -2.0), (1.0, 2.0, 2.0))  # a post in the vine's own frame
+    local = _check_equilibrium(3.0, 1.2, 0.4, (Cylinder(*ends[0], *ends[1], 0.5),), {0})
+    world_ends = [pos + rot @ np.array(e) for e in ends]
+    post = Cylinder(*world_ends[0], *world_ends[1], 0.5)
+    placed, _ = _shape(3.0, 1.2, 0.4, (post,), ramp_steps=10, base=base)
+    np.testing.assert_allclose(placed.points, pos + local.points @ rot.T, atol=1e-6)
+    np.testing.assert_allclose(placed.kvecs, local.kvecs, atol=1e-5)  # body-frame components

@@ -3,15 +3,17 @@
 Quoted in docs/physics3d.md.
 
     .venv/bin/python benchmarks/reference3d.py
+    .venv/bin/python benchmarks/reference3d.py --contact chords --skip-reduction  # etc.
 
 Prints JSON with three parts:
 
 * ``closed_form``: the largest distance between the 3D closed form and the paper's Eq. 1-2
   turned into the package's frame, over lengths, curvatures (1e-9 to 6 1/m) and planes;
 * ``reduction``: the planar fidelity cases (``validation.fidelity.contact_cases`` and
-  ``wall_cases``, the quasi-static protocol, 20 steps, the ``ends`` form) solved by the
-  planar optimiser and by the 3D one with ``phi = 0``, circles as vertical posts through
-  ``z = 0`` and walls either as in-plane capsules (``rod``) or as boxes (``box``): the
+  ``wall_cases``, the quasi-static protocol, 20 steps, the ``--contact`` form: ``ends``
+  by default, or ``chords``) solved by the planar optimiser and by the 3D one with ``phi
+  = 0``, circles as vertical posts through ``z = 0`` and walls either as in-plane
+  capsules (``rod``) or as boxes (``box``): the
   largest in-plane distance between the two shapes' segment ends (m), the largest
   ``|z|``, whether the contact counts agree, and the wall time per case on each side;
 * ``contacts``: 3D cases (spheres, posts, boxes, two at once): success, contacts, the KKT
@@ -59,14 +61,14 @@ def closed_form() -> dict:
     return {"cases": 4 * 5 * 13, "max_error_m": worst}
 
 
-def reduction() -> dict:
+def reduction(contact: str = "ends") -> dict:
     """The planar fidelity cases on both optimisers (see the module docstring)."""
     rows = []
     for case in contact_cases() + wall_cases():
         has_wall = any(not isinstance(o, Obstacle) for o in case.obstacles)
         t0 = time.perf_counter()
         planar, _ = quasi_static_shape(
-            ShapeQuery(case.length, case.kappa, case.obstacles), contact="ends"
+            ShapeQuery(case.length, case.kappa, case.obstacles), contact=contact
         )
         t_planar = time.perf_counter() - t0
         for walls in ("rod", "box") if has_wall else ("rod",):
@@ -163,10 +165,13 @@ def main() -> None:
     """Run the measurements and print the JSON (see the module docstring)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--skip-reduction", action="store_true", help="leave out the reduction")
+    p.add_argument(
+        "--contact", choices=("ends", "chords"), default="ends", help="the reduction's form"
+    )
     args = p.parse_args()
     doc = {"closed_form": closed_form(), "contacts": contacts()}
     if not args.skip_reduction:
-        doc["reduction"] = reduction()
+        doc["reduction"] = {"contact": args.contact, **reduction(args.contact)}
     print(json.dumps(doc, indent=1))
 
 

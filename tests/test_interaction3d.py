@@ -66,6 +66,28 @@ def test_the_constraint_jacobian_matches_finite_differences(segment_length):
     assert jac.shape == (len(MIXED) * (n + n * problem.chord_points), 2 * n)
 
 
+def test_the_chords_constraint_jacobian_matches_finite_differences():
+    n = 30
+    problem = InteractionProblem3D(3.0, n, MIXED, contact="chords")
+    x = np.tile(curvature_vector(0.9, 0.5), n) + np.random.default_rng(6).normal(0, 0.1, 2 * n)
+    vals, jac = problem.constraints_and_jacobian(x)
+    np.testing.assert_allclose(vals, problem.constraint_values(x), atol=1e-15)
+    np.testing.assert_allclose(jac, _fd_jacobian(problem.constraint_values, x), atol=1e-6)
+    ends = InteractionProblem3D(3.0, n, MIXED).constraint_values(x)
+    assert np.all(vals.reshape(3, n) <= ends.reshape(3, -1)[:, :n] + 1e-12)  # nearer than its end
+
+
+@pytest.mark.parametrize("name", ["paper heavy (-y)", "slanted wall heavy (+y)"])
+def test_phi_zero_with_chords_gives_the_planar_chords_shape(name):
+    case = next(c for c in contact_cases() + wall_cases() if c.name == name)
+    planar, _ = quasi_static_shape(ShapeQuery(case.length, case.kappa, case.obstacles))
+    obstacles = tuple(_to_3d(o, as_box=False) for o in case.obstacles)
+    query = ShapeQuery3D(case.length, case.kappa, 0.0, obstacles)
+    spatial, _ = quasi_static_shape3d(query, contact="chords")
+    assert planar.contacts and np.max(np.abs(spatial.points[:, 2])) < 1e-12
+    assert np.max(np.linalg.norm(spatial.points[:, :2] - planar.points, axis=1)) < 1e-4
+
+
 def test_a_free_vine_is_the_closed_form_arc_without_iterating():
     res, path = _shape(3.0, 1.1, 0.9, ramp_steps=3)
     assert res.iterations == 0 and len(path) == 3

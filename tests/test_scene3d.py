@@ -19,6 +19,7 @@ from vine_mujoco.config.obstacles3d import (
 from vine_mujoco.config.scene3d import Scene3D, load_scene3d, write_scene3d
 from vine_mujoco.core.geometry3d import (
     box_distance,
+    chord_parameters,
     clearance_constraints,
     surface_distances,
 )
@@ -223,3 +224,18 @@ def test_the_planar_loader_sends_a_3d_file_to_the_3d_loader(tmp_path: Path):
     with pytest.raises(ValueError, match=r"s3.yaml: dimension: a 3D scene file; read it with"):
         load_scene(path)
     assert load_scene3d(path).obstacles[0] == Sphere(1.0, 1.5, 0.5, 0.4)
+
+
+def test_a_chords_nearest_point_to_each_obstacle_beats_a_fine_sampling():
+    rng = np.random.default_rng(8)
+    a = rng.uniform(-2.0, 2.0, size=(60, 3))
+    b = a + rng.normal(0.0, 0.6, size=(60, 3))
+    t = chord_parameters(a, b, OBSTACLES)
+    assert np.all((t >= 0.0) & (t <= 1.0))
+    samples = np.linspace(0.0, 1.0, 4001)
+    for k, ob in enumerate(OBSTACLES):
+        for i in range(0, 60, 3):
+            line = a[i] + samples[:, None] * (b[i] - a[i])
+            best = clearance_constraints(line, (ob,), 0.05)[0][0].min()
+            at = clearance_constraints((a[i] + t[k, i] * (b[i] - a[i]))[None], (ob,), 0.05)[0]
+            assert at[0, 0] <= best + 1e-12

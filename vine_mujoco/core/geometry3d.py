@@ -10,6 +10,7 @@ metres. Plain numpy: the optimiser calls these once per iterate on a few hundred
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -121,4 +122,86 @@ def clearance_constraints(
     return vals, grads
 
 
-__all__ = ["box_distance", "clearance_constraints", "segment_feet", "surface_distances"]
+def _segment_pair(a: NDArray, b: NDArray, c0: NDArray, c1: NDArray) -> NDArray:
+    """Parameters (M,) on the chords ``a -> b`` of their points closest to the segment ``c0 -> c1``.
+
+    The closest pair of two segments (Ericson, *Real-Time Collision Detection*, 5.1.9);
+    ``c0 == c1`` (a sphere) gives the foot of the point on each chord.
+    """
+    d1, d2 = b - a, c1 - c0
+    r = a - c0
+    aa = np.sum(d1 * d1, axis=1)
+    ee = float(d2 @ d2)
+    aa_safe = np.maximum(aa, 1e-300)
+    cc = np.sum(d1 * r, axis=1)
+    if ee == 0.0:
+        return np.clip(-cc / aa_safe, 0.0, 1.0)
+    f = r @ d2
+    bb = d1 @ d2
+    denom = aa * ee - bb * bb
+    ok = denom > 1e-12 * np.maximum(aa * ee, 1e-300)  # not parallel
+    s = np.where(ok, np.clip((bb * f - cc * ee) / np.where(ok, denom, 1.0), 0.0, 1.0), 0.0)
+    u = (bb * s + f) / ee
+    s = np.where(u < 0.0, np.clip(-cc / aa_safe, 0.0, 1.0), s)
+    return np.where(u > 1.0, np.clip((bb - cc) / aa_safe, 0.0, 1.0), s)
+
+
+GOLDEN_STEPS = 60
+"""Golden-section steps locating a chord's point nearest a box (0.618^60: 3e-13 of the
+chord)."""
+
+
+def _box_chord(a: NDArray, b: NDArray, box: Box) -> NDArray:
+    """Parameters (M,) of the chords' points nearest ``box`` (a golden-section search).
+
+    The signed distance to a convex body is convex along a line, so the search finds its
+    minimum; the chord's ends are compared last.
+    """
+    lo, hi = np.zeros(a.shape[0]), np.ones(a.shape[0])
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    ab = b - a
+    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+    f1 = box_distance(a + x1[:, None] * ab, box)[0]
+    f2 = box_distance(a + x2[:, None] * ab, box)[0]
+    for _ in range(GOLDEN_STEPS):
+        left = f1 <= f2  # the minimum lies in [lo, x2], else in [x1, hi]
+        lo, hi = np.where(left, lo, x1), np.where(left, x2, hi)
+        x1, x2 = (
+            np.where(left, hi - g * (hi - lo), x2),
+            np.where(left, x1, lo + g * (hi - lo)),
+        )
+        probe = box_distance(a + np.where(left, x1, x2)[:, None] * ab, box)[0]
+        f1, f2 = np.where(left, probe, f2), np.where(left, f1, probe)
+    t = 0.5 * (lo + hi)
+    ends = np.stack([np.zeros_like(t), t, np.ones_like(t)])
+    dist = np.stack([box_distance(a + e[:, None] * ab, box)[0] for e in ends])
+    return ends[np.argmin(dist, axis=0), np.arange(t.size)]
+
+
+def chord_parameters(
+    a: NDArray, b: NDArray, obstacles: Sequence[SceneObstacle3D]
+) -> NDArray[np.float64]:
+    """Where on each chord ``a[i] -> b[i]`` (M, 3) the point nearest each obstacle lies.
+
+    Returns ``t`` (K, M) in [0, 1]: the chord point ``a + t (b - a)`` is the one of least
+    distance to obstacle ``k``'s centre line (a sphere, a cylinder: the closest pair of
+    segments) or surface (a box: a golden-section search, :data:`GOLDEN_STEPS`).
+    """
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    out = np.empty((len(obstacles), a.shape[0]))
+    for k, ob in enumerate(obstacles):
+        if isinstance(ob, Box):
+            out[k] = _box_chord(a, b, ob)
+        else:
+            axis = np.array(ob.axis)
+            out[k] = _segment_pair(a, b, axis[:3], axis[3:])
+    return out
+
+
+__all__ = [
+    "box_distance",
+    "chord_parameters",
+    "clearance_constraints",
+    "segment_feet",
+    "surface_distances",
+]

@@ -217,12 +217,13 @@ class InteractionModel3D(InteractionProblem3D):
         contacts = []
         if self.obstacles:
             active = ACTIVE_TOL * self.vine.length_scale
-            q = self.elements(points)
+            q, _ = self.elements(points)
             vals = self.constraint_values(x).reshape(len(self.obstacles), -1)
-            dist, normal = surface_distances(q, self.obstacles)
             for o, i in zip(*np.nonzero(vals < active), strict=True):
-                surface = q[i] - dist[o, i] * normal[o, i]
-                gap = dist[o, i] - self.vine.robot_radius
+                dist, normal = surface_distances(q[o, i][None], (self.obstacles[o],))
+                dist, normal = dist[0, 0], normal[0, 0]
+                surface = q[o, i] - dist * normal
+                gap = dist - self.vine.robot_radius
                 rec = contact_record(int(self.element_segment[i]), int(o), gap, surface[:2])
                 rec["point"] = [float(v) for v in surface]
                 contacts.append(rec)
@@ -238,14 +239,14 @@ class InteractionModel3D(InteractionProblem3D):
 
 
 def quasi_static_shape3d(
-    query: ShapeQuery3D,
+    query: ShapeQuery3D, contact: str = "ends"
 ) -> tuple[InteractionResult3D, list[InteractionResult3D]]:
     """The paper's quasi-static protocol on the spatial reference model.
 
     A straight vine of ``query.length`` has its target curvature vector ramped from 0 to
     ``query.kappa (cos phi, sin phi)`` in ``query.ramp_steps`` equal increments, at fixed
-    length; each equilibrium is warm-started from the previous one (the paper's ``"ends"``
-    form, ``query.n_segments`` equal arcs).
+    length; each equilibrium is warm-started from the previous one (``query.n_segments``
+    equal arcs; ``contact`` ``"ends"``, the paper's form, or ``"chords"``).
 
     Returns:
         ``(final, path)``: the final equilibrium and every intermediate one.
@@ -257,7 +258,12 @@ def quasi_static_shape3d(
     if not isinstance(query, ShapeQuery3D):
         raise ValueError(f"query must be a ShapeQuery3D, got {query!r}")
     model = InteractionModel3D(
-        query.length, query.n_segments, query.obstacles, query.vine, base=query.base
+        query.length,
+        query.n_segments,
+        query.obstacles,
+        query.vine,
+        base=query.base,
+        contact=contact,
     )
     kt = curvature_vector(query.kappa, query.phi)
     straight = np.zeros(2 * model.n)

@@ -15,7 +15,9 @@ point), and a distance ``>= r_r`` from a box's surface
 (:func:`~vine_mujoco.core.geometry3d.clearance_constraints`). The constrained points are
 the segment ends (the paper's ``"ends"`` form) and, for arcs longer than ``1.8 r_r``,
 evenly spaced points inside each chord (:func:`~vine_mujoco.core.zones.chord_points`),
-as in the planar model. The ``"chords"`` form and self-contact are not offered in 3D.
+as in the planar model; or, in the ``"chords"`` form, the point of each chord nearest each
+obstacle (as capsules, :func:`~vine_mujoco.core.geometry3d.chord_parameters`).
+Self-contact is not offered in 3D.
 
 With ``k2 = 0`` everywhere and obstacles symmetric about the plane ``z = 0`` (vertical
 posts through it, boxes centred on it) the energy, the constraints and their gradients
@@ -32,8 +34,8 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import VineConfig, check_int_at_least, check_positive, edge_lengths
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D, check_obstacles3d
-from vine_mujoco.config.physical import check_paper_model
-from vine_mujoco.core.geometry3d import clearance_constraints
+from vine_mujoco.config.physical import check_contact, check_paper_model
+from vine_mujoco.core.geometry3d import chord_parameters, clearance_constraints
 from vine_mujoco.core.zones import chord_points
 from vine_mujoco.reference.chain3d import chain_jacobian, chain_points
 
@@ -65,6 +67,9 @@ class InteractionProblem3D:
         vine: Physical parameters (gamma1, gamma2, robot radius; the paper's model only).
         base: Where the base stands and heads (default the origin, heading +x).
         layout: ``"equal"`` or ``"laid"`` (:data:`LAYOUTS3D`).
+        contact: ``"ends"`` (the paper's Eq. 4 at the segment ends, and chord points on
+            long arcs) or ``"chords"`` (the point of each chord nearest each obstacle, as
+            capsules), :data:`~vine_mujoco.config.physical.CONTACT_FORMS`.
 
     Raises:
         ValueError: One line naming the argument and its range.
@@ -78,6 +83,7 @@ class InteractionProblem3D:
         vine: VineConfig | None = None,
         base: BasePose3D | None = None,
         layout: str = "equal",
+        contact: str = "ends",
     ) -> None:
         self.vine = check_paper_model(vine if vine is not None else VineConfig())
         self.length = check_positive("length", length)
@@ -102,26 +108,49 @@ class InteractionProblem3D:
         self.g1 = self.vine.gamma1 * self.deltas
         self.g2 = self.vine.gamma2 / (0.5 * (self.deltas[:-1] + self.deltas[1:]))
         self.origin, self.rotation = self.base.position, self.base.rotation
+        self.contact = check_contact(contact)
         longest = self.vine.segment_length if layout == "laid" else self.length / self.n
-        self.chord_points = chord_points(longest, self.vine.robot_radius)
+        self.chord_points = (
+            chord_points(longest, self.vine.robot_radius) if contact == "ends" else 0
+        )
         k = self.chord_points
         self._fractions = (np.arange(k) + 1.0) / (k + 1.0)
         self.element_segment = np.concatenate([np.arange(self.n), np.repeat(np.arange(self.n), k)])
-        """The arc of each constrained point: the ends (arc i ends at point i + 1), then the
-        chord points, chord by chord."""
+        """The arc of each constrained element: the ends (arc i ends at point i + 1), then
+        the chord points, chord by chord (``"ends"``); chord i (``"chords"``)."""
 
     # --- kinematics -------------------------------------------------------------------
     def points(self, x: NDArray) -> NDArray[np.float64]:
         """Segment ends (N + 1, 3) in the world for the flat variables ``x`` (2N,)."""
         return chain_points(x, self.deltas, self.origin, self.rotation)
 
-    def elements(self, points: NDArray) -> NDArray[np.float64]:
-        """The constrained points (M, 3): the segment ends past the base, then chord points."""
-        if not self.chord_points:
-            return points[1:]
-        a, ab = points[:-1], np.diff(points, axis=0)
-        inner = a[:, None, :] + self._fractions[None, :, None] * ab[:, None, :]
-        return np.vstack([points[1:], inner.reshape(-1, 3)])
+    def elements(self, points: NDArray) -> tuple[NDArray[np.float64], NDArray | None]:
+        """The constrained points (K, M, 3) for each obstacle, and their chord parameters.
+
+        ``"ends"``: the segment ends past the base, then the chord points, the same for
+        every obstacle (parameters None); ``"chords"``: each chord's point nearest each
+        obstacle (:func:`~vine_mujoco.core.geometry3d.chord_parameters`, ``t`` (K, M)).
+        """
+        k = len(self.obstacles)
+        if self.contact == "chords":
+            a, ab = points[:-1], np.diff(points, axis=0)
+            t = chord_parameters(points[:-1], points[1:], self.obstacles)
+            return a[None] + t[..., None] * ab[None], t
+        q = points[1:]
+        if self.chord_points:
+            a, ab = points[:-1], np.diff(points, axis=0)
+            inner = a[:, None, :] + self._fractions[None, :, None] * ab[:, None, :]
+            q = np.vstack([q, inner.reshape(-1, 3)])
+        return np.broadcast_to(q, (k, *q.shape)), None
+
+    def _clearance(self, q: NDArray) -> tuple[NDArray, NDArray]:
+        """Eq. 4's values (K, M) and gradients (K, M, 3) at the obstacles' points ``q``."""
+        vals = np.empty(q.shape[:2])
+        grads = np.empty(q.shape)
+        for k, ob in enumerate(self.obstacles):
+            v, g = clearance_constraints(q[k], (ob,), self.vine.robot_radius)
+            vals[k], grads[k] = v[0], g[0]
+        return vals, grads
 
     # --- objective ----------------------------------------------------------------------
     def energy(self, x: NDArray, k_target: NDArray) -> float:
@@ -151,21 +180,29 @@ class InteractionProblem3D:
         """Eq. 4's scaled constraints (K * M,), obstacle by obstacle, >= 0 feasible (m)."""
         if not self.obstacles:
             return np.zeros(0)
-        q = self.elements(self.points(x))
-        return clearance_constraints(q, self.obstacles, self.vine.robot_radius)[0].ravel()
+        q, _ = self.elements(self.points(x))
+        return self._clearance(q)[0].ravel()
 
     def constraints_and_jacobian(self, x: NDArray) -> tuple[NDArray, NDArray]:
-        """:meth:`constraint_values` and their Jacobian (K * M, 2N) in the flat variables."""
+        """:meth:`constraint_values` and their Jacobian (K * M, 2N) in the flat variables.
+
+        A point ``a + f (b - a)`` of a chord moves with ``(1 - f) J_a + f J_b``; a chord's
+        nearest point keeps its parameter fixed in the derivative (envelope theorem).
+        """
         points, jp = chain_jacobian(x, self.deltas, self.origin, self.rotation)
         if not self.obstacles:
             return np.zeros(0), np.zeros((0, 2 * self.n))
-        q = self.elements(points)
+        q, t = self.elements(points)
+        vals, grads = self._clearance(q)
+        if t is not None:
+            w = t[..., None, None]
+            jac = np.einsum("kmd,kmdn->kmn", grads, (1.0 - w) * jp[None, :-1] + w * jp[None, 1:])
+            return vals.ravel(), jac.reshape(-1, 2 * self.n)
         dq = jp[1:]
-        if self.chord_points:  # a chord point a + f (b - a): (1 - f) J_a + f J_b
+        if self.chord_points:
             f = self._fractions[None, :, None, None]
             inner = (1.0 - f) * jp[:-1, None] + f * jp[1:, None]
             dq = np.concatenate([dq, inner.reshape(-1, *jp.shape[1:])])
-        vals, grads = clearance_constraints(q, self.obstacles, self.vine.robot_radius)
         jac = np.einsum("kmd,mdn->kmn", grads, dq)
         return vals.ravel(), jac.reshape(-1, 2 * self.n)
 

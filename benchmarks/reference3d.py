@@ -74,7 +74,8 @@ def reduction(contact: str = "ends") -> dict:
         for walls in ("rod", "box") if has_wall else ("rod",):
             t0 = time.perf_counter()
             obstacles = tuple(_to_3d(o, walls) for o in case.obstacles)
-            spatial, _ = quasi_static_shape3d(ShapeQuery3D(case.length, case.kappa, 0.0, obstacles))
+            query = ShapeQuery3D(case.length, case.kappa, 0.0, obstacles)
+            spatial, _ = quasi_static_shape3d(query, contact=contact)
             rows.append(
                 {
                     "case": case.name,

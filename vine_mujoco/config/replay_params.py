@@ -57,7 +57,7 @@ from vine_mujoco.config.checks import check_positive
 from vine_mujoco.config.outputs import write_text
 from vine_mujoco.config.physical import MAX_SEGMENTS, SimConfig, VineConfig
 from vine_mujoco.config.schema import parse
-from vine_mujoco.config.yamlload import load_yaml, yaml_problem
+from vine_mujoco.config.yamlload import read_yaml_file
 
 DEFAULT_SCALE = 1.0 / 150.0
 """The default scale (m per trial unit): the DiffVine trials' vines, 220-360 pixels
@@ -303,16 +303,7 @@ def load_params(value: str | os.PathLike[str]) -> ReplayParams:
             or a key :meth:`ReplayParams.from_mapping` refuses.
     """
     path = params_path(value)
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{path}: cannot read ({exc})") from None
-    try:
-        data = load_yaml(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path}: invalid YAML{yaml_problem(exc)}") from None
-    if data is None:
-        raise ValueError(f"{path}: the parameter file is empty (write '{{}}' for the defaults)")
+    data = read_yaml_file(path, "parameter file", "write '{}' for the defaults")
     return ReplayParams.from_mapping(data, str(path))
 
 

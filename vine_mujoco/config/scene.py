@@ -41,7 +41,7 @@ from vine_mujoco.config.obstacles import (
     as_obstacles,
 )
 from vine_mujoco.config.outputs import write_text
-from vine_mujoco.config.yamlload import load_yaml, yaml_problem
+from vine_mujoco.config.yamlload import read_yaml_file
 
 _FIELDS = {
     "circle": ("x", "y", "radius"),
@@ -176,20 +176,7 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
             scene without obstacles is ``obstacles: []``).
     """
     source = os.fspath(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        raise ValueError(f"{source}: cannot read the scene file ({reason})") from None
-    try:
-        data = load_yaml(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{source}: invalid YAML{yaml_problem(exc)}") from None
-    if data is None:
-        raise ValueError(
-            f"{source}: the scene file is empty (write 'obstacles: []' for a scene without "
-            "obstacles)"
-        )
+    data = read_yaml_file(path, "scene file", "write 'obstacles: []' for a scene without obstacles")
     return Scene.from_mapping(data, source)
 
 

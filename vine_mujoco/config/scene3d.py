@@ -40,7 +40,7 @@ from vine_mujoco.config.obstacles3d import (
     obstacle3d_values,
 )
 from vine_mujoco.config.outputs import write_text
-from vine_mujoco.config.yamlload import load_yaml, yaml_problem
+from vine_mujoco.config.yamlload import read_yaml_file
 
 FIELDS3D = {
     "sphere": ("x", "y", "z", "r"),
@@ -173,20 +173,8 @@ def load_scene3d(path: str | os.PathLike[str]) -> Scene3D:
             YAML, an empty file, or an invalid key or value (with its key path).
     """
     source = os.fspath(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        raise ValueError(f"{source}: cannot read the scene file ({reason})") from None
-    try:
-        data = load_yaml(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{source}: invalid YAML{yaml_problem(exc)}") from None
-    if data is None:
-        raise ValueError(
-            f"{source}: the scene file is empty (write 'dimension: 3' and 'obstacles: []' for "
-            "a 3D scene without obstacles)"
-        )
+    empty = "write 'dimension: 3' and 'obstacles: []' for a 3D scene without obstacles"
+    data = read_yaml_file(path, "scene file", empty)
     return Scene3D.from_mapping(data, source)
 
 

@@ -9,7 +9,9 @@ Presets, search spaces and scene files are read with :func:`load_yaml`:
 
 from __future__ import annotations
 
+import os
 import re
+from pathlib import Path
 from typing import Any
 
 import yaml
@@ -59,3 +61,30 @@ def yaml_problem(exc: yaml.YAMLError) -> str:
 
 
 __all__ = ["StrictLoader", "load_yaml", "yaml_problem"]
+
+
+def read_yaml_file(path: str | os.PathLike[str], what: str, empty: str) -> Any:
+    """The YAML document of the file ``path`` (not None).
+
+    Args:
+        path: The file.
+        what: What the file is, for the messages (``"scene file"``).
+        empty: What to write instead of an empty file (``"write 'obstacles: []' ..."``).
+
+    Raises:
+        ValueError: One line naming ``path``: missing or unreadable (``cannot read the
+            {what}``), invalid YAML (with its line), or empty (``the {what} is empty``).
+    """
+    source = os.fspath(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise ValueError(f"{source}: cannot read the {what} ({reason})") from None
+    try:
+        data = load_yaml(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{source}: invalid YAML{yaml_problem(exc)}") from None
+    if data is None:
+        raise ValueError(f"{source}: the {what} is empty ({empty})")
+    return data

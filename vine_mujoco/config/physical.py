@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -340,24 +341,7 @@ class ShapeQuery:
         object.__setattr__(
             self, "obstacles", check_obstacles(self.obstacles, self.vine.robot_radius)
         )
-        if self.segments is not None:
-            object.__setattr__(
-                self, "segments", check_int_in("segments", self.segments, 1, MAX_SEGMENTS)
-            )
-        if self.n_segments > MAX_SEGMENTS:
-            raise ValueError(
-                f"length must be <= {MAX_SEGMENTS} segments of {self.vine.segment_length:g} m "
-                f"= {MAX_SEGMENTS * self.vine.segment_length:g} m (or ask for fewer segments), "
-                f"got {self.length}"
-            )
-        object.__setattr__(self, "ramp_steps", check_int_at_least("ramp_steps", self.ramp_steps, 1))
-        limit = math.pi * self.n_segments / self.length  # a segment turns by at most pi
-        if abs(self.kappa) > limit:
-            raise ValueError(
-                f"kappa must be in [-{limit:.4g}, {limit:.4g}] 1/m for {self.n_segments} "
-                f"segments over {self.length:g} m (a segment turns by at most pi), "
-                f"got {self.kappa!r}"
-            )
+        check_query_chain(self)
 
     @property
     def n_segments(self) -> int:
@@ -365,3 +349,35 @@ class ShapeQuery:
         if self.segments is not None:
             return self.segments
         return segments_for_length(self.length, self.vine.segment_length)
+
+
+def check_query_chain(query: Any) -> None:
+    """Check a shape query's chain: ``segments``, the length it allows, ``ramp_steps``, ``kappa``.
+
+    ``query`` is a frozen shape query (:class:`ShapeQuery`, or the 3D one) with ``vine``,
+    ``length`` (checked > 0), ``kappa`` (finite), ``segments`` (None or an integer),
+    ``ramp_steps`` and ``n_segments``; the integers are normalised in place.
+
+    Raises:
+        ValueError: ``segments`` outside [1, MAX_SEGMENTS], a length of more than
+            MAX_SEGMENTS segments, ``ramp_steps`` < 1, or |kappa| past pi per segment
+            (a segment turns by at most pi).
+    """
+    if query.segments is not None:
+        object.__setattr__(
+            query, "segments", check_int_in("segments", query.segments, 1, MAX_SEGMENTS)
+        )
+    if query.n_segments > MAX_SEGMENTS:
+        raise ValueError(
+            f"length must be <= {MAX_SEGMENTS} segments of {query.vine.segment_length:g} m "
+            f"= {MAX_SEGMENTS * query.vine.segment_length:g} m (or ask for fewer segments), "
+            f"got {query.length}"
+        )
+    object.__setattr__(query, "ramp_steps", check_int_at_least("ramp_steps", query.ramp_steps, 1))
+    limit = math.pi * query.n_segments / query.length
+    if abs(query.kappa) > limit:
+        raise ValueError(
+            f"kappa must be in [-{limit:.4g}, {limit:.4g}] 1/m for {query.n_segments} "
+            f"segments over {query.length:g} m (a segment turns by at most pi), "
+            f"got {query.kappa!r}"
+        )

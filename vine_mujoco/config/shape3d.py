@@ -7,17 +7,18 @@ units (m, 1/m, rad); invalid values raise a one-line ``ValueError`` naming the f
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 from vine_mujoco.config.checks import (
     check_finite,
-    check_int_at_least,
-    check_int_in,
     check_positive,
 )
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D, check_obstacles3d
-from vine_mujoco.config.physical import MAX_SEGMENTS, VineConfig, segments_for_length
+from vine_mujoco.config.physical import (
+    VineConfig,
+    check_query_chain,
+    segments_for_length,
+)
 
 
 @dataclass(frozen=True)
@@ -56,24 +57,7 @@ class ShapeQuery3D:
             raise ValueError(f"base must be a BasePose3D, got {self.base!r}")
         obstacles = check_obstacles3d(self.obstacles, self.vine.robot_radius, self.base)
         object.__setattr__(self, "obstacles", obstacles)
-        if self.segments is not None:
-            object.__setattr__(
-                self, "segments", check_int_in("segments", self.segments, 1, MAX_SEGMENTS)
-            )
-        if self.n_segments > MAX_SEGMENTS:
-            raise ValueError(
-                f"length must be <= {MAX_SEGMENTS} segments of {self.vine.segment_length:g} m "
-                f"= {MAX_SEGMENTS * self.vine.segment_length:g} m (or ask for fewer segments), "
-                f"got {self.length}"
-            )
-        object.__setattr__(self, "ramp_steps", check_int_at_least("ramp_steps", self.ramp_steps, 1))
-        limit = math.pi * self.n_segments / self.length  # an arc turns by at most pi
-        if abs(self.kappa) > limit:
-            raise ValueError(
-                f"kappa must be in [-{limit:.4g}, {limit:.4g}] 1/m for {self.n_segments} "
-                f"segments over {self.length:g} m (an arc turns by at most pi), "
-                f"got {self.kappa!r}"
-            )
+        check_query_chain(self)
 
     @property
     def n_segments(self) -> int:

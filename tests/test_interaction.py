@@ -129,17 +129,17 @@ def test_straight_start_through_an_obstacle_is_rejected():
 def test_the_optimiser_runs_its_blas_on_one_thread(monkeypatch):
     import threadpoolctl
 
-    from vine_mujoco.reference import interaction
+    from vine_mujoco.reference import slsqp
 
     seen = []
-    real = interaction.minimize
+    real = slsqp.minimize
 
     def spy(*args, **kwargs):
         info = threadpoolctl.threadpool_info()
         seen.extend(i["num_threads"] for i in info if i["user_api"] == "blas")
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(interaction, "minimize", spy)
+    monkeypatch.setattr(slsqp, "minimize", spy)
     final, _ = quasi_static_shape(ShapeQuery(3.0, 1.2, (PAPER_OBSTACLE,), segments=30))
     assert final.contacts and final.iterations > 0
     assert seen and set(seen) == {1}

@@ -17,28 +17,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize
-from threadpoolctl import ThreadpoolController
 
 from vine_mujoco.config import ShapeQuery, check_finite
 from vine_mujoco.core.contacts import contact_record
 from vine_mujoco.reference.arcs import segment_ends
 from vine_mujoco.reference.problem import InteractionProblem
-
-_BLAS: list[ThreadpoolController] = []
-
-
-def _one_blas_thread():
-    """A context limiting the BLAS libraries numpy and scipy loaded to one thread.
-
-    SLSQP's small dense solves gain nothing from threads, and a BLAS waiting for a
-    second core on a busy machine slows them down. The controller is made once, after
-    numpy and scipy loaded their BLAS.
-    """
-    if not _BLAS:
-        _BLAS.append(ThreadpoolController())
-    return _BLAS[0].limit(limits=1, user_api="blas")
-
+from vine_mujoco.reference.slsqp import ScaledSLSQP
 
 ACTIVE_TOL = 1e-6
 """A constraint within this (m) of its bound is active: a contact of the result, and a
@@ -121,46 +105,12 @@ class InteractionModel(InteractionProblem):
         x0 = free if x0 is None else np.asarray(x0, dtype=float)
         objective = self.scaled_objective(kt)  # Eq. 3, scaled, with its gradient
 
-        # SLSQP works on the curvatures times the length scale, u = sc kappa, with the
-        # objective times sc^2 and the constraints (m) over sc: the same numbers for a
-        # scene scaled by any factor, so that its tolerances act alike (sc = 1: as is).
-        def fun(u: NDArray) -> tuple[float, NDArray]:
-            f, g = objective(u / sc)
-            return f * sc * sc, g * sc
-
-        cache: dict[str, tuple[NDArray, NDArray, NDArray]] = {}
-
-        def cons_pair(u: NDArray) -> tuple[NDArray, NDArray]:
-            hit = cache.get("last")
-            if hit is None or not np.array_equal(hit[0], u):
-                v, j = self._values_and_jacobian(u / sc)
-                cache["last"] = (u.copy(), v / sc, j / sc / sc)
-                hit = cache["last"]
-            return hit[1], hit[2]
-
-        constraints = [
-            {
-                "type": "ineq",
-                "fun": lambda k: cons_pair(k)[0],
-                "jac": lambda k: cons_pair(k)[1],
-            }
-        ]
+        solver = ScaledSLSQP(objective, self._values_and_jacobian, sc, maxiter, ftol)
 
         def slsqp(start: NDArray) -> object:
             """SLSQP from ``start`` on the current constraints (a fresh constraint cache)."""
-            cache.clear()
             has = bool(self.obstacles) or (self.self_contact and self._pairs[0].size > 0)
-            with _one_blas_thread():
-                res = minimize(
-                    fun,
-                    start * sc,
-                    jac=True,
-                    method="SLSQP",
-                    constraints=constraints if has else [],
-                    options={"maxiter": maxiter, "ftol": ftol},
-                )
-            res.x = res.x / sc
-            return res
+            return solver.run(start, has)
 
         if self.self_contact:  # the pairs near touching at the start or on the free arc
             self._pairs = (self._all_pairs[0][:0], self._all_pairs[1][:0])

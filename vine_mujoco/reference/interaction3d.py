@@ -18,15 +18,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize, nnls
+from scipy.optimize import nnls
 
 from vine_mujoco.config import check_finite, check_int_at_least, check_positive
 from vine_mujoco.config.shape3d import ShapeQuery3D
 from vine_mujoco.core.contacts import contact_record
 from vine_mujoco.core.geometry3d import surface_distances
-from vine_mujoco.reference.interaction import ACTIVE_TOL, _one_blas_thread
+from vine_mujoco.reference.interaction import ACTIVE_TOL
 from vine_mujoco.reference.kinematics3d import curvature_vector
 from vine_mujoco.reference.problem3d import InteractionProblem3D
+from vine_mujoco.reference.slsqp import ScaledSLSQP
 
 KKT_TOL = 1e-7
 """A feasible iterate whose KKT residual (:meth:`InteractionModel3D.kkt_residual`: the
@@ -115,24 +116,8 @@ class InteractionModel3D(InteractionProblem3D):
         start = free if x0 is None else x0
         objective = self.scaled_objective(kt)
 
-        # As in 2D: SLSQP sees u = sc k, the objective times sc^2, constraints over sc.
-        def fun(u: NDArray) -> tuple[float, NDArray]:
-            f, g = objective(u / sc)
-            return f * sc * sc, g * sc
-
-        cache: dict[str, tuple[NDArray, NDArray, NDArray]] = {}
-
-        def cons_pair(u: NDArray) -> tuple[NDArray, NDArray]:
-            hit = cache.get("last")
-            if hit is None or not np.array_equal(hit[0], u):
-                v, j = self.constraints_and_jacobian(u / sc)
-                cache["last"] = (u.copy(), v / sc, j / sc / sc)
-                hit = cache["last"]
-            return hit[1], hit[2]
-
-        constraints = [
-            {"type": "ineq", "fun": lambda u: cons_pair(u)[0], "jac": lambda u: cons_pair(u)[1]}
-        ]
+        solver = ScaledSLSQP(objective, self.constraints_and_jacobian, sc, maxiter, ftol)
+        cons_pair = solver.pair
 
         def stationary(u: NDArray) -> bool:
             """Whether the iterate ``u`` is feasible and a KKT point to :data:`KKT_TOL`."""
@@ -156,19 +141,8 @@ class InteractionModel3D(InteractionProblem3D):
                 raise StopIteration
 
         def slsqp(x: NDArray) -> object:
-            cache.clear()
             stopped.clear()
-            with _one_blas_thread():
-                res = minimize(
-                    fun,
-                    x * sc,
-                    jac=True,
-                    method="SLSQP",
-                    constraints=constraints if self.obstacles else [],
-                    options={"maxiter": maxiter, "ftol": ftol},
-                    callback=callback,
-                )
-            res.x = res.x / sc
+            res = solver.run(x, bool(self.obstacles), callback)
             res.stationary = bool(stopped)
             return res
 

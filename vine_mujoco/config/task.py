@@ -31,10 +31,11 @@ from vine_mujoco.config.scene import RandomScene
 
 DISTANCE_REWARDS = ("paper", "potential")
 """The distance term of the reward: the paper's log-distance or potential-based shaping."""
-OBSERVATIONS = ("paper", "goal", "scene", "surfaces")
+OBSERVATIONS = ("paper", "goal", "scene", "surfaces", "obstacles")
 """The env's observations: the paper's 9-D vector, a goal-conditioned mapping (HER), the
-paper's vector with range readings of the scene around the tip, or the paper's vector
-with the obstacle surfaces nearest the tip."""
+paper's vector with range readings of the scene around the tip, the paper's vector
+with the obstacle surfaces nearest the tip, or the paper's vector with the tip's pose,
+the goal in the tip's frame and the nearest obstacles listed in the tip's frame."""
 ACTION_SPACES = ("discrete", "continuous")
 """The env's action spaces: the paper's six actions, or a box of the two rates."""
 POLICIES = ("planner", "greedy", "random")
@@ -175,14 +176,17 @@ class NavConfig:
     """``"discrete"``: the paper's six actions (``Discrete(6)``); ``"continuous"``: the two
     rates as a ``Box(-1, 1, (2,))`` (curvature rate ``a[0] * curvature_rate``, growth
     rate ``(a[1] + 1) / 2 * growth_rate``)."""
-    observation: Literal["paper", "goal", "scene", "surfaces"] = "paper"
+    observation: Literal["paper", "goal", "scene", "surfaces", "obstacles"] = "paper"
     """``"paper"``: the paper's 9-D vector; ``"goal"``: Gymnasium's goal-conditioned
     mapping (``observation``, ``achieved_goal`` = the tip, ``desired_goal``) with a
     vectorised ``compute_reward``, for SB3's ``HerReplayBuffer``; ``"scene"``: the
     paper's vector followed by ``rays`` range readings from the tip (any number of
     circles and walls; :func:`vine_mujoco.core.zones.ray_ranges`); ``"surfaces"``: the
     paper's vector followed by the ``surfaces`` obstacle surfaces nearest the tip, three
-    numbers each (:func:`vine_mujoco.core.zones.nearest_surfaces`)."""
+    numbers each (:func:`vine_mujoco.core.zones.nearest_surfaces`); ``"obstacles"``:
+    the paper's vector, the goal in the tip's frame, the tip's heading and position, then
+    the ``surfaces`` safe zones nearest the tip in the tip's frame, seven numbers each
+    (:func:`vine_mujoco.core.zones.nearest_zones`)."""
     rays: int = 16
     """Rays of ``observation="scene"``, evenly spread round the tip (4..64; set with
     another observation it is refused)."""
@@ -190,7 +194,8 @@ class NavConfig:
     """Longest range reading of ``observation="scene"`` (m, > 0): a ray that meets
     nothing reads this; with ``observation="surfaces"`` the farthest surface seen."""
     surfaces: int = 4
-    """Obstacle surfaces of ``observation="surfaces"``, nearest the tip first (1..16)."""
+    """Obstacle surfaces of ``observation="surfaces"``, or obstacles listed by
+    ``observation="obstacles"``, nearest the tip first (1..16)."""
     goal: tuple[float, float] | None = None
     """Fixed goal (x, y) in metres, in the world frame, or None to sample one per episode."""
     goal_x_range: tuple[float, float] = (0.0, 4.0)
@@ -270,7 +275,7 @@ class NavConfig:
         # a scene observation's parameter set for another observation does nothing: refused
         for name, uses in (
             ("rays", ("scene",)),
-            ("surfaces", ("surfaces",)),
+            ("surfaces", ("surfaces", "obstacles")),
             ("ray_range", ("scene", "surfaces")),
         ):
             if getattr(self, name) != getattr(NavConfig, name) and self.observation not in uses:

@@ -187,6 +187,39 @@ def nearest_surfaces(
     return out
 
 
+def nearest_zones(
+    tip: NDArray[np.float64],
+    heading: float,
+    n: int,
+    axes: NDArray[np.float64],
+    reach: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The ``n`` safe zones nearest the tip, in the tip's frame, nearest first: (n, 7).
+
+    Each row is ``(gap, ax, ay, bx, by, reach, 1)``: the tip's distance to the zone's
+    surface (0 in contact), the ends ``a``, ``b`` of its centre line (a circle's centre
+    twice) in the frame at the tip whose x axis is ``heading`` (m), and its safe radius
+    ``r_o + r_r`` (m). Every zone is listed whatever its distance; rows beyond the
+    zones read zeros (their last entry, presence, 0). Ties keep the zones' order.
+    """
+    out = np.zeros((n, 7))
+    axes = as_axes(axes)
+    if axes.shape[0] == 0:
+        return out
+    tip = np.asarray(tip, dtype=float)
+    gap = axis_distance(tip[None, :], axes)[0] - reach
+    order = np.argsort(gap, kind="stable")[:n]
+    c, s = math.cos(heading), math.sin(heading)
+    rot = np.array([[c, s], [-s, c]])  # world -> tip frame
+    ends = (axes[order].reshape(-1, 2, 2) - tip) @ rot.T
+    m = order.size
+    out[:m, 0] = np.maximum(gap[order], 0.0)
+    out[:m, 1:5] = ends.reshape(m, 4)
+    out[:m, 5] = reach[order]
+    out[:m, 6] = 1.0
+    return out
+
+
 def first_touch(
     path: NDArray[np.float64],
     axes: NDArray[np.float64],

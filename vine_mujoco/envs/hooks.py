@@ -5,20 +5,23 @@ breadth-first planner (:mod:`vine_mujoco.rl.planning`) branches with :meth:`save
 :meth:`load_state` and :meth:`successor` and reads :attr:`length`,
 :attr:`target_curvature`, :attr:`tip` and :attr:`goal`; the greedy baseline looks one step
 ahead with :meth:`peek_distance`; datasets of visited states recompute observations with
-:meth:`observe`; the stress and bench checks read :meth:`backbone`.
+:meth:`observe` and :meth:`observe_toward`; the stress and bench checks read :meth:`backbone`.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config.obstacles import BasePose
+from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.frames import to_world
 from vine_mujoco.envs.actions import Action
 from vine_mujoco.envs.backends import Backend
+from vine_mujoco.envs.observations import observe
 
 
 class PlannerHooks:
@@ -26,9 +29,9 @@ class PlannerHooks:
 
     The env it is mixed into holds the state these read: ``_backend``
     (:data:`~vine_mujoco.envs.backends.Backend`), ``_s`` (m), ``_kappa`` (1/m), ``_rates``
-    (``(ds/dt, dkappa/dt)``), ``_goal`` (None before the first reset), and provides
-    ``_require_reset(what)``, ``_check_action(action)``, ``_action_deltas(a, s, kappa)``
-    and ``_distance()``.
+    (``(ds/dt, dkappa/dt)``), ``_goal`` (None before the first reset), ``_zones``,
+    ``config``, and provides ``_require_reset(what)``, ``_check_action(action)``,
+    ``_action_deltas(a, s, kappa)``, ``_goal_in_vine(goal)`` and ``_distance()``.
     """
 
     _backend: Backend
@@ -77,6 +80,29 @@ class PlannerHooks:
         """
         self._require_reset("observe")
         return self._observation(self._distance())
+
+    def observe_toward(self, goal: Any, task: NavConfig | None = None) -> Any:
+        """The observation of the current state toward ``goal``, in ``task``'s observation.
+
+        The same, bit for bit, as :meth:`observe` in an env of ``task`` reset toward
+        ``goal`` with this state loaded; the env's goal stays. One state observed toward
+        many goals, in several observations, costs one :meth:`load_state`.
+
+        Args:
+            goal: The goal (x, y) in metres, in the world frame.
+            task: Whose ``observation``, ``rays``, ``ray_range`` and ``surfaces`` to use
+                (default this env's); the scene and the vine stay this env's.
+
+        Raises:
+            gymnasium.error.ResetNeeded: Before the first ``reset``.
+            ValueError: For a goal beyond the observation's bounds.
+        """
+        self._require_reset("observe_toward")
+        gv = self._goal_in_vine(np.asarray(goal, dtype=float))
+        (x, y), (gx, gy) = self._backend.tip.tolist(), gv.tolist()
+        d = math.hypot(x - gx, y - gy)
+        c = self.config if task is None else task
+        return observe(c, self._backend, self._zones, self._s, self._kappa, self._rates, gv, d)
 
     @property
     def goal(self) -> NDArray[np.float64]:

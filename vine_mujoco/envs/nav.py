@@ -137,6 +137,15 @@ class VineNavEnv(PlannerHooks, PosedEpisode, gym.Env):
     ``b`` is measured from the tip's heading, counterclockwise; an obstacle beyond
     ``ray_range``, or none, reads ``(ray_range, 0, 0)``.
 
+    ## Observation with ``observation="obstacles"``: ``Box(15 + 7 surfaces,)`` float32
+
+    The paper's state above; 9, 10: the goal in the tip's frame (x along the heading);
+    11, 12: cos and sin of the heading; 13, 14: the tip (x, y); then for each of the
+    ``surfaces`` (4; 1..16) safe zones nearest the tip, nearest first, whatever their
+    distance: ``(gap, ax, ay, bx, by, reach, present)``, the gap to the zone's surface (0
+    in contact), its centre line's ends in the tip's frame (a circle's centre twice), its
+    safe radius (m) and 1; rows beyond the scene's zones read zeros.
+
     ## Observation with ``observation="goal"``: ``Dict``, goal-conditioned
 
     ``observation``: indices 0-3, 6, 7 of the table above (float32, 6-D);

@@ -1,13 +1,17 @@
 """The env's observations: their spaces and their values, for each ``NavConfig.observation``.
 
 ``"paper"``: the paper's 9-D vector; ``"scene"``: it and range readings from the tip;
-``"surfaces"``: it and the obstacle surfaces nearest the tip; ``"goal"``: Gymnasium's
-goal-conditioned mapping. :class:`~vine_mujoco.envs.nav.VineNavEnv`'s docstring holds the
-tables (entries, units, bounds); :func:`observation_kind` tells the kinds apart from a
-space alone (for saved agents).
+``"surfaces"``: it and the obstacle surfaces nearest the tip; ``"obstacles"``: it, the
+goal in the tip's frame, the tip's pose and the obstacles nearest the tip listed in the
+tip's frame; ``"goal"``: Gymnasium's goal-conditioned mapping.
+:class:`~vine_mujoco.envs.nav.VineNavEnv`'s docstring holds the tables (entries, units,
+bounds); :func:`observation_kind` tells the kinds apart from a space alone (for saved
+agents).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from gymnasium import spaces
@@ -17,7 +21,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config.task import WORLD_BOUND, NavConfig
 from vine_mujoco.core.compiled import EntryPoints
 from vine_mujoco.core.geometry import nearest_foot
-from vine_mujoco.core.zones import nearest_surfaces, ray_ranges
+from vine_mujoco.core.zones import nearest_surfaces, nearest_zones, ray_ranges
 from vine_mujoco.envs.backends import Backend
 
 GOAL_FREE = np.array([0, 1, 2, 3, 6, 7])
@@ -26,19 +30,29 @@ s, kappa, ds/dt, dkappa/dt, x_o, y_o)."""
 
 DISTANCE_BOUND = 30.0
 """Upper bound of the observed tip-goal distance (m)."""
+POSE_ENTRIES = 6
+"""Entries of ``observation="obstacles"`` after the paper's 9, before the obstacle list:
+the goal in the tip's frame (x, y), cos and sin of the tip's heading, the tip (x, y)."""
+ZONE_ENTRIES = 7
+"""Entries per listed obstacle of ``observation="obstacles"``
+(:func:`~vine_mujoco.core.zones.nearest_zones`)."""
 
 
 def observation_kind(space: spaces.Space) -> str:
     """Which ``NavConfig.observation`` the env's observation space ``space`` is.
 
-    A mapping is ``"goal"``; a vector of the paper's 9 ``"paper"``; longer, ``"surfaces"``
-    when the entries after the 9 are triples whose second (a bearing's cosine) has the
-    lower bound -1, else ``"scene"`` (range readings, bounded below by 0).
+    A mapping is ``"goal"``; a vector of the paper's 9 ``"paper"``; longer,
+    ``"obstacles"`` when the entry after the 9 (the goal's x in the tip's frame) has a
+    negative lower bound, ``"surfaces"`` when the entries after the 9 are triples whose
+    second (a bearing's cosine) has the lower bound -1, else ``"scene"`` (range readings,
+    bounded below by 0).
     """
     if isinstance(space, spaces.Dict):
         return "goal"
     if space.shape[0] <= 9:
         return "paper"
+    if space.low[9] < 0.0:
+        return "obstacles"
     return "surfaces" if space.shape[0] > 10 and space.low[10] < 0.0 else "scene"
 
 
@@ -59,6 +73,13 @@ def observation_space(c: NavConfig) -> spaces.Box | spaces.Dict:
     if c.observation == "surfaces":
         low = np.concatenate([low, np.tile(np.float32([0, -1, -1]), c.surfaces)])
         high = np.concatenate([high, np.tile(np.float32([c.ray_range, 1, 1]), c.surfaces)])
+    if c.observation == "obstacles":
+        far, w = 4 * WORLD_BOUND, WORLD_BOUND
+        pose_low = np.float32([-far, -far, -1, -1, -w, -w])
+        zone_low = np.float32([0, -far, -far, -far, -far, 0, 0])
+        zone_high = np.float32([far, far, far, far, far, w, 1])
+        low = np.concatenate([low, pose_low, np.tile(zone_low, c.surfaces)])
+        high = np.concatenate([high, -pose_low, np.tile(zone_high, c.surfaces)])
     if c.observation != "goal":
         return spaces.Box(low, high, dtype=np.float32)
     world = np.full(2, WORLD_BOUND, dtype=np.float32)
@@ -137,6 +158,13 @@ def observe(
     if c.observation == "surfaces":
         near = nearest_surfaces(backend.tip, backend.heading(), c.surfaces, c.ray_range, *zones)
         return np.concatenate([obs, near.ravel().astype(np.float32)])
+    if c.observation == "obstacles":
+        tip, h = backend.tip, backend.heading()
+        near = nearest_zones(tip, h, c.surfaces, *zones)
+        ch, sh = math.cos(h), math.sin(h)
+        gx, gy = xg - x, yg - y
+        pose = [ch * gx + sh * gy, -sh * gx + ch * gy, ch, sh, x, y]  # goal in the tip frame
+        return np.concatenate([obs, np.float32(pose), near.ravel().astype(np.float32)])
     return {
         "observation": obs[GOAL_FREE],
         "achieved_goal": backend.tip.astype(np.float32),
@@ -144,4 +172,11 @@ def observe(
     }
 
 
-__all__ = ["GOAL_FREE", "observation_kind", "observation_space", "observe"]
+__all__ = [
+    "GOAL_FREE",
+    "POSE_ENTRIES",
+    "ZONE_ENTRIES",
+    "observation_kind",
+    "observation_space",
+    "observe",
+]

@@ -34,6 +34,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.save_util import load_from_zip_file
 
 from vine_mujoco.envs.nav import observation_kind
+from vine_mujoco.envs.observations import POSE_ENTRIES, ZONE_ENTRIES
 from vine_mujoco.rl.buffers import MirroredReplayBuffer
 from vine_mujoco.rl.features import ObservationFeatures
 from vine_mujoco.rl.schedules import EpisodeEpsilon
@@ -214,9 +215,10 @@ def agent_env_options(path: str | Path) -> dict[str, Any]:
 
     A ``Box`` action space is ``"continuous"``, a mapping observation is ``"goal"``
     (:class:`~vine_mujoco.envs.GoalVineNavEnv`), a vector longer than the paper's 9 is
-    ``"scene"`` with that many rays beyond the 9 (``rays``, and ``ray_range`` its bound)
-    or ``"surfaces"`` with that many triples (``surfaces``, and ``ray_range`` the gaps'
-    bound), as :func:`vine_mujoco.envs.nav.observation_kind` tells them apart.
+    ``"scene"`` with that many rays beyond the 9 (``rays``, and ``ray_range`` its bound),
+    ``"surfaces"`` with that many triples (``surfaces``, and ``ray_range`` the gaps'
+    bound) or ``"obstacles"`` with that many listed zones (``surfaces``), as
+    :func:`vine_mujoco.envs.nav.observation_kind` tells them apart.
 
     Raises:
         ValueError: As :func:`load_agent`.
@@ -231,6 +233,8 @@ def agent_env_options(path: str | Path) -> dict[str, Any]:
     }
     if out["observation"] == "surfaces":
         out.update(surfaces=(obs.shape[0] - 9) // 3, ray_range=float(obs.high[9]))
+    elif out["observation"] == "obstacles":
+        out.update(surfaces=(obs.shape[0] - 9 - POSE_ENTRIES) // ZONE_ENTRIES)
     elif out["observation"] == "scene":
         out.update(rays=obs.shape[0] - 9, ray_range=float(obs.high[-1]))
     return out

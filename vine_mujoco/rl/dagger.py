@@ -36,8 +36,14 @@ def label_episode(
     actions: Sequence[int],
     goal: tuple[float, float],
     max_steps: int,
+    stop_unreachable: bool = False,
 ) -> LabelSet:
     """The planner's labels at each state of one episode.
+
+    With ``stop_unreachable`` the labels end at the first state from which the goal is
+    out of reach (that state labelled by its closest approach): such a query searches
+    every node in reach, the costly case, and the states after it are the learner's
+    own dead end.
 
     Args:
         planner: A planner of the episode's task (its scene's obstacles).
@@ -48,6 +54,7 @@ def label_episode(
         goal: The episode's goal (x, y), m, world frame.
         max_steps: The episode limit: state ``t`` is searched ``max_steps - t`` deep
             (at least 0).
+        stop_unreachable: End the labels at the first unreachable state (above).
 
     Raises:
         ValueError: For mismatched lengths, a bad ``max_steps`` or a state that does not
@@ -67,6 +74,8 @@ def label_episode(
     for t, s in enumerate(states):
         plan = planner.plan(s, g, max(0, max_steps - t))
         labels.append((t, g, plan.action, plan.steps, plan.reachable))
+        if stop_unreachable and not plan.reachable:
+            break
     return build_labels({scene: entry}, rows, meta, labels)
 
 

@@ -1,0 +1,230 @@
+"""Behaviour cloning of the planner, measured (issue 33, items 1, 3 and 5).
+
+    .venv/bin/python benchmarks/clone_recipe.py scenes --seed 200000 --n 40 --out runs/val.yaml
+    .venv/bin/python benchmarks/clone_recipe.py observe --labels runs/bc-train --out runs/obs.npz
+    .venv/bin/python benchmarks/clone_recipe.py train --obs runs/obs.npz --observation scene \
+        --seed 0 --out runs/bc-scene-0.zip
+    .venv/bin/python benchmarks/clone_recipe.py dagger --model runs/bc-scene-0.zip \
+        --labels runs/bc-train --scenes 20 --goals 10 --out runs/dagger-0
+
+``scenes`` writes a scene list (YAML, inline obstacles) of
+``vine_mujoco.rl.distill.DISTILL_SCENES``' scenes ``seed .. seed + n - 1`` (the test
+distribution, drawn as ``vine-mujoco distill`` draws them), for
+``vine-mujoco evaluate --scenes LIST --seed SEED``, whose goals of scene ``i`` are then
+``clear_goals(obstacles, K, seed + i)``, as distill's. ``observe`` computes the
+observations of every label of a distill folder for the three clone observations
+(``scene``, ``surfaces``, ``obstacles``) and stores them with the planner's actions.
+``train`` fits one :class:`~vine_mujoco.rl.cloning.CloneSpec` and saves an SB3 DQN zip.
+``dagger`` drives a clone on the distill folder's own (training) scenes toward new goals,
+labels the states of its failed episodes with the any-state planner (the scene's
+distill goals the planner reaches from the reset; each state's budget the steps left; an
+episode's labels end at its first state whose goal is out of reach) and writes the
+aggregated set's new observations. Each prints JSON (settings, seconds, sizes, per-epoch
+loss and accuracy).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from vine_mujoco.config.task import NavConfig
+from vine_mujoco.envs.make import make_env
+from vine_mujoco.rl.agents import agent_env_options, load_agent
+from vine_mujoco.rl.cloning import CLONE_OBSERVATIONS, CloneSpec, fit, new_model, observe_labels
+from vine_mujoco.rl.dagger import aggregate, label_episode
+from vine_mujoco.rl.distill import DISTILL_SCENES, draw_scene
+from vine_mujoco.rl.labels import LabelSet, load_labels
+from vine_mujoco.rl.state_search import StatePlanner
+
+MAX_STEPS = 200
+
+
+def cmd_scenes(a: argparse.Namespace) -> dict:
+    """Write the scene list of seeds ``a.seed ..``."""
+    scenes = [draw_scene(DISTILL_SCENES, a.seed + i).to_mapping() for i in range(a.n)]
+    Path(a.out).write_text(yaml.safe_dump({"scenes": scenes}), encoding="utf-8")
+    return {"out": a.out, "seed": a.seed, "scenes": a.n}
+
+
+def observe_set(labels: LabelSet) -> dict[str, np.ndarray]:
+    """Every label's observations (each clone observation) and its planner fields."""
+    tasks = [CloneSpec(o).task for o in CLONE_OBSERVATIONS]
+    obs = observe_labels(labels, tasks)
+    out = {f"obs_{o}": x for o, x in zip(CLONE_OBSERVATIONS, obs, strict=True)}
+    out.update(
+        action=labels.action,
+        reachable=labels.reachable,
+        scene=labels.scene,
+        steps_left=labels.steps_left,
+    )
+    return out
+
+
+def cmd_observe(a: argparse.Namespace) -> dict:
+    """Observe a distill folder's labels."""
+    t0 = time.perf_counter()
+    labels = load_labels(a.labels)
+    out = observe_set(labels)
+    np.savez(a.out, **out)
+    return {
+        "labels": int(labels.n_labels),
+        "states": int(labels.n_states),
+        "scenes": len(np.unique(labels.scene)),
+        "seconds": time.perf_counter() - t0,
+        "out": a.out,
+    }
+
+
+def cmd_train(a: argparse.Namespace) -> dict:
+    """Fit one clone on stored observations (each file weighted by ``--weights``)."""
+    data = [np.load(p) for p in a.obs]
+    obs = np.concatenate([d[f"obs_{a.observation}"] for d in data])
+    act = np.concatenate([d["action"] for d in data]).astype(np.int64)
+    weights = np.concatenate(
+        [
+            np.full(len(d["action"]), w)
+            for d, w in zip(data, a.weights or [1.0] * len(data), strict=True)
+        ]
+    )
+    spec = CloneSpec(
+        observation=a.observation,
+        epochs=a.epochs,
+        seed=a.seed,
+        mirror=not a.no_mirror,
+        learning_rate=a.lr,
+        net_arch=tuple(a.net_arch),
+    )
+    t0 = time.perf_counter()
+    import torch
+
+    torch.manual_seed(a.seed)
+    np.random.seed(a.seed)
+    model = new_model(spec)
+    hist = fit(model, obs, act, spec, weights=weights, progress=True)
+    model.save(a.out)
+    return {
+        "spec": repr(spec),
+        "labels": len(act),
+        "seconds": time.perf_counter() - t0,
+        "history": hist,
+        "out": a.out,
+    }
+
+
+def cmd_dagger(a: argparse.Namespace) -> dict:
+    """One DAgger round's new labels (module docstring)."""
+    t0 = time.perf_counter()
+    labels = load_labels(a.labels)
+    model = load_agent(a.model)
+    opts = agent_env_options(a.model)
+    opts.pop("action_space")
+    scenes = sorted(np.unique(labels.scene).tolist())[: a.scenes]
+    rng = np.random.default_rng(a.seed)
+    at_reset = labels.step == 0
+    new_sets, episodes, failed, queries = [], 0, 0, 0
+    for sc in scenes:
+        obstacles = labels.obstacles(int(sc))
+        mine = np.flatnonzero((labels.scene == sc) & at_reset & labels.reachable)
+        goals = labels.goal[rng.choice(mine, size=min(a.goals, mine.size), replace=False)]
+        env = make_env(NavConfig(obstacles=obstacles, **opts))
+        planner = StatePlanner(NavConfig(obstacles=obstacles))
+        for g in goals:
+            goal = (float(g[0]), float(g[1]))
+            obs, _ = env.reset(seed=0, options={"goal": goal})
+            states, actions, ok = [env.save_state()], [], False
+            for _ in range(MAX_STEPS):
+                act = int(model.predict(obs, deterministic=True)[0])
+                obs, _, term, trunc, info = env.step(act)
+                states.append(env.save_state())
+                actions.append(act)
+                if term or trunc:
+                    ok = bool(info["is_success"])
+                    break
+            episodes += 1
+            if ok:
+                continue
+            failed += 1
+            got = label_episode(
+                planner, int(sc), states, actions, goal, MAX_STEPS, stop_unreachable=True
+            )
+            queries += got.n_labels
+            new_sets.append(got)
+        env.close()
+        planner.close()
+    t_drive = time.perf_counter() - t0
+    sub = new_sets[0]
+    for s in new_sets[1:]:
+        sub, _ = aggregate(sub, s)
+    merged, added = aggregate(labels, sub)
+    new = np.arange(labels.n_labels, merged.n_labels)
+    only = LabelSet(
+        scenes=merged.scenes,
+        states=merged.states,
+        state_scene=merged.state_scene,
+        state_parent=merged.state_parent,
+        state_action=merged.state_action,
+        state_step=merged.state_step,
+        label_state=merged.label_state[new],
+        goal=merged.goal[new],
+        action=merged.action[new],
+        steps_left=merged.steps_left[new],
+        reachable=merged.reachable[new],
+    )
+    out = observe_set(only)
+    Path(a.out).mkdir(parents=True, exist_ok=True)
+    np.savez(Path(a.out) / "obs.npz", **out)
+    return {
+        "episodes": episodes,
+        "failed": failed,
+        "queries": queries,
+        "labels_added": int(added),
+        "reachable_labels_added": int(only.reachable.sum()),
+        "seconds_drive_and_label": t_drive,
+        "seconds": time.perf_counter() - t0,
+        "out": a.out,
+    }
+
+
+def main() -> None:
+    """Parse the subcommand, run it, print its JSON."""
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("scenes")
+    s.add_argument("--seed", type=int, required=True)
+    s.add_argument("--n", type=int, default=40)
+    s.add_argument("--out", required=True)
+    o = sub.add_parser("observe")
+    o.add_argument("--labels", required=True)
+    o.add_argument("--out", required=True)
+    t = sub.add_parser("train")
+    t.add_argument("--obs", nargs="+", required=True)
+    t.add_argument("--weights", type=float, nargs="+", default=None)
+    t.add_argument("--observation", choices=CLONE_OBSERVATIONS, required=True)
+    t.add_argument("--epochs", type=int, default=10)
+    t.add_argument("--lr", type=float, default=1e-3)
+    t.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--no-mirror", action="store_true")
+    t.add_argument("--out", required=True)
+    d = sub.add_parser("dagger")
+    d.add_argument("--model", required=True)
+    d.add_argument("--labels", required=True)
+    d.add_argument("--scenes", type=int, default=20)
+    d.add_argument("--goals", type=int, default=10)
+    d.add_argument("--horizon", type=int, default=200, help="label the first H states")
+    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--out", required=True)
+    a = p.parse_args()
+    res = {"scenes": cmd_scenes, "observe": cmd_observe, "train": cmd_train}.get(a.cmd)
+    res = res(a) if res else cmd_dagger(a)
+    print(json.dumps({"command": a.cmd, **res}, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,281 @@
+"""Behaviour cloning of the planner's labels into an SB3 DQN zip.
+
+A :class:`CloneSpec` names the observation the policy sees and how it is trained.
+:func:`observe_labels` computes the observations of a :class:`~vine_mujoco.rl.labels.LabelSet`
+(each state loaded once, observed toward each of its labels' goals, bit for bit what the
+env returns there); :func:`new_model` builds an untrained DQN whose Q-network is the
+policy; :func:`fit` trains that network by cross-entropy on the planner's action (its
+Q-values are the logits, so ``predict(deterministic=True)``, the argmax, is the
+classifier's answer), with the mirror image of every label (y -> -y,
+:func:`~vine_mujoco.rl.buffers.mirror_observations`) when ``spec.mirror``. The saved zip
+is an ordinary DQN agent: ``evaluate --model``, ``render`` and ``--model`` rebuild its
+env from its observation space (:func:`~vine_mujoco.rl.agents.agent_env_options`).
+
+Reproducible: :func:`new_model` and :func:`fit` draw from ``spec.seed`` alone (torch's
+generator, the batches' order), so one spec, one set of labels and one torch build give
+the same network.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+from stable_baselines3 import DQN
+
+from vine_mujoco.config.checks import check_int_at_least
+from vine_mujoco.config.outputs import atomic_path, check_output_file
+from vine_mujoco.config.task import NavConfig
+from vine_mujoco.envs.make import make_env
+from vine_mujoco.rl.buffers import MIRROR_ACTION, mirror_observations
+from vine_mujoco.rl.features import ObservationFeatures
+from vine_mujoco.rl.labels import LabelSet
+from vine_mujoco.rl.set_features import ObstacleSetFeatures
+
+CLONE_OBSERVATIONS = ("scene", "surfaces", "obstacles")
+"""The observations a clone may see (``NavConfig.observation``)."""
+
+
+@dataclass(frozen=True)
+class CloneSpec:
+    """What a clone sees and how it is trained.
+
+    Attributes:
+        observation: One of :data:`CLONE_OBSERVATIONS`.
+        slots: ``NavConfig.surfaces`` of ``surfaces``/``obstacles`` (1..16; None: the
+            default 4 for ``surfaces``, 8 for ``obstacles``, the most zones of the test
+            distribution); refused with ``scene``.
+        net_arch: Hidden layers of the Q-network's MLP (each >= 1).
+        width: Units of the obstacle encoder (``obstacles`` only, >= 1).
+        epochs: Passes over the labels (>= 1).
+        batch_size: Labels per gradient step (>= 1).
+        learning_rate: Adam's step size (> 0), decayed by a cosine to 0 over the run.
+        mirror: Train on each label's mirror image too.
+        seed: Seed of the initial weights and the batches' order (>= 0).
+    """
+
+    observation: str = "scene"
+    slots: int | None = None
+    net_arch: tuple[int, ...] = (256, 256)
+    width: int = 64
+    epochs: int = 10
+    batch_size: int = 1024
+    learning_rate: float = 1e-3
+    mirror: bool = True
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.observation not in CLONE_OBSERVATIONS:
+            raise ValueError(
+                f"observation must be one of {CLONE_OBSERVATIONS}, got {self.observation!r}"
+            )
+        if self.slots is not None:
+            if self.observation == "scene":
+                raise ValueError("slots is a parameter of observation surfaces or obstacles")
+            if int(self.slots) != self.slots or not 1 <= self.slots <= 16:
+                raise ValueError(f"slots must be an integer in 1..16, got {self.slots!r}")
+        if not self.net_arch or any(int(u) != u or u < 1 for u in self.net_arch):
+            raise ValueError(f"net_arch must be integers >= 1, got {self.net_arch!r}")
+        for name in ("width", "epochs", "batch_size"):
+            check_int_at_least(name, getattr(self, name), 1)
+        lr = float(self.learning_rate)
+        if not math.isfinite(lr) or lr <= 0:
+            raise ValueError(f"learning_rate must be > 0, got {self.learning_rate!r}")
+        check_int_at_least("seed", self.seed, 0)
+
+    @property
+    def task(self) -> NavConfig:
+        """The observation's task (the default one otherwise)."""
+        if self.observation == "scene":
+            return NavConfig(observation="scene")
+        slots = self.slots or (4 if self.observation == "surfaces" else 8)
+        return NavConfig(observation=self.observation, surfaces=slots)
+
+
+def observe_labels(
+    labels: LabelSet,
+    tasks: Sequence[NavConfig],
+    indices: NDArray[np.int64] | None = None,
+) -> list[NDArray[np.float32]]:
+    """The observation of each label in each of ``tasks``: one (len(indices), D) array each.
+
+    Each state is loaded once in an env of its scene and observed toward each of its
+    labels' goals (:meth:`~vine_mujoco.envs.hooks.PlannerHooks.observe_toward`): bit for
+    bit :func:`~vine_mujoco.rl.labels.label_observations` of each task.
+
+    Raises:
+        ValueError: For no task, a goal-conditioned task, or an index out of range.
+    """
+    if not tasks or any(t.observation == "goal" for t in tasks):
+        raise ValueError("tasks: give at least one task with a vector observation")
+    idx = np.arange(labels.n_labels) if indices is None else np.asarray(indices, dtype=np.int64)
+    if idx.size and (idx.min() < 0 or idx.max() >= labels.n_labels):
+        raise ValueError(f"indices must lie in [0, {labels.n_labels}), the set's labels")
+    out = [None] * len(tasks)
+    state_of = labels.label_state[idx]
+    scene_of = labels.state_scene[state_of]
+    for scene in np.unique(scene_of):
+        env = make_env(NavConfig(obstacles=labels.obstacles(int(scene))))
+        mine = np.flatnonzero(scene_of == scene)
+        g0 = tuple(labels.goal[idx[mine[0]]].tolist())
+        env.reset(seed=0, options={"goal": g0})
+        order = mine[np.argsort(state_of[mine], kind="stable")]
+        last = -1
+        for j in order:
+            if state_of[j] != last:
+                last = int(state_of[j])
+                env.load_state(labels.state(last))
+            goal = labels.goal[idx[j]]
+            for k, task in enumerate(tasks):
+                obs = env.observe_toward(goal, task)
+                if out[k] is None:
+                    out[k] = np.zeros((len(idx), obs.shape[0]), dtype=np.float32)
+                out[k][j] = obs
+        env.close()
+    return [o if o is not None else np.zeros((0, 0), np.float32) for o in out]
+
+
+def new_model(spec: CloneSpec) -> DQN:
+    """An untrained DQN of ``spec``'s observation and network, its weights from ``spec.seed``.
+
+    Scene-free observations' entries are scaled by
+    :class:`~vine_mujoco.rl.features.ObservationFeatures` (``arc``); ``obstacles`` is read
+    by :class:`~vine_mujoco.rl.set_features.ObstacleSetFeatures`.
+    """
+    env = make_env(spec.task)
+    if spec.observation == "obstacles":
+        extractor, kwargs = ObstacleSetFeatures, {"features": "arc", "width": spec.width}
+    else:
+        extractor, kwargs = ObservationFeatures, {"features": "arc"}
+    policy_kwargs = {
+        "features_extractor_class": extractor,
+        "features_extractor_kwargs": kwargs,
+        "net_arch": list(spec.net_arch),
+    }
+    model = DQN(
+        "MlpPolicy",
+        env,
+        policy_kwargs=policy_kwargs,
+        buffer_size=1,
+        learning_starts=0,
+        exploration_initial_eps=0.0,
+        exploration_final_eps=0.0,
+        seed=spec.seed,
+        device="cpu",
+    )
+    env.close()
+    return model
+
+
+def mirrored(
+    obs: NDArray[np.float32], actions: NDArray[np.int64], kind: str
+) -> tuple[NDArray[np.float32], NDArray[np.int64]]:
+    """``obs`` and ``actions`` followed by their mirror images (y -> -y)."""
+    obs_m = mirror_observations(obs, kind)
+    return np.concatenate([obs, obs_m]), np.concatenate([actions, MIRROR_ACTION[actions]])
+
+
+def fit(
+    model: DQN,
+    obs: NDArray[np.float32],
+    actions: NDArray[np.int64],
+    spec: CloneSpec,
+    weights: NDArray[np.float64] | None = None,
+    progress: bool = False,
+) -> list[dict[str, float]]:
+    """Train ``model``'s Q-network by (weighted) cross-entropy on ``actions``; in place.
+
+    Args:
+        model: From :func:`new_model` (or a saved clone, to continue).
+        obs: (N, D) observations of ``spec``'s task.
+        actions: (N,) the planner's actions (0..5).
+        spec: Epochs, batch size, learning rate, mirror and seed.
+        weights: (N,) non-negative weight of each label (default 1); a mirror image
+            takes its label's weight.
+        progress: Print a line per epoch.
+
+    Returns:
+        Per epoch: ``loss`` (weighted mean cross-entropy) and ``accuracy`` (share of
+        labels whose argmax is the planner's action, mirrors included).
+
+    Raises:
+        ValueError: For mismatched shapes, an action out of 0..5 or a bad weight.
+    """
+    obs = np.asarray(obs, dtype=np.float32)
+    actions = np.asarray(actions, dtype=np.int64)
+    if obs.ndim != 2 or actions.shape != (obs.shape[0],) or obs.shape[0] == 0:
+        raise ValueError(f"obs and actions: give (N, D) and (N,), got {obs.shape}, {actions.shape}")
+    if obs.shape[1] != model.observation_space.shape[0]:
+        raise ValueError(
+            f"obs: the model observes {model.observation_space.shape[0]} entries, "
+            f"got {obs.shape[1]}"
+        )
+    if actions.min() < 0 or actions.max() > 5:
+        raise ValueError("actions must lie in 0..5")
+    w = np.ones(len(actions)) if weights is None else np.asarray(weights, dtype=float)
+    if w.shape != actions.shape or not np.all(np.isfinite(w)) or w.min() < 0 or w.sum() <= 0:
+        raise ValueError("weights: give N finite non-negative weights, not all 0")
+    if spec.mirror:
+        obs, actions = mirrored(obs, actions, spec.observation)
+        w = np.concatenate([w, w])
+    x, y = torch.as_tensor(obs), torch.as_tensor(actions)
+    wt = torch.as_tensor(w / w.mean(), dtype=torch.float32)
+    net = model.q_net
+    net.train()
+    opt = torch.optim.Adam(net.parameters(), lr=spec.learning_rate)
+    n = len(y)
+    steps = spec.epochs * math.ceil(n / spec.batch_size)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=steps)
+    gen = torch.Generator().manual_seed(spec.seed)
+    history = []
+    for epoch in range(spec.epochs):
+        perm = torch.randperm(n, generator=gen)
+        total, hits = 0.0, 0
+        for start in range(0, n, spec.batch_size):
+            b = perm[start : start + spec.batch_size]
+            logits = net(x[b])
+            loss_each = torch.nn.functional.cross_entropy(logits, y[b], reduction="none")
+            loss = (loss_each * wt[b]).mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            sched.step()
+            total += float((loss_each.detach() * wt[b]).sum())
+            hits += int((logits.detach().argmax(dim=1) == y[b]).sum())
+        history.append({"epoch": epoch + 1, "loss": total / n, "accuracy": hits / n})
+        if progress:
+            print(f"epoch {epoch + 1}: loss {total / n:.4f}, accuracy {hits / n:.4f}", flush=True)
+    net.eval()
+    model.q_net_target.load_state_dict(net.state_dict())
+    return history
+
+
+def save_model(model: DQN, path: str | Path, overwrite: bool = False) -> Path:
+    """Save ``model`` as a zip at ``path``, written atomically; an existing file is refused.
+
+    Raises:
+        ValueError: For a path that is not a ``.zip``, a folder, or an existing file
+            (unless ``overwrite``).
+    """
+    path = check_output_file(path, "model", (".zip",))
+    if path.exists() and not overwrite:
+        raise ValueError(f"model: {str(path)!r} exists (give overwrite to replace it)")
+    with atomic_path(path, "model") as tmp:
+        model.save(str(tmp))
+    return path
+
+
+__all__ = [
+    "CLONE_OBSERVATIONS",
+    "CloneSpec",
+    "fit",
+    "mirrored",
+    "new_model",
+    "observe_labels",
+    "save_model",
+]

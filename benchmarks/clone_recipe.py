@@ -6,6 +6,8 @@
         --seed 0 --out runs/bc-scene-0.zip
     .venv/bin/python benchmarks/clone_recipe.py dagger --model runs/bc-scene-0.zip \
         --labels runs/bc-train --scenes 20 --goals 10 --out runs/dagger-0
+    .venv/bin/python benchmarks/clone_recipe.py validate --models runs/bc-scene-0.zip \
+        --scenes runs/val.yaml --seed 200000 --goals 20
 
 ``scenes`` writes a scene list (YAML, inline obstacles) of
 ``vine_mujoco.rl.distill.DISTILL_SCENES``' scenes ``seed .. seed + n - 1`` (the test
@@ -15,8 +17,12 @@ distribution, drawn as ``vine-mujoco distill`` draws them), for
 observations of every label of a distill folder for the three clone observations
 (``scene``, ``surfaces``, ``obstacles``) and stores them with the planner's actions.
 ``train`` fits one :class:`~vine_mujoco.rl.cloning.CloneSpec` and saves an SB3 DQN zip.
-``dagger`` drives a clone on the distill folder's own (training) scenes toward new goals,
-labels the states of its failed episodes with the any-state planner (the scene's
+``validate`` runs clones on the planner-reachable goals of a scene list (the planner's
+cached searches; the goals of ``evaluate --scenes LIST --seed SEED``) and reports each
+one's ``success_rate_reachable`` and ``step_ratio_to_planner`` (``--stall N``: an episode
+whose observation repeats N steps in a row ends there as a failure).
+``dagger`` drives a clone on the distill folder's own (training) scenes toward their
+goals, labels the states of its failed episodes with the any-state planner (the scene's
 distill goals the planner reaches from the reset; each state's budget the steps left; an
 episode's labels end at its first state whose goal is out of reach) and writes the
 aggregated set's new observations. Each prints JSON (settings, seconds, sizes, per-epoch
@@ -34,6 +40,7 @@ import numpy as np
 import yaml
 
 from vine_mujoco.config.task import NavConfig
+from vine_mujoco.envs.goals import clear_goals
 from vine_mujoco.envs.make import make_env
 from vine_mujoco.rl.agents import agent_env_options, load_agent
 from vine_mujoco.rl.cloning import CLONE_OBSERVATIONS, CloneSpec, fit, new_model, observe_labels
@@ -103,6 +110,7 @@ def cmd_train(a: argparse.Namespace) -> dict:
     t0 = time.perf_counter()
     import torch
 
+    torch.set_num_threads(a.threads)
     torch.manual_seed(a.seed)
     np.random.seed(a.seed)
     model = new_model(spec)
@@ -191,6 +199,62 @@ def cmd_dagger(a: argparse.Namespace) -> dict:
     }
 
 
+def cmd_validate(a: argparse.Namespace) -> dict:
+    """Each model on the planner-reachable goals of a scene list (as ``evaluate --scenes``)."""
+    from vine_mujoco.rl.planning import cached_search
+    from vine_mujoco.rl.scene_eval import read_scene_list
+
+    t0 = time.perf_counter()
+    scenes = read_scene_list(a.scenes)[: a.n]
+    models = {m: (load_agent(m), agent_env_options(m)) for m in a.models}
+    hits = {m: 0 for m in a.models}
+    stalls = {m: 0 for m in a.models}
+    ratios: dict[str, list[float]] = {m: [] for m in a.models}
+    reach, goals_total = 0, 0
+    for i, (_, obstacles) in enumerate(scenes):
+        goals = clear_goals(obstacles, a.goals, a.seed + i)
+        table = cached_search(NavConfig(obstacles=obstacles), MAX_STEPS)
+        goals_total += len(goals)
+        steps = [table.fewest_steps((float(g[0]), float(g[1])), MAX_STEPS) for g in goals]
+        for m, (model, opts) in models.items():
+            opts = {k: v for k, v in opts.items() if k != "action_space"}
+            env = make_env(NavConfig(obstacles=obstacles, **opts))
+            for g, n in zip(goals, steps, strict=True):
+                if n is None:
+                    continue
+                obs, _ = env.reset(seed=0, options={"goal": (float(g[0]), float(g[1]))})
+                taken, same = 0, 0
+                for taken in range(1, MAX_STEPS + 1):  # noqa: B007 - the steps taken
+                    act = int(model.predict(obs, deterministic=True)[0])
+                    last = obs
+                    obs, _, term, trunc, info = env.step(act)
+                    same = same + 1 if np.array_equal(obs, last) else 0
+                    if term or trunc or (a.stall and same >= a.stall):
+                        stalls[m] += int(not term and not trunc)
+                        break
+                if info["is_success"]:
+                    hits[m] += 1
+                    ratios[m].append(taken / n if n > 0 else 1.0)
+            env.close()
+        reach += sum(n is not None for n in steps)
+    return {
+        "scenes": len(scenes),
+        "seed": a.seed,
+        "goals": goals_total,
+        "reachable_goals": reach,
+        "models": {
+            m: {
+                "reached": hits[m],
+                "stalled": stalls[m],
+                "success_rate_reachable": hits[m] / reach if reach else None,
+                "step_ratio_to_planner": float(np.median(ratios[m])) if ratios[m] else None,
+            }
+            for m in a.models
+        },
+        "seconds": time.perf_counter() - t0,
+    }
+
+
 def main() -> None:
     """Parse the subcommand, run it, print its JSON."""
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -211,6 +275,7 @@ def main() -> None:
     t.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--no-mirror", action="store_true")
+    t.add_argument("--threads", type=int, default=1, help="torch threads")
     t.add_argument("--out", required=True)
     d = sub.add_parser("dagger")
     d.add_argument("--model", required=True)
@@ -220,9 +285,28 @@ def main() -> None:
     d.add_argument("--horizon", type=int, default=200, help="label the first H states")
     d.add_argument("--seed", type=int, default=0)
     d.add_argument("--out", required=True)
+    v = sub.add_parser("validate")
+    v.add_argument("--models", nargs="+", required=True)
+    v.add_argument("--scenes", required=True, help="a scene list (YAML)")
+    v.add_argument("--n", type=int, default=None, help="its first N scenes")
+    v.add_argument("--seed", type=int, required=True, help="the goals of scene i: seed + i")
+    v.add_argument("--goals", type=int, default=20)
+    v.add_argument(
+        "--stall",
+        type=int,
+        default=0,
+        help="end an episode as failed once its observation repeats N steps in a row "
+        "(a deterministic policy then repeats its action; 0: never)",
+    )
     a = p.parse_args()
-    res = {"scenes": cmd_scenes, "observe": cmd_observe, "train": cmd_train}.get(a.cmd)
-    res = res(a) if res else cmd_dagger(a)
+    commands = {
+        "scenes": cmd_scenes,
+        "observe": cmd_observe,
+        "train": cmd_train,
+        "dagger": cmd_dagger,
+        "validate": cmd_validate,
+    }
+    res = commands[a.cmd](a)
     print(json.dumps({"command": a.cmd, **res}, indent=1))
 
 

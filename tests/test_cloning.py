@@ -14,6 +14,7 @@ from vine_mujoco.rl.buffers import MIRROR_ACTION, mirror_observations
 from vine_mujoco.rl.cloning import CloneSpec, fit, new_model, observe_labels, save_model
 from vine_mujoco.rl.dagger import label_episode
 from vine_mujoco.rl.distill import DISTILL_SCENES, draw_scene, label_scene
+from vine_mujoco.rl.evaluate import evaluate
 from vine_mujoco.rl.labels import concat, label_observations
 from vine_mujoco.rl.scene_eval import clear_goals
 from vine_mujoco.rl.set_features import ObstacleSetFeatures
@@ -65,6 +66,10 @@ def test_a_saved_agent_names_the_obstacle_list_it_needs(tmp_path):
     }
     with pytest.raises(ValueError, match="exists"):
         save_model(new_model(spec), path)
+    res = evaluate(  # evaluate rebuilds its env, the planner's too (5 slots, not the default)
+        str(path), obstacles=SCENE, goals=[[1.3, 0.2]], max_steps=6, cache_dir=tmp_path
+    )
+    assert res["observation"] == "obstacles" and res["planner"]["success_rate"] == 1.0
 
 
 def test_the_mirrored_obstacle_list_is_the_mirrored_scene_s():

@@ -25,7 +25,12 @@ from vine_mujoco.core.frames import to_world
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.goals import sample_goals
 from vine_mujoco.envs.make import make_env
-from vine_mujoco.rl.planning import PlannerPolicy, cached_search, lower_bound_steps
+from vine_mujoco.rl.planning import (
+    PAPER_OBSERVATION,
+    PlannerPolicy,
+    cached_search,
+    lower_bound_steps,
+)
 from vine_mujoco.rl.policies import Policy, make_policy, policy_env_options
 
 
@@ -292,7 +297,7 @@ def evaluate(
     planner = PlannerPolicy(table)
     plan_env = env  # the planner steps the six actions (a continuous env's box corners)
     if (config.action_space, config.observation) != ("discrete", "paper"):
-        plan_env = make_env(replace(config, action_space="discrete", observation="paper"))
+        plan_env = make_env(replace(config, action_space="discrete", **PAPER_OBSERVATION))
     bar = None
     if progress:
         from tqdm import tqdm

@@ -152,6 +152,15 @@ class PlanTable:
             )
 
 
+PAPER_OBSERVATION = {
+    "observation": "paper",
+    "rays": NavConfig.rays,
+    "ray_range": NavConfig.ray_range,
+    "surfaces": NavConfig.surfaces,
+}
+"""``NavConfig`` fields that turn any observation into the paper's (its parameters reset)."""
+
+
 def planner_config(config: NavConfig) -> NavConfig:
     """The task's dynamics: no goal, no goal changes, no curriculum, the paper's reward.
 
@@ -168,7 +177,7 @@ def planner_config(config: NavConfig) -> NavConfig:
     return replace(
         config,
         action_space="discrete",  # the lattice is the six actions' (a continuous env's corners)
-        observation="paper",
+        **PAPER_OBSERVATION,
         d_max=NavConfig.d_max,  # the table carries the caller's success radius
         goal=(config.base.x, config.base.y),
         goal_change_prob=0.0,

@@ -64,7 +64,9 @@ def observe_set(labels: LabelSet) -> dict[str, np.ndarray]:
     tasks = [CloneSpec(o).task for o in CLONE_OBSERVATIONS]
     obs = observe_labels(labels, tasks)
     out = {f"obs_{o}": x for o, x in zip(CLONE_OBSERVATIONS, obs, strict=True)}
+    prev = labels.state_action[labels.label_state]  # the action that led to the state
     out.update(
+        switch=(labels.action != prev) & (prev >= 0),
         action=labels.action,
         reachable=labels.reachable,
         scene=labels.scene,
@@ -88,6 +90,19 @@ def cmd_observe(a: argparse.Namespace) -> dict:
     }
 
 
+def switch_labels(data, path: str) -> np.ndarray:
+    """Where a label's action differs from the action that led to its state.
+
+    Stored in the observations file, or computed from the distill folder that the text
+    file ``PATH.labels`` names.
+    """
+    if "switch" in data:
+        return data["switch"]
+    labels = load_labels(Path(path + ".labels").read_text(encoding="utf-8").strip())
+    prev = labels.state_action[labels.label_state]
+    return (labels.action != prev) & (prev >= 0)
+
+
 def cmd_train(a: argparse.Namespace) -> dict:
     """Fit one clone on stored observations (each file weighted by ``--weights``)."""
     data = [np.load(p) for p in a.obs]
@@ -99,6 +114,9 @@ def cmd_train(a: argparse.Namespace) -> dict:
             for d, w in zip(data, a.weights or [1.0] * len(data), strict=True)
         ]
     )
+    if a.switch_weight != 1.0:
+        switch = np.concatenate([switch_labels(d, p) for d, p in zip(data, a.obs, strict=True)])
+        weights = weights * np.where(switch, a.switch_weight, 1.0)
     spec = CloneSpec(
         observation=a.observation,
         epochs=a.epochs,
@@ -118,6 +136,7 @@ def cmd_train(a: argparse.Namespace) -> dict:
     model.save(a.out)
     return {
         "spec": repr(spec),
+        "switch_weight": a.switch_weight,
         "labels": len(act),
         "seconds": time.perf_counter() - t0,
         "history": hist,
@@ -205,14 +224,15 @@ def cmd_validate(a: argparse.Namespace) -> dict:
     from vine_mujoco.rl.scene_eval import read_scene_list
 
     t0 = time.perf_counter()
-    scenes = read_scene_list(a.scenes)[: a.n]
+    first = a.start
+    scenes = read_scene_list(a.scenes)[first : None if a.n is None else first + a.n]
     models = {m: (load_agent(m), agent_env_options(m)) for m in a.models}
     hits = {m: 0 for m in a.models}
     stalls = {m: 0 for m in a.models}
     ratios: dict[str, list[float]] = {m: [] for m in a.models}
     reach, goals_total = 0, 0
     for i, (_, obstacles) in enumerate(scenes):
-        goals = clear_goals(obstacles, a.goals, a.seed + i)
+        goals = clear_goals(obstacles, a.goals, a.seed + first + i)
         table = cached_search(NavConfig(obstacles=obstacles), MAX_STEPS)
         goals_total += len(goals)
         steps = [table.fewest_steps((float(g[0]), float(g[1])), MAX_STEPS) for g in goals]
@@ -240,6 +260,7 @@ def cmd_validate(a: argparse.Namespace) -> dict:
     return {
         "scenes": len(scenes),
         "seed": a.seed,
+        "start": first,
         "goals": goals_total,
         "reachable_goals": reach,
         "models": {
@@ -276,6 +297,12 @@ def main() -> None:
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--no-mirror", action="store_true")
     t.add_argument("--threads", type=int, default=1, help="torch threads")
+    t.add_argument(
+        "--switch-weight",
+        type=float,
+        default=1.0,
+        help="weight of the labels whose action differs from the one that led to the state",
+    )
     t.add_argument("--out", required=True)
     d = sub.add_parser("dagger")
     d.add_argument("--model", required=True)
@@ -288,7 +315,8 @@ def main() -> None:
     v = sub.add_parser("validate")
     v.add_argument("--models", nargs="+", required=True)
     v.add_argument("--scenes", required=True, help="a scene list (YAML)")
-    v.add_argument("--n", type=int, default=None, help="its first N scenes")
+    v.add_argument("--start", type=int, default=0, help="from its scene START")
+    v.add_argument("--n", type=int, default=None, help="N scenes (default to the end)")
     v.add_argument("--seed", type=int, required=True, help="the goals of scene i: seed + i")
     v.add_argument("--goals", type=int, default=20)
     v.add_argument(

@@ -11,7 +11,14 @@ from vine_mujoco.envs.make import make_env
 from vine_mujoco.envs.nav import observation_kind
 from vine_mujoco.rl.agents import agent_env_options, load_agent
 from vine_mujoco.rl.buffers import MIRROR_ACTION, mirror_observations
-from vine_mujoco.rl.cloning import CloneSpec, fit, new_model, observe_labels, save_model
+from vine_mujoco.rl.cloning import (
+    CloneSpec,
+    fit,
+    new_model,
+    observe_labels,
+    save_model,
+    switch_labels,
+)
 from vine_mujoco.rl.dagger import label_episode
 from vine_mujoco.rl.distill import DISTILL_SCENES, draw_scene, label_scene
 from vine_mujoco.rl.evaluate import evaluate
@@ -132,6 +139,19 @@ def test_observing_each_state_once_gives_the_env_s_observations(two_scenes):
         if task.observation != "scene":
             options["surfaces"] = task.surfaces
         np.testing.assert_array_equal(obs, label_observations(labels, picked, **options))
+
+
+def test_switch_labels_are_where_the_plan_changes_its_action(two_scenes):
+    labels, goals = two_scenes
+    switch = switch_labels(labels)
+    assert 0 < switch.mean() < 0.2 and not switch[labels.step == 0].any()
+    g = goals[2][0]
+    mine = np.flatnonzero(np.all(labels.goal == g, axis=1))
+    last = mine[np.argmin(labels.steps_left[mine])]
+    plan = [*labels.history(int(labels.label_state[last])), int(labels.action[last])]
+    on_path = mine[np.argsort(labels.step[mine])]
+    np.testing.assert_array_equal(labels.action[on_path], plan)  # the path's labels
+    np.testing.assert_array_equal(switch[on_path][1:], np.diff(plan) != 0)
 
 
 def test_a_small_cloning_run_on_two_scenes_reaches_their_goals(two_scenes):

@@ -140,6 +140,16 @@ def observe_labels(
     return [o if o is not None else np.zeros((0, 0), np.float32) for o in out]
 
 
+def switch_labels(labels: LabelSet) -> NDArray[np.bool_]:
+    """Per label, whether its action differs from the action that led to its state.
+
+    The reset's labels are not switches. These few labels (about 2.5% of a distill
+    set) decide a clone's closed-loop success: weight them up in :func:`fit`.
+    """
+    prev = labels.state_action[labels.label_state]
+    return (labels.action != prev) & (prev >= 0)
+
+
 def new_model(spec: CloneSpec) -> DQN:
     """An untrained DQN of ``spec``'s observation and network, its weights from ``spec.seed``.
 
@@ -278,4 +288,5 @@ __all__ = [
     "new_model",
     "observe_labels",
     "save_model",
+    "switch_labels",
 ]

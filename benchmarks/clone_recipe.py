@@ -21,6 +21,8 @@ observations of every label of a distill folder for the three clone observations
 cached searches; the goals of ``evaluate --scenes LIST --seed SEED``) and reports each
 one's ``success_rate_reachable`` and ``step_ratio_to_planner`` (``--stall N``: an episode
 whose observation repeats N steps in a row ends there as a failure).
+``switches`` gives each model's accuracy at the switch labels (an action that differs
+from the one that led to the state) and elsewhere.
 ``dagger`` drives a clone on the distill folder's own (training) scenes toward their
 goals, labels the states of its failed episodes with the any-state planner (the scene's
 distill goals the planner reaches from the reset; each state's budget the steps left; an
@@ -276,6 +278,30 @@ def cmd_validate(a: argparse.Namespace) -> dict:
     }
 
 
+def cmd_switches(a: argparse.Namespace) -> dict:
+    """Each model's accuracy at the switch labels and elsewhere, on stored observations.
+
+    The switch labels are sampled 1 in 5, the rest 1 in 60.
+    """
+    d = np.load(a.obs)
+    switch = switch_labels(d, a.obs)
+    at, rest = np.flatnonzero(switch)[::5], np.flatnonzero(~switch)[::60]
+    labels = load_labels(Path(a.obs + ".labels").read_text(encoding="utf-8").strip())
+    prev = labels.state_action[labels.label_state]
+    out = {}
+    for m in a.models:
+        model = load_agent(m)
+        x = d[f"obs_{agent_env_options(m)['observation']}"]
+        p_at = model.predict(x[at], deterministic=True)[0]
+        p_rest = model.predict(x[rest], deterministic=True)[0]
+        out[m] = {
+            "accuracy_at_switches": float((p_at == d["action"][at]).mean()),
+            "accuracy_elsewhere": float((p_rest == d["action"][rest]).mean()),
+            "repeats_previous_at_switches": float((p_at == prev[at]).mean()),
+        }
+    return {"switch_share": float(switch.mean()), "models": out}
+
+
 def main() -> None:
     """Parse the subcommand, run it, print its JSON."""
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -326,6 +352,9 @@ def main() -> None:
         help="end an episode as failed once its observation repeats N steps in a row "
         "(a deterministic policy then repeats its action; 0: never)",
     )
+    w = sub.add_parser("switches")
+    w.add_argument("--models", nargs="+", required=True)
+    w.add_argument("--obs", required=True, help="an observe file (beside it, PATH.labels)")
     a = p.parse_args()
     commands = {
         "scenes": cmd_scenes,
@@ -333,6 +362,7 @@ def main() -> None:
         "train": cmd_train,
         "dagger": cmd_dagger,
         "validate": cmd_validate,
+        "switches": cmd_switches,
     }
     res = commands[a.cmd](a)
     print(json.dumps({"command": a.cmd, **res}, indent=1))

@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from vine_mujoco.cli.common import obstacle_count
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.geometry import axis_distance
 from vine_mujoco.core.sliding import normals_at
@@ -31,9 +32,8 @@ from vine_mujoco.envs.make import make_env
 from vine_mujoco.validation.stress import episode_draws
 
 
-def _range(text: str) -> tuple[int, int]:
-    lo, _, hi = text.partition("-")
-    return int(lo), int(hi or lo)
+def _span(value: int | tuple[int, int]) -> tuple[int, int]:
+    return value if isinstance(value, tuple) else (value, value)
 
 
 def _contact(env, axes: np.ndarray, reach: np.ndarray) -> dict:
@@ -54,14 +54,19 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=11)
     ap.add_argument("--episode", type=int, required=True)
-    ap.add_argument("--obstacles", type=_range, default=(1, 6))
-    ap.add_argument("--walls", type=_range, default=(0, 3))
+    ap.add_argument("--obstacles", type=obstacle_count, default=(1, 6))
+    ap.add_argument("--walls", type=obstacle_count, default=(0, 3))
     ap.add_argument("--steps", type=int, default=100)
     args = ap.parse_args()
     task = NavConfig(goal=(9.0, 9.0))  # out of reach: no episode ends at a goal
     rng = np.random.default_rng(args.seed)
     draws = episode_draws(
-        rng, args.episode + 1, args.obstacles, args.walls, task.s0, task.vine.robot_radius
+        rng,
+        args.episode + 1,
+        _span(args.obstacles),
+        _span(args.walls),
+        task.s0,
+        task.vine.robot_radius,
     )
     *_, (obstacles, actions) = draws  # the episodes before it only advance the draws
     axes, reach = safe_zones(obstacles, task.vine.robot_radius)

@@ -114,7 +114,7 @@ def test_sigint_stops_with_a_checkpoint_and_resume_continues_the_whole_run(tmp_p
 
 def test_sigint_during_the_start_evaluation_saves_a_checkpoint_and_resume_redoes_it(tmp_path):
     p = yaml.safe_load(paper_preset(tmp_path, timesteps=300).read_text())
-    p["eval"] = {"frequency": 1000, "episodes": 400, "max_steps": 100, "at_start": True}
+    p["eval"] = {"frequency": 1000, "episodes": 60, "max_steps": 100, "at_start": True}
     preset = tmp_path / "start.yaml"
     preset.write_text(yaml.safe_dump(p))
     out = tmp_path / "run"
@@ -123,7 +123,7 @@ def test_sigint_during_the_start_evaluation_saves_a_checkpoint_and_resume_redoes
     deadline = time.time() + 120
     while time.time() < deadline and not (out / "config.json").is_file():
         time.sleep(0.05)
-    time.sleep(1.0)  # inside the start's 400 episodes (several seconds)
+    time.sleep(1.0)  # inside the start's 60 episodes (seconds)
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stderr

@@ -319,6 +319,21 @@ def _three_action_model(path):
     [
         (["train", "--preset", "nope"], "preset must be one of"),
         (["train", "--preset", "fixed-goal", "--timesteps", "0"], "--timesteps"),
+        (["train", "--preset", "fixed-goal", "--num-threads", "0"], "--num-threads"),
+        (
+            [
+                "sweep",
+                "--preset",
+                "fixed-goal",
+                "--study",
+                "s",
+                "--seeds",
+                "2",
+                "--num-threads",
+                "-1",
+            ],
+            "--num-threads",
+        ),
         (["evaluate", "--model", "missing.zip"], "does not exist"),
         (["evaluate", "--policy", "greedy", "--goals", "BAD"], "expected 'x,y'"),
         (["evaluate", "--policy", "greedy", "--episodes", "0"], "--episodes"),
@@ -370,6 +385,33 @@ def test_bad_training_and_evaluation_input_is_a_one_line_error(tmp_path, capsys,
     assert code == 2, err
     assert message in err and len(err.strip().splitlines()) == 1, err
     assert "WARNING" not in err
+
+
+@pytest.mark.parametrize("command", ["train", "sweep"])
+def test_num_threads_reaches_torch_before_training(monkeypatch, capsys, command):
+    import torch
+
+    from vine_mujoco.rl import train as train_module
+    from vine_mujoco.rl import tuning
+
+    seen = []
+
+    def record(*args, **kwargs):  # the CLI's collaborator: only its thread count matters here
+        seen.append(torch.get_num_threads())
+        return {"interrupted": False, "this_worker": [], "trials": []}
+
+    monkeypatch.setattr(train_module, "train", record)
+    monkeypatch.setattr(tuning, "sweep", record)
+    threads = torch.get_num_threads()
+    extra = ["--study", "s", "--seeds", "2"] if command == "sweep" else []
+    try:
+        for n in (3, None):
+            n_args = [] if n is None else ["--num-threads", str(n)]
+            code, err = cli([command, "--preset", "fixed-goal", *extra, *n_args], capsys)
+            assert code == 0, err
+    finally:
+        torch.set_num_threads(threads)
+    assert seen == [3, 1]  # default: one thread
 
 
 def test_the_installed_script_prints_one_line_and_exits_2():

@@ -30,6 +30,24 @@ def _preset_arg(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _threads_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--num-threads",
+        type=count,
+        default=1,
+        metavar="N",
+        help="torch's CPU threads for the networks (default 1: the presets' small networks "
+        "learn fastest on one, and several times slower when threads outnumber free cores; "
+        "docs/benchmarks.md)",
+    )
+
+
+def _set_threads(n: int) -> None:
+    import torch
+
+    torch.set_num_threads(n)
+
+
 def register_train(sub: argparse._SubParsersAction) -> None:
     """Add ``train`` to the subparsers ``sub``."""
     tr = add_command(
@@ -87,6 +105,7 @@ def register_train(sub: argparse._SubParsersAction) -> None:
     again.add_argument(
         "--overwrite", action="store_true", help="replace the run in --out (its files removed)"
     )
+    _threads_arg(tr)
     add_no_progress(tr)
 
 
@@ -120,6 +139,7 @@ def register_sweep(sub: argparse._SubParsersAction) -> None:
     sw.add_argument("--timesteps", type=count, default=None, help="each trial's budget")
     sw.add_argument("--space", type=path, default=None, help="a search-space YAML file")
     sw.add_argument("--out", type=path, default=None, help="output folder (runs/sweeps/STUDY)")
+    _threads_arg(sw)
     add_no_progress(sw, "the progress bars")
 
 
@@ -127,6 +147,7 @@ def run_train(args: argparse.Namespace) -> int:
     """Train; print the summary (exit code 130 after Ctrl-C, with how to continue)."""
     from vine_mujoco.rl.train import train
 
+    _set_threads(args.num_threads)
     summary = with_run_warnings(
         "train",
         lambda: train(
@@ -156,6 +177,7 @@ def run_sweep(args: argparse.Namespace) -> int:
     """Run this worker's trials; print the study (exit code 130 after Ctrl-C)."""
     from vine_mujoco.rl.tuning import sweep
 
+    _set_threads(args.num_threads)
     doc = with_run_warnings(
         "sweep",
         lambda: sweep(

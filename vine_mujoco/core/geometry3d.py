@@ -198,10 +198,29 @@ def chord_parameters(
     return out
 
 
+def path_clearances(
+    p0: NDArray, p1: NDArray, obstacles: Sequence[SceneObstacle3D]
+) -> NDArray[np.float64]:
+    """The least signed distance (K, M) of each straight path ``p0[i] -> p1[i]`` to each surface.
+
+    The path's point nearest obstacle ``k`` is :func:`chord_parameters`'s, so this is the
+    closest approach of the moving point to the obstacle along the path (m; negative: the
+    path enters it). ``p0 == p1`` gives the point's own distance.
+    """
+    p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
+    t = chord_parameters(p0, p1, obstacles)
+    out = np.empty(t.shape)
+    for k, ob in enumerate(obstacles):
+        q = p0 + t[k][:, None] * (p1 - p0)
+        out[k] = surface_distances(q, (ob,))[0][0]
+    return out
+
+
 __all__ = [
     "box_distance",
     "chord_parameters",
     "clearance_constraints",
+    "path_clearances",
     "segment_feet",
     "surface_distances",
 ]

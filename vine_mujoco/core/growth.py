@@ -37,6 +37,7 @@ centre line. Distances are to the centre line, less the safe radius.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -414,6 +415,7 @@ def grow_step(
     dkappa: float,
     friction: float,
     growth_increment: float,
+    jam: Callable[[GrowthModel, float], bool] = jammed,
 ) -> GrowthStep:
     """One control step of ``model``: grow by up to ``ds``, steer by ``dkappa``, settle.
 
@@ -421,7 +423,9 @@ def grow_step(
     :meth:`GrowthModel.circles`, asked again after every settle; ``friction`` is the
     tip's friction coefficient; ``growth_increment`` the most length grown between
     settles while the tip slides (capped by :func:`increment`). Its length tolerances
-    are ``model.tol`` (:class:`Tolerances`).
+    are ``model.tol`` (:class:`Tolerances`). ``jam(model, friction)`` is the jam test
+    (:func:`jammed`, the planar one; the spatial model passes its own). ``dkappa`` is
+    handed to ``model.advance`` as it is (the spatial model's is a vector).
     """
     tol = model.tol
     eps, accept = tol.length_eps, tol.accept_depth
@@ -476,14 +480,14 @@ def grow_step(
             if first:
                 converged = run(0.0, True)[0].converged and converged
             continue
-        if u > tol.jam_length and jammed(model, friction):
+        if u > tol.jam_length and jam(model, friction):
             # wedged: grow only as far as the tip first jams (halving to jam_length)
             lo, hi = 0.0, u
             while hi - lo > tol.jam_length:
                 mid = 0.5 * (lo + hi)
                 model.set_state(state)
                 info, depth = run(mid, first, True)
-                if info.converged and depth <= accept and jammed(model, friction):
+                if info.converged and depth <= accept and jam(model, friction):
                     hi = mid
                 else:
                     lo = mid

@@ -1,0 +1,231 @@
+"""The spatial vine's compiled pool, its growth writes and its read-outs (a base of VineSim3D).
+
+One model holds ``VineConfig.max_segments`` segments
+(:func:`~vine_mujoco.physics.mjcf3d.build_spec3d`); growth writes each length's constants
+into it, as the planar pool does (:func:`vine_mujoco.physics.chain.chain_parameters`:
+segment lengths, stiffnesses, armatures, tendon coefficients; collision switches), and
+steering writes the rest angles and the tendons' rest lengths of the target curvature vector
+(:func:`vine_mujoco.physics.hinges3d.rest_angles3d`). Inactive segments have zero length,
+sit at the tip, carry no spring energy and do not collide. Positions in the world frame (m).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.config import SimConfig, VineConfig, check_length, check_nonnegative
+from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
+from vine_mujoco.core.contacts import contact_record
+from vine_mujoco.core.growth3d import clearances
+from vine_mujoco.core.zones import chord_points
+from vine_mujoco.physics.chain import ChainParameters, chain_parameters, settling_armature
+from vine_mujoco.physics.hinges3d import curvature_vectors, rest_angles3d
+from vine_mujoco.physics.mjcf3d import build_spec3d
+
+
+class Pool3D:
+    """The compiled pool of :class:`~vine_mujoco.physics.sim3d.VineSim3D` and its writes."""
+
+    vine: VineConfig
+    sim_config: SimConfig
+    base: BasePose3D
+    obstacles: tuple[SceneObstacle3D, ...]
+    model: mujoco.MjModel
+    """The compiled pool."""
+    data: mujoco.MjData
+    """Its data."""
+    _k: tuple[float, float]
+    """Target curvature vector (1/m)."""
+    _length: float
+    """Current length (m)."""
+    _n: int
+    """Active segments."""
+    _params: ChainParameters
+    """The current length's per-segment constants."""
+    _rest: NDArray[np.float64]
+    """Rest angles (n, 2) of the active joints (rad)."""
+
+    def _build(self) -> None:
+        """Compile the pool and find its elements by name."""
+        v = self.vine
+        m = build_spec3d(v, self.obstacles, self.sim_config, self.base).compile()
+        self.model, self.data = m, mujoco.MjData(m)
+        n_pool = v.max_segments
+        inner = chord_points(v.segment_length, v.robot_radius)
+        self._body = np.array([m.body(f"segment_{i}").id for i in range(n_pool)])
+        self._capsule = np.array([m.geom(f"segment_{i}").id for i in range(n_pool)])
+        self._colliders = np.array(
+            [
+                [
+                    m.geom(f"contact_{i}" if j == 0 else f"contact_{i}_{j}").id
+                    for j in range(inner + 1)
+                ]
+                for i in range(n_pool)
+            ]
+        )
+        self._fractions = np.array([1.0] + [j / (inner + 1) for j in range(1, inner + 1)])
+        jnt = np.array([[m.joint(f"joint_{i}_{a}").id for a in (1, 2)] for i in range(n_pool)])
+        self._qadr = m.jnt_qposadr[jnt]
+        self._dadr = m.jnt_dofadr[jnt]
+        self._jnt = jnt
+        ten = np.array(
+            [[m.tendon(f"bend{a}_{i}").id for a in (1, 2)] for i in range(n_pool - 1)], dtype=int
+        ).reshape(-1, 2)
+        self._tendon = ten
+        self._wrap = m.tendon_adr[ten]
+        self._tip_site = m.site("tip").id
+        self._tip_body = m.body("tip").id
+        self._contype = int(m.geom_contype[self._colliders[0, 0]])
+        self._conaffinity = int(m.geom_conaffinity[self._colliders[0, 0]])
+        self.seg_of_geom = {int(g): i for i, row in enumerate(self._colliders) for g in row}
+        self.obstacle_of_geom = {m.geom(f"obstacle_{k}").id: k for k in range(len(self.obstacles))}
+        self._k = (0.0, 0.0)
+
+    def _apply(self, length: float) -> None:
+        """Write the constants of a vine of ``length`` (and the current target's rest angles)."""
+        v, m = self.vine, self.model
+        p = chain_parameters(length, 0.0, v, v.max_segments)
+        n = int(np.count_nonzero(p.active))
+        joint_armature, tendon_armature = settling_armature(p, self.sim_config)
+        half = 0.5 * p.edges
+        m.body_pos[self._body, 0] = p.offsets
+        m.body_pos[self._tip_body, 0] = p.tip_offset
+        m.geom_size[self._capsule, 1] = half
+        m.geom_pos[self._capsule, 0] = half
+        for j, f in enumerate(self._fractions):
+            m.geom_pos[self._colliders[:, j], 0] = f * p.edges
+        on = p.active[:, None].repeat(self._colliders.shape[1], axis=1)
+        m.geom_contype[self._colliders] = np.where(on, self._contype, 0)
+        m.geom_conaffinity[self._colliders] = np.where(on, self._conaffinity, 0)
+        for a in range(2):
+            m.jnt_stiffness[self._jnt[:, a]] = p.joint_stiffness
+            m.dof_armature[self._dadr[:, a]] = joint_armature
+            if self._tendon.size:
+                m.tendon_stiffness[self._tendon[:, a]] = p.tendon_stiffness
+                m.tendon_armature[self._tendon[:, a]] = tendon_armature
+                m.wrap_prm[self._wrap[:, a]] = p.tendon_coef[:, 0]
+                m.wrap_prm[self._wrap[:, a] + 1] = p.tendon_coef[:, 1]
+        self._length, self._n, self._params = length, n, p
+        self._write_rest()
+
+    def _write_rest(self) -> None:
+        """Rest angles and tendon rest lengths of the target ``_k`` (paper Eq. 3, per axis)."""
+        m, p, n = self.model, self._params, self._n
+        rest = rest_angles3d(self._k, p.edges[:n])
+        spring = np.zeros(self._qadr.shape)
+        spring[:n] = rest
+        m.qpos_spring[self._qadr] = spring
+        if self._tendon.size:  # each bend tendon's length q_{i+1} / w_{i+1} - q_i / w_i at rest
+            c = p.tendon_coef
+            rest_len = c[:, :1] * spring[:-1] + c[:, 1:] * spring[1:]
+            m.tendon_lengthspring[self._tendon, 0] = rest_len
+            m.tendon_lengthspring[self._tendon, 1] = rest_len
+        self._rest = rest
+
+    # --- growth ----------------------------------------------------------------------
+    def grow(self, ds: float) -> None:
+        """Extend the vine at the tip by ``ds`` (m; does not settle).
+
+        The tip segment lengthens; new segments join at the tip at their rest angles.
+        Joints already laid keep their angles.
+        """
+        ds = self._check_ds(ds)
+        if ds == 0.0:
+            return
+        old_n = self._n
+        self._apply(self._check_length("length + ds", self._length + ds))
+        self.data.qpos[self._qadr[old_n : self._n]] = self._rest[old_n:]
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def _check_length(self, name: str, length: float) -> float:
+        return check_length(name, length, self.vine.max_length)
+
+    def _check_ds(self, ds: float) -> float:
+        ds = check_nonnegative("ds", ds)
+        self._check_length("length + ds", self._length + ds)
+        return ds
+
+    # --- read-outs -------------------------------------------------------------------
+    @property
+    def length(self) -> float:
+        """Current length (m)."""
+        return self._length
+
+    @property
+    def target_curvature(self) -> tuple[float, float]:
+        """Target curvature vector ``(k1, k2)`` (1/m)."""
+        return self._k
+
+    @property
+    def n_segments(self) -> int:
+        """Active segments."""
+        return self._n
+
+    def joint_angles(self) -> NDArray[np.float64]:
+        """Hinge angles (n, 2) of the active joints, ``(joint_i_1, joint_i_2)`` (rad)."""
+        return self.data.qpos[self._qadr[: self._n]].copy()
+
+    def points(self) -> NDArray[np.float64]:
+        """Segment ends (n + 1, 3) in the world, base first, tip last (m)."""
+        n = self._n
+        out = np.empty((n + 1, 3))
+        out[:n] = self.data.xpos[self._body[:n]]
+        out[n] = self.data.site_xpos[self._tip_site]
+        return out
+
+    def tip(self) -> NDArray[np.float64]:
+        """Tip position (3,) in the world (m)."""
+        return self.data.site_xpos[self._tip_site].copy()
+
+    def curvatures(self) -> NDArray[np.float64]:
+        """Discrete curvature vectors (n, 2) of the backbone, base first (1/m).
+
+        :func:`~vine_mujoco.physics.hinges3d.curvature_vectors`: on the free arc, the
+        target at every joint.
+        """
+        return curvature_vectors(self.points(), self.base.rotation, self._params.weights[: self._n])
+
+    def collision_points(self) -> NDArray[np.float64]:
+        """Centres (M, 3) of the active collision spheres (m): ends, then chord points."""
+        return self.data.geom_xpos[self._colliders[: self._n].T.ravel()].copy()
+
+    def penetration(self) -> float:
+        """The deepest a collision point lies inside a safe zone (m; <= 0: none)."""
+        if not self.obstacles:
+            return -math.inf
+        gap, _ = clearances(self.collision_points(), self.obstacles, self.vine.robot_radius)
+        return float(-gap.min())
+
+    def contacts(self) -> list[dict]:
+        """Active contacts, with the planar records' keys and a 3D ``point`` (m).
+
+        ``segment`` i touches with its end (or a point of its chord); ``distance_m`` is
+        MuJoCo's signed distance between the surfaces, ``normal_force_N`` the contact's
+        force. Computed at the current state (``mj_forward`` with zero velocities; the
+        solver's warm start is kept).
+        """
+        m, d = self.model, self.data
+        warm = d.qacc_warmstart.copy()
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        d.qacc_warmstart[:] = warm
+        out = []
+        for i in range(d.ncon):
+            con = d.contact[i]
+            g1, g2 = int(con.geom[0]), int(con.geom[1])
+            seg = self.seg_of_geom.get(g1, self.seg_of_geom.get(g2))
+            ob = self.obstacle_of_geom.get(g1, self.obstacle_of_geom.get(g2))
+            if seg is None or ob is None:
+                continue
+            force = float(d.efc_force[con.efc_address]) if con.efc_address >= 0 else 0.0
+            rec = contact_record(seg, ob, float(con.dist), con.pos[:2], force)
+            rec["point"] = [float(x) for x in con.pos]
+            out.append(rec)
+        return out
+
+
+__all__ = ["Pool3D"]

@@ -1,0 +1,171 @@
+"""The spatial vine's settle: MuJoCo substeps from rest to the quasi-static equilibrium.
+
+The planar settle's rule (:mod:`vine_mujoco.physics.substep`), through the bindings and
+with the 3D signed distances of :mod:`vine_mujoco.core.geometry3d`. Every substep starts
+from rest and is a Newton step on the strain energy (paper Eq. 3; the armature makes the
+mass matrix ``M + h^2 K``). MuJoCo constrains only the contacts that exist at a step's
+start, so after each substep the straight path of every collision point (the spheres at
+the segment ends and inside the chords) is checked against every obstacle's safe zone
+(Eq. 4): a path that goes deeper than ``max_penetration`` (a point that starts inside: its
+end deeper than its start by that) cuts the substep back, hinge angles interpolating
+linearly, to where the deepest point lands about half ``max_penetration`` inside; the next
+substep then holds it by its contact. The settle ends when
+
+* a substep without contacts lands clear of every zone (the Newton step was exact),
+* no joint moved faster than the tolerance,
+* a substep ends back where the previous one started (a two-cycle about a contact: MuJoCo
+  pushes the point out, the spring brings it back in, both within ``max_penetration``), or
+* two substeps in a row are cut back to their start (wedged; not converged).
+
+A substep is MuJoCo's Newton step on the energy with the contacts linearised at its start;
+it leaves out the obstacle's curvature (the ``lambda`` times the constraint's Hessian of a
+sequential quadratic program). Where the vine can move sideways across a curved surface
+(a slanted post, a sphere), that omission makes the substeps alternate about the
+equilibrium with a growing amplitude. So a substep with contacts that reverses the last
+one's direction halves the share of MuJoCo's step taken from then on (down to
+:data:`MIN_RELAXATION`): under-relaxation, which turns that alternation into a
+convergence; the tests of convergence still use MuJoCo's full step.
+
+Units: m, rad, rad/s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.config.obstacles3d import SceneObstacle3D
+from vine_mujoco.core.geometry3d import path_clearances, surface_distances
+
+CUT_BISECTIONS = 40
+"""Most bisection steps of a cut-back on the substep's fraction."""
+
+MIN_RELAXATION = 1.0 / 16.0
+"""The least share of MuJoCo's substep that a damped substep takes."""
+
+
+@dataclass(frozen=True)
+class SettleSpec3D:
+    """What one settle needs: the model, its colliders and the tolerances."""
+
+    model: mujoco.MjModel
+    """The compiled pool."""
+    data: mujoco.MjData
+    """Its data."""
+    colliders: NDArray[np.int64]
+    """Geom ids of the active collision spheres."""
+    obstacles: tuple[SceneObstacle3D, ...]
+    """The obstacles (world frame)."""
+    robot_radius: float
+    """r_r (m): a point keeps its surface distance at least this."""
+    max_penetration: float
+    """Deepest new penetration a substep may make (m)."""
+    tol_velocity: float
+    """Settled when no joint is faster (rad/s)."""
+    max_substeps: int
+    """Most substeps a settle takes."""
+
+
+def _points(spec: SettleSpec3D) -> NDArray[np.float64]:
+    return spec.data.geom_xpos[spec.colliders].copy()
+
+
+def _depths(spec: SettleSpec3D, p0: NDArray, c0: NDArray, p1: NDArray) -> NDArray:
+    """Each point's new depth on the path ``p0 -> p1`` (least over obstacles; m, < 0: in).
+
+    The path's closest approach to a zone; for a point that starts inside (clearance
+    ``c0 < 0``, held on the surface), its end clearance less its start's.
+    """
+    r = spec.robot_radius
+    path = path_clearances(p0, p1, spec.obstacles) - r
+    end = surface_distances(p1, spec.obstacles)[0] - r
+    return np.min(np.where(c0 < 0.0, end - c0, path), axis=0)
+
+
+def _cut_back(spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDArray) -> None:
+    """Put ``qpos`` at the fraction of ``q0 -> q1`` where the deepest path is about -pen / 2."""
+    m, d = spec.model, spec.data
+    pen = spec.max_penetration
+    lo, hi = 0.0, 1.0
+    for _ in range(CUT_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        d.qpos[:] = q0 + mid * (q1 - q0)
+        mujoco.mj_kinematics(m, d)
+        worst = float(np.min(_depths(spec, p0, c0, _points(spec))))
+        if worst < -0.75 * pen:
+            hi = mid
+        elif worst > -0.25 * pen:
+            lo = mid
+        else:
+            return
+    d.qpos[:] = q0 + lo * (q1 - q0)
+    mujoco.mj_kinematics(m, d)
+
+
+def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
+    """Settle the vine from its current ``qpos`` (velocities zeroed): ``(substeps, converged)``.
+
+    The rule of the module docstring. On return ``xpos`` and the geoms' positions are those
+    of the final state.
+
+    Raises:
+        mujoco.FatalError: MuJoCo failed in a step.
+    """
+    m, d = spec.model, spec.data
+    d.qvel[:] = 0.0
+    mujoco.mj_kinematics(m, d)
+    q_start = d.qpos.copy()
+    q_prev = None
+    have = bool(spec.obstacles)
+    r = spec.robot_radius
+    p_start = _points(spec) if have else None
+    c_start = surface_distances(p_start, spec.obstacles)[0] - r if have else None
+    stuck = 0
+    share, last = 1.0, None
+    for k in range(1, spec.max_substeps + 1):
+        mujoco.mj_step(m, d)  # contacts of the substep's start; xpos stale
+        ncon = d.ncon
+        full = d.qpos - q_start
+        if ncon and last is not None and float(full @ last) < 0.0:
+            share = max(0.5 * share, MIN_RELAXATION)
+        last = full
+        if share < 1.0:
+            d.qpos[:] = q_start + share * full
+        mujoco.mj_kinematics(m, d)
+        clear = True
+        if have:
+            p_end = _points(spec)
+            if float(np.min(_depths(spec, p_start, c_start, p_end))) < -spec.max_penetration:
+                q_end = d.qpos.copy()
+                _cut_back(spec, q_start, q_end, p_start, c_start)
+                d.qvel[:] = 0.0
+                stuck = stuck + 1 if np.array_equal(d.qpos, q_start) else 0
+                if stuck >= 2:
+                    return k, False
+                q_prev, q_start = q_start, d.qpos.copy()
+                p_start = _points(spec)
+                c_start = surface_distances(p_start, spec.obstacles)[0] - r
+                continue
+            c_end = surface_distances(p_end, spec.obstacles)[0] - r
+            clear = bool(np.all(c_end > 0.0))
+        stuck = 0
+        q = d.qpos
+        if q_prev is not None:
+            step = float(np.max(np.abs(q - q_start)))
+            if float(np.max(np.abs(q - q_prev))) <= 1e-3 * step:
+                return k, True
+        if ncon == 0 and clear:
+            return k, True
+        if float(np.max(np.abs(d.qvel))) < spec.tol_velocity:
+            return k, True
+        q_prev, q_start = q_start, q.copy()
+        d.qvel[:] = 0.0
+        if have:
+            p_start, c_start = p_end, c_end
+    return spec.max_substeps, False
+
+
+__all__ = ["CUT_BISECTIONS", "MIN_RELAXATION", "SettleSpec3D", "settle3d"]

@@ -1,0 +1,224 @@
+"""The growing spatial vine in MuJoCo: :class:`VineSim3D`.
+
+A chain of capsules on two hinges per joint (:mod:`~vine_mujoco.physics.mjcf3d`), steered
+by a target curvature vector ``k = (k1, k2) = kappa (cos phi, sin phi)`` (paper Eq. 1-2
+with its bending plane; :mod:`vine_mujoco.reference.kinematics3d`'s frames), grown at the
+tip from a preallocated pool (growth writes segment lengths and constants into the
+compiled model, as the planar pool does) and settled to the quasi-static equilibrium of
+the strain energy (Eq. 3) among spheres, cylinders and boxes (Eq. 4;
+:mod:`~vine_mujoco.physics.settle3d`). A control step follows the planar tip-growth rule
+(:func:`vine_mujoco.core.growth.grow_step`) with its spatial pieces
+(:mod:`vine_mujoco.core.growth3d`): free growth to first touch, sliding along a surface or
+stalling in the friction cone, no growth past a jam, increments undone when a settle leaves
+a point inside. Not in 3D yet: self-contact, the ``chords`` form, body tension and
+wrinkling, gravity.
+
+Positions are in the world frame (the base pose places the chain). Units: m, 1/m, rad,
+N. Invalid arguments raise a one-line ``ValueError`` before any work.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.config import SimConfig, VineConfig, check_finite
+from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D, check_obstacles3d
+from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, Tolerances, grow_step
+from vine_mujoco.physics.pool3d import Pool3D
+from vine_mujoco.physics.settle3d import SettleSpec3D, settle3d
+from vine_mujoco.physics.tip3d import TipRule3D, jammed3d
+
+
+@dataclass(frozen=True)
+class VineState3D:
+    """A restorable snapshot of the spatial vine."""
+
+    length: float
+    """Length (m)."""
+    k_target: tuple[float, float]
+    """Target curvature vector (1/m)."""
+    qpos: NDArray[np.float64]
+    """The whole ``qpos``."""
+
+
+def check_kvec(name: str, k: object, limit: float) -> tuple[float, float]:
+    """A curvature vector: two finite numbers with ``|k| <= limit`` (1/m).
+
+    Raises:
+        ValueError: Naming ``name`` otherwise.
+    """
+    if isinstance(k, (str, bytes)) or not isinstance(k, Iterable):
+        raise ValueError(f"{name} must be a curvature vector (k1, k2) in 1/m, got {k!r}")
+    values = list(k)
+    if len(values) != 2:
+        raise ValueError(f"{name} must be a curvature vector (k1, k2) in 1/m, got {k!r}")
+    k1, k2 = (check_finite(f"{name}[{i}]", v) for i, v in enumerate(values))
+    if math.hypot(k1, k2) > limit:
+        raise ValueError(
+            f"{name} must have |k| <= {limit:.4g} 1/m (a segment turns by at most pi), "
+            f"got |k| = {math.hypot(k1, k2):.4g}"
+        )
+    return k1, k2
+
+
+class VineSim3D(TipRule3D, Pool3D):
+    """A spatial growing vine robot simulated in MuJoCo.
+
+    Args:
+        obstacles: :class:`~vine_mujoco.config.obstacles3d.Sphere`, ``Cylinder`` and
+            ``Box`` in the world frame (checked: one-line errors).
+        vine: Physical parameters (segment length, gamma1, gamma2, r_r, max length,
+            tip friction, growth increment). Body tension and wrinkling are refused.
+        base: Where the base stands and heads (default the origin, heading +x).
+        length: Initial length (m), in ``(0, vine.max_length]``.
+        k: Initial target curvature vector ``(k1, k2)`` (1/m).
+        sim: Numerical settings (timestep, tolerance, max_substeps, max_penetration).
+
+    The vine starts on its free arc and settles (a no-op unless the arc meets an
+    obstacle; one that cuts the arc raises).
+
+    Example:
+        >>> sim = VineSim3D(length=1.0, k=(0.5, 0.5))
+        >>> sim.step(0.1, (0.0, 0.1))
+    """
+
+    def __init__(
+        self,
+        obstacles: Iterable[SceneObstacle3D] = (),
+        vine: VineConfig | None = None,
+        base: BasePose3D | None = None,
+        length: float = 1.0,
+        k: Sequence[float] = (0.0, 0.0),
+        sim: SimConfig | None = None,
+    ) -> None:
+        self.vine = vine if vine is not None else VineConfig()
+        if not isinstance(self.vine, VineConfig):
+            raise ValueError(f"vine must be a VineConfig, got {self.vine!r}")
+        if self.vine.tension_length is not None or self.vine.kink_radius is not None:
+            raise ValueError(
+                "vine: body tension (tension_length) and wrinkling (kink_radius) are not "
+                "modelled in 3D; leave them None"
+            )
+        self.sim_config = sim if sim is not None else SimConfig()
+        if not isinstance(self.sim_config, SimConfig):
+            raise ValueError(f"sim must be a SimConfig, got {self.sim_config!r}")
+        self.base = base if base is not None else BasePose3D()
+        if not isinstance(self.base, BasePose3D):
+            raise ValueError(f"base must be a BasePose3D, got {self.base!r}")
+        self.obstacles = check_obstacles3d(tuple(obstacles), self.vine.robot_radius, self.base)
+        self.tol = Tolerances.of(self.vine)
+        self.self_contact = False
+        self._reach = np.array([ob.radius + self.vine.robot_radius for ob in self.obstacles])
+        self._zones = np.arange(len(self.obstacles))
+        self._build()
+        self.reset(length, k)
+
+    # --- state -----------------------------------------------------------------------
+    def reset(self, length: float, k: Sequence[float] = (0.0, 0.0)) -> SettleInfo:
+        """Place the vine on its free arc (``length``, target ``k``), then settle.
+
+        Raises:
+            ValueError: For a bad length or curvature vector, or a free arc that cuts
+                into an obstacle.
+        """
+        length = self._check_length("length", length)
+        k = check_kvec("k", k, self.vine.max_curvature)
+        mujoco.mj_resetData(self.model, self.data)
+        self._k = k
+        self._apply(length)
+        self.data.qpos[self._qadr[: self._n]] = self._rest
+        mujoco.mj_kinematics(self.model, self.data)
+        depth = self.penetration()
+        if depth > 0.0:
+            raise ValueError(
+                f"the free arc (length {length} m, k {k}) cuts {depth:.4g} m into an "
+                "obstacle; start shorter or elsewhere"
+            )
+        return self.settle()
+
+    def get_state(self) -> VineState3D:
+        """A snapshot to restore with :meth:`set_state`."""
+        return VineState3D(self._length, self._k, self.data.qpos.copy())
+
+    def set_state(self, state: VineState3D) -> None:
+        """Restore a snapshot taken by :meth:`get_state` (velocities zero)."""
+        if not isinstance(state, VineState3D) or state.qpos.shape != self.data.qpos.shape:
+            raise ValueError(f"state must be a VineState3D of this sim, got {state!r}")
+        self._k = state.k_target
+        self._apply(state.length)
+        self.data.qpos[:] = state.qpos
+        self.data.qvel[:] = 0.0
+        mujoco.mj_kinematics(self.model, self.data)
+
+    # --- actions ---------------------------------------------------------------------
+    def steer(self, dk: Sequence[float]) -> None:
+        """Change the target curvature vector by ``dk`` (1/m; does not settle)."""
+        dk = check_kvec("dk", dk, math.inf)
+        if dk != (0.0, 0.0):
+            self.set_target_curvature((self._k[0] + dk[0], self._k[1] + dk[1]))
+
+    def set_target_curvature(self, k: Sequence[float]) -> None:
+        """Set the target curvature vector of the whole body (1/m; does not settle)."""
+        self._k = check_kvec("k", k, self.vine.max_curvature)
+        self._write_rest()
+
+    def step(self, ds: float = 0.0, dk: Sequence[float] = (0.0, 0.0)) -> GrowthStep:
+        """One control step: grow by up to ``ds``, steer by ``dk``, settle.
+
+        The tip-growth rule (:func:`vine_mujoco.core.growth.grow_step`): free growth to
+        the first touch, then sliding increments with a settle after each, or a stall
+        (``blocked``) when the tip's slide direction lies within the friction cone.
+        """
+        ds = self._check_ds(ds)
+        dk = check_kvec("dk", dk, math.inf)
+        check_kvec("k + dk", (self._k[0] + dk[0], self._k[1] + dk[1]), self.vine.max_curvature)
+        v = self.vine
+        return grow_step(self, ds, dk, v.tip_friction, v.growth_increment, jam=jammed3d)
+
+    def ramp_target_curvature(self, k: Sequence[float], steps: int = 20) -> list[SettleInfo]:
+        """Quasi-static continuation: ramp the target to ``k`` in ``steps`` equal increments.
+
+        Each increment settles: the paper's protocol.
+        """
+        k = check_kvec("k", k, self.vine.max_curvature)
+        if isinstance(steps, bool) or int(steps) != steps or steps < 1:
+            raise ValueError(f"steps must be an integer >= 1, got {steps!r}")
+        k0 = self._k
+        infos = []
+        for i in range(1, int(steps) + 1):
+            f = i / steps
+            self.set_target_curvature((k0[0] + (k[0] - k0[0]) * f, k0[1] + (k[1] - k0[1]) * f))
+            infos.append(self.settle())
+        return infos
+
+    def settle(self) -> SettleInfo:
+        """Step MuJoCo from rest to the quasi-static equilibrium (:func:`settle3d`)."""
+        n = self._n
+        colliders = self._colliders[:n].ravel()
+        spec = SettleSpec3D(
+            self.model,
+            self.data,
+            colliders,
+            self.obstacles,
+            self.vine.robot_radius,
+            self.sim_config.penetration_for(self.vine),
+            self.sim_config.tolerance / self.model.opt.timestep,
+            self.sim_config.max_substeps,
+        )
+        k, converged = settle3d(spec)
+        return SettleInfo(k, converged)
+
+    def advance(
+        self, u: float, dk: Sequence[float], steer: bool, measure: bool
+    ) -> tuple[SettleInfo, float]:
+        """:meth:`SafeZones.advance <vine_mujoco.core.growth.SafeZones.advance>` in 3D."""
+        return SafeZones.advance(self, u, dk, steer, measure)
+
+
+__all__ = ["VineSim3D", "VineState3D", "check_kvec"]

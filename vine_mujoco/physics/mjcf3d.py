@@ -36,6 +36,7 @@ import math
 
 import mujoco
 import numpy as np
+from numpy.typing import NDArray
 
 from vine_mujoco.config import SimConfig, VineConfig
 from vine_mujoco.config.obstacles3d import BasePose3D, Box, Cylinder, SceneObstacle3D, Sphere
@@ -88,6 +89,20 @@ def _add_obstacle(
         raise ValueError(f"obstacles[{k}] must be a Sphere, a Cylinder or a Box, got {ob!r}")
     body.add_geom(name=f"obstacle_{k}", default=obs_default, **shape)
     body.add_geom(name=f"obstacle_{k}_visual", default=vis_default, **shape)
+
+
+def match_planar_softness(model: mujoco.MjModel, bodies: NDArray[np.int64]) -> None:
+    """Halve the compiled translational ``body_invweight0`` of the segment ``bodies``.
+
+    A contact's regularisation is ``R = (1 - d) / d`` times MuJoCo's diagonal estimate of
+    its inverse inertia, from ``body_invweight0``: an average over the three directions. A
+    body of the spatial chain moves in two of them, the planar chain's in one, so the
+    estimate is twice the planar one (exactly 2 for every segment, measured), and a resting
+    contact, which sits ``R f h^2`` deep under a force ``f``, would sit twice as deep. (The
+    impedance ``d`` cannot make up for it: MuJoCo caps it at 0.9999, the base scene's.)
+    Halving the estimate gives the planar ``R``: the same depths.
+    """
+    model.body_invweight0[bodies, 0] *= 0.5
 
 
 def build_spec3d(
@@ -198,4 +213,4 @@ def build_spec3d(
     return spec
 
 
-__all__ = ["HINGE_AXES", "build_spec3d"]
+__all__ = ["HINGE_AXES", "build_spec3d", "match_planar_softness"]

@@ -24,7 +24,7 @@ from vine_mujoco.core.growth3d import clearances
 from vine_mujoco.core.zones import chord_points
 from vine_mujoco.physics.chain import ChainParameters, chain_parameters, settling_armature
 from vine_mujoco.physics.hinges3d import curvature_vectors, rest_angles3d
-from vine_mujoco.physics.mjcf3d import build_spec3d
+from vine_mujoco.physics.mjcf3d import build_spec3d, match_planar_softness
 
 
 class Pool3D:
@@ -57,6 +57,7 @@ class Pool3D:
         n_pool = v.max_segments
         inner = chord_points(v.segment_length, v.robot_radius)
         self._body = np.array([m.body(f"segment_{i}").id for i in range(n_pool)])
+        match_planar_softness(m, self._body)
         self._capsule = np.array([m.geom(f"segment_{i}").id for i in range(n_pool)])
         self._colliders = np.array(
             [

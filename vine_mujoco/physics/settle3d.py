@@ -77,12 +77,20 @@ def _depths(spec: SettleSpec3D, p0: NDArray, c0: NDArray, p1: NDArray) -> NDArra
     """Each point's new depth on the path ``p0 -> p1`` (least over obstacles; m, < 0: in).
 
     The path's closest approach to a zone; for a point that starts inside (clearance
-    ``c0 < 0``, held on the surface), its end clearance less its start's.
+    ``c0 < 0``, held on the surface), its end clearance less its start's. A distance is
+    1-Lipschitz, so a straight path's closest approach is at least ``(c0 + c1 - |p1 -
+    p0|) / 2``; where that bound is not negative it stands for the path (every threshold
+    the settle compares with is negative), and only the other paths are measured.
     """
     r = spec.robot_radius
-    path = path_clearances(p0, p1, spec.obstacles) - r
     end = surface_distances(p1, spec.obstacles)[0] - r
-    return np.min(np.where(c0 < 0.0, end - c0, path), axis=0)
+    moved = np.linalg.norm(p1 - p0, axis=1)
+    low = np.where(c0 < 0.0, end - c0, 0.5 * (c0 + end - moved))
+    todo = np.flatnonzero(np.any((low < 0.0) & (c0 >= 0.0), axis=0))
+    if todo.size:
+        path = path_clearances(p0[todo], p1[todo], spec.obstacles) - r
+        low[:, todo] = np.where(c0[:, todo] < 0.0, low[:, todo], path)
+    return np.min(low, axis=0)
 
 
 def _cut_back(spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDArray) -> None:

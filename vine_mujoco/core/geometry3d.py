@@ -14,6 +14,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from vine_mujoco.config.obstacles3d import Box, SceneObstacle3D
@@ -198,21 +199,79 @@ def chord_parameters(
     return out
 
 
+@njit(cache=True)
+def _box_local_distance(x: float, y: float, z: float, hx: float, hy: float, hz: float) -> float:
+    """Signed distance of a point in a box's own frame to its surface (m)."""
+    ex, ey, ez = abs(x) - hx, abs(y) - hy, abs(z) - hz
+    ox, oy, oz = max(ex, 0.0), max(ey, 0.0), max(ez, 0.0)
+    return math.sqrt(ox * ox + oy * oy + oz * oz) + min(max(ex, max(ey, ez)), 0.0)
+
+
+@njit(cache=True)
+def _box_paths(a: NDArray, b: NDArray, half: NDArray, steps: int) -> NDArray:
+    """Least signed distance (M,) to a box of the segments ``a -> b`` in its own frame.
+
+    A golden-section search (the distance to a convex body is convex along a line), then
+    the segment's ends, compiled (the array form is :func:`_box_chord`'s).
+    """
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    out = np.empty(a.shape[0])
+    hx, hy, hz = half[0], half[1], half[2]
+    for i in range(a.shape[0]):
+        dx, dy, dz = b[i, 0] - a[i, 0], b[i, 1] - a[i, 1], b[i, 2] - a[i, 2]
+        lo, hi = 0.0, 1.0
+        x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+        f1 = _box_local_distance(
+            a[i, 0] + x1 * dx, a[i, 1] + x1 * dy, a[i, 2] + x1 * dz, hx, hy, hz
+        )
+        f2 = _box_local_distance(
+            a[i, 0] + x2 * dx, a[i, 1] + x2 * dy, a[i, 2] + x2 * dz, hx, hy, hz
+        )
+        for _ in range(steps):
+            if f1 <= f2:
+                hi, x2, f2 = x2, x1, f1
+                x1 = hi - g * (hi - lo)
+                f1 = _box_local_distance(
+                    a[i, 0] + x1 * dx, a[i, 1] + x1 * dy, a[i, 2] + x1 * dz, hx, hy, hz
+                )
+            else:
+                lo, x1, f1 = x1, x2, f2
+                x2 = lo + g * (hi - lo)
+                f2 = _box_local_distance(
+                    a[i, 0] + x2 * dx, a[i, 1] + x2 * dy, a[i, 2] + x2 * dz, hx, hy, hz
+                )
+        t = 0.5 * (lo + hi)
+        best = _box_local_distance(a[i, 0] + t * dx, a[i, 1] + t * dy, a[i, 2] + t * dz, hx, hy, hz)
+        best = min(best, _box_local_distance(a[i, 0], a[i, 1], a[i, 2], hx, hy, hz))
+        out[i] = min(best, _box_local_distance(b[i, 0], b[i, 1], b[i, 2], hx, hy, hz))
+    return out
+
+
 def path_clearances(
     p0: NDArray, p1: NDArray, obstacles: Sequence[SceneObstacle3D]
 ) -> NDArray[np.float64]:
     """The least signed distance (K, M) of each straight path ``p0[i] -> p1[i]`` to each surface.
 
-    The path's point nearest obstacle ``k`` is :func:`chord_parameters`'s, so this is the
-    closest approach of the moving point to the obstacle along the path (m; negative: the
-    path enters it). ``p0 == p1`` gives the point's own distance.
+    The closest approach of the moving point to obstacle ``k`` along the path (m;
+    negative: the path enters it): the closest pair of segments for a sphere or a
+    cylinder (:func:`chord_parameters`), a compiled golden-section search for a box
+    (:data:`GOLDEN_STEPS`). ``p0 == p1`` gives the point's own distance.
     """
     p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
-    t = chord_parameters(p0, p1, obstacles)
-    out = np.empty(t.shape)
+    out = np.empty((len(obstacles), p0.shape[0]))
     for k, ob in enumerate(obstacles):
-        q = p0 + t[k][:, None] * (p1 - p0)
-        out[k] = surface_distances(q, (ob,))[0][0]
+        if isinstance(ob, Box):
+            rot = _yaw_matrix(ob.yaw)
+            centre = np.array(ob.center)
+            a = np.ascontiguousarray((p0 - centre) @ rot)
+            b = np.ascontiguousarray((p1 - centre) @ rot)
+            out[k] = _box_paths(a, b, np.array(ob.half), GOLDEN_STEPS)
+            continue
+        axis = np.array(ob.axis)
+        t = _segment_pair(p0, p1, axis[:3], axis[3:])
+        q = p0 + t[:, None] * (p1 - p0)
+        diff = q - segment_feet(q, axis[:3], axis[3:])
+        out[k] = np.sqrt(np.sum(diff * diff, axis=1)) - ob.radius
     return out
 
 

@@ -10,11 +10,13 @@ segments and ``R_-y(b) Rz(a)`` on odd ones: a product of two hinges carries a tw
 neighbours to second order.
 
 Rest angles (:func:`rest_angles3d`). In the planar chain joint ``i`` rests at
-``kappa_t w_i``, which puts every segment end on the free arc. In 3D the hinge angles that
-do so are found by walking the chain: each segment's chord is the free arc's chord between
-its ends (the arc of paper Eq. 2 in the plane of ``t`` and ``k1 n1 + k2 n2``, turned by
-``kappa (s_i + e_i / 2)`` at its middle), expressed in the frame the previous hinges
-leave. To first order they are ``(k1 w_i, k2 w_i)``, the planar rule per axis; the
+``kappa_t w_i``, which lays every segment along the free arc's chord between its ends
+(segments keep their lengths ``e_i``, so the ends lie off the arc by the chords' O(delta^2)
+shortfall). In 3D the hinge angles that do so are found by walking the chain: each
+segment heads along the free arc's chord (the arc of paper Eq. 2 in the plane of ``t`` and
+``k1 n1 + k2 n2``, turned by ``kappa (s_i + e_i / 2)`` at its middle), expressed in the
+frame the previous hinges leave; the free chain is then the planar one turned by ``phi``
+about the heading. To first order they are ``(k1 w_i, k2 w_i)``, the planar rule per axis; the
 difference is the target turned by the hinges' accumulated twist. With ``k2 = 0`` the
 second hinges stay at 0 and the first are the planar ``kappa_t w_i``.
 
@@ -66,9 +68,9 @@ def free_chords(k: NDArray | tuple[float, float], edges: NDArray) -> NDArray[np.
 def rest_angles3d(k: NDArray | tuple[float, float], edges: NDArray) -> NDArray[np.float64]:
     """Hinge angles (n, 2), ``(joint_i_1, joint_i_2)``, that lay the free arc of target ``k``.
 
-    Every segment end of the chain with these angles lies on the free arc (to rounding),
-    for any ``edges`` (the segment lengths, base first, m); the angles are those of the
-    module docstring's walk.
+    Every segment of the chain with these angles heads along the free arc's chord between
+    its ends (to rounding), for any ``edges`` (the segment lengths, base first, m); the
+    angles are those of the module docstring's walk.
     """
     chords = free_chords(k, edges)
     out = np.empty((chords.shape[0], 2))

@@ -31,13 +31,14 @@ import time
 import numpy as np
 
 from vine_mujoco.config import Obstacle, ShapeQuery
-from vine_mujoco.config.obstacles3d import Box, Cylinder, Sphere
+from vine_mujoco.config.obstacles3d import Box, Cylinder
 from vine_mujoco.config.shape3d import ShapeQuery3D
 from vine_mujoco.reference.interaction import quasi_static_shape
 from vine_mujoco.reference.interaction3d import InteractionModel3D, quasi_static_shape3d
 from vine_mujoco.reference.kinematics import pose
 from vine_mujoco.reference.kinematics3d import PAPER_TO_OURS, tip3d
 from vine_mujoco.validation.fidelity import contact_cases, wall_cases
+from vine_mujoco.validation.fidelity3d import REFERENCE_CASES
 
 
 def _to_3d(ob: object, walls: str) -> object:
@@ -111,32 +112,8 @@ def reduction(contact: str = "ends") -> dict:
     }
 
 
-CONTACT_CASES = [
-    (
-        "sphere beside the plane",
-        3.0,
-        1.2,
-        math.pi / 3,
-        (Sphere(*(tip3d(2.0, 1.2, math.pi / 3) + [0.0, -0.1 * math.sqrt(0.75), 0.05]), 0.4),),
-    ),
-    ("slanted post", 3.0, 1.2, 0.3, (Cylinder(0.6, 2.0, -1.5, 1.6, 1.6, 1.5, 0.3),)),
-    ("turned box", 3.0, 1.2, 1.0, (Box(1.2, 1.0, 1.4, 0.8, 0.5, 0.2, 0.4),)),
-    ("slab above", 3.0, 1.2, math.pi / 2, (Box(1.5, 0.0, 1.3, 1.0, 1.0, 0.2),)),
-    (
-        "post and sphere",
-        4.0,
-        1.0,
-        0.6,
-        (Cylinder(1.8, 0.9, -2.0, 1.8, 0.9, 2.0, 0.3), Sphere(1.4, 1.6, 1.6, 0.4)),
-    ),
-    (
-        "sphere and box",
-        4.0,
-        1.0,
-        0.8,
-        (Sphere(1.5, 0.9, 0.7, 0.3), Box(1.2, 1.9, 1.9, 0.6, 0.6, 0.1)),
-    ),
-]
+CONTACT_CASES = [(c.name, c.length, c.kappa, c.phi, c.obstacles) for c in REFERENCE_CASES]
+"""The 3D cases (``validation.fidelity3d.REFERENCE_CASES``, which the MuJoCo sweep shares)."""
 
 
 def contacts() -> list[dict]:

@@ -219,3 +219,29 @@ def test_bad_steps_are_refused_before_any_work():
         with pytest.raises(ValueError, match=message.replace("+", r"\+").replace("|", r"\|")):
             sim.step(ds, dk)
     assert np.array_equal(sim.points(), before)
+
+
+def test_the_weight_sags_a_cantilever_as_beam_theory_says():
+    # E = gamma1 int kappa^2: bending stiffness 2 gamma1; a uniform load w sags the free
+    # end by w L^4 / (8 * 2 gamma1) (small deflections); gamma2 ~ 0 leaves the beam alone
+    vine = VineConfig(max_length=2.0, gamma2=1e-9, segment_length=0.04)
+    sim = VineSim3D(vine=vine, length=2.0, gravity=0.01)
+    assert sim.tip()[2] == pytest.approx(-0.01 * 2.0**4 / 16.0, rel=2e-3)
+    assert abs(sim.tip()[1]) < 1e-12  # it sags in the vertical plane only
+    assert VineSim3D(vine=vine, length=2.0).tip()[2] == 0.0  # off by default
+
+
+def test_a_heavy_vine_grown_over_a_table_rests_on_it():
+    table = Box(1.0, 0.0, -0.3, 0.5, 0.5, 0.2)  # its top r_r + 5 cm below the vine's axis
+    sim = VineSim3D((table,), vine=VineConfig(max_length=3.0), length=0.3, gravity=True)
+    for _ in range(20):
+        step = sim.step(0.1)
+        assert step.converged and sim.penetration() <= 5e-4
+    assert sim.contacts() and all(c["obstacle"] == 0 for c in sim.contacts())
+    assert sim.tip()[2] < -0.1  # past the table the body hangs
+
+
+@pytest.mark.parametrize("gravity", [-0.1, math.inf, "yes"])
+def test_a_bad_weight_is_refused(gravity):
+    with pytest.raises(ValueError, match="gravity"):
+        VineSim3D(gravity=gravity)

@@ -27,7 +27,9 @@ The rest angles and the tendons' rest lengths follow the target curvature vector
 :class:`~vine_mujoco.physics.sim3d.VineSim3D`, as are the
 segment lengths of a growing vine (the pool is compiled at full length, inactive segments
 are switched off). Physical parameters sit in the base scene's default classes
-(``segment``, ``obstacle``, ``obstacle_visual``). Gravity is off.
+(``segment``, ``obstacle``, ``obstacle_visual``). MuJoCo's gravity is off (the vine's
+weight, when :class:`~vine_mujoco.physics.sim3d.VineSim3D` is asked for it, is an applied
+force).
 """
 
 from __future__ import annotations

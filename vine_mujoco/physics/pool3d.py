@@ -34,6 +34,8 @@ class Pool3D:
     sim_config: SimConfig
     base: BasePose3D
     obstacles: tuple[SceneObstacle3D, ...]
+    weight_per_m: float
+    """The vine's weight per metre (N/m), 0 without gravity."""
     model: mujoco.MjModel
     """The compiled pool."""
     data: mujoco.MjData
@@ -95,6 +97,10 @@ class Pool3D:
         half = 0.5 * p.edges
         m.body_pos[self._body, 0] = p.offsets
         m.body_pos[self._tip_body, 0] = p.tip_offset
+        if self.weight_per_m:  # the weight acts at each segment's middle (xfrc at xipos)
+            m.body_sameframe[self._body] = 0  # compiled at the origin: MuJoCo skipped ipos
+            m.body_ipos[self._body, 0] = half
+            self.data.xfrc_applied[self._body, 2] = -self.weight_per_m * p.edges
         m.geom_size[self._capsule, 1] = half
         m.geom_pos[self._capsule, 0] = half
         for j, f in enumerate(self._fractions):

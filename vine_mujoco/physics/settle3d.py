@@ -11,7 +11,8 @@ end deeper than its start by that) cuts the substep back, hinge angles interpola
 linearly, to where the deepest point lands about half ``max_penetration`` inside; the next
 substep then holds it by its contact. The settle ends when
 
-* a substep without contacts lands clear of every zone (the Newton step was exact),
+* a substep without contacts lands clear of every zone (the Newton step was exact; not
+  with the vine's weight, whose moment is not quadratic),
 * no joint moved faster than the tolerance,
 * a substep ends back where the previous one started (a two-cycle about a contact: MuJoCo
   pushes the point out, the spring brings it back in, both within ``max_penetration``), or
@@ -21,7 +22,8 @@ A substep is MuJoCo's Newton step on the energy with the contacts linearised at 
 it leaves out the obstacle's curvature (the ``lambda`` times the constraint's Hessian of a
 sequential quadratic program). Where the vine can move sideways across a curved surface
 (a slanted post, a sphere), that omission makes the substeps alternate about the
-equilibrium with a growing amplitude. So a substep with contacts that reverses the last
+equilibrium with a growing amplitude (the weight's moment, left out of the metric too, can
+do the same). So a substep with contacts (or any, with weight) that reverses the last
 one's direction halves the share of MuJoCo's step taken from then on (down to
 :data:`MIN_RELAXATION`): under-relaxation, which turns that alternation into a
 convergence; the tests of convergence still use MuJoCo's full step.
@@ -67,6 +69,9 @@ class SettleSpec3D:
     """Settled when no joint is faster (rad/s)."""
     max_substeps: int
     """Most substeps a settle takes."""
+    quadratic: bool = True
+    """Whether the energy is quadratic in the joint angles (no weight): a substep without
+    contacts is then an exact Newton step, and one that lands clear ends the settle."""
 
 
 def _points(spec: SettleSpec3D) -> NDArray[np.float64]:
@@ -137,7 +142,7 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
         mujoco.mj_step(m, d)  # contacts of the substep's start; xpos stale
         ncon = d.ncon
         full = d.qpos - q_start
-        if ncon and last is not None and float(full @ last) < 0.0:
+        if (ncon or not spec.quadratic) and last is not None and float(full @ last) < 0.0:
             share = max(0.5 * share, MIN_RELAXATION)
         last = full
         if share < 1.0:
@@ -165,7 +170,7 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
             step = float(np.max(np.abs(q - q_start)))
             if float(np.max(np.abs(q - q_prev))) <= 1e-3 * step:
                 return k, True
-        if ncon == 0 and clear:
+        if ncon == 0 and clear and spec.quadratic:
             return k, True
         if float(np.max(np.abs(d.qvel))) < spec.tol_velocity:
             return k, True

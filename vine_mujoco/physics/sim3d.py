@@ -11,7 +11,7 @@ the strain energy (Eq. 3) among spheres, cylinders and boxes (Eq. 4;
 (:mod:`vine_mujoco.core.growth3d`): free growth to first touch, sliding along a surface or
 stalling in the friction cone, no growth past a jam, increments undone when a settle leaves
 a point inside. Not in 3D yet: self-contact, the ``chords`` form, body tension and
-wrinkling, gravity.
+wrinkling.
 
 Positions are in the world frame (the base pose places the chain). Units: m, 1/m, rad,
 N. Invalid arguments raise a one-line ``ValueError`` before any work.
@@ -47,6 +47,30 @@ class VineState3D:
     """The whole ``qpos``."""
 
 
+DEFAULT_WEIGHT_PER_M = 0.14
+"""The weight of ``gravity=True`` (N/m): a thin polyethylene tube of the default vine's
+radius (0.05 m, a 50 um wall, 920 kg/m^3: 14.5 g/m) under 9.81 m/s^2, air inside. An estimate
+for a light vine, not a measurement; pass a number for another."""
+
+
+def check_gravity(gravity: object) -> float:
+    """The weight per metre (N/m) that ``gravity`` asks for: ``False`` 0, ``True`` the default.
+
+    Raises:
+        ValueError: Unless a bool or a finite number >= 0.
+    """
+    if gravity is True:
+        return DEFAULT_WEIGHT_PER_M
+    if gravity is False:
+        return 0.0
+    value = check_finite("gravity", gravity)
+    if value < 0.0:
+        raise ValueError(
+            f"gravity must be True, False or a weight per metre >= 0 N/m, got {gravity!r}"
+        )
+    return value
+
+
 def check_kvec(name: str, k: object, limit: float) -> tuple[float, float]:
     """A curvature vector: two finite numbers with ``|k| <= limit`` (1/m).
 
@@ -79,6 +103,10 @@ class VineSim3D(TipRule3D, Pool3D):
         length: Initial length (m), in ``(0, vine.max_length]``.
         k: Initial target curvature vector ``(k1, k2)`` (1/m).
         sim: Numerical settings (timestep, tolerance, max_substeps, max_penetration).
+        gravity: The vine's weight, pulling toward -z. ``False`` (default): none, as in
+            the paper's model. ``True``: :data:`DEFAULT_WEIGHT_PER_M`. A number: the
+            weight per metre of body (N/m, finite, >= 0), applied at each segment's middle.
+            The energy is then no longer quadratic, so settles take more substeps.
 
     The vine starts on its free arc and settles (a no-op unless the arc meets an
     obstacle; one that cuts the arc raises).
@@ -96,6 +124,7 @@ class VineSim3D(TipRule3D, Pool3D):
         length: float = 1.0,
         k: Sequence[float] = (0.0, 0.0),
         sim: SimConfig | None = None,
+        gravity: bool | float = False,
     ) -> None:
         self.vine = vine if vine is not None else VineConfig()
         if not isinstance(self.vine, VineConfig):
@@ -112,6 +141,7 @@ class VineSim3D(TipRule3D, Pool3D):
         if not isinstance(self.base, BasePose3D):
             raise ValueError(f"base must be a BasePose3D, got {self.base!r}")
         self.obstacles = check_obstacles3d(tuple(obstacles), self.vine.robot_radius, self.base)
+        self.weight_per_m = check_gravity(gravity)
         self.tol = Tolerances.of(self.vine)
         self.self_contact = False
         self._reach = np.array([ob.radius + self.vine.robot_radius for ob in self.obstacles])
@@ -210,6 +240,7 @@ class VineSim3D(TipRule3D, Pool3D):
             self.sim_config.penetration_for(self.vine),
             self.sim_config.tolerance / self.model.opt.timestep,
             self.sim_config.max_substeps,
+            quadratic=self.weight_per_m == 0.0,
         )
         k, converged = settle3d(spec)
         return SettleInfo(k, converged)
@@ -221,4 +252,4 @@ class VineSim3D(TipRule3D, Pool3D):
         return SafeZones.advance(self, u, dk, steer, measure)
 
 
-__all__ = ["VineSim3D", "VineState3D", "check_kvec"]
+__all__ = ["DEFAULT_WEIGHT_PER_M", "VineSim3D", "VineState3D", "check_gravity", "check_kvec"]

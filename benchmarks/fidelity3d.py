@@ -28,6 +28,8 @@ from vine_mujoco.validation.fidelity3d import (
     reduction_study3d,
 )
 
+# (`vine-mujoco fidelity --3d --json P` writes the same document, with "quick")
+
 
 def main() -> None:
     """Run the studies and print the JSON (see the module docstring)."""

@@ -41,15 +41,25 @@ def register_fidelity(sub: argparse._SubParsersAction) -> None:
     fid.add_argument(
         "--figure",
         type=path,
-        default=Path("runs/fidelity.png"),
+        default=None,
         metavar="PNG",
-        help="the figure (default runs/fidelity.png; media/fidelity.png is the README's)",
+        help="the figure (default runs/fidelity.png; media/fidelity.png is the README's; "
+        "not drawn with --3d)",
     )
     fid.add_argument(
         "--quick",
         action="store_true",
         help="each contact and wall scene in one bending direction, alternating (27 of the "
-        "54 cases, about half the time); the full sweep is the docs' reference",
+        "54 cases, about half the time); the full sweep is the docs' reference. With --3d: "
+        "every other 3D contact case (19 of 38) and the 15 quick planar cases",
+    )
+    fid.add_argument(
+        "--3d",
+        dest="three_d",
+        action="store_true",
+        help="the spatial vine instead: free tip over lengths, curvatures and bending planes, "
+        "convergence, MuJoCo against the 3D optimiser (38 contact cases), phi = 0 against "
+        "the planar vine (JSON only, about a minute)",
     )
     add_no_progress(fid)
 
@@ -152,6 +162,9 @@ def run_fidelity(args: argparse.Namespace) -> int:
 
     if args.json is not None:
         check_output_file(args.json, "--json")
+    if args.three_d:
+        return _run_fidelity3d(args)
+    args.figure = Path("runs/fidelity.png") if args.figure is None else args.figure
     check_output_file(args.figure, "--figure", (".png", ".pdf", ".svg"))
     report = fidelity(args.json, args.figure, show_progress=not args.no_progress, quick=args.quick)
     summary = {
@@ -160,6 +173,24 @@ def run_fidelity(args: argparse.Namespace) -> int:
         "convergence": report["convergence"],
         "contact": {k: v for k, v in report["contact"].items() if k != "rows"},
         "step": report["step"],
+    }
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
+def _run_fidelity3d(args: argparse.Namespace) -> int:
+    """``fidelity --3d``: the spatial studies; write the JSON, print the summary."""
+    from vine_mujoco.validation.fidelity3d import run_fidelity3d
+
+    if args.figure is not None:
+        raise ValueError("--figure: the 3D fidelity study draws no figure yet; leave it out")
+    report = run_fidelity3d(args.json, quick=args.quick)
+    summary = {
+        "quick": report["quick"],
+        "free": report["free"]["tip_error_m"],
+        "convergence": report["convergence"]["rows"],
+        "contact": {k: v for k, v in report["contact"].items() if k != "rows"},
+        "reduction": report["reduction"]["in_plane_m"],
     }
     print(json.dumps(summary, indent=2))
     return 0

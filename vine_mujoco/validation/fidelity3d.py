@@ -22,11 +22,13 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
 from vine_mujoco.config import VineConfig
 from vine_mujoco.config.obstacles3d import Box, Cylinder, SceneObstacle3D, Sphere
+from vine_mujoco.config.outputs import write_json
 from vine_mujoco.config.shape3d import ShapeQuery3D
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.physics.sim3d import VineSim3D
@@ -258,10 +260,13 @@ def contact_study3d(cases: list[ContactCase3D] | None = None) -> dict:
     }
 
 
-def reduction_study3d() -> dict:
-    """``phi = 0`` among vertical posts against the planar MuJoCo vine (planar contact cases)."""
+def reduction_study3d(quick: bool = False) -> dict:
+    """``phi = 0`` among vertical posts against the planar MuJoCo vine (planar contact cases).
+
+    With ``quick``, the 15 quick planar cases (each scene in one direction).
+    """
     rows = []
-    for case in contact_cases():
+    for case in contact_cases(quick):
         n = math.ceil(case.length / 0.08 - 1e-9)
         vine = replace(VineConfig(), segment_length=case.length / n, max_length=case.length)
         planar = VineSim(vine, case.obstacles, length=case.length)
@@ -279,6 +284,25 @@ def reduction_study3d() -> dict:
     return {"in_plane_m": _summary([r["in_plane_m"] for r in rows]), "rows": rows}
 
 
+def run_fidelity3d(json_path: str | Path | None = None, quick: bool = False) -> dict:
+    """All four studies; the report, also written atomically to ``json_path`` if given.
+
+    With ``quick``, every other contact case (19 of 38) and the quick reduction; the free
+    sweep and the convergence are whole.
+    """
+    cases = contact_cases3d()
+    report = {
+        "quick": quick,
+        "free": free_study3d(),
+        "convergence": convergence_study3d(),
+        "contact": contact_study3d(cases[::2] if quick else cases),
+        "reduction": reduction_study3d(quick),
+    }
+    if json_path is not None:
+        write_json(json_path, report, name="--json")
+    return report
+
+
 __all__ = [
     "ContactCase3D",
     "contact_cases3d",
@@ -287,4 +311,5 @@ __all__ = [
     "free_study3d",
     "mujoco_shape3d",
     "reduction_study3d",
+    "run_fidelity3d",
 ]

@@ -1,0 +1,41 @@
+"""The 3D fidelity study: its cases, a comparison against the optimiser, the CLI flag."""
+
+import pytest
+
+from vine_mujoco.cli import main
+from vine_mujoco.validation.fidelity3d import contact_cases3d, contact_study3d
+
+
+def test_the_contact_sweep_has_at_least_thirty_cases_of_every_kind():
+    cases = contact_cases3d()
+    assert len(cases) == 38
+    names = " ".join(c.name for c in cases)
+    for kind in ("sphere", "post", "slanted post", "box", "post and sphere", "box and sphere"):
+        assert kind in names
+    assert len({round(c.phi, 6) for c in cases}) >= 5  # several bending planes
+
+
+def test_mujoco_matches_the_optimiser_on_a_turned_box_and_on_a_post_and_a_sphere():
+    cases = {c.name: c for c in contact_cases3d()}
+    report = contact_study3d([cases["box 0 yaw 0.4"], cases["post and sphere 1"]])
+    assert report["cases_in_contact"] == 2
+    for row in report["rows"]:
+        assert row["max_m"] < 2e-3 and row["median_m"] < 1e-3
+        assert row["contacts_mujoco"] == row["contacts_optimiser"]
+        assert row["penetration_m"] <= 3e-4
+        assert row["tip_moved_m"] > 0.5 and not row["jumped"]
+    both = report["rows"][1]["contacts_optimiser"]
+    assert {ob for ob, _ in both} == {0, 1}  # it rests on the post and on the sphere
+
+
+def test_fidelity_3d_draws_no_figure_and_says_so(capsys):
+    assert main(["fidelity", "--3d", "--figure", "f.png"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("vine-mujoco fidelity: error: --figure: the 3D fidelity study")
+
+
+def test_fidelity_3d_is_in_the_help(capsys):
+    with pytest.raises(SystemExit):
+        main(["fidelity", "--help"])
+    assert "--3d" in capsys.readouterr().out

@@ -13,7 +13,9 @@ Prints JSON (``vine_mujoco.validation.fidelity3d``):
   case the largest and median distance between corresponding segment ends, the contacts
   on each side, the depth, whether the optimiser's path jumped, and the wall times;
 * ``reduction``: ``phi = 0`` among vertical posts against the planar MuJoCo vine on the
-  planar contact cases (30). Public APIs only; one process.
+  planar contact cases (30);
+* ``step``: the wall time of a warm steering step of a 3 m vine in contact (200 steps).
+  Public APIs only; one process.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from vine_mujoco.validation.fidelity3d import (
     convergence_study3d,
     free_study3d,
     reduction_study3d,
+    step_study3d,
 )
 
 # (`vine-mujoco fidelity --3d --json P` writes the same document, with "quick")
@@ -43,6 +46,7 @@ def main() -> None:
     }
     if not args.skip_reduction:
         doc["reduction"] = reduction_study3d()
+    doc["step"] = step_study3d()
     print(json.dumps(doc, indent=1))
 
 

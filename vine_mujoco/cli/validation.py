@@ -191,6 +191,7 @@ def _run_fidelity3d(args: argparse.Namespace) -> int:
         "convergence": report["convergence"]["rows"],
         "contact": {k: v for k, v in report["contact"].items() if k != "rows"},
         "reduction": report["reduction"]["in_plane_m"],
+        "step": report["step"],
     }
     print(json.dumps(summary, indent=2))
     return 0

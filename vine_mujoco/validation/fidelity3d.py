@@ -12,7 +12,8 @@ The studies, all with the quasi-static protocol (the target curvature vector ram
   :func:`contact_cases3d`: spheres beside the bending plane, vertical and slanted posts,
   turned boxes, two obstacles at once; the distance between corresponding segment ends;
 * :func:`reduction_study3d` -- ``phi = 0`` among vertical posts against the planar MuJoCo
-  vine on the planar contact cases.
+  vine on the planar contact cases;
+* :func:`step_study3d` -- the wall time of a warm control step in contact.
 
 Lengths in m, curvatures in 1/m, angles in rad; results are JSON-ready dicts.
 """
@@ -284,6 +285,29 @@ def reduction_study3d(quick: bool = False) -> dict:
     return {"in_plane_m": _summary([r["in_plane_m"] for r in rows]), "rows": rows}
 
 
+def step_study3d(steps: int = 200) -> dict:
+    """Wall time (s) of one warm control step in contact: steer by 0.002 1/m and settle.
+
+    The vine of "post and sphere 1" (3 m, resting on both), steered back and forth along
+    ``k1`` every 50 steps.
+    """
+    case = next(c for c in contact_cases3d() if c.name == "post and sphere 1")
+    sim, _ = mujoco_shape3d(case.length, case.kappa, case.phi, case.obstacles)
+    seconds = []
+    for i in range(steps):
+        t0 = time.perf_counter()
+        sim.step(0.0, (0.002 * (-1) ** (i // 50), 0.0))
+        seconds.append(time.perf_counter() - t0)
+    return {
+        "case": case.name,
+        "steps": steps,
+        "contacts": len(sim.contacts()),
+        "median_s": float(np.median(seconds)),
+        "mean_s": float(np.mean(seconds)),
+        "p90_s": float(np.percentile(seconds, 90)),
+    }
+
+
 def run_fidelity3d(json_path: str | Path | None = None, quick: bool = False) -> dict:
     """All four studies; the report, also written atomically to ``json_path`` if given.
 
@@ -297,6 +321,7 @@ def run_fidelity3d(json_path: str | Path | None = None, quick: bool = False) -> 
         "convergence": convergence_study3d(),
         "contact": contact_study3d(cases[::2] if quick else cases),
         "reduction": reduction_study3d(quick),
+        "step": step_study3d(),
     }
     if json_path is not None:
         write_json(json_path, report, name="--json")
@@ -312,4 +337,5 @@ __all__ = [
     "mujoco_shape3d",
     "reduction_study3d",
     "run_fidelity3d",
+    "step_study3d",
 ]

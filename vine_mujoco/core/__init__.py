@@ -9,6 +9,8 @@
 * :mod:`~vine_mujoco.core.sliding`: the tip sliding on zones, the stall and the slide path;
 * :mod:`~vine_mujoco.core.growth`: the tip-growth rule (:func:`~vine_mujoco.core.growth.grow_step`)
   and what it asks of a model (:class:`~vine_mujoco.core.growth.GrowthModel`);
+* :mod:`~vine_mujoco.core.growth3d`: the growth rule's 3D pieces (touches, the slide
+  cone, first touches of spheres, cylinders and boxes);
 * :mod:`~vine_mujoco.core.contacts`: the contact record, the same keys on both models;
 * :mod:`~vine_mujoco.core.scenes`: drawing random scenes;
 * :mod:`~vine_mujoco.core.compiled`: calling compiled kernels without their dispatcher;

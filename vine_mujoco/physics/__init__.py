@@ -10,6 +10,11 @@ growth round in one compiled call each (:mod:`~vine_mujoco.physics.rounds`).
 :mod:`~vine_mujoco.physics.substep` the checks between its substeps (on the path depths
 of :mod:`~vine_mujoco.physics.depths`), :mod:`~vine_mujoco.physics.contacts` reads the
 contacts, and :mod:`~vine_mujoco.physics.libmujoco` finds the direct calls into MuJoCo's
-C library that the compiled code makes. Nothing here imports the analytic reference
+C library that the compiled code makes. The spatial vine:
+:class:`~vine_mujoco.physics.sim3d.VineSim3D` (:mod:`~vine_mujoco.physics.mjcf3d` builds
+it, :mod:`~vine_mujoco.physics.hinges3d` gives its rest angles and curvature vectors,
+:mod:`~vine_mujoco.physics.pool3d` its growth writes and read-outs,
+:mod:`~vine_mujoco.physics.settle3d` its settle and :mod:`~vine_mujoco.physics.tip3d` its
+answers to the growth rule). Nothing here imports the analytic reference
 (:mod:`vine_mujoco.reference`).
 """

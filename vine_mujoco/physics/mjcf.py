@@ -83,6 +83,19 @@ def _capsule_quat() -> list[float]:
     return [np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0]
 
 
+def add_segment_capsule(
+    body: mujoco.MjsBody, default: mujoco.MjsDefault, i: int, half: float, radius: float
+) -> mujoco.MjsGeom:
+    """Add the capsule ``segment_i`` (radius, half-length ``half``; m) along ``body``'s x."""
+    return body.add_geom(
+        name=f"segment_{i}",
+        default=default,
+        pos=[half, 0.0, 0.0],
+        quat=_capsule_quat(),
+        size=[radius, half, 0.0],
+    )
+
+
 def obstacle_name(ob: SceneObstacle, k: int) -> str:
     """Name of the body and collision geom of the scene's ``k``-th obstacle ``ob``."""
     return f"wall_{k}" if isinstance(ob, Wall) else f"obstacle_{k}"
@@ -284,13 +297,7 @@ def build_spec(
             damping=[joint_damping[i], 0.0, 0.0],
         )
         half = halves[i]
-        capsule = body.add_geom(
-            name=f"segment_{i}",
-            default=seg_default,
-            pos=[half, 0.0, 0.0],
-            quat=_capsule_quat(),
-            size=[vine.robot_radius, half, 0.0],
-        )
+        capsule = add_segment_capsule(body, seg_default, i, half, vine.robot_radius)
         collider = capsule
         if contact == "ends":
             capsule.contype = 0

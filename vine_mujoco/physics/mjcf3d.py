@@ -45,7 +45,7 @@ from vine_mujoco.config.obstacles3d import BasePose3D, Box, Cylinder, SceneObsta
 from vine_mujoco.core.zones import chord_points
 from vine_mujoco.physics.chain import chain_parameters, settling_armature
 from vine_mujoco.physics.hinges3d import k1_first
-from vine_mujoco.physics.mjcf import _capsule_quat, base_xml
+from vine_mujoco.physics.mjcf import add_segment_capsule, base_xml
 
 HINGE_AXES = {1: (0.0, 0.0, 1.0), 2: (0.0, -1.0, 0.0)}
 """Axis of ``joint_i_1`` (bends toward the body's y, ``n1``) and ``joint_i_2`` (toward z)."""
@@ -175,13 +175,7 @@ def build_spec3d(
                 stiffness=[params.joint_stiffness[i], 0.0, 0.0],
                 armature=joint_armature[i],
             )
-        capsule = body.add_geom(
-            name=f"segment_{i}",
-            default=seg_default,
-            pos=[half, 0.0, 0.0],
-            quat=_capsule_quat(),
-            size=[vine.robot_radius, half, 0.0],
-        )
+        capsule = add_segment_capsule(body, seg_default, i, half, vine.robot_radius)
         capsule.contype = 0
         capsule.conaffinity = 0
         for j in range(inner + 1):  # the end's sphere, then the chord points'

@@ -245,3 +245,16 @@ def test_a_heavy_vine_grown_over_a_table_rests_on_it():
 def test_a_bad_weight_is_refused(gravity):
     with pytest.raises(ValueError, match="gravity"):
         VineSim3D(gravity=gravity)
+
+
+def test_a_gap_narrower_than_the_vine_stalls_the_tip_against_both_sides():
+    posts = (
+        Cylinder(1.0, 0.33, -1.0, 1.0, 0.33, 1.0, 0.3),
+        Cylinder(1.0, -0.33, -1.0, 1.0, -0.33, 1.0, 0.3),
+    )  # 6 cm between them, the vine 10 cm wide
+    sim = VineSim3D(posts, vine=VineConfig(max_length=2.0), length=0.3)
+    steps = [sim.step(0.1) for _ in range(10)]
+    assert all(s.blocked for s in steps[6:]) and sim.length < 0.9
+    for post in posts:  # the tip rests on both safe surfaces, inside neither
+        assert post.surface_distance(sim.tip()) == pytest.approx(0.05, abs=1e-6)
+    assert sim.penetration() <= 1e-9

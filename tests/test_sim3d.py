@@ -255,6 +255,7 @@ def test_a_gap_narrower_than_the_vine_stalls_the_tip_against_both_sides():
     sim = VineSim3D(posts, vine=VineConfig(max_length=2.0), length=0.3)
     steps = [sim.step(0.1) for _ in range(10)]
     assert all(s.blocked for s in steps[6:]) and sim.length < 0.9
-    for post in posts:  # the tip rests on both safe surfaces, inside neither
-        assert post.surface_distance(sim.tip()) == pytest.approx(0.05, abs=1e-6)
+    for post in posts:  # the tip rests on both safe surfaces (to the jam tolerance), in neither
+        gap = post.surface_distance(sim.tip()) - 0.05
+        assert 0.0 <= gap <= 1e-5 + 1e-9
     assert sim.penetration() <= 1e-9

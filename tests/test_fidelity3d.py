@@ -1,9 +1,12 @@
 """The 3D fidelity study: its cases, a comparison against the optimiser, the CLI flag."""
 
+import numpy as np
 import pytest
 
 from vine_mujoco.cli import main
-from vine_mujoco.validation.fidelity3d import contact_cases3d, contact_study3d
+from vine_mujoco.config import VineConfig
+from vine_mujoco.physics.sim3d import VineSim3D
+from vine_mujoco.validation.fidelity3d import REFERENCE_CASES, contact_cases3d, contact_study3d
 
 
 def test_the_contact_sweep_has_at_least_thirty_cases_of_every_kind():
@@ -39,3 +42,23 @@ def test_fidelity_3d_is_in_the_help(capsys):
     with pytest.raises(SystemExit):
         main(["fidelity", "--help"])
     assert "--3d" in capsys.readouterr().out
+
+
+def test_after_the_turned_box_snaps_through_each_answer_is_the_other_solvers_equilibrium():
+    report = contact_study3d([c for c in REFERENCE_CASES if c.name == "turned box"])
+    (row,) = report["rows"]
+    assert row["jumped"] and row["max_m"] > 0.05  # the two land apart after the jump ...
+    check = row["cross_check"]
+    assert check["mujoco_from_optimiser_m"] < 2e-3  # ... and each stays on the other's
+    assert check["optimiser_from_mujoco_m"] < 2e-3
+    assert check["energy_optimiser_J"] < check["energy_from_mujoco_J"]  # the optimiser's is lower
+
+
+def test_set_backbone_puts_the_vine_on_a_given_shape():
+    sim = VineSim3D(vine=VineConfig(max_length=2.0), length=1.5, k=(0.6, -0.4))
+    pts = sim.points()
+    sim.reset(1.5, (0.0, 0.0))
+    sim.set_backbone(pts)
+    assert np.abs(sim.points() - pts).max() < 1e-12
+    with pytest.raises(ValueError, match="points must be finite, of shape"):
+        sim.set_backbone(pts[:-1])

@@ -65,16 +65,19 @@ def free_chords(k: NDArray | tuple[float, float], edges: NDArray) -> NDArray[np.
     return np.column_stack([np.cos(turn), lateral * k1, lateral * k2])
 
 
-def rest_angles3d(k: NDArray | tuple[float, float], edges: NDArray) -> NDArray[np.float64]:
-    """Hinge angles (n, 2), ``(joint_i_1, joint_i_2)``, that lay the free arc of target ``k``.
+def chord_angles(chords: NDArray, rotation: NDArray | None = None) -> NDArray[np.float64]:
+    """Hinge angles (n, 2), ``(joint_i_1, joint_i_2)``, that head segment ``i`` along ``chords[i]``.
 
-    Every segment of the chain with these angles heads along the free arc's chord between
-    its ends (to rounding), for any ``edges`` (the segment lengths, base first, m); the
-    angles are those of the module docstring's walk.
+    Args:
+        chords: Unit directions (n, 3), base first, in the frame of ``rotation``.
+        rotation: The base frame (3, 3; columns heading, ``n1``, ``n2``); default identity.
+
+    The walk of the module docstring: each direction in the frame the hinges before it
+    leave, then the two angles of :func:`hinge_rotation` that turn the x axis onto it.
     """
-    chords = free_chords(k, edges)
+    chords = np.asarray(chords, dtype=float)
     out = np.empty((chords.shape[0], 2))
-    rot = np.eye(3)
+    rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
     for i, c in enumerate(chords):
         u = rot.T @ c
         if k1_first(i):  # Rz(a) R_-y(b) e_x = (cos a cos b, sin a cos b, sin b)
@@ -86,6 +89,16 @@ def rest_angles3d(k: NDArray | tuple[float, float], edges: NDArray) -> NDArray[n
         out[i] = (a, b)
         rot = rot @ hinge_rotation(a, b, k1_first(i))
     return out
+
+
+def rest_angles3d(k: NDArray | tuple[float, float], edges: NDArray) -> NDArray[np.float64]:
+    """Hinge angles (n, 2), ``(joint_i_1, joint_i_2)``, that lay the free arc of target ``k``.
+
+    Every segment of the chain with these angles heads along the free arc's chord between
+    its ends (to rounding), for any ``edges`` (the segment lengths, base first, m): the
+    angles :func:`chord_angles` gives for :func:`free_chords`.
+    """
+    return chord_angles(free_chords(k, edges))
 
 
 def curvature_vectors(points: NDArray, rotation: NDArray, weights: NDArray) -> NDArray[np.float64]:
@@ -123,6 +136,7 @@ def curvature_vectors(points: NDArray, rotation: NDArray, weights: NDArray) -> N
 
 
 __all__ = [
+    "chord_angles",
     "curvature_vectors",
     "free_chords",
     "hinge_rotation",

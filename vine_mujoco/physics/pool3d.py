@@ -23,7 +23,7 @@ from vine_mujoco.core.contacts import contact_record
 from vine_mujoco.core.growth3d import clearances
 from vine_mujoco.core.zones import chord_points
 from vine_mujoco.physics.chain import ChainParameters, chain_parameters, settling_armature
-from vine_mujoco.physics.hinges3d import curvature_vectors, rest_angles3d
+from vine_mujoco.physics.hinges3d import chord_angles, curvature_vectors, rest_angles3d
 from vine_mujoco.physics.mjcf3d import build_spec3d, match_planar_softness
 
 
@@ -146,6 +146,30 @@ class Pool3D:
         old_n = self._n
         self._apply(self._check_length("length + ds", self._length + ds))
         self.data.qpos[self._qadr[old_n : self._n]] = self._rest[old_n:]
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def set_backbone(self, points: NDArray) -> None:
+        """Set the joints so that each segment heads along a given backbone's chords (no settle).
+
+        ``points``: (n + 1, 3) in the world, base first, for the vine's ``n`` active
+        segments (the base point is not checked; each chord's direction is used, the
+        segments keep their own lengths). Velocities are zeroed.
+
+        Raises:
+            ValueError: Unless ``points`` is finite of shape (n + 1, 3) with no chord of
+                length 0.
+        """
+        pts = np.asarray(points, dtype=float)
+        n = self._n
+        if pts.shape != (n + 1, 3) or not np.all(np.isfinite(pts)):
+            raise ValueError(f"points must be finite, of shape ({n + 1}, 3), got {pts.shape}")
+        chords = np.diff(pts, axis=0)
+        norm = np.linalg.norm(chords, axis=1)
+        if np.any(norm == 0.0):
+            raise ValueError("points must not repeat: a chord of length 0 has no direction")
+        angles = chord_angles(chords / norm[:, None], self.base.rotation)
+        self.data.qpos[self._qadr[:n]] = angles
+        self.data.qvel[:] = 0.0
         mujoco.mj_kinematics(self.model, self.data)
 
     def _check_length(self, name: str, length: float) -> float:

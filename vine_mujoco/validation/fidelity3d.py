@@ -33,7 +33,11 @@ from vine_mujoco.config.outputs import write_json
 from vine_mujoco.config.shape3d import ShapeQuery3D
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.physics.sim3d import VineSim3D
-from vine_mujoco.reference.interaction3d import quasi_static_shape3d
+from vine_mujoco.reference.interaction3d import (
+    InteractionModel3D,
+    InteractionResult3D,
+    quasi_static_shape3d,
+)
 from vine_mujoco.reference.kinematics3d import arc_points, curvature_vector, tip3d
 from vine_mujoco.validation.fidelity import contact_cases
 
@@ -208,6 +212,29 @@ REFERENCE_CASES = [
 """The six spatial cases of ``benchmarks/reference3d.py`` (the 3D optimiser's own)."""
 
 
+def cross_check(sim: VineSim3D, ref: InteractionResult3D, case: ContactCase3D) -> dict:
+    """Whether each solver's answer is an equilibrium of the other (for a jumped case).
+
+    MuJoCo is put on the optimiser's backbone (:meth:`VineSim3D.set_backbone`) and settled
+    at the final target; the optimiser is started from MuJoCo's curvature vectors. Returns
+    the largest distances (m) each moved from the answer it started on, and the energies
+    (Eq. 3, J) of the optimiser's answer and of the one it reached from MuJoCo's.
+    """
+    mujoco_pts, state = sim.points(), sim.get_state()
+    sim.set_backbone(ref.points)
+    sim.settle()
+    moved_mujoco = float(np.linalg.norm(sim.points() - ref.points, axis=1).max())
+    sim.set_state(state)
+    model = InteractionModel3D(case.length, ref.kvecs.shape[0], case.obstacles)
+    other = model.solve(ref.k_target, x0=sim.curvatures().ravel())
+    return {
+        "mujoco_from_optimiser_m": moved_mujoco,
+        "optimiser_from_mujoco_m": float(np.linalg.norm(other.points - mujoco_pts, axis=1).max()),
+        "energy_optimiser_J": float(ref.energy),
+        "energy_from_mujoco_J": float(other.energy),
+    }
+
+
 def contact_study3d(cases: list[ContactCase3D] | None = None) -> dict:
     """MuJoCo against the 3D optimiser: the largest and median end-to-end distance per case (m)."""
     rows = []
@@ -250,6 +277,8 @@ def contact_study3d(cases: list[ContactCase3D] | None = None) -> dict:
                 "mujoco_s": mj_s,
             }
         )
+        if rows[-1]["jumped"]:
+            rows[-1]["cross_check"] = cross_check(sim, ref, case)
     done = [r for r in rows if "max_m" in r]
     touched = [r for r in done if r["contacts_optimiser"]]
     steady = [r for r in touched if not r["jumped"]]

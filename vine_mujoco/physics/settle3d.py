@@ -24,8 +24,8 @@ sequential quadratic program). Where the vine can move sideways across a curved 
 (a slanted post, a sphere), that omission makes the substeps alternate about the
 equilibrium with a growing amplitude (the weight's moment, left out of the metric too, can
 do the same). So a substep with contacts (or any, with weight) that reverses the last
-one's direction halves the share of MuJoCo's step taken from then on (down to
-:data:`MIN_RELAXATION`): under-relaxation, which turns that alternation into a
+one's direction (:data:`REVERSAL`) halves the share of MuJoCo's step taken from then on
+(down to :data:`MIN_RELAXATION`): under-relaxation, which turns that alternation into a
 convergence; the tests of convergence still use MuJoCo's full step.
 
 Units: m, rad, rad/s.
@@ -47,6 +47,11 @@ CUT_BISECTIONS = 40
 
 MIN_RELAXATION = 1.0 / 16.0
 """The least share of MuJoCo's substep that a damped substep takes."""
+
+REVERSAL = 0.5
+"""A substep whose direction has a cosine below minus this with the last one's reverses it
+(the share halves). A contact that comes and goes turns the steps by about a right angle
+(cosines near 0), which is no alternation: halving there slowed slides to a crawl."""
 
 
 @dataclass(frozen=True)
@@ -142,8 +147,12 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
         mujoco.mj_step(m, d)  # contacts of the substep's start; xpos stale
         ncon = d.ncon
         full = d.qpos - q_start
-        if (ncon or not spec.quadratic) and last is not None and float(full @ last) < 0.0:
-            share = max(0.5 * share, MIN_RELAXATION)
+        if (ncon or not spec.quadratic) and last is not None:
+            cos = float(full @ last) / max(
+                float(np.linalg.norm(full) * np.linalg.norm(last)), 1e-300
+            )
+            if cos < -REVERSAL:  # an alternation: take less of each step
+                share = max(0.5 * share, MIN_RELAXATION)
         last = full
         if share < 1.0:
             d.qpos[:] = q_start + share * full
@@ -181,4 +190,4 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     return spec.max_substeps, False
 
 
-__all__ = ["CUT_BISECTIONS", "MIN_RELAXATION", "SettleSpec3D", "settle3d"]
+__all__ = ["CUT_BISECTIONS", "MIN_RELAXATION", "REVERSAL", "SettleSpec3D", "settle3d"]

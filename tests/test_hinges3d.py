@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 
 from vine_mujoco.config.obstacles3d import Box, Cylinder, Sphere
-from vine_mujoco.core.geometry3d import path_clearances, surface_distances
+from vine_mujoco.core.geometry3d import (
+    pack_obstacles,
+    path_clearances,
+    signed_distances,
+    surface_distances,
+)
 from vine_mujoco.core.growth3d import first_touch, slide_direction, stalls, touching
 from vine_mujoco.physics.hinges3d import (
     curvature_vectors,
@@ -144,3 +149,15 @@ def test_path_clearances_are_the_closest_approach_of_each_path():
         sampled = surface_distances(pts, obs)[0].min(axis=1)
         assert np.all(got[:, i] <= sampled + 1e-12)
         assert np.allclose(got[:, i], sampled, atol=2e-6)
+
+
+def test_compiled_signed_distances_are_the_surface_distances():
+    rng = np.random.default_rng(7)
+    obs = (
+        Sphere(0.5, 0.2, 0.1, 0.3),
+        Cylinder(0, 0, -1, 0.3, 0.2, 1, 0.2),
+        Box(0, 0.5, 0, 0.2, 0.3, 0.4, 0.7),
+    )
+    pts = rng.normal(size=(50, 3))
+    got = signed_distances(pts, pack_obstacles(obs))
+    assert np.allclose(got, surface_distances(pts, obs)[0], rtol=0, atol=1e-14)

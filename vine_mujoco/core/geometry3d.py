@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from vine_mujoco.config.obstacles3d import Box, SceneObstacle3D
+from vine_mujoco.config.obstacles3d import Box, Cylinder, SceneObstacle3D
 
 
 def segment_feet(points: NDArray, a: NDArray, b: NDArray) -> NDArray[np.float64]:
@@ -275,11 +275,63 @@ def path_clearances(
     return out
 
 
+SPHERE, CAPSULE, BOX = 0, 1, 2
+"""Kinds of :func:`pack_obstacles`' rows."""
+
+
+def pack_obstacles(obstacles: Sequence[SceneObstacle3D]) -> NDArray[np.float64]:
+    """The obstacles as rows (K, 8) for the compiled :func:`signed_distances`.
+
+    A row is ``(kind, ...)``: a sphere or a cylinder ``(SPHERE | CAPSULE, x1, y1, z1, x2,
+    y2, z2, r)`` (a sphere's centre twice), a box ``(BOX, cx, cy, cz, hx, hy, hz, yaw)``.
+    """
+    rows = np.zeros((len(obstacles), 8))
+    for k, ob in enumerate(obstacles):
+        if isinstance(ob, Box):
+            rows[k] = (BOX, *ob.center, *ob.half, ob.yaw)
+        else:
+            rows[k] = (CAPSULE if isinstance(ob, Cylinder) else SPHERE, *ob.axis, ob.radius)
+    return rows
+
+
+@njit(cache=True)
+def signed_distances(points: NDArray, rows: NDArray) -> NDArray:
+    """Signed distances (K, M) of ``points`` (M, 3) to the surfaces of :func:`pack_obstacles`' rows.
+
+    The numbers of :func:`surface_distances` (m; negative inside), compiled, without the
+    normals.
+    """
+    out = np.empty((rows.shape[0], points.shape[0]))
+    for k in range(rows.shape[0]):
+        r = rows[k]
+        if r[0] == BOX:
+            c, s = math.cos(r[7]), math.sin(r[7])
+            for i in range(points.shape[0]):
+                dx, dy = points[i, 0] - r[1], points[i, 1] - r[2]
+                out[k, i] = _box_local_distance(
+                    c * dx + s * dy, -s * dx + c * dy, points[i, 2] - r[3], r[4], r[5], r[6]
+                )
+            continue
+        ax, ay, az = r[4] - r[1], r[5] - r[2], r[6] - r[3]
+        aa = ax * ax + ay * ay + az * az
+        for i in range(points.shape[0]):
+            px, py, pz = points[i, 0] - r[1], points[i, 1] - r[2], points[i, 2] - r[3]
+            t = 0.0 if aa == 0.0 else min(max((px * ax + py * ay + pz * az) / aa, 0.0), 1.0)
+            qx, qy, qz = px - t * ax, py - t * ay, pz - t * az
+            out[k, i] = math.sqrt(qx * qx + qy * qy + qz * qz) - r[7]
+    return out
+
+
 __all__ = [
+    "BOX",
+    "CAPSULE",
+    "SPHERE",
     "box_distance",
     "chord_parameters",
     "clearance_constraints",
+    "pack_obstacles",
     "path_clearances",
     "segment_feet",
+    "signed_distances",
     "surface_distances",
 ]

@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 
@@ -73,21 +74,32 @@ def chord_angles(chords: NDArray, rotation: NDArray | None = None) -> NDArray[np
         rotation: The base frame (3, 3; columns heading, ``n1``, ``n2``); default identity.
 
     The walk of the module docstring: each direction in the frame the hinges before it
-    leave, then the two angles of :func:`hinge_rotation` that turn the x axis onto it.
+    leave, then the two angles of :func:`hinge_rotation` that turn the x axis onto it
+    (compiled).
     """
-    chords = np.asarray(chords, dtype=float)
-    out = np.empty((chords.shape[0], 2))
     rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
-    for i, c in enumerate(chords):
-        u = rot.T @ c
-        if k1_first(i):  # Rz(a) R_-y(b) e_x = (cos a cos b, sin a cos b, sin b)
+    return _walk(np.ascontiguousarray(chords, dtype=float), np.ascontiguousarray(rot))
+
+
+@njit(cache=True)
+def _walk(chords: NDArray, rot: NDArray) -> NDArray:
+    """:func:`chord_angles` in compiled code (``rot`` is copied)."""
+    out = np.empty((chords.shape[0], 2))
+    rot = rot.copy()
+    for i in range(chords.shape[0]):
+        u = rot.T @ chords[i]
+        first = i % 2 == 0  # k1_first(i)
+        if first:  # Rz(a) R_-y(b) e_x = (cos a cos b, sin a cos b, sin b)
             b = math.asin(min(1.0, max(-1.0, u[2])))
             a = math.atan2(u[1], u[0])
         else:  # R_-y(b) Rz(a) e_x = (cos b cos a, sin a, sin b cos a)
             a = math.asin(min(1.0, max(-1.0, u[1])))
             b = math.atan2(u[2], u[0])
-        out[i] = (a, b)
-        rot = rot @ hinge_rotation(a, b, k1_first(i))
+        out[i, 0], out[i, 1] = a, b
+        ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+        rz = np.array([[ca, -sa, 0.0], [sa, ca, 0.0], [0.0, 0.0, 1.0]])
+        ry = np.array([[cb, 0.0, -sb], [0.0, 1.0, 0.0], [sb, 0.0, cb]])
+        rot = rot @ (rz @ ry if first else ry @ rz)
     return out
 
 

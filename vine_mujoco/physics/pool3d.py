@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config import SimConfig, VineConfig, check_length, check_nonnegative
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
 from vine_mujoco.core.contacts import contact_record
-from vine_mujoco.core.growth3d import clearances
+from vine_mujoco.core.geometry3d import signed_distances
 from vine_mujoco.core.zones import chord_points
 from vine_mujoco.physics.chain import ChainParameters, chain_parameters, settling_armature
 from vine_mujoco.physics.hinges3d import chord_angles, curvature_vectors, rest_angles3d
@@ -50,6 +50,8 @@ class Pool3D:
     """The current length's per-segment constants."""
     _rest: NDArray[np.float64]
     """Rest angles (n, 2) of the active joints (rad)."""
+    _rows: NDArray[np.float64]
+    """The obstacles packed for :func:`~vine_mujoco.core.geometry3d.signed_distances`."""
 
     def _build(self) -> None:
         """Compile the pool and find its elements by name."""
@@ -228,7 +230,7 @@ class Pool3D:
         """The deepest a collision point lies inside a safe zone (m; <= 0: none)."""
         if not self.obstacles:
             return -math.inf
-        gap, _ = clearances(self.collision_points(), self.obstacles, self.vine.robot_radius)
+        gap = signed_distances(self.collision_points(), self._rows) - self.vine.robot_radius
         return float(-gap.min())
 
     def contacts(self) -> list[dict]:

@@ -33,14 +33,14 @@ Units: m, rad, rad/s.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config.obstacles3d import SceneObstacle3D
-from vine_mujoco.core.geometry3d import path_clearances, surface_distances
+from vine_mujoco.core.geometry3d import pack_obstacles, path_clearances, signed_distances
 
 CUT_BISECTIONS = 40
 """Most bisection steps of a cut-back on the substep's fraction."""
@@ -74,6 +74,9 @@ class SettleSpec3D:
     """Settled when no joint is faster (rad/s)."""
     max_substeps: int
     """Most substeps a settle takes."""
+    rows: NDArray[np.float64] | None = None
+    """``obstacles`` packed (:func:`~vine_mujoco.core.geometry3d.pack_obstacles`); default:
+    packed here."""
     quadratic: bool = True
     """Whether the energy is quadratic in the joint angles (no weight): a substep without
     contacts is then an exact Newton step, and one that lands clear ends the settle."""
@@ -93,7 +96,7 @@ def _depths(spec: SettleSpec3D, p0: NDArray, c0: NDArray, p1: NDArray) -> NDArra
     the settle compares with is negative), and only the other paths are measured.
     """
     r = spec.robot_radius
-    end = surface_distances(p1, spec.obstacles)[0] - r
+    end = signed_distances(p1, spec.rows) - r
     moved = np.linalg.norm(p1 - p0, axis=1)
     low = np.where(c0 < 0.0, end - c0, 0.5 * (c0 + end - moved))
     todo = np.flatnonzero(np.any((low < 0.0) & (c0 >= 0.0), axis=0))
@@ -132,6 +135,8 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     Raises:
         mujoco.FatalError: MuJoCo failed in a step.
     """
+    if spec.rows is None:
+        spec = replace(spec, rows=pack_obstacles(spec.obstacles))
     m, d = spec.model, spec.data
     d.qvel[:] = 0.0
     mujoco.mj_kinematics(m, d)
@@ -140,7 +145,7 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     have = bool(spec.obstacles)
     r = spec.robot_radius
     p_start = _points(spec) if have else None
-    c_start = surface_distances(p_start, spec.obstacles)[0] - r if have else None
+    c_start = signed_distances(p_start, spec.rows) - r if have else None
     stuck = 0
     share, last = 1.0, None
     for k in range(1, spec.max_substeps + 1):
@@ -169,9 +174,9 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
                     return k, False
                 q_prev, q_start = q_start, d.qpos.copy()
                 p_start = _points(spec)
-                c_start = surface_distances(p_start, spec.obstacles)[0] - r
+                c_start = signed_distances(p_start, spec.rows) - r
                 continue
-            c_end = surface_distances(p_end, spec.obstacles)[0] - r
+            c_end = signed_distances(p_end, spec.rows) - r
             clear = bool(np.all(c_end > 0.0))
         stuck = 0
         q = d.qpos

@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import SimConfig, VineConfig, check_finite
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D, check_obstacles3d
+from vine_mujoco.core.geometry3d import pack_obstacles
 from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, Tolerances, grow_step
 from vine_mujoco.physics.pool3d import Pool3D
 from vine_mujoco.physics.settle3d import SettleSpec3D, settle3d
@@ -146,6 +147,7 @@ class VineSim3D(TipRule3D, Pool3D):
         self.self_contact = False
         self._reach = np.array([ob.radius + self.vine.robot_radius for ob in self.obstacles])
         self._zones = np.arange(len(self.obstacles))
+        self._rows = pack_obstacles(self.obstacles)
         self._build()
         self.reset(length, k)
 
@@ -240,6 +242,7 @@ class VineSim3D(TipRule3D, Pool3D):
             self.sim_config.penetration_for(self.vine),
             self.sim_config.tolerance / self.model.opt.timestep,
             self.sim_config.max_substeps,
+            rows=self._rows,
             quadratic=self.weight_per_m == 0.0,
         )
         k, converged = settle3d(spec)

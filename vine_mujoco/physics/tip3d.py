@@ -16,8 +16,9 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import VineConfig, segments_for_length
 from vine_mujoco.config.obstacles3d import SceneObstacle3D
+from vine_mujoco.core.geometry3d import signed_distances
 from vine_mujoco.core.growth import Tolerances, increment
-from vine_mujoco.core.growth3d import clearances, first_touch, slide_direction, stalls, touching
+from vine_mujoco.core.growth3d import first_touch, slide_direction, stalls, touching
 from vine_mujoco.core.sliding import stall_bound
 from vine_mujoco.physics.chain import chain_parameters
 from vine_mujoco.physics.hinges3d import hinge_rotation, k1_first, rest_angles3d
@@ -31,6 +32,7 @@ class TipRule3D:
     tol: Tolerances
     _zones: NDArray[np.int64]
     _reach: NDArray[np.float64]
+    _rows: NDArray[np.float64]
 
     def circles(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
         """What the tip must not grow into: zone indices (K,) and safe radii (K,) (m)."""
@@ -41,10 +43,10 @@ class TipRule3D:
 
     def tip_gap(self, zones: NDArray, reach: NDArray) -> float:  # noqa: ARG002 (the protocol's)
         """The least clearance of the tip from the zones (m; ``inf``: none)."""
-        obs = self._zone_obstacles(zones)
-        if not obs:
+        if len(zones) == 0:
             return math.inf
-        return float(clearances(self.tip()[None], obs, self.vine.robot_radius)[0].min())
+        gap = signed_distances(self.tip()[None], self._rows[np.asarray(zones)])
+        return float(gap.min()) - self.vine.robot_radius
 
     def _tip_frame(self) -> NDArray[np.float64]:
         """The tip segment's frame (3, 3): columns its chord, its y and z axes."""

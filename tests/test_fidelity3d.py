@@ -7,6 +7,7 @@ from vine_mujoco.cli import main
 from vine_mujoco.config import VineConfig
 from vine_mujoco.physics.sim3d import VineSim3D
 from vine_mujoco.validation.fidelity3d import REFERENCE_CASES, contact_cases3d, contact_study3d
+from vine_mujoco.validation.figure3d import FIGURE_CASES, plot_fidelity3d
 
 
 def test_the_contact_sweep_has_at_least_thirty_cases_of_every_kind():
@@ -31,11 +32,26 @@ def test_mujoco_matches_the_optimiser_on_a_turned_box_and_on_a_post_and_a_sphere
     assert {ob for ob, _ in both} == {0, 1}  # it rests on the post and on the sphere
 
 
-def test_fidelity_3d_draws_no_figure_and_says_so(capsys):
-    assert main(["fidelity", "--3d", "--figure", "f.png"]) == 2
+def test_the_3d_figure_is_drawn_from_a_report(tmp_path):
+    cases = {c.name: c for c in contact_cases3d()}
+    report = {
+        "contact": contact_study3d([cases[FIGURE_CASES[0]]]),
+        "convergence": {
+            "length": 3.0,
+            "kappa": 1.3,
+            "phi": 0.7,
+            "rows": [{"segments": 10, "tip_error_m": 9e-3}, {"segments": 20, "tip_error_m": 2e-3}],
+        },
+        "free": {"tip_error_m": {"cases": 1, "median": 3e-4, "max": 3e-4}},
+    }
+    out = plot_fidelity3d(report, tmp_path / "f3.png")
+    assert out.stat().st_size > 20_000
+
+
+def test_fidelity_3d_refuses_a_figure_path_it_cannot_write(capsys, tmp_path):
+    assert main(["fidelity", "--3d", "--figure", str(tmp_path / "f.txt")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1
-    assert err[0].startswith("vine-mujoco fidelity: error: --figure: the 3D fidelity study")
+    assert len(err) == 1 and err[0].startswith("vine-mujoco fidelity: error: --figure")
 
 
 def test_fidelity_3d_is_in_the_help(capsys):

@@ -43,8 +43,8 @@ def register_fidelity(sub: argparse._SubParsersAction) -> None:
         type=path,
         default=None,
         metavar="PNG",
-        help="the figure (default runs/fidelity.png; media/fidelity.png is the README's; "
-        "not drawn with --3d)",
+        help="the figure (default runs/fidelity.png, with --3d runs/fidelity3d.png; "
+        "media/fidelity.png is the README's)",
     )
     fid.add_argument(
         "--quick",
@@ -59,7 +59,7 @@ def register_fidelity(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="the spatial vine instead: free tip over lengths, curvatures and bending planes, "
         "convergence, MuJoCo against the 3D optimiser (38 contact cases), phi = 0 against "
-        "the planar vine (JSON only, about a minute)",
+        "the planar vine, and its figure (about a minute)",
     )
     add_no_progress(fid)
 
@@ -179,12 +179,12 @@ def run_fidelity(args: argparse.Namespace) -> int:
 
 
 def _run_fidelity3d(args: argparse.Namespace) -> int:
-    """``fidelity --3d``: the spatial studies; write the JSON, print the summary."""
+    """``fidelity --3d``: the spatial studies; write the JSON and figure, print the summary."""
     from vine_mujoco.validation.fidelity3d import run_fidelity3d
 
-    if args.figure is not None:
-        raise ValueError("--figure: the 3D fidelity study draws no figure yet; leave it out")
-    report = run_fidelity3d(args.json, quick=args.quick)
+    figure = Path("runs/fidelity3d.png") if args.figure is None else args.figure
+    check_output_file(figure, "--figure", (".png", ".pdf", ".svg"))
+    report = run_fidelity3d(args.json, quick=args.quick, figure_path=figure)
     summary = {
         "quick": report["quick"],
         "free": report["free"]["tip_error_m"],

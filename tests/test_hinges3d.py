@@ -22,6 +22,13 @@ from vine_mujoco.physics.hinges3d import (
 )
 from vine_mujoco.reference.kinematics3d import arc_points
 
+MIXED = (
+    Sphere(0.5, 0.2, 0.1, 0.3),
+    Cylinder(0, 0, -1, 0.3, 0.2, 1, 0.2),
+    Box(0, 0.5, 0, 0.2, 0.3, 0.4, 0.7),
+)
+"""A sphere, a slanted cylinder and a turned box."""
+
 
 def _chain(angles: np.ndarray, edges: np.ndarray) -> np.ndarray:
     """Segment ends of the two-hinge chain with these hinge angles (base at the origin, +x)."""
@@ -136,11 +143,7 @@ def test_touching_reports_the_zones_and_outward_normals():
 
 def test_path_clearances_are_the_closest_approach_of_each_path():
     rng = np.random.default_rng(3)
-    obs = (
-        Sphere(0.5, 0.2, 0.1, 0.3),
-        Cylinder(0, 0, -1, 0.3, 0.2, 1, 0.2),
-        Box(0, 0.5, 0, 0.2, 0.3, 0.4, 0.7),
-    )
+    obs = MIXED
     a, b = rng.normal(size=(20, 3)), rng.normal(size=(20, 3))
     got = path_clearances(a, b, obs)
     t = np.linspace(0.0, 1.0, 4001)
@@ -153,11 +156,7 @@ def test_path_clearances_are_the_closest_approach_of_each_path():
 
 def test_compiled_signed_distances_are_the_surface_distances():
     rng = np.random.default_rng(7)
-    obs = (
-        Sphere(0.5, 0.2, 0.1, 0.3),
-        Cylinder(0, 0, -1, 0.3, 0.2, 1, 0.2),
-        Box(0, 0.5, 0, 0.2, 0.3, 0.4, 0.7),
-    )
+    obs = MIXED
     pts = rng.normal(size=(50, 3))
     got = signed_distances(pts, pack_obstacles(obs))
     assert np.allclose(got, surface_distances(pts, obs)[0], rtol=0, atol=1e-14)

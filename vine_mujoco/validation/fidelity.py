@@ -322,10 +322,14 @@ def plot_fidelity(
     path: str | Path,
 ) -> Path:
     """Write :func:`fidelity_figure` to ``path`` atomically; returns the path."""
+    return write_figure(fidelity_figure(report, pairs), path)
+
+
+def write_figure(fig, path: str | Path) -> Path:
+    """Save the matplotlib figure ``fig`` atomically to ``path`` (110 dpi), then close it."""
     import matplotlib.pyplot as plt
 
     path = Path(path)
-    fig = fidelity_figure(report, pairs)
     try:
         with atomic_path(path, name="--figure") as tmp:
             fig.savefig(tmp, dpi=110)

@@ -16,9 +16,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config.obstacles3d import Box, Cylinder, SceneObstacle3D
-from vine_mujoco.config.outputs import atomic_path
 from vine_mujoco.config.shape3d import ShapeQuery3D
 from vine_mujoco.reference.interaction3d import quasi_static_shape3d
+from vine_mujoco.validation.fidelity import write_figure
 from vine_mujoco.validation.fidelity3d import contact_cases3d, mujoco_shape3d
 
 FIGURE_CASES = ("slanted post 0", "box 1 yaw -0.7", "post and sphere 2", "slab above")
@@ -130,16 +130,7 @@ def fidelity3d_figure(report: dict):
 
 def plot_fidelity3d(report: dict, path: str | Path) -> Path:
     """Write the 3D fidelity figure of ``report`` (``run_fidelity3d``'s) atomically to ``path``."""
-    import matplotlib.pyplot as plt
-
-    path = Path(path)
-    fig = fidelity3d_figure(report)
-    try:
-        with atomic_path(path, name="--figure") as tmp:
-            fig.savefig(tmp, dpi=110)
-    finally:
-        plt.close(fig)
-    return path
+    return write_figure(fidelity3d_figure(report), path)
 
 
 __all__ = ["FIGURE_CASES", "draw_obstacle", "fidelity3d_figure", "plot_fidelity3d"]

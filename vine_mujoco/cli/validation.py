@@ -181,10 +181,12 @@ def run_fidelity(args: argparse.Namespace) -> int:
 def _run_fidelity3d(args: argparse.Namespace) -> int:
     """``fidelity --3d``: the spatial studies; write the JSON and figure, print the summary."""
     from vine_mujoco.validation.fidelity3d import run_fidelity3d
+    from vine_mujoco.validation.figure3d import plot_fidelity3d
 
     figure = Path("runs/fidelity3d.png") if args.figure is None else args.figure
     check_output_file(figure, "--figure", (".png", ".pdf", ".svg"))
-    report = run_fidelity3d(args.json, quick=args.quick, figure_path=figure)
+    report = run_fidelity3d(args.json, quick=args.quick)
+    plot_fidelity3d(report, figure)
     summary = {
         "quick": report["quick"],
         "free": report["free"]["tip_error_m"],

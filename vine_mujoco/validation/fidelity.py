@@ -325,6 +325,21 @@ def plot_fidelity(
     return write_figure(fidelity_figure(report, pairs), path)
 
 
+def convergence_panel(bx, rows: list[dict], label: str, xlabel: str) -> None:
+    """Draw the tip error (mm) of ``rows`` (``segments``, ``tip_error_m``) against N on ``bx``.
+
+    Log-log, with the ``O(N^-2)`` line through the first point, a grid and a legend.
+    """
+    segs = np.array([r["segments"] for r in rows])
+    errs = np.array([r["tip_error_m"] for r in rows])
+    bx.loglog(segs, errs * 1e3, "o-", label=label)
+    bx.loglog(segs, errs[0] * 1e3 * (segs[0] / segs) ** 2, "k:", label="O(N^-2)")
+    bx.set_xlabel(xlabel)
+    bx.set_ylabel("tip error (mm)")
+    bx.grid(True, which="both", alpha=0.3)
+    bx.legend(fontsize=8)
+
+
 def write_figure(fig, path: str | Path) -> Path:
     """Save the matplotlib figure ``fig`` atomically to ``path`` (110 dpi), then close it."""
     import matplotlib.pyplot as plt
@@ -377,12 +392,12 @@ def fidelity_figure(report: dict, pairs: list[tuple[ContactCase, ShapeResult, Sh
             handles, labels = ax.get_legend_handles_labels()
     bx = fig.add_subplot(grid[:, 3:])
     c, w = report["contact"], report["walls"]
-    segs = np.array([r["segments"] for r in report["convergence"]])
-    errs = np.array([r["tip_error_m"] for r in report["convergence"]])
-    bx.loglog(segs, errs * 1e3, "o-", label="MuJoCo free tip vs closed-form arc (Eq. 2)")
-    bx.loglog(segs, errs[0] * 1e3 * (segs[0] / segs) ** 2, "k:", label="O(N^-2)")
-    bx.set_xlabel("segments N (3 m vine, kappa = 1.3 1/m)")
-    bx.set_ylabel("tip error (mm)")
+    convergence_panel(
+        bx,
+        report["convergence"],
+        "MuJoCo free tip vs closed-form arc (Eq. 2)",
+        "segments N (3 m vine, kappa = 1.3 1/m)",
+    )
     bx.set_title(
         f"tip gap to the optimiser: {c['cases']} circle cases median "
         f"{c['tip_error_m']['median'] * 1e3:.2f} mm, max {c['tip_error_m']['max'] * 1e3:.2f} mm;"
@@ -390,8 +405,6 @@ def fidelity_figure(report: dict, pairs: list[tuple[ContactCase, ShapeResult, Sh
         f"max {w['tip_error_m']['max'] * 1e3:.2f} mm",
         fontsize=9,
     )
-    bx.grid(True, which="both", alpha=0.3)
-    bx.legend(fontsize=8)
     fig.tight_layout(rect=(0.0, 0.06, 1.0, 1.0))  # room for the shapes' legend below them
     if shown:
         fig.legend(

@@ -337,16 +337,12 @@ def step_study3d(steps: int = 200) -> dict:
     }
 
 
-def run_fidelity3d(
-    json_path: str | Path | None = None,
-    quick: bool = False,
-    figure_path: str | Path | None = None,
-) -> dict:
+def run_fidelity3d(json_path: str | Path | None = None, quick: bool = False) -> dict:
     """All the studies; the report, also written atomically to ``json_path`` if given.
 
     With ``quick``, every other contact case (19 of 38) and the quick reduction; the free
-    sweep and the convergence are whole. With ``figure_path``, the figure of
-    :func:`vine_mujoco.validation.figure3d.plot_fidelity3d` too.
+    sweep and the convergence are whole. Its figure:
+    :func:`vine_mujoco.validation.figure3d.plot_fidelity3d`.
     """
     cases = contact_cases3d()
     report = {
@@ -359,10 +355,6 @@ def run_fidelity3d(
     }
     if json_path is not None:
         write_json(json_path, report, name="--json")
-    if figure_path is not None:
-        from vine_mujoco.validation.figure3d import plot_fidelity3d
-
-        plot_fidelity3d(report, figure_path)
     return report
 
 

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config.obstacles3d import Box, Cylinder, SceneObstacle3D
 from vine_mujoco.config.shape3d import ShapeQuery3D
 from vine_mujoco.reference.interaction3d import quasi_static_shape3d
-from vine_mujoco.validation.fidelity import write_figure
+from vine_mujoco.validation.fidelity import convergence_panel, write_figure
 from vine_mujoco.validation.fidelity3d import contact_cases3d, mujoco_shape3d
 
 FIGURE_CASES = ("slanted post 0", "box 1 yaw -0.7", "post and sphere 2", "slab above")
@@ -105,15 +105,13 @@ def fidelity3d_figure(report: dict):
         if k == 0:
             ax.legend(fontsize=7, loc="upper left")
     bx = fig.add_subplot(1, 3, 3)
-    segs = np.array([r["segments"] for r in report["convergence"]["rows"]])
-    errs = np.array([r["tip_error_m"] for r in report["convergence"]["rows"]])
-    bx.loglog(segs, errs * 1e3, "o-", label="MuJoCo free tip vs Eq. 1-2")
-    bx.loglog(segs, errs[0] * 1e3 * (segs[0] / segs) ** 2, "k:", label="O(N^-2)")
     conv = report["convergence"]
-    bx.set_xlabel(
-        f"segments N ({conv['length']:g} m, kappa {conv['kappa']:g}, phi {conv['phi']:g})"
+    convergence_panel(
+        bx,
+        conv["rows"],
+        "MuJoCo free tip vs Eq. 1-2",
+        f"segments N ({conv['length']:g} m, kappa {conv['kappa']:g}, phi {conv['phi']:g})",
     )
-    bx.set_ylabel("tip error (mm)")
     c = report["contact"]["max_m_without_jumps"]
     free = report["free"]["tip_error_m"]
     bx.set_title(
@@ -122,8 +120,6 @@ def fidelity3d_figure(report: dict):
         f"{c['median'] * 1e3:.2f} mm, max {c['max'] * 1e3:.2f} mm",
         fontsize=8,
     )
-    bx.grid(True, which="both", alpha=0.3)
-    bx.legend(fontsize=8)
     fig.tight_layout()
     return fig
 

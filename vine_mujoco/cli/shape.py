@@ -12,6 +12,7 @@ from vine_mujoco.cli.common import (
     add_obstacle_args,
     add_vine_args,
     finite,
+    need,
     obstacles_from,
     path,
     refuse_base,
@@ -20,6 +21,36 @@ from vine_mujoco.cli.common import (
 from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery, SimConfig, VineConfig
 from vine_mujoco.config.outputs import check_output_dir
 from vine_mujoco.config.physical import CONTACT_FORMS
+from vine_mujoco.config.scene3d import Scene3D, load_scene3d, scene_dimension
+
+
+def scene3d_from(args: argparse.Namespace, command: str) -> Scene3D:
+    """The :class:`~vine_mujoco.config.scene3d.Scene3D` of ``--scene`` (empty without one).
+
+    Raises:
+        ValueError: For a planar scene file (naming the fix) or an invalid 3D one.
+    """
+    if args.scene is None:
+        return Scene3D()
+    if scene_dimension(args.scene) == 2:
+        raise ValueError(
+            f"--scene {str(args.scene)!r}: a planar scene (no 'dimension: 3'); {command} --3d "
+            "reads a 3D scene file (spheres, cylinders, boxes), or drop --3d"
+        )
+    return load_scene3d(args.scene)
+
+
+def refuse_scene3d(args: argparse.Namespace, command: str) -> None:
+    """Refuse a 3D ``--scene`` file in the planar form of ``command`` (which has ``--3d``).
+
+    Raises:
+        ValueError: ``--scene 'FILE': a 3D scene file ...; add --3d``.
+    """
+    if args.scene is not None and scene_dimension(args.scene) == 3:
+        raise ValueError(
+            f"--scene {str(args.scene)!r}: a 3D scene file (dimension: 3); run {command} --3d "
+            "for it"
+        )
 
 
 def register_shape(sub: argparse._SubParsersAction) -> None:
@@ -34,6 +65,19 @@ def register_shape(sub: argparse._SubParsersAction) -> None:
     )
     shape.add_argument("--length", type=finite, required=True, help="vine length L (m)")
     shape.add_argument("--kappa", type=finite, required=True, help="final curvature K (1/m)")
+    shape.add_argument(
+        "--3d",
+        dest="three_d",
+        action="store_true",
+        help="the spatial vine: --scene is a 3D scene file (dimension: 3), the JSON's points "
+        "are [x, y, z] and its curvatures [k1, k2]; no --obstacle",
+    )
+    shape.add_argument(
+        "--phi",
+        type=finite,
+        default=None,
+        help="with --3d: the bending plane (rad; default 0 bends toward +y, pi/2 toward +z)",
+    )
     add_obstacle_args(shape, without="the vine grows in an empty plane)")
     shape.add_argument("--segments", type=int, default=None, help="sub-segment count N")
     shape.add_argument("--ramp-steps", type=int, default=20, help="curvature increments")
@@ -73,14 +117,32 @@ def register_export(sub: argparse._SubParsersAction) -> None:
         help="write standalone MJCF files for MuJoCo's viewer",
         description="Writes vine_free.xml (3 m, kappa 0.5 1/m) and vine_obstacle.xml (3 m, "
         "kappa 1.0 1/m against the paper's obstacle (1, 2, 0.5)), each at its settled "
-        "equilibrium (keyframe 'current').",
+        "equilibrium (keyframe 'current'); with --3d, one file of the spatial vine.",
     )
     exp.add_argument(
         "--out-dir",
         type=path,
-        default=Path("runs/models"),
-        help="output folder (default runs/models)",
+        default=None,
+        help="output folder (default runs/models); not with --3d",
     )
+    exp.add_argument(
+        "--3d",
+        dest="three_d",
+        action="store_true",
+        help="write one MJCF of the spatial vine instead: --length, ramped to --kappa in the "
+        "plane --phi among --scene's obstacles (a 3D scene file), settled (keyframe "
+        "'current'), to --out",
+    )
+    exp.add_argument("--out", type=path, default=None, help="with --3d: the MJCF file (.xml)")
+    exp.add_argument(
+        "--scene",
+        default=None,
+        metavar="FILE",
+        help="with --3d: the obstacles and base of a 3D scene file (default none)",
+    )
+    exp.add_argument("--length", type=finite, default=None, help="with --3d: length (m; 3)")
+    exp.add_argument("--kappa", type=finite, default=None, help="with --3d: curvature (1/m; 1)")
+    exp.add_argument("--phi", type=finite, default=None, help="with --3d: bending plane (rad; 0.5)")
 
 
 def _physical(args: argparse.Namespace) -> tuple[VineConfig, SimConfig | None, str]:
@@ -106,6 +168,10 @@ def run_shape(args: argparse.Namespace) -> int:
     """Solve one equilibrium; print it as JSON or a one-line summary."""
     from vine_mujoco.validation.shape import solve_shape
 
+    if args.three_d:
+        return _run_shape3d(args)
+    need("--3d", {"--phi": args.phi})
+    refuse_scene3d(args, "shape")
     refuse_base(args, "shape")
     vine, sim, contact = _physical(args)
     query = ShapeQuery(
@@ -129,15 +195,79 @@ def run_shape(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_shape3d(args: argparse.Namespace) -> int:
+    """``shape --3d``: one spatial equilibrium, printed as JSON or a one-line summary."""
+    from vine_mujoco.config.shape3d import ShapeQuery3D
+    from vine_mujoco.validation.shape3d import solve_shape3d
+
+    if args.obstacle:
+        raise ValueError(
+            "--obstacle: a planar circle; with --3d give the obstacles in a 3D --scene file "
+            "(a vertical post is cylinder: [x, y, z1, x, y, z2, r])"
+        )
+    scene = scene3d_from(args, "shape")
+    vine, sim, contact = _physical(args)
+    query = ShapeQuery3D(
+        length=args.length,
+        kappa=args.kappa,
+        phi=0.0 if args.phi is None else args.phi,
+        obstacles=scene.obstacles,
+        segments=args.segments,
+        vine=vine,
+        ramp_steps=args.ramp_steps,
+        base=scene.base,
+    )
+    result = solve_shape3d(query, backend=args.backend, contact=contact, sim=sim)
+    doc = result.to_json()
+    if args.json:
+        print(json.dumps(doc))
+    else:
+        x, y, z = doc["tip"]
+        print(
+            f"{doc['backend']}: tip ({x:.4f}, {y:.4f}, {z:.4f}) m, {len(doc['points']) - 1} "
+            f"segments, {len(doc['contacts'])} contacts, solved in {result.seconds * 1e3:.1f} ms"
+        )
+    return 0
+
+
 def run_export(args: argparse.Namespace) -> int:
-    """Write the two settled models; print their paths."""
+    """Write the two settled planar models, or the one 3D model; print their paths."""
     from vine_mujoco.physics.sim import VineSim
 
-    out = check_output_dir(args.out_dir, "--out-dir")
+    if args.three_d:
+        return _run_export3d(args)
+    need("--3d", {"--out": args.out, "--scene": args.scene, "--length": args.length})
+    need("--3d", {"--kappa": args.kappa, "--phi": args.phi})
+    out = check_output_dir(args.out_dir or Path("runs/models"), "--out-dir")
     free = VineSim(length=3.0, kappa=0.0)
     free.ramp_target_curvature(0.5)
     print(free.export(str(out / "vine_free.xml")))
     obst = VineSim(obstacles=[PAPER_OBSTACLE], length=3.0, kappa=0.0)
     obst.ramp_target_curvature(1.0)
     print(obst.export(str(out / "vine_obstacle.xml")))
+    return 0
+
+
+def _run_export3d(args: argparse.Namespace) -> int:
+    """``export-model --3d``: the settled spatial vine as one MJCF file."""
+    from vine_mujoco.config.outputs import check_output_file
+    from vine_mujoco.config.shape3d import ShapeQuery3D
+    from vine_mujoco.reference.kinematics3d import curvature_vector
+    from vine_mujoco.validation.shape3d import shape_sim3d
+
+    refuse_with(args, "--3d", {"--out-dir": args.out_dir})
+    if args.out is None:
+        raise ValueError("--out: required with --3d (the MJCF file to write, P.xml)")
+    out = check_output_file(args.out, "--out", (".xml",))
+    scene = scene3d_from(args, "export-model")
+    query = ShapeQuery3D(
+        length=3.0 if args.length is None else args.length,
+        kappa=1.0 if args.kappa is None else args.kappa,
+        phi=0.5 if args.phi is None else args.phi,
+        obstacles=scene.obstacles,
+        base=scene.base,
+    )
+    sim = shape_sim3d(query)
+    sim.ramp_target_curvature(curvature_vector(query.kappa, query.phi), query.ramp_steps)
+    print(sim.export(out))
     return 0

@@ -206,7 +206,8 @@ def scene_file(name: str) -> Path:
     return _scene_dir() / f"{name}.yaml"
 
 
-def _is_bare_name(text: str) -> bool:
+def is_bare_name(text: str) -> bool:
+    """Whether ``text`` names a shipped scene (no path separator, no YAML suffix)."""
     seps = [os.sep, "/"] + ([os.altsep] if os.altsep else [])
     return not any(s in text for s in seps) and not text.lower().endswith(_SUFFIXES)
 
@@ -232,7 +233,7 @@ def as_scene(value: Scene | Mapping[str, Any] | str | os.PathLike[str] | None) -
         return Scene.from_mapping(value)
     if isinstance(value, (str, os.PathLike)):
         text = os.fspath(value)
-        if isinstance(text, str) and _is_bare_name(text):
+        if isinstance(text, str) and is_bare_name(text):
             return load_scene(scene_file(text))
         return load_scene(text)
     raise ValueError(

@@ -40,6 +40,7 @@ from vine_mujoco.config.obstacles3d import (
     obstacle3d_values,
 )
 from vine_mujoco.config.outputs import write_text
+from vine_mujoco.config.scene import is_bare_name
 from vine_mujoco.config.yamlload import read_yaml_file
 
 FIELDS3D = {
@@ -178,6 +179,25 @@ def load_scene3d(path: str | os.PathLike[str]) -> Scene3D:
     return Scene3D.from_mapping(data, source)
 
 
+def scene_dimension(value: str | os.PathLike[str]) -> int | None:
+    """3 for a 3D scene file (it says ``dimension: 3``), 2 for a planar one, None if unknown.
+
+    ``value`` is a scene's file or a shipped (planar) scene's bare name, as
+    :func:`~vine_mujoco.config.scene.as_scene` takes it. A file that cannot be read, or
+    whose YAML is not a mapping, gives None: its loader reports it.
+    """
+    text = os.fspath(value)
+    if isinstance(text, str) and is_bare_name(text):
+        return 2
+    try:
+        data = read_yaml_file(text, "scene file", "")
+    except ValueError:
+        return None
+    if not isinstance(data, Mapping):
+        return None
+    return 3 if "dimension" in data else 2
+
+
 def write_scene3d(path: str | os.PathLike[str], scene: Scene3D) -> Path:
     """Write ``scene`` to ``path`` as a 3D scene file, atomically (an existing file is replaced).
 
@@ -188,4 +208,13 @@ def write_scene3d(path: str | os.PathLike[str], scene: Scene3D) -> Path:
     return write_text(Path(path), text, "scene")
 
 
-__all__ = ["FIELDS3D", "Box", "Cylinder", "Scene3D", "Sphere", "load_scene3d", "write_scene3d"]
+__all__ = [
+    "FIELDS3D",
+    "Box",
+    "Cylinder",
+    "Scene3D",
+    "Sphere",
+    "load_scene3d",
+    "scene_dimension",
+    "write_scene3d",
+]

@@ -113,6 +113,7 @@ def build_spec3d(
     sim: SimConfig | None = None,
     base: BasePose3D | None = None,
     n_pool: int | None = None,
+    length: float | None = None,
 ) -> mujoco.MjSpec:
     """Build the MjSpec of the spatial vine's pool (every segment at full length, straight).
 
@@ -123,6 +124,9 @@ def build_spec3d(
         sim: Numerical settings (timestep, segment mass).
         base: Where the base stands and heads (default the origin, heading +x).
         n_pool: Pool size (segments), in ``[1, vine.max_segments]``; default all.
+        length: The chain length (m) whose stiffnesses, armatures and tendon coefficients
+            the spec carries (:func:`~vine_mujoco.physics.chain.chain_parameters`); default
+            every pool segment at full length. The segment placements stay full either way.
 
     Returns:
         The spec; compile it with ``spec.compile()``.
@@ -143,7 +147,8 @@ def build_spec3d(
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_REFSAFE
     # Compiled with every pool segment active, so that the compile-time constants (the
     # contacts' regularisation) see a working chain's armature; VineSim3D writes the rest.
-    params = chain_parameters(vine.segment_length * n_pool, 0.0, vine, n_pool)
+    full = vine.segment_length * n_pool
+    params = chain_parameters(full if length is None else length, 0.0, vine, n_pool)
     joint_armature, tendon_armature = settling_armature(params, sim)
     seg_default = spec.find_default("segment")
     obs_default = spec.find_default("obstacle")

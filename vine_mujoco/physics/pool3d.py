@@ -12,6 +12,8 @@ sit at the tip, carry no spring energy and do not collide. Positions in the worl
 from __future__ import annotations
 
 import math
+from dataclasses import replace
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -19,6 +21,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import SimConfig, VineConfig, check_length, check_nonnegative
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
+from vine_mujoco.config.outputs import write_text
 from vine_mujoco.core.contacts import contact_record
 from vine_mujoco.core.geometry3d import signed_distances
 from vine_mujoco.core.zones import chord_points
@@ -50,13 +53,16 @@ class Pool3D:
     """The current length's per-segment constants."""
     _rest: NDArray[np.float64]
     """Rest angles (n, 2) of the active joints (rad)."""
+    _spec: mujoco.MjSpec
+    """The pool's spec (compiled into ``model``)."""
     _rows: NDArray[np.float64]
     """The obstacles packed for :func:`~vine_mujoco.core.geometry3d.signed_distances`."""
 
-    def _build(self) -> None:
-        """Compile the pool and find its elements by name."""
+    def _build(self, length: float | None = None) -> None:
+        """Compile the pool (its constants of ``length``, default full) and find its elements."""
         v = self.vine
-        m = build_spec3d(v, self.obstacles, self.sim_config, self.base).compile()
+        self._spec = build_spec3d(v, self.obstacles, self.sim_config, self.base, length=length)
+        m = self._spec.compile()
         self.model, self.data = m, mujoco.MjData(m)
         n_pool = v.max_segments
         inner = chord_points(v.segment_length, v.robot_radius)
@@ -173,6 +179,33 @@ class Pool3D:
         self.data.qpos[self._qadr[:n]] = angles
         self.data.qvel[:] = 0.0
         mujoco.mj_kinematics(self.model, self.data)
+
+    def export(self, path: str | Path) -> Path:
+        """Write the current vine as a standalone MJCF file; returns its path.
+
+        The file holds the active segments only (a pool of the current length, with this
+        vine's constants, rest angles and tendon rest lengths), the obstacles, and the
+        current joint angles as the keyframe ``current`` (``python -m mujoco.viewer``
+        opens it; load the keyframe to see the pose). Left out, as they are run-time
+        writes and not model fields: the contact softness match of
+        :func:`~vine_mujoco.physics.mjcf3d.match_planar_softness` (the file's resting
+        contacts sit about twice as deep) and the weight of ``gravity``.
+
+        Raises:
+            ValueError: If ``path`` cannot be written, naming it.
+        """
+        twin = object.__new__(Pool3D)  # the same vine, its pool cut to the current length
+        twin.vine = replace(self.vine, max_length=self._length)
+        twin.sim_config, twin.base, twin.obstacles = self.sim_config, self.base, self.obstacles
+        twin.weight_per_m = 0.0
+        twin._build(self._length)
+        twin._k = self._k
+        twin._apply(self._length)
+        twin._spec.copy_back(twin.model)
+        qpos = np.zeros(twin.model.nq)
+        qpos[twin._qadr[: self._n]] = self.joint_angles()
+        twin._spec.add_key(name="current", qpos=qpos.tolist())
+        return write_text(Path(path), twin._spec.to_xml(), name="export-model")
 
     def _check_length(self, name: str, length: float) -> float:
         return check_length(name, length, self.vine.max_length)

@@ -40,7 +40,7 @@ from vine_mujoco.config.obstacles3d import (
     obstacle3d_values,
 )
 from vine_mujoco.config.outputs import write_text
-from vine_mujoco.config.scene import is_bare_name
+from vine_mujoco.config.scene import _range, is_bare_name
 from vine_mujoco.config.yamlload import read_yaml_file
 
 FIELDS3D = {
@@ -166,6 +166,67 @@ class Scene3D:
         return data
 
 
+@dataclass(frozen=True)
+class RandomScene3D:
+    """A seeded generator of 3D scenes: spheres, vertical posts and turned boxes.
+
+    The ranges and counts only; :func:`vine_mujoco.core.scenes3d.sample_scene3d` draws a
+    scene from them (by rejection, reproducibly from a generator's state). The region
+    bounds the centres (a post's axis middle); obstacles reach out of it by their size.
+    Metres and radians; a bad field raises a one-line ``ValueError`` naming it.
+    """
+
+    spheres: tuple[int, int] = (1, 3)
+    """Spheres per scene: a count drawn uniformly in [lo, hi] (0 <= lo <= hi <= 12)."""
+    posts: tuple[int, int] = (0, 2)
+    """Vertical cylinders (round-ended, :class:`Cylinder`) per scene, as ``spheres``."""
+    boxes: tuple[int, int] = (0, 2)
+    """Boxes per scene, turned by a yaw uniform in [0, pi), as ``spheres``."""
+    radius: tuple[float, float] = (0.2, 0.5)
+    """Sphere and post radii (m), uniform in [lo, hi], lo >= 1e-4."""
+    post_height: tuple[float, float] = (1.0, 3.0)
+    """Post axis lengths (m), uniform in [lo, hi], 0 < lo <= hi."""
+    half_size: tuple[float, float] = (0.1, 0.5)
+    """Box half-sizes (m), each of the three uniform in [lo, hi], lo >= 1e-4."""
+    x_range: tuple[float, float] = (0.6, 4.0)
+    """Centres, x (m), uniform in [lo, hi], within [-10, 10]."""
+    y_range: tuple[float, float] = (-3.0, 3.0)
+    """Centres, y (m), as ``x_range``."""
+    z_range: tuple[float, float] = (-2.0, 2.0)
+    """Centres, z (m), as ``x_range``."""
+    start_clearance: float = 0.05
+    """Least gap (m, >= 0) between a safe zone and the base or the straight start vine."""
+    passage: float = 0.2
+    """Least gap (m, >= 0) between the surfaces of two obstacles (a box counts as its
+    circumscribed sphere here, so boxes keep at least this; 0: obstacles may overlap)."""
+
+    def __post_init__(self) -> None:
+        for name in ("spheres", "posts", "boxes"):
+            lo, hi = _range(name, getattr(self, name))
+            if lo != int(lo) or hi != int(hi) or not 0 <= lo <= hi <= 12:
+                raise ValueError(
+                    f"{name} must be integers [lo, hi], 0 <= lo <= hi <= 12, got {[lo, hi]}"
+                )
+            object.__setattr__(self, name, (int(lo), int(hi)))
+        for name, least in (("radius", 1e-4), ("post_height", 0.0), ("half_size", 1e-4)):
+            lo, hi = _range(name, getattr(self, name))
+            if not (lo > 0.0 and lo >= least):
+                raise ValueError(f"{name} must be [lo, hi] with lo >= {least:g} m, lo > 0")
+            object.__setattr__(self, name, (lo, hi))
+        for name in ("x_range", "y_range", "z_range"):
+            lo, hi = _range(name, getattr(self, name))
+            if not -10.0 <= lo <= hi <= 10.0:
+                raise ValueError(f"{name} must be [lo, hi] with -10 <= lo <= hi <= 10 m")
+            object.__setattr__(self, name, (lo, hi))
+        for name in ("start_clearance", "passage"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+            object.__setattr__(self, name, float(value))
+
+
 def load_scene3d(path: str | os.PathLike[str]) -> Scene3D:
     """Read and validate the 3D scene file ``path`` (YAML).
 
@@ -212,6 +273,7 @@ __all__ = [
     "FIELDS3D",
     "Box",
     "Cylinder",
+    "RandomScene3D",
     "Scene3D",
     "Sphere",
     "load_scene3d",

@@ -147,6 +147,18 @@ def _segment_pair(a: NDArray, b: NDArray, c0: NDArray, c1: NDArray) -> NDArray:
     return np.where(u > 1.0, np.clip((bb - cc) / aa_safe, 0.0, 1.0), s)
 
 
+def segment_gap(a0: NDArray, a1: NDArray, b0: NDArray, b1: NDArray) -> float:
+    """The least distance (m) between the segments ``a0 -> a1`` and ``b0 -> b1`` (3,).
+
+    Either may be a point (equal ends).
+    """
+    a0, a1 = np.asarray(a0, dtype=float), np.asarray(a1, dtype=float)
+    b0, b1 = np.asarray(b0, dtype=float), np.asarray(b1, dtype=float)
+    t = _segment_pair(a0[None], a1[None], b0, b1)[0]
+    q = a0 + t * (a1 - a0)
+    return float(np.linalg.norm(q - segment_feet(q[None], b0, b1)[0]))
+
+
 GOLDEN_STEPS = 60
 """Golden-section steps locating a chord's point nearest a box (0.618^60: 3e-13 of the
 chord)."""
@@ -332,6 +344,7 @@ __all__ = [
     "pack_obstacles",
     "path_clearances",
     "segment_feet",
+    "segment_gap",
     "signed_distances",
     "surface_distances",
 ]

@@ -17,6 +17,8 @@ ENV_ID = "vine_mujoco/VineNav-v2"
 """The paper's task: the dynamics of vine_mujoco 0.15."""
 GOAL_ENV_ID = "vine_mujoco/VineNavGoal-v2"
 """Its goal-conditioned form (for HER), the same dynamics."""
+ENV3D_ID = "vine_mujoco/VineNav3D-v0"
+"""The task in space (:class:`~vine_mujoco.envs.nav3d.VineNav3DEnv`), MuJoCo backend."""
 MAX_EPISODE_STEPS = 100
 """Steps per episode of the registered ids (Gymnasium's ``TimeLimit``)."""
 
@@ -64,6 +66,7 @@ def register_envs() -> None:
     for env_id, entry in (
         (ENV_ID, "vine_mujoco.envs.nav:VineNavEnv"),
         (GOAL_ENV_ID, "vine_mujoco.envs.goal_env:GoalVineNavEnv"),
+        (ENV3D_ID, "vine_mujoco.envs.nav3d:VineNav3DEnv"),
     ):
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=entry, max_episode_steps=MAX_EPISODE_STEPS)
@@ -73,6 +76,7 @@ def register_envs() -> None:
 
 
 __all__ = [
+    "ENV3D_ID",
     "ENV_ID",
     "GOAL_ENV_ID",
     "MAX_EPISODE_STEPS",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 from vine_mujoco.cli.common import (
     BACKEND_CHOICES,
@@ -182,14 +183,18 @@ def run_shape(args: argparse.Namespace) -> int:
         vine=vine,
         ramp_steps=args.ramp_steps,
     )
-    result = solve_shape(query, backend=args.backend, contact=contact, sim=sim)
+    return _print_shape(solve_shape(query, backend=args.backend, contact=contact, sim=sim), args)
+
+
+def _print_shape(result: Any, args: argparse.Namespace) -> int:
+    """Print a shape result (planar or 3D) as ``--json`` asks: its document or one line."""
     doc = result.to_json()
     if args.json:
         print(json.dumps(doc))
     else:
-        x, y = doc["tip"]
+        tip = ", ".join(f"{v:.4f}" for v in doc["tip"])
         print(
-            f"{doc['backend']}: tip ({x:.4f}, {y:.4f}) m, {len(doc['points']) - 1} segments, "
+            f"{doc['backend']}: tip ({tip}) m, {len(doc['points']) - 1} segments, "
             f"{len(doc['contacts'])} contacts, solved in {result.seconds * 1e3:.1f} ms"
         )
     return 0
@@ -217,17 +222,7 @@ def _run_shape3d(args: argparse.Namespace) -> int:
         ramp_steps=args.ramp_steps,
         base=scene.base,
     )
-    result = solve_shape3d(query, backend=args.backend, contact=contact, sim=sim)
-    doc = result.to_json()
-    if args.json:
-        print(json.dumps(doc))
-    else:
-        x, y, z = doc["tip"]
-        print(
-            f"{doc['backend']}: tip ({x:.4f}, {y:.4f}, {z:.4f}) m, {len(doc['points']) - 1} "
-            f"segments, {len(doc['contacts'])} contacts, solved in {result.seconds * 1e3:.1f} ms"
-        )
-    return 0
+    return _print_shape(solve_shape3d(query, args.backend, contact, sim), args)
 
 
 def run_export(args: argparse.Namespace) -> int:

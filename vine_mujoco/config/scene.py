@@ -242,6 +242,60 @@ def as_scene(value: Scene | Mapping[str, Any] | str | os.PathLike[str] | None) -
     )
 
 
+def check_generator(
+    spec: Any,
+    counts: tuple[str, ...],
+    sizes: tuple[str, ...],
+    least: tuple[str, ...],
+    regions: tuple[str, ...],
+    gaps: tuple[str, ...] = ("start_clearance", "passage"),
+) -> None:
+    """Check a random-scene generator's fields and store them normalised (a frozen dataclass).
+
+    Args:
+        spec: The generator (:class:`RandomScene`,
+            :class:`~vine_mujoco.config.scene3d.RandomScene3D`).
+        counts: Fields ``[lo, hi]`` of integers, ``0 <= lo <= hi <= 12``.
+        sizes: Fields ``[lo, hi]`` with ``0 < lo <= hi`` (m).
+        least: Those of ``sizes`` whose ``lo`` is at least :data:`MIN_OBSTACLE_SIZE`.
+        regions: Fields ``[lo, hi]`` with ``-10 <= lo <= hi <= 10`` (m).
+        gaps: Fields that are finite numbers >= 0 (m).
+
+    Raises:
+        ValueError: One line naming the first bad field.
+    """
+    for name in counts:
+        lo, hi = _range(name, getattr(spec, name))
+        if lo != int(lo) or hi != int(hi) or not 0 <= lo <= hi <= 12:
+            raise ValueError(
+                f"{name} must be integers [lo, hi], 0 <= lo <= hi <= 12, got {[lo, hi]}"
+            )
+        object.__setattr__(spec, name, (int(lo), int(hi)))
+    for name in sizes:
+        lo, hi = _range(name, getattr(spec, name))
+        if not 0.0 < lo <= hi:
+            raise ValueError(f"{name} must be [lo, hi] with 0 < lo <= hi, got {[lo, hi]}")
+        if name in least and lo < MIN_OBSTACLE_SIZE:
+            raise ValueError(
+                f"{name} must be [lo, hi] with lo >= {MIN_OBSTACLE_SIZE:g} m, got {[lo, hi]}"
+            )
+        object.__setattr__(spec, name, (lo, hi))
+    for name in regions:
+        lo, hi = _range(name, getattr(spec, name))
+        if not -10.0 <= lo <= hi <= 10.0:
+            raise ValueError(f"{name} must be [lo, hi] with -10 <= lo <= hi <= 10 m")
+        object.__setattr__(spec, name, (lo, hi))
+    for name in gaps:
+        value = getattr(spec, name)
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not (math.isfinite(value) and value >= 0.0)
+        ):
+            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        object.__setattr__(spec, name, float(value))
+
+
 @dataclass(frozen=True)
 class RandomScene:
     """A seeded generator of scenes: random circles and walls centred in a region.
@@ -276,36 +330,13 @@ class RandomScene:
     """Episodes per scene: an env draws a new scene every ``every`` resets (>= 1)."""
 
     def __post_init__(self) -> None:
-        for name in ("circles", "walls"):
-            lo, hi = _range(name, getattr(self, name))
-            if lo != int(lo) or hi != int(hi) or not 0 <= lo <= hi <= 12:
-                raise ValueError(
-                    f"{name} must be integers [lo, hi], 0 <= lo <= hi <= 12, got {[lo, hi]}"
-                )
-            object.__setattr__(self, name, (int(lo), int(hi)))
-        for name in ("radius", "wall_length", "half_thickness"):
-            lo, hi = _range(name, getattr(self, name))
-            if not 0.0 < lo <= hi:
-                raise ValueError(f"{name} must be [lo, hi] with 0 < lo <= hi, got {[lo, hi]}")
-            if name != "wall_length" and lo < MIN_OBSTACLE_SIZE:
-                raise ValueError(
-                    f"{name} must be [lo, hi] with lo >= {MIN_OBSTACLE_SIZE:g} m, got {[lo, hi]}"
-                )
-            object.__setattr__(self, name, (lo, hi))
-        for name in ("x_range", "y_range"):
-            lo, hi = _range(name, getattr(self, name))
-            if not -10.0 <= lo <= hi <= 10.0:
-                raise ValueError(f"{name} must be [lo, hi] with -10 <= lo <= hi <= 10 m")
-            object.__setattr__(self, name, (lo, hi))
-        for name in ("start_clearance", "passage"):
-            value = getattr(self, name)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not (math.isfinite(value) and value >= 0.0)
-            ):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-            object.__setattr__(self, name, float(value))
+        check_generator(
+            self,
+            counts=("circles", "walls"),
+            sizes=("radius", "wall_length", "half_thickness"),
+            least=("radius", "half_thickness"),
+            regions=("x_range", "y_range"),
+        )
         if isinstance(self.every, bool) or not isinstance(self.every, int) or self.every < 1:
             raise ValueError(f"every must be an integer >= 1, got {self.every!r}")
 

@@ -40,7 +40,7 @@ from vine_mujoco.config.obstacles3d import (
     obstacle3d_values,
 )
 from vine_mujoco.config.outputs import write_text
-from vine_mujoco.config.scene import _range, is_bare_name
+from vine_mujoco.config.scene import check_generator, is_bare_name
 from vine_mujoco.config.yamlload import read_yaml_file
 
 FIELDS3D = {
@@ -183,7 +183,7 @@ class RandomScene3D:
     boxes: tuple[int, int] = (0, 2)
     """Boxes per scene, turned by a yaw uniform in [0, pi), as ``spheres``."""
     radius: tuple[float, float] = (0.2, 0.5)
-    """Sphere and post radii (m), uniform in [lo, hi], lo >= 1e-4."""
+    """Sphere and post radii (m), uniform in [lo, hi], lo >= 1e-4 (``MIN_OBSTACLE_SIZE``)."""
     post_height: tuple[float, float] = (1.0, 3.0)
     """Post axis lengths (m), uniform in [lo, hi], 0 < lo <= hi."""
     half_size: tuple[float, float] = (0.1, 0.5)
@@ -201,30 +201,13 @@ class RandomScene3D:
     circumscribed sphere here, so boxes keep at least this; 0: obstacles may overlap)."""
 
     def __post_init__(self) -> None:
-        for name in ("spheres", "posts", "boxes"):
-            lo, hi = _range(name, getattr(self, name))
-            if lo != int(lo) or hi != int(hi) or not 0 <= lo <= hi <= 12:
-                raise ValueError(
-                    f"{name} must be integers [lo, hi], 0 <= lo <= hi <= 12, got {[lo, hi]}"
-                )
-            object.__setattr__(self, name, (int(lo), int(hi)))
-        for name, least in (("radius", 1e-4), ("post_height", 0.0), ("half_size", 1e-4)):
-            lo, hi = _range(name, getattr(self, name))
-            if not (lo > 0.0 and lo >= least):
-                raise ValueError(f"{name} must be [lo, hi] with lo >= {least:g} m, lo > 0")
-            object.__setattr__(self, name, (lo, hi))
-        for name in ("x_range", "y_range", "z_range"):
-            lo, hi = _range(name, getattr(self, name))
-            if not -10.0 <= lo <= hi <= 10.0:
-                raise ValueError(f"{name} must be [lo, hi] with -10 <= lo <= hi <= 10 m")
-            object.__setattr__(self, name, (lo, hi))
-        for name in ("start_clearance", "passage"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-            object.__setattr__(self, name, float(value))
+        check_generator(
+            self,
+            counts=("spheres", "posts", "boxes"),
+            sizes=("radius", "post_height", "half_size"),
+            least=("radius", "half_size"),
+            regions=("x_range", "y_range", "z_range"),
+        )
 
 
 def load_scene3d(path: str | os.PathLike[str]) -> Scene3D:

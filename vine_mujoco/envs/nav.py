@@ -33,7 +33,24 @@ from vine_mujoco.envs.rewards import step_reward_terms
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.reference.arcs import free_arc_points
 
-__all__ = ["VineNavEnv", "observation_kind"]  # observation_kind: vine_mujoco.rl imports it here
+__all__ = [
+    "VineNavEnv",
+    "check_reset_options",
+    "observation_kind",
+]  # observation_kind: vine_mujoco.rl imports it here
+
+
+def check_reset_options(options: dict | None) -> dict:
+    """``reset``'s ``options`` as a new dict: ``goal`` and ``obstacles`` at most.
+
+    Raises:
+        ValueError: Naming an unknown option.
+    """
+    options = dict(options or {})
+    unknown = set(options) - {"goal", "obstacles"}
+    if unknown:
+        raise ValueError(f"unknown reset options {sorted(unknown)}; known: ['goal', 'obstacles']")
+    return options
 
 
 class VineNavEnv(PlannerHooks, PosedEpisode, gym.Env):
@@ -338,12 +355,7 @@ class VineNavEnv(PlannerHooks, PosedEpisode, gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode; ``options`` may set ``goal`` and ``obstacles`` for it."""
         super().reset(seed=seed)
-        options = dict(options or {})
-        unknown = set(options) - {"goal", "obstacles"}
-        if unknown:
-            raise ValueError(
-                f"unknown reset options {sorted(unknown)}; known: ['goal', 'obstacles']"
-            )
+        options = check_reset_options(options)
         c = self.config
         if self._goal is not None and self._episode_steps > 0:  # the sampler's frame: the vine's
             gv = self._goal_v

@@ -14,6 +14,7 @@ from vine_mujoco.config.obstacles3d import SceneObstacle3D, check_obstacles3d
 from vine_mujoco.config.scene3d import Scene3D, load_scene3d
 from vine_mujoco.config.task3d import Nav3DConfig, check_point3
 from vine_mujoco.core.scenes3d import sample_scene3d
+from vine_mujoco.envs.nav import check_reset_options
 from vine_mujoco.envs.observations import DISTANCE_BOUND
 from vine_mujoco.envs.rewards import step_reward_terms
 from vine_mujoco.envs.spaces3d import (
@@ -180,12 +181,7 @@ class VineNav3DEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode; ``options`` may set ``goal`` and ``obstacles`` for it."""
         super().reset(seed=seed)
-        options = dict(options or {})
-        unknown = set(options) - {"goal", "obstacles"}
-        if unknown:
-            raise ValueError(
-                f"unknown reset options {sorted(unknown)}; known: ['goal', 'obstacles']"
-            )
+        options = check_reset_options(options)
         c = self.config
         obstacles = self._obstacles
         if "obstacles" in options:

@@ -197,8 +197,12 @@ def fit(
     spec: CloneSpec,
     weights: NDArray[np.float64] | None = None,
     progress: bool = False,
+    sets: NDArray[np.bool_] | None = None,
 ) -> list[dict[str, float]]:
     """Train ``model``'s Q-network by (weighted) cross-entropy on ``actions``; in place.
+
+    With ``sets`` the loss is the set-valued likelihood ``-log sum_{a in set} p(a | obs)``
+    (:mod:`~vine_mujoco.rl.ties`: any optimal action is right) instead.
 
     Args:
         model: From :func:`new_model` (or a saved clone, to continue).
@@ -208,13 +212,17 @@ def fit(
         weights: (N,) non-negative weight of each label (default 1); a mirror image
             takes its label's weight.
         progress: Print a line per epoch.
+        sets: (N, 6) the optimal actions of each label, each holding its ``actions``
+            entry (a mirror image takes the mirrored set).
 
     Returns:
-        Per epoch: ``loss`` (weighted mean cross-entropy) and ``accuracy`` (share of
-        labels whose argmax is the planner's action, mirrors included).
+        Per epoch: ``loss`` (weighted mean cross-entropy, or set likelihood) and
+        ``accuracy`` (share of labels whose argmax is the planner's action, or lies in the
+        set; mirrors included).
 
     Raises:
-        ValueError: For mismatched shapes, an action out of 0..5 or a bad weight.
+        ValueError: For mismatched shapes, an action out of 0..5, a bad weight, or a set
+            without its label's action.
     """
     obs = np.asarray(obs, dtype=np.float32)
     actions = np.asarray(actions, dtype=np.int64)
@@ -230,10 +238,17 @@ def fit(
     w = np.ones(len(actions)) if weights is None else np.asarray(weights, dtype=float)
     if w.shape != actions.shape or not np.all(np.isfinite(w)) or w.min() < 0 or w.sum() <= 0:
         raise ValueError("weights: give N finite non-negative weights, not all 0")
+    if sets is not None:
+        sets = np.asarray(sets, dtype=bool)
+        if sets.shape != (len(actions), 6) or not sets[np.arange(len(actions)), actions].all():
+            raise ValueError("sets: give (N, 6) masks, each holding its label's action")
     if spec.mirror:
         obs, actions = mirrored(obs, actions, spec.observation)
         w = np.concatenate([w, w])
+        if sets is not None:
+            sets = np.concatenate([sets, sets[:, MIRROR_ACTION]])
     x, y = torch.as_tensor(obs), torch.as_tensor(actions)
+    m = None if sets is None else torch.as_tensor(sets)
     wt = torch.as_tensor(w / w.mean(), dtype=torch.float32)
     net = model.q_net
     net.train()
@@ -249,14 +264,23 @@ def fit(
         for start in range(0, n, spec.batch_size):
             b = perm[start : start + spec.batch_size]
             logits = net(x[b])
-            loss_each = torch.nn.functional.cross_entropy(logits, y[b], reduction="none")
+            if m is None:
+                loss_each = torch.nn.functional.cross_entropy(logits, y[b], reduction="none")
+            else:
+                logp = torch.log_softmax(logits, dim=1)
+                inside = logp.masked_fill(~m[b], -torch.inf)
+                loss_each = -(torch.logsumexp(inside, dim=1))
             loss = (loss_each * wt[b]).mean()
             opt.zero_grad()
             loss.backward()
             opt.step()
             sched.step()
             total += float((loss_each.detach() * wt[b]).sum())
-            hits += int((logits.detach().argmax(dim=1) == y[b]).sum())
+            best = logits.detach().argmax(dim=1)
+            if m is None:
+                hits += int((best == y[b]).sum())
+            else:
+                hits += int(m[b].gather(1, best[:, None]).sum())
         history.append({"epoch": epoch + 1, "loss": total / n, "accuracy": hits / n})
         if progress:
             print(f"epoch {epoch + 1}: loss {total / n:.4f}, accuracy {hits / n:.4f}", flush=True)

@@ -1,0 +1,143 @@
+"""Tie-aware planner labels: the cost-to-go on the plan table, optimal sets, set training."""
+
+import numpy as np
+import pytest
+
+from vine_mujoco.config.task import NavConfig
+from vine_mujoco.rl.cloning import CloneSpec, fit, new_model
+from vine_mujoco.rl.distill import DISTILL_SCENES, draw_scene
+from vine_mujoco.rl.planning import HOLD, MOVES, search
+from vine_mujoco.rl.tie_labels import (
+    check_set_paths,
+    checked_successors,
+    scene_set_labels,
+    search_states,
+)
+from vine_mujoco.rl.ties import (
+    UNREACHABLE,
+    cost_to_go,
+    optimal_sets,
+    set_path,
+    successor_nodes,
+)
+
+DEPTH = 22
+SCENE = 2  # 6 obstacles; 693 of the 1035 nodes of its 22-step search touch one
+
+
+@pytest.fixture(scope="module")
+def free():
+    task = NavConfig()
+    table, states, contact = search_states(task, DEPTH)
+    return task, table, states, contact
+
+
+@pytest.fixture(scope="module")
+def cluttered():
+    task = NavConfig(obstacles=draw_scene(DISTILL_SCENES, SCENE).obstacles)
+    table, states, contact = search_states(task, DEPTH)
+    succ, simulated = checked_successors(table, states, contact, task)
+    return task, table, states, contact, succ, simulated
+
+
+def test_search_states_is_the_search_and_its_states(free):
+    task, table, states, contact = free
+    ref = search(task, DEPTH)
+    for name in ("s", "kappa", "depth", "parent", "action", "tip"):
+        np.testing.assert_array_equal(getattr(table, name), getattr(ref, name))
+    assert len(states) == table.n_nodes and not contact.any()
+    assert states[7][1] == table.s[7] and states[7][2] == table.kappa[7]
+
+
+def test_cost_to_go_is_the_free_lattice_distance_at_every_node(free):
+    task, table, _, _ = free
+    succ = successor_nodes(table, task)
+    ds, dk = task.growth_rate * task.dt, task.curvature_rate * task.dt
+    n_s = np.rint((table.s - task.s0) / ds).astype(int)
+    n_k = np.rint((table.kappa - task.kappa0) / dk).astype(int)
+    for goal in table.tip[[40, 300, 900]] + [0.03, -0.02]:
+        cost = cost_to_go(table, succ, goal)
+        hits = np.flatnonzero(np.linalg.norm(table.tip - goal, axis=1) < task.d_max)
+        # steps from i to j: s only grows, by one step at most, kappa moves by one step at
+        # most, so max(growth steps, steering steps) when j is not shorter
+        gs, gk = n_s[hits][None, :] - n_s[:, None], n_k[hits][None, :] - n_k[:, None]
+        dist = np.where(gs >= 0, np.maximum(gs, np.abs(gk)), 10**6).min(axis=1)
+        np.testing.assert_array_equal(cost, np.where(dist < 10**6, dist, UNREACHABLE))
+        assert cost[0] == table.fewest_steps(tuple(goal))  # the BFS depth at the start
+
+
+def test_optimal_sets_hold_the_planner_action_and_are_often_several(free):
+    task, table, _, _ = free
+    succ = successor_nodes(table, task)
+    goal = table.tip[900] + [0.03, -0.02]
+    cost = cost_to_go(table, succ, goal)
+    sets = optimal_sets(succ, cost)
+    h = int(table.goal_nodes(goal[None])[0])
+    path, acts = table.path(h), table.actions_to(h)
+    assert all(sets[n, a] for n, a in zip(path, acts, strict=False))
+    assert not sets[:, HOLD].any() and not sets[cost <= 0].any()
+    assert sets[path[0]].sum() > 1  # the start already has a tie
+    for start in (0, path[3]):
+        for order in (None, np.random.default_rng(1)):
+            actions = set_path(succ, cost, start, rng=order)
+            assert len(actions) == cost[start] and set(actions) <= set(MOVES)
+
+
+def test_free_set_paths_replay_to_the_goal_in_the_predicted_steps(free):
+    task, table, states, contact = free
+    succ, simulated = checked_successors(table, states, contact, task)
+    assert simulated == 0  # no edge touches an obstacle
+    goals = table.tip[::97] + [0.02, 0.05]
+    check = check_set_paths(table, states, succ, task, goals, starts=4, seed=3)
+    assert check.paths > 30 and check.held == check.paths
+
+
+def test_checked_set_paths_replay_in_contact(cluttered):
+    task, table, states, contact, succ, simulated = cluttered
+    assert table.n_nodes == 1035 and contact.sum() > 600 and simulated > 0
+    goals = table.tip[contact][::40] + [0.03, 0.0]
+    check = check_set_paths(table, states, succ, task, goals, starts=6, seed=0)
+    assert check.paths > 60 and check.held == check.paths
+    # the unchecked key arithmetic crosses obstacles: some of its set paths do not hold
+    raw = successor_nodes(table, task)
+    unchecked = check_set_paths(table, states, raw, task, goals, starts=6, seed=0)
+    assert unchecked.failed + unchecked.early > 0
+
+
+def test_scene_set_labels_on_and_near_the_paths(cluttered):
+    task, table, states, _, succ, _ = cluttered
+    task = NavConfig(obstacles=task.obstacles, observation="scene")
+    goals = table.tip[[50, 400, 1000]] + [0.0, 0.04]
+    got = scene_set_labels(table, states, succ, task, goals, near=5, slack=2, seed=0)
+    on = got.action >= 0
+    assert got.sets[np.flatnonzero(on), got.action[on]].all() and (~on).sum() == 15
+    assert (got.cost >= 1).all() and got.obs.shape == (len(got.action), 25)
+    # an observation is the env's at that node toward that goal
+    from vine_mujoco.envs.make import make_env
+
+    env = make_env(task)
+    i = int(np.flatnonzero(~on)[0])
+    env.reset(seed=0, options={"goal": tuple(goals[got.goal[i]])})
+    env.load_state(states[got.node[i]])
+    np.testing.assert_array_equal(env.observe(), got.obs[i])
+    with pytest.raises(ValueError, match="near"):
+        scene_set_labels(table, states, succ, task, goals, near=-1)
+
+
+def test_set_loss_lets_any_optimal_action_win():
+    spec = CloneSpec(epochs=30, batch_size=64, mirror=False, learning_rate=3e-3, seed=0)
+    model = new_model(spec)
+    rng = np.random.default_rng(0)
+    d = model.observation_space.shape[0]
+    obs = rng.normal(size=(256, d)).astype(np.float32) * 0.1 + 0.5
+    obs[:, 0] = np.abs(obs[:, 0])
+    sets = np.zeros((256, 6), dtype=bool)
+    sets[:, 1] = True
+    sets[:128, 3] = True  # half the labels allow 1 or 3, the planner wrote 3
+    label = np.where(sets[:, 3], 3, 1)
+    hist = fit(model, obs, label, spec, sets=sets)
+    assert hist[-1]["accuracy"] == 1.0 and hist[-1]["loss"] < 0.05
+    best = model.predict(obs, deterministic=True)[0]
+    assert (best == 1).mean() > 0.9  # one action serves every set
+    with pytest.raises(ValueError, match="sets"):
+        fit(model, obs, np.full(256, 4), spec, sets=sets)

@@ -18,7 +18,13 @@ that touch contact simulated) with the replay check of
 :func:`~vine_mujoco.rl.tie_labels.check_set_paths`; an existing shard is kept (resume).
 ``train`` fits a :class:`~vine_mujoco.rl.cloning.CloneSpec` (``scene``) on the shards:
 ``--loss set`` the set likelihood, ``--loss planner`` the planner's own action (path
-labels only), ``--path-only`` drops the near nodes. Each prints JSON.
+labels only), ``--loss first`` the set's first action in ``MOVES`` order (one label),
+``--path-only`` drops the near nodes, ``--no-rollout`` dagger's rollout labels.
+``dagger`` labels new scenes as ``label`` does and adds the sets at the states a model
+drives to (:func:`~vine_mujoco.rl.tie_labels.rollout_set_labels`). ``switches`` scores
+models on the path labels of held-out shards against the sets, at the planner's switches
+and elsewhere. ``errors`` drives models on validation scenes and finds each episode's first action
+outside the optimal set (its step, its kind: ``act->set``). Each prints JSON.
 """
 
 from __future__ import annotations
@@ -143,13 +149,91 @@ def cmd_label(a: argparse.Namespace) -> dict:
     return {"scenes_labelled": len(done), "seconds": time.perf_counter() - t0, "out": a.out}
 
 
-def load_shards(folder: str, first: int | None = None) -> dict[str, np.ndarray]:
-    """The shards of ``folder`` (the first ``first``, name order) as one set of arrays."""
-    paths = sorted(Path(folder).glob("scene-*.npz"))[:first]
+def cmd_dagger(a: argparse.Namespace) -> dict:
+    """New scenes: set labels on and near the paths, and at the states a model drives to.
+
+    Each shard also keeps the scene's table and checked successors (``table_*``,
+    ``succ``), so that a later round drives on it without a search (``--reuse``).
+    """
+    from vine_mujoco.rl.agents import load_agent
+    from vine_mujoco.rl.planning import PlanTable
+    from vine_mujoco.rl.tie_labels import (
+        checked_successors,
+        rollout_set_labels,
+        scene_set_labels,
+        search_states,
+    )
+
+    model = load_agent(a.model)
+
+    def policy(obs: np.ndarray) -> int:
+        return int(model.predict(obs, deterministic=True)[0])
+
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    done = []
+    fields = ("s", "kappa", "depth", "parent", "action", "tip")
+    for i in range(a.n):
+        seed = a.seed + i
+        path = out / f"scene-{seed:07d}.npz"
+        if path.exists():
+            continue
+        ts = time.perf_counter()
+        scene = draw_scene(DISTILL_SCENES, seed)
+        task = NavConfig(obstacles=scene.obstacles, observation="scene")
+        goals = clear_goals(scene.obstacles, a.goals, seed)
+        parts = []
+        if a.reuse:
+            z = np.load(Path(a.reuse) / path.name)
+            table = PlanTable(
+                **{f: z[f"table_{f}"] for f in fields}, d_max=task.d_max, max_steps=MAX_STEPS
+            )
+            succ = z["succ"]
+        else:
+            table, states, contact = search_states(task, MAX_STEPS)
+            succ, _ = checked_successors(table, states, contact, task)
+            parts.append(
+                (0, scene_set_labels(table, states, succ, task, goals, a.near, a.slack, seed))
+            )
+        t_search = time.perf_counter() - ts
+        parts.append((1, rollout_set_labels(policy, table, succ, task, goals)))
+        cat = {
+            k: np.concatenate([getattr(p, k) for _, p in parts])
+            for k in ("obs", "sets", "action", "prev", "cost", "goal", "node")
+        }
+        source = np.concatenate([np.full(len(p.action), s) for s, p in parts])
+        info = {
+            "seed": seed,
+            "labels": int(source.size),
+            "rollout_labels": int((source == 1).sum()),
+            "search_seconds": t_search,
+            "seconds": time.perf_counter() - ts,
+        }
+        tmp = path.with_suffix(".tmp.npz")
+        np.savez(
+            tmp,
+            **cat,
+            source=source,
+            succ=succ,
+            **{f"table_{f}": getattr(table, f) for f in fields},
+            info=np.array(json.dumps(info)),
+        )
+        tmp.replace(path)
+        done.append(info)
+        print(json.dumps(info), flush=True)
+    return {"scenes_labelled": len(done), "seconds": time.perf_counter() - t0, "out": a.out}
+
+
+def load_shards(folders: list[str], first: int | None = None) -> dict[str, np.ndarray]:
+    """The shards of ``folders`` (of each the first ``first``, name order) as arrays."""
+    paths = [p for f in folders for p in sorted(Path(f).glob("scene-*.npz"))[:first]]
     if not paths:
-        raise SystemExit(f"labels: {folder!r} holds no shard")
+        raise SystemExit(f"labels: {folders!r} hold no shard")
     parts = [dict(np.load(p)) for p in paths]
-    keys = ("obs", "sets", "action", "prev", "cost")
+    for p in parts:
+        p.setdefault("source", np.zeros(len(p["action"]), dtype=np.int64))
+    keys = ("obs", "sets", "action", "prev", "cost", "source")
     out = {k: np.concatenate([p[k] for p in parts]) for k in keys}
     out["scene"] = np.concatenate([np.full(len(p["action"]), i) for i, p in enumerate(parts)])
     out["info"] = [json.loads(str(p["info"])) for p in parts]
@@ -161,12 +245,15 @@ def cmd_train(a: argparse.Namespace) -> dict:
     import torch
 
     from vine_mujoco.rl.cloning import CloneSpec, fit, new_model, save_model
+    from vine_mujoco.rl.planning import MOVES
 
     torch.set_num_threads(a.threads)
     d = load_shards(a.labels, a.scenes)
     keep = np.ones(len(d["action"]), dtype=bool)
     if a.path_only or a.loss == "planner":
         keep = d["action"] >= 0
+    if a.no_rollout:
+        keep &= d["source"] == 0
     obs, sets, act = d["obs"][keep], d["sets"][keep], d["action"][keep]
     spec = CloneSpec(observation="scene", epochs=a.epochs, seed=a.seed)
     t0 = time.perf_counter()
@@ -174,6 +261,9 @@ def cmd_train(a: argparse.Namespace) -> dict:
     if a.loss == "set":
         label = np.where(act >= 0, act, np.argmax(sets, axis=1))
         hist = fit(model, obs, label, spec, sets=sets, progress=True)
+    elif a.loss == "first":  # one label: the set's first action in MOVES order
+        first = np.argmax(sets[:, list(MOVES)], axis=1)
+        hist = fit(model, obs, np.array(MOVES)[first], spec, progress=True)
     else:
         hist = fit(model, obs, act, spec, progress=True)
     save_model(model, a.out)
@@ -186,6 +276,107 @@ def cmd_train(a: argparse.Namespace) -> dict:
         "history": hist,
         "out": a.out,
     }
+
+
+def cmd_switches(a: argparse.Namespace) -> dict:
+    """Each model's accuracy on the path labels of shards ``--start ..`` (held out)."""
+    from vine_mujoco.rl.agents import load_agent
+
+    paths = sorted(Path(a.labels).glob("scene-*.npz"))[a.start :]
+    d = [dict(np.load(p)) for p in paths]
+    obs = np.concatenate([x["obs"] for x in d])
+    sets = np.concatenate([x["sets"] for x in d])
+    act, prev = (np.concatenate([x[k] for x in d]) for k in ("action", "prev"))
+    on = act >= 0
+    switch = on & (prev >= 0) & (act != prev)
+    rest = on & ~switch
+    out = {}
+    for m in a.models:
+        best = load_agent(m).predict(obs, deterministic=True)[0]
+        in_set = sets[np.arange(len(best)), best]
+        out[m] = {
+            "set_accuracy_at_switches": float(in_set[switch].mean()),
+            "planner_accuracy_at_switches": float((best == act)[switch].mean()),
+            "repeats_previous_at_switches": float((best == prev)[switch].mean()),
+            "set_accuracy_elsewhere": float(in_set[rest].mean()),
+            "planner_accuracy_elsewhere": float((best == act)[rest].mean()),
+            "set_accuracy_near": float(in_set[~on].mean()) if (~on).any() else None,
+        }
+    return {
+        "shards": len(paths),
+        "path_labels": int(on.sum()),
+        "switches": int(switch.sum()),
+        "share_multi_on_path": float((sets[on].sum(1) > 1).mean()),
+        "switch_prev_optimal_share": float(sets[switch, prev[switch]].mean()),
+        "models": out,
+    }
+
+
+def cmd_errors(a: argparse.Namespace) -> dict:
+    """Where each model first leaves the optimal sets in closed loop (validation scenes).
+
+    The episodes of clone_recipe.py ``validate`` (planner-reachable goals, cached
+    searches, unchecked edges): at each step the vine's (s, kappa) key is looked up in the
+    table; the first action outside the node's optimal set is the episode's first error.
+    """
+    from vine_mujoco.envs.make import make_env
+    from vine_mujoco.rl.agents import agent_env_options, load_agent
+    from vine_mujoco.rl.planning import cached_search, lattice_key
+    from vine_mujoco.rl.ties import cost_to_go, optimal_sets, successor_nodes
+
+    out = {}
+    for m in a.models:
+        model = load_agent(m)
+        opts = {k: v for k, v in agent_env_options(m).items() if k != "action_space"}
+        n = dict(goals=0, reached=0, errors=0, error_set_single=0, error_repeats=0)
+        n.update(error_prev_optimal=0, reached_after_error=0)
+        kinds: dict[str, int] = {}
+        steps, costs = [], []
+        for i in range(a.n):
+            scene = draw_scene(DISTILL_SCENES, a.seed + i)
+            task = NavConfig(obstacles=scene.obstacles)
+            table = cached_search(task, MAX_STEPS)
+            succ = successor_nodes(table, task)
+            keys = zip(table.s.tolist(), table.kappa.tolist(), strict=True)
+            index = {lattice_key(s, k): j for j, (s, k) in enumerate(keys)}
+            goals = clear_goals(scene.obstacles, a.goals, a.seed + i)
+            env = make_env(NavConfig(obstacles=scene.obstacles, **opts))
+            for g, h in zip(goals, table.goal_nodes(goals, MAX_STEPS), strict=True):
+                if h < 0:
+                    continue
+                cost = cost_to_go(table, succ, g)
+                sets = optimal_sets(succ, cost)
+                obs, _ = env.reset(seed=0, options={"goal": (float(g[0]), float(g[1]))})
+                n["goals"] += 1
+                prev, erred = -1, False
+                for t in range(MAX_STEPS):
+                    node = index.get(lattice_key(env.length, env.target_curvature), -1)
+                    act = int(model.predict(obs, deterministic=True)[0])
+                    if not erred and node >= 0 and cost[node] > 0 and not sets[node, act]:
+                        erred = True
+                        n["errors"] += 1
+                        steps.append(t)
+                        costs.append(int(cost[node]))
+                        n["error_set_single"] += int(sets[node].sum() == 1)
+                        n["error_repeats"] += int(act == prev)
+                        n["error_prev_optimal"] += int(prev >= 0 and sets[node, prev])
+                        k = f"{act}->{''.join(map(str, np.flatnonzero(sets[node])))}"
+                        kinds[k] = kinds.get(k, 0) + 1
+                    obs, _, term, trunc, info = env.step(act)
+                    prev = act
+                    if term or trunc:
+                        break
+                n["reached"] += int(info["is_success"])
+                n["reached_after_error"] += int(info["is_success"] and erred)
+            env.close()
+        top = sorted(kinds.items(), key=lambda kv: -kv[1])[:10]
+        out[m] = {
+            **n,
+            "first_error_step_median": float(np.median(steps)) if steps else None,
+            "cost_at_first_error_median": float(np.median(costs)) if costs else None,
+            "error_kinds": dict(top),
+        }
+    return {"scenes": a.n, "seed": a.seed, "models": out}
 
 
 def main() -> None:
@@ -205,16 +396,37 @@ def main() -> None:
     lab.add_argument("--starts", type=int, default=2, help="replayed set paths per goal")
     lab.add_argument("--out", required=True)
     t = sub.add_parser("train")
-    t.add_argument("--labels", required=True)
+    t.add_argument("--labels", nargs="+", required=True)
+    t.add_argument("--no-rollout", action="store_true", help="leave out dagger's rollouts")
     t.add_argument("--scenes", type=int, default=None, help="the first N shards")
-    t.add_argument("--loss", choices=("set", "planner"), default="set")
+    t.add_argument("--loss", choices=("set", "planner", "first"), default="set")
     t.add_argument("--path-only", action="store_true")
     t.add_argument("--epochs", type=int, default=3)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1)
     t.add_argument("--out", required=True)
+    g = sub.add_parser("dagger")
+    g.add_argument("--model", required=True)
+    g.add_argument("--seed", type=int, required=True)
+    g.add_argument("--n", type=int, required=True)
+    g.add_argument("--goals", type=int, default=60)
+    g.add_argument("--near", type=int, default=40)
+    g.add_argument("--slack", type=int, default=4)
+    g.add_argument("--reuse", default=None, help="a dagger folder whose tables to drive on")
+    g.add_argument("--out", required=True)
+    w = sub.add_parser("switches")
+    w.add_argument("--labels", required=True)
+    w.add_argument("--start", type=int, required=True, help="from shard START (held out)")
+    w.add_argument("--models", nargs="+", required=True)
+    e = sub.add_parser("errors")
+    e.add_argument("--models", nargs="+", required=True)
+    e.add_argument("--seed", type=int, required=True)
+    e.add_argument("--n", type=int, default=10)
+    e.add_argument("--goals", type=int, default=20)
     a = p.parse_args()
-    res = {"ties": cmd_ties, "label": cmd_label, "train": cmd_train}[a.cmd](a)
+    commands = {"ties": cmd_ties, "label": cmd_label, "train": cmd_train}
+    commands.update(switches=cmd_switches, errors=cmd_errors, dagger=cmd_dagger)
+    res = commands[a.cmd](a)
     print(json.dumps({"command": a.cmd, **res}, indent=1))
 
 

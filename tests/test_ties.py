@@ -10,6 +10,7 @@ from vine_mujoco.rl.planning import HOLD, MOVES, search
 from vine_mujoco.rl.tie_labels import (
     check_set_paths,
     checked_successors,
+    rollout_set_labels,
     scene_set_labels,
     search_states,
 )
@@ -141,3 +142,21 @@ def test_set_loss_lets_any_optimal_action_win():
     assert (best == 1).mean() > 0.9  # one action serves every set
     with pytest.raises(ValueError, match="sets"):
         fit(model, obs, np.full(256, 4), spec, sets=sets)
+
+
+def test_rollout_labels_are_the_sets_of_the_nodes_a_policy_visits(free):
+    task, table, states, contact = free
+    task = NavConfig(observation="scene")
+    succ = successor_nodes(table, task)
+    goals = table.tip[[300, 900]] + [0.03, -0.02]
+    held = rollout_set_labels(lambda obs: HOLD, table, succ, task, goals)
+    costs = [cost_to_go(table, succ, g)[0] for g in goals]
+    # holding stays at the start node, labelled until its cost no longer fits the episode
+    n0, n1 = DEPTH - costs[0] + 1, DEPTH - costs[1] + 1
+    assert held.goal.tolist() == [0] * n0 + [1] * n1 and (held.node == 0).all()
+    assert held.prev.tolist() == [-1] + [HOLD] * (n0 - 1) + [-1] + [HOLD] * (n1 - 1)
+    grown = rollout_set_labels(lambda obs: 3, table, succ, task, goals)
+    for k in range(len(grown.action)):
+        sets = optimal_sets(succ, cost_to_go(table, succ, goals[grown.goal[k]]))
+        np.testing.assert_array_equal(grown.sets[k], sets[grown.node[k]])
+    assert np.array_equal(np.unique(table.depth[grown.node]), np.arange(len(np.unique(grown.node))))

@@ -12,10 +12,13 @@ than the fewest (``depth + cost <= fewest + slack``), each observed toward the g
 A node's state is the search's history to its key; in contact another history to that key
 can differ (module docstring of :mod:`~vine_mujoco.rl.ties`): :func:`check_set_paths`
 replays sampled set paths in the simulator and counts the sets that do not hold.
+:func:`rollout_set_labels` labels the states a policy drives to with the sets of their
+nodes: DAgger without a planner query.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -24,7 +27,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config.checks import check_int_at_least
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.make import make_env
-from vine_mujoco.rl.planning import PlanTable, expand_lattice, planner_config
+from vine_mujoco.rl.planning import PlanTable, expand_lattice, lattice_key, planner_config
 from vine_mujoco.rl.ties import (
     UNREACHABLE,
     cost_to_go,
@@ -216,6 +219,74 @@ def scene_set_labels(
     )
 
 
+def rollout_set_labels(
+    policy: Callable[[NDArray[np.float32]], int],
+    table: PlanTable,
+    succ: NDArray[np.int64],
+    task: NavConfig,
+    goals: NDArray[np.float64],
+) -> SceneSets:
+    """DAgger's labels without a planner query: the sets at the states a policy drives to.
+
+    For each goal the search reaches, ``policy`` drives one episode from the reset (at
+    most ``table.max_steps`` steps) in an env of ``task``; each state it visits whose
+    (s, kappa) key is a table node with a cost ``c >= 1`` that still fits the episode
+    (``t + c <= max_steps``) is labelled with that node's optimal set, observed as the
+    policy saw it. The episode's labels end at its first state without one (off the
+    lattice: a stalled growth; or out of reach), from which none follows. The node's
+    state is the search's history to that key: in contact the policy's vine there can
+    differ, and so can its true set.
+
+    Args:
+        policy: Observation to action (0..5), e.g. a deterministic ``model.predict``.
+        table: The scene's search.
+        succ: Its successors (:func:`checked_successors`).
+        task: The scene (``obstacles``) and the policy's observation.
+        goals: (K, 2) goals, m.
+
+    Returns:
+        The labels (``action`` -1; ``prev`` the policy's previous action, -1 at the reset).
+    """
+    index = {
+        lattice_key(s, k): i
+        for i, (s, k) in enumerate(zip(table.s.tolist(), table.kappa.tolist(), strict=True))
+    }
+    goals = np.asarray(goals, dtype=float).reshape(-1, 2)
+    hit = table.goal_nodes(goals, table.max_steps)
+    env = make_env(replace(task, goal=None))
+    obs_rows, masks, rows = [], [], []
+    for k, h in enumerate(hit):
+        if h < 0:
+            continue
+        cost = cost_to_go(table, succ, goals[k])
+        sets = optimal_sets(succ, cost)
+        obs, _ = env.reset(seed=0, options={"goal": (float(goals[k, 0]), float(goals[k, 1]))})
+        prev = -1
+        for t in range(table.max_steps):
+            node = index.get(lattice_key(env.length, env.target_curvature), -1)
+            if node < 0 or cost[node] < 1 or t + cost[node] > table.max_steps:
+                break
+            obs_rows.append(obs)
+            masks.append(sets[node])
+            rows.append((node, k, prev, int(cost[node])))
+            prev = int(policy(obs))
+            obs, _, terminated, truncated, _ = env.step(prev)
+            if terminated or truncated:
+                break
+    width = env.observation_space.shape[0]
+    env.close()
+    r = np.array(rows, dtype=np.int64).reshape(-1, 4)
+    return SceneSets(
+        obs=np.array(obs_rows, dtype=np.float32).reshape(-1, width),
+        sets=np.array(masks, dtype=bool).reshape(-1, 6),
+        action=np.full(len(r), -1, dtype=np.int64),
+        prev=r[:, 2].copy(),
+        node=r[:, 0].copy(),
+        goal=r[:, 1].copy(),
+        cost=r[:, 3].copy(),
+    )
+
+
 @dataclass(frozen=True)
 class SetCheck:
     """What :func:`check_set_paths` found."""
@@ -285,6 +356,7 @@ __all__ = [
     "SetCheck",
     "check_set_paths",
     "checked_successors",
+    "rollout_set_labels",
     "scene_set_labels",
     "search_states",
 ]

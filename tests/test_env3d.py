@@ -186,7 +186,7 @@ def test_a_scene_file_sets_the_obstacles_and_the_base(tmp_path):
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        ({"backend": "analytic"}, "no 3D analytic growth model yet"),
+        ({"backend": "bullet"}, "backend must be one of"),
         ({"render_mode": "rgb_array"}, "no 3D rendering yet"),
         ({"kappa0": 0.1}, "unknown VineNav3DEnv options"),
         ({"k0": (3.0, 0.0)}, "k0 must have"),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Iterable
 
 
 def check_finite(name: str, value: float) -> float:
@@ -103,3 +104,23 @@ def check_int_in(name: str, value: int, low: int, high: int) -> int:
     ):
         raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
     return int(value)
+
+
+def check_kvec(name: str, k: object, limit: float) -> tuple[float, float]:
+    """A curvature vector: two finite numbers with ``|k| <= limit`` (1/m).
+
+    Raises:
+        ValueError: Naming ``name`` otherwise.
+    """
+    if isinstance(k, (str, bytes)) or not isinstance(k, Iterable):
+        raise ValueError(f"{name} must be a curvature vector (k1, k2) in 1/m, got {k!r}")
+    values = list(k)
+    if len(values) != 2:
+        raise ValueError(f"{name} must be a curvature vector (k1, k2) in 1/m, got {k!r}")
+    k1, k2 = (check_finite(f"{name}[{i}]", v) for i, v in enumerate(values))
+    if math.hypot(k1, k2) > limit:
+        raise ValueError(
+            f"{name} must have |k| <= {limit:.4g} 1/m (a segment turns by at most pi), "
+            f"got |k| = {math.hypot(k1, k2):.4g}"
+        )
+    return k1, k2

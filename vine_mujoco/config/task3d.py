@@ -110,8 +110,9 @@ class Nav3DConfig:
     """A generator drawing the obstacles anew at every reset (in the base's frame)."""
     base: BasePose3D = BasePose3D()
     """Where the base stands and heads (default the origin, heading +x)."""
-    backend: Literal["mujoco"] = "mujoco"
-    """The MuJoCo vine only: there is no 3D analytic growth model yet."""
+    backend: Literal["mujoco", "analytic", "reference"] = "mujoco"
+    """``"mujoco"`` (:class:`~vine_mujoco.physics.sim3d.VineSim3D`) or ``"analytic"``
+    (:class:`~vine_mujoco.reference.vine3d.AnalyticVine3D`); the planar aliases are accepted."""
     vine: VineConfig = field(default_factory=VineConfig)
     """Physical parameters (its ``max_length`` is set to ``s_max``)."""
     sim: SimConfig = field(default_factory=SimConfig)
@@ -148,11 +149,7 @@ class Nav3DConfig:
                         f"{self.vine.robot_radius:g} m of its surface): no tip gets there"
                     )
             object.__setattr__(self, "goal", goal)
-        if check_backend(self.backend) != "mujoco":
-            raise ValueError(
-                f"backend must be 'mujoco' in 3D (there is no 3D analytic growth model yet), "
-                f"got {self.backend!r}"
-            )
+        object.__setattr__(self, "backend", check_backend(self.backend))
 
     def planar(self) -> NavConfig:
         """The planar task with this task's shared fields (:data:`SHARED`): its rewards."""

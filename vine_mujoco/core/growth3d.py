@@ -13,13 +13,20 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config.obstacles3d import SceneObstacle3D
-from vine_mujoco.core.geometry3d import path_clearances, surface_distances
+from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D, check_obstacles3d
+from vine_mujoco.config.physical import VineConfig
+from vine_mujoco.core.geometry3d import (
+    pack_obstacles,
+    path_clearances,
+    signed_distances,
+    surface_distances,
+)
+from vine_mujoco.core.growth import Tolerances, increment
 from vine_mujoco.core.sliding import stall_bound
 
 BISECTIONS = 50
@@ -111,11 +118,154 @@ def touching(
     return near, normal[near, 0]
 
 
+def swept_depth3d(
+    p0: NDArray, p1: NDArray, obstacles: Sequence[SceneObstacle3D], robot_radius: float
+) -> float:
+    """How far the straight paths ``p0[i] -> p1[i]`` (M, 3) pass through safe zones (m; <= 0: none).
+
+    The planar :func:`~vine_mujoco.core.zones.swept_depth` (``strict``) in 3D: each path's
+    closest approach to each surface (:func:`~vine_mujoco.core.geometry3d.path_clearances`)
+    measured beyond the sagitta ``R - sqrt(R^2 - c^2 / 4)`` of a chord ``c`` of the safe
+    zone's round surface (``R = r_o + r_r``; a box's rounded edges, ``R = r_r``), at most
+    ``robot_radius`` and none for a path longer than ``2 R``, and beyond the deeper of the
+    path's ends when they already lie inside.
+    """
+    p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
+    if not obstacles or p0.shape[0] == 0:
+        return 0.0
+    r = robot_radius
+    half = 0.5 * np.linalg.norm(p1 - p0, axis=1)
+    depth = r - path_clearances(p0, p1, obstacles)
+    ends = np.maximum(r - clearances(p0, obstacles, 0.0)[0], r - clearances(p1, obstacles, 0.0)[0])
+    worst = -math.inf
+    for k, ob in enumerate(obstacles):
+        big = ob.radius + r
+        sag = np.minimum(big - np.sqrt(np.maximum(big * big - half * half, 0.0)), r)
+        sag = np.where(half <= big, sag, 0.0)
+        worst = max(worst, float(np.max(depth[k] - np.maximum(sag, ends[k]))))
+    return worst
+
+
+class TipZones3D:
+    """``GrowthModel``'s zone queries, round plan and jam test in 3D, for both spatial models.
+
+    A model using it calls :meth:`_place`, which keeps ``vine`` (its ``VineConfig``),
+    ``base``, ``obstacles`` (the checked spheres, cylinders and boxes), ``tol``
+    (``Tolerances.of(vine)``), ``_zones`` (their indices), ``_reach`` (their safe radii
+    ``r_o + r_r``) and ``_rows`` (:func:`~vine_mujoco.core.geometry3d.pack_obstacles`),
+    and provides ``tip()``,
+    ``push_heading()`` (a unit vector) and ``growth_path(ds)`` (a polyline (P, 3)).
+    """
+
+    vine: VineConfig
+    base: BasePose3D
+    obstacles: tuple[SceneObstacle3D, ...]
+    tol: Tolerances
+    _zones: NDArray[np.int64]
+    _reach: NDArray[np.float64]
+    _rows: NDArray[np.float64]
+
+    def _place(
+        self,
+        vine: VineConfig | None,
+        obstacles: Iterable[SceneObstacle3D],
+        base: BasePose3D | None,
+    ) -> None:
+        """Check and keep ``vine``, ``base`` and ``obstacles``, and set the safe zones.
+
+        Raises:
+            ValueError: For a ``vine`` that is not a ``VineConfig``, a ``base`` that is not
+                a ``BasePose3D``, or obstacles that ``check_obstacles3d`` refuses.
+        """
+        self.vine = vine if vine is not None else VineConfig()
+        if not isinstance(self.vine, VineConfig):
+            raise ValueError(f"vine must be a VineConfig, got {self.vine!r}")
+        self.base = base if base is not None else BasePose3D()
+        if not isinstance(self.base, BasePose3D):
+            raise ValueError(f"base must be a BasePose3D, got {self.base!r}")
+        r = self.vine.robot_radius
+        self.obstacles = check_obstacles3d(tuple(obstacles), r, self.base)
+        self.tol = Tolerances.of(self.vine)
+        self._reach = np.array([ob.radius + r for ob in self.obstacles])
+        self._zones = np.arange(len(self.obstacles))
+        self._rows = pack_obstacles(self.obstacles)
+
+    def circles(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """What the tip must not grow into: zone indices (K,) and safe radii (K,) (m)."""
+        return self._zones, self._reach
+
+    def _zone_obstacles(self, zones: NDArray) -> tuple[SceneObstacle3D, ...]:
+        return tuple(self.obstacles[int(i)] for i in zones)
+
+    def tip_gap(self, zones: NDArray, reach: NDArray) -> float:  # noqa: ARG002 (the protocol's)
+        """The least clearance of the tip from the zones (m; ``inf``: none)."""
+        if len(zones) == 0:
+            return math.inf
+        gap = signed_distances(self.tip()[None], self._rows[np.asarray(zones)])
+        return float(gap.min()) - self.vine.robot_radius
+
+    def plan_round(
+        self,
+        left: float,
+        zones: NDArray,
+        reach: NDArray,
+        friction: float,
+        growth_increment: float,
+        last: bool,
+    ) -> tuple[bool, float, bool]:
+        """One round's plan of the growth rule: ``(near, u, blocked)``.
+
+        Not near (the tip farther than ``left`` from every zone, to ``tol.contact``): grow
+        ``left``. Touching zones (within ``tol.contact``): stall if the push heading's
+        projection onto the cone of admissible directions is within the friction cone;
+        else slide by at most :func:`~vine_mujoco.core.growth.increment`. The growth stops
+        at its first touch of another zone, along the growth path and along the straight
+        slide.
+        """
+        r, tol = self.vine.robot_radius, self.tol
+        obs = self._zone_obstacles(zones)
+        tip = self.tip()
+        if not obs or self.tip_gap(zones, reach) > left + tol.contact:
+            return False, left, False
+        touched, normals = touching(tip, obs, r, tol.contact)
+        others = tuple(o for i, o in enumerate(obs) if i not in set(touched.tolist()))
+        slide = None
+        if touched.size:
+            slide = slide_direction(self.push_heading(), normals)
+            if float(np.linalg.norm(slide)) <= stall_bound(friction):
+                return True, 0.0, True
+        if last:
+            return True, 0.0, True
+        u = min(left, first_touch(self.growth_path(left), others, r))
+        if slide is not None:
+            u = min(u, increment(growth_increment, np.asarray(reach)[touched]))
+            ray = np.array([tip, tip + u * slide / np.linalg.norm(slide)])
+            u = min(u, first_touch(ray, others, r))
+        if u <= tol.length_eps:
+            return True, 0.0, True
+        return True, u, False
+
+
+def jammed3d(model: TipZones3D, friction: float) -> bool:
+    """Whether the tip is wedged: touching two or more zones (to ``tol.jam``) and stalled."""
+    zones, _ = model.circles()
+    if zones.size < 2:
+        return False
+    obs = model._zone_obstacles(zones)  # noqa: SLF001 (the rule's own model)
+    touched, normals = touching(model.tip(), obs, model.vine.robot_radius, model.tol.jam)
+    if touched.size < 2:
+        return False
+    return stalls(model.push_heading(), normals, friction)
+
+
 __all__ = [
     "BISECTIONS",
+    "TipZones3D",
     "clearances",
     "first_touch",
+    "jammed3d",
     "slide_direction",
     "stalls",
+    "swept_depth3d",
     "touching",
 ]

@@ -26,6 +26,7 @@ from vine_mujoco.envs.spaces3d import (
 )
 from vine_mujoco.physics.sim3d import VineSim3D
 from vine_mujoco.reference.kinematics3d import arc_points
+from vine_mujoco.reference.vine3d import AnalyticVine3D
 
 GOAL_TRIES = 1000
 """Uniform draws of a goal before an episode is refused (every draw in a safe zone)."""
@@ -38,11 +39,13 @@ class VineNav3DEnv(gym.Env):
     file's ``base`` moves and turns it) and bends with the target curvature vector
     ``k = (k1, k2) = kappa (cos phi, sin phi)`` of paper Eq. 1-2: at the default base
     ``k1`` bends toward +y (the planar env's curvature) and ``k2`` toward +z. Each step
-    lasts ``dt = 0.1 s``: the action changes the growth and the target, then the MuJoCo
-    vine (:class:`~vine_mujoco.physics.sim3d.VineSim3D`) follows the planar tip-growth
-    rule and settles to its quasi-static equilibrium among spheres, cylinders and boxes.
-    Only the MuJoCo backend exists: the analytic backend needs a 3D analytic growth model
-    (``backend="analytic"`` is refused). No rendering yet (``render_mode`` must be None).
+    lasts ``dt = 0.1 s``: the action changes the growth and the target, then the vine
+    follows the planar tip-growth rule to its quasi-static equilibrium among spheres,
+    cylinders and boxes: on ``backend="mujoco"`` (default) the MuJoCo vine
+    (:class:`~vine_mujoco.physics.sim3d.VineSim3D`) settles, on ``backend="analytic"`` the
+    paper's models (:class:`~vine_mujoco.reference.vine3d.AnalyticVine3D`: the closed-form
+    arc when clear, else the interaction optimiser) are solved. No rendering yet
+    (``render_mode`` must be None).
 
     ## Action space: ``Discrete(18)``
 
@@ -166,8 +169,10 @@ class VineNav3DEnv(gym.Env):
         self.sim = self._make_sim(c.obstacles)
         self._goal: NDArray[np.float64] | None = None
 
-    def _make_sim(self, obstacles: tuple[SceneObstacle3D, ...]) -> VineSim3D:
+    def _make_sim(self, obstacles: tuple[SceneObstacle3D, ...]) -> VineSim3D | AnalyticVine3D:
         c = self.config
+        if c.backend == "analytic":
+            return AnalyticVine3D(obstacles, vine=c.vine, base=c.base, length=c.s0, k=c.k0)
         return VineSim3D(obstacles, vine=c.vine, base=c.base, length=c.s0, k=c.k0, sim=c.sim)
 
     def _check_goal(self, goal: NDArray) -> NDArray:

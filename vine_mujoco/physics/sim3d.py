@@ -28,9 +28,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import SimConfig, VineConfig, check_finite
-from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D, check_obstacles3d
-from vine_mujoco.core.geometry3d import pack_obstacles
-from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, Tolerances, grow_step
+from vine_mujoco.config.checks import check_kvec
+from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
+from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
 from vine_mujoco.physics.pool3d import Pool3D
 from vine_mujoco.physics.settle3d import SettleSpec3D, settle3d
 from vine_mujoco.physics.tip3d import TipRule3D, jammed3d
@@ -72,26 +72,6 @@ def check_gravity(gravity: object) -> float:
     return value
 
 
-def check_kvec(name: str, k: object, limit: float) -> tuple[float, float]:
-    """A curvature vector: two finite numbers with ``|k| <= limit`` (1/m).
-
-    Raises:
-        ValueError: Naming ``name`` otherwise.
-    """
-    if isinstance(k, (str, bytes)) or not isinstance(k, Iterable):
-        raise ValueError(f"{name} must be a curvature vector (k1, k2) in 1/m, got {k!r}")
-    values = list(k)
-    if len(values) != 2:
-        raise ValueError(f"{name} must be a curvature vector (k1, k2) in 1/m, got {k!r}")
-    k1, k2 = (check_finite(f"{name}[{i}]", v) for i, v in enumerate(values))
-    if math.hypot(k1, k2) > limit:
-        raise ValueError(
-            f"{name} must have |k| <= {limit:.4g} 1/m (a segment turns by at most pi), "
-            f"got |k| = {math.hypot(k1, k2):.4g}"
-        )
-    return k1, k2
-
-
 class VineSim3D(TipRule3D, Pool3D):
     """A spatial growing vine robot simulated in MuJoCo.
 
@@ -127,9 +107,7 @@ class VineSim3D(TipRule3D, Pool3D):
         sim: SimConfig | None = None,
         gravity: bool | float = False,
     ) -> None:
-        self.vine = vine if vine is not None else VineConfig()
-        if not isinstance(self.vine, VineConfig):
-            raise ValueError(f"vine must be a VineConfig, got {self.vine!r}")
+        self._place(vine, obstacles, base)
         if self.vine.tension_length is not None or self.vine.kink_radius is not None:
             raise ValueError(
                 "vine: body tension (tension_length) and wrinkling (kink_radius) are not "
@@ -138,16 +116,8 @@ class VineSim3D(TipRule3D, Pool3D):
         self.sim_config = sim if sim is not None else SimConfig()
         if not isinstance(self.sim_config, SimConfig):
             raise ValueError(f"sim must be a SimConfig, got {self.sim_config!r}")
-        self.base = base if base is not None else BasePose3D()
-        if not isinstance(self.base, BasePose3D):
-            raise ValueError(f"base must be a BasePose3D, got {self.base!r}")
-        self.obstacles = check_obstacles3d(tuple(obstacles), self.vine.robot_radius, self.base)
         self.weight_per_m = check_gravity(gravity)
-        self.tol = Tolerances.of(self.vine)
         self.self_contact = False
-        self._reach = np.array([ob.radius + self.vine.robot_radius for ob in self.obstacles])
-        self._zones = np.arange(len(self.obstacles))
-        self._rows = pack_obstacles(self.obstacles)
         self._build()
         self.reset(length, k)
 

@@ -1,10 +1,10 @@
-"""The spatial vine's answers to the tip-growth rule (a base of VineSim3D).
+"""The MuJoCo vine's tip for the tip-growth rule (a base of VineSim3D).
 
 :func:`vine_mujoco.core.growth.grow_step` asks a model for its safe zones, the tip's gap
-to them, one round's plan and whether the tip is jammed; :class:`TipRule3D` gives them for
-spheres, cylinders and boxes (:mod:`vine_mujoco.core.growth3d`). Zones are named by their
-index into the sim's obstacles (``circles()`` returns those indices and the safe radii
-``r_o + r_r``, which bound the sliding increment). Lengths in m.
+to them, one round's plan and whether the tip is jammed; the shared
+:class:`~vine_mujoco.core.growth3d.TipZones3D` answers them for spheres, cylinders and
+boxes from the tip, the push heading and the growth path, which :class:`TipRule3D` reads
+off the MuJoCo chain. Lengths in m.
 """
 
 from __future__ import annotations
@@ -14,39 +14,14 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config import VineConfig, segments_for_length
-from vine_mujoco.config.obstacles3d import SceneObstacle3D
-from vine_mujoco.core.geometry3d import signed_distances
-from vine_mujoco.core.growth import Tolerances, increment
-from vine_mujoco.core.growth3d import first_touch, slide_direction, stalls, touching
-from vine_mujoco.core.sliding import stall_bound
+from vine_mujoco.config import segments_for_length
+from vine_mujoco.core.growth3d import TipZones3D, jammed3d
 from vine_mujoco.physics.chain import chain_parameters
 from vine_mujoco.physics.hinges3d import hinge_rotation, k1_first, rest_angles3d
 
 
-class TipRule3D:
-    """``GrowthModel``'s zone queries and round plan in 3D (a base of ``VineSim3D``)."""
-
-    vine: VineConfig
-    obstacles: tuple[SceneObstacle3D, ...]
-    tol: Tolerances
-    _zones: NDArray[np.int64]
-    _reach: NDArray[np.float64]
-    _rows: NDArray[np.float64]
-
-    def circles(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-        """What the tip must not grow into: zone indices (K,) and safe radii (K,) (m)."""
-        return self._zones, self._reach
-
-    def _zone_obstacles(self, zones: NDArray) -> tuple[SceneObstacle3D, ...]:
-        return tuple(self.obstacles[int(i)] for i in zones)
-
-    def tip_gap(self, zones: NDArray, reach: NDArray) -> float:  # noqa: ARG002 (the protocol's)
-        """The least clearance of the tip from the zones (m; ``inf``: none)."""
-        if len(zones) == 0:
-            return math.inf
-        gap = signed_distances(self.tip()[None], self._rows[np.asarray(zones)])
-        return float(gap.min()) - self.vine.robot_radius
+class TipRule3D(TipZones3D):
+    """The MuJoCo chain's push heading and growth path (a base of ``VineSim3D``)."""
 
     def _tip_frame(self) -> NDArray[np.float64]:
         """The tip segment's frame (3, 3): columns its chord, its y and z axes."""
@@ -101,59 +76,6 @@ class TipRule3D:
                 pos = pos + float(q.edges[j]) * frame[:, 0]
                 path.append(pos.copy())
         return np.array(path)
-
-    def plan_round(
-        self,
-        left: float,
-        zones: NDArray,
-        reach: NDArray,
-        friction: float,
-        growth_increment: float,
-        last: bool,
-    ) -> tuple[bool, float, bool]:
-        """One round's plan of the growth rule: ``(near, u, blocked)``.
-
-        Not near (the tip farther than ``left`` from every zone, to ``tol.contact``): grow
-        ``left``. Touching zones (within ``tol.contact``): stall if the push heading's
-        projection onto the cone of admissible directions is within the friction cone;
-        else slide by at most :func:`~vine_mujoco.core.growth.increment`. The growth stops
-        at its first touch of another zone, along the growth path and along the straight
-        slide.
-        """
-        r, tol = self.vine.robot_radius, self.tol
-        obs = self._zone_obstacles(zones)
-        tip = self.tip()
-        if not obs or self.tip_gap(zones, reach) > left + tol.contact:
-            return False, left, False
-        touched, normals = touching(tip, obs, r, tol.contact)
-        others = tuple(o for i, o in enumerate(obs) if i not in set(touched.tolist()))
-        slide = None
-        if touched.size:
-            slide = slide_direction(self.push_heading(), normals)
-            if float(np.linalg.norm(slide)) <= stall_bound(friction):
-                return True, 0.0, True
-        if last:
-            return True, 0.0, True
-        u = min(left, first_touch(self.growth_path(left), others, r))
-        if slide is not None:
-            u = min(u, increment(growth_increment, np.asarray(reach)[touched]))
-            ray = np.array([tip, tip + u * slide / np.linalg.norm(slide)])
-            u = min(u, first_touch(ray, others, r))
-        if u <= tol.length_eps:
-            return True, 0.0, True
-        return True, u, False
-
-
-def jammed3d(model: TipRule3D, friction: float) -> bool:
-    """Whether the tip is wedged: touching two or more zones (to ``tol.jam``) and stalled."""
-    zones, _ = model.circles()
-    if zones.size < 2:
-        return False
-    obs = model._zone_obstacles(zones)  # noqa: SLF001 (the rule's own model)
-    touched, normals = touching(model.tip(), obs, model.vine.robot_radius, model.tol.jam)
-    if touched.size < 2:
-        return False
-    return stalls(model.push_heading(), normals, friction)
 
 
 __all__ = ["TipRule3D", "jammed3d"]

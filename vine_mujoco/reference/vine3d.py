@@ -1,0 +1,356 @@
+"""The analytic spatial vine, grown and steered step by step: ``AnalyticVine3D``.
+
+The planar :class:`~vine_mujoco.reference.vine.AnalyticVine` in 3D. The paper's models
+give a shape for a length and a target curvature vector ``k_t = kappa (cos phi, sin
+phi)``: the closed-form arc (Eq. 1-2) when it is clear of every obstacle, else the
+spatial interaction optimiser (Eq. 3-4,
+:class:`~vine_mujoco.reference.interaction3d.InteractionModel3D`, the ``"ends"`` form,
+the ``"laid"`` layout). ``AnalyticVine3D`` follows them along a control sequence with the
+MuJoCo vine's tip-growth rule (:func:`vine_mujoco.core.growth.grow_step` with the spatial
+pieces of :mod:`vine_mujoco.core.growth3d`):
+
+* **Growth at the tip.** The arcs are laid as the MuJoCo chain's segments (arcs of
+  ``VineConfig.segment_length`` from the base and a shorter tip arc): a grown vine's warm
+  start keeps every laid arc's curvature vector, the tip arc lengthening with its own,
+  and lays the new arcs at the target.
+* **Warm starts.** Each solve starts from the previous equilibrium.
+* **Swept check and sub-steps.** A solve is accepted only if no segment end's straight
+  path (nor a chord point's, with long segments) from the previous equilibrium passes
+  through a safe zone (:func:`~vine_mujoco.core.growth3d.swept_depth3d`), and no end moves
+  by more than a free vine's swing plus the growth plus :data:`JUMP_TOL`; otherwise the
+  change of target is split in two and each half solved in turn (up to
+  :data:`MAX_HALVINGS` times). A failed step with growth is redone in two halves of growth
+  and steering (up to :data:`MAX_SPLITS` times).
+
+Positions are in the world frame (the base pose places the chain), as
+:class:`~vine_mujoco.physics.sim3d.VineSim3D`'s. Units: m, 1/m. Invalid arguments raise a
+one-line ``ValueError`` before any work.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vine_mujoco.config import VineConfig, check_length, check_nonnegative, edge_lengths
+from vine_mujoco.config.checks import check_kvec
+from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
+from vine_mujoco.config.physical import check_paper_model, segments_for_length
+from vine_mujoco.core.geometry3d import signed_distances
+from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
+from vine_mujoco.core.growth3d import TipZones3D, jammed3d, swept_depth3d
+from vine_mujoco.core.zones import chord_points
+from vine_mujoco.reference.chain3d import chain_backbone, chain_frames
+from vine_mujoco.reference.interaction3d import InteractionModel3D
+from vine_mujoco.reference.kinematics3d import arc_points
+from vine_mujoco.reference.vine import JUMP_TOL, MAX_HALVINGS, MAX_SPLITS, PATH_STEP, SWEPT_TOL
+
+
+@dataclass(frozen=True)
+class AnalyticState3D:
+    """A restorable state of :class:`AnalyticVine3D` (an equilibrium)."""
+
+    length: float
+    """Length (m)."""
+    k_target: tuple[float, float]
+    """Target curvature vector (1/m)."""
+    kvecs: NDArray[np.float64] | None
+    """The optimiser's curvature vectors (N, 2) (1/m), or None on the free arc."""
+    contacts: tuple
+    """The contact records."""
+
+
+class AnalyticVine3D(TipZones3D):
+    """The paper's spatial vine, grown and steered step by step (module docstring).
+
+    Args:
+        obstacles: :class:`~vine_mujoco.config.obstacles3d.Sphere`, ``Cylinder`` and
+            ``Box`` in the world frame (checked: one-line errors).
+        vine: Physical parameters, the paper's model only (no body tension, no wrinkling).
+        base: Where the base stands and heads (default the origin, heading +x).
+        length: Initial length (m), in ``(0, vine.max_length]``.
+        k: Initial target curvature vector ``(k1, k2)`` (1/m), ``|k| <= max_curvature``.
+
+    The vine starts on its free arc and settles (a free arc that cuts a safe zone raises).
+
+    Example:
+        >>> vine = AnalyticVine3D(length=1.0, k=(0.5, 0.5))
+        >>> vine.step(0.1, (0.0, 0.1))
+    """
+
+    def __init__(
+        self,
+        obstacles: Iterable[SceneObstacle3D] = (),
+        vine: VineConfig | None = None,
+        base: BasePose3D | None = None,
+        length: float = 1.0,
+        k: Sequence[float] = (0.0, 0.0),
+    ) -> None:
+        self._place(vine, obstacles, base)
+        check_paper_model(self.vine)
+        r = self.vine.robot_radius
+        self.chord_points = chord_points(self.vine.segment_length, r)
+        self._fractions = (np.arange(self.chord_points) + 1.0) / (self.chord_points + 1.0)
+        scale = self.vine.length_scale
+        self._swept_tol, self._jump_tol = SWEPT_TOL * scale, JUMP_TOL * scale
+        self._path_step = PATH_STEP * scale
+        self.reset(length, k)
+
+    # --- state -------------------------------------------------------------------------
+    def reset(self, length: float, k: Sequence[float] = (0.0, 0.0)) -> SettleInfo:
+        """Place the vine on its free arc (``length``, target ``k``), then settle.
+
+        Raises:
+            ValueError: For a bad length or curvature vector, or a free arc that cuts
+                into a safe zone.
+        """
+        self._s = check_length("length", length, self.vine.max_length)
+        self._k = check_kvec("k", k, self.vine.max_curvature)
+        self._kvecs: NDArray | None = None  # None: the free arc
+        self._warm: NDArray | None = None  # the grown start of the next solve
+        self._solved = (self._s, self._k)  # where _kvecs is the equilibrium
+        self._contacts: list[dict] = []
+        depth = self.penetration()
+        if depth > 0.0:
+            raise ValueError(
+                f"the free arc (length {length} m, k {self._k}) cuts {depth:.4g} m into an "
+                "obstacle; start shorter or elsewhere"
+            )
+        return self.settle()
+
+    def get_state(self) -> AnalyticState3D:
+        """A state to :meth:`set_state`."""
+        k = None if self._kvecs is None else self._kvecs.copy()
+        return AnalyticState3D(self._s, self._k, k, tuple(self._contacts))
+
+    def set_state(self, state: AnalyticState3D) -> None:
+        """Return to a :meth:`get_state` (an equilibrium)."""
+        if not isinstance(state, AnalyticState3D):
+            raise ValueError(f"state must be an AnalyticState3D, got {state!r}")
+        self._s, self._k = state.length, state.k_target
+        self._kvecs = None if state.kvecs is None else state.kvecs.copy()
+        self._warm = None
+        self._solved = (self._s, self._k)
+        self._contacts = list(state.contacts)
+
+    @property
+    def length(self) -> float:
+        """Current length (m)."""
+        return self._s
+
+    @property
+    def target_curvature(self) -> tuple[float, float]:
+        """Target curvature vector ``(k1, k2)`` (1/m)."""
+        return self._k
+
+    @property
+    def n_segments(self) -> int:
+        """Arcs of the laid layout at the current length."""
+        return segments_for_length(self._s, self.vine.segment_length)
+
+    def _deltas(self, length: float) -> NDArray[np.float64]:
+        return edge_lengths(length, self.vine.segment_length)
+
+    def _field(self) -> NDArray[np.float64]:
+        """Curvature vectors (N, 2) of the current (possibly unsolved) shape."""
+        if self._warm is not None:
+            return self._warm
+        if self._kvecs is not None:
+            return self._kvecs
+        return np.tile(np.asarray(self._k, dtype=float), (self.n_segments, 1))
+
+    # --- read-outs ---------------------------------------------------------------------
+    def _frames(self) -> tuple[NDArray, NDArray]:
+        return chain_frames(self._field(), self._deltas(self._s), *self._base_frame())
+
+    def _base_frame(self) -> tuple[NDArray, NDArray]:
+        return self.base.position, self.base.rotation
+
+    def points(self) -> NDArray[np.float64]:
+        """Segment ends (N + 1, 3) in the world, base first, tip last (m)."""
+        return self._frames()[0]
+
+    def tip(self) -> NDArray[np.float64]:
+        """Tip position (3,) in the world (m): the closed form (Eq. 2) without obstacles."""
+        if not self.obstacles:
+            origin, rot = self._base_frame()
+            return origin + rot @ arc_points(self._s, self._k)
+        return self.points()[-1]
+
+    def push_heading(self) -> NDArray[np.float64]:
+        """The direction the growing tip pushes along: the tangent at the tip (unit, world)."""
+        return self._frames()[1][-1][:, 0].copy()
+
+    def curvatures(self) -> NDArray[np.float64]:
+        """Curvature vectors (N, 2) of the arcs, base first (1/m; the target when free)."""
+        return self._field().copy()
+
+    def contacts(self) -> list[dict]:
+        """The optimiser's active constraints (the records of ``InteractionResult3D``)."""
+        return list(self._contacts)
+
+    def collision_points(self) -> NDArray[np.float64]:
+        """The constrained points (M, 3): the segment ends past the base, then chord points."""
+        return self._collision(self.points())
+
+    def _collision(self, points: NDArray) -> NDArray[np.float64]:
+        if not self.chord_points:
+            return points[1:]
+        a, ab = points[:-1], np.diff(points, axis=0)
+        inner = a[:, None, :] + self._fractions[None, :, None] * ab[:, None, :]
+        return np.vstack([points[1:], inner.reshape(-1, 3)])
+
+    def penetration(self) -> float:
+        """The deepest a constrained point lies inside a safe zone (m; <= 0: none)."""
+        if not self.obstacles:
+            return -math.inf
+        gap = signed_distances(self.collision_points(), self._rows) - self.vine.robot_radius
+        return float(-gap.min())
+
+    # --- actions -----------------------------------------------------------------------
+    def growth_path(self, ds: float) -> NDArray[np.float64]:
+        """The points the tip passes growing ``ds`` with the body as it is (from the tip).
+
+        The arc of the target curvature vector from the tip's frame, as chords of at most
+        :data:`~vine_mujoco.reference.vine.PATH_STEP` (1 cm for the default vine).
+        """
+        pieces = max(1, int(np.ceil(ds / self._path_step)))
+        points, frames = self._frames()
+        local = arc_points(np.linspace(0.0, ds, pieces + 1), self._k)
+        return points[-1][None, :] + local @ frames[-1].T
+
+    def grow(self, ds: float) -> None:
+        """Lengthen by ``ds`` at the tip (no solve); new arcs are laid at the target."""
+        if ds <= 0.0:
+            return
+        if self._warm is None and self._kvecs is None:
+            self._s += ds  # the free arc stays the free arc
+            return
+        old = self._field()
+        self._s += ds
+        self._warm = np.tile(np.asarray(self._k, dtype=float), (self.n_segments, 1))
+        self._warm[: old.shape[0]] = old
+
+    def steer(self, dk: Sequence[float]) -> None:
+        """Change the target curvature vector by ``dk`` (1/m; no solve)."""
+        self._k = (self._k[0] + float(dk[0]), self._k[1] + float(dk[1]))
+
+    def step(self, ds: float = 0.0, dk: Sequence[float] = (0.0, 0.0)) -> GrowthStep:
+        """One control step: grow by up to ``ds``, steer by ``dk``, solve (the growth rule).
+
+        Raises:
+            ValueError: If ``ds`` is negative or not finite, the vine would exceed
+                ``max_length``, or ``k + dk`` is not a curvature vector within
+                ``max_curvature``.
+        """
+        ds = check_nonnegative("ds", ds)
+        check_length("length + ds", self._s + ds, self.vine.max_length)
+        dk = check_kvec("dk", dk, math.inf)
+        check_kvec("k + dk", (self._k[0] + dk[0], self._k[1] + dk[1]), self.vine.max_curvature)
+        v = self.vine
+        return grow_step(self, ds, dk, v.tip_friction, v.growth_increment, jam=jammed3d)
+
+    def advance(
+        self, u: float, dk: Sequence[float], steer: bool, measure: bool
+    ) -> tuple[SettleInfo, float]:
+        """:meth:`SafeZones.advance <vine_mujoco.core.growth.SafeZones.advance>` in 3D."""
+        return SafeZones.advance(self, u, dk, steer, measure)
+
+    def settle(self) -> SettleInfo:
+        """Solve for the equilibrium at the current length and target (module docstring)."""
+        return SettleInfo(0, self._settle(MAX_SPLITS))
+
+    def _settle(self, splits: int) -> bool:
+        s, kt = self._s, self._k
+        warm, self._warm = self._warm, None
+        if not self.obstacles:
+            self._kvecs, self._contacts, self._solved = None, [], (s, kt)
+            return True
+        (s0, kt0), k0 = self._solved, self._kvecs
+        x0 = warm if warm is not None else k0
+        if x0 is None:  # from the free arc
+            x0 = np.tile(np.asarray(kt0, dtype=float), (self.n_segments, 1))
+        before = self._ends_at(s0, kt0, k0, s)
+        ok = self._solve_to(s, np.array(kt0), np.array(kt), x0, before, MAX_HALVINGS, s - s0)
+        if not ok and splits > 0 and s - s0 > self.tol.length_eps:
+            self._s, self._k, self._kvecs, self._warm = s0, kt0, k0, None
+            ok = True
+            for frac in (0.5, 1.0):
+                self.grow(s0 + frac * (s - s0) - self._s)
+                self._k = (kt0[0] + frac * (kt[0] - kt0[0]), kt0[1] + frac * (kt[1] - kt0[1]))
+                if frac == 1.0:
+                    self._s, self._k = s, kt  # exactly the step's end
+                ok = self._settle(splits - 1) and ok
+            return ok
+        self._solved = (s, kt)
+        return ok
+
+    # --- helpers -----------------------------------------------------------------------
+    def _ends_at(
+        self, length: float, kt: tuple, kvecs: NDArray | None, new_length: float
+    ) -> NDArray:
+        """Points of the equilibrium ``(length, kt, kvecs)`` at new segment ends.
+
+        The arc positions of the segment ends of a vine of ``new_length``, those within
+        ``length``.
+        """
+        arcs = np.cumsum(self._deltas(new_length))
+        arcs = arcs[arcs <= length + 1e-12]
+        deltas = self._deltas(length)
+        k = np.tile(np.asarray(kt, dtype=float), (deltas.size, 1)) if kvecs is None else kvecs
+        return chain_backbone(arcs, k, deltas, *self._base_frame())
+
+    def _solve_to(
+        self,
+        s: float,
+        kt_from: NDArray,
+        kt: NDArray,
+        x0: NDArray,
+        before: NDArray,
+        halvings: int,
+        grown: float,
+    ) -> bool:
+        """Solve at ``(s, kt)`` from ``x0``, leaving the result in ``_kvecs``.
+
+        On a failed swept check or a jump, go through the midpoint target first (the
+        planar ``AnalyticVine._solve_to``'s rule). ``grown``: length grown since ``before``.
+        """
+        n = x0.shape[0]
+        model = InteractionModel3D(
+            s, n, self.obstacles, self.vine, base=self.base, layout="laid", contact="ends"
+        )
+        swing = float(np.linalg.norm(kt - kt_from))
+        allowed = 0.5 * swing * s * s + grown + self._jump_tol
+        base = self.base.position[None, :]
+        for shortcut in (True, False):
+            res = model.solve(kt, x0=x0, free_shortcut=shortcut)
+            free = not res.contacts and res.iterations == 0
+            after = res.points[1 : before.shape[0] + 1]
+            p0 = self._collision(np.vstack([base, before]))
+            p1 = self._collision(np.vstack([base, after]))
+            depth = swept_depth3d(p0, p1, self.obstacles, self.vine.robot_radius)
+            moved = float(np.max(np.linalg.norm(after - before, axis=1))) if len(before) else 0.0
+            jumped = moved > allowed
+            if not (free and (jumped or depth > self._swept_tol)):
+                break  # a free arc across an obstacle from the warm start: iterate instead
+        # A release (iterated, left every contact) is a snap to the global minimum.
+        jumped = jumped and not (not res.contacts and res.iterations > 0)
+        if (depth > self._swept_tol or jumped) and halvings > 0 and swing > 0.0:
+            mid = 0.5 * (kt_from + kt)
+            ok = self._solve_to(s, kt_from, mid, x0, before, halvings - 1, grown)
+            k_mid = self._kvecs if self._kvecs is not None else np.tile(mid, (n, 1))
+            mid_ends = model.points(k_mid.ravel())[1 : before.shape[0] + 1]
+            return self._solve_to(s, mid, kt, k_mid, mid_ends, halvings - 1, 0.0) and ok
+        self._kvecs = None if free else res.kvecs
+        self._contacts = res.contacts
+        # A snap: without growth, a move beyond the bound that survives MAX_HALVINGS
+        # halvings is a fold of the equilibrium path (the planar rule).
+        snap = jumped and halvings == 0 and swing > 0.0 and grown == 0.0
+        return res.success and depth <= self._swept_tol and (snap or not jumped)
+
+
+__all__ = ["AnalyticState3D", "AnalyticVine3D"]

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
-from test_env3d import BALL, GOLDEN_ACTIONS, POST
 
+from tests.test_env3d import BALL, GOLDEN_ACTIONS, POST
 from vine_mujoco.config.obstacles3d import Box, Sphere
 from vine_mujoco.config.scene3d import RandomScene3D
 from vine_mujoco.envs import VineNav3DEnv

@@ -92,6 +92,7 @@ class AnalyticVine3D(TipZones3D):
     ) -> None:
         self._place(vine, obstacles, base)
         check_paper_model(self.vine)
+        self._origin, self._rotation = self.base.position, self.base.rotation
         r = self.vine.robot_radius
         self.chord_points = chord_points(self.vine.segment_length, r)
         self._fractions = (np.arange(self.chord_points) + 1.0) / (self.chord_points + 1.0)
@@ -168,7 +169,7 @@ class AnalyticVine3D(TipZones3D):
         return chain_frames(self._field(), self._deltas(self._s), *self._base_frame())
 
     def _base_frame(self) -> tuple[NDArray, NDArray]:
-        return self.base.position, self.base.rotation
+        return self._origin, self._rotation
 
     def points(self) -> NDArray[np.float64]:
         """Segment ends (N + 1, 3) in the world, base first, tip last (m)."""
@@ -325,7 +326,7 @@ class AnalyticVine3D(TipZones3D):
         )
         swing = float(np.linalg.norm(kt - kt_from))
         allowed = 0.5 * swing * s * s + grown + self._jump_tol
-        base = self.base.position[None, :]
+        base = self._origin[None, :]
         for shortcut in (True, False):
             res = model.solve(kt, x0=x0, free_shortcut=shortcut)
             free = not res.contacts and res.iterations == 0

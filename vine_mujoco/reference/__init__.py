@@ -6,11 +6,14 @@ their Jacobian). :mod:`~vine_mujoco.reference.problem` is the strain-energy inte
 problem with obstacles (Eq. 3-4: objective and constraints with analytic gradients),
 :mod:`~vine_mujoco.reference.interaction` solves it with SLSQP (and the paper's
 quasi-static protocol), and :mod:`~vine_mujoco.reference.vine` grows and steers it step
-by step. Their spatial counterparts (docs/physics3d.md):
+by step (its settle, :mod:`~vine_mujoco.reference.continuation`, serves both
+dimensions). Their spatial counterparts (docs/physics3d.md):
 :mod:`~vine_mujoco.reference.kinematics3d` (Eq. 1-2 in full, the curvature vector),
 :mod:`~vine_mujoco.reference.chain3d` (spatial chains and their Jacobian),
 :mod:`~vine_mujoco.reference.problem3d` and :mod:`~vine_mujoco.reference.interaction3d`
-(Eq. 3-4 with spheres, cylinders and boxes, and their solver). Nothing here imports
+(Eq. 3-4 with spheres, cylinders and boxes, and their solver) and
+:mod:`~vine_mujoco.reference.vine3d` (the spatial vine grown and steered). Nothing here
+imports
 MuJoCo or the MuJoCo model (:mod:`vine_mujoco.physics`): the two meet in the envs, the
 validation and the tests.
 """

@@ -21,8 +21,10 @@ with continuation, so that it never lands on the far side of an obstacle:
   through an obstacle
   (:func:`~vine_mujoco.core.zones.swept_depth`); otherwise the change of target
   curvature is split in two and each half solved in turn (up to
-  :data:`MAX_HALVINGS` times), as MuJoCo's settle cuts back a substep that would
-  tunnel.
+  :data:`~vine_mujoco.reference.continuation.MAX_HALVINGS` times), as MuJoCo's settle
+  cuts back a substep that would tunnel. The settle is
+  :class:`~vine_mujoco.reference.continuation.Continuation`, shared with the spatial
+  vine.
 """
 
 from __future__ import annotations
@@ -39,8 +41,6 @@ from vine_mujoco.config import (
     check_finite,
     check_length,
     check_nonnegative,
-    edge_lengths,
-    segments_for_length,
 )
 from vine_mujoco.config.obstacles import BasePose, as_base, check_obstacles
 from vine_mujoco.config.physical import check_paper_model, check_self_contact
@@ -55,13 +55,10 @@ from vine_mujoco.core.zones import (
     swept_depth,
 )
 from vine_mujoco.reference.arcs import backbone_at, segment_ends
-from vine_mujoco.reference.interaction import InteractionModel
+from vine_mujoco.reference.continuation import Continuation
+from vine_mujoco.reference.interaction import InteractionModel, InteractionResult
 from vine_mujoco.reference.kinematics import planar_tip
 
-MAX_SPLITS = 3
-"""Most times a failed step's growth and steering are split in two halves."""
-MAX_HALVINGS = 6
-"""Most times a solve's curvature change is halved when its result fails the swept check."""
 SWEPT_TOL = 1e-3
 """A path may enter an obstacle by this much beyond a slide's sagitta (m, for the default
 vine: times ``VineConfig.length_scale``)."""
@@ -75,8 +72,8 @@ the same change of target curvature (``|dkappa| s^2 / 2``) plus the length grown
 is a jump to another local minimum: the change is halved, or the solve reported
 unconverged (a growth increment is then retried shorter, see
 :func:`vine_mujoco.core.growth.grow_step`), unless it is a snap (without growth, a move
-that survives :data:`MAX_HALVINGS` halvings of a change of target curvature: a fold of
-the equilibrium path)."""
+that survives :data:`~vine_mujoco.reference.continuation.MAX_HALVINGS` halvings of a
+change of target curvature: a fold of the equilibrium path)."""
 
 
 @dataclass(frozen=True)
@@ -89,7 +86,7 @@ class AnalyticState:
     contacts: tuple
 
 
-class AnalyticVine(SafeZones, Posed):
+class AnalyticVine(Continuation, SafeZones, Posed):
     """The paper's vine, grown and steered step by step (see the module docstring).
 
     Args:
@@ -177,21 +174,6 @@ class AnalyticVine(SafeZones, Posed):
         """The optimiser's sub-segment curvatures (1/m), or None on the free arc."""
         return self._kappas
 
-    def _n(self, length: float) -> int:
-        return segments_for_length(length, self.vine.segment_length)
-
-    def _deltas(self, length: float) -> NDArray[np.float64]:
-        """The arc lengths of the laid layout at ``length``."""
-        return edge_lengths(length, self.vine.segment_length)
-
-    def _field(self) -> NDArray[np.float64]:
-        """Sub-segment curvatures of the current (possibly unsolved) shape."""
-        if self._warm is not None:
-            return self._warm
-        if self._kappas is not None:
-            return self._kappas
-        return np.full(self._n(self._s), self._kt)
-
     def points(self) -> NDArray[np.float64]:
         """Segment ends, base first, tip last: shape (N + 1, 2) (m)."""
         return segment_ends(self._field(), self._deltas(self._s))[0]
@@ -224,22 +206,6 @@ class AnalyticVine(SafeZones, Posed):
         rot = np.array([[c, -s], [s, c]])
         return self.tip()[None, :] + local @ rot.T
 
-    def grow(self, ds: float) -> None:
-        """Lengthen by ``ds`` at the tip (no solve).
-
-        The laid arcs keep their curvatures (the tip arc lengthens with its own); the
-        new arcs are laid at the target curvature.
-        """
-        if ds <= 0.0:
-            return
-        if self._warm is None and self._kappas is None:
-            self._s += ds  # the free arc stays the free arc
-            return
-        old = self._field()
-        self._s += ds
-        self._warm = np.full(self._n(self._s), self._kt)
-        self._warm[: old.size] = old
-
     def steer(self, dkappa: float) -> None:
         """Change the target curvature by ``dkappa`` (no solve)."""
         self._kt += dkappa
@@ -261,42 +227,6 @@ class AnalyticVine(SafeZones, Posed):
     def _check_length(self, name: str, length: float) -> float:
         return check_length(name, length, self.vine.max_length)
 
-    def settle(self) -> SettleInfo:
-        """Solve for the equilibrium at the current length and target curvature.
-
-        If the solve fails (a jump, a pass-through or no convergence) after growth, the
-        step is redone in two halves of growth and steering, each solved in turn (up to
-        :data:`MAX_SPLITS` times): continuation along the vine's path in length too.
-        """
-        return SettleInfo(0, self._settle(MAX_SPLITS))
-
-    def _settle(self, splits: int) -> bool:
-        s, kt = self._s, self._kt
-        warm = self._warm
-        self._warm = None
-        if not self.obstacles and not self.self_contact:
-            self._kappas, self.contacts = None, []
-            self._solved = (s, kt)
-            return True
-        (s0, kt0), k0 = self._solved, self._kappas
-        x0 = warm if warm is not None else self._kappas
-        if x0 is None:  # from the free arc
-            x0 = np.full(self._n(s), kt0)
-        before = self._ends_at(s0, kt0, k0, s)
-        ok = self._solve_to(s, kt0, kt, x0, before, MAX_HALVINGS, s - s0)
-        if not ok and splits > 0 and s - s0 > self.tol.length_eps:
-            self._s, self._kt, self._kappas, self._warm = s0, kt0, k0, None
-            ok = True
-            for frac in (0.5, 1.0):
-                self.grow(s0 + frac * (s - s0) - self._s)
-                self._kt = kt0 + frac * (kt - kt0)
-                if frac == 1.0:
-                    self._s, self._kt = s, kt  # exactly the step's end
-                ok = self._settle(splits - 1) and ok
-            return ok
-        self._solved = (s, kt)
-        return ok
-
     # --- helpers -----------------------------------------------------------------------
     def _ends_at(
         self, length: float, kt: float, kappas: NDArray | None, new_length: float
@@ -310,23 +240,15 @@ class AnalyticVine(SafeZones, Posed):
         arcs = arcs[arcs <= length + 1e-12]
         return backbone_at(arcs, kt, kappas, length, self._deltas(length))
 
-    def _solve_to(
-        self,
-        s: float,
-        kt_from: float,
-        kt: float,
-        x0: NDArray,
-        before: NDArray,
-        halvings: int,
-        grown: float,
-    ) -> bool:
-        """Solve at ``(s, kt)`` from ``x0``, leaving the result in ``_kappas``.
+    # --- the hooks of Continuation -------------------------------------------------------
+    def _free_everywhere(self) -> bool:
+        return not self.obstacles and not self.self_contact
 
-        On a failed swept check or a jump, go through the midpoint curvature first.
-        ``grown``: length grown since ``before``.
-        """
-        n = x0.size
-        model = InteractionModel(
+    def _uniform(self, kt: float, n: int) -> NDArray:
+        return np.full(n, kt)
+
+    def _model(self, s: float, n: int) -> InteractionModel:
+        return InteractionModel(
             s,
             n,
             self.obstacles,
@@ -335,48 +257,35 @@ class AnalyticVine(SafeZones, Posed):
             self_contact=self.self_contact,
             layout="laid",
         )
-        allowed = 0.5 * abs(kt - kt_from) * s * s + grown + self._jump_tol
-        for shortcut in (True, False):
-            res = model.solve(kt, x0=x0, free_shortcut=shortcut)
-            free = not res.contacts and res.iterations == 0
-            after = res.points[1 : before.shape[0] + 1]
-            p0, p1 = before, after
-            if self.chord_points:  # the chord points' paths too (ends form, long segments)
-                base = np.zeros((1, 2))
-                p0 = collision_points(np.vstack([base, before]), self.chord_points)
-                p1 = collision_points(np.vstack([base, after]), self.chord_points)
-            depth = swept_depth(  # strict: a swing over a small post is sub-stepped
-                p0, p1, self._axes, self._reach, self.vine.robot_radius, strict=True
+
+    def _swing(self, kt_from: float, kt: float) -> float:
+        return abs(kt - kt_from)
+
+    def _paths(self, before: NDArray, after: NDArray) -> tuple[float, float]:
+        p0, p1 = before, after
+        if self.chord_points:  # the chord points' paths too (ends form, long segments)
+            base = np.zeros((1, 2))
+            p0 = collision_points(np.vstack([base, before]), self.chord_points)
+            p1 = collision_points(np.vstack([base, after]), self.chord_points)
+        depth = swept_depth(  # strict: a swing over a small post is sub-stepped
+            p0, p1, self._axes, self._reach, self.vine.robot_radius, strict=True
+        )
+        if self.self_contact:  # the body through itself (the base row is not compared)
+            base = np.zeros((1, 2))
+            depth = max(
+                depth,
+                self_swept_depth(
+                    np.vstack([base, before]), np.vstack([base, after]), self.vine.robot_radius
+                ),
             )
-            if self.self_contact:  # the body through itself (the base row is not compared)
-                base = np.zeros((1, 2))
-                depth = max(
-                    depth,
-                    self_swept_depth(
-                        np.vstack([base, before]), np.vstack([base, after]), self.vine.robot_radius
-                    ),
-                )
-            moved = float(np.max(np.hypot(*(after - before).T))) if before.shape[0] else 0.0
-            jumped = moved > allowed
-            if not (free and (jumped or depth > self._swept_tol)):
-                break  # a free arc across an obstacle from the warm start: iterate instead
-        # A release: iterated from the warm start, the vine left every contact (a snap off
-        # a fold of the equilibrium path). Its free arc is the global minimum, and the
-        # swept check has cleared the way there: a snap, not a jump.
-        jumped = jumped and not (not res.contacts and res.iterations > 0)
-        if (depth > self._swept_tol or jumped) and halvings > 0 and kt != kt_from:
-            mid = 0.5 * (kt_from + kt)
-            ok = self._solve_to(s, kt_from, mid, x0, before, halvings - 1, grown)
-            k_mid = self._kappas if self._kappas is not None else np.full(n, mid)
-            mid_ends = segment_ends(k_mid, model.deltas)[0][1 : before.shape[0] + 1]
-            return self._solve_to(s, mid, kt, k_mid, mid_ends, halvings - 1, 0.0) and ok
-        self._kappas = None if free else res.kappas
-        self.contacts = res.contacts
-        # A snap: without growth, a move beyond the bound that survives halving the
-        # change of target curvature MAX_HALVINGS times is a fold of the equilibrium
-        # path, where the vine snaps to another contact configuration (MuJoCo's settle
-        # makes the same move); the swept check has cleared the way there. (With growth
-        # the halvings do not shrink the step: growth into an obstacle from a warm start
-        # can land across a channel, with a clear swept check, and is retried shorter.)
-        snap = jumped and halvings == 0 and kt != kt_from and grown == 0.0
-        return res.success and depth <= self._swept_tol and (snap or not jumped)
+        moved = float(np.max(np.hypot(*(after - before).T))) if before.shape[0] else 0.0
+        return depth, moved
+
+    def _ends_of(self, model: InteractionModel, kappas: NDArray, m: int) -> NDArray:
+        return segment_ends(kappas, model.deltas)[0][1 : m + 1]
+
+    def _keep(self, kappas: NDArray | None, contacts: list[dict]) -> None:
+        self._kappas, self.contacts = kappas, contacts
+
+    def _field_of(self, res: InteractionResult) -> NDArray:
+        return res.kappas

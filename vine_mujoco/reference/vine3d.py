@@ -18,9 +18,9 @@ pieces of :mod:`vine_mujoco.core.growth3d`):
   path (nor a chord point's, with long segments) from the previous equilibrium passes
   through a safe zone (:func:`~vine_mujoco.core.growth3d.swept_depth3d`), and no end moves
   by more than a free vine's swing plus the growth plus :data:`JUMP_TOL`; otherwise the
-  change of target is split in two and each half solved in turn (up to
-  :data:`MAX_HALVINGS` times). A failed step with growth is redone in two halves of growth
-  and steering (up to :data:`MAX_SPLITS` times).
+  change of target is split in two and each half solved in turn, and a failed step with
+  growth is redone in two halves of growth and steering: the planar vine's settle,
+  :class:`~vine_mujoco.reference.continuation.Continuation`.
 
 Positions are in the world frame (the base pose places the chain), as
 :class:`~vine_mujoco.physics.sim3d.VineSim3D`'s. Units: m, 1/m. Invalid arguments raise a
@@ -36,18 +36,19 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config import VineConfig, check_length, check_nonnegative, edge_lengths
+from vine_mujoco.config import VineConfig, check_length, check_nonnegative
 from vine_mujoco.config.checks import check_kvec
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
-from vine_mujoco.config.physical import check_paper_model, segments_for_length
+from vine_mujoco.config.physical import check_paper_model
 from vine_mujoco.core.geometry3d import signed_distances
 from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
 from vine_mujoco.core.growth3d import TipZones3D, jammed3d, swept_depth3d
 from vine_mujoco.core.zones import chord_points
 from vine_mujoco.reference.chain3d import chain_backbone, chain_frames
-from vine_mujoco.reference.interaction3d import InteractionModel3D
+from vine_mujoco.reference.continuation import Continuation
+from vine_mujoco.reference.interaction3d import InteractionModel3D, InteractionResult3D
 from vine_mujoco.reference.kinematics3d import arc_points
-from vine_mujoco.reference.vine import JUMP_TOL, MAX_HALVINGS, MAX_SPLITS, PATH_STEP, SWEPT_TOL
+from vine_mujoco.reference.vine import JUMP_TOL, PATH_STEP, SWEPT_TOL
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,7 @@ class AnalyticState3D:
     """The contact records."""
 
 
-class AnalyticVine3D(TipZones3D):
+class AnalyticVine3D(Continuation, TipZones3D):
     """The paper's spatial vine, grown and steered step by step (module docstring).
 
     Args:
@@ -110,32 +111,32 @@ class AnalyticVine3D(TipZones3D):
                 into a safe zone.
         """
         self._s = check_length("length", length, self.vine.max_length)
-        self._k = check_kvec("k", k, self.vine.max_curvature)
-        self._kvecs: NDArray | None = None  # None: the free arc
+        self._kt = np.array(check_kvec("k", k, self.vine.max_curvature))
+        self._kappas: NDArray | None = None  # None: the free arc; else (N, 2)
         self._warm: NDArray | None = None  # the grown start of the next solve
-        self._solved = (self._s, self._k)  # where _kvecs is the equilibrium
+        self._solved = (self._s, self._kt)  # where _kappas is the equilibrium
         self._contacts: list[dict] = []
         depth = self.penetration()
         if depth > 0.0:
             raise ValueError(
-                f"the free arc (length {length} m, k {self._k}) cuts {depth:.4g} m into an "
-                "obstacle; start shorter or elsewhere"
+                f"the free arc (length {length} m, k {self.target_curvature}) cuts "
+                f"{depth:.4g} m into an obstacle; start shorter or elsewhere"
             )
         return self.settle()
 
     def get_state(self) -> AnalyticState3D:
         """A state to :meth:`set_state`."""
-        k = None if self._kvecs is None else self._kvecs.copy()
-        return AnalyticState3D(self._s, self._k, k, tuple(self._contacts))
+        k = None if self._kappas is None else self._kappas.copy()
+        return AnalyticState3D(self._s, self.target_curvature, k, tuple(self._contacts))
 
     def set_state(self, state: AnalyticState3D) -> None:
         """Return to a :meth:`get_state` (an equilibrium)."""
         if not isinstance(state, AnalyticState3D):
             raise ValueError(f"state must be an AnalyticState3D, got {state!r}")
-        self._s, self._k = state.length, state.k_target
-        self._kvecs = None if state.kvecs is None else state.kvecs.copy()
+        self._s, self._kt = state.length, np.array(state.k_target)
+        self._kappas = None if state.kvecs is None else state.kvecs.copy()
         self._warm = None
-        self._solved = (self._s, self._k)
+        self._solved = (self._s, self._kt)
         self._contacts = list(state.contacts)
 
     @property
@@ -146,23 +147,12 @@ class AnalyticVine3D(TipZones3D):
     @property
     def target_curvature(self) -> tuple[float, float]:
         """Target curvature vector ``(k1, k2)`` (1/m)."""
-        return self._k
+        return float(self._kt[0]), float(self._kt[1])
 
     @property
     def n_segments(self) -> int:
         """Arcs of the laid layout at the current length."""
-        return segments_for_length(self._s, self.vine.segment_length)
-
-    def _deltas(self, length: float) -> NDArray[np.float64]:
-        return edge_lengths(length, self.vine.segment_length)
-
-    def _field(self) -> NDArray[np.float64]:
-        """Curvature vectors (N, 2) of the current (possibly unsolved) shape."""
-        if self._warm is not None:
-            return self._warm
-        if self._kvecs is not None:
-            return self._kvecs
-        return np.tile(np.asarray(self._k, dtype=float), (self.n_segments, 1))
+        return self._n(self._s)
 
     # --- read-outs ---------------------------------------------------------------------
     def _frames(self) -> tuple[NDArray, NDArray]:
@@ -179,7 +169,7 @@ class AnalyticVine3D(TipZones3D):
         """Tip position (3,) in the world (m): the closed form (Eq. 2) without obstacles."""
         if not self.obstacles:
             origin, rot = self._base_frame()
-            return origin + rot @ arc_points(self._s, self._k)
+            return origin + rot @ arc_points(self._s, self._kt)
         return self.points()[-1]
 
     def push_heading(self) -> NDArray[np.float64]:
@@ -221,24 +211,12 @@ class AnalyticVine3D(TipZones3D):
         """
         pieces = max(1, int(np.ceil(ds / self._path_step)))
         points, frames = self._frames()
-        local = arc_points(np.linspace(0.0, ds, pieces + 1), self._k)
+        local = arc_points(np.linspace(0.0, ds, pieces + 1), self._kt)
         return points[-1][None, :] + local @ frames[-1].T
-
-    def grow(self, ds: float) -> None:
-        """Lengthen by ``ds`` at the tip (no solve); new arcs are laid at the target."""
-        if ds <= 0.0:
-            return
-        if self._warm is None and self._kvecs is None:
-            self._s += ds  # the free arc stays the free arc
-            return
-        old = self._field()
-        self._s += ds
-        self._warm = np.tile(np.asarray(self._k, dtype=float), (self.n_segments, 1))
-        self._warm[: old.shape[0]] = old
 
     def steer(self, dk: Sequence[float]) -> None:
         """Change the target curvature vector by ``dk`` (1/m; no solve)."""
-        self._k = (self._k[0] + float(dk[0]), self._k[1] + float(dk[1]))
+        self._kt = self._kt + np.array([float(dk[0]), float(dk[1])])
 
     def step(self, ds: float = 0.0, dk: Sequence[float] = (0.0, 0.0)) -> GrowthStep:
         """One control step: grow by up to ``ds``, steer by ``dk``, solve (the growth rule).
@@ -251,7 +229,7 @@ class AnalyticVine3D(TipZones3D):
         ds = check_nonnegative("ds", ds)
         check_length("length + ds", self._s + ds, self.vine.max_length)
         dk = check_kvec("dk", dk, math.inf)
-        check_kvec("k + dk", (self._k[0] + dk[0], self._k[1] + dk[1]), self.vine.max_curvature)
+        check_kvec("k + dk", (self._kt[0] + dk[0], self._kt[1] + dk[1]), self.vine.max_curvature)
         v = self.vine
         return grow_step(self, ds, dk, v.tip_friction, v.growth_increment, jam=jammed3d)
 
@@ -261,38 +239,9 @@ class AnalyticVine3D(TipZones3D):
         """:meth:`SafeZones.advance <vine_mujoco.core.growth.SafeZones.advance>` in 3D."""
         return SafeZones.advance(self, u, dk, steer, measure)
 
-    def settle(self) -> SettleInfo:
-        """Solve for the equilibrium at the current length and target (module docstring)."""
-        return SettleInfo(0, self._settle(MAX_SPLITS))
-
-    def _settle(self, splits: int) -> bool:
-        s, kt = self._s, self._k
-        warm, self._warm = self._warm, None
-        if not self.obstacles:
-            self._kvecs, self._contacts, self._solved = None, [], (s, kt)
-            return True
-        (s0, kt0), k0 = self._solved, self._kvecs
-        x0 = warm if warm is not None else k0
-        if x0 is None:  # from the free arc
-            x0 = np.tile(np.asarray(kt0, dtype=float), (self.n_segments, 1))
-        before = self._ends_at(s0, kt0, k0, s)
-        ok = self._solve_to(s, np.array(kt0), np.array(kt), x0, before, MAX_HALVINGS, s - s0)
-        if not ok and splits > 0 and s - s0 > self.tol.length_eps:
-            self._s, self._k, self._kvecs, self._warm = s0, kt0, k0, None
-            ok = True
-            for frac in (0.5, 1.0):
-                self.grow(s0 + frac * (s - s0) - self._s)
-                self._k = (kt0[0] + frac * (kt[0] - kt0[0]), kt0[1] + frac * (kt[1] - kt0[1]))
-                if frac == 1.0:
-                    self._s, self._k = s, kt  # exactly the step's end
-                ok = self._settle(splits - 1) and ok
-            return ok
-        self._solved = (s, kt)
-        return ok
-
     # --- helpers -----------------------------------------------------------------------
     def _ends_at(
-        self, length: float, kt: tuple, kvecs: NDArray | None, new_length: float
+        self, length: float, kt: NDArray, kvecs: NDArray | None, new_length: float
     ) -> NDArray:
         """Points of the equilibrium ``(length, kt, kvecs)`` at new segment ends.
 
@@ -302,56 +251,40 @@ class AnalyticVine3D(TipZones3D):
         arcs = np.cumsum(self._deltas(new_length))
         arcs = arcs[arcs <= length + 1e-12]
         deltas = self._deltas(length)
-        k = np.tile(np.asarray(kt, dtype=float), (deltas.size, 1)) if kvecs is None else kvecs
+        k = self._uniform(kt, deltas.size) if kvecs is None else kvecs
         return chain_backbone(arcs, k, deltas, *self._base_frame())
 
-    def _solve_to(
-        self,
-        s: float,
-        kt_from: NDArray,
-        kt: NDArray,
-        x0: NDArray,
-        before: NDArray,
-        halvings: int,
-        grown: float,
-    ) -> bool:
-        """Solve at ``(s, kt)`` from ``x0``, leaving the result in ``_kvecs``.
+    # --- the hooks of Continuation -------------------------------------------------------
+    def _free_everywhere(self) -> bool:
+        return not self.obstacles
 
-        On a failed swept check or a jump, go through the midpoint target first (the
-        planar ``AnalyticVine._solve_to``'s rule). ``grown``: length grown since ``before``.
-        """
-        n = x0.shape[0]
-        model = InteractionModel3D(
+    def _uniform(self, kt: NDArray, n: int) -> NDArray:
+        return np.tile(np.asarray(kt, dtype=float), (n, 1))
+
+    def _model(self, s: float, n: int) -> InteractionModel3D:
+        return InteractionModel3D(
             s, n, self.obstacles, self.vine, base=self.base, layout="laid", contact="ends"
         )
-        swing = float(np.linalg.norm(kt - kt_from))
-        allowed = 0.5 * swing * s * s + grown + self._jump_tol
+
+    def _swing(self, kt_from: NDArray, kt: NDArray) -> float:
+        return float(np.linalg.norm(kt - kt_from))
+
+    def _paths(self, before: NDArray, after: NDArray) -> tuple[float, float]:
         base = self._origin[None, :]
-        for shortcut in (True, False):
-            res = model.solve(kt, x0=x0, free_shortcut=shortcut)
-            free = not res.contacts and res.iterations == 0
-            after = res.points[1 : before.shape[0] + 1]
-            p0 = self._collision(np.vstack([base, before]))
-            p1 = self._collision(np.vstack([base, after]))
-            depth = swept_depth3d(p0, p1, self.obstacles, self.vine.robot_radius)
-            moved = float(np.max(np.linalg.norm(after - before, axis=1))) if len(before) else 0.0
-            jumped = moved > allowed
-            if not (free and (jumped or depth > self._swept_tol)):
-                break  # a free arc across an obstacle from the warm start: iterate instead
-        # A release (iterated, left every contact) is a snap to the global minimum.
-        jumped = jumped and not (not res.contacts and res.iterations > 0)
-        if (depth > self._swept_tol or jumped) and halvings > 0 and swing > 0.0:
-            mid = 0.5 * (kt_from + kt)
-            ok = self._solve_to(s, kt_from, mid, x0, before, halvings - 1, grown)
-            k_mid = self._kvecs if self._kvecs is not None else np.tile(mid, (n, 1))
-            mid_ends = model.points(k_mid.ravel())[1 : before.shape[0] + 1]
-            return self._solve_to(s, mid, kt, k_mid, mid_ends, halvings - 1, 0.0) and ok
-        self._kvecs = None if free else res.kvecs
-        self._contacts = res.contacts
-        # A snap: without growth, a move beyond the bound that survives MAX_HALVINGS
-        # halvings is a fold of the equilibrium path (the planar rule).
-        snap = jumped and halvings == 0 and swing > 0.0 and grown == 0.0
-        return res.success and depth <= self._swept_tol and (snap or not jumped)
+        p0 = self._collision(np.vstack([base, before]))
+        p1 = self._collision(np.vstack([base, after]))
+        depth = swept_depth3d(p0, p1, self.obstacles, self.vine.robot_radius)
+        moved = float(np.max(np.linalg.norm(after - before, axis=1))) if len(before) else 0.0
+        return depth, moved
+
+    def _ends_of(self, model: InteractionModel3D, kappas: NDArray, m: int) -> NDArray:
+        return model.points(kappas.ravel())[1 : m + 1]
+
+    def _keep(self, kappas: NDArray | None, contacts: list[dict]) -> None:
+        self._kappas, self._contacts = kappas, contacts
+
+    def _field_of(self, res: InteractionResult3D) -> NDArray:
+        return res.kvecs
 
 
 __all__ = ["AnalyticState3D", "AnalyticVine3D"]

@@ -152,6 +152,14 @@ def register_stress(sub: argparse._SubParsersAction) -> None:
         metavar="M",
         help=f"the vine's robot radius (m, default {d.robot_radius})",
     )
+    st.add_argument(
+        "--3d",
+        dest="three_d",
+        action="store_true",
+        help="the spatial vine instead: VineNav3D-v0's 18 random actions among --obstacles "
+        "random spheres, posts and boxes (MuJoCo only; no --walls, --backend analytic or "
+        "--self-contact); the same counters, plus swings and straight_pass_throughs",
+    )
     add_json_out(st)
     add_no_progress(st)
 
@@ -243,6 +251,8 @@ def run_stress(args: argparse.Namespace) -> int:
     vine = None  # the default: the report as it was
     if (args.segment_length, args.robot_radius) != (d.segment_length, d.robot_radius):
         vine = VineConfig(segment_length=args.segment_length, robot_radius=args.robot_radius)
+    if args.three_d:
+        return _run_stress3d(args, vine)
     report = stress(
         args.episodes,
         args.obstacles,
@@ -252,6 +262,23 @@ def run_stress(args: argparse.Namespace) -> int:
         self_contact=args.self_contact,
         walls=args.walls,
         vine=vine,
+    )
+    print(write_json_doc(report, args.json))
+    return 0
+
+
+def _run_stress3d(args: argparse.Namespace, vine: VineConfig | None) -> int:
+    """``stress --3d``: the spatial vine's episodes; print (and write) the JSON."""
+    from vine_mujoco.validation.stress3d import run_stress3d
+
+    if args.walls != 0:
+        raise ValueError("--walls: no walls in 3D (boxes are among --obstacles); drop --walls")
+    if args.backend == "analytic":
+        raise ValueError("--backend analytic: no 3D analytic growth model yet; drop it")
+    if args.self_contact:
+        raise ValueError("--self-contact: no self-contact in 3D yet; drop it")
+    report = run_stress3d(
+        args.episodes, args.obstacles, args.seed, progress=not args.no_progress, vine=vine
     )
     print(write_json_doc(report, args.json))
     return 0

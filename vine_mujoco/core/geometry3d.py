@@ -334,6 +334,33 @@ def signed_distances(points: NDArray, rows: NDArray) -> NDArray:
     return out
 
 
+def swept_depth3d(
+    p0: NDArray, p1: NDArray, obstacles: Sequence[SceneObstacle3D], robot_radius: float
+) -> float:
+    """How far the straight paths ``p0[i] -> p1[i]`` pass through safe zones (m; <= 0: none).
+
+    The 3D form of :func:`vine_mujoco.core.zones.swept_depth`: a path's deepest entry into
+    a safe zone (``r_r`` from the surface, :func:`path_clearances`) is measured beyond the
+    sagitta of its chord over a zone of radius ``R`` (``R - sqrt(R^2 - c^2 / 4)``, capped
+    at ``r_r``: a path that enters the obstacle itself passed through it whatever its
+    length), ``R`` being ``r_o + r_r`` for a sphere or a cylinder and ``r_r`` for a box
+    (its zone's rounded edges), and beyond the deeper of its ends (a resting contact's
+    penetration).
+    """
+    p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
+    if not obstacles or p0.shape[0] == 0:
+        return 0.0
+    rr = robot_radius
+    inside = rr - path_clearances(p0, p1, obstacles)  # (K, M) deepest entry into each zone
+    rows = pack_obstacles(obstacles)
+    at0 = rr - signed_distances(np.ascontiguousarray(p0), rows)
+    at1 = rr - signed_distances(np.ascontiguousarray(p1), rows)
+    half = 0.5 * np.linalg.norm(p1 - p0, axis=1)[None, :]
+    big = np.array([rr if isinstance(ob, Box) else ob.radius + rr for ob in obstacles])[:, None]
+    sag = np.minimum(big - np.sqrt(np.maximum(big * big - half * half, 0.0)), rr)
+    return float(np.max(inside - np.maximum(sag, np.maximum(at0, at1))))
+
+
 __all__ = [
     "BOX",
     "CAPSULE",
@@ -347,4 +374,5 @@ __all__ = [
     "segment_gap",
     "signed_distances",
     "surface_distances",
+    "swept_depth3d",
 ]

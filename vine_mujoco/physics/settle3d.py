@@ -80,6 +80,9 @@ class SettleSpec3D:
     quadratic: bool = True
     """Whether the energy is quadratic in the joint angles (no weight): a substep without
     contacts is then an exact Newton step, and one that lands clear ends the settle."""
+    log: list | None = None
+    """When a list, each substep's accepted collision points (M, 3) are appended to it,
+    the start first (the path the settle took; for checks, e.g. ``stress --3d``)."""
 
 
 def _points(spec: SettleSpec3D) -> NDArray[np.float64]:
@@ -148,6 +151,9 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     c_start = signed_distances(p_start, spec.rows) - r if have else None
     stuck = 0
     share, last = 1.0, None
+    log = spec.log
+    if log is not None:
+        log.append(_points(spec))
     for k in range(1, spec.max_substeps + 1):
         mujoco.mj_step(m, d)  # contacts of the substep's start; xpos stale
         ncon = d.ncon
@@ -175,10 +181,14 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
                 q_prev, q_start = q_start, d.qpos.copy()
                 p_start = _points(spec)
                 c_start = signed_distances(p_start, spec.rows) - r
+                if log is not None:
+                    log.append(p_start.copy())
                 continue
             c_end = signed_distances(p_end, spec.rows) - r
             clear = bool(np.all(c_end > 0.0))
         stuck = 0
+        if log is not None:
+            log.append(_points(spec))
         q = d.qpos
         if q_prev is not None:
             step = float(np.max(np.abs(q - q_start)))

@@ -145,6 +145,9 @@ class VineSim3D(TipRule3D, Pool3D):
         self.weight_per_m = check_gravity(gravity)
         self.tol = Tolerances.of(self.vine)
         self.self_contact = False
+        self.substep_log: list | None = None
+        """When a list, every settle appends its substeps' collision points (M, 3) to it,
+        each settle's start first (``SettleSpec3D.log``); None (default): nothing kept."""
         self._reach = np.array([ob.radius + self.vine.robot_radius for ob in self.obstacles])
         self._zones = np.arange(len(self.obstacles))
         self._rows = pack_obstacles(self.obstacles)
@@ -244,6 +247,7 @@ class VineSim3D(TipRule3D, Pool3D):
             self.sim_config.max_substeps,
             rows=self._rows,
             quadratic=self.weight_per_m == 0.0,
+            log=self.substep_log,
         )
         k, converged = settle3d(spec)
         return SettleInfo(k, converged)

@@ -1,10 +1,11 @@
 """Where the two backends part, and where their growth decisions sit on a knife edge.
 
 Used by :mod:`vine_mujoco.validation.stress` (``episodes_parted``, ``parted``,
-``knife_edges``): the same episode on both backends parts where their tips are more than
-:data:`PARTED_GAP` apart; a state is on a knife edge of the growth rule
-(:mod:`vine_mujoco.core.growth`) where a small difference between the two models' states
-could turn its next decision (touch or not, stall or slide). Lengths in m, angles in rad.
+``knife_edges``) and :mod:`~vine_mujoco.validation.stress3d` (``knife_edges``): the same
+episode on both backends parts where their tips are more than :data:`PARTED_GAP` apart; a
+state is on a knife edge of the growth rule (:mod:`vine_mujoco.core.growth`) where a small
+difference between the two models' states could turn its next decision (touch or not,
+stall or slide). Lengths in m, angles in rad.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import numpy as np
 
 from vine_mujoco.core.geometry import axis_distance
 from vine_mujoco.core.growth import CONTACT_TOL
+from vine_mujoco.core.growth3d import clearances, slide_direction, touching
 from vine_mujoco.core.sliding import normals_at, slide_kernel
 
 EDGE_GAP = 2e-4
@@ -47,6 +49,27 @@ def knife_edge(
         return touch, False
     normals = normals_at(float(tip[0]), float(tip[1]), axes, np.array(touching, dtype=np.int64))
     moved = math.hypot(*slide_kernel(math.cos(heading), math.sin(heading), normals))
+    angle = math.asin(min(moved, 1.0))
+    return touch, abs(angle - math.atan(friction)) <= EDGE_ANGLE
+
+
+def knife_edge3d(
+    tip: np.ndarray, heading: np.ndarray, obstacles: tuple, robot_radius: float, friction: float
+) -> tuple[bool, bool]:
+    """:func:`knife_edge` among 3D obstacles: (touch, stall).
+
+    ``heading`` is the tip's push direction (unit, 3D); the slide is the projection onto
+    the cone of directions entering no touched zone
+    (:func:`vine_mujoco.core.growth3d.slide_direction`).
+    """
+    if not obstacles:
+        return False, False
+    gaps = clearances(np.asarray(tip, dtype=float)[None], obstacles, robot_radius)[0][:, 0]
+    touch = bool(abs(float(gaps.min()) - CONTACT_TOL) <= EDGE_GAP)
+    _, normals = touching(tip, obstacles, robot_radius, CONTACT_TOL)
+    if normals.shape[0] == 0:
+        return touch, False
+    moved = float(np.linalg.norm(slide_direction(heading, normals)))
     angle = math.asin(min(moved, 1.0))
     return touch, abs(angle - math.atan(friction)) <= EDGE_ANGLE
 

@@ -4,22 +4,44 @@ The ``pass_throughs`` and ``chord_crossings`` counters of ``vine-mujoco stress``
 (:mod:`vine_mujoco.validation.stress`): a segment end's straight path between two steps
 through an obstacle (:func:`passed_through`) or through the vine's own body
 (:func:`self_crossed`), and a segment chord through an obstacle's body
-(:func:`vine_mujoco.core.zones.chord_crossings`). Lengths in metres.
+(:func:`vine_mujoco.core.zones.chord_crossings`); among 3D obstacles
+(:mod:`vine_mujoco.validation.stress3d`) :func:`passed_through3d`. Lengths in metres.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from vine_mujoco.core.geometry3d import swept_depth3d
 from vine_mujoco.core.zones import SELF_SKIP, swept_depth
+
+
+def _lengths(d: np.ndarray) -> np.ndarray:
+    """The lengths of the rows of ``d`` (planar: ``np.hypot``, as this module always had)."""
+    return np.hypot(*d.T) if d.shape[1] == 2 else np.linalg.norm(d, axis=1)
 
 
 def _at(points: np.ndarray, length: float, arcs: np.ndarray) -> np.ndarray:
     """Points of the polyline of segment ends ``points`` at the arc positions ``arcs``."""
-    seg = np.hypot(*np.diff(points, axis=0).T)
+    seg = _lengths(np.diff(points, axis=0))
     along = np.concatenate([[0.0], np.cumsum(seg)]) * (length / max(float(np.sum(seg)), 1e-300))
-    x = np.interp(arcs, along, points[:, 0])
-    return np.column_stack([x, np.interp(arcs, along, points[:, 1])])
+    return np.column_stack([np.interp(arcs, along, points[:, i]) for i in range(points.shape[1])])
+
+
+def matched_ends(
+    p0: np.ndarray, s0: float, p1: np.ndarray, s1: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The segment ends (base left out) of two states at the same arc positions, (M, D) each.
+
+    The same ends when the two have the same points and length; else the ends of the
+    shorter vine and the points of the other at their arc positions. Any dimension D.
+    """
+    if p0.shape == p1.shape and s0 == s1:  # the same ends
+        return p0[1:], p1[1:]
+    short, length = (p0, s0) if s0 <= s1 else (p1, s1)
+    seg = _lengths(np.diff(short, axis=0))
+    arcs = np.cumsum(seg) * (length / max(float(np.sum(seg)), 1e-300))
+    return _at(p0, s0, arcs), _at(p1, s1, arcs)
 
 
 def passed_through(
@@ -35,19 +57,34 @@ def passed_through(
     axes, reach, rr, scale = circles
     if axes.shape[0] == 0 and not self_contact:
         return False
-    if p0.shape == p1.shape and s0 == s1:  # the same ends
-        a, b = p0[1:], p1[1:]
-    else:  # compare at the ends of the shorter vine
-        short, length = (p0, s0) if s0 <= s1 else (p1, s1)
-        seg = np.hypot(*np.diff(short, axis=0).T)
-        arcs = np.cumsum(seg) * (length / max(float(np.sum(seg)), 1e-300))
-        a, b = _at(p0, s0, arcs), _at(p1, s1, arcs)
+    a, b = matched_ends(p0, s0, p1, s1)  # a grown step: the shorter vine's ends
     if self_contact and self_crossed(
         np.vstack([np.zeros((1, 2)), a]), np.vstack([np.zeros((1, 2)), b]), rr
     ):
         return True
     tol = 1e-3 * scale  # 1 mm for the default vine
     return axes.shape[0] > 0 and swept_depth(a, b, axes, reach, rr) > tol
+
+
+def passed_through3d(
+    p0: np.ndarray,
+    s0: float,
+    p1: np.ndarray,
+    s1: float,
+    obstacles: tuple,
+    robot_radius: float,
+    scale: float = 1.0,
+) -> bool:
+    """Whether a segment end's path from ``p0`` (length ``s0``) to ``p1`` crossed an obstacle, 3D.
+
+    :func:`passed_through` among 3D obstacles (:func:`~vine_mujoco.core.geometry3d.
+    swept_depth3d` over 1 mm times ``scale``, the vine's ``VineConfig.length_scale``),
+    the ends compared at the same arc positions (:func:`matched_ends`). No self-contact.
+    """
+    if not obstacles:
+        return False
+    a, b = matched_ends(p0, s0, p1, s1)
+    return swept_depth3d(a, b, obstacles, robot_radius) > 1e-3 * scale
 
 
 def _sides(points: np.ndarray, rr: float) -> tuple[np.ndarray, np.ndarray]:

@@ -355,7 +355,8 @@ def episode_draws(
         yield scene, actions
 
 
-def _empty() -> dict[str, Any]:
+def empty_counters() -> dict[str, Any]:
+    """One backend's counters of the stress report, all zero."""
     return {
         "steps": 0,
         "worst_penetration_m": 0.0,
@@ -425,7 +426,7 @@ def run_stress(
     check_int_at_least("seed", seed, 0)
     backends = tuple(dict.fromkeys(check_backend(b) for b in backends))
     rng = np.random.default_rng(seed)
-    report: dict[str, Any] = {b: _empty() for b in backends}
+    report: dict[str, Any] = {b: empty_counters() for b in backends}
     gaps: list[float] = []
     parted: list[dict[str, Any]] = []
     bar = None

@@ -144,7 +144,14 @@ def test_bench_cli_reports_every_field(tmp_path):
         "mujoco_free",
         "mujoco_obstacle",
         "mujoco_scene",
+        "mujoco_3d",
     }
+    spatial = doc["details"]["mujoco_3d"]  # in contact with a post, its steps and ratio
+    assert spatial["steps_per_s_in_contact"] == doc["env_steps_per_s"]["mujoco_3d"] > 0
+    assert spatial["overhead_ratio"] > 1.0 and spatial["settle_loop"] == "python"
+    assert spatial["vs_planar_in_contact"] == pytest.approx(
+        spatial["steps_per_s"] / doc["env_steps_per_s"]["mujoco_obstacle"]
+    )
     scene = doc["details"]["mujoco_scene"]  # every step timed, most of them in contact
     assert scene["steps_timed"] == 60 and scene["contact_fraction"] >= 0.5
     assert scene["overhead_ratio"] > 1.0 and scene["steps_per_s_in_contact"] > 0

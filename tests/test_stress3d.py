@@ -14,12 +14,11 @@ from vine_mujoco.physics.sim3d import VineSim3D
 from vine_mujoco.validation.agreement import knife_edge3d
 from vine_mujoco.validation.passes import matched_ends
 from vine_mujoco.validation.stress import empty_counters
-from vine_mujoco.validation.stress3d import (
+from vine_mujoco.validation.stress3d import random_obstacles3d, run_stress3d
+from vine_mujoco.validation.substeps3d import (
     FOLLOW_TOL,
-    _Scene,
-    random_obstacles3d,
+    StressScene3D,
     released3d,
-    run_stress3d,
     settled_through,
     snapshot,
     sub_stepped3d,
@@ -127,10 +126,10 @@ def test_a_free_vine_is_released_and_one_touching_an_obstacle_is_not():
     env = VineNav3DEnv(goal=(9.0, 9.0, 0.0))
     env.reset(seed=0)
     sim = env.sim
-    free = _Scene([], env.config.vine)
+    free = StressScene3D([], env.config.vine)
     assert released3d(sim.points(), sim.length, sim.target_curvature, env, free)
     near = Sphere(*(sim.tip() + [0.0, 0.0, 0.3 + RR + 5e-4]), 0.3)
-    touched = _Scene([near], env.config.vine)
+    touched = StressScene3D([near], env.config.vine)
     assert not released3d(sim.points(), sim.length, sim.target_curvature, env, touched)
     assert not released3d(sim.points() + [0, 0, 0.01], sim.length, (0.01, 0.0), env, free)
 
@@ -156,13 +155,25 @@ def test_a_settles_substeps_are_logged_and_a_step_in_contact_passes_through_noth
     step = sim.step(0.3, (0.0, 0.02))
     log, sim.substep_log = sim.substep_log, None
     assert step.blocked or step.grown < 0.3  # it met the sphere
-    assert len(log) >= 2 and np.array_equal(log[-1], sim.collision_points())
+    assert len(log) >= 2 and np.array_equal(log[-1].points, sim.collision_points())
+    assert sum(e.stepped for e in log) == step.substeps and not log[-1].stepped
     env = VineNav3DEnv(obstacles=(Sphere(1.6, 0.0, 0.0, 0.3),), goal=(9.0, 9.0, 0.0))
     env.reset(seed=0)
     for _ in range(4):
         env.step(9)  # grow straight on, into the sphere
     before = snapshot(env)
-    scene = _Scene([Sphere(1.6, 0.0, 0.0, 0.3)], env.config.vine)
+    scene = StressScene3D([Sphere(1.6, 0.0, 0.0, 0.3)], env.config.vine)
     assert not settled_through(env, before, 3, scene)
     jumped, passed, start, end = sub_stepped3d(env, before, 3, scene)
     assert not passed and np.linalg.norm(end - start) < 0.2
+
+
+def test_the_3d_bench_times_steps_in_contact_against_their_bare_substeps():
+    from vine_mujoco.validation.bench3d import run_bench3d
+
+    out = run_bench3d(60, 0)
+    assert out["steps_timed"] > 0 and out["substeps_mean"] >= 1
+    assert out["steps_per_s_in_contact"] == out["steps_per_s"] > 0
+    assert out["mj_step_us"] > 0 and out["overhead_ratio"] > 1.0
+    assert out["steps_stalled"] >= 0 and out["overhead_ratio_all_steps"] > 1.0
+    assert out["settle_loop"] == "python"

@@ -72,7 +72,8 @@ def register_bench(sub: argparse._SubParsersAction) -> None:
         run_bench,
         help="environment throughput (steps/s) on both backends",
         description="Steps VineNav on both backends, with and without the paper's obstacle "
-        "(in contact), and compares the MuJoCo env step with bare mj_step. The top-level "
+        "(in contact), and VineNav3D on MuJoCo in contact with a post (mujoco_3d), and "
+        "compares the MuJoCo env step with bare mj_step. The top-level "
         "mj_step_us and overhead_ratio are the paper obstacle's; with --scene, the scene's "
         "are in details.mujoco_scene (steps_per_s_in_contact, contact_fraction, "
         "overhead_ratio).",
@@ -210,6 +211,7 @@ def _run_fidelity3d(args: argparse.Namespace) -> int:
 def run_bench(args: argparse.Namespace) -> int:
     """Time the envs; print (and write) the JSON, warn when the scene gave no contact."""
     from vine_mujoco.validation.bench import run_bench as bench
+    from vine_mujoco.validation.bench3d import add_bench3d
 
     if args.steps < BENCH_MIN_STEPS:
         raise ValueError(
@@ -229,6 +231,7 @@ def run_bench(args: argparse.Namespace) -> int:
         if not scene:
             raise ValueError(f"--scene {args.scene}: the scene has no obstacles")
     report = bench(args.steps, args.seed, progress=not args.no_progress, scene=scene)
+    add_bench3d(report, args.steps, args.seed)
     print(write_json_doc(report, args.json))
     if scene and report["details"]["mujoco_scene"]["contact_fraction"] == 0.0:
         print(

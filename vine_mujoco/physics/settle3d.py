@@ -81,8 +81,32 @@ class SettleSpec3D:
     """Whether the energy is quadratic in the joint angles (no weight): a substep without
     contacts is then an exact Newton step, and one that lands clear ends the settle."""
     log: list | None = None
-    """When a list, each substep's accepted collision points (M, 3) are appended to it,
-    the start first (the path the settle took; for checks, e.g. ``stress --3d``)."""
+    """When a list, :class:`SubstepEntry` records are appended to it: one at each substep's
+    start and one at the end, the path the settle took (``stress --3d``, ``bench``)."""
+
+
+@dataclass(frozen=True)
+class SubstepEntry:
+    """A settle's state at a substep's start (or at its end): what a bare ``mj_step`` needs."""
+
+    qpos: NDArray[np.float64]
+    """The joint angles (the velocities are zero)."""
+    warmstart: NDArray[np.float64]
+    """The solver's warm start (``qacc_warmstart``)."""
+    points: NDArray[np.float64]
+    """The active collision points (M, 3), m."""
+    stepped: bool
+    """Whether an ``mj_step`` followed (False: the settle's end)."""
+    length: float | None = None
+    """The vine's length (m; filled in by ``VineSim3D.settle``)."""
+    k: tuple[float, float] | None = None
+    """Its target curvature vector (1/m; filled in by ``VineSim3D.settle``)."""
+
+
+def _log(spec: SettleSpec3D, stepped: bool) -> None:
+    d = spec.data
+    entry = SubstepEntry(d.qpos.copy(), d.qacc_warmstart.copy(), _points(spec), stepped)
+    spec.log.append(entry)
 
 
 def _points(spec: SettleSpec3D) -> NDArray[np.float64]:
@@ -138,6 +162,14 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     Raises:
         mujoco.FatalError: MuJoCo failed in a step.
     """
+    out = _settle(spec)
+    if spec.log is not None:
+        _log(spec, False)
+    return out
+
+
+def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
+    """:func:`settle3d` without its end's log entry."""
     if spec.rows is None:
         spec = replace(spec, rows=pack_obstacles(spec.obstacles))
     m, d = spec.model, spec.data
@@ -151,10 +183,10 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     c_start = signed_distances(p_start, spec.rows) - r if have else None
     stuck = 0
     share, last = 1.0, None
-    log = spec.log
-    if log is not None:
-        log.append(_points(spec))
+    log = spec.log is not None
     for k in range(1, spec.max_substeps + 1):
+        if log:
+            _log(spec, True)
         mujoco.mj_step(m, d)  # contacts of the substep's start; xpos stale
         ncon = d.ncon
         full = d.qpos - q_start
@@ -181,14 +213,10 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
                 q_prev, q_start = q_start, d.qpos.copy()
                 p_start = _points(spec)
                 c_start = signed_distances(p_start, spec.rows) - r
-                if log is not None:
-                    log.append(p_start.copy())
                 continue
             c_end = signed_distances(p_end, spec.rows) - r
             clear = bool(np.all(c_end > 0.0))
         stuck = 0
-        if log is not None:
-            log.append(_points(spec))
         q = d.qpos
         if q_prev is not None:
             step = float(np.max(np.abs(q - q_start)))
@@ -205,4 +233,11 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     return spec.max_substeps, False
 
 
-__all__ = ["CUT_BISECTIONS", "MIN_RELAXATION", "REVERSAL", "SettleSpec3D", "settle3d"]
+__all__ = [
+    "CUT_BISECTIONS",
+    "MIN_RELAXATION",
+    "REVERSAL",
+    "SettleSpec3D",
+    "SubstepEntry",
+    "settle3d",
+]

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -146,8 +146,8 @@ class VineSim3D(TipRule3D, Pool3D):
         self.tol = Tolerances.of(self.vine)
         self.self_contact = False
         self.substep_log: list | None = None
-        """When a list, every settle appends its substeps' collision points (M, 3) to it,
-        each settle's start first (``SettleSpec3D.log``); None (default): nothing kept."""
+        """When a list, every settle appends its substeps' starts and its end to it
+        (:class:`~vine_mujoco.physics.settle3d.SubstepEntry`); None (default): nothing."""
         self._reach = np.array([ob.radius + self.vine.robot_radius for ob in self.obstacles])
         self._zones = np.arange(len(self.obstacles))
         self._rows = pack_obstacles(self.obstacles)
@@ -247,9 +247,11 @@ class VineSim3D(TipRule3D, Pool3D):
             self.sim_config.max_substeps,
             rows=self._rows,
             quadratic=self.weight_per_m == 0.0,
-            log=self.substep_log,
+            log=None if self.substep_log is None else [],
         )
         k, converged = settle3d(spec)
+        if spec.log is not None:
+            self.substep_log += [replace(e, length=self._length, k=self._k) for e in spec.log]
         return SettleInfo(k, converged)
 
     def advance(

@@ -231,6 +231,26 @@ def _run(
 ) -> dict:
     bare = backend == "mujoco" and bool(obstacles)
     records, loop = _trajectory(backend, obstacles, steps, seed, bare, seek)
+    return summarise(name, records, steps, loop, bare, seek)
+
+
+def summarise(
+    name: str,
+    records: list[tuple],
+    steps: int,
+    loop: tuple[str, str] | None,
+    bare: bool,
+    seek: bool = False,
+    stall_s: float | None = None,
+) -> dict:
+    """One configuration's figures from its trajectory's ``records`` (see :func:`_trajectory`).
+
+    ``stall_s``: the overhead (CPU time less the bare substeps, s) above which a step counts
+    as stalled; default :data:`STALL_S`.
+
+    Raises:
+        ValueError: If no step was timed.
+    """
     timed = [r for r in records if r[0]]
     if not timed:
         raise ValueError(
@@ -258,7 +278,8 @@ def _run(
         repeated_s = float(sum(r[4] for r in timed))
         # Steps whose CPU time exceeds their bare physics by more than STALL_S carried a
         # stall of the machine, not Python (see STALL_S): the ratio leaves them out.
-        kept = [r for r in timed if r[5] - r[3] <= STALL_S]
+        limit = STALL_S if stall_s is None else stall_s
+        kept = [r for r in timed if r[5] - r[3] <= limit]
         out.update(
             {
                 "mj_step_us": bare_s / substeps.sum() * 1e6,

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -159,6 +160,26 @@ def _steps(
         records.append((timed, elapsed, info["substeps"], bare, repeated, cpu, touched[0]))
         return out
 
+    episodes_until(env, policy, timed_step, records, steps, seed, touched)
+    return records
+
+
+def episodes_until(  # noqa: PLR0913
+    env: Any,
+    policy: Any,
+    step: Any,
+    records: list,
+    steps: int,
+    seed: int,
+    touched: list,
+    length: Any = lambda e: e.length,
+) -> None:
+    """Run episodes of at most 100 steps on ``env`` until ``records`` holds ``steps``.
+
+    Through the package's one episode loop, the first reset seeded with ``seed``, each
+    episode ending at ``s_max`` (``length(env)``: the vine's length); ``step`` times and
+    records each step, and ``touched[0]`` is reset to False at each episode's start.
+    """
     first = True
     while len(records) < steps:
         touched[0] = False
@@ -168,11 +189,10 @@ def _steps(
             None,
             seed if first else None,
             min(100, steps - len(records)),
-            step=timed_step,
-            stop=lambda e, info: e.length >= e.config.s_max,
+            step=step,
+            stop=lambda e, info: length(e) >= e.config.s_max,
         )
         first = False
-    return records
 
 
 def _time_bare(
@@ -207,23 +227,34 @@ def _time_bare(
     bare = repeated = 0.0
     for length, kappa, qpos, warmstart in starts:
         sim.set_state(VineState(length, kappa, qpos))
-        m, d = sim.model, sim.data
-        t0 = time.thread_time()
-        for _ in range(reps):
-            d.qpos[:] = qpos
-            d.qvel[:] = 0.0
-            d.qacc_warmstart[:] = warmstart
-            mujoco.mj_step(m, d)
-        bare += (time.thread_time() - t0) / reps
-        t0 = time.thread_time()
-        for _ in range(reps):
-            d.qpos[:] = qpos
-            d.qvel[:] = 0.0
-            mujoco.mj_step(m, d)
-        repeated += (time.thread_time() - t0) / reps
+        b, r = time_substep(sim.model, sim.data, qpos, warmstart, reps)
+        bare, repeated = bare + b, repeated + r
     sim.set_state(after[0])
     sim.data.qacc_warmstart[:] = after[1]
     return bare, repeated
+
+
+def time_substep(
+    m: mujoco.MjModel, d: mujoco.MjData, qpos: np.ndarray, warmstart: np.ndarray, reps: int
+) -> tuple[float, float]:
+    """Mean CPU seconds of a bare ``mj_step`` from ``qpos`` at rest, over ``reps`` steps.
+
+    Returns ``(bare, repeated)``: each step from ``qpos`` with zero velocities and the
+    solver's warm start ``warmstart``, and each without restoring the warm start.
+    """
+    t0 = time.thread_time()
+    for _ in range(reps):
+        d.qpos[:] = qpos
+        d.qvel[:] = 0.0
+        d.qacc_warmstart[:] = warmstart
+        mujoco.mj_step(m, d)
+    bare = (time.thread_time() - t0) / reps
+    t0 = time.thread_time()
+    for _ in range(reps):
+        d.qpos[:] = qpos
+        d.qvel[:] = 0.0
+        mujoco.mj_step(m, d)
+    return bare, (time.thread_time() - t0) / reps
 
 
 def _run(

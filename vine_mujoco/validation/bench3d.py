@@ -19,15 +19,13 @@ from __future__ import annotations
 
 import time
 
-import mujoco
 import numpy as np
 
 from vine_mujoco.config.obstacles3d import Cylinder
-from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav3d import VineNav3DEnv
 from vine_mujoco.envs.spaces3d import ACTIONS3D, action_deltas3d, check_action3d
 from vine_mujoco.physics.sim3d import VineSim3D, VineState3D
-from vine_mujoco.validation.bench import STALL_S, summarise
+from vine_mujoco.validation.bench import STALL_S, episodes_until, summarise, time_substep
 
 POST3D = Cylinder(1.0, 2.0, -1.0, 1.0, 2.0, 1.0, 0.5)
 """The paper's obstacle as a vertical post (m): axis from z = -1 to 1, radius 0.5."""
@@ -69,19 +67,7 @@ def _steps(env: VineNav3DEnv, steps: int, seed: int, bare: bool) -> list[tuple]:
         records.append((touched[0], elapsed, info["substeps"], b, rep, cpu, touched[0]))
         return out
 
-    first = True
-    while len(records) < steps:
-        touched[0] = False
-        run_episode(
-            env,
-            policy,
-            None,
-            seed if first else None,
-            min(100, steps - len(records)),
-            step=timed_step,
-            stop=lambda e, info: e.sim.length >= e.config.s_max,
-        )
-        first = False
+    episodes_until(env, policy, timed_step, records, steps, seed, touched, lambda e: e.sim.length)
     return records
 
 
@@ -110,22 +96,10 @@ def _time_bare(
     if len(starts) != substeps:
         raise RuntimeError("bench: the redone 3D step took other substeps than the env step")
     reps, bare, repeated = 5, 0.0, 0.0
-    m, d = sim.model, sim.data
     for e in starts:
         sim.set_state(VineState3D(e.length, e.k, e.qpos))
-        t0 = time.thread_time()
-        for _ in range(reps):
-            d.qpos[:] = e.qpos
-            d.qvel[:] = 0.0
-            d.qacc_warmstart[:] = e.warmstart
-            mujoco.mj_step(m, d)
-        bare += (time.thread_time() - t0) / reps
-        t0 = time.thread_time()
-        for _ in range(reps):
-            d.qpos[:] = e.qpos
-            d.qvel[:] = 0.0
-            mujoco.mj_step(m, d)
-        repeated += (time.thread_time() - t0) / reps
+        b, r = time_substep(sim.model, sim.data, e.qpos, e.warmstart, reps)
+        bare, repeated = bare + b, repeated + r
     sim.set_state(after[0])
     sim.data.qacc_warmstart[:] = after[1]
     return bare, repeated

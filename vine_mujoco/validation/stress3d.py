@@ -32,7 +32,8 @@ and, new in 3D, ``steps_in_contact`` (steps ending with a contact). The report's
 ``bound_m``, and ``verdict``: ``release``, ``snap``, ``swing``, ``jump``; ``round`` or
 ``pass_through`` for the straight-path crossings). Keys that cannot exist yet are null:
 ``tip_disagreement_m``, ``episodes_parted`` and ``parted`` (no 3D analytic backend),
-``walls`` (no walls in 3D: boxes are among the obstacles).
+``walls`` (no walls in 3D: boxes are among the obstacles). ``unconverged`` lists the
+steps whose settle did not converge (``episode``, ``step``).
 """
 
 from __future__ import annotations
@@ -161,7 +162,9 @@ def _count(  # noqa: PLR0913
         broken[0] = True
         return
     rec["worst_penetration_m"] = max(rec["worst_penetration_m"], sim.penetration())
-    rec["unconverged_settles"] += not info["settled"]
+    if not info["settled"]:
+        rec["unconverged_settles"] += 1
+        rec.setdefault("_unsettled", []).append(t)
     rec["blocked_steps"] += bool(info["blocked"])
     rec["steps_in_contact"] += bool(info["contacts"])
     touch, stall = knife_edge3d(pts[-1], sim.push_heading(), scene.obstacles, scene.rr, scene.mu)
@@ -235,9 +238,9 @@ def run_stress3d(
 
     Returns:
         ``{"mujoco": {...counters}, "tip_disagreement_m": None, "episodes_parted": None,
-        "parted": None, "beyond_bound": [...], "episodes", "seed", "obstacles",
-        "walls": None, "self_contact": False, "dimension": 3}`` (and ``segment_length``,
-        ``robot_radius`` with ``vine``).
+        "parted": None, "beyond_bound": [...], "unconverged": [...], "episodes", "seed",
+        "obstacles", "walls": None, "self_contact": False, "dimension": 3}`` (and
+        ``segment_length``, ``robot_radius`` with ``vine``).
 
     Raises:
         ValueError: One line, for a bad argument (before any episode runs).
@@ -255,6 +258,7 @@ def run_stress3d(
     rng = np.random.default_rng(seed)
     rec: dict[str, Any] = {**empty_counters(), "swings": 0, "straight_pass_throughs": 0}
     rec["steps_in_contact"] = 0
+    unsettled: list[dict[str, int]] = []
     listed: list[dict[str, Any]] = []
     bar = None
     if progress:
@@ -269,6 +273,7 @@ def run_stress3d(
         env = _make_env(obs, the_vine, sim)
         snaps, beyond, crossed = _episode(env, actions, seed + ep, scene, rec)
         listed += _judge(env, actions, snaps, beyond, crossed, scene, rec, ep)
+        unsettled += [{"episode": ep, "step": t} for t in rec.pop("_unsettled", [])]
         env.close()
         if bar is not None:
             bar.update(1)
@@ -280,6 +285,7 @@ def run_stress3d(
         "episodes_parted": None,
         "parted": None,
         "beyond_bound": listed,
+        "unconverged": unsettled,
         "episodes": episodes,
         "seed": seed,
         "obstacles": lo if lo == hi else [lo, hi],

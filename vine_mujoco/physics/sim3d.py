@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -118,6 +118,9 @@ class VineSim3D(TipRule3D, Pool3D):
             raise ValueError(f"sim must be a SimConfig, got {self.sim_config!r}")
         self.weight_per_m = check_gravity(gravity)
         self.self_contact = False
+        self.substep_log: list | None = None
+        """When a list, every settle appends its substeps' starts and its end to it
+        (:class:`~vine_mujoco.physics.settle3d.SubstepEntry`); None (default): nothing."""
         self._build()
         self.reset(length, k)
 
@@ -214,8 +217,11 @@ class VineSim3D(TipRule3D, Pool3D):
             self.sim_config.max_substeps,
             rows=self._rows,
             quadratic=self.weight_per_m == 0.0,
+            log=None if self.substep_log is None else [],
         )
         k, converged = settle3d(spec)
+        if spec.log is not None:
+            self.substep_log += [replace(e, length=self._length, k=self._k) for e in spec.log]
         return SettleInfo(k, converged)
 
     def advance(

@@ -19,7 +19,8 @@ that touch contact simulated) with the replay check of
 ``train`` fits a :class:`~vine_mujoco.rl.cloning.CloneSpec` (``scene``) on the shards:
 ``--loss set`` the set likelihood, ``--loss planner`` the planner's own action (path
 labels only), ``--loss first`` the set's first action in ``MOVES`` order (one label),
-``--path-only`` drops the near nodes, ``--no-rollout`` dagger's rollout labels.
+``--path-only`` drops the near nodes, ``--no-rollout`` dagger's rollout labels,
+``--features steps`` adds the goal arc counted in steps (``CloneSpec.features``).
 ``dagger`` labels new scenes as ``label`` does and adds the sets at the states a model
 drives to (:func:`~vine_mujoco.rl.tie_labels.rollout_set_labels`). ``switches`` scores
 models on the path labels of held-out shards against the sets, at the planner's switches
@@ -255,7 +256,7 @@ def cmd_train(a: argparse.Namespace) -> dict:
     if a.no_rollout:
         keep &= d["source"] == 0
     obs, sets, act = d["obs"][keep], d["sets"][keep], d["action"][keep]
-    spec = CloneSpec(observation="scene", epochs=a.epochs, seed=a.seed)
+    spec = CloneSpec(observation="scene", features=a.features, epochs=a.epochs, seed=a.seed)
     t0 = time.perf_counter()
     model = new_model(spec)
     if a.loss == "set":
@@ -401,6 +402,7 @@ def main() -> None:
     t.add_argument("--scenes", type=int, default=None, help="the first N shards")
     t.add_argument("--loss", choices=("set", "planner", "first"), default="set")
     t.add_argument("--path-only", action="store_true")
+    t.add_argument("--features", choices=("arc", "steps"), default="arc")
     t.add_argument("--epochs", type=int, default=3)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1)

@@ -210,6 +210,7 @@ def test_dagger_labels_can_stop_at_the_first_state_out_of_reach():
         ({"epochs": 0}, "epochs"),
         ({"learning_rate": 0.0}, "learning_rate"),
         ({"seed": -1}, "seed"),
+        ({"features": "loop"}, "features must be one of"),
     ],
 )
 def test_a_bad_clone_spec_is_refused(kwargs, message):
@@ -226,3 +227,40 @@ def test_fit_refuses_mismatched_labels():
         fit(model, np.zeros((3, 9), np.float32), np.zeros(3, np.int64), spec)
     with pytest.raises(ValueError, match="actions must lie in 0..5"):
         fit(model, np.zeros((3, 25), np.float32), np.full(3, 6), spec)
+
+
+def test_step_features_count_the_goal_arc_in_steps_of_dt():
+    import torch
+
+    from vine_mujoco.reference.kinematics import planar_tip
+    from vine_mujoco.rl.features import ObservationFeatures
+
+    task = NavConfig(observation="scene")  # 0.1 m and 0.02 1/m per step (dt = 0.1 s)
+    f = ObservationFeatures(make_env(task).observation_space, "steps", dt=task.dt)
+    arc = ObservationFeatures(make_env(task).observation_space, "arc")
+    gx, gy = planar_tip(3.0, 0.5)  # the goal on the free arc s = 3 m, kappa = 0.5 1/m
+    rays = [task.ray_range] * task.rays
+    obs = torch.tensor(
+        [[2.5, 0.44, 0, 0, gx, gy, 0, 0, 0.35, *rays], [0.5, -0.5, 0, 0, gx, gy, 0, 0, 4.0, *rays]],
+        dtype=torch.float32,
+    )
+    x, base = f(obs).double().numpy(), arc(obs).double().numpy()
+    assert f.features_dim == arc.features_dim + 4
+    np.testing.assert_array_equal(x[:, : arc.features_dim], base)  # arc's entries first
+    # 5 growth steps, 3 steering steps up, 5 steps of the free lattice, d = 3.5 steps
+    np.testing.assert_allclose(x[0, -4:] * 10, [5.0, 3.0, 5.0, 3.5], atol=1e-4)
+    # 25 growth and 50 steering steps saturate at STEP_CLIP = 10
+    np.testing.assert_allclose(x[1, -4:] * 10, [10.0, 10.0, 10.0, 10.0], atol=1e-4)
+    # the mirror image (y -> -y) steers the other way and grows the same
+    m = torch.as_tensor(mirror_observations(obs.numpy(), "scene"))
+    np.testing.assert_allclose(f(m).double().numpy()[0, -4:] * 10, [5.0, -3.0, 5.0, 3.5], atol=1e-4)
+    with pytest.raises(ValueError, match="dt must be > 0"):
+        ObservationFeatures(make_env(task).observation_space, "steps", dt=0.0)
+
+
+def test_a_steps_clone_observes_the_scene_with_four_more_inputs():
+    model = new_model(CloneSpec("scene", features="steps", epochs=1))
+    extractor = model.q_net.features_extractor
+    assert extractor.features == "steps" and extractor.features_dim == 25 + 6 + 4
+    assert extractor.growth_step == pytest.approx(0.1)
+    assert extractor.steer_step == pytest.approx(0.02)

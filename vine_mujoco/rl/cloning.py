@@ -39,6 +39,8 @@ from vine_mujoco.rl.set_features import ObstacleSetFeatures
 
 CLONE_OBSERVATIONS = ("scene", "surfaces", "obstacles")
 """The observations a clone may see (``NavConfig.observation``)."""
+CLONE_FEATURES = ("arc", "steps")
+"""The derived inputs a clone may add (``CloneSpec.features``)."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,9 @@ class CloneSpec:
             distribution); refused with ``scene``.
         net_arch: Hidden layers of the Q-network's MLP (each >= 1).
         width: Units of the obstacle encoder (``obstacles`` only, >= 1).
+        features: The paper's entries' derived inputs
+            (:class:`~vine_mujoco.rl.features.ObservationFeatures`): ``arc`` or ``steps``
+            (``arc`` and the goal arc counted in steps of the task's ``dt``).
         epochs: Passes over the labels (>= 1).
         batch_size: Labels per gradient step (>= 1).
         learning_rate: Adam's step size (> 0), decayed by a cosine to 0 over the run.
@@ -63,6 +68,7 @@ class CloneSpec:
     slots: int | None = None
     net_arch: tuple[int, ...] = (256, 256)
     width: int = 64
+    features: str = "arc"
     epochs: int = 10
     batch_size: int = 1024
     learning_rate: float = 1e-3
@@ -79,6 +85,8 @@ class CloneSpec:
                 raise ValueError("slots is a parameter of observation surfaces or obstacles")
             if int(self.slots) != self.slots or not 1 <= self.slots <= 16:
                 raise ValueError(f"slots must be an integer in 1..16, got {self.slots!r}")
+        if self.features not in CLONE_FEATURES:
+            raise ValueError(f"features must be one of {CLONE_FEATURES}, got {self.features!r}")
         if not self.net_arch or any(int(u) != u or u < 1 for u in self.net_arch):
             raise ValueError(f"net_arch must be integers >= 1, got {self.net_arch!r}")
         for name in ("width", "epochs", "batch_size"):
@@ -154,14 +162,17 @@ def new_model(spec: CloneSpec) -> DQN:
     """An untrained DQN of ``spec``'s observation and network, its weights from ``spec.seed``.
 
     Scene-free observations' entries are scaled by
-    :class:`~vine_mujoco.rl.features.ObservationFeatures` (``arc``); ``obstacles`` is read
-    by :class:`~vine_mujoco.rl.set_features.ObstacleSetFeatures`.
+    :class:`~vine_mujoco.rl.features.ObservationFeatures` (``spec.features``); ``obstacles``
+    is read by :class:`~vine_mujoco.rl.set_features.ObstacleSetFeatures`.
     """
     env = make_env(spec.task)
+    kwargs: dict = {"features": spec.features}
+    if spec.features == "steps":
+        kwargs["dt"] = spec.task.dt
     if spec.observation == "obstacles":
-        extractor, kwargs = ObstacleSetFeatures, {"features": "arc", "width": spec.width}
+        extractor, kwargs = ObstacleSetFeatures, {**kwargs, "width": spec.width}
     else:
-        extractor, kwargs = ObservationFeatures, {"features": "arc"}
+        extractor = ObservationFeatures
     policy_kwargs = {
         "features_extractor_class": extractor,
         "features_extractor_kwargs": kwargs,
@@ -305,6 +316,7 @@ def save_model(model: DQN, path: str | Path, overwrite: bool = False) -> Path:
 
 
 __all__ = [
+    "CLONE_FEATURES",
     "CLONE_OBSERVATIONS",
     "CloneSpec",
     "fit",

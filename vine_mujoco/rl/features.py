@@ -7,7 +7,16 @@ import numpy as np
 import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
+from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.training import FEATURES
+
+EXTRACTOR_FEATURES = (*FEATURES, "steps")
+"""The inputs :class:`ObservationFeatures` builds: the training presets' :data:`FEATURES`
+and ``steps``, which needs the task's ``dt`` (the clones of
+:class:`~vine_mujoco.rl.cloning.CloneSpec` pass it)."""
+STEP_CLIP = 10.0
+"""Steps at which ``features="steps"``' step counts saturate (they lie in [-1, 1] after
+division by it)."""
 
 
 def _arc_tip(s: torch.Tensor, k: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -46,22 +55,42 @@ class ObservationFeatures(BaseFeaturesExtractor):
     kappa). ``features="loop"`` adds, for each extreme curvature +-kappa_max, the
     distance from the goal to that free circle and the length at which the tip next
     passes its point nearest the goal, relative to s: goals near the base are reached
-    by such loops. The observation itself stays the paper's. A goal-conditioned
+    by such loops. ``features="steps"`` adds to ``arc`` the same goal arc counted in
+    steps of ``dt``, clipped to +-:data:`STEP_CLIP` and divided by it: the growth steps
+    to its length, ``(s_goal - s) / (growth_rate dt)``; the signed steering steps to its
+    curvature, ``(k_goal - kappa) / (curvature_rate dt)``; the larger of the two sizes
+    (the free lattice distance to the goal); and the tip-goal distance in growth steps,
+    ``d / (growth_rate dt)``. Near the goal these resolve one step where the ``arc``
+    entries move by 0.01-0.02. The observation itself stays the paper's. A goal-conditioned
     observation (``GoalVineNavEnv``, for HER) is turned back into the paper's first.
 
     Args:
         observation_space: The env's observation space (bounds scale the inputs).
-        features: One of :data:`FEATURES`.
+        features: One of :data:`EXTRACTOR_FEATURES`.
+        dt: The task's step (s, > 0; ``steps`` only): with the observation's rate bounds
+            (``growth_rate``, ``curvature_rate``) it sets the size of one step.
+
+    Raises:
+        ValueError: For an unknown ``features`` or a ``dt`` that is not > 0.
     """
 
-    def __init__(self, observation_space: gym.spaces.Space, features: str = "raw") -> None:
-        if features not in FEATURES:
-            raise ValueError(f"features must be one of {FEATURES}, got {features!r}")
+    def __init__(
+        self,
+        observation_space: gym.spaces.Space,
+        features: str = "raw",
+        dt: float = NavConfig.dt,
+    ) -> None:
+        if features not in EXTRACTOR_FEATURES:
+            raise ValueError(f"features must be one of {EXTRACTOR_FEATURES}, got {features!r}")
+        if not float(dt) > 0.0 or not np.isfinite(dt):
+            raise ValueError(f"dt must be > 0 (s), got {dt!r}")
         low, high = _paper_bounds(observation_space)
-        n = low.size + {"raw": 0, "arc": 6, "loop": 10}[features]  # the scene's rays pass
+        n = low.size + {"raw": 0, "arc": 6, "loop": 10, "steps": 10}[features]  # rays pass
         super().__init__(observation_space, features_dim=n)
         self.goal_conditioned = isinstance(observation_space, gym.spaces.Dict)
         self.kappa_max = float(high[1])
+        self.growth_step = float(high[2]) * float(dt)  # m per step at full growth
+        self.steer_step = float(high[3]) * float(dt)  # 1/m per step at full steering
         scale = np.maximum(np.abs(low), np.abs(high))
         self.register_buffer("scale", torch.as_tensor(scale, dtype=torch.float32))
         self.features = features
@@ -98,6 +127,14 @@ class ObservationFeatures(BaseFeaturesExtractor):
         )
         if self.features == "arc":
             return torch.cat([x, extra], dim=1)
+        if self.features == "steps":
+            grow = (s_goal - s) / self.growth_step
+            steer = (k_goal - k) / self.steer_step
+            steps = torch.stack(
+                [grow, steer, torch.maximum(grow.abs(), steer.abs()), obs[:, 8] / self.growth_step],
+                dim=1,
+            )
+            return torch.cat([x, extra, steps.clamp(-STEP_CLIP, STEP_CLIP) / STEP_CLIP], dim=1)
         loops = []
         radius = 1.0 / self.kappa_max
         for sign in (1.0, -1.0):  # circle of curvature sign * kappa_max, centre (0, sign R)

@@ -12,6 +12,7 @@ import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
+from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.observations import POSE_ENTRIES, ZONE_ENTRIES, observation_kind
 from vine_mujoco.rl.features import ObservationFeatures
 
@@ -33,15 +34,20 @@ class ObstacleSetFeatures(BaseFeaturesExtractor):
     Args:
         observation_space: An ``observation="obstacles"`` space.
         features: ``ObservationFeatures``' features of the paper's 9 (``raw``, ``arc``,
-            ``loop``).
+            ``loop``, ``steps``).
         width: Units of the zone encoder (>= 1).
+        dt: The task's step (s, > 0), for ``features="steps"``.
 
     Raises:
         ValueError: For another observation space or a bad ``features``/``width``.
     """
 
     def __init__(
-        self, observation_space: gym.spaces.Space, features: str = "arc", width: int = 64
+        self,
+        observation_space: gym.spaces.Space,
+        features: str = "arc",
+        width: int = 64,
+        dt: float = NavConfig.dt,
     ) -> None:
         if not isinstance(observation_space, gym.spaces.Box) or (
             observation_kind(observation_space) != "obstacles"
@@ -51,7 +57,7 @@ class ObstacleSetFeatures(BaseFeaturesExtractor):
             raise ValueError(f"width must be an integer >= 1, got {width!r}")
         n = observation_space.shape[0]
         paper = gym.spaces.Box(observation_space.low[:9], observation_space.high[:9])
-        head = ObservationFeatures(paper, features)
+        head = ObservationFeatures(paper, features, dt)
         super().__init__(observation_space, head.features_dim + POSE_ENTRIES + 2 * width)
         self.head = head
         self.slots = (n - 9 - POSE_ENTRIES) // ZONE_ENTRIES

@@ -281,13 +281,21 @@ def expand_lattice(
             break
 
 
-def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> PlanTable:
+def search(
+    config: NavConfig,
+    max_steps: int = 200,
+    progress: bool = False,
+    on_node: Callable[[VineNavEnv, dict], None] | None = None,
+) -> PlanTable:
     """Breadth-first search over (s, kappa) from the start state, up to ``max_steps``.
 
     Args:
         config: The task (its goal and goal changes are ignored).
         max_steps: Depth limit (the evaluation's episode length).
         progress: Show a progress bar over depths.
+        on_node: Called for every node in the table's order (the start first) with the
+            search's env holding the node's state and the info of the step (of the reset)
+            that reached it.
     """
     if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
         raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
@@ -296,6 +304,8 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
     _, info = env.reset(seed=0)
     s, kappa, depth, parent, action = [env.length], [env.target_curvature], [0], [-1], [-1]
     tip = [info["tip"]]
+    if on_node is not None:
+        on_node(env, info)
     bar = None
     if progress:
         from tqdm import tqdm
@@ -314,6 +324,8 @@ def search(config: NavConfig, max_steps: int = 200, progress: bool = False) -> P
         parent.append(node)
         action.append(a)
         tip.append(info["tip"])
+        if on_node is not None:
+            on_node(env, info)
     if bar is not None:
         bar.close()
     env.close()

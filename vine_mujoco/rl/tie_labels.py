@@ -27,7 +27,8 @@ from numpy.typing import NDArray
 from vine_mujoco.config.checks import check_int_at_least
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.make import make_env
-from vine_mujoco.rl.planning import PlanTable, expand_lattice, lattice_key, planner_config
+from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.rl.planning import PlanTable, lattice_key, planner_config, search
 from vine_mujoco.rl.ties import (
     UNREACHABLE,
     cost_to_go,
@@ -54,30 +55,14 @@ def search_states(
         ValueError: For ``max_steps`` not an integer >= 1.
     """
     check_int_at_least("max_steps", max_steps, 1)
-    env = make_env(planner_config(config))
-    _, info = env.reset(seed=0)
-    s, kappa, depth, parent, action = [env.length], [env.target_curvature], [0], [-1], [-1]
-    tip, states, contact = [info["tip"]], [env.save_state()], [bool(info["contacts"])]
-    for level, node, a, info in expand_lattice(env, env.save_state(), max_steps):
-        s.append(env.length)
-        kappa.append(env.target_curvature)
-        depth.append(level)
-        parent.append(node)
-        action.append(a)
-        tip.append(info["tip"])
+    states: list[tuple] = []
+    contact: list[bool] = []
+
+    def keep(env: VineNavEnv, info: dict) -> None:
         states.append(env.save_state())
         contact.append(bool(info["contacts"]))
-    env.close()
-    table = PlanTable(
-        s=np.array(s),
-        kappa=np.array(kappa),
-        depth=np.array(depth, dtype=np.int64),
-        parent=np.array(parent, dtype=np.int64),
-        action=np.array(action, dtype=np.int64),
-        tip=np.array(tip, dtype=float).reshape(-1, 2),
-        d_max=config.d_max,
-        max_steps=max_steps,
-    )
+
+    table = search(config, max_steps, on_node=keep)
     return table, states, np.array(contact, dtype=bool)
 
 

@@ -41,7 +41,8 @@ def _episode_frames(
     return {"steps": e["steps"], "success": e["success"], "final_distance_m": e["final_distance_m"]}
 
 
-def _write_video(frames: list, out: Path, fps: int) -> None:
+def write_video(frames: list, out: Path, fps: int) -> None:
+    """Write ``frames`` (equal RGB arrays) to ``out`` (``.mp4`` or ``.gif``) atomically."""
     with atomic_path(out, name="out") as tmp:
         if out.suffix.lower() == ".mp4":
             imageio.mimsave(tmp, np.asarray(frames), fps=fps, macro_block_size=16)
@@ -98,7 +99,7 @@ def record_rollouts(
         env.close()
         if bar is not None:
             bar.close()
-    _write_video(frames, out, fps)
+    write_video(frames, out, fps)
     return {"video": str(out), "episodes": summary}
 
 
@@ -191,5 +192,5 @@ def record_scene_rollouts(
             "scenes: no scene qualifies (one with a goal the planner reaches, and a wall "
             "with walled)"
         )
-    _write_video(frames, out, fps)
+    write_video(frames, out, fps)
     return {"video": str(out), "episodes": rows}

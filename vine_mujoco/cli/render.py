@@ -22,6 +22,8 @@ from vine_mujoco.cli.common import (
     refuse_with,
     seed,
 )
+from vine_mujoco.cli.render3d import run_render3d
+from vine_mujoco.cli.shape import refuse_scene3d
 from vine_mujoco.config.checks import check_positive
 from vine_mujoco.config.outputs import check_output_file
 from vine_mujoco.config.task import POLICIES
@@ -54,10 +56,11 @@ def register_render(sub: argparse._SubParsersAction) -> None:
     ren.add_argument(
         "--goal",
         type=finite,
-        nargs=2,
-        metavar=("X", "Y"),
+        nargs="+",
+        metavar="C",
         default=None,
-        help="a fixed goal (m) for every episode (default: a goal sampled per episode)",
+        help="a fixed goal X Y (m; with --3d X Y Z) for every episode (default: a goal "
+        "sampled per episode)",
     )
     add_obstacle_args(ren)
     ren.add_argument(
@@ -73,7 +76,9 @@ def register_render(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="with --scenes: pass over the scenes without a wall (the README's GIF)",
     )
-    ren.add_argument("--max-steps", type=count, default=200, help="episode limit (steps)")
+    ren.add_argument(
+        "--max-steps", type=count, default=None, help="episode limit (steps; 200, with --3d 100)"
+    )
     ren.add_argument(
         "--seed",
         type=seed,
@@ -93,7 +98,25 @@ def register_render(sub: argparse._SubParsersAction) -> None:
     ren.add_argument("--fps", type=count, default=10, help="frames per second (a frame a step)")
     ren.add_argument("--width", type=int, default=640, help="frame width (pixels)")
     ren.add_argument("--height", type=int, default=480, help="frame height (pixels)")
-    ren.add_argument("--out", type=path, default=Path("runs/rollout.mp4"), help=".mp4 or .gif")
+    ren.add_argument(
+        "--out",
+        type=path,
+        default=None,
+        help=".mp4 or .gif (default runs/rollout.mp4, with --3d runs/rollout3d.mp4); with "
+        "--3d also .png (the last frame)",
+    )
+    ren.add_argument(
+        "--3d",
+        dest="three_d",
+        action="store_true",
+        help="the spatial env VineNav3D: --policy greedy, random or PATH.zip, --scene a 3D "
+        "scene file (dimension: 3), a perspective view with floor and shadows",
+    )
+    ren.add_argument(
+        "--random-scene",
+        action="store_true",
+        help="with --3d: random obstacles (RandomScene3D's defaults), new at every episode",
+    )
     add_no_progress(ren)
 
 
@@ -103,6 +126,16 @@ def run_render(args: argparse.Namespace) -> int:
     from vine_mujoco.rl.evaluate import resolve_policy
     from vine_mujoco.rl.policies import policy_env_options
 
+    if args.three_d:
+        return run_render3d(args)
+    need("--3d", {"--random-scene": args.random_scene})
+    refuse_scene3d(args, "render")
+    if args.goal is not None and len(args.goal) != 2:
+        raise ValueError(f"--goal: give X Y (with --3d X Y Z), got {len(args.goal)} values")
+    if args.max_steps is None:
+        args.max_steps = 200
+    if args.out is None:
+        args.out = Path("runs/rollout.mp4")
     if args.scenes is not None:
         return _run_scenes(args)
     need(

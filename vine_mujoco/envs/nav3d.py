@@ -16,6 +16,7 @@ from vine_mujoco.config.task3d import Nav3DConfig, check_point3
 from vine_mujoco.core.scenes3d import sample_scene3d
 from vine_mujoco.envs.nav import check_reset_options
 from vine_mujoco.envs.observations import DISTANCE_BOUND
+from vine_mujoco.envs.rendering3d import Scene3DRenderer, check_frame_size
 from vine_mujoco.envs.rewards import step_reward_terms
 from vine_mujoco.envs.spaces3d import (
     action_deltas3d,
@@ -44,8 +45,10 @@ class VineNav3DEnv(gym.Env):
     cylinders and boxes: on ``backend="mujoco"`` (default) the MuJoCo vine
     (:class:`~vine_mujoco.physics.sim3d.VineSim3D`) settles, on ``backend="analytic"`` the
     paper's models (:class:`~vine_mujoco.reference.vine3d.AnalyticVine3D`: the closed-form
-    arc when clear, else the interaction optimiser) are solved. No rendering yet
-    (``render_mode`` must be None).
+    arc when clear, else the interaction optimiser) are solved. ``render_mode="rgb_array"``
+    draws frames offscreen (:class:`~vine_mujoco.envs.rendering3d.Scene3DRenderer`: a
+    perspective camera framing the vine, obstacles and goal, a floor with shadows; both
+    backends drawn from their backbone points); there is no ``"human"`` mode.
 
     ## Action space: ``Discrete(18)``
 
@@ -131,7 +134,10 @@ class VineNav3DEnv(gym.Env):
     episode. Registered as ``vine_mujoco/VineNav3D-v0`` with 100 steps.
 
     Args:
-        render_mode: None (no 3D rendering yet).
+        render_mode: None or ``"rgb_array"`` (offscreen ``mujoco.Renderer``; needs an
+            OpenGL backend, e.g. ``MUJOCO_GL=egl`` without a display).
+        width: Frame width in pixels (16..1280).
+        height: Frame height in pixels (16..960).
         scene: A 3D scene: a :class:`~vine_mujoco.config.scene3d.Scene3D` or a 3D scene
             file's path; sets ``obstacles`` and ``base`` (give neither then).
         **config: Fields of :class:`~vine_mujoco.config.task3d.Nav3DConfig`.
@@ -140,12 +146,26 @@ class VineNav3DEnv(gym.Env):
         ValueError: One line, for an unknown or invalid option or scene.
     """
 
-    metadata = {"render_modes": [], "render_fps": 10}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def __init__(self, render_mode: str | None = None, scene: Any = None, **config: Any) -> None:
-        if render_mode is not None:
-            raise ValueError(f"render_mode must be None (no 3D rendering yet), got {render_mode!r}")
-        self.render_mode = None
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        width: int = 640,
+        height: int = 480,
+        scene: Any = None,
+        **config: Any,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                f"got {render_mode!r}"
+            )
+        check_frame_size(width, height)
+        self.render_mode = render_mode
+        self._size = (width, height)
+        self._renderer: Scene3DRenderer | None = None
+        self._trail: list[NDArray] = []
         known = {f.name for f in fields(Nav3DConfig)}
         unknown = set(config) - known
         if unknown:
@@ -200,6 +220,7 @@ class VineNav3DEnv(gym.Env):
         if obstacles != self._obstacles:
             self._obstacles = obstacles
             self.sim = self._make_sim(obstacles)
+            self._close_renderer()
         if "goal" in options:
             self._goal = self._check_goal(np.array(check_point3("goal", options["goal"])))
         elif c.goal is not None:
@@ -208,6 +229,9 @@ class VineNav3DEnv(gym.Env):
             self._goal = self._draw_goal()
         settle = self.sim.reset(c.s0, c.k0)
         self._s, self._rates = c.s0, (0.0, 0.0, 0.0)
+        self._trail = [self.sim.tip()]
+        if self._renderer is not None:
+            self._renderer.restart()
         d = self._distance()
         self._last_d = d
         return self._observation(), self._info(d, 0.0, 0.0, settle.converged, False, 0)
@@ -222,6 +246,7 @@ class VineNav3DEnv(gym.Env):
         grown = self.sim.step(ds, dk)
         self._s += grown.grown
         self._rates = (grown.grown / c.dt, dk[0] / c.dt, dk[1] / c.dt)
+        self._trail.append(self.sim.tip())
         d = self._distance()
         success = d < c.d_max
         r_goal, r_dist = step_reward_terms(self._task, d, self._last_d, success)
@@ -229,7 +254,47 @@ class VineNav3DEnv(gym.Env):
         info = self._info(d, r_goal, r_dist, grown.converged, grown.blocked, grown.substeps)
         return self._observation(), r_goal + r_dist, success and c.success_terminates, False, info
 
+    def peek_distance(self, action) -> float:
+        """The tip-goal distance (m) one step of ``action`` would give; the state is kept.
+
+        The simulator steps, is read and is put back (its ``get_state`` / ``set_state``),
+        so the next :meth:`step` starts from the same state.
+        """
+        if self._goal is None:
+            raise gym.error.ResetNeeded("VineNav3DEnv: call reset() before peek_distance()")
+        a = check_action3d(action, self._continuous)
+        ds, dk = action_deltas3d(self.config, a, self._s, self.sim.target_curvature)
+        state = self.sim.get_state()
+        try:
+            self.sim.step(ds, dk)
+            return self._distance()
+        finally:
+            self.sim.set_state(state)
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """An RGB frame (height, width, 3): vine, obstacles, goal, tip trail, floor, shadows."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        if self._goal is None:
+            raise gym.error.ResetNeeded("VineNav3DEnv: call reset() before render()")
+        if self._renderer is None:
+            c = self.config
+            self._renderer = Scene3DRenderer(
+                self._obstacles, c.base, c.vine.robot_radius, c.d_max, *self._size
+            )
+        return self._renderer.render(self.sim.points(), self._goal, self._trail)
+
+    def close(self) -> None:
+        """Release the renderer."""
+        self._close_renderer()
+
     # --- helpers -------------------------------------------------------------------------
+    def _close_renderer(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
     def _draw_goal(self) -> NDArray[np.float64]:
         c, rr = self.config, self.config.vine.robot_radius
         ranges = (c.goal_x_range, c.goal_y_range, c.goal_z_range)

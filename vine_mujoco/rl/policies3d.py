@@ -1,0 +1,125 @@
+"""Policies for :class:`~vine_mujoco.envs.VineNav3DEnv`: random, greedy, or an SB3 model.
+
+A policy is a callable ``policy(obs, env) -> action``, as in 2D. There is no 3D planner.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from vine_mujoco.envs.episodes import Policy
+from vine_mujoco.envs.nav3d import VineNav3DEnv
+from vine_mujoco.rl.agents import load_agent, model_actor, shipped_agent_name
+
+POLICIES3D = ("greedy", "random")
+"""The built-in 3D policies: the one-step greedy rule, uniform random."""
+
+OBS3D_FIXED = 16
+"""Entries of the 3D observation before its ``surfaces`` quadruples."""
+
+
+def random_policy3d(seed: int | None = None) -> Policy:
+    """Uniform random actions (an index, or a point of the box) from its own generator."""
+    rng = np.random.default_rng(seed)
+
+    def act(obs: NDArray, env: Any) -> int | NDArray[np.float32]:
+        space = env.action_space
+        if isinstance(space, spaces.Discrete):
+            return int(rng.integers(space.n))
+        return rng.uniform(-1.0, 1.0, space.shape).astype(np.float32)
+
+    return act
+
+
+def greedy_policy3d() -> Policy:
+    """One-step look-ahead over the 18 discrete actions: the next tip nearest the goal.
+
+    Ties go to the lowest index. Each step tries every action
+    (:meth:`VineNav3DEnv.peek_distance`), so it costs 18 settles.
+    """
+
+    def act(obs: NDArray, env: Any) -> int:
+        base = env.unwrapped
+        if not isinstance(base.action_space, spaces.Discrete):
+            raise ValueError("policy greedy needs the discrete action space")
+        return int(np.argmin([base.peek_distance(a) for a in range(base.action_space.n)]))
+
+    return act
+
+
+def policy3d_env_options(name: str) -> dict[str, Any]:
+    """The :class:`~vine_mujoco.config.task3d.Nav3DConfig` options policy ``name`` acts in.
+
+    A built-in acts in the discrete env; a model zip in the action space it was saved
+    with and its number of ``surfaces``.
+
+    Raises:
+        ValueError: ``policy: ...`` for a name that is no built-in and no loadable model
+            of a 3D env (a shipped agent is planar).
+    """
+    if name in POLICIES3D:
+        return {"action_space": "discrete"}
+    model = _load(name)
+    obs, act = model.observation_space, model.action_space
+    surfaces, rest = divmod(int(np.prod(obs.shape)) - OBS3D_FIXED, 4)
+    discrete = isinstance(act, spaces.Discrete) and act.n == 18
+    box = isinstance(act, spaces.Box) and act.shape == (3,)
+    if not isinstance(obs, spaces.Box) or surfaces < 1 or rest or not (discrete or box):
+        raise ValueError(
+            f"policy: {name!r} was not trained on VineNav3D (its spaces: {act}, {obs})"
+        )
+    return {"action_space": "discrete" if discrete else "continuous", "surfaces": surfaces}
+
+
+def make_policy3d(name: str, seed: int | None, env: VineNav3DEnv) -> Policy:
+    """``"random"``, ``"greedy"`` or a path to an SB3 ``.zip`` trained on ``env``'s spaces.
+
+    Raises:
+        ValueError: ``policy: ...`` for an unknown name, a file that is not a model, or
+            a model of other spaces than ``env``'s.
+    """
+    if name == "random":
+        return random_policy3d(seed)
+    if name == "greedy":
+        return greedy_policy3d()
+    model = _load(name)
+    if model.action_space != env.action_space or (
+        model.observation_space.shape != env.observation_space.shape
+    ):
+        raise ValueError(
+            f"policy: {name!r} was trained for {model.action_space}, "
+            f"{model.observation_space}; this env has {env.action_space}, "
+            f"{env.observation_space}"
+        )
+    return model_actor(model)
+
+
+def _load(name: str):
+    if name == "planner":
+        raise ValueError("policy: there is no planner in 3D; use greedy, random or PATH.zip")
+    is_file = Path(name).is_file()
+    if not name.endswith(".zip") or (not is_file and shipped_agent_name(name) is not None):
+        raise ValueError(
+            f"policy must be one of {list(POLICIES3D)} or a path to an SB3 .zip trained on "
+            f"VineNav3D (the shipped agents are planar), got {name!r}"
+        )
+    if not is_file:
+        raise ValueError(f"policy: model file {name!r} does not exist")
+    try:
+        return load_agent(name)
+    except ValueError as exc:
+        raise ValueError(f"policy: {exc}") from None
+
+
+__all__ = [
+    "POLICIES3D",
+    "greedy_policy3d",
+    "make_policy3d",
+    "policy3d_env_options",
+    "random_policy3d",
+]

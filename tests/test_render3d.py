@@ -11,7 +11,7 @@ from vine_mujoco.cli import main
 from vine_mujoco.config.obstacles3d import BasePose3D, Box, Cylinder, Sphere
 from vine_mujoco.config.scene3d import Scene3D, write_scene3d
 from vine_mujoco.envs import ENV3D_ID, VineNav3DEnv, VineNavEnv
-from vine_mujoco.envs.rendering3d import MARGIN, obstacle_corners
+from vine_mujoco.envs.rendering3d import MARGIN, obstacle_corners, shadow_size
 from vine_mujoco.rl.policies3d import greedy_policy3d, make_policy3d
 
 GOAL = (2.5, 1.5, 0.5)
@@ -108,6 +108,12 @@ def test_a_turned_base_is_drawn_and_framed():
     frame = env.render()
     assert frame.shape == (48, 64, 3) and vine_pixels(frame).sum() > 0
     env.close()
+
+
+def test_the_shadow_map_grows_with_the_frame():
+    frames = ((32, 24), (96, 72), (400, 300), (640, 480), (1280, 960))
+    sizes = [shadow_size(w, h) for w, h in frames]
+    assert sizes == [256, 256, 1024, 2048, 2048]
 
 
 def test_render_checks_its_mode_and_the_reset():

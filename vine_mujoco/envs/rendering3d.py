@@ -40,10 +40,10 @@ FLOOR_GAP = 0.25
 """The floor's distance below the lowest point of interest (m)."""
 AZIMUTH_OFFSET = -20.0
 """The camera's azimuth relative to the base's heading (degrees): from the right, behind."""
-ELEVATION = -30.0
+ELEVATION = -35.0
 """The camera's elevation (degrees; negative looks down)."""
 SHADOW_SIZE = 2048
-"""The shadow map's size (pixels)."""
+"""The largest shadow map (pixels); a frame gets the power of two >= twice its larger side."""
 
 VINE_RGBA = np.array([0.85, 0.22, 0.15, 1.0], dtype=np.float32)
 TIP_RGBA = np.array([1.0, 0.85, 0.1, 1.0], dtype=np.float32)
@@ -106,12 +106,24 @@ def obstacle_corners(ob: SceneObstacle3D) -> NDArray[np.float64]:
     return 0.5 * (lo + hi) + signs * 0.5 * (hi - lo)
 
 
+def shadow_size(width: int, height: int) -> int:
+    """The shadow map's size for a frame: the power of two >= twice its larger side (256..)."""
+    return min(SHADOW_SIZE, max(256, 1 << (2 * max(width, height) - 1).bit_length()))
+
+
 def scene_model(
-    obstacles: Sequence[SceneObstacle3D], base: BasePose3D, goal_radius: float
+    obstacles: Sequence[SceneObstacle3D],
+    base: BasePose3D,
+    goal_radius: float,
+    shadows: int = SHADOW_SIZE,
 ) -> mujoco.MjModel:
-    """The view's model: floor, light, base, goal (radius ``goal_radius``), obstacles."""
+    """The view's model: floor, light, base, goal (radius ``goal_radius``), obstacles.
+
+    ``shadows``: the shadow map's size (pixels).
+    """
     spec = mujoco.MjSpec.from_string(_SCENE_XML)
     spec.compiler.degree = False
+    spec.visual.quality.shadowsize = shadows
     body = spec.body("base")
     body.pos = base.position.tolist()
     body.quat = _quat_of(base.rotation)
@@ -162,7 +174,7 @@ class Scene3DRenderer:
         check_frame_size(width, height)
         self.width, self.height = width, height
         self.base, self.robot_radius = base, robot_radius
-        self.model = scene_model(obstacles, base, goal_radius)
+        self.model = scene_model(obstacles, base, goal_radius, shadow_size(width, height))
         self.data = mujoco.MjData(self.model)
         self._renderer: mujoco.Renderer | None = None
         self._fixed = np.vstack(
@@ -224,12 +236,12 @@ class Scene3DRenderer:
         """Aim the sun's shadow map at ``points``.
 
         MuJoCo sizes a directional light's shadow map from the model's ``stat.extent``
-        (times ``shadowclip``): set it to the points' half-diagonal and place the light
+        (times ``shadowclip``): set it to the points' diagonal and place the light
         upwind of their centre, so that every shadow falls inside the map.
         """
         m = self.model
         lo, hi = points.min(axis=0), points.max(axis=0)
-        extent = max(0.5 * float(np.linalg.norm(hi - lo)), 1.0)
+        extent = max(float(np.linalg.norm(hi - lo)), 2.0)
         sun = m.light("sun").id
         direction = m.light_dir[sun] / np.linalg.norm(m.light_dir[sun])
         m.stat.extent = extent
@@ -292,4 +304,10 @@ def check_frame_size(width: object, height: object) -> None:
             raise ValueError(f"{name} must be an integer in [16, {top}], got {value!r}")
 
 
-__all__ = ["Scene3DRenderer", "check_frame_size", "obstacle_corners", "scene_model"]
+__all__ = [
+    "Scene3DRenderer",
+    "check_frame_size",
+    "obstacle_corners",
+    "scene_model",
+    "shadow_size",
+]

@@ -45,7 +45,8 @@ def register_render(sub: argparse._SubParsersAction) -> None:
         "evaluate --scenes with the same --seed (scene i from --seed + i, --scene-preset's "
         "generator), each towards the first of its --goals-per-scene goals the planner "
         "reaches in 200 steps (scenes where it reaches none are passed over; --walled "
-        "passes over those without a wall); --scenes FILE one in each scene of a scene list.",
+        "passes over those without a wall); --scenes FILE one in each scene of a scene list. "
+        "--3d records the spatial env VineNav3D instead, in a perspective view (docs/env3d.md).",
     )
     ren.add_argument(
         "--policy",

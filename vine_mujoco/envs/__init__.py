@@ -12,7 +12,8 @@ Modules: :mod:`~vine_mujoco.envs.nav` (the env), :mod:`~vine_mujoco.envs.goal_en
 sampling), :mod:`~vine_mujoco.envs.episodes` (the episode loop),
 :mod:`~vine_mujoco.envs.rendering`, :mod:`~vine_mujoco.envs.make` (the env of a
 :class:`NavConfig`), :mod:`~vine_mujoco.envs.versions` (the ids), and in 3D
-:mod:`~vine_mujoco.envs.nav3d` and :mod:`~vine_mujoco.envs.spaces3d`.
+:mod:`~vine_mujoco.envs.nav3d`, :mod:`~vine_mujoco.envs.spaces3d` and
+:mod:`~vine_mujoco.envs.rendering3d`.
 """
 
 from vine_mujoco.config.task import NavConfig

@@ -12,7 +12,7 @@ from vine_mujoco.config.obstacles3d import BasePose3D, Box, Cylinder, Sphere
 from vine_mujoco.config.scene3d import Scene3D, write_scene3d
 from vine_mujoco.envs import ENV3D_ID, VineNav3DEnv, VineNavEnv
 from vine_mujoco.envs.rendering3d import MARGIN, obstacle_corners, shadow_size
-from vine_mujoco.rl.policies3d import greedy_policy3d, make_policy3d
+from vine_mujoco.rl.policies3d import greedy_policy3d, make_policy3d, policy3d_env_options
 
 GOAL = (2.5, 1.5, 0.5)
 BALL = Sphere(2.0, -0.2, 0.0, 0.35)
@@ -221,7 +221,8 @@ def test_render_3d_cli_runs_a_saved_sb3_model(tmp_path, capsys):
     assert len(imageio.mimread(out)) >= 2
     two = DQN("MlpPolicy", VineNav3DEnv(surfaces=2), learning_starts=10_000, seed=0)
     two.save(tmp_path / "two.zip")  # acts in the env of its own spaces
-    assert main([str(a) for a in [*args[:3], tmp_path / "two.zip", *args[4:]]]) == 0
+    options = policy3d_env_options(str(tmp_path / "two.zip"))
+    assert options == {"action_space": "discrete", "surfaces": 2}
     planar = DQN("MlpPolicy", VineNavEnv(), learning_starts=10_000, seed=0)
     planar.save(tmp_path / "planar.zip")
     code, err = cli([*args[:3], tmp_path / "planar.zip", "--out", out], capsys)

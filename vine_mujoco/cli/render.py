@@ -102,9 +102,8 @@ def register_render(sub: argparse._SubParsersAction) -> None:
     ren.add_argument(
         "--out",
         type=path,
-        default=None,
-        help=".mp4 or .gif (default runs/rollout.mp4, with --3d runs/rollout3d.mp4); with "
-        "--3d also .png (the last frame)",
+        default=Path("runs/rollout.mp4"),
+        help=".mp4 or .gif; with --3d also .png (the last frame)",
     )
     ren.add_argument(
         "--3d",
@@ -135,8 +134,6 @@ def run_render(args: argparse.Namespace) -> int:
         raise ValueError(f"--goal: give X Y (with --3d X Y Z), got {len(args.goal)} values")
     if args.max_steps is None:
         args.max_steps = 200
-    if args.out is None:
-        args.out = Path("runs/rollout.mp4")
     if args.scenes is not None:
         return _run_scenes(args)
     need(

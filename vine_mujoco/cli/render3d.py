@@ -4,14 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 
 from vine_mujoco.cli.common import refuse_with
 from vine_mujoco.cli.shape import scene3d_from
 from vine_mujoco.config.checks import check_positive
 
-DEFAULT_OUT3D = Path("runs/rollout3d.mp4")
-"""Where ``render --3d`` writes without ``--out``."""
 MAX_STEPS3D = 100
 """``render --3d``'s default episode limit: ``VineNav3D-v0``'s."""
 
@@ -42,7 +39,7 @@ def run_render3d(args: argparse.Namespace) -> int:
         raise ValueError("--random-scene: --scene is not allowed with it")
     if args.goal is not None and len(args.goal) != 3:
         raise ValueError(f"--goal: with --3d give X Y Z, got {len(args.goal)} values")
-    out = check_output_file(args.out or DEFAULT_OUT3D, "--out", OUTPUT_SUFFIXES3D)
+    out = check_output_file(args.out, "--out", OUTPUT_SUFFIXES3D)
     if args.success_radius is not None:
         check_positive("success_radius", args.success_radius)
     env: dict = {"backend": args.backend}
@@ -70,4 +67,4 @@ def run_render3d(args: argparse.Namespace) -> int:
     return 0
 
 
-__all__ = ["DEFAULT_OUT3D", "MAX_STEPS3D", "run_render3d"]
+__all__ = ["MAX_STEPS3D", "run_render3d"]

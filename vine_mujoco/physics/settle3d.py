@@ -40,7 +40,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config.obstacles3d import SceneObstacle3D
-from vine_mujoco.core.geometry3d import pack_obstacles, path_clearances, signed_distances
+from vine_mujoco.core.geometry3d import pack_obstacles, signed_distances
+from vine_mujoco.physics.depths3d import new_depths
 
 CUT_BISECTIONS = 40
 """Most bisection steps of a cut-back on the substep's fraction."""
@@ -117,20 +118,10 @@ def _depths(spec: SettleSpec3D, p0: NDArray, c0: NDArray, p1: NDArray) -> NDArra
     """Each point's new depth on the path ``p0 -> p1`` (least over obstacles; m, < 0: in).
 
     The path's closest approach to a zone; for a point that starts inside (clearance
-    ``c0 < 0``, held on the surface), its end clearance less its start's. A distance is
-    1-Lipschitz, so a straight path's closest approach is at least ``(c0 + c1 - |p1 -
-    p0|) / 2``; where that bound is not negative it stands for the path (every threshold
-    the settle compares with is negative), and only the other paths are measured.
+    ``c0 < 0``, held on the surface), its end clearance less its start's
+    (:func:`~vine_mujoco.physics.depths3d.new_depths`, compiled).
     """
-    r = spec.robot_radius
-    end = signed_distances(p1, spec.rows) - r
-    moved = np.linalg.norm(p1 - p0, axis=1)
-    low = np.where(c0 < 0.0, end - c0, 0.5 * (c0 + end - moved))
-    todo = np.flatnonzero(np.any((low < 0.0) & (c0 >= 0.0), axis=0))
-    if todo.size:
-        path = path_clearances(p0[todo], p1[todo], spec.obstacles) - r
-        low[:, todo] = np.where(c0[:, todo] < 0.0, low[:, todo], path)
-    return np.min(low, axis=0)
+    return new_depths(p0, c0, p1, spec.rows, spec.robot_radius)
 
 
 def _cut_back(spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDArray) -> None:

@@ -57,6 +57,10 @@ class Pool3D:
     """The pool's spec (compiled into ``model``)."""
     _rows: NDArray[np.float64]
     """The obstacles packed for :func:`~vine_mujoco.core.geometry3d.signed_distances`."""
+    _contacts_current: bool = False
+    """Whether ``data``'s contact list and forces stand for the current state: after a
+    converged settle, whose last substep started there to the settle's tolerance (as in
+    the planar pool); any write of the state or the constants clears it."""
 
     def _build(self, length: float | None = None) -> None:
         """Compile the pool (its constants of ``length``, default full) and find its elements."""
@@ -125,6 +129,7 @@ class Pool3D:
                 m.wrap_prm[self._wrap[:, a]] = p.tendon_coef[:, 0]
                 m.wrap_prm[self._wrap[:, a] + 1] = p.tendon_coef[:, 1]
         self._length, self._n, self._params = length, n, p
+        self._contacts_current = False
         self._write_rest()
 
     def _write_rest(self) -> None:
@@ -140,6 +145,7 @@ class Pool3D:
             m.tendon_lengthspring[self._tendon, 0] = rest_len
             m.tendon_lengthspring[self._tendon, 1] = rest_len
         self._rest = rest
+        self._contacts_current = False
 
     # --- growth ----------------------------------------------------------------------
     def grow(self, ds: float) -> None:
@@ -178,6 +184,7 @@ class Pool3D:
         angles = chord_angles(chords / norm[:, None], self.base.rotation)
         self.data.qpos[self._qadr[:n]] = angles
         self.data.qvel[:] = 0.0
+        self._contacts_current = False
         mujoco.mj_kinematics(self.model, self.data)
 
     def export(self, path: str | Path) -> Path:
@@ -271,14 +278,18 @@ class Pool3D:
 
         ``segment`` i touches with its end (or a point of its chord); ``distance_m`` is
         MuJoCo's signed distance between the surfaces, ``normal_force_N`` the contact's
-        force. Computed at the current state (``mj_forward`` with zero velocities; the
-        solver's warm start is kept).
+        force. After a converged settle, those of its last substep's start (the
+        equilibrium to the settle's tolerance, as the planar vine reports them); else
+        computed at the current state (``mj_forward`` with zero velocities; the solver's
+        warm start is kept).
         """
         m, d = self.model, self.data
-        warm = d.qacc_warmstart.copy()
-        d.qvel[:] = 0.0
-        mujoco.mj_forward(m, d)
-        d.qacc_warmstart[:] = warm
+        if not self._contacts_current:
+            warm = d.qacc_warmstart.copy()
+            d.qvel[:] = 0.0
+            mujoco.mj_forward(m, d)
+            d.qacc_warmstart[:] = warm
+            self._contacts_current = True
         out = []
         for i in range(d.ncon):
             con = d.contact[i]

@@ -220,6 +220,7 @@ class VineSim3D(TipRule3D, Pool3D):
             log=None if self.substep_log is None else [],
         )
         k, converged = settle3d(spec)
+        self._contacts_current = converged
         if spec.log is not None:
             self.substep_log += [replace(e, length=self._length, k=self._k) for e in spec.log]
         return SettleInfo(k, converged)

@@ -145,6 +145,10 @@ def build_spec3d(
     # Every substep starts from rest; a contact time constant of h (below MuJoCo's
     # "refsafe" floor of 2 h) removes a penetration in one substep (as in 2D).
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_REFSAFE
+    # The chain's mass matrix is dense (every hinge carries the rest of the chain), so
+    # the Newton solver's Hessian is too: its dense factorisation skips the sparse one's
+    # symbolic pass at every step (about 10% of a 126-hinge substep in contact).
+    spec.option.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
     # Compiled with every pool segment active, so that the compile-time constants (the
     # contacts' regularisation) see a working chain's armature; VineSim3D writes the rest.
     full = vine.segment_length * n_pool

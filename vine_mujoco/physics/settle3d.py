@@ -26,7 +26,10 @@ equilibrium with a growing amplitude (the weight's moment, left out of the metri
 do the same). So a substep with contacts (or any, with weight) that reverses the last
 one's direction (:data:`REVERSAL`) halves the share of MuJoCo's step taken from then on
 (down to :data:`MIN_RELAXATION`): under-relaxation, which turns that alternation into a
-convergence; the tests of convergence still use MuJoCo's full step.
+convergence; a damped substep that goes on in the last one's direction (a cosine above
+:data:`REVERSAL`) takes the share that would have landed on the equilibrium, judged by how
+much the step shrank (at most all of it). The tests of convergence still use MuJoCo's full
+step.
 
 Units: m, rad, rad/s.
 """
@@ -144,6 +147,20 @@ def _cut_back(spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDA
     mujoco.mj_kinematics(m, d)
 
 
+def _regrown(share: float, full: NDArray, last: NDArray) -> float:
+    """The share after a damped substep that went on in the last one's direction.
+
+    Taking ``share`` of a step that overshoots the equilibrium by the factor ``lam``
+    leaves ``1 - share lam`` of it, so the next step is ``rho = 1 - share lam`` times the
+    last along it: ``share / (1 - rho)`` (``1 / lam``, at most 1) lands on the equilibrium
+    where the steps are linear. Unchanged unless ``0 < rho < 1``.
+    """
+    rho = float(full @ last) / max(float(last @ last), 1e-300)
+    if not 0.0 < rho < 1.0:
+        return share
+    return min(1.0, share / (1.0 - rho))
+
+
 def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     """Settle the vine from its current ``qpos`` (velocities zeroed): ``(substeps, converged)``.
 
@@ -187,6 +204,8 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
             )
             if cos < -REVERSAL:  # an alternation: take less of each step
                 share = max(0.5 * share, MIN_RELAXATION)
+            elif share < 1.0 and cos > REVERSAL:
+                share = _regrown(share, full, last)
         last = full
         if share < 1.0:
             d.qpos[:] = q_start + share * full

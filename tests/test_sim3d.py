@@ -259,3 +259,36 @@ def test_a_gap_narrower_than_the_vine_stalls_the_tip_against_both_sides():
         gap = post.surface_distance(sim.tip()) - 0.05
         assert 0.0 <= gap <= 1e-5 + 1e-9
     assert sim.penetration() <= 1e-9
+
+
+def test_the_vine_steps_the_smallest_pool_stage_and_keeps_its_joints_across_stages():
+    sim = VineSim3D(length=0.5, k=(0.4, 0.3))  # 7 segments of 0.08 m: the 8-segment stage
+    assert sim.model.nq == 2 * 8
+    before = sim.joint_angles()
+    short = sim.get_state()
+    sim.grow(0.2)  # 9 segments: the 16-segment stage
+    assert sim.model.nq == 2 * 16 and sim.n_segments == 9
+    np.testing.assert_array_equal(sim.joint_angles()[:7], before)
+    sim.settle()
+    long_tip = sim.tip()
+    sim.set_state(short)  # back into the 8-segment stage
+    assert sim.model.nq == 2 * 8
+    np.testing.assert_array_equal(sim.joint_angles(), before)
+    free = tip3d(0.7, 0.5, math.atan2(0.3, 0.4))
+    assert np.linalg.norm(long_tip - free) < 1e-3  # the grown vine on its free arc
+
+
+def test_contacts_after_a_converged_settle_are_those_of_the_settled_state():
+    post = Cylinder(1.0, 0.6, -1.0, 1.0, 0.6, 1.0, 0.3)
+    sim = VineSim3D((post,), length=1.0, k=(0.0, 0.0))
+    for _ in range(8):
+        info = sim.step(0.0, (0.1, 0.0))
+        assert info.converged
+    cached = sim.contacts()
+    assert cached
+    sim._contacts_current = False  # recompute at the state (mj_forward)
+    fresh = sim.contacts()
+    assert [c["segment"] for c in cached] == [c["segment"] for c in fresh]
+    for a, b in zip(cached, fresh, strict=True):
+        assert abs(a["distance_m"] - b["distance_m"]) < 1e-5
+        np.testing.assert_allclose(a["point"], b["point"], atol=1e-4)

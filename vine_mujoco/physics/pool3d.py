@@ -1,10 +1,15 @@
-"""The spatial vine's compiled pool, its growth writes and its read-outs (a base of VineSim3D).
+"""The spatial vine's compiled pool stages, growth writes and read-outs (a base of VineSim3D).
 
-One model holds ``VineConfig.max_segments`` segments
-(:func:`~vine_mujoco.physics.mjcf3d.build_spec3d`); growth writes each length's constants
-into it, as the planar pool does (:func:`vine_mujoco.physics.chain.chain_parameters`:
-segment lengths, stiffnesses, armatures, tendon coefficients; collision switches), and
-steering writes the rest angles and the tendons' rest lengths of the target curvature vector
+A MuJoCo step costs the whole pool, active or not (the chain's mass matrix is dense: its
+factorisation grows as the cube of the hinges), so, as the planar pool does
+(:mod:`vine_mujoco.physics.stage`), the vine is held in the smallest of models of 8, 16,
+... segments (``SimConfig.pool_stage``, up to ``VineConfig.max_segments``;
+:func:`~vine_mujoco.physics.mjcf3d.build_spec3d`) that fits it, each compiled on first use
+and kept; growth past a stage moves the joint angles into the next. Growth writes each
+length's constants into the current stage, as the planar pool does
+(:func:`vine_mujoco.physics.chain.chain_parameters`: segment lengths, stiffnesses,
+armatures, tendon coefficients; collision switches), and steering writes the rest angles
+and the tendons' rest lengths of the target curvature vector
 (:func:`vine_mujoco.physics.hinges3d.rest_angles3d`). Inactive segments have zero length,
 sit at the tip, carry no spring energy and do not collide. Positions in the world frame (m).
 """
@@ -19,7 +24,13 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config import SimConfig, VineConfig, check_length, check_nonnegative
+from vine_mujoco.config import (
+    SimConfig,
+    VineConfig,
+    check_length,
+    check_nonnegative,
+    segments_for_length,
+)
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
 from vine_mujoco.config.outputs import write_text
 from vine_mujoco.core.contacts import contact_record
@@ -29,9 +40,31 @@ from vine_mujoco.physics.chain import ChainParameters, chain_parameters, settlin
 from vine_mujoco.physics.hinges3d import chord_angles, curvature_vectors, rest_angles3d
 from vine_mujoco.physics.mjcf3d import build_spec3d, match_planar_softness
 
+STAGE_FIELDS = (
+    "_spec",
+    "model",
+    "data",
+    "_n_pool",
+    "_body",
+    "_capsule",
+    "_colliders",
+    "_qadr",
+    "_dadr",
+    "_jnt",
+    "_tendon",
+    "_wrap",
+    "_tip_site",
+    "_tip_body",
+    "_contype",
+    "_conaffinity",
+    "seg_of_geom",
+    "obstacle_of_geom",
+)
+"""The attributes of :class:`Pool3D` that belong to its current stage."""
+
 
 class Pool3D:
-    """The compiled pool of :class:`~vine_mujoco.physics.sim3d.VineSim3D` and its writes."""
+    """The compiled pool stages of :class:`~vine_mujoco.physics.sim3d.VineSim3D` and its writes."""
 
     vine: VineConfig
     sim_config: SimConfig
@@ -40,9 +73,13 @@ class Pool3D:
     weight_per_m: float
     """The vine's weight per metre (N/m), 0 without gravity."""
     model: mujoco.MjModel
-    """The compiled pool."""
+    """The current stage's compiled model."""
     data: mujoco.MjData
     """Its data."""
+    _n_pool: int
+    """The current stage's segments."""
+    _stages: dict[int, dict]
+    """The compiled stages by size: their :data:`STAGE_FIELDS`."""
     _k: tuple[float, float]
     """Target curvature vector (1/m)."""
     _length: float
@@ -54,7 +91,7 @@ class Pool3D:
     _rest: NDArray[np.float64]
     """Rest angles (n, 2) of the active joints (rad)."""
     _spec: mujoco.MjSpec
-    """The pool's spec (compiled into ``model``)."""
+    """The current stage's spec (compiled into ``model``)."""
     _rows: NDArray[np.float64]
     """The obstacles packed for :func:`~vine_mujoco.core.geometry3d.signed_distances`."""
     _contacts_current: bool = False
@@ -62,13 +99,20 @@ class Pool3D:
     converged settle, whose last substep started there to the settle's tolerance (as in
     the planar pool); any write of the state or the constants clears it."""
 
-    def _build(self, length: float | None = None) -> None:
-        """Compile the pool (its constants of ``length``, default full) and find its elements."""
+    def _build(self, length: float | None = None, n_pool: int | None = None) -> None:
+        """Compile a stage of ``n_pool`` segments (default all) and make it current.
+
+        Its constants are those of ``length`` (default every segment at full length);
+        its elements are found by name.
+        """
         v = self.vine
-        self._spec = build_spec3d(v, self.obstacles, self.sim_config, self.base, length=length)
+        n_pool = v.max_segments if n_pool is None else n_pool
+        self._spec = build_spec3d(
+            v, self.obstacles, self.sim_config, self.base, n_pool=n_pool, length=length
+        )
         m = self._spec.compile()
         self.model, self.data = m, mujoco.MjData(m)
-        n_pool = v.max_segments
+        self._n_pool = n_pool
         inner = chord_points(v.segment_length, v.robot_radius)
         self._body = np.array([m.body(f"segment_{i}").id for i in range(n_pool)])
         match_planar_softness(m, self._body)
@@ -98,12 +142,44 @@ class Pool3D:
         self._conaffinity = int(m.geom_conaffinity[self._colliders[0, 0]])
         self.seg_of_geom = {int(g): i for i, row in enumerate(self._colliders) for g in row}
         self.obstacle_of_geom = {m.geom(f"obstacle_{k}").id: k for k in range(len(self.obstacles))}
-        self._k = (0.0, 0.0)
 
-    def _apply(self, length: float) -> None:
-        """Write the constants of a vine of ``length`` (and the current target's rest angles)."""
+    def _stage_size(self, length: float) -> int:
+        """Segments of the smallest stage that holds a vine of ``length``."""
+        v, step = self.vine, self.sim_config.pool_stage
+        need = segments_for_length(length, v.segment_length)
+        return min(v.max_segments, -(-need // step) * step)
+
+    def _use_stage(self, n_pool: int) -> bool:
+        """Make the ``n_pool``-segment stage current (compiled on first use, then kept).
+
+        Returns whether the stage changed; a stage made current has its joint angles,
+        velocities and warm start zeroed (the caller puts the vine into it).
+        """
+        if getattr(self, "_n_pool", None) == n_pool:
+            return False
+        stages = self.__dict__.setdefault("_stages", {})
+        stage = stages.get(n_pool)
+        if stage is None:
+            self._build(n_pool=n_pool)
+            stages[n_pool] = {f: getattr(self, f) for f in STAGE_FIELDS}
+        else:
+            self.__dict__.update(stage)
+        d = self.data
+        d.qpos[:] = 0.0
+        d.qvel[:] = 0.0
+        d.qacc_warmstart[:] = 0.0
+        d.time = 0.0
+        return True
+
+    def _apply(self, length: float) -> bool:
+        """Write the constants of a vine of ``length`` (and the current target's rest angles).
+
+        The vine's stage first becomes current (:meth:`_use_stage`); returns whether it
+        changed.
+        """
+        moved = self._use_stage(self._stage_size(length))
         v, m = self.vine, self.model
-        p = chain_parameters(length, 0.0, v, v.max_segments)
+        p = chain_parameters(length, 0.0, v, self._n_pool)
         n = int(np.count_nonzero(p.active))
         joint_armature, tendon_armature = settling_armature(p, self.sim_config)
         half = 0.5 * p.edges
@@ -131,6 +207,7 @@ class Pool3D:
         self._length, self._n, self._params = length, n, p
         self._contacts_current = False
         self._write_rest()
+        return moved
 
     def _write_rest(self) -> None:
         """Rest angles and tendon rest lengths of the target ``_k`` (paper Eq. 3, per axis)."""
@@ -158,7 +235,9 @@ class Pool3D:
         if ds == 0.0:
             return
         old_n = self._n
-        self._apply(self._check_length("length + ds", self._length + ds))
+        laid = self.data.qpos[self._qadr[:old_n]].copy()
+        if self._apply(self._check_length("length + ds", self._length + ds)):
+            self.data.qpos[self._qadr[:old_n]] = laid  # into the next stage
         self.data.qpos[self._qadr[old_n : self._n]] = self._rest[old_n:]
         mujoco.mj_kinematics(self.model, self.data)
 
@@ -206,6 +285,7 @@ class Pool3D:
         twin.sim_config, twin.base, twin.obstacles = self.sim_config, self.base, self.obstacles
         twin.weight_per_m = 0.0
         twin._build(self._length)
+        twin._stages = {twin._n_pool: {f: getattr(twin, f) for f in STAGE_FIELDS}}
         twin._k = self._k
         twin._apply(self._length)
         twin._spec.copy_back(twin.model)
@@ -305,4 +385,4 @@ class Pool3D:
         return out
 
 
-__all__ = ["Pool3D"]
+__all__ = ["STAGE_FIELDS", "Pool3D"]

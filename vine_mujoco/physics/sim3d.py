@@ -45,7 +45,7 @@ class VineState3D:
     k_target: tuple[float, float]
     """Target curvature vector (1/m)."""
     qpos: NDArray[np.float64]
-    """The whole ``qpos``."""
+    """The whole ``qpos`` of the stage that holds ``length``."""
 
 
 DEFAULT_WEIGHT_PER_M = 0.14
@@ -121,7 +121,7 @@ class VineSim3D(TipRule3D, Pool3D):
         self.substep_log: list | None = None
         """When a list, every settle appends its substeps' starts and its end to it
         (:class:`~vine_mujoco.physics.settle3d.SubstepEntry`); None (default): nothing."""
-        self._build()
+        self._k = (0.0, 0.0)
         self.reset(length, k)
 
     # --- state -----------------------------------------------------------------------
@@ -134,6 +134,7 @@ class VineSim3D(TipRule3D, Pool3D):
         """
         length = self._check_length("length", length)
         k = check_kvec("k", k, self.vine.max_curvature)
+        self._use_stage(self._stage_size(length))
         mujoco.mj_resetData(self.model, self.data)
         self._k = k
         self._apply(length)
@@ -153,7 +154,9 @@ class VineSim3D(TipRule3D, Pool3D):
 
     def set_state(self, state: VineState3D) -> None:
         """Restore a snapshot taken by :meth:`get_state` (velocities zero)."""
-        if not isinstance(state, VineState3D) or state.qpos.shape != self.data.qpos.shape:
+        if not isinstance(state, VineState3D) or state.qpos.shape != (
+            2 * self._stage_size(state.length),
+        ):
             raise ValueError(f"state must be a VineState3D of this sim, got {state!r}")
         self._k = state.k_target
         self._apply(state.length)

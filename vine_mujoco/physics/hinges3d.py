@@ -83,23 +83,37 @@ def chord_angles(chords: NDArray, rotation: NDArray | None = None) -> NDArray[np
 
 @njit(cache=True)
 def _walk(chords: NDArray, rot: NDArray) -> NDArray:
-    """:func:`chord_angles` in compiled code (``rot`` is copied)."""
+    """:func:`chord_angles` in compiled code (``rot`` is copied; no temporaries per joint)."""
     out = np.empty((chords.shape[0], 2))
-    rot = rot.copy()
+    r = rot.copy()
+    t = np.empty((3, 3))
+    h = np.empty((3, 3))
     for i in range(chords.shape[0]):
-        u = rot.T @ chords[i]
+        c = chords[i]
+        u0 = r[0, 0] * c[0] + r[1, 0] * c[1] + r[2, 0] * c[2]  # rot.T @ chord
+        u1 = r[0, 1] * c[0] + r[1, 1] * c[1] + r[2, 1] * c[2]
+        u2 = r[0, 2] * c[0] + r[1, 2] * c[1] + r[2, 2] * c[2]
         first = i % 2 == 0  # k1_first(i)
         if first:  # Rz(a) R_-y(b) e_x = (cos a cos b, sin a cos b, sin b)
-            b = math.asin(min(1.0, max(-1.0, u[2])))
-            a = math.atan2(u[1], u[0])
+            b = math.asin(min(1.0, max(-1.0, u2)))
+            a = math.atan2(u1, u0)
         else:  # R_-y(b) Rz(a) e_x = (cos b cos a, sin a, sin b cos a)
-            a = math.asin(min(1.0, max(-1.0, u[1])))
-            b = math.atan2(u[2], u[0])
+            a = math.asin(min(1.0, max(-1.0, u1)))
+            b = math.atan2(u2, u0)
         out[i, 0], out[i, 1] = a, b
         ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
-        rz = np.array([[ca, -sa, 0.0], [sa, ca, 0.0], [0.0, 0.0, 1.0]])
-        ry = np.array([[cb, 0.0, -sb], [0.0, 1.0, 0.0], [sb, 0.0, cb]])
-        rot = rot @ (rz @ ry if first else ry @ rz)
+        if first:  # Rz(a) @ R_-y(b)
+            h[0, 0], h[0, 1], h[0, 2] = ca * cb, -sa, -ca * sb
+            h[1, 0], h[1, 1], h[1, 2] = sa * cb, ca, -sa * sb
+            h[2, 0], h[2, 1], h[2, 2] = sb, 0.0, cb
+        else:  # R_-y(b) @ Rz(a)
+            h[0, 0], h[0, 1], h[0, 2] = cb * ca, -cb * sa, -sb
+            h[1, 0], h[1, 1], h[1, 2] = sa, ca, 0.0
+            h[2, 0], h[2, 1], h[2, 2] = sb * ca, -sb * sa, cb
+        for j in range(3):
+            for k in range(3):
+                t[j, k] = r[j, 0] * h[0, k] + r[j, 1] * h[1, k] + r[j, 2] * h[2, k]
+        r[:, :] = t
     return out
 
 

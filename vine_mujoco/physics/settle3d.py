@@ -24,12 +24,12 @@ sequential quadratic program). Where the vine can move sideways across a curved 
 (a slanted post, a sphere), that omission makes the substeps alternate about the
 equilibrium with a growing amplitude (the weight's moment, left out of the metric too, can
 do the same). So a substep with contacts (or any, with weight) that reverses the last
-one's direction (:data:`REVERSAL`) takes from then on a smaller share of MuJoCo's step
+one's direction (:data:`REVERSAL`) halves the share of MuJoCo's step taken from then on
 (down to :data:`MIN_RELAXATION`): under-relaxation, which turns that alternation into a
-convergence. The share is the one that would have landed on the equilibrium were the
-steps linear, judged by how the step changed along the last one (:func:`_reshare`); a
-damped substep that goes on in the last one's direction regrows it the same way (to at
-most all of MuJoCo's step). The tests of convergence still use MuJoCo's full step.
+convergence; a damped substep that goes on in the last one's direction (a cosine above
+:data:`REVERSAL`) takes the share that would have landed on the equilibrium, judged by how
+much the step shrank (at most all of it). The tests of convergence still use MuJoCo's full
+step.
 
 Units: m, rad, rad/s.
 """
@@ -54,7 +54,7 @@ MIN_RELAXATION = 1.0 / 16.0
 
 REVERSAL = 0.5
 """A substep whose direction has a cosine below minus this with the last one's reverses it
-(the share shrinks). A contact that comes and goes turns the steps by about a right angle
+(the share halves). A contact that comes and goes turns the steps by about a right angle
 (cosines near 0), which is no alternation: halving there slowed slides to a crawl."""
 
 
@@ -147,21 +147,18 @@ def _cut_back(spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDA
     mujoco.mj_kinematics(m, d)
 
 
-def _reshare(share: float, full: NDArray, last: NDArray) -> float:
-    """The share of MuJoCo's step after a substep ``full`` that turned from ``last``.
+def _regrown(share: float, full: NDArray, last: NDArray) -> float:
+    """The share after a damped substep that went on in the last one's direction.
 
     Taking ``share`` of a step that overshoots the equilibrium by the factor ``lam``
     leaves ``1 - share lam`` of it, so the next step is ``rho = 1 - share lam`` times the
-    last along it, and ``share / (1 - rho)`` (``1 / lam``) would land on the equilibrium.
-    A reversal (``rho < 0``) shrinks the share so (to at least :data:`MIN_RELAXATION`); a
-    step on in the same direction (``0 < rho < 1``) regrows it (to at most 1).
+    last along it: ``share / (1 - rho)`` (``1 / lam``, at most 1) lands on the equilibrium
+    where the steps are linear. Unchanged unless ``0 < rho < 1``.
     """
     rho = float(full @ last) / max(float(last @ last), 1e-300)
-    if rho < 0.0:
-        return max(share / (1.0 - rho), MIN_RELAXATION)
-    if rho < 1.0:
-        return min(1.0, share / (1.0 - rho))
-    return share
+    if not 0.0 < rho < 1.0:
+        return share
+    return min(1.0, share / (1.0 - rho))
 
 
 def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
@@ -205,8 +202,10 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
             cos = float(full @ last) / max(
                 float(np.linalg.norm(full) * np.linalg.norm(last)), 1e-300
             )
-            if cos < -REVERSAL or (share < 1.0 and cos > REVERSAL):
-                share = _reshare(share, full, last)  # an alternation, or a damped step on
+            if cos < -REVERSAL:  # an alternation: take less of each step
+                share = max(0.5 * share, MIN_RELAXATION)
+            elif share < 1.0 and cos > REVERSAL:
+                share = _regrown(share, full, last)
         last = full
         if share < 1.0:
             d.qpos[:] = q_start + share * full

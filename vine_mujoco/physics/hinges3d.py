@@ -122,9 +122,32 @@ def rest_angles3d(k: NDArray | tuple[float, float], edges: NDArray) -> NDArray[n
 
     Every segment of the chain with these angles heads along the free arc's chord between
     its ends (to rounding), for any ``edges`` (the segment lengths, base first, m): the
-    angles :func:`chord_angles` gives for :func:`free_chords`.
+    angles :func:`chord_angles` gives for :func:`free_chords` (compiled, in one call).
     """
-    return chord_angles(free_chords(k, edges))
+    edges = np.ascontiguousarray(edges, dtype=float)
+    return _rest(float(k[0]), float(k[1]), edges, _IDENTITY)
+
+
+_IDENTITY = np.eye(3)
+"""The vine frame of :func:`rest_angles3d`'s walk (read only)."""
+
+
+@njit(cache=True)
+def _rest(k1: float, k2: float, edges: NDArray, rot: NDArray) -> NDArray:
+    """:func:`free_chords` then :func:`_walk`, compiled (the same operations, per element)."""
+    kappa = math.hypot(k1, k2)
+    n = edges.shape[0]
+    chords = np.empty((n, 3))
+    s = 0.0
+    for i in range(n):
+        s += edges[i]
+        mid = s - 0.5 * edges[i]
+        turn = kappa * mid
+        x = turn / np.pi  # np.sinc(x): sin(pi x) / (pi x), x = 0 taken as 1e-20
+        y = np.pi * (x if x != 0.0 else 1.0e-20)
+        lateral = mid * (math.sin(y) / y)
+        chords[i, 0], chords[i, 1], chords[i, 2] = math.cos(turn), lateral * k1, lateral * k2
+    return _walk(chords, rot)
 
 
 def curvature_vectors(points: NDArray, rotation: NDArray, weights: NDArray) -> NDArray[np.float64]:

@@ -83,23 +83,37 @@ def chord_angles(chords: NDArray, rotation: NDArray | None = None) -> NDArray[np
 
 @njit(cache=True)
 def _walk(chords: NDArray, rot: NDArray) -> NDArray:
-    """:func:`chord_angles` in compiled code (``rot`` is copied)."""
+    """:func:`chord_angles` in compiled code (``rot`` is copied; no temporaries per joint)."""
     out = np.empty((chords.shape[0], 2))
-    rot = rot.copy()
+    r = rot.copy()
+    t = np.empty((3, 3))
+    h = np.empty((3, 3))
     for i in range(chords.shape[0]):
-        u = rot.T @ chords[i]
+        c = chords[i]
+        u0 = r[0, 0] * c[0] + r[1, 0] * c[1] + r[2, 0] * c[2]  # rot.T @ chord
+        u1 = r[0, 1] * c[0] + r[1, 1] * c[1] + r[2, 1] * c[2]
+        u2 = r[0, 2] * c[0] + r[1, 2] * c[1] + r[2, 2] * c[2]
         first = i % 2 == 0  # k1_first(i)
         if first:  # Rz(a) R_-y(b) e_x = (cos a cos b, sin a cos b, sin b)
-            b = math.asin(min(1.0, max(-1.0, u[2])))
-            a = math.atan2(u[1], u[0])
+            b = math.asin(min(1.0, max(-1.0, u2)))
+            a = math.atan2(u1, u0)
         else:  # R_-y(b) Rz(a) e_x = (cos b cos a, sin a, sin b cos a)
-            a = math.asin(min(1.0, max(-1.0, u[1])))
-            b = math.atan2(u[2], u[0])
+            a = math.asin(min(1.0, max(-1.0, u1)))
+            b = math.atan2(u2, u0)
         out[i, 0], out[i, 1] = a, b
         ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
-        rz = np.array([[ca, -sa, 0.0], [sa, ca, 0.0], [0.0, 0.0, 1.0]])
-        ry = np.array([[cb, 0.0, -sb], [0.0, 1.0, 0.0], [sb, 0.0, cb]])
-        rot = rot @ (rz @ ry if first else ry @ rz)
+        if first:  # Rz(a) @ R_-y(b)
+            h[0, 0], h[0, 1], h[0, 2] = ca * cb, -sa, -ca * sb
+            h[1, 0], h[1, 1], h[1, 2] = sa * cb, ca, -sa * sb
+            h[2, 0], h[2, 1], h[2, 2] = sb, 0.0, cb
+        else:  # R_-y(b) @ Rz(a)
+            h[0, 0], h[0, 1], h[0, 2] = cb * ca, -cb * sa, -sb
+            h[1, 0], h[1, 1], h[1, 2] = sa, ca, 0.0
+            h[2, 0], h[2, 1], h[2, 2] = sb * ca, -sb * sa, cb
+        for j in range(3):
+            for k in range(3):
+                t[j, k] = r[j, 0] * h[0, k] + r[j, 1] * h[1, k] + r[j, 2] * h[2, k]
+        r[:, :] = t
     return out
 
 
@@ -108,9 +122,32 @@ def rest_angles3d(k: NDArray | tuple[float, float], edges: NDArray) -> NDArray[n
 
     Every segment of the chain with these angles heads along the free arc's chord between
     its ends (to rounding), for any ``edges`` (the segment lengths, base first, m): the
-    angles :func:`chord_angles` gives for :func:`free_chords`.
+    angles :func:`chord_angles` gives for :func:`free_chords` (compiled, in one call).
     """
-    return chord_angles(free_chords(k, edges))
+    edges = np.ascontiguousarray(edges, dtype=float)
+    return _rest(float(k[0]), float(k[1]), edges, _IDENTITY)
+
+
+_IDENTITY = np.eye(3)
+"""The vine frame of :func:`rest_angles3d`'s walk (read only)."""
+
+
+@njit(cache=True)
+def _rest(k1: float, k2: float, edges: NDArray, rot: NDArray) -> NDArray:
+    """:func:`free_chords` then :func:`_walk`, compiled (the same operations, per element)."""
+    kappa = math.hypot(k1, k2)
+    n = edges.shape[0]
+    chords = np.empty((n, 3))
+    s = 0.0
+    for i in range(n):
+        s += edges[i]
+        mid = s - 0.5 * edges[i]
+        turn = kappa * mid
+        x = turn / np.pi  # np.sinc(x): sin(pi x) / (pi x), x = 0 taken as 1e-20
+        y = np.pi * (x if x != 0.0 else 1.0e-20)
+        lateral = mid * (math.sin(y) / y)
+        chords[i, 0], chords[i, 1], chords[i, 2] = math.cos(turn), lateral * k1, lateral * k2
+    return _walk(chords, rot)
 
 
 def curvature_vectors(points: NDArray, rotation: NDArray, weights: NDArray) -> NDArray[np.float64]:

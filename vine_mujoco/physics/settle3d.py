@@ -26,7 +26,10 @@ equilibrium with a growing amplitude (the weight's moment, left out of the metri
 do the same). So a substep with contacts (or any, with weight) that reverses the last
 one's direction (:data:`REVERSAL`) halves the share of MuJoCo's step taken from then on
 (down to :data:`MIN_RELAXATION`): under-relaxation, which turns that alternation into a
-convergence; the tests of convergence still use MuJoCo's full step.
+convergence; a damped substep that goes on in the last one's direction (a cosine above
+:data:`REVERSAL`) takes the share that would have landed on the equilibrium, judged by how
+much the step shrank (at most all of it). The tests of convergence still use MuJoCo's full
+step.
 
 Units: m, rad, rad/s.
 """
@@ -40,7 +43,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config.obstacles3d import SceneObstacle3D
-from vine_mujoco.core.geometry3d import pack_obstacles, path_clearances, signed_distances
+from vine_mujoco.core.geometry3d import pack_obstacles, signed_distances
+from vine_mujoco.physics.depths3d import new_depths
 
 CUT_BISECTIONS = 40
 """Most bisection steps of a cut-back on the substep's fraction."""
@@ -117,20 +121,10 @@ def _depths(spec: SettleSpec3D, p0: NDArray, c0: NDArray, p1: NDArray) -> NDArra
     """Each point's new depth on the path ``p0 -> p1`` (least over obstacles; m, < 0: in).
 
     The path's closest approach to a zone; for a point that starts inside (clearance
-    ``c0 < 0``, held on the surface), its end clearance less its start's. A distance is
-    1-Lipschitz, so a straight path's closest approach is at least ``(c0 + c1 - |p1 -
-    p0|) / 2``; where that bound is not negative it stands for the path (every threshold
-    the settle compares with is negative), and only the other paths are measured.
+    ``c0 < 0``, held on the surface), its end clearance less its start's
+    (:func:`~vine_mujoco.physics.depths3d.new_depths`, compiled).
     """
-    r = spec.robot_radius
-    end = signed_distances(p1, spec.rows) - r
-    moved = np.linalg.norm(p1 - p0, axis=1)
-    low = np.where(c0 < 0.0, end - c0, 0.5 * (c0 + end - moved))
-    todo = np.flatnonzero(np.any((low < 0.0) & (c0 >= 0.0), axis=0))
-    if todo.size:
-        path = path_clearances(p0[todo], p1[todo], spec.obstacles) - r
-        low[:, todo] = np.where(c0[:, todo] < 0.0, low[:, todo], path)
-    return np.min(low, axis=0)
+    return new_depths(p0, c0, p1, spec.rows, spec.robot_radius)
 
 
 def _cut_back(spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDArray) -> None:
@@ -151,6 +145,20 @@ def _cut_back(spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDA
             return
     d.qpos[:] = q0 + lo * (q1 - q0)
     mujoco.mj_kinematics(m, d)
+
+
+def _regrown(share: float, full: NDArray, last: NDArray) -> float:
+    """The share after a damped substep that went on in the last one's direction.
+
+    Taking ``share`` of a step that overshoots the equilibrium by the factor ``lam``
+    leaves ``1 - share lam`` of it, so the next step is ``rho = 1 - share lam`` times the
+    last along it: ``share / (1 - rho)`` (``1 / lam``, at most 1) lands on the equilibrium
+    where the steps are linear. Unchanged unless ``0 < rho < 1``.
+    """
+    rho = float(full @ last) / max(float(last @ last), 1e-300)
+    if not 0.0 < rho < 1.0:
+        return share
+    return min(1.0, share / (1.0 - rho))
 
 
 def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
@@ -196,6 +204,8 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
             )
             if cos < -REVERSAL:  # an alternation: take less of each step
                 share = max(0.5 * share, MIN_RELAXATION)
+            elif share < 1.0 and cos > REVERSAL:
+                share = _regrown(share, full, last)
         last = full
         if share < 1.0:
             d.qpos[:] = q_start + share * full

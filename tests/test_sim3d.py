@@ -292,3 +292,14 @@ def test_contacts_after_a_converged_settle_are_those_of_the_settled_state():
     for a, b in zip(cached, fresh, strict=True):
         assert abs(a["distance_m"] - b["distance_m"]) < 1e-5
         np.testing.assert_allclose(a["point"], b["point"], atol=1e-4)
+
+
+def test_warnings_are_counted_over_every_stage_the_vine_has_used():
+    sim = VineSim3D(length=0.3)
+    first = sim.data
+    sim.step(1.2, (0.0, 0.0))
+    assert sim.data is not first  # the vine has moved into a larger stage
+    assert sim.warnings() == {}
+    first.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number = 2
+    sim.data.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number = 1
+    assert sim.warnings() == {"mjWARN_BADQACC": 3}

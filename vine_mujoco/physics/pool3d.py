@@ -294,6 +294,16 @@ class Pool3D:
         twin._spec.add_key(name="current", qpos=qpos.tolist())
         return write_text(Path(path), twin._spec.to_xml(), name="export-model")
 
+    def warnings(self) -> dict[str, int]:
+        """MuJoCo warnings raised so far in every stage (name -> count); empty when none."""
+        out: dict[str, int] = {}
+        for stage in self.__dict__.get("_stages", {}).values():
+            for i, w in enumerate(stage["data"].warning):
+                if w.number:
+                    name = mujoco.mjtWarning(i).name
+                    out[name] = out.get(name, 0) + int(w.number)
+        return out
+
     def _check_length(self, name: str, length: float) -> float:
         return check_length(name, length, self.vine.max_length)
 

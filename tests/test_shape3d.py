@@ -130,6 +130,19 @@ def test_export_model_3d_writes_a_loadable_named_model_at_the_shape(capsys, tmp_
     assert data.ncon >= 1  # resting on the post
 
 
+def test_the_exported_vine_in_contact_holds_its_pose_when_stepped(tmp_path, post_scene):
+    out = tmp_path / "vine3d.xml"
+    args = ["--length", "3", "--kappa", "1", "--phi", "0.3", "--scene", str(post_scene)]
+    assert main(["export-model", "--3d", *args, "--out", str(out)]) == 0
+    model, data, _ = keyframe_tip(out)
+    assert model.opt.timestep == 0.01
+    start = data.xpos.copy()
+    for _ in range(300):  # 3 s in a viewer
+        mujoco.mj_step(model, data)
+    assert np.abs(data.xpos - start).max() < 1e-3
+    assert data.ncon >= 1 and min(data.contact[i].dist for i in range(data.ncon)) > -1e-3
+
+
 def test_a_grown_vine_exports_its_partial_tip_segment(tmp_path):
     from vine_mujoco.physics.sim3d import VineSim3D
 

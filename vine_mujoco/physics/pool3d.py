@@ -62,6 +62,11 @@ STAGE_FIELDS = (
 )
 """The attributes of :class:`Pool3D` that belong to its current stage."""
 
+EXPORT_TIMESTEP = 0.01
+"""The exported file's timestep (s): plain ``mj_step`` at the simulator's 0.1 s, without the
+settle's cut-back, drives a vine in contact through its obstacle; at 0.01 s it holds the
+keyframe's pose (to 0.04 mm on ``docs/env3d.md``'s post case)."""
+
 
 class Pool3D:
     """The compiled pool stages of :class:`~vine_mujoco.physics.sim3d.VineSim3D` and its writes."""
@@ -272,7 +277,8 @@ class Pool3D:
         The file holds the active segments only (a pool of the current length, with this
         vine's constants, rest angles and tendon rest lengths), the obstacles, and the
         current joint angles as the keyframe ``current`` (``python -m mujoco.viewer``
-        opens it; load the keyframe to see the pose). Left out, as they are run-time
+        opens it; load the keyframe to see the pose), at the timestep
+        :data:`EXPORT_TIMESTEP` so that stepping it holds the pose. Left out, as they are run-time
         writes and not model fields: the contact softness match of
         :func:`~vine_mujoco.physics.mjcf3d.match_planar_softness` (the file's resting
         contacts sit about twice as deep) and the weight of ``gravity``.
@@ -289,6 +295,7 @@ class Pool3D:
         twin._k = self._k
         twin._apply(self._length)
         twin._spec.copy_back(twin.model)
+        twin._spec.option.timestep = min(self.sim_config.timestep, EXPORT_TIMESTEP)
         qpos = np.zeros(twin.model.nq)
         qpos[twin._qadr[: self._n]] = self.joint_angles()
         twin._spec.add_key(name="current", qpos=qpos.tolist())

@@ -7,7 +7,7 @@ from vine_mujoco.cli import main
 from vine_mujoco.config import VineConfig
 from vine_mujoco.physics.sim3d import VineSim3D
 from vine_mujoco.validation.fidelity3d import REFERENCE_CASES, contact_cases3d, contact_study3d
-from vine_mujoco.validation.figure3d import FIGURE_CASES, plot_fidelity3d
+from vine_mujoco.validation.figure3d import FIGURE_CASES, fidelity3d_figure, plot_fidelity3d
 
 
 def test_the_contact_sweep_has_at_least_thirty_cases_of_every_kind():
@@ -46,6 +46,11 @@ def test_the_3d_figure_is_drawn_from_a_report(tmp_path):
     }
     out = plot_fidelity3d(report, tmp_path / "f3.png")
     assert out.stat().st_size > 20_000
+    # every panel states its gap, also those of cases the report left out (--quick)
+    fig = fidelity3d_figure(report)
+    titles = [ax.get_title() for ax in fig.axes[: len(FIGURE_CASES)]]
+    assert len(titles) == len(FIGURE_CASES) and not any("nan" in t for t in titles)
+    assert f"largest gap {report['contact']['rows'][0]['max_m'] * 1e3:.2f} mm" in titles[0]
 
 
 def test_fidelity_3d_refuses_a_figure_path_it_cannot_write(capsys, tmp_path):

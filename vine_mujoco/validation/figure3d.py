@@ -19,7 +19,7 @@ from vine_mujoco.config.obstacles3d import Box, Cylinder, SceneObstacle3D
 from vine_mujoco.config.shape3d import ShapeQuery3D
 from vine_mujoco.reference.interaction3d import quasi_static_shape3d
 from vine_mujoco.validation.fidelity import convergence_panel, write_figure
-from vine_mujoco.validation.fidelity3d import contact_cases3d, mujoco_shape3d
+from vine_mujoco.validation.fidelity3d import RAMP_STEPS, contact_cases3d, mujoco_shape3d
 
 FIGURE_CASES = ("slanted post 0", "box 1 yaw -0.7", "post and sphere 2", "slab above")
 """The contact cases the figure draws."""
@@ -81,7 +81,7 @@ def fidelity3d_figure(report: dict):
     for k, name in enumerate(FIGURE_CASES):
         case = cases[name]
         ref, _ = quasi_static_shape3d(
-            ShapeQuery3D(case.length, case.kappa, case.phi, case.obstacles)
+            ShapeQuery3D(case.length, case.kappa, case.phi, case.obstacles, ramp_steps=RAMP_STEPS)
         )
         sim, _ = mujoco_shape3d(case.length, case.kappa, case.phi, case.obstacles)
         ax = fig.add_subplot(2, 3, (1, 2, 4, 5)[k], projection="3d")
@@ -96,7 +96,11 @@ def fidelity3d_figure(report: dict):
         ax.set_zlim(lo[2], hi[2])
         ax.set_box_aspect(tuple(hi - lo))
         ax.tick_params(labelsize=6)
-        gap = rows.get(name, {}).get("max_m", float("nan")) * 1e3
+        # the study's number; a case the run left out (--quick): the same distance, drawn
+        gap = rows.get(name, {}).get(
+            "max_m", np.linalg.norm(sim.points() - ref.points, axis=1).max()
+        )
+        gap *= 1e3
         ax.set_title(
             f"{name}: L={case.length:g} m, kappa={case.kappa:g}, phi={case.phi:.2f}\n"
             f"largest gap {gap:.2f} mm",

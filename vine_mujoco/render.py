@@ -9,15 +9,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import imageio.v2 as imageio
-import numpy as np
-
 from vine_mujoco.config import Wall
 from vine_mujoco.config.checks import check_int_at_least
-from vine_mujoco.config.outputs import atomic_path, check_output_file
+from vine_mujoco.config.outputs import check_output_file
 from vine_mujoco.envs.episodes import Policy, run_episode
 from vine_mujoco.envs.goal_env import GoalVineNavEnv
 from vine_mujoco.envs.nav import VineNavEnv
+from vine_mujoco.report.video import write_video
 from vine_mujoco.rl.evaluate import resolve_policy
 from vine_mujoco.rl.policies import policy_env_options
 from vine_mujoco.rl.scene_eval import clear_goals, first_reachable_goal
@@ -39,15 +37,6 @@ def _episode_frames(
     )
     frames.extend([frames[-1]] * max(1, fps // 2))  # hold the last frame
     return {"steps": e["steps"], "success": e["success"], "final_distance_m": e["final_distance_m"]}
-
-
-def write_video(frames: list, out: Path, fps: int) -> None:
-    """Write ``frames`` (equal RGB arrays) to ``out`` (``.mp4`` or ``.gif``) atomically."""
-    with atomic_path(out, name="out") as tmp:
-        if out.suffix.lower() == ".mp4":
-            imageio.mimsave(tmp, np.asarray(frames), fps=fps, macro_block_size=16)
-        else:
-            imageio.mimsave(tmp, np.asarray(frames), duration=1000 / fps, loop=0)
 
 
 def _check_counts(**counts: int) -> None:

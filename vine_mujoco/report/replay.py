@@ -16,7 +16,6 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-import imageio.v2 as imageio
 import matplotlib
 import numpy as np
 
@@ -27,6 +26,7 @@ from matplotlib.patches import Circle  # noqa: E402
 from vine_mujoco.config.outputs import atomic_path  # noqa: E402
 from vine_mujoco.config.trial import Trial  # noqa: E402
 from vine_mujoco.config.trial_files import to_file_frame  # noqa: E402
+from vine_mujoco.report.video import write_video  # noqa: E402
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
 """The overlay video's formats."""
@@ -167,11 +167,7 @@ def write_replay_video(
             images.extend([images[-1]] * max(1, fps // 2))
     finally:
         plt.close(fig)
-    with atomic_path(path, "video") as tmp:
-        if path.suffix.lower() == ".mp4":
-            imageio.mimsave(tmp, np.asarray(images), fps=fps, macro_block_size=16)
-        else:
-            imageio.mimsave(tmp, np.asarray(images), duration=1000 / fps, loop=0)
+    write_video(images, path, fps, name="video")
     return path
 
 

@@ -16,7 +16,8 @@ from vine_mujoco.config.checks import check_int_at_least
 from vine_mujoco.config.outputs import atomic_path, check_output_file
 from vine_mujoco.envs.nav3d import VineNav3DEnv
 from vine_mujoco.envs.rendering3d import check_frame_size
-from vine_mujoco.render import VIDEO_SUFFIXES, write_video
+from vine_mujoco.render import VIDEO_SUFFIXES
+from vine_mujoco.report.video import write_video
 from vine_mujoco.rl.policies3d import make_policy3d, policy3d_env_options
 
 OUTPUT_SUFFIXES3D = (*VIDEO_SUFFIXES, ".png")

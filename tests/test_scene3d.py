@@ -221,7 +221,7 @@ def test_the_clearance_constraints_vanish_at_the_safe_distance_with_their_gradie
 def test_the_planar_loader_sends_a_3d_file_to_the_3d_loader(tmp_path: Path):
     path = tmp_path / "s3.yaml"
     path.write_text(DOC)
-    with pytest.raises(ValueError, match=r"s3.yaml: dimension: a 3D scene file; read it with"):
+    with pytest.raises(ValueError, match=r"s3.yaml: dimension: a 3D scene file, read by"):
         load_scene(path)
     assert load_scene3d(path).obstacles[0] == Sphere(1.0, 1.5, 0.5, 0.4)
 

@@ -277,7 +277,10 @@ def _run_stress3d(args: argparse.Namespace, vine: VineConfig | None) -> int:
     if args.walls != 0:
         raise ValueError("--walls: no walls in 3D (boxes are among --obstacles); drop --walls")
     if args.backend == "analytic":
-        raise ValueError("--backend analytic: no 3D analytic growth model yet; drop it")
+        raise ValueError(
+            "--backend analytic: stress --3d steps the MuJoCo vine (benchmarks/backends3d.py "
+            "compares the analytic one step by step); drop it"
+        )
     if args.self_contact:
         raise ValueError("--self-contact: no self-contact in 3D yet; drop it")
     report = run_stress3d(

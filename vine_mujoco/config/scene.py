@@ -131,8 +131,8 @@ class Scene:
         unknown = [k for k in data if k not in ("obstacles", "base")]
         if "dimension" in unknown:
             raise ValueError(
-                f"{source}: dimension: a 3D scene file; read it with "
-                "vine_mujoco.config.scene3d.load_scene3d (a planar one has no dimension key)"
+                f"{source}: dimension: a 3D scene file, read by the --3d forms of shape, "
+                "export-model, render and stress (a planar one has no dimension key)"
             )
         if unknown:
             raise ValueError(

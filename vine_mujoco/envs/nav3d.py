@@ -271,6 +271,75 @@ class VineNav3DEnv(gym.Env):
         finally:
             self.sim.set_state(state)
 
+    # --- planner hooks ---------------------------------------------------------------
+    @property
+    def length(self) -> float:
+        """Current length s (m)."""
+        return self._s
+
+    @property
+    def target_curvature(self) -> tuple[float, float]:
+        """Current target curvature vector ``(k1, k2)`` (1/m)."""
+        return self.sim.target_curvature
+
+    @property
+    def goal(self) -> NDArray[np.float64]:
+        """The current goal (x, y, z) in metres, world frame (a copy).
+
+        Raises:
+            gymnasium.error.ResetNeeded: Before the first ``reset``.
+        """
+        if self._goal is None:
+            raise gym.error.ResetNeeded("VineNav3DEnv: call reset() before goal")
+        return self._goal.copy()
+
+    def save_state(self) -> tuple:
+        """A snapshot of the vine (shape, s, rates) for :meth:`load_state`.
+
+        The goal, the tip trail and the random generator are not part of it: planners
+        branch from a state without disturbing the episode's goal sequence.
+
+        Raises:
+            gymnasium.error.ResetNeeded: Before the first ``reset``.
+        """
+        if self._goal is None:
+            raise gym.error.ResetNeeded("VineNav3DEnv: call reset() before save_state()")
+        return (self.sim.get_state(), self._s, self._rates)
+
+    def load_state(self, state: tuple) -> None:
+        """Return the vine to a snapshot taken by :meth:`save_state` of this env."""
+        snap, self._s, self._rates = state
+        self.sim.set_state(snap)
+
+    def place_free(self, s: float, k: tuple[float, float]) -> None:
+        """Lay the vine on its free arc (length ``s`` m, target ``k`` 1/m), rates zero.
+
+        The state a free path reaches (paper Eq. 1-2), up to the settle's tolerance; the
+        arc must clear every obstacle (else a ``ValueError`` from the simulator's reset).
+
+        Raises:
+            gymnasium.error.ResetNeeded: Before the first ``reset``.
+        """
+        if self._goal is None:
+            raise gym.error.ResetNeeded("VineNav3DEnv: call reset() before place_free()")
+        self.sim.reset(s, k)
+        self._s, self._rates = float(s), (0.0, 0.0, 0.0)
+
+    def successor(self, state: tuple, action: int) -> tuple[float, tuple[float, float]]:
+        """The ``(s, k)`` that ``action`` leads to from the :meth:`save_state` ``state``.
+
+        Exactly what ``step`` gives unless its growth is blocked (then s is less);
+        nothing is simulated.
+
+        Raises:
+            ValueError: For an action outside the action space.
+        """
+        snap, s, _ = state
+        a = check_action3d(action, self._continuous)
+        k = snap.k_target
+        ds, dk = action_deltas3d(self.config, a, s, k)
+        return s + ds, (k[0] + dk[0], k[1] + dk[1])
+
     def render(self) -> NDArray[np.uint8] | None:
         """An RGB frame (height, width, 3): vine, obstacles, goal, tip trail, floor, shadows."""
         if self.render_mode is None:

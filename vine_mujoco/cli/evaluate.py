@@ -26,6 +26,7 @@ from vine_mujoco.cli.common import (
 )
 from vine_mujoco.config.outputs import check_output_file
 from vine_mujoco.config.task import POLICIES, SCENARIOS
+from vine_mujoco.config.task3d import SCENARIOS3D
 
 
 def register_evaluate(sub: argparse._SubParsersAction) -> None:
@@ -52,7 +53,9 @@ def register_evaluate(sub: argparse._SubParsersAction) -> None:
         "i), --scenes FILE over a scene list (YAML: scenes: a list of shipped names, scene "
         "files or inline obstacles: mappings); its JSON holds the pooled share of the "
         "planner-reachable goals reached, the median step ratio to the planner and a row "
-        "per scene.",
+        "per scene. --scenario 3d-varying-goal or 3d-obstacle evaluates the spatial env "
+        "VineNav3D instead (goals x in [0, 4], y and z in [-4, 4] m; the 3D lattice planner; "
+        "--goal X Y Z, --goals with x,y,z rows; 100-step limit; docs/env3d.md).",
     )
     src = ev.add_mutually_exclusive_group(required=True)
     src.add_argument(
@@ -70,21 +73,24 @@ def register_evaluate(sub: argparse._SubParsersAction) -> None:
     )
     ev.add_argument(
         "--scenario",
-        choices=tuple(SCENARIOS),
+        choices=(*SCENARIOS, *SCENARIOS3D),
         default=None,
         help="the paper's task: its goal (fixed-goal) and obstacles (obstacle); default "
-        "varying-goal",
+        "varying-goal; 3d-varying-goal and 3d-obstacle (a sphere of radius 0.5 m about "
+        "(1, 2, 0)): the spatial env",
     )
     goals = ev.add_mutually_exclusive_group()
     goals.add_argument(
         "--goal",
         type=finite,
-        nargs=2,
-        metavar=("X", "Y"),
+        nargs="+",
+        metavar="C",
         default=None,
-        help="a fixed goal (m), for every episode",
+        help="a fixed goal X Y (m; with a 3d- scenario X Y Z), for every episode",
     )
-    goals.add_argument("--goals", type=path, default=None, help="CSV, one x,y per line")
+    goals.add_argument(
+        "--goals", type=path, default=None, help="CSV, one x,y per line (3d-: x,y,z)"
+    )
     goals.add_argument(
         "--goal-grid",
         type=finite,
@@ -109,7 +115,9 @@ def register_evaluate(sub: argparse._SubParsersAction) -> None:
         "evaluate over N random scenes of --scene-preset's generator, or over the scenes of "
         "a scene list (YAML), beside each scene's planner",
     )
-    ev.add_argument("--max-steps", type=count, default=200, help="episode limit (steps)")
+    ev.add_argument(
+        "--max-steps", type=count, default=None, help="episode limit (steps; 200, in 3D 100)"
+    )
     ev.add_argument(
         "--success-radius",
         type=finite,
@@ -139,6 +147,12 @@ def run_evaluate(args: argparse.Namespace) -> int:
     """Evaluate; write the whole JSON, print it without the episodes (or scene rows)."""
     from vine_mujoco.rl.evaluate import evaluate, goal_grid, read_goal_lines
 
+    if args.scenario in SCENARIOS3D:
+        return _run_evaluate3d(args)
+    if args.goal is not None and len(args.goal) != 2:
+        raise ValueError(f"--goal: give X Y (with a 3d- scenario X Y Z), got {len(args.goal)}")
+    if args.max_steps is None:
+        args.max_steps = 200
     if args.scenes is not None:
         return _run_scenes(args)
     need(
@@ -179,6 +193,48 @@ def run_evaluate(args: argparse.Namespace) -> int:
     result["scene"] = args.scene  # the scene's file or name as given (its obstacles listed)
     if args.goal_grid is not None:
         result["goal_grid"] = args.goal_grid
+    write_json_doc(result, args.json)
+    short = {k: v for k, v in result.items() if k not in ("episodes", "planner_episodes")}
+    print(json.dumps(short, indent=2))
+    return 0
+
+
+def _run_evaluate3d(args: argparse.Namespace) -> int:
+    """``evaluate --scenario 3d-...``: the spatial env beside the 3D planner."""
+    from vine_mujoco.rl.evaluate3d import MAX_STEPS3D, evaluate3d, read_goal_lines3d
+
+    refuse_with(
+        args,
+        f"--scenario {args.scenario}",
+        {
+            "--goal-grid": args.goal_grid,
+            "--obstacle": args.obstacle,
+            "--scene": args.scene,
+            "--scenes": args.scenes,
+            "--scene-preset": args.scene_preset,
+            "--goals-per-scene": args.goals_per_scene,
+            "--self-contact": args.self_contact,
+        },
+    )
+    if args.goal is not None and len(args.goal) != 3:
+        raise ValueError(f"--goal: a 3D scenario takes X Y Z, got {len(args.goal)} values")
+    if args.json is not None:
+        check_output_file(args.json, "--json")
+    policy = str(args.model) if args.model is not None else args.policy
+    goal_set = read_goal_lines3d(args.goals) if args.goals is not None else None
+    result = evaluate3d(
+        policy,
+        scenario=args.scenario,
+        goal=tuple(args.goal) if args.goal else None,
+        goals=goal_set[0] if goal_set else None,
+        goal_labels=goal_set[1] if goal_set else None,
+        episodes=args.episodes,
+        max_steps=args.max_steps or MAX_STEPS3D,
+        seed=args.seed,
+        backend=args.backend,
+        success_radius=args.success_radius,
+        progress=not args.no_progress,
+    )
     write_json_doc(result, args.json)
     short = {k: v for k, v in result.items() if k not in ("episodes", "planner_episodes")}
     print(json.dumps(short, indent=2))

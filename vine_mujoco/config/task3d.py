@@ -15,7 +15,12 @@ from typing import Any, Literal
 
 from vine_mujoco.config.checks import check_finite
 from vine_mujoco.config.obstacles import WORLD_BOUND
-from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D, check_obstacles3d
+from vine_mujoco.config.obstacles3d import (
+    BasePose3D,
+    SceneObstacle3D,
+    Sphere,
+    check_obstacles3d,
+)
 from vine_mujoco.config.physical import SimConfig, VineConfig, check_backend
 from vine_mujoco.config.scene3d import RandomScene3D
 from vine_mujoco.config.task import NavConfig, _check_range
@@ -156,4 +161,44 @@ class Nav3DConfig:
         return NavConfig(observation="surfaces", **{n: getattr(self, n) for n in SHARED})
 
 
-__all__ = ["SHARED", "Nav3DConfig", "check_point3"]
+@dataclass(frozen=True)
+class Scenario3D:
+    """A 3D evaluation scenario: its goal ranges (base frame, m) and obstacles (world)."""
+
+    goal_x_range: tuple[float, float]
+    """Goals, x (m)."""
+    goal_y_range: tuple[float, float]
+    """Goals, y (m)."""
+    goal_z_range: tuple[float, float]
+    """Goals, z (m)."""
+    obstacles: tuple[SceneObstacle3D, ...]
+    """The obstacles (world frame)."""
+
+
+PAPER_SPHERE = Sphere(1.0, 2.0, 0.0, 0.5)
+"""The paper's obstacle (a circle of radius 0.5 m about (1, 2)) in space: a sphere."""
+
+SCENARIOS3D: dict[str, Scenario3D] = {
+    "3d-varying-goal": Scenario3D((0.0, 4.0), (-4.0, 4.0), (-4.0, 4.0), ()),
+    "3d-obstacle": Scenario3D((0.0, 4.0), (-4.0, 4.0), (-4.0, 4.0), (PAPER_SPHERE,)),
+}
+"""The 3D scenarios: goals uniform in x in [0, 4], y and z in [-4, 4] m, without obstacles
+and with :data:`PAPER_SPHERE`."""
+
+
+def scenario3d(name: str) -> Scenario3D:
+    """The 3D scenario ``name``, or a ``ValueError`` naming the known ones."""
+    if name not in SCENARIOS3D:
+        raise ValueError(f"scenario must be one of {sorted(SCENARIOS3D)}, got {name!r}")
+    return SCENARIOS3D[name]
+
+
+__all__ = [
+    "PAPER_SPHERE",
+    "SCENARIOS3D",
+    "SHARED",
+    "Nav3DConfig",
+    "Scenario3D",
+    "check_point3",
+    "scenario3d",
+]

@@ -48,7 +48,7 @@ def run_episode(
         (indices, or ``[steer, grow]`` pairs of a continuous env) and ``distances``
         (the tip-goal distance after the reset and each step).
     """
-    options = None if goal is None else {"goal": (float(goal[0]), float(goal[1]))}
+    options = None if goal is None else {"goal": tuple(float(v) for v in goal)}
     obs, info = env.reset(seed=seed, options=options)
     if on_step is not None:
         on_step(env, info)
@@ -69,7 +69,7 @@ def run_episode(
         if stop is not None and stop(env, info):
             break
     return {
-        "goal": [float(start_goal[0]), float(start_goal[1])],
+        "goal": [float(v) for v in start_goal],
         "success": bool(info["is_success"]),
         "steps": steps,
         "return": ret,

@@ -9,5 +9,8 @@ over a preset (search spaces in :mod:`~vine_mujoco.rl.spaces`, storages in
 :mod:`~vine_mujoco.rl.storage`); :mod:`~vine_mujoco.rl.agents` loads saved agents;
 :mod:`~vine_mujoco.rl.evaluate` runs a policy beside the planner
 (:mod:`~vine_mujoco.rl.planning`, breadth-first search over the action lattice), and
-:mod:`~vine_mujoco.rl.policies` holds the baselines and the SB3 model wrapper.
+:mod:`~vine_mujoco.rl.policies` holds the baselines and the SB3 model wrapper. In 3D:
+:mod:`~vine_mujoco.rl.planning3d` (the lattice search, free nodes in closed form by
+:mod:`~vine_mujoco.rl.lattice3d`), :mod:`~vine_mujoco.rl.evaluate3d` (the 3D scenarios
+beside it) and :mod:`~vine_mujoco.rl.policies3d`.
 """

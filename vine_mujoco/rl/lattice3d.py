@@ -64,14 +64,18 @@ class Lattice3D:
     n_k2: int
 
     @classmethod
-    def of(cls, c: Nav3DConfig) -> Lattice3D:
-        """The lattice of ``c``'s rates, start and limits."""
+    def of(cls, c: Nav3DConfig, max_steps: int | None = None) -> Lattice3D:
+        """The lattice of ``c``'s rates, start and limits (within ``max_steps`` steps)."""
         ds, dk = c.growth_rate * c.dt, c.curvature_rate * c.dt
         n_s = int(math.ceil((c.s_max - c.s0) / ds - 1e-9)) + 1
         lo1 = int(math.ceil((-c.kappa_max - c.k0[0]) / dk - 1e-9))
         hi1 = int(math.floor((c.kappa_max - c.k0[0]) / dk + 1e-9))
         lo2 = int(math.ceil((-c.kappa_max - c.k0[1]) / dk - 1e-9))
         hi2 = int(math.floor((c.kappa_max - c.k0[1]) / dk + 1e-9))
+        if max_steps is not None:  # the Chebyshev ball of the steps: nothing beyond
+            n_s = min(n_s, max_steps + 1)
+            lo1, lo2 = max(lo1, -max_steps), max(lo2, -max_steps)
+            hi1, hi2 = min(hi1, max_steps), min(hi2, max_steps)
         return cls(
             c.s0, ds, c.s_max, c.k0, dk, c.kappa_max, n_s, -lo1, -lo2, hi1 - lo1 + 1, hi2 - lo2 + 1
         )

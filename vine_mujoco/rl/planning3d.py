@@ -280,7 +280,7 @@ def search3d(
         raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
     t0 = time.perf_counter()
     c = planner_config3d(config)
-    lat = Lattice3D.of(c)
+    lat = Lattice3D.of(c, max_steps)
     env = make_env3d(c)
     env.reset(seed=0)
     _, steps, valid = free_steps(lat, c)

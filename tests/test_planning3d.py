@@ -1,0 +1,134 @@
+"""The 3D lattice planner: closed form against simulation, replays, the planar planner."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from vine_mujoco.config.obstacles3d import Sphere
+from vine_mujoco.config.task import NavConfig
+from vine_mujoco.config.task3d import Nav3DConfig
+from vine_mujoco.rl.planning import search
+from vine_mujoco.rl.planning3d import (
+    PlannerPolicy3D,
+    cache_path3d,
+    cached_search3d,
+    make_env3d,
+    search3d,
+)
+
+# a sphere the vine meets within two steps of the start (its safe zone 0.1 m ahead)
+NEAR = Nav3DConfig(s0=1.9, obstacles=(Sphere(2.25, 0.0, 0.0, 0.2),))
+
+
+def _rows(table):
+    """Row order by (s, k1, k2): tables of one lattice compared node for node."""
+    return np.lexsort((table.k[:, 1], table.k[:, 0], table.s))
+
+
+def test_free_closed_form_search_equals_simulated_search():
+    c = Nav3DConfig()
+    closed = search3d(c, 4)
+    simulated = search3d(c, 4, simulate_all=True)
+    assert closed.n_nodes == simulated.n_nodes == 9 * 9 * 5  # the Chebyshev ball of radius 4
+    assert not closed.simulated.any() and simulated.simulated[1:].all()
+    a, b = _rows(closed), _rows(simulated)
+    np.testing.assert_array_equal(closed.s[a], simulated.s[b])
+    np.testing.assert_allclose(closed.k[a], simulated.k[b], atol=1e-12)
+    np.testing.assert_array_equal(closed.depth[a], simulated.depth[b])
+    # the Chebyshev distance of the lattice indices (ds 0.1 m, dk 0.02 1/m)
+    idx = np.abs(
+        np.stack([(closed.s - 1.0) / 0.1, (closed.k[:, 0] - 0.01) / 0.02, closed.k[:, 1] / 0.02], 1)
+    ).round()
+    np.testing.assert_array_equal(closed.depth, idx.max(axis=1))
+    # the free arc's tip against the MuJoCo chain's
+    np.testing.assert_allclose(closed.tip[a], simulated.tip[b], atol=1e-4)
+
+
+def test_contact_nodes_are_simulated_and_free_ones_are_not():
+    table = search3d(NEAR, 3)
+    assert table.simulated.sum() > 10
+    # the closed-form nodes keep FREE_MARGIN + r_r from the sphere along their whole arc
+    centre = np.array([2.25, 0.0, 0.0])
+    free = ~table.simulated
+    assert np.all(np.linalg.norm(table.tip[free] - centre, axis=1) > 0.2 + 0.05 + 0.025)
+    # and the same lattice without the sphere has no fewer nodes
+    assert search3d(Nav3DConfig(s0=1.9), 3).n_nodes >= table.n_nodes
+
+
+def _replay(config, actions):
+    env = make_env3d(config)
+    env.reset(seed=0)
+    for a in actions:
+        *_, info = env.step(a)
+    return env, info
+
+
+def test_plans_replay_exactly_in_the_env():
+    table = search3d(NEAR, 3)
+    sim = np.nonzero(table.simulated)[0]
+    free = np.nonzero(~table.simulated & (table.depth == 3))[0]
+    for node in [*sim[:: max(1, sim.size // 8)], *free[:: max(1, free.size // 4)]]:
+        env, info = _replay(NEAR, table.actions_to(int(node)))
+        assert env.length == pytest.approx(table.s[node], abs=1e-9)
+        np.testing.assert_allclose(env.target_curvature, table.k[node], atol=1e-9)
+        np.testing.assert_allclose(info["tip"], table.tip[node], atol=1e-3)
+        assert len(table.actions_to(int(node))) == table.depth[node]
+
+
+def test_planner_policy_reaches_a_goal_in_the_fewest_steps():
+    table = search3d(Nav3DConfig(), 8)
+    goal = tuple(table.tip[table.n_nodes - 1] + [0.0, 0.03, -0.03])
+    steps = table.fewest_steps(goal)
+    assert steps is not None and steps >= 1
+    env = make_env3d(Nav3DConfig(goal=goal))
+    obs, _ = env.reset(seed=0)
+    policy = PlannerPolicy3D(table)
+    taken, done = 0, False
+    while not done and taken < 20:
+        obs, _, done, _, info = env.step(policy(obs, env))
+        taken += 1
+    assert info["is_success"] and taken == steps
+
+
+def test_goals_in_the_plane_take_no_more_steps_than_the_planar_planner():
+    n = 10
+    planar = search(NavConfig(), n)
+    spatial = search3d(Nav3DConfig(), n)
+    rng = np.random.default_rng(3)
+    picks = rng.integers(planar.n_nodes, size=150)
+    goals2 = planar.tip[picks] + rng.uniform(-0.08, 0.08, (150, 2))
+    nodes2 = planar.goal_nodes(goals2, n)
+    goals3 = np.column_stack([goals2, np.zeros(len(goals2))])
+    nodes3 = spatial.goal_nodes(goals3, n)
+    reached = nodes2 >= 0
+    assert reached.sum() > 100
+    assert np.all(nodes3[reached] >= 0)
+    assert np.all(spatial.depth[nodes3[reached]] <= planar.depth[nodes2[reached]])
+
+
+def test_cached_search_round_trips_and_replaces_a_corrupt_file(tmp_path):
+    c = Nav3DConfig()
+    first = cached_search3d(c, 3, tmp_path)
+    path = cache_path3d(c, 3, tmp_path)
+    assert path.is_file()
+    again = cached_search3d(c, 3, tmp_path)
+    np.testing.assert_array_equal(first.tip, again.tip)
+    np.testing.assert_array_equal(first.action, again.action)
+    path.write_bytes(b"not a zip")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        redone = cached_search3d(c, 3, tmp_path)
+    assert any("unreadable" in str(w.message) for w in caught)
+    assert redone.n_nodes == first.n_nodes
+    # another success radius shares the search
+    assert cached_search3d(Nav3DConfig(d_max=0.2), 3, tmp_path).d_max == 0.2
+
+
+def test_search_refuses_bad_arguments():
+    with pytest.raises(ValueError, match="max_steps must be an integer >= 1"):
+        search3d(Nav3DConfig(), 0)
+    from vine_mujoco.config.scene3d import RandomScene3D
+
+    with pytest.raises(ValueError, match="random_scene"):
+        search3d(Nav3DConfig(random_scene=RandomScene3D()), 2)

@@ -194,7 +194,7 @@ def test_render_3d_cli_refuses_bad_input_in_one_line(tmp_path, capsys):
         (["--3d", "--random-scene", "--scene", spatial], "--scene is not allowed"),
         (["--3d", "--goal", 1, 2], "with --3d give X Y Z"),
         (["--goal", 1, 2, 3], "give X Y"),
-        (["--3d", "--policy", "planner"], "no planner in 3D"),
+        (["--3d", "--random-scene", "--policy", "planner"], "the planner needs fixed obstacles"),
         (["--3d", "--policy", "obstacle"], "the shipped agents are planar"),
         (["--3d", "--policy", tmp_path / "none.zip"], "does not exist"),
         (["--3d", "--out", tmp_path / "x.avi"], "--out must end in one of"),

@@ -27,6 +27,7 @@ from vine_mujoco.cli.shape import refuse_scene3d
 from vine_mujoco.config.checks import check_positive
 from vine_mujoco.config.outputs import check_output_file
 from vine_mujoco.config.task import POLICIES
+from vine_mujoco.config.task3d import SCENARIOS3D
 
 SCENE_DRAWS = 20
 """``render --scenes N`` looks for its N scenes among the first ``SCENE_DRAWS * N``."""
@@ -109,8 +110,16 @@ def register_render(sub: argparse._SubParsersAction) -> None:
         "--3d",
         dest="three_d",
         action="store_true",
-        help="the spatial env VineNav3D: --policy greedy, random or PATH.zip, --scene a 3D "
-        "scene file (dimension: 3), a perspective view with floor and shadows",
+        help="the spatial env VineNav3D: --policy planner, greedy, random or PATH.zip, "
+        "--scene a 3D scene file (dimension: 3) or --scenario, a perspective view with floor "
+        "and shadows",
+    )
+    ren.add_argument(
+        "--scenario",
+        choices=tuple(SCENARIOS3D),
+        default=None,
+        help="with --3d: a 3D scenario's obstacles and goal ranges (3d-obstacle: a sphere of "
+        "radius 0.5 m about (1, 2, 0))",
     )
     ren.add_argument(
         "--random-scene",
@@ -128,7 +137,7 @@ def run_render(args: argparse.Namespace) -> int:
 
     if args.three_d:
         return run_render3d(args)
-    need("--3d", {"--random-scene": args.random_scene})
+    need("--3d", {"--random-scene": args.random_scene, "--scenario": args.scenario})
     refuse_scene3d(args, "render")
     if args.goal is not None and len(args.goal) != 2:
         raise ValueError(f"--goal: give X Y (with --3d X Y Z), got {len(args.goal)} values")

@@ -22,6 +22,7 @@ def run_render3d(args: argparse.Namespace) -> int:
     """
     from vine_mujoco.config.outputs import check_output_file
     from vine_mujoco.config.scene3d import RandomScene3D
+    from vine_mujoco.config.task3d import SCENARIOS3D
     from vine_mujoco.report.video3d import OUTPUT_SUFFIXES3D, record_rollouts3d
 
     refuse_with(
@@ -37,6 +38,10 @@ def run_render3d(args: argparse.Namespace) -> int:
     )
     if args.random_scene and args.scene is not None:
         raise ValueError("--random-scene: --scene is not allowed with it")
+    if args.scenario is not None:
+        refuse_with(
+            args, "--scenario", {"--scene": args.scene, "--random-scene": args.random_scene}
+        )
     if args.goal is not None and len(args.goal) != 3:
         raise ValueError(f"--goal: with --3d give X Y Z, got {len(args.goal)} values")
     out = check_output_file(args.out, "--out", OUTPUT_SUFFIXES3D)
@@ -47,6 +52,12 @@ def run_render3d(args: argparse.Namespace) -> int:
         env["scene"] = scene3d_from(args, "render")
     if args.random_scene:
         env["random_scene"] = RandomScene3D()
+    if args.scenario is not None:
+        sc = SCENARIOS3D[args.scenario]
+        env["obstacles"] = sc.obstacles
+        env.update(
+            goal_x_range=sc.goal_x_range, goal_y_range=sc.goal_y_range, goal_z_range=sc.goal_z_range
+        )
     if args.goal is not None:
         env["goal"] = tuple(args.goal)
     if args.success_radius is not None:

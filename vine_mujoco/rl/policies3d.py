@@ -1,6 +1,7 @@
-"""Policies for :class:`~vine_mujoco.envs.VineNav3DEnv`: random, greedy, or an SB3 model.
+"""Policies for :class:`~vine_mujoco.envs.VineNav3DEnv`: planner, greedy, random, SB3 model.
 
-A policy is a callable ``policy(obs, env) -> action``, as in 2D. There is no 3D planner.
+A policy is a callable ``policy(obs, env) -> action``, as in 2D. The planner is the 3D
+lattice search's (:mod:`vine_mujoco.rl.planning3d`), searched once per task and cached.
 """
 
 from __future__ import annotations
@@ -16,8 +17,11 @@ from vine_mujoco.envs.episodes import Policy
 from vine_mujoco.envs.nav3d import VineNav3DEnv
 from vine_mujoco.rl.agents import load_agent, model_actor, shipped_agent_name
 
-POLICIES3D = ("greedy", "random")
-"""The built-in 3D policies: the one-step greedy rule, uniform random."""
+POLICIES3D = ("planner", "greedy", "random")
+"""The built-in 3D policies: the lattice planner, the one-step greedy rule, uniform random."""
+
+PLANNER_STEPS3D = 100
+"""The planner policy's depth limit: ``VineNav3D-v0``'s episode length."""
 
 OBS3D_FIXED = 16
 """Entries of the 3D observation before its ``surfaces`` quadruples."""
@@ -77,12 +81,22 @@ def policy3d_env_options(name: str) -> dict[str, Any]:
 
 
 def make_policy3d(name: str, seed: int | None, env: VineNav3DEnv) -> Policy:
-    """``"random"``, ``"greedy"`` or a path to an SB3 ``.zip`` trained on ``env``'s spaces.
+    """``"planner"``, ``"random"``, ``"greedy"`` or an SB3 ``.zip`` trained on ``env``'s spaces.
+
+    The planner searches ``env``'s task (its obstacles fixed) to :data:`PLANNER_STEPS3D`
+    steps, or reads the search from the cache.
 
     Raises:
         ValueError: ``policy: ...`` for an unknown name, a file that is not a model, or
             a model of other spaces than ``env``'s.
     """
+    if name == "planner":
+        from vine_mujoco.rl.planning3d import PlannerPolicy3D, cached_search3d
+
+        base = env.unwrapped if hasattr(env, "unwrapped") else env
+        if base.config.action_space != "discrete":
+            raise ValueError("policy planner needs the discrete action space")
+        return PlannerPolicy3D(cached_search3d(base.config, PLANNER_STEPS3D))
     if name == "random":
         return random_policy3d(seed)
     if name == "greedy":
@@ -100,8 +114,6 @@ def make_policy3d(name: str, seed: int | None, env: VineNav3DEnv) -> Policy:
 
 
 def _load(name: str):
-    if name == "planner":
-        raise ValueError("policy: there is no planner in 3D; use greedy, random or PATH.zip")
     is_file = Path(name).is_file()
     if not name.endswith(".zip") or (not is_file and shipped_agent_name(name) is not None):
         raise ValueError(
@@ -117,6 +129,7 @@ def _load(name: str):
 
 
 __all__ = [
+    "PLANNER_STEPS3D",
     "POLICIES3D",
     "greedy_policy3d",
     "make_policy3d",

@@ -1,0 +1,121 @@
+"""Measures the 3D lattice planner: what a search costs, and how strong it is.
+
+    .venv/bin/python benchmarks/planner3d.py search [--max-steps 100] [--obstacle]
+        [--save-cache]
+    .venv/bin/python benchmarks/planner3d.py target [--goals 2000] [--seed 0]
+
+``search``: one search (``vine_mujoco.rl.planning3d.search3d``) of VineNav3D's default
+task, without obstacles or with ``--obstacle`` (the ``3d-obstacle`` scenario's sphere of
+radius 0.5 m about (1, 2, 0)); prints its nodes, simulated nodes and seconds as JSON
+(``--save-cache``: the table is also written where ``cached_search3d`` reads it).
+
+``target``: the issue's target for the free planner. Goals are uniform in x in [0, 4],
+y and z in [-4, 4] m (the ``3d-varying-goal`` scenario, ``--seed``); a goal is
+*arc-reachable* when a constant-curvature arc of length in [1, 5] m and curvature at
+most 2 1/m puts its tip within 0.1 m of it (exact up to the optimiser: an arc bending
+toward the goal's side is best, so the test is planar in (x, sqrt(y^2 + z^2)); a grid
+of arcs, then bounded L-BFGS-B from the nearest). Prints the share of arc-reachable goals
+the free planner (100 steps) reaches, from the table. Public APIs only; one process.
+"""
+
+import argparse
+import json
+import time
+
+import numpy as np
+from scipy.optimize import minimize
+from scipy.spatial import cKDTree
+
+from vine_mujoco.config.task3d import SCENARIOS3D, Nav3DConfig
+from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.rl.evaluate3d import sample_goals3d
+from vine_mujoco.rl.planning3d import cache_path3d, cached_search3d, search3d
+
+ARC_S = (1.0, 5.0)
+ARC_KAPPA = 2.0
+RADIUS = 0.1
+
+
+def arc_distance(goals: np.ndarray) -> np.ndarray:
+    """Least distance (m) of each goal (n, 3) to a tip of the arcs of the module docstring."""
+    ss, kk = np.meshgrid(np.linspace(*ARC_S, 401), np.linspace(0.0, ARC_KAPPA, 401))
+    grid = np.stack([ss.ravel(), kk.ravel()], 1)
+    tips = planar_tip(grid[:, 0], grid[:, 1])
+    tree = cKDTree(tips)
+    planar = np.stack([goals[:, 0], np.hypot(goals[:, 1], goals[:, 2])], 1)
+    d, idx = tree.query(planar, k=4)
+    best = d[:, 0].copy()
+    for n in np.nonzero(best < RADIUS + 0.1)[0]:
+        g = planar[n]
+        for x0 in grid[idx[n]]:
+            res = minimize(
+                lambda p, g=g: float(np.sum((planar_tip(p[0], p[1]) - g) ** 2)),
+                x0,
+                method="L-BFGS-B",
+                bounds=[ARC_S, (0.0, ARC_KAPPA)],
+            )
+            best[n] = min(best[n], float(np.sqrt(res.fun)))
+    return best
+
+
+def run_search(max_steps: int, obstacle: bool, save: bool) -> dict:
+    """One search's nodes and seconds (module docstring)."""
+    sc = SCENARIOS3D["3d-obstacle" if obstacle else "3d-varying-goal"]
+    config = Nav3DConfig(obstacles=sc.obstacles)
+    t0 = time.perf_counter()
+    table = search3d(config, max_steps)
+    seconds = time.perf_counter() - t0
+    if save:
+        table.save(cache_path3d(config, max_steps))
+    return {
+        "scenario": "3d-obstacle" if obstacle else "3d-varying-goal",
+        "max_steps": max_steps,
+        "nodes": table.n_nodes,
+        "simulated_nodes": int(table.simulated.sum()),
+        "free_nodes": int((~table.simulated).sum()),
+        "seconds": round(seconds, 1),
+    }
+
+
+def run_target(n_goals: int, seed: int) -> dict:
+    """The share of arc-reachable goals the free planner reaches (module docstring)."""
+    sc = SCENARIOS3D["3d-varying-goal"]
+    config = Nav3DConfig(
+        goal_x_range=sc.goal_x_range, goal_y_range=sc.goal_y_range, goal_z_range=sc.goal_z_range
+    )
+    goals = sample_goals3d(config, n_goals, seed)
+    arc = arc_distance(goals) < RADIUS
+    table = cached_search3d(Nav3DConfig(), 100)
+    reached = table.goal_nodes(goals) >= 0
+    return {
+        "goals": n_goals,
+        "seed": seed,
+        "arc_reachable": int(arc.sum()),
+        "planner_reaches": int(reached.sum()),
+        "planner_reaches_arc_reachable": int((reached & arc).sum()),
+        "share_of_arc_reachable": float((reached & arc).sum() / max(1, arc.sum())),
+        "target": 0.95,
+    }
+
+
+def main() -> None:
+    """Parse the command line, run, print JSON."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="what", required=True)
+    s = sub.add_parser("search")
+    s.add_argument("--max-steps", type=int, default=100)
+    s.add_argument("--obstacle", action="store_true")
+    s.add_argument("--save-cache", action="store_true")
+    t = sub.add_parser("target")
+    t.add_argument("--goals", type=int, default=2000)
+    t.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    if args.what == "search":
+        out = run_search(args.max_steps, args.obstacle, args.save_cache)
+    else:
+        out = run_target(args.goals, args.seed)
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -36,8 +36,12 @@ ARC_KAPPA = 2.0
 RADIUS = 0.1
 
 
-def arc_distance(goals: np.ndarray) -> np.ndarray:
-    """Least distance (m) of each goal (n, 3) to a tip of the arcs of the module docstring."""
+def arc_distance(goals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least distance (m) of each goal (n, 3) to a tip of the arcs of the module docstring.
+
+    Returns ``(distance, arc)``: the distances (n,) and the nearest arc's ``(s, kappa)``
+    (n, 2).
+    """
     ss, kk = np.meshgrid(np.linspace(*ARC_S, 401), np.linspace(0.0, ARC_KAPPA, 401))
     grid = np.stack([ss.ravel(), kk.ravel()], 1)
     tips = planar_tip(grid[:, 0], grid[:, 1])
@@ -45,6 +49,7 @@ def arc_distance(goals: np.ndarray) -> np.ndarray:
     planar = np.stack([goals[:, 0], np.hypot(goals[:, 1], goals[:, 2])], 1)
     d, idx = tree.query(planar, k=4)
     best = d[:, 0].copy()
+    arc = grid[idx[:, 0]].copy()
     for n in np.nonzero(best < RADIUS + 0.1)[0]:
         g = planar[n]
         for x0 in grid[idx[n]]:
@@ -54,8 +59,9 @@ def arc_distance(goals: np.ndarray) -> np.ndarray:
                 method="L-BFGS-B",
                 bounds=[ARC_S, (0.0, ARC_KAPPA)],
             )
-            best[n] = min(best[n], float(np.sqrt(res.fun)))
-    return best
+            if np.sqrt(res.fun) < best[n]:
+                best[n], arc[n] = float(np.sqrt(res.fun)), res.x
+    return best, arc
 
 
 def run_search(max_steps: int, obstacle: bool, save: bool) -> dict:
@@ -84,9 +90,16 @@ def run_target(n_goals: int, seed: int) -> dict:
         goal_x_range=sc.goal_x_range, goal_y_range=sc.goal_y_range, goal_z_range=sc.goal_z_range
     )
     goals = sample_goals3d(config, n_goals, seed)
-    arc = arc_distance(goals) < RADIUS
+    dist, best = arc_distance(goals)
+    arc = dist < RADIUS
     table = cached_search3d(Nav3DConfig(), 100)
     reached = table.goal_nodes(goals) >= 0
+    missed = arc & ~reached
+    gap = table.nearest_distance(goals[missed]) if missed.any() else np.zeros(0)
+
+    def span(v: np.ndarray) -> list[float] | None:
+        return [round(float(v.min()), 3), round(float(v.max()), 3)] if v.size else None
+
     return {
         "goals": n_goals,
         "seed": seed,
@@ -95,6 +108,11 @@ def run_target(n_goals: int, seed: int) -> dict:
         "planner_reaches_arc_reachable": int((reached & arc).sum()),
         "share_of_arc_reachable": float((reached & arc).sum() / max(1, arc.sum())),
         "target": 0.95,
+        "missed": {
+            "arc_length_m": span(best[missed, 0]),
+            "arc_curvature_1_per_m": span(best[missed, 1]),
+            "nearest_lattice_tip_m": span(gap),
+        },
     }
 
 

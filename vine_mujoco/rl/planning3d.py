@@ -117,6 +117,10 @@ class PlanTable3D:
             out.append(int(ok[np.argmin(d)]))
         return np.array(out, dtype=np.int64)
 
+    def nearest_distance(self, goals: NDArray) -> NDArray[np.float64]:
+        """Distance (m) of each goal (rows x, y, z) to the nearest node's tip, any depth."""
+        return self._tree().query(np.atleast_2d(np.asarray(goals, dtype=float)))[0]
+
     def _tree(self):
         tree = self.__dict__.get("_kdtree")
         if tree is None:

@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/planner3d.py search [--max-steps 100] [--obstacle]
         [--save-cache]
     .venv/bin/python benchmarks/planner3d.py target [--goals 2000] [--seed 0]
+    .venv/bin/python benchmarks/planner3d.py replay [--goals 20] [--seed 0]
 
 ``search``: one search (``vine_mujoco.rl.planning3d.search3d``) of VineNav3D's default
 task, without obstacles or with ``--obstacle`` (the ``3d-obstacle`` scenario's sphere of
@@ -15,7 +16,12 @@ y and z in [-4, 4] m (the ``3d-varying-goal`` scenario, ``--seed``); a goal is
 most 2 1/m puts its tip within 0.1 m of it (exact up to the optimiser: an arc bending
 toward the goal's side is best, so the test is planar in (x, sqrt(y^2 + z^2)); a grid
 of arcs, then bounded L-BFGS-B from the nearest). Prints the share of arc-reachable goals
-the free planner (100 steps) reaches, from the table. Public APIs only; one process.
+the free planner (100 steps) reaches, from the table.
+
+``replay``: goals 0.03 m outside the tips of ``--goals`` random simulated (contact) nodes
+of the ``3d-obstacle`` search (away from the sphere's centre), evaluated with the planner
+(``evaluate3d``): how many of its plans reach their goal in the env, in the steps the
+table gives. Public APIs only; one process.
 """
 
 import argparse
@@ -28,7 +34,7 @@ from scipy.spatial import cKDTree
 
 from vine_mujoco.config.task3d import SCENARIOS3D, Nav3DConfig
 from vine_mujoco.reference.kinematics import planar_tip
-from vine_mujoco.rl.evaluate3d import sample_goals3d
+from vine_mujoco.rl.evaluate3d import evaluate3d, sample_goals3d
 from vine_mujoco.rl.planning3d import cache_path3d, cached_search3d, search3d
 
 ARC_S = (1.0, 5.0)
@@ -116,6 +122,32 @@ def run_target(n_goals: int, seed: int) -> dict:
     }
 
 
+def run_replay(n_goals: int, seed: int) -> dict:
+    """Planner episodes to goals beside contact nodes (module docstring)."""
+    sc = SCENARIOS3D["3d-obstacle"]
+    table = cached_search3d(Nav3DConfig(obstacles=sc.obstacles), 100)
+    rng = np.random.default_rng(seed)
+    pick = rng.choice(np.nonzero(table.simulated)[0], n_goals, replace=False)
+    centre = np.array([[ob.x, ob.y, ob.z] for ob in sc.obstacles])[0]
+    tips = table.tip[pick]
+    goals = tips + 0.03 * (tips - centre) / np.linalg.norm(tips - centre, axis=1)[:, None]
+    doc = evaluate3d("planner", "3d-obstacle", goals=goals, progress=False)
+    eps = doc["planner_episodes"]
+    nodes = table.goal_nodes(goals)
+    through = [bool(n >= 0 and table.simulated[table.path(int(n))].any()) for n in nodes]
+    return {
+        "goals": n_goals,
+        "seed": seed,
+        "labelled_reachable": sum(e["planner_steps"] is not None for e in eps),
+        "reached": sum(e["success"] for e in eps),
+        "reached_in_the_labelled_steps": sum(
+            e["success"] and e["steps"] == e["planner_steps"] for e in eps
+        ),
+        "plans_through_contact_nodes": int(sum(through)),
+        "node_depth_range": [int(table.depth[pick].min()), int(table.depth[pick].max())],
+    }
+
+
 def main() -> None:
     """Parse the command line, run, print JSON."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -127,11 +159,16 @@ def main() -> None:
     t = sub.add_parser("target")
     t.add_argument("--goals", type=int, default=2000)
     t.add_argument("--seed", type=int, default=0)
+    r = sub.add_parser("replay")
+    r.add_argument("--goals", type=int, default=20)
+    r.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     if args.what == "search":
         out = run_search(args.max_steps, args.obstacle, args.save_cache)
-    else:
+    elif args.what == "target":
         out = run_target(args.goals, args.seed)
+    else:
+        out = run_replay(args.goals, args.seed)
     print(json.dumps(out, indent=2))
 
 

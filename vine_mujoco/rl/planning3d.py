@@ -143,6 +143,13 @@ class PlanTable3D:
             node = int(self.parent[node])
         return actions[::-1]
 
+    def path(self, node: int) -> list[int]:
+        """Node indices from the start to ``node``."""
+        nodes = [node]
+        while self.parent[nodes[-1]] >= 0:
+            nodes.append(int(self.parent[nodes[-1]]))
+        return nodes[::-1]
+
     def plan(self, goal: tuple[float, float, float], max_steps: int | None = None) -> list[int]:
         """Actions to ``goal``: the fewest-step plan, or the way to the nearest node."""
         node = int(self.goal_nodes(np.array([goal]), max_steps)[0])
@@ -227,7 +234,7 @@ def make_env3d(config: Nav3DConfig) -> VineNav3DEnv:
 
 
 class _Table:
-    """The growing node table (lists), its grid index and the simulated nodes' states."""
+    """The growing node table (lists) and its grid index (node number per cell, -1)."""
 
     def __init__(self, lat: Lattice3D) -> None:
         self.lat = lat
@@ -236,7 +243,16 @@ class _Table:
         self.tips: list[NDArray] = []
         self.simulated: list[bool] = []
 
-    def add(self, cell, depth, parent, action, tip, simulated) -> int:
+    def add(
+        self,
+        cell: tuple[int, int, int],
+        depth: int,
+        parent: int,
+        action: int,
+        tip: NDArray,
+        simulated: bool,
+    ) -> int:
+        """Append one node; its number."""
         n = len(self.simulated)
         self.index[cell] = n
         for name, v in zip(self.cols, (*cell, depth, parent, action), strict=True):
@@ -250,7 +266,10 @@ class _Table:
         c = self.cols
         return (c["m"][node], c["i"][node], c["j"][node])
 
-    def add_free(self, cells: NDArray, depth: int, parents: NDArray, actions: NDArray, tips):
+    def add_free(
+        self, cells: NDArray, depth: int, parents: NDArray, actions: NDArray, tips: list
+    ) -> None:
+        """Append a level's free nodes (``cells`` (n, 3) in grid order)."""
         n0 = len(self.simulated)
         self.index[tuple(cells.T)] = np.arange(n0, n0 + len(cells))
         for name, v in zip(("m", "i", "j"), cells.T, strict=True):

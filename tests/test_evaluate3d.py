@@ -101,3 +101,38 @@ def test_cli_refuses_planar_only_options_and_planar_goals_in_one_line(cache, cap
         code, err = cli(argv, capsys)
         assert code == 2 and len(err.strip().splitlines()) == 1, (args, err)
         assert message in err, (args, err)
+
+
+def test_cli_evaluates_an_sb3_model_of_vinenav3d_beside_the_planner(cache, capsys):
+    from stable_baselines3 import DQN
+
+    from vine_mujoco.envs.nav3d import VineNav3DEnv
+
+    model = DQN("MlpPolicy", VineNav3DEnv(surfaces=2), learning_starts=10_000, seed=0)
+    model.save(cache / "m.zip")
+    out = cache / "m.json"
+    code, err = cli(
+        [
+            "evaluate",
+            "--model",
+            cache / "m.zip",
+            "--scenario",
+            "3d-varying-goal",
+            "--goal",
+            1.6,
+            0,
+            0,
+            "--max-steps",
+            6,
+            "--json",
+            out,
+            "--no-progress",
+        ],
+        capsys,
+    )
+    assert code == 0, err
+    doc = json.loads(out.read_text())
+    assert doc["policy_name"] == str(cache / "m.zip")
+    assert doc["planner_episodes"][0]["success"] and doc["planner_episodes"][0]["steps"] == 6
+    assert len(doc["episodes"][0]["actions"]) == doc["episodes"][0]["steps"]
+    assert doc["policy"]["success_rate_reachable"] in (0.0, 1.0)

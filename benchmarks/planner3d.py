@@ -4,6 +4,7 @@
         [--save-cache]
     .venv/bin/python benchmarks/planner3d.py target [--goals 2000] [--seed 0]
     .venv/bin/python benchmarks/planner3d.py replay [--goals 20] [--seed 0]
+    .venv/bin/python benchmarks/planner3d.py planar [--goals 2000] [--seed 0]
 
 ``search``: one search (``vine_mujoco.rl.planning3d.search3d``) of VineNav3D's default
 task, without obstacles or with ``--obstacle`` (the ``3d-obstacle`` scenario's sphere of
@@ -21,7 +22,12 @@ the free planner (100 steps) reaches, from the table.
 ``replay``: goals 0.03 m outside the tips of ``--goals`` random simulated (contact) nodes
 of the ``3d-obstacle`` search (away from the sphere's centre), evaluated with the planner
 (``evaluate3d``): how many of its plans reach their goal in the env, in the steps the
-table gives. Public APIs only; one process.
+table gives.
+
+``planar``: goals uniform in x in [0, 4], y in [-4, 4] m at z = 0, the planar planner
+(``rl.planning.cached_search``, the default ``NavConfig``) and the free 3D planner, both
+to 100 steps: how many goals each reaches and how many the 3D planner reaches in more
+steps than the planar one. Public APIs only; one process.
 """
 
 import argparse
@@ -148,6 +154,30 @@ def run_replay(n_goals: int, seed: int) -> dict:
     }
 
 
+def run_planar(n_goals: int, seed: int) -> dict:
+    """The 3D planner against the planar planner on goals in the plane (module docstring)."""
+    from vine_mujoco.config.task import NavConfig
+    from vine_mujoco.rl.planning import cached_search
+
+    rng = np.random.default_rng(seed)
+    goals = np.column_stack([rng.uniform(0, 4, n_goals), rng.uniform(-4, 4, n_goals)])
+    planar = cached_search(NavConfig(), 100)
+    spatial = cached_search3d(Nav3DConfig(), 100)
+    n2 = planar.goal_nodes(goals, 100)
+    n3 = spatial.goal_nodes(np.column_stack([goals, np.zeros(n_goals)]), 100)
+    both = (n2 >= 0) & (n3 >= 0)
+    d2, d3 = planar.depth[np.maximum(n2, 0)], spatial.depth[np.maximum(n3, 0)]
+    return {
+        "goals": n_goals,
+        "seed": seed,
+        "planar_reaches": int((n2 >= 0).sum()),
+        "spatial_reaches": int((n3 >= 0).sum()),
+        "planar_only": int(((n2 >= 0) & (n3 < 0)).sum()),
+        "spatial_more_steps": int((both & (d3 > d2)).sum()),
+        "spatial_fewer_steps": int((both & (d3 < d2)).sum()),
+    }
+
+
 def main() -> None:
     """Parse the command line, run, print JSON."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -162,8 +192,13 @@ def main() -> None:
     r = sub.add_parser("replay")
     r.add_argument("--goals", type=int, default=20)
     r.add_argument("--seed", type=int, default=0)
+    p = sub.add_parser("planar")
+    p.add_argument("--goals", type=int, default=2000)
+    p.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    if args.what == "search":
+    if args.what == "planar":
+        out = run_planar(args.goals, args.seed)
+    elif args.what == "search":
         out = run_search(args.max_steps, args.obstacle, args.save_cache)
     elif args.what == "target":
         out = run_target(args.goals, args.seed)

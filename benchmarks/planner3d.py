@@ -167,6 +167,25 @@ def run_planar(n_goals: int, seed: int) -> dict:
     n3 = spatial.goal_nodes(np.column_stack([goals, np.zeros(n_goals)]), 100)
     both = (n2 >= 0) & (n3 >= 0)
     d2, d3 = planar.depth[np.maximum(n2, 0)], spatial.depth[np.maximum(n3, 0)]
+    cases = []
+    for b in np.nonzero(both & (d3 > d2))[0]:
+        i = n2[b]  # the planar node, and the same (s, kappa) node of the 3D table
+        same = np.nonzero(
+            (np.abs(spatial.s - planar.s[i]) < 1e-9)
+            & (np.abs(spatial.k[:, 0] - planar.kappa[i]) < 1e-9)
+            & (np.abs(spatial.k[:, 1]) < 1e-9)
+        )[0][0]
+        cases.append(
+            {
+                "goal": goals[b].round(4).tolist(),
+                "node_s_kappa": [round(float(planar.s[i]), 3), round(float(planar.kappa[i]), 3)],
+                "planar_tip_distance_m": float(np.linalg.norm(planar.tip[i] - goals[b])),
+                "closed_form_tip_distance_m": float(
+                    np.linalg.norm(spatial.tip[same][:2] - goals[b])
+                ),
+                "tips_apart_m": float(np.linalg.norm(spatial.tip[same][:2] - planar.tip[i])),
+            }
+        )
     return {
         "goals": n_goals,
         "seed": seed,
@@ -175,6 +194,7 @@ def run_planar(n_goals: int, seed: int) -> dict:
         "planar_only": int(((n2 >= 0) & (n3 < 0)).sum()),
         "spatial_more_steps": int((both & (d3 > d2)).sum()),
         "spatial_fewer_steps": int((both & (d3 < d2)).sum()),
+        "more_steps_cases": cases,
     }
 
 

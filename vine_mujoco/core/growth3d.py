@@ -32,6 +32,29 @@ from vine_mujoco.core.sliding import stall_bound
 BISECTIONS = 50
 """Bisection steps locating a first touch inside one polyline segment (2^-50 of it)."""
 
+FOLLOW_TOL = 2e-3
+"""Two settles of the same load that end with their tips within this (m, times the length
+scale) reached the same equilibrium (:func:`tip_move_bound`'s continuation test)."""
+
+
+def tip_move_bound(
+    ds: float, dk: float, length: float, touched: bool, mu: float, scale: float = 1.0
+) -> float:
+    """The most a quasi-static load step may move the tip on one branch of equilibria (m).
+
+    The free arc's bound: the growth ``ds`` plus the swing of a curvature change over the
+    body ``|dk| s^2 / 2`` (``dk`` the norm of the curvature vector's change, 1/m), plus
+    1 cm times ``scale`` (``VineConfig.length_scale``). A tip touching an obstacle slides
+    along it at most ``ds / sin(atan(mu))`` (the growth rule stalls it beyond,
+    ``mu = VineConfig.tip_friction``; unbounded when ``mu`` is 0). A settle whose tip moves
+    farther may have left the branch the load's continuation follows.
+    """
+    if touched:  # mu = 0: a frictionless tip slides at any angle, unbounded
+        grown = ds * math.sqrt(1.0 + mu * mu) / mu if mu > 0.0 else math.inf
+    else:
+        grown = ds
+    return grown + 0.5 * dk * length**2 + 0.01 * scale
+
 
 def clearances(
     points: NDArray, obstacles: Sequence[SceneObstacle3D], robot_radius: float
@@ -260,6 +283,7 @@ def jammed3d(model: TipZones3D, friction: float) -> bool:
 
 __all__ = [
     "BISECTIONS",
+    "FOLLOW_TOL",
     "TipZones3D",
     "clearances",
     "first_touch",
@@ -267,5 +291,6 @@ __all__ = [
     "slide_direction",
     "stalls",
     "swept_depth3d",
+    "tip_move_bound",
     "touching",
 ]

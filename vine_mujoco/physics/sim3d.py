@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config import SimConfig, VineConfig, check_finite
 from vine_mujoco.config.checks import check_kvec
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
-from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
+from vine_mujoco.core.growth import GrowthStep, SettleInfo, grow_step
 from vine_mujoco.physics.pool3d import Pool3D
 from vine_mujoco.physics.settle3d import SettleSpec3D, settle3d
 from vine_mujoco.physics.tip3d import TipRule3D, jammed3d
@@ -227,8 +227,8 @@ class VineSim3D(TipRule3D, Pool3D):
     def advance(
         self, u: float, dk: Sequence[float], steer: bool, measure: bool
     ) -> tuple[SettleInfo, float]:
-        """:meth:`SafeZones.advance <vine_mujoco.core.growth.SafeZones.advance>` in 3D."""
-        return SafeZones.advance(self, u, dk, steer, measure)
+        """One settle of the growth rule, continued (:meth:`TipRule3D.advance`)."""
+        return TipRule3D.advance(self, u, dk, steer, measure)
 
 
 __all__ = ["DEFAULT_WEIGHT_PER_M", "VineSim3D", "VineState3D", "check_gravity", "check_kvec"]

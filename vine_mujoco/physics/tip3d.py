@@ -4,24 +4,83 @@
 to them, one round's plan and whether the tip is jammed; the shared
 :class:`~vine_mujoco.core.growth3d.TipZones3D` answers them for spheres, cylinders and
 boxes from the tip, the push heading and the growth path, which :class:`TipRule3D` reads
-off the MuJoCo chain. Lengths in m.
+off the MuJoCo chain, and the quasi-static continuation of a load step
+(:meth:`TipRule3D.advance`). Lengths in m.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config import segments_for_length
-from vine_mujoco.core.growth3d import TipZones3D, jammed3d
+from vine_mujoco.core.growth import SafeZones, SettleInfo
+from vine_mujoco.core.growth3d import TipZones3D, jammed3d, tip_move_bound
 from vine_mujoco.physics.chain import chain_parameters
 from vine_mujoco.physics.hinges3d import hinge_rotation, k1_first, rest_angles3d
 
+CONTINUATION_DEPTH = 6
+"""Most halvings of a load step by :meth:`TipRule3D.advance` (pieces of 1/64 of it, the
+stress test's :data:`~vine_mujoco.validation.stress.SNAP_PIECES`)."""
+
 
 class TipRule3D(TipZones3D):
-    """The MuJoCo chain's push heading and growth path (a base of ``VineSim3D``)."""
+    """The MuJoCo chain's push heading, growth path and load continuation (``VineSim3D``'s)."""
+
+    def advance(
+        self, u: float, dk: Sequence[float], steer: bool, measure: bool
+    ) -> tuple[SettleInfo, float]:
+        """One settle of the growth rule (grow ``u``, steer by ``dk`` if ``steer``), continued.
+
+        :meth:`SafeZones.advance <vine_mujoco.core.growth.SafeZones.advance>`, except that
+        the load step follows its quasi-static continuation. A settle from rest under the
+        whole new load finds an equilibrium, not necessarily the one that the growth and
+        the steer, applied gradually as a real vine applies them, reach: on a box's edge
+        or across a soft valley the first substeps can slide the body off onto another
+        branch, and a settle can also creep without converging. So a load step whose
+        settle does not converge, or moves the tip farther than :func:`~vine_mujoco.core.
+        growth3d.tip_move_bound` allows (the free arc's bound on one branch), is undone and
+        continued as two halves, each the same way, down to :data:`CONTINUATION_DEPTH`
+        halvings (the last pieces stand as they settle). Returns the last settle's
+        convergence with the substeps of every settle, and the depth reached
+        (``measure``; NaN unless converged).
+        """
+        dk = (float(dk[0]), float(dk[1])) if steer else (0.0, 0.0)
+        info = self._continued(u, dk, CONTINUATION_DEPTH)
+        return info, self.penetration() if measure and info.converged else math.nan
+
+    def _piece(self, u: float, dk: tuple[float, float]) -> SettleInfo:
+        """Grow ``u``, steer ``dk`` (when not zero) and settle, once."""
+        return SafeZones.advance(self, u, dk, dk != (0.0, 0.0), False)[0]
+
+    def _continued(self, u: float, dk: tuple[float, float], depth: int) -> SettleInfo:
+        """:meth:`advance`'s continuation of the load ``(u, dk)`` with ``depth`` halvings left."""
+        if depth == 0:
+            return self._piece(u, dk)
+        zones, reach = self.circles()
+        state, warm, tip = self.get_state(), self.data.qacc_warmstart.copy(), self.tip()
+        touched = self.tip_gap(zones, reach) <= self.tol.contact
+        whole = self._piece(u, dk)
+        if whole.converged:
+            touched = touched or self.tip_gap(zones, reach) <= self.tol.contact
+            v = self.vine
+            dk_norm = math.hypot(*dk)
+            bound = tip_move_bound(
+                u, dk_norm, self._length, touched, v.tip_friction, v.length_scale
+            )
+            if float(np.linalg.norm(self.tip() - tip)) <= bound:
+                return whole
+        self.set_state(state)
+        self.data.qacc_warmstart[:] = warm
+        half_u, half_dk = 0.5 * u, (0.5 * dk[0], 0.5 * dk[1])
+        lead = half_u if half_u > self.tol.length_eps else u  # growth below it is not grown
+        first = self._continued(lead, half_dk, depth - 1)
+        second = self._continued(u - lead, half_dk, depth - 1)
+        used = whole.substeps + first.substeps + second.substeps
+        return SettleInfo(used, first.converged and second.converged)
 
     def _tip_frame(self) -> NDArray[np.float64]:
         """The tip segment's frame (3, 3): columns its chord, its y and z axes."""

@@ -47,7 +47,6 @@ region and any direction, clear of the same. The targets are in ``docs/physics.m
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 from typing import Any
 
@@ -64,6 +63,7 @@ from vine_mujoco.config.scene import RandomScene
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.geometry import axis_distance, deepest
 from vine_mujoco.core.growth import CONTACT_TOL
+from vine_mujoco.core.growth3d import tip_move_bound
 from vine_mujoco.core.scenes import sample_scene
 from vine_mujoco.core.zones import SELF_SKIP, chord_crossings, safe_zones, self_depth
 from vine_mujoco.envs.episodes import run_episode
@@ -131,11 +131,7 @@ def allowed_tip_move(
     (before or after it, or blocked) the growth term is ``ds / sin(atan(mu))``
     (``mu`` = ``VineConfig.tip_friction``).
     """
-    if touched:  # mu = 0: a frictionless tip slides at any angle, unbounded
-        grown = ds * math.sqrt(1.0 + mu * mu) / mu if mu > 0.0 else math.inf
-    else:
-        grown = ds
-    return grown + 0.5 * dkappa * length**2 + 0.01 * scale
+    return tip_move_bound(ds, dkappa, length, touched, mu, scale)
 
 
 def released(points: np.ndarray, length: float, kappa: float, circles: tuple) -> bool:

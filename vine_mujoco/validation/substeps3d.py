@@ -17,6 +17,7 @@ import numpy as np
 from vine_mujoco.config.physical import VineConfig
 from vine_mujoco.core.geometry3d import pack_obstacles, signed_distances, swept_depth3d
 from vine_mujoco.core.growth import CONTACT_TOL, GrowthStep
+from vine_mujoco.core.growth3d import FOLLOW_TOL
 from vine_mujoco.envs.nav3d import VineNav3DEnv
 from vine_mujoco.envs.spaces3d import action_deltas3d, check_action3d
 from vine_mujoco.physics.sim3d import VineState3D
@@ -64,12 +65,6 @@ def released3d(
     base = env.config.base
     free = base.position + base.rotation @ arc_points(length, k)
     return float(np.linalg.norm(points[-1] - free)) <= RELEASE_TOL * scene.scale
-
-
-FOLLOW_TOL = 2e-3
-"""A step beyond the bound whose re-run in sub-steps ends within this of it (m, times the
-length scale) followed its equilibrium path (a ``swing`` when no sub-step is beyond its own
-bound)."""
 
 
 @dataclass(frozen=True)

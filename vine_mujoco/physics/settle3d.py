@@ -28,6 +28,16 @@ one's direction (:data:`REVERSAL`) halves the share of MuJoCo's step taken from 
 (down to :data:`MIN_RELAXATION`): under-relaxation, which turns that alternation into a
 convergence; the tests of convergence still use MuJoCo's full step.
 
+The same omission makes a substep undershoot along a soft direction, where the body rolls
+round a sphere or along an edge with little strain energy to lose: the true stiffness
+there is the springs' less the contact force over the surface's radius, and the substeps
+creep toward the equilibrium with a ratio close to 1 (0.999 on a sphere of the stress
+test, which then ran out of its 400 substeps). Three substeps in a row with the same
+contacts, in one direction (:data:`CREEP_COSINE`) and shrinking by a steady ratio ``r``
+are such a creep, and the last is taken ``1 / (1 - r)`` times (at most
+:data:`CREEP_TERMS` + 1): the geometric series summed (Aitken's extrapolation), its path
+checked and cut back as any substep's.
+
 Units: m, rad, rad/s.
 """
 
@@ -52,6 +62,18 @@ REVERSAL = 0.5
 """A substep whose direction has a cosine below minus this with the last one's reverses it
 (the share halves). A contact that comes and goes turns the steps by about a right angle
 (cosines near 0), which is no alternation: halving there slowed slides to a crawl."""
+
+
+CREEP_COSINE = 0.999
+"""Substeps in contact whose directions have cosines above this with each other, and that
+shrink by a steady ratio, creep along a soft direction (:func:`_extrapolate`)."""
+
+CREEP_RATIO_TOL = 0.01
+"""How steady the ratio of a creep's substeps must be (two ratios within this)."""
+
+CREEP_TERMS = 200.0
+"""Most of a creep's remaining steps that one extrapolation sums (a ratio up to 0.995 is
+summed whole)."""
 
 
 @dataclass(frozen=True)
@@ -133,6 +155,29 @@ def _depths(spec: SettleSpec3D, p0: NDArray, c0: NDArray, p1: NDArray) -> NDArra
     return np.min(low, axis=0)
 
 
+def _extrapolate(creep: list[tuple[int, NDArray]]) -> float:
+    """The factor on the last step that sums a geometric creep (:data:`CREEP_COSINE`), or 0.
+
+    ``creep``: ``(contacts, step)`` of the last substeps, all with contacts. Three in a row
+    with the same contacts, turning by less than :data:`CREEP_COSINE` and shrinking by a
+    steady ratio ``r`` in (1/2, 1) (to :data:`CREEP_RATIO_TOL`), are a creep along a soft
+    direction: what is left of it is ``r / (1 - r)`` times the last step (at most
+    :data:`CREEP_TERMS`), so the step is taken ``1 / (1 - r)`` times.
+    """
+    if len(creep) < 3 or not creep[-1][0] == creep[-2][0] == creep[-3][0]:
+        return 0.0
+    a0, a1, a2 = (c[1] for c in creep[-3:])
+    n0, n1, n2 = (float(np.linalg.norm(a)) for a in (a0, a1, a2))
+    if min(n0, n1, n2) == 0.0:
+        return 0.0
+    if float(a0 @ a1) < CREEP_COSINE * n0 * n1 or float(a1 @ a2) < CREEP_COSINE * n1 * n2:
+        return 0.0
+    r1, r2 = n1 / n0, n2 / n1
+    if not 0.5 < r2 < 1.0 or abs(r2 - r1) >= CREEP_RATIO_TOL:
+        return 0.0
+    return 1.0 + min(r2 / (1.0 - r2), CREEP_TERMS)
+
+
 def _cut_back(spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDArray) -> None:
     """Put ``qpos`` at the fraction of ``q0 -> q1`` where the deepest path is about -pen / 2."""
     m, d = spec.model, spec.data
@@ -183,6 +228,7 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
     c_start = signed_distances(p_start, spec.rows) - r if have else None
     stuck = 0
     share, last = 1.0, None
+    creep: list[tuple[int, NDArray]] = []  # (contacts, step taken) of the last substeps
     log = spec.log is not None
     for k in range(1, spec.max_substeps + 1):
         if log:
@@ -199,12 +245,21 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
         last = full
         if share < 1.0:
             d.qpos[:] = q_start + share * full
+        if ncon:
+            creep.append((ncon, d.qpos - q_start))
+            factor = _extrapolate(creep)
+            if factor:
+                d.qpos[:] = q_start + factor * creep[-1][1]
+                creep.clear()
+        else:
+            creep.clear()
         mujoco.mj_kinematics(m, d)
         clear = True
         if have:
             p_end = _points(spec)
             if float(np.min(_depths(spec, p_start, c_start, p_end))) < -spec.max_penetration:
                 q_end = d.qpos.copy()
+                creep.clear()
                 _cut_back(spec, q_start, q_end, p_start, c_start)
                 d.qvel[:] = 0.0
                 stuck = stuck + 1 if np.array_equal(d.qpos, q_start) else 0
@@ -234,6 +289,9 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
 
 
 __all__ = [
+    "CREEP_COSINE",
+    "CREEP_RATIO_TOL",
+    "CREEP_TERMS",
     "CUT_BISECTIONS",
     "MIN_RELAXATION",
     "REVERSAL",

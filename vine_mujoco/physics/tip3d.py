@@ -27,6 +27,12 @@ CONTINUATION_DEPTH = 6
 stress test's :data:`~vine_mujoco.validation.stress.SNAP_PIECES`)."""
 
 
+CONTINUATION_SLACK = 0.04
+"""What a load step's tip may move beyond :func:`~vine_mujoco.core.growth3d.tip_move_bound`
+before it is continued in halves (m, times the length scale): a steep but continuous
+equilibrium path (the body rolling round a sphere) then stops halving after a few levels."""
+
+
 class TipRule3D(TipZones3D):
     """The MuJoCo chain's push heading, growth path and load continuation (``VineSim3D``'s)."""
 
@@ -42,7 +48,8 @@ class TipRule3D(TipZones3D):
         or across a soft valley the first substeps can slide the body off onto another
         branch, and a settle can also creep without converging. So a load step whose
         settle does not converge, or moves the tip farther than :func:`~vine_mujoco.core.
-        growth3d.tip_move_bound` allows (the free arc's bound on one branch), is undone and
+        growth3d.tip_move_bound` allows (the free arc's bound on one branch) by more than
+        :data:`CONTINUATION_SLACK`, is undone (with its logged substeps) and
         continued as two halves, each the same way, down to :data:`CONTINUATION_DEPTH`
         halvings (the last pieces stand as they settle). Returns the last settle's
         convergence with the substeps of every settle, and the depth reached
@@ -62,6 +69,7 @@ class TipRule3D(TipZones3D):
             return self._piece(u, dk)
         zones, reach = self.circles()
         state, warm, tip = self.get_state(), self.data.qacc_warmstart.copy(), self.tip()
+        logged = None if self.substep_log is None else len(self.substep_log)
         touched = self.tip_gap(zones, reach) <= self.tol.contact
         whole = self._piece(u, dk)
         if whole.converged:
@@ -71,16 +79,22 @@ class TipRule3D(TipZones3D):
             bound = tip_move_bound(
                 u, dk_norm, self._length, touched, v.tip_friction, v.length_scale
             )
+            bound += CONTINUATION_SLACK * v.length_scale
             if float(np.linalg.norm(self.tip() - tip)) <= bound:
                 return whole
-        self.set_state(state)
+        self.set_state(state)  # the whole step is undone, and so is its path
         self.data.qacc_warmstart[:] = warm
+        if logged is not None:
+            del self.substep_log[logged:]
         half_u, half_dk = 0.5 * u, (0.5 * dk[0], 0.5 * dk[1])
         lead = half_u if half_u > self.tol.length_eps else u  # growth below it is not grown
         first = self._continued(lead, half_dk, depth - 1)
         second = self._continued(u - lead, half_dk, depth - 1)
         used = whole.substeps + first.substeps + second.substeps
         return SettleInfo(used, first.converged and second.converged)
+
+    substep_log: list | None
+    """``VineSim3D.substep_log``."""
 
     def _tip_frame(self) -> NDArray[np.float64]:
         """The tip segment's frame (3, 3): columns its chord, its y and z axes."""

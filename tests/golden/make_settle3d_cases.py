@@ -69,8 +69,17 @@ def record(ep: int, t: int, seed: int = 11) -> dict:
     return case
 
 
+def dump(cases: dict) -> str:
+    """The cases as JSON, one key a line."""
+    lines = []
+    for name, case in cases.items():
+        keys = [f"  {json.dumps(k)}: {json.dumps(v)}" for k, v in case.items()]
+        lines.append(f"{json.dumps(name)}: {{\n" + ",\n".join(keys) + "\n }")
+    return "{\n" + ",\n".join(lines) + "\n}\n"
+
+
 if __name__ == "__main__":
     out = {name: record(*where) for name, where in CASES.items()}
     path = Path(__file__).with_name("settle3d_cases.json")
-    path.write_text(json.dumps(out, indent=1) + "\n")
+    path.write_text(dump(out))
     print(path)

@@ -29,8 +29,9 @@ def _step(name: str):
     case = CASES[name]
     obs = [getattr(obstacles3d, kind)(**fields) for kind, fields in case["obstacles"]]
     sim = VineSim3D(obs, length=Nav3DConfig().s0)
-    sim.set_state(VineState3D(case["length"], tuple(case["k"]), np.array(case["qpos"])))
-    sim.data.qacc_warmstart[:] = case["warmstart"]
+    n = 2 * sim._stage_size(case["length"])  # recorded on the full pool: its stage's share
+    sim.set_state(VineState3D(case["length"], tuple(case["k"]), np.array(case["qpos"][:n])))
+    sim.data.qacc_warmstart[:] = case["warmstart"][:n]
     tip = sim.tip()
     step = sim.step(case["ds"], tuple(case["dk"]))
     return sim, step, float(np.linalg.norm(sim.tip() - tip))
@@ -42,7 +43,9 @@ def _single_settle(monkeypatch) -> None:
 
 
 def _no_extrapolation(monkeypatch) -> None:
+    """The settle before the creep's sum and the share's regrowth (either one settles it)."""
     monkeypatch.setattr(settle3d, "_extrapolate", lambda creep: 0.0)
+    monkeypatch.setattr(settle3d, "_regrown", lambda share, full, last: share)
 
 
 def test_a_steer_on_a_box_edge_follows_its_continuation_instead_of_sliding_off(monkeypatch):

@@ -138,7 +138,7 @@ def _episode(
         on_step=check,
         stop=lambda env, info: broken[0] or env.sim.length >= env.config.s_max,
     )
-    rec["mujoco_warnings"] += sum(int(w.number) for w in env.sim.data.warning)
+    rec["mujoco_warnings"] += sum(env.sim.warnings().values())  # every stage used
     return snaps, beyond, crossed
 
 

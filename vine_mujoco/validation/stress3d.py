@@ -31,7 +31,7 @@ and, new in 3D, ``steps_in_contact`` (steps ending with a contact). The report's
 ``beyond_bound`` lists every judged step (``episode``, ``step``, for moves ``move_m`` and
 ``bound_m``, and ``verdict``: ``release``, ``snap``, ``swing``, ``jump``; ``round`` or
 ``pass_through`` for the straight-path crossings). Keys that cannot exist yet are null:
-``tip_disagreement_m``, ``episodes_parted`` and ``parted`` (no 3D analytic backend),
+``tip_disagreement_m``, ``episodes_parted`` and ``parted`` (the MuJoCo vine only),
 ``walls`` (no walls in 3D: boxes are among the obstacles). ``unconverged`` lists the
 steps whose settle did not converge (``episode``, ``step``).
 """

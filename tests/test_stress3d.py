@@ -177,3 +177,16 @@ def test_the_3d_bench_times_steps_in_contact_against_their_bare_substeps():
     assert out["mj_step_us"] > 0 and out["overhead_ratio"] > 1.0
     assert out["steps_stalled"] >= 0 and out["overhead_ratio_all_steps"] > 1.0
     assert out["settle_loop"] == "python"
+
+
+def test_a_restore_of_the_growth_rule_is_not_a_path_through_an_obstacle():
+    from vine_mujoco.physics.settle3d import SubstepEntry
+    from vine_mujoco.validation.substeps3d import _restored
+
+    q, p = np.zeros(4), np.zeros((2, 3))
+    end = SubstepEntry(q, q, p, stepped=False, length=3.75, k=(-0.09, 0.14))
+    retry = SubstepEntry(q, q, p + 0.6, stepped=True, length=3.7125, k=(-0.08, 0.13))
+    assert _restored(end, retry)  # the vine never shortens: the retry starts from before
+    assert not _restored(retry, end)  # growing on is a path
+    assert not _restored(SubstepEntry(q, q, p, True, 3.75), retry)  # within a settle: a path
+    assert not _restored(end, SubstepEntry(q, q, p, True, 3.75))  # the next load step

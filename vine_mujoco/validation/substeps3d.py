@@ -109,12 +109,26 @@ def _logged_step(
     finally:
         sim.substep_log = None
     tol = 1e-3 * scene.scale
-    points = [e.points for e in log]
     through = any(
-        a.shape == b.shape and swept_depth3d(a, b, scene.obstacles, scene.rr) > tol
-        for a, b in zip(points[:-1], points[1:], strict=True)
+        a.points.shape == b.points.shape
+        and not _restored(a, b)
+        and swept_depth3d(a.points, b.points, scene.obstacles, scene.rr) > tol
+        for a, b in zip(log[:-1], log[1:], strict=True)
     )
     return step, through
+
+
+def _restored(a, b) -> bool:
+    """Whether the logged state ``b`` follows ``a`` by a restore, not by a path.
+
+    The growth rule undoes a settle whose growth it cuts back and retries from the state
+    before it, a shorter vine: the vine never shortens, so a settle's end followed by a
+    start of less length is a restore (the undone settle's own substeps were paths and
+    stay checked).
+    """
+    return (
+        (not a.stepped) and b.length is not None and a.length is not None and (b.length < a.length)
+    )
 
 
 def settled_through(env: VineNav3DEnv, before: Snapshot, action: int, scene: StressScene3D) -> bool:

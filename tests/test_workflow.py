@@ -182,14 +182,14 @@ def test_the_planner_cache_key_names_the_package_and_mujoco_versions(monkeypatch
     import mujoco
 
     from vine_mujoco.config.task import NavConfig
-    from vine_mujoco.rl import planning
+    from vine_mujoco.rl import planning, search_keys
 
     config = NavConfig(backend="analytic")
     key = planning.config_key(config, 20)
     monkeypatch.setattr(mujoco, "__version__", "9.9.9")
     assert planning.config_key(config, 20) != key
     monkeypatch.undo()
-    monkeypatch.setattr(planning, "_package_version", lambda: "0.0.0")
+    monkeypatch.setattr(search_keys, "package_version", lambda: "0.0.0")
     assert planning.config_key(config, 20) != key
 
 

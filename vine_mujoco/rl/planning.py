@@ -24,16 +24,12 @@ is searched again and replaced, and every cache file is written atomically.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import warnings
 import zipfile
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, fields, replace
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
@@ -44,6 +40,7 @@ from vine_mujoco.envs.goals import sample_goals
 from vine_mujoco.envs.make import make_env
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.reference.kinematics import planar_tip
+from vine_mujoco.rl.search_keys import search_key
 
 HOLD = 2
 """The action that changes nothing (dkappa = 0, ds = 0)."""
@@ -190,13 +187,6 @@ def planner_config(config: NavConfig) -> NavConfig:
     )
 
 
-def _package_version() -> str:
-    try:
-        return version("vine_mujoco")
-    except PackageNotFoundError:  # pragma: no cover - running from a source tree
-        return "unknown"
-
-
 def _dynamics_text(c: NavConfig) -> str:
     """``repr(c)``, without the base pose where it is the default (keys from before it)."""
     items = [
@@ -213,18 +203,7 @@ def config_key(config: NavConfig, max_steps: int) -> str:
     The base pose is part of it; at the default pose the key is the one before
     :attr:`NavConfig.base` existed (cached searches stay valid).
     """
-    c = planner_config(config)
-    payload = json.dumps(
-        {
-            "config": _dynamics_text(c),
-            "max_steps": max_steps,
-            "version": CACHE_VERSION,
-            "vine_mujoco": _package_version(),
-            "mujoco": mujoco.__version__,
-        },
-        sort_keys=True,
-    )
-    return hashlib.sha256(payload.encode()).hexdigest()[:16]
+    return search_key(_dynamics_text(planner_config(config)), max_steps, CACHE_VERSION)
 
 
 def lattice_key(s: float, kappa: float) -> tuple[int, int]:

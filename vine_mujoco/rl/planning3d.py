@@ -28,15 +28,12 @@ Searches are cached on disk like the planar ones (:func:`cached_search3d`).
 
 from __future__ import annotations
 
-import hashlib
-import json
 import time
 import warnings
 import zipfile
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
-import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
@@ -54,7 +51,7 @@ from vine_mujoco.rl.lattice3d import (
     move_of,
     need_simulation,
 )
-from vine_mujoco.rl.planning import _package_version
+from vine_mujoco.rl.search_keys import search_key
 
 CACHE_VERSION3D = 1
 """Bump when the simulator or the search changes so that cached searches are redone."""
@@ -215,17 +212,7 @@ def config_key3d(config: Nav3DConfig, max_steps: int) -> str:
     """A hash of everything the search depends on, the package's and MuJoCo's versions too."""
     c = planner_config3d(config)
     text = ", ".join(f"{f.name}={getattr(c, f.name)!r}" for f in fields(c))
-    payload = json.dumps(
-        {
-            "config": text,
-            "max_steps": max_steps,
-            "version": CACHE_VERSION3D,
-            "vine_mujoco": _package_version(),
-            "mujoco": mujoco.__version__,
-        },
-        sort_keys=True,
-    )
-    return hashlib.sha256(payload.encode()).hexdigest()[:16]
+    return search_key(text, max_steps, CACHE_VERSION3D)
 
 
 def make_env3d(config: Nav3DConfig) -> VineNav3DEnv:

@@ -191,6 +191,44 @@ def _ratio_to_bound(episodes: list[dict]) -> float | None:
     return float(np.median(ratios)) if ratios else None
 
 
+def run_beside_planner(
+    env: Any,
+    act: Policy | None,
+    plan_env: Any,
+    planner: Policy,
+    goals: Any,
+    seed: int,
+    max_steps: int,
+    progress: bool,
+    label: str,
+) -> tuple[list[dict], list[dict]]:
+    """Episode ``i`` toward ``goals[i]`` (reset seed ``seed + i``), by ``act`` and by the planner.
+
+    The planner's plan is replayed through the same episode loop in ``plan_env`` (a plan
+    from the start state; an unreachable goal: to the nearest node, then hold); with
+    ``act`` None the planner's episodes are the policy's too. Both envs are closed on
+    return. Returns ``(runs, plans)``: the policy's and the planner's episode summaries.
+    """
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(goals), desc=f"evaluate {label}", unit="episode")
+    runs, plans = [], []
+    try:
+        for i, g in enumerate(goals):
+            plans.append(run_episode(plan_env, planner, g, seed + i, max_steps))
+            runs.append(plans[-1] if act is None else run_episode(env, act, g, seed + i, max_steps))
+            if bar is not None:
+                bar.update(1)
+    finally:
+        env.close()
+        plan_env.close()
+        if bar is not None:
+            bar.close()
+    return runs, plans
+
+
 def evaluate(
     policy: str = "greedy",
     scenario: str | None = "varying-goal",
@@ -298,25 +336,9 @@ def evaluate(
     plan_env = env  # the planner steps the six actions (a continuous env's box corners)
     if (config.action_space, config.observation) != ("discrete", "paper"):
         plan_env = make_env(replace(config, action_space="discrete", **PAPER_OBSERVATION))
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(goal_list), desc=f"evaluate {Path(policy).name}", unit="episode")
-    runs, plans = [], []
-    try:
-        for i, g in enumerate(goal_list):
-            # the planner's plan replayed through the same episode loop (a plan from the
-            # start state; an unreachable goal: to the nearest node, then hold)
-            plans.append(run_episode(plan_env, planner, g, seed + i, max_steps))
-            runs.append(plans[-1] if act is None else run_episode(env, act, g, seed + i, max_steps))
-            if bar is not None:
-                bar.update(1)
-    finally:
-        env.close()
-        plan_env.close()
-        if bar is not None:
-            bar.close()
+    runs, plans = run_beside_planner(
+        env, act, plan_env, planner, goal_list, seed, max_steps, progress, Path(policy).name
+    )
     if not config.obstacles and not config.self_contact:
         for r, p in zip(runs, plans, strict=True):
             bound = lower_bound_steps(config, tuple(p["goal"]))

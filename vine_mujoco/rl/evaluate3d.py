@@ -20,8 +20,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config.checks import check_int_at_least
 from vine_mujoco.config.obstacles3d import SceneObstacle3D, obstacle3d_values
 from vine_mujoco.config.task3d import Nav3DConfig, check_point3, scenario3d
-from vine_mujoco.envs.episodes import run_episode
-from vine_mujoco.rl.evaluate import summarize
+from vine_mujoco.rl.evaluate import run_beside_planner, summarize
 from vine_mujoco.rl.planning3d import PlannerPolicy3D, cached_search3d, make_env3d
 from vine_mujoco.rl.policies3d import make_policy3d, policy3d_env_options
 
@@ -174,23 +173,9 @@ def evaluate3d(
     table = cached_search3d(plan_config, max_steps, cache_dir, progress=progress)
     plan_env = env if act is None else make_env3d(plan_config)
     planner = PlannerPolicy3D(table)
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(goal_list), desc=f"evaluate {Path(policy).name}", unit="episode")
-    runs, plans = [], []
-    try:
-        for i, g in enumerate(goal_list):
-            plans.append(run_episode(plan_env, planner, g, seed + i, max_steps))
-            runs.append(plans[-1] if act is None else run_episode(env, act, g, seed + i, max_steps))
-            if bar is not None:
-                bar.update(1)
-    finally:
-        env.close()
-        plan_env.close()
-        if bar is not None:
-            bar.close()
+    runs, plans = run_beside_planner(
+        env, act, plan_env, planner, goal_list, seed, max_steps, progress, Path(policy).name
+    )
     for r, p in zip(runs, plans, strict=True):
         node = int(table.goal_nodes(np.array([p["goal"]]), max_steps)[0])
         r["planner_steps"] = p["planner_steps"] = None if node < 0 else int(table.depth[node])

@@ -120,12 +120,12 @@ def test_shape_json_has_the_documented_fields(backend, capsys):
         (["--length", "3", "--kappa", "1", "--backend", "bullet"], "backend"),
     ],
 )
-def test_bad_shape_input_is_a_one_line_error_with_exit_code_2(args, word):
-    out = run("shape", *args)
-    assert out.returncode == 2
-    assert word in out.stderr
-    assert "Traceback" not in out.stderr
-    assert out.stderr.strip().splitlines()[-1].startswith("vine-mujoco")
+def test_bad_shape_input_is_a_one_line_error_with_exit_code_2(args, word, capsys):
+    code, err = cli(["shape", *args], capsys)  # the installed script's exit path: test_training
+    assert code == 2
+    assert word in err
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("vine-mujoco")
 
 
 def test_export_model_writes_loadable_models(tmp_path):

@@ -92,9 +92,7 @@ def test_sigint_stops_with_a_checkpoint_and_resume_continues_the_whole_run(tmp_p
     monitor_before, progress_before = _rows(monitor), _csv(out / "progress.csv")
     assert progress_before
 
-    res = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr
-    summary = json.loads(res.stdout)
+    summary = train(str(preset), out=out, resume=True, progress=False)  # the CLI's resume
     assert summary["timesteps"] == 2500 and not summary["interrupted"]
     monitor_after = _rows(monitor)
     assert monitor_after[: len(monitor_before)] == monitor_before  # history kept, appended
@@ -129,11 +127,10 @@ def test_sigint_during_the_start_evaluation_saves_a_checkpoint_and_resume_redoes
     assert proc.returncode == 130, stderr
     assert "Traceback" not in stderr and "--resume" in stderr
     assert (out / "checkpoints" / "latest.zip").is_file() and not (out / "eval.csv").exists()
-    res = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr
+    summary = train(str(preset), out=out, resume=True, progress=False)
     rows = _csv(out / "eval.csv")
     assert int(rows[0]["timesteps"]) < 100  # the start's weights scored (no gradient step yet)
-    assert len(rows) == 1 and json.loads(res.stdout)["timesteps"] == 300  # no step learnt
+    assert len(rows) == 1 and summary["timesteps"] == 300  # no step learnt
 
 
 def test_resume_refuses_a_run_without_a_checkpoint_or_with_another_preset(tmp_path):
@@ -278,9 +275,8 @@ def test_a_second_ctrl_c_never_breaks_the_checkpoint(tmp_path, gap_s):
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stderr
     assert "Traceback" not in stderr
-    res = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr  # the checkpoint left is whole
-    assert json.loads(res.stdout)["timesteps"] >= 2500
+    summary = train(str(preset), out=out, resume=True, progress=False)
+    assert summary["timesteps"] >= 2500  # the checkpoint left is whole
 
 
 def test_a_run_stopped_before_its_first_evaluation_names_no_best_model(tmp_path):

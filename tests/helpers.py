@@ -27,3 +27,16 @@ def cli(args, capsys):
     except SystemExit as exc:  # argparse's errors
         code = exc.code
     return code, capsys.readouterr().err
+
+
+def cli_out(args, capsys):
+    """Run ``vine-mujoco ARGS`` in this process: (exit code, stdout, stderr)."""
+    from vine_mujoco.cli import main
+
+    capsys.readouterr()
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as exc:  # argparse's errors
+        code = exc.code
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err

@@ -3,7 +3,7 @@ import json
 import imageio.v2 as imageio
 import numpy as np
 import pytest
-from helpers import cli, run_cli
+from helpers import cli, cli_out
 
 from vine_mujoco.cli import main
 from vine_mujoco.config import PAPER_OBSTACLE
@@ -77,31 +77,34 @@ def test_bad_policies_are_clear_errors(tmp_path):
 
 
 @pytest.mark.parametrize("suffix", [".mp4", ".gif"])
-def test_render_cli_writes_a_readable_video(tmp_path, suffix):
+def test_render_cli_writes_a_readable_video(tmp_path, suffix, capsys):
     out = tmp_path / f"v{suffix}"
-    res = run_cli(
-        "render",
-        "--policy",
-        "greedy",
-        "--goal",
-        2,
-        1,
-        "--obstacle",
-        1,
-        2,
-        0.5,
-        "--max-steps",
-        6,
-        "--width",
-        160,
-        "--height",
-        128,
-        "--out",
-        out,
-        "--no-progress",
+    code, stdout, stderr = cli_out(
+        [
+            "render",
+            "--policy",
+            "greedy",
+            "--goal",
+            2,
+            1,
+            "--obstacle",
+            1,
+            2,
+            0.5,
+            "--max-steps",
+            6,
+            "--width",
+            160,
+            "--height",
+            128,
+            "--out",
+            out,
+            "--no-progress",
+        ],
+        capsys,
     )
-    assert res.returncode == 0, res.stderr
-    summary = json.loads(res.stdout)
+    assert code == 0, stderr
+    summary = json.loads(stdout)
     assert summary["episodes"][0]["steps"] == 6
     frames = (
         imageio.mimread(out)
@@ -123,20 +126,13 @@ def test_render_cli_rejects_bad_input_with_exit_code_2(tmp_path, capsys):
         assert code == 2 and len(err.strip().splitlines()) == 1, (args, err)
 
 
-def test_bench_cli_reports_every_field(tmp_path):
+def test_bench_cli_reports_every_field(tmp_path, capsys):
     out = tmp_path / "b.json"
-    res = run_cli(
-        "bench",
-        "--steps",
-        "60",
-        "--scene",
-        "clutter",
-        "--json",
-        str(out),
-        "--no-progress",
-        timeout=300,
+    code, stdout, stderr = cli_out(
+        ["bench", "--steps", "60", "--scene", "clutter", "--json", str(out), "--no-progress"],
+        capsys,
     )
-    assert res.returncode == 0, res.stderr
+    assert code == 0, stderr
     doc = json.loads(out.read_text())
     assert set(doc["env_steps_per_s"]) == {
         "analytic_free",
@@ -164,7 +160,7 @@ def test_bench_cli_reports_every_field(tmp_path):
     assert doc["details"]["compiled_settle"] is True  # the settle this bench times
 
 
-def test_render_cli_runs_a_saved_sb3_model(tmp_path):
+def test_render_cli_runs_a_saved_sb3_model(tmp_path, capsys):
     from stable_baselines3 import DQN
 
     env = VineNavEnv(backend="analytic", goal=(2.0, 1.0))
@@ -172,28 +168,30 @@ def test_render_cli_runs_a_saved_sb3_model(tmp_path):
     zip_path = tmp_path / "dqn.zip"
     model.save(zip_path)
     out = tmp_path / "dqn.gif"
-    res = run_cli(
-        "render",
-        "--policy",
-        str(zip_path),
-        "--backend",
-        "analytic",
-        "--goal",
-        "2",
-        "1",
-        "--max-steps",
-        "4",
-        "--width",
-        "96",
-        "--height",
-        "64",
-        "--out",
-        str(out),
-        "--no-progress",
-        timeout=120,
+    code, stdout, stderr = cli_out(
+        [
+            "render",
+            "--policy",
+            str(zip_path),
+            "--backend",
+            "analytic",
+            "--goal",
+            "2",
+            "1",
+            "--max-steps",
+            "4",
+            "--width",
+            "96",
+            "--height",
+            "64",
+            "--out",
+            str(out),
+            "--no-progress",
+        ],
+        capsys,
     )
-    assert res.returncode == 0, res.stderr
-    assert json.loads(res.stdout)["episodes"][0]["steps"] == 4
+    assert code == 0, stderr
+    assert json.loads(stdout)["episodes"][0]["steps"] == 4
     assert len(imageio.mimread(out)) >= 5
 
 

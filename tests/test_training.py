@@ -10,6 +10,7 @@ from helpers import cli, run_cli
 from stable_baselines3 import DQN
 
 import vine_mujoco
+from vine_mujoco.cli import main
 from vine_mujoco.config.task import GoalCurriculum
 from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.report import make_report
@@ -70,7 +71,7 @@ def test_shipped_presets_include_the_papers_three_and_ours():
     assert paper.env.goal_weight == paper.env.distance_weight == 1.0  # the paper's reward
 
 
-def test_smoke_training_in_a_subprocess_writes_logs_and_models(tmp_path):
+def test_smoke_training_in_a_subprocess_writes_logs_and_models(tmp_path, capsys):
     out = tmp_path / "run"
     res = run_cli(
         "train",
@@ -98,23 +99,11 @@ def test_smoke_training_in_a_subprocess_writes_logs_and_models(tmp_path):
     ):
         assert (out / f).is_file(), f
     assert list(out.glob("events.out.tfevents.*"))
-    # resume continues from the checkpoint to a larger budget
-    res = run_cli(
-        "train",
-        "--preset",
-        tiny_preset(tmp_path),
-        "--out",
-        out,
-        "--resume",
-        "--seed",
-        "3",
-        "--timesteps",
-        "600",
-        "--no-progress",
-        timeout=300,
-    )
-    assert res.returncode == 0, res.stderr
-    assert json.loads(res.stdout)["timesteps"] == 600
+    # resume continues from the checkpoint to a larger budget (the same CLI, in this process)
+    args = ["--out", out, "--resume", "--seed", "3", "--timesteps", "600", "--no-progress"]
+    capsys.readouterr()
+    assert main(["train", "--preset", str(tiny_preset(tmp_path)), *map(str, args)]) == 0
+    assert json.loads(capsys.readouterr().out)["timesteps"] == 600
 
 
 def test_paper_schedule_decays_epsilon_per_episode_and_learns_after_20_episodes(tmp_path):

@@ -157,20 +157,12 @@ def test_shipped_models_are_current_and_loadable():
         assert d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number == 0
 
 
-def test_fidelity_writes_json_and_figure_and_meets_its_targets(tmp_path):
+def test_fidelity_writes_json_and_figure_and_meets_its_targets(tmp_path, capsys):
     # --quick: every contact and wall scene once, in alternating bending directions
     js, png = tmp_path / "f.json", tmp_path / "f.png"
-    out = run(
-        "fidelity",
-        "--quick",
-        "--json",
-        str(js),
-        "--figure",
-        str(png),
-        "--no-progress",
-        timeout=300,
-    )
-    assert out.returncode == 0, out.stderr
+    args = ["--quick", "--json", js, "--figure", png, "--no-progress"]
+    code, err = cli(["fidelity", *args], capsys)
+    assert code == 0, err
     doc = json.loads(js.read_text())
     assert doc["quick"] is True
     assert doc["free"]["cases"] >= 20

@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-from helpers import run_cli
+from helpers import cli
 
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.core.zones import SELF_SKIP, self_depth
@@ -107,13 +107,13 @@ def test_the_reachable_goal_labels_and_the_planner_follow_the_option():
     assert config_key(on, 100) != config_key(off, 100)  # a search of its own
 
 
-def test_the_stress_test_counts_self_overlap(tmp_path):
+def test_the_stress_test_counts_self_overlap(tmp_path, capsys):
     out = tmp_path / "stress.json"
-    res = run_cli(
-        "stress", "--episodes", "2", "--obstacles", "1", "--seed", "0", "--self-contact",
-        "--json", out, "--no-progress", timeout=300,
+    code, err = cli(
+        ["stress", "--episodes", "2", "--obstacles", "1", "--seed", "0", "--self-contact",
+         "--json", out, "--no-progress"], capsys,
     )  # fmt: skip
-    assert res.returncode == 0, res.stderr
+    assert code == 0, err
     doc = json.loads(out.read_text())
     assert doc["self_contact"] is True and doc["mujoco"]["steps"] > 0
     # the counters count: overlap of a vine passing through itself is penetration

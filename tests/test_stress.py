@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-from helpers import run_cli
+from helpers import cli
 
 from vine_mujoco.config import PAPER_OBSTACLE, SimConfig, VineConfig
 from vine_mujoco.config.task import NavConfig
@@ -38,13 +38,11 @@ KEYS = {
 }
 
 
-def test_a_small_stress_run_writes_the_documented_json(tmp_path):
+def test_a_small_stress_run_writes_the_documented_json(tmp_path, capsys):
     out = tmp_path / "stress.json"
-    res = run_cli(
-        "stress", "--episodes", "2", "--obstacles", "2", "--seed", "0", "--json", out,
-        "--no-progress", timeout=300,
-    )  # fmt: skip
-    assert res.returncode == 0, res.stderr
+    args = ["--episodes", "2", "--obstacles", "2", "--seed", "0", "--json", out, "--no-progress"]
+    code, err = cli(["stress", *args], capsys)
+    assert code == 0, err
     doc = json.loads(out.read_text())
     for backend in ("mujoco", "analytic"):
         assert KEYS <= set(doc[backend]) and doc[backend]["steps"] > 0
@@ -102,17 +100,21 @@ def test_random_obstacles_are_clear_of_the_base_and_the_start_vine():
     env.reset(seed=0)  # MuJoCo refuses a start vine through an obstacle
 
 
-def test_a_range_of_obstacle_counts_is_drawn_per_episode_and_bad_ranges_are_refused(tmp_path):
+def test_a_range_of_obstacle_counts_is_drawn_per_episode_and_bad_ranges_are_refused(
+    tmp_path, capsys
+):
     doc = run_stress(episodes=2, obstacles=(1, 2), seed=3, backends=("mujoco",), progress=False)
     assert doc["obstacles"] == [1, 2] and doc["mujoco"]["steps"] > 0
     for bad in ("7-3", "1-13", "x", "1-2-3"):
-        res = run_cli("stress", "--obstacles", bad, "--json", tmp_path / "s.json")
-        assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, bad
-        assert "--obstacles" in res.stderr
+        code, err = cli(["stress", "--obstacles", bad, "--json", tmp_path / "s.json"], capsys)
+        assert code == 2 and len(err.strip().splitlines()) == 1, bad
+        assert "--obstacles" in err
     assert not (tmp_path / "s.json").exists()
 
 
-def test_long_segments_among_walls_keep_their_chords_out_and_bad_sizes_are_refused(tmp_path):
+def test_long_segments_among_walls_keep_their_chords_out_and_bad_sizes_are_refused(
+    tmp_path, capsys
+):
     # The first episode of `stress --seed 3 --walls 1-3 --obstacles 1-6 --segment-length
     # 0.25`: on the segment ends alone 19 of its 67 steps had a chord through a wall
     vine = VineConfig(segment_length=0.25)
@@ -121,9 +123,9 @@ def test_long_segments_among_walls_keep_their_chords_out_and_bad_sizes_are_refus
     assert doc["segment_length"] == 0.25 and doc["robot_radius"] == 0.05
     assert doc["mujoco"]["pass_throughs"] == 0 and doc["mujoco"]["unconverged_settles"] == 0
     for option in ("--segment-length", "--robot-radius"):
-        res = run_cli("stress", option, "0", "--json", tmp_path / "s.json")
-        assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
-        assert option in res.stderr
+        code, err = cli(["stress", option, "0", "--json", tmp_path / "s.json"], capsys)
+        assert code == 2 and len(err.strip().splitlines()) == 1
+        assert option in err
     assert not (tmp_path / "s.json").exists()
 
 

@@ -129,8 +129,7 @@ def test_bad_shape_input_is_a_one_line_error_with_exit_code_2(args, word, capsys
 
 
 def test_export_model_writes_loadable_models(tmp_path):
-    out = run("export-model", "--out-dir", str(tmp_path))
-    assert out.returncode == 0, out.stderr
+    assert main(["export-model", "--out-dir", str(tmp_path)]) == 0
     for name in ("vine_free.xml", "vine_obstacle.xml"):
         m = mujoco.MjModel.from_xml_path(str(tmp_path / name))
         assert m.key("current").id == 0

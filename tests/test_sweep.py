@@ -6,13 +6,12 @@ import os
 import re
 import signal
 import subprocess
-import sys
 import uuid
 
 import optuna
 import pytest
 import yaml
-from helpers import SCRIPT, cli
+from helpers import SCRIPT, cli, cli_out
 from optuna.storages.journal import JournalFileBackend, JournalStorage
 
 import vine_mujoco.rl.storage as storage_module
@@ -218,14 +217,9 @@ def test_bad_sweep_arguments_are_one_line_errors(tmp_path, capsys, args, message
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
 
 
-def test_sweep_help_names_the_storage_forms():
-    out = subprocess.run(
-        [sys.executable, "-m", "vine_mujoco.cli", "sweep", "--help"],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert out.returncode == 0 and ".log" in out.stdout and "postgresql+psycopg://" in out.stdout
+def test_sweep_help_names_the_storage_forms(capsys):
+    code, out, _ = cli_out(["sweep", "--help"], capsys)
+    assert code == 0 and ".log" in out and "postgresql+psycopg://" in out
 
 
 def test_a_trial_that_crashes_is_failed_and_the_sweep_goes_on(tmp_path, monkeypatch):

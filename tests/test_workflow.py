@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from helpers import cli
 from stable_baselines3 import DQN
 
 from vine_mujoco.config.outputs import atomic_path, check_output_dir, check_output_file, write_text
@@ -231,17 +232,21 @@ def test_an_empty_path_argument_is_a_one_line_error(tmp_path):
     assert list(tmp_path.iterdir()) == []  # nothing trained into the current folder
 
 
-def test_evaluate_with_an_unwritable_json_fails_before_the_work(tmp_path):
+def test_evaluate_with_an_unwritable_json_fails_before_the_work(tmp_path, capsys, monkeypatch):
+    import vine_mujoco.rl.evaluate as evaluate_module
+
+    def no_search(*args, **kwargs):
+        raise AssertionError("the planner searched before the output was checked")
+
+    monkeypatch.setattr(evaluate_module, "cached_search", no_search)
+    monkeypatch.chdir(tmp_path)
     (tmp_path / "file").write_text("x")
-    start = time.perf_counter()
-    res = subprocess.run(
-        [str(SCRIPT), "evaluate", "--policy", "planner", "--scenario", "obstacle",
-         "--json", str(tmp_path / "file" / "e.json"), "--no-progress"],
-        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    code, err = cli(
+        ["evaluate", "--policy", "planner", "--scenario", "obstacle",
+         "--json", tmp_path / "file" / "e.json", "--no-progress"], capsys,
     )  # fmt: skip
-    assert res.returncode == 2 and "is a file" in res.stderr
-    assert not (tmp_path / "runs").exists()  # no planner search was run
-    assert time.perf_counter() - start < 60
+    assert code == 2 and "is a file" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "runs").exists()
 
 
 def test_atomic_writes_keep_the_usual_file_permissions(tmp_path):

@@ -21,7 +21,12 @@ from vine_mujoco.config.obstacles3d import (
     Sphere,
     check_obstacles3d,
 )
-from vine_mujoco.config.physical import SimConfig, VineConfig, check_backend
+from vine_mujoco.config.physical import (
+    SimConfig,
+    VineConfig,
+    check_backend,
+    check_self_contact,
+)
 from vine_mujoco.config.scene3d import RandomScene3D
 from vine_mujoco.config.task import NavConfig, _check_range
 
@@ -61,6 +66,13 @@ def check_point3(name: str, value: Any) -> tuple[float, float, float]:
     if max(abs(v) for v in p) > WORLD_BOUND:
         raise ValueError(f"{name} must lie within |x|, |y|, |z| <= {WORLD_BOUND} m, got {p}")
     return p
+
+
+NO_ANALYTIC_SELF_CONTACT = (
+    "self_contact=True is MuJoCo-only in 3D: the analytic 3D backend (AnalyticVine3D) "
+    "has no self-contact; use backend='mujoco'"
+)
+"""The one-line refusal of self-contact on the 3D analytic backend."""
 
 
 @dataclass(frozen=True)
@@ -122,6 +134,9 @@ class Nav3DConfig:
     """Physical parameters (its ``max_length`` is set to ``s_max``)."""
     sim: SimConfig = field(default_factory=SimConfig)
     """MuJoCo settings."""
+    self_contact: bool = False
+    """The vine's own body is an obstacle for the rest of it (``VineSim3D``'s
+    ``self_contact``; off by default). MuJoCo only: the 3D analytic backend refuses it."""
 
     def __post_init__(self) -> None:
         planar = self.planar()  # the shared fields' checks, with NavConfig's messages
@@ -155,6 +170,10 @@ class Nav3DConfig:
                     )
             object.__setattr__(self, "goal", goal)
         object.__setattr__(self, "backend", check_backend(self.backend))
+        selfc = check_self_contact(self.self_contact, "ends", self.vine)
+        if selfc and self.backend == "analytic":
+            raise ValueError(NO_ANALYTIC_SELF_CONTACT)
+        object.__setattr__(self, "self_contact", selfc)
 
     def planar(self) -> NavConfig:
         """The planar task with this task's shared fields (:data:`SHARED`): its rewards."""
@@ -194,6 +213,7 @@ def scenario3d(name: str) -> Scenario3D:
 
 
 __all__ = [
+    "NO_ANALYTIC_SELF_CONTACT",
     "PAPER_SPHERE",
     "SCENARIOS3D",
     "SHARED",

@@ -18,7 +18,12 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D, check_obstacles3d
+from vine_mujoco.config.obstacles3d import (
+    BasePose3D,
+    Cylinder,
+    SceneObstacle3D,
+    check_obstacles3d,
+)
 from vine_mujoco.config.physical import VineConfig
 from vine_mujoco.core.geometry3d import (
     pack_obstacles,
@@ -28,6 +33,7 @@ from vine_mujoco.core.geometry3d import (
 )
 from vine_mujoco.core.growth import Tolerances, increment
 from vine_mujoco.core.sliding import stall_bound
+from vine_mujoco.core.zones import SELF_SKIP
 
 BISECTIONS = 50
 """Bisection steps locating a first touch inside one polyline segment (2^-50 of it)."""
@@ -169,6 +175,27 @@ def swept_depth3d(
     return worst
 
 
+def body_zones(
+    points: NDArray, tip: NDArray, heading: NDArray, robot_radius: float
+) -> tuple[Cylinder, ...]:
+    """The body's own zones for the growing tip, with self-contact: capsules about its chords.
+
+    ``points`` (n + 1, 3), base first: each segment :data:`~vine_mujoco.core.zones.SELF_SKIP`
+    or more before the tip's (``i <= n - 1 - SELF_SKIP``) as a :class:`Cylinder` of radius
+    ``r_r`` along its chord (a safe radius of ``2 r_r`` about the axis), leaving out those
+    wholly behind the tip (both ends more than ``2 r_r`` behind it along ``heading``): the
+    growing tip cannot run into them.
+    """
+    pts = np.asarray(points, dtype=float)
+    behind = (pts - np.asarray(tip, dtype=float)) @ np.asarray(heading, dtype=float)
+    out = []
+    for i in range(pts.shape[0] - 1 - SELF_SKIP):
+        if behind[i] < -2.0 * robot_radius and behind[i + 1] < -2.0 * robot_radius:
+            continue
+        out.append(Cylinder(*pts[i].tolist(), *pts[i + 1].tolist(), robot_radius))
+    return tuple(out)
+
+
 class TipZones3D:
     """``GrowthModel``'s zone queries, round plan and jam test in 3D, for both spatial models.
 
@@ -187,6 +214,11 @@ class TipZones3D:
     _zones: NDArray[np.int64]
     _reach: NDArray[np.float64]
     _rows: NDArray[np.float64]
+    self_contact: bool = False
+    """With self-contact, :meth:`circles` adds the body's own zones (:func:`body_zones`)
+    after the obstacles'; the model then provides ``points()`` too."""
+    _with_body: tuple[tuple[SceneObstacle3D, ...], NDArray[np.float64]] | None = None
+    """The obstacles and the body's zones of the last :meth:`circles`, and their rows."""
 
     def _place(
         self,
@@ -214,17 +246,29 @@ class TipZones3D:
         self._rows = pack_obstacles(self.obstacles)
 
     def circles(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-        """What the tip must not grow into: zone indices (K,) and safe radii (K,) (m)."""
-        return self._zones, self._reach
+        """What the tip must not grow into: zone indices (K,) and safe radii (K,) (m).
+
+        The obstacles', and with self-contact the body's own after them
+        (:func:`body_zones`, as they lie now; the indices name them until the next call).
+        """
+        if not self.self_contact:
+            return self._zones, self._reach
+        body = body_zones(self.points(), self.tip(), self.push_heading(), self.vine.robot_radius)
+        both = self.obstacles + body
+        self._with_body = (both, pack_obstacles(both))
+        reach = np.concatenate([self._reach, [ob.radius + self.vine.robot_radius for ob in body]])
+        return np.arange(len(both)), reach
 
     def _zone_obstacles(self, zones: NDArray) -> tuple[SceneObstacle3D, ...]:
-        return tuple(self.obstacles[int(i)] for i in zones)
+        both = self.obstacles if self._with_body is None else self._with_body[0]
+        return tuple(both[int(i)] for i in zones)
 
     def tip_gap(self, zones: NDArray, reach: NDArray) -> float:  # noqa: ARG002 (the protocol's)
         """The least clearance of the tip from the zones (m; ``inf``: none)."""
         if len(zones) == 0:
             return math.inf
-        gap = signed_distances(self.tip()[None], self._rows[np.asarray(zones)])
+        rows = self._rows if self._with_body is None else self._with_body[1]
+        gap = signed_distances(self.tip()[None], rows[np.asarray(zones)])
         return float(gap.min()) - self.vine.robot_radius
 
     def plan_round(
@@ -285,6 +329,7 @@ __all__ = [
     "BISECTIONS",
     "FOLLOW_TOL",
     "TipZones3D",
+    "body_zones",
     "clearances",
     "first_touch",
     "jammed3d",

@@ -193,7 +193,15 @@ class VineNav3DEnv(gym.Env):
         c = self.config
         if c.backend == "analytic":
             return AnalyticVine3D(obstacles, vine=c.vine, base=c.base, length=c.s0, k=c.k0)
-        return VineSim3D(obstacles, vine=c.vine, base=c.base, length=c.s0, k=c.k0, sim=c.sim)
+        return VineSim3D(
+            obstacles,
+            vine=c.vine,
+            base=c.base,
+            length=c.s0,
+            k=c.k0,
+            sim=c.sim,
+            self_contact=c.self_contact,
+        )
 
     def _check_goal(self, goal: NDArray) -> NDArray:
         """``goal`` (world), refused farther from the base than the distance bound allows."""

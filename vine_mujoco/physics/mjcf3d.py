@@ -13,6 +13,11 @@ the base, ``k`` the obstacle's index in the scene):
 * ``contact_i``: the collision sphere (radius ``r_r``) at segment ``i``'s end, and
   ``contact_i_j`` inside its chord for segments longer than ``1.8 r_r``
   (:func:`vine_mujoco.core.zones.chord_points`): paper Eq. 4 at segment ends;
+* with self-contact (``self_contact=True``), the capsules ``segment_i`` collide with each
+  other (collision bit :data:`~vine_mujoco.physics.mjcf.SELF_BIT`, which no obstacle has),
+  except a segment's with its parent's and child's (MuJoCo's own filter) and with the
+  segment two along (``exclude`` elements ``exclude_i_j``, ``j = i + 2``): segments
+  :data:`~vine_mujoco.core.zones.SELF_SKIP` or more apart keep their axes ``2 r_r`` apart;
 * ``tip``: body and site at the free end;
 * ``obstacle_k``: a sphere (``Sphere``), a capsule ``fromto`` its axis (``Cylinder``, round
   ends) or a box turned by its yaw about +z (``Box``), and ``obstacle_k_visual``.
@@ -42,10 +47,10 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import SimConfig, VineConfig
 from vine_mujoco.config.obstacles3d import BasePose3D, Box, Cylinder, SceneObstacle3D, Sphere
-from vine_mujoco.core.zones import chord_points
+from vine_mujoco.core.zones import SELF_SKIP, chord_points
 from vine_mujoco.physics.chain import chain_parameters, settling_armature
 from vine_mujoco.physics.hinges3d import k1_first
-from vine_mujoco.physics.mjcf import add_segment_capsule, base_xml
+from vine_mujoco.physics.mjcf import SELF_BIT, add_segment_capsule, base_xml
 
 HINGE_AXES = {1: (0.0, 0.0, 1.0), 2: (0.0, -1.0, 0.0)}
 """Axis of ``joint_i_1`` (bends toward the body's y, ``n1``) and ``joint_i_2`` (toward z)."""
@@ -114,6 +119,7 @@ def build_spec3d(
     base: BasePose3D | None = None,
     n_pool: int | None = None,
     length: float | None = None,
+    self_contact: bool = False,
 ) -> mujoco.MjSpec:
     """Build the MjSpec of the spatial vine's pool (every segment at full length, straight).
 
@@ -127,6 +133,8 @@ def build_spec3d(
         length: The chain length (m) whose stiffnesses, armatures and tendon coefficients
             the spec carries (:func:`~vine_mujoco.physics.chain.chain_parameters`); default
             every pool segment at full length. The segment placements stay full either way.
+        self_contact: The capsules collide with each other (bit ``SELF_BIT``), but for
+            segments fewer than ``SELF_SKIP`` apart (the module docstring).
 
     Returns:
         The spec; compile it with ``spec.compile()``.
@@ -185,8 +193,8 @@ def build_spec3d(
                 armature=joint_armature[i],
             )
         capsule = add_segment_capsule(body, seg_default, i, half, vine.robot_radius)
-        capsule.contype = 0
-        capsule.conaffinity = 0
+        capsule.contype = SELF_BIT if self_contact else 0
+        capsule.conaffinity = SELF_BIT if self_contact else 0
         for j in range(inner + 1):  # the end's sphere, then the chord points'
             name = f"contact_{i}" if j == 0 else f"contact_{i}_{j}"
             frac = 1.0 if j == 0 else j / (inner + 1)
@@ -213,6 +221,12 @@ def build_spec3d(
             tendon.wrap_joint(f"joint_{i}_{axis}", params.tendon_coef[i, 0])
             tendon.wrap_joint(f"joint_{i + 1}_{axis}", params.tendon_coef[i, 1])
 
+    if self_contact:  # parent and child are MuJoCo's own filter; SELF_SKIP = 3
+        for i in range(n_pool):
+            for j in range(i + 2, min(i + SELF_SKIP, n_pool)):
+                spec.add_exclude(
+                    name=f"exclude_{i}_{j}", bodyname1=f"segment_{i}", bodyname2=f"segment_{j}"
+                )
     for k, ob in enumerate(obstacles):
         _add_obstacle(spec, obs_default, vis_default, ob, k)
     return spec

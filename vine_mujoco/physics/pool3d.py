@@ -35,6 +35,7 @@ from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
 from vine_mujoco.config.outputs import write_text
 from vine_mujoco.core.contacts import contact_record
 from vine_mujoco.core.geometry3d import signed_distances
+from vine_mujoco.core.self3d import self_depth3d
 from vine_mujoco.core.zones import chord_points
 from vine_mujoco.physics.chain import ChainParameters, chain_parameters, settling_armature
 from vine_mujoco.physics.hinges3d import chord_angles, curvature_vectors, rest_angles3d
@@ -57,7 +58,9 @@ STAGE_FIELDS = (
     "_tip_body",
     "_contype",
     "_conaffinity",
+    "_capsule_type",
     "seg_of_geom",
+    "capsule_seg",
     "obstacle_of_geom",
 )
 """The attributes of :class:`Pool3D` that belong to its current stage."""
@@ -77,6 +80,9 @@ class Pool3D:
     obstacles: tuple[SceneObstacle3D, ...]
     weight_per_m: float
     """The vine's weight per metre (N/m), 0 without gravity."""
+    self_contact: bool = False
+    """Whether the segments' capsules collide with each other
+    (:func:`~vine_mujoco.physics.mjcf3d.build_spec3d`'s ``self_contact``)."""
     model: mujoco.MjModel
     """The current stage's compiled model."""
     data: mujoco.MjData
@@ -113,7 +119,13 @@ class Pool3D:
         v = self.vine
         n_pool = v.max_segments if n_pool is None else n_pool
         self._spec = build_spec3d(
-            v, self.obstacles, self.sim_config, self.base, n_pool=n_pool, length=length
+            v,
+            self.obstacles,
+            self.sim_config,
+            self.base,
+            n_pool=n_pool,
+            length=length,
+            self_contact=self.self_contact,
         )
         m = self._spec.compile()
         self.model, self.data = m, mujoco.MjData(m)
@@ -145,7 +157,9 @@ class Pool3D:
         self._tip_body = m.body("tip").id
         self._contype = int(m.geom_contype[self._colliders[0, 0]])
         self._conaffinity = int(m.geom_conaffinity[self._colliders[0, 0]])
+        self._capsule_type = int(m.geom_contype[self._capsule[0]])  # SELF_BIT or 0
         self.seg_of_geom = {int(g): i for i, row in enumerate(self._colliders) for g in row}
+        self.capsule_seg = {int(g): i for i, g in enumerate(self._capsule)}
         self.obstacle_of_geom = {m.geom(f"obstacle_{k}").id: k for k in range(len(self.obstacles))}
 
     def _stage_size(self, length: float) -> int:
@@ -201,6 +215,9 @@ class Pool3D:
         on = p.active[:, None].repeat(self._colliders.shape[1], axis=1)
         m.geom_contype[self._colliders] = np.where(on, self._contype, 0)
         m.geom_conaffinity[self._colliders] = np.where(on, self._conaffinity, 0)
+        if self._capsule_type:  # self-contact: the active capsules collide with each other
+            m.geom_contype[self._capsule] = np.where(p.active, self._capsule_type, 0)
+            m.geom_conaffinity[self._capsule] = np.where(p.active, self._capsule_type, 0)
         for a in range(2):
             m.jnt_stiffness[self._jnt[:, a]] = p.joint_stiffness
             m.dof_armature[self._dadr[:, a]] = joint_armature
@@ -290,6 +307,7 @@ class Pool3D:
         twin.vine = replace(self.vine, max_length=self._length)
         twin.sim_config, twin.base, twin.obstacles = self.sim_config, self.base, self.obstacles
         twin.weight_per_m = 0.0
+        twin.self_contact = self.self_contact
         twin._build(self._length)
         twin._stages = {twin._n_pool: {f: getattr(twin, f) for f in STAGE_FIELDS}}
         twin._k = self._k
@@ -364,11 +382,18 @@ class Pool3D:
         return self.data.geom_xpos[self._colliders[: self._n].T.ravel()].copy()
 
     def penetration(self) -> float:
-        """The deepest a collision point lies inside a safe zone (m; <= 0: none)."""
+        """The deepest a collision point lies inside a safe zone (m; <= 0: none).
+
+        With self-contact, or how deep two segments ``SELF_SKIP`` or more apart overlap
+        (``2 r_r`` less their axes' distance, :func:`~vine_mujoco.core.self3d.self_depth3d`).
+        """
+        depth = -math.inf
+        if self.self_contact:
+            depth = self_depth3d(self.points(), self.vine.robot_radius)
         if not self.obstacles:
-            return -math.inf
+            return depth
         gap = signed_distances(self.collision_points(), self._rows) - self.vine.robot_radius
-        return float(-gap.min())
+        return max(depth, float(-gap.min()))
 
     def contacts(self) -> list[dict]:
         """Active contacts, with the planar records' keys and a 3D ``point`` (m).
@@ -393,9 +418,15 @@ class Pool3D:
             g1, g2 = int(con.geom[0]), int(con.geom[1])
             seg = self.seg_of_geom.get(g1, self.seg_of_geom.get(g2))
             ob = self.obstacle_of_geom.get(g1, self.obstacle_of_geom.get(g2))
+            force = float(d.efc_force[con.efc_address]) if con.efc_address >= 0 else 0.0
+            if g1 in self.capsule_seg and g2 in self.capsule_seg:  # self-contact
+                a, b = sorted((self.capsule_seg[g1], self.capsule_seg[g2]))
+                rec = contact_record(a, None, float(con.dist), con.pos[:2], force, b)
+                rec["point"] = [float(x) for x in con.pos]
+                out.append(rec)
+                continue
             if seg is None or ob is None:
                 continue
-            force = float(d.efc_force[con.efc_address]) if con.efc_address >= 0 else 0.0
             rec = contact_record(seg, ob, float(con.dist), con.pos[:2], force)
             rec["point"] = [float(x) for x in con.pos]
             out.append(rec)

@@ -54,6 +54,8 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config.obstacles3d import SceneObstacle3D
 from vine_mujoco.core.geometry3d import pack_obstacles, signed_distances
+from vine_mujoco.core.self3d import self_depth3d, self_new_depth
+from vine_mujoco.core.zones import SELF_SKIP
 from vine_mujoco.physics.depths3d import new_depths
 
 CUT_BISECTIONS = 40
@@ -109,6 +111,13 @@ class SettleSpec3D:
     log: list | None = None
     """When a list, :class:`SubstepEntry` records are appended to it: one at each substep's
     start and one at the end, the path the settle took (``stress --3d``, ``bench``)."""
+    self_base: NDArray[np.float64] | None = None
+    """With self-contact, the base point (3,) in the world (m); None: no self-contact. The
+    chain is then the base and every ``self_stride``-th collision point (the segment ends),
+    and its segments :data:`~vine_mujoco.core.zones.SELF_SKIP` or more apart are checked
+    along every substep's straight path too (:func:`~vine_mujoco.core.self3d.self_new_depth`)."""
+    self_stride: int = 1
+    """Collision points per segment (the end and its chord points)."""
 
 
 @dataclass(frozen=True)
@@ -149,6 +158,20 @@ def _depths(spec: SettleSpec3D, p0: NDArray, c0: NDArray, p1: NDArray) -> NDArra
     return new_depths(p0, c0, p1, spec.rows, spec.robot_radius)
 
 
+def _chain(spec: SettleSpec3D, points: NDArray) -> NDArray:
+    """The chain's points (n + 1, 3) from the collision points: the base, then the ends."""
+    return np.vstack([spec.self_base[None], points[:: spec.self_stride]])
+
+
+def _worst(spec: SettleSpec3D, p0: NDArray, c0: NDArray | None, p1: NDArray) -> float:
+    """The deepest new depth of the move ``p0 -> p1`` into an obstacle or the body (m)."""
+    worst = float(np.min(_depths(spec, p0, c0, p1))) if c0 is not None else np.inf
+    if spec.self_base is not None:
+        depth = self_new_depth(_chain(spec, p0), _chain(spec, p1), spec.robot_radius, SELF_SKIP)
+        worst = min(worst, depth)
+    return worst
+
+
 def _extrapolate(creep: list[tuple[int, NDArray]]) -> float:
     """The factor on the last step that sums a geometric creep (:data:`CREEP_COSINE`), or 0.
 
@@ -172,7 +195,9 @@ def _extrapolate(creep: list[tuple[int, NDArray]]) -> float:
     return 1.0 + min(r2 / (1.0 - r2), CREEP_TERMS)
 
 
-def _cut_back(spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDArray) -> None:
+def _cut_back(
+    spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDArray | None
+) -> None:
     """Put ``qpos`` at the fraction of ``q0 -> q1`` where the deepest path is about -pen / 2."""
     m, d = spec.model, spec.data
     pen = spec.max_penetration
@@ -181,7 +206,7 @@ def _cut_back(spec: SettleSpec3D, q0: NDArray, q1: NDArray, p0: NDArray, c0: NDA
         mid = 0.5 * (lo + hi)
         d.qpos[:] = q0 + mid * (q1 - q0)
         mujoco.mj_kinematics(m, d)
-        worst = float(np.min(_depths(spec, p0, c0, _points(spec))))
+        worst = _worst(spec, p0, c0, _points(spec))
         if worst < -0.75 * pen:
             hi = mid
         elif worst > -0.25 * pen:
@@ -231,8 +256,10 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
     q_start = d.qpos.copy()
     q_prev = None
     have = bool(spec.obstacles)
+    selfc = spec.self_base is not None
+    check = have or selfc
     r = spec.robot_radius
-    p_start = _points(spec) if have else None
+    p_start = _points(spec) if check else None
     c_start = signed_distances(p_start, spec.rows) - r if have else None
     stuck = 0
     share, last = 1.0, None
@@ -265,9 +292,9 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
             creep.clear()
         mujoco.mj_kinematics(m, d)
         clear = True
-        if have:
+        if check:
             p_end = _points(spec)
-            if float(np.min(_depths(spec, p_start, c_start, p_end))) < -spec.max_penetration:
+            if _worst(spec, p_start, c_start, p_end) < -spec.max_penetration:
                 q_end = d.qpos.copy()
                 creep.clear()
                 _cut_back(spec, q_start, q_end, p_start, c_start)
@@ -277,10 +304,12 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
                     return k, False
                 q_prev, q_start = q_start, d.qpos.copy()
                 p_start = _points(spec)
-                c_start = signed_distances(p_start, spec.rows) - r
+                c_start = signed_distances(p_start, spec.rows) - r if have else None
                 continue
-            c_end = signed_distances(p_end, spec.rows) - r
-            clear = bool(np.all(c_end > 0.0))
+            c_end = signed_distances(p_end, spec.rows) - r if have else None
+            clear = bool(np.all(c_end > 0.0)) if have else True
+            if selfc:
+                clear = clear and self_depth3d(_chain(spec, p_end), r) < 0.0
         stuck = 0
         q = d.qpos
         if q_prev is not None:
@@ -293,7 +322,7 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
             return k, True
         q_prev, q_start = q_start, q.copy()
         d.qvel[:] = 0.0
-        if have:
+        if check:
             p_start, c_start = p_end, c_end
     return spec.max_substeps, False
 

@@ -10,8 +10,8 @@ the strain energy (Eq. 3) among spheres, cylinders and boxes (Eq. 4;
 (:func:`vine_mujoco.core.growth.grow_step`) with its spatial pieces
 (:mod:`vine_mujoco.core.growth3d`): free growth to first touch, sliding along a surface or
 stalling in the friction cone, no growth past a jam, increments undone when a settle leaves
-a point inside. Not in 3D yet: self-contact, the ``chords`` form, body tension and
-wrinkling.
+a point inside; self-contact as an option (the body's own capsules). Not in 3D yet: the
+``chords`` form, body tension and wrinkling.
 
 Positions are in the world frame (the base pose places the chain). Units: m, 1/m, rad,
 N. Invalid arguments raise a one-line ``ValueError`` before any work.
@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config import SimConfig, VineConfig, check_finite
 from vine_mujoco.config.checks import check_kvec
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
+from vine_mujoco.config.physical import check_self_contact
 from vine_mujoco.core.growth import GrowthStep, SettleInfo, grow_step
 from vine_mujoco.physics.pool3d import Pool3D
 from vine_mujoco.physics.settle3d import SettleSpec3D, settle3d
@@ -88,6 +89,12 @@ class VineSim3D(TipRule3D, Pool3D):
             the paper's model. ``True``: :data:`DEFAULT_WEIGHT_PER_M`. A number: the
             weight per metre of body (N/m, finite, >= 0), applied at each segment's middle.
             The energy is then no longer quadratic, so settles take more substeps.
+        self_contact: The vine's own body is an obstacle for the rest of it (off by
+            default, as in the paper's model): segments
+            :data:`~vine_mujoco.core.zones.SELF_SKIP` (3) or more apart keep their axes
+            ``2 r_r`` apart (their capsules collide in MuJoCo; the settle's tunnelling check
+            and the growth rule's zones cover them). Needs ``segment_length >=
+            robot_radius``.
 
     The vine starts on its free arc and settles (a no-op unless the arc meets an
     obstacle; one that cuts the arc raises).
@@ -106,8 +113,10 @@ class VineSim3D(TipRule3D, Pool3D):
         k: Sequence[float] = (0.0, 0.0),
         sim: SimConfig | None = None,
         gravity: bool | float = False,
+        self_contact: bool = False,
     ) -> None:
         self._place(vine, obstacles, base)
+        self.self_contact = check_self_contact(self_contact, "ends", self.vine)
         if self.vine.tension_length is not None or self.vine.kink_radius is not None:
             raise ValueError(
                 "vine: body tension (tension_length) and wrinkling (kink_radius) are not "
@@ -117,7 +126,6 @@ class VineSim3D(TipRule3D, Pool3D):
         if not isinstance(self.sim_config, SimConfig):
             raise ValueError(f"sim must be a SimConfig, got {self.sim_config!r}")
         self.weight_per_m = check_gravity(gravity)
-        self.self_contact = False
         self.substep_log: list | None = None
         """When a list, every settle appends its substeps' starts and its end to it
         (:class:`~vine_mujoco.physics.settle3d.SubstepEntry`); None (default): nothing."""
@@ -221,6 +229,8 @@ class VineSim3D(TipRule3D, Pool3D):
             rows=self._rows,
             quadratic=self.weight_per_m == 0.0,
             log=None if self.substep_log is None else [],
+            self_base=self.base.position if self.self_contact else None,
+            self_stride=self._colliders.shape[1],
         )
         k, converged = settle3d(spec)
         self._contacts_current = converged

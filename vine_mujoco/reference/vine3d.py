@@ -40,6 +40,7 @@ from vine_mujoco.config import VineConfig, check_length, check_nonnegative
 from vine_mujoco.config.checks import check_kvec
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
 from vine_mujoco.config.physical import check_paper_model
+from vine_mujoco.config.task3d import NO_ANALYTIC_SELF_CONTACT
 from vine_mujoco.core.geometry3d import signed_distances
 from vine_mujoco.core.growth import GrowthStep, SafeZones, SettleInfo, grow_step
 from vine_mujoco.core.growth3d import TipZones3D, jammed3d, swept_depth3d
@@ -75,6 +76,8 @@ class AnalyticVine3D(Continuation, TipZones3D):
         base: Where the base stands and heads (default the origin, heading +x).
         length: Initial length (m), in ``(0, vine.max_length]``.
         k: Initial target curvature vector ``(k1, k2)`` (1/m), ``|k| <= max_curvature``.
+        self_contact: Only ``False``: this model has no self-contact (``True`` raises a
+            one-line ``ValueError``; ``VineSim3D`` has it).
 
     The vine starts on its free arc and settles (a free arc that cuts a safe zone raises).
 
@@ -90,7 +93,10 @@ class AnalyticVine3D(Continuation, TipZones3D):
         base: BasePose3D | None = None,
         length: float = 1.0,
         k: Sequence[float] = (0.0, 0.0),
+        self_contact: bool = False,
     ) -> None:
+        if self_contact is not False:
+            raise ValueError(NO_ANALYTIC_SELF_CONTACT)
         self._place(vine, obstacles, base)
         check_paper_model(self.vine)
         self._origin, self._rotation = self.base.position, self.base.rotation

@@ -139,3 +139,17 @@ def test_the_analytic_backend_refuses_self_contact_in_one_line():
         VineSim3D(self_contact="yes")
     with pytest.raises(ValueError, match="segment_length >= robot_radius"):
         VineSim3D(vine=VineConfig(segment_length=0.045), self_contact=True)
+
+
+def test_the_stress_checks_flag_a_body_passed_through_itself():
+    from vine_mujoco.validation.passes import self_passed3d
+    from vine_mujoco.validation.substeps3d import StressScene3D
+
+    p0 = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0.5, 1, 0.5], [0.5, -1, 0.5]], float)
+    p1 = p0.copy()
+    p1[3:, 2] = -0.5
+    assert self_passed3d(p0, 4.0, p1, 4.0, R)
+    assert not self_passed3d(p0, 4.0, p0 + 0.01, 4.0, R)
+    scene = StressScene3D([], VineConfig(), self_contact=True, base=p0[0])
+    assert scene.self_through(p0[1:], p1[1:])
+    assert not StressScene3D([], VineConfig()).self_through(p0[1:], p1[1:])  # option off

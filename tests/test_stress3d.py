@@ -28,7 +28,7 @@ from vine_mujoco.validation.substeps3d import (
 RR = 0.05
 
 
-def test_a_small_3d_stress_run_writes_the_planar_keys_with_nulls_for_what_3d_lacks(tmp_path):
+def test_a_small_3d_stress_run_compares_the_backends_with_the_planar_keys(tmp_path):
     out = tmp_path / "stress3d.json"
     res = run_cli(
         "stress", "--3d", "--episodes", "1", "--obstacles", "3", "--seed", "0", "--json", out,
@@ -40,14 +40,28 @@ def test_a_small_3d_stress_run_writes_the_planar_keys_with_nulls_for_what_3d_lac
     extra = {"swings", "straight_pass_throughs", "steps_in_contact"}
     assert set(empty_counters()) | extra == set(counters) and counters["steps"] > 0
     assert counters["worst_penetration_m"] <= 1e-3
-    for key in ("tip_disagreement_m", "episodes_parted", "parted", "walls"):
-        assert doc[key] is None, key
+    analytic = doc["analytic"]
+    assert set(analytic) == set(counters) | {"beyond_bound_unjudged"}
+    assert analytic["steps"] == counters["steps"]  # the same actions, step by step
+    assert analytic["jumps"] is None and analytic["pass_throughs"] is None  # not judged
+    gap = doc["tip_disagreement_m"]
+    assert set(gap) == {"p50", "p99", "max"} and 0.0 <= gap["p50"] <= gap["p99"] <= gap["max"]
+    assert gap["max"] < 5e-3  # the backends agree on this episode
+    assert doc["episodes_parted"] == 0.0 and doc["parted"] == []
+    assert doc["walls"] is None
     assert doc["dimension"] == 3 and doc["obstacles"] == 3 and doc["self_contact"] is False
-    assert "analytic" not in doc
+
+
+def test_one_backend_leaves_the_comparison_null(tmp_path):
+    doc = run_stress3d(episodes=1, obstacles=2, seed=3, progress=False, backends=("analytic",))
+    assert "mujoco" not in doc and doc["analytic"]["steps"] > 0
+    assert doc["tip_disagreement_m"] is None and doc["episodes_parted"] is None
 
 
 @pytest.mark.parametrize(
-    "flag", [("--walls", "1"), ("--backend", "analytic"), ("--self-contact",)], ids=str
+    "flag",
+    [("--walls", "1"), ("--self-contact", "--backend", "analytic")],
+    ids=str,
 )
 def test_what_3d_lacks_is_refused_in_one_line(tmp_path, flag):
     res = run_cli("stress", "--3d", *flag, "--json", tmp_path / "s.json")
@@ -56,8 +70,18 @@ def test_what_3d_lacks_is_refused_in_one_line(tmp_path, flag):
     assert not (tmp_path / "s.json").exists()
 
 
+def test_self_contact_stress_runs_mujoco_only_and_counts_the_body():
+    doc = run_stress3d(
+        episodes=1, obstacles=1, seed=0, progress=False, backends=("mujoco",), self_contact=True
+    )
+    assert doc["self_contact"] is True and doc["mujoco"]["steps"] > 0
+    assert doc["mujoco"]["worst_penetration_m"] <= 1e-3 and doc["mujoco"]["pass_throughs"] == 0
+    with pytest.raises(ValueError, match="MuJoCo-only"):
+        run_stress3d(episodes=1, progress=False, self_contact=True)  # both backends asked
+
+
 def test_the_counters_count_on_a_case_made_to_fail():
-    ok = run_stress3d(episodes=1, obstacles=6, seed=0, progress=False)
+    ok = run_stress3d(episodes=1, obstacles=6, seed=0, progress=False, backends=("mujoco",))
     assert ok["mujoco"]["steps_in_contact"] > 0  # the case touches obstacles
     # one substep per settle, and no cut-back of a substep that tunnels into an obstacle
     bad = run_stress3d(
@@ -66,6 +90,7 @@ def test_the_counters_count_on_a_case_made_to_fail():
         seed=0,
         progress=False,
         sim=SimConfig(max_substeps=1, max_penetration=1.0),
+        backends=("mujoco",),
     )
     assert bad["mujoco"]["unconverged_settles"] > ok["mujoco"]["unconverged_settles"] == 0
 

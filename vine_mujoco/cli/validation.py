@@ -158,8 +158,9 @@ def register_stress(sub: argparse._SubParsersAction) -> None:
         dest="three_d",
         action="store_true",
         help="the spatial vine instead: VineNav3D-v0's 18 random actions among --obstacles "
-        "random spheres, posts and boxes (MuJoCo only; no --walls, --backend analytic or "
-        "--self-contact); the same counters, plus swings and straight_pass_throughs",
+        "random spheres, posts and boxes, on both backends (the tips compared) or --backend; "
+        "no --walls; --self-contact on MuJoCo only; the same counters, plus swings and "
+        "straight_pass_throughs",
     )
     add_json_out(st)
     add_no_progress(st)
@@ -276,15 +277,23 @@ def _run_stress3d(args: argparse.Namespace, vine: VineConfig | None) -> int:
 
     if args.walls != 0:
         raise ValueError("--walls: no walls in 3D (boxes are among --obstacles); drop --walls")
-    if args.backend == "analytic":
+    if args.self_contact and args.backend == "analytic":
         raise ValueError(
-            "--backend analytic: stress --3d steps the MuJoCo vine (benchmarks/backends3d.py "
-            "compares the analytic one step by step); drop it"
+            "--self-contact: the 3D analytic backend has no self-contact; drop --backend "
+            "analytic (--self-contact --3d runs the MuJoCo vine)"
         )
-    if args.self_contact:
-        raise ValueError("--self-contact: no self-contact in 3D yet; drop it")
+    if args.backend:
+        backends: tuple[str, ...] = (args.backend,)
+    else:  # both, but the analytic vine has no self-contact in 3D
+        backends = ("mujoco",) if args.self_contact else ("mujoco", "analytic")
     report = run_stress3d(
-        args.episodes, args.obstacles, args.seed, progress=not args.no_progress, vine=vine
+        args.episodes,
+        args.obstacles,
+        args.seed,
+        progress=not args.no_progress,
+        vine=vine,
+        backends=backends,
+        self_contact=args.self_contact,
     )
     print(write_json_doc(report, args.json))
     return 0

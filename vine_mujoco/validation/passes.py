@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from vine_mujoco.core.geometry3d import swept_depth3d
+from vine_mujoco.core.self3d import self_swept_depth3d
 from vine_mujoco.core.zones import SELF_SKIP, swept_depth
 
 
@@ -85,6 +86,22 @@ def passed_through3d(
         return False
     a, b = matched_ends(p0, s0, p1, s1)
     return swept_depth3d(a, b, obstacles, robot_radius) > 1e-3 * scale
+
+
+def self_passed3d(
+    p0: np.ndarray, s0: float, p1: np.ndarray, s1: float, robot_radius: float, scale: float = 1.0
+) -> bool:
+    """Whether the 3D vine's straight move from ``p0`` (length ``s0``) to ``p1`` crossed itself.
+
+    With self-contact: the chains (the base, then the segment ends at the same arc
+    positions, :func:`matched_ends`) moved straight from one to the other pass two segments
+    :data:`SELF_SKIP` or more apart through each other beyond 1 mm times ``scale``
+    (:func:`~vine_mujoco.core.self3d.self_swept_depth3d`). A candidate, as the straight
+    paths of :func:`passed_through3d` are: the settle's own substeps decide.
+    """
+    a, b = matched_ends(p0, s0, p1, s1)
+    a, b = np.vstack([p0[:1], a]), np.vstack([p1[:1], b])
+    return self_swept_depth3d(a, b, robot_radius) > 1e-3 * scale
 
 
 def _sides(points: np.ndarray, rr: float) -> tuple[np.ndarray, np.ndarray]:

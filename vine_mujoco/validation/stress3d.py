@@ -45,9 +45,9 @@ from typing import Any
 import numpy as np
 
 from vine_mujoco.config.checks import check_int_at_least, check_int_in
-from vine_mujoco.config.physical import SimConfig, VineConfig
+from vine_mujoco.config.physical import SimConfig, VineConfig, check_backend
 from vine_mujoco.config.scene3d import RandomScene3D
-from vine_mujoco.config.task3d import Nav3DConfig
+from vine_mujoco.config.task3d import NO_ANALYTIC_SELF_CONTACT, Nav3DConfig
 from vine_mujoco.core.geometry3d import (
     path_clearances,
 )
@@ -55,8 +55,8 @@ from vine_mujoco.core.scenes3d import sample_scene3d, start_line
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav3d import VineNav3DEnv
 from vine_mujoco.envs.spaces3d import ACTIONS3D
-from vine_mujoco.validation.agreement import knife_edge3d
-from vine_mujoco.validation.passes import passed_through3d
+from vine_mujoco.validation.agreement import knife_edge3d, parting
+from vine_mujoco.validation.passes import passed_through3d, self_passed3d
 from vine_mujoco.validation.stress import (
     EPISODE_STEPS,
     RADIUS,
@@ -97,8 +97,17 @@ def random_obstacles3d(rng: np.random.Generator, k: int, s0: float, robot_radius
     return list(sample_scene3d(spec, rng, start_line(s0), robot_radius).obstacles)
 
 
-def _make_env(obstacles: list, vine: VineConfig, sim: SimConfig) -> VineNav3DEnv:
-    return VineNav3DEnv(obstacles=tuple(obstacles), goal=GOAL3D, vine=vine, sim=sim)
+def _make_env(
+    obstacles: list, vine: VineConfig, sim: SimConfig, backend: str, self_contact: bool
+) -> VineNav3DEnv:
+    return VineNav3DEnv(
+        obstacles=tuple(obstacles),
+        goal=GOAL3D,
+        vine=vine,
+        sim=sim,
+        backend=backend,
+        self_contact=self_contact,
+    )
 
 
 def _episode(
@@ -106,13 +115,17 @@ def _episode(
 ) -> tuple[list, list, list]:
     """Run ``actions`` through the episode loop, counting into ``rec``.
 
-    Returns ``(snapshots, beyond, crossed)``: the state before each step, ``(step, move,
-    bound, tip, released)`` of every step beyond the jump bound, and ``(step, tip)`` of
-    every step whose straight paths pass through an obstacle.
+    Returns ``(snapshots, beyond, crossed, tips)``: the state before each step (MuJoCo
+    only; empty on the analytic backend), ``(step, move, bound, tip, released)`` of every
+    step beyond the jump bound, ``(step, tip)`` of every step whose straight paths pass
+    through an obstacle (or, with self-contact, the body through itself), and the tip
+    after each step.
     """
     queue = iter(actions)
+    mujoco = env.config.backend == "mujoco"
     last: list = []  # (segment ends, length, target curvature) after the previous step
     snaps: list[Snapshot] = []
+    tips: list = []
     beyond: list = []
     crossed: list = []
     broken = [False]
@@ -122,12 +135,14 @@ def _episode(
         pts = sim.points()
         now = (pts, sim.length, sim.target_curvature)
         if last:
-            t = len(snaps) - 1
+            t = len(tips)
             _count(env, info, now, last[0], t, scene, rec, beyond, crossed, broken)
             last[0] = now
+            tips.append(pts[-1].copy())
         else:  # the reset
             last.append(now)
-        snaps.append(snapshot(env))
+        if mujoco:
+            snaps.append(snapshot(env))
 
     run_episode(
         env,
@@ -138,8 +153,9 @@ def _episode(
         on_step=check,
         stop=lambda env, info: broken[0] or env.sim.length >= env.config.s_max,
     )
-    rec["mujoco_warnings"] += sum(env.sim.warnings().values())  # every stage used
-    return snaps, beyond, crossed
+    if mujoco:
+        rec["mujoco_warnings"] += sum(env.sim.warnings().values())  # every stage used
+    return snaps, beyond, crossed, tips
 
 
 def _count(  # noqa: PLR0913
@@ -175,7 +191,9 @@ def _count(  # noqa: PLR0913
     move, bound = scene.beyond(p0, pts, length - s0, dk, length, info["blocked"])
     if move > bound:
         beyond.append((t, move, bound, pts[-1].copy(), released3d(pts, length, k, env, scene)))
-    if passed_through3d(p0, s0, pts, length, scene.obstacles, scene.rr, scene.scale):
+    if passed_through3d(p0, s0, pts, length, scene.obstacles, scene.rr, scene.scale) or (
+        scene.self_contact and self_passed3d(p0, s0, pts, length, scene.rr, scene.scale)
+    ):
         crossed.append((t, pts[-1].copy()))
     if scene.obstacles:
         chords = path_clearances(pts[:-1], pts[1:], scene.obstacles)
@@ -216,13 +234,71 @@ def _judge(  # noqa: PLR0913
     return listed
 
 
-def run_stress3d(
+def _analytic_counts(rec: dict, beyond: list, crossed: list, listed: list, ep: int) -> None:
+    """The analytic backend's steps beyond the bound and its straight crossings, unjudged.
+
+    Its releases count as on MuJoCo; the other moves beyond the bound are counted in
+    ``beyond_bound_unjudged`` (the sub-step and substep re-runs that judge them need the
+    MuJoCo settle's log), its straight-path crossings in ``straight_pass_throughs``.
+    """
+    for t, move, bound, _, free in beyond:
+        if free:
+            rec["releases"] += 1
+        else:
+            rec["beyond_bound_unjudged"] += 1
+        verdict = "release" if free else "unjudged"
+        listed.append(
+            {
+                "episode": ep,
+                "step": t,
+                "move_m": move,
+                "bound_m": bound,
+                "verdict": verdict,
+                "backend": "analytic",
+            }
+        )
+    rec["straight_pass_throughs"] += len(crossed)
+
+
+def _counters(backend: str) -> dict[str, Any]:
+    rec: dict[str, Any] = {**empty_counters(), "swings": 0, "straight_pass_throughs": 0}
+    rec["steps_in_contact"] = 0
+    if backend == "analytic":
+        rec["beyond_bound_unjudged"] = 0
+    return rec
+
+
+def _finish_analytic(rec: dict) -> None:
+    """The analytic block's judged counters: null (:func:`_analytic_counts`)."""
+    for key in ("jumps", "snaps", "swings", "pass_throughs", "mujoco_warnings"):
+        rec[key] = None
+
+
+def check_backends3d(backends: object, self_contact: bool) -> tuple[str, ...]:
+    """The backends ``stress --3d`` runs: a non-empty subset of ``("mujoco", "analytic")``.
+
+    Raises:
+        ValueError: One line, for anything else, or the analytic backend with
+            ``self_contact`` (it has none in 3D).
+    """
+    if isinstance(backends, str) or not backends:
+        raise ValueError(f"backends must be a non-empty tuple of backends, got {backends!r}")
+    out = tuple(dict.fromkeys(check_backend(b) for b in backends))
+    out = tuple(b for b in ("mujoco", "analytic") if b in out)
+    if self_contact and "analytic" in out:
+        raise ValueError(NO_ANALYTIC_SELF_CONTACT)
+    return out
+
+
+def run_stress3d(  # noqa: PLR0913
     episodes: int = 10,
     obstacles: int | tuple[int, int] = 3,
     seed: int = 0,
     progress: bool = True,
     sim: SimConfig | None = None,
     vine: VineConfig | None = None,
+    backends: tuple[str, ...] = ("mujoco", "analytic"),
+    self_contact: bool = False,
 ) -> dict[str, Any]:
     """The ``vine-mujoco stress --3d`` report (see the module docstring).
 
@@ -235,12 +311,20 @@ def run_stress3d(
         progress: Show a progress bar.
         sim: The MuJoCo numerical settings (default ``SimConfig()``).
         vine: The vine (default ``VineConfig()``).
+        backends: ``"mujoco"`` and/or ``"analytic"`` (:func:`check_backends3d`); with both,
+            the same episodes (obstacles, actions, seeds) run on each, and the tips are
+            compared after every step both ran (``tip_disagreement_m``, ``episodes_parted``,
+            ``parted``, as the planar stress defines them).
+        self_contact: The vine collides with itself (``Nav3DConfig.self_contact``; MuJoCo
+            only): its own overlap counts in ``worst_penetration_m`` and its crossings in
+            the pass-through checks.
 
     Returns:
-        ``{"mujoco": {...counters}, "tip_disagreement_m": None, "episodes_parted": None,
-        "parted": None, "beyond_bound": [...], "unconverged": [...], "episodes", "seed",
-        "obstacles", "walls": None, "self_contact": False, "dimension": 3}`` (and
-        ``segment_length``, ``robot_radius`` with ``vine``).
+        ``{backend: {...counters}, "tip_disagreement_m": {"p50", "p99", "max"} or None,
+        "episodes_parted": share in [0, 1] or None, "parted": [...] or None,
+        "beyond_bound": [...], "unconverged": [...], "episodes", "seed", "obstacles",
+        "walls": None, "self_contact", "dimension": 3}`` (and ``segment_length``,
+        ``robot_radius`` with ``vine``).
 
     Raises:
         ValueError: One line, for a bad argument (before any episode runs).
@@ -252,14 +336,18 @@ def run_stress3d(
     else:
         lo = hi = check_int_in("obstacles", obstacles, 0, 12)
     check_int_at_least("seed", seed, 0)
+    if not isinstance(self_contact, bool):
+        raise ValueError(f"self_contact must be true or false, got {self_contact!r}")
+    backends = check_backends3d(backends, self_contact)
     sim = sim if sim is not None else SimConfig()
     the_vine = vine if vine is not None else VineConfig()
     s0 = Nav3DConfig().s0
     rng = np.random.default_rng(seed)
-    rec: dict[str, Any] = {**empty_counters(), "swings": 0, "straight_pass_throughs": 0}
-    rec["steps_in_contact"] = 0
-    unsettled: list[dict[str, int]] = []
+    recs = {b: _counters(b) for b in backends}
+    unsettled: list[dict[str, Any]] = []
     listed: list[dict[str, Any]] = []
+    gaps: list[float] = []
+    parted: list[dict[str, Any]] = []
     bar = None
     if progress:
         from tqdm import tqdm
@@ -269,28 +357,63 @@ def run_stress3d(
         k = lo if lo == hi else int(rng.integers(lo, hi + 1))
         obs = random_obstacles3d(rng, k, s0, the_vine.robot_radius)
         actions = [int(a) for a in rng.integers(len(ACTIONS3D), size=EPISODE_STEPS)]
-        scene = StressScene3D(obs, the_vine)
-        env = _make_env(obs, the_vine, sim)
-        snaps, beyond, crossed = _episode(env, actions, seed + ep, scene, rec)
-        listed += _judge(env, actions, snaps, beyond, crossed, scene, rec, ep)
-        unsettled += [{"episode": ep, "step": t} for t in rec.pop("_unsettled", [])]
-        env.close()
+        tips: dict[str, list] = {}
+        for b in backends:
+            rec = recs[b]
+            env = _make_env(obs, the_vine, sim, b, self_contact)
+            scene = StressScene3D(
+                obs,
+                the_vine,
+                self_contact,
+                env.config.base.position,
+                env.sim._colliders.shape[1] if b == "mujoco" else 1,  # noqa: SLF001
+            )
+            snaps, beyond, crossed, tips[b] = _episode(env, actions, seed + ep, scene, rec)
+            if b == "mujoco":
+                listed += _judge(env, actions, snaps, beyond, crossed, scene, rec, ep)
+            else:
+                _analytic_counts(rec, beyond, crossed, listed, ep)
+            unsettled += [
+                {"episode": ep, "step": t, **({"backend": b} if b != "mujoco" else {})}
+                for t in rec.pop("_unsettled", [])
+            ]
+            env.close()
+        if len(backends) == 2:
+            ep_gaps = [
+                float(np.linalg.norm(p - q))
+                for p, q in zip(tips["mujoco"], tips["analytic"], strict=False)
+            ]
+            gaps += ep_gaps
+            apart = parting(ep_gaps)
+            if apart is not None:
+                parted.append({"episode": ep, "step": apart[0], "gap_m": apart[1]})
         if bar is not None:
             bar.update(1)
     if bar is not None:
         bar.close()
+    if "analytic" in recs:
+        _finish_analytic(recs["analytic"])
+    both = len(backends) == 2
     report: dict[str, Any] = {
-        "mujoco": rec,
-        "tip_disagreement_m": None,
-        "episodes_parted": None,
-        "parted": None,
+        **recs,
+        "tip_disagreement_m": (
+            {
+                "p50": float(np.percentile(gaps, 50)),
+                "p99": float(np.percentile(gaps, 99)),
+                "max": float(np.max(gaps)),
+            }
+            if gaps
+            else None
+        ),
+        "episodes_parted": len(parted) / episodes if both else None,
+        "parted": parted if both else None,
         "beyond_bound": listed,
         "unconverged": unsettled,
         "episodes": episodes,
         "seed": seed,
         "obstacles": lo if lo == hi else [lo, hi],
         "walls": None,
-        "self_contact": False,
+        "self_contact": self_contact,
         "dimension": 3,
     }
     if vine is not None:

@@ -18,6 +18,7 @@ from vine_mujoco.config.physical import VineConfig
 from vine_mujoco.core.geometry3d import pack_obstacles, signed_distances, swept_depth3d
 from vine_mujoco.core.growth import CONTACT_TOL, GrowthStep
 from vine_mujoco.core.growth3d import FOLLOW_TOL
+from vine_mujoco.core.self3d import self_swept_depth3d
 from vine_mujoco.envs.nav3d import VineNav3DEnv
 from vine_mujoco.envs.spaces3d import action_deltas3d, check_action3d
 from vine_mujoco.physics.sim3d import VineState3D
@@ -28,10 +29,34 @@ from vine_mujoco.validation.stress import RELEASE_TOL, SNAP_PIECES, allowed_tip_
 class StressScene3D:
     """One episode's obstacles, packed, with the vine's radius and length scale."""
 
-    def __init__(self, obstacles: list, vine: VineConfig) -> None:
+    def __init__(
+        self,
+        obstacles: list,
+        vine: VineConfig,
+        self_contact: bool = False,
+        base: np.ndarray | None = None,
+        stride: int = 1,
+    ) -> None:
         self.obstacles = tuple(obstacles)
         self.rows = pack_obstacles(self.obstacles)
         self.rr, self.scale, self.mu = vine.robot_radius, vine.length_scale, vine.tip_friction
+        self.self_contact = self_contact
+        """Whether the vine collides with itself (its crossings count too)."""
+        self.base = np.zeros(3) if base is None else np.asarray(base, dtype=float)
+        """The base point (m, world): the chain's first point."""
+        self.stride = stride
+        """Collision points per segment in a substep log (the end and its chord points)."""
+
+    def chain(self, points: np.ndarray) -> np.ndarray:
+        """The chain (the base, then the segment ends) of a substep log's collision points."""
+        return np.vstack([self.base[None], points[:: self.stride]])
+
+    def self_through(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """With self-contact, whether the move between two logged point sets crossed the body."""
+        if not self.self_contact:
+            return False
+        depth = self_swept_depth3d(self.chain(a), self.chain(b), self.rr)
+        return depth > 1e-3 * self.scale
 
     def gaps(self, points: np.ndarray) -> np.ndarray:
         """Clearances (K, M) of ``points`` from the safe zones (m)."""
@@ -93,13 +118,16 @@ def _restore(env: VineNav3DEnv, before: Snapshot, action: int) -> tuple[float, t
 def _logged_step(
     env: VineNav3DEnv, ds: float, dk: tuple, scene: StressScene3D
 ) -> tuple[GrowthStep, bool]:
-    """``sim.step(ds, dk)``, and whether its settles passed a collision point through an obstacle.
+    """``sim.step(ds, dk)``, and whether its settles passed through an obstacle or the body.
 
-    The step runs with the sim's ``substep_log`` on; each MuJoCo substep's straight paths
-    of the collision points (consecutive logged states of the same points) are checked as
-    ``pass_throughs`` checks a step's (:func:`~vine_mujoco.core.geometry3d.swept_depth3d`
-    over 1 mm times the length scale). These are the paths the vine took: the straight
-    path of a segment end over a whole step can cut a corner that the settle went round.
+    A collision point through an obstacle, or with self-contact two segments of the body
+    through each other. The step runs with the sim's ``substep_log`` on; each MuJoCo
+    substep's straight paths of the collision points (consecutive logged states of the
+    same points) are checked as ``pass_throughs`` checks a step's
+    (:func:`~vine_mujoco.core.geometry3d.swept_depth3d` over 1 mm times the length
+    scale; :meth:`StressScene3D.self_through` for the body). These are the paths the vine
+    took: the straight path of a segment end over a whole step can cut a corner that the
+    settle went round.
     """
     sim = env.sim
     sim.substep_log = []
@@ -112,7 +140,10 @@ def _logged_step(
     through = any(
         a.points.shape == b.points.shape
         and not _restored(a, b)
-        and swept_depth3d(a.points, b.points, scene.obstacles, scene.rr) > tol
+        and (
+            swept_depth3d(a.points, b.points, scene.obstacles, scene.rr) > tol
+            or scene.self_through(a.points, b.points)
+        )
         for a, b in zip(log[:-1], log[1:], strict=True)
     )
     return step, through

@@ -187,7 +187,8 @@ def test_a_scene_file_sets_the_obstacles_and_the_base(tmp_path):
     "kwargs, message",
     [
         ({"backend": "bullet"}, "backend must be one of"),
-        ({"render_mode": "human"}, r"render_mode must be one of \[.rgb_array.\] or None"),
+        ({"render_mode": "human"}, "VineNav3D has no human mode"),
+        ({"render_mode": "ansi"}, r"render_mode must be one of \[.rgb_array.\] or None"),
         ({"width": 8}, r"width must be an integer in \[16, 1280\]"),
         ({"kappa0": 0.1}, "unknown VineNav3DEnv options"),
         ({"k0": (3.0, 0.0)}, "k0 must have"),

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from vine_mujoco.cli.common import (
@@ -24,7 +27,7 @@ from vine_mujoco.cli.common import (
 )
 from vine_mujoco.cli.render3d import run_render3d
 from vine_mujoco.cli.shape import refuse_scene3d
-from vine_mujoco.config.checks import check_positive
+from vine_mujoco.config.checks import check_frame_size, check_positive
 from vine_mujoco.config.outputs import check_output_file
 from vine_mujoco.config.task import POLICIES
 from vine_mujoco.config.task3d import SCENARIOS3D
@@ -129,12 +132,36 @@ def register_render(sub: argparse._SubParsersAction) -> None:
     add_no_progress(ren)
 
 
-def run_render(args: argparse.Namespace) -> int:
-    """Record the video; print its summary."""
-    from vine_mujoco.render import record_rollouts
-    from vine_mujoco.rl.evaluate import resolve_policy
-    from vine_mujoco.rl.policies import policy_env_options
+SPATIAL_AGENT = re.compile(r"acts in (Discrete\(18\)|Box\([^)]*\(3,\))")
+"""A model's action space named in a space mismatch that is VineNav3D-v0's (18 discrete
+actions, or the 3-vector of its continuous space)."""
 
+
+@contextmanager
+def hint_3d_agent() -> Iterator[None]:
+    """Add ``trained on VineNav3D? add --3d`` to an action-space mismatch of a 3D agent.
+
+    Raises:
+        ValueError: The one raised inside, with the hint when the model acts in
+            VineNav3D-v0's action space (:data:`SPATIAL_AGENT`).
+    """
+    try:
+        yield
+    except ValueError as exc:
+        if SPATIAL_AGENT.search(str(exc)):
+            raise ValueError(f"{exc} (trained on VineNav3D? add --3d)") from None
+        raise
+
+
+def run_render(args: argparse.Namespace) -> int:
+    """Record the video; print its summary.
+
+    The arguments' values are checked (one-line errors) before the policy's libraries
+    (SB3, torch) are imported.
+    """
+    check_frame_size(args.width, args.height)
+    if args.success_radius is not None:  # NavConfig's check of d_max, before the policy loads
+        check_positive("success_radius", args.success_radius)
     if args.three_d:
         return run_render3d(args)
     need("--3d", {"--random-scene": args.random_scene, "--scenario": args.scenario})
@@ -154,44 +181,45 @@ def run_render(args: argparse.Namespace) -> int:
         },
     )
     check_output_file(args.out, "--out", (".mp4", ".gif"))
-    if args.success_radius is not None:  # NavConfig's check of d_max, before the policy loads
-        check_positive("success_radius", args.success_radius)
     obstacles, base = obstacles_from(args), base_from(args)
-    policy = resolve_policy(
-        args.policy,
-        args.seed,
-        obstacles=obstacles,
-        base=base,
-        max_steps=args.max_steps,
-        backend=args.backend,
-        progress=not args.no_progress,
-    )
-    summary = record_rollouts(
-        policy,
-        args.out,
-        episodes=args.episodes,
-        seed=args.seed,
-        max_steps=args.max_steps,
-        fps=args.fps,
-        width=args.width,
-        height=args.height,
-        progress=not args.no_progress,
-        backend=args.backend,
-        goal=tuple(args.goal) if args.goal else None,
-        obstacles=obstacles,
-        **({} if base is None else {"base": base}),
-        **policy_env_options(args.policy),
-        **({} if args.success_radius is None else {"d_max": args.success_radius}),
-    )
+    from vine_mujoco.render import record_rollouts
+    from vine_mujoco.rl.evaluate import resolve_policy
+    from vine_mujoco.rl.policies import policy_env_options
+
+    with hint_3d_agent():
+        policy = resolve_policy(
+            args.policy,
+            args.seed,
+            obstacles=obstacles,
+            base=base,
+            max_steps=args.max_steps,
+            backend=args.backend,
+            progress=not args.no_progress,
+        )
+        options = policy_env_options(args.policy)
+        summary = record_rollouts(
+            policy,
+            args.out,
+            episodes=args.episodes,
+            seed=args.seed,
+            max_steps=args.max_steps,
+            fps=args.fps,
+            width=args.width,
+            height=args.height,
+            progress=not args.no_progress,
+            backend=args.backend,
+            goal=tuple(args.goal) if args.goal else None,
+            obstacles=obstacles,
+            **({} if base is None else {"base": base}),
+            **options,
+            **({} if args.success_radius is None else {"d_max": args.success_radius}),
+        )
     print(json.dumps(summary))
     return 0
 
 
 def _run_scenes(args: argparse.Namespace) -> int:
     """``render --scenes``: one episode per scene."""
-    from vine_mujoco.render import record_scene_rollouts
-    from vine_mujoco.rl.scene_eval import DEFAULT_SCENE_PRESET, preset_scenes, read_scene_list
-
     refuse_with(
         args,
         "--scenes",
@@ -207,25 +235,29 @@ def _run_scenes(args: argparse.Namespace) -> int:
     if isinstance(args.scenes, Path):
         refuse_with(args, "--scenes FILE", {"--scene-preset": args.scene_preset})
     check_output_file(args.out, "--out", (".mp4", ".gif"))
+    from vine_mujoco.render import record_scene_rollouts
+    from vine_mujoco.rl.scene_eval import DEFAULT_SCENE_PRESET, preset_scenes, read_scene_list
+
     if isinstance(args.scenes, Path):
         scenes, wanted = read_scene_list(args.scenes), None
     else:
         preset = args.scene_preset or DEFAULT_SCENE_PRESET
         scenes, wanted = preset_scenes(preset, SCENE_DRAWS * args.scenes, args.seed), args.scenes
-    summary = record_scene_rollouts(
-        args.policy,
-        scenes,
-        args.out,
-        count=wanted,
-        walled=args.walled,
-        goals_per_scene=args.goals_per_scene or GOALS_PER_SCENE,
-        seed=args.seed,
-        max_steps=args.max_steps,
-        fps=args.fps,
-        width=args.width,
-        height=args.height,
-        progress=not args.no_progress,
-        backend=args.backend,
-    )
+    with hint_3d_agent():
+        summary = record_scene_rollouts(
+            args.policy,
+            scenes,
+            args.out,
+            count=wanted,
+            walled=args.walled,
+            goals_per_scene=args.goals_per_scene or GOALS_PER_SCENE,
+            seed=args.seed,
+            max_steps=args.max_steps,
+            fps=args.fps,
+            width=args.width,
+            height=args.height,
+            progress=not args.no_progress,
+            backend=args.backend,
+        )
     print(json.dumps(summary))
     return 0

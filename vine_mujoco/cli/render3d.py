@@ -7,7 +7,11 @@ import json
 
 from vine_mujoco.cli.common import refuse_with
 from vine_mujoco.cli.shape import scene3d_from
-from vine_mujoco.config.checks import check_positive
+from vine_mujoco.config.checks import check_frame_size, check_positive
+
+OUT_SUFFIXES3D = (".mp4", ".gif", ".png")
+"""``--out``'s suffixes with ``--3d`` (``report.video3d.OUTPUT_SUFFIXES3D``, checked before
+that module's SB3 and torch are imported)."""
 
 MAX_STEPS3D = 100
 """``render --3d``'s default episode limit: ``VineNav3D-v0``'s."""
@@ -23,7 +27,6 @@ def run_render3d(args: argparse.Namespace) -> int:
     from vine_mujoco.config.outputs import check_output_file
     from vine_mujoco.config.scene3d import RandomScene3D
     from vine_mujoco.config.task3d import SCENARIOS3D
-    from vine_mujoco.report.video3d import OUTPUT_SUFFIXES3D, record_rollouts3d
 
     refuse_with(
         args,
@@ -44,7 +47,8 @@ def run_render3d(args: argparse.Namespace) -> int:
         )
     if args.goal is not None and len(args.goal) != 3:
         raise ValueError(f"--goal: with --3d give X Y Z, got {len(args.goal)} values")
-    out = check_output_file(args.out, "--out", OUTPUT_SUFFIXES3D)
+    out = check_output_file(args.out, "--out", OUT_SUFFIXES3D)
+    check_frame_size(args.width, args.height)
     if args.success_radius is not None:
         check_positive("success_radius", args.success_radius)
     env: dict = {"backend": args.backend}
@@ -62,6 +66,8 @@ def run_render3d(args: argparse.Namespace) -> int:
         env["goal"] = tuple(args.goal)
     if args.success_radius is not None:
         env["d_max"] = args.success_radius
+    from vine_mujoco.report.video3d import record_rollouts3d  # SB3 and torch: checked first
+
     summary = record_rollouts3d(
         args.policy,
         out,
@@ -78,4 +84,4 @@ def run_render3d(args: argparse.Namespace) -> int:
     return 0
 
 
-__all__ = ["MAX_STEPS3D", "run_render3d"]
+__all__ = ["MAX_STEPS3D", "OUT_SUFFIXES3D", "run_render3d"]

@@ -23,7 +23,12 @@ from vine_mujoco.config import PAPER_OBSTACLE, ShapeQuery, SimConfig, VineConfig
 from vine_mujoco.config.outputs import check_output_dir
 from vine_mujoco.config.physical import CONTACT_FORMS
 from vine_mujoco.config.scene import SHIPPED_SCENES, is_bare_name
-from vine_mujoco.config.scene3d import Scene3D, load_scene3d, scene_dimension
+from vine_mujoco.config.scene3d import (
+    SHIPPED_SCENES3D,
+    Scene3D,
+    load_scene3d,
+    scene_dimension,
+)
 
 
 def scene3d_from(args: argparse.Namespace, command: str) -> Scene3D:
@@ -35,17 +40,19 @@ def scene3d_from(args: argparse.Namespace, command: str) -> Scene3D:
     if args.scene is None:
         return Scene3D()
     name = str(args.scene)
-    if is_bare_name(name) and name not in SHIPPED_SCENES:
+    if is_bare_name(name) and name not in SHIPPED_SCENES + SHIPPED_SCENES3D:
         raise ValueError(
-            f"--scene {name!r}: no such scene file ({command} --3d reads a 3D scene file, "
-            f"e.g. scene.yaml; the shipped scenes {list(SHIPPED_SCENES)} are planar)"
+            f"--scene {name!r}: no such scene ({command} --3d reads a 3D scene file, e.g. "
+            f"scene.yaml, or a shipped 3D scene: {list(SHIPPED_SCENES3D)}; the shipped scenes "
+            f"{list(SHIPPED_SCENES)} are planar)"
         )
     if scene_dimension(args.scene) == 2:
         raise ValueError(
             f"--scene {str(args.scene)!r}: a planar scene (no 'dimension: 3'); {command} --3d "
             "reads a 3D scene file (spheres, cylinders, boxes), or drop --3d"
         )
-    return load_scene3d(args.scene)
+    rr = getattr(args, "robot_radius", None) or VineConfig().robot_radius
+    return load_scene3d(args.scene, rr)
 
 
 def refuse_scene3d(args: argparse.Namespace, command: str) -> None:

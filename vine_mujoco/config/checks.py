@@ -124,3 +124,14 @@ def check_kvec(name: str, k: object, limit: float) -> tuple[float, float]:
             f"got |k| = {math.hypot(k1, k2):.4g}"
         )
     return k1, k2
+
+
+MAX_WIDTH, MAX_HEIGHT = 1280, 960
+"""The largest frame a render may ask for (pixels): the base scenes' offscreen buffer."""
+
+
+def check_frame_size(width: object, height: object) -> None:
+    """Refuse a frame size outside 16..1280 by 16..960 pixels (one-line ``ValueError``)."""
+    for name, value, top in (("width", width, MAX_WIDTH), ("height", height, MAX_HEIGHT)):
+        if isinstance(value, bool) or not isinstance(value, int) or not 16 <= value <= top:
+            raise ValueError(f"{name} must be an integer in [16, {top}], got {value!r}")

@@ -16,7 +16,9 @@ one-key mappings (SI units, metres, radians), with an optional base pose::
 different types). Errors are one ``ValueError`` starting with the source and naming the
 key path, as the planar reader's; a planar ``circle`` or ``wall`` is refused with its 3D
 form (a vertical cylinder, a box). The world bound and the base check need the robot's
-radius and are :func:`~vine_mujoco.config.obstacles3d.check_obstacles3d`'s.
+radius and are :func:`~vine_mujoco.config.obstacles3d.check_obstacles3d`'s (run by
+:func:`load_scene3d` given ``robot_radius``, the errors then starting with the file too).
+A bare name of :data:`SHIPPED_SCENES3D` (``vine3d``) is the package's own file.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +40,7 @@ from vine_mujoco.config.obstacles3d import (
     SceneObstacle3D,
     Sphere,
     as_obstacles3d,
+    check_obstacles3d,
     obstacle3d_values,
 )
 from vine_mujoco.config.outputs import write_text
@@ -210,17 +214,46 @@ class RandomScene3D:
         )
 
 
-def load_scene3d(path: str | os.PathLike[str]) -> Scene3D:
-    """Read and validate the 3D scene file ``path`` (YAML).
+def _scene3d_dir() -> Path:
+    return Path(str(resources.files("vine_mujoco").joinpath("scenes3d")))
+
+
+SHIPPED_SCENES3D: tuple[str, ...] = tuple(sorted(p.stem for p in _scene3d_dir().glob("*.yaml")))
+"""Names of the 3D scenes shipped with the package (``vine_mujoco/scenes3d/NAME.yaml``):
+``vine3d``, the docs' example (a post, two balls and a turned box)."""
+
+
+def shipped_scene3d(name: str) -> Path | None:
+    """The file of the shipped 3D scene ``name`` (a bare name, no suffix), or None."""
+    if isinstance(name, str) and is_bare_name(name) and name in SHIPPED_SCENES3D:
+        return _scene3d_dir() / f"{name}.yaml"
+    return None
+
+
+def load_scene3d(path: str | os.PathLike[str], robot_radius: float | None = None) -> Scene3D:
+    """Read and validate the 3D scene file ``path`` (YAML), or a shipped 3D scene by name.
+
+    ``path`` may be one of :data:`SHIPPED_SCENES3D` (e.g. ``"vine3d"``): the package's own
+    file, found wherever it is installed. With ``robot_radius`` (m), the obstacles are also
+    checked against the world bound and the base
+    (:func:`~vine_mujoco.config.obstacles3d.check_obstacles3d`), in the file's name.
 
     Raises:
         ValueError: One line naming ``path``, for a missing or unreadable file, invalid
-            YAML, an empty file, or an invalid key or value (with its key path).
+            YAML, an empty file, an invalid key or value (with its key path), or (with
+            ``robot_radius``) an obstacle beyond the world bound or over the base.
     """
+    path = shipped_scene3d(os.fspath(path)) or path
     source = os.fspath(path)
     empty = "write 'dimension: 3' and 'obstacles: []' for a 3D scene without obstacles"
     data = read_yaml_file(path, "scene file", empty)
-    return Scene3D.from_mapping(data, source)
+    scene = Scene3D.from_mapping(data, source)
+    if robot_radius is not None:
+        try:
+            check_obstacles3d(scene.obstacles, robot_radius, scene.base)
+        except ValueError as exc:
+            raise ValueError(f"{source}: {exc}") from None
+    return scene
 
 
 def scene_dimension(value: str | os.PathLike[str]) -> int | None:
@@ -231,6 +264,8 @@ def scene_dimension(value: str | os.PathLike[str]) -> int | None:
     whose YAML is not a mapping, gives None: its loader reports it.
     """
     text = os.fspath(value)
+    if shipped_scene3d(text) is not None:
+        return 3
     if isinstance(text, str) and is_bare_name(text):
         return 2
     try:
@@ -253,6 +288,8 @@ def write_scene3d(path: str | os.PathLike[str], scene: Scene3D) -> Path:
 
 
 __all__ = [
+    "SHIPPED_SCENES3D",
+    "shipped_scene3d",
     "FIELDS3D",
     "Box",
     "Cylinder",

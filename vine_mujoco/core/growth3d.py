@@ -219,6 +219,9 @@ class TipZones3D:
     after the obstacles'; the model then provides ``points()`` too."""
     _with_body: tuple[tuple[SceneObstacle3D, ...], NDArray[np.float64]] | None = None
     """The obstacles and the body's zones of the last :meth:`circles`, and their rows."""
+    _body_cache: tuple | None = None
+    """The chain's points of the last :meth:`circles` with self-contact, and its answers
+    (the same state asks twice a step: the growth rule, then its settle's continuation)."""
 
     def _place(
         self,
@@ -253,11 +256,18 @@ class TipZones3D:
         """
         if not self.self_contact:
             return self._zones, self._reach
-        body = body_zones(self.points(), self.tip(), self.push_heading(), self.vine.robot_radius)
+        points = self.points()
+        cached = self._body_cache
+        if cached is not None and np.array_equal(cached[0], points):
+            self._with_body = cached[1]
+            return cached[2]
+        body = body_zones(points, points[-1], self.push_heading(), self.vine.robot_radius)
         both = self.obstacles + body
         self._with_body = (both, pack_obstacles(both))
         reach = np.concatenate([self._reach, [ob.radius + self.vine.robot_radius for ob in body]])
-        return np.arange(len(both)), reach
+        out = (np.arange(len(both)), reach)
+        self._body_cache = (points, self._with_body, out)
+        return out
 
     def _zone_obstacles(self, zones: NDArray) -> tuple[SceneObstacle3D, ...]:
         both = self.obstacles if self._with_body is None else self._with_body[0]

@@ -37,27 +37,37 @@ def _norm(v: NDArray) -> float:
 
 
 @njit(cache=True)
-def segment_distance(a0: NDArray, a1: NDArray, b0: NDArray, b1: NDArray) -> float:
-    """Least distance between the segments ``a0 a1`` and ``b0 b1`` (3D points, m).
-
-    The closest pair of two segments (Ericson, *Real-Time Collision Detection*, 5.1.9).
-    """
-    d1 = a1 - a0
-    d2 = b1 - b0
-    r = a0 - b0
-    aa = d1 @ d1
-    ee = d2 @ d2
-    f = d2 @ r
+def _seg_dist(  # noqa: PLR0913
+    ax: float,
+    ay: float,
+    az: float,
+    bx: float,
+    by: float,
+    bz: float,
+    cx: float,
+    cy: float,
+    cz: float,
+    dx: float,
+    dy: float,
+    dz: float,
+) -> float:
+    """Least distance between the segments ``a b`` and ``c d`` (coordinates, m)."""
+    d1x, d1y, d1z = bx - ax, by - ay, bz - az
+    d2x, d2y, d2z = dx - cx, dy - cy, dz - cz
+    rx, ry, rz = ax - cx, ay - cy, az - cz
+    aa = d1x * d1x + d1y * d1y + d1z * d1z
+    ee = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
     if aa <= 1e-300 and ee <= 1e-300:
-        return math.sqrt(r @ r)
+        return math.sqrt(rx * rx + ry * ry + rz * rz)
     if aa <= 1e-300:
         s, t = 0.0, _clip01(f / ee)
     else:
-        c = d1 @ r
+        c = d1x * rx + d1y * ry + d1z * rz
         if ee <= 1e-300:
             s, t = _clip01(-c / aa), 0.0
         else:
-            b = d1 @ d2
+            b = d1x * d2x + d1y * d2y + d1z * d2z
             denom = aa * ee - b * b
             s = _clip01((b * f - c * ee) / denom) if denom > 1e-12 * aa * ee else 0.0
             t = (b * s + f) / ee
@@ -65,8 +75,60 @@ def segment_distance(a0: NDArray, a1: NDArray, b0: NDArray, b1: NDArray) -> floa
                 s, t = _clip01(-c / aa), 0.0
             elif t > 1.0:
                 s, t = _clip01((b - c) / aa), 1.0
-    p = a0 + s * d1 - (b0 + t * d2)
-    return math.sqrt(p @ p)
+    px = rx + s * d1x - t * d2x
+    py = ry + s * d1y - t * d2y
+    pz = rz + s * d1z - t * d2z
+    return math.sqrt(px * px + py * py + pz * pz)
+
+
+@njit(cache=True)
+def segment_distance(a0: NDArray, a1: NDArray, b0: NDArray, b1: NDArray) -> float:
+    """Least distance between the segments ``a0 a1`` and ``b0 b1`` (3D points, m).
+
+    The closest pair of two segments (Ericson, *Real-Time Collision Detection*, 5.1.9).
+    """
+    return _seg_dist(
+        a0[0], a0[1], a0[2], a1[0], a1[1], a1[2], b0[0], b0[1], b0[2], b1[0], b1[1], b1[2]
+    )
+
+
+@njit(cache=True)
+def _pair(p: NDArray, i: int, j: int) -> float:
+    """Distance of segments ``i`` and ``j`` of the chain ``p`` (m)."""
+    return _seg_dist(
+        p[i, 0],
+        p[i, 1],
+        p[i, 2],
+        p[i + 1, 0],
+        p[i + 1, 1],
+        p[i + 1, 2],
+        p[j, 0],
+        p[j, 1],
+        p[j, 2],
+        p[j + 1, 0],
+        p[j + 1, 1],
+        p[j + 1, 2],
+    )
+
+
+@njit(cache=True)
+def _spheres(p: NDArray) -> tuple[NDArray, NDArray]:
+    """Each segment's bounding sphere: midpoints (n, 3) and half lengths (n,)."""
+    n = p.shape[0] - 1
+    mid = np.empty((n, 3))
+    half = np.empty(n)
+    for i in range(n):
+        for a in range(3):
+            mid[i, a] = 0.5 * (p[i, a] + p[i + 1, a])
+        dx, dy, dz = p[i + 1, 0] - p[i, 0], p[i + 1, 1] - p[i, 1], p[i + 1, 2] - p[i, 2]
+        half[i] = 0.5 * math.sqrt(dx * dx + dy * dy + dz * dz)
+    return mid, half
+
+
+@njit(cache=True)
+def _gap(mid: NDArray, i: int, j: int) -> float:
+    dx, dy, dz = mid[i, 0] - mid[j, 0], mid[i, 1] - mid[j, 1], mid[i, 2] - mid[j, 2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 @njit(cache=True)
@@ -79,9 +141,12 @@ def self_distances(points: NDArray, skip: int) -> tuple[float, int, int]:
     """
     n = points.shape[0] - 1
     best, bi, bj = math.inf, -1, -1
+    mid, half = _spheres(points)
     for i in range(n):
         for j in range(i + skip, n):
-            d = segment_distance(points[i], points[i + 1], points[j], points[j + 1])
+            if _gap(mid, i, j) - half[i] - half[j] >= best:
+                continue
+            d = _pair(points, i, j)
             if d < best:
                 best, bi, bj = d, i, j
     return best, bi, bj
@@ -97,8 +162,8 @@ def _path_min(p0: NDArray, p1: NDArray, i: int, j: int, lipschitz: float, cutoff
     a)) / 2``: branch and bound to :data:`PATH_TOL`. Values above ``cutoff`` are not
     refined (the bound is returned when it is above it).
     """
-    f0 = segment_distance(p0[i], p0[i + 1], p0[j], p0[j + 1])
-    f1 = segment_distance(p1[i], p1[i + 1], p1[j], p1[j + 1])
+    f0 = _pair(p0, i, j)
+    f1 = _pair(p1, i, j)
     best = min(f0, f1)
     stack = np.empty((64, 4))
     stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = 0.0, 1.0, f0, f1
@@ -115,11 +180,20 @@ def _path_min(p0: NDArray, p1: NDArray, i: int, j: int, lipschitz: float, cutoff
             low_left = min(low_left, bound)
             continue
         m = 0.5 * (a + b)
-        q0 = p0[i] + m * (p1[i] - p0[i])
-        q1 = p0[i + 1] + m * (p1[i + 1] - p0[i + 1])
-        r0 = p0[j] + m * (p1[j] - p0[j])
-        r1 = p0[j + 1] + m * (p1[j + 1] - p0[j + 1])
-        fm = segment_distance(q0, q1, r0, r1)
+        fm = _seg_dist(
+            p0[i, 0] + m * (p1[i, 0] - p0[i, 0]),
+            p0[i, 1] + m * (p1[i, 1] - p0[i, 1]),
+            p0[i, 2] + m * (p1[i, 2] - p0[i, 2]),
+            p0[i + 1, 0] + m * (p1[i + 1, 0] - p0[i + 1, 0]),
+            p0[i + 1, 1] + m * (p1[i + 1, 1] - p0[i + 1, 1]),
+            p0[i + 1, 2] + m * (p1[i + 1, 2] - p0[i + 1, 2]),
+            p0[j, 0] + m * (p1[j, 0] - p0[j, 0]),
+            p0[j, 1] + m * (p1[j, 1] - p0[j, 1]),
+            p0[j, 2] + m * (p1[j, 2] - p0[j, 2]),
+            p0[j + 1, 0] + m * (p1[j + 1, 0] - p0[j + 1, 0]),
+            p0[j + 1, 1] + m * (p1[j + 1, 1] - p0[j + 1, 1]),
+            p0[j + 1, 2] + m * (p1[j + 1, 2] - p0[j + 1, 2]),
+        )
         evaluations += 1
         best = min(best, fm)
         stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3] = a, m, fa, fm
@@ -142,30 +216,25 @@ def self_new_depth(p0: NDArray, p1: NDArray, radius: float, skip: int) -> float:
     n = p0.shape[0] - 1
     move = np.empty(n + 1)
     for k in range(n + 1):
-        dv = p1[k] - p0[k]
-        move[k] = math.sqrt(dv @ dv)
+        dx, dy, dz = p1[k, 0] - p0[k, 0], p1[k, 1] - p0[k, 1], p1[k, 2] - p0[k, 2]
+        move[k] = math.sqrt(dx * dx + dy * dy + dz * dz)
+    mid, half = _spheres(p0)
     reach = 2.0 * radius
     best = math.inf
     for i in range(n):
-        ci = 0.5 * (p0[i] + p0[i + 1])
-        dv = p0[i + 1] - p0[i]
-        hi = 0.5 * math.sqrt(dv @ dv) + max(move[i], move[i + 1])
+        mi = max(move[i], move[i + 1])
+        hi = half[i] + mi
         for j in range(i + skip, n):
-            cj = 0.5 * (p0[j] + p0[j + 1])
-            dv = p0[j + 1] - p0[j]
-            hj = 0.5 * math.sqrt(dv @ dv) + max(move[j], move[j + 1])
-            dc = ci - cj
-            far = math.sqrt(dc @ dc) - hi - hj - reach
+            mj = max(move[j], move[j + 1])
+            far = _gap(mid, i, j) - hi - half[j] - mj - reach
             if far > 0.0:
                 best = min(best, far)
                 continue
-            d0 = segment_distance(p0[i], p0[i + 1], p0[j], p0[j + 1])
+            d0 = _pair(p0, i, j)
             if d0 < reach:
-                d1 = segment_distance(p1[i], p1[i + 1], p1[j], p1[j + 1])
-                best = min(best, d1 - d0)
+                best = min(best, _pair(p1, i, j) - d0)
                 continue
-            lip = max(move[i], move[i + 1]) + max(move[j], move[j + 1])
-            best = min(best, _path_min(p0, p1, i, j, lip, reach) - reach)
+            best = min(best, _path_min(p0, p1, i, j, mi + mj, reach) - reach)
     return best
 
 
@@ -203,14 +272,14 @@ def _swept(p0: NDArray, p1: NDArray, radius: float, skip: int) -> float:
     reach = 2.0 * radius
     worst = -math.inf
     for i in range(n):
+        li = max(_norm(p1[i] - p0[i]), _norm(p1[i + 1] - p0[i + 1]))
         for j in range(i + skip, n):
-            d0 = segment_distance(p0[i], p0[i + 1], p0[j], p0[j + 1])
-            d1 = segment_distance(p1[i], p1[i + 1], p1[j], p1[j + 1])
-            lip = max(_norm(p1[i] - p0[i]), _norm(p1[i + 1] - p0[i + 1]))
+            d0 = _pair(p0, i, j)
+            d1 = _pair(p1, i, j)
             lj = max(_norm(p1[j] - p0[j]), _norm(p1[j + 1] - p0[j + 1]))
-            if 0.5 * (d0 + d1 - lip - lj) >= reach:
+            if 0.5 * (d0 + d1 - li - lj) >= reach:
                 continue
-            low = _path_min(p0, p1, i, j, lip + lj, reach)
+            low = _path_min(p0, p1, i, j, li + lj, reach)
             worst = max(worst, (reach - low) - max(reach - min(d0, d1), 0.0))
     return worst
 

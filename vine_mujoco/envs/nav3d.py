@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vine_mujoco.config.obstacles3d import SceneObstacle3D, check_obstacles3d
+from vine_mujoco.config.physical import VineConfig
 from vine_mujoco.config.scene3d import Scene3D, load_scene3d
 from vine_mujoco.config.task3d import Nav3DConfig, check_point3
 from vine_mujoco.core.scenes3d import sample_scene3d
@@ -31,6 +32,13 @@ from vine_mujoco.reference.vine3d import AnalyticVine3D
 
 GOAL_TRIES = 1000
 """Uniform draws of a goal before an episode is refused (every draw in a safe zone)."""
+
+
+NO_HUMAN_MODE = (
+    "render_mode 'human': VineNav3D has no human mode; use render_mode='rgb_array', or "
+    "export-model --3d and python -m mujoco.viewer"
+)
+"""The one-line refusal of ``render_mode="human"``."""
 
 
 class VineNav3DEnv(gym.Env):
@@ -156,6 +164,8 @@ class VineNav3DEnv(gym.Env):
         scene: Any = None,
         **config: Any,
     ) -> None:
+        if render_mode == "human":
+            raise ValueError(NO_HUMAN_MODE)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, "
@@ -175,7 +185,9 @@ class VineNav3DEnv(gym.Env):
         if scene is not None:
             if config.get("obstacles") or "base" in config or config.get("random_scene"):
                 raise ValueError("give scene, or obstacles, base and random_scene, not both")
-            sc = scene if isinstance(scene, Scene3D) else load_scene3d(os.fspath(scene))
+            vine = config.get("vine")
+            rr = vine.robot_radius if isinstance(vine, VineConfig) else VineConfig().robot_radius
+            sc = scene if isinstance(scene, Scene3D) else load_scene3d(os.fspath(scene), rr)
             config["obstacles"], config["base"] = sc.obstacles, sc.base
         self.config = c = Nav3DConfig(**config)
         self._task = c.planar()
@@ -411,4 +423,15 @@ class VineNav3DEnv(gym.Env):
         }
 
 
-__all__ = ["VineNav3DEnv"]
+def make_vine_nav3d(**kwargs: Any) -> VineNav3DEnv:
+    """``vine_mujoco/VineNav3D-v0``'s entry point: ``VineNav3DEnv(**kwargs)``.
+
+    A function, not the class, so that ``gym.make(..., render_mode="human")`` reaches the
+    env's own one-line error (:data:`NO_HUMAN_MODE`): given a class whose metadata lacks
+    ``"human"``, Gymnasium wraps an ``rgb_array`` env in its ``HumanRendering``, which
+    needs pygame.
+    """
+    return VineNav3DEnv(**kwargs)
+
+
+__all__ = ["NO_HUMAN_MODE", "VineNav3DEnv", "make_vine_nav3d"]

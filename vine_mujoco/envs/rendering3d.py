@@ -28,10 +28,9 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from vine_mujoco.config.checks import MAX_HEIGHT, MAX_WIDTH, check_frame_size
 from vine_mujoco.config.obstacles3d import BasePose3D, Box, Cylinder, SceneObstacle3D, Sphere
 
-MAX_WIDTH, MAX_HEIGHT = 1280, 960
-"""The largest frame (pixels): the scene's offscreen buffer."""
 SMOOTHING = 0.3
 """The fraction of the way the camera moves toward its new framing each frame."""
 MARGIN = 0.88
@@ -295,13 +294,6 @@ class Scene3DRenderer:
         if b is not None:
             mujoco.mjv_connector(g, kind, size, pos, np.asarray(b, dtype=float))
         scene.ngeom += 1
-
-
-def check_frame_size(width: object, height: object) -> None:
-    """Refuse a frame size outside 16..1280 by 16..960 pixels (one-line ``ValueError``)."""
-    for name, value, top in (("width", width, MAX_WIDTH), ("height", height, MAX_HEIGHT)):
-        if isinstance(value, bool) or not isinstance(value, int) or not 16 <= value <= top:
-            raise ValueError(f"{name} must be an integer in [16, {top}], got {value!r}")
 
 
 __all__ = [

@@ -66,7 +66,7 @@ def register_envs() -> None:
     for env_id, entry in (
         (ENV_ID, "vine_mujoco.envs.nav:VineNavEnv"),
         (GOAL_ENV_ID, "vine_mujoco.envs.goal_env:GoalVineNavEnv"),
-        (ENV3D_ID, "vine_mujoco.envs.nav3d:VineNav3DEnv"),
+        (ENV3D_ID, "vine_mujoco.envs.nav3d:make_vine_nav3d"),  # render_mode="human": its error
     ):
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=entry, max_episode_steps=MAX_EPISODE_STEPS)

@@ -160,7 +160,11 @@ def _depths(spec: SettleSpec3D, p0: NDArray, c0: NDArray, p1: NDArray) -> NDArra
 
 def _chain(spec: SettleSpec3D, points: NDArray) -> NDArray:
     """The chain's points (n + 1, 3) from the collision points: the base, then the ends."""
-    return np.vstack([spec.self_base[None], points[:: spec.self_stride]])
+    ends = points[:: spec.self_stride]
+    out = np.empty((ends.shape[0] + 1, 3))
+    out[0] = spec.self_base
+    out[1:] = ends
+    return out
 
 
 def _worst(spec: SettleSpec3D, p0: NDArray, c0: NDArray | None, p1: NDArray) -> float:

@@ -21,6 +21,7 @@ from vine_mujoco.report.video import write_video
 from vine_mujoco.rl.policies3d import make_policy3d, policy3d_env_options
 
 OUTPUT_SUFFIXES3D = (*VIDEO_SUFFIXES, ".png")
+"""``render --3d``'s outputs: a video (every frame), or a still (the last frame)."""
 """What ``render --3d`` writes: a video, or the last frame as a picture."""
 
 
@@ -57,8 +58,9 @@ def record_rollouts3d(
             ``goal``, ``backend``, ``d_max``, ...); the policy sets the action space.
 
     Returns:
-        ``{"video": path, "episodes": [...]}``: per episode ``goal`` (world, m),
-        ``steps``, ``success`` and ``final_distance_m``.
+        ``{"video": path, "episodes": [...]}`` (``"image"`` instead of ``"video"`` for a
+        ``.png``, a still): per episode ``goal`` (world, m), ``steps``, ``success`` and
+        ``final_distance_m``.
 
     Raises:
         ValueError: One line, for a bad argument, policy or env option.
@@ -107,7 +109,8 @@ def record_rollouts3d(
             imageio.imwrite(tmp, frames[-1])
     else:
         write_video(frames, out, fps)
-    return {"video": str(out), "episodes": rows}
+    key = "image" if out.suffix.lower() == ".png" else "video"
+    return {key: str(out), "episodes": rows}
 
 
 __all__ = ["OUTPUT_SUFFIXES3D", "record_rollouts3d"]

@@ -1,16 +1,18 @@
 """The spatial vine under random actions among random 3D obstacles: ``vine-mujoco stress --3d``.
 
 Random-action episodes of ``vine_mujoco/VineNav3D-v0`` (:class:`~vine_mujoco.envs.nav3d.
-VineNav3DEnv`, the MuJoCo backend, 18 discrete actions drawn uniformly) among ``K``
-random spheres, vertical posts and turned boxes (each obstacle's kind drawn uniformly;
+VineNav3DEnv`, 18 discrete actions drawn uniformly) among ``K`` random spheres, vertical
+posts and turned boxes (each obstacle's kind drawn uniformly;
 :func:`~vine_mujoco.core.scenes3d.sample_scene3d` with :data:`STRESS_SCENE3D`: radii
 0.2-0.5 m, post axes 1-3 m, box half-sizes 0.1-0.5 m, centres x in [0.6, 4], y in
 [-2, 2], z in [-1, 1], clear of the base and of the straight start vine, overlaps
-allowed). After every control step the planar counters of
+allowed), the same episodes (obstacles, actions, reset seeds) on each backend asked for,
+as the planar stress runs them. After every control step the planar counters of
 :mod:`vine_mujoco.validation.stress`, in 3D:
 
 * ``worst_penetration_m``: the deepest a collision point (segment ends, and chord
-  points of long segments) lies inside a safe zone (``r_r`` from a surface, Eq. 4);
+  points of long segments) lies inside a safe zone (``r_r`` from a surface, Eq. 4); with
+  self-contact, or how deep two segments of the body 3 or more apart overlap;
 * ``unconverged_settles``, ``nonfinite_steps``, ``mujoco_warnings``, ``blocked_steps``;
 * ``releases``, ``snaps``, ``swings``, ``jumps``: a step whose tip moved beyond the free
   arc's bound (:func:`~vine_mujoco.validation.stress.allowed_tip_move` with ``|dk|``, the
@@ -20,20 +22,30 @@ allowed). After every control step the planar counters of
   :func:`~vine_mujoco.validation.substeps3d.verdict3d` (a snap at a fold, a swing along
   a steep but continuous equilibrium path, or a jump);
 * ``pass_throughs``: steps whose settles passed a collision point through an obstacle
-  (:func:`~vine_mujoco.validation.substeps3d.settled_through`, on the MuJoCo substeps),
-  among the ``straight_pass_throughs``: steps whose segment ends' straight paths from
-  the previous step pass through a safe zone beyond their sagitta
-  (:func:`~vine_mujoco.validation.passes.passed_through3d`, the planar check);
+  (:func:`~vine_mujoco.validation.substeps3d.settled_through`, on the MuJoCo substeps;
+  with self-contact also two segments through each other), among the
+  ``straight_pass_throughs``: steps whose segment ends' straight paths from the previous
+  step pass through a safe zone beyond their sagitta
+  (:func:`~vine_mujoco.validation.passes.passed_through3d`, the planar check; with
+  self-contact also :func:`~vine_mujoco.validation.passes.self_passed3d`);
 * ``chord_crossings``: steps after which a segment chord enters an obstacle's body;
 * ``knife_edges``: :func:`~vine_mujoco.validation.agreement.knife_edge3d`;
 
-and, new in 3D, ``steps_in_contact`` (steps ending with a contact). The report's
-``beyond_bound`` lists every judged step (``episode``, ``step``, for moves ``move_m`` and
-``bound_m``, and ``verdict``: ``release``, ``snap``, ``swing``, ``jump``; ``round`` or
-``pass_through`` for the straight-path crossings). Keys that cannot exist yet are null:
-``tip_disagreement_m``, ``episodes_parted`` and ``parted`` (the MuJoCo vine only),
-``walls`` (no walls in 3D: boxes are among the obstacles). ``unconverged`` lists the
-steps whose settle did not converge (``episode``, ``step``).
+and, new in 3D, ``steps_in_contact`` (steps ending with a contact). The sub-step and
+substep re-runs need the MuJoCo settle's log, so on the analytic backend ``jumps``,
+``snaps``, ``swings``, ``pass_throughs`` and ``mujoco_warnings`` are null and its moves
+beyond the bound that are not releases are counted in ``beyond_bound_unjudged``. With
+both backends, ``tip_disagreement_m`` (``p50``, ``p99``, ``max`` of the tips' distance
+over the steps both ran), ``episodes_parted`` (the share of episodes whose tips part by
+more than :data:`~vine_mujoco.validation.agreement.PARTED_GAP` at some step) and
+``parted`` (those episodes: ``episode``, the first such ``step``, the largest ``gap_m``),
+as the planar stress defines them; null with one backend. The report's ``beyond_bound``
+lists every judged step (``episode``, ``step``, for moves ``move_m`` and ``bound_m``,
+and ``verdict``: ``release``, ``snap``, ``swing``, ``jump``, ``unjudged`` (analytic);
+``round`` or ``pass_through`` for the straight-path crossings; ``backend`` on the
+analytic backend's). ``walls`` is null (no walls in 3D: boxes are among the obstacles).
+``unconverged`` lists the steps whose settle did not converge (``episode``, ``step``, and
+``backend`` on the analytic backend's).
 """
 
 from __future__ import annotations

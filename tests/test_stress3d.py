@@ -75,6 +75,7 @@ def test_self_contact_stress_runs_mujoco_only_and_counts_the_body():
         episodes=1, obstacles=1, seed=0, progress=False, backends=("mujoco",), self_contact=True
     )
     assert doc["self_contact"] is True and doc["mujoco"]["steps"] > 0
+    assert 0 <= doc["mujoco"]["steps_in_self_contact"] <= doc["mujoco"]["steps_in_contact"]
     assert doc["mujoco"]["worst_penetration_m"] <= 1e-3 and doc["mujoco"]["pass_throughs"] == 0
     with pytest.raises(ValueError, match="MuJoCo-only"):
         run_stress3d(episodes=1, progress=False, self_contact=True)  # both backends asked

@@ -31,7 +31,8 @@ as the planar stress runs them. After every control step the planar counters of
 * ``chord_crossings``: steps after which a segment chord enters an obstacle's body;
 * ``knife_edges``: :func:`~vine_mujoco.validation.agreement.knife_edge3d`;
 
-and, new in 3D, ``steps_in_contact`` (steps ending with a contact). The sub-step and
+and, new in 3D, ``steps_in_contact`` (steps ending with a contact; with self-contact
+also ``steps_in_self_contact``, those ending with one of the body's). The sub-step and
 substep re-runs need the MuJoCo settle's log, so on the analytic backend ``jumps``,
 ``snaps``, ``swings``, ``pass_throughs`` and ``mujoco_warnings`` are null and its moves
 beyond the bound that are not releases are counted in ``beyond_bound_unjudged``. With
@@ -195,6 +196,8 @@ def _count(  # noqa: PLR0913
         rec.setdefault("_unsettled", []).append(t)
     rec["blocked_steps"] += bool(info["blocked"])
     rec["steps_in_contact"] += bool(info["contacts"])
+    if scene.self_contact:
+        rec["steps_in_self_contact"] += any(c["obstacle"] is None for c in info["contacts"])
     touch, stall = knife_edge3d(pts[-1], sim.push_heading(), scene.obstacles, scene.rr, scene.mu)
     rec["knife_edges"]["contact"] += touch
     rec["knife_edges"]["stall"] += stall
@@ -272,9 +275,11 @@ def _analytic_counts(rec: dict, beyond: list, crossed: list, listed: list, ep: i
     rec["straight_pass_throughs"] += len(crossed)
 
 
-def _counters(backend: str) -> dict[str, Any]:
+def _counters(backend: str, self_contact: bool) -> dict[str, Any]:
     rec: dict[str, Any] = {**empty_counters(), "swings": 0, "straight_pass_throughs": 0}
     rec["steps_in_contact"] = 0
+    if self_contact:
+        rec["steps_in_self_contact"] = 0
     if backend == "analytic":
         rec["beyond_bound_unjudged"] = 0
     return rec
@@ -355,7 +360,7 @@ def run_stress3d(  # noqa: PLR0913
     the_vine = vine if vine is not None else VineConfig()
     s0 = Nav3DConfig().s0
     rng = np.random.default_rng(seed)
-    recs = {b: _counters(b) for b in backends}
+    recs = {b: _counters(b, self_contact) for b in backends}
     unsettled: list[dict[str, Any]] = []
     listed: list[dict[str, Any]] = []
     gaps: list[float] = []

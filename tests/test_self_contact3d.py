@@ -153,3 +153,17 @@ def test_the_stress_checks_flag_a_body_passed_through_itself():
     scene = StressScene3D([], VineConfig(), self_contact=True, base=p0[0])
     assert scene.self_through(p0[1:], p1[1:])
     assert not StressScene3D([], VineConfig()).self_through(p0[1:], p1[1:])  # option off
+
+
+def test_the_3d_search_key_names_self_contact_only_when_it_is_on():
+    from dataclasses import fields
+
+    from vine_mujoco.rl.planning3d import CACHE_VERSION3D, config_key3d, planner_config3d
+    from vine_mujoco.rl.search_keys import search_key
+
+    off, on = Nav3DConfig(), Nav3DConfig(self_contact=True)
+    c = planner_config3d(off)
+    names = [f.name for f in fields(c) if f.name != "self_contact"]
+    text = ", ".join(f"{n}={getattr(c, n)!r}" for n in names)
+    assert config_key3d(off, 100) == search_key(text, 100, CACHE_VERSION3D)  # older caches hit
+    assert config_key3d(on, 100) != config_key3d(off, 100)  # a search of its own

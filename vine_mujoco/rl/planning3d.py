@@ -208,10 +208,20 @@ def planner_config3d(config: Nav3DConfig) -> Nav3DConfig:
     )
 
 
+KEY_OMITS_AT = {"self_contact": False}
+"""Config fields that enter the cache key only away from these values (fields added after
+the first 3D searches: the searches cached before them keep their keys)."""
+
+
 def config_key3d(config: Nav3DConfig, max_steps: int) -> str:
     """A hash of everything the search depends on, the package's and MuJoCo's versions too."""
     c = planner_config3d(config)
-    text = ", ".join(f"{f.name}={getattr(c, f.name)!r}" for f in fields(c))
+    kept = (
+        f
+        for f in fields(c)
+        if f.name not in KEY_OMITS_AT or getattr(c, f.name) != KEY_OMITS_AT[f.name]
+    )
+    text = ", ".join(f"{f.name}={getattr(c, f.name)!r}" for f in kept)
     return search_key(text, max_steps, CACHE_VERSION3D)
 
 

@@ -95,7 +95,7 @@ def test_cli_refuses_planar_only_options_and_planar_goals_in_one_line(cache, cap
         (["--scenario", "3d-varying-goal", "--goals", planar], "takes 'x,y,z' rows"),
         (["--scenario", "3d-obstacle", "--goal", 1, 2, 0], "safe zone"),
         (["--scenario", "varying-goal", "--goal", 1, 2, 3], "give X Y"),
-        (["--scenario", "3d-varying-goal", "--model", "obstacle"], "shipped agents are planar"),
+        (["--scenario", "3d-varying-goal", "--model", "obstacle"], "is a planar shipped agent"),
     ):
         argv = ["evaluate", "--no-progress", *args] if "--model" in args else [*base, *args]
         code, err = cli(argv, capsys)

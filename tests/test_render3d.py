@@ -197,7 +197,7 @@ def test_render_3d_cli_refuses_bad_input_in_one_line(tmp_path, capsys):
         (["--3d", "--random-scene", "--policy", "planner"], "the planner needs fixed obstacles"),
         (["--scenario", "3d-obstacle"], "--scenario: only with --3d"),
         (["--3d", "--scenario", "3d-obstacle", "--scene", spatial], "--scene is not allowed"),
-        (["--3d", "--policy", "obstacle"], "the shipped agents are planar"),
+        (["--3d", "--policy", "obstacle"], "is a planar shipped agent"),
         (["--3d", "--policy", tmp_path / "none.zip"], "does not exist"),
         (["--3d", "--out", tmp_path / "x.avi"], "--out must end in one of"),
         (["--3d", "--width", 8], "width must be an integer"),

@@ -15,13 +15,16 @@ from numpy.typing import NDArray
 
 from vine_mujoco.envs.episodes import Policy
 from vine_mujoco.envs.nav3d import VineNav3DEnv
-from vine_mujoco.rl.agents import load_agent, model_actor, shipped_agent_name
+from vine_mujoco.rl.agents import load_agent, model_actor, shipped_agent_name, shipped_agents
 
 POLICIES3D = ("planner", "greedy", "random")
 """The built-in 3D policies: the lattice planner, the one-step greedy rule, uniform random."""
 
 PLANNER_STEPS3D = 100
 """The planner policy's depth limit: ``VineNav3D-v0``'s episode length."""
+
+SHIPPED3D_PREFIX = "3d-"
+"""The shipped agents of VineNav3D: ``3d-varying-goal``, ``3d-obstacle``."""
 
 OBS3D_FIXED = 16
 """Entries of the 3D observation before its ``surfaces`` quadruples."""
@@ -64,7 +67,7 @@ def policy3d_env_options(name: str) -> dict[str, Any]:
 
     Raises:
         ValueError: ``policy: ...`` for a name that is no built-in and no loadable model
-            of a 3D env (a shipped agent is planar).
+            of a 3D env (a planar shipped agent included).
     """
     if name in POLICIES3D:
         return {"action_space": "discrete"}
@@ -81,7 +84,7 @@ def policy3d_env_options(name: str) -> dict[str, Any]:
 
 
 def make_policy3d(name: str, seed: int | None, env: VineNav3DEnv) -> Policy:
-    """``"planner"``, ``"random"``, ``"greedy"`` or an SB3 ``.zip`` trained on ``env``'s spaces.
+    """``"planner"``, ``"random"``, ``"greedy"``, a shipped 3D agent or an SB3 ``.zip``.
 
     The planner searches ``env``'s task (its obstacles fixed) to :data:`PLANNER_STEPS3D`
     steps, or reads the search from the cache.
@@ -115,12 +118,18 @@ def make_policy3d(name: str, seed: int | None, env: VineNav3DEnv) -> Policy:
 
 def _load(name: str):
     is_file = Path(name).is_file()
-    if not name.endswith(".zip") or (not is_file and shipped_agent_name(name) is not None):
+    shipped = None if is_file else shipped_agent_name(name)
+    if shipped is not None and not shipped.startswith(SHIPPED3D_PREFIX):
         raise ValueError(
-            f"policy must be one of {list(POLICIES3D)} or a path to an SB3 .zip trained on "
-            f"VineNav3D (the shipped agents are planar), got {name!r}"
+            f"policy: {name!r} is a planar shipped agent; the 3D ones are "
+            f"{[a for a in shipped_agents() if a.startswith(SHIPPED3D_PREFIX)]}"
         )
-    if not is_file:
+    if shipped is None and not name.endswith(".zip"):
+        raise ValueError(
+            f"policy must be one of {list(POLICIES3D)}, a shipped 3D agent or a path to an "
+            f"SB3 .zip trained on VineNav3D, got {name!r}"
+        )
+    if shipped is None and not is_file:
         raise ValueError(f"policy: model file {name!r} does not exist")
     try:
         return load_agent(name)

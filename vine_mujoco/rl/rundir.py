@@ -32,6 +32,8 @@ RUN_FILES = (
     "checkpoints/latest_replay.pkl",
     f"checkpoints/{AVERAGE_FILE}",
     "checkpoints/latest_state.json",
+    "checkpoints/clone3d_state.json",
+    "checkpoints/clone3d_labels.npz",
     "*monitor.csv",
     "events.out.tfevents.*",
 )

@@ -29,6 +29,7 @@ from __future__ import annotations
 import contextlib
 import time
 import warnings
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +60,7 @@ from vine_mujoco.rl.checkpoints import (
     read_average,
     save_model,
 )
+from vine_mujoco.rl.presets import load_preset3d
 from vine_mujoco.rl.resolve import (
     algorithm_kwargs,
     check_buffer_memory,
@@ -336,6 +338,24 @@ def train(
             (without ``resume`` or ``overwrite``) or cannot be written, or a run that
             cannot be resumed; all before any training.
     """
+    if isinstance(preset, (str, Path)):
+        cfg3 = load_preset3d(preset)
+        if cfg3 is not None:
+            given = {"timesteps": timesteps, "n_envs": n_envs, "scene": scene, "on_eval": on_eval}
+            for key, value in given.items():
+                if value is not None:
+                    raise ValueError(
+                        f"{key}: not an option of a 3D preset (its budget is expert_goals, "
+                        "rounds and round_goals; it trains on the MuJoCo backend)"
+                    )
+            if backend not in (None, "mujoco"):
+                raise ValueError(f"backend: a 3D preset trains on mujoco, got {backend!r}")
+            changes = {"seed": seed, "learning_rate": learning_rate}
+            cfg3 = replace(cfg3, **{k: v for k, v in changes.items() if v is not None})
+            out3 = Path(out) if out is not None else Path("runs") / cfg3.name
+            from vine_mujoco.rl.train3d import train3d
+
+            return train3d(cfg3, out3, resume, overwrite, progress)
     cfg = resolve_preset(preset, timesteps, n_envs, seed, backend, learning_rate, scene)
     out = Path(out) if out is not None else Path("runs") / cfg.name
     run = TrainingRun(cfg, out, resume, overwrite, progress, on_eval)

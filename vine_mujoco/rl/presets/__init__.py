@@ -14,6 +14,7 @@ from typing import Any
 
 import yaml
 
+from vine_mujoco.config.clone3d import Clone3DConfig, is_3d_preset
 from vine_mujoco.config.replay_params import load_params
 from vine_mujoco.config.schema import parse
 from vine_mujoco.config.training import TrainingConfig
@@ -40,13 +41,8 @@ def preset_path(name: str | Path) -> Path:
     return path
 
 
-def load_preset(name: str | Path) -> TrainingConfig:
-    """Read and validate preset ``name`` (a shipped name or a path to a YAML file).
-
-    Raises:
-        ValueError: For an unknown preset, malformed YAML, or an invalid key or value
-            (the message names its key path).
-    """
+def _read_preset(name: str | Path) -> tuple[Path, dict[str, Any]]:
+    """The preset's file and its mapping (``name`` defaulting to the file's stem)."""
     path = preset_path(name)
     try:
         data = load_yaml(path.read_text())
@@ -57,7 +53,39 @@ def load_preset(name: str | Path) -> TrainingConfig:
     if not isinstance(data, dict):
         raise ValueError(f"preset {str(path)!r}: expected a mapping of keys, got {data!r}")
     data.setdefault("name", path.stem)
+    return path, data
+
+
+def load_preset(name: str | Path) -> TrainingConfig:
+    """Read and validate the planar preset ``name`` (a shipped name or a YAML file's path).
+
+    Raises:
+        ValueError: For an unknown preset, malformed YAML, an invalid key or value (the
+            message names its key path), or a 3D preset (:func:`load_preset3d` reads it).
+    """
+    path, data = _read_preset(name)
+    if is_3d_preset(data):
+        raise ValueError(
+            f"preset {str(path)!r} is a 3D preset (scenario {data['scenario']}): "
+            "train runs it, load_preset3d reads it"
+        )
     return preset_from_mapping(data, str(path))
+
+
+def load_preset3d(name: str | Path) -> Clone3DConfig | None:
+    """The 3D preset ``name`` (scenario ``3d-...``) validated, or None for a planar one.
+
+    Raises:
+        ValueError: For an unknown preset, malformed YAML, or an invalid key or value of
+            a 3D preset (``preset FILE: KEY ...``).
+    """
+    path, data = _read_preset(name)
+    if not is_3d_preset(data):
+        return None
+    try:
+        return parse(Clone3DConfig, data)
+    except ValueError as exc:
+        raise ValueError(f"preset {str(path)}: {exc}") from None
 
 
 def _with_params(data: dict[str, Any]) -> dict[str, Any]:

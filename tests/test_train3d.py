@@ -1,0 +1,154 @@
+"""The 3D clones: the closed-form expert, the mirror images, the 3D arc features, training."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+import yaml
+
+from vine_mujoco.config.clone3d import Clone3DConfig
+from vine_mujoco.config.task3d import Nav3DConfig
+from vine_mujoco.envs.nav3d import VineNav3DEnv
+from vine_mujoco.reference.kinematics3d import arc_points
+from vine_mujoco.rl.clone3d import mirror3d, mirror_action3d
+from vine_mujoco.rl.expert3d import MOVES, Expert3D
+from vine_mujoco.rl.features3d import arc_tip3d, goal_arc3d
+from vine_mujoco.rl.planning3d import cached_search3d, make_env3d
+from vine_mujoco.rl.presets import load_preset3d
+
+STEPS = 12
+
+
+@pytest.fixture(scope="module")
+def free_table():
+    c = Nav3DConfig(action_space="discrete")
+    return c, cached_search3d(c, STEPS)
+
+
+def test_expert_reaches_goals_in_the_planners_fewest_steps(free_table):
+    c, table = free_table
+    expert = Expert3D(table, c, STEPS)
+    rng = np.random.default_rng(3)
+    env = make_env3d(c)
+    nodes = rng.choice(np.flatnonzero(table.depth >= 4), 8, replace=False)
+    for node in nodes:
+        goal = table.tip[node] + rng.normal(0, 0.02, 3)
+        assert expert.set_goal(goal)
+        fewest = table.fewest_steps(tuple(goal))
+        assert expert.cost(np.array(expert.lat.start))[0] == fewest
+        env.reset(seed=0, options={"goal": tuple(goal)})
+        steps, done = 0, False
+        while not done and steps < STEPS:
+            cell = expert.cell_of(env.length, env.target_curvature)
+            assert not expert.optimal(cell)[8]  # holding is never optimal short of the goal
+            *_, done, _, _ = env.step(expert.action(cell))
+            steps += 1
+        assert done and steps == fewest
+
+
+def test_expert_labels_every_optimal_action_from_an_off_plan_state(free_table):
+    c, table = free_table
+    expert = Expert3D(table, c, STEPS)
+    grown = (table.depth == 8) & (table.s > c.s0 + 0.75)  # eight growth steps
+    goal = table.tip[np.flatnonzero(grown)[0]]
+    expert.set_goal(goal)
+    cell = (2, expert.lat.i0 + 2, expert.lat.j0 - 1)  # two steps grown, steered away
+    mask = expert.optimal(cell)
+    base = expert.cost(np.array(cell))[0]
+    assert base >= 6 and mask.sum() >= 1
+    for a in range(18):
+        child = np.array(cell) + MOVES[a]
+        assert mask[a] == (expert.cost(child)[0] == base - 1)
+
+
+def test_mirror_images_are_the_mirrored_episodes():
+    goal = (2.0, 1.0, -0.5)
+    actions = [3, 9, 0, 17, 5, 12, 7]
+    obs = {}
+    # the start's k0 = (0.01, 0) mirrors to (-0.01, 0) in y: on the lattice, one step off
+    for name, g, perm, k0 in (
+        ("id", goal, np.arange(18), (0.01, 0.0)),
+        ("y", (2.0, -1.0, -0.5), mirror_action3d("y"), (-0.01, 0.0)),
+        ("z", (2.0, 1.0, 0.5), mirror_action3d("z"), (0.01, 0.0)),
+    ):
+        env = VineNav3DEnv(k0=k0)
+        o, _ = env.reset(seed=0, options={"goal": g})
+        for a in actions:
+            o, *_ = env.step(int(perm[a]))
+        obs[name] = o
+    sets = np.zeros((1, 18), bool)
+    sets[0, 3] = True
+    o, s = mirror3d(obs["id"][None], sets, ("y", "z"))
+    assert o.shape == (4, 32) and s.sum() == 4
+    np.testing.assert_allclose(o[1], obs["y"], atol=2e-6)
+    np.testing.assert_allclose(o[2], obs["z"], atol=2e-6)
+    assert s[1, mirror_action3d("y")[3]] and s[2, mirror_action3d("z")[3]]
+
+
+def test_goal_arc_recovers_the_free_arc_whose_tip_is_the_goal():
+    rng = np.random.default_rng(0)
+    s = rng.uniform(0.5, 5.0, 50)
+    k = rng.uniform(-0.5, 0.5, (50, 2))
+    tips = arc_points(s, k)
+    t = torch.as_tensor
+    np.testing.assert_allclose(arc_tip3d(t(s), t(k)).numpy(), tips, atol=1e-9)
+    sg, kg = goal_arc3d(t(tips))
+    np.testing.assert_allclose(sg.numpy(), s, atol=1e-9)
+    np.testing.assert_allclose(kg.numpy(), k, atol=1e-9)
+
+
+def test_3d_preset_checks_name_the_key(tmp_path):
+    assert load_preset3d("3d-obstacle").mirror == ("z",)
+    assert load_preset3d("obstacle") is None
+    with pytest.raises(ValueError, match="mirror: 'y' is no symmetry of 3d-obstacle"):
+        Clone3DConfig(scenario="3d-obstacle", mirror=("y",))
+    with pytest.raises(ValueError, match="choose_seed must differ"):
+        Clone3DConfig(goal_seed=10, rounds=2, choose_seed=11)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump({"scenario": "3d-obstacle", "rounds": -1}))
+    with pytest.raises(ValueError, match="rounds must be an integer >= 0"):
+        load_preset3d(bad)
+
+
+def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path):
+    from vine_mujoco.rl.policies3d import make_policy3d, policy3d_env_options
+    from vine_mujoco.rl.train import train
+
+    preset = tmp_path / "tiny3d.yaml"
+    preset.write_text(
+        yaml.safe_dump(
+            {
+                "scenario": "3d-varying-goal",
+                "max_steps": STEPS,
+                "expert_goals": 1500,
+                "rounds": 1,
+                "round_goals": 500,
+                "choose_goals": 300,
+                "epochs": 2,
+                "round_epochs": 1,
+                "net_arch": [16],
+            }
+        )
+    )
+    out = tmp_path / "run"
+    summary = train(str(preset), out=out, progress=False)
+    assert summary["rounds_done"] == 2 and summary["labels"] > 0 and not summary["interrupted"]
+    assert json.loads((out / "summary.json").read_text())["timesteps"] == summary["timesteps"]
+    with pytest.raises(ValueError, match="holds a run"):
+        train(str(preset), out=out, progress=False)
+    again = train(str(preset), out=out, progress=False, resume=True)
+    assert again["rounds_done"] == 2 and again["history"] == summary["history"]
+    model = str(out / "best_model.zip")
+    assert policy3d_env_options(model) == {"action_space": "discrete", "surfaces": 4}
+    env = VineNav3DEnv()
+    act = make_policy3d(model, 0, env)
+    obs, _ = env.reset(seed=0, options={"goal": (1.5, 0.3, 0.2)})
+    for _ in range(3):
+        a = act(obs, env)
+        assert 0 <= a < 18
+        obs, *_ = env.step(a)
+    with pytest.raises(ValueError, match="timesteps: not an option of a 3D preset"):
+        train(str(preset), out=tmp_path / "other", timesteps=10, progress=False)

@@ -1,0 +1,274 @@
+"""Behaviour cloning of the 3D planner (:class:`~vine_mujoco.rl.expert3d.Expert3D`) + DAgger.
+
+The pieces of a 3D clone's training (:mod:`vine_mujoco.rl.train3d` runs them):
+:func:`new_model3d` builds an untrained SB3 DQN whose Q-network (on
+:class:`~vine_mujoco.rl.features3d.Arc3DFeatures`) is the policy; :func:`collect` runs
+episodes in VineNav3D (the expert's own, or the clone's: DAgger) and labels every lattice
+state visited with the expert's optimal action set; :func:`fit3d` trains the network by
+the set-valued likelihood ``-log sum_{a in set} p(a | obs)`` (any optimal action is
+right), with the labels' mirror images (:func:`mirror3d`); :func:`score` measures a
+clone on goals beside the planner's fewest steps. The saved zip is an ordinary DQN agent
+(``evaluate --model``, ``render --3d --policy``). Reproducible: weights, batches and
+expert mixing draw from the seeds given alone.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+from stable_baselines3 import DQN
+
+from vine_mujoco.config.clone3d import Clone3DConfig
+from vine_mujoco.config.task3d import Nav3DConfig, scenario3d
+from vine_mujoco.envs.nav3d import VineNav3DEnv
+from vine_mujoco.rl.expert3d import N_ACTIONS3D, Expert3D
+from vine_mujoco.rl.features3d import Arc3DFeatures
+
+_AXIS_ENTRIES = {"y": (1, 4, 7, 10, 13), "z": (2, 5, 8, 11, 14)}
+"""Observation entries that change sign in each mirror image (k, its rate, goal - tip,
+tip, tangent); each surface's direction entry of that axis too."""
+
+
+def task3d(cfg: Clone3DConfig) -> Nav3DConfig:
+    """The training env's task: the scenario's obstacles and goal ranges, discrete actions."""
+    sc = scenario3d(cfg.scenario)
+    return Nav3DConfig(
+        obstacles=sc.obstacles,
+        goal_x_range=sc.goal_x_range,
+        goal_y_range=sc.goal_y_range,
+        goal_z_range=sc.goal_z_range,
+        action_space="discrete",
+    )
+
+
+def new_model3d(cfg: Clone3DConfig) -> DQN:
+    """An untrained DQN of the scenario's spaces, its weights from ``cfg.seed``."""
+    c = task3d(cfg)
+    env = VineNav3DEnv(obstacles=c.obstacles, action_space="discrete")
+    kwargs = {"growth_step": c.growth_rate * c.dt, "steer_step": c.curvature_rate * c.dt}
+    model = DQN(
+        "MlpPolicy",
+        env,
+        policy_kwargs={
+            "features_extractor_class": Arc3DFeatures,
+            "features_extractor_kwargs": kwargs,
+            "net_arch": list(cfg.net_arch),
+        },
+        buffer_size=1,
+        learning_starts=0,
+        exploration_initial_eps=0.0,
+        exploration_final_eps=0.0,
+        seed=cfg.seed,
+        device="cpu",
+    )
+    env.close()
+    return model
+
+
+def mirror_action3d(axis: str) -> NDArray[np.int64]:
+    """The action (18,) each action becomes in the mirror image of ``axis`` (``y``, ``z``)."""
+    a = np.arange(N_ACTIONS3D)
+    i, j, g = a // 6, (a // 2) % 3, a % 2
+    if axis == "y":
+        i = 2 - i
+    else:
+        j = 2 - j
+    return 6 * i + 2 * j + g
+
+
+def mirror3d(
+    obs: NDArray[np.float32], sets: NDArray[np.bool_], axes: tuple[str, ...]
+) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
+    """``obs`` (N, D) and ``sets`` (N, 18) followed by their images in every product of ``axes``.
+
+    Raises:
+        ValueError: For an axis other than ``y``, ``z``.
+    """
+    out_o, out_s = [obs], [sets]
+    for axis in axes:
+        if axis not in _AXIS_ENTRIES:
+            raise ValueError(f"mirror: axis must be 'y' or 'z', got {axis!r}")
+        entries = list(_AXIS_ENTRIES[axis])
+        offset = 1 if axis == "y" else 2
+        entries += list(range(16 + 1 + offset, obs.shape[1], 4))
+        perm = mirror_action3d(axis)
+        new_o, new_s = [], []
+        for o, s in zip(out_o, out_s, strict=True):
+            m = o.copy()
+            m[:, entries] *= -1
+            ms = np.zeros_like(s)
+            ms[:, perm] = s
+            new_o.append(m)
+            new_s.append(ms)
+        out_o += new_o
+        out_s += new_s
+    return np.concatenate(out_o), np.concatenate(out_s)
+
+
+def q_actor(model: DQN):
+    """The clone as a function ``obs -> action`` (the argmax of its Q-network)."""
+    net = model.q_net
+
+    def act(obs: NDArray[np.float32]) -> int:
+        with torch.no_grad():
+            return int(net(torch.as_tensor(obs[None], dtype=torch.float32)).argmax())
+
+    return act
+
+
+@dataclass
+class Episodes:
+    """What :func:`collect` gathered: labels and the episodes' outcomes."""
+
+    obs: NDArray[np.float32]
+    """Observations (N, D) of the labelled states."""
+    sets: NDArray[np.bool_]
+    """The expert's optimal actions (N, 18) at each."""
+    success: NDArray[np.bool_]
+    """Per episode, whether it reached its goal."""
+    steps: NDArray[np.int64]
+    """Per episode, its steps."""
+    planner_steps: NDArray[np.int64]
+    """Per episode, the planner's fewest steps to its goal."""
+    env_steps: int
+    """Environment steps taken in all."""
+
+
+def collect(
+    env: VineNav3DEnv,
+    expert: Expert3D,
+    goals: NDArray,
+    policy=None,
+    beta: float = 0.0,
+    seed: int = 0,
+    max_steps: int = 100,
+    label: bool = True,
+) -> Episodes:
+    """Run one episode per goal the planner reaches; label the lattice states visited.
+
+    Each step takes the expert's (lowest-numbered optimal) action when ``policy`` is None
+    or, with probability ``beta``, anyway; else ``policy(obs)``. An episode ends at its
+    goal, at ``max_steps``, or where no optimal action is left (a state off the lattice
+    is not labelled and, for the expert, ends its episode). Goals the planner does not
+    reach are skipped.
+    """
+    rng = np.random.default_rng(seed)
+    obs_l, set_l, success, steps, plan = [], [], [], [], []
+    total = 0
+    for g in np.atleast_2d(goals):
+        if not expert.set_goal(g):
+            continue
+        depth = expert.table.fewest_steps(tuple(float(v) for v in g), max_steps)
+        obs, _ = env.reset(seed=0, options={"goal": tuple(float(v) for v in g)})
+        done, n = False, 0
+        while n < max_steps:
+            cell = expert.cell_of(env.length, env.target_curvature)
+            mask = None if cell is None else expert.optimal(cell)
+            if mask is None and (policy is None or cell is not None):
+                break
+            if mask is not None and label:
+                obs_l.append(obs)
+                set_l.append(mask)
+            expert_turn = mask is not None and (
+                policy is None or (beta > 0 and rng.random() < beta)
+            )
+            a = int(np.flatnonzero(mask)[0]) if expert_turn else policy(obs)
+            obs, _, done, _, _ = env.step(a)
+            n += 1
+            if done:
+                break
+        total += n
+        success.append(bool(done))
+        steps.append(n)
+        plan.append(depth)
+    d = env.observation_space.shape[0]
+    return Episodes(
+        obs=np.array(obs_l, dtype=np.float32).reshape(-1, d),
+        sets=np.array(set_l, dtype=bool).reshape(-1, N_ACTIONS3D),
+        success=np.array(success, dtype=bool),
+        steps=np.array(steps, dtype=np.int64),
+        planner_steps=np.array(plan, dtype=np.int64),
+        env_steps=total,
+    )
+
+
+def score(episodes: Episodes) -> dict[str, float | int | None]:
+    """Goals reached among the planner's, and the median step ratio on those reached."""
+    n = int(episodes.success.size)
+    ok = episodes.success
+    ratio = episodes.steps[ok] / np.maximum(episodes.planner_steps[ok], 1)
+    return {
+        "reachable": n,
+        "reached": int(ok.sum()),
+        "success_rate_reachable": float(ok.mean()) if n else None,
+        "step_ratio_to_planner": float(np.median(ratio)) if ok.any() else None,
+    }
+
+
+def fit3d(
+    model: DQN,
+    obs: NDArray[np.float32],
+    sets: NDArray[np.bool_],
+    epochs: int,
+    batch_size: int,
+    learning_rate: float,
+    seed: int,
+) -> list[dict[str, float]]:
+    """Train ``model``'s Q-network on the labels by the set-valued likelihood; in place.
+
+    Adam at ``learning_rate``, cosine-decayed to 0 over the fit; the batches' order from
+    ``seed``. Returns per epoch ``loss`` and ``accuracy`` (share whose argmax is in the set).
+
+    Raises:
+        ValueError: For mismatched shapes, no labels, or an empty set.
+    """
+    if obs.ndim != 2 or sets.shape != (len(obs), N_ACTIONS3D) or not len(obs):
+        raise ValueError(f"obs and sets: give (N, D) and (N, 18), got {obs.shape}, {sets.shape}")
+    if not sets.any(axis=1).all():
+        raise ValueError("sets: every label needs at least one optimal action")
+    x, m = torch.as_tensor(obs), torch.as_tensor(sets)
+    net = model.q_net
+    net.train()
+    opt = torch.optim.Adam(net.parameters(), lr=learning_rate)
+    n = len(x)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(
+        opt, T_max=epochs * math.ceil(n / batch_size)
+    )
+    gen = torch.Generator().manual_seed(seed)
+    history = []
+    for epoch in range(epochs):
+        perm = torch.randperm(n, generator=gen)
+        total, hits = 0.0, 0
+        for start in range(0, n, batch_size):
+            b = perm[start : start + batch_size]
+            logits = net(x[b])
+            logp = torch.log_softmax(logits, dim=1)
+            loss_each = -torch.logsumexp(logp.masked_fill(~m[b], -torch.inf), dim=1)
+            loss = loss_each.mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            sched.step()
+            total += float(loss_each.detach().sum())
+            hits += int(m[b].gather(1, logits.detach().argmax(dim=1)[:, None]).sum())
+        history.append({"epoch": epoch + 1, "loss": total / n, "accuracy": hits / n})
+    net.eval()
+    model.q_net_target.load_state_dict(net.state_dict())
+    return history
+
+
+__all__ = [
+    "Episodes",
+    "collect",
+    "fit3d",
+    "mirror3d",
+    "mirror_action3d",
+    "new_model3d",
+    "q_actor",
+    "score",
+    "task3d",
+]

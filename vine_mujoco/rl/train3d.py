@@ -1,0 +1,189 @@
+"""``train --preset 3d-...``: a 3D clone of the planner, by behaviour cloning and DAgger.
+
+One run of a :class:`~vine_mujoco.config.clone3d.Clone3DConfig` in a folder ``out``:
+
+* round 0: the expert's (:class:`~vine_mujoco.rl.expert3d.Expert3D`) episodes on
+  ``expert_goals`` goals drawn from ``goal_seed``, every state labelled with its optimal
+  action set; the network is fitted ``epochs`` passes (:func:`~vine_mujoco.rl.clone3d.fit3d`);
+* rounds 1..``rounds`` (DAgger): the clone's own episodes on ``round_goals`` goals from
+  ``goal_seed + r``, their states labelled by the expert, added to all labels so far, the
+  network fitted ``round_epochs`` more passes;
+* after each round the clone runs on ``choose_goals`` goals from ``choose_seed`` (goals
+  the planner reaches); the best round (most reached, then the smaller median step
+  ratio to the planner) is ``best_model.zip``, the last ``final_model.zip``.
+
+Outputs (atomic): ``config.json``, ``rounds.csv``-like history in ``summary.json``,
+``best_model.zip``, ``final_model.zip`` and ``checkpoints/`` (``latest.zip``,
+``clone3d_labels.npz``, ``clone3d_state.json``, written after every round). A folder
+that holds a run is refused unless ``resume`` (continue after its last whole round; the
+preset must be the same) or ``overwrite``. Ctrl-C ends the run after its last whole
+round (``interrupted`` in the summary). Training goals, choosing goals and the seeds you
+report on must differ: report on seeds outside ``goal_seed..goal_seed + rounds`` and
+``choose_seed``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3 import DQN
+
+from vine_mujoco.config.clone3d import Clone3DConfig
+from vine_mujoco.config.outputs import atomic_path, check_output_dir, write_json
+from vine_mujoco.rl.clone3d import collect, fit3d, mirror3d, new_model3d, q_actor, score, task3d
+from vine_mujoco.rl.evaluate3d import sample_goals3d
+from vine_mujoco.rl.expert3d import Expert3D
+from vine_mujoco.rl.planning3d import cached_search3d, make_env3d
+from vine_mujoco.rl.rundir import refuse_existing_run, remove_run, run_files
+
+STATE3D = "checkpoints/clone3d_state.json"
+"""The run's state after its last whole round."""
+LABELS3D = "checkpoints/clone3d_labels.npz"
+"""All labels so far (observations and optimal sets, before mirroring)."""
+
+
+def _better(a: dict[str, Any], b: dict[str, Any] | None) -> bool:
+    """Whether choose score ``a`` beats ``b``: more reached, then a smaller step ratio."""
+    if b is None:
+        return True
+    if a["reached"] != b["reached"]:
+        return a["reached"] > b["reached"]
+    ra, rb = a["step_ratio_to_planner"], b["step_ratio_to_planner"]
+    return ra is not None and (rb is None or ra < rb)
+
+
+def _save_model(model: DQN, path: Path) -> None:
+    with atomic_path(path, "model") as tmp:
+        model.save(str(tmp))
+
+
+def _start(cfg: Clone3DConfig, out: Path, resume: bool, overwrite: bool) -> dict[str, Any] | None:
+    """Check ``out`` and the resume before any work; the saved state when resuming."""
+    check_output_dir(out)
+    existing = run_files(out)
+    if resume:
+        try:
+            state = json.loads((out / STATE3D).read_text())
+            saved = json.loads((out / "config.json").read_text())["preset"]
+        except (OSError, ValueError, KeyError) as exc:
+            raise ValueError(f"resume: {str(out)!r} holds no 3D run to continue ({exc})") from None
+        mine = json.loads(json.dumps(asdict(cfg)))
+        if saved != mine:
+            diff = sorted(k for k in mine if saved.get(k) != mine[k])
+            raise ValueError(f"resume: the preset differs from the run's in {diff}")
+        return state
+    if existing and not overwrite:
+        refuse_existing_run(out, existing)
+    if existing:
+        remove_run(out, existing)
+    return None
+
+
+def train3d(
+    cfg: Clone3DConfig,
+    out: str | Path,
+    resume: bool = False,
+    overwrite: bool = False,
+    progress: bool = True,
+    cache_dir: str | Path | None = None,
+) -> dict[str, Any]:
+    """Run (or continue) the 3D clone's training of ``cfg`` in ``out``; its summary.
+
+    Raises:
+        ValueError: For an ``out`` that holds a run (without ``resume`` or ``overwrite``)
+            or cannot be written, or a run that cannot be resumed; all before any work.
+    """
+    out = Path(out)
+    state = _start(cfg, out, resume, overwrite)
+    write_json(out / "config.json", {"preset": asdict(cfg), "dimension": 3}, "config.json")
+    c = task3d(cfg)
+    table = cached_search3d(c, cfg.max_steps, cache_dir, progress=progress)
+    expert = Expert3D(table, c, cfg.max_steps)
+    env = make_env3d(c)
+    choose = sample_goals3d(c, cfg.choose_goals, cfg.choose_seed, c.obstacles)
+    if state is None:
+        state = {"round": -1, "env_steps": 0, "seconds": 0.0, "best": None, "history": []}
+        model = new_model3d(cfg)
+        obs = np.zeros((0, env.observation_space.shape[0]), np.float32)
+        sets = np.zeros((0, 18), bool)
+    else:
+        model = DQN.load(str(out / "checkpoints" / "latest.zip"), device="cpu")
+        with np.load(out / LABELS3D) as z:
+            obs, sets = z["obs"], z["sets"]
+    interrupted = False
+    try:
+        for r in range(state["round"] + 1, cfg.rounds + 1):
+            t0 = time.perf_counter()
+            goals = sample_goals3d(
+                c, cfg.round_goals if r else cfg.expert_goals, cfg.goal_seed + r, c.obstacles
+            )
+            policy = q_actor(model) if r else None
+            got = collect(env, expert, goals, policy, cfg.beta, cfg.seed * 1000 + r, cfg.max_steps)
+            obs, sets = np.concatenate([obs, got.obs]), np.concatenate([sets, got.sets])
+            if not len(obs):
+                raise ValueError(
+                    f"expert_goals: the planner reaches none of the {len(goals)} goals of "
+                    f"seed {cfg.goal_seed} within max_steps = {cfg.max_steps}"
+                )
+            x, m = mirror3d(obs, sets, cfg.mirror)
+            epochs = cfg.round_epochs if r else cfg.epochs
+            fit = fit3d(model, x, m, epochs, cfg.batch_size, cfg.learning_rate, cfg.seed + r)
+            chosen = score(
+                collect(env, expert, choose, q_actor(model), label=False, max_steps=cfg.max_steps)
+            )
+            row = {
+                "round": r,
+                "episodes": int(got.success.size),
+                "episode_success": float(got.success.mean()) if got.success.size else None,
+                "labels": int(len(obs)),
+                "env_steps": got.env_steps,
+                "loss": fit[-1]["loss"],
+                "accuracy": fit[-1]["accuracy"],
+                "choose": chosen,
+                "seconds": time.perf_counter() - t0,
+            }
+            if _better(chosen, state["best"]):
+                state["best"] = {**chosen, "round": r}
+                _save_model(model, out / "best_model.zip")
+            state["history"].append(row)
+            state["round"], state["env_steps"] = r, state["env_steps"] + got.env_steps
+            state["seconds"] += row["seconds"]
+            _save_model(model, out / "checkpoints" / "latest.zip")
+            with atomic_path(out / LABELS3D, "labels") as tmp:
+                np.savez_compressed(tmp, obs=obs, sets=sets)
+            write_json(out / STATE3D, state, "state")
+            if progress:
+                print(json.dumps(row), flush=True)
+    except KeyboardInterrupt:
+        interrupted = True
+    env.close()
+    if not interrupted:
+        _save_model(model, out / "final_model.zip")
+    summary = {
+        "preset": cfg.name,
+        "scenario": cfg.scenario,
+        "dimension": 3,
+        "algorithm": "behaviour cloning of the 3D planner + DAgger (DQN zip)",
+        "out": str(out),
+        "rounds_done": state["round"] + 1,
+        "timesteps": state["env_steps"],
+        "labels": int(len(obs)),
+        "seconds": state["seconds"],
+        "best": state["best"],
+        "best_model": str(out / "best_model.zip"),
+        "final_model": None if interrupted else str(out / "final_model.zip"),
+        "torch_threads": torch.get_num_threads(),
+        "history": state["history"],
+        "interrupted": interrupted,
+    }
+    write_json(out / "summary.json", summary, "summary.json")
+    return summary
+
+
+__all__ = ["LABELS3D", "STATE3D", "train3d"]

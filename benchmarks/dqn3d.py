@@ -34,6 +34,7 @@ from vine_mujoco.rl.planning3d import cached_search3d, make_env3d
 
 
 def main() -> None:
+    """Train, score and print the JSON."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--timesteps", type=int, default=100_000)
     p.add_argument("--seed", type=int, default=0)

@@ -152,3 +152,21 @@ def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path):
         obs, *_ = env.step(a)
     with pytest.raises(ValueError, match="timesteps: not an option of a 3D preset"):
         train(str(preset), out=tmp_path / "other", timesteps=10, progress=False)
+
+
+def test_shipped_3d_agents_take_the_recorded_actions():
+    import importlib.util
+    from pathlib import Path
+
+    golden = Path(__file__).parent / "golden"
+    spec = importlib.util.spec_from_file_location("make_agents3d", golden / "make_agents3d.py")
+    maker = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(maker)
+    recorded = json.loads((golden / "agents3d.json").read_text())
+    now = maker.record_agents3d()
+    assert sorted(now) == sorted(recorded) == ["3d-obstacle", "3d-varying-goal"]
+    for name, rows in recorded.items():
+        for a, b in zip(now[name], rows, strict=True):
+            assert a["goal"] == b["goal"]
+            assert a["actions"] == b["actions"], (name, b["goal"])
+            assert a["success"] == b["success"]

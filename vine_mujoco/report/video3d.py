@@ -44,7 +44,8 @@ def record_rollouts3d(
     atomically (replacing a file already there, as the planar ``render`` does).
 
     Args:
-        policy: ``greedy``, ``random`` or a path to an SB3 ``.zip`` trained on VineNav3D.
+        policy: ``greedy``, ``random``, a shipped 3D agent (``3d-obstacle``) or a path to
+            an SB3 ``.zip`` trained on VineNav3D.
         out: ``.mp4`` or ``.gif`` (every frame), or ``.png`` (the last frame).
         episodes: Episodes recorded (>= 1).
         seed: The first reset's seed (>= 0); a random policy draws from it too.

@@ -64,6 +64,32 @@ def test_expert_labels_every_optimal_action_from_an_off_plan_state(free_table):
         assert mask[a] == (expert.cost(child)[0] == base - 1)
 
 
+def test_expert_follows_the_planners_contact_path_among_a_sphere():
+    from vine_mujoco.config.obstacles3d import Sphere
+    from vine_mujoco.rl.planning3d import search3d
+
+    near = Nav3DConfig(s0=1.9, obstacles=(Sphere(2.25, 0.0, 0.0, 0.2),), action_space="discrete")
+    table = search3d(near, 3)
+    expert = Expert3D(table, near, 3)
+    env = make_env3d(near)
+    sim = np.flatnonzero(table.simulated & (table.depth == 3))
+    assert sim.size >= 4
+    touched = []
+    for node in sim[:: sim.size // 4][:4]:
+        goal = tuple(table.tip[node] + [0.0, 0.0, 0.02])
+        assert expert.set_goal(goal)
+        fewest = table.fewest_steps(goal)
+        env.reset(seed=0, options={"goal": goal})
+        steps, done = 0, False
+        while not done and steps < 3:
+            cell = expert.cell_of(env.length, env.target_curvature)
+            *_, done, _, info = env.step(expert.action(cell))
+            touched.append(bool(info["contacts"]))
+            steps += 1
+        assert done and steps == fewest
+    assert any(touched)  # the paths press on the sphere
+
+
 def test_mirror_images_are_the_mirrored_episodes():
     goal = (2.0, 1.0, -0.5)
     actions = [3, 9, 0, 17, 5, 12, 7]

@@ -313,6 +313,11 @@ def train(
 ) -> dict[str, Any]:
     """Train an agent from a preset; returns a summary (paths, steps, seconds).
 
+    A 3D preset (``scenario: 3d-...``, :class:`~vine_mujoco.config.clone3d.Clone3DConfig`)
+    runs :func:`~vine_mujoco.rl.train3d.train3d` (behaviour cloning of the 3D planner with
+    DAgger); of the overrides it takes ``seed`` and ``learning_rate`` (``timesteps``,
+    ``n_envs``, ``scene``, ``on_eval`` and another backend than ``mujoco`` are refused).
+
     The summary's ``gradient_steps`` counts the learner's updates: 0 when the run ended
     before learning started (``exploration.learning_starts_episodes``), which also
     warns (the saved models are then the starting one). Its ``interrupted`` says a

@@ -12,7 +12,7 @@ One run of a :class:`~vine_mujoco.config.clone3d.Clone3DConfig` in a folder ``ou
   the planner reaches); the best round (most reached, then the smaller median step
   ratio to the planner) is ``best_model.zip``, the last ``final_model.zip``.
 
-Outputs (atomic): ``config.json``, ``rounds.csv``-like history in ``summary.json``,
+Outputs (atomic): ``config.json``, ``summary.json`` (with the rounds' history),
 ``best_model.zip``, ``final_model.zip`` and ``checkpoints/`` (``latest.zip``,
 ``clone3d_labels.npz``, ``clone3d_state.json``, written after every round). A folder
 that holds a run is refused unless ``resume`` (continue after its last whole round; the

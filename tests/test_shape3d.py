@@ -73,7 +73,10 @@ def test_the_summary_line_names_the_3d_tip(capsys):
     [
         (["--3d", "--length", "3", "--kappa", "1", "--obstacle", "1", "2", "0.5"], "--obstacle"),
         (["--3d", "--length", "3", "--kappa", "1", "--scene", "paper"], "drop --3d"),
-        (["--3d", "--length", "3", "--kappa", "1", "--scene", "post3d"], "no such scene file"),
+        (
+            ["--3d", "--length", "3", "--kappa", "1", "--scene", "post3d"],
+            "no such scene (shape --3d reads a 3D scene file",
+        ),
         (["--length", "3", "--kappa", "1", "--phi", "1"], "--phi: only with --3d"),
         (["--3d", "--length", "3", "--kappa", "1", "--phi", "nan"], "--phi: expected a finite"),
         (["--3d", "--length", "-3", "--kappa", "1"], "--length must be > 0"),

@@ -12,6 +12,8 @@ of a control step the same way, which :class:`Continuation` implements once:
   the length grown plus ``_jump_tol``; else solve the midpoint target first, up to
   :data:`~vine_mujoco.reference.vine.MAX_HALVINGS` times (a move that survives them
   without growth is a snap: a fold of the equilibrium path);
+* a model may then settle along a path of its own (``_flow``: the spatial vine's
+  proximal flow; the planar vine has none);
 * a failed step with growth is redone in two halves of growth and steering, each solved
   in turn, up to :data:`~vine_mujoco.reference.vine.MAX_SPLITS` times.
 
@@ -92,6 +94,14 @@ class Continuation:
         """The field of a solver result."""
         raise NotImplementedError
 
+    def _flow(self, s: float, kt: Any, x0: NDArray, before: NDArray) -> bool:
+        """Settle ``(s, kt)`` along a clear path from ``x0`` when the halvings failed.
+
+        ``before``: the previous equilibrium's segment ends at the new ends. True: the
+        equilibrium reached is kept (``_keep``). The default (the planar vine) has none.
+        """
+        return False
+
     # --- the laid layout and growth ----------------------------------------------------
     def _n(self, length: float) -> int:
         """Arcs of the laid layout at ``length`` (m)."""
@@ -144,6 +154,7 @@ class Continuation:
             x0 = self._uniform(kt0, self._n(s))
         before = self._ends_at(s0, kt0, k0, s)
         ok = self._solve_to(s, kt0, kt, x0, before, MAX_HALVINGS, s - s0)
+        ok = ok or self._flow(s, kt, x0, before)
         if not ok and splits > 0 and s - s0 > self.tol.length_eps:
             self._s, self._kt, self._kappas, self._warm = s0, kt0, k0, None
             ok = True

@@ -78,6 +78,7 @@ class InteractionModel3D(InteractionProblem3D):
         maxiter: int = 3000,
         ftol: float = 1e-10,
         free_shortcut: bool = True,
+        field: NDArray | None = None,
     ) -> InteractionResult3D:
         """Minimise Eq. 3 subject to Eq. 4 for one target curvature vector.
 
@@ -89,10 +90,15 @@ class InteractionModel3D(InteractionProblem3D):
             maxiter: SLSQP iteration limit, >= 1.
             ftol: SLSQP tolerance on the normalised objective, > 0.
             free_shortcut: Whether to take that shortcut.
+            field: Optional targets per arc (N, 2) (1/m) in place of ``k_target`` in Eq.
+                3's first sum (the proximal steps of ``AnalyticVine3D``'s settle flow);
+                ``k_target`` still scales the stationarity test and is the result's
+                target. No free-arc shortcut with a field.
 
         Raises:
             ValueError: For a target that is not two finite numbers, a warm start of
-                another size, or a bad ``maxiter`` or ``ftol``.
+                another size, a field that is not (N, 2) finite numbers, or a bad
+                ``maxiter`` or ``ftol``.
         """
         kt = np.asarray(k_target, dtype=float).ravel()
         if kt.size != 2:
@@ -100,6 +106,12 @@ class InteractionModel3D(InteractionProblem3D):
         kt = np.array([check_finite(f"k_target[{i}]", float(v)) for i, v in enumerate(kt)])
         check_int_at_least("maxiter", maxiter, 1)
         check_positive("ftol", ftol)
+        if field is not None:
+            field = np.asarray(field, dtype=float)
+            if field.shape != (self.n, 2) or not np.all(np.isfinite(field)):
+                raise ValueError(f"field must be ({self.n}, 2) finite numbers, got {field!r}")
+            free_shortcut = False
+        aim = kt if field is None else field  # Eq. 3's target, uniform or per arc
         sc = self.vine.length_scale
         free = np.tile(kt, self.n)
         if x0 is not None:
@@ -114,7 +126,7 @@ class InteractionModel3D(InteractionProblem3D):
         if free_shortcut and warm_free and self.free_feasible(kt):
             return self._result(free, kt, iterations=0, success=True)
         start = free if x0 is None else x0
-        objective = self.scaled_objective(kt)
+        objective = self.scaled_objective(aim)
 
         solver = ScaledSLSQP(objective, self.constraints_and_jacobian, sc, maxiter, ftol)
         cons_pair = solver.pair
@@ -125,7 +137,7 @@ class InteractionModel3D(InteractionProblem3D):
             if vals.size and vals.min() < -FEASIBLE_TOL:
                 return False
             x = u / sc
-            grad = self.energy_gradient(x, kt)
+            grad = self.energy_gradient(x, aim)
             active = vals < ACTIVE_TOL
             if np.any(active):
                 lam, _ = nnls(jac[active].T * sc * sc, grad)

@@ -68,9 +68,10 @@ FLOW_WEIGHTS = (1.0 / 64.0, 4096.0)
 0``); a step that needs more than the second fails the flow."""
 FLOW_STEPS = 400
 """Most proximal solves of one flow."""
-FLOW_CREEP = 0.1
+FLOW_CREEP = 0.5
 """A flow step whose segment ends all move less than this share of the step's bound
-(:data:`~vine_mujoco.reference.vine.JUMP_TOL`) halves the weight."""
+(:data:`~vine_mujoco.reference.vine.JUMP_TOL`) halves the weight: the steps stay
+between this share and the whole bound until the flow nears its rest."""
 
 
 @dataclass(frozen=True)

@@ -61,9 +61,7 @@ def test_the_flow_reaches_the_free_arc_when_nothing_is_in_the_way():
 
 
 def test_a_uniform_field_is_the_plain_target_and_a_bad_field_is_refused():
-    model = InteractionModel3D(
-        2.0, 25, [Sphere(x=1.0, y=0.5, z=0.0, r=0.3)], layout="laid"
-    )
+    model = InteractionModel3D(2.0, 25, [Sphere(x=1.0, y=0.5, z=0.0, r=0.3)], layout="laid")
     kt = np.array([1.0, 0.2])
     plain = model.solve(kt, free_shortcut=False)
     same = model.solve(kt, field=np.tile(kt, (25, 1)))

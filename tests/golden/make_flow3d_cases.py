@@ -10,13 +10,12 @@ minute).
 """
 
 import dataclasses
-import json
 from pathlib import Path
+
+from make_settle3d_cases import dump, scene  # the same stress draws
 
 from vine_mujoco.config.physical import SimConfig, VineConfig
 from vine_mujoco.envs.spaces3d import action_deltas3d, check_action3d
-
-from make_settle3d_cases import dump, scene  # noqa: I001  (the same stress draws)
 from vine_mujoco.validation import stress3d
 
 CASES = {

@@ -23,14 +23,12 @@ pieces of :mod:`vine_mujoco.core.growth3d`):
   :class:`~vine_mujoco.reference.continuation.Continuation`.
 * **The settle flow.** Where the halvings fail (a fold whose landing lies across an
   obstacle from the start, by a straight path), the step's equilibrium is reached along
-  the energy's proximal flow from the start (:meth:`AnalyticVine3D._flow`): each solve
-  minimises Eq. 3 plus ``w`` times Eq. 3's own quadratic form of the change from the
-  last point (implicit Euler steps of a gradient flow, in the energy's metric, subject
-  to Eq. 4), which is Eq. 3 with the target field ``(k_t + w k_last) / (1 + w)``; each
-  step must pass the swept check and move no end more than ``JUMP_TOL``, the weight
-  doubling until it does and halving while the steps creep, down to ``w = 0``: the
-  equilibrium. The path is continuous, like the MuJoCo vine's damped settle, and
-  lands where it does.
+  the energy's proximal flow from the start
+  (:func:`~vine_mujoco.reference.flow3d.proximal_flow`: implicit Euler steps of a
+  gradient flow subject to Eq. 4, each Eq. 3 with the target field ``(k_t + w k_last) /
+  (1 + w)``), each step passing the swept check and moving no end more than
+  ``JUMP_TOL``, down to ``w = 0``: the equilibrium. The path is continuous, like the
+  MuJoCo vine's damped settle, and the step lands where it leads.
 
 Positions are in the world frame (the base pose places the chain), as
 :class:`~vine_mujoco.physics.sim3d.VineSim3D`'s. Units: m, 1/m. Invalid arguments raise a
@@ -57,21 +55,10 @@ from vine_mujoco.core.growth3d import TipZones3D, jammed3d, swept_depth3d
 from vine_mujoco.core.zones import chord_points
 from vine_mujoco.reference.chain3d import chain_backbone, chain_frames
 from vine_mujoco.reference.continuation import Continuation
+from vine_mujoco.reference.flow3d import proximal_flow
 from vine_mujoco.reference.interaction3d import InteractionModel3D, InteractionResult3D
 from vine_mujoco.reference.kinematics3d import arc_points
 from vine_mujoco.reference.vine import JUMP_TOL, PATH_STEP, SWEPT_TOL
-
-FLOW_WEIGHT = 64.0
-"""The settle flow's first proximal weight ``w`` (:meth:`AnalyticVine3D._flow`)."""
-FLOW_WEIGHTS = (1.0 / 64.0, 4096.0)
-"""The flow's weights: below the first its next step is the equilibrium itself (``w =
-0``); a step that needs more than the second fails the flow."""
-FLOW_STEPS = 400
-"""Most proximal solves of one flow."""
-FLOW_CREEP = 0.5
-"""A flow step whose segment ends all move less than this share of the step's bound
-(:data:`~vine_mujoco.reference.vine.JUMP_TOL`) halves the weight: the steps stay
-between this share and the whole bound until the flow nears its rest."""
 
 
 @dataclass(frozen=True)
@@ -318,31 +305,26 @@ class AnalyticVine3D(Continuation, TipZones3D):
         """Settle ``(s, kt)`` along the proximal flow from ``x0`` (module docstring).
 
         ``before``: the previous equilibrium's segment ends (the first step's swept
-        check). True when the flow reached an equilibrium of ``(s, kt)`` within
-        :data:`FLOW_STEPS` solves, every step clear and short; it is kept. False
-        leaves the vine as it was.
+        check). Each step must pass the swept check and move no end more than
+        :data:`~vine_mujoco.reference.vine.JUMP_TOL`. True when the flow reached an
+        equilibrium of ``(s, kt)`` (:func:`~vine_mujoco.reference.flow3d.proximal_flow`);
+        it is kept. False leaves the vine as it was.
         """
-        n = x0.shape[0]
-        model = self._model(s, n)
-        aim = self._uniform(kt, n)
-        x, prev = np.array(x0, dtype=float), before
-        w, low, high = FLOW_WEIGHT, *FLOW_WEIGHTS
-        for _ in range(FLOW_STEPS):
-            field = (aim + w * x) / (1.0 + w)
-            res = model.solve(kt, x0=x, field=field)
-            depth, moved = self._paths(prev, res.points[1 : prev.shape[0] + 1])
-            if not res.success or depth > self._swept_tol or moved > self._jump_tol:
-                w = max(2.0 * w, low)
-                if w > high:
-                    return False
-                continue
-            x, prev = res.kvecs, res.points[1:]
-            if w == 0.0:
-                self._keep(x, res.contacts)
-                return True
-            if moved < FLOW_CREEP * self._jump_tol:
-                w = 0.5 * w if w >= 2.0 * low else 0.0
-        return False
+        last = [before]
+
+        def check(res: InteractionResult3D, _: int) -> float | None:
+            depth, moved = self._paths(last[0], res.points[1 : last[0].shape[0] + 1])
+            if depth > self._swept_tol:
+                return None
+            if moved <= self._jump_tol:
+                last[0] = res.points[1:]
+            return moved
+
+        res = proximal_flow(self._model(s, x0.shape[0]), kt, x0, check, self._jump_tol)
+        if res is None:
+            return False
+        self._keep(res.kvecs, res.contacts)
+        return True
 
 
 __all__ = ["AnalyticState3D", "AnalyticVine3D"]

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config import segments_for_length
 from vine_mujoco.core.growth import SafeZones, SettleInfo
-from vine_mujoco.core.growth3d import TipZones3D, jammed3d, tip_move_bound
+from vine_mujoco.core.growth3d import FOLLOW_TOL, TipZones3D, jammed3d, tip_move_bound
 from vine_mujoco.physics.chain import chain_parameters
 from vine_mujoco.physics.hinges3d import hinge_rotation, k1_first, rest_angles3d
 
@@ -47,12 +47,14 @@ class TipRule3D(TipZones3D):
         the steer, applied gradually as a real vine applies them, reach: on a box's edge
         or across a soft valley the first substeps can slide the body off onto another
         branch, and a settle can also creep without converging. So a load step whose
-        settle does not converge, or moves the tip farther than :func:`~vine_mujoco.core.
-        growth3d.tip_move_bound` allows (the free arc's bound on one branch) by more than
-        :data:`CONTINUATION_SLACK`, is undone (with its logged substeps) and
-        continued as two halves, each the same way, down to :data:`CONTINUATION_DEPTH`
-        halvings (the last pieces stand as they settle). Returns the last settle's
-        convergence with the substeps of every settle, and the depth reached
+        settle does not converge, or moves the tip beyond :func:`~vine_mujoco.core.
+        growth3d.tip_move_bound` (the free arc's bound on one branch) by more than
+        :data:`CONTINUATION_SLACK`, or by less where the same load in two halves does not
+        end within :data:`~vine_mujoco.core.growth3d.FOLLOW_TOL` of it, is undone (with
+        its logged substeps) and continued as two halves, each the same way, down to
+        :data:`CONTINUATION_DEPTH` halvings (the last pieces stand as they settle).
+        Returns the last settle's convergence with the substeps of every settle, and the
+        depth reached
         (``measure``; NaN unless converged).
         """
         dk = (float(dk[0]), float(dk[1])) if steer else (0.0, 0.0)
@@ -79,19 +81,50 @@ class TipRule3D(TipZones3D):
             bound = tip_move_bound(
                 u, dk_norm, self._length, touched, v.tip_friction, v.length_scale
             )
-            bound += CONTINUATION_SLACK * v.length_scale
-            if float(np.linalg.norm(self.tip() - tip)) <= bound:
+            moved = float(np.linalg.norm(self.tip() - tip))
+            if moved <= bound:
                 return whole
-        self.set_state(state)  # the whole step is undone, and so is its path
-        self.data.qacc_warmstart[:] = warm
-        if logged is not None:
-            del self.substep_log[logged:]
+            if moved <= bound + CONTINUATION_SLACK * v.length_scale:
+                halves = self._halves_agree(u, dk, (state, warm, logged), whole)
+                if halves is not None:
+                    return halves
+        self._undo(state, warm, logged)  # the whole step is undone, and so is its path
         half_u, half_dk = 0.5 * u, (0.5 * dk[0], 0.5 * dk[1])
         lead = half_u if half_u > self.tol.length_eps else u  # growth below it is not grown
         first = self._continued(lead, half_dk, depth - 1)
         second = self._continued(u - lead, half_dk, depth - 1)
         used = whole.substeps + first.substeps + second.substeps
         return SettleInfo(used, first.converged and second.converged)
+
+    def _undo(self, state: object, warm: NDArray, logged: int | None) -> None:
+        """Return to ``state`` and its warm start, dropping the substeps logged since."""
+        self.set_state(state)
+        self.data.qacc_warmstart[:] = warm
+        if logged is not None:
+            del self.substep_log[logged:]
+
+    def _halves_agree(
+        self, u: float, dk: tuple[float, float], start: tuple, whole: SettleInfo
+    ) -> SettleInfo | None:
+        """The load again in two halves (one settle each), kept if it ends where ``whole`` did.
+
+        For a settle whose tip moved beyond the bound by at most
+        :data:`CONTINUATION_SLACK`: a steep but continuous path (a swing) ends within
+        :data:`~vine_mujoco.core.growth3d.FOLLOW_TOL` of it in two halves, and those are
+        kept; a settle that crossed to another branch does not, and None is returned
+        with the step undone (the caller continues it in halves).
+        """
+        end = self.tip()
+        self._undo(*start)
+        lead = 0.5 * u if 0.5 * u > self.tol.length_eps else u
+        half_dk = (0.5 * dk[0], 0.5 * dk[1])
+        first = self._piece(lead, half_dk)
+        second = self._piece(u - lead, half_dk) if first.converged else first
+        near = float(np.linalg.norm(self.tip() - end)) <= FOLLOW_TOL * self.vine.length_scale
+        if first.converged and second.converged and near:
+            return SettleInfo(whole.substeps + first.substeps + second.substeps, True)
+        self._undo(*start)
+        return None
 
     substep_log: list | None
     """``VineSim3D.substep_log``."""

@@ -12,8 +12,8 @@ of a control step the same way, which :class:`Continuation` implements once:
   the length grown plus ``_jump_tol``; else solve the midpoint target first, up to
   :data:`~vine_mujoco.reference.vine.MAX_HALVINGS` times (a move that survives them
   without growth is a snap: a fold of the equilibrium path);
-* a model may then settle along a path of its own (``_flow``: the spatial vine's
-  proximal flow; the planar vine has none);
+* a model may settle along a path of its own (``_flow``: the spatial vine's proximal
+  flow; the planar vine has none) where the halvings fail, and through a snap;
 * a failed step with growth is redone in two halves of growth and steering, each solved
   in turn, up to :data:`~vine_mujoco.reference.vine.MAX_SPLITS` times.
 
@@ -213,6 +213,8 @@ class Continuation:
         # the halvings do not shrink the step: growth into an obstacle from a warm start
         # can land across a channel, with a clear swept check, and is retried shorter.)
         snap = jumped and halvings == 0 and swing > 0.0 and grown == 0.0
+        if snap and self._flow(s, kt, x0, before):
+            return True  # the model's own path through the fold (the spatial vine's)
         return res.success and depth <= self._swept_tol and (snap or not jumped)
 
 

@@ -1,10 +1,14 @@
-"""The analytic 3D vine's settle flow, on a step whose halvings could not settle it.
+"""The two 3D backends take the same equilibrium where ``stress --3d`` saw them part.
 
-The case (tests/golden/flow3d_cases.json, recorded by tests/golden/make_flow3d_cases.py)
-is the analytic vine's state in ``stress --3d --episodes 40 --obstacles 1-6 --seed 11``
-before a steer-and-grow step past a fold on a sphere: the landing lies across the sphere
-from the start by a straight path, so every halving failed the swept check, the step did
-not converge and its growth was blocked, and the two backends parted by 0.1 m.
+The cases (tests/golden/flow3d_cases.json, recorded by tests/golden/make_flow3d_cases.py)
+are states of ``stress --3d --episodes 40 --obstacles 1-6 --seed 11`` before a step after
+which the backends parted. ``sphere_fold``: a steer-and-grow step past a fold on a
+sphere; the landing lies across the sphere from the start by a straight path, so every
+halving of the analytic settle failed the swept check, the step did not converge and
+its growth was blocked (0.1 m apart after). ``sphere_branch``: a steer of a vine on a
+sphere whose one MuJoCo settle, 3 mm beyond the free arc's bound (within the
+continuation's slack), crossed to another branch 0.1 m from where the same steer in two
+or 64 pieces, and the analytic vine, end.
 """
 
 import json
@@ -15,6 +19,9 @@ import pytest
 
 from vine_mujoco.config import obstacles3d
 from vine_mujoco.config.obstacles3d import Sphere
+from vine_mujoco.core.growth3d import FOLLOW_TOL
+from vine_mujoco.physics.sim3d import VineSim3D, VineState3D
+from vine_mujoco.physics.tip3d import TipRule3D
 from vine_mujoco.reference.interaction3d import InteractionModel3D
 from vine_mujoco.reference.vine3d import AnalyticState3D, AnalyticVine3D
 
@@ -26,7 +33,10 @@ def _vine(name: str) -> tuple[AnalyticVine3D, dict]:
     obs = [getattr(obstacles3d, kind)(**fields) for kind, fields in case["obstacles"]]
     vine = AnalyticVine3D(obs, length=1.0)
     kvecs = np.array(case["kvecs"])
-    vine.set_state(AnalyticState3D(case["length"], tuple(case["k"]), kvecs, case["contacts"]))
+    state = AnalyticState3D(
+        case["analytic_length"], tuple(case["analytic_k"]), kvecs, case["contacts"]
+    )
+    vine.set_state(state)
     return vine, case
 
 
@@ -69,3 +79,31 @@ def test_a_uniform_field_is_the_plain_target_and_a_bad_field_is_refused():
     assert np.max(np.abs(plain.kvecs - same.kvecs)) < 1e-9
     with pytest.raises(ValueError, match=r"^field must be \(25, 2\) finite numbers"):
         model.solve(kt, field=np.zeros((24, 2)))
+
+
+def _mujoco(name: str) -> tuple[VineSim3D, dict]:
+    case = CASES[name]
+    obs = [getattr(obstacles3d, kind)(**fields) for kind, fields in case["obstacles"]]
+    sim = VineSim3D(obs, length=1.0)
+    n = 2 * sim._stage_size(case["mujoco_length"])  # recorded on the full pool: its stage's
+    k = tuple(case["mujoco_k"])
+    sim.set_state(VineState3D(case["mujoco_length"], k, np.array(case["qpos"][:n])))
+    sim.data.qacc_warmstart[:] = case["warmstart"][:n]
+    return sim, case
+
+
+def test_a_settle_just_beyond_the_bound_that_crossed_branches_is_continued():
+    sim, case = _mujoco("sphere_branch")
+    step = sim.step(case["ds"], tuple(case["dk"]))
+    assert step.converged
+    assert np.linalg.norm(sim.tip() - case["mujoco_tip_in_64"]) <= FOLLOW_TOL
+    assert np.linalg.norm(sim.tip() - case["analytic_tip"]) < 1e-3  # 0.45 mm measured
+    assert sim.penetration() < 1e-3
+
+
+def test_without_the_halves_check_the_one_settle_lands_on_another_branch(monkeypatch):
+    monkeypatch.setattr(TipRule3D, "_halves_agree", lambda self, u, dk, start, whole: whole)
+    sim, case = _mujoco("sphere_branch")
+    assert sim.step(case["ds"], tuple(case["dk"])).converged
+    assert np.linalg.norm(sim.tip() - case["mujoco_tip_in_64"]) > 0.05
+    assert np.linalg.norm(sim.tip() - case["analytic_tip"]) > 0.05

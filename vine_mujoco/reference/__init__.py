@@ -11,7 +11,8 @@ dimensions). Their spatial counterparts (docs/physics3d.md):
 :mod:`~vine_mujoco.reference.kinematics3d` (Eq. 1-2 in full, the curvature vector),
 :mod:`~vine_mujoco.reference.chain3d` (spatial chains and their Jacobian),
 :mod:`~vine_mujoco.reference.problem3d` and :mod:`~vine_mujoco.reference.interaction3d`
-(Eq. 3-4 with spheres, cylinders and boxes, and their solver) and
+(Eq. 3-4 with spheres, cylinders and boxes, and their solver),
+:mod:`~vine_mujoco.reference.flow3d` (the settle flow through folds) and
 :mod:`~vine_mujoco.reference.vine3d` (the spatial vine grown and steered). Nothing here
 imports
 MuJoCo or the MuJoCo model (:mod:`vine_mujoco.physics`): the two meet in the envs, the

@@ -44,7 +44,7 @@ def scene(ep: int, seed: int = 11, lo: int = 1, hi: int = 6) -> tuple[list, list
 def record(ep: int, t: int, seed: int = 11) -> dict:
     """The case of step ``t`` of episode ``ep``."""
     obs, actions = scene(ep, seed)
-    env = stress3d._make_env(obs, VineConfig(), SimConfig())
+    env = stress3d._make_env(obs, VineConfig(), SimConfig(), "mujoco", False)
     env.reset(seed=seed + ep)
     for a in actions[:t]:
         env.step(a)

@@ -21,6 +21,14 @@ pieces of :mod:`vine_mujoco.core.growth3d`):
   change of target is split in two and each half solved in turn, and a failed step with
   growth is redone in two halves of growth and steering: the planar vine's settle,
   :class:`~vine_mujoco.reference.continuation.Continuation`.
+* **The settle flow.** Where the halvings fail (a fold whose landing lies across an
+  obstacle from the start, by a straight path), the step's equilibrium is reached along
+  the energy's proximal flow from the start
+  (:func:`~vine_mujoco.reference.flow3d.proximal_flow`: implicit Euler steps of a
+  gradient flow subject to Eq. 4, each Eq. 3 with the target field ``(k_t + w k_last) /
+  (1 + w)``), each step passing the swept check and moving no end more than
+  ``JUMP_TOL``, down to ``w = 0``: the equilibrium. The path is continuous, like the
+  MuJoCo vine's damped settle, and the step lands where it leads.
 
 Positions are in the world frame (the base pose places the chain), as
 :class:`~vine_mujoco.physics.sim3d.VineSim3D`'s. Units: m, 1/m. Invalid arguments raise a
@@ -47,6 +55,7 @@ from vine_mujoco.core.growth3d import TipZones3D, jammed3d, swept_depth3d
 from vine_mujoco.core.zones import chord_points
 from vine_mujoco.reference.chain3d import chain_backbone, chain_frames
 from vine_mujoco.reference.continuation import Continuation
+from vine_mujoco.reference.flow3d import proximal_flow
 from vine_mujoco.reference.interaction3d import InteractionModel3D, InteractionResult3D
 from vine_mujoco.reference.kinematics3d import arc_points
 from vine_mujoco.reference.vine import JUMP_TOL, PATH_STEP, SWEPT_TOL
@@ -291,6 +300,31 @@ class AnalyticVine3D(Continuation, TipZones3D):
 
     def _field_of(self, res: InteractionResult3D) -> NDArray:
         return res.kvecs
+
+    def _flow(self, s: float, kt: NDArray, x0: NDArray, before: NDArray) -> bool:
+        """Settle ``(s, kt)`` along the proximal flow from ``x0`` (module docstring).
+
+        ``before``: the previous equilibrium's segment ends (the first step's swept
+        check). Each step must pass the swept check and move no end more than
+        :data:`~vine_mujoco.reference.vine.JUMP_TOL`. True when the flow reached an
+        equilibrium of ``(s, kt)`` (:func:`~vine_mujoco.reference.flow3d.proximal_flow`);
+        it is kept. False leaves the vine as it was.
+        """
+        last = [before]
+
+        def check(res: InteractionResult3D, _: int) -> float | None:
+            depth, moved = self._paths(last[0], res.points[1 : last[0].shape[0] + 1])
+            if depth > self._swept_tol:
+                return None
+            if moved <= self._jump_tol:
+                last[0] = res.points[1:]
+            return moved
+
+        res = proximal_flow(self._model(s, x0.shape[0]), kt, x0, check, self._jump_tol)
+        if res is None:
+            return False
+        self._keep(res.kvecs, res.contacts)
+        return True
 
 
 __all__ = ["AnalyticState3D", "AnalyticVine3D"]

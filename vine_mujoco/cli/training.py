@@ -168,6 +168,11 @@ def run_train(args: argparse.Namespace) -> int:
     )
     print(json.dumps(summary, indent=2))
     if summary["interrupted"]:
+        if summary.get("dimension") == 3 and summary["rounds_done"] == 0:
+            return interrupted(
+                "vine-mujoco train: interrupted before the first round ended; nothing to "
+                "continue: start it again with --overwrite"
+            )
         return interrupted(
             f"vine-mujoco train: interrupted at {summary['timesteps']} timesteps; checkpoint in "
             f"{summary['out']}/checkpoints, continue with --resume"

@@ -68,6 +68,11 @@ def _start(cfg: Clone3DConfig, out: Path, resume: bool, overwrite: bool) -> dict
     check_output_dir(out)
     existing = run_files(out)
     if resume:
+        if (out / "config.json").is_file() and not (out / STATE3D).is_file():
+            raise ValueError(
+                f"resume: {str(out)!r} holds a 3D run stopped before its first round ended; "
+                "nothing to continue: start it again with --overwrite"
+            )
         try:
             state = json.loads((out / STATE3D).read_text())
             saved = json.loads((out / "config.json").read_text())["preset"]
@@ -176,7 +181,7 @@ def train3d(
         "labels": int(len(obs)),
         "seconds": state["seconds"],
         "best": state["best"],
-        "best_model": str(out / "best_model.zip"),
+        "best_model": None if state["best"] is None else str(out / "best_model.zip"),
         "final_model": None if interrupted else str(out / "final_model.zip"),
         "torch_threads": torch.get_num_threads(),
         "history": state["history"],

@@ -56,7 +56,7 @@ def test_both_checkers_pass(kwargs):
 def test_the_registered_id_is_the_3d_env_with_100_steps():
     env = gym.make(ENV3D_ID)
     assert isinstance(env.unwrapped, VineNav3DEnv) and env.spec.max_episode_steps == 100
-    assert env.action_space == gym.spaces.Discrete(18)
+    assert env.action_space == gym.spaces.Discrete(26)
     assert env.observation_space.shape == (32,)
     cont = gym.make(ENV3D_ID, action_space="continuous", surfaces=2)
     assert cont.action_space == gym.spaces.Box(-1, 1, (3,), np.float32)
@@ -66,7 +66,7 @@ def test_the_registered_id_is_the_3d_env_with_100_steps():
 def test_the_discrete_actions_are_the_rate_table_and_the_box_corners_give_them():
     c = Nav3DConfig()
     steer = {0: 0.02, 1: 0.0, 2: -0.02}  # curvature_rate * dt per component
-    for a, (s1, s2, g) in enumerate(ACTIONS3D):
+    for a, (s1, s2, g) in enumerate(ACTIONS3D[:18]):
         i, j, grow = a // 6, (a // 2) % 3, a % 2
         assert (s1, s2, g) == ((1, 0, -1)[i], (1, 0, -1)[j], grow)
         ds, dk = action_deltas3d(c, a, 1.0, (0.0, 0.0))
@@ -75,6 +75,29 @@ def test_the_discrete_actions_are_the_rate_table_and_the_box_corners_give_them()
     # the planar env's six actions, in its order, are j = 1
     planar = [(1, 0), (1, 1), (0, 0), (0, 1), (-1, 0), (-1, 1)]
     assert [ACTIONS3D[a][::2] for a in (2, 3, 8, 9, 14, 15)] == planar
+
+
+def test_a_fine_action_steers_one_component_by_half_the_rate():
+    c = Nav3DConfig()
+    half = 0.5 * c.curvature_rate * c.dt  # 0.01 1/m
+    fine = [(half, 0.0), (-half, 0.0), (0.0, half), (0.0, -half)]
+    assert len(ACTIONS3D) == 26
+    k = (0.37, -0.21)
+    for a in range(18, 26):
+        m, grow = (a - 18) // 2, a % 2
+        s1, s2, g = ACTIONS3D[a]
+        assert g == grow and (s1 * c.curvature_rate * c.dt, s2 * c.curvature_rate * c.dt) == fine[m]
+        ds, dk = action_deltas3d(c, a, 1.0, k)
+        assert ds == pytest.approx(0.1 * grow)
+        assert dk == pytest.approx(fine[m], abs=1e-15)
+        # the continuous point with one component at +-0.5, the other 0, gives it
+        assert action_deltas3d(c, (s1, s2, 2.0 * g - 1.0), 1.0, k) == (ds, dk)
+    env = VineNav3DEnv()
+    env.reset(seed=0)
+    env.step(18)
+    env.step(22)
+    np.testing.assert_allclose(env.target_curvature, (0.01 + half, half), atol=1e-15)
+    assert env.length == 1.0
 
 
 def test_the_target_stays_in_the_curvature_disk_and_growth_stops_at_s_max():
@@ -210,8 +233,8 @@ def test_bad_actions_and_steps_before_reset_are_refused():
     with pytest.raises(gym.error.ResetNeeded):
         env.step(9)
     env.reset(seed=0)
-    for bad in (18, -1, 1.5, (0, 1)):
-        with pytest.raises(ValueError, match="integer in 0..17"):
+    for bad in (26, -1, 1.5, (0, 1)):
+        with pytest.raises(ValueError, match="integer in 0..25"):
             env.step(bad)
     cont = VineNav3DEnv(action_space="continuous")
     cont.reset(seed=0)

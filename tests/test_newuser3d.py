@@ -89,7 +89,7 @@ def test_a_scene_files_obstacle_errors_start_with_the_file(tmp_path, capsys, sph
 
 
 def test_the_hint_names_3d_agents_only():
-    for space in ("Discrete(18)", "Box(-1.0, 1.0, (3,), float32)"):
+    for space in ("Discrete(26)", "Box(-1.0, 1.0, (3,), float32)"):
         with pytest.raises(ValueError, match=r"trained on VineNav3D\? add --3d"), hint_3d_agent():
             raise ValueError(f"model 'm.zip' acts in {space}, but the env's action space is X")
     with pytest.raises(ValueError) as err, hint_3d_agent():

@@ -8,6 +8,7 @@ import pytest
 from vine_mujoco.config.obstacles3d import Sphere
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.task3d import Nav3DConfig
+from vine_mujoco.rl.lattice3d import HOLD3D, fewest_moves, move_of
 from vine_mujoco.rl.planning import search
 from vine_mujoco.rl.planning3d import (
     PlannerPolicy3D,
@@ -26,23 +27,47 @@ def _rows(table):
     return np.lexsort((table.k[:, 1], table.k[:, 0], table.s))
 
 
+def _indices(table):
+    """Lattice indices (m, i, j) of the nodes (ds 0.1 m, dk 0.01 1/m, k0 = (0.01, 0))."""
+    idx = np.stack([(table.s - 1.0) / 0.1, (table.k[:, 0] - 0.01) / 0.01, table.k[:, 1] / 0.01])
+    return idx.round().astype(int)
+
+
 def test_free_closed_form_search_equals_simulated_search():
     c = Nav3DConfig()
-    closed = search3d(c, 4)
-    simulated = search3d(c, 4, simulate_all=True)
-    assert closed.n_nodes == simulated.n_nodes == 9 * 9 * 5  # the Chebyshev ball of radius 4
+    closed = search3d(c, 3)
+    simulated = search3d(c, 3, simulate_all=True)
+    assert closed.n_nodes == simulated.n_nodes == 500  # the nodes within 3 of the 25 moves
     assert not closed.simulated.any() and simulated.simulated[1:].all()
     a, b = _rows(closed), _rows(simulated)
     np.testing.assert_array_equal(closed.s[a], simulated.s[b])
     np.testing.assert_allclose(closed.k[a], simulated.k[b], atol=1e-12)
     np.testing.assert_array_equal(closed.depth[a], simulated.depth[b])
-    # the Chebyshev distance of the lattice indices (ds 0.1 m, dk 0.02 1/m)
-    idx = np.abs(
-        np.stack([(closed.s - 1.0) / 0.1, (closed.k[:, 0] - 0.01) / 0.02, closed.k[:, 1] / 0.02], 1)
-    ).round()
-    np.testing.assert_array_equal(closed.depth, idx.max(axis=1))
+    np.testing.assert_array_equal(closed.depth, fewest_moves(*_indices(closed)))
     # the free arc's tip against the MuJoCo chain's
     np.testing.assert_allclose(closed.tip[a], simulated.tip[b], atol=1e-4)
+
+
+def test_fewest_moves_is_the_breadth_first_count_of_the_action_moves():
+    moves = [move_of(a) for a in range(26) if a != HOLD3D]
+    assert sorted({abs(di) + abs(dj) for _, di, dj in moves}) == [0, 1, 2, 4]
+    n = 6  # a breadth-first search of the moves on an unbounded grid, to depth n
+    depth = {(0, 0, 0): 0}
+    level = [(0, 0, 0)]
+    for d in range(1, n + 1):
+        nxt = []
+        for m, i, j in level:
+            for dm, di, dj in moves:
+                cell = (m + dm, i + di, j + dj)
+                if cell not in depth:
+                    depth[cell] = d
+                    nxt.append(cell)
+        level = nxt
+    cells = np.array(list(depth))
+    np.testing.assert_array_equal(fewest_moves(*cells.T), list(depth.values()))
+    m, i, j = np.meshgrid(np.arange(n + 1), np.arange(-2 * n, 2 * n + 1), np.arange(-13, 14))
+    assert (fewest_moves(m, i, j) <= n).sum() == len(depth)  # nothing else within n
+    assert fewest_moves(-1, 0, 0) == -1  # no action shortens the vine
 
 
 def test_contact_nodes_are_simulated_and_free_ones_are_not():

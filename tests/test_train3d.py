@@ -59,7 +59,7 @@ def test_expert_labels_every_optimal_action_from_an_off_plan_state(free_table):
     mask = expert.optimal(cell)
     base = expert.cost(np.array(cell))[0]
     assert base >= 6 and mask.sum() >= 1
-    for a in range(18):
+    for a in range(26):
         child = np.array(cell) + MOVES[a]
         assert mask[a] == (expert.cost(child)[0] == base - 1)
 
@@ -92,11 +92,11 @@ def test_expert_follows_the_planners_contact_path_among_a_sphere():
 
 def test_mirror_images_are_the_mirrored_episodes():
     goal = (2.0, 1.0, -0.5)
-    actions = [3, 9, 0, 17, 5, 12, 7]
+    actions = [3, 9, 0, 17, 19, 5, 12, 22, 7, 25, 20]
     obs = {}
-    # the start's k0 = (0.01, 0) mirrors to (-0.01, 0) in y: on the lattice, one step off
+    # the start's k0 = (0.01, 0) mirrors to (-0.01, 0) in y: on the lattice, two cells off
     for name, g, perm, k0 in (
-        ("id", goal, np.arange(18), (0.01, 0.0)),
+        ("id", goal, np.arange(26), (0.01, 0.0)),
         ("y", (2.0, -1.0, -0.5), mirror_action3d("y"), (-0.01, 0.0)),
         ("z", (2.0, 1.0, 0.5), mirror_action3d("z"), (0.01, 0.0)),
     ):
@@ -105,13 +105,16 @@ def test_mirror_images_are_the_mirrored_episodes():
         for a in actions:
             o, *_ = env.step(int(perm[a]))
         obs[name] = o
-    sets = np.zeros((1, 18), bool)
-    sets[0, 3] = True
+    sets = np.zeros((1, 26), bool)
+    sets[0, [3, 19, 23]] = True
     o, s = mirror3d(obs["id"][None], sets, ("y", "z"))
-    assert o.shape == (4, 32) and s.sum() == 4
+    assert o.shape == (4, 32) and s.sum() == 12
     np.testing.assert_allclose(o[1], obs["y"], atol=2e-6)
     np.testing.assert_allclose(o[2], obs["z"], atol=2e-6)
     assert s[1, mirror_action3d("y")[3]] and s[2, mirror_action3d("z")[3]]
+    # fine steering: +k1 <-> -k1 in y, +k2 <-> -k2 in z, growth kept
+    assert np.flatnonzero(s[1]).tolist() == [15, 21, 23]
+    assert np.flatnonzero(s[2]).tolist() == [3, 19, 25]
 
 
 def test_goal_arc_recovers_the_free_arc_whose_tip_is_the_goal():
@@ -174,7 +177,7 @@ def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path):
     obs, _ = env.reset(seed=0, options={"goal": (1.5, 0.3, 0.2)})
     for _ in range(3):
         a = act(obs, env)
-        assert 0 <= a < 18
+        assert 0 <= a < 26
         obs, *_ = env.step(a)
     with pytest.raises(ValueError, match="timesteps: not an option of a 3D preset"):
         train(str(preset), out=tmp_path / "other", timesteps=10, progress=False)

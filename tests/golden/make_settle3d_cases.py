@@ -18,7 +18,7 @@ import numpy as np
 
 from vine_mujoco.config.physical import SimConfig, VineConfig
 from vine_mujoco.config.task3d import Nav3DConfig
-from vine_mujoco.envs.spaces3d import ACTIONS3D, action_deltas3d, check_action3d
+from vine_mujoco.envs.spaces3d import N_COARSE3D, action_deltas3d, check_action3d
 from vine_mujoco.validation import stress3d
 from vine_mujoco.validation.stress import EPISODE_STEPS
 
@@ -37,7 +37,7 @@ def scene(ep: int, seed: int = 11, lo: int = 1, hi: int = 6) -> tuple[list, list
     for _ in range(ep + 1):
         k = int(rng.integers(lo, hi + 1))
         obs = stress3d.random_obstacles3d(rng, k, s0, rr)
-        actions = [int(a) for a in rng.integers(len(ACTIONS3D), size=EPISODE_STEPS)]
+        actions = [int(a) for a in rng.integers(N_COARSE3D, size=EPISODE_STEPS)]
     return obs, actions
 
 

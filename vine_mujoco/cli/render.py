@@ -132,8 +132,8 @@ def register_render(sub: argparse._SubParsersAction) -> None:
     add_no_progress(ren)
 
 
-SPATIAL_AGENT = re.compile(r"acts in (Discrete\(18\)|Box\([^)]*\(3,\))")
-"""A model's action space named in a space mismatch that is VineNav3D-v0's (18 discrete
+SPATIAL_AGENT = re.compile(r"acts in (Discrete\(26\)|Box\([^)]*\(3,\))")
+"""A model's action space named in a space mismatch that is VineNav3D-v0's (26 discrete
 actions, or the 3-vector of its continuous space)."""
 
 

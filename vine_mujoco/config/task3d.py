@@ -108,7 +108,7 @@ class Nav3DConfig:
     potential_discount: float = 0.99
     """The shaping's discount (``distance_reward="potential"``)."""
     action_space: Literal["discrete", "continuous"] = "discrete"
-    """``"discrete"``: 18 actions; ``"continuous"``: ``Box(-1, 1, (3,))``."""
+    """``"discrete"``: 26 actions; ``"continuous"``: ``Box(-1, 1, (3,))``."""
     surfaces: int = 4
     """Obstacle surfaces observed, nearest the tip first (1..16)."""
     ray_range: float = 2.0

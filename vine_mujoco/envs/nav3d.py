@@ -58,15 +58,26 @@ class VineNav3DEnv(gym.Env):
     perspective camera framing the vine, obstacles and goal, a floor with shadows; both
     backends drawn from their backbone points); there is no ``"human"`` mode.
 
-    ## Action space: ``Discrete(18)``
+    ## Action space: ``Discrete(26)``
 
-    Action ``a = 6 i + 2 j + g`` for ``i, j`` in 0, 1, 2 (steer +, 0, -) and ``g`` in 0, 1:
+    Actions 0-17, ``a = 6 i + 2 j + g`` for ``i, j`` in 0, 1, 2 (steer +, 0, -) and ``g``
+    in 0, 1:
 
     | part | quantity | value |
     |---|---|---|
     | ``i`` | dk1/dt (1/m/s) | +0.2, 0, -0.2 (``curvature_rate``) |
     | ``j`` | dk2/dt (1/m/s) | +0.2, 0, -0.2 |
     | ``g`` | ds/dt (m/s) | 0, 1.0 (``growth_rate``) |
+
+    Actions 18-25, ``a = 18 + 2 m + g``, steer one component at half the rate (fine
+    steering) and grow if ``g``:
+
+    | ``m`` | dk1/dt (1/m/s) | dk2/dt (1/m/s) |
+    |---|---|---|
+    | 0 | +0.1 (``curvature_rate / 2``) | 0 |
+    | 1 | -0.1 | 0 |
+    | 2 | 0 | +0.1 |
+    | 3 | 0 | -0.1 |
 
     So action 9 (``i = j = 1``, ``g = 1``) grows straight on, 8 does nothing, and the
     planar env's six actions are ``j = 1``: 2, 3, 8, 9, 14, 15 in its order.
@@ -80,11 +91,12 @@ class VineNav3DEnv(gym.Env):
     | 2 | growth | ds/dt = ``(a[2] + 1) / 2 * growth_rate`` (m/s), in [0, 1.0] |
 
     The box's corners and the points with ``a[i]`` in {-1, 0, 1} give the discrete
-    actions' rates exactly. Outside the box, or not finite: a ``ValueError``. Growth is
-    irreversible, stops at ``s_max`` (5 m) and stalls where the tip cannot advance (it
-    slides along an oblique contact); the target stays in the disk ``|k| <= kappa_max``
-    (2 1/m), a step that would leave it ending on the rim. These physical limits show in
-    the observed rates.
+    actions 0-17's rates exactly, the points with one steering component at +-0.5 and the
+    other at 0 (``a[2]`` at -1 or 1) the fine actions 18-25's. Outside the box, or not
+    finite: a ``ValueError``. Growth is irreversible, stops at ``s_max`` (5 m) and stalls
+    where the tip cannot advance (it slides along an oblique contact); the target stays in
+    the disk ``|k| <= kappa_max`` (2 1/m), a step that would leave it ending on the rim.
+    These physical limits show in the observed rates.
 
     ## Observation space: ``Box(16 + 4 surfaces,)`` float32, in the base's frame
 

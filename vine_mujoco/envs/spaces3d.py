@@ -1,7 +1,8 @@
 """VineNav3D's actions and observations: their spaces, checks and values.
 
-Discrete: 18 actions, the curvature vector's two rates in ``{+, 0, -}^2`` times grow in
-``{0, 1}`` (:data:`ACTIONS3D`); continuous: ``(steer1, steer2, grow)`` in ``[-1, 1]^3``.
+Discrete: 26 actions, the curvature vector's two rates in ``{+, 0, -}^2`` times grow in
+``{0, 1}`` (0-17), then half-rate steering of one component times grow (18-25,
+:data:`ACTIONS3D`); continuous: ``(steer1, steer2, grow)`` in ``[-1, 1]^3``.
 The observation is the paper's state in 3D and the obstacle surfaces nearest the tip, in
 the base's frame. :class:`~vine_mujoco.envs.nav3d.VineNav3DEnv`'s docstring holds the tables.
 """
@@ -22,10 +23,20 @@ from vine_mujoco.core.geometry3d import surface_distances
 from vine_mujoco.envs.observations import DISTANCE_BOUND
 
 _STEER = (1.0, 0.0, -1.0)
-ACTIONS3D = tuple((a, b, g) for a in _STEER for b in _STEER for g in (0.0, 1.0))
+FINE_STEER = 0.5
+"""The fine actions' steering, a fraction of ``curvature_rate``."""
+_FINE = ((FINE_STEER, 0.0), (-FINE_STEER, 0.0), (0.0, FINE_STEER), (0.0, -FINE_STEER))
+N_COARSE3D = 18
+"""The unit-rate actions 0-17 (``{+, 0, -}^2`` steering times grow)."""
+ACTIONS3D = tuple((a, b, g) for a in _STEER for b in _STEER for g in (0.0, 1.0)) + tuple(
+    (a, b, g) for a, b in _FINE for g in (0.0, 1.0)
+)
 """The discrete actions: ``(steer1, steer2, grow)`` as fractions of ``curvature_rate``
-(per component) and ``growth_rate``; action ``6 i + 2 j + g`` steers k1 by ``_STEER[i]``,
-k2 by ``_STEER[j]`` and grows if ``g``."""
+(per component) and ``growth_rate``. Action ``6 i + 2 j + g`` (0-17) steers k1 by
+``_STEER[i]``, k2 by ``_STEER[j]`` and grows if ``g``; action ``18 + 2 m + g`` (18-25)
+steers by ``_FINE[m]``: k1 by +0.5, k1 by -0.5, k2 by +0.5, k2 by -0.5 (the other
+component not at all) and grows if ``g``."""
+_LAST = len(ACTIONS3D) - 1  # the highest discrete action
 STATE_ENTRIES = 16
 """Entries of the observation before the surfaces."""
 SURFACE_ENTRIES = 4
@@ -36,7 +47,7 @@ Action3D = int | tuple[float, float, float]
 
 
 def action_space3d(c: Nav3DConfig) -> spaces.Discrete | spaces.Box:
-    """``Discrete(18)``, or ``Box(-1, 1, (3,))`` float32 for ``action_space="continuous"``."""
+    """``Discrete(26)``, or ``Box(-1, 1, (3,))`` float32 for ``action_space="continuous"``."""
     if c.action_space == "continuous":
         return spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
     return spaces.Discrete(len(ACTIONS3D))
@@ -46,16 +57,16 @@ def check_action3d(action: Any, continuous: bool) -> Action3D:
     """``action`` as an :data:`Action3D`.
 
     Raises:
-        ValueError: Unless an integer in 0..17 (Python, numpy, or a one-element integer
+        ValueError: Unless an integer in 0..25 (Python, numpy, or a one-element integer
             array), or with ``continuous`` three finite numbers in ``[-1, 1]``.
     """
     arr = np.asarray(action)
     if not continuous:
         if arr.shape not in ((), (1,)) or not np.issubdtype(arr.dtype, np.integer):
-            raise ValueError(f"action must be an integer in 0..17, got {action!r}")
+            raise ValueError(f"action must be an integer in 0..{_LAST}, got {action!r}")
         a = int(arr.reshape(()))
         if not 0 <= a < len(ACTIONS3D):
-            raise ValueError(f"action must be an integer in 0..17, got {a}")
+            raise ValueError(f"action must be an integer in 0..{_LAST}, got {a}")
         return a
     if arr.shape != (3,) or not np.issubdtype(arr.dtype, np.number):
         raise ValueError(
@@ -154,6 +165,8 @@ def observe3d(
 
 __all__ = [
     "ACTIONS3D",
+    "FINE_STEER",
+    "N_COARSE3D",
     "STATE_ENTRIES",
     "SURFACE_ENTRIES",
     "action_deltas3d",

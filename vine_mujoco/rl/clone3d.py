@@ -25,6 +25,7 @@ from stable_baselines3 import DQN
 from vine_mujoco.config.clone3d import Clone3DConfig
 from vine_mujoco.config.task3d import Nav3DConfig, scenario3d
 from vine_mujoco.envs.nav3d import VineNav3DEnv
+from vine_mujoco.envs.spaces3d import N_COARSE3D
 from vine_mujoco.rl.expert3d import N_ACTIONS3D, Expert3D
 from vine_mujoco.rl.features3d import Arc3DFeatures
 
@@ -70,20 +71,26 @@ def new_model3d(cfg: Clone3DConfig) -> DQN:
 
 
 def mirror_action3d(axis: str) -> NDArray[np.int64]:
-    """The action (18,) each action becomes in the mirror image of ``axis`` (``y``, ``z``)."""
-    a = np.arange(N_ACTIONS3D)
+    """The action (26,) each action becomes in the mirror image of ``axis`` (``y``, ``z``).
+
+    The mirror in ``y`` turns k1's steering around (unit: ``i -> 2 - i``; fine: +0.5 k1
+    <-> -0.5 k1), in ``z`` k2's; growth is kept.
+    """
+    a = np.arange(N_COARSE3D)
     i, j, g = a // 6, (a // 2) % 3, a % 2
+    f = np.arange(N_ACTIONS3D - N_COARSE3D) // 2  # fine: +k1, -k1, +k2, -k2
     if axis == "y":
-        i = 2 - i
+        i, f = 2 - i, np.where(f < 2, 1 - f, f)
     else:
-        j = 2 - j
-    return 6 * i + 2 * j + g
+        j, f = 2 - j, np.where(f >= 2, 5 - f, f)
+    fine = N_COARSE3D + 2 * f + np.arange(N_ACTIONS3D - N_COARSE3D) % 2
+    return np.concatenate([6 * i + 2 * j + g, fine])
 
 
 def mirror3d(
     obs: NDArray[np.float32], sets: NDArray[np.bool_], axes: tuple[str, ...]
 ) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
-    """``obs`` (N, D) and ``sets`` (N, 18) followed by their images in every product of ``axes``.
+    """``obs`` (N, D) and ``sets`` (N, 26) followed by their images in every product of ``axes``.
 
     Raises:
         ValueError: For an axis other than ``y``, ``z``.
@@ -127,7 +134,7 @@ class Episodes:
     obs: NDArray[np.float32]
     """Observations (N, D) of the labelled states."""
     sets: NDArray[np.bool_]
-    """The expert's optimal actions (N, 18) at each."""
+    """The expert's optimal actions (N, 26) at each."""
     success: NDArray[np.bool_]
     """Per episode, whether it reached its goal."""
     steps: NDArray[np.int64]
@@ -227,7 +234,9 @@ def fit3d(
         ValueError: For mismatched shapes, no labels, or an empty set.
     """
     if obs.ndim != 2 or sets.shape != (len(obs), N_ACTIONS3D) or not len(obs):
-        raise ValueError(f"obs and sets: give (N, D) and (N, 18), got {obs.shape}, {sets.shape}")
+        raise ValueError(
+            f"obs and sets: give (N, D) and (N, {N_ACTIONS3D}), got {obs.shape}, {sets.shape}"
+        )
     if not sets.any(axis=1).all():
         raise ValueError("sets: every label needs at least one optimal action")
     x, m = torch.as_tensor(obs), torch.as_tensor(sets)

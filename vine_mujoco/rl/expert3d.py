@@ -2,11 +2,12 @@
 
 In free space the vine's state is its lattice node ``(m, i, j)`` (length, target indices;
 :class:`~vine_mujoco.rl.lattice3d.Lattice3D`) and its tip the free arc's (paper Eq. 1-2),
-and each action moves the three indices by -1/0/+1 (``m`` by 0/+1) at once. So the
-fewest steps from a node to a goal are, over the lattice nodes whose tip lies within
-``d_max`` of the goal and whose length is not shorter, the least Chebyshev distance
-``max(|di|, |dj|, dm)``; an action is optimal when its child's distance is one less. That
-is the planner's own count (:func:`~vine_mujoco.rl.planning3d.search3d` from the start),
+and each action moves the indices by a fixed ``(dm, di, dj)``
+(:func:`~vine_mujoco.rl.lattice3d.move_of`). So the fewest steps from a node to a goal
+are, over the lattice nodes whose tip lies within ``d_max`` of the goal and whose length
+is not shorter, the least :func:`~vine_mujoco.rl.lattice3d.fewest_moves` of the index
+differences; an action is optimal when its child's count is one less. That is the
+planner's own count (:func:`~vine_mujoco.rl.planning3d.search3d` from the start),
 in closed form from every node: :class:`Expert3D` labels any state the learner reaches.
 
 With obstacles (the table of a search among them) the closed form is a heuristic off the
@@ -23,11 +24,11 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config.task3d import Nav3DConfig
 from vine_mujoco.envs.spaces3d import ACTIONS3D
-from vine_mujoco.rl.lattice3d import HOLD3D, Lattice3D, free_steps, move_of
+from vine_mujoco.rl.lattice3d import HOLD3D, Lattice3D, fewest_moves, free_steps, move_of
 from vine_mujoco.rl.planning3d import PlanTable3D, planner_config3d
 
 N_ACTIONS3D = len(ACTIONS3D)
-"""The discrete actions (18)."""
+"""The discrete actions (26)."""
 MOVES = np.array([move_of(a) for a in range(N_ACTIONS3D)], dtype=np.int64)
 """``(dm, di, dj)`` of each action."""
 
@@ -89,9 +90,8 @@ class Expert3D:
         if not len(self._cand):
             return np.full(len(cells), -1, dtype=np.int64)
         d = self._cand[None, :, :] - cells[:, None, :]
-        cheb = np.maximum(np.abs(d[..., 1:]).max(axis=2), d[..., 0])
-        cheb = np.where(d[..., 0] >= 0, cheb, np.iinfo(np.int64).max)
-        best = cheb.min(axis=1)
+        n = fewest_moves(d[..., 0], d[..., 1], d[..., 2])
+        best = np.where(n >= 0, n, np.iinfo(np.int64).max).min(axis=1)
         return np.where(best == np.iinfo(np.int64).max, -1, best)
 
     def cell_of(self, s: float, k: tuple[float, float]) -> tuple[int, int, int] | None:
@@ -99,7 +99,7 @@ class Expert3D:
         return self.lat.index(float(s), (float(k[0]), float(k[1])))
 
     def optimal(self, cell: tuple[int, int, int]) -> NDArray[np.bool_] | None:
-        """The optimal actions (18,) from ``cell`` toward the goal, or None without any.
+        """The optimal actions (26,) from ``cell`` toward the goal, or None without any.
 
         Raises:
             RuntimeError: Before :meth:`set_goal`.

@@ -1,18 +1,19 @@
 """The 3D planner's lattice in closed form: its nodes, their free arcs' clearances, free BFS.
 
-VineNav3D's 18 actions move the state ``(s, k1, k2)`` on a lattice: ``s = s0 + m ds``
-(``ds = growth_rate dt``, the last step cut at ``s_max``), ``k = k0 + (i, j) dk``
-(``dk = curvature_rate dt``), inside the disk ``|k| <= kappa_max``. Action ``6 a + 2 b + g``
-moves ``(i, j, m)`` by ``(1 - a, 1 - b, g)``: each of the three indices by -1/0/+1 (``m`` by
-0/+1) at once, so in free space the fewest steps from the start to a node are the
-Chebyshev distance of their indices, and the tip is the free arc's (paper Eq. 1-2,
-:func:`~vine_mujoco.reference.kinematics3d.arc_points`).
+VineNav3D's 26 actions move the state ``(s, k1, k2)`` on a lattice: ``s = s0 + m ds``
+(``ds = growth_rate dt``, the last step cut at ``s_max``), ``k = k0 + (i, j) dk`` with
+``dk = curvature_rate dt /`` :data:`STEER_DIVISIONS` (the fine actions' half step),
+inside the disk ``|k| <= kappa_max``. Action ``6 a + 2 b + g`` (0-17) moves ``(i, j, m)``
+by ``(2 (1 - a), 2 (1 - b), g)``, action ``18 + 2 f + g`` (18-25) one of ``i``, ``j`` by
++-1 and ``m`` by ``g`` (:func:`move_of`). In free space the fewest steps from a node to
+another are therefore :func:`fewest_moves` of their index differences, and the tip is the
+free arc's (paper Eq. 1-2, :func:`~vine_mujoco.reference.kinematics3d.arc_points`).
 
 A node is *clear* when its free arc keeps :data:`FREE_MARGIN` more than ``r_r`` from every
 obstacle's surface; a step is *free* when its parent and child are clear and so are the
 arcs the env passes through on the way (grown at the parent's target, then steered: the
 child's length at the parent's target and at the middle of the two targets). Free steps
-from free nodes need no simulation: :func:`free_levels` is a breadth-first search over
+from free nodes need no simulation: :func:`free_level` is a breadth-first search over
 them, vectorised over the whole grid.
 """
 
@@ -31,6 +32,9 @@ from vine_mujoco.reference.kinematics3d import arc_points
 
 HOLD3D = 8
 """The action that changes nothing (no steering, no growth)."""
+STEER_DIVISIONS = 2
+"""Lattice cells per unit steering step ``curvature_rate dt``: every action's steering
+(:data:`~vine_mujoco.envs.spaces3d.ACTIONS3D`) is a multiple of 1/2 of it."""
 MOVES3D = tuple(a for a in range(len(ACTIONS3D)) if a != HOLD3D)
 """The actions the search expands, in its order."""
 FREE_MARGIN = 0.025
@@ -66,16 +70,17 @@ class Lattice3D:
     @classmethod
     def of(cls, c: Nav3DConfig, max_steps: int | None = None) -> Lattice3D:
         """The lattice of ``c``'s rates, start and limits (within ``max_steps`` steps)."""
-        ds, dk = c.growth_rate * c.dt, c.curvature_rate * c.dt
+        ds, dk = c.growth_rate * c.dt, c.curvature_rate * c.dt / STEER_DIVISIONS
         n_s = int(math.ceil((c.s_max - c.s0) / ds - 1e-9)) + 1
         lo1 = int(math.ceil((-c.kappa_max - c.k0[0]) / dk - 1e-9))
         hi1 = int(math.floor((c.kappa_max - c.k0[0]) / dk + 1e-9))
         lo2 = int(math.ceil((-c.kappa_max - c.k0[1]) / dk - 1e-9))
         hi2 = int(math.floor((c.kappa_max - c.k0[1]) / dk + 1e-9))
-        if max_steps is not None:  # the Chebyshev ball of the steps: nothing beyond
+        if max_steps is not None:  # the box the steps reach: nothing beyond
+            reach = STEER_DIVISIONS * max_steps
             n_s = min(n_s, max_steps + 1)
-            lo1, lo2 = max(lo1, -max_steps), max(lo2, -max_steps)
-            hi1, hi2 = min(hi1, max_steps), min(hi2, max_steps)
+            lo1, lo2 = max(lo1, -reach), max(lo2, -reach)
+            hi1, hi2 = min(hi1, reach), min(hi2, reach)
         return cls(
             c.s0, ds, c.s_max, c.k0, dk, c.kappa_max, n_s, -lo1, -lo2, hi1 - lo1 + 1, hi2 - lo2 + 1
         )
@@ -125,7 +130,21 @@ class Lattice3D:
 def move_of(action: int) -> tuple[int, int, int]:
     """``(dm, di, dj)`` of a discrete action (:data:`~vine_mujoco.envs.spaces3d.ACTIONS3D`)."""
     r1, r2, g = ACTIONS3D[action]
-    return int(g), int(r1), int(r2)
+    return int(g), round(r1 * STEER_DIVISIONS), round(r2 * STEER_DIVISIONS)
+
+
+def fewest_moves(dm: NDArray, di: NDArray, dj: NDArray) -> NDArray[np.int64]:
+    """Fewest actions that move the indices by ``(dm, di, dj)`` (any shape; -1 for ``dm < 0``).
+
+    The lattice alone (no disk, no obstacles): a unit step moves ``i`` and ``j`` by 0 or
+    +-2 each, a fine step one of them by +-1, either may grow. An odd ``|di|`` needs a
+    fine step in ``i`` (and an odd ``|dj|`` one in ``j``), and two fine steps do no more
+    than one unit step, so the count is ``max(|di| // 2, |dj| // 2) + |di| % 2 + |dj| % 2``
+    steers, and at least ``dm`` steps (a step may grow without steering).
+    """
+    a, b, dm = np.abs(np.asarray(di)), np.abs(np.asarray(dj)), np.asarray(dm)
+    steer = np.maximum(a // 2, b // 2) + a % 2 + b % 2
+    return np.where(dm >= 0, np.maximum(steer, dm), -1).astype(np.int64)
 
 
 def clearances(
@@ -264,7 +283,9 @@ def child_of(cell: tuple[int, int, int], action: int) -> tuple[int, int, int]:
 
 
 __all__ = [
+    "STEER_DIVISIONS",
     "child_of",
+    "fewest_moves",
     "need_simulation",
     "FREE_MARGIN",
     "HOLD3D",

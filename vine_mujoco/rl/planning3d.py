@@ -1,14 +1,15 @@
 """The optimal planner of :class:`~vine_mujoco.envs.nav3d.VineNav3DEnv`: a lattice search.
 
-The 3D counterpart of :mod:`vine_mujoco.rl.planning`. The 18 actions move ``(s, k1, k2)``
-on a lattice (:mod:`vine_mujoco.rl.lattice3d`), about 200 times the planar one (1.29
-million nodes at the defaults). The search is breadth first from the start state, level
-by level, in two parts:
+The 3D counterpart of :mod:`vine_mujoco.rl.planning`. The 26 actions move ``(s, k1, k2)``
+on a lattice of half steering steps (:mod:`vine_mujoco.rl.lattice3d`), about 800 times
+the planar one (5.15 million nodes at the defaults). The search is breadth first from the
+start state, level by level, in two parts:
 
 * **Free nodes, in closed form.** A node whose free arc (paper Eq. 1-2) clears every
   obstacle, reached by a free step from a free node of the last level, needs no
-  simulation: its tip is the arc's, its depth the level (the Chebyshev distance of its
-  indices from the start's where nothing is in the way). A whole level is one vectorised
+  simulation: its tip is the arc's, its depth the level
+  (:func:`~vine_mujoco.rl.lattice3d.fewest_moves` of its indices from the start's where
+  nothing is in the way). A whole level is one vectorised
   step (:func:`~vine_mujoco.rl.lattice3d.free_level`).
 * **Contact nodes, simulated.** Every other step — from a simulated node, or a step
   whose child or way touches an obstacle's safe zone (within
@@ -53,7 +54,7 @@ from vine_mujoco.rl.lattice3d import (
 )
 from vine_mujoco.rl.search_keys import search_key
 
-CACHE_VERSION3D = 1
+CACHE_VERSION3D = 2
 """Bump when the simulator or the search changes so that cached searches are redone."""
 
 
@@ -231,14 +232,16 @@ def make_env3d(config: Nav3DConfig) -> VineNav3DEnv:
 
 
 class _Table:
-    """The growing node table (lists) and its grid index (node number per cell, -1)."""
+    """The growing node table (arrays, one row per node) and its grid index (node per cell)."""
 
     def __init__(self, lat: Lattice3D) -> None:
         self.lat = lat
         self.index = np.full(lat.shape, -1, dtype=np.int64)
-        self.cols: dict[str, list] = {c: [] for c in ("m", "i", "j", "depth", "parent", "action")}
-        self.tips: list[NDArray] = []
-        self.simulated: list[bool] = []
+        cap = int(lat.in_disk().sum()) * lat.n_s  # every node at most once
+        self.cols = np.zeros((6, cap), dtype=np.int64)  # m, i, j, depth, parent, action
+        self.tips = np.zeros((cap, 3))
+        self.simulated = np.zeros(cap, dtype=bool)
+        self.n = 0
 
     def add(
         self,
@@ -250,32 +253,32 @@ class _Table:
         simulated: bool,
     ) -> int:
         """Append one node; its number."""
-        n = len(self.simulated)
+        n = self.n
         self.index[cell] = n
-        for name, v in zip(self.cols, (*cell, depth, parent, action), strict=True):
-            self.cols[name].append(int(v))
-        self.tips.append(np.asarray(tip, dtype=float))
-        self.simulated.append(simulated)
+        self.cols[:, n] = (*cell, depth, parent, action)
+        self.tips[n] = tip
+        self.simulated[n] = simulated
+        self.n += 1
         return n
 
     def cell(self, node: int) -> tuple[int, int, int]:
         """The grid index of ``node``."""
-        c = self.cols
-        return (c["m"][node], c["i"][node], c["j"][node])
+        m, i, j = self.cols[:3, node].tolist()
+        return (m, i, j)
 
     def add_free(
-        self, cells: NDArray, depth: int, parents: NDArray, actions: NDArray, tips: list
-    ) -> None:
-        """Append a level's free nodes (``cells`` (n, 3) in grid order)."""
-        n0 = len(self.simulated)
-        self.index[tuple(cells.T)] = np.arange(n0, n0 + len(cells))
-        for name, v in zip(("m", "i", "j"), cells.T, strict=True):
-            self.cols[name].extend(v.tolist())
-        self.cols["depth"].extend([depth] * len(cells))
-        self.cols["parent"].extend(parents.tolist())
-        self.cols["action"].extend(actions.tolist())
-        self.tips.extend(tips)
-        self.simulated.extend([False] * len(cells))
+        self, cells: NDArray, depth: int, parents: NDArray, actions: NDArray, tips: NDArray
+    ) -> NDArray[np.int64]:
+        """Append a level's free nodes (``cells`` (n, 3) in grid order); their numbers."""
+        n0, n1 = self.n, self.n + len(cells)
+        self.index[tuple(cells.T)] = np.arange(n0, n1)
+        self.cols[:3, n0:n1] = cells.T
+        self.cols[3, n0:n1] = depth
+        self.cols[4, n0:n1] = parents
+        self.cols[5, n0:n1] = actions
+        self.tips[n0:n1] = tips
+        self.n = n1
+        return np.arange(n0, n1)
 
 
 def search3d(
@@ -314,6 +317,7 @@ def search3d(
     frontier[lat.start] = True
     sim_frontier: list[tuple[int, tuple]] = []  # (node, saved state) of the last level
     free_prev = np.array([0])  # node numbers of the last level's free nodes
+    moves = np.array([move_of(a) for a in range(max(MOVES3D) + 1)], dtype=np.int64)
     rot, origin = c.base.rotation, c.base.position
     bar = None
     if progress:
@@ -325,12 +329,11 @@ def search3d(
         new, act = free_level(lat, steps, seen, frontier)
         cells = np.argwhere(new)
         acts = act[new].astype(np.int64)
-        moves = np.array([move_of(int(a)) for a in acts], dtype=np.int64).reshape(-1, 3)
-        parents = table.index[tuple((cells - moves).T)] if len(cells) else np.zeros(0, int)
+        parents = table.index[tuple((cells - moves[acts]).T)] if len(cells) else np.zeros(0, int)
         s = lat.s_of(cells[:, 0])
         k = lat.k_of(cells[:, 1], cells[:, 2])
         tips = origin + arc_points(s, k) @ rot.T if len(cells) else np.zeros((0, 3))
-        table.add_free(cells, level, parents, acts, list(tips))
+        free_now = table.add_free(cells, level, parents, acts, tips)
         seen |= new
         # simulated nodes: the other steps from the last level, breadth first
         nxt: list[tuple[int, tuple]] = []
@@ -354,25 +357,25 @@ def search3d(
                 n = table.add(got, level, node, a, info["tip"], True)
                 nxt.append((n, env.save_state()))
         frontier = new
-        free_prev = table.index[tuple(cells.T)] if len(cells) else np.zeros(0, int)
+        free_prev = free_now
         sim_frontier = nxt
         if bar is not None:
             bar.update(1)
-            bar.set_postfix(nodes=len(table.simulated), simulated=sum(table.simulated))
+            bar.set_postfix(nodes=table.n, simulated=int(table.simulated[: table.n].sum()))
         if not frontier.any() and not sim_frontier:
             break
     if bar is not None:
         bar.close()
     env.close()
-    col = {k: np.array(v, dtype=np.int64) for k, v in table.cols.items()}
+    m, i, j, depth, parent, action = table.cols[:, : table.n]
     return PlanTable3D(
-        s=lat.s_of(col["m"]),
-        k=lat.k_of(col["i"], col["j"]).reshape(-1, 2),
-        depth=col["depth"],
-        parent=col["parent"],
-        action=col["action"],
-        tip=np.array(table.tips, dtype=float).reshape(-1, 3),
-        simulated=np.array(table.simulated, dtype=bool),
+        s=lat.s_of(m),
+        k=lat.k_of(i, j).reshape(-1, 2),
+        depth=depth.copy(),
+        parent=parent.copy(),
+        action=action.copy(),
+        tip=table.tips[: table.n].copy(),
+        simulated=table.simulated[: table.n].copy(),
         d_max=config.d_max,
         max_steps=max_steps,
         seconds=time.perf_counter() - t0,

@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.envs.episodes import Policy
 from vine_mujoco.envs.nav3d import VineNav3DEnv
+from vine_mujoco.envs.spaces3d import ACTIONS3D
 from vine_mujoco.rl.agents import load_agent, model_actor, shipped_agent_name, shipped_agents
 
 POLICIES3D = ("planner", "greedy", "random")
@@ -44,10 +45,10 @@ def random_policy3d(seed: int | None = None) -> Policy:
 
 
 def greedy_policy3d() -> Policy:
-    """One-step look-ahead over the 18 discrete actions: the next tip nearest the goal.
+    """One-step look-ahead over the 26 discrete actions: the next tip nearest the goal.
 
     Ties go to the lowest index. Each step tries every action
-    (:meth:`VineNav3DEnv.peek_distance`), so it costs 18 settles.
+    (:meth:`VineNav3DEnv.peek_distance`), so it costs 26 settles.
     """
 
     def act(obs: NDArray, env: Any) -> int:
@@ -74,7 +75,7 @@ def policy3d_env_options(name: str) -> dict[str, Any]:
     model = _load(name)
     obs, act = model.observation_space, model.action_space
     surfaces, rest = divmod(int(np.prod(obs.shape)) - OBS3D_FIXED, 4)
-    discrete = isinstance(act, spaces.Discrete) and act.n == 18
+    discrete = isinstance(act, spaces.Discrete) and act.n == len(ACTIONS3D)
     box = isinstance(act, spaces.Box) and act.shape == (3,)
     if not isinstance(obs, spaces.Box) or surfaces < 1 or rest or not (discrete or box):
         raise ValueError(

@@ -38,7 +38,7 @@ from vine_mujoco.config.clone3d import Clone3DConfig
 from vine_mujoco.config.outputs import atomic_path, check_output_dir, write_json
 from vine_mujoco.rl.clone3d import collect, fit3d, mirror3d, new_model3d, q_actor, score, task3d
 from vine_mujoco.rl.evaluate3d import sample_goals3d
-from vine_mujoco.rl.expert3d import Expert3D
+from vine_mujoco.rl.expert3d import N_ACTIONS3D, Expert3D
 from vine_mujoco.rl.planning3d import cached_search3d, make_env3d
 from vine_mujoco.rl.rundir import refuse_existing_run, remove_run, run_files
 
@@ -111,7 +111,7 @@ def train3d(
         state = {"round": -1, "env_steps": 0, "seconds": 0.0, "best": None, "history": []}
         model = new_model3d(cfg)
         obs = np.zeros((0, env.observation_space.shape[0]), np.float32)
-        sets = np.zeros((0, 18), bool)
+        sets = np.zeros((0, N_ACTIONS3D), bool)
     else:
         model = DQN.load(str(out / "checkpoints" / "latest.zip"), device="cpu")
         with np.load(out / LABELS3D) as z:

@@ -4,7 +4,7 @@
 obstacle, :data:`POST3D`: the paper's obstacle (a circle of radius 0.5 m at (1, 2)) as a
 vertical post across the plane, the planar bench's contact case in space. The policy of
 the planar ``mujoco_obstacle`` run: bend toward +y and grow (action 3) until the vine
-touches, then random actions of the 18; only the steps that end in contact are timed,
+touches, then random unit-rate actions (0-17); only the steps that end in contact are timed,
 after one untimed run of the same trajectory on the same env. The overhead ratio is
 the planar bench's (:mod:`vine_mujoco.validation.bench`): each timed step is redone
 untimed from its start with its substeps logged (``VineSim3D.substep_log``), and a bare
@@ -23,7 +23,7 @@ import numpy as np
 
 from vine_mujoco.config.obstacles3d import Cylinder
 from vine_mujoco.envs.nav3d import VineNav3DEnv
-from vine_mujoco.envs.spaces3d import ACTIONS3D, action_deltas3d, check_action3d
+from vine_mujoco.envs.spaces3d import N_COARSE3D, action_deltas3d, check_action3d
 from vine_mujoco.physics.sim3d import VineSim3D, VineState3D
 from vine_mujoco.validation.bench import STALL_S, episodes_until, summarise, time_substep
 
@@ -47,7 +47,7 @@ def _steps(env: VineNav3DEnv, steps: int, seed: int, bare: bool) -> list[tuple]:
     sim = env.sim
 
     def policy(obs: np.ndarray, env: VineNav3DEnv) -> int:
-        return int(rng.integers(len(ACTIONS3D))) if touched[0] else SEEK
+        return int(rng.integers(N_COARSE3D)) if touched[0] else SEEK
 
     def timed_step(env: VineNav3DEnv, action: int) -> tuple:
         before = (sim.get_state(), sim.data.qacc_warmstart.copy())

@@ -1,7 +1,7 @@
 """The spatial vine under random actions among random 3D obstacles: ``vine-mujoco stress --3d``.
 
 Random-action episodes of ``vine_mujoco/VineNav3D-v0`` (:class:`~vine_mujoco.envs.nav3d.
-VineNav3DEnv`, 18 discrete actions drawn uniformly) among ``K`` random spheres, vertical
+VineNav3DEnv`, its 18 unit-rate actions 0-17 drawn uniformly) among ``K`` random spheres, vertical
 posts and turned boxes (each obstacle's kind drawn uniformly;
 :func:`~vine_mujoco.core.scenes3d.sample_scene3d` with :data:`STRESS_SCENE3D`: radii
 0.2-0.5 m, post axes 1-3 m, box half-sizes 0.1-0.5 m, centres x in [0.6, 4], y in
@@ -67,7 +67,7 @@ from vine_mujoco.core.geometry3d import (
 from vine_mujoco.core.scenes3d import sample_scene3d, start_line
 from vine_mujoco.envs.episodes import run_episode
 from vine_mujoco.envs.nav3d import VineNav3DEnv
-from vine_mujoco.envs.spaces3d import ACTIONS3D
+from vine_mujoco.envs.spaces3d import N_COARSE3D
 from vine_mujoco.validation.agreement import knife_edge3d, parting
 from vine_mujoco.validation.passes import passed_through3d, self_passed3d
 from vine_mujoco.validation.stress import (
@@ -373,7 +373,7 @@ def run_stress3d(  # noqa: PLR0913
     for ep in range(episodes):
         k = lo if lo == hi else int(rng.integers(lo, hi + 1))
         obs = random_obstacles3d(rng, k, s0, the_vine.robot_radius)
-        actions = [int(a) for a in rng.integers(len(ACTIONS3D), size=EPISODE_STEPS)]
+        actions = [int(a) for a in rng.integers(N_COARSE3D, size=EPISODE_STEPS)]
         tips: dict[str, list] = {}
         for b in backends:
             rec = recs[b]

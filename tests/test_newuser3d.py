@@ -104,7 +104,7 @@ def test_a_3d_agent_in_the_planar_render_is_told_to_add_3d(tmp_path, capsys):
     DQN("MlpPolicy", VineNav3DEnv(), learning_starts=10, seed=0).save(path)
     assert main(["render", "--policy", str(path), "--out", str(tmp_path / "x.mp4")]) == 2
     err = capsys.readouterr().err
-    assert "Discrete(18)" in err and "trained on VineNav3D? add --3d" in err
+    assert "Discrete(26)" in err and "trained on VineNav3D? add --3d" in err
 
 
 def test_human_render_mode_gets_the_envs_own_error():

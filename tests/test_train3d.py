@@ -199,3 +199,23 @@ def test_shipped_3d_agents_take_the_recorded_actions():
             assert a["goal"] == b["goal"]
             assert a["actions"] == b["actions"], (name, b["goal"])
             assert a["success"] == b["success"]
+
+
+def test_a_model_of_the_18_unit_rate_actions_acts_in_the_26_action_env(tmp_path):
+    import gymnasium as gym
+    from stable_baselines3 import DQN
+
+    from vine_mujoco.rl.policies3d import make_policy3d, policy3d_env_options
+
+    class Unit18(VineNav3DEnv):
+        def __init__(self):
+            super().__init__()
+            self.action_space = gym.spaces.Discrete(18)
+
+    path = tmp_path / "unit18.zip"
+    DQN("MlpPolicy", Unit18(), learning_starts=10, seed=0).save(path)
+    assert policy3d_env_options(str(path)) == {"action_space": "discrete", "surfaces": 4}
+    env = VineNav3DEnv()
+    act = make_policy3d(str(path), 0, env)
+    obs, _ = env.reset(seed=0)
+    assert 0 <= act(obs, env) < 18

@@ -132,9 +132,9 @@ def register_render(sub: argparse._SubParsersAction) -> None:
     add_no_progress(ren)
 
 
-SPATIAL_AGENT = re.compile(r"acts in (Discrete\(26\)|Box\([^)]*\(3,\))")
+SPATIAL_AGENT = re.compile(r"acts in (Discrete\((18|26)\)|Box\([^)]*\(3,\))")
 """A model's action space named in a space mismatch that is VineNav3D-v0's (26 discrete
-actions, or the 3-vector of its continuous space)."""
+actions, or the unit-rate 18 of them, or the 3-vector of its continuous space)."""
 
 
 @contextmanager

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.envs.episodes import Policy
 from vine_mujoco.envs.nav3d import VineNav3DEnv
-from vine_mujoco.envs.spaces3d import ACTIONS3D
+from vine_mujoco.envs.spaces3d import ACTIONS3D, N_COARSE3D
 from vine_mujoco.rl.agents import load_agent, model_actor, shipped_agent_name, shipped_agents
 
 POLICIES3D = ("planner", "greedy", "random")
@@ -75,7 +75,8 @@ def policy3d_env_options(name: str) -> dict[str, Any]:
     model = _load(name)
     obs, act = model.observation_space, model.action_space
     surfaces, rest = divmod(int(np.prod(obs.shape)) - OBS3D_FIXED, 4)
-    discrete = isinstance(act, spaces.Discrete) and act.n == len(ACTIONS3D)
+    # a model of the unit-rate actions 0-17 alone acts in the 26-action env unchanged
+    discrete = isinstance(act, spaces.Discrete) and act.n in (N_COARSE3D, len(ACTIONS3D))
     box = isinstance(act, spaces.Box) and act.shape == (3,)
     if not isinstance(obs, spaces.Box) or surfaces < 1 or rest or not (discrete or box):
         raise ValueError(
@@ -106,7 +107,7 @@ def make_policy3d(name: str, seed: int | None, env: VineNav3DEnv) -> Policy:
     if name == "greedy":
         return greedy_policy3d()
     model = _load(name)
-    if model.action_space != env.action_space or (
+    if not _acts_in(model.action_space, env.action_space) or (
         model.observation_space.shape != env.observation_space.shape
     ):
         raise ValueError(
@@ -115,6 +116,21 @@ def make_policy3d(name: str, seed: int | None, env: VineNav3DEnv) -> Policy:
             f"{env.observation_space}"
         )
     return model_actor(model)
+
+
+def _acts_in(space: spaces.Space, env_space: spaces.Space) -> bool:
+    """Whether a model of action ``space`` acts in ``env_space``.
+
+    The same space does, and so does ``Discrete(18)`` in VineNav3D's ``Discrete(26)``: its
+    actions are the unit-rate actions 0-17, unchanged.
+    """
+    if space == env_space:
+        return True
+    return (
+        isinstance(space, spaces.Discrete)
+        and isinstance(env_space, spaces.Discrete)
+        and (space.n, env_space.n) == (N_COARSE3D, len(ACTIONS3D))
+    )
 
 
 def _load(name: str):

@@ -136,3 +136,18 @@ def test_cli_evaluates_an_sb3_model_of_vinenav3d_beside_the_planner(cache, capsy
     assert doc["planner_episodes"][0]["success"] and doc["planner_episodes"][0]["steps"] == 6
     assert len(doc["episodes"][0]["actions"]) == doc["episodes"][0]["steps"]
     assert doc["policy"]["success_rate_reachable"] in (0.0, 1.0)
+
+
+def test_a_shipped_3d_agent_with_a_planar_task_is_refused_before_any_search(capsys, monkeypatch):
+    import vine_mujoco.rl.evaluate as evaluate_module
+
+    def no_search(*args, **kwargs):
+        raise AssertionError("the planar planner searched before the model was checked")
+
+    monkeypatch.setattr(evaluate_module, "cached_search", no_search)
+    for extra in ([], ["--scenes", "2"]):
+        code, err = cli(
+            ["evaluate", "--model", "3d-obstacle", "--scenario", "obstacle", *extra], capsys
+        )
+        assert code == 2 and len(err.strip().splitlines()) == 1, err
+        assert "'3d-obstacle' is a 3D shipped agent" in err and "3d-varying-goal" in err

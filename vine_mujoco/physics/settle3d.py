@@ -46,6 +46,8 @@ Units: m, rad, rad/s.
 
 from __future__ import annotations
 
+from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import mujoco
@@ -176,18 +178,18 @@ def _worst(spec: SettleSpec3D, p0: NDArray, c0: NDArray | None, p1: NDArray) -> 
     return worst
 
 
-def _extrapolate(creep: list[tuple[int, NDArray]]) -> float:
+def _extrapolate(creep: Sequence[tuple[int, NDArray]]) -> float:
     """The factor on the last step that sums a geometric creep (:data:`CREEP_COSINE`), or 0.
 
-    ``creep``: ``(contacts, step)`` of the last substeps, all with contacts. Three in a row
-    with the same contacts, turning by less than :data:`CREEP_COSINE` and shrinking by a
-    steady ratio ``r`` in (1/2, 1) (to :data:`CREEP_RATIO_TOL`), are a creep along a soft
-    direction: what is left of it is ``r / (1 - r)`` times the last step (at most
+    ``creep``: ``(contacts, step)`` of the last substeps (three at most), all in contact.
+    Three in a row with the same contacts, turning by less than :data:`CREEP_COSINE` and
+    shrinking by a steady ratio ``r`` in (1/2, 1) (to :data:`CREEP_RATIO_TOL`), are a creep
+    along a soft direction: what is left of it is ``r / (1 - r)`` times the last step (at most
     :data:`CREEP_TERMS`), so the step is taken ``1 / (1 - r)`` times.
     """
     if len(creep) < 3 or not creep[-1][0] == creep[-2][0] == creep[-3][0]:
         return 0.0
-    a0, a1, a2 = (c[1] for c in creep[-3:])
+    a0, a1, a2 = (c[1] for c in creep)
     n0, n1, n2 = (float(np.linalg.norm(a)) for a in (a0, a1, a2))
     if min(n0, n1, n2) == 0.0:
         return 0.0
@@ -267,7 +269,7 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
     c_start = signed_distances(p_start, spec.rows) - r if have else None
     stuck = 0
     share, last = 1.0, None
-    creep: list[tuple[int, NDArray]] = []  # (contacts, step taken) of the last substeps
+    creep: deque[tuple[int, NDArray]] = deque(maxlen=3)  # (contacts, step) of the last 3
     log = spec.log is not None
     for k in range(1, spec.max_substeps + 1):
         if log:

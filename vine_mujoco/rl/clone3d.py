@@ -14,7 +14,6 @@ expert mixing draw from the seeds given alone.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +25,7 @@ from vine_mujoco.config.clone3d import Clone3DConfig
 from vine_mujoco.config.task3d import Nav3DConfig, scenario3d
 from vine_mujoco.envs.nav3d import VineNav3DEnv
 from vine_mujoco.envs.spaces3d import N_COARSE3D
+from vine_mujoco.rl.cloning import classifier_dqn, fit_q_net
 from vine_mujoco.rl.expert3d import N_ACTIONS3D, Expert3D
 from vine_mujoco.rl.features3d import Arc3DFeatures
 
@@ -51,21 +51,7 @@ def new_model3d(cfg: Clone3DConfig) -> DQN:
     c = task3d(cfg)
     env = VineNav3DEnv(obstacles=c.obstacles, action_space="discrete")
     kwargs = {"growth_step": c.growth_rate * c.dt, "steer_step": c.curvature_rate * c.dt}
-    model = DQN(
-        "MlpPolicy",
-        env,
-        policy_kwargs={
-            "features_extractor_class": Arc3DFeatures,
-            "features_extractor_kwargs": kwargs,
-            "net_arch": list(cfg.net_arch),
-        },
-        buffer_size=1,
-        learning_starts=0,
-        exploration_initial_eps=0.0,
-        exploration_final_eps=0.0,
-        seed=cfg.seed,
-        device="cpu",
-    )
+    model = classifier_dqn(env, Arc3DFeatures, kwargs, cfg.net_arch, cfg.seed)
     env.close()
     return model
 
@@ -240,34 +226,7 @@ def fit3d(
     if not sets.any(axis=1).all():
         raise ValueError("sets: every label needs at least one optimal action")
     x, m = torch.as_tensor(obs), torch.as_tensor(sets)
-    net = model.q_net
-    net.train()
-    opt = torch.optim.Adam(net.parameters(), lr=learning_rate)
-    n = len(x)
-    sched = torch.optim.lr_scheduler.CosineAnnealingLR(
-        opt, T_max=epochs * math.ceil(n / batch_size)
-    )
-    gen = torch.Generator().manual_seed(seed)
-    history = []
-    for epoch in range(epochs):
-        perm = torch.randperm(n, generator=gen)
-        total, hits = 0.0, 0
-        for start in range(0, n, batch_size):
-            b = perm[start : start + batch_size]
-            logits = net(x[b])
-            logp = torch.log_softmax(logits, dim=1)
-            loss_each = -torch.logsumexp(logp.masked_fill(~m[b], -torch.inf), dim=1)
-            loss = loss_each.mean()
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
-            sched.step()
-            total += float(loss_each.detach().sum())
-            hits += int(m[b].gather(1, logits.detach().argmax(dim=1)[:, None]).sum())
-        history.append({"epoch": epoch + 1, "loss": total / n, "accuracy": hits / n})
-    net.eval()
-    model.q_net_target.load_state_dict(net.state_dict())
-    return history
+    return fit_q_net(model, x, None, m, None, epochs, batch_size, learning_rate, seed)
 
 
 __all__ = [

@@ -23,10 +23,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import torch
 from numpy.typing import NDArray
 from stable_baselines3 import DQN
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from vine_mujoco.config.checks import check_int_at_least
 from vine_mujoco.config.outputs import atomic_path, check_output_file
@@ -173,24 +175,38 @@ def new_model(spec: CloneSpec) -> DQN:
         extractor, kwargs = ObstacleSetFeatures, {**kwargs, "width": spec.width}
     else:
         extractor = ObservationFeatures
-    policy_kwargs = {
-        "features_extractor_class": extractor,
-        "features_extractor_kwargs": kwargs,
-        "net_arch": list(spec.net_arch),
-    }
-    model = DQN(
+    model = classifier_dqn(env, extractor, kwargs, spec.net_arch, spec.seed)
+    env.close()
+    return model
+
+
+def classifier_dqn(
+    env: gym.Env,
+    extractor: type[BaseFeaturesExtractor],
+    extractor_kwargs: dict,
+    net_arch: Sequence[int],
+    seed: int,
+) -> DQN:
+    """An untrained DQN of ``env``'s spaces whose Q-network is a classifier to be fitted.
+
+    No replay buffer to speak of and no exploration: :func:`fit_q_net` trains its
+    Q-network, whose argmax is the action; the weights draw from ``seed``.
+    """
+    return DQN(
         "MlpPolicy",
         env,
-        policy_kwargs=policy_kwargs,
+        policy_kwargs={
+            "features_extractor_class": extractor,
+            "features_extractor_kwargs": extractor_kwargs,
+            "net_arch": list(net_arch),
+        },
         buffer_size=1,
         learning_starts=0,
         exploration_initial_eps=0.0,
         exploration_final_eps=0.0,
-        seed=spec.seed,
+        seed=seed,
         device="cpu",
     )
-    env.close()
-    return model
 
 
 def mirrored(
@@ -258,22 +274,56 @@ def fit(
         w = np.concatenate([w, w])
         if sets is not None:
             sets = np.concatenate([sets, sets[:, MIRROR_ACTION]])
-    x, y = torch.as_tensor(obs), torch.as_tensor(actions)
-    m = None if sets is None else torch.as_tensor(sets)
-    wt = torch.as_tensor(w / w.mean(), dtype=torch.float32)
+    return fit_q_net(
+        model,
+        torch.as_tensor(obs),
+        torch.as_tensor(actions),
+        None if sets is None else torch.as_tensor(sets),
+        torch.as_tensor(w / w.mean(), dtype=torch.float32),
+        spec.epochs,
+        spec.batch_size,
+        spec.learning_rate,
+        spec.seed,
+        progress,
+    )
+
+
+def fit_q_net(
+    model: DQN,
+    x: torch.Tensor,
+    y: torch.Tensor | None,
+    m: torch.Tensor | None,
+    wt: torch.Tensor | None,
+    epochs: int,
+    batch_size: int,
+    learning_rate: float,
+    seed: int,
+    progress: bool = False,
+) -> list[dict[str, float]]:
+    """Train ``model``'s Q-network as a classifier of its logits; in place.
+
+    The loss is the cross-entropy on the actions ``y`` (N,), or with masks ``m`` (N, A)
+    the set-valued likelihood ``-log sum_{a in set} p(a | obs)``; each label weighted by
+    ``wt`` (N,; None: 1). Adam at ``learning_rate``, cosine-decayed to 0 over the fit, the
+    batches' order from ``seed``; the target network gets the weights at the end.
+
+    Returns:
+        Per epoch ``loss`` (weighted mean) and ``accuracy`` (share of labels whose argmax
+        is the action, or lies in the set).
+    """
     net = model.q_net
     net.train()
-    opt = torch.optim.Adam(net.parameters(), lr=spec.learning_rate)
-    n = len(y)
-    steps = spec.epochs * math.ceil(n / spec.batch_size)
+    opt = torch.optim.Adam(net.parameters(), lr=learning_rate)
+    n = len(x)
+    steps = epochs * math.ceil(n / batch_size)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=steps)
-    gen = torch.Generator().manual_seed(spec.seed)
+    gen = torch.Generator().manual_seed(seed)
     history = []
-    for epoch in range(spec.epochs):
+    for epoch in range(epochs):
         perm = torch.randperm(n, generator=gen)
         total, hits = 0.0, 0
-        for start in range(0, n, spec.batch_size):
-            b = perm[start : start + spec.batch_size]
+        for start in range(0, n, batch_size):
+            b = perm[start : start + batch_size]
             logits = net(x[b])
             if m is None:
                 loss_each = torch.nn.functional.cross_entropy(logits, y[b], reduction="none")
@@ -281,12 +331,13 @@ def fit(
                 logp = torch.log_softmax(logits, dim=1)
                 inside = logp.masked_fill(~m[b], -torch.inf)
                 loss_each = -(torch.logsumexp(inside, dim=1))
-            loss = (loss_each * wt[b]).mean()
+            weighted = loss_each if wt is None else loss_each * wt[b]
+            loss = weighted.mean()
             opt.zero_grad()
             loss.backward()
             opt.step()
             sched.step()
-            total += float((loss_each.detach() * wt[b]).sum())
+            total += float(weighted.detach().sum())
             best = logits.detach().argmax(dim=1)
             if m is None:
                 hits += int((best == y[b]).sum())
@@ -319,7 +370,9 @@ __all__ = [
     "CLONE_FEATURES",
     "CLONE_OBSERVATIONS",
     "CloneSpec",
+    "classifier_dqn",
     "fit",
+    "fit_q_net",
     "mirrored",
     "new_model",
     "observe_labels",

@@ -68,9 +68,7 @@ class Expert3D:
         t = self.table
         g = np.asarray(goal, dtype=float)
         self._goal = g
-        hits = np.asarray(t._tree().query_ball_point(g, t.d_max), dtype=np.int64)
-        if hits.size:
-            hits = hits[np.linalg.norm(t.tip[hits] - g, axis=1) < t.d_max]
+        hits = t.goal_hits(g)
         node = int(hits.min()) if hits.size else -1
         self._plan = {}
         if self.config.obstacles:

@@ -92,17 +92,25 @@ class PlanTable3D:
         """Per goal (rows x, y, z), the shallowest node within ``d_max`` (-1 if none)."""
         limit = self.max_steps if max_steps is None else max_steps
         goals = np.atleast_2d(np.asarray(goals, dtype=float))
-        tree = self._tree()
         out = np.full(len(goals), -1, dtype=np.int64)
-        for n, hits in enumerate(tree.query_ball_point(goals, self.d_max)):
-            if not hits:
-                continue
-            hits = np.asarray(hits)
-            d = np.linalg.norm(self.tip[hits] - goals[n], axis=1)
-            hits = hits[(d < self.d_max) & (self.depth[hits] <= limit)]
+        for n, hits in enumerate(self._tree().query_ball_point(goals, self.d_max)):
+            hits = self._within(hits, goals[n], limit)
             if hits.size:
                 out[n] = int(hits.min())  # breadth-first order: the shallowest
         return out
+
+    def goal_hits(self, goal: NDArray) -> NDArray[np.int64]:
+        """Every node whose tip lies within ``d_max`` of ``goal`` (x, y, z, m), unordered."""
+        g = np.asarray(goal, dtype=float)
+        return self._within(self._tree().query_ball_point(g, self.d_max), g, self.max_steps)
+
+    def _within(self, hits: list[int], goal: NDArray, limit: int) -> NDArray[np.int64]:
+        """The ball query's ``hits`` nearer than ``d_max`` to ``goal``, at most ``limit`` deep."""
+        hits = np.asarray(hits, dtype=np.int64)
+        if not hits.size:
+            return hits
+        d = np.linalg.norm(self.tip[hits] - goal, axis=1)
+        return hits[(d < self.d_max) & (self.depth[hits] <= limit)]
 
     def nearest_nodes(self, goals: NDArray, max_steps: int | None = None) -> NDArray[np.int64]:
         """Per goal, the node nearest to it within the step limit (shallowest among ties)."""

@@ -107,6 +107,23 @@ def test_a_3d_agent_in_the_planar_render_is_told_to_add_3d(tmp_path, capsys):
     assert "Discrete(26)" in err and "trained on VineNav3D? add --3d" in err
 
 
+def test_a_shipped_3d_agent_in_the_planar_render_is_named_before_it_loads(tmp_path, capsys):
+    import vine_mujoco.rl.evaluate as evaluate_module
+
+    def no_load(*args, **kwargs):
+        raise AssertionError("the policy was resolved before the agent's name was checked")
+
+    out = tmp_path / "x.mp4"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(evaluate_module, "resolve_policy", no_load)
+        assert main(["render", "--policy", "3d-obstacle", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(
+        "vine-mujoco render: error: --policy: '3d-obstacle' is a 3D shipped agent; add"
+    )
+    assert "--3d" in err and len(err.strip().splitlines()) == 1 and not out.exists()
+
+
 def test_human_render_mode_gets_the_envs_own_error():
     with pytest.raises(ValueError) as err:
         gym.make(ENV3D_ID, render_mode="human")

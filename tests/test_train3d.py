@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
 
 import numpy as np
 import pytest
@@ -142,7 +144,8 @@ def test_3d_preset_checks_name_the_key(tmp_path):
         load_preset3d(bad)
 
 
-def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path):
+def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path, monkeypatch):
+    import vine_mujoco.rl.train3d as train3d_mod
     from vine_mujoco.rl.policies3d import make_policy3d, policy3d_env_options
     from vine_mujoco.rl.train import train
 
@@ -163,11 +166,32 @@ def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path):
         )
     )
     out = tmp_path / "run"
-    summary = train(str(preset), out=out, progress=False)
-    assert summary["rounds_done"] == 2 and summary["labels"] > 0 and not summary["interrupted"]
-    assert json.loads((out / "summary.json").read_text())["timesteps"] == summary["timesteps"]
+    actors = []
+    real_actor = train3d_mod.q_actor
+
+    def actor_that_signals(model):  # the 2nd actor drives round 1: Ctrl-C in its 5th step
+        act, calls = real_actor(model), [0]
+        actors.append(act)
+
+        def signalling(obs):
+            calls[0] += 1
+            if len(actors) == 2 and calls[0] == 5:
+                os.kill(os.getpid(), signal.SIGINT)
+            return act(obs)
+
+        return signalling
+
+    monkeypatch.setattr(train3d_mod, "q_actor", actor_that_signals)
+    cut = train(str(preset), out=out, progress=False)
+    monkeypatch.undo()
+    assert cut["interrupted"] and cut["rounds_done"] == 1 and cut["final_model"] is None
+    assert len(cut["history"]) == 1 and (out / "best_model.zip").is_file()
     with pytest.raises(ValueError, match="holds a run"):
         train(str(preset), out=out, progress=False)
+    summary = train(str(preset), out=out, progress=False, resume=True)
+    assert summary["rounds_done"] == 2 and summary["labels"] > cut["labels"]
+    assert summary["history"][0] == cut["history"][0] and not summary["interrupted"]
+    assert json.loads((out / "summary.json").read_text())["timesteps"] == summary["timesteps"]
     again = train(str(preset), out=out, progress=False, resume=True)
     assert again["rounds_done"] == 2 and again["history"] == summary["history"]
     model = str(out / "best_model.zip")

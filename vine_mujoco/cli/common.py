@@ -395,3 +395,27 @@ def check_output_files(
         if key in seen:
             raise ValueError(f"{option}: {str(value)!r} is also {seen[key]}'s file")
         seen[key] = option
+
+
+def refuse_3d_agent(model: str, option: str, fix: str) -> None:
+    """A shipped 3D agent given to a planar command: a one-line error before any work.
+
+    Args:
+        model: The ``--model``/``--policy`` value (a path to a file is left alone).
+        option: The option's name, first in the message.
+        fix: What to do, before the 3D scenarios' names.
+
+    Raises:
+        ValueError: ``OPTION: 'NAME' is a 3D shipped agent; FIX (--scenario ...)``.
+    """
+    from vine_mujoco.config.task3d import SCENARIOS3D
+    from vine_mujoco.rl.agents import shipped_agent_name
+
+    if Path(model).is_file():
+        return
+    name = shipped_agent_name(model)
+    if name is not None and name.startswith("3d-"):
+        raise ValueError(
+            f"{option}: {name!r} is a 3D shipped agent; {fix} "
+            f"(--scenario {' or '.join(sorted(SCENARIOS3D))})"
+        )

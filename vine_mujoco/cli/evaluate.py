@@ -20,6 +20,7 @@ from vine_mujoco.cli.common import (
     need,
     obstacles_from,
     path,
+    refuse_3d_agent,
     refuse_with,
     seed,
     write_json_doc,
@@ -143,24 +144,6 @@ def register_evaluate(sub: argparse._SubParsersAction) -> None:
     add_no_progress(ev)
 
 
-def _refuse_3d_agent(model: str) -> None:
-    """A shipped 3D agent with a planar task: a one-line error before any search.
-
-    Raises:
-        ValueError: ``--model: ...`` naming the 3D scenarios.
-    """
-    from vine_mujoco.rl.agents import shipped_agent_name
-
-    if Path(model).is_file():
-        return
-    name = shipped_agent_name(model)
-    if name is not None and name.startswith("3d-"):
-        raise ValueError(
-            f"--model: {name!r} is a 3D shipped agent; give a 3D scenario "
-            f"(--scenario {' or '.join(sorted(SCENARIOS3D))})"
-        )
-
-
 def run_evaluate(args: argparse.Namespace) -> int:
     """Evaluate; write the whole JSON, print it without the episodes (or scene rows)."""
     from vine_mujoco.rl.evaluate import evaluate, goal_grid, read_goal_lines
@@ -172,7 +155,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
     if args.max_steps is None:
         args.max_steps = 200
     if args.model is not None:
-        _refuse_3d_agent(str(args.model))
+        refuse_3d_agent(str(args.model), "--model", "give a 3D scenario")
     if args.scenes is not None:
         return _run_scenes(args)
     need(

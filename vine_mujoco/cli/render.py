@@ -22,6 +22,7 @@ from vine_mujoco.cli.common import (
     need,
     obstacles_from,
     path,
+    refuse_3d_agent,
     refuse_with,
     seed,
 )
@@ -165,6 +166,7 @@ def run_render(args: argparse.Namespace) -> int:
     if args.three_d:
         return run_render3d(args)
     need("--3d", {"--random-scene": args.random_scene, "--scenario": args.scenario})
+    refuse_3d_agent(str(args.policy), "--policy", "add --3d")
     refuse_scene3d(args, "render")
     if args.goal is not None and len(args.goal) != 2:
         raise ValueError(f"--goal: give X Y (with --3d X Y Z), got {len(args.goal)} values")

@@ -68,9 +68,13 @@ def register_train(sub: argparse._SubParsersAction) -> None:
         "rounds, docs/env3d.md, of the overrides only --seed and --learning-rate). Writes "
         "monitor.csv, progress.csv, "
         "TensorBoard events, eval.csv, best_model.zip, final_model.zip, checkpoints/ and "
-        "summary.json under --out. An --out "
+        "summary.json under --out; a 3D preset writes config.json, best_model.zip, "
+        "final_model.zip, checkpoints/ and summary.json, shows a bar per round and prints "
+        "one JSON line per round (about 10-20 min on 2 cores, the first run more while the "
+        "planner's table is searched and cached). An --out "
         "that holds a run is refused unless --resume (continue it) or --overwrite (replace "
-        "it); Ctrl-C stops after a checkpoint (exit code 130), --resume continues.",
+        "it); Ctrl-C stops after a checkpoint (exit code 130; a 3D run within one episode, "
+        "dropping its unfinished round), --resume continues.",
     )
     _preset_arg(tr)
     tr.add_argument(

@@ -14,6 +14,7 @@ expert mixing draw from the seeds given alone.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -140,6 +141,8 @@ def collect(
     seed: int = 0,
     max_steps: int = 100,
     label: bool = True,
+    desc: str | None = None,
+    stop: Callable[[], bool] | None = None,
 ) -> Episodes:
     """Run one episode per goal the planner reaches; label the lattice states visited.
 
@@ -148,36 +151,45 @@ def collect(
     goal, at ``max_steps``, or where no optimal action is left (a state off the lattice
     is not labelled and, for the expert, ends its episode). Goals the planner does not
     reach are skipped.
+
+    Args:
+        env: The env (its backend and obstacles those of ``expert``'s table).
+        expert: The labelling expert.
+        goals: Goals (G, 3) or one (3,), metres.
+        policy: The learner's ``obs -> action``; None: the expert drives.
+        beta: Probability that the expert takes a learner's step, in [0, 1].
+        seed: Seeds the ``beta`` draws.
+        max_steps: Steps per episode at most.
+        label: Whether to keep the labelled states.
+        desc: A progress bar of that name over the goals (on stderr); None: no bar.
+        stop: Asked before every goal; when it returns True, :class:`Stopped` is raised
+            and the episodes so far are dropped.
     """
     rng = np.random.default_rng(seed)
     obs_l, set_l, success, steps, plan = [], [], [], [], []
     total = 0
-    for g in np.atleast_2d(goals):
-        if not expert.set_goal(g):
-            continue
-        depth = expert.table.fewest_steps(tuple(float(v) for v in g), max_steps)
-        obs, _ = env.reset(seed=0, options={"goal": tuple(float(v) for v in g)})
-        done, n = False, 0
-        while n < max_steps:
-            cell = expert.cell_of(env.length, env.target_curvature)
-            mask = None if cell is None else expert.optimal(cell)
-            if mask is None and (policy is None or cell is not None):
-                break
-            if mask is not None and label:
-                obs_l.append(obs)
-                set_l.append(mask)
-            expert_turn = mask is not None and (
-                policy is None or (beta > 0 and rng.random() < beta)
-            )
-            a = int(np.flatnonzero(mask)[0]) if expert_turn else policy(obs)
-            obs, _, done, _, _ = env.step(a)
-            n += 1
-            if done:
-                break
-        total += n
-        success.append(bool(done))
-        steps.append(n)
-        plan.append(depth)
+    goals = np.atleast_2d(goals)
+    bar = None
+    if desc is not None:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(goals), desc=desc, unit="goal", leave=False)
+    try:
+        for g in goals:
+            if stop is not None and stop():
+                raise Stopped
+            if bar is not None:
+                bar.update()
+            if not expert.set_goal(g):
+                continue
+            n, done = _episode(env, expert, g, policy, beta, rng, max_steps, label, obs_l, set_l)
+            total += n
+            success.append(bool(done))
+            steps.append(n)
+            plan.append(expert.table.fewest_steps(tuple(float(v) for v in g), max_steps))
+    finally:
+        if bar is not None:
+            bar.close()
     d = env.observation_space.shape[0]
     return Episodes(
         obs=np.array(obs_l, dtype=np.float32).reshape(-1, d),
@@ -187,6 +199,45 @@ def collect(
         planner_steps=np.array(plan, dtype=np.int64),
         env_steps=total,
     )
+
+
+class Stopped(Exception):
+    """:func:`collect` was asked to stop (its ``stop`` returned True)."""
+
+
+def _episode(
+    env: VineNav3DEnv,
+    expert: Expert3D,
+    g: NDArray,
+    policy: Callable[[NDArray[np.float32]], int] | None,
+    beta: float,
+    rng: np.random.Generator,
+    max_steps: int,
+    label: bool,
+    obs_l: list,
+    set_l: list,
+) -> tuple[int, bool]:
+    """One episode of :func:`collect` toward ``g``; its steps and whether it reached ``g``.
+
+    Labelled states and their optimal sets are appended to ``obs_l`` and ``set_l``.
+    """
+    obs, _ = env.reset(seed=0, options={"goal": tuple(float(v) for v in g)})
+    done, n = False, 0
+    while n < max_steps:
+        cell = expert.cell_of(env.length, env.target_curvature)
+        mask = None if cell is None else expert.optimal(cell)
+        if mask is None and (policy is None or cell is not None):
+            break
+        if mask is not None and label:
+            obs_l.append(obs)
+            set_l.append(mask)
+        expert_turn = mask is not None and (policy is None or (beta > 0 and rng.random() < beta))
+        a = int(np.flatnonzero(mask)[0]) if expert_turn else policy(obs)
+        obs, _, done, _, _ = env.step(a)
+        n += 1
+        if done:
+            break
+    return n, bool(done)
 
 
 def score(episodes: Episodes) -> dict[str, float | int | None]:
@@ -231,6 +282,7 @@ def fit3d(
 
 __all__ = [
     "Episodes",
+    "Stopped",
     "collect",
     "fit3d",
     "mirror3d",

@@ -16,8 +16,11 @@ Outputs (atomic): ``config.json``, ``summary.json`` (with the rounds' history),
 ``best_model.zip``, ``final_model.zip`` and ``checkpoints/`` (``latest.zip``,
 ``clone3d_labels.npz``, ``clone3d_state.json``, written after every round). A folder
 that holds a run is refused unless ``resume`` (continue after its last whole round; the
-preset must be the same) or ``overwrite``. Ctrl-C ends the run after its last whole
-round (``interrupted`` in the summary). Training goals, choosing goals and the seeds you
+preset must be the same) or ``overwrite``. Ctrl-C (SIGINT) or SIGTERM ends the run
+within one episode, dropping the unfinished round: the run is its last whole round
+(``interrupted`` in the summary; a second Ctrl-C stops at once, never while the
+checkpoint is written). With ``progress``, a bar per round over its goals on stderr and
+one JSON line per finished round on stdout. Training goals, choosing goals and the seeds you
 report on must differ: report on seeds outside ``goal_seed..goal_seed + rounds`` and
 ``choose_seed``.
 """
@@ -25,6 +28,7 @@ report on must differ: report on seeds outside ``goal_seed..goal_seed + rounds``
 from __future__ import annotations
 
 import json
+import signal
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -36,7 +40,17 @@ from stable_baselines3 import DQN
 
 from vine_mujoco.config.clone3d import Clone3DConfig
 from vine_mujoco.config.outputs import atomic_path, check_output_dir, write_json
-from vine_mujoco.rl.clone3d import collect, fit3d, mirror3d, new_model3d, q_actor, score, task3d
+from vine_mujoco.rl.checkpoints import StopOnSignal
+from vine_mujoco.rl.clone3d import (
+    Stopped,
+    collect,
+    fit3d,
+    mirror3d,
+    new_model3d,
+    q_actor,
+    score,
+    task3d,
+)
 from vine_mujoco.rl.evaluate3d import sample_goals3d
 from vine_mujoco.rl.expert3d import N_ACTIONS3D, Expert3D
 from vine_mujoco.rl.planning3d import cached_search3d, make_env3d
@@ -90,6 +104,111 @@ def _start(cfg: Clone3DConfig, out: Path, resume: bool, overwrite: bool) -> dict
     return None
 
 
+class _Round:
+    """One round of :func:`train3d`: collect, fit, score, then the round's checkpoint.
+
+    Args:
+        cfg: The preset.
+        c: Its task.
+        env: The env the episodes run in.
+        expert: The labelling expert.
+        choose: The goals that choose the best round.
+        out: The run folder.
+        stop: The signal handler (asked between episodes; guards the checkpoint).
+        progress: A bar per collection and a JSON line per round.
+    """
+
+    def __init__(
+        self,
+        cfg: Clone3DConfig,
+        c: Any,
+        env: Any,
+        expert: Expert3D,
+        choose: np.ndarray,
+        out: Path,
+        stop: StopOnSignal,
+        progress: bool,
+    ) -> None:
+        self.cfg, self.c, self.env, self.expert, self.choose = cfg, c, env, expert, choose
+        self.out, self.stop, self.progress = out, stop, progress
+
+    def _collect(self, goals: np.ndarray, policy: Any, desc: str, **kw: Any) -> Any:
+        return collect(
+            self.env,
+            self.expert,
+            goals,
+            policy,
+            max_steps=self.cfg.max_steps,
+            desc=desc if self.progress else None,
+            stop=self.stop.requested,
+            **kw,
+        )
+
+    def __call__(
+        self, r: int, model: DQN, obs: np.ndarray, sets: np.ndarray, state: dict[str, Any]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Run round ``r``; all labels so far. ``state`` and the checkpoint are updated.
+
+        Raises:
+            Stopped: A signal arrived (the round is dropped; ``model`` may be fitted).
+            ValueError: Round 0's expert reached none of its goals.
+        """
+        cfg, c = self.cfg, self.c
+        t0 = time.perf_counter()
+        n_goals = cfg.round_goals if r else cfg.expert_goals
+        goals = sample_goals3d(c, n_goals, cfg.goal_seed + r, c.obstacles)
+        who = "clone" if r else "expert"
+        got = self._collect(
+            goals,
+            q_actor(model) if r else None,
+            f"round {r}/{cfg.rounds} {who}",
+            beta=cfg.beta,
+            seed=cfg.seed * 1000 + r,
+        )
+        obs, sets = np.concatenate([obs, got.obs]), np.concatenate([sets, got.sets])
+        if not len(obs):
+            raise ValueError(
+                f"expert_goals: the planner reaches none of the {len(goals)} goals of "
+                f"seed {cfg.goal_seed} within max_steps = {cfg.max_steps}"
+            )
+        x, m = mirror3d(obs, sets, cfg.mirror)
+        epochs = cfg.round_epochs if r else cfg.epochs
+        fit = fit3d(model, x, m, epochs, cfg.batch_size, cfg.learning_rate, cfg.seed + r)
+        chosen = score(
+            self._collect(
+                self.choose, q_actor(model), f"round {r}/{cfg.rounds} choose", label=False
+            )
+        )
+        row = {
+            "round": r,
+            "episodes": int(got.success.size),
+            "episode_success": float(got.success.mean()) if got.success.size else None,
+            "labels": int(len(obs)),
+            "env_steps": got.env_steps,
+            "loss": fit[-1]["loss"],
+            "accuracy": fit[-1]["accuracy"],
+            "choose": chosen,
+            "seconds": time.perf_counter() - t0,
+        }
+        self.stop.saving = True
+        try:
+            if _better(chosen, state["best"]):
+                state["best"] = {**chosen, "round": r}
+                _save_model(model, self.out / "best_model.zip")
+            state["history"].append(row)
+            state["round"], state["env_steps"] = r, state["env_steps"] + got.env_steps
+            state["seconds"] += row["seconds"]
+            _save_model(model, self.out / "checkpoints" / "latest.zip")
+            with atomic_path(self.out / LABELS3D, "labels") as tmp:
+                np.savez_compressed(tmp, obs=obs, sets=sets)
+            write_json(self.out / STATE3D, state, "state")
+        finally:
+            self.stop.saving = False
+        if self.progress:
+            print(json.dumps(row), flush=True)
+        return obs, sets
+
+
 def train3d(
     cfg: Clone3DConfig,
     out: str | Path,
@@ -121,73 +240,37 @@ def train3d(
         model = DQN.load(str(out / "checkpoints" / "latest.zip"), device="cpu")
         with np.load(out / LABELS3D) as z:
             obs, sets = z["obs"], z["sets"]
-    interrupted = False
-    try:
-        for r in range(state["round"] + 1, cfg.rounds + 1):
-            t0 = time.perf_counter()
-            goals = sample_goals3d(
-                c, cfg.round_goals if r else cfg.expert_goals, cfg.goal_seed + r, c.obstacles
-            )
-            policy = q_actor(model) if r else None
-            got = collect(env, expert, goals, policy, cfg.beta, cfg.seed * 1000 + r, cfg.max_steps)
-            obs, sets = np.concatenate([obs, got.obs]), np.concatenate([sets, got.sets])
-            if not len(obs):
-                raise ValueError(
-                    f"expert_goals: the planner reaches none of the {len(goals)} goals of "
-                    f"seed {cfg.goal_seed} within max_steps = {cfg.max_steps}"
-                )
-            x, m = mirror3d(obs, sets, cfg.mirror)
-            epochs = cfg.round_epochs if r else cfg.epochs
-            fit = fit3d(model, x, m, epochs, cfg.batch_size, cfg.learning_rate, cfg.seed + r)
-            chosen = score(
-                collect(env, expert, choose, q_actor(model), label=False, max_steps=cfg.max_steps)
-            )
-            row = {
-                "round": r,
-                "episodes": int(got.success.size),
-                "episode_success": float(got.success.mean()) if got.success.size else None,
-                "labels": int(len(obs)),
-                "env_steps": got.env_steps,
-                "loss": fit[-1]["loss"],
-                "accuracy": fit[-1]["accuracy"],
-                "choose": chosen,
-                "seconds": time.perf_counter() - t0,
-            }
-            if _better(chosen, state["best"]):
-                state["best"] = {**chosen, "round": r}
-                _save_model(model, out / "best_model.zip")
-            state["history"].append(row)
-            state["round"], state["env_steps"] = r, state["env_steps"] + got.env_steps
-            state["seconds"] += row["seconds"]
-            _save_model(model, out / "checkpoints" / "latest.zip")
-            with atomic_path(out / LABELS3D, "labels") as tmp:
-                np.savez_compressed(tmp, obs=obs, sets=sets)
-            write_json(out / STATE3D, state, "state")
-            if progress:
-                print(json.dumps(row), flush=True)
-    except KeyboardInterrupt:
-        interrupted = True
-    env.close()
-    if not interrupted:
-        _save_model(model, out / "final_model.zip")
-    summary = {
-        "preset": cfg.name,
-        "scenario": cfg.scenario,
-        "dimension": 3,
-        "algorithm": "behaviour cloning of the 3D planner + DAgger (DQN zip)",
-        "out": str(out),
-        "rounds_done": state["round"] + 1,
-        "timesteps": state["env_steps"],
-        "labels": int(len(obs)),
-        "seconds": state["seconds"],
-        "best": state["best"],
-        "best_model": None if state["best"] is None else str(out / "best_model.zip"),
-        "final_model": None if interrupted else str(out / "final_model.zip"),
-        "torch_threads": torch.get_num_threads(),
-        "history": state["history"],
-        "interrupted": interrupted,
-    }
-    write_json(out / "summary.json", summary, "summary.json")
+    stop = StopOnSignal()
+    with stop.handling():
+        run = _Round(cfg, c, env, expert, choose, out, stop, progress)
+        try:
+            for r in range(state["round"] + 1, cfg.rounds + 1):
+                obs, sets = run(r, model, obs, sets, state)
+        except (Stopped, KeyboardInterrupt):
+            stop.received = stop.received or signal.SIGINT
+        stop.finishing = True
+        interrupted = stop.settle()
+        env.close()
+        if not interrupted:
+            _save_model(model, out / "final_model.zip")
+        summary = {
+            "preset": cfg.name,
+            "scenario": cfg.scenario,
+            "dimension": 3,
+            "algorithm": "behaviour cloning of the 3D planner + DAgger (DQN zip)",
+            "out": str(out),
+            "rounds_done": state["round"] + 1,
+            "timesteps": state["env_steps"],
+            "labels": int(len(obs)),
+            "seconds": state["seconds"],
+            "best": state["best"],
+            "best_model": None if state["best"] is None else str(out / "best_model.zip"),
+            "final_model": None if interrupted else str(out / "final_model.zip"),
+            "torch_threads": torch.get_num_threads(),
+            "history": state["history"],
+            "interrupted": interrupted,
+        }
+        write_json(out / "summary.json", summary, "summary.json")
     return summary
 
 

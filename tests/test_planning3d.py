@@ -1,6 +1,7 @@
 """The 3D lattice planner: closed form against simulation, replays, the planar planner."""
 
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -8,12 +9,15 @@ import pytest
 from vine_mujoco.config.obstacles3d import Sphere
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.task3d import Nav3DConfig
+from vine_mujoco.reference.kinematics3d import arc_points
 from vine_mujoco.rl.lattice3d import HOLD3D, fewest_moves, move_of
 from vine_mujoco.rl.planning import search
 from vine_mujoco.rl.planning3d import (
     PlannerPolicy3D,
     cache_path3d,
     cached_search3d,
+    config_key3d,
+    free_tips3d,
     make_env3d,
     search3d,
 )
@@ -44,8 +48,37 @@ def test_free_closed_form_search_equals_simulated_search():
     np.testing.assert_allclose(closed.k[a], simulated.k[b], atol=1e-12)
     np.testing.assert_array_equal(closed.depth[a], simulated.depth[b])
     np.testing.assert_array_equal(closed.depth, fewest_moves(*_indices(closed)))
-    # the free arc's tip against the MuJoCo chain's
-    np.testing.assert_allclose(closed.tip[a], simulated.tip[b], atol=1e-4)
+    # the closed-form free chain's tip against the simulated MuJoCo chain's (2.2e-7 m)
+    np.testing.assert_allclose(closed.tip[a], simulated.tip[b], atol=2e-6)
+
+
+@pytest.mark.parametrize(
+    ("actions", "arc_off"),
+    [([5] * 12 + [1] * 22 + [3, 1, 1, 3, 1, 1], 4.1e-4), ([7] * 6 + [19] * 30, 1.3e-4)],
+)
+def test_long_free_plans_end_on_the_chains_tip_not_the_arcs(actions, arc_off):
+    """The free rest of the MuJoCo chain lies off the arc's tip by ~|p| (k l)^2 / 24."""
+    env, info = _replay(Nav3DConfig(), actions)
+    s, k = np.array([env.length]), np.array([env.target_curvature])
+    chain = free_tips3d(Nav3DConfig(), s, k)[0]
+    assert np.linalg.norm(info["tip"] - chain) < 5e-5  # the settle's tolerance
+    arc = arc_points(s, k)[0]
+    assert np.linalg.norm(info["tip"] - arc) == pytest.approx(arc_off, rel=0.1)
+    env.place_free(float(s[0]), tuple(k[0]))  # the rest itself, exactly
+    assert np.linalg.norm(env.sim.tip() - chain) < 1e-7
+
+
+def test_a_version_2_cache_is_migrated_to_the_chains_free_tips(tmp_path):
+    c = Nav3DConfig()
+    fresh = search3d(c, 4)
+    free = ~fresh.simulated
+    arcs = fresh.tip.copy()
+    arcs[free] = arc_points(fresh.s[free], fresh.k[free])  # what version 2 stored
+    old = tmp_path / f"planner3d-{config_key3d(c, 4, 2)}.npz"
+    replace(fresh, tip=arcs).save(old)
+    migrated = cached_search3d(c, 4, tmp_path)
+    np.testing.assert_allclose(migrated.tip, fresh.tip, atol=1e-12)
+    assert cache_path3d(c, 4, tmp_path).is_file()
 
 
 def test_fewest_moves_is_the_breadth_first_count_of_the_action_moves():

@@ -127,6 +127,34 @@ class Lattice3D:
         return (0, self.i0, self.j0)
 
 
+def chain_tips3d(s: NDArray, k: NDArray, segment_length: float) -> NDArray[np.float64]:
+    """Tips (N, 3) of the MuJoCo vine's free rest at lengths ``s`` (N,) and targets ``k`` (N, 2).
+
+    In the base frame (m). The free chain lays each segment, of its length ``e_i``, along
+    the chord of its span of the arc (paper Eq. 2; :mod:`vine_mujoco.physics.hinges3d`):
+    its end moves by ``e_i t(s_i + e_i / 2) = f(e_i) (p(s_i + e_i) - p(s_i))`` with
+    ``f(e) = (|k| e / 2) / sin(|k| e / 2)``. With the whole segments of
+    ``config.edge_lengths`` and the shorter tip one that is
+    ``f(l) p(n l) + f(e) (p(s) - p(n l))``: off the arc's tip by about
+    ``|p| (|k| l)^2 / 24`` (0.4 mm at 5 m and 0.86 1/m for ``l = 0.08``).
+    """
+    s = np.asarray(s, dtype=float)
+    k = np.asarray(k, dtype=float)
+    whole = np.maximum(np.ceil(s / segment_length - 1e-9), 1.0) - 1.0
+    body = whole * segment_length
+    kk = np.sqrt(np.sum(k * k, axis=-1))
+
+    def f(e: NDArray) -> NDArray:
+        x = 0.5 * kk * e
+        safe = np.where(x > 1e-8, x, 1.0)
+        return np.where(x > 1e-8, x / np.sin(safe), 1.0 + x * x / 6.0)
+
+    p_body = arc_points(body, k)
+    return f(segment_length)[..., None] * p_body + f(s - body)[..., None] * (
+        arc_points(s, k) - p_body
+    )
+
+
 def move_of(action: int) -> tuple[int, int, int]:
     """``(dm, di, dj)`` of a discrete action (:data:`~vine_mujoco.envs.spaces3d.ACTIONS3D`)."""
     r1, r2, g = ACTIONS3D[action]
@@ -284,6 +312,7 @@ def child_of(cell: tuple[int, int, int], action: int) -> tuple[int, int, int]:
 
 __all__ = [
     "STEER_DIVISIONS",
+    "chain_tips3d",
     "child_of",
     "fewest_moves",
     "need_simulation",

@@ -21,8 +21,9 @@ start state, level by level, in two parts:
 Free nodes of a level come before its simulated nodes, so a node reached both ways is
 free. Without obstacles the search is exact: the fewest steps to every node. With them it
 is exact for the paths it keeps (a contact history another path leaves may reach goals
-this one does not). Free tips are the closed form; the MuJoCo vine's chain of chords
-lies within about 1e-4 m of them (the replay test bounds it).
+this one does not). Free tips are the MuJoCo vine's free rest in closed form
+(:func:`~vine_mujoco.rl.lattice3d.chain_tips3d`: its segments along the arc's chords, up
+to 0.9 mm off the arc's tip); replays reach them to the settle's tolerance.
 
 Searches are cached on disk like the planar ones (:func:`cached_search3d`).
 """
@@ -41,11 +42,11 @@ from numpy.typing import NDArray
 from vine_mujoco.config.outputs import atomic_path, user_cache_dir
 from vine_mujoco.config.task3d import Nav3DConfig
 from vine_mujoco.envs.nav3d import VineNav3DEnv
-from vine_mujoco.reference.kinematics3d import arc_points
 from vine_mujoco.rl.lattice3d import (
     HOLD3D,
     MOVES3D,
     Lattice3D,
+    chain_tips3d,
     child_of,
     free_level,
     free_steps,
@@ -54,8 +55,9 @@ from vine_mujoco.rl.lattice3d import (
 )
 from vine_mujoco.rl.search_keys import search_key
 
-CACHE_VERSION3D = 2
-"""Bump when the simulator or the search changes so that cached searches are redone."""
+CACHE_VERSION3D = 3
+"""Bump when the simulator or the search changes so that cached searches are redone
+(version 3: free tips of the chain, not the arc; a version-2 file is migrated)."""
 
 
 @dataclass(frozen=True)
@@ -222,8 +224,11 @@ KEY_OMITS_AT = {"self_contact": False}
 the first 3D searches: the searches cached before them keep their keys)."""
 
 
-def config_key3d(config: Nav3DConfig, max_steps: int) -> str:
-    """A hash of everything the search depends on, the package's and MuJoCo's versions too."""
+def config_key3d(config: Nav3DConfig, max_steps: int, version: int = CACHE_VERSION3D) -> str:
+    """A hash of everything the search depends on, the package's and MuJoCo's versions too.
+
+    ``version``: the cache version the key is for (an older one finds a file to migrate).
+    """
     c = planner_config3d(config)
     kept = (
         f
@@ -231,7 +236,7 @@ def config_key3d(config: Nav3DConfig, max_steps: int) -> str:
         if f.name not in KEY_OMITS_AT or getattr(c, f.name) != KEY_OMITS_AT[f.name]
     )
     text = ", ".join(f"{f.name}={getattr(c, f.name)!r}" for f in kept)
-    return search_key(text, max_steps, CACHE_VERSION3D)
+    return search_key(text, max_steps, version)
 
 
 def make_env3d(config: Nav3DConfig) -> VineNav3DEnv:
@@ -289,6 +294,12 @@ class _Table:
         return np.arange(n0, n1)
 
 
+def free_tips3d(config: Nav3DConfig, s: NDArray, k: NDArray) -> NDArray[np.float64]:
+    """World-frame tips (N, 3) of the free rest at lengths ``s`` (N,) and targets ``k`` (N, 2)."""
+    base = config.base
+    return base.position + chain_tips3d(s, k, config.vine.segment_length) @ base.rotation.T
+
+
 def search3d(
     config: Nav3DConfig,
     max_steps: int = 100,
@@ -326,7 +337,6 @@ def search3d(
     sim_frontier: list[tuple[int, tuple]] = []  # (node, saved state) of the last level
     free_prev = np.array([0])  # node numbers of the last level's free nodes
     moves = np.array([move_of(a) for a in range(max(MOVES3D) + 1)], dtype=np.int64)
-    rot, origin = c.base.rotation, c.base.position
     bar = None
     if progress:
         from tqdm import tqdm
@@ -340,7 +350,7 @@ def search3d(
         parents = table.index[tuple((cells - moves[acts]).T)] if len(cells) else np.zeros(0, int)
         s = lat.s_of(cells[:, 0])
         k = lat.k_of(cells[:, 1], cells[:, 2])
-        tips = origin + arc_points(s, k) @ rot.T if len(cells) else np.zeros((0, 3))
+        tips = free_tips3d(c, s, k) if len(cells) else np.zeros((0, 3))
         free_now = table.add_free(cells, level, parents, acts, tips)
         seen |= new
         # simulated nodes: the other steps from the last level, breadth first
@@ -426,18 +436,39 @@ def cached_search3d(
     an unreadable cache file is searched again and replaced.
     """
     path = cache_path3d(config, max_steps, cache_dir)
-    if path.is_file():
+    older = path.with_name(f"planner3d-{config_key3d(config, max_steps, 2)}.npz")
+    for source in (path, older):
+        if not source.is_file():
+            continue
         try:
-            return replace(PlanTable3D.load(path), d_max=config.d_max)
+            table = replace(PlanTable3D.load(source), d_max=config.d_max)
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             warnings.warn(
-                f"planner cache {str(path)!r} is unreadable ({type(exc).__name__}: {exc}); "
+                f"planner cache {str(source)!r} is unreadable ({type(exc).__name__}: {exc}); "
                 "searching again",
                 stacklevel=2,
             )
+            continue
+        if source == path:
+            return table
+        table = migrate_free_tips(table, config)  # version 2: its free tips were the arc's
+        table.save(path)
+        return table
     table = search3d(config, max_steps, progress=progress)
     table.save(path)
     return table
+
+
+def migrate_free_tips(table: PlanTable3D, config: Nav3DConfig) -> PlanTable3D:
+    """A version-2 table with its free nodes' tips made the chain's (:func:`free_tips3d`).
+
+    Version 2 differs from 3 only there: the search itself, its nodes and simulated tips
+    are the same.
+    """
+    tip = table.tip.copy()
+    free = ~table.simulated
+    tip[free] = free_tips3d(planner_config3d(config), table.s[free], table.k[free])
+    return replace(table, tip=tip)
 
 
 class PlannerPolicy3D:

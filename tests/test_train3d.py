@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from helpers import cli
 
 from vine_mujoco.config.clone3d import Clone3DConfig
 from vine_mujoco.config.task3d import Nav3DConfig
@@ -144,7 +145,7 @@ def test_3d_preset_checks_name_the_key(tmp_path):
         load_preset3d(bad)
 
 
-def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path, monkeypatch):
+def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path, monkeypatch, capsys):
     import vine_mujoco.rl.train3d as train3d_mod
     from vine_mujoco.rl.policies3d import make_policy3d, policy3d_env_options
     from vine_mujoco.rl.train import train
@@ -182,8 +183,16 @@ def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path, monk
         return signalling
 
     monkeypatch.setattr(train3d_mod, "q_actor", actor_that_signals)
-    cut = train(str(preset), out=out, progress=False)
+    before = signal.getsignal(signal.SIGINT)
+    try:
+        code, err = cli(["train", "--preset", preset, "--out", out, "--no-progress"], capsys)
+    finally:
+        signal.signal(signal.SIGINT, before)  # the CLI ignores SIGINT after an interrupt
     monkeypatch.undo()
+    assert code == 130 and err.strip().splitlines()[-1].startswith(
+        "vine-mujoco train: interrupted after round 0 ("
+    )
+    cut = json.loads((out / "summary.json").read_text())
     assert cut["interrupted"] and cut["rounds_done"] == 1 and cut["final_model"] is None
     assert len(cut["history"]) == 1 and (out / "best_model.zip").is_file()
     with pytest.raises(ValueError, match="holds a run"):

@@ -177,6 +177,12 @@ def run_train(args: argparse.Namespace) -> int:
                 "vine-mujoco train: interrupted before the first round ended; nothing to "
                 "continue: start it again with --overwrite"
             )
+        if summary.get("dimension") == 3:
+            return interrupted(
+                f"vine-mujoco train: interrupted after round {summary['rounds_done'] - 1} "
+                f"({summary['timesteps']} environment steps; the unfinished round is dropped); "
+                f"checkpoint in {summary['out']}/checkpoints, continue with --resume"
+            )
         return interrupted(
             f"vine-mujoco train: interrupted at {summary['timesteps']} timesteps; checkpoint in "
             f"{summary['out']}/checkpoints, continue with --resume"

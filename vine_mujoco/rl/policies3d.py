@@ -143,8 +143,9 @@ def _load(name: str):
         )
     if shipped is None and not name.endswith(".zip"):
         raise ValueError(
-            f"policy must be one of {list(POLICIES3D)}, a shipped 3D agent or a path to an "
-            f"SB3 .zip trained on VineNav3D, got {name!r}"
+            f"policy must be one of {list(POLICIES3D)}, a shipped 3D agent "
+            f"({[a for a in shipped_agents() if a.startswith(SHIPPED3D_PREFIX)]}) or a path "
+            f"to an SB3 .zip trained on VineNav3D, got {name!r}"
         )
     if shipped is None and not is_file:
         raise ValueError(f"policy: model file {name!r} does not exist")

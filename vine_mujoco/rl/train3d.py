@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import json
 import signal
+import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -60,6 +61,10 @@ STATE3D = "checkpoints/clone3d_state.json"
 """The run's state after its last whole round."""
 LABELS3D = "checkpoints/clone3d_labels.npz"
 """All labels so far (observations and optimal sets, before mirroring)."""
+
+
+def _say(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
 
 
 def _better(a: dict[str, Any], b: dict[str, Any] | None) -> bool:
@@ -227,8 +232,13 @@ def train3d(
     state = _start(cfg, out, resume, overwrite)
     write_json(out / "config.json", {"preset": asdict(cfg), "dimension": 3}, "config.json")
     c = task3d(cfg)
+    say = _say if progress else (lambda text: None)
+    say(f"train {cfg.name}: the 3D planner's search (from the cache, or searched once) ...")
     table = cached_search3d(c, cfg.max_steps, cache_dir, progress=progress)
+    say(f"train {cfg.name}: the expert's free steps over the lattice (about a minute) ...")
     expert = Expert3D(table, c, cfg.max_steps)
+    first = 0 if state is None else state["round"] + 1
+    say(f"train {cfg.name}: rounds {first}-{cfg.rounds}, a JSON line after each")
     env = make_env3d(c)
     choose = sample_goals3d(c, cfg.choose_goals, cfg.choose_seed, c.obstacles)
     if state is None:

@@ -59,6 +59,30 @@ def test_train_refuses_an_out_that_holds_a_run_unless_resume_or_overwrite(tmp_pa
         train(str(preset), out=out, overwrite=True, resume=True, progress=False)
 
 
+def test_a_folder_a_live_run_is_writing_is_refused_and_a_dead_runs_lock_replaced(tmp_path):
+    preset = paper_preset(tmp_path, timesteps=300)
+    out = tmp_path / "run"
+    out.mkdir()
+    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        (out / ".running").write_text(f"{live.pid}\n")
+        with pytest.raises(ValueError, match=rf"is in use by another run \(process {live.pid}\)"):
+            train(str(preset), out=out, progress=False)
+        with pytest.raises(ValueError, match="is in use by another run"):
+            train("3d-obstacle", out=out, resume=True, progress=False)
+        assert (out / ".running").read_text() == f"{live.pid}\n" and not (
+            out / "config.json"
+        ).exists()
+    finally:
+        live.kill()
+        live.wait()
+    train(str(preset), out=out, progress=False)  # the dead process's lock is replaced
+    assert (out / "summary.json").is_file() and not (out / ".running").exists()
+    with pytest.raises(ValueError, match="holds a run"):  # a refused start leaves no lock
+        train(str(preset), out=tmp_path / "run", progress=False)
+    assert not (out / ".running").exists()
+
+
 def _rows(path):
     return path.read_text().splitlines()
 

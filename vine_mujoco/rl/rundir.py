@@ -11,11 +11,14 @@ evaluation or its last files) is completed by a resume with the same budget.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from vine_mujoco.config.outputs import write_json
+from vine_mujoco.config.outputs import check_output_dir, write_json
 from vine_mujoco.config.scene import Scene
 from vine_mujoco.config.training import TrainingConfig
 from vine_mujoco.rl.checkpoints import AVERAGE_FILE, read_state
@@ -39,6 +42,61 @@ RUN_FILES = (
 )
 """What a run writes into its folder (``overwrite`` removes exactly these, and
 ``checkpoints/`` if that leaves it empty; other files stay)."""
+
+
+LOCK_FILE = ".running"
+"""The file (the process id) that marks a folder a live run is writing."""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's live process
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def run_lock(out: Path) -> Iterator[None]:
+    """Hold ``out/.running`` (this process's id) while a run writes ``out``.
+
+    A lock whose process still lives is refused; one left by a process that died is
+    replaced. On leaving, the lock goes, and ``out`` too if this call made it and the
+    run left nothing there.
+
+    Raises:
+        ValueError: ``out: ... is in use by another run (process N)``.
+    """
+    check_output_dir(out)
+    lock = out / LOCK_FILE
+    try:
+        pid = int(lock.read_text().strip() or 0)
+    except (OSError, ValueError):
+        pid = 0
+    if pid and pid != os.getpid() and _alive(pid):
+        raise ValueError(
+            f"out: {str(out)!r} is in use by another run (process {pid}); wait for it to "
+            f"end or stop it (a stale {LOCK_FILE} of a dead process is replaced)"
+        )
+    made = not out.exists()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        lock.write_text(f"{os.getpid()}\n")
+    except OSError as exc:
+        raise ValueError(f"out: {str(out)!r} cannot be written ({exc.strerror})") from None
+    try:
+        yield
+    finally:
+        with contextlib.suppress(OSError):
+            lock.unlink()
+        if made and out.is_dir() and not run_files(out):
+            for folder in sorted((p for p in out.rglob("*") if p.is_dir()), reverse=True):
+                if not any(folder.iterdir()):
+                    folder.rmdir()
+            if not any(out.iterdir()):
+                out.rmdir()
 
 
 def run_files(out: Path) -> list[Path]:

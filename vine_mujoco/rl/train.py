@@ -75,6 +75,7 @@ from vine_mujoco.rl.rundir import (
     remove_failed_start,
     remove_run,
     run_files,
+    run_lock,
     write_config,
 )
 from vine_mujoco.rl.schedules import EpisodeSchedule
@@ -360,9 +361,11 @@ def train(
             out3 = Path(out) if out is not None else Path("runs") / cfg3.name
             from vine_mujoco.rl.train3d import train3d
 
-            return train3d(cfg3, out3, resume, overwrite, progress)
+            with run_lock(out3):
+                return train3d(cfg3, out3, resume, overwrite, progress)
     cfg = resolve_preset(preset, timesteps, n_envs, seed, backend, learning_rate, scene)
     out = Path(out) if out is not None else Path("runs") / cfg.name
-    run = TrainingRun(cfg, out, resume, overwrite, progress, on_eval)
-    run.set_up()
-    return run.run()
+    with run_lock(out):
+        run = TrainingRun(cfg, out, resume, overwrite, progress, on_eval)
+        run.set_up()
+        return run.run()

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduce the README's results: train the shipped agents and the paper's baselines,
 # evaluate every policy beside the planner (MuJoCo backend), draw the figures.
-# About 5 hours on a 2-core machine; run from the repository root after `make install`.
+# About 5.5 hours on a 2-core machine; run from the repository root after `make install`.
 # `scripts/reproduce.sh --eval-only` skips the training (evaluates the shipped agents and
 # the runs already in runs/). Training refuses run folders that already hold a run;
 # `scripts/reproduce.sh --overwrite` replaces them. It copies the agents it trains over the
@@ -42,9 +42,12 @@ $V train --preset ddpg-varying-goal --out runs/ddpg-varying-goal --no-progress $
 cp runs/ddpg-varying-goal/best_model.zip vine_mujoco/agents/stages/ddpg-varying-goal.zip
 $V train --preset continuous-obstacle --out runs/continuous-obstacle --no-progress $OVERWRITE
 $V train --preset continuous-precise --out runs/continuous-precise --no-progress $OVERWRITE
+# the 3D agents: behaviour cloning of the 3D planner with DAgger (each ~15 min)
+$V train --preset 3d-varying-goal --out runs/3d-varying-goal --no-progress $OVERWRITE
+$V train --preset 3d-obstacle --out runs/3d-obstacle --no-progress $OVERWRITE
 mkdir -p vine_mujoco/agents
 for s in fixed-goal varying-goal obstacle clutter continuous-varying-goal continuous-obstacle \
-    continuous-precise; do
+    continuous-precise 3d-varying-goal 3d-obstacle; do
   cp runs/$s/best_model.zip vine_mujoco/agents/$s.zip
 done
 fi
@@ -56,6 +59,10 @@ $V evaluate --model obstacle --scenario obstacle --json runs/eval/obstacle.json 
 $V evaluate --model continuous-varying-goal --scenario varying-goal --json runs/eval/continuous-varying-goal.json --no-progress
 $V evaluate --model continuous-obstacle --scenario obstacle --json runs/eval/continuous-obstacle.json --no-progress
 $V evaluate --model continuous-precise --scenario varying-goal --success-radius 0.02 --json runs/eval/continuous-precise.json --no-progress
+# the 3D agents beside the 3D planner: 200 goals of seed 2026 (never used to train or choose)
+for s in 3d-varying-goal 3d-obstacle; do
+  $V evaluate --model $s --scenario $s --episodes 200 --seed 2026 --json runs/eval/$s.json --no-progress
+done
 for s in fixed-goal varying-goal obstacle; do
   n=100; [ $s = fixed-goal ] && n=1
   $V evaluate --policy greedy --scenario $s --episodes $n --json runs/eval/greedy-$s.json --no-progress

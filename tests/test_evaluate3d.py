@@ -37,6 +37,31 @@ def test_sampled_goals_are_uniform_in_range_and_clear_of_the_sphere():
     np.testing.assert_array_equal(goals, sample_goals3d(c, 400, 5, sc.obstacles))
 
 
+def test_goals_near_the_sphere_fill_its_shell_and_bad_distances_are_refused(capsys):
+    from vine_mujoco.config.task3d import Nav3DConfig
+
+    sc = SCENARIOS3D["3d-obstacle"]
+    c = Nav3DConfig(goal_z_range=sc.goal_z_range)
+    goals = sample_goals3d(c, 600, 5, sc.obstacles, near=0.4)
+    d = np.linalg.norm(goals - [1, 2, 0], axis=1) - 0.5
+    assert goals.shape == (600, 3) and d.min() > 0.05 and d.max() <= 0.4
+    assert d.max() > 0.38 and d.min() < 0.07  # the whole shell
+    assert 0.4 < np.mean(goals[:, 1] > 2) < 0.6  # in front of and behind the sphere alike
+    assert goals[:, 0].min() >= 0  # inside the goal ranges (the shell pokes out below x = 0)
+    np.testing.assert_array_equal(goals, sample_goals3d(c, 600, 5, sc.obstacles, near=0.4))
+    with pytest.raises(ValueError, match=r"near must be a distance \(m\) > r_r = 0.05"):
+        sample_goals3d(c, 5, 0, sc.obstacles, near=0.05)
+    with pytest.raises(ValueError, match="near: goals near obstacles need"):
+        sample_goals3d(c, 5, 0, (), near=0.3)
+    for args, message in (
+        (["--scenario", "obstacle", "--near", "0.3"], "--near: with a 3d- scenario only"),
+        (["--scenario", "3d-obstacle", "--near", "0.3", "--goal", "1", "2", "1"], "not allowed"),
+        (["--scenario", "3d-varying-goal", "--near", "0.3"], "near: goals near obstacles need"),
+    ):
+        code, err = cli(["evaluate", "--policy", "planner", *args], capsys)
+        assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+
+
 def test_planner_reaches_a_straight_goal_in_six_steps_and_greedy_is_compared(cache):
     # straight on: the tip at s = 1.5 m is 0.1006 m short of x = 1.6, so six steps
     doc = evaluate3d("greedy", "3d-obstacle", goal=(1.6, 0.0, 0.0), max_steps=6, progress=False)

@@ -137,6 +137,11 @@ def test_3d_preset_checks_name_the_key(tmp_path):
     assert load_preset3d("obstacle") is None
     with pytest.raises(ValueError, match="mirror: 'y' is no symmetry of 3d-obstacle"):
         Clone3DConfig(scenario="3d-obstacle", mirror=("y",))
+    with pytest.raises(ValueError, match="near_goals: 3d-varying-goal has no obstacles"):
+        Clone3DConfig(scenario="3d-varying-goal", near_goals=10)
+    with pytest.raises(ValueError, match=r"near_distance must be > 0.05 m"):
+        Clone3DConfig(scenario="3d-obstacle", near_distance=0.05)
+    assert load_preset3d("3d-obstacle").near_goals == 400
     with pytest.raises(ValueError, match="choose_seed must differ"):
         Clone3DConfig(goal_seed=10, rounds=2, choose_seed=11)
     bad = tmp_path / "bad.yaml"

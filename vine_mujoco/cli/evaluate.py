@@ -93,6 +93,14 @@ def register_evaluate(sub: argparse._SubParsersAction) -> None:
         "--goals", type=path, default=None, help="CSV, one x,y per line (3d-: x,y,z)"
     )
     goals.add_argument(
+        "--near",
+        type=finite,
+        default=None,
+        metavar="D",
+        help="with a 3d- scenario that has obstacles: sample the goals within D m of an "
+        "obstacle's surface (D > r_r = 0.05), where the vine must bend round it",
+    )
+    goals.add_argument(
         "--goal-grid",
         type=finite,
         default=None,
@@ -152,6 +160,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
         return _run_evaluate3d(args)
     if args.goal is not None and len(args.goal) != 2:
         raise ValueError(f"--goal: give X Y (with a 3d- scenario X Y Z), got {len(args.goal)}")
+    if args.near is not None:
+        raise ValueError(f"--near: with a 3d- scenario only, got --scenario {args.scenario}")
     if args.max_steps is None:
         args.max_steps = 200
     if args.model is not None:
@@ -237,6 +247,7 @@ def _run_evaluate3d(args: argparse.Namespace) -> int:
         backend=args.backend,
         success_radius=args.success_radius,
         progress=not args.no_progress,
+        near=args.near,
     )
     write_json_doc(result, args.json)
     short = {k: v for k, v in result.items() if k not in ("episodes", "planner_episodes")}

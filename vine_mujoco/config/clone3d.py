@@ -11,6 +11,8 @@ wrong type or a value out of range is a one-line ``ValueError`` starting with it
     expert_goals: 2000          # round 0: the expert's own episodes
     rounds: 4                   # DAgger rounds after it: the clone's episodes, labelled
     round_goals: 1000
+    near_goals: 0               # per round, more goals within near_distance of an obstacle
+    near_distance: 0.4          # (m; where the vine bends round it: rl.evaluate3d)
     beta: 0.0                   # share of DAgger steps that take the expert's action
     epochs: 10                  # passes over the labels in round 0
     round_epochs: 4             # passes over all labels after each DAgger round
@@ -48,6 +50,8 @@ class Clone3DConfig:
     expert_goals: int = 2000
     rounds: int = 4
     round_goals: int = 1000
+    near_goals: int = 0
+    near_distance: float = 0.4
     beta: float = 0.0
     epochs: int = 10
     round_epochs: int = 4
@@ -70,6 +74,12 @@ class Clone3DConfig:
         for name in ("expert_goals", "round_goals", "epochs", "round_epochs", "batch_size"):
             check_int_at_least(name, getattr(self, name), 1)
         check_int_at_least("choose_goals", self.choose_goals, 1)
+        check_int_at_least("near_goals", self.near_goals, 0)
+        near = float(self.near_distance)
+        if not math.isfinite(near) or near <= 0.05:
+            raise ValueError(f"near_distance must be > 0.05 m (r_r), got {self.near_distance!r}")
+        if self.near_goals and not SCENARIOS3D[self.scenario].obstacles:
+            raise ValueError(f"near_goals: {self.scenario} has no obstacles to be near")
         check_int_at_least("max_steps", self.max_steps, 1)
         check_probability("beta", self.beta)
         lr = float(self.learning_rate)

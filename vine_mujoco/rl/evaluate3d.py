@@ -11,6 +11,7 @@ resets ``seed + i``) and the same JSON keys (``policy``, ``planner``, ``episodes
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +21,7 @@ from numpy.typing import NDArray
 from vine_mujoco.config.checks import check_int_at_least
 from vine_mujoco.config.obstacles3d import SceneObstacle3D, obstacle3d_values
 from vine_mujoco.config.task3d import Nav3DConfig, check_point3, scenario3d
+from vine_mujoco.core.geometry3d import surface_distances
 from vine_mujoco.rl.evaluate import run_beside_planner, summarize
 from vine_mujoco.rl.planning3d import PlannerPolicy3D, cached_search3d, make_env3d
 from vine_mujoco.rl.policies3d import make_policy3d, policy3d_env_options
@@ -68,23 +70,62 @@ def read_goal_lines3d(path: str | Path) -> tuple[NDArray[np.float64], list[str]]
     return np.array(goals, dtype=float), where
 
 
+NEAR_BATCH = 4096
+"""Goals drawn at once when sampling near the obstacles (then kept or drawn again)."""
+
+
 def sample_goals3d(
-    config: Nav3DConfig, n: int, seed: int, obstacles: tuple[SceneObstacle3D, ...] = ()
+    config: Nav3DConfig,
+    n: int,
+    seed: int,
+    obstacles: tuple[SceneObstacle3D, ...] = (),
+    near: float | None = None,
 ) -> NDArray[np.float64]:
     """``n`` goals uniform in the config's goal ranges (base frame), world frame, (n, 3).
 
     Goals within ``r_r`` of an obstacle's surface are drawn again (as the env draws them).
+    With ``near`` (m, > r_r), only goals within ``near`` of some obstacle's surface are
+    kept: uniform over that shell inside the goal ranges (where the vine must bend round
+    an obstacle). The same ``seed`` gives other goals with and without ``near``.
+
+    Raises:
+        ValueError: For a ``near`` not above ``r_r``, or with no obstacles.
     """
     rng = np.random.default_rng(seed)
     ranges = (config.goal_x_range, config.goal_y_range, config.goal_z_range)
     rot, origin = config.base.rotation, config.base.position
     rr = config.vine.robot_radius
+    if near is not None:
+        if not obstacles:
+            raise ValueError("near: goals near obstacles need a scenario with obstacles")
+        if not (math.isfinite(near) and near > rr):
+            raise ValueError(f"near must be a distance (m) > r_r = {rr:g}, got {near!r}")
+        return _near_goals(rng, n, ranges, rot, origin, obstacles, rr, near)
     out: list[NDArray] = []
     while len(out) < n:
         g = origin + rot @ np.array([rng.uniform(*r) for r in ranges])
         if all(ob.surface_distance(g) > rr for ob in obstacles):
             out.append(g)
     return np.array(out, dtype=float).reshape(-1, 3)
+
+
+def _near_goals(rng, n, ranges, rot, origin, obstacles, rr, near) -> NDArray[np.float64]:
+    """:func:`sample_goals3d`'s goals within ``near`` of the obstacles (rejection sampling)."""
+    lo, hi = np.array([r[0] for r in ranges]), np.array([r[1] for r in ranges])
+    kept: list[NDArray] = []
+    total, draws = 0, 0
+    while total < n:
+        draws += 1
+        if draws > 10_000:
+            raise ValueError(
+                f"near: no goal within {near:g} m of an obstacle lies in the goal ranges"
+            )
+        g = origin + rng.uniform(lo, hi, (NEAR_BATCH, 3)) @ rot.T
+        dist = surface_distances(g, obstacles)[0]
+        ok = (dist.min(axis=0) > rr) & (dist.min(axis=0) <= near)
+        kept.append(g[ok])
+        total += int(ok.sum())
+    return np.concatenate(kept)[:n]
 
 
 def evaluate3d(
@@ -101,6 +142,7 @@ def evaluate3d(
     cache_dir: str | Path | None = None,
     progress: bool = True,
     keep_trajectories: bool = True,
+    near: float | None = None,
 ) -> dict[str, Any]:
     """Evaluate ``policy`` (``planner``, ``greedy``, ``random`` or an SB3 ``.zip``) in 3D.
 
@@ -119,6 +161,8 @@ def evaluate3d(
         cache_dir: Where planner searches are cached.
         progress: Show progress bars.
         keep_trajectories: Keep per-episode actions and distances.
+        near: Sample the goals within ``near`` m of an obstacle's surface
+            (:func:`sample_goals3d`); not with ``goal`` or ``goals``.
 
     Returns:
         The planar evaluation's JSON keys (without the planar lower bound).
@@ -134,6 +178,8 @@ def evaluate3d(
         raise ValueError("goal and goals: give at most one (a fixed goal, or a goal set)")
     if goals is not None and episodes is not None:
         raise ValueError("episodes and goals: the goal set gives one episode per goal")
+    if near is not None and (goal is not None or goals is not None):
+        raise ValueError("near: it samples the goals; not with a fixed goal or a goal set")
     sc = scenario3d(scenario)
     radius = {} if success_radius is None else {"d_max": success_radius}
     options = {} if policy == "planner" else policy3d_env_options(policy)
@@ -156,7 +202,7 @@ def evaluate3d(
     elif goals is not None:
         goal_list = np.atleast_2d(np.asarray(goals, dtype=float))
     else:
-        goal_list = sample_goals3d(config, episodes or 100, seed, config.obstacles)
+        goal_list = sample_goals3d(config, episodes or 100, seed, config.obstacles, near)
     for i, g in enumerate(goal_list):
         for ob in config.obstacles:
             if ob.surface_distance(g) <= rr:
@@ -201,6 +247,7 @@ def evaluate3d(
         "action_space": config.action_space,
         "obstacles": [dict([obstacle3d_values(o)]) for o in config.obstacles],
         "fixed_goal": list(map(float, goal)) if goal is not None else None,
+        "near_m": near,
         "reachable_goals": int(reachable.sum()),
         "policy": {**summarize(runs, reachable), "step_ratio_to_planner": ratio},
         "planner": {

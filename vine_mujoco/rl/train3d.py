@@ -3,7 +3,8 @@
 One run of a :class:`~vine_mujoco.config.clone3d.Clone3DConfig` in a folder ``out``:
 
 * round 0: the expert's (:class:`~vine_mujoco.rl.expert3d.Expert3D`) episodes on
-  ``expert_goals`` goals drawn from ``goal_seed``, every state labelled with its optimal
+  ``expert_goals`` goals drawn from ``goal_seed`` (and ``near_goals`` more within
+  ``near_distance`` of an obstacle's surface, every round), every state labelled with its optimal
   action set; the network is fitted ``epochs`` passes (:func:`~vine_mujoco.rl.clone3d.fit3d`);
 * rounds 1..``rounds`` (DAgger): the clone's own episodes on ``round_goals`` goals from
   ``goal_seed + r``, their states labelled by the expert, added to all labels so far, the
@@ -162,6 +163,11 @@ class _Round:
         t0 = time.perf_counter()
         n_goals = cfg.round_goals if r else cfg.expert_goals
         goals = sample_goals3d(c, n_goals, cfg.goal_seed + r, c.obstacles)
+        if cfg.near_goals:  # and goals where the vine bends round an obstacle
+            near = sample_goals3d(
+                c, cfg.near_goals, cfg.goal_seed + r, c.obstacles, cfg.near_distance
+            )
+            goals = np.concatenate([goals, near])
         who = "clone" if r else "expert"
         got = self._collect(
             goals,

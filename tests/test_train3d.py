@@ -206,8 +206,25 @@ def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path, monk
     assert summary["rounds_done"] == 2 and summary["labels"] > cut["labels"]
     assert summary["history"][0] == cut["history"][0] and not summary["interrupted"]
     assert json.loads((out / "summary.json").read_text())["timesteps"] == summary["timesteps"]
+    final = (out / "final_model.zip").stat().st_mtime_ns
     again = train(str(preset), out=out, progress=False, resume=True)
     assert again["rounds_done"] == 2 and again["history"] == summary["history"]
+    assert (out / "final_model.zip").stat().st_mtime_ns == final  # a finished run: nothing done
+    # a run stopped in its first round starts again on --resume
+    early, real_collect = tmp_path / "early", train3d_mod.collect
+
+    def collect_after_a_signal(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGINT)  # caught: collect stops before its first goal
+        return real_collect(*args, **kwargs)
+
+    monkeypatch.setattr(train3d_mod, "collect", collect_after_a_signal)
+    stopped = train(str(preset), out=early, progress=False)
+    monkeypatch.undo()
+    assert stopped["interrupted"] and stopped["rounds_done"] == 0 and stopped["best_model"] is None
+    redone = train(str(preset), out=early, progress=False, resume=True)
+    untimed = [[{k: v for k, v in row.items() if k != "seconds"} for row in run["history"]]
+               for run in (redone, summary)]  # fmt: skip
+    assert untimed[0] == untimed[1] and not redone["interrupted"]
     model = str(out / "best_model.zip")
     assert policy3d_env_options(model) == {"action_space": "discrete", "surfaces": 4}
     env = VineNav3DEnv()

@@ -174,8 +174,8 @@ def run_train(args: argparse.Namespace) -> int:
     if summary["interrupted"]:
         if summary.get("dimension") == 3 and summary["rounds_done"] == 0:
             return interrupted(
-                "vine-mujoco train: interrupted before the first round ended; nothing to "
-                "continue: start it again with --overwrite"
+                "vine-mujoco train: interrupted before the first round ended; --resume "
+                "starts it again"
             )
         if summary.get("dimension") == 3:
             return interrupted(

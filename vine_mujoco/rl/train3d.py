@@ -88,20 +88,18 @@ def _start(cfg: Clone3DConfig, out: Path, resume: bool, overwrite: bool) -> dict
     check_output_dir(out)
     existing = run_files(out)
     if resume:
-        if (out / "config.json").is_file() and not (out / STATE3D).is_file():
-            raise ValueError(
-                f"resume: {str(out)!r} holds a 3D run stopped before its first round ended; "
-                "nothing to continue: start it again with --overwrite"
-            )
         try:
-            state = json.loads((out / STATE3D).read_text())
             saved = json.loads((out / "config.json").read_text())["preset"]
+            state = json.loads((out / STATE3D).read_text()) if (out / STATE3D).is_file() else None
         except (OSError, ValueError, KeyError) as exc:
             raise ValueError(f"resume: {str(out)!r} holds no 3D run to continue ({exc})") from None
         mine = json.loads(json.dumps(asdict(cfg)))
-        if saved != mine:
-            diff = sorted(k for k in mine if saved.get(k) != mine[k])
+        defaults = json.loads(json.dumps(asdict(Clone3DConfig())))  # keys added since
+        diff = sorted(k for k in mine if saved.get(k, defaults[k]) != mine[k])
+        if diff:
             raise ValueError(f"resume: the preset differs from the run's in {diff}")
+        if state is None:  # stopped before its first round ended: start it again
+            remove_run(out, existing)
         return state
     if existing and not overwrite:
         refuse_existing_run(out, existing)
@@ -220,6 +218,29 @@ class _Round:
         return obs, sets
 
 
+def _summary(
+    cfg: Clone3DConfig, out: Path, state: dict[str, Any], labels: int, interrupted: bool
+) -> dict[str, Any]:
+    """The run's ``summary.json``."""
+    return {
+        "preset": cfg.name,
+        "scenario": cfg.scenario,
+        "dimension": 3,
+        "algorithm": "behaviour cloning of the 3D planner + DAgger (DQN zip)",
+        "out": str(out),
+        "rounds_done": state["round"] + 1,
+        "timesteps": state["env_steps"],
+        "labels": int(labels),
+        "seconds": state["seconds"],
+        "best": state["best"],
+        "best_model": None if state["best"] is None else str(out / "best_model.zip"),
+        "final_model": None if interrupted else str(out / "final_model.zip"),
+        "torch_threads": torch.get_num_threads(),
+        "history": state["history"],
+        "interrupted": interrupted,
+    }
+
+
 def train3d(
     cfg: Clone3DConfig,
     out: str | Path,
@@ -239,6 +260,12 @@ def train3d(
     write_json(out / "config.json", {"preset": asdict(cfg), "dimension": 3}, "config.json")
     c = task3d(cfg)
     say = _say if progress else (lambda text: None)
+    if state is not None and state["round"] >= cfg.rounds and (out / "final_model.zip").is_file():
+        say(f"train {cfg.name}: the run in {str(out)!r} is complete; nothing to do")
+        with np.load(out / LABELS3D) as z:
+            summary = _summary(cfg, out, state, len(z["sets"]), False)
+        write_json(out / "summary.json", summary, "summary.json")
+        return summary
     say(f"train {cfg.name}: the 3D planner's search (from the cache, or searched once) ...")
     table = cached_search3d(c, cfg.max_steps, cache_dir, progress=progress)
     say(f"train {cfg.name}: the expert's free steps over the lattice (about a minute) ...")
@@ -269,23 +296,7 @@ def train3d(
         env.close()
         if not interrupted:
             _save_model(model, out / "final_model.zip")
-        summary = {
-            "preset": cfg.name,
-            "scenario": cfg.scenario,
-            "dimension": 3,
-            "algorithm": "behaviour cloning of the 3D planner + DAgger (DQN zip)",
-            "out": str(out),
-            "rounds_done": state["round"] + 1,
-            "timesteps": state["env_steps"],
-            "labels": int(len(obs)),
-            "seconds": state["seconds"],
-            "best": state["best"],
-            "best_model": None if state["best"] is None else str(out / "best_model.zip"),
-            "final_model": None if interrupted else str(out / "final_model.zip"),
-            "torch_threads": torch.get_num_threads(),
-            "history": state["history"],
-            "interrupted": interrupted,
-        }
+        summary = _summary(cfg, out, state, len(obs), interrupted)
         write_json(out / "summary.json", summary, "summary.json")
     return summary
 

@@ -105,6 +105,10 @@ def test_a_3d_agent_in_the_planar_render_is_told_to_add_3d(tmp_path, capsys):
     assert main(["render", "--policy", str(path), "--out", str(tmp_path / "x.mp4")]) == 2
     err = capsys.readouterr().err
     assert "Discrete(26)" in err and "trained on VineNav3D? add --3d" in err
+    args = ["evaluate", "--model", str(path), "--goal", "1.5", "0.5", "--max-steps", "5"]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "Discrete(26)" in err and "trained on VineNav3D? give a 3d- scenario" in err
 
 
 def test_a_shipped_3d_agent_in_the_planar_render_is_named_before_it_loads(tmp_path, capsys):

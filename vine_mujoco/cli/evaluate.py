@@ -187,22 +187,25 @@ def run_evaluate(args: argparse.Namespace) -> int:
     scenario = args.scenario
     if scenario is None and not custom:
         scenario = "varying-goal"
-    result = evaluate(
-        policy,
-        scenario=scenario,
-        goal=tuple(args.goal) if args.goal else None,
-        obstacles=obstacles,
-        goals=goal_set[0] if goal_set else None,
-        goal_labels=goal_set[1] if goal_set else None,
-        episodes=args.episodes,
-        max_steps=args.max_steps,
-        seed=args.seed,
-        backend=args.backend,
-        success_radius=args.success_radius,
-        progress=not args.no_progress,
-        self_contact=args.self_contact,
-        base=base,
-    )
+    from vine_mujoco.cli.render import hint_3d_agent
+
+    with hint_3d_agent("give a 3d- scenario"):
+        result = evaluate(
+            policy,
+            scenario=scenario,
+            goal=tuple(args.goal) if args.goal else None,
+            obstacles=obstacles,
+            goals=goal_set[0] if goal_set else None,
+            goal_labels=goal_set[1] if goal_set else None,
+            episodes=args.episodes,
+            max_steps=args.max_steps,
+            seed=args.seed,
+            backend=args.backend,
+            success_radius=args.success_radius,
+            progress=not args.no_progress,
+            self_contact=args.self_contact,
+            base=base,
+        )
     result["scene"] = args.scene  # the scene's file or name as given (its obstacles listed)
     if args.goal_grid is not None:
         result["goal_grid"] = args.goal_grid

@@ -139,8 +139,8 @@ actions, or the unit-rate 18 of them, or the 3-vector of its continuous space)."
 
 
 @contextmanager
-def hint_3d_agent() -> Iterator[None]:
-    """Add ``trained on VineNav3D? add --3d`` to an action-space mismatch of a 3D agent.
+def hint_3d_agent(fix: str = "add --3d") -> Iterator[None]:
+    """Add ``trained on VineNav3D? FIX`` to an action-space mismatch of a 3D agent.
 
     Raises:
         ValueError: The one raised inside, with the hint when the model acts in
@@ -150,7 +150,7 @@ def hint_3d_agent() -> Iterator[None]:
         yield
     except ValueError as exc:
         if SPATIAL_AGENT.search(str(exc)):
-            raise ValueError(f"{exc} (trained on VineNav3D? add --3d)") from None
+            raise ValueError(f"{exc} (trained on VineNav3D? {fix})") from None
         raise
 
 

@@ -91,22 +91,6 @@ def test_expert_follows_the_planners_contact_path_among_a_sphere():
             steps += 1
         assert done and steps == fewest
     assert any(touched)  # the paths press on the sphere
-    # off the plan, where no free step leads to a free node of the goal: the free count
-    free = Expert3D(table, Nav3DConfig(s0=1.9, action_space="discrete"), 3)
-    fell_back = 0
-    for node in sim:
-        goal = np.array(table.tip[node])
-        if not table.simulated[table.goal_hits(goal)].all():
-            continue  # a goal free nodes reach too
-        assert expert.set_goal(goal) and free.set_goal(goal)
-        for cell in map(tuple, expert.cells[table.depth <= 1]):
-            if cell in expert._plan:
-                continue
-            if expert._closed_form(cell, expert._cand, expert.steps) is not None:
-                continue
-            np.testing.assert_array_equal(expert.optimal(cell), free.optimal(cell))
-            fell_back += 1
-    assert fell_back > 0
 
 
 def test_mirror_images_are_the_mirrored_episodes():

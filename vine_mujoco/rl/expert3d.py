@@ -14,10 +14,7 @@ With obstacles (the table of a search among them) the closed form is a heuristic
 planner's plan, the plan itself exact: on the nodes of the planner's path to the goal's
 node, the label is the plan's action while the rest of the plan passes a simulated
 (contact) node; elsewhere the candidates are the goal's closed-form (not simulated)
-nodes, the children the free steps (:func:`~vine_mujoco.rl.lattice3d.free_steps`);
-where that leaves no action (a state touching the obstacle, a goal only contact nodes
-reach), the free-space count over all the goal's nodes and every step: the vine then
-slides round the obstacle toward them.
+nodes, the children the free steps (:func:`~vine_mujoco.rl.lattice3d.free_steps`).
 """
 
 from __future__ import annotations
@@ -64,7 +61,6 @@ class Expert3D:
             _, self.steps, _ = free_steps(lat, c)
         self._goal: NDArray | None = None
         self._cand = np.zeros((0, 3), dtype=np.int64)
-        self._cand_all = self._cand
         self._plan: dict[tuple[int, int, int], int] = {}
 
     def set_goal(self, goal: NDArray) -> bool:
@@ -82,22 +78,16 @@ class Expert3D:
                 for n, (a, b) in enumerate(zip(path[:-1], path[1:], strict=True)):
                     if contact[n + 1 :].any():
                         self._plan[tuple(self.cells[a].tolist())] = int(t.action[b])
-        self._cand_all = self.cells[hits]
-        if self.config.obstacles:
             hits = hits[~t.simulated[hits]]
         self._cand = self.cells[hits]
         return node >= 0
 
     def cost(self, cells: NDArray) -> NDArray[np.int64]:
         """Fewest closed-form steps from each of ``cells`` (n, 3) to the goal (-1: none)."""
-        return self._cost(cells, self._cand)
-
-    @staticmethod
-    def _cost(cells: NDArray, cand: NDArray) -> NDArray[np.int64]:
         cells = np.atleast_2d(cells)
-        if not len(cand):
+        if not len(self._cand):
             return np.full(len(cells), -1, dtype=np.int64)
-        d = cand[None, :, :] - cells[:, None, :]
+        d = self._cand[None, :, :] - cells[:, None, :]
         n = fewest_moves(d[..., 0], d[..., 1], d[..., 2])
         best = np.where(n >= 0, n, np.iinfo(np.int64).max).min(axis=1)
         return np.where(best == np.iinfo(np.int64).max, -1, best)
@@ -119,15 +109,6 @@ class Expert3D:
             mask = np.zeros(N_ACTIONS3D, dtype=bool)
             mask[planned] = True
             return mask
-        mask = self._closed_form(cell, self._cand, self.steps)
-        if mask is None and self.steps is not None:  # nothing free: the free-space count
-            mask = self._closed_form(cell, self._cand_all, None)
-        return mask
-
-    def _closed_form(
-        self, cell: tuple[int, int, int], cand: NDArray, steps: dict | None
-    ) -> NDArray[np.bool_] | None:
-        """The actions whose child has the fewest moves to ``cand``; only ``steps``' free ones."""
         lat = self.lat
         child = np.asarray(cell, dtype=np.int64)[None, :] + MOVES
         child[:, 0] = np.minimum(child[:, 0], lat.n_s - 1)  # growth stops at s_max
@@ -138,12 +119,12 @@ class Expert3D:
             & (child[:, 2] < lat.n_k2)
         )
         ok[ok] &= self.disk[child[ok, 1], child[ok, 2]]
-        if steps is not None:
+        if self.steps is not None:
             for a in np.flatnonzero(ok):
-                if a != HOLD3D and not steps[a][tuple(cell)]:
+                if a != HOLD3D and not self.steps[a][tuple(cell)]:
                     ok[a] = False
         cost = np.full(N_ACTIONS3D, -1, dtype=np.int64)
-        cost[ok] = self._cost(child[ok], cand)
+        cost[ok] = self.cost(child[ok])
         ok &= cost >= 0
         if not ok.any():
             return None

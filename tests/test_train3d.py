@@ -141,7 +141,7 @@ def test_3d_preset_checks_name_the_key(tmp_path):
         Clone3DConfig(scenario="3d-varying-goal", near_goals=10)
     with pytest.raises(ValueError, match=r"near_distance must be > 0.05 m"):
         Clone3DConfig(scenario="3d-obstacle", near_distance=0.05)
-    assert load_preset3d("3d-obstacle").near_goals == 400
+    assert load_preset3d("3d-obstacle").near_goals == 0  # the shipped agent's preset
     with pytest.raises(ValueError, match="choose_seed must differ"):
         Clone3DConfig(goal_seed=10, rounds=2, choose_seed=11)
     bad = tmp_path / "bad.yaml"

@@ -2,16 +2,13 @@ description: 'The shipped 3D obstacle agent (VineNav3D-v0 with the sphere of rad
   goals as 3d-varying-goal): behaviour cloning of the 3D planner with DAgger, as 3d-varying-goal. The
   expert (rl.expert3d) follows the planner''s search among the sphere: on the planner''s path to the goal
   while it still passes a contact node, the plan''s action; elsewhere the closed form over the goal''s free
-  nodes and the free steps. Labels mirrored in z only (the sphere lies at z = 0); seeds as 3d-varying-goal.
-  Every round adds 400 goals within 0.4 m of the sphere''s surface (where the vine bends round it).'
+  nodes and the free steps. Labels mirrored in z only (the sphere lies at z = 0); seeds as 3d-varying-goal.'
 scenario: 3d-obstacle
 seed: 0
 goal_seed: 1000
 expert_goals: 2000
 rounds: 6
 round_goals: 1000
-near_goals: 400
-near_distance: 0.4
 beta: 0.0
 epochs: 10
 round_epochs: 4

@@ -10,14 +10,13 @@ from vine_mujoco.config.obstacles3d import Sphere
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.task3d import Nav3DConfig
 from vine_mujoco.reference.kinematics3d import arc_points
-from vine_mujoco.rl.lattice3d import HOLD3D, fewest_moves, move_of
+from vine_mujoco.rl.lattice3d import HOLD3D, fewest_moves, free_tips3d, move_of
 from vine_mujoco.rl.planning import search
 from vine_mujoco.rl.planning3d import (
     PlannerPolicy3D,
     cache_path3d,
     cached_search3d,
     config_key3d,
-    free_tips3d,
     make_env3d,
     search3d,
 )

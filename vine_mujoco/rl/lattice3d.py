@@ -155,6 +155,12 @@ def chain_tips3d(s: NDArray, k: NDArray, segment_length: float) -> NDArray[np.fl
     )
 
 
+def free_tips3d(config: Nav3DConfig, s: NDArray, k: NDArray) -> NDArray[np.float64]:
+    """World-frame tips (N, 3) of the free rest at lengths ``s`` (N,) and targets ``k`` (N, 2)."""
+    base = config.base
+    return base.position + chain_tips3d(s, k, config.vine.segment_length) @ base.rotation.T
+
+
 def move_of(action: int) -> tuple[int, int, int]:
     """``(dm, di, dj)`` of a discrete action (:data:`~vine_mujoco.envs.spaces3d.ACTIONS3D`)."""
     r1, r2, g = ACTIONS3D[action]
@@ -313,6 +319,7 @@ def child_of(cell: tuple[int, int, int], action: int) -> tuple[int, int, int]:
 __all__ = [
     "STEER_DIVISIONS",
     "chain_tips3d",
+    "free_tips3d",
     "child_of",
     "fewest_moves",
     "need_simulation",

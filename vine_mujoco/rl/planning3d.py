@@ -46,10 +46,10 @@ from vine_mujoco.rl.lattice3d import (
     HOLD3D,
     MOVES3D,
     Lattice3D,
-    chain_tips3d,
     child_of,
     free_level,
     free_steps,
+    free_tips3d,
     move_of,
     need_simulation,
 )
@@ -292,12 +292,6 @@ class _Table:
         self.tips[n0:n1] = tips
         self.n = n1
         return np.arange(n0, n1)
-
-
-def free_tips3d(config: Nav3DConfig, s: NDArray, k: NDArray) -> NDArray[np.float64]:
-    """World-frame tips (N, 3) of the free rest at lengths ``s`` (N,) and targets ``k`` (N, 2)."""
-    base = config.base
-    return base.position + chain_tips3d(s, k, config.vine.segment_length) @ base.rotation.T
 
 
 def search3d(

@@ -92,11 +92,7 @@ def run_lock(out: Path) -> Iterator[None]:
         with contextlib.suppress(OSError):
             lock.unlink()
         if made and out.is_dir() and not run_files(out):
-            for folder in sorted((p for p in out.rglob("*") if p.is_dir()), reverse=True):
-                if not any(folder.iterdir()):
-                    folder.rmdir()
-            if not any(out.iterdir()):
-                out.rmdir()
+            remove_failed_start(out, created=True)
 
 
 def run_files(out: Path) -> list[Path]:

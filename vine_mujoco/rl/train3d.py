@@ -42,7 +42,7 @@ from stable_baselines3 import DQN
 
 from vine_mujoco.config.clone3d import Clone3DConfig
 from vine_mujoco.config.outputs import atomic_path, check_output_dir, write_json
-from vine_mujoco.rl.checkpoints import StopOnSignal
+from vine_mujoco.rl.checkpoints import StopOnSignal, save_model
 from vine_mujoco.rl.clone3d import (
     Stopped,
     collect,
@@ -76,11 +76,6 @@ def _better(a: dict[str, Any], b: dict[str, Any] | None) -> bool:
         return a["reached"] > b["reached"]
     ra, rb = a["step_ratio_to_planner"], b["step_ratio_to_planner"]
     return ra is not None and (rb is None or ra < rb)
-
-
-def _save_model(model: DQN, path: Path) -> None:
-    with atomic_path(path, "model") as tmp:
-        model.save(str(tmp))
 
 
 def _start(cfg: Clone3DConfig, out: Path, resume: bool, overwrite: bool) -> dict[str, Any] | None:
@@ -203,11 +198,11 @@ class _Round:
         try:
             if _better(chosen, state["best"]):
                 state["best"] = {**chosen, "round": r}
-                _save_model(model, self.out / "best_model.zip")
+                save_model(model, self.out / "best_model.zip")
             state["history"].append(row)
             state["round"], state["env_steps"] = r, state["env_steps"] + got.env_steps
             state["seconds"] += row["seconds"]
-            _save_model(model, self.out / "checkpoints" / "latest.zip")
+            save_model(model, self.out / "checkpoints" / "latest.zip")
             with atomic_path(self.out / LABELS3D, "labels") as tmp:
                 np.savez_compressed(tmp, obs=obs, sets=sets)
             write_json(self.out / STATE3D, state, "state")
@@ -295,7 +290,7 @@ def train3d(
         interrupted = stop.settle()
         env.close()
         if not interrupted:
-            _save_model(model, out / "final_model.zip")
+            save_model(model, out / "final_model.zip")
         summary = _summary(cfg, out, state, len(obs), interrupted)
         write_json(out / "summary.json", summary, "summary.json")
     return summary

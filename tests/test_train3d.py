@@ -141,13 +141,53 @@ def test_3d_preset_checks_name_the_key(tmp_path):
         Clone3DConfig(scenario="3d-varying-goal", near_goals=10)
     with pytest.raises(ValueError, match=r"near_distance must be > 0.05 m"):
         Clone3DConfig(scenario="3d-obstacle", near_distance=0.05)
-    assert load_preset3d("3d-obstacle").near_goals == 0  # the shipped agent's preset
+    shipped = load_preset3d("3d-obstacle")  # the shipped agent's preset
+    assert (shipped.near_goals, shipped.labels, shipped.init) == (400, "free", "3d-varying-goal")
     with pytest.raises(ValueError, match="choose_seed must differ"):
         Clone3DConfig(goal_seed=10, rounds=2, choose_seed=11)
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump({"scenario": "3d-obstacle", "rounds": -1}))
     with pytest.raises(ValueError, match="rounds must be an integer >= 0"):
         load_preset3d(bad)
+
+
+def test_init_starts_the_clone_from_another_3d_agents_network():
+    from stable_baselines3 import DQN
+
+    from vine_mujoco.rl.agents import agent_path
+    from vine_mujoco.rl.clone3d import new_model3d
+
+    cfg = Clone3DConfig(scenario="3d-obstacle", mirror=("z",), init="3d-varying-goal")
+    mine = new_model3d(cfg).q_net.state_dict()
+    theirs = DQN.load(str(agent_path("3d-varying-goal")), device="cpu").q_net.state_dict()
+    assert mine.keys() == theirs.keys()
+    assert all(torch.equal(mine[k], theirs[k]) for k in mine)
+    fresh = new_model3d(Clone3DConfig(scenario="3d-obstacle", mirror=("z",))).q_net.state_dict()
+    assert not all(torch.equal(fresh[k], theirs[k]) for k in fresh)
+    with pytest.raises(ValueError, match="^init: model file 'nope.zip' does not exist"):
+        new_model3d(Clone3DConfig(init="nope.zip"))
+    with pytest.raises(ValueError, match="^init: 'obstacle' is no 3D clone"):
+        new_model3d(Clone3DConfig(init="obstacle"))  # a planar agent
+    with pytest.raises(ValueError, match="^init: '3d-varying-goal' is no 3D clone"):
+        new_model3d(Clone3DConfig(init="3d-varying-goal", net_arch=(64,)))
+
+
+def test_free_labels_come_from_the_planner_without_the_obstacles(tmp_path):
+    from vine_mujoco.config.obstacles3d import Sphere
+    from vine_mujoco.rl.planning3d import search3d
+    from vine_mujoco.rl.train3d import experts3d
+
+    near = Nav3DConfig(s0=1.9, obstacles=(Sphere(2.25, 0.0, 0.0, 0.2),), action_space="discrete")
+    table = search3d(near, 2)
+    same, judge = experts3d("scenario", near, table, 2, tmp_path)
+    assert same is judge and judge.config.obstacles == near.obstacles
+    free, judge = experts3d("free", near, table, 2, tmp_path)
+    assert free.config.obstacles == () and judge.config.obstacles == near.obstacles
+    behind = (2.1, 0.0, 0.0)  # two growth steps straight on: into the sphere's safe zone
+    assert free.set_goal(behind) and not judge.set_goal(behind)
+    assert free.action(free.cell_of(1.9, (0.01, 0.0))) % 2 == 1  # grow straight at it
+    with pytest.raises(ValueError, match="^labels must be 'scenario' or 'free', got 'x'"):
+        Clone3DConfig(labels="x")
 
 
 def test_short_3d_training_saves_a_dqn_zip_that_acts_in_vinenav3d(tmp_path, monkeypatch, capsys):

@@ -23,6 +23,11 @@ wrong type or a value out of range is a one-line ``ValueError`` starting with it
     choose_goals: 300           # the rounds' models are compared on these goals ...
     choose_seed: 500            # ... drawn from this seed; the best one is kept
     max_steps: 100              # episode limit (VineNav3D-v0's), the planner's depth
+    labels: scenario            # the labelling expert: the scenario's planner, or "free":
+                                # the planner without the obstacles (the env keeps them)
+    init: ""                    # a 3D agent (shipped name or .zip) whose Q-network starts
+                                # the clone; round 0 then runs the clone (DAgger), not the
+                                # expert ("": fresh weights from seed, the expert's round 0)
 """
 
 from __future__ import annotations
@@ -62,6 +67,8 @@ class Clone3DConfig:
     choose_goals: int = 300
     choose_seed: int = 500
     max_steps: int = 100
+    labels: str = "scenario"
+    init: str = ""
 
     def __post_init__(self) -> None:
         if self.scenario not in SYMMETRIES3D:
@@ -81,6 +88,10 @@ class Clone3DConfig:
         if self.near_goals and not SCENARIOS3D[self.scenario].obstacles:
             raise ValueError(f"near_goals: {self.scenario} has no obstacles to be near")
         check_int_at_least("max_steps", self.max_steps, 1)
+        if self.labels not in ("scenario", "free"):
+            raise ValueError(f"labels must be 'scenario' or 'free', got {self.labels!r}")
+        if not isinstance(self.init, str):
+            raise ValueError(f"init must be a 3D agent's name or .zip path, got {self.init!r}")
         check_probability("beta", self.beta)
         lr = float(self.learning_rate)
         if not math.isfinite(lr) or lr <= 0:

@@ -48,13 +48,39 @@ def task3d(cfg: Clone3DConfig) -> Nav3DConfig:
 
 
 def new_model3d(cfg: Clone3DConfig) -> DQN:
-    """An untrained DQN of the scenario's spaces, its weights from ``cfg.seed``."""
+    """A DQN of the scenario's spaces: its weights from ``cfg.seed``, or ``cfg.init``'s.
+
+    Raises:
+        ValueError: For an ``init`` that names no agent, or one whose network differs
+            (not a 3D clone of ``cfg.net_arch``).
+    """
     c = task3d(cfg)
     env = VineNav3DEnv(obstacles=c.obstacles, action_space="discrete")
     kwargs = {"growth_step": c.growth_rate * c.dt, "steer_step": c.curvature_rate * c.dt}
     model = classifier_dqn(env, Arc3DFeatures, kwargs, cfg.net_arch, cfg.seed)
     env.close()
+    if cfg.init:
+        _load_init(model, cfg.init)
     return model
+
+
+def _load_init(model: DQN, init: str) -> None:
+    """Copy the Q-network of the 3D agent ``init`` into ``model`` (in place)."""
+    from vine_mujoco.rl.agents import agent_path, legacy_module_paths
+
+    try:
+        with legacy_module_paths():
+            other = DQN.load(str(agent_path(init)), device="cpu")
+        weights = other.q_net.state_dict()
+        model.q_net.load_state_dict(weights)
+        model.q_net_target.load_state_dict(weights)
+    except (RuntimeError, ValueError, KeyError, AttributeError, OSError, ImportError) as exc:
+        why = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if "names no shipped agent" in why:
+            raise ValueError(f"init: {why}") from None
+        raise ValueError(
+            f"init: {init!r} is no 3D clone of this preset's network ({why})"
+        ) from None
 
 
 def mirror_action3d(axis: str) -> NDArray[np.int64]:

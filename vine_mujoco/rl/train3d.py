@@ -5,7 +5,8 @@ One run of a :class:`~vine_mujoco.config.clone3d.Clone3DConfig` in a folder ``ou
 * round 0: the expert's (:class:`~vine_mujoco.rl.expert3d.Expert3D`) episodes on
   ``expert_goals`` goals drawn from ``goal_seed`` (and ``near_goals`` more within
   ``near_distance`` of an obstacle's surface, every round), every state labelled with its optimal
-  action set; the network is fitted ``epochs`` passes (:func:`~vine_mujoco.rl.clone3d.fit3d`);
+  action set; the network is fitted ``epochs`` passes (:func:`~vine_mujoco.rl.clone3d.fit3d`).
+  With ``init`` (another 3D agent's network to start from), the clone drives round 0 too;
 * rounds 1..``rounds`` (DAgger): the clone's own episodes on ``round_goals`` goals from
   ``goal_seed + r``, their states labelled by the expert, added to all labels so far, the
   network fitted ``round_epochs`` more passes;
@@ -32,7 +33,7 @@ import json
 import signal
 import sys
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
@@ -111,6 +112,8 @@ class _Round:
         c: Its task.
         env: The env the episodes run in.
         expert: The labelling expert.
+        judge: The expert of the scenario itself (which choosing goals are reachable, in
+            how few steps).
         choose: The goals that choose the best round.
         out: The run folder.
         stop: The signal handler (asked between episodes; guards the checkpoint).
@@ -123,18 +126,22 @@ class _Round:
         c: Any,
         env: Any,
         expert: Expert3D,
+        judge: Expert3D,
         choose: np.ndarray,
         out: Path,
         stop: StopOnSignal,
         progress: bool,
     ) -> None:
         self.cfg, self.c, self.env, self.expert, self.choose = cfg, c, env, expert, choose
+        self.judge = judge
         self.out, self.stop, self.progress = out, stop, progress
 
-    def _collect(self, goals: np.ndarray, policy: Any, desc: str, **kw: Any) -> Any:
+    def _collect(
+        self, goals: np.ndarray, policy: Any, desc: str, judge: bool = False, **kw: Any
+    ) -> Any:
         return collect(
             self.env,
-            self.expert,
+            self.judge if judge else self.expert,
             goals,
             policy,
             max_steps=self.cfg.max_steps,
@@ -161,10 +168,11 @@ class _Round:
                 c, cfg.near_goals, cfg.goal_seed + r, c.obstacles, cfg.near_distance
             )
             goals = np.concatenate([goals, near])
-        who = "clone" if r else "expert"
+        learner = r > 0 or bool(cfg.init)  # an initial network drives from round 0
+        who = "clone" if learner else "expert"
         got = self._collect(
             goals,
-            q_actor(model) if r else None,
+            q_actor(model) if learner else None,
             f"round {r}/{cfg.rounds} {who}",
             beta=cfg.beta,
             seed=cfg.seed * 1000 + r,
@@ -180,7 +188,11 @@ class _Round:
         fit = fit3d(model, x, m, epochs, cfg.batch_size, cfg.learning_rate, cfg.seed + r)
         chosen = score(
             self._collect(
-                self.choose, q_actor(model), f"round {r}/{cfg.rounds} choose", label=False
+                self.choose,
+                q_actor(model),
+                f"round {r}/{cfg.rounds} choose",
+                judge=True,
+                label=False,
             )
         )
         row = {
@@ -211,6 +223,30 @@ class _Round:
         if self.progress:
             print(json.dumps(row), flush=True)
         return obs, sets
+
+
+def experts3d(
+    labels: str,
+    c: Any,
+    table: Any,
+    max_steps: int,
+    cache_dir: str | Path | None = None,
+) -> tuple[Expert3D, Expert3D]:
+    """The labelling expert and the judge (the task's own: reachability, fewest steps).
+
+    Args:
+        labels: ``scenario``: the judge labels; ``free``: the expert of ``c`` without its
+            obstacles (its search cached like any), while the env keeps them.
+        c: The task.
+        table: The planner's search of ``c`` to ``max_steps``.
+        max_steps: The episode limit.
+        cache_dir: Where the free search is cached (None: the user's cache folder).
+    """
+    judge = Expert3D(table, c, max_steps)
+    if labels != "free" or not c.obstacles:
+        return judge, judge
+    free = replace(c, obstacles=())
+    return Expert3D(cached_search3d(free, max_steps, cache_dir), free, max_steps), judge
 
 
 def _summary(
@@ -248,9 +284,11 @@ def train3d(
 
     Raises:
         ValueError: For an ``out`` that holds a run (without ``resume`` or ``overwrite``)
-            or cannot be written, or a run that cannot be resumed; all before any work.
+            or cannot be written, a run that cannot be resumed, or an ``init`` that is no
+            3D clone of ``cfg.net_arch``; all before any work.
     """
     out = Path(out)
+    model = new_model3d(cfg)  # a bad init fails here, before the run folder is touched
     state = _start(cfg, out, resume, overwrite)
     write_json(out / "config.json", {"preset": asdict(cfg), "dimension": 3}, "config.json")
     c = task3d(cfg)
@@ -264,14 +302,13 @@ def train3d(
     say(f"train {cfg.name}: the 3D planner's search (from the cache, or searched once) ...")
     table = cached_search3d(c, cfg.max_steps, cache_dir, progress=progress)
     say(f"train {cfg.name}: the expert's free steps over the lattice (about a minute) ...")
-    expert = Expert3D(table, c, cfg.max_steps)
+    expert, judge = experts3d(cfg.labels, c, table, cfg.max_steps, cache_dir)
     first = 0 if state is None else state["round"] + 1
     say(f"train {cfg.name}: rounds {first}-{cfg.rounds}, a JSON line after each")
     env = make_env3d(c)
     choose = sample_goals3d(c, cfg.choose_goals, cfg.choose_seed, c.obstacles)
     if state is None:
         state = {"round": -1, "env_steps": 0, "seconds": 0.0, "best": None, "history": []}
-        model = new_model3d(cfg)
         obs = np.zeros((0, env.observation_space.shape[0]), np.float32)
         sets = np.zeros((0, N_ACTIONS3D), bool)
     else:
@@ -280,7 +317,7 @@ def train3d(
             obs, sets = z["obs"], z["sets"]
     stop = StopOnSignal()
     with stop.handling():
-        run = _Round(cfg, c, env, expert, choose, out, stop, progress)
+        run = _Round(cfg, c, env, expert, judge, choose, out, stop, progress)
         try:
             for r in range(state["round"] + 1, cfg.rounds + 1):
                 obs, sets = run(r, model, obs, sets, state)
@@ -296,4 +333,4 @@ def train3d(
     return summary
 
 
-__all__ = ["LABELS3D", "STATE3D", "train3d"]
+__all__ = ["LABELS3D", "STATE3D", "experts3d", "train3d"]

@@ -42,8 +42,10 @@ $V train --preset ddpg-varying-goal --out runs/ddpg-varying-goal --no-progress $
 cp runs/ddpg-varying-goal/best_model.zip vine_mujoco/agents/stages/ddpg-varying-goal.zip
 $V train --preset continuous-obstacle --out runs/continuous-obstacle --no-progress $OVERWRITE
 $V train --preset continuous-precise --out runs/continuous-precise --no-progress $OVERWRITE
-# the 3D agents: behaviour cloning of the 3D planner with DAgger (each ~15 min)
+# the 3D agents: behaviour cloning of the 3D planner with DAgger (~12 and ~26 min);
+# 3d-obstacle starts from the shipped 3d-varying-goal (its init)
 $V train --preset 3d-varying-goal --out runs/3d-varying-goal --no-progress $OVERWRITE
+cp runs/3d-varying-goal/best_model.zip vine_mujoco/agents/3d-varying-goal.zip
 $V train --preset 3d-obstacle --out runs/3d-obstacle --no-progress $OVERWRITE
 mkdir -p vine_mujoco/agents
 for s in fixed-goal varying-goal obstacle clutter continuous-varying-goal continuous-obstacle \

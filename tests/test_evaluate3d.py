@@ -109,6 +109,8 @@ def test_cli_evaluates_a_goal_file_and_writes_the_same_keys(cache, capsys):
 def test_cli_refuses_planar_only_options_and_planar_goals_in_one_line(cache, capsys):
     planar = cache / "planar.csv"
     planar.write_text("1.0,2.0\n")
+    inside = cache / "inside.csv"
+    inside.write_text("x,y,z\n2.0,0.5,0.0\n1.0,2.0,0.0\n")
     base = ["evaluate", "--policy", "greedy", "--no-progress"]
     for args, message in (
         (["--scenario", "3d-obstacle", "--goal-grid", 0.5], "--goal-grid is not allowed"),
@@ -119,6 +121,7 @@ def test_cli_refuses_planar_only_options_and_planar_goals_in_one_line(cache, cap
         (["--scenario", "3d-varying-goal", "--goal", 1, 2], "a 3D scenario takes X Y Z"),
         (["--scenario", "3d-varying-goal", "--goals", planar], "takes 'x,y,z' rows"),
         (["--scenario", "3d-obstacle", "--goal", 1, 2, 0], "safe zone"),
+        (["--scenario", "3d-obstacle", "--goals", inside], f"goals: {inside}:3: goal [1.0"),
         (["--scenario", "varying-goal", "--goal", 1, 2, 3], "give X Y"),
         (["--scenario", "3d-varying-goal", "--model", "obstacle"], "is a planar shipped agent"),
     ):

@@ -322,7 +322,7 @@ def evaluate(
                     (float(g[0]), float(g[1])), config.obstacles, config.vine.robot_radius
                 )
             except ValueError as exc:
-                where = goal_labels[i] if goal_labels else f"goals[{i}]"
+                where = _where(goal_labels[i]) if goal_labels else f"goals[{i}]"
                 raise ValueError(f"{where}: {exc}") from None
     elif config.goal is not None:
         goal_list = np.tile(np.array(config.goal), (episodes or 1, 1))
@@ -383,3 +383,8 @@ def evaluate(
         "episodes": runs,
         "planner_episodes": plans,
     }
+
+
+def _where(label: str) -> str:
+    """An error's prefix for a goal labelled ``label`` (``file:line``, or ``goal``)."""
+    return label if label == "goal" else f"goals: {label}"

@@ -206,7 +206,7 @@ def evaluate3d(
     for i, g in enumerate(goal_list):
         for ob in config.obstacles:
             if ob.surface_distance(g) <= rr:
-                where = goal_labels[i] if goal_labels else f"goals[{i}]"
+                where = _where(goal_labels[i]) if goal_labels else f"goals[{i}]"
                 raise ValueError(
                     f"{where}: goal {g.tolist()} lies in an obstacle's safe zone (within "
                     f"r_r = {rr:g} m of its surface)"
@@ -259,6 +259,11 @@ def evaluate3d(
         "episodes": runs,
         "planner_episodes": plans,
     }
+
+
+def _where(label: str) -> str:
+    """An error's prefix for a goal labelled ``label`` (``file:line``, or ``goal``)."""
+    return label if label == "goal" else f"goals: {label}"
 
 
 __all__ = ["MAX_STEPS3D", "evaluate3d", "read_goal_lines3d", "sample_goals3d"]

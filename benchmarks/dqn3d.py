@@ -1,7 +1,12 @@
-"""A short 3D DQN run beside the 3D clone: the measured choice of the shipped agents' method.
+"""A short 3D DQN (or SAC) run beside the 3D clone: the measured choice of the agents' method.
 
-    .venv/bin/python benchmarks/dqn3d.py [--timesteps 100000] [--seed 0]
+    .venv/bin/python benchmarks/dqn3d.py [--timesteps 100000] [--seed 0] [--algorithm DQN|SAC]
         [--scenario 3d-varying-goal] [--goals 300] [--goal-seed 500]
+
+``--algorithm SAC`` trains SB3's SAC on the continuous actions (``Box(-1, 1, (3,))``) with
+the planar SAC presets' settings (learning rate 3e-4, buffer 300,000, batch 256, gamma
+0.99, one gradient step every 4 environment steps, learning after 2,000 steps), the same
+network and rewards; it is scored on the same goals, acting deterministically.
 
 Trains SB3's DQN on VineNav3D (the scenario's obstacles and goal ranges, goals drawn by the
 env, 100-step episodes, rewards x 0.01, the planar DQN presets' settings: gamma 0.99,
@@ -19,10 +24,11 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import replace
 
 import gymnasium as gym
 import torch
-from stable_baselines3 import DQN
+from stable_baselines3 import DQN, SAC
 
 from vine_mujoco.config.clone3d import Clone3DConfig
 from vine_mujoco.envs.nav3d import VineNav3DEnv
@@ -41,6 +47,7 @@ def main() -> None:
     p.add_argument("--scenario", default="3d-varying-goal")
     p.add_argument("--goals", type=int, default=300)
     p.add_argument("--goal-seed", type=int, default=500)
+    p.add_argument("--algorithm", choices=("DQN", "SAC"), default="DQN")
     args = p.parse_args()
     torch.set_num_threads(1)
     c = task3d(Clone3DConfig(scenario=args.scenario, mirror=()))
@@ -50,42 +57,57 @@ def main() -> None:
             goal_x_range=c.goal_x_range,
             goal_y_range=c.goal_y_range,
             goal_z_range=c.goal_z_range,
+            action_space="continuous" if args.algorithm == "SAC" else "discrete",
             goal_weight=0.01,
             distance_weight=0.01,
         ),
         100,
     )
-    model = DQN(
-        "MlpPolicy",
-        env,
-        policy_kwargs={
+    kwargs = {
+        "policy_kwargs": {
             "features_extractor_class": Arc3DFeatures,
             "features_extractor_kwargs": {"growth_step": 0.1, "steer_step": 0.02},
             "net_arch": [256, 256],
         },
-        learning_rate=3e-4,
-        buffer_size=100_000,
-        learning_starts=2_000,
-        batch_size=128,
-        gamma=0.99,
-        train_freq=4,
-        target_update_interval=2_000,
-        exploration_fraction=0.1,
-        exploration_final_eps=0.05,
-        seed=args.seed,
-        device="cpu",
-    )
+        "learning_rate": 3e-4,
+        "learning_starts": 2_000,
+        "gamma": 0.99,
+        "train_freq": 4,
+        "seed": args.seed,
+        "device": "cpu",
+    }
+    if args.algorithm == "SAC":
+        model = SAC("MlpPolicy", env, buffer_size=300_000, batch_size=256, **kwargs)
+    else:
+        model = DQN(
+            "MlpPolicy",
+            env,
+            buffer_size=100_000,
+            batch_size=128,
+            target_update_interval=2_000,
+            exploration_fraction=0.1,
+            exploration_final_eps=0.05,
+            **kwargs,
+        )
     t0 = time.perf_counter()
     model.learn(args.timesteps)
     seconds = time.perf_counter() - t0
     table = cached_search3d(c, 100)
     goals = sample_goals3d(c, args.goals, args.goal_seed, c.obstacles)
-    result = score(collect(make_env3d(c), Expert3D(table, c), goals, q_actor(model), label=False))
+    if args.algorithm == "SAC":
+
+        def actor(obs):
+            return model.predict(obs, deterministic=True)[0]
+
+        run_env = make_env3d(replace(c, action_space="continuous"))
+    else:
+        actor, run_env = q_actor(model), make_env3d(c)
+    result = score(collect(run_env, Expert3D(table, c), goals, actor, label=False))
     print(
         json.dumps(
             {
                 "scenario": args.scenario,
-                "algorithm": "DQN",
+                "algorithm": args.algorithm,
                 "timesteps": args.timesteps,
                 "seed": args.seed,
                 "train_seconds": round(seconds, 1),

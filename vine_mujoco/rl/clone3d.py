@@ -26,6 +26,7 @@ from vine_mujoco.config.clone3d import Clone3DConfig
 from vine_mujoco.config.task3d import Nav3DConfig, scenario3d
 from vine_mujoco.envs.nav3d import VineNav3DEnv
 from vine_mujoco.envs.spaces3d import N_COARSE3D
+from vine_mujoco.rl.agents import agent_path, legacy_module_paths
 from vine_mujoco.rl.cloning import classifier_dqn, fit_q_net
 from vine_mujoco.rl.expert3d import N_ACTIONS3D, Expert3D
 from vine_mujoco.rl.features3d import Arc3DFeatures
@@ -66,8 +67,6 @@ def new_model3d(cfg: Clone3DConfig) -> DQN:
 
 def _load_init(model: DQN, init: str) -> None:
     """Copy the Q-network of the 3D agent ``init`` into ``model`` (in place)."""
-    from vine_mujoco.rl.agents import agent_path, legacy_module_paths
-
     try:
         with legacy_module_paths():
             other = DQN.load(str(agent_path(init)), device="cpu")

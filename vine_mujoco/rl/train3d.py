@@ -43,6 +43,7 @@ from stable_baselines3 import DQN
 
 from vine_mujoco.config.clone3d import Clone3DConfig
 from vine_mujoco.config.outputs import atomic_path, check_output_dir, write_json
+from vine_mujoco.rl.agents import agent_path
 from vine_mujoco.rl.checkpoints import StopOnSignal, save_model
 from vine_mujoco.rl.clone3d import (
     Stopped,
@@ -299,6 +300,10 @@ def train3d(
             summary = _summary(cfg, out, state, len(z["sets"]), False)
         write_json(out / "summary.json", summary, "summary.json")
         return summary
+    if cfg.init and state is None:
+        say(f"train {cfg.name}: the network starts from {cfg.init!r} ({agent_path(cfg.init)})")
+    if cfg.labels == "free" and c.obstacles:
+        say(f"train {cfg.name}: labels from the planner without the obstacles (labels: free)")
     say(f"train {cfg.name}: the 3D planner's search (from the cache, or searched once) ...")
     table = cached_search3d(c, cfg.max_steps, cache_dir, progress=progress)
     say(f"train {cfg.name}: the expert's free steps over the lattice (about a minute) ...")

@@ -164,11 +164,15 @@ def test_init_starts_the_clone_from_another_3d_agents_network():
     assert all(torch.equal(mine[k], theirs[k]) for k in mine)
     fresh = new_model3d(Clone3DConfig(scenario="3d-obstacle", mirror=("z",))).q_net.state_dict()
     assert not all(torch.equal(fresh[k], theirs[k]) for k in fresh)
-    with pytest.raises(ValueError, match="^init: model file 'nope.zip' does not exist"):
+    with pytest.raises(
+        ValueError, match=r"^init: 'nope.zip' is no file .* \(3d-obstacle, 3d-varying-goal\)$"
+    ):
         new_model3d(Clone3DConfig(init="nope.zip"))
-    with pytest.raises(ValueError, match="^init: 'obstacle' is no 3D clone"):
-        new_model3d(Clone3DConfig(init="obstacle"))  # a planar agent
-    with pytest.raises(ValueError, match="^init: '3d-varying-goal' is no 3D clone"):
+    with pytest.raises(ValueError, match="^init: 'obstacle' is a planar shipped agent"):
+        new_model3d(Clone3DConfig(init="obstacle"))
+    with pytest.raises(
+        ValueError, match=r"^init: '3d-varying-goal' is no 3D clone .* net_arch \[64\]\)$"
+    ):
         new_model3d(Clone3DConfig(init="3d-varying-goal", net_arch=(64,)))
 
 

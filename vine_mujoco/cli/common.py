@@ -58,7 +58,7 @@ def add_command(
             parsed arguments (e.g. ``{"policy": "--model"}``).
         **kwargs: ``help`` and ``description`` of the subcommand.
     """
-    parser = sub.add_parser(name, **kwargs)
+    parser = sub.add_parser(name, allow_abbrev=False, **kwargs)  # --goals is no --goals-per-scene
     parser.set_defaults(handler=handler, aliases=aliases, command_parser=parser)
     return parser
 

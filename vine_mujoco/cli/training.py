@@ -70,8 +70,8 @@ def register_train(sub: argparse._SubParsersAction) -> None:
         "TensorBoard events, eval.csv, best_model.zip, final_model.zip, checkpoints/ and "
         "summary.json under --out; a 3D preset writes config.json, best_model.zip, "
         "final_model.zip, checkpoints/ and summary.json, shows a bar per round and prints "
-        "one JSON line per round (about 10-20 min on 2 cores, the first run more while the "
-        "planner's table is searched and cached). An --out "
+        "one JSON line per round (3d-varying-goal about 12 min on 2 cores, 3d-obstacle about "
+        "26 min; the first run more while the planner's table is searched and cached). An --out "
         "that holds a run is refused unless --resume (continue it) or --overwrite (replace "
         "it); Ctrl-C stops after a checkpoint (exit code 130; a 3D run within one episode, "
         "dropping its unfinished round), --resume continues.",

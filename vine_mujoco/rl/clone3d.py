@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -26,7 +27,12 @@ from vine_mujoco.config.clone3d import Clone3DConfig
 from vine_mujoco.config.task3d import Nav3DConfig, scenario3d
 from vine_mujoco.envs.nav3d import VineNav3DEnv
 from vine_mujoco.envs.spaces3d import N_COARSE3D
-from vine_mujoco.rl.agents import agent_path, legacy_module_paths
+from vine_mujoco.rl.agents import (
+    agent_path,
+    legacy_module_paths,
+    shipped_agent_name,
+    shipped_agents,
+)
 from vine_mujoco.rl.cloning import classifier_dqn, fit_q_net
 from vine_mujoco.rl.expert3d import N_ACTIONS3D, Expert3D
 from vine_mujoco.rl.features3d import Arc3DFeatures
@@ -67,19 +73,38 @@ def new_model3d(cfg: Clone3DConfig) -> DQN:
 
 def _load_init(model: DQN, init: str) -> None:
     """Copy the Q-network of the 3D agent ``init`` into ``model`` (in place)."""
+    shipped3d = ", ".join(a for a in shipped_agents() if a.startswith("3d-"))
+    path = Path(init)
+    if not path.is_file():
+        name = shipped_agent_name(init)
+        if name is None:
+            raise ValueError(
+                f"init: {init!r} is no file (relative paths: to the current folder) and names "
+                f"no shipped 3D agent ({shipped3d})"
+            )
+        if not name.startswith("3d-"):
+            raise ValueError(
+                f"init: {init!r} is a planar shipped agent; init takes a 3D one ({shipped3d})"
+            )
+        path = agent_path(name)
     try:
         with legacy_module_paths():
-            other = DQN.load(str(agent_path(init)), device="cpu")
+            other = DQN.load(str(path), device="cpu")
         weights = other.q_net.state_dict()
         model.q_net.load_state_dict(weights)
-        model.q_net_target.load_state_dict(weights)
-    except (RuntimeError, ValueError, KeyError, AttributeError, OSError, ImportError) as exc:
-        why = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        if "names no shipped agent" in why:
-            raise ValueError(f"init: {why}") from None
+    except (RuntimeError, ValueError, KeyError, AttributeError, OSError, ImportError):
+        mine = {k: tuple(v.shape) for k, v in model.q_net.state_dict().items()}
         raise ValueError(
-            f"init: {init!r} is no 3D clone of this preset's network ({why})"
+            f"init: {init!r} is no 3D clone of this preset's network (a DQN zip of VineNav3D "
+            f"with net_arch {list(_arch(mine))})"
         ) from None
+    model.q_net_target.load_state_dict(weights)
+
+
+def _arch(shapes: dict[str, tuple[int, ...]]) -> list[int]:
+    """The hidden widths of a Q-network's state-dict ``shapes`` (its last layer left out)."""
+    widths = [v[0] for k, v in shapes.items() if k.endswith(".weight") and len(v) == 2]
+    return widths[:-1]
 
 
 def mirror_action3d(axis: str) -> NDArray[np.int64]:

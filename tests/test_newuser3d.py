@@ -10,7 +10,7 @@ import pytest
 
 import vine_mujoco  # noqa: F401  (registers the ids)
 from vine_mujoco.cli import main
-from vine_mujoco.cli.render import hint_3d_agent
+from vine_mujoco.cli.common import hint_3d_agent
 from vine_mujoco.cli.render3d import OUT_SUFFIXES3D
 from vine_mujoco.config.obstacles3d import Sphere
 from vine_mujoco.config.scene3d import SHIPPED_SCENES3D, Scene3D, load_scene3d, write_scene3d

@@ -16,7 +16,8 @@ import math
 import re
 import signal
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -419,3 +420,24 @@ def refuse_3d_agent(model: str, option: str, fix: str) -> None:
             f"{option}: {name!r} is a 3D shipped agent; {fix} "
             f"(--scenario {' or '.join(sorted(SCENARIOS3D))})"
         )
+
+
+SPATIAL_AGENT = re.compile(r"acts in (Discrete\((18|26)\)|Box\([^)]*\(3,\))")
+"""A model's action space named in a space mismatch that is VineNav3D-v0's (26 discrete
+actions, or the unit-rate 18 of them, or the 3-vector of its continuous space)."""
+
+
+@contextmanager
+def hint_3d_agent(fix: str = "add --3d") -> Iterator[None]:
+    """Add ``trained on VineNav3D? FIX`` to an action-space mismatch of a 3D agent.
+
+    Raises:
+        ValueError: The one raised inside, with the hint when the model acts in
+            VineNav3D-v0's action space (:data:`SPATIAL_AGENT`).
+    """
+    try:
+        yield
+    except ValueError as exc:
+        if SPATIAL_AGENT.search(str(exc)):
+            raise ValueError(f"{exc} (trained on VineNav3D? {fix})") from None
+        raise

@@ -17,6 +17,7 @@ from vine_mujoco.cli.common import (
     base_from,
     count,
     finite,
+    hint_3d_agent,
     need,
     obstacles_from,
     path,
@@ -187,8 +188,6 @@ def run_evaluate(args: argparse.Namespace) -> int:
     scenario = args.scenario
     if scenario is None and not custom:
         scenario = "varying-goal"
-    from vine_mujoco.cli.render import hint_3d_agent
-
     with hint_3d_agent("give a 3d- scenario"):
         result = evaluate(
             policy,

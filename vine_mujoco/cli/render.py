@@ -4,9 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 from vine_mujoco.cli.common import (
@@ -19,6 +16,7 @@ from vine_mujoco.cli.common import (
     base_from,
     count,
     finite,
+    hint_3d_agent,
     need,
     obstacles_from,
     path,
@@ -131,27 +129,6 @@ def register_render(sub: argparse._SubParsersAction) -> None:
         help="with --3d: random obstacles (RandomScene3D's defaults), new at every episode",
     )
     add_no_progress(ren)
-
-
-SPATIAL_AGENT = re.compile(r"acts in (Discrete\((18|26)\)|Box\([^)]*\(3,\))")
-"""A model's action space named in a space mismatch that is VineNav3D-v0's (26 discrete
-actions, or the unit-rate 18 of them, or the 3-vector of its continuous space)."""
-
-
-@contextmanager
-def hint_3d_agent(fix: str = "add --3d") -> Iterator[None]:
-    """Add ``trained on VineNav3D? FIX`` to an action-space mismatch of a 3D agent.
-
-    Raises:
-        ValueError: The one raised inside, with the hint when the model acts in
-            VineNav3D-v0's action space (:data:`SPATIAL_AGENT`).
-    """
-    try:
-        yield
-    except ValueError as exc:
-        if SPATIAL_AGENT.search(str(exc)):
-            raise ValueError(f"{exc} (trained on VineNav3D? {fix})") from None
-        raise
 
 
 def run_render(args: argparse.Namespace) -> int:

@@ -67,12 +67,12 @@ def new_model3d(cfg: Clone3DConfig) -> DQN:
     model = classifier_dqn(env, Arc3DFeatures, kwargs, cfg.net_arch, cfg.seed)
     env.close()
     if cfg.init:
-        _load_init(model, cfg.init)
+        _load_init(model, cfg.init, cfg.net_arch)
     return model
 
 
-def _load_init(model: DQN, init: str) -> None:
-    """Copy the Q-network of the 3D agent ``init`` into ``model`` (in place)."""
+def _load_init(model: DQN, init: str, net_arch: tuple[int, ...]) -> None:
+    """Copy the Q-network of the 3D agent ``init`` into ``model`` (of ``net_arch``; in place)."""
     shipped3d = ", ".join(a for a in shipped_agents() if a.startswith("3d-"))
     path = Path(init)
     if not path.is_file():
@@ -93,18 +93,11 @@ def _load_init(model: DQN, init: str) -> None:
         weights = other.q_net.state_dict()
         model.q_net.load_state_dict(weights)
     except (RuntimeError, ValueError, KeyError, AttributeError, OSError, ImportError):
-        mine = {k: tuple(v.shape) for k, v in model.q_net.state_dict().items()}
         raise ValueError(
             f"init: {init!r} is no 3D clone of this preset's network (a DQN zip of VineNav3D "
-            f"with net_arch {list(_arch(mine))})"
+            f"with net_arch {list(net_arch)})"
         ) from None
     model.q_net_target.load_state_dict(weights)
-
-
-def _arch(shapes: dict[str, tuple[int, ...]]) -> list[int]:
-    """The hidden widths of a Q-network's state-dict ``shapes`` (its last layer left out)."""
-    widths = [v[0] for k, v in shapes.items() if k.endswith(".weight") and len(v) == 2]
-    return widths[:-1]
 
 
 def mirror_action3d(axis: str) -> NDArray[np.int64]:

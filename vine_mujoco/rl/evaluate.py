@@ -35,7 +35,7 @@ from vine_mujoco.rl.policies import Policy, make_policy, policy_env_options
 
 
 def read_goal_lines(path: str | Path) -> tuple[NDArray[np.float64], list[str]]:
-    """Goals from a CSV file with one ``x,y`` per line, and where each stands (``file:line``).
+    """Goals from a CSV file of ``x,y`` lines, and where each stands (``goals: file:line``).
 
     A header line ``x,y`` and blank lines are allowed (another header is refused: its
     columns would be read as x, y all the same).
@@ -71,7 +71,7 @@ def read_goal_lines(path: str | Path) -> tuple[NDArray[np.float64], list[str]]:
                 goals.append(check_goal((x, y)))
             except ValueError as exc:
                 raise ValueError(f"goals: {path}:{n}: {exc}") from None
-            where.append(f"{path}:{n}")
+            where.append(f"goals: {path}:{n}")
     if not goals:
         raise ValueError(f"goals: {str(path)!r} holds no goals")
     return np.array(goals, dtype=float), where
@@ -256,7 +256,7 @@ def evaluate(
         obstacles: Obstacles (override the scenario's).
         goals: Explicit goals, one episode each (then ``episodes`` must be None); a goal
             inside an obstacle's safe circle is refused.
-        goal_labels: Where each of ``goals`` came from (``file:line``), for errors.
+        goal_labels: Where each of ``goals`` came from (``goals: file:line``), for errors.
         episodes: Number of episodes: goals sampled from ``seed`` (default 100), or the
             fixed goal repeated (default 1: its episode is deterministic).
         max_steps: Episode limit (200 in the paper's evaluations).
@@ -322,7 +322,7 @@ def evaluate(
                     (float(g[0]), float(g[1])), config.obstacles, config.vine.robot_radius
                 )
             except ValueError as exc:
-                where = _where(goal_labels[i]) if goal_labels else f"goals[{i}]"
+                where = goal_labels[i] if goal_labels else f"goals[{i}]"
                 raise ValueError(f"{where}: {exc}") from None
     elif config.goal is not None:
         goal_list = np.tile(np.array(config.goal), (episodes or 1, 1))
@@ -383,8 +383,3 @@ def evaluate(
         "episodes": runs,
         "planner_episodes": plans,
     }
-
-
-def _where(label: str) -> str:
-    """An error's prefix for a goal labelled ``label`` (``file:line``, or ``goal``)."""
-    return label if label == "goal" else f"goals: {label}"

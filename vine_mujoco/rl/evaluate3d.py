@@ -64,7 +64,7 @@ def read_goal_lines3d(path: str | Path) -> tuple[NDArray[np.float64], list[str]]
                 goals.append(check_point3("goal", point))
             except ValueError as exc:
                 raise ValueError(f"goals: {path}:{n}: {exc}") from None
-            where.append(f"{path}:{n}")
+            where.append(f"goals: {path}:{n}")
     if not goals:
         raise ValueError(f"goals: {str(path)!r} holds no goals")
     return np.array(goals, dtype=float), where
@@ -121,8 +121,8 @@ def _near_goals(rng, n, ranges, rot, origin, obstacles, rr, near) -> NDArray[np.
                 f"near: no goal within {near:g} m of an obstacle lies in the goal ranges"
             )
         g = origin + rng.uniform(lo, hi, (NEAR_BATCH, 3)) @ rot.T
-        dist = surface_distances(g, obstacles)[0]
-        ok = (dist.min(axis=0) > rr) & (dist.min(axis=0) <= near)
+        dist = surface_distances(g, obstacles)[0].min(axis=0)
+        ok = (dist > rr) & (dist <= near)
         kept.append(g[ok])
         total += int(ok.sum())
     return np.concatenate(kept)[:n]
@@ -151,7 +151,7 @@ def evaluate3d(
         scenario: ``3d-varying-goal`` or ``3d-obstacle`` (:data:`SCENARIOS3D`).
         goal: One goal (x, y, z) in metres, for every episode.
         goals: Goals (n, 3), one episode each (then ``episodes`` must be None).
-        goal_labels: Where each of ``goals`` came from (``file:line``), for errors.
+        goal_labels: Where each of ``goals`` came from (``goals: file:line``), for errors.
         episodes: Sampled goals from ``seed`` (default 100), or the fixed goal repeated
             (default 1).
         max_steps: Episode limit (default 100, VineNav3D-v0's), the planner's depth too.
@@ -206,7 +206,7 @@ def evaluate3d(
     for i, g in enumerate(goal_list):
         for ob in config.obstacles:
             if ob.surface_distance(g) <= rr:
-                where = _where(goal_labels[i]) if goal_labels else f"goals[{i}]"
+                where = goal_labels[i] if goal_labels else f"goals[{i}]"
                 raise ValueError(
                     f"{where}: goal {g.tolist()} lies in an obstacle's safe zone (within "
                     f"r_r = {rr:g} m of its surface)"
@@ -259,11 +259,6 @@ def evaluate3d(
         "episodes": runs,
         "planner_episodes": plans,
     }
-
-
-def _where(label: str) -> str:
-    """An error's prefix for a goal labelled ``label`` (``file:line``, or ``goal``)."""
-    return label if label == "goal" else f"goals: {label}"
 
 
 __all__ = ["MAX_STEPS3D", "evaluate3d", "read_goal_lines3d", "sample_goals3d"]

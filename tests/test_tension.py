@@ -90,3 +90,15 @@ def test_replay_params_read_and_rescale_tension_length() -> None:
     # the same shapes in trial units: T l^2 / gamma1 is unchanged
     assert q.vine.tip_tension * q.vine.tension_length**2 / q.vine.gamma1 == pytest.approx(2.0)
     assert ReplayParams().at_scale(2.0 * p.scale).vine.tension_length is None
+
+
+def test_calibrate_fits_tension_as_an_inverse_length_in_trial_units() -> None:
+    from vine_mujoco.validation.calibrate_space import base_values, with_values
+
+    assert base_values(ReplayParams())["inverse_tension_length"] == 0.0
+    fitted = with_values(ReplayParams(), {"inverse_tension_length": 0.025})  # l = 40 units
+    assert fitted.vine.tension_length == pytest.approx(40.0 * ReplayParams().scale)
+    assert base_values(fitted)["inverse_tension_length"] == pytest.approx(0.025)
+    assert with_values(fitted, {"inverse_tension_length": 0.0}).vine.tension_length is None
+    with pytest.raises(ValueError, match=r"inverse_tension_length must be in \[0, 0.04\]"):
+        with_values(ReplayParams(), {"inverse_tension_length": 0.05})

@@ -19,6 +19,8 @@ gamma_ratio        1 - 1e4 u^2   log     ``vine.gamma2 = vine.gamma1 * ratio``
 growth_increment   0.5 - 4 units linear  ``vine.growth_increment``
 kink_curvature     0 - 0.02 1/u  linear  ``vine.kink_radius = 1 / value`` (0: None, no
                                          wrinkling)
+inverse_tension_length 0 - 0.04 1/u linear ``vine.tension_length = 1 / value`` (0: None,
+                                         no body tension)
 ================== ============= ======= ==========================================
 
 ``clearance`` sets both lengths it is the sum of, so it is refused beside
@@ -85,6 +87,13 @@ FIT_PARAMS: dict[str, FitParam] = {
             unit="1/units",
             doc="1 / vine.kink_radius (0: no wrinkling)",
         ),
+        FitParam(
+            "inverse_tension_length",
+            0.0,
+            0.04,
+            unit="1/units",
+            doc="1 / vine.tension_length (0: no body tension)",
+        ),
     )
 }
 """The parameters a calibration can fit, by name (the module docstring's table)."""
@@ -135,6 +144,7 @@ def base_values(params: ReplayParams) -> dict[str, float]:
         "gamma_ratio": v.gamma2 / v.gamma1 / s**2,
         "growth_increment": v.growth_increment / s,
         "kink_curvature": 0.0 if v.kink_radius is None else s / v.kink_radius,
+        "inverse_tension_length": 0.0 if v.tension_length is None else s / v.tension_length,
     }
 
 
@@ -176,6 +186,9 @@ def with_values(params: ReplayParams, values: Mapping[str, float]) -> ReplayPara
     if "kink_curvature" in values:
         k = float(values["kink_curvature"])
         vine["kink_radius"] = None if k == 0.0 else s / k
+    if "inverse_tension_length" in values:
+        k = float(values["inverse_tension_length"])
+        vine["tension_length"] = None if k == 0.0 else s / k
     return dataclasses.replace(
         params, vine=dataclasses.replace(v, **vine), wall_half_thickness=wall
     )

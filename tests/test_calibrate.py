@@ -121,6 +121,9 @@ def test_a_rerun_study_continues_and_an_interrupted_trial_is_queued_again(
     assert states.count("COMPLETE") == 6 and states.count("FAIL") == 1
     failed = next(r for r in rows if r[1] == "FAIL")
     assert any(r[2] == failed[2] and r[1] == "COMPLETE" for r in rows if r[0] > failed[0])
+    # a resumed sampler proposes new parameters, not the finished trials' again
+    done = [json.dumps(r[2], sort_keys=True) for r in rows if r[1] == "COMPLETE"]
+    assert len(set(done)) == len(done)
 
 
 def test_two_worker_processes_share_one_study_to_its_budget(tmp_path, trials):

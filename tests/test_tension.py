@@ -100,5 +100,5 @@ def test_calibrate_fits_tension_as_an_inverse_length_in_trial_units() -> None:
     assert fitted.vine.tension_length == pytest.approx(40.0 * ReplayParams().scale)
     assert base_values(fitted)["inverse_tension_length"] == pytest.approx(0.025)
     assert with_values(fitted, {"inverse_tension_length": 0.0}).vine.tension_length is None
-    with pytest.raises(ValueError, match=r"inverse_tension_length must be in \[0, 0.04\]"):
+    with pytest.raises(ValueError, match=r"inverse_tension_length must be in \[0, 0.035\]"):
         with_values(ReplayParams(), {"inverse_tension_length": 0.05})

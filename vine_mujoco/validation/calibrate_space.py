@@ -19,11 +19,14 @@ gamma_ratio        1 - 1e4 u^2   log     ``vine.gamma2 = vine.gamma1 * ratio``
 growth_increment   0.5 - 4 units linear  ``vine.growth_increment``
 kink_curvature     0 - 0.02 1/u  linear  ``vine.kink_radius = 1 / value`` (0: None, no
                                          wrinkling)
-inverse_tension_length 0 - 0.04 1/u linear ``vine.tension_length = 1 / value`` (0: None,
-                                         no body tension)
+inverse_tension_length 0 - 0.035 1/u linear ``vine.tension_length = 1 / value`` (0:
+                                         None, no body tension)
 ================== ============= ======= ==========================================
 
-``clearance`` sets both lengths it is the sum of, so it is refused beside
+``inverse_tension_length`` stops at 1 / 28.6 units: on the DiffVine trials 1-3 (a
+clearance of about 6 units) a tension length of 22-25 units and less turns the tip
+head-on into a frictionless wall, where it stalls, so a fit stays a margin away from that
+cliff. ``clearance`` sets both lengths it is the sum of, so it is refused beside
 ``robot_radius`` or ``wall_half_thickness``. Without obstacles the vine's equilibrium at
 zero target curvature is straight for any weights (the paper's Eq. 3 is minimised by
 kappa = 0), and under contact it depends on the weights' ratio only, so ``gamma1`` itself
@@ -90,7 +93,7 @@ FIT_PARAMS: dict[str, FitParam] = {
         FitParam(
             "inverse_tension_length",
             0.0,
-            0.04,
+            0.035,
             unit="1/units",
             doc="1 / vine.tension_length (0: no body tension)",
         ),

@@ -10,7 +10,9 @@ as ``vine-mujoco sweep``'s studies do, so that:
   started beside it; or workers on other machines with the same study and storage) take
   trials from it until the study holds ``trials_count`` finished trials (complete, or
   failed by the simulator refusing the parameters). Worker k > 0 seeds its sampler with
-  ``seed + 1000 k``. One worker with a seed gives the same study every time; several
+  ``seed + 1000 k``, plus the number of trials the study already holds when it joins (so
+  that a resumed study does not propose its finished trials' parameters again). One
+  worker with a seed gives the same study every time it runs uninterrupted; several
   interleave by timing.
 - **It resumes**: finished trials are never run again; a rerun of the same study goes
   on to ``trials_count``. Ctrl-C (or SIGTERM) ends a worker's running trial as failed
@@ -181,9 +183,12 @@ def open_study(spec: StudySpec, worker: int = 0) -> optuna.Study:
         study_name=spec.name,
         storage=store,
         direction="minimize",
-        sampler=make_sampler(spec.sampler, spec.seed + WORKER_SEED_STRIDE * worker),
         load_if_exists=True,
     )
+    # A resumed study's sampler is seeded past the trials it holds: seeded as at the
+    # start, its random start-up would propose the finished trials' parameters again.
+    held = len(study.get_trials(deepcopy=False))
+    study.sampler = make_sampler(spec.sampler, spec.seed + WORKER_SEED_STRIDE * worker + held)
     if _claim(study, spec):
         values = base_values(spec.calibration.base)
         start = {n: values[n] for n in spec.calibration.fit_params}

@@ -244,6 +244,10 @@ def _from_mapping(cls: type[ReplayParams], data: Any) -> ReplayParams:
                 "vine.max_length: not a parameter (a replay sets it per trial from the "
                 "trial's final length)"
             )
+        fields = sorted(f.name for f in dataclasses.fields(VineConfig) if f.name != "max_length")
+        for key in vine:
+            if key not in fields:
+                raise ValueError(f"vine.{key}: unknown key; known keys: {fields}")
         segment = vine.get("segment_length", _default_vine().segment_length)
         defaults = dataclasses.asdict(_default_vine())
         defaults.pop("max_length")

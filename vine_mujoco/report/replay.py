@@ -44,12 +44,21 @@ def _pct(x: float) -> str:
 
 
 def replay_table(doc: dict[str, Any]) -> str:
-    """The markdown table of a replay document: a row per trial, then ``all``.
+    """The markdown table of a replay document: a line naming the replay, a row per
+    trial, then ``all``.
 
-    The ``all`` row gives the mean over trials of the error shares (the final tip's
-    largest in brackets), the summed frames and counts, and the seconds per trial.
+    The first line names the trials' folder and format, the scale, the base pose (fitted
+    or the file's) and the parameters' description, so that two tables can be told
+    apart. The ``all`` row gives the mean over trials of the error shares (the final
+    tip's largest in brackets), the summed frames and counts, and the seconds per trial.
     """
-    rows = [TABLE_HEADER]
+    base = "fitted on the first frames" if doc["fit_base"] else "the file's"
+    about = " ".join(str(doc["params"].get("description") or "none").split())
+    rows = [
+        f"Replay of `{doc['trials_folder']}` ({doc['format']}) at {doc['scale']:.6g} m per "
+        f"unit; base pose {base}; parameters: {about}\n\n",
+        TABLE_HEADER,
+    ]
     for t in doc["trials"]:
         s = t["summary"]
         rows.append(

@@ -44,8 +44,7 @@ def _pct(x: float) -> str:
 
 
 def replay_table(doc: dict[str, Any]) -> str:
-    """The markdown table of a replay document: a line naming the replay, a row per
-    trial, then ``all``.
+    """The markdown table of a replay document: a line naming it, a row per trial, ``all``.
 
     The first line names the trials' folder and format, the scale, the base pose (fitted
     or the file's) and the parameters' description, so that two tables can be told

@@ -13,7 +13,13 @@ from vine_mujoco.config import VineConfig
 from vine_mujoco.config.obstacles import Wall
 from vine_mujoco.config.replay_params import ReplayParams, load_params, write_params
 from vine_mujoco.config.trial_files import write_trial
-from vine_mujoco.validation.calibrate import objective, parse_indices, set_up_calibration
+from vine_mujoco.validation.calibrate import (
+    CROSSING_PENALTY,
+    objective,
+    parse_indices,
+    score,
+    set_up_calibration,
+)
 from vine_mujoco.validation.calibrate_run import calibrate
 from vine_mujoco.validation.calibrate_space import base_values, parse_fit_params, with_values
 from vine_mujoco.validation.trials import synthetic_trial
@@ -286,3 +292,12 @@ def test_the_shipped_diffvine_parameters_are_found_by_name_and_path():
     p = load_params("diffvine")
     assert load_params("models/calibration/diffvine.yaml") == p
     assert "on trials vid1, vid2, vid3" in p.description  # fitted on trials 1-3 only
+
+
+def test_the_objective_refuses_a_fit_whose_body_crosses_a_wall_or_whose_tip_jumps():
+    row = {"mean_error_share": 0.01, "final_tip_error_share": 0.02}
+    clean = {"a": {**row, "crossing_frames": 0, "jump_frames": 0}}
+    assert score(clean, 0.5) == pytest.approx(0.02)
+    for key in ("crossing_frames", "jump_frames"):
+        bad = {**clean, "b": {**row, "crossing_frames": 0, "jump_frames": 0, key: 1}}
+        assert score(bad, 0.5) == pytest.approx(0.02 + CROSSING_PENALTY)

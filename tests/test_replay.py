@@ -22,7 +22,7 @@ from vine_mujoco.config.trial import Trial
 from vine_mujoco.config.trial_files import read_diffvine, write_diffvine, write_trial
 from vine_mujoco.core.zones import chord_crossings
 from vine_mujoco.validation.backbone import polyline_distances
-from vine_mujoco.validation.replay import bodies, replay_trials, set_up
+from vine_mujoco.validation.replay import bodies, jumped, replay_trials, set_up
 from vine_mujoco.validation.trials import synthetic_trial
 
 BASE = (12.0, -7.0, 0.4)
@@ -131,7 +131,7 @@ def test_a_synthetic_trial_replays_within_0_05_percent_of_its_length(tmp_path, s
     rec = doc["trials"][0]
     s = rec["summary"]
     assert s["frames"] == 150 and s["stalled_frames"] == 0 and s["unconverged"] == 0
-    assert s["crossing_frames"] == 0 and s["blocked_frames"] == 0
+    assert s["crossing_frames"] == 0 and s["blocked_frames"] == 0 and s["jump_frames"] == 0
     assert s["mean_error_share"] < TOLERANCE and s["max_error_share"] < TOLERANCE
     assert s["final_tip_error_share"] < TOLERANCE
     assert s["final_length"] == pytest.approx(1.67 * 150, rel=TOLERANCE)
@@ -169,6 +169,21 @@ def test_a_wall_the_recorded_vine_passed_stalls_the_replay():
     first = stalled.index(True)
     assert all(stalled[first:]) and frames[first]["length"] > reach / 0.98
     assert doc["summary"]["trials_stalled"] == 1
+
+
+def test_a_tip_that_moves_farther_than_its_growth_allows_is_a_jump():
+    free = synthetic_trial(walls=(), final_length=1.0, frames=40, base=(0.0, 0.0, 0.0))
+    setup = set_up(dataclasses.replace(free, walls=((120.0, -40.0, 120.0, 40.0),)),
+                   SYNTHETIC_PARAMS, fit=False)  # fmt: skip
+    # free: the growth (2 units) plus 1 cm of the length scale (1.5 units at 1/150)
+    assert not jumped(setup, np.array([50.0, 0.0]), np.array([53.4, 0.0]), 2.0, False)
+    assert jumped(setup, np.array([50.0, 0.0]), np.array([53.6, 0.0]), 2.0, False)
+    # touching the wall (its centre line less the clearance of 10.5 units): a slide of
+    # 2 sqrt(1 + mu^2) / mu = 6.96 units at mu = 0.3, plus the same 1.5
+    at = np.array([109.5, 0.0])
+    assert not jumped(setup, at, at + [0.0, 8.4], 2.0, False)
+    assert jumped(setup, at, at + [0.0, 8.6], 2.0, False)
+    assert not jumped(setup, np.array([50.0, 0.0]), np.array([50.0, 8.4]), 2.0, True)  # blocked
 
 
 def test_set_up_refuses_a_trial_the_simulator_cannot_hold(synthetic):
@@ -215,7 +230,7 @@ def test_replay_command_reads_diffvine_trials_and_writes_json_table_and_figure(w
     assert set(frame) >= {
         "t", "length", "sim_length", "sim_points", "mean_error", "max_error", "tip_error",
         "mean_error_share", "max_error_share", "tip_error_share", "chord_crossings",
-        "stalled", "unconverged",
+        "stalled", "jumped", "unconverged",
     }  # fmt: skip
     table = (out / "r.md").read_text().splitlines()
     assert table[0].startswith("Replay of `") and "(diffvine) at 0.00666667 m per unit" in table[0]

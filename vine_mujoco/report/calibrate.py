@@ -41,8 +41,8 @@ def split_table(split: dict[str, Any]) -> str:
     """Per trial of the fit and test sets: the errors with the base and fitted parameters."""
     lines = [
         "| trial | set | mean error / length | after the base-fit frames | final tip error / "
-        "length | stalled frames | crossing frames |",
-        "|---|---|---|---|---|---|---|",
+        "length | stalled frames | crossing frames | jump frames |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for part in ("fit", "test"):
         rows = {k: v[part] for k, v in split["replays"].items()}
@@ -53,7 +53,8 @@ def split_table(split: dict[str, Any]) -> str:
                 f"{_pair(rows, name, 'after_fit_mean_error_share')} | "
                 f"{_pair(rows, name, 'final_tip_error_share')} | "
                 f"{rows['base'][name]['stalled_frames']} -> {f['stalled_frames']} | "
-                f"{rows['base'][name]['crossing_frames']} -> {f['crossing_frames']} |"
+                f"{rows['base'][name]['crossing_frames']} -> {f['crossing_frames']} | "
+                f"{rows['base'][name]['jump_frames']} -> {f['jump_frames']} |"
             )
         means = {k: v[part] for k, v in split["means"].items()}
         if means["fitted"]:

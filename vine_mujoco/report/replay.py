@@ -34,8 +34,9 @@ FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 """The still figure's formats."""
 TABLE_HEADER = (
     "| trial | frames | final length (units) | mean error / length | final tip error / length "
-    "| max error / length | stalled frames | crossing frames | unconverged | seconds |\n"
-    "|---|---|---|---|---|---|---|---|---|---|\n"
+    "| max error / length | stalled frames | crossing frames | jump frames | unconverged "
+    "| seconds |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|\n"
 )
 
 
@@ -64,7 +65,7 @@ def replay_table(doc: dict[str, Any]) -> str:
             f"| {t['name']} | {s['frames']} | {s['final_length']:.1f} | "
             f"{_pct(s['mean_error_share'])} | {_pct(s['final_tip_error_share'])} | "
             f"{_pct(s['max_error_share'])} | {s['stalled_frames']} | {s['crossing_frames']} | "
-            f"{s['unconverged']} | {s['seconds']:.2f} |\n"
+            f"{s['jump_frames']} | {s['unconverged']} | {s['seconds']:.2f} |\n"
         )
     a = doc["summary"]
     frames = sum(t["summary"]["frames"] for t in doc["trials"])
@@ -72,7 +73,7 @@ def replay_table(doc: dict[str, Any]) -> str:
         f"| all ({a['trials']}) | {frames} | - | {_pct(a['mean_error_share'])} | "
         f"{_pct(a['final_tip_error_share'])} ({_pct(a['final_tip_error_share_max'])}) | "
         f"{_pct(a['max_error_share'])} | {a['stalled_frames']} | {a['crossing_frames']} | "
-        f"{a['unconverged']} | {a['seconds_per_trial']:.2f} |\n"
+        f"{a['jump_frames']} | {a['unconverged']} | {a['seconds_per_trial']:.2f} |\n"
     )
     return "".join(rows)
 

@@ -14,7 +14,9 @@ result on the **test** trials, which take no part in the choice:
    from the recorded points to the simulated backbone, as a share of the frame's
    length; ``vine-mujoco replay``'s number), plus ``tip_weight`` times the mean of
    their ``final_tip_error_share``, plus :data:`CROSSING_PENALTY` when a simulated
-   backbone crosses a wall in any frame (a body through a wall is no fit).
+   backbone crosses a wall in any frame or its tip jumps
+   (:func:`~vine_mujoco.validation.replay.jumped`): a body through a wall, or one that
+   snapped off the growth's equilibrium branch, is no fit.
 3. **Search** (:mod:`~vine_mujoco.validation.calibrate_study`): an Optuna study over the
    fitted parameters, TPE or CMA-ES, resumable through its storage.
 
@@ -41,11 +43,11 @@ from vine_mujoco.validation.replay import ReplaySetup, run, set_up
 
 CROSSING_PENALTY = 1.0
 """Added to the objective (a share of length: 100%) when a fit trial's simulated
-backbone crosses a wall's centre line in some frame."""
+backbone crosses a wall's centre line, or its tip jumps, in some frame."""
 OBJECTIVE = (
     "mean over the fit trials of mean_error_share (frame-averaged mean backbone error / "
     "length) + tip_weight * mean final_tip_error_share, + 1 if a simulated backbone "
-    "crosses a wall"
+    "crosses a wall or its tip jumps"
 )
 """The objective in words (the JSON and the study's settings record it)."""
 
@@ -189,12 +191,12 @@ def trial_summary(result: dict[str, Any]) -> dict[str, Any]:
         ``mean_error_share``, ``after_fit_mean_error_share`` (the frames after those the
         base pose was fitted on; the same as the first when nothing was fitted),
         ``final_tip_error_share``, ``max_error_share``, ``frames``, ``stalled_frames``,
-        ``crossing_frames``, ``unconverged``.
+        ``crossing_frames``, ``jump_frames``, ``unconverged``.
     """
     s = result["summary"]
     skip = result["base"]["fit_frames"]
     later = result["frames"][skip:] or result["frames"][-1:]
-    keys = ("frames", "stalled_frames", "crossing_frames", "unconverged")
+    keys = ("frames", "stalled_frames", "crossing_frames", "jump_frames", "unconverged")
     return {
         "mean_error_share": s["mean_error_share"],
         "after_fit_mean_error_share": float(np.mean([f["mean_error_share"] for f in later])),
@@ -227,7 +229,7 @@ def score(summaries: dict[str, dict[str, Any]], tip_weight: float) -> float:
     rows = list(summaries.values())
     value = float(np.mean([r["mean_error_share"] for r in rows]))
     value += tip_weight * float(np.mean([r["final_tip_error_share"] for r in rows]))
-    if any(r["crossing_frames"] for r in rows):
+    if any(r["crossing_frames"] or r["jump_frames"] for r in rows):
         value += CROSSING_PENALTY
     return value
 

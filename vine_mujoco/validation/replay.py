@@ -50,6 +50,9 @@ from vine_mujoco.config.physical import MAX_SEGMENTS
 from vine_mujoco.config.replay_params import ReplayParams, parse_scale
 from vine_mujoco.config.trial import Trial
 from vine_mujoco.config.trial_files import TRIAL_FORMATS, to_file_frame
+from vine_mujoco.core.geometry import axis_distance
+from vine_mujoco.core.growth import CONTACT_TOL
+from vine_mujoco.core.growth3d import tip_move_bound
 from vine_mujoco.core.zones import chord_crossings
 from vine_mujoco.physics.sim import VineSim
 from vine_mujoco.validation.backbone import polyline_distances
@@ -211,8 +214,47 @@ def bodies(trial: Trial, half_thickness: float) -> tuple[NDArray, NDArray]:
     return axes, radius
 
 
+def _touching(setup: ReplaySetup, tip: NDArray[np.float64]) -> bool:
+    """Whether a tip (trial units) lies within ``CONTACT_TOL`` of a safe zone (Eq. 4)."""
+    p, s = setup.params, setup.scale
+    axes, radius = bodies(setup.trial, p.wall_half_thickness / s)
+    if axes.shape[0] == 0:
+        return False
+    gap = axis_distance(tip[None, :], axes)[0] - radius - p.vine.robot_radius / s
+    return bool(gap.min() <= CONTACT_TOL * p.vine.length_scale / s)
+
+
+def jumped(
+    setup: ReplaySetup,
+    before: NDArray[np.float64],
+    after: NDArray[np.float64],
+    grown: float,
+    blocked: bool,
+) -> bool:
+    """Whether the simulated tip moved farther than growing ``grown`` units can move it.
+
+    ``before`` and ``after`` are the tip in trial units. The bound is the stress test's
+    (:func:`~vine_mujoco.core.growth3d.tip_move_bound` at zero curvature change: the
+    growth, or a slide of ``grown / sin(atan(mu))`` when the tip touched an obstacle
+    before or after or was blocked, plus 1 cm of the vine's length scale).
+
+    A settle past it left the equilibrium branch the growth follows (a snap of the
+    body, as a follower tension with wrinkling can make round a wall's end).
+    """
+    p, s = setup.params, setup.scale
+    touched = blocked or _touching(setup, before) or _touching(setup, after)
+    bound = tip_move_bound(grown, 0.0, 0.0, touched, p.vine.tip_friction, p.vine.length_scale / s)
+    return float(np.hypot(*(after - before))) > bound
+
+
 def _frame_record(
-    setup: ReplaySetup, t: int, sim: VineSim, converged: bool, blocked: bool, points: bool
+    setup: ReplaySetup,
+    t: int,
+    sim: VineSim,
+    converged: bool,
+    blocked: bool,
+    points: bool,
+    before: NDArray[np.float64] | None = None,
 ) -> dict[str, Any]:
     s, (bx, by, _) = setup.scale, setup.base.base
     trial, length = setup.trial, float(setup.lengths[t])
@@ -221,6 +263,7 @@ def _frame_record(
     dist = polyline_distances(real, body)
     tip = float(np.hypot(*(real[-1] - body[-1])))
     sim_length = sim.length / s
+    grown = sim_length - float(setup.lengths[t - 1]) if t else 0.0
     record = {
         "t": float(trial.times[t]),
         "length": length,
@@ -236,6 +279,7 @@ def _frame_record(
         ),
         "stalled": bool(sim_length < (1.0 - STALL_SHARE) * length),
         "blocked": bool(blocked),
+        "jumped": before is not None and jumped(setup, before, body[-1], grown, blocked),
         "unconverged": not converged,
     }
     if points:
@@ -269,13 +313,15 @@ def run(
     frames = [_frame_record(setup, 0, sim, info.converged, False, points)]
     if on_frame is not None:
         on_frame(0)
+    offset = np.array(setup.base.base[:2])
     for t in range(1, setup.trial.n_frames):
         ds = float(setup.lengths[t]) * s - sim.length
+        before = sim.world_points()[-1] / s + offset
         converged, blocked = True, False
         if ds > 0.0:
             g = sim.step(ds=ds, dkappa=0.0)
             converged, blocked = g.converged, g.blocked
-        frames.append(_frame_record(setup, t, sim, converged, blocked, points))
+        frames.append(_frame_record(setup, t, sim, converged, blocked, points, before))
         if on_frame is not None:
             on_frame(t)
     seconds = time.perf_counter() - start
@@ -305,7 +351,8 @@ def summarize_trial(frames: Sequence[dict[str, Any]], seconds: float) -> dict[st
         of each frame's mean error share); ``final_tip_error_share``; ``max_error_share``
         (the largest over frames); ``stalled_frames``, ``blocked_frames``,
         ``crossing_frames`` (frames with a chord crossing), ``chord_crossings`` (summed
-        over frames), ``unconverged``; ``seconds`` (the replay's wall time).
+        over frames), ``jump_frames`` (frames whose tip :func:`jumped`), ``unconverged``;
+        ``seconds`` (the replay's wall time).
     """
     return {
         "frames": len(frames),
@@ -317,6 +364,7 @@ def summarize_trial(frames: Sequence[dict[str, Any]], seconds: float) -> dict[st
         "blocked_frames": sum(f["blocked"] for f in frames),
         "crossing_frames": sum(f["chord_crossings"] > 0 for f in frames),
         "chord_crossings": sum(f["chord_crossings"] for f in frames),
+        "jump_frames": sum(f["jumped"] for f in frames),
         "unconverged": sum(f["unconverged"] for f in frames),
         "seconds": seconds,
     }
@@ -329,8 +377,8 @@ def summarize(trials: Sequence[dict[str, Any]]) -> dict[str, Any]:
         ``trials``; ``mean_error_share`` (the mean over trials of their
         ``mean_error_share``); ``final_tip_error_share`` (mean over trials) and
         ``final_tip_error_share_max``; ``max_error_share`` (the largest); the totals of
-        ``stalled_frames``, ``crossing_frames``, ``chord_crossings``, ``unconverged`` and
-        ``seconds``; ``trials_stalled`` (trials with a stalled frame);
+        ``stalled_frames``, ``crossing_frames``, ``chord_crossings``, ``jump_frames``,
+        ``unconverged`` and ``seconds``; ``trials_stalled`` (trials with a stalled frame);
         ``seconds_per_trial``.
     """
     sums = [t["summary"] for t in trials]
@@ -345,6 +393,7 @@ def summarize(trials: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "trials_stalled": sum(s["stalled_frames"] > 0 for s in sums),
         "crossing_frames": sum(s["crossing_frames"] for s in sums),
         "chord_crossings": sum(s["chord_crossings"] for s in sums),
+        "jump_frames": sum(s["jump_frames"] for s in sums),
         "unconverged": sum(s["unconverged"] for s in sums),
         "seconds": total,
         "seconds_per_trial": total / len(sums),

@@ -294,10 +294,11 @@ def test_the_shipped_diffvine_parameters_are_found_by_name_and_path():
     assert "on trials vid1, vid2, vid3" in p.description  # fitted on trials 1-3 only
 
 
-def test_the_objective_refuses_a_fit_whose_body_crosses_a_wall_or_whose_tip_jumps():
+def test_the_objective_refuses_a_fit_that_crosses_a_wall_jumps_or_stalls():
     row = {"mean_error_share": 0.01, "final_tip_error_share": 0.02}
-    clean = {"a": {**row, "crossing_frames": 0, "jump_frames": 0}}
+    counts = {"crossing_frames": 0, "jump_frames": 0, "stalled_frames": 0}
+    clean = {"a": {**row, **counts}}
     assert score(clean, 0.5) == pytest.approx(0.02)
-    for key in ("crossing_frames", "jump_frames"):
-        bad = {**clean, "b": {**row, "crossing_frames": 0, "jump_frames": 0, key: 1}}
+    for key in counts:
+        bad = {**clean, "b": {**row, **counts, key: 1}}
         assert score(bad, 0.5) == pytest.approx(0.02 + CROSSING_PENALTY)

@@ -247,6 +247,31 @@ def check_paper_model(vine: VineConfig) -> VineConfig:
     return vine
 
 
+STEERED_TENSION_RATIO = 4.0
+"""A steered vine under body tension is refused from ``length / tension_length`` of this
+on: its equilibrium is then ill-conditioned (docs/trials.md, "Body tension")."""
+
+
+def check_steered_tension(vine: VineConfig, length: float, what: str) -> None:
+    """Refuse body tension on a vine that is steered and ``length`` (m) long or longer.
+
+    A follower tension bends a steered vine by ``cosh((L - s) / l)``; from ``L / l``
+    of :data:`STEERED_TENSION_RATIO` on its equilibrium is ill-conditioned (tens of
+    settles more keep turning the tip). Replays, whose target curvature is 0, use it.
+
+    Raises:
+        ValueError: Naming ``vine.tension_length`` and ``what`` (the steered use).
+    """
+    t = vine.tension_length
+    if t is not None and length >= STEERED_TENSION_RATIO * t:
+        raise ValueError(
+            f"vine.tension_length: {what} steers a vine {length:g} m long under body tension "
+            f"of length {t:g} m; from length / tension_length = {STEERED_TENSION_RATIO:g} on "
+            "its equilibrium is ill-conditioned (body tension is for replays, which do not "
+            "steer: use a parameter file without it)"
+        )
+
+
 def segments_for_length(length: float, segment_length: float) -> int:
     """Number of segments of nominal length ``segment_length`` that make ``length``.
 
@@ -342,6 +367,8 @@ class ShapeQuery:
             self, "obstacles", check_obstacles(self.obstacles, self.vine.robot_radius)
         )
         check_query_chain(self)
+        if self.kappa != 0.0:
+            check_steered_tension(self.vine, self.length, "the shape query")
 
     @property
     def n_segments(self) -> int:

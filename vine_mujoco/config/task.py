@@ -26,7 +26,13 @@ from vine_mujoco.config.obstacles import (
     check_obstacles,
     point_axis_distance,
 )
-from vine_mujoco.config.physical import SimConfig, VineConfig, check_backend, check_self_contact
+from vine_mujoco.config.physical import (
+    SimConfig,
+    VineConfig,
+    check_backend,
+    check_self_contact,
+    check_steered_tension,
+)
 from vine_mujoco.config.scene import RandomScene
 
 DISTANCE_REWARDS = ("paper", "potential")
@@ -242,6 +248,7 @@ class NavConfig:
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         for name in ("goal_weight", "distance_weight"):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        check_steered_tension(self.vine, self.s_max, "the env")
         s0 = check_positive("s0", self.s0)
         if s0 > self.s_max:
             raise ValueError(f"s0 must be <= s_max = {self.s_max} m, got {s0}")

@@ -13,10 +13,12 @@ result on the **test** trials, which take no part in the choice:
    trial's ``mean_error_share`` (the mean over its frames of the frame's mean distance
    from the recorded points to the simulated backbone, as a share of the frame's
    length; ``vine-mujoco replay``'s number), plus ``tip_weight`` times the mean of
-   their ``final_tip_error_share``, plus :data:`CROSSING_PENALTY` when a simulated
-   backbone crosses a wall in any frame or its tip jumps
-   (:func:`~vine_mujoco.validation.replay.jumped`): a body through a wall, or one that
-   snapped off the growth's equilibrium branch, is no fit.
+   their ``final_tip_error_share``, plus :data:`CROSSING_PENALTY` when, in any frame, a
+   simulated backbone crosses a wall, its tip jumps
+   (:func:`~vine_mujoco.validation.replay.jumped`) or it stalls (falls more than
+   ``STALL_SHARE`` of the length short of the recorded one): a body through a wall, one
+   that snapped off the growth's equilibrium branch, or one that cannot grow as the
+   real vine did, is no fit.
 3. **Search** (:mod:`~vine_mujoco.validation.calibrate_study`): an Optuna study over the
    fitted parameters, TPE or CMA-ES, resumable through its storage.
 
@@ -43,11 +45,11 @@ from vine_mujoco.validation.replay import ReplaySetup, run, set_up
 
 CROSSING_PENALTY = 1.0
 """Added to the objective (a share of length: 100%) when a fit trial's simulated
-backbone crosses a wall's centre line, or its tip jumps, in some frame."""
+backbone crosses a wall's centre line, its tip jumps or it stalls, in some frame."""
 OBJECTIVE = (
     "mean over the fit trials of mean_error_share (frame-averaged mean backbone error / "
     "length) + tip_weight * mean final_tip_error_share, + 1 if a simulated backbone "
-    "crosses a wall or its tip jumps"
+    "crosses a wall, its tip jumps or it stalls"
 )
 """The objective in words (the JSON and the study's settings record it)."""
 
@@ -229,7 +231,7 @@ def score(summaries: dict[str, dict[str, Any]], tip_weight: float) -> float:
     rows = list(summaries.values())
     value = float(np.mean([r["mean_error_share"] for r in rows]))
     value += tip_weight * float(np.mean([r["final_tip_error_share"] for r in rows]))
-    if any(r["crossing_frames"] or r["jump_frames"] for r in rows):
+    if any(r["crossing_frames"] or r["jump_frames"] or r["stalled_frames"] for r in rows):
         value += CROSSING_PENALTY
     return value
 

@@ -149,11 +149,34 @@ def test_a_synthetic_trial_replays_within_0_05_percent_of_its_length(tmp_path, s
 
 
 def test_a_replay_at_another_scale_rescales_the_parameters(synthetic):
+    unscaled = dataclasses.replace(synthetic, unit=None)  # a video's pixels: no scale
     for scale in (1 / 75, 1 / 300):
-        doc = replay_trials([synthetic], SYNTHETIC_PARAMS, scale=scale)
+        doc = replay_trials([unscaled], SYNTHETIC_PARAMS, scale=scale)
         s = doc["summary"]
         assert doc["scale"] == scale and s["stalled_frames"] == 0
         assert s["mean_error_share"] < TOLERANCE and s["final_tip_error_share"] < TOLERANCE
+
+
+def test_a_trial_that_records_its_unit_is_replayed_at_it_with_the_parameters_in_metres(
+    synthetic,
+):
+    # The same growth recorded in millimetres: the vine's radius and walls stay in metres.
+    mm = dataclasses.replace(
+        synthetic,
+        frames=tuple(f * (1 / 150) / 1e-3 for f in synthetic.frames),
+        walls=tuple(tuple(v * (1 / 150) / 1e-3 for v in w) for w in synthetic.walls),
+        base=(BASE[0] / 0.15, BASE[1] / 0.15, BASE[2]),
+        unit=1e-3,
+    )
+    params = dataclasses.replace(SYNTHETIC_PARAMS, scale=0.05)  # another camera's scale
+    doc = replay_trials([mm], params)
+    assert (
+        doc["scale"] == 1e-3
+        and doc["params"]["vine"] == replay_trials([synthetic], SYNTHETIC_PARAMS)["params"]["vine"]
+    )
+    assert doc["summary"]["mean_error_share"] < TOLERANCE
+    with pytest.raises(ValueError, match=r"trial syn\w*: it records 0.001 m per unit, and scale"):
+        replay_trials([mm], params, scale=1 / 150)
 
 
 def test_a_wall_the_recorded_vine_passed_stalls_the_replay():
@@ -197,7 +220,7 @@ def test_set_up_refuses_a_trial_the_simulator_cannot_hold(synthetic):
         set_up(synthetic, short)
     # the parameters scale with the scale, but the world (10 m about the base) does not
     with pytest.raises(ValueError, match=r"obstacles\[0\] ends must lie within \|x\|"):
-        set_up(synthetic, SYNTHETIC_PARAMS, scale=1 / 10)
+        set_up(dataclasses.replace(synthetic, unit=None), SYNTHETIC_PARAMS, scale=1 / 10)
 
 
 # --- the command --------------------------------------------------------------------------

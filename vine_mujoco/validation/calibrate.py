@@ -38,10 +38,10 @@ from typing import Any
 
 import numpy as np
 
-from vine_mujoco.config.replay_params import ReplayParams, parse_scale
+from vine_mujoco.config.replay_params import ReplayParams
 from vine_mujoco.config.trial import Trial
 from vine_mujoco.validation.calibrate_space import corner, parse_fit_params, with_values
-from vine_mujoco.validation.replay import ReplaySetup, run, set_up
+from vine_mujoco.validation.replay import ReplaySetup, run, set_up, trial_params
 
 CROSSING_PENALTY = 1.0
 """Added to the objective (a share of length: 100%) when a fit trial's simulated
@@ -146,7 +146,8 @@ def set_up_calibration(
         test: The test trials, none of them a fit trial.
         params: The base parameters (the values of what is not fitted).
         fit_params: The fitted parameters (:func:`parse_fit_params`; None: the defaults).
-        scale: Metres per trial unit (default ``params.scale``).
+        scale: Metres per trial unit (default ``params.scale``; trials that record
+            their unit are fitted at it, :func:`~vine_mujoco.validation.replay.trial_params`).
         fit_base: Fit each trial's base pose on its first frames (False: the file's).
         file_format: The format the trials were read from.
         tip_weight: Weight of the final tip error in the objective (>= 0).
@@ -169,8 +170,15 @@ def set_up_calibration(
             "trial takes no part in the fit"
         )
     tip_weight = check_tip_weight(tip_weight)
-    base = params.at_scale(params.scale if scale is None else parse_scale(scale))
     used = sorted({*fit_i, *test_i})
+    units = sorted({trials[k].unit for k in used}, key=lambda u: -1.0 if u is None else u)
+    if len(units) > 1:
+        raise ValueError(
+            "the fit and test trials record different units "
+            f"({', '.join('none' if u is None else f'{u:g} m' for u in units)}); a "
+            "calibration fits trials of one scale"
+        )
+    base = trial_params(trials[used[0]], params, scale)  # the trials' own unit, if any
     edge = corner(base, names)
     setups = []
     for k in used:

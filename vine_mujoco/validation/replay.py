@@ -125,6 +125,30 @@ def fit_base(trial: Trial, lengths: NDArray[np.float64]) -> BaseFit:
     return BaseFit((float(foot[0]), float(foot[1]), heading), True, len(early))
 
 
+def trial_params(trial: Trial, params: ReplayParams, scale: float | str | None) -> ReplayParams:
+    """The parameters a trial is replayed with: ``params`` at the trial's scale.
+
+    A trial that records its unit (``Trial.unit``, metres per unit) is replayed at it,
+    with ``params``' lengths in metres as they are: the recording says how large the vine
+    and its walls are. A trial without one is replayed at ``scale`` (default
+    ``params.scale``) with the parameters rescaled to it
+    (:meth:`~vine_mujoco.config.replay_params.ReplayParams.at_scale`: the same lengths in
+    trial units).
+
+    Raises:
+        ValueError: Naming the trial, for a ``scale`` other than the unit it records.
+    """
+    if trial.unit is None:
+        return params.at_scale(params.scale if scale is None else parse_scale(scale))
+    if scale is not None and not math.isclose(parse_scale(scale), trial.unit, rel_tol=1e-9):
+        raise ValueError(
+            f"trial {trial.name}: it records {trial.unit:g} m per unit, and scale is "
+            f"{parse_scale(scale):g}; leave the scale out (a trial with a unit is replayed "
+            "at it)"
+        )
+    return dataclasses.replace(params, scale=trial.unit)
+
+
 def set_up(
     trial: Trial,
     params: ReplayParams,
@@ -139,7 +163,8 @@ def set_up(
         trial: The trial (trial units).
         params: The physical parameters (at ``params.scale``).
         scale: Metres per trial unit (default ``params.scale``); the parameters are
-            rescaled to it (:meth:`ReplayParams.at_scale`).
+            rescaled to it (:meth:`ReplayParams.at_scale`). A trial that records its
+            unit is replayed at that (:func:`trial_params`).
         fit: Fit the base pose on the first frames (:func:`fit_base`); False: the
             file's.
         file_format: The format the trial was read from (``sim_points``' frame).
@@ -152,7 +177,7 @@ def set_up(
     """
     if file_format not in TRIAL_FORMATS:
         raise ValueError(f"file_format must be one of {TRIAL_FORMATS}, got {file_format!r}")
-    params = params.at_scale(params.scale if scale is None else parse_scale(scale))
+    params = trial_params(trial, params, scale)
     lengths = estimate_lengths(trial)
     if lengths[0] <= 0.0:
         raise ValueError(f"trial {trial.name}: frame 0 has length 0 (its points on the base)")

@@ -167,7 +167,7 @@ def test_malformed_diffvine_files_are_one_line_errors_naming_the_file(tmp_path):
         read_diffvine(folder)
     assert _one_line(exc).endswith("tf_walls.npy: no such file")
     (folder / "points.npy").write_bytes(b"not an array")
-    with pytest.raises(ValueError, match="points.npy: cannot read as a .npy array"):
+    with pytest.raises(ValueError, match=r"points.npy: not a .npy file \(numpy.save's format\)"):
         read_diffvine(folder)
 
 
@@ -205,6 +205,9 @@ def test_malformed_npz_files_are_one_line_errors_naming_the_file(tmp_path, synth
         assert message in text and text.startswith(str(bad)), text
     with pytest.raises(ValueError, match="no such file"):
         read_trial(tmp_path / "none.npz")
+    (tmp_path / "text.npz").write_text("not numpy")  # numpy would offer to unpickle it
+    with pytest.raises(ValueError, match=r"text.npz: not an .npz file \(a zip of .npy arrays"):
+        read_trial(tmp_path / "text.npz")
     (tmp_path / "empty").mkdir()
     with pytest.raises(ValueError, match=r"no npz trial \(no \*.npz file\)"):
         read_trials(tmp_path / "empty", "npz")

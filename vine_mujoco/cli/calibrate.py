@@ -140,6 +140,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
     _check_outputs(args)
     check_study_args(args.study, args.trials_count, args.workers, args.seed)
     check_sampler(args.sampler)
+    open_storage(args.storage, Path("."))  # a bad storage is told before any work
     base = ReplayParams() if args.params is None else load_params(args.params)
     trials = read_trials(args.trials, args.format)
     c = set_up_calibration(
@@ -153,7 +154,6 @@ def run_calibrate(args: argparse.Namespace) -> int:
         file_format=args.format,
         tip_weight=args.tip_weight,
     )
-    open_storage(args.storage, Path("."))  # a bad storage is told before the first trial
     bar = None
     if not args.no_progress:
         from tqdm import tqdm

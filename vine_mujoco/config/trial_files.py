@@ -88,10 +88,18 @@ def to_file_frame(points: NDArray[np.float64], format: str) -> NDArray[np.float6
 # --- reading helpers ------------------------------------------------------------------------
 
 
+def _magic(path: Path) -> bytes:
+    """The first six bytes of ``path`` (numpy's ``.npy`` magic, or a zip's signature)."""
+    with open(path, "rb") as f:
+        return f.read(6)
+
+
 def _load_npy(path: Path) -> NDArray[Any]:
     """The array in the ``.npy`` file ``path`` (numbers only), or a one-line ``ValueError``."""
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
+    if _magic(path) != b"\x93NUMPY":  # numpy would try it as a pickle, and refuse
+        raise ValueError(f"{path}: not a .npy file (numpy.save's format)")
     try:
         arr = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError) as exc:
@@ -297,6 +305,8 @@ def read_trial(path: str | os.PathLike[str]) -> Trial:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
+    if _magic(path)[:4] != b"PK\x03\x04" and _magic(path) != b"\x93NUMPY":
+        raise ValueError(f"{path}: not an .npz file (a zip of .npy arrays, numpy.savez's format)")
     try:
         z = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError) as exc:

@@ -65,7 +65,7 @@ def split_table(split: dict[str, Any]) -> str:
                 f"{_pct(means['base']['after_fit_mean_error_share'])} -> "
                 f"{_pct(means['fitted']['after_fit_mean_error_share'])} | "
                 f"{_pct(means['base']['final_tip_error_share'])} -> "
-                f"{_pct(means['fitted']['final_tip_error_share'])} | | |"
+                f"{_pct(means['fitted']['final_tip_error_share'])} | | | |"
             )
     return "\n".join(lines)
 

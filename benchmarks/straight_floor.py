@@ -1,5 +1,4 @@
-"""How close a straight vine can come to each trial's first frames: the error floor of a
-replay at zero target curvature there.
+"""The error floors of a replay: a straight vine on each trial's first frames, and noise.
 
 Quoted in docs/trials.md ("Limits").
 
@@ -13,7 +12,10 @@ a straight vine of each frame's length from the base, (a) at the replay's fitted
 pose (``fit_base``) and (b) at the heading and base offset that minimise that mean
 itself (Nelder-Mead from (a)). While nothing is touched the simulated vine is that
 straight line, so (b) bounds from below what any zero-curvature replay can score on
-those frames. Prints JSON. Public APIs only.
+those frames. Also (c) ``noise_share``, the recordings' own scatter: the mean over every
+frame of the mean distance from its points to a degree-6 polynomial curve fitted through
+them (x and y against the points' cumulative chord length), over the frame's length.
+Prints JSON. Public APIs only.
 """
 
 from __future__ import annotations
@@ -45,7 +47,20 @@ def _score(trial, lengths, frames, heading: float, offset: float) -> float:
     )
 
 
+def _noise(trial, lengths) -> float:
+    shares = []
+    for t, pts in enumerate(trial.frames):
+        u = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+        u = u / u[-1]
+        deg = min(6, len(pts) - 1)
+        grid = np.linspace(0.0, 1.0, 400)
+        curve = np.stack([np.polyval(np.polyfit(u, pts[:, k], deg), grid) for k in (0, 1)], 1)
+        shares.append(polyline_distances(pts, curve).mean() / lengths[t])
+    return float(np.mean(shares))
+
+
 def main() -> None:
+    """Print the floors of every trial of ``--trials`` as JSON."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--trials", required=True, help="a folder of trials")
     ap.add_argument("--format", default="diffvine", choices=TRIAL_FORMATS)
@@ -59,7 +74,7 @@ def main() -> None:
         d = np.array([math.cos(heading), math.sin(heading)])
         offset = float((np.array([x, y]) - np.array(trial.base[:2])) @ np.array([-d[1], d[0]]))
         best = minimize(
-            lambda v: _score(trial, lengths, frames, v[0], v[1]),
+            lambda v, tr=trial, ls=lengths, fr=frames: _score(tr, ls, fr, v[0], v[1]),
             [heading, offset],
             method="Nelder-Mead",
             options={"xatol": 1e-6, "fatol": 1e-9},
@@ -72,6 +87,7 @@ def main() -> None:
                 "best_straight_share": float(best.fun),
                 "best_heading_deg": math.degrees(best.x[0]),
                 "fitted_heading_deg": math.degrees(heading),
+                "noise_share": _noise(trial, lengths),
             }
         )
     print(json.dumps(out, indent=2))

@@ -261,7 +261,8 @@ def jumped(
     ``before`` and ``after`` are the tip in trial units. The bound is the stress test's
     (:func:`~vine_mujoco.core.growth3d.tip_move_bound` at zero curvature change: the
     growth, or a slide of ``grown / sin(atan(mu))`` when the tip touched an obstacle
-    before or after or was blocked, plus 1 cm of the vine's length scale).
+    before or after or was blocked, plus 1 cm of the vine's length scale; a frictionless
+    tip that touches may slide without bound).
 
     A settle past it left the equilibrium branch the growth follows (a snap of the
     body, as a follower tension with wrinkling can make round a wall's end).
@@ -279,8 +280,13 @@ def _frame_record(
     converged: bool,
     blocked: bool,
     points: bool,
-    before: NDArray[np.float64] | None = None,
+    before: tuple[NDArray[np.float64], float] | None = None,
 ) -> dict[str, Any]:
+    """Frame ``t``'s record (the module docstring's step 4).
+
+    ``before`` is the simulated tip and length before the frame's step (trial units);
+    None for frame 0, which has no ``jumped``.
+    """
     s, (bx, by, _) = setup.scale, setup.base.base
     trial, length = setup.trial, float(setup.lengths[t])
     body = sim.world_points() / s + np.array([bx, by])  # trial frame and units
@@ -288,7 +294,6 @@ def _frame_record(
     dist = polyline_distances(real, body)
     tip = float(np.hypot(*(real[-1] - body[-1])))
     sim_length = sim.length / s
-    grown = sim_length - float(setup.lengths[t - 1]) if t else 0.0
     record = {
         "t": float(trial.times[t]),
         "length": length,
@@ -304,7 +309,8 @@ def _frame_record(
         ),
         "stalled": bool(sim_length < (1.0 - STALL_SHARE) * length),
         "blocked": bool(blocked),
-        "jumped": before is not None and jumped(setup, before, body[-1], grown, blocked),
+        "jumped": before is not None
+        and jumped(setup, before[0], body[-1], sim_length - before[1], blocked),
         "unconverged": not converged,
     }
     if points:
@@ -341,7 +347,7 @@ def run(
     offset = np.array(setup.base.base[:2])
     for t in range(1, setup.trial.n_frames):
         ds = float(setup.lengths[t]) * s - sim.length
-        before = sim.world_points()[-1] / s + offset
+        before = (sim.world_points()[-1] / s + offset, sim.length / s)
         converged, blocked = True, False
         if ds > 0.0:
             g = sim.step(ds=ds, dkappa=0.0)

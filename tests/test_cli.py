@@ -40,6 +40,14 @@ def test_the_installed_script_has_help():
         assert name in out.stdout
 
 
+def test_the_cli_tells_its_version(capsys):
+    from vine_mujoco import __version__
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0 and capsys.readouterr().out == f"vine-mujoco {__version__}\n"
+
+
 @pytest.mark.parametrize("name", sorted(SUBCOMMANDS))
 def test_every_subcommands_help_works(name, capsys):
     with pytest.raises(SystemExit) as exit_:

@@ -116,7 +116,8 @@ def _show(trial, record, fmt, t, real, sim, title) -> None:
     sim.set_data(body[:, 0], body[:, 1])
     title.set_text(
         f"{trial.name}  frame {t}  length {f['length']:.0f}  "
-        f"mean error {_pct(f['mean_error_share'])}" + ("  stalled" if f["stalled"] else "")
+        f"this frame's mean error {_pct(f['mean_error_share'])}"
+        + ("  stalled" if f["stalled"] else "")
     )
 
 

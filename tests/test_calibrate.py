@@ -302,3 +302,14 @@ def test_the_objective_refuses_a_fit_that_crosses_a_wall_jumps_or_stalls():
     for key in counts:
         bad = {**clean, "b": {**row, **counts, key: 1}}
         assert score(bad, 0.5) == pytest.approx(0.02 + CROSSING_PENALTY)
+
+
+def test_base_parameters_outside_the_ranges_are_told_on_stderr(trials, capsys):
+    from vine_mujoco.cli.calibrate import _note_base_outside
+
+    _note_base_outside(_setup(trials))  # clearance 6 units, friction 0.6: inside
+    assert capsys.readouterr().err == ""
+    wide = dataclasses.replace(BASE, wall_half_thickness=0.1)  # clearance 18.75 units
+    _note_base_outside(dataclasses.replace(_setup(trials), base=wide))
+    err = capsys.readouterr().err
+    assert "clearance 18.75 not in [2, 12] units" in err and "does not start from them" in err

@@ -7,6 +7,7 @@ import json
 import signal
 import sys
 from pathlib import Path
+from typing import Any
 
 from vine_mujoco.cli.common import (
     add_command,
@@ -38,7 +39,8 @@ def register_calibrate(sub: argparse._SubParsersAction) -> None:
         description="Fits the parameters --fit-params on the --fit trials with an Optuna "
         "study (TPE or CMA-ES) that minimises the mean over them of the frame-averaged mean "
         "backbone error as a share of length (replay's mean_error_share; + --tip-weight "
-        "times the final tip error share; + 1 when a simulated body crosses a wall); each "
+        "times the final tip error share; + 1 when a simulated body crosses a wall, its tip "
+        "jumps or it stalls); each "
         "trial's base pose is fitted on its first frames only (docs/trials.md). Then replays "
         "the fit and --test trials with the base and the fitted parameters, and with "
         "--leave-one-out tests every trial on a fit over the others. The study lives in "
@@ -128,6 +130,28 @@ def _check_outputs(args: argparse.Namespace) -> None:
     check_output_files(outputs, taken)
 
 
+def _note_base_outside(c: Any) -> None:
+    """Say on stderr when the base parameters lie outside the fitted ranges.
+
+    The study then starts from a sampled trial, not from them.
+    """
+    from vine_mujoco.validation.calibrate_space import FIT_PARAMS, base_values
+
+    values = base_values(c.base)
+    out = [
+        f"{n} {values[n]:.4g} not in [{FIT_PARAMS[n].low:g}, {FIT_PARAMS[n].high:g}] "
+        f"{FIT_PARAMS[n].unit}".rstrip()
+        for n in c.fit_params
+        if not FIT_PARAMS[n].low <= values[n] <= FIT_PARAMS[n].high
+    ]
+    if out:
+        print(
+            "vine-mujoco calibrate: the base parameters lie outside the fitted ranges "
+            f"({'; '.join(out)}): the study does not start from them",
+            file=sys.stderr,
+        )
+
+
 def run_calibrate(args: argparse.Namespace) -> int:
     """Calibrate; write --out, --json, --table; print the summary (130 after Ctrl-C)."""
     from vine_mujoco.config.trial_files import read_trials
@@ -154,6 +178,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
         file_format=args.format,
         tip_weight=args.tip_weight,
     )
+    _note_base_outside(c)
     bar = None
     if not args.no_progress:
         from tqdm import tqdm

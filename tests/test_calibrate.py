@@ -286,6 +286,15 @@ def test_a_presets_env_params_key_sets_the_envs_vine_and_solver(tmp_path):
     write_params(path, dataclasses.replace(FILE_PARAMS, contact="chords"))
     with pytest.raises(ValueError, match="the env collides at segment ends"):
         preset_from_mapping(preset)
+    # the shipped default's 4 cm segments make at most 4.8 m: a shorter env takes it
+    preset["env"]["params"] = "default"
+    with pytest.raises(ValueError, match=r"'default' has vine.segment_length 0.04 m, at most"):
+        preset_from_mapping(preset)
+    preset["env"]["s_max"] = 4.5
+    assert preset_from_mapping(preset).env.vine.max_length == 4.5
+    preset["env"]["params"] = "diffvine"  # body tension: replays only
+    with pytest.raises(ValueError, match="env.vine.tension_length: the env steers the vine"):
+        preset_from_mapping(preset)
 
 
 def test_the_shipped_diffvine_parameters_are_found_by_name_and_path():

@@ -256,7 +256,8 @@ def test_replay_command_reads_diffvine_trials_and_writes_json_table_and_figure(w
         "stalled", "jumped", "unconverged",
     }  # fmt: skip
     table = (out / "r.md").read_text().splitlines()
-    assert table[0].startswith("Replay of `") and "(diffvine) at 0.00666667 m per unit" in table[0]
+    assert table[0].startswith("Replay of `")
+    assert "(format diffvine) at 0.00666667 m per unit" in table[0]
     assert table[4].startswith("| syn | 150 | 250.5 | 0.00% |") and table[5].startswith("| all (1)")
     assert (out / "r.png").stat().st_size > 10_000
 

@@ -104,14 +104,13 @@ def test_calibrate_fits_tension_as_an_inverse_length_in_trial_units() -> None:
         with_values(ReplayParams(), {"inverse_tension_length": 0.05})
 
 
-def test_a_steered_vine_under_tension_is_refused_from_four_tension_lengths() -> None:
+def test_a_steered_vine_under_tension_is_refused() -> None:
     from vine_mujoco.config.physical import ShapeQuery
     from vine_mujoco.config.task import NavConfig
 
-    with pytest.raises(ValueError, match=r"vine.tension_length: the env steers a vine 5 m"):
-        NavConfig(vine=VineConfig(tension_length=1.25))  # s_max 5 m = 4 l
-    assert NavConfig(vine=VineConfig(tension_length=1.3)).vine.tension_length == 1.3
+    with pytest.raises(ValueError, match=r"vine.tension_length: the env steers the vine"):
+        NavConfig(vine=VineConfig(tension_length=10.0))
     taut = VineConfig(tension_length=0.25)
-    with pytest.raises(ValueError, match="the shape query steers a vine 1 m long"):
-        ShapeQuery(length=1.0, kappa=0.5, vine=taut)
+    with pytest.raises(ValueError, match="the shape query steers the vine"):
+        ShapeQuery(length=0.5, kappa=0.5, vine=taut)
     assert ShapeQuery(length=1.0, kappa=0.0, vine=taut).kappa == 0.0  # a replay's query

@@ -247,28 +247,22 @@ def check_paper_model(vine: VineConfig) -> VineConfig:
     return vine
 
 
-STEERED_TENSION_RATIO = 4.0
-"""A steered vine under body tension is refused from ``length / tension_length`` of this
-on: its equilibrium is then ill-conditioned (docs/trials.md, "Body tension")."""
+def check_steered_tension(vine: VineConfig, what: str) -> None:
+    """Refuse body tension on a vine that is steered.
 
-
-def check_steered_tension(vine: VineConfig, length: float, what: str) -> None:
-    """Refuse body tension on a vine that is steered and ``length`` (m) long or longer.
-
-    A follower tension bends a steered vine by ``cosh((L - s) / l)``; from ``L / l``
-    of :data:`STEERED_TENSION_RATIO` on its equilibrium is ill-conditioned (tens of
-    settles more keep turning the tip). Replays, whose target curvature is 0, use it.
+    A follower tension bends a steered vine by ``cosh((L - s) / l)``: from ``L / l`` of 4
+    on its equilibrium is ill-conditioned (tens of settles more keep turning the tip), and
+    with wrinkling a steered body folds up far shorter (docs/trials.md, "Body tension").
+    Replays, whose target curvature is 0, use it.
 
     Raises:
         ValueError: Naming ``vine.tension_length`` and ``what`` (the steered use).
     """
-    t = vine.tension_length
-    if t is not None and length >= STEERED_TENSION_RATIO * t:
+    if vine.tension_length is not None:
         raise ValueError(
-            f"vine.tension_length: {what} steers a vine {length:g} m long under body tension "
-            f"of length {t:g} m; from length / tension_length = {STEERED_TENSION_RATIO:g} on "
-            "its equilibrium is ill-conditioned (body tension is for replays, which do not "
-            "steer: use a parameter file without it)"
+            f"vine.tension_length: {what} steers the vine, and body tension (here "
+            f"{vine.tension_length:g} m) is for replays, which do not: a steered vine under "
+            "it is ill-conditioned (use a parameter file without it)"
         )
 
 
@@ -368,7 +362,7 @@ class ShapeQuery:
         )
         check_query_chain(self)
         if self.kappa != 0.0:
-            check_steered_tension(self.vine, self.length, "the shape query")
+            check_steered_tension(self.vine, "the shape query")
 
     @property
     def n_segments(self) -> int:

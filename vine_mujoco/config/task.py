@@ -248,7 +248,7 @@ class NavConfig:
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         for name in ("goal_weight", "distance_weight"):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
-        check_steered_tension(self.vine, self.s_max, "the env")
+        check_steered_tension(self.vine, "the env")
         s0 = check_positive("s0", self.s0)
         if s0 > self.s_max:
             raise ValueError(f"s0 must be <= s_max = {self.s_max} m, got {s0}")

@@ -53,10 +53,12 @@ def replay_table(doc: dict[str, Any]) -> str:
     tip's largest in brackets), the summed frames and counts, and the seconds per trial.
     """
     base = "fitted on the first frames" if doc["fit_base"] else "the file's"
-    about = " ".join(str(doc["params"].get("description") or "none").split())
+    about = " ".join(str(doc["params"].get("description") or "(no description)").split())
+    scales = {t.get("scale", doc["scale"]) for t in doc["trials"]}
+    scale = f"{doc['scale']:.6g} m per unit" if len(scales) == 1 else "each trial's own unit"
     rows = [
-        f"Replay of `{doc['trials_folder']}` ({doc['format']}) at {doc['scale']:.6g} m per "
-        f"unit; base pose {base}; parameters: {about}\n\n",
+        f"Replay of `{doc['trials_folder']}` (format {doc['format']}) at {scale}; base pose "
+        f"{base}; parameters: {about}\n\n",
         TABLE_HEADER,
     ]
     for t in doc["trials"]:

@@ -179,12 +179,18 @@ def open_study(spec: StudySpec, worker: int = 0) -> optuna.Study:
     """
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     store, _ = open_storage(spec.storage, Path("."))
-    study = optuna.create_study(
-        study_name=spec.name,
-        storage=store,
-        direction="minimize",
-        load_if_exists=True,
-    )
+    try:
+        study = optuna.create_study(
+            study_name=spec.name,
+            storage=store,
+            direction="minimize",
+            load_if_exists=True,
+        )
+    except json.JSONDecodeError:  # a journal storage's file that is no journal
+        raise ValueError(
+            f"storage: {spec.storage!r} is not an Optuna journal (it does not parse); give "
+            "another path"
+        ) from None
     # A resumed study's sampler is seeded past the trials it holds: seeded as at the
     # start, its random start-up would propose the finished trials' parameters again.
     held = len(study.get_trials(deepcopy=False))

@@ -142,8 +142,8 @@ def trial_params(trial: Trial, params: ReplayParams, scale: float | str | None) 
         return params.at_scale(params.scale if scale is None else parse_scale(scale))
     if scale is not None and not math.isclose(parse_scale(scale), trial.unit, rel_tol=1e-9):
         raise ValueError(
-            f"trial {trial.name}: it records {trial.unit:g} m per unit, and scale is "
-            f"{parse_scale(scale):g}; leave the scale out (a trial with a unit is replayed "
+            f"trial {trial.name}: it records {trial.unit:.6g} m per unit, and scale is "
+            f"{parse_scale(scale):.6g}; leave the scale out (a trial with a unit is replayed "
             "at it)"
         )
     return dataclasses.replace(params, scale=trial.unit)
@@ -334,8 +334,9 @@ def run(
             key; a calibration's objective needs no points).
 
     Returns:
-        ``{"name", "frames": [per-frame records], "base": {...}, "summary": {...}}``
-        (:func:`summarize_trial`), lengths and errors in trial units.
+        ``{"name", "scale" (m per unit, :func:`trial_params`), "frames": [per-frame
+        records], "base": {...}, "summary": {...}}`` (:func:`summarize_trial`), lengths
+        and errors in trial units.
     """
     start = time.perf_counter()
     sim = _sim(setup)
@@ -359,6 +360,7 @@ def run(
     b = setup.base
     return {
         "name": setup.trial.name,
+        "scale": setup.scale,
         "base": {
             "file": list(setup.trial.base),
             "used": list(b.base),

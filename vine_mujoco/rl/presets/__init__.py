@@ -15,8 +15,10 @@ from typing import Any
 import yaml
 
 from vine_mujoco.config.clone3d import Clone3DConfig, is_3d_preset
+from vine_mujoco.config.physical import MAX_SEGMENTS
 from vine_mujoco.config.replay_params import load_params
 from vine_mujoco.config.schema import parse
+from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.training import TrainingConfig
 from vine_mujoco.config.yamlload import load_yaml, yaml_problem
 
@@ -114,7 +116,18 @@ def _with_params(data: dict[str, Any]) -> dict[str, Any]:
         raise ValueError(
             f"env.params: the env collides at segment ends; {name!r} has contact {params.contact!r}"
         )
-    return {**data, "env": {**env, **params.env_mapping()}}
+    s_max = env.get("s_max", NavConfig.s_max)
+    reach = MAX_SEGMENTS * params.vine.segment_length
+    if isinstance(s_max, (int, float)) and s_max > reach:
+        raise ValueError(
+            f"env.params: {name!r} has vine.segment_length {params.vine.segment_length:g} m, "
+            f"at most {MAX_SEGMENTS} segments = {reach:g} m, shorter than the env's s_max "
+            f"{s_max:g} m; give env.s_max <= {reach:g} or a file with longer segments"
+        )
+    mapping = params.env_mapping()
+    if isinstance(s_max, (int, float)):  # the env's length, checked before NavConfig sets it
+        mapping["vine"]["max_length"] = s_max
+    return {**data, "env": {**env, **mapping}}
 
 
 def preset_from_mapping(data: dict[str, Any], source: str = "preset") -> TrainingConfig:

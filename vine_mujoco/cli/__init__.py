@@ -68,9 +68,11 @@ def build_parser() -> argparse.ArgumentParser:
         prog="vine-mujoco",
         description="Soft growing (vine) robots in MuJoCo, validated against the paper's models.",
     )
-    from vine_mujoco import __version__
+    import vine_mujoco
 
-    parser.add_argument("--version", action="version", version=f"vine-mujoco {__version__}")
+    parser.add_argument(
+        "--version", action="version", version=f"vine-mujoco {vine_mujoco.__version__}"
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=CliParser)
     for register in COMMANDS:
         register(sub)

@@ -134,13 +134,10 @@ def test_exported_model_keeps_the_kink_actuators_and_rest_angles(tmp_path) -> No
 def test_wrinkling_and_tension_together_straighten_more_and_scale() -> None:
     # The shipped DiffVine calibration uses both: the kink lets the base stretch bend past
     # 1 / R while the tension pulls the rest taut, so the body is straighter than with
-    # either alone (bows of 3.9 cm wrinkled, 2.5 cm taut, 1.7 cm with both).
+    # either alone (bows of 3.9 cm wrinkled here, 2.5 cm taut in test_tension's same
+    # slide, 1.7 cm with both).
     both = dataclasses.replace(_vine(20.0), tension_length=0.2)
     sim = _slide_up_slanted_wall(both)
-    bow = _bow(sim.points())
-    assert 0.015 < bow < 0.019
-    assert bow < 0.8 * _bow(
-        _slide_up_slanted_wall(dataclasses.replace(_vine(None), tension_length=0.2)).points()
-    )
+    assert 0.015 < _bow(sim.points()) < 0.019  # < 0.8 of the taut body's 2.45 cm
     half = _slide_up_slanted_wall(both.scaled(0.5), scale=0.5)
     np.testing.assert_allclose(half.points(), 0.5 * sim.points(), atol=2e-4 * 0.5)

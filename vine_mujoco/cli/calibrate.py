@@ -135,14 +135,13 @@ def _note_base_outside(c: Any) -> None:
 
     The study then starts from a sampled trial, not from them.
     """
-    from vine_mujoco.validation.calibrate_space import FIT_PARAMS, base_values
+    from vine_mujoco.validation.calibrate_space import FIT_PARAMS, base_values, outside_ranges
 
     values = base_values(c.base)
     out = [
         f"{n} {values[n]:.4g} not in [{FIT_PARAMS[n].low:g}, {FIT_PARAMS[n].high:g}] "
         f"{FIT_PARAMS[n].unit}".rstrip()
-        for n in c.fit_params
-        if not FIT_PARAMS[n].low <= values[n] <= FIT_PARAMS[n].high
+        for n in outside_ranges(c.base, c.fit_params)
     ]
     if out:
         print(

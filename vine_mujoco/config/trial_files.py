@@ -305,7 +305,8 @@ def read_trial(path: str | os.PathLike[str]) -> Trial:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
-    if _magic(path)[:4] != b"PK\x03\x04" and _magic(path) != b"\x93NUMPY":
+    magic = _magic(path)
+    if magic[:4] != b"PK\x03\x04" and magic != b"\x93NUMPY":
         raise ValueError(f"{path}: not an .npz file (a zip of .npy arrays, numpy.savez's format)")
     try:
         z = np.load(path, allow_pickle=False)

@@ -54,7 +54,7 @@ def replay_table(doc: dict[str, Any]) -> str:
     """
     base = "fitted on the first frames" if doc["fit_base"] else "the file's"
     about = " ".join(str(doc["params"].get("description") or "(no description)").split())
-    scales = {t.get("scale", doc["scale"]) for t in doc["trials"]}
+    scales = {t["scale"] for t in doc["trials"]}
     scale = f"{doc['scale']:.6g} m per unit" if len(scales) == 1 else "each trial's own unit"
     rows = [
         f"Replay of `{doc['trials_folder']}` (format {doc['format']}) at {scale}; base pose "

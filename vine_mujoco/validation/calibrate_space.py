@@ -151,6 +151,12 @@ def base_values(params: ReplayParams) -> dict[str, float]:
     }
 
 
+def outside_ranges(params: ReplayParams, names: Sequence[str]) -> list[str]:
+    """The parameters of ``names`` whose value in ``params`` lies outside its fitted range."""
+    values = base_values(params)
+    return [n for n in names if not FIT_PARAMS[n].low <= values[n] <= FIT_PARAMS[n].high]
+
+
 def with_values(params: ReplayParams, values: Mapping[str, float]) -> ReplayParams:
     """``params`` with the fitted ``values`` set (trial units at ``params.scale``).
 

@@ -59,6 +59,7 @@ from vine_mujoco.validation.calibrate import (
 from vine_mujoco.validation.calibrate_space import (
     FIT_PARAMS,
     base_values,
+    outside_ranges,
     space_doc,
     with_values,
 )
@@ -195,12 +196,11 @@ def open_study(spec: StudySpec, worker: int = 0) -> optuna.Study:
     # start, its random start-up would propose the finished trials' parameters again.
     held = len(study.get_trials(deepcopy=False))
     study.sampler = make_sampler(spec.sampler, spec.seed + WORKER_SEED_STRIDE * worker + held)
-    if _claim(study, spec):
-        values = base_values(spec.calibration.base)
-        start = {n: values[n] for n in spec.calibration.fit_params}
-        dists = distributions(spec.calibration.fit_params)
-        if all(dists[n].low <= v <= dists[n].high for n, v in start.items()):
-            study.enqueue_trial(start, user_attrs={"base": True})
+    c = spec.calibration
+    if _claim(study, spec) and not outside_ranges(c.base, c.fit_params):
+        values = base_values(c.base)
+        start = {n: values[n] for n in c.fit_params}
+        study.enqueue_trial(start, user_attrs={"base": True})
     fail_stale_trials(study, stale_seconds=STALE_SECONDS)
     return study
 

@@ -36,6 +36,7 @@ Errors are one-line ``ValueError`` s that name the trial (``trial vid2: ...``).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -98,6 +99,14 @@ class ReplaySetup:
     def scale(self) -> float:
         """Metres per trial unit."""
         return self.params.scale
+
+    @functools.cached_property
+    def bodies(self) -> tuple[NDArray, NDArray]:
+        """The trial's obstacle bodies (:func:`bodies`) at the parameters' wall thickness.
+
+        In trial units; computed once per set-up.
+        """
+        return bodies(self.trial, self.params.wall_half_thickness / self.scale)
 
 
 def fit_base(trial: Trial, lengths: NDArray[np.float64]) -> BaseFit:
@@ -242,7 +251,7 @@ def bodies(trial: Trial, half_thickness: float) -> tuple[NDArray, NDArray]:
 def _touching(setup: ReplaySetup, tip: NDArray[np.float64]) -> bool:
     """Whether a tip (trial units) lies within ``CONTACT_TOL`` of a safe zone (Eq. 4)."""
     p, s = setup.params, setup.scale
-    axes, radius = bodies(setup.trial, p.wall_half_thickness / s)
+    axes, radius = setup.bodies
     if axes.shape[0] == 0:
         return False
     gap = axis_distance(tip[None, :], axes)[0] - radius - p.vine.robot_radius / s
@@ -304,9 +313,7 @@ def _frame_record(
         "mean_error_share": float(dist.mean()) / length,
         "max_error_share": float(dist.max()) / length,
         "tip_error_share": tip / length,
-        "chord_crossings": chord_crossings(
-            body, *bodies(trial, setup.params.wall_half_thickness / s)
-        ),
+        "chord_crossings": chord_crossings(body, *setup.bodies),
         "stalled": bool(sim_length < (1.0 - STALL_SHARE) * length),
         "blocked": bool(blocked),
         "jumped": before is not None

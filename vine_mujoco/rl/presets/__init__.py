@@ -116,17 +116,17 @@ def _with_params(data: dict[str, Any]) -> dict[str, Any]:
         raise ValueError(
             f"env.params: the env collides at segment ends; {name!r} has contact {params.contact!r}"
         )
-    s_max = env.get("s_max", NavConfig.s_max)
-    reach = MAX_SEGMENTS * params.vine.segment_length
-    if isinstance(s_max, (int, float)) and s_max > reach:
-        raise ValueError(
-            f"env.params: {name!r} has vine.segment_length {params.vine.segment_length:g} m, "
-            f"at most {MAX_SEGMENTS} segments = {reach:g} m, shorter than the env's s_max "
-            f"{s_max:g} m; give env.s_max <= {reach:g} or a file with longer segments"
-        )
     mapping = params.env_mapping()
-    if isinstance(s_max, (int, float)):  # the env's length, checked before NavConfig sets it
-        mapping["vine"]["max_length"] = s_max
+    s_max = env.get("s_max", NavConfig.s_max)
+    if isinstance(s_max, (int, float)):  # a bad s_max is NavConfig's to refuse
+        reach = MAX_SEGMENTS * params.vine.segment_length
+        if s_max > reach:
+            raise ValueError(
+                f"env.params: {name!r} has vine.segment_length {params.vine.segment_length:g} "
+                f"m, at most {MAX_SEGMENTS} segments = {reach:g} m, shorter than the env's "
+                f"s_max {s_max:g} m; give env.s_max <= {reach:g} or a file with longer segments"
+            )
+        mapping["vine"]["max_length"] = s_max  # the env's length, before NavConfig sets it
     return {**data, "env": {**env, **mapping}}
 
 

@@ -1,4 +1,4 @@
-"""The error floors of a replay: a straight vine on each trial's first frames, and noise.
+"""The error floors of a replay: a straight or an arc vine on each trial's first frames, and noise.
 
 Quoted in docs/trials.md ("Limits").
 
@@ -12,7 +12,10 @@ a straight vine of each frame's length from the base, (a) at the replay's fitted
 pose (``fit_base``) and (b) at the heading and base offset that minimise that mean
 itself (Nelder-Mead from (a)). While nothing is touched the simulated vine is that
 straight line, so (b) bounds from below what any zero-curvature replay can score on
-those frames. Also (c) ``noise_share``, the recordings' own scatter: the mean over every
+those frames. (d) The same for a constant-curvature arc of each frame's length (Eq. 1-2,
+one curvature shared by those frames, with the heading and offset; Nelder-Mead from (b)
+at curvatures 0 and +-2e-3 per unit): what a replay with a fitted curvature nuisance
+could score there. Also (c) ``noise_share``, the recordings' own scatter: the mean over every
 frame of the mean distance from its points to a degree-6 polynomial curve fitted through
 them (x and y against the points' cumulative chord length), over the frame's length.
 Prints JSON. Public APIs only.
@@ -33,18 +36,43 @@ from vine_mujoco.validation.replay import FIT_SHARE, fit_base
 from vine_mujoco.validation.trials import estimate_lengths
 
 
-def _score(trial, lengths, frames, heading: float, offset: float) -> float:
+def _line(base, heading: float, kappa: float, length: float) -> np.ndarray:
+    """The arc (a straight line at ``kappa = 0``) from ``base`` at ``heading`` (Eq. 1-2)."""
+    if kappa == 0.0:
+        d = np.array([math.cos(heading), math.sin(heading)])
+        return np.stack([base, base + length * d])
+    u = heading + kappa * np.linspace(0.0, length, 64)
+    arc = np.stack([np.sin(u) - math.sin(heading), math.cos(heading) - np.cos(u)], 1)
+    return base + arc / kappa
+
+
+def _score(trial, lengths, frames, heading: float, offset: float, kappa: float = 0.0) -> float:
     d = np.array([math.cos(heading), math.sin(heading)])
     base = np.array(trial.base[:2]) + offset * np.array([-d[1], d[0]])
     return float(
         np.mean(
             [
-                polyline_distances(trial.frames[t], np.stack([base, base + lengths[t] * d])).mean()
+                polyline_distances(trial.frames[t], _line(base, heading, kappa, lengths[t])).mean()
                 / lengths[t]
                 for t in frames
             ]
         )
     )
+
+
+def _best_arc(trial, lengths, frames, start) -> tuple[float, float]:
+    """The least (d) and its curvature (1/unit), from the straight optimum ``start``."""
+    best = None
+    for k0 in (0.0, 2e-3, -2e-3):
+        r = minimize(
+            lambda v: _score(trial, lengths, frames, v[0], v[1], float(v[2])),
+            [start[0], start[1], k0],
+            method="Nelder-Mead",
+            options={"xatol": 1e-7, "fatol": 1e-10, "maxiter": 4000},
+        )
+        if best is None or r.fun < best.fun:
+            best = r
+    return float(best.fun), float(best.x[2])
 
 
 def _noise(trial, lengths) -> float:
@@ -79,6 +107,7 @@ def main() -> None:
             method="Nelder-Mead",
             options={"xatol": 1e-6, "fatol": 1e-9},
         )
+        arc, kappa = _best_arc(trial, lengths, frames, best.x)
         out.append(
             {
                 "trial": trial.name,
@@ -86,6 +115,8 @@ def main() -> None:
                 "fitted_pose_share": _score(trial, lengths, frames, heading, offset),
                 "best_straight_share": float(best.fun),
                 "best_heading_deg": math.degrees(best.x[0]),
+                "best_arc_share": arc,
+                "best_arc_kappa_per_unit": kappa,
                 "fitted_heading_deg": math.degrees(heading),
                 "noise_share": _noise(trial, lengths),
             }

@@ -31,19 +31,16 @@ import numpy as np
 from scipy.optimize import minimize
 
 from vine_mujoco.config.trial_files import TRIAL_FORMATS, read_trials
+from vine_mujoco.reference.kinematics import planar_backbone
 from vine_mujoco.validation.backbone import polyline_distances
 from vine_mujoco.validation.replay import FIT_SHARE, fit_base
 from vine_mujoco.validation.trials import estimate_lengths
 
 
 def _line(base, heading: float, kappa: float, length: float) -> np.ndarray:
-    """The arc (a straight line at ``kappa = 0``) from ``base`` at ``heading`` (Eq. 1-2)."""
-    if kappa == 0.0:
-        d = np.array([math.cos(heading), math.sin(heading)])
-        return np.stack([base, base + length * d])
-    u = heading + kappa * np.linspace(0.0, length, 64)
-    arc = np.stack([np.sin(u) - math.sin(heading), math.cos(heading) - np.cos(u)], 1)
-    return base + arc / kappa
+    """The free arc of Eq. 1-2 (a straight line at ``kappa = 0``) from ``base`` at ``heading``."""
+    c, s = math.cos(heading), math.sin(heading)
+    return base + planar_backbone(length, kappa, 63) @ np.array([[c, s], [-s, c]])
 
 
 def _score(trial, lengths, frames, heading: float, offset: float, kappa: float = 0.0) -> float:

@@ -51,7 +51,7 @@ from vine_mujoco.config.physical import MAX_SEGMENTS
 from vine_mujoco.config.replay_params import ReplayParams, parse_scale
 from vine_mujoco.config.trial import Trial
 from vine_mujoco.config.trial_files import TRIAL_FORMATS, to_file_frame
-from vine_mujoco.core.geometry import axis_distance
+from vine_mujoco.core.geometry import nearest_gap
 from vine_mujoco.core.growth import CONTACT_TOL
 from vine_mujoco.core.growth3d import tip_move_bound
 from vine_mujoco.core.zones import chord_crossings
@@ -252,10 +252,8 @@ def _touching(setup: ReplaySetup, tip: NDArray[np.float64]) -> bool:
     """Whether a tip (trial units) lies within ``CONTACT_TOL`` of a safe zone (Eq. 4)."""
     p, s = setup.params, setup.scale
     axes, radius = setup.bodies
-    if axes.shape[0] == 0:
-        return False
-    gap = axis_distance(tip[None, :], axes)[0] - radius - p.vine.robot_radius / s
-    return bool(gap.min() <= CONTACT_TOL * p.vine.length_scale / s)
+    gap = nearest_gap(float(tip[0]), float(tip[1]), axes, radius + p.vine.robot_radius / s)
+    return gap <= CONTACT_TOL * p.vine.length_scale / s
 
 
 def jumped(

@@ -144,7 +144,7 @@ def test_bench_cli_reports_every_field(tmp_path, capsys):
     }
     spatial = doc["details"]["mujoco_3d"]  # in contact with a post, its steps and ratio
     assert spatial["steps_per_s_in_contact"] == doc["env_steps_per_s"]["mujoco_3d"] > 0
-    assert spatial["overhead_ratio"] > 1.0 and spatial["settle_loop"] == "python"
+    assert spatial["overhead_ratio"] > 1.0 and spatial["settle_loop"] == "compiled"
     assert spatial["vs_planar_in_contact"] == pytest.approx(
         spatial["steps_per_s"] / doc["env_steps_per_s"]["mujoco_obstacle"]
     )

@@ -16,7 +16,7 @@ from vine_mujoco.config import obstacles3d
 from vine_mujoco.config.physical import VineConfig
 from vine_mujoco.config.task3d import Nav3DConfig
 from vine_mujoco.core.growth3d import FOLLOW_TOL, tip_move_bound
-from vine_mujoco.physics import settle3d, tip3d
+from vine_mujoco.physics import libmujoco, settle3d, tip3d
 from vine_mujoco.physics.settle3d import CREEP_TERMS, _extrapolate
 from vine_mujoco.physics.sim3d import VineSim3D, VineState3D
 from vine_mujoco.validation.stress import allowed_tip_move
@@ -43,7 +43,11 @@ def _single_settle(monkeypatch) -> None:
 
 
 def _no_extrapolation(monkeypatch) -> None:
-    """The settle before the creep's sum and the share's regrowth (either one settles it)."""
+    """The settle before the creep's sum and the share's regrowth (either one settles it).
+
+    On the Python loop (the compiled one has its own copies of the two rules)."""
+    monkeypatch.setenv(libmujoco.ENV_VAR, "0")
+    monkeypatch.setattr(libmujoco, "_warned", True)
     monkeypatch.setattr(settle3d, "_extrapolate", lambda creep: 0.0)
     monkeypatch.setattr(settle3d, "_regrown", lambda share, full, last: share)
 

@@ -202,7 +202,7 @@ def test_the_3d_bench_times_steps_in_contact_against_their_bare_substeps():
     assert out["steps_per_s_in_contact"] == out["steps_per_s"] > 0
     assert out["mj_step_us"] > 0 and out["overhead_ratio"] > 1.0
     assert out["steps_stalled"] >= 0 and out["overhead_ratio_all_steps"] > 1.0
-    assert out["settle_loop"] == "python"
+    assert out["settle_loop"] == "compiled"
 
 
 def test_a_restore_of_the_growth_rule_is_not_a_path_through_an_obstacle():

@@ -1,7 +1,11 @@
 """The spatial vine's settle: MuJoCo substeps from rest to the quasi-static equilibrium.
 
-The planar settle's rule (:mod:`vine_mujoco.physics.substep`), through the bindings and
-with the 3D signed distances of :mod:`vine_mujoco.core.geometry3d`. Every substep starts
+The planar settle's rule (:mod:`vine_mujoco.physics.substep`), with the 3D signed
+distances of :mod:`vine_mujoco.core.geometry3d`. It runs in one compiled call where the
+direct MuJoCo calls can be trusted (:mod:`vine_mujoco.physics.settle3d_loop`), and through
+the bindings here (:func:`_settle`) for a settle that logs its substeps, with self-contact,
+or without the direct calls: the same operations in the same order, the same trajectory
+to the bit (tested). Every substep starts
 from rest and is a Newton step on the strain energy (paper Eq. 3; the armature makes the
 mass matrix ``M + h^2 K``). MuJoCo constrains only the contacts that exist at a step's
 start, so after each substep the straight path of every collision point (the spheres at
@@ -59,29 +63,16 @@ from vine_mujoco.core.geometry3d import pack_obstacles, signed_distances
 from vine_mujoco.core.self3d import self_depth3d, self_new_depth
 from vine_mujoco.core.zones import SELF_SKIP
 from vine_mujoco.physics.depths3d import new_depths
-
-CUT_BISECTIONS = 40
-"""Most bisection steps of a cut-back on the substep's fraction."""
-
-MIN_RELAXATION = 1.0 / 16.0
-"""The least share of MuJoCo's substep that a damped substep takes."""
-
-REVERSAL = 0.5
-"""A substep whose direction has a cosine below minus this with the last one's reverses it
-(the share halves). A contact that comes and goes turns the steps by about a right angle
-(cosines near 0), which is no alternation: halving there slowed slides to a crawl."""
-
-
-CREEP_COSINE = 0.999
-"""Substeps in contact whose directions have cosines above this with each other, and that
-shrink by a steady ratio, creep along a soft direction (:func:`_extrapolate`)."""
-
-CREEP_RATIO_TOL = 0.01
-"""How steady the ratio of a creep's substeps must be (two ratios within this)."""
-
-CREEP_TERMS = 200.0
-"""Most of a creep's remaining steps that one extrapolation sums (a ratio up to 0.995 is
-summed whole)."""
+from vine_mujoco.physics.libmujoco import Direct
+from vine_mujoco.physics.settle3d_loop import (
+    CREEP_COSINE,
+    CREEP_RATIO_TOL,
+    CREEP_TERMS,
+    CUT_BISECTIONS,
+    MIN_RELAXATION,
+    REVERSAL,
+    settle_substeps3d,
+)
 
 
 @dataclass(frozen=True)
@@ -120,6 +111,10 @@ class SettleSpec3D:
     along every substep's straight path too (:func:`~vine_mujoco.core.self3d.self_new_depth`)."""
     self_stride: int = 1
     """Collision points per segment (the end and its chord points)."""
+    direct: Direct | None = None
+    """The direct MuJoCo calls (:func:`vine_mujoco.physics.libmujoco.direct`): with them, a
+    settle without a log or self-contact runs compiled (:func:`settle_substeps3d`, the same
+    trajectory); None: in Python."""
 
 
 @dataclass(frozen=True)
@@ -246,10 +241,27 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     Raises:
         mujoco.FatalError: MuJoCo failed in a step.
     """
+    if spec.direct is not None and spec.log is None and spec.self_base is None:
+        return _compiled(spec, spec.direct)
     out = _settle(spec)
     if spec.log is not None:
         _log(spec, False)
     return out
+
+
+def _compiled(spec: SettleSpec3D, lib: Direct) -> tuple[int, bool]:
+    """:func:`_settle` in one compiled call (:func:`settle_substeps3d`; the same trajectory)."""
+    m, d = spec.model, spec.data
+    rows = spec.rows if spec.rows is not None else pack_obstacles(spec.obstacles)
+    direct = (lib.guard_address, lib.mj_step, lib.mj_kinematics, m._address, d._address)
+    direct += (lib.ncon_view(d),)
+    k, converged, failed = settle_substeps3d(
+        direct, d.qpos, d.qvel, d.geom_xpos, spec.colliders, rows, spec.robot_radius,
+        spec.max_penetration, spec.tol_velocity, spec.max_substeps, spec.quadratic,
+    )  # fmt: skip
+    if failed:
+        raise lib.error()
+    return k, converged
 
 
 def _settle(spec: SettleSpec3D) -> tuple[int, bool]:

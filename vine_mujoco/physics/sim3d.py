@@ -32,6 +32,8 @@ from vine_mujoco.config.checks import check_kvec
 from vine_mujoco.config.obstacles3d import BasePose3D, SceneObstacle3D
 from vine_mujoco.config.physical import check_self_contact
 from vine_mujoco.core.growth import GrowthStep, SettleInfo, grow_step
+from vine_mujoco.physics.libmujoco import PYTHON, warn_python_loop
+from vine_mujoco.physics.libmujoco import status as direct_status
 from vine_mujoco.physics.pool3d import Pool3D
 from vine_mujoco.physics.settle3d import SettleSpec3D, settle3d
 from vine_mujoco.physics.tip3d import TipRule3D, jammed3d
@@ -126,6 +128,7 @@ class VineSim3D(TipRule3D, Pool3D):
         if not isinstance(self.sim_config, SimConfig):
             raise ValueError(f"sim must be a SimConfig, got {self.sim_config!r}")
         self.weight_per_m = check_gravity(gravity)
+        self._loop = direct_status()  # VINE_MUJOCO_DIRECT is read here, when the sim is built
         self.substep_log: list | None = None
         """When a list, every settle appends its substeps' starts and its end to it
         (:class:`~vine_mujoco.physics.settle3d.SubstepEntry`); None (default): nothing."""
@@ -213,6 +216,19 @@ class VineSim3D(TipRule3D, Pool3D):
             infos.append(self.settle())
         return infos
 
+    @property
+    def settle_loop(self) -> tuple[str, str]:
+        """Which loop :meth:`settle` runs, ``"compiled"`` or ``"python"``, and why.
+
+        The compiled loop (:func:`~vine_mujoco.physics.settle3d_loop.settle_substeps3d`)
+        runs where the direct calls can be trusted (:func:`vine_mujoco.physics.libmujoco.status`,
+        read when the sim is built); a settle that logs substeps (``substep_log``) and
+        every settle with self-contact run the Python loop (the same trajectory).
+        """
+        if self.self_contact:
+            return PYTHON, "self-contact runs the Python loop"
+        return self._loop.loop, self._loop.reason
+
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest to the quasi-static equilibrium (:func:`settle3d`)."""
         n = self._n
@@ -231,7 +247,10 @@ class VineSim3D(TipRule3D, Pool3D):
             log=None if self.substep_log is None else [],
             self_base=self.base.position if self.self_contact else None,
             self_stride=self._colliders.shape[1],
+            direct=self._loop.direct,
         )
+        if spec.log is None and not self.self_contact and self._loop.direct is None:
+            warn_python_loop(self._loop.reason)
         k, converged = settle3d(spec)
         self._contacts_current = converged
         if spec.log is not None:

@@ -10,9 +10,11 @@ the planar bench's (:mod:`vine_mujoco.validation.bench`): each timed step is red
 untimed from its start with its substeps logged (``VineSim3D.substep_log``), and a bare
 ``mj_step`` is timed from each substep's start (joint angles, zero velocities, the
 solver's warm start, the constants of its length), 5 times each, the mean counting; both
-in thread CPU time. The 3D settle runs in Python (no compiled loop), so its Python costs
-about as much as its substeps: a step counts as stalled when its overhead exceeds the
-run's median overhead by more than :data:`~vine_mujoco.validation.bench.STALL_S`.
+in thread CPU time. ``settle_loop`` says which settle loop ran (``VineSim3D.settle_loop``:
+compiled where the direct MuJoCo calls can be trusted). A step counts as stalled when its
+overhead exceeds the run's median overhead by more than
+:data:`~vine_mujoco.validation.bench.STALL_S` (the 3D step's Python, around the settle,
+is a larger share of a step than the planar one's).
 """
 
 from __future__ import annotations
@@ -31,8 +33,6 @@ POST3D = Cylinder(1.0, 2.0, -1.0, 1.0, 2.0, 1.0, 0.5)
 """The paper's obstacle as a vertical post (m): axis from z = -1 to 1, radius 0.5."""
 SEEK = 3
 """The action that bends toward +y (k1 up) and grows."""
-SETTLE_LOOP = ("python", "the 3D settle has no compiled loop")
-"""``settle_loop`` of ``mujoco_3d``: which loop ran, and why."""
 
 
 def _steps(env: VineNav3DEnv, steps: int, seed: int, bare: bool) -> list[tuple]:
@@ -109,7 +109,7 @@ def run_bench3d(steps: int, seed: int) -> dict:
     """``details["mujoco_3d"]``: the planar figures of a MuJoCo contact run, and in contact.
 
     ``steps_per_s_in_contact`` equals ``steps_per_s`` (only steps in contact are timed);
-    ``settle_loop`` and ``settle_loop_reason`` are :data:`SETTLE_LOOP`.
+    ``settle_loop`` and ``settle_loop_reason`` are the env's ``VineSim3D.settle_loop``.
 
     Raises:
         ValueError: If no step ended in contact.
@@ -118,11 +118,12 @@ def run_bench3d(steps: int, seed: int) -> dict:
     try:
         _steps(env, steps, seed, bare=False)  # the untimed first run
         records = _steps(env, steps, seed, bare=True)
+        loop = env.sim.settle_loop
     finally:
         env.close()
     overheads = [r[5] - r[3] for r in records if r[0]]
     stall = float(np.median(overheads)) + STALL_S if overheads else STALL_S
-    out = summarise("mujoco_3d", records, steps, SETTLE_LOOP, True, stall_s=stall)
+    out = summarise("mujoco_3d", records, steps, loop, True, stall_s=stall)
     out["steps_per_s_in_contact"] = out["steps_per_s"]
     return out
 

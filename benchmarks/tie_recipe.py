@@ -44,6 +44,15 @@ from vine_mujoco.rl.distill import DISTILL_SCENES, draw_scene
 MAX_STEPS = 200
 
 
+def _task(observation: str, scene) -> NavConfig:
+    """The scene's task, observed as a clone of ``observation`` sees it (``CloneSpec.task``)."""
+    from dataclasses import replace
+
+    from vine_mujoco.rl.cloning import CloneSpec
+
+    return replace(CloneSpec(observation=observation).task, obstacles=scene.obstacles)
+
+
 def cmd_ties(a: argparse.Namespace) -> dict:
     """Tie statistics on the planner's paths (module docstring)."""
     from vine_mujoco.rl.planning import cached_search
@@ -108,7 +117,7 @@ def cmd_label(a: argparse.Namespace) -> dict:
             continue
         ts = time.perf_counter()
         scene = draw_scene(DISTILL_SCENES, seed)
-        task = NavConfig(obstacles=scene.obstacles, observation="scene")
+        task = _task(a.observation, scene)
         table, states, contact = search_states(task, MAX_STEPS)
         t_search = time.perf_counter() - ts
         succ, simulated = checked_successors(table, states, contact, task)
@@ -182,7 +191,7 @@ def cmd_dagger(a: argparse.Namespace) -> dict:
             continue
         ts = time.perf_counter()
         scene = draw_scene(DISTILL_SCENES, seed)
-        task = NavConfig(obstacles=scene.obstacles, observation="scene")
+        task = _task(a.observation, scene)
         goals = clear_goals(scene.obstacles, a.goals, seed)
         parts = []
         if a.reuse:
@@ -256,7 +265,7 @@ def cmd_train(a: argparse.Namespace) -> dict:
     if a.no_rollout:
         keep &= d["source"] == 0
     obs, sets, act = d["obs"][keep], d["sets"][keep], d["action"][keep]
-    spec = CloneSpec(observation="scene", features=a.features, epochs=a.epochs, seed=a.seed)
+    spec = CloneSpec(observation=a.observation, features=a.features, epochs=a.epochs, seed=a.seed)
     t0 = time.perf_counter()
     model = new_model(spec)
     if a.loss == "set":
@@ -395,6 +404,7 @@ def main() -> None:
     lab.add_argument("--near", type=int, default=40)
     lab.add_argument("--slack", type=int, default=4)
     lab.add_argument("--starts", type=int, default=2, help="replayed set paths per goal")
+    lab.add_argument("--observation", choices=("scene", "surfaces", "obstacles"), default="scene")
     lab.add_argument("--out", required=True)
     t = sub.add_parser("train")
     t.add_argument("--labels", nargs="+", required=True)
@@ -402,10 +412,11 @@ def main() -> None:
     t.add_argument("--scenes", type=int, default=None, help="the first N shards")
     t.add_argument("--loss", choices=("set", "planner", "first"), default="set")
     t.add_argument("--path-only", action="store_true")
-    t.add_argument("--features", choices=("arc", "steps"), default="arc")
+    t.add_argument("--features", choices=("arc", "steps", "lattice"), default="arc")
     t.add_argument("--epochs", type=int, default=3)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1)
+    t.add_argument("--observation", choices=("scene", "surfaces", "obstacles"), default="scene")
     t.add_argument("--out", required=True)
     g = sub.add_parser("dagger")
     g.add_argument("--model", required=True)
@@ -415,6 +426,7 @@ def main() -> None:
     g.add_argument("--near", type=int, default=40)
     g.add_argument("--slack", type=int, default=4)
     g.add_argument("--reuse", default=None, help="a dagger folder whose tables to drive on")
+    g.add_argument("--observation", choices=("scene", "surfaces", "obstacles"), default="scene")
     g.add_argument("--out", required=True)
     w = sub.add_parser("switches")
     w.add_argument("--labels", required=True)

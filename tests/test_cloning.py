@@ -264,3 +264,51 @@ def test_a_steps_clone_observes_the_scene_with_four_more_inputs():
     assert extractor.features == "steps" and extractor.features_dim == 25 + 6 + 4
     assert extractor.growth_step == pytest.approx(0.1)
     assert extractor.steer_step == pytest.approx(0.02)
+
+
+def test_the_lattice_features_are_the_planners_cost_to_go_in_an_empty_scene():
+    from vine_mujoco.rl.features import free_lattice_costs
+    from vine_mujoco.rl.planning import cached_search
+    from vine_mujoco.rl.ties import cost_to_go, successor_nodes
+
+    task = NavConfig()
+    table = cached_search(task, 200)
+    succ = successor_nodes(table, task)
+    rng = np.random.default_rng(3)
+    checked = 0
+    for g in rng.uniform([0.0, -4.0], [4.0, 4.0], size=(12, 2)):
+        cost = cost_to_go(table, succ, g)
+        near = np.flatnonzero((cost >= 0) & (cost <= 10))
+        if near.size == 0:
+            continue
+        pick = rng.choice(near, size=min(20, near.size), replace=False)
+        s, k = (torch.tensor(a[pick], dtype=torch.float64) for a in (table.s, table.kappa))
+        goal = torch.tensor(np.tile(g, (pick.size, 1)))
+        got = free_lattice_costs(s, k, goal, (0.1, 0.02), (5.0, 2.0), task.d_max, 10).numpy()
+        np.testing.assert_array_equal(got[:, 6], cost[pick])  # the moves from the node
+        for a in range(6):  # one more than from the node each action leads to
+            after = succ[pick, a]
+            ok = (after >= 0) & (cost[np.maximum(after, 0)] >= 0)
+            ok &= cost[np.maximum(after, 0)] < 10
+            np.testing.assert_array_equal(got[ok, a], 1 + cost[after[ok]])
+        checked += pick.size
+    assert checked >= 100
+
+
+def test_a_lattice_clone_sees_each_actions_moves_and_saturates_far_from_the_goal():
+    from vine_mujoco.rl.features import ObservationFeatures
+
+    model = new_model(CloneSpec("scene", features="lattice", epochs=1))
+    extractor = model.q_net.features_extractor
+    assert extractor.features == "lattice" and extractor.features_dim == 25 + 6 + 4 + 7
+    obs = torch.zeros((2, 25))
+    obs[:, 0] = 1.0  # s = 1 m, straight: the tip at (1, 0)
+    obs[0, 4:6] = torch.tensor([1.32, 0.0])  # 3 growth steps to within d_max = 0.1 m
+    obs[1, 4:6] = torch.tensor([4.0, 3.0])  # far away
+    x = extractor(obs).numpy()
+    moves = x[:, -7:] * 11
+    # growing now saves a move, steering while growing costs none (it is undone on the way)
+    np.testing.assert_allclose(moves[0], [4, 3, 4, 3, 4, 3, 3], atol=1e-5)
+    np.testing.assert_allclose(moves[1], [12, 12, 12, 12, 12, 12, 11], atol=1e-5)
+    with pytest.raises(ValueError, match="d_max must be > 0"):
+        ObservationFeatures(make_env(NavConfig()).observation_space, "lattice", d_max=0.0)

@@ -41,7 +41,7 @@ from vine_mujoco.rl.set_features import ObstacleSetFeatures
 
 CLONE_OBSERVATIONS = ("scene", "surfaces", "obstacles")
 """The observations a clone may see (``NavConfig.observation``)."""
-CLONE_FEATURES = ("arc", "steps")
+CLONE_FEATURES = ("arc", "steps", "lattice")
 """The derived inputs a clone may add (``CloneSpec.features``)."""
 
 
@@ -57,8 +57,9 @@ class CloneSpec:
         net_arch: Hidden layers of the Q-network's MLP (each >= 1).
         width: Units of the obstacle encoder (``obstacles`` only, >= 1).
         features: The paper's entries' derived inputs
-            (:class:`~vine_mujoco.rl.features.ObservationFeatures`): ``arc`` or ``steps``
-            (``arc`` and the goal arc counted in steps of the task's ``dt``).
+            (:class:`~vine_mujoco.rl.features.ObservationFeatures`): ``arc``, ``steps``
+            (``arc`` and the goal arc counted in steps of the task's ``dt``) or ``lattice``
+            (``steps`` and each action's free-space lattice moves to the goal).
         epochs: Passes over the labels (>= 1).
         batch_size: Labels per gradient step (>= 1).
         learning_rate: Adam's step size (> 0), decayed by a cosine to 0 over the run.
@@ -169,8 +170,10 @@ def new_model(spec: CloneSpec) -> DQN:
     """
     env = make_env(spec.task)
     kwargs: dict = {"features": spec.features}
-    if spec.features == "steps":
+    if spec.features in ("steps", "lattice"):
         kwargs["dt"] = spec.task.dt
+    if spec.features == "lattice":
+        kwargs["d_max"] = spec.task.d_max
     if spec.observation == "obstacles":
         extractor, kwargs = ObstacleSetFeatures, {**kwargs, "width": spec.width}
     else:

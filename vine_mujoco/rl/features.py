@@ -10,10 +10,13 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.training import FEATURES
 
-EXTRACTOR_FEATURES = (*FEATURES, "steps")
-"""The inputs :class:`ObservationFeatures` builds: the training presets' :data:`FEATURES`
-and ``steps``, which needs the task's ``dt`` (the clones of
-:class:`~vine_mujoco.rl.cloning.CloneSpec` pass it)."""
+EXTRACTOR_FEATURES = (*FEATURES, "steps", "lattice")
+"""The inputs :class:`ObservationFeatures` builds: the training presets' :data:`FEATURES`,
+and ``steps`` and ``lattice``, which need the task's ``dt`` (and ``lattice`` its ``d_max``;
+the clones of :class:`~vine_mujoco.rl.cloning.CloneSpec` pass them)."""
+
+LATTICE_ACTIONS = ((1.0, 0.0), (1.0, 1.0), (0.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (-1.0, 1.0))
+"""(steering, growth) of the six actions, in the env's order (``envs.actions.ACTIONS``)."""
 STEP_CLIP = 10.0
 """Steps at which ``features="steps"``' step counts saturate (they lie in [-1, 1] after
 division by it)."""
@@ -27,6 +30,52 @@ def _arc_tip(s: torch.Tensor, k: torch.Tensor) -> tuple[torch.Tensor, torch.Tens
     sinc = torch.where(small, 1 - a * a / 6, torch.sin(safe) / safe)
     cosc = torch.where(small, a / 2, (1 - torch.cos(safe)) / safe)
     return s * sinc, s * cosc
+
+
+def free_lattice_costs(
+    s: torch.Tensor,
+    k: torch.Tensor,
+    goal: torch.Tensor,
+    steps: tuple[float, float],
+    limits: tuple[float, float],
+    d_max: float,
+    horizon: int,
+) -> torch.Tensor:
+    """Free-space lattice moves to the goal, after each action and from now: (B, 7).
+
+    For a state ``(s, k)`` (m, 1/m; batch B) and a goal (B, 2) (m, the base's frame), the
+    fewest moves of the lattice (a growth step ``steps[0]`` m and a steering step
+    ``steps[1]`` 1/m, both in one move) to a node whose free arc's tip (Eq. 1-2) lies
+    within ``d_max`` of the goal: ``max(i, |j|)`` over the nodes ``(s + i ds, k + j dk)``,
+    ``0 <= i, |j| <= horizon``, within ``s <= limits[0]`` and ``|k| <= limits[1]``;
+    ``horizon + 1`` when none is. Columns 0-5: one plus that count after each of the six
+    actions (the env's order, growth and curvature clipped to the limits); column 6:
+    the count from ``(s, k)`` itself. Obstacles are not seen: this is the planner's
+    cost-to-go in an empty scene, on the free arc.
+    """
+    ds, dk = steps
+    s_max, k_max = limits
+    i = torch.arange(horizon + 1, dtype=s.dtype, device=s.device)
+    j = torch.arange(-horizon, horizon + 1, dtype=s.dtype, device=s.device)
+    cost = torch.maximum(i[:, None], j.abs()[None, :])  # (I, J)
+    big = torch.full_like(cost, float(horizon + 1))
+
+    def count(s0: torch.Tensor, k0: torch.Tensor) -> torch.Tensor:
+        ss = s0[:, None, None] + i[None, :, None] * ds
+        kk = k0[:, None, None] + j[None, None, :] * dk
+        ok = (ss <= s_max + 1e-6) & (kk.abs() <= k_max + 1e-6)
+        tx, ty = _arc_tip(ss, kk)
+        dx, dy = tx - goal[:, 0, None, None], ty - goal[:, 1, None, None]
+        hit = ok & (dx * dx + dy * dy < d_max * d_max)
+        return torch.where(hit, cost, big).amin(dim=(1, 2))
+
+    cols = []
+    for steer, grow in LATTICE_ACTIONS:
+        s1 = torch.clamp(s + grow * ds, max=s_max)
+        k1 = torch.clamp(k + steer * dk, -k_max, k_max)
+        cols.append(1.0 + count(s1, k1))
+    cols.append(count(s, k))
+    return torch.stack(cols, dim=1)
 
 
 def paper_observation(obs: dict[str, torch.Tensor]) -> torch.Tensor:
@@ -64,14 +113,20 @@ class ObservationFeatures(BaseFeaturesExtractor):
     entries move by 0.01-0.02. The observation itself stays the paper's. A goal-conditioned
     observation (``GoalVineNavEnv``, for HER) is turned back into the paper's first.
 
+    ``features="lattice"`` adds to ``steps`` the free-space lattice moves to the goal
+    after each of the six actions and from the state (:func:`free_lattice_costs`, within
+    :data:`STEP_CLIP` moves, divided by it plus one): where the goal is near, the
+    planner's optimal moves in an empty scene.
+
     Args:
         observation_space: The env's observation space (bounds scale the inputs).
         features: One of :data:`EXTRACTOR_FEATURES`.
-        dt: The task's step (s, > 0; ``steps`` only): with the observation's rate bounds
-            (``growth_rate``, ``curvature_rate``) it sets the size of one step.
+        dt: The task's step (s, > 0; ``steps`` and ``lattice``): with the observation's
+            rate bounds (``growth_rate``, ``curvature_rate``) it sets the size of one step.
+        d_max: The task's success radius (m, > 0; ``lattice`` only).
 
     Raises:
-        ValueError: For an unknown ``features`` or a ``dt`` that is not > 0.
+        ValueError: For an unknown ``features``, or a ``dt`` or ``d_max`` that is not > 0.
     """
 
     def __init__(
@@ -79,16 +134,22 @@ class ObservationFeatures(BaseFeaturesExtractor):
         observation_space: gym.spaces.Space,
         features: str = "raw",
         dt: float = NavConfig.dt,
+        d_max: float = NavConfig.d_max,
     ) -> None:
         if features not in EXTRACTOR_FEATURES:
             raise ValueError(f"features must be one of {EXTRACTOR_FEATURES}, got {features!r}")
         if not float(dt) > 0.0 or not np.isfinite(dt):
             raise ValueError(f"dt must be > 0 (s), got {dt!r}")
+        if not float(d_max) > 0.0 or not np.isfinite(d_max):
+            raise ValueError(f"d_max must be > 0 (m), got {d_max!r}")
         low, high = _paper_bounds(observation_space)
-        n = low.size + {"raw": 0, "arc": 6, "loop": 10, "steps": 10}[features]  # rays pass
+        extra = {"raw": 0, "arc": 6, "loop": 10, "steps": 10, "lattice": 17}[features]
+        n = low.size + extra  # rays pass
         super().__init__(observation_space, features_dim=n)
         self.goal_conditioned = isinstance(observation_space, gym.spaces.Dict)
         self.kappa_max = float(high[1])
+        self.s_max = float(high[0])
+        self.d_max = float(d_max)
         self.growth_step = float(high[2]) * float(dt)  # m per step at full growth
         self.steer_step = float(high[3]) * float(dt)  # 1/m per step at full steering
         scale = np.maximum(np.abs(low), np.abs(high))
@@ -127,14 +188,21 @@ class ObservationFeatures(BaseFeaturesExtractor):
         )
         if self.features == "arc":
             return torch.cat([x, extra], dim=1)
-        if self.features == "steps":
+        if self.features in ("steps", "lattice"):
             grow = (s_goal - s) / self.growth_step
             steer = (k_goal - k) / self.steer_step
             steps = torch.stack(
                 [grow, steer, torch.maximum(grow.abs(), steer.abs()), obs[:, 8] / self.growth_step],
                 dim=1,
             )
-            return torch.cat([x, extra, steps.clamp(-STEP_CLIP, STEP_CLIP) / STEP_CLIP], dim=1)
+            out = [x, extra, steps.clamp(-STEP_CLIP, STEP_CLIP) / STEP_CLIP]
+            if self.features == "lattice":
+                moves = free_lattice_costs(
+                    s, k, obs[:, 4:6], (self.growth_step, self.steer_step),
+                    (self.s_max, self.kappa_max), self.d_max, int(STEP_CLIP),
+                )  # fmt: skip
+                out.append(moves / (STEP_CLIP + 1))
+            return torch.cat(out, dim=1)
         loops = []
         radius = 1.0 / self.kappa_max
         for sign in (1.0, -1.0):  # circle of curvature sign * kappa_max, centre (0, sign R)

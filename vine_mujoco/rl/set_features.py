@@ -36,7 +36,8 @@ class ObstacleSetFeatures(BaseFeaturesExtractor):
         features: ``ObservationFeatures``' features of the paper's 9 (``raw``, ``arc``,
             ``loop``, ``steps``).
         width: Units of the zone encoder (>= 1).
-        dt: The task's step (s, > 0), for ``features="steps"``.
+        dt: The task's step (s, > 0), for ``features="steps"`` and ``"lattice"``.
+        d_max: The task's success radius (m, > 0), for ``features="lattice"``.
 
     Raises:
         ValueError: For another observation space or a bad ``features``/``width``.
@@ -48,6 +49,7 @@ class ObstacleSetFeatures(BaseFeaturesExtractor):
         features: str = "arc",
         width: int = 64,
         dt: float = NavConfig.dt,
+        d_max: float = NavConfig.d_max,
     ) -> None:
         if not isinstance(observation_space, gym.spaces.Box) or (
             observation_kind(observation_space) != "obstacles"
@@ -57,7 +59,7 @@ class ObstacleSetFeatures(BaseFeaturesExtractor):
             raise ValueError(f"width must be an integer >= 1, got {width!r}")
         n = observation_space.shape[0]
         paper = gym.spaces.Box(observation_space.low[:9], observation_space.high[:9])
-        head = ObservationFeatures(paper, features, dt)
+        head = ObservationFeatures(paper, features, dt, d_max)
         super().__init__(observation_space, head.features_dim + POSE_ENTRIES + 2 * width)
         self.head = head
         self.slots = (n - 9 - POSE_ENTRIES) // ZONE_ENTRIES

@@ -1,7 +1,6 @@
 """The 3D lattice planner: closed form against simulation, replays, the planar planner."""
 
 import warnings
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -16,7 +15,6 @@ from vine_mujoco.rl.planning3d import (
     PlannerPolicy3D,
     cache_path3d,
     cached_search3d,
-    config_key3d,
     make_env3d,
     search3d,
 )
@@ -65,19 +63,6 @@ def test_long_free_plans_end_on_the_chains_tip_not_the_arcs(actions, arc_off):
     assert np.linalg.norm(info["tip"] - arc) == pytest.approx(arc_off, rel=0.1)
     env.place_free(float(s[0]), tuple(k[0]))  # the rest itself, exactly
     assert np.linalg.norm(env.sim.tip() - chain) < 1e-7
-
-
-def test_a_version_2_cache_is_migrated_to_the_chains_free_tips(tmp_path):
-    c = Nav3DConfig()
-    fresh = search3d(c, 4)
-    free = ~fresh.simulated
-    arcs = fresh.tip.copy()
-    arcs[free] = arc_points(fresh.s[free], fresh.k[free])  # what version 2 stored
-    old = tmp_path / f"planner3d-{config_key3d(c, 4, 2)}.npz"
-    replace(fresh, tip=arcs).save(old)
-    migrated = cached_search3d(c, 4, tmp_path)
-    np.testing.assert_allclose(migrated.tip, fresh.tip, atol=1e-12)
-    assert cache_path3d(c, 4, tmp_path).is_file()
 
 
 def test_fewest_moves_is_the_breadth_first_count_of_the_action_moves():

@@ -105,3 +105,14 @@ def test_the_tip_move_bound_is_the_stress_tests_bound():
         got = tip_move_bound(0.1, 0.02, 3.0, touched, mu)
         assert got == allowed_tip_move(0.1, 0.02, 3.0, touched, mu)
     assert tip_move_bound(0.1, 0.02, 3.0, False, mu) == pytest.approx(0.1 + 0.09 + 0.01)
+
+
+def test_a_settle_that_went_round_a_sphere_converges_and_grows():
+    """The state before ``stress --3d`` episode 7's step 53, whose settles cycled for 15,636
+    substeps and stalled the growth before the share followed the steps' turn."""
+    case = CASES["sphere_cycle"]
+    sim, step, _ = _step("sphere_cycle")
+    assert step.converged and not step.blocked
+    assert step.grown == pytest.approx(case["ds"])
+    assert np.linalg.norm(sim.tip() - case["tip_in_64"]) < 1e-3  # the 64 sub-steps' end
+    assert sim.penetration() < 1e-3

@@ -27,6 +27,7 @@ CASES = {
     "box_edge_slide_off": (138, 68),
     "box_creep": (36, 64),
     "sphere_creep": (29, 44),
+    "sphere_cycle": (7, 53),  # added at 0.15.0.dev0 (the settle's turn rule), recorded then
 }
 
 

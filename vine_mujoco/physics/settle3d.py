@@ -32,8 +32,16 @@ one's direction (:data:`REVERSAL`) halves the share of MuJoCo's step taken from 
 (down to :data:`MIN_RELAXATION`): under-relaxation, which turns that alternation into a
 convergence; a damped substep that goes on in the last one's direction (a cosine above
 :data:`REVERSAL`) takes the share that would have landed on the equilibrium, judged by how
-much the step shrank (at most all of it). The tests of convergence still use MuJoCo's full
-step.
+much the step shrank (at most all of it). The same omission can also turn the substeps
+round the equilibrium without shrinking them (a spiral, or a cycle: on a sphere of the
+stress run the tip went round a loop of about 0.3 m for 15,000 substeps). So otherwise,
+between two full steps with the same contact count whose sizes have a ratio ``rho``
+between :data:`ROT_LO` and :data:`ROT_HI` and whose directions have the cosine ``c``, the
+share is multiplied by ``(1 - rho c) / (1 - 2 rho c + rho^2)`` (within
+[:data:`MIN_RELAXATION`, 1]): the share that brings a linear iteration whose steps turn and
+scale so to its fixed point fastest. Steps in one direction (``c`` above
+:data:`CREEP_COSINE`) that do not shrink along it (``rho c >= 1``) are a slide, which
+takes full steps. The tests of convergence still use MuJoCo's full step.
 
 The same omission makes a substep undershoot along a soft direction, where the body rolls
 round a sphere or along an edge with little strain energy to lose: the true stiffness
@@ -71,6 +79,8 @@ from vine_mujoco.physics.settle3d_loop import (
     CUT_BISECTIONS,
     MIN_RELAXATION,
     REVERSAL,
+    ROT_HI,
+    ROT_LO,
     settle_substeps3d,
 )
 
@@ -227,6 +237,8 @@ def _regrown(share: float, full: NDArray, last: NDArray) -> float:
     where the steps are linear. Unchanged unless ``0 < rho < 1``.
     """
     rho = float(full @ last) / max(float(last @ last), 1e-300)
+    if rho >= 1.0:  # a steady slide: damping only slows it
+        return min(1.0, 2.0 * share)
     if not 0.0 < rho < 1.0:
         return share
     return min(1.0, share / (1.0 - rho))
@@ -282,6 +294,7 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
     stuck = 0
     share, last = 1.0, None
     creep: deque[tuple[int, NDArray]] = deque(maxlen=3)  # (contacts, step) of the last 3
+    n_last = -1
     log = spec.log is not None
     for k in range(1, spec.max_substeps + 1):
         if log:
@@ -290,14 +303,24 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
         ncon = d.ncon
         full = d.qpos - q_start
         if (ncon or not spec.quadratic) and last is not None:
-            cos = float(full @ last) / max(
-                float(np.linalg.norm(full) * np.linalg.norm(last)), 1e-300
-            )
+            nf, nl = float(np.linalg.norm(full)), float(np.linalg.norm(last))
+            cos = float(full @ last) / max(nf * nl, 1e-300)
             if cos < -REVERSAL:  # an alternation: take less of each step
                 share = max(0.5 * share, MIN_RELAXATION)
             elif share < 1.0 and cos > REVERSAL:
                 share = _regrown(share, full, last)
+            elif ncon == n_last and ROT_LO < nf / max(nl, 1e-300) < ROT_HI:
+                rho = nf / nl
+                if not (cos > CREEP_COSINE and rho * cos >= 1.0):  # a slide: full steps
+                    share = min(
+                        1.0,
+                        max(
+                            MIN_RELAXATION,
+                            share * (1.0 - rho * cos) / (1.0 - 2.0 * rho * cos + rho * rho),
+                        ),
+                    )
         last = full
+        n_last = ncon
         if share < 1.0:
             d.qpos[:] = q_start + share * full
         if ncon:

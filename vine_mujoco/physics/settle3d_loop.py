@@ -36,6 +36,13 @@ REVERSAL = 0.5
 (the share halves). A contact that comes and goes turns the steps by about a right angle
 (cosines near 0), which is no alternation: halving there slowed slides to a crawl."""
 
+ROT_LO = 0.5
+"""Two steps whose sizes have a ratio between this and :data:`ROT_HI` (and the same
+contact count) set the share from their ratio and angle (``settle3d``'s docstring)."""
+
+ROT_HI = 1.5
+"""See :data:`ROT_LO`."""
+
 CREEP_COSINE = 0.999
 """Substeps in contact whose directions have cosines above this with each other, and that
 shrink by a steady ratio, creep along a soft direction (``settle3d._extrapolate``)."""
@@ -75,6 +82,8 @@ def _extrapolate_k(n: NDArray, v: NDArray, count: int) -> float:
 def _regrown_k(share: float, full: NDArray, last: NDArray) -> float:
     """``settle3d._regrown``."""
     rho = np.dot(full, last) / max(np.dot(last, last), 1e-300)
+    if rho >= 1.0:  # a steady slide: damping only slows it
+        return min(1.0, 2.0 * share)
     if not 0.0 < rho < 1.0:
         return share
     return min(1.0, share / (1.0 - rho))
@@ -155,18 +164,31 @@ def settle_substeps3d(
     creep_n = np.zeros(3, np.int64)  # (contacts, step) of the last substeps, oldest first
     creep_v = np.zeros((3, qpos.shape[0]))
     count = 0
+    n_last = -1
     for k in range(1, max_substeps + 1):
         if _guarded(guard, step_fn, model, data) != 0:  # contacts of the start; xpos stale
             return k, False, True
         n = int(ncon[0])
         full = qpos - q_start
         if (n != 0 or not quadratic) and has_last:
-            cos = np.dot(full, last) / max(_norm(full) * _norm(last), 1e-300)
+            nf, nl = _norm(full), _norm(last)
+            cos = np.dot(full, last) / max(nf * nl, 1e-300)
             if cos < -REVERSAL:  # an alternation: take less of each step
                 share = max(0.5 * share, MIN_RELAXATION)
             elif share < 1.0 and cos > REVERSAL:
                 share = _regrown_k(share, full, last)
+            elif n == n_last and ROT_LO < nf / max(nl, 1e-300) < ROT_HI:
+                rho = nf / nl
+                if not (cos > CREEP_COSINE and rho * cos >= 1.0):  # a slide: full steps
+                    share = min(
+                        1.0,
+                        max(
+                            MIN_RELAXATION,
+                            share * (1.0 - rho * cos) / (1.0 - 2.0 * rho * cos + rho * rho),
+                        ),
+                    )
         last = full
+        n_last = n
         has_last = True
         if share < 1.0:
             qpos[:] = q_start + share * full
@@ -230,5 +252,7 @@ __all__ = [
     "CUT_BISECTIONS",
     "MIN_RELAXATION",
     "REVERSAL",
+    "ROT_HI",
+    "ROT_LO",
     "settle_substeps3d",
 ]

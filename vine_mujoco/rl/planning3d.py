@@ -55,9 +55,10 @@ from vine_mujoco.rl.lattice3d import (
 )
 from vine_mujoco.rl.search_keys import search_key
 
-CACHE_VERSION3D = 3
+CACHE_VERSION3D = 4
 """Bump when the simulator or the search changes so that cached searches are redone
-(version 3: free tips of the chain, not the arc; a version-2 file is migrated)."""
+(version 3: free tips of the chain, not the arc; version 4: the settle's share follows
+the turn of its steps, ``physics.settle3d``)."""
 
 
 @dataclass(frozen=True)
@@ -227,7 +228,7 @@ the first 3D searches: the searches cached before them keep their keys)."""
 def config_key3d(config: Nav3DConfig, max_steps: int, version: int = CACHE_VERSION3D) -> str:
     """A hash of everything the search depends on, the package's and MuJoCo's versions too.
 
-    ``version``: the cache version the key is for (an older one finds a file to migrate).
+    ``version``: the cache version the key is for (default the current one).
     """
     c = planner_config3d(config)
     kept = (
@@ -430,39 +431,18 @@ def cached_search3d(
     an unreadable cache file is searched again and replaced.
     """
     path = cache_path3d(config, max_steps, cache_dir)
-    older = path.with_name(f"planner3d-{config_key3d(config, max_steps, 2)}.npz")
-    for source in (path, older):
-        if not source.is_file():
-            continue
+    if path.is_file():
         try:
-            table = replace(PlanTable3D.load(source), d_max=config.d_max)
+            return replace(PlanTable3D.load(path), d_max=config.d_max)
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             warnings.warn(
-                f"planner cache {str(source)!r} is unreadable ({type(exc).__name__}: {exc}); "
+                f"planner cache {str(path)!r} is unreadable ({type(exc).__name__}: {exc}); "
                 "searching again",
                 stacklevel=2,
             )
-            continue
-        if source == path:
-            return table
-        table = migrate_free_tips(table, config)  # version 2: its free tips were the arc's
-        table.save(path)
-        return table
     table = search3d(config, max_steps, progress=progress)
     table.save(path)
     return table
-
-
-def migrate_free_tips(table: PlanTable3D, config: Nav3DConfig) -> PlanTable3D:
-    """A version-2 table with its free nodes' tips made the chain's (:func:`free_tips3d`).
-
-    Version 2 differs from 3 only there: the search itself, its nodes and simulated tips
-    are the same.
-    """
-    tip = table.tip.copy()
-    free = ~table.simulated
-    tip[free] = free_tips3d(planner_config3d(config), table.s[free], table.k[free])
-    return replace(table, tip=tip)
 
 
 class PlannerPolicy3D:

@@ -49,7 +49,10 @@ def _no_extrapolation(monkeypatch) -> None:
     monkeypatch.setenv(libmujoco.ENV_VAR, "0")
     monkeypatch.setattr(libmujoco, "_warned", True)
     monkeypatch.setattr(settle3d, "_extrapolate", lambda creep: 0.0)
-    monkeypatch.setattr(settle3d, "_regrown", lambda share, full, last: share)
+    grown = settle3d.next_share
+    monkeypatch.setattr(
+        settle3d, "next_share", lambda share, *args: min(share, grown(share, *args))
+    )
 
 
 def test_a_steer_on_a_box_edge_follows_its_continuation_instead_of_sliding_off(monkeypatch):

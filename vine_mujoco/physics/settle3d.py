@@ -79,8 +79,7 @@ from vine_mujoco.physics.settle3d_loop import (
     CUT_BISECTIONS,
     MIN_RELAXATION,
     REVERSAL,
-    ROT_HI,
-    ROT_LO,
+    next_share,
     settle_substeps3d,
 )
 
@@ -228,22 +227,6 @@ def _cut_back(
     mujoco.mj_kinematics(m, d)
 
 
-def _regrown(share: float, full: NDArray, last: NDArray) -> float:
-    """The share after a damped substep that went on in the last one's direction.
-
-    Taking ``share`` of a step that overshoots the equilibrium by the factor ``lam``
-    leaves ``1 - share lam`` of it, so the next step is ``rho = 1 - share lam`` times the
-    last along it: ``share / (1 - rho)`` (``1 / lam``, at most 1) lands on the equilibrium
-    where the steps are linear. Unchanged unless ``0 < rho < 1``.
-    """
-    rho = float(full @ last) / max(float(last @ last), 1e-300)
-    if rho >= 1.0:  # a steady slide: damping only slows it
-        return min(1.0, 2.0 * share)
-    if not 0.0 < rho < 1.0:
-        return share
-    return min(1.0, share / (1.0 - rho))
-
-
 def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     """Settle the vine from its current ``qpos`` (velocities zeroed): ``(substeps, converged)``.
 
@@ -303,22 +286,7 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
         ncon = d.ncon
         full = d.qpos - q_start
         if (ncon or not spec.quadratic) and last is not None:
-            nf, nl = float(np.linalg.norm(full)), float(np.linalg.norm(last))
-            cos = float(full @ last) / max(nf * nl, 1e-300)
-            if cos < -REVERSAL:  # an alternation: take less of each step
-                share = max(0.5 * share, MIN_RELAXATION)
-            elif share < 1.0 and cos > REVERSAL:
-                share = _regrown(share, full, last)
-            elif ncon == n_last and ROT_LO < nf / max(nl, 1e-300) < ROT_HI:
-                rho = nf / nl
-                if not (cos > CREEP_COSINE and rho * cos >= 1.0):  # a slide: full steps
-                    share = min(
-                        1.0,
-                        max(
-                            MIN_RELAXATION,
-                            share * (1.0 - rho * cos) / (1.0 - 2.0 * rho * cos + rho * rho),
-                        ),
-                    )
+            share = next_share(share, full, last, ncon == n_last)
         last = full
         n_last = ncon
         if share < 1.0:

@@ -80,13 +80,47 @@ def _extrapolate_k(n: NDArray, v: NDArray, count: int) -> float:
 
 @njit(cache=True)
 def _regrown_k(share: float, full: NDArray, last: NDArray) -> float:
-    """``settle3d._regrown``."""
+    """The share after a damped substep that went on in the last one's direction.
+
+    Taking ``share`` of a step that overshoots the equilibrium by the factor ``lam``
+    leaves ``1 - share lam`` of it, so the next step is ``rho = 1 - share lam`` times the
+    last along it: ``share / (1 - rho)`` (``1 / lam``, at most 1) lands on the equilibrium
+    where the steps are linear. A step that does not shrink along the last (``rho >= 1``)
+    is a slide: the share doubles (at most 1). Otherwise unchanged unless ``0 < rho < 1``.
+    """
     rho = np.dot(full, last) / max(np.dot(last, last), 1e-300)
     if rho >= 1.0:  # a steady slide: damping only slows it
         return min(1.0, 2.0 * share)
     if not 0.0 < rho < 1.0:
         return share
     return min(1.0, share / (1.0 - rho))
+
+
+@njit(cache=True)
+def next_share(share: float, full: NDArray, last: NDArray, same_contacts: bool) -> float:
+    """The share of the next substeps from the last two full steps (``settle3d``'s rule).
+
+    ``full`` and ``last``: MuJoCo's full steps of this substep and the last one (rad);
+    ``same_contacts``: whether both began with the same number of contacts. A reversal
+    halves the share (down to :data:`MIN_RELAXATION`); a damped step that goes on regrows
+    it (``_regrown_k``); otherwise, between steps of the same contacts whose sizes have a
+    ratio ``rho`` in (:data:`ROT_LO`, :data:`ROT_HI`) and the cosine ``c``, the share is
+    multiplied by ``(1 - rho c) / (1 - 2 rho c + rho^2)`` (within [MIN_RELAXATION, 1]),
+    except on a slide (``c`` above :data:`CREEP_COSINE`, ``rho c >= 1``). Both settle
+    loops call it: the same share to the bit.
+    """
+    nf, nl = _norm(full), _norm(last)
+    cos = np.dot(full, last) / max(nf * nl, 1e-300)
+    if cos < -REVERSAL:  # an alternation: take less of each step
+        return max(0.5 * share, MIN_RELAXATION)
+    if share < 1.0 and cos > REVERSAL:
+        return _regrown_k(share, full, last)
+    if same_contacts and ROT_LO < nf / max(nl, 1e-300) < ROT_HI:
+        rho = nf / nl
+        if not (cos > CREEP_COSINE and rho * cos >= 1.0):  # a slide: full steps
+            factor = (1.0 - rho * cos) / (1.0 - 2.0 * rho * cos + rho * rho)
+            return min(1.0, max(MIN_RELAXATION, share * factor))
+    return share
 
 
 @njit(cache=True)
@@ -171,22 +205,7 @@ def settle_substeps3d(
         n = int(ncon[0])
         full = qpos - q_start
         if (n != 0 or not quadratic) and has_last:
-            nf, nl = _norm(full), _norm(last)
-            cos = np.dot(full, last) / max(nf * nl, 1e-300)
-            if cos < -REVERSAL:  # an alternation: take less of each step
-                share = max(0.5 * share, MIN_RELAXATION)
-            elif share < 1.0 and cos > REVERSAL:
-                share = _regrown_k(share, full, last)
-            elif n == n_last and ROT_LO < nf / max(nl, 1e-300) < ROT_HI:
-                rho = nf / nl
-                if not (cos > CREEP_COSINE and rho * cos >= 1.0):  # a slide: full steps
-                    share = min(
-                        1.0,
-                        max(
-                            MIN_RELAXATION,
-                            share * (1.0 - rho * cos) / (1.0 - 2.0 * rho * cos + rho * rho),
-                        ),
-                    )
+            share = next_share(share, full, last, n == n_last)
         last = full
         n_last = n
         has_last = True
@@ -254,5 +273,6 @@ __all__ = [
     "REVERSAL",
     "ROT_HI",
     "ROT_LO",
+    "next_share",
     "settle_substeps3d",
 ]

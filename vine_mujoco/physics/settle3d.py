@@ -28,17 +28,17 @@ sequential quadratic program). Where the vine can move sideways across a curved 
 (a slanted post, a sphere), that omission makes the substeps alternate about the
 equilibrium with a growing amplitude (the weight's moment, left out of the metric too, can
 do the same). So a substep with contacts (or any, with weight) that reverses the last
-one's direction (:data:`REVERSAL`) halves the share of MuJoCo's step taken from then on
-(down to :data:`MIN_RELAXATION`): under-relaxation, which turns that alternation into a
+one's direction (``REVERSAL``) halves the share of MuJoCo's step taken from then on
+(down to ``MIN_RELAXATION``): under-relaxation, which turns that alternation into a
 convergence; a damped substep that goes on in the last one's direction (a cosine above
-:data:`REVERSAL`) takes the share that would have landed on the equilibrium, judged by how
+``REVERSAL``) takes the share that would have landed on the equilibrium, judged by how
 much the step shrank (at most all of it). The same omission can also turn the substeps
 round the equilibrium without shrinking them (a spiral, or a cycle: on a sphere of the
 stress run the tip went round a loop of about 0.3 m for 15,000 substeps). So otherwise,
 between two full steps with the same contact count whose sizes have a ratio ``rho``
-between :data:`ROT_LO` and :data:`ROT_HI` and whose directions have the cosine ``c``, the
+between ``ROT_LO`` and ``ROT_HI`` and whose directions have the cosine ``c``, the
 share is multiplied by ``(1 - rho c) / (1 - 2 rho c + rho^2)`` (within
-[:data:`MIN_RELAXATION`, 1]): the share that brings a linear iteration whose steps turn and
+[``MIN_RELAXATION``, 1]): the share that brings a linear iteration whose steps turn and
 scale so to its fixed point fastest. Steps in one direction (``c`` above
 :data:`CREEP_COSINE`) that do not shrink along it (``rho c >= 1``) are a slide, which
 takes full steps. The tests of convergence still use MuJoCo's full step.
@@ -52,6 +52,8 @@ contacts, in one direction (:data:`CREEP_COSINE`) and shrinking by a steady rati
 are such a creep, and the last is taken ``1 / (1 - r)`` times (at most
 :data:`CREEP_TERMS` + 1): the geometric series summed (Aitken's extrapolation), its path
 checked and cut back as any substep's.
+
+The constants named here are :mod:`vine_mujoco.physics.settle3d_loop`'s.
 
 Units: m, rad, rad/s.
 """
@@ -77,8 +79,6 @@ from vine_mujoco.physics.settle3d_loop import (
     CREEP_RATIO_TOL,
     CREEP_TERMS,
     CUT_BISECTIONS,
-    MIN_RELAXATION,
-    REVERSAL,
     next_share,
     settle_substeps3d,
 )
@@ -337,12 +337,6 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
 
 
 __all__ = [
-    "CREEP_COSINE",
-    "CREEP_RATIO_TOL",
-    "CREEP_TERMS",
-    "CUT_BISECTIONS",
-    "MIN_RELAXATION",
-    "REVERSAL",
     "SettleSpec3D",
     "SubstepEntry",
     "settle3d",

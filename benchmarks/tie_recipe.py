@@ -42,6 +42,8 @@ from vine_mujoco.envs.goals import clear_goals
 from vine_mujoco.rl.distill import DISTILL_SCENES, draw_scene
 
 MAX_STEPS = 200
+OBSERVATIONS = ("scene", "surfaces", "obstacles")
+"""The clone observations ``--observation`` takes (``rl.cloning.CLONE_OBSERVATIONS``)."""
 
 
 def _task(observation: str, scene) -> NavConfig:
@@ -404,7 +406,7 @@ def main() -> None:
     lab.add_argument("--near", type=int, default=40)
     lab.add_argument("--slack", type=int, default=4)
     lab.add_argument("--starts", type=int, default=2, help="replayed set paths per goal")
-    lab.add_argument("--observation", choices=("scene", "surfaces", "obstacles"), default="scene")
+    lab.add_argument("--observation", choices=OBSERVATIONS, default="scene")
     lab.add_argument("--out", required=True)
     t = sub.add_parser("train")
     t.add_argument("--labels", nargs="+", required=True)
@@ -416,7 +418,7 @@ def main() -> None:
     t.add_argument("--epochs", type=int, default=3)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1)
-    t.add_argument("--observation", choices=("scene", "surfaces", "obstacles"), default="scene")
+    t.add_argument("--observation", choices=OBSERVATIONS, default="scene")
     t.add_argument("--out", required=True)
     g = sub.add_parser("dagger")
     g.add_argument("--model", required=True)
@@ -426,7 +428,7 @@ def main() -> None:
     g.add_argument("--near", type=int, default=40)
     g.add_argument("--slack", type=int, default=4)
     g.add_argument("--reuse", default=None, help="a dagger folder whose tables to drive on")
-    g.add_argument("--observation", choices=("scene", "surfaces", "obstacles"), default="scene")
+    g.add_argument("--observation", choices=OBSERVATIONS, default="scene")
     g.add_argument("--out", required=True)
     w = sub.add_parser("switches")
     w.add_argument("--labels", required=True)

@@ -17,7 +17,8 @@ from vine_mujoco.config.physical import VineConfig
 from vine_mujoco.config.task3d import Nav3DConfig
 from vine_mujoco.core.growth3d import FOLLOW_TOL, tip_move_bound
 from vine_mujoco.physics import libmujoco, settle3d, tip3d
-from vine_mujoco.physics.settle3d import CREEP_TERMS, _extrapolate
+from vine_mujoco.physics.settle3d import _extrapolate
+from vine_mujoco.physics.settle3d_loop import CREEP_TERMS
 from vine_mujoco.physics.sim3d import VineSim3D, VineState3D
 from vine_mujoco.validation.stress import allowed_tip_move
 

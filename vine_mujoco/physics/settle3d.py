@@ -75,10 +75,8 @@ from vine_mujoco.core.zones import SELF_SKIP
 from vine_mujoco.physics.depths3d import new_depths
 from vine_mujoco.physics.libmujoco import Direct
 from vine_mujoco.physics.settle3d_loop import (
-    CREEP_COSINE,
-    CREEP_RATIO_TOL,
-    CREEP_TERMS,
     CUT_BISECTIONS,
+    _extrapolate_k,
     next_share,
     settle_substeps3d,
 )
@@ -124,6 +122,9 @@ class SettleSpec3D:
     """The direct MuJoCo calls (:func:`vine_mujoco.physics.libmujoco.direct`): with them, a
     settle without a log or self-contact runs compiled (:func:`settle_substeps3d`, the same
     trajectory); None: in Python."""
+    direct_args: tuple | None = None
+    """:func:`direct_args` of ``direct``, ``model`` and ``data``, kept by the caller for its
+    model; None: built here."""
 
 
 @dataclass(frozen=True)
@@ -183,26 +184,16 @@ def _worst(spec: SettleSpec3D, p0: NDArray, c0: NDArray | None, p1: NDArray) -> 
 
 
 def _extrapolate(creep: Sequence[tuple[int, NDArray]]) -> float:
-    """The factor on the last step that sums a geometric creep (:data:`CREEP_COSINE`), or 0.
+    """The factor on the last step that sums a geometric creep, or 0 (the Python loop's).
 
-    ``creep``: ``(contacts, step)`` of the last substeps (three at most), all in contact.
-    Three in a row with the same contacts, turning by less than :data:`CREEP_COSINE` and
-    shrinking by a steady ratio ``r`` in (1/2, 1) (to :data:`CREEP_RATIO_TOL`), are a creep
-    along a soft direction: what is left of it is ``r / (1 - r)`` times the last step (at most
-    :data:`CREEP_TERMS`), so the step is taken ``1 / (1 - r)`` times.
+    ``creep``: ``(contacts, step)`` of the last substeps (three at most), all in contact;
+    the rule is :func:`~vine_mujoco.physics.settle3d_loop._extrapolate_k`'s, which the
+    compiled loop runs.
     """
-    if len(creep) < 3 or not creep[-1][0] == creep[-2][0] == creep[-3][0]:
+    if len(creep) < 3:
         return 0.0
-    a0, a1, a2 = (c[1] for c in creep)
-    n0, n1, n2 = (float(np.linalg.norm(a)) for a in (a0, a1, a2))
-    if min(n0, n1, n2) == 0.0:
-        return 0.0
-    if float(a0 @ a1) < CREEP_COSINE * n0 * n1 or float(a1 @ a2) < CREEP_COSINE * n1 * n2:
-        return 0.0
-    r1, r2 = n1 / n0, n2 / n1
-    if not 0.5 < r2 < 1.0 or abs(r2 - r1) >= CREEP_RATIO_TOL:
-        return 0.0
-    return 1.0 + min(r2 / (1.0 - r2), CREEP_TERMS)
+    counts = np.array([c[0] for c in creep], dtype=np.int64)
+    return _extrapolate_k(counts, np.array([c[1] for c in creep]), len(creep))
 
 
 def _cut_back(
@@ -244,12 +235,21 @@ def settle3d(spec: SettleSpec3D) -> tuple[int, bool]:
     return out
 
 
+def direct_args(lib: Direct, model: mujoco.MjModel, data: mujoco.MjData) -> tuple:
+    """:func:`settle_substeps3d`'s first argument, valid while ``model`` and ``data`` live.
+
+    The guard, MuJoCo's two calls, the model's and the data's addresses, and a view of
+    ``data.ncon``.
+    """
+    calls = (lib.guard_address, lib.mj_step, lib.mj_kinematics)
+    return (*calls, model._address, data._address, lib.ncon_view(data))
+
+
 def _compiled(spec: SettleSpec3D, lib: Direct) -> tuple[int, bool]:
     """:func:`_settle` in one compiled call (:func:`settle_substeps3d`; the same trajectory)."""
     m, d = spec.model, spec.data
     rows = spec.rows if spec.rows is not None else pack_obstacles(spec.obstacles)
-    direct = (lib.guard_address, lib.mj_step, lib.mj_kinematics, m._address, d._address)
-    direct += (lib.ncon_view(d),)
+    direct = spec.direct_args if spec.direct_args is not None else direct_args(lib, m, d)
     k, converged, failed = settle_substeps3d(
         direct, d.qpos, d.qvel, d.geom_xpos, spec.colliders, rows, spec.robot_radius,
         spec.max_penetration, spec.tol_velocity, spec.max_substeps, spec.quadratic,
@@ -339,5 +339,6 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
 __all__ = [
     "SettleSpec3D",
     "SubstepEntry",
+    "direct_args",
     "settle3d",
 ]

@@ -45,7 +45,7 @@ ROT_HI = 1.5
 
 CREEP_COSINE = 0.999
 """Substeps in contact whose directions have cosines above this with each other, and that
-shrink by a steady ratio, creep along a soft direction (``settle3d._extrapolate``)."""
+shrink by a steady ratio, creep along a soft direction (:func:`_extrapolate_k`)."""
 
 CREEP_RATIO_TOL = 0.01
 """How steady the ratio of a creep's substeps must be (two ratios within this)."""
@@ -63,7 +63,15 @@ def _norm(a: NDArray) -> float:
 
 @njit(cache=True)
 def _extrapolate_k(n: NDArray, v: NDArray, count: int) -> float:
-    """``settle3d._extrapolate`` on the last ``count`` (at most 3) rows of ``n`` and ``v``."""
+    """The factor on the last step that sums a geometric creep, or 0.
+
+    ``n`` and ``v``: the contact counts and steps of the last ``count`` substeps (at most
+    3, oldest first), all in contact. Three in a row with the same contacts, turning by
+    less than :data:`CREEP_COSINE` and shrinking by a steady ratio ``r`` in (1/2, 1) (to
+    :data:`CREEP_RATIO_TOL`), are a creep along a soft direction: what is left of it is
+    ``r / (1 - r)`` times the last step (at most :data:`CREEP_TERMS`), so the step is taken
+    ``1 / (1 - r)`` times.
+    """
     if count < 3 or not (n[2] == n[1] and n[1] == n[0]):
         return 0.0
     a0, a1, a2 = v[0], v[1], v[2]
@@ -86,12 +94,12 @@ def _regrown_k(share: float, full: NDArray, last: NDArray) -> float:
     leaves ``1 - share lam`` of it, so the next step is ``rho = 1 - share lam`` times the
     last along it: ``share / (1 - rho)`` (``1 / lam``, at most 1) lands on the equilibrium
     where the steps are linear. A step that does not shrink along the last (``rho >= 1``)
-    is a slide: the share doubles (at most 1). Otherwise unchanged unless ``0 < rho < 1``.
+    is a slide: the share doubles (at most 1); one that reverses (``rho <= 0``) leaves it.
     """
     rho = np.dot(full, last) / max(np.dot(last, last), 1e-300)
     if rho >= 1.0:  # a steady slide: damping only slows it
         return min(1.0, 2.0 * share)
-    if not 0.0 < rho < 1.0:
+    if rho <= 0.0:
         return share
     return min(1.0, share / (1.0 - rho))
 

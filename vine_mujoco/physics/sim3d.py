@@ -35,7 +35,7 @@ from vine_mujoco.core.growth import GrowthStep, SettleInfo, grow_step
 from vine_mujoco.physics.libmujoco import PYTHON, warn_python_loop
 from vine_mujoco.physics.libmujoco import status as direct_status
 from vine_mujoco.physics.pool3d import Pool3D
-from vine_mujoco.physics.settle3d import SettleSpec3D, settle3d
+from vine_mujoco.physics.settle3d import SettleSpec3D, direct_args, settle3d
 from vine_mujoco.physics.tip3d import TipRule3D, jammed3d
 
 
@@ -129,6 +129,7 @@ class VineSim3D(TipRule3D, Pool3D):
             raise ValueError(f"sim must be a SimConfig, got {self.sim_config!r}")
         self.weight_per_m = check_gravity(gravity)
         self._loop = direct_status()  # VINE_MUJOCO_DIRECT is read here, when the sim is built
+        self._direct_args: dict[int, tuple] = {}  # per pool stage's data (they live on)
         self.substep_log: list | None = None
         """When a list, every settle appends its substeps' starts and its end to it
         (:class:`~vine_mujoco.physics.settle3d.SubstepEntry`); None (default): nothing."""
@@ -229,6 +230,16 @@ class VineSim3D(TipRule3D, Pool3D):
             return PYTHON, "self-contact runs the Python loop"
         return self._loop.loop, self._loop.reason
 
+    def _stage_direct_args(self) -> tuple | None:
+        """The compiled settle's direct calls for the current stage (built once per stage)."""
+        lib = self._loop.direct
+        if lib is None:
+            return None
+        key = id(self.data)
+        if key not in self._direct_args:
+            self._direct_args[key] = direct_args(lib, self.model, self.data)
+        return self._direct_args[key]
+
     def settle(self) -> SettleInfo:
         """Step MuJoCo from rest to the quasi-static equilibrium (:func:`settle3d`)."""
         n = self._n
@@ -248,6 +259,7 @@ class VineSim3D(TipRule3D, Pool3D):
             self_base=self.base.position if self.self_contact else None,
             self_stride=self._colliders.shape[1],
             direct=self._loop.direct,
+            direct_args=self._stage_direct_args(),
         )
         if spec.log is None and not self.self_contact and self._loop.direct is None:
             warn_python_loop(self._loop.reason)

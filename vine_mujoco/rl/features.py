@@ -9,14 +9,12 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.config.training import FEATURES
+from vine_mujoco.envs.actions import ACTIONS
 
 EXTRACTOR_FEATURES = (*FEATURES, "steps", "lattice")
 """The inputs :class:`ObservationFeatures` builds: the training presets' :data:`FEATURES`,
 and ``steps`` and ``lattice``, which need the task's ``dt`` (and ``lattice`` its ``d_max``;
 the clones of :class:`~vine_mujoco.rl.cloning.CloneSpec` pass them)."""
-
-LATTICE_ACTIONS = ((1.0, 0.0), (1.0, 1.0), (0.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (-1.0, 1.0))
-"""(steering, growth) of the six actions, in the env's order (``envs.actions.ACTIONS``)."""
 STEP_CLIP = 10.0
 """Steps at which ``features="steps"``' step counts saturate (they lie in [-1, 1] after
 division by it)."""
@@ -70,7 +68,7 @@ def free_lattice_costs(
         return torch.where(hit, cost, big).amin(dim=(1, 2))
 
     cols = []
-    for steer, grow in LATTICE_ACTIONS:
+    for steer, grow in ACTIONS:
         s1 = torch.clamp(s + grow * ds, max=s_max)
         k1 = torch.clamp(k + steer * dk, -k_max, k_max)
         cols.append(1.0 + count(s1, k1))

@@ -65,13 +65,18 @@ def register_train(sub: argparse._SubParsersAction) -> None:
         "continuous-varying-goal, continuous-obstacle, continuous-precise: the shipped "
         "continuous agents; algorithm.her_goals adds hindsight relabelling; 3d-varying-goal, "
         "3d-obstacle: the 3D agents, behaviour cloning of the 3D planner with DAgger "
-        "rounds, docs/env3d.md, of the overrides only --seed and --learning-rate). Writes "
+        "rounds, docs/env3d.md, of the overrides only --seed and --learning-rate; generalist "
+        "and clone-mini: clone chains, set labels of the lattice planner over random "
+        "scenes with DAgger rounds, docs/training.md, of the overrides only --seed and "
+        "--n-envs, its labelling processes, default 2). Writes "
         "monitor.csv, progress.csv, "
         "TensorBoard events, eval.csv, best_model.zip, final_model.zip, checkpoints/ and "
         "summary.json under --out; a 3D preset writes config.json, best_model.zip, "
         "final_model.zip, checkpoints/ and summary.json, shows a bar per round and prints "
         "one JSON line per round (3d-varying-goal about 12 min on 2 cores, 3d-obstacle about "
-        "26 min; the first run more while the planner's table is searched and cached). An --out "
+        "26 min; the first run more while the planner's table is searched and cached); a "
+        "clone chain writes config.json, stages/ (a label shard per scene), rounds/ (a clone "
+        "per round), model.zip (the last) and summary.json, with a bar per stage. An --out "
         "that holds a run is refused unless --resume (continue it) or --overwrite (replace "
         "it); Ctrl-C stops after a checkpoint (exit code 130; a 3D run within one episode, "
         "dropping its unfinished round), --resume continues.",
@@ -172,6 +177,12 @@ def run_train(args: argparse.Namespace) -> int:
     )
     print(json.dumps(summary, indent=2))
     if summary["interrupted"]:
+        if summary.get("kind") == "clone":
+            step = summary["steps"][-1]["step"] if summary["steps"] else "its first step"
+            return interrupted(
+                f"vine-mujoco train: interrupted in {step} (finished shards and rounds kept "
+                f"in {summary['out']}); continue with --resume"
+            )
         if summary.get("dimension") == 3 and summary["rounds_done"] == 0:
             return interrupted(
                 "vine-mujoco train: interrupted before the first round ended; --resume "

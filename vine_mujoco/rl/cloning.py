@@ -19,6 +19,7 @@ the same network.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +32,7 @@ from stable_baselines3 import DQN
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from vine_mujoco.config.checks import check_int_at_least
+from vine_mujoco.config.clone import CLONE_FEATURES, CLONE_OBSERVATIONS
 from vine_mujoco.config.outputs import atomic_path, check_output_file
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.make import make_env
@@ -38,11 +40,6 @@ from vine_mujoco.rl.buffers import MIRROR_ACTION, mirror_observations
 from vine_mujoco.rl.features import ObservationFeatures
 from vine_mujoco.rl.labels import LabelSet
 from vine_mujoco.rl.set_features import ObstacleSetFeatures
-
-CLONE_OBSERVATIONS = ("scene", "surfaces", "obstacles")
-"""The observations a clone may see (``NavConfig.observation``)."""
-CLONE_FEATURES = ("arc", "steps", "lattice")
-"""The derived inputs a clone may add (``CloneSpec.features``)."""
 
 
 @dataclass(frozen=True)
@@ -241,7 +238,7 @@ def fit(
         spec: Epochs, batch size, learning rate, mirror and seed.
         weights: (N,) non-negative weight of each label (default 1); a mirror image
             takes its label's weight.
-        progress: Print a line per epoch.
+        progress: Print a line per epoch (stderr).
         sets: (N, 6) the optimal actions of each label, each holding its ``actions``
             entry (a mirror image takes the mirrored set).
 
@@ -348,7 +345,8 @@ def fit_q_net(
                 hits += int(m[b].gather(1, best[:, None]).sum())
         history.append({"epoch": epoch + 1, "loss": total / n, "accuracy": hits / n})
         if progress:
-            print(f"epoch {epoch + 1}: loss {total / n:.4f}, accuracy {hits / n:.4f}", flush=True)
+            line = f"epoch {epoch + 1}: loss {total / n:.4f}, accuracy {hits / n:.4f}"
+            print(line, file=sys.stderr, flush=True)
     net.eval()
     model.q_net_target.load_state_dict(net.state_dict())
     return history

@@ -203,15 +203,28 @@ def _pool(
     workers: int,
     finish: Callable[[dict[str, Any]], None],
 ) -> bool:
-    """Label ``scenes`` in a pool of ``workers`` processes; whether Ctrl-C stopped it.
+    """Label ``scenes`` in a pool of ``workers`` processes; whether Ctrl-C stopped it."""
+    items = [(spec, out, i, sc) for i, sc in scenes.items()]
+    return run_pool(_label_item, items, workers, finish, out)
 
-    On Ctrl-C the workers are stopped at once: the shards they were writing are lost
-    (their temporary files removed), every finished one is on disk.
+
+def run_pool(
+    fn: Callable[[Any], dict[str, Any]],
+    items: list[Any],
+    workers: int,
+    finish: Callable[[dict[str, Any]], None],
+    out: Path,
+) -> bool:
+    """``fn`` over ``items`` in a pool of ``workers`` processes; whether Ctrl-C stopped it.
+
+    ``fn`` (a module-level function) writes one shard into ``out`` per item and returns
+    its entry, which ``finish`` receives in this process as each ends. On Ctrl-C the
+    workers are stopped at once: the shards they were writing are lost (their temporary
+    files ``out/.scene-*.tmp.npz`` removed), every finished one is on disk.
     """
     pool = get_context("spawn").Pool(workers, initializer=_worker_start)
-    items = [(spec, out, i, sc) for i, sc in scenes.items()]
     try:
-        for entry in pool.imap_unordered(_label_item, items):
+        for entry in pool.imap_unordered(fn, items):
             finish(entry)
         pool.close()
     except KeyboardInterrupt:
@@ -282,4 +295,12 @@ def summarise(
     }
 
 
-__all__ = ["MANIFEST", "finished", "prepare_run", "run_distill", "shard_path", "summarise"]
+__all__ = [
+    "MANIFEST",
+    "finished",
+    "prepare_run",
+    "run_distill",
+    "run_pool",
+    "shard_path",
+    "summarise",
+]

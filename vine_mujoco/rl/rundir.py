@@ -37,11 +37,16 @@ RUN_FILES = (
     "checkpoints/latest_state.json",
     "checkpoints/clone3d_state.json",
     "checkpoints/clone3d_labels.npz",
+    "model.zip",
+    "stages/*/scene-*.npz",
+    "rounds/*.zip",
+    "rounds/*.json",
     "*monitor.csv",
     "events.out.tfevents.*",
 )
 """What a run writes into its folder (``overwrite`` removes exactly these, and
-``checkpoints/`` if that leaves it empty; other files stay)."""
+``checkpoints/``, ``stages/`` and ``rounds/`` where that leaves them empty; other files
+stay)."""
 
 
 LOCK_FILE = ".running"
@@ -114,11 +119,13 @@ def refuse_existing_run(out: Path, existing: list[Path]) -> None:
 
 
 def remove_run(out: Path, existing: list[Path]) -> None:
-    """Remove a run's files (``existing``) and ``checkpoints/`` if that leaves it empty."""
+    """Remove a run's files (``existing``) and the run's folders that leaves empty."""
     for path in existing:
         path.unlink()
-    if (out / "checkpoints").is_dir() and not any((out / "checkpoints").iterdir()):
-        (out / "checkpoints").rmdir()
+    stages = sorted((out / "stages").glob("*/")) if (out / "stages").is_dir() else []
+    for folder in [out / "checkpoints", *stages, out / "stages", out / "rounds"]:
+        if folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()
 
 
 def remove_failed_start(out: Path, created: bool) -> None:

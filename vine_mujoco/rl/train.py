@@ -60,7 +60,7 @@ from vine_mujoco.rl.checkpoints import (
     read_average,
     save_model,
 )
-from vine_mujoco.rl.presets import load_preset3d
+from vine_mujoco.rl.presets import load_clone_preset, load_preset3d
 from vine_mujoco.rl.resolve import (
     algorithm_kwargs,
     check_buffer_memory,
@@ -314,6 +314,11 @@ def train(
 ) -> dict[str, Any]:
     """Train an agent from a preset; returns a summary (paths, steps, seconds).
 
+    A clone chain (``kind: clone``, :class:`~vine_mujoco.config.clone.CloneChainConfig`)
+    runs :func:`~vine_mujoco.rl.train_clone.train_clone` (set labels of the planner over
+    random scenes, DAgger and the clones' fits); of the overrides it takes ``seed`` and
+    ``n_envs`` (its labelling processes, default 2).
+
     A 3D preset (``scenario: 3d-...``, :class:`~vine_mujoco.config.clone3d.Clone3DConfig`)
     runs :func:`~vine_mujoco.rl.train3d.train3d` (behaviour cloning of the 3D planner with
     DAgger); of the overrides it takes ``seed`` and ``learning_rate`` (``timesteps``,
@@ -345,6 +350,22 @@ def train(
             cannot be resumed; all before any training.
     """
     if isinstance(preset, (str, Path)):
+        chain = load_clone_preset(preset)
+        if chain is not None:
+            return _train_chain(
+                chain,
+                out,
+                timesteps,
+                n_envs,
+                seed,
+                backend,
+                learning_rate,
+                resume,
+                overwrite,
+                progress,
+                on_eval,
+                scene,
+            )
         cfg3 = load_preset3d(preset)
         if cfg3 is not None:
             given = {"timesteps": timesteps, "n_envs": n_envs, "scene": scene, "on_eval": on_eval}
@@ -369,3 +390,44 @@ def train(
         run = TrainingRun(cfg, out, resume, overwrite, progress, on_eval)
         run.set_up()
         return run.run()
+
+
+def _train_chain(
+    chain: Any,
+    out: str | Path | None,
+    timesteps: int | None,
+    n_envs: int | None,
+    seed: int | None,
+    backend: str | None,
+    learning_rate: float | None,
+    resume: bool,
+    overwrite: bool,
+    progress: bool,
+    on_eval: EvalHook | None,
+    scene: str | None,
+) -> dict[str, Any]:
+    """:func:`train` of a clone chain (its docstring)."""
+    given = {
+        "timesteps": timesteps,
+        "learning_rate": learning_rate,
+        "scene": scene,
+        "on_eval": on_eval,
+    }
+    for key, value in given.items():
+        if value is not None:
+            raise ValueError(
+                f"{key}: not an option of a clone preset (its budget is its steps' scenes "
+                "and epochs; its scenes are random ones of the test distribution)"
+            )
+    if backend not in (None, "mujoco"):
+        raise ValueError(f"backend: a clone preset labels on mujoco, got {backend!r}")
+    if seed is not None:
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+        chain = replace(chain, seed=seed)
+    workers = 2 if n_envs is None else n_envs
+    path = Path(out) if out is not None else Path("runs") / chain.name
+    from vine_mujoco.rl.train_clone import train_clone
+
+    with run_lock(path):
+        return train_clone(chain, path, workers, resume, overwrite, progress)

@@ -14,6 +14,7 @@ from typing import Any
 
 import yaml
 
+from vine_mujoco.config.clone import CloneChainConfig, is_clone_preset
 from vine_mujoco.config.clone3d import Clone3DConfig, is_3d_preset
 from vine_mujoco.config.physical import MAX_SEGMENTS
 from vine_mujoco.config.replay_params import load_params
@@ -71,6 +72,11 @@ def load_preset(name: str | Path) -> TrainingConfig:
             f"preset {str(path)!r} is a 3D preset (scenario {data['scenario']}): "
             "train runs it, load_preset3d reads it"
         )
+    if is_clone_preset(data):
+        raise ValueError(
+            f"preset {str(path)!r} is a clone chain (kind: clone): train runs it, "
+            "load_clone_preset reads it"
+        )
     return preset_from_mapping(data, str(path))
 
 
@@ -86,6 +92,22 @@ def load_preset3d(name: str | Path) -> Clone3DConfig | None:
         return None
     try:
         return parse(Clone3DConfig, data)
+    except ValueError as exc:
+        raise ValueError(f"preset {str(path)}: {exc}") from None
+
+
+def load_clone_preset(name: str | Path) -> CloneChainConfig | None:
+    """The clone-chain preset ``name`` (``kind: clone``) validated, or None for another kind.
+
+    Raises:
+        ValueError: For an unknown preset, malformed YAML, or an invalid key or value of
+            a clone preset (``preset FILE: KEY ...``).
+    """
+    path, data = _read_preset(name)
+    if not is_clone_preset(data):
+        return None
+    try:
+        return parse(CloneChainConfig, data)
     except ValueError as exc:
         raise ValueError(f"preset {str(path)}: {exc}") from None
 

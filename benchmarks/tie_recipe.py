@@ -40,19 +40,11 @@ import numpy as np
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.goals import clear_goals
 from vine_mujoco.rl.distill import DISTILL_SCENES, draw_scene
+from vine_mujoco.rl.set_shards import scene_task
 
 MAX_STEPS = 200
 OBSERVATIONS = ("scene", "surfaces", "obstacles")
 """The clone observations ``--observation`` takes (``rl.cloning.CLONE_OBSERVATIONS``)."""
-
-
-def _task(observation: str, scene) -> NavConfig:
-    """The scene's task, observed as a clone of ``observation`` sees it (``CloneSpec.task``)."""
-    from dataclasses import replace
-
-    from vine_mujoco.rl.cloning import CloneSpec
-
-    return replace(CloneSpec(observation=observation).task, obstacles=scene.obstacles)
 
 
 def cmd_ties(a: argparse.Namespace) -> dict:
@@ -118,13 +110,12 @@ def cmd_label(a: argparse.Namespace) -> dict:
         if path.exists():
             continue
         ts = time.perf_counter()
-        scene = draw_scene(DISTILL_SCENES, seed)
-        task = _task(a.observation, scene)
+        task = scene_task(a.observation, seed)
         table, states, contact = search_states(task, MAX_STEPS)
         t_search = time.perf_counter() - ts
         succ, simulated = checked_successors(table, states, contact, task)
         t_check = time.perf_counter() - ts - t_search
-        goals = clear_goals(scene.obstacles, a.goals, seed)
+        goals = clear_goals(task.obstacles, a.goals, seed)
         sets = scene_set_labels(table, states, succ, task, goals, a.near, a.slack, seed)
         check = check_set_paths(table, states, succ, task, goals, starts=a.starts, seed=seed)
         info = {
@@ -164,17 +155,12 @@ def cmd_label(a: argparse.Namespace) -> dict:
 def cmd_dagger(a: argparse.Namespace) -> dict:
     """New scenes: set labels on and near the paths, and at the states a model drives to.
 
-    Each shard also keeps the scene's table and checked successors (``table_*``,
-    ``succ``), so that a later round drives on it without a search (``--reuse``).
+    Each shard (:mod:`vine_mujoco.rl.set_shards`, as a clone chain's stage writes it) also
+    keeps the scene's table and checked successors, so that a later round drives on it
+    without a search (``--reuse``).
     """
     from vine_mujoco.rl.agents import load_agent
-    from vine_mujoco.rl.planning import PlanTable
-    from vine_mujoco.rl.tie_labels import (
-        checked_successors,
-        rollout_set_labels,
-        scene_set_labels,
-        search_states,
-    )
+    from vine_mujoco.rl.set_shards import set_shard_path, write_set_shard
 
     model = load_agent(a.model)
 
@@ -185,71 +171,17 @@ def cmd_dagger(a: argparse.Namespace) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     done = []
-    fields = ("s", "kappa", "depth", "parent", "action", "tip")
     for i in range(a.n):
         seed = a.seed + i
-        path = out / f"scene-{seed:07d}.npz"
+        path = set_shard_path(out, seed)
         if path.exists():
             continue
-        ts = time.perf_counter()
-        scene = draw_scene(DISTILL_SCENES, seed)
-        task = _task(a.observation, scene)
-        goals = clear_goals(scene.obstacles, a.goals, seed)
-        parts = []
-        if a.reuse:
-            z = np.load(Path(a.reuse) / path.name)
-            table = PlanTable(
-                **{f: z[f"table_{f}"] for f in fields}, d_max=task.d_max, max_steps=MAX_STEPS
-            )
-            succ = z["succ"]
-        else:
-            table, states, contact = search_states(task, MAX_STEPS)
-            succ, _ = checked_successors(table, states, contact, task)
-            parts.append(
-                (0, scene_set_labels(table, states, succ, task, goals, a.near, a.slack, seed))
-            )
-        t_search = time.perf_counter() - ts
-        parts.append((1, rollout_set_labels(policy, table, succ, task, goals)))
-        cat = {
-            k: np.concatenate([getattr(p, k) for _, p in parts])
-            for k in ("obs", "sets", "action", "prev", "cost", "goal", "node")
-        }
-        source = np.concatenate([np.full(len(p.action), s) for s, p in parts])
-        info = {
-            "seed": seed,
-            "labels": int(source.size),
-            "rollout_labels": int((source == 1).sum()),
-            "search_seconds": t_search,
-            "seconds": time.perf_counter() - ts,
-        }
-        tmp = path.with_suffix(".tmp.npz")
-        np.savez(
-            tmp,
-            **cat,
-            source=source,
-            succ=succ,
-            **{f"table_{f}": getattr(table, f) for f in fields},
-            info=np.array(json.dumps(info)),
+        info = write_set_shard(
+            path, a.observation, seed, a.goals, a.near, a.slack, MAX_STEPS, policy, a.reuse
         )
-        tmp.replace(path)
         done.append(info)
         print(json.dumps(info), flush=True)
     return {"scenes_labelled": len(done), "seconds": time.perf_counter() - t0, "out": a.out}
-
-
-def load_shards(folders: list[str], first: int | None = None) -> dict[str, np.ndarray]:
-    """The shards of ``folders`` (of each the first ``first``, name order) as arrays."""
-    paths = [p for f in folders for p in sorted(Path(f).glob("scene-*.npz"))[:first]]
-    if not paths:
-        raise SystemExit(f"labels: {folders!r} hold no shard")
-    parts = [dict(np.load(p)) for p in paths]
-    for p in parts:
-        p.setdefault("source", np.zeros(len(p["action"]), dtype=np.int64))
-    keys = ("obs", "sets", "action", "prev", "cost", "source")
-    out = {k: np.concatenate([p[k] for p in parts]) for k in keys}
-    out["scene"] = np.concatenate([np.full(len(p["action"]), i) for i, p in enumerate(parts)])
-    out["info"] = [json.loads(str(p["info"])) for p in parts]
-    return out
 
 
 def cmd_train(a: argparse.Namespace) -> dict:
@@ -258,9 +190,10 @@ def cmd_train(a: argparse.Namespace) -> dict:
 
     from vine_mujoco.rl.cloning import CloneSpec, fit, new_model, save_model
     from vine_mujoco.rl.planning import MOVES
+    from vine_mujoco.rl.set_shards import load_set_shards
 
     torch.set_num_threads(a.threads)
-    d = load_shards(a.labels, a.scenes)
+    d = load_set_shards(a.labels, a.scenes)
     keep = np.ones(len(d["action"]), dtype=bool)
     if a.path_only or a.loss == "planner":
         keep = d["action"] >= 0

@@ -200,7 +200,13 @@ def cmd_train(a: argparse.Namespace) -> dict:
     if a.no_rollout:
         keep &= d["source"] == 0
     obs, sets, act = d["obs"][keep], d["sets"][keep], d["action"][keep]
-    spec = CloneSpec(observation=a.observation, features=a.features, epochs=a.epochs, seed=a.seed)
+    spec = CloneSpec(
+        observation=a.observation,
+        features=a.features,
+        epochs=a.epochs,
+        seed=a.seed,
+        net_arch=tuple(a.net_arch),
+    )
     t0 = time.perf_counter()
     model = new_model(spec)
     if a.loss == "set":
@@ -351,6 +357,7 @@ def main() -> None:
     t.add_argument("--epochs", type=int, default=3)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1)
+    t.add_argument("--net-arch", type=int, nargs="+", default=[256, 256], help="hidden layers")
     t.add_argument("--observation", choices=OBSERVATIONS, default="scene")
     t.add_argument("--out", required=True)
     g = sub.add_parser("dagger")

@@ -63,3 +63,19 @@ def test_shipped_agents_take_the_recorded_actions():
         for a, b in zip(now[name], rows, strict=True):
             assert a["actions"] == b["actions"], (name, b["goal"])
             assert a["success"] == b["success"]
+
+
+def test_the_shipped_generalist_takes_the_recorded_actions():
+    import importlib.util
+
+    path = GOLDEN_DIR / "make_generalist.py"
+    spec = importlib.util.spec_from_file_location("make_generalist", path)
+    maker = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(maker)
+    recorded = json.loads((GOLDEN_DIR / "generalist.json").read_text())
+    now = maker.record_generalist()
+    # the second goal is one the planner does not reach either
+    assert [r["success"] for r in recorded] == [True, False, True, True]
+    for a, b in zip(now, recorded, strict=True):
+        assert a["actions"] == b["actions"], (b["scene"], b["goal"])
+        assert a["success"] == b["success"]

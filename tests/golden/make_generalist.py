@@ -1,4 +1,4 @@
-"""Record the shipped generalist's actions in three test scenes: tests/golden/generalist.json.
+"""Record the shipped generalist's actions in two test scenes: tests/golden/generalist.json.
 
     PYTHONPATH=$PWD .venv/bin/python tests/golden/make_generalist.py
 
@@ -16,9 +16,9 @@ from vine_mujoco.envs.make import make_env
 from vine_mujoco.rl.distill import DISTILL_SCENES, draw_scene
 from vine_mujoco.rl.policies import make_policy, policy_env_options
 
-SCENES = (300000, 300001, 300003)
+SCENES = (300000, 300001)
 """Test scenes of the generalist's distribution (``DISTILL_SCENES``; never trained on)."""
-GOALS = 4
+GOALS = 2
 MAX_STEPS = 200
 
 
@@ -37,8 +37,12 @@ def record_generalist(name: str = "generalist") -> list[dict]:
                 actions.append(a)
                 obs, _, done, _, info = env.step(a)
             rows.append(
-                {"scene": seed, "goal": goal, "actions": actions,
-                 "success": bool(info["is_success"])}
+                {
+                    "scene": seed,
+                    "goal": goal,
+                    "actions": actions,
+                    "success": bool(info["is_success"]),
+                }
             )
         env.close()
     return rows

@@ -315,7 +315,7 @@ def train(
     """Train an agent from a preset; returns a summary (paths, steps, seconds).
 
     A clone chain (``kind: clone``, :class:`~vine_mujoco.config.clone.CloneChainConfig`)
-    runs :func:`~vine_mujoco.rl.train_clone.train_clone` (set labels of the planner over
+    runs :class:`~vine_mujoco.rl.train_clone.CloneChainRun` (set labels of the planner over
     random scenes, DAgger and the clones' fits); of the overrides it takes ``seed`` and
     ``n_envs`` (its labelling processes, default 2).
 
@@ -427,7 +427,9 @@ def _train_chain(
         chain = replace(chain, seed=seed)
     workers = 2 if n_envs is None else n_envs
     path = Path(out) if out is not None else Path("runs") / chain.name
-    from vine_mujoco.rl.train_clone import train_clone
+    from vine_mujoco.rl.train_clone import CloneChainRun
 
     with run_lock(path):
-        return train_clone(chain, path, workers, resume, overwrite, progress)
+        run = CloneChainRun(chain, path, workers, resume, overwrite, progress)
+        run.set_up()
+        return run.run()

@@ -310,22 +310,4 @@ def stage_row(
     }
 
 
-def train_clone(
-    cfg: CloneChainConfig,
-    out: str | Path,
-    workers: int = 2,
-    resume: bool = False,
-    overwrite: bool = False,
-    progress: bool = True,
-) -> dict[str, Any]:
-    """Run the chain ``cfg`` in ``out`` (module docstring); its summary.
-
-    Raises:
-        ValueError: As :meth:`CloneChainRun.set_up`, or for ``workers`` < 1; before any work.
-    """
-    run = CloneChainRun(cfg, out, workers, resume, overwrite, progress)
-    run.set_up()
-    return run.run()
-
-
-__all__ = ["CloneChainRun", "stage_row", "train_clone"]
+__all__ = ["CloneChainRun", "stage_row"]

@@ -158,3 +158,32 @@ def test_clone_overrides_other_than_seed_and_n_envs_are_refused(tmp_path, capsys
         ["train", "--preset", _preset(tmp_path), "--n-envs", "0", "--out", tmp_path / "y"], capsys
     )
     assert code == 2
+
+
+def test_ctrl_c_after_a_stage_s_last_shard_stops_before_the_next_step(whole, monkeypatch):
+    tmp, _ = whole
+
+    def stop_in_stage(self, step):  # the stage finished, then Ctrl-C before the round
+        self._stopped = True
+        return {"step": step.name, "interrupted": False}
+
+    monkeypatch.setattr(train_clone.CloneChainRun, "_stage", stop_in_stage)
+    cut = train(_preset(tmp), out=tmp / "stop", n_envs=1, progress=False)
+    assert cut["interrupted"] and [r["step"] for r in cut["steps"]] == ["base"]
+    assert cut["resume_from"] == "base"  # its shards are not on disk here
+
+
+def test_a_renamed_copy_of_the_preset_resumes_and_a_kind_typo_is_named(whole, tmp_path, capsys):
+    tmp, _ = whole
+    copy = tmp_path / "renamed.yaml"
+    copy.write_text(_preset(tmp).read_text())
+    again = train(copy, out=tmp / "run", n_envs=1, resume=True, progress=False)
+    assert not again["interrupted"] and all(r.get("labelled_now", 0) == 0 for r in again["steps"])
+    code, err = cli(["train", "--preset", _preset(tmp_path, kind="clonee")], capsys)
+    assert code == 2 and "kind must be 'clone'" in err and "known keys" not in err
+    code, err = cli(
+        ["train", "--preset", _preset(tmp_path), "--num-threads", "3", "--out", tmp_path / "t"],
+        capsys,
+    )
+    assert code == 2 and "--num-threads: not an option of a clone preset" in err
+    assert not (tmp_path / "t").exists()

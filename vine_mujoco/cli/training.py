@@ -19,7 +19,7 @@ from vine_mujoco.cli.common import (
     seed,
     with_run_warnings,
 )
-from vine_mujoco.rl.presets import list_presets
+from vine_mujoco.rl.presets import list_presets, load_clone_preset
 
 
 def _preset_arg(p: argparse.ArgumentParser) -> None:
@@ -34,18 +34,18 @@ def _threads_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--num-threads",
         type=count,
-        default=1,
+        default=None,
         metavar="N",
         help="torch's CPU threads for the networks (default 1: the presets' small networks "
         "learn fastest on one, and several times slower when threads outnumber free cores; "
-        "docs/benchmarks.md)",
+        "docs/benchmarks.md; a clone chain's fits take its preset's threads instead)",
     )
 
 
-def _set_threads(n: int) -> None:
+def _set_threads(n: int | None) -> None:
     import torch
 
-    torch.set_num_threads(n)
+    torch.set_num_threads(1 if n is None else n)
 
 
 def register_train(sub: argparse._SubParsersAction) -> None:
@@ -65,10 +65,10 @@ def register_train(sub: argparse._SubParsersAction) -> None:
         "continuous-varying-goal, continuous-obstacle, continuous-precise: the shipped "
         "continuous agents; algorithm.her_goals adds hindsight relabelling; 3d-varying-goal, "
         "3d-obstacle: the 3D agents, behaviour cloning of the 3D planner with DAgger "
-        "rounds, docs/env3d.md, of the overrides only --seed and --learning-rate; generalist "
-        "and clone-mini: clone chains, set labels of the lattice planner over random "
-        "scenes with DAgger rounds, docs/training.md, of the overrides only --seed and "
-        "--n-envs, its labelling processes, default 2). Writes "
+        "rounds, docs/env3d.md, of the overrides only --seed and --learning-rate; generalist: "
+        "a clone chain, set labels of the lattice planner over random scenes with DAgger "
+        "rounds, docs/training.md, of the overrides only --seed and --n-envs, its labelling "
+        "processes, default 2). Writes "
         "monitor.csv, progress.csv, "
         "TensorBoard events, eval.csv, best_model.zip, final_model.zip, checkpoints/ and "
         "summary.json under --out; a 3D preset writes config.json, best_model.zip, "
@@ -159,9 +159,13 @@ def run_train(args: argparse.Namespace) -> int:
     from vine_mujoco.rl.train import train
 
     _set_threads(args.num_threads)
-    summary = with_run_warnings(
-        "train",
-        lambda: train(
+
+    def run() -> dict:
+        if args.num_threads is not None and load_clone_preset(args.preset) is not None:
+            raise ValueError(
+                "num_threads: not an option of a clone preset (its threads: key sets its fits')"
+            )
+        return train(
             args.preset,
             out=args.out,
             timesteps=args.timesteps,
@@ -173,15 +177,16 @@ def run_train(args: argparse.Namespace) -> int:
             resume=args.resume,
             overwrite=args.overwrite,
             progress=not args.no_progress,
-        ),
-    )
+        )
+
+    summary = with_run_warnings("train", run)
     print(json.dumps(summary, indent=2))
     if summary["interrupted"]:
         if summary.get("kind") == "clone":
-            step = summary["steps"][-1]["step"] if summary["steps"] else "its first step"
             return interrupted(
-                f"vine-mujoco train: interrupted in {step} (finished shards and rounds kept "
-                f"in {summary['out']}); continue with --resume"
+                f"vine-mujoco train: interrupted before step {summary['resume_from']} was "
+                f"done (finished shards and rounds kept in {summary['out']}); continue with "
+                "--resume"
             )
         if summary.get("dimension") == 3 and summary["rounds_done"] == 0:
             return interrupted(

@@ -95,7 +95,8 @@ class CloneStep:
             raise ValueError(f"threads: step {self.name!r} is a stage; threads are a round's")
         if not self.train and self.scenes < 1:
             raise ValueError(
-                f"scenes must be an integer >= 1 for a stage (or give train), got {self.scenes}"
+                f"scenes must be an integer >= 1 for a stage (a round needs a non-empty "
+                f"train), got {self.scenes}"
             )
         if self.reuse and not self.model:
             raise ValueError(

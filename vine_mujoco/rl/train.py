@@ -407,18 +407,16 @@ def _train_chain(
     scene: str | None,
 ) -> dict[str, Any]:
     """:func:`train` of a clone chain (its docstring)."""
-    given = {
-        "timesteps": timesteps,
-        "learning_rate": learning_rate,
-        "scene": scene,
-        "on_eval": on_eval,
+    why = {
+        "timesteps": "its budget is its steps' scenes and epochs",
+        "learning_rate": "its fits use Adam at 0.001, cosine-decayed",
+        "scene": "its scenes are random ones of the test distribution",
+        "on_eval": "it has no periodic evaluation",
     }
-    for key, value in given.items():
+    given = {"timesteps": timesteps, "learning_rate": learning_rate, "scene": scene}
+    for key, value in {**given, "on_eval": on_eval}.items():
         if value is not None:
-            raise ValueError(
-                f"{key}: not an option of a clone preset (its budget is its steps' scenes "
-                "and epochs; its scenes are random ones of the test distribution)"
-            )
+            raise ValueError(f"{key}: not an option of a clone preset ({why[key]})")
     if backend not in (None, "mujoco"):
         raise ValueError(f"backend: a clone preset labels on mujoco, got {backend!r}")
     if seed is not None:

@@ -102,6 +102,7 @@ class CloneChainRun:
             raise ValueError("resume and overwrite: give one of them")
         self.cfg, self.out, self.workers = cfg, Path(out), workers
         self.resume, self.overwrite, self.progress = resume, overwrite, progress
+        self._stopped = False
 
     def set_up(self) -> None:
         """Check the folder and the resume, and write ``config.json``; before any work.
@@ -118,7 +119,8 @@ class CloneChainRun:
                 saved = json.loads((out / "config.json").read_text())["preset"]
             except (OSError, ValueError, KeyError) as exc:
                 raise ValueError(f"resume: {str(out)!r} holds no clone run ({exc})") from None
-            diff = sorted(k for k in mine if saved.get(k) != mine[k])
+            same = ("name", "description")  # they do not change what the run makes
+            diff = sorted(k for k in mine if k not in same and saved.get(k) != mine[k])
             if diff:
                 raise ValueError(f"resume: the preset differs from the run's in {diff}")
             for tmp in out.glob("stages/*/.scene-*.tmp.npz"):  # left by a killed process
@@ -136,7 +138,7 @@ class CloneChainRun:
             for step in self.cfg.steps:
                 row = self._round(step) if step.is_round else self._stage(step)
                 rows.append(row)
-                if row.get("interrupted"):
+                if row.get("interrupted") or self._stopped:
                     interrupted = True
                     break
         except KeyboardInterrupt:
@@ -158,10 +160,24 @@ class CloneChainRun:
             "steps": rows,
             "seconds": time.perf_counter() - t0,
             "interrupted": interrupted,
+            "resume_from": self.first_unfinished() if interrupted else None,
         }
         if not interrupted:
             write_json(self.out / "summary.json", summary, name="out")
         return summary
+
+    def first_unfinished(self) -> str | None:
+        """The first step whose output is not all on disk (a resume starts there), or None."""
+        for step in self.cfg.steps:
+            if step.is_round:
+                if not (self.out / "rounds" / f"{step.name}.json").is_file():
+                    return step.name
+                continue
+            folder = self.out / "stages" / step.name
+            seeds = range(step.seed, step.seed + step.scenes)
+            if any(read_set_info(set_shard_path(folder, s)) is None for s in seeds):
+                return step.name
+        return None
 
     def _stage(self, step: CloneStep) -> dict[str, Any]:
         """Label a stage's missing scenes; its row (over all its shards)."""
@@ -215,9 +231,11 @@ class CloneChainRun:
         finally:
             if bar is not None:
                 bar.close()
-        return stage_row(
-            step, [e for e in done.values() if e], fresh, time.perf_counter() - t0, stopped
-        )
+        entries = [e for e in done.values() if e]
+        row = stage_row(step, entries, fresh, time.perf_counter() - t0, stopped)
+        row["interrupted"] = stopped and len(entries) < len(seeds)
+        self._stopped = stopped  # Ctrl-C stops the chain, even after the stage's last shard
+        return row
 
     def _round(self, step: CloneStep) -> dict[str, Any]:
         """Fit a round's clone unless its zip exists; its row."""

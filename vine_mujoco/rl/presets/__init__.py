@@ -55,6 +55,11 @@ def _read_preset(name: str | Path) -> tuple[Path, dict[str, Any]]:
         raise ValueError(f"preset {str(path)!r}: cannot read it ({exc})") from None
     if not isinstance(data, dict):
         raise ValueError(f"preset {str(path)!r}: expected a mapping of keys, got {data!r}")
+    if "kind" in data and data["kind"] != "clone":
+        raise ValueError(
+            f"preset {str(path)!r}: kind must be 'clone' (a clone chain; an RL or 3D preset "
+            f"has no kind), got {data['kind']!r}"
+        )
     data.setdefault("name", path.stem)
     return path, data
 

@@ -82,6 +82,7 @@ def test_the_generalist_preset_is_a_chain_whose_steps_name_earlier_ones():
         ([{"name": "a b", "seed": 1, "scenes": 1}], "name must be letters"),
         ([{"name": "a", "seed": 1, "scenes": 1, "features": "x"}], "features must be one of"),
         ([{"name": "a", "seed": 1, "scenes": 1, "color": 1}], "color: unknown key"),
+        ([{"name": "r", "train": ["a"], "net_arch": [0]}], "net_arch must be integers >= 1"),
     ],
 )
 def test_a_bad_chain_is_refused_naming_its_key(steps, message):

@@ -58,6 +58,7 @@ class CloneStep:
         train: A round's stages (earlier stages' names).
         features: A round's clone features, one of :data:`CLONE_FEATURES`.
         threads: A round's torch threads (>= 1), 0 for the chain's ``threads``.
+        net_arch: A round's hidden layers (each >= 1).
     """
 
     name: str = ""
@@ -71,6 +72,7 @@ class CloneStep:
     train: tuple[str, ...] = ()
     features: str = "steps"
     threads: int = 0
+    net_arch: tuple[int, ...] = (256, 256)
 
     @property
     def is_round(self) -> bool:
@@ -91,6 +93,8 @@ class CloneStep:
             raise ValueError(
                 f"train: step {self.name!r} is a round; it takes no scenes, model or reuse"
             )
+        if not self.net_arch or any(isinstance(u, bool) or u < 1 for u in self.net_arch):
+            raise ValueError(f"net_arch must be integers >= 1, got {list(self.net_arch)!r}")
         if self.threads and not self.train:
             raise ValueError(f"threads: step {self.name!r} is a stage; threads are a round's")
         if not self.train and self.scenes < 1:

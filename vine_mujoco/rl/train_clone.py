@@ -259,6 +259,7 @@ class CloneChainRun:
             features=step.features,
             epochs=self.cfg.epochs,
             seed=self.cfg.seed,
+            net_arch=step.net_arch,
         )
         if self.progress:
             print(f"{step.name}: fitting on {len(label)} labels", file=sys.stderr, flush=True)
@@ -277,6 +278,7 @@ class CloneChainRun:
             "labels": int(len(label)),
             "scenes": len(d["info"]),
             "features": step.features,
+            "net_arch": list(step.net_arch),
             "accuracy": history[-1]["accuracy"],
             "history": history,
             "seconds": time.perf_counter() - t0,

@@ -93,11 +93,10 @@ def write_set_shard(
         old = set_shard_path(reuse, seed)
         if not old.is_file():
             raise ValueError(f"reuse: {str(old)!r} does not exist")
-        z = np.load(old)
-        table = PlanTable(
-            **{f: z[f"table_{f}"] for f in TABLE_FIELDS}, d_max=task.d_max, max_steps=max_steps
-        )
-        succ = z["succ"]
+        with np.load(old) as z:
+            arrays = {f: z[f"table_{f}"] for f in TABLE_FIELDS}
+            succ = z["succ"]
+        table = PlanTable(**arrays, d_max=task.d_max, max_steps=max_steps)
     else:
         table, states, contact = search_states(task, max_steps)
         succ, _ = checked_successors(table, states, contact, task)

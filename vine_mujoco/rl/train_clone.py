@@ -24,6 +24,7 @@ being fitted (dropped); the summary then says ``interrupted`` and ``resume`` con
 from __future__ import annotations
 
 import json
+import shutil
 import sys
 import time
 from dataclasses import asdict
@@ -34,7 +35,7 @@ import numpy as np
 
 from vine_mujoco.config.checks import check_int_at_least
 from vine_mujoco.config.clone import CloneChainConfig, CloneStep
-from vine_mujoco.config.outputs import check_output_dir, write_json
+from vine_mujoco.config.outputs import atomic_path, check_output_dir, write_json
 from vine_mujoco.rl.distill import warm_up
 from vine_mujoco.rl.distill_run import run_pool
 from vine_mujoco.rl.rundir import refuse_existing_run, remove_run, run_files
@@ -60,16 +61,16 @@ def _policy(path: str) -> Any:
     return lambda obs: int(model.predict(obs, deterministic=True)[0])
 
 
-def _stage_item(item: tuple[str, dict[str, Any], int, str, str, str, int]) -> dict[str, Any]:
+def _stage_item(item: tuple[str, CloneStep, int, str, str, str, int]) -> dict[str, Any]:
     """Label one scene of a stage (a pool's work item); its shard's ``info``."""
     observation, step, seed, path, model, reuse, max_steps = item
     return write_set_shard(
         path,
         observation,
         seed,
-        step["goals"],
-        step["near"],
-        step["slack"],
+        step.goals,
+        step.near,
+        step.slack,
         max_steps,
         policy=_policy(model) if model else None,
         reuse=reuse or None,
@@ -146,10 +147,6 @@ class CloneChainRun:
         last = self.cfg.steps[-1].name
         done = (self.out / "rounds" / f"{last}.zip").is_file() and not interrupted
         if done:
-            import shutil
-
-            from vine_mujoco.config.outputs import atomic_path
-
             with atomic_path(self.out / "model.zip", "model") as tmp:
                 shutil.copyfile(self.out / "rounds" / f"{last}.zip", tmp)
         summary = {
@@ -187,11 +184,10 @@ class CloneChainRun:
         todo = [s for s in seeds if done[s] is None]
         model = str(self.out / "rounds" / f"{step.model}.zip") if step.model else ""
         reuse = str(self.out / "stages" / step.reuse) if step.reuse else ""
-        fields = {"goals": step.goals, "near": step.near, "slack": step.slack}
         items = [
             (
                 self.cfg.observation,
-                fields,
+                step,
                 s,
                 str(set_shard_path(folder, s)),
                 model,
@@ -232,10 +228,9 @@ class CloneChainRun:
             if bar is not None:
                 bar.close()
         entries = [e for e in done.values() if e]
-        row = stage_row(step, entries, fresh, time.perf_counter() - t0, stopped)
-        row["interrupted"] = stopped and len(entries) < len(seeds)
         self._stopped = stopped  # Ctrl-C stops the chain, even after the stage's last shard
-        return row
+        missing = stopped and len(entries) < len(seeds)
+        return stage_row(step, entries, fresh, time.perf_counter() - t0, missing)
 
     def _round(self, step: CloneStep) -> dict[str, Any]:
         """Fit a round's clone unless its zip exists; its row."""
@@ -295,6 +290,8 @@ def stage_row(
     interrupted: bool,
 ) -> dict[str, Any]:
     """A stage's summary row over its finished shards (``entries``).
+
+    ``interrupted``: Ctrl-C stopped the stage before its last shard.
 
     ``plans_per_second`` and ``labels_per_second`` are over the shards labelled now
     (``fresh``) per second of this call's wall time; ``by_obstacles`` gives per obstacle

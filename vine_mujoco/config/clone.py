@@ -17,6 +17,15 @@ range is a one-line ``ValueError`` starting with its key path)::
       - {name: d1, seed: 100054, scenes: 24, model: r0}   # DAgger: r0 drives new scenes
       - {name: d2, seed: 100054, scenes: 24, model: r1, reuse: d1}  # on d1's searches
 
+With ``scenario`` (``varying-goal`` or ``obstacle``: the paper's scene, ``observation:
+paper``) the chain distils the planner into a continuous agent: every stage labels that
+one scene (``scenes: 1``; ``seed`` draws its goals), every round fits the actor of the
+round before (the first: of ``init``, a continuous agent on the paper's observation) by
+:func:`vine_mujoco.rl.actor_clone.fit_actor`, and a DAgger stage drives with the discrete
+action nearest the actor's; a ``reuse`` stage may then take other goals than the stage it
+reuses. A round's ``epochs`` and ``learning_rate`` (0: the chain's ``epochs``, and 1e-3
+for a discrete clone, 3e-4 for an actor) may differ per round.
+
 A *stage* (a step with ``scenes``) labels the random scenes ``seed .. seed + scenes - 1``
 of the test distribution (``rl.distill.DISTILL_SCENES``) with their goals: the optimal
 action sets on the planner's paths to ``goals`` goals and at the ``near`` nearest nodes
@@ -40,6 +49,9 @@ CLONE_FEATURES = ("arc", "steps", "lattice")
 CLONE_OBSERVATIONS = ("scene", "surfaces", "obstacles")
 """The observations a clone may see (``NavConfig.observation``, a chain's ``observation``)."""
 
+CLONE_SCENARIOS = ("varying-goal", "obstacle")
+"""The paper's scenes a chain may distil into a continuous agent (a chain's ``scenario``)."""
+
 
 @dataclass(frozen=True)
 class CloneStep:
@@ -58,7 +70,9 @@ class CloneStep:
         train: A round's stages (earlier stages' names).
         features: A round's clone features, one of :data:`CLONE_FEATURES`.
         threads: A round's torch threads (>= 1), 0 for the chain's ``threads``.
-        net_arch: A round's hidden layers (each >= 1).
+        net_arch: A round's hidden layers (each >= 1; an actor round keeps its agent's).
+        epochs: A round's passes over its labels (>= 0; 0: the chain's).
+        learning_rate: A round's step size (>= 0; 0: the fit's default).
     """
 
     name: str = ""
@@ -73,6 +87,8 @@ class CloneStep:
     features: str = "steps"
     threads: int = 0
     net_arch: tuple[int, ...] = (256, 256)
+    epochs: int = 0
+    learning_rate: float = 0.0
 
     @property
     def is_round(self) -> bool:
@@ -82,8 +98,15 @@ class CloneStep:
     def __post_init__(self) -> None:
         if not self.name or not all(c.isalnum() or c in "-_" for c in self.name):
             raise ValueError(f"name must be letters, digits, '-' or '_', got {self.name!r}")
-        for key in ("seed", "near", "slack", "scenes", "threads"):
+        for key in ("seed", "near", "slack", "scenes", "threads", "epochs"):
             check_int_at_least(key, getattr(self, key), 0)
+        lr = self.learning_rate
+        if isinstance(lr, bool) or not isinstance(lr, int | float) or not 0 <= lr < float("inf"):
+            raise ValueError(f"learning_rate must be a number >= 0, got {lr!r}")
+        if (self.epochs or lr) and not self.train:
+            raise ValueError(
+                f"epochs, learning_rate: step {self.name!r} is a stage; they are a round's"
+            )
         check_int_at_least("goals", self.goals, 1)
         if self.features not in CLONE_FEATURES:
             raise ValueError(
@@ -120,15 +143,34 @@ class CloneChainConfig:
     max_steps: int = 200
     epochs: int = 10
     threads: int = 1
+    scenario: str = ""
+    init: str = ""
     steps: tuple[CloneStep, ...] = ()
 
     def __post_init__(self) -> None:
         if self.kind != "clone":
             raise ValueError(f"kind must be 'clone', got {self.kind!r}")
-        if self.observation not in CLONE_OBSERVATIONS:
-            raise ValueError(
-                f"observation must be one of {list(CLONE_OBSERVATIONS)}, got {self.observation!r}"
-            )
+        if self.scenario:
+            if self.scenario not in CLONE_SCENARIOS:
+                raise ValueError(
+                    f"scenario must be one of {list(CLONE_SCENARIOS)} (or none), "
+                    f"got {self.scenario!r}"
+                )
+            if self.observation != "paper":
+                raise ValueError(
+                    f"observation: a scenario chain's agent sees the paper's state; give "
+                    f"paper, got {self.observation!r}"
+                )
+            if not self.init:
+                raise ValueError("init: a scenario chain fits a continuous agent's actor; name it")
+        else:
+            if self.init:
+                raise ValueError("init: only a scenario chain starts from an agent")
+            if self.observation not in CLONE_OBSERVATIONS:
+                raise ValueError(
+                    f"observation must be one of {list(CLONE_OBSERVATIONS)}, "
+                    f"got {self.observation!r}"
+                )
         check_int_at_least("seed", self.seed, 0)
         for key in ("max_steps", "epochs", "threads"):
             check_int_at_least(key, getattr(self, key), 1)
@@ -137,6 +179,11 @@ class CloneChainConfig:
         seen: dict[str, CloneStep] = {}
         for i, step in enumerate(self.steps):
             where = f"steps[{i}]"
+            if self.scenario and not step.is_round and step.scenes != 1:
+                raise ValueError(
+                    f"{where}.scenes: a scenario chain labels its one scene; give 1, "
+                    f"got {step.scenes}"
+                )
             if step.name in seen or step.name == "model":
                 raise ValueError(f"{where}.name: {step.name!r} is taken")
             for ref in step.train:
@@ -148,7 +195,8 @@ class CloneChainConfig:
                 old = seen.get(step.reuse)
                 if old is None or old.is_round or old.reuse:
                     raise ValueError(f"{where}.reuse: {step.reuse!r} is no earlier searching stage")
-                if (old.seed, old.scenes, old.goals) != (step.seed, step.scenes, step.goals):
+                same = (old.seed, old.scenes, old.goals) == (step.seed, step.scenes, step.goals)
+                if not same and not self.scenario:
                     raise ValueError(
                         f"{where}.reuse: {step.reuse!r} labels seeds {old.seed}.."
                         f"{old.seed + old.scenes - 1} with {old.goals} goals; give the same"
@@ -169,6 +217,7 @@ def is_clone_preset(data: object) -> bool:
 __all__ = [
     "CLONE_FEATURES",
     "CLONE_OBSERVATIONS",
+    "CLONE_SCENARIOS",
     "CloneChainConfig",
     "CloneStep",
     "is_clone_preset",

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from vine_mujoco.config.obstacles import Obstacle
 from vine_mujoco.config.outputs import atomic_path
-from vine_mujoco.config.task import NavConfig
+from vine_mujoco.config.task import NavConfig, scenario
 from vine_mujoco.envs.goals import clear_goals
 from vine_mujoco.rl.distill import DISTILL_SCENES, draw_scene
 from vine_mujoco.rl.planning import PlanTable
@@ -45,10 +45,16 @@ def set_shard_path(folder: str | Path, seed: int) -> Path:
     return Path(folder) / f"scene-{seed:07d}.npz"
 
 
-def scene_task(observation: str, seed: int) -> NavConfig:
-    """Random scene ``seed``'s task as a clone of ``observation`` sees it (``CloneSpec.task``)."""
+def scene_task(observation: str, seed: int, scenario_name: str = "") -> NavConfig:
+    """Random scene ``seed``'s task as a clone of ``observation`` sees it (``CloneSpec.task``).
+
+    With ``scenario_name`` (``observation="paper"``): that paper scene's task, whatever
+    the seed.
+    """
     from vine_mujoco.rl.cloning import CloneSpec
 
+    if scenario_name:
+        return NavConfig(obstacles=scenario(scenario_name).obstacles)
     scene = draw_scene(DISTILL_SCENES, seed)
     return replace(CloneSpec(observation=observation).task, obstacles=scene.obstacles)
 
@@ -63,6 +69,8 @@ def write_set_shard(
     max_steps: int = 200,
     policy: Callable[[NDArray[np.float32]], int] | None = None,
     reuse: str | Path | None = None,
+    scenario_name: str = "",
+    reuse_seed: int | None = None,
 ) -> dict[str, Any]:
     """Label random scene ``seed`` and write its shard at ``path``; its ``info``.
 
@@ -78,19 +86,22 @@ def write_set_shard(
         policy: Observation to action: adds the sets of the states it drives to (DAgger).
         reuse: A shard folder of the same scene whose search ``policy`` drives on; no
             search then, and the shard holds ``policy``'s labels only.
+        scenario_name: Label this paper scene (``scene_task``) instead; ``seed`` draws
+            the goals.
+        reuse_seed: The seed of the reused shard (default ``seed``).
 
     Raises:
         ValueError: For ``reuse`` without ``policy``, or a ``reuse`` folder without
             this scene's shard.
     """
     t0 = time.perf_counter()
-    task = scene_task(observation, seed)
+    task = scene_task(observation, seed, scenario_name)
     scene_goals = clear_goals(task.obstacles, goals, seed)
     parts: list[tuple[int, Any]] = []
     if reuse is not None:
         if policy is None:
             raise ValueError("reuse: give a policy to drive on the reused search")
-        old = set_shard_path(reuse, seed)
+        old = set_shard_path(reuse, seed if reuse_seed is None else reuse_seed)
         if not old.is_file():
             raise ValueError(f"reuse: {str(old)!r} does not exist")
         with np.load(old) as z:

@@ -11,7 +11,13 @@ its steps in order:
   mirrored) on every label of the stages it names and saves it as ``rounds/NAME.zip``
   beside ``rounds/NAME.json`` (its labels, epochs and seconds).
 
-The last round is also ``model.zip``, an SB3 DQN zip that ``evaluate``, ``render`` and
+With a ``scenario`` (the paper's scene) every round instead fits the actor of the round
+before, the first of the chain's ``init`` agent
+(:func:`~vine_mujoco.rl.actor_clone.fit_actor`), and DAgger drives with the discrete
+action nearest the actor's.
+
+The last round is also ``model.zip``, an SB3 DQN zip (the ``init`` agent's algorithm
+with a scenario) that ``evaluate``, ``render`` and
 ``--model`` load. ``config.json`` (the preset) is written before any work and
 ``summary.json`` at the end: per step its scenes or labels, seconds and, for a stage,
 plans and labels per second and the search cost per obstacle count. Every shard and zip
@@ -31,11 +37,13 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from vine_mujoco.config.checks import check_int_at_least
 from vine_mujoco.config.clone import CloneChainConfig, CloneStep
 from vine_mujoco.config.outputs import atomic_path, check_output_dir, write_json
+from vine_mujoco.rl.actor_clone import corner_policy
 from vine_mujoco.rl.distill import warm_up
 from vine_mujoco.rl.distill_run import run_pool
 from vine_mujoco.rl.rundir import refuse_existing_run, remove_run, run_files
@@ -46,6 +54,9 @@ from vine_mujoco.rl.set_shards import (
     set_targets,
     write_set_shard,
 )
+
+ACTOR_LEARNING_RATE = 3e-4
+"""An actor round's step size where the round gives none."""
 
 _POLICIES: dict[str, Any] = {}
 """Loaded driving clones of this process, by path."""
@@ -58,12 +69,14 @@ def _policy(path: str) -> Any:
 
         _POLICIES[path] = load_agent(path)
     model = _POLICIES[path]
+    if not isinstance(model.action_space, gym.spaces.Discrete):
+        return corner_policy(model)
     return lambda obs: int(model.predict(obs, deterministic=True)[0])
 
 
-def _stage_item(item: tuple[str, CloneStep, int, str, str, str, int]) -> dict[str, Any]:
+def _stage_item(item: tuple[str, CloneStep, int, str, str, str, int, str, int]) -> dict[str, Any]:
     """Label one scene of a stage (a pool's work item); its shard's ``info``."""
-    observation, step, seed, path, model, reuse, max_steps = item
+    observation, step, seed, path, model, reuse, max_steps, scenario, reuse_seed = item
     return write_set_shard(
         path,
         observation,
@@ -74,6 +87,8 @@ def _stage_item(item: tuple[str, CloneStep, int, str, str, str, int]) -> dict[st
         max_steps,
         policy=_policy(model) if model else None,
         reuse=reuse or None,
+        scenario_name=scenario,
+        reuse_seed=reuse_seed,
     )
 
 
@@ -112,6 +127,8 @@ class CloneChainRun:
             ValueError: For a folder that cannot be written, one that holds a run without
                 ``resume`` or ``overwrite``, or a ``resume`` of no run or another preset.
         """
+        if self.cfg.scenario:
+            check_init(self.cfg.init)
         out = check_output_dir(self.out)
         mine = json.loads(json.dumps(asdict(self.cfg)))
         existing = run_files(out)
@@ -184,6 +201,7 @@ class CloneChainRun:
         todo = [s for s in seeds if done[s] is None]
         model = str(self.out / "rounds" / f"{step.model}.zip") if step.model else ""
         reuse = str(self.out / "stages" / step.reuse) if step.reuse else ""
+        reused = next((s for s in self.cfg.stages if s.name == step.reuse), None)
         items = [
             (
                 self.cfg.observation,
@@ -193,6 +211,8 @@ class CloneChainRun:
                 model,
                 reuse,
                 self.cfg.max_steps,
+                self.cfg.scenario,
+                s if reused is None else reused.seed + (s - step.seed),
             )
             for s in todo
         ]
@@ -249,12 +269,15 @@ class CloneChainRun:
                 f"round {step.name}: its stages {list(step.train)} hold no label (the planner "
                 f"reaches none of their goals within max_steps = {self.cfg.max_steps})"
             )
+        if self.cfg.scenario:
+            return self._actor_round(step, d, sets, zip_path, meta)
         spec = CloneSpec(
             observation=self.cfg.observation,
             features=step.features,
-            epochs=self.cfg.epochs,
+            epochs=step.epochs or self.cfg.epochs,
             seed=self.cfg.seed,
             net_arch=step.net_arch,
+            **({"learning_rate": step.learning_rate} if step.learning_rate else {}),
         )
         if self.progress:
             print(f"{step.name}: fitting on {len(label)} labels", file=sys.stderr, flush=True)
@@ -280,6 +303,76 @@ class CloneChainRun:
         }
         write_json(meta, row, name="out")
         return row
+
+    def _actor_round(
+        self, step: CloneStep, d: dict[str, Any], sets: np.ndarray, zip_path: Path, meta: Path
+    ) -> dict[str, Any]:
+        """Fit the actor of the round before (or of ``init``) on a scenario round's labels."""
+        import torch
+
+        from vine_mujoco.rl.actor_clone import fit_actor
+        from vine_mujoco.rl.agents import load_agent
+        from vine_mujoco.rl.cloning import save_model
+
+        start = self.start_of(step)
+        if self.progress:
+            print(
+                f"{step.name}: fitting {start}'s actor on {len(sets)} labels",
+                file=sys.stderr,
+                flush=True,
+            )
+        threads = torch.get_num_threads()
+        torch.set_num_threads(step.threads or self.cfg.threads)
+        t0 = time.perf_counter()
+        try:
+            model = load_agent(start)
+            history = fit_actor(
+                model,
+                d["obs"],
+                sets,
+                step.epochs or self.cfg.epochs,
+                step.learning_rate or ACTOR_LEARNING_RATE,
+                self.cfg.seed,
+                progress=self.progress,
+            )
+        finally:
+            torch.set_num_threads(threads)
+        save_model(model, zip_path, overwrite=True)
+        row = {
+            "step": step.name,
+            "round": True,
+            "labels": int(len(sets)),
+            "scenes": len(d["info"]),
+            "start": start,
+            "accuracy": history[-1]["accuracy"],
+            "history": history,
+            "seconds": time.perf_counter() - t0,
+        }
+        write_json(meta, row, name="out")
+        return row
+
+    def start_of(self, step: CloneStep) -> str:
+        """The agent a scenario round fits: the round before's zip, or ``init``."""
+        before = self.cfg.steps[: self.cfg.steps.index(step)]
+        rounds = [s for s in before if s.is_round]
+        return str(self.out / "rounds" / f"{rounds[-1].name}.zip") if rounds else self.cfg.init
+
+
+def check_init(init: str) -> None:
+    """Refuse a scenario chain's ``init`` that is no continuous agent on the paper's state.
+
+    Raises:
+        ValueError: For a missing or unloadable file, or another agent (one line).
+    """
+    from vine_mujoco.rl.agents import agent_env_options
+
+    opts = agent_env_options(init)
+    if opts["action_space"] != "continuous" or opts["observation"] != "paper":
+        raise ValueError(
+            f"init: {init!r} acts {opts['action_space']}ly on observation "
+            f"{opts['observation']!r}; a scenario chain fits a continuous agent on 'paper' "
+            f"(e.g. continuous-obstacle)"
+        )
 
 
 def stage_row(
@@ -327,4 +420,4 @@ def stage_row(
     }
 
 
-__all__ = ["CloneChainRun", "stage_row"]
+__all__ = ["ACTOR_LEARNING_RATE", "CloneChainRun", "check_init", "stage_row"]

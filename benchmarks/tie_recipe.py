@@ -200,6 +200,9 @@ def cmd_train(a: argparse.Namespace) -> dict:
     if a.no_rollout:
         keep &= d["source"] == 0
     obs, sets, act = d["obs"][keep], d["sets"][keep], d["action"][keep]
+    weights = None
+    if a.fatal_weight:
+        weights = 1.0 + a.fatal_weight * np.isinf(fatal_regrets(a.labels, a.scenes))[keep]
     spec = CloneSpec(
         observation=a.observation,
         features=a.features,
@@ -211,7 +214,7 @@ def cmd_train(a: argparse.Namespace) -> dict:
     model = new_model(spec)
     if a.loss == "set":
         label = np.where(act >= 0, act, np.argmax(sets, axis=1))
-        hist = fit(model, obs, label, spec, sets=sets, progress=True)
+        hist = fit(model, obs, label, spec, weights=weights, sets=sets, progress=True)
     elif a.loss == "first":  # one label: the set's first action in MOVES order
         first = np.argmax(sets[:, list(MOVES)], axis=1)
         hist = fit(model, obs, np.array(MOVES)[first], spec, progress=True)
@@ -227,6 +230,34 @@ def cmd_train(a: argparse.Namespace) -> dict:
         "history": hist,
         "out": a.out,
     }
+
+
+def fatal_regrets(folders: list[str], first: int | None) -> np.ndarray:
+    """Per label of the shards (``load_set_shards`` order), ``rl.ties.second_regret``.
+
+    A shard without its search (written before shards kept it) gives 1 at every label.
+    """
+    from vine_mujoco.rl.planning import PlanTable
+    from vine_mujoco.rl.set_shards import TABLE_FIELDS
+    from vine_mujoco.rl.ties import cost_to_go, second_regret
+
+    out = []
+    for p in [p for f in folders for p in sorted(Path(f).glob("scene-*.npz"))[:first]]:
+        with np.load(p) as z:
+            reg = np.ones(len(z["action"]))
+            if "table_s" in z.files:
+                seed = json.loads(str(z["info"]))["seed"]
+                task = scene_task("scene", seed)
+                arrays = {f: z[f"table_{f}"] for f in TABLE_FIELDS}
+                table = PlanTable(**arrays, d_max=task.d_max, max_steps=200)
+                goals = clear_goals(task.obstacles, 60, seed)
+                g, node, succ = z["goal"], z["node"], z["succ"]
+                for gi in np.unique(g):
+                    rows = np.nonzero(g == gi)[0]
+                    cost = cost_to_go(table, succ, goals[gi])
+                    reg[rows] = second_regret(succ, cost, node[rows])
+        out.append(reg)
+    return np.concatenate(out)
 
 
 def cmd_switches(a: argparse.Namespace) -> dict:
@@ -358,6 +389,12 @@ def main() -> None:
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1)
     t.add_argument("--net-arch", type=int, nargs="+", default=[256, 256], help="hidden layers")
+    t.add_argument(
+        "--fatal-weight",
+        type=float,
+        default=0.0,
+        help="add K to the weight of labels where every non-optimal action loses the goal",
+    )
     t.add_argument("--observation", choices=OBSERVATIONS, default="scene")
     t.add_argument("--out", required=True)
     g = sub.add_parser("dagger")

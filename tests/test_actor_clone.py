@@ -119,3 +119,17 @@ def test_a_scenario_chain_fits_the_agent_s_actor_and_its_dagger_drives_the_scene
     assert hits > 0.9  # the fitted actor picks an optimal action at the labelled states
     again = train(path, out=out, n_envs=1, progress=False, resume=True)
     assert [r["labels"] for r in again["steps"]] == [r["labels"] for r in s["steps"]]
+
+
+def test_the_actor_fit_refuses_bad_weights_and_sets_before_any_step():
+    model = load_agent("continuous-varying-goal")
+    before = {k: v.clone() for k, v in model.policy.actor.state_dict().items()}
+    obs, sets = np.zeros((3, 9), dtype=np.float32), np.eye(6, dtype=bool)[:3]
+    with pytest.raises(ValueError, match="weights: give N finite non-negative"):
+        fit_actor(model, obs, sets, 1, 1e-3, 0, weights=np.array([1.0, -1.0, 1.0]))
+    with pytest.raises(ValueError, match="sets: every label needs"):
+        fit_actor(model, obs, np.zeros((3, 6), dtype=bool), 1, 1e-3, 0)
+    with pytest.raises(ValueError, match="learning_rate must be > 0"):
+        fit_actor(model, obs, sets, 1, 0.0, 0)
+    after = model.policy.actor.state_dict()
+    assert all(torch.equal(before[k], after[k]) for k in before)

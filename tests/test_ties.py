@@ -160,3 +160,15 @@ def test_rollout_labels_are_the_sets_of_the_nodes_a_policy_visits(free):
         sets = optimal_sets(succ, cost_to_go(table, succ, goals[grown.goal[k]]))
         np.testing.assert_array_equal(grown.sets[k], sets[grown.node[k]])
     assert np.array_equal(np.unique(table.depth[grown.node]), np.arange(len(np.unique(grown.node))))
+
+
+def test_second_regret_counts_the_best_mistake_and_marks_fatal_states():
+    from vine_mujoco.rl.ties import second_regret
+
+    # node 0 (cost 2): action 0 -> node 1 (cost 1, optimal), action 1 -> node 2 (cost 2)
+    # node 3 (cost 1): action 0 -> node 4 (the goal), action 1 -> node 5 (unreachable)
+    succ = np.full((6, 6), -1)
+    succ[0, 0], succ[0, 1], succ[1, 0], succ[2, 0] = 1, 2, 4, 1
+    succ[3, 0], succ[3, 1] = 4, 5
+    cost = np.array([2, 1, 2, 1, 0, -1])
+    assert second_regret(succ, cost, np.array([0, 3, 1])).tolist() == [1.0, np.inf, np.inf]

@@ -66,6 +66,7 @@ def fit_actor(
     seed: int,
     batch_size: int = 512,
     progress: bool = False,
+    weights: NDArray[np.floating] | None = None,
 ) -> list[dict[str, float]]:
     """Train ``model``'s actor toward the planner's optimal sets (module doc); in place.
 
@@ -78,9 +79,11 @@ def fit_actor(
         seed: The batches' order (>= 0).
         batch_size: Labels per step (>= 1).
         progress: A line per epoch (stderr).
+        weights: (N,) non-negative weight of each label (default 1; a mirror image takes
+            its label's), normalised to mean 1.
 
     Returns:
-        Per epoch ``loss`` (mean squared distance to the nearest set point) and
+        Per epoch ``loss`` (weighted mean squared distance to the nearest set point) and
         ``accuracy`` (share of labels whose nearest corner lies in the set).
 
     Raises:
@@ -97,7 +100,11 @@ def fit_actor(
     check_int_at_least("seed", seed, 0)
     if not np.isfinite(learning_rate) or learning_rate <= 0:
         raise ValueError(f"learning_rate must be > 0, got {learning_rate!r}")
+    w = np.ones(len(obs)) if weights is None else np.asarray(weights, dtype=float)
+    if w.shape != (len(obs),) or not np.all(np.isfinite(w)) or w.min() < 0 or w.sum() <= 0:
+        raise ValueError("weights: give N finite non-negative weights, not all 0")
     actor = actor_of(model)
+    wt = torch.as_tensor(np.concatenate([w, w]) / w.mean(), dtype=torch.float32)
     x = torch.as_tensor(np.concatenate([obs, mirror_observations(obs, "paper")]))
     m = torch.as_tensor(np.concatenate([sets, sets[:, MIRROR_ACTION]]))
     corners = torch.as_tensor(CORNERS)
@@ -111,7 +118,7 @@ def fit_actor(
         for start in range(0, n, batch_size):
             b = perm[start : start + batch_size]
             d = ((actor(x[b])[:, None, :] - corners[None]) ** 2).sum(-1)
-            loss = d.masked_fill(~m[b], torch.inf).min(1).values.mean()
+            loss = (d.masked_fill(~m[b], torch.inf).min(1).values * wt[b]).mean()
             opt.zero_grad()
             loss.backward()
             opt.step()

@@ -119,6 +119,30 @@ def optimal_sets(successors: NDArray[np.int64], cost: NDArray[np.int64]) -> NDAr
     return ok
 
 
+def second_regret(
+    successors: NDArray[np.int64], cost: NDArray[np.int64], nodes: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """At each of ``nodes``, the steps the best non-optimal action adds to the fewest.
+
+    Args:
+        successors: :func:`successor_nodes` of the table.
+        cost: :func:`cost_to_go` of the goal.
+        nodes: (N,) table nodes with a cost of 1 or more.
+
+    Returns:
+        (N,) ``cost[successor] + 1 - cost[node]`` of the cheapest action outside the
+        optimal set (1 or more); ``inf`` where every such action loses the goal (its
+        successor unreachable, or none: a blocked step), a state where one mistake is
+        fatal.
+    """
+    c = np.where(cost >= 0, cost, np.inf).astype(float)
+    succ = successors[nodes]
+    nxt = np.where(succ >= 0, c[np.maximum(succ, 0)], np.inf)
+    regret = nxt + 1 - c[nodes][:, None]
+    regret[optimal_sets(successors, cost)[nodes]] = np.inf
+    return regret.min(axis=1)
+
+
 def set_path(
     successors: NDArray[np.int64],
     cost: NDArray[np.int64],
@@ -165,6 +189,7 @@ __all__ = [
     "goal_mask",
     "optimal_sets",
     "replay_set_path",
+    "second_regret",
     "set_path",
     "successor_nodes",
 ]

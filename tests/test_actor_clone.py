@@ -25,7 +25,15 @@ SCENARIO = {
     "steps": [
         {"name": "base", "seed": 7, "scenes": 1, "goals": 40, "near": 2},
         {"name": "r0", "train": ["base"]},
-        {"name": "d1", "seed": 8, "scenes": 1, "goals": 10, "model": "r0", "reuse": "base"},
+        {
+            "name": "d1",
+            "seed": 8,
+            "scenes": 1,
+            "goals": 10,
+            "model": "r0",
+            "reuse": "base",
+            "approach": True,
+        },
         {"name": "r1", "train": ["base", "d1"], "epochs": 2, "learning_rate": 0.0001},
     ],
 }
@@ -104,6 +112,7 @@ def test_a_scenario_chain_fits_the_agent_s_actor_and_its_dagger_drives_the_scene
     base, r0, d1, r1 = s["steps"]
     assert base["scenes"] == 1 and base["labels"] > 40 and base["rollout_labels"] == 0
     assert d1["labels"] == d1["rollout_labels"] > 0  # reuse with other goals: the actor's states
+    assert 0 < d1["approach_labels"] < d1["labels"]  # goals out of the 30-step search's reach
     assert r0["start"] == "continuous-varying-goal" and r1["start"].endswith("rounds/r0.zip")
     assert len(r1["history"]) == 2 and r1["labels"] == base["labels"] + d1["labels"]
     out = tmp_path / "run"
@@ -113,6 +122,8 @@ def test_a_scenario_chain_fits_the_agent_s_actor_and_its_dagger_drives_the_scene
     }
     model = load_agent(out / "model.zip")
     assert type(model).__name__ == "TD3"
+    lost = load_set_shards([out / "stages" / "d1"])["cost"] < 0
+    assert lost.sum() == d1["approach_labels"]
     d = load_set_shards([out / "stages" / "base"])
     act = corner_policy(model)
     hits = np.mean([d["sets"][i, act(d["obs"][i])] for i in range(len(d["obs"]))])

@@ -16,6 +16,8 @@ from vine_mujoco.rl.tie_labels import (
 )
 from vine_mujoco.rl.ties import (
     UNREACHABLE,
+    approach_sets,
+    approach_value,
     cost_to_go,
     optimal_sets,
     set_path,
@@ -172,3 +174,43 @@ def test_second_regret_counts_the_best_mistake_and_marks_fatal_states():
     succ[3, 0], succ[3, 1] = 4, 5
     cost = np.array([2, 1, 2, 1, 0, -1])
     assert second_regret(succ, cost, np.array([0, 3, 1])).tolist() == [1.0, np.inf, np.inf]
+
+
+def test_the_closest_approach_is_the_least_distance_a_node_can_still_reach(free):
+    task, table, states, contact = free
+    succ = successor_nodes(table, NavConfig(observation="scene"))
+    goal = (-3.0, 0.5)  # behind the base: no node reaches it
+    value, steps = approach_value(table, succ, goal)
+    dist = np.hypot(*(table.tip - goal).T)
+    assert value[0] == pytest.approx(dist.min()) and (value <= dist + 1e-12).all()
+    for i in range(0, table.n_nodes, 37):  # the brute force: the least over descendants
+        seen, todo = {i}, [i]
+        while todo:
+            for j in succ[todo.pop()]:
+                if j >= 0 and j not in seen:
+                    seen.add(j)
+                    todo.append(j)
+        assert value[i] == pytest.approx(dist[list(seen)].min())
+    near = approach_sets(succ, value, steps)
+    assert near.any(axis=1).all()  # a way on from every node
+    best = np.argmin(dist)
+    assert near[best].tolist() == [a == HOLD for a in range(6)] and steps[best] == 0
+    i, path = 0, 0  # from the start along the sets: the closest node in steps[0] steps
+    while steps[i] > 0:
+        i, path = succ[i, np.argmax(near[i])], path + 1
+    assert i == best and path == steps[0]
+
+
+def test_approach_labels_go_on_where_the_goal_is_lost(free):
+    task, table, states, contact = free
+    task = NavConfig(observation="scene")
+    succ = successor_nodes(table, task)
+    goals = np.vstack([table.tip[[300]] + [0.03, -0.02], [[-3.0, 0.5]]])
+    plain = rollout_set_labels(lambda obs: HOLD, table, succ, task, goals)
+    more = rollout_set_labels(lambda obs: HOLD, table, succ, task, goals, approach=True)
+    assert set(plain.goal.tolist()) == {0} and (plain.cost >= 1).all()
+    lost = more.cost == UNREACHABLE
+    assert (more.goal[lost] == 1).sum() == DEPTH  # the unreachable goal: every step
+    assert (more.goal[lost] == 0).sum() == len(more.action) - len(plain.action) - DEPTH
+    first = approach_sets(succ, *approach_value(table, succ, goals[1]))[0]
+    np.testing.assert_array_equal(more.sets[more.goal == 1], np.tile(first, (DEPTH, 1)))

@@ -78,6 +78,7 @@ def test_the_generalist_preset_is_a_chain_whose_steps_name_earlier_ones():
             r"steps\[2\].reuse: 'a' labels seeds 1..2",
         ),
         ([{"name": "a", "seed": 1, "scenes": 1, "reuse": "a"}], "reuse: step 'a' drives"),
+        ([{"name": "a", "seed": 1, "scenes": 1, "approach": True}], "approach: step 'a' labels"),
         ([{"name": "r", "train": ["a"], "scenes": 3}], "train: step 'r' is a round"),
         ([{"name": "a b", "seed": 1, "scenes": 1}], "name must be letters"),
         ([{"name": "a", "seed": 1, "scenes": 1, "features": "x"}], "features must be one of"),

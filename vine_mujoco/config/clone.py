@@ -71,6 +71,9 @@ class CloneStep:
         features: A round's clone features, one of :data:`CLONE_FEATURES`.
         threads: A round's torch threads (>= 1), 0 for the chain's ``threads``.
         net_arch: A round's hidden layers (each >= 1; an actor round keeps its agent's).
+        approach: A DAgger stage labels its episodes past the states the goal is out of
+            reach from (and the goals out of reach) with the moves that keep the closest
+            approach in reach (``rl.tie_labels.rollout_set_labels``); needs ``model``.
         epochs: A round's passes over its labels (>= 0; 0: the chain's).
         learning_rate: A round's step size (>= 0; 0: the fit's default).
     """
@@ -87,6 +90,7 @@ class CloneStep:
     features: str = "steps"
     threads: int = 0
     net_arch: tuple[int, ...] = (256, 256)
+    approach: bool = False
     epochs: int = 0
     learning_rate: float = 0.0
 
@@ -124,6 +128,10 @@ class CloneStep:
             raise ValueError(
                 f"scenes must be an integer >= 1 for a stage (a round needs a non-empty "
                 f"train), got {self.scenes}"
+            )
+        if self.approach and not self.model:
+            raise ValueError(
+                f"approach: step {self.name!r} labels the states a round drives to; give model"
             )
         if self.reuse and not self.model:
             raise ValueError(

@@ -71,6 +71,7 @@ def write_set_shard(
     reuse: str | Path | None = None,
     scenario_name: str = "",
     reuse_seed: int | None = None,
+    approach: bool = False,
 ) -> dict[str, Any]:
     """Label random scene ``seed`` and write its shard at ``path``; its ``info``.
 
@@ -89,6 +90,8 @@ def write_set_shard(
         scenario_name: Label this paper scene (``scene_task``) instead; ``seed`` draws
             the goals.
         reuse_seed: The seed of the reused shard (default ``seed``).
+        approach: ``policy``'s episodes are labelled past the states the goal is out of
+            reach from too (``rollout_set_labels``).
 
     Raises:
         ValueError: For ``reuse`` without ``policy``, or a ``reuse`` folder without
@@ -116,13 +119,15 @@ def write_set_shard(
     t_search = time.perf_counter() - t0
     circles = sum(isinstance(o, Obstacle) for o in task.obstacles)
     if policy is not None:
-        parts.append((1, rollout_set_labels(policy, table, succ, task, scene_goals)))
+        rollout = rollout_set_labels(policy, table, succ, task, scene_goals, approach)
+        parts.append((1, rollout))
     cat = {k: np.concatenate([getattr(p, k) for _, p in parts]) for k in SET_FIELDS}
     source = np.concatenate([np.full(len(p.action), s, dtype=np.int64) for s, p in parts])
     info = {
         "seed": seed,
         "labels": int(source.size),
         "rollout_labels": int((source == 1).sum()),
+        "approach_labels": int((cat["cost"] < 0).sum()),
         "nodes": int(table.n_nodes),
         "circles": circles,
         "walls": len(task.obstacles) - circles,

@@ -31,6 +31,8 @@ from vine_mujoco.envs.nav import VineNavEnv
 from vine_mujoco.rl.planning import PlanTable, lattice_key, planner_config, search
 from vine_mujoco.rl.ties import (
     UNREACHABLE,
+    approach_sets,
+    approach_value,
     cost_to_go,
     optimal_sets,
     replay_set_path,
@@ -120,7 +122,8 @@ class SceneSets:
     goal: NDArray[np.int64]
     """The goal's index in the scene's goals."""
     cost: NDArray[np.int64]
-    """Steps left on a fewest-step route (>= 1)."""
+    """Steps left on a fewest-step route (>= 1); ``UNREACHABLE`` for an approach label
+    (:func:`rollout_set_labels` with ``approach``)."""
 
 
 def scene_set_labels(
@@ -210,6 +213,7 @@ def rollout_set_labels(
     succ: NDArray[np.int64],
     task: NavConfig,
     goals: NDArray[np.float64],
+    approach: bool = False,
 ) -> SceneSets:
     """DAgger's labels without a planner query: the sets at the states a policy drives to.
 
@@ -228,6 +232,11 @@ def rollout_set_labels(
         succ: Its successors (:func:`checked_successors`).
         task: The scene (``obstacles``) and the policy's observation.
         goals: (K, 2) goals, m.
+        approach: Also label the states from which the goal is out of reach (and every
+            goal the search does not reach) with the moves that keep the closest
+            approach in reach (:func:`~vine_mujoco.rl.ties.approach_sets`), ``cost``
+            :data:`~vine_mujoco.rl.ties.UNREACHABLE`; the episode's labels then end only
+            off the lattice.
 
     Returns:
         The labels (``action`` -1; ``prev`` the policy's previous action, -1 at the reset).
@@ -241,19 +250,23 @@ def rollout_set_labels(
     env = make_env(replace(task, goal=None))
     obs_rows, masks, rows = [], [], []
     for k, h in enumerate(hit):
-        if h < 0:
+        if h < 0 and not approach:
             continue
         cost = cost_to_go(table, succ, goals[k])
         sets = optimal_sets(succ, cost)
+        near = approach_sets(succ, *approach_value(table, succ, goals[k])) if approach else None
         obs, _ = env.reset(seed=0, options={"goal": (float(goals[k, 0]), float(goals[k, 1]))})
         prev = -1
         for t in range(table.max_steps):
             node = index.get(lattice_key(env.length, env.target_curvature), -1)
-            if node < 0 or cost[node] < 1 or t + cost[node] > table.max_steps:
+            if node < 0 or cost[node] == 0:
+                break
+            lost = cost[node] < 0 or t + cost[node] > table.max_steps
+            if lost and near is None:
                 break
             obs_rows.append(obs)
-            masks.append(sets[node])
-            rows.append((node, k, prev, int(cost[node])))
+            masks.append(near[node] if lost else sets[node])
+            rows.append((node, k, prev, UNREACHABLE if lost else int(cost[node])))
             prev = int(policy(obs))
             obs, _, terminated, truncated, _ = env.step(prev)
             if terminated or truncated:

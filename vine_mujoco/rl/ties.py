@@ -34,7 +34,7 @@ from scipy.sparse.csgraph import dijkstra
 from vine_mujoco.config.task import NavConfig
 from vine_mujoco.envs.actions import action_deltas, action_rates
 from vine_mujoco.envs.nav import VineNavEnv
-from vine_mujoco.rl.planning import MOVES, PlanTable, lattice_key
+from vine_mujoco.rl.planning import HOLD, MOVES, PlanTable, lattice_key
 
 UNREACHABLE = -1
 """The cost-to-go of a node from which no goal node can be reached."""
@@ -143,6 +143,68 @@ def second_regret(
     return regret.min(axis=1)
 
 
+def approach_value(
+    table: PlanTable, successors: NDArray[np.int64], goal: Sequence[float]
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Per node, the closest the tip can come to ``goal`` from it, and in how many steps.
+
+    The closest approach is the least tip-goal distance over the nodes its successor
+    edges reach, itself included; the steps are the fewest edges to such a node (0 at
+    it). The episode's step limit is not counted: a node deep in the table may lie
+    beyond an episode's remaining steps.
+
+    Returns:
+        ``(value, steps)``: (n_nodes,) metres and (n_nodes,) steps.
+    """
+    g = np.asarray(goal, dtype=float).reshape(2)
+    dist = np.hypot(table.tip[:, 0] - g[0], table.tip[:, 1] - g[1])
+    n = table.n_nodes
+    src, a = np.nonzero(successors >= 0)
+    dst = successors[src, a]
+    order = np.argsort(dst, kind="stable")  # the reversed edges, grouped by their head
+    parents, starts = src[order], np.searchsorted(dst[order], np.arange(n + 1))
+    value, steps = np.full(n, np.nan), np.full(n, -1, dtype=np.int64)
+    for node in np.argsort(dist, kind="stable"):  # nearest first: the first to reach wins
+        if steps[node] >= 0:
+            continue
+        value[node], steps[node] = dist[node], 0
+        level = [node]  # breadth first: every path to ``node`` runs through unassigned nodes
+        while level:
+            nxt = []
+            for j in level:
+                for i in parents[starts[j] : starts[j + 1]]:
+                    if steps[i] < 0:
+                        value[i], steps[i] = dist[node], steps[j] + 1
+                        nxt.append(i)
+            level = nxt
+    return value, steps
+
+
+def approach_sets(
+    successors: NDArray[np.int64], value: NDArray[np.float64], steps: NDArray[np.int64]
+) -> NDArray[np.bool_]:
+    """Per node, the moves one step along a fewest-step way to its closest approach.
+
+    Args:
+        successors: :func:`successor_nodes` of the table.
+        value: :func:`approach_value`'s closest approach of the goal (m).
+        steps: Its steps to that approach.
+
+    Returns:
+        (n_nodes, 6) mask; ``HOLD`` alone at a node that is its own closest approach:
+        stay there.
+    """
+    ok_succ = np.maximum(successors, 0)
+    ok = (
+        (successors >= 0)
+        & (value[ok_succ] == value[:, None])
+        & (steps[ok_succ] == steps[:, None] - 1)
+    )
+    ok[steps == 0, :] = False
+    ok[steps == 0, HOLD] = True
+    return ok
+
+
 def set_path(
     successors: NDArray[np.int64],
     cost: NDArray[np.int64],
@@ -185,6 +247,8 @@ def replay_set_path(env: VineNavEnv, state: tuple, actions: Sequence[int]) -> in
 
 __all__ = [
     "UNREACHABLE",
+    "approach_sets",
+    "approach_value",
     "cost_to_go",
     "goal_mask",
     "optimal_sets",

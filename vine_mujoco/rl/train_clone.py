@@ -89,6 +89,7 @@ def _stage_item(item: tuple[str, CloneStep, int, str, str, str, int, str, int]) 
         reuse=reuse or None,
         scenario_name=scenario,
         reuse_seed=reuse_seed,
+        approach=step.approach,
     )
 
 
@@ -412,6 +413,7 @@ def stage_row(
         "labelled_now": len(fresh),
         "labels": sum(e["labels"] for e in entries),
         "rollout_labels": sum(e.get("rollout_labels", 0) for e in entries),
+        "approach_labels": sum(e.get("approach_labels", 0) for e in entries),
         "seconds": seconds,
         "plans_per_second": len(fresh) * step.goals / seconds if now else None,
         "labels_per_second": sum(e["labels"] for e in fresh) / seconds if now else None,

@@ -33,6 +33,7 @@ import json
 import shutil
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -255,9 +256,7 @@ class CloneChainRun:
 
     def _round(self, step: CloneStep) -> dict[str, Any]:
         """Fit a round's clone unless its zip exists; its row."""
-        import torch
-
-        from vine_mujoco.rl.cloning import CloneSpec, fit, new_model, save_model
+        from vine_mujoco.rl.cloning import CloneSpec, fit, new_model
 
         zip_path = self.out / "rounds" / f"{step.name}.zip"
         meta = zip_path.with_suffix(".json")
@@ -271,7 +270,7 @@ class CloneChainRun:
                 f"reaches none of their goals within max_steps = {self.cfg.max_steps})"
             )
         if self.cfg.scenario:
-            return self._actor_round(step, d, sets, zip_path, meta)
+            return self._actor_round(step, d, sets, zip_path)
         spec = CloneSpec(
             observation=self.cfg.observation,
             features=step.features,
@@ -282,38 +281,20 @@ class CloneChainRun:
         )
         if self.progress:
             print(f"{step.name}: fitting on {len(label)} labels", file=sys.stderr, flush=True)
-        threads = torch.get_num_threads()
-        torch.set_num_threads(step.threads or self.cfg.threads)
-        t0 = time.perf_counter()
-        try:
+
+        def run() -> tuple[Any, list[dict[str, float]]]:
             model = new_model(spec)
-            history = fit(model, d["obs"], label, spec, sets=sets, progress=self.progress)
-        finally:
-            torch.set_num_threads(threads)
-        save_model(model, zip_path, overwrite=True)
-        row = {
-            "step": step.name,
-            "round": True,
-            "labels": int(len(label)),
-            "scenes": len(d["info"]),
-            "features": step.features,
-            "net_arch": list(step.net_arch),
-            "accuracy": history[-1]["accuracy"],
-            "history": history,
-            "seconds": time.perf_counter() - t0,
-        }
-        write_json(meta, row, name="out")
-        return row
+            return model, fit(model, d["obs"], label, spec, sets=sets, progress=self.progress)
+
+        extra = {"features": step.features, "net_arch": list(step.net_arch)}
+        return self._fit_and_save(step, run, zip_path, len(label), len(d["info"]), extra)
 
     def _actor_round(
-        self, step: CloneStep, d: dict[str, Any], sets: np.ndarray, zip_path: Path, meta: Path
+        self, step: CloneStep, d: dict[str, Any], sets: np.ndarray, zip_path: Path
     ) -> dict[str, Any]:
         """Fit the actor of the round before (or of ``init``) on a scenario round's labels."""
-        import torch
-
         from vine_mujoco.rl.actor_clone import fit_actor
         from vine_mujoco.rl.agents import load_agent
-        from vine_mujoco.rl.cloning import save_model
 
         start = self.start_of(step)
         if self.progress:
@@ -322,34 +303,51 @@ class CloneChainRun:
                 file=sys.stderr,
                 flush=True,
             )
+
+        def run() -> tuple[Any, list[dict[str, float]]]:
+            model = load_agent(start)
+            lr = step.learning_rate or ACTOR_LEARNING_RATE
+            epochs = step.epochs or self.cfg.epochs
+            return model, fit_actor(
+                model, d["obs"], sets, epochs, lr, self.cfg.seed, progress=self.progress
+            )
+
+        extra = {"start": start}
+        return self._fit_and_save(step, run, zip_path, len(sets), len(d["info"]), extra)
+
+    def _fit_and_save(
+        self,
+        step: CloneStep,
+        run: Callable[[], tuple[Any, list[dict[str, float]]]],
+        zip_path: Path,
+        labels: int,
+        scenes: int,
+        extra: dict[str, Any],
+    ) -> dict[str, Any]:
+        """``run()`` (model, history) on the round's torch threads; save; write its row."""
+        import torch
+
+        from vine_mujoco.rl.cloning import save_model
+
         threads = torch.get_num_threads()
         torch.set_num_threads(step.threads or self.cfg.threads)
         t0 = time.perf_counter()
         try:
-            model = load_agent(start)
-            history = fit_actor(
-                model,
-                d["obs"],
-                sets,
-                step.epochs or self.cfg.epochs,
-                step.learning_rate or ACTOR_LEARNING_RATE,
-                self.cfg.seed,
-                progress=self.progress,
-            )
+            model, history = run()
         finally:
             torch.set_num_threads(threads)
         save_model(model, zip_path, overwrite=True)
         row = {
             "step": step.name,
             "round": True,
-            "labels": int(len(sets)),
-            "scenes": len(d["info"]),
-            "start": start,
+            "labels": int(labels),
+            "scenes": scenes,
+            **extra,
             "accuracy": history[-1]["accuracy"],
             "history": history,
             "seconds": time.perf_counter() - t0,
         }
-        write_json(meta, row, name="out")
+        write_json(zip_path.with_suffix(".json"), row, name="out")
         return row
 
     def start_of(self, step: CloneStep) -> str:

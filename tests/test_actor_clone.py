@@ -78,6 +78,33 @@ def test_the_actor_fit_learns_the_sets_and_their_mirrors_and_the_target_follows(
             r"steps\[0\].scenes: a scenario chain labels its one scene",
         ),
         (
+            {
+                "steps": [
+                    {"name": "a", "seed": 1, "scenes": 1},
+                    {"name": "r", "train": ["a"], "net_arch": [32]},
+                ]
+            },
+            r"steps\[1\].net_arch: an actor round fits init's network",
+        ),
+        (
+            {
+                "steps": [
+                    {"name": "a", "seed": 1, "scenes": 1},
+                    {"name": "r", "train": ["a"], "features": "arc"},
+                ]
+            },
+            r"steps\[1\].features: an actor round",
+        ),
+        (
+            {
+                "steps": [
+                    {"name": "a", "seed": 1, "scenes": 1},
+                    {"name": "r", "train": ["a"], "goals": 5},
+                ]
+            },
+            "goals: step 'r' is a round; goals are a stage's",
+        ),
+        (
             {"steps": [{"name": "a", "seed": 1, "scenes": 1, "epochs": 3}]},
             "epochs, learning_rate: step 'a' is a stage",
         ),

@@ -189,3 +189,19 @@ def test_a_renamed_copy_of_the_preset_resumes_and_a_kind_typo_is_named(whole, tm
     )
     assert code == 2 and "--num-threads: not an option of a clone preset" in err
     assert not (tmp_path / "t").exists()
+
+
+def test_ctrl_c_during_the_kernels_warm_up_waits_for_them_and_then_stops():
+    import os
+    import signal
+
+    from vine_mujoco.rl import distill
+
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with distill.deferred_interrupt():
+            os.kill(os.getpid(), signal.SIGINT)  # delivered now, held until the block ends
+            done.append(True)
+    assert done == [True] and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    with distill.deferred_interrupt():  # no signal: nothing raised
+        pass

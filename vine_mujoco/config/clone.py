@@ -23,8 +23,10 @@ one scene (``scenes: 1``; ``seed`` draws its goals), every round fits the actor 
 round before (the first: of ``init``, a continuous agent on the paper's observation) by
 :func:`vine_mujoco.rl.actor_clone.fit_actor`, and a DAgger stage drives with the discrete
 action nearest the actor's; a ``reuse`` stage may then take other goals than the stage it
-reuses. A round's ``epochs`` and ``learning_rate`` (0: the chain's ``epochs``, and 1e-3
-for a discrete clone, 3e-4 for an actor) may differ per round.
+reuses; its rounds take no ``features`` or ``net_arch`` (the agent's network is kept). A
+round's ``epochs`` and ``learning_rate`` (0: the chain's ``epochs``, and 1e-3 for a
+discrete clone, 3e-4 for an actor) may differ per round; no round takes a stage's keys
+(``seed``, ``goals``, ``near``, ``slack``, ``approach``).
 
 A *stage* (a step with ``scenes``) labels the random scenes ``seed .. seed + scenes - 1``
 of the test distribution (``rl.distill.DISTILL_SCENES``) with their goals: the optimal
@@ -120,6 +122,12 @@ class CloneStep:
             raise ValueError(
                 f"train: step {self.name!r} is a round; it takes no scenes, model or reuse"
             )
+        stage_keys = {"seed": 0, "goals": 60, "near": 40, "slack": 4, "approach": False}
+        given = [k for k, v in stage_keys.items() if getattr(self, k) != v]
+        if self.train and given:
+            raise ValueError(
+                f"{given[0]}: step {self.name!r} is a round; {', '.join(given)} are a stage's"
+            )
         if not self.net_arch or any(isinstance(u, bool) or u < 1 for u in self.net_arch):
             raise ValueError(f"net_arch must be integers >= 1, got {list(self.net_arch)!r}")
         if self.threads and not self.train:
@@ -187,6 +195,14 @@ class CloneChainConfig:
         seen: dict[str, CloneStep] = {}
         for i, step in enumerate(self.steps):
             where = f"steps[{i}]"
+            if self.scenario and step.is_round:
+                keeps = {"features": "steps", "net_arch": (256, 256)}
+                for key, default in keeps.items():
+                    if getattr(step, key) != default:
+                        raise ValueError(
+                            f"{where}.{key}: an actor round fits init's network as it is; "
+                            f"drop {key}"
+                        )
             if self.scenario and not step.is_round and step.scenes != 1:
                 raise ValueError(
                     f"{where}.scenes: a scenario chain labels its one scene; give 1, "

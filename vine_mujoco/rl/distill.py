@@ -22,8 +22,12 @@ summary) is :mod:`~vine_mujoco.rl.distill_run`.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
+import threading
 import time
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
@@ -172,12 +176,45 @@ def label_scene(
     return build_labels({index: meta}, rows, state_meta, labels)
 
 
+@contextlib.contextmanager
+def deferred_interrupt() -> Iterator[None]:
+    """Hold Ctrl-C (SIGINT) until the block ends, then raise it as ``KeyboardInterrupt``.
+
+    For work a signal must not cut short, such as numba's first compile (an interrupt
+    inside its callbacks leaves a half-built kernel). Outside the main thread the block
+    runs as it is.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received: list[int] = []
+    old = signal.signal(signal.SIGINT, lambda signum, frame: received.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+    if received:
+        raise KeyboardInterrupt
+
+
 def warm_up() -> None:
-    """Load the compiled kernels (one short episode) so that no scene's timing holds it."""
-    env = make_env(NavConfig(obstacles=((1.0, 1.0, 0.3),), goal=(2.0, 0.0)))
-    env.reset(seed=0)
-    env.step(1)
-    env.close()
+    """Load the compiled kernels (one short episode) so that no scene's timing holds it.
+
+    A Ctrl-C meanwhile waits for the kernels (:func:`deferred_interrupt`).
+    """
+    with deferred_interrupt():
+        env = make_env(NavConfig(obstacles=((1.0, 1.0, 0.3),), goal=(2.0, 0.0)))
+        env.reset(seed=0)
+        env.step(1)
+        env.close()
 
 
-__all__ = ["DISTILL_SCENES", "FORMAT", "DistillSpec", "draw_scene", "label_scene", "warm_up"]
+__all__ = [
+    "DISTILL_SCENES",
+    "FORMAT",
+    "DistillSpec",
+    "deferred_interrupt",
+    "draw_scene",
+    "label_scene",
+    "warm_up",
+]

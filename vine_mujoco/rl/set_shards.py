@@ -1,11 +1,13 @@
 """Set-label shards: one scene's optimal-set labels (and its search) in one ``.npz``.
 
-A shard ``scene-SEED.npz`` of random scene ``SEED`` (``rl.distill.DISTILL_SCENES``)
-holds :class:`~vine_mujoco.rl.tie_labels.SceneSets`' arrays (``obs``, ``sets``,
-``action``, ``prev``, ``cost``, ``goal``, ``node``), ``source`` per label (0: on or near
-the planner's paths, 1: a state a clone drove to), the scene's search (``table_*``) and
-checked successors (``succ``), so that a later stage drives on it without a search, and
-``info`` (JSON: seed, labels, rollout labels, search nodes, circles, walls, seconds). It
+A shard ``scene-SEED.npz`` of random scene ``SEED`` (``rl.distill.DISTILL_SCENES``; of a
+scenario chain, the paper's scene with the goals of ``SEED``) holds
+:class:`~vine_mujoco.rl.tie_labels.SceneSets`' arrays (``obs``, ``sets``, ``action``,
+``prev``, ``cost``, ``goal``, ``node``; ``cost`` -1 marks an approach label), ``source``
+per label (0: on or near the planner's paths, 1: a state a clone drove to), the scene's
+search (``table_*``) and checked successors (``succ``), so that a later stage drives on
+it without a search, and ``info`` (JSON: seed, labels, rollout and approach labels,
+search nodes, circles, walls, seconds). It
 is written atomically: a shard that exists is whole.
 """
 

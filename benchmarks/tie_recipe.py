@@ -237,25 +237,22 @@ def fatal_regrets(folders: list[str], first: int | None) -> np.ndarray:
 
     A shard without its search (written before shards kept it) gives 1 at every label.
     """
-    from vine_mujoco.rl.planning import PlanTable
-    from vine_mujoco.rl.set_shards import TABLE_FIELDS
+    from vine_mujoco.rl.set_shards import read_shard_search
     from vine_mujoco.rl.ties import cost_to_go, second_regret
 
     out = []
     for p in [p for f in folders for p in sorted(Path(f).glob("scene-*.npz"))[:first]]:
         with np.load(p) as z:
-            reg = np.ones(len(z["action"]))
-            if "table_s" in z.files:
-                seed = json.loads(str(z["info"]))["seed"]
-                task = scene_task("scene", seed)
-                arrays = {f: z[f"table_{f}"] for f in TABLE_FIELDS}
-                table = PlanTable(**arrays, d_max=task.d_max, max_steps=200)
-                goals = clear_goals(task.obstacles, 60, seed)
-                g, node, succ = z["goal"], z["node"], z["succ"]
-                for gi in np.unique(g):
-                    rows = np.nonzero(g == gi)[0]
-                    cost = cost_to_go(table, succ, goals[gi])
-                    reg[rows] = second_regret(succ, cost, node[rows])
+            g, node, kept = z["goal"], z["node"], "table_s" in z.files
+            seed = json.loads(str(z["info"]))["seed"]
+        reg = np.ones(len(g))
+        if kept:
+            task = scene_task("scene", seed)
+            table, succ = read_shard_search(p, task.d_max, 200)
+            goals = clear_goals(task.obstacles, 60, seed)
+            for gi in np.unique(g):
+                rows = np.nonzero(g == gi)[0]
+                reg[rows] = second_regret(succ, cost_to_go(table, succ, goals[gi]), node[rows])
         out.append(reg)
     return np.concatenate(out)
 

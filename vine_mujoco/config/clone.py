@@ -41,7 +41,7 @@ be a round: the run's model.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from vine_mujoco.config.checks import check_int_at_least
 
@@ -96,6 +96,11 @@ class CloneStep:
     epochs: int = 0
     learning_rate: float = 0.0
 
+    def changed(self, *keys: str) -> list[str]:
+        """Those of ``keys`` whose value is not the field's default, in order."""
+        defaults = {f.name: f.default for f in fields(self)}
+        return [k for k in keys if getattr(self, k) != defaults[k]]
+
     @property
     def is_round(self) -> bool:
         """Whether the step fits a clone (else it labels scenes)."""
@@ -122,8 +127,7 @@ class CloneStep:
             raise ValueError(
                 f"train: step {self.name!r} is a round; it takes no scenes, model or reuse"
             )
-        stage_keys = {"seed": 0, "goals": 60, "near": 40, "slack": 4, "approach": False}
-        given = [k for k, v in stage_keys.items() if getattr(self, k) != v]
+        given = self.changed("seed", "goals", "near", "slack", "approach")
         if self.train and given:
             raise ValueError(
                 f"{given[0]}: step {self.name!r} is a round; {', '.join(given)} are a stage's"
@@ -195,14 +199,12 @@ class CloneChainConfig:
         seen: dict[str, CloneStep] = {}
         for i, step in enumerate(self.steps):
             where = f"steps[{i}]"
-            if self.scenario and step.is_round:
-                keeps = {"features": "steps", "net_arch": (256, 256)}
-                for key, default in keeps.items():
-                    if getattr(step, key) != default:
-                        raise ValueError(
-                            f"{where}.{key}: an actor round fits init's network as it is; "
-                            f"drop {key}"
-                        )
+            network = step.changed("features", "net_arch")
+            if self.scenario and step.is_round and network:
+                raise ValueError(
+                    f"{where}.{network[0]}: an actor round fits init's network as it is; "
+                    f"drop {network[0]}"
+                )
             if self.scenario and not step.is_round and step.scenes != 1:
                 raise ValueError(
                     f"{where}.scenes: a scenario chain labels its one scene; give 1, "

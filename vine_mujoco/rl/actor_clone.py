@@ -25,6 +25,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from vine_mujoco.config.checks import check_int_at_least
 from vine_mujoco.envs.actions import ACTIONS
 from vine_mujoco.rl.buffers import MIRROR_ACTION, mirror_observations
+from vine_mujoco.rl.cloning import check_weights
 
 CORNERS = np.array([(steer, 2.0 * grow - 1.0) for steer, grow in ACTIONS], dtype=np.float32)
 """The continuous action (steer, grow) in ``[-1, 1]^2`` of each discrete action: (6, 2)."""
@@ -100,9 +101,7 @@ def fit_actor(
     check_int_at_least("seed", seed, 0)
     if not np.isfinite(learning_rate) or learning_rate <= 0:
         raise ValueError(f"learning_rate must be > 0, got {learning_rate!r}")
-    w = np.ones(len(obs)) if weights is None else np.asarray(weights, dtype=float)
-    if w.shape != (len(obs),) or not np.all(np.isfinite(w)) or w.min() < 0 or w.sum() <= 0:
-        raise ValueError("weights: give N finite non-negative weights, not all 0")
+    w = check_weights(weights, len(obs))
     actor = actor_of(model)
     wt = torch.as_tensor(np.concatenate([w, w]) / w.mean(), dtype=torch.float32)
     x = torch.as_tensor(np.concatenate([obs, mirror_observations(obs, "paper")]))

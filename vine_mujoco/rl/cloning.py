@@ -217,6 +217,18 @@ def mirrored(
     return np.concatenate([obs, obs_m]), np.concatenate([actions, MIRROR_ACTION[actions]])
 
 
+def check_weights(weights: NDArray[np.floating] | None, n: int) -> NDArray[np.float64]:
+    """``n`` label weights as floats (all 1 for None).
+
+    Raises:
+        ValueError: Unless ``n`` finite non-negative numbers, not all 0.
+    """
+    w = np.ones(n) if weights is None else np.asarray(weights, dtype=float)
+    if w.shape != (n,) or not np.all(np.isfinite(w)) or w.min() < 0 or w.sum() <= 0:
+        raise ValueError("weights: give N finite non-negative weights, not all 0")
+    return w
+
+
 def fit(
     model: DQN,
     obs: NDArray[np.float32],
@@ -262,9 +274,7 @@ def fit(
         )
     if actions.min() < 0 or actions.max() > 5:
         raise ValueError("actions must lie in 0..5")
-    w = np.ones(len(actions)) if weights is None else np.asarray(weights, dtype=float)
-    if w.shape != actions.shape or not np.all(np.isfinite(w)) or w.min() < 0 or w.sum() <= 0:
-        raise ValueError("weights: give N finite non-negative weights, not all 0")
+    w = check_weights(weights, len(actions))
     if sets is not None:
         sets = np.asarray(sets, dtype=bool)
         if sets.shape != (len(actions), 6) or not sets[np.arange(len(actions)), actions].all():
@@ -371,6 +381,7 @@ __all__ = [
     "CLONE_FEATURES",
     "CLONE_OBSERVATIONS",
     "CloneSpec",
+    "check_weights",
     "classifier_dqn",
     "fit",
     "fit_q_net",

@@ -109,10 +109,7 @@ def write_set_shard(
         old = set_shard_path(reuse, seed if reuse_seed is None else reuse_seed)
         if not old.is_file():
             raise ValueError(f"reuse: {str(old)!r} does not exist")
-        with np.load(old) as z:
-            arrays = {f: z[f"table_{f}"] for f in TABLE_FIELDS}
-            succ = z["succ"]
-        table = PlanTable(**arrays, d_max=task.d_max, max_steps=max_steps)
+        table, succ = read_shard_search(old, task.d_max, max_steps)
     else:
         table, states, contact = search_states(task, max_steps)
         succ, _ = checked_successors(table, states, contact, task)
@@ -140,6 +137,20 @@ def write_set_shard(
     with atomic_path(Path(path), "shard") as tmp, open(tmp, "wb") as fh:
         np.savez(fh, **cat, source=source, succ=succ, **tables, info=np.array(json.dumps(info)))
     return info
+
+
+def read_shard_search(
+    path: str | Path, d_max: float, max_steps: int
+) -> tuple[PlanTable, NDArray[np.int64]]:
+    """The search a shard keeps: its table (``d_max`` m, ``max_steps``) and successors.
+
+    Raises:
+        KeyError: For a shard written before shards kept their search.
+    """
+    with np.load(path) as z:
+        arrays = {f: z[f"table_{f}"] for f in TABLE_FIELDS}
+        succ = z["succ"]
+    return PlanTable(**arrays, d_max=d_max, max_steps=max_steps), succ
 
 
 def read_set_info(path: str | Path) -> dict[str, Any] | None:
@@ -185,6 +196,7 @@ __all__ = [
     "TABLE_FIELDS",
     "load_set_shards",
     "read_set_info",
+    "read_shard_search",
     "scene_task",
     "set_shard_path",
     "set_targets",

@@ -139,7 +139,7 @@ def second_regret(
     succ = successors[nodes]
     nxt = np.where(succ >= 0, c[np.maximum(succ, 0)], np.inf)
     regret = nxt + 1 - c[nodes][:, None]
-    regret[optimal_sets(successors, cost)[nodes]] = np.inf
+    regret[regret == 0] = np.inf  # the optimal actions (their successor costs one less)
     return regret.min(axis=1)
 
 

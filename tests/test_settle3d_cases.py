@@ -39,8 +39,9 @@ def _step(name: str):
 
 
 def _single_settle(monkeypatch) -> None:
-    """The rule before the continuation: one settle per load step."""
+    """The rule before the continuation: one settle of ``max_substeps`` per load step."""
     monkeypatch.setattr(tip3d, "CONTINUATION_DEPTH", 0)
+    monkeypatch.setattr(tip3d, "LAST_PIECE_BUDGET", 1)
 
 
 def _no_extrapolation(monkeypatch) -> None:
@@ -120,3 +121,30 @@ def test_a_settle_that_went_round_a_sphere_converges_and_grows():
     assert step.grown == pytest.approx(case["ds"])
     assert np.linalg.norm(sim.tip() - case["tip_in_64"]) < 1e-3  # the 64 sub-steps' end
     assert sim.penetration() < 1e-3
+
+
+def test_a_settle_that_cycles_on_a_post_ends_converged_at_the_cycle(monkeypatch):
+    """``stress --3d`` episode 231's step 96: a steer at full length whose settle repeats a
+    six-substep cycle of contacts on a post; the cycle ends it, where the 64 sub-steps end."""
+    case = CASES["post_cycle"]
+    sim, step, _ = _step("post_cycle")
+    assert step.converged and sim.penetration() < 1e-3
+    assert np.linalg.norm(sim.tip() - case["tip_in_64"]) <= FOLLOW_TOL
+    monkeypatch.setenv(libmujoco.ENV_VAR, "0")  # the Python loop, with the two-cycle rule only
+    monkeypatch.setattr(libmujoco, "_warned", True)
+    monkeypatch.setattr(settle3d, "CYCLE_SUBSTEPS", 1)
+    sim, step, _ = _step("post_cycle")
+    assert not step.converged  # every budget ran out in the cycle
+    assert np.linalg.norm(sim.tip() - case["tip_in_64"]) <= FOLLOW_TOL
+
+
+def test_a_slow_slide_round_a_post_converges_in_the_last_pieces_budget(monkeypatch):
+    """``stress --3d`` episode 216's step 89: the body slides round a post with its contact
+    switching on and off each substep; a last piece needs 455 substeps."""
+    case = CASES["post_slide"]
+    sim, step, _ = _step("post_slide")
+    assert step.converged and sim.penetration() < 1e-3
+    assert np.linalg.norm(sim.tip() - case["tip_in_64"]) <= FOLLOW_TOL
+    monkeypatch.setattr(tip3d, "LAST_PIECE_BUDGET", 1)
+    _, step, _ = _step("post_slide")
+    assert not step.converged

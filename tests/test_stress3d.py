@@ -10,6 +10,7 @@ from vine_mujoco.config import SimConfig
 from vine_mujoco.config.obstacles3d import Box, Sphere
 from vine_mujoco.core.geometry3d import swept_depth3d
 from vine_mujoco.envs.nav3d import VineNav3DEnv
+from vine_mujoco.physics import tip3d
 from vine_mujoco.physics.sim3d import VineSim3D
 from vine_mujoco.validation.agreement import knife_edge3d
 from vine_mujoco.validation.passes import matched_ends
@@ -81,10 +82,12 @@ def test_self_contact_stress_runs_mujoco_only_and_counts_the_body():
         run_stress3d(episodes=1, progress=False, self_contact=True)  # both backends asked
 
 
-def test_the_counters_count_on_a_case_made_to_fail():
+def test_the_counters_count_on_a_case_made_to_fail(monkeypatch):
     ok = run_stress3d(episodes=1, obstacles=6, seed=0, progress=False, backends=("mujoco",))
     assert ok["mujoco"]["steps_in_contact"] > 0  # the case touches obstacles
-    # one substep per settle, and no cut-back of a substep that tunnels into an obstacle
+    # one substep per settle (the continuation's last pieces too), and no cut-back of a
+    # substep that tunnels into an obstacle
+    monkeypatch.setattr(tip3d, "LAST_PIECE_BUDGET", 1)
     bad = run_stress3d(
         episodes=1,
         obstacles=6,

@@ -28,6 +28,9 @@ CASES = {
     "box_creep": (36, 64),
     "sphere_creep": (29, 44),
     "sphere_cycle": (7, 53),  # added at 0.15.0.dev0 (the settle's turn rule), recorded then
+    # added at 0.15.0.dev0 (the settle's cycle rule and the last pieces' budget), recorded then
+    "post_cycle": (231, 96),
+    "post_slide": (216, 89),
 }
 
 

@@ -18,8 +18,9 @@ substep then holds it by its contact. The settle ends when
 * a substep without contacts lands clear of every zone (the Newton step was exact; not
   with the vine's weight, whose moment is not quadratic),
 * no joint moved faster than the tolerance,
-* a substep ends back where the previous one started (a two-cycle about a contact: MuJoCo
-  pushes the point out, the spring brings it back in, both within ``max_penetration``), or
+* a substep ends back where one of the last ``CYCLE_SUBSTEPS`` substeps started (a
+  cycle, such as the two-cycle about a contact: MuJoCo pushes the point out, the spring
+  brings it back in, both within ``max_penetration``), or
 * two substeps in a row are cut back to their start (wedged; not converged).
 
 A substep is MuJoCo's Newton step on the energy with the contacts linearised at its start;
@@ -76,6 +77,7 @@ from vine_mujoco.physics.depths3d import new_depths
 from vine_mujoco.physics.libmujoco import Direct
 from vine_mujoco.physics.settle3d_loop import (
     CUT_BISECTIONS,
+    CYCLE_SUBSTEPS,
     _extrapolate_k,
     next_share,
     settle_substeps3d,
@@ -268,6 +270,7 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
     mujoco.mj_kinematics(m, d)
     q_start = d.qpos.copy()
     q_prev = None
+    ring: deque[NDArray] = deque(maxlen=CYCLE_SUBSTEPS)  # the last substeps' starts
     have = bool(spec.obstacles)
     selfc = spec.self_base is not None
     check = have or selfc
@@ -312,6 +315,7 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
                 if stuck >= 2:
                     return k, False
                 q_prev, q_start = q_start, d.qpos.copy()
+                ring.append(q_prev)
                 p_start = _points(spec)
                 c_start = signed_distances(p_start, spec.rows) - r if have else None
                 continue
@@ -323,13 +327,14 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
         q = d.qpos
         if q_prev is not None:
             step = float(np.max(np.abs(q - q_start)))
-            if float(np.max(np.abs(q - q_prev))) <= 1e-3 * step:
+            if any(float(np.max(np.abs(q - back))) <= 1e-3 * step for back in ring):
                 return k, True
         if ncon == 0 and clear and spec.quadratic:
             return k, True
         if float(np.max(np.abs(d.qvel))) < spec.tol_velocity:
             return k, True
         q_prev, q_start = q_start, q.copy()
+        ring.append(q_prev)
         d.qvel[:] = 0.0
         if check:
             p_start, c_start = p_end, c_end

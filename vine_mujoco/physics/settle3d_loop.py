@@ -54,6 +54,13 @@ CREEP_TERMS = 200.0
 """Most of a creep's remaining steps that one extrapolation sums (a ratio up to 0.995 is
 summed whole)."""
 
+CYCLE_SUBSTEPS = 8
+"""The settle is a cycle, and ends converged, when a substep ends (within 1e-3 of its own
+move) where one of the last ``CYCLE_SUBSTEPS`` substeps started: the deterministic
+substeps would repeat it to the end of the budget (a two-cycle about a contact; on a post
+of the stress run, a six-cycle of contacts 1, 1, 1, 1, 2, 1 whose joints move at most
+1.3e-3 rad)."""
+
 
 @njit(cache=True)
 def _norm(a: NDArray) -> float:
@@ -195,6 +202,8 @@ def settle_substeps3d(
     q_start = qpos.copy()
     q_prev = q_start
     has_prev = False
+    ring = np.empty((CYCLE_SUBSTEPS, qpos.shape[0]))  # the last substeps' starts
+    ring_n = 0
     have = rows.shape[0] > 0
     p_start = xpos[colliders]
     c_start = signed_distances(p_start, rows) - rr
@@ -250,6 +259,8 @@ def settle_substeps3d(
                     return k, False, False
                 q_prev, q_start = q_start, qpos.copy()
                 has_prev = True
+                ring[ring_n % CYCLE_SUBSTEPS] = q_prev
+                ring_n += 1
                 p_start = xpos[colliders]
                 c_start = signed_distances(p_start, rows) - rr
                 continue
@@ -258,14 +269,17 @@ def settle_substeps3d(
         stuck = 0
         if has_prev:
             step = np.max(np.abs(qpos - q_start))
-            if np.max(np.abs(qpos - q_prev)) <= 1e-3 * step:
-                return k, True, False
+            for j in range(min(ring_n, CYCLE_SUBSTEPS)):
+                if np.max(np.abs(qpos - ring[j])) <= 1e-3 * step:
+                    return k, True, False
         if n == 0 and clear and quadratic:
             return k, True, False
         if np.max(np.abs(qvel)) < tol_velocity:
             return k, True, False
         q_prev, q_start = q_start, qpos.copy()
         has_prev = True
+        ring[ring_n % CYCLE_SUBSTEPS] = q_prev
+        ring_n += 1
         qvel[:] = 0.0
         if have:
             p_start, c_start = p_end, c_end
@@ -277,6 +291,7 @@ __all__ = [
     "CREEP_RATIO_TOL",
     "CREEP_TERMS",
     "CUT_BISECTIONS",
+    "CYCLE_SUBSTEPS",
     "MIN_RELAXATION",
     "REVERSAL",
     "ROT_HI",

@@ -252,7 +252,7 @@ class VineSim3D(TipRule3D, Pool3D):
             self.vine.robot_radius,
             self.sim_config.penetration_for(self.vine),
             self.sim_config.tolerance / self.model.opt.timestep,
-            self.sim_config.max_substeps,
+            self.sim_config.max_substeps * self.substep_budget,
             rows=self._rows,
             quadratic=self.weight_per_m == 0.0,
             log=None if self.substep_log is None else [],

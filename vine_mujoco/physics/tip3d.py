@@ -27,6 +27,12 @@ CONTINUATION_DEPTH = 6
 stress test's :data:`~vine_mujoco.validation.stress.SNAP_PIECES`)."""
 
 
+LAST_PIECE_BUDGET = 4
+"""A last piece of a continuation (no halving left) settles with this many times
+``SimConfig.max_substeps``: it cannot be split further, and a slow slide round a post
+(contacts that switch on and off every substep) needed 455 substeps in the stress run."""
+
+
 CONTINUATION_SLACK = 0.04
 """What a load step's tip may move beyond :func:`~vine_mujoco.core.growth3d.tip_move_bound`
 before it is continued in halves (m, times the length scale): a steep but continuous
@@ -52,7 +58,8 @@ class TipRule3D(TipZones3D):
         :data:`CONTINUATION_SLACK`, or by less where the same load in two halves does not
         end within :data:`~vine_mujoco.core.growth3d.FOLLOW_TOL` of it, is undone (with
         its logged substeps) and continued as two halves, each the same way, down to
-        :data:`CONTINUATION_DEPTH` halvings (the last pieces stand as they settle).
+        :data:`CONTINUATION_DEPTH` halvings (the last pieces stand as they settle, with
+        :data:`LAST_PIECE_BUDGET` times the substeps).
         Returns the last settle's convergence with the substeps of every settle, and the
         depth reached
         (``measure``; NaN unless converged).
@@ -61,14 +68,19 @@ class TipRule3D(TipZones3D):
         info = self._continued(u, dk, CONTINUATION_DEPTH)
         return info, self.penetration() if measure and info.converged else math.nan
 
-    def _piece(self, u: float, dk: tuple[float, float]) -> SettleInfo:
-        """Grow ``u``, steer ``dk`` (when not zero) and settle, once."""
-        return SafeZones.advance(self, u, dk, dk != (0.0, 0.0), False)[0]
+    def _piece(self, u: float, dk: tuple[float, float], budget: int = 1) -> SettleInfo:
+        """Grow ``u``, steer ``dk`` (when not zero) and settle, once, with ``budget`` times
+        the settle's substeps."""
+        self.substep_budget = budget
+        try:
+            return SafeZones.advance(self, u, dk, dk != (0.0, 0.0), False)[0]
+        finally:
+            self.substep_budget = 1
 
     def _continued(self, u: float, dk: tuple[float, float], depth: int) -> SettleInfo:
         """:meth:`advance`'s continuation of the load ``(u, dk)`` with ``depth`` halvings left."""
         if depth == 0:
-            return self._piece(u, dk)
+            return self._piece(u, dk, LAST_PIECE_BUDGET)
         zones, reach = self.circles()
         state, warm, tip = self.get_state(), self.data.qacc_warmstart.copy(), self.tip()
         logged = None if self.substep_log is None else len(self.substep_log)
@@ -128,6 +140,9 @@ class TipRule3D(TipZones3D):
 
     substep_log: list | None
     """``VineSim3D.substep_log``."""
+
+    substep_budget: int = 1
+    """The next settle's substeps, in ``SimConfig.max_substeps`` (``VineSim3D.settle``)."""
 
     def _tip_frame(self) -> NDArray[np.float64]:
         """The tip segment's frame (3, 3): columns its chord, its y and z axes."""

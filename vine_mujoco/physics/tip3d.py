@@ -69,8 +69,7 @@ class TipRule3D(TipZones3D):
         return info, self.penetration() if measure and info.converged else math.nan
 
     def _piece(self, u: float, dk: tuple[float, float], budget: int = 1) -> SettleInfo:
-        """Grow ``u``, steer ``dk`` (when not zero) and settle, once, with ``budget`` times
-        the settle's substeps."""
+        """Grow ``u``, steer ``dk`` (when not zero) and settle once, ``budget`` x max_substeps."""
         self.substep_budget = budget
         try:
             return SafeZones.advance(self, u, dk, dk != (0.0, 0.0), False)[0]

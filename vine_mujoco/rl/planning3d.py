@@ -55,10 +55,11 @@ from vine_mujoco.rl.lattice3d import (
 )
 from vine_mujoco.rl.search_keys import search_key
 
-CACHE_VERSION3D = 4
+CACHE_VERSION3D = 5
 """Bump when the simulator or the search changes so that cached searches are redone
 (version 3: free tips of the chain, not the arc; version 4: the settle's share follows
-the turn of its steps, ``physics.settle3d``)."""
+the turn of its steps, ``physics.settle3d``; version 5: the settle's cycle rule and the
+continuation's last pieces' budget)."""
 
 
 @dataclass(frozen=True)

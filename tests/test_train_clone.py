@@ -205,3 +205,16 @@ def test_ctrl_c_during_the_kernels_warm_up_waits_for_them_and_then_stops():
     assert done == [True] and signal.getsignal(signal.SIGINT) is signal.default_int_handler
     with distill.deferred_interrupt():  # no signal: nothing raised
         pass
+
+
+def test_a_chain_on_the_obstacle_list_labels_and_fits_the_set_encoder(tmp_path):
+    steps = TINY["steps"][:2]
+    summary = train(_preset(tmp_path, observation="obstacles", steps=steps), out=tmp_path / "run",
+                    n_envs=1, progress=False)  # fmt: skip
+    out = tmp_path / "run"
+    d = load_set_shards([out / "stages" / "base"])
+    assert d["obs"].shape[1] == 15 + 7 * 8  # the pose and 8 zones: the test scenes' most
+    assert summary["steps"][1]["labels"] == len(d["obs"])
+    model = load_agent(out / "model.zip")
+    assert type(model.q_net.features_extractor).__name__ == "ObstacleSetFeatures"
+    assert agent_env_options(out / "model.zip")["observation"] == "obstacles"

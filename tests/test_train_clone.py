@@ -57,6 +57,8 @@ def test_the_generalist_preset_is_a_chain_whose_steps_name_earlier_ones():
     assert len(flat) == len(set(flat))  # every searched scene once
     assert min(flat) == 100000 and max(flat) < 200000  # training seeds only (validation 200000+)
     assert load_clone_preset("obstacle") is None
+    listed = load_clone_preset("generalist-obstacles")  # the same chain on the obstacle list
+    assert listed.observation == "obstacles" and listed.steps == cfg.steps
 
 
 @pytest.mark.parametrize(

@@ -269,7 +269,6 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
     d.qvel[:] = 0.0
     mujoco.mj_kinematics(m, d)
     q_start = d.qpos.copy()
-    q_prev = None
     ring: deque[NDArray] = deque(maxlen=CYCLE_SUBSTEPS)  # the last substeps' starts
     have = bool(spec.obstacles)
     selfc = spec.self_base is not None
@@ -314,8 +313,8 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
                 stuck = stuck + 1 if np.array_equal(d.qpos, q_start) else 0
                 if stuck >= 2:
                     return k, False
-                q_prev, q_start = q_start, d.qpos.copy()
-                ring.append(q_prev)
+                ring.append(q_start)
+                q_start = d.qpos.copy()
                 p_start = _points(spec)
                 c_start = signed_distances(p_start, spec.rows) - r if have else None
                 continue
@@ -325,7 +324,7 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
                 clear = clear and self_depth3d(_chain(spec, p_end), r) < 0.0
         stuck = 0
         q = d.qpos
-        if q_prev is not None:
+        if ring:
             step = float(np.max(np.abs(q - q_start)))
             if any(float(np.max(np.abs(q - back))) <= 1e-3 * step for back in ring):
                 return k, True
@@ -333,8 +332,8 @@ def _settle(spec: SettleSpec3D) -> tuple[int, bool]:
             return k, True
         if float(np.max(np.abs(d.qvel))) < spec.tol_velocity:
             return k, True
-        q_prev, q_start = q_start, q.copy()
-        ring.append(q_prev)
+        ring.append(q_start)
+        q_start = q.copy()
         d.qvel[:] = 0.0
         if check:
             p_start, c_start = p_end, c_end

@@ -200,8 +200,6 @@ def settle_substeps3d(
     if _guarded(guard, kinematics, model, data) != 0:
         return 0, False, True
     q_start = qpos.copy()
-    q_prev = q_start
-    has_prev = False
     ring = np.empty((CYCLE_SUBSTEPS, qpos.shape[0]))  # the last substeps' starts
     ring_n = 0
     have = rows.shape[0] > 0
@@ -257,17 +255,16 @@ def settle_substeps3d(
                 stuck = stuck + 1 if np.array_equal(qpos, q_start) else 0
                 if stuck >= 2:
                     return k, False, False
-                q_prev, q_start = q_start, qpos.copy()
-                has_prev = True
-                ring[ring_n % CYCLE_SUBSTEPS] = q_prev
+                ring[ring_n % CYCLE_SUBSTEPS] = q_start
                 ring_n += 1
+                q_start = qpos.copy()
                 p_start = xpos[colliders]
                 c_start = signed_distances(p_start, rows) - rr
                 continue
             c_end = signed_distances(p_end, rows) - rr
             clear = bool(np.all(c_end > 0.0))
         stuck = 0
-        if has_prev:
+        if ring_n > 0:
             step = np.max(np.abs(qpos - q_start))
             for j in range(min(ring_n, CYCLE_SUBSTEPS)):
                 if np.max(np.abs(qpos - ring[j])) <= 1e-3 * step:
@@ -276,10 +273,9 @@ def settle_substeps3d(
             return k, True, False
         if np.max(np.abs(qvel)) < tol_velocity:
             return k, True, False
-        q_prev, q_start = q_start, qpos.copy()
-        has_prev = True
-        ring[ring_n % CYCLE_SUBSTEPS] = q_prev
+        ring[ring_n % CYCLE_SUBSTEPS] = q_start
         ring_n += 1
+        q_start = qpos.copy()
         qvel[:] = 0.0
         if have:
             p_start, c_start = p_end, c_end
